@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.20)
+project(chiaro VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CHIARO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(CHIARO_BUILD_TESTS "Build the test suite" ON)
+option(CHIARO_BUILD_BENCH "Build the benchmarks" ON)
+
+include(cmake/Dependencies.cmake)
+
+# Warnings for our own targets only (third-party headers are included as SYSTEM).
+add_library(chiaro_warnings INTERFACE)
+target_compile_options(chiaro_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor)
+
+if(CHIARO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src/core)
+add_subdirectory(src/pattern)
+add_subdirectory(apps/chiaro)
+
+if(CHIARO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CHIARO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

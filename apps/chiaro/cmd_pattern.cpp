@@ -1,0 +1,212 @@
+// chiaro pattern — synthesize a light pattern from a guide sketch (SPEC.md §1), or
+// re-render a saved pattern at any size.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/core/hash.h"
+#include "chiaro/core/interrupt.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/optimizer.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "cli_common.h"
+#include "commands.h"
+#include "progress.h"
+
+namespace chiaro::cli {
+
+namespace {
+
+constexpr const char* kBuiltinGuide = "builtin:ellipse";
+
+struct PatternOptions {
+  std::string guide = kBuiltinGuide;
+  std::vector<std::string> shapes{kBuiltinLeaf};
+  std::string config, size, output, mask, log, snapshots, from;
+  int mask_depth = 8;
+  int every = 10;
+  int threads = 0;
+  bool quiet = false, no_timing = false;
+  PatternParams flags;  // values of the flags below, applied only when given
+  CLI::Option *seed = nullptr, *candidates = nullptr, *time_limit = nullptr, *max_iterations = nullptr,
+              *target_z = nullptr, *size_opt = nullptr, *every_opt = nullptr;
+};
+
+void write_mask(const std::string& path, const Image& mask, int depth) {
+  write_image(path, mask, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
+}
+
+int rerender(const PatternOptions& o) {
+  if (o.mask.empty()) throw Error("--from needs --mask MASK.png|.exr to write");
+  require_writable(o.mask);
+  Pattern p = load_pattern(o.from);
+  int w = p.params.width, h = p.params.height;
+  if (!o.size.empty()) {
+    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
+    w = s.width;
+    h = s.height;
+    if (std::abs(double(w) / h - double(p.params.width) / p.params.height) > 0.01) {
+      std::fprintf(stderr, "warning: --size %s has another aspect ratio than the pattern (%dx%d): shapes keep "
+                   "their proportions, their centres stretch\n", o.size.c_str(), p.params.width, p.params.height);
+    }
+  }
+  const Image mask = render_mask(p.shapes, p.instances, PlaneFrame{w, h, p.params.shape_size});
+  write_mask(o.mask, mask, o.mask_depth);
+  if (!o.quiet) std::fprintf(stderr, "pattern: %zu instances rendered at %dx%d to %s\n", p.instances.size(), w, h, o.mask.c_str());
+  return kOk;
+}
+
+std::string csv_row(const IterationStats& s) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%d,%.6f,%.8f,%.8f,%.8f,%d,%zu\n", s.iteration, s.elapsed_s, s.z_reference, s.z_min,
+                s.z_max, s.accepted ? 1 : 0, s.instances);
+  return buf;
+}
+
+int optimize(PatternOptions& o) {
+  if (o.output.empty()) throw Error("-o PATTERN.json is required (or --from PATTERN.json to re-render)");
+  for (const std::string* path : {&o.output, &o.mask, &o.log}) {
+    if (!path->empty()) require_writable(*path);
+  }
+  if (!o.mask.empty()) {
+    // Fail now, not after the optimisation, on an extension we cannot write.
+    const std::string ext = std::filesystem::path(o.mask).extension().string();
+    if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff") {
+      throw Error("--mask '" + o.mask + "': use a .png, .exr or .tif file");
+    }
+  }
+
+  PatternParams params;
+  if (!o.config.empty()) {
+    const toml::table root = parse_config_file(o.config);
+    require_known_sections(root, o.config, {"pattern"});
+    read_pattern_params(root, o.config, params);
+  }
+  if (o.seed->count()) params.seed = o.flags.seed;
+  if (o.candidates->count()) params.candidates = o.flags.candidates;
+  if (o.time_limit->count()) params.time_limit = o.flags.time_limit;
+  if (o.max_iterations->count()) params.max_iterations = o.flags.max_iterations;
+  if (o.target_z->count()) params.target_z = o.flags.target_z;
+  if (!o.size.empty()) {
+    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
+    params.width = s.width;
+    params.height = s.height;
+  }
+  params.validate();
+  if (!o.snapshots.empty() && o.every < 1) throw Error("--every must be at least 1");
+
+  // Guide, at the rendering size.
+  GuideInfo info;
+  Image guide;
+  info.source = o.guide;
+  if (o.guide == kBuiltinGuide) {
+    if (params.height == 0) params.height = params.width;
+    info.width = info.height = 512;
+    guide = builtin_guide(params.width, params.height);
+  } else {
+    Image original = value_channel(read_image(o.guide));
+    info.width = original.width;
+    info.height = original.height;
+    info.hash = file_hash(o.guide);
+    if (params.height == 0) {
+      params.height = std::max(1, int(std::lround(double(params.width) * original.height / original.width)));
+      params.height = std::min(params.height, PatternParams::kMaxSize);
+    }
+    guide = load_guide(o.guide, params.width, params.height);
+  }
+
+  std::vector<ElementalShape> shapes;
+  for (const std::string& s : o.shapes) shapes.push_back(shape_from_source(s, params.orient == "auto"));
+
+  if (!o.snapshots.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.snapshots, ec);
+    if (!std::filesystem::is_directory(o.snapshots)) throw Error("--snapshots '" + o.snapshots + "': cannot create folder");
+    require_writable((std::filesystem::path(o.snapshots) / "snapshot.png").string());
+  }
+
+  PatternOptimizer opt(std::move(guide), std::move(shapes), params, o.threads);
+  install_interrupt_handlers();
+  std::string log = "iteration,elapsed_s,z_reference,z_min,z_max,accepted,instances\n";
+  Progress progress("pattern", params.max_iterations, o.quiet);
+  const StopReason reason = opt.run(
+      [&](const IterationStats& s) {
+        if (!o.log.empty()) log += csv_row(s);
+        if (!o.snapshots.empty() && s.iteration % o.every == 0) {
+          char name[64];
+          std::snprintf(name, sizeof name, "snapshot_%06d.png", s.iteration);
+          write_image((std::filesystem::path(o.snapshots) / name).string(), opt.reference_mask());
+        }
+        char detail[96];
+        std::snprintf(detail, sizeof detail, "z=%.4f instances=%zu", s.z_reference, s.instances);
+        progress.update(s.iteration, detail);
+      },
+      [] { return interrupt_requested(); });
+  char detail[128];
+  std::snprintf(detail, sizeof detail, "(%d iterations, z=%.4f, %zu instances, stopped by %s)", opt.iterations(),
+                opt.z(), opt.instances().size(), to_string(reason));
+  progress.finish(detail);
+
+  Pattern p;
+  p.shapes = opt.shapes();
+  p.instances = opt.instances();
+  p.params = opt.params();
+  p.guide = info;
+  p.z = opt.z();
+  p.iterations = opt.iterations();
+  p.stop_reason = to_string(reason);
+  p.elapsed_s = opt.elapsed_s();
+  save_pattern(o.output, p, !o.no_timing);
+  if (!o.mask.empty()) write_mask(o.mask, opt.reference_mask(), o.mask_depth);
+  if (!o.log.empty()) write_text_file(o.log, log);
+  if (reason == StopReason::Interrupted) {
+    std::fprintf(stderr, "pattern: interrupted; the best pattern so far was written to %s\n", o.output.c_str());
+    return kInterrupted;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+std::function<int()> register_pattern(CLI::App& app) {
+  auto o = std::make_shared<PatternOptions>();
+  CLI::App* cmd = app.add_subcommand("pattern", "Synthesize a light pattern (gobo) of shape instances from a guide sketch");
+  cmd->footer(
+      "Parameters: [pattern] in --config (see docs/parameters.md); flags override the file.\n"
+      "Exit codes: 0 ok, 2 bad input, 3 I/O error, 130 interrupted (the best pattern so far is written).");
+  const PatternParams d;
+  cmd->add_option("--guide", o->guide, "Guide image (any format; HSV value is used, white = light), or builtin:ellipse");
+  cmd->add_option("--shape", o->shapes, "Elemental shape mesh (FBX, OBJ, glTF, PLY...) or builtin:leaf; repeatable")
+      ->default_str(kBuiltinLeaf);
+  cmd->add_option("--config", o->config, "TOML parameter file ([pattern] table)");
+  o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed")->default_val(d.seed);
+  o->size_opt = cmd->add_option("--size", o->size, "Rendering size WxH (default: width 512, height from the guide's aspect)");
+  o->candidates = cmd->add_option("--candidates", o->flags.candidates, "Candidates per iteration (K)")->default_val(d.candidates);
+  o->time_limit = cmd->add_option("--time-limit", o->flags.time_limit, "Stop after S seconds; 0 = off (timing dependent!)")
+                      ->default_val(d.time_limit);
+  o->max_iterations = cmd->add_option("--max-iterations", o->flags.max_iterations, "Stop after N iterations; 0 = off")
+                          ->default_val(d.max_iterations);
+  o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off")->default_val(d.target_z);
+  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  cmd->add_option("--log", o->log, "Write one CSV row per iteration (iteration, elapsed_s, z_reference, z_min, z_max, accepted, instances)");
+  cmd->add_option("--snapshots", o->snapshots, "Write the reference pattern as PNG into this folder every --every iterations");
+  o->every_opt = cmd->add_option("--every", o->every, "Snapshot interval, iterations")->default_val(10);
+  cmd->add_option("-o,--output", o->output, "Pattern file to write (JSON)");
+  cmd->add_option("--mask", o->mask, "Also write the pattern's mask image (.png 8/16-bit, .exr float)");
+  cmd->add_option("--mask-depth", o->mask_depth, "PNG bit depth of --mask")->check(CLI::IsMember({8, 16}))->default_val(8);
+  cmd->add_option("--from", o->from, "Re-render a saved pattern (with --mask, optional --size) instead of optimising");
+  cmd->add_flag("--no-timing", o->no_timing, "Leave the elapsed time out of the pattern file (byte-identical reruns)");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  return [cmd, o]() -> int {
+    if (!cmd->parsed()) return -1;
+    return o->from.empty() ? optimize(*o) : rerender(*o);
+  };
+}
+
+}  // namespace chiaro::cli

@@ -1,0 +1,3 @@
+add_executable(pattern_bench pattern_bench.cpp)
+target_link_libraries(pattern_bench PRIVATE chiaro_pattern chiaro_core chiaro_warnings)
+set_target_properties(pattern_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,16 @@
+add_library(chiaro_core STATIC
+  src/error.cpp
+  src/image.cpp
+  src/guide.cpp
+  src/mesh.cpp
+  src/config.cpp
+  src/atomic_file.cpp
+  src/hash.cpp
+  src/thread_pool.cpp
+  src/interrupt.cpp
+)
+target_include_directories(chiaro_core PUBLIC include)
+target_link_libraries(chiaro_core
+  PUBLIC tomlplusplus::tomlplusplus Threads::Threads
+  PRIVATE chiaro_warnings OpenImageIO::OpenImageIO assimp::assimp)
+target_compile_definitions(chiaro_core PUBLIC CHIARO_VERSION="${PROJECT_VERSION}")

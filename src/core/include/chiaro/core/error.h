@@ -1,0 +1,47 @@
+// chiaro — the one project exception type.
+//
+// Conventions (whole library): the library throws chiaro::Error for every failure a user
+// can cause (bad file, bad parameter, unwritable output); the message already names the
+// file or the key. Programming errors are caught by CHIARO_CHECK, which prints both values.
+#pragma once
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace chiaro {
+
+/// What kind of failure an Error reports; the CLI maps it to an exit code.
+enum class ErrorKind {
+  Input,        ///< bad argument, parameter, or input file content (exit 2)
+  Io,           ///< an I/O failure on a path that was valid (exit 3)
+  Interrupted,  ///< the user stopped the run (exit 130)
+};
+
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& message, ErrorKind kind = ErrorKind::Input)
+      : std::runtime_error(message), kind_(kind) {}
+  ErrorKind kind() const noexcept { return kind_; }
+
+ private:
+  ErrorKind kind_;
+};
+
+[[noreturn]] void check_failed(const char* file, int line, const std::string& what);
+
+}  // namespace chiaro
+
+/// Internal invariant: `CHIARO_CHECK_OP(a, <, b)` aborts with both values printed.
+#define CHIARO_CHECK_OP(a, op, b)                                                   \
+  do {                                                                              \
+    if (!((a)op(b))) {                                                              \
+      std::ostringstream chiaro_check_os_;                                          \
+      chiaro_check_os_ << #a " " #op " " #b " failed: " << (a) << " vs " << (b);    \
+      ::chiaro::check_failed(__FILE__, __LINE__, chiaro_check_os_.str());           \
+    }                                                                               \
+  } while (0)
+#define CHIARO_CHECK(cond)                                                   \
+  do {                                                                       \
+    if (!(cond)) ::chiaro::check_failed(__FILE__, __LINE__, #cond " failed"); \
+  } while (0)

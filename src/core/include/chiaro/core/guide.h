@@ -1,0 +1,27 @@
+// chiaro — the guide image: what the artist wants bright (1) and dark (0).
+//
+// Any input image is reduced to its HSV value V = max(R, G, B) of the colour channels
+// (alpha, and any channel past the third, is ignored; a 1- or 2-channel image is grey +
+// alpha). Values are clamped to [0,1] (an EXR may hold more). The guide is then
+// resampled with filtering to the rendering size.
+#pragma once
+
+#include <string>
+
+#include "chiaro/core/image.h"
+
+namespace chiaro {
+
+/// HSV value of every pixel, as a 1-channel image in [0,1].
+Image value_channel(const Image& image);
+
+/// Reads `path`, reduces it to V and resamples it to width x height (when they are > 0;
+/// otherwise keeps the file's size). Throws chiaro::Error naming the path.
+Image load_guide(const std::string& path, int width = 0, int height = 0);
+
+/// The built-in guide sketch, after the seed's Lucy sketch: a bright ellipse (the lit
+/// statue) and two small bright gaps, in shadow, with a soft anti-aliased edge.
+/// Resolution independent: the same sketch at any size.
+Image builtin_guide(int width, int height);
+
+}  // namespace chiaro

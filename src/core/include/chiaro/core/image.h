@@ -1,0 +1,49 @@
+// chiaro — images in memory and on disk (through OpenImageIO).
+//
+// Conventions: origin at the top-left pixel, x to the right, y down; pixels are stored
+// row-major, channels interleaved, as 32-bit floats. Values are whatever the file holds
+// after OpenImageIO's conversion to float: 8/16-bit files map to [0,1] without any
+// colour-space conversion; EXR values are linear and may exceed 1.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace chiaro {
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  std::vector<float> pixels;  ///< width * height * channels values
+
+  Image() = default;
+  Image(int w, int h, int c, float fill = 0.0f)
+      : width(w), height(h), channels(c), pixels(std::size_t(w) * h * c, fill) {}
+
+  bool empty() const { return pixels.empty(); }
+  float& at(int x, int y, int c = 0) { return pixels[(std::size_t(y) * width + x) * channels + c]; }
+  float at(int x, int y, int c = 0) const {
+    return pixels[(std::size_t(y) * width + x) * channels + c];
+  }
+};
+
+/// Reads any image OpenImageIO can read (PNG, JPEG, TIFF, OpenEXR, ...). Throws
+/// chiaro::Error naming the path if the file is missing, unreadable, corrupt or empty.
+Image read_image(const std::string& path);
+
+/// Output encoding for write_image.
+enum class PixelDepth { Auto, UInt8, UInt16, Float };
+
+/// Writes an image; the format follows the extension (.png, .exr, .tif, .jpg). PNG is
+/// 8-bit unless `depth` is UInt16; EXR is always float (half is not used). Values are
+/// clamped to [0,1] for integer formats. The write is atomic: a temporary file in the
+/// same folder is renamed over `path`, so a failure never leaves a partial file.
+void write_image(const std::string& path, const Image& image, PixelDepth depth = PixelDepth::Auto);
+
+/// Resamples with a filter (OpenImageIO's resize, a Blackman–Harris filter sized to the
+/// scale factor, i.e. properly low-passed when minifying).
+Image resize_image(const Image& image, int width, int height);
+
+}  // namespace chiaro

@@ -1,0 +1,91 @@
+#include "chiaro/core/image.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/error.h"
+
+namespace chiaro {
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+}  // namespace
+
+Image read_image(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error("cannot read image '" + path + "': no such file");
+  if (std::filesystem::is_directory(path, ec)) throw Error("cannot read image '" + path + "': is a directory");
+  if (std::filesystem::file_size(path, ec) == 0) throw Error("cannot read image '" + path + "': file is empty");
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    std::string why = OIIO::geterror();
+    throw Error("cannot read image '" + path + "': " + (why.empty() ? "unknown format" : why));
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
+    throw Error("cannot read image '" + path + "': zero-size image");
+  }
+  Image img(spec.width, spec.height, spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
+    throw Error("cannot read image '" + path + "': " + in->geterror());
+  }
+  in->close();
+  return img;
+}
+
+void write_image(const std::string& path, const Image& image, PixelDepth depth) {
+  if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
+  const std::string ext = lower_extension(path);
+  OIIO::TypeDesc type = OIIO::TypeDesc::UINT8;
+  if (ext == ".exr") {
+    type = OIIO::TypeDesc::FLOAT;
+  } else if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
+    type = depth == PixelDepth::UInt16 ? OIIO::TypeDesc::UINT16
+           : depth == PixelDepth::Float && ext != ".png" ? OIIO::TypeDesc::FLOAT
+                                                          : OIIO::TypeDesc::UINT8;
+  } else if (ext == ".jpg" || ext == ".jpeg") {
+    type = OIIO::TypeDesc::UINT8;
+  } else {
+    throw Error("cannot write image '" + path + "': unsupported extension '" + ext +
+                "' (use .png, .exr, .tif or .jpg)");
+  }
+  write_atomically(path, [&](const std::string& tmp) {
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw Error("cannot write image '" + path + "': " + OIIO::geterror(), ErrorKind::Io);
+    OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+    if (type == OIIO::TypeDesc::FLOAT) spec.attribute("compression", "zip");
+    if (!out->open(tmp, spec)) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
+    // Integer formats: OpenImageIO clamps float -> int conversion to [0,1].
+    if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data())) {
+      throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
+    }
+    if (!out->close()) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
+  });
+}
+
+Image resize_image(const Image& image, int width, int height) {
+  if (image.width == width && image.height == height) return image;
+  OIIO::ImageSpec src_spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageBuf src(src_spec, const_cast<float*>(image.pixels.data()));
+  OIIO::ImageSpec dst_spec(width, height, image.channels, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageBuf dst(dst_spec);
+  if (!OIIO::ImageBufAlgo::resize(dst, src, "blackman-harris", 0.0f, OIIO::ROI(), 1)) {
+    throw Error("image resize failed: " + dst.geterror());
+  }
+  Image out(width, height, image.channels);
+  dst.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, out.pixels.data());
+  return out;
+}
+
+}  // namespace chiaro

@@ -1,0 +1,133 @@
+// chiaro pattern — the stochastic optimisation of a shape pattern against a guide (SPEC.md §1).
+//
+// Goal z = sum |V(I) - V(I')| / N. Difference image R = D(I) - D(I') with D = 1 - V, so
+// R > 0 where the guide wants shadow the pattern lacks. Difference index of a cell
+// g = sum_cell R / N_cell. Evaluation lattice: a fixed tiling by cells of side `cell`
+// (clipped at the image border); instance cells: one centred on each instance.
+//
+// Each iteration: cells and g are computed once for the reference solution (and reused
+// while iterations are rejected); K candidates are made from it with independent random
+// streams (seed, iteration, k) and evaluated in parallel; the best replaces the
+// reference only if its z is lower. The guide is quantised to 16 bits, so every z is an
+// exact integer sum: the result is the same bytes for any thread count.
+//
+// Speed: a candidate is evaluated incrementally. Only the instances it changes are
+// rasterized (removed and re-added into a per-thread copy of the reference coverage), and
+// z is updated from the 16x16 tiles they touched.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "chiaro/core/image.h"
+#include "chiaro/core/thread_pool.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/params.h"
+#include "chiaro/pattern/shape.h"
+
+namespace chiaro {
+
+class Rng;
+
+/// One iteration's figures (the data of the seed's Figure 3.10).
+struct IterationStats {
+  int iteration = 0;       ///< 1-based
+  double elapsed_s = 0.0;  ///< since the optimisation started
+  double z_reference = 0;  ///< z of the reference after this iteration
+  double z_min = 0, z_max = 0;  ///< lowest and highest z among the K candidates
+  bool accepted = false;   ///< the best candidate became the reference
+  std::size_t instances = 0;    ///< instances in the reference after this iteration
+};
+
+enum class StopReason { None, TargetZ, TimeLimit, MaxIterations, Interrupted };
+const char* to_string(StopReason r);
+
+/// A rectangle of pixels [x0, x1) x [y0, y1).
+struct EvaluationCell {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  int pixels() const { return (x1 - x0) * (y1 - y0); }
+};
+
+class PatternOptimizer {
+ public:
+  /// `guide`: 1 channel, already at the rendering size (params.width x params.height
+  /// must match it). `threads`: 0 = all cores. Throws chiaro::Error on invalid params.
+  PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, int threads = 0);
+  ~PatternOptimizer();
+
+  /// Runs one iteration.
+  IterationStats step();
+
+  /// Iterates until a stop criterion holds (target z, time limit, iteration limit, or
+  /// `should_stop()` returning true, polled between iterations). `on_iteration` is called
+  /// after every iteration. The reference is always complete: interrupting loses nothing.
+  StopReason run(const std::function<void(const IterationStats&)>& on_iteration = {},
+                 const std::function<bool()>& should_stop = {});
+
+  const std::vector<ShapeInstance>& instances() const { return reference_; }
+  const std::vector<ElementalShape>& shapes() const { return shapes_; }
+  const PatternParams& params() const { return params_; }
+  double z() const;
+  int iterations() const { return iteration_; }
+  double elapsed_s() const;
+  PlaneFrame frame() const { return frame_; }
+  int threads() const { return pool_.size(); }
+
+  /// The current reference rendered at the optimisation size (0 = shadow, 1 = light).
+  Image reference_mask() const;
+
+  // --- exposed for tests -------------------------------------------------------------
+  const std::vector<EvaluationCell>& lattice() const { return lattice_; }
+  /// Difference index of the lattice cells / instance cells of the current reference
+  /// (computed on demand, cached until the reference changes).
+  const std::vector<double>& lattice_g();
+  const std::vector<double>& instance_g();
+  EvaluationCell instance_cell(const ShapeInstance& inst) const;
+  /// How many times the cells and g have been (re)computed.
+  int cell_computations() const { return cell_computations_; }
+  /// z computed from scratch by re-rendering the reference (for checking the incremental sums).
+  double z_from_scratch() const;
+
+ private:
+  struct Candidate;
+  struct Worker;
+
+  void compute_cells();
+  void make_candidate(std::size_t k, Candidate& c) const;
+  void evaluate_candidate(Candidate& c, Worker& w) const;
+  void accept(const Candidate& c);
+  ShapeInstance random_instance(Rng& rng, double px0, double py0, double px1, double py1) const;
+  void perturb(Rng& rng, ShapeInstance& s) const;
+  std::uint64_t tile_cost(const std::uint16_t* counts, std::uint32_t tile) const;
+  double g_of(const EvaluationCell& cell) const;
+
+  PatternParams params_;
+  std::vector<ElementalShape> shapes_;
+  PlaneFrame frame_;
+  int width_, height_;
+  std::vector<std::uint16_t> guide_q_;         ///< V quantised to [0, 65535]
+  std::vector<std::int64_t> sat_shadow_;       ///< summed-area table of D(I) (quantised), (W+1)(H+1)
+  std::vector<std::int32_t> sat_cover_;        ///< summed-area table of the reference's coverage
+  std::vector<EvaluationCell> lattice_;
+  std::vector<double> lattice_g_, instance_g_;
+  bool cells_valid_ = false;
+  int cell_computations_ = 0;
+
+  std::vector<ShapeInstance> reference_;
+  std::vector<InstanceCoverage> reference_cov_;  ///< coverage of each reference instance
+  std::vector<std::uint16_t> counts_;          ///< reference coverage counts
+  std::vector<std::uint32_t> tile_cost_;       ///< reference cost per tile
+  std::uint64_t cost_ = 0;                     ///< reference total cost (z * N * 65535)
+  TileSet tiles_;
+
+  int iteration_ = 0;
+  std::int64_t start_ns_ = -1;
+  mutable ThreadPool pool_;
+  std::vector<std::unique_ptr<Candidate>> candidates_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::vector<float> scratch_;
+};
+
+}  // namespace chiaro

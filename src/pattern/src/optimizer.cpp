@@ -1,0 +1,394 @@
+#include "chiaro/pattern/optimizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/rng.h"
+
+namespace chiaro {
+
+namespace {
+
+constexpr std::uint32_t kOne = 65535;  // quantised V = 1
+constexpr int kTile = 16;
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Rng stream for the initial pattern; candidates use streams (iteration >= 1, k).
+constexpr std::uint64_t kInitialStream = 0;
+
+}  // namespace
+
+const char* to_string(StopReason r) {
+  switch (r) {
+    case StopReason::None: return "none";
+    case StopReason::TargetZ: return "target_z";
+    case StopReason::TimeLimit: return "time_limit";
+    case StopReason::MaxIterations: return "max_iterations";
+    case StopReason::Interrupted: return "interrupted";
+  }
+  return "none";
+}
+
+/// A candidate is stored as its changes to the reference, in reference order.
+struct PatternOptimizer::Candidate {
+  std::vector<std::uint32_t> deleted;                           ///< ascending reference indices
+  std::vector<std::pair<std::uint32_t, ShapeInstance>> modified;  ///< ascending reference indices
+  std::vector<ShapeInstance> created;
+  std::uint64_t cost = 0;
+  void clear() {
+    deleted.clear();
+    modified.clear();
+    created.clear();
+  }
+};
+
+/// Per-thread scratch: a copy of the reference coverage, kept equal to it between candidates.
+struct PatternOptimizer::Worker {
+  std::vector<std::uint16_t> counts;
+  TileSet dirty;
+  std::vector<float> scratch;
+};
+
+PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, int threads)
+    : params_(std::move(params)), shapes_(std::move(shapes)), pool_(threads) {
+  params_.validate();
+  if (shapes_.empty()) throw Error("pattern: no elemental shape given");
+  if (guide.channels != 1 || guide.empty()) throw Error("pattern: the guide must be a non-empty 1-channel image");
+  width_ = guide.width;
+  height_ = guide.height;
+  params_.width = width_;
+  params_.height = height_;
+  frame_ = PlaneFrame{width_, height_, params_.shape_size};
+  const std::size_t n = std::size_t(width_) * height_;
+
+  guide_q_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
+  }
+  // Summed-area table of the guide's shadow amount D(I) = 1 - V.
+  const int sw = width_ + 1;
+  sat_shadow_.assign(std::size_t(sw) * (height_ + 1), 0);
+  for (int y = 0; y < height_; ++y) {
+    std::int64_t row = 0;
+    for (int x = 0; x < width_; ++x) {
+      row += kOne - guide_q_[std::size_t(y) * width_ + x];
+      sat_shadow_[std::size_t(y + 1) * sw + x + 1] = sat_shadow_[std::size_t(y) * sw + x + 1] + row;
+    }
+  }
+  for (int y = 0; y < height_; y += params_.cell) {
+    for (int x = 0; x < width_; x += params_.cell) {
+      lattice_.push_back({x, y, std::min(x + params_.cell, width_), std::min(y + params_.cell, height_)});
+    }
+  }
+
+  // The initial pattern.
+  Rng rng(params_.seed, kInitialStream, 0);
+  for (int i = 0; i < params_.initial_instances; ++i) {
+    reference_.push_back(random_instance(rng, 0.0, 0.0, width_, height_));
+  }
+  counts_.assign(n, 0);
+  reference_cov_.resize(reference_.size());
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
+    record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, reference_cov_[i], scratch_);
+    apply_coverage(reference_cov_[i], +1, counts_.data(), width_, nullptr);
+  }
+  tiles_ = TileSet(width_, height_, kTile);
+  tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
+  cost_ = 0;
+  for (std::uint32_t t = 0; t < tile_cost_.size(); ++t) {
+    tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), t));
+    cost_ += tile_cost_[t];
+  }
+
+  for (int w = 0; w < pool_.size(); ++w) {
+    auto worker = std::make_unique<Worker>();
+    worker->counts = counts_;
+    worker->dirty = TileSet(width_, height_, kTile);
+    workers_.push_back(std::move(worker));
+  }
+  for (int k = 0; k < params_.candidates; ++k) candidates_.push_back(std::make_unique<Candidate>());
+}
+
+PatternOptimizer::~PatternOptimizer() = default;
+
+double PatternOptimizer::z() const { return double(cost_) / (double(kOne) * double(width_) * double(height_)); }
+
+double PatternOptimizer::elapsed_s() const { return start_ns_ < 0 ? 0.0 : double(now_ns() - start_ns_) * 1e-9; }
+
+std::uint64_t PatternOptimizer::tile_cost(const std::uint16_t* counts, std::uint32_t tile) const {
+  const int tx = int(tile % std::uint32_t(tiles_.tiles_x())), ty = int(tile / std::uint32_t(tiles_.tiles_x()));
+  const int x0 = tx * kTile, x1 = std::min(x0 + kTile, width_);
+  const int y0 = ty * kTile, y1 = std::min(y0 + kTile, height_);
+  std::uint32_t cost = 0;
+  for (int y = y0; y < y1; ++y) {
+    const std::uint16_t* c = counts + std::size_t(y) * width_;
+    const std::uint16_t* g = guide_q_.data() + std::size_t(y) * width_;
+    for (int x = x0; x < x1; ++x) {
+      // Covered: V' = 0, |V - 0| = V. Uncovered: V' = 1, |V - 1| = 1 - V.
+      const std::uint32_t v = g[x];
+      cost += c[x] ? v : kOne - v;
+    }
+  }
+  return cost;
+}
+
+EvaluationCell PatternOptimizer::instance_cell(const ShapeInstance& inst) const {
+  const int cx = int(std::lround(inst.x * width_ - 0.5 * params_.cell));
+  const int cy = int(std::lround(inst.y * height_ - 0.5 * params_.cell));
+  EvaluationCell c{std::max(0, cx), std::max(0, cy), std::min(width_, cx + params_.cell),
+                   std::min(height_, cy + params_.cell)};
+  if (c.x1 <= c.x0 || c.y1 <= c.y0) c = {};  // centre pushed outside (cannot happen: centres are clamped)
+  return c;
+}
+
+double PatternOptimizer::g_of(const EvaluationCell& c) const {
+  const int n = c.pixels();
+  if (n <= 0) return 0.0;
+  const std::size_t sw = std::size_t(width_) + 1;
+  auto sum = [&](const auto& sat) {
+    return std::int64_t(sat[c.y1 * sw + c.x1]) - std::int64_t(sat[c.y0 * sw + c.x1]) -
+           std::int64_t(sat[c.y1 * sw + c.x0]) + std::int64_t(sat[c.y0 * sw + c.x0]);
+  };
+  const std::int64_t shadow = sum(sat_shadow_);                       // sum D(I), quantised
+  const std::int64_t cover = sum(sat_cover_) * std::int64_t(kOne);    // sum D(I'), quantised
+  return double(shadow - cover) / (double(kOne) * n);
+}
+
+void PatternOptimizer::compute_cells() {
+  const int sw = width_ + 1;
+  sat_cover_.assign(std::size_t(sw) * (height_ + 1), 0);
+  for (int y = 0; y < height_; ++y) {
+    std::int32_t row = 0;
+    for (int x = 0; x < width_; ++x) {
+      row += counts_[std::size_t(y) * width_ + x] ? 1 : 0;
+      sat_cover_[std::size_t(y + 1) * sw + x + 1] = sat_cover_[std::size_t(y) * sw + x + 1] + row;
+    }
+  }
+  lattice_g_.resize(lattice_.size());
+  for (std::size_t i = 0; i < lattice_.size(); ++i) lattice_g_[i] = g_of(lattice_[i]);
+  instance_g_.resize(reference_.size());
+  for (std::size_t i = 0; i < reference_.size(); ++i) instance_g_[i] = g_of(instance_cell(reference_[i]));
+  cells_valid_ = true;
+  ++cell_computations_;
+}
+
+const std::vector<double>& PatternOptimizer::lattice_g() {
+  if (!cells_valid_) compute_cells();
+  return lattice_g_;
+}
+
+const std::vector<double>& PatternOptimizer::instance_g() {
+  if (!cells_valid_) compute_cells();
+  return instance_g_;
+}
+
+ShapeInstance PatternOptimizer::random_instance(Rng& rng, double px0, double py0, double px1, double py1) const {
+  ShapeInstance s;
+  s.shape = shapes_.size() > 1 ? std::uint32_t(rng.uniform_int(shapes_.size())) : 0;
+  s.x = rng.uniform(px0, px1) / width_;
+  s.y = rng.uniform(py0, py1) / height_;
+  s.rot_z = rng.uniform(-180.0, 180.0);
+  s.rot_x = rng.uniform(-params_.tilt_max, params_.tilt_max);
+  s.rot_y = rng.uniform(-params_.tilt_max, params_.tilt_max);
+  s.scale = rng.uniform(params_.scale_min, params_.scale_max);
+  return s;
+}
+
+void PatternOptimizer::perturb(Rng& rng, ShapeInstance& s) const {
+  const double t = params_.perturb_translate;
+  s.x = std::clamp(s.x + t * rng.normal(), 0.0, 1.0);
+  s.y = std::clamp(s.y + t * double(width_) / height_ * rng.normal(), 0.0, 1.0);
+  s.rot_z += params_.perturb_rotate * rng.normal();
+  s.rot_z -= 360.0 * std::floor((s.rot_z + 180.0) / 360.0);  // back into [-180, 180)
+  s.rot_x = std::clamp(s.rot_x + params_.perturb_tilt * rng.normal(), -params_.tilt_max, params_.tilt_max);
+  s.rot_y = std::clamp(s.rot_y + params_.perturb_tilt * rng.normal(), -params_.tilt_max, params_.tilt_max);
+}
+
+void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
+  c.clear();
+  Rng rng(params_.seed, std::uint64_t(iteration_) + 1, k);
+  const PatternParams& p = params_;
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
+    const double g = instance_g_[i];
+    if (g < p.lambda_delete) {
+      const double p_del = (g - p.lambda_delete) / (-1.0 - p.lambda_delete);
+      if (rng.uniform() < p_del) {
+        c.deleted.push_back(std::uint32_t(i));
+        continue;
+      }
+    }
+    ShapeInstance s = reference_[i];
+    bool changed = false;
+    if (g < p.lambda_reduce) {
+      s.scale = std::max(p.scale_min, s.scale - p.scale_step * rng.uniform());
+      changed = true;
+    } else if (g > p.lambda_increase) {
+      s.scale = std::min(p.scale_max, s.scale + p.scale_step * rng.uniform());
+      changed = true;
+    }
+    if (p.perturb_fraction > 0.0 && (p.perturb_fraction >= 1.0 || rng.uniform() < p.perturb_fraction)) {
+      perturb(rng, s);
+      changed = true;
+    }
+    if (changed) c.modified.emplace_back(std::uint32_t(i), s);
+  }
+  for (std::size_t j = 0; j < lattice_.size(); ++j) {
+    const double g = lattice_g_[j];
+    if (g > p.lambda_create) {
+      const double p_cre = (g - p.lambda_create) / (1.0 - p.lambda_create);
+      if (rng.uniform() < p_cre) {
+        const EvaluationCell& cell = lattice_[j];
+        c.created.push_back(random_instance(rng, cell.x0, cell.y0, cell.x1, cell.y1));
+      }
+    }
+  }
+}
+
+void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
+  std::uint16_t* counts = w.counts.data();
+  for (std::uint32_t i : c.deleted) apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+  for (const auto& [i, s] : c.modified) {
+    apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+  }
+  for (const ShapeInstance& s : c.created) {
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+  }
+  std::int64_t delta = 0;
+  for (std::uint32_t t : w.dirty.tiles()) {
+    delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+    // Restore the tile from the reference, so the worker's copy equals it again.
+    const int tx = int(t % std::uint32_t(tiles_.tiles_x())), ty = int(t / std::uint32_t(tiles_.tiles_x()));
+    const int x0 = tx * kTile, x1 = std::min(x0 + kTile, width_);
+    const int y0 = ty * kTile, y1 = std::min(y0 + kTile, height_);
+    for (int y = y0; y < y1; ++y) {
+      const std::size_t o = std::size_t(y) * width_;
+      std::copy(counts_.begin() + std::ptrdiff_t(o + x0), counts_.begin() + std::ptrdiff_t(o + x1), counts + o + x0);
+    }
+  }
+  w.dirty.clear();
+  c.cost = std::uint64_t(std::int64_t(cost_) + delta);
+}
+
+void PatternOptimizer::accept(const Candidate& c) {
+  std::uint16_t* counts = counts_.data();
+  tiles_.clear();
+  // The new reference: survivors in order (modified in place), then the created ones;
+  // each with its coverage (kept for survivors, recorded for new placements).
+  std::vector<ShapeInstance> next;
+  std::vector<InstanceCoverage> next_cov;
+  const std::size_t size = reference_.size() - c.deleted.size() + c.created.size();
+  next.reserve(size);
+  next_cov.reserve(size);
+  std::size_t d = 0, m = 0;
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
+    if (d < c.deleted.size() && c.deleted[d] == i) {
+      ++d;
+      apply_coverage(reference_cov_[i], -1, counts, width_, &tiles_);
+      continue;
+    }
+    if (m < c.modified.size() && c.modified[m].first == i) {
+      const ShapeInstance& s = c.modified[m++].second;
+      apply_coverage(reference_cov_[i], -1, counts, width_, &tiles_);
+      next.push_back(s);
+      next_cov.emplace_back();
+      record_coverage(shapes_[s.shape], s, frame_, next_cov.back(), scratch_);
+      apply_coverage(next_cov.back(), +1, counts, width_, &tiles_);
+    } else {
+      next.push_back(reference_[i]);
+      next_cov.push_back(std::move(reference_cov_[i]));
+    }
+  }
+  for (const ShapeInstance& s : c.created) {
+    next.push_back(s);
+    next_cov.emplace_back();
+    record_coverage(shapes_[s.shape], s, frame_, next_cov.back(), scratch_);
+    apply_coverage(next_cov.back(), +1, counts, width_, &tiles_);
+  }
+  // (Counts are added modulo 2^16, so the order of removals and additions does not matter.)
+  for (std::uint32_t t : tiles_.tiles()) {
+    const auto cost = std::uint32_t(tile_cost(counts, t));
+    cost_ = cost_ - tile_cost_[t] + cost;
+    tile_cost_[t] = cost;
+    const int tx = int(t % std::uint32_t(tiles_.tiles_x())), ty = int(t / std::uint32_t(tiles_.tiles_x()));
+    const int x0 = tx * kTile, x1 = std::min(x0 + kTile, width_);
+    const int y0 = ty * kTile, y1 = std::min(y0 + kTile, height_);
+    for (auto& w : workers_) {
+      for (int y = y0; y < y1; ++y) {
+        const std::size_t o = std::size_t(y) * width_;
+        std::copy(counts + o + x0, counts + o + x1, w->counts.data() + o + x0);
+      }
+    }
+  }
+  CHIARO_CHECK_OP(cost_, ==, c.cost);
+  reference_ = std::move(next);
+  reference_cov_ = std::move(next_cov);
+  cells_valid_ = false;
+}
+
+IterationStats PatternOptimizer::step() {
+  if (start_ns_ < 0) start_ns_ = now_ns();
+  if (!cells_valid_) compute_cells();
+  const std::size_t k = candidates_.size();
+  pool_.parallel_for(k, [&](std::size_t i, int worker) {
+    make_candidate(i, *candidates_[i]);
+    evaluate_candidate(*candidates_[i], *workers_[std::size_t(worker)]);
+  });
+  std::size_t best = 0;
+  std::uint64_t lo = std::numeric_limits<std::uint64_t>::max(), hi = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const std::uint64_t c = candidates_[i]->cost;
+    if (c < lo) {
+      lo = c;
+      best = i;
+    }
+    hi = std::max(hi, c);
+  }
+  const double norm = double(kOne) * double(width_) * double(height_);
+  IterationStats stats;
+  stats.z_min = double(lo) / norm;
+  stats.z_max = double(hi) / norm;
+  stats.accepted = lo < cost_;
+  if (stats.accepted) accept(*candidates_[best]);
+  ++iteration_;
+  stats.iteration = iteration_;
+  stats.z_reference = z();
+  stats.instances = reference_.size();
+  stats.elapsed_s = elapsed_s();
+  return stats;
+}
+
+StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)>& on_iteration,
+                                 const std::function<bool()>& should_stop) {
+  if (start_ns_ < 0) start_ns_ = now_ns();
+  for (;;) {
+    if (params_.target_z > 0.0 && z() < params_.target_z) return StopReason::TargetZ;
+    if (params_.max_iterations > 0 && iteration_ >= params_.max_iterations) return StopReason::MaxIterations;
+    if (params_.time_limit > 0.0 && elapsed_s() >= params_.time_limit) return StopReason::TimeLimit;
+    if (should_stop && should_stop()) return StopReason::Interrupted;
+    const IterationStats stats = step();
+    if (on_iteration) on_iteration(stats);
+  }
+}
+
+Image PatternOptimizer::reference_mask() const {
+  Image mask(width_, height_, 1);
+  for (std::size_t i = 0; i < counts_.size(); ++i) mask.pixels[i] = counts_[i] ? 0.0f : 1.0f;
+  return mask;
+}
+
+double PatternOptimizer::z_from_scratch() const {
+  const auto counts = render_counts(shapes_, reference_, frame_);
+  std::uint64_t cost = 0;
+  for (std::size_t i = 0; i < counts.size(); ++i) cost += counts[i] ? guide_q_[i] : kOne - guide_q_[i];
+  return double(cost) / (double(kOne) * double(width_) * double(height_));
+}
+
+}  // namespace chiaro

@@ -1,0 +1,135 @@
+#include "chiaro/pattern/params.h"
+
+#include <set>
+#include <sstream>
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+
+namespace chiaro {
+
+namespace {
+
+// One table of every parameter: name, member, range. Shared by TOML, JSON and validation.
+template <class Visitor>
+void visit_params(PatternParams& p, Visitor&& v) {
+  v("width", p.width, 1, PatternParams::kMaxSize);
+  v("height", p.height, 0, PatternParams::kMaxSize);
+  v("seed", p.seed);
+  v("cell", p.cell, 2, 512);
+  v("lambda_create", p.lambda_create, 0.0, 1.0);
+  v("lambda_increase", p.lambda_increase, 0.0, 1.0);
+  v("lambda_reduce", p.lambda_reduce, -1.0, 0.0);
+  v("lambda_delete", p.lambda_delete, -1.0, 0.0);
+  v("candidates", p.candidates, 1, 1024);
+  v("shape_size", p.shape_size, 1e-4, 1.0);
+  v("scale_min", p.scale_min, 1e-3, 100.0);
+  v("scale_max", p.scale_max, 1e-3, 100.0);
+  v("scale_step", p.scale_step, 0.0, 10.0);
+  v("tilt_max", p.tilt_max, 0.0, 90.0);
+  v("orient", p.orient);
+  v("perturb_fraction", p.perturb_fraction, 0.0, 1.0);
+  v("perturb_translate", p.perturb_translate, 0.0, 1.0);
+  v("perturb_rotate", p.perturb_rotate, 0.0, 180.0);
+  v("perturb_tilt", p.perturb_tilt, 0.0, 90.0);
+  v("initial_instances", p.initial_instances, 0, 1000000);
+  v("target_z", p.target_z, 0.0, 1.0);
+  v("time_limit", p.time_limit, 0.0, 1e6);
+  v("max_iterations", p.max_iterations, 0, 1000000000);
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void range_check(const char* key, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi)) {
+    throw Error(std::string("pattern.") + key + " = " + num(v) + " is out of range [" + num(lo) + ", " + num(hi) + "]");
+  }
+}
+
+}  // namespace
+
+void PatternParams::validate() const {
+  PatternParams copy = *this;
+  struct {
+    void operator()(const char* k, int& v, int lo, int hi) const { range_check(k, v, lo, hi); }
+    void operator()(const char* k, double& v, double lo, double hi) const { range_check(k, v, lo, hi); }
+    void operator()(const char*, std::uint64_t&) const {}
+    void operator()(const char* k, std::string& v) const {
+      if (v != "auto" && v != "none") throw Error(std::string("pattern.") + k + " = \"" + v + "\" is not one of: auto, none");
+    }
+  } check;
+  visit_params(copy, check);
+  if (!(-1.0 < lambda_delete && lambda_delete <= lambda_reduce && lambda_reduce <= 0.0 && 0.0 <= lambda_increase &&
+        lambda_increase <= lambda_create && lambda_create < 1.0)) {
+    throw Error("pattern thresholds must satisfy -1 < lambda_delete <= lambda_reduce <= 0 <= lambda_increase <= "
+                "lambda_create < 1; got lambda_delete = " + num(lambda_delete) + ", lambda_reduce = " +
+                num(lambda_reduce) + ", lambda_increase = " + num(lambda_increase) +
+                ", lambda_create = " + num(lambda_create));
+  }
+  if (scale_min > scale_max) {
+    throw Error("pattern.scale_min = " + num(scale_min) + " must not exceed pattern.scale_max = " + num(scale_max));
+  }
+}
+
+void read_pattern_params(const toml::table& root, const std::string& file, PatternParams& params) {
+  ConfigSection section(root["pattern"].as_table(), "pattern", file);
+  struct {
+    ConfigSection& s;
+    void operator()(const char* k, int& v, int lo, int hi) const { s.read(k, v, lo, hi); }
+    void operator()(const char* k, double& v, double lo, double hi) const { s.read(k, v, lo, hi); }
+    void operator()(const char* k, std::uint64_t& v) const { s.read(k, v); }
+    void operator()(const char* k, std::string& v) const { s.read(k, v, {"auto", "none"}); }
+  } reader{section};
+  visit_params(params, reader);
+  section.finish();
+  try {
+    params.validate();
+  } catch (const Error& e) {
+    throw Error(file + ": " + e.what());
+  }
+}
+
+void to_json(nlohmann::json& j, const PatternParams& p) {
+  j = nlohmann::json::object();
+  PatternParams copy = p;
+  struct {
+    nlohmann::json& j;
+    void operator()(const char* k, int& v, int, int) const { j[k] = v; }
+    void operator()(const char* k, double& v, double, double) const { j[k] = v; }
+    void operator()(const char* k, std::uint64_t& v) const { j[k] = v; }
+    void operator()(const char* k, std::string& v) const { j[k] = v; }
+  } writer{j};
+  visit_params(copy, writer);
+}
+
+void from_json(const nlohmann::json& j, PatternParams& p) {
+  if (!j.is_object()) throw Error("pattern parameters must be an object");
+  std::set<std::string> known;
+  auto get = [&](const char* k, auto& v) {
+    known.insert(k);
+    if (!j.contains(k)) return;
+    try {
+      v = j.at(k).get<std::remove_reference_t<decltype(v)>>();
+    } catch (const nlohmann::json::exception&) {
+      throw Error(std::string("parameters.") + k + ": wrong type");
+    }
+  };
+  struct Reader {
+    decltype(get)& g;
+    void operator()(const char* k, int& v, int, int) const { g(k, v); }
+    void operator()(const char* k, double& v, double, double) const { g(k, v); }
+    void operator()(const char* k, std::uint64_t& v) const { g(k, v); }
+    void operator()(const char* k, std::string& v) const { g(k, v); }
+  } reader{get};
+  visit_params(p, reader);
+  for (const auto& [k, v] : j.items()) {
+    if (!known.count(k)) throw Error("parameters." + k + ": unknown key");
+  }
+  p.validate();
+}
+
+}  // namespace chiaro

@@ -1,0 +1,173 @@
+#include "chiaro/pattern/shape.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/hash.h"
+
+namespace chiaro {
+
+namespace {
+
+using Mat3 = std::array<std::array<double, 3>, 3>;
+
+// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations.
+// Returns eigenvalues; columns of `vectors` are the eigenvectors.
+std::array<double, 3> symmetric_eigen(Mat3 a, Mat3& vectors) {
+  vectors = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    if (off < 1e-30) break;
+    for (int p = 0; p < 2; ++p) {
+      for (int q = p + 1; q < 3; ++q) {
+        if (std::abs(a[p][q]) < 1e-300) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        for (int k = 0; k < 3; ++k) {  // A <- A J
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {  // A <- J^T A
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double vkp = vectors[k][p], vkq = vectors[k][q];
+          vectors[k][p] = c * vkp - s * vkq;
+          vectors[k][q] = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  return {a[0][0], a[1][1], a[2][2]};
+}
+
+// Rotation taking the mesh's principal axes to (x: middle, y: longest, z: flattest),
+// from the area-weighted covariance of its triangles' centroids.
+Mat3 principal_frame(const TriangleMesh& mesh) {
+  double total = 0.0;
+  std::array<double, 3> mean{0, 0, 0};
+  std::vector<std::pair<std::array<double, 3>, double>> samples;
+  samples.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    const Vec3f &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+    const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+    const double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2], cz = u[0] * v[1] - u[1] * v[0];
+    const double area = 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
+    std::array<double, 3> centroid;
+    for (int k = 0; k < 3; ++k) centroid[k] = (double(a[k]) + b[k] + c[k]) / 3.0;
+    samples.push_back({centroid, area});
+    total += area;
+    for (int k = 0; k < 3; ++k) mean[k] += area * centroid[k];
+  }
+  for (double& m : mean) m /= total;
+  Mat3 cov{};
+  for (const auto& [p, w] : samples) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) cov[r][c] += w * (p[r] - mean[r]) * (p[c] - mean[c]);
+  }
+  Mat3 vec;
+  const auto val = symmetric_eigen(cov, vec);
+  std::array<int, 3> order{0, 1, 2};  // ascending eigenvalue: flattest first
+  std::sort(order.begin(), order.end(), [&](int i, int j) { return val[i] < val[j]; });
+  const int z = order[0], x = order[1], y = order[2];
+  Mat3 rot;  // rows are the new axes
+  for (int k = 0; k < 3; ++k) {
+    rot[0][k] = vec[k][x];
+    rot[1][k] = vec[k][y];
+    rot[2][k] = vec[k][z];
+  }
+  // Keep a right-handed frame.
+  const double det = rot[0][0] * (rot[1][1] * rot[2][2] - rot[1][2] * rot[2][1]) -
+                     rot[0][1] * (rot[1][0] * rot[2][2] - rot[1][2] * rot[2][0]) +
+                     rot[0][2] * (rot[1][0] * rot[2][1] - rot[1][1] * rot[2][0]);
+  if (det < 0) for (double& e : rot[2]) e = -e;
+  return rot;
+}
+
+}  // namespace
+
+ElementalShape make_shape(const TriangleMesh& mesh, std::string source, bool orient_auto) {
+  ElementalShape shape;
+  shape.source = std::move(source);
+  shape.triangles = mesh.triangles;
+  std::vector<std::array<double, 3>> p(mesh.vertices.size());
+  Mat3 rot{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  if (orient_auto) rot = principal_frame(mesh);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int r = 0; r < 3; ++r) {
+      p[i][r] = rot[r][0] * mesh.vertices[i][0] + rot[r][1] * mesh.vertices[i][1] + rot[r][2] * mesh.vertices[i][2];
+    }
+  }
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto& v : p) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], v[k]);
+      hi[k] = std::max(hi[k], v[k]);
+    }
+  }
+  const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  if (!(extent > 0.0) || !std::isfinite(extent)) {
+    throw Error("shape '" + shape.source + "' has no extent across the light (it is seen edge-on)");
+  }
+  shape.vertices.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int k = 0; k < 3; ++k) shape.vertices[i][k] = float((p[i][k] - 0.5 * (lo[k] + hi[k])) / extent);
+  }
+  return shape;
+}
+
+ElementalShape load_shape(const std::string& path, bool orient_auto) {
+  ElementalShape shape = make_shape(load_mesh(path), path, orient_auto);
+  shape.hash = file_hash(path);
+  return shape;
+}
+
+TriangleMesh builtin_leaf_mesh() {
+  // A leaf along y in [-0.5, 0.5]: pointed at both ends, widest a little below the middle,
+  // its blade folded along the midrib and curved along its length, the tip bent aside.
+  TriangleMesh m;
+  constexpr int kRows = 9;  // interior rows; plus the base and tip points
+  auto point = [](double t, double s) -> Vec3f {
+    const double half_width = 0.21 * std::pow(std::sin(3.141592653589793 * t), 0.9) * (1.15 - 0.3 * t);
+    const double x = s * half_width + 0.06 * t * t;
+    const double y = t - 0.5;
+    const double z = 0.12 * (t - 0.5) * (t - 0.5) + 0.35 * std::abs(s) * half_width;
+    return {float(x), float(y), float(z)};
+  };
+  m.vertices.push_back(point(0.0, 0.0));  // 0: base
+  for (int r = 1; r <= kRows; ++r) {
+    const double t = double(r) / (kRows + 1);
+    for (int s = -1; s <= 1; ++s) m.vertices.push_back(point(t, s));
+  }
+  m.vertices.push_back(point(1.0, 0.0));  // tip
+  const auto tip = std::uint32_t(m.vertices.size() - 1);
+  auto id = [](int row, int s) { return std::uint32_t(1 + 3 * (row - 1) + (s + 1)); };
+  m.triangles.push_back({0, id(1, 0), id(1, -1)});
+  m.triangles.push_back({0, id(1, 1), id(1, 0)});
+  for (int r = 1; r < kRows; ++r) {
+    for (int s = -1; s < 1; ++s) {
+      m.triangles.push_back({id(r, s), id(r, s + 1), id(r + 1, s + 1)});
+      m.triangles.push_back({id(r, s), id(r + 1, s + 1), id(r + 1, s)});
+    }
+  }
+  m.triangles.push_back({id(kRows, -1), id(kRows, 0), tip});
+  m.triangles.push_back({id(kRows, 0), id(kRows, 1), tip});
+  return m;
+}
+
+ElementalShape builtin_leaf() { return make_shape(builtin_leaf_mesh(), kBuiltinLeaf, false); }
+
+ElementalShape shape_from_source(const std::string& source, bool orient_auto) {
+  if (source == kBuiltinLeaf) return builtin_leaf();
+  if (source.rfind("builtin:", 0) == 0) throw Error("unknown built-in shape '" + source + "' (known: builtin:leaf)");
+  return load_shape(source, orient_auto);
+}
+
+}  // namespace chiaro

@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+# Unit tests per library, and CLI tests that run the built `chiaro`.
+add_executable(chiaro_tests
+  core_config_test.cpp
+  core_image_test.cpp
+  core_mesh_test.cpp
+  core_rng_test.cpp
+  pattern_coverage_test.cpp
+  pattern_optimizer_test.cpp
+  pattern_file_test.cpp
+  cli_pattern_test.cpp
+  test_util.cpp
+)
+target_link_libraries(chiaro_tests PRIVATE chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings)
+target_compile_definitions(chiaro_tests PRIVATE
+  CHIARO_BIN="$<TARGET_FILE:chiaro>"
+  CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+add_dependencies(chiaro_tests chiaro)
+gtest_discover_tests(chiaro_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
