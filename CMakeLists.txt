@@ -16,10 +16,20 @@ option(CHIARO_BUILD_BENCH "Build the benchmarks" ON)
 
 include(cmake/Dependencies.cmake)
 
+# x86-64-v2 (SSE4.2, every x86-64 CPU since ~2009) gives the rasterizer single-instruction
+# floor/ceil. No FMA is enabled, so results do not depend on the machine.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(CHIARO_ARCH "x86-64-v2" CACHE STRING "-march for chiaro's code (empty: the compiler's default)")
+  if(CHIARO_ARCH)
+    add_compile_options(-march=${CHIARO_ARCH})
+  endif()
+endif()
+
 # Warnings for our own targets only (third-party headers are included as SYSTEM).
 add_library(chiaro_warnings INTERFACE)
 target_compile_options(chiaro_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-  -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor)
+  -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+  -Wno-restrict)  # GCC 12 false positives in std::string concatenation (GCC bug 105329)
 
 if(CHIARO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -2,7 +2,7 @@
 // against wall time, on the built-in guide and leaf at 512x512 with K = 12, and on real
 // guides from ../shared/data when present.
 //
-//   build/bin/pattern_bench [--seconds S] [--long S] [--threads T] [--data DIR]
+//   build/bin/pattern_bench [--long S] [--threads T] [--data DIR] [--config FILE.toml] [--only-builtin]
 //
 // For each guide it runs the optimiser for --long seconds (default 60) and reports the z
 // reached at 0.25, 0.5, 1, 2, 5 s ... and at the end, so "z within 5% of the 60 s z in
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/config.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/pattern/optimizer.h"
 
@@ -20,8 +21,10 @@ using namespace chiaro;
 
 namespace {
 
+PatternParams g_base;
+
 void run(const std::string& name, const Image& guide, double long_s, int threads) {
-  PatternParams p;
+  PatternParams p = g_base;
   p.width = guide.width;
   p.height = guide.height;
   p.max_iterations = 0;
@@ -69,13 +72,18 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--long") && i + 1 < argc) long_s = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--data") && i + 1 < argc) data = argv[++i];
+    else if (!std::strcmp(argv[i], "--config") && i + 1 < argc) {
+      const std::string file = argv[++i];
+      read_pattern_params(parse_config_file(file), file, g_base);
+    } else if (!std::strcmp(argv[i], "--only-builtin")) data = "";
     else {
-      std::fprintf(stderr, "usage: pattern_bench [--long S] [--threads T] [--data DIR]\n");
+      std::fprintf(stderr, "usage: pattern_bench [--long S] [--threads T] [--data DIR] [--config FILE.toml] [--only-builtin]\n");
       return 2;
     }
   }
   run("built-in guide, built-in leaf", builtin_guide(512, 512), long_s, threads);
   for (const char* file : {"images/skimage_phantom.png", "images/opencv_pic1.png"}) {
+    if (data.empty()) break;
     const auto path = std::filesystem::path(data) / file;
     if (!std::filesystem::exists(path)) {
       std::printf("## %s: skipped (%s not found)\n\n", file, path.c_str());

@@ -1,2 +1,105 @@
 #include <gtest/gtest.h>
-TEST(Placeholder, Builds) { EXPECT_TRUE(true); }
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/pattern/params.h"
+#include "test_util.h"
+
+using namespace chiaro;
+
+namespace {
+
+std::string error_of(const std::string& toml_text) {
+  test::TempDir dir;
+  const std::string path = dir.file("c.toml");
+  test::write_file(path, toml_text);
+  try {
+    PatternParams p;
+    const toml::table root = parse_config_file(path);
+    require_known_sections(root, path, {"pattern"});
+    read_pattern_params(root, path, p);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Config, ReadsEveryKindOfValue) {
+  test::TempDir dir;
+  const std::string path = dir.file("c.toml");
+  test::write_file(path, "[pattern]\ncell = 8\nlambda_create = 0.25\nseed = 42\norient = \"none\"\ntime_limit = 3\n");
+  PatternParams p;
+  read_pattern_params(parse_config_file(path), path, p);
+  EXPECT_EQ(p.cell, 8);
+  EXPECT_DOUBLE_EQ(p.lambda_create, 0.25);
+  EXPECT_EQ(p.seed, 42u);
+  EXPECT_EQ(p.orient, "none");
+  EXPECT_DOUBLE_EQ(p.time_limit, 3.0);  // an integer is accepted where a number is expected
+  EXPECT_EQ(p.candidates, PatternParams{}.candidates);  // absent keys keep their default
+}
+
+TEST(Config, UnknownKeyIsAnErrorNamingIt) {
+  const std::string e = error_of("[pattern]\ncel = 8\n");
+  EXPECT_NE(e.find("pattern.cel"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(Config, UnknownSectionIsAnError) {
+  const std::string e = error_of("[patern]\ncell = 8\n");
+  EXPECT_NE(e.find("patern"), std::string::npos) << e;
+}
+
+TEST(Config, OutOfRangeValueNamesKeyAndRange) {
+  const std::string e = error_of("[pattern]\ncell = 1\n");
+  EXPECT_NE(e.find("pattern.cell = 1 is out of range [2, 512]"), std::string::npos) << e;
+  EXPECT_NE(error_of("[pattern]\nshape_size = 0\n").find("pattern.shape_size"), std::string::npos);
+  EXPECT_NE(error_of("[pattern]\nperturb_fraction = 1.5\n").find("pattern.perturb_fraction"), std::string::npos);
+  EXPECT_NE(error_of("[pattern]\nwidth = 100000\n").find("pattern.width"), std::string::npos);
+  EXPECT_NE(error_of("[pattern]\nseed = -1\n").find("pattern.seed"), std::string::npos);
+}
+
+TEST(Config, WrongTypeNamesKey) {
+  EXPECT_NE(error_of("[pattern]\ncell = \"big\"\n").find("pattern.cell: expected an integer"), std::string::npos);
+  EXPECT_NE(error_of("[pattern]\nlambda_create = true\n").find("pattern.lambda_create: expected a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("[pattern]\norient = \"sideways\"\n").find("pattern.orient"), std::string::npos);
+}
+
+TEST(Config, ThresholdInequalityIsEnforced) {
+  // lambda_increase > lambda_create breaks 0 <= inc <= cre.
+  const std::string e = error_of("[pattern]\nlambda_increase = 0.5\nlambda_create = 0.3\n");
+  EXPECT_NE(e.find("lambda_delete <= lambda_reduce <= 0 <= lambda_increase <= lambda_create < 1"), std::string::npos) << e;
+  EXPECT_NE(error_of("[pattern]\nlambda_delete = -0.05\nlambda_reduce = -0.1\n").find("thresholds"), std::string::npos);
+  EXPECT_NE(error_of("[pattern]\nlambda_create = 1.0\n").find("thresholds"), std::string::npos);
+  EXPECT_NE(error_of("[pattern]\nlambda_delete = -1.0\n").find("thresholds"), std::string::npos);
+  EXPECT_EQ(error_of("[pattern]\nlambda_delete = -0.2\nlambda_reduce = -0.2\nlambda_increase = 0\nlambda_create = 0\n"), "");
+}
+
+TEST(Config, ScaleRangeMustBeOrdered) {
+  EXPECT_NE(error_of("[pattern]\nscale_min = 3\nscale_max = 2\n").find("pattern.scale_min"), std::string::npos);
+}
+
+TEST(Config, SyntaxErrorGivesFileAndLine) {
+  const std::string e = error_of("[pattern]\ncell = = 8\n");
+  EXPECT_NE(e.find("c.toml:2:"), std::string::npos) << e;
+}
+
+TEST(Config, MissingFileIsAnError) {
+  EXPECT_THROW(parse_config_file("/nonexistent/chiaro.toml"), Error);
+}
+
+TEST(Params, JsonRoundTripAndUnknownKeys) {
+  PatternParams p;
+  p.cell = 9;
+  p.lambda_create = 0.31;
+  p.seed = 1234567890123ULL;
+  nlohmann::json j = p;
+  const PatternParams q = j.get<PatternParams>();
+  EXPECT_EQ(q.cell, 9);
+  EXPECT_DOUBLE_EQ(q.lambda_create, 0.31);
+  EXPECT_EQ(q.seed, 1234567890123ULL);
+  j["bogus"] = 1;
+  EXPECT_THROW(j.get<PatternParams>(), Error);
+}

@@ -1,2 +1,133 @@
 #include <gtest/gtest.h>
-TEST(Placeholder, Builds) { EXPECT_TRUE(true); }
+
+#include <cmath>
+#include <filesystem>
+
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/core/image.h"
+#include "test_util.h"
+
+using namespace chiaro;
+
+namespace {
+
+Image gradient(int w, int h, int c) {
+  Image img(w, h, c);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int k = 0; k < c; ++k) img.at(x, y, k) = float((x + 2 * y + 7 * k) % 17) / 16.0f;
+  return img;
+}
+
+double max_abs_diff(const Image& a, const Image& b) {
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.channels, b.channels);
+  double m = 0;
+  for (std::size_t i = 0; i < std::min(a.pixels.size(), b.pixels.size()); ++i)
+    m = std::max(m, double(std::abs(a.pixels[i] - b.pixels[i])));
+  return m;
+}
+
+}  // namespace
+
+TEST(Image, PngExrRoundTrips) {
+  test::TempDir dir;
+  const Image img = gradient(13, 7, 3);
+  write_image(dir.file("a.png"), img);
+  EXPECT_LE(max_abs_diff(read_image(dir.file("a.png")), img), 0.5 / 255 + 1e-6);
+  write_image(dir.file("b.png"), img, PixelDepth::UInt16);
+  EXPECT_LE(max_abs_diff(read_image(dir.file("b.png")), img), 0.5 / 65535 + 1e-6);
+  Image hdr = img;
+  hdr.at(3, 2, 1) = 17.25f;  // EXR keeps values above 1 exactly (float)
+  write_image(dir.file("c.exr"), hdr);
+  EXPECT_EQ(max_abs_diff(read_image(dir.file("c.exr")), hdr), 0.0);
+  write_image(dir.file("d.tif"), img, PixelDepth::UInt16);
+  EXPECT_LE(max_abs_diff(read_image(dir.file("d.tif")), img), 0.5 / 65535 + 1e-6);
+  // Atomic writes leave nothing but the files themselves.
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"a.png", "b.png", "c.exr", "d.tif"}));
+}
+
+TEST(Image, ReadErrorsNameTheFile) {
+  test::TempDir dir;
+  auto message = [](const std::string& path) -> std::string {
+    try {
+      read_image(path);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message(dir.file("missing.png")).find("missing.png': no such file"), std::string::npos);
+  test::write_file(dir.file("empty.png"), "");
+  EXPECT_NE(message(dir.file("empty.png")).find("empty.png': file is empty"), std::string::npos);
+  test::write_file(dir.file("corrupt.png"), "\x89PNG\r\n\x1a\n this is not really a png");
+  EXPECT_NE(message(dir.file("corrupt.png")).find("corrupt.png"), std::string::npos);
+  EXPECT_NE(message(dir.path().string()).find("is a directory"), std::string::npos);
+}
+
+TEST(Image, WriteErrors) {
+  test::TempDir dir;
+  const Image img = gradient(4, 4, 1);
+  EXPECT_THROW(write_image(dir.file("no/such/folder/a.png"), img), Error);
+  EXPECT_THROW(write_image(dir.file("a.bmpx"), img), Error);
+  EXPECT_THROW(write_image(dir.file("a.png"), Image()), Error);
+  EXPECT_TRUE(dir.entries().empty());
+  EXPECT_THROW(require_writable(dir.file("no/such/folder/a.png")), Error);
+  EXPECT_THROW(require_writable(dir.path().string()), Error);
+  EXPECT_NO_THROW(require_writable(dir.file("ok.png")));
+}
+
+TEST(Guide, ValueIsMaxOfColourChannelsAlphaIgnored) {
+  Image rgba(2, 1, 4);
+  rgba.pixels = {0.2f, 0.7f, 0.1f, 0.0f, /**/ 0.9f, 0.3f, 0.95f, 1.0f};
+  const Image v = value_channel(rgba);
+  ASSERT_EQ(v.channels, 1);
+  EXPECT_FLOAT_EQ(v.at(0, 0), 0.7f);
+  EXPECT_FLOAT_EQ(v.at(1, 0), 0.95f);
+  Image grey_alpha(1, 1, 2);
+  grey_alpha.pixels = {0.4f, 1.0f};
+  EXPECT_FLOAT_EQ(value_channel(grey_alpha).at(0, 0), 0.4f);
+  Image hdr(1, 1, 3);
+  hdr.pixels = {3.0f, -1.0f, 0.0f};
+  EXPECT_FLOAT_EQ(value_channel(hdr).at(0, 0), 1.0f);  // clamped
+}
+
+TEST(Guide, ResampledWithFilteringToTheRenderingSize) {
+  test::TempDir dir;
+  // A 64x64 checkerboard of 1-px squares averages to 0.5 when minified 4x with a filter
+  // (point sampling would give 0 or 1).
+  Image checker(64, 64, 3);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int c = 0; c < 3; ++c) checker.at(x, y, c) = float((x + y) % 2);
+  write_image(dir.file("checker.png"), checker);
+  const Image g = load_guide(dir.file("checker.png"), 16, 16);
+  ASSERT_EQ(g.width, 16);
+  ASSERT_EQ(g.height, 16);
+  for (float v : g.pixels) EXPECT_NEAR(v, 0.5f, 0.05f);
+  const Image same = load_guide(dir.file("checker.png"));
+  EXPECT_EQ(same.width, 64);
+}
+
+TEST(Guide, BuiltinSketchIsABrightEllipseInShadow) {
+  const Image g = builtin_guide(200, 200);
+  EXPECT_FLOAT_EQ(g.at(100, 112), 1.0f);  // centre of the ellipse: lit
+  EXPECT_FLOAT_EQ(g.at(5, 195), 0.0f);    // corner: shadow
+  EXPECT_FLOAT_EQ(g.at(40, 44), 1.0f);    // the small gap at (0.2, 0.22)
+  // The ellipse fades through partial shade: a band of grey between lit and shadow.
+  int grey = 0;
+  double mean = 0;
+  for (float v : g.pixels) {
+    grey += v > 0.1f && v < 0.9f;
+    mean += v;
+  }
+  EXPECT_GT(grey, 0.05 * 200 * 200);
+  EXPECT_GT(mean / (200 * 200), 0.15);
+  EXPECT_LT(mean / (200 * 200), 0.45);
+  // Resolution independent: the same sketch at another size.
+  const Image big = builtin_guide(400, 400);
+  EXPECT_NEAR(big.at(201, 225), g.at(100, 112), 1e-6);
+}

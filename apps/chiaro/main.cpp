@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "error: %s\nRun 'chiaro --help' for usage.\n", e.what());
+    std::fprintf(stderr, "error: %s (see 'chiaro --help')\n", e.what());
     return kBadInput;
   }
   return guarded([&] {

@@ -32,19 +32,21 @@ Image load_guide(const std::string& path, int width, int height) {
 Image builtin_guide(int width, int height) {
   CHIARO_CHECK(width > 0 && height > 0);
   Image g(width, height, 1);
-  // Shapes in normalised coordinates (u across the width, v down the height).
-  struct Ellipse { double cx, cy, rx, ry; };
-  const Ellipse shapes[] = {{0.50, 0.56, 0.20, 0.32}, {0.20, 0.22, 0.07, 0.07}, {0.80, 0.30, 0.05, 0.05}};
-  const double edge = 1.5 / std::min(width, height);  // anti-aliasing band, ~1.5 px
+  // Shapes in normalised coordinates (u across the width, v down the height), each with
+  // the width of its soft edge: the ellipse fades through a wide band of partial shade,
+  // where the pattern becomes dappled foliage; the small gaps have a narrower one.
+  struct Ellipse { double cx, cy, rx, ry, soft; };
+  const Ellipse shapes[] = {{0.50, 0.56, 0.20, 0.30, 0.14}, {0.20, 0.22, 0.06, 0.06, 0.05}, {0.80, 0.28, 0.045, 0.045, 0.04}};
+  const double aa = 1.5 / std::min(width, height);  // at least ~1.5 px, anti-aliased
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const double u = (x + 0.5) / width, v = (y + 0.5) / height;
       double value = 0.0;
       for (const Ellipse& e : shapes) {
         const double dx = (u - e.cx) / e.rx, dy = (v - e.cy) / e.ry;
-        const double r = std::sqrt(dx * dx + dy * dy);
-        const double dist = (1.0 - r) * std::min(e.rx, e.ry);  // ~signed distance, >0 inside
-        value = std::max(value, std::clamp(0.5 + dist / edge, 0.0, 1.0));
+        const double dist = (1.0 - std::sqrt(dx * dx + dy * dy)) * std::min(e.rx, e.ry);  // ~signed, > 0 inside
+        const double t = std::clamp(0.5 + dist / std::max(e.soft, aa), 0.0, 1.0);
+        value = std::max(value, t * t * (3.0 - 2.0 * t));  // smoothstep
       }
       g.at(x, y) = float(value);
     }

@@ -4,7 +4,11 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "chiaro/core/atomic_file.h"
@@ -13,6 +17,38 @@
 namespace chiaro {
 
 namespace {
+
+// Some codecs (libpng) print their own diagnostics on stderr before OpenImageIO reports
+// the error; we report it once, in our own words. Silences fd 2 for the scope.
+class SilenceStderr {
+ public:
+  SilenceStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~SilenceStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+  SilenceStderr(const SilenceStderr&) = delete;
+  SilenceStderr& operator=(const SilenceStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+// OpenImageIO's messages may span lines; keep them on one.
+std::string one_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (std::size_t i; (i = s.find('\n')) != std::string::npos;) s.replace(i, 1, "; ");
+  return s;
+}
 
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -27,9 +63,10 @@ Image read_image(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) throw Error("cannot read image '" + path + "': no such file");
   if (std::filesystem::is_directory(path, ec)) throw Error("cannot read image '" + path + "': is a directory");
   if (std::filesystem::file_size(path, ec) == 0) throw Error("cannot read image '" + path + "': file is empty");
+  SilenceStderr quiet;
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
-    std::string why = OIIO::geterror();
+    std::string why = one_line(OIIO::geterror());
     throw Error("cannot read image '" + path + "': " + (why.empty() ? "unknown format" : why));
   }
   const OIIO::ImageSpec& spec = in->spec();
@@ -38,7 +75,7 @@ Image read_image(const std::string& path) {
   }
   Image img(spec.width, spec.height, spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-    throw Error("cannot read image '" + path + "': " + in->geterror());
+    throw Error("cannot read image '" + path + "': " + one_line(in->geterror()));
   }
   in->close();
   return img;

@@ -36,11 +36,16 @@ const char* to_string(StopReason r) {
   return "none";
 }
 
+double create_probability(double g, double lambda_create) {
+  return g > lambda_create ? (g - lambda_create) / (1.0 - lambda_create) : 0.0;
+}
+
+double delete_probability(double g, double lambda_delete) {
+  return g < lambda_delete ? (g - lambda_delete) / (-1.0 - lambda_delete) : 0.0;
+}
+
 /// A candidate is stored as its changes to the reference, in reference order.
-struct PatternOptimizer::Candidate {
-  std::vector<std::uint32_t> deleted;                           ///< ascending reference indices
-  std::vector<std::pair<std::uint32_t, ShapeInstance>> modified;  ///< ascending reference indices
-  std::vector<ShapeInstance> created;
+struct PatternOptimizer::Candidate : CandidateChanges {
   std::uint64_t cost = 0;
   void clear() {
     deleted.clear();
@@ -67,7 +72,6 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   params_.height = height_;
   frame_ = PlaneFrame{width_, height_, params_.shape_size};
   const std::size_t n = std::size_t(width_) * height_;
-
   guide_q_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
@@ -93,27 +97,43 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   for (int i = 0; i < params_.initial_instances; ++i) {
     reference_.push_back(random_instance(rng, 0.0, 0.0, width_, height_));
   }
-  counts_.assign(n, 0);
-  reference_cov_.resize(reference_.size());
+  tiles_ = TileSet(width_, height_, kTile);
+  for (int w = 0; w < pool_.size(); ++w) {
+    auto worker = std::make_unique<Worker>();
+    worker->dirty = TileSet(width_, height_, kTile);
+    workers_.push_back(std::move(worker));
+  }
+  for (int k = 0; k < params_.candidates; ++k) candidates_.push_back(std::make_unique<Candidate>());
+  set_instances(std::move(reference_));
+}
+
+void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
+  for (const ShapeInstance& s : instances) {
+    if (s.shape >= shapes_.size()) throw Error("pattern: instance refers to shape " + std::to_string(s.shape) +
+                                               " but there are " + std::to_string(shapes_.size()) + " shapes");
+  }
+  reference_ = std::move(instances);
+  counts_.assign(std::size_t(width_) * height_, 0);
+  reference_cov_.assign(reference_.size(), {});
   for (std::size_t i = 0; i < reference_.size(); ++i) {
     record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, reference_cov_[i], scratch_);
     apply_coverage(reference_cov_[i], +1, counts_.data(), width_, nullptr);
   }
-  tiles_ = TileSet(width_, height_, kTile);
   tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
   cost_ = 0;
   for (std::uint32_t t = 0; t < tile_cost_.size(); ++t) {
     tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), t));
     cost_ += tile_cost_[t];
   }
+  for (auto& w : workers_) w->counts = counts_;
+  cells_valid_ = false;
+}
 
-  for (int w = 0; w < pool_.size(); ++w) {
-    auto worker = std::make_unique<Worker>();
-    worker->counts = counts_;
-    worker->dirty = TileSet(width_, height_, kTile);
-    workers_.push_back(std::move(worker));
-  }
-  for (int k = 0; k < params_.candidates; ++k) candidates_.push_back(std::make_unique<Candidate>());
+CandidateChanges PatternOptimizer::propose(std::size_t k) {
+  if (!cells_valid_) compute_cells();
+  Candidate c;
+  make_candidate(k, c);
+  return c;
 }
 
 PatternOptimizer::~PatternOptimizer() = default;
@@ -218,19 +238,17 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
   for (std::size_t i = 0; i < reference_.size(); ++i) {
     const double g = instance_g_[i];
     if (g < p.lambda_delete) {
-      const double p_del = (g - p.lambda_delete) / (-1.0 - p.lambda_delete);
-      if (rng.uniform() < p_del) {
+      if (rng.uniform() < delete_probability(g, p.lambda_delete)) {
         c.deleted.push_back(std::uint32_t(i));
         continue;
       }
     }
     ShapeInstance s = reference_[i];
     bool changed = false;
-    if (g < p.lambda_reduce) {
-      s.scale = std::max(p.scale_min, s.scale - p.scale_step * rng.uniform());
-      changed = true;
-    } else if (g > p.lambda_increase) {
-      s.scale = std::min(p.scale_max, s.scale + p.scale_step * rng.uniform());
+    const bool flagged = g < p.lambda_reduce || g > p.lambda_increase;
+    if (flagged && (p.adjust_fraction >= 1.0 || rng.uniform() < p.adjust_fraction)) {
+      const double step = p.scale_step * rng.uniform();
+      s.scale = g < p.lambda_reduce ? std::max(p.scale_min, s.scale - step) : std::min(p.scale_max, s.scale + step);
       changed = true;
     }
     if (p.perturb_fraction > 0.0 && (p.perturb_fraction >= 1.0 || rng.uniform() < p.perturb_fraction)) {
@@ -242,8 +260,7 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
   for (std::size_t j = 0; j < lattice_.size(); ++j) {
     const double g = lattice_g_[j];
     if (g > p.lambda_create) {
-      const double p_cre = (g - p.lambda_create) / (1.0 - p.lambda_create);
-      if (rng.uniform() < p_cre) {
+      if (rng.uniform() < create_probability(g, p.lambda_create)) {
         const EvaluationCell& cell = lattice_[j];
         c.created.push_back(random_instance(rng, cell.x0, cell.y0, cell.x1, cell.y1));
       }

@@ -26,6 +26,7 @@ void visit_params(PatternParams& p, Visitor&& v) {
   v("scale_min", p.scale_min, 1e-3, 100.0);
   v("scale_max", p.scale_max, 1e-3, 100.0);
   v("scale_step", p.scale_step, 0.0, 10.0);
+  v("adjust_fraction", p.adjust_fraction, 0.0, 1.0);
   v("tilt_max", p.tilt_max, 0.0, 90.0);
   v("orient", p.orient);
   v("perturb_fraction", p.perturb_fraction, 0.0, 1.0);

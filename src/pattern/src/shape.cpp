@@ -113,7 +113,12 @@ ElementalShape make_shape(const TriangleMesh& mesh, std::string source, bool ori
     }
   }
   const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
-  if (!(extent > 0.0) || !std::isfinite(extent)) {
+  double projected_area = 0.0;  // as seen from the light
+  for (const auto& t : shape.triangles) {
+    const auto &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
+    projected_area += std::abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+  }
+  if (!(extent > 0.0) || !std::isfinite(extent) || !(projected_area > 1e-12 * extent * extent)) {
     throw Error("shape '" + shape.source + "' has no extent across the light (it is seen edge-on)");
   }
   shape.vertices.resize(p.size());

@@ -20,7 +20,7 @@ Image value_channel(const Image& image);
 Image load_guide(const std::string& path, int width = 0, int height = 0);
 
 /// The built-in guide sketch, after the seed's Lucy sketch: a bright ellipse (the lit
-/// statue) and two small bright gaps, in shadow, with a soft anti-aliased edge.
+/// statue) fading through partial shade into shadow, and two small bright gaps.
 /// Resolution independent: the same sketch at any size.
 Image builtin_guide(int width, int height);
 

@@ -44,6 +44,18 @@ struct IterationStats {
 enum class StopReason { None, TargetZ, TimeLimit, MaxIterations, Interrupted };
 const char* to_string(StopReason r);
 
+/// The seed's rule probabilities: p_cre = (g - l_cre) / (1 - l_cre) for g > l_cre,
+/// p_del = (g - l_del) / (-1 - l_del) for g < l_del; 0 otherwise.
+double create_probability(double g, double lambda_create);
+double delete_probability(double g, double lambda_delete);
+
+/// A candidate, as its changes to the reference (indices ascending).
+struct CandidateChanges {
+  std::vector<std::uint32_t> deleted;
+  std::vector<std::pair<std::uint32_t, ShapeInstance>> modified;
+  std::vector<ShapeInstance> created;
+};
+
 /// A rectangle of pixels [x0, x1) x [y0, y1).
 struct EvaluationCell {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
@@ -78,6 +90,10 @@ class PatternOptimizer {
   /// The current reference rendered at the optimisation size (0 = shadow, 1 = light).
   Image reference_mask() const;
 
+  /// Replaces the reference (e.g. to continue from a saved pattern). Instances whose
+  /// shape index is out of range throw chiaro::Error.
+  void set_instances(std::vector<ShapeInstance> instances);
+
   // --- exposed for tests -------------------------------------------------------------
   const std::vector<EvaluationCell>& lattice() const { return lattice_; }
   /// Difference index of the lattice cells / instance cells of the current reference
@@ -85,6 +101,8 @@ class PatternOptimizer {
   const std::vector<double>& lattice_g();
   const std::vector<double>& instance_g();
   EvaluationCell instance_cell(const ShapeInstance& inst) const;
+  /// Candidate k of the next iteration, made (with its random stream) but not evaluated.
+  CandidateChanges propose(std::size_t k);
   /// How many times the cells and g have been (re)computed.
   int cell_computations() const { return cell_computations_; }
   /// z computed from scratch by re-rendering the reference (for checking the incremental sums).

@@ -25,7 +25,7 @@ struct PatternParams {
   std::uint64_t seed = 1;   ///< Mersenne Twister seed; same seed, same pattern
 
   // Evaluation cells and thresholds (-1 < delete <= reduce <= 0 <= increase <= create < 1).
-  int cell = 16;                   ///< side of every evaluation cell, pixels [2, 512]
+  int cell = 8;                    ///< side of every evaluation cell, pixels [2, 512]
   double lambda_create = 0.2;      ///< lattice cell g above this may create an instance
   double lambda_increase = 0.05;   ///< instance cell g above this grows the instance
   double lambda_reduce = -0.1;     ///< instance cell g below this shrinks the instance
@@ -37,12 +37,13 @@ struct PatternParams {
   double shape_size = 0.04;        ///< longest side of a shape at scale 1, fraction of the plane width (0, 1]
   double scale_min = 0.5;          ///< scale range of instances (0, 100]
   double scale_max = 2.0;
-  double scale_step = 0.1;         ///< grow/shrink: scale changes by U(0, scale_step) (0, 10]
+  double scale_step = 0.1;         ///< grow/shrink: scale changes by U(0, scale_step) [0, 10]
+  double adjust_fraction = 0.05;   ///< share of the instances the grow/shrink rules flag that a candidate adjusts [0, 1] (seed: 1)
   double tilt_max = 30.0;          ///< |rotation about x|, |about y| <= tilt_max, degrees [0, 90]
   std::string orient = "auto";     ///< "auto": each shape's flattest axis faces the light; "none": as in the file
 
   // Perturbation of instances in every new candidate.
-  double perturb_fraction = 0.1;   ///< share of instances perturbed per candidate [0, 1] (seed: 1)
+  double perturb_fraction = 0.01;  ///< share of instances perturbed per candidate [0, 1] (seed: 1)
   double perturb_translate = 0.002;///< s.d. of the centre's move, fraction of the plane width [0, 1]
   double perturb_rotate = 5.0;     ///< s.d. of the in-plane rotation change, degrees [0, 180]
   double perturb_tilt = 2.0;       ///< s.d. of the tilt change, degrees [0, 90]
@@ -51,7 +52,7 @@ struct PatternParams {
   int initial_instances = 0;       ///< random instances in the initial pattern [0, 1000000]
   double target_z = 0.0;           ///< stop when z < target_z; 0 = off [0, 1]
   double time_limit = 0.0;         ///< stop after this many seconds; 0 = off [0, 1e6]. Makes the result timing dependent.
-  int max_iterations = 200;        ///< stop after this many iterations; 0 = off [0, 1e9]
+  int max_iterations = 1000;       ///< stop after this many iterations; 0 = off [0, 1e9]
 
   static constexpr int kMaxSize = 8192;
 

@@ -1,0 +1,51 @@
+# chiaro — top-level entry points. `make demo` and `make check` each do all their own
+# set-up (Debian packages, configure, build) on a fresh Debian 12 machine.
+BUILD      ?= build
+ASAN_BUILD ?= build-asan
+JOBS       ?= $(shell nproc)
+CMAKE_FLAGS ?=
+
+# Every dependency is a Debian package.
+PACKAGES := build-essential cmake pkg-config \
+  libopenimageio-dev openimageio-tools libassimp-dev \
+  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev
+
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: setup build demo check check-asan bench clean
+
+setup:
+	@missing=$$(for p in $(PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "setup: installing $$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	else echo "setup: all Debian packages present"; fi
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: setup $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	mkdir -p out
+	$(BUILD)/bin/chiaro pattern -o out/pattern.json --mask out/mask.png --log out/log.csv
+	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv"
+
+check: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
+check-asan: setup
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCHIARO_SANITIZE=ON -DCHIARO_BUILD_BENCH=OFF
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  CHIARO_TEST_SCALE=small ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	$(BUILD)/bin/pattern_bench
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) out

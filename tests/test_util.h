@@ -1,0 +1,55 @@
+// Test helpers: temporary folders, running the built `chiaro`, small hand-made inputs.
+#pragma once
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "chiaro/core/image.h"
+
+namespace chiaro::test {
+
+/// A fresh folder under the system temp dir, removed when the object dies.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  /// Names of the entries in the folder (sorted).
+  std::vector<std::string> entries() const;
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+/// Runs the built chiaro with `args`, waits, returns exit code and output.
+RunResult run_chiaro(const std::vector<std::string>& args);
+
+/// Starts chiaro in the background (output to files in `dir`); returns its pid.
+pid_t spawn_chiaro(const std::vector<std::string>& args, const TempDir& dir);
+/// Waits for a spawned process; returns its exit code (128 + signal if killed).
+int wait_exit_code(pid_t pid);
+
+std::string read_file(const std::string& path);
+void write_file(const std::string& path, const std::string& content);
+
+/// The folder of real test inputs (../shared/data), or "" if absent.
+std::string shared_data();
+
+/// Number of lines in s.
+int line_count(const std::string& s);
+
+}  // namespace chiaro::test
+
+/// Skips the test with a clear message when ../shared/data is absent.
+#define CHIARO_REQUIRE_SHARED_DATA(var)                                                         \
+  const std::string var = ::chiaro::test::shared_data();                                       \
+  if (var.empty()) GTEST_SKIP() << "../shared/data not found: real-input test skipped"
