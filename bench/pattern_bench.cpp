@@ -51,7 +51,7 @@ void run(const std::string& name, const Image& guide, double long_s, int threads
   const double t = opt.elapsed_s();
   const double ips = opt.iterations() / t;
   std::printf("## %s (%dx%d, K=%d, threads=%d)\n", name.c_str(), guide.width, guide.height, p.candidates, opt.threads());
-  std::printf("iterations: %d in %.2f s = %.1f it/s, %.0f candidate renders/s, %.0f%% accepted\n", opt.iterations(), t,
+  std::printf("iterations: %d in %.2f s = %.1f it/s, %.0f candidate renders/s, %.1f%% accepted\n", opt.iterations(), t,
               ips, ips * p.candidates, 100.0 * accepted / std::max(1, opt.iterations()));
   std::printf("first second: %d iterations, z = %.5f, %zu instances\n", it_at_1s, z_at_1s, inst_at_1s);
   std::printf("final: z = %.5f, %zu instances\n", opt.z(), opt.instances().size());

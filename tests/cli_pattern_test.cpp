@@ -140,11 +140,15 @@ TEST(CliPattern, RealGuideAndShapes) {
 
 TEST(CliPattern, CtrlCWritesTheBestPatternAndExits130) {
   test::TempDir dir;
-  const pid_t pid = test::spawn_chiaro({"pattern", "--size", "128x128", "--max-iterations", "0", "-o",
+  const pid_t pid = test::spawn_chiaro({"pattern", "--size", "128x128", "--max-iterations", "0", "--threads", "2", "-o",
                                         dir.file("p.json"), "--mask", dir.file("m.png"), "--log", dir.file("l.csv")},
                                        dir);
-  // Wait until it iterates (the log only appears at the end, so poll stderr's progress).
-  ::usleep(1500 * 1000);
+  // Wait until it iterates: the first progress line comes after the first iteration
+  // (stderr is not a terminal, so progress is plain lines).
+  for (int i = 0; i < 600 && test::read_file(dir.file("spawn.stderr")).find("pattern: ") == std::string::npos; ++i) {
+    ::usleep(100 * 1000);
+  }
+  ::usleep(300 * 1000);
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   EXPECT_EQ(test::wait_exit_code(pid), 130) << test::read_file(dir.file("spawn.stderr"));
   const Pattern p = load_pattern(dir.file("p.json"));

@@ -35,7 +35,7 @@ struct PatternOptions {
   bool quiet = false, no_timing = false;
   PatternParams flags;  // values of the flags below, applied only when given
   CLI::Option *seed = nullptr, *candidates = nullptr, *time_limit = nullptr, *max_iterations = nullptr,
-              *target_z = nullptr, *size_opt = nullptr, *every_opt = nullptr;
+              *target_z = nullptr;
 };
 
 void write_mask(const std::string& path, const Image& mask, int depth) {
@@ -181,12 +181,15 @@ std::function<int()> register_pattern(CLI::App& app) {
       "Parameters: [pattern] in --config (see docs/parameters.md); flags override the file.\n"
       "Exit codes: 0 ok, 2 bad input, 3 I/O error, 130 interrupted (the best pattern so far is written).");
   const PatternParams d;
-  cmd->add_option("--guide", o->guide, "Guide image (any format; HSV value is used, white = light), or builtin:ellipse");
+  cmd->add_option("--guide", o->guide, "Guide image (any format; HSV value is used, white = light), or builtin:ellipse")
+      ->type_name("IMAGE");
   cmd->add_option("--shape", o->shapes, "Elemental shape mesh (FBX, OBJ, glTF, PLY...) or builtin:leaf; repeatable")
-      ->default_str(kBuiltinLeaf);
-  cmd->add_option("--config", o->config, "TOML parameter file ([pattern] table)");
+      ->default_str(kBuiltinLeaf)
+      ->type_name("MESH");
+  cmd->add_option("--config", o->config, "TOML parameter file ([pattern] table)")->type_name("FILE.toml");
   o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed")->default_val(d.seed);
-  o->size_opt = cmd->add_option("--size", o->size, "Rendering size WxH (default: width 512, height from the guide's aspect)");
+  cmd->add_option("--size", o->size, "Rendering size (default: width 512, height from the guide's aspect)")
+      ->type_name("WxH");
   o->candidates = cmd->add_option("--candidates", o->flags.candidates, "Candidates per iteration (K)")->default_val(d.candidates);
   o->time_limit = cmd->add_option("--time-limit", o->flags.time_limit, "Stop after S seconds; 0 = off (timing dependent!)")
                       ->default_val(d.time_limit);
@@ -194,13 +197,17 @@ std::function<int()> register_pattern(CLI::App& app) {
                           ->default_val(d.max_iterations);
   o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off")->default_val(d.target_z);
   cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
-  cmd->add_option("--log", o->log, "Write one CSV row per iteration (iteration, elapsed_s, z_reference, z_min, z_max, accepted, instances)");
-  cmd->add_option("--snapshots", o->snapshots, "Write the reference pattern as PNG into this folder every --every iterations");
-  o->every_opt = cmd->add_option("--every", o->every, "Snapshot interval, iterations")->default_val(10);
-  cmd->add_option("-o,--output", o->output, "Pattern file to write (JSON)");
-  cmd->add_option("--mask", o->mask, "Also write the pattern's mask image (.png 8/16-bit, .exr float)");
+  cmd->add_option("--log", o->log, "Write one CSV row per iteration (iteration, elapsed_s, z_reference, z_min, z_max, accepted, instances)")
+      ->type_name("LOG.csv");
+  cmd->add_option("--snapshots", o->snapshots, "Write the reference pattern as PNG into this folder every --every iterations")
+      ->type_name("DIR");
+  cmd->add_option("--every", o->every, "Snapshot interval, iterations")->default_val(10);
+  cmd->add_option("-o,--output", o->output, "Pattern file to write (JSON)")->type_name("PATTERN.json");
+  cmd->add_option("--mask", o->mask, "Also write the pattern's mask image (.png 8/16-bit, .exr float)")
+      ->type_name("MASK");
   cmd->add_option("--mask-depth", o->mask_depth, "PNG bit depth of --mask")->check(CLI::IsMember({8, 16}))->default_val(8);
-  cmd->add_option("--from", o->from, "Re-render a saved pattern (with --mask, optional --size) instead of optimising");
+  cmd->add_option("--from", o->from, "Re-render a saved pattern (with --mask, optional --size) instead of optimising")
+      ->type_name("PATTERN.json");
   cmd->add_flag("--no-timing", o->no_timing, "Leave the elapsed time out of the pattern file (byte-identical reruns)");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
   return [cmd, o]() -> int {

@@ -142,15 +142,26 @@ double PatternOptimizer::z() const { return double(cost_) / (double(kOne) * doub
 
 double PatternOptimizer::elapsed_s() const { return start_ns_ < 0 ? 0.0 : double(now_ns() - start_ns_) * 1e-9; }
 
-std::uint64_t PatternOptimizer::tile_cost(const std::uint16_t* counts, std::uint32_t tile) const {
+EvaluationCell PatternOptimizer::tile_rect(std::uint32_t tile) const {
   const int tx = int(tile % std::uint32_t(tiles_.tiles_x())), ty = int(tile / std::uint32_t(tiles_.tiles_x()));
-  const int x0 = tx * kTile, x1 = std::min(x0 + kTile, width_);
-  const int y0 = ty * kTile, y1 = std::min(y0 + kTile, height_);
+  return {tx * kTile, ty * kTile, std::min((tx + 1) * kTile, width_), std::min((ty + 1) * kTile, height_)};
+}
+
+void PatternOptimizer::copy_tile(const std::uint16_t* from, std::uint16_t* to, std::uint32_t tile) const {
+  const EvaluationCell r = tile_rect(tile);
+  for (int y = r.y0; y < r.y1; ++y) {
+    const std::size_t o = std::size_t(y) * width_;
+    std::copy(from + o + r.x0, from + o + r.x1, to + o + r.x0);
+  }
+}
+
+std::uint64_t PatternOptimizer::tile_cost(const std::uint16_t* counts, std::uint32_t tile) const {
+  const EvaluationCell r = tile_rect(tile);
   std::uint32_t cost = 0;
-  for (int y = y0; y < y1; ++y) {
+  for (int y = r.y0; y < r.y1; ++y) {
     const std::uint16_t* c = counts + std::size_t(y) * width_;
     const std::uint16_t* g = guide_q_.data() + std::size_t(y) * width_;
-    for (int x = x0; x < x1; ++x) {
+    for (int x = r.x0; x < r.x1; ++x) {
       // Covered: V' = 0, |V - 0| = V. Uncovered: V' = 1, |V - 1| = 1 - V.
       const std::uint32_t v = g[x];
       cost += c[x] ? v : kOne - v;
@@ -281,14 +292,7 @@ void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
   std::int64_t delta = 0;
   for (std::uint32_t t : w.dirty.tiles()) {
     delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
-    // Restore the tile from the reference, so the worker's copy equals it again.
-    const int tx = int(t % std::uint32_t(tiles_.tiles_x())), ty = int(t / std::uint32_t(tiles_.tiles_x()));
-    const int x0 = tx * kTile, x1 = std::min(x0 + kTile, width_);
-    const int y0 = ty * kTile, y1 = std::min(y0 + kTile, height_);
-    for (int y = y0; y < y1; ++y) {
-      const std::size_t o = std::size_t(y) * width_;
-      std::copy(counts_.begin() + std::ptrdiff_t(o + x0), counts_.begin() + std::ptrdiff_t(o + x1), counts + o + x0);
-    }
+    copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
   }
   w.dirty.clear();
   c.cost = std::uint64_t(std::int64_t(cost_) + delta);
@@ -334,15 +338,7 @@ void PatternOptimizer::accept(const Candidate& c) {
     const auto cost = std::uint32_t(tile_cost(counts, t));
     cost_ = cost_ - tile_cost_[t] + cost;
     tile_cost_[t] = cost;
-    const int tx = int(t % std::uint32_t(tiles_.tiles_x())), ty = int(t / std::uint32_t(tiles_.tiles_x()));
-    const int x0 = tx * kTile, x1 = std::min(x0 + kTile, width_);
-    const int y0 = ty * kTile, y1 = std::min(y0 + kTile, height_);
-    for (auto& w : workers_) {
-      for (int y = y0; y < y1; ++y) {
-        const std::size_t o = std::size_t(y) * width_;
-        std::copy(counts + o + x0, counts + o + x1, w->counts.data() + o + x0);
-      }
-    }
+    for (auto& w : workers_) copy_tile(counts, w->counts.data(), t);
   }
   CHIARO_CHECK_OP(cost_, ==, c.cost);
   reference_ = std::move(next);

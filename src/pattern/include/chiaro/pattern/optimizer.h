@@ -119,6 +119,8 @@ class PatternOptimizer {
   ShapeInstance random_instance(Rng& rng, double px0, double py0, double px1, double py1) const;
   void perturb(Rng& rng, ShapeInstance& s) const;
   std::uint64_t tile_cost(const std::uint16_t* counts, std::uint32_t tile) const;
+  EvaluationCell tile_rect(std::uint32_t tile) const;
+  void copy_tile(const std::uint16_t* from, std::uint16_t* to, std::uint32_t tile) const;
   double g_of(const EvaluationCell& cell) const;
 
   PatternParams params_;
