@@ -2,21 +2,38 @@
 
 #include <cstdio>
 #include <exception>
-#include <regex>
 
 #include "chiaro/core/error.h"
 
 namespace chiaro::cli {
 
+namespace {
+
+// Parses the decimal digits of text[pos...] up to a non-digit; -1 if none or too long.
+int parse_digits(const std::string& text, std::size_t& pos) {
+  const std::size_t start = pos;
+  long value = 0;
+  while (pos < text.size() && text[pos] >= '0' && text[pos] <= '9' && pos - start < 7) {
+    value = value * 10 + (text[pos++] - '0');
+  }
+  return pos == start || (pos < text.size() && text[pos] >= '0' && text[pos] <= '9') ? -1 : int(value);
+}
+
+}  // namespace
+
 Size parse_size(const std::string& text, const std::string& option, int max) {
-  static const std::regex re(R"(^\s*(\d{1,6})\s*[xX]\s*(\d{1,6})\s*$)");
-  std::smatch m;
-  if (!std::regex_match(text, m, re)) throw Error(option + " '" + text + "': expected WIDTHxHEIGHT, e.g. 512x512");
-  Size s{std::stoi(m[1]), std::stoi(m[2])};
-  if (s.width < 1 || s.height < 1 || s.width > max || s.height > max) {
+  std::size_t pos = 0;
+  const int w = parse_digits(text, pos);
+  const bool has_x = pos < text.size() && (text[pos] == 'x' || text[pos] == 'X');
+  if (has_x) ++pos;
+  const int h = has_x ? parse_digits(text, pos) : -1;
+  if (w < 0 || h < 0 || pos != text.size()) {
+    throw Error(option + " '" + text + "': expected WIDTHxHEIGHT, e.g. 512x512");
+  }
+  if (w < 1 || h < 1 || w > max || h > max) {
     throw Error(option + " '" + text + "': width and height must be in [1, " + std::to_string(max) + "]");
   }
-  return s;
+  return {w, h};
 }
 
 int guarded(const std::function<int()>& body) {
