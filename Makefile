@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 
 # Every dependency is a Debian package.
 PACKAGES := build-essential cmake pkg-config \
-  libopenimageio-dev openimageio-tools libassimp-dev \
+  libopenimageio-dev openimageio-tools libassimp-dev libfftw3-dev \
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
   libgtest-dev libgmock-dev libbenchmark-dev
 
@@ -32,7 +32,8 @@ build: setup $(BUILD)/CMakeCache.txt
 demo: build
 	mkdir -p out
 	$(BUILD)/bin/chiaro pattern -o out/pattern.json --mask out/mask.png --log out/log.csv
-	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv"
+	$(BUILD)/bin/chiaro soften out/pattern.json --config examples/soften.toml -o out/mask_soft.png
+	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv, out/mask_soft.png"
 
 check: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
@@ -46,6 +47,7 @@ check-asan: setup
 
 bench: build
 	$(BUILD)/bin/pattern_bench
+	$(BUILD)/bin/soften_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) out

@@ -1,3 +1,7 @@
 add_executable(pattern_bench pattern_bench.cpp)
 target_link_libraries(pattern_bench PRIVATE chiaro_pattern chiaro_core chiaro_warnings)
 set_target_properties(pattern_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(soften_bench soften_bench.cpp)
+target_link_libraries(soften_bench PRIVATE chiaro_soften chiaro_core benchmark::benchmark chiaro_warnings)
+set_target_properties(soften_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

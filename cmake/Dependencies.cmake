@@ -25,6 +25,11 @@ foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
   endif()
 endforeach()
 
+find_package(PkgConfig QUIET)
+chiaro_require(PkgConfig_FOUND pkg-config)
+pkg_check_modules(FFTW3F QUIET IMPORTED_TARGET fftw3f)
+chiaro_require(FFTW3F_FOUND libfftw3-dev)
+
 find_package(assimp CONFIG QUIET)
 chiaro_require(assimp_FOUND libassimp-dev)
 

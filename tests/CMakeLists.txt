@@ -10,9 +10,11 @@ add_executable(chiaro_tests
   pattern_optimizer_test.cpp
   pattern_file_test.cpp
   cli_pattern_test.cpp
+  soften_test.cpp
+  cli_soften_test.cpp
   test_util.cpp
 )
-target_link_libraries(chiaro_tests PRIVATE chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings)
+target_link_libraries(chiaro_tests PRIVATE chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings)
 target_compile_definitions(chiaro_tests PRIVATE
   CHIARO_BIN="$<TARGET_FILE:chiaro>"
   CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -15,6 +15,7 @@
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
+#include "chiaro/soften/soften.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "progress.h"
@@ -28,7 +29,7 @@ constexpr const char* kBuiltinGuide = "builtin:ellipse";
 struct PatternOptions {
   std::string guide = kBuiltinGuide;
   std::vector<std::string> shapes{kBuiltinLeaf};
-  std::string config, size, output, mask, log, snapshots, from;
+  std::string config, size, output, mask, log, snapshots, from, soft_mask, layers_out;
   int mask_depth = 8;
   int every = 10;
   int threads = 0;
@@ -37,10 +38,6 @@ struct PatternOptions {
   CLI::Option *seed = nullptr, *candidates = nullptr, *time_limit = nullptr, *max_iterations = nullptr,
               *target_z = nullptr;
 };
-
-void write_mask(const std::string& path, const Image& mask, int depth) {
-  write_image(path, mask, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
-}
 
 int rerender(const PatternOptions& o) {
   if (o.mask.empty()) throw Error("--from needs --mask MASK.png|.exr to write");
@@ -57,7 +54,7 @@ int rerender(const PatternOptions& o) {
     }
   }
   const Image mask = render_mask(p.shapes, p.instances, PlaneFrame{w, h, p.params.shape_size});
-  write_mask(o.mask, mask, o.mask_depth);
+  write_mask_image(o.mask, mask, o.mask_depth);
   if (!o.quiet) std::fprintf(stderr, "pattern: %zu instances rendered at %dx%d to %s\n", p.instances.size(), w, h, o.mask.c_str());
   return kOk;
 }
@@ -71,21 +68,20 @@ std::string csv_row(const IterationStats& s) {
 
 int optimize(PatternOptions& o) {
   if (o.output.empty()) throw Error("-o PATTERN.json is required (or --from PATTERN.json to re-render)");
-  for (const std::string* path : {&o.output, &o.mask, &o.log}) {
+  for (const std::string* path : {&o.output, &o.mask, &o.log, &o.soft_mask}) {
     if (!path->empty()) require_writable(*path);
   }
-  if (!o.mask.empty()) {
-    // Fail now, not after the optimisation, on an extension we cannot write.
-    const std::string ext = std::filesystem::path(o.mask).extension().string();
-    if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff") {
-      throw Error("--mask '" + o.mask + "': use a .png, .exr or .tif file");
-    }
-  }
+  // Fail now, not after the optimisation, on an extension we cannot write.
+  if (!o.mask.empty()) require_image_extension(o.mask, "--mask");
+  if (!o.soft_mask.empty()) require_image_extension(o.soft_mask, "--soft-mask");
+  prepare_layers_out(o.layers_out);
+  bool has_soften = false;
+  const SoftenParams soften = soften_params_from(o.config, &has_soften);
 
   PatternParams params;
   if (!o.config.empty()) {
     const toml::table root = parse_config_file(o.config);
-    require_known_sections(root, o.config, {"pattern"});
+    require_known_sections(root, o.config, {"pattern", "soften"});
     read_pattern_params(root, o.config, params);
   }
   if (o.seed->count()) params.seed = o.flags.seed;
@@ -162,9 +158,18 @@ int optimize(PatternOptions& o) {
   p.iterations = opt.iterations();
   p.stop_reason = to_string(reason);
   p.elapsed_s = opt.elapsed_s();
+  std::vector<ShapeInstance> layered = p.instances;
+  if (has_soften || !o.soft_mask.empty()) {
+    assign_layers_and_colours(layered, soften, p.params.seed);
+    p.instances = layered;  // the pattern file records each instance's layer and colour
+  }
   save_pattern(o.output, p, !o.no_timing);
-  if (!o.mask.empty()) write_mask(o.mask, opt.reference_mask(), o.mask_depth);
+  if (!o.mask.empty()) write_mask_image(o.mask, opt.reference_mask(), o.mask_depth);
   if (!o.log.empty()) write_text_file(o.log, log);
+  if (!o.soft_mask.empty()) {
+    render_soft_outputs(soften, p, layered, p.params.width, p.params.height, o.threads, o.soft_mask, o.mask_depth,
+                        o.layers_out);
+  }
   if (reason == StopReason::Interrupted) {
     std::fprintf(stderr, "pattern: interrupted; the best pattern so far was written to %s\n", o.output.c_str());
     return kInterrupted;
@@ -205,7 +210,11 @@ std::function<int()> register_pattern(CLI::App& app) {
   cmd->add_option("-o,--output", o->output, "Pattern file to write (JSON)")->type_name("PATTERN.json");
   cmd->add_option("--mask", o->mask, "Also write the pattern's mask image (.png 8/16-bit, .exr float)")
       ->type_name("MASK");
-  cmd->add_option("--mask-depth", o->mask_depth, "PNG bit depth of --mask")->check(CLI::IsMember({8, 16}))->default_val(8);
+  cmd->add_option("--soft-mask", o->soft_mask, "Also write the soft mask ([soften] of --config; see chiaro soften)")
+      ->type_name("MASK");
+  cmd->add_option("--layers-out", o->layers_out, "With --soft-mask: each layer's sharp and soft image into this folder")
+      ->type_name("DIR");
+  cmd->add_option("--mask-depth", o->mask_depth, "PNG bit depth of --mask and --soft-mask")->check(CLI::IsMember({8, 16}))->default_val(8);
   cmd->add_option("--from", o->from, "Re-render a saved pattern (with --mask, optional --size) instead of optimising")
       ->type_name("PATTERN.json");
   cmd->add_flag("--no-timing", o->no_timing, "Leave the elapsed time out of the pattern file (byte-identical reruns)");

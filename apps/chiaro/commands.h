@@ -3,11 +3,29 @@
 #pragma once
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/core/image.h"
+#include "chiaro/soften/params.h"
 
 namespace chiaro::cli {
 
 std::function<int()> register_pattern(CLI::App& app);
+std::function<int()> register_soften(CLI::App& app);
+
+// Shared by pattern and soften (cmd_soften.cpp).
+void require_image_extension(const std::string& path, const std::string& option);
+void write_mask_image(const std::string& path, const Image& mask, int depth);
+/// [soften] of a config file (defaults if `config` is empty); `present`: whether it had one.
+SoftenParams soften_params_from(const std::string& config, bool* present);
+void prepare_layers_out(const std::string& dir);
+/// Assigns missing layers/colours in `instances`, renders the soft mask and writes it.
+void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
+                         int width, int height, int threads, const std::string& output, int depth,
+                         const std::string& layers_out);
 
 }  // namespace chiaro::cli

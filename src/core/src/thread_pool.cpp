@@ -1,9 +1,28 @@
 #include "chiaro/core/thread_pool.h"
 
 #include <algorithm>
+#include <chrono>
 #include <exception>
 
+#include "chiaro/core/error.h"
+
 namespace chiaro {
+
+namespace {
+
+// Workers and the caller spin this long for new work (or for the last items) before they
+// sleep: waking a sleeping thread can take longer than a whole small job (an FFT pass).
+constexpr auto kSpin = std::chrono::microseconds(300);
+
+inline void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  std::this_thread::yield();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+}  // namespace
 
 int ThreadPool::hardware_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
@@ -22,29 +41,36 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::run_items(int worker) {
+  // Items are claimed from ticket_ = (generation << 32) | next index, so a thread that
+  // arrives late, after its job was finished by the others, can never claim an item of a
+  // newer job while holding the old job's function.
+  std::uint64_t t = ticket_.load(std::memory_order_acquire);
+  const std::uint64_t gen = t >> 32;
+  const std::function<void(std::size_t, int)>* job = job_.load(std::memory_order_acquire);
+  const std::size_t count = count_.load(std::memory_order_acquire);
   for (;;) {
-    std::size_t i;
-    {
+    if ((t >> 32) != gen || (t & 0xffffffffu) >= count) return;
+    if (!ticket_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+    (*job)(std::size_t(t & 0xffffffffu), worker);
+    if (finished_.fetch_add(1, std::memory_order_acq_rel) + 1 == count) {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (next_ >= count_) return;
-      i = next_++;
+      done_.notify_all();
     }
-    (*job_)(i, worker);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (++finished_ == count_) done_.notify_all();
-    }
+    t = ticket_.load(std::memory_order_acquire);
   }
 }
 
 void ThreadPool::worker_loop(int worker) {
   unsigned seen = 0;
   for (;;) {
+    const auto spin_until = std::chrono::steady_clock::now() + kSpin;
+    auto generation = [&] { return unsigned(ticket_.load(std::memory_order_acquire) >> 32); };
+    while (generation() == seen && std::chrono::steady_clock::now() < spin_until) relax();
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      wake_.wait(lock, [&] { return stop_ || generation() != seen; });
       if (stop_) return;
-      seen = generation_;
+      seen = generation();
     }
     run_items(worker);
   }
@@ -52,6 +78,7 @@ void ThreadPool::worker_loop(int worker) {
 
 void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_t, int)>& fn) {
   if (n == 0) return;
+  CHIARO_CHECK(n < (std::size_t(1) << 32));
   if (workers_.empty() || n == 1) {
     for (std::size_t i = 0; i < n; ++i) fn(i, 0);
     return;
@@ -69,18 +96,19 @@ void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_
   };
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    job_ = &guarded;
-    count_ = n;
-    next_ = 0;
-    finished_ = 0;
-    ++generation_;
+    job_.store(&guarded, std::memory_order_release);
+    count_.store(n, std::memory_order_release);
+    finished_.store(0, std::memory_order_release);
+    const std::uint64_t gen = (ticket_.load(std::memory_order_acquire) >> 32) + 1;
+    ticket_.store((gen & 0xffffffffu) << 32, std::memory_order_release);  // new generation, next index 0
   }
   wake_.notify_all();
   run_items(0);
+  const auto spin_until = std::chrono::steady_clock::now() + kSpin;
+  while (finished_.load(std::memory_order_acquire) < n && std::chrono::steady_clock::now() < spin_until) relax();
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return finished_ == count_; });
-    job_ = nullptr;
+    done_.wait(lock, [&] { return finished_.load(std::memory_order_acquire) == n; });
   }
   if (error) std::rethrow_exception(error);
 }

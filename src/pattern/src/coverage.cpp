@@ -173,6 +173,21 @@ std::vector<std::uint16_t> render_counts(const std::vector<ElementalShape>& shap
   return counts;
 }
 
+std::vector<std::int32_t> render_ids(const std::vector<ElementalShape>& shapes,
+                                     const std::vector<ShapeInstance>& instances, const PlaneFrame& frame) {
+  std::vector<std::int32_t> ids(std::size_t(frame.width) * frame.height, -1);
+  InstanceCoverage cov;
+  std::vector<float> scratch;
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    record_coverage(shapes.at(instances[i].shape), instances[i], frame, cov, scratch);
+    for (const Span& s : cov.spans) {
+      std::int32_t* row = ids.data() + std::size_t(s.y) * frame.width;
+      std::fill(row + s.x0, row + s.x1, std::int32_t(i));
+    }
+  }
+  return ids;
+}
+
 Image render_mask(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                   const PlaneFrame& frame) {
   const auto counts = render_counts(shapes, instances, frame);

@@ -29,8 +29,11 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
   j["shapes"] = std::move(shapes);
   json inst = json::array();
   for (const ShapeInstance& s : p.instances) {
-    inst.push_back({{"shape", s.shape}, {"x", s.x}, {"y", s.y}, {"rot_x", s.rot_x}, {"rot_y", s.rot_y},
-                    {"rot_z", s.rot_z}, {"scale", s.scale}});
+    json ji = {{"shape", s.shape}, {"x", s.x}, {"y", s.y}, {"rot_x", s.rot_x}, {"rot_y", s.rot_y},
+               {"rot_z", s.rot_z}, {"scale", s.scale}};
+    if (s.layer >= 0) ji["layer"] = s.layer;
+    if (s.colour >= 0) ji["colour"] = s.colour;
+    inst.push_back(std::move(ji));
   }
   j["instances"] = std::move(inst);
   j["parameters"] = p.params;
@@ -85,6 +88,9 @@ Pattern pattern_from_json(const std::string& text, const std::string& source) {
       s.rot_y = ji.at("rot_y").get<double>();
       s.rot_z = ji.at("rot_z").get<double>();
       s.scale = ji.at("scale").get<double>();
+      s.layer = ji.value("layer", -1);
+      s.colour = ji.value("colour", -1);
+      if (s.layer < -1 || s.colour < -1) throw Error("cannot read pattern '" + source + "': negative layer or colour");
       p.instances.push_back(s);
     }
     try {

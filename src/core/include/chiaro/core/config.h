@@ -36,6 +36,9 @@ class ConfigSection {
   /// With `allowed` non-empty, the string must be one of them.
   bool read(std::string_view key, std::string& value, std::initializer_list<std::string_view> allowed = {});
 
+  /// For keys a caller reads by hand (arrays, sub-tables): counts `key` as known.
+  void mark_read(std::string_view key) { used_.emplace(key); }
+
   /// Throws naming the first key that no read asked for.
   void finish() const;
 

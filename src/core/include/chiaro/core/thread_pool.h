@@ -6,8 +6,10 @@
 // results must depend on i only (write them to slot i), never on the worker.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -36,10 +38,10 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  const std::function<void(std::size_t, int)>* job_ = nullptr;
-  std::size_t count_ = 0, next_ = 0, finished_ = 0;
-  unsigned generation_ = 0;
-  bool stop_ = false;
+  std::atomic<const std::function<void(std::size_t, int)>*> job_{nullptr};
+  std::atomic<std::size_t> count_{0}, finished_{0};
+  std::atomic<std::uint64_t> ticket_{0};  ///< (generation << 32) | next item
+  bool stop_ = false;  ///< guarded by mutex_
 };
 
 }  // namespace chiaro

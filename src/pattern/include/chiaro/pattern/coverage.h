@@ -75,6 +75,10 @@ void rasterize_instance(const ElementalShape& shape, const ShapeInstance& instan
 std::vector<std::uint16_t> render_counts(const std::vector<ElementalShape>& shapes,
                                          const std::vector<ShapeInstance>& instances, const PlaneFrame& frame);
 
+/// For each pixel, the index of the last instance (in order) covering it, or -1.
+std::vector<std::int32_t> render_ids(const std::vector<ElementalShape>& shapes,
+                                     const std::vector<ShapeInstance>& instances, const PlaneFrame& frame);
+
 /// The light mask: 1-channel, 0 where covered, 1 elsewhere.
 Image render_mask(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                   const PlaneFrame& frame);

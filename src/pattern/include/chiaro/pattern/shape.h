@@ -50,6 +50,8 @@ struct ShapeInstance {
   double rot_y = 0.0;       ///< tilt about the plane's y axis, degrees
   double rot_z = 0.0;       ///< in-plane rotation, degrees (counter-clockwise as seen from the light)
   double scale = 1.0;       ///< size relative to shape_size
+  int layer = -1;           ///< soften layer (0 = the first [[soften.layer]]); -1 = not assigned
+  int colour = -1;          ///< palette index in colour mode; -1 = not assigned
 
   bool operator==(const ShapeInstance&) const = default;
 };

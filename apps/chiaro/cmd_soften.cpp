@@ -1,0 +1,139 @@
+// chiaro soften — the soft light mask of a saved pattern: layers of foliage blurred by the
+// sun's disk at their distances (SPEC.md §2).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/soften/soften.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace chiaro::cli {
+
+namespace {
+
+struct SoftenOptions {
+  std::string pattern, config, size, output, layers_out, filter;
+  int mask_depth = 8;
+  int threads = 0;
+  bool quiet = false, reassign = false, update = false;
+};
+
+std::string extension_of(const std::string& path) { return std::filesystem::path(path).extension().string(); }
+
+}  // namespace
+
+void require_image_extension(const std::string& path, const std::string& option) {
+  const std::string ext = extension_of(path);
+  if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff") {
+    throw Error(option + " '" + path + "': use a .png, .exr or .tif file");
+  }
+}
+
+void write_mask_image(const std::string& path, const Image& mask, int depth) {
+  write_image(path, mask, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
+}
+
+SoftenParams soften_params_from(const std::string& config, bool* present) {
+  SoftenParams params;
+  if (present) *present = false;
+  if (config.empty()) return params;
+  const toml::table root = parse_config_file(config);
+  require_known_sections(root, config, {"pattern", "soften"});
+  if (present) *present = root.contains("soften");
+  read_soften_params(root, config, params);
+  return params;
+}
+
+void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
+                         int width, int height, int threads, const std::string& output, int depth,
+                         const std::string& layers_out) {
+  assign_layers_and_colours(instances, params, pattern.params.seed);
+  ThreadPool pool(threads);
+  Softener softener(params, width, height, pool);
+  const SoftMask soft = softener.render(pattern.shapes, instances, pattern.params.shape_size, !layers_out.empty());
+  write_mask_image(output, soft.mask, depth);
+  if (!layers_out.empty()) {
+    const std::string ext = extension_of(output);
+    for (std::size_t l = 0; l < soft.sharp.size(); ++l) {
+      const auto base = std::filesystem::path(layers_out) / ("layer" + std::to_string(l));
+      write_mask_image(base.string() + "_sharp" + ext, soft.sharp[l], depth);
+      write_mask_image(base.string() + "_soft" + ext, soft.soft[l], depth);
+    }
+  }
+}
+
+void prepare_layers_out(const std::string& dir) {
+  if (dir.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) throw Error("--layers-out '" + dir + "': cannot create folder");
+  require_writable((std::filesystem::path(dir) / "layer0_soft.png").string());
+}
+
+namespace {
+
+int soften(const SoftenOptions& o) {
+  if (o.output.empty()) throw Error("-o MASK.exr|.png is required");
+  require_writable(o.output);
+  require_image_extension(o.output, "-o");
+  prepare_layers_out(o.layers_out);
+  SoftenParams params = soften_params_from(o.config, nullptr);
+  if (!o.filter.empty()) params.filter = o.filter;
+  Pattern pattern = load_pattern(o.pattern);
+  int w = pattern.params.width, h = pattern.params.height;
+  if (!o.size.empty()) {
+    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
+    w = s.width;
+    h = s.height;
+  }
+  std::vector<ShapeInstance> instances = pattern.instances;
+  if (o.reassign) {
+    for (ShapeInstance& s : instances) s.layer = s.colour = -1;
+  }
+  render_soft_outputs(params, pattern, instances, w, h, o.threads, o.output, o.mask_depth, o.layers_out);
+  if (o.update) {  // record the layers and colours in the pattern file
+    pattern.instances = instances;
+    save_pattern(o.pattern, pattern);
+  }
+  if (!o.quiet) {
+    std::fprintf(stderr, "soften: %zu instances in %zu layer(s), %dx%d -> %s\n", instances.size(), params.layers.size(), w,
+                 h, o.output.c_str());
+  }
+  return kOk;
+}
+
+}  // namespace
+
+std::function<int()> register_soften(CLI::App& app) {
+  auto o = std::make_shared<SoftenOptions>();
+  CLI::App* cmd = app.add_subcommand("soften", "Render a pattern as a soft sun-shadow mask: layers blurred by the sun's disk");
+  cmd->footer(
+      "Settings: [soften] and [[soften.layer]] in --config (see docs/parameters.md).\n"
+      "Each instance keeps the layer and palette colour recorded in PATTERN.json; unassigned ones are\n"
+      "assigned from the pattern's seed (--reassign redoes all, --update records them in the file).\n"
+      "Exit codes: 0 ok, 2 bad input, 3 I/O error.");
+  cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
+  cmd->add_option("--config", o->config, "TOML file with [soften]")->type_name("FILE.toml");
+  cmd->add_option("--size", o->size, "Mask size (default: the pattern's optimisation size)")->type_name("WxH");
+  cmd->add_option("--filter", o->filter, "Filter image used as the kernel instead of the disk (e.g. a photo of the sun)")
+      ->type_name("IMAGE");
+  cmd->add_option("-o,--output", o->output, "Mask to write: .exr (linear float) or .png/.tif")->type_name("MASK");
+  cmd->add_option("--mask-depth", o->mask_depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
+  cmd->add_option("--layers-out", o->layers_out, "Also write each layer's sharp and soft image into this folder")
+      ->type_name("DIR");
+  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  cmd->add_flag("--reassign", o->reassign, "Ignore the layers and colours recorded in the pattern");
+  cmd->add_flag("--update", o->update, "Write the layers and colours used back into PATTERN.json");
+  cmd->add_flag("-q,--quiet", o->quiet, "No summary line");
+  return [cmd, o]() -> int {
+    if (!cmd->parsed()) return -1;
+    return soften(*o);
+  };
+}
+
+}  // namespace chiaro::cli

@@ -1,0 +1,53 @@
+// chiaro soften — 2-D convolution by FFT (FFTW3, single precision).
+//
+// A Convolver is made once for an image size, a kernel and an edge mode, and then
+// convolves any number of images of that size (an animation's frames): the FFTW plans
+// and the kernel's spectrum are computed once. Edges: Zero pads the image with zeros to
+// at least (W + kw - 1) x (H + kh - 1), so nothing wraps from one edge to the other;
+// Wrap convolves circularly (a tileable result from a tileable input).
+//
+// Threads: the 2-D transform is done as row transforms then column transforms, split
+// over the thread pool in fixed blocks, each computed by the same single-threaded FFTW
+// plan; so the result is the same bytes for any thread count. Plans use FFTW_ESTIMATE,
+// which chooses the same algorithm every run (FFTW_MEASURE would not be reproducible).
+// convolve() may not be called concurrently on one Convolver.
+#pragma once
+
+#include <memory>
+
+#include "chiaro/core/image.h"
+#include "chiaro/core/thread_pool.h"
+
+namespace chiaro {
+
+enum class EdgeMode { Zero, Wrap };
+
+class Convolver {
+ public:
+  /// `kernel`: 1 channel, odd width and height, centre pixel = origin. In Wrap mode it
+  /// must not be larger than the image. Throws chiaro::Error otherwise.
+  Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool);
+  ~Convolver();
+  Convolver(const Convolver&) = delete;
+  Convolver& operator=(const Convolver&) = delete;
+
+  /// out = in * kernel; `in` and `out` hold width*height floats (may be the same array).
+  void convolve(const float* in, float* out);
+  /// Convolves every channel of an image of this size.
+  Image convolve(const Image& image);
+
+  int padded_width() const;
+  int padded_height() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The smallest n >= m whose prime factors are 2, 3, 5 and 7 (fast FFT sizes).
+int fast_fft_size(int m);
+
+/// Direct (spatial) convolution, for tests: the same edge conventions as Convolver.
+Image convolve_direct(const Image& image, const Image& kernel, EdgeMode edges);
+
+}  // namespace chiaro

@@ -1,0 +1,48 @@
+// chiaro soften — parameters of the soft sun shadow (SPEC.md §2), read from [soften].
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace toml {
+inline namespace v3 {
+class table;
+}
+}  // namespace toml
+
+namespace chiaro {
+
+using Rgb = std::array<float, 3>;
+
+/// One layer of foliage: its distance above the receiver and its share of the instances.
+struct SoftenLayer {
+  double distance = 1.0;  ///< world units from the layer to the receiver [0, 1e6]
+  double share = 1.0;     ///< relative share of the instances (normalised over layers) (0, 1e6]
+};
+
+struct SoftenParams {
+  double plane_width = 4.0;    ///< the mask plane's width in world units (0, 1e6]
+  double sun_diameter = 0.5;   ///< the sun's angular diameter, degrees (0, 45]
+  std::vector<SoftenLayer> layers{SoftenLayer{}};  ///< 1 to 4 layers
+  std::string assign = "random";  ///< "random": by share; "size": larger instances in the nearer layers
+  std::string filter;          ///< filter image path ("" = the anti-aliased disk); relative to the config file
+  bool tile = false;           ///< circular convolution: a seamlessly tileable mask
+  std::vector<Rgb> palette;    ///< colour mode when not empty: each instance takes one at random
+  Rgb background{1.0f, 1.0f, 1.0f};  ///< colour where no instance is (colour mode; black for a projector)
+
+  static constexpr int kMaxLayers = 4;
+  bool colour() const { return !palette.empty(); }
+  /// Throws chiaro::Error naming the key.
+  void validate() const;
+};
+
+/// Reads [soften] (and its [[soften.layer]] array) into `params`. Unknown keys, bad
+/// values and unparsable colours throw chiaro::Error naming "file: soften.key".
+void read_soften_params(const toml::table& root, const std::string& file, SoftenParams& params);
+
+/// "#rrggbb" or "#rgb", each channel as given (no colour-space conversion), in [0, 1].
+/// Throws chiaro::Error naming `what` if unparsable.
+Rgb parse_colour(const std::string& text, const std::string& what);
+
+}  // namespace chiaro

@@ -1,0 +1,70 @@
+// chiaro soften — the soft light mask: layers of foliage, each blurred by the sun's disk
+// at its distance, their transmittances multiplied (SPEC.md §2).
+//
+// Conventions: masks are linear transmittance, 0 = no light, 1 = full light. Grey mode:
+// shapes are 0 and the background 1. Colour mode: each instance shows its palette colour
+// on the background colour (black for a projector: the shapes are then the light).
+// Each layer is rendered sharp from its instances, then blurred as
+// background + kernel * (sharp - background) with zero padding (nothing wraps; outside
+// the plane is background), or circularly in tile mode (instances crossing an edge are
+// drawn again on the opposite side, so the mask tiles seamlessly). Layers multiply.
+// The same pattern, parameters and seed give the same bytes for any thread count.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "chiaro/core/image.h"
+#include "chiaro/core/thread_pool.h"
+#include "chiaro/pattern/shape.h"
+#include "chiaro/soften/convolver.h"
+#include "chiaro/soften/params.h"
+
+namespace chiaro {
+
+/// Gives every instance whose layer (colour) is unassigned or out of range a layer
+/// (palette colour): "random" draws layers by their shares, "size" puts the largest
+/// instances into the nearest layers (smallest distance) by share. Deterministic from
+/// `seed`; recorded values are kept, so a hand-edited layer stays.
+void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const SoftenParams& params, std::uint64_t seed);
+
+struct SoftMask {
+  Image mask;               ///< 1 channel (grey) or 3 (colour)
+  std::vector<Image> sharp; ///< per layer, when asked for
+  std::vector<Image> soft;
+};
+
+class Softener {
+ public:
+  /// Prepares kernels, plans and kernel spectra for masks of width x height. Loads
+  /// params.filter if set. Throws chiaro::Error when a kernel is larger than the mask
+  /// (naming the layer) or the filter image cannot be used.
+  Softener(const SoftenParams& params, int width, int height, ThreadPool& pool);
+  ~Softener();
+
+  /// Instances need assigned layers (see assign_layers_and_colours); `shape_size` as in
+  /// PatternParams.
+  SoftMask render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
+                  double shape_size, bool keep_layers = false);
+
+  /// Kernel diameter of each layer, pixels.
+  const std::vector<double>& kernel_diameters() const { return diameters_; }
+  const Image& kernel(int layer) const { return kernels_[std::size_t(layer)]; }
+
+ private:
+  SoftenParams params_;
+  int width_, height_;
+  ThreadPool& pool_;
+  std::vector<double> diameters_;
+  std::vector<Image> kernels_;
+  std::vector<std::unique_ptr<Convolver>> convolvers_;
+  // Scratch reused between renders (frames of an animation).
+  std::vector<std::vector<ShapeInstance>> layer_instances_;
+  std::vector<std::vector<std::uint16_t>> layer_counts_;
+  std::vector<std::vector<std::int32_t>> layer_ids_;
+  std::vector<std::vector<float>> layer_scratch_;
+  std::vector<float> plane_;
+};
+
+}  // namespace chiaro

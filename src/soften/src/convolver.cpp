@@ -1,0 +1,234 @@
+#include "chiaro/soften/convolver.h"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <complex>
+#include <cstring>
+#include <mutex>
+#include <vector>
+
+#include "chiaro/core/error.h"
+
+namespace chiaro {
+
+namespace {
+
+std::mutex& planner_mutex() {  // the FFTW planner is not thread safe
+  static std::mutex m;
+  return m;
+}
+
+struct FloatBuffer {
+  float* p = nullptr;
+  explicit FloatBuffer(std::size_t n) : p(fftwf_alloc_real(n)) {
+    if (!p) throw std::bad_alloc();
+    std::memset(p, 0, n * sizeof(float));
+  }
+  ~FloatBuffer() { fftwf_free(p); }
+  FloatBuffer(const FloatBuffer&) = delete;
+  FloatBuffer& operator=(const FloatBuffer&) = delete;
+};
+
+constexpr int kColumnBlock = 16;  // columns per column-transform task (128 bytes: no two threads share a prefetched line pair)
+
+int round_up(int n, int m) { return (n + m - 1) / m * m; }
+
+}  // namespace
+
+int fast_fft_size(int m) {
+  for (int n = std::max(1, m);; ++n) {
+    int r = n;
+    for (int p : {2, 3, 5, 7})
+      while (r % p == 0) r /= p;
+    if (r == 1) return n;
+  }
+}
+
+struct Convolver::Impl {
+  int w, h;        // image size
+  int pw, ph;      // transform size
+  int cw;          // complex columns: pw / 2 + 1
+  int rstride;     // floats per real row (aligned)
+  int cstride;     // complex values per spectrum row (aligned)
+  EdgeMode edges;
+  ThreadPool& pool;
+  FloatBuffer real;      // ph rows of rstride floats
+  FloatBuffer spectrum;  // ph rows of cstride complex values (interleaved floats)
+  std::vector<std::complex<float>> kernel_spectrum;  // ph * cw, scaled by 1 / (pw * ph)
+  fftwf_plan row_forward = nullptr, row_inverse = nullptr;
+  fftwf_plan col_forward = nullptr, col_inverse = nullptr;            // kColumnBlock columns
+  fftwf_plan col_forward_tail = nullptr, col_inverse_tail = nullptr;  // the remaining columns
+
+  Impl(int width, int height, const Image& kernel, EdgeMode e, ThreadPool& p)
+      : w(width), h(height),
+        pw(e == EdgeMode::Zero ? fast_fft_size(width + kernel.width - 1) : width),
+        ph(e == EdgeMode::Zero ? fast_fft_size(height + kernel.height - 1) : height),
+        cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e), pool(p),
+        real(std::size_t(rstride) * ph), spectrum(std::size_t(2) * cstride * ph) {
+    make_plans();
+    // The kernel's spectrum: the kernel wrapped around the origin, transformed once.
+    const int kx = kernel.width / 2, ky = kernel.height / 2;
+    std::fill(real.p, real.p + std::size_t(rstride) * ph, 0.0f);
+    for (int y = 0; y < kernel.height; ++y) {
+      for (int x = 0; x < kernel.width; ++x) {
+        const int tx = ((x - kx) % pw + pw) % pw, ty = ((y - ky) % ph + ph) % ph;
+        real.p[std::size_t(ty) * rstride + tx] += kernel.at(x, y);
+      }
+    }
+    forward();
+    kernel_spectrum.resize(std::size_t(ph) * cw);
+    const float scale = 1.0f / (float(pw) * float(ph));
+    for (int y = 0; y < ph; ++y)
+      for (int x = 0; x < cw; ++x) kernel_spectrum[std::size_t(y) * cw + x] = bin(x, y) * scale;
+  }
+
+  ~Impl() {
+    std::lock_guard<std::mutex> lock(planner_mutex());
+    for (fftwf_plan plan : {row_forward, row_inverse, col_forward, col_inverse, col_forward_tail, col_inverse_tail})
+      if (plan) fftwf_destroy_plan(plan);
+  }
+
+  fftwf_complex* spec_row(int y) const {
+    return reinterpret_cast<fftwf_complex*>(spectrum.p) + std::size_t(y) * cstride;
+  }
+  std::complex<float>& bin(int x, int y) const { return reinterpret_cast<std::complex<float>*>(spec_row(y))[x]; }
+
+  void make_plans() {
+    std::lock_guard<std::mutex> lock(planner_mutex());
+    const unsigned flags = FFTW_ESTIMATE;
+    row_forward = fftwf_plan_dft_r2c_1d(pw, real.p, spec_row(0), flags);
+    row_inverse = fftwf_plan_dft_c2r_1d(pw, spec_row(0), real.p, flags);
+    auto col_plan = [&](int howmany, int sign) {
+      int n[1] = {ph};
+      return fftwf_plan_many_dft(1, n, howmany, spec_row(0), nullptr, cstride, 1, spec_row(0), nullptr, cstride, 1,
+                                 sign, flags);
+    };
+    col_forward = col_plan(kColumnBlock, FFTW_FORWARD);
+    col_inverse = col_plan(kColumnBlock, FFTW_BACKWARD);
+    const int tail = cw % kColumnBlock;
+    if (tail) {
+      col_forward_tail = col_plan(tail, FFTW_FORWARD);
+      col_inverse_tail = col_plan(tail, FFTW_BACKWARD);
+    }
+    if (!row_forward || !row_inverse || !col_forward || !col_inverse || (tail && (!col_forward_tail || !col_inverse_tail)))
+      throw Error("FFTW could not plan a " + std::to_string(pw) + "x" + std::to_string(ph) + " transform");
+  }
+
+  // Rows in fixed chunks, columns in fixed blocks: the same work per item for any pool.
+  void rows(fftwf_plan plan, bool forward_dir) {
+    const int chunk = 16, chunks = (ph + chunk - 1) / chunk;
+    pool.parallel_for(std::size_t(chunks), [&](std::size_t c, int) {
+      for (int y = int(c) * chunk; y < std::min(ph, int(c + 1) * chunk); ++y) {
+        float* r = real.p + std::size_t(y) * rstride;
+        if (forward_dir) fftwf_execute_dft_r2c(plan, r, spec_row(y));
+        else fftwf_execute_dft_c2r(plan, spec_row(y), r);
+      }
+    });
+  }
+
+  void columns(fftwf_plan block, fftwf_plan tail) {
+    const int blocks = (cw + kColumnBlock - 1) / kColumnBlock;
+    pool.parallel_for(std::size_t(blocks), [&](std::size_t b, int) {
+      fftwf_complex* p = spec_row(0) + b * kColumnBlock;
+      const bool partial = int(b + 1) * kColumnBlock > cw;
+      fftwf_execute_dft(partial ? tail : block, p, p);
+    });
+  }
+
+  void forward() {
+    rows(row_forward, true);
+    columns(col_forward, col_forward_tail);
+  }
+
+  void inverse() {
+    columns(col_inverse, col_inverse_tail);
+    rows(row_inverse, false);
+  }
+
+  void convolve(const float* in, float* out) {
+    for (int y = 0; y < ph; ++y) {
+      float* r = real.p + std::size_t(y) * rstride;
+      if (y < h) {
+        std::copy(in + std::size_t(y) * w, in + std::size_t(y + 1) * w, r);
+        std::fill(r + w, r + rstride, 0.0f);
+      } else {
+        std::fill(r, r + rstride, 0.0f);
+      }
+    }
+    forward();
+    const int blocks = (ph + 15) / 16;
+    pool.parallel_for(std::size_t(blocks), [&](std::size_t c, int) {
+      for (int y = int(c) * 16; y < std::min(ph, int(c + 1) * 16); ++y) {
+        std::complex<float>* s = reinterpret_cast<std::complex<float>*>(spec_row(y));
+        const std::complex<float>* k = &kernel_spectrum[std::size_t(y) * cw];
+        for (int x = 0; x < cw; ++x) s[x] *= k[x];
+      }
+    });
+    inverse();
+    for (int y = 0; y < h; ++y) {
+      const float* r = real.p + std::size_t(y) * rstride;
+      std::copy(r, r + w, out + std::size_t(y) * w);
+    }
+  }
+};
+
+Convolver::Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool) {
+  if (width < 1 || height < 1) throw Error("convolution: empty image");
+  if (kernel.channels != 1 || kernel.width % 2 == 0 || kernel.height % 2 == 0) {
+    throw Error("convolution: the kernel must be 1-channel with odd width and height");
+  }
+  if (edges == EdgeMode::Wrap && (kernel.width > width || kernel.height > height)) {
+    throw Error("convolution: the blur kernel (" + std::to_string(kernel.width) + "x" +
+                std::to_string(kernel.height) + " px) is larger than the tiled mask (" + std::to_string(width) +
+                "x" + std::to_string(height) + ")");
+  }
+  impl_ = std::make_unique<Impl>(width, height, kernel, edges, pool);
+}
+
+Convolver::~Convolver() = default;
+
+void Convolver::convolve(const float* in, float* out) { impl_->convolve(in, out); }
+
+Image Convolver::convolve(const Image& image) {
+  CHIARO_CHECK(image.width == impl_->w && image.height == impl_->h);
+  Image out(image.width, image.height, image.channels);
+  std::vector<float> plane(std::size_t(image.width) * image.height);
+  for (int c = 0; c < image.channels; ++c) {
+    for (std::size_t i = 0; i < plane.size(); ++i) plane[i] = image.pixels[i * image.channels + c];
+    impl_->convolve(plane.data(), plane.data());
+    for (std::size_t i = 0; i < plane.size(); ++i) out.pixels[i * image.channels + c] = plane[i];
+  }
+  return out;
+}
+
+int Convolver::padded_width() const { return impl_->pw; }
+int Convolver::padded_height() const { return impl_->ph; }
+
+Image convolve_direct(const Image& image, const Image& kernel, EdgeMode edges) {
+  Image out(image.width, image.height, image.channels);
+  const int kx = kernel.width / 2, ky = kernel.height / 2;
+  for (int c = 0; c < image.channels; ++c) {
+    for (int y = 0; y < image.height; ++y) {
+      for (int x = 0; x < image.width; ++x) {
+        double sum = 0;
+        for (int j = 0; j < kernel.height; ++j) {
+          for (int i = 0; i < kernel.width; ++i) {
+            int sx = x - (i - kx), sy = y - (j - ky);
+            if (edges == EdgeMode::Wrap) {
+              sx = ((sx % image.width) + image.width) % image.width;
+              sy = ((sy % image.height) + image.height) % image.height;
+            } else if (sx < 0 || sy < 0 || sx >= image.width || sy >= image.height) {
+              continue;
+            }
+            sum += double(kernel.at(i, j)) * image.at(sx, sy, c);
+          }
+        }
+        out.at(x, y, c) = float(sum);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace chiaro

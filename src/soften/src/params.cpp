@@ -1,0 +1,121 @@
+#include "chiaro/soften/params.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+
+namespace chiaro {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+}  // namespace
+
+Rgb parse_colour(const std::string& text, const std::string& what) {
+  const bool shortform = text.size() == 4, longform = text.size() == 7;
+  if (text.empty() || text[0] != '#' || !(shortform || longform)) {
+    throw Error(what + " = \"" + text + "\": expected a colour \"#rrggbb\" or \"#rgb\"");
+  }
+  Rgb c{};
+  for (int k = 0; k < 3; ++k) {
+    int v;
+    if (shortform) {
+      const int d = hex_digit(text[1 + k]);
+      v = d < 0 ? -1 : d * 17;
+    } else {
+      const int hi = hex_digit(text[1 + 2 * k]), lo = hex_digit(text[2 + 2 * k]);
+      v = hi < 0 || lo < 0 ? -1 : hi * 16 + lo;
+    }
+    if (v < 0) throw Error(what + " = \"" + text + "\": expected a colour \"#rrggbb\" or \"#rgb\"");
+    c[std::size_t(k)] = float(v) / 255.0f;
+  }
+  return c;
+}
+
+void SoftenParams::validate() const {
+  auto range = [](const std::string& key, double v, double lo, double hi, bool open_lo) {
+    if (!(open_lo ? v > lo : v >= lo) || !(v <= hi)) {
+      throw Error(key + " = " + num(v) + " is out of range " + (open_lo ? "(" : "[") + num(lo) + ", " + num(hi) + "]");
+    }
+  };
+  range("soften.plane_width", plane_width, 0.0, 1e6, true);
+  range("soften.sun_diameter", sun_diameter, 0.0, 45.0, true);
+  if (layers.empty() || int(layers.size()) > kMaxLayers) {
+    throw Error("soften.layer: give 1 to 4 layers, not " + std::to_string(layers.size()));
+  }
+  for (std::size_t i = 0; i < layers.size(); ++i) {
+    const std::string at = "soften.layer[" + std::to_string(i) + "]";
+    range(at + ".distance", layers[i].distance, 0.0, 1e6, false);
+    range(at + ".share", layers[i].share, 0.0, 1e6, true);
+  }
+  if (assign != "random" && assign != "size") throw Error("soften.assign = \"" + assign + "\" is not one of: random, size");
+}
+
+void read_soften_params(const toml::table& root, const std::string& file, SoftenParams& params) {
+  const toml::table* table = root["soften"].as_table();
+  ConfigSection s(table, "soften", file);
+  s.read("plane_width", params.plane_width, 1e-9, 1e6);
+  s.read("sun_diameter", params.sun_diameter, 1e-9, 45.0);
+  s.read("assign", params.assign, {"random", "size"});
+  if (s.read("filter", params.filter) && !params.filter.empty()) {
+    const std::filesystem::path p(params.filter);
+    if (p.is_relative()) params.filter = (std::filesystem::path(file).parent_path() / p).string();
+  }
+  s.read("tile", params.tile);
+  std::string background;
+  if (s.read("background", background)) params.background = parse_colour(background, s.where("background"));
+  if (table) {
+    if (const toml::node* pal = table->get("palette")) {
+      const toml::array* arr = pal->as_array();
+      if (!arr) throw Error(s.where("palette") + ": expected a list of colours");
+      params.palette.clear();
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const auto text = (*arr)[i].value<std::string>();
+        const std::string what = s.where("palette") + "[" + std::to_string(i) + "]";
+        if (!text) throw Error(what + ": expected a colour string \"#rrggbb\"");
+        params.palette.push_back(parse_colour(*text, what));
+      }
+      if (params.palette.empty()) throw Error(s.where("palette") + ": the palette is empty");
+    }
+    if (const toml::node* layers = table->get("layer")) {
+      const toml::array* arr = layers->as_array();
+      if (!arr) throw Error(s.where("layer") + ": expected [[soften.layer]] tables");
+      params.layers.clear();
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const toml::table* lt = (*arr)[i].as_table();
+        const std::string name = "soften.layer[" + std::to_string(i) + "]";
+        if (!lt) throw Error(file + ": " + name + ": expected a table");
+        ConfigSection ls(lt, name, file);
+        SoftenLayer layer;
+        ls.read("distance", layer.distance, 0.0, 1e6);
+        ls.read("share", layer.share, 1e-9, 1e6);
+        ls.finish();
+        params.layers.push_back(layer);
+      }
+    }
+  }
+  s.mark_read("palette");  // read by hand above
+  s.mark_read("layer");
+  s.finish();
+  try {
+    params.validate();
+  } catch (const Error& e) {
+    throw Error(file + ": " + e.what());
+  }
+}
+
+}  // namespace chiaro

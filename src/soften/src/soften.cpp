@@ -1,0 +1,185 @@
+#include "chiaro/soften/soften.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/rng.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/soften/kernel.h"
+
+namespace chiaro {
+
+namespace {
+
+// Rng streams of the soften stage (the optimiser uses streams 0 and the iterations).
+constexpr std::uint64_t kLayerStream = 0x50F7E11A7E5ULL;
+constexpr std::uint64_t kColourStream = 0x50F7EC0104ULL;
+
+}  // namespace
+
+void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const SoftenParams& params, std::uint64_t seed) {
+  const int layers = int(params.layers.size());
+  double total = 0;
+  for (const SoftenLayer& l : params.layers) total += l.share;
+  std::vector<double> cumulative;
+  double acc = 0;
+  for (const SoftenLayer& l : params.layers) cumulative.push_back(acc += l.share / total);
+  cumulative.back() = 1.0;
+
+  auto unassigned = [&](const ShapeInstance& s) { return s.layer < 0 || s.layer >= layers; };
+  if (params.assign == "random") {
+    Rng rng(seed, kLayerStream);
+    for (ShapeInstance& s : instances) {
+      const double u = rng.uniform();  // drawn for every instance: stable under edits of others' layers
+      if (unassigned(s)) s.layer = int(std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin());
+    }
+  } else {  // "size": rank the unassigned by scale, largest first, into layers by distance
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < instances.size(); ++i)
+      if (unassigned(instances[i])) order.push_back(i);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return instances[a].scale > instances[b].scale; });
+    std::vector<int> by_distance(static_cast<std::size_t>(layers));
+    std::iota(by_distance.begin(), by_distance.end(), 0);
+    std::stable_sort(by_distance.begin(), by_distance.end(),
+                     [&](int a, int b) { return params.layers[a].distance < params.layers[b].distance; });
+    std::vector<double> cum;
+    acc = 0;
+    for (int l : by_distance) cum.push_back(acc += params.layers[std::size_t(l)].share / total);
+    for (std::size_t r = 0; r < order.size(); ++r) {
+      const double q = (double(r) + 0.5) / double(order.size());
+      const auto k = std::size_t(std::lower_bound(cum.begin(), cum.end(), q) - cum.begin());
+      instances[order[r]].layer = by_distance[std::min(k, by_distance.size() - 1)];
+    }
+  }
+  if (params.colour()) {
+    Rng rng(seed, kColourStream);
+    for (ShapeInstance& s : instances) {
+      const auto c = int(rng.uniform_int(params.palette.size()));
+      if (s.colour < 0 || s.colour >= int(params.palette.size())) s.colour = c;
+    }
+  }
+}
+
+Softener::Softener(const SoftenParams& params, int width, int height, ThreadPool& pool)
+    : params_(params), width_(width), height_(height), pool_(pool) {
+  params_.validate();
+  Image filter;
+  if (!params_.filter.empty()) filter = read_image(params_.filter);
+  const EdgeMode edges = params_.tile ? EdgeMode::Wrap : EdgeMode::Zero;
+  for (std::size_t l = 0; l < params_.layers.size(); ++l) {
+    const double d = kernel_diameter_px(params_.layers[l].distance, params_.sun_diameter, params_.plane_width, width);
+    const std::string name = "soften.layer[" + std::to_string(l) + "]";
+    if (d > std::max(width, height)) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.1f", d);
+      throw Error(name + ".distance = " + std::to_string(params_.layers[l].distance) + ": its blur kernel (" + buf +
+                  " px) is larger than the mask (" + std::to_string(width) + "x" + std::to_string(height) + ")");
+    }
+    diameters_.push_back(d);
+    Image k;
+    if (d <= 1e-6) {
+      k = Image(1, 1, 1, 1.0f);  // at the receiver: sharp
+    } else if (filter.empty()) {
+      k = disk_kernel(d);
+    } else {
+      try {
+        k = filter_kernel(filter, d);
+      } catch (const Error& e) {
+        throw Error("filter '" + params_.filter + "': " + e.what());
+      }
+    }
+    if (params_.tile && (k.width > width || k.height > height)) {
+      throw Error(name + ": its blur kernel is larger than the tiled mask");
+    }
+    convolvers_.push_back(std::make_unique<Convolver>(width, height, k, edges, pool));
+    kernels_.push_back(std::move(k));
+  }
+}
+
+Softener::~Softener() = default;
+
+SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
+                          double shape_size, bool keep_layers) {
+  const PlaneFrame frame{width_, height_, shape_size};
+  const int channels = params_.colour() ? 3 : 1;
+  const std::size_t n = std::size_t(width_) * height_;
+  SoftMask out;
+  out.mask = Image(width_, height_, channels, 1.0f);
+  const Rgb bg = params_.colour() ? params_.background : Rgb{1.0f, 1.0f, 1.0f};
+  plane_.resize(n);
+  const std::size_t layers = params_.layers.size();
+  // 1. Each layer's instances (in tile mode with copies across the edges) and its sharp
+  //    coverage, the layers rendered in parallel (each by one thread: same bytes).
+  layer_instances_.assign(layers, {});
+  for (const ShapeInstance& s : instances) {
+    if (s.layer < 0 || s.layer >= int(layers)) continue;
+    auto& mine = layer_instances_[std::size_t(s.layer)];
+    if (!params_.tile) {
+      mine.push_back(s);
+      continue;
+    }
+    const double rx = s.scale * shape_size, ry = rx * width_ / height_;  // generous extent
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        ShapeInstance c = s;
+        c.x += dx;
+        c.y += dy;
+        if (c.x + rx < 0 || c.x - rx > 1 || c.y + ry < 0 || c.y - ry > 1) continue;
+        mine.push_back(c);
+      }
+    }
+  }
+  layer_counts_.resize(layers);
+  layer_ids_.resize(layers);
+  layer_scratch_.resize(layers);
+  pool_.parallel_for(layers, [&](std::size_t l, int) {
+    if (channels == 1) {
+      layer_counts_[l].assign(n, 0);
+      for (const ShapeInstance& s : layer_instances_[l]) {
+        rasterize_instance(shapes.at(s.shape), s, frame, +1, layer_counts_[l].data(), nullptr, layer_scratch_[l]);
+      }
+    } else {
+      layer_ids_[l] = render_ids(shapes, layer_instances_[l], frame);
+    }
+  });
+  // 2. Blur each layer (background + kernel * (sharp - background)) and multiply.
+  for (std::size_t l = 0; l < layers; ++l) {
+    const auto& mine = layer_instances_[l];
+    Image sharp, soft;
+    if (keep_layers) {
+      sharp = Image(width_, height_, channels);
+      soft = Image(width_, height_, channels);
+    }
+    for (int c = 0; c < channels; ++c) {
+      const float b = bg[std::size_t(c)];
+      for (std::size_t i = 0; i < n; ++i) {
+        float v;
+        if (channels == 1) {
+          v = layer_counts_[l][i] ? 0.0f : 1.0f;
+        } else {
+          const std::int32_t id = layer_ids_[l][i];
+          v = id < 0 ? b : params_.palette[std::size_t(std::max(0, mine[std::size_t(id)].colour))][std::size_t(c)];
+        }
+        if (keep_layers) sharp.pixels[i * channels + c] = v;
+        plane_[i] = v - b;
+      }
+      convolvers_[l]->convolve(plane_.data(), plane_.data());
+      float* mask = out.mask.pixels.data();
+      for (std::size_t i = 0; i < n; ++i) {
+        const float v = std::clamp(plane_[i] + b, 0.0f, 1.0f);  // FFT round-off only
+        if (keep_layers) soft.pixels[i * channels + c] = v;
+        mask[i * channels + c] *= v;
+      }
+    }
+    if (keep_layers) {
+      out.sharp.push_back(std::move(sharp));
+      out.soft.push_back(std::move(soft));
+    }
+  }
+  return out;
+}
+
+}  // namespace chiaro

@@ -1,0 +1,390 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/rng.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/soften/convolver.h"
+#include "chiaro/soften/kernel.h"
+#include "chiaro/soften/soften.h"
+#include "pattern_test_util.h"
+#include "test_util.h"
+
+using namespace chiaro;
+
+namespace {
+
+Image random_image(int w, int h, int c, std::uint64_t seed) {
+  Rng rng(seed);
+  Image img(w, h, c);
+  for (float& v : img.pixels) v = float(rng.uniform());
+  return img;
+}
+
+double sum(const Image& img) { return std::accumulate(img.pixels.begin(), img.pixels.end(), 0.0); }
+
+double max_diff(const Image& a, const Image& b) {
+  double m = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) m = std::max(m, double(std::abs(a.pixels[i] - b.pixels[i])));
+  return m;
+}
+
+// Length of the level-t contour of a 1-channel field, by marching squares.
+double contour_length(const Image& f, float t) {
+  double length = 0;
+  for (int y = 0; y + 1 < f.height; ++y) {
+    for (int x = 0; x + 1 < f.width; ++x) {
+      const float v[4] = {f.at(x, y), f.at(x + 1, y), f.at(x + 1, y + 1), f.at(x, y + 1)};
+      const double px[4] = {0, 1, 1, 0}, py[4] = {0, 0, 1, 1};
+      std::vector<std::pair<double, double>> pts;
+      for (int e = 0; e < 4; ++e) {
+        const int a = e, b = (e + 1) % 4;
+        if ((v[a] >= t) != (v[b] >= t)) {
+          const double s = (t - v[a]) / (v[b] - v[a]);
+          pts.push_back({px[a] + s * (px[b] - px[a]), py[a] + s * (py[b] - py[a])});
+        }
+      }
+      for (std::size_t i = 0; i + 1 < pts.size(); i += 2) {
+        length += std::hypot(pts[i + 1].first - pts[i].first, pts[i + 1].second - pts[i].second);
+      }
+    }
+  }
+  return length;
+}
+
+struct Spot {
+  double circularity, diameter, cx, cy, width, height;
+};
+
+// The region above half the maximum: circularity 4 pi A / P^2, equivalent diameter, centroid, extents.
+Spot measure_spot(const Image& f) {
+  const float peak = *std::max_element(f.pixels.begin(), f.pixels.end());
+  const float t = 0.5f * peak;
+  double area = 0, cx = 0, cy = 0;
+  int x0 = f.width, x1 = -1, y0 = f.height, y1 = -1;
+  for (int y = 0; y < f.height; ++y) {
+    for (int x = 0; x < f.width; ++x) {
+      if (f.at(x, y) >= t) {
+        area += 1;
+        cx += x;
+        cy += y;
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+    }
+  }
+  const double p = contour_length(f, t);
+  return {4 * M_PI * area / (p * p), 2 * std::sqrt(area / M_PI), cx / area, cy / area, double(x1 - x0 + 1),
+          double(y1 - y0 + 1)};
+}
+
+Image delta_image(int w, int h, int x, int y) {
+  Image img(w, h, 1, 0.0f);
+  img.at(x, y) = 1.0f;
+  return img;
+}
+
+}  // namespace
+
+TEST(Kernel, DiameterFollowsTheSunsAngle) {
+  // tan(0.5 deg) * 10 m / (4 m / 512 px) = 0.0087269 * 10 * 128 = 11.1704 px.
+  EXPECT_NEAR(kernel_diameter_px(10.0, 0.5, 4.0, 512), 11.1704, 1e-3);
+  EXPECT_NEAR(kernel_diameter_px(0.0, 0.5, 4.0, 512), 0.0, 1e-12);
+}
+
+TEST(Kernel, DiskIsNormalisedSymmetricAndHasTheDisksArea) {
+  const Image k = disk_kernel(15.0);
+  EXPECT_EQ(k.width % 2, 1);
+  EXPECT_NEAR(sum(k), 1.0, 1e-5);
+  for (int y = 0; y < k.height; ++y)
+    for (int x = 0; x < k.width; ++x) ASSERT_NEAR(k.at(x, y), k.at(k.width - 1 - x, k.height - 1 - y), 1e-7);
+  // Unnormalised, each pixel holds its share of the disk: the peak pixel is 1 = whole.
+  const float peak = k.at(k.width / 2, k.height / 2);
+  EXPECT_NEAR(1.0 / peak, M_PI * 7.5 * 7.5, 0.01 * M_PI * 7.5 * 7.5);
+}
+
+TEST(Convolver, BlurOfAWhitePixelIsTheKernel) {
+  ThreadPool pool(2);
+  const Image k = disk_kernel(9.0);
+  Convolver conv(41, 37, k, EdgeMode::Zero, pool);
+  const Image out = conv.convolve(delta_image(41, 37, 20, 18));
+  for (int y = 0; y < 37; ++y) {
+    for (int x = 0; x < 41; ++x) {
+      const int kx = x - 20 + k.width / 2, ky = y - 18 + k.height / 2;
+      const float expected = kx >= 0 && ky >= 0 && kx < k.width && ky < k.height ? k.at(kx, ky) : 0.0f;
+      ASSERT_NEAR(out.at(x, y), expected, 1e-6) << x << "," << y;
+    }
+  }
+}
+
+TEST(Convolver, PreservesEnergy) {
+  ThreadPool pool(2);
+  Image img(96, 80, 1, 0.0f);
+  const Image noise = random_image(60, 44, 1, 5);
+  for (int y = 0; y < 44; ++y)
+    for (int x = 0; x < 60; ++x) img.at(x + 18, y + 18) = noise.at(x, y);  // away from the edges
+  Convolver conv(96, 80, disk_kernel(21.0), EdgeMode::Zero, pool);
+  EXPECT_NEAR(sum(conv.convolve(img)) / sum(img), 1.0, 1e-4);
+  Convolver wrap(96, 80, disk_kernel(21.0), EdgeMode::Wrap, pool);
+  EXPECT_NEAR(sum(wrap.convolve(random_image(96, 80, 1, 6))) / sum(random_image(96, 80, 1, 6)), 1.0, 1e-4);
+}
+
+TEST(Convolver, EqualsDirectConvolution) {
+  ThreadPool pool(3);
+  Image odd_kernel = random_image(7, 5, 1, 9);  // asymmetric, not normalised: exercises orientation
+  for (auto edges : {EdgeMode::Zero, EdgeMode::Wrap}) {
+    for (auto [w, h] : {std::pair{37, 23}, std::pair{64, 64}, std::pair{17, 50}}) {
+      SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+      const Image img = random_image(w, h, 3, std::uint64_t(w * h));
+      Convolver conv(w, h, odd_kernel, edges, pool);
+      EXPECT_LT(max_diff(conv.convolve(img), convolve_direct(img, odd_kernel, edges)), 1e-4);
+    }
+  }
+}
+
+TEST(Convolver, ZeroPaddingDoesNotWrapButWrapModeDoes) {
+  ThreadPool pool(2);
+  Image img(64, 32, 1, 0.0f);
+  for (int y = 0; y < 32; ++y) img.at(0, y) = 1.0f;  // light along the left edge only
+  const Image k = disk_kernel(11.0);
+  const Image zero = Convolver(64, 32, k, EdgeMode::Zero, pool).convolve(img);
+  const Image wrap = Convolver(64, 32, k, EdgeMode::Wrap, pool).convolve(img);
+  for (int y = 0; y < 32; ++y) {
+    EXPECT_LT(std::abs(zero.at(63, y)), 1e-6);  // nothing reaches the right edge
+    EXPECT_GT(wrap.at(63, y), 0.05);            // circular: the right edge continues the left
+  }
+}
+
+TEST(Convolver, SameBytesForAnyThreadCount) {
+  const Image img = random_image(300, 211, 1, 3);
+  const Image k = disk_kernel(17.0);
+  ThreadPool one(1), two(2), five(5);
+  const Image a = Convolver(300, 211, k, EdgeMode::Zero, one).convolve(img);
+  EXPECT_EQ(Convolver(300, 211, k, EdgeMode::Zero, two).convolve(img).pixels, a.pixels);
+  EXPECT_EQ(Convolver(300, 211, k, EdgeMode::Zero, five).convolve(img).pixels, a.pixels);
+}
+
+TEST(Convolver, RejectsBadKernels) {
+  ThreadPool pool(1);
+  EXPECT_THROW(Convolver(16, 16, Image(4, 3, 1, 1.0f), EdgeMode::Zero, pool), Error);
+  EXPECT_THROW(Convolver(16, 16, Image(31, 31, 1, 1.0f), EdgeMode::Wrap, pool), Error);
+  EXPECT_EQ(fast_fft_size(1031), 1050);  // 2 * 3 * 5^2 * 7
+  EXPECT_EQ(fast_fft_size(1024), 1024);
+}
+
+TEST(Soften, PinholeImagesOfTheSunAreRound) {
+  // A small square hole (side 4) in an opaque sheet, blurred by a disk of diameter 41:
+  // the light spot is round and as wide as the sun's disk.
+  ThreadPool pool(2);
+  const double d = 41.0;
+  Image sheet(128, 128, 1, 0.0f);
+  for (int y = 62; y < 66; ++y)
+    for (int x = 62; x < 66; ++x) sheet.at(x, y) = 1.0f;
+  const Spot square = measure_spot(Convolver(128, 128, disk_kernel(d), EdgeMode::Zero, pool).convolve(sheet));
+  EXPECT_GE(square.circularity, 0.9);
+  EXPECT_NEAR(square.diameter, d, std::max(1.0, 0.05 * d));
+  // A leaf-shaped hole, 8 px long: round as well.
+  Image leaf_hole(128, 128, 1, 0.0f);
+  ShapeInstance s;
+  s.x = s.y = 0.5;
+  s.rot_z = 30;
+  const auto counts = render_counts({builtin_leaf()}, {s}, PlaneFrame{128, 128, 8.0 / 128});
+  for (std::size_t i = 0; i < counts.size(); ++i) leaf_hole.pixels[i] = counts[i] ? 1.0f : 0.0f;
+  const Spot leaf = measure_spot(Convolver(128, 128, disk_kernel(d), EdgeMode::Zero, pool).convolve(leaf_hole));
+  EXPECT_GE(leaf.circularity, 0.9);
+  EXPECT_NEAR(leaf.diameter, d, std::max(1.0, 0.05 * d));
+}
+
+TEST(Soften, CustomFilterShiftsAndStretches) {
+  ThreadPool pool(2);
+  const Image point = delta_image(101, 101, 50, 50);
+  // Off-centre: the filter's only light is in its right quarter -> the blurred point moves right.
+  Image off(40, 40, 3, 0.0f);
+  for (int y = 18; y < 22; ++y)
+    for (int x = 30; x < 34; ++x)
+      for (int c = 0; c < 3; ++c) off.at(x, y, c) = 1.0f;
+  const Image shifted = Convolver(101, 101, filter_kernel(off, 40.0), EdgeMode::Zero, pool).convolve(point);
+  const Spot a = measure_spot(shifted);
+  EXPECT_NEAR(a.cx, 50 + 12, 1.5);  // filter pixel 32 of 40 is 12 right of its centre
+  EXPECT_NEAR(a.cy, 50, 1.0);
+  // Elongated: a 40x10 bar stretches the point horizontally.
+  const Image bar(40, 10, 1, 1.0f);
+  const Image stretched = Convolver(101, 101, filter_kernel(bar, 40.0), EdgeMode::Zero, pool).convolve(point);
+  const Spot b = measure_spot(stretched);
+  EXPECT_NEAR(b.width, 40, 2);
+  EXPECT_NEAR(b.height, 10, 2);
+  EXPECT_THROW(filter_kernel(Image(8, 8, 1, 0.0f), 10.0), Error);  // an all-black filter
+}
+
+namespace {
+
+std::vector<ShapeInstance> scattered(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<ShapeInstance> v;
+  for (int i = 0; i < n; ++i) {
+    ShapeInstance s;
+    s.x = rng.uniform();
+    s.y = rng.uniform();
+    s.rot_z = rng.uniform(-180, 180);
+    s.scale = rng.uniform(0.5, 2.0);
+    v.push_back(s);
+  }
+  return v;
+}
+
+SoftenParams two_layers() {
+  SoftenParams p;
+  p.plane_width = 2.0;
+  p.layers = {{2.0, 0.5}, {6.0, 0.5}};
+  return p;
+}
+
+}  // namespace
+
+TEST(Soften, LayersMultiply) {
+  ThreadPool pool(2);
+  auto inst = scattered(200, 1);
+  const SoftenParams p = two_layers();
+  assign_layers_and_colours(inst, p, 7);
+  Softener soft(p, 128, 96, pool);
+  EXPECT_NEAR(soft.kernel_diameters()[1], std::tan(0.5 * M_PI / 180) * 6.0 / (2.0 / 128), 1e-9);
+  const SoftMask m = soft.render({builtin_leaf()}, inst, 0.05, true);
+  ASSERT_EQ(m.soft.size(), 2u);
+  for (std::size_t i = 0; i < m.mask.pixels.size(); ++i) {
+    ASSERT_FLOAT_EQ(m.mask.pixels[i], m.soft[0].pixels[i] * m.soft[1].pixels[i]);
+  }
+  // Each layer's sharp image holds only its own instances.
+  std::vector<ShapeInstance> only0;
+  for (const auto& s : inst)
+    if (s.layer == 0) only0.push_back(s);
+  EXPECT_EQ(m.sharp[0].pixels, render_mask({builtin_leaf()}, only0, PlaneFrame{128, 96, 0.05}).pixels);
+}
+
+TEST(Soften, LayerAssignment) {
+  auto inst = scattered(4000, 2);
+  SoftenParams p = two_layers();
+  p.layers[0].share = 3.0;  // 3 : 1
+  p.layers[1].share = 1.0;
+  assign_layers_and_colours(inst, p, 11);
+  const auto in0 = std::count_if(inst.begin(), inst.end(), [](const ShapeInstance& s) { return s.layer == 0; });
+  EXPECT_NEAR(double(in0) / 4000, 0.75, 4 * std::sqrt(0.75 * 0.25 / 4000));
+  // Recorded layers are kept; the same seed gives the same assignment.
+  auto again = inst;
+  assign_layers_and_colours(again, p, 99);
+  EXPECT_EQ(again, inst);
+  // "size": the larger instances go to the nearer layer (distance 2 < 6).
+  auto by_size = scattered(1000, 3);
+  p.assign = "size";
+  p.layers[0].share = p.layers[1].share = 1.0;
+  assign_layers_and_colours(by_size, p, 1);
+  double min_near = 1e9, max_far = 0;
+  for (const auto& s : by_size) {
+    if (s.layer == 0) min_near = std::min(min_near, s.scale);
+    else max_far = std::max(max_far, s.scale);
+  }
+  EXPECT_GE(min_near, max_far);
+}
+
+TEST(Soften, ColourModeGivesEachInstanceOnePaletteColour) {
+  ThreadPool pool(2);
+  SoftenParams p;
+  p.palette = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  p.background = {0, 0, 0};  // a projector: the shapes are the light
+  p.layers = {{0.0, 1.0}};   // distance 0: sharp, so pixels show the colours exactly
+  auto inst = scattered(60, 4);
+  assign_layers_and_colours(inst, p, 5);
+  int used[3] = {0, 0, 0};
+  for (const auto& s : inst) {
+    ASSERT_GE(s.colour, 0);
+    ASSERT_LT(s.colour, 3);
+    ++used[s.colour];
+  }
+  EXPECT_GT(used[0] * used[1] * used[2], 0);
+  Softener soft(p, 96, 96, pool);
+  const SoftMask m = soft.render({builtin_leaf()}, inst, 0.06);
+  ASSERT_EQ(m.mask.channels, 3);
+  const auto ids = render_ids({builtin_leaf()}, inst, PlaneFrame{96, 96, 0.06});
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const Rgb expected = ids[i] < 0 ? p.background : p.palette[std::size_t(inst[std::size_t(ids[i])].colour)];
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(m.mask.pixels[3 * i + c], expected[std::size_t(c)], 1e-5) << i;
+  }
+  auto other = scattered(60, 4);
+  assign_layers_and_colours(other, p, 6);
+  EXPECT_NE(other, inst);  // another seed, other colours
+}
+
+TEST(Soften, SameSeedSameBytesAnyThreads) {
+  SoftenParams p = two_layers();
+  p.palette = {{0.2f, 0.5f, 0.1f}, {0.9f, 0.8f, 0.2f}};
+  auto a = scattered(300, 8), b = scattered(300, 8);
+  assign_layers_and_colours(a, p, 3);
+  assign_layers_and_colours(b, p, 3);
+  EXPECT_EQ(a, b);
+  ThreadPool one(1), two(2);
+  const Image ma = Softener(p, 200, 150, one).render({builtin_leaf()}, a, 0.04).mask;
+  const Image mb = Softener(p, 200, 150, two).render({builtin_leaf()}, b, 0.04).mask;
+  EXPECT_EQ(ma.pixels, mb.pixels);
+}
+
+TEST(Soften, TileModeIsSeamless) {
+  ThreadPool pool(2);
+  SoftenParams p;
+  p.plane_width = 1.0;
+  p.layers = {{2.0, 1.0}};
+  p.tile = true;
+  // One square centred on the left edge: drawn on both sides, so the soft mask is mirror
+  // symmetric about the seam, and its two edge columns continue each other.
+  ShapeInstance s;
+  s.x = 0.0;
+  s.y = 0.5;
+  s.layer = 0;
+  const SoftMask m = Softener(p, 64, 64, pool).render({test::square_shape()}, {s}, 0.25, true);
+  EXPECT_EQ(m.sharp[0].at(0, 32), 0.0f);
+  EXPECT_EQ(m.sharp[0].at(63, 32), 0.0f);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 32; ++x) ASSERT_NEAR(m.mask.at(x, y), m.mask.at(63 - x, y), 1e-5) << x << "," << y;
+  // Without tile mode the square is cut at the edge and the right edge stays lit.
+  p.tile = false;
+  const SoftMask cut = Softener(p, 64, 64, pool).render({test::square_shape()}, {s}, 0.25);
+  EXPECT_NEAR(cut.mask.at(63, 32), 1.0f, 1e-5);
+}
+
+TEST(Soften, BadParameters) {
+  test::TempDir dir;
+  auto error = [&](const std::string& toml) -> std::string {
+    test::write_file(dir.file("s.toml"), toml);
+    try {
+      SoftenParams p;
+      read_soften_params(parse_config_file(dir.file("s.toml")), dir.file("s.toml"), p);
+      ThreadPool pool(1);
+      Softener(p, 64, 64, pool);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error("[[soften.layer]]\ndistance = -1\n").find("soften.layer[0].distance"), std::string::npos);
+  EXPECT_NE(error("[[soften.layer]]\ndistance = 1e9\n").find("soften.layer[0].distance"), std::string::npos);
+  EXPECT_NE(error("[soften]\nplane_width = 0.1\n[[soften.layer]]\ndistance = 100\n").find("larger than the mask"),
+            std::string::npos);
+  EXPECT_NE(error("[soften]\npalette = []\n").find("palette is empty"), std::string::npos);
+  EXPECT_NE(error("[soften]\npalette = [\"#12345\"]\n").find("soften.palette[0]"), std::string::npos);
+  EXPECT_NE(error("[soften]\nbackground = \"green\"\n").find("soften.background"), std::string::npos);
+  EXPECT_NE(error("[soften]\nsun_diameter = 0\n").find("soften.sun_diameter"), std::string::npos);
+  EXPECT_NE(error("[soften]\nblur = 1\n").find("soften.blur: unknown key"), std::string::npos);
+  EXPECT_NE(error("[[soften.layer]]\ndistanse = 1\n").find("distanse"), std::string::npos);
+  std::string five;
+  for (int i = 0; i < 5; ++i) five += "[[soften.layer]]\ndistance = 1\n";
+  EXPECT_NE(error(five).find("1 to 4 layers"), std::string::npos);
+  test::write_file(dir.file("empty.png"), "");
+  EXPECT_NE(error("[soften]\nfilter = \"empty.png\"\n").find("empty.png"), std::string::npos);  // relative to the file
+  test::write_file(dir.file("text.png"), "not an image at all");
+  EXPECT_NE(error("[soften]\nfilter = \"text.png\"\n").find("text.png"), std::string::npos);
+  EXPECT_EQ(error("[soften]\npalette = [\"#fff\", \"#00ff7f\"]\nbackground = \"#000\"\n"), "");
+  EXPECT_EQ(parse_colour("#00ff7f", "c"), (Rgb{0.0f, 1.0f, 127.0f / 255.0f}));
+}
