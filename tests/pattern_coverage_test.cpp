@@ -100,6 +100,23 @@ TEST(Coverage, DirtyTilesCoverTheChange) {
   EXPECT_TRUE(tiles.tiles().empty());
 }
 
+TEST(Coverage, WrapDrawsAcrossTheEdgesAndKeepsTheArea) {
+  const PlaneFrame wrap{32, 32, 0.25, true};
+  ShapeInstance corner;  // centred on the top-left corner: a quarter in each corner
+  corner.x = corner.y = 0.0;
+  const auto counts = render_counts({test::square_shape()}, {corner}, wrap);
+  EXPECT_EQ(covered(counts), 64);
+  for (auto [x, y] : {std::pair{0, 0}, std::pair{31, 0}, std::pair{0, 31}, std::pair{31, 31}}) {
+    EXPECT_EQ(counts[std::size_t(y) * 32 + x], 1) << x << "," << y;
+  }
+  InstanceCoverage cov;
+  std::vector<float> scratch;
+  record_coverage(test::square_shape(), corner, wrap, cov, scratch);
+  EXPECT_EQ(cov.box_count, 4);
+  // Without wrap only the quarter inside the image is drawn.
+  EXPECT_EQ(covered(render_counts({test::square_shape()}, {corner}, PlaneFrame{32, 32, 0.25})), 16);
+}
+
 TEST(Coverage, InstanceOutsideTheImageCoversNothing) {
   const PlaneFrame frame{32, 32, 0.1};
   ShapeInstance s;

@@ -266,6 +266,19 @@ TEST(Optimizer, SameBytesForAnyThreadCount) {
   }
 }
 
+TEST(Optimizer, WrapAroundPatternStaysExact) {
+  PatternParams p;
+  p.width = 128;
+  p.height = 96;
+  p.max_iterations = 40;
+  p.wrap = true;
+  PatternOptimizer opt(builtin_guide(128, 96), {builtin_leaf()}, p, 2);
+  opt.run();
+  EXPECT_DOUBLE_EQ(opt.z(), opt.z_from_scratch());
+  // The coverage wraps: the mask is what a wrapping render of the instances gives.
+  EXPECT_EQ(opt.reference_mask().pixels, render_mask(opt.shapes(), opt.instances(), PlaneFrame{128, 96, p.shape_size, true}).pixels);
+}
+
 TEST(Optimizer, SeveralShapesAreAllUsed) {
   PatternParams p;
   p.width = p.height = 96;

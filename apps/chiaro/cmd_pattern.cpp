@@ -53,7 +53,7 @@ int rerender(const PatternOptions& o) {
                    "their proportions, their centres stretch\n", o.size.c_str(), p.params.width, p.params.height);
     }
   }
-  const Image mask = render_mask(p.shapes, p.instances, PlaneFrame{w, h, p.params.shape_size});
+  const Image mask = render_mask(p.shapes, p.instances, PlaneFrame{w, h, p.params.shape_size, p.params.wrap});
   write_mask_image(o.mask, mask, o.mask_depth);
   if (!o.quiet) std::fprintf(stderr, "pattern: %zu instances rendered at %dx%d to %s\n", p.instances.size(), w, h, o.mask.c_str());
   return kOk;

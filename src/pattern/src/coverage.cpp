@@ -81,13 +81,13 @@ inline void raster_triangle(const float* a, const float* b, const float* c, int 
 
 namespace {
 
-// Projects the instance's vertices into `scratch` (pixel coordinates) and calls
-// emit(y, x0, x1) for every covered span of every triangle. Returns false (and emits
-// nothing) when the instance lies entirely outside the image; `box` gets its clipped
-// pixel bounding box.
-template <class Emit>
-bool raster_instance(const ElementalShape& shape, const ShapeInstance& inst, const PlaneFrame& frame,
-                     std::vector<float>& scratch, int box[4], Emit&& emit) {
+// Projects the instance's vertices (pixel coordinates) and calls emit(y, x0, x1) for
+// every covered span of every triangle, and box(x0, y0, x1, y1) for each clipped pixel
+// bounding box drawn: one, or with frame.wrap up to four copies shifted by the image
+// size (an instance crossing edges). Draws nothing when entirely outside.
+template <class Box, class Emit>
+void raster_instance(const ElementalShape& shape, const ShapeInstance& inst, const PlaneFrame& frame,
+                     std::vector<float>& scratch, Box&& box, Emit&& emit) {
   // Rotation R = Rz * Ry * Rx, then scale, then orthographic projection (drop z).
   const double cx = std::cos(inst.rot_x * kDegree), sx = std::sin(inst.rot_x * kDegree);
   const double cy = std::cos(inst.rot_y * kDegree), sy = std::sin(inst.rot_y * kDegree);
@@ -98,7 +98,7 @@ bool raster_instance(const ElementalShape& shape, const ShapeInstance& inst, con
   const float m10 = float(-k * sz * cy), m11 = float(-k * (sz * sy * sx + cz * cx)), m12 = float(-k * (sz * sy * cx - cz * sx));
   const float ox = float(inst.x * frame.width), oy = float(inst.y * frame.height);
   const std::size_t n = shape.vertices.size();
-  scratch.resize(2 * n);
+  scratch.resize(4 * n);  // projected vertices, then a shifted copy
   float minx = 1e30f, maxx = -1e30f, miny = 1e30f, maxy = -1e30f;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3f& v = shape.vertices[i];
@@ -111,15 +111,30 @@ bool raster_instance(const ElementalShape& shape, const ShapeInstance& inst, con
     miny = std::min(miny, py);
     maxy = std::max(maxy, py);
   }
-  box[0] = std::max(0, int(std::floor(std::max(minx, -1.0f))));
-  box[2] = std::min(frame.width - 1, int(std::floor(std::min(maxx, float(frame.width)))));
-  box[1] = std::max(0, int(std::floor(std::max(miny, -1.0f))));
-  box[3] = std::min(frame.height - 1, int(std::floor(std::min(maxy, float(frame.height)))));
-  if (box[0] > box[2] || box[1] > box[3]) return false;
-  for (const auto& t : shape.triangles) {
-    raster_triangle(&scratch[2 * t[0]], &scratch[2 * t[1]], &scratch[2 * t[2]], frame.width, frame.height, emit);
+  const int shifts = frame.wrap ? 1 : 0;
+  for (int ty = -shifts; ty <= shifts; ++ty) {
+    for (int tx = -shifts; tx <= shifts; ++tx) {
+      const float dx = float(tx * frame.width), dy = float(ty * frame.height);
+      const int x0 = std::max(0, int(std::floor(std::max(minx + dx, -1.0f))));
+      const int x1 = std::min(frame.width - 1, int(std::floor(std::min(maxx + dx, float(frame.width)))));
+      const int y0 = std::max(0, int(std::floor(std::max(miny + dy, -1.0f))));
+      const int y1 = std::min(frame.height - 1, int(std::floor(std::min(maxy + dy, float(frame.height)))));
+      if (x0 > x1 || y0 > y1) continue;
+      box(x0, y0, x1, y1);
+      const float* p = scratch.data();
+      if (tx != 0 || ty != 0) {
+        float* q = scratch.data() + 2 * n;
+        for (std::size_t i = 0; i < n; ++i) {
+          q[2 * i] = scratch[2 * i] + dx;
+          q[2 * i + 1] = scratch[2 * i + 1] + dy;
+        }
+        p = q;
+      }
+      for (const auto& t : shape.triangles) {
+        raster_triangle(p + 2 * t[0], p + 2 * t[1], p + 2 * t[2], frame.width, frame.height, emit);
+      }
+    }
   }
-  return true;
 }
 
 }  // namespace
@@ -128,39 +143,39 @@ void rasterize_instance(const ElementalShape& shape, const ShapeInstance& inst, 
                         std::uint16_t* counts, TileSet* dirty, std::vector<float>& scratch) {
   const auto d = std::uint16_t(delta);
   const int width = frame.width;
-  int box[4];
-  const bool inside = raster_instance(shape, inst, frame, scratch, box, [&](int y, int x0, int x1) {
-    std::uint16_t* row = counts + std::size_t(y) * width;
-    for (int x = x0; x < x1; ++x) row[x] = std::uint16_t(row[x] + d);
-  });
-  if (inside && dirty) dirty->mark(box[0], box[1], box[2], box[3]);
+  raster_instance(
+      shape, inst, frame, scratch,
+      [&](int x0, int y0, int x1, int y1) {
+        if (dirty) dirty->mark(x0, y0, x1, y1);
+      },
+      [&](int y, int x0, int x1) {
+        std::uint16_t* row = counts + std::size_t(y) * width;
+        for (int x = x0; x < x1; ++x) row[x] = std::uint16_t(row[x] + d);
+      });
 }
 
 void record_coverage(const ElementalShape& shape, const ShapeInstance& inst, const PlaneFrame& frame,
                      InstanceCoverage& out, std::vector<float>& scratch) {
   out.spans.clear();
-  int box[4];
-  if (raster_instance(shape, inst, frame, scratch, box, [&](int y, int x0, int x1) {
-        out.spans.push_back({std::uint16_t(y), std::uint16_t(x0), std::uint16_t(x1)});
-      })) {
-    out.x0 = box[0];
-    out.y0 = box[1];
-    out.x1 = box[2];
-    out.y1 = box[3];
-  } else {
-    out.x0 = out.y0 = 0;
-    out.x1 = out.y1 = -1;
-  }
+  out.box_count = 0;
+  raster_instance(
+      shape, inst, frame, scratch,
+      [&](int x0, int y0, int x1, int y1) { out.boxes[std::size_t(out.box_count++)] = {x0, y0, x1, y1}; },
+      [&](int y, int x0, int x1) { out.spans.push_back({std::uint16_t(y), std::uint16_t(x0), std::uint16_t(x1)}); });
 }
 
 void apply_coverage(const InstanceCoverage& coverage, int delta, std::uint16_t* counts, int width, TileSet* dirty) {
-  if (coverage.x1 < coverage.x0) return;
   const auto d = std::uint16_t(delta);
   for (const Span& s : coverage.spans) {
     std::uint16_t* row = counts + std::size_t(s.y) * width;
     for (int x = s.x0; x < s.x1; ++x) row[x] = std::uint16_t(row[x] + d);
   }
-  if (dirty) dirty->mark(coverage.x0, coverage.y0, coverage.x1, coverage.y1);
+  if (dirty) {
+    for (int b = 0; b < coverage.box_count; ++b) {
+      const auto& box = coverage.boxes[std::size_t(b)];
+      dirty->mark(box.x0, box.y0, box.x1, box.y1);
+    }
+  }
 }
 
 std::vector<std::uint16_t> render_counts(const std::vector<ElementalShape>& shapes,

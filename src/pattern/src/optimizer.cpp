@@ -70,7 +70,7 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   height_ = guide.height;
   params_.width = width_;
   params_.height = height_;
-  frame_ = PlaneFrame{width_, height_, params_.shape_size};
+  frame_ = PlaneFrame{width_, height_, params_.shape_size, params_.wrap};
   const std::size_t n = std::size_t(width_) * height_;
   guide_q_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {

@@ -29,6 +29,7 @@ void visit_params(PatternParams& p, Visitor&& v) {
   v("adjust_fraction", p.adjust_fraction, 0.0, 1.0);
   v("tilt_max", p.tilt_max, 0.0, 90.0);
   v("orient", p.orient);
+  v("wrap", p.wrap);
   v("perturb_fraction", p.perturb_fraction, 0.0, 1.0);
   v("perturb_translate", p.perturb_translate, 0.0, 1.0);
   v("perturb_rotate", p.perturb_rotate, 0.0, 180.0);
@@ -59,6 +60,7 @@ void PatternParams::validate() const {
     void operator()(const char* k, int& v, int lo, int hi) const { range_check(k, v, lo, hi); }
     void operator()(const char* k, double& v, double lo, double hi) const { range_check(k, v, lo, hi); }
     void operator()(const char*, std::uint64_t&) const {}
+    void operator()(const char*, bool&) const {}
     void operator()(const char* k, std::string& v) const {
       if (v != "auto" && v != "none") throw Error(std::string("pattern.") + k + " = \"" + v + "\" is not one of: auto, none");
     }
@@ -83,6 +85,7 @@ void read_pattern_params(const toml::table& root, const std::string& file, Patte
     void operator()(const char* k, int& v, int lo, int hi) const { s.read(k, v, lo, hi); }
     void operator()(const char* k, double& v, double lo, double hi) const { s.read(k, v, lo, hi); }
     void operator()(const char* k, std::uint64_t& v) const { s.read(k, v); }
+    void operator()(const char* k, bool& v) const { s.read(k, v); }
     void operator()(const char* k, std::string& v) const { s.read(k, v, {"auto", "none"}); }
   } reader{section};
   visit_params(params, reader);
@@ -102,6 +105,7 @@ void to_json(nlohmann::json& j, const PatternParams& p) {
     void operator()(const char* k, int& v, int, int) const { j[k] = v; }
     void operator()(const char* k, double& v, double, double) const { j[k] = v; }
     void operator()(const char* k, std::uint64_t& v) const { j[k] = v; }
+    void operator()(const char* k, bool& v) const { j[k] = v; }
     void operator()(const char* k, std::string& v) const { j[k] = v; }
   } writer{j};
   visit_params(copy, writer);
@@ -124,6 +128,7 @@ void from_json(const nlohmann::json& j, PatternParams& p) {
     void operator()(const char* k, int& v, int, int) const { g(k, v); }
     void operator()(const char* k, double& v, double, double) const { g(k, v); }
     void operator()(const char* k, std::uint64_t& v) const { g(k, v); }
+    void operator()(const char* k, bool& v) const { g(k, v); }
     void operator()(const char* k, std::string& v) const { g(k, v); }
   } reader{get};
   visit_params(p, reader);

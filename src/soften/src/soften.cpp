@@ -103,7 +103,7 @@ Softener::~Softener() = default;
 
 SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                           double shape_size, bool keep_layers) {
-  const PlaneFrame frame{width_, height_, shape_size};
+  const PlaneFrame frame{width_, height_, shape_size, params_.tile};  // tile: instances wrap across the edges
   const int channels = params_.colour() ? 3 : 1;
   const std::size_t n = std::size_t(width_) * height_;
   SoftMask out;
@@ -111,26 +111,11 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
   const Rgb bg = params_.colour() ? params_.background : Rgb{1.0f, 1.0f, 1.0f};
   plane_.resize(n);
   const std::size_t layers = params_.layers.size();
-  // 1. Each layer's instances (in tile mode with copies across the edges) and its sharp
-  //    coverage, the layers rendered in parallel (each by one thread: same bytes).
+  // 1. Each layer's instances and its sharp coverage, the layers rendered in parallel
+  //    (each by one thread: the same bytes for any pool).
   layer_instances_.assign(layers, {});
   for (const ShapeInstance& s : instances) {
-    if (s.layer < 0 || s.layer >= int(layers)) continue;
-    auto& mine = layer_instances_[std::size_t(s.layer)];
-    if (!params_.tile) {
-      mine.push_back(s);
-      continue;
-    }
-    const double rx = s.scale * shape_size, ry = rx * width_ / height_;  // generous extent
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        ShapeInstance c = s;
-        c.x += dx;
-        c.y += dy;
-        if (c.x + rx < 0 || c.x - rx > 1 || c.y + ry < 0 || c.y - ry > 1) continue;
-        mine.push_back(c);
-      }
-    }
+    if (s.layer >= 0 && s.layer < int(layers)) layer_instances_[std::size_t(s.layer)].push_back(s);
   }
   layer_counts_.resize(layers);
   layer_ids_.resize(layers);

@@ -10,6 +10,7 @@
 // covers the same pixels, whatever thread renders it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -22,6 +23,7 @@ namespace chiaro {
 struct PlaneFrame {
   int width = 0, height = 0;
   double shape_size = 0.04;  ///< see PatternParams::shape_size
+  bool wrap = false;         ///< the plane is a torus: an instance crossing an edge also covers the opposite side
   /// Pixels per shape-space unit at scale 1.
   double unit_pixels() const { return shape_size * width; }
 };
@@ -54,8 +56,12 @@ struct Span {
 /// multiplicity) and its pixel bounding box; lets the optimizer remove an instance
 /// without rasterizing it again.
 struct InstanceCoverage {
+  struct Box {
+    int x0, y0, x1, y1;  ///< inclusive
+  };
   std::vector<Span> spans;
-  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  ///< inclusive bounding box; empty when x1 < x0
+  std::array<Box, 4> boxes{};  ///< clipped pixel bounding boxes (more than one when wrapping)
+  int box_count = 0;           ///< 0: the instance covers nothing
 };
 
 /// Records the instance's coverage (replacing `out`'s content, reusing its memory).

@@ -41,6 +41,7 @@ struct PatternParams {
   double adjust_fraction = 0.05;   ///< share of the instances the grow/shrink rules flag that a candidate adjusts [0, 1] (seed: 1)
   double tilt_max = 30.0;          ///< |rotation about x|, |about y| <= tilt_max, degrees [0, 90]
   std::string orient = "auto";     ///< "auto": each shape's flattest axis faces the light; "none": as in the file
+  bool wrap = false;               ///< the plane wraps around at its edges (for a tileable mask, soften tile = true)
 
   // Perturbation of instances in every new candidate.
   double perturb_fraction = 0.01;  ///< share of instances perturbed per candidate [0, 1] (seed: 1)

@@ -7,7 +7,8 @@
 // Each layer is rendered sharp from its instances, then blurred as
 // background + kernel * (sharp - background) with zero padding (nothing wraps; outside
 // the plane is background), or circularly in tile mode (instances crossing an edge are
-// drawn again on the opposite side, so the mask tiles seamlessly). Layers multiply.
+// drawn again on the opposite side, so the mask tiles seamlessly; optimise the pattern
+// with [pattern] wrap = true to match). Layers multiply.
 // The same pattern, parameters and seed give the same bytes for any thread count.
 #pragma once
 
