@@ -39,6 +39,7 @@ endif()
 add_subdirectory(src/core)
 add_subdirectory(src/pattern)
 add_subdirectory(src/soften)
+add_subdirectory(src/motion)
 add_subdirectory(apps/chiaro)
 
 if(CHIARO_BUILD_TESTS)

@@ -29,6 +29,8 @@ find_package(PkgConfig QUIET)
 chiaro_require(PkgConfig_FOUND pkg-config)
 pkg_check_modules(FFTW3F QUIET IMPORTED_TARGET fftw3f)
 chiaro_require(FFTW3F_FOUND libfftw3-dev)
+pkg_check_modules(FFTW3 QUIET IMPORTED_TARGET fftw3)  # double precision: the tests' reference FFT
+chiaro_require(FFTW3_FOUND libfftw3-dev)
 
 find_package(assimp CONFIG QUIET)
 chiaro_require(assimp_FOUND libassimp-dev)

@@ -12,9 +12,11 @@ add_executable(chiaro_tests
   cli_pattern_test.cpp
   soften_test.cpp
   cli_soften_test.cpp
+  motion_test.cpp
   test_util.cpp
 )
-target_link_libraries(chiaro_tests PRIVATE chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings)
+target_link_libraries(chiaro_tests PRIVATE chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
+  PkgConfig::FFTW3F PkgConfig::FFTW3)
 target_compile_definitions(chiaro_tests PRIVATE
   CHIARO_BIN="$<TARGET_FILE:chiaro>"
   CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -18,6 +18,17 @@ const char* kTwoObjects =
     "o quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n"
     "o tri\nv 0 0 1\nv 2 0 1\nv 0 2 1\nf 5 6 7\n";
 
+// Converts kTwoObjects to another format with Assimp's exporter: test files of our own.
+std::string export_two_objects(const test::TempDir& dir, const char* format, const std::string& name) {
+  test::write_file(dir.file("two.obj"), kTwoObjects);
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(dir.file("two.obj"), aiProcess_Triangulate);
+  if (!scene) ADD_FAILURE() << importer.GetErrorString();
+  Assimp::Exporter exporter;
+  if (!scene || exporter.Export(scene, format, dir.file(name)) != AI_SUCCESS) ADD_FAILURE() << exporter.GetErrorString();
+  return dir.file(name);
+}
+
 std::string mesh_error(const std::string& path) {
   try {
     load_mesh(path);
@@ -39,18 +50,10 @@ TEST(Mesh, ObjMeshesMergedAndTriangulated) {
 
 TEST(Mesh, FbxLoads) {
   test::TempDir dir;
-  test::write_file(dir.file("two.obj"), kTwoObjects);
-  // Make an FBX of our own from the OBJ with Assimp's exporter (ASCII FBX: Assimp 5.2's
-  // binary FBX export does not read back).
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(dir.file("two.obj"), aiProcess_Triangulate);
-  ASSERT_NE(scene, nullptr);
-  Assimp::Exporter exporter;
-  ASSERT_EQ(exporter.Export(scene, "fbxa", dir.file("two.fbx")), AI_SUCCESS) << exporter.GetErrorString();
-  const TriangleMesh m = load_mesh(dir.file("two.fbx"));
+  // ASCII FBX: Assimp 5.2's binary FBX export does not read back.
+  const TriangleMesh m = load_mesh(export_two_objects(dir, "fbxa", "two.fbx"));
   EXPECT_EQ(m.triangles.size(), 3u);
-  // FBX stores its own unit scale; the area ratio between the two parts is what matters.
-  EXPECT_GT(m.area(), 0.0);
+  EXPECT_NEAR(m.area(), 3.0, 1e-4);
 }
 
 TEST(Mesh, PlyAndGltfLoad) {
@@ -59,13 +62,7 @@ TEST(Mesh, PlyAndGltfLoad) {
                    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_NEAR(load_mesh(dir.file("t.ply")).area(), 0.5, 1e-6);
-  test::write_file(dir.file("two.obj"), kTwoObjects);
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(dir.file("two.obj"), aiProcess_Triangulate);
-  ASSERT_NE(scene, nullptr);
-  Assimp::Exporter exporter;
-  ASSERT_EQ(exporter.Export(scene, "gltf2", dir.file("two.gltf")), AI_SUCCESS) << exporter.GetErrorString();
-  EXPECT_NEAR(load_mesh(dir.file("two.gltf")).area(), 3.0, 1e-5);
+  EXPECT_NEAR(load_mesh(export_two_objects(dir, "gltf2", "two.gltf")).area(), 3.0, 1e-5);
 }
 
 TEST(Mesh, BadInputsNameTheFile) {
