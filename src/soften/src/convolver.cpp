@@ -115,23 +115,31 @@ struct Convolver::Impl {
       throw Error("FFTW could not plan a " + std::to_string(pw) + "x" + std::to_string(ph) + " transform");
   }
 
-  // Rows in fixed chunks, columns in fixed blocks: the same work per item for any pool.
+  // Rows and column blocks are split into one contiguous range per thread; each row and
+  // each block of columns is transformed by the same plan whatever the split, so the
+  // result does not depend on the thread count.
+  template <class F>
+  void split(int items, F&& f) {
+    const int parts = std::min(items, pool.size());
+    pool.parallel_for(std::size_t(parts), [&](std::size_t t, int) {
+      const int begin = int(t) * items / parts, end = int(t + 1) * items / parts;
+      for (int i = begin; i < end; ++i) f(i);
+    });
+  }
+
   void rows(fftwf_plan plan, bool forward_dir) {
-    const int chunk = 16, chunks = (ph + chunk - 1) / chunk;
-    pool.parallel_for(std::size_t(chunks), [&](std::size_t c, int) {
-      for (int y = int(c) * chunk; y < std::min(ph, int(c + 1) * chunk); ++y) {
-        float* r = real.p + std::size_t(y) * rstride;
-        if (forward_dir) fftwf_execute_dft_r2c(plan, r, spec_row(y));
-        else fftwf_execute_dft_c2r(plan, spec_row(y), r);
-      }
+    split(ph, [&](int y) {
+      float* r = real.p + std::size_t(y) * rstride;
+      if (forward_dir) fftwf_execute_dft_r2c(plan, r, spec_row(y));
+      else fftwf_execute_dft_c2r(plan, spec_row(y), r);
     });
   }
 
   void columns(fftwf_plan block, fftwf_plan tail) {
     const int blocks = (cw + kColumnBlock - 1) / kColumnBlock;
-    pool.parallel_for(std::size_t(blocks), [&](std::size_t b, int) {
-      fftwf_complex* p = spec_row(0) + b * kColumnBlock;
-      const bool partial = int(b + 1) * kColumnBlock > cw;
+    split(blocks, [&](int b) {
+      fftwf_complex* p = spec_row(0) + std::size_t(b) * kColumnBlock;
+      const bool partial = (b + 1) * kColumnBlock > cw;
       fftwf_execute_dft(partial ? tail : block, p, p);
     });
   }
@@ -157,13 +165,10 @@ struct Convolver::Impl {
       }
     }
     forward();
-    const int blocks = (ph + 15) / 16;
-    pool.parallel_for(std::size_t(blocks), [&](std::size_t c, int) {
-      for (int y = int(c) * 16; y < std::min(ph, int(c + 1) * 16); ++y) {
-        std::complex<float>* s = reinterpret_cast<std::complex<float>*>(spec_row(y));
-        const std::complex<float>* k = &kernel_spectrum[std::size_t(y) * cw];
-        for (int x = 0; x < cw; ++x) s[x] *= k[x];
-      }
+    split(ph, [&](int y) {
+      std::complex<float>* sp = reinterpret_cast<std::complex<float>*>(spec_row(y));
+      const std::complex<float>* k = &kernel_spectrum[std::size_t(y) * cw];
+      for (int x = 0; x < cw; ++x) sp[x] *= k[x];
     });
     inverse();
     for (int y = 0; y < h; ++y) {
