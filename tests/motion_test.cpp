@@ -171,3 +171,92 @@ TEST(Fcm, AssignmentFrequenciesFollowMemberships) {
     EXPECT_NEAR(counts[j] / 20000.0, p, 4 * std::sqrt(p * (1 - p) / 20000));
   }
 }
+
+// --- the breeze ---------------------------------------------------------------------
+
+#include "chiaro/motion/breeze.h"
+#include "chiaro/core/config.h"
+#include "test_util.h"
+
+namespace {
+
+std::vector<ShapeInstance> grid_instances(int n) {
+  std::vector<ShapeInstance> v;
+  for (int i = 0; i < n; ++i) {
+    ShapeInstance s;
+    s.x = (i % 17) / 17.0 + 0.02;
+    s.y = (i / 17) / double((n + 16) / 17) + 0.02;
+    s.rot_z = i * 7.0;
+    v.push_back(s);
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(Breeze, MotionStaysWithinItsRanges) {
+  MotionParams p;
+  p.frames = 2000;
+  p.group_along = 0.05;  // large excitations, so confinement has to act
+  p.instance_tilt = 40;
+  const auto base = grid_instances(120);
+  BreezeMotion m(base, 1.0, p, 3);
+  EXPECT_EQ(m.group_count(), 6);  // 120 instances / 20 per group
+  double max_group = 0, max_tilt = 0, max_move = 0;
+  for (int f = 0; f < 2000; ++f) {
+    m.advance();
+    const auto& g = m.group_offsets();
+    for (std::size_t k = 0; k + 1 < g.size(); k += 2) max_group = std::max(max_group, std::hypot(g[k], g[k + 1]));
+    const auto& o = m.instance_offsets();
+    for (std::size_t k = 0; k < o.size(); ++k) {
+      if (k % 5 < 2) max_tilt = std::max(max_tilt, std::abs(o[k]));
+      if (k % 5 >= 3) max_move = std::max(max_move, std::abs(o[k]));
+    }
+  }
+  EXPECT_LE(max_group, p.group_range + 1e-12);
+  EXPECT_GT(max_group, 0.5 * p.group_range);  // it does move
+  EXPECT_LE(max_tilt, p.instance_tilt_range);
+  EXPECT_LE(max_move, p.instance_translate_range);
+  // The instances stay within base + the two ranges.
+  const auto now = m.instances();
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    ASSERT_LE(std::abs(now[i].x - base[i].x), p.group_range + p.instance_translate_range + 1e-12);
+  }
+}
+
+TEST(Breeze, FrameRangesAndSeeds) {
+  MotionParams p;
+  p.frames = 200;
+  const auto base = grid_instances(60);
+  BreezeMotion a(base, 1.5, p, 9), b(base, 1.5, p, 9), c(base, 1.5, p, 10);
+  EXPECT_EQ(a.instances(), base);  // frame 0: at rest
+  for (int f = 0; f < 250; ++f) a.advance();  // past N: the excitation wraps
+  b.seek(250);
+  EXPECT_EQ(a.instances(), b.instances());
+  c.seek(250);
+  EXPECT_NE(c.instances(), a.instances());
+  EXPECT_THROW(b.seek(10), Error);
+  EXPECT_EQ(a.signal_names().size(), a.signal_values().size());
+  EXPECT_EQ(a.signal_names()[0], "group0_along");
+  EXPECT_EQ(a.signal_names().back(), "inst59_y");
+}
+
+TEST(Breeze, BadParametersNameTheKey) {
+  test::TempDir dir;
+  auto error = [&](const std::string& toml) -> std::string {
+    test::write_file(dir.file("m.toml"), toml);
+    try {
+      MotionParams p;
+      read_motion_params(parse_config_file(dir.file("m.toml")), dir.file("m.toml"), p);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error("[motion]\nbeta_group = 0\n").find("motion.beta_group"), std::string::npos);
+  EXPECT_NE(error("[motion]\nbeta_instance = -1\n").find("motion.beta_instance"), std::string::npos);
+  EXPECT_NE(error("[motion]\ngroup_damping = 1.0\n").find("motion.group_damping"), std::string::npos);
+  EXPECT_NE(error("[motion]\ninstance_damping = 0\n").find("motion.instance_damping"), std::string::npos);
+  EXPECT_NE(error("[motion]\nwindspeed = 3\n").find("motion.windspeed: unknown key"), std::string::npos);
+  EXPECT_EQ(error("[motion]\nframes = 100\nwind_direction = 45\n"), "");
+}

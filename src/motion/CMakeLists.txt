@@ -2,8 +2,9 @@ add_library(chiaro_motion STATIC
   src/excitation.cpp
   src/oscillator.cpp
   src/fcm.cpp
+  src/breeze.cpp
 )
 target_include_directories(chiaro_motion PUBLIC include)
 target_link_libraries(chiaro_motion
-  PUBLIC chiaro_core
+  PUBLIC chiaro_pattern chiaro_core
   PRIVATE chiaro_warnings PkgConfig::FFTW3F)

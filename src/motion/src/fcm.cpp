@@ -31,23 +31,21 @@ FuzzyClusters fuzzy_c_means(const std::vector<Point2>& points, int c, double m, 
       }
       r.centres[std::size_t(j)] = {x / wsum, y / wsum};
     }
+    // u_ij = d_ij^-e / sum_k d_ik^-e with e = 2 / (m - 1): O(points * clusters).
     double change = 0;
-    std::vector<double> d(static_cast<std::size_t>(c));
+    std::vector<double> w(static_cast<std::size_t>(c));
     for (std::size_t i = 0; i < n; ++i) {
       int at_centre = -1;
+      double sum = 0;
       for (int j = 0; j < c; ++j) {
-        d[std::size_t(j)] = std::hypot(points[i][0] - r.centres[std::size_t(j)][0], points[i][1] - r.centres[std::size_t(j)][1]);
-        if (d[std::size_t(j)] < 1e-12) at_centre = j;
+        const double dx = points[i][0] - r.centres[std::size_t(j)][0], dy = points[i][1] - r.centres[std::size_t(j)][1];
+        const double d2 = dx * dx + dy * dy;
+        if (d2 < 1e-24) at_centre = j;
+        w[std::size_t(j)] = m == 2.0 ? 1.0 / std::max(d2, 1e-300) : std::pow(std::max(d2, 1e-300), -0.5 * exponent);
+        sum += w[std::size_t(j)];
       }
       for (int j = 0; j < c; ++j) {
-        double u;
-        if (at_centre >= 0) {
-          u = j == at_centre ? 1.0 : 0.0;
-        } else {
-          double s = 0;
-          for (int k = 0; k < c; ++k) s += std::pow(d[std::size_t(j)] / d[std::size_t(k)], exponent);
-          u = 1.0 / s;
-        }
+        const double u = at_centre >= 0 ? (j == at_centre ? 1.0 : 0.0) : w[std::size_t(j)] / sum;
         change = std::max(change, std::abs(u - r.membership[i][std::size_t(j)]));
         r.membership[i][std::size_t(j)] = u;
       }

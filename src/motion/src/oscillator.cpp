@@ -25,15 +25,8 @@ Oscillator::Oscillator(double natural_hz, double zeta, double dt) {
 
 std::vector<float> Oscillator::respond(const std::vector<float>& load) const {
   std::vector<float> u(load.size(), 0.0f);
-  double ui = 0, vi = 0;
-  for (std::size_t i = 0; i + 1 < load.size(); ++i) {
-    const double p0 = load[i], p1 = load[i + 1];
-    const double un = a_ * ui + b_ * vi + c_ * p0 + d_ * p1;
-    const double vn = a2_ * ui + b2_ * vi + c2_ * p0 + d2_ * p1;
-    ui = un;
-    vi = vn;
-    u[i + 1] = float(ui);
-  }
+  State s;
+  for (std::size_t i = 0; i + 1 < load.size(); ++i) u[i + 1] = float(step(s, load[i], load[i + 1]));
   return u;
 }
 

@@ -16,6 +16,18 @@ class Oscillator {
   /// natural frequency in Hz (> 0), damping ratio in (0, 1), time step in seconds (> 0).
   Oscillator(double natural_hz, double damping, double dt);
 
+  /// Displacement and velocity; {0, 0} = at rest.
+  struct State {
+    double u = 0.0, v = 0.0;
+  };
+  /// Advances one frame, the load going linearly from p0 to p1; returns the new u.
+  double step(State& s, double p0, double p1) const {
+    const double un = a_ * s.u + b_ * s.v + c_ * p0 + d_ * p1;
+    s.v = a2_ * s.u + b2_ * s.v + c2_ * p0 + d2_ * p1;
+    s.u = un;
+    return un;
+  }
+
   /// Response u at every frame of `load` (u[0] = 0).
   std::vector<float> respond(const std::vector<float>& load) const;
 

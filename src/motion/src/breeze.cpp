@@ -1,0 +1,204 @@
+#include "chiaro/motion/breeze.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/rng.h"
+#include "chiaro/motion/excitation.h"
+#include "chiaro/motion/fcm.h"
+
+namespace chiaro {
+
+namespace {
+
+constexpr std::uint64_t kGroupingStream = 0xB4EE2E0001ULL;
+constexpr std::uint64_t kGroupSignalStream = 0xB4EE2E0002ULL;
+constexpr std::uint64_t kInstanceSignalStream = 0xB4EE2E0003ULL;
+const char* const kInstanceSignal[5] = {"rot_x", "rot_y", "rot_z", "x", "y"};
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+void MotionParams::validate() const {
+  auto check = [](const char* key, double v, double lo, double hi, bool open) {
+    const bool ok = open ? (v > lo && v < hi) : (v >= lo && v <= hi);
+    if (!ok) {
+      throw Error(std::string("motion.") + key + " = " + num(v) + " is out of range " + (open ? "(" : "[") + num(lo) +
+                  ", " + num(hi) + (open ? ")" : "]"));
+    }
+  };
+  check("frames", frames, 2, 1e6, false);
+  check("length", length, 0, 1e7, false);
+  check("fps", fps, 0, 1000, false);
+  if (!(fps > 0)) check("fps", fps, 0, 1000, true);
+  check("beta_group", beta_group, 0, 10, true);
+  check("beta_instance", beta_instance, 0, 10, true);
+  check("deviation", deviation, 0, 1, false);
+  check("wind_direction", wind_direction, -360, 360, false);
+  check("instances_per_group", instances_per_group, 1, 1e6, false);
+  check("fuzzifier", fuzzifier, 1, 10, true);
+  check("group_hz", group_hz, 0, 100, true);
+  check("group_damping", group_damping, 0, 1, true);
+  check("instance_hz", instance_hz, 0, 100, true);
+  check("instance_damping", instance_damping, 0, 1, true);
+  check("group_along", group_along, 0, 1, false);
+  check("group_across", group_across, 0, 1, false);
+  check("group_range", group_range, 0, 1, false);
+  check("instance_translate", instance_translate, 0, 1, false);
+  check("instance_translate_range", instance_translate_range, 0, 1, false);
+  check("instance_rotate", instance_rotate, 0, 180, false);
+  check("instance_rotate_range", instance_rotate_range, 0, 180, false);
+  check("instance_tilt", instance_tilt, 0, 90, false);
+  check("instance_tilt_range", instance_tilt_range, 0, 90, false);
+}
+
+void read_motion_params(const toml::table& root, const std::string& file, MotionParams& p) {
+  ConfigSection s(root["motion"].as_table(), "motion", file);
+  const double big = 1e12;  // ranges are checked by validate(), which names the key
+  s.read("frames", p.frames, -1000000000, 1000000000);
+  s.read("length", p.length, -1000000000, 1000000000);
+  for (auto [key, value] : std::initializer_list<std::pair<const char*, double*>>{
+           {"fps", &p.fps},
+           {"beta_group", &p.beta_group},
+           {"beta_instance", &p.beta_instance},
+           {"deviation", &p.deviation},
+           {"wind_direction", &p.wind_direction},
+           {"fuzzifier", &p.fuzzifier},
+           {"group_hz", &p.group_hz},
+           {"group_damping", &p.group_damping},
+           {"instance_hz", &p.instance_hz},
+           {"instance_damping", &p.instance_damping},
+           {"group_along", &p.group_along},
+           {"group_across", &p.group_across},
+           {"group_range", &p.group_range},
+           {"instance_translate", &p.instance_translate},
+           {"instance_translate_range", &p.instance_translate_range},
+           {"instance_rotate", &p.instance_rotate},
+           {"instance_rotate_range", &p.instance_rotate_range},
+           {"instance_tilt", &p.instance_tilt},
+           {"instance_tilt_range", &p.instance_tilt_range}}) {
+    s.read(key, *value, -big, big);
+  }
+  s.read("instances_per_group", p.instances_per_group, -1000000000, 1000000000);
+  s.finish();
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw Error(file + ": " + e.what());
+  }
+}
+
+BreezeMotion::BreezeMotion(std::vector<ShapeInstance> base, double aspect, const MotionParams& params,
+                           std::uint64_t seed)
+    : params_(params), base_(std::move(base)), aspect_(aspect),
+      group_osc_(params.group_hz, params.group_damping, 1.0 / params.fps),
+      instance_osc_(params.instance_hz, params.instance_damping, 1.0 / params.fps) {
+  params_.validate();
+  if (!(aspect > 0)) throw Error("motion: the plane's aspect ratio must be positive");
+  const std::size_t n = base_.size();
+  if (n > 0) {
+    std::vector<Point2> centres(n);
+    for (std::size_t i = 0; i < n; ++i) centres[i] = {base_[i].x, base_[i].y / aspect_};  // in plane widths
+    const int c = std::clamp(int(std::lround(double(n) / params_.instances_per_group)), 1, int(n));
+    Rng init(seed, kGroupingStream, 0), draw(seed, kGroupingStream, 1);
+    const FuzzyClusters fcm = fuzzy_c_means(centres, c, params_.fuzzifier, init, 100, 1e-5);
+    group_of_ = assign_by_membership(fcm, draw);
+    ExcitationParams e{params_.frames, params_.fps, params_.beta_group, params_.deviation};
+    for (int g = 0; g < 2 * c; ++g) {
+      Rng rng(seed, kGroupSignalStream, std::uint64_t(g));
+      group_signals_.push_back(make_excitation(e, rng));
+    }
+    e.beta = params_.beta_instance;
+    for (std::size_t i = 0; i < 5 * n; ++i) {
+      Rng rng(seed, kInstanceSignalStream, i);
+      instance_signals_.push_back(make_excitation(e, rng));
+    }
+  }
+  group_state_.assign(group_signals_.size(), {});
+  instance_state_.assign(instance_signals_.size(), {});
+  group_offset_.assign(group_signals_.size(), 0.0);
+  instance_offset_.assign(instance_signals_.size(), 0.0);
+}
+
+void BreezeMotion::advance() {
+  const int n = params_.frames;
+  const int t0 = frame_ % n, t1 = (frame_ + 1) % n;
+  const double th = params_.wind_direction * M_PI / 180.0;
+  for (std::size_t g = 0; g + 1 < group_signals_.size(); g += 2) {
+    const auto &along = group_signals_[g], &across = group_signals_[g + 1];
+    const double ua = group_osc_.step(group_state_[g], along[std::size_t(t0)] * params_.group_along,
+                                      along[std::size_t(t1)] * params_.group_along);
+    const double uc = group_osc_.step(group_state_[g + 1], across[std::size_t(t0)] * params_.group_across,
+                                      across[std::size_t(t1)] * params_.group_across);
+    double dx = ua * std::cos(th) - uc * std::sin(th);
+    double dy = -(ua * std::sin(th) + uc * std::cos(th));  // image y points down
+    const double r = std::hypot(dx, dy);
+    if (r > params_.group_range) {  // confined to a disk of radius group_range
+      dx *= params_.group_range / r;
+      dy *= params_.group_range / r;
+    }
+    group_offset_[g] = dx;
+    group_offset_[g + 1] = dy;
+  }
+  const double magnitude[5] = {params_.instance_tilt, params_.instance_tilt, params_.instance_rotate,
+                               params_.instance_translate, params_.instance_translate};
+  const double range[5] = {params_.instance_tilt_range, params_.instance_tilt_range, params_.instance_rotate_range,
+                           params_.instance_translate_range, params_.instance_translate_range};
+  for (std::size_t s = 0; s < instance_signals_.size(); ++s) {
+    const auto& x = instance_signals_[s];
+    const std::size_t k = s % 5;
+    const double u = instance_osc_.step(instance_state_[s], x[std::size_t(t0)] * magnitude[k], x[std::size_t(t1)] * magnitude[k]);
+    instance_offset_[s] = std::clamp(u, -range[k], range[k]);
+  }
+  ++frame_;
+}
+
+void BreezeMotion::seek(int f) {
+  if (f < frame_) throw Error("motion: cannot seek back from frame " + std::to_string(frame_) + " to " + std::to_string(f));
+  while (frame_ < f) advance();
+}
+
+std::vector<ShapeInstance> BreezeMotion::instances() const {
+  std::vector<ShapeInstance> out = base_;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::size_t g = 2 * std::size_t(group_of_[i]);
+    const double* o = &instance_offset_[5 * i];
+    ShapeInstance& s = out[i];
+    s.rot_x += o[0];
+    s.rot_y += o[1];
+    s.rot_z += o[2];
+    s.x += group_offset_[g] + o[3];
+    s.y += (group_offset_[g + 1] + o[4]) * aspect_;
+  }
+  return out;
+}
+
+std::vector<std::string> BreezeMotion::signal_names() const {
+  std::vector<std::string> names;
+  for (std::size_t g = 0; g < group_signals_.size() / 2; ++g) {
+    names.push_back("group" + std::to_string(g) + "_along");
+    names.push_back("group" + std::to_string(g) + "_across");
+  }
+  for (std::size_t s = 0; s < instance_signals_.size(); ++s) {
+    names.push_back("inst" + std::to_string(s / 5) + "_" + kInstanceSignal[s % 5]);
+  }
+  return names;
+}
+
+std::vector<float> BreezeMotion::signal_values() const {
+  std::vector<float> v;
+  const std::size_t t = std::size_t(frame_ % params_.frames);
+  for (const auto& s : group_signals_) v.push_back(s[t]);
+  for (const auto& s : instance_signals_) v.push_back(s[t]);
+  return v;
+}
+
+}  // namespace chiaro
