@@ -9,7 +9,7 @@ CMAKE_FLAGS ?=
 PACKAGES := build-essential cmake pkg-config \
   libopenimageio-dev openimageio-tools libassimp-dev libfftw3-dev \
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev ffmpeg
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -33,7 +33,9 @@ demo: build
 	mkdir -p out
 	$(BUILD)/bin/chiaro pattern -o out/pattern.json --mask out/mask.png --log out/log.csv
 	$(BUILD)/bin/chiaro soften out/pattern.json --config examples/soften.toml -o out/mask_soft.png
-	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv, out/mask_soft.png"
+	$(BUILD)/bin/chiaro animate out/pattern.json --config examples/breeze.toml --frames 1-120 --overwrite \
+	  -o 'out/anim/mask.####.png' --video out/breeze.mp4
+	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv, out/mask_soft.png, out/anim/mask.####.png, out/breeze.mp4"
 
 check: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
@@ -48,6 +50,7 @@ check-asan: setup
 bench: build
 	$(BUILD)/bin/pattern_bench
 	$(BUILD)/bin/soften_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+	$(BUILD)/bin/animate_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) out

@@ -5,3 +5,7 @@ set_target_properties(pattern_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJEC
 add_executable(soften_bench soften_bench.cpp)
 target_link_libraries(soften_bench PRIVATE chiaro_soften chiaro_core benchmark::benchmark chiaro_warnings)
 set_target_properties(soften_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(animate_bench animate_bench.cpp)
+target_link_libraries(animate_bench PRIVATE chiaro_motion chiaro_soften chiaro_core benchmark::benchmark chiaro_warnings)
+set_target_properties(animate_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

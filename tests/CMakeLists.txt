@@ -3,6 +3,7 @@ include(GoogleTest)
 # Unit tests per library, and CLI tests that run the built `chiaro`.
 add_executable(chiaro_tests
   core_config_test.cpp
+  core_frames_test.cpp
   core_image_test.cpp
   core_mesh_test.cpp
   core_rng_test.cpp
@@ -13,6 +14,7 @@ add_executable(chiaro_tests
   soften_test.cpp
   cli_soften_test.cpp
   motion_test.cpp
+  cli_animate_test.cpp
   test_util.cpp
 )
 target_link_libraries(chiaro_tests PRIVATE chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings

@@ -99,6 +99,14 @@ std::string shared_data() {
   return fs::is_directory(p, ec) ? fs::weakly_canonical(p).string() : std::string();
 }
 
+int entries_count(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return 0;
+  int n = 0;
+  for (auto it = fs::directory_iterator(folder); it != fs::directory_iterator(); ++it) ++n;
+  return n;
+}
+
 int line_count(const std::string& s) {
   int n = 0;
   for (char c : s) n += c == '\n';

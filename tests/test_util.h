@@ -44,6 +44,9 @@ void write_file(const std::string& path, const std::string& content);
 /// The folder of real test inputs (../shared/data), or "" if absent.
 std::string shared_data();
 
+/// Number of entries in a folder (0 if it does not exist).
+int entries_count(const std::string& folder);
+
 /// Number of lines in s.
 int line_count(const std::string& s);
 

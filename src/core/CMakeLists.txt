@@ -8,6 +8,7 @@ add_library(chiaro_core STATIC
   src/hash.cpp
   src/thread_pool.cpp
   src/interrupt.cpp
+  src/frames.cpp
 )
 target_include_directories(chiaro_core PUBLIC include)
 target_link_libraries(chiaro_core

@@ -102,6 +102,9 @@ void write_image(const std::string& path, const Image& image, PixelDepth depth) 
     if (!out) throw Error("cannot write image '" + path + "': " + OIIO::geterror(), ErrorKind::Io);
     OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
     if (type == OIIO::TypeDesc::FLOAT) spec.attribute("compression", "zip");
+    // zlib level 1: several times faster than the default 6 for ~10% larger masks
+    // (an animation writes a frame every few tens of milliseconds).
+    if (ext == ".png") spec.attribute("png:compressionLevel", 1);
     if (!out->open(tmp, spec)) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
     // Integer formats: OpenImageIO clamps float -> int conversion to [0,1].
     if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data())) {

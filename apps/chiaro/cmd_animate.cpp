@@ -1,0 +1,240 @@
+// chiaro animate — the softened light mask of a pattern moving in a breeze, as frames
+// (and optionally an H.264 video), frame-range safe for render farms (SPEC.md §3).
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/frames.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/core/interrupt.h"
+#include "chiaro/motion/breeze.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/soften/soften.h"
+#include "cli_common.h"
+#include "commands.h"
+#include "progress.h"
+
+namespace chiaro::cli {
+
+namespace {
+
+struct AnimateOptions {
+  std::string pattern, config, frames, output, video, trajectories, excitations, log, size, path_for_tests;
+  double fps = 0;
+  int threads = 0, mask_depth = 8;
+  bool overwrite = false, quiet = false;
+};
+
+bool on_path(const std::string& program, const std::string& override_path) {
+  const char* path = override_path.empty() ? std::getenv("PATH") : override_path.c_str();
+  std::stringstream ss(path ? path : "");
+  for (std::string dir; std::getline(ss, dir, ':');) {
+    if (!dir.empty() && ::access((std::filesystem::path(dir) / program).c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+std::string csv_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+/// Pipes raw 8-bit frames into ffmpeg, which writes an H.264 MP4 to a temporary file;
+/// finish() renames it into place. Destroyed unfinished, it removes the temporary file.
+class VideoPipe {
+ public:
+  VideoPipe(const std::string& path, int w, int h, int channels, double fps) : path_(path), tmp_(temporary_path_for(path)) {
+    char cmd[1024];
+    std::snprintf(cmd, sizeof cmd,
+                  "ffmpeg -loglevel error -y -f rawvideo -pix_fmt %s -s %dx%d -r %.6g -i - "
+                  "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 '%s'",
+                  channels == 3 ? "rgb24" : "gray", w, h, fps, tmp_.c_str());
+    std::signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is an error from fwrite, not a killed process
+    pipe_ = ::popen(cmd, "w");
+    if (!pipe_) throw Error("--video: cannot start ffmpeg", ErrorKind::Io);
+  }
+  ~VideoPipe() {
+    if (pipe_) ::pclose(pipe_);
+    if (!done_) std::filesystem::remove(tmp_);
+  }
+  void frame(const Image& img) {
+    bytes_.resize(img.pixels.size());
+    for (std::size_t i = 0; i < bytes_.size(); ++i) {
+      bytes_[i] = static_cast<unsigned char>(std::lround(std::clamp(img.pixels[i], 0.0f, 1.0f) * 255.0f));
+    }
+    if (std::fwrite(bytes_.data(), 1, bytes_.size(), pipe_) != bytes_.size()) {
+      throw Error("--video '" + path_ + "': ffmpeg stopped accepting frames", ErrorKind::Io);
+    }
+  }
+  void finish() {
+    const int status = ::pclose(pipe_);
+    pipe_ = nullptr;
+    if (status != 0) throw Error("--video '" + path_ + "': ffmpeg failed (exit status " + std::to_string(status) + ")", ErrorKind::Io);
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) throw Error("cannot write '" + path_ + "'", ErrorKind::Io);
+    done_ = true;
+  }
+
+ private:
+  std::string path_, tmp_;
+  FILE* pipe_ = nullptr;
+  std::vector<unsigned char> bytes_;
+  bool done_ = false;
+};
+
+int animate(const AnimateOptions& o) {
+  if (o.output.empty()) throw Error("-o 'out/mask.####.png' is required");
+  check_frame_template(o.output);
+  require_image_extension(frame_path(o.output, 0), "-o");
+  const auto folder = std::filesystem::path(frame_path(o.output, 0)).parent_path();
+  if (!folder.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(folder, ec);  // frames go into a folder of their own
+  }
+  require_writable(frame_path(o.output, 0));
+  for (const std::string* p : {&o.video, &o.trajectories, &o.excitations, &o.log}) {
+    if (!p->empty()) require_writable(*p);
+  }
+  if (!o.video.empty() && !on_path("ffmpeg", o.path_for_tests)) {
+    throw Error("--video needs the ffmpeg command (Debian package ffmpeg); it was not found on PATH");
+  }
+  MotionParams motion;
+  SoftenParams soften;
+  if (!o.config.empty()) {
+    const toml::table root = parse_config_file(o.config);
+    require_known_sections(root, o.config, {"pattern", "soften", "motion"});
+    read_soften_params(root, o.config, soften);
+    read_motion_params(root, o.config, motion);
+  }
+  if (o.fps > 0) {
+    motion.fps = o.fps;
+    motion.validate();
+  } else if (o.fps < 0) {
+    throw Error("--fps must be positive");
+  }
+  Pattern pattern = load_pattern(o.pattern);
+  int w = pattern.params.width, h = pattern.params.height;
+  if (!o.size.empty()) {
+    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
+    w = s.width;
+    h = s.height;
+  }
+  const int last = motion.shot_length();
+  const std::vector<int> frames = parse_frame_spec(o.frames.empty() ? "1-" + std::to_string(last) : o.frames, 1, last);
+
+  std::vector<ShapeInstance> base = pattern.instances;
+  assign_layers_and_colours(base, soften, pattern.params.seed);
+  BreezeMotion breeze(base, double(pattern.params.width) / pattern.params.height, motion, pattern.params.seed);
+  ThreadPool pool(o.threads);
+  Softener softener(soften, w, h, pool);
+  // The guide, for the z of every frame (the seed notes animation loses detail).
+  Image guide;
+  if (!o.log.empty()) {
+    if (pattern.guide.source == "builtin:ellipse") guide = builtin_guide(w, h);
+    else if (std::filesystem::exists(pattern.guide.source)) guide = load_guide(pattern.guide.source, w, h);
+    else std::fprintf(stderr, "warning: guide '%s' not found: the log has no z\n", pattern.guide.source.c_str());
+  }
+  std::unique_ptr<VideoPipe> video;
+  if (!o.video.empty()) video = std::make_unique<VideoPipe>(o.video, w, h, soften.colour() ? 3 : 1, motion.fps);
+
+  std::string traj = "frame", exc = "frame", log = "frame,z\n";
+  for (std::size_t i = 0; i < base.size(); ++i) {
+    for (const char* k : {"x", "y", "rot_x", "rot_y", "rot_z"}) traj += ",inst" + std::to_string(i) + "_" + k;
+  }
+  for (const std::string& n : breeze.signal_names()) exc += "," + n;
+  traj += "\n";
+  exc += "\n";
+
+  install_interrupt_handlers();
+  Progress progress("animate", long(frames.size()), o.quiet);
+  long done = 0, skipped = 0;
+  bool interrupted = false;
+  for (int f : frames) {
+    if (interrupt_requested()) {
+      interrupted = true;
+      break;
+    }
+    breeze.seek(f);
+    const std::string path = frame_path(o.output, f);
+    const bool exists = std::filesystem::exists(path);
+    const std::vector<ShapeInstance> now = breeze.instances();
+    if (!exists || o.overwrite || video) {
+      const SoftMask mask = softener.render(pattern.shapes, now, pattern.params.shape_size);
+      if (!exists || o.overwrite) write_mask_image(path, mask.mask, o.mask_depth);
+      if (video) video->frame(mask.mask);
+    }
+    if (exists && !o.overwrite) ++skipped;
+    if (!o.trajectories.empty()) {
+      traj += std::to_string(f);
+      for (const ShapeInstance& s : now) {
+        for (double v : {s.x, s.y, s.rot_x, s.rot_y, s.rot_z}) traj += "," + csv_number(v);
+      }
+      traj += "\n";
+    }
+    if (!o.excitations.empty()) {
+      exc += std::to_string(f);
+      for (float v : breeze.signal_values()) exc += "," + csv_number(v);
+      exc += "\n";
+    }
+    if (!guide.empty()) {
+      const Image sharp = render_mask(pattern.shapes, now, PlaneFrame{w, h, pattern.params.shape_size, pattern.params.wrap});
+      double z = 0;
+      for (std::size_t i = 0; i < sharp.pixels.size(); ++i) z += std::abs(guide.pixels[i] - sharp.pixels[i]);
+      log += std::to_string(f) + "," + csv_number(z / double(sharp.pixels.size())) + "\n";
+    }
+    ++done;
+    progress.update(done, "frame " + std::to_string(f));
+  }
+  progress.finish("(" + std::to_string(done) + " frames, " + std::to_string(skipped) + " existing skipped)");
+  if (!o.trajectories.empty()) write_text_file(o.trajectories, traj);
+  if (!o.excitations.empty()) write_text_file(o.excitations, exc);
+  if (!o.log.empty()) write_text_file(o.log, log);
+  if (interrupted) {
+    std::fprintf(stderr, "animate: interrupted; %ld complete frames written\n", done);
+    return kInterrupted;  // the video's temporary file is removed, no partial video
+  }
+  if (video) video->finish();
+  return kOk;
+}
+
+}  // namespace
+
+std::function<int()> register_animate(CLI::App& app) {
+  auto o = std::make_shared<AnimateOptions>();
+  CLI::App* cmd = app.add_subcommand("animate", "Animate a pattern in a breeze and write the soft mask of every frame");
+  cmd->footer(
+      "Settings: [motion] and [soften] in --config (see docs/parameters.md). Frames are numbered 1..length;\n"
+      "frame f is the same bytes whichever range a run renders, so a farm can split a shot (docs/farm.md).\n"
+      "Existing frames are skipped unless --overwrite. Exit codes: 0 ok, 2 bad arguments, 3 I/O error, 130 interrupted.");
+  cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
+  cmd->add_option("--config", o->config, "TOML file with [motion] and [soften]")->type_name("FILE.toml");
+  cmd->add_option("--frames", o->frames, "Frames to write, e.g. 1-240, 1-240x2,300 (default: the whole shot)")->type_name("SPEC");
+  cmd->add_option("--fps", o->fps, "Frames per second (default: motion.fps)")->type_name("K");
+  cmd->add_option("--size", o->size, "Mask size (default: the pattern's size)")->type_name("WxH");
+  cmd->add_option("-o,--output", o->output, "Frame files: a template with #### or %04d, .png/.exr/.tif")->type_name("'mask.####.png'");
+  cmd->add_option("--video", o->video, "Also encode an H.264 MP4 of the frames (needs ffmpeg)")->type_name("OUT.mp4");
+  cmd->add_option("--trajectories", o->trajectories, "CSV of every instance's x, y, rot_x, rot_y, rot_z per frame")->type_name("FILE.csv");
+  cmd->add_option("--excitations", o->excitations, "CSV of the raw excitation signals per frame")->type_name("FILE.csv");
+  cmd->add_option("--log", o->log, "CSV of each frame's z against the pattern's guide")->type_name("FILE.csv");
+  cmd->add_option("--mask-depth", o->mask_depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
+  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  cmd->add_flag("--overwrite", o->overwrite, "Write frames that exist already");
+  cmd->add_option("--path-for-tests", o->path_for_tests, "")->group("");  // hidden: where to look for ffmpeg
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  return [cmd, o]() -> int {
+    if (!cmd->parsed()) return -1;
+    return animate(*o);
+  };
+}
+
+}  // namespace chiaro::cli

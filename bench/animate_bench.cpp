@@ -1,0 +1,65 @@
+// Benchmark of `chiaro animate` (issue 4), Google Benchmark:
+//   build/bin/animate_bench [--benchmark_repetitions=N]
+// Frames per second at 1024^2 with 2 soft layers and 1000 instances: one frame = the
+// breeze advanced one step + the soft mask rendered (masks only), and the same plus the
+// frame written as an 8-bit PNG (end to end).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "chiaro/core/image.h"
+#include "chiaro/core/rng.h"
+#include "chiaro/motion/breeze.h"
+#include "chiaro/soften/soften.h"
+
+using namespace chiaro;
+
+namespace {
+
+struct Scene {
+  std::vector<ShapeInstance> base;
+  SoftenParams soften;
+  MotionParams motion;
+  Scene() {
+    soften.plane_width = 4.0;
+    soften.layers = {{3.0, 1.0}, {8.0, 1.0}};
+    Rng rng(5);
+    for (int i = 0; i < 1000; ++i) {
+      ShapeInstance s;
+      s.x = rng.uniform();
+      s.y = rng.uniform();
+      s.rot_z = rng.uniform(-180, 180);
+      s.scale = rng.uniform(0.5, 2.0);
+      base.push_back(s);
+    }
+    assign_layers_and_colours(base, soften, 1);
+  }
+};
+
+void run(benchmark::State& state, bool png) {
+  Scene scene;
+  ThreadPool pool(int(state.range(0)));
+  BreezeMotion breeze(scene.base, 1.0, scene.motion, 1);
+  Softener softener(scene.soften, 1024, 1024, pool);
+  const std::vector<ElementalShape> shapes{builtin_leaf()};
+  const auto dir = std::filesystem::temp_directory_path() / "chiaro-animate-bench";
+  std::filesystem::create_directories(dir);
+  for (auto _ : state) {
+    breeze.advance();
+    const SoftMask m = softener.render(shapes, breeze.instances(), 0.04);
+    if (png) write_image((dir / "frame.png").string(), m.mask);
+    benchmark::DoNotOptimize(m.mask.pixels.data());
+  }
+  state.counters["frames/s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  std::filesystem::remove_all(dir);
+}
+
+void BM_AnimateMasks1024(benchmark::State& state) { run(state, false); }
+void BM_AnimateToPng1024(benchmark::State& state) { run(state, true); }
+
+}  // namespace
+
+BENCHMARK(BM_AnimateMasks1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AnimateToPng1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();

@@ -1,0 +1,25 @@
+// chiaro — frame ranges and frame file names, for render farms.
+//
+// A frame spec is a comma-separated list of items: "N" (one frame), "A-B" (A to B
+// inclusive), "A-BxS" (every S-th frame from A). Frames outside the shot [first, last]
+// are dropped (clamped to the shot); the result is sorted and without duplicates.
+// An empty result, a reversed range (B < A), a zero or negative step, or any other text
+// is an error. File name templates mark the frame number with a run of '#' (zero-padded
+// to the run's length: "mask.####.png" -> "mask.0042.png") or with printf's "%0Nd".
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace chiaro {
+
+/// Throws chiaro::Error quoting the spec.
+std::vector<int> parse_frame_spec(const std::string& spec, int first, int last);
+
+/// Throws chiaro::Error if the template has no frame marker.
+void check_frame_template(const std::string& path_template);
+
+/// The file name of frame `frame`.
+std::string frame_path(const std::string& path_template, int frame);
+
+}  // namespace chiaro

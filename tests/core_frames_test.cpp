@@ -1,0 +1,31 @@
+#include <gtest/gtest.h>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/frames.h"
+
+using namespace chiaro;
+
+TEST(Frames, SpecSyntax) {
+  EXPECT_EQ(parse_frame_spec("1-5", 1, 240), (std::vector<int>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(parse_frame_spec("1-9x3,20", 1, 240), (std::vector<int>{1, 4, 7, 20}));
+  EXPECT_EQ(parse_frame_spec("7,3,3,5-6", 1, 240), (std::vector<int>{3, 5, 6, 7}));
+  EXPECT_EQ(parse_frame_spec("230-300", 1, 240).back(), 240);  // clamped to the shot
+  EXPECT_EQ(parse_frame_spec("0-2", 1, 240), (std::vector<int>{1, 2}));
+  EXPECT_EQ(parse_frame_spec("2-10x4", 5, 240), (std::vector<int>{6, 10}));  // the step counts from A
+}
+
+TEST(Frames, BadSpecs) {
+  for (const char* bad : {"", "5-2", "abc", "1-", "1-5x0", "1-5x", "1,,2", "1;2", "-3", "300-400"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_THROW(parse_frame_spec(bad, 1, 240), Error);
+  }
+}
+
+TEST(Frames, Templates) {
+  EXPECT_EQ(frame_path("out/mask.####.png", 42), "out/mask.0042.png");
+  EXPECT_EQ(frame_path("m_%04d.exr", 7), "m_0007.exr");
+  EXPECT_EQ(frame_path("m.#.png", 1234), "m.1234.png");
+  EXPECT_EQ(frame_path("m.%d.png", 12), "m.12.png");
+  EXPECT_THROW(check_frame_template("out/mask.png"), Error);
+  EXPECT_NO_THROW(check_frame_template("out/mask.####.png"));
+}
