@@ -15,7 +15,7 @@ add_executable(chiaro_tests
   cli_soften_test.cpp
   motion_test.cpp
   cli_animate_test.cpp
-  test_util.cpp
+  helpers.cpp
 )
 target_link_libraries(chiaro_tests PRIVATE chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
   PkgConfig::FFTW3F PkgConfig::FFTW3)

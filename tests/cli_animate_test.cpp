@@ -7,7 +7,7 @@
 #include <cstdlib>
 
 #include "chiaro/core/image.h"
-#include "test_util.h"
+#include "helpers.h"
 
 using namespace chiaro;
 using test::run_chiaro;

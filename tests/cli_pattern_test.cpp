@@ -9,7 +9,7 @@
 
 #include "chiaro/core/image.h"
 #include "chiaro/pattern/pattern_file.h"
-#include "test_util.h"
+#include "helpers.h"
 
 using namespace chiaro;
 using test::run_chiaro;

@@ -3,7 +3,7 @@
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/pattern/params.h"
-#include "test_util.h"
+#include "helpers.h"
 
 using namespace chiaro;
 

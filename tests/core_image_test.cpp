@@ -7,7 +7,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/image.h"
-#include "test_util.h"
+#include "helpers.h"
 
 using namespace chiaro;
 

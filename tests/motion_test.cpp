@@ -176,7 +176,7 @@ TEST(Fcm, AssignmentFrequenciesFollowMemberships) {
 
 #include "chiaro/motion/breeze.h"
 #include "chiaro/core/config.h"
-#include "test_util.h"
+#include "helpers.h"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "pattern_test_util.h"
-#include "test_util.h"
+#include "helpers.h"
 
 using namespace chiaro;
 

@@ -11,7 +11,7 @@
 #include "chiaro/soften/kernel.h"
 #include "chiaro/soften/soften.h"
 #include "pattern_test_util.h"
-#include "test_util.h"
+#include "helpers.h"
 
 using namespace chiaro;
 

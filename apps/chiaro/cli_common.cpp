@@ -36,6 +36,10 @@ Size parse_size(const std::string& text, const std::string& option, int max) {
   return {w, h};
 }
 
+Size size_or(const std::string& text, int width, int height, int max) {
+  return text.empty() ? Size{width, height} : parse_size(text, "--size", max);
+}
+
 int guarded(const std::function<int()>& body) {
   try {
     return body();

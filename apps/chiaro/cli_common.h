@@ -24,6 +24,9 @@ struct Size {
 /// Parses "WxH" (both in [1, max]); throws chiaro::Error naming `option`.
 Size parse_size(const std::string& text, const std::string& option, int max);
 
+/// parse_size(text) when `text` is given, else {width, height}.
+Size size_or(const std::string& text, int width, int height, int max);
+
 /// Runs `body` and turns exceptions into "error: ..." on stderr and an exit code.
 int guarded(const std::function<int()>& body);
 

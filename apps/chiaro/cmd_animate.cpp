@@ -123,12 +123,7 @@ int animate(const AnimateOptions& o) {
     throw Error("--fps must be positive");
   }
   Pattern pattern = load_pattern(o.pattern);
-  int w = pattern.params.width, h = pattern.params.height;
-  if (!o.size.empty()) {
-    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
-    w = s.width;
-    h = s.height;
-  }
+  const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
   const int last = motion.shot_length();
   const std::vector<int> frames = parse_frame_spec(o.frames.empty() ? "1-" + std::to_string(last) : o.frames, 1, last);
 

@@ -43,15 +43,10 @@ int rerender(const PatternOptions& o) {
   if (o.mask.empty()) throw Error("--from needs --mask MASK.png|.exr to write");
   require_writable(o.mask);
   Pattern p = load_pattern(o.from);
-  int w = p.params.width, h = p.params.height;
-  if (!o.size.empty()) {
-    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
-    w = s.width;
-    h = s.height;
-    if (std::abs(double(w) / h - double(p.params.width) / p.params.height) > 0.01) {
-      std::fprintf(stderr, "warning: --size %s has another aspect ratio than the pattern (%dx%d): shapes keep "
-                   "their proportions, their centres stretch\n", o.size.c_str(), p.params.width, p.params.height);
-    }
+  const auto [w, h] = size_or(o.size, p.params.width, p.params.height, PatternParams::kMaxSize);
+  if (std::abs(double(w) / h - double(p.params.width) / p.params.height) > 0.01) {
+    std::fprintf(stderr, "warning: --size %s has another aspect ratio than the pattern (%dx%d): shapes keep "
+                 "their proportions, their centres stretch\n", o.size.c_str(), p.params.width, p.params.height);
   }
   const Image mask = render_mask(p.shapes, p.instances, PlaneFrame{w, h, p.params.shape_size, p.params.wrap});
   write_mask_image(o.mask, mask, o.mask_depth);

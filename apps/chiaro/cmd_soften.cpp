@@ -85,12 +85,7 @@ int soften(const SoftenOptions& o) {
   SoftenParams params = soften_params_from(o.config, nullptr);
   if (!o.filter.empty()) params.filter = o.filter;
   Pattern pattern = load_pattern(o.pattern);
-  int w = pattern.params.width, h = pattern.params.height;
-  if (!o.size.empty()) {
-    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
-    w = s.width;
-    h = s.height;
-  }
+  const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
   std::vector<ShapeInstance> instances = pattern.instances;
   if (o.reassign) {
     for (ShapeInstance& s : instances) s.layer = s.colour = -1;

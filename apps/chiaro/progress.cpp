@@ -21,9 +21,12 @@ void Progress::update(long done, const std::string& detail, bool force) {
   if (!force && since_last < (tty_ ? 0.1 : 2.0)) return;
   last_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double rate = elapsed > 0 ? double(done) / elapsed : 0.0;
+  const bool settled = elapsed > 0.5;  // a rate over the first moments means nothing
+  const double rate = settled ? double(done) / elapsed : 0.0;
   char eta[32] = "";
   if (total_ > 0 && rate > 0 && done < total_) std::snprintf(eta, sizeof eta, " ETA %.1fs", double(total_ - done) / rate);
+  char rate_text[32] = "";
+  if (settled) std::snprintf(rate_text, sizeof rate_text, " %.1f/s", rate);
   if (tty_) {
     std::string bar;
     if (total_ > 0) {
@@ -31,12 +34,12 @@ void Progress::update(long done, const std::string& detail, bool force) {
       bar = "[" + std::string(std::size_t(std::min(filled, width)), '#') +
             std::string(std::size_t(width - std::min(filled, width)), '.') + "] ";
     }
-    std::fprintf(stderr, "\r\033[K%s %s%ld%s%s %.1f/s%s  %s", label_.c_str(), bar.c_str(), done,
-                 total_ > 0 ? "/" : "", total_ > 0 ? std::to_string(total_).c_str() : "", rate, eta, detail.c_str());
+    std::fprintf(stderr, "\r\033[K%s %s%ld%s%s%s%s  %s", label_.c_str(), bar.c_str(), done, total_ > 0 ? "/" : "",
+                 total_ > 0 ? std::to_string(total_).c_str() : "", rate_text, eta, detail.c_str());
     open_ = true;
   } else {
-    std::fprintf(stderr, "%s: %ld%s%s (%.1f/s%s) %s\n", label_.c_str(), done, total_ > 0 ? "/" : "",
-                 total_ > 0 ? std::to_string(total_).c_str() : "", rate, eta, detail.c_str());
+    std::fprintf(stderr, "%s: %ld%s%s%s%s %s\n", label_.c_str(), done, total_ > 0 ? "/" : "",
+                 total_ > 0 ? std::to_string(total_).c_str() : "", rate_text, eta, detail.c_str());
   }
   std::fflush(stderr);
 }

@@ -1,4 +1,4 @@
-#include "test_util.h"
+#include "helpers.h"
 
 #include <fcntl.h>
 #include <sys/wait.h>
