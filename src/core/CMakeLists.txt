@@ -9,6 +9,7 @@ add_library(chiaro_core STATIC
   src/thread_pool.cpp
   src/interrupt.cpp
   src/frames.cpp
+  src/fftw_lock.cpp
 )
 target_include_directories(chiaro_core PUBLIC include)
 target_link_libraries(chiaro_core

@@ -8,15 +8,9 @@
 #include <mutex>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/fftw_lock.h"
 
 namespace chiaro {
-
-namespace {
-std::mutex& planner_mutex() {
-  static std::mutex m;
-  return m;
-}
-}  // namespace
 
 std::vector<float> make_excitation(const ExcitationParams& p, Rng& rng) {
   const int n = p.frames;
@@ -40,13 +34,13 @@ std::vector<float> make_excitation(const ExcitationParams& p, Rng& rng) {
   {
     fftwf_plan plan;
     {
-      std::lock_guard<std::mutex> lock(planner_mutex());
+      std::lock_guard<std::mutex> lock(fftw_planner_mutex());
       plan = fftwf_plan_dft_c2r_1d(n, reinterpret_cast<fftwf_complex*>(spectrum.data()), x.data(),
                                    FFTW_ESTIMATE | FFTW_UNALIGNED);
     }
     if (!plan) throw Error("excitation: FFTW could not plan a transform of " + std::to_string(n));
     fftwf_execute(plan);
-    std::lock_guard<std::mutex> lock(planner_mutex());
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
     fftwf_destroy_plan(plan);
   }
   float peak = 0.0f;

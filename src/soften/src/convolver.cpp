@@ -9,15 +9,11 @@
 #include <vector>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/fftw_lock.h"
 
 namespace chiaro {
 
 namespace {
-
-std::mutex& planner_mutex() {  // the FFTW planner is not thread safe
-  static std::mutex m;
-  return m;
-}
 
 struct FloatBuffer {
   float* p = nullptr;
@@ -84,7 +80,7 @@ struct Convolver::Impl {
   }
 
   ~Impl() {
-    std::lock_guard<std::mutex> lock(planner_mutex());
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
     for (fftwf_plan plan : {row_forward, row_inverse, col_forward, col_inverse, col_forward_tail, col_inverse_tail})
       if (plan) fftwf_destroy_plan(plan);
   }
@@ -95,7 +91,7 @@ struct Convolver::Impl {
   std::complex<float>& bin(int x, int y) const { return reinterpret_cast<std::complex<float>*>(spec_row(y))[x]; }
 
   void make_plans() {
-    std::lock_guard<std::mutex> lock(planner_mutex());
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
     const unsigned flags = FFTW_ESTIMATE;
     row_forward = fftwf_plan_dft_r2c_1d(pw, real.p, spec_row(0), flags);
     row_inverse = fftwf_plan_dft_c2r_1d(pw, spec_row(0), real.p, flags);
