@@ -70,14 +70,15 @@ int optimize(PatternOptions& o) {
   if (!o.mask.empty()) require_image_extension(o.mask, "--mask");
   if (!o.soft_mask.empty()) require_image_extension(o.soft_mask, "--soft-mask");
   prepare_layers_out(o.layers_out);
-  bool has_soften = false;
-  const SoftenParams soften = soften_params_from(o.config, &has_soften);
-
   PatternParams params;
+  SoftenParams soften;
+  bool has_soften = false;
   if (!o.config.empty()) {
     const toml::table root = parse_config_file(o.config);
     require_known_sections(root, o.config, {"pattern", "soften"});
     read_pattern_params(root, o.config, params);
+    read_soften_params(root, o.config, soften);
+    has_soften = root.contains("soften");
   }
   if (o.seed->count()) params.seed = o.flags.seed;
   if (o.candidates->count()) params.candidates = o.flags.candidates;
@@ -109,7 +110,7 @@ int optimize(PatternOptions& o) {
       params.height = std::max(1, int(std::lround(double(params.width) * original.height / original.width)));
       params.height = std::min(params.height, PatternParams::kMaxSize);
     }
-    guide = load_guide(o.guide, params.width, params.height);
+    guide = fit_guide(std::move(original), params.width, params.height);  // the file is read once
   }
 
   std::vector<ElementalShape> shapes;

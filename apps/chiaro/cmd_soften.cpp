@@ -38,17 +38,6 @@ void write_mask_image(const std::string& path, const Image& mask, int depth) {
   write_image(path, mask, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
 }
 
-SoftenParams soften_params_from(const std::string& config, bool* present) {
-  SoftenParams params;
-  if (present) *present = false;
-  if (config.empty()) return params;
-  const toml::table root = parse_config_file(config);
-  require_known_sections(root, config, {"pattern", "soften"});
-  if (present) *present = root.contains("soften");
-  read_soften_params(root, config, params);
-  return params;
-}
-
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, int threads, const std::string& output, int depth,
                          const std::string& layers_out) {
@@ -77,12 +66,21 @@ void prepare_layers_out(const std::string& dir) {
 
 namespace {
 
+SoftenParams soften_params_from(const std::string& config) {
+  SoftenParams params;
+  if (config.empty()) return params;
+  const toml::table root = parse_config_file(config);
+  require_known_sections(root, config, {"pattern", "soften"});
+  read_soften_params(root, config, params);
+  return params;
+}
+
 int soften(const SoftenOptions& o) {
   if (o.output.empty()) throw Error("-o MASK.exr|.png is required");
   require_writable(o.output);
   require_image_extension(o.output, "-o");
   prepare_layers_out(o.layers_out);
-  SoftenParams params = soften_params_from(o.config, nullptr);
+  SoftenParams params = soften_params_from(o.config);
   if (!o.filter.empty()) params.filter = o.filter;
   Pattern pattern = load_pattern(o.pattern);
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);

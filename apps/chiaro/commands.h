@@ -21,8 +21,6 @@ std::function<int()> register_animate(CLI::App& app);
 // Shared by pattern and soften (cmd_soften.cpp).
 void require_image_extension(const std::string& path, const std::string& option);
 void write_mask_image(const std::string& path, const Image& mask, int depth);
-/// [soften] of a config file (defaults if `config` is empty); `present`: whether it had one.
-SoftenParams soften_params_from(const std::string& config, bool* present);
 void prepare_layers_out(const std::string& dir);
 /// Assigns missing layers/colours in `instances`, renders the soft mask and writes it.
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,

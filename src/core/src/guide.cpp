@@ -20,13 +20,16 @@ Image value_channel(const Image& image) {
   return v;
 }
 
-Image load_guide(const std::string& path, int width, int height) {
-  Image v = value_channel(read_image(path));
+Image fit_guide(Image v, int width, int height) {
   if (width > 0 && height > 0 && (width != v.width || height != v.height)) {
     v = resize_image(v, width, height);
     for (float& p : v.pixels) p = std::clamp(p, 0.0f, 1.0f);  // filter ringing
   }
   return v;
+}
+
+Image load_guide(const std::string& path, int width, int height) {
+  return fit_guide(value_channel(read_image(path)), width, height);
 }
 
 Image builtin_guide(int width, int height) {

@@ -15,6 +15,9 @@ namespace chiaro {
 /// HSV value of every pixel, as a 1-channel image in [0,1].
 Image value_channel(const Image& image);
 
+/// Resamples a V image to width x height (when they are > 0 and differ), clamped to [0, 1].
+Image fit_guide(Image value, int width, int height);
+
 /// Reads `path`, reduces it to V and resamples it to width x height (when they are > 0;
 /// otherwise keeps the file's size). Throws chiaro::Error naming the path.
 Image load_guide(const std::string& path, int width = 0, int height = 0);

@@ -17,14 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/toml_fwd.h"
 #include "chiaro/motion/oscillator.h"
 #include "chiaro/pattern/shape.h"
-
-namespace toml {
-inline namespace v3 {
-class table;
-}
-}  // namespace toml
 
 namespace chiaro {
 

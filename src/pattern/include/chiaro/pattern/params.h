@@ -10,11 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace toml {
-inline namespace v3 {
-class table;
-}
-}  // namespace toml
+#include "chiaro/core/toml_fwd.h"
 
 namespace chiaro {
 
