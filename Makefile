@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 
 # Every dependency is a Debian package.
 PACKAGES := build-essential cmake pkg-config \
-  libopenimageio-dev openimageio-tools libassimp-dev libfftw3-dev \
+  libopenimageio-dev openimageio-tools libassimp-dev libembree-dev libfftw3-dev \
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
   libgtest-dev libgmock-dev libbenchmark-dev ffmpeg
 
@@ -35,7 +35,11 @@ demo: build
 	$(BUILD)/bin/chiaro soften out/pattern.json --config examples/soften.toml -o out/mask_soft.png
 	$(BUILD)/bin/chiaro animate out/pattern.json --config examples/breeze.toml --frames 1-120 --overwrite \
 	  -o 'out/anim/mask.####.png' --video out/breeze.mp4
-	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv, out/mask_soft.png, out/anim/mask.####.png, out/breeze.mp4"
+	$(BUILD)/bin/chiaro lightview --size 512x512 -o out/lightview.png
+	$(BUILD)/bin/chiaro render --mask out/mask_soft.png -o out/render.png
+	$(BUILD)/bin/chiaro render --mask out/mask_soft.png -o out/render.exr -q
+	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv, out/mask_soft.png, out/anim/mask.####.png, out/breeze.mp4,"
+	@echo "      out/lightview.png (+ .json), out/render.png, out/render.exr (AOV layers)"
 
 check: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
@@ -52,6 +56,7 @@ bench: build
 	$(BUILD)/bin/pattern_bench
 	$(BUILD)/bin/soften_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 	$(BUILD)/bin/animate_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+	$(BUILD)/bin/render_bench
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) out

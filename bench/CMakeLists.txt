@@ -9,3 +9,17 @@ set_target_properties(soften_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(animate_bench animate_bench.cpp)
 target_link_libraries(animate_bench PRIVATE chiaro_motion chiaro_soften chiaro_core benchmark::benchmark chiaro_warnings)
 set_target_properties(animate_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(composite_bench composite_bench.cpp)
+target_link_libraries(composite_bench PRIVATE chiaro_composite chiaro_core benchmark::benchmark chiaro_warnings)
+set_target_properties(composite_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(material_bench material_bench.cpp)
+target_link_libraries(material_bench PRIVATE chiaro_material chiaro_core benchmark::benchmark chiaro_warnings)
+target_compile_definitions(material_bench PRIVATE CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+set_target_properties(material_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE chiaro_render chiaro_core chiaro_warnings)
+target_compile_definitions(render_bench PRIVATE CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+set_target_properties(render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

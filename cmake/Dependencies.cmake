@@ -35,6 +35,9 @@ chiaro_require(FFTW3_FOUND libfftw3-dev)
 find_package(assimp CONFIG QUIET)
 chiaro_require(assimp_FOUND libassimp-dev)
 
+find_package(embree 3 CONFIG QUIET)
+chiaro_require(embree_FOUND libembree-dev)
+
 find_package(tomlplusplus CONFIG QUIET)
 chiaro_require(tomlplusplus_FOUND libtomlplusplus-dev)
 

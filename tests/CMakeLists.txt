@@ -15,10 +15,15 @@ add_executable(chiaro_tests
   cli_soften_test.cpp
   motion_test.cpp
   cli_animate_test.cpp
+  render_test.cpp
+  cli_render_test.cpp
+  material_test.cpp
+  composite_test.cpp
+  cli_composite_test.cpp
   helpers.cpp
 )
-target_link_libraries(chiaro_tests PRIVATE chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
-  PkgConfig::FFTW3F PkgConfig::FFTW3)
+target_link_libraries(chiaro_tests PRIVATE chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
+  PkgConfig::FFTW3F PkgConfig::FFTW3 nlohmann_json::nlohmann_json)
 target_compile_definitions(chiaro_tests PRIVATE
   CHIARO_BIN="$<TARGET_FILE:chiaro>"
   CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

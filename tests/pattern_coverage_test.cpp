@@ -150,7 +150,10 @@ TEST(Shape, AutoOrientTurnsTheFlattestAxisToTheLight) {
   // A leaf lying in the x-z plane (seen edge-on from +z) becomes visible.
   TriangleMesh m = builtin_leaf_mesh();
   for (Vec3f& v : m.vertices) v = {v[0], v[2], v[1]};
-  EXPECT_THROW(make_shape(TriangleMesh{{{0, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 1, 2}}}, "edge-on", false), Error);
+  TriangleMesh edge_on;
+  edge_on.vertices = {{0, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  edge_on.triangles = {{0, 1, 2}};
+  EXPECT_THROW(make_shape(edge_on, "edge-on", false), Error);
   const ElementalShape s = make_shape(m, "turned", true);
   float zlo = 1e9f, zhi = -1e9f, ylo = 1e9f, yhi = -1e9f;
   for (const Vec3f& v : s.vertices) {

@@ -17,6 +17,9 @@ namespace chiaro::cli {
 std::function<int()> register_pattern(CLI::App& app);
 std::function<int()> register_soften(CLI::App& app);
 std::function<int()> register_animate(CLI::App& app);
+std::function<int()> register_render(CLI::App& app);
+std::function<int()> register_lightview(CLI::App& app);
+std::function<int()> register_composite(CLI::App& app);
 
 // Shared by pattern and soften (cmd_soften.cpp).
 void require_image_extension(const std::string& path, const std::string& option);

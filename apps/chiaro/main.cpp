@@ -15,7 +15,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("chiaro ") + CHIARO_VERSION);
   app.require_subcommand(1);
   app.footer("Run 'chiaro COMMAND --help' for a command's options.");
-  std::vector<std::function<int()>> actions{register_pattern(app), register_soften(app), register_animate(app)};
+  std::vector<std::function<int()>> actions{register_pattern(app), register_soften(app), register_animate(app),
+                                            register_render(app), register_lightview(app),
+                                            register_composite(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

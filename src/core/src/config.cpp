@@ -32,6 +32,10 @@ ConfigSection::ConfigSection(const toml::table* table, std::string section, std:
     : table_(table), section_(std::move(section)), file_(std::move(file)) {}
 
 std::string ConfigSection::where(std::string_view key) const {
+  const toml::node* n = table_ ? table_->get(key) : nullptr;
+  if (n && n->source().begin.line > 0) {
+    return file_ + ":" + std::to_string(n->source().begin.line) + ": " + section_ + "." + std::string(key);
+  }
   return file_ + ": " + section_ + "." + std::string(key);
 }
 

@@ -58,6 +58,13 @@ std::string lower_extension(const std::string& path) {
 
 }  // namespace
 
+int channel_index(const Image& image, const std::string& name) {
+  for (std::size_t c = 0; c < image.channel_names.size(); ++c) {
+    if (image.channel_names[c] == name) return int(c);
+  }
+  return -1;
+}
+
 Image read_image(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error("cannot read image '" + path + "': no such file");
@@ -77,6 +84,7 @@ Image read_image(const std::string& path) {
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
     throw Error("cannot read image '" + path + "': " + one_line(in->geterror()));
   }
+  img.channel_names.assign(spec.channelnames.begin(), spec.channelnames.end());
   in->close();
   return img;
 }
@@ -101,7 +109,22 @@ void write_image(const std::string& path, const Image& image, PixelDepth depth) 
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw Error("cannot write image '" + path + "': " + OIIO::geterror(), ErrorKind::Io);
     OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+    if (!image.channel_names.empty()) {
+      if (int(image.channel_names.size()) != image.channels) {
+        throw Error("cannot write image '" + path + "': " + std::to_string(image.channel_names.size()) +
+                    " channel names for " + std::to_string(image.channels) + " channels");
+      }
+      spec.channelnames.assign(image.channel_names.begin(), image.channel_names.end());
+      spec.alpha_channel = -1;
+      spec.z_channel = -1;
+      for (int c = 0; c < image.channels; ++c) {
+        if (image.channel_names[c] == "A") spec.alpha_channel = c;
+        if (image.channel_names[c] == "Z") spec.z_channel = c;
+      }
+    }
     if (type == OIIO::TypeDesc::FLOAT) spec.attribute("compression", "zip");
+    // No time stamp (OpenEXR's capDate): the same content is the same bytes.
+    if (ext == ".exr") spec.attribute("DateTime", "");
     // zlib level 1: several times faster than the default 6 for ~10% larger masks
     // (an animation writes a frame every few tens of milliseconds).
     if (ext == ".png") spec.attribute("png:compressionLevel", 1);

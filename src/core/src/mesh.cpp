@@ -4,6 +4,7 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <assimp/config.h>
 #include <cmath>
 #include <filesystem>
 
@@ -25,14 +26,29 @@ double TriangleMesh::area() const {
 
 namespace {
 
-void append_node(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, TriangleMesh& out) {
+void append_node(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, TriangleMesh& out,
+                 bool& all_uvs) {
   const aiMatrix4x4 transform = parent * node->mTransformation;
   for (unsigned m = 0; m < node->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
     const auto base = std::uint32_t(out.vertices.size());
+    const bool has_uv = mesh->HasTextureCoords(0);
+    // Normals transform with the inverse transpose of the node's linear part.
+    aiMatrix3x3 normal_matrix(transform);
+    normal_matrix = normal_matrix.Inverse().Transpose();
+    all_uvs = all_uvs && has_uv;
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D p = transform * mesh->mVertices[v];
       out.vertices.push_back({p.x, p.y, p.z});
+      aiVector3D n = mesh->HasNormals() ? normal_matrix * mesh->mNormals[v] : aiVector3D(0, 0, 0);
+      const float nl = n.Length();
+      if (nl > 0 && std::isfinite(nl)) n /= nl;
+      out.normals.push_back({n.x, n.y, n.z});
+      if (has_uv) {
+        out.uvs.push_back({mesh->mTextureCoords[0][v].x, mesh->mTextureCoords[0][v].y});
+      } else {
+        out.uvs.push_back({0.0f, 0.0f});
+      }
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
@@ -40,7 +56,9 @@ void append_node(const aiScene* scene, const aiNode* node, const aiMatrix4x4& pa
       out.triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
     }
   }
-  for (unsigned c = 0; c < node->mNumChildren; ++c) append_node(scene, node->mChildren[c], transform, out);
+  for (unsigned c = 0; c < node->mNumChildren; ++c) {
+    append_node(scene, node->mChildren[c], transform, out, all_uvs);
+  }
 }
 
 }  // namespace
@@ -50,14 +68,17 @@ TriangleMesh load_mesh(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) throw Error("cannot read mesh '" + path + "': no such file");
   if (std::filesystem::is_directory(path, ec)) throw Error("cannot read mesh '" + path + "': is a directory");
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 60.0f);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_GenSmoothNormals |
+                                                     aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
     std::string why = importer.GetErrorString();
     throw Error("cannot read mesh '" + path + "': " + (why.empty() ? "not a mesh file" : why));
   }
   TriangleMesh mesh;
-  append_node(scene, scene->mRootNode, aiMatrix4x4(), mesh);
+  bool all_uvs = true;
+  append_node(scene, scene->mRootNode, aiMatrix4x4(), mesh, all_uvs);
+  if (!all_uvs) mesh.uvs.clear();
   if (mesh.triangles.empty()) throw Error("mesh '" + path + "' has no triangles");
   for (const Vec3f& v : mesh.vertices) {
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {

@@ -16,35 +16,7 @@ std::string num(double v) {
   return os.str();
 }
 
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-
 }  // namespace
-
-Rgb parse_colour(const std::string& text, const std::string& what) {
-  const bool shortform = text.size() == 4, longform = text.size() == 7;
-  if (text.empty() || text[0] != '#' || !(shortform || longform)) {
-    throw Error(what + " = \"" + text + "\": expected a colour \"#rrggbb\" or \"#rgb\"");
-  }
-  Rgb c{};
-  for (int k = 0; k < 3; ++k) {
-    int v;
-    if (shortform) {
-      const int d = hex_digit(text[1 + k]);
-      v = d < 0 ? -1 : d * 17;
-    } else {
-      const int hi = hex_digit(text[1 + 2 * k]), lo = hex_digit(text[2 + 2 * k]);
-      v = hi < 0 || lo < 0 ? -1 : hi * 16 + lo;
-    }
-    if (v < 0) throw Error(what + " = \"" + text + "\": expected a colour \"#rrggbb\" or \"#rgb\"");
-    c[std::size_t(k)] = float(v) / 255.0f;
-  }
-  return c;
-}
 
 void SoftenParams::validate() const {
   auto range = [](const std::string& key, double v, double lo, double hi, bool open_lo) {

@@ -3,7 +3,7 @@
 // A file holds one table per stage ([pattern], later [soften], [motion], ...). Readers go
 // through ConfigSection, which validates every value's type and range and, at finish(),
 // rejects keys it was never asked for, so a misspelt key is an error, never ignored.
-// Every message names the file and the key ("cfg.toml: pattern.cell: ...").
+// Every message names the file, the line and the key ("cfg.toml:3: pattern.cell: ...").
 #pragma once
 
 #include <cstdint>
@@ -42,7 +42,7 @@ class ConfigSection {
   /// Throws naming the first key that no read asked for.
   void finish() const;
 
-  /// "file: section.key" for messages.
+  /// "file:line: section.key" for messages ("file: section.key" when the key is absent).
   std::string where(std::string_view key) const;
 
  private:

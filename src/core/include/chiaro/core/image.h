@@ -17,6 +17,9 @@ struct Image {
   int height = 0;
   int channels = 0;
   std::vector<float> pixels;  ///< width * height * channels values
+  /// Optional channel names ("beauty.R", "N.X", "Z", ...): OpenEXR keeps them as layers.
+  /// Empty = the format's default names (R, G, B, A).
+  std::vector<std::string> channel_names;
 
   Image() = default;
   Image(int w, int h, int c, float fill = 0.0f)
@@ -29,7 +32,11 @@ struct Image {
   }
 };
 
-/// Reads any image OpenImageIO can read (PNG, JPEG, TIFF, OpenEXR, ...). Throws
+/// The index of the channel named `name`, or -1.
+int channel_index(const Image& image, const std::string& name);
+
+/// Reads any image OpenImageIO can read (PNG, JPEG, TIFF, OpenEXR, ...), with its channel
+/// names. Throws
 /// chiaro::Error naming the path if the file is missing, unreadable, corrupt or empty.
 Image read_image(const std::string& path);
 
@@ -38,7 +45,9 @@ enum class PixelDepth { Auto, UInt8, UInt16, Float };
 
 /// Writes an image; the format follows the extension (.png, .exr, .tif, .jpg). PNG is
 /// 8-bit unless `depth` is UInt16; EXR is always float (half is not used). Values are
-/// clamped to [0,1] for integer formats. The write is atomic: a temporary file in the
+/// clamped to [0,1] for integer formats. Channel names are written when set (all formats
+/// accept them; OpenEXR keeps "layer.channel" names as layers). No time stamp is written,
+/// so the same image is the same bytes. The write is atomic: a temporary file in the
 /// same folder is renamed over `path`, so a failure never leaves a partial file.
 void write_image(const std::string& path, const Image& image, PixelDepth depth = PixelDepth::Auto);
 

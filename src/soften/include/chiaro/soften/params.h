@@ -5,11 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/colour.h"
 #include "chiaro/core/toml_fwd.h"
 
 namespace chiaro {
-
-using Rgb = std::array<float, 3>;
 
 /// One layer of foliage: its distance above the receiver and its share of the instances.
 struct SoftenLayer {
@@ -36,9 +35,5 @@ struct SoftenParams {
 /// Reads [soften] (and its [[soften.layer]] array) into `params`. Unknown keys, bad
 /// values and unparsable colours throw chiaro::Error naming "file: soften.key".
 void read_soften_params(const toml::table& root, const std::string& file, SoftenParams& params);
-
-/// "#rrggbb" or "#rgb", each channel as given (no colour-space conversion), in [0, 1].
-/// Throws chiaro::Error naming `what` if unparsable.
-Rgb parse_colour(const std::string& text, const std::string& what);
 
 }  // namespace chiaro

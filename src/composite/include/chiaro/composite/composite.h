@@ -1,0 +1,51 @@
+// chiaro composite — several exposures of one scene blended into one image under a
+// painted mask (SPEC.md §6, the seed's §4.1 and Figure 4.3).
+//
+// Pipeline: read the headers of all exposures (sizes must agree) -> weight maps from the
+// index mask or the grey weight masks at the exposures' size (weights.h) -> optional
+// feather (a Gaussian blur of the weights) -> each exposure read, decoded to linear light
+// (linear_image.h), optionally scaled by its EXIF exposure time, and added to the blender
+// (blend.h) -> the blend, negative values (undershoot of the pyramid at extreme seams)
+// clamped to 0. Every user error is detected before any exposure's pixels are blended and
+// throws chiaro::Error naming the file or option. Byte-identical for any pool size.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "chiaro/composite/blend.h"
+#include "chiaro/composite/weights.h"
+#include "chiaro/core/image.h"
+#include "chiaro/core/thread_pool.h"
+
+namespace chiaro {
+
+struct CompositeParams {
+  std::vector<std::string> exposures;  ///< at least two images of one size and channel count
+  /// Either an index mask ...
+  std::string mask;
+  std::vector<MaskColour> mask_colours;  ///< one per exposure, in order; empty: default_mask_colours
+  double mask_tolerance = 0.1;           ///< RGB distance, see weights.h; [0, 2]
+  /// ... or one grey weight mask per exposure.
+  std::vector<std::string> weights;
+  BlendMode blend = BlendMode::Pyramid;
+  /// Standard deviation (sigma), in output pixels, of a Gaussian blur of the weight maps
+  /// before blending (kernel radius 3 sigma); 0 = none. [0, 1000]
+  double feather = 0.0;
+  int levels = 0;  ///< pyramid reductions, 0 = auto_pyramid_levels; [0, 30]
+  /// Divide each linear exposure by its EXIF ExposureTime relative to the first
+  /// (exposure i is multiplied by t_0 / t_i); every file must have one.
+  bool normalize_exposure = false;
+
+  /// Throws chiaro::Error naming the option (counts, ranges, mask/weights both or neither).
+  void validate() const;
+};
+
+/// Called after each exposure is blended: (done, total).
+using CompositeProgress = std::function<void(int done, int total)>;
+
+/// The composite in linear light, channels as the exposures.
+Image composite_files(const CompositeParams& params, ThreadPool& pool, const CompositeProgress& progress = {});
+
+}  // namespace chiaro

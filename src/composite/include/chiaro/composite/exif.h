@@ -1,0 +1,30 @@
+// chiaro composite — what a file's header says, without decoding its pixels.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "chiaro/core/image.h"
+
+namespace chiaro {
+
+struct ImageFileInfo {
+  int width = 0, height = 0, channels = 0;
+  /// True for floating-point pixel data (OpenEXR, float TIFF, HDR): linear light.
+  /// False for 8/16-bit integer data, which chiaro takes to be sRGB-encoded.
+  bool is_float = false;
+  /// EXIF ExposureTime in seconds (OpenImageIO's "ExposureTime" attribute), if present
+  /// and positive.
+  std::optional<double> exposure_time;
+};
+
+/// Opens the file's header with OpenImageIO. Throws chiaro::Error (Input) naming `path`
+/// if the file is missing, empty, not an image or has no pixels.
+ImageFileInfo read_image_info(const std::string& path);
+
+/// write_image (atomic, format from the extension, 8-bit unless OpenEXR) that also records
+/// `seconds` as OpenImageIO's ExposureTime attribute (EXIF where the format has it, the
+/// expTime attribute in OpenEXR), as a camera or a renderer would. For tests and renders.
+void write_image_with_exposure_time(const std::string& path, const Image& image, double seconds);
+
+}  // namespace chiaro

@@ -1,0 +1,120 @@
+#include "chiaro/composite/composite.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "chiaro/composite/exif.h"
+#include "chiaro/composite/linear_image.h"
+#include "chiaro/core/error.h"
+
+namespace chiaro {
+
+namespace {
+
+std::string size_text(const ImageFileInfo& i) { return std::to_string(i.width) + "x" + std::to_string(i.height); }
+
+std::string g_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+void CompositeParams::validate() const {
+  if (exposures.size() < 2) {
+    throw Error("at least two --exposure images are needed (got " + std::to_string(exposures.size()) + ")");
+  }
+  if (exposures.size() > 255) throw Error("at most 255 --exposure images (got " + std::to_string(exposures.size()) + ")");
+  if (mask.empty() == weights.empty()) {
+    throw Error(mask.empty() ? "give a --mask (index mask) or --weights (one grey mask per exposure)"
+                             : "give either --mask or --weights, not both");
+  }
+  if (!weights.empty() && weights.size() != exposures.size()) {
+    throw Error("--weights: " + std::to_string(weights.size()) + " weight mask(s) for " +
+                std::to_string(exposures.size()) + " exposures (give one per exposure, in the same order)");
+  }
+  if (!mask.empty() && !mask_colours.empty() && mask_colours.size() != exposures.size()) {
+    throw Error("--mask-colors: " + std::to_string(mask_colours.size()) + " colour(s) for " +
+                std::to_string(exposures.size()) + " exposures (give one per exposure, in the same order)");
+  }
+  if (!mask.empty() && mask_colours.empty()) default_mask_colours(int(exposures.size()));  // throws if > 8
+  if (!(mask_tolerance >= 0.0 && mask_tolerance <= 2.0)) {
+    throw Error("--mask-tolerance " + g_text(mask_tolerance) + " is out of range [0, 2]");
+  }
+  if (!(feather >= 0.0 && feather <= 1000.0)) throw Error("--feather " + g_text(feather) + " is out of range [0, 1000]");
+  if (levels < 0 || levels > 30) throw Error("--levels " + std::to_string(levels) + " is out of range [0, 30]");
+}
+
+Image composite_files(const CompositeParams& params, ThreadPool& pool, const CompositeProgress& progress) {
+  params.validate();
+  const std::size_t n = params.exposures.size();
+  // Headers first: missing, corrupt or mismatched files are reported before any work.
+  std::vector<ImageFileInfo> info;
+  for (const std::string& path : params.exposures) info.push_back(read_image_info(path));
+  const bool same_size = std::all_of(info.begin(), info.end(), [&](const ImageFileInfo& i) {
+    return i.width == info[0].width && i.height == info[0].height;
+  });
+  if (!same_size) {
+    std::string list;
+    for (std::size_t i = 0; i < n; ++i) list += (i ? ", " : "") + params.exposures[i] + " " + size_text(info[i]);
+    throw Error("the exposures differ in size: " + list);
+  }
+  const bool same_channels = std::all_of(info.begin(), info.end(), [&](const ImageFileInfo& i) {
+    return i.channels == info[0].channels;
+  });
+  if (!same_channels) {
+    std::string list;
+    for (std::size_t i = 0; i < n; ++i) {
+      list += (i ? ", " : "") + params.exposures[i] + " " + std::to_string(info[i].channels);
+    }
+    throw Error("the exposures differ in their number of channels: " + list);
+  }
+  std::vector<double> scale(n, 1.0);
+  if (params.normalize_exposure) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!info[i].exposure_time) {
+        throw Error("--normalize-exposure: '" + params.exposures[i] + "' has no EXIF ExposureTime");
+      }
+      scale[i] = *info[0].exposure_time / *info[i].exposure_time;
+    }
+  }
+  const int width = info[0].width, height = info[0].height, channels = info[0].channels;
+
+  std::vector<Image> weights;
+  if (!params.mask.empty()) {
+    const std::vector<MaskColour> colours =
+        params.mask_colours.empty() ? default_mask_colours(int(n)) : params.mask_colours;
+    weights = index_mask_weights(read_image(params.mask), params.mask, colours, params.mask_tolerance, width, height);
+  } else {
+    std::vector<Image> masks;
+    for (const std::string& path : params.weights) masks.push_back(read_image(path));
+    weights = grey_mask_weights(masks, "--weights", width, height);
+  }
+  for (Image& w : weights) gaussian_blur(w, params.feather, pool);
+
+  auto blender = make_blender(params.blend, width, height, channels, pool, params.levels);
+  for (std::size_t i = 0; i < n; ++i) {
+    Image e = read_linear_image(params.exposures[i], pool);
+    if (e.width != width || e.height != height || e.channels != channels) {
+      throw Error("cannot read image '" + params.exposures[i] + "': its pixels do not match its header");
+    }
+    if (scale[i] != 1.0) {
+      const float s = float(scale[i]);
+      const int cc = colour_channels(channels);
+      for (std::size_t p = 0; p < e.pixels.size(); ++p) {
+        if (int(p % std::size_t(channels)) < cc) e.pixels[p] *= s;
+      }
+    }
+    blender->add(e, weights[i]);
+    if (progress) progress(int(i) + 1, int(n));
+  }
+  Image out = blender->finish();
+  const std::size_t count = out.pixels.size(), chunks = std::size_t(4 * pool.size());
+  pool.parallel_for(chunks, [&](std::size_t k, int) {
+    for (std::size_t i = count * k / chunks; i < count * (k + 1) / chunks; ++i) out.pixels[i] = std::max(0.0f, out.pixels[i]);
+  });
+  return out;
+}
+
+}  // namespace chiaro

@@ -1,0 +1,20 @@
+// chiaro — colours: "#rrggbb" text and the sRGB transfer function.
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace chiaro {
+
+using Rgb = std::array<float, 3>;
+
+/// "#rrggbb" or "#rgb", each channel as given (no colour-space conversion), in [0, 1].
+/// Throws chiaro::Error naming `what` if unparsable.
+Rgb parse_colour(const std::string& text, const std::string& what);
+
+/// The sRGB transfer function (IEC 61966-2-1), per channel, for values in [0, 1]; values
+/// outside are clamped.
+float srgb_to_linear(float encoded);
+float linear_to_srgb(float linear);
+
+}  // namespace chiaro

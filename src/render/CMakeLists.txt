@@ -1,0 +1,13 @@
+add_library(chiaro_render STATIC
+  src/vec.cpp
+  src/light_mask.cpp
+  src/primitives.cpp
+  src/scene.cpp
+  src/renderer.cpp
+  src/interpolative_material.cpp
+  src/paint.cpp
+)
+target_include_directories(chiaro_render PUBLIC include)
+target_link_libraries(chiaro_render
+  PUBLIC chiaro_material chiaro_core
+  PRIVATE chiaro_warnings embree nlohmann_json::nlohmann_json)

@@ -1,0 +1,70 @@
+// chiaro render — the light mask plane and the projective lookup (SPEC.md §4).
+//
+// The mask lies on a plane orthogonal to the sun. Its frame: `centre`, unit `right` and
+// `up` in the plane (image x and -y), `forward` = -sun direction (the light's travel), and
+// its size in world units. A world point P maps to plane coordinates
+//   u = (P - centre).right / width + 1/2,   v = 1/2 - (P - centre).up / height,
+// (u right, v down, [0,1]^2 on the plane), i.e. P is projected along the sun direction.
+// Pixel (x, y) of a W x H mask covers u in [x/W, (x+1)/W): the light view renders exactly
+// that frame, so a guide painted on it lines up pixel for pixel with the mask.
+#pragma once
+
+#include <string>
+
+#include "chiaro/core/image.h"
+#include "chiaro/render/scene.h"
+#include "chiaro/render/vec.h"
+
+namespace chiaro::render {
+
+struct MaskFrame {
+  V3 centre, right, up, forward;
+  float width = 1, height = 1;
+
+  void project(V3 p, float& u, float& v) const {
+    const V3 d = p - centre;
+    u = dot(d, right) / width + 0.5f;
+    v = 0.5f - dot(d, up) / height;
+  }
+  V3 point(float u, float v) const { return centre + right * ((u - 0.5f) * width) + up * ((0.5f - v) * height); }
+};
+
+/// The frame of the sun's mask plane. `aspect` (height / width) is used when
+/// sun.plane_height is 0. Throws if sun.up is parallel to the sun direction.
+MaskFrame mask_frame(const Sun& sun, double aspect);
+
+/// The plane's aspect (height / width) for a mask of `mask_width` x `mask_height` pixels
+/// (0 x 0: no mask). Throws, saying what was expected, when sun.plane_height disagrees
+/// with the mask's aspect by more than 0.5%.
+double plane_aspect(const Sun& sun, int mask_width, int mask_height, const std::string& mask_name);
+
+/// A light mask image with its frame and gobo controls; at(P) is the light's RGB
+/// transmission at world point P (bilinear in the mask's pixels).
+class LightMask {
+ public:
+  /// `image`: 1 (grey), 2 (grey + alpha, alpha ignored), 3 or 4 (RGB + alpha) channels,
+  /// values as stored (a transmission in [0, 1]). Throws on non-finite values.
+  LightMask(Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name);
+
+  V3 at(V3 p) const;
+  /// The lookup in plane coordinates (u right, v down), with the gobo controls applied.
+  V3 at_uv(float u, float v) const;
+
+  const MaskFrame& frame() const { return frame_; }
+  int width() const { return image_.width; }
+  int height() const { return image_.height; }
+
+ private:
+  V3 texel(int x, int y) const;
+
+  Image image_;  ///< always 3 channels
+  MaskFrame frame_;
+  GoboControls gobo_;
+  float cos_r_ = 1, sin_r_ = 0;
+};
+
+/// Reads a mask file (any image format) for `sun`; the frame follows from the sun and the
+/// image's aspect (checked against sun.plane_height). Throws naming the file.
+LightMask load_light_mask(const std::string& path, const Sun& sun);
+
+}  // namespace chiaro::render

@@ -1,0 +1,57 @@
+// chiaro render — brightness painting by strokes (SPEC.md §5), the operation a GUI and
+// batch scripts share: a stroke is a camera, a path of image positions and a brush; each
+// position casts a ray through the camera and dabs the brightness where it hits.
+//
+// Stroke file (JSON): {"format": "chiaro-strokes", "version": 1, "strokes": [{"camera":
+// "main", "size": [960, 540], "mode": "increase"|"decrease"|"restore", "radius": 0.1,
+// "amount": 0.3, "alpha": 0.5, "path": [[x, y], ...]}]}. Positions are in pixels of an
+// image of `size` (default: the scene's render size), origin at the top-left corner; the
+// radius is in world units.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "chiaro/material/brush.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/scene.h"
+
+namespace chiaro::render {
+
+struct Stroke {
+  std::string camera;
+  int width = 0, height = 0;  ///< 0: the scene's render size
+  BrushMode mode = BrushMode::Increase;
+  float radius = 0.1f;  ///< world units, > 0
+  float amount = 0.2f;  ///< [0, 1]
+  float alpha = 1.0f;   ///< [0, 1]
+  std::vector<std::array<float, 2>> path;
+};
+
+/// Reads and validates a stroke file; every error names the file and the field
+/// ("s.json: strokes[2].radius: ...").
+std::vector<Stroke> load_strokes(const std::string& path);
+/// Writes a stroke file atomically (the format load_strokes reads).
+void save_strokes(const std::string& path, const std::vector<Stroke>& strokes);
+
+/// The interpolative object named `name` ("" = the only one). Throws naming the choices.
+std::size_t interpolative_object(const Scene& scene, const std::string& name);
+
+struct PaintResult {
+  std::size_t dabs = 0;           ///< positions that hit the object
+  std::size_t missed = 0;         ///< positions that hit nothing or another object
+  std::size_t samples_changed = 0;
+};
+
+/// Applies the strokes to object `object`'s edited brightness (initialising f_s first if
+/// needed). Throws naming the stroke when its camera does not exist.
+PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, const std::vector<Stroke>& strokes);
+
+/// The seed's optional post step on a render: where a pixel shows an interpolative surface,
+/// if |V - s| exceeds `threshold` (V of the sRGB colour, HSV), the difference shrinks by
+/// `percent`. Returns the number of pixels changed.
+std::size_t hsv_adjust_render(Image& aovs, float threshold, float percent);
+
+}  // namespace chiaro::render

@@ -1,0 +1,124 @@
+// chiaro render — an Embree 3 ray tracer for the scene under a masked sun (SPEC.md §4).
+//
+// Per pixel, `spp` stratified samples (an n x m jittered grid; the pixel centre when spp
+// is 1). Each sample traces a primary ray and, where the surface faces the sun, a shadow
+// ray towards a point of the sun's disk (its centre when spp is 1: hard shadows):
+//   sun     = albedo/pi * E * max(0, n.l) * visibility * mask(P)     E = intensity * colour
+//   ambient = albedo * mix(ground, sky, (1 + n.y)/2)
+//   beauty  = sun + ambient  (background where nothing is hit)
+// mask(P) is the light mask looked up by projecting P along the sun direction onto the
+// mask plane (light_mask.h). Randomness comes from (seed, pixel, sample) only, and each
+// pixel is computed independently, so the image is the same bytes for any thread count.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "chiaro/core/image.h"
+#include "chiaro/render/light_mask.h"
+#include "chiaro/render/scene.h"
+
+namespace chiaro::render {
+
+/// Where rays start and how they spread.
+struct View {
+  bool orthographic = false;
+  V3 position, right, up, forward;  ///< orthonormal; image x along right, y along -up
+  float half_height = 1;  ///< tan(fov/2) (perspective) or half the view height (orthographic)
+  float aspect = 1;       ///< width / height
+};
+
+/// The view of a scene camera for an image of width x height.
+View camera_view(const Camera& camera, int width, int height);
+
+/// The orthographic view from the sun framed exactly as the mask plane: rays start on the
+/// sun's side of the scene (`lift` world units from the plane) and travel along forward.
+View light_view(const MaskFrame& frame, float lift);
+
+/// The AOV channels of a render, in this order (OpenEXR layer.channel names):
+/// beauty.R/G/B/A, sun.R/G/B, sun_unmasked.R/G/B, ambient.R/G/B, mask.R/G/B,
+/// albedo.R/G/B, N.X/Y/Z, Z. Colours are pixel averages; A is the hit coverage; N is the
+/// normalised average normal of the hits (world space, facing the camera); Z is the
+/// nearest hit's depth along the view direction (+inf where nothing is hit); s.Y is the
+/// interpolative material's brightness (premultiplied by s.A, the share of samples on
+/// interpolative surfaces).
+std::vector<std::string> aov_channel_names();
+enum Aov : int {
+  kBeauty = 0,
+  kAlpha = 3,
+  kSun = 4,
+  kSunUnmasked = 7,
+  kAmbient = 10,
+  kMask = 13,
+  kAlbedo = 16,
+  kNormal = 19,
+  kDepth = 22,
+  kBrightness = 23,
+  kBrightnessCoverage = 24,
+  kAovChannels = 25
+};
+
+/// How interpolative objects show (the seed's three views): the edited brightness, the
+/// default brightness f_s, or plain Lambert shading with the moderate texture as albedo.
+enum class BrightnessView { Edited, Default, Lambert };
+
+struct RenderOptions {
+  int width = 960, height = 540;
+  int spp = 4;
+  std::uint64_t seed = 1;
+  BrightnessView brightness = BrightnessView::Edited;
+  /// Called from the calling thread after each band of rows with (rows done, rows).
+  std::function<void(int, int)> progress;
+};
+
+struct RenderStats {
+  std::uint64_t primary_rays = 0, shadow_rays = 0;
+};
+
+class Renderer {
+ public:
+  /// Builds the Embree scene (BVH) of the scene's objects. `threads` = 0: all cores.
+  explicit Renderer(const Scene& scene, int threads = 0);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Renders the AOV image (kAovChannels channels, named). `mask` may be null (white).
+  /// Throws chiaro::Error(Interrupted) when SIGINT/SIGTERM arrived.
+  Image render(const View& view, const RenderOptions& options, const LightMask* mask,
+               RenderStats* stats = nullptr);
+
+  /// Computes f_s on every interpolative object's samples (Lambert term of the sun with
+  /// shadows and, if given, the light mask, through the object's shading curve); objects
+  /// without a loaded brightness file start their edits at f_s. render() calls it when
+  /// needed (without a mask).
+  void initialise_brightness(const LightMask* mask);
+
+  /// The surface seen through continuous image position (x, y) (pixels, origin at the
+  /// top-left corner) of a width x height image of `view`.
+  struct Pick {
+    bool hit = false;
+    unsigned object = 0, triangle = 0;
+    float u = 0, v = 0;  ///< Embree's barycentrics
+    V3 position;
+  };
+  Pick pick(const View& view, int width, int height, float x, float y) const;
+
+  /// Distance from the scene's bounding sphere: how far above the mask plane the light
+  /// view's rays start so that every object lies ahead of them.
+  float light_view_lift(const MaskFrame& frame) const;
+
+  int threads() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The beauty of an AOV image as sRGB-encoded RGB (for PNG/JPEG output).
+Image beauty_srgb(const Image& aovs);
+
+}  // namespace chiaro::render

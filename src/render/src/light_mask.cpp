@@ -1,0 +1,123 @@
+#include "chiaro/render/light_mask.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "chiaro/core/error.h"
+
+namespace chiaro::render {
+
+MaskFrame mask_frame(const Sun& sun, double aspect) {
+  MaskFrame f;
+  f.forward = -normalize(sun.direction);
+  if (!camera_basis(f.forward, sun.up, f.right, f.up)) {
+    throw Error("sun.up is parallel to sun.direction: the mask plane has no up direction (choose another sun.up)");
+  }
+  f.centre = sun.centre;
+  f.width = sun.plane_width;
+  f.height = sun.plane_height > 0 ? sun.plane_height : float(sun.plane_width * aspect);
+  return f;
+}
+
+double plane_aspect(const Sun& sun, int mask_width, int mask_height, const std::string& mask_name) {
+  if (mask_width <= 0 || mask_height <= 0) {
+    return sun.plane_height > 0 ? double(sun.plane_height) / sun.plane_width : 1.0;
+  }
+  const double mask_aspect = double(mask_height) / mask_width;
+  if (sun.plane_height > 0) {
+    const double plane = double(sun.plane_height) / sun.plane_width;
+    if (std::abs(mask_aspect / plane - 1.0) > 0.005) {
+      std::ostringstream os;
+      os << "light mask '" << mask_name << "' is " << mask_width << "x" << mask_height << " (height/width "
+         << mask_aspect << ") but the mask plane sun.plane_width x sun.plane_height is " << sun.plane_width << " x "
+         << sun.plane_height << " (height/width " << plane << "): expected a mask of " << mask_width << "x"
+         << std::lround(mask_width * plane) << " pixels, or leave sun.plane_height out";
+      throw Error(os.str());
+    }
+    return plane;
+  }
+  return mask_aspect;
+}
+
+LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name)
+    : frame_(frame), gobo_(gobo) {
+  if (image.empty()) throw Error("light mask '" + name + "' is empty");
+  image_ = Image(image.width, image.height, 3);
+  const int c = image.channels;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      for (int k = 0; k < 3; ++k) {
+        const float v = image.at(x, y, c >= 3 ? k : 0);
+        if (!std::isfinite(v)) {
+          throw Error("light mask '" + name + "' has a non-finite value at pixel (" + std::to_string(x) + ", " +
+                      std::to_string(y) + ")");
+        }
+        image_.at(x, y, k) = v;
+      }
+    }
+  }
+  const float r = gobo.rotation * 3.14159265358979f / 180.0f;
+  cos_r_ = std::cos(r);
+  sin_r_ = std::sin(r);
+}
+
+V3 LightMask::texel(int x, int y) const {
+  const int w = image_.width, h = image_.height;
+  auto wrap = [&](int i, int n) {
+    switch (gobo_.wrap) {
+      case GoboControls::Wrap::Repeat:
+        return ((i % n) + n) % n;
+      case GoboControls::Wrap::Mirror: {
+        const int period = 2 * n;
+        int m = ((i % period) + period) % period;
+        return m < n ? m : period - 1 - m;
+      }
+      default:
+        return std::clamp(i, 0, n - 1);
+    }
+  };
+  x = wrap(x, w);
+  y = wrap(y, h);
+  const float* p = &image_.pixels[(std::size_t(y) * w + x) * 3];
+  return {p[0], p[1], p[2]};
+}
+
+V3 LightMask::at_uv(float u, float v) const {
+  // Undo the gobo's offset, rotation and scale (in world units, so non-square planes
+  // rotate without shearing), then look up.
+  const float cx = (u - 0.5f - gobo_.offset_u) * frame_.width;
+  const float cy = -(v - 0.5f - gobo_.offset_v) * frame_.height;  // y up
+  const float rx = (cos_r_ * cx + sin_r_ * cy) / gobo_.scale;
+  const float ry = (-sin_r_ * cx + cos_r_ * cy) / gobo_.scale;
+  const float mu = rx / frame_.width + 0.5f, mv = 0.5f - ry / frame_.height;
+  V3 m;
+  if (gobo_.wrap == GoboControls::Wrap::Black && !(mu >= 0 && mu <= 1 && mv >= 0 && mv <= 1)) {
+    m = V3{0, 0, 0};
+  } else {
+    const float x = mu * float(image_.width) - 0.5f, y = mv * float(image_.height) - 0.5f;
+    const float fx0 = std::floor(x), fy0 = std::floor(y);
+    const int x0 = int(fx0), y0 = int(fy0);
+    const float fx = x - fx0, fy = y - fy0;
+    const V3 a = texel(x0, y0), b = texel(x0 + 1, y0), c = texel(x0, y0 + 1), d = texel(x0 + 1, y0 + 1);
+    m = (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+  }
+  if (gobo_.invert) m = V3{1 - m.x, 1 - m.y, 1 - m.z};
+  const float k = gobo_.density;
+  m = V3{1 - k * (1 - m.x), 1 - k * (1 - m.y), 1 - k * (1 - m.z)};
+  return m * gobo_.tint;
+}
+
+V3 LightMask::at(V3 p) const {
+  float u, v;
+  frame_.project(p, u, v);
+  return at_uv(u, v);
+}
+
+LightMask load_light_mask(const std::string& path, const Sun& sun) {
+  Image image = read_image(path);
+  const double aspect = plane_aspect(sun, image.width, image.height, path);
+  return LightMask(std::move(image), mask_frame(sun, aspect), sun.gobo, path);
+}
+
+}  // namespace chiaro::render

@@ -1,0 +1,515 @@
+#include "chiaro/render/renderer.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "chiaro/core/colour.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/interrupt.h"
+#include "chiaro/core/thread_pool.h"
+#include "chiaro/material/brightness.h"
+
+namespace chiaro::render {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// A per-pixel random stream: depends on (seed, pixel) only.
+class PixelRng {
+ public:
+  PixelRng(std::uint64_t seed, std::uint64_t pixel) : state_(seed) {
+    std::uint64_t s = pixel ^ 0x632be59bd9b4e019ULL;
+    state_ ^= splitmix64(s);
+  }
+  float uniform() { return float(splitmix64(state_) >> 40) * (1.0f / 16777216.0f); }  // [0, 1)
+  std::uint32_t below(std::uint32_t n) { return std::uint32_t((splitmix64(state_) >> 32) % n); }
+
+ private:
+  std::uint64_t state_;
+};
+
+// Shirley–Chiu concentric map of [0,1)^2 onto the unit disk.
+void concentric_disk(float a, float b, float& x, float& y) {
+  const float sx = 2 * a - 1, sy = 2 * b - 1;
+  if (sx == 0 && sy == 0) {
+    x = y = 0;
+    return;
+  }
+  float r, phi;
+  if (std::abs(sx) > std::abs(sy)) {
+    r = sx;
+    phi = (kPi / 4) * (sy / sx);
+  } else {
+    r = sy;
+    phi = kPi / 2 - (kPi / 4) * (sx / sy);
+  }
+  x = r * std::cos(phi);
+  y = r * std::sin(phi);
+}
+
+V3 to_v3(const Vec3f& a) { return {a[0], a[1], a[2]}; }
+
+void embree_error(void* user, RTCError code, const char* message) {
+  auto* last = static_cast<std::string*>(user);
+  if (code != RTC_ERROR_NONE && last->empty()) last->assign(message ? message : "unknown error");
+}
+
+}  // namespace
+
+std::vector<std::string> aov_channel_names() {
+  return {"beauty.R", "beauty.G", "beauty.B", "beauty.A", "sun.R",    "sun.G",    "sun.B",    "sun_unmasked.R",
+          "sun_unmasked.G", "sun_unmasked.B", "ambient.R", "ambient.G", "ambient.B", "mask.R", "mask.G", "mask.B",
+          "albedo.R", "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z", "s.Y", "s.A"};
+}
+
+View camera_view(const Camera& camera, int width, int height) {
+  View v;
+  v.orthographic = camera.orthographic;
+  v.position = camera.position;
+  v.forward = normalize(camera.forward);
+  if (!camera_basis(v.forward, camera.up, v.right, v.up)) {
+    throw Error("camera '" + camera.name + "': up is parallel to the view direction");
+  }
+  v.aspect = float(width) / float(height);
+  v.half_height = camera.orthographic ? 0.5f * camera.width / v.aspect
+                                      : std::tan(0.5f * camera.fov * kPi / 180.0f);
+  return v;
+}
+
+View light_view(const MaskFrame& frame, float lift) {
+  View v;
+  v.orthographic = true;
+  v.forward = frame.forward;
+  v.right = frame.right;
+  v.up = frame.up;
+  v.position = frame.centre - frame.forward * lift;
+  v.half_height = 0.5f * frame.height;
+  v.aspect = frame.width / frame.height;
+  return v;
+}
+
+struct Renderer::Impl {
+  const Scene* scene = nullptr;
+  RTCDevice device = nullptr;
+  RTCScene rtc = nullptr;
+  std::string embree_message;
+  ThreadPool pool;
+  V3 lo{}, hi{};
+  float epsilon = 1e-4f;
+
+  explicit Impl(int threads) : pool(threads) {}
+  ~Impl() {
+    if (rtc) rtcReleaseScene(rtc);
+    if (device) rtcReleaseDevice(device);
+  }
+  void check(const char* what) {
+    if (!embree_message.empty()) throw Error(std::string("Embree: ") + what + ": " + embree_message, ErrorKind::Io);
+  }
+};
+
+Renderer::Renderer(const Scene& scene, int threads) : impl_(std::make_unique<Impl>(threads)) {
+  Impl& m = *impl_;
+  m.scene = &scene;
+  const std::string config = "threads=" + std::to_string(m.pool.size());
+  m.device = rtcNewDevice(config.c_str());
+  if (!m.device) throw Error("Embree: cannot create a device", ErrorKind::Io);
+  rtcSetDeviceErrorFunction(m.device, embree_error, &m.embree_message);
+  m.rtc = rtcNewScene(m.device);
+  rtcSetSceneFlags(m.rtc, RTC_SCENE_FLAG_ROBUST);
+  m.lo = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+  m.hi = -m.lo;
+  for (std::size_t g = 0; g < scene.objects.size(); ++g) {
+    const TriangleMesh& mesh = scene.objects[g].mesh;
+    RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), mesh.vertices.size()));
+    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(unsigned), mesh.triangles.size()));
+    m.check("allocating geometry");
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        v[3 * i + k] = mesh.vertices[i][k];
+        m.lo = {std::min(m.lo.x, mesh.vertices[i][0]), std::min(m.lo.y, mesh.vertices[i][1]),
+                std::min(m.lo.z, mesh.vertices[i][2])};
+        m.hi = {std::max(m.hi.x, mesh.vertices[i][0]), std::max(m.hi.y, mesh.vertices[i][1]),
+                std::max(m.hi.z, mesh.vertices[i][2])};
+      }
+    }
+    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+      for (int k = 0; k < 3; ++k) t[3 * i + k] = mesh.triangles[i][k];
+    }
+    rtcCommitGeometry(geom);
+    const unsigned id = rtcAttachGeometry(m.rtc, geom);
+    rtcReleaseGeometry(geom);
+    CHIARO_CHECK_OP(id, ==, unsigned(g));
+  }
+  rtcCommitScene(m.rtc);
+  m.check("building the scene");
+  m.epsilon = 2e-5f * std::max(1.0f, length(m.hi - m.lo));
+}
+
+Renderer::~Renderer() = default;
+
+int Renderer::threads() const { return impl_->pool.size(); }
+
+float Renderer::light_view_lift(const MaskFrame& frame) const {
+  const Impl& m = *impl_;
+  float lift = 0;
+  for (int c = 0; c < 8; ++c) {
+    const V3 corner{(c & 1) ? m.hi.x : m.lo.x, (c & 2) ? m.hi.y : m.lo.y, (c & 4) ? m.hi.z : m.lo.z};
+    lift = std::max(lift, dot(corner - frame.centre, -frame.forward));
+  }
+  return lift + 0.01f * length(m.hi - m.lo) + 1e-3f;
+}
+
+Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats) {
+  if (options.brightness != BrightnessView::Lambert) {
+    for (const auto& o : impl_->scene->objects) {
+      if (o.material.interpolative && !o.material.interpolative->initialised) {
+        initialise_brightness(nullptr);
+        break;
+      }
+    }
+  }
+  const Impl& m = *impl_;
+  const Scene& scene = *m.scene;
+  const int W = options.width, H = options.height, spp = options.spp;
+  CHIARO_CHECK(W > 0 && H > 0 && spp > 0);
+  Image out(W, H, kAovChannels);
+  out.channel_names = aov_channel_names();
+
+  const V3 sun_dir = normalize(scene.sun.direction);
+  V3 sun_right, sun_up;
+  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? V3{0, 1, 0} : V3{1, 0, 0}, sun_right, sun_up);
+  const float sun_radius = spp > 1 ? std::tan(0.5f * scene.sun.angular_diameter * kPi / 180.0f) : 0.0f;
+  const V3 irradiance = scene.sun.colour * scene.sun.intensity;
+  const int nx = int(std::ceil(std::sqrt(double(spp))));
+  const int ny = (spp + nx - 1) / nx;
+  const float half_w = view.half_height * view.aspect;
+  const float inf = std::numeric_limits<float>::infinity();
+
+  std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
+  // What a sample's primary hit contributes, before its shadow ray is answered.
+  struct Shaded {
+    V3 direct, amb, mask, albedo, normal;
+    float depth, s;
+    bool interpolative;
+    int shadow;  ///< index of its shadow ray, -1 = none (faces away); -2 = no hit
+  };
+  struct Scratch {
+    std::vector<RTCRayHit> rays;
+    std::vector<RTCRay> shadow_rays;
+    std::vector<Shaded> shaded;
+    std::vector<std::uint32_t> perm;
+    std::vector<float> sun_u, sun_v;  ///< each sample's point on the sun's disk
+  };
+  std::vector<Scratch> scratch(std::size_t(m.pool.size()));
+
+  auto make_ray = [](RTCRay& r, V3 o, V3 d) {
+    r.org_x = o.x;
+    r.org_y = o.y;
+    r.org_z = o.z;
+    r.dir_x = d.x;
+    r.dir_y = d.y;
+    r.dir_z = d.z;
+    r.tnear = 0.0f;
+    r.tfar = std::numeric_limits<float>::infinity();
+    r.time = 0.0f;
+    r.mask = 0xffffffffu;
+    r.id = 0;
+    r.flags = 0;
+  };
+
+  // One row: all its primary rays traced as one coherent stream, then all its shadow rays.
+  auto render_row = [&](int y, Scratch& sc) {
+    const std::size_t n = std::size_t(W) * std::size_t(spp);
+    sc.rays.resize(n);
+    sc.shaded.resize(n);
+    sc.shadow_rays.clear();
+    sc.perm.resize(std::size_t(spp));
+    sc.sun_u.resize(n);
+    sc.sun_v.resize(n);
+    float* sun_u = sc.sun_u.data();
+    float* sun_v = sc.sun_v.data();
+    for (int x = 0; x < W; ++x) {
+      PixelRng rng(options.seed, std::uint64_t(y) * std::uint64_t(W) + std::uint64_t(x));
+      for (int i = 0; i < spp; ++i) sc.perm[std::size_t(i)] = std::uint32_t(i);
+      for (int i = spp - 1; i > 0; --i) std::swap(sc.perm[std::size_t(i)], sc.perm[rng.below(std::uint32_t(i + 1))]);
+      for (int i = 0; i < spp; ++i) {
+        const std::size_t k = std::size_t(x) * std::size_t(spp) + std::size_t(i);
+        float jx = 0.5f, jy = 0.5f, su = 0.5f, sv = 0.5f;
+        if (spp > 1) {
+          jx = (float(i % nx) + rng.uniform()) / float(nx);
+          jy = (float(i / nx) + rng.uniform()) / float(ny);
+          const int p = int(sc.perm[std::size_t(i)]);
+          su = (float(p % nx) + rng.uniform()) / float(nx);
+          sv = (float(p / nx) + rng.uniform()) / float(ny);
+        }
+        sun_u[k] = su;
+        sun_v[k] = sv;
+        const float sx = (2.0f * (float(x) + jx) / float(W) - 1.0f) * half_w;
+        const float sy = (1.0f - 2.0f * (float(y) + jy) / float(H)) * view.half_height;
+        if (view.orthographic) {
+          make_ray(sc.rays[k].ray, view.position + view.right * sx + view.up * sy, view.forward);
+        } else {
+          make_ray(sc.rays[k].ray, view.position, normalize(view.forward + view.right * sx + view.up * sy));
+        }
+        sc.rays[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        sc.rays[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      }
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect1M(m.rtc, &context, sc.rays.data(), unsigned(n), sizeof(RTCRayHit));
+
+    for (std::size_t k = 0; k < n; ++k) {
+      const RTCRayHit& rh = sc.rays[k];
+      Shaded& sh = sc.shaded[k];
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+        sh.shadow = -2;
+        continue;
+      }
+      const V3 dir{rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
+      const SceneObject& obj = scene.objects[rh.hit.geomID];
+      const auto& tri = obj.mesh.triangles[rh.hit.primID];
+      const float b1 = rh.hit.u, b2 = rh.hit.v, b0 = 1.0f - b1 - b2;
+      const V3 p0 = to_v3(obj.mesh.vertices[tri[0]]), p1 = to_v3(obj.mesh.vertices[tri[1]]),
+               p2 = to_v3(obj.mesh.vertices[tri[2]]);
+      const V3 P = p0 * b0 + p1 * b1 + p2 * b2;
+      V3 ng = normalize(cross(p1 - p0, p2 - p0));
+      if (dot(ng, dir) > 0) ng = -ng;
+      V3 ns = normalize(to_v3(obj.mesh.normals[tri[0]]) * b0 + to_v3(obj.mesh.normals[tri[1]]) * b1 +
+                        to_v3(obj.mesh.normals[tri[2]]) * b2);
+      if (!(length(ns) > 0.5f)) ns = ng;
+      if (dot(ns, ng) < 0) ns = -ns;
+      float tu = 0, tv = 0;
+      if (obj.mesh.has_uvs()) {
+        const auto& uv0 = obj.mesh.uvs[tri[0]];
+        const auto& uv1 = obj.mesh.uvs[tri[1]];
+        const auto& uv2 = obj.mesh.uvs[tri[2]];
+        tu = uv0[0] * b0 + uv1[0] * b1 + uv2[0] * b2;
+        tv = uv0[1] * b0 + uv1[1] * b1 + uv2[1] * b2;
+      }
+      const InterpolativeMaterial* im = obj.material.interpolative.get();
+      sh.interpolative = false;
+      V3 albedo = obj.material.albedo;
+      if (im) {
+        // Lambert view: the moderate colour as albedo, lit as usual.
+        const V3 mid = im->colour(0.5f, tu, tv);
+        albedo = {srgb_to_linear(mid.x), srgb_to_linear(mid.y), srgb_to_linear(mid.z)};
+      } else if (!obj.material.texture.empty()) {
+        albedo = albedo * sample_texture(obj.material.texture, tu, tv);
+      }
+      sh.mask = mask ? mask->at(P) : V3{1, 1, 1};
+      sh.depth = dot(P - view.position, view.forward);
+      sh.normal = ns;
+      sh.s = 0;
+      if (im && options.brightness != BrightnessView::Lambert) {
+        // Brightness, not light: the colour between the three textures, no lighting.
+        const MeshColors& mc = options.brightness == BrightnessView::Edited ? im->samples : im->defaults;
+        sh.s = std::clamp(mc.lookup_uv(rh.hit.primID, b1, b2), 0.0f, 1.0f);
+        const V3 c = im->colour(sh.s, tu, tv);
+        sh.albedo = {srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z)};
+        sh.amb = sh.albedo;  // the whole colour, as "ambient": no sun term
+        sh.direct = V3{};
+        sh.shadow = -1;
+        sh.interpolative = true;
+        continue;
+      }
+      const float t_sky = 0.5f * (1.0f + ns.y);
+      sh.amb = albedo * (scene.ambient.ground * (1 - t_sky) + scene.ambient.sky * t_sky);
+      sh.albedo = albedo;
+      sh.shadow = -1;
+      sh.direct = V3{};
+      float dx = 0, dy = 0;
+      if (sun_radius > 0) concentric_disk(sun_u[k], sun_v[k], dx, dy);
+      const V3 l = sun_radius > 0 ? normalize(sun_dir + (sun_right * dx + sun_up * dy) * sun_radius) : sun_dir;
+      const float cos_l = dot(ns, l);
+      if (cos_l > 0 && dot(ng, l) > 0) {
+        sh.direct = albedo * irradiance * (cos_l / kPi);
+        sh.shadow = int(sc.shadow_rays.size());
+        sc.shadow_rays.emplace_back();
+        make_ray(sc.shadow_rays.back(), P + ng * m.epsilon, l);
+      }
+    }
+    if (!sc.shadow_rays.empty()) {
+      rtcOccluded1M(m.rtc, &context, sc.shadow_rays.data(), unsigned(sc.shadow_rays.size()), sizeof(RTCRay));
+    }
+
+    for (int x = 0; x < W; ++x) {
+      V3 beauty{}, sun{}, sun_unmasked{}, ambient{}, mask_seen{}, albedo_sum{}, normal_sum{};
+      float hits = 0, depth = inf, s_sum = 0, s_hits = 0;
+      for (int i = 0; i < spp; ++i) {
+        const Shaded& sh = sc.shaded[std::size_t(x) * std::size_t(spp) + std::size_t(i)];
+        if (sh.shadow == -2) {
+          beauty += scene.render.background;
+          continue;
+        }
+        const bool lit = sh.shadow >= 0 && sc.shadow_rays[std::size_t(sh.shadow)].tfar >= 0;
+        const V3 direct = lit ? sh.direct : V3{};
+        const V3 masked = direct * sh.mask;
+        beauty += masked + sh.amb;
+        sun += masked;
+        sun_unmasked += direct;
+        ambient += sh.amb;
+        mask_seen += sh.mask;
+        albedo_sum += sh.albedo;
+        normal_sum += sh.normal;
+        hits += 1;
+        depth = std::min(depth, sh.depth);
+        if (sh.interpolative) {
+          s_sum += sh.s;
+          s_hits += 1;
+        }
+      }
+      const float k = 1.0f / float(spp);
+      float* px = &out.pixels[(std::size_t(y) * W + x) * kAovChannels];
+      const V3 nrm = normalize(normal_sum);
+      const V3 values[] = {beauty * k, sun * k, sun_unmasked * k, ambient * k, mask_seen * k, albedo_sum * k, nrm};
+      const int offsets[] = {kBeauty, kSun, kSunUnmasked, kAmbient, kMask, kAlbedo, kNormal};
+      for (int a = 0; a < 7; ++a) {
+        px[offsets[a]] = values[a].x;
+        px[offsets[a] + 1] = values[a].y;
+        px[offsets[a] + 2] = values[a].z;
+      }
+      px[kAlpha] = hits * k;
+      px[kDepth] = depth;
+      px[kBrightness] = s_sum * k;
+      px[kBrightnessCoverage] = s_hits * k;
+    }
+    primary[std::size_t(y)] = n;
+    shadow[std::size_t(y)] = sc.shadow_rays.size();
+  };
+
+  const int band = std::max(1, m.pool.size() * 4);
+  for (int y0 = 0; y0 < H; y0 += band) {
+    if (interrupt_requested()) throw Error("interrupted", ErrorKind::Interrupted);
+    const int rows = std::min(band, H - y0);
+    impl_->pool.parallel_for(std::size_t(rows),
+                             [&](std::size_t i, int worker) { render_row(y0 + int(i), scratch[std::size_t(worker)]); });
+    if (options.progress) options.progress(y0 + rows, H);
+  }
+  if (stats) {
+    for (int y = 0; y < H; ++y) {
+      stats->primary_rays += primary[std::size_t(y)];
+      stats->shadow_rays += shadow[std::size_t(y)];
+    }
+  }
+  return out;
+}
+
+void Renderer::initialise_brightness(const LightMask* mask) {
+  Impl& m = *impl_;
+  const Scene& scene = *m.scene;
+  Lighting lighting;
+  DirectionalLight sun;
+  const V3 d = normalize(scene.sun.direction);
+  sun.direction = {-d.x, -d.y, -d.z};
+  sun.intensity = 1.0f;
+  if (mask) {
+    sun.mask = [mask](const Vec3f& p) {
+      const V3 v = mask->at({p[0], p[1], p[2]});
+      return (v.x + v.y + v.z) / 3.0f;
+    };
+  }
+  lighting.directional.push_back(sun);
+  lighting.ray_offset = m.epsilon;
+  lighting.two_sided = true;  // shadow rays decide: the far side of a closed surface is occluded
+  RTCScene rtc = m.rtc;
+  lighting.visibility = [rtc](const Vec3f& o, const Vec3f& dir, float max_distance) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay r;
+    r.org_x = o[0];
+    r.org_y = o[1];
+    r.org_z = o[2];
+    r.dir_x = dir[0];
+    r.dir_y = dir[1];
+    r.dir_z = dir[2];
+    r.tnear = 0.0f;
+    r.tfar = max_distance;
+    r.time = 0.0f;
+    r.mask = 0xffffffffu;
+    r.id = 0;
+    r.flags = 0;
+    rtcOccluded1(rtc, &context, &r);
+    return r.tfar >= 0 ? 1.0f : 0.0f;
+  };
+  for (const auto& o : scene.objects) {
+    InterpolativeMaterial* im = o.material.interpolative.get();
+    if (!im) continue;
+    im->defaults = im->samples;
+    im->defaults.set_values(chiaro::initialise_brightness(im->samples, im->curve, lighting, m.pool));
+    if (!im->edited_loaded) im->samples.set_values(im->defaults.values());
+    im->initialised = true;
+  }
+}
+
+Renderer::Pick Renderer::pick(const View& view, int width, int height, float x, float y) const {
+  const Impl& m = *impl_;
+  const float half_w = view.half_height * view.aspect;
+  const float sx = (2.0f * x / float(width) - 1.0f) * half_w;
+  const float sy = (1.0f - 2.0f * y / float(height)) * view.half_height;
+  V3 org = view.position, dir;
+  if (view.orthographic) {
+    org = view.position + view.right * sx + view.up * sy;
+    dir = view.forward;
+  } else {
+    dir = normalize(view.forward + view.right * sx + view.up * sy);
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = org.x;
+  rh.ray.org_y = org.y;
+  rh.ray.org_z = org.z;
+  rh.ray.dir_x = dir.x;
+  rh.ray.dir_y = dir.y;
+  rh.ray.dir_z = dir.z;
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xffffffffu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(m.rtc, &context, &rh);
+  Pick p;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return p;
+  p.hit = true;
+  p.object = rh.hit.geomID;
+  p.triangle = rh.hit.primID;
+  p.u = rh.hit.u;
+  p.v = rh.hit.v;
+  const TriangleMesh& mesh = m.scene->objects[p.object].mesh;
+  const auto& t = mesh.triangles[p.triangle];
+  p.position = to_v3(mesh.vertices[t[0]]) * (1 - p.u - p.v) + to_v3(mesh.vertices[t[1]]) * p.u +
+               to_v3(mesh.vertices[t[2]]) * p.v;
+  return p;
+}
+
+Image beauty_srgb(const Image& aovs) {
+  CHIARO_CHECK_OP(aovs.channels, ==, int(kAovChannels));
+  Image out(aovs.width, aovs.height, 3);
+  for (std::size_t p = 0; p < std::size_t(aovs.width) * aovs.height; ++p) {
+    for (int k = 0; k < 3; ++k) out.pixels[p * 3 + k] = linear_to_srgb(aovs.pixels[p * kAovChannels + kBeauty + k]);
+  }
+  return out;
+}
+
+}  // namespace chiaro::render

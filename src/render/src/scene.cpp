@@ -1,0 +1,449 @@
+// Scene files: TOML with [render], [sun], [ambient], [[object]] and [[camera]].
+#include "chiaro/render/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+
+#include "chiaro/core/colour.h"
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+
+namespace chiaro::render {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+// A ConfigSection that also reads vectors and colours.
+class Section {
+ public:
+  Section(const toml::table* table, std::string name, std::string file)
+      : table_(table), s_(table, std::move(name), std::move(file)) {}
+
+  ConfigSection& cfg() { return s_; }
+  const toml::table* table() const { return table_; }
+  std::string where(std::string_view key) const { return s_.where(key); }
+  const toml::node* node(std::string_view key) {
+    s_.mark_read(key);
+    return table_ ? table_->get(key) : nullptr;
+  }
+
+  /// An array of `n` finite numbers.
+  bool numbers(std::string_view key, float* out, int n) {
+    const toml::node* nd = node(key);
+    if (!nd) return false;
+    const toml::array* arr = nd->as_array();
+    if (!arr || int(arr->size()) != n) throw Error(where(key) + ": expected an array of " + std::to_string(n) + " numbers");
+    for (int i = 0; i < n; ++i) {
+      const toml::node& e = *arr->get(std::size_t(i));
+      if (!(e.is_integer() || e.is_floating_point())) {
+        throw Error(where(key) + ": expected an array of " + std::to_string(n) + " numbers");
+      }
+      const double v = *e.value<double>();
+      if (!std::isfinite(v)) throw Error(where(key) + ": element " + std::to_string(i) + " is not a finite number");
+      out[i] = float(v);
+    }
+    return true;
+  }
+
+  bool vec3(std::string_view key, V3& out, bool nonzero = false) {
+    float v[3];
+    if (!numbers(key, v, 3)) return false;
+    out = {v[0], v[1], v[2]};
+    if (nonzero && !(length(out) > 1e-12f)) throw Error(where(key) + ": is a zero vector (it must have a direction)");
+    return true;
+  }
+
+  /// "#rrggbb" (sRGB, decoded unless `decode` is false) or [r, g, b] (as given), each in [0, max].
+  bool colour(std::string_view key, V3& out, float max, bool decode = true) {
+    const toml::node* nd = node(key);
+    if (!nd) return false;
+    if (nd->is_string()) {
+      const Rgb c = parse_colour(*nd->value<std::string>(), where(key));
+      out = decode ? V3{srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2])} : V3{c[0], c[1], c[2]};
+      return true;
+    }
+    float v[3];
+    numbers(key, v, 3);
+    for (int i = 0; i < 3; ++i) {
+      if (!(v[i] >= 0 && v[i] <= max)) {
+        throw Error(where(key) + ": component " + std::to_string(i) + " = " + num(v[i]) + " is out of range [0, " +
+                    num(max) + "]");
+      }
+    }
+    out = {v[0], v[1], v[2]};
+    return true;
+  }
+
+  bool number(std::string_view key, float& out, double min, double max) {
+    double v = out;
+    if (!s_.read(key, v, min, max)) return false;
+    out = float(v);
+    return true;
+  }
+
+  /// Requires min < value (open lower bound), value <= max.
+  bool positive(std::string_view key, float& out, double max) {
+    double v = out;
+    if (!s_.read(key, v, -1e300, 1e300)) return false;
+    if (!(v > 0 && v <= max)) throw Error(where(key) + " = " + num(v) + " is out of range (0, " + num(max) + "]");
+    out = float(v);
+    return true;
+  }
+
+  void finish() const { s_.finish(); }
+
+ private:
+  const toml::table* table_;
+  ConfigSection s_;
+};
+
+std::string resolve(const std::string& base_dir, const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
+  return (std::filesystem::path(base_dir) / path).lexically_normal().string();
+}
+
+bool is_sequence(const std::string& path) {
+  return path.find('#') != std::string::npos || path.find("%0") != std::string::npos;
+}
+
+Image rgb_texture(const std::string& path, bool decode) {
+  Image img = read_image(path);
+  const std::string ext = lower_extension(path);
+  const bool linear = !decode || ext == ".exr" || ext == ".hdr";
+  Image out(img.width, img.height, 3);
+  for (std::size_t p = 0; p < std::size_t(img.width) * img.height; ++p) {
+    for (int k = 0; k < 3; ++k) {
+      const float v = img.pixels[p * img.channels + std::size_t(img.channels >= 3 ? k : 0)];
+      out.pixels[p * 3 + k] = linear ? v : srgb_to_linear(v);
+    }
+  }
+  return out;
+}
+
+void apply_transform(TriangleMesh& mesh, V3 translate, V3 rotate, V3 scale) {
+  const Affine m = make_transform(translate, rotate, scale);
+  const Affine r = make_transform({}, rotate, {1, 1, 1});
+  for (auto& v : mesh.vertices) {
+    const V3 p = m.point({v[0], v[1], v[2]});
+    v = {p.x, p.y, p.z};
+  }
+  // Normals by the inverse transpose: rotate(n / scale).
+  for (auto& n : mesh.normals) {
+    const V3 q = normalize(r.vector({n[0] / scale.x, n[1] / scale.y, n[2] / scale.z}));
+    n = {q.x, q.y, q.z};
+  }
+}
+
+// Replaces unusable file normals (zero, non-finite) by the area-weighted ones.
+void repair_normals(TriangleMesh& mesh) {
+  bool bad = mesh.normals.size() != mesh.vertices.size();
+  for (const auto& n : mesh.normals) {
+    if (bad) break;
+    const float l2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    bad = !(l2 > 0.25f && l2 < 4.0f);
+  }
+  if (bad) {
+    mesh.normals.clear();
+    ensure_normals(mesh);
+  }
+}
+
+void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
+  auto im = std::make_shared<InterpolativeMaterial>();
+  const char* tones[3] = {"dim", "mid", "high"};
+  for (int t = 0; t < 3; ++t) {
+    m.colour(tones[t], im->colours[t], 1.0f, false);
+    std::string texture;
+    const std::string key = std::string(tones[t]) + "_texture";
+    if (m.cfg().read(key, texture)) {
+      if (!obj.mesh.has_uvs()) {
+        throw Error(m.where(key) + ": the mesh '" + obj.source + "' has no texture coordinates, so it cannot take a texture (use " +
+                    tones[t] + " = a colour)");
+      }
+      im->texture_paths[t] = resolve(dir, texture);
+      try {
+        im->textures[t] = rgb_texture(im->texture_paths[t], false);
+      } catch (const Error& e) {
+        throw Error(m.where(key) + ": " + e.what());
+      }
+    }
+  }
+  if (const toml::node* c = m.node("curve")) {
+    if (c->is_string()) {
+      im->curve = parse_curve(*c->value<std::string>(), m.where("curve"));
+    } else if (const toml::array* arr = c->as_array()) {
+      std::vector<CurvePoint> points;
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const toml::array* p = arr->get(i)->as_array();
+        const auto num_of = [&](std::size_t k) -> std::optional<double> {
+          if (!p || p->size() != 2) return std::nullopt;
+          const toml::node* e = p->get(k);
+          if (!(e->is_integer() || e->is_floating_point())) return std::nullopt;
+          return e->value<double>();
+        };
+        const auto x = num_of(0), y = num_of(1);
+        if (!x || !y) throw Error(m.where("curve") + ": point " + std::to_string(i) + " is not [x, y]");
+        points.push_back({float(*x), float(*y)});
+      }
+      im->curve = parse_curve(points, m.where("curve"));
+    } else {
+      throw Error(m.where("curve") + ": expected a preset name (" + "linear, smooth, cel" + ") or [[x, y], ...]");
+    }
+  }
+  m.positive("spacing", im->spacing, 1e6);
+  std::string brightness;
+  if (m.cfg().read("brightness", brightness)) im->brightness_path = resolve(dir, brightness);
+  prepare_interpolative(*im, obj.mesh, m.where(im->brightness_path.empty() ? "spacing" : "brightness"));
+  obj.material.interpolative = im;
+}
+
+void read_object(const toml::table& t, int index, const std::string& file, const std::string& dir, Scene& scene) {
+  Section s(&t, "object[" + std::to_string(index) + "]", file);
+  SceneObject obj;
+  obj.name = "object" + std::to_string(index);
+  s.cfg().read("name", obj.name);
+  std::string mesh, primitive;
+  const bool has_mesh = s.cfg().read("mesh", mesh);
+  const bool has_primitive = s.cfg().read("primitive", primitive, {"plane", "box", "sphere", "statue"});
+  if (has_mesh == has_primitive) {
+    throw Error(s.where(has_mesh ? "primitive" : "mesh") + ": give exactly one of 'mesh' (a file) or 'primitive'");
+  }
+  if (has_mesh) {
+    obj.source = resolve(dir, mesh);
+    try {
+      obj.mesh = load_mesh(obj.source);
+    } catch (const Error& e) {
+      throw Error(s.where("mesh") + ": " + e.what());
+    }
+  } else {
+    obj.source = "primitive:" + primitive;
+    obj.mesh = primitive_mesh(primitive);
+  }
+  repair_normals(obj.mesh);
+  V3 translate{}, rotate{}, scale{1, 1, 1};
+  s.vec3("translate", translate);
+  s.vec3("rotate", rotate);
+  if (const toml::node* n = s.node("scale"); n && (n->is_integer() || n->is_floating_point())) {
+    const float k = float(*n->value<double>());
+    scale = {k, k, k};
+  } else if (n) {
+    s.vec3("scale", scale);
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(scale[i]) > 1e-12f) || !std::isfinite(scale[i])) {
+      throw Error(s.where("scale") + ": must be non-zero and finite");
+    }
+  }
+  apply_transform(obj.mesh, translate, rotate, scale);
+
+  if (const toml::node* mn = s.node("material")) {
+    const toml::table* mt = mn->as_table();
+    if (!mt) throw Error(s.where("material") + ": expected a table (albedo, texture)");
+    Section m(mt, "object[" + std::to_string(index) + "].material", file);
+    std::string type = "lambert";
+    m.cfg().read("type", type, {"lambert", "interpolative"});
+    if (type == "interpolative") read_interpolative(m, obj, dir);
+    m.colour("albedo", obj.material.albedo, 1.0f);
+    std::string texture;
+    if (m.cfg().read("texture", texture)) {
+      if (!obj.mesh.has_uvs()) {
+        throw Error(m.where("texture") + ": the mesh '" + obj.source +
+                    "' has no texture coordinates, so it cannot take a texture (use albedo)");
+      }
+      obj.material.texture_path = resolve(dir, texture);
+      try {
+        obj.material.texture = rgb_texture(obj.material.texture_path, true);
+      } catch (const Error& e) {
+        throw Error(m.where("texture") + ": " + e.what());
+      }
+    }
+    m.finish();
+  }
+  s.finish();
+  for (const auto& other : scene.objects) {
+    if (other.name == obj.name) throw Error(s.where("name") + ": another object is already named '" + obj.name + "'");
+  }
+  scene.objects.push_back(std::move(obj));
+}
+
+void read_camera(const toml::table& t, int index, const std::string& file, Scene& scene) {
+  Section s(&t, "camera[" + std::to_string(index) + "]", file);
+  Camera cam;
+  if (!s.cfg().read("name", cam.name) || cam.name.empty()) throw Error(s.where("name") + ": every camera needs a name");
+  std::string type = "perspective";
+  s.cfg().read("type", type, {"perspective", "orthographic"});
+  cam.orthographic = type == "orthographic";
+  if (!s.vec3("position", cam.position)) throw Error(s.where("position") + ": missing (the camera's position)");
+  V3 look_at{}, direction{};
+  const bool has_look = s.vec3("look_at", look_at);
+  const bool has_dir = s.vec3("direction", direction, true);
+  if (has_look == has_dir) throw Error(s.where(has_look ? "direction" : "look_at") + ": give exactly one of look_at or direction");
+  const V3 forward = has_look ? look_at - cam.position : direction;
+  if (!(length(forward) > 1e-9f)) throw Error(s.where("look_at") + ": is the camera's own position (no view direction)");
+  cam.forward = normalize(forward);
+  s.vec3("up", cam.up, true);
+  V3 r, u;
+  if (!camera_basis(cam.forward, cam.up, r, u)) throw Error(s.where("up") + ": is parallel to the view direction");
+  s.number("fov", cam.fov, 0.01, 179.0);
+  s.positive("width", cam.width, 1e6);
+  s.finish();
+  for (const auto& other : scene.cameras) {
+    if (other.name == cam.name) throw Error(s.where("name") + ": another camera is already named '" + cam.name + "'");
+  }
+  scene.cameras.push_back(cam);
+}
+
+void read_sun(const toml::table* t, const std::string& file, const std::string& dir, Sun& sun) {
+  Section s(t, "sun", file);
+  if (s.vec3("direction", sun.direction, true)) sun.direction = normalize(sun.direction);
+  if (!(sun.direction.y > 1e-6f)) {
+    throw Error(s.where("direction") + ": the sun is at or below the horizon (y = " + num(sun.direction.y) +
+                "); its direction points from the scene towards the sun and needs y > 0");
+  }
+  s.colour("colour", sun.colour, 1e6f);
+  s.number("intensity", sun.intensity, 0.0, 1e6);
+  s.number("angular_diameter", sun.angular_diameter, 0.0, 45.0);
+  if (s.cfg().read("mask", sun.mask)) {
+    sun.mask = resolve(dir, sun.mask);
+    std::error_code ec;
+    if (!is_sequence(sun.mask) && !std::filesystem::is_regular_file(sun.mask, ec)) {
+      throw Error(s.where("mask") + ": no such file '" + sun.mask + "'");
+    }
+  }
+  s.vec3("centre", sun.centre);
+  s.positive("plane_width", sun.plane_width, 1e6);
+  s.positive("plane_height", sun.plane_height, 1e6);
+  s.vec3("up", sun.up, true);
+  if (length(cross(normalize(sun.up), sun.direction)) < 1e-4f) {
+    throw Error(s.where("up") + ": is parallel to sun.direction, so the mask plane has no up direction");
+  }
+  GoboControls& g = sun.gobo;
+  s.number("density", g.density, 0.0, 1.0);
+  s.cfg().read("invert", g.invert);
+  std::string wrap = "clamp";
+  if (s.cfg().read("wrap", wrap, {"clamp", "black", "repeat", "mirror"})) {
+    g.wrap = wrap == "black" ? GoboControls::Wrap::Black
+             : wrap == "repeat" ? GoboControls::Wrap::Repeat
+             : wrap == "mirror" ? GoboControls::Wrap::Mirror
+                                : GoboControls::Wrap::Clamp;
+  }
+  float offset[2];
+  if (s.numbers("offset", offset, 2)) {
+    g.offset_u = offset[0];
+    g.offset_v = offset[1];
+  }
+  s.number("rotation", g.rotation, -360.0, 360.0);
+  s.positive("scale", g.scale, 1e6);
+  s.colour("tint", g.tint, 1e6f);
+  s.finish();
+}
+
+void read_ambient(const toml::table* t, const std::string& file, Ambient& a) {
+  Section s(t, "ambient", file);
+  V3 c;
+  const bool has_colour = s.colour("colour", c, 1e6f);
+  const bool has_sky = s.colour("sky", a.sky, 1e6f);
+  const bool has_ground = s.colour("ground", a.ground, 1e6f);
+  if (has_colour && (has_sky || has_ground)) {
+    throw Error(s.where("colour") + ": give either colour (a constant fill) or sky and ground (a hemisphere), not both");
+  }
+  if (has_colour) a.sky = a.ground = c;
+  s.finish();
+}
+
+void read_render(const toml::table* t, const std::string& file, RenderSettings& r) {
+  Section s(t, "render", file);
+  if (const toml::node* n = s.node("size")) {
+    const toml::array* arr = n->as_array();
+    if (!arr || arr->size() != 2 || !arr->get(0)->is_integer() || !arr->get(1)->is_integer()) {
+      throw Error(s.where("size") + ": expected [width, height] in pixels");
+    }
+    const auto w = *arr->get(0)->value<std::int64_t>(), h = *arr->get(1)->value<std::int64_t>();
+    if (w < 1 || h < 1 || w > 32768 || h > 32768) {
+      throw Error(s.where("size") + " = [" + std::to_string(w) + ", " + std::to_string(h) +
+                  "] is out of range (1 to 32768 pixels each way)");
+    }
+    r.width = int(w);
+    r.height = int(h);
+  }
+  s.cfg().read("spp", r.spp, 1, 4096);
+  s.cfg().read("seed", r.seed);
+  s.colour("background", r.background, 1e6f);
+  s.cfg().read("camera", r.camera);
+  s.finish();
+}
+
+int line_of(const toml::node& n) { return int(n.source().begin.line); }
+
+}  // namespace
+
+const Camera& Scene::camera(const std::string& name) const {
+  const std::string& want = name.empty() ? render.camera : name;
+  if (want.empty() && !cameras.empty()) return cameras.front();
+  for (const auto& c : cameras) {
+    if (c.name == want) return c;
+  }
+  std::string list;
+  for (const auto& c : cameras) list += (list.empty() ? "" : ", ") + c.name;
+  throw Error("scene '" + path + "' has no camera named '" + want + "' (cameras: " + (list.empty() ? "none" : list) + ")");
+}
+
+Scene load_scene(const std::string& path) {
+  const toml::table root = parse_config_file(path);
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  Scene scene;
+  scene.path = path;
+  scene.sun = Sun{};
+  scene.sun.direction = normalize(V3{-0.45f, 1.0f, 0.35f});
+  for (const auto& [key, node] : root) {
+    const std::string k(key.str());
+    const bool table = k == "render" || k == "sun" || k == "ambient";
+    const bool array = k == "object" || k == "camera";
+    if (!table && !array) {
+      throw Error(path + ":" + std::to_string(line_of(node)) + ": unknown section '" + k +
+                  "' (known: render, sun, ambient, [[object]], [[camera]])");
+    }
+    if (table && !node.is_table()) throw Error(path + ":" + std::to_string(line_of(node)) + ": '" + k + "' must be a table [" + k + "]");
+    if (array && !node.is_array_of_tables()) {
+      throw Error(path + ":" + std::to_string(line_of(node)) + ": '" + k + "' must be an array of tables [[" + k + "]]");
+    }
+  }
+  read_render(root["render"].as_table(), path, scene.render);
+  read_sun(root["sun"].as_table(), path, dir, scene.sun);
+  read_ambient(root["ambient"].as_table(), path, scene.ambient);
+  if (const toml::array* objects = root["object"].as_array()) {
+    for (std::size_t i = 0; i < objects->size(); ++i) {
+      read_object(*objects->get(i)->as_table(), int(i), path, dir, scene);
+    }
+  }
+  if (scene.objects.empty()) throw Error(path + ": the scene has no [[object]]");
+  if (const toml::array* cameras = root["camera"].as_array()) {
+    for (std::size_t i = 0; i < cameras->size(); ++i) read_camera(*cameras->get(i)->as_table(), int(i), path, scene);
+  }
+  if (scene.cameras.empty()) throw Error(path + ": the scene has no [[camera]]");
+  if (!scene.render.camera.empty()) {
+    try {
+      (void)scene.camera(scene.render.camera);
+    } catch (const Error& e) {
+      const toml::node* n = root["render"]["camera"].node();
+      throw Error(path + ":" + std::to_string(n ? line_of(*n) : 0) + ": render.camera: " + e.what());
+    }
+  }
+  return scene;
+}
+
+}  // namespace chiaro::render

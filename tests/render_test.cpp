@@ -1,0 +1,582 @@
+// The renderer: Lambert, the light mask's projection and controls, shadows, AOVs, scenes.
+#include <gtest/gtest.h>
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <cmath>
+
+#include "chiaro/core/error.h"
+#include "chiaro/render/light_mask.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/scene.h"
+#include "helpers.h"
+
+using namespace chiaro;
+using namespace chiaro::render;
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+SceneObject object_of(const std::string& primitive, V3 scale, V3 translate, V3 albedo = {0.5f, 0.5f, 0.5f}) {
+  SceneObject o;
+  o.name = primitive + std::to_string(int(translate.y * 100));
+  o.source = "primitive:" + primitive;
+  o.mesh = primitive_mesh(primitive);
+  for (auto& v : o.mesh.vertices) {
+    v = {v[0] * scale.x + translate.x, v[1] * scale.y + translate.y, v[2] * scale.z + translate.z};
+  }
+  o.material.albedo = albedo;
+  return o;
+}
+
+// A large ground plane, no ambient, a sun `elevation` degrees above the +x horizon, and an
+// orthographic camera looking straight down (image x = world x, image y = world z).
+Scene ground_scene(float elevation_deg, float view_width = 6.0f) {
+  Scene s;
+  s.path = "test";
+  s.objects.push_back(object_of("plane", {40, 1, 40}, {0, 0, 0}));
+  const float e = elevation_deg * kPi / 180.0f;
+  s.sun.direction = {std::cos(e), std::sin(e), 0};
+  s.sun.intensity = kPi;
+  s.sun.colour = {1, 1, 1};
+  s.sun.angular_diameter = 0.0f;
+  s.sun.centre = {0, 0, 0};
+  s.sun.plane_width = 4;
+  s.sun.up = {0, 0, -1};
+  s.ambient.sky = s.ambient.ground = {0, 0, 0};
+  Camera top;
+  top.name = "top";
+  top.orthographic = true;
+  top.position = {0, 10, 0};
+  top.forward = {0, -1, 0};
+  top.up = {0, 0, -1};
+  top.width = view_width;
+  s.cameras.push_back(top);
+  return s;
+}
+
+Image render_view(const Scene& s, const View& v, int w, int h, int spp, const LightMask* mask = nullptr, int threads = 2) {
+  Renderer r(s, threads);
+  RenderOptions o;
+  o.width = w;
+  o.height = h;
+  o.spp = spp;
+  return r.render(v, o, mask);
+}
+
+Image render_camera(const Scene& s, int w, int h, int spp, const LightMask* mask = nullptr, int threads = 2) {
+  return render_view(s, camera_view(s.cameras.front(), w, h), w, h, spp, mask, threads);
+}
+
+float aov(const Image& img, int x, int y, int channel) { return img.at(x, y, channel); }
+
+std::string scene_error(const std::string& path) {
+  try {
+    load_scene(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+const char* kBaseScene = R"(
+[render]
+size = [64, 36]
+spp = 1
+camera = "main"
+
+[sun]
+direction = [0.3, 1.0, 0.2]
+
+[[object]]
+name = "ground"
+primitive = "plane"
+scale = [10, 1, 10]
+
+[[camera]]
+name = "main"
+position = [0, 3, 6]
+look_at = [0, 0, 0]
+)";
+
+}  // namespace
+
+TEST(RenderLambert, RadianceFollowsCosineOfTheSunAngle) {
+  // A plane lit at incidence alpha: sun = albedo/pi * E * cos(alpha) = 0.5 cos(alpha) here.
+  for (float incidence : {0.0f, 30.0f, 60.0f, 80.0f}) {
+    const Image img = render_camera(ground_scene(90.0f - incidence), 16, 16, 1);
+    const float expected = 0.5f * std::cos(incidence * kPi / 180.0f);
+    for (int y = 0; y < 16; y += 5) {
+      for (int x = 0; x < 16; x += 5) {
+        EXPECT_NEAR(aov(img, x, y, kSun), expected, 0.01f * expected) << "incidence " << incidence;
+        EXPECT_EQ(aov(img, x, y, kBeauty), aov(img, x, y, kSun));  // no ambient
+        EXPECT_EQ(aov(img, x, y, kAlpha), 1.0f);
+        EXPECT_NEAR(aov(img, x, y, kNormal + 1), 1.0f, 1e-6f);
+        EXPECT_NEAR(aov(img, x, y, kDepth), 10.0f, 1e-4f);
+      }
+    }
+  }
+}
+
+TEST(RenderShadow, UnitBoxShadowMatchesTheAnalyticArea) {
+  // A unit box on the ground, sun at elevation e towards +x: the ground shadow beside the
+  // box is x in [-0.5 - cot(e), -0.5], z in [-0.5, 0.5]; its area is cot(e).
+  for (float elevation : {45.0f, 30.0f}) {
+    Scene s = ground_scene(elevation);
+    s.objects.push_back(object_of("box", {1, 1, 1}, {0, 0.5f, 0}));
+    const int n = 600;
+    const Image img = render_camera(s, n, n, 1);
+    const double pixel = 6.0 / n;
+    double area = 0, cx = 0, cz = 0;
+    for (int y = 0; y < n; ++y) {
+      for (int x = 0; x < n; ++x) {
+        const bool ground = aov(img, x, y, kDepth) > 9.5f;
+        if (ground && aov(img, x, y, kSunUnmasked) == 0.0f) {
+          area += pixel * pixel;
+          cx += (x + 0.5) * pixel - 3.0;
+          cz += (y + 0.5) * pixel - 3.0;
+        }
+      }
+    }
+    const double cot = 1.0 / std::tan(elevation * kPi / 180.0);
+    const double count = area / (pixel * pixel);
+    EXPECT_NEAR(area, cot, 0.02 * cot) << "elevation " << elevation;
+    EXPECT_NEAR(cx / count, -0.5 - cot / 2, 0.02 * cot) << "elevation " << elevation;
+    EXPECT_NEAR(cz / count, 0.0, 0.02) << "elevation " << elevation;
+  }
+}
+
+TEST(RenderShadow, SunDiameterGivesAPenumbraOnlyWithSeveralSamples) {
+  Scene s = ground_scene(45.0f);
+  s.objects.push_back(object_of("box", {1, 1, 1}, {0, 0.5f, 0}));
+  s.sun.angular_diameter = 8.0f;
+  auto partial = [&](int spp) {
+    const Image img = render_camera(s, 120, 120, spp);
+    int count = 0;
+    for (int y = 0; y < 120; ++y) {
+      for (int x = 0; x < 120; ++x) {
+        const float v = aov(img, x, y, kSunUnmasked) / (0.5f * std::cos(45.0f * kPi / 180.0f));
+        if (aov(img, x, y, kDepth) > 9.5f && v > 0.05f && v < 0.95f) ++count;
+      }
+    }
+    return count;
+  };
+  EXPECT_EQ(partial(1), 0);    // hard shadow: only the sun's centre
+  EXPECT_GT(partial(16), 60);  // the shadow's edges soften
+}
+
+TEST(RenderDeterminism, SameBytesForAnyThreadCount) {
+  Scene s = builtin_scene();
+  const Image a = render_camera(s, 96, 54, 4, nullptr, 1);
+  const Image b = render_camera(s, 96, 54, 4, nullptr, 2);
+  const Image c = render_camera(s, 96, 54, 4, nullptr, 3);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(a.pixels, c.pixels);
+  // Another seed samples differently.
+  Renderer r(s, 2);
+  RenderOptions o;
+  o.width = 96;
+  o.height = 54;
+  o.spp = 4;
+  o.seed = 2;
+  EXPECT_NE(r.render(camera_view(s.cameras.front(), 96, 54), o, nullptr).pixels, a.pixels);
+}
+
+TEST(RenderMask, UniformMaskScalesSunDirectExactly) {
+  Scene s = builtin_scene();
+  s.sun.gobo.wrap = GoboControls::Wrap::Clamp;  // the mask's value beyond the plane too
+  const MaskFrame frame = mask_frame(s.sun, 1.0);
+  const Image none = render_camera(s, 80, 45, 4);
+  const LightMask white(Image(8, 8, 1, 1.0f), frame, s.sun.gobo, "white");
+  const Image with_white = render_camera(s, 80, 45, 4, &white);
+  EXPECT_EQ(none.pixels, with_white.pixels);  // a white mask is no mask
+  const float m = 0.37f;
+  const LightMask grey(Image(8, 8, 1, m), frame, s.sun.gobo, "grey");
+  const Image masked = render_camera(s, 80, 45, 4, &grey);
+  int lit = 0;
+  for (int y = 0; y < 45; ++y) {
+    for (int x = 0; x < 80; ++x) {
+      for (int k = 0; k < 3; ++k) {
+        const float unmasked = aov(none, x, y, kSun + k);
+        EXPECT_EQ(aov(masked, x, y, kSunUnmasked + k), unmasked);
+        EXPECT_NEAR(aov(masked, x, y, kSun + k), m * unmasked, 1e-6f * (1 + unmasked));
+        EXPECT_NEAR(aov(masked, x, y, kBeauty + k), aov(masked, x, y, kSun + k) + aov(masked, x, y, kAmbient + k), 1e-5f);
+        if (aov(masked, x, y, kAlpha) == 1.0f) {
+          EXPECT_NEAR(aov(masked, x, y, kMask + k), m, 1e-6f);
+        }
+      }
+      lit += aov(none, x, y, kSun) > 0.05f;
+    }
+  }
+  EXPECT_GT(lit, 1000);
+}
+
+TEST(RenderMask, LightViewShowsAMaskPixelAtThatPixel) {
+  // A mask black except a white 4x4 square at pixels (40..43, 12..15): in the view from
+  // the sun, the lit ground is exactly there, for a tilted sun and another view size.
+  Scene s = ground_scene(55.0f);
+  s.sun.direction = normalize(V3{0.4f, 0.8f, -0.3f});
+  s.sun.centre = {0.3f, 0, -0.2f};
+  s.sun.up = {0, 1, 0};
+  Image m(64, 64, 1, 0.0f);
+  for (int y = 12; y < 16; ++y) {
+    for (int x = 40; x < 44; ++x) m.at(x, y) = 1.0f;
+  }
+  const LightMask mask(m, mask_frame(s.sun, 1.0), s.sun.gobo, "square");
+  Renderer r(s, 2);
+  for (int size : {64, 128}) {
+    RenderOptions o;
+    o.width = o.height = size;
+    o.spp = 1;
+    const Image img = r.render(light_view(mask.frame(), r.light_view_lift(mask.frame())), o, &mask);
+    const int k = size / 64;
+    int lit = 0, minx = size, maxx = -1, miny = size, maxy = -1;
+    for (int y = 0; y < size; ++y) {
+      for (int x = 0; x < size; ++x) {
+        if (aov(img, x, y, kSun) > 0.25f * aov(img, x, y, kSunUnmasked)) {
+          ++lit;
+          minx = std::min(minx, x);
+          maxx = std::max(maxx, x);
+          miny = std::min(miny, y);
+          maxy = std::max(maxy, y);
+        }
+      }
+    }
+    EXPECT_GT(lit, 0);
+    EXPECT_NEAR(minx, 40 * k, 1) << size;
+    EXPECT_NEAR(maxx, 44 * k - 1, 1) << size;
+    EXPECT_NEAR(miny, 12 * k, 1) << size;
+    EXPECT_NEAR(maxy, 16 * k - 1, 1) << size;
+    EXPECT_NEAR(aov(img, 42 * k, 14 * k, kMask), 1.0f, 1e-6f);
+  }
+}
+
+TEST(RenderMask, ProjectionFollowsTheSunDirection) {
+  // A point P and P moved along the sun direction see the same mask value.
+  Scene s = ground_scene(50.0f);
+  const MaskFrame f = mask_frame(s.sun, 1.0);
+  const V3 p{0.7f, 0.0f, -0.4f};
+  float u0, v0, u1, v1;
+  f.project(p, u0, v0);
+  f.project(p + normalize(s.sun.direction) * 2.5f, u1, v1);
+  EXPECT_NEAR(u0, u1, 1e-5f);
+  EXPECT_NEAR(v0, v1, 1e-5f);
+  // The plane point of (u, v) projects back to (u, v).
+  f.project(f.point(0.2f, 0.9f), u1, v1);
+  EXPECT_NEAR(u1, 0.2f, 1e-5f);
+  EXPECT_NEAR(v1, 0.9f, 1e-5f);
+  EXPECT_NEAR(dot(f.right, f.forward), 0.0f, 1e-6f);
+  EXPECT_NEAR(dot(f.up, f.forward), 0.0f, 1e-6f);
+}
+
+TEST(RenderMask, GoboControls) {
+  // A 4 x 1 mask 0, 0.25, 0.5, 1: pixel centres at u = 1/8, 3/8, 5/8, 7/8.
+  Image m(4, 1, 1);
+  m.pixels = {0.0f, 0.25f, 0.5f, 1.0f};
+  MaskFrame f;
+  f.centre = {0, 0, 0};
+  f.right = {1, 0, 0};
+  f.up = {0, 0, -1};
+  f.forward = {0, -1, 0};
+  f.width = 4;
+  f.height = 1;
+  auto at = [&](const GoboControls& g, float u) { return LightMask(m, f, g, "m").at_uv(u, 0.5f).x; };
+  GoboControls g;
+  EXPECT_FLOAT_EQ(at(g, 3.0f / 8), 0.25f);
+  EXPECT_FLOAT_EQ(at(g, 0.5f), 0.375f);  // bilinear between 0.25 and 0.5
+  EXPECT_FLOAT_EQ(at(g, 1.3f), 1.0f);    // clamp: the edge value
+  g.wrap = GoboControls::Wrap::Black;
+  EXPECT_FLOAT_EQ(at(g, 1.3f), 0.0f);
+  EXPECT_FLOAT_EQ(at(g, 5.0f / 8), 0.5f);
+  g.wrap = GoboControls::Wrap::Repeat;
+  EXPECT_FLOAT_EQ(at(g, 1.0f + 3.0f / 8), 0.25f);
+  g.wrap = GoboControls::Wrap::Mirror;
+  EXPECT_FLOAT_EQ(at(g, 1.0f + 1.0f / 8), 1.0f);  // mirrored: the last pixel again
+  EXPECT_FLOAT_EQ(at(g, 1.0f + 3.0f / 8), 0.5f);
+  g = GoboControls{};
+  g.invert = true;
+  EXPECT_FLOAT_EQ(at(g, 3.0f / 8), 0.75f);
+  g.density = 0.5f;  // inverted 0.75 at half density: 1 - 0.5 * 0.25
+  EXPECT_FLOAT_EQ(at(g, 3.0f / 8), 0.875f);
+  g = GoboControls{};
+  g.density = 0.0f;
+  EXPECT_FLOAT_EQ(at(g, 1.0f / 8), 1.0f);
+  g = GoboControls{};
+  g.offset_u = 0.25f;  // the mask moves right by one pixel
+  EXPECT_FLOAT_EQ(at(g, 5.0f / 8), 0.25f);
+  g = GoboControls{};
+  g.scale = 2.0f;  // enlarged about the centre: u = 0.5 + 2 * (1/8 - 0.5 + ...)
+  EXPECT_FLOAT_EQ(at(g, 0.5f + 2 * (3.0f / 8 - 0.5f)), 0.25f);
+  g = GoboControls{};
+  g.tint = {0.5f, 1.0f, 0.25f};
+  const V3 t = LightMask(m, f, g, "m").at_uv(7.0f / 8, 0.5f);
+  EXPECT_FLOAT_EQ(t.x, 0.5f);
+  EXPECT_FLOAT_EQ(t.z, 0.25f);
+  // Rotation by 180 degrees turns the mask about the plane's centre.
+  g = GoboControls{};
+  g.rotation = 180.0f;
+  EXPECT_NEAR(at(g, 1.0f / 8), 1.0f, 1e-5f);
+  // Colour masks keep their channels.
+  Image rgb(1, 1, 3);
+  rgb.pixels = {0.1f, 0.2f, 0.3f};
+  const V3 c = LightMask(rgb, f, GoboControls{}, "rgb").at_uv(0.5f, 0.5f);
+  EXPECT_FLOAT_EQ(c.y, 0.2f);
+  EXPECT_FLOAT_EQ(c.z, 0.3f);
+}
+
+TEST(RenderMask, AspectMismatchSaysWhatWasExpected) {
+  Sun sun;
+  sun.plane_width = 4;
+  sun.plane_height = 2;
+  EXPECT_DOUBLE_EQ(plane_aspect(sun, 512, 256, "m.png"), 0.5);
+  try {
+    plane_aspect(sun, 512, 512, "m.png");
+    FAIL() << "a square mask on a 2:1 plane was accepted";
+  } catch (const Error& e) {
+    EXPECT_TRUE(contains(e.what(), "512x512")) << e.what();
+    EXPECT_TRUE(contains(e.what(), "expected a mask of 512x256")) << e.what();
+  }
+  sun.plane_height = 0;
+  EXPECT_DOUBLE_EQ(plane_aspect(sun, 300, 200, "m.png"), 200.0 / 300.0);
+  Sun parallel;
+  parallel.direction = {0, 1, 0};
+  parallel.up = {0, 2, 0};
+  EXPECT_THROW(mask_frame(parallel, 1.0), Error);
+}
+
+TEST(RenderAov, ExrLayersRoundTripByName) {
+  test::TempDir dir;
+  const Image img = render_camera(builtin_scene(), 40, 24, 2);
+  write_image(dir.file("aov.exr"), img, PixelDepth::Float);
+  const Image back = read_image(dir.file("aov.exr"));
+  ASSERT_EQ(back.channels, int(kAovChannels));
+  const std::vector<std::string> names = aov_channel_names();
+  for (int c = 0; c < kAovChannels; ++c) {
+    const int k = channel_index(back, names[c]);
+    ASSERT_GE(k, 0) << names[c];
+    for (int y = 0; y < 24; y += 7) {
+      for (int x = 0; x < 40; x += 7) {
+        const float a = img.at(x, y, c), b = back.at(x, y, k);
+        if (std::isinf(a)) EXPECT_TRUE(std::isinf(b)) << names[c];
+        else EXPECT_EQ(a, b) << names[c];
+      }
+    }
+  }
+  for (const char* layer : {"beauty.R", "sun.G", "sun_unmasked.B", "mask.R", "albedo.G", "N.Z", "Z", "beauty.A"}) {
+    EXPECT_GE(channel_index(back, layer), 0) << layer;
+  }
+  // PNG output: the sRGB beauty.
+  const Image srgb = beauty_srgb(img);
+  EXPECT_EQ(srgb.channels, 3);
+  EXPECT_NEAR(srgb.at(20, 20, 0), std::pow(img.at(20, 20, 0), 1 / 2.4f) * 1.055f - 0.055f, 1e-4f);
+}
+
+TEST(RenderTexture, AlbedoTextureThroughUvs) {
+  // A 2 x 2 sRGB texture on the plane (UV (0,0) at the -x,+z corner): the albedo AOV of
+  // each quadrant is its texel, decoded to linear.
+  test::TempDir dir;
+  Image tex(2, 2, 3);
+  tex.pixels = {1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1};  // top row: red green; bottom: blue white
+  write_image(dir.file("tex.png"), tex);
+  test::write_file(dir.file("s.toml"), std::string(kBaseScene) + R"(
+[[object]]
+name = "card"
+primitive = "plane"
+translate = [0, 0.5, 0]
+scale = 2
+material = { texture = "tex.png", albedo = [1, 1, 1] }
+)");
+  Scene s = load_scene(dir.file("s.toml"));
+  Camera top;
+  top.name = "top";
+  top.orthographic = true;
+  top.position = {0, 5, 0};
+  top.forward = {0, -1, 0};
+  top.up = {0, 0, -1};
+  top.width = 2;
+  // A 2 x 2 image: each pixel centre is a texel centre (bilinear weights 1, 0).
+  const View v = camera_view(top, 2, 2);
+  const Image img = render_view(s, v, 2, 2, 1);
+  // Image top-left = world (-x, -z) = UV (0, 1) = the texture's top-left texel (red).
+  EXPECT_NEAR(aov(img, 0, 0, kAlbedo), 1.0f, 1e-5f);
+  EXPECT_NEAR(aov(img, 0, 0, kAlbedo + 1), 0.0f, 1e-5f);
+  EXPECT_NEAR(aov(img, 1, 0, kAlbedo + 1), 1.0f, 1e-5f);  // green, top right
+  EXPECT_NEAR(aov(img, 1, 0, kAlbedo), 0.0f, 1e-5f);
+  EXPECT_NEAR(aov(img, 0, 1, kAlbedo + 2), 1.0f, 1e-5f);  // blue, bottom left
+  EXPECT_NEAR(aov(img, 0, 1, kAlbedo), 0.0f, 1e-5f);
+  EXPECT_NEAR(aov(img, 1, 1, kAlbedo), 1.0f, 1e-5f);      // white
+  // Between texel centres, bilinear: pixel (1, 1) of 4 x 4 weighs the texels 3/4, 1/4 each
+  // way; its red is 3/4 * 3/4 (red texel) + 1/4 * 1/4 (white texel).
+  const Image fine = render_view(s, camera_view(top, 4, 4), 4, 4, 1);
+  EXPECT_NEAR(aov(fine, 1, 1, kAlbedo), 0.625f, 1e-4f);
+}
+
+TEST(RenderScene, FileValuesAndCameraSelection) {
+  test::TempDir dir;
+  test::write_file(dir.file("s.toml"), std::string(kBaseScene) + R"(
+[[camera]]
+name = "side"
+type = "orthographic"
+position = [5, 1, 0]
+direction = [-1, 0, 0]
+width = 3
+
+[ambient]
+sky = [0.2, 0.3, 0.4]
+ground = "#000000"
+)");
+  const Scene s = load_scene(dir.file("s.toml"));
+  EXPECT_EQ(s.render.width, 64);
+  EXPECT_EQ(s.render.spp, 1);
+  ASSERT_EQ(s.cameras.size(), 2u);
+  EXPECT_EQ(s.camera("").name, "main");
+  EXPECT_EQ(s.camera("side").name, "side");
+  EXPECT_TRUE(s.camera("side").orthographic);
+  EXPECT_FLOAT_EQ(s.camera("side").width, 3.0f);
+  EXPECT_NEAR(length(s.sun.direction), 1.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(s.ambient.sky.z, 0.4f);
+  EXPECT_FLOAT_EQ(s.ambient.ground.x, 0.0f);
+  // The plane of scale 10: vertices at +-5.
+  EXPECT_FLOAT_EQ(s.objects[0].mesh.vertices[0][0], -5.0f);
+  try {
+    s.camera("nope");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_TRUE(contains(e.what(), "no camera named 'nope' (cameras: main, side)")) << e.what();
+  }
+  // Different cameras see different images.
+  const Image a = render_view(s, camera_view(s.camera("main"), 32, 18), 32, 18, 1);
+  const Image b = render_view(s, camera_view(s.camera("side"), 32, 18), 32, 18, 1);
+  EXPECT_NE(a.pixels, b.pixels);
+}
+
+TEST(RenderScene, MeshesFromObjPlyGltfAndFbx) {
+  test::TempDir dir;
+  test::write_file(dir.file("quad.obj"), "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 4 3 2\n");
+  Assimp::Importer importer;
+  const aiScene* src = importer.ReadFile(dir.file("quad.obj"), aiProcess_Triangulate);
+  ASSERT_TRUE(src);
+  Assimp::Exporter exporter;
+  for (const auto& [format, name] : std::vector<std::pair<std::string, std::string>>{
+           {"obj", "q.obj"}, {"ply", "q.ply"}, {"gltf2", "q.gltf"}, {"fbxa", "q.fbx"}}) {
+    ASSERT_EQ(exporter.Export(src, format.c_str(), dir.file(name)), AI_SUCCESS) << exporter.GetErrorString();
+    test::write_file(dir.file("s.toml"), std::string(kBaseScene) + "\n[[object]]\nname = \"q\"\nmesh = \"" + name +
+                                             "\"\ntranslate = [0, 1, 0]\n");
+    const Scene s = load_scene(dir.file("s.toml"));
+    ASSERT_EQ(s.objects.size(), 2u) << name;
+    EXPECT_EQ(s.objects[1].mesh.triangles.size(), 2u) << name;
+    EXPECT_NEAR(s.objects[1].mesh.area(), 4.0, 1e-4) << name;
+    EXPECT_NEAR(s.objects[1].mesh.vertices[0][1], 1.0f, 1e-5f) << name;  // translated
+    // The camera sees the quad at its centre: depth to y = 1, not to the ground.
+    Scene down = s;
+    down.cameras = ground_scene(60.0f).cameras;
+    const Image img = render_camera(down, 9, 9, 1);
+    EXPECT_NEAR(aov(img, 4, 4, kDepth), 9.0f, 1e-3f) << name;
+  }
+}
+
+TEST(RenderScene, RealStatueRenders) {
+  CHIARO_REQUIRE_SHARED_DATA(data);
+  test::TempDir dir;
+  test::write_file(dir.file("s.toml"), std::string(kBaseScene) + "\n[[object]]\nname = \"lion\"\nmesh = \"" + data +
+                                           "/meshes/odedstein_lionstatue.obj\"\n");
+  const Scene s = load_scene(dir.file("s.toml"));
+  EXPECT_EQ(s.objects[1].mesh.triangles.size(), 63338u);
+  EXPECT_EQ(s.objects[1].mesh.normals.size(), s.objects[1].mesh.vertices.size());
+  Scene ground_only = s;
+  ground_only.objects.pop_back();
+  const Image img = render_camera(s, 64, 36, 1), ground = render_camera(ground_only, 64, 36, 1);
+  int on_lion = 0;
+  for (int y = 0; y < 36; ++y) {
+    for (int x = 0; x < 64; ++x) on_lion += aov(img, x, y, kDepth) < aov(ground, x, y, kDepth) - 1e-3f;
+  }
+  EXPECT_GT(on_lion, 50);
+}
+
+TEST(RenderScene, BadScenesNameTheKeyAndLine) {
+  test::TempDir dir;
+  auto error_of = [&](const std::string& text) {
+    test::write_file(dir.file("bad.toml"), text);
+    return scene_error(dir.file("bad.toml"));
+  };
+  const std::string base = kBaseScene;
+  std::string e = error_of(base + "\n[sun]\n");  // duplicate table: a TOML syntax error
+  EXPECT_TRUE(contains(e, "bad.toml:")) << e;
+  e = error_of(R"([render]
+spp = 1
+sizes = [3, 4]
+)");
+  EXPECT_TRUE(contains(e, "bad.toml:3: render.sizes: unknown key")) << e;
+  e = error_of(base + "\n[lights]\nx = 1\n");
+  EXPECT_TRUE(contains(e, "unknown section 'lights'")) << e;
+  std::string s = base;
+  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [nan, 1.0, 0.2]");
+  EXPECT_TRUE(contains(error_of(s), "sun.direction: element 0 is not a finite number")) << error_of(s);
+  s = base;
+  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0, 0, 0]");
+  EXPECT_TRUE(contains(error_of(s), "bad.toml:8: sun.direction: is a zero vector")) << error_of(s);
+  s = base;
+  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, -0.5, 0.2]");
+  EXPECT_TRUE(contains(error_of(s), "below the horizon")) << error_of(s);
+  s = base;
+  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0, 1, 0]\nup = [0, 3, 0]");
+  EXPECT_TRUE(contains(error_of(s), "sun.up: is parallel to sun.direction")) << error_of(s);
+  s = base;
+  s.replace(s.find("primitive = \"plane\""), 19, "mesh = \"missing.obj\"");
+  e = error_of(s);
+  EXPECT_TRUE(contains(e, "object[0].mesh")) << e;
+  EXPECT_TRUE(contains(e, "missing.obj': no such file")) << e;
+  s = base;
+  s.replace(s.find("camera = \"main\""), 15, "camera = \"nope\"");
+  e = error_of(s);
+  EXPECT_TRUE(contains(e, "bad.toml:5: render.camera")) << e;
+  EXPECT_TRUE(contains(e, "no camera named 'nope'")) << e;
+  e = error_of(base + "\n[[camera]]\nname = \"c2\"\nposition = [1, 2, 3]\nlook_at = [1, 2, 3]\n");
+  EXPECT_TRUE(contains(e, "camera[1].look_at")) << e;
+  e = error_of(base + "\n[[camera]]\nname = \"c2\"\nposition = [1, 2, 3]\ndirection = [0, 1, 0]\n");
+  EXPECT_TRUE(contains(e, "camera[1].up: is parallel to the view direction")) << e;
+  e = error_of(base + "\n[[object]]\nprimitive = \"box\"\nscale = [1, 0, 1]\n");
+  EXPECT_TRUE(contains(e, "object[1].scale: must be non-zero")) << e;
+  test::write_file(dir.file("nouv.obj"), "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n");
+  e = error_of(base + "\n[[object]]\nmesh = \"nouv.obj\"\nmaterial = { texture = \"t.png\" }\n");
+  EXPECT_TRUE(contains(e, "object[1].material.texture: the mesh")) << e;
+  EXPECT_TRUE(contains(e, "has no texture coordinates")) << e;
+  e = error_of(base + "\n[[object]]\nmesh = \"q.obj\"\nprimitive = \"box\"\n");
+  EXPECT_TRUE(contains(e, "exactly one of 'mesh'")) << e;
+  e = error_of(base + "\n[[object]]\nprimitive = \"box\"\nmaterial = { albedo = [1.5, 0, 0] }\n");
+  EXPECT_TRUE(contains(e, "object[1].material.albedo: component 0 = 1.5 is out of range")) << e;
+  s = base;
+  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, 1.0, 0.2]\nmask = \"nomask.png\"");
+  EXPECT_TRUE(contains(error_of(s), "sun.mask: no such file")) << error_of(s);
+  s = base;
+  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, 1.0, 0.2]\nwrap = \"tile\"");
+  EXPECT_TRUE(contains(error_of(s), "sun.wrap = \"tile\" is not one of: clamp, black, repeat, mirror")) << error_of(s);
+  s = base;
+  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, 1.0, 0.2]\ndensity = 2");
+  EXPECT_TRUE(contains(error_of(s), "sun.density = 2 is out of range [0, 1]")) << error_of(s);
+  e = error_of("[render]\nspp = 1\n[[camera]]\nname = \"c\"\nposition = [0, 0, 1]\nlook_at = [0, 0, 0]\n");
+  EXPECT_TRUE(contains(e, "no [[object]]")) << e;
+}
+
+TEST(RenderScene, BuiltInSceneIsLitAndShadowed) {
+  const Scene s = builtin_scene();
+  ASSERT_GE(s.objects.size(), 2u);
+  EXPECT_EQ(s.cameras.front().name, "main");
+  const Image img = render_camera(s, 96, 54, 1);
+  int lit = 0, shadowed = 0;
+  for (int y = 0; y < 54; ++y) {
+    for (int x = 0; x < 96; ++x) {
+      if (aov(img, x, y, kAlpha) < 1) continue;
+      if (aov(img, x, y, kSunUnmasked) > 0.05f) ++lit;
+      else ++shadowed;
+    }
+  }
+  EXPECT_GT(lit, 1000);
+  EXPECT_GT(shadowed, 100);
+}
