@@ -36,10 +36,22 @@ demo: build
 	$(BUILD)/bin/chiaro animate out/pattern.json --config examples/breeze.toml --frames 1-120 --overwrite \
 	  -o 'out/anim/mask.####.png' --video out/breeze.mp4
 	$(BUILD)/bin/chiaro lightview --size 512x512 -o out/lightview.png
-	$(BUILD)/bin/chiaro render --mask out/mask_soft.png -o out/render.png
+	$(BUILD)/bin/chiaro render --mask out/mask_soft.png -o out/render.png --id-mask out/ids.png
 	$(BUILD)/bin/chiaro render --mask out/mask_soft.png -o out/render.exr -q
+	$(BUILD)/bin/chiaro shade --view default -o out/shade_default.png -q
+	$(BUILD)/bin/chiaro paint --strokes examples/strokes.json -o out/painted.cbrt
+	$(BUILD)/bin/chiaro shade --brightness out/painted.cbrt -o out/shade_painted.png -q
+	$(BUILD)/bin/chiaro shade --view lambert -o out/shade_lambert.png -q
+	$(BUILD)/bin/chiaro render -o out/exposure_sun.png -q
+	$(BUILD)/bin/chiaro render --sun-direction 0.9,0.35,-0.5 -o out/exposure_evening.png -q
+	$(BUILD)/bin/chiaro composite --exposure out/exposure_evening.png --exposure out/exposure_sun.png \
+	  --exposure out/render.png --exposure out/exposure_sun.png --exposure out/exposure_evening.png \
+	  --mask out/ids.png --mask-colors '#ff0000,#00ff00,#0000ff,#ffff00,#000000' -o out/composite.png
 	@echo "demo: wrote out/pattern.json, out/mask.png, out/log.csv, out/mask_soft.png, out/anim/mask.####.png, out/breeze.mp4,"
-	@echo "      out/lightview.png (+ .json), out/render.png, out/render.exr (AOV layers)"
+	@echo "      out/lightview.png (+ .json), out/render.png, out/render.exr (AOV layers), out/ids.png,"
+	@echo "      out/shade_default.png, out/painted.cbrt, out/shade_painted.png, out/shade_lambert.png,"
+	@echo "      out/exposure_sun.png, out/exposure_evening.png and out/composite.png (ground and background from"
+	@echo "      the evening light, the statue from full sun, the ball from the dappled light)"
 
 check: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -17,6 +17,7 @@ add_executable(chiaro_tests
   cli_animate_test.cpp
   render_test.cpp
   cli_render_test.cpp
+  shade_test.cpp
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp

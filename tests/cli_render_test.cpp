@@ -128,6 +128,24 @@ TEST_F(CliRender, CameraSelectionAndSceneMask) {
   EXPECT_NEAR(channel(main, "mask.R", 24, 28), 1.0f, 1e-6f);  // the scene's white mask
 }
 
+TEST_F(CliRender, IdMaskAndSunDirectionOverride) {
+  ASSERT_EQ(render({"--camera", "top", "--id-mask", dir.file("ids.png"), "-o", dir.file("top.png")}).exit_code, 0);
+  const Image ids = read_image(dir.file("ids.png"));
+  ASSERT_EQ(ids.width, 48);
+  // The box (object 1) is green at the centre, the ground (object 0) red at the corner.
+  EXPECT_EQ(ids.at(24, 16, 0), 0.0f);
+  EXPECT_EQ(ids.at(24, 16, 1), 1.0f);
+  EXPECT_EQ(ids.at(1, 1, 0), 1.0f);
+  EXPECT_EQ(ids.at(1, 1, 1), 0.0f);
+  for (float v : ids.pixels) EXPECT_TRUE(v == 0.0f || v == 1.0f) << v;  // not antialiased
+  ASSERT_EQ(render({"--camera", "top", "--sun-direction", "1,0.5,0", "-o", dir.file("low.png")}).exit_code, 0);
+  EXPECT_NE(test::read_file(dir.file("low.png")), test::read_file(dir.file("top.png")));
+  const auto r = render({"--sun-direction", "0,-1,0", "-o", dir.file("bad.png")});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--sun-direction"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.png")));
+}
+
 TEST_F(CliRender, LightViewFramesTheMaskPlaneAndWritesItsFrame) {
   const auto r = run_chiaro({"lightview", dir.file("scene.toml"), "-q", "-o", dir.file("view.png")});
   ASSERT_EQ(r.exit_code, 0) << r.err;

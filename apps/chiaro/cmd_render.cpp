@@ -50,7 +50,7 @@ void check_spp(int spp) {
 }
 
 struct RenderOptionsCli {
-  std::string scene, camera, mask, frames, output, size;
+  std::string scene, camera, mask, frames, output, size, id_mask, sun_direction;
   int spp = 0, threads = 0;
   std::uint64_t seed = 0;
   bool seed_given = false, spp_given = false, overwrite = false, quiet = false, no_mask = false;
@@ -61,6 +61,23 @@ int render_command(const RenderOptionsCli& o) {
   require_image_extension(is_template(o.output) ? frame_path(o.output, 0) : o.output, "-o");
   if (o.no_mask && !o.mask.empty()) throw Error("--mask and --no-mask exclude each other");
   Scene scene = scene_from(o.scene);
+  if (!o.sun_direction.empty()) {
+    float d[3];
+    char c1 = 0, c2 = 0;
+    std::istringstream is(o.sun_direction);
+    if (!(is >> d[0] >> c1 >> d[1] >> c2 >> d[2]) || c1 != ',' || c2 != ',' || !is.eof() ||
+        !std::isfinite(d[0] + d[1] + d[2]) || !(d[1] > 0)) {
+      throw Error("--sun-direction '" + o.sun_direction + "': expected X,Y,Z towards the sun, above the horizon (Y > 0)");
+    }
+    scene.sun.direction = normalize(V3{d[0], d[1], d[2]});
+    if (length(cross(normalize(scene.sun.up), scene.sun.direction)) < 1e-4f) {
+      throw Error("--sun-direction '" + o.sun_direction + "' is parallel to sun.up: the mask plane has no up direction");
+    }
+  }
+  if (!o.id_mask.empty()) {
+    require_image_extension(o.id_mask, "--id-mask");
+    require_writable(o.id_mask);
+  }
   if (o.spp_given) check_spp(o.spp);
   const Camera& camera = scene.camera(o.camera);
   const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
@@ -111,6 +128,7 @@ int render_command(const RenderOptionsCli& o) {
 
   Renderer renderer(scene, o.threads);
   const View view = camera_view(camera, w, h);
+  if (!o.id_mask.empty()) write_image(o.id_mask, id_mask(renderer.object_ids(view, w, h), w, h));
   install_interrupt_handlers();
   Progress progress("render", long(frames.size()) * h, o.quiet);
   long done = 0, skipped = 0, written = 0;
@@ -244,6 +262,11 @@ std::function<int()> register_render(CLI::App& app) {
   cmd->add_option("--frames", o->frames, "Frames, e.g. 1-240, 1-240x2,300")->type_name("SPEC");
   cmd->add_option("--spp", o->spp, "Samples per pixel")->type_name("N")->default_str("render.spp");
   cmd->add_option("--size", o->size, "Image size (default: render.size)")->type_name("WxH");
+  cmd->add_option("--sun-direction", o->sun_direction, "Override sun.direction (towards the sun)")->type_name("X,Y,Z");
+  cmd->add_option("--id-mask", o->id_mask,
+                  "Also write an object ID mask (object i in colour i: #ff0000, #00ff00, #0000ff, #ffff00, #ff00ff, "
+                  "#00ffff, #ffffff, ...; nothing = black), an index mask for chiaro composite")
+      ->type_name("IDS.png");
   cmd->add_option("--seed", o->seed, "Sampling seed")->type_name("N")->default_str("render.seed");
   cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
   cmd->add_option("-o,--output", o->output, "Output image (.exr with AOVs, .png, .tif) or a '####' template")

@@ -19,6 +19,8 @@ std::function<int()> register_soften(CLI::App& app);
 std::function<int()> register_animate(CLI::App& app);
 std::function<int()> register_render(CLI::App& app);
 std::function<int()> register_lightview(CLI::App& app);
+std::function<int()> register_shade(CLI::App& app);
+std::function<int()> register_paint(CLI::App& app);
 std::function<int()> register_composite(CLI::App& app);
 
 // Shared by pattern and soften (cmd_soften.cpp).

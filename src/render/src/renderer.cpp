@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -501,6 +502,43 @@ Renderer::Pick Renderer::pick(const View& view, int width, int height, float x, 
   p.position = to_v3(mesh.vertices[t[0]]) * (1 - p.u - p.v) + to_v3(mesh.vertices[t[1]]) * p.u +
                to_v3(mesh.vertices[t[2]]) * p.v;
   return p;
+}
+
+std::vector<int> Renderer::object_ids(const View& view, int width, int height) const {
+  std::vector<int> ids(std::size_t(width) * std::size_t(height), 0);
+  impl_->pool.parallel_for(std::size_t(height), [&](std::size_t y, int) {
+    for (int x = 0; x < width; ++x) {
+      const Pick p = pick(view, width, height, float(x) + 0.5f, float(y) + 0.5f);
+      ids[y * std::size_t(width) + std::size_t(x)] = p.hit ? int(p.object) + 1 : 0;
+    }
+  });
+  return ids;
+}
+
+std::string id_colour(std::size_t object) {
+  static const char* kFirst[] = {"#ff0000", "#00ff00", "#0000ff", "#ffff00", "#ff00ff", "#00ffff", "#ffffff"};
+  if (object < 7) return kFirst[object];
+  // Further objects: hues by the golden angle, full saturation, value 0.6.
+  const double hue = std::fmod(double(object - 7) * 137.50776, 360.0) / 60.0;
+  const int sector = int(hue) % 6;
+  const double f = hue - std::floor(hue), v = 0.6;
+  const double rgb[6][3] = {{v, v * f, 0}, {v * (1 - f), v, 0}, {0, v, v * f}, {0, v * (1 - f), v}, {v * f, 0, v}, {v, 0, v * (1 - f)}};
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", int(std::lround(rgb[sector][0] * 255)), int(std::lround(rgb[sector][1] * 255)),
+                int(std::lround(rgb[sector][2] * 255)));
+  return buf;
+}
+
+Image id_mask(const std::vector<int>& ids, int width, int height) {
+  Image out(width, height, 3, 0.0f);
+  std::vector<Rgb> colours;
+  for (std::size_t p = 0; p < ids.size(); ++p) {
+    if (ids[p] == 0) continue;
+    const std::size_t k = std::size_t(ids[p] - 1);
+    while (colours.size() <= k) colours.push_back(parse_colour(id_colour(colours.size()), "id colour"));
+    for (int c = 0; c < 3; ++c) out.pixels[p * 3 + c] = colours[k][std::size_t(c)];
+  }
+  return out;
 }
 
 Image beauty_srgb(const Image& aovs) {

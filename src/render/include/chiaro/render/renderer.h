@@ -107,6 +107,9 @@ class Renderer {
   };
   Pick pick(const View& view, int width, int height, float x, float y) const;
 
+  /// The object seen at each pixel centre (object index + 1; 0 = nothing), for ID masks.
+  std::vector<int> object_ids(const View& view, int width, int height) const;
+
   /// Distance from the scene's bounding sphere: how far above the mask plane the light
   /// view's rays start so that every object lies ahead of them.
   float light_view_lift(const MaskFrame& frame) const;
@@ -117,6 +120,13 @@ class Renderer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// An ID mask: object i's pixels in colour i of red, green, blue, yellow, magenta, cyan,
+/// white, then further distinct hues; nothing hit is black. Not antialiased: every pixel
+/// holds exactly one of these colours (an index mask for `chiaro composite`).
+Image id_mask(const std::vector<int>& ids, int width, int height);
+/// The ID mask's colour of object i (as "#rrggbb").
+std::string id_colour(std::size_t object);
 
 /// The beauty of an AOV image as sRGB-encoded RGB (for PNG/JPEG output).
 Image beauty_srgb(const Image& aovs);

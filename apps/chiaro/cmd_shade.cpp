@@ -1,0 +1,188 @@
+// chiaro shade / chiaro paint — the interpolative material (SPEC.md §5): render brightness
+// in the seed's three views, and paint it by strokes.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/interrupt.h"
+#include "chiaro/material/brightness_file.h"
+#include "chiaro/render/paint.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/scene.h"
+#include "cli_common.h"
+#include "commands.h"
+#include "progress.h"
+
+namespace chiaro::cli {
+
+namespace {
+
+using namespace chiaro::render;
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+/// --brightness FILE onto the chosen interpolative object.
+void load_edits(Scene& scene, const std::string& object, const std::string& path) {
+  if (path.empty()) return;
+  const std::size_t i = interpolative_object(scene, object);
+  InterpolativeMaterial& im = *scene.objects[i].material.interpolative;
+  im.samples = load_brightness(path, scene.objects[i].mesh);
+  im.edited_loaded = true;
+}
+
+std::unique_ptr<LightMask> scene_mask(const Scene& scene, const std::string& mask) {
+  const std::string path = mask.empty() ? scene.sun.mask : mask;
+  if (path.empty()) return nullptr;
+  if (path.find('#') != std::string::npos || path.find("%0") != std::string::npos) {
+    throw Error("light mask '" + path + "': shade and paint take one mask frame, not a sequence");
+  }
+  return std::make_unique<LightMask>(load_light_mask(path, scene.sun));
+}
+
+struct ShadeOptions {
+  std::string scene, camera, view = "edited", hsv, brightness, object, mask, output, size;
+  int spp = 0, threads = 0;
+  bool spp_given = false, quiet = false;
+};
+
+int shade_command(const ShadeOptions& o) {
+  if (o.output.empty()) throw Error("-o IMAGE is required (.png, .tif, or .exr with the AOVs and s)");
+  require_image_extension(o.output, "-o");
+  float threshold = 0, percent = 0;
+  if (!o.hsv.empty()) {
+    char comma = 0;
+    std::istringstream is(o.hsv);
+    if (!(is >> threshold >> comma >> percent) || comma != ',' || !is.eof() || !(threshold >= 0 && threshold <= 1) ||
+        !(percent >= 0 && percent <= 100)) {
+      throw Error("--hsv-adjust '" + o.hsv + "': expected THRESHOLD,PERCENT with THRESHOLD in [0, 1] and PERCENT in [0, 100]");
+    }
+  }
+  if (o.spp_given && (o.spp < 1 || o.spp > 4096)) throw Error("--spp " + std::to_string(o.spp) + " is out of range [1, 4096]");
+  Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
+  const Camera& camera = scene.camera(o.camera);
+  (void)interpolative_object(scene, o.object);  // the scene must have one (and --object must name one)
+  load_edits(scene, o.object, o.brightness);
+  const std::unique_ptr<LightMask> mask = scene_mask(scene, o.mask);
+  const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
+  require_writable(o.output);
+
+  Renderer renderer(scene, o.threads);
+  renderer.initialise_brightness(mask.get());
+  RenderOptions ro;
+  ro.width = w;
+  ro.height = h;
+  ro.spp = o.spp_given ? o.spp : scene.render.spp;
+  ro.seed = scene.render.seed;
+  ro.brightness = o.view == "default" ? BrightnessView::Default
+                  : o.view == "lambert" ? BrightnessView::Lambert
+                                        : BrightnessView::Edited;
+  install_interrupt_handlers();
+  Progress progress("shade", h, o.quiet);
+  ro.progress = [&](int rows, int) { progress.update(rows, ""); };
+  Image aovs = renderer.render(camera_view(camera, w, h), ro, mask.get());
+  std::string detail = o.view + " view";
+  if (!o.hsv.empty()) detail += ", HSV step on " + std::to_string(hsv_adjust_render(aovs, threshold, percent)) + " pixels";
+  if (lower_extension(o.output) == ".exr") {
+    write_image(o.output, aovs, PixelDepth::Float);
+  } else {
+    write_image(o.output, beauty_srgb(aovs));
+  }
+  progress.finish("(" + o.output + ", " + detail + ")");
+  return kOk;
+}
+
+struct PaintOptions {
+  std::string scene, strokes, brightness, object, mask, output;
+  int threads = 0;
+  bool quiet = false;
+};
+
+int paint_command(const PaintOptions& o) {
+  if (o.output.empty()) throw Error("-o OUT.cbrt is required");
+  if (lower_extension(o.output) != kBrightnessExtension) {
+    throw Error("-o '" + o.output + "': a brightness file ends in " + kBrightnessExtension);
+  }
+  if (o.strokes.empty()) throw Error("--strokes STROKES.json is required");
+  const std::vector<Stroke> strokes = load_strokes(o.strokes);
+  Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
+  const std::size_t object = interpolative_object(scene, o.object);
+  load_edits(scene, scene.objects[object].name, o.brightness);
+  for (std::size_t i = 0; i < strokes.size(); ++i) {
+    (void)scene.camera(strokes[i].camera);  // every camera exists before any work
+  }
+  const std::unique_ptr<LightMask> mask = scene_mask(scene, o.mask);
+  require_writable(o.output);
+  Renderer renderer(scene, o.threads);
+  renderer.initialise_brightness(mask.get());
+  const PaintResult r = paint_strokes(renderer, scene, object, strokes);
+  save_brightness(o.output, scene.objects[object].material.interpolative->samples);
+  if (!o.quiet) {
+    std::fprintf(stderr, "paint: %zu strokes, %zu dabs on '%s' (%zu positions missed it), %zu sample changes -> %s\n",
+                 strokes.size(), r.dabs, scene.objects[object].name.c_str(), r.missed, r.samples_changed, o.output.c_str());
+  }
+  return kOk;
+}
+
+}  // namespace
+
+std::function<int()> register_shade(CLI::App& app) {
+  auto o = std::make_shared<ShadeOptions>();
+  CLI::App* cmd = app.add_subcommand("shade", "Render the interpolative material's brightness (edited, default or Lambert view)");
+  cmd->footer(
+      "Interpolative objects show the colour their brightness s picks between the dim, moderate and highlight\n"
+      "textures, with no lighting; other objects render as in 'chiaro render'. EXR output holds every AOV and\n"
+      "s (s.Y, premultiplied by its coverage s.A). Without SCENE, the built-in scene. Exit codes: 0 ok, 2 bad input, 3 I/O.");
+  cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
+  cmd->add_option("--camera", o->camera, "Camera name (default: render.camera, else the first)")->type_name("NAME");
+  cmd->add_option("--view", o->view, "edited (painted), default (f_s) or lambert (moderate texture, lit)")
+      ->check(CLI::IsMember({"edited", "default", "lambert"}))
+      ->default_val("edited");
+  cmd->add_option("--hsv-adjust", o->hsv, "Post step: where |V - s| > THRESHOLD, reduce it by PERCENT")
+      ->type_name("THRESHOLD,PERCENT");
+  cmd->add_option("--brightness", o->brightness, "Edited brightness of --object (default: the material's file)")
+      ->type_name("FILE.cbrt");
+  cmd->add_option("--object", o->object, "The interpolative object --brightness belongs to (default: the only one)")
+      ->type_name("NAME");
+  cmd->add_option("--mask", o->mask, "Light mask for the default brightness and the sun (default: sun.mask)")->type_name("FILE");
+  cmd->add_option("--size", o->size, "Image size (default: render.size)")->type_name("WxH");
+  cmd->add_option("--spp", o->spp, "Samples per pixel")->type_name("N")->default_str("render.spp");
+  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores")->default_val(0);
+  cmd->add_option("-o,--output", o->output, "Output image (.png, .tif, .exr)")->type_name("IMAGE");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  return [cmd, o]() -> int {
+    if (!cmd->parsed()) return -1;
+    o->spp_given = cmd->get_option("--spp")->count() > 0;
+    return shade_command(*o);
+  };
+}
+
+std::function<int()> register_paint(CLI::App& app) {
+  auto o = std::make_shared<PaintOptions>();
+  CLI::App* cmd = app.add_subcommand("paint", "Paint an interpolative object's brightness by strokes (batch)");
+  cmd->footer(
+      "Each stroke is a camera, a path of pixel positions and a brush (increase, decrease or restore, radius in\n"
+      "world units, amount, alpha); the stroke file format is in docs/material.md. Writes the edited brightness\n"
+      "(.cbrt), tied to the object's mesh. Without SCENE, the built-in scene. Exit codes: 0 ok, 2 bad input, 3 I/O.");
+  cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
+  cmd->add_option("--strokes", o->strokes, "Stroke file (JSON)")->type_name("STROKES.json");
+  cmd->add_option("--brightness", o->brightness, "Start from this edited brightness (default: the material's file, else f_s)")
+      ->type_name("IN.cbrt");
+  cmd->add_option("--object", o->object, "The interpolative object to paint (default: the only one)")->type_name("NAME");
+  cmd->add_option("--mask", o->mask, "Light mask in the default brightness (restore's target)")->type_name("FILE");
+  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores")->default_val(0);
+  cmd->add_option("-o,--output", o->output, "Output brightness file")->type_name("OUT.cbrt");
+  cmd->add_flag("-q,--quiet", o->quiet, "No summary line");
+  return [cmd, o]() -> int {
+    if (!cmd->parsed()) return -1;
+    return paint_command(*o);
+  };
+}
+
+}  // namespace chiaro::cli

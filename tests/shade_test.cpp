@@ -1,0 +1,301 @@
+// The interpolative material in the renderer: the three views, painting by strokes, the
+// scene keys, `chiaro shade` and `chiaro paint`.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "chiaro/core/colour.h"
+#include "chiaro/core/error.h"
+#include "chiaro/material/brightness_file.h"
+#include "chiaro/render/paint.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/scene.h"
+#include "helpers.h"
+
+using namespace chiaro;
+using namespace chiaro::render;
+using test::run_chiaro;
+
+namespace {
+
+// A sphere of diameter 2 in the interpolative material under a sun straight above, seen
+// from above by an orthographic camera 2 wide: the centre pixel faces the sun (n.l = 1),
+// the rim is at n.l ~ 0. Linear curve, so s = n.l.
+const char* kSphereScene = R"(
+[render]
+size = [33, 33]
+spp = 1
+
+[sun]
+direction = [0, 1, 0]
+up = [0, 0, -1]
+
+[ambient]
+colour = [0, 0, 0]
+
+[[object]]
+name = "ball"
+primitive = "sphere"
+scale = 2
+[object.material]
+type = "interpolative"
+dim = "#202080"
+mid = "#c06040"
+high = "#ffffe0"
+curve = [[0, 0], [1, 1]]
+spacing = 0.02
+
+[[camera]]
+name = "top"
+type = "orthographic"
+position = [0, 5, 0]
+direction = [0, -1, 0]
+up = [0, 0, -1]
+width = 2.2
+)";
+
+V3 expected_colour(float s) {
+  const V3 d{0x20 / 255.0f, 0x20 / 255.0f, 0x80 / 255.0f}, a{0xc0 / 255.0f, 0x60 / 255.0f, 0x40 / 255.0f},
+      h{1.0f, 1.0f, 0xe0 / 255.0f};
+  return s < 0.5f ? (d * (0.5f - s) + a * s) * 2.0f : (a * (1 - s) + h * (s - 0.5f)) * 2.0f;
+}
+
+float encoded(const Image& aovs, int x, int y, int channel) { return linear_to_srgb(aovs.at(x, y, kBeauty + channel)); }
+
+class Shade : public ::testing::Test {
+ protected:
+  test::TempDir dir;
+  void SetUp() override { test::write_file(dir.file("s.toml"), kSphereScene); }
+  Image render_view(Scene& s, BrightnessView view) {
+    Renderer r(s, 2);
+    RenderOptions o;
+    o.width = o.height = 33;
+    o.spp = 1;
+    o.brightness = view;
+    return r.render(camera_view(s.cameras.front(), 33, 33), o, nullptr);
+  }
+};
+
+}  // namespace
+
+TEST_F(Shade, ViewsMatchTheFormulaAndLambert) {
+  Scene s = load_scene(dir.file("s.toml"));
+  ASSERT_TRUE(s.objects[0].material.interpolative);
+  const Image def = render_view(s, BrightnessView::Default);
+  // Centre: n.l = 1 -> s = 1 -> the highlight colour exactly (as sRGB values).
+  EXPECT_NEAR(def.at(16, 16, kBrightness), 1.0f, 0.01f);
+  EXPECT_NEAR(def.at(16, 16, kBrightnessCoverage), 1.0f, 0.0f);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(encoded(def, 16, 16, k), expected_colour(1.0f)[k], 0.01f);
+  // A pixel at radius r of the sphere (radius 1) has n.l = sqrt(1 - r^2).
+  for (int x : {20, 24, 27}) {
+    const float px = (float(x) + 0.5f) / 33.0f * 2.2f - 1.1f, pz = (16.5f / 33.0f) * 2.2f - 1.1f;
+    const float nl = std::sqrt(std::max(0.0f, 1 - px * px - pz * pz));
+    EXPECT_NEAR(def.at(x, 16, kBrightness), nl, 0.02f) << x;
+    const float sv = def.at(x, 16, kBrightness);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(encoded(def, x, 16, k), expected_colour(sv)[k], 0.01f) << x;
+  }
+  // No lighting on the material: sun AOVs are zero, beauty is the colour alone.
+  EXPECT_EQ(def.at(16, 16, kSun), 0.0f);
+  // Lambert view: the moderate colour lit by the sun: radiance = albedo at n.l = 1.
+  const Image lam = render_view(s, BrightnessView::Lambert);
+  EXPECT_NEAR(lam.at(16, 16, kBeauty), srgb_to_linear(0xc0 / 255.0f), 0.01f);
+  EXPECT_GT(lam.at(16, 16, kSun), 0.1f);
+  EXPECT_EQ(lam.at(16, 16, kBrightnessCoverage), 0.0f);
+  // Background: nothing.
+  EXPECT_EQ(def.at(0, 0, kBeauty), 0.0f);
+  EXPECT_EQ(def.at(0, 0, kBrightnessCoverage), 0.0f);
+}
+
+TEST_F(Shade, PaintedStrokesChangeOnlyNearTheirHitsAndRestore) {
+  Scene s = load_scene(dir.file("s.toml"));
+  Renderer r(s, 2);
+  r.initialise_brightness(nullptr);
+  InterpolativeMaterial& im = *s.objects[0].material.interpolative;
+  const std::vector<float> before = im.samples.values();
+  Stroke st;
+  st.camera = "top";
+  st.width = st.height = 100;
+  st.mode = BrushMode::Decrease;
+  st.radius = 0.3f;
+  st.amount = 0.5f;
+  st.alpha = 1.0f;
+  st.path = {{50, 50}};  // the top of the sphere: (0, 1, 0)
+  const PaintResult res = paint_strokes(r, s, 0, {st});
+  EXPECT_EQ(res.dabs, 1u);
+  EXPECT_GT(res.samples_changed, 10u);
+  const auto& pos = im.samples.positions();
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    const float dx = pos[i][0], dy = pos[i][1] - 1.0f, dz = pos[i][2];
+    const float d = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (d >= 0.3f) {
+      EXPECT_EQ(im.samples.values()[i], before[i]) << i;
+    }
+  }
+  // The render sees it: the centre darkens by about amount * alpha.
+  const Image painted = render_view(s, BrightnessView::Edited);
+  EXPECT_NEAR(painted.at(16, 16, kBrightness), 0.5f, 0.03f);
+  const Image def = render_view(s, BrightnessView::Default);
+  EXPECT_NEAR(def.at(16, 16, kBrightness), 1.0f, 0.01f);
+  // A miss is counted, not painted; restore returns the defaults exactly.
+  st.path = {{1, 1}};
+  EXPECT_EQ(paint_strokes(r, s, 0, {st}).missed, 1u);
+  st.path = {{50, 50}};
+  st.mode = BrushMode::Restore;
+  st.radius = 20.0f;  // falloff (1 - d^2/r^2)^2 > 0.9995 over the painted area
+  paint_strokes(r, s, 0, {st});
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    EXPECT_NEAR(im.samples.values()[i], before[i], 5e-4f) << i;
+  }
+  // A stroke through a camera the scene lacks is an error naming the stroke.
+  st.camera = "nope";
+  EXPECT_THROW(paint_strokes(r, s, 0, {st}), Error);
+}
+
+TEST_F(Shade, StrokeFilesRoundTripAndBadOnesAreRejected) {
+  Stroke st;
+  st.camera = "top";
+  st.width = 64;
+  st.height = 48;
+  st.mode = BrushMode::Restore;
+  st.radius = 0.25f;
+  st.amount = 0.125f;
+  st.alpha = 0.5f;
+  st.path = {{1.5f, 2.25f}, {3, 4}};
+  save_strokes(dir.file("st.json"), {st, st});
+  const std::vector<Stroke> back = load_strokes(dir.file("st.json"));
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].camera, "top");
+  EXPECT_EQ(back[1].width, 64);
+  EXPECT_EQ(back[1].mode, BrushMode::Restore);
+  EXPECT_FLOAT_EQ(back[1].radius, 0.25f);
+  EXPECT_FLOAT_EQ(back[1].alpha, 0.5f);
+  EXPECT_FLOAT_EQ(back[1].path[0][1], 2.25f);
+  auto error_of = [&](const std::string& text) {
+    test::write_file(dir.file("bad.json"), text);
+    try {
+      load_strokes(dir.file("bad.json"));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string head = R"({"format": "chiaro-strokes", "version": 1, "strokes": [)";
+  EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(error_of(R"({"format": "x"})").find("not a chiaro stroke file"), std::string::npos);
+  EXPECT_NE(error_of(R"({"format": "chiaro-strokes", "version": 9, "strokes": []})").find("version 9"), std::string::npos);
+  EXPECT_NE(error_of(head + R"({"camera": "top", "path": [[1, 2]], "speed": 3}]})").find("strokes[0]: unknown key 'speed'"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + R"({"camera": "top", "path": [[1, 2]], "mode": "smudge"}]})").find("strokes[0].mode"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + R"({"camera": "top", "path": [[1, 2]], "radius": 0}]})").find("strokes[0].radius"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + R"({"camera": "top", "path": [[1, 2]], "alpha": 2}]})").find("strokes[0].alpha"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + R"({"camera": "top", "path": [[1]]}]})").find("strokes[0].path[0]"), std::string::npos);
+  EXPECT_NE(error_of(head + R"({"camera": "top"}]})").find("\"path\" is missing"), std::string::npos);
+  EXPECT_NE(error_of(head + R"({"path": [[1, 2]]}]})").find("\"camera\" is missing"), std::string::npos);
+}
+
+TEST_F(Shade, SceneKeysOfTheMaterialAreChecked) {
+  auto error_of = [&](const std::string& material) {
+    std::string text = kSphereScene;
+    const auto a = text.find("[object.material]"), b = text.find("[[camera]]");
+    text.replace(a, b - a, "[object.material]\n" + material + "\n\n");
+    test::write_file(dir.file("bad.toml"), text);
+    try {
+      load_scene(dir.file("bad.toml"));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_of("type = \"interpolative\""), "");  // every key has a default
+  EXPECT_NE(error_of("type = \"interpolative\"\ncurve = [[0, 0], [1.5, 1]]").find("object[0].material.curve"),
+            std::string::npos);
+  EXPECT_NE(error_of("type = \"interpolative\"\ncurve = [[0, 0]]").find("object[0].material.curve"), std::string::npos);
+  EXPECT_NE(error_of("type = \"interpolative\"\ncurve = \"wavy\"").find("wavy"), std::string::npos);
+  EXPECT_NE(error_of("type = \"interpolative\"\ncurve = [[0, 0], [0.5]]").find("point 1 is not [x, y]"), std::string::npos);
+  EXPECT_NE(error_of("type = \"interpolative\"\nhigh_texture = \"none.png\"").find("none.png"), std::string::npos);
+  EXPECT_NE(error_of("type = \"glossy\"").find("is not one of: lambert, interpolative"), std::string::npos);
+  EXPECT_NE(error_of("type = \"interpolative\"\nshininess = 3").find("object[0].material.shininess: unknown key"),
+            std::string::npos);
+  // A brightness file painted on another mesh is refused, naming the file.
+  Scene s = load_scene(dir.file("s.toml"));
+  save_brightness(dir.file("ball.cbrt"), s.objects[0].material.interpolative->samples);
+  EXPECT_EQ(error_of("type = \"interpolative\"\nspacing = 0.02\nbrightness = \"ball.cbrt\""), "");
+  const std::string other = error_of("type = \"interpolative\"\nspacing = 0.05\nbrightness = \"ball.cbrt\"");
+  EXPECT_EQ(other, "");  // the spacing of a loaded file is the file's
+  std::string moved = kSphereScene;
+  moved.replace(moved.find("scale = 2"), 9, "scale = 3");
+  moved.replace(moved.find("spacing = 0.02"), 14, "spacing = 0.02\nbrightness = \"ball.cbrt\"");
+  test::write_file(dir.file("moved.toml"), moved);
+  try {
+    load_scene(dir.file("moved.toml"));
+    FAIL() << "a brightness file loaded onto another mesh";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ball.cbrt"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Shade, CliShadeAndPaint) {
+  // Three views of the built-in scene, and the painted one.
+  for (const char* view : {"default", "edited", "lambert"}) {
+    const auto r = run_chiaro({"shade", "--view", view, "--size", "96x54", "--spp", "1", "-q", "-o", dir.file(std::string(view) + ".png")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(test::read_file(dir.file("default.png")), test::read_file(dir.file("edited.png")));  // nothing painted yet
+  EXPECT_NE(test::read_file(dir.file("default.png")), test::read_file(dir.file("lambert.png")));
+  ASSERT_EQ(run_chiaro({"shade", "--size", "96x54", "--spp", "1", "-q", "-o", dir.file("s.exr")}).exit_code, 0);
+  const Image exr = read_image(dir.file("s.exr"));
+  EXPECT_GE(channel_index(exr, "s.Y"), 0);
+  EXPECT_GE(channel_index(exr, "s.A"), 0);
+  // One increase dab on the figure's shaded side.
+  test::write_file(dir.file("st.json"), R"({"format": "chiaro-strokes", "version": 1, "strokes": [
+    {"camera": "main", "size": [960, 540], "mode": "increase", "radius": 0.2, "amount": 0.8, "alpha": 1,
+     "path": [[240, 260]]}]})");
+  const auto p = run_chiaro({"paint", "--strokes", dir.file("st.json"), "-o", dir.file("p.cbrt")});
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_NE(p.err.find("1 dabs on 'figure'"), std::string::npos) << p.err;
+  ASSERT_EQ(run_chiaro({"shade", "--brightness", dir.file("p.cbrt"), "--size", "96x54", "--spp", "1", "-q", "-o",
+                        dir.file("painted.exr")})
+                .exit_code,
+            0);
+  const Image painted = read_image(dir.file("painted.exr"));
+  const int sy = channel_index(painted, "s.Y");
+  int brighter = 0, darker = 0;
+  for (int y = 0; y < 54; ++y) {
+    for (int x = 0; x < 96; ++x) {
+      brighter += painted.at(x, y, sy) > exr.at(x, y, sy) + 0.05f;
+      darker += painted.at(x, y, sy) < exr.at(x, y, sy);
+    }
+  }
+  EXPECT_GT(brighter, 3);
+  EXPECT_EQ(darker, 0);
+  // HSV post step changes some pixels of the material; a bad one is refused.
+  const auto h = run_chiaro({"shade", "--hsv-adjust", "0.05,50", "--size", "96x54", "--spp", "1", "-o", dir.file("h.png")});
+  ASSERT_EQ(h.exit_code, 0) << h.err;
+  EXPECT_NE(test::read_file(dir.file("h.png")), test::read_file(dir.file("edited.png")));
+}
+
+TEST_F(Shade, CliBadInput) {
+  test::TempDir out;
+  auto bad = [&](std::vector<std::string> a, const std::string& says) {
+    const auto r = run_chiaro(a);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(test::line_count(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    EXPECT_TRUE(out.entries().empty());
+  };
+  bad({"shade", "--view", "sepia", "-o", out.file("a.png")}, "--view");
+  bad({"shade", "--hsv-adjust", "2,50", "-o", out.file("a.png")}, "--hsv-adjust");
+  bad({"shade", "--hsv-adjust", "0.1", "-o", out.file("a.png")}, "--hsv-adjust");
+  bad({"shade", "--object", "ground", "-o", out.file("a.png")}, "does not have the interpolative material");
+  test::write_file(dir.file("plain.toml"), "[[object]]\nprimitive = \"box\"\n[[camera]]\nname = \"c\"\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n");
+  bad({"shade", dir.file("plain.toml"), "-o", out.file("a.png")}, "no object with the interpolative material");
+  bad({"paint", "-o", out.file("p.cbrt")}, "--strokes");
+  test::write_file(dir.file("st.json"), R"({"format": "chiaro-strokes", "version": 1, "strokes": [{"camera": "side", "path": [[1, 2]]}]})");
+  bad({"paint", "--strokes", dir.file("st.json"), "-o", out.file("p.cbrt")}, "no camera named 'side'");
+  bad({"paint", "--strokes", dir.file("st.json"), "-o", out.file("p.png")}, ".cbrt");
+  test::write_file(dir.file("junk.cbrt"), "not a brightness file at all");
+  bad({"shade", "--brightness", dir.file("junk.cbrt"), "-o", out.file("a.png")}, "junk.cbrt");
+}
