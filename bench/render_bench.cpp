@@ -2,16 +2,23 @@
 // on a scene of two copies of the lion statue of ../shared/data (126,678 triangles with
 // the ground), lit through a light mask.
 //
+// With the interpolative material on the lions (about 1 M mesh-color samples): brightness
+// initialisation with Embree shadows, one brush dab through a camera pick, and a shade
+// render of the same frame.
+//
 //   render_bench [--data DIR] [--size N] [--spp N] [--threads N] [--frames N]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/rng.h"
+#include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 
@@ -19,6 +26,10 @@ using namespace chiaro;
 using namespace chiaro::render;
 
 namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
 
 Scene lion_scene(const std::string& data) {
   Scene s = builtin_scene();
@@ -66,7 +77,7 @@ int main(int argc, char** argv) {
 
     const auto t0 = std::chrono::steady_clock::now();
     Renderer renderer(scene, threads);
-    const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double build = seconds_since(t0);
     RenderOptions o;
     o.width = o.height = size;
     o.spp = spp;
@@ -88,6 +99,58 @@ int main(int argc, char** argv) {
                 real ? "two lion statues + ground" : "built-in", build, renderer.threads());
     std::printf("frame %dx%d at %d spp: best of %d = %.3f s; %.2f M primary + %.2f M shadow rays; %.2f M rays/s\n", size,
                 size, spp, frames, best, double(stats.primary_rays) / 1e6, double(stats.shadow_rays) / 1e6, rays / best / 1e6);
+
+    // The interpolative material on both lions.
+    Scene shaded = scene;
+    std::size_t samples = 0;
+    auto t = std::chrono::steady_clock::now();
+    for (std::size_t i = 1; i < shaded.objects.size(); ++i) {
+      auto im = std::make_shared<InterpolativeMaterial>();
+      im->spacing = real ? 5.02e-3f : 0.0f;
+      prepare_interpolative(*im, shaded.objects[i].mesh, "bench");
+      samples += im->samples.sample_count();
+      shaded.objects[i].material.interpolative = im;
+    }
+    const double build_samples = seconds_since(t);
+    Renderer shader(shaded, threads);
+    double init = 1e30;
+    for (int f = 0; f < frames; ++f) {
+      t = std::chrono::steady_clock::now();
+      shader.initialise_brightness(&mask);
+      init = std::min(init, seconds_since(t));
+    }
+    std::printf("brightness: %zu samples (mesh colors built in %.3f s); initialisation with shadows and mask: best of %d = %.1f ms\n",
+                samples, build_samples, frames, init * 1e3);
+    // One dab through the camera: the pick ray and the brush.
+    Stroke st;
+    st.camera = shaded.cameras.front().name;
+    st.width = st.height = size;
+    st.radius = 0.05f;
+    st.amount = 0.3f;
+    st.alpha = 0.5f;
+    const std::size_t target = 1;  // the first lion (or the built-in statue)
+    std::size_t changed = 0, dabs = 0;
+    double dab = 1e30;
+    for (int k = 0; k < 50; ++k) {
+      st.path = {{float(size) * (0.3f + 0.004f * float(k)), float(size) * 0.55f}};
+      t = std::chrono::steady_clock::now();
+      const PaintResult r = paint_strokes(shader, shaded, target, {st});
+      const double d = seconds_since(t);
+      if (r.dabs) {
+        dab = std::min(dab, d);
+        changed += r.samples_changed;
+        ++dabs;
+      }
+    }
+    std::printf("dab: radius %.2f, %zu of 50 hit, %.0f samples changed per dab, best %.3f ms (pick + brush)\n", st.radius,
+                dabs, dabs ? double(changed) / double(dabs) : 0.0, dab * 1e3);
+    double shade = 1e30;
+    for (int f = 0; f < frames; ++f) {
+      t = std::chrono::steady_clock::now();
+      shader.render(view, o, &mask);
+      shade = std::min(shade, seconds_since(t));
+    }
+    std::printf("shade %dx%d at %d spp (edited view): best of %d = %.3f s\n", size, size, spp, frames, shade);
   } catch (const Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

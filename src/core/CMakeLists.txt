@@ -11,6 +11,7 @@ add_library(chiaro_core STATIC
   src/frames.cpp
   src/fftw_lock.cpp
   src/colour.cpp
+  src/quiet.cpp
 )
 target_include_directories(chiaro_core PUBLIC include)
 target_link_libraries(chiaro_core

@@ -2,8 +2,6 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <cctype>
 #include <cstdio>
@@ -11,43 +9,9 @@
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/quiet.h"
 
 namespace chiaro {
-
-namespace {
-
-std::string one_line(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  for (std::size_t i; (i = s.find('\n')) != std::string::npos;) s.replace(i, 1, "; ");
-  return s;
-}
-
-// Some codecs (libpng) print their own diagnostics on stderr before OpenImageIO reports
-// the error; we report it once, in our own words. Silences fd 2 for the scope.
-class SilenceStderr {
- public:
-  SilenceStderr() {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
-    if (null >= 0) ::close(null);
-  }
-  ~SilenceStderr() {
-    std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-    }
-  }
-  SilenceStderr(const SilenceStderr&) = delete;
-  SilenceStderr& operator=(const SilenceStderr&) = delete;
-
- private:
-  int saved_ = -1;
-};
-
-}  // namespace
 
 ImageFileInfo read_image_info(const std::string& path) {
   std::error_code ec;

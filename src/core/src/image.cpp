@@ -4,8 +4,6 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -13,42 +11,11 @@
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/quiet.h"
 
 namespace chiaro {
 
 namespace {
-
-// Some codecs (libpng) print their own diagnostics on stderr before OpenImageIO reports
-// the error; we report it once, in our own words. Silences fd 2 for the scope.
-class SilenceStderr {
- public:
-  SilenceStderr() {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    const int null = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
-    if (null >= 0) ::close(null);
-  }
-  ~SilenceStderr() {
-    std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-    }
-  }
-  SilenceStderr(const SilenceStderr&) = delete;
-  SilenceStderr& operator=(const SilenceStderr&) = delete;
-
- private:
-  int saved_ = -1;
-};
-
-// OpenImageIO's messages may span lines; keep them on one.
-std::string one_line(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  for (std::size_t i; (i = s.find('\n')) != std::string::npos;) s.replace(i, 1, "; ");
-  return s;
-}
 
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();

@@ -139,7 +139,10 @@ std::size_t interpolative_object(const Scene& scene, const std::string& name) {
 }
 
 PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, const std::vector<Stroke>& strokes) {
-  InterpolativeMaterial& im = *scene.objects.at(object).material.interpolative;
+  if (object >= scene.objects.size() || !scene.objects[object].material.interpolative) {
+    throw Error("paint: object " + std::to_string(object) + " does not have the interpolative material");
+  }
+  InterpolativeMaterial& im = *scene.objects[object].material.interpolative;
   if (!im.initialised) renderer.initialise_brightness(nullptr);
   PaintResult result;
   for (std::size_t i = 0; i < strokes.size(); ++i) {
