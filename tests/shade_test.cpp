@@ -216,6 +216,21 @@ TEST_F(Shade, SceneKeysOfTheMaterialAreChecked) {
   EXPECT_NE(error_of("type = \"interpolative\"\ncurve = \"wavy\"").find("wavy"), std::string::npos);
   EXPECT_NE(error_of("type = \"interpolative\"\ncurve = [[0, 0], [0.5]]").find("point 1 is not [x, y]"), std::string::npos);
   EXPECT_NE(error_of("type = \"interpolative\"\nhigh_texture = \"none.png\"").find("none.png"), std::string::npos);
+  {
+    // A mesh without UVs cannot take the material's textures, and the message says so.
+    test::write_file(dir.file("nouv.obj"), "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n");
+    std::string text = kSphereScene;
+    text.replace(text.find("primitive = \"sphere\""), 20, "mesh = \"nouv.obj\"");
+    text.replace(text.find("spacing = 0.02"), 14, "spacing = 0.02\ndim_texture = \"dim.png\"");
+    test::write_file(dir.file("nouv.toml"), text);
+    try {
+      load_scene(dir.file("nouv.toml"));
+      FAIL() << "a texture on a mesh without UVs was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("object[0].material.dim_texture"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("has no texture coordinates"), std::string::npos) << e.what();
+    }
+  }
   EXPECT_NE(error_of("type = \"glossy\"").find("is not one of: lambert, interpolative"), std::string::npos);
   EXPECT_NE(error_of("type = \"interpolative\"\nshininess = 3").find("object[0].material.shininess: unknown key"),
             std::string::npos);

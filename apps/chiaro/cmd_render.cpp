@@ -127,6 +127,10 @@ int render_command(const RenderOptionsCli& o) {
   }
 
   Renderer renderer(scene, o.threads);
+  // Interpolative objects: the default brightness sees the mask too (per mask frame).
+  bool has_interpolative = false;
+  for (const auto& obj : scene.objects) has_interpolative |= bool(obj.material.interpolative);
+  if (has_interpolative) renderer.initialise_brightness(mask.get());
   const View view = camera_view(camera, w, h);
   if (!o.id_mask.empty()) write_image(o.id_mask, id_mask(renderer.object_ids(view, w, h), w, h));
   install_interrupt_handlers();
@@ -144,6 +148,7 @@ int render_command(const RenderOptionsCli& o) {
       if (mask && mask_of(f) != mask_loaded) {
         mask = std::make_unique<LightMask>(load_light_mask(mask_of(f), scene.sun));
         mask_loaded = mask_of(f);
+        if (has_interpolative) renderer.initialise_brightness(mask.get());
       }
       ro.progress = [&, i](int rows, int) {
         progress.update(long(i) * h + rows, single ? std::string() : "frame " + std::to_string(f));

@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.footer("Run 'chiaro COMMAND --help' for a command's options.");
   std::vector<std::function<int()>> actions{register_pattern(app), register_soften(app), register_animate(app),
-                                            register_render(app), register_lightview(app),
+                                            register_lightview(app), register_render(app),
                                             register_shade(app), register_paint(app),
                                             register_composite(app)};
   try {
