@@ -106,6 +106,61 @@ TEST_F(Shade, ViewsMatchTheFormulaAndLambert) {
   EXPECT_EQ(def.at(0, 0, kBrightnessCoverage), 0.0f);
 }
 
+TEST_F(Shade, FurtherLightsAddToTheDefaultBrightness) {
+  // A directional light from +x adds n.l_x * 0.5 on the sphere's +x side (clamped at 1);
+  // a point light below it lights the underside, which the sun never reaches.
+  test::write_file(dir.file("l.toml"), std::string(kSphereScene) + R"(
+[[light]]
+type = "directional"
+direction = [1, 0, 0]
+intensity = 0.5
+
+[[light]]
+type = "point"
+position = [0, -3, 0]
+intensity = 4.0
+inverse_square = true
+)");
+  Scene s = load_scene(dir.file("l.toml"));
+  ASSERT_EQ(s.lights.size(), 2u);
+  Scene plain = load_scene(dir.file("s.toml"));
+  const Image with = render_view(s, BrightnessView::Default), without = render_view(plain, BrightnessView::Default);
+  // Pixel at x = 24 (world x ~ 0.56 on the sphere of radius 1, z ~ 0): n = (0.56, 0.83, 0).
+  const float px = (24.5f / 33.0f) * 2.2f - 1.1f, pz = (16.5f / 33.0f) * 2.2f - 1.1f;
+  const float ny = std::sqrt(1 - px * px - pz * pz);
+  EXPECT_NEAR(without.at(24, 16, kBrightness), ny, 0.02f);
+  EXPECT_NEAR(with.at(24, 16, kBrightness), std::min(1.0f, ny + 0.5f * px), 0.02f);
+  // The -x side does not see the directional light: unchanged.
+  EXPECT_NEAR(with.at(8, 16, kBrightness), without.at(8, 16, kBrightness), 1e-4f);
+  // The underside: lit only by the point light (seen from below).
+  Scene below = s;
+  below.cameras.front().position = {0, -5, 0};
+  below.cameras.front().forward = {0, 1, 0};
+  Renderer r(below, 2);
+  RenderOptions o;
+  o.width = o.height = 33;
+  o.spp = 1;
+  o.brightness = BrightnessView::Default;
+  const Image under = r.render(camera_view(below.cameras.front(), 33, 33), o, nullptr);
+  // Bottom point (0, -1, 0): n.l = 1 at distance 2: 4 / 2^2 = 1.
+  EXPECT_NEAR(under.at(16, 16, kBrightness), 1.0f, 0.02f);
+  // Bad light tables name the key.
+  test::write_file(dir.file("bad.toml"), std::string(kSphereScene) + "\n[[light]]\ntype = \"spot\"\n");
+  try {
+    load_scene(dir.file("bad.toml"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("light[0].type"), std::string::npos) << e.what();
+  }
+  test::write_file(dir.file("bad.toml"), std::string(kSphereScene) + "\n[[light]]\ntype = \"point\"\n");
+  try {
+    load_scene(dir.file("bad.toml"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("light[0].position: missing"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(Shade, PaintedStrokesChangeOnlyNearTheirHitsAndRestore) {
   Scene s = load_scene(dir.file("s.toml"));
   Renderer r(s, 2);

@@ -428,6 +428,20 @@ void Renderer::initialise_brightness(const LightMask* mask) {
     };
   }
   lighting.directional.push_back(sun);
+  for (const BrightnessLight& l : scene.lights) {
+    if (l.point) {
+      PointLight p;
+      p.position = {l.position.x, l.position.y, l.position.z};
+      p.intensity = l.intensity;
+      p.inverse_square = l.inverse_square;
+      lighting.points.push_back(p);
+    } else {
+      DirectionalLight dl;
+      dl.direction = {-l.direction.x, -l.direction.y, -l.direction.z};
+      dl.intensity = l.intensity;
+      lighting.directional.push_back(dl);
+    }
+  }
   lighting.ray_offset = m.epsilon;
   lighting.two_sided = true;  // shadow rays decide: the far side of a closed surface is occluded
   RTCScene rtc = m.rtc;

@@ -412,10 +412,10 @@ Scene load_scene(const std::string& path) {
   for (const auto& [key, node] : root) {
     const std::string k(key.str());
     const bool table = k == "render" || k == "sun" || k == "ambient";
-    const bool array = k == "object" || k == "camera";
+    const bool array = k == "object" || k == "camera" || k == "light";
     if (!table && !array) {
       throw Error(path + ":" + std::to_string(line_of(node)) + ": unknown section '" + k +
-                  "' (known: render, sun, ambient, [[object]], [[camera]])");
+                  "' (known: render, sun, ambient, [[object]], [[camera]], [[light]])");
     }
     if (table && !node.is_table()) throw Error(path + ":" + std::to_string(line_of(node)) + ": '" + k + "' must be a table [" + k + "]");
     if (array && !node.is_array_of_tables()) {
@@ -425,6 +425,25 @@ Scene load_scene(const std::string& path) {
   read_render(root["render"].as_table(), path, scene.render);
   read_sun(root["sun"].as_table(), path, dir, scene.sun);
   read_ambient(root["ambient"].as_table(), path, scene.ambient);
+  if (const toml::array* lights = root["light"].as_array()) {
+    for (std::size_t i = 0; i < lights->size(); ++i) {
+      Section s(lights->get(i)->as_table(), "light[" + std::to_string(i) + "]", path);
+      BrightnessLight l;
+      std::string type;
+      if (!s.cfg().read("type", type, {"directional", "point"})) throw Error(s.where("type") + ": missing (directional or point)");
+      l.point = type == "point";
+      if (l.point) {
+        if (!s.vec3("position", l.position)) throw Error(s.where("position") + ": missing (the point light's position)");
+        s.cfg().read("inverse_square", l.inverse_square);
+      } else {
+        if (!s.vec3("direction", l.direction, true)) throw Error(s.where("direction") + ": missing (towards the light)");
+        l.direction = normalize(l.direction);
+      }
+      s.number("intensity", l.intensity, 0.0, 1e6);
+      s.finish();
+      scene.lights.push_back(l);
+    }
+  }
   if (const toml::array* objects = root["object"].as_array()) {
     for (std::size_t i = 0; i < objects->size(); ++i) {
       read_object(*objects->get(i)->as_table(), int(i), path, dir, scene);

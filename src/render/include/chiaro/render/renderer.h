@@ -92,7 +92,8 @@ class Renderer {
                RenderStats* stats = nullptr);
 
   /// Computes f_s on every interpolative object's samples (Lambert term of the sun with
-  /// shadows and, if given, the light mask, through the object's shading curve); objects
+  /// shadows and, if given, the light mask, plus the scene's [[light]]s with shadows,
+  /// through the object's shading curve); objects
   /// without a loaded brightness file start their edits at f_s. render() calls it when
   /// needed (without a mask).
   void initialise_brightness(const LightMask* mask);

@@ -107,11 +107,23 @@ struct RenderSettings {
   std::string camera;         ///< default camera ("" = the first)
 };
 
+/// A further light for the interpolative material's default brightness (`[[light]]`):
+/// s = f_s(sum of visibility * max(0, n.l) * intensity over the sun and these lights).
+/// Lambert objects are lit by the sun and the ambient fill only.
+struct BrightnessLight {
+  bool point = false;
+  V3 direction{0, 1, 0};  ///< directional: unit, from the scene towards the light
+  V3 position{};          ///< point light
+  float intensity = 1.0f;
+  bool inverse_square = true;  ///< point light: intensity / d^2
+};
+
 struct Scene {
   std::string path;  ///< the scene file, or "built-in"
   std::vector<SceneObject> objects;
   Sun sun;
   Ambient ambient;
+  std::vector<BrightnessLight> lights;
   std::vector<Camera> cameras;
   RenderSettings render;
 
