@@ -29,3 +29,12 @@ TEST(Frames, Templates) {
   EXPECT_THROW(check_frame_template("out/mask.png"), Error);
   EXPECT_NO_THROW(check_frame_template("out/mask.####.png"));
 }
+
+TEST(FrameTemplate, HasFrameMarkerAgreesWithFramePath) {
+  EXPECT_TRUE(has_frame_marker("m.####.exr"));
+  EXPECT_TRUE(has_frame_marker("m.%04d.exr"));
+  EXPECT_TRUE(has_frame_marker("m.%d.exr"));
+  EXPECT_FALSE(has_frame_marker("mask.png"));
+  EXPECT_FALSE(has_frame_marker("50%0ff.png"));  // a '%0' that is no frame number
+  EXPECT_EQ(frame_path("m.%d.exr", 7), "m.7.exr");
+}

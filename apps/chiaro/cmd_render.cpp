@@ -24,16 +24,6 @@ namespace {
 
 using namespace chiaro::render;
 
-bool is_template(const std::string& path) {
-  return path.find('#') != std::string::npos || path.find("%0") != std::string::npos;
-}
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 Scene scene_from(const std::string& path) { return path.empty() ? builtin_scene() : load_scene(path); }
 
 /// EXR: every AOV as a layer; other formats: the sRGB-encoded beauty.
@@ -58,7 +48,7 @@ struct RenderOptionsCli {
 
 int render_command(const RenderOptionsCli& o) {
   if (o.output.empty()) throw Error("-o is required ('beauty.exr', or 'beauty.####.exr' with --frames)");
-  require_image_extension(is_template(o.output) ? frame_path(o.output, 0) : o.output, "-o");
+  require_image_extension(has_frame_marker(o.output) ? frame_path(o.output, 0) : o.output, "-o");
   if (o.no_mask && !o.mask.empty()) throw Error("--mask and --no-mask exclude each other");
   Scene scene = scene_from(o.scene);
   if (!o.sun_direction.empty()) {
@@ -87,25 +77,25 @@ int render_command(const RenderOptionsCli& o) {
   ro.spp = o.spp_given ? o.spp : scene.render.spp;
   ro.seed = o.seed_given ? o.seed : scene.render.seed;
   const std::string mask_source = o.no_mask ? "" : (o.mask.empty() ? scene.sun.mask : o.mask);
-  const bool mask_sequence = !mask_source.empty() && is_template(mask_source);
+  const bool mask_sequence = !mask_source.empty() && has_frame_marker(mask_source);
 
   // Frames: a template output renders a frame range; a mask sequence needs one.
   std::vector<int> frames;
   if (!o.frames.empty()) {
     frames = parse_frame_spec(o.frames, 0, 99999999);
-  } else if (is_template(o.output) || mask_sequence) {
+  } else if (has_frame_marker(o.output) || mask_sequence) {
     throw Error(std::string(mask_sequence ? "the light mask is a sequence ('" + mask_source + "')" : "-o is a frame template") +
                 ": give the frames to render with --frames (e.g. --frames 1-240)");
   }
-  if (frames.size() > 1 || (!frames.empty() && is_template(o.output))) check_frame_template(o.output);
+  if (frames.size() > 1) check_frame_template(o.output);  // several frames need a template
   const bool single = frames.empty();
   if (single) frames.push_back(0);
-  auto output_of = [&](int f) { return is_template(o.output) ? frame_path(o.output, f) : o.output; };
+  auto output_of = [&](int f) { return has_frame_marker(o.output) ? frame_path(o.output, f) : o.output; };
   auto mask_of = [&](int f) { return mask_sequence ? frame_path(mask_source, f) : mask_source; };
 
   // Check every input before the first frame: nothing is written on bad input.
   const auto folder = std::filesystem::path(output_of(frames.front())).parent_path();
-  if (!folder.empty() && is_template(o.output)) {
+  if (!folder.empty() && has_frame_marker(o.output)) {
     std::error_code ec;
     std::filesystem::create_directories(folder, ec);
   }
@@ -186,11 +176,11 @@ int lightview_command(const LightviewOptionsCli& o) {
   check_spp(o.spp);
   std::string mask_path = o.scene_mask ? scene.sun.mask : o.mask;
   if (o.scene_mask && mask_path.empty()) throw Error("--with-scene-mask: the scene has no sun.mask");
-  if (is_template(mask_path)) throw Error("lightview takes one mask frame, not the sequence '" + mask_path + "'");
+  if (has_frame_marker(mask_path)) throw Error("lightview takes one mask frame, not the sequence '" + mask_path + "'");
   // The plane's aspect comes from sun.plane_height, else from the scene's mask, else from --size.
   int mw = 0, mh = 0;
   std::string aspect_source = mask_path.empty() ? scene.sun.mask : mask_path;
-  if (is_template(aspect_source)) aspect_source.clear();
+  if (has_frame_marker(aspect_source)) aspect_source.clear();
   std::unique_ptr<LightMask> mask;
   if (!mask_path.empty()) {
     mask = std::make_unique<LightMask>(load_light_mask(mask_path, scene.sun));

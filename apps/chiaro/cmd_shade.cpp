@@ -7,6 +7,7 @@
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/frames.h"
 #include "chiaro/core/interrupt.h"
 #include "chiaro/material/brightness_file.h"
 #include "chiaro/render/paint.h"
@@ -22,12 +23,6 @@ namespace {
 
 using namespace chiaro::render;
 
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 /// --brightness FILE onto the chosen interpolative object.
 void load_edits(Scene& scene, const std::string& object, const std::string& path) {
   if (path.empty()) return;
@@ -40,7 +35,7 @@ void load_edits(Scene& scene, const std::string& object, const std::string& path
 std::unique_ptr<LightMask> scene_mask(const Scene& scene, const std::string& mask) {
   const std::string path = mask.empty() ? scene.sun.mask : mask;
   if (path.empty()) return nullptr;
-  if (path.find('#') != std::string::npos || path.find("%0") != std::string::npos) {
+  if (has_frame_marker(path)) {
     throw Error("light mask '" + path + "': shade and paint take one mask frame, not a sequence");
   }
   return std::make_unique<LightMask>(load_light_mask(path, scene.sun));

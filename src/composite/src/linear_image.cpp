@@ -32,12 +32,6 @@ void for_pixels(Image& image, ThreadPool& pool, const Fn& fn) {
   });
 }
 
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
-}
-
 float decode_value(float encoded) {
   const float v = std::clamp(encoded, 0.0f, 1.0f);
   const float scaled = v * 65535.0f;

@@ -77,10 +77,14 @@ std::vector<int> parse_frame_spec(const std::string& spec, int first, int last) 
   return frames;
 }
 
-void check_frame_template(const std::string& t) {
+bool has_frame_marker(const std::string& t) {
   std::size_t b, e;
   int w;
-  if (!find_marker(t, b, e, w)) {
+  return find_marker(t, b, e, w);
+}
+
+void check_frame_template(const std::string& t) {
+  if (!has_frame_marker(t)) {
     throw Error("output '" + t + "' has no frame number: mark it with #### (or %04d), e.g. out/mask.####.png");
   }
 }

@@ -15,15 +15,11 @@
 
 namespace chiaro {
 
-namespace {
-
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return ext;
 }
-
-}  // namespace
 
 int channel_index(const Image& image, const std::string& name) {
   for (std::size_t c = 0; c < image.channel_names.size(); ++c) {

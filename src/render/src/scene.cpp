@@ -10,6 +10,7 @@
 #include "chiaro/core/colour.h"
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/frames.h"
 
 namespace chiaro::render {
 
@@ -19,12 +20,6 @@ std::string num(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
-}
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
 }
 
 // A ConfigSection that also reads vectors and colours.
@@ -114,10 +109,6 @@ class Section {
 std::string resolve(const std::string& base_dir, const std::string& path) {
   if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
   return (std::filesystem::path(base_dir) / path).lexically_normal().string();
-}
-
-bool is_sequence(const std::string& path) {
-  return path.find('#') != std::string::npos || path.find("%0") != std::string::npos;
 }
 
 Image rgb_texture(const std::string& path, bool decode) {
@@ -320,7 +311,7 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
   if (s.cfg().read("mask", sun.mask)) {
     sun.mask = resolve(dir, sun.mask);
     std::error_code ec;
-    if (!is_sequence(sun.mask) && !std::filesystem::is_regular_file(sun.mask, ec)) {
+    if (!has_frame_marker(sun.mask) && !std::filesystem::is_regular_file(sun.mask, ec)) {
       throw Error(s.where("mask") + ": no such file '" + sun.mask + "'");
     }
   }

@@ -16,6 +16,9 @@ namespace chiaro {
 /// Throws chiaro::Error quoting the spec.
 std::vector<int> parse_frame_spec(const std::string& spec, int first, int last);
 
+/// Whether `path` holds a frame marker (a run of '#' or "%0Nd"/"%d"): a sequence template.
+bool has_frame_marker(const std::string& path);
+
 /// Throws chiaro::Error if the template has no frame marker.
 void check_frame_template(const std::string& path_template);
 

@@ -32,6 +32,9 @@ struct Image {
   }
 };
 
+/// The extension of `path`, lower-cased, with its dot (".exr"; "" if none).
+std::string lower_extension(const std::string& path);
+
 /// The index of the channel named `name`, or -1.
 int channel_index(const Image& image, const std::string& name);
 
