@@ -45,14 +45,6 @@ const toml::node* ConfigSection::find(std::string_view key) {
   return table_->get(key);
 }
 
-namespace {
-template <class T>
-std::string str(T v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-}  // namespace
 
 bool ConfigSection::read(std::string_view key, double& value, double min, double max) {
   const toml::node* n = find(key);
@@ -64,7 +56,7 @@ bool ConfigSection::read(std::string_view key, double& value, double min, double
     throw Error(where(key) + ": expected a number");
   }
   if (!(v >= min && v <= max)) {
-    throw Error(where(key) + " = " + str(v) + " is out of range [" + str(min) + ", " + str(max) + "]");
+    throw Error(where(key) + " = " + to_text(v) + " is out of range [" + to_text(min) + ", " + to_text(max) + "]");
   }
   value = v;
   return true;
@@ -76,7 +68,7 @@ bool ConfigSection::read(std::string_view key, int& value, int min, int max) {
   if (!n->is_integer()) throw Error(where(key) + ": expected an integer");
   const std::int64_t v = *n->value<std::int64_t>();
   if (v < min || v > max) {
-    throw Error(where(key) + " = " + str(v) + " is out of range [" + str(min) + ", " + str(max) + "]");
+    throw Error(where(key) + " = " + std::to_string(v) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
   }
   value = int(v);
   return true;
@@ -87,7 +79,7 @@ bool ConfigSection::read(std::string_view key, std::uint64_t& value) {
   if (!n) return false;
   if (!n->is_integer()) throw Error(where(key) + ": expected an integer");
   const std::int64_t v = *n->value<std::int64_t>();
-  if (v < 0) throw Error(where(key) + " = " + str(v) + " must not be negative");
+  if (v < 0) throw Error(where(key) + " = " + std::to_string(v) + " must not be negative");
   value = std::uint64_t(v);
   return true;
 }

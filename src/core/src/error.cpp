@@ -10,4 +10,10 @@ void check_failed(const char* file, int line, const std::string& what) {
   std::abort();
 }
 
+std::string to_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 }  // namespace chiaro

@@ -8,16 +8,6 @@
 
 namespace chiaro {
 
-namespace {
-
-std::string num(float v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
 BrushMode parse_brush_mode(const std::string& name, const std::string& what) {
   if (name == "increase") return BrushMode::Increase;
   if (name == "decrease") return BrushMode::Decrease;
@@ -34,9 +24,9 @@ float brush_falloff(float d, float radius) {
 
 std::size_t apply_dab(MeshColors& s, const std::vector<float>& defaults, const Vec3f& centre, float radius,
                       BrushMode mode, float amount, float alpha) {
-  if (!(radius > 0.0f) || !std::isfinite(radius)) throw Error("brush: the radius must be positive, got " + num(radius));
-  if (!(amount >= 0.0f && amount <= 1.0f)) throw Error("brush: the amount must lie in [0,1], got " + num(amount));
-  if (!(alpha >= 0.0f && alpha <= 1.0f)) throw Error("brush: alpha must lie in [0,1], got " + num(alpha));
+  if (!(radius > 0.0f) || !std::isfinite(radius)) throw Error("brush: the radius must be positive, got " + to_text(radius));
+  if (!(amount >= 0.0f && amount <= 1.0f)) throw Error("brush: the amount must lie in [0,1], got " + to_text(amount));
+  if (!(alpha >= 0.0f && alpha <= 1.0f)) throw Error("brush: alpha must lie in [0,1], got " + to_text(alpha));
   if (!std::isfinite(centre[0]) || !std::isfinite(centre[1]) || !std::isfinite(centre[2])) {
     throw Error("brush: the dab centre is not a finite point");
   }

@@ -59,12 +59,6 @@ PosKey key_of(const Vec3f& p) {
   return k;
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 }  // namespace
 
 std::string MeshFingerprint::str() const {
@@ -95,7 +89,7 @@ std::uint32_t MeshColors::resolution_for(double longest_edge, double h) {
 
 MeshColors MeshColors::from_spacing(const TriangleMesh& mesh, float max_spacing, const MeshColorsOptions& options) {
   if (!(max_spacing > 0.0f) || !std::isfinite(max_spacing)) {
-    throw Error("mesh colors: the sample spacing must be a positive number, got " + num(max_spacing));
+    throw Error("mesh colors: the sample spacing must be a positive number, got " + to_text(max_spacing));
   }
   if (mesh.triangles.empty()) throw Error("mesh colors: the mesh has no triangles");
   std::vector<std::uint32_t> res(mesh.triangles.size());
@@ -109,13 +103,13 @@ MeshColors MeshColors::from_spacing(const TriangleMesh& mesh, float max_spacing,
     const double longest = std::max({length(sub(b, a)), length(sub(c, b)), length(sub(a, c))});
     res[f] = resolution_for(longest, double(max_spacing));
     if (longest / double(res[f]) > double(max_spacing)) {
-      throw Error("mesh colors: sample spacing " + num(max_spacing) + " is too fine for triangle " +
-                  std::to_string(f) + " (longest edge " + num(longest) + ", at most " +
+      throw Error("mesh colors: sample spacing " + to_text(max_spacing) + " is too fine for triangle " +
+                  std::to_string(f) + " (longest edge " + to_text(longest) + ", at most " +
                   std::to_string(kMaxResolution) + " samples along an edge)");
     }
   }
   MeshColors mc;
-  mc.build(mesh, std::move(res), options, "sample spacing " + num(max_spacing));
+  mc.build(mesh, std::move(res), options, "sample spacing " + to_text(max_spacing));
   return mc;
 }
 

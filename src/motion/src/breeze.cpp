@@ -19,20 +19,14 @@ constexpr std::uint64_t kGroupSignalStream = 0xB4EE2E0002ULL;
 constexpr std::uint64_t kInstanceSignalStream = 0xB4EE2E0003ULL;
 const char* const kInstanceSignal[5] = {"rot_x", "rot_y", "rot_z", "x", "y"};
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 }  // namespace
 
 void MotionParams::validate() const {
   auto check = [](const char* key, double v, double lo, double hi, bool open) {
     const bool ok = open ? (v > lo && v < hi) : (v >= lo && v <= hi);
     if (!ok) {
-      throw Error(std::string("motion.") + key + " = " + num(v) + " is out of range " + (open ? "(" : "[") + num(lo) +
-                  ", " + num(hi) + (open ? ")" : "]"));
+      throw Error(std::string("motion.") + key + " = " + to_text(v) + " is out of range " + (open ? "(" : "[") + to_text(lo) +
+                  ", " + to_text(hi) + (open ? ")" : "]"));
     }
   };
   check("frames", frames, 2, 1e6, false);

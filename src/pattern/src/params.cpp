@@ -40,15 +40,9 @@ void visit_params(PatternParams& p, Visitor&& v) {
   v("max_iterations", p.max_iterations, 0, 1000000000);
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 void range_check(const char* key, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi)) {
-    throw Error(std::string("pattern.") + key + " = " + num(v) + " is out of range [" + num(lo) + ", " + num(hi) + "]");
+    throw Error(std::string("pattern.") + key + " = " + to_text(v) + " is out of range [" + to_text(lo) + ", " + to_text(hi) + "]");
   }
 }
 
@@ -69,12 +63,12 @@ void PatternParams::validate() const {
   if (!(-1.0 < lambda_delete && lambda_delete <= lambda_reduce && lambda_reduce <= 0.0 && 0.0 <= lambda_increase &&
         lambda_increase <= lambda_create && lambda_create < 1.0)) {
     throw Error("pattern thresholds must satisfy -1 < lambda_delete <= lambda_reduce <= 0 <= lambda_increase <= "
-                "lambda_create < 1; got lambda_delete = " + num(lambda_delete) + ", lambda_reduce = " +
-                num(lambda_reduce) + ", lambda_increase = " + num(lambda_increase) +
-                ", lambda_create = " + num(lambda_create));
+                "lambda_create < 1; got lambda_delete = " + to_text(lambda_delete) + ", lambda_reduce = " +
+                to_text(lambda_reduce) + ", lambda_increase = " + to_text(lambda_increase) +
+                ", lambda_create = " + to_text(lambda_create));
   }
   if (scale_min > scale_max) {
-    throw Error("pattern.scale_min = " + num(scale_min) + " must not exceed pattern.scale_max = " + num(scale_max));
+    throw Error("pattern.scale_min = " + to_text(scale_min) + " must not exceed pattern.scale_max = " + to_text(scale_max));
   }
 }
 

@@ -16,12 +16,6 @@ namespace chiaro::render {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 // A ConfigSection that also reads vectors and colours.
 class Section {
  public:
@@ -75,8 +69,8 @@ class Section {
     numbers(key, v, 3);
     for (int i = 0; i < 3; ++i) {
       if (!(v[i] >= 0 && v[i] <= max)) {
-        throw Error(where(key) + ": component " + std::to_string(i) + " = " + num(v[i]) + " is out of range [0, " +
-                    num(max) + "]");
+        throw Error(where(key) + ": component " + std::to_string(i) + " = " + to_text(v[i]) + " is out of range [0, " +
+                    to_text(max) + "]");
       }
     }
     out = {v[0], v[1], v[2]};
@@ -94,7 +88,7 @@ class Section {
   bool positive(std::string_view key, float& out, double max) {
     double v = out;
     if (!s_.read(key, v, -1e300, 1e300)) return false;
-    if (!(v > 0 && v <= max)) throw Error(where(key) + " = " + num(v) + " is out of range (0, " + num(max) + "]");
+    if (!(v > 0 && v <= max)) throw Error(where(key) + " = " + to_text(v) + " is out of range (0, " + to_text(max) + "]");
     out = float(v);
     return true;
   }
@@ -302,7 +296,7 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
   Section s(t, "sun", file);
   if (s.vec3("direction", sun.direction, true)) sun.direction = normalize(sun.direction);
   if (!(sun.direction.y > 1e-6f)) {
-    throw Error(s.where("direction") + ": the sun is at or below the horizon (y = " + num(sun.direction.y) +
+    throw Error(s.where("direction") + ": the sun is at or below the horizon (y = " + to_text(sun.direction.y) +
                 "); its direction points from the scene towards the sun and needs y > 0");
   }
   s.colour("colour", sun.colour, 1e6f);

@@ -8,20 +8,10 @@
 
 namespace chiaro {
 
-namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
 void SoftenParams::validate() const {
   auto range = [](const std::string& key, double v, double lo, double hi, bool open_lo) {
     if (!(open_lo ? v > lo : v >= lo) || !(v <= hi)) {
-      throw Error(key + " = " + num(v) + " is out of range " + (open_lo ? "(" : "[") + num(lo) + ", " + num(hi) + "]");
+      throw Error(key + " = " + to_text(v) + " is out of range " + (open_lo ? "(" : "[") + to_text(lo) + ", " + to_text(hi) + "]");
     }
   };
   range("soften.plane_width", plane_width, 0.0, 1e6, true);

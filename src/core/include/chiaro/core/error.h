@@ -30,6 +30,9 @@ class Error : public std::runtime_error {
 
 [[noreturn]] void check_failed(const char* file, int line, const std::string& what);
 
+/// A number as messages show it (`std::ostream << v`: 6 significant digits).
+std::string to_text(double v);
+
 }  // namespace chiaro
 
 /// Internal invariant: `CHIARO_CHECK_OP(a, <, b)` aborts with both values printed.
