@@ -148,13 +148,10 @@ PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, 
   for (std::size_t i = 0; i < strokes.size(); ++i) {
     const Stroke& s = strokes[i];
     const Camera* cam = nullptr;
-    for (const auto& c : scene.cameras) {
-      if (c.name == s.camera) cam = &c;
-    }
-    if (!cam) {
-      std::string list;
-      for (const auto& c : scene.cameras) list += (list.empty() ? "" : ", ") + c.name;
-      throw Error("strokes[" + std::to_string(i) + "]: no camera named '" + s.camera + "' (cameras: " + list + ")");
+    try {
+      cam = &scene.camera(s.camera);
+    } catch (const Error& e) {
+      throw Error("strokes[" + std::to_string(i) + "]: " + e.what());
     }
     const int w = s.width > 0 ? s.width : scene.render.width, h = s.height > 0 ? s.height : scene.render.height;
     const View view = camera_view(*cam, w, h);

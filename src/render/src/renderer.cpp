@@ -63,6 +63,33 @@ void concentric_disk(float a, float b, float& x, float& y) {
 
 V3 to_v3(const Vec3f& a) { return {a[0], a[1], a[2]}; }
 
+// A ray from o along d, up to tfar, seeing every geometry.
+void make_ray(RTCRay& r, V3 o, V3 d, float tfar = std::numeric_limits<float>::infinity()) {
+  r.org_x = o.x;
+  r.org_y = o.y;
+  r.org_z = o.z;
+  r.dir_x = d.x;
+  r.dir_y = d.y;
+  r.dir_z = d.z;
+  r.tnear = 0.0f;
+  r.tfar = tfar;
+  r.time = 0.0f;
+  r.mask = 0xffffffffu;
+  r.id = 0;
+  r.flags = 0;
+}
+
+// The primary ray of `view` through continuous image position (px, py) of a W x H image.
+void make_view_ray(RTCRay& r, const View& view, int W, int H, float px, float py) {
+  const float sx = (2.0f * px / float(W) - 1.0f) * (view.half_height * view.aspect);
+  const float sy = (1.0f - 2.0f * py / float(H)) * view.half_height;
+  if (view.orthographic) {
+    make_ray(r, view.position + view.right * sx + view.up * sy, view.forward);
+  } else {
+    make_ray(r, view.position, normalize(view.forward + view.right * sx + view.up * sy));
+  }
+}
+
 void embree_error(void* user, RTCError code, const char* message) {
   auto* last = static_cast<std::string*>(user);
   if (code != RTC_ERROR_NONE && last->empty()) last->assign(message ? message : "unknown error");
@@ -199,7 +226,6 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   const V3 irradiance = scene.sun.colour * scene.sun.intensity;
   const int nx = int(std::ceil(std::sqrt(double(spp))));
   const int ny = (spp + nx - 1) / nx;
-  const float half_w = view.half_height * view.aspect;
   const float inf = std::numeric_limits<float>::infinity();
 
   std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
@@ -218,21 +244,6 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
     std::vector<float> sun_u, sun_v;  ///< each sample's point on the sun's disk
   };
   std::vector<Scratch> scratch(std::size_t(m.pool.size()));
-
-  auto make_ray = [](RTCRay& r, V3 o, V3 d) {
-    r.org_x = o.x;
-    r.org_y = o.y;
-    r.org_z = o.z;
-    r.dir_x = d.x;
-    r.dir_y = d.y;
-    r.dir_z = d.z;
-    r.tnear = 0.0f;
-    r.tfar = std::numeric_limits<float>::infinity();
-    r.time = 0.0f;
-    r.mask = 0xffffffffu;
-    r.id = 0;
-    r.flags = 0;
-  };
 
   // One row: all its primary rays traced as one coherent stream, then all its shadow rays.
   auto render_row = [&](int y, Scratch& sc) {
@@ -261,13 +272,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
         }
         sun_u[k] = su;
         sun_v[k] = sv;
-        const float sx = (2.0f * (float(x) + jx) / float(W) - 1.0f) * half_w;
-        const float sy = (1.0f - 2.0f * (float(y) + jy) / float(H)) * view.half_height;
-        if (view.orthographic) {
-          make_ray(sc.rays[k].ray, view.position + view.right * sx + view.up * sy, view.forward);
-        } else {
-          make_ray(sc.rays[k].ray, view.position, normalize(view.forward + view.right * sx + view.up * sy));
-        }
+        make_view_ray(sc.rays[k].ray, view, W, H, float(x) + jx, float(y) + jy);
         sc.rays[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
         sc.rays[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
       }
@@ -449,18 +454,7 @@ void Renderer::initialise_brightness(const LightMask* mask) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRay r;
-    r.org_x = o[0];
-    r.org_y = o[1];
-    r.org_z = o[2];
-    r.dir_x = dir[0];
-    r.dir_y = dir[1];
-    r.dir_z = dir[2];
-    r.tnear = 0.0f;
-    r.tfar = max_distance;
-    r.time = 0.0f;
-    r.mask = 0xffffffffu;
-    r.id = 0;
-    r.flags = 0;
+    make_ray(r, {o[0], o[1], o[2]}, {dir[0], dir[1], dir[2]}, max_distance);
     rtcOccluded1(rtc, &context, &r);
     return r.tfar >= 0 ? 1.0f : 0.0f;
   };
@@ -476,31 +470,10 @@ void Renderer::initialise_brightness(const LightMask* mask) {
 
 Renderer::Pick Renderer::pick(const View& view, int width, int height, float x, float y) const {
   const Impl& m = *impl_;
-  const float half_w = view.half_height * view.aspect;
-  const float sx = (2.0f * x / float(width) - 1.0f) * half_w;
-  const float sy = (1.0f - 2.0f * y / float(height)) * view.half_height;
-  V3 org = view.position, dir;
-  if (view.orthographic) {
-    org = view.position + view.right * sx + view.up * sy;
-    dir = view.forward;
-  } else {
-    dir = normalize(view.forward + view.right * sx + view.up * sy);
-  }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
-  rh.ray.org_x = org.x;
-  rh.ray.org_y = org.y;
-  rh.ray.org_z = org.z;
-  rh.ray.dir_x = dir.x;
-  rh.ray.dir_y = dir.y;
-  rh.ray.dir_z = dir.z;
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = std::numeric_limits<float>::infinity();
-  rh.ray.time = 0.0f;
-  rh.ray.mask = 0xffffffffu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
+  make_view_ray(rh.ray, view, width, height, x, y);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(m.rtc, &context, &rh);
