@@ -13,6 +13,8 @@ endif()
 option(CHIARO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CHIARO_BUILD_TESTS "Build the test suite" ON)
 option(CHIARO_BUILD_BENCH "Build the benchmarks" ON)
+option(CHIARO_BUILD_APPS "Build the chiaro program" ON)
+option(CHIARO_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see tests/fuzz/README.md)" OFF)
 
 include(cmake/Dependencies.cmake)
 
@@ -29,7 +31,16 @@ endif()
 add_library(chiaro_warnings INTERFACE)
 target_compile_options(chiaro_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
-  -Wno-restrict)  # GCC 12 false positives in std::string concatenation (GCC bug 105329)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)  # GCC 12 false positives in std::string concatenation (GCC bug 105329)
+
+if(CHIARO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CHIARO_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is part of clang")
+  endif()
+  # Coverage instrumentation for libFuzzer in every target of ours; the fuzz executables
+  # add the libFuzzer runtime and its main().
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 if(CHIARO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -43,11 +54,16 @@ add_subdirectory(src/motion)
 add_subdirectory(src/material)
 add_subdirectory(src/render)
 add_subdirectory(src/composite)
-add_subdirectory(apps/chiaro)
+if(CHIARO_BUILD_APPS)
+  add_subdirectory(apps/chiaro)
+endif()
 
 if(CHIARO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(CHIARO_BUILD_TESTS OR CHIARO_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(CHIARO_BUILD_BENCH)
   add_subdirectory(bench)

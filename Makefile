@@ -11,17 +11,29 @@ PACKAGES := build-essential cmake pkg-config \
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
   libgtest-dev libgmock-dev libbenchmark-dev ffmpeg
 
+# Fuzzing (make fuzz): clang with libFuzzer's runtime.
+FUZZ_PACKAGES := clang libclang-rt-14-dev
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_SEED    ?=
+FUZZ_TARGETS := image mesh config scene pattern strokes cbrt frames colours
+
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup build demo check check-asan bench clean
+.PHONY: setup build demo check check-asan bench clean setup-fuzz fuzz-build fuzz
 
-setup:
-	@missing=$$(for p in $(PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || echo $$p; done); \
+# Installs the Debian packages of $(1) that are missing.
+define apt_install
+	@missing=$$(for p in $(1); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 	  echo "setup: installing $$missing"; \
 	  $(SUDO) apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
 	else echo "setup: all Debian packages present"; fi
+endef
+
+setup:
+	$(call apt_install,$(PACKAGES))
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
@@ -64,6 +76,20 @@ check-asan: setup
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
+# libFuzzer targets for every reader (tests/fuzz/README.md), under ASan + UBSan, each run
+# for FUZZ_SECONDS; fails on a crash, a hang (> 10 s an input), a leak or a memory blow-up.
+setup-fuzz: setup
+	$(call apt_install,$(FUZZ_PACKAGES))
+
+fuzz-build: setup-fuzz
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCHIARO_FUZZ=ON -DCHIARO_SANITIZE=ON \
+	  -DCHIARO_BUILD_TESTS=OFF -DCHIARO_BUILD_BENCH=OFF -DCHIARO_BUILD_APPS=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+
+fuzz: fuzz-build
+	FUZZ_SEED=$(FUZZ_SEED) tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
 bench: build
 	$(BUILD)/bin/pattern_bench
 	$(BUILD)/bin/soften_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -71,4 +97,4 @@ bench: build
 	$(BUILD)/bin/render_bench
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) out
