@@ -2,7 +2,9 @@
 //
 // Conventions (whole library): the library throws chiaro::Error for every failure a user
 // can cause (bad file, bad parameter, unwritable output); the message already names the
-// file or the key. Programming errors are caught by CHIARO_CHECK, which prints both values.
+// file or the key. Programming errors are caught by CHIARO_CHECK, which throws
+// chiaro::InternalError with both values: a library embedded in a host (a GUI, Blender's
+// Python) never aborts the host's process.
 #pragma once
 
 #include <sstream>
@@ -28,6 +30,13 @@ class Error : public std::runtime_error {
   ErrorKind kind_;
 };
 
+/// A broken internal invariant (a bug in chiaro, not in the input): see CHIARO_CHECK.
+class InternalError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+/// Throws InternalError("internal error: FILE:LINE: WHAT").
 [[noreturn]] void check_failed(const char* file, int line, const std::string& what);
 
 /// A number as messages show it (`std::ostream << v`: 6 significant digits).
@@ -35,7 +44,7 @@ std::string to_text(double v);
 
 }  // namespace chiaro
 
-/// Internal invariant: `CHIARO_CHECK_OP(a, <, b)` aborts with both values printed.
+/// Internal invariant: `CHIARO_CHECK_OP(a, <, b)` throws InternalError naming both values.
 #define CHIARO_CHECK_OP(a, op, b)                                                   \
   do {                                                                              \
     if (!((a)op(b))) {                                                              \
