@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
@@ -137,7 +138,7 @@ TEST(Convolver, PreservesEnergy) {
 TEST(Convolver, EqualsDirectConvolution) {
   ThreadPool pool(3);
   Image odd_kernel = random_image(7, 5, 1, 9);  // asymmetric, not normalised: exercises orientation
-  for (auto edges : {EdgeMode::Zero, EdgeMode::Wrap}) {
+  for (auto edges : {EdgeMode::Zero, EdgeMode::Mirror, EdgeMode::Wrap}) {
     for (auto [w, h] : {std::pair{37, 23}, std::pair{64, 64}, std::pair{17, 50}}) {
       SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
       const Image img = random_image(w, h, 3, std::uint64_t(w * h));
@@ -164,9 +165,29 @@ TEST(Convolver, SameBytesForAnyThreadCount) {
   const Image img = random_image(300, 211, 1, 3);
   const Image k = disk_kernel(17.0);
   ThreadPool one(1), two(2), five(5);
-  const Image a = Convolver(300, 211, k, EdgeMode::Zero, one).convolve(img);
-  EXPECT_EQ(Convolver(300, 211, k, EdgeMode::Zero, two).convolve(img).pixels, a.pixels);
-  EXPECT_EQ(Convolver(300, 211, k, EdgeMode::Zero, five).convolve(img).pixels, a.pixels);
+  for (auto edges : {EdgeMode::Zero, EdgeMode::Mirror}) {
+    const Image a = Convolver(300, 211, k, edges, one).convolve(img);
+    EXPECT_EQ(Convolver(300, 211, k, edges, two).convolve(img).pixels, a.pixels);
+    EXPECT_EQ(Convolver(300, 211, k, edges, five).convolve(img).pixels, a.pixels);
+  }
+}
+
+TEST(Convolver, MirrorSeesTheImageGoOnPastItsEdges) {
+  // A constant stays constant to its edges (zero padding darkens them), and kernels
+  // larger than the image (a reflection of a reflection) and a thin image work too.
+  ThreadPool pool(2);
+  for (auto [w, h, d] : {std::tuple{64, 48, 21.0}, std::tuple{9, 40, 31.0}, std::tuple{33, 1, 11.0}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+    const Image ones(w, h, 1, 1.0f);
+    const Image m = Convolver(w, h, disk_kernel(d), EdgeMode::Mirror, pool).convolve(ones);
+    for (float v : m.pixels) ASSERT_NEAR(v, 1.0f, 1e-5);
+    const Image z = Convolver(w, h, disk_kernel(d), EdgeMode::Zero, pool).convolve(ones);
+    EXPECT_LT(z.at(0, 0), 0.6f);
+    const Image img = random_image(w, h, 1, std::uint64_t(w + h));
+    EXPECT_LT(max_diff(Convolver(w, h, disk_kernel(d), EdgeMode::Mirror, pool).convolve(img),
+                       convolve_direct(img, disk_kernel(d), EdgeMode::Mirror)),
+              1e-4);
+  }
 }
 
 TEST(Convolver, RejectsBadKernels) {
@@ -252,7 +273,7 @@ TEST(Soften, LayersMultiply) {
   const SoftenParams p = two_layers();
   assign_layers_and_colours(inst, p, 7);
   Softener soft(p, 128, 96, pool);
-  EXPECT_NEAR(soft.kernel_diameters()[1], std::tan(0.5 * M_PI / 180) * 6.0 / (2.0 / 128), 1e-9);
+  EXPECT_NEAR(soft.kernel_diameters()[1], std::tan(p.sun_diameter * M_PI / 180) * 6.0 / (2.0 / 128), 1e-9);
   const SoftMask m = soft.render({builtin_leaf()}, inst, 0.05, true);
   ASSERT_EQ(m.soft.size(), 2u);
   for (std::size_t i = 0; i < m.mask.pixels.size(); ++i) {
@@ -376,6 +397,8 @@ TEST(Soften, BadParameters) {
   EXPECT_NE(error("[soften]\npalette = [\"#12345\"]\n").find("soften.palette[0]"), std::string::npos);
   EXPECT_NE(error("[soften]\nbackground = \"green\"\n").find("soften.background"), std::string::npos);
   EXPECT_NE(error("[soften]\nsun_diameter = 0\n").find("soften.sun_diameter"), std::string::npos);
+  EXPECT_NE(error("[soften]\nedge = \"wrap\"\n").find("soften.edge"), std::string::npos);
+  EXPECT_EQ(error("[soften]\nedge = \"open\"\n"), "");
   EXPECT_NE(error("[soften]\nblur = 1\n").find("soften.blur: unknown key"), std::string::npos);
   EXPECT_NE(error("[[soften.layer]]\ndistanse = 1\n").find("distanse"), std::string::npos);
   std::string five;
@@ -387,4 +410,98 @@ TEST(Soften, BadParameters) {
   EXPECT_NE(error("[soften]\nfilter = \"text.png\"\n").find("text.png"), std::string::npos);
   EXPECT_EQ(error("[soften]\npalette = [\"#fff\", \"#00ff7f\"]\nbackground = \"#000\"\n"), "");
   EXPECT_EQ(parse_colour("#00ff7f", "c"), (Rgb{0.0f, 1.0f, 127.0f / 255.0f}));
+}
+
+namespace {
+
+// One instance of a square far larger than the plane in each layer: every layer, and so
+// the sharp mask, is shadow everywhere.
+std::vector<ShapeInstance> dark_everywhere(const SoftenParams& p) {
+  std::vector<ShapeInstance> v;
+  for (std::size_t l = 0; l < p.layers.size(); ++l) {
+    ShapeInstance s;
+    s.scale = 3.0;
+    s.layer = int(l);
+    v.push_back(s);
+  }
+  return v;
+}
+
+float darkest_edge_max(const Image& m) {
+  float worst = 0;
+  for (int x = 0; x < m.width; ++x) worst = std::max({worst, m.at(x, 0), m.at(x, m.height - 1)});
+  for (int y = 0; y < m.height; ++y) worst = std::max({worst, m.at(0, y), m.at(m.width - 1, y)});
+  return worst;
+}
+
+}  // namespace
+
+TEST(SoftenDefaults, ADefaultSoftenIsVisiblySoft) {
+  // The defaults are the seed's two or three layers at heights that blur a 512 px mask by
+  // several pixels: not the 1 px (invisible) blur of one layer at 1 m on a 4 m plane.
+  const SoftenParams p;
+  ASSERT_GE(p.layers.size(), 2u);
+  ASSERT_LE(p.layers.size(), 3u);
+  ThreadPool pool(2);
+  Softener soft(p, 512, 512, pool);
+  for (double d : soft.kernel_diameters()) EXPECT_GE(d, 3.0);
+  EXPECT_GE(*std::max_element(soft.kernel_diameters().begin(), soft.kernel_diameters().end()), 8.0);
+  auto inst = scattered(600, 21);
+  assign_layers_and_colours(inst, p, 1);
+  const SoftMask m = soft.render({builtin_leaf()}, inst, 0.04);
+  const Image sharp = render_mask({builtin_leaf()}, inst, PlaneFrame{512, 512, 0.04});
+  std::size_t changed = 0, grey = 0;
+  for (std::size_t i = 0; i < sharp.pixels.size(); ++i) {
+    changed += std::abs(m.mask.pixels[i] - sharp.pixels[i]) > 0.1f;
+    grey += m.mask.pixels[i] > 0.1f && m.mask.pixels[i] < 0.9f;
+  }
+  EXPECT_GT(double(changed) / double(sharp.pixels.size()), 0.10);
+  EXPECT_GT(double(grey) / double(sharp.pixels.size()), 0.10);
+}
+
+TEST(SoftenEdges, ADarkPatternStaysDarkToItsEdges) {
+  // A canopy closed everywhere: the default edge mode (the layers mirrored across the
+  // frame) keeps the soft mask dark to its last pixel, with a kernel of several pixels.
+  ThreadPool pool(2);
+  SoftenParams p;
+  p.layers = {{16.0, 1.0}};
+  for (const SoftenParams& q : {p, SoftenParams{}}) {
+    Softener soft(q, 128, 96, pool);
+    ASSERT_GE(soft.kernel_diameters().back(), 2.0);
+    const SoftMask m = soft.render({test::square_shape()}, dark_everywhere(q), 1.0);
+    for (float v : m.mask.pixels) ASSERT_LT(v, 1e-5f);
+    EXPECT_LT(darkest_edge_max(m.mask), 1e-5f);
+  }
+}
+
+TEST(SoftenEdges, OpenEdgesLetTheSkyIn) {
+  // edge = "open": a finite canopy under open sky, lit from beyond the frame at its edges;
+  // the interior (farther than the kernel's radius) is as dark as with mirrored edges.
+  ThreadPool pool(2);
+  SoftenParams p;
+  p.layers = {{40.0, 1.0}};  // 9.2 px at 128 px on 8 m
+  p.edge = "open";
+  Softener soft(p, 128, 96, pool);
+  const SoftMask m = soft.render({test::square_shape()}, dark_everywhere(p), 1.0);
+  EXPECT_GT(darkest_edge_max(m.mask), 0.3f);
+  EXPECT_GT(m.mask.at(0, 48), 0.3f);
+  EXPECT_LT(m.mask.at(64, 48), 1e-5f);
+  // A lit plane with one hole-free shadow in the middle is the same in both modes.
+  ShapeInstance s;
+  s.layer = 0;
+  p.edge = "mirror";
+  const Image mirror = Softener(p, 128, 96, pool).render({test::square_shape()}, {s}, 0.2).mask;
+  p.edge = "open";
+  const Image open = Softener(p, 128, 96, pool).render({test::square_shape()}, {s}, 0.2).mask;
+  EXPECT_LT(max_diff(mirror, open), 1e-5);
+}
+
+TEST(SoftenEdges, MirroredEdgesGiveTheSameBytesForAnyThreadCount) {
+  SoftenParams p;  // the defaults: mirrored edges
+  auto a = scattered(300, 8);
+  assign_layers_and_colours(a, p, 3);
+  ThreadPool one(1), three(3);
+  const Image ma = Softener(p, 300, 200, one).render({builtin_leaf()}, a, 0.04).mask;
+  const Image mb = Softener(p, 300, 200, three).render({builtin_leaf()}, a, 0.04).mask;
+  EXPECT_EQ(ma.pixels, mb.pixels);
 }

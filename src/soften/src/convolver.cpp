@@ -30,6 +30,30 @@ constexpr int kColumnBlock = 16;  // columns per column-transform task (128 byte
 
 int round_up(int n, int m) { return (n + m - 1) / m * m; }
 
+// Index i (any integer) reflected into [0, n): the even extension of period 2n, so the
+// edge pixel repeats (... 1 0 | 0 1 ... n-1 | n-1 n-2 ...) and kernels wider than the
+// image still see a mirrored image.
+int reflect(int i, int n) {
+  const int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+  return m < n ? m : 2 * n - 1 - m;
+}
+
+// For each index of a padded axis of `padded` samples, the image index it copies (or -1:
+// zero). Zero: the image, then zeros. Mirror: the image, its reflection beyond the far
+// edge for `radius` samples, zeros, and the reflection beyond the near edge in the last
+// `radius` samples (where the circular convolution reads negative offsets).
+std::vector<int> padding_map(int n, int padded, int radius, EdgeMode edges) {
+  std::vector<int> map(std::size_t(padded), -1);
+  for (int i = 0; i < n && i < padded; ++i) map[std::size_t(i)] = i;
+  if (edges == EdgeMode::Mirror) {
+    for (int t = 0; t < radius; ++t) {
+      map[std::size_t(n + t)] = reflect(n + t, n);
+      map[std::size_t(padded - 1 - t)] = reflect(-1 - t, n);
+    }
+  }
+  return map;
+}
+
 }  // namespace
 
 int fast_fft_size(int m) {
@@ -48,6 +72,7 @@ struct Convolver::Impl {
   int rstride;     // floats per real row (aligned)
   int cstride;     // complex values per spectrum row (aligned)
   EdgeMode edges;
+  std::vector<int> src_col, src_row;  // padding_map of each axis
   ThreadPool& pool;
   FloatBuffer real;      // ph rows of rstride floats
   FloatBuffer spectrum;  // ph rows of cstride complex values (interleaved floats)
@@ -58,10 +83,11 @@ struct Convolver::Impl {
 
   Impl(int width, int height, const Image& kernel, EdgeMode e, ThreadPool& p)
       : w(width), h(height),
-        pw(e == EdgeMode::Zero ? fast_fft_size(width + kernel.width - 1) : width),
-        ph(e == EdgeMode::Zero ? fast_fft_size(height + kernel.height - 1) : height),
-        cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e), pool(p),
-        real(std::size_t(rstride) * ph), spectrum(std::size_t(2) * cstride * ph) {
+        pw(e != EdgeMode::Wrap ? fast_fft_size(width + kernel.width - 1) : width),
+        ph(e != EdgeMode::Wrap ? fast_fft_size(height + kernel.height - 1) : height),
+        cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e),
+        src_col(padding_map(width, pw, kernel.width / 2, e)), src_row(padding_map(height, ph, kernel.height / 2, e)),
+        pool(p), real(std::size_t(rstride) * ph), spectrum(std::size_t(2) * cstride * ph) {
     make_plans();
     // The kernel's spectrum: the kernel wrapped around the origin, transformed once.
     const int kx = kernel.width / 2, ky = kernel.height / 2;
@@ -153,11 +179,19 @@ struct Convolver::Impl {
   void convolve(const float* in, float* out) {
     for (int y = 0; y < ph; ++y) {
       float* r = real.p + std::size_t(y) * rstride;
-      if (y < h) {
-        std::copy(in + std::size_t(y) * w, in + std::size_t(y + 1) * w, r);
-        std::fill(r + w, r + rstride, 0.0f);
-      } else {
+      const int sy = src_row[std::size_t(y)];
+      if (sy < 0) {
         std::fill(r, r + rstride, 0.0f);
+        continue;
+      }
+      const float* src = in + std::size_t(sy) * w;
+      std::copy(src, src + w, r);
+      std::fill(r + w, r + rstride, 0.0f);
+      if (edges == EdgeMode::Mirror) {
+        for (int x = w; x < pw; ++x) {
+          const int sx = src_col[std::size_t(x)];
+          if (sx >= 0) r[x] = src[sx];
+        }
       }
     }
     forward();
@@ -219,6 +253,9 @@ Image convolve_direct(const Image& image, const Image& kernel, EdgeMode edges) {
             if (edges == EdgeMode::Wrap) {
               sx = ((sx % image.width) + image.width) % image.width;
               sy = ((sy % image.height) + image.height) % image.height;
+            } else if (edges == EdgeMode::Mirror) {
+              sx = reflect(sx, image.width);
+              sy = reflect(sy, image.height);
             } else if (sx < 0 || sy < 0 || sx >= image.width || sy >= image.height) {
               continue;
             }

@@ -25,6 +25,7 @@ void SoftenParams::validate() const {
     range(at + ".share", layers[i].share, 0.0, 1e6, true);
   }
   if (assign != "random" && assign != "size") throw Error("soften.assign = \"" + assign + "\" is not one of: random, size");
+  if (edge != "mirror" && edge != "open") throw Error("soften.edge = \"" + edge + "\" is not one of: mirror, open");
 }
 
 void read_soften_params(const toml::table& root, const std::string& file, SoftenParams& params) {
@@ -33,6 +34,7 @@ void read_soften_params(const toml::table& root, const std::string& file, Soften
   s.read("plane_width", params.plane_width, 1e-9, 1e6);
   s.read("sun_diameter", params.sun_diameter, 1e-9, 45.0);
   s.read("assign", params.assign, {"random", "size"});
+  s.read("edge", params.edge, {"mirror", "open"});
   if (s.read("filter", params.filter) && !params.filter.empty()) {
     const std::filesystem::path p(params.filter);
     if (p.is_relative()) params.filter = (std::filesystem::path(file).parent_path() / p).string();

@@ -68,7 +68,7 @@ Softener::Softener(const SoftenParams& params, int width, int height, ThreadPool
   params_.validate();
   Image filter;
   if (!params_.filter.empty()) filter = read_image(params_.filter);
-  const EdgeMode edges = params_.tile ? EdgeMode::Wrap : EdgeMode::Zero;
+  const EdgeMode edges = params_.tile ? EdgeMode::Wrap : params_.edge == "open" ? EdgeMode::Zero : EdgeMode::Mirror;
   for (std::size_t l = 0; l < params_.layers.size(); ++l) {
     const double d = kernel_diameter_px(params_.layers[l].distance, params_.sun_diameter, params_.plane_width, width);
     const std::string name = "soften.layer[" + std::to_string(l) + "]";
@@ -130,7 +130,9 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
       layer_ids_[l] = render_ids(shapes, layer_instances_[l], frame);
     }
   });
-  // 2. Blur each layer (background + kernel * (sharp - background)) and multiply.
+  // 2. Blur each layer (background + kernel * (sharp - background)) and multiply. Beyond
+  //    the frame the convolver sees the layer mirrored (edge "mirror"), the background
+  //    (sharp - background = 0: "open") or the opposite edge (tile).
   for (std::size_t l = 0; l < layers; ++l) {
     const auto& mine = layer_instances_[l];
     Image sharp, soft;

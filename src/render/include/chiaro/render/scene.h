@@ -74,10 +74,12 @@ struct Sun {
   V3 direction{0, 1, 0};   ///< unit vector from the scene towards the sun
   V3 colour{1, 1, 1};      ///< linear
   float intensity = 3.14159265f;  ///< irradiance on a surface facing the sun (white: radiance 1 at pi)
-  float angular_diameter = 0.53f;  ///< degrees; soft shadows when samples per pixel > 1
+  // The defaults describe the same sun and mask plane as [soften]'s (SoftenParams): a mask
+  // softened with the defaults fits a scene with the defaults.
+  float angular_diameter = 0.53f;  ///< degrees (the real sun); soft shadows when samples per pixel > 1
   std::string mask;        ///< light mask file or '####' sequence ("" = none); resolved path
   V3 centre{0, 0, 0};      ///< a point of the mask plane (the centre of the light view)
-  float plane_width = 4.0f;    ///< the mask plane's width, world units
+  float plane_width = 8.0f;    ///< the mask plane's width, world units (as [soften] plane_width)
   float plane_height = 0.0f;   ///< 0: from the mask's aspect (square without a mask)
   V3 up{0, 0, -1};         ///< the mask's up direction (projected onto the plane)
   GoboControls gobo;

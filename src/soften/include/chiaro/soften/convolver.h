@@ -4,7 +4,10 @@
 // convolves any number of images of that size (an animation's frames): the FFTW plans
 // and the kernel's spectrum are computed once. Edges: Zero pads the image with zeros to
 // at least (W + kw - 1) x (H + kh - 1), so nothing wraps from one edge to the other;
-// Wrap convolves circularly (a tileable result from a tileable input).
+// Mirror fills that padding with the image reflected across its edges (the edge pixel
+// repeated: ... b a | a b ...), as if the image went on beyond its frame, at the same
+// transform size and cost; Wrap convolves circularly (a tileable result from a tileable
+// input).
 //
 // Threads: the 2-D transform is done as row transforms then column transforms, split
 // over the thread pool in fixed blocks, each computed by the same single-threaded FFTW
@@ -20,7 +23,7 @@
 
 namespace chiaro {
 
-enum class EdgeMode { Zero, Wrap };
+enum class EdgeMode { Zero, Mirror, Wrap };
 
 class Convolver {
  public:

@@ -16,10 +16,18 @@ struct SoftenLayer {
   double share = 1.0;     ///< relative share of the instances (normalised over layers) (0, 1e6]
 };
 
+/// The defaults describe the same sun and mask plane as the scene's (render::Sun): the
+/// real sun, 0.53 degrees wide, and a canopy 8 m across in two layers of foliage, 6 m and
+/// 16 m above the ground (the seed's "two or three layers"), so that a plain
+/// `chiaro soften PATTERN.json` at 512 px blurs by disks of about 3.6 and 9.5 px.
 struct SoftenParams {
-  double plane_width = 4.0;    ///< the mask plane's width in world units (0, 1e6]
-  double sun_diameter = 0.5;   ///< the sun's angular diameter, degrees (0, 45]
-  std::vector<SoftenLayer> layers{SoftenLayer{}};  ///< 1 to 4 layers
+  double plane_width = 8.0;    ///< the mask plane's width in world units (0, 1e6]
+  double sun_diameter = 0.53;  ///< the sun's angular diameter, degrees (0, 45]
+  std::vector<SoftenLayer> layers{SoftenLayer{6.0, 0.5}, SoftenLayer{16.0, 0.5}};  ///< 1 to 4 layers
+  /// What the blur sees beyond the mask's frame (not in tile mode): "mirror" the sharp
+  /// layer reflected across the edges (the canopy goes on past the frame: no bright
+  /// rim), or "open" sky (a finite canopy: light comes in from outside).
+  std::string edge = "mirror";
   std::string assign = "random";  ///< "random": by share; "size": larger instances in the nearer layers
   std::string filter;          ///< filter image path ("" = the anti-aliased disk); relative to the config file
   bool tile = false;           ///< circular convolution: a seamlessly tileable mask

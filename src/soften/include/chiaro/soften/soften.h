@@ -5,10 +5,13 @@
 // shapes are 0 and the background 1. Colour mode: each instance shows its palette colour
 // on the background colour (black for a projector: the shapes are then the light).
 // Each layer is rendered sharp from its instances, then blurred as
-// background + kernel * (sharp - background) with zero padding (nothing wraps; outside
-// the plane is background), or circularly in tile mode (instances crossing an edge are
-// drawn again on the opposite side, so the mask tiles seamlessly; optimise the pattern
-// with [pattern] wrap = true to match). Layers multiply.
+// background + kernel * (sharp - background). Beyond the frame: by default (edge
+// "mirror") the sharp layer reflected across the frame's edges, as a canopy that goes on
+// past the frame, so a mask dark to its edges stays dark there; with edge "open" the
+// background (zero padding: a finite canopy under open sky lets light in at the edges);
+// in tile mode circularly (instances crossing an edge are drawn again on the opposite
+// side, so the mask tiles seamlessly; optimise the pattern with [pattern] wrap = true to
+// match). Nothing wraps except in tile mode. Layers multiply.
 // The same pattern, parameters and seed give the same bytes for any thread count.
 #pragma once
 
