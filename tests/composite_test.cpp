@@ -446,6 +446,154 @@ TEST_F(CompositeFiles, ParamsAreValidated) {
   EXPECT_EQ(error_of([&] { p.validate(); }), "");
 }
 
+// ---- bounded transition (index masks) ------------------------------------------------
+
+TEST(CompositeTransition, PyramidReachAndLevels) {
+  EXPECT_EQ(pyramid_reach(0), 0);
+  EXPECT_EQ(pyramid_reach(1), 4);
+  EXPECT_EQ(pyramid_reach(2), 12);
+  EXPECT_EQ(pyramid_reach(3), 28);
+  EXPECT_EQ(levels_within(16.0), 2);
+  EXPECT_EQ(levels_within(12.0), 2);
+  EXPECT_EQ(levels_within(11.9), 1);
+  EXPECT_EQ(levels_within(3.0), 0);
+  // The reach is real: with 2 levels, a weight step changes nothing farther than 12 px
+  // (along x) beyond rounding, and does change the pixels nearer to it.
+  ThreadPool pool(2);
+  const int w = 96, h = 20;
+  const Image dark = noise_image(w, h, 1, 1, 0.01f, 0.02f), light = noise_image(w, h, 1, 2, 2.0f, 4.0f);
+  Image wd(w, h, 1, 0.0f), wl(w, h, 1, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) (x < 48 ? wd : wl).at(x, y) = 1.0f;
+  const Image out = blend_exposures({dark, light}, {wd, wl}, BlendMode::Pyramid, pool, 2);
+  float far = 0.0f, near = 0.0f;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < 48; ++x) {
+      const float d = std::fabs(out.at(x, y) - dark.at(x, y));
+      (48 - x > 12 ? far : near) = std::max(48 - x > 12 ? far : near, d);
+    }
+  }
+  EXPECT_LT(far, 1e-6f);
+  EXPECT_GT(near, 1e-3f);
+}
+
+TEST(CompositeTransition, UnblendedExposuresLieFartherThanTheTransitionFromAnEdge) {
+  const int w = 80, h = 60;
+  Image a(w, h, 1, 0.0f), b(w, h, 1, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) (x < 50 ? a : b).at(x, y) = 1.0f;
+  b.at(10, 30) = 1.0f;  // one pixel of b inside a
+  a.at(10, 30) = 0.0f;
+  const std::vector<int> u = unblended_exposures({a, b}, 16.0);
+  EXPECT_EQ(u[std::size_t(5 * w + 33)], 0);   // 17 px from the first pixel of b (x = 50)
+  EXPECT_EQ(u[std::size_t(5 * w + 34)], -1);  // 16 px: in the band
+  EXPECT_EQ(u[std::size_t(5 * w + 66)], 1);   // 17 px from the last pixel of a (x = 49)
+  EXPECT_EQ(u[std::size_t(5 * w + 65)], -1);
+  EXPECT_EQ(u[std::size_t(30 * w + 10)], -1);  // the lone pixel and its surroundings
+  EXPECT_EQ(u[std::size_t(30 * w + 22)], -1);  // 12 px from it
+  EXPECT_EQ(u[std::size_t(30 * w + 27)], 0);   // 17 px from it, 23 px from b's half
+  EXPECT_EQ(u[std::size_t(42 * w + 22)], 0);   // (12, 12) from it: 16.97 px, Euclidean
+  EXPECT_EQ(u[std::size_t(41 * w + 21)], -1);  // (11, 11): 15.6 px
+}
+
+class CompositeHalo : public ::testing::Test {
+ protected:
+  // A very dark and a very bright exposure (linear EXR, as a renderer writes them) under
+  // a hard index mask: the bright one in a disc of radius 20 in the middle.
+  test::TempDir dir;
+  ThreadPool pool{2};
+  static constexpr int W = 160, H = 120;
+  Image dark = noise_image(W, H, 3, 31, 0.01f, 0.02f), bright = noise_image(W, H, 3, 32, 2.0f, 4.0f);
+  std::vector<int> label = std::vector<int>(std::size_t(W) * H, 0);
+  CompositeParams params;
+  void SetUp() override {
+    write_image(dir.file("dark.exr"), dark);
+    write_image(dir.file("bright.exr"), bright);
+    Image mask = solid(W, H, {1, 0, 0});
+    for (int y = 0; y < H; ++y) {
+      for (int x = 0; x < W; ++x) {
+        if (std::hypot(x - 80.0, y - 60.0) < 20.0) {
+          label[std::size_t(y) * W + x] = 1;
+          for (int c = 0; c < 3; ++c) mask.at(x, y, c) = c == 1 ? 1.0f : 0.0f;
+        }
+      }
+    }
+    write_image(dir.file("mask.png"), mask);
+    params.exposures = {dir.file("dark.exr"), dir.file("bright.exr")};
+    params.mask = dir.file("mask.png");
+  }
+  // Distance from pixel (x, y) to the nearest pixel of the other label (brute force).
+  double edge_distance(int x, int y) const {
+    double best = 1e9;
+    const int mine = label[std::size_t(y) * W + x];
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        if (label[std::size_t(v) * W + u] != mine) best = std::min(best, std::hypot(u - x, v - y));
+    return best;
+  }
+};
+
+TEST_F(CompositeHalo, PixelsFartherThanTheTransitionAreTheirExposureExactly) {
+  // The default: no halo. Every pixel farther than 16 px from the mask's edge is its
+  // exposure's value, bit for bit; between 12.5 and 16 px it is within 1% already (the
+  // pyramid's reach is 12 px along x or y), far below one 8-bit level: no step at the
+  // band's border.
+  const Image out = composite_files(params, pool);
+  long checked = 0;
+  for (int y = 0; y < H; y += 3) {
+    for (int x = 0; x < W; x += 3) {
+      const double d = edge_distance(x, y);
+      const Image& e = label[std::size_t(y) * W + x] ? bright : dark;
+      for (int c = 0; c < 3; ++c) {
+        if (d > 16.0) {
+          ASSERT_EQ(out.at(x, y, c), e.at(x, y, c)) << x << "," << y << " at " << d << " px";
+          ++checked;
+        } else if (d > 12.5) {
+          ASSERT_NEAR(out.at(x, y, c), e.at(x, y, c), 1e-2f * e.at(x, y, c)) << x << "," << y << " at " << d << " px";
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 3000);
+}
+
+TEST_F(CompositeHalo, AnUnboundedTransitionLightsUpTheDarkSideFarAway) {
+  // --transition 0: the full multi-band blend, as before: its coarse bands spread the
+  // bright disc's light 17-28 px into the dark exposure (the halo), and a larger
+  // transition allows more levels and a wider band.
+  params.transition = 0;
+  const Image unbounded = composite_files(params, pool);
+  params.transition = 16;
+  const Image bounded = composite_files(params, pool);
+  double halo = 0;
+  for (int y = 0; y < H; ++y) {
+    const int x = 80 + 20 + 20;  // 20 px right of the disc
+    halo = std::max(halo, double(unbounded.at(x, y, 0) - dark.at(x, y, 0)));
+    EXPECT_EQ(bounded.at(x, y, 0), dark.at(x, y, 0));
+  }
+  EXPECT_GT(halo, 2e-4);  // a few % of the dark exposure (0.01-0.02), 20 px from a disc of radius 20
+  params.transition = 30;  // 3 levels (reach 28 px), as many as the unbounded blend has here
+  const Image wide = composite_files(params, pool);
+  EXPECT_GT(std::fabs(wide.at(120, 60, 0) - dark.at(120, 60, 0)), 1e-4f);
+  // Alpha blending with a feather is bounded too; a feather reaching past it is refused.
+  params.transition = 16;
+  params.blend = BlendMode::Alpha;
+  params.feather = 3;
+  const Image alpha = composite_files(params, pool);
+  EXPECT_EQ(alpha.at(120, 60, 0), dark.at(120, 60, 0));
+  EXPECT_GT(std::fabs(alpha.at(101, 60, 0) - dark.at(101, 60, 0)), 1e-3f);
+  params.feather = 6;
+  EXPECT_NE(error_of([&] { params.validate(); }).find("--transition"), std::string::npos);
+  params.feather = 0;
+  params.transition = -1;
+  EXPECT_NE(error_of([&] { params.validate(); }).find("--transition -1 is out of range"), std::string::npos);
+}
+
+TEST_F(CompositeHalo, TheSameBytesForAnyThreadCount) {
+  ThreadPool one(1), three(3);
+  EXPECT_TRUE(same_bytes(composite_files(params, one), composite_files(params, three)));
+}
+
 // ---- real data ---------------------------------------------------------------------------
 
 TEST(CompositeRealData, ThirdsOfAnExposureStackComeFromTheirExposures) {

@@ -25,7 +25,7 @@ namespace {
 struct CompositeOptions {
   std::vector<std::string> exposures, weights;
   std::string mask, mask_colours, blend = "pyramid", output;
-  double mask_tolerance = 0.1, feather = 0.0;
+  double mask_tolerance = 0.1, feather = 0.0, transition = 16.0;
   int levels = 0, depth = 8, threads = 0;
   bool normalize_exposure = false, quiet = false;
 };
@@ -52,6 +52,7 @@ int composite(const CompositeOptions& o) {
   p.blend = parse_blend_mode(o.blend, "--blend");
   p.feather = o.feather;
   p.levels = o.levels;
+  p.transition = o.transition;
   p.normalize_exposure = o.normalize_exposure;
   p.validate();
   require_output_extension(o.output);
@@ -105,6 +106,11 @@ std::function<int()> register_composite(CLI::App& app) {
       ->type_name("PX")
       ->default_val(0.0);
   cmd->add_option("--levels", o->levels, "Pyramid reductions; 0 = auto (down to about 12 px)")->default_val(0);
+  cmd->add_option("--transition", o->transition,
+                  "Index mask: exposures blend within PX output pixels of a mask edge, farther each pixel is its "
+                  "exposure's exactly (caps --levels); 0 = unbounded")
+      ->type_name("PX")
+      ->default_val(16.0);
   cmd->add_flag("--normalize-exposure", o->normalize_exposure,
                 "Scale each exposure by the first one's EXIF ExposureTime over its own");
   cmd->add_option("-o,--output", o->output, "Output: .exr (linear float) or .png/.tif/.jpg (sRGB)")->type_name("OUT");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -203,6 +204,14 @@ int auto_pyramid_levels(int width, int height) {
     height = (height + 1) / 2;
     ++levels;
   }
+  return levels;
+}
+
+int pyramid_reach(int levels) { return levels <= 0 ? 0 : levels >= 29 ? std::numeric_limits<int>::max() : 4 * ((1 << levels) - 1); }
+
+int levels_within(double px) {
+  int levels = 0;
+  while (levels < 30 && double(pyramid_reach(levels + 1)) <= px) ++levels;
   return levels;
 }
 

@@ -1,6 +1,7 @@
 #include "chiaro/composite/composite.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "chiaro/composite/exif.h"
@@ -44,6 +45,14 @@ void CompositeParams::validate() const {
   }
   if (!(feather >= 0.0 && feather <= 1000.0)) throw Error("--feather " + g_text(feather) + " is out of range [0, 1000]");
   if (levels < 0 || levels > 30) throw Error("--levels " + std::to_string(levels) + " is out of range [0, 30]");
+  if (!(transition >= 0.0 && transition <= 10000.0)) {
+    throw Error("--transition " + g_text(transition) + " is out of range [0, 10000]");
+  }
+  if (!mask.empty() && transition > 0.0 && std::ceil(3.0 * feather) > transition) {
+    throw Error("--feather " + g_text(feather) + " blurs the weights over " + g_text(std::ceil(3.0 * feather)) +
+                " px, farther than --transition " + g_text(transition) +
+                " px: give a larger --transition (or 0 for no bound)");
+  }
 }
 
 Image composite_files(const CompositeParams& params, ThreadPool& pool, const CompositeProgress& progress) {
@@ -91,9 +100,22 @@ Image composite_files(const CompositeParams& params, ThreadPool& pool, const Com
     for (const std::string& path : params.weights) masks.push_back(read_image(path));
     weights = grey_mask_weights(masks, "--weights", width, height);
   }
+  // The bounded transition of an index mask: which pixels stay unblended (decided on the
+  // weights before the feather), and the levels that reach no farther than the band.
+  BlendMode mode = params.blend;
+  int levels = params.levels;
+  std::vector<int> unblended;
+  Image fixed;
+  if (!params.mask.empty() && params.transition > 0.0) {
+    unblended = unblended_exposures(weights, params.transition);
+    const int cap = levels_within(params.transition - std::ceil(3.0 * params.feather));
+    levels = std::min(levels > 0 ? levels : auto_pyramid_levels(width, height), cap);
+    if (levels == 0) mode = BlendMode::Alpha;  // a pyramid of no reductions is the weighted sum
+    fixed = Image(width, height, channels);
+  }
   for (Image& w : weights) gaussian_blur(w, params.feather, pool);
 
-  auto blender = make_blender(params.blend, width, height, channels, pool, params.levels);
+  auto blender = make_blender(mode, width, height, channels, pool, levels);
   for (std::size_t i = 0; i < n; ++i) {
     Image e = read_linear_image(params.exposures[i], pool);
     if (e.width != width || e.height != height || e.channels != channels) {
@@ -107,12 +129,22 @@ Image composite_files(const CompositeParams& params, ThreadPool& pool, const Com
       }
     }
     blender->add(e, weights[i]);
+    if (!unblended.empty()) {
+      const std::size_t c = std::size_t(channels);
+      for (std::size_t p = 0; p < unblended.size(); ++p) {
+        if (unblended[p] == int(i)) std::copy_n(&e.pixels[p * c], c, &fixed.pixels[p * c]);
+      }
+    }
     if (progress) progress(int(i) + 1, int(n));
   }
   Image out = blender->finish();
   const std::size_t count = out.pixels.size(), chunks = std::size_t(4 * pool.size());
+  const std::size_t c = std::size_t(channels);
   pool.parallel_for(chunks, [&](std::size_t k, int) {
-    for (std::size_t i = count * k / chunks; i < count * (k + 1) / chunks; ++i) out.pixels[i] = std::max(0.0f, out.pixels[i]);
+    for (std::size_t i = count * k / chunks; i < count * (k + 1) / chunks; ++i) {
+      const float v = !unblended.empty() && unblended[i / c] >= 0 ? fixed.pixels[i] : out.pixels[i];
+      out.pixels[i] = std::max(0.0f, v);
+    }
   });
   return out;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "chiaro/core/error.h"
 #include "chiaro/soften/params.h"
@@ -65,6 +66,49 @@ std::vector<Image> split_resized(const Image& stacked, int width, int height) {
     for (int k = 0; k < n; ++k) maps[std::size_t(k)].pixels[i] = std::max(0.0f, r.pixels[i * n + std::size_t(k)]);
   }
   return maps;
+}
+
+// The 1-D squared Euclidean distance transform (Felzenszwalb & Huttenlocher, "Distance
+// Transforms of Sampled Functions", 2012) of f[0], f[stride], ... (n samples), in place:
+// f(q) = min_p ((q - p)^2 + f(p)), +inf samples being no source. d, v, z: scratch.
+// Double precision: squares of coordinates up to 2^15 need more than a float's 24 bits.
+void distance_1d(float* f, std::size_t stride, int n, std::vector<double>& d, std::vector<int>& v,
+                 std::vector<double>& z) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  d.resize(std::size_t(n));
+  v.resize(std::size_t(n));
+  z.resize(std::size_t(n) + 1);
+  auto at = [&](int q) { return double(f[std::size_t(q) * stride]); };
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    const double fq = at(q);
+    if (fq == inf) continue;
+    if (k < 0) {
+      k = 0;
+      v[0] = q;
+      z[0] = -inf;
+      z[1] = inf;
+      continue;
+    }
+    double s;
+    for (;;) {
+      const int p = v[std::size_t(k)];
+      s = ((fq + double(q) * q) - (at(p) + double(p) * p)) / (2.0 * double(q - p));
+      if (s > z[std::size_t(k)]) break;
+      --k;  // z[0] = -inf: never below 0
+    }
+    v[std::size_t(++k)] = q;
+    z[std::size_t(k)] = s;
+    z[std::size_t(k) + 1] = inf;
+  }
+  if (k < 0) return;  // no source on this line: all stay +inf
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[std::size_t(j) + 1] < double(q)) ++j;
+    const int p = v[std::size_t(j)];
+    d[std::size_t(q)] = double(q - p) * double(q - p) + at(p);
+  }
+  for (int q = 0; q < n; ++q) f[std::size_t(q) * stride] = float(d[std::size_t(q)]);
 }
 
 }  // namespace
@@ -208,6 +252,43 @@ void normalise_weights(std::vector<Image>& weights, const std::string& what) {
                 num(height) + " output, within x " + num(x0) + ".." + num(x1) + ", y " + num(y0) + ".." + num(y1) +
                 " (first at (" + num(fx) + ", " + num(fy) + "))");
   }
+}
+
+std::vector<int> unblended_exposures(const std::vector<Image>& weights, double transition) {
+  if (weights.empty()) return {};
+  const int width = weights[0].width, height = weights[0].height;
+  require_size(weights, width, height);
+  const std::size_t count = std::size_t(width) * height;
+  constexpr float kOne = 1.0f - 1e-4f;
+  // Each pixel's exposure of weight 1, or -1 (a mixed pixel: on an edge itself).
+  std::vector<int> label(count, -1);
+  std::vector<bool> present(weights.size(), false);
+  for (std::size_t i = 0; i < count; ++i) {
+    for (std::size_t k = 0; k < weights.size(); ++k) {
+      if (weights[k].pixels[i] >= kOne) {
+        label[i] = int(k);
+        present[k] = true;
+        break;
+      }
+    }
+  }
+  // Per exposure: the squared distance to the nearest pixel that is not all k; a pixel
+  // of k farther than `transition` from every such pixel keeps its label.
+  const float t2 = float(transition * transition);
+  std::vector<int> out(count, -1);
+  std::vector<float> dist(count);
+  std::vector<double> d, z;
+  std::vector<int> v;
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    if (!present[k]) continue;
+    for (std::size_t i = 0; i < count; ++i) dist[i] = label[i] == int(k) ? std::numeric_limits<float>::infinity() : 0.0f;
+    for (int y = 0; y < height; ++y) distance_1d(dist.data() + std::size_t(y) * width, 1, width, d, v, z);
+    for (int x = 0; x < width; ++x) distance_1d(dist.data() + x, std::size_t(width), height, d, v, z);
+    for (std::size_t i = 0; i < count; ++i) {
+      if (label[i] == int(k) && dist[i] > t2) out[i] = int(k);
+    }
+  }
+  return out;
 }
 
 }  // namespace chiaro

@@ -37,6 +37,15 @@ BlendMode parse_blend_mode(const std::string& text, const std::string& option);
 /// top 17x12), so the coarsest band spans about 1/16 of the image.
 int auto_pyramid_levels(int width, int height);
 
+/// How far (output pixels, along x or y) a pyramid of `levels` reductions carries a change
+/// of the weights: 4 (2^levels - 1), as the reduce filter reaches 2 samples of each level
+/// and the expand 1 (levels 1, 2, 3, 4: 4, 12, 28, 60 px). A pixel farther than this from
+/// every change of the weights is that exposure's value (up to rounding).
+int pyramid_reach(int levels);
+
+/// The most levels whose reach stays within `px` pixels (0 when even 1 level reaches farther).
+int levels_within(double px);
+
 class Blender {
  public:
   virtual ~Blender() = default;

@@ -3,10 +3,19 @@
 //
 // Pipeline: read the headers of all exposures (sizes must agree) -> weight maps from the
 // index mask or the grey weight masks at the exposures' size (weights.h) -> optional
-// feather (a Gaussian blur of the weights) -> each exposure read, decoded to linear light
+// feather (a Gaussian blur of the weights) -> for an index mask, the bounded transition
+// (below) -> each exposure read, decoded to linear light
 // (linear_image.h), optionally scaled by its EXIF exposure time, and added to the blender
 // (blend.h) -> the blend, negative values (undershoot of the pyramid at extreme seams)
-// clamped to 0. Every user error is detected before any exposure's pixels are blended and
+// clamped to 0, and the pixels outside the transition band set to their exposure's value.
+//
+// Bounded transition (index masks): multi-band blending spreads a seam over a width that
+// grows with the coarsest band (1/16 of the image by default), so between very different
+// exposures the dark side of a hard mask edge is lit up far from it (a halo). With an
+// index mask, a pixel farther than `transition` px from every pixel of another exposure
+// (unblended_exposures) is its exposure's value exactly, and the pyramid's levels are
+// capped so that its reach (pyramid_reach) plus the feather's (3 sigma) fits within the
+// transition: the blend happens in that band only, continuously. Every user error is detected before any exposure's pixels are blended and
 // throws chiaro::Error naming the file or option. Byte-identical for any pool size.
 #pragma once
 
@@ -33,7 +42,12 @@ struct CompositeParams {
   /// Standard deviation (sigma), in output pixels, of a Gaussian blur of the weight maps
   /// before blending (kernel radius 3 sigma); 0 = none. [0, 1000]
   double feather = 0.0;
-  int levels = 0;  ///< pyramid reductions, 0 = auto_pyramid_levels; [0, 30]
+  int levels = 0;  ///< pyramid reductions, 0 = auto_pyramid_levels; [0, 30]; capped by the transition
+  /// Index masks: the half-width in output pixels of the band around the mask's edges in
+  /// which exposures blend; farther from an edge every pixel is its exposure's, exactly.
+  /// 0 = unbounded (the full multi-band blend, halos and all). [0, 10000]; the feather's
+  /// reach, ceil(3 sigma), must fit within it.
+  double transition = 16.0;
   /// Divide each linear exposure by its EXIF ExposureTime relative to the first
   /// (exposure i is multiplied by t_0 / t_i); every file must have one.
   bool normalize_exposure = false;

@@ -66,4 +66,11 @@ std::vector<Image> grey_mask_weights(const std::vector<Image>& masks, const std:
 /// Normalises weight maps in place (see grey_mask_weights for the error).
 void normalise_weights(std::vector<Image>& weights, const std::string& what);
 
+/// The bounded transition of an index mask: per pixel, the exposure k it takes unblended
+/// (its exact value) because every pixel within `transition` output pixels (Euclidean
+/// distance, the pixel itself included) has weight 1 for k (within 1e-4, which a
+/// resampled mask's interior may miss by rounding); -1 in the band of `transition` px
+/// around the mask's edges, where the blend happens. Exact Euclidean distance transform.
+std::vector<int> unblended_exposures(const std::vector<Image>& weights, double transition);
+
 }  // namespace chiaro
