@@ -6,12 +6,15 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <OpenImageIO/imageio.h>
+
 #include <cmath>
 
 #include "chiaro/core/error.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
+#include "chiaro/soften/params.h"
 #include "helpers.h"
 
 using namespace chiaro;
@@ -579,4 +582,122 @@ TEST(RenderScene, BuiltInSceneIsLitAndShadowed) {
   }
   EXPECT_GT(lit, 1000);
   EXPECT_GT(shadowed, 100);
+}
+
+TEST(RenderDefaults, SunAndMaskPlaneAgreeWithSoften) {
+  // The scene's sun and mask plane and [soften]'s describe the same sun and canopy: a mask
+  // softened with the defaults fits a scene with the defaults (and the built-in scene).
+  const Sun sun;
+  const SoftenParams soften;
+  EXPECT_FLOAT_EQ(sun.angular_diameter, 0.53f);  // the real sun
+  EXPECT_FLOAT_EQ(float(soften.sun_diameter), sun.angular_diameter);
+  EXPECT_FLOAT_EQ(float(soften.plane_width), sun.plane_width);
+  EXPECT_FLOAT_EQ(builtin_scene().sun.plane_width, sun.plane_width);
+  EXPECT_FLOAT_EQ(builtin_scene().sun.angular_diameter, sun.angular_diameter);
+}
+
+namespace {
+
+struct ExrFile {
+  std::vector<std::string> names;
+  std::vector<OIIO::TypeDesc> types;
+};
+
+// What OpenImageIO (and so oiiotool) sees in a file: channel names and types, in order.
+ExrFile exr_header(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  EXPECT_TRUE(in) << path;
+  ExrFile f;
+  if (!in) return f;
+  const OIIO::ImageSpec& spec = in->spec();
+  for (int c = 0; c < spec.nchannels; ++c) {
+    f.names.push_back(spec.channelnames[std::size_t(c)]);
+    f.types.push_back(spec.channelformat(c));
+  }
+  return f;
+}
+
+}  // namespace
+
+TEST(RenderAov, ExrHasTheBeautyAsItsMainRgbaLayer) {
+  // Viewers, Nuke and `oiiotool r.exr -o r.png` show the first four channels / the main
+  // R, G, B, A layer: it must be the beauty (A = primary-hit coverage), not Z and N.
+  test::TempDir dir;
+  ASSERT_EQ(test::run_chiaro({"render", "--size", "40x24", "--spp", "2", "-q", "-o", dir.file("r.exr")}).exit_code, 0);
+  const ExrFile h = exr_header(dir.file("r.exr"));
+  ASSERT_GE(h.names.size(), 4u);
+  EXPECT_EQ(std::vector<std::string>(h.names.begin(), h.names.begin() + 4), (std::vector<std::string>{"R", "G", "B", "A"}));
+  const Image back = read_image(dir.file("r.exr"));
+  ASSERT_EQ(back.channels, 4 + int(kAovChannels));
+  for (const std::string& n : aov_channel_names()) EXPECT_GE(channel_index(back, n), 0) << n;
+  const int br = channel_index(back, "beauty.R"), ba = channel_index(back, "beauty.A");
+  bool some_hit = false;
+  for (int y = 0; y < back.height; ++y) {
+    for (int x = 0; x < back.width; ++x) {
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(back.at(x, y, c), back.at(x, y, br + c));
+      ASSERT_EQ(back.at(x, y, 3), back.at(x, y, ba));
+      ASSERT_GE(back.at(x, y, 3), 0.0f);
+      ASSERT_LE(back.at(x, y, 3), 1.0f);
+      some_hit = some_hit || back.at(x, y, 3) == 1.0f;
+    }
+  }
+  EXPECT_TRUE(some_hit);
+  // All 32-bit float without --half.
+  for (std::size_t c = 0; c < h.types.size(); ++c) EXPECT_EQ(h.types[c], OIIO::TypeDesc::FLOAT) << h.names[c];
+}
+
+TEST(RenderAov, ExrChannelsInTheDocumentedOrderAndTheSameBytesTwice) {
+  test::TempDir dir;
+  const Image img = render_camera(builtin_scene(), 24, 16, 1);
+  write_aov_exr(dir.file("a.exr"), img);
+  write_aov_exr(dir.file("b.exr"), img);
+  EXPECT_EQ(test::read_file(dir.file("a.exr")), test::read_file(dir.file("b.exr")));
+  EXPECT_EQ(exr_channel_names().size(), 4 + std::size_t(kAovChannels));
+  const ExrFile h = exr_header(dir.file("a.exr"));
+  // OpenEXR keeps channels sorted by name; OpenImageIO reads the main layer's R, G, B, A
+  // first, then the layers: what docs/scene.md lists.
+  const std::vector<std::string> expected{"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G",
+                                          "albedo.B", "ambient.R", "ambient.G", "ambient.B", "beauty.R", "beauty.G",
+                                          "beauty.B", "beauty.A", "mask.R", "mask.G", "mask.B", "s.Y", "s.A", "sun.R",
+                                          "sun.G", "sun.B", "sun_unmasked.R", "sun_unmasked.G", "sun_unmasked.B"};
+  EXPECT_EQ(h.names, expected);
+}
+
+TEST(RenderAov, HalfExrKeepsDepthAndNormalsFloat) {
+  test::TempDir dir;
+  const Image img = render_camera(builtin_scene(), 24, 16, 2);
+  write_aov_exr(dir.file("h.exr"), img, true);
+  const ExrFile h = exr_header(dir.file("h.exr"));
+  ASSERT_EQ(h.names.size(), 4 + std::size_t(kAovChannels));
+  for (std::size_t c = 0; c < h.names.size(); ++c) {
+    const bool geometry = h.names[c] == "Z" || h.names[c].rfind("N.", 0) == 0;
+    EXPECT_EQ(h.types[c], geometry ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF) << h.names[c];
+  }
+  // Values: float channels exact, half ones to half precision.
+  const Image back = read_image(dir.file("h.exr"));
+  const std::vector<std::string> names = aov_channel_names();
+  for (int c = 0; c < kAovChannels; ++c) {
+    const int k = channel_index(back, names[std::size_t(c)]);
+    ASSERT_GE(k, 0);
+    for (int y = 0; y < 16; y += 5) {
+      for (int x = 0; x < 24; x += 5) {
+        const float a = img.at(x, y, c), b = back.at(x, y, k);
+        if (std::isinf(a)) EXPECT_TRUE(std::isinf(b));
+        else if (c == kDepth || (c >= kNormal && c < kNormal + 3)) EXPECT_EQ(a, b) << names[std::size_t(c)];
+        else EXPECT_NEAR(a, b, 1e-3f * std::max(1.0f, std::abs(a))) << names[std::size_t(c)];
+      }
+    }
+  }
+  // The CLI flag; the same bytes twice.
+  for (const char* f : {"c.exr", "d.exr"}) {
+    ASSERT_EQ(test::run_chiaro({"render", "--size", "24x16", "--spp", "1", "--half", "-q", "-o", dir.file(f)}).exit_code, 0);
+  }
+  EXPECT_EQ(test::read_file(dir.file("c.exr")), test::read_file(dir.file("d.exr")));
+  EXPECT_EQ(exr_header(dir.file("c.exr")).types[0], OIIO::TypeDesc::HALF);
+  ASSERT_EQ(test::run_chiaro({"shade", "--size", "24x16", "--spp", "1", "--half", "-q", "-o", dir.file("s.exr")}).exit_code, 0);
+  const ExrFile s = exr_header(dir.file("s.exr"));
+  ASSERT_GE(s.names.size(), 4u);
+  EXPECT_EQ(s.names[0], "R");
+  EXPECT_EQ(s.types[0], OIIO::TypeDesc::HALF);
+  EXPECT_EQ(s.types[std::size_t(std::find(s.names.begin(), s.names.end(), "Z") - s.names.begin())], OIIO::TypeDesc::FLOAT);
 }

@@ -26,10 +26,11 @@ using namespace chiaro::render;
 
 Scene scene_from(const std::string& path) { return path.empty() ? builtin_scene() : load_scene(path); }
 
-/// EXR: every AOV as a layer; other formats: the sRGB-encoded beauty.
-void write_render(const std::string& path, const Image& aovs) {
+/// EXR: the beauty as the main R, G, B, A and every AOV as a layer (colour layers as half
+/// floats with `half`); other formats: the sRGB-encoded beauty.
+void write_render(const std::string& path, const Image& aovs, bool half = false) {
   if (lower_extension(path) == ".exr") {
-    write_image(path, aovs, PixelDepth::Float);
+    write_aov_exr(path, aovs, half);
   } else {
     write_image(path, beauty_srgb(aovs));
   }
@@ -43,7 +44,7 @@ struct RenderOptionsCli {
   std::string scene, camera, mask, frames, output, size, id_mask, sun_direction;
   int spp = 0, threads = 0;
   std::uint64_t seed = 0;
-  bool seed_given = false, spp_given = false, overwrite = false, quiet = false, no_mask = false;
+  bool seed_given = false, spp_given = false, overwrite = false, quiet = false, no_mask = false, half = false;
 };
 
 int render_command(const RenderOptionsCli& o) {
@@ -144,7 +145,7 @@ int render_command(const RenderOptionsCli& o) {
         progress.update(long(i) * h + rows, single ? std::string() : "frame " + std::to_string(f));
       };
       const Image aovs = renderer.render(view, ro, mask.get());
-      write_render(path, aovs);
+      write_render(path, aovs, o.half);
       ++written;
       ++done;
     }
@@ -246,8 +247,8 @@ std::function<int()> register_render(CLI::App& app) {
   auto o = std::make_shared<RenderOptionsCli>();
   CLI::App* cmd = app.add_subcommand("render", "Render the scene from a camera, the sun filtered by the light mask");
   cmd->footer(
-      "Without SCENE, the built-in demo scene (docs/scene.md). EXR output holds the AOV layers beauty, sun,\n"
-      "sun_unmasked, ambient, mask, albedo, N and Z; PNG/TIFF hold the sRGB beauty. With --frames, frame f\n"
+      "Without SCENE, the built-in demo scene (docs/scene.md). EXR output holds the beauty as the main R, G, B,\n"
+      "A and the AOV layers beauty, sun, sun_unmasked, ambient, mask, albedo, N, Z and s; PNG/TIFF hold the sRGB beauty. With --frames, frame f\n"
       "is lit by mask frame f of a '####' mask sequence; existing frames are skipped unless --overwrite.\n"
       "Exit codes: 0 ok, 2 bad arguments or scene, 3 I/O error, 130 interrupted.");
   cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
@@ -267,6 +268,7 @@ std::function<int()> register_render(CLI::App& app) {
   cmd->add_option("-o,--output", o->output, "Output image (.exr with AOVs, .png, .tif) or a '####' template")
       ->type_name("OUT");
   cmd->add_flag("--overwrite", o->overwrite, "Write frames that exist already");
+  cmd->add_flag("--half", o->half, "EXR: colour layers as 16-bit half floats (Z and N stay 32-bit float)");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
   return [cmd, o]() -> int {
     if (!cmd->parsed()) return -1;

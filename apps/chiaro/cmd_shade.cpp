@@ -44,7 +44,7 @@ std::unique_ptr<LightMask> scene_mask(const Scene& scene, const std::string& mas
 struct ShadeOptions {
   std::string scene, camera, view = "edited", hsv, brightness, object, mask, output, size;
   int spp = 0, threads = 0;
-  bool spp_given = false, quiet = false;
+  bool spp_given = false, quiet = false, half = false;
 };
 
 int shade_command(const ShadeOptions& o) {
@@ -85,7 +85,7 @@ int shade_command(const ShadeOptions& o) {
   std::string detail = o.view + " view";
   if (!o.hsv.empty()) detail += ", HSV step on " + std::to_string(hsv_adjust_render(aovs, threshold, percent)) + " pixels";
   if (lower_extension(o.output) == ".exr") {
-    write_image(o.output, aovs, PixelDepth::Float);
+    write_aov_exr(o.output, aovs, o.half);
   } else {
     write_image(o.output, beauty_srgb(aovs));
   }
@@ -150,6 +150,7 @@ std::function<int()> register_shade(CLI::App& app) {
   cmd->add_option("--spp", o->spp, "Samples per pixel")->type_name("N")->default_str("render.spp");
   cmd->add_option("--threads", o->threads, "Threads; 0 = all cores")->default_val(0);
   cmd->add_option("-o,--output", o->output, "Output image (.png, .tif, .exr)")->type_name("IMAGE");
+  cmd->add_flag("--half", o->half, "EXR: colour layers as 16-bit half floats (Z and N stay 32-bit float)");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
   return [cmd, o]() -> int {
     if (!cmd->parsed()) return -1;

@@ -11,6 +11,7 @@
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/exr.h"
 #include "chiaro/core/quiet.h"
 
 namespace chiaro {
@@ -52,6 +53,48 @@ Image read_image(const std::string& path) {
   return img;
 }
 
+namespace {
+
+// write_image and write_exr: `type` for every channel, or `channel_types` (one per
+// channel) for OpenEXR.
+void write_typed(const std::string& path, const Image& image, OIIO::TypeDesc type,
+                 const std::vector<OIIO::TypeDesc>& channel_types) {
+  const std::string ext = lower_extension(path);
+  write_atomically(path, [&](const std::string& tmp) {
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw Error("cannot write image '" + path + "': " + OIIO::geterror(), ErrorKind::Io);
+    OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+    if (!channel_types.empty()) spec.channelformats = channel_types;
+    if (!image.channel_names.empty()) {
+      if (int(image.channel_names.size()) != image.channels) {
+        throw Error("cannot write image '" + path + "': " + std::to_string(image.channel_names.size()) +
+                    " channel names for " + std::to_string(image.channels) + " channels");
+      }
+      spec.channelnames.assign(image.channel_names.begin(), image.channel_names.end());
+      spec.alpha_channel = -1;
+      spec.z_channel = -1;
+      for (int c = 0; c < image.channels; ++c) {
+        if (image.channel_names[c] == "A") spec.alpha_channel = c;
+        if (image.channel_names[c] == "Z") spec.z_channel = c;
+      }
+    }
+    if (ext == ".exr" || type == OIIO::TypeDesc::FLOAT) spec.attribute("compression", "zip");
+    // No time stamp (OpenEXR's capDate): the same content is the same bytes.
+    if (ext == ".exr") spec.attribute("DateTime", "");
+    // zlib level 1: several times faster than the default 6 for ~10% larger masks
+    // (an animation writes a frame every few tens of milliseconds).
+    if (ext == ".png") spec.attribute("png:compressionLevel", 1);
+    if (!out->open(tmp, spec)) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
+    // Integer formats: OpenImageIO clamps float -> int conversion to [0,1].
+    if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data())) {
+      throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
+    }
+    if (!out->close()) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
+  });
+}
+
+}  // namespace
+
 void write_image(const std::string& path, const Image& image, PixelDepth depth) {
   if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
   const std::string ext = lower_extension(path);
@@ -68,36 +111,24 @@ void write_image(const std::string& path, const Image& image, PixelDepth depth) 
     throw Error("cannot write image '" + path + "': unsupported extension '" + ext +
                 "' (use .png, .exr, .tif or .jpg)");
   }
-  write_atomically(path, [&](const std::string& tmp) {
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw Error("cannot write image '" + path + "': " + OIIO::geterror(), ErrorKind::Io);
-    OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
-    if (!image.channel_names.empty()) {
-      if (int(image.channel_names.size()) != image.channels) {
-        throw Error("cannot write image '" + path + "': " + std::to_string(image.channel_names.size()) +
-                    " channel names for " + std::to_string(image.channels) + " channels");
-      }
-      spec.channelnames.assign(image.channel_names.begin(), image.channel_names.end());
-      spec.alpha_channel = -1;
-      spec.z_channel = -1;
-      for (int c = 0; c < image.channels; ++c) {
-        if (image.channel_names[c] == "A") spec.alpha_channel = c;
-        if (image.channel_names[c] == "Z") spec.z_channel = c;
-      }
-    }
-    if (type == OIIO::TypeDesc::FLOAT) spec.attribute("compression", "zip");
-    // No time stamp (OpenEXR's capDate): the same content is the same bytes.
-    if (ext == ".exr") spec.attribute("DateTime", "");
-    // zlib level 1: several times faster than the default 6 for ~10% larger masks
-    // (an animation writes a frame every few tens of milliseconds).
-    if (ext == ".png") spec.attribute("png:compressionLevel", 1);
-    if (!out->open(tmp, spec)) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
-    // Integer formats: OpenImageIO clamps float -> int conversion to [0,1].
-    if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-      throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
-    }
-    if (!out->close()) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
-  });
+  write_typed(path, image, type, {});
+}
+
+void write_exr(const std::string& path, const Image& image, const std::vector<bool>& half) {
+  if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
+  if (lower_extension(path) != ".exr") throw Error("cannot write image '" + path + "': expected a .exr file");
+  if (int(half.size()) != image.channels) {
+    throw Error("cannot write image '" + path + "': " + std::to_string(half.size()) + " channel types for " +
+                std::to_string(image.channels) + " channels");
+  }
+  std::vector<OIIO::TypeDesc> types;
+  bool any_float = false;
+  for (bool h : half) {
+    types.push_back(h ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+    any_float = any_float || !h;
+  }
+  // spec.format: the widest channel type, as OpenImageIO expects with channelformats.
+  write_typed(path, image, any_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF, types);
 }
 
 Image resize_image(const Image& image, int width, int height) {

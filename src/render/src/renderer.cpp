@@ -11,6 +11,7 @@
 
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/exr.h"
 #include "chiaro/core/interrupt.h"
 #include "chiaro/core/thread_pool.h"
 #include "chiaro/material/brightness.h"
@@ -535,6 +536,36 @@ Image beauty_srgb(const Image& aovs) {
     for (int k = 0; k < 3; ++k) out.pixels[p * 3 + k] = linear_to_srgb(aovs.pixels[p * kAovChannels + kBeauty + k]);
   }
   return out;
+}
+
+std::vector<std::string> exr_channel_names() {
+  std::vector<std::string> names{"R", "G", "B", "A"};
+  for (std::string& n : aov_channel_names()) names.push_back(std::move(n));
+  return names;
+}
+
+Image exr_image(const Image& aovs) {
+  CHIARO_CHECK_OP(aovs.channels, ==, int(kAovChannels));
+  constexpr int kOut = 4 + kAovChannels;
+  Image out(aovs.width, aovs.height, kOut);
+  out.channel_names = exr_channel_names();
+  for (std::size_t p = 0; p < std::size_t(aovs.width) * aovs.height; ++p) {
+    const float* in = &aovs.pixels[p * kAovChannels];
+    float* o = &out.pixels[p * kOut];
+    for (int k = 0; k < 4; ++k) o[k] = in[kBeauty + k];  // beauty.R/G/B/A are channels 0-3
+    std::copy(in, in + kAovChannels, o + 4);
+  }
+  return out;
+}
+
+void write_aov_exr(const std::string& path, const Image& aovs, bool half) {
+  const Image exr = exr_image(aovs);
+  std::vector<bool> types(exr.channel_names.size(), half);
+  for (std::size_t c = 0; c < types.size(); ++c) {
+    const std::string& n = exr.channel_names[c];
+    if (n == "Z" || n.rfind("N.", 0) == 0) types[c] = false;
+  }
+  write_exr(path, exr, types);
 }
 
 }  // namespace chiaro::render

@@ -132,4 +132,15 @@ std::string id_colour(std::size_t object);
 /// The beauty of an AOV image as sRGB-encoded RGB (for PNG/JPEG output).
 Image beauty_srgb(const Image& aovs);
 
+/// The channels of a render's OpenEXR file: the beauty again as the main (unnamed) layer
+/// R, G, B, A (what Nuke, viewers and `oiiotool in.exr -o out.png` show by default; A is
+/// the primary-hit coverage, as beauty.A), then every AOV in aov_channel_names() order.
+std::vector<std::string> exr_channel_names();
+/// The AOV image laid out as exr_channel_names().
+Image exr_image(const Image& aovs);
+/// Writes an AOV image as OpenEXR (exr_image). `half`: the colour channels (R, G, B, A and
+/// the colour layers, s.Y and s.A) as 16-bit half floats, Z and N.X/Y/Z still 32-bit float
+/// (depth and normals need the precision); otherwise all 32-bit float. Atomic.
+void write_aov_exr(const std::string& path, const Image& aovs, bool half = false);
+
 }  // namespace chiaro::render
