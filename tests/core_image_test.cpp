@@ -8,6 +8,7 @@
 #include "chiaro/core/guide.h"
 #include "chiaro/core/image.h"
 #include "helpers.h"
+#include "hostile_inputs.h"
 
 using namespace chiaro;
 
@@ -130,4 +131,114 @@ TEST(Guide, BuiltinSketchIsABrightEllipseInShadow) {
   // Resolution independent: the same sketch at another size.
   const Image big = builtin_guide(400, 400);
   EXPECT_NEAR(big.at(201, 225), g.at(100, 112), 1e-6);
+}
+
+// --- Hardening (issue 11): declared sizes, truncated data, formats ---------------------------
+
+namespace {
+
+std::string read_error(const std::string& path) {
+  try {
+    read_image(path);
+  } catch (const Error& e) {
+    return e.kind() == ErrorKind::Input ? e.what() : std::string("not an input error: ") + e.what();
+  } catch (const std::exception& e) {
+    return std::string("not a chiaro::Error: ") + e.what();
+  }
+  return "";
+}
+
+std::string header_error(const std::string& path) {
+  try {
+    read_image_header(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(ImageHardening, HugeDeclaredSizesAreRefusedBeforeAllocating) {
+  // Old code: std::bad_alloc (the CLI's "out of memory", exit 1, naming no file).
+  test::TempDir dir;
+  test::write_png_declaring(dir.file("huge.png"), 60000, 60000);
+  std::string e = read_error(dir.file("huge.png"));
+  EXPECT_TRUE(contains(e, "huge.png") && contains(e, "60000x60000")) << e;
+  EXPECT_TRUE(contains(header_error(dir.file("huge.png")), "60000x60000"));
+  test::write_jpeg_declaring(dir.file("huge.jpg"), 65000, 65000);
+  e = read_error(dir.file("huge.jpg"));
+  EXPECT_TRUE(contains(e, "huge.jpg") && contains(e, "65000x65000")) << e;
+  // One side large is fine while the pixel count is within 2^28 (the header is what counts:
+  // the data of this file is then too short, a different error).
+  test::write_png_declaring(dir.file("wide.png"), 1u << 20, 1);
+  e = read_error(dir.file("wide.png"));
+  EXPECT_TRUE(contains(e, "wide.png") && !contains(e, "declares")) << e;
+  test::write_png_declaring(dir.file("over.png"), 1u << 15, (1u << 13) + 1);  // 2^28 + 2^15 pixels
+  EXPECT_TRUE(contains(read_error(dir.file("over.png")), "more than the 268435456"));
+  // Channels: at most 64.
+  write_image(dir.file("many.exr"), Image(2, 2, 65));
+  e = read_error(dir.file("many.exr"));
+  EXPECT_TRUE(contains(e, "many.exr") && contains(e, "65 channels")) << e;
+  write_image(dir.file("ok.exr"), Image(2, 2, 25));
+  EXPECT_EQ(read_image(dir.file("ok.exr")).channels, 25);
+}
+
+TEST(ImageHardening, TruncatedImagesAreErrors) {
+  // Old code: a truncated JPEG read "successfully" (libjpeg only warned and filled in grey).
+  test::TempDir dir;
+  const Image im = test::noise_image(128, 128, 3);
+  write_image(dir.file("whole.jpg"), im);
+  write_image(dir.file("whole.png"), im);
+  EXPECT_EQ(read_image(dir.file("whole.jpg")).width, 128);
+  for (double fraction : {0.3, 0.6, 0.95}) {
+    SCOPED_TRACE(fraction);
+    test::write_truncated(dir.file("whole.jpg"), dir.file("cut.jpg"), fraction);
+    std::string e = read_error(dir.file("cut.jpg"));
+    EXPECT_TRUE(contains(e, "cut.jpg")) << e;
+    test::write_truncated(dir.file("whole.png"), dir.file("cut.png"), fraction);
+    e = read_error(dir.file("cut.png"));
+    EXPECT_TRUE(contains(e, "cut.png")) << e;
+  }
+}
+
+TEST(ImageHardening, OnlyDocumentedFormatsByTheirContent) {
+  test::TempDir dir;
+  // A 1x1 24-bit BMP, which OpenImageIO reads: old code accepted it.
+  std::string bmp = "BM";
+  auto le32 = [&](std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) bmp.push_back(char((v >> (8 * k)) & 0xff));
+  };
+  le32(58), le32(0), le32(54), le32(40), le32(1), le32(1);
+  bmp += std::string("\x01\0\x18\0", 4);
+  le32(0), le32(4), le32(2835), le32(2835), le32(0), le32(0);
+  bmp += std::string("\xff\x80\x00\x00", 4);
+  test::write_file(dir.file("pic.bmp"), bmp);
+  std::string e = read_error(dir.file("pic.bmp"));
+  EXPECT_TRUE(contains(e, "pic.bmp") && contains(e, "unsupported format BMP") && contains(e, "PNG, JPEG, TIFF")) << e;
+  test::write_file(dir.file("anim.gif"), "GIF89a\x01\0\x01\0\0\0\0;");
+  EXPECT_TRUE(contains(read_error(dir.file("anim.gif")), "unsupported format GIF"));
+  test::write_file(dir.file("text.png"), "hello, this is no image");
+  e = read_error(dir.file("text.png"));
+  EXPECT_TRUE(contains(e, "text.png") && contains(e, "not a PNG, JPEG, TIFF or OpenEXR file")) << e;
+  // The content decides, not the extension: a PNG named .jpg reads as PNG.
+  write_image(dir.file("real.png"), gradient(5, 3, 3));
+  std::filesystem::copy_file(dir.file("real.png"), dir.file("named.jpg"));
+  EXPECT_EQ(read_image_header(dir.file("named.jpg")).format, "png");
+  EXPECT_LE(max_abs_diff(read_image(dir.file("named.jpg")), gradient(5, 3, 3)), 0.5 / 255 + 1e-6);
+  // The four formats, with what their headers say.
+  write_image(dir.file("f.exr"), gradient(6, 4, 1));
+  write_image(dir.file("i.tif"), gradient(6, 4, 3), PixelDepth::UInt16);
+  write_image(dir.file("j.jpg"), gradient(6, 4, 3));
+  const ImageHeader exr = read_image_header(dir.file("f.exr"));
+  EXPECT_EQ(exr.format, "openexr");
+  EXPECT_TRUE(exr.is_float);
+  EXPECT_EQ(exr.width, 6);
+  EXPECT_EQ(exr.height, 4);
+  EXPECT_EQ(exr.channels, 1);
+  EXPECT_EQ(read_image_header(dir.file("i.tif")).format, "tiff");
+  EXPECT_FALSE(read_image_header(dir.file("i.tif")).is_float);
+  EXPECT_EQ(read_image_header(dir.file("j.jpg")).format, "jpeg");
 }

@@ -14,28 +14,14 @@
 namespace chiaro {
 
 ImageFileInfo read_image_info(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error("cannot read image '" + path + "': no such file");
-  if (std::filesystem::is_directory(path, ec)) throw Error("cannot read image '" + path + "': is a directory");
-  if (std::filesystem::file_size(path, ec) == 0) throw Error("cannot read image '" + path + "': file is empty");
-  SilenceStderr quiet;
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    const std::string why = one_line(OIIO::geterror());
-    throw Error("cannot read image '" + path + "': " + (why.empty() ? "unknown format" : why));
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
-    throw Error("cannot read image '" + path + "': zero-size image");
-  }
+  // The one checked open of core's image reader: the same formats, size limits and messages.
+  const ImageHeader header = read_image_header(path);
   ImageFileInfo info;
-  info.width = spec.width;
-  info.height = spec.height;
-  info.channels = spec.nchannels;
-  info.is_float = spec.format.is_floating_point();
-  const float t = spec.get_float_attribute("ExposureTime", 0.0f);
-  if (t > 0.0f) info.exposure_time = double(t);
-  in->close();
+  info.width = header.width;
+  info.height = header.height;
+  info.channels = header.channels;
+  info.is_float = header.is_float;
+  if (header.exposure_time > 0.0) info.exposure_time = header.exposure_time;
   return info;
 }
 

@@ -6,8 +6,12 @@
 
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <string_view>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
@@ -28,26 +32,133 @@ int channel_index(const Image& image, const std::string& name) {
   return -1;
 }
 
-Image read_image(const std::string& path) {
+using namespace std::string_view_literals;
+
+namespace {
+
+// The formats chiaro reads, told by their first bytes (not the extension), each opened with
+// its own OpenImageIO plugin: a hostile file reaches only these four decoders.
+struct Signature {
+  std::string_view magic;
+  const char* plugin;  ///< OpenImageIO's format name, or nullptr: known but refused
+  const char* name;    ///< for messages
+};
+constexpr Signature kSignatures[] = {
+    {"\x89PNG\r\n\x1a\n"sv, "png", "PNG"},
+    {"\xff\xd8\xff"sv, "jpeg", "JPEG"},
+    {"II*\0"sv, "tiff", "TIFF"},
+    {"MM\0*"sv, "tiff", "TIFF"},
+    {"II+\0"sv, "tiff", "TIFF"},  // BigTIFF
+    {"MM\0+"sv, "tiff", "TIFF"},
+    {"v/1\x01"sv, "openexr", "OpenEXR"},
+    // Recognised only to be refused by name.
+    {"GIF8"sv, nullptr, "GIF"},
+    {"BM"sv, nullptr, "BMP"},
+    {"#?RADIANCE"sv, nullptr, "Radiance HDR"},
+    {"#?RGBE"sv, nullptr, "Radiance HDR"},
+    {"8BPS"sv, nullptr, "Photoshop PSD"},
+    {"DDS "sv, nullptr, "DDS"},
+    {"\0\0\0\x0cjP  "sv, nullptr, "JPEG 2000"},
+    {"\xff\x4f\xff\x51"sv, nullptr, "JPEG 2000"},
+    {"SDPX"sv, nullptr, "DPX"},
+    {"XPDS"sv, nullptr, "DPX"},
+    {"\x80\x2a\x5f\xd7"sv, nullptr, "Cineon"},
+    {"\x01\xda"sv, nullptr, "SGI"},
+    {"\x59\xa6\x6a\x95"sv, nullptr, "Sun raster"},
+    {"gimp xcf"sv, nullptr, "GIMP XCF"},
+    {"%PDF"sv, nullptr, "PDF"},
+    {"<?xml"sv, nullptr, "XML (SVG?)"},
+    {"<svg"sv, nullptr, "SVG"},
+};
+
+constexpr const char* kSupported = "chiaro reads PNG, JPEG, TIFF and OpenEXR";
+
+std::string input_error(const std::string& path, const std::string& why) {
+  return "cannot read image '" + path + "': " + why;
+}
+
+// The OpenImageIO plugin for the file's format, from its first bytes; refuses the others.
+const char* sniff_format(const std::string& path) {
+  char head[16] = {};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw Error(input_error(path, "cannot open the file"), ErrorKind::Io);
+  const std::size_t n = std::fread(head, 1, sizeof head, f);
+  std::fclose(f);
+  const std::string_view bytes(head, n);
+  for (const Signature& s : kSignatures) {
+    if (bytes.substr(0, s.magic.size()) != s.magic) continue;
+    if (s.plugin) return s.plugin;
+    throw Error(input_error(path, std::string("unsupported format ") + s.name + " (" + kSupported + ")"));
+  }
+  if (bytes.size() >= 12 && bytes.substr(0, 4) == "RIFF" && bytes.substr(8, 4) == "WEBP") {
+    throw Error(input_error(path, std::string("unsupported format WebP (") + kSupported + ")"));
+  }
+  throw Error(input_error(path, std::string("not a PNG, JPEG, TIFF or OpenEXR file (") + kSupported +
+                                    "; the format is told by the file's content, not its extension)"));
+}
+
+// Opens `path` with the plugin of its format and checks the declared size before anything
+// is allocated for the pixels: a header may claim any size (a 60000x60000 PNG is 69 bytes).
+std::unique_ptr<OIIO::ImageInput> open_checked(const std::string& path, ImageHeader& header) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error("cannot read image '" + path + "': no such file");
-  if (std::filesystem::is_directory(path, ec)) throw Error("cannot read image '" + path + "': is a directory");
-  if (std::filesystem::file_size(path, ec) == 0) throw Error("cannot read image '" + path + "': file is empty");
+  if (!std::filesystem::exists(path, ec)) throw Error(input_error(path, "no such file"));
+  if (std::filesystem::is_directory(path, ec)) throw Error(input_error(path, "is a directory"));
+  if (std::filesystem::file_size(path, ec) == 0) throw Error(input_error(path, "file is empty"));
+  const char* plugin = sniff_format(path);
+  auto in = OIIO::ImageInput::create(plugin);
+  if (!in) throw Error(input_error(path, std::string("no ") + plugin + " reader: " + one_line(OIIO::geterror())));
+  OIIO::ImageSpec spec;
+  if (!in->open(path, spec)) {
+    const std::string why = one_line(in->geterror());
+    throw Error(input_error(path, why.empty() ? std::string("not a valid ") + plugin + " file" : why));
+  }
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw Error(input_error(path, "zero-size image"));
+  const auto pixels = std::int64_t(spec.width) * spec.height;
+  if (pixels > kMaxImagePixels || spec.depth > 1) {
+    throw Error(input_error(path, "declares " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                                      (spec.depth > 1 ? "x" + std::to_string(spec.depth) : std::string()) +
+                                      " pixels, more than the " + std::to_string(kMaxImagePixels) +
+                                      " (2^28) chiaro reads"));
+  }
+  if (spec.nchannels > kMaxImageChannels) {
+    throw Error(input_error(path, "declares " + std::to_string(spec.nchannels) + " channels, more than the " +
+                                      std::to_string(kMaxImageChannels) + " chiaro reads"));
+  }
+  if (spec.deep) throw Error(input_error(path, "deep images are not supported"));
+  header.format = plugin;
+  header.width = spec.width;
+  header.height = spec.height;
+  header.channels = spec.nchannels;
+  header.is_float = spec.format.is_floating_point();
+  header.channel_names.assign(spec.channelnames.begin(), spec.channelnames.end());
+  const float t = spec.get_float_attribute("ExposureTime", 0.0f);
+  header.exposure_time = std::isfinite(t) && t > 0.0f ? double(t) : 0.0;
+  return in;
+}
+
+}  // namespace
+
+ImageHeader read_image_header(const std::string& path) {
   SilenceStderr quiet;
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    std::string why = one_line(OIIO::geterror());
-    throw Error("cannot read image '" + path + "': " + (why.empty() ? "unknown format" : why));
+  ImageHeader header;
+  auto in = open_checked(path, header);
+  in->close();
+  return header;
+}
+
+Image read_image(const std::string& path) {
+  SilenceStderr quiet;
+  ImageHeader header;
+  auto in = open_checked(path, header);
+  Image img(header.width, header.height, header.channels);
+  const bool ok = in->read_image(0, 0, 0, header.channels, OIIO::TypeDesc::FLOAT, img.pixels.data());
+  // A decoder's warning is an error too: libjpeg reports a truncated or corrupt stream as a
+  // warning and fills the missing rows with grey, which read_image calls a success.
+  if (!ok || in->has_error()) {
+    const std::string why = one_line(in->geterror());
+    throw Error(input_error(path, why.empty() ? "cannot decode the pixels" : why));
   }
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
-    throw Error("cannot read image '" + path + "': zero-size image");
-  }
-  Image img(spec.width, spec.height, spec.nchannels);
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-    throw Error("cannot read image '" + path + "': " + one_line(in->geterror()));
-  }
-  img.channel_names.assign(spec.channelnames.begin(), spec.channelnames.end());
+  img.channel_names = std::move(header.channel_names);
   in->close();
   return img;
 }

@@ -18,8 +18,9 @@ struct ImageFileInfo {
   std::optional<double> exposure_time;
 };
 
-/// Opens the file's header with OpenImageIO. Throws chiaro::Error (Input) naming `path`
-/// if the file is missing, empty, not an image or has no pixels.
+/// The file's header, through read_image_header (core/image.h). Throws chiaro::Error
+/// (Input) naming `path` as read_image_header does (missing, empty, not PNG/JPEG/TIFF/
+/// OpenEXR, no pixels, or larger than chiaro reads).
 ImageFileInfo read_image_info(const std::string& path);
 
 /// write_image (atomic, format from the extension, 8-bit unless OpenEXR) that also records

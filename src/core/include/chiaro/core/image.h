@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,9 +39,35 @@ std::string lower_extension(const std::string& path);
 /// The index of the channel named `name`, or -1.
 int channel_index(const Image& image, const std::string& name);
 
-/// Reads any image OpenImageIO can read (PNG, JPEG, TIFF, OpenEXR, ...), with its channel
-/// names. Throws
-/// chiaro::Error naming the path if the file is missing, unreadable, corrupt or empty.
+/// The largest image chiaro reads: 2^28 pixels (16384 x 16384; 1 GiB per float channel),
+/// and at most 64 channels. Checked from the header, before the pixels are allocated.
+inline constexpr std::int64_t kMaxImagePixels = std::int64_t(1) << 28;
+inline constexpr int kMaxImageChannels = 64;
+
+/// What an image file's header declares (read without decoding the pixels).
+struct ImageHeader {
+  std::string format;  ///< OpenImageIO's format name: "png", "jpeg", "tiff" or "openexr"
+  int width = 0, height = 0, channels = 0;
+  /// True for floating-point pixel data (OpenEXR, float TIFF): linear light.
+  bool is_float = false;
+  std::vector<std::string> channel_names;
+  /// OpenImageIO's "ExposureTime" attribute (EXIF, or OpenEXR's expTime) in seconds; 0 if
+  /// absent or not positive.
+  double exposure_time = 0.0;
+};
+
+/// Reads the header of a PNG, JPEG, TIFF or OpenEXR file. The format is told by the file's
+/// first bytes, not its extension, and the file is opened with that format's reader only;
+/// other formats are refused by name. Throws chiaro::Error (Input) naming the path if the
+/// file is missing, empty, of another format, unreadable, or declares more than
+/// kMaxImagePixels pixels or kMaxImageChannels channels (or a deep or volume image).
+/// See docs/formats.md.
+ImageHeader read_image_header(const std::string& path);
+
+/// Reads an image (PNG, JPEG, TIFF or OpenEXR, checked as read_image_header does), with
+/// its channel names. Throws chiaro::Error (Input) naming the path also if the pixel data
+/// is truncated or corrupt, including what a decoder only warns about (libjpeg fills a
+/// truncated JPEG with grey).
 Image read_image(const std::string& path);
 
 /// Output encoding for write_image.
