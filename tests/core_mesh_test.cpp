@@ -1,4 +1,11 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <thread>
 
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
@@ -8,6 +15,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/mesh.h"
 #include "helpers.h"
+#include "hostile_inputs.h"
 
 using namespace chiaro;
 
@@ -50,10 +58,11 @@ TEST(Mesh, ObjMeshesMergedAndTriangulated) {
 
 TEST(Mesh, FbxLoads) {
   test::TempDir dir;
-  // ASCII FBX: Assimp 5.2's binary FBX export does not read back.
+  // ASCII FBX: Assimp 5.2's binary FBX export does not read back. Its exporter declares
+  // centimetres (UnitScaleFactor 1), so the file's 3 square units are 3 cm^2 in metres.
   const TriangleMesh m = load_mesh(export_two_objects(dir, "fbxa", "two.fbx"));
   EXPECT_EQ(m.triangles.size(), 3u);
-  EXPECT_NEAR(m.area(), 3.0, 1e-4);
+  EXPECT_NEAR(m.area(), 3.0e-4, 1e-8);
 }
 
 TEST(Mesh, PlyAndGltfLoad) {
@@ -87,4 +96,175 @@ TEST(Mesh, RealLeavesAndFbxLoad) {
     EXPECT_GT(m.triangles.size(), 10u);
     EXPECT_GT(m.area(), 0.0);
   }
+}
+
+// --- Hardening (issue 11): hangs, aborts, formats, sizes, units -----------------------------
+
+namespace {
+
+// load_mesh in a child process: a hang (killed after `seconds`) or an abort fails the test
+// instead of ending the suite. Returns the Error's message, "loaded", "hang" or "signal N".
+std::string isolated_mesh_error(const std::string& path, int seconds = 10) {
+  int fds[2];
+  if (::pipe(fds) != 0) return "pipe failed";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string message = "loaded";
+    try {
+      load_mesh(path);
+    } catch (const Error& e) {
+      message = e.kind() == ErrorKind::Input ? e.what() : std::string("not an input error: ") + e.what();
+    } catch (...) {
+      message = "unexpected exception";
+    }
+    (void)!::write(fds[1], message.data(), message.size());
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  int status = 0;
+  std::string result;
+  for (;;) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) break;
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      ::close(fds[0]);
+      return "hang";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) result.append(buf, std::size_t(n));
+  ::close(fds[0]);
+  if (WIFSIGNALED(status)) return "signal " + std::to_string(WTERMSIG(status));
+  return result;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(MeshHardening, PlyCutInsideItsHeaderIsRefusedNotAHang) {
+  // Old code: Assimp spun at 100% CPU forever on most of these prefixes.
+  test::TempDir dir;
+  const std::string header = test::kPlyHeader;
+  const std::string path = dir.file("cut.ply");
+  for (std::size_t n = 4; n < header.size(); n += 9) {
+    SCOPED_TRACE(header.substr(0, n));
+    test::write_file(path, header.substr(0, n));
+    const std::string e = isolated_mesh_error(path);
+    ASSERT_TRUE(contains(e, "cut.ply")) << e;
+  }
+  test::write_file(path, header.substr(0, 60));
+  EXPECT_TRUE(contains(isolated_mesh_error(path), "no end_header"));
+}
+
+TEST(MeshHardening, BadPlyListCountsAreRefusedNotAnAbort) {
+  // Old code: a negative count became a face without indices, and Assimp's triangulation
+  // aborted the process (SIGABRT, an assertion).
+  test::TempDir dir;
+  test::write_file(dir.file("neg.ply"), test::ply_triangle("-3 0 1 2\n"));
+  std::string e = isolated_mesh_error(dir.file("neg.ply"));
+  EXPECT_TRUE(contains(e, "neg.ply") && contains(e, "list count -3")) << e;
+  test::write_file(dir.file("zero.ply"), test::ply_triangle("0\n"));
+  e = isolated_mesh_error(dir.file("zero.ply"));
+  EXPECT_TRUE(contains(e, "zero.ply")) << e;
+  for (std::int32_t count : {-1, -2147483647, 2147483647, 70000}) {
+    SCOPED_TRACE(count);
+    test::write_file(dir.file("bin.ply"), test::binary_ply_with_count(count));
+    e = isolated_mesh_error(dir.file("bin.ply"));
+    EXPECT_TRUE(contains(e, "bin.ply") && contains(e, "list count")) << e;
+  }
+  test::write_file(dir.file("ok.ply"), test::binary_ply_with_count(3));
+  EXPECT_EQ(isolated_mesh_error(dir.file("ok.ply")), "loaded");
+  // An index past the vertices is caught before triangulation too.
+  test::write_file(dir.file("far.ply"), test::ply_triangle("3 0 1 7\n"));
+  e = isolated_mesh_error(dir.file("far.ply"));
+  EXPECT_TRUE(contains(e, "far.ply")) << e;
+}
+
+TEST(MeshHardening, PlyDeclaredCountsMustFitTheFile) {
+  test::TempDir dir;
+  std::string big = test::ply_triangle();
+  big.replace(big.find("vertex 3"), 8, "vertex 4000000000");
+  test::write_file(dir.file("big.ply"), big);
+  std::string e = isolated_mesh_error(dir.file("big.ply"));
+  EXPECT_TRUE(contains(e, "big.ply") && contains(e, "more than the file holds")) << e;
+  // Lines without a keyword are skipped, as Assimp does (Blender 2.4 wrote its comment so).
+  std::string blender = test::ply_triangle();
+  blender.insert(blender.find("element"), "Created by Blender3D 247 - www.blender.org, source file: \n");
+  test::write_file(dir.file("blender.ply"), blender);
+  EXPECT_EQ(isolated_mesh_error(dir.file("blender.ply")), "loaded");
+  // Declared records missing at the end: the file is cut.
+  const std::string whole = test::ply_triangle();
+  test::write_file(dir.file("short.ply"), whole.substr(0, whole.size() - 4));
+  e = isolated_mesh_error(dir.file("short.ply"));
+  EXPECT_TRUE(contains(e, "short.ply") && contains(e, "cut")) << e;
+  // An unknown keyword or type in the header.
+  std::string odd = test::ply_triangle();
+  odd.replace(odd.find("property float y"), 16, "property quux y");
+  test::write_file(dir.file("odd.ply"), odd);
+  EXPECT_TRUE(contains(isolated_mesh_error(dir.file("odd.ply")), "unknown property type"));
+}
+
+TEST(MeshHardening, UnsupportedFormatsAreRefusedByName) {
+  // Old code: any format Assimp reads (OFF, X, MD2, ... ~40 parsers) was accepted.
+  test::TempDir dir;
+  test::write_file(dir.file("t.off"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  std::string e = isolated_mesh_error(dir.file("t.off"));
+  EXPECT_TRUE(contains(e, "t.off") && contains(e, "unsupported mesh format '.off'") && contains(e, "OBJ, PLY")) << e;
+  test::write_file(dir.file("noext"), kTwoObjects);
+  EXPECT_TRUE(contains(isolated_mesh_error(dir.file("noext")), "unsupported mesh format"));
+}
+
+TEST(MeshHardening, ContentMustMatchTheExtension) {
+  test::TempDir dir;
+  test::write_file(dir.file("obj.ply"), kTwoObjects);
+  EXPECT_TRUE(contains(isolated_mesh_error(dir.file("obj.ply")), "obj.ply"));
+  test::write_file(dir.file("ply.stl"), test::ply_triangle());
+  std::string e = isolated_mesh_error(dir.file("ply.stl"));
+  EXPECT_TRUE(contains(e, "ply.stl") && contains(e, "not a valid STL file")) << e;
+  test::write_file(dir.file("bin.obj"), std::string("v 0 0 0\n\0\0\x01\x02garbage", 22));
+  e = isolated_mesh_error(dir.file("bin.obj"));
+  EXPECT_TRUE(contains(e, "bin.obj") && contains(e, "not a valid OBJ file")) << e;
+  test::write_file(dir.file("x.glb"), "glTF\x02\0\0\0\xff\xff\0\0 and nothing");
+  EXPECT_TRUE(contains(isolated_mesh_error(dir.file("x.glb")), "not a valid GLB file"));
+  test::write_file(dir.file("x.dae"), "<html></html>");
+  EXPECT_TRUE(contains(isolated_mesh_error(dir.file("x.dae")), "not a valid DAE file"));
+  test::write_file(dir.file("x.3ds"), "MMxxxxxxxxxx");
+  EXPECT_TRUE(contains(isolated_mesh_error(dir.file("x.3ds")), "x.3ds"));
+  // The supported formats still load: STL and DAE made by Assimp's exporter.
+  EXPECT_NEAR(load_mesh(export_two_objects(dir, "stl", "two.stl")).area(), 3.0, 1e-5);
+  EXPECT_NEAR(load_mesh(export_two_objects(dir, "stlb", "twob.stl")).area(), 3.0, 1e-5);
+  EXPECT_NEAR(load_mesh(export_two_objects(dir, "collada", "two.dae")).area(), 3.0, 1e-5);
+  EXPECT_NEAR(load_mesh(export_two_objects(dir, "glb2", "two.glb")).area(), 3.0, 1e-5);
+  EXPECT_NEAR(load_mesh(export_two_objects(dir, "3ds", "two.3ds")).area(), 3.0, 1e-5);
+}
+
+TEST(MeshHardening, FilesOverTheSizeCapAreRefused) {
+  test::TempDir dir;
+  {
+    test::write_file(dir.file("huge.obj"), kTwoObjects);
+    std::filesystem::resize_file(dir.file("huge.obj"), kMaxMeshFileBytes + 1);  // sparse: no disk used
+  }
+  const std::string e = isolated_mesh_error(dir.file("huge.obj"), 30);
+  EXPECT_TRUE(contains(e, "huge.obj") && contains(e, "more than the 268435456")) << e;
+}
+
+TEST(MeshHardening, FbxLengthsAreMetres) {
+  // FBX's UnitScaleFactor is centimetres per file unit. Old code: a card of 200 x 100 in a
+  // centimetre file (UnitScaleFactor 1, what 3D tools export by default) loaded 100 times too
+  // large, as 200 x 100 metres.
+  test::TempDir dir;
+  test::write_file(dir.file("cm.fbx"), test::fbx_card(200, 100, 1));
+  EXPECT_NEAR(load_mesh(dir.file("cm.fbx")).area(), 2.0, 1e-4);  // 2 m x 1 m
+  test::write_file(dir.file("m.fbx"), test::fbx_card(2, 1, 100));
+  EXPECT_NEAR(load_mesh(dir.file("m.fbx")).area(), 2.0, 1e-4);
+  test::write_file(dir.file("in.fbx"), test::fbx_card(100, 50, 2.54));  // inches
+  EXPECT_NEAR(load_mesh(dir.file("in.fbx")).area(), 2.54 * 1.27, 1e-4);  // 2.54 m x 1.27 m
+  // Formats without units keep the file's numbers.
+  test::write_file(dir.file("big.obj"), "v 0 0 0\nv 200 0 0\nv 200 100 0\nv 0 100 0\nf 1 2 3 4\n");
+  EXPECT_NEAR(load_mesh(dir.file("big.obj")).area(), 20000.0, 1e-2);
 }

@@ -466,6 +466,16 @@ TEST(RenderScene, MeshesFromObjPlyGltfAndFbx) {
   for (const auto& [format, name] : std::vector<std::pair<std::string, std::string>>{
            {"obj", "q.obj"}, {"ply", "q.ply"}, {"gltf2", "q.gltf"}, {"fbxa", "q.fbx"}}) {
     ASSERT_EQ(exporter.Export(src, format.c_str(), dir.file(name)), AI_SUCCESS) << exporter.GetErrorString();
+    if (format == "fbxa") {
+      // Assimp's FBX exporter declares centimetres (UnitScaleFactor 1) and FBX is read in
+      // metres: declare metres (100 cm per unit), as the quad is meant.
+      std::string fbx = test::read_file(dir.file(name));
+      const std::size_t at = fbx.find("\"UnitScaleFactor\"");
+      ASSERT_NE(at, std::string::npos);
+      const std::size_t end = fbx.find('\n', at);
+      fbx.replace(end - 1, 1, "100");  // "..., 1" -> "..., 100"
+      test::write_file(dir.file(name), fbx);
+    }
     test::write_file(dir.file("s.toml"), std::string(kBaseScene) + "\n[[object]]\nname = \"q\"\nmesh = \"" + name +
                                              "\"\ntranslate = [0, 1, 0]\n");
     const Scene s = load_scene(dir.file("s.toml"));

@@ -1,7 +1,10 @@
-// chiaro — triangle meshes read through Assimp (FBX, OBJ, glTF, PLY, and all Assimp reads).
+// chiaro — triangle meshes read through Assimp: OBJ, PLY, FBX, glTF/GLB, STL, DAE and 3DS
+// (docs/formats.md).
 //
 // All meshes of a file are merged into one, each with its node's transform applied, and
-// polygons are triangulated; points and lines are dropped. Units and axes are the file's.
+// polygons are triangulated; points and lines are dropped. Axes are the file's; units too,
+// except FBX, converted to metres from the file's UnitScaleFactor (and COLLADA, whose
+// <unit> Assimp applies).
 // Texture coordinates (the first UV set) are kept when every merged mesh has them.
 #pragma once
 
@@ -30,8 +33,15 @@ struct TriangleMesh {
   double area() const;
 };
 
-/// Throws chiaro::Error naming the path if the file is missing, cannot be parsed, has no
-/// triangles or has zero surface area.
+/// The largest mesh file chiaro reads (256 MiB).
+inline constexpr std::uintmax_t kMaxMeshFileBytes = std::uintmax_t(256) << 20;
+
+/// Reads a mesh file. The extension picks the format (.obj, .ply, .fbx, .gltf, .glb, .stl,
+/// .dae, .3ds; others are refused by name) and the content must look like it; a PLY file's
+/// header must be complete and its declared counts and list counts must fit the file before
+/// Assimp parses it, and what Assimp returns is validated before triangulation. Throws
+/// chiaro::Error (Input) naming the path if the file is missing, too large, of another
+/// format, cannot be parsed, has no triangles, non-finite coordinates or zero surface area.
 TriangleMesh load_mesh(const std::string& path);
 
 }  // namespace chiaro
