@@ -8,6 +8,7 @@ add_executable(chiaro_tests
   core_mesh_test.cpp
   core_rng_test.cpp
   pattern_coverage_test.cpp
+  pattern_shape_test.cpp
   pattern_optimizer_test.cpp
   pattern_file_test.cpp
   cli_pattern_test.cpp
@@ -21,6 +22,7 @@ add_executable(chiaro_tests
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp
+  cli_readers_test.cpp
   helpers.cpp
 )
 target_link_libraries(chiaro_tests PRIVATE chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings

@@ -47,30 +47,45 @@ std::array<double, 3> symmetric_eigen(Mat3 a, Mat3& vectors) {
   return {a[0][0], a[1][1], a[2][2]};
 }
 
-// Rotation taking the mesh's principal axes to (x: middle, y: longest, z: flattest),
-// from the area-weighted covariance of its triangles' centroids.
+// Rotation taking the mesh's principal axes to (x: middle, y: longest, z: flattest), from
+// the covariance of its surface (every point of every triangle, weighted by area). Not of
+// the triangles' centroids: those of a flat quad's two triangles lie on a line, which leaves
+// two zero eigenvalues, and the tie could pick an in-plane axis as the "flattest" (the card
+// then faced the light edge-on). The surface of a flat card has exactly one zero eigenvalue,
+// its normal.
 Mat3 principal_frame(const TriangleMesh& mesh) {
+  if (mesh.triangles.empty()) return {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  // Relative to the first vertex, so that far-off coordinates keep their precision.
+  const Vec3f& o = mesh.vertices[mesh.triangles.front()[0]];
+  auto rel = [&](const Vec3f& v) {
+    return std::array<double, 3>{double(v[0]) - o[0], double(v[1]) - o[1], double(v[2]) - o[2]};
+  };
   double total = 0.0;
-  std::array<double, 3> mean{0, 0, 0};
-  std::vector<std::pair<std::array<double, 3>, double>> samples;
-  samples.reserve(mesh.triangles.size());
+  std::array<double, 3> first{0, 0, 0};  // area-weighted sum of points
+  Mat3 second{};                         // area-weighted sum of p p^T
   for (const auto& t : mesh.triangles) {
-    const Vec3f &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
-    const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-    const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+    const auto a = rel(mesh.vertices[t[0]]), b = rel(mesh.vertices[t[1]]), c = rel(mesh.vertices[t[2]]);
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     const double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2], cz = u[0] * v[1] - u[1] * v[0];
     const double area = 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
-    std::array<double, 3> centroid;
-    for (int k = 0; k < 3; ++k) centroid[k] = (double(a[k]) + b[k] + c[k]) / 3.0;
-    samples.push_back({centroid, area});
+    if (!(area > 0.0)) continue;
     total += area;
-    for (int k = 0; k < 3; ++k) mean[k] += area * centroid[k];
+    // Over a triangle (uniform density): E[p] = (a + b + c) / 3 and
+    // E[p p^T] = (a a^T + b b^T + c c^T + s s^T) / 12 with s = a + b + c.
+    for (int r = 0; r < 3; ++r) {
+      const double sr = a[r] + b[r] + c[r];
+      first[r] += area * sr / 3.0;
+      for (int k = 0; k < 3; ++k) {
+        const double sk = a[k] + b[k] + c[k];
+        second[r][k] += area * (a[r] * a[k] + b[r] * b[k] + c[r] * c[k] + sr * sk) / 12.0;
+      }
+    }
   }
-  for (double& m : mean) m /= total;
   Mat3 cov{};
-  for (const auto& [p, w] : samples) {
+  if (total > 0.0) {
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) cov[r][c] += w * (p[r] - mean[r]) * (p[c] - mean[c]);
+      for (int k = 0; k < 3; ++k) cov[r][k] = second[r][k] / total - (first[r] / total) * (first[k] / total);
   }
   Mat3 vec;
   const auto val = symmetric_eigen(cov, vec);
