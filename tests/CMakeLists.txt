@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(chiaro_tests
   core_config_test.cpp
   core_frames_test.cpp
+  core_atomic_file_test.cpp
   core_image_test.cpp
   core_mesh_test.cpp
   core_rng_test.cpp
@@ -21,6 +22,8 @@ add_executable(chiaro_tests
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp
+  cli_outputs_test.cpp
+  cli_flags_test.cpp
   helpers.cpp
 )
 target_link_libraries(chiaro_tests PRIVATE chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings

@@ -38,3 +38,40 @@ TEST(FrameTemplate, HasFrameMarkerAgreesWithFramePath) {
   EXPECT_FALSE(has_frame_marker("50%0ff.png"));  // a '%0' that is no frame number
   EXPECT_EQ(frame_path("m.%d.exr", 7), "m.7.exr");
 }
+
+// Issue 11: a number past the limit is named as such (was "unexpected '0'" after nine
+// digits), and a spec selecting too many frames is refused before the list is built
+// (1-999999999 took 6 s and 655 MB before).
+TEST(Frames, FrameNumberTooLargeSaysSoWithTheLimit) {
+  const int kLimit = 99999999;  // kMaxFrameNumber, written out so that the old code builds
+  for (const char* spec : {"1234567890", "1-1234567890", "1-10x1234567890", "100000000"}) {
+    SCOPED_TRACE(spec);
+    try {
+      parse_frame_spec(spec, 0, kLimit);
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("too large"), std::string::npos) << m;
+      EXPECT_NE(m.find(std::to_string(kLimit)), std::string::npos) << m;
+    }
+  }
+  EXPECT_EQ(parse_frame_spec("99999999", 0, kLimit), (std::vector<int>{99999999}));
+}
+
+TEST(Frames, TooManyFramesRefusedBeforeTheListIsBuilt) {
+  const int kLimit = 99999999;
+  for (const char* spec : {"0-99999999", "1-1000001", "1-600000,600001-1200000", "1-99999999x50"}) {
+    SCOPED_TRACE(spec);
+    try {
+      parse_frame_spec(spec, 0, kLimit);
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("too many frames"), std::string::npos) << m;
+      EXPECT_NE(m.find("1000000"), std::string::npos) << m;
+    }
+  }
+  EXPECT_EQ(parse_frame_spec("1-1000000", 0, kLimit).size(), std::size_t(1000000));
+  // Frames clamped away by the shot do not count.
+  EXPECT_EQ(parse_frame_spec("1-99999999", 1, 240).size(), 240u);
+}

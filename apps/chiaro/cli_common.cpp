@@ -1,9 +1,15 @@
 #include "cli_common.h"
 
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/thread_pool.h"
+#include "chiaro/render/renderer.h"
 
 namespace chiaro::cli {
 
@@ -17,6 +23,17 @@ int parse_digits(const std::string& text, std::size_t& pos) {
     value = value * 10 + (text[pos++] - '0');
   }
   return pos == start || (pos < text.size() && text[pos] >= '0' && text[pos] <= '9') ? -1 : int(value);
+}
+
+// What one sample of a row costs each worker thread in Renderer::render: the primary ray
+// and hit (RTCRayHit, 80 bytes), the shadow ray (RTCRay, 48), the shaded sample (76), its
+// point on the sun's disk (8); rounded up.
+constexpr std::uint64_t kBytesPerRowSample = 224;
+
+std::string gb_text(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f GB", bytes / double(1ull << 30));
+  return buf;
 }
 
 }  // namespace
@@ -65,6 +82,83 @@ void configure_app(CLI::App& app) {
   auto fmt = std::make_shared<CLI::Formatter>();
   fmt->column_width(34);
   app.formatter(fmt);
+}
+
+CLI::Validator finite_range(double lo, double hi, bool lo_open) {
+  const std::string range = std::string(lo_open ? "(" : "[") + to_text(lo) + ", " + to_text(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const char* begin = text.c_str();
+        char* end = nullptr;
+        const double v = std::strtod(begin, &end);
+        if (text.empty() || end != begin + text.size()) return "'" + text + "' is not a number";
+        if (!std::isfinite(v) || v < lo || v > hi || (lo_open && v == lo)) return "'" + text + "' is out of range " + range;
+        return {};
+      },
+      "in " + range);
+}
+
+CLI::Validator int_range(long lo, long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const char* begin = text.c_str();
+        char* end = nullptr;
+        errno = 0;
+        const long v = std::strtol(begin, &end, 10);
+        if (text.empty() || end != begin + text.size()) return "'" + text + "' is not an integer";
+        if (errno == ERANGE || v < lo || v > hi) return "'" + text + "' is out of range " + range;
+        return {};
+      },
+      "in " + range);
+}
+
+CLI::Validator seed_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        errno = 0;
+        if (digits) (void)std::strtoull(text.c_str(), nullptr, 10);
+        if (!digits || errno == ERANGE) return "'" + text + "' is not a seed: an integer in [0, 18446744073709551615]";
+        return {};
+      },
+      "in [0, 2^64-1]");
+}
+
+CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& help) {
+  return cmd->add_option("--threads", threads, help)->check(int_range(0, ThreadPool::kMaxThreads))->default_val(0);
+}
+
+CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb) {
+  return cmd->add_option("--max-memory", gb, "Refuse a render whose image buffers would need more than GB GiB")
+      ->type_name("GB")
+      ->check(finite_range(0, kMaxMaxMemoryGb, true))
+      ->default_val(kDefaultMaxMemoryGb);
+}
+
+std::uint64_t render_buffer_bytes(const RenderBuffers& b) {
+  // What Renderer::render allocates (src/render/src/renderer.cpp): the AOV image of
+  // kAovChannels floats a pixel, and per worker thread one row's samples (width x spp,
+  // kBytesPerRowSample each). Writing PNG/TIFF adds the sRGB beauty (3 floats a pixel);
+  // an ID mask adds the object IDs (an int a pixel) and its RGB image (3 floats).
+  const std::uint64_t pixels = std::uint64_t(b.width) * std::uint64_t(b.height);
+  const std::uint64_t row_samples = std::uint64_t(b.width) * std::uint64_t(b.spp);
+  const int threads = b.threads > 0 ? b.threads : std::min(ThreadPool::hardware_threads(), ThreadPool::kMaxThreads);
+  std::uint64_t bytes = pixels * std::uint64_t(render::kAovChannels) * sizeof(float);
+  bytes += std::uint64_t(threads) * row_samples * kBytesPerRowSample;
+  if (b.srgb_output) bytes += pixels * 3 * sizeof(float);
+  if (b.id_mask) bytes += pixels * (sizeof(int) + 3 * sizeof(float));
+  return bytes;
+}
+
+void check_render_memory(const RenderBuffers& b, double max_gb) {
+  const std::uint64_t bytes = render_buffer_bytes(b);
+  const double budget = max_gb * double(1ull << 30);
+  if (double(bytes) <= budget) return;
+  throw Error("a " + std::to_string(b.width) + "x" + std::to_string(b.height) + " image at " + std::to_string(b.spp) +
+              " spp needs about " + gb_text(double(bytes)) + " of image buffers (" + std::to_string(bytes) +
+              " bytes), more than the memory budget of " + gb_text(budget) +
+              ": lower --size or --spp, or raise --max-memory GB");
 }
 
 }  // namespace chiaro::cli

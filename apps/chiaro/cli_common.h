@@ -1,6 +1,8 @@
-// chiaro CLI — shared plumbing: exit codes, size parsing, the error boundary.
+// chiaro CLI — shared plumbing: exit codes, size parsing, flag checks, the render memory
+// budget, the error boundary.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -32,5 +34,41 @@ int guarded(const std::function<int()>& body);
 
 /// A CLI11 formatter that shows every option's default.
 void configure_app(CLI::App& app);
+
+// Flag checks, run by CLI11 on a flag's text before it is converted: a failure is the one
+// line "error: --flag: 'text' is out of range [lo, hi]", exit 2. Unlike CLI::Range they
+// refuse NaN and the infinities.
+
+/// A finite number in [lo, hi] ((lo, hi] when `lo_open`).
+CLI::Validator finite_range(double lo, double hi, bool lo_open = false);
+/// An integer in [lo, hi].
+CLI::Validator int_range(long lo, long hi);
+/// A seed: a non-negative 64-bit integer (digits only, at most 2^64 - 1).
+CLI::Validator seed_check();
+
+/// --threads T in [0, ThreadPool::kMaxThreads]; 0 = all cores (at most kMaxThreads).
+CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& help);
+
+/// The memory budget of render, lightview and shade (docs/scene.md, "Render limits").
+constexpr double kDefaultMaxMemoryGb = 8.0;
+constexpr double kMaxMaxMemoryGb = 1024.0 * 1024.0;
+/// --max-memory GB, in (0, kMaxMaxMemoryGb], default kDefaultMaxMemoryGb.
+CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb);
+
+/// What one render allocates for its image buffers (render_buffer_bytes).
+struct RenderBuffers {
+  int width = 0, height = 0, spp = 1;
+  int threads = 0;           ///< worker threads as given (0 = all cores)
+  bool srgb_output = false;  ///< PNG/TIFF: the sRGB beauty is made before writing
+  bool id_mask = false;      ///< render --id-mask
+};
+
+/// The estimated bytes of one render's buffers (not the scene's meshes, BVH or textures,
+/// which do not grow with the image).
+std::uint64_t render_buffer_bytes(const RenderBuffers& b);
+
+/// Throws chiaro::Error naming the size, the estimate and --max-memory when the buffers
+/// would exceed `max_gb` GiB.
+void check_render_memory(const RenderBuffers& b, double max_gb);
 
 }  // namespace chiaro::cli

@@ -32,7 +32,7 @@ struct AnimateOptions {
   std::string pattern, config, frames, output, video, trajectories, excitations, log, size, path_for_tests;
   double fps = 0;
   int threads = 0, mask_depth = 8;
-  bool overwrite = false, quiet = false;
+  bool overwrite = false, quiet = false, frames_given = false;
 };
 
 bool on_path(const std::string& program, const std::string& override_path) {
@@ -96,12 +96,6 @@ int animate(const AnimateOptions& o) {
   if (o.output.empty()) throw Error("-o 'out/mask.####.png' is required");
   check_frame_template(o.output);
   require_image_extension(frame_path(o.output, 0), "-o");
-  const auto folder = std::filesystem::path(frame_path(o.output, 0)).parent_path();
-  if (!folder.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(folder, ec);  // frames go into a folder of their own
-  }
-  require_writable(frame_path(o.output, 0));
   for (const std::string* p : {&o.video, &o.trajectories, &o.excitations, &o.log}) {
     if (!p->empty()) require_writable(*p);
   }
@@ -116,16 +110,36 @@ int animate(const AnimateOptions& o) {
     read_soften_params(root, o.config, soften);
     read_motion_params(root, o.config, motion);
   }
-  if (o.fps > 0) {
+  if (o.fps > 0) {  // checked by its flag: finite, in (0, 1000]
     motion.fps = o.fps;
     motion.validate();
-  } else if (o.fps < 0) {
-    throw Error("--fps must be positive");
   }
   Pattern pattern = load_pattern(o.pattern);
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
   const int last = motion.shot_length();
-  const std::vector<int> frames = parse_frame_spec(o.frames.empty() ? "1-" + std::to_string(last) : o.frames, 1, last);
+  const std::vector<int> frames = parse_frame_spec(o.frames_given ? o.frames : "1-" + std::to_string(last), 1, last);
+
+  // Every input is checked and no output is an input before anything is created; a folder
+  // at a frame's path is an error (it is no finished frame).
+  std::vector<NamedPath> inputs{{"the pattern", o.pattern}, {"--config", o.config}};
+  if (!o.log.empty() && pattern.guide.source != "builtin:ellipse") inputs.push_back({"the guide", pattern.guide.source});
+  std::vector<NamedPath> outputs{{"--video", o.video}, {"--trajectories", o.trajectories},
+                                 {"--excitations", o.excitations}, {"--log", o.log}};
+  for (int f : frames) {
+    const std::string path = frame_path(o.output, f);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+      throw Error("-o: the path of frame " + std::to_string(f) + ", '" + path + "', is a folder, not a frame file");
+    }
+    outputs.push_back({"-o", path});
+  }
+  require_distinct_files(inputs, outputs);
+  const auto folder = std::filesystem::path(frame_path(o.output, 0)).parent_path();
+  if (!folder.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(folder, ec);  // frames go into a folder of their own
+  }
+  require_writable(frame_path(o.output, 0));
 
   std::vector<ShapeInstance> base = pattern.instances;
   assign_layers_and_colours(base, soften, pattern.params.seed);
@@ -191,14 +205,18 @@ int animate(const AnimateOptions& o) {
     progress.update(done, "frame " + std::to_string(f));
   }
   progress.finish("(" + std::to_string(done) + " frames, " + std::to_string(skipped) + " existing skipped)");
-  if (!o.trajectories.empty()) write_text_file(o.trajectories, traj);
-  if (!o.excitations.empty()) write_text_file(o.excitations, exc);
-  if (!o.log.empty()) write_text_file(o.log, log);
+  // The CSVs of the run are written together (with the video, when it completes).
+  FileSet files;
+  if (!o.trajectories.empty()) files.stage_text(o.trajectories, traj);
+  if (!o.excitations.empty()) files.stage_text(o.excitations, exc);
+  if (!o.log.empty()) files.stage_text(o.log, log);
   if (interrupted) {
+    files.commit();
     std::fprintf(stderr, "animate: interrupted; %ld complete frames written\n", done);
     return kInterrupted;  // the video's temporary file is removed, no partial video
   }
   if (video) video->finish();
+  files.commit();
   return kOk;
 }
 
@@ -214,7 +232,9 @@ std::function<int()> register_animate(CLI::App& app) {
   cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
   cmd->add_option("--config", o->config, "TOML file with [motion] and [soften]")->type_name("FILE.toml");
   cmd->add_option("--frames", o->frames, "Frames to write, e.g. 1-240, 1-240x2,300 (default: the whole shot)")->type_name("SPEC");
-  cmd->add_option("--fps", o->fps, "Frames per second (default: motion.fps)")->type_name("K");
+  cmd->add_option("--fps", o->fps, "Frames per second, in (0, 1000] (default: motion.fps)")
+      ->type_name("K")
+      ->check(finite_range(0, 1000, true));
   cmd->add_option("--size", o->size, "Mask size (default: the pattern's size)")->type_name("WxH");
   cmd->add_option("-o,--output", o->output, "Frame files: a template with #### or %04d, .png/.exr/.tif")->type_name("'mask.####.png'");
   cmd->add_option("--video", o->video, "Also encode an H.264 MP4 of the frames (needs ffmpeg)")->type_name("OUT.mp4");
@@ -222,12 +242,13 @@ std::function<int()> register_animate(CLI::App& app) {
   cmd->add_option("--excitations", o->excitations, "CSV of the raw excitation signals per frame")->type_name("FILE.csv");
   cmd->add_option("--log", o->log, "CSV of each frame's z against the pattern's guide")->type_name("FILE.csv");
   cmd->add_option("--mask-depth", o->mask_depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   cmd->add_flag("--overwrite", o->overwrite, "Write frames that exist already");
   cmd->add_option("--path-for-tests", o->path_for_tests, "")->group("");  // hidden: where to look for ffmpeg
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
   return [cmd, o]() -> int {
     if (!cmd->parsed()) return -1;
+    o->frames_given = cmd->get_option("--frames")->count() > 0;
     return animate(*o);
   };
 }

@@ -27,7 +27,7 @@ struct CompositeOptions {
   std::string mask, mask_colours, blend = "pyramid", output;
   double mask_tolerance = 0.1, feather = 0.0;
   int levels = 0, depth = 8, threads = 0;
-  bool normalize_exposure = false, quiet = false;
+  bool normalize_exposure = false, quiet = false, mask_colours_given = false;
 };
 
 void require_output_extension(const std::string& path) {
@@ -44,7 +44,7 @@ int composite(const CompositeOptions& o) {
   p.exposures = o.exposures;
   p.mask = o.mask;
   p.weights = o.weights;
-  if (!o.mask_colours.empty()) {
+  if (o.mask_colours_given) {
     if (o.mask.empty()) throw Error("--mask-colors needs --mask (an index mask)");
     p.mask_colours = parse_mask_colours(o.mask_colours, "--mask-colors");
   }
@@ -55,6 +55,10 @@ int composite(const CompositeOptions& o) {
   p.normalize_exposure = o.normalize_exposure;
   p.validate();
   require_output_extension(o.output);
+  std::vector<NamedPath> inputs{{"--mask", o.mask}};
+  for (const std::string& e : o.exposures) inputs.push_back({"--exposure", e});
+  for (const std::string& w : o.weights) inputs.push_back({"--weights", w});
+  require_distinct_files(inputs, {{"-o", o.output}});
   require_writable(o.output);
 
   const auto start = std::chrono::steady_clock::now();
@@ -109,10 +113,11 @@ std::function<int()> register_composite(CLI::App& app) {
                 "Scale each exposure by the first one's EXIF ExposureTime over its own");
   cmd->add_option("-o,--output", o->output, "Output: .exr (linear float) or .png/.tif/.jpg (sRGB)")->type_name("OUT");
   cmd->add_option("--depth", o->depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress or summary");
   return [cmd, o]() -> int {
     if (!cmd->parsed()) return -1;
+    o->mask_colours_given = cmd->get_option("--mask-colors")->count() > 0;
     return composite(*o);
   };
 }

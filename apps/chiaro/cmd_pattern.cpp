@@ -42,6 +42,7 @@ struct PatternOptions {
 int rerender(const PatternOptions& o) {
   if (o.mask.empty()) throw Error("--from needs --mask MASK.png|.exr to write");
   require_writable(o.mask);
+  require_distinct_files({{"--from", o.from}}, {{"--mask", o.mask}});
   Pattern p = load_pattern(o.from);
   const auto [w, h] = size_or(o.size, p.params.width, p.params.height, PatternParams::kMaxSize);
   if (std::abs(double(w) / h - double(p.params.width) / p.params.height) > 0.01) {
@@ -61,6 +62,17 @@ std::string csv_row(const IterationStats& s) {
   return buf;
 }
 
+/// Throws naming `flag` if the value it set in `probe` (all else default) is out of the
+/// parameter's range: the flags have the TOML keys' ranges, and the flag's name.
+void check_flag(const CLI::Option* option, const PatternParams& probe) {
+  if (!option->count()) return;
+  try {
+    probe.validate();
+  } catch (const Error& e) {
+    throw Error(option->get_name() + " " + option->as<std::string>() + ": " + e.what());
+  }
+}
+
 int optimize(PatternOptions& o) {
   if (o.output.empty()) throw Error("-o PATTERN.json is required (or --from PATTERN.json to re-render)");
   for (const std::string* path : {&o.output, &o.mask, &o.log, &o.soft_mask}) {
@@ -69,7 +81,22 @@ int optimize(PatternOptions& o) {
   // Fail now, not after the optimisation, on an extension we cannot write.
   if (!o.mask.empty()) require_image_extension(o.mask, "--mask");
   if (!o.soft_mask.empty()) require_image_extension(o.soft_mask, "--soft-mask");
-  prepare_layers_out(o.layers_out);
+  check_layers_out(o.layers_out);
+  {
+    const PatternParams d;
+    PatternParams p = d;
+    p.candidates = o.flags.candidates;
+    check_flag(o.candidates, p);
+    p = d;
+    p.time_limit = o.flags.time_limit;
+    check_flag(o.time_limit, p);
+    p = d;
+    p.max_iterations = o.flags.max_iterations;
+    check_flag(o.max_iterations, p);
+    p = d;
+    p.target_z = o.flags.target_z;
+    check_flag(o.target_z, p);
+  }
   PatternParams params;
   SoftenParams soften;
   bool has_soften = false;
@@ -91,7 +118,6 @@ int optimize(PatternOptions& o) {
     params.height = s.height;
   }
   params.validate();
-  if (!o.snapshots.empty() && o.every < 1) throw Error("--every must be at least 1");
 
   // Guide, at the rendering size.
   GuideInfo info;
@@ -115,6 +141,19 @@ int optimize(PatternOptions& o) {
 
   std::vector<ElementalShape> shapes;
   for (const std::string& s : o.shapes) shapes.push_back(shape_from_source(s, params.orient == "auto"));
+
+  // No output may be an input, nor two outputs one file.
+  std::vector<NamedPath> inputs{{"--config", o.config}};
+  if (o.guide != kBuiltinGuide) inputs.push_back({"--guide", o.guide});
+  for (const std::string& s : o.shapes) {
+    if (s != kBuiltinLeaf) inputs.push_back({"--shape", s});
+  }
+  std::vector<NamedPath> outputs{{"-o", o.output}, {"--mask", o.mask}, {"--log", o.log}, {"--soft-mask", o.soft_mask}};
+  if (!o.soft_mask.empty()) {
+    for (const NamedPath& f : layer_files(o.layers_out, soften.layers.size(), o.soft_mask)) outputs.push_back(f);
+  }
+  require_distinct_files(inputs, outputs);
+  prepare_layers_out(o.layers_out);
 
   if (!o.snapshots.empty()) {
     std::error_code ec;
@@ -159,13 +198,18 @@ int optimize(PatternOptions& o) {
     assign_layers_and_colours(layered, soften, p.params.seed);
     p.instances = layered;  // the pattern file records each instance's layer and colour
   }
-  save_pattern(o.output, p, !o.no_timing);
-  if (!o.mask.empty()) write_mask_image(o.mask, opt.reference_mask(), o.mask_depth);
-  if (!o.log.empty()) write_text_file(o.log, log);
+  // One result: the pattern and every requested output are written, or none of them.
+  FileSet files;
+  files.stage(o.output, [&](const std::string& tmp) { save_pattern(tmp, p, !o.no_timing); });
+  if (!o.mask.empty()) {
+    files.stage(o.mask, [&](const std::string& tmp) { write_mask_image(tmp, opt.reference_mask(), o.mask_depth); });
+  }
+  if (!o.log.empty()) files.stage_text(o.log, log);
   if (!o.soft_mask.empty()) {
     render_soft_outputs(soften, p, layered, p.params.width, p.params.height, o.threads, o.soft_mask, o.mask_depth,
-                        o.layers_out);
+                        o.layers_out, files);
   }
+  files.commit();
   if (reason == StopReason::Interrupted) {
     std::fprintf(stderr, "pattern: interrupted; the best pattern so far was written to %s\n", o.output.c_str());
     return kInterrupted;
@@ -188,7 +232,7 @@ std::function<int()> register_pattern(CLI::App& app) {
       ->default_str(kBuiltinLeaf)
       ->type_name("MESH");
   cmd->add_option("--config", o->config, "TOML parameter file ([pattern] table)")->type_name("FILE.toml");
-  o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed")->default_val(d.seed);
+  o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed, 0 to 2^64-1")->check(seed_check())->default_val(d.seed);
   cmd->add_option("--size", o->size, "Rendering size (default: width 512, height from the guide's aspect)")
       ->type_name("WxH");
   o->candidates = cmd->add_option("--candidates", o->flags.candidates, "Candidates per iteration (K)")->default_val(d.candidates);
@@ -197,12 +241,14 @@ std::function<int()> register_pattern(CLI::App& app) {
   o->max_iterations = cmd->add_option("--max-iterations", o->flags.max_iterations, "Stop after N iterations; 0 = off")
                           ->default_val(d.max_iterations);
   o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off")->default_val(d.target_z);
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   cmd->add_option("--log", o->log, "Write one CSV row per iteration (iteration, elapsed_s, z_reference, z_min, z_max, accepted, instances)")
       ->type_name("LOG.csv");
   cmd->add_option("--snapshots", o->snapshots, "Write the reference pattern as PNG into this folder every --every iterations")
       ->type_name("DIR");
-  cmd->add_option("--every", o->every, "Snapshot interval, iterations")->default_val(10);
+  cmd->add_option("--every", o->every, "Snapshot interval, iterations (at least 1)")
+      ->check(int_range(1, 1000000000))
+      ->default_val(10);
   cmd->add_option("-o,--output", o->output, "Pattern file to write (JSON)")->type_name("PATTERN.json");
   cmd->add_option("--mask", o->mask, "Also write the pattern's mask image (.png 8/16-bit, .exr float)")
       ->type_name("MASK");

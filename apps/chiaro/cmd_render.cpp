@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "chiaro/composite/exif.h"
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
@@ -24,9 +25,12 @@ namespace {
 
 using namespace chiaro::render;
 
+constexpr const char* kViewNote = "pixel (x, y) covers the plane point";
+
 Scene scene_from(const std::string& path) { return path.empty() ? builtin_scene() : load_scene(path); }
 
-/// EXR: every AOV as a layer; other formats: the sRGB-encoded beauty.
+/// EXR: every AOV as a layer; other formats: the sRGB-encoded beauty. `path` may be a
+/// temporary path: the format follows `ext`.
 void write_render(const std::string& path, const Image& aovs) {
   if (lower_extension(path) == ".exr") {
     write_image(path, aovs, PixelDepth::Float);
@@ -34,6 +38,26 @@ void write_render(const std::string& path, const Image& aovs) {
     write_image(path, beauty_srgb(aovs));
   }
 }
+
+/// Whether `path` is a view file written by lightview (its sidecar JSON may replace it).
+bool is_view_file(const std::string& path) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_text_file(path));
+    return j.is_object() && j.contains("centre") && j.contains("note") && j["note"].is_string() &&
+           j["note"].get<std::string>().rfind(kViewNote, 0) == 0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+/// A light mask frame must be an image file: a folder or a missing file is named as such.
+void require_mask_file(const std::string& path, const std::string& which) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error("light mask '" + path + "'" + which + " is a folder, not an image");
+  if (!std::filesystem::exists(path, ec)) throw Error("light mask '" + path + "'" + which + ": no such file");
+}
+
+bool is_exr(const std::string& path) { return lower_extension(path) == ".exr"; }
 
 void check_spp(int spp) {
   if (spp < 1 || spp > 4096) throw Error("--spp " + std::to_string(spp) + " is out of range [1, 4096]");
@@ -43,7 +67,8 @@ struct RenderOptionsCli {
   std::string scene, camera, mask, frames, output, size, id_mask, sun_direction;
   int spp = 0, threads = 0;
   std::uint64_t seed = 0;
-  bool seed_given = false, spp_given = false, overwrite = false, quiet = false, no_mask = false;
+  double max_memory = kDefaultMaxMemoryGb;
+  bool seed_given = false, spp_given = false, frames_given = false, overwrite = false, quiet = false, no_mask = false;
 };
 
 int render_command(const RenderOptionsCli& o) {
@@ -64,25 +89,23 @@ int render_command(const RenderOptionsCli& o) {
       throw Error("--sun-direction '" + o.sun_direction + "' is parallel to sun.up: the mask plane has no up direction");
     }
   }
-  if (!o.id_mask.empty()) {
-    require_image_extension(o.id_mask, "--id-mask");
-    require_writable(o.id_mask);
-  }
+  if (!o.id_mask.empty()) require_image_extension(o.id_mask, "--id-mask");
   if (o.spp_given) check_spp(o.spp);
-  const Camera& camera = scene.camera(o.camera);
+  const Camera& camera = camera_of(scene, o.camera);
   const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
   RenderOptions ro;
   ro.width = w;
   ro.height = h;
   ro.spp = o.spp_given ? o.spp : scene.render.spp;
   ro.seed = o.seed_given ? o.seed : scene.render.seed;
+  check_render_memory({w, h, ro.spp, o.threads, !is_exr(o.output), !o.id_mask.empty()}, o.max_memory);
   const std::string mask_source = o.no_mask ? "" : (o.mask.empty() ? scene.sun.mask : o.mask);
   const bool mask_sequence = !mask_source.empty() && has_frame_marker(mask_source);
 
   // Frames: a template output renders a frame range; a mask sequence needs one.
   std::vector<int> frames;
-  if (!o.frames.empty()) {
-    frames = parse_frame_spec(o.frames, 0, 99999999);
+  if (o.frames_given) {
+    frames = parse_frame_spec(o.frames, 0, kMaxFrameNumber);
   } else if (has_frame_marker(o.output) || mask_sequence) {
     throw Error(std::string(mask_sequence ? "the light mask is a sequence ('" + mask_source + "')" : "-o is a frame template") +
                 ": give the frames to render with --frames (e.g. --frames 1-240)");
@@ -93,22 +116,49 @@ int render_command(const RenderOptionsCli& o) {
   auto output_of = [&](int f) { return has_frame_marker(o.output) ? frame_path(o.output, f) : o.output; };
   auto mask_of = [&](int f) { return mask_sequence ? frame_path(mask_source, f) : mask_source; };
 
-  // Check every input before the first frame: nothing is written on bad input.
+  // Check every input before the first frame, and create nothing before: on bad input
+  // nothing is written. Every mask frame's header is read (not only its existence), and
+  // all must have the first one's size: the mask plane is framed by it.
+  std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
+  std::vector<NamedPath> outputs{{"--id-mask", o.id_mask}};
+  int mask_w = 0, mask_h = 0;
+  if (!mask_source.empty()) {
+    const std::string what = o.mask.empty() ? "sun.mask" : "--mask";
+    for (std::size_t i = 0; i < (mask_sequence ? frames.size() : 1); ++i) {
+      const std::string path = mask_of(frames[i]);
+      const std::string which = mask_sequence ? " (frame " + std::to_string(frames[i]) + ")" : "";
+      require_mask_file(path, which);
+      const ImageFileInfo info = read_image_info(path);
+      if (i == 0) {
+        mask_w = info.width;
+        mask_h = info.height;
+        (void)plane_aspect(scene.sun, mask_w, mask_h, path);  // throws if it does not frame sun.plane_height
+      } else if (info.width != mask_w || info.height != mask_h) {
+        throw Error("light mask '" + path + "'" + which + " is " + std::to_string(info.width) + "x" +
+                    std::to_string(info.height) + ", but frame " + std::to_string(frames.front()) + " ('" +
+                    mask_of(frames.front()) + "') is " + std::to_string(mask_w) + "x" + std::to_string(mask_h) +
+                    ": every frame of a mask sequence must have one size");
+      }
+      inputs.push_back({what, path});
+    }
+  }
+  for (int f : frames) {
+    const std::string path = output_of(f);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+      throw Error("-o: the path of frame " + std::to_string(f) + ", '" + path + "', is a folder, not a frame file");
+    }
+    outputs.push_back({"-o", path});
+  }
+  require_distinct_files(inputs, outputs);
   const auto folder = std::filesystem::path(output_of(frames.front())).parent_path();
   if (!folder.empty() && has_frame_marker(o.output)) {
     std::error_code ec;
     std::filesystem::create_directories(folder, ec);
   }
   require_writable(output_of(frames.front()));
-  if (!mask_source.empty()) {
-    for (int f : frames) {
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(mask_of(f), ec)) {
-        throw Error("light mask '" + mask_of(f) + "'" + (mask_sequence ? " (frame " + std::to_string(f) + ")" : "") +
-                    ": no such file");
-      }
-    }
-  }
+  if (!o.id_mask.empty()) require_writable(o.id_mask);
+
   std::unique_ptr<LightMask> mask;
   std::string mask_loaded;
   if (!mask_source.empty()) {
@@ -122,7 +172,13 @@ int render_command(const RenderOptionsCli& o) {
   for (const auto& obj : scene.objects) has_interpolative |= bool(obj.material.interpolative);
   if (has_interpolative) renderer.initialise_brightness(mask.get());
   const View view = camera_view(camera, w, h);
-  if (!o.id_mask.empty()) write_image(o.id_mask, id_mask(renderer.object_ids(view, w, h), w, h));
+  // The ID mask is committed with the first frame written (or alone if every frame exists).
+  std::unique_ptr<FileSet> pending_ids;
+  if (!o.id_mask.empty()) {
+    pending_ids = std::make_unique<FileSet>();
+    const Image ids = id_mask(renderer.object_ids(view, w, h), w, h);
+    pending_ids->stage(o.id_mask, [&](const std::string& tmp) { write_image(tmp, ids); });
+  }
   install_interrupt_handlers();
   Progress progress("render", long(frames.size()) * h, o.quiet);
   long done = 0, skipped = 0, written = 0;
@@ -144,7 +200,14 @@ int render_command(const RenderOptionsCli& o) {
         progress.update(long(i) * h + rows, single ? std::string() : "frame " + std::to_string(f));
       };
       const Image aovs = renderer.render(view, ro, mask.get());
-      write_render(path, aovs);
+      // A frame commits with its AOVs (one EXR), so a farm can resume a sequence.
+      FileSet frame;
+      frame.stage(path, [&](const std::string& tmp) { write_render(tmp, aovs); });
+      frame.commit();
+      if (pending_ids) {
+        pending_ids->commit();
+        pending_ids.reset();
+      }
       ++written;
       ++done;
     }
@@ -154,6 +217,7 @@ int render_command(const RenderOptionsCli& o) {
     std::fprintf(stderr, "render: interrupted; %ld complete frames written\n", written);
     return kInterrupted;
   }
+  if (pending_ids) pending_ids->commit();
   progress.finish(single ? "(" + output_of(0) + ")"
                          : "(" + std::to_string(written) + " frames, " + std::to_string(skipped) + " existing skipped)");
   return kOk;
@@ -162,6 +226,7 @@ int render_command(const RenderOptionsCli& o) {
 struct LightviewOptionsCli {
   std::string scene, mask, output, size;
   int spp = 0, threads = 0;
+  double max_memory = kDefaultMaxMemoryGb;
   bool quiet = false, scene_mask = false;
 };
 
@@ -183,6 +248,7 @@ int lightview_command(const LightviewOptionsCli& o) {
   if (has_frame_marker(aspect_source)) aspect_source.clear();
   std::unique_ptr<LightMask> mask;
   if (!mask_path.empty()) {
+    require_mask_file(mask_path, "");
     mask = std::make_unique<LightMask>(load_light_mask(mask_path, scene.sun));
     mw = mask->width();
     mh = mask->height();
@@ -208,6 +274,17 @@ int lightview_command(const LightviewOptionsCli& o) {
   }
   const MaskFrame frame = mask ? mask->frame()
                                : mask_frame(scene.sun, fixed_aspect > 0 ? fixed_aspect : double(size.height) / size.width);
+  check_render_memory({size.width, size.height, o.spp, o.threads, !is_exr(o.output), false}, o.max_memory);
+  // The frame file beside the image replaces only a frame file of an earlier lightview,
+  // never another JSON (a pattern, notes) that happens to have the image's name.
+  std::error_code ec;
+  if (std::filesystem::exists(json_path, ec) && !is_view_file(json_path)) {
+    throw Error("-o '" + o.output + "': its view file '" + json_path +
+                "' exists and was not written by lightview: refusing to replace it (choose another -o)");
+  }
+  std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
+  inputs.push_back({o.scene_mask ? "sun.mask" : "--mask", mask_path});
+  require_distinct_files(inputs, {{"-o", o.output}, {"the view file", json_path}});
   require_writable(o.output);
   require_writable(json_path);
 
@@ -233,14 +310,40 @@ int lightview_command(const LightviewOptionsCli& o) {
   j["width"] = frame.width;
   j["height"] = frame.height;
   j["mask"] = mask_path.empty() ? nlohmann::json() : nlohmann::json(mask_path);
-  j["note"] = "pixel (x, y) covers the plane point centre + right*((x+0.5)/W-0.5)*width + up*(0.5-(y+0.5)/H)*height";
-  write_render(o.output, aovs);
-  write_text_file(json_path, j.dump(2) + "\n");
+  j["note"] = std::string(kViewNote) + " centre + right*((x+0.5)/W-0.5)*width + up*(0.5-(y+0.5)/H)*height";
+  FileSet files;  // the image and its view file, both or neither
+  files.stage(o.output, [&](const std::string& tmp) { write_render(tmp, aovs); });
+  files.stage_text(json_path, j.dump(2) + "\n");
+  files.commit();
   progress.finish("(" + o.output + ", " + json_path + ")");
   return kOk;
 }
 
 }  // namespace
+
+const render::Camera& camera_of(const Scene& scene, const std::string& name) {
+  if (name.empty()) return scene.camera(name);
+  try {
+    return scene.camera(name);
+  } catch (const Error& e) {
+    throw Error(std::string("--camera: ") + e.what());
+  }
+}
+
+std::vector<NamedPath> scene_inputs(const Scene& scene, const std::string& scene_file) {
+  std::vector<NamedPath> in{{"the scene", scene_file}};
+  for (const SceneObject& obj : scene.objects) {
+    const std::string what = "object '" + obj.name + "'";
+    if (obj.source.rfind("primitive:", 0) != 0) in.push_back({what + "'s mesh", obj.source});
+    in.push_back({what + "'s texture", obj.material.texture_path});
+    if (const auto& im = obj.material.interpolative) {
+      for (const std::string& t : im->texture_paths) in.push_back({what + "'s texture", t});
+      in.push_back({what + "'s brightness", im->brightness_path});
+    }
+  }
+  if (!has_frame_marker(scene.sun.mask)) in.push_back({"sun.mask", scene.sun.mask});
+  return in;
+}
 
 std::function<int()> register_render(CLI::App& app) {
   auto o = std::make_shared<RenderOptionsCli>();
@@ -254,16 +357,24 @@ std::function<int()> register_render(CLI::App& app) {
   cmd->add_option("--camera", o->camera, "Camera name (default: render.camera, else the first)")->type_name("NAME");
   cmd->add_option("--mask", o->mask, "Light mask image or '####' sequence (default: sun.mask)")->type_name("FILE");
   cmd->add_flag("--no-mask", o->no_mask, "Ignore the scene's light mask");
-  cmd->add_option("--frames", o->frames, "Frames, e.g. 1-240, 1-240x2,300")->type_name("SPEC");
-  cmd->add_option("--spp", o->spp, "Samples per pixel")->type_name("N")->default_str("render.spp");
+  cmd->add_option("--frames", o->frames, "Frames, e.g. 1-240, 1-240x2,300 (at most 1000000, numbers up to 99999999)")
+      ->type_name("SPEC");
+  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")
+      ->type_name("N")
+      ->check(int_range(1, 4096))
+      ->default_str("render.spp");
   cmd->add_option("--size", o->size, "Image size (default: render.size)")->type_name("WxH");
   cmd->add_option("--sun-direction", o->sun_direction, "Override sun.direction (towards the sun)")->type_name("X,Y,Z");
   cmd->add_option("--id-mask", o->id_mask,
                   "Also write an object ID mask (object i in colour i: #ff0000, #00ff00, #0000ff, #ffff00, #ff00ff, "
                   "#00ffff, #ffffff, ...; nothing = black), an index mask for chiaro composite")
       ->type_name("IDS.png");
-  cmd->add_option("--seed", o->seed, "Sampling seed")->type_name("N")->default_str("render.seed");
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  cmd->add_option("--seed", o->seed, "Sampling seed, 0 to 2^64-1")
+      ->type_name("N")
+      ->check(seed_check())
+      ->default_str("render.seed");
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
+  add_max_memory_option(cmd, o->max_memory);
   cmd->add_option("-o,--output", o->output, "Output image (.exr with AOVs, .png, .tif) or a '####' template")
       ->type_name("OUT");
   cmd->add_flag("--overwrite", o->overwrite, "Write frames that exist already");
@@ -272,6 +383,7 @@ std::function<int()> register_render(CLI::App& app) {
     if (!cmd->parsed()) return -1;
     o->seed_given = cmd->get_option("--seed")->count() > 0;
     o->spp_given = cmd->get_option("--spp")->count() > 0;
+    o->frames_given = cmd->get_option("--frames")->count() > 0;
     return render_command(*o);
   };
 }
@@ -287,8 +399,9 @@ std::function<int()> register_lightview(CLI::App& app) {
   cmd->add_option("--size", o->size, "Image size (default: the mask's size, else 1024 wide)")->type_name("WxH");
   cmd->add_option("--mask", o->mask, "Show the scene lit through this mask (default: unmasked sun)")->type_name("FILE");
   cmd->add_flag("--with-scene-mask", o->scene_mask, "Show the scene lit through its own sun.mask");
-  cmd->add_option("--spp", o->spp, "Samples per pixel")->default_val(1);
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores")->default_val(0);
+  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")->check(int_range(1, 4096))->default_val(1);
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores");
+  add_max_memory_option(cmd, o->max_memory);
   cmd->add_option("-o,--output", o->output, "Output image (.png, .exr with AOVs, .tif)")->type_name("VIEW.png");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
   return [cmd, o]() -> int {

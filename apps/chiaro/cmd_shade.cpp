@@ -44,6 +44,7 @@ std::unique_ptr<LightMask> scene_mask(const Scene& scene, const std::string& mas
 struct ShadeOptions {
   std::string scene, camera, view = "edited", hsv, brightness, object, mask, output, size;
   int spp = 0, threads = 0;
+  double max_memory = kDefaultMaxMemoryGb;
   bool spp_given = false, quiet = false;
 };
 
@@ -61,11 +62,17 @@ int shade_command(const ShadeOptions& o) {
   }
   if (o.spp_given && (o.spp < 1 || o.spp > 4096)) throw Error("--spp " + std::to_string(o.spp) + " is out of range [1, 4096]");
   Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
-  const Camera& camera = scene.camera(o.camera);
+  const Camera& camera = camera_of(scene, o.camera);
   (void)interpolative_object(scene, o.object);  // the scene must have one (and --object must name one)
   load_edits(scene, o.object, o.brightness);
   const std::unique_ptr<LightMask> mask = scene_mask(scene, o.mask);
   const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
+  const int spp = o.spp_given ? o.spp : scene.render.spp;
+  check_render_memory({w, h, spp, o.threads, lower_extension(o.output) != ".exr", false}, o.max_memory);
+  std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
+  inputs.push_back({"--mask", o.mask});
+  inputs.push_back({"--brightness", o.brightness});
+  require_distinct_files(inputs, {{"-o", o.output}});
   require_writable(o.output);
 
   Renderer renderer(scene, o.threads);
@@ -73,7 +80,7 @@ int shade_command(const ShadeOptions& o) {
   RenderOptions ro;
   ro.width = w;
   ro.height = h;
-  ro.spp = o.spp_given ? o.spp : scene.render.spp;
+  ro.spp = spp;
   ro.seed = scene.render.seed;
   ro.brightness = o.view == "default" ? BrightnessView::Default
                   : o.view == "lambert" ? BrightnessView::Lambert
@@ -109,10 +116,24 @@ int paint_command(const PaintOptions& o) {
   Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
   const std::size_t object = interpolative_object(scene, o.object);
   load_edits(scene, scene.objects[object].name, o.brightness);
-  for (std::size_t i = 0; i < strokes.size(); ++i) {
-    (void)scene.camera(strokes[i].camera);  // every camera exists before any work
+  for (std::size_t i = 0; i < strokes.size(); ++i) {  // every camera exists before any work
+    try {
+      (void)scene.camera(strokes[i].camera);
+    } catch (const Error& e) {
+      throw Error(o.strokes + ": strokes[" + std::to_string(i) + "].camera: " + e.what());
+    }
   }
   const std::unique_ptr<LightMask> mask = scene_mask(scene, o.mask);
+  // -o may be --brightness (painting a file in place is its purpose), no other input.
+  std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
+  inputs.push_back({"--strokes", o.strokes});
+  inputs.push_back({"--mask", o.mask});
+  const auto& im = *scene.objects[object].material.interpolative;
+  const std::string edits = o.brightness.empty() ? im.brightness_path : o.brightness;
+  for (NamedPath& in : inputs) {
+    if (!edits.empty() && same_file(in.path, edits)) in.path.clear();
+  }
+  require_distinct_files(inputs, {{"-o", o.output}});
   require_writable(o.output);
   Renderer renderer(scene, o.threads);
   renderer.initialise_brightness(mask.get());
@@ -147,8 +168,12 @@ std::function<int()> register_shade(CLI::App& app) {
       ->type_name("NAME");
   cmd->add_option("--mask", o->mask, "Light mask for the default brightness and the sun (default: sun.mask)")->type_name("FILE");
   cmd->add_option("--size", o->size, "Image size (default: render.size)")->type_name("WxH");
-  cmd->add_option("--spp", o->spp, "Samples per pixel")->type_name("N")->default_str("render.spp");
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores")->default_val(0);
+  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")
+      ->type_name("N")
+      ->check(int_range(1, 4096))
+      ->default_str("render.spp");
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores");
+  add_max_memory_option(cmd, o->max_memory);
   cmd->add_option("-o,--output", o->output, "Output image (.png, .tif, .exr)")->type_name("IMAGE");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
   return [cmd, o]() -> int {
@@ -171,7 +196,7 @@ std::function<int()> register_paint(CLI::App& app) {
       ->type_name("IN.cbrt");
   cmd->add_option("--object", o->object, "The interpolative object to paint (default: the only one)")->type_name("NAME");
   cmd->add_option("--mask", o->mask, "Light mask in the default brightness (restore's target)")->type_name("FILE");
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores")->default_val(0);
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores");
   cmd->add_option("-o,--output", o->output, "Output brightness file")->type_name("OUT.cbrt");
   cmd->add_flag("-q,--quiet", o->quiet, "No summary line");
   return [cmd, o]() -> int {

@@ -38,21 +38,44 @@ void write_mask_image(const std::string& path, const Image& mask, int depth) {
   write_image(path, mask, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
 }
 
+std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output) {
+  std::vector<NamedPath> files;
+  if (dir.empty()) return files;
+  const std::string ext = extension_of(output);
+  for (std::size_t l = 0; l < layers; ++l) {
+    const std::string base = (std::filesystem::path(dir) / ("layer" + std::to_string(l))).string();
+    files.push_back({"--layers-out", base + "_sharp" + ext});
+    files.push_back({"--layers-out", base + "_soft" + ext});
+  }
+  return files;
+}
+
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, int threads, const std::string& output, int depth,
-                         const std::string& layers_out) {
+                         const std::string& layers_out, FileSet& files) {
   assign_layers_and_colours(instances, params, pattern.params.seed);
   ThreadPool pool(threads);
   Softener softener(params, width, height, pool);
   const SoftMask soft = softener.render(pattern.shapes, instances, pattern.params.shape_size, !layers_out.empty());
-  write_mask_image(output, soft.mask, depth);
-  if (!layers_out.empty()) {
-    const std::string ext = extension_of(output);
-    for (std::size_t l = 0; l < soft.sharp.size(); ++l) {
-      const auto base = std::filesystem::path(layers_out) / ("layer" + std::to_string(l));
-      write_mask_image(base.string() + "_sharp" + ext, soft.sharp[l], depth);
-      write_mask_image(base.string() + "_soft" + ext, soft.soft[l], depth);
-    }
+  files.stage(output, [&](const std::string& tmp) { write_mask_image(tmp, soft.mask, depth); });
+  const std::vector<NamedPath> layers = layer_files(layers_out, soft.sharp.size(), output);
+  for (std::size_t l = 0; l < soft.sharp.size() && !layers.empty(); ++l) {
+    files.stage(layers[2 * l].path, [&](const std::string& tmp) { write_mask_image(tmp, soft.sharp[l], depth); });
+    files.stage(layers[2 * l + 1].path, [&](const std::string& tmp) { write_mask_image(tmp, soft.soft[l], depth); });
+  }
+}
+
+void check_layers_out(const std::string& dir) {
+  if (dir.empty()) return;
+  std::error_code ec;
+  if (std::filesystem::is_directory(dir, ec)) {
+    require_writable((std::filesystem::path(dir) / "layer0_soft.png").string());
+  } else {
+    if (std::filesystem::exists(dir, ec)) throw Error("--layers-out '" + dir + "' is a file, not a folder");
+    // The folder is made later, after every input was checked: its parent must take it.
+    std::filesystem::path parent = std::filesystem::absolute(dir, ec).lexically_normal().parent_path();
+    while (!parent.empty() && !std::filesystem::exists(parent, ec)) parent = parent.parent_path();
+    require_writable((parent / "layers-out").string());
   }
 }
 
@@ -60,7 +83,7 @@ void prepare_layers_out(const std::string& dir) {
   if (dir.empty()) return;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (!std::filesystem::is_directory(dir)) throw Error("--layers-out '" + dir + "': cannot create folder");
+  if (!std::filesystem::is_directory(dir)) throw Error("--layers-out '" + dir + "': cannot create folder", ErrorKind::Io);
   require_writable((std::filesystem::path(dir) / "layer0_soft.png").string());
 }
 
@@ -79,20 +102,27 @@ int soften(const SoftenOptions& o) {
   if (o.output.empty()) throw Error("-o MASK.exr|.png is required");
   require_writable(o.output);
   require_image_extension(o.output, "-o");
-  prepare_layers_out(o.layers_out);
+  check_layers_out(o.layers_out);
   SoftenParams params = soften_params_from(o.config);
   if (!o.filter.empty()) params.filter = o.filter;
   Pattern pattern = load_pattern(o.pattern);
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
+  // No output may be an input; --update writes back into PATTERN.json, its purpose.
+  std::vector<NamedPath> outputs = layer_files(o.layers_out, params.layers.size(), o.output);
+  outputs.insert(outputs.begin(), {"-o", o.output});
+  require_distinct_files({{"the pattern", o.pattern}, {"--config", o.config}, {"--filter", params.filter}}, outputs);
+  prepare_layers_out(o.layers_out);
   std::vector<ShapeInstance> instances = pattern.instances;
   if (o.reassign) {
     for (ShapeInstance& s : instances) s.layer = s.colour = -1;
   }
-  render_soft_outputs(params, pattern, instances, w, h, o.threads, o.output, o.mask_depth, o.layers_out);
+  FileSet files;  // the mask, its layers and the updated pattern: all or none
+  render_soft_outputs(params, pattern, instances, w, h, o.threads, o.output, o.mask_depth, o.layers_out, files);
   if (o.update) {  // record the layers and colours in the pattern file
     pattern.instances = instances;
-    save_pattern(o.pattern, pattern);
+    files.stage(o.pattern, [&](const std::string& tmp) { save_pattern(tmp, pattern); });
   }
+  files.commit();
   if (!o.quiet) {
     std::fprintf(stderr, "soften: %zu instances in %zu layer(s), %dx%d -> %s\n", instances.size(), params.layers.size(), w,
                  h, o.output.c_str());
@@ -119,7 +149,7 @@ std::function<int()> register_soften(CLI::App& app) {
   cmd->add_option("--mask-depth", o->mask_depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
   cmd->add_option("--layers-out", o->layers_out, "Also write each layer's sharp and soft image into this folder")
       ->type_name("DIR");
-  cmd->add_option("--threads", o->threads, "Threads; 0 = all cores (the result does not depend on it)")->default_val(0);
+  add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   cmd->add_flag("--reassign", o->reassign, "Ignore the layers and colours recorded in the pattern");
   cmd->add_flag("--update", o->update, "Write the layers and colours used back into PATTERN.json");
   cmd->add_flag("-q,--quiet", o->quiet, "No summary line");

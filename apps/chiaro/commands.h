@@ -8,8 +8,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/core/atomic_file.h"
 #include "chiaro/core/image.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/render/scene.h"
 #include "chiaro/soften/params.h"
 
 namespace chiaro::cli {
@@ -26,10 +28,22 @@ std::function<int()> register_composite(CLI::App& app);
 // Shared by pattern and soften (cmd_soften.cpp).
 void require_image_extension(const std::string& path, const std::string& option);
 void write_mask_image(const std::string& path, const Image& mask, int depth);
+/// Checks that --layers-out DIR can be made (its parent exists and is writable); creates nothing.
+void check_layers_out(const std::string& dir);
+/// Creates --layers-out DIR (after every input was checked).
 void prepare_layers_out(const std::string& dir);
-/// Assigns missing layers/colours in `instances`, renders the soft mask and writes it.
+/// The files --layers-out writes for `layers` layers of an `output` mask, as outputs.
+std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output);
+/// Assigns missing layers/colours in `instances`, renders the soft mask and stages it
+/// (and the layers) into `files`.
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, int threads, const std::string& output, int depth,
-                         const std::string& layers_out);
+                         const std::string& layers_out, FileSet& files);
+
+// Shared by render, lightview, shade and paint (cmd_render.cpp).
+/// The files a scene reads (the scene file, meshes, textures, brightness, a single sun.mask).
+std::vector<NamedPath> scene_inputs(const render::Scene& scene, const std::string& scene_file);
+/// The camera --camera names (a missing one is the flag's error), else the scene's default.
+const render::Camera& camera_of(const render::Scene& scene, const std::string& name);
 
 }  // namespace chiaro::cli

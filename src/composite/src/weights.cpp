@@ -80,7 +80,16 @@ std::vector<MaskColour> parse_mask_colours(const std::string& text, const std::s
                   " is empty (expected \"#rrggbb,#rrggbb,...\")");
     }
     const Rgb c = parse_colour(part, option + " item " + std::to_string(item));
-    colours.push_back({c[0], c[1], c[2]});
+    const MaskColour colour{c[0], c[1], c[2]};
+    // Two exposures of one colour: every pixel of it would pick the first, so the second
+    // could never show (it was reported later as pixels of an unlisted colour).
+    for (std::size_t j = 0; j < colours.size(); ++j) {
+      if (colours[j] == colour) {
+        throw Error(option + " '" + text + "': items " + std::to_string(j + 1) + " and " + std::to_string(item) +
+                    " are the same colour " + colour_text(colour) + " (each exposure needs its own colour)");
+      }
+    }
+    colours.push_back(colour);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

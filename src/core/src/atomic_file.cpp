@@ -1,5 +1,6 @@
 #include "chiaro/core/atomic_file.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 #include "chiaro/core/error.h"
 
@@ -71,6 +73,86 @@ void require_writable(const std::string& path) {
   }
   if (::access(dir.c_str(), W_OK) != 0) {
     throw Error("cannot write '" + path + "': folder '" + dir.string() + "' is not writable");
+  }
+}
+
+namespace {
+
+// Replaces every occurrence of `from` in `text` by `to`.
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+  if (from.empty()) return text;
+  for (std::size_t p = text.find(from); p != std::string::npos; p = text.find(from, p + to.size())) {
+    text.replace(p, from.size(), to);
+  }
+  return text;
+}
+
+// What identifies a file: "dev:ino" of an existing one, else its normalised absolute path.
+std::string file_identity(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) return "i" + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+  std::error_code ec;
+  fs::path p = fs::absolute(path, ec);
+  if (ec) p = path;
+  const fs::path canonical = fs::weakly_canonical(p, ec);
+  return "p" + (ec ? p.lexically_normal() : canonical).string();
+}
+
+}  // namespace
+
+FileSet::~FileSet() {
+  for (const auto& [path, tmp] : staged_) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+  }
+}
+
+void FileSet::stage(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
+  const std::string tmp = temporary_path_for(path);
+  staged_.emplace_back(path, tmp);  // removed by the destructor if anything below fails
+  try {
+    write(tmp);
+  } catch (const Error& e) {
+    throw Error(replace_all(e.what(), tmp, path), e.kind());
+  }
+}
+
+void FileSet::stage_text(const std::string& path, const std::string& content) {
+  stage(path, [&](const std::string& tmp) { write_text_file(tmp, content); });
+}
+
+void FileSet::commit() {
+  while (!staged_.empty()) {
+    const auto [path, tmp] = staged_.front();
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+      throw Error("cannot write '" + path + "': " + std::strerror(errno), ErrorKind::Io);
+    }
+    staged_.erase(staged_.begin());
+  }
+}
+
+bool same_file(const std::string& a, const std::string& b) { return file_identity(a) == file_identity(b); }
+
+void require_distinct_files(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs) {
+  struct Seen {
+    const NamedPath* path;
+    bool input;
+  };
+  std::unordered_map<std::string, Seen> seen;  // identity -> the first input or output of it
+  for (const NamedPath& in : inputs) {
+    if (!in.path.empty()) seen.emplace(file_identity(in.path), Seen{&in, true});
+  }
+  for (const NamedPath& out : outputs) {
+    if (out.path.empty()) continue;
+    const auto [it, fresh] = seen.emplace(file_identity(out.path), Seen{&out, false});
+    if (fresh) continue;
+    const NamedPath& other = *it->second.path;
+    if (it->second.input) {
+      throw Error(out.what + " '" + out.path + "' is the input " + other.what + " '" + other.path +
+                  "': refusing to overwrite an input (write to another file)");
+    }
+    throw Error(out.what + " '" + out.path + "' and " + other.what + " '" + other.path +
+                "' are the same file: give each output its own file");
   }
 }
 

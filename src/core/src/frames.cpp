@@ -42,32 +42,73 @@ bool find_marker(const std::string& t, std::size_t& begin, std::size_t& end, int
   return false;
 }
 
+// Reads an unsigned decimal number at text[pos] into `value`; `digits` is set to its text.
+// False if there is none. Values past kMaxFrameNumber stay above it (no overflow).
+bool read_frame_number(const std::string& text, std::size_t& pos, long& value, std::string& digits) {
+  const std::size_t start = pos;
+  value = 0;
+  while (pos < text.size() && text[pos] >= '0' && text[pos] <= '9') {
+    if (value <= kMaxFrameNumber) value = value * 10 + (text[pos] - '0');
+    ++pos;
+  }
+  digits = text.substr(start, pos - start);
+  return pos > start;
+}
+
 }  // namespace
 
 std::vector<int> parse_frame_spec(const std::string& spec, int first, int last) {
   auto bad = [&](const std::string& why) { return Error("--frames '" + spec + "': " + why); };
-  std::vector<int> frames;
+  struct Item {
+    long a, b, step;
+  };
+  std::vector<Item> items;
   std::size_t pos = 0;
   if (spec.empty()) throw bad("empty frame list");
+  auto number = [&](long& v, const std::string& what) {
+    std::string digits;
+    if (!read_frame_number(spec, pos, v, digits)) throw bad("expected " + what + " at position " + std::to_string(pos + 1));
+    if (v > kMaxFrameNumber) {
+      throw bad("frame number " + digits + " is too large (at most " + std::to_string(kMaxFrameNumber) + ")");
+    }
+  };
   while (pos <= spec.size()) {
-    long a = 0, b = 0, step = 1;
-    if (!read_int(spec, pos, a)) throw bad("expected a frame number at position " + std::to_string(pos + 1));
-    b = a;
+    Item it{0, 0, 1};
+    number(it.a, "a frame number");
+    it.b = it.a;
     if (pos < spec.size() && spec[pos] == '-') {
       ++pos;
-      if (!read_int(spec, pos, b)) throw bad("expected the end of a range at position " + std::to_string(pos + 1));
-      if (b < a) throw bad("reversed range " + std::to_string(a) + "-" + std::to_string(b));
+      number(it.b, "the end of a range");
+      if (it.b < it.a) throw bad("reversed range " + std::to_string(it.a) + "-" + std::to_string(it.b));
       if (pos < spec.size() && spec[pos] == 'x') {
         ++pos;
-        if (!read_int(spec, pos, step) || step < 1) throw bad("expected a step >= 1 after 'x'");
+        std::string digits;
+        if (!read_frame_number(spec, pos, it.step, digits) || it.step < 1) throw bad("expected a step >= 1 after 'x'");
+        if (it.step > kMaxFrameNumber) {
+          throw bad("step " + digits + " is too large (at most " + std::to_string(kMaxFrameNumber) + ")");
+        }
       }
     }
-    long f = a;
-    if (f < first) f += (first - a + step - 1) / step * step;  // the first step inside the shot
-    for (; f <= std::min<long>(b, last); f += step) frames.push_back(int(f));
+    items.push_back(it);
     if (pos == spec.size()) break;
     if (spec[pos] != ',') throw bad("unexpected '" + std::string(1, spec[pos]) + "' at position " + std::to_string(pos + 1));
     ++pos;
+  }
+  // Count before building the list: a typo like 1-99999999 must not take seconds and
+  // hundreds of MB before it is refused.
+  long total = 0;
+  for (Item& it : items) {
+    if (it.a < first) it.a += (first - it.a + it.step - 1) / it.step * it.step;  // the first step inside the shot
+    it.b = std::min<long>(it.b, last);
+    if (it.a <= it.b) total += (it.b - it.a) / it.step + 1;
+    if (total > kMaxFrames) {
+      throw bad("too many frames (more than " + std::to_string(kMaxFrames) + " in one run): split the range");
+    }
+  }
+  std::vector<int> frames;
+  frames.reserve(std::size_t(total));
+  for (const Item& it : items) {
+    for (long f = it.a; f <= it.b; f += it.step) frames.push_back(int(f));
   }
   std::sort(frames.begin(), frames.end());
   frames.erase(std::unique(frames.begin(), frames.end()), frames.end());

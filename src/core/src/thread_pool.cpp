@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <string>
+#include <system_error>
 
 #include "chiaro/core/error.h"
 
@@ -27,18 +29,34 @@ inline void relax() {
 int ThreadPool::hardware_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
 ThreadPool::ThreadPool(int threads) {
-  if (threads <= 0) threads = hardware_threads();
-  for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { worker_loop(w); });
+  if (threads < 0 || threads > kMaxThreads) {
+    throw Error("thread count " + std::to_string(threads) + " is out of range [0, " + std::to_string(kMaxThreads) +
+                "] (0 = all cores)");
+  }
+  if (threads == 0) threads = std::min(hardware_threads(), kMaxThreads);
+  try {
+    for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { worker_loop(w); });
+  } catch (const std::system_error& e) {
+    // The system refused a thread (a process or memory limit): stop the started ones, as
+    // destroying a joinable std::thread would terminate the process.
+    const std::size_t started = workers_.size();
+    stop_workers();
+    throw Error("cannot start " + std::to_string(threads) + " threads (started " + std::to_string(started + 1) +
+                "): " + e.what() + "; use fewer --threads");
+  }
 }
 
-ThreadPool::~ThreadPool() {
+void ThreadPool::stop_workers() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
   for (auto& t : workers_) t.join();
+  workers_.clear();
 }
+
+ThreadPool::~ThreadPool() { stop_workers(); }
 
 void ThreadPool::run_items(int worker) {
   // Items are claimed from ticket_ = (generation << 32) | next index, so a thread that

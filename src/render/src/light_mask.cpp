@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "chiaro/core/error.h"
@@ -115,6 +116,9 @@ V3 LightMask::at(V3 p) const {
 }
 
 LightMask load_light_mask(const std::string& path, const Sun& sun) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error("light mask '" + path + "' is a folder, not an image");
+  if (!std::filesystem::exists(path, ec)) throw Error("light mask '" + path + "': no such file");
   Image image = read_image(path);
   const double aspect = plane_aspect(sun, image.width, image.height, path);
   return LightMask(std::move(image), mask_frame(sun, aspect), sun.gobo, path);

@@ -3,10 +3,13 @@
 // Every file chiaro writes goes through here: the content is written to a temporary file
 // in the destination's folder, then renamed over the destination. A failure (or an
 // exception from the writer) removes the temporary file, so no partial output remains.
+// A result of several files goes through a FileSet: all are written, then all renamed.
 #pragma once
 
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace chiaro {
 
@@ -27,5 +30,43 @@ std::string read_text_file(const std::string& path);
 /// Throws chiaro::Error naming `path` if a file could not be created there (its folder is
 /// missing or not writable, or the path is a folder). Call before long work.
 void require_writable(const std::string& path);
+
+/// The files of one result, written together or not at all. stage() writes a file to its
+/// temporary path next to the destination (through any writer, which is given the
+/// temporary path); commit() renames every staged file into place. If a stage fails, or
+/// the set is destroyed without commit (an exception on the way), every temporary file is
+/// removed and no destination is touched. Only the renames are left to commit(): they do
+/// not fail in practice, as each temporary file is in its destination's folder.
+class FileSet {
+ public:
+  FileSet() = default;
+  FileSet(const FileSet&) = delete;
+  FileSet& operator=(const FileSet&) = delete;
+  ~FileSet();
+
+  /// Calls `write(tmp)`. An error naming tmp is rethrown naming `path`.
+  void stage(const std::string& path, const std::function<void(const std::string& tmp)>& write);
+  void stage_text(const std::string& path, const std::string& content);
+  /// Renames all staged files into place, in staging order. Throws chiaro::Error (Io).
+  void commit();
+  bool empty() const { return staged_.empty(); }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> staged_;  ///< (destination, temporary)
+};
+
+/// Whether `a` and `b` are the same file: for existing paths by identity (device and
+/// inode, so "dir/../x", links and hard links count), else by their normalised absolute
+/// path (two outputs that do not exist yet).
+bool same_file(const std::string& a, const std::string& b);
+
+/// A path and what gave it ("--mask", "-o", "scene texture").
+struct NamedPath {
+  std::string what, path;
+};
+
+/// Throws chiaro::Error naming both if an output is the same file as an input, or two
+/// outputs are one file. Empty paths are skipped.
+void require_distinct_files(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
 }  // namespace chiaro

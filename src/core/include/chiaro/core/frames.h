@@ -3,8 +3,9 @@
 // A frame spec is a comma-separated list of items: "N" (one frame), "A-B" (A to B
 // inclusive), "A-BxS" (every S-th frame from A). Frames outside the shot [first, last]
 // are dropped (clamped to the shot); the result is sorted and without duplicates.
-// An empty result, a reversed range (B < A), a zero or negative step, or any other text
-// is an error. File name templates mark the frame number with a run of '#' (zero-padded
+// An empty result, a reversed range (B < A), a zero or negative step, a number above
+// kMaxFrameNumber, more than kMaxFrames frames (counted before the list is made), or any
+// other text is an error. File name templates mark the frame number with a run of '#' (zero-padded
 // to the run's length: "mask.####.png" -> "mask.0042.png") or with printf's "%0Nd".
 #pragma once
 
@@ -12,6 +13,10 @@
 #include <vector>
 
 namespace chiaro {
+
+/// The largest frame number (eight digits) and the most frames one spec may select.
+constexpr int kMaxFrameNumber = 99999999;
+constexpr long kMaxFrames = 1000000;
 
 /// Throws chiaro::Error quoting the spec.
 std::vector<int> parse_frame_spec(const std::string& spec, int first, int last);

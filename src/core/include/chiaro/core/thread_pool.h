@@ -19,7 +19,12 @@ namespace chiaro {
 
 class ThreadPool {
  public:
-  /// `threads` workers in all, the calling thread included; 0 = hardware concurrency.
+  /// The most workers a pool takes. More threads than that only wait on each other (each
+  /// job wakes them all), and a count like 1100 is a typo, not a machine.
+  static constexpr int kMaxThreads = 256;
+
+  /// `threads` workers in all, the calling thread included; 0 = hardware concurrency (at
+  /// most kMaxThreads). Throws chiaro::Error outside [0, kMaxThreads].
   explicit ThreadPool(int threads = 0);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
@@ -33,6 +38,7 @@ class ThreadPool {
 
  private:
   void worker_loop(int worker);
+  void stop_workers();
   void run_items(int worker);
 
   std::vector<std::thread> workers_;

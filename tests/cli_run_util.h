@@ -1,0 +1,84 @@
+// Test helpers of the CLI hardening tests: running chiaro under a time and memory limit
+// (a hang or a runaway allocation fails the test instead of the machine), and the checks
+// every refused command shares.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "helpers.h"
+
+namespace chiaro::test {
+
+struct LimitedRun : RunResult {
+  bool timed_out = false;
+};
+
+/// Runs chiaro with `args`; kills it after `timeout_s` seconds (timed_out, exit code -1).
+/// `memory_bytes` > 0 caps its address space, so an attempt to allocate a huge buffer
+/// fails at once rather than swapping.
+inline LimitedRun run_chiaro_limited(const std::vector<std::string>& args, double timeout_s,
+                                     std::size_t memory_bytes = 0) {
+  TempDir io;
+  const std::string out = io.file("stdout"), err = io.file("stderr");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (memory_bytes > 0) {
+      rlimit lim{memory_bytes, memory_bytes};
+      ::setrlimit(RLIMIT_AS, &lim);
+    }
+    const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fi = ::open("/dev/null", O_RDONLY);
+    ::dup2(fo, 1);
+    ::dup2(fe, 2);
+    ::dup2(fi, 0);
+    std::vector<char*> argv;
+    std::string bin = CHIARO_BIN;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  LimitedRun r;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      r.timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  r.exit_code = r.timed_out ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
+}
+
+/// The refusal contract: exit `code`, and stderr is exactly one "error: ..." line that
+/// names every string of `culprits`.
+inline void expect_refused(const RunResult& r, int code, const std::vector<std::string>& culprits) {
+  EXPECT_EQ(r.exit_code, code) << r.err;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  for (const std::string& c : culprits) EXPECT_NE(r.err.find(c), std::string::npos) << "missing '" << c << "' in: " << r.err;
+}
+
+}  // namespace chiaro::test
