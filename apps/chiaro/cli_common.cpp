@@ -130,7 +130,7 @@ CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& 
 }
 
 CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb) {
-  return cmd->add_option("--max-memory", gb, "Refuse a render whose image buffers would need more than GB GiB")
+  return cmd->add_option("--max-memory", gb, "Refuse a render whose image buffers would need more than GB (units of 2^30 bytes)")
       ->type_name("GB")
       ->check(finite_range(0, kMaxMaxMemoryGb, true))
       ->default_val(kDefaultMaxMemoryGb);

@@ -51,7 +51,7 @@ CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& 
 
 /// The memory budget of render, lightview and shade (docs/scene.md, "Render limits").
 constexpr double kDefaultMaxMemoryGb = 8.0;
-constexpr double kMaxMaxMemoryGb = 1024.0 * 1024.0;
+constexpr double kMaxMaxMemoryGb = 1000000.0;
 /// --max-memory GB, in (0, kMaxMaxMemoryGb], default kDefaultMaxMemoryGb.
 CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb);
 
