@@ -3,6 +3,7 @@ include(GoogleTest)
 # Unit tests per library, and CLI tests that run the built `chiaro`.
 add_executable(chiaro_tests
   core_config_test.cpp
+  core_json_reader_test.cpp
   core_frames_test.cpp
   core_image_test.cpp
   core_mesh_test.cpp
@@ -18,6 +19,7 @@ add_executable(chiaro_tests
   render_test.cpp
   cli_render_test.cpp
   shade_test.cpp
+  render_strokes_file_test.cpp
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp

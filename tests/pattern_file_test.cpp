@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <functional>
+
+#include <nlohmann/json.hpp>
+
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
+#include "chiaro/soften/params.h"
 #include "pattern_test_util.h"
 #include "helpers.h"
 
@@ -88,12 +93,227 @@ TEST(PatternFile, MalformedFilesAreErrors) {
   EXPECT_NE(load_error(v2).find("version 2 is not supported"), std::string::npos);
   std::string bad_shape = good;
   bad_shape.replace(bad_shape.find("\"shape\": 0"), 10, "\"shape\": 9");
-  EXPECT_NE(load_error(bad_shape).find("shape index out of range"), std::string::npos);
+  EXPECT_EQ(load_error(bad_shape), "p.json: instances[0].shape = 9 is out of range [0, 1]");
   std::string bad_param = good;
   bad_param.replace(bad_param.find("\"cell\": "), 8, "\"cells\": ");
-  EXPECT_NE(load_error(bad_param).find("parameters.cells: unknown key"), std::string::npos);
+  EXPECT_EQ(load_error(bad_param), "p.json: parameters: unknown key 'cells'");
   std::string missing = good;
   missing.replace(missing.find("\"instances\""), 11, "\"instancez\"");
   EXPECT_NE(load_error(missing).find("p.json"), std::string::npos);
   EXPECT_THROW(load_pattern("/nonexistent/p.json"), Error);
+}
+
+static_assert(Pattern::kMaxLayers == SoftenParams::kMaxLayers, "a pattern's layer indices are soften's layers");
+
+// ---- PATTERN.json is read like the TOML files: every field's type and range, unknown keys,
+// required keys, caps on counts, and every message names the file and the JSON path.
+
+namespace {
+
+using nlohmann::json;
+
+// The optimised pattern as a JSON tree, for edits of one field at a time.
+const json& good_tree() {
+  static const json tree = json::parse(pattern_to_json(optimised_pattern()));
+  return tree;
+}
+
+std::string error_with(const std::function<void(json&)>& edit) {
+  json j = good_tree();
+  edit(j);
+  return load_error(j.dump(1));
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(PatternFile, UnknownKeysAreRefusedAtEveryLevel) {
+  EXPECT_EQ(error_with([](json&) {}), "");
+  EXPECT_EQ(error_with([](json& j) { j["colour_mode"] = true; }), "p.json: unknown key 'colour_mode'");
+  EXPECT_EQ(error_with([](json& j) { j["instances"][3]["speed"] = 1; }), "p.json: instances[3]: unknown key 'speed'");
+  EXPECT_EQ(error_with([](json& j) { j["shapes"][1]["colour"] = "red"; }), "p.json: shapes[1]: unknown key 'colour'");
+  EXPECT_EQ(error_with([](json& j) { j["guide"]["dpi"] = 72; }), "p.json: guide: unknown key 'dpi'");
+  EXPECT_EQ(error_with([](json& j) { j["result"]["best"] = 0; }), "p.json: result: unknown key 'best'");
+  EXPECT_EQ(error_with([](json& j) { j["size"]["depth"] = 1; }), "p.json: size: unknown key 'depth'");
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cells"] = 8; }), "p.json: parameters: unknown key 'cells'");
+}
+
+TEST(PatternFile, IndicesMustBeIntegersInRange) {
+  // Instance shape indices (two shapes: 0 and 1).
+  for (const json& bad : {json(nullptr), json(true), json(0.5), json(1.0), json(1e20), json(-1), json(2),
+                          json(std::uint64_t(1) << 40), json("0")}) {
+    const std::string e = error_with([&](json& j) { j["instances"][2]["shape"] = bad; });
+    EXPECT_TRUE(contains(e, "p.json: instances[2].shape")) << bad.dump() << ": " << e;
+  }
+  EXPECT_EQ(error_with([](json& j) { j["instances"][2]["shape"] = 2.5; }),
+            "p.json: instances[2].shape: expected an integer, got 2.5");
+  EXPECT_EQ(error_with([](json& j) { j["instances"][2]["shape"] = 2; }), "p.json: instances[2].shape = 2 is out of range [0, 1]");
+  // Triangle indices.
+  for (const json& bad : {json(nullptr), json(false), json(1.5), json(1e20), json(-1), json(100000)}) {
+    const std::string e = error_with([&](json& j) { j["shapes"][0]["triangles"][4][1] = bad; });
+    EXPECT_TRUE(contains(e, "p.json: shapes[0].triangles[4][1]")) << bad.dump() << ": " << e;
+  }
+  // Layers [-1, 3] (SoftenParams::kMaxLayers = 4) and palette colours [-1, kMaxColours - 1].
+  for (const json& bad : {json(2.5), json(true), json(-2), json(4), json(1e20)}) {
+    const std::string e = error_with([&](json& j) { j["instances"][0]["layer"] = bad; });
+    EXPECT_TRUE(contains(e, "p.json: instances[0].layer")) << bad.dump() << ": " << e;
+  }
+  for (const json& bad : {json(0.5), json(false), json(-2), json(Pattern::kMaxColours), json(-1e20)}) {
+    const std::string e = error_with([&](json& j) { j["instances"][0]["colour"] = bad; });
+    EXPECT_TRUE(contains(e, "p.json: instances[0].colour")) << bad.dump() << ": " << e;
+  }
+  EXPECT_EQ(error_with([](json& j) {
+              j["instances"][0]["layer"] = 3;
+              j["instances"][0]["colour"] = Pattern::kMaxColours - 1;
+              j["instances"][1]["layer"] = -1;
+            }),
+            "");
+}
+
+TEST(PatternFile, InstanceValuesMustLieInTheirRanges) {
+  EXPECT_EQ(error_with([](json& j) { j["instances"][0]["scale"] = -5; }),
+            "p.json: instances[0].scale = -5 is out of range [1e-06, 100]");
+  EXPECT_TRUE(contains(error_with([](json& j) { j["instances"][0]["scale"] = 0; }), "instances[0].scale"));
+  EXPECT_TRUE(contains(error_with([](json& j) { j["instances"][0]["scale"] = 1e9; }), "instances[0].scale"));
+  for (const char* rot : {"rot_x", "rot_y", "rot_z"}) {
+    for (double bad : {1e308, -1e308, 361.0, -400.0}) {
+      const std::string e = error_with([&](json& j) { j["instances"][5][rot] = bad; });
+      EXPECT_TRUE(contains(e, std::string("p.json: instances[5].") + rot)) << rot << " " << bad << ": " << e;
+    }
+  }
+  // Centres may lie outside the plane by half of it, no further.
+  for (const char* c : {"x", "y"}) {
+    for (double bad : {1.5001, -0.5001, 1e300}) {
+      const std::string e = error_with([&](json& j) { j["instances"][1][c] = bad; });
+      EXPECT_EQ(e, std::string("p.json: instances[1].") + c + " = " + to_text(bad) + " is out of range [-0.5, 1.5]");
+    }
+    EXPECT_EQ(error_with([&](json& j) { j["instances"][1][c] = 1.5; }), "");
+    EXPECT_EQ(error_with([&](json& j) { j["instances"][1][c] = -0.5; }), "");
+  }
+  // A number beyond the double range (JSON has no infinity) is refused where it stands.
+  std::string text = good_tree().dump(1);
+  const auto at = text.find("\"rot_z\": ") + 9;
+  text.replace(at, text.find_first_of(",\n", at) - at, "1e400");
+  const std::string e = load_error(text);
+  EXPECT_EQ(e.rfind("p.json:", 0), 0u) << e;
+  EXPECT_TRUE(contains(e, "not valid JSON: number overflow parsing '1e400'")) << e;
+}
+
+TEST(PatternFile, TypeErrorsNameTheJsonPath) {
+  EXPECT_EQ(error_with([](json& j) { j["instances"][60]["rot_y"] = nullptr; }),
+            "p.json: instances[60].rot_y: expected a number, got null");
+  EXPECT_EQ(error_with([](json& j) { j["instances"][0]["x"] = "0.5"; }), "p.json: instances[0].x: expected a number, got a string");
+  EXPECT_EQ(error_with([](json& j) { j["format"] = json::array(); }), "p.json: format: expected a string, got an array");
+  EXPECT_EQ(error_with([](json& j) { j["version"] = "1"; }), "p.json: version: expected an integer, got a string");
+  EXPECT_EQ(error_with([](json& j) { j["instances"] = json::object(); }), "p.json: instances: expected an array, got an object");
+  EXPECT_EQ(error_with([](json& j) { j["shapes"][0]["source"] = 3; }), "p.json: shapes[0].source: expected a string, got 3");
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cell"] = 2.5; }), "p.json: parameters.cell: expected an integer, got 2.5");
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["wrap"] = 1; }), "p.json: parameters.wrap: expected true or false, got 1");
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["seed"] = -1; }), "p.json: parameters.seed = -1 must not be negative");
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cell"] = 1; }), "p.json: parameters.cell = 1 is out of range [2, 512]");
+  EXPECT_EQ(error_with([](json& j) { j["guide"]["width"] = -3; }), "p.json: guide.width = -3 is out of range [0, 2147483647]");
+  EXPECT_EQ(error_with([](json& j) { j["result"]["z"] = 2; }), "p.json: result.z = 2 is out of range [0, 1]");
+}
+
+TEST(PatternFile, RequiredKeysAreRequired) {
+  EXPECT_EQ(error_with([](json& j) { j["instances"][7].erase("scale"); }), "p.json: instances[7]: \"scale\" is missing");
+  EXPECT_EQ(error_with([](json& j) { j.erase("shapes"); }), "p.json: \"shapes\" is missing");
+  EXPECT_EQ(error_with([](json& j) { j.erase("version"); }), "p.json: \"version\" is missing");
+  EXPECT_EQ(error_with([](json& j) { j["shapes"][0].erase("triangles"); }), "p.json: shapes[0]: \"triangles\" is missing");
+  EXPECT_EQ(error_with([](json& j) { j["guide"].erase("source"); }), "p.json: guide: \"source\" is missing");
+  EXPECT_TRUE(contains(error_with([](json& j) { j.erase("format"); }), "not a chiaro pattern file"));
+  // Optional keys: the layer and colour of an instance, hashes, timing; "seed" and "size" repeat the parameters.
+  EXPECT_EQ(error_with([](json& j) {
+              j.erase("seed");
+              j.erase("size");
+              j["shapes"][0].erase("hash");
+              j["result"].erase("elapsed_s");
+            }),
+            "");
+  EXPECT_EQ(error_with([](json& j) { j["seed"] = 99; }), "p.json: seed = 99 differs from parameters.seed = 1");
+  EXPECT_EQ(error_with([](json& j) { j["size"]["width"] = 97; }), "p.json: size.width = 97 differs from parameters.width = 96");
+}
+
+TEST(PatternFile, ShapesAreCheckedAndCountsCapped) {
+  EXPECT_EQ(error_with([](json& j) { j["shapes"][1]["triangles"] = json::array(); }),
+            "p.json: shapes[1].triangles: expected at least 1 element, got 0");
+  EXPECT_EQ(error_with([](json& j) { j["shapes"] = json::array(); }), "p.json: shapes: expected at least 1 element, got 0");
+  EXPECT_EQ(error_with([](json& j) { j["shapes"][0]["vertices"][2] = {0.1, 0.2}; }),
+            "p.json: shapes[0].vertices[2]: expected 3 elements, got 2");
+  EXPECT_TRUE(contains(error_with([](json& j) { j["shapes"][0]["vertices"][2][1] = 1e30; }), "p.json: shapes[0].vertices[2][1] = 1e+30"));
+  EXPECT_TRUE(contains(error_with([](json& j) { j["shapes"][0]["triangles"][0] = {0, 1}; }), "p.json: shapes[0].triangles[0]"));
+  // More shapes than the cap (each a valid one-triangle shape): refused by count, before use.
+  const std::string e = error_with([](json& j) {
+    const json one = {{"source", "x"}, {"vertices", {{0, 0, 0}, {0.5, 0, 0}, {0, 0.5, 0}}}, {"triangles", {{0, 1, 2}}}};
+    j["shapes"] = json::array();
+    for (std::size_t i = 0; i <= Pattern::kMaxShapes; ++i) j["shapes"].push_back(one);
+  });
+  EXPECT_EQ(e, "p.json: shapes: " + std::to_string(Pattern::kMaxShapes + 1) + " elements, more than the " +
+                   std::to_string(Pattern::kMaxShapes) + " allowed");
+}
+
+TEST(PatternFile, SyntaxErrorsAndRepeatedKeysNameTheFileAndPosition) {
+  EXPECT_TRUE(load_error("{\n  \"format\": chiaro\n}").rfind("p.json:2:13: not valid JSON", 0) == 0)
+      << load_error("{\n  \"format\": chiaro\n}");
+  EXPECT_TRUE(load_error("").rfind("p.json:1:1: not valid JSON", 0) == 0) << load_error("");
+  std::string twice = good_tree().dump(1);
+  twice.replace(twice.find("\"rot_x\""), 7, "\"rot_z\"");
+  EXPECT_EQ(load_error(twice), "p.json: instances[0]: duplicate key 'rot_z'");
+}
+
+TEST(PatternFile, EveryFieldRoundTrips) {
+  Pattern a = optimised_pattern();
+  a.params.wrap = true;
+  a.params.orient = "none";
+  a.params.seed = (std::uint64_t(1) << 63) + 5;
+  a.params.time_limit = 2.5;
+  a.guide = {"guides/sketch one.png", 1920, 1080, "0123456789abcdef"};
+  a.shapes[1].hash = "fedcba9876543210";
+  a.instances[0].layer = 3;
+  a.instances[0].colour = 17;
+  a.instances[1].layer = 0;
+  a.instances[2].x = -0.5;
+  a.instances[2].y = 1.5;
+  a.instances[2].rot_z = -180.0;
+  a.elapsed_s = 0.125;
+  const Pattern b = pattern_from_json(pattern_to_json(a), "p.json");
+  EXPECT_EQ(b.instances, a.instances);
+  ASSERT_EQ(b.shapes.size(), a.shapes.size());
+  for (std::size_t i = 0; i < a.shapes.size(); ++i) {
+    EXPECT_EQ(b.shapes[i].source, a.shapes[i].source);
+    EXPECT_EQ(b.shapes[i].hash, a.shapes[i].hash);
+    EXPECT_EQ(b.shapes[i].vertices, a.shapes[i].vertices);
+    EXPECT_EQ(b.shapes[i].triangles, a.shapes[i].triangles);
+  }
+  EXPECT_EQ(nlohmann::json(b.params), nlohmann::json(a.params));
+  EXPECT_EQ(b.params.seed, a.params.seed);
+  EXPECT_EQ(b.guide.source, a.guide.source);
+  EXPECT_EQ(b.guide.width, 1920);
+  EXPECT_EQ(b.guide.height, 1080);
+  EXPECT_EQ(b.guide.hash, a.guide.hash);
+  EXPECT_EQ(b.z, a.z);
+  EXPECT_EQ(b.iterations, a.iterations);
+  EXPECT_EQ(b.stop_reason, a.stop_reason);
+  EXPECT_EQ(b.elapsed_s, 0.125);
+  EXPECT_EQ(pattern_to_json(b), pattern_to_json(a));
+}
+
+TEST(PatternFile, SoftenRefusesABadPatternWithOneLineAndWritesNothing) {
+  test::TempDir dir, out;
+  auto refused = [&](const std::function<void(json&)>& edit, const std::string& names) {
+    json j = good_tree();
+    edit(j);
+    test::write_file(dir.file("bad.json"), j.dump(1));
+    const auto r = test::run_chiaro({"soften", dir.file("bad.json"), "-o", out.file("m.png")});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(test::line_count(r.err), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+    EXPECT_TRUE(contains(r.err, dir.file("bad.json") + ": " + names)) << r.err;
+    EXPECT_TRUE(out.entries().empty());
+  };
+  refused([](json& j) { j["instances"][4]["scale"] = -5; }, "instances[4].scale");
+  refused([](json& j) { j["instances"][4]["shape"] = true; }, "instances[4].shape");
+  refused([](json& j) { j["format"] = json::array(); }, "format: expected a string");
+  refused([](json& j) { j["extra"] = 1; }, "unknown key 'extra'");
 }

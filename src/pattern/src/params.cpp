@@ -1,10 +1,10 @@
 #include "chiaro/pattern/params.h"
 
-#include <set>
 #include <sstream>
 
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/json_reader.h"
 
 namespace chiaro {
 
@@ -105,31 +105,25 @@ void to_json(nlohmann::json& j, const PatternParams& p) {
   visit_params(copy, writer);
 }
 
-void from_json(const nlohmann::json& j, PatternParams& p) {
-  if (!j.is_object()) throw Error("pattern parameters must be an object");
-  std::set<std::string> known;
-  auto get = [&](const char* k, auto& v) {
-    known.insert(k);
-    if (!j.contains(k)) return;
-    try {
-      v = j.at(k).get<std::remove_reference_t<decltype(v)>>();
-    } catch (const nlohmann::json::exception&) {
-      throw Error(std::string("parameters.") + k + ": wrong type");
-    }
-  };
-  struct Reader {
-    decltype(get)& g;
-    void operator()(const char* k, int& v, int, int) const { g(k, v); }
-    void operator()(const char* k, double& v, double, double) const { g(k, v); }
-    void operator()(const char* k, std::uint64_t& v) const { g(k, v); }
-    void operator()(const char* k, bool& v) const { g(k, v); }
-    void operator()(const char* k, std::string& v) const { g(k, v); }
-  } reader{get};
-  visit_params(p, reader);
-  for (const auto& [k, v] : j.items()) {
-    if (!known.count(k)) throw Error("parameters." + k + ": unknown key");
+void read_pattern_params(const JsonValue& value, PatternParams& params) {
+  JsonObject object = value.object();
+  struct {
+    JsonObject& o;
+    void operator()(const char* k, int& v, int lo, int hi) const { o.read(k, v, lo, hi); }
+    void operator()(const char* k, double& v, double lo, double hi) const { o.read(k, v, lo, hi); }
+    void operator()(const char* k, std::uint64_t& v) const { o.read(k, v); }
+    void operator()(const char* k, bool& v) const { o.read(k, v); }
+    void operator()(const char* k, std::string& v) const { o.read(k, v, {"auto", "none"}); }
+  } reader{object};
+  visit_params(params, reader);
+  object.finish();
+  try {
+    params.validate();
+  } catch (const Error& e) {
+    value.fail(e.what());
   }
-  p.validate();
 }
+
+void from_json(const nlohmann::json& j, PatternParams& p) { read_pattern_params(JsonValue(j, "pattern parameters"), p); }
 
 }  // namespace chiaro

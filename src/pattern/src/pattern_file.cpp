@@ -1,9 +1,15 @@
 #include "chiaro/pattern/pattern_file.h"
 
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+#include <utility>
+
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/json_reader.h"
 
 namespace chiaro {
 
@@ -46,76 +52,116 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
   return j.dump(1) + "\n";
 }
 
-Pattern pattern_from_json(const std::string& text, const std::string& source) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error("cannot read pattern '" + source + "': " + e.what());
+namespace {
+
+// Reads the document of a pattern file; every message names `source` and the JSON path.
+Pattern read_pattern(const json& doc, const std::string& source) {
+  const JsonValue root(doc, source);
+  const auto not_a_pattern = [&]() {
+    root.fail("not a chiaro pattern file (expected \"format\": \"chiaro-pattern\")");
+  };
+  if (!doc.is_object()) not_a_pattern();
+  JsonObject top = root.object();
+  const auto format = top.optional("format");
+  if (!format || format->string() != "chiaro-pattern") not_a_pattern();
+  const std::int64_t version = top.required("version").integer(std::numeric_limits<std::int64_t>::min(),
+                                                                std::numeric_limits<std::int64_t>::max());
+  if (version != Pattern::kVersion) {
+    root.fail("version " + std::to_string(version) + " is not supported (this chiaro reads version " +
+              std::to_string(Pattern::kVersion) + ")");
   }
   Pattern p;
-  try {
-    if (!j.is_object() || j.value("format", "") != "chiaro-pattern") {
-      throw Error("cannot read pattern '" + source + "': not a chiaro pattern file");
+  const JsonValue shapes = top.required("shapes");
+  const std::size_t shape_count = shapes.array(1, Pattern::kMaxShapes);
+  p.shapes.resize(shape_count);
+  for (std::size_t i = 0; i < shape_count; ++i) {
+    JsonObject js = shapes[i].object();
+    ElementalShape& s = p.shapes[i];
+    s.source = js.required("source").string();
+    js.read("hash", s.hash);
+    const JsonValue vertices = js.required("vertices");
+    const std::size_t nv = vertices.array(1, Pattern::kMaxVertices);
+    s.vertices.resize(nv);
+    for (std::size_t k = 0; k < nv; ++k) {
+      const JsonValue v = vertices[k];
+      v.array(3, 3);
+      // Written from floats, so the doubles convert back exactly.
+      for (std::size_t c = 0; c < 3; ++c) s.vertices[k][c] = float(v[c].number(-Pattern::kMaxCoordinate, Pattern::kMaxCoordinate));
     }
-    const int version = j.at("version").get<int>();
-    if (version != Pattern::kVersion) {
-      throw Error("cannot read pattern '" + source + "': version " + std::to_string(version) +
-                  " is not supported (this chiaro reads version " + std::to_string(Pattern::kVersion) + ")");
+    const JsonValue triangles = js.required("triangles");
+    const std::size_t nt = triangles.array(1, Pattern::kMaxTriangles);
+    s.triangles.resize(nt);
+    for (std::size_t k = 0; k < nt; ++k) {
+      const JsonValue t = triangles[k];
+      t.array(3, 3);
+      for (std::size_t c = 0; c < 3; ++c) s.triangles[k][c] = std::uint32_t(t[c].integer(0, std::int64_t(nv) - 1));
     }
-    for (const json& js : j.at("shapes")) {
-      ElementalShape s;
-      s.source = js.at("source").get<std::string>();
-      s.hash = js.value("hash", "");
-      for (const json& v : js.at("vertices")) s.vertices.push_back({v.at(0).get<float>(), v.at(1).get<float>(), v.at(2).get<float>()});
-      for (const json& t : js.at("triangles")) {
-        std::array<std::uint32_t, 3> tri{t.at(0).get<std::uint32_t>(), t.at(1).get<std::uint32_t>(), t.at(2).get<std::uint32_t>()};
-        for (auto idx : tri) {
-          if (idx >= s.vertices.size()) throw Error("cannot read pattern '" + source + "': triangle index out of range");
-        }
-        s.triangles.push_back(tri);
-      }
-      p.shapes.push_back(std::move(s));
-    }
-    if (p.shapes.empty()) throw Error("cannot read pattern '" + source + "': no shapes");
-    for (const json& ji : j.at("instances")) {
-      ShapeInstance s;
-      s.shape = ji.at("shape").get<std::uint32_t>();
-      if (s.shape >= p.shapes.size()) throw Error("cannot read pattern '" + source + "': instance shape index out of range");
-      s.x = ji.at("x").get<double>();
-      s.y = ji.at("y").get<double>();
-      s.rot_x = ji.at("rot_x").get<double>();
-      s.rot_y = ji.at("rot_y").get<double>();
-      s.rot_z = ji.at("rot_z").get<double>();
-      s.scale = ji.at("scale").get<double>();
-      s.layer = ji.value("layer", -1);
-      s.colour = ji.value("colour", -1);
-      if (s.layer < -1 || s.colour < -1) throw Error("cannot read pattern '" + source + "': negative layer or colour");
-      p.instances.push_back(s);
-    }
-    try {
-      p.params = j.at("parameters").get<PatternParams>();
-    } catch (const Error& e) {
-      throw Error("cannot read pattern '" + source + "': " + e.what());
-    }
-    const json& g = j.at("guide");
-    p.guide = {g.at("source").get<std::string>(), g.at("width").get<int>(), g.at("height").get<int>(),
-               g.value("hash", "")};
-    const json& r = j.at("result");
-    p.z = r.at("z").get<double>();
-    p.iterations = r.at("iterations").get<int>();
-    p.stop_reason = r.value("stop_reason", "");
-    p.elapsed_s = r.value("elapsed_s", 0.0);
-  } catch (const json::exception& e) {
-    throw Error("cannot read pattern '" + source + "': " + e.what());
+    js.finish();
   }
+  const JsonValue instances = top.required("instances");
+  const std::size_t instance_count = instances.array(0, Pattern::kMaxInstances);
+  p.instances.resize(instance_count);
+  constexpr double lo = -Pattern::kCentreMargin, hi = 1.0 + Pattern::kCentreMargin, rot = Pattern::kMaxRotation;
+  for (std::size_t i = 0; i < instance_count; ++i) {
+    JsonObject ji = instances[i].object();
+    ShapeInstance& s = p.instances[i];
+    s.shape = std::uint32_t(ji.required("shape").integer(0, std::int64_t(shape_count) - 1));
+    s.x = ji.required("x").number(lo, hi);
+    s.y = ji.required("y").number(lo, hi);
+    s.rot_x = ji.required("rot_x").number(-rot, rot);
+    s.rot_y = ji.required("rot_y").number(-rot, rot);
+    s.rot_z = ji.required("rot_z").number(-rot, rot);
+    s.scale = ji.required("scale").number(Pattern::kMinScale, Pattern::kMaxScale);
+    ji.read("layer", s.layer, -1, Pattern::kMaxLayers - 1);
+    ji.read("colour", s.colour, -1, Pattern::kMaxColours - 1);
+    ji.finish();
+  }
+  read_pattern_params(top.required("parameters"), p.params);
+  // "seed" and "size" repeat parameters for a reader's convenience: an edit of one alone is refused.
+  if (const auto seed = top.optional("seed")) {
+    const std::uint64_t v = seed->unsigned_integer();
+    if (v != p.params.seed) {
+      throw Error(seed->where() + " = " + std::to_string(v) + " differs from parameters.seed = " + std::to_string(p.params.seed));
+    }
+  }
+  if (const auto size = top.optional("size")) {
+    JsonObject js = size->object();
+    const std::initializer_list<std::pair<const char*, int>> sizes = {{"width", p.params.width}, {"height", p.params.height}};
+    for (const auto& [key, want] : sizes) {
+      const JsonValue v = js.required(key);
+      const std::int64_t got = v.integer(0, PatternParams::kMaxSize);
+      if (got != want) {
+        throw Error(v.where() + " = " + std::to_string(got) + " differs from parameters." + key + " = " + std::to_string(want));
+      }
+    }
+    js.finish();
+  }
+  JsonObject g = top.required("guide").object();
+  p.guide.source = g.required("source").string();
+  p.guide.width = int(g.required("width").integer(0, std::numeric_limits<int>::max()));
+  p.guide.height = int(g.required("height").integer(0, std::numeric_limits<int>::max()));
+  g.read("hash", p.guide.hash);
+  g.finish();
+  JsonObject r = top.required("result").object();
+  p.z = r.required("z").number(0.0, 1.0);
+  p.iterations = int(r.required("iterations").integer(0, std::numeric_limits<int>::max()));
+  r.read("stop_reason", p.stop_reason);  // informational: how the run ended
+  r.read("elapsed_s", p.elapsed_s, 0.0, 1e9);
+  r.finish();
+  top.finish();
   return p;
+}
+
+}  // namespace
+
+Pattern pattern_from_json(const std::string& text, const std::string& source) {
+  return read_pattern(parse_json(text, source), source);
 }
 
 void save_pattern(const std::string& path, const Pattern& pattern, bool include_timing) {
   write_text_file(path, pattern_to_json(pattern, include_timing));
 }
 
-Pattern load_pattern(const std::string& path) { return pattern_from_json(read_text_file(path), path); }
+Pattern load_pattern(const std::string& path) { return read_pattern(read_json_file(path), path); }
 
 }  // namespace chiaro

@@ -1,11 +1,15 @@
 #include "chiaro/render/paint.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/json_reader.h"
 #include "chiaro/material/hsv.h"
 
 namespace chiaro::render {
@@ -18,82 +22,55 @@ const char* mode_name(BrushMode m) {
   return m == BrushMode::Increase ? "increase" : m == BrushMode::Decrease ? "decrease" : "restore";
 }
 
-float number(const json& j, const std::string& where, double lo, double hi) {
-  if (!j.is_number()) throw Error(where + ": expected a number");
-  const double v = j.get<double>();
-  if (!(v >= lo && v <= hi)) {
-    throw Error(where + " = " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  return float(v);
-}
-
 }  // namespace
 
 std::vector<Stroke> load_strokes(const std::string& path) {
-  const std::string text = read_text_file(path);
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  if (!root.is_object() || root.value("format", std::string()) != "chiaro-strokes") {
-    throw Error(path + ": not a chiaro stroke file (expected \"format\": \"chiaro-strokes\")");
-  }
-  if (!root.contains("version") || root["version"] != 1) {
-    throw Error(path + ": unsupported stroke file version " + (root.contains("version") ? root["version"].dump() : "(none)") +
-                " (this chiaro reads version 1)");
-  }
-  for (const auto& [key, value] : root.items()) {
-    if (key != "format" && key != "version" && key != "strokes") throw Error(path + ": unknown key '" + key + "'");
-  }
-  if (!root.contains("strokes") || !root["strokes"].is_array()) throw Error(path + ": \"strokes\" must be a list");
-  std::vector<Stroke> strokes;
-  for (std::size_t i = 0; i < root["strokes"].size(); ++i) {
-    const json& j = root["strokes"][i];
-    const std::string at = path + ": strokes[" + std::to_string(i) + "]";
-    if (!j.is_object()) throw Error(at + ": expected an object");
-    Stroke s;
-    for (const auto& [key, value] : j.items()) {
-      const std::string w = at + "." + key;
-      if (key == "camera") {
-        if (!value.is_string() || value.get<std::string>().empty()) throw Error(w + ": expected a camera name");
-        s.camera = value.get<std::string>();
-      } else if (key == "size") {
-        if (!value.is_array() || value.size() != 2 || !value[0].is_number_integer() || !value[1].is_number_integer() ||
-            value[0].get<int>() < 1 || value[1].get<int>() < 1) {
-          throw Error(w + ": expected [width, height] in pixels");
-        }
-        s.width = value[0].get<int>();
-        s.height = value[1].get<int>();
-      } else if (key == "mode") {
-        if (!value.is_string()) throw Error(w + ": expected increase, decrease or restore");
-        s.mode = parse_brush_mode(value.get<std::string>(), w);
-      } else if (key == "radius") {
-        s.radius = number(value, w, 0, 1e6);
-        if (!(s.radius > 0)) throw Error(w + ": must be positive");
-      } else if (key == "amount") {
-        s.amount = number(value, w, 0, 1);
-      } else if (key == "alpha") {
-        s.alpha = number(value, w, 0, 1);
-      } else if (key == "path") {
-        if (!value.is_array() || value.empty()) throw Error(w + ": expected a non-empty list of [x, y] positions");
-        for (std::size_t k = 0; k < value.size(); ++k) {
-          const json& p = value[k];
-          if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) {
-            throw Error(w + "[" + std::to_string(k) + "]: expected [x, y]");
-          }
-          const float x = p[0].get<float>(), y = p[1].get<float>();
-          if (!std::isfinite(x) || !std::isfinite(y)) throw Error(w + "[" + std::to_string(k) + "]: not finite");
-          s.path.push_back({x, y});
-        }
-      } else {
-        throw Error(at + ": unknown key '" + key + "'");
+  const json doc = read_json_file(path);
+  const JsonValue root(doc, path);
+  const auto not_strokes = [&]() { root.fail("not a chiaro stroke file (expected \"format\": \"chiaro-strokes\")"); };
+  if (!doc.is_object()) not_strokes();
+  JsonObject top = root.object();
+  const auto format = top.optional("format");
+  if (!format || format->string() != "chiaro-strokes") not_strokes();
+  const std::int64_t version = top.required("version").integer(std::numeric_limits<std::int64_t>::min(),
+                                                                std::numeric_limits<std::int64_t>::max());
+  if (version != 1) root.fail("unsupported stroke file version " + std::to_string(version) + " (this chiaro reads version 1)");
+  const JsonValue list = top.required("strokes");
+  const std::size_t n = list.array(0, kMaxStrokes);
+  top.finish();
+  std::vector<Stroke> strokes(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    JsonObject j = list[i].object();
+    Stroke& s = strokes[i];
+    if (const auto camera = j.optional("camera")) {
+      s.camera = camera->string();
+      if (s.camera.empty()) camera->fail("expected a camera name");
+    }
+    if (const auto size = j.optional("size")) {
+      size->array(2, 2);
+      s.width = int((*size)[0].integer(1, kMaxStrokeImageSide));
+      s.height = int((*size)[1].integer(1, kMaxStrokeImageSide));
+    }
+    if (const auto mode = j.optional("mode")) s.mode = parse_brush_mode(mode->string({"increase", "decrease", "restore"}), mode->where());
+    if (const auto radius = j.optional("radius")) {
+      s.radius = float(radius->number(0, 1e6));
+      if (!(s.radius > 0)) throw Error(radius->where() + " = " + to_text(s.radius) + " must be positive");
+    }
+    if (const auto amount = j.optional("amount")) s.amount = float(amount->number(0, 1));
+    if (const auto alpha = j.optional("alpha")) s.alpha = float(alpha->number(0, 1));
+    if (const auto positions = j.optional("path")) {
+      const std::size_t count = positions->array(1, kMaxStrokePositions);
+      s.path.resize(count);
+      for (std::size_t k = 0; k < count; ++k) {
+        const JsonValue p = (*positions)[k];
+        p.array(2, 2);
+        s.path[k] = {float(p[0].number(-kMaxStrokePosition, kMaxStrokePosition)),
+                     float(p[1].number(-kMaxStrokePosition, kMaxStrokePosition))};
       }
     }
-    if (s.camera.empty()) throw Error(at + ": \"camera\" is missing");
-    if (s.path.empty()) throw Error(at + ": \"path\" is missing");
-    strokes.push_back(std::move(s));
+    j.finish();
+    if (s.camera.empty()) list[i].fail("\"camera\" is missing");
+    if (s.path.empty()) list[i].fail("\"path\" is missing");
   }
   return strokes;
 }

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "chiaro/core/json_reader.h"
 #include "chiaro/core/toml_fwd.h"
 
 namespace chiaro {
@@ -61,8 +62,13 @@ struct PatternParams {
 /// Unknown keys and out-of-range values throw chiaro::Error naming "file: pattern.key".
 void read_pattern_params(const toml::table& root, const std::string& file, PatternParams& params);
 
+/// Reads the "parameters" object of a pattern file into `params` (keys absent keep their
+/// value): every key's type and range as in [pattern], then validate(); unknown keys throw.
+/// Messages name the file and the JSON path ("p.json: parameters.cell = 1 is out of range ...").
+void read_pattern_params(const JsonValue& value, PatternParams& params);
+
 void to_json(nlohmann::json& j, const PatternParams& p);
-/// Reads the keys present, then validates; unknown keys throw.
+/// read_pattern_params on a document of its own (messages name it "pattern parameters").
 void from_json(const nlohmann::json& j, PatternParams& p);
 
 }  // namespace chiaro

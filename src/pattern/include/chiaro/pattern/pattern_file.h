@@ -11,6 +11,7 @@
 // field that changes from run to run; with `include_timing = false` it is left out.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +29,22 @@ struct GuideInfo {
 
 struct Pattern {
   static constexpr int kVersion = 1;
+
+  // What a pattern file may hold (docs/pattern-format.md): caps on counts, so that a hostile
+  // file cannot demand unbounded memory, and ranges, so that every value renders.
+  static constexpr std::size_t kMaxShapes = 1024;
+  static constexpr std::size_t kMaxVertices = std::size_t(1) << 20;   ///< per shape
+  static constexpr std::size_t kMaxTriangles = std::size_t(1) << 20;  ///< per shape, at least 1
+  static constexpr std::size_t kMaxInstances = std::size_t(1) << 20;  ///< above initial_instances' cap
+  static constexpr double kMaxCoordinate = 100.0;  ///< |vertex coordinate| in shape space (its plane side is 1)
+  /// Centres (x, y) may lie outside the plane by this share of it: in [-0.5, 1.5]. The optimiser
+  /// keeps them in [0, 1] (with or without wrap); the margin is for hand edits and tools.
+  static constexpr double kCentreMargin = 0.5;
+  static constexpr double kMaxRotation = 360.0;  ///< |rot_x|, |rot_y|, |rot_z|, degrees
+  static constexpr double kMinScale = 1e-6, kMaxScale = 100.0;  ///< scale_max's own range ends at 100
+  static constexpr int kMaxLayers = 4;      ///< layer in [-1, 3]: SoftenParams::kMaxLayers layers
+  static constexpr int kMaxColours = 65536; ///< colour (a palette index) in [-1, 65535]
+
   std::vector<ElementalShape> shapes;
   std::vector<ShapeInstance> instances;
   PatternParams params;  ///< params.width/height: the optimisation's rendering size

@@ -30,8 +30,16 @@ struct Stroke {
   std::vector<std::array<float, 2>> path;
 };
 
-/// Reads and validates a stroke file; every error names the file and the field
-/// ("s.json: strokes[2].radius: ...").
+// What a stroke file may hold (docs/material.md): caps on counts, so that a hostile file
+// cannot demand unbounded memory, and the range of positions.
+inline constexpr std::size_t kMaxStrokes = std::size_t(1) << 20;
+inline constexpr std::size_t kMaxStrokePositions = std::size_t(1) << 20;  ///< per stroke
+inline constexpr int kMaxStrokeImageSide = 32768;  ///< `size`, as render's --size
+inline constexpr double kMaxStrokePosition = 1e6;  ///< |x|, |y|, pixels
+
+/// Reads and validates a stroke file (json_reader.h): every field's type and range, unknown
+/// and repeated keys refused; every error names the file and the JSON path
+/// ("s.json: strokes[2].radius: expected a number, got null").
 std::vector<Stroke> load_strokes(const std::string& path);
 /// Writes a stroke file atomically (the format load_strokes reads).
 void save_strokes(const std::string& path, const std::vector<Stroke>& strokes);
