@@ -129,6 +129,18 @@ TEST(JsonReader, RepeatedKeysAndDeepNestingAreRefused) {
   EXPECT_NE(deep.find("nested deeper than 64 levels"), std::string::npos) << deep;
 }
 
+TEST(JsonReader, TheNumberOfValuesIsBounded) {
+  // [[0, 1], [2, 3]] holds 7 values: three arrays and four numbers.
+  EXPECT_NO_THROW(parse_json("[[0, 1], [2, 3]]", "f.json", 7));
+  try {
+    parse_json("[[0, 1], [2, 3]]", "f.json", 6);
+    ADD_FAILURE() << "7 values read with a limit of 6";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "f.json: [1][1]: more than 6 values in one document");
+  }
+  EXPECT_EQ(kMaxJsonValues, std::size_t(1) << 25);
+}
+
 TEST(JsonReader, FilesAreBounded) {
   test::TempDir dir;
   test::write_file(dir.file("a.json"), "[1, 2, 3]");

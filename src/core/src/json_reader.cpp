@@ -26,6 +26,7 @@ std::string size_text(std::size_t bytes) {
 // A key or string value as messages show it: JSON escapes (a key may hold a newline, and a
 // message is one line), without the quotes.
 std::string shown(const std::string& s) {
+  if (std::all_of(s.begin(), s.end(), [](char c) { return c >= 0x20 && c < 0x7f && c != '"' && c != '\\'; })) return s;
   const std::string q = json(s).dump(-1, ' ', false, json::error_handler_t::replace);
   return q.substr(1, q.size() - 2);
 }
@@ -45,37 +46,111 @@ std::string got(const json& j) {
   }
 }
 
-// Finds where the first syntax error of `text` is, by parsing it again without building a
-// document: the byte position and the library's description, for every kind of parse failure
-// (a syntax error, or a number beyond the double range, which the library reports without one).
-struct Locator : json::json_sax_t {
-  std::size_t byte = 0;
-  std::string what;
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override { return true; }
-  bool key(string_t&) override { return true; }
-  bool end_object() override { return true; }
-  bool start_array(std::size_t) override { return true; }
-  bool end_array() override { return true; }
+// Builds the document from the parser's events, as the library's own builder does, and on
+// the way finds the first syntax error with its byte position, bounds the number of values and
+// the nesting (the document's memory, and the recursion of whoever walks it) and refuses a key
+// repeated in one object, which the library would silently keep the last of. (The library's
+// parser callback could see the same events, but its object_end is quadratic in the length of
+// an array.)
+class Builder : public json::json_sax_t {
+ public:
+  Builder(const std::string& file, std::size_t max_values) : file_(file), max_values_(max_values) {}
+
+  json document;
+  std::size_t error_byte = 0;  ///< where the syntax error is, when `error` is set
+  std::string error;
+
+  bool null() override { return add(json(nullptr)); }
+  bool boolean(bool v) override { return add(json(v)); }
+  bool number_integer(number_integer_t v) override { return add(json(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return add(json(v)); }
+  bool number_float(number_float_t v, const string_t&) override { return add(json(v)); }
+  bool string(string_t& v) override { return add(json(std::move(v))); }
+  bool binary(binary_t& v) override { return add(json::binary(std::move(v))); }
+  bool start_object(std::size_t) override { return open(json::object()); }
+  bool start_array(std::size_t) override { return open(json::array()); }
+  bool key(string_t& k) override {
+    Level& l = levels_.back();
+    if (l.j->contains(k)) throw Error(at(levels_.size() - 1) + ": duplicate key '" + shown(k) + "'");
+    l.key = std::move(k);
+    return true;
+  }
+  bool end_object() override { return close(); }
+  bool end_array() override { return close(); }
   bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& ex) override {
-    byte = position;
-    what = ex.what();
+    error_byte = position;
+    error = ex.what();
     return false;
   }
+
+ private:
+  struct Level {
+    json* j;                 // the open array or object (its place in its parent does not move)
+    std::size_t index = 0;   // arrays: the element being read
+    std::string key;         // objects: the key being read
+  };
+
+  // "file: path" of the value being read at depth n.
+  std::string at(std::size_t n) const {
+    std::string path;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (levels_[i].j->is_object()) {
+        path += (path.empty() ? "" : ".") + shown(levels_[i].key);
+      } else {
+        path += "[" + std::to_string(levels_[i].index) + "]";
+      }
+    }
+    return path.empty() ? file_ : file_ + ": " + path;
+  }
+  // Puts v where the parser is; returns where it went.
+  json* put(json&& v) {
+    if (++values_ > max_values_) {
+      throw Error(at(levels_.size()) + ": more than " + std::to_string(max_values_) + " values in one document");
+    }
+    if (levels_.empty()) {
+      document = std::move(v);
+      return &document;
+    }
+    Level& l = levels_.back();
+    if (l.j->is_array()) {
+      l.j->push_back(std::move(v));
+      return &l.j->back();
+    }
+    json& slot = (*l.j)[l.key];
+    slot = std::move(v);
+    return &slot;
+  }
+  void next() {
+    if (!levels_.empty() && levels_.back().j->is_array()) ++levels_.back().index;
+  }
+  bool add(json&& v) {
+    put(std::move(v));
+    next();
+    return true;
+  }
+  bool open(json&& container) {
+    if (levels_.size() >= std::size_t(kMaxJsonDepth)) {
+      throw Error(at(levels_.size()) + ": nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    }
+    json* j = put(std::move(container));
+    levels_.push_back({j, 0, {}});
+    return true;
+  }
+  bool close() {
+    levels_.pop_back();
+    next();
+    return true;
+  }
+
+  const std::string& file_;
+  std::size_t max_values_;
+  std::size_t values_ = 0;
+  std::vector<Level> levels_;
 };
 
-[[noreturn]] void syntax_error(const std::string& text, const std::string& file) {
-  Locator loc;
-  json::sax_parse(text, &loc);
+[[noreturn]] void syntax_error(const std::string& text, const std::string& file, std::size_t byte, std::string what) {
   // The library's message without its "[json.exception.parse_error.101] parse error at line 2,
   // column 13: " prefix (chiaro puts the position in front), cut to a line's length, in ASCII.
-  std::string what = loc.what;
   if (!what.empty() && what[0] == '[') what.erase(0, std::min(what.size(), what.find("] ") + 2));
   if (what.rfind("parse error", 0) == 0 && what.find(": ") != std::string::npos) what.erase(0, what.find(": ") + 2);
   if (what.size() > 200) what = what.substr(0, 200) + "...";
@@ -83,79 +158,19 @@ struct Locator : json::json_sax_t {
     if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
   }
   // The line and column (1-based, as the TOML messages) of the last byte the parser read.
-  const std::size_t last = std::min(loc.byte, text.size()) == 0 ? 0 : std::min(loc.byte, text.size()) - 1;
+  const std::size_t last = std::min(byte, text.size()) == 0 ? 0 : std::min(byte, text.size()) - 1;
   const std::size_t line = 1 + std::size_t(std::count(text.begin(), text.begin() + std::ptrdiff_t(last), '\n'));
   const std::size_t nl = last == 0 ? std::string::npos : text.rfind('\n', last - 1);
   const std::size_t column = last - (nl == std::string::npos ? 0 : nl + 1) + 1;
-  throw Error(file + ":" + std::to_string(line) + ":" + std::to_string(column) +
-              ": not valid JSON: " + what);
+  throw Error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": not valid JSON: " + what);
 }
 
 }  // namespace
 
-json parse_json(const std::string& text, const std::string& file) {
-  // The parser's callback sees every container open and close and every key: it bounds the
-  // nesting (the document's memory, and the recursion of whoever walks it) and finds keys
-  // repeated in one object, which the library would silently keep the last of.
-  struct Level {
-    bool object;
-    std::size_t index = 0;          // arrays: the element being read
-    std::vector<std::string> keys;  // objects: the keys read so far (the last is being read)
-  };
-  std::vector<Level> levels;
-  auto path_to = [&](std::size_t n) {  // the JSON path of the value levels[n - 1] is reading
-    std::string path;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (levels[i].object) {
-        path += (path.empty() ? "" : ".") + shown(levels[i].keys.back());
-      } else {
-        path += "[" + std::to_string(levels[i].index) + "]";
-      }
-    }
-    return path;
-  };
-  auto at = [&](std::size_t n) {
-    const std::string p = path_to(n);
-    return p.empty() ? file : file + ": " + p;
-  };
-  const json::parser_callback_t callback = [&](int depth, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-      case json::parse_event_t::array_start:
-        if (depth >= kMaxJsonDepth) {
-          throw Error(at(levels.size()) + ": nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
-        }
-        levels.push_back({event == json::parse_event_t::object_start, 0, {}});
-        break;
-      case json::parse_event_t::key:
-        levels.back().keys.push_back(parsed.get<std::string>());
-        break;
-      case json::parse_event_t::object_end:
-        if (parsed.size() != levels.back().keys.size()) {  // the library kept one value per key
-          std::vector<std::string> keys = levels.back().keys;
-          std::stable_sort(keys.begin(), keys.end());
-          const auto dup = std::adjacent_find(keys.begin(), keys.end());
-          levels.pop_back();
-          throw Error(at(levels.size()) + ": duplicate key '" + shown(dup == keys.end() ? "" : *dup) + "'");
-        }
-        levels.pop_back();
-        if (!levels.empty() && !levels.back().object) ++levels.back().index;
-        break;
-      case json::parse_event_t::array_end:
-        levels.pop_back();
-        if (!levels.empty() && !levels.back().object) ++levels.back().index;
-        break;
-      case json::parse_event_t::value:
-        if (!levels.empty() && !levels.back().object) ++levels.back().index;
-        break;
-    }
-    return true;
-  };
-  try {
-    return json::parse(text, callback);
-  } catch (const json::exception&) {
-    syntax_error(text, file);
-  }
+json parse_json(const std::string& text, const std::string& file, std::size_t max_values) {
+  Builder builder(file, max_values);
+  if (!json::sax_parse(text, &builder)) syntax_error(text, file, builder.error_byte, builder.error);
+  return std::move(builder.document);
 }
 
 json read_json_file(const std::string& path, std::size_t max_bytes) {
@@ -165,14 +180,15 @@ json read_json_file(const std::string& path, std::size_t max_bytes) {
   const auto too_large = [&](const std::string& size) {
     return Error(path + ": the file is " + size + ", more than the " + size_text(max_bytes) + " a JSON file may have");
   };
+  std::string text;
   if (fs::is_regular_file(path, ec)) {
     const std::uintmax_t size = fs::file_size(path, ec);
     if (!ec && size > max_bytes) throw too_large(size_text(std::size_t(size)));
+    if (!ec) text.reserve(std::size_t(size));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot read '" + path + "': " + std::strerror(errno));
   // Read at most max_bytes + 1 bytes, whatever the file is (a pipe has no size, a file may grow).
-  std::string text;
   std::vector<char> buffer(std::size_t(1) << 16);
   while (in) {
     in.read(buffer.data(), std::streamsize(buffer.size()));

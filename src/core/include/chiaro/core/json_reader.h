@@ -29,15 +29,20 @@ namespace chiaro {
 /// The largest JSON file chiaro reads, bytes (256 MiB): a hostile file cannot make the
 /// parser take unbounded memory (a parsed document takes up to ~16x its text).
 inline constexpr std::size_t kMaxJsonFileBytes = std::size_t(256) << 20;
-/// The deepest nesting of arrays and objects a document may have (chiaro's own use 4).
+/// The deepest nesting of arrays and objects a document may have (chiaro's own files: 5).
 inline constexpr int kMaxJsonDepth = 64;
+/// The most values (numbers, strings, arrays, objects ...) a document may have: 2^25, more
+/// than a 256 MiB file chiaro writes holds, so that a file of "[0,0,0,..." takes at most
+/// ~1 GB parsed instead of 16 times its size.
+inline constexpr std::size_t kMaxJsonValues = std::size_t(1) << 25;
 
 /// Reads and parses a JSON file. Throws chiaro::Error naming the file when it cannot be
 /// read, is larger than `max_bytes`, is not valid JSON ("file:line:column: not valid JSON:
-/// ..."), nests deeper than kMaxJsonDepth or repeats a key in one object.
+/// ..."), nests deeper than kMaxJsonDepth, has more than kMaxJsonValues values or repeats a
+/// key in one object.
 nlohmann::json read_json_file(const std::string& path, std::size_t max_bytes = kMaxJsonFileBytes);
 /// The same for text in memory; `file` names it in messages.
-nlohmann::json parse_json(const std::string& text, const std::string& file);
+nlohmann::json parse_json(const std::string& text, const std::string& file, std::size_t max_values = kMaxJsonValues);
 
 class JsonObject;
 
