@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(chiaro_tests
   core_config_test.cpp
   core_error_test.cpp
+  core_json_reader_test.cpp
   core_frames_test.cpp
   core_atomic_file_test.cpp
   core_image_test.cpp
@@ -21,6 +22,7 @@ add_executable(chiaro_tests
   render_test.cpp
   cli_render_test.cpp
   shade_test.cpp
+  render_strokes_file_test.cpp
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp
