@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "chiaro/core/atomic_file.h"
+#include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "helpers.h"
 
@@ -62,4 +63,24 @@ TEST(FileIdentity, SameFileByIdentityNotByName) {
   EXPECT_THROW(require_distinct_files({}, {{"-o", dir.file("n.png")}, {"--log", dir.file("sub/../n.png")}}), Error);
   EXPECT_NO_THROW(require_distinct_files({{"--mask", dir.file("a.png")}, {"--config", ""}},
                                          {{"-o", dir.file("b.png")}, {"--log", ""}}));
+}
+
+// A device has no size: reading must stop at the cap with an error naming the file
+// (it read /dev/zero forever, growing without bound).
+TEST(ReadTextFile, ADeviceWithoutEndIsRefusedAtTheCap) {
+  try {
+    (void)read_text_file("/dev/zero", std::size_t(1) << 20);
+    FAIL() << "/dev/zero was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'/dev/zero': larger than 1 MiB"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)parse_config_file("/dev/zero"), Error);
+}
+
+TEST(ReadTextFile, ReadsAFileUpToTheCapExactly) {
+  test::TempDir dir;
+  const std::string text(100000, 'x');
+  test::write_file(dir.file("a.txt"), text);
+  EXPECT_EQ(read_text_file(dir.file("a.txt"), text.size()), text);
+  EXPECT_THROW((void)read_text_file(dir.file("a.txt"), text.size() - 1), Error);
 }

@@ -161,6 +161,27 @@ TEST(MeshHardening, PlyCutInsideItsHeaderIsRefusedNotAHang) {
   EXPECT_TRUE(contains(isolated_mesh_error(path), "no end_header"));
 }
 
+TEST(MeshHardening, PlyHeaderMustBeTextEndedByItsOwnLine) {
+  // Found by fuzz_mesh: a binary PLY with a NUL inside a comment and "end_header" only as
+  // the end of another line made Assimp's reader crash (SIGSEGV) on the data.
+  test::TempDir dir;
+  const std::string body = std::string(test::kPlyHeader).substr(std::string("ply\n").size());
+  test::write_file(dir.file("nul.ply"), "ply\ncomment a" + std::string(1, '\0') + "b\n" + body + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  std::string e = isolated_mesh_error(dir.file("nul.ply"));
+  EXPECT_TRUE(contains(e, "nul.ply") && contains(e, "control byte (0x00)")) << e;
+  test::write_file(dir.file("inline.ply"), "ply\nformat ascii 1.0\ncomment matend_header\n");
+  e = isolated_mesh_error(dir.file("inline.ply"));
+  EXPECT_TRUE(contains(e, "inline.ply") && contains(e, "no end_header")) << e;
+  test::write_file(dir.file("novert.ply"), "ply\nformat ascii 1.0\nend_header\n");
+  e = isolated_mesh_error(dir.file("novert.ply"));
+  EXPECT_TRUE(contains(e, "novert.ply") && contains(e, "no vertices")) << e;
+  // CRLF headers are fine.
+  std::string crlf;
+  for (char c : test::ply_triangle()) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  test::write_file(dir.file("crlf.ply"), crlf);
+  EXPECT_EQ(isolated_mesh_error(dir.file("crlf.ply")), "loaded");
+}
+
 TEST(MeshHardening, BadPlyListCountsAreRefusedNotAnAbort) {
   // Old code: a negative count became a face without indices, and Assimp's triangulation
   // aborted the process (SIGABRT, an assertion).

@@ -50,15 +50,24 @@ void write_text_file(const std::string& path, const std::string& content) {
   });
 }
 
-std::string read_text_file(const std::string& path) {
+std::string read_text_file(const std::string& path, std::size_t max_bytes) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error("cannot read '" + path + "': no such file");
   if (fs::is_directory(path, ec)) throw Error("cannot read '" + path + "': is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot read '" + path + "': " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // Read in bounded chunks, not by the file's size: a device or a pipe (/dev/zero, a FIFO)
+  // has none, and must end in an error rather than fill the memory.
+  std::string text;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    if (text.size() + std::size_t(in.gcount()) > max_bytes) {
+      throw Error("cannot read '" + path + "': larger than " + std::to_string(max_bytes >> 20) + " MiB");
+    }
+    text.append(buffer, std::size_t(in.gcount()));
+  }
+  if (in.bad()) throw Error("cannot read '" + path + "': read failed", ErrorKind::Io);
+  return text;
 }
 
 void require_writable(const std::string& path) {

@@ -8,7 +8,7 @@
 namespace chiaro {
 
 toml::table parse_config_file(const std::string& path) {
-  const std::string text = read_text_file(path);
+  const std::string text = read_text_file(path, kMaxConfigFileBytes);
   try {
     return toml::parse(text, path);
   } catch (const toml::parse_error& e) {

@@ -150,18 +150,32 @@ constexpr std::int64_t kMaxPlyListCount = 65535;
 void check_ply(const std::string& path, std::uintmax_t file_size) {
   constexpr std::size_t kMaxHeader = 1 << 16;
   const std::string head = file_head(path, kMaxHeader);
-  const std::size_t end = head.find("end_header");
   if (head.rfind("ply", 0) != 0 || (head.size() > 3 && head[3] != '\n' && head[3] != '\r')) {
     throw Error(mesh_error(path, "not a PLY file (it does not start with 'ply')"));
+  }
+  // end_header is a line of its own ("...end_header" inside another line is not the end).
+  std::size_t end = std::string::npos, data_start = std::string::npos;
+  for (std::size_t at = head.find("\nend_header"); at != std::string::npos; at = head.find("\nend_header", at + 1)) {
+    std::size_t after = at + 11;
+    if (after < head.size() && head[after] == '\r') ++after;
+    if (after < head.size() && head[after] == '\n') {
+      end = at + 1;
+      data_start = after + 1;
+      break;
+    }
   }
   if (end == std::string::npos) {
     throw Error(mesh_error(path, "PLY header has no end_header line (the file is cut or not a PLY file)"));
   }
-  std::size_t data_start = head.find('\n', end);
-  if (data_start == std::string::npos) {
-    throw Error(mesh_error(path, "PLY header has no end_header line (the file is cut or not a PLY file)"));
+  // The header is text: Assimp's header parser misreads control bytes (a NUL in a comment
+  // made it crash on the binary data that followed; found by fuzz_mesh).
+  for (std::size_t i = 0; i < end; ++i) {
+    const auto c = static_cast<unsigned char>(head[i]);
+    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t') {
+      throw Error(mesh_error(path, "PLY header has a control byte (0x" + std::string(1, "0123456789abcdef"[c >> 4]) +
+                                       std::string(1, "0123456789abcdef"[c & 15]) + ") at byte " + std::to_string(i)));
+    }
   }
-  ++data_start;
   std::istringstream lines(head.substr(0, end));
   std::string line, format;
   std::vector<PlyElement> elements;
@@ -214,6 +228,10 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
     // "comment" keyword (Blender 2.4: "Created by Blender3D 247 ...").
   }
   if (format.empty()) throw Error(mesh_error(path, "PLY header has no format line"));
+  const bool has_vertices = std::any_of(elements.begin(), elements.end(), [](const PlyElement& e) {
+    return e.name == "vertex" && e.count > 0;
+  });
+  if (!has_vertices) throw Error(mesh_error(path, "PLY header declares no vertices (element vertex N)"));
   const std::uint64_t data_bytes = file_size > data_start ? file_size - data_start : 0;
   // Every record takes at least one byte per value (two in ASCII: a digit and a separator),
   // so the declared counts must fit the file: a header may claim billions of vertices.

@@ -6,6 +6,7 @@
 // A result of several files goes through a FileSet: all are written, then all renamed.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <utility>
@@ -24,8 +25,12 @@ void write_atomically(const std::string& path, const std::function<void(const st
 /// Writes `content` to `path` atomically.
 void write_text_file(const std::string& path, const std::string& content);
 
-/// Reads a whole file; throws chiaro::Error naming `path` if it cannot be read.
-std::string read_text_file(const std::string& path);
+/// The most read_text_file reads by default (PATTERN.json, .cbrt, hashed inputs).
+inline constexpr std::size_t kMaxTextFileBytes = std::size_t(1) << 30;
+
+/// Reads a whole file of at most `max_bytes`; throws chiaro::Error naming `path` if it
+/// cannot be read or is larger (a device such as /dev/zero is refused, not read forever).
+std::string read_text_file(const std::string& path, std::size_t max_bytes = kMaxTextFileBytes);
 
 /// Throws chiaro::Error naming `path` if a file could not be created there (its folder is
 /// missing or not writable, or the path is a folder). Call before long work.

@@ -6,6 +6,7 @@
 // Every message names the file, the line and the key ("cfg.toml:3: pattern.cell: ...").
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <initializer_list>
 #include <set>
@@ -16,7 +17,10 @@
 
 namespace chiaro {
 
-/// Parses a TOML file; throws chiaro::Error with the file, line and column of a syntax error.
+/// The largest parameter or scene file parse_config_file reads (16 MiB).
+inline constexpr std::size_t kMaxConfigFileBytes = std::size_t(16) << 20;
+
+/// Parses a TOML file (at most kMaxConfigFileBytes); throws chiaro::Error with the file, line and column of a syntax error.
 toml::table parse_config_file(const std::string& path);
 
 /// Throws if `root` has a top-level key not in `sections`.
