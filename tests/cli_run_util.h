@@ -5,11 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <string>
@@ -31,27 +28,7 @@ inline LimitedRun run_chiaro_limited(const std::vector<std::string>& args, doubl
                                      std::size_t memory_bytes = 0) {
   TempDir io;
   const std::string out = io.file("stdout"), err = io.file("stderr");
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    if (memory_bytes > 0) {
-      rlimit lim{memory_bytes, memory_bytes};
-      ::setrlimit(RLIMIT_AS, &lim);
-    }
-    const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int fi = ::open("/dev/null", O_RDONLY);
-    ::dup2(fo, 1);
-    ::dup2(fe, 2);
-    ::dup2(fi, 0);
-    std::vector<char*> argv;
-    std::string bin = CHIARO_BIN;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(bin.c_str(), argv.data());
-    ::_exit(127);
-  }
+  const pid_t pid = spawn_chiaro_to(args, out, err, memory_bytes);
   LimitedRun r;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;

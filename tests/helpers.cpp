@@ -1,6 +1,7 @@
 #include "helpers.h"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,11 +47,14 @@ void write_file(const std::string& path, const std::string& content) {
   out << content;
 }
 
-namespace {
-
-pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
+pid_t spawn_chiaro_to(const std::vector<std::string>& args, const std::string& out, const std::string& err,
+                      std::size_t memory_bytes) {
   const pid_t pid = ::fork();
   if (pid == 0) {
+    if (memory_bytes > 0) {
+      const rlimit lim{memory_bytes, memory_bytes};
+      ::setrlimit(RLIMIT_AS, &lim);
+    }
     const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int fi = ::open("/dev/null", O_RDONLY);
@@ -69,8 +73,6 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& out, const 
   return pid;
 }
 
-}  // namespace
-
 int wait_exit_code(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -83,14 +85,14 @@ RunResult run_chiaro(const std::vector<std::string>& args) {
   TempDir io;
   const std::string out = io.file("stdout"), err = io.file("stderr");
   RunResult r;
-  r.exit_code = wait_exit_code(spawn(args, out, err));
+  r.exit_code = wait_exit_code(spawn_chiaro_to(args, out, err));
   r.out = read_file(out);
   r.err = read_file(err);
   return r;
 }
 
 pid_t spawn_chiaro(const std::vector<std::string>& args, const TempDir& dir) {
-  return spawn(args, dir.file("spawn.stdout"), dir.file("spawn.stderr"));
+  return spawn_chiaro_to(args, dir.file("spawn.stdout"), dir.file("spawn.stderr"));
 }
 
 std::string shared_data() {

@@ -306,7 +306,9 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
     sun.mask = resolve(dir, sun.mask);
     std::error_code ec;
     if (!has_frame_marker(sun.mask) && !std::filesystem::is_regular_file(sun.mask, ec)) {
-      throw Error(s.where("mask") + ": no such file '" + sun.mask + "'");
+      throw Error(s.where("mask") + ": " + (std::filesystem::is_directory(sun.mask, ec) ? "is a folder, not a file '"
+                                                                                         : "no such file '") +
+                  sun.mask + "'");
     }
   }
   s.vec3("centre", sun.centre);
