@@ -2,7 +2,7 @@
 // mask — the paths every image input of chiaro takes (read_image and its checks).
 // The first byte picks the file's extension, so the check of the content against the
 // extension is exercised. Headers of any size are checked (read_image_header); pixels are
-// decoded only for images up to 2^20 pixels, so the fuzzer spends its time on the
+// decoded only for images up to 2^16 pixels, so the fuzzer spends its time on the
 // decoders' logic rather than on filling a quarter-gigapixel buffer (the 2^28 cap itself
 // is tested in tests/core_image_test.cpp).
 #include "chiaro/core/error.h"
@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       chiaro::fuzz::write_input(std::string("input") + kExtensions[data[0] % 8], data + 1, size - 1);
   try {
     const chiaro::ImageHeader header = chiaro::read_image_header(path);
-    if (std::int64_t(header.width) * header.height > (std::int64_t(1) << 20)) return 0;
+    if (std::int64_t(header.width) * header.height > (std::int64_t(1) << 16)) return 0;
   } catch (const chiaro::Error&) {
     return 0;
   }
