@@ -247,7 +247,8 @@ TEST(MeshHardening, ContentMustMatchTheExtension) {
   test::write_file(dir.file("ply.stl"), test::ply_triangle());
   std::string e = isolated_mesh_error(dir.file("ply.stl"));
   EXPECT_TRUE(contains(e, "ply.stl") && contains(e, "not a valid STL file")) << e;
-  test::write_file(dir.file("bin.obj"), std::string("v 0 0 0\n\0\0\x01\x02garbage", 22));
+  static const char kBinary[] = "v 0 0 0\n\0\0\x01\x02garbage";
+  test::write_file(dir.file("bin.obj"), std::string(kBinary, sizeof kBinary - 1));
   e = isolated_mesh_error(dir.file("bin.obj"));
   EXPECT_TRUE(contains(e, "bin.obj") && contains(e, "not a valid OBJ file")) << e;
   test::write_file(dir.file("x.glb"), "glTF\x02\0\0\0\xff\xff\0\0 and nothing");

@@ -51,10 +51,14 @@ pid_t spawn_chiaro_to(const std::vector<std::string>& args, const std::string& o
                       std::size_t memory_bytes) {
   const pid_t pid = ::fork();
   if (pid == 0) {
+#ifndef __SANITIZE_ADDRESS__  // AddressSanitizer reserves terabytes of address space for its shadow
     if (memory_bytes > 0) {
       const rlimit lim{memory_bytes, memory_bytes};
       ::setrlimit(RLIMIT_AS, &lim);
     }
+#else
+    (void)memory_bytes;
+#endif
     const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int fi = ::open("/dev/null", O_RDONLY);

@@ -36,7 +36,8 @@ RunResult run_chiaro(const std::vector<std::string>& args);
 /// Starts chiaro in the background (output to files in `dir`); returns its pid.
 pid_t spawn_chiaro(const std::vector<std::string>& args, const TempDir& dir);
 /// Starts chiaro with stdout and stderr to the files `out` and `err`, stdin from
-/// /dev/null; `memory_bytes` > 0 caps its address space. Returns its pid.
+/// /dev/null; `memory_bytes` > 0 caps its address space (not under AddressSanitizer,
+/// which needs terabytes of it). Returns its pid.
 pid_t spawn_chiaro_to(const std::vector<std::string>& args, const std::string& out, const std::string& err,
                       std::size_t memory_bytes = 0);
 /// Waits for a spawned process; returns its exit code (128 + signal if killed).

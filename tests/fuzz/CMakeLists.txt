@@ -21,7 +21,9 @@ foreach(name IN LISTS CHIARO_FUZZ_TARGETS)
     endif()
     add_test(NAME fuzz_replay.${name} COMMAND fuzz_replay_${name} ${inputs})
     set_tests_properties(fuzz_replay.${name} PROPERTIES TIMEOUT 120 LABELS fuzz
-      ENVIRONMENT "TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
+      # Full stacks for LeakSanitizer: libstdc++ has no frame pointers, and the fast
+      # unwinder stops there before the third-party frames the suppressions name.
+      ENVIRONMENT "TMPDIR=${CMAKE_CURRENT_BINARY_DIR};ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0")
   endif()
 endforeach()
 
