@@ -59,6 +59,7 @@ struct PatternOptimizer::Worker {
   std::vector<std::uint16_t> counts;
   TileSet dirty;
   std::vector<float> scratch;
+  InstanceCoverage coverage;  ///< a changed instance's footprint, for the region check
 };
 
 PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, int threads)
@@ -127,12 +128,139 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
   }
   for (auto& w : workers_) w->counts = counts_;
   cells_valid_ = false;
+  update_frozen();
+}
+
+void PatternOptimizer::set_region(int x0, int y0, int x1, int y1) {
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  x1 = std::min(x1, width_);
+  y1 = std::min(y1, height_);
+  if (x1 <= x0 || y1 <= y0) {
+    throw Error("pattern: the region rectangle is empty within the " + std::to_string(width_) + "x" +
+                std::to_string(height_) + " optimisation size");
+  }
+  Image mask(width_, height_, 1);
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) mask.at(x, y) = 1.0f;
+  }
+  set_region(mask);
+}
+
+void PatternOptimizer::set_region(const Image& mask) {
+  if (mask.channels != 1 || mask.width != width_ || mask.height != height_) {
+    throw Error("pattern: the region mask must be a 1-channel " + std::to_string(width_) + "x" + std::to_string(height_) +
+                " image (the optimisation size), not " + std::to_string(mask.width) + "x" + std::to_string(mask.height) +
+                " with " + std::to_string(mask.channels) + " channel(s)");
+  }
+  std::vector<std::uint8_t> region(std::size_t(width_) * height_);
+  EvaluationCell box{width_, height_, 0, 0};
+  for (int y = 0; y < height_; ++y) {
+    for (int x = 0; x < width_; ++x) {
+      const float v = mask.pixels[std::size_t(y) * width_ + x];
+      if (!(v >= 0.0f && v <= 1.0f)) {
+        throw Error("pattern: the region mask's pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") = " +
+                    to_text(v) + " is not in [0, 1]");
+      }
+      if (v > 0.0f) {
+        region[std::size_t(y) * width_ + x] = 1;
+        box = {std::min(box.x0, x), std::min(box.y0, y), std::max(box.x1, x + 1), std::max(box.y1, y + 1)};
+      }
+    }
+  }
+  if (box.x1 <= box.x0) throw Error("pattern: the region mask has no pixel inside (every value is 0)");
+  region_ = std::move(region);
+  region_box_ = box;
+  const std::size_t sw = std::size_t(width_) + 1;
+  outside_prefix_.assign(sw * height_, 0);
+  for (int y = 0; y < height_; ++y) {
+    std::int32_t* row = outside_prefix_.data() + std::size_t(y) * sw;
+    for (int x = 0; x < width_; ++x) row[x + 1] = row[x] + (region_[std::size_t(y) * width_ + x] ? 0 : 1);
+  }
+  update_frozen();
+}
+
+void PatternOptimizer::clear_region() {
+  region_.clear();
+  outside_prefix_.clear();
+  region_box_ = {};
+  update_frozen();
+}
+
+Image PatternOptimizer::region() const {
+  if (region_.empty()) return {};
+  Image mask(width_, height_, 1);
+  for (std::size_t i = 0; i < region_.size(); ++i) mask.pixels[i] = region_[i] ? 1.0f : 0.0f;
+  return mask;
+}
+
+bool PatternOptimizer::centre_inside(const ShapeInstance& s) const {
+  const int x = std::clamp(int(std::floor(s.x * width_)), 0, width_ - 1);
+  const int y = std::clamp(int(std::floor(s.y * height_)), 0, height_ - 1);
+  return region_[std::size_t(y) * width_ + x] != 0;
+}
+
+bool PatternOptimizer::coverage_inside(const InstanceCoverage& cov) const {
+  const std::size_t sw = std::size_t(width_) + 1;
+  for (const Span& span : cov.spans) {
+    const std::int32_t* row = outside_prefix_.data() + std::size_t(span.y) * sw;
+    if (row[span.x1] != row[span.x0]) return false;
+  }
+  return true;
+}
+
+bool PatternOptimizer::inside_region(const ShapeInstance& instance) const {
+  if (region_.empty()) return true;
+  if (instance.shape >= shapes_.size()) return false;
+  if (!centre_inside(instance)) return false;
+  InstanceCoverage cov;
+  std::vector<float> scratch;
+  record_coverage(shapes_[instance.shape], instance, frame_, cov, scratch);
+  return coverage_inside(cov);
+}
+
+void PatternOptimizer::update_frozen() {
+  if (region_.empty()) {
+    frozen_.clear();
+    return;
+  }
+  frozen_.resize(reference_.size());
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
+    frozen_[i] = !(centre_inside(reference_[i]) && coverage_inside(reference_cov_[i]));
+  }
+}
+
+void PatternOptimizer::restrict_candidate(Candidate& c, Worker& w) const {
+  // Deletions are of instances that are not frozen, hence inside: they stay.
+  auto leaves = [&](const ShapeInstance& s) {
+    if (!centre_inside(s)) return true;
+    record_coverage(shapes_[s.shape], s, frame_, w.coverage, w.scratch);
+    return !coverage_inside(w.coverage);
+  };
+  c.modified.erase(std::remove_if(c.modified.begin(), c.modified.end(), [&](const auto& m) { return leaves(m.second); }),
+                   c.modified.end());
+  c.created.erase(std::remove_if(c.created.begin(), c.created.end(), leaves), c.created.end());
+}
+
+double PatternOptimizer::z_in_region() const {
+  if (region_.empty()) return z();
+  std::uint64_t cost = 0, n = 0;
+  for (std::size_t i = 0; i < counts_.size(); ++i) {
+    if (!region_[i]) continue;
+    cost += counts_[i] ? guide_q_[i] : kOne - guide_q_[i];
+    ++n;
+  }
+  return double(cost) / (double(kOne) * double(n));
 }
 
 CandidateChanges PatternOptimizer::propose(std::size_t k) {
   if (!cells_valid_) compute_cells();
   Candidate c;
   make_candidate(k, c);
+  if (has_region()) {
+    Worker w;
+    restrict_candidate(c, w);
+  }
   return c;
 }
 
@@ -247,6 +375,7 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
   Rng rng(params_.seed, std::uint64_t(iteration_) + 1, k);
   const PatternParams& p = params_;
   for (std::size_t i = 0; i < reference_.size(); ++i) {
+    if (!frozen_.empty() && frozen_[i]) continue;  // outside the region: no draw, no change
     const double g = instance_g_[i];
     if (g < p.lambda_delete) {
       if (rng.uniform() < delete_probability(g, p.lambda_delete)) {
@@ -271,8 +400,13 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
   for (std::size_t j = 0; j < lattice_.size(); ++j) {
     const double g = lattice_g_[j];
     if (g > p.lambda_create) {
+      EvaluationCell cell = lattice_[j];
+      if (!region_.empty()) {  // centres only within the region's bounding box
+        cell = {std::max(cell.x0, region_box_.x0), std::max(cell.y0, region_box_.y0), std::min(cell.x1, region_box_.x1),
+                std::min(cell.y1, region_box_.y1)};
+        if (cell.x1 <= cell.x0 || cell.y1 <= cell.y0) continue;
+      }
       if (rng.uniform() < create_probability(g, p.lambda_create)) {
-        const EvaluationCell& cell = lattice_[j];
         c.created.push_back(random_instance(rng, cell.x0, cell.y0, cell.x1, cell.y1));
       }
     }
@@ -344,6 +478,7 @@ void PatternOptimizer::accept(const Candidate& c) {
   reference_ = std::move(next);
   reference_cov_ = std::move(next_cov);
   cells_valid_ = false;
+  update_frozen();
 }
 
 IterationStats PatternOptimizer::step() {
@@ -352,6 +487,7 @@ IterationStats PatternOptimizer::step() {
   const std::size_t k = candidates_.size();
   pool_.parallel_for(k, [&](std::size_t i, int worker) {
     make_candidate(i, *candidates_[i]);
+    if (has_region()) restrict_candidate(*candidates_[i], *workers_[std::size_t(worker)]);
     evaluate_candidate(*candidates_[i], *workers_[std::size_t(worker)]);
   });
   std::size_t best = 0;

@@ -14,6 +14,29 @@
 // Speed: a candidate is evaluated incrementally. Only the instances it changes are
 // rasterized (removed and re-added into a per-thread copy of the reference coverage), and
 // z is updated from the 16x16 tiles they touched.
+//
+// Region optimisation (the studio's "re-optimise here"): with a region set, the optimiser
+// changes the pattern only inside it. The region is a set of pixels of the optimisation
+// size: a rectangle, or a grey mask whose pixels with a value > 0 are inside (any nonzero
+// value; a soft edge counts as inside). Definitions:
+//  - an instance's *footprint* is the set of pixels it covers (coverage.h), and it is
+//    *inside* when its centre's pixel (floor(x * width), floor(y * height), clamped to the
+//    image) and every pixel of its footprint are in the region;
+//  - an instance that is not inside is *frozen*: no candidate deletes, grows, shrinks or
+//    perturbs it;
+//  - a change's footprint is the pixels the changed instance covers before and after the
+//    change (a deletion: before; a creation: after); a change is allowed only when the
+//    instance is inside both before and after (so its footprint lies in the region);
+//  - creation draws centres only in the part of each lattice cell within the region's
+//    bounding box, and keeps only creations that are inside.
+// A candidate is made of allowed changes only: a change that would leave the region is
+// dropped from the candidate before it is evaluated, so no evaluated (hence no accepted)
+// candidate changes a pixel outside the region, and the reference mask outside it stays
+// the same bytes. z and the cells' g stay those of the whole image (pixels outside cannot
+// change, so z falls exactly as fast as z_in_region() does). Without a region nothing of
+// this runs: the result is the same bytes as before regions existed. Regions change the
+// random draws, but deterministically: the same seed, region and calls give the same
+// bytes for any thread count.
 #pragma once
 
 #include <cstdint>
@@ -94,6 +117,28 @@ class PatternOptimizer {
   /// shape index is out of range throw chiaro::Error.
   void set_instances(std::vector<ShapeInstance> instances);
 
+  // --- region optimisation (see the header comment); set and clear between iterations ---
+  /// Restricts the optimisation to the pixel rectangle [x0, x1) x [y0, y1) of the
+  /// optimisation size, clipped to the image. Throws chiaro::Error if the clipped
+  /// rectangle is empty.
+  void set_region(int x0, int y0, int x1, int y1);
+  /// Restricts the optimisation to the pixels of `mask` with a value > 0. `mask`: 1
+  /// channel, the optimisation size (width() x height()), finite values in [0, 1]; throws
+  /// chiaro::Error otherwise, or when no pixel is inside. The mask is copied.
+  void set_region(const Image& mask);
+  /// Optimises the whole image again.
+  void clear_region();
+  bool has_region() const { return !region_.empty(); }
+  /// The region as a 1-channel image of the optimisation size, 1 inside and 0 outside;
+  /// an empty Image when there is none.
+  Image region() const;
+  /// Whether an instance is inside the region (always true without a region).
+  bool inside_region(const ShapeInstance& instance) const;
+  /// z over the region's pixels only (the whole image's z without a region).
+  double z_in_region() const;
+  int width() const { return width_; }
+  int height() const { return height_; }
+
   // --- exposed for tests -------------------------------------------------------------
   const std::vector<EvaluationCell>& lattice() const { return lattice_; }
   /// Difference index of the lattice cells / instance cells of the current reference
@@ -114,6 +159,10 @@ class PatternOptimizer {
 
   void compute_cells();
   void make_candidate(std::size_t k, Candidate& c) const;
+  void restrict_candidate(Candidate& c, Worker& w) const;
+  bool coverage_inside(const InstanceCoverage& cov) const;
+  bool centre_inside(const ShapeInstance& s) const;
+  void update_frozen();
   void evaluate_candidate(Candidate& c, Worker& w) const;
   void accept(const Candidate& c);
   ShapeInstance random_instance(Rng& rng, double px0, double py0, double px1, double py1) const;
@@ -148,6 +197,14 @@ class PatternOptimizer {
   std::vector<std::unique_ptr<Candidate>> candidates_;
   std::vector<std::unique_ptr<Worker>> workers_;
   std::vector<float> scratch_;
+
+  // The region: empty = none. region_ holds 1 inside, 0 outside (width * height);
+  // outside_prefix_ per row the count of outside pixels left of x ((width + 1) per row);
+  // region_box_ the bounding box of the inside pixels; frozen_[i] for reference_[i].
+  std::vector<std::uint8_t> region_;
+  std::vector<std::int32_t> outside_prefix_;
+  EvaluationCell region_box_;
+  std::vector<std::uint8_t> frozen_;
 };
 
 }  // namespace chiaro
