@@ -4,6 +4,7 @@ add_library(chiaro_pattern STATIC
   src/coverage.cpp
   src/optimizer.cpp
   src/pattern_file.cpp
+  src/assembly.cpp
 )
 target_include_directories(chiaro_pattern PUBLIC include)
 target_link_libraries(chiaro_pattern

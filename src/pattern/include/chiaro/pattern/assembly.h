@@ -1,0 +1,72 @@
+// chiaro pattern — assembling an optimisation from what a user names: a guide source,
+// shape sources and parameters (what `chiaro pattern` and a host such as the studio or
+// the Python module do before constructing a PatternOptimizer), and the pattern file of
+// its result. All functions are pure or read only the files they are given; they may be
+// called from any thread.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "chiaro/core/image.h"
+#include "chiaro/pattern/optimizer.h"
+#include "chiaro/pattern/params.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/pattern/shape.h"
+
+namespace chiaro {
+
+/// The built-in guide's source name (core/guide.h builtin_guide).
+inline constexpr const char* kBuiltinGuide = "builtin:ellipse";
+/// The size GuideInfo records for the built-in guide (it has no file of its own).
+inline constexpr int kBuiltinGuideSize = 512;
+
+/// A guide at the rendering size, and what a pattern file records about it.
+struct ResolvedGuide {
+  Image image;     ///< 1 channel, HSV value in [0, 1], `width` x `height`
+  GuideInfo info;  ///< source, the file's own size and its content hash ("" for built-ins)
+};
+
+/// Guide resolution, the one behaviour of `chiaro pattern` and `chiaro animate`:
+/// "builtin:ellipse" is drawn at the rendering size; any other source is an image path,
+/// read once (a missing or unreadable file throws chiaro::Error naming it; there is no
+/// silent fallback), reduced to its HSV value and resampled with filtering to the
+/// rendering size. `width` (> 0) x `height` is the rendering size; `height` 0 takes the
+/// guide's aspect ratio (square for the built-in; at least 1, at most
+/// PatternParams::kMaxSize). A relative path is relative to the current directory, as
+/// recorded in the pattern file.
+ResolvedGuide resolve_guide(const std::string& source, int width, int height = 0);
+
+/// The same for a guide already in memory (a host's array): `image`'s HSV value
+/// (core/guide.h value_channel), resampled to the rendering size; `source` is what the
+/// pattern file records ("" = "memory"), with the image's size and no hash.
+ResolvedGuide resolve_guide(const Image& image, int width, int height = 0, const std::string& source = "");
+
+/// Loads each shape source ("builtin:leaf" or a mesh path, shape.h shape_from_source),
+/// oriented as `params.orient` says. Throws chiaro::Error naming a source that fails, or
+/// when `sources` is empty.
+std::vector<ElementalShape> load_shapes(const std::vector<std::string>& sources, const PatternParams& params);
+
+/// Everything a PatternOptimizer is constructed from: params.width/height are the
+/// resolved rendering size (the guide's), so `PatternOptimizer(std::move(a.guide.image),
+/// std::move(a.shapes), a.params, ...)` optimises it.
+struct PatternAssembly {
+  ResolvedGuide guide;
+  std::vector<ElementalShape> shapes;
+  PatternParams params;
+};
+
+/// Validates `params` (throws chiaro::Error naming the key), resolves the guide at
+/// params.width x params.height (height 0: the guide's aspect) and loads the shapes.
+PatternAssembly assemble_pattern(const std::string& guide_source, const std::vector<std::string>& shape_sources,
+                                 PatternParams params);
+/// The same with a guide in memory (see resolve_guide).
+PatternAssembly assemble_pattern(const Image& guide, const std::vector<std::string>& shape_sources, PatternParams params,
+                                 const std::string& guide_source = "");
+
+/// The pattern file of the optimiser's current reference: its shapes, instances,
+/// parameters (at the optimisation size), `guide`, z, iterations, `reason` and elapsed
+/// time. Instances keep whatever layer and colour they hold.
+Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, StopReason reason);
+
+}  // namespace chiaro

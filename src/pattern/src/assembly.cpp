@@ -1,0 +1,108 @@
+#include "chiaro/pattern/assembly.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/core/hash.h"
+
+namespace chiaro {
+
+namespace {
+
+int height_for(int width, int height, int image_width, int image_height) {
+  if (height > 0) return height;
+  const int h = std::max(1, int(std::lround(double(width) * image_height / image_width)));
+  return std::min(h, PatternParams::kMaxSize);
+}
+
+void check_width(int width) {
+  if (width < 1 || width > PatternParams::kMaxSize) {
+    throw Error("guide: the rendering width " + std::to_string(width) + " is out of range [1, " +
+                std::to_string(PatternParams::kMaxSize) + "]");
+  }
+}
+
+}  // namespace
+
+ResolvedGuide resolve_guide(const std::string& source, int width, int height) {
+  check_width(width);
+  ResolvedGuide g;
+  g.info.source = source;
+  if (source == kBuiltinGuide) {
+    if (height == 0) height = width;
+    g.info.width = g.info.height = kBuiltinGuideSize;
+    g.image = builtin_guide(width, height);
+    return g;
+  }
+  Image original = value_channel(read_image(source));
+  g.info.width = original.width;
+  g.info.height = original.height;
+  g.info.hash = file_hash(source);
+  height = height_for(width, height, original.width, original.height);
+  g.image = fit_guide(std::move(original), width, height);  // the file is read once
+  return g;
+}
+
+ResolvedGuide resolve_guide(const Image& image, int width, int height, const std::string& source) {
+  check_width(width);
+  if (image.empty()) throw Error("guide: the image is empty");
+  ResolvedGuide g;
+  g.info.source = source.empty() ? "memory" : source;
+  g.info.width = image.width;
+  g.info.height = image.height;
+  g.image = fit_guide(value_channel(image), width, height_for(width, height, image.width, image.height));
+  return g;
+}
+
+std::vector<ElementalShape> load_shapes(const std::vector<std::string>& sources, const PatternParams& params) {
+  if (sources.empty()) throw Error("pattern: no elemental shape given");
+  std::vector<ElementalShape> shapes;
+  shapes.reserve(sources.size());
+  for (const std::string& s : sources) shapes.push_back(shape_from_source(s, params.orient == "auto"));
+  return shapes;
+}
+
+namespace {
+
+PatternAssembly finish(ResolvedGuide guide, const std::vector<std::string>& shape_sources, PatternParams params) {
+  PatternAssembly a;
+  params.width = guide.image.width;
+  params.height = guide.image.height;
+  a.shapes = load_shapes(shape_sources, params);
+  a.guide = std::move(guide);
+  a.params = std::move(params);
+  return a;
+}
+
+}  // namespace
+
+PatternAssembly assemble_pattern(const std::string& guide_source, const std::vector<std::string>& shape_sources,
+                                 PatternParams params) {
+  params.validate();
+  ResolvedGuide guide = resolve_guide(guide_source, params.width, params.height);
+  return finish(std::move(guide), shape_sources, std::move(params));
+}
+
+PatternAssembly assemble_pattern(const Image& guide, const std::vector<std::string>& shape_sources, PatternParams params,
+                                 const std::string& guide_source) {
+  params.validate();
+  ResolvedGuide g = resolve_guide(guide, params.width, params.height, guide_source);
+  return finish(std::move(g), shape_sources, std::move(params));
+}
+
+Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, StopReason reason) {
+  Pattern p;
+  p.shapes = optimizer.shapes();
+  p.instances = optimizer.instances();
+  p.params = optimizer.params();
+  p.guide = guide;
+  p.z = optimizer.z();
+  p.iterations = optimizer.iterations();
+  p.stop_reason = to_string(reason);
+  p.elapsed_s = optimizer.elapsed_s();
+  return p;
+}
+
+}  // namespace chiaro
