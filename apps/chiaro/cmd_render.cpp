@@ -6,13 +6,13 @@
 #include <memory>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 
 #include "chiaro/composite/exif.h"
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/interrupt.h"
+#include "chiaro/render/light_view_file.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "cli_common.h"
@@ -25,8 +25,6 @@ namespace {
 
 using namespace chiaro::render;
 
-constexpr const char* kViewNote = "pixel (x, y) covers the plane point";
-
 Scene scene_from(const std::string& path) { return path.empty() ? builtin_scene() : load_scene(path); }
 
 /// EXR: the beauty as the main R, G, B, A and every AOV as a layer (colour layers as half
@@ -37,17 +35,6 @@ void write_render(const std::string& path, const Image& aovs, bool half = false)
     write_aov_exr(path, aovs, half);
   } else {
     write_image(path, beauty_srgb(aovs));
-  }
-}
-
-/// Whether `path` is a view file written by lightview (its sidecar JSON may replace it).
-bool is_view_file(const std::string& path) {
-  try {
-    const nlohmann::json j = nlohmann::json::parse(read_text_file(path));
-    return j.is_object() && j.contains("centre") && j.contains("note") && j["note"].is_string() &&
-           j["note"].get<std::string>().rfind(kViewNote, 0) == 0;
-  } catch (const std::exception&) {
-    return false;
   }
 }
 
@@ -232,8 +219,6 @@ struct LightviewOptionsCli {
   bool quiet = false, scene_mask = false;
 };
 
-nlohmann::json vec_json(V3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
-
 int lightview_command(const LightviewOptionsCli& o) {
   if (o.output.empty()) throw Error("-o VIEW.png is required");
   require_image_extension(o.output, "-o");
@@ -280,7 +265,7 @@ int lightview_command(const LightviewOptionsCli& o) {
   // The frame file beside the image replaces only a frame file of an earlier lightview,
   // never another JSON (a pattern, notes) that happens to have the image's name.
   std::error_code ec;
-  if (std::filesystem::exists(json_path, ec) && !is_view_file(json_path)) {
+  if (std::filesystem::exists(json_path, ec) && !is_light_view_file(json_path)) {
     throw Error("-o '" + o.output + "': its view file '" + json_path +
                 "' exists and was not written by lightview: refusing to replace it (choose another -o)");
   }
@@ -300,22 +285,16 @@ int lightview_command(const LightviewOptionsCli& o) {
   Progress progress("lightview", size.height, o.quiet);
   ro.progress = [&](int rows, int) { progress.update(rows, ""); };
   const Image aovs = renderer.render(light_view(frame, renderer.light_view_lift(frame)), ro, mask.get());
-  nlohmann::json j;
-  j["version"] = 1;
-  j["scene"] = scene.path;
-  j["image"] = std::filesystem::path(o.output).filename().string();
-  j["pixels"] = {size.width, size.height};
-  j["centre"] = vec_json(frame.centre);
-  j["right"] = vec_json(frame.right);
-  j["up"] = vec_json(frame.up);
-  j["sun_direction"] = vec_json(-frame.forward);
-  j["width"] = frame.width;
-  j["height"] = frame.height;
-  j["mask"] = mask_path.empty() ? nlohmann::json() : nlohmann::json(mask_path);
-  j["note"] = std::string(kViewNote) + " centre + right*((x+0.5)/W-0.5)*width + up*(0.5-(y+0.5)/H)*height";
+  LightViewFile view;
+  view.scene = scene.path;
+  view.image = std::filesystem::path(o.output).filename().string();
+  view.pixels_width = size.width;
+  view.pixels_height = size.height;
+  view.frame = frame;
+  view.mask = mask_path;
   FileSet files;  // the image and its view file, both or neither
   files.stage(o.output, [&](const std::string& tmp) { write_render(tmp, aovs); });
-  files.stage_text(json_path, j.dump(2) + "\n");
+  files.stage_text(json_path, light_view_to_json(view));
   files.commit();
   progress.finish("(" + o.output + ", " + json_path + ")");
   return kOk;
