@@ -13,16 +13,21 @@ add_executable(chiaro_tests
   pattern_coverage_test.cpp
   pattern_shape_test.cpp
   pattern_optimizer_test.cpp
+  pattern_region_test.cpp
+  pattern_assembly_test.cpp
   pattern_file_test.cpp
   cli_pattern_test.cpp
   soften_test.cpp
   cli_soften_test.cpp
+  soften_setup_test.cpp
   motion_test.cpp
+  motion_animation_test.cpp
   cli_animate_test.cpp
   render_test.cpp
   cli_render_test.cpp
   shade_test.cpp
   render_strokes_file_test.cpp
+  render_light_view_file_test.cpp
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp

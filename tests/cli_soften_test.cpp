@@ -102,3 +102,103 @@ TEST_F(CliSoften, BadInputs) {
   EXPECT_EQ(run_chiaro({"soften", dir.file("p.json"), "-o", out.file("m.bmpx")}).exit_code, 2);
   EXPECT_TRUE(out.entries().empty());
 }
+
+// --scene: the scene's [sun] is the one source of the sun's angular diameter and the mask
+// plane's width; [soften]'s only without a scene; a disagreement is refused.
+namespace {
+
+std::string scene_text(const std::string& sun) {
+  return "[sun]\ndirection = [0.2, 1.0, 0.1]\n" + sun +
+         "\n[[object]]\nprimitive = \"plane\"\n[[camera]]\nname = \"main\"\nposition = [2, 3, 4]\nlook_at = [0, 0, 0]\n";
+}
+
+}  // namespace
+
+TEST_F(CliSoften, SceneIsTheSourceOfSunAndPlane) {
+  test::write_file(dir.file("scene2.toml"), scene_text("plane_width = 2.0\nangular_diameter = 0.53"));
+  test::write_file(dir.file("scene4.toml"), scene_text("plane_width = 4.0"));
+  test::write_file(dir.file("layers.toml"), "[[soften.layer]]\ndistance = 2.0\nshare = 0.5\n"
+                                            "[[soften.layer]]\ndistance = 6.0\nshare = 0.5\n");
+  test::write_file(dir.file("plane4.toml"), "[soften]\nplane_width = 4.0\n");
+  test::write_file(dir.file("plane8.toml"), "[soften]\nplane_width = 8\n");
+  auto soften = [&](std::vector<std::string> extra, const std::string& out) {
+    std::vector<std::string> a{"soften", dir.file("p.json"), "-q", "-o", dir.file(out)};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return run_chiaro(a);
+  };
+  // Config only (as before): [soften] plane_width = 2.
+  ASSERT_EQ(soften({"--config", dir.file("s.toml")}, "config.exr").exit_code, 0);
+  // Agree: the same value in both: the same bytes.
+  const auto agree = soften({"--config", dir.file("s.toml"), "--scene", dir.file("scene2.toml")}, "agree.exr");
+  ASSERT_EQ(agree.exit_code, 0) << agree.err;
+  EXPECT_EQ(test::read_file(dir.file("agree.exr")), test::read_file(dir.file("config.exr")));
+  // Scene only for the plane: [soften] without plane_width takes the scene's 2.
+  const auto scene_only = soften({"--config", dir.file("layers.toml"), "--scene", dir.file("scene2.toml")}, "scene.exr");
+  ASSERT_EQ(scene_only.exit_code, 0) << scene_only.err;
+  EXPECT_EQ(test::read_file(dir.file("scene.exr")), test::read_file(dir.file("config.exr")));
+  // Scene only, no config at all: the scene's 4 m plane, as [soften] plane_width = 4 gives.
+  ASSERT_EQ(soften({"--scene", dir.file("scene4.toml")}, "s4.exr").exit_code, 0);
+  ASSERT_EQ(soften({"--config", dir.file("plane4.toml")}, "c4.exr").exit_code, 0);
+  EXPECT_EQ(test::read_file(dir.file("s4.exr")), test::read_file(dir.file("c4.exr")));
+  EXPECT_NE(test::read_file(dir.file("s4.exr")), test::read_file(dir.file("config.exr")));
+  // Disagree: refused, naming both files and keys; nothing is written.
+  const auto r = soften({"--config", dir.file("plane8.toml"), "--scene", dir.file("scene4.toml")}, "bad.exr");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(test::line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(dir.file("plane8.toml") + ":2: soften.plane_width = 8 disagrees with " + dir.file("scene4.toml") +
+                       ": sun.plane_width = 4"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.exr")));
+  test::write_file(dir.file("sun1.toml"), "[soften]\nsun_diameter = 1.0\n");
+  const auto r2 = soften({"--config", dir.file("sun1.toml"), "--scene", dir.file("scene2.toml")}, "bad.exr");
+  EXPECT_EQ(r2.exit_code, 2);
+  EXPECT_NE(r2.err.find("soften.sun_diameter = 1 disagrees with"), std::string::npos) << r2.err;
+  EXPECT_NE(r2.err.find("sun.angular_diameter = 0.53"), std::string::npos) << r2.err;
+  // A bad or missing scene is named.
+  const auto r3 = soften({"--scene", dir.file("nope.toml")}, "bad.exr");
+  EXPECT_EQ(r3.exit_code, 2);
+  EXPECT_NE(r3.err.find("nope.toml"), std::string::npos);
+  // The scene is an input: no output may replace it.
+  EXPECT_EQ(run_chiaro({"soften", dir.file("p.json"), "--scene", dir.file("scene4.toml"), "-o", dir.file("scene4.toml")})
+                .exit_code,
+            2);
+  // --help names the option.
+  EXPECT_NE(run_chiaro({"soften", "--help"}).out.find("--scene"), std::string::npos);
+}
+
+TEST_F(CliSoften, PatternAndAnimateTakeTheSceneToo) {
+  test::write_file(dir.file("scene2.toml"), scene_text("plane_width = 2.0"));
+  test::write_file(dir.file("scene4.toml"), scene_text("plane_width = 4.0"));
+  // pattern --soft-mask: agree gives the config-only bytes; disagree is refused before optimising.
+  for (const char* name : {"a", "b"}) {
+    std::vector<std::string> args{"pattern", "--size", "64x64", "--max-iterations", "5", "-q", "--no-timing",
+                                  "--config", dir.file("s.toml"), "-o", dir.file(std::string(name) + ".json"),
+                                  "--soft-mask", dir.file(std::string(name) + ".exr")};
+    if (name[0] == 'b') args.insert(args.end(), {"--scene", dir.file("scene2.toml")});
+    const auto r = run_chiaro(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(test::read_file(dir.file("a.exr")), test::read_file(dir.file("b.exr")));
+  const auto bad = run_chiaro({"pattern", "--size", "64x64", "-q", "--config", dir.file("s.toml"), "--scene",
+                               dir.file("scene4.toml"), "-o", dir.file("c.json"), "--soft-mask", dir.file("c.exr")});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("soften.plane_width = 2 disagrees with " + dir.file("scene4.toml")), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("c.json")));
+  // animate: the same.
+  test::write_file(dir.file("m.toml"), std::string(kTwoLayers) + "[motion]\nframes = 30\nlength = 2\n");
+  const auto a1 = run_chiaro({"animate", dir.file("p.json"), "--config", dir.file("m.toml"), "-q", "-o",
+                              dir.file("x/f.####.png")});
+  ASSERT_EQ(a1.exit_code, 0) << a1.err;
+  const auto a2 = run_chiaro({"animate", dir.file("p.json"), "--config", dir.file("m.toml"), "--scene",
+                              dir.file("scene2.toml"), "-q", "-o", dir.file("y/f.####.png")});
+  ASSERT_EQ(a2.exit_code, 0) << a2.err;
+  EXPECT_EQ(test::read_file(dir.file("x/f.0002.png")), test::read_file(dir.file("y/f.0002.png")));
+  const auto a3 = run_chiaro({"animate", dir.file("p.json"), "--config", dir.file("m.toml"), "--scene",
+                              dir.file("scene4.toml"), "-q", "-o", dir.file("z/f.####.png")});
+  EXPECT_EQ(a3.exit_code, 2);
+  EXPECT_NE(a3.err.find("sun.plane_width = 4"), std::string::npos) << a3.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("z/f.0001.png")));
+  EXPECT_NE(run_chiaro({"animate", "--help"}).out.find("--scene"), std::string::npos);
+  EXPECT_NE(run_chiaro({"pattern", "--help"}).out.find("--scene"), std::string::npos);
+}

@@ -17,7 +17,9 @@
 #include "chiaro/core/frames.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/interrupt.h"
+#include "chiaro/motion/animation.h"
 #include "chiaro/motion/breeze.h"
+#include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/soften/soften.h"
 #include "cli_common.h"
@@ -29,7 +31,7 @@ namespace chiaro::cli {
 namespace {
 
 struct AnimateOptions {
-  std::string pattern, config, frames, output, video, trajectories, excitations, log, size, path_for_tests;
+  std::string pattern, config, scene, frames, output, video, trajectories, excitations, log, size, path_for_tests;
   double fps = 0;
   int threads = 0, mask_depth = 8;
   bool overwrite = false, quiet = false, frames_given = false;
@@ -104,12 +106,15 @@ int animate(const AnimateOptions& o) {
   }
   MotionParams motion;
   SoftenParams soften;
+  toml::table root;
   if (!o.config.empty()) {
-    const toml::table root = parse_config_file(o.config);
+    root = parse_config_file(o.config);
     require_known_sections(root, o.config, {"pattern", "soften", "motion"});
     read_soften_params(root, o.config, soften);
     read_motion_params(root, o.config, motion);
   }
+  // The scene is the source of the sun's angular diameter and the mask plane's width.
+  if (!o.scene.empty()) use_scene_sun_setup(soften, read_scene_sun_setup(o.scene), o.config.empty() ? nullptr : &root, o.config);
   if (o.fps > 0) {  // checked by its flag: finite, in (0, 1000]
     motion.fps = o.fps;
     motion.validate();
@@ -121,8 +126,8 @@ int animate(const AnimateOptions& o) {
 
   // Every input is checked and no output is an input before anything is created; a folder
   // at a frame's path is an error (it is no finished frame).
-  std::vector<NamedPath> inputs{{"the pattern", o.pattern}, {"--config", o.config}};
-  if (!o.log.empty() && pattern.guide.source != "builtin:ellipse") inputs.push_back({"the guide", pattern.guide.source});
+  std::vector<NamedPath> inputs{{"the pattern", o.pattern}, {"--config", o.config}, {"--scene", o.scene}};
+  if (!o.log.empty() && pattern.guide.source != kBuiltinGuide) inputs.push_back({"the guide", pattern.guide.source});
   std::vector<NamedPath> outputs{{"--video", o.video}, {"--trajectories", o.trajectories},
                                  {"--excitations", o.excitations}, {"--log", o.log}};
   for (int f : frames) {
@@ -141,17 +146,19 @@ int animate(const AnimateOptions& o) {
   }
   require_writable(frame_path(o.output, 0));
 
-  std::vector<ShapeInstance> base = pattern.instances;
-  assign_layers_and_colours(base, soften, pattern.params.seed);
-  BreezeMotion breeze(base, double(pattern.params.width) / pattern.params.height, motion, pattern.params.seed);
   ThreadPool pool(o.threads);
-  Softener softener(soften, w, h, pool);
+  PatternAnimation animation(pattern, motion, soften, w, h, pool);
+  const std::vector<ShapeInstance>& base = animation.base();
   // The guide, for the z of every frame (the seed notes animation loses detail).
   Image guide;
   if (!o.log.empty()) {
-    if (pattern.guide.source == "builtin:ellipse") guide = builtin_guide(w, h);
-    else if (std::filesystem::exists(pattern.guide.source)) guide = load_guide(pattern.guide.source, w, h);
-    else std::fprintf(stderr, "warning: guide '%s' not found: the log has no z\n", pattern.guide.source.c_str());
+    // The log's z is optional: a guide file that is gone is a warning here (the CLI's
+    // choice); resolve_guide itself refuses a missing file.
+    if (pattern.guide.source != kBuiltinGuide && !std::filesystem::exists(pattern.guide.source)) {
+      std::fprintf(stderr, "warning: guide '%s' not found: the log has no z\n", pattern.guide.source.c_str());
+    } else {
+      guide = resolve_guide(pattern.guide.source, w, h).image;
+    }
   }
   std::unique_ptr<VideoPipe> video;
   if (!o.video.empty()) video = std::make_unique<VideoPipe>(o.video, w, h, soften.colour() ? 3 : 1, motion.fps);
@@ -160,7 +167,7 @@ int animate(const AnimateOptions& o) {
   for (std::size_t i = 0; i < base.size(); ++i) {
     for (const char* k : {"x", "y", "rot_x", "rot_y", "rot_z"}) traj += ",inst" + std::to_string(i) + "_" + k;
   }
-  for (const std::string& n : breeze.signal_names()) exc += "," + n;
+  for (const std::string& n : animation.signal_names()) exc += "," + n;
   traj += "\n";
   exc += "\n";
 
@@ -173,14 +180,13 @@ int animate(const AnimateOptions& o) {
       interrupted = true;
       break;
     }
-    breeze.seek(f);
     const std::string path = frame_path(o.output, f);
     const bool exists = std::filesystem::exists(path);
-    const std::vector<ShapeInstance> now = breeze.instances();
-    if (!exists || o.overwrite || video) {
-      const SoftMask mask = softener.render(pattern.shapes, now, pattern.params.shape_size);
-      if (!exists || o.overwrite) write_mask_image(path, mask.mask, o.mask_depth);
-      if (video) video->frame(mask.mask);
+    const AnimationFrame frame = animation.frame(f, !exists || o.overwrite || video);
+    const std::vector<ShapeInstance>& now = frame.instances;
+    if (!frame.mask.empty()) {
+      if (!exists || o.overwrite) write_mask_image(path, frame.mask, o.mask_depth);
+      if (video) video->frame(frame.mask);
     }
     if (exists && !o.overwrite) ++skipped;
     if (!o.trajectories.empty()) {
@@ -192,7 +198,7 @@ int animate(const AnimateOptions& o) {
     }
     if (!o.excitations.empty()) {
       exc += std::to_string(f);
-      for (float v : breeze.signal_values()) exc += "," + csv_number(v);
+      for (float v : frame.excitations) exc += "," + csv_number(v);
       exc += "\n";
     }
     if (!guide.empty()) {
@@ -231,6 +237,7 @@ std::function<int()> register_animate(CLI::App& app) {
       "Existing frames are skipped unless --overwrite. Exit codes: 0 ok, 2 bad arguments, 3 I/O error, 130 interrupted.");
   cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
   cmd->add_option("--config", o->config, "TOML file with [motion] and [soften]")->type_name("FILE.toml");
+  add_scene_setup_option(cmd, o->scene);
   cmd->add_option("--frames", o->frames, "Frames to write, e.g. 1-240, 1-240x2,300 (default: the whole shot)")->type_name("SPEC");
   cmd->add_option("--fps", o->fps, "Frames per second, in (0, 1000] (default: motion.fps)")
       ->type_name("K")

@@ -12,6 +12,7 @@
 #include "chiaro/core/guide.h"
 #include "chiaro/core/hash.h"
 #include "chiaro/core/interrupt.h"
+#include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
@@ -24,12 +25,10 @@ namespace chiaro::cli {
 
 namespace {
 
-constexpr const char* kBuiltinGuide = "builtin:ellipse";
-
 struct PatternOptions {
   std::string guide = kBuiltinGuide;
   std::vector<std::string> shapes{kBuiltinLeaf};
-  std::string config, size, output, mask, log, snapshots, from, soft_mask, layers_out;
+  std::string config, scene, size, output, mask, log, snapshots, from, soft_mask, layers_out;
   int mask_depth = 8;
   int every = 10;
   int threads = 0;
@@ -100,13 +99,16 @@ int optimize(PatternOptions& o) {
   PatternParams params;
   SoftenParams soften;
   bool has_soften = false;
+  toml::table root;
   if (!o.config.empty()) {
-    const toml::table root = parse_config_file(o.config);
+    root = parse_config_file(o.config);
     require_known_sections(root, o.config, {"pattern", "soften"});
     read_pattern_params(root, o.config, params);
     read_soften_params(root, o.config, soften);
     has_soften = root.contains("soften");
   }
+  // The scene is the source of the sun's angular diameter and the mask plane's width.
+  if (!o.scene.empty()) use_scene_sun_setup(soften, read_scene_sun_setup(o.scene), o.config.empty() ? nullptr : &root, o.config);
   if (o.seed->count()) params.seed = o.flags.seed;
   if (o.candidates->count()) params.candidates = o.flags.candidates;
   if (o.time_limit->count()) params.time_limit = o.flags.time_limit;
@@ -117,33 +119,12 @@ int optimize(PatternOptions& o) {
     params.width = s.width;
     params.height = s.height;
   }
-  params.validate();
-
-  // Guide, at the rendering size.
-  GuideInfo info;
-  Image guide;
-  info.source = o.guide;
-  if (o.guide == kBuiltinGuide) {
-    if (params.height == 0) params.height = params.width;
-    info.width = info.height = 512;
-    guide = builtin_guide(params.width, params.height);
-  } else {
-    Image original = value_channel(read_image(o.guide));
-    info.width = original.width;
-    info.height = original.height;
-    info.hash = file_hash(o.guide);
-    if (params.height == 0) {
-      params.height = std::max(1, int(std::lround(double(params.width) * original.height / original.width)));
-      params.height = std::min(params.height, PatternParams::kMaxSize);
-    }
-    guide = fit_guide(std::move(original), params.width, params.height);  // the file is read once
-  }
-
-  std::vector<ElementalShape> shapes;
-  for (const std::string& s : o.shapes) shapes.push_back(shape_from_source(s, params.orient == "auto"));
+  // The guide at the rendering size, and the shapes.
+  PatternAssembly assembly = assemble_pattern(o.guide, o.shapes, params);
+  const GuideInfo info = assembly.guide.info;
 
   // No output may be an input, nor two outputs one file.
-  std::vector<NamedPath> inputs{{"--config", o.config}};
+  std::vector<NamedPath> inputs{{"--config", o.config}, {"--scene", o.scene}};
   if (o.guide != kBuiltinGuide) inputs.push_back({"--guide", o.guide});
   for (const std::string& s : o.shapes) {
     if (s != kBuiltinLeaf) inputs.push_back({"--shape", s});
@@ -162,7 +143,7 @@ int optimize(PatternOptions& o) {
     require_writable((std::filesystem::path(o.snapshots) / "snapshot.png").string());
   }
 
-  PatternOptimizer opt(std::move(guide), std::move(shapes), params, o.threads);
+  PatternOptimizer opt(std::move(assembly.guide.image), std::move(assembly.shapes), assembly.params, o.threads);
   install_interrupt_handlers();
   std::string log = "iteration,elapsed_s,z_reference,z_min,z_max,accepted,instances\n";
   Progress progress("pattern", params.max_iterations, o.quiet);
@@ -184,15 +165,7 @@ int optimize(PatternOptions& o) {
                 opt.z(), opt.instances().size(), to_string(reason));
   progress.finish(detail);
 
-  Pattern p;
-  p.shapes = opt.shapes();
-  p.instances = opt.instances();
-  p.params = opt.params();
-  p.guide = info;
-  p.z = opt.z();
-  p.iterations = opt.iterations();
-  p.stop_reason = to_string(reason);
-  p.elapsed_s = opt.elapsed_s();
+  Pattern p = make_pattern(opt, info, reason);
   std::vector<ShapeInstance> layered = p.instances;
   if (has_soften || !o.soft_mask.empty()) {
     assign_layers_and_colours(layered, soften, p.params.seed);
@@ -232,6 +205,7 @@ std::function<int()> register_pattern(CLI::App& app) {
       ->default_str(kBuiltinLeaf)
       ->type_name("MESH");
   cmd->add_option("--config", o->config, "TOML parameter file ([pattern] table)")->type_name("FILE.toml");
+  add_scene_setup_option(cmd, o->scene);
   o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed, 0 to 2^64-1")->check(seed_check())->default_val(d.seed);
   cmd->add_option("--size", o->size, "Rendering size (default: width 512, height from the guide's aspect)")
       ->type_name("WxH");

@@ -8,6 +8,7 @@
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/pattern/pattern_file.h"
+#include "chiaro/soften/outputs.h"
 #include "chiaro/soften/soften.h"
 #include "cli_common.h"
 #include "commands.h"
@@ -17,7 +18,7 @@ namespace chiaro::cli {
 namespace {
 
 struct SoftenOptions {
-  std::string pattern, config, size, output, layers_out, filter;
+  std::string pattern, config, scene, size, output, layers_out, filter;
   int mask_depth = 8;
   int threads = 0;
   bool quiet = false, reassign = false, update = false;
@@ -40,29 +41,36 @@ void write_mask_image(const std::string& path, const Image& mask, int depth) {
 
 std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output) {
   std::vector<NamedPath> files;
-  if (dir.empty()) return files;
-  const std::string ext = extension_of(output);
-  for (std::size_t l = 0; l < layers; ++l) {
-    const std::string base = (std::filesystem::path(dir) / ("layer" + std::to_string(l))).string();
-    files.push_back({"--layers-out", base + "_sharp" + ext});
-    files.push_back({"--layers-out", base + "_soft" + ext});
-  }
+  for (const std::string& path : layer_output_paths(dir, layers, output)) files.push_back({"--layers-out", path});
   return files;
 }
 
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, int threads, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files) {
-  assign_layers_and_colours(instances, params, pattern.params.seed);
   ThreadPool pool(threads);
-  Softener softener(params, width, height, pool);
-  const SoftMask soft = softener.render(pattern.shapes, instances, pattern.params.shape_size, !layers_out.empty());
-  files.stage(output, [&](const std::string& tmp) { write_mask_image(tmp, soft.mask, depth); });
-  const std::vector<NamedPath> layers = layer_files(layers_out, soft.sharp.size(), output);
-  for (std::size_t l = 0; l < soft.sharp.size() && !layers.empty(); ++l) {
-    files.stage(layers[2 * l].path, [&](const std::string& tmp) { write_mask_image(tmp, soft.sharp[l], depth); });
-    files.stage(layers[2 * l + 1].path, [&](const std::string& tmp) { write_mask_image(tmp, soft.soft[l], depth); });
+  const SoftMask soft = soften_pattern(params, pattern, instances, width, height, pool, !layers_out.empty());
+  stage_soft_outputs(files, soft, output, layers_out, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
+}
+
+SoftenParams read_soften_setup(const std::string& config, const std::string& scene,
+                               std::initializer_list<std::string_view> sections) {
+  SoftenParams params;
+  toml::table root;
+  if (!config.empty()) {
+    root = parse_config_file(config);
+    require_known_sections(root, config, sections);
+    read_soften_params(root, config, params);
   }
+  if (!scene.empty()) use_scene_sun_setup(params, read_scene_sun_setup(scene), config.empty() ? nullptr : &root, config);
+  return params;
+}
+
+CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene) {
+  return cmd->add_option("--scene", scene,
+                         "Scene file whose [sun] angular_diameter and plane_width the mask is softened for; "
+                         "[soften]'s sun_diameter and plane_width must then agree or be left out")
+      ->type_name("SCENE.toml");
 }
 
 void check_layers_out(const std::string& dir) {
@@ -89,28 +97,19 @@ void prepare_layers_out(const std::string& dir) {
 
 namespace {
 
-SoftenParams soften_params_from(const std::string& config) {
-  SoftenParams params;
-  if (config.empty()) return params;
-  const toml::table root = parse_config_file(config);
-  require_known_sections(root, config, {"pattern", "soften"});
-  read_soften_params(root, config, params);
-  return params;
-}
-
 int soften(const SoftenOptions& o) {
   if (o.output.empty()) throw Error("-o MASK.exr|.png is required");
   require_writable(o.output);
   require_image_extension(o.output, "-o");
   check_layers_out(o.layers_out);
-  SoftenParams params = soften_params_from(o.config);
+  SoftenParams params = read_soften_setup(o.config, o.scene, {"pattern", "soften"});
   if (!o.filter.empty()) params.filter = o.filter;
   Pattern pattern = load_pattern(o.pattern);
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
   // No output may be an input; --update writes back into PATTERN.json, its purpose.
   std::vector<NamedPath> outputs = layer_files(o.layers_out, params.layers.size(), o.output);
   outputs.insert(outputs.begin(), {"-o", o.output});
-  require_distinct_files({{"the pattern", o.pattern}, {"--config", o.config}, {"--filter", params.filter}}, outputs);
+  require_distinct_files({{"the pattern", o.pattern}, {"--config", o.config}, {"--scene", o.scene}, {"--filter", params.filter}}, outputs);
   prepare_layers_out(o.layers_out);
   std::vector<ShapeInstance> instances = pattern.instances;
   if (o.reassign) {
@@ -142,6 +141,7 @@ std::function<int()> register_soften(CLI::App& app) {
       "Exit codes: 0 ok, 2 bad input, 3 I/O error.");
   cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
   cmd->add_option("--config", o->config, "TOML file with [soften]")->type_name("FILE.toml");
+  add_scene_setup_option(cmd, o->scene);
   cmd->add_option("--size", o->size, "Mask size (default: the pattern's optimisation size)")->type_name("WxH");
   cmd->add_option("--filter", o->filter, "Filter image used as the kernel instead of the disk (e.g. a photo of the sun)")
       ->type_name("IMAGE");

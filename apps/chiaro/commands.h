@@ -3,7 +3,9 @@
 #pragma once
 
 #include <functional>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -36,6 +38,13 @@ void prepare_layers_out(const std::string& dir);
 std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output);
 /// Assigns missing layers/colours in `instances`, renders the soft mask and stages it
 /// (and the layers) into `files`.
+/// [soften] of --config (its sections limited to `sections`), with the sun's angular
+/// diameter and the mask plane's width from --scene's [sun] when a scene is given
+/// (use_scene_sun_setup: a disagreement is an error naming both files and keys).
+SoftenParams read_soften_setup(const std::string& config, const std::string& scene,
+                               std::initializer_list<std::string_view> sections);
+/// --scene SCENE.toml: the source of the sun's angular diameter and the mask plane's width.
+CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene);
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, int threads, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files);

@@ -3,6 +3,7 @@ add_library(chiaro_soften STATIC
   src/convolver.cpp
   src/params.cpp
   src/soften.cpp
+  src/outputs.cpp
 )
 target_include_directories(chiaro_soften PUBLIC include)
 target_link_libraries(chiaro_soften

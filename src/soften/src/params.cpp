@@ -82,4 +82,44 @@ void read_soften_params(const toml::table& root, const std::string& file, Soften
   }
 }
 
+SunSetup read_scene_sun_setup(const std::string& scene_file) {
+  const toml::table root = parse_config_file(scene_file);
+  SunSetup setup;
+  setup.file = scene_file;
+  const toml::node* sun = root.get("sun");
+  if (sun && !sun->is_table()) {
+    throw Error(scene_file + ":" + std::to_string(sun->source().begin.line) + ": 'sun' must be a table [sun]");
+  }
+  ConfigSection s(sun ? sun->as_table() : nullptr, "sun", scene_file);
+  s.read("angular_diameter", setup.sun_diameter, 0.0, 45.0);
+  if (s.read("plane_width", setup.plane_width, 0.0, 1e6) && !(setup.plane_width > 0.0)) {
+    throw Error(s.where("plane_width") + " = " + to_text(setup.plane_width) + " must be > 0");
+  }
+  return setup;  // no finish(): the other [sun] keys are the renderer's
+}
+
+void use_scene_sun_setup(SoftenParams& params, const SunSetup& scene, const toml::table* config,
+                         const std::string& config_file) {
+  const toml::table* soften = config ? (*config)["soften"].as_table() : nullptr;
+  auto check = [&](const char* soften_key, const char* sun_key, double scene_value) {
+    const toml::node* n = soften ? soften->get(soften_key) : nullptr;
+    if (!n) return;
+    const double given = n->value<double>().value_or(scene_value);  // its type was checked by read_soften_params
+    if (float(given) != float(scene_value)) {
+      throw Error(config_file + ":" + std::to_string(n->source().begin.line) + ": soften." + soften_key + " = " +
+                  to_text(given) + " disagrees with " + scene.file + ": sun." + sun_key + " = " + to_text(scene_value) +
+                  ": the scene (--scene) is the source of both; remove soften." + soften_key + " or make them agree");
+    }
+  };
+  check("sun_diameter", "angular_diameter", scene.sun_diameter);
+  check("plane_width", "plane_width", scene.plane_width);
+  if (!(scene.sun_diameter > 0.0)) {
+    throw Error(scene.file + ": sun.angular_diameter = 0: a point sun casts hard shadows, there is no blur to soften a "
+                "mask with (give the sun a diameter, e.g. 0.53)");
+  }
+  params.sun_diameter = scene.sun_diameter;
+  params.plane_width = scene.plane_width;
+  params.validate();
+}
+
 }  // namespace chiaro

@@ -44,4 +44,29 @@ struct SoftenParams {
 /// values and unparsable colours throw chiaro::Error naming "file: soften.key".
 void read_soften_params(const toml::table& root, const std::string& file, SoftenParams& params);
 
+/// The physical set-up a mask is softened for, as a scene file's [sun] gives it. The scene
+/// is the one source of truth of both values: `soften`, `animate` and `pattern` take them
+/// from `--scene`, and [soften]'s sun_diameter and plane_width only where no scene is
+/// given (docs/parameters.md, "One source of truth").
+struct SunSetup {
+  double sun_diameter = 0.53;  ///< [sun] angular_diameter, degrees (render::Sun's default)
+  double plane_width = 8.0;    ///< [sun] plane_width, world units (render::Sun's default)
+  std::string file;            ///< the scene file, for messages
+};
+
+/// Reads [sun] angular_diameter and plane_width of a scene file, with the scene reader's
+/// types and ranges (angular_diameter in [0, 45], plane_width in (0, 1e6]); absent keys
+/// keep the scene's defaults. Only these two keys are read: the rest of the scene (meshes,
+/// the mask, which may be the very output being made) is render::load_scene's. Throws
+/// chiaro::Error naming the file, line and key.
+SunSetup read_scene_sun_setup(const std::string& scene_file);
+
+/// Makes `scene` the source of params.sun_diameter and params.plane_width: both are set
+/// from it. When `config` (the parsed parameter file `config_file`; null = none) gives
+/// soften.sun_diameter or soften.plane_width too, the value must agree with the scene's at
+/// the renderer's precision (equal as floats), else chiaro::Error names both files and
+/// keys. A scene sun of angular diameter 0 (hard shadows) cannot soften a mask: an error.
+void use_scene_sun_setup(SoftenParams& params, const SunSetup& scene, const toml::table* config = nullptr,
+                         const std::string& config_file = {});
+
 }  // namespace chiaro

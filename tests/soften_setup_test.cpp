@@ -1,0 +1,162 @@
+// The scene as the one source of the sun's angular diameter and the mask plane's width
+// (soften/params.h SunSetup), and the soft outputs (soften/outputs.h).
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/pattern/assembly.h"
+#include "chiaro/render/scene.h"
+#include "chiaro/soften/outputs.h"
+#include "chiaro/soften/params.h"
+#include "helpers.h"
+
+using namespace chiaro;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+struct Files {
+  test::TempDir dir;
+  std::string scene(const std::string& sun) {
+    const std::string path = dir.file("scene.toml");
+    test::write_file(path, "[sun]\n" + sun + "\n[[object]]\nprimitive = \"plane\"\n[[camera]]\nname = \"main\"\nposition = [2, 3, 4]\nlook_at = [0, 0, 0]\n");
+    return path;
+  }
+  std::string config(const std::string& text) {
+    const std::string path = dir.file("soften.toml");
+    test::write_file(path, text);
+    return path;
+  }
+};
+
+}  // namespace
+
+TEST(SunSetup, ReadsTheScenesSunAsTheRendererDoes) {
+  Files f;
+  const std::string path = f.scene("angular_diameter = 1.25\nplane_width = 4\nintensity = 2.0\nmask = \"not-yet.png\"");
+  const SunSetup s = read_scene_sun_setup(path);  // the other keys, and a mask not made yet, are not its business
+  EXPECT_EQ(s.sun_diameter, 1.25);
+  EXPECT_EQ(s.plane_width, 4.0);
+  EXPECT_EQ(s.file, path);
+  // Defaults: the renderer's (render::Sun), which are [soften]'s.
+  const SunSetup d = read_scene_sun_setup(f.scene("intensity = 1.0"));
+  const render::Sun sun;
+  EXPECT_EQ(float(d.sun_diameter), sun.angular_diameter);
+  EXPECT_EQ(float(d.plane_width), sun.plane_width);
+  const SoftenParams p;
+  EXPECT_EQ(d.sun_diameter, p.sun_diameter);
+  EXPECT_EQ(d.plane_width, p.plane_width);
+  // The renderer reads the same values from the same file.
+  const std::string full = f.scene("angular_diameter = 0.8\nplane_width = 6.5");
+  const render::Scene scene = render::load_scene(full);
+  EXPECT_EQ(float(read_scene_sun_setup(full).sun_diameter), scene.sun.angular_diameter);
+  EXPECT_EQ(float(read_scene_sun_setup(full).plane_width), scene.sun.plane_width);
+}
+
+TEST(SunSetup, BadSceneValuesNameFileLineAndKey) {
+  Files f;
+  EXPECT_NE(error_of([&] { read_scene_sun_setup(f.scene("angular_diameter = 50")); }).find("scene.toml:2: sun.angular_diameter"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { read_scene_sun_setup(f.scene("plane_width = 0")); }).find("sun.plane_width = 0 must be > 0"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { read_scene_sun_setup(f.scene("plane_width = \"wide\"")); }).find("sun.plane_width"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { read_scene_sun_setup(f.dir.file("missing.toml")); }).find("missing.toml"), std::string::npos);
+  test::write_file(f.dir.file("flat.toml"), "sun = 3\n");
+  EXPECT_NE(error_of([&] { read_scene_sun_setup(f.dir.file("flat.toml")); }).find("'sun' must be a table"),
+            std::string::npos);
+}
+
+TEST(SunSetup, SceneIsTheSourceAndDisagreementIsRefused) {
+  Files f;
+  const SunSetup scene = read_scene_sun_setup(f.scene("angular_diameter = 1.0\nplane_width = 4.0"));
+  // Scene only.
+  SoftenParams p;
+  use_scene_sun_setup(p, scene);
+  EXPECT_EQ(p.sun_diameter, 1.0);
+  EXPECT_EQ(p.plane_width, 4.0);
+  // Agreeing [soften] values (an integer 4 is 4.0).
+  const std::string agree = f.config("[soften]\nsun_diameter = 1.0\nplane_width = 4\n");
+  toml::table root = parse_config_file(agree);
+  SoftenParams q;
+  read_soften_params(root, agree, q);
+  use_scene_sun_setup(q, scene, &root, agree);
+  EXPECT_EQ(q.plane_width, 4.0);
+  // A [soften] without those keys takes the scene's.
+  const std::string other = f.config("[soften]\ntile = true\n");
+  root = parse_config_file(other);
+  SoftenParams r;
+  read_soften_params(root, other, r);
+  use_scene_sun_setup(r, scene, &root, other);
+  EXPECT_EQ(r.sun_diameter, 1.0);
+  // Disagreement: both files and both keys are named.
+  const std::string wrong = f.config("[soften]\nplane_width = 8.0\n");
+  root = parse_config_file(wrong);
+  SoftenParams s;
+  read_soften_params(root, wrong, s);
+  const std::string e = error_of([&] { use_scene_sun_setup(s, scene, &root, wrong); });
+  EXPECT_NE(e.find("soften.toml:2: soften.plane_width = 8 disagrees with " + scene.file + ": sun.plane_width = 4"),
+            std::string::npos)
+      << e;
+  const std::string wrong_sun = f.config("[soften]\nsun_diameter = 0.53\n");
+  root = parse_config_file(wrong_sun);
+  const std::string e2 = error_of([&] { use_scene_sun_setup(s, scene, &root, wrong_sun); });
+  EXPECT_NE(e2.find("soften.sun_diameter = 0.53 disagrees with"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("sun.angular_diameter = 1"), std::string::npos) << e2;
+  // A point sun cannot soften.
+  const SunSetup point = read_scene_sun_setup(f.scene("angular_diameter = 0"));
+  EXPECT_NE(error_of([&] { use_scene_sun_setup(p, point); }).find("sun.angular_diameter = 0"), std::string::npos);
+}
+
+TEST(SoftOutputs, LayerPathsAndStagedFiles) {
+  EXPECT_TRUE(layer_output_paths("", 2, "m.png").empty());
+  EXPECT_EQ(layer_output_paths("L", 2, "out/m.exr"),
+            (std::vector<std::string>{"L/layer0_sharp.exr", "L/layer0_soft.exr", "L/layer1_sharp.exr", "L/layer1_soft.exr"}));
+  PatternParams params;
+  params.width = params.height = 48;
+  params.max_iterations = 8;
+  PatternAssembly a = assemble_pattern(kBuiltinGuide, {kBuiltinLeaf}, params);
+  PatternOptimizer opt(std::move(a.guide.image), std::move(a.shapes), a.params, 1);
+  const StopReason why = opt.run();
+  const Pattern pattern = make_pattern(opt, a.guide.info, why);
+  SoftenParams sp;
+  sp.plane_width = 2.0;
+  sp.layers = {{1.0, 0.5}, {3.0, 0.5}};
+  std::vector<ShapeInstance> instances = pattern.instances;
+  ThreadPool pool(2);
+  const SoftMask soft = soften_pattern(sp, pattern, instances, 48, 48, pool, true);
+  ASSERT_EQ(soft.sharp.size(), 2u);
+  for (const ShapeInstance& s : instances) EXPECT_TRUE(s.layer == 0 || s.layer == 1);  // assigned in place
+  // The same as the Softener by hand.
+  std::vector<ShapeInstance> by_hand = pattern.instances;
+  assign_layers_and_colours(by_hand, sp, pattern.params.seed);
+  EXPECT_EQ(by_hand, instances);
+  Softener softener(sp, 48, 48, pool);
+  EXPECT_EQ(softener.render(pattern.shapes, by_hand, pattern.params.shape_size).mask.pixels, soft.mask.pixels);
+  // Staged, nothing is written before commit; then the mask and the layers are.
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.file("L"));
+  {
+    FileSet files;
+    stage_soft_outputs(files, soft, dir.file("m.exr"), dir.file("L"), PixelDepth::UInt8);
+    EXPECT_FALSE(std::filesystem::exists(dir.file("m.exr")));
+    files.commit();
+  }
+  EXPECT_EQ(read_image(dir.file("m.exr")).pixels, soft.mask.pixels);
+  EXPECT_EQ(read_image(dir.file("L/layer1_soft.exr")).pixels, soft.soft[1].pixels);
+  EXPECT_EQ(read_image(dir.file("L/layer0_sharp.exr")).pixels, soft.sharp[0].pixels);
+  // Layers asked for without rendering them is a bug of the caller.
+  const SoftMask no_layers = soften_pattern(sp, pattern, instances, 48, 48, pool, false);
+  FileSet files;
+  EXPECT_ANY_THROW(stage_soft_outputs(files, no_layers, dir.file("n.exr"), dir.file("L"), PixelDepth::UInt8));
+}
