@@ -8,6 +8,7 @@ add_library(chiaro_core STATIC
   src/atomic_file.cpp
   src/hash.cpp
   src/thread_pool.cpp
+  src/context.cpp
   src/interrupt.cpp
   src/frames.cpp
   src/fftw_lock.cpp

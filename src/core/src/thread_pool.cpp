@@ -24,7 +24,30 @@ inline void relax() {
 #endif
 }
 
+// The pool and worker index the current thread works for (a pool worker, or a caller inside
+// parallel_for): a parallel_for of the same pool from there is nested and runs inline.
+struct Membership {
+  const ThreadPool* pool = nullptr;
+  int worker = -1;
+};
+thread_local Membership t_member;
+
+// Sets t_member for a scope and restores the previous one (a caller of pool A may be a
+// worker of pool B).
+class MemberScope {
+ public:
+  MemberScope(const ThreadPool* pool, int worker) : saved_(t_member) { t_member = {pool, worker}; }
+  ~MemberScope() { t_member = saved_; }
+  MemberScope(const MemberScope&) = delete;
+  MemberScope& operator=(const MemberScope&) = delete;
+
+ private:
+  Membership saved_;
+};
+
 }  // namespace
+
+int ThreadPool::current_worker() const { return t_member.pool == this ? t_member.worker : -1; }
 
 int ThreadPool::hardware_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
@@ -79,6 +102,7 @@ void ThreadPool::run_items(int worker) {
 }
 
 void ThreadPool::worker_loop(int worker) {
+  const MemberScope member(this, worker);
   unsigned seen = 0;
   for (;;) {
     const auto spin_until = std::chrono::steady_clock::now() + kSpin;
@@ -97,10 +121,21 @@ void ThreadPool::worker_loop(int worker) {
 void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_t, int)>& fn) {
   if (n == 0) return;
   CHIARO_CHECK(n < (std::size_t(1) << 32));
+  if (const int self = current_worker(); self >= 0) {
+    // Nested: the workers are busy with the outer call (or this thread is one of them).
+    for (std::size_t i = 0; i < n; ++i) fn(i, self);
+    return;
+  }
+  const std::lock_guard<std::mutex> turn(call_mutex_);
+  const MemberScope member(this, 0);
   if (workers_.empty() || n == 1) {
     for (std::size_t i = 0; i < n; ++i) fn(i, 0);
     return;
   }
+  run_job(n, fn);
+}
+
+void ThreadPool::run_job(std::size_t n, const std::function<void(std::size_t, int)>& fn) {
   // Exceptions in fn are captured and the first one rethrown here after all items ran.
   std::exception_ptr error;
   std::mutex error_mutex;
