@@ -40,8 +40,8 @@ MotionParams short_motion() {
 TEST(PatternAnimation, FramesAreTheBreezeThroughTheSoftener) {
   const Pattern pattern = small_pattern();
   ASSERT_FALSE(pattern.instances.empty());
-  ThreadPool pool(2);
-  PatternAnimation animation(pattern, short_motion(), small_soften(), 64, 48, pool);
+  ExecutionContext context(2);
+  PatternAnimation animation(pattern, short_motion(), small_soften(), 64, 48, context);
   EXPECT_TRUE(animation.soft());
   EXPECT_EQ(animation.last_frame(), 12);
   // By hand, as the CLI did before: assign layers, move, soften.
@@ -49,7 +49,7 @@ TEST(PatternAnimation, FramesAreTheBreezeThroughTheSoftener) {
   assign_layers_and_colours(base, small_soften(), pattern.params.seed);
   EXPECT_EQ(animation.base(), base);
   BreezeMotion breeze(base, 64.0 / 48.0, short_motion(), pattern.params.seed);
-  Softener softener(small_soften(), 64, 48, pool);
+  Softener softener(small_soften(), 64, 48, context.pool());
   EXPECT_EQ(animation.signal_names(), breeze.signal_names());
   for (int f = 1; f <= 6; ++f) {
     breeze.seek(f);
@@ -68,7 +68,7 @@ TEST(PatternAnimation, FramesAreTheBreezeThroughTheSoftener) {
 
 TEST(PatternAnimation, AnyOrderGivesTheSameFrames) {
   const Pattern pattern = small_pattern();
-  ThreadPool one(1), two(2);
+  ExecutionContext one(1), two(2);
   PatternAnimation forward(pattern, short_motion(), small_soften(), 64, 48, one);
   PatternAnimation jumping(pattern, short_motion(), small_soften(), 64, 48, two);
   const Image f9 = jumping.frame(9).mask;
@@ -80,7 +80,7 @@ TEST(PatternAnimation, AnyOrderGivesTheSameFrames) {
 
 TEST(PatternAnimation, SharpMasksAndBadInput) {
   const Pattern pattern = small_pattern();
-  ThreadPool pool(1);
+  ExecutionContext pool(1);
   PatternAnimation sharp(pattern, short_motion(), std::nullopt, 32, 24, pool);
   EXPECT_FALSE(sharp.soft());
   EXPECT_EQ(sharp.base(), pattern.instances);  // no layers assigned
@@ -95,4 +95,47 @@ TEST(PatternAnimation, SharpMasksAndBadInput) {
   SoftenParams huge = small_soften();
   huge.layers = {{1000.0, 1.0}};  // a kernel larger than the mask
   EXPECT_THROW(PatternAnimation(pattern, short_motion(), huge, 32, 24, pool), Error);
+}
+
+TEST(PatternAnimation, TheLoopReportsProgressAndStopsWhenCancelled) {
+  const Pattern pattern = small_pattern();
+  ExecutionContext context(2);
+  PatternAnimation animation(pattern, short_motion(), small_soften(), 32, 24, context);
+  PatternAnimation reference(pattern, short_motion(), small_soften(), 32, 24, context);
+  std::vector<std::pair<double, std::string>> reports;
+  Job job;
+  job.progress = [&](double f, std::string_view m) { reports.emplace_back(f, std::string(m)); };
+  std::vector<int> seen;
+  const std::vector<int> frames{1, 2, 4, 7};
+  const std::size_t n = animate_frames(
+      animation, frames,
+      [&](const AnimationFrame& f) {
+        seen.push_back(f.number);
+        EXPECT_EQ(f.mask.empty(), f.number == 4);
+        if (!f.mask.empty()) EXPECT_EQ(f.mask.pixels, reference.frame(f.number).mask.pixels);
+      },
+      [](int f) { return f != 4; }, job);
+  EXPECT_EQ(n, 4u);
+  EXPECT_EQ(seen, frames);
+  ASSERT_EQ(reports.size(), 4u);
+  EXPECT_EQ(reports[0], std::make_pair(0.25, std::string("frame 1")));
+  EXPECT_EQ(reports[3], std::make_pair(1.0, std::string("frame 7")));
+  // Cancelled during frame 2: frames 1 and 2 are complete, nothing after.
+  CancelToken cancel;
+  Job cancellable;
+  cancellable.cancel = &cancel;
+  PatternAnimation again(pattern, short_motion(), std::nullopt, 32, 24, context);
+  seen.clear();
+  const std::size_t m = animate_frames(again, {1, 2, 3, 4}, [&](const AnimationFrame& f) {
+    seen.push_back(f.number);
+    if (f.number == 2) cancel.request();
+  }, {}, cancellable);
+  EXPECT_EQ(m, 2u);
+  EXPECT_EQ(seen, (std::vector<int>{1, 2}));
+  // Cancelled before it starts: nothing; no frames: 1.0 reported.
+  EXPECT_EQ(animate_frames(again, {5}, [&](const AnimationFrame&) { ADD_FAILURE(); }, {}, cancellable), 0u);
+  reports.clear();
+  EXPECT_EQ(animate_frames(again, {}, {}, {}, job), 0u);
+  ASSERT_EQ(reports.size(), 1u);
+  EXPECT_EQ(reports[0].first, 1.0);
 }

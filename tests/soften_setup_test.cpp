@@ -133,15 +133,15 @@ TEST(SoftOutputs, LayerPathsAndStagedFiles) {
   sp.plane_width = 2.0;
   sp.layers = {{1.0, 0.5}, {3.0, 0.5}};
   std::vector<ShapeInstance> instances = pattern.instances;
-  ThreadPool pool(2);
-  const SoftMask soft = soften_pattern(sp, pattern, instances, 48, 48, pool, true);
+  ExecutionContext context(2);
+  const SoftMask soft = soften_pattern(sp, pattern, instances, 48, 48, context, true);
   ASSERT_EQ(soft.sharp.size(), 2u);
   for (const ShapeInstance& s : instances) EXPECT_TRUE(s.layer == 0 || s.layer == 1);  // assigned in place
   // The same as the Softener by hand.
   std::vector<ShapeInstance> by_hand = pattern.instances;
   assign_layers_and_colours(by_hand, sp, pattern.params.seed);
   EXPECT_EQ(by_hand, instances);
-  Softener softener(sp, 48, 48, pool);
+  Softener softener(sp, 48, 48, context.pool());
   EXPECT_EQ(softener.render(pattern.shapes, by_hand, pattern.params.shape_size).mask.pixels, soft.mask.pixels);
   // Staged, nothing is written before commit; then the mask and the layers are.
   test::TempDir dir;
@@ -156,7 +156,7 @@ TEST(SoftOutputs, LayerPathsAndStagedFiles) {
   EXPECT_EQ(read_image(dir.file("L/layer1_soft.exr")).pixels, soft.soft[1].pixels);
   EXPECT_EQ(read_image(dir.file("L/layer0_sharp.exr")).pixels, soft.sharp[0].pixels);
   // Layers asked for without rendering them is a bug of the caller.
-  const SoftMask no_layers = soften_pattern(sp, pattern, instances, 48, 48, pool, false);
+  const SoftMask no_layers = soften_pattern(sp, pattern, instances, 48, 48, context, false);
   FileSet files;
   EXPECT_ANY_THROW(stage_soft_outputs(files, no_layers, dir.file("n.exr"), dir.file("L"), PixelDepth::UInt8));
 }

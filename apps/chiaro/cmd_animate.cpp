@@ -146,8 +146,8 @@ int animate(const AnimateOptions& o) {
   }
   require_writable(frame_path(o.output, 0));
 
-  ThreadPool pool(o.threads);
-  PatternAnimation animation(pattern, motion, soften, w, h, pool);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  PatternAnimation animation(pattern, motion, soften, w, h, context);
   const std::vector<ShapeInstance>& base = animation.base();
   // The guide, for the z of every frame (the seed notes animation loses detail).
   Image guide;
@@ -174,18 +174,24 @@ int animate(const AnimateOptions& o) {
   install_interrupt_handlers();
   Progress progress("animate", long(frames.size()), o.quiet);
   long done = 0, skipped = 0;
-  bool interrupted = false;
-  for (int f : frames) {
-    if (interrupt_requested()) {
-      interrupted = true;
-      break;
-    }
-    const std::string path = frame_path(o.output, f);
-    const bool exists = std::filesystem::exists(path);
-    const AnimationFrame frame = animation.frame(f, !exists || o.overwrite || video);
+  // Ctrl-C is seen between frames: the job's token is set from the interrupt flag.
+  CancelToken cancel;
+  Job job;
+  job.cancel = &cancel;
+  job.progress = [&](double, std::string_view) {
+    if (interrupt_requested()) cancel.request();
+  };
+  if (interrupt_requested()) cancel.request();
+  bool exists = false;  // of the frame being made: with_mask is called before on_frame
+  const auto with_mask = [&](int f) {
+    exists = std::filesystem::exists(frame_path(o.output, f));
+    return !exists || o.overwrite || video != nullptr;
+  };
+  const auto on_frame = [&](const AnimationFrame& frame) {
+    const int f = frame.number;
     const std::vector<ShapeInstance>& now = frame.instances;
     if (!frame.mask.empty()) {
-      if (!exists || o.overwrite) write_mask_image(path, frame.mask, o.mask_depth);
+      if (!exists || o.overwrite) write_mask_image(frame_path(o.output, f), frame.mask, o.mask_depth);
       if (video) video->frame(frame.mask);
     }
     if (exists && !o.overwrite) ++skipped;
@@ -209,7 +215,8 @@ int animate(const AnimateOptions& o) {
     }
     ++done;
     progress.update(done, "frame " + std::to_string(f));
-  }
+  };
+  const bool interrupted = animate_frames(animation, frames, on_frame, with_mask, job) < frames.size();
   progress.finish("(" + std::to_string(done) + " frames, " + std::to_string(skipped) + " existing skipped)");
   // The CSVs of the run are written together (with the video, when it completes).
   FileSet files;

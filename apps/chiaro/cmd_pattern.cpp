@@ -179,7 +179,8 @@ int optimize(PatternOptions& o) {
   }
   if (!o.log.empty()) files.stage_text(o.log, log);
   if (!o.soft_mask.empty()) {
-    render_soft_outputs(soften, p, layered, p.params.width, p.params.height, o.threads, o.soft_mask, o.mask_depth,
+    ExecutionContext soften_context(o.threads, ProcessThreads::Limit);
+    render_soft_outputs(soften, p, layered, p.params.width, p.params.height, soften_context, o.soft_mask, o.mask_depth,
                         o.layers_out, files);
   }
   files.commit();

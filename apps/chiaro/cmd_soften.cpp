@@ -46,10 +46,9 @@ std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, c
 }
 
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                         int width, int height, int threads, const std::string& output, int depth,
+                         int width, int height, ExecutionContext& context, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files) {
-  ThreadPool pool(threads);
-  const SoftMask soft = soften_pattern(params, pattern, instances, width, height, pool, !layers_out.empty());
+  const SoftMask soft = soften_pattern(params, pattern, instances, width, height, context, !layers_out.empty());
   stage_soft_outputs(files, soft, output, layers_out, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
 }
 
@@ -116,7 +115,8 @@ int soften(const SoftenOptions& o) {
     for (ShapeInstance& s : instances) s.layer = s.colour = -1;
   }
   FileSet files;  // the mask, its layers and the updated pattern: all or none
-  render_soft_outputs(params, pattern, instances, w, h, o.threads, o.output, o.mask_depth, o.layers_out, files);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  render_soft_outputs(params, pattern, instances, w, h, context, o.output, o.mask_depth, o.layers_out, files);
   if (o.update) {  // record the layers and colours in the pattern file
     pattern.instances = instances;
     files.stage(o.pattern, [&](const std::string& tmp) { save_pattern(tmp, pattern); });

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "chiaro/core/atomic_file.h"
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/render/scene.h"
@@ -46,7 +47,7 @@ SoftenParams read_soften_setup(const std::string& config, const std::string& sce
 /// --scene SCENE.toml: the source of the sun's angular diameter and the mask plane's width.
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene);
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                         int width, int height, int threads, const std::string& output, int depth,
+                         int width, int height, ExecutionContext& context, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files);
 
 // Shared by render, lightview, shade and paint (cmd_render.cpp).

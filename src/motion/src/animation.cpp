@@ -7,7 +7,7 @@
 namespace chiaro {
 
 PatternAnimation::PatternAnimation(const Pattern& pattern, const MotionParams& motion, std::optional<SoftenParams> soften,
-                                   int width, int height, ThreadPool& pool)
+                                   int width, int height, ExecutionContext& context)
     : pattern_(pattern), motion_(motion), base_(pattern.instances), width_(width), height_(height) {
   if (width < 1 || height < 1 || width > PatternParams::kMaxSize || height > PatternParams::kMaxSize) {
     throw Error("animate: the mask size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range [1, " +
@@ -19,7 +19,7 @@ PatternAnimation::PatternAnimation(const Pattern& pattern, const MotionParams& m
     assign_layers_and_colours(base_, *soften, pattern_.params.seed);
   }
   restart();
-  if (soften) softener_ = std::make_unique<Softener>(*soften, width, height, pool);
+  if (soften) softener_ = std::make_unique<Softener>(*soften, width, height, context.pool());
 }
 
 PatternAnimation::~PatternAnimation() = default;
@@ -46,6 +46,21 @@ AnimationFrame PatternAnimation::frame(int f, bool with_mask) {
     }
   }
   return out;
+}
+
+std::size_t animate_frames(PatternAnimation& animation, const std::vector<int>& frames,
+                           const std::function<void(const AnimationFrame&)>& on_frame,
+                           const std::function<bool(int)>& with_mask, const Job& job) {
+  std::size_t done = 0;
+  for (int f : frames) {
+    if (job.cancelled()) return done;
+    const AnimationFrame frame = animation.frame(f, !with_mask || with_mask(f));
+    if (on_frame) on_frame(frame);
+    ++done;
+    job.report(double(done) / double(frames.size()), "frame " + std::to_string(f));
+  }
+  if (frames.empty()) job.report(1.0, "no frames");
+  return done;
 }
 
 }  // namespace chiaro

@@ -19,9 +19,9 @@ std::vector<std::string> layer_output_paths(const std::string& dir, std::size_t 
 }
 
 SoftMask soften_pattern(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                        int width, int height, ThreadPool& pool, bool keep_layers) {
+                        int width, int height, ExecutionContext& context, bool keep_layers) {
   assign_layers_and_colours(instances, params, pattern.params.seed);
-  Softener softener(params, width, height, pool);
+  Softener softener(params, width, height, context.pool());
   return softener.render(pattern.shapes, instances, pattern.params.shape_size, keep_layers);
 }
 

@@ -7,18 +7,20 @@
 // Asking for frames in ascending order is cheapest (the breeze advances); an earlier frame
 // restarts the breeze from rest.
 //
-// Thread-safety: one call at a time per PatternAnimation; it uses the pool it was given
-// (as Softener does) and keeps a reference to it, which must outlive it.
+// Thread-safety: one call at a time per PatternAnimation; it runs on the execution context
+// it was given (core/context.h) and keeps a reference to it, which must outlive it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "chiaro/core/image.h"
-#include "chiaro/core/thread_pool.h"
+#include "chiaro/core/context.h"
 #include "chiaro/motion/breeze.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/params.h"
@@ -42,7 +44,7 @@ class PatternAnimation {
   /// [1, PatternParams::kMaxSize]. Throws chiaro::Error on invalid parameters or a kernel
   /// larger than the mask.
   PatternAnimation(const Pattern& pattern, const MotionParams& motion, std::optional<SoftenParams> soften, int width,
-                   int height, ThreadPool& pool);
+                   int height, ExecutionContext& context);
   ~PatternAnimation();
   PatternAnimation(const PatternAnimation&) = delete;
   PatternAnimation& operator=(const PatternAnimation&) = delete;
@@ -70,5 +72,17 @@ class PatternAnimation {
   std::unique_ptr<BreezeMotion> breeze_;
   std::unique_ptr<Softener> softener_;
 };
+
+/// The animate loop: renders `frames` in the given order (ascending is cheapest) and
+/// passes each to `on_frame`, on the calling thread. `with_mask(f)` says whether frame f's
+/// mask is needed (empty: always; the motion is computed either way, e.g. for a frame a
+/// farm already rendered). Cancellation: job.cancel is polled before every frame; when it
+/// is set the loop returns, every frame so far having been passed to `on_frame` (none is
+/// partial). Progress: after each frame, job.report(done / frames.size(), "frame F"); 1.0
+/// last when all are done. Returns the number of frames done (frames.size() unless
+/// cancelled). An exception from `on_frame` or `with_mask` propagates.
+std::size_t animate_frames(PatternAnimation& animation, const std::vector<int>& frames,
+                           const std::function<void(const AnimationFrame&)>& on_frame,
+                           const std::function<bool(int)>& with_mask = {}, const Job& job = {});
 
 }  // namespace chiaro

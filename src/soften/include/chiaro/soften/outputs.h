@@ -1,6 +1,7 @@
 // chiaro soften — the soft outputs of a saved pattern: the soft mask and, when asked, each
 // layer's sharp and soft image, as `chiaro soften` and `chiaro pattern --soft-mask` write
-// them. Thread-safety: as Softener (one call at a time per pool).
+// them. Thread-safety: soften_pattern runs on the context's pool (core/context.h); any
+// number of hosts threads may call it on one context (they take turns for the workers).
 #pragma once
 
 #include <string>
@@ -8,7 +9,7 @@
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/image.h"
-#include "chiaro/core/thread_pool.h"
+#include "chiaro/core/context.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/soften.h"
 
@@ -24,7 +25,7 @@ std::vector<std::string> layer_output_paths(const std::string& dir, std::size_t 
 /// (assign_layers_and_colours with the pattern's seed), in place, so the caller can record
 /// them. With `keep_layers`, the result holds each layer's sharp and soft image too.
 SoftMask soften_pattern(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                        int width, int height, ThreadPool& pool, bool keep_layers = false);
+                        int width, int height, ExecutionContext& context, bool keep_layers = false);
 
 /// Stages the soft outputs in `files` (nothing is written until files.commit()): the mask
 /// at `output` and, when `layers_dir` is not empty, every layer's sharp and soft image at
