@@ -38,9 +38,9 @@ struct Scene {
 
 void run(benchmark::State& state, bool png) {
   Scene scene;
-  ThreadPool pool(int(state.range(0)));
+  ExecutionContext context(int(state.range(0)));
   BreezeMotion breeze(scene.base, 1.0, scene.motion, 1);
-  Softener softener(scene.soften, 1024, 1024, pool);
+  Softener softener(scene.soften, 1024, 1024, context);
   const std::vector<ElementalShape> shapes{builtin_leaf()};
   const auto dir = std::filesystem::temp_directory_path() / "chiaro-animate-bench";
   std::filesystem::create_directories(dir);

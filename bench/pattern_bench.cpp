@@ -29,7 +29,8 @@ void run(const std::string& name, const Image& guide, double long_s, int threads
   p.height = guide.height;
   p.max_iterations = 0;
   p.time_limit = long_s;
-  PatternOptimizer opt(guide, {builtin_leaf()}, p, threads);
+  ExecutionContext context(threads);
+  PatternOptimizer opt(guide, {builtin_leaf()}, p, context);
   const std::vector<double> marks{0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 120.0, 300.0};
   std::size_t next = 0;
   std::vector<std::pair<double, double>> at;  // (time, z)

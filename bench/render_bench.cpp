@@ -75,8 +75,9 @@ int main(int argc, char** argv) {
     for (float& v : m.pixels) v = float(rng.uniform());
     const LightMask mask(m, mask_frame(scene.sun, 1.0), scene.sun.gobo, "random");
 
+    ExecutionContext context(threads);
     const auto t0 = std::chrono::steady_clock::now();
-    Renderer renderer(scene, threads);
+    Renderer renderer(scene, context);
     const double build = seconds_since(t0);
     RenderOptions o;
     o.width = o.height = size;
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
       shaded.objects[i].material.interpolative = im;
     }
     const double build_samples = seconds_since(t);
-    Renderer shader(shaded, threads);
+    Renderer shader(shaded, context);
     double init = 1e30;
     for (int f = 0; f < frames; ++f) {
       t = std::chrono::steady_clock::now();

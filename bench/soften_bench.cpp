@@ -31,7 +31,7 @@ BENCHMARK(BM_ConvolveLayer)->Args({512, 2})->Args({1024, 2})->Args({2048, 2})->A
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_ThreeLayerMask1024(benchmark::State& state) {
-  ThreadPool pool(int(state.range(0)));
+  ExecutionContext context(int(state.range(0)));
   SoftenParams p;
   p.plane_width = 4.0;
   p.layers = {{2.0, 1.0}, {5.0, 1.0}, {9.0, 1.0}};  // kernels of 11, 28 and 50 px at 1024
@@ -47,7 +47,7 @@ static void BM_ThreeLayerMask1024(benchmark::State& state) {
     inst.push_back(s);
   }
   assign_layers_and_colours(inst, p, 1);
-  Softener softener(p, 1024, 1024, pool);
+  Softener softener(p, 1024, 1024, context);
   const std::vector<ElementalShape> shapes{builtin_leaf()};
   for (auto _ : state) {
     SoftMask m = softener.render(shapes, inst, 0.04);

@@ -11,6 +11,7 @@ add_executable(chiaro_tests
   core_mesh_test.cpp
   core_rng_test.cpp
   core_context_test.cpp
+  context_stages_test.cpp
   pattern_coverage_test.cpp
   pattern_shape_test.cpp
   pattern_optimizer_test.cpp

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "chiaro/composite/blend.h"
 #include "chiaro/composite/composite.h"
@@ -374,7 +377,7 @@ TEST_F(CompositeFiles, AnIndexMaskSelectingExposureKReturnsIt) {
       p.mask = dir.file("m.png");
       p.mask_colours = colours;
       p.blend = mode;
-      const Image lin = composite_files(p, pool);
+      const Image lin = composite_files(p, test::context(2));
       write_linear_image(dir.file("out.png"), lin, PixelDepth::UInt8, pool);
       const Image out = read_image(dir.file("out.png"));
       // Exactly the 8-bit values of exposure k (decode, blend, encode, round).
@@ -388,11 +391,40 @@ TEST_F(CompositeFiles, ExposuresOfDifferentSizesAreListed) {
   CompositeParams p;
   p.exposures = {paths[0], dir.file("small.png"), paths[1]};
   p.weights = {paths[0], paths[0], paths[0]};
-  const std::string err = error_of([&] { composite_files(p, pool); });
+  const std::string err = error_of([&] { composite_files(p, test::context(2)); });
   EXPECT_NE(err.find("the exposures differ in size: " + paths[0] + " 64x40, " + dir.file("small.png") + " 32x20, " +
                      paths[1] + " 64x40"),
             std::string::npos)
       << err;
+}
+
+TEST_F(CompositeFiles, ProgressRisesToOneAndCancelThrowsInterrupted) {
+  write_image(dir.file("w0.exr"), Image(64, 40, 1, 0.25f));
+  write_image(dir.file("w1.exr"), Image(64, 40, 1, 0.75f));
+  CompositeParams p;
+  p.exposures = {paths[0], paths[1]};
+  p.weights = {dir.file("w0.exr"), dir.file("w1.exr")};
+  std::vector<double> f;
+  std::vector<std::string> m;
+  Job job;
+  job.progress = [&](double x, std::string_view s) {
+    f.push_back(x);
+    m.emplace_back(s);
+  };
+  const Image watched = composite_files(p, test::context(2), job);
+  EXPECT_EQ(watched.pixels, composite_files(p, test::context(2)).pixels);
+  EXPECT_EQ(f, (std::vector<double>{1.0 / 3.0, 2.0 / 3.0, 1.0}));
+  EXPECT_EQ(m, (std::vector<std::string>{"exposure 1/2", "exposure 2/2", "blended"}));
+  CancelToken token;
+  job.cancel = &token;
+  job.progress = [&](double, std::string_view) { token.request(); };  // after the first exposure
+  try {
+    (void)composite_files(p, test::context(2), job);
+    FAIL() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Interrupted);
+    EXPECT_STREQ(e.what(), "composite: interrupted");
+  }
 }
 
 TEST_F(CompositeFiles, NormalizeExposureDividesByTheExposureTime) {
@@ -409,17 +441,17 @@ TEST_F(CompositeFiles, NormalizeExposureDividesByTheExposureTime) {
   p.exposures = {dir.file("a.exr"), dir.file("b.exr")};
   p.weights = {dir.file("w0.exr"), dir.file("w1.exr")};
   p.normalize_exposure = true;
-  const Image out = composite_files(p, pool);
+  const Image out = composite_files(p, test::context(2));
   for (std::size_t i = 0; i < out.pixels.size(); ++i) ASSERT_NEAR(out.pixels[i], b.pixels[i] * 0.25f, 1e-6f);
   p.normalize_exposure = false;
-  EXPECT_LT(max_abs_diff(composite_files(p, pool), b), 1e-6f);
+  EXPECT_LT(max_abs_diff(composite_files(p, test::context(2)), b), 1e-6f);
   // A file without the attribute.
   p.exposures = {dir.file("a.exr"), paths[0]};
   p.normalize_exposure = true;
   write_image(dir.file("w0.exr"), Image(64, 40, 1, 0.5f));
   write_image(dir.file("w1.exr"), Image(64, 40, 1, 0.5f));
   p.exposures = {paths[1], paths[0]};
-  EXPECT_NE(error_of([&] { composite_files(p, pool); }).find("'" + paths[1] + "' has no EXIF ExposureTime"),
+  EXPECT_NE(error_of([&] { composite_files(p, test::context(2)); }).find("'" + paths[1] + "' has no EXIF ExposureTime"),
             std::string::npos);
 }
 
@@ -538,7 +570,7 @@ TEST_F(CompositeHalo, PixelsFartherThanTheTransitionAreTheirExposureExactly) {
   // exposure's value, bit for bit; between 12.5 and 16 px it is within 1% already (the
   // pyramid's reach is 12 px along x or y), far below one 8-bit level: no step at the
   // band's border.
-  const Image out = composite_files(params, pool);
+  const Image out = composite_files(params, test::context(2));
   long checked = 0;
   for (int y = 0; y < H; y += 3) {
     for (int x = 0; x < W; x += 3) {
@@ -562,9 +594,9 @@ TEST_F(CompositeHalo, AnUnboundedTransitionLightsUpTheDarkSideFarAway) {
   // bright disc's light 17-28 px into the dark exposure (the halo), and a larger
   // transition allows more levels and a wider band.
   params.transition = 0;
-  const Image unbounded = composite_files(params, pool);
+  const Image unbounded = composite_files(params, test::context(2));
   params.transition = 16;
-  const Image bounded = composite_files(params, pool);
+  const Image bounded = composite_files(params, test::context(2));
   double halo = 0;
   for (int y = 0; y < H; ++y) {
     const int x = 80 + 20 + 20;  // 20 px right of the disc
@@ -573,13 +605,13 @@ TEST_F(CompositeHalo, AnUnboundedTransitionLightsUpTheDarkSideFarAway) {
   }
   EXPECT_GT(halo, 2e-4);  // a few % of the dark exposure (0.01-0.02), 20 px from a disc of radius 20
   params.transition = 30;  // 3 levels (reach 28 px), as many as the unbounded blend has here
-  const Image wide = composite_files(params, pool);
+  const Image wide = composite_files(params, test::context(2));
   EXPECT_GT(std::fabs(wide.at(120, 60, 0) - dark.at(120, 60, 0)), 1e-4f);
   // Alpha blending with a feather is bounded too; a feather reaching past it is refused.
   params.transition = 16;
   params.blend = BlendMode::Alpha;
   params.feather = 3;
-  const Image alpha = composite_files(params, pool);
+  const Image alpha = composite_files(params, test::context(2));
   EXPECT_EQ(alpha.at(120, 60, 0), dark.at(120, 60, 0));
   EXPECT_GT(std::fabs(alpha.at(101, 60, 0) - dark.at(101, 60, 0)), 1e-3f);
   params.feather = 6;
@@ -590,8 +622,7 @@ TEST_F(CompositeHalo, AnUnboundedTransitionLightsUpTheDarkSideFarAway) {
 }
 
 TEST_F(CompositeHalo, TheSameBytesForAnyThreadCount) {
-  ThreadPool one(1), three(3);
-  EXPECT_TRUE(same_bytes(composite_files(params, one), composite_files(params, three)));
+  EXPECT_TRUE(same_bytes(composite_files(params, test::context(1)), composite_files(params, test::context(3))));
 }
 
 // ---- real data ---------------------------------------------------------------------------
@@ -620,7 +651,7 @@ TEST(CompositeRealData, ThirdsOfAnExposureStackComeFromTheirExposures) {
     write_image(dir.file("mask.png"), m);
     p.mask = dir.file("mask.png");
     p.mask_colours = colours;
-    Image out = composite_files(p, pool);
+    Image out = composite_files(p, test::context(2));
     write_linear_image(dir.file("out.png"), std::move(out), PixelDepth::UInt8, pool);
     const Image got = read_image(dir.file("out.png"));
     // 120 px from the seams (which are at 360 and 720) the exposures come through.

@@ -1,5 +1,10 @@
 #include "helpers.h"
 
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -12,6 +17,22 @@
 #include <sstream>
 
 namespace chiaro::test {
+
+ExecutionContext& context(int threads) {
+  static std::mutex mutex;
+  static std::map<int, std::unique_ptr<ExecutionContext>> contexts;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& c = contexts[threads];
+  if (!c) c = std::make_unique<ExecutionContext>(threads);
+  return *c;
+}
+
+int process_threads() {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task")) n += e.is_directory() ? 1 : 0;
+  return n;
+}
+
 
 namespace fs = std::filesystem;
 

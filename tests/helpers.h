@@ -7,9 +7,17 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
 
 namespace chiaro::test {
+
+/// A shared execution context with `threads` threads (one per count, made on first use and
+/// kept for the test binary's life, so tests do not start and stop pools all the time).
+ExecutionContext& context(int threads);
+
+/// Threads of this process now (entries of /proc/self/task).
+int process_threads();
 
 /// A fresh folder under the system temp dir, removed when the object dies.
 class TempDir {

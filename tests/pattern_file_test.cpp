@@ -22,7 +22,7 @@ Pattern optimised_pattern() {
   p.width = 96;
   p.height = 64;
   p.max_iterations = 20;
-  PatternOptimizer opt(builtin_guide(96, 64), {builtin_leaf(), test::square_shape()}, p, 2);
+  PatternOptimizer opt(builtin_guide(96, 64), {builtin_leaf(), test::square_shape()}, p, test::context(2));
   const StopReason why = opt.run();
   Pattern pat;
   pat.shapes = opt.shapes();
@@ -73,7 +73,7 @@ TEST(PatternFile, ReRendersAtAnySize) {
   const Pattern p = optimised_pattern();
   // At the optimisation size it is exactly the optimiser's reference.
   const Image same = render_mask(p.shapes, p.instances, PlaneFrame{96, 64, p.params.shape_size});
-  PatternOptimizer check(builtin_guide(96, 64), p.shapes, p.params, 1);
+  PatternOptimizer check(builtin_guide(96, 64), p.shapes, p.params, test::context(1));
   check.set_instances(p.instances);
   EXPECT_EQ(same.pixels, check.reference_mask().pixels);
   // At twice the size, the shadow covers the same share of the plane (within edge effects).

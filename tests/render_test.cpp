@@ -63,7 +63,7 @@ Scene ground_scene(float elevation_deg, float view_width = 6.0f) {
 }
 
 Image render_view(const Scene& s, const View& v, int w, int h, int spp, const LightMask* mask = nullptr, int threads = 2) {
-  Renderer r(s, threads);
+  Renderer r(s, test::context(threads));
   RenderOptions o;
   o.width = w;
   o.height = h;
@@ -182,7 +182,7 @@ TEST(RenderDeterminism, SameBytesForAnyThreadCount) {
   EXPECT_EQ(a.pixels, b.pixels);
   EXPECT_EQ(a.pixels, c.pixels);
   // Another seed samples differently.
-  Renderer r(s, 2);
+  Renderer r(s, test::context(2));
   RenderOptions o;
   o.width = 96;
   o.height = 54;
@@ -232,7 +232,7 @@ TEST(RenderMask, LightViewShowsAMaskPixelAtThatPixel) {
     for (int x = 40; x < 44; ++x) m.at(x, y) = 1.0f;
   }
   const LightMask mask(m, mask_frame(s.sun, 1.0), s.sun.gobo, "square");
-  Renderer r(s, 2);
+  Renderer r(s, test::context(2));
   for (int size : {64, 128}) {
     RenderOptions o;
     o.width = o.height = size;

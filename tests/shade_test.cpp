@@ -67,7 +67,7 @@ class Shade : public ::testing::Test {
   test::TempDir dir;
   void SetUp() override { test::write_file(dir.file("s.toml"), kSphereScene); }
   Image render_view(Scene& s, BrightnessView view) {
-    Renderer r(s, 2);
+    Renderer r(s, test::context(2));
     RenderOptions o;
     o.width = o.height = 33;
     o.spp = 1;
@@ -136,7 +136,7 @@ inverse_square = true
   Scene below = s;
   below.cameras.front().position = {0, -5, 0};
   below.cameras.front().forward = {0, 1, 0};
-  Renderer r(below, 2);
+  Renderer r(below, test::context(2));
   RenderOptions o;
   o.width = o.height = 33;
   o.spp = 1;
@@ -163,7 +163,7 @@ inverse_square = true
 
 TEST_F(Shade, PaintedStrokesChangeOnlyNearTheirHitsAndRestore) {
   Scene s = load_scene(dir.file("s.toml"));
-  Renderer r(s, 2);
+  Renderer r(s, test::context(2));
   r.initialise_brightness(nullptr);
   InterpolativeMaterial& im = *s.objects[0].material.interpolative;
   const std::vector<float> before = im.samples.values();

@@ -268,7 +268,7 @@ SoftenParams two_layers() {
 }  // namespace
 
 TEST(Soften, LayersMultiply) {
-  ThreadPool pool(2);
+  chiaro::ExecutionContext pool(2);
   auto inst = scattered(200, 1);
   const SoftenParams p = two_layers();
   assign_layers_and_colours(inst, p, 7);
@@ -312,7 +312,7 @@ TEST(Soften, LayerAssignment) {
 }
 
 TEST(Soften, ColourModeGivesEachInstanceOnePaletteColour) {
-  ThreadPool pool(2);
+  chiaro::ExecutionContext pool(2);
   SoftenParams p;
   p.palette = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   p.background = {0, 0, 0};  // a projector: the shapes are the light
@@ -346,14 +346,14 @@ TEST(Soften, SameSeedSameBytesAnyThreads) {
   assign_layers_and_colours(a, p, 3);
   assign_layers_and_colours(b, p, 3);
   EXPECT_EQ(a, b);
-  ThreadPool one(1), two(2);
+  chiaro::ExecutionContext one(1), two(2);
   const Image ma = Softener(p, 200, 150, one).render({builtin_leaf()}, a, 0.04).mask;
   const Image mb = Softener(p, 200, 150, two).render({builtin_leaf()}, b, 0.04).mask;
   EXPECT_EQ(ma.pixels, mb.pixels);
 }
 
 TEST(Soften, TileModeIsSeamless) {
-  ThreadPool pool(2);
+  chiaro::ExecutionContext pool(2);
   SoftenParams p;
   p.plane_width = 1.0;
   p.layers = {{2.0, 1.0}};
@@ -382,7 +382,7 @@ TEST(Soften, BadParameters) {
     try {
       SoftenParams p;
       read_soften_params(parse_config_file(dir.file("s.toml")), dir.file("s.toml"), p);
-      ThreadPool pool(1);
+      chiaro::ExecutionContext pool(1);
       Softener(p, 64, 64, pool);
     } catch (const Error& e) {
       return e.what();
@@ -442,7 +442,7 @@ TEST(SoftenDefaults, ADefaultSoftenIsVisiblySoft) {
   const SoftenParams p;
   ASSERT_GE(p.layers.size(), 2u);
   ASSERT_LE(p.layers.size(), 3u);
-  ThreadPool pool(2);
+  chiaro::ExecutionContext pool(2);
   Softener soft(p, 512, 512, pool);
   for (double d : soft.kernel_diameters()) EXPECT_GE(d, 3.0);
   EXPECT_GE(*std::max_element(soft.kernel_diameters().begin(), soft.kernel_diameters().end()), 8.0);
@@ -462,7 +462,7 @@ TEST(SoftenDefaults, ADefaultSoftenIsVisiblySoft) {
 TEST(SoftenEdges, ADarkPatternStaysDarkToItsEdges) {
   // A canopy closed everywhere: the default edge mode (the layers mirrored across the
   // frame) keeps the soft mask dark to its last pixel, with a kernel of several pixels.
-  ThreadPool pool(2);
+  chiaro::ExecutionContext pool(2);
   SoftenParams p;
   p.layers = {{16.0, 1.0}};
   for (const SoftenParams& q : {p, SoftenParams{}}) {
@@ -477,7 +477,7 @@ TEST(SoftenEdges, ADarkPatternStaysDarkToItsEdges) {
 TEST(SoftenEdges, OpenEdgesLetTheSkyIn) {
   // edge = "open": a finite canopy under open sky, lit from beyond the frame at its edges;
   // the interior (farther than the kernel's radius) is as dark as with mirrored edges.
-  ThreadPool pool(2);
+  chiaro::ExecutionContext pool(2);
   SoftenParams p;
   p.layers = {{40.0, 1.0}};  // 9.2 px at 128 px on 8 m
   p.edge = "open";
@@ -500,7 +500,7 @@ TEST(SoftenEdges, MirroredEdgesGiveTheSameBytesForAnyThreadCount) {
   SoftenParams p;  // the defaults: mirrored edges
   auto a = scattered(300, 8);
   assign_layers_and_colours(a, p, 3);
-  ThreadPool one(1), three(3);
+  chiaro::ExecutionContext one(1), three(3);
   const Image ma = Softener(p, 300, 200, one).render({builtin_leaf()}, a, 0.04).mask;
   const Image mb = Softener(p, 300, 200, three).render({builtin_leaf()}, a, 0.04).mask;
   EXPECT_EQ(ma.pixels, mb.pixels);

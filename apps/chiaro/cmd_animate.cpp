@@ -16,12 +16,12 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/guide.h"
-#include "chiaro/core/interrupt.h"
 #include "chiaro/motion/breeze.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/soften/soften.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "progress.h"
 
 namespace chiaro::cli {
@@ -144,8 +144,8 @@ int animate(const AnimateOptions& o) {
   std::vector<ShapeInstance> base = pattern.instances;
   assign_layers_and_colours(base, soften, pattern.params.seed);
   BreezeMotion breeze(base, double(pattern.params.width) / pattern.params.height, motion, pattern.params.seed);
-  ThreadPool pool(o.threads);
-  Softener softener(soften, w, h, pool);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  Softener softener(soften, w, h, context);
   // The guide, for the z of every frame (the seed notes animation loses detail).
   Image guide;
   if (!o.log.empty()) {

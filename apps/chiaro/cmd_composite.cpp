@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string_view>
 
 #include "chiaro/composite/composite.h"
 #include "chiaro/composite/linear_image.h"
@@ -63,12 +65,18 @@ int composite(const CompositeOptions& o) {
   require_writable(o.output);
 
   const auto start = std::chrono::steady_clock::now();
-  ThreadPool pool(o.threads);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  ThreadPool& pool = context.pool();
   {
     // A live bar on a terminal only: a plain progress line before a late error (a file
     // whose pixels turn out to be truncated) would break the one-line error contract.
     Progress progress("composite", long(p.exposures.size()), o.quiet || ::isatty(2) != 1);
-    Image out = composite_files(p, pool, [&](int done, int) { progress.update(done, "exposures"); });
+    const long n = long(p.exposures.size());
+    Job job;  // composite does not take Ctrl-C (no partial result to keep): no token
+    job.progress = [&](double f, std::string_view) {
+      progress.update(std::min(n, long(std::floor(f * double(n + 1) + 1e-9))), "exposures");
+    };
+    Image out = composite_files(p, context, job);
     write_linear_image(o.output, std::move(out), o.depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8, pool);
   }
   if (!o.quiet) {

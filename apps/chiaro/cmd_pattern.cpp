@@ -11,13 +11,13 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/hash.h"
-#include "chiaro/core/interrupt.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/soften.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "progress.h"
 
 namespace chiaro::cli {
@@ -162,7 +162,8 @@ int optimize(PatternOptions& o) {
     require_writable((std::filesystem::path(o.snapshots) / "snapshot.png").string());
   }
 
-  PatternOptimizer opt(std::move(guide), std::move(shapes), params, o.threads);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  PatternOptimizer opt(std::move(guide), std::move(shapes), params, context);
   install_interrupt_handlers();
   std::string log = "iteration,elapsed_s,z_reference,z_min,z_max,accepted,instances\n";
   Progress progress("pattern", params.max_iterations, o.quiet);
@@ -178,7 +179,7 @@ int optimize(PatternOptions& o) {
         std::snprintf(detail, sizeof detail, "z=%.4f instances=%zu", s.z_reference, s.instances);
         progress.update(s.iteration, detail);
       },
-      [] { return interrupt_requested(); });
+      interrupt_job());
   char detail[128];
   std::snprintf(detail, sizeof detail, "(%d iterations, z=%.4f, %zu instances, stopped by %s)", opt.iterations(),
                 opt.z(), opt.instances().size(), to_string(reason));
@@ -206,7 +207,7 @@ int optimize(PatternOptions& o) {
   }
   if (!o.log.empty()) files.stage_text(o.log, log);
   if (!o.soft_mask.empty()) {
-    render_soft_outputs(soften, p, layered, p.params.width, p.params.height, o.threads, o.soft_mask, o.mask_depth,
+    render_soft_outputs(soften, p, layered, p.params.width, p.params.height, context, o.soft_mask, o.mask_depth,
                         o.layers_out, files);
   }
   files.commit();

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -12,11 +13,11 @@
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
-#include "chiaro/core/interrupt.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "progress.h"
 
 namespace chiaro::cli {
@@ -168,7 +169,8 @@ int render_command(const RenderOptionsCli& o) {
     mask_loaded = mask_of(frames.front());
   }
 
-  Renderer renderer(scene, o.threads);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  Renderer renderer(scene, context);
   // Interpolative objects: the default brightness sees the mask too (per mask frame).
   bool has_interpolative = false;
   for (const auto& obj : scene.objects) has_interpolative |= bool(obj.material.interpolative);
@@ -198,10 +200,12 @@ int render_command(const RenderOptionsCli& o) {
         mask_loaded = mask_of(f);
         if (has_interpolative) renderer.initialise_brightness(mask.get());
       }
-      ro.progress = [&, i](int rows, int) {
-        progress.update(long(i) * h + rows, single ? std::string() : "frame " + std::to_string(f));
+      const auto rows = [&, i](double fraction, std::string_view) {
+        progress.update(long(i) * h + std::lround(fraction * h), single ? std::string() : "frame " + std::to_string(f));
       };
-      const Image aovs = renderer.render(view, ro, mask.get());
+      RenderStats rs;
+      const Image aovs = renderer.render(view, ro, mask.get(), &rs, interrupt_job(rows));
+      if (!rs.complete) throw Error("interrupted", ErrorKind::Interrupted);  // the frame is not written
       // A frame commits with its AOVs (one EXR), so a farm can resume a sequence.
       FileSet frame;
       frame.stage(path, [&](const std::string& tmp) { write_render(tmp, aovs, o.half); });
@@ -290,7 +294,8 @@ int lightview_command(const LightviewOptionsCli& o) {
   require_writable(o.output);
   require_writable(json_path);
 
-  Renderer renderer(scene, o.threads);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  Renderer renderer(scene, context);
   RenderOptions ro;
   ro.width = size.width;
   ro.height = size.height;
@@ -298,8 +303,11 @@ int lightview_command(const LightviewOptionsCli& o) {
   ro.seed = scene.render.seed;
   install_interrupt_handlers();
   Progress progress("lightview", size.height, o.quiet);
-  ro.progress = [&](int rows, int) { progress.update(rows, ""); };
-  const Image aovs = renderer.render(light_view(frame, renderer.light_view_lift(frame)), ro, mask.get());
+  RenderStats rs;
+  const Image aovs =
+      renderer.render(light_view(frame, renderer.light_view_lift(frame)), ro, mask.get(), &rs,
+                      interrupt_job([&](double f, std::string_view) { progress.update(std::lround(f * size.height), ""); }));
+  if (!rs.complete) throw Error("interrupted", ErrorKind::Interrupted);
   nlohmann::json j;
   j["version"] = 1;
   j["scene"] = scene.path;

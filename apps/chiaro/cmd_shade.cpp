@@ -1,20 +1,22 @@
 // chiaro shade / chiaro paint — the interpolative material (SPEC.md §5): render brightness
 // in the seed's three views, and paint it by strokes.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <string_view>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
-#include "chiaro/core/interrupt.h"
 #include "chiaro/material/brightness_file.h"
 #include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "progress.h"
 
 namespace chiaro::cli {
@@ -75,7 +77,8 @@ int shade_command(const ShadeOptions& o) {
   require_distinct_files(inputs, {{"-o", o.output}});
   require_writable(o.output);
 
-  Renderer renderer(scene, o.threads);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  Renderer renderer(scene, context);
   renderer.initialise_brightness(mask.get());
   RenderOptions ro;
   ro.width = w;
@@ -87,8 +90,10 @@ int shade_command(const ShadeOptions& o) {
                                         : BrightnessView::Edited;
   install_interrupt_handlers();
   Progress progress("shade", h, o.quiet);
-  ro.progress = [&](int rows, int) { progress.update(rows, ""); };
-  Image aovs = renderer.render(camera_view(camera, w, h), ro, mask.get());
+  RenderStats rs;
+  Image aovs = renderer.render(camera_view(camera, w, h), ro, mask.get(), &rs,
+                               interrupt_job([&](double f, std::string_view) { progress.update(std::lround(f * h), ""); }));
+  if (!rs.complete) throw Error("interrupted", ErrorKind::Interrupted);
   std::string detail = o.view + " view";
   if (!o.hsv.empty()) detail += ", HSV step on " + std::to_string(hsv_adjust_render(aovs, threshold, percent)) + " pixels";
   if (lower_extension(o.output) == ".exr") {
@@ -135,7 +140,8 @@ int paint_command(const PaintOptions& o) {
   }
   require_distinct_files(inputs, {{"-o", o.output}});
   require_writable(o.output);
-  Renderer renderer(scene, o.threads);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  Renderer renderer(scene, context);
   renderer.initialise_brightness(mask.get());
   const PaintResult r = paint_strokes(renderer, scene, object, strokes);
   save_brightness(o.output, scene.objects[object].material.interpolative->samples);

@@ -51,11 +51,10 @@ std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, c
 }
 
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                         int width, int height, int threads, const std::string& output, int depth,
+                         int width, int height, ExecutionContext& context, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files) {
   assign_layers_and_colours(instances, params, pattern.params.seed);
-  ThreadPool pool(threads);
-  Softener softener(params, width, height, pool);
+  Softener softener(params, width, height, context);
   const SoftMask soft = softener.render(pattern.shapes, instances, pattern.params.shape_size, !layers_out.empty());
   files.stage(output, [&](const std::string& tmp) { write_mask_image(tmp, soft.mask, depth); });
   const std::vector<NamedPath> layers = layer_files(layers_out, soft.sharp.size(), output);
@@ -117,7 +116,8 @@ int soften(const SoftenOptions& o) {
     for (ShapeInstance& s : instances) s.layer = s.colour = -1;
   }
   FileSet files;  // the mask, its layers and the updated pattern: all or none
-  render_soft_outputs(params, pattern, instances, w, h, o.threads, o.output, o.mask_depth, o.layers_out, files);
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
+  render_soft_outputs(params, pattern, instances, w, h, context, o.output, o.mask_depth, o.layers_out, files);
   if (o.update) {  // record the layers and colours in the pattern file
     pattern.instances = instances;
     files.stage(o.pattern, [&](const std::string& tmp) { save_pattern(tmp, pattern); });

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "chiaro/core/atomic_file.h"
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/render/scene.h"
@@ -35,9 +36,9 @@ void prepare_layers_out(const std::string& dir);
 /// The files --layers-out writes for `layers` layers of an `output` mask, as outputs.
 std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output);
 /// Assigns missing layers/colours in `instances`, renders the soft mask and stages it
-/// (and the layers) into `files`.
+/// (and the layers) into `files`, on the command's context.
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                         int width, int height, int threads, const std::string& output, int depth,
+                         int width, int height, ExecutionContext& context, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files);
 
 // Shared by render, lightview, shade and paint (cmd_render.cpp).

@@ -9,7 +9,6 @@ add_library(chiaro_core STATIC
   src/hash.cpp
   src/thread_pool.cpp
   src/context.cpp
-  src/interrupt.cpp
   src/frames.cpp
   src/fftw_lock.cpp
   src/colour.cpp

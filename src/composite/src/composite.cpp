@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "chiaro/composite/exif.h"
 #include "chiaro/composite/linear_image.h"
@@ -55,7 +56,8 @@ void CompositeParams::validate() const {
   }
 }
 
-Image composite_files(const CompositeParams& params, ThreadPool& pool, const CompositeProgress& progress) {
+Image composite_files(const CompositeParams& params, ExecutionContext& context, const Job& job) {
+  ThreadPool& pool = context.pool();
   params.validate();
   const std::size_t n = params.exposures.size();
   // Headers first: missing, corrupt or mismatched files are reported before any work.
@@ -117,6 +119,7 @@ Image composite_files(const CompositeParams& params, ThreadPool& pool, const Com
 
   auto blender = make_blender(mode, width, height, channels, pool, levels);
   for (std::size_t i = 0; i < n; ++i) {
+    job.throw_if_cancelled("composite");
     Image e = read_linear_image(params.exposures[i], pool);
     if (e.width != width || e.height != height || e.channels != channels) {
       throw Error("cannot read image '" + params.exposures[i] + "': its pixels do not match its header");
@@ -135,8 +138,9 @@ Image composite_files(const CompositeParams& params, ThreadPool& pool, const Com
         if (unblended[p] == int(i)) std::copy_n(&e.pixels[p * c], c, &fixed.pixels[p * c]);
       }
     }
-    if (progress) progress(int(i) + 1, int(n));
+    job.report(double(i + 1) / double(n + 1), "exposure " + std::to_string(i + 1) + "/" + std::to_string(n));
   }
+  job.throw_if_cancelled("composite");
   Image out = blender->finish();
   const std::size_t count = out.pixels.size(), chunks = std::size_t(4 * pool.size());
   const std::size_t c = std::size_t(channels);
@@ -146,6 +150,7 @@ Image composite_files(const CompositeParams& params, ThreadPool& pool, const Com
       out.pixels[i] = std::max(0.0f, v);
     }
   });
+  job.report(1.0, "blended");
   return out;
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <string_view>
 
 #include "chiaro/core/error.h"
 
@@ -40,7 +42,8 @@ void validate(const Lighting& l) {
 
 }  // namespace
 
-std::vector<float> lambert_term(const MeshColors& samples, const Lighting& lighting, ThreadPool& pool) {
+std::vector<float> lambert_term(const MeshColors& samples, const Lighting& lighting, ThreadPool& pool,
+                                const Job& job) {
   validate(lighting);
   struct Dir {
     Vec3f l;
@@ -96,22 +99,40 @@ std::vector<float> lambert_term(const MeshColors& samples, const Lighting& light
     out[s] = float(std::clamp(sum, 0.0, 1.0));
   };
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  pool.parallel_for(blocks, [&](std::size_t b, int) {
-    const std::size_t end = std::min(n, (b + 1) * kBlock);
-    for (std::size_t s = b * kBlock; s < end; ++s) one(s);
-  });
+  // Bands of blocks: the unit of cancellation and progress.
+  const std::size_t band = std::size_t(pool.size()) * 8;
+  for (std::size_t b0 = 0; b0 < blocks; b0 += band) {
+    job.throw_if_cancelled("brightness");
+    const std::size_t count = std::min(band, blocks - b0);
+    pool.parallel_for(count, [&](std::size_t i, int) {
+      const std::size_t b = b0 + i;
+      const std::size_t end = std::min(n, (b + 1) * kBlock);
+      for (std::size_t s = b * kBlock; s < end; ++s) one(s);
+    });
+    const std::size_t done = std::min(n, (b0 + count) * kBlock);
+    if (job.progress) job.report(double(done) / double(n), "samples " + std::to_string(done) + "/" + std::to_string(n));
+  }
+  if (n == 0) job.report(1.0, "no samples");
   return out;
 }
 
 std::vector<float> initialise_brightness(const MeshColors& samples, const ShadingCurve& curve,
-                                         const Lighting& lighting, ThreadPool& pool) {
-  std::vector<float> s = lambert_term(samples, lighting, pool);
+                                         const Lighting& lighting, ThreadPool& pool, const Job& job) {
+  // The Lambert term is the work; f_s is a table lookup per sample (reported at the end).
+  Job lambert = job;
+  if (job.progress) {
+    lambert.progress = [&](double f, std::string_view message) {
+      if (f < 1.0) job.report(f, message);
+    };
+  }
+  std::vector<float> s = lambert_term(samples, lighting, pool, lambert);
   const std::size_t n = s.size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   pool.parallel_for(blocks, [&](std::size_t b, int) {
     const std::size_t end = std::min(n, (b + 1) * kBlock);
     for (std::size_t i = b * kBlock; i < end; ++i) s[i] = curve.eval(s[i]);
   });
+  job.report(1.0, "samples " + std::to_string(n) + "/" + std::to_string(n));
   return s;
 }
 

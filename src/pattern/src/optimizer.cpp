@@ -1,6 +1,7 @@
 #include "chiaro/pattern/optimizer.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -61,8 +62,9 @@ struct PatternOptimizer::Worker {
   std::vector<float> scratch;
 };
 
-PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, int threads)
-    : params_(std::move(params)), shapes_(std::move(shapes)), pool_(threads) {
+PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params,
+                                   ExecutionContext& context)
+    : params_(std::move(params)), shapes_(std::move(shapes)), context_(context), pool_(context.pool()) {
   params_.validate();
   if (shapes_.empty()) throw Error("pattern: no elemental shape given");
   if (guide.channels != 1 || guide.empty()) throw Error("pattern: the guide must be a non-empty 1-channel image");
@@ -378,16 +380,41 @@ IterationStats PatternOptimizer::step() {
   return stats;
 }
 
-StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)>& on_iteration,
-                                 const std::function<bool()>& should_stop) {
+StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)>& on_iteration, const Job& job) {
   if (start_ns_ < 0) start_ns_ = now_ns();
+  double reported = 0.0;  // progress never goes back (the time and iteration shares race)
+  auto progress = [&](const IterationStats* stats) {
+    if (!job.progress) return;
+    double f = 0.0;
+    if (params_.max_iterations > 0) f = std::max(f, double(iteration_) / params_.max_iterations);
+    if (params_.time_limit > 0.0) f = std::max(f, elapsed_s() / params_.time_limit);
+    reported = std::max(reported, std::min(f, 1.0));
+    if (stats) {
+      char message[96];
+      std::snprintf(message, sizeof message, "iteration %d z=%.6f", stats->iteration, stats->z_reference);
+      job.report(reported, message);
+    } else {
+      job.report(1.0, "done");
+    }
+  };
   for (;;) {
-    if (params_.target_z > 0.0 && z() < params_.target_z) return StopReason::TargetZ;
-    if (params_.max_iterations > 0 && iteration_ >= params_.max_iterations) return StopReason::MaxIterations;
-    if (params_.time_limit > 0.0 && elapsed_s() >= params_.time_limit) return StopReason::TimeLimit;
-    if (should_stop && should_stop()) return StopReason::Interrupted;
+    StopReason stop = StopReason::None;
+    if (params_.target_z > 0.0 && z() < params_.target_z) {
+      stop = StopReason::TargetZ;
+    } else if (params_.max_iterations > 0 && iteration_ >= params_.max_iterations) {
+      stop = StopReason::MaxIterations;
+    } else if (params_.time_limit > 0.0 && elapsed_s() >= params_.time_limit) {
+      stop = StopReason::TimeLimit;
+    } else if (job.cancelled()) {
+      return StopReason::Interrupted;
+    }
+    if (stop != StopReason::None) {
+      progress(nullptr);
+      return stop;
+    }
     const IterationStats stats = step();
     if (on_iteration) on_iteration(stats);
+    progress(&stats);
   }
 }
 

@@ -12,7 +12,6 @@
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/exr.h"
-#include "chiaro/core/interrupt.h"
 #include "chiaro/core/thread_pool.h"
 #include "chiaro/material/brightness.h"
 
@@ -135,11 +134,12 @@ struct Renderer::Impl {
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
   std::string embree_message;
-  ThreadPool pool;
+  ExecutionContext& context;
+  ThreadPool& pool;  ///< context.pool()
   V3 lo{}, hi{};
   float epsilon = 1e-4f;
 
-  explicit Impl(int threads) : pool(threads) {}
+  explicit Impl(ExecutionContext& c) : context(c), pool(c.pool()) {}
   ~Impl() {
     if (rtc) rtcReleaseScene(rtc);
     if (device) rtcReleaseDevice(device);
@@ -149,10 +149,16 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const Scene& scene, int threads) : impl_(std::make_unique<Impl>(threads)) {
+Renderer::Renderer(const Scene& scene, ExecutionContext& context) : impl_(std::make_unique<Impl>(context)) {
   Impl& m = *impl_;
   m.scene = &scene;
-  const std::string config = "threads=" + std::to_string(m.pool.size());
+  // Debian's Embree tasks on TBB. Its device arena reserves `user_threads` slots for the
+  // threads that join a commit (clamped to the arena's size): reserving them all leaves no
+  // slot for TBB's worker threads, so the BVH is built by the threads that call
+  // rtcJoinCommitScene (the context's, below) and TBB starts none. `threads=N` would make
+  // Embree set TBB's process-wide limit (a tbb::global_control): only on request.
+  std::string config = "user_threads=" + std::to_string(ThreadPool::kMaxThreads);
+  if (context.process_threads() == ProcessThreads::Limit) config += ",threads=" + std::to_string(m.pool.size());
   m.device = rtcNewDevice(config.c_str());
   if (!m.device) throw Error("Embree: cannot create a device", ErrorKind::Io);
   rtcSetDeviceErrorFunction(m.device, embree_error, &m.embree_message);
@@ -185,7 +191,11 @@ Renderer::Renderer(const Scene& scene, int threads) : impl_(std::make_unique<Imp
     rtcReleaseGeometry(geom);
     CHIARO_CHECK_OP(id, ==, unsigned(g));
   }
-  rtcCommitScene(m.rtc);
+  // Every thread of the context joins the build (a call nested in one of the pool's jobs
+  // runs inline: that thread builds alone). A thread that arrives after the build ended
+  // returns at once.
+  RTCScene rtc = m.rtc;
+  m.pool.parallel_for(std::size_t(m.pool.size()), [rtc](std::size_t, int) { rtcJoinCommitScene(rtc); });
   m.check("building the scene");
   m.epsilon = 2e-5f * std::max(1.0f, length(m.hi - m.lo));
 }
@@ -193,6 +203,7 @@ Renderer::Renderer(const Scene& scene, int threads) : impl_(std::make_unique<Imp
 Renderer::~Renderer() = default;
 
 int Renderer::threads() const { return impl_->pool.size(); }
+ExecutionContext& Renderer::context() const { return impl_->context; }
 
 float Renderer::light_view_lift(const MaskFrame& frame) const {
   const Impl& m = *impl_;
@@ -204,7 +215,8 @@ float Renderer::light_view_lift(const MaskFrame& frame) const {
   return lift + 0.01f * length(m.hi - m.lo) + 1e-3f;
 }
 
-Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats) {
+Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats,
+                       const Job& job) {
   if (options.brightness != BrightnessView::Lambert) {
     for (const auto& o : impl_->scene->objects) {
       if (o.material.interpolative && !o.material.interpolative->initialised) {
@@ -402,24 +414,41 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
     shadow[std::size_t(y)] = sc.shadow_rays.size();
   };
 
+  // Bands of rows; the token is polled before every row, so a cancellation stops each
+  // thread within one row. Rows done are then a prefix [0, rows_done) plus, in the last
+  // band, some rows after it: those are cleared, so the image is exactly the prefix.
   const int band = std::max(1, m.pool.size() * 4);
-  for (int y0 = 0; y0 < H; y0 += band) {
-    if (interrupt_requested()) throw Error("interrupted", ErrorKind::Interrupted);
+  std::vector<unsigned char> row_done(std::size_t(H), 0);
+  int rows_done = 0;
+  bool cancelled = false;
+  for (int y0 = 0; y0 < H && !cancelled; y0 += band) {
     const int rows = std::min(band, H - y0);
-    impl_->pool.parallel_for(std::size_t(rows),
-                             [&](std::size_t i, int worker) { render_row(y0 + int(i), scratch[std::size_t(worker)]); });
-    if (options.progress) options.progress(y0 + rows, H);
+    impl_->pool.parallel_for(std::size_t(rows), [&](std::size_t i, int worker) {
+      if (job.cancelled()) return;
+      render_row(y0 + int(i), scratch[std::size_t(worker)]);
+      row_done[std::size_t(y0) + i] = 1;
+    });
+    while (rows_done < H && row_done[std::size_t(rows_done)]) ++rows_done;
+    if (rows_done < y0 + rows) {
+      cancelled = true;
+      const std::size_t row_floats = std::size_t(W) * kAovChannels;
+      std::fill(out.pixels.begin() + std::ptrdiff_t(std::size_t(rows_done) * row_floats), out.pixels.end(), 0.0f);
+    } else {
+      job.report(double(rows_done) / double(H), "row " + std::to_string(rows_done) + "/" + std::to_string(H));
+    }
   }
   if (stats) {
-    for (int y = 0; y < H; ++y) {
+    for (int y = 0; y < rows_done; ++y) {
       stats->primary_rays += primary[std::size_t(y)];
       stats->shadow_rays += shadow[std::size_t(y)];
     }
+    stats->rows_done = rows_done;
+    stats->complete = rows_done == H;
   }
   return out;
 }
 
-void Renderer::initialise_brightness(const LightMask* mask) {
+void Renderer::initialise_brightness(const LightMask* mask, const Job& job) {
   Impl& m = *impl_;
   const Scene& scene = *m.scene;
   Lighting lighting;
@@ -459,14 +488,24 @@ void Renderer::initialise_brightness(const LightMask* mask) {
     rtcOccluded1(rtc, &context, &r);
     return r.tfar >= 0 ? 1.0f : 0.0f;
   };
+  // Progress over all the interpolative objects' samples.
+  double total = 0.0, before = 0.0;
+  for (const auto& o : scene.objects) {
+    if (o.material.interpolative) total += double(o.material.interpolative->samples.sample_count());
+  }
   for (const auto& o : scene.objects) {
     InterpolativeMaterial* im = o.material.interpolative.get();
     if (!im) continue;
+    const double count = double(im->samples.sample_count());
+    const Job part = total > 0.0 ? job.part(before / total, (before + count) / total) : job;
+    before += count;
+    std::vector<float> values = chiaro::initialise_brightness(im->samples, im->curve, lighting, m.pool, part);
     im->defaults = im->samples;
-    im->defaults.set_values(chiaro::initialise_brightness(im->samples, im->curve, lighting, m.pool));
+    im->defaults.set_values(std::move(values));
     if (!im->edited_loaded) im->samples.set_values(im->defaults.values());
     im->initialised = true;
   }
+  if (total == 0.0) job.report(1.0, "no interpolative samples");
 }
 
 Renderer::Pick Renderer::pick(const View& view, int width, int height, float x, float y) const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/rng.h"
@@ -63,8 +64,8 @@ void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const Soft
   }
 }
 
-Softener::Softener(const SoftenParams& params, int width, int height, ThreadPool& pool)
-    : params_(params), width_(width), height_(height), pool_(pool) {
+Softener::Softener(const SoftenParams& params, int width, int height, ExecutionContext& context)
+    : params_(params), width_(width), height_(height), pool_(context.pool()) {
   params_.validate();
   Image filter;
   if (!params_.filter.empty()) filter = read_image(params_.filter);
@@ -94,7 +95,7 @@ Softener::Softener(const SoftenParams& params, int width, int height, ThreadPool
     if (params_.tile && (k.width > width || k.height > height)) {
       throw Error(name + ": its blur kernel is larger than the tiled mask");
     }
-    convolvers_.push_back(std::make_unique<Convolver>(width, height, k, edges, pool));
+    convolvers_.push_back(std::make_unique<Convolver>(width, height, k, edges, pool_));
     kernels_.push_back(std::move(k));
   }
 }
@@ -102,7 +103,8 @@ Softener::Softener(const SoftenParams& params, int width, int height, ThreadPool
 Softener::~Softener() = default;
 
 SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
-                          double shape_size, bool keep_layers) {
+                          double shape_size, bool keep_layers, const Job& job) {
+  job.throw_if_cancelled("soften");
   const PlaneFrame frame{width_, height_, shape_size, params_.tile};  // tile: instances wrap across the edges
   const int channels = params_.colour() ? 3 : 1;
   const std::size_t n = std::size_t(width_) * height_;
@@ -133,6 +135,8 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
   // 2. Blur each layer (background + kernel * (sharp - background)) and multiply. Beyond
   //    the frame the convolver sees the layer mirrored (edge "mirror"), the background
   //    (sharp - background = 0: "open") or the opposite edge (tile).
+  const double units = double(layers * std::size_t(channels)) + 1.0;  // + the sharp layers
+  job.report(1.0 / units, "sharp layers");
   for (std::size_t l = 0; l < layers; ++l) {
     const auto& mine = layer_instances_[l];
     Image sharp, soft;
@@ -141,6 +145,7 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
       soft = Image(width_, height_, channels);
     }
     for (int c = 0; c < channels; ++c) {
+      job.throw_if_cancelled("soften");
       const float b = bg[std::size_t(c)];
       for (std::size_t i = 0; i < n; ++i) {
         float v;
@@ -160,6 +165,8 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
         if (keep_layers) soft.pixels[i * channels + c] = v;
         mask[i * channels + c] *= v;
       }
+      const std::string message = "layer " + std::to_string(l + 1) + "/" + std::to_string(layers);
+      job.report(double(l * std::size_t(channels) + std::size_t(c) + 2) / units, message);
     }
     if (keep_layers) {
       out.sharp.push_back(std::move(sharp));

@@ -17,6 +17,8 @@
 // capped so that its reach (pyramid_reach) plus the feather's (3 sigma) fits within the
 // transition: the blend happens in that band only, continuously. Every user error is detected before any exposure's pixels are blended and
 // throws chiaro::Error naming the file or option. Byte-identical for any pool size.
+// Thread safety: composite_files calls may run concurrently from several threads (they
+// share nothing but the context, whose pool they take turns on).
 #pragma once
 
 #include <functional>
@@ -25,8 +27,8 @@
 
 #include "chiaro/composite/blend.h"
 #include "chiaro/composite/weights.h"
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
-#include "chiaro/core/thread_pool.h"
 
 namespace chiaro {
 
@@ -56,10 +58,11 @@ struct CompositeParams {
   void validate() const;
 };
 
-/// Called after each exposure is blended: (done, total).
-using CompositeProgress = std::function<void(int done, int total)>;
-
-/// The composite in linear light, channels as the exposures.
-Image composite_files(const CompositeParams& params, ThreadPool& pool, const CompositeProgress& progress = {});
+/// The composite in linear light, channels as the exposures, on `context`'s threads.
+/// Units of work: each exposure (read and added to the blend), then the blend's finish;
+/// `job` is polled before each, and progress reported after each ("exposure I/N" at
+/// I/(N+1), then 1 "blended"). A cancellation throws Error(ErrorKind::Interrupted) within
+/// one unit (a blend of some of the exposures is no result).
+Image composite_files(const CompositeParams& params, ExecutionContext& context, const Job& job = {});
 
 }  // namespace chiaro

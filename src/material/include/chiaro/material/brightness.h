@@ -18,6 +18,11 @@
 // ≥ 0, NaN as 0): empty = 1.
 //
 // Both functors are called concurrently from the pool's threads and must be thread-safe.
+// Both calls may run concurrently from several threads (they share nothing; on one pool
+// they take turns). Cancellation and progress (context.h): the samples are done in bands
+// of blocks; `job` is polled before each band and progress ("samples D/N") reported after
+// each, ending at 1; a cancellation throws Error(ErrorKind::Interrupted) within one band
+// (half a brightness is no result; nothing was changed).
 // Determinism: each sample's value depends on its own data only, so the result is the
 // same bytes for any number of threads (given deterministic functors).
 #pragma once
@@ -25,6 +30,7 @@
 #include <functional>
 #include <vector>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/mesh.h"
 #include "chiaro/core/thread_pool.h"
 #include "chiaro/material/mesh_colors.h"
@@ -58,10 +64,11 @@ struct Lighting {
 /// clamp(L, 0, 1) per sample (the "plain Lambert" view and the input of f_s). Throws
 /// chiaro::Error for a zero or non-finite light direction or position, a negative or
 /// non-finite intensity, or a negative ray_offset.
-std::vector<float> lambert_term(const MeshColors& samples, const Lighting& lighting, ThreadPool& pool);
+std::vector<float> lambert_term(const MeshColors& samples, const Lighting& lighting, ThreadPool& pool,
+                                const Job& job = {});
 
 /// f_s(lambert_term) per sample: the default brightness (what Restore paints back).
 std::vector<float> initialise_brightness(const MeshColors& samples, const ShadingCurve& curve,
-                                         const Lighting& lighting, ThreadPool& pool);
+                                         const Lighting& lighting, ThreadPool& pool, const Job& job = {});
 
 }  // namespace chiaro

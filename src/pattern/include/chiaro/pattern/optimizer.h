@@ -21,8 +21,8 @@
 #include <memory>
 #include <vector>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
-#include "chiaro/core/thread_pool.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/params.h"
 #include "chiaro/pattern/shape.h"
@@ -62,21 +62,32 @@ struct EvaluationCell {
   int pixels() const { return (x1 - x0) * (y1 - y0); }
 };
 
+/// Thread safety: one optimiser is used by one thread at a time (no member may run
+/// concurrently with another on the same object, const ones included: they share scratch).
+/// Different optimisers may run at the same time from different threads, on one context or
+/// several: their parallel parts take turns on a shared context's pool.
 class PatternOptimizer {
  public:
   /// `guide`: 1 channel, already at the rendering size (params.width x params.height
-  /// must match it). `threads`: 0 = all cores. Throws chiaro::Error on invalid params.
-  PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, int threads = 0);
+  /// must match it). The optimiser keeps a reference to `context` (its thread pool): the
+  /// context must outlive the optimiser. The result does not depend on the context's
+  /// thread count. Throws chiaro::Error on invalid params.
+  PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, ExecutionContext& context);
   ~PatternOptimizer();
 
-  /// Runs one iteration.
+  /// Runs one iteration (the unit of cancellation: it is never cut short).
   IterationStats step();
 
-  /// Iterates until a stop criterion holds (target z, time limit, iteration limit, or
-  /// `should_stop()` returning true, polled between iterations). `on_iteration` is called
-  /// after every iteration. The reference is always complete: interrupting loses nothing.
-  StopReason run(const std::function<void(const IterationStats&)>& on_iteration = {},
-                 const std::function<bool()>& should_stop = {});
+  /// Iterates until a stop criterion holds (target z, time limit, iteration limit) or
+  /// `job` is cancelled, polled before every iteration: a cancellation stops within one
+  /// iteration and returns StopReason::Interrupted (it never throws for it). The reference
+  /// is always complete: interrupting loses nothing, and run() may be called again to go
+  /// on. `on_iteration` is called after every iteration, on the calling thread. Progress
+  /// (job.progress, after every iteration, "iteration N z=Z") is the largest of
+  /// iterations / max_iterations and elapsed / time_limit (of those that are set; 0 while
+  /// only target_z or nothing bounds the run), and exactly 1 last when a stop criterion
+  /// ends the run (not when interrupted).
+  StopReason run(const std::function<void(const IterationStats&)>& on_iteration = {}, const Job& job = {});
 
   const std::vector<ShapeInstance>& instances() const { return reference_; }
   const std::vector<ElementalShape>& shapes() const { return shapes_; }
@@ -86,6 +97,7 @@ class PatternOptimizer {
   double elapsed_s() const;
   PlaneFrame frame() const { return frame_; }
   int threads() const { return pool_.size(); }
+  ExecutionContext& context() const { return context_; }
 
   /// The current reference rendered at the optimisation size (0 = shadow, 1 = light).
   Image reference_mask() const;
@@ -144,7 +156,8 @@ class PatternOptimizer {
 
   int iteration_ = 0;
   std::int64_t start_ns_ = -1;
-  mutable ThreadPool pool_;
+  ExecutionContext& context_;
+  ThreadPool& pool_;  ///< context_.pool()
   std::vector<std::unique_ptr<Candidate>> candidates_;
   std::vector<std::unique_ptr<Worker>> workers_;
   std::vector<float> scratch_;

@@ -9,6 +9,17 @@
 // mask(P) is the light mask looked up by projecting P along the sun direction onto the
 // mask plane (light_mask.h). Randomness comes from (seed, pixel, sample) only, and each
 // pixel is computed independently, so the image is the same bytes for any thread count.
+//
+// Threads: a Renderer runs on the ExecutionContext it is given (a reference it keeps: the
+// context must outlive the Renderer). Its BVH build is joined by the context's threads only
+// (Embree's TBB arena gets no TBB worker threads), so a Renderer starts no thread of its
+// own and leaves TBB's process-wide limit alone unless the context opts in
+// (ProcessThreads::Limit); see docs/threads.md.
+//
+// Thread safety: one Renderer is used by one thread at a time, except pick() and
+// object_ids() (const), which may run from several threads at once. Different Renderers
+// may render at the same time from different threads, on one context or several (their
+// rows take turns on a shared context's pool).
 #pragma once
 
 #include <cstdint>
@@ -17,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/scene.h"
@@ -70,33 +82,43 @@ struct RenderOptions {
   int spp = 4;
   std::uint64_t seed = 1;
   BrightnessView brightness = BrightnessView::Edited;
-  /// Called from the calling thread after each band of rows with (rows done, rows).
-  std::function<void(int, int)> progress;
 };
 
 struct RenderStats {
-  std::uint64_t primary_rays = 0, shadow_rays = 0;
+  std::uint64_t primary_rays = 0, shadow_rays = 0;  ///< of the rows done
+  int rows_done = 0;      ///< rows [0, rows_done) of the image are rendered
+  bool complete = false;  ///< rows_done == height (false: cancelled)
 };
 
 class Renderer {
  public:
-  /// Builds the Embree scene (BVH) of the scene's objects. `threads` = 0: all cores.
-  explicit Renderer(const Scene& scene, int threads = 0);
+  /// Builds the Embree scene (BVH) of the scene's objects, on `context`'s threads. Keeps
+  /// references to `scene` and `context`: both must outlive the Renderer.
+  Renderer(const Scene& scene, ExecutionContext& context);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
   /// Renders the AOV image (kAovChannels channels, named). `mask` may be null (white).
-  /// Throws chiaro::Error(Interrupted) when SIGINT/SIGTERM arrived.
+  /// Cancellation keeps what is done: `job` is polled before every row, so a cancelled
+  /// render stops within one row (per thread) and returns the image with rows
+  /// [0, stats->rows_done) rendered and the others 0, stats->complete = false (it does not
+  /// throw). Without `stats`, a caller tells by job.cancelled(). Progress ("row R/H",
+  /// fraction = rows done / height) is reported on the calling thread after each band of
+  /// rows and ends at 1 for a complete image. A brightness initialisation that render()
+  /// makes first (see initialise_brightness) is not cancellable: call it first for that.
   Image render(const View& view, const RenderOptions& options, const LightMask* mask,
-               RenderStats* stats = nullptr);
+               RenderStats* stats = nullptr, const Job& job = {});
 
   /// Computes f_s on every interpolative object's samples (Lambert term of the sun with
   /// shadows and, if given, the light mask, plus the scene's [[light]]s with shadows,
   /// through the object's shading curve); objects
   /// without a loaded brightness file start their edits at f_s. render() calls it when
-  /// needed (without a mask).
-  void initialise_brightness(const LightMask* mask);
+  /// needed (without a mask). Cancellation: throws Error(ErrorKind::Interrupted) within one
+  /// band of samples (see brightness.h); the objects done before keep their new default
+  /// brightness, the others are as they were. Progress spans all the interpolative
+  /// objects' samples and ends at 1.
+  void initialise_brightness(const LightMask* mask, const Job& job = {});
 
   /// The surface seen through continuous image position (x, y) (pixels, origin at the
   /// top-left corner) of a width x height image of `view`.
@@ -116,6 +138,7 @@ class Renderer {
   float light_view_lift(const MaskFrame& frame) const;
 
   int threads() const;
+  ExecutionContext& context() const;
 
  private:
   struct Impl;

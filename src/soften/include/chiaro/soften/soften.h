@@ -19,8 +19,8 @@
 #include <memory>
 #include <vector>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
-#include "chiaro/core/thread_pool.h"
 #include "chiaro/pattern/shape.h"
 #include "chiaro/soften/convolver.h"
 #include "chiaro/soften/params.h"
@@ -39,18 +39,26 @@ struct SoftMask {
   std::vector<Image> soft;
 };
 
+/// Thread safety: one Softener is used by one thread at a time (render() reuses scratch);
+/// different Softeners may render at the same time from different threads, on one context
+/// or several (their parallel parts take turns on a shared context's pool).
 class Softener {
  public:
   /// Prepares kernels, plans and kernel spectra for masks of width x height. Loads
   /// params.filter if set. Throws chiaro::Error when a kernel is larger than the mask
-  /// (naming the layer) or the filter image cannot be used.
-  Softener(const SoftenParams& params, int width, int height, ThreadPool& pool);
+  /// (naming the layer) or the filter image cannot be used. Keeps a reference to
+  /// `context` (its pool): the context must outlive the Softener. The result does not
+  /// depend on the context's thread count.
+  Softener(const SoftenParams& params, int width, int height, ExecutionContext& context);
   ~Softener();
 
   /// Instances need assigned layers (see assign_layers_and_colours); `shape_size` as in
-  /// PatternParams.
+  /// PatternParams. Units of work: the sharp layers (together), then one blur per layer
+  /// and channel; `job` is polled before each, and progress ("layer L/N") reported after
+  /// each, ending at 1. A cancellation throws Error(ErrorKind::Interrupted) within one unit
+  /// (a mask with some layers missing is no result); the Softener stays usable.
   SoftMask render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
-                  double shape_size, bool keep_layers = false);
+                  double shape_size, bool keep_layers = false, const Job& job = {});
 
   /// Kernel diameter of each layer, pixels.
   const std::vector<double>& kernel_diameters() const { return diameters_; }
