@@ -5,6 +5,7 @@
 #include "chiaro/motion/animation.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
+#include "helpers.h"
 
 using namespace chiaro;
 
@@ -16,7 +17,7 @@ Pattern small_pattern() {
   params.height = 48;
   params.max_iterations = 10;
   PatternAssembly a = assemble_pattern(kBuiltinGuide, {kBuiltinLeaf}, params);
-  PatternOptimizer opt(std::move(a.guide.image), std::move(a.shapes), a.params, 1);
+  PatternOptimizer opt(std::move(a.guide.image), std::move(a.shapes), a.params, test::context(1));
   const StopReason why = opt.run();
   return make_pattern(opt, a.guide.info, why);
 }
@@ -49,7 +50,7 @@ TEST(PatternAnimation, FramesAreTheBreezeThroughTheSoftener) {
   assign_layers_and_colours(base, small_soften(), pattern.params.seed);
   EXPECT_EQ(animation.base(), base);
   BreezeMotion breeze(base, 64.0 / 48.0, short_motion(), pattern.params.seed);
-  Softener softener(small_soften(), 64, 48, context.pool());
+  Softener softener(small_soften(), 64, 48, context);
   EXPECT_EQ(animation.signal_names(), breeze.signal_names());
   for (int f = 1; f <= 6; ++f) {
     breeze.seek(f);

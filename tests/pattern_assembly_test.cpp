@@ -102,7 +102,7 @@ TEST(PatternAssembly, AssemblesWhatTheOptimiserNeeds) {
   EXPECT_EQ(a.shapes[0].vertices, builtin_leaf().vertices);
   EXPECT_EQ(a.guide.info.source, "builtin:ellipse");
   const GuideInfo info = a.guide.info;
-  PatternOptimizer opt(std::move(a.guide.image), std::move(a.shapes), a.params, 1);
+  PatternOptimizer opt(std::move(a.guide.image), std::move(a.shapes), a.params, test::context(1));
   const StopReason why = opt.run();
   const Pattern pattern = make_pattern(opt, info, why);
   EXPECT_EQ(pattern.instances, opt.instances());
@@ -114,7 +114,7 @@ TEST(PatternAssembly, AssemblesWhatTheOptimiserNeeds) {
   // The same bytes as building the optimiser by hand.
   PatternParams q = p;
   q.height = 96;
-  PatternOptimizer by_hand(builtin_guide(96, 96), {builtin_leaf(), builtin_leaf()}, q, 2);
+  PatternOptimizer by_hand(builtin_guide(96, 96), {builtin_leaf(), builtin_leaf()}, q, test::context(2));
   by_hand.run();
   EXPECT_EQ(pattern_to_json(make_pattern(by_hand, info, why), false), pattern_to_json(pattern, false));
 }

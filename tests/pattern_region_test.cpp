@@ -8,6 +8,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/pattern/optimizer.h"
+#include "helpers.h"
 #include "pattern_test_util.h"
 
 using namespace chiaro;
@@ -27,7 +28,7 @@ PatternParams region_params() {
 
 /// An optimiser that has run `iterations` over the whole image (a pattern to re-optimise).
 std::unique_ptr<PatternOptimizer> optimised(int iterations, int threads = 1) {
-  auto opt = std::make_unique<PatternOptimizer>(builtin_guide(kW, kH), std::vector{builtin_leaf()}, region_params(), threads);
+  auto opt = std::make_unique<PatternOptimizer>(builtin_guide(kW, kH), std::vector{builtin_leaf()}, region_params(), test::context(threads));
   for (int i = 0; i < iterations; ++i) opt->step();
   return opt;
 }
@@ -147,7 +148,7 @@ TEST(PatternRegion, ALeavingCreationIsDropped) {
   p.shape_size = 0.25;
   p.scale_min = p.scale_max = 1.0;
   p.tilt_max = 0;
-  PatternOptimizer opt(test::flat_guide(32, 32, 0.0f), {test::square_shape()}, p, 1);
+  PatternOptimizer opt(test::flat_guide(32, 32, 0.0f), {test::square_shape()}, p, test::context(1));
   opt.set_region(10, 10, 22, 22);
   for (int i = 0; i < 30; ++i) opt.step();
   ASSERT_FALSE(opt.instances().empty());

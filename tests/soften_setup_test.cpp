@@ -126,7 +126,7 @@ TEST(SoftOutputs, LayerPathsAndStagedFiles) {
   params.width = params.height = 48;
   params.max_iterations = 8;
   PatternAssembly a = assemble_pattern(kBuiltinGuide, {kBuiltinLeaf}, params);
-  PatternOptimizer opt(std::move(a.guide.image), std::move(a.shapes), a.params, 1);
+  PatternOptimizer opt(std::move(a.guide.image), std::move(a.shapes), a.params, test::context(1));
   const StopReason why = opt.run();
   const Pattern pattern = make_pattern(opt, a.guide.info, why);
   SoftenParams sp;
@@ -141,7 +141,7 @@ TEST(SoftOutputs, LayerPathsAndStagedFiles) {
   std::vector<ShapeInstance> by_hand = pattern.instances;
   assign_layers_and_colours(by_hand, sp, pattern.params.seed);
   EXPECT_EQ(by_hand, instances);
-  Softener softener(sp, 48, 48, context.pool());
+  Softener softener(sp, 48, 48, context);
   EXPECT_EQ(softener.render(pattern.shapes, by_hand, pattern.params.shape_size).mask.pixels, soft.mask.pixels);
   // Staged, nothing is written before commit; then the mask and the layers are.
   test::TempDir dir;

@@ -16,7 +16,6 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/guide.h"
-#include "chiaro/core/interrupt.h"
 #include "chiaro/motion/animation.h"
 #include "chiaro/motion/breeze.h"
 #include "chiaro/pattern/assembly.h"
@@ -24,6 +23,7 @@
 #include "chiaro/soften/soften.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "interrupt.h"
 #include "progress.h"
 
 namespace chiaro::cli {
@@ -174,14 +174,6 @@ int animate(const AnimateOptions& o) {
   install_interrupt_handlers();
   Progress progress("animate", long(frames.size()), o.quiet);
   long done = 0, skipped = 0;
-  // Ctrl-C is seen between frames: the job's token is set from the interrupt flag.
-  CancelToken cancel;
-  Job job;
-  job.cancel = &cancel;
-  job.progress = [&](double, std::string_view) {
-    if (interrupt_requested()) cancel.request();
-  };
-  if (interrupt_requested()) cancel.request();
   bool exists = false;  // of the frame being made: with_mask is called before on_frame
   const auto with_mask = [&](int f) {
     exists = std::filesystem::exists(frame_path(o.output, f));
@@ -216,7 +208,7 @@ int animate(const AnimateOptions& o) {
     ++done;
     progress.update(done, "frame " + std::to_string(f));
   };
-  const bool interrupted = animate_frames(animation, frames, on_frame, with_mask, job) < frames.size();
+  const bool interrupted = animate_frames(animation, frames, on_frame, with_mask, interrupt_job())  // Ctrl-C: between frames < frames.size();
   progress.finish("(" + std::to_string(done) + " frames, " + std::to_string(skipped) + " existing skipped)");
   // The CSVs of the run are written together (with the video, when it completes).
   FileSet files;

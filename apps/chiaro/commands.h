@@ -37,8 +37,6 @@ void check_layers_out(const std::string& dir);
 void prepare_layers_out(const std::string& dir);
 /// The files --layers-out writes for `layers` layers of an `output` mask, as outputs.
 std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output);
-/// Assigns missing layers/colours in `instances`, renders the soft mask and stages it
-/// (and the layers) into `files`.
 /// [soften] of --config (its sections limited to `sections`), with the sun's angular
 /// diameter and the mask plane's width from --scene's [sun] when a scene is given
 /// (use_scene_sun_setup: a disagreement is an error naming both files and keys).
@@ -46,6 +44,8 @@ SoftenParams read_soften_setup(const std::string& config, const std::string& sce
                                std::initializer_list<std::string_view> sections);
 /// --scene SCENE.toml: the source of the sun's angular diameter and the mask plane's width.
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene);
+/// Assigns missing layers/colours in `instances`, renders the soft mask and stages it
+/// (and the layers) into `files`, on the command's context.
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, ExecutionContext& context, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files);

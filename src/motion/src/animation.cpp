@@ -19,7 +19,7 @@ PatternAnimation::PatternAnimation(const Pattern& pattern, const MotionParams& m
     assign_layers_and_colours(base_, *soften, pattern_.params.seed);
   }
   restart();
-  if (soften) softener_ = std::make_unique<Softener>(*soften, width, height, context.pool());
+  if (soften) softener_ = std::make_unique<Softener>(*soften, width, height, context);
 }
 
 PatternAnimation::~PatternAnimation() = default;
