@@ -113,7 +113,9 @@ TEST(PatternAnimation, TheLoopReportsProgressAndStopsWhenCancelled) {
       [&](const AnimationFrame& f) {
         seen.push_back(f.number);
         EXPECT_EQ(f.mask.empty(), f.number == 4);
-        if (!f.mask.empty()) EXPECT_EQ(f.mask.pixels, reference.frame(f.number).mask.pixels);
+        if (!f.mask.empty()) {
+          EXPECT_EQ(f.mask.pixels, reference.frame(f.number).mask.pixels);
+        }
       },
       [](int f) { return f != 4; }, job);
   EXPECT_EQ(n, 4u);

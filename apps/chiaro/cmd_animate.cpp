@@ -208,7 +208,8 @@ int animate(const AnimateOptions& o) {
     ++done;
     progress.update(done, "frame " + std::to_string(f));
   };
-  const bool interrupted = animate_frames(animation, frames, on_frame, with_mask, interrupt_job())  // Ctrl-C: between frames < frames.size();
+  // Ctrl-C stops between frames: every frame written is complete.
+  const bool interrupted = animate_frames(animation, frames, on_frame, with_mask, interrupt_job()) < frames.size();
   progress.finish("(" + std::to_string(done) + " frames, " + std::to_string(skipped) + " existing skipped)");
   // The CSVs of the run are written together (with the video, when it completes).
   FileSet files;
