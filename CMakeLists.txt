@@ -17,6 +17,11 @@ option(CHIARO_BUILD_APPS "Build the chiaro program" ON)
 option(CHIARO_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see tests/fuzz/README.md)" OFF)
 
 include(cmake/Dependencies.cmake)
+include(GNUInstallDirs)
+
+# Position-independent code everywhere: the static libraries are also linked into shared
+# objects (the Python extension, a host's plug-in).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # x86-64-v2 (SSE4.2, every x86-64 CPU since ~2009) gives the rasterizer single-instruction
 # floor/ceil. No FMA is enabled, so results do not depend on the machine.
@@ -57,6 +62,9 @@ add_subdirectory(src/composite)
 if(CHIARO_BUILD_APPS)
   add_subdirectory(apps/chiaro)
 endif()
+
+# chiaro:: aliases, `make install` and the exported CMake package (find_package(chiaro)).
+include(cmake/Packaging.cmake)
 
 if(CHIARO_BUILD_TESTS)
   enable_testing()

@@ -4,11 +4,12 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc)
 CMAKE_FLAGS ?=
+PREFIX     ?= /usr/local
 
 # Every dependency is a Debian package.
 PACKAGES := build-essential cmake pkg-config \
   libopenimageio-dev openimageio-tools libassimp-dev libembree-dev libfftw3-dev \
-  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
+  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev zlib1g-dev \
   libgtest-dev libgmock-dev libbenchmark-dev ffmpeg
 
 # Fuzzing (make fuzz): clang with libFuzzer's runtime.
@@ -20,7 +21,7 @@ FUZZ_TARGETS := image mesh config scene pattern strokes cbrt frames colours
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup build demo check check-asan bench clean setup-fuzz fuzz-build fuzz
+.PHONY: setup build install demo check check-asan bench clean setup-fuzz fuzz-build fuzz
 
 # Installs the Debian packages of $(1) that are missing.
 define apt_install
@@ -40,6 +41,14 @@ $(BUILD)/CMakeCache.txt:
 
 build: setup $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
+
+# Installs headers, static libraries, the image module, the CLI and the CMake package
+# (find_package(chiaro)) under PREFIX. The build remembers PREFIX as the installed lib dir
+# where chiaro looks for its image module (only one file is rebuilt when it changes).
+install: build
+	cmake -S . -B $(BUILD) -DCMAKE_INSTALL_PREFIX=$(PREFIX) > /dev/null
+	cmake --build $(BUILD) -j $(JOBS)
+	cmake --install $(BUILD)
 
 demo: build
 	mkdir -p out

@@ -32,6 +32,9 @@ chiaro_require(FFTW3F_FOUND libfftw3-dev)
 pkg_check_modules(FFTW3 QUIET IMPORTED_TARGET fftw3)  # double precision: the tests' reference FFT
 chiaro_require(FFTW3_FOUND libfftw3-dev)
 
+find_package(ZLIB QUIET)  # PNG chunk CRCs, checked before libpng reads a file
+chiaro_require(ZLIB_FOUND zlib1g-dev)
+
 find_package(assimp CONFIG QUIET)
 chiaro_require(assimp_FOUND libassimp-dev)
 

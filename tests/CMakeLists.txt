@@ -29,12 +29,24 @@ add_executable(chiaro_tests
   cli_readers_test.cpp
   cli_outputs_test.cpp
   cli_flags_test.cpp
+  image_module_test.cpp
   helpers.cpp
 )
 target_link_libraries(chiaro_tests PRIVATE chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
-  PkgConfig::FFTW3F PkgConfig::FFTW3 nlohmann_json::nlohmann_json)
+  PkgConfig::FFTW3F PkgConfig::FFTW3 nlohmann_json::nlohmann_json
+  OpenImageIO::OpenImageIO)  # render_test reads EXR headers as oiiotool would (chiaro's own code loads it as a module)
 target_compile_definitions(chiaro_tests PRIVATE
   CHIARO_BIN="$<TARGET_FILE:chiaro>"
   CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(chiaro_tests chiaro)
 gtest_discover_tests(chiaro_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The installed package, used by an external project (tests/find_package/run.cmake). Release
+# builds only: a sanitizer build's static libraries need the sanitizer runtime to link.
+if(NOT CHIARO_SANITIZE AND NOT CHIARO_FUZZ)
+  add_test(NAME package.find_package
+    COMMAND ${CMAKE_COMMAND} -DCHIARO_BUILD=${PROJECT_BINARY_DIR}
+      -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/find_package -DWORK=${CMAKE_CURRENT_BINARY_DIR}/find_package
+      -DCXX=${CMAKE_CXX_COMPILER} -DCONFIG=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)
+  set_tests_properties(package.find_package PROPERTIES LABELS package TIMEOUT 180)
+endif()

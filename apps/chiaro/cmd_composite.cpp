@@ -31,8 +31,7 @@ struct CompositeOptions {
 };
 
 void require_output_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lower_extension(path);
   if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".jpg" && ext != ".jpeg") {
     throw Error("-o '" + path + "': use a .png, .exr, .tif or .jpg file");
   }

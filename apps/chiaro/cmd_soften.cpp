@@ -23,12 +23,10 @@ struct SoftenOptions {
   bool quiet = false, reassign = false, update = false;
 };
 
-std::string extension_of(const std::string& path) { return std::filesystem::path(path).extension().string(); }
-
 }  // namespace
 
 void require_image_extension(const std::string& path, const std::string& option) {
-  const std::string ext = extension_of(path);
+  const std::string ext = lower_extension(path);
   if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff") {
     throw Error(option + " '" + path + "': use a .png, .exr or .tif file");
   }
@@ -41,7 +39,7 @@ void write_mask_image(const std::string& path, const Image& mask, int depth) {
 std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output) {
   std::vector<NamedPath> files;
   if (dir.empty()) return files;
-  const std::string ext = extension_of(output);
+  const std::string ext = lower_extension(output);
   for (std::size_t l = 0; l < layers; ++l) {
     const std::string base = (std::filesystem::path(dir) / ("layer" + std::to_string(l))).string();
     files.push_back({"--layers-out", base + "_sharp" + ext});

@@ -9,4 +9,4 @@ target_include_directories(chiaro_composite PUBLIC include)
 # chiaro_soften for parse_colour (the "#rrggbb" parser shared with [soften] palettes).
 target_link_libraries(chiaro_composite
   PUBLIC chiaro_core
-  PRIVATE chiaro_soften chiaro_warnings OpenImageIO::OpenImageIO)
+  PRIVATE chiaro_soften chiaro_warnings)

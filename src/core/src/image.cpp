@@ -1,11 +1,7 @@
 #include "chiaro/core/image.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
-
-
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -13,10 +9,13 @@
 #include <memory>
 #include <string_view>
 
+#include <zlib.h>
+
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/exr.h"
 #include "chiaro/core/quiet.h"
+#include "image_backend.h"
 
 namespace chiaro {
 
@@ -98,22 +97,63 @@ const char* sniff_format(const std::string& path) {
                                     "; the format is told by the file's content, not its extension)"));
 }
 
+// PNG: every chunk complete, with the right CRC, up to IEND. Through OpenImageIO 2.4's PNG
+// reader, libpng prints "libpng error: ..." on stderr by itself for a truncated or corrupt
+// file (OpenImageIO's error handler records the message and returns, and libpng then calls
+// its default handler, which prints); this check refuses those files before libpng sees
+// them. What remains is a file crafted with right CRCs around bad compressed data.
+void check_png_chunks(const std::string& path) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw Error(input_error(path, "cannot open the file"), ErrorKind::Io);
+  std::fseek(f.get(), 8, SEEK_SET);  // the signature, checked by sniff_format
+  std::vector<unsigned char> block(std::size_t(1) << 16);
+  for (;;) {
+    unsigned char head[8];
+    const std::size_t got = std::fread(head, 1, 8, f.get());
+    if (got == 0) throw Error(input_error(path, "truncated PNG file (no IEND chunk)"));
+    if (got < 8) throw Error(input_error(path, "truncated PNG file (cut inside a chunk header)"));
+    const std::uint32_t length = std::uint32_t(head[0]) << 24 | std::uint32_t(head[1]) << 16 |
+                                 std::uint32_t(head[2]) << 8 | std::uint32_t(head[3]);
+    std::string type(reinterpret_cast<const char*>(head + 4), 4);
+    for (char& c : type) {
+      if (!std::isalpha(static_cast<unsigned char>(c))) c = '?';
+    }
+    if (length > 0x7fffffffu) throw Error(input_error(path, "corrupt PNG file (chunk '" + type + "' length)"));
+    uLong crc = crc32(0L, head + 4, 4);
+    for (std::uint32_t left = length; left > 0;) {
+      const std::size_t want = std::min<std::size_t>(left, block.size());
+      const std::size_t n = std::fread(block.data(), 1, want, f.get());
+      crc = crc32(crc, block.data(), uInt(n));
+      if (n < want) throw Error(input_error(path, "truncated PNG file (chunk '" + type + "' is cut short)"));
+      left -= std::uint32_t(n);
+    }
+    unsigned char stored[4];
+    if (std::fread(stored, 1, 4, f.get()) < 4) {
+      throw Error(input_error(path, "truncated PNG file (chunk '" + type + "' is cut short)"));
+    }
+    const uLong want = uLong(stored[0]) << 24 | uLong(stored[1]) << 16 | uLong(stored[2]) << 8 | uLong(stored[3]);
+    if (crc != want) throw Error(input_error(path, "corrupt PNG file (chunk '" + type + "' fails its CRC check)"));
+    if (type == "IEND") return;
+  }
+}
+
 // Opens `path` with the plugin of its format and checks the declared size before anything
 // is allocated for the pixels: a header may claim any size (a 60000x60000 PNG is 69 bytes).
-std::unique_ptr<OIIO::ImageInput> open_checked(const std::string& path, ImageHeader& header) {
+std::unique_ptr<imageio::Reader> open_checked(const std::string& path, ImageHeader& header) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(input_error(path, "no such file"));
   if (std::filesystem::is_directory(path, ec)) throw Error(input_error(path, "is a directory"));
   if (std::filesystem::file_size(path, ec) == 0) throw Error(input_error(path, "file is empty"));
   const char* plugin = sniff_format(path);
-  auto in = OIIO::ImageInput::create(plugin);
-  if (!in) throw Error(input_error(path, std::string("no ") + plugin + " reader: " + one_line(OIIO::geterror())));
-  OIIO::ImageSpec spec;
-  if (!in->open(path, spec)) {
-    const std::string why = one_line(in->geterror());
+  if (std::string_view(plugin) == "png") check_png_chunks(path);
+  imageio::HeaderInfo spec;
+  std::string why;
+  auto in = image_backend().open(path, plugin, spec, why);
+  if (!in) {
+    why = one_line(why);
     throw Error(input_error(path, why.empty() ? std::string("not a valid ") + plugin + " file" : why));
   }
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw Error(input_error(path, "zero-size image"));
+  if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0) throw Error(input_error(path, "zero-size image"));
   const auto pixels = std::int64_t(spec.width) * spec.height;
   if (pixels > kMaxImagePixels || spec.depth > 1) {
     throw Error(input_error(path, "declares " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
@@ -121,108 +161,110 @@ std::unique_ptr<OIIO::ImageInput> open_checked(const std::string& path, ImageHea
                                       " pixels, more than the " + std::to_string(kMaxImagePixels) +
                                       " (2^28) chiaro reads"));
   }
-  if (spec.nchannels > kMaxImageChannels) {
-    throw Error(input_error(path, "declares " + std::to_string(spec.nchannels) + " channels, more than the " +
+  if (spec.channels > kMaxImageChannels) {
+    throw Error(input_error(path, "declares " + std::to_string(spec.channels) + " channels, more than the " +
                                       std::to_string(kMaxImageChannels) + " chiaro reads"));
   }
   if (spec.deep) throw Error(input_error(path, "deep images are not supported"));
   header.format = plugin;
   header.width = spec.width;
   header.height = spec.height;
-  header.channels = spec.nchannels;
-  header.is_float = spec.format.is_floating_point();
-  header.channel_names.assign(spec.channelnames.begin(), spec.channelnames.end());
-  const float t = spec.get_float_attribute("ExposureTime", 0.0f);
-  header.exposure_time = std::isfinite(t) && t > 0.0f ? double(t) : 0.0;
+  header.channels = spec.channels;
+  header.is_float = spec.is_float;
+  header.channel_names = std::move(spec.channel_names);
+  const double t = spec.exposure_time;
+  header.exposure_time = std::isfinite(t) && t > 0.0 ? t : 0.0;
   return in;
 }
 
 }  // namespace
 
 ImageHeader read_image_header(const std::string& path) {
-  SilenceStderr quiet;
   ImageHeader header;
-  auto in = open_checked(path, header);
-  in->close();
+  open_checked(path, header);  // the reader is closed when the returned pointer goes
   return header;
 }
 
 Image read_image(const std::string& path) {
-  SilenceStderr quiet;
   ImageHeader header;
   auto in = open_checked(path, header);
   Image img(header.width, header.height, header.channels);
-  const bool ok = in->read_image(0, 0, 0, header.channels, OIIO::TypeDesc::FLOAT, img.pixels.data());
-  // A decoder's warning is an error too: libjpeg reports a truncated or corrupt stream as a
-  // warning and fills the missing rows with grey, which read_image calls a success.
-  if (!ok || in->has_error()) {
-    const std::string why = one_line(in->geterror());
+  // A decoder's warning is an error too (the module reports it): libjpeg reports a
+  // truncated or corrupt stream as a warning and fills the missing rows with grey.
+  std::string why;
+  if (!in->read_float(img.pixels.data(), why)) {
+    why = one_line(why);
     throw Error(input_error(path, why.empty() ? "cannot decode the pixels" : why));
   }
   img.channel_names = std::move(header.channel_names);
-  in->close();
   return img;
 }
 
 namespace {
 
-// write_image and write_exr: `type` for every channel, or `channel_types` (one per
-// channel) for OpenEXR.
-void write_typed(const std::string& path, const Image& image, OIIO::TypeDesc type,
-                 const std::vector<OIIO::TypeDesc>& channel_types) {
+using imageio::SampleType;
+
+// write_image, write_exr and write_image_with_exposure: `type` for every channel, or
+// `channel_types` (one per channel) for OpenEXR.
+void write_typed(const std::string& path, const Image& image, SampleType type,
+                 const std::vector<SampleType>& channel_types, double exposure_time = 0.0) {
   const std::string ext = lower_extension(path);
+  imageio::WriteSpec spec;
+  spec.width = image.width;
+  spec.height = image.height;
+  spec.channels = image.channels;
+  spec.type = type;
+  spec.channel_types = channel_types;
+  if (!image.channel_names.empty()) {
+    if (int(image.channel_names.size()) != image.channels) {
+      throw Error("cannot write image '" + path + "': " + std::to_string(image.channel_names.size()) +
+                  " channel names for " + std::to_string(image.channels) + " channels");
+    }
+    spec.channel_names = image.channel_names;
+    for (int c = 0; c < image.channels; ++c) {
+      if (image.channel_names[c] == "A") spec.alpha_channel = c;
+      if (image.channel_names[c] == "Z") spec.z_channel = c;
+    }
+  }
+  spec.zip_compression = ext == ".exr" || type == SampleType::Float;
+  // No time stamp (OpenEXR's capDate): the same content is the same bytes.
+  spec.clear_date_time = ext == ".exr";
+  // zlib level 1: several times faster than the default 6 for ~10% larger masks
+  // (an animation writes a frame every few tens of milliseconds).
+  if (ext == ".png") spec.png_compression_level = 1;
+  spec.exposure_time = exposure_time;
+  imageio::Backend& backend = image_backend();
   write_atomically(path, [&](const std::string& tmp) {
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw Error("cannot write image '" + path + "': " + OIIO::geterror(), ErrorKind::Io);
-    OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
-    if (!channel_types.empty()) spec.channelformats = channel_types;
-    if (!image.channel_names.empty()) {
-      if (int(image.channel_names.size()) != image.channels) {
-        throw Error("cannot write image '" + path + "': " + std::to_string(image.channel_names.size()) +
-                    " channel names for " + std::to_string(image.channels) + " channels");
-      }
-      spec.channelnames.assign(image.channel_names.begin(), image.channel_names.end());
-      spec.alpha_channel = -1;
-      spec.z_channel = -1;
-      for (int c = 0; c < image.channels; ++c) {
-        if (image.channel_names[c] == "A") spec.alpha_channel = c;
-        if (image.channel_names[c] == "Z") spec.z_channel = c;
-      }
+    std::string why;
+    if (!backend.write(tmp, spec, image.pixels.data(), why)) {
+      throw Error("cannot write image '" + path + "': " + one_line(why), ErrorKind::Io);
     }
-    if (ext == ".exr" || type == OIIO::TypeDesc::FLOAT) spec.attribute("compression", "zip");
-    // No time stamp (OpenEXR's capDate): the same content is the same bytes.
-    if (ext == ".exr") spec.attribute("DateTime", "");
-    // zlib level 1: several times faster than the default 6 for ~10% larger masks
-    // (an animation writes a frame every few tens of milliseconds).
-    if (ext == ".png") spec.attribute("png:compressionLevel", 1);
-    if (!out->open(tmp, spec)) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
-    // Integer formats: OpenImageIO clamps float -> int conversion to [0,1].
-    if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-      throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
-    }
-    if (!out->close()) throw Error("cannot write image '" + path + "': " + out->geterror(), ErrorKind::Io);
   });
+}
+
+SampleType file_type(const std::string& path, PixelDepth depth) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".exr") return SampleType::Float;
+  if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
+    return depth == PixelDepth::UInt16                     ? SampleType::UInt16
+           : depth == PixelDepth::Float && ext != ".png" ? SampleType::Float
+                                                          : SampleType::UInt8;
+  }
+  if (ext == ".jpg" || ext == ".jpeg") return SampleType::UInt8;
+  throw Error("cannot write image '" + path + "': unsupported extension '" + ext +
+              "' (use .png, .exr, .tif or .jpg)");
 }
 
 }  // namespace
 
 void write_image(const std::string& path, const Image& image, PixelDepth depth) {
   if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
-  const std::string ext = lower_extension(path);
-  OIIO::TypeDesc type = OIIO::TypeDesc::UINT8;
-  if (ext == ".exr") {
-    type = OIIO::TypeDesc::FLOAT;
-  } else if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
-    type = depth == PixelDepth::UInt16 ? OIIO::TypeDesc::UINT16
-           : depth == PixelDepth::Float && ext != ".png" ? OIIO::TypeDesc::FLOAT
-                                                          : OIIO::TypeDesc::UINT8;
-  } else if (ext == ".jpg" || ext == ".jpeg") {
-    type = OIIO::TypeDesc::UINT8;
-  } else {
-    throw Error("cannot write image '" + path + "': unsupported extension '" + ext +
-                "' (use .png, .exr, .tif or .jpg)");
-  }
-  write_typed(path, image, type, {});
+  write_typed(path, image, file_type(path, depth), {});
+}
+
+void write_image_with_exposure(const std::string& path, const Image& image, double seconds, PixelDepth depth) {
+  if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
+  write_typed(path, image, file_type(path, depth), {}, seconds);
 }
 
 void write_exr(const std::string& path, const Image& image, const std::vector<bool>& half) {
@@ -232,27 +274,24 @@ void write_exr(const std::string& path, const Image& image, const std::vector<bo
     throw Error("cannot write image '" + path + "': " + std::to_string(half.size()) + " channel types for " +
                 std::to_string(image.channels) + " channels");
   }
-  std::vector<OIIO::TypeDesc> types;
+  std::vector<SampleType> types;
   bool any_float = false;
   for (bool h : half) {
-    types.push_back(h ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+    types.push_back(h ? SampleType::Half : SampleType::Float);
     any_float = any_float || !h;
   }
-  // spec.format: the widest channel type, as OpenImageIO expects with channelformats.
-  write_typed(path, image, any_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF, types);
+  // The widest channel type for the file, as OpenImageIO expects with per-channel types.
+  write_typed(path, image, any_float ? SampleType::Float : SampleType::Half, types);
 }
 
 Image resize_image(const Image& image, int width, int height) {
   if (image.width == width && image.height == height) return image;
-  OIIO::ImageSpec src_spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
-  OIIO::ImageBuf src(src_spec, const_cast<float*>(image.pixels.data()));
-  OIIO::ImageSpec dst_spec(width, height, image.channels, OIIO::TypeDesc::FLOAT);
-  OIIO::ImageBuf dst(dst_spec);
-  if (!OIIO::ImageBufAlgo::resize(dst, src, "blackman-harris", 0.0f, OIIO::ROI(), 1)) {
-    throw Error("image resize failed: " + dst.geterror());
-  }
   Image out(width, height, image.channels);
-  dst.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, out.pixels.data());
+  std::string why;
+  if (!image_backend().resize(image.pixels.data(), image.width, image.height, image.channels, out.pixels.data(),
+                              width, height, why)) {
+    throw Error("image resize failed: " + one_line(why));
+  }
   return out;
 }
 

@@ -25,7 +25,8 @@ ImageFileInfo read_image_info(const std::string& path);
 
 /// write_image (atomic, format from the extension, 8-bit unless OpenEXR) that also records
 /// `seconds` as OpenImageIO's ExposureTime attribute (EXIF where the format has it, the
-/// expTime attribute in OpenEXR), as a camera or a renderer would. For tests and renders.
+/// expTime attribute in OpenEXR), as a camera or a renderer would. For tests and renders:
+/// core's write_image_with_exposure (image.h) with the default depth.
 void write_image_with_exposure_time(const std::string& path, const Image& image, double seconds);
 
 }  // namespace chiaro

@@ -1,4 +1,5 @@
-// chiaro — images in memory and on disk (through OpenImageIO).
+// chiaro — images in memory and on disk (through OpenImageIO, which is loaded on the first
+// read, write or resize: see image_module.h; a missing module is a chiaro::Error (Io)).
 //
 // Conventions: origin at the top-left pixel, x to the right, y down; pixels are stored
 // row-major, channels interleaved, as 32-bit floats. Values are whatever the file holds
@@ -80,6 +81,11 @@ enum class PixelDepth { Auto, UInt8, UInt16, Float };
 /// so the same image is the same bytes. The write is atomic: a temporary file in the
 /// same folder is renamed over `path`, so a failure never leaves a partial file.
 void write_image(const std::string& path, const Image& image, PixelDepth depth = PixelDepth::Auto);
+
+/// write_image that also records `seconds` (if > 0) as the ExposureTime attribute (EXIF
+/// where the format has it, OpenEXR's expTime), as a camera or a renderer would.
+void write_image_with_exposure(const std::string& path, const Image& image, double seconds,
+                               PixelDepth depth = PixelDepth::Auto);
 
 /// Resamples with a filter (OpenImageIO's resize, a Blackman–Harris filter sized to the
 /// scale factor, i.e. properly low-passed when minifying).

@@ -1,0 +1,97 @@
+// chiaro — the boundary between chiaro's core and the image library (OpenImageIO).
+//
+// chiaro's libraries never link OpenImageIO: loading it resolves ~260 dependent shared
+// libraries (≈0.4 s), which every program would pay at start-up. Instead the image library
+// lives in a separate shared module, libchiaro_imageio.so (src/core/imageio/
+// oiio_module.cpp, the only code of chiaro that includes an OpenImageIO header), which core
+// loads with dlopen() the first time an image is read, written or resized (image.cpp,
+// image_module.cpp). This header is the whole interface: plain chiaro and standard types.
+//
+// Policy (which formats, size limits, messages, atomic writes) stays in core; the module
+// only translates calls. It throws nothing: every failure comes back as `false` with the
+// image library's own message (OIIO's geterror) in `error`, so no exception and no chiaro
+// type with code crosses the boundary. Only memory exhaustion (std::bad_alloc) may
+// propagate.
+//
+// ABI: the module and core are built from the same sources by the same build; the entry
+// point's name carries kAbiVersion, and core also checks the module's chiaro version, so a
+// stale module is refused with a message instead of misbehaving. Bump kAbiVersion whenever
+// anything in this file changes.
+//
+// Thread-safety: every Backend function may be called from any thread concurrently; a
+// Reader is used by one thread at a time. The Backend object lives until the process ends
+// (the module is never unloaded); a Reader must be destroyed before that.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace chiaro::imageio {
+
+inline constexpr int kAbiVersion = 1;
+
+/// Per-sample storage type of a file.
+enum class SampleType { UInt8, UInt16, Half, Float };
+
+/// What a file's header declares.
+struct HeaderInfo {
+  int width = 0, height = 0, depth = 1, channels = 0;
+  bool is_float = false;  ///< floating-point samples
+  bool deep = false;      ///< deep (multi-sample) data
+  std::vector<std::string> channel_names;
+  double exposure_time = 0.0;  ///< the "ExposureTime" attribute, 0 if absent
+};
+
+/// An open image file, positioned on its first subimage.
+class Reader {
+ public:
+  virtual ~Reader() = default;
+  /// Reads all channels of the first subimage as interleaved float into `pixels`
+  /// (width * height * channels values). False with the decoder's message if it failed,
+  /// including a decoder's warnings (libjpeg's "Premature end of JPEG file").
+  virtual bool read_float(float* pixels, std::string& error) = 0;
+};
+
+/// How write() encodes the file.
+struct WriteSpec {
+  int width = 0, height = 0, channels = 0;
+  SampleType type = SampleType::UInt8;     ///< every channel, or the widest of channel_types
+  std::vector<SampleType> channel_types;   ///< empty, or one per channel (OpenEXR)
+  std::vector<std::string> channel_names;  ///< empty, or one per channel
+  int alpha_channel = -1, z_channel = -1;  ///< with channel_names: which is alpha / depth
+  bool zip_compression = false;            ///< "compression" = "zip" (EXR, float TIFF)
+  bool clear_date_time = false;            ///< "DateTime" = "" (no OpenEXR capDate)
+  int png_compression_level = -1;          ///< "png:compressionLevel", -1: the default
+  double exposure_time = 0.0;              ///< "ExposureTime" when > 0
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  /// The chiaro version (CHIARO_VERSION) the module was built from.
+  virtual const char* chiaro_version() const = 0;
+  /// The image library's name and version, for messages ("OpenImageIO 2.4.7").
+  virtual std::string library_version() const = 0;
+  /// Opens `path` with the reader of `format` only ("png", "jpeg", "tiff", "openexr"),
+  /// reading just the header into `header`. Null, with the reason in `error`, on failure.
+  virtual std::unique_ptr<Reader> open(const std::string& path, const char* format, HeaderInfo& header,
+                                       std::string& error) = 0;
+  /// Writes `pixels` (interleaved float, values converted and, for integer types, clamped
+  /// to [0,1] by the library) to `path`; the format follows `path`'s extension. Not atomic
+  /// by itself (core writes a temporary file and renames it).
+  virtual bool write(const std::string& path, const WriteSpec& spec, const float* pixels, std::string& error) = 0;
+  /// Resamples `src` (w x h x channels float) into `dst` (dst_w x dst_h x channels) with a
+  /// Blackman–Harris filter sized to the scale factor, on the calling thread only.
+  virtual bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h,
+                      std::string& error) = 0;
+};
+
+}  // namespace chiaro::imageio
+
+/// The module's one exported symbol: its Backend (a static object), or null if `abi` is
+/// not kAbiVersion. The name carries the ABI version too (CHIARO_IMAGEIO_ENTRY).
+#define CHIARO_IMAGEIO_ENTRY "chiaro_imageio_backend_v1"
+extern "C" {
+using chiaro_imageio_entry_fn = chiaro::imageio::Backend* (*)(int abi);
+}
