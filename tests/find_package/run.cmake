@@ -42,8 +42,8 @@ endif()
 # The installed CLI finds the module next to it (prefix/bin -> prefix/lib), and --version
 # loads nothing.
 run("installed chiaro --version" "${prefix}/bin/chiaro" --version)
-run("installed chiaro composite" "${prefix}/bin/chiaro" composite --exposure "${WORK}/out.png"
-    --exposure "${WORK}/out.png" -o "${WORK}/c.png" -q)
+run("installed chiaro render" "${prefix}/bin/chiaro" render --size 16x9 --spp 1 --mask "${WORK}/out.png"
+    -o "${WORK}/c.png" -q)
 if(NOT EXISTS "${WORK}/c.png")
   message(FATAL_ERROR "the installed chiaro wrote no image")
 endif()
