@@ -32,7 +32,9 @@ set_target_properties(chiaro_imageio PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
-target_link_options(chiaro_imageio PRIVATE LINKER:--no-undefined)
+if(NOT CHIARO_SANITIZE AND NOT CHIARO_FUZZ)  # clang leaves the sanitizer runtime to the program
+  target_link_options(chiaro_imageio PRIVATE LINKER:--no-undefined)
+endif()
 add_dependencies(chiaro_core chiaro_imageio)  # whatever links core can load it
 # Where image_module.cpp looks for the module (only that file depends on the prefix).
 set_property(SOURCE src/image_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS
