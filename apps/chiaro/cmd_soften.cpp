@@ -24,12 +24,10 @@ struct SoftenOptions {
   bool quiet = false, reassign = false, update = false;
 };
 
-std::string extension_of(const std::string& path) { return std::filesystem::path(path).extension().string(); }
-
 }  // namespace
 
 void require_image_extension(const std::string& path, const std::string& option) {
-  const std::string ext = extension_of(path);
+  const std::string ext = lower_extension(path);
   if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff") {
     throw Error(option + " '" + path + "': use a .png, .exr or .tif file");
   }
