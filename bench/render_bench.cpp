@@ -105,20 +105,25 @@ int main(int argc, char** argv) {
     std::size_t samples = 0;
     auto t = std::chrono::steady_clock::now();
     for (std::size_t i = 1; i < shaded.objects.size(); ++i) {
-      auto im = std::make_shared<InterpolativeMaterial>();
-      im->spacing = real ? 5.02e-3f : 0.0f;
-      prepare_interpolative(*im, shaded.objects[i].mesh, "bench");
-      samples += im->samples.sample_count();
-      shaded.objects[i].material.interpolative = im;
+      InterpolativeMaterial im;
+      im.spacing = real ? 5.02e-3f : 0.0f;
+      prepare_interpolative(im, shaded.objects[i].mesh, "bench");
+      samples += im.samples.sample_count();
+      shaded.objects[i].material.interpolative = std::move(im);
     }
     const double build_samples = seconds_since(t);
     Renderer shader(shaded, threads);
     double init = 1e30;
+    const V3 sun = shaded.sun.direction;
     for (int f = 0; f < frames; ++f) {
+      // The renderer recomputes f_s only when its inputs change: move the sun a little.
+      shaded.sun.direction = f % 2 ? normalize(sun + V3{1e-3f, 0, 0}) : sun;
       t = std::chrono::steady_clock::now();
       shader.initialise_brightness(&mask);
       init = std::min(init, seconds_since(t));
     }
+    shaded.sun.direction = sun;
+    shader.initialise_brightness(&mask);
     std::printf("brightness: %zu samples (mesh colors built in %.3f s); initialisation with shadows and mask: best of %d = %.1f ms\n",
                 samples, build_samples, frames, init * 1e3);
     // One dab through the camera: the pick ray and the brush.
@@ -134,7 +139,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 50; ++k) {
       st.path = {{float(size) * (0.3f + 0.004f * float(k)), float(size) * 0.55f}};
       t = std::chrono::steady_clock::now();
-      const PaintResult r = paint_strokes(shader, shaded, target, {st});
+      const PaintResult r = paint_strokes(shader, shaded, target, {st}, &mask);
       const double d = seconds_since(t);
       if (r.dabs) {
         dab = std::min(dab, d);

@@ -13,6 +13,7 @@
 #include <set>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/hash.h"
 #include "chiaro/core/rng.h"
 #include "chiaro/material/brightness.h"
 #include "chiaro/material/brightness_file.h"
@@ -838,9 +839,12 @@ TEST(BrightnessFile, RoundTripIsBitExact) {
   const std::string path = dir.file("edit.cbrt");
   save_brightness(path, mc);
   const std::string bytes = test::read_file(path);
-  EXPECT_EQ(bytes.size(), 56 + 4 * mc.face_count() + 4 * mc.sample_count());
+  EXPECT_EQ(bytes.size(), 64 + 4 * mc.face_count() + 4 * mc.sample_count());
   EXPECT_EQ(bytes.substr(0, 8), std::string("CHIBRT\r\n"));
-  EXPECT_EQ(bytes[8], 1);  // version 1, little-endian
+  EXPECT_EQ(bytes[8], 2);  // version 2, little-endian
+  double spacing = -1;
+  std::memcpy(&spacing, bytes.data() + 48, 8);
+  EXPECT_EQ(spacing, 0.0);  // not recorded by the two-argument save
   const MeshColors back = load_brightness(path, m);
   EXPECT_EQ(back.face_resolutions(), mc.face_resolutions());
   ASSERT_EQ(back.sample_count(), mc.sample_count());
@@ -900,12 +904,95 @@ TEST(BrightnessFile, RejectsDamagedFiles) {
   const std::string pm = variant("magic.cbrt", magic);
   expect_error([&] { load_brightness(pm, m); }, {pm, "magic"});
   std::string version = bytes;
-  version[8] = 2;
+  version[8] = 3;
   const std::string pv = variant("version.cbrt", version);
-  expect_error([&] { load_brightness(pv, m); }, {pv, "version 2"});
+  expect_error([&] { load_brightness(pv, m); }, {pv, "version 3", "versions 1 and 2"});
+  // A bad spacing field (negative) with a valid checksum.
+  std::string spacing = bytes.substr(0, bytes.size() - 8);
+  const double minus = -1.0;
+  std::memcpy(spacing.data() + 48, &minus, 8);
+  const std::uint64_t sum = fnv1a64(spacing);
+  spacing.append(reinterpret_cast<const char*>(&sum), 8);
+  const std::string ps = variant("spacing.cbrt", spacing);
+  expect_error([&] { load_brightness(ps, m); }, {ps, "spacing"});
+  expect_error([&] { save_brightness(dir.file("s.cbrt"), mc, mc.fingerprint(), -2.0); }, {"s.cbrt", "spacing"});
   const std::string missing = dir.file("none.cbrt");
   expect_error([&] { load_brightness(missing, m); }, {missing, "no such file"});
   expect_error([&] { save_brightness(dir.file("no/such/dir/x.cbrt"), mc); }, {"x.cbrt"});
+}
+
+namespace {
+
+// A version 1 file exactly as the old writer laid it out: 48-byte header (no spacing
+// field), the fingerprint of the mesh it was given, resolutions, values, checksum.
+std::string v1_bytes(const MeshColors& mc, const MeshFingerprint& fp) {
+  std::string out("CHIBRT\r\n", 8);
+  auto put = [&](auto v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(std::uint32_t(1));
+  put(std::uint32_t(1));
+  put(fp.vertices);
+  put(fp.triangles);
+  put(fp.hash);
+  put(std::uint64_t(mc.sample_count()));
+  out.append(reinterpret_cast<const char*>(mc.face_resolutions().data()), 4 * mc.face_count());
+  out.append(reinterpret_cast<const char*>(mc.values().data()), 4 * mc.sample_count());
+  put(fnv1a64(out));
+  return out;
+}
+
+TriangleMesh moved_copy(const TriangleMesh& m, float dx, float k) {
+  TriangleMesh out = m;
+  for (auto& v : out.vertices) v = {v[0] * k + dx, v[2] * k, -v[1] * k + 0.5f};  // scale, rotate 90° about x, move
+  return out;
+}
+
+}  // namespace
+
+TEST(BrightnessFile, Version1FilesStillLoad) {
+  test::TempDir dir;
+  const TriangleMesh placed = grid_mesh(6, 1.0f, true);
+  MeshColors mc = MeshColors::from_spacing(placed, 0.05f);
+  fill_random(mc, 54);
+  const std::string path = dir.file("old.cbrt");
+  test::write_file(path, v1_bytes(mc, mesh_fingerprint(placed)));
+  // Alone, and as the placed mesh of an object whose own mesh is elsewhere: version 1
+  // names the mesh as placed.
+  const MeshColors a = load_brightness(path, placed);
+  const TriangleMesh object = moved_copy(placed, -3.0f, 0.5f);
+  const MeshColors b = load_brightness(path, object, placed);
+  for (const MeshColors* back : {&a, &b}) {
+    EXPECT_EQ(back->face_resolutions(), mc.face_resolutions());
+    EXPECT_EQ(back->values(), mc.values());
+    EXPECT_EQ(back->lookup(7, {0.2f, 0.3f, 0.5f}), mc.lookup(7, {0.2f, 0.3f, 0.5f}));
+  }
+  // Placed elsewhere, a version 1 file is refused (it names the old placement).
+  expect_error([&] { load_brightness(path, placed, object); }, {path, "different mesh", "version 1"});
+}
+
+TEST(BrightnessFile, Version2SurvivesMovingTheObject) {
+  test::TempDir dir;
+  const TriangleMesh object = grid_mesh(6, 1.0f, true);
+  const TriangleMesh placed = moved_copy(object, 2.0f, 3.0f);
+  MeshColors mc = MeshColors::from_resolutions(placed, MeshColors::spacing_resolutions(object, 0.05f));
+  fill_random(mc, 55);
+  const std::string path = dir.file("new.cbrt");
+  save_brightness(path, mc, mesh_fingerprint(object), 0.05);
+  const std::string bytes = test::read_file(path);
+  double spacing = 0;
+  std::memcpy(&spacing, bytes.data() + 48, 8);
+  EXPECT_EQ(spacing, 0.05);
+  // Any other placement of the same object-space mesh takes it, values bit for bit.
+  for (const TriangleMesh& there : {placed, object, moved_copy(object, -7.0f, 0.25f)}) {
+    const MeshColors back = load_brightness(path, object, there);
+    EXPECT_EQ(back.face_resolutions(), mc.face_resolutions());
+    EXPECT_EQ(back.values(), mc.values());
+    EXPECT_EQ(back.lookup(3, {0.6f, 0.1f, 0.3f}), mc.lookup(3, {0.6f, 0.1f, 0.3f}));
+  }
+  // Another mesh is still refused.
+  TriangleMesh other = object;
+  other.vertices[4][1] += 1e-3f;
+  expect_error([&] { load_brightness(path, other, moved_copy(other, 2.0f, 3.0f)); }, {path, "different mesh"});
+  expect_error([&] { load_brightness(path, grid_mesh(7, 1.0f, true)); }, {path, "different mesh", "64 vertices"});
 }
 
 TEST(BrightnessFile, RoundTripOnTheBunny) {

@@ -2,10 +2,12 @@
 // scene keys, `chiaro shade` and `chiaro paint`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/hash.h"
 #include "chiaro/material/brightness_file.h"
 #include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
@@ -166,7 +168,8 @@ TEST_F(Shade, PaintedStrokesChangeOnlyNearTheirHitsAndRestore) {
   Renderer r(s, 2);
   r.initialise_brightness(nullptr);
   InterpolativeMaterial& im = *s.objects[0].material.interpolative;
-  const std::vector<float> before = im.samples.values();
+  EXPECT_FALSE(im.has_edits);  // initialising f_s does not touch the scene
+  const std::vector<float> before = r.default_brightness(0, nullptr);
   Stroke st;
   st.camera = "top";
   st.width = st.height = 100;
@@ -291,20 +294,239 @@ TEST_F(Shade, SceneKeysOfTheMaterialAreChecked) {
             std::string::npos);
   // A brightness file painted on another mesh is refused, naming the file.
   Scene s = load_scene(dir.file("s.toml"));
-  save_brightness(dir.file("ball.cbrt"), s.objects[0].material.interpolative->samples);
+  s.objects[0].material.interpolative->has_edits = true;
+  save_edits(dir.file("ball.cbrt"), *s.objects[0].material.interpolative);
   EXPECT_EQ(error_of("type = \"interpolative\"\nspacing = 0.02\nbrightness = \"ball.cbrt\""), "");
   const std::string other = error_of("type = \"interpolative\"\nspacing = 0.05\nbrightness = \"ball.cbrt\"");
   EXPECT_EQ(other, "");  // the spacing of a loaded file is the file's
-  std::string moved = kSphereScene;
-  moved.replace(moved.find("scale = 2"), 9, "scale = 3");
-  moved.replace(moved.find("spacing = 0.02"), 14, "spacing = 0.02\nbrightness = \"ball.cbrt\"");
-  test::write_file(dir.file("moved.toml"), moved);
+  std::string box = kSphereScene;
+  box.replace(box.find("primitive = \"sphere\""), 20, "primitive = \"box\"");
+  box.replace(box.find("spacing = 0.02"), 14, "spacing = 0.02\nbrightness = \"ball.cbrt\"");
+  test::write_file(dir.file("box.toml"), box);
   try {
-    load_scene(dir.file("moved.toml"));
+    load_scene(dir.file("box.toml"));
     FAIL() << "a brightness file loaded onto another mesh";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("ball.cbrt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("different mesh"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+
+// The sphere scene with the ball placed by `placement` (TOML keys) and `material` keys added.
+std::string sphere_scene(const std::string& placement, const std::string& material = "") {
+  std::string text = kSphereScene;
+  text.replace(text.find("scale = 2"), 9, placement);
+  text.replace(text.find("spacing = 0.02"), 14, "spacing = 0.02\n" + material);
+  return text;
+}
+
+Image render_with(Renderer& r, const Scene& s, BrightnessView view, const LightMask* mask, unsigned aovs = kAovsAll) {
+  RenderOptions o;
+  o.width = o.height = 33;
+  o.spp = 1;
+  o.brightness = view;
+  o.aovs = aovs;
+  return r.render(camera_view(s.cameras.front(), 33, 33), o, mask);
+}
+
+}  // namespace
+
+TEST_F(Shade, DefaultBrightnessFollowsTheSunLightsAndMask) {
+  Scene s = load_scene(dir.file("s.toml"));
+  Renderer r(s, 2);
+  EXPECT_EQ(r.brightness_computations(), 0u);
+  Image img = render_with(r, s, BrightnessView::Default, nullptr);
+  EXPECT_NEAR(img.at(16, 16, kBrightness), 1.0f, 0.01f);  // sun overhead: n.l = 1 at the top
+  EXPECT_EQ(r.brightness_computations(), 1u);
+  // Unchanged inputs: nothing recomputed (the edited view of an unedited object shows f_s).
+  const Image again = render_with(r, s, BrightnessView::Edited, nullptr);
+  EXPECT_EQ(again.pixels, img.pixels);
+  render_with(r, s, BrightnessView::Lambert, nullptr);
+  r.initialise_brightness(nullptr);
+  EXPECT_EQ(r.brightness_computations(), 1u);
+  // The scene is not written: the material has no edits, its sample values stay 0.
+  const InterpolativeMaterial& im = *s.objects[0].material.interpolative;
+  EXPECT_FALSE(im.has_edits);
+  EXPECT_EQ(*std::max_element(im.samples.values().begin(), im.samples.values().end()), 0.0f);
+
+  // The sun moves 60 degrees from the zenith: the top now has n.l = cos 60 = 0.5.
+  s.sun.direction = normalize(V3{std::sqrt(3.0f), 1.0f, 0.0f});
+  img = render_with(r, s, BrightnessView::Default, nullptr);
+  EXPECT_NEAR(img.at(16, 16, kBrightness), 0.5f, 0.05f);  // linear in the samples between lattice points
+  EXPECT_EQ(r.brightness_computations(), 2u);
+  s.sun.direction = {0, 1, 0};
+
+  // A mask of 0.25 everywhere: s = 0.25 n.l (linear curve).
+  const MaskFrame frame = mask_frame(s.sun, 1.0);
+  const LightMask quarter(Image(8, 8, 1, 0.25f), frame, GoboControls{}, "quarter");
+  img = render_with(r, s, BrightnessView::Default, &quarter);
+  EXPECT_NEAR(img.at(16, 16, kBrightness), 0.25f, 0.01f);
+  EXPECT_EQ(r.brightness_computations(), 3u);
+  // Another mask object with the same content: the same inputs, not recomputed.
+  const LightMask same(Image(8, 8, 1, 0.25f), frame, GoboControls{}, "same");
+  EXPECT_EQ(same.fingerprint(), quarter.fingerprint());
+  render_with(r, s, BrightnessView::Default, &same);
+  EXPECT_EQ(r.brightness_computations(), 3u);
+  // One pixel differs: recomputed.
+  Image other(8, 8, 1, 0.25f);
+  other.pixels[5] = 0.5f;
+  const LightMask changed(other, frame, GoboControls{}, "changed");
+  EXPECT_NE(changed.fingerprint(), quarter.fingerprint());
+  render_with(r, s, BrightnessView::Default, &changed);
+  EXPECT_EQ(r.brightness_computations(), 4u);
+  // Back to no mask: s = n.l again.
+  img = render_with(r, s, BrightnessView::Default, nullptr);
+  EXPECT_NEAR(img.at(16, 16, kBrightness), 1.0f, 0.01f);
+  EXPECT_EQ(r.brightness_computations(), 5u);
+  // A further light, then its intensity, then the curve: each recomputes once.
+  s.lights.push_back(BrightnessLight{false, {1, 0, 0}, {}, 0.5f, true});
+  render_with(r, s, BrightnessView::Default, nullptr);
+  EXPECT_EQ(r.brightness_computations(), 6u);
+  s.lights.back().intensity = 0.25f;
+  render_with(r, s, BrightnessView::Default, nullptr);
+  render_with(r, s, BrightnessView::Default, nullptr);
+  EXPECT_EQ(r.brightness_computations(), 7u);
+  s.objects[0].material.interpolative->curve = ShadingCurve::smooth();
+  render_with(r, s, BrightnessView::Default, nullptr);
+  EXPECT_EQ(r.brightness_computations(), 8u);
+}
+
+TEST_F(Shade, EditsSurviveMovingTheObject) {
+  // Paint on the ball as placed (scale 2), save, and load onto other placements.
+  Scene s = load_scene(dir.file("s.toml"));
+  InterpolativeMaterial& im = *s.objects[0].material.interpolative;
+  const std::size_t n = im.samples.sample_count();
+  std::vector<float> edits(n);
+  for (std::size_t i = 0; i < n; ++i) edits[i] = float((i * 2654435761u) % 1000u) / 999.0f;
+  im.samples.set_values(edits);
+  im.has_edits = true;
+  save_edits(dir.file("ball.cbrt"), im);
+  for (const std::string placement :
+       {"scale = 2", "scale = 2\ntranslate = [3, 1, -2]", "scale = 2\nrotate = [30, 45, 10]", "scale = 0.5",
+        "scale = 5\nrotate = [0, 90, 0]\ntranslate = [-1, 0, 4]"}) {
+    test::write_file(dir.file("m.toml"), sphere_scene(placement, "brightness = \"ball.cbrt\""));
+    const Scene moved = load_scene(dir.file("m.toml"));
+    const InterpolativeMaterial& back = *moved.objects[0].material.interpolative;
+    EXPECT_TRUE(back.has_edits) << placement;
+    EXPECT_EQ(back.samples.face_resolutions(), im.samples.face_resolutions()) << placement;
+    EXPECT_EQ(back.samples.values(), edits) << placement;
+    for (std::size_t f : {std::size_t(0), std::size_t(100), back.samples.face_count() - 1}) {
+      EXPECT_EQ(back.samples.lookup(f, {0.2f, 0.5f, 0.3f}), im.samples.lookup(f, {0.2f, 0.5f, 0.3f})) << placement;
+    }
+  }
+  // The sample layout follows the object-space mesh: the same for any uniform scale.
+  test::write_file(dir.file("big.toml"), sphere_scene("scale = 7"));
+  EXPECT_EQ(load_scene(dir.file("big.toml")).objects[0].material.interpolative->samples.face_resolutions(),
+            im.samples.face_resolutions());
+  // A version 1 file written by the old code (fingerprint of the placed mesh) still loads
+  // where it was painted, with the same brightness; moved, it is refused.
+  {
+    std::string v1("CHIBRT\r\n", 8);
+    auto put = [&](auto v) { v1.append(reinterpret_cast<const char*>(&v), sizeof v); };
+    const MeshFingerprint fp = mesh_fingerprint(s.objects[0].mesh);
+    put(std::uint32_t(1));
+    put(std::uint32_t(1));
+    put(fp.vertices);
+    put(fp.triangles);
+    put(fp.hash);
+    put(std::uint64_t(n));
+    v1.append(reinterpret_cast<const char*>(im.samples.face_resolutions().data()), 4 * im.samples.face_count());
+    v1.append(reinterpret_cast<const char*>(edits.data()), 4 * n);
+    put(fnv1a64(v1));
+    test::write_file(dir.file("old.cbrt"), v1);
+    test::write_file(dir.file("o.toml"), sphere_scene("scale = 2", "brightness = \"old.cbrt\""));
+    Scene old = load_scene(dir.file("o.toml"));
+    EXPECT_EQ(old.objects[0].material.interpolative->samples.values(), edits);
+    Renderer ro(old, 2);
+    const Image a = render_with(ro, old, BrightnessView::Edited, nullptr);
+    test::write_file(dir.file("v2.toml"), sphere_scene("scale = 2", "brightness = \"ball.cbrt\""));
+    Scene v2 = load_scene(dir.file("v2.toml"));
+    Renderer rv(v2, 2);
+    const Image b = render_with(rv, v2, BrightnessView::Edited, nullptr);
+    EXPECT_EQ(a.pixels, b.pixels);  // the same brightness from the v1 and the v2 file
+    test::write_file(dir.file("o2.toml"), sphere_scene("scale = 2\ntranslate = [0, 1, 0]", "brightness = \"old.cbrt\""));
+    try {
+      load_scene(dir.file("o2.toml"));
+      FAIL() << "a version 1 file loaded onto a moved object";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("old.cbrt"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("different mesh"), std::string::npos) << e.what();
+    }
+  }
+  // place_object moves the samples along with the mesh, keeping the edits.
+  SceneObject obj = load_scene(dir.file("v2.toml")).objects[0];
+  obj.placement.translate = {0, 10, 0};
+  place_object(obj);
+  EXPECT_EQ(obj.material.interpolative->samples.values(), edits);
+  EXPECT_NEAR(obj.material.interpolative->samples.positions()[0][1] - s.objects[0].material.interpolative->samples.positions()[0][1],
+              10.0f, 1e-4f);
+}
+
+TEST_F(Shade, AovSelectionHoldsTheSameValues) {
+  Scene s = load_scene(dir.file("s.toml"));
+  Renderer r(s, 2);
+  const Image all = render_with(r, s, BrightnessView::Default, nullptr);
+  const Image beauty = render_with(r, s, BrightnessView::Default, nullptr, kAovsBeauty);
+  ASSERT_EQ(beauty.channels, 4);
+  EXPECT_EQ(beauty.channel_names, (std::vector<std::string>{"beauty.R", "beauty.G", "beauty.B", "beauty.A"}));
+  const Image bs = render_with(r, s, BrightnessView::Default, nullptr, kAovsBeauty | kAovsBrightness | kAovsDepth);
+  ASSERT_EQ(bs.channels, 7);
+  EXPECT_EQ(bs.channel_names, aov_channel_names(kAovsBeauty | kAovsDepth | kAovsBrightness));
+  EXPECT_EQ(bs.channel_names[4], "Z");
+  for (int y = 0; y < 33; ++y) {
+    for (int x = 0; x < 33; ++x) {
+      for (int k = 0; k < 4; ++k) {
+        EXPECT_EQ(beauty.at(x, y, k), all.at(x, y, kBeauty + k));
+        EXPECT_EQ(bs.at(x, y, k), all.at(x, y, kBeauty + k));
+      }
+      EXPECT_EQ(bs.at(x, y, 4), all.at(x, y, kDepth));
+      EXPECT_EQ(bs.at(x, y, 5), all.at(x, y, kBrightness));
+      EXPECT_EQ(bs.at(x, y, 6), all.at(x, y, kBrightnessCoverage));
+    }
+  }
+  EXPECT_EQ(beauty_srgb(beauty).pixels, beauty_srgb(all).pixels);
+  EXPECT_EQ(aov_channel_names(kAovsAll), aov_channel_names());
+  // The HSV step works on any selection with the beauty and s; without s it is refused.
+  Image a = all, b = bs;
+  EXPECT_EQ(hsv_adjust_render(a, 0.05f, 50), hsv_adjust_render(b, 0.05f, 50));
+  EXPECT_EQ(beauty_srgb(a).pixels, beauty_srgb(b).pixels);
+  Image c = beauty;
+  EXPECT_THROW(hsv_adjust_render(c, 0.05f, 50), Error);
+  RenderOptions bad;
+  bad.aovs = 0;
+  EXPECT_THROW(r.render(camera_view(s.cameras.front(), 8, 8), bad, nullptr), Error);
+  bad.aovs = 1u << 12;
+  EXPECT_THROW(r.render(camera_view(s.cameras.front(), 8, 8), bad, nullptr), Error);
+}
+
+TEST_F(Shade, EachMeshFileIsReadOnce) {
+  test::write_file(dir.file("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n");
+  test::write_file(dir.file("two.toml"), R"(
+[[object]]
+name = "a"
+mesh = "tri.obj"
+[[object]]
+name = "b"
+mesh = "tri.obj"
+translate = [5, 0, 0]
+[[object]]
+name = "c"
+primitive = "box"
+[[camera]]
+name = "c"
+position = [0, 1, 5]
+look_at = [0, 0, 0]
+)");
+  const Scene s = load_scene(dir.file("two.toml"));
+  ASSERT_EQ(s.objects.size(), 3u);
+  ASSERT_TRUE(s.objects[0].object_mesh);
+  EXPECT_EQ(s.objects[0].object_mesh.get(), s.objects[1].object_mesh.get());  // one read, shared
+  EXPECT_NE(s.objects[0].object_mesh.get(), s.objects[2].object_mesh.get());
+  EXPECT_FLOAT_EQ(s.objects[1].mesh.vertices[1][0], 6.0f);  // placed
+  EXPECT_FLOAT_EQ(s.objects[0].mesh.vertices[1][0], 1.0f);
+  EXPECT_FLOAT_EQ(s.objects[1].object_mesh->vertices[1][0], 1.0f);  // object space as read
 }
 
 TEST_F(Shade, CliShadeAndPaint) {

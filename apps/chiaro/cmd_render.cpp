@@ -169,10 +169,10 @@ int render_command(const RenderOptionsCli& o) {
   }
 
   Renderer renderer(scene, o.threads);
-  // Interpolative objects: the default brightness sees the mask too (per mask frame).
-  bool has_interpolative = false;
-  for (const auto& obj : scene.objects) has_interpolative |= bool(obj.material.interpolative);
-  if (has_interpolative) renderer.initialise_brightness(mask.get());
+  // Interpolative objects: render() brings their default brightness up to date for the
+  // mask of each frame (recomputed only when the mask frame differs).
+  // Only the channels the output needs: PNG/TIFF/JPEG hold the beauty alone.
+  ro.aovs = is_exr(o.output) ? unsigned(kAovsAll) : unsigned(kAovsBeauty);
   const View view = camera_view(camera, w, h);
   // The ID mask is committed with the first frame written (or alone if every frame exists).
   std::unique_ptr<FileSet> pending_ids;
@@ -196,7 +196,6 @@ int render_command(const RenderOptionsCli& o) {
       if (mask && mask_of(f) != mask_loaded) {
         mask = std::make_unique<LightMask>(load_light_mask(mask_of(f), scene.sun));
         mask_loaded = mask_of(f);
-        if (has_interpolative) renderer.initialise_brightness(mask.get());
       }
       ro.progress = [&, i](int rows, int) {
         progress.update(long(i) * h + rows, single ? std::string() : "frame " + std::to_string(f));
@@ -296,6 +295,7 @@ int lightview_command(const LightviewOptionsCli& o) {
   ro.height = size.height;
   ro.spp = o.spp;
   ro.seed = scene.render.seed;
+  ro.aovs = is_exr(o.output) ? unsigned(kAovsAll) : unsigned(kAovsBeauty);
   install_interrupt_handlers();
   Progress progress("lightview", size.height, o.quiet);
   ro.progress = [&](int rows, int) { progress.update(rows, ""); };

@@ -24,12 +24,11 @@ namespace {
 using namespace chiaro::render;
 
 /// --brightness FILE onto the chosen interpolative object.
-void load_edits(Scene& scene, const std::string& object, const std::string& path) {
+void load_edits_onto(Scene& scene, const std::string& object, const std::string& path) {
   if (path.empty()) return;
   const std::size_t i = interpolative_object(scene, object);
-  InterpolativeMaterial& im = *scene.objects[i].material.interpolative;
-  im.samples = load_brightness(path, scene.objects[i].mesh);
-  im.edited_loaded = true;
+  const SceneObject& obj = scene.objects[i];
+  chiaro::load_edits(*scene.objects[i].material.interpolative, path, obj.own_mesh(), obj.mesh);
 }
 
 std::unique_ptr<LightMask> scene_mask(const Scene& scene, const std::string& mask) {
@@ -64,7 +63,7 @@ int shade_command(const ShadeOptions& o) {
   Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
   const Camera& camera = camera_of(scene, o.camera);
   (void)interpolative_object(scene, o.object);  // the scene must have one (and --object must name one)
-  load_edits(scene, o.object, o.brightness);
+  load_edits_onto(scene, o.object, o.brightness);
   const std::unique_ptr<LightMask> mask = scene_mask(scene, o.mask);
   const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
   const int spp = o.spp_given ? o.spp : scene.render.spp;
@@ -76,12 +75,16 @@ int shade_command(const ShadeOptions& o) {
   require_writable(o.output);
 
   Renderer renderer(scene, o.threads);
-  renderer.initialise_brightness(mask.get());
   RenderOptions ro;
   ro.width = w;
   ro.height = h;
   ro.spp = spp;
   ro.seed = scene.render.seed;
+  // Only the channels the output needs: EXR holds them all; PNG/TIFF/JPEG the beauty (and
+  // the HSV step reads s). render() brings the default brightness up to date for the mask.
+  ro.aovs = lower_extension(o.output) == ".exr" ? unsigned(kAovsAll)
+            : o.hsv.empty()                    ? unsigned(kAovsBeauty)
+                                               : unsigned(kAovsBeauty | kAovsBrightness);
   ro.brightness = o.view == "default" ? BrightnessView::Default
                   : o.view == "lambert" ? BrightnessView::Lambert
                                         : BrightnessView::Edited;
@@ -115,7 +118,7 @@ int paint_command(const PaintOptions& o) {
   const std::vector<Stroke> strokes = load_strokes(o.strokes);
   Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
   const std::size_t object = interpolative_object(scene, o.object);
-  load_edits(scene, scene.objects[object].name, o.brightness);
+  load_edits_onto(scene, scene.objects[object].name, o.brightness);
   for (std::size_t i = 0; i < strokes.size(); ++i) {  // every camera exists before any work
     try {
       (void)scene.camera(strokes[i].camera);
@@ -136,9 +139,8 @@ int paint_command(const PaintOptions& o) {
   require_distinct_files(inputs, {{"-o", o.output}});
   require_writable(o.output);
   Renderer renderer(scene, o.threads);
-  renderer.initialise_brightness(mask.get());
-  const PaintResult r = paint_strokes(renderer, scene, object, strokes);
-  save_brightness(o.output, scene.objects[object].material.interpolative->samples);
+  const PaintResult r = paint_strokes(renderer, scene, object, strokes, mask.get());
+  save_edits(o.output, *scene.objects[object].material.interpolative);
   if (!o.quiet) {
     std::fprintf(stderr, "paint: %zu strokes, %zu dabs on '%s' (%zu positions missed it), %zu sample changes -> %s\n",
                  strokes.size(), r.dabs, scene.objects[object].name.c_str(), r.missed, r.samples_changed, o.output.c_str());

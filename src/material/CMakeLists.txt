@@ -1,6 +1,7 @@
 add_library(chiaro_material STATIC
   src/shading_curve.cpp
   src/interpolative.cpp
+  src/interpolative_material.cpp
   src/mesh_colors.cpp
   src/sample_index.cpp
   src/brush.cpp

@@ -4,7 +4,6 @@ add_library(chiaro_render STATIC
   src/primitives.cpp
   src/scene.cpp
   src/renderer.cpp
-  src/interpolative_material.cpp
   src/paint.cpp
 )
 target_include_directories(chiaro_render PUBLIC include)

@@ -88,6 +88,13 @@ std::uint32_t MeshColors::resolution_for(double longest_edge, double h) {
 }
 
 MeshColors MeshColors::from_spacing(const TriangleMesh& mesh, float max_spacing, const MeshColorsOptions& options) {
+  std::vector<std::uint32_t> res = spacing_resolutions(mesh, max_spacing);
+  MeshColors mc;
+  mc.build(mesh, std::move(res), options, "sample spacing " + to_text(max_spacing));
+  return mc;
+}
+
+std::vector<std::uint32_t> MeshColors::spacing_resolutions(const TriangleMesh& mesh, float max_spacing) {
   if (!(max_spacing > 0.0f) || !std::isfinite(max_spacing)) {
     throw Error("mesh colors: the sample spacing must be a positive number, got " + to_text(max_spacing));
   }
@@ -108,13 +115,17 @@ MeshColors MeshColors::from_spacing(const TriangleMesh& mesh, float max_spacing,
                   std::to_string(kMaxResolution) + " samples along an edge)");
     }
   }
-  MeshColors mc;
-  mc.build(mesh, std::move(res), options, "sample spacing " + to_text(max_spacing));
-  return mc;
+  return res;
 }
 
 MeshColors MeshColors::from_resolutions(const TriangleMesh& mesh, const std::vector<std::uint32_t>& resolutions,
                                         const MeshColorsOptions& options) {
+  MeshColors mc = from_resolutions_checked(mesh, resolutions);
+  mc.build(mesh, resolutions, options, "these face resolutions");
+  return mc;
+}
+
+MeshColors MeshColors::from_resolutions_checked(const TriangleMesh& mesh, const std::vector<std::uint32_t>& resolutions) {
   if (mesh.triangles.empty()) throw Error("mesh colors: the mesh has no triangles");
   if (resolutions.size() != mesh.triangles.size()) {
     throw Error("mesh colors: " + std::to_string(resolutions.size()) + " face resolutions for a mesh of " +
@@ -126,15 +137,26 @@ MeshColors MeshColors::from_resolutions(const TriangleMesh& mesh, const std::vec
                   " (must be a power of two in [1, " + std::to_string(kMaxResolution) + "])");
     }
   }
-  MeshColors mc;
-  mc.build(mesh, resolutions, options, "these face resolutions");
+  return MeshColors();
+}
+
+MeshColors MeshColors::from_resolutions_placed(const TriangleMesh& object_mesh, const TriangleMesh& placed_mesh,
+                                               const std::vector<std::uint32_t>& resolutions,
+                                               const MeshColorsOptions& options) {
+  if (placed_mesh.vertices.size() != object_mesh.vertices.size() || placed_mesh.triangles != object_mesh.triangles) {
+    throw Error("mesh colors: the placed mesh is not the object's mesh (different counts or triangles)");
+  }
+  if (&placed_mesh == &object_mesh) return from_resolutions(object_mesh, resolutions, options);
+  MeshColors mc = from_resolutions_checked(object_mesh, resolutions);
+  mc.build(object_mesh, resolutions, options, "these face resolutions", &placed_mesh);
   return mc;
 }
 
 void MeshColors::build(const TriangleMesh& mesh, std::vector<std::uint32_t> res, const MeshColorsOptions& options,
-                       const std::string& cause) {
+                       const std::string& cause, const TriangleMesh* placed) {
   const std::size_t nf = mesh.triangles.size();
   const std::size_t nv = mesh.vertices.size();
+  const TriangleMesh& geometry = placed ? *placed : mesh;  // welding by `mesh`, positions from `geometry`
   for (std::size_t f = 0; f < nf; ++f) {
     const auto& t = mesh.triangles[f];
     if (t[0] >= nv || t[1] >= nv || t[2] >= nv) {
@@ -154,7 +176,7 @@ void MeshColors::build(const TriangleMesh& mesh, std::vector<std::uint32_t> res,
     for (std::size_t v = 0; v < nv; ++v) {
       if (!used[v]) continue;
       const auto [it, inserted] = map.try_emplace(key_of(mesh.vertices[v]), std::uint32_t(welded_pos.size()));
-      if (inserted) welded_pos.push_back(mesh.vertices[v]);
+      if (inserted) welded_pos.push_back(geometry.vertices[v]);
       weld[v] = it->second;
     }
   }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -61,6 +63,28 @@ LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& go
   const float r = gobo.rotation * 3.14159265358979f / 180.0f;
   cos_r_ = std::cos(r);
   sin_r_ = std::sin(r);
+  // What at() depends on: the pixels, the frame and the gobo controls, word by word.
+  std::uint64_t h = 0x6a09e667f3bcc908ULL ^ std::uint64_t(image_.width) ^ (std::uint64_t(image_.height) << 32);
+  auto mix = [&h](std::uint64_t w) {
+    h ^= w + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+    h *= 0xbf58476d1ce4e5b9ULL;
+    h ^= h >> 31;
+  };
+  auto mix_floats = [&](const float* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; i += 2) {
+      std::uint32_t a = 0, b = 0;
+      std::memcpy(&a, p + i, 4);
+      if (i + 1 < n) std::memcpy(&b, p + i + 1, 4);
+      mix(std::uint64_t(a) | (std::uint64_t(b) << 32));
+    }
+  };
+  mix_floats(image_.pixels.data(), image_.pixels.size());
+  const float fr[] = {frame.centre.x, frame.centre.y, frame.centre.z, frame.right.x, frame.right.y, frame.right.z,
+                      frame.up.x, frame.up.y, frame.up.z, frame.forward.x, frame.forward.y, frame.forward.z,
+                      frame.width, frame.height, gobo.density, float(gobo.invert), float(int(gobo.wrap)),
+                      gobo.offset_u, gobo.offset_v, gobo.rotation, gobo.scale, gobo.tint.x, gobo.tint.y, gobo.tint.z};
+  mix_floats(fr, sizeof fr / sizeof fr[0]);
+  fingerprint_ = h;
 }
 
 V3 LightMask::texel(int x, int y) const {

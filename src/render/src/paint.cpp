@@ -115,12 +115,24 @@ std::size_t interpolative_object(const Scene& scene, const std::string& name) {
   return found.front();
 }
 
-PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, const std::vector<Stroke>& strokes) {
+PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, const std::vector<Stroke>& strokes,
+                          const LightMask* mask) {
   if (object >= scene.objects.size() || !scene.objects[object].material.interpolative) {
     throw Error("paint: object " + std::to_string(object) + " does not have the interpolative material");
   }
   InterpolativeMaterial& im = *scene.objects[object].material.interpolative;
-  if (!im.initialised) renderer.initialise_brightness(nullptr);
+  for (std::size_t i = 0; i < strokes.size(); ++i) {  // every camera exists before any change
+    try {
+      (void)scene.camera(strokes[i].camera);
+    } catch (const Error& e) {
+      throw Error("strokes[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+  const std::vector<float>& defaults = renderer.default_brightness(object, mask);
+  if (!im.has_edits) {  // the edits start at f_s
+    im.samples.set_values(defaults);
+    im.has_edits = true;
+  }
   PaintResult result;
   for (std::size_t i = 0; i < strokes.size(); ++i) {
     const Stroke& s = strokes[i];
@@ -139,7 +151,7 @@ PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, 
         continue;
       }
       ++result.dabs;
-      result.samples_changed += apply_dab(im.samples, im.defaults.values(), {hit.position.x, hit.position.y, hit.position.z},
+      result.samples_changed += apply_dab(im.samples, defaults, {hit.position.x, hit.position.y, hit.position.z},
                                           s.radius, s.mode, s.amount, s.alpha);
     }
   }
@@ -147,28 +159,31 @@ PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, 
 }
 
 std::size_t hsv_adjust_render(Image& aovs, float threshold, float percent) {
-  CHIARO_CHECK_OP(aovs.channels, ==, int(kAovChannels));
-  const std::size_t n = std::size_t(aovs.width) * aovs.height;
+  const int beauty = channel_index(aovs, "beauty.R"), sy = channel_index(aovs, "s.Y"), sa = channel_index(aovs, "s.A");
+  if (beauty < 0 || sy < 0 || sa < 0) {
+    throw Error("the HSV step needs the beauty and s AOVs of a render (RenderOptions::aovs)");
+  }
+  const std::size_t n = std::size_t(aovs.width) * aovs.height, stride = std::size_t(aovs.channels);
   Image colour(aovs.width, aovs.height, 3), s(aovs.width, aovs.height, 1);
   for (std::size_t p = 0; p < n; ++p) {
-    const float* px = &aovs.pixels[p * kAovChannels];
-    for (int k = 0; k < 3; ++k) colour.pixels[p * 3 + k] = linear_to_srgb(px[kBeauty + k]);
-    const float cov = px[kBrightnessCoverage];
-    s.pixels[p] = cov > 0 ? px[kBrightness] / cov : 0.0f;
+    const float* px = &aovs.pixels[p * stride];
+    for (int k = 0; k < 3; ++k) colour.pixels[p * 3 + k] = linear_to_srgb(px[beauty + k]);
+    const float cov = px[sa];
+    s.pixels[p] = cov > 0 ? px[sy] / cov : 0.0f;
   }
   const Image before = colour;
   hsv_adjust(colour, s, threshold, percent);
   std::size_t changed = 0;
   for (std::size_t p = 0; p < n; ++p) {
-    float* px = &aovs.pixels[p * kAovChannels];
-    const float cov = px[kBrightnessCoverage];
+    float* px = &aovs.pixels[p * stride];
+    const float cov = px[sa];
     if (!(cov > 0)) continue;
     bool moved = false;
     for (int k = 0; k < 3; ++k) {
       const float a = before.pixels[p * 3 + k], b = colour.pixels[p * 3 + k];
       if (a == b) continue;
       moved = true;
-      px[kBeauty + k] = srgb_to_linear(a + cov * (b - a));
+      px[beauty + k] = srgb_to_linear(a + cov * (b - a));
     }
     changed += moved;
   }

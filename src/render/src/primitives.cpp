@@ -207,11 +207,11 @@ Scene builtin_scene() {
   figure.source = "primitive:statue";
   figure.mesh = statue_mesh();
   for (auto& v : figure.mesh.vertices) v = {v[0] * 0.75f - 1.5f, v[1] * 0.75f, v[2] * 0.75f + 0.9f};
-  auto im = std::make_shared<InterpolativeMaterial>();
-  im->colours = {V3{0.17f, 0.18f, 0.38f}, V3{0.78f, 0.45f, 0.31f}, V3{1.0f, 0.93f, 0.68f}};
-  im->curve = ShadingCurve::smooth();
-  prepare_interpolative(*im, figure.mesh, "built-in scene: figure");
-  figure.material.interpolative = im;
+  InterpolativeMaterial im;
+  im.colours = {Rgb{0.17f, 0.18f, 0.38f}, Rgb{0.78f, 0.45f, 0.31f}, Rgb{1.0f, 0.93f, 0.68f}};
+  im.curve = ShadingCurve::smooth();
+  prepare_interpolative(im, figure.mesh, "built-in scene: figure");
+  figure.material.interpolative = std::move(im);
   s.objects.push_back(std::move(figure));
 
   s.sun.direction = normalize(V3{-0.45f, 1.0f, 0.35f});

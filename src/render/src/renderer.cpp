@@ -12,6 +12,7 @@
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/exr.h"
+#include "chiaro/core/hash.h"
 #include "chiaro/core/interrupt.h"
 #include "chiaro/core/thread_pool.h"
 #include "chiaro/material/brightness.h"
@@ -104,6 +105,76 @@ std::vector<std::string> aov_channel_names() {
           "albedo.R", "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z", "s.Y", "s.A"};
 }
 
+namespace {
+
+// Channels per AOV group, in AovGroups bit order.
+constexpr int kGroupChannels[9] = {4, 3, 3, 3, 3, 3, 3, 1, 2};
+
+// Each group's first channel in an image of `groups` (-1: not chosen); returns the count.
+int group_offsets(unsigned groups, int offsets[9]) {
+  int at = 0;
+  for (int g = 0; g < 9; ++g) {
+    offsets[g] = (groups >> g) & 1u ? at : -1;
+    if (offsets[g] >= 0) at += kGroupChannels[g];
+  }
+  return at;
+}
+
+// What a default brightness was computed from (Renderer: the cache's key).
+struct BrightnessInputs {
+  V3 sun;
+  std::vector<BrightnessLight> lights;
+  bool masked = false;
+  std::uint64_t mask = 0;
+  std::vector<CurvePoint> curve;
+  std::size_t samples = 0;
+  std::uint64_t layout = 0;  ///< the samples' face resolutions and placed mesh
+};
+
+bool same_v3(V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+bool same_inputs(const BrightnessInputs& a, const BrightnessInputs& b) {
+  if (!same_v3(a.sun, b.sun) || a.masked != b.masked || a.mask != b.mask || a.curve != b.curve ||
+      a.samples != b.samples || a.layout != b.layout || a.lights.size() != b.lights.size()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < a.lights.size(); ++i) {
+    const BrightnessLight &p = a.lights[i], &q = b.lights[i];
+    if (p.point != q.point || !same_v3(p.direction, q.direction) || !same_v3(p.position, q.position) ||
+        p.intensity != q.intensity || p.inverse_square != q.inverse_square) {
+      return false;
+    }
+  }
+  return true;
+}
+
+BrightnessInputs inputs_of(const Scene& scene, const InterpolativeMaterial& im, const LightMask* mask) {
+  BrightnessInputs in;
+  in.sun = scene.sun.direction;
+  in.lights = scene.lights;
+  in.masked = mask != nullptr;
+  in.mask = mask ? mask->fingerprint() : 0;
+  in.curve = im.curve.points();
+  in.samples = im.samples.sample_count();
+  const auto& res = im.samples.face_resolutions();
+  in.layout = fnv1a64(std::string_view(reinterpret_cast<const char*>(res.data()), res.size() * sizeof(res[0])),
+                      im.samples.fingerprint().hash);
+  return in;
+}
+
+}  // namespace
+
+std::vector<std::string> aov_channel_names(unsigned groups) {
+  const std::vector<std::string> all = aov_channel_names();
+  std::vector<std::string> out;
+  int at = 0;
+  for (int g = 0; g < 9; ++g) {
+    if ((groups >> g) & 1u) out.insert(out.end(), all.begin() + at, all.begin() + at + kGroupChannels[g]);
+    at += kGroupChannels[g];
+  }
+  return out;
+}
+
 View camera_view(const Camera& camera, int width, int height) {
   View v;
   v.orthographic = camera.orthographic;
@@ -130,8 +201,20 @@ View light_view(const MaskFrame& frame, float lift) {
   return v;
 }
 
+/// The default brightness f_s per interpolative object and what it was computed from.
+struct BrightnessCache {
+  struct Entry {
+    bool valid = false;
+    BrightnessInputs from;
+    MeshColors values;  ///< the material's layout holding f_s
+  };
+  std::vector<Entry> objects;  ///< by object index
+  std::uint64_t computations = 0;
+};
+
 struct Renderer::Impl {
   const Scene* scene = nullptr;
+  BrightnessCache brightness;
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
   std::string embree_message;
@@ -144,6 +227,9 @@ struct Renderer::Impl {
     if (rtc) rtcReleaseScene(rtc);
     if (device) rtcReleaseDevice(device);
   }
+  Lighting lighting(const LightMask* mask) const;
+  /// Recomputes object g's f_s if its inputs changed; returns the cached samples.
+  const MeshColors& refresh_brightness(std::size_t g, const LightMask* mask);
   void check(const char* what) {
     if (!embree_message.empty()) throw Error(std::string("Embree: ") + what + ": " + embree_message, ErrorKind::Io);
   }
@@ -205,20 +291,27 @@ float Renderer::light_view_lift(const MaskFrame& frame) const {
 }
 
 Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats) {
+  // The brightness each interpolative object shows (null: Lambert), f_s brought up to date.
+  std::vector<const MeshColors*> shown(impl_->scene->objects.size(), nullptr);
   if (options.brightness != BrightnessView::Lambert) {
-    for (const auto& o : impl_->scene->objects) {
-      if (o.material.interpolative && !o.material.interpolative->initialised) {
-        initialise_brightness(nullptr);
-        break;
-      }
+    for (std::size_t g = 0; g < shown.size(); ++g) {
+      const auto& im = impl_->scene->objects[g].material.interpolative;
+      if (!im) continue;
+      shown[g] = options.brightness == BrightnessView::Edited && im->has_edits ? &im->samples
+                                                                              : &impl_->refresh_brightness(g, mask);
     }
   }
   const Impl& m = *impl_;
   const Scene& scene = *m.scene;
   const int W = options.width, H = options.height, spp = options.spp;
   CHIARO_CHECK(W > 0 && H > 0 && spp > 0);
-  Image out(W, H, kAovChannels);
-  out.channel_names = aov_channel_names();
+  if ((options.aovs & kAovsAll) == 0 || (options.aovs & ~unsigned(kAovsAll)) != 0) {
+    throw Error("render: the AOV selection " + std::to_string(options.aovs) + " names no AOV group or unknown ones");
+  }
+  int offset[9];
+  const int channels = group_offsets(options.aovs, offset);
+  Image out(W, H, channels);
+  out.channel_names = aov_channel_names(options.aovs);
 
   const V3 sun_dir = normalize(scene.sun.direction);
   V3 sun_right, sun_up;
@@ -311,13 +404,13 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
         tu = uv0[0] * b0 + uv1[0] * b1 + uv2[0] * b2;
         tv = uv0[1] * b0 + uv1[1] * b1 + uv2[1] * b2;
       }
-      const InterpolativeMaterial* im = obj.material.interpolative.get();
+      const InterpolativeMaterial* im = obj.material.interpolative ? &*obj.material.interpolative : nullptr;
       sh.interpolative = false;
       V3 albedo = obj.material.albedo;
       if (im) {
         // Lambert view: the moderate colour as albedo, lit as usual.
-        const V3 mid = im->colour(0.5f, tu, tv);
-        albedo = {srgb_to_linear(mid.x), srgb_to_linear(mid.y), srgb_to_linear(mid.z)};
+        const Rgb mid = im->colour(0.5f, tu, tv);
+        albedo = {srgb_to_linear(mid[0]), srgb_to_linear(mid[1]), srgb_to_linear(mid[2])};
       } else if (!obj.material.texture.empty()) {
         albedo = albedo * sample_texture(obj.material.texture, tu, tv);
       }
@@ -327,10 +420,10 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
       sh.s = 0;
       if (im && options.brightness != BrightnessView::Lambert) {
         // Brightness, not light: the colour between the three textures, no lighting.
-        const MeshColors& mc = options.brightness == BrightnessView::Edited ? im->samples : im->defaults;
+        const MeshColors& mc = *shown[rh.hit.geomID];
         sh.s = std::clamp(mc.lookup_uv(rh.hit.primID, b1, b2), 0.0f, 1.0f);
-        const V3 c = im->colour(sh.s, tu, tv);
-        sh.albedo = {srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z)};
+        const Rgb c = im->colour(sh.s, tu, tv);
+        sh.albedo = {srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2])};
         sh.amb = sh.albedo;  // the whole colour, as "ambient": no sun term
         sh.direct = V3{};
         sh.shadow = -1;
@@ -384,19 +477,21 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
         }
       }
       const float k = 1.0f / float(spp);
-      float* px = &out.pixels[(std::size_t(y) * W + x) * kAovChannels];
-      const V3 nrm = normalize(normal_sum);
+      float* px = &out.pixels[(std::size_t(y) * W + x) * std::size_t(channels)];
+      const V3 nrm = offset[6] >= 0 ? normalize(normal_sum) : V3{};
       const V3 values[] = {beauty * k, sun * k, sun_unmasked * k, ambient * k, mask_seen * k, albedo_sum * k, nrm};
-      const int offsets[] = {kBeauty, kSun, kSunUnmasked, kAmbient, kMask, kAlbedo, kNormal};
-      for (int a = 0; a < 7; ++a) {
-        px[offsets[a]] = values[a].x;
-        px[offsets[a] + 1] = values[a].y;
-        px[offsets[a] + 2] = values[a].z;
+      for (int a = 0; a < 7; ++a) {  // the colour groups and N, in AovGroups order
+        if (offset[a] < 0) continue;
+        px[offset[a]] = values[a].x;
+        px[offset[a] + 1] = values[a].y;
+        px[offset[a] + 2] = values[a].z;
       }
-      px[kAlpha] = hits * k;
-      px[kDepth] = depth;
-      px[kBrightness] = s_sum * k;
-      px[kBrightnessCoverage] = s_hits * k;
+      if (offset[0] >= 0) px[offset[0] + 3] = hits * k;  // beauty.A
+      if (offset[7] >= 0) px[offset[7]] = depth;
+      if (offset[8] >= 0) {
+        px[offset[8]] = s_sum * k;
+        px[offset[8] + 1] = s_hits * k;
+      }
     }
     primary[std::size_t(y)] = n;
     shadow[std::size_t(y)] = sc.shadow_rays.size();
@@ -419,12 +514,10 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   return out;
 }
 
-void Renderer::initialise_brightness(const LightMask* mask) {
-  Impl& m = *impl_;
-  const Scene& scene = *m.scene;
+Lighting Renderer::Impl::lighting(const LightMask* mask) const {
   Lighting lighting;
   DirectionalLight sun;
-  const V3 d = normalize(scene.sun.direction);
+  const V3 d = normalize(scene->sun.direction);
   sun.direction = {-d.x, -d.y, -d.z};
   sun.intensity = 1.0f;
   if (mask) {
@@ -434,7 +527,7 @@ void Renderer::initialise_brightness(const LightMask* mask) {
     };
   }
   lighting.directional.push_back(sun);
-  for (const BrightnessLight& l : scene.lights) {
+  for (const BrightnessLight& l : scene->lights) {
     if (l.point) {
       PointLight p;
       p.position = {l.position.x, l.position.y, l.position.z};
@@ -448,26 +541,56 @@ void Renderer::initialise_brightness(const LightMask* mask) {
       lighting.directional.push_back(dl);
     }
   }
-  lighting.ray_offset = m.epsilon;
+  lighting.ray_offset = epsilon;
   lighting.two_sided = true;  // shadow rays decide: the far side of a closed surface is occluded
-  RTCScene rtc = m.rtc;
-  lighting.visibility = [rtc](const Vec3f& o, const Vec3f& dir, float max_distance) {
+  RTCScene scene_bvh = rtc;
+  lighting.visibility = [scene_bvh](const Vec3f& o, const Vec3f& dir, float max_distance) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRay r;
     make_ray(r, {o[0], o[1], o[2]}, {dir[0], dir[1], dir[2]}, max_distance);
-    rtcOccluded1(rtc, &context, &r);
+    rtcOccluded1(scene_bvh, &context, &r);
     return r.tfar >= 0 ? 1.0f : 0.0f;
   };
-  for (const auto& o : scene.objects) {
-    InterpolativeMaterial* im = o.material.interpolative.get();
-    if (!im) continue;
-    im->defaults = im->samples;
-    im->defaults.set_values(chiaro::initialise_brightness(im->samples, im->curve, lighting, m.pool));
-    if (!im->edited_loaded) im->samples.set_values(im->defaults.values());
-    im->initialised = true;
+  return lighting;
+}
+
+const MeshColors& Renderer::Impl::refresh_brightness(std::size_t g, const LightMask* mask) {
+  CHIARO_CHECK_OP(g, <, scene->objects.size());
+  const auto& im = scene->objects[g].material.interpolative;
+  if (!im) throw Error("object '" + scene->objects[g].name + "' does not have the interpolative material");
+  if (im->samples.face_count() == 0) {
+    throw Error("object '" + scene->objects[g].name + "': its interpolative material has no samples (prepare_interpolative)");
+  }
+  if (brightness.objects.size() < scene->objects.size()) brightness.objects.resize(scene->objects.size());
+  BrightnessCache::Entry& entry = brightness.objects[g];
+  BrightnessInputs in = inputs_of(*scene, *im, mask);
+  if (entry.valid && same_inputs(entry.from, in)) return entry.values;
+  const Lighting light = lighting(mask);
+  if (!entry.valid || entry.from.layout != in.layout || entry.from.samples != in.samples) entry.values = im->samples;
+  entry.valid = false;  // until the values are in (an exception leaves it invalid)
+  entry.values.set_values(chiaro::initialise_brightness(im->samples, im->curve, light, pool));
+  entry.from = std::move(in);
+  entry.valid = true;
+  ++brightness.computations;
+  return entry.values;
+}
+
+void Renderer::initialise_brightness(const LightMask* mask) {
+  for (std::size_t g = 0; g < impl_->scene->objects.size(); ++g) {
+    if (impl_->scene->objects[g].material.interpolative) impl_->refresh_brightness(g, mask);
   }
 }
+
+const std::vector<float>& Renderer::default_brightness(std::size_t object, const LightMask* mask) {
+  if (object >= impl_->scene->objects.size()) {
+    throw Error("default brightness: object " + std::to_string(object) + " is not in the scene (" +
+                std::to_string(impl_->scene->objects.size()) + " objects)");
+  }
+  return impl_->refresh_brightness(object, mask).values();
+}
+
+std::uint64_t Renderer::brightness_computations() const { return impl_->brightness.computations; }
 
 Renderer::Pick Renderer::pick(const View& view, int width, int height, float x, float y) const {
   const Impl& m = *impl_;
@@ -530,10 +653,12 @@ Image id_mask(const std::vector<int>& ids, int width, int height) {
 }
 
 Image beauty_srgb(const Image& aovs) {
-  CHIARO_CHECK_OP(aovs.channels, ==, int(kAovChannels));
+  // beauty.R/G/B are the first channels of every image that holds them (AovGroups).
+  CHIARO_CHECK(aovs.channels >= 4 && !aovs.channel_names.empty() && aovs.channel_names[0] == "beauty.R");
+  const std::size_t stride = std::size_t(aovs.channels);
   Image out(aovs.width, aovs.height, 3);
   for (std::size_t p = 0; p < std::size_t(aovs.width) * aovs.height; ++p) {
-    for (int k = 0; k < 3; ++k) out.pixels[p * 3 + k] = linear_to_srgb(aovs.pixels[p * kAovChannels + kBeauty + k]);
+    for (int k = 0; k < 3; ++k) out.pixels[p * 3 + k] = linear_to_srgb(aovs.pixels[p * stride + kBeauty + k]);
   }
   return out;
 }

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -119,7 +121,8 @@ Image rgb_texture(const std::string& path, bool decode) {
   return out;
 }
 
-void apply_transform(TriangleMesh& mesh, V3 translate, V3 rotate, V3 scale) {
+void apply_transform(TriangleMesh& mesh, const Placement& placement) {
+  const V3 translate = placement.translate, rotate = placement.rotate, scale = placement.scale;
   const Affine m = make_transform(translate, rotate, scale);
   const Affine r = make_transform({}, rotate, {1, 1, 1});
   for (auto& v : mesh.vertices) {
@@ -148,10 +151,11 @@ void repair_normals(TriangleMesh& mesh) {
 }
 
 void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
-  auto im = std::make_shared<InterpolativeMaterial>();
+  InterpolativeMaterial im;
   const char* tones[3] = {"dim", "mid", "high"};
   for (int t = 0; t < 3; ++t) {
-    m.colour(tones[t], im->colours[t], 1.0f, false);
+    V3 c{im.colours[std::size_t(t)][0], im.colours[std::size_t(t)][1], im.colours[std::size_t(t)][2]};
+    if (m.colour(tones[t], c, 1.0f, false)) im.colours[std::size_t(t)] = {c.x, c.y, c.z};
     std::string texture;
     const std::string key = std::string(tones[t]) + "_texture";
     if (m.cfg().read(key, texture)) {
@@ -159,9 +163,9 @@ void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
         throw Error(m.where(key) + ": the mesh '" + obj.source + "' has no texture coordinates, so it cannot take a texture (use " +
                     tones[t] + " = a colour)");
       }
-      im->texture_paths[t] = resolve(dir, texture);
+      im.texture_paths[std::size_t(t)] = resolve(dir, texture);
       try {
-        im->textures[t] = rgb_texture(im->texture_paths[t], false);
+        im.textures[std::size_t(t)] = rgb_texture(im.texture_paths[std::size_t(t)], false);
       } catch (const Error& e) {
         throw Error(m.where(key) + ": " + e.what());
       }
@@ -169,7 +173,7 @@ void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
   }
   if (const toml::node* c = m.node("curve")) {
     if (c->is_string()) {
-      im->curve = parse_curve(*c->value<std::string>(), m.where("curve"));
+      im.curve = parse_curve(*c->value<std::string>(), m.where("curve"));
     } else if (const toml::array* arr = c->as_array()) {
       std::vector<CurvePoint> points;
       for (std::size_t i = 0; i < arr->size(); ++i) {
@@ -184,19 +188,23 @@ void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
         if (!x || !y) throw Error(m.where("curve") + ": point " + std::to_string(i) + " is not [x, y]");
         points.push_back({float(*x), float(*y)});
       }
-      im->curve = parse_curve(points, m.where("curve"));
+      im.curve = parse_curve(points, m.where("curve"));
     } else {
       throw Error(m.where("curve") + ": expected a preset name (" + "linear, smooth, cel" + ") or [[x, y], ...]");
     }
   }
-  m.positive("spacing", im->spacing, 1e6);
+  m.positive("spacing", im.spacing, 1e6);
   std::string brightness;
-  if (m.cfg().read("brightness", brightness)) im->brightness_path = resolve(dir, brightness);
-  prepare_interpolative(*im, obj.mesh, m.where(im->brightness_path.empty() ? "spacing" : "brightness"));
-  obj.material.interpolative = im;
+  if (m.cfg().read("brightness", brightness)) im.brightness_path = resolve(dir, brightness);
+  prepare_interpolative(im, obj, m.where(im.brightness_path.empty() ? "spacing" : "brightness"));
+  obj.material.interpolative = std::move(im);
 }
 
-void read_object(const toml::table& t, int index, const std::string& file, const std::string& dir, Scene& scene) {
+/// Meshes read by one load_scene, by source: each file is read (and its normals repaired) once.
+using MeshCache = std::map<std::string, std::shared_ptr<const TriangleMesh>>;
+
+void read_object(const toml::table& t, int index, const std::string& file, const std::string& dir, Scene& scene,
+                 MeshCache& cache) {
   Section s(&t, "object[" + std::to_string(index) + "]", file);
   SceneObject obj;
   obj.name = "object" + std::to_string(index);
@@ -207,18 +215,24 @@ void read_object(const toml::table& t, int index, const std::string& file, const
   if (has_mesh == has_primitive) {
     throw Error(s.where(has_mesh ? "primitive" : "mesh") + ": give exactly one of 'mesh' (a file) or 'primitive'");
   }
-  if (has_mesh) {
-    obj.source = resolve(dir, mesh);
-    try {
-      obj.mesh = load_mesh(obj.source);
-    } catch (const Error& e) {
-      throw Error(s.where("mesh") + ": " + e.what());
+  obj.source = has_mesh ? resolve(dir, mesh) : "primitive:" + primitive;
+  std::shared_ptr<const TriangleMesh>& shared = cache[obj.source];
+  if (!shared) {
+    TriangleMesh read;
+    if (has_mesh) {
+      try {
+        read = load_mesh(obj.source);
+      } catch (const Error& e) {
+        cache.erase(obj.source);
+        throw Error(s.where("mesh") + ": " + e.what());
+      }
+    } else {
+      read = primitive_mesh(primitive);
     }
-  } else {
-    obj.source = "primitive:" + primitive;
-    obj.mesh = primitive_mesh(primitive);
+    repair_normals(read);
+    shared = std::make_shared<const TriangleMesh>(std::move(read));
   }
-  repair_normals(obj.mesh);
+  obj.object_mesh = shared;
   V3 translate{}, rotate{}, scale{1, 1, 1};
   s.vec3("translate", translate);
   s.vec3("rotate", rotate);
@@ -233,7 +247,8 @@ void read_object(const toml::table& t, int index, const std::string& file, const
       throw Error(s.where("scale") + ": must be non-zero and finite");
     }
   }
-  apply_transform(obj.mesh, translate, rotate, scale);
+  obj.placement = {translate, rotate, scale};
+  place_object(obj);
 
   if (const toml::node* mn = s.node("material")) {
     const toml::table* mt = mn->as_table();
@@ -378,6 +393,36 @@ int line_of(const toml::node& n) { return int(n.source().begin.line); }
 
 }  // namespace
 
+void place_object(SceneObject& obj) {
+  if (!obj.object_mesh) return;
+  obj.mesh = *obj.object_mesh;
+  apply_transform(obj.mesh, obj.placement);
+  if (obj.material.interpolative && obj.material.interpolative->samples.face_count() > 0) {
+    place_samples(*obj.material.interpolative, *obj.object_mesh, obj.mesh);
+  }
+}
+
+V3 sample_texture(const Image& texture, float u, float v) {
+  const Rgb c = texture_rgb(texture, u, v);
+  return {c[0], c[1], c[2]};
+}
+
+void prepare_interpolative(InterpolativeMaterial& m, const SceneObject& obj, const std::string& what) {
+  try {
+    chiaro::prepare_interpolative(m, obj.own_mesh(), obj.mesh);
+  } catch (const Error& e) {
+    throw Error(what + ": " + e.what());
+  }
+}
+
+void prepare_interpolative(InterpolativeMaterial& m, const TriangleMesh& mesh, const std::string& what) {
+  try {
+    chiaro::prepare_interpolative(m, mesh, mesh);
+  } catch (const Error& e) {
+    throw Error(what + ": " + e.what());
+  }
+}
+
 const Camera& Scene::camera(const std::string& name) const {
   const std::string& want = name.empty() ? render.camera : name;
   if (want.empty() && !cameras.empty()) return cameras.front();
@@ -432,8 +477,9 @@ Scene load_scene(const std::string& path) {
     }
   }
   if (const toml::array* objects = root["object"].as_array()) {
+    MeshCache meshes;
     for (std::size_t i = 0; i < objects->size(); ++i) {
-      read_object(*objects->get(i)->as_table(), int(i), path, dir, scene);
+      read_object(*objects->get(i)->as_table(), int(i), path, dir, scene, meshes);
     }
   }
   if (scene.objects.empty()) throw Error(path + ": the scene has no [[object]]");

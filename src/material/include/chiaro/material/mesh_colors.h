@@ -33,7 +33,8 @@
 // returns the vertex sample; so the faces of an edge return bit-identical values on it
 // for any resolutions. Embree's hit (u, v) is b = (1 − u − v, u, v): see lookup_uv.
 //
-// Positions and normals. Each sample has a world position (on its face, edge or vertex)
+// Positions and normals (from_resolutions_placed: those of the placed mesh, the layout
+// still from the object-space one). Each sample has a world position (on its face, edge or vertex)
 // and a unit normal: Smooth (default) interpolates angle-weighted vertex normals across
 // edges and faces; Flat gives interior samples the face normal and shared samples the
 // normalised sum of their faces' unit normals. Degenerate geometry can give a zero normal.
@@ -87,10 +88,24 @@ class MeshColors {
   /// (the message names the spacing and the count).
   static MeshColors from_spacing(const TriangleMesh& mesh, float max_spacing, const MeshColorsOptions& options = {});
 
+  /// The per-face resolutions from_spacing would build (same checks and errors), without
+  /// building the samples: for a layout taken from one mesh (object space) and built on
+  /// another with the same triangles (the mesh placed in the scene).
+  static std::vector<std::uint32_t> spacing_resolutions(const TriangleMesh& mesh, float max_spacing);
+
   /// Given per-face resolutions (one per triangle, each a power of two in [1, 32768]),
   /// e.g. from a brightness file. Throws chiaro::Error as from_spacing.
   static MeshColors from_resolutions(const TriangleMesh& mesh, const std::vector<std::uint32_t>& resolutions,
                                      const MeshColorsOptions& options = {});
+
+  /// The same layout as from_resolutions(object_mesh, ...) — welding, edges and sample ids
+  /// from `object_mesh` — with the sample positions and normals of `placed_mesh`, the same
+  /// mesh moved into the world (same vertex count and triangles; any transform). So the
+  /// layout does not depend on where the object is placed. fingerprint() is the object
+  /// mesh's. Throws chiaro::Error as from_resolutions, or when the meshes do not match.
+  static MeshColors from_resolutions_placed(const TriangleMesh& object_mesh, const TriangleMesh& placed_mesh,
+                                            const std::vector<std::uint32_t>& resolutions,
+                                            const MeshColorsOptions& options = {});
 
   /// The resolution the spacing rule gives a face whose longest edge is `longest_edge`.
   static std::uint32_t resolution_for(double longest_edge, double max_spacing);
@@ -135,8 +150,11 @@ class MeshColors {
   const MeshFingerprint& fingerprint() const { return fingerprint_; }
 
  private:
+  /// Validates the resolutions for `mesh` (throws); returns an empty MeshColors.
+  static MeshColors from_resolutions_checked(const TriangleMesh& mesh, const std::vector<std::uint32_t>& resolutions);
+  /// Welds and builds the topology from `mesh`, the positions from `placed` (null: mesh).
   void build(const TriangleMesh& mesh, std::vector<std::uint32_t> res, const MeshColorsOptions& options,
-             const std::string& cause);
+             const std::string& cause, const TriangleMesh* placed = nullptr);
   float knot_value(std::uint32_t edge, std::uint32_t m) const;
   float edge_value(std::uint32_t edge, double t, bool nearest) const;
   float grid_value(std::size_t face, std::uint32_t j, std::uint32_t k) const;

@@ -9,6 +9,7 @@
 // that frame, so a guide painted on it lines up pixel for pixel with the mask.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "chiaro/core/image.h"
@@ -53,6 +54,9 @@ class LightMask {
   const MaskFrame& frame() const { return frame_; }
   int width() const { return image_.width; }
   int height() const { return image_.height; }
+  /// A 64-bit hash of everything at() depends on (pixels, frame, gobo controls): equal
+  /// masks have equal fingerprints (the renderer's default brightness is keyed by it).
+  std::uint64_t fingerprint() const { return fingerprint_; }
 
  private:
   V3 texel(int x, int y) const;
@@ -61,6 +65,7 @@ class LightMask {
   MaskFrame frame_;
   GoboControls gobo_;
   float cos_r_ = 1, sin_r_ = 0;
+  std::uint64_t fingerprint_ = 0;
 };
 
 /// Reads a mask file (any image format) for `sun`; the frame follows from the sun and the

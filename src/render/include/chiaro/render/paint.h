@@ -53,13 +53,19 @@ struct PaintResult {
   std::size_t samples_changed = 0;
 };
 
-/// Applies the strokes to object `object`'s edited brightness (initialising f_s first if
-/// needed). Throws naming the stroke when its camera does not exist.
-PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, const std::vector<Stroke>& strokes);
+/// Applies the strokes to object `object`'s edited brightness, which starts at f_s (the
+/// renderer's default brightness for the scene's sun and lights and `mask`) when the
+/// material has no edits yet; Restore paints back towards f_s. `renderer` must be a
+/// Renderer of `scene` (it picks the hits and owns f_s); the material is the caller's and
+/// is changed here (has_edits becomes true). Throws naming the stroke, before any change,
+/// when a stroke's camera does not exist.
+PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, const std::vector<Stroke>& strokes,
+                          const LightMask* mask = nullptr);
 
 /// The seed's optional post step on a render: where a pixel shows an interpolative surface,
 /// if |V - s| exceeds `threshold` (V of the sRGB colour, HSV), the difference shrinks by
-/// `percent`. Returns the number of pixels changed.
+/// `percent`. Returns the number of pixels changed. `aovs` must hold the beauty and s
+/// groups (any selection that has them); throws chiaro::Error otherwise.
 std::size_t hsv_adjust_render(Image& aovs, float threshold, float percent);
 
 }  // namespace chiaro::render

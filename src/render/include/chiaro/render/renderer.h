@@ -61,6 +61,25 @@ enum Aov : int {
   kAovChannels = 25
 };
 
+/// Groups of AOV channels a render may fill (RenderOptions::aovs), as bits: kAovsBeauty is
+/// beauty.R/G/B/A, kAovsSun sun.R/G/B, ..., kAovsBrightness s.Y and s.A. An image of a
+/// selection holds the chosen groups' channels in aov_channel_names() order (named), so
+/// beauty.R is channel 0 whenever the beauty is chosen.
+enum AovGroups : unsigned {
+  kAovsBeauty = 1u << 0,
+  kAovsSun = 1u << 1,
+  kAovsSunUnmasked = 1u << 2,
+  kAovsAmbient = 1u << 3,
+  kAovsMask = 1u << 4,
+  kAovsAlbedo = 1u << 5,
+  kAovsNormal = 1u << 6,
+  kAovsDepth = 1u << 7,
+  kAovsBrightness = 1u << 8,
+  kAovsAll = (1u << 9) - 1
+};
+/// The channel names of a selection (aov_channel_names() for kAovsAll).
+std::vector<std::string> aov_channel_names(unsigned groups);
+
 /// How interpolative objects show (the seed's three views): the edited brightness, the
 /// default brightness f_s, or plain Lambert shading with the moderate texture as albedo.
 enum class BrightnessView { Edited, Default, Lambert };
@@ -70,6 +89,9 @@ struct RenderOptions {
   int spp = 4;
   std::uint64_t seed = 1;
   BrightnessView brightness = BrightnessView::Edited;
+  /// The AOV groups to fill (AovGroups bits, at least one): the image holds only their
+  /// channels, the others are neither allocated nor computed. Default: all of them.
+  unsigned aovs = kAovsAll;
   /// Called from the calling thread after each band of rows with (rows done, rows).
   std::function<void(int, int)> progress;
 };
@@ -78,6 +100,20 @@ struct RenderStats {
   std::uint64_t primary_rays = 0, shadow_rays = 0;
 };
 
+/// Ownership: the Renderer borrows the scene (`const Scene&`, held by pointer): the scene
+/// must outlive the Renderer, and its objects and their placed meshes must not change
+/// while it lives (the BVH is built from them once). Between calls (never during one), the
+/// caller may change the sun, the lights, the ambient fill, the cameras and the
+/// interpolative materials' appearance and edits; each call reads them anew. The
+/// Renderer owns the BVH and the cache of the default brightness f_s per interpolative
+/// object: f_s depends on the sun direction, the [[light]]s, the light mask and the
+/// material's curve and layout, and is recomputed (by render(), initialise_brightness()
+/// or default_brightness()) exactly when one of them differs from what the cached values
+/// were computed from. It never writes to the scene.
+///
+/// Thread safety: one call at a time on a Renderer (render, initialise_brightness and
+/// default_brightness fill the cache); pick, object_ids and light_view_lift are const
+/// and may run concurrently with each other, not with the others.
 class Renderer {
  public:
   /// Builds the Embree scene (BVH) of the scene's objects. `threads` = 0: all cores.
@@ -86,17 +122,29 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  /// Renders the AOV image (kAovChannels channels, named). `mask` may be null (white).
+  /// Renders the AOV image (the channels of options.aovs, named). `mask` may be null
+  /// (white); it lights the sun term and, for interpolative objects in the default or
+  /// (unedited) edited view, the default brightness, which is brought up to date first.
   /// Throws chiaro::Error(Interrupted) when SIGINT/SIGTERM arrived.
   Image render(const View& view, const RenderOptions& options, const LightMask* mask,
                RenderStats* stats = nullptr);
 
-  /// Computes f_s on every interpolative object's samples (Lambert term of the sun with
-  /// shadows and, if given, the light mask, plus the scene's [[light]]s with shadows,
-  /// through the object's shading curve); objects
-  /// without a loaded brightness file start their edits at f_s. render() calls it when
-  /// needed (without a mask).
+  /// Brings f_s of every interpolative object up to date for the scene's sun and lights
+  /// and `mask` (null: unmasked): the Lambert term of the sun with shadows and the mask,
+  /// plus the scene's [[light]]s with shadows, through the object's shading curve.
+  /// Objects whose inputs did not change since their last computation are not
+  /// recomputed. The scene is not changed: objects without edits show f_s in the edited
+  /// view.
   void initialise_brightness(const LightMask* mask);
+
+  /// f_s of object `object`'s samples (MeshColors order of its material's samples), up to
+  /// date for `mask` as initialise_brightness. Valid until the next call that refreshes
+  /// this object. Throws chiaro::Error for an object without the interpolative material.
+  const std::vector<float>& default_brightness(std::size_t object, const LightMask* mask);
+
+  /// How many times f_s has been computed for an object by this Renderer (one per object
+  /// and refresh that found its inputs changed).
+  std::uint64_t brightness_computations() const;
 
   /// The surface seen through continuous image position (x, y) (pixels, origin at the
   /// top-left corner) of a width x height image of `view`.

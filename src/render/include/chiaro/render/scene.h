@@ -3,8 +3,9 @@
 //
 // Conventions: right-handed world, y up (the horizon is the xz plane). Lengths are world
 // units; angles are degrees. Colours written "#rrggbb" are sRGB and decoded to linear;
-// colours written [r, g, b] are linear already. Every object is stored in world space
-// (its transform applied at load).
+// colours written [r, g, b] are linear already. Every object keeps its mesh as read (object
+// space, shared between objects of the same file) and placed in world space (its
+// transform applied at load); the renderer traces the placed mesh.
 #pragma once
 
 #include <array>
@@ -16,47 +17,54 @@
 
 #include "chiaro/core/image.h"
 #include "chiaro/core/mesh.h"
+#include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/mesh_colors.h"
 #include "chiaro/material/shading_curve.h"
 #include "chiaro/render/vec.h"
 
 namespace chiaro::render {
 
-/// The interpolative material (SPEC.md §5): brightness s on the surface picks the colour
-/// between three textures, c = 2(c_d(0.5 - s) + c_a s) below 0.5, 2(c_a(1 - s) + c_h(s - 0.5))
-/// above, with no lighting. Colours and textures stay as the artist wrote them (sRGB
-/// values), so the output shows exactly what the textures hold at s = 0, 0.5 and 1.
-struct InterpolativeMaterial {
-  enum Tone { kDim = 0, kMid = 1, kHigh = 2 };
-  std::array<V3, 3> colours{V3{0.1f, 0.1f, 0.2f}, V3{0.5f, 0.5f, 0.5f}, V3{1.0f, 1.0f, 0.9f}};  ///< sRGB values
-  std::array<std::string, 3> texture_paths;  ///< "" = the colour alone
-  std::array<Image, 3> textures;             ///< RGB as stored (multiplies the colour)
-  ShadingCurve curve = ShadingCurve::smooth();
-  float spacing = 0;            ///< world-space sample spacing bound of the mesh colors
-  std::string brightness_path;  ///< edited brightness file ("" = none: edits start at f_s)
-  MeshColors samples;           ///< the edited brightness s (the values of the samples)
-  MeshColors defaults;          ///< the same samples holding f_s (Renderer::initialise_brightness)
-  bool edited_loaded = false;   ///< samples hold a loaded file (not just the defaults)
-  bool initialised = false;     ///< defaults are computed
-
-  /// The colour for brightness s at UV (u, v) (sRGB values).
-  V3 colour(float s, float u, float v) const;
-};
+/// The interpolative material lives in the material library (a plain value: colours,
+/// textures, curve, the edited brightness on the object's samples).
+using chiaro::InterpolativeMaterial;
 
 struct Material {
   V3 albedo{0.8f, 0.8f, 0.8f};  ///< linear reflectance in [0, 1]
   std::string texture_path;      ///< albedo texture through the mesh's UVs ("" = none)
   Image texture;                 ///< linear RGB (sRGB-decoded unless the file is EXR)
   /// Set for `type = "interpolative"`: the object shows brightness, not light energy.
-  std::shared_ptr<InterpolativeMaterial> interpolative;
+  /// Owned by value: copying the object copies its material and edits.
+  std::optional<InterpolativeMaterial> interpolative;
+};
+
+/// Where an object's own (object-space) mesh goes in the world: scale, then rotate about
+/// X, then Y, then Z (degrees), then translate (make_transform).
+struct Placement {
+  V3 translate{};
+  V3 rotate{};
+  V3 scale{1, 1, 1};
 };
 
 struct SceneObject {
   std::string name;
   std::string source;  ///< mesh path or "primitive:<name>"
-  TriangleMesh mesh;   ///< world space; normals always filled (unit)
+  /// The mesh as read, in object space (normals filled), shared by the objects of a scene
+  /// that place the same file (each file is read once). Null: `mesh` is its own object
+  /// space (built-in objects, meshes built by a host).
+  std::shared_ptr<const TriangleMesh> object_mesh;
+  Placement placement;  ///< object_mesh -> mesh
+  TriangleMesh mesh;    ///< world space, placed (what the renderer traces); normals always filled (unit)
   Material material;
+
+  /// The object-space mesh: *object_mesh, else mesh.
+  const TriangleMesh& own_mesh() const { return object_mesh ? *object_mesh : mesh; }
 };
+
+/// Places obj.object_mesh by obj.placement into obj.mesh (vertices by the transform,
+/// normals by its inverse transpose) and moves an interpolative material's samples along,
+/// keeping their layout and edits. No-op without object_mesh. A host that moves an object
+/// calls it, then builds a new Renderer (the BVH holds the old positions).
+void place_object(SceneObject& obj);
 
 /// The controls production gobo filters offer, applied to the light mask.
 struct GoboControls {
@@ -152,9 +160,12 @@ void ensure_normals(TriangleMesh& mesh);
 /// Bilinear, repeating lookup of an RGB image at UV (u, v) (v up).
 V3 sample_texture(const Image& texture, float u, float v);
 
-/// Sets up an interpolative material on `mesh`: builds its mesh colors at `spacing` (0 =
-/// the mesh's bounding-box diagonal / 200) and loads `brightness_path` if set. Throws
+/// Sets up an interpolative material on `obj` (chiaro::prepare_interpolative on its
+/// object-space and placed meshes): the layout at m.spacing in object units (0 = the
+/// object-space bounding-box diagonal / 200) and m.brightness_path loaded if set. Throws
 /// naming `what` (e.g. "scene.toml:9: object[1].material").
+void prepare_interpolative(InterpolativeMaterial& m, const SceneObject& obj, const std::string& what);
+/// The same on a mesh that is its own object space.
 void prepare_interpolative(InterpolativeMaterial& m, const TriangleMesh& mesh, const std::string& what);
 
 }  // namespace chiaro::render
