@@ -71,7 +71,7 @@ check: build
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
 check-asan: setup
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-	  -DCHIARO_SANITIZE=ON -DCHIARO_BUILD_BENCH=OFF
+	  -DCHIARO_SANITIZE=ON -DCHIARO_BUILD_BENCH=OFF -DCHIARO_PYTHON=OFF
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
@@ -84,7 +84,7 @@ setup-fuzz: setup
 fuzz-build: setup-fuzz
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCHIARO_FUZZ=ON -DCHIARO_SANITIZE=ON \
-	  -DCHIARO_BUILD_TESTS=OFF -DCHIARO_BUILD_BENCH=OFF -DCHIARO_BUILD_APPS=OFF
+	  -DCHIARO_BUILD_TESTS=OFF -DCHIARO_BUILD_BENCH=OFF -DCHIARO_BUILD_APPS=OFF -DCHIARO_PYTHON=OFF
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 
 fuzz: fuzz-build

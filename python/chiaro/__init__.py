@@ -1,0 +1,68 @@
+"""chiaro — dappled light for images and 3D scenes, from Python.
+
+Images are numpy float32 arrays: (H, W) for one channel, (H, W, C) otherwise, origin
+top-left. Arrays returned by chiaro view memory chiaro allocated (no copy; the array owns
+it). Arrays passed in are read during the call (float32 C-contiguous input is read as it
+is; anything else is converted first).
+
+    import numpy as np, chiaro
+    guide = np.zeros((256, 256), np.float32); guide[64:192, 64:192] = 1
+    opt = chiaro.PatternOptimizer(guide, "builtin:leaf", width=256, seed=7, max_iterations=200)
+    opt.run()
+    opt.save("pattern.json")
+    soft = chiaro.soften(opt.pattern())          # (256, 256) float32
+    breeze = chiaro.Breeze(opt.pattern())
+    frame = breeze.frame(12)
+
+Parameters are the TOML keys of docs/parameters.md as keyword arguments, with the same
+defaults, ranges and messages. Every error is a chiaro.Error: chiaro.InputError (also a
+ValueError) for bad input, chiaro.FileError (also an OSError) for I/O. Long calls release
+the GIL; Ctrl-C stops an optimisation within one iteration (KeyboardInterrupt), keeping
+the best pattern so far.
+"""
+
+from ._chiaro import (
+    Breeze,
+    Error,
+    FileError,
+    InputError,
+    Instance,
+    InternalError,
+    Interrupted,
+    IterationStats,
+    Pattern,
+    PatternOptimizer,
+    Shape,
+    __version__,
+    builtin_guide,
+    read_image,
+    read_image_header,
+    render_mask,
+    resize_image,
+    soften,
+    value_channel,
+    write_image,
+)
+
+__all__ = [
+    "Breeze",
+    "Error",
+    "FileError",
+    "InputError",
+    "Instance",
+    "InternalError",
+    "Interrupted",
+    "IterationStats",
+    "Pattern",
+    "PatternOptimizer",
+    "Shape",
+    "__version__",
+    "builtin_guide",
+    "read_image",
+    "read_image_header",
+    "render_mask",
+    "resize_image",
+    "soften",
+    "value_channel",
+    "write_image",
+]

@@ -1,0 +1,158 @@
+# Type stubs of the chiaro module (the extension chiaro._chiaro); see help(chiaro).
+from os import PathLike
+from typing import Any, Callable, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Path = Union[str, PathLike[str]]
+_Array = npt.ArrayLike
+_Float32 = npt.NDArray[np.float32]
+
+class Error(Exception):
+    """Base class of every error chiaro raises; str(e) is the CLI's message."""
+
+class InputError(Error, ValueError):
+    """Bad input: an argument, a parameter or an input file's content."""
+
+class FileError(Error, OSError):
+    """Reading or writing failed on a valid path."""
+
+class Interrupted(Error):
+    """A long call was cancelled."""
+
+class InternalError(Error, RuntimeError):
+    """A bug in chiaro."""
+
+def read_image(path: _Path) -> _Float32:
+    """Reads PNG/JPEG/TIFF/OpenEXR as float32, (H, W) or (H, W, C)."""
+
+def read_image_header(path: _Path) -> dict[str, Any]:
+    """format, width, height, channels, is_float, channel_names, exposure_time."""
+
+def write_image(path: _Path, image: _Array, depth: str = "auto", channel_names: Sequence[str] = ...) -> None:
+    """Writes an image atomically; depth 'auto' | 'uint8' | 'uint16' | 'float'."""
+
+def resize_image(image: _Array, width: int, height: int) -> _Float32: ...
+def value_channel(image: _Array) -> _Float32: ...
+def builtin_guide(width: int = 512, height: int = 512) -> _Float32: ...
+
+class Instance:
+    """One shape instance on the mask plane (plain values)."""
+    shape: int
+    x: float
+    y: float
+    rot_x: float
+    rot_y: float
+    rot_z: float
+    scale: float
+    layer: int
+    colour: int
+    def __init__(self, shape: int = 0, x: float = 0.5, y: float = 0.5, rot_x: float = 0.0, rot_y: float = 0.0,
+                 rot_z: float = 0.0, scale: float = 1.0, layer: int = -1, colour: int = -1) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Shape:
+    """An elemental shape normalised into shape space."""
+    @staticmethod
+    def load(source: _Path, orient: str = "auto") -> Shape: ...
+    @staticmethod
+    def from_mesh(vertices: _Array, triangles: _Array, source: str = "array", orient: str = "auto") -> Shape: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def hash(self) -> str: ...
+    @property
+    def vertices(self) -> _Float32: ...
+    @property
+    def triangles(self) -> npt.NDArray[np.uint32]: ...
+
+class IterationStats:
+    iteration: int
+    elapsed_s: float
+    z_reference: float
+    z_min: float
+    z_max: float
+    accepted: bool
+    instances: int
+
+class Pattern:
+    """PATTERN.json in memory."""
+    shapes: list[Shape]
+    instances: list[Instance]
+    params: dict[str, Any]
+    guide: dict[str, Any]
+    z: float
+    iterations: int
+    stop_reason: str
+    elapsed_s: float
+    def __init__(self) -> None: ...
+    @staticmethod
+    def load(path: _Path) -> Pattern: ...
+    @staticmethod
+    def from_json(text: str, source: str = "<string>") -> Pattern: ...
+    def to_json(self, include_timing: bool = True) -> str: ...
+    def save(self, path: _Path, include_timing: bool = True) -> None: ...
+    def render_mask(self, width: Optional[int] = None, height: Optional[int] = None) -> _Float32: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+
+class PatternOptimizer:
+    """The stochastic pattern optimisation (chiaro pattern); params are the [pattern] keys."""
+    def __init__(self, guide: Union[_Path, _Array] = "builtin:ellipse",
+                 shapes: Union[_Path, Shape, Sequence[Union[_Path, Shape]]] = ("builtin:leaf",), *,
+                 config: Optional[_Path] = None, threads: int = 0, **params: Any) -> None: ...
+    def step(self) -> IterationStats: ...
+    def run(self, *, time_limit: Optional[float] = None, max_iterations: Optional[int] = None,
+            target_z: Optional[float] = None,
+            callback: Optional[Callable[[IterationStats], Optional[bool]]] = None) -> str: ...
+    def cancel(self) -> None: ...
+    def reference_mask(self) -> _Float32: ...
+    instances: list[Instance]
+    @property
+    def shapes(self) -> list[Shape]: ...
+    @property
+    def params(self) -> dict[str, Any]: ...
+    @property
+    def z(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def elapsed_s(self) -> float: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    def pattern(self) -> Pattern: ...
+    def save(self, path: _Path, include_timing: bool = True) -> None: ...
+
+def render_mask(pattern: Pattern, width: Optional[int] = None, height: Optional[int] = None) -> _Float32: ...
+
+def soften(pattern: Union[Pattern, PatternOptimizer, _Path], *, width: Optional[int] = None,
+           height: Optional[int] = None, config: Optional[_Path] = None, threads: int = 0,
+           keep_layers: bool = False, reassign: bool = False, **params: Any) -> Union[_Float32, dict[str, Any]]: ...
+
+class Breeze:
+    """A pattern moving in a breeze (chiaro animate); frame(n) is the soft mask of frame n."""
+    def __init__(self, pattern: Union[Pattern, PatternOptimizer, _Path], *, config: Optional[_Path] = None,
+                 width: Optional[int] = None, height: Optional[int] = None, threads: int = 0,
+                 soften: dict[str, Any] = ..., **motion: Any) -> None: ...
+    def frame(self, n: int) -> _Float32: ...
+    def instances(self, n: int) -> list[Instance]: ...
+    def excitations(self, n: int) -> dict[str, float]: ...
+    @property
+    def shot_length(self) -> int: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def current_frame(self) -> int: ...
+    @property
+    def groups(self) -> list[int]: ...
+    @property
+    def size(self) -> tuple[int, int]: ...

@@ -1,0 +1,55 @@
+// chiaro Python module — shared helpers of the binding sources (not installed).
+//
+// Ownership: arrays returned to Python view memory owned by a heap copy of the chiaro
+// object (an Image, a std::vector) that a capsule, the array's base, frees when the last
+// array viewing it goes. Arrays passed in are read while the call runs and never kept.
+// GIL: every function that runs a chiaro stage releases the GIL for the stage's work and
+// takes it back only to call Python (callbacks) and to poll for Ctrl-C.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "chiaro/core/image.h"
+
+namespace toml {
+inline namespace v3 {
+class table;
+}
+}  // namespace toml
+
+namespace chiaro::py_binding {
+
+namespace py = pybind11;
+
+/// A float32 C-contiguous array: pybind11 converts (copies) only when the input is not one.
+using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+/// Moves `image` to the heap and returns an array viewing its pixels (H x W when it has
+/// one channel, H x W x C otherwise); the array's base owns the image.
+py::array image_to_array(Image&& image, bool squeeze_single_channel = true);
+
+/// Copies a float32 array (H x W or H x W x C, any layout or dtype numpy can convert) into
+/// an Image; `what` names the argument in messages. Throws chiaro::Error (Input) on another
+/// number of dimensions, an empty array, too many channels or pixels.
+Image array_to_image(const py::handle& array, const std::string& what);
+
+/// Builds the TOML table { section: { key: value, ... } } from Python keyword arguments:
+/// bool, int, float, str, lists of them and lists of dicts (arrays of tables). Other
+/// types throw chiaro::Error (Input) naming "<source>: section.key".
+toml::table kwargs_to_toml(const py::dict& kwargs, const std::string& section, const std::string& source);
+
+/// Polls for Ctrl-C: needs the GIL. Returns false (and leaves the Python error set) when
+/// a signal handler raised.
+bool check_signals();
+
+void init_errors(py::module_& m);
+void init_images(py::module_& m);
+void init_pattern(py::module_& m);
+void init_soften(py::module_& m);
+
+}  // namespace chiaro::py_binding

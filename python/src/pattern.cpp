@@ -1,0 +1,496 @@
+// chiaro Python module — patterns: shapes, instances, PATTERN.json, the optimiser.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include <pybind11/operators.h>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/core/hash.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/optimizer.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/soften/params.h"
+#include "chiaro/soften/soften.h"
+#include "common.h"
+
+namespace chiaro::py_binding {
+
+namespace {
+
+constexpr const char* kBuiltinGuide = "builtin:ellipse";
+
+py::object json_to_python(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+nlohmann::json python_to_json(const py::handle& o) {
+  return nlohmann::json::parse(py::module_::import("json").attr("dumps")(o).cast<std::string>());
+}
+
+/// PatternParams from an optional TOML file and keyword arguments (which override it),
+/// through the library's own readers: names, ranges and messages are the TOML keys'.
+struct ParamsSource {
+  PatternParams params;
+  SoftenParams soften;
+  bool has_soften = false;
+};
+
+ParamsSource pattern_params_from(const py::object& config, const py::dict& kwargs, const std::string& source) {
+  ParamsSource out;
+  if (!config.is_none()) {
+    const std::string path = py::str(config);
+    const toml::table root = parse_config_file(path);
+    require_known_sections(root, path, {"pattern", "soften"});
+    read_pattern_params(root, path, out.params);
+    read_soften_params(root, path, out.soften);
+    out.has_soften = root.contains("soften");
+  }
+  const toml::table root = kwargs_to_toml(kwargs, "pattern", source);
+  read_pattern_params(root, source, out.params);
+  try {
+    out.params.validate();
+  } catch (const Error& e) {
+    throw Error(source + ": " + e.what(), e.kind());
+  }
+  return out;
+}
+
+std::vector<ElementalShape> shapes_from(const py::object& shapes, bool orient_auto) {
+  std::vector<ElementalShape> out;
+  auto one = [&](const py::handle& s) {
+    if (py::isinstance<ElementalShape>(s)) {
+      out.push_back(s.cast<ElementalShape>());
+    } else if (PyUnicode_Check(s.ptr()) || py::hasattr(s, "__fspath__")) {
+      const std::string source = py::str(py::module_::import("os").attr("fspath")(s));
+      py::gil_scoped_release release;
+      out.push_back(shape_from_source(source, orient_auto));
+    } else {
+      throw Error("shapes: expected a path, \"builtin:leaf\" or a chiaro.Shape; got " +
+                  std::string(py::str(py::type::of(s).attr("__name__"))));
+    }
+  };
+  if (PyUnicode_Check(shapes.ptr()) || py::isinstance<ElementalShape>(shapes) || py::hasattr(shapes, "__fspath__")) {
+    one(shapes);
+  } else {
+    for (const py::handle s : shapes) one(s);
+  }
+  if (out.empty()) throw Error("shapes: at least one shape is needed");
+  return out;
+}
+
+/// Resolves the guide as `chiaro pattern --guide` does (and fills params.height when 0).
+Image resolve_guide(const py::object& guide, PatternParams& params, GuideInfo& info) {
+  if (PyUnicode_Check(guide.ptr()) || py::hasattr(guide, "__fspath__")) {
+    const std::string source = py::str(py::module_::import("os").attr("fspath")(guide));
+    info.source = source;
+    if (source == kBuiltinGuide) {
+      if (params.height == 0) params.height = params.width;
+      info.width = info.height = 512;
+      return builtin_guide(params.width, params.height);
+    }
+    py::gil_scoped_release release;
+    Image original = value_channel(read_image(source));
+    info.width = original.width;
+    info.height = original.height;
+    info.hash = file_hash(source);
+    if (params.height == 0) {
+      params.height = std::max(1, int(std::lround(double(params.width) * original.height / original.width)));
+      params.height = std::min(params.height, PatternParams::kMaxSize);
+    }
+    return fit_guide(std::move(original), params.width, params.height);
+  }
+  Image original = value_channel(array_to_image(guide, "guide"));
+  info.source = "array";
+  info.width = original.width;
+  info.height = original.height;
+  info.hash = content_hash(std::string_view(reinterpret_cast<const char*>(original.pixels.data()),
+                                            original.pixels.size() * sizeof(float)));
+  if (params.height == 0) {
+    params.height = std::max(1, int(std::lround(double(params.width) * original.height / original.width)));
+    params.height = std::min(params.height, PatternParams::kMaxSize);
+  }
+  py::gil_scoped_release release;
+  return fit_guide(std::move(original), params.width, params.height);
+}
+
+/// The Python object behind chiaro.PatternOptimizer.
+class Optimizer {
+ public:
+  Optimizer(const py::object& guide, const py::object& shapes, const py::object& config, int threads,
+            const py::dict& kwargs) {
+    ParamsSource src = pattern_params_from(config, kwargs, "PatternOptimizer");
+    soften_ = src.soften;
+    has_soften_ = src.has_soften;
+    Image g = resolve_guide(guide, src.params, guide_info_);
+    std::vector<ElementalShape> s = shapes_from(shapes, src.params.orient == "auto");
+    py::gil_scoped_release release;
+    opt_ = std::make_unique<PatternOptimizer>(std::move(g), std::move(s), src.params, threads);
+  }
+
+  IterationStats step() {
+    Busy busy(*this);
+    py::gil_scoped_release release;
+    return opt_->step();
+  }
+
+  std::string run(const py::object& time_limit, const py::object& max_iterations, const py::object& target_z,
+                  const py::object& callback) {
+    Busy busy(*this);
+    cancel_.store(false);
+    const PatternParams& p = opt_->params();
+    const bool per_call_time = !time_limit.is_none(), per_call_iterations = !max_iterations.is_none();
+    const double limit_s = per_call_time ? time_limit.cast<double>() : p.time_limit;
+    const long long limit_it = per_call_iterations ? max_iterations.cast<long long>() : p.max_iterations;
+    const double tz = target_z.is_none() ? p.target_z : target_z.cast<double>();
+    if (!(limit_s >= 0) || limit_it < 0 || !(tz >= 0 && tz <= 1)) {
+      throw Error("PatternOptimizer.run: time_limit and max_iterations must not be negative, target_z in [0, 1]");
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const int it0 = opt_->iterations();
+    for (;;) {
+      StopReason r = StopReason::None;
+      const double since = per_call_time ? std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+                                         : opt_->elapsed_s();
+      const long long done = per_call_iterations ? opt_->iterations() - it0 : opt_->iterations();
+      if (tz > 0.0 && opt_->z() < tz) r = StopReason::TargetZ;
+      else if (limit_it > 0 && done >= limit_it) r = StopReason::MaxIterations;
+      else if (limit_s > 0.0 && since >= limit_s) r = StopReason::TimeLimit;
+      else if (cancel_.load()) r = StopReason::Interrupted;
+      if (r != StopReason::None) {
+        last_ = r;
+        return to_string(r);
+      }
+      IterationStats stats;
+      {
+        py::gil_scoped_release release;
+        stats = opt_->step();
+      }
+      if (!callback.is_none()) {
+        try {
+          const py::object stop = callback(stats);
+          if (!stop.is_none() && stop.cast<bool>()) cancel_.store(true);
+        } catch (...) {  // an exception in the callback (Ctrl-C included) stops the run
+          last_ = StopReason::Interrupted;
+          throw;
+        }
+      }
+      if (!check_signals()) {  // Ctrl-C: the reference is complete; keep it, raise KeyboardInterrupt
+        last_ = StopReason::Interrupted;
+        throw py::error_already_set();
+      }
+    }
+  }
+
+  void cancel() { cancel_.store(true); }
+
+  Pattern pattern() const {
+    Pattern p;
+    p.shapes = opt_->shapes();
+    p.instances = opt_->instances();
+    p.params = opt_->params();
+    p.guide = guide_info_;
+    p.z = opt_->z();
+    p.iterations = opt_->iterations();
+    p.stop_reason = to_string(last_);
+    p.elapsed_s = opt_->elapsed_s();
+    if (has_soften_) assign_layers_and_colours(p.instances, soften_, p.params.seed);
+    return p;
+  }
+
+  PatternOptimizer& get() { return *opt_; }
+  const GuideInfo& guide_info() const { return guide_info_; }
+  void set_instances(std::vector<ShapeInstance> instances) {
+    Busy busy(*this);
+    opt_->set_instances(std::move(instances));
+  }
+
+ private:
+  /// One call at a time: a second thread calling in while a run has the GIL released
+  /// gets an error instead of a data race.
+  struct Busy {
+    Optimizer& o;
+    explicit Busy(Optimizer& opt) : o(opt) {
+      if (o.busy_.exchange(true)) throw Error("PatternOptimizer: already running in another thread");
+    }
+    ~Busy() { o.busy_.store(false); }
+  };
+
+  std::unique_ptr<PatternOptimizer> opt_;
+  GuideInfo guide_info_;
+  SoftenParams soften_;
+  bool has_soften_ = false;
+  StopReason last_ = StopReason::None;
+  std::atomic<bool> cancel_{false}, busy_{false};
+};
+
+py::array vertices_array(const ElementalShape& s) {
+  py::array_t<float> a({py::ssize_t(s.vertices.size()), py::ssize_t(3)});
+  float* d = a.mutable_data();
+  for (std::size_t i = 0; i < s.vertices.size(); ++i) std::copy(s.vertices[i].begin(), s.vertices[i].end(), d + 3 * i);
+  return a;
+}
+
+py::array triangles_array(const ElementalShape& s) {
+  py::array_t<std::uint32_t> a({py::ssize_t(s.triangles.size()), py::ssize_t(3)});
+  std::uint32_t* d = a.mutable_data();
+  for (std::size_t i = 0; i < s.triangles.size(); ++i) std::copy(s.triangles[i].begin(), s.triangles[i].end(), d + 3 * i);
+  return a;
+}
+
+std::string instance_repr(const ShapeInstance& s) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "Instance(shape=%u, x=%.6g, y=%.6g, rot_x=%.6g, rot_y=%.6g, rot_z=%.6g, scale=%.6g, layer=%d, colour=%d)",
+                s.shape, s.x, s.y, s.rot_x, s.rot_y, s.rot_z, s.scale, s.layer, s.colour);
+  return buf;
+}
+
+py::array render_pattern_mask(const Pattern& p, const py::object& width, const py::object& height) {
+  const int w = width.is_none() ? p.params.width : width.cast<int>();
+  const int h = height.is_none() ? (width.is_none() ? p.params.height
+                                                     : std::max(1, int(std::lround(double(w) * p.params.height / p.params.width))))
+                                 : height.cast<int>();
+  if (w < 1 || h < 1 || w > PatternParams::kMaxSize || h > PatternParams::kMaxSize) {
+    throw Error("render_mask: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, " +
+                std::to_string(PatternParams::kMaxSize) + "]");
+  }
+  Image mask;
+  {
+    py::gil_scoped_release release;
+    mask = render_mask(p.shapes, p.instances, PlaneFrame{w, h, p.params.shape_size, p.params.wrap});
+  }
+  return image_to_array(std::move(mask));
+}
+
+}  // namespace
+
+void init_pattern(py::module_& m) {
+  py::class_<ShapeInstance>(m, "Instance",
+                            "One instance of an elemental shape on the mask plane.\n\n"
+                            "x, y: centre in normalised plane coordinates (x across the width, y down the height);\n"
+                            "rot_x, rot_y: tilts (degrees); rot_z: in-plane rotation (degrees, counter-clockwise seen\n"
+                            "from the light); scale: size relative to shape_size; layer, colour: soften layer and\n"
+                            "palette index (-1 = not assigned). Plain values: edit, then set the list back.")
+      .def(py::init([](std::uint32_t shape, double x, double y, double rot_x, double rot_y, double rot_z, double scale,
+                       int layer, int colour) {
+             return ShapeInstance{shape, x, y, rot_x, rot_y, rot_z, scale, layer, colour};
+           }),
+           py::arg("shape") = 0, py::arg("x") = 0.5, py::arg("y") = 0.5, py::arg("rot_x") = 0.0, py::arg("rot_y") = 0.0,
+           py::arg("rot_z") = 0.0, py::arg("scale") = 1.0, py::arg("layer") = -1, py::arg("colour") = -1)
+      .def_readwrite("shape", &ShapeInstance::shape, "Index into the pattern's shapes.")
+      .def_readwrite("x", &ShapeInstance::x, "Centre across the width, [0, 1].")
+      .def_readwrite("y", &ShapeInstance::y, "Centre down the height, [0, 1].")
+      .def_readwrite("rot_x", &ShapeInstance::rot_x, "Tilt about the plane's x axis, degrees.")
+      .def_readwrite("rot_y", &ShapeInstance::rot_y, "Tilt about the plane's y axis, degrees.")
+      .def_readwrite("rot_z", &ShapeInstance::rot_z, "In-plane rotation, degrees.")
+      .def_readwrite("scale", &ShapeInstance::scale, "Size relative to shape_size.")
+      .def_readwrite("layer", &ShapeInstance::layer, "Soften layer; -1 = not assigned.")
+      .def_readwrite("colour", &ShapeInstance::colour, "Palette index; -1 = not assigned.")
+      .def(py::self == py::self)
+      .def("__repr__", &instance_repr)
+      .def(py::pickle([](const ShapeInstance& s) { return py::make_tuple(s.shape, s.x, s.y, s.rot_x, s.rot_y, s.rot_z, s.scale, s.layer, s.colour); },
+                      [](const py::tuple& t) {
+                        return ShapeInstance{t[0].cast<std::uint32_t>(), t[1].cast<double>(), t[2].cast<double>(),
+                                             t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>(),
+                                             t[6].cast<double>(), t[7].cast<int>(), t[8].cast<int>()};
+                      }));
+
+  py::class_<ElementalShape>(m, "Shape",
+                             "An elemental shape: a triangle mesh normalised into shape space (bounding box centred\n"
+                             "on the origin, longest side in x/y = 1).")
+      .def_static(
+          "load",
+          [](const std::string& source, const std::string& orient) {
+            if (orient != "auto" && orient != "none") throw Error("Shape.load: orient = \"" + orient + "\" is not one of: auto, none");
+            py::gil_scoped_release release;
+            return shape_from_source(source, orient == "auto");
+          },
+          py::arg("source"), py::arg("orient") = "auto",
+          "Shape.load(source, orient='auto') -> Shape\n\n"
+          "Loads a mesh file (any Assimp format) or 'builtin:leaf' and normalises it; orient 'auto'\n"
+          "turns its flattest axis towards the light, as [pattern] orient = \"auto\".")
+      .def_static(
+          "from_mesh",
+          [](const py::array_t<float, py::array::c_style | py::array::forcecast>& vertices,
+             const py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>& triangles,
+             const std::string& source, const std::string& orient) {
+            if (vertices.ndim() != 2 || vertices.shape(1) != 3) throw Error("Shape.from_mesh: vertices must have shape (N, 3)");
+            if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw Error("Shape.from_mesh: triangles must have shape (M, 3)");
+            if (orient != "auto" && orient != "none") throw Error("Shape.from_mesh: orient = \"" + orient + "\" is not one of: auto, none");
+            TriangleMesh mesh;
+            const float* v = vertices.data();
+            for (py::ssize_t i = 0; i < vertices.shape(0); ++i) mesh.vertices.push_back({v[3 * i], v[3 * i + 1], v[3 * i + 2]});
+            const std::uint32_t* t = triangles.data();
+            for (py::ssize_t i = 0; i < triangles.shape(0); ++i) {
+              for (int k = 0; k < 3; ++k) {
+                if (t[3 * i + k] >= mesh.vertices.size()) {
+                  throw Error("Shape.from_mesh: triangle " + std::to_string(i) + " names vertex " + std::to_string(t[3 * i + k]) +
+                              " of " + std::to_string(mesh.vertices.size()));
+                }
+              }
+              mesh.triangles.push_back({t[3 * i], t[3 * i + 1], t[3 * i + 2]});
+            }
+            if (mesh.triangles.empty()) throw Error("Shape.from_mesh: no triangles");
+            return make_shape(mesh, source, orient == "auto");
+          },
+          py::arg("vertices"), py::arg("triangles"), py::arg("source") = "array", py::arg("orient") = "auto",
+          "Shape.from_mesh(vertices, triangles, source='array', orient='auto') -> Shape\n\n"
+          "A shape from arrays: vertices (N, 3) float, triangles (M, 3) vertex indices.")
+      .def_readonly("source", &ElementalShape::source, "'builtin:leaf' or the mesh file's path.")
+      .def_readonly("hash", &ElementalShape::hash, "Content hash of the source file ('' for built-ins).")
+      .def_property_readonly("vertices", &vertices_array, "Normalised vertices, (N, 3) float32 (a copy).")
+      .def_property_readonly("triangles", &triangles_array, "Triangles, (M, 3) uint32 (a copy).")
+      .def("__repr__", [](const ElementalShape& s) {
+        return "Shape('" + s.source + "', " + std::to_string(s.triangles.size()) + " triangles)";
+      });
+
+  py::class_<IterationStats>(m, "IterationStats", "One iteration's figures (the optimiser's log row).")
+      .def_readonly("iteration", &IterationStats::iteration, "1-based iteration number.")
+      .def_readonly("elapsed_s", &IterationStats::elapsed_s, "Seconds since the optimisation started.")
+      .def_readonly("z_reference", &IterationStats::z_reference, "z of the reference after this iteration.")
+      .def_readonly("z_min", &IterationStats::z_min, "Lowest z among the candidates.")
+      .def_readonly("z_max", &IterationStats::z_max, "Highest z among the candidates.")
+      .def_readonly("accepted", &IterationStats::accepted, "The best candidate became the reference.")
+      .def_readonly("instances", &IterationStats::instances, "Instances in the reference.")
+      .def("__repr__", [](const IterationStats& s) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "IterationStats(iteration=%d, z_reference=%.6f, accepted=%s, instances=%zu)",
+                      s.iteration, s.z_reference, s.accepted ? "True" : "False", s.instances);
+        return std::string(buf);
+      });
+
+  py::class_<Pattern>(m, "Pattern",
+                      "A saved pattern (PATTERN.json): shapes, instances, parameters, guide and result.\n"
+                      "Pattern.load(path) / save(path) read and write the same bytes as the chiaro CLI.")
+      .def(py::init<>())
+      .def_static(
+          "load",
+          [](const std::string& path) {
+            py::gil_scoped_release release;
+            return load_pattern(path);
+          },
+          py::arg("path"), "Pattern.load(path) -> Pattern\n\nReads PATTERN.json; raises chiaro.InputError naming the JSON path.")
+      .def_static("from_json", &pattern_from_json, py::arg("text"), py::arg("source") = "<string>",
+                  "Pattern.from_json(text, source='<string>') -> Pattern\n\nParses a pattern document; `source` names it in messages.")
+      .def("to_json", &pattern_to_json, py::arg("include_timing") = true,
+           "to_json(include_timing=True) -> str\n\nThe PATTERN.json text (without elapsed_s when include_timing is False).")
+      .def(
+          "save",
+          [](const Pattern& p, const std::string& path, bool include_timing) {
+            py::gil_scoped_release release;
+            save_pattern(path, p, include_timing);
+          },
+          py::arg("path"), py::arg("include_timing") = true,
+          "save(path, include_timing=True)\n\nWrites PATTERN.json atomically (the CLI's bytes; --no-timing = include_timing=False).")
+      .def("render_mask", &render_pattern_mask, py::arg("width") = py::none(), py::arg("height") = py::none(),
+           "render_mask(width=None, height=None) -> numpy.ndarray (H, W)\n\n"
+           "The sharp mask (0 = shadow, 1 = light) at any size (default: the optimisation size; a\n"
+           "width alone keeps the aspect ratio), as `chiaro pattern --from P.json --mask M`.")
+      .def_readwrite("shapes", &Pattern::shapes, "The elemental shapes (list of Shape).")
+      .def_readwrite("instances", &Pattern::instances, "The instances (a list copy: edit it and set it back).")
+      .def_property(
+          "params", [](const Pattern& p) { nlohmann::json j; to_json(j, p.params); return json_to_python(j); },
+          [](Pattern& p, const py::dict& d) { from_json(python_to_json(d), p.params); },
+          "The optimisation parameters as a dict of the [pattern] keys (set: validated as the file's).")
+      .def_property(
+          "guide",
+          [](const Pattern& p) {
+            py::dict d;
+            d["source"] = p.guide.source;
+            d["width"] = p.guide.width;
+            d["height"] = p.guide.height;
+            d["hash"] = p.guide.hash;
+            return d;
+          },
+          [](Pattern& p, const py::dict& d) {
+            p.guide.source = d["source"].cast<std::string>();
+            p.guide.width = d["width"].cast<int>();
+            p.guide.height = d["height"].cast<int>();
+            p.guide.hash = d["hash"].cast<std::string>();
+          },
+          "The guide's record: dict(source, width, height, hash).")
+      .def_readwrite("z", &Pattern::z, "The goal z of the result.")
+      .def_readwrite("iterations", &Pattern::iterations, "Iterations run.")
+      .def_readwrite("stop_reason", &Pattern::stop_reason, "Why the optimisation stopped.")
+      .def_readwrite("elapsed_s", &Pattern::elapsed_s, "Optimisation time, seconds.")
+      .def_property_readonly("width", [](const Pattern& p) { return p.params.width; }, "Optimisation width, pixels.")
+      .def_property_readonly("height", [](const Pattern& p) { return p.params.height; }, "Optimisation height, pixels.")
+      .def("__repr__", [](const Pattern& p) {
+        return "Pattern(" + std::to_string(p.instances.size()) + " instances, " + std::to_string(p.shapes.size()) +
+               " shapes, " + std::to_string(p.params.width) + "x" + std::to_string(p.params.height) + ", z=" + to_text(p.z) + ")";
+      });
+
+  py::class_<Optimizer>(m, "PatternOptimizer",
+                        "PatternOptimizer(guide='builtin:ellipse', shapes=('builtin:leaf',), *, config=None, threads=0, **params)\n\n"
+                        "The stochastic optimisation of a shape pattern against a guide (chiaro pattern).\n\n"
+                        "guide: an image path, 'builtin:ellipse', or a numpy array (H, W) or (H, W, C) whose HSV\n"
+                        "value is used (white = light); it is resampled to the rendering size as the CLI does.\n"
+                        "shapes: mesh paths, 'builtin:leaf' or chiaro.Shape objects (one, or a list).\n"
+                        "config: a TOML file whose [pattern] (and [soften]) tables are read first.\n"
+                        "params: the [pattern] keys as keyword arguments (width, height, seed, cell,\n"
+                        "lambda_create, ..., candidates, max_iterations, time_limit, target_z), with the same\n"
+                        "defaults, ranges and messages (chiaro.InputError).\n"
+                        "threads: worker threads, 0 = all cores (the result does not depend on it).\n\n"
+                        "Same guide, shapes, parameters and seed: the same pattern as the CLI, byte for byte.\n"
+                        "Thread safety: one call at a time per optimiser (a second thread gets chiaro.InputError);\n"
+                        "cancel() may be called from any thread.")
+      .def(py::init([](const py::object& guide, const py::object& shapes, const py::object& config, int threads,
+                       const py::kwargs& params) { return std::make_unique<Optimizer>(guide, shapes, config, threads, params); }),
+           py::arg("guide") = kBuiltinGuide, py::arg("shapes") = py::make_tuple("builtin:leaf"), py::kw_only(),
+           py::arg("config") = py::none(), py::arg("threads") = 0)
+      .def("step", &Optimizer::step,
+           "step() -> IterationStats\n\nRuns one iteration (the GIL is released while it runs).")
+      .def("run", &Optimizer::run, py::kw_only(), py::arg("time_limit") = py::none(), py::arg("max_iterations") = py::none(),
+           py::arg("target_z") = py::none(), py::arg("callback") = py::none(),
+           "run(*, time_limit=None, max_iterations=None, target_z=None, callback=None) -> str\n\n"
+           "Iterates until a stop criterion holds and returns why ('target_z', 'time_limit',\n"
+           "'max_iterations', 'interrupted'). Unset criteria are the parameters' (totals since the\n"
+           "start, as the CLI); a time_limit or max_iterations given here is a budget for this call.\n"
+           "callback(stats) is called after every iteration with the GIL held; returning True stops.\n"
+           "The GIL is released during iterations. Ctrl-C raises KeyboardInterrupt within one\n"
+           "iteration; the optimiser keeps the best pattern so far (save it, or run again).")
+      .def("cancel", &Optimizer::cancel, "Stops a run() in progress after its current iteration (any thread).")
+      .def("reference_mask", [](Optimizer& o) { return image_to_array(o.get().reference_mask()); },
+           "reference_mask() -> numpy.ndarray (H, W) float32\n\nThe current reference (0 = shadow, 1 = light), as `--mask` writes it.")
+      .def_property("instances", [](Optimizer& o) { return o.get().instances(); }, &Optimizer::set_instances,
+                    "The reference's instances, a list copy. Assign a list to replace the reference\n"
+                    "(raises chiaro.InputError for a shape index out of range).")
+      .def_property_readonly("shapes", [](Optimizer& o) { return o.get().shapes(); }, "The elemental shapes.")
+      .def_property_readonly(
+          "params", [](Optimizer& o) { nlohmann::json j; to_json(j, o.get().params()); return json_to_python(j); },
+          "The parameters in use, as a dict of the [pattern] keys.")
+      .def_property_readonly("z", [](Optimizer& o) { return o.get().z(); }, "The reference's goal z.")
+      .def_property_readonly("iterations", [](Optimizer& o) { return o.get().iterations(); }, "Iterations run so far.")
+      .def_property_readonly("elapsed_s", [](Optimizer& o) { return o.get().elapsed_s(); }, "Seconds since the first iteration.")
+      .def_property_readonly("threads", [](Optimizer& o) { return o.get().threads(); }, "Worker threads.")
+      .def_property_readonly("width", [](Optimizer& o) { return o.get().params().width; }, "Rendering width, pixels.")
+      .def_property_readonly("height", [](Optimizer& o) { return o.get().params().height; }, "Rendering height, pixels.")
+      .def("pattern", &Optimizer::pattern,
+           "pattern() -> Pattern\n\nThe result as the CLI assembles it for PATTERN.json (with layers and colours\n"
+           "assigned when config has a [soften] table).")
+      .def(
+          "save",
+          [](const Optimizer& o, const std::string& path, bool include_timing) {
+            const Pattern p = o.pattern();
+            py::gil_scoped_release release;
+            save_pattern(path, p, include_timing);
+          },
+          py::arg("path"), py::arg("include_timing") = true,
+          "save(path, include_timing=True)\n\nWrites PATTERN.json: the same bytes as `chiaro pattern -o` (--no-timing:\n"
+          "include_timing=False).");
+
+  m.def(
+      "render_mask",
+      [](const Pattern& p, const py::object& width, const py::object& height) { return render_pattern_mask(p, width, height); },
+      py::arg("pattern"), py::arg("width") = py::none(), py::arg("height") = py::none(),
+      "render_mask(pattern, width=None, height=None) -> numpy.ndarray (H, W)\n\nSee Pattern.render_mask.");
+}
+
+}  // namespace chiaro::py_binding

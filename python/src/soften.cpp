@@ -1,0 +1,204 @@
+// chiaro Python module — the soft mask (chiaro/soften) and the breeze (chiaro/motion).
+#include <cmath>
+#include <memory>
+
+#include <toml++/toml.h>
+
+#include "chiaro/core/config.h"
+#include "chiaro/core/error.h"
+#include "chiaro/motion/breeze.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/soften/params.h"
+#include "chiaro/soften/soften.h"
+#include "common.h"
+
+namespace chiaro::py_binding {
+
+namespace {
+
+/// [soften] (and [motion]) from an optional TOML file, then keyword arguments.
+void read_config(const py::object& config, SoftenParams* soften, MotionParams* motion) {
+  if (config.is_none()) return;
+  const std::string path = py::str(py::module_::import("os").attr("fspath")(config));
+  const toml::table root = parse_config_file(path);
+  require_known_sections(root, path, {"pattern", "soften", "motion"});
+  if (soften) read_soften_params(root, path, *soften);
+  if (motion) read_motion_params(root, path, *motion);
+}
+
+void apply_soften_kwargs(const py::dict& kwargs, const std::string& source, SoftenParams& params) {
+  if (kwargs.empty()) return;
+  read_soften_params(kwargs_to_toml(kwargs, "soften", source), source, params);
+}
+
+std::pair<int, int> size_of(const Pattern& p, const py::object& width, const py::object& height, const char* what) {
+  const int w = width.is_none() ? p.params.width : width.cast<int>();
+  const int h = height.is_none() ? (width.is_none() ? p.params.height
+                                                     : std::max(1, int(std::lround(double(w) * p.params.height / p.params.width))))
+                                 : height.cast<int>();
+  if (w < 1 || h < 1 || w > PatternParams::kMaxSize || h > PatternParams::kMaxSize) {
+    throw Error(std::string(what) + ": size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, " +
+                std::to_string(PatternParams::kMaxSize) + "]");
+  }
+  return {w, h};
+}
+
+Pattern pattern_of(const py::object& o) {
+  if (py::isinstance<Pattern>(o)) return o.cast<Pattern>();
+  if (py::hasattr(o, "pattern") && !PyUnicode_Check(o.ptr())) return o.attr("pattern")().cast<Pattern>();
+  const std::string path = py::str(py::module_::import("os").attr("fspath")(o));
+  py::gil_scoped_release release;
+  return load_pattern(path);
+}
+
+py::list arrays(std::vector<Image>& images) {
+  py::list l;
+  for (Image& i : images) l.append(image_to_array(std::move(i)));
+  return l;
+}
+
+/// chiaro.Breeze: a pattern moving in the breeze, softened frame by frame.
+class Breeze {
+ public:
+  Breeze(const py::object& pattern, const py::object& config, const py::object& width, const py::object& height,
+         int threads, const py::dict& soften, const py::dict& motion)
+      : pattern_(pattern_of(pattern)) {
+    read_config(config, &soften_, &motion_);
+    apply_soften_kwargs(soften, "Breeze", soften_);
+    if (!motion.empty()) read_motion_params(kwargs_to_toml(motion, "motion", "Breeze"), "Breeze", motion_);
+    std::tie(width_, height_) = size_of(pattern_, width, height, "Breeze");
+    base_ = pattern_.instances;
+    assign_layers_and_colours(base_, soften_, pattern_.params.seed);
+    py::gil_scoped_release release;
+    pool_ = std::make_unique<ThreadPool>(threads);
+    restart();
+    softener_ = std::make_unique<Softener>(soften_, width_, height_, *pool_);
+  }
+
+  py::array frame(int f) {
+    if (f < 0) throw Error("Breeze.frame: frame " + std::to_string(f) + " is negative");
+    Image mask;
+    {
+      py::gil_scoped_release release;
+      seek(f);
+      mask = std::move(softener_->render(pattern_.shapes, motion_state_->instances(), pattern_.params.shape_size).mask);
+    }
+    return image_to_array(std::move(mask));
+  }
+
+  std::vector<ShapeInstance> instances(int f) {
+    if (f < 0) throw Error("Breeze.instances: frame " + std::to_string(f) + " is negative");
+    py::gil_scoped_release release;
+    seek(f);
+    return motion_state_->instances();
+  }
+
+  py::dict excitations(int f) {
+    if (f < 0) throw Error("Breeze.excitations: frame " + std::to_string(f) + " is negative");
+    {
+      py::gil_scoped_release release;
+      seek(f);
+    }
+    py::dict d;
+    const auto names = motion_state_->signal_names();
+    const auto values = motion_state_->signal_values();
+    for (std::size_t i = 0; i < names.size(); ++i) d[py::str(names[i])] = values[i];
+    return d;
+  }
+
+  int shot_length() const { return motion_.shot_length(); }
+  double fps() const { return motion_.fps; }
+  int current() const { return motion_state_->frame(); }
+  std::vector<int> groups() const { return motion_state_->groups(); }
+  std::pair<int, int> size() const { return {width_, height_}; }
+
+ private:
+  void restart() {
+    motion_state_ = std::make_unique<BreezeMotion>(base_, double(pattern_.params.width) / pattern_.params.height, motion_,
+                                                   pattern_.params.seed);
+  }
+  void seek(int f) {
+    if (f < motion_state_->frame()) restart();  // the motion runs forward only: replay from rest
+    motion_state_->seek(f);
+  }
+
+  Pattern pattern_;
+  SoftenParams soften_;
+  MotionParams motion_;
+  int width_ = 0, height_ = 0;
+  std::vector<ShapeInstance> base_;
+  std::unique_ptr<ThreadPool> pool_;
+  std::unique_ptr<BreezeMotion> motion_state_;
+  std::unique_ptr<Softener> softener_;
+};
+
+}  // namespace
+
+void init_soften(py::module_& m) {
+  m.def(
+      "soften",
+      [](const py::object& pattern, const py::object& width, const py::object& height, const py::object& config,
+         int threads, bool keep_layers, bool reassign, const py::kwargs& kwargs) -> py::object {
+        Pattern p = pattern_of(pattern);
+        SoftenParams params;
+        read_config(config, &params, nullptr);
+        apply_soften_kwargs(kwargs, "soften", params);
+        const auto [w, h] = size_of(p, width, height, "soften");
+        std::vector<ShapeInstance> instances = p.instances;
+        if (reassign) {
+          for (ShapeInstance& s : instances) s.layer = s.colour = -1;
+        }
+        SoftMask soft;
+        {
+          py::gil_scoped_release release;
+          assign_layers_and_colours(instances, params, p.params.seed);
+          ThreadPool pool(threads);
+          Softener softener(params, w, h, pool);
+          soft = softener.render(p.shapes, instances, p.params.shape_size, keep_layers);
+        }
+        if (!keep_layers) return image_to_array(std::move(soft.mask));
+        py::dict d;
+        d["mask"] = image_to_array(std::move(soft.mask));
+        d["sharp"] = arrays(soft.sharp);
+        d["soft"] = arrays(soft.soft);
+        d["instances"] = instances;
+        return d;
+      },
+      py::arg("pattern"), py::kw_only(), py::arg("width") = py::none(), py::arg("height") = py::none(),
+      py::arg("config") = py::none(), py::arg("threads") = 0, py::arg("keep_layers") = false, py::arg("reassign") = false,
+      "soften(pattern, *, width=None, height=None, config=None, threads=0, keep_layers=False,\n"
+      "       reassign=False, **params) -> numpy.ndarray | dict\n\n"
+      "The soft sun-shadow mask of a pattern (a chiaro.Pattern, a PatternOptimizer or a\n"
+      "PATTERN.json path), as `chiaro soften`: (H, W) float32 in grey mode, (H, W, 3) with a\n"
+      "palette. params: the [soften] keys (plane_width, sun_diameter, edge, assign, filter,\n"
+      "tile, palette=['#rrggbb', ...], background, layer=[{'distance': 6, 'share': 0.5}, ...]),\n"
+      "after those of config. keep_layers=True returns dict(mask, sharp=[...], soft=[...],\n"
+      "instances) with each layer's images. Size default: the pattern's; a width alone keeps\n"
+      "the aspect ratio. The GIL is released while it renders.");
+
+  py::class_<Breeze>(m, "Breeze",
+                     "Breeze(pattern, *, config=None, width=None, height=None, threads=0, soften={}, **motion)\n\n"
+                     "A pattern moving in a breeze, as `chiaro animate`: frame(n) is the soft mask of frame n\n"
+                     "(the same values as the CLI's frame n). motion: the [motion] keys as keyword arguments;\n"
+                     "soften: a dict of [soften] keys; config: a TOML file read first. The motion runs forward:\n"
+                     "asking for an earlier frame replays it from rest (frames in order are cheapest).\n"
+                     "One call at a time per object.")
+      .def(py::init([](const py::object& pattern, const py::object& config, const py::object& width, const py::object& height,
+                       int threads, const py::dict& soften, const py::kwargs& motion) {
+             return std::make_unique<Breeze>(pattern, config, width, height, threads, soften, motion);
+           }),
+           py::arg("pattern"), py::kw_only(), py::arg("config") = py::none(), py::arg("width") = py::none(),
+           py::arg("height") = py::none(), py::arg("threads") = 0, py::arg("soften") = py::dict())
+      .def("frame", &Breeze::frame, py::arg("n"),
+           "frame(n) -> numpy.ndarray\n\nThe soft mask of frame n (GIL released while it renders).")
+      .def("instances", &Breeze::instances, py::arg("n"), "instances(n) -> list[Instance]\n\nThe instances at frame n.")
+      .def("excitations", &Breeze::excitations, py::arg("n"),
+           "excitations(n) -> dict[str, float]\n\nEvery excitation signal's raw value at frame n (the CLI's --excitations columns).")
+      .def_property_readonly("shot_length", &Breeze::shot_length, "Frames in the shot ([motion] length, or frames).")
+      .def_property_readonly("fps", &Breeze::fps, "Frames per second.")
+      .def_property_readonly("current_frame", &Breeze::current, "The frame the motion is at.")
+      .def_property_readonly("groups", &Breeze::groups, "Each instance's group.")
+      .def_property_readonly("size", &Breeze::size, "(width, height) of the frames.");
+}
+
+}  // namespace chiaro::py_binding

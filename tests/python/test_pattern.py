@@ -1,0 +1,199 @@
+"""Patterns from Python: the same results as the CLI, parameters, instances, PATTERN.json."""
+import json
+
+import numpy as np
+import pytest
+
+import chiaro
+from conftest import cli_error
+
+ARGS = dict(width=96, height=80, seed=11, max_iterations=30, candidates=6)
+
+
+def run_cli(cli, tmp_path, *extra):
+    out = tmp_path / "cli.json"
+    cli("pattern", "--size", "96x80", "--seed", 11, "--max-iterations", 30, "--candidates", 6, "--no-timing",
+        "-o", out, "--mask", tmp_path / "cli_mask.png", "-q", *extra)
+    return out
+
+
+def test_same_pattern_bytes_and_mask_as_the_cli(cli, tmp_path):
+    cli_json = run_cli(cli, tmp_path)
+    opt = chiaro.PatternOptimizer(**ARGS)
+    assert opt.run() == "max_iterations"
+    opt.save(str(tmp_path / "py.json"), include_timing=False)
+    assert (tmp_path / "py.json").read_bytes() == cli_json.read_bytes()
+    # The mask: the same PNG bytes when written by the library, and the same float values.
+    chiaro.write_image(str(tmp_path / "py_mask.png"), opt.reference_mask(), depth="uint8")
+    assert (tmp_path / "py_mask.png").read_bytes() == (tmp_path / "cli_mask.png").read_bytes()
+    cli("pattern", "--from", cli_json, "--mask", tmp_path / "cli_mask.exr", "-q")
+    np.testing.assert_array_equal(chiaro.read_image(str(tmp_path / "cli_mask.exr")), opt.reference_mask())
+    assert opt.pattern().to_json(False).encode() == cli_json.read_bytes()
+
+
+def test_guide_path_and_thread_count_do_not_change_the_result(cli, tmp_path):
+    guide = np.zeros((40, 48, 3), np.float32)
+    guide[10:30, 12:36] = (0.2, 0.9, 0.4)
+    chiaro.write_image(str(tmp_path / "guide.png"), guide)
+    cli_json = run_cli(cli, tmp_path, "--guide", tmp_path / "guide.png", "--threads", 1)
+    opt = chiaro.PatternOptimizer(str(tmp_path / "guide.png"), threads=2, **ARGS)
+    opt.run()
+    opt.save(str(tmp_path / "py.json"), include_timing=False)
+    assert (tmp_path / "py.json").read_bytes() == cli_json.read_bytes()
+    # The same guide as an array: the same instances (only the guide's record differs).
+    arr = chiaro.read_image(str(tmp_path / "guide.png"))
+    opt2 = chiaro.PatternOptimizer(arr, **ARGS)
+    opt2.run()
+    assert opt2.instances == opt.instances
+    assert opt2.pattern().guide["source"] == "array"
+
+
+def test_height_follows_the_guide_aspect():
+    opt = chiaro.PatternOptimizer(np.ones((50, 100), np.float32), width=64, max_iterations=1)
+    assert (opt.width, opt.height) == (64, 32)
+
+
+def test_step_run_callback_and_budget():
+    opt = chiaro.PatternOptimizer(width=64, height=64, seed=2, max_iterations=0, threads=1)
+    s = opt.step()
+    assert isinstance(s, chiaro.IterationStats) and s.iteration == 1
+    seen = []
+    assert opt.run(max_iterations=5, callback=lambda st: seen.append(st.iteration)) == "max_iterations"
+    assert seen == [2, 3, 4, 5, 6] and opt.iterations == 6
+    assert opt.run(callback=lambda st: st.iteration >= 8) == "interrupted"  # True from the callback stops
+    assert opt.iterations == 8
+    z = opt.z
+    assert 0 < z < 1 and opt.reference_mask().shape == (64, 64)
+
+
+def test_instances_edit_and_set_back():
+    opt = chiaro.PatternOptimizer(width=64, height=64, seed=3, max_iterations=20, threads=1)
+    opt.run()
+    inst = opt.instances
+    assert len(inst) > 0 and all(isinstance(i, chiaro.Instance) for i in inst)
+    inst[0].scale = 1.5
+    inst.append(chiaro.Instance(x=0.1, y=0.9, rot_z=45))
+    opt.instances = inst
+    assert opt.instances == inst
+    p = opt.pattern()
+    np.testing.assert_array_equal(p.render_mask(), opt.reference_mask())
+    opt.instances = []
+    assert opt.instances == [] and float(opt.reference_mask().min()) == 1.0
+    with pytest.raises(chiaro.InputError):
+        opt.instances = [chiaro.Instance(shape=3)]
+
+
+def test_pattern_file_round_trip(small_pattern, tmp_path, cli):
+    p = chiaro.Pattern.load(str(small_pattern))
+    p.save(str(tmp_path / "again.json"), include_timing=False)
+    assert (tmp_path / "again.json").read_bytes() == small_pattern.read_bytes()
+    assert p.params["seed"] == 5 and p.guide["source"] == "builtin:ellipse"
+    # Re-render at another size: the CLI's bytes.
+    cli("pattern", "--from", small_pattern, "--size", "48x48", "--mask", tmp_path / "r.exr", "-q")
+    np.testing.assert_array_equal(chiaro.read_image(str(tmp_path / "r.exr")), p.render_mask(48))
+    q = chiaro.Pattern.from_json(p.to_json())
+    assert q.instances == p.instances and len(q.shapes) == 1
+
+
+def test_shapes_from_files_and_arrays(tmp_path):
+    leaf = chiaro.Shape.load("builtin:leaf")
+    assert leaf.vertices.shape[1] == 3 and leaf.triangles.shape == (36, 3)
+    tri = chiaro.Shape.from_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    opt = chiaro.PatternOptimizer(shapes=[leaf, tri], width=48, height=48, max_iterations=5, threads=1)
+    opt.run()
+    assert [s.source for s in opt.shapes] == ["builtin:leaf", "array"]
+    obj = tmp_path / "tri.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    assert chiaro.Shape.load(str(obj)).source == str(obj)
+
+
+def test_params_are_the_toml_keys():
+    opt = chiaro.PatternOptimizer(width=40, height=40, cell=4, lambda_create=0.25, wrap=True, orient="none",
+                                  max_iterations=1, seed=np.uint64(9))
+    p = opt.params
+    assert (p["cell"], p["lambda_create"], p["wrap"], p["orient"], p["seed"]) == (4, 0.25, True, "none", 9)
+    defaults = chiaro.PatternOptimizer(width=40, height=40).params
+    assert defaults["candidates"] == 12 and defaults["max_iterations"] == 1000 and defaults["shape_size"] == 0.04
+
+
+def test_config_file_then_kwargs(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[pattern]\ncell = 6\ncandidates = 3\n")
+    opt = chiaro.PatternOptimizer(config=str(cfg), width=40, height=40, candidates=5)
+    assert opt.params["cell"] == 6 and opt.params["candidates"] == 5
+
+
+@pytest.mark.parametrize(
+    "key, value, toml_value",
+    [
+        ("cell", 1, "1"),
+        ("lambda_create", 1.5, "1.5"),
+        ("candidates", 2.5, "2.5"),
+        ("orient", "sideways", '"sideways"'),
+        ("wrap", 1, "1"),
+        ("seed", -1, "-1"),
+        ("no_such_key", 1, "1"),
+    ],
+)
+def test_bad_parameters_have_the_cli_message(cli, tmp_path, key, value, toml_value):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(f"[pattern]\n{key} = {toml_value}\n")
+    p = cli("pattern", "--config", cfg, "-o", tmp_path / "p.json", "-q", check=False)
+    assert p.returncode == 2
+    cli_message = cli_error(p)
+    with pytest.raises(chiaro.InputError) as e:
+        chiaro.PatternOptimizer(**{key: value})
+    # The CLI names the file and line, Python the class: the rest is the same.
+    assert cli_message.startswith(f"{cfg}:2: ")
+    assert str(e.value) == "PatternOptimizer: " + cli_message[len(f"{cfg}:2: "):]
+
+
+def test_inconsistent_parameters_are_refused_as_by_the_cli(cli, tmp_path):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text("[pattern]\nscale_min = 3.0\nscale_max = 2.0\n")
+    p = cli("pattern", "--config", cfg, "-o", tmp_path / "p.json", "-q", check=False)
+    with pytest.raises(chiaro.InputError) as e:
+        chiaro.PatternOptimizer(scale_min=3.0, scale_max=2.0)
+    assert p.returncode == 2
+    # "FILE: message" from the CLI, "PatternOptimizer: message" from Python.
+    assert str(e.value).split(": ", 1)[1] == cli_error(p)[len(f"{cfg}: "):]
+
+
+def test_bad_inputs_raise_chiaro_errors(tmp_path):
+    cases = [
+        lambda: chiaro.PatternOptimizer(str(tmp_path / "missing.png")),
+        lambda: chiaro.PatternOptimizer(shapes=str(tmp_path / "missing.obj")),
+        lambda: chiaro.PatternOptimizer(shapes=[]),
+        lambda: chiaro.PatternOptimizer(shapes=[42]),
+        lambda: chiaro.PatternOptimizer(config=str(tmp_path / "missing.toml")),
+        lambda: chiaro.PatternOptimizer(np.zeros((3,), np.float32)),
+        lambda: chiaro.PatternOptimizer(width=[1, 2]),
+        lambda: chiaro.PatternOptimizer(threads=1000),
+        lambda: chiaro.Pattern.load(str(tmp_path / "missing.json")),
+        lambda: chiaro.Pattern.from_json("{}", "x.json"),
+        lambda: chiaro.Pattern.from_json("not json", "x.json"),
+        lambda: chiaro.Shape.from_mesh([[0, 0, 0]], [[0, 1, 2]]),
+        lambda: chiaro.Shape.load("builtin:leaf", orient="up"),
+    ]
+    for make in cases:
+        with pytest.raises(chiaro.InputError) as e:
+            make()
+        assert str(e.value)
+
+
+def test_pattern_json_messages_match_the_cli(cli, tmp_path, small_pattern):
+    doc = json.loads(small_pattern.read_text())
+    doc["instances"][0]["scale"] = -1
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc))
+    p = cli("soften", bad, "-o", tmp_path / "s.png", "-q", check=False)
+    with pytest.raises(chiaro.InputError) as e:
+        chiaro.Pattern.load(str(bad))
+    assert str(e.value) == cli_error(p)
+
+
+def test_save_to_a_bad_place_is_an_os_error(small_pattern):
+    p = chiaro.Pattern.load(str(small_pattern))
+    with pytest.raises(chiaro.Error) as e:
+        p.save("/proc/no/such/dir/p.json")
+    assert isinstance(e.value, (chiaro.FileError, chiaro.InputError)) and "p.json" in str(e.value)

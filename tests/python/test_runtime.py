@@ -1,0 +1,129 @@
+"""Long calls: Ctrl-C, cancel(), the GIL, memory."""
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+import chiaro
+
+
+def slow_optimizer():
+    # Big enough that an iteration takes milliseconds, with no iteration limit.
+    return chiaro.PatternOptimizer(width=512, height=512, seed=1, max_iterations=0, initial_instances=400, threads=2)
+
+
+def test_ctrl_c_stops_within_one_iteration_and_keeps_the_pattern():
+    opt = slow_optimizer()
+    opt.run(max_iterations=3)
+    seen = []
+
+    def interrupt():
+        time.sleep(0.3)
+        seen.append(opt_iterations_at_signal())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    lock = threading.Lock()
+    counts = []
+
+    def opt_iterations_at_signal():
+        with lock:
+            return counts[-1] if counts else 0
+
+    def on_iteration(s):
+        with lock:
+            counts.append(s.iteration)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    with pytest.raises(KeyboardInterrupt):
+        opt.run(callback=on_iteration)
+    t.join()
+    # At most the iteration that was running when the signal came, and the next check.
+    assert opt.iterations - seen[0] <= 2
+    assert opt.iterations > 3
+    before = opt.instances
+    assert opt.pattern().stop_reason == "interrupted"
+    assert opt.instances == before and len(before) > 0  # nothing lost
+    opt.run(max_iterations=1)  # and it goes on
+    assert opt.iterations > seen[0]
+
+
+def test_cancel_from_another_thread():
+    opt = slow_optimizer()
+    timer = threading.Timer(0.3, opt.cancel)
+    timer.start()
+    t0 = time.monotonic()
+    assert opt.run() == "interrupted"
+    assert time.monotonic() - t0 < 5
+    timer.join()
+    assert opt.iterations > 0
+
+
+def test_a_python_thread_runs_during_an_optimisation():
+    opt = slow_optimizer()
+    opt.step()
+    started = time.monotonic()
+    per_iteration = 0.0
+    count = [0]
+    stop = threading.Event()
+
+    def counter():
+        while not stop.is_set():
+            count[0] += 1
+
+    t = threading.Thread(target=counter)
+    t.start()
+    t0 = time.monotonic()
+    opt.run(max_iterations=20)
+    elapsed = time.monotonic() - t0
+    at_end = count[0]
+    stop.set()
+    t.join()
+    del started, per_iteration
+    # A thread that never got the GIL back would count (almost) nothing while step() runs.
+    assert at_end > 1000 * elapsed, (at_end, elapsed)
+
+
+def test_a_second_thread_cannot_enter_a_running_optimizer():
+    opt = slow_optimizer()
+    errors = []
+
+    def other():
+        time.sleep(0.2)
+        try:
+            opt.step()
+        except chiaro.InputError as e:
+            errors.append(str(e))
+        opt.cancel()
+
+    t = threading.Thread(target=other)
+    t.start()
+    opt.run()
+    t.join()
+    assert errors == ["PatternOptimizer: already running in another thread"]
+
+
+def rss_mb():
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    raise RuntimeError("no VmRSS")
+
+
+def test_no_leak_over_1000_optimisers():
+    def one():
+        opt = chiaro.PatternOptimizer(width=32, height=32, seed=3, max_iterations=10, candidates=4, threads=1)
+        opt.run()
+        opt.reference_mask()
+        _ = opt.instances
+
+    for _ in range(50):  # warm up allocator pools
+        one()
+    before = rss_mb()
+    for _ in range(1000):
+        one()
+    grown = rss_mb() - before
+    assert grown < 10.0, f"RSS grew by {grown:.1f} MB"
