@@ -18,6 +18,7 @@ set(CHIARO_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "")
 pybind11_add_module(_chiaro NO_EXTRAS
   src/module.cpp
   src/errors.cpp
+  src/context.cpp
   src/util.cpp
   src/images.cpp
   src/pattern.cpp

@@ -18,11 +18,13 @@ Parameters are the TOML keys of docs/parameters.md as keyword arguments, with th
 defaults, ranges and messages. Every error is a chiaro.Error: chiaro.InputError (also a
 ValueError) for bad input, chiaro.FileError (also an OSError) for I/O. Long calls release
 the GIL; Ctrl-C stops an optimisation within one iteration (KeyboardInterrupt), keeping
-the best pattern so far.
+the best pattern so far. Stages run on a chiaro.Context (context=...; default: one
+module-wide context of all cores).
 """
 
 from ._chiaro import (
     Breeze,
+    Context,
     Error,
     FileError,
     InputError,
@@ -35,6 +37,7 @@ from ._chiaro import (
     Shape,
     __version__,
     builtin_guide,
+    default_context,
     read_image,
     read_image_header,
     render_mask,
@@ -46,6 +49,7 @@ from ._chiaro import (
 
 __all__ = [
     "Breeze",
+    "Context",
     "Error",
     "FileError",
     "InputError",
@@ -58,6 +62,7 @@ __all__ = [
     "Shape",
     "__version__",
     "builtin_guide",
+    "default_context",
     "read_image",
     "read_image_header",
     "render_mask",

@@ -26,6 +26,14 @@ class Interrupted(Error):
 class InternalError(Error, RuntimeError):
     """A bug in chiaro."""
 
+class Context:
+    """The threads chiaro's stages run on (threads in all; 0 = all cores)."""
+    def __init__(self, threads: int = 0) -> None: ...
+    @property
+    def threads(self) -> int: ...
+
+def default_context() -> Context: ...
+
 def read_image(path: _Path) -> _Float32:
     """Reads PNG/JPEG/TIFF/OpenEXR as float32, (H, W) or (H, W, C)."""
 
@@ -105,7 +113,8 @@ class PatternOptimizer:
     """The stochastic pattern optimisation (chiaro pattern); params are the [pattern] keys."""
     def __init__(self, guide: Union[_Path, _Array] = "builtin:ellipse",
                  shapes: Union[_Path, Shape, Sequence[Union[_Path, Shape]]] = ("builtin:leaf",), *,
-                 config: Optional[_Path] = None, threads: int = 0, **params: Any) -> None: ...
+                 config: Optional[_Path] = None, context: Optional[Context] = None,
+                 threads: Optional[int] = None, **params: Any) -> None: ...
     def step(self) -> IterationStats: ...
     def run(self, *, time_limit: Optional[float] = None, max_iterations: Optional[int] = None,
             target_z: Optional[float] = None,
@@ -135,13 +144,15 @@ class PatternOptimizer:
 def render_mask(pattern: Pattern, width: Optional[int] = None, height: Optional[int] = None) -> _Float32: ...
 
 def soften(pattern: Union[Pattern, PatternOptimizer, _Path], *, width: Optional[int] = None,
-           height: Optional[int] = None, config: Optional[_Path] = None, threads: int = 0,
+           height: Optional[int] = None, config: Optional[_Path] = None, context: Optional[Context] = None,
+           threads: Optional[int] = None,
            keep_layers: bool = False, reassign: bool = False, **params: Any) -> Union[_Float32, dict[str, Any]]: ...
 
 class Breeze:
     """A pattern moving in a breeze (chiaro animate); frame(n) is the soft mask of frame n."""
     def __init__(self, pattern: Union[Pattern, PatternOptimizer, _Path], *, config: Optional[_Path] = None,
-                 width: Optional[int] = None, height: Optional[int] = None, threads: int = 0,
+                 width: Optional[int] = None, height: Optional[int] = None, context: Optional[Context] = None,
+                 threads: Optional[int] = None,
                  soften: dict[str, Any] = ..., **motion: Any) -> None: ...
     def frame(self, n: int) -> _Float32: ...
     def instances(self, n: int) -> list[Instance]: ...

@@ -11,9 +11,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
 
 namespace toml {
@@ -43,11 +47,51 @@ Image array_to_image(const py::handle& array, const std::string& what);
 /// types throw chiaro::Error (Input) naming "<source>: section.key".
 toml::table kwargs_to_toml(const py::dict& kwargs, const std::string& section, const std::string& source);
 
+/// The context a stage runs on: `context` (a chiaro.Context) when given, else a private one
+/// of `threads` threads when that is not None, else the module-wide context (all cores,
+/// made on first use). Stages keep the shared_ptr, so a context outlives its stages.
+std::shared_ptr<ExecutionContext> context_for(const py::object& context, const py::object& threads);
+
+/// A Job for a long library call made with the GIL released: its progress callback (on
+/// the calling thread, between units of work) takes the GIL briefly and polls for Ctrl-C;
+/// a KeyboardInterrupt (or any exception a signal handler raised) requests the token, so
+/// the call stops within one unit. After the call, rethrow() (with the GIL) raises it.
+class SignalJob {
+ public:
+  SignalJob() {
+    job_.cancel = &token_;
+    job_.progress = [this](double, std::string_view) {
+      py::gil_scoped_acquire gil;
+      if (!error_ && PyErr_CheckSignals() != 0) {
+        error_.emplace();  // fetches the Python error
+        token_.request();
+      }
+    };
+  }
+  const Job& job() const { return job_; }
+  CancelToken& token() { return token_; }
+  bool interrupted() const { return error_.has_value(); }
+  /// Raises the stored Python error, if any (needs the GIL).
+  void rethrow() {
+    if (error_) {
+      py::error_already_set e = std::move(*error_);
+      error_.reset();
+      throw e;
+    }
+  }
+
+ private:
+  CancelToken token_;
+  Job job_;
+  std::optional<py::error_already_set> error_;
+};
+
 /// Polls for Ctrl-C: needs the GIL. Returns false (and leaves the Python error set) when
 /// a signal handler raised.
 bool check_signals();
 
 void init_errors(py::module_& m);
+void init_context(py::module_& m);
 void init_images(py::module_& m);
 void init_pattern(py::module_& m);
 void init_soften(py::module_& m);

@@ -5,6 +5,7 @@ PYBIND11_MODULE(_chiaro, m) {
   m.doc() = "chiaro's C++ core: images, patterns, soft masks, the breeze (see help(chiaro)).";
   m.attr("__version__") = CHIARO_VERSION;
   chiaro::py_binding::init_errors(m);
+  chiaro::py_binding::init_context(m);
   chiaro::py_binding::init_images(m);
   chiaro::py_binding::init_pattern(m);
   chiaro::py_binding::init_soften(m);

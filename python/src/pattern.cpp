@@ -124,15 +124,16 @@ Image resolve_guide(const py::object& guide, PatternParams& params, GuideInfo& i
 /// The Python object behind chiaro.PatternOptimizer.
 class Optimizer {
  public:
-  Optimizer(const py::object& guide, const py::object& shapes, const py::object& config, int threads,
-            const py::dict& kwargs) {
+  Optimizer(const py::object& guide, const py::object& shapes, const py::object& config, const py::object& context,
+            const py::object& threads, const py::dict& kwargs) {
     ParamsSource src = pattern_params_from(config, kwargs, "PatternOptimizer");
     soften_ = src.soften;
     has_soften_ = src.has_soften;
     Image g = resolve_guide(guide, src.params, guide_info_);
     std::vector<ElementalShape> s = shapes_from(shapes, src.params.orient == "auto");
+    context_ = context_for(context, threads);
     py::gil_scoped_release release;
-    opt_ = std::make_unique<PatternOptimizer>(std::move(g), std::move(s), src.params, threads);
+    opt_ = std::make_unique<PatternOptimizer>(std::move(g), std::move(s), src.params, *context_);
   }
 
   IterationStats step() {
@@ -223,6 +224,7 @@ class Optimizer {
     ~Busy() { o.busy_.store(false); }
   };
 
+  std::shared_ptr<ExecutionContext> context_;  // before opt_: outlives it
   std::unique_ptr<PatternOptimizer> opt_;
   GuideInfo guide_info_;
   SoftenParams soften_;
@@ -428,7 +430,7 @@ void init_pattern(py::module_& m) {
       });
 
   py::class_<Optimizer>(m, "PatternOptimizer",
-                        "PatternOptimizer(guide='builtin:ellipse', shapes=('builtin:leaf',), *, config=None, threads=0, **params)\n\n"
+                        "PatternOptimizer(guide='builtin:ellipse', shapes=('builtin:leaf',), *, config=None, context=None, threads=None, **params)\n\n"
                         "The stochastic optimisation of a shape pattern against a guide (chiaro pattern).\n\n"
                         "guide: an image path, 'builtin:ellipse', or a numpy array (H, W) or (H, W, C) whose HSV\n"
                         "value is used (white = light); it is resampled to the rendering size as the CLI does.\n"
@@ -437,14 +439,17 @@ void init_pattern(py::module_& m) {
                         "params: the [pattern] keys as keyword arguments (width, height, seed, cell,\n"
                         "lambda_create, ..., candidates, max_iterations, time_limit, target_z), with the same\n"
                         "defaults, ranges and messages (chiaro.InputError).\n"
-                        "threads: worker threads, 0 = all cores (the result does not depend on it).\n\n"
+                        "context: the chiaro.Context to run on (default: the module-wide one); threads: a private\n"
+                        "context of that many threads instead (0 = all cores). The result depends on neither.\n\n"
                         "Same guide, shapes, parameters and seed: the same pattern as the CLI, byte for byte.\n"
                         "Thread safety: one call at a time per optimiser (a second thread gets chiaro.InputError);\n"
                         "cancel() may be called from any thread.")
-      .def(py::init([](const py::object& guide, const py::object& shapes, const py::object& config, int threads,
-                       const py::kwargs& params) { return std::make_unique<Optimizer>(guide, shapes, config, threads, params); }),
+      .def(py::init([](const py::object& guide, const py::object& shapes, const py::object& config,
+                       const py::object& context, const py::object& threads, const py::kwargs& params) {
+             return std::make_unique<Optimizer>(guide, shapes, config, context, threads, params);
+           }),
            py::arg("guide") = kBuiltinGuide, py::arg("shapes") = py::make_tuple("builtin:leaf"), py::kw_only(),
-           py::arg("config") = py::none(), py::arg("threads") = 0)
+           py::arg("config") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none())
       .def("step", &Optimizer::step,
            "step() -> IterationStats\n\nRuns one iteration (the GIL is released while it runs).")
       .def("run", &Optimizer::run, py::kw_only(), py::arg("time_limit") = py::none(), py::arg("max_iterations") = py::none(),
@@ -469,7 +474,7 @@ void init_pattern(py::module_& m) {
       .def_property_readonly("z", [](Optimizer& o) { return o.get().z(); }, "The reference's goal z.")
       .def_property_readonly("iterations", [](Optimizer& o) { return o.get().iterations(); }, "Iterations run so far.")
       .def_property_readonly("elapsed_s", [](Optimizer& o) { return o.get().elapsed_s(); }, "Seconds since the first iteration.")
-      .def_property_readonly("threads", [](Optimizer& o) { return o.get().threads(); }, "Worker threads.")
+      .def_property_readonly("threads", [](Optimizer& o) { return o.get().threads(); }, "Threads of its context.")
       .def_property_readonly("width", [](Optimizer& o) { return o.get().params().width; }, "Rendering width, pixels.")
       .def_property_readonly("height", [](Optimizer& o) { return o.get().params().height; }, "Rendering height, pixels.")
       .def("pattern", &Optimizer::pattern,

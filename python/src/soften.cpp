@@ -61,7 +61,7 @@ py::list arrays(std::vector<Image>& images) {
 class Breeze {
  public:
   Breeze(const py::object& pattern, const py::object& config, const py::object& width, const py::object& height,
-         int threads, const py::dict& soften, const py::dict& motion)
+         const py::object& context, const py::object& threads, const py::dict& soften, const py::dict& motion)
       : pattern_(pattern_of(pattern)) {
     read_config(config, &soften_, &motion_);
     apply_soften_kwargs(soften, "Breeze", soften_);
@@ -69,20 +69,26 @@ class Breeze {
     std::tie(width_, height_) = size_of(pattern_, width, height, "Breeze");
     base_ = pattern_.instances;
     assign_layers_and_colours(base_, soften_, pattern_.params.seed);
+    context_ = context_for(context, threads);
     py::gil_scoped_release release;
-    pool_ = std::make_unique<ThreadPool>(threads);
     restart();
-    softener_ = std::make_unique<Softener>(soften_, width_, height_, *pool_);
+    softener_ = std::make_unique<Softener>(soften_, width_, height_, *context_);
   }
 
   py::array frame(int f) {
     if (f < 0) throw Error("Breeze.frame: frame " + std::to_string(f) + " is negative");
     Image mask;
-    {
+    SignalJob sj;
+    try {
       py::gil_scoped_release release;
       seek(f);
-      mask = std::move(softener_->render(pattern_.shapes, motion_state_->instances(), pattern_.params.shape_size).mask);
+      mask = std::move(softener_->render(pattern_.shapes, motion_state_->instances(), pattern_.params.shape_size, false,
+                                         sj.job()).mask);
+    } catch (const Error&) {
+      sj.rethrow();  // Ctrl-C: KeyboardInterrupt rather than the library's Interrupted
+      throw;
     }
+    sj.rethrow();
     return image_to_array(std::move(mask));
   }
 
@@ -127,7 +133,7 @@ class Breeze {
   MotionParams motion_;
   int width_ = 0, height_ = 0;
   std::vector<ShapeInstance> base_;
-  std::unique_ptr<ThreadPool> pool_;
+  std::shared_ptr<ExecutionContext> context_;  // before softener_: outlives it
   std::unique_ptr<BreezeMotion> motion_state_;
   std::unique_ptr<Softener> softener_;
 };
@@ -138,7 +144,8 @@ void init_soften(py::module_& m) {
   m.def(
       "soften",
       [](const py::object& pattern, const py::object& width, const py::object& height, const py::object& config,
-         int threads, bool keep_layers, bool reassign, const py::kwargs& kwargs) -> py::object {
+         const py::object& context, const py::object& threads, bool keep_layers, bool reassign,
+         const py::kwargs& kwargs) -> py::object {
         Pattern p = pattern_of(pattern);
         SoftenParams params;
         read_config(config, &params, nullptr);
@@ -148,14 +155,19 @@ void init_soften(py::module_& m) {
         if (reassign) {
           for (ShapeInstance& s : instances) s.layer = s.colour = -1;
         }
+        const std::shared_ptr<ExecutionContext> ctx = context_for(context, threads);
         SoftMask soft;
-        {
+        SignalJob sj;
+        try {
           py::gil_scoped_release release;
           assign_layers_and_colours(instances, params, p.params.seed);
-          ThreadPool pool(threads);
-          Softener softener(params, w, h, pool);
-          soft = softener.render(p.shapes, instances, p.params.shape_size, keep_layers);
+          Softener softener(params, w, h, *ctx);
+          soft = softener.render(p.shapes, instances, p.params.shape_size, keep_layers, sj.job());
+        } catch (const Error&) {
+          sj.rethrow();  // Ctrl-C: KeyboardInterrupt rather than the library's Interrupted
+          throw;
         }
+        sj.rethrow();
         if (!keep_layers) return image_to_array(std::move(soft.mask));
         py::dict d;
         d["mask"] = image_to_array(std::move(soft.mask));
@@ -165,9 +177,10 @@ void init_soften(py::module_& m) {
         return d;
       },
       py::arg("pattern"), py::kw_only(), py::arg("width") = py::none(), py::arg("height") = py::none(),
-      py::arg("config") = py::none(), py::arg("threads") = 0, py::arg("keep_layers") = false, py::arg("reassign") = false,
-      "soften(pattern, *, width=None, height=None, config=None, threads=0, keep_layers=False,\n"
-      "       reassign=False, **params) -> numpy.ndarray | dict\n\n"
+      py::arg("config") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none(),
+      py::arg("keep_layers") = false, py::arg("reassign") = false,
+      "soften(pattern, *, width=None, height=None, config=None, context=None, threads=None,\n"
+      "       keep_layers=False, reassign=False, **params) -> numpy.ndarray | dict\n\n"
       "The soft sun-shadow mask of a pattern (a chiaro.Pattern, a PatternOptimizer or a\n"
       "PATTERN.json path), as `chiaro soften`: (H, W) float32 in grey mode, (H, W, 3) with a\n"
       "palette. params: the [soften] keys (plane_width, sun_diameter, edge, assign, filter,\n"
@@ -177,18 +190,20 @@ void init_soften(py::module_& m) {
       "the aspect ratio. The GIL is released while it renders.");
 
   py::class_<Breeze>(m, "Breeze",
-                     "Breeze(pattern, *, config=None, width=None, height=None, threads=0, soften={}, **motion)\n\n"
+                     "Breeze(pattern, *, config=None, width=None, height=None, context=None, threads=None, soften={},\n"
+                     "       **motion)\n\n"
                      "A pattern moving in a breeze, as `chiaro animate`: frame(n) is the soft mask of frame n\n"
                      "(the same values as the CLI's frame n). motion: the [motion] keys as keyword arguments;\n"
                      "soften: a dict of [soften] keys; config: a TOML file read first. The motion runs forward:\n"
                      "asking for an earlier frame replays it from rest (frames in order are cheapest).\n"
                      "One call at a time per object.")
       .def(py::init([](const py::object& pattern, const py::object& config, const py::object& width, const py::object& height,
-                       int threads, const py::dict& soften, const py::kwargs& motion) {
-             return std::make_unique<Breeze>(pattern, config, width, height, threads, soften, motion);
+                       const py::object& context, const py::object& threads, const py::dict& soften, const py::kwargs& motion) {
+             return std::make_unique<Breeze>(pattern, config, width, height, context, threads, soften, motion);
            }),
            py::arg("pattern"), py::kw_only(), py::arg("config") = py::none(), py::arg("width") = py::none(),
-           py::arg("height") = py::none(), py::arg("threads") = 0, py::arg("soften") = py::dict())
+           py::arg("height") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none(),
+           py::arg("soften") = py::dict())
       .def("frame", &Breeze::frame, py::arg("n"),
            "frame(n) -> numpy.ndarray\n\nThe soft mask of frame n (GIL released while it renders).")
       .def("instances", &Breeze::instances, py::arg("n"), "instances(n) -> list[Instance]\n\nThe instances at frame n.")

@@ -34,7 +34,7 @@ def cli_error(proc):
 def small_pattern(tmp_path_factory):
     """A small optimised pattern (96x96, builtin guide), saved without timing."""
     d = tmp_path_factory.mktemp("pattern")
-    opt = chiaro.PatternOptimizer(width=96, height=96, seed=5, max_iterations=40, threads=2)
+    opt = chiaro.PatternOptimizer(width=96, height=96, seed=5, max_iterations=40)
     opt.run()
     path = d / "p.json"
     opt.save(str(path), include_timing=False)

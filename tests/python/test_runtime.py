@@ -127,3 +127,46 @@ def test_no_leak_over_1000_optimisers():
         one()
     grown = rss_mb() - before
     assert grown < 10.0, f"RSS grew by {grown:.1f} MB"
+
+
+def thread_count():
+    return len(os.listdir("/proc/self/task"))
+
+
+def test_two_stages_on_one_context_use_only_its_threads(small_pattern):
+    base = thread_count()
+    ctx = chiaro.Context(threads=2)
+    assert ctx.threads == 2 and thread_count() == base + 1  # one worker + the caller
+    opt = chiaro.PatternOptimizer(width=256, height=256, max_iterations=0, context=ctx)
+    peak = [0]
+    stop = threading.Event()
+
+    def soften_loop():
+        while not stop.is_set():
+            chiaro.soften(str(small_pattern), width=128, context=ctx)
+            peak[0] = max(peak[0], thread_count())
+
+    t = threading.Thread(target=soften_loop)
+    t.start()
+    opt.run(max_iterations=30, callback=lambda s: peak.__setitem__(0, max(peak[0], thread_count())))
+    stop.set()
+    t.join()
+    # The context's worker, plus this test's own Python thread: nothing else was started.
+    assert peak[0] <= base + 1 + 1, (base, peak[0])
+    assert opt.threads == 2
+
+
+def test_ctrl_c_stops_a_soft_mask_render(small_pattern):
+    def interrupt():
+        time.sleep(0.3)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        for _ in range(1000):
+            chiaro.soften(str(small_pattern), width=1024, height=1024)
+    assert time.monotonic() - t0 < 30
+    t.join()
+    assert chiaro.soften(str(small_pattern), width=32).shape == (32, 32)  # usable afterwards
