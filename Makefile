@@ -9,7 +9,8 @@ CMAKE_FLAGS ?=
 PACKAGES := build-essential cmake pkg-config \
   libopenimageio-dev openimageio-tools libassimp-dev libembree-dev libfftw3-dev \
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev ffmpeg
+  libgtest-dev libgmock-dev libbenchmark-dev ffmpeg \
+  python3-dev python3-numpy python3-pytest pybind11-dev
 
 # Fuzzing (make fuzz): clang with libFuzzer's runtime.
 FUZZ_PACKAGES := clang libclang-rt-14-dev
