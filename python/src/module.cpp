@@ -9,4 +9,5 @@ PYBIND11_MODULE(_chiaro, m) {
   chiaro::py_binding::init_images(m);
   chiaro::py_binding::init_pattern(m);
   chiaro::py_binding::init_soften(m);
+  chiaro::py_binding::init_material(m);
 }
