@@ -97,11 +97,16 @@ TEST(ThreadPool, ConcurrentCallersAreSerialisedAndCorrect) {
   chiaro::ThreadPool pool(3);
   std::vector<std::atomic<int>> busy(pool.size());
   std::atomic<int> clashes{0};
+  std::atomic<int> ready{0};
   auto caller = [&](int seed, std::vector<int>& out) {
-    for (int round = 0; round < 200; ++round) {
+    ++ready;
+    while (ready.load() < 2) std::this_thread::yield();  // both call at the same time
+    for (int round = 0; round < 300; ++round) {
       std::vector<int> slot(257, 0);
       pool.parallel_for(slot.size(), [&](std::size_t i, int w) {
         if (busy[w].fetch_add(1) != 0) ++clashes;
+        volatile int spin = 0;  // long enough for the two callers' jobs to overlap
+        for (int k = 0; k < 300; ++k) spin = spin + k;
         slot[i] += int(i) * seed + round;
         busy[w].fetch_sub(1);
       });
