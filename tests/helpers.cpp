@@ -70,6 +70,33 @@ void write_file(const std::string& path, const std::string& content) {
 
 pid_t spawn_chiaro_to(const std::vector<std::string>& args, const std::string& out, const std::string& err,
                       std::size_t memory_bytes) {
+  // Everything the child needs is made before fork(): the test process may have threads, so
+  // the child only calls async-signal-safe functions until execve.
+  std::string bin = CHIARO_BIN;
+  std::vector<std::string> arg_copy = args;
+  std::vector<char*> argv{bin.data()};
+  for (auto& a : arg_copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_copy;
+  for (char** e = environ; *e; ++e) env_copy.emplace_back(*e);
+#ifdef __SANITIZE_ADDRESS__
+  // LeakSanitizer's exit-time scan crashes ("Tracer caught signal 11") in a CLI process that
+  // has dlopen()ed the image module and written an EXR (it walks the thread-local storage of
+  // OpenEXR's libraries). The CLI's processes therefore run without the leak check; the
+  // library code they run is leak-checked in-process by the unit tests. ASan's memory-error
+  // checks stay on.
+  bool found = false;
+  for (std::string& e : env_copy) {
+    if (e.rfind("ASAN_OPTIONS=", 0) == 0) {
+      e += ":detect_leaks=0";
+      found = true;
+    }
+  }
+  if (!found) env_copy.emplace_back("ASAN_OPTIONS=detect_leaks=0");
+#endif
+  std::vector<char*> envp;
+  for (auto& e : env_copy) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid == 0) {
 #ifndef __SANITIZE_ADDRESS__  // AddressSanitizer reserves terabytes of address space for its shadow
@@ -86,13 +113,7 @@ pid_t spawn_chiaro_to(const std::vector<std::string>& args, const std::string& o
     ::dup2(fo, 1);
     ::dup2(fe, 2);
     ::dup2(fi, 0);
-    std::vector<char*> argv;
-    std::string bin = CHIARO_BIN;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(bin.c_str(), argv.data());
+    ::execve(bin.c_str(), argv.data(), envp.data());
     ::_exit(127);
   }
   return pid;

@@ -3,11 +3,14 @@
 #include <cstdio>
 #include <vector>
 
+#include "chiaro/core/image_module.h"
 #include "cli_common.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {
   using namespace chiaro::cli;
+  // The CLI owns its process: image I/O starts no thread pool of its own (docs/threads.md).
+  chiaro::image_io_on_calling_thread();
   CLI::App app{"chiaro " CHIARO_VERSION " — compose light and shade: paint what should be bright or dark, "
                "and chiaro fills in believable detail.",
                "chiaro"};

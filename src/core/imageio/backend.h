@@ -29,7 +29,7 @@
 
 namespace chiaro::imageio {
 
-inline constexpr int kAbiVersion = 1;
+inline constexpr int kAbiVersion = 2;
 
 /// Per-sample storage type of a file.
 enum class SampleType { UInt8, UInt16, Half, Float };
@@ -85,6 +85,10 @@ class Backend {
   /// Blackman–Harris filter sized to the scale factor, on the calling thread only.
   virtual bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h,
                       std::string& error) = 0;
+
+  /// Makes OpenImageIO and OpenEXR do all their work on the calling thread (their thread
+  /// pools start no thread): process-wide settings, for a process that owns itself.
+  virtual void run_on_calling_thread() = 0;
 };
 
 }  // namespace chiaro::imageio

@@ -66,6 +66,11 @@ class OiioBackend final : public Backend {
  public:
   const char* chiaro_version() const override { return CHIARO_VERSION; }
 
+  void run_on_calling_thread() override {
+    OIIO::attribute("threads", 1);       // OpenImageIO's own pool
+    OIIO::attribute("exr_threads", -1);  // OpenEXR's global pool (Imf::setGlobalThreadCount(0))
+  }
+
   std::string library_version() const override { return std::string("OpenImageIO ") + OIIO_VERSION_STRING; }
 
   std::unique_ptr<Reader> open(const std::string& path, const char* format, HeaderInfo& header,

@@ -22,6 +22,7 @@ namespace chiaro {
 namespace {
 
 std::atomic<bool> g_loaded{false};
+std::atomic<bool> g_calling_thread{false};  ///< image_io_on_calling_thread() was called
 
 struct Loaded {
   imageio::Backend* backend = nullptr;
@@ -108,6 +109,7 @@ Loaded load() {
 const Loaded& loaded_module() {
   static const Loaded loaded = [] {
     Loaded l = load();
+    if (l.backend && g_calling_thread.load(std::memory_order_acquire)) l.backend->run_on_calling_thread();
     if (l.backend) g_loaded.store(true, std::memory_order_release);
     return l;
   }();
@@ -150,5 +152,10 @@ std::string image_module_path() {
 }
 
 bool image_module_loaded() { return g_loaded.load(std::memory_order_acquire); }
+
+void image_io_on_calling_thread() {
+  g_calling_thread.store(true, std::memory_order_release);
+  if (image_module_loaded()) loaded_module().backend->run_on_calling_thread();
+}
 
 }  // namespace chiaro

@@ -46,4 +46,12 @@ std::vector<std::string> image_module_candidates();
 /// True if the module has been loaded in this process (does not load it).
 bool image_module_loaded();
 
+/// For a process that owns itself (the CLI), never for a library inside a host: makes
+/// OpenImageIO and OpenEXR read and write on the calling thread, so their thread pools start
+/// no thread (OpenImageIO's "threads" = 1 and "exr_threads" = -1, which are process-wide and
+/// would change a host's own image I/O). Applied when the module loads, or at once if it is
+/// loaded; does not load it. Without it, the first EXR read or write starts OpenEXR's pool
+/// (one thread per core) for the rest of the process.
+void image_io_on_calling_thread();
+
 }  // namespace chiaro
