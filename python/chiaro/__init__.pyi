@@ -120,6 +120,17 @@ class PatternOptimizer:
             target_z: Optional[float] = None,
             callback: Optional[Callable[[IterationStats], Optional[bool]]] = None) -> str: ...
     def cancel(self) -> None: ...
+    def set_region(self, *, rect: Optional[tuple[int, int, int, int]] = None,
+                   mask: Optional[_Array] = None) -> None:
+        """Optimises only inside rect=(x0, y0, x1, y1) (pixels [x0, x1) x [y0, y1)) or the pixels > 0 of mask (H, W)."""
+    def clear_region(self) -> None:
+        """Optimises the whole image again."""
+    @property
+    def region(self) -> Optional[_Float32]:
+        """The region, (H, W) float32, 1 inside and 0 outside; None when there is none."""
+    @property
+    def z_in_region(self) -> float:
+        """z over the region's pixels only (the whole image's z without a region)."""
     def reference_mask(self) -> _Float32: ...
     instances: list[Instance]
     @property

@@ -213,6 +213,50 @@ class Optimizer {
     opt_->set_instances(std::move(instances));
   }
 
+  /// set_region(rect=...) or set_region(mask=...): exactly one of them.
+  void set_region(const py::object& rect, const py::object& mask) {
+    if (rect.is_none() == mask.is_none()) {
+      throw Error("PatternOptimizer.set_region: give exactly one of rect=(x0, y0, x1, y1) or mask=array");
+    }
+    Busy busy(*this);
+    if (!rect.is_none()) {
+      std::vector<int> r;
+      try {
+        r = rect.cast<std::vector<int>>();
+      } catch (const py::cast_error&) {
+        throw Error("PatternOptimizer.set_region: rect must be four integers (x0, y0, x1, y1)");
+      }
+      if (r.size() != 4) throw Error("PatternOptimizer.set_region: rect must be four integers (x0, y0, x1, y1)");
+      opt_->set_region(r[0], r[1], r[2], r[3]);
+      return;
+    }
+    Image m = array_to_image(mask, "region mask");
+    if (m.channels != 1) {
+      throw Error("PatternOptimizer.set_region: the mask must have one channel (H, W); got " + std::to_string(m.channels));
+    }
+    if (m.width != opt_->width() || m.height != opt_->height()) {
+      throw Error("PatternOptimizer.set_region: the mask is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                  ", the optimisation size is " + std::to_string(opt_->width()) + "x" + std::to_string(opt_->height()));
+    }
+    opt_->set_region(m);
+  }
+
+  void clear_region() {
+    Busy busy(*this);
+    opt_->clear_region();
+  }
+
+  py::object region() {
+    Busy busy(*this);
+    if (!opt_->has_region()) return py::none();
+    return image_to_array(opt_->region());
+  }
+
+  double z_in_region() {
+    Busy busy(*this);
+    return opt_->z_in_region();
+  }
+
  private:
   /// One call at a time: a second thread calling in while a run has the GIL released
   /// gets an error instead of a data race.
@@ -467,6 +511,20 @@ void init_pattern(py::module_& m) {
       .def_property("instances", [](Optimizer& o) { return o.get().instances(); }, &Optimizer::set_instances,
                     "The reference's instances, a list copy. Assign a list to replace the reference\n"
                     "(raises chiaro.InputError for a shape index out of range).")
+      .def("set_region", &Optimizer::set_region, py::kw_only(), py::arg("rect") = py::none(), py::arg("mask") = py::none(),
+           "set_region(*, rect=None, mask=None)\n\n"
+           "Optimises only inside a region of the optimisation size (the studio's \"re-optimise here\"):\n"
+           "rect=(x0, y0, x1, y1), the pixels [x0, x1) x [y0, y1) clipped to the image; or mask=array\n"
+           "(H, W) of the optimisation size, values in [0, 1], a pixel > 0 being inside. Give exactly\n"
+           "one. Instances not wholly inside are frozen and no change may leave the region, so the\n"
+           "reference mask outside it stays the same. Raises chiaro.InputError for an empty region,\n"
+           "a wrong size, or while a run() is going in another thread.")
+      .def("clear_region", &Optimizer::clear_region, "clear_region()\n\nOptimises the whole image again.")
+      .def_property_readonly("region", &Optimizer::region,
+                             "The region as an (H, W) float32 array, 1 inside and 0 outside (a copy); None when\n"
+                             "there is none.")
+      .def_property_readonly("z_in_region", &Optimizer::z_in_region,
+                             "z over the region's pixels only (the whole image's z without a region).")
       .def_property_readonly("shapes", [](Optimizer& o) { return o.get().shapes(); }, "The elemental shapes.")
       .def_property_readonly(
           "params", [](Optimizer& o) { nlohmann::json j; to_json(j, o.get().params()); return json_to_python(j); },
