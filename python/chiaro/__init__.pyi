@@ -190,3 +190,66 @@ class ShadingCurve:
     def points(self) -> list[tuple[float, float]]: ...
     @property
     def tangents(self) -> list[float]: ...
+
+class Scene:
+    """A scene: objects, the sun with its mask plane, ambient fill, cameras, render settings."""
+    @staticmethod
+    def load(path: _Path) -> Scene:
+        """Reads and validates a TOML scene (as `chiaro render --scene`)."""
+    @staticmethod
+    def builtin() -> Scene:
+        """The built-in demo scene."""
+    @property
+    def path(self) -> str: ...
+    @property
+    def objects(self) -> list[str]:
+        """The objects' names, in order."""
+    @property
+    def cameras(self) -> list[str]:
+        """The cameras' names."""
+    @property
+    def render_settings(self) -> dict[str, Any]:
+        """The [render] table: width, height, spp, seed, camera."""
+    @property
+    def mask(self) -> str:
+        """sun.mask ('' = none)."""
+
+class LightMask:
+    """A light mask framed by a scene's sun."""
+    @staticmethod
+    def load(path: _Path, scene: Scene) -> LightMask: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+
+_Mask = Union[None, bool, _Path, LightMask]
+
+class Renderer:
+    """The ray tracer of a scene; keeps the scene and the context alive. Results are dicts of
+    (H, W) float32 arrays keyed by the AOV channel names (aov_channel_names())."""
+    def __init__(self, scene: Scene, context: Optional[Context] = None, *, threads: Optional[int] = None) -> None: ...
+    def render(self, camera: Optional[str] = None, *, width: Optional[int] = None, height: Optional[int] = None,
+               spp: Optional[int] = None, seed: Optional[int] = None, mask: _Mask = None,
+               view: str = "edited") -> dict[str, _Float32]:
+        """Renders a camera; mask None = the scene's sun.mask, False = none. Ctrl-C: KeyboardInterrupt
+        within one row (the rows done in `partial`); cancel(): returns the partial image, complete False."""
+    def light_view(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
+                   seed: Optional[int] = None, mask: _Mask = False, view: str = "edited") -> dict[str, _Float32]:
+        """The orthographic view from the sun framed as the mask plane (`chiaro lightview`)."""
+    def cancel(self) -> None: ...
+    @property
+    def complete(self) -> bool: ...
+    @property
+    def rows_done(self) -> int: ...
+    @property
+    def partial(self) -> Optional[dict[str, _Float32]]: ...
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def context(self) -> Context: ...
+    @property
+    def threads(self) -> int: ...
+
+def aov_channel_names() -> list[str]: ...
+def exr_channel_names() -> list[str]: ...

@@ -96,5 +96,6 @@ void init_images(py::module_& m);
 void init_pattern(py::module_& m);
 void init_soften(py::module_& m);
 void init_material(py::module_& m);
+void init_render(py::module_& m);
 
 }  // namespace chiaro::py_binding

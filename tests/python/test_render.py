@@ -1,0 +1,186 @@
+"""Scenes and rendering from Python: the same float values as the CLI's EXR, masks, views,
+cancellation, errors."""
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import chiaro
+from conftest import cli_error
+
+SCENE = """
+[render]
+size = [48, 32]
+spp = 1
+
+[sun]
+direction = [0.2, 1.0, 0.1]
+plane_width = 6
+mask = "sun_mask.png"
+
+[[object]]
+name = "ground"
+primitive = "plane"
+scale = 20
+
+[[object]]
+name = "box"
+primitive = "box"
+translate = [0, 0.5, 0]
+
+[[camera]]
+name = "main"
+position = [2, 3, 4]
+look_at = [0, 0, 0]
+
+[[camera]]
+name = "top"
+type = "orthographic"
+position = [0, 5, 0]
+direction = [0, -1, 0]
+up = [0, 0, -1]
+width = 6
+"""
+
+
+@pytest.fixture
+def scene_file(tmp_path):
+    (tmp_path / "scene.toml").write_text(SCENE)
+    mask = np.ones((16, 16), np.float32)
+    mask[4:12, 4:12] = 0.0  # a square shadow in the middle of the plane
+    chiaro.write_image(str(tmp_path / "sun_mask.png"), mask)
+    half = np.full((16, 16), 0.5, np.float32)
+    chiaro.write_image(str(tmp_path / "half.png"), half)
+    return tmp_path / "scene.toml"
+
+
+def read_exr_channels(path):
+    """{channel name: (H, W) array} of an EXR written by chiaro."""
+    image = chiaro.read_image(str(path))
+    names = chiaro.read_image_header(str(path))["channel_names"]
+    assert len(names) == image.shape[2]
+    return {n: image[:, :, i] for i, n in enumerate(names)}
+
+
+def assert_same_as_exr(result, path):
+    exr = read_exr_channels(path)
+    assert sorted(exr) == sorted(chiaro.exr_channel_names())  # the reader may order channels its own way
+    assert list(result) == chiaro.aov_channel_names()
+    for name, a in result.items():
+        assert a.dtype == np.float32
+        np.testing.assert_array_equal(a, exr[name], err_msg=name)
+    np.testing.assert_array_equal(result["beauty.R"], exr["R"])
+
+
+
+
+def test_render_equals_the_cli_exr(cli, scene_file, tmp_path):
+    cli("render", scene_file, "--seed", 9, "--spp", 4, "--size", "40x24", "-o", tmp_path / "cli.exr", "-q")
+    scene = chiaro.Scene.load(str(scene_file))
+    assert scene.objects == ["ground", "box"] and scene.cameras == ["main", "top"]
+    assert scene.render_settings["width"] == 48
+    r = chiaro.Renderer(scene, threads=2)
+    out = r.render(width=40, height=24, spp=4, seed=9)
+    assert out["beauty.R"].shape == (24, 40)
+    assert r.complete and r.rows_done == 24 and r.partial is None
+    assert_same_as_exr(out, tmp_path / "cli.exr")
+    # The mask darkens part of the sun term: the mask AOV is not all ones.
+    assert out["mask.R"].min() < 0.5
+
+
+def test_camera_mask_and_defaults_equal_the_cli(cli, scene_file, tmp_path):
+    cli("render", scene_file, "--camera", "top", "--mask", tmp_path / "half.png", "-o", tmp_path / "top.exr", "-q")
+    cli("render", scene_file, "--no-mask", "-o", tmp_path / "nomask.exr", "-q")
+    scene = chiaro.Scene.load(scene_file)  # a PathLike
+    ctx = chiaro.Context(2)
+    r = chiaro.Renderer(scene, ctx)
+    assert r.context is ctx and r.threads == 2
+    assert_same_as_exr(r.render("top", mask=str(tmp_path / "half.png")), tmp_path / "top.exr")
+    mask = chiaro.LightMask.load(tmp_path / "half.png", scene)
+    assert (mask.width, mask.height) == (16, 16)
+    assert_same_as_exr(r.render("top", mask=mask), tmp_path / "top.exr")
+    no_mask = r.render(mask=False)
+    assert_same_as_exr(no_mask, tmp_path / "nomask.exr")
+    # The same seed: the same values for any thread count.
+    one = chiaro.Renderer(scene, threads=1).render(mask=False)
+    for k in one:
+        np.testing.assert_array_equal(one[k], no_mask[k])
+
+
+def test_light_view_equals_the_cli(cli, scene_file, tmp_path):
+    cli("lightview", scene_file, "--mask", tmp_path / "sun_mask.png", "-o", tmp_path / "lv.exr", "-q")
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)))
+    out = r.light_view(mask=str(tmp_path / "sun_mask.png"))
+    assert out["beauty.R"].shape == (16, 16)
+    assert_same_as_exr(out, tmp_path / "lv.exr")
+
+
+def test_renderer_keeps_the_scene_alive(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)))
+    import gc
+    gc.collect()
+    assert r.scene.objects == ["ground", "box"]
+    assert r.render(width=8, height=8, mask=False)["Z"].shape == (8, 8)
+
+
+def test_views_and_bad_input(scene_file):
+    scene = chiaro.Scene.load(str(scene_file))
+    r = chiaro.Renderer(scene)
+    for view in ("edited", "default", "lambert"):
+        assert r.render(width=8, height=8, view=view)["beauty.R"].shape == (8, 8)
+    with pytest.raises(chiaro.InputError, match="not one of: edited, default, lambert"):
+        r.render(view="shiny")
+    with pytest.raises(chiaro.InputError, match="nope"):
+        r.render("nope")
+    with pytest.raises(chiaro.InputError, match="out of range"):
+        r.render(width=0)
+    with pytest.raises(chiaro.InputError, match="spp"):
+        r.render(spp=0)
+    with pytest.raises(chiaro.Error, match="missing.png"):
+        r.render(mask=str(scene_file.parent / "missing.png"))
+    with pytest.raises(chiaro.InputError, match="mask=True"):
+        r.render(mask=True)
+    with pytest.raises(chiaro.Error, match="missing.toml': no such file"):
+        chiaro.Scene.load(str(scene_file.parent / "missing.toml"))
+    bad = scene_file.parent / "bad.toml"
+    bad.write_text(SCENE.replace("direction = [0.2, 1.0, 0.1]", "direction = [0.2, 1.0]"))
+    with pytest.raises(chiaro.InputError, match="sun.direction"):
+        chiaro.Scene.load(str(bad))
+
+
+def test_cancel_returns_the_rows_done(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)), threads=1)
+    t = threading.Timer(0.3, r.cancel)
+    t.start()
+    t0 = time.monotonic()
+    out = r.render(width=1024, height=2048, spp=64, mask=False)
+    t.join()
+    assert time.monotonic() - t0 < 60
+    assert not r.complete and 0 < r.rows_done < 2048
+    assert r.partial is out
+    assert np.all(out["beauty.A"][r.rows_done:] == 0)
+    assert np.any(out["beauty.A"][:r.rows_done] > 0)
+    r.render(width=8, height=8)
+    assert r.complete and r.partial is None
+
+
+def test_ctrl_c_stops_a_render_within_rows(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)), threads=1)
+
+    def interrupt():
+        time.sleep(0.3)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        r.render(width=1024, height=2048, spp=64, mask=False)
+    assert time.monotonic() - t0 < 60
+    t.join()
+    assert not r.complete and r.rows_done < 2048
+    assert r.partial["beauty.R"].shape == (2048, 1024)
+    assert r.render(width=8, height=8)["beauty.R"].shape == (8, 8)  # usable afterwards
