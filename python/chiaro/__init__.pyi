@@ -213,6 +213,14 @@ class Scene:
     @property
     def mask(self) -> str:
         """sun.mask ('' = none)."""
+    def brightness(self, object: Union[int, str]) -> Optional[_Float32]:
+        """The edited brightness of an interpolative object, one value per sample; None without edits."""
+    def set_brightness(self, object: Union[int, str], values: Optional[_Array]) -> None:
+        """Replaces the edits by values (N,) in [0, 1]; None removes them."""
+    def load_brightness(self, object: Union[int, str], path: _Path) -> None:
+        """Replaces the edits by a .cbrt file (version 1 or 2)."""
+    def save_brightness(self, object: Union[int, str], path: _Path) -> None:
+        """Writes the edits as a version 2 .cbrt (atomic)."""
 
 class LightMask:
     """A light mask framed by a scene's sun."""
@@ -237,6 +245,8 @@ class Renderer:
     def light_view(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
                    seed: Optional[int] = None, mask: _Mask = False, view: str = "edited") -> dict[str, _Float32]:
         """The orthographic view from the sun framed as the mask plane (`chiaro lightview`)."""
+    def default_brightness(self, object: Union[int, str], mask: _Mask = None) -> _Float32:
+        """f_s of an interpolative object's samples under the sun, lights and mask (a copy)."""
     def cancel(self) -> None: ...
     @property
     def complete(self) -> bool: ...

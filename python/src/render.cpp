@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "chiaro/core/error.h"
+#include "chiaro/material/interpolative_material.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -17,6 +18,38 @@ using render::LightMask;
 using render::Scene;
 
 std::string fspath(const py::handle& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
+
+/// The index of object `object` (an index or a name) of `scene`.
+std::size_t object_index(const Scene& scene, const py::object& object) {
+  if (PyUnicode_Check(object.ptr())) {
+    const std::string name = object.cast<std::string>();
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      if (scene.objects[i].name == name) return i;
+    }
+    std::string names;
+    for (const auto& o : scene.objects) names += (names.empty() ? "" : ", ") + o.name;
+    throw Error("the scene has no object '" + name + "' (objects: " + names + ")");
+  }
+  const long long i = object.cast<long long>();
+  if (i < 0 || std::size_t(i) >= scene.objects.size()) {
+    throw Error("object index " + std::to_string(i) + " is out of range (the scene has " +
+                std::to_string(scene.objects.size()) + " objects)");
+  }
+  return std::size_t(i);
+}
+
+/// The interpolative material of object `object`; throws for another material.
+InterpolativeMaterial& interpolative_of(Scene& scene, const py::object& object) {
+  render::SceneObject& o = scene.objects[object_index(scene, object)];
+  if (!o.material.interpolative) throw Error("object '" + o.name + "' does not have the interpolative material");
+  return *o.material.interpolative;
+}
+
+py::array float_vector(const std::vector<float>& v) {
+  py::array_t<float> a(py::ssize_t(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
 
 /// The Python object behind chiaro.Renderer: holds the scene, the context and the masks
 /// it renders with (shared_ptrs), so each outlives the C++ Renderer that borrows it.
@@ -102,6 +135,18 @@ class PyRenderer {
     const render::RenderOptions ro = options(w, h, spp.is_none() ? py::int_(1) : spp, seed, view);
     const render::MaskFrame frame = m ? m->frame() : render::mask_frame(scene_->sun, aspect > 0 ? aspect : double(ro.height) / ro.width);
     return run(render::light_view(frame, renderer_->light_view_lift(frame)), ro, m);
+  }
+
+  py::array default_brightness(const py::object& object, const py::object& mask) {
+    Busy busy(*this);
+    const std::size_t i = object_index(*scene_, object);
+    const std::shared_ptr<const LightMask> m = mask_of(mask, true);
+    std::vector<float> values;
+    {
+      py::gil_scoped_release release;
+      values = renderer_->default_brightness(i, m.get());
+    }
+    return float_vector(values);
   }
 
   void cancel() { cancel_.store(true); }
@@ -208,6 +253,69 @@ void init_render(py::module_& m) {
           },
           "The [render] table: dict(width, height, spp, seed, camera).")
       .def_property_readonly("mask", [](const Scene& s) { return s.sun.mask; }, "sun.mask: the light mask's path ('' = none).")
+      .def(
+          "brightness",
+          [](Scene& s, const py::object& object) -> py::object {
+            const InterpolativeMaterial& im = interpolative_of(s, object);
+            if (!im.has_edits) return py::none();
+            return float_vector(im.samples.values());
+          },
+          py::arg("object"),
+          "brightness(object) -> numpy.ndarray (N,) float32 | None\n\n"
+          "The edited brightness of an interpolative object (by index or name), one value per\n"
+          "sample in the order of Renderer.default_brightness (a copy); None when it has no edits\n"
+          "(the edited view shows the default brightness then).")
+      .def(
+          "set_brightness",
+          [](Scene& s, const py::object& object, const py::object& values) {
+            InterpolativeMaterial& im = interpolative_of(s, object);
+            if (values.is_none()) {
+              std::fill(im.samples.values().begin(), im.samples.values().end(), 0.0f);
+              im.has_edits = false;
+              return;
+            }
+            const FloatArray a = FloatArray::ensure(values);
+            if (!a || a.ndim() != 1 || std::size_t(a.shape(0)) != im.samples.sample_count()) {
+              throw Error("Scene.set_brightness: expected an array of " + std::to_string(im.samples.sample_count()) +
+                          " values (one per sample)");
+            }
+            const float* d = a.data();
+            for (py::ssize_t k = 0; k < a.shape(0); ++k) {
+              if (!(d[k] >= 0.0f && d[k] <= 1.0f)) {
+                throw Error("Scene.set_brightness: value " + std::to_string(k) + " is not in [0, 1]");
+              }
+            }
+            std::copy(d, d + a.shape(0), im.samples.values().begin());
+            im.has_edits = true;
+          },
+          py::arg("object"), py::arg("values"),
+          "set_brightness(object, values)\n\n"
+          "Replaces the edits of an interpolative object by `values` (N,) in [0, 1] (None: no\n"
+          "edits). Not while a Renderer of this scene is rendering.")
+      .def(
+          "load_brightness",
+          [](Scene& s, const py::object& object, const py::object& path) {
+            render::SceneObject& o = s.objects[object_index(s, object)];
+            InterpolativeMaterial& im = interpolative_of(s, object);
+            const std::string p = fspath(path);
+            py::gil_scoped_release release;
+            load_edits(im, p, o.own_mesh(), o.mesh);
+          },
+          py::arg("object"), py::arg("path"),
+          "load_brightness(object, path)\n\n"
+          "Replaces the edits by a .cbrt file (version 2, or version 1 as old files were painted),\n"
+          "as the material's `brightness` key; the scene is unchanged on error.")
+      .def(
+          "save_brightness",
+          [](Scene& s, const py::object& object, const py::object& path) {
+            const InterpolativeMaterial& im = interpolative_of(s, object);
+            const std::string p = fspath(path);
+            py::gil_scoped_release release;
+            save_edits(p, im);
+          },
+          py::arg("object"), py::arg("path"),
+          "save_brightness(object, path)\n\n"
+          "Writes the edits as a version 2 .cbrt, atomically (chiaro.InputError without edits).")
       .def("__repr__", [](const Scene& s) {
         return "Scene('" + s.path + "', " + std::to_string(s.objects.size()) + " objects, " + std::to_string(s.cameras.size()) +
                " cameras)";
@@ -262,6 +370,11 @@ void init_render(py::module_& m) {
            "The orthographic view from the sun framed exactly as the mask plane (`chiaro lightview`):\n"
            "mask False = none (the plane framed by sun.plane_height, else by width x height), a path\n"
            "or a LightMask (its frame; the size defaults to the mask's). Returns {channel: array}.")
+      .def("default_brightness", &PyRenderer::default_brightness, py::arg("object"), py::arg("mask") = py::none(),
+           "default_brightness(object, mask=None) -> numpy.ndarray (N,) float32\n\n"
+           "The default brightness f_s of an interpolative object's samples (by index or name) under\n"
+           "the scene's sun and lights and `mask` (None: the scene's sun.mask, False: none, a path or\n"
+           "a LightMask); computed when its inputs changed, else the Renderer's cached values (a copy).")
       .def("cancel", &PyRenderer::cancel, "Stops a render in progress within one row (any thread).")
       .def_property_readonly("complete", &PyRenderer::complete, "Whether the last render finished every row.")
       .def_property_readonly("rows_done", &PyRenderer::rows_done, "Rows [0, rows_done) of the last render are rendered.")
