@@ -191,8 +191,26 @@ class ShadingCurve:
     @property
     def tangents(self) -> list[float]: ...
 
+_V3 = Sequence[float]
+
 class Scene:
     """A scene: objects, the sun with its mask plane, ambient fill, cameras, render settings."""
+    def __init__(self) -> None:
+        """An empty scene to build from arrays."""
+    def add_object(self, name: str, vertices: _Array, triangles: _Array, *, normals: Optional[_Array] = None,
+                   uvs: Optional[_Array] = None, translate: _V3 = (0, 0, 0), rotate: _V3 = (0, 0, 0),
+                   scale: Union[float, _V3] = 1.0, albedo: _V3 = (0.8, 0.8, 0.8)) -> int:
+        """Adds a Lambert object from object-space arrays, placed as an [[object]]; returns its index."""
+    def add_camera(self, name: str, *, position: _V3, look_at: Optional[_V3] = None, direction: Optional[_V3] = None,
+                   up: _V3 = (0, 1, 0), fov: float = 40.0, orthographic: bool = False, width: float = 4.0) -> None: ...
+    def set_sun(self, *, direction: Optional[_V3] = None, up: Optional[_V3] = None, intensity: Optional[float] = None,
+                colour: Optional[_V3] = None, angular_diameter: Optional[float] = None, centre: Optional[_V3] = None,
+                plane_width: Optional[float] = None, plane_height: Optional[float] = None,
+                mask: Optional[_Path] = None) -> None:
+        """Changes the [sun] keys given."""
+    def set_render(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
+                   seed: Optional[int] = None, camera: Optional[str] = None, background: Optional[_V3] = None) -> None:
+        """Changes the [render] keys given."""
     @staticmethod
     def load(path: _Path) -> Scene:
         """Reads and validates a TOML scene (as `chiaro render --scene`)."""
@@ -261,5 +279,7 @@ class Renderer:
     @property
     def threads(self) -> int: ...
 
+def primitive_mesh(name: str) -> dict[str, npt.NDArray[Any]]:
+    """The procedural mesh of `primitive = name`: vertices, triangles, normals, uvs."""
 def aov_channel_names() -> list[str]: ...
 def exr_channel_names() -> list[str]: ...

@@ -2,6 +2,7 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <unordered_map>
 
 #include "chiaro/core/error.h"
 #include "chiaro/material/interpolative_material.h"
@@ -16,8 +17,70 @@ namespace {
 
 using render::LightMask;
 using render::Scene;
+using render::V3;
+using render::dot;
 
 std::string fspath(const py::handle& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
+
+/// Renderers alive per scene (touched with the GIL held): a scene's objects, which a
+/// Renderer's BVH borrows, may change only while none is alive.
+std::unordered_map<const Scene*, int> g_renderers;
+
+void require_no_renderer(const Scene& scene, const char* what) {
+  const auto it = g_renderers.find(&scene);
+  if (it != g_renderers.end() && it->second > 0) {
+    throw Error(std::string("Scene.") + what + ": a Renderer of this scene is alive (it traces the objects as they were); "
+                "change the objects first, or delete the Renderer");
+  }
+}
+
+V3 vec3_of(const py::handle& o, const char* what) {
+  std::vector<float> v;
+  try {
+    v = o.cast<std::vector<float>>();
+  } catch (const py::cast_error&) {
+    throw Error(std::string(what) + ": expected three numbers");
+  }
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+    throw Error(std::string(what) + ": expected three finite numbers");
+  }
+  return {v[0], v[1], v[2]};
+}
+
+V3 unit(V3 v, const char* what) {
+  const float n = std::sqrt(dot(v, v));
+  if (!(n > 1e-12f)) throw Error(std::string(what) + ": must not be zero");
+  return v * (1.0f / n);
+}
+
+template <class T>
+py::array rows_array(const std::vector<T>& rows, py::ssize_t k) {
+  using E = typename T::value_type;
+  py::array_t<E> a({py::ssize_t(rows.size()), k});
+  E* d = a.mutable_data();
+  for (std::size_t i = 0; i < rows.size(); ++i) std::copy(rows[i].begin(), rows[i].end(), d + k * i);
+  return a;
+}
+
+/// Reads an (N, k) array of `what` into rows.
+template <class E, std::size_t K>
+std::vector<std::array<E, K>> rows_of(const py::handle& o, const std::string& what) {
+  const auto a = py::array_t<E, py::array::c_style | py::array::forcecast>::ensure(o);
+  if (!a || a.ndim() != 2 || a.shape(1) != py::ssize_t(K)) {
+    throw Error(what + ": expected an array of shape (N, " + std::to_string(K) + ")");
+  }
+  std::vector<std::array<E, K>> out(std::size_t(a.shape(0)));
+  const E* d = a.data();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (std::size_t k = 0; k < K; ++k) {
+      out[i][k] = d[K * i + k];
+      if constexpr (std::is_floating_point_v<E>) {
+        if (!std::isfinite(out[i][k])) throw Error(what + ": row " + std::to_string(i) + " is not finite");
+      }
+    }
+  }
+  return out;
+}
 
 /// The index of object `object` (an index or a name) of `scene`.
 std::size_t object_index(const Scene& scene, const py::object& object) {
@@ -57,21 +120,28 @@ class PyRenderer {
  public:
   PyRenderer(std::shared_ptr<Scene> scene, const py::object& context, const py::object& threads)
       : scene_(std::move(scene)), context_(context_for(context, threads)) {
-    py::gil_scoped_release release;
-    renderer_ = std::make_unique<render::Renderer>(*scene_, *context_);
+    {
+      py::gil_scoped_release release;
+      renderer_ = std::make_unique<render::Renderer>(*scene_, *context_);
+    }
+    ++g_renderers[scene_.get()];
   }
+  ~PyRenderer() {
+    renderer_.reset();
+    if (--g_renderers[scene_.get()] <= 0) g_renderers.erase(scene_.get());
+  }
+  PyRenderer(const PyRenderer&) = delete;
+  PyRenderer& operator=(const PyRenderer&) = delete;
 
   /// The mask a call renders with: None = the scene's sun.mask (none when it has none),
   /// False = no mask, a path or a chiaro.LightMask.
   std::shared_ptr<const LightMask> mask_of(const py::object& mask, bool scene_default) {
     if (mask.is_none()) {
       if (!scene_default || scene_->sun.mask.empty()) return nullptr;
-      if (!scene_mask_) {
-        const std::string path = scene_->sun.mask;
-        py::gil_scoped_release release;
-        scene_mask_ = std::make_shared<LightMask>(render::load_light_mask(path, scene_->sun));
-      }
-      return scene_mask_;
+      // Read for every call: the sun (hence the frame) and sun.mask may change between calls.
+      const std::string path = scene_->sun.mask;
+      py::gil_scoped_release release;
+      return std::make_shared<LightMask>(render::load_light_mask(path, scene_->sun));
     }
     if (PyBool_Check(mask.ptr())) {
       if (mask.cast<bool>()) throw Error("Renderer: mask=True is not a mask (None: the scene's, False: none, a path or a LightMask)");
@@ -207,7 +277,6 @@ class PyRenderer {
 
   std::shared_ptr<Scene> scene_;
   std::shared_ptr<ExecutionContext> context_;
-  std::shared_ptr<const LightMask> scene_mask_;
   std::unique_ptr<render::Renderer> renderer_;  // last: destroyed before what it borrows
   py::object partial_ = py::none();
   bool complete_ = false;
@@ -231,6 +300,153 @@ void init_render(py::module_& m) {
           py::arg("path"),
           "Scene.load(path) -> Scene\n\nReads and validates a scene file (meshes and textures loaded); raises\n"
           "chiaro.InputError naming the file, line and key.")
+      .def(py::init([]() {
+             auto s = std::make_shared<Scene>();
+             s->path = "array";
+             return s;
+           }),
+           "Scene()\n\nAn empty scene (no objects, no cameras, the default sun) to build from arrays, as a\n"
+           "host like Blender has it: add_object, add_camera, set_sun, set_render.")
+      .def(
+          "add_object",
+          [](Scene& s, const std::string& name, const py::object& vertices, const py::object& triangles,
+             const py::object& normals, const py::object& uvs, const py::object& translate, const py::object& rotate,
+             const py::object& scale, const py::object& albedo) {
+            require_no_renderer(s, "add_object");
+            const std::string what = "Scene.add_object('" + name + "')";
+            TriangleMesh mesh;
+            mesh.vertices = rows_of<float, 3>(vertices, what + ": vertices");
+            mesh.triangles = rows_of<std::uint32_t, 3>(triangles, what + ": triangles");
+            if (mesh.triangles.empty()) throw Error(what + ": no triangles");
+            for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+              for (const std::uint32_t v : mesh.triangles[i]) {
+                if (v >= mesh.vertices.size()) {
+                  throw Error(what + ": triangle " + std::to_string(i) + " names vertex " + std::to_string(v) + " of " +
+                              std::to_string(mesh.vertices.size()));
+                }
+              }
+            }
+            if (!uvs.is_none()) {
+              mesh.uvs = rows_of<float, 2>(uvs, what + ": uvs");
+              if (mesh.uvs.size() != mesh.vertices.size()) throw Error(what + ": uvs must have one row per vertex");
+            }
+            if (!normals.is_none()) {
+              mesh.normals = rows_of<float, 3>(normals, what + ": normals");
+              if (mesh.normals.size() != mesh.vertices.size()) throw Error(what + ": normals must have one row per vertex");
+              for (auto& n : mesh.normals) {
+                const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                if (!(l > 0)) throw Error(what + ": a normal is zero");
+                for (float& c : n) c /= l;
+              }
+            } else {
+              render::ensure_normals(mesh);
+            }
+            render::SceneObject obj;
+            obj.name = name;
+            obj.source = "array";
+            obj.object_mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
+            V3 sc{1, 1, 1};
+            if (PyFloat_Check(scale.ptr()) || PyLong_Check(scale.ptr())) {
+              const float k = scale.cast<float>();
+              sc = {k, k, k};
+            } else {
+              sc = vec3_of(scale, (what + ": scale").c_str());
+            }
+            if (!(std::abs(sc.x) > 1e-12f && std::abs(sc.y) > 1e-12f && std::abs(sc.z) > 1e-12f)) {
+              throw Error(what + ": scale must be non-zero and finite");
+            }
+            obj.placement = {vec3_of(translate, (what + ": translate").c_str()), vec3_of(rotate, (what + ": rotate").c_str()), sc};
+            render::place_object(obj);
+            obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
+            s.objects.push_back(std::move(obj));
+            return s.objects.size() - 1;
+          },
+          py::arg("name"), py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("normals") = py::none(),
+          py::arg("uvs") = py::none(), py::arg("translate") = py::make_tuple(0, 0, 0),
+          py::arg("rotate") = py::make_tuple(0, 0, 0), py::arg("scale") = 1.0,
+          py::arg("albedo") = py::make_tuple(0.8, 0.8, 0.8),
+          "add_object(name, vertices, triangles, *, normals=None, uvs=None, translate=(0, 0, 0),\n"
+          "           rotate=(0, 0, 0), scale=1.0, albedo=(0.8, 0.8, 0.8)) -> int\n\n"
+          "Adds a Lambert object from arrays in object space: vertices (N, 3), triangles (M, 3)\n"
+          "indices, normals (N, 3) (default: area-weighted), uvs (N, 2); placed as an [[object]]:\n"
+          "scale (a number or three), then rotate about X, Y, Z (degrees), then translate; albedo\n"
+          "linear. Returns the object's index. Refused while a Renderer of this scene is alive.")
+      .def(
+          "add_camera",
+          [](Scene& s, const std::string& name, const py::object& position, const py::object& look_at,
+             const py::object& direction, const py::object& up, float fov, bool orthographic, float width) {
+            const std::string what = "Scene.add_camera('" + name + "')";
+            render::Camera c;
+            c.name = name;
+            c.orthographic = orthographic;
+            c.position = vec3_of(position, (what + ": position").c_str());
+            if (look_at.is_none() == direction.is_none()) throw Error(what + ": give exactly one of look_at and direction");
+            c.forward = direction.is_none() ? unit(vec3_of(look_at, (what + ": look_at").c_str()) - c.position, (what + ": look_at - position").c_str())
+                                            : unit(vec3_of(direction, (what + ": direction").c_str()), (what + ": direction").c_str());
+            c.up = unit(vec3_of(up, (what + ": up").c_str()), (what + ": up").c_str());
+            if (!(fov > 0 && fov < 180)) throw Error(what + ": fov must be in (0, 180) degrees");
+            if (!(width > 0)) throw Error(what + ": width must be positive");
+            c.fov = fov;
+            c.width = width;
+            for (const auto& other : s.cameras) {
+              if (other.name == name) throw Error(what + ": the scene has a camera of that name");
+            }
+            s.cameras.push_back(c);
+          },
+          py::arg("name"), py::kw_only(), py::arg("position"), py::arg("look_at") = py::none(),
+          py::arg("direction") = py::none(), py::arg("up") = py::make_tuple(0, 1, 0), py::arg("fov") = 40.0f,
+          py::arg("orthographic") = false, py::arg("width") = 4.0f,
+          "add_camera(name, *, position, look_at=None, direction=None, up=(0, 1, 0), fov=40,\n"
+          "           orthographic=False, width=4)\n\nAdds a camera as a [[camera]] table.")
+      .def(
+          "set_sun",
+          [](Scene& s, const py::object& direction, const py::object& up, const py::object& intensity,
+             const py::object& colour, const py::object& angular_diameter, const py::object& centre,
+             const py::object& plane_width, const py::object& plane_height, const py::object& mask) {
+            render::Sun sun = s.sun;
+            if (!direction.is_none()) sun.direction = unit(vec3_of(direction, "Scene.set_sun: direction"), "Scene.set_sun: direction");
+            if (!up.is_none()) sun.up = unit(vec3_of(up, "Scene.set_sun: up"), "Scene.set_sun: up");
+            if (!colour.is_none()) sun.colour = vec3_of(colour, "Scene.set_sun: colour");
+            if (!centre.is_none()) sun.centre = vec3_of(centre, "Scene.set_sun: centre");
+            if (!intensity.is_none()) sun.intensity = intensity.cast<float>();
+            if (!angular_diameter.is_none()) sun.angular_diameter = angular_diameter.cast<float>();
+            if (!plane_width.is_none()) sun.plane_width = plane_width.cast<float>();
+            if (!plane_height.is_none()) sun.plane_height = plane_height.cast<float>();
+            if (!mask.is_none()) sun.mask = fspath(mask);
+            if (!(sun.intensity >= 0) || !std::isfinite(sun.intensity)) throw Error("Scene.set_sun: intensity must be >= 0");
+            if (!(sun.angular_diameter >= 0 && sun.angular_diameter < 90)) throw Error("Scene.set_sun: angular_diameter must be in [0, 90)");
+            if (!(sun.plane_width > 0) || !std::isfinite(sun.plane_width)) throw Error("Scene.set_sun: plane_width must be positive");
+            if (!(sun.plane_height >= 0) || !std::isfinite(sun.plane_height)) throw Error("Scene.set_sun: plane_height must be >= 0");
+            if (std::abs(dot(sun.direction, sun.up)) > 0.9999f) throw Error("Scene.set_sun: up is parallel to the direction");
+            s.sun = sun;
+          },
+          py::kw_only(), py::arg("direction") = py::none(), py::arg("up") = py::none(), py::arg("intensity") = py::none(),
+          py::arg("colour") = py::none(), py::arg("angular_diameter") = py::none(), py::arg("centre") = py::none(),
+          py::arg("plane_width") = py::none(), py::arg("plane_height") = py::none(), py::arg("mask") = py::none(),
+          "set_sun(*, direction=None, up=None, intensity=None, colour=None, angular_diameter=None,\n"
+          "        centre=None, plane_width=None, plane_height=None, mask=None)\n\n"
+          "Changes the [sun] keys given (the others stay): direction towards the sun, the mask\n"
+          "plane's up, centre, plane_width and plane_height (0: from the mask's aspect), the mask\n"
+          "path ('' = none). Allowed between renders: each render reads the sun anew.")
+      .def(
+          "set_render",
+          [](Scene& s, const py::object& width, const py::object& height, const py::object& spp, const py::object& seed,
+             const py::object& camera, const py::object& background) {
+            render::RenderSettings r = s.render;
+            if (!width.is_none()) r.width = width.cast<int>();
+            if (!height.is_none()) r.height = height.cast<int>();
+            if (!spp.is_none()) r.spp = spp.cast<int>();
+            if (!seed.is_none()) r.seed = seed.cast<std::uint64_t>();
+            if (!camera.is_none()) r.camera = camera.cast<std::string>();
+            if (!background.is_none()) r.background = vec3_of(background, "Scene.set_render: background");
+            if (r.width < 1 || r.height < 1 || r.width > 32768 || r.height > 32768) throw Error("Scene.set_render: size out of range [1, 32768]");
+            if (r.spp < 1) throw Error("Scene.set_render: spp must be at least 1");
+            s.render = r;
+          },
+          py::kw_only(), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
+          py::arg("seed") = py::none(), py::arg("camera") = py::none(), py::arg("background") = py::none(),
+          "set_render(*, width=None, height=None, spp=None, seed=None, camera=None, background=None)\n\n"
+          "Changes the [render] keys given.")
       .def_static("builtin", []() { return std::make_shared<Scene>(render::builtin_scene()); },
                   "Scene.builtin() -> Scene\n\nThe built-in demo scene (camera 'main', no mask).")
       .def_readonly("path", &Scene::path, "The scene file, or 'built-in'.")
@@ -384,6 +600,20 @@ void init_render(py::module_& m) {
       .def_property_readonly("context", &PyRenderer::context, "The context it runs on.")
       .def_property_readonly("threads", [](PyRenderer& r) { return r.get().threads(); }, "Threads of its context.");
 
+  m.def(
+      "primitive_mesh",
+      [](const std::string& name) {
+        const TriangleMesh mesh = render::primitive_mesh(name);
+        py::dict d;
+        d["vertices"] = rows_array(mesh.vertices, 3);
+        d["triangles"] = rows_array(mesh.triangles, 3);
+        d["normals"] = rows_array(mesh.normals, 3);
+        d["uvs"] = rows_array(mesh.uvs, 2);
+        return d;
+      },
+      py::arg("name"),
+      "primitive_mesh(name) -> dict\n\nThe procedural mesh of a scene's `primitive = name` ('plane', 'box', 'sphere',\n"
+      "'statue'): dict(vertices (N, 3), triangles (M, 3) uint32, normals (N, 3), uvs (N, 2) or (0, 2)).");
   m.def("aov_channel_names", []() { return render::aov_channel_names(); },
         "aov_channel_names() -> list[str]\n\nThe AOV channels of a render, in order (the keys of Renderer.render's dict).");
   m.def("exr_channel_names", &render::exr_channel_names,

@@ -184,3 +184,63 @@ def test_ctrl_c_stops_a_render_within_rows(scene_file):
     assert not r.complete and r.rows_done < 2048
     assert r.partial["beauty.R"].shape == (2048, 1024)
     assert r.render(width=8, height=8)["beauty.R"].shape == (8, 8)  # usable afterwards
+
+
+def build_array_scene(mask_path):
+    """The SCENE of this file, built from arrays as a host would."""
+    scene = chiaro.Scene()
+    for name, prim, kw in (("ground", "plane", dict(scale=20)), ("box", "box", dict(translate=(0, 0.5, 0)))):
+        m = chiaro.primitive_mesh(prim)
+        uvs = m["uvs"] if len(m["uvs"]) else None
+        n = len(scene.objects)
+        assert scene.add_object(name, m["vertices"], m["triangles"], normals=m["normals"], uvs=uvs, **kw) == n
+    scene.set_sun(direction=(0.2, 1.0, 0.1), plane_width=6, mask=mask_path)
+    scene.set_render(width=48, height=32, spp=1)
+    scene.add_camera("main", position=(2, 3, 4), look_at=(0, 0, 0))
+    scene.add_camera("top", orthographic=True, position=(0, 5, 0), direction=(0, -1, 0), up=(0, 0, -1), width=6)
+    return scene
+
+
+def test_scene_from_arrays_renders_as_the_cli(cli, scene_file, tmp_path):
+    cli("render", scene_file, "--seed", 4, "--spp", 2, "-o", tmp_path / "cli.exr", "-q")
+    cli("render", scene_file, "--camera", "top", "-o", tmp_path / "top.exr", "-q")
+    scene = build_array_scene(str(tmp_path / "sun_mask.png"))
+    assert scene.objects == ["ground", "box"] and scene.cameras == ["main", "top"]
+    r = chiaro.Renderer(scene)
+    assert_same_as_exr(r.render(seed=4, spp=2), tmp_path / "cli.exr")
+    assert_same_as_exr(r.render("top"), tmp_path / "top.exr")
+    # The sun may change between renders; the objects only without a Renderer.
+    scene.set_sun(direction=(0, 1, 0))
+    assert not np.array_equal(r.render("top")["sun.R"], chiaro.read_image(str(tmp_path / "top.exr"))[:, :, 0])
+    m = chiaro.primitive_mesh("box")
+    with pytest.raises(chiaro.InputError, match="a Renderer of this scene is alive"):
+        scene.add_object("box2", m["vertices"], m["triangles"])
+    del r
+    import gc
+    gc.collect()
+    assert scene.add_object("box2", m["vertices"], m["triangles"], translate=(2, 0.5, 0)) == 2
+
+
+def test_scene_from_arrays_bad_input():
+    scene = chiaro.Scene()
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 0, 1]], np.float32)
+    with pytest.raises(chiaro.InputError, match=r"triangle 0 names vertex 3 of 3"):
+        scene.add_object("t", v, [[0, 1, 3]])
+    with pytest.raises(chiaro.InputError, match=r"vertices: expected an array of shape \(N, 3\)"):
+        scene.add_object("t", v[:, :2], [[0, 1, 2]])
+    with pytest.raises(chiaro.InputError, match="no triangles"):
+        scene.add_object("t", v, np.zeros((0, 3), np.uint32))
+    with pytest.raises(chiaro.InputError, match="not finite"):
+        scene.add_object("t", np.array([[0, 0, np.nan], [1, 0, 0], [0, 0, 1]]), [[0, 1, 2]])
+    with pytest.raises(chiaro.InputError, match="scale must be non-zero"):
+        scene.add_object("t", v, [[0, 1, 2]], scale=0)
+    with pytest.raises(chiaro.InputError, match="exactly one of look_at and direction"):
+        scene.add_camera("c", position=(0, 1, 5))
+    with pytest.raises(chiaro.InputError, match="up is parallel"):
+        scene.set_sun(direction=(0, 0, 1))
+    with pytest.raises(chiaro.InputError, match="plane_width"):
+        scene.set_sun(plane_width=0)
+    assert scene.add_object("t", v, [[0, 1, 2]]) == 0  # normals filled
+    scene.add_camera("c", position=(0, 3, 0), direction=(0, -1, 0), up=(0, 0, -1))
+    out = chiaro.Renderer(scene).render(width=8, height=8)
+    assert out["beauty.A"].max() > 0
