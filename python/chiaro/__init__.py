@@ -18,7 +18,10 @@ Parameters are the TOML keys of docs/parameters.md as keyword arguments, with th
 defaults, ranges and messages. Every error is a chiaro.Error: chiaro.InputError (also a
 ValueError) for bad input, chiaro.FileError (also an OSError) for I/O. Long calls release
 the GIL; Ctrl-C stops an optimisation within one iteration (KeyboardInterrupt), keeping
-the best pattern so far. Stages run on a chiaro.Context (context=...; default: one
+the best pattern so far, and a render within one row (Renderer.partial keeps the rows done).
+Scenes: chiaro.Scene.load("scene.toml") or Scene() built from arrays; chiaro.Renderer(scene)
+renders a camera or the light view to a dict of AOV arrays (the CLI EXR's values).
+Stages run on a chiaro.Context (context=...; default: one
 module-wide context of all cores).
 """
 

@@ -34,6 +34,28 @@ void require_no_renderer(const Scene& scene, const char* what) {
   }
 }
 
+/// Renders in progress per scene (GIL held when touched): the sun, the render settings and
+/// the edits may change between renders, never during one.
+std::unordered_map<const Scene*, int> g_rendering;
+
+void require_not_rendering(const Scene& scene, const char* what) {
+  const auto it = g_rendering.find(&scene);
+  if (it != g_rendering.end() && it->second > 0) {
+    throw Error(std::string("Scene.") + what + ": a Renderer is rendering this scene in another thread; wait for it");
+  }
+}
+
+/// Marks a scene as being rendered for its lifetime (construct and destroy with the GIL).
+struct Rendering {
+  const Scene* scene;
+  explicit Rendering(const Scene* s) : scene(s) { ++g_rendering[s]; }
+  ~Rendering() {
+    if (--g_rendering[scene] <= 0) g_rendering.erase(scene);
+  }
+  Rendering(const Rendering&) = delete;
+  Rendering& operator=(const Rendering&) = delete;
+};
+
 V3 vec3_of(const py::handle& o, const char* what) {
   std::vector<float> v;
   try {
@@ -213,6 +235,7 @@ class PyRenderer {
     const std::shared_ptr<const LightMask> m = mask_of(mask, true);
     std::vector<float> values;
     {
+      Rendering rendering(scene_.get());
       py::gil_scoped_release release;
       values = renderer_->default_brightness(i, m.get());
     }
@@ -250,6 +273,7 @@ class PyRenderer {
     render::RenderStats stats;
     Image aovs;
     {
+      Rendering rendering(scene_.get());  // released after the GIL is taken back
       py::gil_scoped_release release;
       aovs = renderer_->render(v, ro, m.get(), &stats, j);
     }
@@ -375,6 +399,7 @@ void init_render(py::module_& m) {
           "add_camera",
           [](Scene& s, const std::string& name, const py::object& position, const py::object& look_at,
              const py::object& direction, const py::object& up, float fov, bool orthographic, float width) {
+            require_not_rendering(s, "add_camera");
             const std::string what = "Scene.add_camera('" + name + "')";
             render::Camera c;
             c.name = name;
@@ -403,6 +428,7 @@ void init_render(py::module_& m) {
           [](Scene& s, const py::object& direction, const py::object& up, const py::object& intensity,
              const py::object& colour, const py::object& angular_diameter, const py::object& centre,
              const py::object& plane_width, const py::object& plane_height, const py::object& mask) {
+            require_not_rendering(s, "set_sun");
             render::Sun sun = s.sun;
             if (!direction.is_none()) sun.direction = unit(vec3_of(direction, "Scene.set_sun: direction"), "Scene.set_sun: direction");
             if (!up.is_none()) sun.up = unit(vec3_of(up, "Scene.set_sun: up"), "Scene.set_sun: up");
@@ -432,6 +458,7 @@ void init_render(py::module_& m) {
           "set_render",
           [](Scene& s, const py::object& width, const py::object& height, const py::object& spp, const py::object& seed,
              const py::object& camera, const py::object& background) {
+            require_not_rendering(s, "set_render");
             render::RenderSettings r = s.render;
             if (!width.is_none()) r.width = width.cast<int>();
             if (!height.is_none()) r.height = height.cast<int>();
@@ -484,6 +511,7 @@ void init_render(py::module_& m) {
       .def(
           "set_brightness",
           [](Scene& s, const py::object& object, const py::object& values) {
+            require_not_rendering(s, "set_brightness");
             InterpolativeMaterial& im = interpolative_of(s, object);
             if (values.is_none()) {
               std::fill(im.samples.values().begin(), im.samples.values().end(), 0.0f);
@@ -511,11 +539,11 @@ void init_render(py::module_& m) {
       .def(
           "load_brightness",
           [](Scene& s, const py::object& object, const py::object& path) {
+            require_not_rendering(s, "load_brightness");
             render::SceneObject& o = s.objects[object_index(s, object)];
             InterpolativeMaterial& im = interpolative_of(s, object);
             const std::string p = fspath(path);
-            py::gil_scoped_release release;
-            load_edits(im, p, o.own_mesh(), o.mesh);
+            load_edits(im, p, o.own_mesh(), o.mesh);  // with the GIL: no render may start meanwhile
           },
           py::arg("object"), py::arg("path"),
           "load_brightness(object, path)\n\n"

@@ -244,3 +244,38 @@ def test_scene_from_arrays_bad_input():
     scene.add_camera("c", position=(0, 3, 0), direction=(0, -1, 0), up=(0, 0, -1))
     out = chiaro.Renderer(scene).render(width=8, height=8)
     assert out["beauty.A"].max() > 0
+
+
+def test_render_releases_the_gil_and_guards_the_scene(scene_file):
+    scene = chiaro.Scene.load(str(scene_file))
+    r = chiaro.Renderer(scene, threads=1)
+    ticks, errors = [0], []
+    done = threading.Event()
+
+    def other():
+        while not done.is_set():
+            ticks[0] += 1
+            try:
+                scene.set_sun(direction=(0, 1, 0))
+            except chiaro.InputError as e:
+                errors.append(str(e))
+            try:
+                r.render(width=4, height=4)
+            except chiaro.InputError as e:
+                errors.append(str(e))
+            time.sleep(0.001)
+
+    t = threading.Thread(target=other)
+    t.start()
+    time.sleep(0.05)
+    while True:  # the other thread's small renders may hold the Renderer for a moment
+        try:
+            r.render(width=512, height=512, spp=16, mask=False)
+            break
+        except chiaro.InputError:
+            time.sleep(0.001)
+    done.set()
+    t.join()
+    assert ticks[0] > 5  # the other thread ran during the render
+    assert any("is rendering this scene in another thread" in e for e in errors)
+    assert any("already rendering" in e for e in errors)
