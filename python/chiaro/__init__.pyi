@@ -199,7 +199,10 @@ class Scene:
         """An empty scene to build from arrays."""
     def add_object(self, name: str, vertices: _Array, triangles: _Array, *, normals: Optional[_Array] = None,
                    uvs: Optional[_Array] = None, translate: _V3 = (0, 0, 0), rotate: _V3 = (0, 0, 0),
-                   scale: Union[float, _V3] = 1.0, albedo: _V3 = (0.8, 0.8, 0.8)) -> int:
+                   scale: Union[float, _V3] = 1.0, albedo: _V3 = (0.8, 0.8, 0.8), material: str = "lambert",
+                   dim: Optional[_V3] = None, mid: Optional[_V3] = None, high: Optional[_V3] = None,
+                   curve: Union[None, ShadingCurve, str, Sequence[tuple[float, float]]] = None,
+                   spacing: float = 0.0, brightness: Optional[_Path] = None) -> int:
         """Adds a Lambert object from object-space arrays, placed as an [[object]]; returns its index."""
     def add_camera(self, name: str, *, position: _V3, look_at: Optional[_V3] = None, direction: Optional[_V3] = None,
                    up: _V3 = (0, 1, 0), fov: float = 40.0, orthographic: bool = False, width: float = 4.0) -> None: ...
@@ -208,6 +211,9 @@ class Scene:
                 plane_width: Optional[float] = None, plane_height: Optional[float] = None,
                 mask: Optional[_Path] = None) -> None:
         """Changes the [sun] keys given."""
+    def set_ambient(self, *, colour: Optional[_V3] = None, sky: Optional[_V3] = None,
+                    ground: Optional[_V3] = None) -> None:
+        """The [ambient] fill (linear); colour sets sky and ground alike."""
     def set_render(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
                    seed: Optional[int] = None, camera: Optional[str] = None, background: Optional[_V3] = None) -> None:
         """Changes the [render] keys given."""

@@ -6,6 +6,7 @@
 
 #include "chiaro/core/error.h"
 #include "chiaro/material/interpolative_material.h"
+#include "chiaro/material/shading_curve.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -335,8 +336,14 @@ void init_render(py::module_& m) {
           "add_object",
           [](Scene& s, const std::string& name, const py::object& vertices, const py::object& triangles,
              const py::object& normals, const py::object& uvs, const py::object& translate, const py::object& rotate,
-             const py::object& scale, const py::object& albedo) {
+             const py::object& scale, const py::object& albedo, const std::string& material, const py::object& dim,
+             const py::object& mid, const py::object& high, const py::object& curve, float spacing,
+             const py::object& brightness) {
             require_no_renderer(s, "add_object");
+            require_not_rendering(s, "add_object");
+            if (material != "lambert" && material != "interpolative") {
+              throw Error("Scene.add_object('" + name + "'): material = \"" + material + "\" is not one of: lambert, interpolative");
+            }
             const std::string what = "Scene.add_object('" + name + "')";
             TriangleMesh mesh;
             mesh.vertices = rows_of<float, 3>(vertices, what + ": vertices");
@@ -360,7 +367,9 @@ void init_render(py::module_& m) {
               for (auto& n : mesh.normals) {
                 const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
                 if (!(l > 0)) throw Error(what + ": a normal is zero");
-                for (float& c : n) c /= l;
+                if (std::abs(l - 1.0f) > 1e-4f) {  // unit normals are kept as given (bit for bit, as a file's)
+                  for (float& c : n) c /= l;
+                }
               }
             } else {
               render::ensure_normals(mesh);
@@ -382,15 +391,54 @@ void init_render(py::module_& m) {
             obj.placement = {vec3_of(translate, (what + ": translate").c_str()), vec3_of(rotate, (what + ": rotate").c_str()), sc};
             render::place_object(obj);
             obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
+            if (material == "interpolative") {
+              InterpolativeMaterial im;
+              const py::object tones[3] = {dim, mid, high};
+              const char* names[3] = {"dim", "mid", "high"};
+              for (int t = 0; t < 3; ++t) {
+                if (tones[t].is_none()) continue;
+                const V3 c = vec3_of(tones[t], (what + ": " + names[t]).c_str());
+                im.colours[std::size_t(t)] = {c.x, c.y, c.z};
+              }
+              if (!curve.is_none()) {
+                if (py::isinstance<ShadingCurve>(curve)) {
+                  im.curve = curve.cast<ShadingCurve>();
+                } else if (PyUnicode_Check(curve.ptr())) {
+                  im.curve = ShadingCurve::preset(curve.cast<std::string>(), what + ": curve");
+                } else {
+                  std::vector<CurvePoint> points;
+                  for (const py::handle p : curve) {
+                    const auto xy = p.cast<std::pair<float, float>>();
+                    points.push_back({xy.first, xy.second});
+                  }
+                  im.curve = ShadingCurve(std::move(points), what + ": curve");
+                }
+              }
+              if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
+              im.spacing = spacing;
+              if (!brightness.is_none()) im.brightness_path = fspath(brightness);
+              {
+                py::gil_scoped_release release;
+                prepare_interpolative(im, obj.own_mesh(), obj.mesh);
+              }
+              obj.material.interpolative = std::move(im);
+            }
             s.objects.push_back(std::move(obj));
             return s.objects.size() - 1;
           },
           py::arg("name"), py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("normals") = py::none(),
           py::arg("uvs") = py::none(), py::arg("translate") = py::make_tuple(0, 0, 0),
           py::arg("rotate") = py::make_tuple(0, 0, 0), py::arg("scale") = 1.0,
-          py::arg("albedo") = py::make_tuple(0.8, 0.8, 0.8),
+          py::arg("albedo") = py::make_tuple(0.8, 0.8, 0.8), py::arg("material") = "lambert", py::arg("dim") = py::none(),
+          py::arg("mid") = py::none(), py::arg("high") = py::none(), py::arg("curve") = py::none(),
+          py::arg("spacing") = 0.0f, py::arg("brightness") = py::none(),
           "add_object(name, vertices, triangles, *, normals=None, uvs=None, translate=(0, 0, 0),\n"
-          "           rotate=(0, 0, 0), scale=1.0, albedo=(0.8, 0.8, 0.8)) -> int\n\n"
+          "           rotate=(0, 0, 0), scale=1.0, albedo=(0.8, 0.8, 0.8), material='lambert',\n"
+          "           dim=None, mid=None, high=None, curve=None, spacing=0, brightness=None) -> int\n\n"
+          "material='interpolative' gives the object the interpolative material as [object.material]\n"
+          "type = \"interpolative\": dim/mid/high colours (values as written, sRGB), curve (a\n"
+          "ShadingCurve, preset name or points; default 'smooth'), spacing (0: automatic) and a\n"
+          "brightness .cbrt file to load.\n"
           "Adds a Lambert object from arrays in object space: vertices (N, 3), triangles (M, 3)\n"
           "indices, normals (N, 3) (default: area-weighted), uvs (N, 2); placed as an [[object]]:\n"
           "scale (a number or three), then rotate about X, Y, Z (degrees), then translate; albedo\n"
@@ -454,6 +502,19 @@ void init_render(py::module_& m) {
           "Changes the [sun] keys given (the others stay): direction towards the sun, the mask\n"
           "plane's up, centre, plane_width and plane_height (0: from the mask's aspect), the mask\n"
           "path ('' = none). Allowed between renders: each render reads the sun anew.")
+      .def(
+          "set_ambient",
+          [](Scene& s, const py::object& colour, const py::object& sky, const py::object& ground) {
+            require_not_rendering(s, "set_ambient");
+            render::Ambient a = s.ambient;
+            if (!colour.is_none()) a.sky = a.ground = vec3_of(colour, "Scene.set_ambient: colour");
+            if (!sky.is_none()) a.sky = vec3_of(sky, "Scene.set_ambient: sky");
+            if (!ground.is_none()) a.ground = vec3_of(ground, "Scene.set_ambient: ground");
+            s.ambient = a;
+          },
+          py::kw_only(), py::arg("colour") = py::none(), py::arg("sky") = py::none(), py::arg("ground") = py::none(),
+          "set_ambient(*, colour=None, sky=None, ground=None)\n\n"
+          "The [ambient] fill (linear): colour sets sky and ground alike.")
       .def(
           "set_render",
           [](Scene& s, const py::object& width, const py::object& height, const py::object& spp, const py::object& seed,

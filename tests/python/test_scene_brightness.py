@@ -114,3 +114,30 @@ def test_material_errors(scene_file, tmp_path):
     plain = chiaro.Scene.builtin()
     with pytest.raises(chiaro.InputError, match="interpolative"):
         plain.brightness(0)
+
+
+LIST_COLOURS = dict(dim=(0.125, 0.125, 0.5), mid=(0.75, 0.375, 0.25), high=(1.0, 1.0, 0.875))
+
+
+def test_interpolative_object_from_arrays_renders_as_the_cli(cli, tmp_path):
+    text = SCENE.format(brightness="")
+    text = text.replace('dim = "#202080"', "dim = [0.125, 0.125, 0.5]").replace(
+        'mid = "#c06040"', "mid = [0.75, 0.375, 0.25]").replace('high = "#ffffe0"', "high = [1.0, 1.0, 0.875]")
+    (tmp_path / "scene.toml").write_text(text)
+    cli("render", tmp_path / "scene.toml", "-o", tmp_path / "cli.exr", "-q")
+    scene = chiaro.Scene()
+    m = chiaro.primitive_mesh("sphere")
+    scene.add_object("ball", m["vertices"], m["triangles"], normals=m["normals"],
+                     uvs=m["uvs"] if len(m["uvs"]) else None, scale=2, material="interpolative",
+                     curve=[(0, 0), (1, 1)], spacing=0.1, **LIST_COLOURS)
+    scene.set_sun(direction=(0.3, 1, 0.2), up=(0, 0, -1))
+    scene.set_ambient(colour=(0, 0, 0))
+    scene.set_render(width=24, height=24, spp=1)
+    scene.add_camera("top", orthographic=True, position=(0, 5, 0), direction=(0, -1, 0), up=(0, 0, -1), width=2.2)
+    out = chiaro.Renderer(scene).render()
+    image = chiaro.read_image(str(tmp_path / "cli.exr"))
+    names = chiaro.read_image_header(str(tmp_path / "cli.exr"))["channel_names"]
+    for i, n in enumerate(names):
+        np.testing.assert_array_equal(out[n if n not in "RGBA" else "beauty." + n], image[:, :, i], err_msg=n)
+    with pytest.raises(chiaro.InputError, match="not one of: lambert, interpolative"):
+        chiaro.Scene().add_object("x", m["vertices"], m["triangles"], material="glass")
