@@ -202,7 +202,8 @@ class Scene:
                    scale: Union[float, _V3] = 1.0, albedo: _V3 = (0.8, 0.8, 0.8), material: str = "lambert",
                    dim: Optional[_V3] = None, mid: Optional[_V3] = None, high: Optional[_V3] = None,
                    curve: Union[None, ShadingCurve, str, Sequence[tuple[float, float]]] = None,
-                   spacing: float = 0.0, brightness: Optional[_Path] = None) -> int:
+                   spacing: float = 0.0, brightness: Optional[_Path] = None,
+                   transform: Optional[_Array] = None) -> int:
         """Adds a Lambert object from object-space arrays, placed as an [[object]]; returns its index."""
     def add_camera(self, name: str, *, position: _V3, look_at: Optional[_V3] = None, direction: Optional[_V3] = None,
                    up: _V3 = (0, 1, 0), fov: float = 40.0, orthographic: bool = False, width: float = 4.0) -> None: ...

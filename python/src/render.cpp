@@ -338,7 +338,7 @@ void init_render(py::module_& m) {
              const py::object& normals, const py::object& uvs, const py::object& translate, const py::object& rotate,
              const py::object& scale, const py::object& albedo, const std::string& material, const py::object& dim,
              const py::object& mid, const py::object& high, const py::object& curve, float spacing,
-             const py::object& brightness) {
+             const py::object& brightness, const py::object& transform) {
             require_no_renderer(s, "add_object");
             require_not_rendering(s, "add_object");
             if (material != "lambert" && material != "interpolative") {
@@ -389,7 +389,46 @@ void init_render(py::module_& m) {
               throw Error(what + ": scale must be non-zero and finite");
             }
             obj.placement = {vec3_of(translate, (what + ": translate").c_str()), vec3_of(rotate, (what + ": rotate").c_str()), sc};
-            render::place_object(obj);
+            if (transform.is_none()) {
+              render::place_object(obj);
+            } else {
+              // A host's object-to-world matrix (Blender's matrix_world): placed directly.
+              const auto same = [](V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+              if (!(same(obj.placement.translate, V3{}) && same(obj.placement.rotate, V3{}) && same(sc, V3{1, 1, 1}))) {
+                throw Error(what + ": give transform or translate/rotate/scale, not both");
+              }
+              const auto rows = rows_of<double, 4>(transform, what + ": transform");
+              if (rows.size() != 4 || rows[3][0] != 0 || rows[3][1] != 0 || rows[3][2] != 0 || rows[3][3] != 1) {
+                throw Error(what + ": transform must be a 4x4 affine matrix (last row 0, 0, 0, 1)");
+              }
+              double a[3][3];
+              for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) a[i][j] = rows[std::size_t(i)][std::size_t(j)];
+              // Cofactors: det * inverse transpose, the normals' matrix up to scale.
+              double c[3][3];
+              for (int i = 0; i < 3; ++i) {
+                for (int j = 0; j < 3; ++j) {
+                  const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+                  c[i][j] = a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1];
+                }
+              }
+              const double det = a[0][0] * c[0][0] + a[0][1] * c[0][1] + a[0][2] * c[0][2];
+              if (!(std::abs(det) > 1e-18) || !std::isfinite(det)) throw Error(what + ": transform is singular");
+              const double sign = det > 0 ? 1.0 : -1.0;
+              TriangleMesh placed = *obj.object_mesh;
+              for (auto& v : placed.vertices) {
+                const double x = v[0], y = v[1], z = v[2];
+                for (int i = 0; i < 3; ++i) {
+                  v[std::size_t(i)] = float(a[i][0] * x + a[i][1] * y + a[i][2] * z + rows[std::size_t(i)][3]);
+                }
+              }
+              for (auto& n : placed.normals) {
+                double q[3];
+                for (int i = 0; i < 3; ++i) q[i] = sign * (c[i][0] * n[0] + c[i][1] * n[1] + c[i][2] * n[2]);
+                const double l = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+                for (int i = 0; i < 3; ++i) n[std::size_t(i)] = float(q[i] / l);
+              }
+              obj.mesh = std::move(placed);
+            }
             obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
             if (material == "interpolative") {
               InterpolativeMaterial im;
@@ -431,10 +470,13 @@ void init_render(py::module_& m) {
           py::arg("rotate") = py::make_tuple(0, 0, 0), py::arg("scale") = 1.0,
           py::arg("albedo") = py::make_tuple(0.8, 0.8, 0.8), py::arg("material") = "lambert", py::arg("dim") = py::none(),
           py::arg("mid") = py::none(), py::arg("high") = py::none(), py::arg("curve") = py::none(),
-          py::arg("spacing") = 0.0f, py::arg("brightness") = py::none(),
+          py::arg("spacing") = 0.0f, py::arg("brightness") = py::none(), py::arg("transform") = py::none(),
           "add_object(name, vertices, triangles, *, normals=None, uvs=None, translate=(0, 0, 0),\n"
           "           rotate=(0, 0, 0), scale=1.0, albedo=(0.8, 0.8, 0.8), material='lambert',\n"
-          "           dim=None, mid=None, high=None, curve=None, spacing=0, brightness=None) -> int\n\n"
+          "           dim=None, mid=None, high=None, curve=None, spacing=0, brightness=None,\n"
+          "           transform=None) -> int\n\n"
+          "transform: a 4x4 object-to-world matrix (column vectors, as Blender's matrix_world)\n"
+          "instead of translate/rotate/scale; normals go by its inverse transpose.\n"
           "material='interpolative' gives the object the interpolative material as [object.material]\n"
           "type = \"interpolative\": dim/mid/high colours (values as written, sRGB), curve (a\n"
           "ShadingCurve, preset name or points; default 'smooth'), spacing (0: automatic) and a\n"

@@ -279,3 +279,30 @@ def test_render_releases_the_gil_and_guards_the_scene(scene_file):
     assert ticks[0] > 5  # the other thread ran during the render
     assert any("is rendering this scene in another thread" in e for e in errors)
     assert any("already rendering" in e for e in errors)
+
+
+def test_add_object_with_a_matrix_equals_the_placement(scene_file, tmp_path):
+    def scene_with(**kw):
+        scene = chiaro.Scene()
+        m = chiaro.primitive_mesh("box")
+        scene.add_object("box", m["vertices"], m["triangles"], normals=m["normals"], **kw)
+        g = chiaro.primitive_mesh("plane")
+        scene.add_object("ground", g["vertices"], g["triangles"], normals=g["normals"], scale=20)
+        scene.add_camera("main", position=(2, 3, 4), look_at=(0, 0, 0))
+        scene.set_sun(direction=(0.2, 1.0, 0.1))
+        return chiaro.Renderer(scene).render(width=32, height=24)
+
+    c, s_ = np.cos(np.radians(30)), np.sin(np.radians(30))
+    # scale 2 in x, then 30 degrees about y, then translate: M = T * Ry * S (column vectors).
+    matrix = np.array([[c * 2, 0, s_, 0.25], [0, 1, 0, 0.5], [-s_ * 2, 0, c, -0.5], [0, 0, 0, 1]])
+    a = scene_with(transform=matrix)
+    b = scene_with(translate=(0.25, 0.5, -0.5), rotate=(0, 30, 0), scale=(2, 1, 1))
+    for k in ("beauty.R", "beauty.A", "N.X", "N.Y", "N.Z", "Z"):
+        np.testing.assert_allclose(a[k], b[k], atol=2e-4, err_msg=k)
+    m = chiaro.primitive_mesh("box")
+    with pytest.raises(chiaro.InputError, match="not both"):
+        chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.eye(4), scale=2)
+    with pytest.raises(chiaro.InputError, match="singular"):
+        chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.diag([1.0, 0, 1, 1]))
+    with pytest.raises(chiaro.InputError, match="4x4 affine"):
+        chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.ones((4, 4)))
