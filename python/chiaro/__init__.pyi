@@ -249,6 +249,8 @@ class Scene:
 
 class LightMask:
     """A light mask framed by a scene's sun."""
+    def __init__(self, image: _Array, scene: Scene) -> None:
+        """A mask from an array (H, W) or (H, W, 3/4), framed by the scene's sun (values copied)."""
     @staticmethod
     def load(path: _Path, scene: Scene) -> LightMask: ...
     @property

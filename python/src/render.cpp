@@ -680,6 +680,16 @@ void init_render(py::module_& m) {
           py::arg("path"), py::arg("scene"),
           "LightMask.load(path, scene) -> LightMask\n\nReads a mask image for the scene's sun (its aspect checked against\n"
           "sun.plane_height); the LightMask keeps no reference to the scene.")
+      .def(py::init([](const py::object& image, const Scene& scene) {
+             Image img = array_to_image(image, "LightMask image");
+             if (img.channels > 4) throw Error("LightMask: the image has " + std::to_string(img.channels) + " channels (1 to 4)");
+             const double aspect = render::plane_aspect(scene.sun, img.width, img.height, "array");
+             return std::make_shared<LightMask>(std::move(img), render::mask_frame(scene.sun, aspect), scene.sun.gobo, "array");
+           }),
+           py::arg("image"), py::arg("scene"),
+           "LightMask(image, scene)\n\nA mask from an array (H, W) grey or (H, W, 3/4) RGB(A), transmissions in [0, 1] (a\n"
+           "soft mask from chiaro.soften, a Breeze frame), framed by the scene's sun as a file would be.\n"
+           "The values are copied.")
       .def_property_readonly("width", &LightMask::width, "Mask width, pixels.")
       .def_property_readonly("height", &LightMask::height, "Mask height, pixels.");
 

@@ -306,3 +306,21 @@ def test_add_object_with_a_matrix_equals_the_placement(scene_file, tmp_path):
         chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.diag([1.0, 0, 1, 1]))
     with pytest.raises(chiaro.InputError, match="4x4 affine"):
         chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.ones((4, 4)))
+
+
+def test_light_mask_from_an_array_equals_the_file(scene_file, tmp_path):
+    scene = chiaro.Scene.load(str(scene_file))
+    soft = chiaro.soften(chiaro.PatternOptimizer(width=32, height=32, seed=2, max_iterations=5).pattern(), width=32)
+    chiaro.write_image(str(tmp_path / "soft.exr"), soft)
+    r = chiaro.Renderer(scene)
+    from_array = r.render("top", mask=chiaro.LightMask(soft, scene))
+    from_file = r.render("top", mask=str(tmp_path / "soft.exr"))
+    for k in from_file:
+        np.testing.assert_array_equal(from_array[k], from_file[k], err_msg=k)
+    assert chiaro.LightMask(np.ones((8, 8, 3), np.float32), scene).width == 8
+    with pytest.raises(chiaro.InputError, match="not finite|finite"):
+        chiaro.LightMask(np.full((8, 8), np.nan, np.float32), scene)
+    wide = scene_file.parent / "wide.toml"
+    wide.write_text(SCENE.replace("plane_width = 6", "plane_width = 6\nplane_height = 3"))
+    with pytest.raises(chiaro.InputError, match="expected a mask of 8x4 pixels"):
+        chiaro.LightMask(np.ones((8, 8), np.float32), chiaro.Scene.load(str(wide)))  # aspect disagrees
