@@ -266,11 +266,12 @@ class Renderer:
     def __init__(self, scene: Scene, context: Optional[Context] = None, *, threads: Optional[int] = None) -> None: ...
     def render(self, camera: Optional[str] = None, *, width: Optional[int] = None, height: Optional[int] = None,
                spp: Optional[int] = None, seed: Optional[int] = None, mask: _Mask = None,
-               view: str = "edited") -> dict[str, _Float32]:
+               view: str = "edited", aovs: Union[None, str, Sequence[str]] = None) -> dict[str, _Float32]:
         """Renders a camera; mask None = the scene's sun.mask, False = none. Ctrl-C: KeyboardInterrupt
         within one row (the rows done in `partial`); cancel(): returns the partial image, complete False."""
     def light_view(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
-                   seed: Optional[int] = None, mask: _Mask = False, view: str = "edited") -> dict[str, _Float32]:
+                   seed: Optional[int] = None, mask: _Mask = False, view: str = "edited",
+                   aovs: Union[None, str, Sequence[str]] = None) -> dict[str, _Float32]:
         """The orthographic view from the sun framed as the mask plane (`chiaro lightview`)."""
     def default_brightness(self, object: Union[int, str], mask: _Mask = None) -> _Float32:
         """f_s of an interpolative object's samples under the sun, lights and mask (a copy)."""

@@ -187,9 +187,35 @@ class PyRenderer {
     throw Error("Renderer: view = \"" + v + "\" is not one of: edited, default, lambert");
   }
 
+  static unsigned aov_groups(const py::object& aovs) {
+    if (aovs.is_none()) return render::kAovsAll;
+    static const std::pair<const char*, unsigned> kGroups[] = {
+        {"beauty", render::kAovsBeauty}, {"sun", render::kAovsSun},       {"sun_unmasked", render::kAovsSunUnmasked},
+        {"ambient", render::kAovsAmbient}, {"mask", render::kAovsMask},   {"albedo", render::kAovsAlbedo},
+        {"normal", render::kAovsNormal}, {"depth", render::kAovsDepth}, {"brightness", render::kAovsBrightness}};
+    unsigned bits = 0;
+    const auto one = [&](const std::string& g) {
+      for (const auto& [name, bit] : kGroups) {
+        if (g == name) {
+          bits |= bit;
+          return;
+        }
+      }
+      throw Error("Renderer: aovs: \"" + g + "\" is not one of: beauty, sun, sun_unmasked, ambient, mask, albedo, normal, depth, brightness");
+    };
+    if (PyUnicode_Check(aovs.ptr())) {
+      one(aovs.cast<std::string>());
+    } else {
+      for (const py::handle g : aovs) one(py::str(g));
+    }
+    if (bits == 0) throw Error("Renderer: aovs: choose at least one group");
+    return bits;
+  }
+
   render::RenderOptions options(const py::object& width, const py::object& height, const py::object& spp,
-                                const py::object& seed, const std::string& view) const {
+                                const py::object& seed, const std::string& view, const py::object& aovs) const {
     render::RenderOptions ro;
+    ro.aovs = aov_groups(aovs);
     ro.width = width.is_none() ? scene_->render.width : width.cast<int>();
     ro.height = height.is_none() ? scene_->render.height : height.cast<int>();
     ro.spp = spp.is_none() ? scene_->render.spp : spp.cast<int>();
@@ -204,9 +230,10 @@ class PyRenderer {
   }
 
   py::dict render_camera(const py::object& camera, const py::object& width, const py::object& height,
-                         const py::object& spp, const py::object& seed, const py::object& mask, const std::string& view) {
+                         const py::object& spp, const py::object& seed, const py::object& mask, const std::string& view,
+                         const py::object& aovs) {
     Busy busy(*this);
-    const render::RenderOptions ro = options(width, height, spp, seed, view);
+    const render::RenderOptions ro = options(width, height, spp, seed, view, aovs);
     const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
     const render::Camera& cam = scene_->camera(name);
     const std::shared_ptr<const LightMask> m = mask_of(mask, true);
@@ -214,7 +241,8 @@ class PyRenderer {
   }
 
   py::dict render_light_view(const py::object& width, const py::object& height, const py::object& spp,
-                             const py::object& seed, const py::object& mask, const std::string& view) {
+                             const py::object& seed, const py::object& mask, const std::string& view,
+                             const py::object& aovs) {
     Busy busy(*this);
     const std::shared_ptr<const LightMask> m = mask_of(mask, false);
     // The frame: the mask's, else the sun's plane for the image's aspect (as `chiaro lightview`).
@@ -225,7 +253,7 @@ class PyRenderer {
     double aspect = 0;
     if (!m && scene_->sun.plane_height > 0) aspect = render::plane_aspect(scene_->sun, 0, 0, "");
     if (h.is_none()) h = py::int_(std::max(1, int(std::lround(w.cast<double>() * (aspect > 0 ? aspect : 1.0)))));
-    const render::RenderOptions ro = options(w, h, spp.is_none() ? py::int_(1) : spp, seed, view);
+    const render::RenderOptions ro = options(w, h, spp.is_none() ? py::int_(1) : spp, seed, view, aovs);
     const render::MaskFrame frame = m ? m->frame() : render::mask_frame(scene_->sun, aspect > 0 ? aspect : double(ro.height) / ro.width);
     return run(render::light_view(frame, renderer_->light_view_lift(frame)), ro, m);
   }
@@ -714,16 +742,19 @@ void init_render(py::module_& m) {
            py::arg("scene"), py::arg("context") = py::none(), py::kw_only(), py::arg("threads") = py::none())
       .def("render", &PyRenderer::render_camera, py::arg("camera") = py::none(), py::kw_only(), py::arg("width") = py::none(),
            py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),
-           py::arg("mask") = py::none(), py::arg("view") = "edited",
-           "render(camera=None, *, width=None, height=None, spp=None, seed=None, mask=None, view='edited') -> dict\n\n"
+           py::arg("mask") = py::none(), py::arg("view") = "edited", py::arg("aovs") = py::none(),
+           "render(camera=None, *, width=None, height=None, spp=None, seed=None, mask=None, view='edited',\n"
+           "       aovs=None) -> dict\n\n"
            "Renders a camera (None: the scene's default) as `chiaro render`: unset values are the\n"
            "scene's [render] settings. mask: None = the scene's sun.mask, False = none (--no-mask),\n"
            "a path or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
-           "brightness, 'lambert'). Returns {channel name: (H, W) float32}.")
+           "brightness, 'lambert'). aovs: the groups to compute (None: all; or some of 'beauty', 'sun',\n"
+           "'sun_unmasked', 'ambient', 'mask', 'albedo', 'normal', 'depth', 'brightness'): the others are\n"
+           "neither allocated nor computed. Returns {channel name: (H, W) float32}.")
       .def("light_view", &PyRenderer::render_light_view, py::kw_only(), py::arg("width") = py::none(),
            py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),
-           py::arg("mask") = false, py::arg("view") = "edited",
-           "light_view(*, width=None, height=None, spp=1, seed=None, mask=False, view='edited') -> dict\n\n"
+           py::arg("mask") = false, py::arg("view") = "edited", py::arg("aovs") = py::none(),
+           "light_view(*, width=None, height=None, spp=1, seed=None, mask=False, view='edited', aovs=None) -> dict\n\n"
            "The orthographic view from the sun framed exactly as the mask plane (`chiaro lightview`):\n"
            "mask False = none (the plane framed by sun.plane_height, else by width x height), a path\n"
            "or a LightMask (its frame; the size defaults to the mask's). Returns {channel: array}.")

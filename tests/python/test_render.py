@@ -324,3 +324,18 @@ def test_light_mask_from_an_array_equals_the_file(scene_file, tmp_path):
     wide.write_text(SCENE.replace("plane_width = 6", "plane_width = 6\nplane_height = 3"))
     with pytest.raises(chiaro.InputError, match="expected a mask of 8x4 pixels"):
         chiaro.LightMask(np.ones((8, 8), np.float32), chiaro.Scene.load(str(wide)))  # aspect disagrees
+
+
+def test_aov_selection(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)))
+    full = r.render(width=16, height=12)
+    some = r.render(width=16, height=12, aovs=["beauty", "depth"])
+    assert list(some) == ["beauty.R", "beauty.G", "beauty.B", "beauty.A", "Z"]
+    for k in some:
+        np.testing.assert_array_equal(some[k], full[k])
+    assert list(r.render(width=4, height=4, aovs="normal")) == ["N.X", "N.Y", "N.Z"]
+    assert "Z" in r.light_view(width=8, height=8, aovs=("depth",))
+    with pytest.raises(chiaro.InputError, match="is not one of: beauty"):
+        r.render(aovs=["glow"])
+    with pytest.raises(chiaro.InputError, match="at least one"):
+        r.render(aovs=[])
