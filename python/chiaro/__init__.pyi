@@ -120,6 +120,17 @@ class PatternOptimizer:
             target_z: Optional[float] = None,
             callback: Optional[Callable[[IterationStats], Optional[bool]]] = None) -> str: ...
     def cancel(self) -> None: ...
+    def set_region(self, *, rect: Optional[tuple[int, int, int, int]] = None,
+                   mask: Optional[_Array] = None) -> None:
+        """Optimises only inside rect=(x0, y0, x1, y1) (pixels [x0, x1) x [y0, y1)) or the pixels > 0 of mask (H, W)."""
+    def clear_region(self) -> None:
+        """Optimises the whole image again."""
+    @property
+    def region(self) -> Optional[_Float32]:
+        """The region, (H, W) float32, 1 inside and 0 outside; None when there is none."""
+    @property
+    def z_in_region(self) -> float:
+        """z over the region's pixels only (the whole image's z without a region)."""
     def reference_mask(self) -> _Float32: ...
     instances: list[Instance]
     @property
@@ -179,3 +190,106 @@ class ShadingCurve:
     def points(self) -> list[tuple[float, float]]: ...
     @property
     def tangents(self) -> list[float]: ...
+
+_V3 = Sequence[float]
+
+class Scene:
+    """A scene: objects, the sun with its mask plane, ambient fill, cameras, render settings."""
+    def __init__(self) -> None:
+        """An empty scene to build from arrays."""
+    def add_object(self, name: str, vertices: _Array, triangles: _Array, *, normals: Optional[_Array] = None,
+                   uvs: Optional[_Array] = None, translate: _V3 = (0, 0, 0), rotate: _V3 = (0, 0, 0),
+                   scale: Union[float, _V3] = 1.0, albedo: _V3 = (0.8, 0.8, 0.8), material: str = "lambert",
+                   dim: Optional[_V3] = None, mid: Optional[_V3] = None, high: Optional[_V3] = None,
+                   curve: Union[None, ShadingCurve, str, Sequence[tuple[float, float]]] = None,
+                   spacing: float = 0.0, brightness: Optional[_Path] = None,
+                   transform: Optional[_Array] = None) -> int:
+        """Adds a Lambert object from object-space arrays, placed as an [[object]]; returns its index."""
+    def add_camera(self, name: str, *, position: _V3, look_at: Optional[_V3] = None, direction: Optional[_V3] = None,
+                   up: _V3 = (0, 1, 0), fov: float = 40.0, orthographic: bool = False, width: float = 4.0) -> None: ...
+    def set_sun(self, *, direction: Optional[_V3] = None, up: Optional[_V3] = None, intensity: Optional[float] = None,
+                colour: Optional[_V3] = None, angular_diameter: Optional[float] = None, centre: Optional[_V3] = None,
+                plane_width: Optional[float] = None, plane_height: Optional[float] = None,
+                mask: Optional[_Path] = None) -> None:
+        """Changes the [sun] keys given."""
+    def set_ambient(self, *, colour: Optional[_V3] = None, sky: Optional[_V3] = None,
+                    ground: Optional[_V3] = None) -> None:
+        """The [ambient] fill (linear); colour sets sky and ground alike."""
+    def set_render(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
+                   seed: Optional[int] = None, camera: Optional[str] = None, background: Optional[_V3] = None) -> None:
+        """Changes the [render] keys given."""
+    @staticmethod
+    def load(path: _Path) -> Scene:
+        """Reads and validates a TOML scene (as `chiaro render --scene`)."""
+    @staticmethod
+    def builtin() -> Scene:
+        """The built-in demo scene."""
+    @property
+    def path(self) -> str: ...
+    @property
+    def objects(self) -> list[str]:
+        """The objects' names, in order."""
+    @property
+    def cameras(self) -> list[str]:
+        """The cameras' names."""
+    @property
+    def render_settings(self) -> dict[str, Any]:
+        """The [render] table: width, height, spp, seed, camera."""
+    @property
+    def mask(self) -> str:
+        """sun.mask ('' = none)."""
+    def brightness(self, object: Union[int, str]) -> Optional[_Float32]:
+        """The edited brightness of an interpolative object, one value per sample; None without edits."""
+    def set_brightness(self, object: Union[int, str], values: Optional[_Array]) -> None:
+        """Replaces the edits by values (N,) in [0, 1]; None removes them."""
+    def load_brightness(self, object: Union[int, str], path: _Path) -> None:
+        """Replaces the edits by a .cbrt file (version 1 or 2)."""
+    def save_brightness(self, object: Union[int, str], path: _Path) -> None:
+        """Writes the edits as a version 2 .cbrt (atomic)."""
+
+class LightMask:
+    """A light mask framed by a scene's sun."""
+    def __init__(self, image: _Array, scene: Scene) -> None:
+        """A mask from an array (H, W) or (H, W, 3/4), framed by the scene's sun (values copied)."""
+    @staticmethod
+    def load(path: _Path, scene: Scene) -> LightMask: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+
+_Mask = Union[None, bool, _Path, LightMask]
+
+class Renderer:
+    """The ray tracer of a scene; keeps the scene and the context alive. Results are dicts of
+    (H, W) float32 arrays keyed by the AOV channel names (aov_channel_names())."""
+    def __init__(self, scene: Scene, context: Optional[Context] = None, *, threads: Optional[int] = None) -> None: ...
+    def render(self, camera: Optional[str] = None, *, width: Optional[int] = None, height: Optional[int] = None,
+               spp: Optional[int] = None, seed: Optional[int] = None, mask: _Mask = None,
+               view: str = "edited", aovs: Union[None, str, Sequence[str]] = None) -> dict[str, _Float32]:
+        """Renders a camera; mask None = the scene's sun.mask, False = none. Ctrl-C: KeyboardInterrupt
+        within one row (the rows done in `partial`); cancel(): returns the partial image, complete False."""
+    def light_view(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
+                   seed: Optional[int] = None, mask: _Mask = False, view: str = "edited",
+                   aovs: Union[None, str, Sequence[str]] = None) -> dict[str, _Float32]:
+        """The orthographic view from the sun framed as the mask plane (`chiaro lightview`)."""
+    def default_brightness(self, object: Union[int, str], mask: _Mask = None) -> _Float32:
+        """f_s of an interpolative object's samples under the sun, lights and mask (a copy)."""
+    def cancel(self) -> None: ...
+    @property
+    def complete(self) -> bool: ...
+    @property
+    def rows_done(self) -> int: ...
+    @property
+    def partial(self) -> Optional[dict[str, _Float32]]: ...
+    @property
+    def scene(self) -> Scene: ...
+    @property
+    def context(self) -> Context: ...
+    @property
+    def threads(self) -> int: ...
+
+def primitive_mesh(name: str) -> dict[str, npt.NDArray[Any]]:
+    """The procedural mesh of `primitive = name`: vertices, triangles, normals, uvs."""
+def aov_channel_names() -> list[str]: ...
+def exr_channel_names() -> list[str]: ...

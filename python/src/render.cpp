@@ -1,0 +1,795 @@
+// chiaro Python module — scenes, light masks and the renderer (chiaro/render).
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <unordered_map>
+
+#include "chiaro/core/error.h"
+#include "chiaro/material/interpolative_material.h"
+#include "chiaro/material/shading_curve.h"
+#include "chiaro/render/light_mask.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/scene.h"
+#include "common.h"
+
+namespace chiaro::py_binding {
+
+namespace {
+
+using render::LightMask;
+using render::Scene;
+using render::V3;
+using render::dot;
+
+std::string fspath(const py::handle& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
+
+/// Renderers alive per scene (touched with the GIL held): a scene's objects, which a
+/// Renderer's BVH borrows, may change only while none is alive.
+std::unordered_map<const Scene*, int> g_renderers;
+
+void require_no_renderer(const Scene& scene, const char* what) {
+  const auto it = g_renderers.find(&scene);
+  if (it != g_renderers.end() && it->second > 0) {
+    throw Error(std::string("Scene.") + what + ": a Renderer of this scene is alive (it traces the objects as they were); "
+                "change the objects first, or delete the Renderer");
+  }
+}
+
+/// Renders in progress per scene (GIL held when touched): the sun, the render settings and
+/// the edits may change between renders, never during one.
+std::unordered_map<const Scene*, int> g_rendering;
+
+void require_not_rendering(const Scene& scene, const char* what) {
+  const auto it = g_rendering.find(&scene);
+  if (it != g_rendering.end() && it->second > 0) {
+    throw Error(std::string("Scene.") + what + ": a Renderer is rendering this scene in another thread; wait for it");
+  }
+}
+
+/// Marks a scene as being rendered for its lifetime (construct and destroy with the GIL).
+struct Rendering {
+  const Scene* scene;
+  explicit Rendering(const Scene* s) : scene(s) { ++g_rendering[s]; }
+  ~Rendering() {
+    if (--g_rendering[scene] <= 0) g_rendering.erase(scene);
+  }
+  Rendering(const Rendering&) = delete;
+  Rendering& operator=(const Rendering&) = delete;
+};
+
+V3 vec3_of(const py::handle& o, const char* what) {
+  std::vector<float> v;
+  try {
+    v = o.cast<std::vector<float>>();
+  } catch (const py::cast_error&) {
+    throw Error(std::string(what) + ": expected three numbers");
+  }
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+    throw Error(std::string(what) + ": expected three finite numbers");
+  }
+  return {v[0], v[1], v[2]};
+}
+
+V3 unit(V3 v, const char* what) {
+  const float n = std::sqrt(dot(v, v));
+  if (!(n > 1e-12f)) throw Error(std::string(what) + ": must not be zero");
+  return v * (1.0f / n);
+}
+
+template <class T>
+py::array rows_array(const std::vector<T>& rows, py::ssize_t k) {
+  using E = typename T::value_type;
+  py::array_t<E> a({py::ssize_t(rows.size()), k});
+  E* d = a.mutable_data();
+  for (std::size_t i = 0; i < rows.size(); ++i) std::copy(rows[i].begin(), rows[i].end(), d + k * i);
+  return a;
+}
+
+/// Reads an (N, k) array of `what` into rows.
+template <class E, std::size_t K>
+std::vector<std::array<E, K>> rows_of(const py::handle& o, const std::string& what) {
+  const auto a = py::array_t<E, py::array::c_style | py::array::forcecast>::ensure(o);
+  if (!a || a.ndim() != 2 || a.shape(1) != py::ssize_t(K)) {
+    throw Error(what + ": expected an array of shape (N, " + std::to_string(K) + ")");
+  }
+  std::vector<std::array<E, K>> out(std::size_t(a.shape(0)));
+  const E* d = a.data();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (std::size_t k = 0; k < K; ++k) {
+      out[i][k] = d[K * i + k];
+      if constexpr (std::is_floating_point_v<E>) {
+        if (!std::isfinite(out[i][k])) throw Error(what + ": row " + std::to_string(i) + " is not finite");
+      }
+    }
+  }
+  return out;
+}
+
+/// The index of object `object` (an index or a name) of `scene`.
+std::size_t object_index(const Scene& scene, const py::object& object) {
+  if (PyUnicode_Check(object.ptr())) {
+    const std::string name = object.cast<std::string>();
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      if (scene.objects[i].name == name) return i;
+    }
+    std::string names;
+    for (const auto& o : scene.objects) names += (names.empty() ? "" : ", ") + o.name;
+    throw Error("the scene has no object '" + name + "' (objects: " + names + ")");
+  }
+  const long long i = object.cast<long long>();
+  if (i < 0 || std::size_t(i) >= scene.objects.size()) {
+    throw Error("object index " + std::to_string(i) + " is out of range (the scene has " +
+                std::to_string(scene.objects.size()) + " objects)");
+  }
+  return std::size_t(i);
+}
+
+/// The interpolative material of object `object`; throws for another material.
+InterpolativeMaterial& interpolative_of(Scene& scene, const py::object& object) {
+  render::SceneObject& o = scene.objects[object_index(scene, object)];
+  if (!o.material.interpolative) throw Error("object '" + o.name + "' does not have the interpolative material");
+  return *o.material.interpolative;
+}
+
+py::array float_vector(const std::vector<float>& v) {
+  py::array_t<float> a(py::ssize_t(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+/// The Python object behind chiaro.Renderer: holds the scene, the context and the masks
+/// it renders with (shared_ptrs), so each outlives the C++ Renderer that borrows it.
+class PyRenderer {
+ public:
+  PyRenderer(std::shared_ptr<Scene> scene, const py::object& context, const py::object& threads)
+      : scene_(std::move(scene)), context_(context_for(context, threads)) {
+    {
+      py::gil_scoped_release release;
+      renderer_ = std::make_unique<render::Renderer>(*scene_, *context_);
+    }
+    ++g_renderers[scene_.get()];
+  }
+  ~PyRenderer() {
+    renderer_.reset();
+    if (--g_renderers[scene_.get()] <= 0) g_renderers.erase(scene_.get());
+  }
+  PyRenderer(const PyRenderer&) = delete;
+  PyRenderer& operator=(const PyRenderer&) = delete;
+
+  /// The mask a call renders with: None = the scene's sun.mask (none when it has none),
+  /// False = no mask, a path or a chiaro.LightMask.
+  std::shared_ptr<const LightMask> mask_of(const py::object& mask, bool scene_default) {
+    if (mask.is_none()) {
+      if (!scene_default || scene_->sun.mask.empty()) return nullptr;
+      // Read for every call: the sun (hence the frame) and sun.mask may change between calls.
+      const std::string path = scene_->sun.mask;
+      py::gil_scoped_release release;
+      return std::make_shared<LightMask>(render::load_light_mask(path, scene_->sun));
+    }
+    if (PyBool_Check(mask.ptr())) {
+      if (mask.cast<bool>()) throw Error("Renderer: mask=True is not a mask (None: the scene's, False: none, a path or a LightMask)");
+      return nullptr;
+    }
+    if (py::isinstance<LightMask>(mask)) return mask.cast<std::shared_ptr<LightMask>>();
+    if (PyUnicode_Check(mask.ptr()) || py::hasattr(mask, "__fspath__")) {
+      const std::string path = fspath(mask);
+      py::gil_scoped_release release;
+      return std::make_shared<LightMask>(render::load_light_mask(path, scene_->sun));
+    }
+    throw Error("Renderer: mask must be None, False, a path or a chiaro.LightMask; got " +
+                std::string(py::str(py::type::of(mask).attr("__name__"))));
+  }
+
+  static render::BrightnessView view_of(const std::string& v) {
+    if (v == "edited") return render::BrightnessView::Edited;
+    if (v == "default") return render::BrightnessView::Default;
+    if (v == "lambert") return render::BrightnessView::Lambert;
+    throw Error("Renderer: view = \"" + v + "\" is not one of: edited, default, lambert");
+  }
+
+  static unsigned aov_groups(const py::object& aovs) {
+    if (aovs.is_none()) return render::kAovsAll;
+    static const std::pair<const char*, unsigned> kGroups[] = {
+        {"beauty", render::kAovsBeauty}, {"sun", render::kAovsSun},       {"sun_unmasked", render::kAovsSunUnmasked},
+        {"ambient", render::kAovsAmbient}, {"mask", render::kAovsMask},   {"albedo", render::kAovsAlbedo},
+        {"normal", render::kAovsNormal}, {"depth", render::kAovsDepth}, {"brightness", render::kAovsBrightness}};
+    unsigned bits = 0;
+    const auto one = [&](const std::string& g) {
+      for (const auto& [name, bit] : kGroups) {
+        if (g == name) {
+          bits |= bit;
+          return;
+        }
+      }
+      throw Error("Renderer: aovs: \"" + g + "\" is not one of: beauty, sun, sun_unmasked, ambient, mask, albedo, normal, depth, brightness");
+    };
+    if (PyUnicode_Check(aovs.ptr())) {
+      one(aovs.cast<std::string>());
+    } else {
+      for (const py::handle g : aovs) one(py::str(g));
+    }
+    if (bits == 0) throw Error("Renderer: aovs: choose at least one group");
+    return bits;
+  }
+
+  render::RenderOptions options(const py::object& width, const py::object& height, const py::object& spp,
+                                const py::object& seed, const std::string& view, const py::object& aovs) const {
+    render::RenderOptions ro;
+    ro.aovs = aov_groups(aovs);
+    ro.width = width.is_none() ? scene_->render.width : width.cast<int>();
+    ro.height = height.is_none() ? scene_->render.height : height.cast<int>();
+    ro.spp = spp.is_none() ? scene_->render.spp : spp.cast<int>();
+    ro.seed = seed.is_none() ? scene_->render.seed : seed.cast<std::uint64_t>();
+    ro.brightness = view_of(view);
+    if (ro.width < 1 || ro.height < 1 || ro.width > 32768 || ro.height > 32768) {
+      throw Error("Renderer: size " + std::to_string(ro.width) + "x" + std::to_string(ro.height) +
+                  " is out of range [1, 32768]");
+    }
+    if (ro.spp < 1) throw Error("Renderer: spp must be at least 1; got " + std::to_string(ro.spp));
+    return ro;
+  }
+
+  py::dict render_camera(const py::object& camera, const py::object& width, const py::object& height,
+                         const py::object& spp, const py::object& seed, const py::object& mask, const std::string& view,
+                         const py::object& aovs) {
+    Busy busy(*this);
+    const render::RenderOptions ro = options(width, height, spp, seed, view, aovs);
+    const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
+    const render::Camera& cam = scene_->camera(name);
+    const std::shared_ptr<const LightMask> m = mask_of(mask, true);
+    return run(render::camera_view(cam, ro.width, ro.height), ro, m);
+  }
+
+  py::dict render_light_view(const py::object& width, const py::object& height, const py::object& spp,
+                             const py::object& seed, const py::object& mask, const std::string& view,
+                             const py::object& aovs) {
+    Busy busy(*this);
+    const std::shared_ptr<const LightMask> m = mask_of(mask, false);
+    // The frame: the mask's, else the sun's plane for the image's aspect (as `chiaro lightview`).
+    py::object w = width, h = height;
+    if (m && w.is_none()) w = py::int_(m->width());
+    if (m && h.is_none()) h = py::int_(std::max(1, int(std::lround(w.cast<double>() * m->height() / m->width()))));
+    if (w.is_none()) w = py::int_(1024);
+    double aspect = 0;
+    if (!m && scene_->sun.plane_height > 0) aspect = render::plane_aspect(scene_->sun, 0, 0, "");
+    if (h.is_none()) h = py::int_(std::max(1, int(std::lround(w.cast<double>() * (aspect > 0 ? aspect : 1.0)))));
+    const render::RenderOptions ro = options(w, h, spp.is_none() ? py::int_(1) : spp, seed, view, aovs);
+    const render::MaskFrame frame = m ? m->frame() : render::mask_frame(scene_->sun, aspect > 0 ? aspect : double(ro.height) / ro.width);
+    return run(render::light_view(frame, renderer_->light_view_lift(frame)), ro, m);
+  }
+
+  py::array default_brightness(const py::object& object, const py::object& mask) {
+    Busy busy(*this);
+    const std::size_t i = object_index(*scene_, object);
+    const std::shared_ptr<const LightMask> m = mask_of(mask, true);
+    std::vector<float> values;
+    {
+      Rendering rendering(scene_.get());
+      py::gil_scoped_release release;
+      values = renderer_->default_brightness(i, m.get());
+    }
+    return float_vector(values);
+  }
+
+  void cancel() { cancel_.store(true); }
+  bool complete() const { return complete_; }
+  int rows_done() const { return rows_done_; }
+  py::object partial() const { return partial_; }
+  render::Renderer& get() { return *renderer_; }
+  const std::shared_ptr<Scene>& scene() const { return scene_; }
+  std::shared_ptr<ExecutionContext> context() const { return context_; }
+
+ private:
+  struct Busy {
+    PyRenderer& r;
+    explicit Busy(PyRenderer& rr) : r(rr) {
+      if (r.busy_.exchange(true)) throw Error("Renderer: already rendering in another thread");
+    }
+    ~Busy() { r.busy_.store(false); }
+  };
+
+  py::dict run(const render::View& v, const render::RenderOptions& ro, const std::shared_ptr<const LightMask>& m) {
+    cancel_.store(false);
+    partial_ = py::none();
+    SignalJob job;
+    Job j = job.job();
+    CancelToken& token = job.token();
+    const auto signal_progress = j.progress;
+    j.progress = [&](double f, std::string_view s) {
+      signal_progress(f, s);
+      if (cancel_.load()) token.request();
+    };
+    render::RenderStats stats;
+    Image aovs;
+    {
+      Rendering rendering(scene_.get());  // released after the GIL is taken back
+      py::gil_scoped_release release;
+      aovs = renderer_->render(v, ro, m.get(), &stats, j);
+    }
+    complete_ = stats.complete;
+    rows_done_ = stats.rows_done;
+    py::dict out = to_dict(std::move(aovs));
+    if (!stats.complete) {
+      partial_ = out;
+      job.rethrow();  // Ctrl-C: KeyboardInterrupt; the rows done are in Renderer.partial
+    }
+    return out;
+  }
+
+  static py::dict to_dict(Image&& aovs) {
+    std::vector<std::string> names = aovs.channel_names;
+    if (names.size() != std::size_t(aovs.channels)) names = render::aov_channel_names();
+    const py::array all = image_to_array(std::move(aovs), false);
+    py::dict d;
+    const py::object ellipsis = py::module_::import("builtins").attr("Ellipsis");
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      d[py::str(names[c])] = all[py::make_tuple(ellipsis, py::int_(c))];  // a view of channel c
+    }
+    return d;
+  }
+
+  std::shared_ptr<Scene> scene_;
+  std::shared_ptr<ExecutionContext> context_;
+  std::unique_ptr<render::Renderer> renderer_;  // last: destroyed before what it borrows
+  py::object partial_ = py::none();
+  bool complete_ = false;
+  int rows_done_ = 0;
+  std::atomic<bool> cancel_{false}, busy_{false};
+};
+
+}  // namespace
+
+void init_render(py::module_& m) {
+  py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene",
+                                             "A scene: objects, the sun with its light mask plane, ambient fill, cameras and\n"
+                                             "render settings. Scene.load(path) reads the TOML scene as `chiaro render --scene`.")
+      .def_static(
+          "load",
+          [](const py::object& path) {
+            const std::string p = fspath(path);
+            py::gil_scoped_release release;
+            return std::make_shared<Scene>(render::load_scene(p));
+          },
+          py::arg("path"),
+          "Scene.load(path) -> Scene\n\nReads and validates a scene file (meshes and textures loaded); raises\n"
+          "chiaro.InputError naming the file, line and key.")
+      .def(py::init([]() {
+             auto s = std::make_shared<Scene>();
+             s->path = "array";
+             return s;
+           }),
+           "Scene()\n\nAn empty scene (no objects, no cameras, the default sun) to build from arrays, as a\n"
+           "host like Blender has it: add_object, add_camera, set_sun, set_render.")
+      .def(
+          "add_object",
+          [](Scene& s, const std::string& name, const py::object& vertices, const py::object& triangles,
+             const py::object& normals, const py::object& uvs, const py::object& translate, const py::object& rotate,
+             const py::object& scale, const py::object& albedo, const std::string& material, const py::object& dim,
+             const py::object& mid, const py::object& high, const py::object& curve, float spacing,
+             const py::object& brightness, const py::object& transform) {
+            require_no_renderer(s, "add_object");
+            require_not_rendering(s, "add_object");
+            if (material != "lambert" && material != "interpolative") {
+              throw Error("Scene.add_object('" + name + "'): material = \"" + material + "\" is not one of: lambert, interpolative");
+            }
+            const std::string what = "Scene.add_object('" + name + "')";
+            TriangleMesh mesh;
+            mesh.vertices = rows_of<float, 3>(vertices, what + ": vertices");
+            mesh.triangles = rows_of<std::uint32_t, 3>(triangles, what + ": triangles");
+            if (mesh.triangles.empty()) throw Error(what + ": no triangles");
+            for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+              for (const std::uint32_t v : mesh.triangles[i]) {
+                if (v >= mesh.vertices.size()) {
+                  throw Error(what + ": triangle " + std::to_string(i) + " names vertex " + std::to_string(v) + " of " +
+                              std::to_string(mesh.vertices.size()));
+                }
+              }
+            }
+            if (!uvs.is_none()) {
+              mesh.uvs = rows_of<float, 2>(uvs, what + ": uvs");
+              if (mesh.uvs.size() != mesh.vertices.size()) throw Error(what + ": uvs must have one row per vertex");
+            }
+            if (!normals.is_none()) {
+              mesh.normals = rows_of<float, 3>(normals, what + ": normals");
+              if (mesh.normals.size() != mesh.vertices.size()) throw Error(what + ": normals must have one row per vertex");
+              for (auto& n : mesh.normals) {
+                const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                if (!(l > 0)) throw Error(what + ": a normal is zero");
+                if (std::abs(l - 1.0f) > 1e-4f) {  // unit normals are kept as given (bit for bit, as a file's)
+                  for (float& c : n) c /= l;
+                }
+              }
+            } else {
+              render::ensure_normals(mesh);
+            }
+            render::SceneObject obj;
+            obj.name = name;
+            obj.source = "array";
+            obj.object_mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
+            V3 sc{1, 1, 1};
+            if (PyFloat_Check(scale.ptr()) || PyLong_Check(scale.ptr())) {
+              const float k = scale.cast<float>();
+              sc = {k, k, k};
+            } else {
+              sc = vec3_of(scale, (what + ": scale").c_str());
+            }
+            if (!(std::abs(sc.x) > 1e-12f && std::abs(sc.y) > 1e-12f && std::abs(sc.z) > 1e-12f)) {
+              throw Error(what + ": scale must be non-zero and finite");
+            }
+            obj.placement = {vec3_of(translate, (what + ": translate").c_str()), vec3_of(rotate, (what + ": rotate").c_str()), sc};
+            if (transform.is_none()) {
+              render::place_object(obj);
+            } else {
+              // A host's object-to-world matrix (Blender's matrix_world): placed directly.
+              const auto same = [](V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+              if (!(same(obj.placement.translate, V3{}) && same(obj.placement.rotate, V3{}) && same(sc, V3{1, 1, 1}))) {
+                throw Error(what + ": give transform or translate/rotate/scale, not both");
+              }
+              const auto rows = rows_of<double, 4>(transform, what + ": transform");
+              if (rows.size() != 4 || rows[3][0] != 0 || rows[3][1] != 0 || rows[3][2] != 0 || rows[3][3] != 1) {
+                throw Error(what + ": transform must be a 4x4 affine matrix (last row 0, 0, 0, 1)");
+              }
+              double a[3][3];
+              for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) a[i][j] = rows[std::size_t(i)][std::size_t(j)];
+              // Cofactors: det * inverse transpose, the normals' matrix up to scale.
+              double c[3][3];
+              for (int i = 0; i < 3; ++i) {
+                for (int j = 0; j < 3; ++j) {
+                  const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+                  c[i][j] = a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1];
+                }
+              }
+              const double det = a[0][0] * c[0][0] + a[0][1] * c[0][1] + a[0][2] * c[0][2];
+              if (!(std::abs(det) > 1e-18) || !std::isfinite(det)) throw Error(what + ": transform is singular");
+              const double sign = det > 0 ? 1.0 : -1.0;
+              TriangleMesh placed = *obj.object_mesh;
+              for (auto& v : placed.vertices) {
+                const double x = v[0], y = v[1], z = v[2];
+                for (int i = 0; i < 3; ++i) {
+                  v[std::size_t(i)] = float(a[i][0] * x + a[i][1] * y + a[i][2] * z + rows[std::size_t(i)][3]);
+                }
+              }
+              for (auto& n : placed.normals) {
+                double q[3];
+                for (int i = 0; i < 3; ++i) q[i] = sign * (c[i][0] * n[0] + c[i][1] * n[1] + c[i][2] * n[2]);
+                const double l = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+                for (int i = 0; i < 3; ++i) n[std::size_t(i)] = float(q[i] / l);
+              }
+              obj.mesh = std::move(placed);
+            }
+            obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
+            if (material == "interpolative") {
+              InterpolativeMaterial im;
+              const py::object tones[3] = {dim, mid, high};
+              const char* names[3] = {"dim", "mid", "high"};
+              for (int t = 0; t < 3; ++t) {
+                if (tones[t].is_none()) continue;
+                const V3 c = vec3_of(tones[t], (what + ": " + names[t]).c_str());
+                im.colours[std::size_t(t)] = {c.x, c.y, c.z};
+              }
+              if (!curve.is_none()) {
+                if (py::isinstance<ShadingCurve>(curve)) {
+                  im.curve = curve.cast<ShadingCurve>();
+                } else if (PyUnicode_Check(curve.ptr())) {
+                  im.curve = ShadingCurve::preset(curve.cast<std::string>(), what + ": curve");
+                } else {
+                  std::vector<CurvePoint> points;
+                  for (const py::handle p : curve) {
+                    const auto xy = p.cast<std::pair<float, float>>();
+                    points.push_back({xy.first, xy.second});
+                  }
+                  im.curve = ShadingCurve(std::move(points), what + ": curve");
+                }
+              }
+              if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
+              im.spacing = spacing;
+              if (!brightness.is_none()) im.brightness_path = fspath(brightness);
+              {
+                py::gil_scoped_release release;
+                prepare_interpolative(im, obj.own_mesh(), obj.mesh);
+              }
+              obj.material.interpolative = std::move(im);
+            }
+            s.objects.push_back(std::move(obj));
+            return s.objects.size() - 1;
+          },
+          py::arg("name"), py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("normals") = py::none(),
+          py::arg("uvs") = py::none(), py::arg("translate") = py::make_tuple(0, 0, 0),
+          py::arg("rotate") = py::make_tuple(0, 0, 0), py::arg("scale") = 1.0,
+          py::arg("albedo") = py::make_tuple(0.8, 0.8, 0.8), py::arg("material") = "lambert", py::arg("dim") = py::none(),
+          py::arg("mid") = py::none(), py::arg("high") = py::none(), py::arg("curve") = py::none(),
+          py::arg("spacing") = 0.0f, py::arg("brightness") = py::none(), py::arg("transform") = py::none(),
+          "add_object(name, vertices, triangles, *, normals=None, uvs=None, translate=(0, 0, 0),\n"
+          "           rotate=(0, 0, 0), scale=1.0, albedo=(0.8, 0.8, 0.8), material='lambert',\n"
+          "           dim=None, mid=None, high=None, curve=None, spacing=0, brightness=None,\n"
+          "           transform=None) -> int\n\n"
+          "transform: a 4x4 object-to-world matrix (column vectors, as Blender's matrix_world)\n"
+          "instead of translate/rotate/scale; normals go by its inverse transpose.\n"
+          "material='interpolative' gives the object the interpolative material as [object.material]\n"
+          "type = \"interpolative\": dim/mid/high colours (values as written, sRGB), curve (a\n"
+          "ShadingCurve, preset name or points; default 'smooth'), spacing (0: automatic) and a\n"
+          "brightness .cbrt file to load.\n"
+          "Adds a Lambert object from arrays in object space: vertices (N, 3), triangles (M, 3)\n"
+          "indices, normals (N, 3) (default: area-weighted), uvs (N, 2); placed as an [[object]]:\n"
+          "scale (a number or three), then rotate about X, Y, Z (degrees), then translate; albedo\n"
+          "linear. Returns the object's index. Refused while a Renderer of this scene is alive.")
+      .def(
+          "add_camera",
+          [](Scene& s, const std::string& name, const py::object& position, const py::object& look_at,
+             const py::object& direction, const py::object& up, float fov, bool orthographic, float width) {
+            require_not_rendering(s, "add_camera");
+            const std::string what = "Scene.add_camera('" + name + "')";
+            render::Camera c;
+            c.name = name;
+            c.orthographic = orthographic;
+            c.position = vec3_of(position, (what + ": position").c_str());
+            if (look_at.is_none() == direction.is_none()) throw Error(what + ": give exactly one of look_at and direction");
+            c.forward = direction.is_none() ? unit(vec3_of(look_at, (what + ": look_at").c_str()) - c.position, (what + ": look_at - position").c_str())
+                                            : unit(vec3_of(direction, (what + ": direction").c_str()), (what + ": direction").c_str());
+            c.up = unit(vec3_of(up, (what + ": up").c_str()), (what + ": up").c_str());
+            if (!(fov > 0 && fov < 180)) throw Error(what + ": fov must be in (0, 180) degrees");
+            if (!(width > 0)) throw Error(what + ": width must be positive");
+            c.fov = fov;
+            c.width = width;
+            for (const auto& other : s.cameras) {
+              if (other.name == name) throw Error(what + ": the scene has a camera of that name");
+            }
+            s.cameras.push_back(c);
+          },
+          py::arg("name"), py::kw_only(), py::arg("position"), py::arg("look_at") = py::none(),
+          py::arg("direction") = py::none(), py::arg("up") = py::make_tuple(0, 1, 0), py::arg("fov") = 40.0f,
+          py::arg("orthographic") = false, py::arg("width") = 4.0f,
+          "add_camera(name, *, position, look_at=None, direction=None, up=(0, 1, 0), fov=40,\n"
+          "           orthographic=False, width=4)\n\nAdds a camera as a [[camera]] table.")
+      .def(
+          "set_sun",
+          [](Scene& s, const py::object& direction, const py::object& up, const py::object& intensity,
+             const py::object& colour, const py::object& angular_diameter, const py::object& centre,
+             const py::object& plane_width, const py::object& plane_height, const py::object& mask) {
+            require_not_rendering(s, "set_sun");
+            render::Sun sun = s.sun;
+            if (!direction.is_none()) sun.direction = unit(vec3_of(direction, "Scene.set_sun: direction"), "Scene.set_sun: direction");
+            if (!up.is_none()) sun.up = unit(vec3_of(up, "Scene.set_sun: up"), "Scene.set_sun: up");
+            if (!colour.is_none()) sun.colour = vec3_of(colour, "Scene.set_sun: colour");
+            if (!centre.is_none()) sun.centre = vec3_of(centre, "Scene.set_sun: centre");
+            if (!intensity.is_none()) sun.intensity = intensity.cast<float>();
+            if (!angular_diameter.is_none()) sun.angular_diameter = angular_diameter.cast<float>();
+            if (!plane_width.is_none()) sun.plane_width = plane_width.cast<float>();
+            if (!plane_height.is_none()) sun.plane_height = plane_height.cast<float>();
+            if (!mask.is_none()) sun.mask = fspath(mask);
+            if (!(sun.intensity >= 0) || !std::isfinite(sun.intensity)) throw Error("Scene.set_sun: intensity must be >= 0");
+            if (!(sun.angular_diameter >= 0 && sun.angular_diameter < 90)) throw Error("Scene.set_sun: angular_diameter must be in [0, 90)");
+            if (!(sun.plane_width > 0) || !std::isfinite(sun.plane_width)) throw Error("Scene.set_sun: plane_width must be positive");
+            if (!(sun.plane_height >= 0) || !std::isfinite(sun.plane_height)) throw Error("Scene.set_sun: plane_height must be >= 0");
+            if (std::abs(dot(sun.direction, sun.up)) > 0.9999f) throw Error("Scene.set_sun: up is parallel to the direction");
+            s.sun = sun;
+          },
+          py::kw_only(), py::arg("direction") = py::none(), py::arg("up") = py::none(), py::arg("intensity") = py::none(),
+          py::arg("colour") = py::none(), py::arg("angular_diameter") = py::none(), py::arg("centre") = py::none(),
+          py::arg("plane_width") = py::none(), py::arg("plane_height") = py::none(), py::arg("mask") = py::none(),
+          "set_sun(*, direction=None, up=None, intensity=None, colour=None, angular_diameter=None,\n"
+          "        centre=None, plane_width=None, plane_height=None, mask=None)\n\n"
+          "Changes the [sun] keys given (the others stay): direction towards the sun, the mask\n"
+          "plane's up, centre, plane_width and plane_height (0: from the mask's aspect), the mask\n"
+          "path ('' = none). Allowed between renders: each render reads the sun anew.")
+      .def(
+          "set_ambient",
+          [](Scene& s, const py::object& colour, const py::object& sky, const py::object& ground) {
+            require_not_rendering(s, "set_ambient");
+            render::Ambient a = s.ambient;
+            if (!colour.is_none()) a.sky = a.ground = vec3_of(colour, "Scene.set_ambient: colour");
+            if (!sky.is_none()) a.sky = vec3_of(sky, "Scene.set_ambient: sky");
+            if (!ground.is_none()) a.ground = vec3_of(ground, "Scene.set_ambient: ground");
+            s.ambient = a;
+          },
+          py::kw_only(), py::arg("colour") = py::none(), py::arg("sky") = py::none(), py::arg("ground") = py::none(),
+          "set_ambient(*, colour=None, sky=None, ground=None)\n\n"
+          "The [ambient] fill (linear): colour sets sky and ground alike.")
+      .def(
+          "set_render",
+          [](Scene& s, const py::object& width, const py::object& height, const py::object& spp, const py::object& seed,
+             const py::object& camera, const py::object& background) {
+            require_not_rendering(s, "set_render");
+            render::RenderSettings r = s.render;
+            if (!width.is_none()) r.width = width.cast<int>();
+            if (!height.is_none()) r.height = height.cast<int>();
+            if (!spp.is_none()) r.spp = spp.cast<int>();
+            if (!seed.is_none()) r.seed = seed.cast<std::uint64_t>();
+            if (!camera.is_none()) r.camera = camera.cast<std::string>();
+            if (!background.is_none()) r.background = vec3_of(background, "Scene.set_render: background");
+            if (r.width < 1 || r.height < 1 || r.width > 32768 || r.height > 32768) throw Error("Scene.set_render: size out of range [1, 32768]");
+            if (r.spp < 1) throw Error("Scene.set_render: spp must be at least 1");
+            s.render = r;
+          },
+          py::kw_only(), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
+          py::arg("seed") = py::none(), py::arg("camera") = py::none(), py::arg("background") = py::none(),
+          "set_render(*, width=None, height=None, spp=None, seed=None, camera=None, background=None)\n\n"
+          "Changes the [render] keys given.")
+      .def_static("builtin", []() { return std::make_shared<Scene>(render::builtin_scene()); },
+                  "Scene.builtin() -> Scene\n\nThe built-in demo scene (camera 'main', no mask).")
+      .def_readonly("path", &Scene::path, "The scene file, or 'built-in'.")
+      .def_property_readonly(
+          "objects", [](const Scene& s) { std::vector<std::string> n; for (const auto& o : s.objects) n.push_back(o.name); return n; },
+          "The objects' names, in order (object index = position).")
+      .def_property_readonly(
+          "cameras", [](const Scene& s) { std::vector<std::string> n; for (const auto& c : s.cameras) n.push_back(c.name); return n; },
+          "The cameras' names.")
+      .def_property_readonly(
+          "render_settings",
+          [](const Scene& s) {
+            py::dict d;
+            d["width"] = s.render.width;
+            d["height"] = s.render.height;
+            d["spp"] = s.render.spp;
+            d["seed"] = s.render.seed;
+            d["camera"] = s.render.camera;
+            return d;
+          },
+          "The [render] table: dict(width, height, spp, seed, camera).")
+      .def_property_readonly("mask", [](const Scene& s) { return s.sun.mask; }, "sun.mask: the light mask's path ('' = none).")
+      .def(
+          "brightness",
+          [](Scene& s, const py::object& object) -> py::object {
+            const InterpolativeMaterial& im = interpolative_of(s, object);
+            if (!im.has_edits) return py::none();
+            return float_vector(im.samples.values());
+          },
+          py::arg("object"),
+          "brightness(object) -> numpy.ndarray (N,) float32 | None\n\n"
+          "The edited brightness of an interpolative object (by index or name), one value per\n"
+          "sample in the order of Renderer.default_brightness (a copy); None when it has no edits\n"
+          "(the edited view shows the default brightness then).")
+      .def(
+          "set_brightness",
+          [](Scene& s, const py::object& object, const py::object& values) {
+            require_not_rendering(s, "set_brightness");
+            InterpolativeMaterial& im = interpolative_of(s, object);
+            if (values.is_none()) {
+              std::fill(im.samples.values().begin(), im.samples.values().end(), 0.0f);
+              im.has_edits = false;
+              return;
+            }
+            const FloatArray a = FloatArray::ensure(values);
+            if (!a || a.ndim() != 1 || std::size_t(a.shape(0)) != im.samples.sample_count()) {
+              throw Error("Scene.set_brightness: expected an array of " + std::to_string(im.samples.sample_count()) +
+                          " values (one per sample)");
+            }
+            const float* d = a.data();
+            for (py::ssize_t k = 0; k < a.shape(0); ++k) {
+              if (!(d[k] >= 0.0f && d[k] <= 1.0f)) {
+                throw Error("Scene.set_brightness: value " + std::to_string(k) + " is not in [0, 1]");
+              }
+            }
+            std::copy(d, d + a.shape(0), im.samples.values().begin());
+            im.has_edits = true;
+          },
+          py::arg("object"), py::arg("values"),
+          "set_brightness(object, values)\n\n"
+          "Replaces the edits of an interpolative object by `values` (N,) in [0, 1] (None: no\n"
+          "edits). Not while a Renderer of this scene is rendering.")
+      .def(
+          "load_brightness",
+          [](Scene& s, const py::object& object, const py::object& path) {
+            require_not_rendering(s, "load_brightness");
+            render::SceneObject& o = s.objects[object_index(s, object)];
+            InterpolativeMaterial& im = interpolative_of(s, object);
+            const std::string p = fspath(path);
+            load_edits(im, p, o.own_mesh(), o.mesh);  // with the GIL: no render may start meanwhile
+          },
+          py::arg("object"), py::arg("path"),
+          "load_brightness(object, path)\n\n"
+          "Replaces the edits by a .cbrt file (version 2, or version 1 as old files were painted),\n"
+          "as the material's `brightness` key; the scene is unchanged on error.")
+      .def(
+          "save_brightness",
+          [](Scene& s, const py::object& object, const py::object& path) {
+            const InterpolativeMaterial& im = interpolative_of(s, object);
+            const std::string p = fspath(path);
+            py::gil_scoped_release release;
+            save_edits(p, im);
+          },
+          py::arg("object"), py::arg("path"),
+          "save_brightness(object, path)\n\n"
+          "Writes the edits as a version 2 .cbrt, atomically (chiaro.InputError without edits).")
+      .def("__repr__", [](const Scene& s) {
+        return "Scene('" + s.path + "', " + std::to_string(s.objects.size()) + " objects, " + std::to_string(s.cameras.size()) +
+               " cameras)";
+      });
+
+  py::class_<LightMask, std::shared_ptr<LightMask>>(m, "LightMask",
+                                                     "A light mask on a scene's mask plane (framed by the scene's sun).")
+      .def_static(
+          "load",
+          [](const py::object& path, const Scene& scene) {
+            const std::string p = fspath(path);
+            py::gil_scoped_release release;
+            return std::make_shared<LightMask>(render::load_light_mask(p, scene.sun));
+          },
+          py::arg("path"), py::arg("scene"),
+          "LightMask.load(path, scene) -> LightMask\n\nReads a mask image for the scene's sun (its aspect checked against\n"
+          "sun.plane_height); the LightMask keeps no reference to the scene.")
+      .def(py::init([](const py::object& image, const Scene& scene) {
+             Image img = array_to_image(image, "LightMask image");
+             if (img.channels > 4) throw Error("LightMask: the image has " + std::to_string(img.channels) + " channels (1 to 4)");
+             const double aspect = render::plane_aspect(scene.sun, img.width, img.height, "array");
+             return std::make_shared<LightMask>(std::move(img), render::mask_frame(scene.sun, aspect), scene.sun.gobo, "array");
+           }),
+           py::arg("image"), py::arg("scene"),
+           "LightMask(image, scene)\n\nA mask from an array (H, W) grey or (H, W, 3/4) RGB(A), transmissions in [0, 1] (a\n"
+           "soft mask from chiaro.soften, a Breeze frame), framed by the scene's sun as a file would be.\n"
+           "The values are copied.")
+      .def_property_readonly("width", &LightMask::width, "Mask width, pixels.")
+      .def_property_readonly("height", &LightMask::height, "Mask height, pixels.");
+
+  py::class_<PyRenderer>(m, "Renderer",
+                         "Renderer(scene, context=None, *, threads=None)\n\n"
+                         "The Embree ray tracer of a scene (chiaro render / lightview). Builds the BVH once; keeps\n"
+                         "the scene and the context alive. context: a chiaro.Context (default: the module-wide\n"
+                         "one); threads: a private context of that many threads. The result depends on neither.\n\n"
+                         "Results are dicts of (H, W) float32 arrays keyed by the AOV channel names of the EXR\n"
+                         "(beauty.R, beauty.G, beauty.B, beauty.A, sun.R, ..., N.X, N.Y, N.Z, Z, s.Y, s.A); the\n"
+                         "arrays are views of one buffer (no copy). The same scene, camera, size, spp and seed give\n"
+                         "the same values as the float EXR of `chiaro render`.\n\n"
+                         "Cancellation: the GIL is released while rendering. Ctrl-C stops a render within one row\n"
+                         "and raises KeyboardInterrupt; cancel() (any thread) stops it and the call returns the\n"
+                         "image with rows [0, rows_done) rendered, the others 0, and complete False. Either way\n"
+                         "`partial` holds the incomplete result.\n"
+                         "Thread safety: one call at a time per Renderer (a second thread gets chiaro.InputError).")
+      .def(py::init([](std::shared_ptr<Scene> scene, const py::object& context, const py::object& threads) {
+             if (!scene) throw Error("Renderer: scene is None");
+             return std::make_unique<PyRenderer>(std::move(scene), context, threads);
+           }),
+           py::arg("scene"), py::arg("context") = py::none(), py::kw_only(), py::arg("threads") = py::none())
+      .def("render", &PyRenderer::render_camera, py::arg("camera") = py::none(), py::kw_only(), py::arg("width") = py::none(),
+           py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),
+           py::arg("mask") = py::none(), py::arg("view") = "edited", py::arg("aovs") = py::none(),
+           "render(camera=None, *, width=None, height=None, spp=None, seed=None, mask=None, view='edited',\n"
+           "       aovs=None) -> dict\n\n"
+           "Renders a camera (None: the scene's default) as `chiaro render`: unset values are the\n"
+           "scene's [render] settings. mask: None = the scene's sun.mask, False = none (--no-mask),\n"
+           "a path or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
+           "brightness, 'lambert'). aovs: the groups to compute (None: all; or some of 'beauty', 'sun',\n"
+           "'sun_unmasked', 'ambient', 'mask', 'albedo', 'normal', 'depth', 'brightness'): the others are\n"
+           "neither allocated nor computed. Returns {channel name: (H, W) float32}.")
+      .def("light_view", &PyRenderer::render_light_view, py::kw_only(), py::arg("width") = py::none(),
+           py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),
+           py::arg("mask") = false, py::arg("view") = "edited", py::arg("aovs") = py::none(),
+           "light_view(*, width=None, height=None, spp=1, seed=None, mask=False, view='edited', aovs=None) -> dict\n\n"
+           "The orthographic view from the sun framed exactly as the mask plane (`chiaro lightview`):\n"
+           "mask False = none (the plane framed by sun.plane_height, else by width x height), a path\n"
+           "or a LightMask (its frame; the size defaults to the mask's). Returns {channel: array}.")
+      .def("default_brightness", &PyRenderer::default_brightness, py::arg("object"), py::arg("mask") = py::none(),
+           "default_brightness(object, mask=None) -> numpy.ndarray (N,) float32\n\n"
+           "The default brightness f_s of an interpolative object's samples (by index or name) under\n"
+           "the scene's sun and lights and `mask` (None: the scene's sun.mask, False: none, a path or\n"
+           "a LightMask); computed when its inputs changed, else the Renderer's cached values (a copy).")
+      .def("cancel", &PyRenderer::cancel, "Stops a render in progress within one row (any thread).")
+      .def_property_readonly("complete", &PyRenderer::complete, "Whether the last render finished every row.")
+      .def_property_readonly("rows_done", &PyRenderer::rows_done, "Rows [0, rows_done) of the last render are rendered.")
+      .def_property_readonly("partial", &PyRenderer::partial,
+                             "The last render's result when it was stopped (Ctrl-C or cancel()); else None.")
+      .def_property_readonly("scene", &PyRenderer::scene, "The scene (kept alive by the Renderer).")
+      .def_property_readonly("context", &PyRenderer::context, "The context it runs on.")
+      .def_property_readonly("threads", [](PyRenderer& r) { return r.get().threads(); }, "Threads of its context.");
+
+  m.def(
+      "primitive_mesh",
+      [](const std::string& name) {
+        const TriangleMesh mesh = render::primitive_mesh(name);
+        py::dict d;
+        d["vertices"] = rows_array(mesh.vertices, 3);
+        d["triangles"] = rows_array(mesh.triangles, 3);
+        d["normals"] = rows_array(mesh.normals, 3);
+        d["uvs"] = rows_array(mesh.uvs, 2);
+        return d;
+      },
+      py::arg("name"),
+      "primitive_mesh(name) -> dict\n\nThe procedural mesh of a scene's `primitive = name` ('plane', 'box', 'sphere',\n"
+      "'statue'): dict(vertices (N, 3), triangles (M, 3) uint32, normals (N, 3), uvs (N, 2) or (0, 2)).");
+  m.def("aov_channel_names", []() { return render::aov_channel_names(); },
+        "aov_channel_names() -> list[str]\n\nThe AOV channels of a render, in order (the keys of Renderer.render's dict).");
+  m.def("exr_channel_names", &render::exr_channel_names,
+        "exr_channel_names() -> list[str]\n\nThe channels of `chiaro render -o x.exr`: R, G, B, A, then the AOVs.");
+}
+
+}  // namespace chiaro::py_binding

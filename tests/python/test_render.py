@@ -1,0 +1,341 @@
+"""Scenes and rendering from Python: the same float values as the CLI's EXR, masks, views,
+cancellation, errors."""
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import chiaro
+from conftest import cli_error
+
+SCENE = """
+[render]
+size = [48, 32]
+spp = 1
+
+[sun]
+direction = [0.2, 1.0, 0.1]
+plane_width = 6
+mask = "sun_mask.png"
+
+[[object]]
+name = "ground"
+primitive = "plane"
+scale = 20
+
+[[object]]
+name = "box"
+primitive = "box"
+translate = [0, 0.5, 0]
+
+[[camera]]
+name = "main"
+position = [2, 3, 4]
+look_at = [0, 0, 0]
+
+[[camera]]
+name = "top"
+type = "orthographic"
+position = [0, 5, 0]
+direction = [0, -1, 0]
+up = [0, 0, -1]
+width = 6
+"""
+
+
+@pytest.fixture
+def scene_file(tmp_path):
+    (tmp_path / "scene.toml").write_text(SCENE)
+    mask = np.ones((16, 16), np.float32)
+    mask[4:12, 4:12] = 0.0  # a square shadow in the middle of the plane
+    chiaro.write_image(str(tmp_path / "sun_mask.png"), mask)
+    half = np.full((16, 16), 0.5, np.float32)
+    chiaro.write_image(str(tmp_path / "half.png"), half)
+    return tmp_path / "scene.toml"
+
+
+def read_exr_channels(path):
+    """{channel name: (H, W) array} of an EXR written by chiaro."""
+    image = chiaro.read_image(str(path))
+    names = chiaro.read_image_header(str(path))["channel_names"]
+    assert len(names) == image.shape[2]
+    return {n: image[:, :, i] for i, n in enumerate(names)}
+
+
+def assert_same_as_exr(result, path):
+    exr = read_exr_channels(path)
+    assert sorted(exr) == sorted(chiaro.exr_channel_names())  # the reader may order channels its own way
+    assert list(result) == chiaro.aov_channel_names()
+    for name, a in result.items():
+        assert a.dtype == np.float32
+        np.testing.assert_array_equal(a, exr[name], err_msg=name)
+    np.testing.assert_array_equal(result["beauty.R"], exr["R"])
+
+
+
+
+def test_render_equals_the_cli_exr(cli, scene_file, tmp_path):
+    cli("render", scene_file, "--seed", 9, "--spp", 4, "--size", "40x24", "-o", tmp_path / "cli.exr", "-q")
+    scene = chiaro.Scene.load(str(scene_file))
+    assert scene.objects == ["ground", "box"] and scene.cameras == ["main", "top"]
+    assert scene.render_settings["width"] == 48
+    r = chiaro.Renderer(scene, threads=2)
+    out = r.render(width=40, height=24, spp=4, seed=9)
+    assert out["beauty.R"].shape == (24, 40)
+    assert r.complete and r.rows_done == 24 and r.partial is None
+    assert_same_as_exr(out, tmp_path / "cli.exr")
+    # The mask darkens part of the sun term: the mask AOV is not all ones.
+    assert out["mask.R"].min() < 0.5
+
+
+def test_camera_mask_and_defaults_equal_the_cli(cli, scene_file, tmp_path):
+    cli("render", scene_file, "--camera", "top", "--mask", tmp_path / "half.png", "-o", tmp_path / "top.exr", "-q")
+    cli("render", scene_file, "--no-mask", "-o", tmp_path / "nomask.exr", "-q")
+    scene = chiaro.Scene.load(scene_file)  # a PathLike
+    ctx = chiaro.Context(2)
+    r = chiaro.Renderer(scene, ctx)
+    assert r.context is ctx and r.threads == 2
+    assert_same_as_exr(r.render("top", mask=str(tmp_path / "half.png")), tmp_path / "top.exr")
+    mask = chiaro.LightMask.load(tmp_path / "half.png", scene)
+    assert (mask.width, mask.height) == (16, 16)
+    assert_same_as_exr(r.render("top", mask=mask), tmp_path / "top.exr")
+    no_mask = r.render(mask=False)
+    assert_same_as_exr(no_mask, tmp_path / "nomask.exr")
+    # The same seed: the same values for any thread count.
+    one = chiaro.Renderer(scene, threads=1).render(mask=False)
+    for k in one:
+        np.testing.assert_array_equal(one[k], no_mask[k])
+
+
+def test_light_view_equals_the_cli(cli, scene_file, tmp_path):
+    cli("lightview", scene_file, "--mask", tmp_path / "sun_mask.png", "-o", tmp_path / "lv.exr", "-q")
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)))
+    out = r.light_view(mask=str(tmp_path / "sun_mask.png"))
+    assert out["beauty.R"].shape == (16, 16)
+    assert_same_as_exr(out, tmp_path / "lv.exr")
+
+
+def test_renderer_keeps_the_scene_alive(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)))
+    import gc
+    gc.collect()
+    assert r.scene.objects == ["ground", "box"]
+    assert r.render(width=8, height=8, mask=False)["Z"].shape == (8, 8)
+
+
+def test_views_and_bad_input(scene_file):
+    scene = chiaro.Scene.load(str(scene_file))
+    r = chiaro.Renderer(scene)
+    for view in ("edited", "default", "lambert"):
+        assert r.render(width=8, height=8, view=view)["beauty.R"].shape == (8, 8)
+    with pytest.raises(chiaro.InputError, match="not one of: edited, default, lambert"):
+        r.render(view="shiny")
+    with pytest.raises(chiaro.InputError, match="nope"):
+        r.render("nope")
+    with pytest.raises(chiaro.InputError, match="out of range"):
+        r.render(width=0)
+    with pytest.raises(chiaro.InputError, match="spp"):
+        r.render(spp=0)
+    with pytest.raises(chiaro.Error, match="missing.png"):
+        r.render(mask=str(scene_file.parent / "missing.png"))
+    with pytest.raises(chiaro.InputError, match="mask=True"):
+        r.render(mask=True)
+    with pytest.raises(chiaro.Error, match="missing.toml': no such file"):
+        chiaro.Scene.load(str(scene_file.parent / "missing.toml"))
+    bad = scene_file.parent / "bad.toml"
+    bad.write_text(SCENE.replace("direction = [0.2, 1.0, 0.1]", "direction = [0.2, 1.0]"))
+    with pytest.raises(chiaro.InputError, match="sun.direction"):
+        chiaro.Scene.load(str(bad))
+
+
+def test_cancel_returns_the_rows_done(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)), threads=1)
+    t = threading.Timer(0.3, r.cancel)
+    t.start()
+    t0 = time.monotonic()
+    out = r.render(width=1024, height=2048, spp=64, mask=False)
+    t.join()
+    assert time.monotonic() - t0 < 60
+    assert not r.complete and 0 < r.rows_done < 2048
+    assert r.partial is out
+    assert np.all(out["beauty.A"][r.rows_done:] == 0)
+    assert np.any(out["beauty.A"][:r.rows_done] > 0)
+    r.render(width=8, height=8)
+    assert r.complete and r.partial is None
+
+
+def test_ctrl_c_stops_a_render_within_rows(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)), threads=1)
+
+    def interrupt():
+        time.sleep(0.3)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    t = threading.Thread(target=interrupt)
+    t.start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        r.render(width=1024, height=2048, spp=64, mask=False)
+    assert time.monotonic() - t0 < 60
+    t.join()
+    assert not r.complete and r.rows_done < 2048
+    assert r.partial["beauty.R"].shape == (2048, 1024)
+    assert r.render(width=8, height=8)["beauty.R"].shape == (8, 8)  # usable afterwards
+
+
+def build_array_scene(mask_path):
+    """The SCENE of this file, built from arrays as a host would."""
+    scene = chiaro.Scene()
+    for name, prim, kw in (("ground", "plane", dict(scale=20)), ("box", "box", dict(translate=(0, 0.5, 0)))):
+        m = chiaro.primitive_mesh(prim)
+        uvs = m["uvs"] if len(m["uvs"]) else None
+        n = len(scene.objects)
+        assert scene.add_object(name, m["vertices"], m["triangles"], normals=m["normals"], uvs=uvs, **kw) == n
+    scene.set_sun(direction=(0.2, 1.0, 0.1), plane_width=6, mask=mask_path)
+    scene.set_render(width=48, height=32, spp=1)
+    scene.add_camera("main", position=(2, 3, 4), look_at=(0, 0, 0))
+    scene.add_camera("top", orthographic=True, position=(0, 5, 0), direction=(0, -1, 0), up=(0, 0, -1), width=6)
+    return scene
+
+
+def test_scene_from_arrays_renders_as_the_cli(cli, scene_file, tmp_path):
+    cli("render", scene_file, "--seed", 4, "--spp", 2, "-o", tmp_path / "cli.exr", "-q")
+    cli("render", scene_file, "--camera", "top", "-o", tmp_path / "top.exr", "-q")
+    scene = build_array_scene(str(tmp_path / "sun_mask.png"))
+    assert scene.objects == ["ground", "box"] and scene.cameras == ["main", "top"]
+    r = chiaro.Renderer(scene)
+    assert_same_as_exr(r.render(seed=4, spp=2), tmp_path / "cli.exr")
+    assert_same_as_exr(r.render("top"), tmp_path / "top.exr")
+    # The sun may change between renders; the objects only without a Renderer.
+    scene.set_sun(direction=(0, 1, 0))
+    assert not np.array_equal(r.render("top")["sun.R"], chiaro.read_image(str(tmp_path / "top.exr"))[:, :, 0])
+    m = chiaro.primitive_mesh("box")
+    with pytest.raises(chiaro.InputError, match="a Renderer of this scene is alive"):
+        scene.add_object("box2", m["vertices"], m["triangles"])
+    del r
+    import gc
+    gc.collect()
+    assert scene.add_object("box2", m["vertices"], m["triangles"], translate=(2, 0.5, 0)) == 2
+
+
+def test_scene_from_arrays_bad_input():
+    scene = chiaro.Scene()
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 0, 1]], np.float32)
+    with pytest.raises(chiaro.InputError, match=r"triangle 0 names vertex 3 of 3"):
+        scene.add_object("t", v, [[0, 1, 3]])
+    with pytest.raises(chiaro.InputError, match=r"vertices: expected an array of shape \(N, 3\)"):
+        scene.add_object("t", v[:, :2], [[0, 1, 2]])
+    with pytest.raises(chiaro.InputError, match="no triangles"):
+        scene.add_object("t", v, np.zeros((0, 3), np.uint32))
+    with pytest.raises(chiaro.InputError, match="not finite"):
+        scene.add_object("t", np.array([[0, 0, np.nan], [1, 0, 0], [0, 0, 1]]), [[0, 1, 2]])
+    with pytest.raises(chiaro.InputError, match="scale must be non-zero"):
+        scene.add_object("t", v, [[0, 1, 2]], scale=0)
+    with pytest.raises(chiaro.InputError, match="exactly one of look_at and direction"):
+        scene.add_camera("c", position=(0, 1, 5))
+    with pytest.raises(chiaro.InputError, match="up is parallel"):
+        scene.set_sun(direction=(0, 0, 1))
+    with pytest.raises(chiaro.InputError, match="plane_width"):
+        scene.set_sun(plane_width=0)
+    assert scene.add_object("t", v, [[0, 1, 2]]) == 0  # normals filled
+    scene.add_camera("c", position=(0, 3, 0), direction=(0, -1, 0), up=(0, 0, -1))
+    out = chiaro.Renderer(scene).render(width=8, height=8)
+    assert out["beauty.A"].max() > 0
+
+
+def test_render_releases_the_gil_and_guards_the_scene(scene_file):
+    scene = chiaro.Scene.load(str(scene_file))
+    r = chiaro.Renderer(scene, threads=1)
+    ticks, errors = [0], []
+    done = threading.Event()
+
+    def other():
+        while not done.is_set():
+            ticks[0] += 1
+            try:
+                scene.set_sun(direction=(0, 1, 0))
+            except chiaro.InputError as e:
+                errors.append(str(e))
+            try:
+                r.render(width=4, height=4)
+            except chiaro.InputError as e:
+                errors.append(str(e))
+            time.sleep(0.001)
+
+    t = threading.Thread(target=other)
+    t.start()
+    time.sleep(0.05)
+    while True:  # the other thread's small renders may hold the Renderer for a moment
+        try:
+            r.render(width=512, height=512, spp=16, mask=False)
+            break
+        except chiaro.InputError:
+            time.sleep(0.001)
+    done.set()
+    t.join()
+    assert ticks[0] > 5  # the other thread ran during the render
+    assert any("is rendering this scene in another thread" in e for e in errors)
+    assert any("already rendering" in e for e in errors)
+
+
+def test_add_object_with_a_matrix_equals_the_placement(scene_file, tmp_path):
+    def scene_with(**kw):
+        scene = chiaro.Scene()
+        m = chiaro.primitive_mesh("box")
+        scene.add_object("box", m["vertices"], m["triangles"], normals=m["normals"], **kw)
+        g = chiaro.primitive_mesh("plane")
+        scene.add_object("ground", g["vertices"], g["triangles"], normals=g["normals"], scale=20)
+        scene.add_camera("main", position=(2, 3, 4), look_at=(0, 0, 0))
+        scene.set_sun(direction=(0.2, 1.0, 0.1))
+        return chiaro.Renderer(scene).render(width=32, height=24)
+
+    c, s_ = np.cos(np.radians(30)), np.sin(np.radians(30))
+    # scale 2 in x, then 30 degrees about y, then translate: M = T * Ry * S (column vectors).
+    matrix = np.array([[c * 2, 0, s_, 0.25], [0, 1, 0, 0.5], [-s_ * 2, 0, c, -0.5], [0, 0, 0, 1]])
+    a = scene_with(transform=matrix)
+    b = scene_with(translate=(0.25, 0.5, -0.5), rotate=(0, 30, 0), scale=(2, 1, 1))
+    for k in ("beauty.R", "beauty.A", "N.X", "N.Y", "N.Z", "Z"):
+        np.testing.assert_allclose(a[k], b[k], atol=2e-4, err_msg=k)
+    m = chiaro.primitive_mesh("box")
+    with pytest.raises(chiaro.InputError, match="not both"):
+        chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.eye(4), scale=2)
+    with pytest.raises(chiaro.InputError, match="singular"):
+        chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.diag([1.0, 0, 1, 1]))
+    with pytest.raises(chiaro.InputError, match="4x4 affine"):
+        chiaro.Scene().add_object("b", m["vertices"], m["triangles"], transform=np.ones((4, 4)))
+
+
+def test_light_mask_from_an_array_equals_the_file(scene_file, tmp_path):
+    scene = chiaro.Scene.load(str(scene_file))
+    soft = chiaro.soften(chiaro.PatternOptimizer(width=32, height=32, seed=2, max_iterations=5).pattern(), width=32)
+    chiaro.write_image(str(tmp_path / "soft.exr"), soft)
+    r = chiaro.Renderer(scene)
+    from_array = r.render("top", mask=chiaro.LightMask(soft, scene))
+    from_file = r.render("top", mask=str(tmp_path / "soft.exr"))
+    for k in from_file:
+        np.testing.assert_array_equal(from_array[k], from_file[k], err_msg=k)
+    assert chiaro.LightMask(np.ones((8, 8, 3), np.float32), scene).width == 8
+    with pytest.raises(chiaro.InputError, match="not finite|finite"):
+        chiaro.LightMask(np.full((8, 8), np.nan, np.float32), scene)
+    wide = scene_file.parent / "wide.toml"
+    wide.write_text(SCENE.replace("plane_width = 6", "plane_width = 6\nplane_height = 3"))
+    with pytest.raises(chiaro.InputError, match="expected a mask of 8x4 pixels"):
+        chiaro.LightMask(np.ones((8, 8), np.float32), chiaro.Scene.load(str(wide)))  # aspect disagrees
+
+
+def test_aov_selection(scene_file):
+    r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)))
+    full = r.render(width=16, height=12)
+    some = r.render(width=16, height=12, aovs=["beauty", "depth"])
+    assert list(some) == ["beauty.R", "beauty.G", "beauty.B", "beauty.A", "Z"]
+    for k in some:
+        np.testing.assert_array_equal(some[k], full[k])
+    assert list(r.render(width=4, height=4, aovs="normal")) == ["N.X", "N.Y", "N.Z"]
+    assert "Z" in r.light_view(width=8, height=8, aovs=("depth",))
+    with pytest.raises(chiaro.InputError, match="is not one of: beauty"):
+        r.render(aovs=["glow"])
+    with pytest.raises(chiaro.InputError, match="at least one"):
+        r.render(aovs=[])
