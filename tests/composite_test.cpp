@@ -81,14 +81,7 @@ double mean_abs_diff(const Image& a, const Image& b, int x0, int x1, int y0, int
 
 const MaskColour kMagenta{1.0f, 0.0f, 1.0f}, kYellow{1.0f, 1.0f, 0.6f}, kCyan{0.0f, 1.0f, 1.0f};
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 }  // namespace
 

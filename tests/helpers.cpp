@@ -1,4 +1,5 @@
 #include "helpers.h"
+#include "chiaro/core/error.h"
 
 #include <filesystem>
 #include <map>
@@ -160,6 +161,15 @@ int line_count(const std::string& s) {
   for (char c : s) n += c == '\n';
   if (!s.empty() && s.back() != '\n') ++n;
   return n;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace chiaro::test

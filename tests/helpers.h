@@ -4,6 +4,7 @@
 #include <sys/types.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,9 @@ int entries_count(const std::string& folder);
 
 /// Number of lines in s.
 int line_count(const std::string& s);
+
+/// The message of the chiaro::Error that f() throws; "" if it throws none.
+std::string error_of(const std::function<void()>& f);
 
 }  // namespace chiaro::test
 

@@ -12,14 +12,7 @@ using namespace chiaro;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::error_of;
 
 /// A 40x20 RGB guide: left half (R, G, B) = (0.2, 0.6, 0.4) (value 0.6), right half black.
 std::string write_guide(const test::TempDir& dir) {

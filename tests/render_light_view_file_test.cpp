@@ -12,14 +12,7 @@ using namespace chiaro::render;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::error_of;
 
 LightViewFile sample() {
   Sun sun;

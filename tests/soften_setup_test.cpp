@@ -16,14 +16,7 @@ using namespace chiaro;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::error_of;
 
 struct Files {
   test::TempDir dir;
