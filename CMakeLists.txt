@@ -15,6 +15,7 @@ option(CHIARO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer
 option(CHIARO_BUILD_TESTS "Build the test suite" ON)
 option(CHIARO_BUILD_BENCH "Build the benchmarks" ON)
 option(CHIARO_BUILD_APPS "Build the chiaro program" ON)
+option(CHIARO_STUDIO "Build the studio app chiaro-studio (Dear ImGui, GLFW, OpenGL 3.3; apps/studio)" ON)
 option(CHIARO_PYTHON "Build the Python module chiaro (pybind11; python/)" ON)
 option(CHIARO_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see tests/fuzz/README.md)" OFF)
 
@@ -61,8 +62,12 @@ add_subdirectory(src/motion)
 add_subdirectory(src/material)
 add_subdirectory(src/render)
 add_subdirectory(src/composite)
+add_subdirectory(src/studio)
 if(CHIARO_BUILD_APPS)
   add_subdirectory(apps/chiaro)
+  if(CHIARO_STUDIO AND EXISTS "${PROJECT_SOURCE_DIR}/apps/studio/CMakeLists.txt")
+    add_subdirectory(apps/studio)
+  endif()
 endif()
 
 # chiaro:: aliases, `make install` and the exported CMake package (find_package(chiaro)).
