@@ -568,3 +568,10 @@ double PatternOptimizer::z_from_scratch() const {
 }
 
 }  // namespace chiaro
+
+namespace chiaro {
+void PatternOptimizer::set_iterations(int n) {
+  if (n < 0) throw Error("pattern: the iteration count must be >= 0");
+  iteration_ = n;
+}
+}  // namespace chiaro

@@ -1,9 +1,34 @@
-// Placeholder: the lead replaces this with the model's implementation.
+// chiaro studio — the model (see studio.h): the document, actions, their log, undo/redo and
+// the live optimisation on a worker thread.
 #include "chiaro/studio/studio.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <toml++/toml.h>
+
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/frames.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/core/json_reader.h"
+#include "chiaro/motion/animation.h"
+#include "chiaro/pattern/assembly.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/soften/outputs.h"
 
 namespace chiaro::studio {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
 
 ProjectPaths::ProjectPaths(const std::string& d)
     : dir(d), config(d + "/chiaro.toml"), guide(d + "/guide.png"), pattern(d + "/pattern.json"),
@@ -18,16 +43,947 @@ const char* to_string(RunState s) {
   return "?";
 }
 
-struct Studio::State {};
+namespace {
 
-Studio::Studio(const std::string& dir, ExecutionContext&, Mode mode) : paths_(dir), mode_(mode) {
-  throw Error("studio: not implemented yet");
+constexpr const char* kGuideSource = "guide.png";  // as a CLI run in the project folder records it
+constexpr std::size_t kMaxUndo = 200;
+constexpr double kPublishInterval = 1.0 / 60.0;  // seconds between published states during a run
+
+const std::vector<std::string> kActions = {
+    "open", "new", "load_guide", "stroke", "fill", "set", "shapes", "start", "pause", "resume", "stop", "end",
+    "wait", "select", "move", "rotate", "tilt", "scale", "delete", "duplicate", "add", "set_leaf", "region_rect",
+    "region_stroke", "region_clear", "undo", "redo", "save", "export", "view", "screenshot"};
+
+Error bad_action(const std::string& what) { return Error("studio action: " + what, ErrorKind::Input); }
+
+// --- reading an action's parameters (names the JSON path in every message) -------------
+struct ActionReader {
+  const json& a;
+  std::string name;
+
+  std::string where(const std::string& key) const { return name + "." + key; }
+  bool has(const std::string& key) const { return a.contains(key); }
+  double number(const std::string& key, double fallback, double lo, double hi, bool required = false) const {
+    if (!a.contains(key)) {
+      if (required) throw bad_action(where(key) + " is required");
+      return fallback;
+    }
+    const json& v = a.at(key);
+    if (!v.is_number()) throw bad_action(where(key) + " must be a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d) || d < lo || d > hi) {
+      std::ostringstream m;
+      m << where(key) << " = " << d << " is out of range [" << lo << ", " << hi << "]";
+      throw bad_action(m.str());
+    }
+    return d;
+  }
+  int integer(const std::string& key, int fallback, int lo, int hi, bool required = false) const {
+    if (!a.contains(key)) {
+      if (required) throw bad_action(where(key) + " is required");
+      return fallback;
+    }
+    const json& v = a.at(key);
+    if (!v.is_number_integer()) throw bad_action(where(key) + " must be an integer");
+    const auto i = v.get<long long>();
+    if (i < lo || i > hi) {
+      throw bad_action(where(key) + " = " + std::to_string(i) + " is out of range [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "]");
+    }
+    return int(i);
+  }
+  bool boolean(const std::string& key, bool fallback) const {
+    if (!a.contains(key)) return fallback;
+    if (!a.at(key).is_boolean()) throw bad_action(where(key) + " must be true or false");
+    return a.at(key).get<bool>();
+  }
+  std::string string(const std::string& key, const std::string& fallback, bool required = false) const {
+    if (!a.contains(key)) {
+      if (required) throw bad_action(where(key) + " is required");
+      return fallback;
+    }
+    if (!a.at(key).is_string()) throw bad_action(where(key) + " must be a string");
+    return a.at(key).get<std::string>();
+  }
+  std::vector<std::array<double, 2>> points(const std::string& key) const {
+    if (!a.contains(key) || !a.at(key).is_array() || a.at(key).empty()) {
+      throw bad_action(where(key) + " must be a non-empty array of [x, y]");
+    }
+    std::vector<std::array<double, 2>> out;
+    for (std::size_t i = 0; i < a.at(key).size(); ++i) {
+      const json& p = a.at(key)[i];
+      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) {
+        throw bad_action(where(key) + "[" + std::to_string(i) + "] must be [x, y]");
+      }
+      const double x = p[0].get<double>(), y = p[1].get<double>();
+      if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > 1e6 || std::abs(y) > 1e6) {
+        throw bad_action(where(key) + "[" + std::to_string(i) + "] is not a finite point within 1e6");
+      }
+      out.push_back({x, y});
+    }
+    return out;
+  }
+  /// Indices into `count` instances, sorted and unique.
+  std::vector<std::uint32_t> ids(std::size_t count) const {
+    if (!a.contains("ids") || !a.at("ids").is_array()) throw bad_action(where("ids") + " must be an array of indices");
+    std::vector<std::uint32_t> out;
+    for (std::size_t i = 0; i < a.at("ids").size(); ++i) {
+      const json& v = a.at("ids")[i];
+      if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() >= (long long)count) {
+        throw bad_action(where("ids") + "[" + std::to_string(i) + "] is not the index of one of the " +
+                         std::to_string(count) + " leaves");
+      }
+      out.push_back(std::uint32_t(v.get<long long>()));
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+  /// Refuses keys the action does not take.
+  void only(std::initializer_list<const char*> keys) const {
+    for (const auto& [k, v] : a.items()) {
+      if (k == "do" || k == "iteration") continue;
+      bool known = false;
+      for (const char* key : keys) known = known || k == key;
+      if (!known) throw bad_action(where(k) + ": unknown key");
+    }
+  }
+};
+
+// --- chiaro.toml as a table: "set" edits it, the CLI's readers validate it ---------------
+void toml_insert(toml::table& t, const std::string& key, const json& v, const std::string& where);
+
+/// Appends `v` to a TOML array.
+void toml_push(toml::array& arr, const json& v, const std::string& where) {
+  if (v.is_boolean()) arr.push_back(v.get<bool>());
+  else if (v.is_number_integer()) arr.push_back(v.get<int64_t>());
+  else if (v.is_number_unsigned()) arr.push_back(int64_t(v.get<uint64_t>()));
+  else if (v.is_number_float()) arr.push_back(v.get<double>());
+  else if (v.is_string()) arr.push_back(v.get<std::string>());
+  else if (v.is_object()) {
+    toml::table t;
+    for (const auto& [k, x] : v.items()) toml_insert(t, k, x, where + "." + k);
+    arr.push_back(std::move(t));
+  } else if (v.is_array()) {
+    toml::array inner;
+    for (const json& e : v) toml_push(inner, e, where);
+    arr.push_back(std::move(inner));
+  } else {
+    throw bad_action(where + ": a value must be a boolean, number, string, array or table");
+  }
 }
-Studio::~Studio() = default;
-void Studio::submit(const nlohmann::json&) {}
-bool Studio::snapshot(Document&) const { return false; }
-void Studio::replay(const std::string&, const std::function<void(const nlohmann::json&)>&) {}
-void Studio::replay(const nlohmann::json&, const std::function<void(const nlohmann::json&)>&) {}
-void Studio::wait_idle() {}
+
+/// t[key] = v, converted to TOML (arrays of objects become arrays of tables).
+void toml_insert(toml::table& t, const std::string& key, const json& v, const std::string& where) {
+  if (v.is_boolean()) t.insert_or_assign(key, v.get<bool>());
+  else if (v.is_number_integer()) t.insert_or_assign(key, v.get<int64_t>());
+  else if (v.is_number_unsigned()) t.insert_or_assign(key, int64_t(v.get<uint64_t>()));
+  else if (v.is_number_float()) t.insert_or_assign(key, v.get<double>());
+  else if (v.is_string()) t.insert_or_assign(key, v.get<std::string>());
+  else if (v.is_array()) {
+    toml::array arr;
+    for (const json& e : v) toml_push(arr, e, where);
+    t.insert_or_assign(key, std::move(arr));
+  } else if (v.is_object()) {
+    toml::table inner;
+    for (const auto& [k, x] : v.items()) toml_insert(inner, k, x, where + "." + k);
+    t.insert_or_assign(key, std::move(inner));
+  } else {
+    throw bad_action(where + ": a value must be a boolean, number, string, array or table");
+  }
+}
+
+struct Params {
+  PatternParams pattern;
+  SoftenParams soften;
+  MotionParams motion;
+};
+
+Params read_params(const toml::table& root, const std::string& file) {
+  require_known_sections(root, file, {"pattern", "soften", "motion"});
+  Params p;
+  read_pattern_params(root, file, p.pattern);
+  read_soften_params(root, file, p.soften);
+  read_motion_params(root, file, p.motion);
+  p.pattern.validate();
+  return p;
+}
+
+std::string toml_text(const toml::table& t) {
+  std::ostringstream s;
+  s << "# chiaro studio project: [pattern], [soften] and [motion] (every chiaro command takes it as --config)\n";
+  s << t << "\n";
+  return s.str();
+}
+
+/// Rounds a guide to what a 16-bit PNG holds, so that the file and the memory agree.
+void quantise16(Image& guide) {
+  for (float& v : guide.pixels) v = float(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)) / 65535.0f;
+}
+
+// The undoable state.
+struct Model {
+  toml::table config;
+  Params params;
+  std::vector<std::string> shape_sources{kBuiltinLeaf};
+  Image guide, region;
+  Pattern pattern;
+  std::vector<std::uint32_t> selection;
+};
+
+}  // namespace
+
+struct Studio::State {
+  explicit State(ExecutionContext& c) : context(c) {}
+
+  ExecutionContext& context;
+  ProjectPaths* paths = nullptr;
+  Mode mode = Mode::Interactive;
+
+  // --- owned by the thread that applies actions (the worker, or the replaying caller) ---
+  Model model;
+  bool guide_saved = false;  ///< guide.png holds model.guide
+  std::vector<Model> undo, redo;
+  std::unique_ptr<PatternOptimizer> optimizer;  ///< while a run exists (running or paused)
+  GuideInfo guide_info;
+  RunState run = RunState::Idle;
+  int run_start_iteration = 0;
+  std::chrono::steady_clock::time_point run_started;
+  double run_seconds = 0.0;  ///< optimisation time of this run (not counting pauses)
+  std::vector<IterationStats> history;
+  std::string message;
+  bool unsaved = false;
+  json log = json::array();
+  std::chrono::steady_clock::time_point last_publish;
+
+  // --- shared with the UI thread (guarded by mu) ----------------------------------------
+  mutable std::mutex mu;
+  std::condition_variable cv;
+  Document doc;
+  std::deque<json> queue;
+  bool busy = false;  ///< the worker is applying an action
+  bool quit = false;
+  std::thread worker;
+
+  // ---------------------------------------------------------------------------------------
+  int iteration() const { return optimizer ? optimizer->iterations() : model.pattern.iterations; }
+
+  void sync_pattern_from_optimizer() {
+    if (!optimizer) return;
+    Pattern p = make_pattern(*optimizer, guide_info, StopReason::None);
+    p.stop_reason = model.pattern.stop_reason;
+    model.pattern = std::move(p);
+  }
+
+  Image current_mask() const {
+    if (optimizer) return optimizer->reference_mask();
+    const PatternParams& pp = model.params.pattern;
+    return render_mask(model.pattern.shapes, model.pattern.instances,
+                       PlaneFrame{model.guide.width, model.guide.height, pp.shape_size, pp.wrap});
+  }
+
+  void publish() {
+    sync_pattern_from_optimizer();
+    Document d;
+    d.params = model.params.pattern;
+    d.soften = model.params.soften;
+    d.motion = model.params.motion;
+    d.shape_sources = model.shape_sources;
+    d.guide = model.guide;
+    d.region = model.region;
+    d.mask = current_mask();
+    d.pattern = model.pattern;
+    d.selection = model.selection;
+    d.run = run;
+    d.history = history;
+    d.iterations_per_s = run_seconds > 0 ? double(iteration() - run_start_iteration) / run_seconds : 0.0;
+    d.can_undo = !undo.empty();
+    d.can_redo = !redo.empty();
+    d.unsaved = unsaved;
+    d.message = message;
+    std::lock_guard lock(mu);
+    d.version = doc.version + 1;
+    doc = std::move(d);
+    last_publish = std::chrono::steady_clock::now();
+  }
+
+  void write_log() const {
+    if (paths) write_text_file(paths->log, log.dump(1) + "\n");
+  }
+  void record(json action) {
+    action["iteration"] = iteration();
+    log.push_back(std::move(action));
+    write_log();
+  }
+
+  // --- undo ------------------------------------------------------------------------------
+  void checkpoint() {
+    sync_pattern_from_optimizer();
+    undo.push_back(model);
+    if (undo.size() > kMaxUndo) undo.erase(undo.begin());
+    redo.clear();
+  }
+  void end_run_silently() {
+    sync_pattern_from_optimizer();
+    optimizer.reset();
+    run = RunState::Idle;
+  }
+
+  // --- files -------------------------------------------------------------------------------
+  void save_guide() {
+    write_image(paths->guide, model.guide, PixelDepth::UInt16);
+    guide_saved = true;
+  }
+  void save_all() {
+    sync_pattern_from_optimizer();
+    FileSet files;
+    files.stage_text(paths->config, toml_text(model.config));
+    files.stage(paths->guide, [&](const std::string& tmp) { write_image(tmp, model.guide, PixelDepth::UInt16); });
+    files.stage_text(paths->pattern, pattern_to_json(model.pattern, false));
+    if (!model.region.empty()) {
+      files.stage(paths->region, [&](const std::string& tmp) { write_image(tmp, model.region, PixelDepth::UInt8); });
+    }
+    files.commit();
+    guide_saved = true;
+    unsaved = false;
+  }
+
+  void new_project(int w, int h, float value) {
+    model = Model{};
+    model.config.insert_or_assign("pattern", toml::table{{"width", w}, {"height", h}});
+    model.params = read_params(model.config, paths->config);
+    model.guide = Image(w, h, 1, value);
+    quantise16(model.guide);
+    model.pattern.params = model.params.pattern;
+    guide_saved = false;
+  }
+
+  void open_project() {
+    fs::create_directories(paths->dir);
+    const bool has_config = fs::exists(paths->config), has_guide = fs::exists(paths->guide);
+    if (!has_config && !has_guide && !fs::exists(paths->pattern)) {
+      new_project(512, 512, 0.5f);
+      return;
+    }
+    Model m;
+    if (has_config) m.config = parse_config_file(paths->config);
+    Params p = read_params(m.config, paths->config);
+    if (has_guide) {
+      ResolvedGuide g = resolve_guide(paths->guide, p.pattern.width, p.pattern.height);
+      m.guide = std::move(g.image);
+    } else {
+      m.guide = Image(p.pattern.width, p.pattern.height ? p.pattern.height : p.pattern.width, 1, 0.5f);
+    }
+    quantise16(m.guide);
+    p.pattern.width = m.guide.width;
+    p.pattern.height = m.guide.height;
+    m.params = p;
+    if (fs::exists(paths->pattern)) {
+      m.pattern = load_pattern(paths->pattern);
+      if (m.pattern.params.width != m.guide.width || m.pattern.params.height != m.guide.height) {
+        throw Error(paths->pattern + ": the pattern was optimised at " + std::to_string(m.pattern.params.width) + "x" +
+                        std::to_string(m.pattern.params.height) + " but the guide is " +
+                        std::to_string(m.guide.width) + "x" + std::to_string(m.guide.height),
+                    ErrorKind::Input);
+      }
+    } else {
+      m.pattern.params = p.pattern;
+    }
+    if (fs::exists(paths->region)) {
+      Image r = read_image(paths->region);
+      if (r.width != m.guide.width || r.height != m.guide.height) {
+        throw Error(paths->region + ": the region must be the guide's size", ErrorKind::Input);
+      }
+      m.region = Image(r.width, r.height, 1);
+      for (std::size_t i = 0; i < m.region.pixels.size(); ++i) m.region.pixels[i] = r.pixels[i * r.channels] > 0 ? 1.f : 0.f;
+    }
+    model = std::move(m);
+    guide_saved = has_guide;
+  }
+
+  // --- the optimisation --------------------------------------------------------------------
+  void start_run(bool fresh, bool use_region) {
+    if (use_region && model.region.empty()) throw Error("start: there is no region (paint one first)", ErrorKind::Input);
+    checkpoint();
+    end_run_silently();
+    if (!guide_saved) save_guide();
+    PatternParams params = model.params.pattern;
+    params.width = model.guide.width;
+    params.height = model.guide.height;
+    const bool continuing = !fresh && (!model.pattern.instances.empty() || model.pattern.iterations > 0) &&
+                            !model.pattern.shapes.empty();
+    PatternAssembly a = continuing ? PatternAssembly{resolve_guide(paths->guide, params.width, params.height),
+                                                     model.pattern.shapes, params}
+                                   : assemble_pattern(paths->guide, model.shape_sources, params);
+    a.guide.info.source = kGuideSource;
+    guide_info = a.guide.info;
+    optimizer = std::make_unique<PatternOptimizer>(std::move(a.guide.image), std::move(a.shapes), a.params, context);
+    if (continuing) {
+      optimizer->set_instances(model.pattern.instances);
+      optimizer->set_iterations(model.pattern.iterations);
+    }
+    if (use_region) optimizer->set_region(model.region);
+    model.pattern.stop_reason.clear();
+    run = RunState::Running;
+    run_start_iteration = optimizer->iterations();
+    run_seconds = 0.0;
+    run_started = std::chrono::steady_clock::now();
+    history.clear();
+    unsaved = true;
+  }
+
+  /// The stop criteria of PatternOptimizer::run (time counts only while running).
+  StopReason criterion() const {
+    const PatternParams& p = optimizer->params();
+    if (p.target_z > 0.0 && optimizer->z() < p.target_z) return StopReason::TargetZ;
+    if (p.max_iterations > 0 && optimizer->iterations() >= p.max_iterations) return StopReason::MaxIterations;
+    if (mode == Mode::Interactive && p.time_limit > 0.0 && run_seconds >= p.time_limit) return StopReason::TimeLimit;
+    return StopReason::None;
+  }
+
+  void finish_run(StopReason reason, bool log_it) {
+    sync_pattern_from_optimizer();
+    model.pattern.stop_reason = to_string(reason);
+    optimizer.reset();
+    run = RunState::Idle;
+    if (log_it) record(json{{"do", "end"}, {"reason", to_string(reason)}});
+  }
+
+  /// One iteration of the running optimisation; ends the run when a criterion holds.
+  /// Returns false when the run ended (before or after the step).
+  bool step_once() {
+    if (run != RunState::Running) return false;
+    if (StopReason r = criterion(); r != StopReason::None) {
+      finish_run(r, true);
+      return false;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    IterationStats s = optimizer->step();
+    run_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    history.push_back(s);
+    if (StopReason r = criterion(); r != StopReason::None) {
+      finish_run(r, true);
+      return false;
+    }
+    return true;
+  }
+
+  // --- leaf edits ----------------------------------------------------------------------------
+  template <class F>
+  void edit_leaves(const std::vector<std::uint32_t>& ids, F&& f) {
+    checkpoint();
+    sync_pattern_from_optimizer();
+    for (std::uint32_t i : ids) f(model.pattern.instances[i]);
+    if (optimizer) optimizer->set_instances(model.pattern.instances);
+    unsaved = true;
+  }
+  static void clamp_leaf(ShapeInstance& s) {
+    const double lo = -Pattern::kCentreMargin, hi = 1.0 + Pattern::kCentreMargin;
+    s.x = std::clamp(s.x, lo, hi);
+    s.y = std::clamp(s.y, lo, hi);
+    s.scale = std::clamp(s.scale, Pattern::kMinScale, Pattern::kMaxScale);
+    s.rot_x = std::clamp(s.rot_x, -90.0, 90.0);
+    s.rot_y = std::clamp(s.rot_y, -90.0, 90.0);
+    s.rot_z = std::fmod(s.rot_z, 360.0);
+  }
+
+  // --- exports --------------------------------------------------------------------------------
+  std::string export_path(const ActionReader& r, const std::string& fallback) const {
+    std::string p = r.string("path", fallback);
+    if (p.empty()) throw bad_action(r.where("path") + " is empty");
+    return fs::path(p).is_absolute() ? p : (fs::path(paths->dir) / p).string();
+  }
+
+  void export_files(const ActionReader& r) {
+    sync_pattern_from_optimizer();
+    const std::string what = r.string("what", "", true);
+    const Pattern& p = model.pattern;
+    if (what == "pattern") {
+      r.only({"what", "path"});
+      const std::string path = export_path(r, "out/pattern.json");
+      fs::create_directories(fs::path(path).parent_path());
+      save_pattern(path, p, false);
+    } else if (what == "mask") {
+      r.only({"what", "path"});
+      const std::string path = export_path(r, "out/mask.png");
+      fs::create_directories(fs::path(path).parent_path());
+      const Image mask = render_mask(p.shapes, p.instances, PlaneFrame{p.params.width, p.params.height,
+                                                                       p.params.shape_size, p.params.wrap});
+      write_atomically(path, [&](const std::string& tmp) { write_image(tmp, mask, PixelDepth::UInt8); });
+    } else if (what == "soft") {
+      r.only({"what", "path"});
+      const std::string path = export_path(r, "out/mask_soft.png");
+      fs::create_directories(fs::path(path).parent_path());
+      std::vector<ShapeInstance> instances = p.instances;
+      const SoftMask soft = soften_pattern(model.params.soften, p, instances, p.params.width, p.params.height, context);
+      FileSet files;
+      stage_soft_outputs(files, soft, path, "", PixelDepth::UInt8);
+      files.commit();
+    } else if (what == "frames") {
+      r.only({"what", "path", "frames"});
+      const std::string tmpl = export_path(r, "out/frames/mask.####.png");
+      check_frame_template(tmpl);
+      fs::create_directories(fs::path(tmpl).parent_path());
+      PatternAnimation anim(p, model.params.motion, model.params.soften, p.params.width, p.params.height, context);
+      const std::vector<int> frames = parse_frame_spec(r.string("frames", "1-" + std::to_string(anim.last_frame())), 1,
+                                                       anim.last_frame());
+      animate_frames(anim, frames, [&](const AnimationFrame& f) {
+        write_atomically(frame_path(tmpl, f.number),
+                         [&](const std::string& tmp) { write_image(tmp, f.mask, PixelDepth::UInt8); });
+      });
+    } else {
+      throw bad_action(r.where("what") + " = \"" + what + "\" is not one of pattern, mask, soft, frames");
+    }
+  }
+
+  // --- applying one action -------------------------------------------------------------------
+  /// Applies `a`; returns whether it is to be logged. Throws on failure (nothing changed:
+  /// every action validates before it changes the model, or restores it).
+  bool apply(const json& a) {
+    const std::string what = a.at("do").get<std::string>();
+    const ActionReader r{a, what};
+    if (what == "view" || what == "screenshot") return true;
+    if (what == "open") return true;
+    if (what == "wait") {
+      r.only({});
+      while (step_once()) {
+      }
+      return false;
+    }
+    if (what == "new") {
+      r.only({"width", "height", "value"});
+      const int w = r.integer("width", 512, 1, PatternParams::kMaxSize);
+      const int h = r.integer("height", 512, 1, PatternParams::kMaxSize);
+      const float v = float(r.number("value", 0.5, 0.0, 1.0));
+      checkpoint();
+      end_run_silently();
+      new_project(w, h, v);
+      unsaved = true;
+      return true;
+    }
+    if (what == "load_guide") {
+      r.only({"path"});
+      std::string path = r.string("path", "", true);
+      if (path != kBuiltinGuide && !fs::path(path).is_absolute()) path = (fs::path(paths->dir) / path).string();
+      ResolvedGuide g = resolve_guide(path, model.guide.width, model.guide.height);
+      checkpoint();
+      model.guide = std::move(g.image);
+      quantise16(model.guide);
+      guide_saved = false;
+      unsaved = true;
+      return true;
+    }
+    if (what == "stroke" || what == "fill") {
+      Image guide = model.guide;
+      if (what == "stroke") {
+        r.only({"points", "size", "softness", "value"});
+        paint_stroke(guide, r.points("points"), r.number("size", 0, 0.5, 4096, true), r.number("softness", 0.5, 0, 1),
+                     float(r.number("value", 1.0, 0, 1, true)));
+      } else {
+        r.only({"value"});
+        std::fill(guide.pixels.begin(), guide.pixels.end(), float(r.number("value", 0, 0, 1, true)));
+      }
+      quantise16(guide);
+      checkpoint();
+      model.guide = std::move(guide);
+      guide_saved = false;
+      unsaved = true;
+      return true;
+    }
+    if (what == "set") {
+      r.only({"key", "value"});
+      const std::string key = r.string("key", "", true);
+      const auto dot = key.find('.');
+      if (dot == std::string::npos || !a.contains("value")) throw bad_action("set needs key \"table.key\" and value");
+      const std::string table = key.substr(0, dot), name = key.substr(dot + 1);
+      if (table != "pattern" && table != "soften" && table != "motion") {
+        throw bad_action("set.key \"" + key + "\": the table must be pattern, soften or motion");
+      }
+      if (table == "pattern" && (name == "width" || name == "height")) {
+        throw bad_action("set.key \"" + key + "\": the size is the guide's (use new or load_guide)");
+      }
+      toml::table config = model.config;
+      if (!config.contains(table)) config.insert(table, toml::table{});
+      toml_insert(*config[table].as_table(), name, a.at("value"), "set.value");
+      Params p = read_params(config, paths->config);
+      checkpoint();
+      model.config = std::move(config);
+      model.params = p;
+      if (!optimizer) model.pattern.params = p.pattern;
+      unsaved = true;
+      return true;
+    }
+    if (what == "shapes") {
+      r.only({"sources"});
+      if (!a.contains("sources") || !a.at("sources").is_array() || a.at("sources").empty()) {
+        throw bad_action("shapes.sources must be a non-empty array of shape sources");
+      }
+      std::vector<std::string> sources;
+      for (const json& s : a.at("sources")) {
+        if (!s.is_string()) throw bad_action("shapes.sources must hold strings");
+        std::string src = s.get<std::string>();
+        if (src != kBuiltinLeaf && !fs::path(src).is_absolute()) src = (fs::path(paths->dir) / src).string();
+        sources.push_back(src);
+      }
+      load_shapes(sources, model.params.pattern);  // validates
+      checkpoint();
+      model.shape_sources = sources;
+      unsaved = true;
+      return true;
+    }
+    if (what == "start") {
+      r.only({"fresh", "region"});
+      start_run(r.boolean("fresh", false), r.boolean("region", false));
+      return true;
+    }
+    if (what == "pause") {
+      r.only({});
+      if (run != RunState::Running) return false;
+      run = RunState::Paused;
+      return true;
+    }
+    if (what == "resume") {
+      r.only({});
+      if (run != RunState::Paused) return false;
+      run = RunState::Running;
+      return true;
+    }
+    if (what == "stop") {
+      r.only({});
+      if (run == RunState::Idle) return false;
+      finish_run(StopReason::Interrupted, false);
+      return true;
+    }
+    if (what == "end") {
+      r.only({"reason"});
+      if (run == RunState::Idle) return false;  // the replay's own criterion ended it already
+      sync_pattern_from_optimizer();
+      model.pattern.stop_reason = r.string("reason", "interrupted");
+      optimizer.reset();
+      run = RunState::Idle;
+      return true;
+    }
+    if (what == "undo" || what == "redo") {
+      r.only({});
+      auto& from = what == "undo" ? undo : redo;
+      auto& to = what == "undo" ? redo : undo;
+      if (from.empty()) return false;
+      end_run_silently();
+      to.push_back(model);
+      model = std::move(from.back());
+      from.pop_back();
+      guide_saved = false;
+      unsaved = true;
+      return true;
+    }
+    if (what == "save") {
+      r.only({});
+      save_all();
+      return true;
+    }
+    if (what == "export") {
+      export_files(r);
+      return true;
+    }
+    if (what == "region_rect" || what == "region_stroke" || what == "region_clear") {
+      Image region = model.region.empty() ? Image(model.guide.width, model.guide.height, 1, 0.0f) : model.region;
+      if (what == "region_rect") {
+        r.only({"rect"});
+        const json& rc = a.contains("rect") ? a.at("rect") : json();
+        if (!rc.is_array() || rc.size() != 4) throw bad_action("region_rect.rect must be [x0, y0, x1, y1]");
+        int v[4];
+        for (int i = 0; i < 4; ++i) {
+          if (!rc[i].is_number()) throw bad_action("region_rect.rect must hold numbers");
+          v[i] = int(std::lround(std::clamp(rc[i].get<double>(), -1e6, 1e6)));
+        }
+        const int x0 = std::max(0, std::min(v[0], v[2])), x1 = std::min(region.width, std::max(v[0], v[2]));
+        const int y0 = std::max(0, std::min(v[1], v[3])), y1 = std::min(region.height, std::max(v[1], v[3]));
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x) region.at(x, y) = 1.0f;
+      } else if (what == "region_stroke") {
+        r.only({"points", "size"});
+        Image painted = region;
+        paint_stroke(painted, r.points("points"), r.number("size", 0, 0.5, 4096, true), 0.0, 1.0f);
+        for (std::size_t i = 0; i < region.pixels.size(); ++i) region.pixels[i] = painted.pixels[i] > 0.5f ? 1.f : 0.f;
+      } else {
+        r.only({});
+        region = Image();
+      }
+      checkpoint();
+      model.region = std::move(region);
+      if (optimizer) {
+        if (model.region.empty()) optimizer->clear_region();
+      }
+      unsaved = true;
+      return true;
+    }
+    // Leaf edits and selection.
+    sync_pattern_from_optimizer();
+    const std::size_t n = model.pattern.instances.size();
+    if (what == "select") {
+      r.only({"ids"});
+      model.selection = r.ids(n);
+      return true;
+    }
+    if (what == "add") {
+      r.only({"x", "y", "shape", "rot_z", "scale"});
+      if (model.pattern.shapes.empty()) {
+        model.pattern.shapes = load_shapes(model.shape_sources, model.params.pattern);
+      }
+      ShapeInstance s;
+      s.x = r.number("x", 0.5, -Pattern::kCentreMargin, 1 + Pattern::kCentreMargin, true);
+      s.y = r.number("y", 0.5, -Pattern::kCentreMargin, 1 + Pattern::kCentreMargin, true);
+      s.shape = std::uint32_t(r.integer("shape", 0, 0, int(model.pattern.shapes.size()) - 1));
+      s.rot_z = r.number("rot_z", 0, -Pattern::kMaxRotation, Pattern::kMaxRotation);
+      s.scale = r.number("scale", 1, Pattern::kMinScale, Pattern::kMaxScale);
+      checkpoint();
+      model.pattern.instances.push_back(s);
+      model.selection = {std::uint32_t(model.pattern.instances.size() - 1)};
+      if (optimizer) optimizer->set_instances(model.pattern.instances);
+      unsaved = true;
+      return true;
+    }
+    if (what == "delete") {
+      r.only({"ids"});
+      const auto ids = r.ids(n);
+      checkpoint();
+      for (auto it = ids.rbegin(); it != ids.rend(); ++it) model.pattern.instances.erase(model.pattern.instances.begin() + *it);
+      model.selection.clear();
+      if (optimizer) optimizer->set_instances(model.pattern.instances);
+      unsaved = true;
+      return true;
+    }
+    if (what == "duplicate") {
+      r.only({"ids", "dx", "dy"});
+      const auto ids = r.ids(n);
+      const double dx = r.number("dx", 0.02, -2, 2), dy = r.number("dy", 0.02, -2, 2);
+      checkpoint();
+      model.selection.clear();
+      for (std::uint32_t i : ids) {
+        ShapeInstance s = model.pattern.instances[i];
+        s.x += dx;
+        s.y += dy;
+        s.locked = false;
+        clamp_leaf(s);
+        model.pattern.instances.push_back(s);
+        model.selection.push_back(std::uint32_t(model.pattern.instances.size() - 1));
+      }
+      if (optimizer) optimizer->set_instances(model.pattern.instances);
+      unsaved = true;
+      return true;
+    }
+    if (what == "move") {
+      r.only({"ids", "dx", "dy"});
+      const double dx = r.number("dx", 0, -2, 2), dy = r.number("dy", 0, -2, 2);
+      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.x += dx; s.y += dy; clamp_leaf(s); });
+      return true;
+    }
+    if (what == "rotate") {
+      r.only({"ids", "degrees"});
+      const double d = r.number("degrees", 0, -360, 360, true);
+      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.rot_z += d; clamp_leaf(s); });
+      return true;
+    }
+    if (what == "tilt") {
+      r.only({"ids", "rot_x", "rot_y"});
+      const double tx = r.number("rot_x", 0, -180, 180), ty = r.number("rot_y", 0, -180, 180);
+      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.rot_x += tx; s.rot_y += ty; clamp_leaf(s); });
+      return true;
+    }
+    if (what == "scale") {
+      r.only({"ids", "factor"});
+      const double f = r.number("factor", 1, 1e-3, 1e3, true);
+      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.scale *= f; clamp_leaf(s); });
+      return true;
+    }
+    if (what == "set_leaf") {
+      r.only({"ids", "layer", "colour", "locked"});
+      const auto ids = r.ids(n);
+      const bool has_layer = r.has("layer"), has_colour = r.has("colour"), has_locked = r.has("locked");
+      const int layer = r.integer("layer", -1, -1, Pattern::kMaxLayers - 1);
+      const int colour = r.integer("colour", -1, -1, Pattern::kMaxColours - 1);
+      const bool locked = r.boolean("locked", false);
+      edit_leaves(ids, [&](ShapeInstance& s) {
+        if (has_layer) s.layer = layer;
+        if (has_colour) s.colour = colour;
+        if (has_locked) s.locked = locked;
+      });
+      return true;
+    }
+    throw bad_action("\"" + what + "\" is not an action");
+  }
+
+  /// Applies and logs one action; a failure restores nothing (apply validates first) and is
+  /// rethrown in Replay, shown in Interactive.
+  void apply_and_log(const json& a) {
+    try {
+      message.clear();
+      if (apply(a)) {
+        json logged = a;
+        logged.erase("iteration");
+        record(std::move(logged));
+      }
+    } catch (const Error& e) {
+      if (mode == Mode::Replay) throw;
+      message = e.what();
+    } catch (const std::exception& e) {
+      if (mode == Mode::Replay) throw Error(std::string("studio: ") + e.what());
+      message = std::string("studio: ") + e.what();
+    }
+    publish();
+  }
+
+  void worker_loop() {
+    std::unique_lock lock(mu);
+    for (;;) {
+      cv.wait(lock, [&] { return quit || !queue.empty() || run == RunState::Running; });
+      if (quit) break;
+      if (!queue.empty()) {
+        json a = std::move(queue.front());
+        queue.pop_front();
+        busy = true;
+        lock.unlock();
+        apply_and_log(a);
+        lock.lock();
+        busy = false;
+        cv.notify_all();
+        continue;
+      }
+      lock.unlock();
+      bool going = true;
+      try {
+        going = step_once();
+      } catch (const std::exception& e) {
+        end_run_silently();
+        message = std::string("optimisation failed: ") + e.what();
+        going = false;
+      }
+      const bool due = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_publish).count() >=
+                       kPublishInterval;
+      if (!going || due) publish();
+      lock.lock();
+      if (!going) cv.notify_all();
+    }
+  }
+};
+
+Studio::Studio(const std::string& dir, ExecutionContext& context, Mode mode)
+    : paths_(dir), mode_(mode), state_(std::make_unique<State>(context)) {
+  State& s = *state_;
+  s.paths = &paths_;
+  s.mode = mode;
+  s.open_project();
+  if (mode == Mode::Interactive) {
+    if (fs::exists(paths_.log)) {
+      try {
+        s.log = json::parse(read_text_file(paths_.log));
+      } catch (const std::exception& e) {
+        throw Error(paths_.log + ": not a studio action log: " + e.what(), ErrorKind::Input);
+      }
+      if (!s.log.is_array()) throw Error(paths_.log + ": an action log is a JSON array", ErrorKind::Input);
+    }
+    s.record(json{{"do", "open"}});
+  }
+  s.publish();
+  if (mode == Mode::Interactive) s.worker = std::thread([this] { state_->worker_loop(); });
+}
+
+Studio::~Studio() {
+  State& s = *state_;
+  if (s.worker.joinable()) {
+    {
+      std::lock_guard lock(s.mu);
+      s.quit = true;
+    }
+    s.cv.notify_all();
+    s.worker.join();
+  }
+  try {
+    if (s.run != RunState::Idle) {
+      s.finish_run(StopReason::Interrupted, false);
+      s.record(json{{"do", "stop"}});
+    }
+  } catch (...) {
+  }
+}
+
+namespace {
+void check_action(const json& a) {
+  if (!a.is_object()) throw bad_action("an action must be a JSON object");
+  if (!a.contains("do") || !a.at("do").is_string()) throw bad_action("an action needs \"do\": NAME");
+  const std::string name = a.at("do").get<std::string>();
+  if (std::find(kActions.begin(), kActions.end(), name) == kActions.end()) {
+    throw bad_action("\"" + name + "\" is not an action (docs/studio.md lists them)");
+  }
+  if (a.contains("iteration") && (!a.at("iteration").is_number_integer() || a.at("iteration").get<long long>() < 0)) {
+    throw bad_action(name + ".iteration must be an integer >= 0");
+  }
+}
+}  // namespace
+
+void Studio::submit(const json& action) {
+  check_action(action);
+  State& s = *state_;
+  if (mode_ == Mode::Replay) {
+    s.apply_and_log(action);
+    return;
+  }
+  {
+    std::lock_guard lock(s.mu);
+    s.queue.push_back(action);
+  }
+  s.cv.notify_all();
+}
+
+bool Studio::snapshot(Document& out) const {
+  std::lock_guard lock(state_->mu);
+  if (out.version == state_->doc.version) return false;
+  out = state_->doc;
+  return true;
+}
+
+void Studio::replay(const std::string& log_path, const std::function<void(const json&)>& on_action) {
+  json log;
+  try {
+    log = json::parse(read_text_file(log_path));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(log_path + ": not a studio action log: " + e.what(), ErrorKind::Input);
+  }
+  try {
+    replay(log, on_action);
+  } catch (const Error& e) {
+    throw Error(log_path + ": " + e.what(), e.kind());
+  }
+}
+
+void Studio::replay(const json& actions, const std::function<void(const json&)>& on_action) {
+  if (mode_ != Mode::Replay) throw Error("studio: replay needs a Studio in Mode::Replay");
+  if (!actions.is_array()) throw bad_action("an action log is a JSON array");
+  State& s = *state_;
+  for (std::size_t i = 0; i < actions.size(); ++i) {
+    const json& a = actions[i];
+    try {
+      check_action(a);
+      if (a.contains("iteration")) {
+        const long long target = a.at("iteration").get<long long>();
+        while (s.run == RunState::Running && s.iteration() < target && s.step_once()) {
+        }
+      }
+      s.apply_and_log(a);
+    } catch (const Error& e) {
+      throw Error("action " + std::to_string(i) + ": " + e.what(), e.kind());
+    }
+    if (on_action) on_action(a);
+  }
+}
+
+void Studio::wait_idle() {
+  State& s = *state_;
+  if (mode_ == Mode::Replay) return;
+  std::unique_lock lock(s.mu);
+  s.cv.wait(lock, [&] { return s.queue.empty() && !s.busy && s.doc.run != RunState::Running; });
+}
 
 }  // namespace chiaro::studio

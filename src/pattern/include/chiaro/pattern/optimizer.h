@@ -128,6 +128,8 @@ class PatternOptimizer {
   /// Replaces the reference (e.g. to continue from a saved pattern). Instances whose
   /// shape index is out of range throw chiaro::Error.
   void set_instances(std::vector<ShapeInstance> instances);
+  /// The iteration count from which the next step() continues (placeholder until h-lock lands).
+  void set_iterations(int n);
 
   // --- region optimisation (see the header comment); set and clear between iterations ---
   /// Restricts the optimisation to the pixel rectangle [x0, x1) x [y0, y1) of the

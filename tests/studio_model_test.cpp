@@ -1,0 +1,300 @@
+// The studio's model (src/studio): actions, the log and its replay, undo, leaf edits, regions,
+// and that what it writes equals the CLI's output for the same files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/image.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/studio/studio.h"
+#include "helpers.h"
+
+namespace chiaro::studio {
+namespace {
+
+using nlohmann::json;
+using test::TempDir;
+namespace fs = std::filesystem;
+
+// A small session: a 96x96 guide with a dark blob, 30 iterations, 4 candidates.
+json session_actions() {
+  return json::array({
+      {{"do", "new"}, {"width", 96}, {"height", 96}, {"value", 1.0}},
+      {{"do", "stroke"}, {"points", {{30, 30}, {60, 50}}}, {"size", 30}, {"softness", 0.3}, {"value", 0.0}},
+      {{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 30}},
+      {{"do", "set"}, {"key", "pattern.candidates"}, {"value", 4}},
+      {{"do", "set"}, {"key", "pattern.shape_size"}, {"value", 0.08}},
+      {{"do", "start"}},
+      {{"do", "wait"}},
+      {{"do", "save"}},
+  });
+}
+
+Document document_of(const Studio& s) {
+  Document d;
+  s.snapshot(d);
+  return d;
+}
+
+std::unique_ptr<Studio> replayed(const std::string& dir, const json& actions, int threads = 2) {
+  auto s = std::make_unique<Studio>(dir, test::context(threads), Studio::Mode::Replay);
+  s->replay(actions);
+  return s;
+}
+
+TEST(StudioBrush, HardStrokeCoversItsRadiusOnly) {
+  Image g(20, 10, 1, 1.0f);
+  paint_stroke(g, {{5.0, 5.0}, {15.0, 5.0}}, 4.0, 0.0, 0.0f);
+  EXPECT_EQ(g.at(10, 4), 0.0f);   // centre (10.5, 4.5): 0.5 from the line
+  EXPECT_EQ(g.at(10, 6), 0.0f);   // 1.5 from the line, radius 2
+  EXPECT_EQ(g.at(10, 7), 1.0f);   // 2.5 from the line
+  EXPECT_EQ(g.at(2, 5), 1.0f);    // 2.5 beyond the first end
+  EXPECT_EQ(g.at(3, 5), 0.0f);    // 1.5 beyond it
+}
+
+TEST(StudioBrush, SoftEdgeFollowsSmoothstepAndDoesNotAccumulate) {
+  Image g(40, 40, 1, 0.0f);
+  // Radius 10, soft over the outer half (5 to 10). Pixel (27, 20)'s centre (27.5, 20.5) is
+  // hypot(7.5, 0.5) from (20, 20): t = (10 - d) / 5, coverage smoothstep(t). Three dabs at the
+  // same point paint it once.
+  paint_stroke(g, {{20.0, 20.0}, {20.0, 20.0}, {20.0, 20.0}}, 20.0, 0.5, 1.0f);
+  const double d = std::hypot(7.5, 0.5), t = (10.0 - d) / 5.0, expected = t * t * (3 - 2 * t);
+  EXPECT_NEAR(g.at(27, 20), expected, 1e-6);
+  EXPECT_EQ(g.at(20, 20), 1.0f);
+  EXPECT_EQ(g.at(31, 20), 0.0f);
+}
+
+TEST(StudioModel, ReplayWritesWhatTheCliWritesForTheSameFiles) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  { auto s = replayed(project, session_actions()); }
+  const ProjectPaths paths(project);
+  const Pattern studio = load_pattern(paths.pattern);
+  EXPECT_EQ(studio.iterations, 30);
+  EXPECT_EQ(studio.stop_reason, "max_iterations");
+  EXPECT_GT(studio.instances.size(), 0u);
+
+  // The CLI, in the project folder, on the project's files.
+  const std::string cli_out = dir.file("cli.json");
+  const auto r = test::run_chiaro({"pattern", "--guide", paths.guide, "--config", paths.config, "--no-timing", "-q",
+                                   "-o", cli_out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The CLI records the guide's path as given; the studio records it relative to the project.
+  Pattern cli = load_pattern(cli_out);
+  EXPECT_EQ(cli.guide.source, paths.guide);
+  cli.guide.source = "guide.png";
+  EXPECT_EQ(pattern_to_json(cli, false), test::read_file(paths.pattern));
+}
+
+TEST(StudioModel, InteractiveSessionWithPausesReplaysToTheSameBytes) {
+  TempDir dir;
+  const std::string live = dir.file("live"), again = dir.file("again");
+  {
+    Studio s(live, test::context(2));
+    json actions = session_actions();
+    for (std::size_t i = 0; i + 2 < actions.size(); ++i) s.submit(actions[i]);  // up to start
+    s.submit({{"do", "pause"}});
+    s.wait_idle();
+    s.submit({{"do", "resume"}});
+    s.submit({{"do", "pause"}});
+    s.wait_idle();
+    const Document d = document_of(s);
+    ASSERT_EQ(d.run, RunState::Paused) << d.message;
+    // An edit between iterations: lock and move the first leaf, if there is one yet.
+    if (!d.pattern.instances.empty()) s.submit({{"do", "move"}, {"ids", {0}}, {"dx", 0.05}, {"dy", 0.0}});
+    s.submit({{"do", "resume"}});
+    s.wait_idle();
+    s.submit({{"do", "save"}});
+    s.wait_idle();
+    EXPECT_EQ(document_of(s).message, "");
+  }
+  const ProjectPaths lp(live);
+  const json log = json::parse(test::read_file(lp.log));
+  ASSERT_TRUE(log.is_array());
+  EXPECT_EQ(log[0]["do"], "open");
+  bool ended = false;
+  for (const json& a : log) {
+    EXPECT_TRUE(a.contains("iteration")) << a.dump();
+    ended = ended || a["do"] == "end";
+  }
+  EXPECT_TRUE(ended) << log.dump(1);
+  {
+    Studio s(again, test::context(1), Studio::Mode::Replay);
+    s.replay(lp.log);
+  }
+  const ProjectPaths ap(again);
+  EXPECT_EQ(test::read_file(ap.pattern), test::read_file(lp.pattern));
+  EXPECT_EQ(test::read_file(ap.config), test::read_file(lp.config));
+  EXPECT_EQ(test::read_file(ap.guide), test::read_file(lp.guide));
+}
+
+TEST(StudioModel, UndoRestoresTheExactStateAndRedoReappliesIt) {
+  TempDir dir;
+  auto s = replayed(dir.file("p"), session_actions());
+  const Document before = document_of(*s);
+  s->submit({{"do", "stroke"}, {"points", {{10, 10}, {80, 80}}}, {"size", 12}, {"value", 0.0}});
+  s->submit({{"do", "delete"}, {"ids", {0, 1}}});
+  const Document edited = document_of(*s);
+  EXPECT_EQ(edited.pattern.instances.size() + 2, before.pattern.instances.size());
+  EXPECT_NE(edited.guide.pixels, before.guide.pixels);
+  s->submit({{"do", "undo"}});
+  s->submit({{"do", "undo"}});
+  const Document undone = document_of(*s);
+  EXPECT_EQ(undone.guide.pixels, before.guide.pixels);
+  EXPECT_EQ(undone.pattern.instances, before.pattern.instances);
+  EXPECT_TRUE(undone.can_redo);
+  s->submit({{"do", "redo"}});
+  s->submit({{"do", "redo"}});
+  const Document redone = document_of(*s);
+  EXPECT_EQ(redone.guide.pixels, edited.guide.pixels);
+  EXPECT_EQ(redone.pattern.instances, edited.pattern.instances);
+  // A run is one undo step.
+  s->submit({{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 60}});
+  const Document before_run = document_of(*s);
+  s->submit({{"do", "start"}});
+  s->submit({{"do", "wait"}});
+  EXPECT_EQ(document_of(*s).pattern.iterations, 60);
+  s->submit({{"do", "undo"}});
+  const Document after_undo = document_of(*s);
+  EXPECT_EQ(after_undo.pattern.instances, before_run.pattern.instances);
+  EXPECT_EQ(after_undo.pattern.iterations, before_run.pattern.iterations);
+}
+
+TEST(StudioModel, LeafEditChangesExactlyThatLeafInThePatternFile) {
+  TempDir dir;
+  auto s = replayed(dir.file("p"), session_actions());
+  const ProjectPaths paths(dir.file("p"));
+  const json before = json::parse(test::read_file(paths.pattern));
+  ASSERT_GT(before["instances"].size(), 2u);
+  s->submit({{"do", "rotate"}, {"ids", {1}}, {"degrees", 30.0}});
+  s->submit({{"do", "set_leaf"}, {"ids", {1}}, {"layer", 1}, {"colour", 2}});
+  s->submit({{"do", "save"}});
+  const json after = json::parse(test::read_file(paths.pattern));
+  ASSERT_EQ(after["instances"].size(), before["instances"].size());
+  for (std::size_t i = 0; i < before["instances"].size(); ++i) {
+    if (i == 1) continue;
+    EXPECT_EQ(after["instances"][i], before["instances"][i]) << i;
+  }
+  json expected = before["instances"][1];
+  expected["rot_z"] = before["instances"][1]["rot_z"].get<double>() + 30.0;
+  expected["layer"] = 1;
+  expected["colour"] = 2;
+  EXPECT_EQ(after["instances"][1]["rot_z"], expected["rot_z"]);
+  EXPECT_EQ(after["instances"][1]["layer"], 1);
+  EXPECT_EQ(after["instances"][1]["colour"], 2);
+  EXPECT_EQ(after["instances"][1]["x"], before["instances"][1]["x"]);
+  EXPECT_EQ(after["instances"][1]["scale"], before["instances"][1]["scale"]);
+}
+
+TEST(StudioModel, DISABLED_RegionReoptimisationLeavesTheMaskOutsideTheSameAndEqualsTheCli) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  auto s = replayed(project, session_actions());
+  const ProjectPaths paths(project);
+  const std::string before_file = dir.file("before.json");
+  fs::copy_file(paths.pattern, before_file);
+  const Document before = document_of(*s);
+  s->submit({{"do", "stroke"}, {"points", {{70, 70}}}, {"size", 30}, {"value", 0.0}});
+  s->submit({{"do", "region_rect"}, {"rect", {48, 48, 96, 96}}});
+  s->submit({{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 50}});
+  s->submit({{"do", "start"}, {"region", true}});
+  s->submit({{"do", "wait"}});
+  s->submit({{"do", "save"}});
+  const Document after = document_of(*s);
+  EXPECT_EQ(after.pattern.iterations, 50);
+  int changed_inside = 0;
+  for (int y = 0; y < 96; ++y) {
+    for (int x = 0; x < 96; ++x) {
+      const bool inside = x >= 48 && y >= 48;
+      if (!inside) {
+        ASSERT_EQ(after.mask.at(x, y), before.mask.at(x, y)) << x << "," << y;
+      }
+      changed_inside += inside && after.mask.at(x, y) != before.mask.at(x, y);
+    }
+  }
+  EXPECT_GT(changed_inside, 0);
+  // The CLI continuing the saved pattern inside region.png writes the same pattern.
+  const std::string cli_out = dir.file("cli.json");
+  const auto r = test::run_chiaro({"pattern", "--continue", before_file, "--guide", paths.guide, "--config",
+                                   paths.config, "--region", paths.region, "--no-timing", "-q", "-o", cli_out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  Pattern cli = load_pattern(cli_out);
+  cli.guide.source = "guide.png";
+  EXPECT_EQ(pattern_to_json(cli, false), test::read_file(paths.pattern));
+}
+
+TEST(StudioModel, DISABLED_LockedLeavesSurviveARun) {
+  TempDir dir;
+  auto s = replayed(dir.file("p"), session_actions());
+  const Document before = document_of(*s);
+  ASSERT_GT(before.pattern.instances.size(), 3u);
+  s->submit({{"do", "set_leaf"}, {"ids", {0, 2}}, {"locked", true}});
+  s->submit({{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 120}});
+  s->submit({{"do", "start"}});
+  s->submit({{"do", "wait"}});
+  const Document after = document_of(*s);
+  for (std::uint32_t i : {0u, 2u}) {
+    ShapeInstance locked = before.pattern.instances[i];
+    locked.locked = true;
+    EXPECT_NE(std::find(after.pattern.instances.begin(), after.pattern.instances.end(), locked),
+              after.pattern.instances.end())
+        << i;
+  }
+}
+
+TEST(StudioModel, CorruptFilesAreRefusedAndChangeNothing) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  { auto s = replayed(project, session_actions()); }
+  const ProjectPaths paths(project);
+  const std::string pattern_bytes = test::read_file(paths.pattern), log_bytes = test::read_file(paths.log);
+
+  // A truncated image given to load_guide: the replay stops with the message; nothing changes.
+  const std::string bad_png = dir.file("bad.png");
+  test::write_file(bad_png, test::read_file(paths.guide).substr(0, 60));
+  {
+    Studio s(project, test::context(2));
+    s.submit({{"do", "load_guide"}, {"path", bad_png}});
+    s.wait_idle();
+    const Document d = document_of(s);
+    EXPECT_NE(d.message.find("bad.png"), std::string::npos) << d.message;
+    EXPECT_FALSE(d.unsaved);
+  }
+  EXPECT_EQ(test::read_file(paths.pattern), pattern_bytes);
+
+  // A corrupt pattern.json: opening the project throws naming it, and writes nothing.
+  test::write_file(paths.pattern, "{\"format\": \"chiaro-pattern\", \"version\": 1, \"instances\": [");
+  const auto log_before = test::read_file(paths.log);
+  const std::string msg = test::error_of([&] { Studio s(project, test::context(2)); });
+  EXPECT_NE(msg.find("pattern.json"), std::string::npos) << msg;
+  EXPECT_EQ(test::read_file(paths.log), log_before);
+  (void)log_bytes;
+}
+
+TEST(StudioModel, BadActionsNameTheirPath) {
+  TempDir dir;
+  Studio s(dir.file("p"), test::context(2), Studio::Mode::Replay);
+  EXPECT_NE(test::error_of([&] { s.submit({{"do", "paint"}}); }).find("\"paint\" is not an action"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { s.submit(json::array()); }).find("JSON object"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { s.submit({{"do", "stroke"}, {"points", {{1, 2}}}, {"size", 3}, {"value", 2.0}}); })
+                .find("stroke.value = 2 is out of range"),
+            std::string::npos);
+  EXPECT_NE(test::error_of([&] { s.submit({{"do", "fill"}, {"value", 0.5}, {"colour", 1}}); }).find("fill.colour: unknown key"),
+            std::string::npos);
+  EXPECT_NE(test::error_of([&] { s.submit({{"do", "set"}, {"key", "pattern.cell"}, {"value", 1}}); }).find("pattern.cell"),
+            std::string::npos);
+  EXPECT_NE(test::error_of([&] { s.submit({{"do", "delete"}, {"ids", {3}}}); }).find("delete.ids[0]"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { s.submit({{"do", "start"}, {"region", true}}); }).find("no region"), std::string::npos);
+  // None of them changed the document or reached the log.
+  const Document d = document_of(s);
+  EXPECT_EQ(d.pattern.instances.size(), 0u);
+  EXPECT_FALSE(d.can_undo);
+}
+
+}  // namespace
+}  // namespace chiaro::studio
