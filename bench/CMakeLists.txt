@@ -23,3 +23,7 @@ add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE chiaro_render chiaro_core chiaro_warnings)
 target_compile_definitions(render_bench PRIVATE CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 set_target_properties(render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(studio_bench studio_bench.cpp)
+target_link_libraries(studio_bench PRIVATE chiaro_studio chiaro_core chiaro_warnings)
+set_target_properties(studio_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -298,3 +298,50 @@ TEST(StudioModel, BadActionsNameTheirPath) {
 
 }  // namespace
 }  // namespace chiaro::studio
+
+namespace chiaro::studio {
+namespace {
+
+TEST(StudioModel, DISABLED_ExportsEqualTheCliOutputsForTheProjectFiles) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  auto s = replayed(project, session_actions());
+  s->submit({{"do", "set"}, {"key", "motion.length"}, {"value", 6}});
+  s->submit({{"do", "set"}, {"key", "motion.frames"}, {"value", 64}});
+  s->submit({{"do", "save"}});
+  for (const char* what : {"pattern", "mask", "soft", "frames", "video"}) s->submit({{"do", "export"}, {"what", what}});
+  const ProjectPaths paths(project);
+  const std::string out = paths.exports;
+  EXPECT_EQ(test::read_file(out + "/pattern.json"), test::read_file(paths.pattern));
+
+  const auto mask = test::run_chiaro({"pattern", "--from", paths.pattern, "--mask", dir.file("mask.png"), "-q"});
+  ASSERT_EQ(mask.exit_code, 0) << mask.err;
+  EXPECT_EQ(test::read_file(out + "/mask.png"), test::read_file(dir.file("mask.png")));
+
+  const auto soft = test::run_chiaro({"soften", paths.pattern, "--config", paths.config, "-o", dir.file("soft.png"), "-q"});
+  ASSERT_EQ(soft.exit_code, 0) << soft.err;
+  EXPECT_EQ(test::read_file(out + "/mask_soft.png"), test::read_file(dir.file("soft.png")));
+
+  const auto anim = test::run_chiaro({"animate", paths.pattern, "--config", paths.config, "-o",
+                                      dir.file("frames/mask.####.png"), "--video", dir.file("breeze.mp4"), "-q"});
+  ASSERT_EQ(anim.exit_code, 0) << anim.err;
+  for (int f = 1; f <= 6; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/mask.%04d.png", f);
+    EXPECT_EQ(test::read_file(out + "/frames" + name), test::read_file(dir.file("frames") + name)) << f;
+  }
+  EXPECT_FALSE(fs::exists(out + "/frames/mask.0007.png"));
+  // The videos decode to the same frames.
+  auto decoded = [&](const std::string& mp4) {
+    const std::string raw = mp4 + ".raw";
+    const std::string cmd = "ffmpeg -loglevel error -y -i '" + mp4 + "' -f rawvideo -pix_fmt gray '" + raw + "'";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return test::read_file(raw);
+  };
+  const std::string a = decoded(out + "/breeze.mp4"), b = decoded(dir.file("breeze.mp4"));
+  EXPECT_EQ(a.size(), std::size_t(96 * 96 * 6));
+  EXPECT_TRUE(a == b);
+}
+
+}  // namespace
+}  // namespace chiaro::studio

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +16,7 @@
 #include "chiaro/core/frames.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/motion/animation.h"
+#include "chiaro/motion/video.h"
 #include "chiaro/motion/breeze.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
@@ -37,62 +37,11 @@ struct AnimateOptions {
   bool overwrite = false, quiet = false, frames_given = false;
 };
 
-bool on_path(const std::string& program, const std::string& override_path) {
-  const char* path = override_path.empty() ? std::getenv("PATH") : override_path.c_str();
-  std::stringstream ss(path ? path : "");
-  for (std::string dir; std::getline(ss, dir, ':');) {
-    if (!dir.empty() && ::access((std::filesystem::path(dir) / program).c_str(), X_OK) == 0) return true;
-  }
-  return false;
-}
-
 std::string csv_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;
 }
-
-/// Pipes raw 8-bit frames into ffmpeg, which writes an H.264 MP4 to a temporary file;
-/// finish() renames it into place. Destroyed unfinished, it removes the temporary file.
-class VideoPipe {
- public:
-  VideoPipe(const std::string& path, int w, int h, int channels, double fps) : path_(path), tmp_(temporary_path_for(path)) {
-    char cmd[1024];
-    std::snprintf(cmd, sizeof cmd,
-                  "ffmpeg -loglevel error -y -f rawvideo -pix_fmt %s -s %dx%d -r %.6g -i - "
-                  "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -f mp4 '%s'",
-                  channels == 3 ? "rgb24" : "gray", w, h, fps, tmp_.c_str());
-    std::signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is an error from fwrite, not a killed process
-    pipe_ = ::popen(cmd, "w");
-    if (!pipe_) throw Error("--video: cannot start ffmpeg", ErrorKind::Io);
-  }
-  ~VideoPipe() {
-    if (pipe_) ::pclose(pipe_);
-    if (!done_) std::filesystem::remove(tmp_);
-  }
-  void frame(const Image& img) {
-    bytes_.resize(img.pixels.size());
-    for (std::size_t i = 0; i < bytes_.size(); ++i) {
-      bytes_[i] = static_cast<unsigned char>(std::lround(std::clamp(img.pixels[i], 0.0f, 1.0f) * 255.0f));
-    }
-    if (std::fwrite(bytes_.data(), 1, bytes_.size(), pipe_) != bytes_.size()) {
-      throw Error("--video '" + path_ + "': ffmpeg stopped accepting frames", ErrorKind::Io);
-    }
-  }
-  void finish() {
-    const int status = ::pclose(pipe_);
-    pipe_ = nullptr;
-    if (status != 0) throw Error("--video '" + path_ + "': ffmpeg failed (exit status " + std::to_string(status) + ")", ErrorKind::Io);
-    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) throw Error("cannot write '" + path_ + "'", ErrorKind::Io);
-    done_ = true;
-  }
-
- private:
-  std::string path_, tmp_;
-  FILE* pipe_ = nullptr;
-  std::vector<unsigned char> bytes_;
-  bool done_ = false;
-};
 
 int animate(const AnimateOptions& o) {
   if (o.output.empty()) throw Error("-o 'out/mask.####.png' is required");
@@ -101,7 +50,7 @@ int animate(const AnimateOptions& o) {
   for (const std::string* p : {&o.video, &o.trajectories, &o.excitations, &o.log}) {
     if (!p->empty()) require_writable(*p);
   }
-  if (!o.video.empty() && !on_path("ffmpeg", o.path_for_tests)) {
+  if (!o.video.empty() && !program_on_path("ffmpeg", o.path_for_tests)) {
     throw Error("--video needs the ffmpeg command (Debian package ffmpeg); it was not found on PATH");
   }
   MotionParams motion;
@@ -160,8 +109,8 @@ int animate(const AnimateOptions& o) {
       guide = resolve_guide(pattern.guide.source, w, h).image;
     }
   }
-  std::unique_ptr<VideoPipe> video;
-  if (!o.video.empty()) video = std::make_unique<VideoPipe>(o.video, w, h, soften.colour() ? 3 : 1, motion.fps);
+  std::unique_ptr<VideoEncoder> video;
+  if (!o.video.empty()) video = std::make_unique<VideoEncoder>(o.video, w, h, soften.colour() ? 3 : 1, motion.fps);
 
   std::string traj = "frame", exc = "frame", log = "frame,z\n";
   for (std::size_t i = 0; i < base.size(); ++i) {

@@ -4,6 +4,7 @@ add_library(chiaro_motion STATIC
   src/fcm.cpp
   src/breeze.cpp
   src/animation.cpp
+  src/video.cpp
 )
 target_include_directories(chiaro_motion PUBLIC include)
 target_link_libraries(chiaro_motion

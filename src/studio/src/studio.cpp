@@ -21,6 +21,7 @@
 #include "chiaro/core/guide.h"
 #include "chiaro/core/json_reader.h"
 #include "chiaro/motion/animation.h"
+#include "chiaro/motion/video.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/soften/outputs.h"
@@ -248,6 +249,8 @@ struct Studio::State {
   GuideInfo guide_info;
   RunState run = RunState::Idle;
   int run_start_iteration = 0;
+  int run_budget = 0;  ///< iterations this run may take; 0 = until the parameters' criteria
+  Image run_region;    ///< the region of the current run (empty = the whole image)
   std::chrono::steady_clock::time_point run_started;
   double run_seconds = 0.0;  ///< optimisation time of this run (not counting pauses)
   std::vector<IterationStats> history;
@@ -402,10 +405,11 @@ struct Studio::State {
   }
 
   // --- the optimisation --------------------------------------------------------------------
-  void start_run(bool fresh, bool use_region) {
-    if (use_region && model.region.empty()) throw Error("start: there is no region (paint one first)", ErrorKind::Input);
-    checkpoint();
-    end_run_silently();
+  /// A new optimiser on the current guide (saved first, so that the pattern file records its
+  /// hash and the optimiser reads it as `chiaro pattern --guide guide.png` does): fresh from
+  /// the guide (the CLI's start), or continuing the current pattern's instances and iteration
+  /// count (`chiaro pattern --continue`), restricted to `region` when it is not empty.
+  void build_optimizer(bool fresh, const Image& region) {
     if (!guide_saved) save_guide();
     PatternParams params = model.params.pattern;
     params.width = model.guide.width;
@@ -422,14 +426,30 @@ struct Studio::State {
       optimizer->set_instances(model.pattern.instances);
       optimizer->set_iterations(model.pattern.iterations);
     }
-    if (use_region) optimizer->set_region(model.region);
+    if (!region.empty()) optimizer->set_region(region);
+  }
+
+  /// `budget` > 0: the run ends after that many iterations (besides the parameters' criteria).
+  void start_run(bool fresh, const Image& region, int budget, bool checkpointed = false) {
+    if (!checkpointed) checkpoint();
+    end_run_silently();
+    build_optimizer(fresh, region);
+    run_region = region;
     model.pattern.stop_reason.clear();
     run = RunState::Running;
     run_start_iteration = optimizer->iterations();
+    run_budget = budget;
     run_seconds = 0.0;
     run_started = std::chrono::steady_clock::now();
     history.clear();
     unsaved = true;
+  }
+
+  /// After the guide changed during a run: the run goes on from where it is, on the new guide.
+  void rebuild_on_new_guide() {  // (or new parameters)
+    if (!optimizer) return;
+    sync_pattern_from_optimizer();
+    build_optimizer(false, run_region);
   }
 
   /// The stop criteria of PatternOptimizer::run (time counts only while running).
@@ -437,6 +457,7 @@ struct Studio::State {
     const PatternParams& p = optimizer->params();
     if (p.target_z > 0.0 && optimizer->z() < p.target_z) return StopReason::TargetZ;
     if (p.max_iterations > 0 && optimizer->iterations() >= p.max_iterations) return StopReason::MaxIterations;
+    if (run_budget > 0 && optimizer->iterations() - run_start_iteration >= run_budget) return StopReason::MaxIterations;
     if (mode == Mode::Interactive && p.time_limit > 0.0 && run_seconds >= p.time_limit) return StopReason::TimeLimit;
     return StopReason::None;
   }
@@ -531,8 +552,22 @@ struct Studio::State {
         write_atomically(frame_path(tmpl, f.number),
                          [&](const std::string& tmp) { write_image(tmp, f.mask, PixelDepth::UInt8); });
       });
+    } else if (what == "video") {
+      r.only({"what", "path", "frames"});
+      const std::string path = export_path(r, "out/breeze.mp4");
+      if (!program_on_path("ffmpeg")) {
+        throw Error("export video needs the ffmpeg command (Debian package ffmpeg); it was not found on PATH");
+      }
+      fs::create_directories(fs::path(path).parent_path());
+      PatternAnimation anim(p, model.params.motion, model.params.soften, p.params.width, p.params.height, context);
+      const std::vector<int> frames = parse_frame_spec(r.string("frames", "1-" + std::to_string(anim.last_frame())), 1,
+                                                       anim.last_frame());
+      VideoEncoder video(path, p.params.width, p.params.height, model.params.soften.colour() ? 3 : 1,
+                         model.params.motion.fps);
+      animate_frames(anim, frames, [&](const AnimationFrame& f) { video.frame(f.mask); });
+      video.finish();
     } else {
-      throw bad_action(r.where("what") + " = \"" + what + "\" is not one of pattern, mask, soft, frames");
+      throw bad_action(r.where("what") + " = \"" + what + "\" is not one of pattern, mask, soft, frames, video");
     }
   }
 
@@ -571,14 +606,24 @@ struct Studio::State {
       quantise16(model.guide);
       guide_saved = false;
       unsaved = true;
+      rebuild_on_new_guide();
       return true;
     }
     if (what == "stroke" || what == "fill") {
       Image guide = model.guide;
+      int reoptimise = 0;
+      Image touched;
       if (what == "stroke") {
-        r.only({"points", "size", "softness", "value"});
-        paint_stroke(guide, r.points("points"), r.number("size", 0, 0.5, 4096, true), r.number("softness", 0.5, 0, 1),
-                     float(r.number("value", 1.0, 0, 1, true)));
+        r.only({"points", "size", "softness", "value", "reoptimise", "margin"});
+        const auto points = r.points("points");
+        const double size = r.number("size", 0, 0.5, 4096, true);
+        paint_stroke(guide, points, size, r.number("softness", 0.5, 0, 1), float(r.number("value", 1.0, 0, 1, true)));
+        reoptimise = r.integer("reoptimise", 0, 0, 1000000);
+        if (reoptimise > 0) {
+          // The live touch-up: re-optimise only around the stroke (its footprint grown by the margin).
+          touched = Image(guide.width, guide.height, 1, 0.0f);
+          paint_stroke(touched, points, size + 2 * r.number("margin", size / 2, 0, 4096), 0.0, 1.0f);
+        }
       } else {
         r.only({"value"});
         std::fill(guide.pixels.begin(), guide.pixels.end(), float(r.number("value", 0, 0, 1, true)));
@@ -588,6 +633,12 @@ struct Studio::State {
       model.guide = std::move(guide);
       guide_saved = false;
       unsaved = true;
+      if (reoptimise > 0) {
+        if (run != RunState::Idle) finish_run(StopReason::Interrupted, false);
+        start_run(false, touched, reoptimise, true);
+      } else {
+        rebuild_on_new_guide();
+      }
       return true;
     }
     if (what == "set") {
@@ -609,7 +660,10 @@ struct Studio::State {
       checkpoint();
       model.config = std::move(config);
       model.params = p;
-      if (!optimizer) model.pattern.params = p.pattern;
+      if (table == "pattern") {
+        if (optimizer) rebuild_on_new_guide();  // a run goes on with the new parameters
+        else model.pattern.params = p.pattern;
+      }
       unsaved = true;
       return true;
     }
@@ -632,8 +686,10 @@ struct Studio::State {
       return true;
     }
     if (what == "start") {
-      r.only({"fresh", "region"});
-      start_run(r.boolean("fresh", false), r.boolean("region", false));
+      r.only({"fresh", "region", "iterations"});
+      const bool use_region = r.boolean("region", false);
+      if (use_region && model.region.empty()) throw Error("start: there is no region (paint one first)", ErrorKind::Input);
+      start_run(r.boolean("fresh", false), use_region ? model.region : Image(), r.integer("iterations", 0, 0, 1000000000));
       return true;
     }
     if (what == "pause") {
@@ -710,10 +766,7 @@ struct Studio::State {
         region = Image();
       }
       checkpoint();
-      model.region = std::move(region);
-      if (optimizer) {
-        if (model.region.empty()) optimizer->clear_region();
-      }
+      model.region = std::move(region);  // a run keeps the region it started with
       unsaved = true;
       return true;
     }
