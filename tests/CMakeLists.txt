@@ -16,6 +16,7 @@ add_executable(chiaro_tests
   pattern_shape_test.cpp
   pattern_optimizer_test.cpp
   pattern_region_test.cpp
+  pattern_lock_test.cpp
   pattern_assembly_test.cpp
   pattern_file_test.cpp
   cli_pattern_test.cpp

@@ -88,9 +88,11 @@ TEST(PatternFile, MalformedFilesAreErrors) {
   const std::string good = pattern_to_json(optimised_pattern());
   EXPECT_NE(load_error("{not json").find("p.json"), std::string::npos);
   EXPECT_NE(load_error("{}").find("not a chiaro pattern"), std::string::npos);
-  std::string v2 = good;
-  v2.replace(v2.find("\"version\": 1"), 12, "\"version\": 2");
-  EXPECT_NE(load_error(v2).find("version 2 is not supported"), std::string::npos);
+  for (const char* v : {"3", "0", "-1"}) {
+    std::string other = good;
+    other.replace(other.find("\"version\": 2"), 12, std::string("\"version\": ") + v);
+    EXPECT_EQ(load_error(other), std::string("p.json: version ") + v + " is not supported (this chiaro reads versions 1 to 2)");
+  }
   std::string bad_shape = good;
   bad_shape.replace(bad_shape.find("\"shape\": 0"), 10, "\"shape\": 9");
   EXPECT_EQ(load_error(bad_shape), "p.json: instances[0].shape = 9 is out of range [0, 1]");
@@ -127,6 +129,62 @@ std::string error_with(const std::function<void(json&)>& edit) {
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 }  // namespace
+
+TEST(PatternFile, LockedIsWrittenOnlyWhenLockedAndReadInVersion2) {
+  Pattern a = optimised_pattern();
+  ASSERT_GE(a.instances.size(), 3u);
+  const std::string unlocked = pattern_to_json(a, false);
+  EXPECT_TRUE(contains(unlocked, "\"version\": 2\n}"));
+  EXPECT_FALSE(contains(unlocked, "locked"));
+  a.instances[1].locked = true;
+  const std::string text = pattern_to_json(a, false);
+  EXPECT_EQ(json::parse(text)["instances"][1]["locked"], json(true));
+  EXPECT_FALSE(json::parse(text)["instances"][0].contains("locked"));
+  EXPECT_FALSE(json::parse(text)["instances"][2].contains("locked"));
+  // One line more than the unlocked file: `"locked": true,` in instance 1's object (keys sorted).
+  EXPECT_EQ(text.size(), unlocked.size() + std::string("   \"locked\": true,\n").size());
+  const Pattern b = pattern_from_json(text, "p.json");
+  EXPECT_EQ(b.instances, a.instances);
+  EXPECT_TRUE(b.instances[1].locked);
+  EXPECT_FALSE(b.instances[0].locked);
+  EXPECT_EQ(pattern_to_json(b, false), text);
+  // "locked": false is accepted and reads as unlocked (written back without the key).
+  json j = json::parse(unlocked);
+  j["instances"][0]["locked"] = false;
+  const Pattern c = pattern_from_json(j.dump(1), "p.json");
+  EXPECT_FALSE(c.instances[0].locked);
+  EXPECT_EQ(pattern_to_json(c, false), unlocked);
+}
+
+TEST(PatternFile, Version1IsReadWithoutLocked) {
+  json j = good_tree();
+  j["version"] = 1;
+  const Pattern v1 = pattern_from_json(j.dump(1), "p.json");
+  EXPECT_EQ(v1.instances, pattern_from_json(good_tree().dump(1), "p.json").instances);
+  for (const ShapeInstance& s : v1.instances) EXPECT_FALSE(s.locked);
+  // Saved again, it is a version-2 file.
+  EXPECT_TRUE(contains(pattern_to_json(v1), "\"version\": 2\n}"));
+  // Version 1 has no "locked": an unknown key, even when false.
+  EXPECT_EQ(error_with([](json& t) {
+              t["version"] = 1;
+              t["instances"][5]["locked"] = true;
+            }),
+            "p.json: instances[5]: unknown key 'locked'");
+  EXPECT_EQ(error_with([](json& t) {
+              t["version"] = 1;
+              t["instances"][0]["locked"] = false;
+            }),
+            "p.json: instances[0]: unknown key 'locked'");
+}
+
+TEST(PatternFile, LockedMustBeABool) {
+  EXPECT_EQ(error_with([](json& j) { j["instances"][4]["locked"] = 1; }),
+            "p.json: instances[4].locked: expected true or false, got 1");
+  EXPECT_EQ(error_with([](json& j) { j["instances"][0]["locked"] = "true"; }),
+            "p.json: instances[0].locked: expected true or false, got a string");
+  EXPECT_EQ(error_with([](json& j) { j["instances"][2]["locked"] = nullptr; }),
+            "p.json: instances[2].locked: expected true or false, got null");
+}
 
 TEST(PatternFile, UnknownKeysAreRefusedAtEveryLevel) {
   EXPECT_EQ(error_with([](json&) {}), "");
@@ -273,6 +331,7 @@ TEST(PatternFile, EveryFieldRoundTrips) {
   a.instances[0].layer = 3;
   a.instances[0].colour = 17;
   a.instances[1].layer = 0;
+  a.instances[1].locked = true;
   a.instances[2].x = -0.5;
   a.instances[2].y = 1.5;
   a.instances[2].rot_z = -180.0;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "chiaro/core/atomic_file.h"
@@ -28,17 +29,19 @@ namespace {
 struct PatternOptions {
   std::string guide = kBuiltinGuide;
   std::vector<std::string> shapes{kBuiltinLeaf};
-  std::string config, scene, size, output, mask, log, snapshots, from, soft_mask, layers_out;
+  std::string config, scene, size, output, mask, log, snapshots, from, soft_mask, layers_out, continue_from, region;
   int mask_depth = 8;
   int every = 10;
   int threads = 0;
   bool quiet = false, no_timing = false;
   PatternParams flags;  // values of the flags below, applied only when given
   CLI::Option *seed = nullptr, *candidates = nullptr, *time_limit = nullptr, *max_iterations = nullptr,
-              *target_z = nullptr;
+              *target_z = nullptr, *guide_option = nullptr, *shape_option = nullptr;
 };
 
 int rerender(const PatternOptions& o) {
+  if (!o.continue_from.empty()) throw Error("--from and --continue exclude each other (--from re-renders, --continue optimises on)");
+  if (!o.region.empty()) throw Error("--region optimises a region; --from only re-renders a pattern");
   if (o.mask.empty()) throw Error("--from needs --mask MASK.png|.exr to write");
   require_writable(o.mask);
   require_distinct_files({{"--from", o.from}}, {{"--mask", o.mask}});
@@ -96,38 +99,94 @@ int optimize(PatternOptions& o) {
     p.target_z = o.flags.target_z;
     check_flag(o.target_z, p);
   }
-  PatternParams params;
+  // --continue: the saved pattern's parameters are the base that --config and the flags override.
+  std::optional<Pattern> base;
+  if (!o.continue_from.empty()) {
+    if (o.shape_option->count()) {
+      throw Error("--shape cannot be used with --continue: " + o.continue_from +
+                  " embeds the shapes its instances use, and the optimisation continues with those");
+    }
+    base = load_pattern(o.continue_from);
+  }
+  PatternParams params = base ? base->params : PatternParams{};
+  std::string limit_from = base ? o.continue_from + " (its parameters.max_iterations)" : "";
   SoftenParams soften;
   bool has_soften = false;
   toml::table root;
   if (!o.config.empty()) {
     root = parse_config_file(o.config);
-    require_known_sections(root, o.config, {"pattern", "soften"});
+    require_known_sections(root, o.config, {"pattern", "soften", "motion"});
     read_pattern_params(root, o.config, params);
     read_soften_params(root, o.config, soften);
     has_soften = root.contains("soften");
+    if (const toml::table* t = root["pattern"].as_table(); t && t->contains("max_iterations")) {
+      limit_from = o.config + " (pattern.max_iterations)";
+    }
   }
   // The scene is the source of the sun's angular diameter and the mask plane's width.
   if (!o.scene.empty()) use_scene_sun_setup(soften, read_scene_sun_setup(o.scene), o.config.empty() ? nullptr : &root, o.config);
   if (o.seed->count()) params.seed = o.flags.seed;
   if (o.candidates->count()) params.candidates = o.flags.candidates;
   if (o.time_limit->count()) params.time_limit = o.flags.time_limit;
-  if (o.max_iterations->count()) params.max_iterations = o.flags.max_iterations;
+  if (o.max_iterations->count()) {
+    params.max_iterations = o.flags.max_iterations;
+    limit_from = "--max-iterations";
+  }
   if (o.target_z->count()) params.target_z = o.flags.target_z;
   if (!o.size.empty()) {
     const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
+    if (base && (s.width != base->params.width || s.height != base->params.height)) {
+      throw Error("--size " + o.size + " is not the optimisation size of " + o.continue_from + " (" +
+                  std::to_string(base->params.width) + "x" + std::to_string(base->params.height) +
+                  "): a pattern continues at the size it was optimised at (--from re-renders it at any size)");
+    }
     params.width = s.width;
     params.height = s.height;
   }
-  // The guide at the rendering size, and the shapes.
-  PatternAssembly assembly = assemble_pattern(o.guide, o.shapes, params);
+  if (base) {
+    // --max-iterations counts the total, like the file's "iterations".
+    const int done = base->iterations;
+    if (params.max_iterations > 0 && params.max_iterations <= done) {
+      throw Error("--continue " + o.continue_from + ": the iteration limit " + std::to_string(params.max_iterations) +
+                  " (from " + limit_from + ") is not above the " + std::to_string(done) +
+                  " iterations the pattern already has; --max-iterations counts the total: give more than " +
+                  std::to_string(done) + ", or 0 (off) with --target-z or --time-limit");
+    }
+    if (params.max_iterations == 0 && params.target_z <= 0.0 && params.time_limit <= 0.0) {
+      throw Error("--continue " + o.continue_from +
+                  ": the iteration limit is 0 (off) and no other stop criterion is set: give --max-iterations above " +
+                  std::to_string(done) + ", --target-z or --time-limit");
+    }
+  }
+  // The guide at the rendering size, and the shapes (a continued pattern's own: embedded).
+  const std::string guide_source = base && !o.guide_option->count() ? base->guide.source : o.guide;
+  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from)
+                                  : assemble_pattern(o.guide, o.shapes, params);
   const GuideInfo info = assembly.guide.info;
+  if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
+    std::fprintf(stderr, "warning: the guide %s is not the file %s was optimised against (its hash differs)\n",
+                 guide_source.c_str(), o.continue_from.c_str());
+  }
+  // The region: a grey mask at the optimisation size.
+  Image region;
+  if (!o.region.empty()) {
+    region = read_image(o.region);
+    if (region.width != assembly.params.width || region.height != assembly.params.height) {
+      throw Error("--region " + o.region + " is " + std::to_string(region.width) + "x" + std::to_string(region.height) +
+                  ", not the optimisation size " + std::to_string(assembly.params.width) + "x" +
+                  std::to_string(assembly.params.height));
+    }
+    if (region.channels != 1) region = value_channel(region);
+  }
 
   // No output may be an input, nor two outputs one file.
-  std::vector<NamedPath> inputs{{"--config", o.config}, {"--scene", o.scene}};
-  if (o.guide != kBuiltinGuide) inputs.push_back({"--guide", o.guide});
-  for (const std::string& s : o.shapes) {
-    if (s != kBuiltinLeaf) inputs.push_back({"--shape", s});
+  std::vector<NamedPath> inputs{{"--config", o.config}, {"--scene", o.scene}, {"--continue", o.continue_from},
+                                {"--region", o.region}};
+  if (guide_source != kBuiltinGuide) inputs.push_back({"--guide", guide_source});
+  if (!base) {
+    for (const std::string& s : o.shapes) {
+      if (s != kBuiltinLeaf) inputs.push_back({"--shape", s});
+    }
   }
   std::vector<NamedPath> outputs{{"-o", o.output}, {"--mask", o.mask}, {"--log", o.log}, {"--soft-mask", o.soft_mask}};
   if (!o.soft_mask.empty()) {
@@ -145,6 +204,14 @@ int optimize(PatternOptions& o) {
 
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   PatternOptimizer opt(std::move(assembly.guide.image), std::move(assembly.shapes), assembly.params, context);
+  if (base) continue_pattern(opt, *base, o.continue_from);
+  if (!region.empty()) {
+    try {
+      opt.set_region(region);
+    } catch (const Error& e) {
+      throw Error("--region " + o.region + ": " + e.what());
+    }
+  }
   install_interrupt_handlers();
   std::string log = "iteration,elapsed_s,z_reference,z_min,z_max,accepted,instances\n";
   Progress progress("pattern", params.max_iterations, o.quiet);
@@ -200,12 +267,27 @@ std::function<int()> register_pattern(CLI::App& app) {
       "Parameters: [pattern] in --config (see docs/parameters.md); flags override the file.\n"
       "Exit codes: 0 ok, 2 bad input, 3 I/O error, 130 interrupted (the best pattern so far is written).");
   const PatternParams d;
-  cmd->add_option("--guide", o->guide, "Guide image (any format; HSV value is used, white = light), or builtin:ellipse")
-      ->type_name("IMAGE");
-  cmd->add_option("--shape", o->shapes, "Elemental shape mesh (FBX, OBJ, glTF, PLY...) or builtin:leaf; repeatable")
-      ->default_str(kBuiltinLeaf)
-      ->type_name("MESH");
-  cmd->add_option("--config", o->config, "TOML parameter file ([pattern] table)")->type_name("FILE.toml");
+  o->guide_option =
+      cmd->add_option("--guide", o->guide,
+                      "Guide image (any format; HSV value is used, white = light), or builtin:ellipse "
+                      "(with --continue: default the pattern's recorded guide)")
+          ->type_name("IMAGE");
+  o->shape_option = cmd->add_option("--shape", o->shapes,
+                                    "Elemental shape mesh (FBX, OBJ, glTF, PLY...) or builtin:leaf; repeatable "
+                                    "(not with --continue, which uses the pattern's embedded shapes)")
+                        ->default_str(kBuiltinLeaf)
+                        ->type_name("MESH");
+  cmd->add_option("--config", o->config,
+                  "TOML parameter file ([pattern] table; [soften] and [motion] of a project file are accepted)")
+      ->type_name("FILE.toml");
+  cmd->add_option("--continue", o->continue_from,
+                  "Continue optimising a saved pattern: its instances (layers, colours, locks kept), iteration count, "
+                  "shapes, size and parameters (--config and flags override them); --max-iterations is the total")
+      ->type_name("PATTERN.json");
+  cmd->add_option("--region", o->region,
+                  "Optimise only inside this grey mask at the optimisation size (pixels > 0); everything outside "
+                  "stays the same bytes")
+      ->type_name("MASK");
   add_scene_setup_option(cmd, o->scene);
   o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed, 0 to 2^64-1")->check(seed_check())->default_val(d.seed);
   cmd->add_option("--size", o->size, "Rendering size (default: width 512, height from the guide's aspect)")

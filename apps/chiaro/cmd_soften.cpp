@@ -99,7 +99,7 @@ int soften(const SoftenOptions& o) {
   require_writable(o.output);
   require_image_extension(o.output, "-o");
   check_layers_out(o.layers_out);
-  SoftenParams params = read_soften_setup(o.config, o.scene, {"pattern", "soften"});
+  SoftenParams params = read_soften_setup(o.config, o.scene, {"pattern", "soften", "motion"});
   if (!o.filter.empty()) params.filter = o.filter;
   Pattern pattern = load_pattern(o.pattern);
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);

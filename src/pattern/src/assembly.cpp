@@ -92,6 +92,64 @@ PatternAssembly assemble_pattern(const Image& guide, const std::vector<std::stri
   return finish(std::move(g), shape_sources, std::move(params));
 }
 
+namespace {
+
+std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+/// params at the pattern's optimisation size, or an error naming both sizes.
+PatternParams continuation_params(const Pattern& pattern, PatternParams params, const std::string& source) {
+  const int w = pattern.params.width, h = pattern.params.height;
+  if (params.width != w || (params.height != 0 && params.height != h)) {
+    throw Error(source + ": the size " + size_text(params.width, params.height) +
+                " is not the pattern's optimisation size " + size_text(w, h) +
+                " (a pattern continues at the size it was optimised at)");
+  }
+  params.height = h;
+  params.validate();
+  return params;
+}
+
+}  // namespace
+
+PatternAssembly assemble_continuation(const Pattern& pattern, PatternParams params, const std::string& guide_source,
+                                      const std::string& source) {
+  params = continuation_params(pattern, std::move(params), source);
+  const std::string& g = guide_source.empty() ? pattern.guide.source : guide_source;
+  if (g == "memory" || g.empty()) {
+    throw Error(source + ": its guide was given in memory (guide.source \"" + pattern.guide.source +
+                "\"): name the guide to continue with");
+  }
+  PatternAssembly a;
+  a.guide = resolve_guide(g, params.width, params.height);
+  a.shapes = pattern.shapes;
+  a.params = std::move(params);
+  return a;
+}
+
+PatternAssembly assemble_continuation(const Pattern& pattern, const Image& guide, PatternParams params,
+                                      const std::string& guide_source, const std::string& source) {
+  params = continuation_params(pattern, std::move(params), source);
+  PatternAssembly a;
+  a.guide = resolve_guide(guide, params.width, params.height,
+                          guide_source.empty() ? pattern.guide.source : guide_source);
+  a.shapes = pattern.shapes;
+  a.params = std::move(params);
+  return a;
+}
+
+void continue_pattern(PatternOptimizer& optimizer, const Pattern& pattern, const std::string& source) {
+  if (optimizer.width() != pattern.params.width || optimizer.height() != pattern.params.height) {
+    throw Error(source + ": the optimiser's size " + size_text(optimizer.width(), optimizer.height()) +
+                " is not the pattern's optimisation size " + size_text(pattern.params.width, pattern.params.height));
+  }
+  try {
+    optimizer.set_instances(pattern.instances);
+  } catch (const Error& e) {
+    throw Error(source + ": " + e.what());
+  }
+  optimizer.set_iterations(pattern.iterations);
+}
+
 Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, StopReason reason) {
   Pattern p;
   p.shapes = optimizer.shapes();

@@ -133,6 +133,11 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
   update_frozen();
 }
 
+void PatternOptimizer::set_iterations(int n) {
+  if (n < 0) throw Error("pattern: the iteration count " + std::to_string(n) + " is negative");
+  iteration_ = n;
+}
+
 void PatternOptimizer::set_region(int x0, int y0, int x1, int y1) {
   x0 = std::max(x0, 0);
   y0 = std::max(y0, 0);
@@ -222,13 +227,18 @@ bool PatternOptimizer::inside_region(const ShapeInstance& instance) const {
 }
 
 void PatternOptimizer::update_frozen() {
-  if (region_.empty()) {
+  // frozen = locked, or (with a region) not inside it. Empty when nothing is frozen for
+  // either reason, so that without locks and regions make_candidate runs as it always did.
+  const bool any_locked =
+      std::any_of(reference_.begin(), reference_.end(), [](const ShapeInstance& s) { return s.locked; });
+  if (region_.empty() && !any_locked) {
     frozen_.clear();
     return;
   }
   frozen_.resize(reference_.size());
   for (std::size_t i = 0; i < reference_.size(); ++i) {
-    frozen_[i] = !(centre_inside(reference_[i]) && coverage_inside(reference_cov_[i]));
+    const ShapeInstance& s = reference_[i];
+    frozen_[i] = s.locked || (!region_.empty() && !(centre_inside(s) && coverage_inside(reference_cov_[i])));
   }
 }
 
@@ -377,7 +387,7 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
   Rng rng(params_.seed, std::uint64_t(iteration_) + 1, k);
   const PatternParams& p = params_;
   for (std::size_t i = 0; i < reference_.size(); ++i) {
-    if (!frozen_.empty() && frozen_[i]) continue;  // outside the region: no draw, no change
+    if (!frozen_.empty() && frozen_[i]) continue;  // locked or outside the region: no draw, no change
     const double g = instance_g_[i];
     if (g < p.lambda_delete) {
       if (rng.uniform() < delete_probability(g, p.lambda_delete)) {

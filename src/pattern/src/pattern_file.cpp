@@ -39,6 +39,7 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
                {"rot_z", s.rot_z}, {"scale", s.scale}};
     if (s.layer >= 0) ji["layer"] = s.layer;
     if (s.colour >= 0) ji["colour"] = s.colour;
+    if (s.locked) ji["locked"] = true;
     inst.push_back(std::move(ji));
   }
   j["instances"] = std::move(inst);
@@ -66,9 +67,9 @@ Pattern read_pattern(const json& doc, const std::string& source) {
   if (!format || format->string() != "chiaro-pattern") not_a_pattern();
   const std::int64_t version = top.required("version").integer(std::numeric_limits<std::int64_t>::min(),
                                                                 std::numeric_limits<std::int64_t>::max());
-  if (version != Pattern::kVersion) {
-    root.fail("version " + std::to_string(version) + " is not supported (this chiaro reads version " +
-              std::to_string(Pattern::kVersion) + ")");
+  if (version < Pattern::kMinVersion || version > Pattern::kVersion) {
+    root.fail("version " + std::to_string(version) + " is not supported (this chiaro reads versions " +
+              std::to_string(Pattern::kMinVersion) + " to " + std::to_string(Pattern::kVersion) + ")");
   }
   Pattern p;
   const JsonValue shapes = top.required("shapes");
@@ -114,6 +115,7 @@ Pattern read_pattern(const json& doc, const std::string& source) {
     s.scale = ji.required("scale").number(Pattern::kMinScale, Pattern::kMaxScale);
     ji.read("layer", s.layer, -1, Pattern::kMaxLayers - 1);
     ji.read("colour", s.colour, -1, Pattern::kMaxColours - 1);
+    if (version >= 2) ji.read("locked", s.locked);  // version 1 has no "locked": finish() refuses it
     ji.finish();
   }
   read_pattern_params(top.required("parameters"), p.params);

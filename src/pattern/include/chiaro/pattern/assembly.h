@@ -64,6 +64,33 @@ PatternAssembly assemble_pattern(const std::string& guide_source, const std::vec
 PatternAssembly assemble_pattern(const Image& guide, const std::vector<std::string>& shape_sources, PatternParams params,
                                  const std::string& guide_source = "");
 
+// --- continuing a saved pattern (`chiaro pattern --continue`, the studio's "optimise on") ---
+//
+// One code path: assemble_continuation builds what the optimiser is constructed from, and
+// continue_pattern puts the pattern's state into it. Continuing a pattern P written after
+// n iterations gives the same bytes as an optimiser that ran those n iterations, was given
+// P's instances (optimizer.h, "Continuing") and ran on, when the parameters are P's own.
+
+/// What continuing `pattern` is constructed from: its embedded shapes (no mesh file is
+/// read), `params` (usually pattern.params with a caller's overrides; validated) and the
+/// guide `guide_source` ("" = the source the pattern records) resolved at the pattern's
+/// optimisation size. `params.width`/`height` must be that size (height 0 = the pattern's
+/// height): otherwise chiaro::Error naming `source` (the pattern's path, for messages)
+/// and both sizes. A pattern whose guide was in memory ("memory") needs `guide_source`.
+PatternAssembly assemble_continuation(const Pattern& pattern, PatternParams params, const std::string& guide_source = "",
+                                      const std::string& source = "the pattern");
+/// The same with a guide in memory (resolve_guide(image, ...)); `guide_source` is what
+/// the new pattern file records ("" = the pattern's recorded source).
+PatternAssembly assemble_continuation(const Pattern& pattern, const Image& guide, PatternParams params,
+                                      const std::string& guide_source = "", const std::string& source = "the pattern");
+
+/// Puts `pattern`'s state into `optimizer`: set_instances(pattern.instances) (layer,
+/// colour and locked kept) and set_iterations(pattern.iterations), so the next step() is
+/// iteration pattern.iterations + 1 and max_iterations counts the total. Throws
+/// chiaro::Error naming `source` when the optimiser's size is not the pattern's
+/// optimisation size or an instance's shape is not among the optimiser's shapes.
+void continue_pattern(PatternOptimizer& optimizer, const Pattern& pattern, const std::string& source = "the pattern");
+
 /// The pattern file of the optimiser's current reference: its shapes, instances,
 /// parameters (at the optimisation size), `guide`, z, iterations, `reason` and elapsed
 /// time. Instances keep whatever layer and colour they hold.

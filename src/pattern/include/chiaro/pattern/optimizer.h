@@ -37,6 +37,22 @@
 // this runs: the result is the same bytes as before regions existed. Regions change the
 // random draws, but deterministically: the same seed, region and calls give the same
 // bytes for any thread count.
+//
+// Locked instances (ShapeInstance::locked, the studio's "lock leaves"): a locked instance is
+// frozen as one outside a region is: no candidate deletes, grows, shrinks or perturbs it, and
+// it stays in the reference bit-identical and in its order among the others (its index
+// decreases when instances before it are deleted). Created instances are never locked; new instances may
+// still overlap a locked one. Locks work with or without a region (frozen = locked, or not
+// inside the region). Without a locked instance and without a region the result is the same
+// bytes as before locks existed.
+//
+// Continuing (a saved pattern, or an edit between iterations): the next iteration depends
+// only on the seed, the parameters, the guide, the shapes, the region, the reference
+// instances and the iteration count: nothing else carries over from one iteration to the
+// next (the cells and g are recomputed from the reference; scratch is scratch). So an
+// optimiser that ran to iteration n and was then given instances P by set_instances, and a
+// fresh one given set_instances(P) and set_iterations(n), go on with the same bytes. Only
+// the elapsed time (and so time_limit) counts from each optimiser's own first iteration.
 #pragma once
 
 #include <cstdint>
@@ -126,8 +142,13 @@ class PatternOptimizer {
   Image reference_mask() const;
 
   /// Replaces the reference (e.g. to continue from a saved pattern). Instances whose
-  /// shape index is out of range throw chiaro::Error.
+  /// shape index is out of range throw chiaro::Error. Their layer, colour and locked
+  /// fields are kept (and carried by modified instances).
   void set_instances(std::vector<ShapeInstance> instances);
+  /// Sets the iteration count from which the next step() continues: it runs iteration
+  /// n + 1, with the random streams (seed, n + 1, k), and max_iterations counts the total
+  /// including these n (see "Continuing" above). n >= 0, else chiaro::Error.
+  void set_iterations(int n);
 
   // --- region optimisation (see the header comment); set and clear between iterations ---
   /// Restricts the optimisation to the pixel rectangle [x0, x1) x [y0, y1) of the

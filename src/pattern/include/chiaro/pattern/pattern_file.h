@@ -1,14 +1,18 @@
 // chiaro pattern — PATTERN.json, the saved, editable result of an optimisation.
 //
-// Format (version 1): {"format": "chiaro-pattern", "version": 1,
+// Format (version 2): {"format": "chiaro-pattern", "version": 2,
 //   "shapes": [{"source", "hash", "vertices": [[x,y,z]...], "triangles": [[i,j,k]...]}],
-//   "instances": [{"shape", "x", "y", "rot_x", "rot_y", "rot_z", "scale"}...],
+//   "instances": [{"shape", "x", "y", "rot_x", "rot_y", "rot_z", "scale", optional "layer", "colour",
+//                  "locked"}...],
 //   "parameters": {...every PatternParams key...}, "seed",
 //   "guide": {"source", "width", "height", "hash"}, "size": {"width", "height"},
 //   "result": {"z", "iterations", "stop_reason", "elapsed_s"}}
 // Shapes are embedded in normalised shape space (see shape.h), so a pattern re-renders at
 // any size without its mesh files. Numbers round-trip exactly. "elapsed_s" is the only
 // field that changes from run to run; with `include_timing = false` it is left out.
+// Version 2 added an instance's "locked" (written only as true; the optimiser never changes
+// a locked instance). The writer writes version 2; the reader reads versions 1 and 2, and
+// refuses "locked" in a version-1 file (an unknown key).
 #pragma once
 
 #include <cstddef>
@@ -28,7 +32,8 @@ struct GuideInfo {
 };
 
 struct Pattern {
-  static constexpr int kVersion = 1;
+  static constexpr int kVersion = 2;     ///< the version written
+  static constexpr int kMinVersion = 1;  ///< the oldest version read (1: no "locked")
 
   // What a pattern file may hold (docs/pattern-format.md): caps on counts, so that a hostile
   // file cannot demand unbounded memory, and ranges, so that every value renders.

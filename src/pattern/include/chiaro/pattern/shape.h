@@ -52,6 +52,7 @@ struct ShapeInstance {
   double scale = 1.0;       ///< size relative to shape_size
   int layer = -1;           ///< soften layer (0 = the first [[soften.layer]]); -1 = not assigned
   int colour = -1;          ///< palette index in colour mode; -1 = not assigned
+  bool locked = false;      ///< the optimiser never deletes, grows, shrinks or perturbs it (PATTERN.json "locked")
 
   bool operator==(const ShapeInstance&) const = default;
 };
