@@ -20,6 +20,7 @@ add_executable(chiaro_tests
   pattern_assembly_test.cpp
   pattern_file_test.cpp
   cli_pattern_test.cpp
+  cli_pattern_continue_test.cpp
   soften_test.cpp
   cli_soften_test.cpp
   soften_setup_test.cpp

@@ -122,6 +122,12 @@ int optimize(PatternOptions& o) {
     if (const toml::table* t = root["pattern"].as_table(); t && t->contains("max_iterations")) {
       limit_from = o.config + " (pattern.max_iterations)";
     }
+    if (base && (params.width != base->params.width || (params.height != 0 && params.height != base->params.height))) {
+      throw Error(o.config + ": pattern.width x height " + std::to_string(params.width) + "x" +
+                  std::to_string(params.height) + " is not the optimisation size of " + o.continue_from + " (" +
+                  std::to_string(base->params.width) + "x" + std::to_string(base->params.height) +
+                  "): a pattern continues at the size it was optimised at");
+    }
   }
   // The scene is the source of the sun's angular diameter and the mask plane's width.
   if (!o.scene.empty()) use_scene_sun_setup(soften, read_scene_sun_setup(o.scene), o.config.empty() ? nullptr : &root, o.config);

@@ -77,6 +77,11 @@ printf '[pattern]\ninitial_instances = 6\n' > "$tmp/small.toml"
 { cat "$tmp/small.toml"; grep -v '^\[pattern\]' "$root/examples/projector.toml"; } > "$tmp/colour.toml"
 "$chiaro" pattern --config "$tmp/colour.toml" --size 40x40 --max-iterations 10 --no-timing -q \
   --soft-mask "$tmp/soft.png" -o "$c/pattern/colour.json"
+# Version 2's "locked": the plain pattern with its first instance locked, continued for 2
+# iterations; and the plain pattern as a version-1 file (read too, without "locked").
+sed '0,/"rot_x"/s//"locked": true,\n   "rot_x"/' "$c/pattern/plain.json" > "$tmp/locked.json"
+"$chiaro" pattern --continue "$tmp/locked.json" --max-iterations 17 --no-timing -q -o "$c/pattern/locked.json"
+sed 's/^ "version": 2$/ "version": 1/' "$c/pattern/plain.json" > "$c/pattern/version1.json"
 
 # Strokes, and a brightness file of the built-in box (fuzz_cbrt's mesh), painted coarsely.
 cp "$root/examples/strokes.json" "$c/strokes/example.json"
