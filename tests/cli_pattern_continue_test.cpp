@@ -239,6 +239,17 @@ TEST(CliPatternContinue, BadInputsNameTheFileOrFlag) {
   expect_refused(s.go({"--max-iterations", "50", "-o", o}), {"guide.png"}, o);
 }
 
+TEST(CliPatternContinue, AChangedGuideIsUsedWithAWarning) {
+  Started s;
+  write_image(s.guide, Image(kW, kH, 1, 0.5f), PixelDepth::UInt8);  // the recorded guide, edited since
+  const auto r = run_chiaro({"pattern", "--continue", s.first, "--max-iterations", "35", "-o", s.dir.file("b.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: the guide " + s.guide + " is not the file " + s.first + " was optimised against"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(load_pattern(s.dir.file("b.json")).guide.hash, load_pattern(s.first).guide.hash);
+}
+
 TEST(CliPatternContinue, HelpNamesTheFlags) {
   const auto help = run_chiaro({"pattern", "--help"});
   ASSERT_EQ(help.exit_code, 0);
