@@ -191,7 +191,7 @@ TEST(StudioModel, LeafEditChangesExactlyThatLeafInThePatternFile) {
   EXPECT_EQ(after["instances"][1]["scale"], before["instances"][1]["scale"]);
 }
 
-TEST(StudioModel, DISABLED_RegionReoptimisationLeavesTheMaskOutsideTheSameAndEqualsTheCli) {
+TEST(StudioModel, RegionReoptimisationLeavesTheMaskOutsideTheSameAndEqualsTheCli) {
   TempDir dir;
   const std::string project = dir.file("p");
   auto s = replayed(project, session_actions());
@@ -228,7 +228,7 @@ TEST(StudioModel, DISABLED_RegionReoptimisationLeavesTheMaskOutsideTheSameAndEqu
   EXPECT_EQ(pattern_to_json(cli, false), test::read_file(paths.pattern));
 }
 
-TEST(StudioModel, DISABLED_LockedLeavesSurviveARun) {
+TEST(StudioModel, LockedLeavesSurviveARun) {
   TempDir dir;
   auto s = replayed(dir.file("p"), session_actions());
   const Document before = document_of(*s);
@@ -302,7 +302,7 @@ TEST(StudioModel, BadActionsNameTheirPath) {
 namespace chiaro::studio {
 namespace {
 
-TEST(StudioModel, DISABLED_ExportsEqualTheCliOutputsForTheProjectFiles) {
+TEST(StudioModel, ExportsEqualTheCliOutputsForTheProjectFiles) {
   TempDir dir;
   const std::string project = dir.file("p");
   auto s = replayed(project, session_actions());

@@ -416,16 +416,12 @@ struct Studio::State {
     params.height = model.guide.height;
     const bool continuing = !fresh && (!model.pattern.instances.empty() || model.pattern.iterations > 0) &&
                             !model.pattern.shapes.empty();
-    PatternAssembly a = continuing ? PatternAssembly{resolve_guide(paths->guide, params.width, params.height),
-                                                     model.pattern.shapes, params}
+    PatternAssembly a = continuing ? assemble_continuation(model.pattern, params, paths->guide, paths->pattern)
                                    : assemble_pattern(paths->guide, model.shape_sources, params);
     a.guide.info.source = kGuideSource;
     guide_info = a.guide.info;
     optimizer = std::make_unique<PatternOptimizer>(std::move(a.guide.image), std::move(a.shapes), a.params, context);
-    if (continuing) {
-      optimizer->set_instances(model.pattern.instances);
-      optimizer->set_iterations(model.pattern.iterations);
-    }
+    if (continuing) continue_pattern(*optimizer, model.pattern, paths->pattern);
     if (!region.empty()) optimizer->set_region(region);
   }
 
