@@ -87,3 +87,24 @@ TEST_F(StrokeFile, SyntaxErrorsNameTheLineAndColumn) {
   const std::string e = error_of("{\"format\": \"chiaro-strokes\",\n \"version\": 1,\n \"strokes\": [}\n");
   EXPECT_EQ(e.rfind("s.json:3:14: not valid JSON: ", 0), 0u) << e;
 }
+
+TEST(StrokeText, ParsesAsTheFileAndNamesTheGivenSource) {
+  const std::string text =
+      R"({"format": "chiaro-strokes", "version": 1, "strokes": [{"camera": "top", "size": [64, 48], "mode": "decrease",)"
+      R"( "radius": 0.25, "amount": 0.5, "alpha": 0.75, "path": [[1, 2], [3.5, 4]]}]})";
+  const std::vector<Stroke> s = parse_strokes(text, "host");
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].camera, "top");
+  EXPECT_EQ(s[0].width, 64);
+  EXPECT_EQ(s[0].height, 48);
+  EXPECT_EQ(s[0].mode, BrushMode::Decrease);
+  EXPECT_EQ(s[0].radius, 0.25f);
+  EXPECT_EQ(s[0].amount, 0.5f);
+  EXPECT_EQ(s[0].alpha, 0.75f);
+  ASSERT_EQ(s[0].path.size(), 2u);
+  EXPECT_EQ(s[0].path[1][0], 3.5f);
+  EXPECT_EQ(s[0].path[1][1], 4.0f);
+  EXPECT_EQ(test::error_of([&] { parse_strokes(R"({"format": "chiaro-strokes", "version": 1, "strokes": [{"path": [[1, 2]], "radius": 0}]})", "host"); }),
+            "host: strokes[0].radius = 0 must be positive");
+  EXPECT_EQ(test::error_of([&] { parse_strokes("{", "host"); }).rfind("host", 0), 0u);
+}

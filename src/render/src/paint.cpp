@@ -24,8 +24,9 @@ const char* mode_name(BrushMode m) {
 
 }  // namespace
 
-std::vector<Stroke> load_strokes(const std::string& path) {
-  const json doc = read_json_file(path);
+namespace {
+
+std::vector<Stroke> strokes_of(const json& doc, const std::string& path) {
   const JsonValue root(doc, path);
   const auto not_strokes = [&]() { root.fail("not a chiaro stroke file (expected \"format\": \"chiaro-strokes\")"); };
   if (!doc.is_object()) not_strokes();
@@ -73,6 +74,14 @@ std::vector<Stroke> load_strokes(const std::string& path) {
     if (s.path.empty()) list[i].fail("\"path\" is missing");
   }
   return strokes;
+}
+
+}  // namespace
+
+std::vector<Stroke> load_strokes(const std::string& path) { return strokes_of(read_json_file(path), path); }
+
+std::vector<Stroke> parse_strokes(const std::string& text, const std::string& file) {
+  return strokes_of(parse_json(text, file), file);
 }
 
 void save_strokes(const std::string& path, const std::vector<Stroke>& strokes) {

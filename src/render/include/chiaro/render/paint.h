@@ -41,6 +41,9 @@ inline constexpr double kMaxStrokePosition = 1e6;  ///< |x|, |y|, pixels
 /// and repeated keys refused; every error names the file and the JSON path
 /// ("s.json: strokes[2].radius: expected a number, got null").
 std::vector<Stroke> load_strokes(const std::string& path);
+/// The same for a stroke document in memory (JSON text, e.g. a host's own strokes);
+/// `file` names it in messages as the path does for load_strokes.
+std::vector<Stroke> parse_strokes(const std::string& text, const std::string& file);
 /// Writes a stroke file atomically (the format load_strokes reads).
 void save_strokes(const std::string& path, const std::vector<Stroke>& strokes);
 
