@@ -5,9 +5,11 @@
 #include <unordered_map>
 
 #include "chiaro/core/error.h"
+#include "chiaro/material/brush.h"
 #include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/shading_curve.h"
 #include "chiaro/render/light_mask.h"
+#include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "common.h"
@@ -43,6 +45,14 @@ void require_not_rendering(const Scene& scene, const char* what) {
   const auto it = g_rendering.find(&scene);
   if (it != g_rendering.end() && it->second > 0) {
     throw Error(std::string("Scene.") + what + ": a Renderer is rendering this scene in another thread; wait for it");
+  }
+}
+
+/// The same check for a Renderer call that edits the brightness (`what`: "Renderer.dab").
+void require_no_render_of(const Scene& scene, const std::string& what) {
+  const auto it = g_rendering.find(&scene);
+  if (it != g_rendering.end() && it->second > 0) {
+    throw Error(what + ": a Renderer is rendering this scene in another thread; wait for it");
   }
 }
 
@@ -135,6 +145,46 @@ py::array float_vector(const std::vector<float>& v) {
   py::array_t<float> a(py::ssize_t(v.size()));
   std::copy(v.begin(), v.end(), a.mutable_data());
   return a;
+}
+
+/// A stroke document's JSON text from a list of stroke dicts (the file's "strokes"
+/// entries; numpy numbers and arrays allowed), for render::parse_strokes.
+std::string strokes_json(const py::object& strokes, const std::string& source) {
+  py::list entries;
+  try {
+    for (const py::handle s : strokes) entries.append(s);
+  } catch (const py::error_already_set&) {
+    throw Error(source + ": strokes must be a stroke file's path or a list of stroke dicts");
+  }
+  py::dict doc;
+  doc["format"] = "chiaro-strokes";
+  doc["version"] = 1;
+  doc["strokes"] = entries;
+  const py::cpp_function plain([](const py::handle& o) -> py::object {
+    if (py::hasattr(o, "tolist")) return o.attr("tolist")();  // numpy scalars and arrays
+    throw py::type_error("objects of type " + std::string(py::str(py::type::of(o).attr("__name__"))) + " are not JSON values");
+  });
+  try {
+    return py::module_::import("json").attr("dumps")(doc, py::arg("default") = plain, py::arg("allow_nan") = false)
+        .cast<std::string>();
+  } catch (py::error_already_set& e) {
+    const std::string what = py::str(e.value());
+    throw Error(source + ": the strokes are not JSON values (" + what + ")");
+  }
+}
+
+py::dict stroke_dict(const render::Stroke& s) {
+  py::dict d;
+  d["camera"] = s.camera;
+  if (s.width > 0) d["size"] = py::make_tuple(s.width, s.height);
+  d["mode"] = s.mode == BrushMode::Increase ? "increase" : s.mode == BrushMode::Decrease ? "decrease" : "restore";
+  d["radius"] = s.radius;
+  d["amount"] = s.amount;
+  d["alpha"] = s.alpha;
+  py::list path;
+  for (const auto& p : s.path) path.append(py::make_tuple(p[0], p[1]));
+  d["path"] = path;
+  return d;
 }
 
 /// The Python object behind chiaro.Renderer: holds the scene, the context and the masks
@@ -269,6 +319,107 @@ class PyRenderer {
       values = renderer_->default_brightness(i, m.get());
     }
     return float_vector(values);
+  }
+
+  /// The interpolative object a brush call names: None = the only one (as `chiaro paint`
+  /// without --object), a name or an index.
+  std::size_t paint_object(const py::object& object) const {
+    if (object.is_none()) return render::interpolative_object(*scene_, "");
+    if (PyUnicode_Check(object.ptr())) return render::interpolative_object(*scene_, object.cast<std::string>());
+    const std::size_t i = object_index(*scene_, object);
+    if (!scene_->objects[i].material.interpolative) {
+      throw Error("object '" + scene_->objects[i].name + "' does not have the interpolative material");
+    }
+    return i;
+  }
+
+  /// f_s of object `i` for `m`, brought up to date with the GIL released (the scene marked
+  /// as rendered meanwhile, so no edit can slip in); then, with the GIL held, checks that no
+  /// other Renderer renders the scene, so the caller may edit it until it lets the GIL go.
+  const std::vector<float>& fresh_defaults(std::size_t i, const LightMask* m, const std::string& what) {
+    require_no_render_of(*scene_, what);
+    {
+      Rendering rendering(scene_.get());
+      py::gil_scoped_release release;
+      (void)renderer_->default_brightness(i, m);
+    }
+    require_no_render_of(*scene_, what);
+    return renderer_->default_brightness(i, m);  // up to date: no recomputation
+  }
+
+  std::size_t dab(const py::object& object, const py::object& position, const std::string& mode, float radius,
+                  float amount, float alpha, const py::object& mask) {
+    Busy busy(*this);
+    const std::size_t i = paint_object(object);
+    const BrushMode bm = parse_brush_mode(mode, "Renderer.dab: mode");
+    const V3 c = vec3_of(position, "Renderer.dab: position");
+    const std::shared_ptr<const LightMask> m = mask_of(mask, true);
+    const std::vector<float>& defaults = fresh_defaults(i, m.get(), "Renderer.dab");
+    InterpolativeMaterial& im = *scene_->objects[i].material.interpolative;
+    const bool had_edits = im.has_edits;
+    if (!had_edits) {  // the edits start at f_s, as paint_strokes'
+      im.samples.set_values(defaults);
+      im.has_edits = true;
+    }
+    try {
+      return apply_dab(im.samples, defaults, {c.x, c.y, c.z}, radius, bm, amount, alpha);
+    } catch (...) {  // a bad radius, amount or alpha: nothing changed
+      if (!had_edits) {
+        std::fill(im.samples.values().begin(), im.samples.values().end(), 0.0f);
+        im.has_edits = false;
+      }
+      throw;
+    }
+  }
+
+  py::object pick(float x, float y, const py::object& camera, const py::object& width, const py::object& height) {
+    Busy busy(*this);
+    const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
+    const render::Camera& cam = scene_->camera(name);
+    const int w = width.is_none() ? scene_->render.width : width.cast<int>();
+    const int h = height.is_none() ? scene_->render.height : height.cast<int>();
+    if (w < 1 || h < 1 || w > 32768 || h > 32768) {
+      throw Error("Renderer.pick: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, 32768]");
+    }
+    if (!std::isfinite(x) || !std::isfinite(y)) throw Error("Renderer.pick: x and y must be finite");
+    const render::Renderer::Pick p = renderer_->pick(render::camera_view(cam, w, h), w, h, x, y);
+    if (!p.hit) return py::none();
+    py::dict d;
+    d["object"] = p.object;
+    d["name"] = scene_->objects[p.object].name;
+    d["triangle"] = p.triangle;
+    d["uv"] = py::make_tuple(p.u, p.v);
+    d["position"] = py::make_tuple(p.position.x, p.position.y, p.position.z);
+    return d;
+  }
+
+  py::dict paint(const py::object& strokes, const py::object& object, const py::object& mask) {
+    Busy busy(*this);
+    std::string source;
+    std::vector<render::Stroke> list;
+    if (PyUnicode_Check(strokes.ptr()) || py::hasattr(strokes, "__fspath__")) {
+      source = fspath(strokes);
+      list = render::load_strokes(source);
+    } else {
+      source = "Renderer.paint";
+      list = render::parse_strokes(strokes_json(strokes, source), source);
+    }
+    const std::size_t i = paint_object(object);
+    for (std::size_t k = 0; k < list.size(); ++k) {  // every camera exists before any work (as the CLI)
+      try {
+        (void)scene_->camera(list[k].camera);
+      } catch (const Error& e) {
+        throw Error(source + ": strokes[" + std::to_string(k) + "].camera: " + e.what());
+      }
+    }
+    const std::shared_ptr<const LightMask> m = mask_of(mask, true);
+    (void)fresh_defaults(i, m.get(), "Renderer.paint");
+    const render::PaintResult r = render::paint_strokes(*renderer_, *scene_, i, list, m.get());
+    py::dict d;
+    d["dabs"] = r.dabs;
+    d["missed"] = r.missed;
+    d["samples_changed"] = r.samples_changed;
+    return d;
   }
 
   void cancel() { cancel_.store(true); }
@@ -640,6 +791,20 @@ void init_render(py::module_& m) {
           "sample in the order of Renderer.default_brightness (a copy); None when it has no edits\n"
           "(the edited view shows the default brightness then).")
       .def(
+          "sample_positions",
+          [](Scene& s, const py::object& object) {
+            const InterpolativeMaterial& im = interpolative_of(s, object);
+            py::dict d;
+            d["positions"] = rows_array(im.samples.positions(), 3);
+            d["normals"] = rows_array(im.samples.normals(), 3);
+            return d;
+          },
+          py::arg("object"),
+          "sample_positions(object) -> dict\n\n"
+          "Where an interpolative object's brightness samples lie: dict(positions (N, 3), normals\n"
+          "(N, 3)) float32, world space (the placed mesh), in the order of Scene.brightness (copies).\n"
+          "A dab changes the samples within its radius of its position.")
+      .def(
           "set_brightness",
           [](Scene& s, const py::object& object, const py::object& values) {
             require_not_rendering(s, "set_brightness");
@@ -763,6 +928,39 @@ void init_render(py::module_& m) {
            "The default brightness f_s of an interpolative object's samples (by index or name) under\n"
            "the scene's sun and lights and `mask` (None: the scene's sun.mask, False: none, a path or\n"
            "a LightMask); computed when its inputs changed, else the Renderer's cached values (a copy).")
+      .def("dab", &PyRenderer::dab, py::arg("object"), py::arg("position"), py::arg("mode") = "increase", py::kw_only(),
+           py::arg("radius") = 0.1f, py::arg("amount") = 0.2f, py::arg("alpha") = 1.0f, py::arg("mask") = py::none(),
+           "dab(object, position, mode='increase', *, radius=0.1, amount=0.2, alpha=1.0, mask=None) -> int\n\n"
+           "One brush dab on an interpolative object's edited brightness (object: index, name, or None\n"
+           "for the scene's only interpolative object) at a world-space point `position` (x, y, z), as\n"
+           "one position of a `chiaro paint` stroke. Each sample at world distance d < radius moves\n"
+           "towards a target by alpha * w(d), w(d) = (1 - d^2/radius^2)^2 (chiaro.brush_falloff):\n"
+           "target = min(s + amount, 1) for 'increase', max(s - amount, 0) for 'decrease', the default\n"
+           "brightness f_s for 'restore'. Samples at d >= radius keep their bits. Edits start at f_s\n"
+           "(under the scene's sun, lights and `mask`: None = sun.mask, False = none, a path or a\n"
+           "LightMask) when the object has none. radius > 0 (world units), amount and alpha in [0, 1]\n"
+           "(chiaro.InputError otherwise; nothing changes then). Returns the number of samples changed.\n"
+           "Not while a Renderer renders this scene. Save with Scene.save_brightness.")
+      .def("pick", &PyRenderer::pick, py::arg("x"), py::arg("y"), py::arg("camera") = py::none(), py::kw_only(),
+           py::arg("width") = py::none(), py::arg("height") = py::none(),
+           "pick(x, y, camera=None, *, width=None, height=None) -> dict | None\n\n"
+           "The surface seen through image position (x, y) (pixels, origin at the top-left corner,\n"
+           "continuous: pixel centres at +0.5) of a width x height image (default: the scene's render\n"
+           "size) of a camera (None: the scene's default), as a stroke's positions are cast:\n"
+           "dict(object=index, name, triangle, uv=(u, v) barycentrics, position=(x, y, z) world), or\n"
+           "None where nothing is hit. dab(pick(...)['position']) is one dab of a stroke.")
+      .def("paint", &PyRenderer::paint, py::arg("strokes"), py::arg("object") = py::none(), py::kw_only(),
+           py::arg("mask") = py::none(),
+           "paint(strokes, object=None, *, mask=None) -> dict\n\n"
+           "Applies strokes as `chiaro paint` does (the same samples, so Scene.save_brightness writes\n"
+           "the bytes the CLI writes): strokes is a stroke file (path) or a list of stroke dicts as\n"
+           "in the file's \"strokes\" array: camera (required), size=(w, h) (default: render size),\n"
+           "mode ('increase', 'decrease', 'restore'; default 'increase'), radius (world units,\n"
+           "default 0.1), amount (0.2), alpha (1.0), path=[(x, y), ...] pixel positions (required);\n"
+           "validated as the file (chiaro.InputError naming the JSON path). Each position is picked\n"
+           "through the camera and dabbed where it hits the object (object: index, name or None for\n"
+           "the only interpolative one). Edits start at f_s (mask as in dab). Returns\n"
+           "dict(dabs, missed, samples_changed).")
       .def("cancel", &PyRenderer::cancel, "Stops a render in progress within one row (any thread).")
       .def_property_readonly("complete", &PyRenderer::complete, "Whether the last render finished every row.")
       .def_property_readonly("rows_done", &PyRenderer::rows_done, "Rows [0, rows_done) of the last render are rendered.")
@@ -786,6 +984,28 @@ void init_render(py::module_& m) {
       py::arg("name"),
       "primitive_mesh(name) -> dict\n\nThe procedural mesh of a scene's `primitive = name` ('plane', 'box', 'sphere',\n"
       "'statue'): dict(vertices (N, 3), triangles (M, 3) uint32, normals (N, 3), uvs (N, 2) or (0, 2)).");
+  m.def("brush_falloff", &brush_falloff, py::arg("d"), py::arg("radius"),
+        "brush_falloff(d, radius) -> float\n\nThe dab falloff w(d) = (1 - d^2/radius^2)^2 for d < radius, 0 beyond.");
+  m.def(
+      "load_strokes",
+      [](const py::object& path) {
+        py::list out;
+        for (const render::Stroke& s : render::load_strokes(fspath(path))) out.append(stroke_dict(s));
+        return out;
+      },
+      py::arg("path"),
+      "load_strokes(path) -> list[dict]\n\nReads a stroke file (`chiaro paint --strokes`), validated; one dict per stroke with\n"
+      "camera, size (when the file gives one), mode, radius, amount, alpha and path.");
+  m.def(
+      "save_strokes",
+      [](const py::object& path, const py::object& strokes) {
+        const std::string p = fspath(path);
+        const std::vector<render::Stroke> list = render::parse_strokes(strokes_json(strokes, "save_strokes"), "save_strokes");
+        render::save_strokes(p, list);
+      },
+      py::arg("path"), py::arg("strokes"),
+      "save_strokes(path, strokes)\n\nWrites stroke dicts (as Renderer.paint takes them, validated the same way) as a stroke\n"
+      "file for `chiaro paint --strokes`, atomically.");
   m.def("aov_channel_names", []() { return render::aov_channel_names(); },
         "aov_channel_names() -> list[str]\n\nThe AOV channels of a render, in order (the keys of Renderer.render's dict).");
   m.def("exr_channel_names", &render::exr_channel_names,
