@@ -25,8 +25,9 @@ pybind11_add_module(_chiaro NO_EXTRAS
   src/soften.cpp
   src/material.cpp
   src/render.cpp
+  src/composite.cpp
 )
-target_link_libraries(_chiaro PRIVATE chiaro_render chiaro_material chiaro_soften chiaro_motion chiaro_pattern chiaro_core tomlplusplus::tomlplusplus
+target_link_libraries(_chiaro PRIVATE chiaro_composite chiaro_render chiaro_material chiaro_soften chiaro_motion chiaro_pattern chiaro_core tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json chiaro_warnings)
 set_target_properties(_chiaro PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CHIARO_PYTHON_DIR}/chiaro
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -97,5 +97,6 @@ void init_pattern(py::module_& m);
 void init_soften(py::module_& m);
 void init_material(py::module_& m);
 void init_render(py::module_& m);
+void init_composite(py::module_& m);
 
 }  // namespace chiaro::py_binding

@@ -2,7 +2,7 @@
 #include "common.h"
 
 PYBIND11_MODULE(_chiaro, m) {
-  m.doc() = "chiaro's C++ core: images, patterns, soft masks, the breeze, scenes and the renderer (see help(chiaro)).";
+  m.doc() = "chiaro's C++ core: images, patterns, soft masks, the breeze, scenes, the renderer and composite (see help(chiaro)).";
   m.attr("__version__") = CHIARO_VERSION;
   chiaro::py_binding::init_errors(m);
   chiaro::py_binding::init_context(m);
@@ -11,4 +11,5 @@ PYBIND11_MODULE(_chiaro, m) {
   chiaro::py_binding::init_soften(m);
   chiaro::py_binding::init_material(m);
   chiaro::py_binding::init_render(m);
+  chiaro::py_binding::init_composite(m);
 }

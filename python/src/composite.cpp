@@ -1,0 +1,113 @@
+// chiaro Python module — composite (chiaro/composite): exposures blended under a painted mask,
+// as `chiaro composite`, with the result as a numpy array (linear light).
+#include "chiaro/composite/composite.h"
+
+#include "chiaro/composite/linear_image.h"
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/error.h"
+#include "common.h"
+
+namespace chiaro::py_binding {
+
+namespace {
+
+std::string fspath(const py::handle& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
+
+/// Paths from a path or a list of paths (`what` names the keyword in messages).
+std::vector<std::string> paths_of(const py::object& o, const char* what) {
+  std::vector<std::string> out;
+  if (o.is_none()) return out;
+  if (PyUnicode_Check(o.ptr()) || py::hasattr(o, "__fspath__")) return {fspath(o)};
+  try {
+    for (const py::handle p : o) out.push_back(fspath(p));
+  } catch (const py::error_already_set&) {
+    throw Error(std::string("composite: ") + what + " must be a list of image paths");
+  }
+  return out;
+}
+
+}  // namespace
+
+void init_composite(py::module_& m) {
+  m.def(
+      "composite",
+      [](const py::object& exposures, const py::object& mask, const py::object& mask_colors, double mask_tolerance,
+         const py::object& weights, const std::string& blend, double feather, int levels, double transition,
+         bool normalize_exposure, const py::object& output, int depth, const py::object& context,
+         const py::object& threads) {
+        CompositeParams p;
+        p.exposures = paths_of(exposures, "exposures");
+        if (!mask.is_none()) p.mask = fspath(mask);
+        p.weights = paths_of(weights, "weights");
+        if (!mask_colors.is_none()) {
+          if (p.mask.empty()) throw Error("--mask-colors needs --mask (an index mask)");
+          std::string text;
+          if (PyUnicode_Check(mask_colors.ptr())) {
+            text = mask_colors.cast<std::string>();
+          } else {
+            for (const py::handle c : mask_colors) text += (text.empty() ? "" : ",") + py::str(c).cast<std::string>();
+          }
+          p.mask_colours = parse_mask_colours(text, "--mask-colors");
+        }
+        p.mask_tolerance = mask_tolerance;
+        p.blend = parse_blend_mode(blend, "--blend");
+        p.feather = feather;
+        p.levels = levels;
+        p.transition = transition;
+        p.normalize_exposure = normalize_exposure;
+        p.validate();
+        std::string out_path;
+        if (!output.is_none()) {
+          out_path = fspath(output);
+          const std::string ext = lower_extension(out_path);
+          if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".jpg" && ext != ".jpeg") {
+            throw Error("-o '" + out_path + "': use a .png, .exr, .tif or .jpg file");
+          }
+          if (depth != 8 && depth != 16) throw Error("--depth " + std::to_string(depth) + ": expected 8 or 16");
+          std::vector<NamedPath> inputs{{"--mask", p.mask}};
+          for (const std::string& e : p.exposures) inputs.push_back({"--exposure", e});
+          for (const std::string& w : p.weights) inputs.push_back({"--weights", w});
+          require_distinct_files(inputs, {{"-o", out_path}});
+          require_writable(out_path);
+        }
+        const std::shared_ptr<ExecutionContext> ctx = context_for(context, threads);
+        Image result;
+        SignalJob sj;
+        try {
+          py::gil_scoped_release release;
+          result = composite_files(p, *ctx, sj.job());
+          if (!out_path.empty()) {
+            write_linear_image(out_path, result, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8, ctx->pool());
+          }
+        } catch (const Error&) {
+          sj.rethrow();  // Ctrl-C: KeyboardInterrupt rather than the library's Interrupted
+          throw;
+        }
+        sj.rethrow();
+        return image_to_array(std::move(result));
+      },
+      py::arg("exposures"), py::kw_only(), py::arg("mask") = py::none(), py::arg("mask_colors") = py::none(),
+      py::arg("mask_tolerance") = 0.1, py::arg("weights") = py::none(), py::arg("blend") = "pyramid",
+      py::arg("feather") = 0.0, py::arg("levels") = 0, py::arg("transition") = 16.0,
+      py::arg("normalize_exposure") = false, py::arg("output") = py::none(), py::arg("depth") = 8,
+      py::arg("context") = py::none(), py::arg("threads") = py::none(),
+      "composite(exposures, *, mask=None, mask_colors=None, mask_tolerance=0.1, weights=None,\n"
+      "          blend='pyramid', feather=0.0, levels=0, transition=16.0, normalize_exposure=False,\n"
+      "          output=None, depth=8, context=None, threads=None) -> numpy.ndarray\n\n"
+      "Blends exposures of one scene (image paths, at least two, one size) under a painted mask,\n"
+      "as `chiaro composite`; the keywords are its flags with the same defaults and messages:\n"
+      "mask, an index mask with one colour per exposure (mask_colors: '#rrggbb,...' or a list,\n"
+      "default red, green, blue, yellow, magenta, cyan, white, black; mask_tolerance, RGB\n"
+      "distance in [0, 2]), or weights, one grey weight mask per exposure; blend 'pyramid'\n"
+      "(multi-band) or 'alpha'; feather, sigma in px of a blur of the weights [0, 1000]; levels,\n"
+      "pyramid reductions (0 = auto) [0, 30]; transition, px around an index mask's edges within\n"
+      "which exposures blend (0 = unbounded) [0, 10000]; normalize_exposure, scale by EXIF\n"
+      "ExposureTime relative to the first. Blending is in linear light (8/16-bit files decoded\n"
+      "from sRGB, EXR as it is). Returns the linear result, (H, W) or (H, W, C) float32: the values\n"
+      "of the CLI's `-o out.exr`. output: also write it there as the CLI's -o does (.exr linear\n"
+      "float, .png/.tif/.jpg sRGB at depth 8 or 16), atomically, never over an input. Bad input\n"
+      "raises chiaro.InputError with the CLI's message, before any pixel is blended. The GIL is\n"
+      "released; Ctrl-C stops it between exposures (KeyboardInterrupt).");
+}
+
+}  // namespace chiaro::py_binding
