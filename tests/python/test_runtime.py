@@ -4,6 +4,7 @@ import signal
 import threading
 import time
 
+import numpy as np
 import pytest
 
 import chiaro
@@ -170,3 +171,82 @@ def test_ctrl_c_stops_a_soft_mask_render(small_pattern):
     assert time.monotonic() - t0 < 30
     t.join()
     assert chiaro.soften(str(small_pattern), width=32).shape == (32, 32)  # usable afterwards
+
+
+def small_scene():
+    """A plane and an interpolative ball, a camera and the sun (the built-in scene's kinds of
+    objects at a fraction of its triangles: a Renderer of it builds in milliseconds)."""
+    scene = chiaro.Scene()
+    plane, ball = chiaro.primitive_mesh("plane"), chiaro.primitive_mesh("sphere")
+    scene.add_object("ground", plane["vertices"], plane["triangles"], scale=4)
+    scene.add_object("ball", ball["vertices"], ball["triangles"], normals=ball["normals"], translate=(0, 0.5, 0),
+                     material="interpolative", spacing=0.1)
+    scene.add_camera("main", position=(0, 2, 4), look_at=(0, 0.5, 0))
+    scene.set_sun(direction=(0.3, -1, 0.2))
+    return scene
+
+
+def test_no_leak_over_500_renderers():
+    scene = small_scene()
+
+    def one():
+        r = chiaro.Renderer(scene, threads=1)
+        out = r.render(width=16, height=9, spp=1)  # computes the ball's default brightness too
+        assert out["beauty.R"].shape == (9, 16) and out["beauty.A"].max() == 1
+
+    for _ in range(20):  # warm up allocator pools
+        one()
+    before = rss_mb()
+    for _ in range(500):
+        one()
+    grown = rss_mb() - before
+    assert grown < 10.0, f"RSS grew by {grown:.1f} MB"
+
+
+def test_an_optimiser_and_a_renderer_on_one_context_use_only_its_threads():
+    """As the C++ Threads.TwoStagesOnOneTwoThreadContextStartNoMoreThreadsThanTheContextHas:
+    an optimiser stepping in one Python thread and a Renderer rendering in another."""
+    base = thread_count()
+    ctx = chiaro.Context(threads=2)
+    assert thread_count() == base + 1  # its one worker
+    scene = chiaro.Scene.builtin()
+    opt = chiaro.PatternOptimizer(width=128, height=128, seed=2, max_iterations=0, context=ctx)
+    peak = [thread_count()]
+    renders = [0]
+    last = {}
+    stop = threading.Event()
+    errors = []
+
+    def render_loop():
+        try:
+            r = chiaro.Renderer(scene, ctx)  # the BVH is built on the context's threads too
+            peak[0] = max(peak[0], thread_count())
+            while not stop.is_set() or renders[0] == 0:
+                last.update(r.render(width=48, height=27, spp=1))
+                renders[0] += 1
+                peak[0] = max(peak[0], thread_count())
+        except Exception as e:  # reported below
+            errors.append(e)
+
+    t = threading.Thread(target=render_loop)
+    t.start()
+    for _ in range(30):
+        opt.step()
+        peak[0] = max(peak[0], thread_count())
+    stop.set()
+    t.join()
+    assert not errors, errors
+    assert renders[0] > 0 and opt.iterations == 30
+    # The context's worker and this test's render thread: nothing else was started.
+    assert peak[0] <= base + 1 + 1, (base, peak[0])
+    # Sharing a context changes no result.
+    alone = chiaro.PatternOptimizer(width=128, height=128, seed=2, max_iterations=0, threads=1)
+    for _ in range(30):
+        alone.step()
+    assert [(i.x, i.y) for i in alone.instances] == [(i.x, i.y) for i in opt.instances]
+    image = chiaro.Renderer(scene, threads=1).render(width=48, height=27, spp=1)
+    np.testing.assert_array_equal(image["beauty.R"], last["beauty.R"])
+    del opt, alone
+    t = None
+    ctx = None
+    assert thread_count() <= base + 1  # the context's worker went with it (or is going)
