@@ -240,6 +240,8 @@ class Scene:
         """sun.mask ('' = none)."""
     def brightness(self, object: Union[int, str]) -> Optional[_Float32]:
         """The edited brightness of an interpolative object, one value per sample; None without edits."""
+    def sample_positions(self, object: Union[int, str]) -> dict[str, _Float32]:
+        """Where an interpolative object's samples lie: positions (N, 3) and normals (N, 3), world space."""
     def set_brightness(self, object: Union[int, str], values: Optional[_Array]) -> None:
         """Replaces the edits by values (N,) in [0, 1]; None removes them."""
     def load_brightness(self, object: Union[int, str], path: _Path) -> None:
@@ -275,6 +277,18 @@ class Renderer:
         """The orthographic view from the sun framed as the mask plane (`chiaro lightview`)."""
     def default_brightness(self, object: Union[int, str], mask: _Mask = None) -> _Float32:
         """f_s of an interpolative object's samples under the sun, lights and mask (a copy)."""
+    def dab(self, object: Union[None, int, str], position: _V3, mode: str = "increase", *, radius: float = 0.1,
+            amount: float = 0.2, alpha: float = 1.0, mask: _Mask = None) -> int:
+        """One brush dab ('increase', 'decrease', 'restore') at a world point on an interpolative
+        object's edited brightness (None: the only one); samples at distance d < radius move towards
+        the target by alpha * brush_falloff(d, radius). Edits start at f_s. Returns samples changed."""
+    def pick(self, x: float, y: float, camera: Optional[str] = None, *, width: Optional[int] = None,
+             height: Optional[int] = None) -> Optional[dict[str, Any]]:
+        """The surface at image position (x, y) (pixels, top-left origin) of a camera's image:
+        dict(object, name, triangle, uv, position) or None."""
+    def paint(self, strokes: Union[_Path, Sequence[dict[str, Any]]], object: Union[None, int, str] = None, *,
+              mask: _Mask = None) -> dict[str, int]:
+        """Applies strokes (a stroke file or stroke dicts) as `chiaro paint`: dict(dabs, missed, samples_changed)."""
     def cancel(self) -> None: ...
     @property
     def complete(self) -> bool: ...
@@ -291,5 +305,21 @@ class Renderer:
 
 def primitive_mesh(name: str) -> dict[str, npt.NDArray[Any]]:
     """The procedural mesh of `primitive = name`: vertices, triangles, normals, uvs."""
+def brush_falloff(d: float, radius: float) -> float:
+    """The dab falloff (1 - d^2/radius^2)^2 for d < radius, else 0."""
+def load_strokes(path: _Path) -> list[dict[str, Any]]:
+    """Reads a stroke file (`chiaro paint --strokes`): camera, size, mode, radius, amount, alpha, path."""
+def save_strokes(path: _Path, strokes: Sequence[dict[str, Any]]) -> None:
+    """Writes stroke dicts (validated as a stroke file) for `chiaro paint --strokes`, atomically."""
 def aov_channel_names() -> list[str]: ...
 def exr_channel_names() -> list[str]: ...
+
+def composite(exposures: Sequence[_Path], *, mask: Optional[_Path] = None,
+              mask_colors: Union[None, str, Sequence[str]] = None, mask_tolerance: float = 0.1,
+              weights: Optional[Sequence[_Path]] = None, blend: str = "pyramid", feather: float = 0.0,
+              levels: int = 0, transition: float = 16.0, normalize_exposure: bool = False,
+              output: Optional[_Path] = None, depth: int = 8, context: Optional[Context] = None,
+              threads: Optional[int] = None) -> _Float32:
+    """Blends exposures under an index mask or weight masks as `chiaro composite` (its flags as keywords,
+    same defaults and messages); returns the linear result (the values of the CLI's EXR). output:
+    also written there as the CLI's -o (depth 8 or 16 for PNG/TIFF)."""
