@@ -4,8 +4,10 @@
     PYTHONPATH=build/python /usr/bin/python3 examples/python/render_painted.py --out out/py
 
 The built-in scene's interpolative object first shows its default brightness f_s (the sun
-through the soft mask); then its shade is lifted by painting new brightness values, saved as
-a .cbrt that `chiaro render` and `chiaro shade --brightness` read too. Writes
+through the soft mask); then its shade is lifted by setting new brightness values, and the
+brush strokes of examples/strokes.json are painted on it (as `chiaro paint` would), followed
+by one dab where pixel (240, 265) of the main camera's 960x540 image hits it; saved as a .cbrt that `chiaro render` and
+`chiaro shade --brightness` read too. Writes
 OUT/default.png, OUT/painted.png and OUT/painted.cbrt.
 Smaller and faster: --size 160x90 --iterations 40 (the test runs it so).
 """
@@ -55,10 +57,18 @@ def main():
 
     # Paint: lift the shade (dark samples gain most), keep the lights.
     scene.set_brightness(painted_object, np.clip(0.35 + 0.65 * f_s, 0.0, 1.0))
+    # Brush strokes (camera, pixel path, mode, radius in world units, amount, alpha) ...
+    strokes = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "strokes.json")
+    done = renderer.paint(strokes, painted_object, mask=mask)
+    # ... and one dab at the world point seen through pixel (240, 265) of the main camera.
+    hit = renderer.pick(240, 265, "main", width=960, height=540)
+    dabbed = bool(hit) and hit["name"] == painted_object
+    if dabbed:
+        renderer.dab(painted_object, hit["position"], "increase", radius=0.15, amount=0.3, alpha=0.8, mask=mask)
     scene.save_brightness(painted_object, os.path.join(a.out, "painted.cbrt"))
     painted = renderer.render(width=width, height=height, spp=2, mask=mask, view="edited")
     chiaro.write_image(os.path.join(a.out, "painted.png"), srgb(painted))
-    print(f"{painted_object}: {f_s.size} samples painted; wrote {a.out}/default.png, painted.png, painted.cbrt")
+    print(f"{painted_object}: {f_s.size} samples lifted, {done['dabs'] + dabbed} dabs; wrote {a.out}/default.png, painted.png, painted.cbrt")
 
 
 if __name__ == "__main__":
