@@ -614,6 +614,37 @@ TEST_F(CompositeHalo, AnUnboundedTransitionLightsUpTheDarkSideFarAway) {
   EXPECT_NE(error_of([&] { params.validate(); }).find("--transition -1 is out of range"), std::string::npos);
 }
 
+TEST_F(CompositeHalo, ImagesInMemoryGiveTheBytesOfTheirFiles) {
+  const std::vector<Image> exposures{read_linear_image(params.exposures[0], pool), read_linear_image(params.exposures[1], pool)};
+  const Image mask = read_image(params.mask);
+  const Image files = composite_files(params, test::context(2));
+  EXPECT_TRUE(same_bytes(composite_images(params, exposures, &mask, {}, test::context(3)), files));
+  // Weight masks, and the checks of composite_files with the given names.
+  CompositeParams w = params;
+  w.mask.clear();
+  w.weights = {"w0", "w1"};
+  Image w0(W, H, 1, 0.25f), w1(W, H, 1, 0.75f);
+  write_image(dir.file("w0.exr"), w0);
+  write_image(dir.file("w1.exr"), w1);
+  CompositeParams wf = w;
+  wf.weights = {dir.file("w0.exr"), dir.file("w1.exr")};
+  EXPECT_TRUE(same_bytes(composite_images(w, exposures, nullptr, {w0, w1}, test::context(2)),
+                         composite_files(wf, test::context(2))));
+  CompositeParams named = params;
+  named.exposures = {"a", "b"};
+  const std::vector<Image> mismatched{exposures[0], Image(W / 2, H, 3)};
+  EXPECT_EQ(error_of([&] { composite_images(named, mismatched, &mask, {}, test::context(2)); }),
+            "the exposures differ in size: a " + std::to_string(W) + "x" + std::to_string(H) + ", b " +
+                std::to_string(W / 2) + "x" + std::to_string(H));
+  std::vector<Image> nan = exposures;
+  nan[1].pixels[7] = std::nanf("");
+  EXPECT_EQ(error_of([&] { composite_images(named, nan, &mask, {}, test::context(2)); }),
+            "exposure 'b' has a value that is not finite");
+  named.normalize_exposure = true;
+  EXPECT_EQ(error_of([&] { composite_images(named, exposures, &mask, {}, test::context(2)); }),
+            "--normalize-exposure needs exposure files (their EXIF ExposureTime)");
+}
+
 TEST_F(CompositeHalo, TheSameBytesForAnyThreadCount) {
   EXPECT_TRUE(same_bytes(composite_files(params, test::context(1)), composite_files(params, test::context(3))));
 }

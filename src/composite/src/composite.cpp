@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 
 #include "chiaro/composite/exif.h"
@@ -56,6 +57,68 @@ void CompositeParams::validate() const {
   }
 }
 
+namespace {
+
+/// The weights, the bounded transition and the blend, shared by the file and the in-memory
+/// paths: `mask` (an index mask, when params.mask names one) or `masks` (the weight masks),
+/// exposure i from `exposure(i)` (linear, width x height x channels, already scaled).
+Image blend_under_masks(const CompositeParams& params, int width, int height, int channels, const Image* mask,
+                        const std::vector<Image>& masks, const std::function<Image(std::size_t)>& exposure,
+                        ExecutionContext& context, const Job& job) {
+  ThreadPool& pool = context.pool();
+  const std::size_t n = params.exposures.size();
+  std::vector<Image> weights;
+  if (!params.mask.empty()) {
+    const std::vector<MaskColour> colours =
+        params.mask_colours.empty() ? default_mask_colours(int(n)) : params.mask_colours;
+    weights = index_mask_weights(*mask, params.mask, colours, params.mask_tolerance, width, height);
+  } else {
+    weights = grey_mask_weights(masks, "--weights", width, height);
+  }
+  // The bounded transition of an index mask: which pixels stay unblended (decided on the
+  // weights before the feather), and the levels that reach no farther than the band.
+  BlendMode mode = params.blend;
+  int levels = params.levels;
+  std::vector<int> unblended;
+  Image fixed;
+  if (!params.mask.empty() && params.transition > 0.0) {
+    unblended = unblended_exposures(weights, params.transition);
+    const int cap = levels_within(params.transition - std::ceil(3.0 * params.feather));
+    levels = std::min(levels > 0 ? levels : auto_pyramid_levels(width, height), cap);
+    if (levels == 0) mode = BlendMode::Alpha;  // a pyramid of no reductions is the weighted sum
+    fixed = Image(width, height, channels);
+  }
+  for (Image& w : weights) gaussian_blur(w, params.feather, pool);
+
+  auto blender = make_blender(mode, width, height, channels, pool, levels);
+  for (std::size_t i = 0; i < n; ++i) {
+    job.throw_if_cancelled("composite");
+    const Image e = exposure(i);
+    blender->add(e, weights[i]);
+    if (!unblended.empty()) {
+      const std::size_t c = std::size_t(channels);
+      for (std::size_t p = 0; p < unblended.size(); ++p) {
+        if (unblended[p] == int(i)) std::copy_n(&e.pixels[p * c], c, &fixed.pixels[p * c]);
+      }
+    }
+    job.report(double(i + 1) / double(n + 1), "exposure " + std::to_string(i + 1) + "/" + std::to_string(n));
+  }
+  job.throw_if_cancelled("composite");
+  Image out = blender->finish();
+  const std::size_t count = out.pixels.size(), chunks = std::size_t(4 * pool.size());
+  const std::size_t c = std::size_t(channels);
+  pool.parallel_for(chunks, [&](std::size_t k, int) {
+    for (std::size_t i = count * k / chunks; i < count * (k + 1) / chunks; ++i) {
+      const float v = !unblended.empty() && unblended[i / c] >= 0 ? fixed.pixels[i] : out.pixels[i];
+      out.pixels[i] = std::max(0.0f, v);
+    }
+  });
+  job.report(1.0, "blended");
+  return out;
+}
+
+}  // namespace
+
 Image composite_files(const CompositeParams& params, ExecutionContext& context, const Job& job) {
   ThreadPool& pool = context.pool();
   params.validate();
@@ -91,35 +154,14 @@ Image composite_files(const CompositeParams& params, ExecutionContext& context, 
     }
   }
   const int width = info[0].width, height = info[0].height, channels = info[0].channels;
-
-  std::vector<Image> weights;
+  Image mask;
+  std::vector<Image> masks;
   if (!params.mask.empty()) {
-    const std::vector<MaskColour> colours =
-        params.mask_colours.empty() ? default_mask_colours(int(n)) : params.mask_colours;
-    weights = index_mask_weights(read_image(params.mask), params.mask, colours, params.mask_tolerance, width, height);
+    mask = read_image(params.mask);
   } else {
-    std::vector<Image> masks;
     for (const std::string& path : params.weights) masks.push_back(read_image(path));
-    weights = grey_mask_weights(masks, "--weights", width, height);
   }
-  // The bounded transition of an index mask: which pixels stay unblended (decided on the
-  // weights before the feather), and the levels that reach no farther than the band.
-  BlendMode mode = params.blend;
-  int levels = params.levels;
-  std::vector<int> unblended;
-  Image fixed;
-  if (!params.mask.empty() && params.transition > 0.0) {
-    unblended = unblended_exposures(weights, params.transition);
-    const int cap = levels_within(params.transition - std::ceil(3.0 * params.feather));
-    levels = std::min(levels > 0 ? levels : auto_pyramid_levels(width, height), cap);
-    if (levels == 0) mode = BlendMode::Alpha;  // a pyramid of no reductions is the weighted sum
-    fixed = Image(width, height, channels);
-  }
-  for (Image& w : weights) gaussian_blur(w, params.feather, pool);
-
-  auto blender = make_blender(mode, width, height, channels, pool, levels);
-  for (std::size_t i = 0; i < n; ++i) {
-    job.throw_if_cancelled("composite");
+  const auto exposure = [&](std::size_t i) {
     Image e = read_linear_image(params.exposures[i], pool);
     if (e.width != width || e.height != height || e.channels != channels) {
       throw Error("cannot read image '" + params.exposures[i] + "': its pixels do not match its header");
@@ -131,27 +173,52 @@ Image composite_files(const CompositeParams& params, ExecutionContext& context, 
         if (int(p % std::size_t(channels)) < cc) e.pixels[p] *= s;
       }
     }
-    blender->add(e, weights[i]);
-    if (!unblended.empty()) {
-      const std::size_t c = std::size_t(channels);
-      for (std::size_t p = 0; p < unblended.size(); ++p) {
-        if (unblended[p] == int(i)) std::copy_n(&e.pixels[p * c], c, &fixed.pixels[p * c]);
-      }
-    }
-    job.report(double(i + 1) / double(n + 1), "exposure " + std::to_string(i + 1) + "/" + std::to_string(n));
+    return e;
+  };
+  return blend_under_masks(params, width, height, channels, &mask, masks, exposure, context, job);
+}
+
+Image composite_images(const CompositeParams& params, const std::vector<Image>& exposures, const Image* mask,
+                       const std::vector<Image>& weights, ExecutionContext& context, const Job& job) {
+  params.validate();
+  if (params.normalize_exposure) throw Error("--normalize-exposure needs exposure files (their EXIF ExposureTime)");
+  const std::size_t n = params.exposures.size();
+  if (exposures.size() != n || (!params.mask.empty() && !mask) || (params.mask.empty() && weights.size() != n)) {
+    throw InternalError("composite_images: the images do not match params' names");
   }
-  job.throw_if_cancelled("composite");
-  Image out = blender->finish();
-  const std::size_t count = out.pixels.size(), chunks = std::size_t(4 * pool.size());
-  const std::size_t c = std::size_t(channels);
-  pool.parallel_for(chunks, [&](std::size_t k, int) {
-    for (std::size_t i = count * k / chunks; i < count * (k + 1) / chunks; ++i) {
-      const float v = !unblended.empty() && unblended[i / c] >= 0 ? fixed.pixels[i] : out.pixels[i];
-      out.pixels[i] = std::max(0.0f, v);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (exposures[i].width < 1 || exposures[i].height < 1 || exposures[i].channels < 1) {
+      throw Error("exposure '" + params.exposures[i] + "' is empty");
     }
+  }
+  const Image& first = exposures.front();
+  const bool same_size = std::all_of(exposures.begin(), exposures.end(), [&](const Image& e) {
+    return e.width == first.width && e.height == first.height;
   });
-  job.report(1.0, "blended");
-  return out;
+  if (!same_size) {
+    std::string list;
+    for (std::size_t i = 0; i < n; ++i) {
+      list += (i ? ", " : "") + params.exposures[i] + " " + std::to_string(exposures[i].width) + "x" +
+              std::to_string(exposures[i].height);
+    }
+    throw Error("the exposures differ in size: " + list);
+  }
+  const bool same_channels =
+      std::all_of(exposures.begin(), exposures.end(), [&](const Image& e) { return e.channels == first.channels; });
+  if (!same_channels) {
+    std::string list;
+    for (std::size_t i = 0; i < n; ++i) {
+      list += (i ? ", " : "") + params.exposures[i] + " " + std::to_string(exposures[i].channels);
+    }
+    throw Error("the exposures differ in their number of channels: " + list);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const float v : exposures[i].pixels) {
+      if (!std::isfinite(v)) throw Error("exposure '" + params.exposures[i] + "' has a value that is not finite");
+    }
+  }
+  return blend_under_masks(params, first.width, first.height, first.channels, mask, weights,
+                           [&](std::size_t i) { return exposures[i]; }, context, job);
 }
 
 }  // namespace chiaro

@@ -65,4 +65,14 @@ struct CompositeParams {
 /// one unit (a blend of some of the exposures is no result).
 Image composite_files(const CompositeParams& params, ExecutionContext& context, const Job& job = {});
 
+/// The same for images in memory (a host's arrays): exposures[i] is the linear-light image
+/// that params.exposures[i] names (the names are for messages only; no file is read), with
+/// `mask` the index mask (as a mask file's stored values) when params.mask names one, else
+/// weights[i] the grey weight mask params.weights[i] names. Every check of composite_files
+/// applies (sizes, channel counts, the masks' colours); exposures must hold finite values;
+/// normalize_exposure is refused (it needs the files' EXIF). For the pixels composite_files
+/// reads from the same files (read_linear_image, read_image), the result is the same bytes.
+Image composite_images(const CompositeParams& params, const std::vector<Image>& exposures, const Image* mask,
+                       const std::vector<Image>& weights, ExecutionContext& context, const Job& job = {});
+
 }  // namespace chiaro
