@@ -314,12 +314,13 @@ def save_strokes(path: _Path, strokes: Sequence[dict[str, Any]]) -> None:
 def aov_channel_names() -> list[str]: ...
 def exr_channel_names() -> list[str]: ...
 
-def composite(exposures: Sequence[_Path], *, mask: Optional[_Path] = None,
+def composite(exposures: Sequence[Union[_Path, _Array]], *, mask: Union[None, _Path, _Array] = None,
               mask_colors: Union[None, str, Sequence[str]] = None, mask_tolerance: float = 0.1,
-              weights: Optional[Sequence[_Path]] = None, blend: str = "pyramid", feather: float = 0.0,
+              weights: Optional[Sequence[Union[_Path, _Array]]] = None, blend: str = "pyramid", feather: float = 0.0,
               levels: int = 0, transition: float = 16.0, normalize_exposure: bool = False,
               output: Optional[_Path] = None, depth: int = 8, context: Optional[Context] = None,
               threads: Optional[int] = None) -> _Float32:
-    """Blends exposures under an index mask or weight masks as `chiaro composite` (its flags as keywords,
-    same defaults and messages); returns the linear result (the values of the CLI's EXR). output:
+    """Blends exposures (paths, or linear arrays) under an index mask or weight masks (paths or
+    arrays of a mask file's values) as `chiaro composite` (its flags as keywords, same defaults and
+    messages); returns the linear result (the values of the CLI's EXR). output:
     also written there as the CLI's -o (depth 8 or 16 for PNG/TIFF)."""

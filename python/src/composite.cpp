@@ -2,6 +2,8 @@
 // as `chiaro composite`, with the result as a numpy array (linear light).
 #include "chiaro/composite/composite.h"
 
+#include <algorithm>
+
 #include "chiaro/composite/linear_image.h"
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
@@ -13,17 +15,45 @@ namespace {
 
 std::string fspath(const py::handle& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
 
-/// Paths from a path or a list of paths (`what` names the keyword in messages).
-std::vector<std::string> paths_of(const py::object& o, const char* what) {
-  std::vector<std::string> out;
+bool is_path(const py::handle& o) { return PyUnicode_Check(o.ptr()) || py::hasattr(o, "__fspath__"); }
+
+/// One input: a path, or an array (`name` stands for it in messages).
+struct Input {
+  std::string name;
+  py::object array;  ///< None for a path
+};
+
+/// The items of `o`: a path, or a list of paths and arrays (`what` names the keyword).
+std::vector<Input> inputs_of(const py::object& o, const char* what) {
+  std::vector<Input> out;
   if (o.is_none()) return out;
-  if (PyUnicode_Check(o.ptr()) || py::hasattr(o, "__fspath__")) return {fspath(o)};
+  if (is_path(o)) return {{fspath(o), py::none()}};
+  if (py::isinstance<py::array>(o)) {
+    throw Error(std::string("composite: ") + what + " must be a list of images (paths or arrays), not one array");
+  }
   try {
-    for (const py::handle p : o) out.push_back(fspath(p));
+    for (const py::handle p : o) {
+      const std::size_t i = out.size();
+      if (is_path(p)) {
+        out.push_back({fspath(p), py::none()});
+      } else {
+        out.push_back({std::string(what) + "[" + std::to_string(i) + "]", py::reinterpret_borrow<py::object>(p)});
+      }
+    }
   } catch (const py::error_already_set&) {
-    throw Error(std::string("composite: ") + what + " must be a list of image paths");
+    throw Error(std::string("composite: ") + what + " must be a list of images (paths or arrays)");
   }
   return out;
+}
+
+std::vector<std::string> names_of(const std::vector<Input>& in) {
+  std::vector<std::string> out;
+  for (const Input& i : in) out.push_back(i.name);
+  return out;
+}
+
+bool any_array(const std::vector<Input>& in) {
+  return std::any_of(in.begin(), in.end(), [](const Input& i) { return !i.array.is_none(); });
 }
 
 }  // namespace
@@ -36,9 +66,12 @@ void init_composite(py::module_& m) {
          bool normalize_exposure, const py::object& output, int depth, const py::object& context,
          const py::object& threads) {
         CompositeParams p;
-        p.exposures = paths_of(exposures, "exposures");
-        if (!mask.is_none()) p.mask = fspath(mask);
-        p.weights = paths_of(weights, "weights");
+        const std::vector<Input> exposure_in = inputs_of(exposures, "exposures"), weight_in = inputs_of(weights, "weights");
+        const bool mask_array = !mask.is_none() && !is_path(mask);
+        p.exposures = names_of(exposure_in);
+        if (!mask.is_none()) p.mask = mask_array ? "mask" : fspath(mask);
+        p.weights = names_of(weight_in);
+        const bool in_memory = mask_array || any_array(exposure_in) || any_array(weight_in);
         if (!mask_colors.is_none()) {
           if (p.mask.empty()) throw Error("--mask-colors needs --mask (an index mask)");
           std::string text;
@@ -64,18 +97,38 @@ void init_composite(py::module_& m) {
             throw Error("-o '" + out_path + "': use a .png, .exr, .tif or .jpg file");
           }
           if (depth != 8 && depth != 16) throw Error("--depth " + std::to_string(depth) + ": expected 8 or 16");
-          std::vector<NamedPath> inputs{{"--mask", p.mask}};
-          for (const std::string& e : p.exposures) inputs.push_back({"--exposure", e});
-          for (const std::string& w : p.weights) inputs.push_back({"--weights", w});
+          std::vector<NamedPath> inputs{{"--mask", mask_array ? std::string() : p.mask}};
+          for (const Input& e : exposure_in) inputs.push_back({"--exposure", e.array.is_none() ? e.name : std::string()});
+          for (const Input& w : weight_in) inputs.push_back({"--weights", w.array.is_none() ? w.name : std::string()});
           require_distinct_files(inputs, {{"-o", out_path}});
           require_writable(out_path);
         }
         const std::shared_ptr<ExecutionContext> ctx = context_for(context, threads);
+        // Arrays are copied (with the GIL); paths among them are read as composite_files would.
+        std::vector<Image> exposure_images, weight_images;
+        Image mask_image;
+        if (in_memory) {
+          for (const Input& e : exposure_in) {
+            if (e.array.is_none()) {
+              py::gil_scoped_release release;
+              exposure_images.push_back(read_linear_image(e.name, ctx->pool()));
+            } else {
+              exposure_images.push_back(array_to_image(e.array, e.name));
+            }
+          }
+          if (!p.mask.empty()) {
+            mask_image = mask_array ? array_to_image(mask, "mask") : read_image(p.mask);
+          }
+          for (const Input& w : weight_in) {
+            weight_images.push_back(w.array.is_none() ? read_image(w.name) : array_to_image(w.array, w.name));
+          }
+        }
         Image result;
         SignalJob sj;
         try {
           py::gil_scoped_release release;
-          result = composite_files(p, *ctx, sj.job());
+          result = in_memory ? composite_images(p, exposure_images, &mask_image, weight_images, *ctx, sj.job())
+                             : composite_files(p, *ctx, sj.job());
           if (!out_path.empty()) {
             write_linear_image(out_path, result, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8, ctx->pool());
           }
@@ -94,8 +147,10 @@ void init_composite(py::module_& m) {
       "composite(exposures, *, mask=None, mask_colors=None, mask_tolerance=0.1, weights=None,\n"
       "          blend='pyramid', feather=0.0, levels=0, transition=16.0, normalize_exposure=False,\n"
       "          output=None, depth=8, context=None, threads=None) -> numpy.ndarray\n\n"
-      "Blends exposures of one scene (image paths, at least two, one size) under a painted mask,\n"
-      "as `chiaro composite`; the keywords are its flags with the same defaults and messages:\n"
+      "Blends exposures of one scene (at least two, one size: image paths, or arrays (H, W) or\n"
+      "(H, W, C) in linear light, as an EXR holds) under a painted mask, as `chiaro composite`;\n"
+      "the keywords are its flags with the same defaults and messages (arrays are named\n"
+      "exposures[i], mask, weights[i] in them; masks as arrays hold a mask file's stored values):\n"
       "mask, an index mask with one colour per exposure (mask_colors: '#rrggbb,...' or a list,\n"
       "default red, green, blue, yellow, magenta, cyan, white, black; mask_tolerance, RGB\n"
       "distance in [0, 2]), or weights, one grey weight mask per exposure; blend 'pyramid'\n"

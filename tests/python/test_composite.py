@@ -100,3 +100,43 @@ def test_bad_input_raises_the_cli_message(cli, inputs, tmp_path):
         assert str(caught.value) == message, (kwargs, message)
         assert isinstance(caught.value, chiaro.InputError), (kwargs, type(caught.value))  # the CLI's exit code 2
     assert not (tmp_path / "out.exr").exists()
+
+
+def test_arrays_equal_the_cli_on_the_same_values(cli, inputs, tmp_path):
+    """Exposures as linear arrays (what an EXR holds), masks as arrays of a mask file's values."""
+    rng = np.random.default_rng(4)
+    a = rng.random((H, W, 3), dtype=np.float32) * 2
+    b = rng.random((H, W, 3), dtype=np.float32) * 0.5
+    chiaro.write_image(str(tmp_path / "a.exr"), a)
+    chiaro.write_image(str(tmp_path / "b.exr"), b)
+    mask = chiaro.read_image(str(inputs["mask"]))
+    cli_out = cli_composite(cli, tmp_path, "arrays", "--exposure", tmp_path / "a.exr", "--exposure", tmp_path / "b.exr",
+                            "--mask", inputs["mask"], "--feather", 2)
+    np.testing.assert_array_equal(chiaro.composite([a, b], mask=mask, feather=2), cli_out)
+    np.testing.assert_array_equal(chiaro.composite([tmp_path / "a.exr", b], mask=inputs["mask"], feather=2), cli_out)
+    w0, w1 = chiaro.read_image(str(inputs["w0"])), chiaro.read_image(str(inputs["w1"]))
+    cli_out = cli_composite(cli, tmp_path, "warrays", "--exposure", tmp_path / "a.exr", "--exposure", tmp_path / "b.exr",
+                            "--weights", inputs["w0"], inputs["w1"])
+    np.testing.assert_array_equal(chiaro.composite([a, b], weights=[w0, w1]), cli_out)
+    np.testing.assert_array_equal(chiaro.composite([a, b], weights=[inputs["w0"], w1]), cli_out)
+    # Grey exposures give a grey result.
+    assert chiaro.composite([a[:, :, 0], b[:, :, 0]], weights=[w0, w1]).shape == (H, W)
+
+
+def test_bad_arrays_raise(inputs):
+    a = np.ones((H, W, 3), np.float32)
+    mask = chiaro.read_image(str(inputs["mask"]))
+    with pytest.raises(chiaro.InputError, match="^the exposures differ in size: exposures\\[0\\] 40x24, exposures\\[1\\] 20x24$"):
+        chiaro.composite([a, a[:, :20]], mask=mask)
+    with pytest.raises(chiaro.InputError, match="^the exposures differ in their number of channels: exposures\\[0\\] 3, "):
+        chiaro.composite([a, a[:, :, :1]], mask=mask)
+    nan = a.copy()
+    nan[3, 4, 1] = np.nan
+    with pytest.raises(chiaro.InputError, match="exposure 'exposures\\[1\\]' has a value that is not finite"):
+        chiaro.composite([a, nan], mask=mask)
+    with pytest.raises(chiaro.InputError, match="--normalize-exposure needs exposure files"):
+        chiaro.composite([a, a], mask=mask, normalize_exposure=True)
+    with pytest.raises(chiaro.InputError, match="'mask'"):  # the mask's colours, named as the array
+        chiaro.composite([a, a], mask=np.full((H, W, 3), 0.5, np.float32))
+    with pytest.raises(chiaro.InputError, match="not one array"):
+        chiaro.composite(np.stack([a, a]), mask=mask)
