@@ -20,7 +20,10 @@ ValueError) for bad input, chiaro.FileError (also an OSError) for I/O. Long call
 the GIL; Ctrl-C stops an optimisation within one iteration (KeyboardInterrupt), keeping
 the best pattern so far, and a render within one row (Renderer.partial keeps the rows done).
 Scenes: chiaro.Scene.load("scene.toml") or Scene() built from arrays; chiaro.Renderer(scene)
-renders a camera or the light view to a dict of AOV arrays (the CLI EXR's values).
+renders a camera or the light view to a dict of AOV arrays (the CLI EXR's values), and paints
+an interpolative object's brightness: Renderer.dab (a world point), Renderer.pick (the point
+under a pixel), Renderer.paint (strokes, as `chiaro paint`). chiaro.composite blends exposures
+under a painted mask as `chiaro composite` (paths or arrays in, the linear result out).
 Stages run on a chiaro.Context (context=...; default: one
 module-wide context of all cores).
 """

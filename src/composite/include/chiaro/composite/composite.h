@@ -17,7 +17,7 @@
 // capped so that its reach (pyramid_reach) plus the feather's (3 sigma) fits within the
 // transition: the blend happens in that band only, continuously. Every user error is detected before any exposure's pixels are blended and
 // throws chiaro::Error naming the file or option. Byte-identical for any pool size.
-// Thread safety: composite_files calls may run concurrently from several threads (they
+// Thread safety: composite_files and composite_images calls may run concurrently from several threads (they
 // share nothing but the context, whose pool they take turns on).
 #pragma once
 
