@@ -58,8 +58,10 @@ class Instance:
     scale: float
     layer: int
     colour: int
+    locked: bool
     def __init__(self, shape: int = 0, x: float = 0.5, y: float = 0.5, rot_x: float = 0.0, rot_y: float = 0.0,
-                 rot_z: float = 0.0, scale: float = 1.0, layer: int = -1, colour: int = -1) -> None: ...
+                 rot_z: float = 0.0, scale: float = 1.0, layer: int = -1, colour: int = -1,
+                 locked: bool = False) -> None: ...
     def __eq__(self, other: object) -> bool: ...
 
 class Shape:

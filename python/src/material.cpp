@@ -33,7 +33,7 @@ void init_material(py::module_& m) {
             const float* in = a.data();
             float* o = out.mutable_data();
             for (py::ssize_t i = 0; i < a.size(); ++i) o[i] = c.eval(in[i]);
-            return std::move(out);
+            return py::object(std::move(out));
           },
           py::arg("x"),
           "evaluate(x) -> float | numpy.ndarray\n\nf_s at x (a number or an array, elementwise; x is clamped to [0, 1]).")

@@ -293,8 +293,8 @@ py::array triangles_array(const ElementalShape& s) {
 
 std::string instance_repr(const ShapeInstance& s) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "Instance(shape=%u, x=%.6g, y=%.6g, rot_x=%.6g, rot_y=%.6g, rot_z=%.6g, scale=%.6g, layer=%d, colour=%d)",
-                s.shape, s.x, s.y, s.rot_x, s.rot_y, s.rot_z, s.scale, s.layer, s.colour);
+  std::snprintf(buf, sizeof buf, "Instance(shape=%u, x=%.6g, y=%.6g, rot_x=%.6g, rot_y=%.6g, rot_z=%.6g, scale=%.6g, layer=%d, colour=%d%s)",
+                s.shape, s.x, s.y, s.rot_x, s.rot_y, s.rot_z, s.scale, s.layer, s.colour, s.locked ? ", locked=True" : "");
   return buf;
 }
 
@@ -323,13 +323,15 @@ void init_pattern(py::module_& m) {
                             "x, y: centre in normalised plane coordinates (x across the width, y down the height);\n"
                             "rot_x, rot_y: tilts (degrees); rot_z: in-plane rotation (degrees, counter-clockwise seen\n"
                             "from the light); scale: size relative to shape_size; layer, colour: soften layer and\n"
-                            "palette index (-1 = not assigned). Plain values: edit, then set the list back.")
+                            "palette index (-1 = not assigned); locked: the optimiser never changes it. Plain values:\n"
+                            "edit, then set the list back.")
       .def(py::init([](std::uint32_t shape, double x, double y, double rot_x, double rot_y, double rot_z, double scale,
-                       int layer, int colour) {
-             return ShapeInstance{shape, x, y, rot_x, rot_y, rot_z, scale, layer, colour};
+                       int layer, int colour, bool locked) {
+             return ShapeInstance{shape, x, y, rot_x, rot_y, rot_z, scale, layer, colour, locked};
            }),
            py::arg("shape") = 0, py::arg("x") = 0.5, py::arg("y") = 0.5, py::arg("rot_x") = 0.0, py::arg("rot_y") = 0.0,
-           py::arg("rot_z") = 0.0, py::arg("scale") = 1.0, py::arg("layer") = -1, py::arg("colour") = -1)
+           py::arg("rot_z") = 0.0, py::arg("scale") = 1.0, py::arg("layer") = -1, py::arg("colour") = -1,
+           py::arg("locked") = false)
       .def_readwrite("shape", &ShapeInstance::shape, "Index into the pattern's shapes.")
       .def_readwrite("x", &ShapeInstance::x, "Centre across the width, [0, 1].")
       .def_readwrite("y", &ShapeInstance::y, "Centre down the height, [0, 1].")
@@ -339,13 +341,15 @@ void init_pattern(py::module_& m) {
       .def_readwrite("scale", &ShapeInstance::scale, "Size relative to shape_size.")
       .def_readwrite("layer", &ShapeInstance::layer, "Soften layer; -1 = not assigned.")
       .def_readwrite("colour", &ShapeInstance::colour, "Palette index; -1 = not assigned.")
+      .def_readwrite("locked", &ShapeInstance::locked, "The optimiser never deletes, grows, shrinks or perturbs it.")
       .def(py::self == py::self)
       .def("__repr__", &instance_repr)
-      .def(py::pickle([](const ShapeInstance& s) { return py::make_tuple(s.shape, s.x, s.y, s.rot_x, s.rot_y, s.rot_z, s.scale, s.layer, s.colour); },
+      .def(py::pickle([](const ShapeInstance& s) { return py::make_tuple(s.shape, s.x, s.y, s.rot_x, s.rot_y, s.rot_z, s.scale, s.layer, s.colour, s.locked); },
                       [](const py::tuple& t) {
                         return ShapeInstance{t[0].cast<std::uint32_t>(), t[1].cast<double>(), t[2].cast<double>(),
                                              t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>(),
-                                             t[6].cast<double>(), t[7].cast<int>(), t[8].cast<int>()};
+                                             t[6].cast<double>(), t[7].cast<int>(), t[8].cast<int>(),
+                                             t.size() > 9 && t[9].cast<bool>()};
                       }));
 
   py::class_<ElementalShape>(m, "Shape",

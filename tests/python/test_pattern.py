@@ -83,6 +83,19 @@ def test_instances_edit_and_set_back():
         opt.instances = [chiaro.Instance(shape=3)]
 
 
+def test_locked_instances_are_kept_by_the_optimiser():
+    opt = chiaro.PatternOptimizer(width=64, height=64, seed=3, max_iterations=20, threads=1)
+    opt.run()
+    inst = opt.instances
+    inst[0].locked = True
+    kept = inst[0]
+    assert kept.locked and "locked=True" in repr(kept)
+    opt.instances = inst
+    opt.run(max_iterations=60)
+    assert kept in opt.instances
+    assert chiaro.Pattern.from_json(opt.pattern().to_json()).instances == opt.instances
+
+
 def test_pattern_file_round_trip(small_pattern, tmp_path, cli):
     p = chiaro.Pattern.load(str(small_pattern))
     p.save(str(tmp_path / "again.json"), include_timing=False)
