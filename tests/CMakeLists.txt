@@ -47,7 +47,8 @@ target_link_libraries(chiaro_tests PRIVATE chiaro_studio chiaro_composite chiaro
   OpenImageIO::OpenImageIO)  # render_test reads EXR headers as oiiotool would (chiaro's own code loads it as a module)
 target_compile_definitions(chiaro_tests PRIVATE
   CHIARO_BIN="$<TARGET_FILE:chiaro>"
-  CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  CHIARO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(chiaro_tests chiaro)
 gtest_discover_tests(chiaro_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

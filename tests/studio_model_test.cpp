@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -341,6 +343,101 @@ TEST(StudioModel, ExportsEqualTheCliOutputsForTheProjectFiles) {
   const std::string a = decoded(out + "/breeze.mp4"), b = decoded(dir.file("breeze.mp4"));
   EXPECT_EQ(a.size(), std::size_t(96 * 96 * 6));
   EXPECT_TRUE(a == b);
+}
+
+}  // namespace
+}  // namespace chiaro::studio
+
+namespace chiaro::studio {
+namespace {
+
+// The shipped example logs replay as they stand, and the log a replay writes replays to
+// the same files again.
+TEST(StudioExamples, EveryExampleLogReplaysAndItsOwnLogReplaysToTheSameFiles) {
+  const fs::path examples = fs::path(CHIARO_SOURCE_DIR) / "examples" / "studio";
+  int logs = 0;
+  for (const auto& entry : fs::directory_iterator(examples)) {
+    if (entry.path().extension() != ".json") continue;
+    ++logs;
+    SCOPED_TRACE(entry.path().string());
+    TempDir dir;
+    const std::string first = dir.file("first"), second = dir.file("second");
+    {
+      Studio s(first, test::context(2), Studio::Mode::Replay);
+      s.replay(entry.path().string());
+      EXPECT_EQ(document_of(s).message, "");
+    }
+    {
+      Studio s(second, test::context(1), Studio::Mode::Replay);
+      s.replay(ProjectPaths(first).log);
+    }
+    for (const char* name : {"pattern.json", "guide.png", "chiaro.toml", "out/pattern.json", "out/mask.png"}) {
+      ASSERT_TRUE(fs::exists(first + "/" + std::string(name))) << name;
+      EXPECT_EQ(test::read_file(first + "/" + std::string(name)), test::read_file(second + "/" + std::string(name))) << name;
+    }
+  }
+  EXPECT_GE(logs, 2);
+}
+
+TEST(StudioExamples, EditExampleKeepsItsLockedLeavesAndTheMaskOutsideItsRegions) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  Studio s(project, test::context(2), Studio::Mode::Replay);
+  Document after_first_run, before_region;
+  s.replay((fs::path(CHIARO_SOURCE_DIR) / "examples/studio/edit_and_reoptimise.json").string(),
+           [&](const json& a) {
+             if (a["do"] == "wait" && after_first_run.version == 0) after_first_run = document_of(s);
+             if (a["do"] == "region_rect") before_region = document_of(s);
+           });
+  const Document end = document_of(s);
+  int locked = 0;
+  for (const ShapeInstance& i : end.pattern.instances) locked += i.locked;
+  EXPECT_EQ(locked, 3);
+  // The region run changed nothing outside [160, 256) x [0, 110) or the last stroke's
+  // neighbourhood (bottom left).
+  for (int y = 0; y < 256; ++y) {
+    for (int x = 0; x < 256; ++x) {
+      const bool in_region = x >= 160 && y < 110, near_stroke = x < 140 && y > 150;
+      if (!in_region && !near_stroke) {
+        ASSERT_EQ(end.mask.at(x, y), before_region.mask.at(x, y)) << x << "," << y;
+      }
+    }
+  }
+  EXPECT_EQ(end.pattern.iterations, 390);
+}
+
+}  // namespace
+}  // namespace chiaro::studio
+
+namespace chiaro::studio {
+namespace {
+
+TEST(StudioModel, StoppingMidRunKeepsTheBestPatternAndLogsWhereItStopped) {
+  TempDir dir;
+  Studio s(dir.file("p"), test::context(2));
+  s.submit({{"do", "load_guide"}, {"path", "builtin:ellipse"}});
+  s.submit({{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 0}});  // no end of its own
+  s.submit({{"do", "start"}});
+  Document d;
+  for (int i = 0; i < 2000 && (d.history.size() < 20); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    s.snapshot(d);
+  }
+  ASSERT_GE(d.history.size(), 20u) << d.message;
+  s.submit({{"do", "stop"}});
+  s.wait_idle();
+  s.snapshot(d);
+  EXPECT_EQ(d.run, RunState::Idle);
+  EXPECT_EQ(d.pattern.stop_reason, "interrupted");
+  ASSERT_GE(d.pattern.iterations, 20);
+  // The pattern kept is the reference: the lowest z of the run (only improvements are accepted).
+  double best = 1.0;
+  for (const IterationStats& st : d.history) best = std::min(best, st.z_reference);
+  EXPECT_DOUBLE_EQ(d.pattern.z, best);
+  EXPECT_EQ(d.pattern.iterations, d.history.back().iteration);
+  const json log = json::parse(test::read_file(s.paths().log));
+  EXPECT_EQ(log.back()["do"], "stop");
+  EXPECT_EQ(log.back()["iteration"], d.pattern.iterations);
 }
 
 }  // namespace

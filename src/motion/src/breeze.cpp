@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/motion/breeze.h"
 
 #include <algorithm>
@@ -125,7 +126,7 @@ BreezeMotion::BreezeMotion(std::vector<ShapeInstance> base, double aspect, const
 void BreezeMotion::advance() {
   const int n = params_.frames;
   const int t0 = frame_ % n, t1 = (frame_ + 1) % n;
-  const double th = params_.wind_direction * M_PI / 180.0;
+  const double th = params_.wind_direction * kPi / 180.0;
   for (std::size_t g = 0; g + 1 < group_signals_.size(); g += 2) {
     const auto &along = group_signals_[g], &across = group_signals_[g + 1];
     const double ua = group_osc_.step(group_state_[g], along[std::size_t(t0)] * params_.group_along,

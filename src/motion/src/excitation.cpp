@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/motion/excitation.h"
 
 #include <fftw3.h>
@@ -23,7 +24,7 @@ std::vector<float> make_excitation(const ExcitationParams& p, Rng& rng) {
   for (int i = 1; i < bins; ++i) {
     const double mu = 1.0 / std::pow(i * df, p.beta);
     const double magnitude = std::max(0.0, rng.normal(mu, p.deviation * mu));
-    const double phase = rng.uniform(-M_PI, M_PI);
+    const double phase = rng.uniform(-kPi, kPi);
     if (n % 2 == 0 && i == n / 2) {
       spectrum[std::size_t(i)] = float(magnitude * std::cos(phase));  // Nyquist bin is real
     } else {

@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/motion/oscillator.h"
 
 #include <cmath>
@@ -10,7 +11,7 @@ Oscillator::Oscillator(double natural_hz, double zeta, double dt) {
   if (!(natural_hz > 0) || !(zeta > 0 && zeta < 1) || !(dt > 0)) {
     throw Error("oscillator: need natural frequency > 0, damping in (0, 1), time step > 0");
   }
-  const double w = 2.0 * M_PI * natural_hz, r = std::sqrt(1.0 - zeta * zeta), wd = w * r;
+  const double w = 2.0 * kPi * natural_hz, r = std::sqrt(1.0 - zeta * zeta), wd = w * r;
   const double e = std::exp(-zeta * w * dt), s = std::sin(wd * dt), c = std::cos(wd * dt);
   const double k = 1.0;  // loads are static deflections
   a_ = e * (zeta / r * s + c);

@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/pattern/coverage.h"
 
 #include <algorithm>
@@ -31,7 +32,7 @@ void TileSet::clear() {
 
 namespace {
 
-constexpr double kDegree = 3.14159265358979323846 / 180.0;
+constexpr double kDegree = kRadiansPerDegree;
 
 // Scanline rasterization with the usual fill convention: a pixel is covered when its
 // centre (x + 0.5, y + 0.5) lies in the triangle, left and top edges inclusive, right and

@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/pattern/shape.h"
 
 #include <algorithm>
@@ -155,7 +156,7 @@ TriangleMesh builtin_leaf_mesh() {
   TriangleMesh m;
   constexpr int kRows = 9;  // interior rows; plus the base and tip points
   auto point = [](double t, double s) -> Vec3f {
-    const double half_width = 0.21 * std::pow(std::sin(3.141592653589793 * t), 0.9) * (1.15 - 0.3 * t);
+    const double half_width = 0.21 * std::pow(std::sin(kPi * t), 0.9) * (1.15 - 0.3 * t);
     const double x = s * half_width + 0.06 * t * t;
     const double y = t - 0.5;
     const double z = 0.12 * (t - 0.5) * (t - 0.5) + 0.35 * std::abs(s) * half_width;

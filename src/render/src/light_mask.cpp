@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/render/light_mask.h"
 
 #include <algorithm>
@@ -60,7 +61,7 @@ LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& go
       }
     }
   }
-  const float r = gobo.rotation * 3.14159265358979f / 180.0f;
+  const float r = gobo.rotation * kPiF / 180.0f;
   cos_r_ = std::cos(r);
   sin_r_ = std::sin(r);
   // What at() depends on: the pixels, the frame and the gobo controls, word by word.

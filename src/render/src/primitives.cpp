@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "chiaro/core/math.h"
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
 #include "chiaro/render/scene.h"
@@ -12,7 +13,6 @@ namespace chiaro::render {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 
 void append(TriangleMesh& out, const TriangleMesh& part) {
   const auto base = std::uint32_t(out.vertices.size());
@@ -56,7 +56,7 @@ TriangleMesh lathe_mesh(const std::vector<std::array<float, 2>>& profile, int se
   const int rows = int(profile.size());
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j <= segments; ++j) {
-      const float a = 2 * kPi * float(j) / float(segments);
+      const float a = 2 * kPiF * float(j) / float(segments);
       m.vertices.push_back({profile[i][0] * std::cos(a), profile[i][1], -profile[i][0] * std::sin(a)});
       m.uvs.push_back({float(j) / float(segments), float(i) / float(rows - 1)});
     }
@@ -85,7 +85,7 @@ TriangleMesh sphere_mesh(float radius, V3 centre, int segments) {
   std::vector<std::array<float, 2>> profile;
   const int rings = segments / 2;
   for (int i = 0; i <= rings; ++i) {
-    const float t = kPi * float(i) / float(rings);  // from the bottom pole up
+    const float t = kPiF * float(i) / float(rings);  // from the bottom pole up
     profile.push_back({radius * std::sin(t), centre.y - radius * std::cos(t)});
   }
   TriangleMesh m = lathe_mesh(profile, segments);
@@ -216,7 +216,7 @@ Scene builtin_scene() {
 
   s.sun.direction = normalize(V3{-0.45f, 1.0f, 0.35f});
   s.sun.colour = srgb(1.0f, 0.96f, 0.90f);
-  s.sun.intensity = 3.14159265f;
+  s.sun.intensity = 3.14159265f;  // (the float nearest pi)
   s.sun.angular_diameter = 0.53f;
   s.sun.centre = {0.2f, 0.6f, 0.2f};
   s.sun.plane_width = 8.0f;  // as examples/soften.toml's plane_width

@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/render/renderer.h"
 
 #include <embree3/rtcore.h>
@@ -20,7 +21,6 @@ namespace chiaro::render {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 
 std::uint64_t splitmix64(std::uint64_t& state) {
   std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
@@ -53,10 +53,10 @@ void concentric_disk(float a, float b, float& x, float& y) {
   float r, phi;
   if (std::abs(sx) > std::abs(sy)) {
     r = sx;
-    phi = (kPi / 4) * (sy / sx);
+    phi = (kPiF / 4) * (sy / sx);
   } else {
     r = sy;
-    phi = kPi / 2 - (kPi / 4) * (sx / sy);
+    phi = kPiF / 2 - (kPiF / 4) * (sx / sy);
   }
   x = r * std::cos(phi);
   y = r * std::sin(phi);
@@ -184,7 +184,7 @@ View camera_view(const Camera& camera, int width, int height) {
   }
   v.aspect = float(width) / float(height);
   v.half_height = camera.orthographic ? 0.5f * camera.width / v.aspect
-                                      : std::tan(0.5f * camera.fov * kPi / 180.0f);
+                                      : std::tan(0.5f * camera.fov * kPiF / 180.0f);
   return v;
 }
 
@@ -330,7 +330,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   const V3 sun_dir = normalize(scene.sun.direction);
   V3 sun_right, sun_up;
   camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? V3{0, 1, 0} : V3{1, 0, 0}, sun_right, sun_up);
-  const float sun_radius = spp > 1 ? std::tan(0.5f * scene.sun.angular_diameter * kPi / 180.0f) : 0.0f;
+  const float sun_radius = spp > 1 ? std::tan(0.5f * scene.sun.angular_diameter * kPiF / 180.0f) : 0.0f;
   const V3 irradiance = scene.sun.colour * scene.sun.intensity;
   const int nx = int(std::ceil(std::sqrt(double(spp))));
   const int ny = (spp + nx - 1) / nx;
@@ -454,7 +454,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
       const V3 l = sun_radius > 0 ? normalize(sun_dir + (sun_right * dx + sun_up * dy) * sun_radius) : sun_dir;
       const float cos_l = dot(ns, l);
       if (cos_l > 0 && dot(ng, l) > 0) {
-        sh.direct = albedo * irradiance * (cos_l / kPi);
+        sh.direct = albedo * irradiance * (cos_l / kPiF);
         sh.shadow = int(sc.shadow_rays.size());
         sc.shadow_rays.emplace_back();
         make_ray(sc.shadow_rays.back(), P + ng * m.epsilon, l);
@@ -576,11 +576,11 @@ Lighting Renderer::Impl::lighting(const LightMask* mask) const {
   lighting.two_sided = true;  // shadow rays decide: the far side of a closed surface is occluded
   RTCScene scene_bvh = rtc;
   lighting.visibility = [scene_bvh](const Vec3f& o, const Vec3f& dir, float max_distance) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
+    RTCIntersectContext ray_context;
+    rtcInitIntersectContext(&ray_context);
     RTCRay r;
     make_ray(r, {o[0], o[1], o[2]}, {dir[0], dir[1], dir[2]}, max_distance);
-    rtcOccluded1(scene_bvh, &context, &r);
+    rtcOccluded1(scene_bvh, &ray_context, &r);
     return r.tfar >= 0 ? 1.0f : 0.0f;
   };
   return lighting;

@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/render/vec.h"
 
 namespace chiaro::render {
@@ -16,7 +17,7 @@ M3 mul(const M3& a, const M3& b) {
           {dot(a.r2, c0), dot(a.r2, c1), dot(a.r2, c2)}};
 }
 
-constexpr float kDegree = 3.14159265358979f / 180.0f;
+constexpr float kDegree = kRadiansPerDegreeF;
 
 }  // namespace
 

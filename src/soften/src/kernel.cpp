@@ -1,3 +1,4 @@
+#include "chiaro/core/math.h"
 #include "chiaro/soften/kernel.h"
 
 #include <algorithm>
@@ -10,7 +11,6 @@ namespace chiaro {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 void normalise(Image& k, const char* what) {
   double sum = 0;

@@ -448,12 +448,16 @@ struct Studio::State {
     build_optimizer(false, run_region);
   }
 
-  /// The stop criteria of PatternOptimizer::run (time counts only while running).
+  /// The stop criteria of PatternOptimizer::run (time counts only while running), or the
+  /// run's budget.
   StopReason criterion() const {
+    // A run with a budget (start.iterations, a stroke's reoptimise) takes exactly that many.
+    if (run_budget > 0) {
+      return optimizer->iterations() - run_start_iteration >= run_budget ? StopReason::MaxIterations : StopReason::None;
+    }
     const PatternParams& p = optimizer->params();
     if (p.target_z > 0.0 && optimizer->z() < p.target_z) return StopReason::TargetZ;
     if (p.max_iterations > 0 && optimizer->iterations() >= p.max_iterations) return StopReason::MaxIterations;
-    if (run_budget > 0 && optimizer->iterations() - run_start_iteration >= run_budget) return StopReason::MaxIterations;
     if (mode == Mode::Interactive && p.time_limit > 0.0 && run_seconds >= p.time_limit) return StopReason::TimeLimit;
     return StopReason::None;
   }
