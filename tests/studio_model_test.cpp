@@ -442,3 +442,45 @@ TEST(StudioModel, StoppingMidRunKeepsTheBestPatternAndLogsWhereItStopped) {
 
 }  // namespace
 }  // namespace chiaro::studio
+
+namespace chiaro::studio {
+namespace {
+
+TEST(StudioModel, UnsavedWorkOfASessionThatDidNotSaveIsRecovered) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  { auto s = replayed(project, session_actions()); }  // saved
+  const ProjectPaths paths(project);
+  const std::string saved_guide = test::read_file(paths.guide);
+  Document painted;
+  {
+    Studio s(project, test::context(2));
+    s.submit({{"do", "stroke"}, {"points", {{10, 80}, {80, 10}}}, {"size", 9}, {"value", 0.0}});
+    s.submit({{"do", "delete"}, {"ids", {0}}});
+    s.wait_idle();
+    painted = document_of(s);
+    ASSERT_TRUE(painted.unsaved);
+  }  // no save, no discard: as if it had crashed
+  EXPECT_EQ(test::read_file(paths.guide), saved_guide);
+  EXPECT_TRUE(fs::exists(paths.autosave + "/pattern.json"));
+  {
+    Studio s(project, test::context(2));
+    const Document d = document_of(s);
+    EXPECT_NE(d.message.find("recovered"), std::string::npos) << d.message;
+    EXPECT_TRUE(d.unsaved && d.can_undo);
+    EXPECT_EQ(d.guide.pixels, painted.guide.pixels);
+    EXPECT_EQ(d.pattern.instances, painted.pattern.instances);
+    s.submit({{"do", "undo"}});  // back to the saved files
+    s.wait_idle();
+    EXPECT_EQ(document_of(s).pattern.instances.size(), painted.pattern.instances.size() + 1);
+    s.submit({{"do", "discard"}});
+    s.wait_idle();
+  }
+  EXPECT_FALSE(fs::exists(paths.autosave));
+  Studio s(project, test::context(2));
+  EXPECT_EQ(document_of(s).message, "");
+  EXPECT_FALSE(document_of(s).unsaved);
+}
+
+}  // namespace
+}  // namespace chiaro::studio

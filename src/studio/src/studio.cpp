@@ -33,7 +33,7 @@ using nlohmann::json;
 
 ProjectPaths::ProjectPaths(const std::string& d)
     : dir(d), config(d + "/chiaro.toml"), guide(d + "/guide.png"), pattern(d + "/pattern.json"),
-      region(d + "/region.png"), log(d + "/actions.json"), exports(d + "/out") {}
+      region(d + "/region.png"), log(d + "/actions.json"), exports(d + "/out"), autosave(d + "/.autosave") {}
 
 const char* to_string(RunState s) {
   switch (s) {
@@ -49,11 +49,12 @@ namespace {
 constexpr const char* kGuideSource = "guide.png";  // as a CLI run in the project folder records it
 constexpr std::size_t kMaxUndo = 200;
 constexpr double kPublishInterval = 1.0 / 60.0;  // seconds between published states during a run
+constexpr double kAutosaveInterval = 5.0;        // seconds between autosaves during a run
 
 const std::vector<std::string> kActions = {
     "open", "new", "load_guide", "stroke", "fill", "set", "shapes", "start", "pause", "resume", "stop", "end",
     "wait", "select", "move", "rotate", "tilt", "scale", "delete", "duplicate", "add", "set_leaf", "region_rect",
-    "region_stroke", "region_clear", "undo", "redo", "save", "export", "view", "screenshot"};
+    "region_stroke", "region_clear", "undo", "redo", "save", "discard", "export", "view", "screenshot"};
 
 Error bad_action(const std::string& what) { return Error("studio action: " + what, ErrorKind::Input); }
 
@@ -257,7 +258,7 @@ struct Studio::State {
   std::string message;
   bool unsaved = false;
   json log = json::array();
-  std::chrono::steady_clock::time_point last_publish;
+  std::chrono::steady_clock::time_point last_publish, last_autosave;
 
   // --- shared with the UI thread (guarded by mu) ----------------------------------------
   mutable std::mutex mu;
@@ -349,6 +350,7 @@ struct Studio::State {
     files.commit();
     guide_saved = true;
     unsaved = false;
+    remove_autosave();
   }
 
   void new_project(int w, int h, float value) {
@@ -361,18 +363,15 @@ struct Studio::State {
     guide_saved = false;
   }
 
-  void open_project() {
-    fs::create_directories(paths->dir);
-    const bool has_config = fs::exists(paths->config), has_guide = fs::exists(paths->guide);
-    if (!has_config && !has_guide && !fs::exists(paths->pattern)) {
-      new_project(512, 512, 0.5f);
-      return;
-    }
+  /// The model held by the files of `f` (a project folder, or its autosave); throws
+  /// chiaro::Error naming a file that is corrupt.
+  static Model read_model(const ProjectPaths& f) {
     Model m;
-    if (has_config) m.config = parse_config_file(paths->config);
-    Params p = read_params(m.config, paths->config);
+    const bool has_guide = fs::exists(f.guide);
+    if (fs::exists(f.config)) m.config = parse_config_file(f.config);
+    Params p = read_params(m.config, f.config);
     if (has_guide) {
-      ResolvedGuide g = resolve_guide(paths->guide, p.pattern.width, p.pattern.height);
+      ResolvedGuide g = resolve_guide(f.guide, p.pattern.width, p.pattern.height);
       m.guide = std::move(g.image);
     } else {
       m.guide = Image(p.pattern.width, p.pattern.height ? p.pattern.height : p.pattern.width, 1, 0.5f);
@@ -381,10 +380,10 @@ struct Studio::State {
     p.pattern.width = m.guide.width;
     p.pattern.height = m.guide.height;
     m.params = p;
-    if (fs::exists(paths->pattern)) {
-      m.pattern = load_pattern(paths->pattern);
+    if (fs::exists(f.pattern)) {
+      m.pattern = load_pattern(f.pattern);
       if (m.pattern.params.width != m.guide.width || m.pattern.params.height != m.guide.height) {
-        throw Error(paths->pattern + ": the pattern was optimised at " + std::to_string(m.pattern.params.width) + "x" +
+        throw Error(f.pattern + ": the pattern was optimised at " + std::to_string(m.pattern.params.width) + "x" +
                         std::to_string(m.pattern.params.height) + " but the guide is " +
                         std::to_string(m.guide.width) + "x" + std::to_string(m.guide.height),
                     ErrorKind::Input);
@@ -392,16 +391,67 @@ struct Studio::State {
     } else {
       m.pattern.params = p.pattern;
     }
-    if (fs::exists(paths->region)) {
-      Image r = read_image(paths->region);
+    if (fs::exists(f.region)) {
+      Image r = read_image(f.region);
       if (r.width != m.guide.width || r.height != m.guide.height) {
-        throw Error(paths->region + ": the region must be the guide's size", ErrorKind::Input);
+        throw Error(f.region + ": the region must be the guide's size", ErrorKind::Input);
       }
       m.region = Image(r.width, r.height, 1);
       for (std::size_t i = 0; i < m.region.pixels.size(); ++i) m.region.pixels[i] = r.pixels[i * r.channels] > 0 ? 1.f : 0.f;
     }
-    model = std::move(m);
-    guide_saved = has_guide;
+    return m;
+  }
+
+  void open_project() {
+    fs::create_directories(paths->dir);
+    if (!fs::exists(paths->config) && !fs::exists(paths->guide) && !fs::exists(paths->pattern)) {
+      new_project(512, 512, 0.5f);
+    } else {
+      model = read_model(*paths);
+      guide_saved = fs::exists(paths->guide);
+    }
+    // Work a session did not save (it crashed, or was killed): its autosave becomes the
+    // current state, one undo step away from the saved files.
+    const ProjectPaths autosaved(paths->autosave);
+    if (mode == Mode::Interactive && fs::exists(autosaved.config)) {
+      Model recovered;
+      try {
+        recovered = read_model(autosaved);
+      } catch (const Error& e) {
+        message = std::string("the autosave of an earlier session could not be read (") + e.what() + "); it is kept in " +
+                  paths->autosave;
+        return;
+      }
+      checkpoint();
+      model = std::move(recovered);
+      guide_saved = false;
+      unsaved = true;
+      message = "recovered the unsaved work of an earlier session (Save keeps it; Undo returns to the saved files)";
+    }
+  }
+
+  /// Writes the unsaved state into the autosave folder (interactive sessions only).
+  void autosave() {
+    if (mode != Mode::Interactive || !unsaved) return;
+    sync_pattern_from_optimizer();
+    const ProjectPaths f(paths->autosave);
+    fs::create_directories(f.dir);
+    FileSet files;
+    files.stage(f.guide, [&](const std::string& tmp) { write_image(tmp, model.guide, PixelDepth::UInt16); });
+    files.stage_text(f.pattern, pattern_to_json(model.pattern, false));
+    if (!model.region.empty()) {
+      files.stage(f.region, [&](const std::string& tmp) { write_image(tmp, model.region, PixelDepth::UInt8); });
+    } else {
+      std::error_code ec;
+      fs::remove(f.region, ec);
+    }
+    files.stage_text(f.config, toml_text(model.config));  // last: its presence marks a complete autosave
+    files.commit();
+    last_autosave = std::chrono::steady_clock::now();
+  }
+  void remove_autosave() {
+    std::error_code ec;
+    fs::remove_all(paths->autosave, ec);
   }
 
   // --- the optimisation --------------------------------------------------------------------
@@ -737,6 +787,12 @@ struct Studio::State {
       save_all();
       return true;
     }
+    if (what == "discard") {  // closing without saving: the autosave goes too
+      r.only({});
+      remove_autosave();
+      unsaved = false;
+      return true;
+    }
     if (what == "export") {
       export_files(r);
       return true;
@@ -876,6 +932,7 @@ struct Studio::State {
         logged.erase("iteration");
         record(std::move(logged));
       }
+      if (run != RunState::Running) autosave();
     } catch (const Error& e) {
       if (mode == Mode::Replay) throw;
       message = e.what();
@@ -911,9 +968,16 @@ struct Studio::State {
         message = std::string("optimisation failed: ") + e.what();
         going = false;
       }
-      const bool due = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_publish).count() >=
-                       kPublishInterval;
+      const auto now = std::chrono::steady_clock::now();
+      const bool due = std::chrono::duration<double>(now - last_publish).count() >= kPublishInterval;
       if (!going || due) publish();
+      if (!going || std::chrono::duration<double>(now - last_autosave).count() >= kAutosaveInterval) {
+        try {
+          autosave();
+        } catch (const std::exception& e) {
+          message = std::string("autosave failed: ") + e.what();
+        }
+      }
       lock.lock();
       if (!going) cv.notify_all();
     }
@@ -938,6 +1002,7 @@ Studio::Studio(const std::string& dir, ExecutionContext& context, Mode mode)
     s.record(json{{"do", "open"}});
   }
   s.publish();
+  s.last_autosave = std::chrono::steady_clock::now();
   if (mode == Mode::Interactive) s.worker = std::thread([this] { state_->worker_loop(); });
 }
 

@@ -9,6 +9,9 @@
 //   region.png    the region of the last region re-optimisation (when there was one)
 //   actions.json  the action log
 //   out/          exports (masks, frames, video)
+//   .autosave/    unsaved work of an interactive session (the same four files), written after
+//                 every action (every 5 s during a run) and removed by a save or a discard;
+//                 a session that finds one (the last one crashed) recovers it
 //
 // Actions are JSON objects {"do": NAME, ...parameters...} (docs/studio.md lists every one).
 // Every action the studio applies is appended to the log with the optimiser's iteration at
@@ -47,6 +50,7 @@ namespace chiaro::studio {
 struct ProjectPaths {
   explicit ProjectPaths(const std::string& dir);
   std::string dir, config, guide, pattern, region, log, exports;
+  std::string autosave;  ///< ".autosave": the same files for unsaved work (interactive sessions)
 };
 
 enum class RunState { Idle, Running, Paused };
