@@ -23,6 +23,19 @@ def cli():
     return run
 
 
+def top_camera(width):
+    """A scene file's [[camera]] "top": orthographic, looking down -y from y = 5, `width` wide."""
+    return f"""
+[[camera]]
+name = "top"
+type = "orthographic"
+position = [0, 5, 0]
+direction = [0, -1, 0]
+up = [0, 0, -1]
+width = {width}
+"""
+
+
 def cli_error(proc):
     """The message of the CLI's 'error: ...' line."""
     lines = [line for line in proc.stderr.splitlines() if line.startswith("error: ")]

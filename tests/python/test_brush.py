@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import chiaro
-from conftest import cli_error
+from conftest import cli_error, top_camera
 
 EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
 
@@ -31,15 +31,7 @@ scale = 2
 type = "interpolative"
 curve = [[0, 0], [1, 1]]
 spacing = 0.2
-
-[[camera]]
-name = "top"
-type = "orthographic"
-position = [0, 5, 0]
-direction = [0, -1, 0]
-up = [0, 0, -1]
-width = 2.2
-"""
+""" + top_camera(2.2)
 
 
 @pytest.fixture

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import chiaro
-from conftest import cli_error
+from conftest import cli_error, top_camera
 
 SCENE = """
 [render]
@@ -35,15 +35,7 @@ translate = [0, 0.5, 0]
 name = "main"
 position = [2, 3, 4]
 look_at = [0, 0, 0]
-
-[[camera]]
-name = "top"
-type = "orthographic"
-position = [0, 5, 0]
-direction = [0, -1, 0]
-up = [0, 0, -1]
-width = 6
-"""
+""" + top_camera(6)
 
 
 @pytest.fixture

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import chiaro
+from conftest import top_camera
 
 SCENE = """
 [render]
@@ -29,15 +30,7 @@ high = "#ffffe0"
 curve = [[0, 0], [1, 1]]
 spacing = 0.1
 {brightness}
-
-[[camera]]
-name = "top"
-type = "orthographic"
-position = [0, 5, 0]
-direction = [0, -1, 0]
-up = [0, 0, -1]
-width = 2.2
-"""
+""" + top_camera(2.2)
 
 
 @pytest.fixture
