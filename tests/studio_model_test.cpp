@@ -484,3 +484,21 @@ TEST(StudioModel, UnsavedWorkOfASessionThatDidNotSaveIsRecovered) {
 
 }  // namespace
 }  // namespace chiaro::studio
+
+namespace chiaro::studio {
+namespace {
+
+TEST(StudioModel, ActionsSubmittedBeforeDestructionStillApply) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  {
+    Studio s(project, test::context(2));
+    s.submit({{"do", "fill"}, {"value", 0.25}});
+    s.submit({{"do", "save"}});
+  }  // no wait_idle
+  const Image guide = read_image(ProjectPaths(project).guide);
+  EXPECT_NEAR(guide.pixels[0], 0.25f, 1e-4f);
+}
+
+}  // namespace
+}  // namespace chiaro::studio

@@ -947,8 +947,7 @@ struct Studio::State {
     std::unique_lock lock(mu);
     for (;;) {
       cv.wait(lock, [&] { return quit || !queue.empty() || run == RunState::Running; });
-      if (quit) break;
-      if (!queue.empty()) {
+      if (!queue.empty()) {  // actions submitted before the Studio is destroyed still apply
         json a = std::move(queue.front());
         queue.pop_front();
         busy = true;
@@ -959,6 +958,7 @@ struct Studio::State {
         cv.notify_all();
         continue;
       }
+      if (quit) break;
       lock.unlock();
       bool going = true;
       try {

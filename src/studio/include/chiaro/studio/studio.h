@@ -93,7 +93,7 @@ class Studio {
   /// with an "open" action), in Replay it is written afresh by replay(). `context` must outlive
   /// the Studio.
   Studio(const std::string& dir, ExecutionContext& context, Mode mode = Mode::Interactive);
-  ~Studio();  ///< stops a running optimisation (logged as "stop") and joins the worker
+  ~Studio();  ///< applies the actions already submitted, stops a running run (logged as "stop"), joins the worker
   Studio(const Studio&) = delete;
   Studio& operator=(const Studio&) = delete;
 
