@@ -1,0 +1,24 @@
+# chiaro-studio: the studio app (Dear ImGui 1.86 + GLFW 3.3 + OpenGL 3.3 core) over the
+# studio's model (src/studio). Not built in sanitizer or fuzz builds: Mesa, GLFW and X11
+# are not instrumented and the app's tests need a display (Xvfb); the library it draws is
+# tested there through chiaro_tests.
+if(CHIARO_SANITIZE OR CHIARO_FUZZ)
+  message(STATUS "chiaro: chiaro-studio is not built with CHIARO_SANITIZE or CHIARO_FUZZ")
+  return()
+endif()
+
+pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
+chiaro_require(IMGUI_FOUND libimgui-dev)
+# Third-party headers: no warnings of ours in them.
+get_target_property(_imgui_inc PkgConfig::IMGUI INTERFACE_INCLUDE_DIRECTORIES)
+set_target_properties(PkgConfig::IMGUI PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_imgui_inc}")
+find_package(glfw3 3.3 CONFIG QUIET)
+chiaro_require(glfw3_FOUND libglfw3-dev)
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL QUIET)
+chiaro_require(OPENGL_FOUND libgl-dev)
+
+add_executable(chiaro-studio main.cpp app.cpp workers.cpp gl_util.cpp)
+target_link_libraries(chiaro-studio PRIVATE chiaro_studio chiaro_soften chiaro_motion chiaro_pattern chiaro_core
+  PkgConfig::IMGUI glfw OpenGL::GL CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads chiaro_warnings)
+set_target_properties(chiaro-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,126 @@
+// chiaro-studio — the window's contents: menus, the canvas, the panels and the status line.
+// It draws a Document (Studio::snapshot) and turns the user's input into actions: every
+// change of the document goes through Studio::submit, so the action log records it; the
+// app's own view state (tab, tool, overlays) changes only through "view" actions or the
+// UI. UI thread only (the thread with the GL context and ImGui).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "chiaro/core/context.h"
+#include "chiaro/studio/studio.h"
+#include "gl_util.h"
+#include "workers.h"
+
+namespace chiaro::studio_app {
+
+enum class Tab { Guide, Optimise, Parameters, Leaves, Soft, Breeze };
+enum class Tool { Select, Box, Lasso, Move, Add, RegionBox, RegionBrush };
+
+class App {
+ public:
+  /// `replay`: figures that depend on timing (iterations/s, preview times) are not drawn,
+  /// so screenshots of a replay are the same every time.
+  App(studio::Studio& studio, ExecutionContext& context, bool replay);
+  ~App();
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
+
+  /// Takes a new snapshot and refreshes the textures whose inputs changed. Call once per
+  /// frame before frame().
+  void refresh();
+  /// Builds the ImGui frame (between ImGui::NewFrame and ImGui::Render), window size w x h.
+  void frame(int w, int h);
+  /// A "view" action: {"tab": "guide"|"optimise"|"parameters"|"leaves"|"soft"|"breeze",
+  /// "tool": "select"|"box"|"lasso"|"move"|"add"|"region_box"|"region_brush",
+  /// "mask": bool, "outlines": bool, "brush": "white"|"black"|"grey", "size", "softness",
+  /// "grey", "soft_on_canvas": bool}. Unknown keys throw chiaro::Error.
+  void apply_view(const nlohmann::json& view);
+
+  /// The window's close button (or Quit): asks about unsaved changes first.
+  void request_close();
+  bool should_exit() const { return exit_; }
+  /// Whether something is moving (a run, a preview, the breeze): the main loop then polls
+  /// instead of waiting for events.
+  bool animating() const;
+  const studio::Document& document() const { return doc_; }
+
+ private:
+  void submit(const nlohmann::json& action);  ///< submit, errors into message_
+  void edit(const nlohmann::json& action);    ///< "pause" first while a run is going
+  void shortcuts();
+  void menu_bar();
+  void canvas(float w, float h);
+  void canvas_input(float ox, float oy, float scale, bool hovered);
+  void panel(float w, float h);
+  void tab_guide();
+  void tab_optimise();
+  void tab_parameters();
+  void tab_leaves();
+  void tab_soft();
+  void tab_breeze();
+  void z_plot(float w, float h);
+  void status_line();
+  void close_modal();
+  void open_guide_modal();
+
+  void start_or_toggle();
+  void reoptimise_region();
+  void select_all();
+  void ensure_ids();
+  int id_at(double px, double py);
+  void rebuild_overlay();
+  void rebuild_selection();
+  nlohmann::json ids_json() const;
+
+  studio::Studio& studio_;
+  ExecutionContext& context_;
+  bool replay_;
+  studio::Document doc_;
+  std::uint64_t seen_version_ = ~std::uint64_t(0);
+
+  // textures and what they were made from
+  Texture guide_tex_, overlay_tex_, selection_tex_, lightview_tex_, soft_tex_, breeze_tex_;
+  bool overlay_dirty_ = true;
+  std::vector<std::int32_t> ids_;
+  std::uint64_t ids_version_ = ~std::uint64_t(0);
+
+  // view state
+  Tab tab_ = Tab::Guide;
+  bool tab_forced_ = true;  ///< select tab_ in the tab bar on the next frame
+  Tool tool_ = Tool::Select;
+  bool show_mask_ = true, show_outlines_ = true, soft_on_canvas_ = false, breeze_on_canvas_ = false;
+  int brush_ = 0;  ///< 0 white, 1 black, 2 grey
+  float brush_size_ = 24.0f, brush_softness_ = 0.5f, grey_ = 0.5f;
+  float rotate_step_ = 15.0f, scale_step_ = 1.2f, tilt_x_ = 10.0f, tilt_y_ = 0.0f;
+  int leaf_layer_ = 0, leaf_colour_ = 0;
+  std::string guide_path_, message_;
+
+  // a drag on the canvas (guide pixels)
+  bool dragging_ = false;
+  std::vector<std::array<double, 2>> drag_points_;
+  double drag_x0_ = 0, drag_y0_ = 0, drag_x1_ = 0, drag_y1_ = 0;
+
+  // close / quit
+  bool exit_ = false, ask_close_ = false, ask_open_guide_ = false;
+
+  // previews
+  SoftPreview soft_;
+  std::uint64_t soft_requested_ = ~std::uint64_t(0);
+  double soft_seconds_ = 0.0;
+  std::string soft_error_;
+  std::string palette_text_;
+  bool palette_active_ = false;  ///< the palette field is being edited
+  BreezePlayer breeze_;
+  bool breeze_playing_ = false;
+  std::uint64_t breeze_version_ = ~std::uint64_t(0);
+  double breeze_next_ = 0.0, breeze_window_t_ = 0.0, breeze_fps_ = 0.0;
+  int breeze_window_n_ = 0, breeze_frame_ = 0;
+};
+
+}  // namespace chiaro::studio_app

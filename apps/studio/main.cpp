@@ -1,0 +1,251 @@
+// chiaro-studio — the studio app: a window over the studio's model (src/studio). See
+// README.md ("Studio") and docs/studio.md.
+#include <GLFW/glfw3.h>
+#include <GL/gl.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app.h"
+#include "chiaro/core/atomic_file.h"
+#include "chiaro/core/context.h"
+#include "chiaro/core/error.h"
+#include "chiaro/studio/studio.h"
+#include "gl_util.h"
+
+namespace {
+
+using chiaro::Error;
+using chiaro::ErrorKind;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+constexpr int kWidth = 1280, kHeight = 800;
+
+struct Options {
+  std::string project = "studio-project";
+  std::string replay, screenshot, frame_stats;
+  bool quit = false, headless = false, bench_start = false;
+  double bench_seconds = 0.0;
+  int threads = 2;
+};
+
+std::string resolve(const std::string& project, const std::string& path) {
+  const fs::path p(path);
+  return p.is_absolute() ? path : (fs::path(project) / p).string();
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+/// The frame-time figures (--frame-stats): every frame's work (events to swap) and the
+/// interval between frames, over the frames drawn while an optimisation ran.
+struct FrameStats {
+  std::vector<double> work_ms, interval_ms, all_work_ms;
+  void write(const std::string& path, double iterations_per_s, int threads) const {
+    json j{{"frames", all_work_ms.size()},
+           {"running_frames", work_ms.size()},
+           {"work_median_ms", percentile(work_ms, 0.5)},
+           {"work_p99_ms", percentile(work_ms, 0.99)},
+           {"interval_median_ms", percentile(interval_ms, 0.5)},
+           {"interval_p99_ms", percentile(interval_ms, 0.99)},
+           {"interval_max_ms", interval_ms.empty() ? 0.0 : *std::max_element(interval_ms.begin(), interval_ms.end())},
+           {"iterations_per_s", iterations_per_s},
+           {"threads", threads}};
+    chiaro::write_text_file(path, j.dump(2) + "\n");
+  }
+};
+
+int run_headless(const Options& o, chiaro::ExecutionContext& ctx) {
+  chiaro::studio::Studio studio(o.project, ctx, chiaro::studio::Studio::Mode::Replay);
+  studio.replay(o.replay, [](const json& a) {
+    if (a.value("do", "") == "screenshot")
+      throw Error("studio: a \"screenshot\" action needs a window: replay without --headless (under xvfb-run)");
+  });
+  chiaro::studio::Document doc;
+  studio.snapshot(doc);
+  if (!doc.message.empty()) std::cerr << "chiaro-studio: " << doc.message << "\n";
+  return 0;
+}
+
+struct Glfw {
+  Glfw() {
+    glfwSetErrorCallback([](int code, const char* what) { std::fprintf(stderr, "glfw error %d: %s\n", code, what); });
+    if (!glfwInit())
+      throw Error("studio: cannot open a window (no display?); run under xvfb-run, or replay with --headless",
+                  ErrorKind::Io);
+  }
+  ~Glfw() { glfwTerminate(); }
+};
+
+int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
+  Glfw glfw;
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+  GLFWwindow* window = glfwCreateWindow(kWidth, kHeight, "chiaro studio", nullptr, nullptr);
+  if (window == nullptr) throw Error("studio: cannot create a 1280x800 OpenGL 3.3 core window", ErrorKind::Io);
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(o.replay.empty() ? 1 : 0);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // fixed layout: nothing to remember
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330");
+  struct ImGuiDown {
+    GLFWwindow* w;
+    ~ImGuiDown() {
+      ImGui_ImplOpenGL3_Shutdown();
+      ImGui_ImplGlfw_Shutdown();
+      ImGui::DestroyContext();
+      glfwDestroyWindow(w);
+    }
+  } imgui_down{window};
+
+  const bool replay = !o.replay.empty();
+  chiaro::studio::Studio studio(o.project, ctx,
+                                replay ? chiaro::studio::Studio::Mode::Replay : chiaro::studio::Studio::Mode::Interactive);
+  chiaro::studio_app::App app(studio, ctx, replay);
+
+  auto draw = [&] {
+    app.refresh();
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    app.frame(fw, fh);
+    ImGui::Render();
+    glViewport(0, 0, fw, fh);
+    glClearColor(0.1f, 0.1f, 0.11f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  };
+  auto screenshot = [&](const std::string& path) {
+    for (int i = 0; i < 3; ++i) {  // layout settles (tab switches take a frame)
+      glfwPollEvents();
+      draw();
+      if (i == 2) {
+        int fw = 0, fh = 0;
+        glfwGetFramebufferSize(window, &fw, &fh);
+        chiaro::studio_app::write_screenshot(path, fw, fh);
+      }
+      glfwSwapBuffers(window);
+    }
+  };
+
+  if (replay) {
+    studio.replay(o.replay, [&](const json& a) {
+      const std::string what = a.value("do", "");
+      if (what == "view") {
+        app.apply_view(a);
+      } else if (what == "screenshot") {
+        if (!a.contains("path") || !a["path"].is_string())
+          throw Error(o.replay + ": a \"screenshot\" action needs \"path\" (a string)");
+        screenshot(resolve(o.project, a["path"].get<std::string>()));
+      }
+    });
+  }
+  if (!o.screenshot.empty()) screenshot(o.screenshot);
+  if (o.quit) {
+    app.refresh();
+    if (!app.document().message.empty()) std::cerr << "chiaro-studio: " << app.document().message << "\n";
+    return 0;
+  }
+
+  if (o.bench_start) {
+    studio.submit(json{{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 0}});
+    studio.submit(json{{"do", "start"}, {"fresh", true}, {"region", false}});
+  }
+  FrameStats stats;
+  const double t_begin = glfwGetTime();
+  double t_prev = t_begin;
+  while (!app.should_exit()) {
+    if (app.animating())
+      glfwPollEvents();
+    else
+      glfwWaitEventsTimeout(0.1);
+    const double t0 = glfwGetTime();
+    if (glfwWindowShouldClose(window)) {
+      glfwSetWindowShouldClose(window, GLFW_FALSE);
+      app.request_close();
+    }
+    draw();
+    glfwSwapBuffers(window);
+    const double t1 = glfwGetTime();
+    const bool running = app.document().run == chiaro::studio::RunState::Running;
+    stats.all_work_ms.push_back((t1 - t0) * 1e3);
+    if (running) {
+      stats.work_ms.push_back((t1 - t0) * 1e3);
+      stats.interval_ms.push_back((t1 - t_prev) * 1e3);
+    }
+    t_prev = t1;
+    if (o.bench_seconds > 0 && t1 - t_begin >= o.bench_seconds) break;
+    if (app.animating()) {  // at most 60 frames/s: leave the cores to the workers
+      const double wait = 1.0 / 60.0 - (glfwGetTime() - t0);
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+    }
+  }
+  if (!o.frame_stats.empty()) stats.write(o.frame_stats, app.document().iterations_per_s, ctx.threads());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App cli{
+      "chiaro-studio: paint a guide, watch the pattern optimise live, touch up leaves, preview the soft mask and the "
+      "breeze.\nA project is a folder of the files the chiaro CLI reads and writes (docs/studio.md); every action "
+      "is logged to PROJECT/actions.json and can be replayed."};
+  cli.add_option("PROJECT", o.project, "the project folder (created when missing or empty)")
+      ->capture_default_str();
+  cli.add_option("--replay", o.replay, "replay an action log (JSON) into PROJECT, each action at its recorded iteration");
+  cli.add_option("--screenshot", o.screenshot, "after the replay, write the window to this PNG");
+  cli.add_flag("--quit", o.quit, "exit after the replay (and --screenshot) instead of staying open");
+  cli.add_flag("--headless", o.headless, "replay without a window or OpenGL (needs --replay; no screenshots)");
+  cli.add_option("--threads", o.threads, "threads of the execution context, the UI's included (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, chiaro::ThreadPool::kMaxThreads));
+  // Benchmark hooks (bench/studio_frames.sh), hidden from --help.
+  cli.add_option("--frame-stats", o.frame_stats, "write frame-time figures (JSON) at exit")->group("");
+  cli.add_flag("--bench-start", o.bench_start, "start an unbounded optimisation at once")->group("");
+  cli.add_option("--bench-seconds", o.bench_seconds, "exit after this many seconds, discarding changes")->group("");
+  CLI11_PARSE(cli, argc, argv);
+  try {
+    if (o.headless && o.replay.empty()) throw Error("--headless needs --replay LOG");
+    if (o.headless && !o.screenshot.empty()) throw Error("--screenshot needs a window: drop --headless");
+    chiaro::ExecutionContext ctx(o.threads);
+    return o.headless ? run_headless(o, ctx) : run_window(o, ctx);
+  } catch (const Error& e) {
+    std::cerr << "chiaro-studio: error: " << e.what() << "\n";
+    return e.kind() == ErrorKind::Io ? 3 : e.kind() == ErrorKind::Interrupted ? 130 : 2;
+  } catch (const std::exception& e) {
+    std::cerr << "chiaro-studio: error: " << e.what() << "\n";
+    return 1;
+  }
+}
