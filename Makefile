@@ -11,7 +11,8 @@ PACKAGES := build-essential cmake pkg-config \
   libopenimageio-dev openimageio-tools libassimp-dev libembree-dev libfftw3-dev \
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev zlib1g-dev \
   libgtest-dev libgmock-dev libbenchmark-dev ffmpeg \
-  python3-dev python3-numpy python3-pytest pybind11-dev
+  python3-dev python3-numpy python3-pytest pybind11-dev \
+  libimgui-dev libglfw3-dev xvfb xauth libgl1-mesa-dri
 
 # Fuzzing (make fuzz): clang with libFuzzer's runtime.
 FUZZ_PACKAGES := clang libclang-rt-14-dev
@@ -81,10 +82,10 @@ check: build
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
 check-asan: setup
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-	  -DCHIARO_SANITIZE=ON -DCHIARO_BUILD_BENCH=OFF -DCHIARO_PYTHON=OFF
+	  -DCHIARO_SANITIZE=ON -DCHIARO_BUILD_BENCH=OFF -DCHIARO_PYTHON=OFF -DCHIARO_STUDIO=OFF
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp:print_suppressions=0 \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE studio
 
 # libFuzzer targets for every reader (tests/fuzz/README.md), under ASan + UBSan, each run
 # for FUZZ_SECONDS; fails on a crash, a hang (> 10 s an input), a leak or a memory blow-up.

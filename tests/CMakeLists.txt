@@ -57,3 +57,6 @@ if(NOT CHIARO_SANITIZE AND NOT CHIARO_FUZZ)
       -DCXX=${CMAKE_CXX_COMPILER} -DCONFIG=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)
   set_tests_properties(package.find_package PROPERTIES LABELS package TIMEOUT 180)
 endif()
+
+# The studio app (apps/studio): replayed logs under Xvfb, label "studio".
+add_subdirectory(studio)

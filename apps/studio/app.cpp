@@ -560,7 +560,8 @@ void App::canvas(float cw, float ch) {
     }
   }
   // brush cursor
-  if (hovered && (tab_ == Tab::Guide || (tab_ == Tab::Leaves && tool_ == Tool::RegionBrush)))
+  const bool mouse = !(ImGui::GetIO().ConfigFlags & ImGuiConfigFlags_NoMouse);
+  if (mouse && hovered && (tab_ == Tab::Guide || (tab_ == Tab::Leaves && tool_ == Tool::RegionBrush)))
     dl->AddCircle(ImGui::GetIO().MousePos, float(brush_size_ * scale * 0.5f), rgba(255, 80, 80, 200), 32, 1.0f);
 }
 

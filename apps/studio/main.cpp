@@ -152,12 +152,17 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
       if (i == 2) {
         int fw = 0, fh = 0;
         glfwGetFramebufferSize(window, &fw, &fh);
+        const fs::path parent = fs::path(path).parent_path();
+        if (!parent.empty()) fs::create_directories(parent);
         chiaro::studio_app::write_screenshot(path, fw, fh);
       }
       glfwSwapBuffers(window);
     }
   };
 
+  // While replaying, the pointer (wherever the display left it) must not hover or click:
+  // screenshots show the replayed state only.
+  if (replay || !o.screenshot.empty()) ImGui::GetIO().ConfigFlags |= ImGuiConfigFlags_NoMouse;
   if (replay) {
     studio.replay(o.replay, [&](const json& a) {
       const std::string what = a.value("do", "");
@@ -171,6 +176,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     });
   }
   if (!o.screenshot.empty()) screenshot(o.screenshot);
+  ImGui::GetIO().ConfigFlags &= ~ImGuiConfigFlags_NoMouse;
   if (o.quit) {
     app.refresh();
     if (!app.document().message.empty()) std::cerr << "chiaro-studio: " << app.document().message << "\n";

@@ -1,0 +1,17 @@
+# The studio app's tests: replayed logs under a virtual display (Xvfb + Mesa llvmpipe) or
+# headless. Label "studio"; not added in sanitizer builds (the app is not built there).
+if(NOT TARGET chiaro-studio)
+  return()
+endif()
+
+add_test(NAME studio.screenshots
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
+    ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
+    ${CMAKE_CURRENT_BINARY_DIR}/screenshots guide leaves optimise)
+add_test(NAME studio.corrupt_inputs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_inputs.sh $<TARGET_FILE:chiaro-studio>
+    ${CMAKE_CURRENT_BINARY_DIR}/corrupt_inputs)
+add_test(NAME studio.cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/cli)
+set_tests_properties(studio.screenshots studio.corrupt_inputs studio.cli PROPERTIES
+  LABELS studio SKIP_RETURN_CODE 77 TIMEOUT 180)
