@@ -9,7 +9,9 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <chrono>
 #include <set>
+#include <thread>
 
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
@@ -284,6 +286,13 @@ void App::refresh() {
       breeze_window_n_ = 0;
     }
   }
+}
+
+void App::settle(double timeout_s) {
+  const double t0 = now_s();
+  refresh();
+  while (soft_.busy() && now_s() - t0 < timeout_s) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  refresh();
 }
 
 void App::ensure_ids() {

@@ -34,6 +34,9 @@ class App {
   /// Takes a new snapshot and refreshes the textures whose inputs changed. Call once per
   /// frame before frame().
   void refresh();
+  /// Waits (at most `timeout_s`) until the soft preview asked for by the current view is
+  /// computed, then refreshes: a screenshot of a replay then shows it, not "computing".
+  void settle(double timeout_s);
   /// Builds the ImGui frame (between ImGui::NewFrame and ImGui::Render), window size w x h.
   void frame(int w, int h);
   /// A "view" action: {"tab": "guide"|"optimise"|"parameters"|"leaves"|"soft"|"breeze",

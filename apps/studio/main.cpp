@@ -43,6 +43,7 @@ struct Options {
   std::string replay, screenshot, frame_stats;
   bool quit = false, headless = false, bench_start = false;
   double bench_seconds = 0.0;
+  std::string bench_tab;
   int threads = 2;
 };
 
@@ -146,6 +147,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   };
   auto screenshot = [&](const std::string& path) {
+    app.settle(30.0);
     for (int i = 0; i < 3; ++i) {  // layout settles (tab switches take a frame)
       glfwPollEvents();
       draw();
@@ -183,7 +185,9 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     return 0;
   }
 
+  if (!o.bench_tab.empty()) app.apply_view(json{{"tab", o.bench_tab}});
   if (o.bench_start) {
+    studio.submit(json{{"do", "load_guide"}, {"path", "builtin:ellipse"}});
     studio.submit(json{{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 0}});
     studio.submit(json{{"do", "start"}, {"fresh", true}, {"region", false}});
   }
@@ -241,6 +245,7 @@ int main(int argc, char** argv) {
   cli.add_option("--frame-stats", o.frame_stats, "write frame-time figures (JSON) at exit")->group("");
   cli.add_flag("--bench-start", o.bench_start, "start an unbounded optimisation at once")->group("");
   cli.add_option("--bench-seconds", o.bench_seconds, "exit after this many seconds, discarding changes")->group("");
+  cli.add_option("--bench-tab", o.bench_tab, "show this tab (as a \"view\" action's tab)")->group("");
   CLI11_PARSE(cli, argc, argv);
   try {
     if (o.headless && o.replay.empty()) throw Error("--headless needs --replay LOG");
