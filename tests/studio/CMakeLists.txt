@@ -7,7 +7,7 @@ endif()
 add_test(NAME studio.screenshots
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
-    ${CMAKE_CURRENT_BINARY_DIR}/screenshots guide leaves optimise)
+    ${CMAKE_CURRENT_BINARY_DIR}/screenshots guide leaves optimise soft)
 add_test(NAME studio.corrupt_inputs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_inputs.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_BINARY_DIR}/corrupt_inputs)

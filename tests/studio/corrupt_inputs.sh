@@ -32,15 +32,19 @@ cat > "$work/load.json" << 'LOG'
  {"do": "save"}]
 LOG
 "$bin" "$project" --headless --replay "$work/load.json" --quit --threads 2 > "$work/load.txt" 2>&1
-echo "headless load_guide of a truncated PNG: exit $?"
+rc=$?
+echo "headless load_guide of a truncated PNG: exit $rc"
 cat "$work/load.txt"
+[ $rc -ne 0 ] || fail "a replay whose load_guide failed exited 0"
 grep -q "broken.png" "$work/load.txt" || fail "no message naming broken.png"
 sums | diff "$work/before.txt" - || fail "a failed load_guide changed the project's files"
 if command -v xvfb-run > /dev/null; then
   LP_NUM_THREADS=1 xvfb-run -a -s "-screen 0 1280x800x24" "$bin" "$project" --replay "$work/load.json" --quit \
     --threads 2 > "$work/load_window.txt" 2>&1
-  echo "windowed load_guide of a truncated PNG: exit $?"
+  rc=$?
+  echo "windowed load_guide of a truncated PNG: exit $rc"
   cat "$work/load_window.txt"
+  [ $rc -ne 0 ] || fail "a replay whose load_guide failed exited 0 (window)"
   grep -q "broken.png" "$work/load_window.txt" || fail "no message naming broken.png (window)"
   sums | diff "$work/before.txt" - || fail "a failed load_guide changed the project's files (window)"
 fi
