@@ -288,6 +288,13 @@ void App::refresh() {
   }
 }
 
+bool App::guide_to_screen(double x, double y, float& sx, float& sy) const {
+  if (canvas_scale_ <= 0) return false;
+  sx = float(canvas_ox_ + x * canvas_scale_);
+  sy = float(canvas_oy_ + y * canvas_scale_);
+  return true;
+}
+
 void App::settle(double timeout_s) {
   const double t0 = now_s();
   refresh();
@@ -352,7 +359,12 @@ void App::rebuild_overlay() {
                                       (y + 1 < h && ids_[std::size_t(y + 1) * w + x] != id) ||
                                       (x > 0 && ids_[std::size_t(y) * w + x - 1] != id) ||
                                       (y > 0 && ids_[std::size_t(y - 1) * w + x] != id));
-        if (edge) over(0.2f, 0.85f, 0.4f, 0.8f);
+        if (edge) {
+          if (std::size_t(id) < doc_.pattern.instances.size() && doc_.pattern.instances[id].locked)
+            over(0.3f, 0.9f, 1.0f, 1.0f);  // locked: cyan
+          else
+            over(0.2f, 0.85f, 0.4f, 0.8f);
+        }
       }
       if (a > 0) {
         p[0] = std::uint8_t(std::lround(std::clamp(r / a, 0.0f, 1.0f) * 255));
@@ -532,6 +544,9 @@ void App::canvas(float cw, float ch) {
   }
   dl->AddRect(ImVec2(a.x - 1, a.y - 1), ImVec2(b.x + 1, b.y + 1), rgba(90, 90, 100));
 
+  canvas_ox_ = ox;
+  canvas_oy_ = oy;
+  canvas_scale_ = scale;
   canvas_input(ox, oy, scale, hovered);
 
   // live previews of the drag
@@ -869,7 +884,10 @@ void App::tab_leaves() {
   if (ImGui::IsItemEdited()) overlay_dirty_ = true;
   ImGui::Separator();
   const bool has = !doc_.selection.empty();
-  ImGui::Text("%zu leaves, %zu selected", doc_.pattern.instances.size(), doc_.selection.size());
+  std::size_t locked = 0;
+  for (const auto& s : doc_.pattern.instances) locked += s.locked ? 1 : 0;
+  ImGui::Text("%zu leaves (%zu locked, cyan outlines), %zu selected", doc_.pattern.instances.size(), locked,
+              doc_.selection.size());
   if (ImGui::Button("Select all (Ctrl+A)")) select_all();
   ImGui::SameLine();
   if (ImGui::Button("Select none")) edit(json{{"do", "select"}, {"ids", json::array()}});
@@ -912,8 +930,8 @@ void App::tab_leaves() {
   ImGui::EndDisabled();
   if (doc_.selection.size() == 1 && doc_.selection[0] < doc_.pattern.instances.size()) {
     const ShapeInstance& s = doc_.pattern.instances[doc_.selection[0]];
-    ImGui::Text("#%u: x %.4f y %.4f rot %.1f tilt %.1f,%.1f scale %.3f layer %d colour %d", doc_.selection[0], s.x, s.y,
-                s.rot_z, s.rot_x, s.rot_y, s.scale, s.layer, s.colour);
+    ImGui::TextWrapped("#%u: x %.4f y %.4f rot %.1f tilt %.1f,%.1f scale %.3f layer %d colour %d%s", doc_.selection[0], s.x,
+                       s.y, s.rot_z, s.rot_x, s.rot_y, s.scale, s.layer, s.colour, s.locked ? " locked" : "");
   }
   ImGui::Separator();
   ImGui::BeginDisabled(doc_.region.empty());

@@ -52,6 +52,9 @@ class App {
   /// instead of waiting for events.
   bool animating() const;
   const studio::Document& document() const { return doc_; }
+  /// Where guide pixel (x, y) was drawn on the screen in the last frame (for synthetic
+  /// input in tests); false before the canvas was drawn.
+  bool guide_to_screen(double x, double y, float& sx, float& sy) const;
 
  private:
   void submit(const nlohmann::json& action);  ///< submit, errors into message_
@@ -103,6 +106,8 @@ class App {
   float rotate_step_ = 15.0f, scale_step_ = 1.2f, tilt_x_ = 10.0f, tilt_y_ = 0.0f;
   int leaf_layer_ = 0, leaf_colour_ = 0;
   std::string guide_path_, message_;
+
+  float canvas_ox_ = 0, canvas_oy_ = 0, canvas_scale_ = 0;  ///< the last frame's guide placement
 
   // a drag on the canvas (guide pixels)
   bool dragging_ = false;

@@ -9,7 +9,11 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <deque>
+#include <optional>
+#include <sstream>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -44,6 +48,7 @@ struct Options {
   bool quit = false, headless = false, bench_start = false;
   double bench_seconds = 0.0;
   std::string bench_tab;
+  std::vector<std::string> test_drags;
   int threads = 2;
 };
 
@@ -132,10 +137,44 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
                                 replay ? chiaro::studio::Studio::Mode::Replay : chiaro::studio::Studio::Mode::Interactive);
   chiaro::studio_app::App app(studio, ctx, replay);
 
+  // Synthetic input (--test-drag): one step a frame, applied over GLFW's mouse state.
+  struct Step {
+    json view;  ///< a view to apply, or null for a mouse step
+    double x = 0, y = 0;
+    bool down = false;
+  };
+  std::deque<Step> steps;
+  for (const std::string& spec : o.test_drags) {
+    std::istringstream in(spec);
+    std::string head, tok;
+    in >> head;
+    json view{{"tab", head.substr(0, head.find('/'))}};
+    if (head.find('/') != std::string::npos) view["tool"] = head.substr(head.find('/') + 1);
+    steps.push_back(Step{view});
+    std::vector<std::array<double, 2>> pts;
+    while (in >> tok) {
+      const auto comma = tok.find(',');
+      if (comma == std::string::npos) throw Error("--test-drag: \"" + tok + "\" is not x,y");
+      pts.push_back({std::stod(tok.substr(0, comma)), std::stod(tok.substr(comma + 1))});
+    }
+    if (pts.empty()) throw Error("--test-drag: no points in \"" + spec + "\"");
+    steps.push_back(Step{json(), pts[0][0], pts[0][1], false});
+    for (const auto& p : pts) steps.push_back(Step{json(), p[0], p[1], true});
+    steps.push_back(Step{json(), pts.back()[0], pts.back()[1], false});
+    steps.push_back(Step{json(), pts.back()[0], pts.back()[1], false});
+  }
+  std::optional<Step> mouse;
   auto draw = [&] {
     app.refresh();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
+    if (mouse) {
+      float sx = 0, sy = 0;
+      if (app.guide_to_screen(mouse->x, mouse->y, sx, sy)) {
+        ImGui::GetIO().MousePos = ImVec2(sx, sy);
+        ImGui::GetIO().MouseDown[0] = mouse->down;
+      }
+    }
     ImGui::NewFrame();
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window, &fw, &fh);
@@ -194,8 +233,22 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
   FrameStats stats;
   const double t_begin = glfwGetTime();
   double t_prev = t_begin;
+  const bool testing = !steps.empty();
+  int frames = 0, idle_frames = 0;
   while (!app.should_exit()) {
-    if (app.animating())
+    mouse.reset();
+    if (testing && ++frames > 3) {  // the canvas is placed after the first frames
+      if (!steps.empty()) {
+        Step st = steps.front();
+        steps.pop_front();
+        if (!st.view.is_null()) app.apply_view(st.view);
+        else mouse = st;
+      } else if (++idle_frames > 5) {
+        studio.wait_idle();
+        break;
+      }
+    }
+    if (app.animating() || testing)
       glfwPollEvents();
     else
       glfwWaitEventsTimeout(0.1);
@@ -245,6 +298,9 @@ int main(int argc, char** argv) {
   cli.add_option("--frame-stats", o.frame_stats, "write frame-time figures (JSON) at exit")->group("");
   cli.add_flag("--bench-start", o.bench_start, "start an unbounded optimisation at once")->group("");
   cli.add_option("--bench-seconds", o.bench_seconds, "exit after this many seconds, discarding changes")->group("");
+  cli.add_option("--test-drag", o.test_drags,
+                 "synthetic mouse drag on the canvas, then exit: \"TAB[/TOOL] x,y x,y ...\" (guide pixels)")
+      ->group("");
   cli.add_option("--bench-tab", o.bench_tab, "show this tab (as a \"view\" action's tab)")->group("");
   CLI11_PARSE(cli, argc, argv);
   try {

@@ -13,5 +13,7 @@ add_test(NAME studio.corrupt_inputs
     ${CMAKE_CURRENT_BINARY_DIR}/corrupt_inputs)
 add_test(NAME studio.cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/cli)
-set_tests_properties(studio.screenshots studio.corrupt_inputs studio.cli PROPERTIES
+add_test(NAME studio.ui_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui_input.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/ui_input)
+set_tests_properties(studio.screenshots studio.corrupt_inputs studio.cli studio.ui_input PROPERTIES
   LABELS studio SKIP_RETURN_CODE 77 TIMEOUT 180)
