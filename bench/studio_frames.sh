@@ -19,6 +19,7 @@ import json, sys
 s = json.load(open(sys.argv[2]))
 print(f"tab {sys.argv[1]:9s} frames {s['running_frames']:5d}  work median {s['work_median_ms']:6.2f} ms  p99 {s['work_p99_ms']:6.2f} ms"
       f"  interval median {s['interval_median_ms']:6.2f} ms  p99 {s['interval_p99_ms']:6.2f} ms  max {s['interval_max_ms']:6.1f} ms"
-      f"  optimiser {s['iterations_per_s']:.0f} it/s")
+      f"  optimiser {s['iterations_per_s']:.0f} it/s"
+      f"  (refresh {s['refresh_median_ms']:.2f} ms, ImGui {s['build_median_ms']:.2f} ms)")
 PY
 done

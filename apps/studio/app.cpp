@@ -23,6 +23,8 @@ using nlohmann::json;
 
 namespace {
 
+constexpr float kGuideOverLight = 150.0f / 255.0f;  ///< the guide's opacity over the light view
+
 const char* kTabNames[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze"};
 const char* kToolNames[] = {"select", "box", "lasso", "move", "add", "region_box", "region_brush"};
 const char* kToolLabels[] = {"Select (click)", "Box select", "Lasso select", "Move (drag)",
@@ -130,7 +132,7 @@ App::App(studio::Studio& studio, ExecutionContext& context, bool replay)
   const std::string lightview = studio_.paths().dir + "/lightview.png";
   if (std::filesystem::exists(lightview)) {
     try {
-      lightview_tex_.upload(read_image(lightview), true);
+      lightview_ = read_image(lightview);
     } catch (const std::exception& e) {
       message_ = e.what();
     }
@@ -235,9 +237,26 @@ void App::apply_view(const json& view) {
 
 void App::refresh() {
   if (studio_.snapshot(doc_) || seen_version_ != doc_.version) {
-    guide_tex_.upload(doc_.guide);
     seen_version_ = doc_.version;
-    overlay_dirty_ = true;
+    // Upload and rebuild only what changed: during a run the guide stays and only the
+    // mask moves (a snapshot a frame; comparing 1 MB is far cheaper than re-uploading).
+    auto same = [](const Image& a, const Image& b) {
+      return a.width == b.width && a.height == b.height && a.channels == b.channels && a.pixels == b.pixels;
+    };
+    if (!same(doc_.guide, shown_guide_) || !canvas_tex_.valid()) {
+      shown_guide_ = doc_.guide;
+      overlay_dirty_ = true;
+    }
+    if (!same(doc_.mask, shown_mask_) || !same(doc_.region, shown_region_)) {
+      shown_mask_ = doc_.mask;
+      shown_region_ = doc_.region;
+      overlay_dirty_ = true;
+    }
+    if (doc_.selection != shown_selection_ || doc_.pattern.instances != shown_instances_) {
+      shown_selection_ = doc_.selection;
+      shown_instances_ = doc_.pattern.instances;
+      overlay_dirty_ = true;
+    }
   }
   if (overlay_dirty_) {
     rebuild_overlay();
@@ -330,7 +349,7 @@ int App::id_at(double px, double py) {
 void App::rebuild_overlay() {
   const int w = doc_.guide.width, h = doc_.guide.height;
   if (w <= 0 || h <= 0) {
-    overlay_tex_.clear();
+    canvas_tex_.clear();
     return;
   }
   std::vector<std::uint8_t> px(std::size_t(w) * h * 4, 0);
@@ -338,6 +357,7 @@ void App::rebuild_overlay() {
   const bool region_ok = doc_.region.width == w && doc_.region.height == h;
   const bool outlines = show_outlines_ && tab_ == Tab::Leaves && doc_.run != studio::RunState::Running;
   if (outlines) ensure_ids();
+  const bool lightview = !lightview_.empty();
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       std::uint8_t* p = &px[(std::size_t(y) * w + x) * 4];
@@ -366,14 +386,24 @@ void App::rebuild_overlay() {
             over(0.2f, 0.85f, 0.4f, 0.8f);
         }
       }
-      if (a > 0) {
-        p[0] = std::uint8_t(std::lround(std::clamp(r / a, 0.0f, 1.0f) * 255));
-        p[1] = std::uint8_t(std::lround(std::clamp(g / a, 0.0f, 1.0f) * 255));
-        p[2] = std::uint8_t(std::lround(std::clamp(b / a, 0.0f, 1.0f) * 255));
-        p[3] = std::uint8_t(std::lround(std::clamp(a, 0.0f, 1.0f) * 255));
+      // the guide (over the light view, when there is one), then the overlay over it
+      float base[3];
+      const float v = std::clamp(doc_.guide.at(x, y), 0.0f, 1.0f);
+      if (lightview) {
+        const int lx = std::min(lightview_.width - 1, x * lightview_.width / w);
+        const int ly = std::min(lightview_.height - 1, y * lightview_.height / h);
+        for (int c = 0; c < 3; ++c) {
+          const float l = std::clamp(lightview_.at(lx, ly, lightview_.channels >= 3 ? c : 0), 0.0f, 1.0f);
+          base[c] = kGuideOverLight * v + (1.0f - kGuideOverLight) * l;
+        }
+      } else {
+        base[0] = base[1] = base[2] = v;
       }
+      const float out[3] = {r + base[0] * (1 - a), g + base[1] * (1 - a), b + base[2] * (1 - a)};
+      for (int c = 0; c < 3; ++c) p[c] = std::uint8_t(std::clamp(out[c], 0.0f, 1.0f) * 255.0f + 0.5f);
+      p[3] = 255;
     }
-  overlay_tex_.upload(w, h, px.data());
+  canvas_tex_.upload(w, h, px.data());
 }
 
 void App::rebuild_selection() {
@@ -420,7 +450,9 @@ void App::frame(int w, int h) {
   ImGui::SetNextWindowPos(ImVec2(0, menu_h));
   ImGui::SetNextWindowSize(ImVec2(float(w) - panel_w, body_h));
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
-  ImGui::Begin("##canvas", nullptr, fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  // No background: the GL clear colour is the canvas's (kCanvasGrey), one layer less to fill.
+  ImGui::Begin("##canvas", nullptr,
+               fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoBackground);
   canvas(float(w) - panel_w, body_h);
   ImGui::End();
   ImGui::PopStyleVar();
@@ -507,7 +539,6 @@ void App::menu_bar() {
 void App::canvas(float cw, float ch) {
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
-  dl->AddRectFilled(p0, ImVec2(p0.x + cw, p0.y + ch), rgba(38, 38, 42));
   const int gw = doc_.guide.width, gh = doc_.guide.height;
   ImGui::InvisibleButton("##canvas_area", ImVec2(cw, ch));
   const bool hovered = ImGui::IsItemHovered();
@@ -528,13 +559,9 @@ void App::canvas(float cw, float ch) {
   } else if (show_soft) {
     dl->AddImage(soft_tex_.imgui_id(), a, b);
   } else {
-    if (lightview_tex_.valid()) {
-      dl->AddImage(lightview_tex_.imgui_id(), a, b);
-      dl->AddImage(guide_tex_.imgui_id(), a, b, ImVec2(0, 0), ImVec2(1, 1), IM_COL32(255, 255, 255, 150));
-    } else {
-      dl->AddImage(guide_tex_.imgui_id(), a, b);
-    }
-    if (overlay_tex_.valid()) dl->AddImage(overlay_tex_.imgui_id(), a, b);
+    // one opaque quad: the guide, the light view and the overlays are composited on the CPU
+    // (rebuild_overlay) — llvmpipe's fill rate is what limits the frame rate
+    if (canvas_tex_.valid()) dl->AddImage(canvas_tex_.imgui_id(), a, b);
   }
   if (selection_tex_.valid()) {
     ImVec2 off(0, 0);
@@ -729,7 +756,7 @@ void App::tab_guide() {
   ImGui::Separator();
   ImGui::Checkbox("Show the mask", &show_mask_);
   if (ImGui::IsItemEdited()) overlay_dirty_ = true;
-  ImGui::Text("Guide %d x %d%s", doc_.guide.width, doc_.guide.height, lightview_tex_.valid() ? ", light view under it" : "");
+  ImGui::Text("Guide %d x %d%s", doc_.guide.width, doc_.guide.height, !lightview_.empty() ? ", light view under it" : "");
   if (ImGui::Button("Save (guide.png, pattern.json, ...)")) submit(json{{"do", "save"}});
 }
 

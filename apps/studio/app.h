@@ -80,7 +80,7 @@ class App {
   void select_all();
   void ensure_ids();
   int id_at(double px, double py);
-  void rebuild_overlay();
+  void rebuild_overlay();  ///< canvas_tex_
   void rebuild_selection();
   nlohmann::json ids_json() const;
 
@@ -91,8 +91,13 @@ class App {
   std::uint64_t seen_version_ = ~std::uint64_t(0);
 
   // textures and what they were made from
-  Texture guide_tex_, overlay_tex_, selection_tex_, lightview_tex_, soft_tex_, breeze_tex_;
+  Texture canvas_tex_;  ///< the guide (over the light view) with the mask, region and outlines
+  Texture selection_tex_, soft_tex_, breeze_tex_;
+  Image lightview_;  ///< PROJECT/lightview.png, when there is one
   bool overlay_dirty_ = true;
+  Image shown_guide_, shown_mask_, shown_region_;  ///< what the textures show
+  std::vector<std::uint32_t> shown_selection_;
+  std::vector<ShapeInstance> shown_instances_;
   std::vector<std::int32_t> ids_;
   std::uint64_t ids_version_ = ~std::uint64_t(0);
 

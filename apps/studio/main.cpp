@@ -68,11 +68,14 @@ double percentile(std::vector<double> v, double q) {
 /// interval between frames, over the frames drawn while an optimisation ran.
 struct FrameStats {
   std::vector<double> work_ms, interval_ms, all_work_ms;
+  std::vector<double> refresh_ms, build_ms;  ///< snapshot + textures; ImGui frame built (the rest: GL draw + swap)
   void write(const std::string& path, double iterations_per_s, int threads) const {
     json j{{"frames", all_work_ms.size()},
            {"running_frames", work_ms.size()},
            {"work_median_ms", percentile(work_ms, 0.5)},
            {"work_p99_ms", percentile(work_ms, 0.99)},
+           {"refresh_median_ms", percentile(refresh_ms, 0.5)},
+           {"build_median_ms", percentile(build_ms, 0.5)},
            {"interval_median_ms", percentile(interval_ms, 0.5)},
            {"interval_p99_ms", percentile(interval_ms, 0.99)},
            {"interval_max_ms", interval_ms.empty() ? 0.0 : *std::max_element(interval_ms.begin(), interval_ms.end())},
@@ -164,8 +167,12 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     steps.push_back(Step{json(), pts.back()[0], pts.back()[1], false});
   }
   std::optional<Step> mouse;
+  double refresh_ms = 0, build_ms = 0;  // the last frame's parts (--frame-stats)
   auto draw = [&] {
+    const double t0 = glfwGetTime();
     app.refresh();
+    const double t1 = glfwGetTime();
+    refresh_ms = (t1 - t0) * 1e3;
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     if (mouse) {
@@ -180,8 +187,9 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     glfwGetFramebufferSize(window, &fw, &fh);
     app.frame(fw, fh);
     ImGui::Render();
+    build_ms = (glfwGetTime() - t1) * 1e3;
     glViewport(0, 0, fw, fh);
-    glClearColor(0.1f, 0.1f, 0.11f, 1.0f);
+    glClearColor(38 / 255.0f, 38 / 255.0f, 42 / 255.0f, 1.0f);  // the canvas's background (app.cpp)
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   };
@@ -264,6 +272,8 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     stats.all_work_ms.push_back((t1 - t0) * 1e3);
     if (running) {
       stats.work_ms.push_back((t1 - t0) * 1e3);
+      stats.refresh_ms.push_back(refresh_ms);
+      stats.build_ms.push_back(build_ms);
       stats.interval_ms.push_back((t1 - t_prev) * 1e3);
     }
     t_prev = t1;
