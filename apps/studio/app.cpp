@@ -219,6 +219,12 @@ void App::apply_view(const json& view) {
     } else if (key == "outlines") {
       show_outlines_ = value.get<bool>();
       overlay_dirty_ = true;
+    } else if (key == "play") {  // the breeze
+      breeze_playing_ = value.get<bool>();
+      if (breeze_playing_) breeze_version_ = ~std::uint64_t(0);
+      else breeze_.stop();
+    } else if (key == "breeze_on_canvas") {
+      breeze_on_canvas_ = value.get<bool>();
     } else if (key == "soft_on_canvas") {
       soft_on_canvas_ = value.get<bool>();
     } else if (key == "size") {
@@ -279,7 +285,8 @@ void App::refresh() {
   }
   // breeze: restart on a change of the pattern or [motion] (not while a run moves them)
   if (breeze_playing_) {
-    if (breeze_version_ != doc_.version && doc_.run != studio::RunState::Running) {
+    if (breeze_version_ == ~std::uint64_t(0) ||
+        (breeze_version_ != doc_.version && doc_.run != studio::RunState::Running)) {
       const int w = 512, h = std::max(1, 512 * std::max(1, doc_.guide.height) / std::max(1, doc_.guide.width));
       breeze_.start(doc_.pattern, doc_.motion, w, h);
       breeze_version_ = doc_.version;
@@ -647,11 +654,13 @@ void App::canvas_input(float ox, float oy, float scale, bool hovered) {
   const bool click = std::hypot(drag_x1_ - drag_x0_, drag_y1_ - drag_y0_) < 2.0 && drag_points_.size() <= 2;
   if (paints) {
     const double value = brush_ == 0 ? 1.0 : brush_ == 1 ? 0.0 : double(grey_);
-    edit(json{{"do", "stroke"},
-              {"points", drag_points_},
-              {"size", brush_size_},
-              {"softness", brush_softness_},
-              {"value", value}});
+    json stroke{{"do", "stroke"},
+                {"points", drag_points_},
+                {"size", brush_size_},
+                {"softness", brush_softness_},
+                {"value", value}};
+    if (live_touch_up_ && touch_up_iterations_ > 0) stroke["reoptimise"] = touch_up_iterations_;
+    edit(stroke);
     return;
   }
   auto centre_px = [&](const ShapeInstance& s) { return std::array<double, 2>{s.x * gw, s.y * gh}; };
@@ -747,6 +756,12 @@ void App::tab_guide() {
   ImGui::SliderFloat("Grey level", &grey_, 0.0f, 1.0f, "%.2f");
   const double value = brush_ == 0 ? 1.0 : brush_ == 1 ? 0.0 : double(grey_);
   if (ImGui::Button("Fill with the brush's value")) edit(json{{"do", "fill"}, {"value", value}});
+  ImGui::Checkbox("Live: re-optimise under each stroke", &live_touch_up_);
+  if (live_touch_up_) {
+    ImGui::SetNextItemWidth(100);
+    ImGui::InputInt("iterations", &touch_up_iterations_, 10, 100);
+    touch_up_iterations_ = std::clamp(touch_up_iterations_, 1, 1000000);
+  }
   ImGui::Separator();
   ImGui::TextUnformatted("Load an image as the guide");
   ImGui::InputText("Path", &guide_path_);

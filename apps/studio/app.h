@@ -42,7 +42,8 @@ class App {
   /// A "view" action: {"tab": "guide"|"optimise"|"parameters"|"leaves"|"soft"|"breeze",
   /// "tool": "select"|"box"|"lasso"|"move"|"add"|"region_box"|"region_brush",
   /// "mask": bool, "outlines": bool, "brush": "white"|"black"|"grey", "size", "softness",
-  /// "grey", "soft_on_canvas": bool}. Unknown keys throw chiaro::Error.
+  /// "grey", "soft_on_canvas": bool, "play": bool (the breeze), "breeze_on_canvas": bool}.
+  /// Unknown keys throw chiaro::Error.
   void apply_view(const nlohmann::json& view);
 
   /// The window's close button (or Quit): asks about unsaved changes first.
@@ -52,6 +53,8 @@ class App {
   /// instead of waiting for events.
   bool animating() const;
   const studio::Document& document() const { return doc_; }
+  /// Breeze frames shown per second over the last second (0 when not playing).
+  double breeze_fps() const { return breeze_playing_ ? breeze_fps_ : 0.0; }
   /// Where guide pixel (x, y) was drawn on the screen in the last frame (for synthetic
   /// input in tests); false before the canvas was drawn.
   bool guide_to_screen(double x, double y, float& sx, float& sy) const;
@@ -110,6 +113,8 @@ class App {
   float brush_size_ = 24.0f, brush_softness_ = 0.5f, grey_ = 0.5f;
   float rotate_step_ = 15.0f, scale_step_ = 1.2f, tilt_x_ = 10.0f, tilt_y_ = 0.0f;
   int leaf_layer_ = 0, leaf_colour_ = 0;
+  bool live_touch_up_ = false;     ///< strokes carry "reoptimise" (the model re-optimises under them)
+  int touch_up_iterations_ = 100;
   std::string guide_path_, message_;
 
   float canvas_ox_ = 0, canvas_oy_ = 0, canvas_scale_ = 0;  ///< the last frame's guide placement

@@ -47,7 +47,7 @@ struct Options {
   std::string replay, screenshot, frame_stats;
   bool quit = false, headless = false, bench_start = false;
   double bench_seconds = 0.0;
-  std::string bench_tab;
+  std::string bench_tab, bench_view;
   std::vector<std::string> test_drags;
   int threads = 2;
 };
@@ -69,6 +69,7 @@ double percentile(std::vector<double> v, double q) {
 struct FrameStats {
   std::vector<double> work_ms, interval_ms, all_work_ms;
   std::vector<double> refresh_ms, build_ms;  ///< snapshot + textures; ImGui frame built (the rest: GL draw + swap)
+  double breeze_fps = 0.0;  ///< the last figure while the breeze played
   void write(const std::string& path, double iterations_per_s, int threads) const {
     json j{{"frames", all_work_ms.size()},
            {"running_frames", work_ms.size()},
@@ -80,6 +81,7 @@ struct FrameStats {
            {"interval_p99_ms", percentile(interval_ms, 0.99)},
            {"interval_max_ms", interval_ms.empty() ? 0.0 : *std::max_element(interval_ms.begin(), interval_ms.end())},
            {"iterations_per_s", iterations_per_s},
+           {"breeze_fps", breeze_fps},
            {"threads", threads}};
     chiaro::write_text_file(path, j.dump(2) + "\n");
   }
@@ -233,6 +235,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
   }
 
   if (!o.bench_tab.empty()) app.apply_view(json{{"tab", o.bench_tab}});
+  if (!o.bench_view.empty()) app.apply_view(json::parse(o.bench_view));
   if (o.bench_start) {
     studio.submit(json{{"do", "load_guide"}, {"path", "builtin:ellipse"}});
     studio.submit(json{{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 0}});
@@ -277,6 +280,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
       stats.interval_ms.push_back((t1 - t_prev) * 1e3);
     }
     t_prev = t1;
+    if (app.breeze_fps() > 0) stats.breeze_fps = app.breeze_fps();
     if (o.bench_seconds > 0 && t1 - t_begin >= o.bench_seconds) break;
     if (app.animating()) {  // at most 60 frames/s: leave the cores to the workers
       const double wait = 1.0 / 60.0 - (glfwGetTime() - t0);
@@ -312,6 +316,7 @@ int main(int argc, char** argv) {
                  "synthetic mouse drag on the canvas, then exit: \"TAB[/TOOL] x,y x,y ...\" (guide pixels)")
       ->group("");
   cli.add_option("--bench-tab", o.bench_tab, "show this tab (as a \"view\" action's tab)")->group("");
+  cli.add_option("--bench-view", o.bench_view, "apply this \"view\" action (JSON object) at the start")->group("");
   CLI11_PARSE(cli, argc, argv);
   try {
     if (o.headless && o.replay.empty()) throw Error("--headless needs --replay LOG");
