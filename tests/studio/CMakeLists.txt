@@ -8,6 +8,12 @@ add_test(NAME studio.screenshots
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
     ${CMAKE_CURRENT_BINARY_DIR}/screenshots guide leaves optimise soft)
+# The light view under the guide (tests/studio/lightview.png: `chiaro lightview --size 256x256`).
+add_test(NAME studio.screenshots_lightview
+  COMMAND ${CMAKE_COMMAND} -E env LIGHTVIEW=${CMAKE_CURRENT_SOURCE_DIR}/lightview.png
+    bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
+    ${CMAKE_CURRENT_SOURCE_DIR}/screenshots_lightview.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
+    ${CMAKE_CURRENT_BINARY_DIR}/screenshots_lightview lightview)
 add_test(NAME studio.corrupt_inputs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_inputs.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_BINARY_DIR}/corrupt_inputs)
@@ -15,5 +21,5 @@ add_test(NAME studio.cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/cli)
 add_test(NAME studio.ui_input
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ui_input.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/ui_input)
-set_tests_properties(studio.screenshots studio.corrupt_inputs studio.cli studio.ui_input PROPERTIES
+set_tests_properties(studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input PROPERTIES
   LABELS studio SKIP_RETURN_CODE 77 TIMEOUT 180)
