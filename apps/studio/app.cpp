@@ -1122,12 +1122,15 @@ void App::close_modal() {
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The project has unsaved changes.");
     if (ImGui::Button("Save")) {
+      if (doc_.run != studio::RunState::Idle) submit(json{{"do", "stop"}});
       submit(json{{"do", "save"}});
       exit_ = message_.empty();
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
-    if (ImGui::Button("Discard")) {
+    if (ImGui::Button("Discard")) {  // the files stay as last saved; the autosave goes
+      if (doc_.run != studio::RunState::Idle) submit(json{{"do", "stop"}});
+      submit(json{{"do", "discard"}});
       exit_ = true;
       ImGui::CloseCurrentPopup();
     }

@@ -288,6 +288,11 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     }
   }
   if (!o.frame_stats.empty()) stats.write(o.frame_stats, app.document().iterations_per_s, ctx.threads());
+  // The worker applies what is queued (a Save or Discard of the close dialog) before the
+  // Studio goes: stop a run, then wait for the queue.
+  app.refresh();
+  if (app.document().run != chiaro::studio::RunState::Idle) studio.submit(json{{"do", "stop"}});
+  studio.wait_idle();
   return 0;
 }
 
