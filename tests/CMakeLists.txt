@@ -7,6 +7,7 @@ add_executable(chiaro_tests
   core_json_reader_test.cpp
   core_frames_test.cpp
   core_atomic_file_test.cpp
+  farm_test.cpp
   core_image_test.cpp
   core_mesh_test.cpp
   core_rng_test.cpp
@@ -42,7 +43,7 @@ add_executable(chiaro_tests
   studio_model_test.cpp
   helpers.cpp
 )
-target_link_libraries(chiaro_tests PRIVATE chiaro_studio chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
+target_link_libraries(chiaro_tests PRIVATE chiaro_farm chiaro_studio chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
   PkgConfig::FFTW3F PkgConfig::FFTW3 nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO)  # render_test reads EXR headers as oiiotool would (chiaro's own code loads it as a module)
 target_compile_definitions(chiaro_tests PRIVATE

@@ -1,7 +1,10 @@
 // FileSet (all of a result's files or none) and file identity (issue 11, class 5).
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
 
 #include <filesystem>
 
@@ -83,4 +86,44 @@ TEST(ReadTextFile, ReadsAFileUpToTheCapExactly) {
   test::write_file(dir.file("a.txt"), text);
   EXPECT_EQ(read_text_file(dir.file("a.txt"), text.size()), text);
   EXPECT_THROW((void)read_text_file(dir.file("a.txt"), text.size() - 1), Error);
+}
+
+// Issue 16: a task killed between writing a frame's temporary file and renaming it leaves
+// the temporary behind; the next run over the range removes it, never a live one.
+TEST(StaleTemporaries, RemovesOnlyThoseOfDeadProcessesOrOldOnesOfOtherHosts) {
+  test::TempDir dir;
+  const std::string frame = dir.file("mask.0007.png");
+  // This host's tag, as temporary_path_for writes it: ".mask.0007.tmp-<host>-<pid>-<n>.png".
+  const std::string mine = fs::path(temporary_path_for(frame)).filename().string();
+  const std::string pid = std::to_string(::getpid());
+  const std::size_t at = mine.find("-" + pid + "-");
+  ASSERT_NE(at, std::string::npos) << mine;
+  const std::string host = mine.substr(std::string(".mask.0007.tmp-").size(), at - std::string(".mask.0007.tmp-").size());
+  // A process that has exited (reaped): its pid runs nothing now.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  const auto name = [&](const std::string& stem, const std::string& h, long p, const std::string& ext) {
+    return dir.file("." + stem + ".tmp-" + h + "-" + std::to_string(p) + "-3" + ext);
+  };
+  const std::string dead = name("mask.0007", host, child, ".png");
+  const std::string live_self = name("mask.0007", host, ::getpid(), ".png");
+  const std::string live_parent = name("mask.0007", host, ::getppid(), ".png");
+  const std::string other_old = name("mask.0007", "far_node", 12345, ".png");
+  const std::string other_new = name("mask.0007", "far_node", 12346, ".png");
+  const std::string other_frame = name("mask.0008", host, child, ".png");  // not asked for
+  const std::string other_ext = name("mask.0007", host, child, ".exr");    // another output
+  for (const std::string& p : {dead, live_self, live_parent, other_old, other_new, other_frame, other_ext}) {
+    test::write_file(p, "partial");
+  }
+  fs::last_write_time(other_old, fs::file_time_type::clock::now() - std::chrono::seconds(kStaleTemporarySeconds + 60));
+  test::write_file(frame, "done");
+  EXPECT_EQ(remove_stale_temporaries({frame, dir.file("missing/mask.0001.png")}), 2u);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_FALSE(fs::exists(other_old));
+  for (const std::string& p : {live_self, live_parent, other_new, other_frame, other_ext, frame}) {
+    EXPECT_TRUE(fs::exists(p)) << p;
+  }
+  EXPECT_EQ(remove_stale_temporaries({frame}), 0u);
 }

@@ -94,6 +94,11 @@ int animate(const AnimateOptions& o) {
     std::filesystem::create_directories(folder, ec);  // frames go into a folder of their own
   }
   require_writable(frame_path(o.output, 0));
+  {  // the temporaries a task killed mid-frame left over this range (docs/farm.md)
+    std::vector<std::string> paths;
+    for (int f : frames) paths.push_back(frame_path(o.output, f));
+    remove_stale_temporaries(paths);
+  }
 
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   PatternAnimation animation(pattern, motion, soften, w, h, context);

@@ -148,6 +148,11 @@ int render_command(const RenderOptionsCli& o) {
   }
   require_writable(output_of(frames.front()));
   if (!o.id_mask.empty()) require_writable(o.id_mask);
+  {  // the temporaries a task killed mid-frame left over this range (docs/farm.md)
+    std::vector<std::string> paths;
+    for (int f : frames) paths.push_back(output_of(f));
+    remove_stale_temporaries(paths);
+  }
 
   std::unique_ptr<LightMask> mask;
   std::string mask_loaded;

@@ -28,6 +28,7 @@ std::function<int()> register_shade(CLI::App& app);
 std::function<int()> register_paint(CLI::App& app);
 std::function<int()> register_composite(CLI::App& app);
 std::function<int()> register_studio(CLI::App& app);
+std::function<int()> register_farm(CLI::App& app);
 
 // Shared by pattern and soften (cmd_soften.cpp).
 void require_image_extension(const std::string& path, const std::string& option);

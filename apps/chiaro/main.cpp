@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   std::vector<std::function<int()>> actions{register_pattern(app), register_soften(app), register_animate(app),
                                             register_lightview(app), register_render(app),
                                             register_shade(app), register_paint(app),
-                                            register_composite(app), register_studio(app)};
+                                            register_composite(app), register_studio(app), register_farm(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

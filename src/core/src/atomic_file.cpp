@@ -1,14 +1,19 @@
 #include "chiaro/core/atomic_file.h"
 
 #include <sys/stat.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 
@@ -18,12 +23,81 @@ namespace fs = std::filesystem;
 
 namespace chiaro {
 
+namespace {
+
+// This machine's short host name, with every character but [A-Za-z0-9_] written as '_'.
+const std::string& host_tag() {
+  static const std::string tag = [] {
+    char buf[256] = {};
+    if (::gethostname(buf, sizeof buf - 1) != 0) return std::string("host");
+    std::string h(buf);
+    h = h.substr(0, h.find('.'));
+    for (char& c : h) {
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    }
+    return h.empty() ? std::string("host") : h;
+  }();
+  return tag;
+}
+
+}  // namespace
+
 std::string temporary_path_for(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   fs::path p(path);
-  std::string name = "." + p.stem().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+  std::string name = "." + p.stem().string() + ".tmp-" + host_tag() + "-" + std::to_string(::getpid()) + "-" +
                      std::to_string(counter++) + p.extension().string();
   return (p.parent_path() / name).string();
+}
+
+std::size_t remove_stale_temporaries(const std::vector<std::string>& paths) {
+  // folder -> (".stem.tmp-" -> the extensions of the destinations with that stem)
+  std::map<fs::path, std::map<std::string, std::set<std::string>>> wanted;
+  for (const std::string& path : paths) {
+    const fs::path p(path);
+    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    wanted[dir]["." + p.stem().string() + ".tmp-"].insert(p.extension().string());
+  }
+  const auto now = fs::file_time_type::clock::now();
+  std::size_t removed = 0;
+  for (const auto& [dir, prefixes] : wanted) {
+    std::error_code ec;
+    fs::directory_iterator it(dir, ec);
+    if (ec) continue;
+    for (; it != fs::directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      const std::string name = it->path().filename().string();
+      const std::size_t mark = name.find(".tmp-");
+      if (name.empty() || name[0] != '.' || mark == std::string::npos) continue;
+      const auto entry = prefixes.find(name.substr(0, mark + 5));
+      if (entry == prefixes.end()) continue;
+      const std::string ext = it->path().extension().string();
+      if (!entry->second.count(ext)) continue;
+      // "<host>-<pid>-<n>" between ".tmp-" and the extension.
+      const std::string id = name.substr(mark + 5, name.size() - mark - 5 - ext.size());
+      const std::size_t dash_n = id.rfind('-');
+      if (dash_n == std::string::npos || dash_n == 0) continue;
+      const std::size_t dash_pid = id.rfind('-', dash_n - 1);
+      if (dash_pid == std::string::npos) continue;
+      const std::string host = id.substr(0, dash_pid), pid_text = id.substr(dash_pid + 1, dash_n - dash_pid - 1);
+      if (pid_text.empty() || pid_text.size() > 9 ||
+          pid_text.find_first_not_of("0123456789") != std::string::npos) {
+        continue;
+      }
+      bool stale = false;
+      if (host == host_tag()) {
+        const pid_t pid = pid_t(std::stol(pid_text));
+        stale = pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH;
+      } else {
+        std::error_code tec;
+        const auto modified = fs::last_write_time(it->path(), tec);
+        stale = !tec && now - modified > std::chrono::seconds(kStaleTemporarySeconds);
+      }
+      std::error_code rec;
+      if (stale && it->is_regular_file(rec) && fs::remove(it->path(), rec)) ++removed;
+    }
+  }
+  return removed;
 }
 
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {

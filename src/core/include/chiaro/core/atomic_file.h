@@ -15,8 +15,21 @@
 namespace chiaro {
 
 /// A temporary path next to `path`, keeping its extension (so format detection by
-/// extension still works): "dir/.name.tmp-<pid>-<n>.ext".
+/// extension still works): "dir/.name.tmp-<host>-<pid>-<n>.ext" (<host>: this machine's
+/// short host name, '-' written as '_'), so a later run can tell whose it was.
 std::string temporary_path_for(const std::string& path);
+
+/// Temporaries of another host older than this are taken as left by a dead process.
+inline constexpr long kStaleTemporarySeconds = 3600;
+
+/// Removes the temporary files that temporary_path_for(p) gave, for each p of `paths`, and
+/// that a process killed before its rename left behind (SIGKILL, a node lost): those of
+/// this host whose process no longer runs, and those of another host that were last
+/// modified more than kStaleTemporarySeconds ago. A live process's temporaries (an
+/// overlapping run writing the same frames) are never touched. Each folder is listed once;
+/// errors (a folder missing or unreadable) are ignored. Returns how many were removed.
+/// For frame sequences: call it over a run's frames before the first one (render farms).
+std::size_t remove_stale_temporaries(const std::vector<std::string>& paths);
 
 /// Calls `write(tmp)` and renames tmp to `path`. Throws chiaro::Error (Io) naming `path`
 /// if the rename fails; removes tmp on any failure and rethrows.
