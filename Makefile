@@ -13,6 +13,9 @@ PACKAGES := build-essential cmake pkg-config \
   libgtest-dev libgmock-dev libbenchmark-dev ffmpeg \
   python3-dev python3-numpy python3-pytest pybind11-dev
 
+# The farm check (make check-farm): a one-node Slurm cluster.
+FARM_PACKAGES := slurm-wlm munge
+
 # Fuzzing (make fuzz): clang with libFuzzer's runtime.
 FUZZ_PACKAGES := clang libclang-rt-14-dev
 FUZZ_BUILD   ?= build-fuzz
@@ -22,7 +25,7 @@ FUZZ_TARGETS := image mesh config scene pattern strokes cbrt frames colours
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup build install demo check check-asan bench clean setup-fuzz fuzz-build fuzz
+.PHONY: setup build install demo check check-asan check-farm setup-farm bench clean setup-fuzz fuzz-build fuzz
 
 # Installs the Debian packages of $(1) that are missing.
 define apt_install
@@ -77,6 +80,14 @@ demo: build
 
 check: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# `chiaro farm` end to end on a one-node Slurm cluster the script starts (as root) and stops
+# (tests/farm/run_farm_tests.sh; under 5 minutes).
+setup-farm: setup
+	$(call apt_install,$(FARM_PACKAGES))
+
+check-farm: setup-farm build
+	tests/farm/run_farm_tests.sh $(BUILD)
 
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
 check-asan: setup

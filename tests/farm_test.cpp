@@ -37,6 +37,7 @@ fps = 24
 [resources]
 cpus = 1
 retries = 3
+retry_delay = 7
 )";
 
 std::string error_text(const std::string& dir, const std::string& text) {
@@ -61,6 +62,7 @@ TEST(FarmShot, ReadsEveryKey) {
   EXPECT_EQ(s.fps, 24);
   EXPECT_EQ(s.cpus, 1);
   EXPECT_EQ(s.retries, 3);
+  EXPECT_EQ(s.retry_delay, 7);
   EXPECT_EQ(s.logs, "logs");
   EXPECT_EQ(shot_frames(s), (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
 }
@@ -140,7 +142,7 @@ TEST(FarmScripts, FramesScriptRetriesOnlyIoErrorsAndVideoWritesAtomically) {
                            "/opt/chiaro/bin/chiaro animate pattern.json --config breeze.toml --size 256x256 --mask-depth 16",
                            "--frames \"$FRAMES\" --threads \"$SLURM_CPUS_PER_TASK\" -o 'frames/mask.####.png'",
                            "if [ \"$rc\" -ne 3 ] || [ \"$try\" -ge \"$RETRIES\" ]; then exit \"$rc\"; fi",
-                           "echo \"chiaro-farm: exit $rc\"", "breeze-frames_%A_%a.log"}) {
+                           "echo \"chiaro-farm: exit $rc\"", "sleep $((try * 7))", "breeze-frames_%A_%a.log"}) {
     EXPECT_NE(f.find(want), std::string::npos) << want << "\n" << f;
   }
   const std::string v = video_script(s);

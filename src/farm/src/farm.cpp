@@ -123,6 +123,7 @@ Shot read_shot(const std::string& path) {
   r.read("time", shot.time);
   r.read("partition", shot.partition);
   r.read("retries", shot.retries, 0, 20);
+  r.read("retry_delay", shot.retry_delay, 0, 3600);
   r.read("logs", shot.logs);
   if (shot.logs.empty()) throw Error(r.where("logs") + ": must not be empty");
   r.finish();
@@ -238,7 +239,7 @@ std::string frames_script(const Shot& shot, const std::vector<std::vector<int>>&
     << "  echo \"chiaro-farm: exit $rc\"\n"
     << "  if [ \"$rc\" -ne 3 ] || [ \"$try\" -ge \"$RETRIES\" ]; then exit \"$rc\"; fi\n"
     << "  try=$((try + 1))\n"
-    << "  sleep $((try * 10))\n"
+    << "  sleep $((try * " << shot.retry_delay << "))\n"
     << "done\n";
   return s.str();
 }

@@ -31,6 +31,7 @@ struct Shot {
   int cpus = 2;           ///< resources.cpus: --cpus-per-task and the tasks' --threads
   std::string mem, time, partition;  ///< sbatch --mem / --time / --partition ("" = the cluster's)
   int retries = 2;        ///< resources.retries: how often a task retries after exit 3
+  int retry_delay = 10;   ///< resources.retry_delay: seconds before retry n, times n
   std::string logs = "logs";  ///< resources.logs: the task logs' folder (relative to dir)
 };
 
@@ -54,7 +55,7 @@ std::string ffmpeg_pattern(const std::string& tmpl);
 
 /// The array job's script: task i renders chunk i (`chunks` from split_chunks), retrying
 /// after exit 3 (an I/O error) up to shot.retries times; any other failure ends the task
-/// with its code (2: bad input, never retried). Logs go to <logs>/<name>-frames_<job>_<task>.log.
+/// with its code (2: bad input, never retried). Retry n waits n * shot.retry_delay seconds. Logs go to <logs>/<name>-frames_<job>_<task>.log.
 std::string frames_script(const Shot& shot, const std::vector<std::vector<int>>& chunks);
 
 /// The video job's script (ffmpeg over the frame files into shot.video, written through a
