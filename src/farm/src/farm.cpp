@@ -222,7 +222,7 @@ std::string frames_script(const Shot& shot, const std::vector<std::vector<int>>&
     << "\n"
     << "try=0\n"
     << "while true; do\n"
-    << "  echo \"chiaro-farm: task $SLURM_ARRAY_TASK_ID frames $FRAMES try $try on $(hostname -s)\"\n"
+    << "  echo \"chiaro-farm: task $SLURM_ARRAY_TASK_ID frames $FRAMES try $try on $(hostname -s) at $(date +%T)\"\n"
     << "  " << shell_quote(program(shot)) << " " << shot.command;
   if (shot.command == "animate") {
     s << " " << shell_quote(shot.pattern);
