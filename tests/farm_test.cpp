@@ -203,3 +203,23 @@ TEST(FarmStatus, CombinesQueueFramesAndLogs) {
   EXPECT_EQ(u[4].state, "not started");
   EXPECT_NE(format_status(s, u, {}).find("video breeze.mp4: not queued"), std::string::npos);
 }
+
+TEST(CliFarm, SlurmWritesTheScriptsAndBadShotsExit2) {
+  test::TempDir dir;
+  test::write_file(dir.file("shot.toml"), kShot);
+  const auto r = test::run_chiaro({"farm", "slurm", dir.file("shot.toml"), "--chunk", "5", "-o", dir.file("scripts")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string frames = test::read_file(dir.file("scripts/breeze-frames.sbatch"));
+  EXPECT_NE(frames.find("CHUNKS=(1-5 6-10)\n"), std::string::npos) << frames;
+  EXPECT_NE(test::read_file(dir.file("scripts/breeze-video.sbatch")).find("-frames:v 10 "), std::string::npos);
+  EXPECT_TRUE(fs::is_directory(dir.file("logs")));  // sbatch does not create its log folder
+  EXPECT_NE(r.out.find("--dependency=afterok:$JOB --kill-on-invalid-dep=yes"), std::string::npos) << r.out;
+  std::string bad = kShot;
+  bad.replace(bad.find("cpus = 1"), 8, "cpu = 1");
+  test::write_file(dir.file("bad.toml"), bad);
+  const auto b = test::run_chiaro({"farm", "slurm", dir.file("bad.toml")});
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.err.find("bad.toml:20: resources.cpu"), std::string::npos) << b.err;
+  EXPECT_EQ(test::run_chiaro({"farm", "slurm", dir.file("missing.toml")}).exit_code, 2);
+  EXPECT_EQ(test::run_chiaro({"farm"}).exit_code, 2);
+}
