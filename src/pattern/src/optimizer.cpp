@@ -23,6 +23,20 @@ std::int64_t now_ns() {
 
 // Rng stream for the initial pattern; candidates use streams (iteration >= 1, k).
 constexpr std::uint64_t kInitialStream = 0;
+// soften's stream of the "random" layer assignment (soften.cpp kLayerStream): the soft
+// objective's starting assignment is the one soften would make.
+constexpr std::uint64_t kLayerStream = 0x50F7E11A7E5ULL;
+constexpr std::int64_t kSoftOne = std::int64_t(1) << 24;  // B = 1, and a pixel's cost unit 2^-24
+
+int wrap_index(int i, int n) { return ((i % n) + n) % n; }
+
+template <class T>
+void copy_rect(const T* from, T* to, int width, int x0, int y0, int x1, int y1) {
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t o = std::size_t(y) * width;
+    std::copy(from + o + x0, from + o + x1, to + o + x0);
+  }
+}
 
 }  // namespace
 
@@ -61,10 +75,25 @@ struct PatternOptimizer::Worker {
   TileSet dirty;
   std::vector<float> scratch;
   InstanceCoverage coverage;  ///< a changed instance's footprint, for the region check
+  // The soft objective: copies of each layer's counts and blur, the tiles whose counts a
+  // candidate changed (per layer) and the tiles whose blur it changed.
+  std::vector<std::vector<std::uint16_t>> layer_counts;
+  std::vector<std::vector<std::int32_t>> layer_blur;
+  std::vector<TileSet> layer_dirty;
+  TileSet soft_dirty;
+  std::vector<const std::int32_t*> blurs;
+};
+
+/// One layer of the soft objective.
+struct PatternOptimizer::SoftLayer {
+  int kw = 1, kh = 1, kx = 0, ky = 0;  ///< kernel size and centre
+  std::vector<std::int32_t> weights;   ///< kw * kh, row-major, summing to exactly 2^24
+  std::vector<std::uint16_t> counts;   ///< the reference's coverage counts of this layer
+  std::vector<std::int32_t> blur;      ///< B = K * C of the reference, units of 2^-24
 };
 
 PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params,
-                                   ExecutionContext& context)
+                                   ExecutionContext& context, SoftModel soft)
     : params_(std::move(params)), shapes_(std::move(shapes)), context_(context), pool_(context.pool()) {
   params_.validate();
   if (shapes_.empty()) throw Error("pattern: no elemental shape given");
@@ -107,7 +136,262 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
     workers_.push_back(std::move(worker));
   }
   for (int k = 0; k < params_.candidates; ++k) candidates_.push_back(std::make_unique<Candidate>());
+  if (params_.objective == "soft") {
+    const std::string what = "pattern.objective = \"soft\": ";
+    if (soft.kernels.empty()) throw Error(what + "no soft mask model ([soften] layers and kernels) was given");
+    if (soft.kernels.size() > 4) throw Error(what + "at most 4 layers, not " + std::to_string(soft.kernels.size()));
+    if (soft.shares.size() != soft.kernels.size()) throw Error(what + "one share per layer's kernel is needed");
+    if ((soft.edges == SoftModel::Edges::Wrap) != params_.wrap) {
+      throw Error(what + (params_.wrap ? "pattern.wrap = true needs soften.tile = true (a circular blur)"
+                                       : "soften.tile = true needs pattern.wrap = true (instances wrapping the edges)"));
+    }
+    soft_edges_ = soft.edges;
+    double total = 0;
+    for (double share : soft.shares) {
+      if (!(share > 0 && std::isfinite(share))) throw Error(what + "a layer's share must be positive");
+      total += share;
+    }
+    double acc = 0;
+    for (double share : soft.shares) soft_cumulative_.push_back(acc += share / total);
+    soft_cumulative_.back() = 1.0;
+    for (std::size_t l = 0; l < soft.kernels.size(); ++l) {
+      const Image& k = soft.kernels[l];
+      const std::string name = what + "layer " + std::to_string(l) + "'s kernel ";
+      if (k.channels != 1 || k.width % 2 == 0 || k.height % 2 == 0) throw Error(name + "must be 1 channel of odd sizes");
+      if (k.width > width_ || k.height > height_) {
+        throw Error(name + "(" + std::to_string(k.width) + "x" + std::to_string(k.height) + ") is larger than the " +
+                    std::to_string(width_) + "x" + std::to_string(height_) + " optimisation size");
+      }
+      double sum = 0;
+      for (float v : k.pixels) {
+        if (!(v >= 0.0f && std::isfinite(v))) throw Error(name + "has a negative or non-finite value");
+        sum += v;
+      }
+      if (!(sum > 0)) throw Error(name + "is all zero");
+      SoftLayer layer;
+      layer.kw = k.width;
+      layer.kh = k.height;
+      layer.kx = k.width / 2;
+      layer.ky = k.height / 2;
+      layer.weights.resize(k.pixels.size());
+      std::int64_t qsum = 0;
+      std::size_t largest = 0;
+      for (std::size_t i = 0; i < k.pixels.size(); ++i) {
+        layer.weights[i] = std::int32_t(std::llround(double(k.pixels[i]) / sum * double(kSoftOne)));
+        qsum += layer.weights[i];
+        if (k.pixels[i] > k.pixels[largest]) largest = i;
+      }
+      layer.weights[largest] += std::int32_t(kSoftOne - qsum);  // exactly 2^24: B stays in [0, 2^24]
+      soft_layers_.push_back(std::move(layer));
+    }
+    for (auto& w : workers_) {
+      w->layer_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kTile));
+      w->soft_dirty = TileSet(width_, height_, kTile);
+    }
+  }
   set_instances(std::move(reference_));
+}
+
+int PatternOptimizer::draw_layer(Rng& rng) const {
+  const double u = rng.uniform();
+  return int(std::lower_bound(soft_cumulative_.begin(), soft_cumulative_.end(), u) - soft_cumulative_.begin());
+}
+
+void PatternOptimizer::assign_layers(std::vector<ShapeInstance>& instances) const {
+  const int layers = int(soft_layers_.size());
+  Rng rng(params_.seed, kLayerStream);
+  for (ShapeInstance& s : instances) {
+    const int l = draw_layer(rng);  // drawn for every instance, as soften does
+    if (s.layer < 0 || s.layer >= layers) s.layer = l;
+  }
+}
+
+void PatternOptimizer::soft_scatter(const SoftLayer& layer, int qx, int qy, int sign, std::int32_t* blur) const {
+  // out(p) = sum_d K(d) C(p - d) with C extended beyond the frame by the edge rule: the pixel
+  // q reaches p = v + d for each of its virtual positions v (itself and, mirrored, its
+  // reflections across the near edges).
+  int vx[3], vy[3], nx = 0, ny = 0;
+  vx[nx++] = qx;
+  vy[ny++] = qy;
+  if (soft_edges_ == SoftModel::Edges::Mirror) {
+    if (qx < layer.kx) vx[nx++] = -1 - qx;
+    if (qx >= width_ - layer.kx) vx[nx++] = 2 * width_ - 1 - qx;
+    if (qy < layer.ky) vy[ny++] = -1 - qy;
+    if (qy >= height_ - layer.ky) vy[ny++] = 2 * height_ - 1 - qy;
+  }
+  const bool wrap = soft_edges_ == SoftModel::Edges::Wrap;
+  for (int b = 0; b < ny; ++b) {
+    for (int j = 0; j < layer.kh; ++j) {
+      int py = vy[b] + j - layer.ky;
+      if (wrap) {
+        py = wrap_index(py, height_);
+      } else if (py < 0 || py >= height_) {
+        continue;
+      }
+      std::int32_t* row = blur + std::size_t(py) * width_;
+      const std::int32_t* w = layer.weights.data() + std::size_t(j) * layer.kw;
+      for (int a = 0; a < nx; ++a) {
+        const int base = vx[a] - layer.kx;
+        if (wrap) {
+          for (int i = 0; i < layer.kw; ++i) row[wrap_index(base + i, width_)] += sign * w[i];
+          continue;
+        }
+        const int i0 = std::max(0, -base), i1 = std::min(layer.kw, width_ - base);
+        if (sign > 0) {
+          for (int i = i0; i < i1; ++i) row[base + i] += w[i];
+        } else {
+          for (int i = i0; i < i1; ++i) row[base + i] -= w[i];
+        }
+      }
+    }
+  }
+}
+
+void PatternOptimizer::soft_mark(const SoftLayer& layer, int x0, int y0, int x1, int y1, TileSet& dirty) const {
+  // The changed pixels [x0, x1] x [y0, y1] reach [x0 - kx, x1 + kx] x [y0 - ky, y1 + ky];
+  // their mirror images land inside that box clipped to the frame.
+  int gx0 = x0 - layer.kx, gx1 = x1 + (layer.kw - 1 - layer.kx);
+  int gy0 = y0 - layer.ky, gy1 = y1 + (layer.kh - 1 - layer.ky);
+  if (soft_edges_ != SoftModel::Edges::Wrap) {
+    dirty.mark(std::max(gx0, 0), std::max(gy0, 0), std::min(gx1, width_ - 1), std::min(gy1, height_ - 1));
+    return;
+  }
+  auto ranges = [](int a, int b, int n, int out[4]) {
+    if (b - a + 1 >= n) {
+      out[0] = 0;
+      out[1] = n - 1;
+      return 1;
+    }
+    const int s = wrap_index(a, n), e = s + (b - a);
+    out[0] = s;
+    out[1] = std::min(e, n - 1);
+    if (e < n) return 1;
+    out[2] = 0;
+    out[3] = e - n;
+    return 2;
+  };
+  int rx[4], ry[4];
+  const int nx = ranges(gx0, gx1, width_, rx), ny = ranges(gy0, gy1, height_, ry);
+  for (int b = 0; b < ny; ++b)
+    for (int a = 0; a < nx; ++a) dirty.mark(rx[2 * a], ry[2 * b], rx[2 * a + 1], ry[2 * b + 1]);
+}
+
+void PatternOptimizer::soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer,
+                                 std::vector<std::int32_t>& out) const {
+  out.assign(std::size_t(width_) * height_, 0);
+  for (int y = 0; y < height_; ++y) {
+    for (int x = 0; x < width_; ++x) {
+      if (counts[std::size_t(y) * width_ + x]) soft_scatter(layer, x, y, +1, out.data());
+    }
+  }
+}
+
+double PatternOptimizer::soft_pixel_value(std::size_t i, const std::int32_t* const* blurs) const {
+  double m = 1.0;
+  for (std::size_t l = 0; l < soft_layers_.size(); ++l) m *= 1.0 - double(blurs[l][i]) * 0x1p-24;
+  return m;
+}
+
+std::uint64_t PatternOptimizer::soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const {
+  const double v = double(guide_q_[i]) / double(kOne);
+  return std::uint64_t(std::llround(std::fabs(v - soft_pixel_value(i, blurs)) * 0x1p24));
+}
+
+std::uint64_t PatternOptimizer::soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const {
+  const EvaluationCell r = tile_rect(tile);
+  std::uint64_t cost = 0;
+  for (int y = r.y0; y < r.y1; ++y) {
+    for (int x = r.x0; x < r.x1; ++x) cost += soft_pixel_cost(std::size_t(y) * width_ + x, blurs);
+  }
+  return cost;
+}
+
+void PatternOptimizer::soft_init() {
+  const std::size_t n = std::size_t(width_) * height_;
+  for (SoftLayer& layer : soft_layers_) layer.counts.assign(n, 0);
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
+    SoftLayer& layer = soft_layers_[std::size_t(reference_[i].layer)];
+    apply_coverage(reference_cov_[i], +1, layer.counts.data(), width_, nullptr);
+  }
+  std::vector<const std::int32_t*> blurs;
+  for (SoftLayer& layer : soft_layers_) {
+    soft_blur(layer.counts, layer, layer.blur);
+    blurs.push_back(layer.blur.data());
+  }
+  soft_tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
+  cost_ = 0;
+  for (std::uint32_t t = 0; t < soft_tile_cost_.size(); ++t) {
+    soft_tile_cost_[t] = soft_tile_cost(blurs.data(), t);
+    cost_ += soft_tile_cost_[t];
+  }
+  for (auto& w : workers_) {
+    w->layer_counts.resize(soft_layers_.size());
+    w->layer_blur.resize(soft_layers_.size());
+    w->blurs.resize(soft_layers_.size());
+    for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+      w->layer_counts[l] = soft_layers_[l].counts;
+      w->layer_blur[l] = soft_layers_[l].blur;
+      w->blurs[l] = w->layer_blur[l].data();
+    }
+  }
+}
+
+void PatternOptimizer::soft_apply(const Candidate& c, Worker& w) const {
+  auto layer_of = [&](const ShapeInstance& s) { return std::size_t(s.layer); };
+  for (std::uint32_t i : c.deleted) {
+    const std::size_t l = layer_of(reference_[i]);
+    apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
+  }
+  for (const auto& [i, s] : c.modified) {
+    const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
+    apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+  }
+  for (const ShapeInstance& s : c.created) {
+    const std::size_t m = layer_of(s);
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+  }
+  // The pixels whose coverage changed scatter their kernel into the blur.
+  for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+    const SoftLayer& layer = soft_layers_[l];
+    const std::uint16_t* before = layer.counts.data();
+    const std::uint16_t* after = w.layer_counts[l].data();
+    std::int32_t* blur = w.layer_blur[l].data();
+    for (std::uint32_t t : w.layer_dirty[l].tiles()) {
+      const EvaluationCell r = tile_rect(t);
+      int x0 = width_, y0 = height_, x1 = -1, y1 = -1;
+      for (int y = r.y0; y < r.y1; ++y) {
+        const std::size_t o = std::size_t(y) * width_;
+        for (int x = r.x0; x < r.x1; ++x) {
+          const bool b = before[o + x] != 0, a = after[o + x] != 0;
+          if (a == b) continue;
+          soft_scatter(layer, x, y, a ? +1 : -1, blur);
+          x0 = std::min(x0, x);
+          x1 = std::max(x1, x);
+          y0 = std::min(y0, y);
+          y1 = std::max(y1, y);
+        }
+      }
+      if (x1 >= 0) soft_mark(layer, x0, y0, x1, y1, w.soft_dirty);
+    }
+  }
+}
+
+void PatternOptimizer::soft_restore(Worker& w) const {
+  for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+    for (std::uint32_t t : w.layer_dirty[l].tiles()) {
+      const EvaluationCell r = tile_rect(t);
+      copy_rect(soft_layers_[l].counts.data(), w.layer_counts[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
+    }
+    w.layer_dirty[l].clear();
+  }
+  for (std::uint32_t t : w.soft_dirty.tiles()) {
+    const EvaluationCell r = tile_rect(t);
+    for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+      copy_rect(soft_layers_[l].blur.data(), w.layer_blur[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
+    }
+  }
+  w.soft_dirty.clear();
 }
 
 void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
@@ -116,6 +400,7 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
                                                " but there are " + std::to_string(shapes_.size()) + " shapes");
   }
   reference_ = std::move(instances);
+  if (soft()) assign_layers(reference_);
   counts_.assign(std::size_t(width_) * height_, 0);
   reference_cov_.assign(reference_.size(), {});
   for (std::size_t i = 0; i < reference_.size(); ++i) {
@@ -129,6 +414,7 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
     cost_ += tile_cost_[t];
   }
   for (auto& w : workers_) w->counts = counts_;
+  if (soft()) soft_init();
   cells_valid_ = false;
   update_frozen();
 }
@@ -257,6 +543,16 @@ void PatternOptimizer::restrict_candidate(Candidate& c, Worker& w) const {
 double PatternOptimizer::z_in_region() const {
   if (region_.empty()) return z();
   std::uint64_t cost = 0, n = 0;
+  if (soft()) {
+    std::vector<const std::int32_t*> blurs;
+    for (const SoftLayer& layer : soft_layers_) blurs.push_back(layer.blur.data());
+    for (std::size_t i = 0; i < counts_.size(); ++i) {
+      if (!region_[i]) continue;
+      cost += soft_pixel_cost(i, blurs.data());
+      ++n;
+    }
+    return double(cost) / (double(kSoftOne) * double(n));
+  }
   for (std::size_t i = 0; i < counts_.size(); ++i) {
     if (!region_[i]) continue;
     cost += counts_[i] ? guide_q_[i] : kOne - guide_q_[i];
@@ -278,7 +574,9 @@ CandidateChanges PatternOptimizer::propose(std::size_t k) {
 
 PatternOptimizer::~PatternOptimizer() = default;
 
-double PatternOptimizer::z() const { return double(cost_) / (double(kOne) * double(width_) * double(height_)); }
+double PatternOptimizer::z() const {
+  return double(cost_) / ((soft() ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_));
+}
 
 double PatternOptimizer::elapsed_s() const { return start_ns_ < 0 ? 0.0 : double(now_ns() - start_ns_) * 1e-9; }
 
@@ -328,14 +626,26 @@ double PatternOptimizer::g_of(const EvaluationCell& c) const {
            std::int64_t(sat[c.y1 * sw + c.x0]) + std::int64_t(sat[c.y0 * sw + c.x0]);
   };
   const std::int64_t shadow = sum(sat_shadow_);                       // sum D(I), quantised
-  const std::int64_t cover = sum(sat_cover_) * std::int64_t(kOne);    // sum D(I'), quantised
+  const std::int64_t cover = soft() ? sum(sat_soft_) : sum(sat_cover_) * std::int64_t(kOne);  // sum D(I'), quantised
   return double(shadow - cover) / (double(kOne) * n);
 }
 
 void PatternOptimizer::compute_cells() {
   const int sw = width_ + 1;
+  if (soft()) {  // D(I') = 1 - M of the soft mask, quantised to 1/65535
+    std::vector<const std::int32_t*> blurs;
+    for (const SoftLayer& layer : soft_layers_) blurs.push_back(layer.blur.data());
+    sat_soft_.assign(std::size_t(sw) * (height_ + 1), 0);
+    for (int y = 0; y < height_; ++y) {
+      std::int64_t row = 0;
+      for (int x = 0; x < width_; ++x) {
+        row += std::llround((1.0 - soft_pixel_value(std::size_t(y) * width_ + x, blurs.data())) * double(kOne));
+        sat_soft_[std::size_t(y + 1) * sw + x + 1] = sat_soft_[std::size_t(y) * sw + x + 1] + row;
+      }
+    }
+  }
   sat_cover_.assign(std::size_t(sw) * (height_ + 1), 0);
-  for (int y = 0; y < height_; ++y) {
+  for (int y = 0; y < height_ && !soft(); ++y) {
     std::int32_t row = 0;
     for (int x = 0; x < width_; ++x) {
       row += counts_[std::size_t(y) * width_ + x] ? 1 : 0;
@@ -405,6 +715,11 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
     }
     if (p.perturb_fraction > 0.0 && (p.perturb_fraction >= 1.0 || rng.uniform() < p.perturb_fraction)) {
       perturb(rng, s);
+      if (soft_layers_.size() > 1 && rng.uniform() < kLayerMoveProbability) {  // soft: to another layer
+        int l = int(rng.uniform_int(soft_layers_.size() - 1));
+        if (l >= s.layer) ++l;
+        s.layer = l;
+      }
       changed = true;
     }
     if (changed) c.modified.emplace_back(std::uint32_t(i), s);
@@ -420,12 +735,23 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
       }
       if (rng.uniform() < create_probability(g, p.lambda_create)) {
         c.created.push_back(random_instance(rng, cell.x0, cell.y0, cell.x1, cell.y1));
+        if (soft()) c.created.back().layer = draw_layer(rng);
       }
     }
   }
 }
 
 void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
+  if (soft()) {
+    soft_apply(c, w);
+    std::int64_t delta = 0;
+    for (std::uint32_t t : w.soft_dirty.tiles()) {
+      delta += std::int64_t(soft_tile_cost(w.blurs.data(), t)) - std::int64_t(soft_tile_cost_[t]);
+    }
+    soft_restore(w);
+    c.cost = std::uint64_t(std::int64_t(cost_) + delta);
+    return;
+  }
   std::uint16_t* counts = w.counts.data();
   for (std::uint32_t i : c.deleted) apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
   for (const auto& [i, s] : c.modified) {
@@ -447,6 +773,33 @@ void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
 void PatternOptimizer::accept(const Candidate& c) {
   std::uint16_t* counts = counts_.data();
   tiles_.clear();
+  if (soft()) {  // made in worker 0's copy (equal to the reference), then copied into the reference and the others
+    Worker& w0 = *workers_[0];
+    soft_apply(c, w0);
+    for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+      for (std::uint32_t t : w0.layer_dirty[l].tiles()) {
+        const EvaluationCell r = tile_rect(t);
+        copy_rect(w0.layer_counts[l].data(), soft_layers_[l].counts.data(), width_, r.x0, r.y0, r.x1, r.y1);
+        for (std::size_t k = 1; k < workers_.size(); ++k) {
+          copy_rect(w0.layer_counts[l].data(), workers_[k]->layer_counts[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
+        }
+      }
+      w0.layer_dirty[l].clear();
+    }
+    for (std::uint32_t t : w0.soft_dirty.tiles()) {
+      const EvaluationCell r = tile_rect(t);
+      for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+        copy_rect(w0.layer_blur[l].data(), soft_layers_[l].blur.data(), width_, r.x0, r.y0, r.x1, r.y1);
+        for (std::size_t k = 1; k < workers_.size(); ++k) {
+          copy_rect(w0.layer_blur[l].data(), workers_[k]->layer_blur[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
+        }
+      }
+      const std::uint64_t cost = soft_tile_cost(w0.blurs.data(), t);
+      cost_ = cost_ - soft_tile_cost_[t] + cost;
+      soft_tile_cost_[t] = cost;
+    }
+    w0.soft_dirty.clear();
+  }
   // The new reference: survivors in order (modified in place), then the created ones;
   // each with its coverage (kept for survivors, recorded for new placements).
   std::vector<ShapeInstance> next;
@@ -481,6 +834,7 @@ void PatternOptimizer::accept(const Candidate& c) {
   }
   // (Counts are added modulo 2^16, so the order of removals and additions does not matter.)
   for (std::uint32_t t : tiles_.tiles()) {
+    if (soft()) break;  // the soft cost was updated above; the workers' union counts are not used
     const auto cost = std::uint32_t(tile_cost(counts, t));
     cost_ = cost_ - tile_cost_[t] + cost;
     tile_cost_[t] = cost;
@@ -512,7 +866,7 @@ IterationStats PatternOptimizer::step() {
     }
     hi = std::max(hi, c);
   }
-  const double norm = double(kOne) * double(width_) * double(height_);
+  const double norm = (soft() ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_);
   IterationStats stats;
   stats.z_min = double(lo) / norm;
   stats.z_max = double(hi) / norm;
@@ -570,7 +924,30 @@ Image PatternOptimizer::reference_mask() const {
   return mask;
 }
 
+Image PatternOptimizer::soft_mask() const {
+  if (!soft()) return {};
+  std::vector<const std::int32_t*> blurs;
+  for (const SoftLayer& layer : soft_layers_) blurs.push_back(layer.blur.data());
+  Image mask(width_, height_, 1);
+  for (std::size_t i = 0; i < mask.pixels.size(); ++i) mask.pixels[i] = float(soft_pixel_value(i, blurs.data()));
+  return mask;
+}
+
 double PatternOptimizer::z_from_scratch() const {
+  if (soft()) {
+    std::vector<std::vector<std::int32_t>> blur(soft_layers_.size());
+    std::vector<const std::int32_t*> blurs;
+    for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+      std::vector<ShapeInstance> mine;
+      for (const ShapeInstance& s : reference_)
+        if (s.layer == int(l)) mine.push_back(s);
+      soft_blur(render_counts(shapes_, mine, frame_), soft_layers_[l], blur[l]);
+      blurs.push_back(blur[l].data());
+    }
+    std::uint64_t cost = 0;
+    for (std::size_t i = 0; i < guide_q_.size(); ++i) cost += soft_pixel_cost(i, blurs.data());
+    return double(cost) / (double(kSoftOne) * double(width_) * double(height_));
+  }
   const auto counts = render_counts(shapes_, reference_, frame_);
   std::uint64_t cost = 0;
   for (std::size_t i = 0; i < counts.size(); ++i) cost += counts[i] ? guide_q_[i] : kOne - guide_q_[i];

@@ -1,6 +1,9 @@
 #include "chiaro/pattern/params.h"
 
+#include <algorithm>
 #include <sstream>
+#include <initializer_list>
+#include <string_view>
 
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
@@ -9,6 +12,10 @@
 namespace chiaro {
 
 namespace {
+
+// (The arrays of namespace-scope initializer_lists live as long as the lists.)
+const std::initializer_list<std::string_view> kOrients{"auto", "none"};
+const std::initializer_list<std::string_view> kObjectives{"sharp", "soft"};
 
 // One table of every parameter: name, member, range. Shared by TOML, JSON and validation.
 template <class Visitor>
@@ -28,7 +35,7 @@ void visit_params(PatternParams& p, Visitor&& v) {
   v("scale_step", p.scale_step, 0.0, 10.0);
   v("adjust_fraction", p.adjust_fraction, 0.0, 1.0);
   v("tilt_max", p.tilt_max, 0.0, 90.0);
-  v("orient", p.orient);
+  v("orient", p.orient, kOrients);
   v("wrap", p.wrap);
   v("perturb_fraction", p.perturb_fraction, 0.0, 1.0);
   v("perturb_translate", p.perturb_translate, 0.0, 1.0);
@@ -38,6 +45,7 @@ void visit_params(PatternParams& p, Visitor&& v) {
   v("target_z", p.target_z, 0.0, 1.0);
   v("time_limit", p.time_limit, 0.0, 1e6);
   v("max_iterations", p.max_iterations, 0, 1000000000);
+  v("objective", p.objective, kObjectives);
 }
 
 void range_check(const char* key, double v, double lo, double hi) {
@@ -55,8 +63,12 @@ void PatternParams::validate() const {
     void operator()(const char* k, double& v, double lo, double hi) const { range_check(k, v, lo, hi); }
     void operator()(const char*, std::uint64_t&) const {}
     void operator()(const char*, bool&) const {}
-    void operator()(const char* k, std::string& v) const {
-      if (v != "auto" && v != "none") throw Error(std::string("pattern.") + k + " = \"" + v + "\" is not one of: auto, none");
+    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const {
+      if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+        std::string list;
+        for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        throw Error(std::string("pattern.") + k + " = \"" + v + "\" is not one of: " + list);
+      }
     }
   } check;
   visit_params(copy, check);
@@ -80,7 +92,7 @@ void read_pattern_params(const toml::table& root, const std::string& file, Patte
     void operator()(const char* k, double& v, double lo, double hi) const { s.read(k, v, lo, hi); }
     void operator()(const char* k, std::uint64_t& v) const { s.read(k, v); }
     void operator()(const char* k, bool& v) const { s.read(k, v); }
-    void operator()(const char* k, std::string& v) const { s.read(k, v, {"auto", "none"}); }
+    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const { s.read(k, v, allowed); }
   } reader{section};
   visit_params(params, reader);
   section.finish();
@@ -100,7 +112,9 @@ void to_json(nlohmann::json& j, const PatternParams& p) {
     void operator()(const char* k, double& v, double, double) const { j[k] = v; }
     void operator()(const char* k, std::uint64_t& v) const { j[k] = v; }
     void operator()(const char* k, bool& v) const { j[k] = v; }
-    void operator()(const char* k, std::string& v) const { j[k] = v; }
+    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const {
+      if (v != *allowed.begin() || std::string_view(k) != "objective") j[k] = v;  // objective: only when not the default
+    }
   } writer{j};
   visit_params(copy, writer);
 }
@@ -113,7 +127,7 @@ void read_pattern_params(const JsonValue& value, PatternParams& params) {
     void operator()(const char* k, double& v, double lo, double hi) const { o.read(k, v, lo, hi); }
     void operator()(const char* k, std::uint64_t& v) const { o.read(k, v); }
     void operator()(const char* k, bool& v) const { o.read(k, v); }
-    void operator()(const char* k, std::string& v) const { o.read(k, v, {"auto", "none"}); }
+    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const { o.read(k, v, allowed); }
   } reader{object};
   visit_params(params, reader);
   object.finish();

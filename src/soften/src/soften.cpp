@@ -64,12 +64,12 @@ void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const Soft
   }
 }
 
-Softener::Softener(const SoftenParams& params, int width, int height, ExecutionContext& context)
-    : params_(params), width_(width), height_(height), pool_(context.pool()) {
+std::vector<Image> layer_kernels(const SoftenParams& params_in, int width, int height, std::vector<double>* diameters) {
+  SoftenParams params_ = params_in;
   params_.validate();
   Image filter;
   if (!params_.filter.empty()) filter = read_image(params_.filter);
-  const EdgeMode edges = params_.tile ? EdgeMode::Wrap : params_.edge == "open" ? EdgeMode::Zero : EdgeMode::Mirror;
+  std::vector<Image> kernels;
   for (std::size_t l = 0; l < params_.layers.size(); ++l) {
     const double d = kernel_diameter_px(params_.layers[l].distance, params_.sun_diameter, params_.plane_width, width);
     const std::string name = "soften.layer[" + std::to_string(l) + "]";
@@ -79,7 +79,7 @@ Softener::Softener(const SoftenParams& params, int width, int height, ExecutionC
       throw Error(name + ".distance = " + std::to_string(params_.layers[l].distance) + ": its blur kernel (" + buf +
                   " px) is larger than the mask (" + std::to_string(width) + "x" + std::to_string(height) + ")");
     }
-    diameters_.push_back(d);
+    if (diameters) diameters->push_back(d);
     Image k;
     if (d <= 1e-6) {
       k = Image(1, 1, 1, 1.0f);  // at the receiver: sharp
@@ -95,9 +95,30 @@ Softener::Softener(const SoftenParams& params, int width, int height, ExecutionC
     if (params_.tile && (k.width > width || k.height > height)) {
       throw Error(name + ": its blur kernel is larger than the tiled mask");
     }
-    convolvers_.push_back(std::make_unique<Convolver>(width, height, k, edges, pool_));
-    kernels_.push_back(std::move(k));
+    kernels.push_back(std::move(k));
   }
+  return kernels;
+}
+
+SoftModel soft_model(const SoftenParams& params, int width, int height) {
+  if (params.colour()) {
+    throw Error("soften.palette: the soft objective fits a grey guide; a palette (colour mode) cannot be optimised for");
+  }
+  SoftModel model;
+  model.kernels = layer_kernels(params, width, height);
+  for (const SoftenLayer& l : params.layers) model.shares.push_back(l.share);
+  model.edges = params.tile ? SoftModel::Edges::Wrap
+                : params.edge == "open" ? SoftModel::Edges::Open
+                                        : SoftModel::Edges::Mirror;
+  return model;
+}
+
+Softener::Softener(const SoftenParams& params, int width, int height, ExecutionContext& context)
+    : params_(params), width_(width), height_(height), pool_(context.pool()) {
+  params_.validate();
+  const EdgeMode edges = params_.tile ? EdgeMode::Wrap : params_.edge == "open" ? EdgeMode::Zero : EdgeMode::Mirror;
+  kernels_ = layer_kernels(params_, width, height, &diameters_);
+  for (const Image& k : kernels_) convolvers_.push_back(std::make_unique<Convolver>(width, height, k, edges, pool_));
 }
 
 Softener::~Softener() = default;

@@ -53,6 +53,22 @@
 // optimiser that ran to iteration n and was then given instances P by set_instances, and a
 // fresh one given set_instances(P) and set_iterations(n), go on with the same bytes. Only
 // the elapsed time (and so time_limit) counts from each optimiser's own first iteration.
+//
+// The soft objective (params.objective = "soft", issue 17): z = sum |V(I) - M| / N with M
+// the soft mask of `soften` (soften.h): per layer l the coverage C_l of its instances
+// (ShapeInstance::layer), blurred B_l = K_l * C_l with the edge rule of the SoftModel, and
+// M = prod_l (1 - B_l). The kernels are quantised to integer weights summing to exactly
+// 2^24, so every B_l is an exact integer; each pixel's cost is |V - M| rounded to units of
+// 2^-24, so z is again an exact integer sum: the same bytes for any thread count. A
+// candidate is evaluated incrementally: the pixels whose C_l it changes scatter +-K_l into
+// a per-thread copy of B_l, and z is updated over the tiles they reach (the changed
+// tiles grown by the kernel's radius); nothing is convolved over the whole frame. The
+// lattice and instance cells' g measure the soft mask. Instances without a valid layer
+// get one when set (set_instances, the initial pattern) as soften's "random" assignment
+// would (assign_layers_and_colours: the same seed and stream); created instances draw a
+// layer by the shares, and a perturbed instance moves to another layer with probability
+// kLayerMoveProbability: the shares are the starting assignment, not a constraint. The
+// sharp objective is unchanged: none of this runs, no random number is drawn for it.
 #pragma once
 
 #include <cstdint>
@@ -101,6 +117,18 @@ struct EvaluationCell {
   int pixels() const { return (x1 - x0) * (y1 - y0); }
 };
 
+/// The soft objective's model: what `soften` blurs each layer by. Made from [soften] by
+/// soften's soft_model() (soften/soften.h); the pattern library only reads it.
+struct SoftModel {
+  enum class Edges { Open, Mirror, Wrap };  ///< soften's edge "open", "mirror", tile = true
+  std::vector<Image> kernels;  ///< per layer (1 to 4): 1 channel, odd sizes, sum 1, centre = origin
+  std::vector<double> shares;  ///< per layer, > 0: the starting assignment of unassigned instances
+  Edges edges = Edges::Mirror;
+};
+
+/// Probability that a perturbed instance also moves to another layer (soft objective).
+inline constexpr double kLayerMoveProbability = 0.2;
+
 /// Thread safety: one optimiser is used by one thread at a time (no member may run
 /// concurrently with another on the same object, const ones included: they share scratch).
 /// Different optimisers may run at the same time from different threads, on one context or
@@ -110,8 +138,12 @@ class PatternOptimizer {
   /// `guide`: 1 channel, already at the rendering size (params.width x params.height
   /// must match it). The optimiser keeps a reference to `context` (its thread pool): the
   /// context must outlive the optimiser. The result does not depend on the context's
-  /// thread count. Throws chiaro::Error on invalid params.
-  PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, ExecutionContext& context);
+  /// thread count. Throws chiaro::Error on invalid params. `soft`: the model of the soft
+  /// objective, required when params.objective is "soft" (else an error), ignored when
+  /// "sharp". Its kernels must fit the image (width and height at most the guide's) and its
+  /// edges must be Wrap exactly when params.wrap is set.
+  PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params, ExecutionContext& context,
+                   SoftModel soft = {});
   ~PatternOptimizer();
 
   /// Runs one iteration (the unit of cancellation: it is never cut short).
@@ -140,6 +172,11 @@ class PatternOptimizer {
 
   /// The current reference rendered at the optimisation size (0 = shadow, 1 = light).
   Image reference_mask() const;
+  /// Whether z is the soft objective's.
+  bool soft() const { return !soft_layers_.empty(); }
+  /// The soft objective: the reference's soft mask M (1 channel; what soften renders, from
+  /// the quantised kernels). An empty Image with the sharp objective.
+  Image soft_mask() const;
 
   /// Replaces the reference (e.g. to continue from a saved pattern). Instances whose
   /// shape index is out of range throw chiaro::Error. Their layer, colour and locked
@@ -183,7 +220,8 @@ class PatternOptimizer {
   CandidateChanges propose(std::size_t k);
   /// How many times the cells and g have been (re)computed.
   int cell_computations() const { return cell_computations_; }
-  /// z computed from scratch by re-rendering the reference (for checking the incremental sums).
+  /// z computed from scratch by re-rendering the reference (for checking the incremental
+  /// sums; the soft objective's: each layer rendered and blurred directly).
   double z_from_scratch() const;
 
  private:
@@ -204,6 +242,19 @@ class PatternOptimizer {
   EvaluationCell tile_rect(std::uint32_t tile) const;
   void copy_tile(const std::uint16_t* from, std::uint16_t* to, std::uint32_t tile) const;
   double g_of(const EvaluationCell& cell) const;
+  // The soft objective.
+  struct SoftLayer;
+  void soft_init();
+  void soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer, std::vector<std::int32_t>& out) const;
+  std::uint64_t soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const;
+  double soft_pixel_value(std::size_t i, const std::int32_t* const* blurs) const;
+  std::uint64_t soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const;
+  void soft_apply(const Candidate& c, Worker& w) const;
+  void soft_scatter(const SoftLayer& layer, int qx, int qy, int sign, std::int32_t* blur) const;
+  void soft_mark(const SoftLayer& layer, int x0, int y0, int x1, int y1, TileSet& dirty) const;
+  void soft_restore(Worker& w) const;
+  int draw_layer(Rng& rng) const;
+  void assign_layers(std::vector<ShapeInstance>& instances) const;
 
   PatternParams params_;
   std::vector<ElementalShape> shapes_;
@@ -239,6 +290,15 @@ class PatternOptimizer {
   std::vector<std::int32_t> outside_prefix_;
   EvaluationCell region_box_;
   std::vector<std::uint8_t> frozen_;
+
+  // The soft objective (empty = sharp): per layer its quantised kernel, the reference's
+  // coverage counts and blur (B_l in units of 2^-24); the cost per tile (units of 2^-24),
+  // the cumulative shares and the soft shadow's summed-area table (for g).
+  std::vector<SoftLayer> soft_layers_;
+  SoftModel::Edges soft_edges_ = SoftModel::Edges::Mirror;
+  std::vector<double> soft_cumulative_;
+  std::vector<std::uint64_t> soft_tile_cost_;
+  std::vector<std::int64_t> sat_soft_;
 };
 
 }  // namespace chiaro

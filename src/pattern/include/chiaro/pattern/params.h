@@ -52,6 +52,11 @@ struct PatternParams {
   double time_limit = 0.0;         ///< stop after this many seconds; 0 = off [0, 1e6]. Makes the result timing dependent.
   int max_iterations = 1000;       ///< stop after this many iterations; 0 = off [0, 1e9]
 
+  /// What z measures: "sharp" (the seed's) the guide against the sharp pattern; "soft" the
+  /// guide against the soft mask of [soften] (the optimiser needs a SoftModel, optimizer.h).
+  /// Written to a pattern file's "parameters" only when not "sharp" (older files stay valid).
+  std::string objective = "sharp";
+
   static constexpr int kMaxSize = 8192;
 
   /// Throws chiaro::Error naming the offending key (thresholds: the whole inequality).

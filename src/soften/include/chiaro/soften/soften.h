@@ -21,6 +21,7 @@
 
 #include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
+#include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/shape.h"
 #include "chiaro/soften/convolver.h"
 #include "chiaro/soften/params.h"
@@ -32,6 +33,18 @@ namespace chiaro {
 /// instances into the nearest layers (smallest distance) by share. Deterministic from
 /// `seed`; recorded values are kept, so a hand-edited layer stays.
 void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const SoftenParams& params, std::uint64_t seed);
+
+/// Each layer's blur kernel for masks of width x height, as Softener uses them (loads
+/// params.filter if set); `diameters` (if not null) receives each kernel's diameter in
+/// pixels. Throws chiaro::Error as Softener's constructor does.
+std::vector<Image> layer_kernels(const SoftenParams& params, int width, int height,
+                                 std::vector<double>* diameters = nullptr);
+
+/// The soft objective's model (pattern/optimizer.h) of [soften] at width x height: its
+/// layers' kernels and shares and its edge rule, so that the optimiser's soft mask is the
+/// one Softener renders from the same instances (within float rounding). Grey mode only:
+/// a palette (colour mode) throws chiaro::Error.
+SoftModel soft_model(const SoftenParams& params, int width, int height);
 
 struct SoftMask {
   Image mask;               ///< 1 channel (grey) or 3 (colour)
