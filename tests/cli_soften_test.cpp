@@ -1,6 +1,10 @@
 // End-to-end tests of `chiaro soften` and `chiaro pattern --soft-mask`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
+#include "chiaro/core/guide.h"
 #include "chiaro/core/image.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "helpers.h"
@@ -201,4 +205,38 @@ TEST_F(CliSoften, PatternAndAnimateTakeTheSceneToo) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("z/f.0001.png")));
   EXPECT_NE(run_chiaro({"animate", "--help"}).out.find("--scene"), std::string::npos);
   EXPECT_NE(run_chiaro({"pattern", "--help"}).out.find("--scene"), std::string::npos);
+}
+
+// Issue 17: `chiaro pattern --objective soft --config` optimises the mask `chiaro soften`
+// (the FFT path) renders from the pattern file and the same --config.
+TEST(CliSoftObjective, SoftenRendersTheMaskThatWasOptimised) {
+  test::TempDir dir;
+  test::write_file(dir.file("s.toml"),
+                   "[pattern]\nshape_size = 0.08\ninitial_instances = 20\n"
+                   "[soften]\nplane_width = 1.0\nsun_diameter = 5.0\n[[soften.layer]]\ndistance = 0.4\nshare = 0.5\n"
+                   "[[soften.layer]]\ndistance = 1.0\nshare = 0.5\n");
+  const auto p = run_chiaro({"pattern", "--objective", "soft", "--config", dir.file("s.toml"), "--size", "96x96",
+                             "--max-iterations", "200", "-q", "--no-timing", "-o", dir.file("p.json")});
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const Pattern pattern = load_pattern(dir.file("p.json"));
+  EXPECT_EQ(pattern.params.objective, "soft");
+  for (const ShapeInstance& s : pattern.instances) ASSERT_TRUE(s.layer == 0 || s.layer == 1);
+  const auto r = run_chiaro({"soften", dir.file("p.json"), "--config", dir.file("s.toml"), "-o", dir.file("soft.exr"), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Image mask = read_image(dir.file("soft.exr"));
+  const Image guide = builtin_guide(96, 96);
+  double z = 0;
+  for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
+    const double v = std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f) / 65535.0;
+    z += std::fabs(v - mask.pixels[i]);
+  }
+  z /= double(mask.pixels.size());
+  EXPECT_NEAR(z, pattern.z, 1e-5);
+  // A sharp run's file does not name the objective (its bytes are as before).
+  ASSERT_EQ(run_chiaro({"pattern", "--size", "64x64", "--max-iterations", "5", "-q", "--no-timing", "-o", dir.file("h.json")}).exit_code, 0);
+  EXPECT_EQ(test::read_file(dir.file("h.json")).find("objective"), std::string::npos);
+  // A bad value names the flag.
+  const auto bad = run_chiaro({"pattern", "--objective", "blurry", "-q", "-o", dir.file("x.json")});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--objective"), std::string::npos) << bad.err;
 }

@@ -36,7 +36,7 @@ struct PatternOptions {
   bool quiet = false, no_timing = false;
   PatternParams flags;  // values of the flags below, applied only when given
   CLI::Option *seed = nullptr, *candidates = nullptr, *time_limit = nullptr, *max_iterations = nullptr,
-              *target_z = nullptr, *guide_option = nullptr, *shape_option = nullptr;
+              *target_z = nullptr, *guide_option = nullptr, *shape_option = nullptr, *objective = nullptr;
 };
 
 int rerender(const PatternOptions& o) {
@@ -139,6 +139,7 @@ int optimize(PatternOptions& o) {
     limit_from = "--max-iterations";
   }
   if (o.target_z->count()) params.target_z = o.flags.target_z;
+  if (o.objective->count()) params.objective = o.flags.objective;
   if (!o.size.empty()) {
     const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
     if (base && (s.width != base->params.width || s.height != base->params.height)) {
@@ -209,7 +210,19 @@ int optimize(PatternOptions& o) {
   }
 
   ExecutionContext context(o.threads, ProcessThreads::Limit);
-  PatternOptimizer opt(std::move(assembly.guide.image), std::move(assembly.shapes), assembly.params, context);
+  // The soft objective optimises the soft mask of [soften] (and the scene's sun): the
+  // pattern file records every instance's layer, so `chiaro soften` with the same --config
+  // (and --scene) renders the mask that was optimised.
+  SoftModel soft;
+  if (assembly.params.objective == "soft") {
+    try {
+      soft = soft_model(soften, assembly.params.width, assembly.params.height);
+    } catch (const Error& e) {
+      throw Error("objective \"soft\" (" + (o.config.empty() ? std::string("default [soften]") : o.config) + "): " + e.what());
+    }
+  }
+  PatternOptimizer opt(std::move(assembly.guide.image), std::move(assembly.shapes), assembly.params, context,
+                       std::move(soft));
   if (base) continue_pattern(opt, *base, o.continue_from);
   if (!region.empty()) {
     try {
@@ -305,6 +318,11 @@ std::function<int()> register_pattern(CLI::App& app) {
                           ->default_val(d.max_iterations);
   o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off")->default_val(d.target_z);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
+  o->objective = cmd->add_option("--objective", o->flags.objective,
+                                 "What z measures: sharp (the pattern) or soft (the soft mask of [soften] in --config, "
+                                 "layers optimised too)")
+                     ->check(CLI::IsMember({"sharp", "soft"}))
+                     ->default_val(d.objective);
   cmd->add_option("--log", o->log, "Write one CSV row per iteration (iteration, elapsed_s, z_reference, z_min, z_max, accepted, instances)")
       ->type_name("LOG.csv");
   cmd->add_option("--snapshots", o->snapshots, "Write the reference pattern as PNG into this folder every --every iterations")
