@@ -88,6 +88,7 @@ struct PatternOptimizer::Worker {
 struct PatternOptimizer::SoftLayer {
   int kw = 1, kh = 1, kx = 0, ky = 0;  ///< kernel size and centre
   std::vector<std::int32_t> weights;   ///< kw * kh, row-major, summing to exactly 2^24
+  std::vector<int> first, last;        ///< per kernel row its nonzero weights' range [first, last) (first = last: none)
   std::vector<std::uint16_t> counts;   ///< the reference's coverage counts of this layer
   std::vector<std::int32_t> blur;      ///< B = K * C of the reference, units of 2^-24
 };
@@ -182,6 +183,14 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
         if (k.pixels[i] > k.pixels[largest]) largest = i;
       }
       layer.weights[largest] += std::int32_t(kSoftOne - qsum);  // exactly 2^24: B stays in [0, 2^24]
+      for (int j = 0; j < layer.kh; ++j) {
+        const std::int32_t* row = layer.weights.data() + std::size_t(j) * layer.kw;
+        int a = 0, b = layer.kw;
+        while (a < b && row[a] == 0) ++a;
+        while (b > a && row[b - 1] == 0) --b;
+        layer.first.push_back(a);
+        layer.last.push_back(b);
+      }
       soft_layers_.push_back(std::move(layer));
     }
     for (auto& w : workers_) {
@@ -222,6 +231,8 @@ void PatternOptimizer::soft_scatter(const SoftLayer& layer, int qx, int qy, int 
   const bool wrap = soft_edges_ == SoftModel::Edges::Wrap;
   for (int b = 0; b < ny; ++b) {
     for (int j = 0; j < layer.kh; ++j) {
+      const int k0 = layer.first[std::size_t(j)], k1 = layer.last[std::size_t(j)];
+      if (k0 == k1) continue;
       int py = vy[b] + j - layer.ky;
       if (wrap) {
         py = wrap_index(py, height_);
@@ -233,10 +244,10 @@ void PatternOptimizer::soft_scatter(const SoftLayer& layer, int qx, int qy, int 
       for (int a = 0; a < nx; ++a) {
         const int base = vx[a] - layer.kx;
         if (wrap) {
-          for (int i = 0; i < layer.kw; ++i) row[wrap_index(base + i, width_)] += sign * w[i];
+          for (int i = k0; i < k1; ++i) row[wrap_index(base + i, width_)] += sign * w[i];
           continue;
         }
-        const int i0 = std::max(0, -base), i1 = std::min(layer.kw, width_ - base);
+        const int i0 = std::max(k0, -base), i1 = std::min(k1, width_ - base);
         if (sign > 0) {
           for (int i = i0; i < i1; ++i) row[base + i] += w[i];
         } else {
@@ -292,16 +303,34 @@ double PatternOptimizer::soft_pixel_value(std::size_t i, const std::int32_t* con
   return m;
 }
 
+// |V - M| in units of 2^-24, rounded half up (x >= 0: as llround, without the call).
+inline std::uint64_t soft_cost_units(std::uint16_t guide, double m) {
+  return std::uint64_t(std::fabs(double(guide) * (1.0 / double(kOne)) - m) * 0x1p24 + 0.5);
+}
+
 std::uint64_t PatternOptimizer::soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const {
-  const double v = double(guide_q_[i]) / double(kOne);
-  return std::uint64_t(std::llround(std::fabs(v - soft_pixel_value(i, blurs)) * 0x1p24));
+  return soft_cost_units(guide_q_[i], soft_pixel_value(i, blurs));
 }
 
 std::uint64_t PatternOptimizer::soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const {
   const EvaluationCell r = tile_rect(tile);
   std::uint64_t cost = 0;
+  const std::size_t layers = soft_layers_.size();
   for (int y = r.y0; y < r.y1; ++y) {
-    for (int x = r.x0; x < r.x1; ++x) cost += soft_pixel_cost(std::size_t(y) * width_ + x, blurs);
+    const std::size_t o = std::size_t(y) * width_;
+    const std::uint16_t* g = guide_q_.data() + o;
+    if (layers == 2) {  // the common case, unrolled (the same arithmetic as soft_pixel_value)
+      const std::int32_t* b0 = blurs[0] + o;
+      const std::int32_t* b1 = blurs[1] + o;
+      for (int x = r.x0; x < r.x1; ++x) {
+        double m = 1.0;
+        m *= 1.0 - double(b0[x]) * 0x1p-24;
+        m *= 1.0 - double(b1[x]) * 0x1p-24;
+        cost += soft_cost_units(g[x], m);
+      }
+    } else {
+      for (int x = r.x0; x < r.x1; ++x) cost += soft_cost_units(g[x], soft_pixel_value(o + x, blurs));
+    }
   }
   return cost;
 }
@@ -639,7 +668,7 @@ void PatternOptimizer::compute_cells() {
     for (int y = 0; y < height_; ++y) {
       std::int64_t row = 0;
       for (int x = 0; x < width_; ++x) {
-        row += std::llround((1.0 - soft_pixel_value(std::size_t(y) * width_ + x, blurs.data())) * double(kOne));
+        row += std::int64_t((1.0 - soft_pixel_value(std::size_t(y) * width_ + x, blurs.data())) * double(kOne) + 0.5);
         sat_soft_[std::size_t(y + 1) * sw + x + 1] = sat_soft_[std::size_t(y) * sw + x + 1] + row;
       }
     }
