@@ -89,6 +89,7 @@ struct PatternOptimizer::SoftLayer {
   int kw = 1, kh = 1, kx = 0, ky = 0;  ///< kernel size and centre
   std::vector<std::int32_t> weights;   ///< kw * kh, row-major, summing to exactly 2^24
   std::vector<int> first, last;        ///< per kernel row its nonzero weights' range [first, last) (first = last: none)
+  std::vector<std::int32_t> prefix;    ///< per kernel row (kw + 1 each) the prefix sums of its weights
   std::vector<std::uint16_t> counts;   ///< the reference's coverage counts of this layer
   std::vector<std::int32_t> blur;      ///< B = K * C of the reference, units of 2^-24
 };
@@ -190,6 +191,8 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
         while (b > a && row[b - 1] == 0) --b;
         layer.first.push_back(a);
         layer.last.push_back(b);
+        layer.prefix.push_back(0);
+        for (int i = 0; i < layer.kw; ++i) layer.prefix.push_back(layer.prefix.back() + row[i]);
       }
       soft_layers_.push_back(std::move(layer));
     }
@@ -258,6 +261,49 @@ void PatternOptimizer::soft_scatter(const SoftLayer& layer, int qx, int qy, int 
   }
 }
 
+void PatternOptimizer::soft_scatter_run(const SoftLayer& layer, int x0, int x1, int qy, int sign,
+                                        std::int32_t* blur) const {
+  // The pixels [x0, x1) of row qy all changed by `sign`: per kernel row, each output pixel p
+  // gains the sum of the weights w[p + kx - x] over the run, a difference of prefix sums;
+  // the same integers as soft_scatter of each pixel. (Not for Wrap.)
+  int ax[3], bx[3], vy[3], nx = 0, ny = 0;
+  ax[nx] = x0;
+  bx[nx++] = x1;
+  vy[ny++] = qy;
+  if (soft_edges_ == SoftModel::Edges::Mirror) {
+    // Mirror images of the whole run; the parts of them that reach no pixel are clipped below.
+    if (x0 < layer.kx) {
+      ax[nx] = -x1;
+      bx[nx++] = -x0;
+    }
+    if (x1 - 1 >= width_ - layer.kx) {
+      ax[nx] = 2 * width_ - x1;
+      bx[nx++] = 2 * width_ - x0;
+    }
+    if (qy < layer.ky) vy[ny++] = -1 - qy;
+    if (qy >= height_ - layer.ky) vy[ny++] = 2 * height_ - 1 - qy;
+  }
+  for (int b = 0; b < ny; ++b) {
+    for (int j = 0; j < layer.kh; ++j) {
+      const int k0 = layer.first[std::size_t(j)], k1 = layer.last[std::size_t(j)];
+      if (k0 == k1) continue;
+      const int py = vy[b] + j - layer.ky;
+      if (py < 0 || py >= height_) continue;
+      std::int32_t* row = blur + std::size_t(py) * width_;
+      const std::int32_t* pre = layer.prefix.data() + std::size_t(j) * (layer.kw + 1);
+      for (int a = 0; a < nx; ++a) {
+        // p reaches the run where p + kx - x is in [k0, k1) for some x in [ax, bx).
+        const int p0 = std::max(0, ax[a] - layer.kx + k0), p1 = std::min(width_, bx[a] - 1 - layer.kx + k1);
+        for (int p = p0; p < p1; ++p) {
+          const int hi = std::min(p + layer.kx - ax[a] + 1, layer.kw), lo = std::max(p + layer.kx - bx[a] + 1, 0);
+          const std::int32_t v = pre[hi] - pre[lo];
+          row[p] += sign > 0 ? v : -v;
+        }
+      }
+    }
+  }
+}
+
 void PatternOptimizer::soft_mark(const SoftLayer& layer, int x0, int y0, int x1, int y1, TileSet& dirty) const {
   // The changed pixels [x0, x1] x [y0, y1] reach [x0 - kx, x1 + kx] x [y0 - ky, y1 + ky];
   // their mirror images land inside that box clipped to the frame.
@@ -290,9 +336,22 @@ void PatternOptimizer::soft_mark(const SoftLayer& layer, int x0, int y0, int x1,
 void PatternOptimizer::soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer,
                                  std::vector<std::int32_t>& out) const {
   out.assign(std::size_t(width_) * height_, 0);
+  const bool wrap = soft_edges_ == SoftModel::Edges::Wrap;
   for (int y = 0; y < height_; ++y) {
-    for (int x = 0; x < width_; ++x) {
-      if (counts[std::size_t(y) * width_ + x]) soft_scatter(layer, x, y, +1, out.data());
+    const std::uint16_t* c = counts.data() + std::size_t(y) * width_;
+    for (int x = 0; x < width_;) {
+      if (!c[x]) {
+        ++x;
+        continue;
+      }
+      int e = x;
+      while (e < width_ && c[e]) ++e;
+      if (wrap) {
+        for (int q = x; q < e; ++q) soft_scatter(layer, q, y, +1, out.data());
+      } else {
+        soft_scatter_run(layer, x, e, y, +1, out.data());
+      }
+      x = e;
     }
   }
 }
@@ -389,16 +448,27 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w) const {
     for (std::uint32_t t : w.layer_dirty[l].tiles()) {
       const EvaluationCell r = tile_rect(t);
       int x0 = width_, y0 = height_, x1 = -1, y1 = -1;
+      const bool wrap = soft_edges_ == SoftModel::Edges::Wrap;
       for (int y = r.y0; y < r.y1; ++y) {
         const std::size_t o = std::size_t(y) * width_;
-        for (int x = r.x0; x < r.x1; ++x) {
+        for (int x = r.x0; x < r.x1;) {
           const bool b = before[o + x] != 0, a = after[o + x] != 0;
-          if (a == b) continue;
-          soft_scatter(layer, x, y, a ? +1 : -1, blur);
+          if (a == b) {
+            ++x;
+            continue;
+          }
+          int e = x + 1;  // the run of pixels changed the same way
+          while (e < r.x1 && (before[o + e] != 0) == b && (after[o + e] != 0) == a) ++e;
+          if (wrap) {
+            for (int q = x; q < e; ++q) soft_scatter(layer, q, y, a ? +1 : -1, blur);
+          } else {
+            soft_scatter_run(layer, x, e, y, a ? +1 : -1, blur);
+          }
           x0 = std::min(x0, x);
-          x1 = std::max(x1, x);
+          x1 = std::max(x1, e - 1);
           y0 = std::min(y0, y);
           y1 = std::max(y1, y);
+          x = e;
         }
       }
       if (x1 >= 0) soft_mark(layer, x0, y0, x1, y1, w.soft_dirty);

@@ -251,6 +251,7 @@ class PatternOptimizer {
   std::uint64_t soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const;
   void soft_apply(const Candidate& c, Worker& w) const;
   void soft_scatter(const SoftLayer& layer, int qx, int qy, int sign, std::int32_t* blur) const;
+  void soft_scatter_run(const SoftLayer& layer, int x0, int x1, int qy, int sign, std::int32_t* blur) const;
   void soft_mark(const SoftLayer& layer, int x0, int y0, int x1, int y1, TileSet& dirty) const;
   void soft_restore(Worker& w) const;
   int draw_layer(Rng& rng) const;
