@@ -227,7 +227,7 @@ TEST(CliSoftObjective, SoftenRendersTheMaskThatWasOptimised) {
   const Image guide = builtin_guide(96, 96);
   double z = 0;
   for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
-    const double v = std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f) / 65535.0;
+    const double v = double(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f)) / 65535.0;
     z += std::fabs(v - mask.pixels[i]);
   }
   z /= double(mask.pixels.size());

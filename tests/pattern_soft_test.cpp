@@ -59,7 +59,7 @@ double z_of(const Image& guide, const Image& mask) {
 
 // The guide quantised as the optimiser sees it (16 bits).
 Image quantised(Image g) {
-  for (float& v : g.pixels) v = float(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f) / 65535.0);
+  for (float& v : g.pixels) v = float(double(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)) / 65535.0);
   return g;
 }
 
@@ -236,7 +236,9 @@ TEST(SoftObjective, RegionOptimisationWithBothObjectives) {
     const Image after = opt.reference_mask();
     for (int y = 0; y < 96; ++y)
       for (int x = 0; x < 96; ++x)
-        if (x < 24 || x >= 72 || y < 24 || y >= 72) ASSERT_EQ(after.at(x, y), before.at(x, y)) << x << "," << y;
+        if (x < 24 || x >= 72 || y < 24 || y >= 72) {
+          ASSERT_EQ(after.at(x, y), before.at(x, y)) << x << "," << y;
+        }
     std::size_t kept = 0;
     for (const ShapeInstance& s : opt.instances())
       kept += std::count(outside.begin(), outside.end(), s) > 0;

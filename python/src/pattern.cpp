@@ -133,7 +133,10 @@ class Optimizer {
     std::vector<ElementalShape> s = shapes_from(shapes, src.params.orient == "auto");
     context_ = context_for(context, threads);
     py::gil_scoped_release release;
-    opt_ = std::make_unique<PatternOptimizer>(std::move(g), std::move(s), src.params, *context_);
+    // The soft objective fits the soft mask of [soften] (the config's, or the defaults), as the CLI does.
+    SoftModel soft;
+    if (src.params.objective == "soft") soft = soft_model(src.soften, src.params.width, src.params.height);
+    opt_ = std::make_unique<PatternOptimizer>(std::move(g), std::move(s), src.params, *context_, std::move(soft));
   }
 
   IterationStats step() {

@@ -210,3 +210,10 @@ def test_save_to_a_bad_place_is_an_os_error(small_pattern):
     with pytest.raises(chiaro.Error) as e:
         p.save("/proc/no/such/dir/p.json")
     assert isinstance(e.value, (chiaro.FileError, chiaro.InputError)) and "p.json" in str(e.value)
+
+
+def test_soft_objective_fits_the_soft_mask():
+    opt = chiaro.PatternOptimizer(width=64, height=64, seed=3, max_iterations=30, threads=1, objective="soft")
+    opt.run()
+    assert opt.iterations == 30 and 0 < opt.z < 1
+    assert opt.pattern().params["objective"] == "soft"

@@ -354,12 +354,13 @@ struct Studio::State {
   }
 
   void new_project(int w, int h, float value) {
-    model = Model{};
-    model.config.insert_or_assign("pattern", toml::table{{"width", w}, {"height", h}});
-    model.params = read_params(model.config, paths->config);
-    model.guide = Image(w, h, 1, value);
-    quantise16(model.guide);
-    model.pattern.params = model.params.pattern;
+    Model m;
+    m.config.insert_or_assign("pattern", toml::table{{"width", w}, {"height", h}});
+    m.params = read_params(m.config, paths->config);
+    m.guide = Image(w, h, 1, value);
+    quantise16(m.guide);
+    m.pattern.params = m.params.pattern;
+    model = std::move(m);
     guide_saved = false;
   }
 
