@@ -298,12 +298,6 @@ TEST(StudioModel, BadActionsNameTheirPath) {
   EXPECT_FALSE(d.can_undo);
 }
 
-}  // namespace
-}  // namespace chiaro::studio
-
-namespace chiaro::studio {
-namespace {
-
 TEST(StudioModel, ExportsEqualTheCliOutputsForTheProjectFiles) {
   TempDir dir;
   const std::string project = dir.file("p");
@@ -344,12 +338,6 @@ TEST(StudioModel, ExportsEqualTheCliOutputsForTheProjectFiles) {
   EXPECT_EQ(a.size(), std::size_t(96 * 96 * 6));
   EXPECT_TRUE(a == b);
 }
-
-}  // namespace
-}  // namespace chiaro::studio
-
-namespace chiaro::studio {
-namespace {
 
 // The shipped example logs replay as they stand, and the log a replay writes replays to
 // the same files again.
@@ -406,12 +394,6 @@ TEST(StudioExamples, EditExampleKeepsItsLockedLeavesAndTheMaskOutsideItsRegions)
   EXPECT_EQ(end.pattern.iterations, 390);
 }
 
-}  // namespace
-}  // namespace chiaro::studio
-
-namespace chiaro::studio {
-namespace {
-
 TEST(StudioModel, StoppingMidRunKeepsTheBestPatternAndLogsWhereItStopped) {
   TempDir dir;
   Studio s(dir.file("p"), test::context(2));
@@ -439,12 +421,6 @@ TEST(StudioModel, StoppingMidRunKeepsTheBestPatternAndLogsWhereItStopped) {
   EXPECT_EQ(log.back()["do"], "stop");
   EXPECT_EQ(log.back()["iteration"], d.pattern.iterations);
 }
-
-}  // namespace
-}  // namespace chiaro::studio
-
-namespace chiaro::studio {
-namespace {
 
 TEST(StudioModel, UnsavedWorkOfASessionThatDidNotSaveIsRecovered) {
   TempDir dir;
@@ -482,12 +458,6 @@ TEST(StudioModel, UnsavedWorkOfASessionThatDidNotSaveIsRecovered) {
   EXPECT_FALSE(document_of(s).unsaved);
 }
 
-}  // namespace
-}  // namespace chiaro::studio
-
-namespace chiaro::studio {
-namespace {
-
 TEST(StudioModel, ActionsSubmittedBeforeDestructionStillApply) {
   TempDir dir;
   const std::string project = dir.file("p");
@@ -498,6 +468,18 @@ TEST(StudioModel, ActionsSubmittedBeforeDestructionStillApply) {
   }  // no wait_idle
   const Image guide = read_image(ProjectPaths(project).guide);
   EXPECT_NEAR(guide.pixels[0], 0.25f, 1e-4f);
+}
+
+TEST(StudioModel, SavingAfterTheRegionIsClearedRemovesRegionPng) {
+  TempDir dir;
+  auto s = replayed(dir.file("p"), session_actions());
+  const ProjectPaths paths(dir.file("p"));
+  s->submit({{"do", "region_rect"}, {"rect", {0, 0, 10, 10}}});
+  s->submit({{"do", "save"}});
+  EXPECT_TRUE(fs::exists(paths.region));
+  s->submit({{"do", "region_clear"}});
+  s->submit({{"do", "save"}});
+  EXPECT_FALSE(fs::exists(paths.region));  // else the next session would open the old region
 }
 
 }  // namespace

@@ -338,16 +338,26 @@ struct Studio::State {
     write_image(paths->guide, model.guide, PixelDepth::UInt16);
     guide_saved = true;
   }
-  void save_all() {
+  /// Writes the model into the files of `f` (the project, or its autosave) all or none;
+  /// chiaro.toml last, so that its presence marks a complete set. A region.png left from
+  /// a region since cleared is removed.
+  void write_model(const ProjectPaths& f) {
     sync_pattern_from_optimizer();
     FileSet files;
-    files.stage_text(paths->config, toml_text(model.config));
-    files.stage(paths->guide, [&](const std::string& tmp) { write_image(tmp, model.guide, PixelDepth::UInt16); });
-    files.stage_text(paths->pattern, pattern_to_json(model.pattern, false));
+    files.stage(f.guide, [&](const std::string& tmp) { write_image(tmp, model.guide, PixelDepth::UInt16); });
+    files.stage_text(f.pattern, pattern_to_json(model.pattern, false));
     if (!model.region.empty()) {
-      files.stage(paths->region, [&](const std::string& tmp) { write_image(tmp, model.region, PixelDepth::UInt8); });
+      files.stage(f.region, [&](const std::string& tmp) { write_image(tmp, model.region, PixelDepth::UInt8); });
     }
+    files.stage_text(f.config, toml_text(model.config));
     files.commit();
+    if (model.region.empty()) {
+      std::error_code ec;
+      fs::remove(f.region, ec);
+    }
+  }
+  void save_all() {
+    write_model(*paths);
     guide_saved = true;
     unsaved = false;
     remove_autosave();
@@ -434,20 +444,8 @@ struct Studio::State {
   /// Writes the unsaved state into the autosave folder (interactive sessions only).
   void autosave() {
     if (mode != Mode::Interactive || !unsaved) return;
-    sync_pattern_from_optimizer();
-    const ProjectPaths f(paths->autosave);
-    fs::create_directories(f.dir);
-    FileSet files;
-    files.stage(f.guide, [&](const std::string& tmp) { write_image(tmp, model.guide, PixelDepth::UInt16); });
-    files.stage_text(f.pattern, pattern_to_json(model.pattern, false));
-    if (!model.region.empty()) {
-      files.stage(f.region, [&](const std::string& tmp) { write_image(tmp, model.region, PixelDepth::UInt8); });
-    } else {
-      std::error_code ec;
-      fs::remove(f.region, ec);
-    }
-    files.stage_text(f.config, toml_text(model.config));  // last: its presence marks a complete autosave
-    files.commit();
+    fs::create_directories(paths->autosave);
+    write_model(ProjectPaths(paths->autosave));
     last_autosave = std::chrono::steady_clock::now();
   }
   void remove_autosave() {
@@ -566,6 +564,11 @@ struct Studio::State {
     return fs::path(p).is_absolute() ? p : (fs::path(paths->dir) / p).string();
   }
 
+  /// The frames an export names ("frames", default the whole shot), as `chiaro animate --frames`.
+  static std::vector<int> shot_frames(const ActionReader& r, const PatternAnimation& anim) {
+    return parse_frame_spec(r.string("frames", "1-" + std::to_string(anim.last_frame())), 1, anim.last_frame());
+  }
+
   void export_files(const ActionReader& r) {
     sync_pattern_from_optimizer();
     const std::string what = r.string("what", "", true);
@@ -597,8 +600,7 @@ struct Studio::State {
       check_frame_template(tmpl);
       fs::create_directories(fs::path(tmpl).parent_path());
       PatternAnimation anim(p, model.params.motion, model.params.soften, p.params.width, p.params.height, context);
-      const std::vector<int> frames = parse_frame_spec(r.string("frames", "1-" + std::to_string(anim.last_frame())), 1,
-                                                       anim.last_frame());
+      const std::vector<int> frames = shot_frames(r, anim);
       animate_frames(anim, frames, [&](const AnimationFrame& f) {
         write_atomically(frame_path(tmpl, f.number),
                          [&](const std::string& tmp) { write_image(tmp, f.mask, PixelDepth::UInt8); });
@@ -611,8 +613,7 @@ struct Studio::State {
       }
       fs::create_directories(fs::path(path).parent_path());
       PatternAnimation anim(p, model.params.motion, model.params.soften, p.params.width, p.params.height, context);
-      const std::vector<int> frames = parse_frame_spec(r.string("frames", "1-" + std::to_string(anim.last_frame())), 1,
-                                                       anim.last_frame());
+      const std::vector<int> frames = shot_frames(r, anim);
       VideoEncoder video(path, p.params.width, p.params.height, model.params.soften.colour() ? 3 : 1,
                          model.params.motion.fps);
       animate_frames(anim, frames, [&](const AnimationFrame& f) { video.frame(f.mask); });
