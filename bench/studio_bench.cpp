@@ -4,19 +4,23 @@
 //
 // 1. Optimiser iterations/s: the same optimisation (built-in guide, 512x512, defaults, 400
 //    iterations) run by PatternOptimizer::run directly and by an interactive Studio (its
-//    worker thread, publishing the document at 60 Hz), alternately A B A B, R rounds; wall
-//    time from the start (guide, shapes, optimiser construction) to the last iteration.
+//    worker thread, publishing the document at 60 Hz, and a thread standing for the UI that
+//    takes a snapshot every 1/60 s), alternately A B A B, R rounds; wall time from the start
+//    (guide, shapes, optimiser construction) to the last iteration.
 // 2. Guide stroke -> re-optimised light in that region: a stroke with "reoptimise": 30 on
 //    a 512x512 project, from submit() to the end of its run (median of 10 strokes).
-// 3. Soft preview: soften_pattern of the pattern at 1024x1024 after a [soften] change
-//    (median of 5).
+// 3. Soft preview: the soft mask of the pattern at 1024x1024 after a [soften] change, by a
+//    new Softener and by one kept and given the change (Softener::set_params, as the app's
+//    preview does), alternately, median of 5 each.
 // 4. Breeze playback: soft 512x512 frames per second of PatternAnimation (96 frames).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +29,7 @@
 #include "chiaro/motion/animation.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/soften/outputs.h"
+#include "chiaro/soften/soften.h"
 #include "chiaro/studio/studio.h"
 
 using namespace chiaro;
@@ -60,10 +65,21 @@ double studio_run(ExecutionContext& ctx, const std::string& dir) {
   s.submit({{"do", "load_guide"}, {"path", kBuiltinGuide}});
   s.submit({{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", kIterations}});
   s.wait_idle();
+  std::atomic<bool> done{false};
+  std::thread ui([&] {
+    studio::Document d;
+    while (!done) {
+      s.snapshot(d);
+      std::this_thread::sleep_for(std::chrono::microseconds(16667));
+    }
+  });
   const double t0 = now_s();
   s.submit({{"do", "start"}});
   s.wait_idle();
-  return kIterations / (now_s() - t0);
+  const double rate = kIterations / (now_s() - t0);
+  done = true;
+  ui.join();
+  return rate;
 }
 
 }  // namespace
@@ -116,16 +132,26 @@ int main(int argc, char** argv) {
   // 3. Soft preview at 1024^2 and 4. breeze playback at 512^2, of the pattern just made.
   {
     const Pattern p = load_pattern(studio::ProjectPaths(dir).pattern);
-    std::vector<double> t;
+    std::vector<double> fresh, kept;
     SoftenParams sp;
+    Softener softener(sp, 1024, 1024, ctx);  // the app's preview keeps one (apps/studio/workers.cpp)
     for (int i = 0; i < 5; ++i) {
-      sp.sun_diameter = 0.5 + 0.01 * i;  // a [soften] change
-      std::vector<ShapeInstance> inst = p.instances;
-      const double t0 = now_s();
-      const SoftMask m = soften_pattern(sp, p, inst, 1024, 1024, ctx);
-      t.push_back(now_s() - t0);
+      for (int k = 0; k < 2; ++k) {  // alternately: a new Softener, then the kept one
+        sp.sun_diameter = 0.5 + 0.01 * (2 * i + k);  // a [soften] change
+        std::vector<ShapeInstance> inst = p.instances;
+        const double t0 = now_s();
+        if (k == 0) {
+          (void)soften_pattern(sp, p, inst, 1024, 1024, ctx);
+        } else {
+          softener.set_params(sp);
+          (void)soften_pattern(softener, p, inst);
+        }
+        (k == 0 ? fresh : kept).push_back(now_s() - t0);
+      }
     }
-    std::printf("soft preview 1024x1024 (%zu instances, 2 layers): median %.3f s\n", p.instances.size(), median(t));
+    std::printf("soft preview 1024x1024 (%zu instances, 2 layers): median %.3f s with a new Softener, %.3f s with the "
+                "kept one (set_params)\n",
+                p.instances.size(), median(fresh), median(kept));
 
     MotionParams mp;
     PatternAnimation anim(p, mp, sp, 512, 512, ctx);

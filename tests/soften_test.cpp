@@ -172,6 +172,30 @@ TEST(Convolver, SameBytesForAnyThreadCount) {
   }
 }
 
+TEST(Convolver, ANewKernelGivesTheBytesOfANewConvolver) {
+  ThreadPool pool(2);
+  const Image img = random_image(120, 90, 1, 5);
+  for (auto edges : {EdgeMode::Zero, EdgeMode::Mirror, EdgeMode::Wrap}) {
+    SCOPED_TRACE(int(edges));
+    Convolver conv(120, 90, disk_kernel(9.0), edges, pool);
+    // 8.6 px has the same kernel size (buffers kept); 31 px needs a larger transform (rebuilt).
+    for (double d : {8.6, 31.0, 3.0}) {
+      const Image k = disk_kernel(d);
+      const int pw = conv.padded_width(), ph = conv.padded_height();
+      const bool kept = conv.set_kernel(k);
+      EXPECT_EQ(kept, edges == EdgeMode::Wrap ||
+                          (fast_fft_size(120 + k.width - 1) == pw && fast_fft_size(90 + k.height - 1) == ph))
+          << d;
+      if (d == 8.6) EXPECT_TRUE(kept);
+      if (d == 31.0) EXPECT_EQ(kept, edges == EdgeMode::Wrap);
+      EXPECT_EQ(conv.convolve(img).pixels, Convolver(120, 90, k, edges, pool).convolve(img).pixels) << d;
+    }
+  }
+  Convolver wrap(20, 20, disk_kernel(3.0), EdgeMode::Wrap, pool);
+  EXPECT_THROW(wrap.set_kernel(disk_kernel(30.0)), Error);  // larger than the tiled image
+  EXPECT_EQ(wrap.convolve(random_image(20, 20, 1, 1)).width, 20);  // still usable
+}
+
 TEST(Convolver, MirrorSeesTheImageGoOnPastItsEdges) {
   // A constant stays constant to its edges (zero padding darkens them), and kernels
   // larger than the image (a reflection of a reflection) and a thin image work too.
@@ -350,6 +374,35 @@ TEST(Soften, SameSeedSameBytesAnyThreads) {
   const Image ma = Softener(p, 200, 150, one).render({builtin_leaf()}, a, 0.04).mask;
   const Image mb = Softener(p, 200, 150, two).render({builtin_leaf()}, b, 0.04).mask;
   EXPECT_EQ(ma.pixels, mb.pixels);
+}
+
+TEST(Soften, ASoftenerGivenNewParametersRendersAsANewOne) {
+  chiaro::ExecutionContext pool(2);
+  auto inst = scattered(300, 4);
+  SoftenParams p = two_layers();
+  assign_layers_and_colours(inst, p, 3);
+  Softener kept(p, 160, 120, pool);
+  SoftenParams bad = p;
+  bad.sun_diameter = -1;
+  EXPECT_THROW(kept.set_params(bad), Error);
+  EXPECT_EQ(kept.params().sun_diameter, p.sun_diameter);  // unchanged by the refused call
+  std::vector<SoftenParams> changes;
+  for (double sun : {0.52, 0.6, 2.0}) {
+    changes.push_back(p);
+    changes.back().sun_diameter = sun;
+  }
+  changes.push_back(p);
+  changes.back().edge = "open";  // another edge mode: new convolvers
+  changes.push_back(p);
+  changes.back().layers = {{3.0, 1.0}};  // fewer layers
+  for (const SoftenParams& c : changes) {
+    kept.set_params(c);
+    std::vector<ShapeInstance> a = inst;
+    for (auto& s : a) s.layer = std::min(s.layer, int(c.layers.size()) - 1);
+    EXPECT_EQ(kept.render({builtin_leaf()}, a, 0.05).mask.pixels,
+              Softener(c, 160, 120, pool).render({builtin_leaf()}, a, 0.05).mask.pixels)
+        << c.sun_diameter << " " << c.edge << " " << c.layers.size();
+  }
 }
 
 TEST(Soften, TileModeIsSeamless) {

@@ -8,6 +8,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/motion/animation.h"
 #include "chiaro/soften/outputs.h"
+#include "chiaro/soften/soften.h"
 
 namespace chiaro::studio_app {
 
@@ -63,8 +64,15 @@ void SoftPreview::loop() {
     r.version = req.version;
     const double t0 = now_s();
     try {
+      // One Softener kept across requests: a [soften] change reuses its FFT plans and buffers.
+      if (!softener_ || softener_->width() != req.width || softener_->height() != req.height) {
+        softener_.reset();
+        softener_ = std::make_unique<Softener>(req.params, req.width, req.height, context_);
+      } else {
+        softener_->set_params(req.params);
+      }
       std::vector<ShapeInstance> instances = req.pattern.instances;
-      r.mask = soften_pattern(req.params, req.pattern, instances, req.width, req.height, context_).mask;
+      r.mask = soften_pattern(*softener_, req.pattern, instances).mask;
     } catch (const std::exception& e) {
       r.error = e.what();
     }

@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -20,6 +21,7 @@
 #include "chiaro/motion/breeze.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/params.h"
+#include "chiaro/soften/soften.h"
 
 namespace chiaro::studio_app {
 
@@ -56,6 +58,7 @@ class SoftPreview {
   void loop();
 
   ExecutionContext& context_;
+  std::unique_ptr<Softener> softener_;  ///< the worker thread's
   std::mutex mutex_;
   std::condition_variable cv_;
   std::optional<Request> pending_;

@@ -81,15 +81,26 @@ struct Convolver::Impl {
   fftwf_plan col_forward = nullptr, col_inverse = nullptr;            // kColumnBlock columns
   fftwf_plan col_forward_tail = nullptr, col_inverse_tail = nullptr;  // the remaining columns
 
+  static int padded_size(int n, int k, EdgeMode e) { return e != EdgeMode::Wrap ? fast_fft_size(n + k - 1) : n; }
+
   Impl(int width, int height, const Image& kernel, EdgeMode e, ThreadPool& p)
-      : w(width), h(height),
-        pw(e != EdgeMode::Wrap ? fast_fft_size(width + kernel.width - 1) : width),
-        ph(e != EdgeMode::Wrap ? fast_fft_size(height + kernel.height - 1) : height),
-        cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e),
-        src_col(padding_map(width, pw, kernel.width / 2, e)), src_row(padding_map(height, ph, kernel.height / 2, e)),
-        pool(p), real(std::size_t(rstride) * ph), spectrum(std::size_t(2) * cstride * ph) {
+      : w(width), h(height), pw(padded_size(width, kernel.width, e)), ph(padded_size(height, kernel.height, e)),
+        cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e), pool(p),
+        real(std::size_t(rstride) * ph), spectrum(std::size_t(2) * cstride * ph) {
     make_plans();
-    // The kernel's spectrum: the kernel wrapped around the origin, transformed once.
+    load_kernel(kernel);
+  }
+
+  /// Whether `kernel` needs the transform size this Impl has (then load_kernel may take it).
+  bool fits(const Image& kernel) const {
+    return padded_size(w, kernel.width, edges) == pw && padded_size(h, kernel.height, edges) == ph;
+  }
+
+  /// The kernel's spectrum: the kernel wrapped around the origin, transformed once; and the
+  /// padding maps, which depend on the kernel's radius.
+  void load_kernel(const Image& kernel) {
+    src_col = padding_map(w, pw, kernel.width / 2, edges);
+    src_row = padding_map(h, ph, kernel.height / 2, edges);
     const int kx = kernel.width / 2, ky = kernel.height / 2;
     std::fill(real.p, real.p + std::size_t(rstride) * ph, 0.0f);
     for (int y = 0; y < kernel.height; ++y) {
@@ -208,7 +219,8 @@ struct Convolver::Impl {
   }
 };
 
-Convolver::Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool) {
+namespace {
+void check_kernel(int width, int height, const Image& kernel, EdgeMode edges) {
   if (width < 1 || height < 1) throw Error("convolution: empty image");
   if (kernel.channels != 1 || kernel.width % 2 == 0 || kernel.height % 2 == 0) {
     throw Error("convolution: the kernel must be 1-channel with odd width and height");
@@ -218,8 +230,25 @@ Convolver::Convolver(int width, int height, const Image& kernel, EdgeMode edges,
                 std::to_string(kernel.height) + " px) is larger than the tiled mask (" + std::to_string(width) +
                 "x" + std::to_string(height) + ")");
   }
+}
+}  // namespace
+
+Convolver::Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool) {
+  check_kernel(width, height, kernel, edges);
   impl_ = std::make_unique<Impl>(width, height, kernel, edges, pool);
 }
+
+bool Convolver::set_kernel(const Image& kernel) {
+  check_kernel(impl_->w, impl_->h, kernel, impl_->edges);
+  if (impl_->fits(kernel)) {
+    impl_->load_kernel(kernel);
+    return true;
+  }
+  impl_ = std::make_unique<Impl>(impl_->w, impl_->h, kernel, impl_->edges, impl_->pool);
+  return false;
+}
+
+EdgeMode Convolver::edges() const { return impl_->edges; }
 
 Convolver::~Convolver() = default;
 

@@ -20,8 +20,13 @@ std::vector<std::string> layer_output_paths(const std::string& dir, std::size_t 
 
 SoftMask soften_pattern(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                         int width, int height, ExecutionContext& context, bool keep_layers) {
-  assign_layers_and_colours(instances, params, pattern.params.seed);
   Softener softener(params, width, height, context);
+  return soften_pattern(softener, pattern, instances, keep_layers);
+}
+
+SoftMask soften_pattern(Softener& softener, const Pattern& pattern, std::vector<ShapeInstance>& instances,
+                        bool keep_layers) {
+  assign_layers_and_colours(instances, softener.params(), pattern.params.seed);
   return softener.render(pattern.shapes, instances, pattern.params.shape_size, keep_layers);
 }
 

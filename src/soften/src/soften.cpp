@@ -114,11 +114,34 @@ SoftModel soft_model(const SoftenParams& params, int width, int height) {
 }
 
 Softener::Softener(const SoftenParams& params, int width, int height, ExecutionContext& context)
-    : params_(params), width_(width), height_(height), pool_(context.pool()) {
-  params_.validate();
-  const EdgeMode edges = params_.tile ? EdgeMode::Wrap : params_.edge == "open" ? EdgeMode::Zero : EdgeMode::Mirror;
-  kernels_ = layer_kernels(params_, width, height, &diameters_);
-  for (const Image& k : kernels_) convolvers_.push_back(std::make_unique<Convolver>(width, height, k, edges, pool_));
+    : width_(width), height_(height), pool_(context.pool()) {
+  set_params(params);
+}
+
+void Softener::set_params(const SoftenParams& params) {
+  SoftenParams p = params;
+  p.validate();
+  const EdgeMode edges = p.tile ? EdgeMode::Wrap : p.edge == "open" ? EdgeMode::Zero : EdgeMode::Mirror;
+  std::vector<double> diameters;
+  std::vector<Image> kernels = layer_kernels(p, width_, height_, &diameters);
+  std::vector<std::unique_ptr<Convolver>> convolvers;
+  try {
+    for (std::size_t l = 0; l < kernels.size(); ++l) {
+      if (l < convolvers_.size() && convolvers_[l]->edges() == edges) {
+        convolvers_[l]->set_kernel(kernels[l]);
+        convolvers.push_back(std::move(convolvers_[l]));
+      } else {
+        convolvers.push_back(std::make_unique<Convolver>(width_, height_, kernels[l], edges, pool_));
+      }
+    }
+  } catch (...) {  // out of memory, or FFTW could not plan: unusable until a set_params succeeds
+    convolvers_.clear();
+    throw;
+  }
+  params_ = std::move(p);
+  diameters_ = std::move(diameters);
+  kernels_ = std::move(kernels);
+  convolvers_ = std::move(convolvers);
 }
 
 Softener::~Softener() = default;
@@ -126,6 +149,7 @@ Softener::~Softener() = default;
 SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                           double shape_size, bool keep_layers, const Job& job) {
   job.throw_if_cancelled("soften");
+  if (convolvers_.size() != params_.layers.size()) throw Error("soften: the last set_params failed");
   const PlaneFrame frame{width_, height_, shape_size, params_.tile};  // tile: instances wrap across the edges
   const int channels = params_.colour() ? 3 : 1;
   const std::size_t n = std::size_t(width_) * height_;

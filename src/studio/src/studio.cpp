@@ -233,6 +233,17 @@ struct Model {
   std::vector<std::uint32_t> selection;
 };
 
+/// Brings `to`'s history up to `from` (the history of run `run_id`): appends the iterations
+/// added since, or copies it whole after a new run started.
+void append_history(Document& to, const std::vector<IterationStats>& from, std::uint64_t run_id) {
+  if (to.run_id != run_id || to.history.size() > from.size()) {
+    to.history = from;
+    to.run_id = run_id;
+  } else {
+    to.history.insert(to.history.end(), from.begin() + std::ptrdiff_t(to.history.size()), from.end());
+  }
+}
+
 }  // namespace
 
 struct Studio::State {
@@ -255,6 +266,7 @@ struct Studio::State {
   std::chrono::steady_clock::time_point run_started;
   double run_seconds = 0.0;  ///< optimisation time of this run (not counting pauses)
   std::vector<IterationStats> history;
+  std::uint64_t run_id = 0;  ///< changes whenever history is cleared (Document::run_id)
   std::string message;
   bool unsaved = false;
   json log = json::array();
@@ -286,28 +298,34 @@ struct Studio::State {
                        PlaneFrame{model.guide.width, model.guide.height, pp.shape_size, pp.wrap});
   }
 
-  void publish() {
+  /// Publishes the model for snapshot(). `images`: the guide or region may have changed (an
+  /// action was applied); the iterations of a run change neither, so they publish without.
+  void publish(bool images = true) {
     sync_pattern_from_optimizer();
-    Document d;
+    Image mask = current_mask();
+    const double rate = run_seconds > 0 ? double(iteration() - run_start_iteration) / run_seconds : 0.0;
+    std::lock_guard lock(mu);
+    Document& d = doc;
+    ++d.version;
     d.params = model.params.pattern;
     d.soften = model.params.soften;
     d.motion = model.params.motion;
     d.shape_sources = model.shape_sources;
-    d.guide = model.guide;
-    d.region = model.region;
-    d.mask = current_mask();
+    if (images) {
+      d.guide = model.guide;
+      d.region = model.region;
+      ++d.images_version;
+    }
+    d.mask = std::move(mask);
     d.pattern = model.pattern;
     d.selection = model.selection;
     d.run = run;
-    d.history = history;
-    d.iterations_per_s = run_seconds > 0 ? double(iteration() - run_start_iteration) / run_seconds : 0.0;
+    append_history(d, history, run_id);
+    d.iterations_per_s = rate;
     d.can_undo = !undo.empty();
     d.can_redo = !redo.empty();
     d.unsaved = unsaved;
     d.message = message;
-    std::lock_guard lock(mu);
-    d.version = doc.version + 1;
-    doc = std::move(d);
     last_publish = std::chrono::steady_clock::now();
   }
 
@@ -487,6 +505,7 @@ struct Studio::State {
     run_seconds = 0.0;
     run_started = std::chrono::steady_clock::now();
     history.clear();
+    ++run_id;
     unsaved = true;
   }
 
@@ -972,7 +991,7 @@ struct Studio::State {
       }
       const auto now = std::chrono::steady_clock::now();
       const bool due = std::chrono::duration<double>(now - last_publish).count() >= kPublishInterval;
-      if (!going || due) publish();
+      if (!going || due) publish(/*images=*/false);
       if (!going || std::chrono::duration<double>(now - last_autosave).count() >= kAutosaveInterval) {
         try {
           autosave();
@@ -1057,8 +1076,28 @@ void Studio::submit(const json& action) {
 
 bool Studio::snapshot(Document& out) const {
   std::lock_guard lock(state_->mu);
-  if (out.version == state_->doc.version) return false;
-  out = state_->doc;
+  const Document& d = state_->doc;
+  if (out.version == d.version) return false;
+  out.version = d.version;
+  out.params = d.params;
+  out.soften = d.soften;
+  out.motion = d.motion;
+  out.shape_sources = d.shape_sources;
+  if (out.images_version != d.images_version) {
+    out.guide = d.guide;
+    out.region = d.region;
+    out.images_version = d.images_version;
+  }
+  out.mask = d.mask;
+  out.pattern = d.pattern;
+  out.selection = d.selection;
+  out.run = d.run;
+  append_history(out, d.history, d.run_id);
+  out.iterations_per_s = d.iterations_per_s;
+  out.can_undo = d.can_undo;
+  out.can_redo = d.can_redo;
+  out.unsaved = d.unsaved;
+  out.message = d.message;
   return true;
 }
 

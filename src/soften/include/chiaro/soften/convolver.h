@@ -34,6 +34,13 @@ class Convolver {
   Convolver(const Convolver&) = delete;
   Convolver& operator=(const Convolver&) = delete;
 
+  /// Takes another kernel (same rules as the constructor) for the same size and edges: the
+  /// result is the same bytes as a new Convolver's. When it needs the same transform size
+  /// the buffers and plans are kept (no allocation: what makes a live preview fast);
+  /// returns whether they were.
+  bool set_kernel(const Image& kernel);
+  EdgeMode edges() const;
+
   /// out = in * kernel; `in` and `out` hold width*height floats (may be the same array).
   void convolve(const float* in, float* out);
   /// Convolves every channel of an image of this size.

@@ -26,6 +26,10 @@ std::vector<std::string> layer_output_paths(const std::string& dir, std::size_t 
 /// them. With `keep_layers`, the result holds each layer's sharp and soft image too.
 SoftMask soften_pattern(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                         int width, int height, ExecutionContext& context, bool keep_layers = false);
+/// The same with a Softener that is kept (its parameters and size; the same bytes): a live
+/// preview keeps one and gives it each [soften] change with Softener::set_params.
+SoftMask soften_pattern(Softener& softener, const Pattern& pattern, std::vector<ShapeInstance>& instances,
+                        bool keep_layers = false);
 
 /// Stages the soft outputs in `files` (nothing is written until files.commit()): the mask
 /// at `output` and, when `layers_dir` is not empty, every layer's sharp and soft image at

@@ -65,6 +65,13 @@ class Softener {
   Softener(const SoftenParams& params, int width, int height, ExecutionContext& context);
   ~Softener();
 
+  /// Takes new parameters for the same size (a live preview after a [soften] change): the
+  /// same results as a new Softener's, but plans and buffers are kept where the new kernels
+  /// need the same transform size. Throws as the constructor does: for bad parameters or a
+  /// kernel too large, with the Softener unchanged; out of memory or an FFTW failure leaves
+  /// it unusable (render throws) until a set_params succeeds.
+  void set_params(const SoftenParams& params);
+
   /// Instances need assigned layers (see assign_layers_and_colours); `shape_size` as in
   /// PatternParams. Units of work: the sharp layers (together), then one blur per layer
   /// and channel; `job` is polled before each, and progress ("layer L/N") reported after
@@ -72,6 +79,10 @@ class Softener {
   /// (a mask with some layers missing is no result); the Softener stays usable.
   SoftMask render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                   double shape_size, bool keep_layers = false, const Job& job = {});
+
+  const SoftenParams& params() const { return params_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
 
   /// Kernel diameter of each layer, pixels.
   const std::vector<double>& kernel_diameters() const { return diameters_; }

@@ -59,6 +59,10 @@ const char* to_string(RunState s);
 /// What the views draw: a consistent copy of the studio's state (Studio::snapshot).
 struct Document {
   std::uint64_t version = 0;  ///< increases with every change
+  // Studio::snapshot copies incrementally: the guide and region only when images_version
+  // changed, the history only the iterations added since the last copy of the same run.
+  std::uint64_t images_version = 0;
+  std::uint64_t run_id = 0;
 
   // The project's parameters, as chiaro.toml holds them (validated).
   PatternParams params;  ///< params.width x params.height = the guide's size
@@ -105,7 +109,10 @@ class Studio {
   void submit(const nlohmann::json& action);
 
   /// Copies the document into `out` when its version differs from out.version; returns
-  /// whether it did. Cheap when nothing changed.
+  /// whether it did. Cheap when nothing changed; while a run goes, a copy costs the mask and
+  /// the pattern (the guide and region are copied only after they changed, the history only
+  /// its new iterations), so calling it every frame is fine. `out` must be fresh or filled only
+  /// by this Studio's snapshot().
   bool snapshot(Document& out) const;
 
   /// Replays the actions of a log file (or array) in order on the calling thread (Mode::Replay
