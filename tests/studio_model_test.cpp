@@ -482,5 +482,26 @@ TEST(StudioModel, SavingAfterTheRegionIsClearedRemovesRegionPng) {
   EXPECT_FALSE(fs::exists(paths.region));  // else the next session would open the old region
 }
 
+TEST(StudioModel, AProjectSavedBeforeAnyRunReopensAndAnUndoneRunRemovesItsPatternFile) {
+  TempDir dir;
+  const ProjectPaths paths(dir.file("p"));
+  {
+    Studio s(paths.dir, test::context(2), Studio::Mode::Replay);
+    s.submit({{"do", "save"}});  // a new project, never optimised: no shapes to write
+    EXPECT_FALSE(fs::exists(paths.pattern));
+    EXPECT_TRUE(fs::exists(paths.guide));
+  }
+  Studio s(paths.dir, test::context(2), Studio::Mode::Replay);  // reopens (it once refused its own file)
+  s.submit({{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 5}});
+  s.submit({{"do", "start"}});
+  s.wait_idle();
+  s.submit({{"do", "save"}});
+  EXPECT_TRUE(fs::exists(paths.pattern));
+  s.submit({{"do", "undo"}});  // back before the run
+  s.submit({{"do", "save"}});
+  EXPECT_FALSE(fs::exists(paths.pattern)) << "a pattern.json the saved state does not have";
+  Studio reopened(paths.dir, test::context(2), Studio::Mode::Replay);
+}
+
 }  // namespace
 }  // namespace chiaro::studio

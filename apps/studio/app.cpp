@@ -186,6 +186,8 @@ void App::select_all() {
 }
 
 void App::request_close() {
+  studio_.flush();  // an edit submitted this frame counts
+  refresh();
   if (doc_.unsaved && !replay_)
     ask_close_ = true;
   else
@@ -445,6 +447,7 @@ void App::rebuild_selection() {
 // --- the frame -------------------------------------------------------------------------------
 
 void App::frame(int w, int h) {
+  widgets_.clear();
   shortcuts();
   menu_bar();
   const float menu_h = ImGui::GetFrameHeight();
@@ -1121,23 +1124,42 @@ void App::close_modal() {
   }
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The project has unsaved changes.");
-    if (ImGui::Button("Save")) {
+    const bool save = ImGui::Button("Save");
+    note_widget("close/save");
+    if (save) {
       if (doc_.run != studio::RunState::Idle) submit(json{{"do", "stop"}});
       submit(json{{"do", "save"}});
       exit_ = message_.empty();
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
-    if (ImGui::Button("Discard")) {  // the files stay as last saved; the autosave goes
+    const bool discard = ImGui::Button("Discard");
+    note_widget("close/discard");
+    if (discard) {  // the files stay as last saved; the autosave goes
       if (doc_.run != studio::RunState::Idle) submit(json{{"do", "stop"}});
       submit(json{{"do", "discard"}});
       exit_ = true;
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
-    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    const bool cancel = ImGui::Button("Cancel");
+    note_widget("close/cancel");
+    if (cancel) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
+}
+
+void App::note_widget(const std::string& name) {
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  widgets_[name] = {0.5f * (a.x + b.x), 0.5f * (a.y + b.y)};
+}
+
+bool App::widget_position(const std::string& name, float& sx, float& sy) const {
+  const auto it = widgets_.find(name);
+  if (it == widgets_.end()) return false;
+  sx = it->second[0];
+  sy = it->second[1];
+  return true;
 }
 
 void App::open_guide_modal() {

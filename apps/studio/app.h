@@ -5,7 +5,9 @@
 // UI. UI thread only (the thread with the GL context and ImGui).
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,6 +60,10 @@ class App {
   /// Where guide pixel (x, y) was drawn on the screen in the last frame (for synthetic
   /// input in tests); false before the canvas was drawn.
   bool guide_to_screen(double x, double y, float& sx, float& sy) const;
+  /// The screen centre of a button drawn in the last frame, by name (for synthetic input in
+  /// tests): "close/save", "close/discard", "close/cancel" (the unsaved-changes dialog);
+  /// false when it was not drawn.
+  bool widget_position(const std::string& name, float& sx, float& sy) const;
 
  private:
   void submit(const nlohmann::json& action);  ///< submit, errors into message_
@@ -76,6 +82,7 @@ class App {
   void z_plot(float w, float h);
   void status_line();
   void close_modal();
+  void note_widget(const std::string& name);  ///< the last item's centre, for widget_position
   void open_guide_modal();
 
   void start_or_toggle();
@@ -126,6 +133,7 @@ class App {
 
   // close / quit
   bool exit_ = false, ask_close_ = false, ask_open_guide_ = false;
+  std::map<std::string, std::array<float, 2>> widgets_;  ///< note_widget, this frame
 
   // previews
   SoftPreview soft_;

@@ -147,15 +147,42 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     json view;  ///< a view to apply, or null for a mouse step
     double x = 0, y = 0;
     bool down = false;
+    bool close = false;   ///< press the window's close button
+    std::string widget;   ///< the mouse over this widget (App::widget_position), not at x, y
   };
   std::deque<Step> steps;
+  auto mouse_at = [](double x, double y, bool down) {
+    Step st;
+    st.x = x;
+    st.y = y;
+    st.down = down;
+    return st;
+  };
   for (const std::string& spec : o.test_drags) {
     std::istringstream in(spec);
     std::string head, tok;
     in >> head;
+    if (head == "close") {  // "close save|discard|cancel": the close button, then that button of the dialog
+      std::string choice;
+      in >> choice;
+      if (choice != "save" && choice != "discard" && choice != "cancel")
+        throw Error("--test-drag: \"close " + choice + "\": save, discard or cancel");
+      Step close;
+      close.close = true;
+      steps.push_back(close);
+      for (bool down : {false, false, true, false, false}) {  // hover, press, release
+        Step click;
+        click.widget = "close/" + choice;
+        click.down = down;
+        steps.push_back(click);
+      }
+      continue;
+    }
     json view{{"tab", head.substr(0, head.find('/'))}};
     if (head.find('/') != std::string::npos) view["tool"] = head.substr(head.find('/') + 1);
-    steps.push_back(Step{view});
+    Step show;
+    show.view = view;
+    steps.push_back(show);
     std::vector<std::array<double, 2>> pts;
     while (in >> tok) {
       const auto comma = tok.find(',');
@@ -163,10 +190,10 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
       pts.push_back({std::stod(tok.substr(0, comma)), std::stod(tok.substr(comma + 1))});
     }
     if (pts.empty()) throw Error("--test-drag: no points in \"" + spec + "\"");
-    steps.push_back(Step{json(), pts[0][0], pts[0][1], false});
-    for (const auto& p : pts) steps.push_back(Step{json(), p[0], p[1], true});
-    steps.push_back(Step{json(), pts.back()[0], pts.back()[1], false});
-    steps.push_back(Step{json(), pts.back()[0], pts.back()[1], false});
+    steps.push_back(mouse_at(pts[0][0], pts[0][1], false));
+    for (const auto& p : pts) steps.push_back(mouse_at(p[0], p[1], true));
+    steps.push_back(mouse_at(pts.back()[0], pts.back()[1], false));
+    steps.push_back(mouse_at(pts.back()[0], pts.back()[1], false));
   }
   std::optional<Step> mouse;
   double refresh_ms = 0, build_ms = 0;  // the last frame's parts (--frame-stats)
@@ -179,7 +206,8 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     ImGui_ImplGlfw_NewFrame();
     if (mouse) {
       float sx = 0, sy = 0;
-      if (app.guide_to_screen(mouse->x, mouse->y, sx, sy)) {
+      if (mouse->widget.empty() ? app.guide_to_screen(mouse->x, mouse->y, sx, sy)
+                                : app.widget_position(mouse->widget, sx, sy)) {
         ImGui::GetIO().MousePos = ImVec2(sx, sy);
         ImGui::GetIO().MouseDown[0] = mouse->down;
       }
@@ -253,6 +281,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
         Step st = steps.front();
         steps.pop_front();
         if (!st.view.is_null()) app.apply_view(st.view);
+        else if (st.close) glfwSetWindowShouldClose(window, GLFW_TRUE);
         else mouse = st;
       } else if (++idle_frames > 5) {
         studio.wait_idle();
@@ -318,7 +347,8 @@ int main(int argc, char** argv) {
   cli.add_flag("--bench-start", o.bench_start, "start an unbounded optimisation at once")->group("");
   cli.add_option("--bench-seconds", o.bench_seconds, "exit after this many seconds, discarding changes")->group("");
   cli.add_option("--test-drag", o.test_drags,
-                 "synthetic mouse drag on the canvas, then exit: \"TAB[/TOOL] x,y x,y ...\" (guide pixels)")
+                 "synthetic input, then exit: a drag on the canvas \"TAB[/TOOL] x,y x,y ...\" (guide pixels), or "
+                 "\"close save|discard|cancel\" (the close button, then that button of the dialog)")
       ->group("");
   cli.add_option("--bench-tab", o.bench_tab, "show this tab (as a \"view\" action's tab)")->group("");
   cli.add_option("--bench-view", o.bench_view, "apply this \"view\" action (JSON object) at the start")->group("");

@@ -357,22 +357,23 @@ struct Studio::State {
     guide_saved = true;
   }
   /// Writes the model into the files of `f` (the project, or its autosave) all or none;
-  /// chiaro.toml last, so that its presence marks a complete set. A region.png left from
-  /// a region since cleared is removed.
+  /// chiaro.toml last, so that its presence marks a complete set. A pattern that was never
+  /// optimised (no shapes yet) has no pattern.json, and a region since cleared no
+  /// region.png: a file left from before is removed.
   void write_model(const ProjectPaths& f) {
     sync_pattern_from_optimizer();
+    const bool has_pattern = !model.pattern.shapes.empty();
     FileSet files;
     files.stage(f.guide, [&](const std::string& tmp) { write_image(tmp, model.guide, PixelDepth::UInt16); });
-    files.stage_text(f.pattern, pattern_to_json(model.pattern, false));
+    if (has_pattern) files.stage_text(f.pattern, pattern_to_json(model.pattern, false));
     if (!model.region.empty()) {
       files.stage(f.region, [&](const std::string& tmp) { write_image(tmp, model.region, PixelDepth::UInt8); });
     }
     files.stage_text(f.config, toml_text(model.config));
     files.commit();
-    if (model.region.empty()) {
-      std::error_code ec;
-      fs::remove(f.region, ec);
-    }
+    std::error_code ec;
+    if (!has_pattern) fs::remove(f.pattern, ec);
+    if (model.region.empty()) fs::remove(f.region, ec);
   }
   void save_all() {
     write_model(*paths);
@@ -1136,6 +1137,13 @@ void Studio::replay(const json& actions, const std::function<void(const json&)>&
     }
     if (on_action) on_action(a);
   }
+}
+
+void Studio::flush() {
+  State& s = *state_;
+  if (mode_ == Mode::Replay) return;
+  std::unique_lock lock(s.mu);
+  s.cv.wait(lock, [&] { return s.queue.empty() && !s.busy; });
 }
 
 void Studio::wait_idle() {

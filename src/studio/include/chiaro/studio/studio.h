@@ -123,6 +123,9 @@ class Studio {
 
   /// Blocks until no run is going (it ended or was paused) and the worker's queue is empty.
   void wait_idle();
+  /// Blocks until every action submitted so far has been applied (a run may go on); e.g.
+  /// before asking whether there are unsaved changes.
+  void flush();
 
   const ProjectPaths& paths() const { return paths_; }
   Mode mode() const { return mode_; }
