@@ -303,6 +303,7 @@ void App::refresh() {
       if (breeze_.pop(f)) {
         breeze_tex_.upload(f.mask);
         breeze_frame_ = f.number;
+        if (breeze_shown_.size() < 100000) breeze_shown_.push_back(f.number);
         ++breeze_window_n_;
         breeze_next_ += period;
         if (breeze_next_ < t - period) breeze_next_ = t + period;  // fell behind: no catching up

@@ -57,6 +57,8 @@ class App {
   const studio::Document& document() const { return doc_; }
   /// Breeze frames shown per second over the last second (0 when not playing).
   double breeze_fps() const { return breeze_playing_ ? breeze_fps_ : 0.0; }
+  /// The breeze frame numbers shown so far, in order (the last 100000; for tests).
+  const std::vector<int>& breeze_frames_shown() const { return breeze_shown_; }
   /// Where guide pixel (x, y) was drawn on the screen in the last frame (for synthetic
   /// input in tests); false before the canvas was drawn.
   bool guide_to_screen(double x, double y, float& sx, float& sy) const;
@@ -147,6 +149,7 @@ class App {
   std::uint64_t breeze_version_ = ~std::uint64_t(0);
   double breeze_next_ = 0.0, breeze_window_t_ = 0.0, breeze_fps_ = 0.0;
   int breeze_window_n_ = 0, breeze_frame_ = 0;
+  std::vector<int> breeze_shown_;
 };
 
 }  // namespace chiaro::studio_app

@@ -70,6 +70,7 @@ struct FrameStats {
   std::vector<double> work_ms, interval_ms, all_work_ms;
   std::vector<double> refresh_ms, build_ms;  ///< snapshot + textures; ImGui frame built (the rest: GL draw + swap)
   double breeze_fps = 0.0;  ///< the last figure while the breeze played
+  std::vector<int> breeze_frames;  ///< the breeze frame numbers shown, in order
   void write(const std::string& path, double iterations_per_s, int threads) const {
     json j{{"frames", all_work_ms.size()},
            {"running_frames", work_ms.size()},
@@ -82,6 +83,7 @@ struct FrameStats {
            {"interval_max_ms", interval_ms.empty() ? 0.0 : *std::max_element(interval_ms.begin(), interval_ms.end())},
            {"iterations_per_s", iterations_per_s},
            {"breeze_fps", breeze_fps},
+           {"breeze_frames", breeze_frames},
            {"threads", threads}};
     chiaro::write_text_file(path, j.dump(2) + "\n");
   }
@@ -316,6 +318,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
       if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     }
   }
+  stats.breeze_frames = app.breeze_frames_shown();
   if (!o.frame_stats.empty()) stats.write(o.frame_stats, app.document().iterations_per_s, ctx.threads());
   // The worker applies what is queued (a Save or Discard of the close dialog) before the
   // Studio goes: stop a run, then wait for the queue.

@@ -25,8 +25,10 @@ add_test(NAME studio.close_dialog
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/close_dialog.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/close_dialog)
 add_test(NAME studio.leaf_input
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/leaf_input.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/leaf_input)
+add_test(NAME studio.breeze_playback
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/breeze_playback.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/breeze_playback)
 add_test(NAME studio.examples
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples.sh $<TARGET_FILE:chiaro-studio> ${PROJECT_SOURCE_DIR}/examples/studio
     ${CMAKE_CURRENT_BINARY_DIR}/examples)
-set_tests_properties(studio.examples studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input studio.close_dialog studio.leaf_input PROPERTIES
+set_tests_properties(studio.examples studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input studio.close_dialog studio.leaf_input studio.breeze_playback PROPERTIES
   LABELS studio SKIP_RETURN_CODE 77 TIMEOUT 180)
