@@ -186,8 +186,12 @@ TEST(Convolver, ANewKernelGivesTheBytesOfANewConvolver) {
       EXPECT_EQ(kept, edges == EdgeMode::Wrap ||
                           (fast_fft_size(120 + k.width - 1) == pw && fast_fft_size(90 + k.height - 1) == ph))
           << d;
-      if (d == 8.6) EXPECT_TRUE(kept);
-      if (d == 31.0) EXPECT_EQ(kept, edges == EdgeMode::Wrap);
+      if (d == 8.6) {
+        EXPECT_TRUE(kept);
+      }
+      if (d == 31.0) {
+        EXPECT_EQ(kept, edges == EdgeMode::Wrap);
+      }
       EXPECT_EQ(conv.convolve(img).pixels, Convolver(120, 90, k, edges, pool).convolve(img).pixels) << d;
     }
   }

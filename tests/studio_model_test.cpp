@@ -482,6 +482,42 @@ TEST(StudioModel, SavingAfterTheRegionIsClearedRemovesRegionPng) {
   EXPECT_FALSE(fs::exists(paths.region));  // else the next session would open the old region
 }
 
+TEST(StudioModel, TheLightViewIsWhatTheCliRendersAtTheGuidesSize) {
+  TempDir dir;
+  const ProjectPaths paths(dir.file("p"));
+  {
+    Studio s(paths.dir, test::context(2), Studio::Mode::Replay);
+    s.submit({{"do", "new"}, {"width", 96}, {"height", 64}, {"value", 0.5}});
+    s.submit({{"do", "lightview"}});  // the built-in scene
+    Document d;
+    s.snapshot(d);
+    EXPECT_EQ(d.message, "");
+    ASSERT_EQ(d.lightview.width, 96);
+    EXPECT_EQ(d.lightview.height, 64);
+    EXPECT_THROW(s.submit({{"do", "lightview"}, {"spp", 0}}), Error);  // out of range: refused, named
+    EXPECT_NE(test::error_of([&] { s.submit({{"do", "lightview"}, {"scenery", "x"}}); }).find("lightview"),
+              std::string::npos);
+  }
+  const std::string cli = dir.file("cli.png");
+  const auto r = test::run_chiaro({"lightview", "--size", "96x64", "-q", "-o", cli});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::read_file(paths.lightview), test::read_file(cli));
+  std::string cli_json = test::read_file(dir.file("cli.json")), studio_json = test::read_file(dir.file("p/lightview.json"));
+  const auto at = cli_json.find("cli.png");
+  ASSERT_NE(at, std::string::npos);
+  cli_json.replace(at, 7, "lightview.png");
+  EXPECT_EQ(studio_json, cli_json);
+  // A later session shows it; a lightview.json that lightview did not write is not replaced.
+  Studio again(paths.dir, test::context(2), Studio::Mode::Replay);
+  Document d;
+  again.snapshot(d);
+  EXPECT_EQ(d.lightview.width, 96);
+  test::write_file(dir.file("p/lightview.json"), "{\"notes\": 1}\n");
+  EXPECT_NE(test::error_of([&] { again.submit({{"do", "lightview"}}); }).find("not written by lightview"),
+            std::string::npos);
+  EXPECT_EQ(test::read_file(dir.file("p/lightview.json")), "{\"notes\": 1}\n");
+}
+
 TEST(StudioModel, AProjectSavedBeforeAnyRunReopensAndAnUndoneRunRemovesItsPatternFile) {
   TempDir dir;
   const ProjectPaths paths(dir.file("p"));

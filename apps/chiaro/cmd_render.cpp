@@ -12,6 +12,7 @@
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
+#include "chiaro/render/light_view.h"
 #include "chiaro/render/light_view_file.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -236,39 +237,11 @@ int lightview_command(const LightviewOptionsCli& o) {
   check_spp(o.spp);
   std::string mask_path = o.scene_mask ? scene.sun.mask : o.mask;
   if (o.scene_mask && mask_path.empty()) throw Error("--with-scene-mask: the scene has no sun.mask");
-  if (has_frame_marker(mask_path)) throw Error("lightview takes one mask frame, not the sequence '" + mask_path + "'");
-  // The plane's aspect comes from sun.plane_height, else from the scene's mask, else from --size.
-  int mw = 0, mh = 0;
-  std::string aspect_source = mask_path.empty() ? scene.sun.mask : mask_path;
-  if (has_frame_marker(aspect_source)) aspect_source.clear();
-  std::unique_ptr<LightMask> mask;
-  if (!mask_path.empty()) {
-    require_mask_file(mask_path, "");
-    mask = std::make_unique<LightMask>(load_light_mask(mask_path, scene.sun));
-    mw = mask->width();
-    mh = mask->height();
-  } else if (!aspect_source.empty()) {
-    const Image m = read_image(aspect_source);
-    mw = m.width;
-    mh = m.height;
-  }
-  const double fixed_aspect = (mw > 0 || scene.sun.plane_height > 0) ? plane_aspect(scene.sun, mw, mh, aspect_source) : 0.0;
+  if (!mask_path.empty() && !has_frame_marker(mask_path)) require_mask_file(mask_path, "");
   Size size;
-  if (!o.size.empty()) {
-    size = parse_size(o.size, "--size", 32768);
-  } else if (mw > 0) {
-    size = {mw, mh};
-  } else {
-    size = {1024, std::max(1, int(std::lround(1024 * (fixed_aspect > 0 ? fixed_aspect : 1.0))))};
-  }
-  if (fixed_aspect > 0 && std::abs(size.height - size.width * fixed_aspect) > 1.0) {
-    std::ostringstream os;
-    os << "--size " << size.width << "x" << size.height << " does not frame the mask plane (height/width " << fixed_aspect
-       << "): expected " << size.width << "x" << std::lround(size.width * fixed_aspect);
-    throw Error(os.str());
-  }
-  const MaskFrame frame = mask ? mask->frame()
-                               : mask_frame(scene.sun, fixed_aspect > 0 ? fixed_aspect : double(size.height) / size.width);
+  if (!o.size.empty()) size = parse_size(o.size, "--size", 32768);
+  const LightViewPlan plan = plan_light_view(scene, mask_path, size.width, size.height);
+  size = {plan.width, plan.height};
   check_render_memory({size.width, size.height, o.spp, o.threads, !is_exr(o.output), false}, o.max_memory);
   // The frame file beside the image replaces only a frame file of an earlier lightview,
   // never another JSON (a pattern, notes) that happens to have the image's name.
@@ -286,25 +259,17 @@ int lightview_command(const LightviewOptionsCli& o) {
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   Renderer renderer(scene, context);
   RenderOptions ro;
-  ro.width = size.width;
-  ro.height = size.height;
   ro.spp = o.spp;
   ro.seed = scene.render.seed;
   ro.aovs = is_exr(o.output) ? unsigned(kAovsAll) : unsigned(kAovsBeauty);
   install_interrupt_handlers();
   Progress progress("lightview", size.height, o.quiet);
   RenderStats rs;
-  const Image aovs =
-      renderer.render(light_view(frame, renderer.light_view_lift(frame)), ro, mask.get(), &rs,
-                      interrupt_job([&](double f, std::string_view) { progress.update(std::lround(f * size.height), ""); }));
+  const Image aovs = render_light_view(
+      renderer, plan, ro, &rs,
+      interrupt_job([&](double f, std::string_view) { progress.update(std::lround(f * size.height), ""); }));
   if (!rs.complete) throw Error("interrupted", ErrorKind::Interrupted);
-  LightViewFile view;
-  view.scene = scene.path;
-  view.image = std::filesystem::path(o.output).filename().string();
-  view.pixels_width = size.width;
-  view.pixels_height = size.height;
-  view.frame = frame;
-  view.mask = mask_path;
+  const LightViewFile view = light_view_file(scene, plan, std::filesystem::path(o.output).filename().string());
   FileSet files;  // the image and its view file, both or neither
   files.stage(o.output, [&](const std::string& tmp) { write_render(tmp, aovs); });
   files.stage_text(json_path, light_view_to_json(view));

@@ -129,14 +129,6 @@ bool input_int(const char* label, int& v) {
 
 App::App(studio::Studio& studio, ExecutionContext& context, bool replay)
     : studio_(studio), context_(context), replay_(replay), soft_(context), breeze_(context) {
-  const std::string lightview = studio_.paths().dir + "/lightview.png";
-  if (std::filesystem::exists(lightview)) {
-    try {
-      lightview_ = read_image(lightview);
-    } catch (const std::exception& e) {
-      message_ = e.what();
-    }
-  }
   guide_path_ = "";
 }
 
@@ -247,17 +239,16 @@ void App::refresh() {
   if (studio_.snapshot(doc_) || seen_version_ != doc_.version) {
     seen_version_ = doc_.version;
     // Upload and rebuild only what changed: during a run the guide stays and only the
-    // mask moves (a snapshot a frame; comparing 1 MB is far cheaper than re-uploading).
+    // mask moves (a snapshot a frame; comparing the mask is far cheaper than re-uploading).
     auto same = [](const Image& a, const Image& b) {
       return a.width == b.width && a.height == b.height && a.channels == b.channels && a.pixels == b.pixels;
     };
-    if (!same(doc_.guide, shown_guide_) || !canvas_tex_.valid()) {
-      shown_guide_ = doc_.guide;
+    if (doc_.images_version != shown_images_ || !canvas_tex_.valid()) {  // the guide, region or light view
+      shown_images_ = doc_.images_version;
       overlay_dirty_ = true;
     }
-    if (!same(doc_.mask, shown_mask_) || !same(doc_.region, shown_region_)) {
+    if (!same(doc_.mask, shown_mask_)) {
       shown_mask_ = doc_.mask;
-      shown_region_ = doc_.region;
       overlay_dirty_ = true;
     }
     if (doc_.selection != shown_selection_ || doc_.pattern.instances != shown_instances_) {
@@ -367,7 +358,8 @@ void App::rebuild_overlay() {
   const bool region_ok = doc_.region.width == w && doc_.region.height == h;
   const bool outlines = show_outlines_ && tab_ == Tab::Leaves && doc_.run != studio::RunState::Running;
   if (outlines) ensure_ids();
-  const bool lightview = !lightview_.empty();
+  const Image& lv = doc_.lightview;
+  const bool lightview = !lv.empty();
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       std::uint8_t* p = &px[(std::size_t(y) * w + x) * 4];
@@ -400,10 +392,10 @@ void App::rebuild_overlay() {
       float base[3];
       const float v = std::clamp(doc_.guide.at(x, y), 0.0f, 1.0f);
       if (lightview) {
-        const int lx = std::min(lightview_.width - 1, x * lightview_.width / w);
-        const int ly = std::min(lightview_.height - 1, y * lightview_.height / h);
+        const int lx = std::min(lv.width - 1, x * lv.width / w);
+        const int ly = std::min(lv.height - 1, y * lv.height / h);
         for (int c = 0; c < 3; ++c) {
-          const float l = std::clamp(lightview_.at(lx, ly, lightview_.channels >= 3 ? c : 0), 0.0f, 1.0f);
+          const float l = std::clamp(lv.at(lx, ly, lv.channels >= 3 ? c : 0), 0.0f, 1.0f);
           base[c] = kGuideOverLight * v + (1.0f - kGuideOverLight) * l;
         }
       } else {
@@ -773,9 +765,14 @@ void App::tab_guide() {
   ImGui::SameLine();
   if (ImGui::Button("Built-in ellipse")) edit(json{{"do", "load_guide"}, {"path", "builtin:ellipse"}});
   ImGui::Separator();
+  ImGui::TextUnformatted("Paint over the scene seen from the sun (lightview.png)");
+  ImGui::InputTextWithHint("Scene", "built-in scene", &scene_path_);
+  if (ImGui::Button("Render the light view")) edit(json{{"do", "lightview"}, {"scene", scene_path_}});
+  ImGui::Separator();
   ImGui::Checkbox("Show the mask", &show_mask_);
   if (ImGui::IsItemEdited()) overlay_dirty_ = true;
-  ImGui::Text("Guide %d x %d%s", doc_.guide.width, doc_.guide.height, !lightview_.empty() ? ", light view under it" : "");
+  ImGui::Text("Guide %d x %d%s", doc_.guide.width, doc_.guide.height,
+              !doc_.lightview.empty() ? ", light view under it" : "");
   if (ImGui::Button("Save (guide.png, pattern.json, ...)")) submit(json{{"do", "save"}});
 }
 

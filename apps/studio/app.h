@@ -105,9 +105,9 @@ class App {
   // textures and what they were made from
   Texture canvas_tex_;  ///< the guide (over the light view) with the mask, region and outlines
   Texture selection_tex_, soft_tex_, breeze_tex_;
-  Image lightview_;  ///< PROJECT/lightview.png, when there is one
   bool overlay_dirty_ = true;
-  Image shown_guide_, shown_mask_, shown_region_;  ///< what the textures show
+  std::uint64_t shown_images_ = ~std::uint64_t(0);  ///< Document::images_version the canvas shows
+  Image shown_mask_;                                 ///< the mask the canvas shows
   std::vector<std::uint32_t> shown_selection_;
   std::vector<ShapeInstance> shown_instances_;
   std::vector<std::int32_t> ids_;
@@ -124,7 +124,7 @@ class App {
   int leaf_layer_ = 0, leaf_colour_ = 0;
   bool live_touch_up_ = false;     ///< strokes carry "reoptimise" (the model re-optimises under them)
   int touch_up_iterations_ = 100;
-  std::string guide_path_, message_;
+  std::string guide_path_, scene_path_, message_;
 
   float canvas_ox_ = 0, canvas_oy_ = 0, canvas_scale_ = 0;  ///< the last frame's guide placement
 

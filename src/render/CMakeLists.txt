@@ -6,6 +6,7 @@ add_library(chiaro_render STATIC
   src/renderer.cpp
   src/paint.cpp
   src/light_view_file.cpp
+  src/light_view.cpp
 )
 target_include_directories(chiaro_render PUBLIC include)
 target_link_libraries(chiaro_render

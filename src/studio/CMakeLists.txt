@@ -6,5 +6,5 @@ add_library(chiaro_studio STATIC
 )
 target_include_directories(chiaro_studio PUBLIC include)
 target_link_libraries(chiaro_studio
-  PUBLIC chiaro_pattern chiaro_soften chiaro_motion chiaro_core nlohmann_json::nlohmann_json
+  PUBLIC chiaro_pattern chiaro_soften chiaro_motion chiaro_render chiaro_core nlohmann_json::nlohmann_json
   PRIVATE chiaro_warnings)

@@ -8,10 +8,9 @@ add_test(NAME studio.screenshots
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
     ${CMAKE_CURRENT_BINARY_DIR}/screenshots guide leaves optimise soft)
-# The light view under the guide (tests/studio/lightview.png: `chiaro lightview --size 256x256`).
+# The light view under the guide (the "lightview" action: the built-in scene from the sun).
 add_test(NAME studio.screenshots_lightview
-  COMMAND ${CMAKE_COMMAND} -E env LIGHTVIEW=${CMAKE_CURRENT_SOURCE_DIR}/lightview.png
-    bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_SOURCE_DIR}/screenshots_lightview.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
     ${CMAKE_CURRENT_BINARY_DIR}/screenshots_lightview lightview)
 add_test(NAME studio.corrupt_inputs

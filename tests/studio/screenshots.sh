@@ -5,7 +5,6 @@
 # idiff. On a failure, the actual, reference and difference images are left in
 # WORK/failed/ and their paths printed.
 #   screenshots.sh STUDIO_BIN LOG REF_DIR WORK NAME...
-# LIGHTVIEW=FILE puts FILE into the project as lightview.png first (drawn under the guide).
 # Exit 77 (ctest SKIP_RETURN_CODE) when xvfb-run or idiff is missing.
 # CHIARO_UPDATE_REFS=1 copies the actual screenshots over the references instead.
 set -uo pipefail
@@ -23,10 +22,6 @@ FAIL=0.02 FAILPERCENT=0.1 HARDFAIL=0.25
 rm -rf "$work"
 mkdir -p "$work"
 project=$work/project
-if [ -n "${LIGHTVIEW:-}" ]; then
-  mkdir -p "$project"
-  cp "$LIGHTVIEW" "$project/lightview.png"
-fi
 export LP_NUM_THREADS=1
 xvfb-run -a -s "-screen 0 1280x800x24" "$bin" "$project" --replay "$log" --quit --threads 2 > "$work/out.txt" 2>&1
 rc=$?

@@ -24,6 +24,10 @@
 #include "chiaro/motion/video.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
+#include "chiaro/render/light_view.h"
+#include "chiaro/render/light_view_file.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/scene.h"
 #include "chiaro/soften/outputs.h"
 
 namespace chiaro::studio {
@@ -33,7 +37,8 @@ using nlohmann::json;
 
 ProjectPaths::ProjectPaths(const std::string& d)
     : dir(d), config(d + "/chiaro.toml"), guide(d + "/guide.png"), pattern(d + "/pattern.json"),
-      region(d + "/region.png"), log(d + "/actions.json"), exports(d + "/out"), autosave(d + "/.autosave") {}
+      region(d + "/region.png"), log(d + "/actions.json"), exports(d + "/out"), autosave(d + "/.autosave"),
+      lightview(d + "/lightview.png") {}
 
 const char* to_string(RunState s) {
   switch (s) {
@@ -54,7 +59,7 @@ constexpr double kAutosaveInterval = 5.0;        // seconds between autosaves du
 const std::vector<std::string> kActions = {
     "open", "new", "load_guide", "stroke", "fill", "set", "shapes", "start", "pause", "resume", "stop", "end",
     "wait", "select", "move", "rotate", "tilt", "scale", "delete", "duplicate", "add", "set_leaf", "region_rect",
-    "region_stroke", "region_clear", "undo", "redo", "save", "discard", "export", "view", "screenshot"};
+    "region_stroke", "region_clear", "undo", "redo", "save", "discard", "export", "lightview", "view", "screenshot"};
 
 Error bad_action(const std::string& what) { return Error("studio action: " + what, ErrorKind::Input); }
 
@@ -267,6 +272,7 @@ struct Studio::State {
   double run_seconds = 0.0;  ///< optimisation time of this run (not counting pauses)
   std::vector<IterationStats> history;
   std::uint64_t run_id = 0;  ///< changes whenever history is cleared (Document::run_id)
+  Image lightview;           ///< the project's lightview.png (not part of the model: no undo)
   std::string message;
   bool unsaved = false;
   json log = json::array();
@@ -314,6 +320,7 @@ struct Studio::State {
     if (images) {
       d.guide = model.guide;
       d.region = model.region;
+      d.lightview = lightview;
       ++d.images_version;
     }
     d.mask = std::move(mask);
@@ -432,8 +439,40 @@ struct Studio::State {
     return m;
   }
 
+  /// The scene seen from the sun at the guide's size, as `chiaro lightview [--scene SCENE]
+  /// --size WxH --spp SPP -o PROJECT/lightview.png` writes it (the image and its view file,
+  /// both or neither; a lightview.json that lightview did not write is not replaced).
+  /// `scene`: relative to the project; "" = the built-in scene.
+  void render_lightview(std::string scene_path, int spp) {
+    if (!scene_path.empty() && !fs::path(scene_path).is_absolute()) scene_path = (fs::path(paths->dir) / scene_path).string();
+    const render::Scene scene = scene_path.empty() ? render::builtin_scene() : render::load_scene(scene_path);
+    const render::LightViewPlan plan = render::plan_light_view(scene, "", model.guide.width, model.guide.height);
+    const std::string json_path = fs::path(paths->lightview).replace_extension(".json").string();
+    if (fs::exists(json_path) && !render::is_light_view_file(json_path)) {
+      throw Error(json_path + " exists and was not written by lightview: refusing to replace it");
+    }
+    render::Renderer renderer(scene, context);
+    render::RenderOptions ro;
+    ro.spp = spp;
+    ro.seed = scene.render.seed;
+    ro.aovs = unsigned(render::kAovsBeauty);
+    const Image picture = render::beauty_srgb(render::render_light_view(renderer, plan, ro, nullptr));
+    FileSet files;
+    files.stage(paths->lightview, [&](const std::string& tmp) { write_image(tmp, picture); });
+    files.stage_text(json_path, render::light_view_to_json(render::light_view_file(scene, plan, "lightview.png")));
+    files.commit();
+    lightview = read_image(paths->lightview);  // as a later session reads it
+  }
+
   void open_project() {
     fs::create_directories(paths->dir);
+    if (fs::exists(paths->lightview)) {  // optional: an unreadable one is shown as a message
+      try {
+        lightview = read_image(paths->lightview);
+      } catch (const Error& e) {
+        message = e.what();
+      }
+    }
     if (!fs::exists(paths->config) && !fs::exists(paths->guide) && !fs::exists(paths->pattern)) {
       new_project(512, 512, 0.5f);
     } else {
@@ -819,6 +858,11 @@ struct Studio::State {
       export_files(r);
       return true;
     }
+    if (what == "lightview") {
+      r.only({"scene", "spp"});
+      render_lightview(r.string("scene", ""), r.integer("spp", 1, 1, 1 << 16));
+      return true;
+    }
     if (what == "region_rect" || what == "region_stroke" || what == "region_clear") {
       Image region = model.region.empty() ? Image(model.guide.width, model.guide.height, 1, 0.0f) : model.region;
       if (what == "region_rect") {
@@ -1087,6 +1131,7 @@ bool Studio::snapshot(Document& out) const {
   if (out.images_version != d.images_version) {
     out.guide = d.guide;
     out.region = d.region;
+    out.lightview = d.lightview;
     out.images_version = d.images_version;
   }
   out.mask = d.mask;

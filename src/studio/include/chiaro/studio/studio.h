@@ -7,6 +7,8 @@
 //   guide.png     the guide, 16-bit grey, at the optimisation size
 //   pattern.json  PATTERN.json of the current pattern (written without timing)
 //   region.png    the region of the last region re-optimisation (when there was one)
+//   lightview.png the scene seen from the sun at the guide's size, shown under the guide
+//                 (+ lightview.json), as `chiaro lightview` writes them (the lightview action)
 //   actions.json  the action log
 //   out/          exports (masks, frames, video)
 //   .autosave/    unsaved work of an interactive session (the same four files), written after
@@ -51,6 +53,7 @@ struct ProjectPaths {
   explicit ProjectPaths(const std::string& dir);
   std::string dir, config, guide, pattern, region, log, exports;
   std::string autosave;  ///< ".autosave": the same files for unsaved work (interactive sessions)
+  std::string lightview;  ///< lightview.png (and lightview.json beside it), shown under the guide
 };
 
 enum class RunState { Idle, Running, Paused };
@@ -59,7 +62,7 @@ const char* to_string(RunState s);
 /// What the views draw: a consistent copy of the studio's state (Studio::snapshot).
 struct Document {
   std::uint64_t version = 0;  ///< increases with every change
-  // Studio::snapshot copies incrementally: the guide and region only when images_version
+  // Studio::snapshot copies incrementally: the guide, region and light view only when images_version
   // changed, the history only the iterations added since the last copy of the same run.
   std::uint64_t images_version = 0;
   std::uint64_t run_id = 0;
@@ -73,6 +76,7 @@ struct Document {
   Image guide;   ///< 1 channel, [0, 1] (white = light), params.width x params.height
   Image region;  ///< 1 channel at the guide's size, 1 inside / 0 outside; empty = none
   Image mask;    ///< the current pattern's sharp mask at the guide's size (0 = shadow)
+  Image lightview;  ///< lightview.png as read (sRGB-encoded RGB), any size; empty = none
 
   Pattern pattern;  ///< shapes, instances (with layer, colour, locked), z, iterations
   std::vector<std::uint32_t> selection;  ///< indices into pattern.instances, ascending

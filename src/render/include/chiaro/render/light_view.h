@@ -1,0 +1,42 @@
+// chiaro render — the light view as `chiaro lightview` makes it: the scene seen from the sun,
+// framed exactly as the mask plane, so that a guide painted over it lines up pixel for pixel
+// with the mask the pattern becomes (SPEC.md §4). The CLI, the studio and the Python module
+// frame and render it through these two calls.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "chiaro/core/context.h"
+#include "chiaro/render/light_mask.h"
+#include "chiaro/render/light_view_file.h"
+#include "chiaro/render/renderer.h"
+
+namespace chiaro::render {
+
+/// The size and frame of a light view, and the mask that lights it (if any).
+struct LightViewPlan {
+  int width = 0, height = 0;
+  MaskFrame frame;
+  std::shared_ptr<const LightMask> mask;  ///< loaded from the mask path; null without one
+  std::string mask_path;
+};
+
+/// Frames the light view of `scene`. `mask_path` ("" = none): a mask image lighting the view
+/// (one frame, not a sequence); the view then has the mask's frame. Without one the view has
+/// the sun's plane, whose aspect (height / width) comes from sun.plane_height, else from the
+/// scene's sun.mask image, else from the size. `width` x `height` (0 x 0 = the mask's size,
+/// else 1024 wide at the plane's aspect; 0 height = from the width and the aspect) must frame
+/// the plane (within a pixel). Throws chiaro::Error naming what disagrees.
+LightViewPlan plan_light_view(const Scene& scene, const std::string& mask_path, int width = 0, int height = 0);
+
+/// Renders the planned view (RenderOptions' width and height are the plan's); `stats` may be
+/// null. A cancelled job returns the rows done (RenderStats::complete false), as render().
+Image render_light_view(Renderer& renderer, const LightViewPlan& plan, RenderOptions options, RenderStats* stats,
+                        const Job& job = {});
+
+/// The view file (VIEW.json) of a light view written as `image_name` (the image file's name,
+/// beside the view file).
+LightViewFile light_view_file(const Scene& scene, const LightViewPlan& plan, const std::string& image_name);
+
+}  // namespace chiaro::render
