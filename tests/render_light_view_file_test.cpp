@@ -4,7 +4,10 @@
 #include <functional>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/image.h"
+#include "chiaro/render/light_view.h"
 #include "chiaro/render/light_view_file.h"
+#include "chiaro/render/scene.h"
 #include "helpers.h"
 
 using namespace chiaro;
@@ -102,4 +105,43 @@ TEST(LightViewFile, BadInputNamesTheJsonPath) {
   EXPECT_NE(error_of([&] { light_view_from_json(text, "v.json"); }).find("v.json: up: expected a unit vector"), std::string::npos);
   EXPECT_NE(error_of([&] { light_view_from_json("[1, 2]", "v.json"); }).find("v.json"), std::string::npos);
   EXPECT_NE(error_of([&] { light_view_from_json("{", "v.json"); }).find("not valid JSON"), std::string::npos);
+}
+
+// plan_light_view (render/light_view.h): the one framing of `chiaro lightview`, the studio's
+// lightview action and Python's Renderer.light_view.
+TEST(LightViewPlan, TheAspectComesFromThePlaneThenTheScenesMaskThenTheSize) {
+  Scene scene = builtin_scene();
+  scene.sun.mask.clear();
+  scene.sun.plane_height = 0;
+  LightViewPlan p = plan_light_view(scene, "", 0, 0);  // nothing fixes it: 1024 square
+  EXPECT_EQ(p.width, 1024);
+  EXPECT_EQ(p.height, 1024);
+  p = plan_light_view(scene, "", 300, 120);  // the size sets it
+  EXPECT_EQ(p.height, 120);
+  EXPECT_NEAR(p.frame.height / p.frame.width, 120.0 / 300.0, 1e-6);
+  EXPECT_FALSE(p.mask);
+
+  scene.sun.plane_height = scene.sun.plane_width / 2;  // the plane sets it
+  p = plan_light_view(scene, "", 300, 0);
+  EXPECT_EQ(p.height, 150);
+  EXPECT_NE(error_of([&] { plan_light_view(scene, "", 300, 200); }).find("does not frame the mask plane"),
+            std::string::npos);
+
+  test::TempDir dir;  // the scene's mask sets it, even when the view is not lit through it
+  scene.sun.plane_height = 0;
+  scene.sun.mask = dir.file("m.png");
+  write_image(scene.sun.mask, Image(80, 20, 1, 1.0f));
+  p = plan_light_view(scene, "", 0, 0);  // its size, as no size was asked for
+  EXPECT_EQ(p.width, 80);
+  EXPECT_EQ(p.height, 20);
+  p = plan_light_view(scene, "", 1024, 0);
+  EXPECT_EQ(p.height, 256);
+  EXPECT_FALSE(p.mask);
+  p = plan_light_view(scene, scene.sun.mask, 0, 0);  // lit through it: its size and frame
+  EXPECT_EQ(p.width, 80);
+  EXPECT_EQ(p.height, 20);
+  ASSERT_TRUE(p.mask);
+  EXPECT_EQ(light_view_file(scene, p, "v.png").mask, scene.sun.mask);
+  EXPECT_NE(error_of([&] { plan_light_view(scene, dir.file("m.####.png")); }).find("one mask frame"),
+            std::string::npos);
 }

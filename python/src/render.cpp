@@ -9,6 +9,7 @@
 #include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/shading_curve.h"
 #include "chiaro/render/light_mask.h"
+#include "chiaro/render/light_view.h"
 #include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -295,16 +296,16 @@ class PyRenderer {
                              const py::object& aovs) {
     Busy busy(*this);
     const std::shared_ptr<const LightMask> m = mask_of(mask, false);
-    // The frame: the mask's, else the sun's plane for the image's aspect (as `chiaro lightview`).
-    py::object w = width, h = height;
-    if (m && w.is_none()) w = py::int_(m->width());
-    if (m && h.is_none()) h = py::int_(std::max(1, int(std::lround(w.cast<double>() * m->height() / m->width()))));
-    if (w.is_none()) w = py::int_(1024);
-    double aspect = 0;
-    if (!m && scene_->sun.plane_height > 0) aspect = render::plane_aspect(scene_->sun, 0, 0, "");
-    if (h.is_none()) h = py::int_(std::max(1, int(std::lround(w.cast<double>() * (aspect > 0 ? aspect : 1.0)))));
-    const render::RenderOptions ro = options(w, h, spp.is_none() ? py::int_(1) : spp, seed, view, aovs);
-    const render::MaskFrame frame = m ? m->frame() : render::mask_frame(scene_->sun, aspect > 0 ? aspect : double(ro.height) / ro.width);
+    // The frame and size as `chiaro lightview` chooses them (render/light_view.h).
+    int w = width.is_none() ? 0 : width.cast<int>(), h = height.is_none() ? 0 : height.cast<int>();
+    if ((!width.is_none() && (w < 1 || w > 32768)) || (!height.is_none() && (h < 1 || h > 32768))) {
+      throw Error("Renderer: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, 32768]");
+    }
+    if (w == 0 && h > 0) w = m ? m->width() : 1024;
+    const render::LightViewPlan plan = render::plan_light_view(*scene_, m, "mask", w, h);
+    const render::RenderOptions ro =
+        options(py::int_(plan.width), py::int_(plan.height), spp.is_none() ? py::int_(1) : spp, seed, view, aovs);
+    const render::MaskFrame frame = plan.frame;
     return run(render::light_view(frame, renderer_->light_view_lift(frame)), ro, m);
   }
 
@@ -920,9 +921,11 @@ void init_render(py::module_& m) {
            py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),
            py::arg("mask") = false, py::arg("view") = "edited", py::arg("aovs") = py::none(),
            "light_view(*, width=None, height=None, spp=1, seed=None, mask=False, view='edited', aovs=None) -> dict\n\n"
-           "The orthographic view from the sun framed exactly as the mask plane (`chiaro lightview`):\n"
-           "mask False = none (the plane framed by sun.plane_height, else by width x height), a path\n"
-           "or a LightMask (its frame; the size defaults to the mask's). Returns {channel: array}.")
+           "The orthographic view from the sun framed exactly as the mask plane, as `chiaro lightview`\n"
+           "frames it: mask False = not lit through a mask (the plane's aspect from sun.plane_height,\n"
+           "else the scene's sun.mask image, else width x height), a path or a LightMask (its frame).\n"
+           "The size defaults to the mask's, else 1024 wide; a size that does not frame the plane raises\n"
+           "chiaro.InputError. Returns {channel: array}.")
       .def("default_brightness", &PyRenderer::default_brightness, py::arg("object"), py::arg("mask") = py::none(),
            "default_brightness(object, mask=None) -> numpy.ndarray (N,) float32\n\n"
            "The default brightness f_s of an interpolative object's samples (by index or name) under\n"

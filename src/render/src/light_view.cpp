@@ -11,21 +11,30 @@ namespace chiaro::render {
 
 LightViewPlan plan_light_view(const Scene& scene, const std::string& mask_path, int width, int height) {
   if (has_frame_marker(mask_path)) throw Error("lightview takes one mask frame, not the sequence '" + mask_path + "'");
+  std::shared_ptr<const LightMask> mask;
+  if (!mask_path.empty()) mask = std::make_shared<const LightMask>(load_light_mask(mask_path, scene.sun));
+  return plan_light_view(scene, std::move(mask), mask_path, width, height);
+}
+
+LightViewPlan plan_light_view(const Scene& scene, std::shared_ptr<const LightMask> mask, const std::string& mask_name,
+                              int width, int height) {
   if (width < 0 || height < 0 || (width == 0 && height > 0)) throw Error("lightview: a size needs a width");
   LightViewPlan plan;
-  plan.mask_path = mask_path;
-  // The plane's aspect comes from sun.plane_height, else from the mask, else from the size.
+  plan.mask_path = mask ? mask_name : "";
+  plan.mask = std::move(mask);
+  // The plane's aspect comes from sun.plane_height, else from the mask (the one lighting the
+  // view, else the scene's sun.mask), else from the size.
   int mw = 0, mh = 0;
-  std::string aspect_source = mask_path.empty() ? scene.sun.mask : mask_path;
-  if (has_frame_marker(aspect_source)) aspect_source.clear();
-  if (!mask_path.empty()) {
-    plan.mask = std::make_shared<const LightMask>(load_light_mask(mask_path, scene.sun));
+  std::string aspect_source = plan.mask ? mask_name : scene.sun.mask;
+  if (plan.mask) {
     mw = plan.mask->width();
     mh = plan.mask->height();
-  } else if (!aspect_source.empty()) {
+  } else if (!aspect_source.empty() && !has_frame_marker(aspect_source)) {
     const Image m = read_image(aspect_source);
     mw = m.width;
     mh = m.height;
+  } else {
+    aspect_source.clear();
   }
   const double fixed_aspect =
       (mw > 0 || scene.sun.plane_height > 0) ? plane_aspect(scene.sun, mw, mh, aspect_source) : 0.0;

@@ -26,9 +26,14 @@ struct LightViewPlan {
 /// (one frame, not a sequence); the view then has the mask's frame. Without one the view has
 /// the sun's plane, whose aspect (height / width) comes from sun.plane_height, else from the
 /// scene's sun.mask image, else from the size. `width` x `height` (0 x 0 = the mask's size,
-/// else 1024 wide at the plane's aspect; 0 height = from the width and the aspect) must frame
-/// the plane (within a pixel). Throws chiaro::Error naming what disagrees.
+/// else 1024 wide at the plane's aspect; height 0 = from the width and the aspect) must frame
+/// the plane (within a pixel). With no size the view has the mask's size (the lighting mask,
+/// else the scene's sun.mask). Throws chiaro::Error naming what disagrees.
 LightViewPlan plan_light_view(const Scene& scene, const std::string& mask_path, int width = 0, int height = 0);
+/// The same with a mask already loaded (null = none; `mask_name` is recorded and named in
+/// messages).
+LightViewPlan plan_light_view(const Scene& scene, std::shared_ptr<const LightMask> mask, const std::string& mask_name,
+                              int width = 0, int height = 0);
 
 /// Renders the planned view (RenderOptions' width and height are the plan's); `stats` may be
 /// null. A cancelled job returns the rows done (RenderStats::complete false), as render().
