@@ -11,6 +11,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "chiaro/core/context.h"
+#include "chiaro/core/error.h"
 #include "chiaro/core/image.h"
 
 namespace toml {
@@ -29,6 +31,21 @@ class table;
 namespace chiaro::py_binding {
 
 namespace py = pybind11;
+
+/// One call at a time on an object whose calls release the GIL: while a guard holds `flag`,
+/// a second thread calling in gets chiaro.Error(`refusal`) instead of a data race.
+class BusyGuard {
+ public:
+  BusyGuard(std::atomic<bool>& flag, const char* refusal) : flag_(flag) {
+    if (flag_.exchange(true)) throw Error(refusal);
+  }
+  ~BusyGuard() { flag_.store(false); }
+  BusyGuard(const BusyGuard&) = delete;
+  BusyGuard& operator=(const BusyGuard&) = delete;
+
+ private:
+  std::atomic<bool>& flag_;
+};
 
 /// A float32 C-contiguous array: pybind11 converts (copies) only when the input is not one.
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;

@@ -123,6 +123,8 @@ Image resolve_guide(const py::object& guide, PatternParams& params, GuideInfo& i
 
 /// The Python object behind chiaro.PatternOptimizer.
 class Optimizer {
+  static constexpr const char* kBusy = "PatternOptimizer: already running in another thread";
+
  public:
   Optimizer(const py::object& guide, const py::object& shapes, const py::object& config, const py::object& context,
             const py::object& threads, const py::dict& kwargs) {
@@ -140,14 +142,14 @@ class Optimizer {
   }
 
   IterationStats step() {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     py::gil_scoped_release release;
     return opt_->step();
   }
 
   std::string run(const py::object& time_limit, const py::object& max_iterations, const py::object& target_z,
                   const py::object& callback) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     cancel_.store(false);
     const PatternParams& p = opt_->params();
     const bool per_call_time = !time_limit.is_none(), per_call_iterations = !max_iterations.is_none();
@@ -212,7 +214,7 @@ class Optimizer {
   PatternOptimizer& get() { return *opt_; }
   const GuideInfo& guide_info() const { return guide_info_; }
   void set_instances(std::vector<ShapeInstance> instances) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     opt_->set_instances(std::move(instances));
   }
 
@@ -221,7 +223,7 @@ class Optimizer {
     if (rect.is_none() == mask.is_none()) {
       throw Error("PatternOptimizer.set_region: give exactly one of rect=(x0, y0, x1, y1) or mask=array");
     }
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     if (!rect.is_none()) {
       std::vector<int> r;
       try {
@@ -245,32 +247,22 @@ class Optimizer {
   }
 
   void clear_region() {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     opt_->clear_region();
   }
 
   py::object region() {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     if (!opt_->has_region()) return py::none();
     return image_to_array(opt_->region());
   }
 
   double z_in_region() {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     return opt_->z_in_region();
   }
 
  private:
-  /// One call at a time: a second thread calling in while a run has the GIL released
-  /// gets an error instead of a data race.
-  struct Busy {
-    Optimizer& o;
-    explicit Busy(Optimizer& opt) : o(opt) {
-      if (o.busy_.exchange(true)) throw Error("PatternOptimizer: already running in another thread");
-    }
-    ~Busy() { o.busy_.store(false); }
-  };
-
   std::shared_ptr<ExecutionContext> context_;  // before opt_: outlives it
   std::unique_ptr<PatternOptimizer> opt_;
   GuideInfo guide_info_;

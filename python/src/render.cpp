@@ -191,6 +191,8 @@ py::dict stroke_dict(const render::Stroke& s) {
 /// The Python object behind chiaro.Renderer: holds the scene, the context and the masks
 /// it renders with (shared_ptrs), so each outlives the C++ Renderer that borrows it.
 class PyRenderer {
+  static constexpr const char* kBusy = "Renderer: already rendering in another thread";
+
  public:
   PyRenderer(std::shared_ptr<Scene> scene, const py::object& context, const py::object& threads)
       : scene_(std::move(scene)), context_(context_for(context, threads)) {
@@ -283,7 +285,7 @@ class PyRenderer {
   py::dict render_camera(const py::object& camera, const py::object& width, const py::object& height,
                          const py::object& spp, const py::object& seed, const py::object& mask, const std::string& view,
                          const py::object& aovs) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     const render::RenderOptions ro = options(width, height, spp, seed, view, aovs);
     const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
     const render::Camera& cam = scene_->camera(name);
@@ -294,7 +296,7 @@ class PyRenderer {
   py::dict render_light_view(const py::object& width, const py::object& height, const py::object& spp,
                              const py::object& seed, const py::object& mask, const std::string& view,
                              const py::object& aovs) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     const std::shared_ptr<const LightMask> m = mask_of(mask, false);
     // The frame and size as `chiaro lightview` chooses them (render/light_view.h).
     int w = width.is_none() ? 0 : width.cast<int>(), h = height.is_none() ? 0 : height.cast<int>();
@@ -310,7 +312,7 @@ class PyRenderer {
   }
 
   py::array default_brightness(const py::object& object, const py::object& mask) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     const std::size_t i = object_index(*scene_, object);
     const std::shared_ptr<const LightMask> m = mask_of(mask, true);
     std::vector<float> values;
@@ -350,7 +352,7 @@ class PyRenderer {
 
   std::size_t dab(const py::object& object, const py::object& position, const std::string& mode, float radius,
                   float amount, float alpha, const py::object& mask) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     const std::size_t i = paint_object(object);
     const BrushMode bm = parse_brush_mode(mode, "Renderer.dab: mode");
     const V3 c = vec3_of(position, "Renderer.dab: position");
@@ -374,7 +376,7 @@ class PyRenderer {
   }
 
   py::object pick(float x, float y, const py::object& camera, const py::object& width, const py::object& height) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
     const render::Camera& cam = scene_->camera(name);
     const int w = width.is_none() ? scene_->render.width : width.cast<int>();
@@ -395,7 +397,7 @@ class PyRenderer {
   }
 
   py::dict paint(const py::object& strokes, const py::object& object, const py::object& mask) {
-    Busy busy(*this);
+    BusyGuard busy(busy_, kBusy);
     std::string source;
     std::vector<render::Stroke> list;
     if (PyUnicode_Check(strokes.ptr()) || py::hasattr(strokes, "__fspath__")) {
@@ -432,13 +434,6 @@ class PyRenderer {
   std::shared_ptr<ExecutionContext> context() const { return context_; }
 
  private:
-  struct Busy {
-    PyRenderer& r;
-    explicit Busy(PyRenderer& rr) : r(rr) {
-      if (r.busy_.exchange(true)) throw Error("Renderer: already rendering in another thread");
-    }
-    ~Busy() { r.busy_.store(false); }
-  };
 
   py::dict run(const render::View& v, const render::RenderOptions& ro, const std::shared_ptr<const LightMask>& m) {
     cancel_.store(false);
