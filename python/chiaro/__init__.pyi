@@ -43,6 +43,9 @@ def read_image_header(path: _Path) -> dict[str, Any]:
 def write_image(path: _Path, image: _Array, depth: str = "auto", channel_names: Sequence[str] = ...) -> None:
     """Writes an image atomically; depth 'auto' | 'uint8' | 'uint16' | 'float'."""
 
+def image_module_path() -> str:
+    """Loads the image module (libchiaro_imageio.so) if needed; the path it was loaded from."""
+
 def resize_image(image: _Array, width: int, height: int) -> _Float32: ...
 def value_channel(image: _Array) -> _Float32: ...
 def builtin_guide(width: int = 512, height: int = 512) -> _Float32: ...

@@ -1,6 +1,7 @@
 // chiaro Python module — images in and out (chiaro/core/image.h).
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/core/image_module.h"
 #include "common.h"
 
 namespace chiaro::py_binding {
@@ -111,6 +112,20 @@ void init_images(py::module_& m) {
       py::arg("width") = 512, py::arg("height") = 512,
       "builtin_guide(width=512, height=512) -> numpy.ndarray (H, W)\n\n"
       "The built-in guide sketch ('builtin:ellipse') at any size.");
+  m.def(
+      "image_module_path",
+      [] {
+        std::string path;
+        {
+          py::gil_scoped_release unlocked;
+          path = image_module_path();
+        }
+        return path;
+      },
+      "image_module_path() -> str\n\n"
+      "Loads the image module libchiaro_imageio.so (OpenImageIO) if it is not loaded yet and\n"
+      "returns the path it was loaded from (a host that ships the module beside the extension,\n"
+      "e.g. the Blender add-on, checks it is its own copy). FileError when it cannot be found.");
 }
 
 }  // namespace chiaro::py_binding

@@ -1,4 +1,6 @@
 """Images in and out as numpy float32."""
+import os
+
 import numpy as np
 import pytest
 
@@ -96,3 +98,9 @@ def test_write_errors_are_os_errors(tmp_path):
     with pytest.raises(chiaro.InputError) as e:
         chiaro.write_image(str(tmp_path / "x.png"), np.zeros((2, 2), np.float32), depth="int4")
     assert str(e.value) == 'write_image: depth = "int4" is not one of: auto, uint8, uint16, float'
+
+
+def test_image_module_path_names_the_loaded_module():
+    path = chiaro.image_module_path()
+    assert os.path.basename(path) == "libchiaro_imageio.so"
+    assert os.path.isfile(path)
