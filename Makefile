@@ -17,6 +17,9 @@ PACKAGES := build-essential cmake pkg-config \
 # The farm check (make check-farm): a one-node Slurm cluster.
 FARM_PACKAGES := slurm-wlm munge
 
+# The Blender add-on's check (make check-blender): Debian's Blender 3.4.
+BLENDER_PACKAGES := blender
+
 # Fuzzing (make fuzz): clang with libFuzzer's runtime.
 FUZZ_PACKAGES := clang libclang-rt-14-dev
 FUZZ_BUILD   ?= build-fuzz
@@ -26,7 +29,8 @@ FUZZ_TARGETS := image mesh config scene pattern strokes cbrt frames colours
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup build install demo check check-asan check-farm setup-farm bench clean setup-fuzz fuzz-build fuzz
+.PHONY: setup build install demo check check-asan check-farm setup-farm bench clean setup-fuzz fuzz-build fuzz \
+  blender-addon setup-blender check-blender
 
 # Installs the Debian packages of $(1) that are missing.
 define apt_install
@@ -89,6 +93,20 @@ setup-farm: setup
 
 check-farm: setup-farm build
 	tests/farm/run_farm_tests.sh $(BUILD)
+
+# The Blender add-on zipped with the built Python module (and the image module beside it):
+# Preferences > Add-ons > Install takes $(BUILD)/chiaro_blender.zip (docs/blender.md).
+blender-addon: build
+	/usr/bin/python3 blender/make_addon_zip.py $(BUILD)/python/chiaro $(BUILD)/lib/libchiaro_imageio.so \
+	  $(BUILD)/chiaro_blender.zip
+
+# The add-on in headless Blender (tests/blender/run.sh; Release build; about 1 minute).
+setup-blender: setup
+	$(call apt_install,$(BLENDER_PACKAGES))
+
+check-blender: setup-blender build
+	$(MAKE) blender-addon
+	tests/blender/run.sh $(BUILD)
 
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
 check-asan: setup

@@ -256,8 +256,9 @@ def selected_or_all(context):
 
 # Images. chiaro's arrays have their origin top-left, Blender's pixels bottom-left.
 
-def array_to_image(name, arr, *, float_buffer=True, existing=None):
-    """A Blender image (RGBA float, Non-Color) holding `arr` ((H, W) or (H, W, C))."""
+def array_to_image(name, arr, *, float_buffer=True, existing=None, colorspace="Non-Color"):
+    """A Blender image (RGBA float) holding `arr` ((H, W) or (H, W, C)). The colour space is
+    set before the pixels: changing it afterwards regenerates a generated image (blank)."""
     a = np.asarray(arr, np.float32)
     if a.ndim == 2:
         a = a[:, :, None]
@@ -273,7 +274,8 @@ def array_to_image(name, arr, *, float_buffer=True, existing=None):
         img = None
     if img is None:
         img = bpy.data.images.new(name, w, h, alpha=True, float_buffer=float_buffer)
-        img.colorspace_settings.name = "Non-Color"
+    if img.colorspace_settings.name != colorspace:
+        img.colorspace_settings.name = colorspace
     img.pixels.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
     img.update()
     return img

@@ -130,13 +130,11 @@ class CHIARO_OT_light_view(bpy.types.Operator):
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         rgb = np.dstack([out["beauty.R"], out["beauty.G"], out["beauty.B"]])
-        img = bridge.array_to_image("chiaro light view: " + sun_ob.name, rgb, existing=st.light_view)
-        img.colorspace_settings.name = "Linear"
+        img = bridge.array_to_image("chiaro light view: " + sun_ob.name, rgb, existing=st.light_view,
+                                    colorspace="Linear")
         st.light_view = img
         if st.guide is None:
-            g = bridge.array_to_image("chiaro guide: " + sun_ob.name, np.clip(rgb, 0, 1))
-            g.colorspace_settings.name = "Linear"
-            st.guide = g
+            st.guide = bridge.array_to_image("chiaro guide: " + sun_ob.name, np.clip(rgb, 0, 1), colorspace="Linear")
         show_image(context, st.guide)
         return {"FINISHED"}
 

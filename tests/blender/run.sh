@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# make check-blender: each tests/blender/test_*.py in its own headless Blender, the add-on
+# installed from BUILD/chiaro_blender.zip into a temporary user scripts folder (the user's
+# own Blender configuration is not touched). Figures go to OUT/figures.txt.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+build="$(cd "${1:-build}" && pwd)"
+out="${CHIARO_BLENDER_OUT:-$(mktemp -d /tmp/chiaro-blender.XXXXXX)}"
+mkdir -p "$out"
+grep -q '^CMAKE_BUILD_TYPE:STRING=Release$' "$build/CMakeCache.txt" || { echo "check-blender: $build is not a Release build" >&2; exit 2; }
+[ -f "$build/chiaro_blender.zip" ] || { echo "check-blender: no $build/chiaro_blender.zip (make blender-addon)" >&2; exit 2; }
+export BLENDER_USER_SCRIPTS="$out/user_scripts"
+export CHIARO_CLI="$build/bin/chiaro"
+rm -f "$out/figures.txt"
+fail=0
+for t in "$here"/test_*.py; do
+  name="$(basename "$t" .py)"
+  SECONDS=0
+  if timeout 300 blender -b -noaudio --factory-startup --python-exit-code 1 -P "$t" -- "$build" "$out/$name" \
+      > "$out/$name.log" 2>&1; then
+    printf 'check-blender: %-22s ok   (%d s)\n' "$name" "$SECONDS"
+  else
+    printf 'check-blender: %-22s FAILED (log: %s)\n' "$name" "$out/$name.log"
+    grep -v '^Fra:' "$out/$name.log" | tail -20
+    fail=1
+  fi
+  cat "$out/$name/figures.txt" 2>/dev/null >> "$out/figures.txt" || true
+done
+[ -f "$out/figures.txt" ] && sed 's/^/check-blender: figure /' "$out/figures.txt"
+exit $fail

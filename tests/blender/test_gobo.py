@@ -1,0 +1,89 @@
+"""The gobo from a sketch, headless: Light View, Optimise, Soften and Apply, Breeze; then the
+scene the add-on set up, rendered by Cycles (direct light, 4 samples), against chiaro's render
+of the same scene: luminance correlation >= 0.99 on the receiver and the lit area (the sun
+above half its maximum) within 2%, for the still mask and a breeze frame."""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import *  # noqa: E402,F403
+
+sc = empty_scene()
+import chiaro_blender.bridge as bridge  # noqa: E402
+from chiaro_blender.bridge import chiaro  # noqa: E402
+
+bpy.ops.mesh.primitive_plane_add(size=6)
+ground = bpy.context.object
+bpy.ops.mesh.primitive_cube_add(size=0.6, location=(0.4, 0.2, 0.9))
+box = bpy.context.object
+sun = add_sun((0.35, -0.25, 1.0), energy=3.0, angle_deg=0.0)
+add_top_camera(sc, 4.0)
+d_up = Vector((0.35, -0.25, 1.0)).normalized().z
+cycles(sc, size=(96, 96), samples=4)
+st = sun.data.chiaro
+st.resolution_x = st.resolution_y = 64
+st.max_iterations = 60
+st.seed = 3
+activate(sun, [ground, box])
+check(bpy.ops.chiaro.light_view() == {"FINISHED"}, "light_view runs")
+check(st.frame_valid and st.light_view is not None and tuple(st.light_view.size) == (64, 64), "light view image 64x64")
+lv = bridge.image_to_array(st.light_view)
+expect = 0.8 * 3.0 / math.pi * d_up  # the ground (albedo 0.8) lit at n.l = d_up
+check(abs(float(np.max(lv[:, :, 0])) - expect) < 1e-3, "the light view shows the lit ground (%.4f, expected %.4f)"
+      % (float(np.max(lv[:, :, 0])), expect))
+# The guide: chiaro's built-in ellipse (as if painted): light inside, shadow around.
+st.guide = bridge.array_to_image("guide", chiaro.builtin_guide(64, 64))
+check(bpy.ops.chiaro.optimise() == {"FINISHED"}, "optimise runs")
+pat = chiaro.Pattern.from_json(st.pattern.as_string())
+check(pat.iterations == 60 and len(pat.instances) > 0, "the pattern has 60 iterations and instances")
+check(st.preview is not None, "the preview image is set")
+check(bpy.ops.chiaro.soften_apply() == {"FINISHED"}, "soften_apply runs")
+gobo = st.gobo
+check(gobo is not None and gobo.visible_shadow and not gobo.visible_camera and not gobo.visible_diffuse
+      and not gobo.visible_glossy and not gobo.visible_transmission and not gobo.visible_volume_scatter,
+      "the gobo plane is seen by shadow rays only")
+n = gobo.matrix_world.to_3x3().col[2].normalized()
+d = sun.matrix_world.to_3x3().col[2].normalized()
+check(abs(n.dot(d)) > 1 - 1e-6, "the plane is square to the sun")
+
+
+def lum(img):
+    return 0.2126 * img[:, :, 0] + 0.7152 * img[:, :, 1] + 0.0722 * img[:, :, 2]
+
+
+def compare(tag, mask_path, min_corr=0.99, max_area=0.02):
+    cyc = render_cycles(sc, "cycles_" + tag)
+    handed = bridge.build_scene(bpy.context, sun, mask_path=mask_path)
+    ch = chiaro.Renderer(handed.scene).render(spp=4, aovs=["beauty", "sun"])
+    chi = np.dstack([ch["sun.R"], ch["sun.G"], ch["sun.B"]])
+    chiaro.write_image(os.path.join(OUT, "chiaro_%s.exr" % tag), chi)
+    receiver = ch["beauty.A"] > 0.999
+    a, b = lum(cyc)[receiver], lum(chi)[receiver]
+    corr = float(np.corrcoef(a, b)[0, 1])
+    area_c = float(np.mean(a > 0.5 * a.max()))
+    area_b = float(np.mean(b > 0.5 * b.max()))
+    rel = abs(area_c - area_b) / area_b
+    figure("gobo_%s_correlation" % tag, "%.4f" % corr)
+    figure("gobo_%s_lit_area_cycles" % tag, "%.4f" % area_c)
+    figure("gobo_%s_lit_area_chiaro" % tag, "%.4f" % area_b)
+    figure("gobo_%s_lit_area_rel_diff" % tag, "%.4f" % rel)
+    check(corr >= min_corr, "%s: luminance correlation %.4f >= %g" % (tag, corr, min_corr))
+    check(rel <= max_area, "%s: lit area %.4f vs %.4f within %g" % (tag, area_c, area_b, max_area))
+    check(0.05 < area_b < 0.95, "%s: the mask makes a pattern (lit area %.3f)" % (tag, area_b))
+    return cyc, chi
+
+
+sc.frame_set(1)
+compare("still", bpy.path.abspath(st.mask.filepath))
+st.breeze_frames = 3
+check(bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze runs")
+img = st.gobo.active_material.node_tree.nodes["Image Texture"].image
+check(img.source == "SEQUENCE", "the plane shows an image sequence")
+folder = os.path.dirname(bpy.path.abspath(img.filepath))
+frames = sorted(f for f in os.listdir(folder) if f.startswith("mask.") and f.endswith(".png"))
+check(frames == ["mask.0001.png", "mask.0002.png", "mask.0003.png"], "three breeze frames written: %s" % frames)
+sc.frame_set(3)
+c3, _ = compare("breeze3", os.path.join(folder, "mask.0003.png"))
+sc.frame_set(1)
+c1 = render_cycles(sc, "cycles_breeze1")
+check(float(np.abs(c3 - c1).max()) > 0.05, "the breeze moves the light between frames 1 and 3 (bound to the frame)")
