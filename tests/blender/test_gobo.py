@@ -87,3 +87,18 @@ c3, _ = compare("breeze3", os.path.join(folder, "mask.0003.png"))
 sc.frame_set(1)
 c1 = render_cycles(sc, "cycles_breeze1")
 check(float(np.abs(c3 - c1).max()) > 0.05, "the breeze moves the light between frames 1 and 3 (bound to the frame)")
+
+# One plane per soft layer, each at its distance with the sharp layer; Cycles' sun angle
+# blurs it. Against chiaro's render through the soft mask of the same layers and diameter.
+sun.data.angle = math.radians(2.0)
+st.per_layer = True
+st.layer_distances = "1 3"
+check(bpy.ops.chiaro.soften_apply() == {"FINISHED"}, "soften_apply (per layer) runs")
+planes = sorted((ob for ob in sc.objects if ob.get(bridge.GOBO_TAG) == sun.name), key=lambda o: o.name)
+check(len(planes) == 2, "one plane per layer")
+c0 = Vector(st.frame_centre)
+for ob, dist in zip(planes, (1.0, 3.0)):
+    h = (ob.matrix_world.translation - c0).dot(d)
+    check(abs(h - dist) < 1e-4, "%s at its layer's distance %.2f above the frame (%.4f)" % (ob.name, dist, h))
+sc.cycles.samples = 16
+compare("layers", bpy.path.abspath(st.mask.filepath), min_corr=0.97, max_area=0.05)
