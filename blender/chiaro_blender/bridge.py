@@ -256,9 +256,11 @@ def selected_or_all(context):
 
 # Images. chiaro's arrays have their origin top-left, Blender's pixels bottom-left.
 
-def array_to_image(name, arr, *, float_buffer=True, existing=None, colorspace="Non-Color"):
-    """A Blender image (RGBA float) holding `arr` ((H, W) or (H, W, C)). The colour space is
-    set before the pixels: changing it afterwards regenerates a generated image (blank)."""
+def array_to_image(name, arr, *, float_buffer=True, existing=None, colorspace="Non-Color", pack=True):
+    """A Blender image (RGBA float) holding `arr` ((H, W) or (H, W, C)), packed into the .blend
+    (pack=True; a generated image's pixels are not saved otherwise) with a fake user. The
+    colour space is set before the pixels: changing it afterwards regenerates a generated
+    image (blank)."""
     a = np.asarray(arr, np.float32)
     if a.ndim == 2:
         a = a[:, :, None]
@@ -269,7 +271,8 @@ def array_to_image(name, arr, *, float_buffer=True, existing=None, colorspace="N
     else:
         rgba[:, :, :min(c, 4)] = a[:, :, :4]
     img = existing if existing is not None else bpy.data.images.get(name)
-    if img is not None and (img.size[0] != w or img.size[1] != h or img.source != "GENERATED"):
+    if img is not None and (img.size[0] != w or img.size[1] != h or img.source not in ("GENERATED", "FILE")
+                            or (img.source == "FILE" and img.packed_file is None)):
         bpy.data.images.remove(img)
         img = None
     if img is None:
@@ -278,6 +281,9 @@ def array_to_image(name, arr, *, float_buffer=True, existing=None, colorspace="N
         img.colorspace_settings.name = colorspace
     img.pixels.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
     img.update()
+    if pack:
+        img.pack()  # as OpenEXR (float): exact
+    img.use_fake_user = True
     return img
 
 

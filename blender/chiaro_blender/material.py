@@ -5,6 +5,8 @@
 # s lives on chiaro's vertex samples (the object is handed over with a spacing so large that
 # every face has resolution 1), which are the Blender mesh's vertices welded by position
 # (bridge.vertex_samples). Corner-domain colours (denser than vertices) are averaged per vertex.
+import os
+
 import bpy
 import numpy as np
 from bpy.props import EnumProperty, FloatProperty, StringProperty
@@ -277,6 +279,9 @@ class Interp:
         mask = None
         if sun is not None and sun.data.chiaro.mask is not None and sun.data.chiaro.gobo is not None:
             mask = bpy.path.abspath(sun.data.chiaro.mask.filepath)
+            if not os.path.isfile(mask):  # packed in the .blend, its file gone: write it again
+                mask = os.path.join(bridge.data_dir(bridge.safe_name(sun.name)), "mask.png")
+                chiaro.write_image(mask, bridge.image_to_array(sun.data.chiaro.mask)[:, :, :3], depth="uint16")
         self.handed = bridge.build_scene(context, sun, mask_path=mask, camera=False)
         if ob.name not in self.handed.objects:
             raise RuntimeError("chiaro: %s is not visible in the render" % ob.name)

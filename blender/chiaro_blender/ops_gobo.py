@@ -186,7 +186,7 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
                     break
                 if not bpy.app.background and time.monotonic() - last_preview > 0.5:
                     st.preview = bridge.array_to_image("chiaro preview: " + sun_ob.name, opt.reference_mask(),
-                                                       existing=st.preview)
+                                                       existing=st.preview, pack=False)
                     show_image(context, st.preview)
                     last_preview = time.monotonic()
                 yield opt.iterations / max(1, st.max_iterations)
@@ -231,7 +231,7 @@ def plane_object(context, name, sun_ob, centre, width, height, image, extend=3.0
     for attr in ("visible_camera", "visible_diffuse", "visible_glossy", "visible_transmission", "visible_volume_scatter"):
         setattr(ob, attr, False)
     ob.visible_shadow = True
-    ob.hide_select = False
+    ob.display_type = "WIRE"  # the viewport shows its outline, not a wall in front of the scene
     mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
     mat.use_nodes = True
     nt = mat.node_tree
@@ -263,13 +263,15 @@ def plane_object(context, name, sun_ob, centre, width, height, image, extend=3.0
     return ob
 
 
-def load_image_file(path, name):
+def load_image_file(path, name, pack=True):
     img = bpy.data.images.get(name)
     if img is not None:
         bpy.data.images.remove(img)
     img = bpy.data.images.load(path, check_existing=False)
     img.name = name
     img.colorspace_settings.name = "Non-Color"
+    if pack:
+        img.pack()  # the .blend keeps it (a file in an unsaved session's temporary folder goes)
     return img
 
 
@@ -360,7 +362,10 @@ class CHIARO_OT_breeze(Job, bpy.types.Operator):
             n = f - 1
         if first is None:
             return
-        img = load_image_file(first, "chiaro breeze: " + sun_ob.name)
+        if not bpy.data.filepath:
+            self.report({"WARNING"}, "chiaro: the breeze frames are in a temporary folder (%s) that goes when "
+                                     "Blender quits; save the .blend first to keep them beside it" % folder)
+        img = load_image_file(first, "chiaro breeze: " + sun_ob.name, pack=False)
         img.source = "SEQUENCE"
         img["chiaro_frames"] = n
         ob = plane_object(context, st.gobo.name, sun_ob, st.gobo.matrix_world.translation.copy(), st.frame_width,

@@ -25,7 +25,7 @@ def draw_gobo(layout, sun_ob):
     for p in ("seed", "max_iterations", "time_limit", "candidates", "cell", "shape_size", "scale_min",
               "scale_max", "tilt_max", "threads"):
         grid.prop(st, p)
-    box.prop(st, "objective", expand=True)
+    box.row().prop(st, "objective", expand=True)
     box.operator("chiaro.optimise", icon="PLAY")
     if st.pattern is not None:
         box.label(text="Pattern: " + st.pattern.name, icon="TEXT")

@@ -75,6 +75,15 @@ def compare(tag, mask_path, min_corr=0.99, max_area=0.02):
 
 sc.frame_set(1)
 compare("still", bpy.path.abspath(st.mask.filepath))
+# Initialise Brightness sees the gobo: the scene it hands to chiaro has the sun's mask.
+import chiaro_blender.material as material  # noqa: E402
+box.chiaro.interpolative = True
+it = material.Interp(bpy.context, box)
+check(os.path.samefile(it.scene.mask, bpy.path.abspath(st.mask.filepath)), "Initialise Brightness lights through the mask")
+unmasked = chiaro.Renderer(it.scene).default_brightness(box.name, mask=False)
+masked = chiaro.Renderer(it.scene).default_brightness(box.name)
+check(bool(np.all(masked <= unmasked + 1e-6)), "the mask only takes light away")
+box.chiaro.interpolative = False
 st.breeze_frames = 3
 check(bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze runs")
 img = st.gobo.active_material.node_tree.nodes["Image Texture"].image
@@ -102,3 +111,17 @@ for ob, dist in zip(planes, (1.0, 3.0)):
     check(abs(h - dist) < 1e-4, "%s at its layer's distance %.2f above the frame (%.4f)" % (ob.name, dist, h))
 sc.cycles.samples = 16
 compare("layers", bpy.path.abspath(st.mask.filepath), min_corr=0.97, max_area=0.05)
+
+# Saved in the .blend: the settings, the pattern (a text block) and the add-on's images
+# (packed: generated images lose their pixels otherwise).
+lv_before = bridge.image_to_array(st.light_view)
+guide_before = bridge.image_to_array(st.guide)
+pattern_before = st.pattern.as_string()
+path = os.path.join(OUT, "gobo.blend")
+bpy.ops.wm.save_as_mainfile(filepath=path)
+bpy.ops.wm.open_mainfile(filepath=path)
+st = bpy.data.objects["sun"].data.chiaro
+check(st.frame_valid and st.per_layer and st.layer_distances == "1 3", "the settings survive save and load")
+check(st.pattern is not None and st.pattern.as_string() == pattern_before, "the pattern survives save and load")
+check(np.array_equal(bridge.image_to_array(st.light_view), lv_before), "the light view's pixels survive save and load")
+check(np.array_equal(bridge.image_to_array(st.guide), guide_before), "the guide's pixels survive save and load")
