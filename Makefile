@@ -30,7 +30,7 @@ FUZZ_TARGETS := image mesh config scene pattern strokes cbrt frames colours
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: setup build install demo check check-asan check-farm setup-farm bench clean setup-fuzz fuzz-build fuzz \
-  blender-addon setup-blender check-blender
+  blender-addon setup-blender check-blender blender-screenshots
 
 # Installs the Debian packages of $(1) that are missing.
 define apt_install
@@ -107,6 +107,14 @@ setup-blender: setup
 check-blender: setup-blender build
 	$(MAKE) blender-addon
 	tests/blender/run.sh $(BUILD)
+
+# docs/img/blender_*.png: the add-on's panels in Blender's UI under Xvfb (blender/screenshots.py).
+blender-screenshots: blender-addon
+	BLENDER_USER_SCRIPTS=$$(mktemp -d) BLENDER_USER_CONFIG=$$(mktemp -d) sh -c '\
+	  blender -b --factory-startup -noaudio --python-exit-code 1 -P blender/screenshots.py -- setup $(BUILD) $(BUILD)/shots.blend && \
+	  xvfb-run -a -s "-screen 0 1500x1500x24" blender $(BUILD)/shots.blend --enable-event-simulate -noaudio \
+	    -P blender/screenshots.py -- shoot $(BUILD) $(BUILD)/shots'
+	cp $(BUILD)/shots/blender_*.png docs/img/
 
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
 check-asan: setup

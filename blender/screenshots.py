@@ -118,25 +118,45 @@ def shoot(folder):
             save_area(big, "blender_object_panel.png")
             big.type = "VIEW_3D"
             big.spaces.active.show_region_ui = True
+            big.spaces.active.region_3d.view_perspective = "CAMERA"
             select(sun)
         elif s == 4:
-            save_area(big, "blender_view3d_panel.png")
+            # Click the sidebar's "chiaro" tab (the fourth, under Item, Tool and View).
+            x, y = big.x + big.width - 10, big.y + big.height - 220
+            try:
+                w.event_simulate(type="MOUSEMOVE", value="NOTHING", x=x, y=y)
+                w.event_simulate(type="LEFTMOUSE", value="PRESS", x=x, y=y)
+                w.event_simulate(type="LEFTMOUSE", value="RELEASE", x=x, y=y)
+            except Exception as e:
+                print("screenshots: no event simulation:", e)
+        elif s == 5:
+            save_area(big, "blender_view3d_panel.png", scale=0.6)
             big.type = "IMAGE_EDITOR"
             big.spaces.active.image = sun.data.chiaro.guide
             with bpy.context.temp_override(window=w, area=big, screen=scr):
                 bpy.ops.chiaro.optimise("INVOKE_DEFAULT")
             state["t0"] = sun.data.chiaro.preview
-        elif s < 9:
+        elif s < 10:
             pass  # the modal optimisation runs; its preview updates the image editor
-        elif s == 9:
-            save_area(big, "blender_optimise.png")
+        elif s == 10:
+            region = [r for r in big.regions if r.type == "WINDOW"][0]
+            with bpy.context.temp_override(window=w, area=big, region=region, screen=scr):
+                bpy.ops.image.view_all(fit_view=True)
+        elif s == 11:
+            path = os.path.join(folder, "blender_optimise.png")
+            with bpy.context.temp_override(window=w, screen=scr):
+                bpy.ops.screen.screenshot(filepath=path)  # the whole window: the progress bar too
+            img = bpy.data.images.load(path)
+            img.scale(int(img.size[0] * 0.5), int(img.size[1] * 0.5))
+            img.save()
+            bpy.data.images.remove(img)
             with bpy.context.temp_override(window=w, area=big, screen=scr):
                 try:
                     w.event_simulate(type="ESC", value="PRESS")
                     w.event_simulate(type="ESC", value="RELEASE")
                 except Exception as e:  # without --enable-event-simulate
                     print("screenshots: no event simulation:", e)
-        elif s == 11:
+        elif s == 13:
             from chiaro_blender.bridge import chiaro
             st = sun.data.chiaro
             p = chiaro.Pattern.from_json(st.pattern.as_string())

@@ -61,6 +61,8 @@ class Job:
         wm = context.window_manager
         wm.event_timer_remove(self._timer)
         wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
         for area in context.screen.areas if context.screen else ():
             area.tag_redraw()
 
@@ -80,6 +82,9 @@ class Job:
                 try:
                     f = next(self._gen)
                     context.window_manager.progress_update(int(1000 * min(max(f, 0.0), 1.0)))
+                    if context.workspace is not None:
+                        context.workspace.status_text_set("%s: %.0f%%%s  (Esc: stop and keep the best so far)" % (
+                            self.bl_label, 100 * min(max(f, 0.0), 1.0), getattr(self, "status", "")))
                 except StopIteration:
                     self._end(context)
                     return {"FINISHED"}
@@ -189,6 +194,7 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
                                                        existing=st.preview, pack=False)
                     show_image(context, st.preview)
                     last_preview = time.monotonic()
+                self.status = ", iteration %d, z = %.4f" % (opt.iterations, opt.z)
                 yield opt.iterations / max(1, st.max_iterations)
         except Cancelled:
             pass

@@ -52,14 +52,27 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
     breeze_frames: IntProperty(name="Frames", default=48, min=1, max=100000)
 
 
+def _tones_changed(self, context):
+    """Keeps the object's chiaro material's group inputs in step with the colours."""
+    ob = self.id_data
+    mat = bpy.data.materials.get("chiaro: " + ob.name) if isinstance(ob, bpy.types.Object) else None
+    if mat is None or not mat.use_nodes:
+        return
+    for n in mat.node_tree.nodes:
+        if n.type == "GROUP" and n.node_tree is not None and n.node_tree.name.startswith("chiaro interpolative"):
+            n.inputs["Dim"].default_value = (*self.dim, 1)
+            n.inputs["Moderate"].default_value = (*self.mid, 1)
+            n.inputs["Highlight"].default_value = (*self.high, 1)
+
+
 class ChiaroObjectSettings(bpy.types.PropertyGroup):
     interpolative: BoolProperty(name="Interpolative", default=False,
                                 description="chiaro's interpolative material (brightness painting)")
-    dim: FloatVectorProperty(name="Dim", subtype="COLOR_GAMMA", size=3, min=0, max=1,
+    dim: FloatVectorProperty(update=_tones_changed, name="Dim", subtype="COLOR_GAMMA", size=3, min=0, max=1,
                              default=(0.169, 0.180, 0.380))
-    mid: FloatVectorProperty(name="Moderate", subtype="COLOR_GAMMA", size=3, min=0, max=1,
+    mid: FloatVectorProperty(update=_tones_changed, name="Moderate", subtype="COLOR_GAMMA", size=3, min=0, max=1,
                              default=(0.780, 0.451, 0.314))
-    high: FloatVectorProperty(name="Highlight", subtype="COLOR_GAMMA", size=3, min=0, max=1,
+    high: FloatVectorProperty(update=_tones_changed, name="Highlight", subtype="COLOR_GAMMA", size=3, min=0, max=1,
                               default=(1.0, 0.929, 0.678))
     curve: EnumProperty(name="Curve", items=[("LINEAR", "Linear", ""), ("SMOOTH", "Smooth", ""), ("CEL", "Cel", ""),
                                             ("CUSTOM", "Custom", "Control points")], default="SMOOTH")

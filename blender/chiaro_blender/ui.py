@@ -5,12 +5,12 @@ import bpy
 from .ops_gobo import active_sun
 
 
-def draw_gobo(layout, sun_ob):
+def draw_gobo(layout, sun_ob, columns=2):
     st = sun_ob.data.chiaro
     col = layout.column()
     box = col.box()
     box.label(text="1. Light view", icon="LIGHT_SUN")
-    row = box.row(align=True)
+    row = box.row(align=True) if columns > 1 else box.column(align=True)
     row.prop(st, "resolution_x")
     row.prop(st, "resolution_y")
     box.prop(st, "light_view_spp")
@@ -21,7 +21,7 @@ def draw_gobo(layout, sun_ob):
     box = col.box()
     box.label(text="2. Pattern", icon="OUTLINER_OB_POINTCLOUD")
     box.prop(st, "shapes")
-    grid = box.grid_flow(columns=2, align=True)
+    grid = box.grid_flow(columns=columns, align=True)
     for p in ("seed", "max_iterations", "time_limit", "candidates", "cell", "shape_size", "scale_min",
               "scale_max", "tilt_max", "threads"):
         grid.prop(st, p)
@@ -99,7 +99,7 @@ class CHIARO_PT_view3d(bpy.types.Panel):
     def draw(self, context):
         ob = context.object
         if active_sun(context) is not None:
-            draw_gobo(self.layout, ob)
+            draw_gobo(self.layout, ob, columns=1)
         elif ob is not None and ob.type == "MESH":
             draw_material(self.layout, ob)
         else:

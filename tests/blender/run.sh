@@ -16,6 +16,7 @@ fail=0
 for t in "$here"/test_*.py; do
   name="$(basename "$t" .py)"
   SECONDS=0
+  rm -f "$out/$name/figures.txt"
   if timeout 300 blender -b -noaudio --factory-startup --python-exit-code 1 -P "$t" -- "$build" "$out/$name" \
       > "$out/$name.log" 2>&1; then
     printf 'check-blender: %-22s ok   (%d s)\n' "$name" "$SECONDS"
@@ -26,5 +27,24 @@ for t in "$here"/test_*.py; do
   fi
   cat "$out/$name/figures.txt" 2>/dev/null >> "$out/figures.txt" || true
 done
+# The modal operator with the UI (Xvfb): Optimise invoked, its preview in the image editor,
+# Esc simulated after a few seconds; the pattern so far must be kept. Also takes the panels'
+# screenshots (docs/img/blender_*.png come from `make blender-screenshots`, the same script).
+SECONDS=0
+export BLENDER_USER_CONFIG="$out/user_config"
+ui="$out/ui"
+if blender -b --factory-startup -noaudio --python-exit-code 1 -P "$here/../../blender/screenshots.py" -- setup "$build" "$out/ui.blend" \
+     > "$out/ui_setup.log" 2>&1 &&
+   timeout 240 xvfb-run -a -s "-screen 0 1500x1500x24" blender "$out/ui.blend" --enable-event-simulate -noaudio \
+     -P "$here/../../blender/screenshots.py" -- shoot "$build" "$ui" > "$out/ui.log" 2>&1 &&
+   read -r done_it max_it < "$ui/modal_esc.txt" && [ "$done_it" -gt 0 ] && [ "$done_it" -lt "$max_it" ] &&
+   [ -s "$ui/blender_sun_panel.png" ] && [ -s "$ui/blender_optimise.png" ]; then
+  printf 'check-blender: %-22s ok   (%d s; Esc kept a pattern of %d iterations)\n' "modal_ui" "$SECONDS" "$done_it"
+  echo "modal_esc_iterations $done_it" >> "$out/figures.txt"
+else
+  printf 'check-blender: %-22s FAILED (logs: %s, %s)\n' "modal_ui" "$out/ui_setup.log" "$out/ui.log"
+  grep -v '^Fra:' "$out/ui.log" 2>/dev/null | tail -20
+  fail=1
+fi
 [ -f "$out/figures.txt" ] && sed 's/^/check-blender: figure /' "$out/figures.txt"
 exit $fail

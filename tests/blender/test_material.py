@@ -159,3 +159,7 @@ check(float(np.ptp(chi)) > 0.3, "the edit makes a visible pattern")
 check(float(diff.mean()) < 2e-3 and float(diff.max()) < 2e-2,
       "chiaro's shade of the exported edit matches Cycles' node group (mean %.2e, max %.2e; linear)"
       % (float(diff.mean()), float(diff.max())))
+grid.chiaro.mid = (0.2, 0.9, 0.3)
+g = grid.active_material.node_tree.nodes["Group"]
+check(tuple(round(c, 6) for c in g.inputs["Moderate"].default_value[:3]) == (0.2, 0.9, 0.3),
+      "changing a colour updates the material's node group input")
