@@ -22,7 +22,7 @@ d_up = Vector((0.35, -0.25, 1.0)).normalized().z
 cycles(sc, size=(96, 96), samples=4)
 st = sun.data.chiaro
 st.resolution_x = st.resolution_y = 64
-st.max_iterations = 60
+st.max_iterations = 200
 st.seed = 3
 activate(sun, [ground, box])
 check(bpy.ops.chiaro.light_view() == {"FINISHED"}, "light_view runs")
@@ -31,11 +31,13 @@ lv = bridge.image_to_array(st.light_view)
 expect = 0.8 * 3.0 / math.pi * d_up  # the ground (albedo 0.8) lit at n.l = d_up
 check(abs(float(np.max(lv[:, :, 0])) - expect) < 1e-3, "the light view shows the lit ground (%.4f, expected %.4f)"
       % (float(np.max(lv[:, :, 0])), expect))
-# The guide: chiaro's built-in ellipse (as if painted): light inside, shadow around.
-st.guide = bridge.array_to_image("guide", chiaro.builtin_guide(64, 64))
+# The guide (as if painted): light in a block at the top left, shadow elsewhere.
+guide = np.zeros((64, 64), np.float32)
+guide[6:30, 6:38] = 1.0
+st.guide = bridge.array_to_image("guide", guide)
 check(bpy.ops.chiaro.optimise() == {"FINISHED"}, "optimise runs")
 pat = chiaro.Pattern.from_json(st.pattern.as_string())
-check(pat.iterations == 60 and len(pat.instances) > 0, "the pattern has 60 iterations and instances")
+check(pat.iterations == 200 and len(pat.instances) > 0, "the pattern has 200 iterations and instances")
 check(st.preview is not None, "the preview image is set")
 check(bpy.ops.chiaro.soften_apply() == {"FINISHED"}, "soften_apply runs")
 gobo = st.gobo
@@ -73,6 +75,14 @@ def compare(tag, mask_path, min_corr=0.99, max_area=0.02):
     return cyc, chi
 
 
+# The light follows the guide the right way round: the soft mask (top-left origin, as chiaro
+# projects it) against the guide painted in Blender's image, and against it flipped.
+m = chiaro.read_image(bpy.path.abspath(st.mask.filepath))
+m = m if m.ndim == 2 else m[:, :, 0]
+g = guide
+cors = [float(np.corrcoef(m.ravel(), x.ravel())[0, 1]) for x in (g, g[::-1], g[:, ::-1], g.T[::-1])]
+figure("gobo_mask_vs_guide_correlation", "%.3f (flipped: %.3f, mirrored: %.3f, turned: %.3f)" % tuple(cors))
+check(cors[0] > 0.5 and cors[0] > max(cors[1:]) + 0.2, "the light falls where the guide is white, not flipped")
 sc.frame_set(1)
 compare("still", bpy.path.abspath(st.mask.filepath))
 # Initialise Brightness sees the gobo: the scene it hands to chiaro has the sun's mask.
