@@ -42,7 +42,7 @@ rows = []
 for r in range(rounds):
     t0 = time.perf_counter()
     p = subprocess.run([cli, "pattern", "--guide", guide_png, "--size", "%dx%d" % (SIZE, SIZE), "--seed", str(SEED),
-                        "--max-iterations", str(ITER), "--threads", "2", "--no-timing", "-q",
+                        "--max-iterations", str(ITER), "--threads", "2", "-q",
                         "-o", os.path.join(out, "cli.json")], check=True)
     t_cli = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -50,19 +50,24 @@ for r in range(rounds):
     t_op = time.perf_counter() - t0
     pat = chiaro.Pattern.from_json(st.pattern.as_string())
     cli_pat = chiaro.Pattern.load(os.path.join(out, "cli.json"))
-    same = pat.to_json(include_timing=False) == open(os.path.join(out, "cli.json")).read()
+    import json
+    a, b = json.loads(pat.to_json(include_timing=False)), json.loads(cli_pat.to_json(include_timing=False))
+    same = a == b
+    diff = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
     same_inst = pat.instances == cli_pat.instances
-    rows.append((t_cli, t_op, pat.elapsed_s))
-    print("BENCH optimise round %d: cli %.3f s, add-on %.3f s (its optimiser %.3f s), same bytes %s, same instances %s"
-          % (r + 1, t_cli, t_op, pat.elapsed_s, same, same_inst))
+    rows.append((t_cli, t_op, pat.elapsed_s, cli_pat.elapsed_s))
+    print("BENCH optimise round %d: cli %.3f s (its optimiser %.3f s), add-on %.3f s (its optimiser %.3f s), same JSON %s (differing keys: %s), same instances %s"
+          % (r + 1, t_cli, cli_pat.elapsed_s, t_op, pat.elapsed_s, same, diff, same_inst))
 cl = sorted(x[0] for x in rows)[len(rows) // 2]
 op = sorted(x[1] for x in rows)[len(rows) // 2]
-print("BENCH optimise median: cli %.3f s, add-on %.3f s, ratio %.3f" % (cl, op, op / cl))
+ce = sorted(x[3] for x in rows)[len(rows) // 2]
+print("BENCH optimise median: cli %.3f s (optimiser %.3f s), add-on %.3f s, add-on / cli process %.3f, "
+      "add-on / cli optimiser %.3f" % (cl, ce, op, op / cl, op / ce))
 
 # 2. 1M triangles.
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.preferences.addon_enable(module="chiaro_blender")
-bpy.ops.mesh.primitive_grid_add(x_subdivisions=700, y_subdivisions=700, size=10)
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=708, y_subdivisions=708, size=10)
 bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=1.0, location=(0, 0, 1.2))
 sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", "SUN"))
 bpy.context.scene.collection.objects.link(sun)

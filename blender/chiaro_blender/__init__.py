@@ -8,7 +8,6 @@ bl_info = {
     "blender": (3, 4, 0),
     "location": "Properties > Sun lamp > chiaro; Properties > Object > chiaro interpolative; 3D View > Sidebar > chiaro",
     "description": "Dappled light: a gobo optimised from a sketch, soft shadows, a breeze; the interpolative material",
-    "doc_url": "https://example.invalid/chiaro/docs/blender.md",
     "category": "Lighting",
 }
 

@@ -144,10 +144,17 @@ class CHIARO_OT_light_view(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def f32(x):
+    """A float property's value as the decimal it was typed as (properties are float32:
+    0.04 reads back as 0.03999999910593033, which the pattern file would record)."""
+    return float("%.7g" % x)
+
+
 def pattern_params(st):
     return dict(width=st.resolution_x, height=st.resolution_y, seed=st.seed, max_iterations=st.max_iterations,
-                candidates=st.candidates, cell=st.cell, shape_size=st.shape_size, scale_min=st.scale_min,
-                scale_max=st.scale_max, tilt_max=st.tilt_max, objective=st.objective, time_limit=st.time_limit)
+                candidates=st.candidates, cell=st.cell, shape_size=f32(st.shape_size), scale_min=f32(st.scale_min),
+                scale_max=f32(st.scale_max), tilt_max=f32(st.tilt_max), objective=st.objective,
+                time_limit=f32(st.time_limit))
 
 
 def guide_array(st):

@@ -135,3 +135,7 @@ check(st.frame_valid and st.per_layer and st.layer_distances == "1 3", "the sett
 check(st.pattern is not None and st.pattern.as_string() == pattern_before, "the pattern survives save and load")
 check(np.array_equal(bridge.image_to_array(st.light_view), lv_before), "the light view's pixels survive save and load")
 check(np.array_equal(bridge.image_to_array(st.guide), guide_before), "the guide's pixels survive save and load")
+import json  # noqa: E402
+params = json.loads(st.pattern.as_string())["parameters"]
+check(params["shape_size"] == 0.04 and params["max_iterations"] == 200 and params["seed"] == 3,
+      "the pattern records the parameters as typed (0.04, not float32's 0.0399999991)")
