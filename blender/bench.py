@@ -61,6 +61,10 @@ for r in range(rounds):
 cl = sorted(x[0] for x in rows)[len(rows) // 2]
 op = sorted(x[1] for x in rows)[len(rows) // 2]
 ce = sorted(x[3] for x in rows)[len(rows) // 2]
+ae = sorted(x[2] for x in rows)[len(rows) // 2]
+ov = sorted((x[1] - x[2]) / x[2] for x in rows)[len(rows) // 2]
+print("BENCH optimise median: add-on optimiser %.3f s, cli optimiser %.3f s (ratio %.3f); the add-on's own share "
+      "(operator wall - its optimiser) / its optimiser: %.3f" % (ae, ce, ae / ce, ov))
 print("BENCH optimise median: cli %.3f s (optimiser %.3f s), add-on %.3f s, add-on / cli process %.3f, "
       "add-on / cli optimiser %.3f" % (cl, ce, op, op / cl, op / ce))
 

@@ -206,7 +206,9 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
         except Cancelled:
             pass
         store_pattern(sun_ob, opt.pattern())
-        st.preview = bridge.array_to_image("chiaro preview: " + sun_ob.name, opt.reference_mask(), existing=st.preview)
+        # The preview is not packed: the pattern (its text block) is what the .blend keeps.
+        st.preview = bridge.array_to_image("chiaro preview: " + sun_ob.name, opt.reference_mask(), existing=st.preview,
+                                           pack=False)
         show_image(context, st.preview)
         self.report({"INFO"}, "chiaro: %d iterations, z = %.4f" % (opt.iterations, opt.z))
 
