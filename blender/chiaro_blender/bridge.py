@@ -32,11 +32,17 @@ def to_blender(v):
 
 
 def mesh_arrays(ob, depsgraph):
-    """The evaluated mesh of `ob` in object space as chiaro takes it: one vertex per corner of
-    each loop triangle (so Blender's split normals, flat or smooth, reach chiaro as they are;
-    chiaro welds equal positions again for the brightness samples), triangles 0..3T-1, and
-    each corner's Blender vertex index. Returns (vertices (3T, 3), triangles (T, 3),
-    normals (3T, 3), corner_vertex (3T,), vertex positions (V, 3))."""
+    """The evaluated mesh of `ob` in object space as chiaro takes it, with Blender's split
+    normals (flat or smooth shading reaches chiaro as Blender renders it):
+
+    - when every vertex has one normal at all its corners (smooth shading, or flat faces
+      that are coplanar), the mesh's own vertices (those of no triangle included) and its
+      loop triangles;
+    - otherwise one vertex per corner of each loop triangle and triangles 0..3T-1 (chiaro
+      welds equal positions again for the brightness samples).
+
+    Returns (vertices, triangles (T, 3), normals, handed: the Blender vertex of each vertex
+    handed over, used: whether a triangle uses it, Blender's vertex positions (V, 3))."""
     ev = ob.evaluated_get(depsgraph)
     me = ev.to_mesh()
     try:
@@ -56,26 +62,39 @@ def mesh_arrays(ob, depsgraph):
         ln = ln.reshape(-1, 3)
     finally:
         ev.to_mesh_clear()
-    vertices = co[corner_vertex]
     normals = ln[loops]
+    # One normal per vertex? Compare every corner's with the vertex's first corner's.
+    first = np.full(co.shape[0], corner_vertex.size, np.int64)
+    np.minimum.at(first, corner_vertex, np.arange(corner_vertex.size, dtype=np.int64))
+    if corner_vertex.size and np.array_equal(normals, normals[first[corner_vertex]]):
+        vn = np.zeros_like(co)
+        vn[:, 2] = 1.0  # vertices of no triangle: any unit normal
+        used = first < corner_vertex.size
+        vn[used] = normals[first[used]]
+        return co, corner_vertex.reshape(-1, 3).astype(np.uint32), vn, np.arange(co.shape[0]), used, co
+    vertices = co[corner_vertex]
     triangles = np.arange(nt * 3, dtype=np.uint32).reshape(-1, 3)
-    return vertices, triangles, normals, corner_vertex, co
+    return vertices, triangles, normals, corner_vertex, np.ones(corner_vertex.size, bool), co
 
 
-def vertex_samples(corner_vertex, co):
+def vertex_samples(handed, used, co):
     """chiaro's brightness sample of each Blender vertex for a mesh handed over by mesh_arrays
+    (handed: the Blender vertex of each vertex handed over; used: referenced by a triangle)
     with spacing so large that every face has resolution 1 (vertex samples only): chiaro
-    welds equal positions (-0 = +0) in order of first use by the corners. -1: unused vertex."""
+    welds the used vertices by exact position (-0 = +0) in the order of the vertex array.
+    -1: a vertex of no triangle."""
     key = np.where(co == 0, np.float32(0), co)  # -0 welds with +0
-    _, group = np.unique(key.view(np.dtype((np.void, 12))).ravel(), return_inverse=True)
+    _, group = np.unique(np.ascontiguousarray(key).view(np.dtype((np.void, 12))).ravel(), return_inverse=True)
     group = group.ravel()
     ngroups = int(group.max()) + 1 if group.size else 0
-    first = np.full(ngroups, np.iinfo(np.int64).max, np.int64)
-    np.minimum.at(first, group[corner_vertex], np.arange(corner_vertex.size, dtype=np.int64))
-    used = first < np.iinfo(np.int64).max
-    order = np.argsort(first[used], kind="stable")
+    big = np.iinfo(np.int64).max
+    first = np.full(ngroups, big, np.int64)
+    k = np.flatnonzero(used)
+    np.minimum.at(first, group[handed[k]], k.astype(np.int64))
+    seen = first < big
+    order = np.argsort(first[seen], kind="stable")
     sample_of_group = np.full(ngroups, -1, np.int64)
-    sample_of_group[np.flatnonzero(used)[order]] = np.arange(order.size)
+    sample_of_group[np.flatnonzero(seen)[order]] = np.arange(order.size)
     return sample_of_group[group]
 
 
@@ -211,7 +230,7 @@ class Handed:
 
     def __init__(self):
         self.scene = chiaro.Scene()
-        self.objects = {}  # chiaro name -> (Blender object, corner_vertex, co)
+        self.objects = {}  # chiaro name -> (Blender object, handed, used, co): see mesh_arrays
 
 
 def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=True):
@@ -221,14 +240,14 @@ def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=Tr
     dg = context.evaluated_depsgraph_get()
     h = Handed()
     for ob in (objects if objects is not None else scene_meshes(context)):
-        v, t, n, corner_vertex, co = mesh_arrays(ob, dg)
+        v, t, n, handed, used, co = mesh_arrays(ob, dg)
         if t.shape[0] == 0:
             continue
         mw = B2C @ np.array(ob.matrix_world, dtype=np.float64)
         kw = dict(normals=n, transform=mw, albedo=material_albedo(ob))
         kw.update(interpolative_settings(ob))
         h.scene.add_object(ob.name, v, t, **kw)
-        h.objects[ob.name] = (ob, corner_vertex, co)
+        h.objects[ob.name] = (ob, handed, used, co)
     if sun_ob is not None:
         sun = sun_ob.data
         d, up = sun_axes(sun_ob)

@@ -285,10 +285,10 @@ class Interp:
         self.handed = bridge.build_scene(context, sun, mask_path=mask, camera=False)
         if ob.name not in self.handed.objects:
             raise RuntimeError("chiaro: %s is not visible in the render" % ob.name)
-        _, corner_vertex, co = self.handed.objects[ob.name]
+        _, handed, used, co = self.handed.objects[ob.name]
         if co.shape[0] != len(ob.data.vertices):
             raise RuntimeError("chiaro: %s's modifiers change its vertices; apply them first" % ob.name)
-        self.sample = bridge.vertex_samples(corner_vertex, co)
+        self.sample = bridge.vertex_samples(handed, used, co)
         self.nsamples = int(self.sample.max()) + 1
         self.ob = ob
         self.scene = self.handed.scene
