@@ -35,8 +35,8 @@ def mesh_arrays(ob, depsgraph):
     """The evaluated mesh of `ob` in object space as chiaro takes it, with Blender's split
     normals (flat or smooth shading reaches chiaro as Blender renders it):
 
-    - when every vertex has one normal at all its corners (smooth shading, or flat faces
-      that are coplanar), the mesh's own vertices (those of no triangle included) and its
+    - when every vertex has one normal at all its corners, within 1e-6 (smooth shading, or
+      flat faces that are coplanar), the mesh's own vertices (those of no triangle included) and its
       loop triangles;
     - otherwise one vertex per corner of each loop triangle and triangles 0..3T-1 (chiaro
       welds equal positions again for the brightness samples).
@@ -65,8 +65,10 @@ def mesh_arrays(ob, depsgraph):
     normals = ln[loops]
     # One normal per vertex? Compare every corner's with the vertex's first corner's.
     first = np.full(co.shape[0], corner_vertex.size, np.int64)
-    np.minimum.at(first, corner_vertex, np.arange(corner_vertex.size, dtype=np.int64))
-    if corner_vertex.size and np.array_equal(normals, normals[first[corner_vertex]]):
+    present, at = np.unique(corner_vertex, return_index=True)  # first occurrences (ufunc.at is slow)
+    first[present] = at
+    # (within 1e-6: Blender's normals of coplanar faces differ in the last bit, 0.99999994 or 1)
+    if corner_vertex.size and float(np.abs(normals - normals[first[corner_vertex]]).max()) <= 1e-6:
         vn = np.zeros_like(co)
         vn[:, 2] = 1.0  # vertices of no triangle: any unit normal
         used = first < corner_vertex.size
@@ -90,7 +92,8 @@ def vertex_samples(handed, used, co):
     big = np.iinfo(np.int64).max
     first = np.full(ngroups, big, np.int64)
     k = np.flatnonzero(used)
-    np.minimum.at(first, group[handed[k]], k.astype(np.int64))
+    present, at = np.unique(group[handed[k]], return_index=True)  # each group's first used vertex
+    first[present] = k[at]
     seen = first < big
     order = np.argsort(first[seen], kind="stable")
     sample_of_group = np.full(ngroups, -1, np.int64)
