@@ -383,9 +383,11 @@ class CHIARO_OT_breeze(Job, bpy.types.Operator):
         img = load_image_file(first, "chiaro breeze: " + sun_ob.name, pack=False)
         img.source = "SEQUENCE"
         img["chiaro_frames"] = n
-        ob = plane_object(context, st.gobo.name, sun_ob, st.gobo.matrix_world.translation.copy(), st.frame_width,
-                          st.frame_height, img)
-        st.gobo = ob
+        # The soft frames replace whatever planes Soften and Apply made (one per layer too):
+        # one plane at the frame.
+        CHIARO_OT_soften_apply.remove_planes(sun_ob)
+        st.gobo = plane_object(context, "chiaro gobo: " + sun_ob.name, sun_ob, Vector(st.frame_centre),
+                               st.frame_width, st.frame_height, img)
 
 
 classes = (CHIARO_OT_light_view, CHIARO_OT_optimise, CHIARO_OT_soften_apply, CHIARO_OT_breeze)

@@ -139,3 +139,10 @@ import json  # noqa: E402
 params = json.loads(st.pattern.as_string())["parameters"]
 check(params["shape_size"] == 0.04 and params["max_iterations"] == 200 and params["seed"] == 3,
       "the pattern records the parameters as typed (0.04, not float32's 0.0399999991)")
+# Breeze after per-layer planes: the soft frames replace them, one plane at the frame.
+st.breeze_frames = 2
+activate(bpy.data.objects["sun"])
+check(bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze after per-layer planes runs")
+planes = [ob for ob in bpy.context.scene.objects if ob.get(bridge.GOBO_TAG) == "sun"]
+check(len(planes) == 1 and (planes[0].matrix_world.translation - Vector(st.frame_centre)).length < 1e-5,
+      "one breeze plane at the frame replaces the layer planes")
