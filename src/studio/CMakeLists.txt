@@ -3,8 +3,9 @@
 add_library(chiaro_studio STATIC
   src/studio.cpp
   src/brush.cpp
+  src/material_workspace.cpp
 )
 target_include_directories(chiaro_studio PUBLIC include)
 target_link_libraries(chiaro_studio
-  PUBLIC chiaro_pattern chiaro_soften chiaro_motion chiaro_core nlohmann_json::nlohmann_json
+  PUBLIC chiaro_render chiaro_material chiaro_pattern chiaro_soften chiaro_motion chiaro_core nlohmann_json::nlohmann_json
   PRIVATE chiaro_warnings)

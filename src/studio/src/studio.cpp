@@ -244,6 +244,7 @@ struct Studio::State {
 
   // --- owned by the thread that applies actions (the worker, or the replaying caller) ---
   Model model;
+  std::unique_ptr<MaterialWorkspace> material;  ///< the material workspace (material.h)
   bool guide_saved = false;  ///< guide.png holds model.guide
   std::vector<Model> undo, redo;
   std::unique_ptr<PatternOptimizer> optimizer;  ///< while a run exists (running or paused)
@@ -631,6 +632,7 @@ struct Studio::State {
     const ActionReader r{a, what};
     if (what == "view" || what == "screenshot") return true;
     if (what == "open") return true;
+    if (MaterialWorkspace::is_action(what)) return material->apply(a);
     if (what == "wait") {
       r.only({});
       while (step_once()) {
@@ -992,6 +994,12 @@ Studio::Studio(const std::string& dir, ExecutionContext& context, Mode mode)
   s.paths = &paths_;
   s.mode = mode;
   s.open_project();
+  s.material = std::make_unique<MaterialWorkspace>(dir, context);
+  try {
+    s.material->open_existing();
+  } catch (const Error& e) {
+    s.message = std::string("material workspace: ") + e.what();
+  }
   if (mode == Mode::Interactive) {
     if (fs::exists(paths_.log)) {
       try {
@@ -1032,7 +1040,7 @@ void check_action(const json& a) {
   if (!a.is_object()) throw bad_action("an action must be a JSON object");
   if (!a.contains("do") || !a.at("do").is_string()) throw bad_action("an action needs \"do\": NAME");
   const std::string name = a.at("do").get<std::string>();
-  if (std::find(kActions.begin(), kActions.end(), name) == kActions.end()) {
+  if (std::find(kActions.begin(), kActions.end(), name) == kActions.end() && !MaterialWorkspace::is_action(name)) {
     throw bad_action("\"" + name + "\" is not an action (docs/studio.md lists them)");
   }
   if (a.contains("iteration") && (!a.at("iteration").is_number_integer() || a.at("iteration").get<long long>() < 0)) {
@@ -1061,6 +1069,10 @@ bool Studio::snapshot(Document& out) const {
   out = state_->doc;
   return true;
 }
+
+bool Studio::material_snapshot(MaterialDocument& out) const { return state_->material->snapshot(out); }
+
+MaterialWorkspace& Studio::material() { return *state_->material; }
 
 void Studio::replay(const std::string& log_path, const std::function<void(const json&)>& on_action) {
   json log;

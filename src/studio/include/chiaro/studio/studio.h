@@ -43,6 +43,7 @@
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/params.h"
+#include "chiaro/studio/material.h"
 
 namespace chiaro::studio {
 
@@ -116,6 +117,12 @@ class Studio {
 
   /// Blocks until no run is going (it ended or was paused) and the worker's queue is empty.
   void wait_idle();
+
+  /// The material workspace's document (issue 14; material.h): copies it into `out` when
+  /// its version differs. Any thread.
+  bool material_snapshot(MaterialDocument& out) const;
+  /// The material workspace itself, for tests in Mode::Replay (the thread that replays).
+  MaterialWorkspace& material();
 
   const ProjectPaths& paths() const { return paths_; }
   Mode mode() const { return mode_; }
