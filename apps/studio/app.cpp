@@ -25,7 +25,7 @@ namespace {
 
 constexpr float kGuideOverLight = 150.0f / 255.0f;  ///< the guide's opacity over the light view
 
-const char* kTabNames[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze"};
+const char* kTabNames[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze", "material"};
 const char* kToolNames[] = {"select", "box", "lasso", "move", "add", "region_box", "region_brush"};
 const char* kToolLabels[] = {"Select (click)", "Box select", "Lasso select", "Move (drag)",
                              "Add leaf (click)", "Region: box", "Region: brush"};
@@ -129,6 +129,7 @@ bool input_int(const char* label, int& v) {
 
 App::App(studio::Studio& studio, ExecutionContext& context, bool replay)
     : studio_(studio), context_(context), replay_(replay), soft_(context), breeze_(context) {
+  material_ = std::make_unique<MaterialView>(studio_, [this](const json& a) { submit(a); });
   const std::string lightview = studio_.paths().dir + "/lightview.png";
   if (std::filesystem::exists(lightview)) {
     try {
@@ -193,7 +194,8 @@ void App::request_close() {
 }
 
 bool App::animating() const {
-  return doc_.run == studio::RunState::Running || soft_.busy() || breeze_playing_ || dragging_;
+  return doc_.run == studio::RunState::Running || soft_.busy() || breeze_playing_ || dragging_ ||
+         (tab_ == Tab::Material && material_->animating());
 }
 
 void App::apply_view(const json& view) {
@@ -206,7 +208,7 @@ void App::apply_view(const json& view) {
       throw Error("view: unknown " + key + " \"" + v + "\"");
     };
     if (key == "tab") {
-      tab_ = Tab(pick(kTabNames, 6));
+      tab_ = Tab(pick(kTabNames, 7));
       tab_forced_ = true;
     } else if (key == "tool") {
       tool_ = Tool(pick(kToolNames, 7));
@@ -242,6 +244,7 @@ void App::apply_view(const json& view) {
 // --- document and textures ------------------------------------------------------------------
 
 void App::refresh() {
+  material_->refresh();
   if (studio_.snapshot(doc_) || seen_version_ != doc_.version) {
     seen_version_ = doc_.version;
     // Upload and rebuild only what changed: during a run the guide stays and only the
@@ -460,7 +463,8 @@ void App::frame(int w, int h) {
   // No background: the GL clear colour is the canvas's (kCanvasGrey), one layer less to fill.
   ImGui::Begin("##canvas", nullptr,
                fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoBackground);
-  canvas(float(w) - panel_w, body_h);
+  if (tab_ == Tab::Material) material_->viewport(float(w) - panel_w, body_h);
+  else canvas(float(w) - panel_w, body_h);
   ImGui::End();
   ImGui::PopStyleVar();
 
@@ -483,6 +487,11 @@ void App::frame(int w, int h) {
 void App::shortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
   if (io.WantTextInput) return;
+  if (tab_ == Tab::Material) {
+    material_->shortcuts();
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) request_close();
+    return;
+  }
   const bool ctrl = io.KeyCtrl, shift = io.KeyShift;
   auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
   if (ctrl && pressed(GLFW_KEY_S)) submit(json{{"do", "save"}});
@@ -720,8 +729,8 @@ void App::canvas_input(float ox, float oy, float scale, bool hovered) {
 
 void App::panel(float, float) {
   if (!ImGui::BeginTabBar("##tabs")) return;
-  const char* labels[] = {"Guide", "Optimise", "Parameters", "Leaves", "Soft", "Breeze"};
-  for (int i = 0; i < 6; ++i) {
+  const char* labels[] = {"Guide", "Optimise", "Parameters", "Leaves", "Soft", "Breeze", "Material"};
+  for (int i = 0; i < 7; ++i) {
     const ImGuiTabItemFlags flags = (tab_forced_ && int(tab_) == i) ? ImGuiTabItemFlags_SetSelected : 0;
     if (ImGui::BeginTabItem(labels[i], nullptr, flags)) {
       if (!tab_forced_ && int(tab_) != i) {
@@ -735,6 +744,7 @@ void App::panel(float, float) {
         case Tab::Leaves: tab_leaves(); break;
         case Tab::Soft: tab_soft(); break;
         case Tab::Breeze: tab_breeze(); break;
+        case Tab::Material: material_->panel(); break;
       }
       ImGui::EndTabItem();
     }

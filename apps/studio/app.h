@@ -15,11 +15,12 @@
 #include "chiaro/core/context.h"
 #include "chiaro/studio/studio.h"
 #include "gl_util.h"
+#include "material_view.h"
 #include "workers.h"
 
 namespace chiaro::studio_app {
 
-enum class Tab { Guide, Optimise, Parameters, Leaves, Soft, Breeze };
+enum class Tab { Guide, Optimise, Parameters, Leaves, Soft, Breeze, Material };
 enum class Tool { Select, Box, Lasso, Move, Add, RegionBox, RegionBrush };
 
 class App {
@@ -53,6 +54,7 @@ class App {
   /// instead of waiting for events.
   bool animating() const;
   const studio::Document& document() const { return doc_; }
+  MaterialView& material() { return *material_; }
   /// Breeze frames shown per second over the last second (0 when not playing).
   double breeze_fps() const { return breeze_playing_ ? breeze_fps_ : 0.0; }
   /// Where guide pixel (x, y) was drawn on the screen in the last frame (for synthetic
@@ -123,6 +125,8 @@ class App {
   bool dragging_ = false;
   std::vector<std::array<double, 2>> drag_points_;
   double drag_x0_ = 0, drag_y0_ = 0, drag_x1_ = 0, drag_y1_ = 0;
+
+  std::unique_ptr<MaterialView> material_;  ///< the Material tab (material_view.h)
 
   // close / quit
   bool exit_ = false, ask_close_ = false, ask_open_guide_ = false;

@@ -34,6 +34,46 @@ const std::vector<std::string> kMaterialActions = {
     "mat_view",   "mat_brush", "mat_stroke", "mat_curve",  "mat_colour",          "mat_save_brightness",
     "mat_load_brightness",     "mat_render", "mat_export_strokes",                "mat_undo", "mat_redo"};
 
+/// "builtin:figure": the demo scene's figure with the interpolative material (the text of
+/// examples/studio/figure.toml, so a log that opens it replays anywhere).
+constexpr const char* kBuiltinFigure = "builtin:figure";
+constexpr const char* kFigureScene = R"([render]
+size = [480, 270]
+spp = 1
+seed = 1
+camera = "main"
+
+[sun]
+direction = [-0.45, 1.0, 0.35]
+
+[ambient]
+sky = [0.09, 0.11, 0.15]
+ground = [0.05, 0.045, 0.04]
+
+[[object]]
+name = "ground"
+primitive = "plane"
+scale = [40, 1, 40]
+material = { albedo = "#9e968a" }
+
+[[object]]
+name = "figure"
+primitive = "statue"
+rotate = [0, 20, 0]
+[object.material]
+type = "interpolative"
+dim = "#2b2e61"
+mid = "#c77350"
+high = "#ffedad"
+curve = "smooth"
+
+[[camera]]
+name = "main"
+position = [3.0, 3.1, 3.9]
+look_at = [0.15, 0.8, 0.2]
+fov = 36
+)";
+
 Error bad(const std::string& what) { return Error("studio action: " + what, ErrorKind::Input); }
 
 // Reads an action's parameters; every message names the action and key.
@@ -313,15 +353,17 @@ struct MaterialWorkspace::Impl {
     const std::string target = (fs::path(project) / "scene.toml").string();
     std::error_code ec;
     const bool same = fs::exists(source) && fs::exists(target) && fs::equivalent(source, target, ec);
+    const bool builtin = source == kBuiltinFigure;
+    if (!fs::exists(source) && !builtin) throw Error("scene '" + source + "' does not exist", ErrorKind::Input);
     toml::table t;
     try {
-      t = toml::parse_file(source);
+      t = builtin ? toml::parse(std::string_view(kFigureScene), std::string_view("builtin:figure")) : toml::parse_file(source);
     } catch (const toml::parse_error& e) {
       std::ostringstream m;
       m << source << ":" << e.source().begin.line << ": " << e.description();
       throw Error(m.str(), ErrorKind::Input);
     }
-    if (!same) {  // the project's own copy, every relative path rebased onto the project folder
+    if (!same && !builtin) {  // the project's own copy, every relative path rebased onto the project folder
       const fs::path from = fs::path(source).parent_path(), to = fs::path(project);
       rebase_key(t.get_as<toml::table>("sun"), "mask", from, to);
       if (toml::array* objs = t.get_as<toml::array>("object")) {
@@ -392,6 +434,7 @@ struct MaterialWorkspace::Impl {
     g->lo = lo;
     g->hi = hi;
     g->scene_cameras = scene->cameras;
+    g->sun = {scene->sun.direction.x, scene->sun.direction.y, scene->sun.direction.z};
     geometry = std::move(g);
     open = true;
     look_through.clear();
@@ -491,7 +534,7 @@ struct MaterialWorkspace::Impl {
     if (what == "mat_open") {
       r.only({"scene", "object"});
       std::string src = r.string("scene", "", true);
-      if (!fs::path(src).is_absolute()) src = (fs::path(project) / src).string();
+      if (src != kBuiltinFigure && !fs::path(src).is_absolute()) src = (fs::path(project) / src).string();
       open_scene(src, r.string("object", ""));
       return true;
     }

@@ -81,6 +81,7 @@ struct MaterialGeometry {
   std::vector<float> lambert;  ///< clamp(L, 0, 1) per sample (sun with shadows, mask, lights)
   render::V3 lo, hi;           ///< the painted object's bounding box
   std::vector<render::Camera> scene_cameras;  ///< the scene file's cameras (to look through)
+  std::array<float, 3> sun{0, 1, 0};          ///< unit, towards the sun
 };
 
 /// What the material views draw (MaterialWorkspace::snapshot).

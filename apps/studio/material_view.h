@@ -1,0 +1,64 @@
+// chiaro-studio — the Material tab (issue 14): a GL 3.3 viewport of the material workspace's
+// scene (studio/material.h) and its panel (camera, views, brush, curve, colours, files).
+// It draws a MaterialDocument and turns input into "mat_*" actions through `submit`, so
+// every change is logged. UI thread only (the thread with the GL context and ImGui).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "chiaro/studio/studio.h"
+
+namespace chiaro::studio_app {
+
+class MaterialView {
+ public:
+  MaterialView(studio::Studio& studio, std::function<void(const nlohmann::json&)> submit);
+  ~MaterialView();
+  MaterialView(const MaterialView&) = delete;
+  MaterialView& operator=(const MaterialView&) = delete;
+
+  /// Takes a new snapshot; re-uploads what changed (geometry on open, brightness on a dab).
+  void refresh();
+  /// The viewport, filling the current ImGui window region of w x h (the canvas window).
+  void viewport(float w, float h);
+  /// The tab's controls.
+  void panel();
+  /// Keyboard shortcuts of the tab (Ctrl+Z/Y undo/redo, F frame, 1-4 views).
+  void shortcuts();
+  bool animating() const;
+  const studio::MaterialDocument& document() const { return doc_; }
+
+  /// Renders the current view into the viewport's framebuffer (w x h) and returns the
+  /// milliseconds until glFinish (for the benchmark).
+  double draw_timed(int w, int h);
+  /// The display mesh's triangle count.
+  std::size_t display_triangles() const;
+
+ private:
+  struct Gl;
+  void draw(int w, int h);
+  void input(float ox, float oy, float w, float h, bool hovered);
+  void curve_editor();
+  void upload_brightness();
+
+  studio::Studio& studio_;
+  std::function<void(const nlohmann::json&)> submit_;
+  studio::MaterialDocument doc_;
+  std::unique_ptr<Gl> gl_;
+  const void* shown_geometry_ = nullptr;
+  const void* shown_edited_ = nullptr;
+
+  // input state
+  bool stroking_ = false, orbiting_ = false;
+  float last_x_ = 0, last_y_ = 0;
+  int vw_ = 0, vh_ = 0;  ///< the viewport's size in the last frame
+  std::string scene_text_ = "scene.toml", render_name_ = "shot";
+  int curve_drag_ = -1;
+};
+
+}  // namespace chiaro::studio_app
