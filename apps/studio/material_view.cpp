@@ -12,6 +12,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <vector>
 
 #include "chiaro/core/error.h"
@@ -577,7 +578,7 @@ void MaterialView::panel() {
     ImGui::TextDisabled("a scene file with an interpolative object");
     return;
   }
-  ImGui::Text("%s: painting '%s'", doc_.scene.c_str(), doc_.object.c_str());
+  ImGui::Text("%s: painting '%s'", std::filesystem::path(doc_.scene).filename().c_str(), doc_.object.c_str());
   ImGui::Separator();
   // camera
   std::string current = doc_.look_through.empty() ? "free orbit" : doc_.look_through;
@@ -646,7 +647,8 @@ void MaterialView::panel() {
   ImGui::InputText("##render_name", &render_name_);
   ImGui::SameLine();
   if (ImGui::Button("Save rendering")) submit_(json{{"do", "mat_render"}, {"name", render_name_}});
-  if (!doc_.last_rendering.empty()) ImGui::TextDisabled("%s", doc_.last_rendering.c_str());
+  if (!doc_.last_rendering.empty())
+    ImGui::TextDisabled("%s", std::filesystem::path(doc_.last_rendering).filename().c_str());
   ImGui::Text("%zu strokes to export", doc_.strokes);
   if (ImGui::Button("Undo") && doc_.can_undo) submit_(json{{"do", "mat_undo"}});
   ImGui::SameLine();

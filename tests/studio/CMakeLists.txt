@@ -24,5 +24,8 @@ add_test(NAME studio.ui_input
 add_test(NAME studio.examples
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples.sh $<TARGET_FILE:chiaro-studio> ${PROJECT_SOURCE_DIR}/examples/studio
     ${CMAKE_CURRENT_BINARY_DIR}/examples)
-set_tests_properties(studio.examples studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input PROPERTIES
+add_test(NAME studio.material
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/material.sh $<TARGET_FILE:chiaro-studio> $<TARGET_FILE:chiaro>
+    ${CMAKE_CURRENT_SOURCE_DIR}/material.json ${CMAKE_CURRENT_SOURCE_DIR}/ref ${CMAKE_CURRENT_BINARY_DIR}/material)
+set_tests_properties(studio.examples studio.material studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input PROPERTIES
   LABELS studio SKIP_RETURN_CODE 77 TIMEOUT 180)

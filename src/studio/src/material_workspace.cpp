@@ -699,7 +699,20 @@ struct MaterialWorkspace::Impl {
       return true;
     }
     if (what == "mat_save_brightness") {
-      r.only({});
+      r.only({"path"});
+      if (r.has_key("path")) {  // a copy: the scene keeps naming brightness/OBJ.cbrt
+        const std::string path = out_path(r, "path", "");
+        if (fs::path(path).extension() != kBrightnessExtension) throw bad(r.where("path") + " must end in .cbrt");
+        require_not_input(path, what);
+        fs::create_directories(fs::path(path).parent_path());
+        InterpolativeMaterial m = im();
+        if (!m.has_edits) {
+          m.samples.set_values(defaults());
+          m.has_edits = true;
+        }
+        save_edits(path, m);
+        return true;
+      }
       save_brightness_file();
       return true;
     }
