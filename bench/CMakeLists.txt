@@ -27,3 +27,5 @@ set_target_properties(render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(studio_bench studio_bench.cpp)
 target_link_libraries(studio_bench PRIVATE chiaro_studio chiaro_core chiaro_warnings)
 set_target_properties(studio_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# material_view_bench (Issue 14) is defined in apps/studio/CMakeLists.txt, next to the app it draws with.

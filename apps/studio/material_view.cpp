@@ -28,32 +28,19 @@ namespace {
 constexpr float kPi = 3.14159265358979f;
 constexpr int kLut = 256;
 
+// Shaded per vertex (Gouraud): the brightness is linear inside each lattice cell anyway, and
+// software GL (llvmpipe) spends its time per fragment; the fragment shader only writes.
 const char* kVertex = R"(#version 330 core
 layout(location = 0) in vec3 pos;
 layout(location = 1) in vec3 nrm;
 layout(location = 2) in float lam;
 layout(location = 3) in float edited;
 uniform mat4 mvp;
-out vec3 v_n;
-out float v_l;
-out float v_e;
-void main() {
-  gl_Position = mvp * vec4(pos, 1.0);
-  v_n = nrm;
-  v_l = lam;
-  v_e = edited;
-}
-)";
-
-const char* kFragment = R"(#version 330 core
-in vec3 v_n;
-in float v_l;
-in float v_e;
 uniform int mode;        // 0 edited, 1 default, 2 lambert, 3 a lambert object (albedo)
 uniform int has_edits;
 uniform float lut[256];  // the shading curve f_s at x = i / 255
 uniform vec3 dim, mid, high, albedo, sun;
-out vec4 colour;
+out vec3 v_c;
 float srgb(float c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055; }
 float lin(float c) { return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4); }
 float curve(float x) {
@@ -63,22 +50,24 @@ float curve(float x) {
   return mix(lut[i], lut[j], f - float(i));
 }
 void main() {
+  gl_Position = mvp * vec4(pos, 1.0);
   if (mode == 3) {
-    float d = max(dot(normalize(v_n), sun), 0.0);
-    vec3 c = albedo * (0.08 + d);
-    colour = vec4(srgb(c.r), srgb(c.g), srgb(c.b), 1.0);
-    return;
+    vec3 c = albedo * (0.08 + max(dot(normalize(nrm), sun), 0.0));
+    v_c = vec3(srgb(c.r), srgb(c.g), srgb(c.b));
+  } else if (mode == 2) {  // plain Lambert with the moderate colour
+    vec3 c = vec3(lin(mid.r), lin(mid.g), lin(mid.b)) * (0.05 + lam);
+    v_c = vec3(srgb(c.r), srgb(c.g), srgb(c.b));
+  } else {
+    float s = (mode == 0 && has_edits == 1) ? edited : curve(lam);
+    v_c = s < 0.5 ? 2.0 * (dim * (0.5 - s) + mid * s) : 2.0 * (mid * (1.0 - s) + high * (s - 0.5));
   }
-  if (mode == 2) {  // plain Lambert with the moderate colour
-    vec3 a = vec3(lin(mid.r), lin(mid.g), lin(mid.b));
-    vec3 c = a * (0.05 + v_l);
-    colour = vec4(srgb(c.r), srgb(c.g), srgb(c.b), 1.0);
-    return;
-  }
-  float s = (mode == 0 && has_edits == 1) ? v_e : curve(v_l);
-  vec3 c = s < 0.5 ? 2.0 * (dim * (0.5 - s) + mid * s) : 2.0 * (mid * (1.0 - s) + high * (s - 0.5));
-  colour = vec4(c, 1.0);
 }
+)";
+
+const char* kFragment = R"(#version 330 core
+in vec3 v_c;
+out vec4 colour;
+void main() { colour = vec4(v_c, 1.0); }
 )";
 
 GLuint compile(GLenum kind, const char* src) {
@@ -224,16 +213,20 @@ struct MaterialView::Gl {
         lookup_b.clear();
         lookup_vertex.clear();
         layout.set_values(g.lambert);
+        // One display vertex per sample, shared by the faces (as the samples are); the
+        // lattice points between an edge's knots get a vertex per face, looked up.
+        std::vector<std::int64_t> vertex_of(layout.sample_count(), -1);
+        const auto& sp = layout.positions();
+        const auto& sn = layout.normals();
         const std::size_t faces = o.indices.size() / 3;
         for (std::size_t f = 0; f < faces; ++f) {
           const std::uint32_t R = layout.face_resolution(f);
           const std::uint32_t c[3] = {o.indices[3 * f], o.indices[3 * f + 1], o.indices[3 * f + 2]};
-          const std::size_t first = sample_of.size();
+          std::vector<std::uint32_t> cell;  // display vertex of lattice point (j, k), row k holding R - k + 1
           auto at = [&](std::uint32_t j, std::uint32_t k) {
-            // row k holds R - k + 1 points
             std::size_t off = 0;
             for (std::uint32_t kk = 0; kk < k; ++kk) off += R - kk + 1;
-            return std::uint32_t(first + off + j);
+            return cell[off + j];
           };
           for (std::uint32_t k = 0; k <= R; ++k) {
             for (std::uint32_t j = 0; j + k <= R; ++j) {
@@ -247,17 +240,23 @@ struct MaterialView::Gl {
                 }
               }
               const std::int64_t s = layout.lattice_sample(f, j, k);
+              if (s >= 0 && vertex_of[std::size_t(s)] >= 0) {
+                cell.push_back(std::uint32_t(vertex_of[std::size_t(s)]));
+                continue;
+              }
+              cell.push_back(std::uint32_t(sample_of.size()));
               sample_of.push_back(s);
-              float lam = 0;
               if (s >= 0) {
-                lam = g.lambert[std::size_t(s)];
+                vertex_of[std::size_t(s)] = std::int64_t(sample_of.size() - 1);
+                const Vec3f& q = sp[std::size_t(s)];
+                const Vec3f& qn = sn[std::size_t(s)];
+                vtx.insert(vtx.end(), {q[0], q[1], q[2], qn[0], qn[1], qn[2], g.lambert[std::size_t(s)]});
               } else {
                 lookup_face.push_back(std::uint32_t(f));
                 lookup_b.push_back(b);
                 lookup_vertex.push_back(sample_of.size() - 1);
-                lam = layout.lookup(f, b);
+                vtx.insert(vtx.end(), {p[0], p[1], p[2], nn[0], nn[1], nn[2], layout.lookup(f, b)});
               }
-              vtx.insert(vtx.end(), {p[0], p[1], p[2], nn[0], nn[1], nn[2], lam});
             }
           }
           for (std::uint32_t k = 0; k < R; ++k) {
@@ -354,7 +353,8 @@ void MaterialView::draw(int w, int h) {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   if (doc_.open && doc_.geometry) {
     glEnable(GL_DEPTH_TEST);
-    glDisable(GL_CULL_FACE);
+    if (cull_) glEnable(GL_CULL_FACE);
+    else glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
     glDisable(GL_SCISSOR_TEST);
     glUseProgram(gl_->program);
@@ -379,7 +379,9 @@ void MaterialView::draw(int w, int h) {
       glViewport(pane * pw, 0, pw, h);
       const Mat4 mvp = camera_matrix(doc_.camera, pw, h, 0.02f, 500.0f);
       glUniformMatrix4fv(glGetUniformLocation(P, "mvp"), 1, GL_FALSE, mvp.data());
+      for (int pass = 0; pass < 2; ++pass)
       for (const Gl::Mesh& m : gl_->meshes) {
+        if (m.painted != (pass == 0)) continue;
         glUniform1i(glGetUniformLocation(P, "mode"), m.painted ? mode : 3);
         glUniform3fv(glGetUniformLocation(P, "albedo"), 1, m.albedo.data());
         glBindVertexArray(m.vao);
@@ -592,6 +594,7 @@ void MaterialView::panel() {
   ImGui::SameLine();
   if (ImGui::Button("Frame (F)")) submit_(json{{"do", "mat_frame"}});
   ImGui::TextDisabled("orbit: middle drag or Alt+drag; Shift pans, Ctrl / wheel zooms");
+  ImGui::Checkbox("cull back faces (faster; needs consistent winding)", &cull_);
   // views
   const char* views[] = {"edited", "default", "lambert", "split"};
   for (int i = 0; i < 4; ++i) {

@@ -36,6 +36,10 @@ class MaterialView {
   /// Renders the current view into the viewport's framebuffer (w x h) and returns the
   /// milliseconds until glFinish (for the benchmark).
   double draw_timed(int w, int h);
+  /// Back-face culling in the viewport (off by default: chiaro's surfaces are two-sided, and
+  /// a mesh with inconsistent winding would show holes; on, software GL draws about twice
+  /// as fast).
+  void set_cull(bool on) { cull_ = on; }
   /// The display mesh's triangle count.
   std::size_t display_triangles() const;
 
@@ -59,6 +63,7 @@ class MaterialView {
   int vw_ = 0, vh_ = 0;  ///< the viewport's size in the last frame
   std::string scene_text_ = "scene.toml", render_name_ = "shot";
   int curve_drag_ = -1;
+  bool cull_ = false;
 };
 
 }  // namespace chiaro::studio_app
