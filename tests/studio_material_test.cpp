@@ -217,6 +217,35 @@ TEST(StudioMaterial, ADabChangesOnlySamplesWithinItsRadiusOfTheSurfacePointUnder
   EXPECT_EQ(inner, 0u);
 }
 
+TEST(StudioMaterial, APlacedObjectKeepsItsBrightness) {
+  TempDir dir;
+  const std::string proj = dir.file("p");
+  Studio s(proj, test::context(2), Studio::Mode::Replay);
+  s.submit(open_action());
+  s.submit({{"do", "mat_brush"}, {"mode", "increase"}, {"radius", 0.3}, {"amount", 0.4}});
+  s.submit(stroke({{80, 60}, {84, 64}}));
+  const std::vector<float> painted = s.material().brightness();
+  const Vec3f before = s.material().scene()->objects[1].material.interpolative->samples.positions()[0];
+  s.submit({{"do", "mat_place"}, {"translate", {0.5, 0.0, -0.25}}, {"rotate", {0.0, 75.0, 0.0}}});
+  EXPECT_EQ(s.material().brightness(), painted);  // the same values on the moved samples
+  const Vec3f after = s.material().scene()->objects[1].material.interpolative->samples.positions()[0];
+  EXPECT_NE(before[0], after[0]);
+  MaterialDocument d;
+  s.material_snapshot(d);
+  EXPECT_EQ(d.strokes, 0u);  // a new stroke segment from the placed brightness
+  s.submit({{"do", "mat_brush"}, {"mode", "decrease"}});
+  s.submit(stroke({{80, 60}}));
+  s.submit({{"do", "mat_save_brightness"}});
+  s.submit({{"do", "mat_export_strokes"}});
+  // The scene file places the object anew; the CLI reads the brightness on it and replays.
+  const std::string out = dir.file("x.cbrt");
+  const test::RunResult r = test::run_chiaro({"paint", proj + "/scene.toml", "--strokes", proj + "/out/strokes.json",
+                                              "--brightness", proj + "/out/strokes_base.cbrt", "-o", out, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::read_file(out), test::read_file(proj + "/brightness/figure.cbrt"));
+  EXPECT_THROW(s.submit({{"do", "mat_place"}, {"scale", 0.0}}), Error);
+}
+
 TEST(StudioMaterial, TheCurveStaysMonotone) {
   TempDir dir;
   Studio s(dir.file("p"), test::context(2), Studio::Mode::Replay);

@@ -32,7 +32,7 @@ constexpr std::size_t kMaxMaterialUndo = 64;
 const std::vector<std::string> kMaterialActions = {
     "mat_open",   "mat_orbit", "mat_pan",    "mat_zoom",   "mat_frame",           "mat_look",
     "mat_view",   "mat_brush", "mat_stroke", "mat_curve",  "mat_colour",          "mat_save_brightness",
-    "mat_load_brightness",     "mat_render", "mat_export_strokes",                "mat_undo", "mat_redo"};
+    "mat_load_brightness",     "mat_place", "mat_render", "mat_export_strokes",                "mat_undo", "mat_redo"};
 
 /// "builtin:figure": the demo scene's figure with the interpolative material (the text of
 /// examples/studio/figure.toml, so a log that opens it replays anywhere).
@@ -409,6 +409,19 @@ struct MaterialWorkspace::Impl {
     object = obj;
     scene_path = target;
     renderer = std::make_unique<render::Renderer>(*scene, context);
+    build_geometry();
+    open = true;
+    look_through.clear();
+    frame();
+    undo.clear();
+    redo.clear();
+    segment = {};
+    if (im().has_edits) segment.base = std::make_shared<const std::vector<float>>(im().samples.values());
+    view_cameras = 0;
+  }
+
+  /// What the viewport draws, from the scene as placed (and the renderer's light).
+  void build_geometry() {
     auto g = std::make_shared<MaterialGeometry>();
     for (const render::SceneObject& o : scene->objects) {
       MaterialGeometry::Object go;
@@ -436,14 +449,48 @@ struct MaterialWorkspace::Impl {
     g->scene_cameras = scene->cameras;
     g->sun = {scene->sun.direction.x, scene->sun.direction.y, scene->sun.direction.z};
     geometry = std::move(g);
-    open = true;
-    look_through.clear();
-    frame();
-    undo.clear();
-    redo.clear();
-    segment = {};
-    if (im().has_edits) segment.base = std::make_shared<const std::vector<float>>(im().samples.values());
-    view_cameras = 0;
+  }
+
+  /// mat_place: the painted object moved, rotated or scaled; its samples (and edits) move
+  /// with it (object-space layout), the renderer is rebuilt for the new positions.
+  void place(const Reader& r) {
+    render::Placement pl = scene->objects[object].placement;
+    const auto vec = [&](const char* key, V3& out) {
+      if (!r.has_key(key)) return;
+      const json& v = r.a.at(key);
+      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+        throw bad(r.where(key) + " must be [x, y, z]");
+      }
+      const V3 x{v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
+      if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || std::abs(x.x) > 1e6f ||
+          std::abs(x.y) > 1e6f || std::abs(x.z) > 1e6f) {
+        throw bad(r.where(key) + " must be finite, within 1e6");
+      }
+      out = x;
+    };
+    vec("translate", pl.translate);
+    vec("rotate", pl.rotate);
+    if (r.has_key("scale")) {
+      const float k = float(r.number("scale", 1, -1e6, 1e6));
+      if (!(std::abs(k) > 1e-6f)) throw bad(r.where("scale") + " must be non-zero");
+      pl.scale = {k, k, k};
+    }
+    render::SceneObject moved = scene->objects[object];
+    moved.placement = pl;
+    render::place_object(moved);  // throws before any change
+    renderer.reset();
+    scene->objects[object] = std::move(moved);
+    renderer = std::make_unique<render::Renderer>(*scene, context);
+    toml::array* objs = table.get_as<toml::array>("object");
+    toml::table& o = *objs->get(object)->as_table();
+    o.insert_or_assign("translate", vec3(pl.translate));
+    o.insert_or_assign("rotate", vec3(pl.rotate));
+    o.insert_or_assign("scale", vec3(pl.scale));
+    build_geometry();
+    if (im().has_edits) {  // strokes picked on the old placement replay only from here
+      segment.base = std::make_shared<const std::vector<float>>(im().samples.values());
+      segment.strokes.clear();
+    }
   }
 
   void frame() {
@@ -696,6 +743,11 @@ struct MaterialWorkspace::Impl {
       }
       checkpoint();
       im().colours[std::size_t(t)] = c;
+      return true;
+    }
+    if (what == "mat_place") {
+      r.only({"translate", "rotate", "scale"});
+      place(r);
       return true;
     }
     if (what == "mat_save_brightness") {
