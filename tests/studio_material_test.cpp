@@ -114,8 +114,15 @@ TEST(StudioMaterial, SavedRenderingEqualsShadeOfTheSameFiles) {
       test::run_chiaro({"shade", proj + "/scene.toml", "--camera", "shot", "--size", "96x64", "-o", out, "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(test::read_file(out), test::read_file(png));
+  // With the HSV step, as shade's --hsv-adjust.
+  s->submit({{"do", "mat_render"}, {"name", "studio_hsv"}, {"size", {96, 64}}, {"hsv", {0.2, 50}}});
+  const std::string out2 = dir.file("shade_hsv.png");
+  const test::RunResult r2 = test::run_chiaro({"shade", proj + "/scene.toml", "--camera", "studio_hsv", "--size",
+                                               "96x64", "--hsv-adjust", "0.2,50", "-o", out2, "-q"});
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  EXPECT_EQ(test::read_file(out2), test::read_file(proj + "/out/studio_hsv.png"));
+  EXPECT_NE(test::read_file(out2), test::read_file(png));
   // The input scene is never written.
-  EXPECT_EQ(test::read_file(kFigure).find("studio"), test::read_file(kFigure).find("studio"));
   EXPECT_EQ(test::read_file(kFigure).find("shot"), std::string::npos);
 }
 

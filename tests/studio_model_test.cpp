@@ -359,7 +359,14 @@ TEST(StudioExamples, EveryExampleLogReplaysAndItsOwnLogReplaysToTheSameFiles) {
       Studio s(second, test::context(1), Studio::Mode::Replay);
       s.replay(ProjectPaths(first).log);
     }
-    for (const char* name : {"pattern.json", "guide.png", "chiaro.toml", "out/pattern.json", "out/mask.png"}) {
+    // The pattern logs write the pattern's files; the material log (paint_material.json,
+    // issue 14) the material workspace's.
+    const bool material = fs::exists(first + "/scene.toml");
+    const std::vector<const char*> pattern_files{"pattern.json", "guide.png", "chiaro.toml", "out/pattern.json",
+                                                 "out/mask.png"};
+    const std::vector<const char*> material_files{"scene.toml", "brightness/figure.cbrt", "out/studio_main.png",
+                                                  "out/strokes.json", "out/strokes_base.cbrt"};
+    for (const char* name : material ? material_files : pattern_files) {
       ASSERT_TRUE(fs::exists(first + "/" + std::string(name))) << name;
       EXPECT_EQ(test::read_file(first + "/" + std::string(name)), test::read_file(second + "/" + std::string(name))) << name;
     }

@@ -783,13 +783,26 @@ struct MaterialWorkspace::Impl {
       return true;
     }
     if (what == "mat_render") {
-      r.only({"name", "path", "size", "spp", "view"});
+      r.only({"name", "path", "size", "spp", "view", "hsv"});
+      // The seed's HSV step (`chiaro shade --hsv-adjust THRESHOLD,PERCENT`): [threshold, percent].
+      std::array<float, 2> hsv{-1.0f, 0.0f};
+      if (r.has_key("hsv")) {
+        const json& v = a.at("hsv");
+        if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number() ||
+            !(v[0].get<double>() >= 0 && v[0].get<double>() <= 1) || !(v[1].get<double>() >= 0 && v[1].get<double>() <= 100)) {
+          throw bad(r.where("hsv") + " must be [threshold in 0-1, percent in 0-100]");
+        }
+        hsv = {v[0].get<float>(), v[1].get<float>()};
+      }
       const std::string name = r.string("name", "", true);
       if (name.empty() || name.find_first_of(" /\\\"'") != std::string::npos) {
         throw bad(r.where("name") + " must be a camera name without spaces, slashes or quotes");
       }
-      for (const render::Camera& c : geometry->scene_cameras) {
-        if (c.name == name) throw Error(what + ": '" + name + "' is a camera of the scene as opened (choose another name)");
+      for (const render::Camera& c : geometry->scene_cameras) {  // studio_* cameras are the studio's own
+        if (c.name == name && name.rfind("studio_", 0) != 0) {
+          throw Error(what + ": '" + name + "' is a camera of the scene as opened (choose another name; a name starting " +
+                      "with studio_ may replace a camera the studio wrote)");
+        }
       }
       const std::string path = out_path(r, "path", "out/" + name + ".png");
       const std::string ext = fs::path(path).extension().string();
@@ -804,7 +817,7 @@ struct MaterialWorkspace::Impl {
       camera_for(name);
       if (im().has_edits) save_brightness_file();
       else write_scene();
-      render_files(name, path, size, spp, v);
+      render_files(name, path, size, spp, v, hsv);
       last_rendering = path;
       return true;
     }
@@ -838,7 +851,7 @@ struct MaterialWorkspace::Impl {
   }
 
   void render_files(const std::string& camera, const std::string& path, std::array<int, 2> size, int spp,
-                    const std::string& v) {
+                    const std::string& v, std::array<float, 2> hsv) {
     render::Scene sc = render::load_scene(scene_path);
     const render::Camera& cam = sc.camera(camera);
     const std::unique_ptr<render::LightMask> mk = scene_mask(sc);
@@ -849,11 +862,12 @@ struct MaterialWorkspace::Impl {
     ro.height = h;
     ro.spp = spp > 0 ? spp : sc.render.spp;
     ro.seed = sc.render.seed;
-    ro.aovs = render::kAovsBeauty;
+    ro.aovs = hsv[0] >= 0 ? unsigned(render::kAovsBeauty | render::kAovsBrightness) : unsigned(render::kAovsBeauty);
     ro.brightness = v == "default" ? render::BrightnessView::Default
                     : v == "lambert" ? render::BrightnessView::Lambert
                                      : render::BrightnessView::Edited;
-    const Image aovs = rr.render(render::camera_view(cam, w, h), ro, mk.get());
+    Image aovs = rr.render(render::camera_view(cam, w, h), ro, mk.get());
+    if (hsv[0] >= 0) render::hsv_adjust_render(aovs, hsv[0], hsv[1]);
     fs::create_directories(fs::path(path).parent_path());
     write_image(path, render::beauty_srgb(aovs));
   }

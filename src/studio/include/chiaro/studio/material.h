@@ -6,8 +6,9 @@
 //   scene.toml          the project's own copy of the scene (written only by the studio):
 //                       mat_open copies the scene it is given here, every relative path
 //                       rebased onto the project folder, so the input is never written.
-//                       The studio adds to it the painted object's curve, colours and
-//                       `brightness`, and the views of saved renderings and strokes as
+//                       The studio adds to it the painted object's curve, colours,
+//                       `brightness` and placement (mat_place), and the views of saved
+//                       renderings and strokes as
 //                       [[camera]] tables ("studio_..." names); every write is atomic
 //                       (write_text_file: a temporary in the folder, then a rename).
 //   brightness/OBJ.cbrt the painted object's edited brightness (mat_save_brightness)
