@@ -318,6 +318,7 @@ void App::refresh() {
 }
 
 bool App::guide_to_screen(double x, double y, float& sx, float& sy) const {
+  if (tab_ == Tab::Material) return material_->to_screen(x, y, sx, sy);  // viewport pixels
   if (canvas_scale_ <= 0) return false;
   sx = float(canvas_ox_ + x * canvas_scale_);
   sy = float(canvas_oy_ + y * canvas_scale_);

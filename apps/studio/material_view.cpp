@@ -409,6 +409,8 @@ void MaterialView::viewport(float w, float h) {
   draw(iw, ih);
   vw_ = iw;
   vh_ = ih;
+  ox_ = p0.x;
+  oy_ = p0.y;
   // The FBO's row 0 is the bottom: flip v.
   ImGui::Image(reinterpret_cast<void*>(static_cast<std::uintptr_t>(gl_->colour)), ImVec2(float(iw), float(ih)),
                ImVec2(0, 1), ImVec2(1, 0));

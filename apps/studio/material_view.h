@@ -36,6 +36,14 @@ class MaterialView {
   /// Renders the current view into the viewport's framebuffer (w x h) and returns the
   /// milliseconds until glFinish (for the benchmark).
   double draw_timed(int w, int h);
+  /// Where viewport pixel (x, y) was drawn on the screen in the last frame (synthetic input
+  /// in tests); false before the viewport was drawn.
+  bool to_screen(double x, double y, float& sx, float& sy) const {
+    if (vw_ <= 0) return false;
+    sx = float(ox_ + x);
+    sy = float(oy_ + y);
+    return true;
+  }
   /// Back-face culling in the viewport (off by default: chiaro's surfaces are two-sided, and
   /// a mesh with inconsistent winding would show holes; on, software GL draws about twice
   /// as fast).
@@ -61,6 +69,7 @@ class MaterialView {
   bool stroking_ = false, orbiting_ = false;
   float last_x_ = 0, last_y_ = 0;
   int vw_ = 0, vh_ = 0;  ///< the viewport's size in the last frame
+  float ox_ = 0, oy_ = 0;  ///< and its top-left corner on the screen
   std::string scene_text_ = "scene.toml", render_name_ = "shot";
   int curve_drag_ = -1;
   bool cull_ = false;
