@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/image.h"
 #include "chiaro/studio/studio.h"
 #include "helpers.h"
 
@@ -124,6 +125,40 @@ TEST(StudioMaterial, SavedRenderingEqualsShadeOfTheSameFiles) {
   EXPECT_NE(test::read_file(out2), test::read_file(png));
   // The input scene is never written.
   EXPECT_EQ(test::read_file(kFigure).find("shot"), std::string::npos);
+}
+
+TEST(StudioMaterial, SwappedTexturesRenderAsShadeReadsThem) {
+  TempDir dir;
+  const std::string proj = dir.file("p");
+  Image tex(8, 8, 3);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x)
+      for (int k = 0; k < 3; ++k) tex.pixels[(std::size_t(y) * 8 + std::size_t(x)) * 3 + std::size_t(k)] = float((x + y + k) % 3) / 2.0f;
+  write_image(dir.file("stripes.png"), tex);
+  json a = json::array({open_action(),
+                        {{"do", "mat_brush"}, {"radius", 0.4}, {"amount", 0.5}},
+                        stroke({{80, 60}}),
+                        {{"do", "mat_texture"}, {"tone", "high"}, {"path", dir.file("stripes.png")}},
+                        {{"do", "mat_texture"}, {"tone", "mid"}, {"path", dir.file("stripes.png")}},
+                        {{"do", "mat_undo"}},  // mid has no texture again
+                        {{"do", "mat_look"}, {"camera", "main"}},
+                        {{"do", "mat_render"}, {"name", "tex"}, {"size", {96, 64}}}});
+  replayed(proj, a);
+  const std::string scene = test::read_file(proj + "/scene.toml");
+  EXPECT_NE(scene.find("high_texture"), std::string::npos) << scene;
+  EXPECT_EQ(scene.find("mid_texture"), std::string::npos) << scene;
+  const std::string out = dir.file("shade.png");
+  const test::RunResult r = test::run_chiaro({"shade", proj + "/scene.toml", "--camera", "tex", "--size", "96x64", "-o", out, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::read_file(out), test::read_file(proj + "/out/tex.png"));
+  Studio s(dir.file("q"), test::context(2), Studio::Mode::Replay);
+  s.submit(open_action());
+  try {
+    s.submit({{"do", "mat_texture"}, {"tone", "dim"}, {"path", dir.file("none.png")}});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("none.png"), std::string::npos) << e.what();
+  }
 }
 
 TEST(StudioMaterial, UndoRestoresTheExactBrightness) {

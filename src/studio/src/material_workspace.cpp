@@ -32,7 +32,7 @@ constexpr std::size_t kMaxMaterialUndo = 64;
 const std::vector<std::string> kMaterialActions = {
     "mat_open",   "mat_orbit", "mat_pan",    "mat_zoom",   "mat_frame",           "mat_look",
     "mat_view",   "mat_brush", "mat_stroke", "mat_curve",  "mat_colour",          "mat_save_brightness",
-    "mat_load_brightness",     "mat_place", "mat_render", "mat_export_strokes",                "mat_undo", "mat_redo"};
+    "mat_load_brightness",     "mat_place", "mat_texture", "mat_render", "mat_export_strokes",                "mat_undo", "mat_redo"};
 
 /// "builtin:figure": the demo scene's figure with the interpolative material (the text of
 /// examples/studio/figure.toml, so a log that opens it replays anywhere).
@@ -249,6 +249,8 @@ struct MaterialWorkspace::Impl {
     bool has_edits = false;
     ShadingCurve curve;
     std::array<Rgb, 3> colours;
+    std::array<std::string, 3> texture_paths;
+    std::array<Image, 3> textures;
     Segment segment;
   };
   std::vector<Undo> undo, redo;
@@ -287,6 +289,14 @@ struct MaterialWorkspace::Impl {
     for (int t = 0; t < 3; ++t) {
       const Rgb& c = im().colours[std::size_t(t)];
       m.insert_or_assign(tones[t], toml::array{double(c[0]), double(c[1]), double(c[2])});
+      const std::string key = std::string(tones[t]) + "_texture";
+      const std::string& tex = im().texture_paths[std::size_t(t)];
+      if (tex.empty()) {
+        m.erase(key);
+      } else {
+        const fs::path rel = fs::absolute(tex).lexically_normal().lexically_relative(fs::absolute(project).lexically_normal());
+        m.insert_or_assign(key, rel.empty() ? tex : rel.generic_string());
+      }
     }
   }
   void add_camera_table(const render::Camera& c, const V3& direction) {
@@ -507,6 +517,8 @@ struct MaterialWorkspace::Impl {
     u.has_edits = im().has_edits;
     u.curve = im().curve;
     u.colours = im().colours;
+    u.texture_paths = im().texture_paths;
+    u.textures = im().textures;
     u.segment = segment;
     return u;
   }
@@ -515,6 +527,8 @@ struct MaterialWorkspace::Impl {
     im().has_edits = u.has_edits;
     im().curve = std::move(u.curve);
     im().colours = u.colours;
+    im().texture_paths = std::move(u.texture_paths);
+    im().textures = std::move(u.textures);
     segment = std::move(u.segment);
   }
   void checkpoint() {
@@ -748,6 +762,31 @@ struct MaterialWorkspace::Impl {
     if (what == "mat_place") {
       r.only({"translate", "rotate", "scale"});
       place(r);
+      return true;
+    }
+    if (what == "mat_texture") {
+      r.only({"tone", "path"});
+      const std::string tone = r.string("tone", "", true);
+      const int t = tone == "dim" ? 0 : tone == "mid" ? 1 : tone == "high" ? 2 : -1;
+      if (t < 0) throw bad(r.where("tone") + " = \"" + tone + "\" is not dim, mid or high");
+      std::string p = r.string("path", "", true);
+      Image rgb;
+      if (!p.empty()) {  // as the scene reader: RGB as stored (grey replicated), through the UVs
+        if (!fs::path(p).is_absolute()) p = (fs::path(project) / p).string();
+        if (!scene->objects[object].mesh.has_uvs()) {
+          throw Error(what + ": the mesh of '" + scene->objects[object].name + "' has no texture coordinates");
+        }
+        const Image img = read_image(p);
+        rgb = Image(img.width, img.height, 3);
+        for (std::size_t q = 0; q < std::size_t(img.width) * std::size_t(img.height); ++q) {
+          for (int k = 0; k < 3; ++k) {
+            rgb.pixels[q * 3 + std::size_t(k)] = img.pixels[q * std::size_t(img.channels) + std::size_t(img.channels >= 3 ? k : 0)];
+          }
+        }
+      }
+      checkpoint();
+      im().texture_paths[std::size_t(t)] = p;
+      im().textures[std::size_t(t)] = std::move(rgb);
       return true;
     }
     if (what == "mat_save_brightness") {
