@@ -339,8 +339,6 @@ void MaterialView::refresh() {
   }
 }
 
-void MaterialView::upload_brightness() {}
-
 void MaterialView::draw(int w, int h) {
   gl_->ensure_program();
   gl_->ensure_target(w, h);

@@ -56,7 +56,6 @@ class MaterialView {
   void draw(int w, int h);
   void input(float ox, float oy, float w, float h, bool hovered);
   void curve_editor();
-  void upload_brightness();
 
   studio::Studio& studio_;
   std::function<void(const nlohmann::json&)> submit_;
