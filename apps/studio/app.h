@@ -17,11 +17,12 @@
 #include "chiaro/core/context.h"
 #include "chiaro/studio/studio.h"
 #include "gl_util.h"
+#include "material_view.h"
 #include "workers.h"
 
 namespace chiaro::studio_app {
 
-enum class Tab { Guide, Optimise, Parameters, Leaves, Soft, Breeze };
+enum class Tab { Guide, Optimise, Parameters, Leaves, Soft, Breeze, Material };
 enum class Tool { Select, Box, Lasso, Move, Add, RegionBox, RegionBrush };
 
 class App {
@@ -55,6 +56,7 @@ class App {
   /// instead of waiting for events.
   bool animating() const;
   const studio::Document& document() const { return doc_; }
+  MaterialView& material() { return *material_; }
   /// Breeze frames shown per second over the last second (0 when not playing).
   double breeze_fps() const { return breeze_playing_ ? breeze_fps_ : 0.0; }
   /// The breeze frame numbers shown so far, in order (the last 100000; for tests).
@@ -132,6 +134,8 @@ class App {
   bool dragging_ = false;
   std::vector<std::array<double, 2>> drag_points_;
   double drag_x0_ = 0, drag_y0_ = 0, drag_x1_ = 0, drag_y1_ = 0;
+
+  std::unique_ptr<MaterialView> material_;  ///< the Material tab (material_view.h)
 
   // close / quit
   bool exit_ = false, ask_close_ = false, ask_open_guide_ = false;

@@ -45,6 +45,7 @@
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/params.h"
+#include "chiaro/studio/material.h"
 
 namespace chiaro::studio {
 
@@ -130,6 +131,12 @@ class Studio {
   /// Blocks until every action submitted so far has been applied (a run may go on); e.g.
   /// before asking whether there are unsaved changes.
   void flush();
+
+  /// The material workspace's document (issue 14; material.h): copies it into `out` when
+  /// its version differs. Any thread.
+  bool material_snapshot(MaterialDocument& out) const;
+  /// The material workspace itself, for tests in Mode::Replay (the thread that replays).
+  MaterialWorkspace& material();
 
   const ProjectPaths& paths() const { return paths_; }
   Mode mode() const { return mode_; }
