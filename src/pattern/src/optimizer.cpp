@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -15,6 +16,9 @@ namespace {
 
 constexpr std::uint32_t kOne = 65535;  // quantised V = 1
 constexpr int kTile = 16;
+// The soft objective's tiles: finer, so that a candidate re-scores and restores little more
+// than the pixels its change reaches.
+constexpr int kSoftTile = 8;
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -80,7 +84,8 @@ struct PatternOptimizer::Worker {
   std::vector<std::vector<std::uint16_t>> layer_counts;
   std::vector<std::vector<std::int32_t>> layer_blur;
   std::vector<TileSet> layer_dirty;
-  TileSet soft_dirty;
+  std::vector<TileSet> blur_dirty;  ///< per layer the tiles whose blur it changed
+  TileSet soft_dirty;               ///< their union
   std::vector<const std::int32_t*> blurs;
 };
 
@@ -148,6 +153,8 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
                                        : "soften.tile = true needs pattern.wrap = true (instances wrapping the edges)"));
     }
     soft_edges_ = soft.edges;
+    guide48_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) guide48_[i] = std::llround(double(guide_q_[i]) * (0x1p48 / double(kOne)));
     double total = 0;
     for (double share : soft.shares) {
       if (!(share > 0 && std::isfinite(share))) throw Error(what + "a layer's share must be positive");
@@ -197,8 +204,9 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       soft_layers_.push_back(std::move(layer));
     }
     for (auto& w : workers_) {
-      w->layer_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kTile));
-      w->soft_dirty = TileSet(width_, height_, kTile);
+      w->layer_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kSoftTile));
+      w->blur_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kSoftTile));
+      w->soft_dirty = TileSet(width_, height_, kSoftTile);
     }
   }
   set_instances(std::move(reference_));
@@ -291,7 +299,20 @@ void PatternOptimizer::soft_scatter_run(const SoftLayer& layer, int x0, int x1, 
       if (py < 0 || py >= height_) continue;
       std::int32_t* row = blur + std::size_t(py) * width_;
       const std::int32_t* pre = layer.prefix.data() + std::size_t(j) * (layer.kw + 1);
+      const std::int32_t* w = layer.weights.data() + std::size_t(j) * layer.kw;
       for (int a = 0; a < nx; ++a) {
+        if (bx[a] - ax[a] <= 4) {  // a short run: each pixel's kernel row added directly (the same integers)
+          for (int x = ax[a]; x < bx[a]; ++x) {
+            const int base = x - layer.kx;
+            const int i0 = std::max(k0, -base), i1 = std::min(k1, width_ - base);
+            if (sign > 0) {
+              for (int i = i0; i < i1; ++i) row[base + i] += w[i];
+            } else {
+              for (int i = i0; i < i1; ++i) row[base + i] -= w[i];
+            }
+          }
+          continue;
+        }
         // p reaches the run where p + kx - x is in [k0, k1) for some x in [ax, bx).
         const int p0 = std::max(0, ax[a] - layer.kx + k0), p1 = std::min(width_, bx[a] - 1 - layer.kx + k1);
         for (int p = p0; p < p1; ++p) {
@@ -362,36 +383,54 @@ double PatternOptimizer::soft_pixel_value(std::size_t i, const std::int32_t* con
   return m;
 }
 
-// |V - M| in units of 2^-24, rounded half up (x >= 0: as llround, without the call).
-inline std::uint64_t soft_cost_units(std::uint16_t guide, double m) {
-  return std::uint64_t(std::fabs(double(guide) * (1.0 / double(kOne)) - m) * 0x1p24 + 0.5);
+// The soft cost of a pixel, in integers: M in units of 2^-48 is the product of the layers'
+// transmittances T_l = 2^24 - B_l (for more than two layers the leading ones are multiplied
+// in units of 2^-24, rounded half up, then times the last); the cost is |V - M| in units of
+// 2^-24, rounded half up, with V in units of 2^-48 (guide48_, from the 16-bit guide).
+inline std::uint64_t soft_cost_48(std::int64_t guide48, std::int64_t m48) {
+  const std::int64_t d = guide48 - m48;
+  return std::uint64_t(((d < 0 ? -d : d) + (kSoftOne >> 1)) >> 24);
+}
+
+inline std::int64_t soft_m48(std::size_t i, const std::int32_t* const* blurs, std::size_t layers) {
+  std::int64_t m = kSoftOne - blurs[0][i];
+  if (layers == 1) return m << 24;
+  for (std::size_t l = 1; l + 1 < layers; ++l) m = (m * (kSoftOne - blurs[l][i]) + (kSoftOne >> 1)) >> 24;
+  return m * (kSoftOne - blurs[layers - 1][i]);
 }
 
 std::uint64_t PatternOptimizer::soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const {
-  return soft_cost_units(guide_q_[i], soft_pixel_value(i, blurs));
+  return soft_cost_48(guide48_[i], soft_m48(i, blurs, soft_layers_.size()));
 }
 
 std::uint64_t PatternOptimizer::soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const {
-  const EvaluationCell r = tile_rect(tile);
+  const EvaluationCell r = soft_rect(tile);
   std::uint64_t cost = 0;
   const std::size_t layers = soft_layers_.size();
   for (int y = r.y0; y < r.y1; ++y) {
     const std::size_t o = std::size_t(y) * width_;
-    const std::uint16_t* g = guide_q_.data() + o;
-    if (layers == 2) {  // the common case, unrolled (the same arithmetic as soft_pixel_value)
+    const std::int64_t* g = guide48_.data() + o;
+    if (layers == 2) {  // the common case, unrolled (the same integers as soft_pixel_cost)
       const std::int32_t* b0 = blurs[0] + o;
       const std::int32_t* b1 = blurs[1] + o;
-      for (int x = r.x0; x < r.x1; ++x) {
-        double m = 1.0;
-        m *= 1.0 - double(b0[x]) * 0x1p-24;
-        m *= 1.0 - double(b1[x]) * 0x1p-24;
-        cost += soft_cost_units(g[x], m);
-      }
+      for (int x = r.x0; x < r.x1; ++x) cost += soft_cost_48(g[x], (kSoftOne - b0[x]) * (kSoftOne - b1[x]));
     } else {
-      for (int x = r.x0; x < r.x1; ++x) cost += soft_cost_units(g[x], soft_pixel_value(o + x, blurs));
+      for (int x = r.x0; x < r.x1; ++x) cost += soft_cost_48(g[x], soft_m48(o + x, blurs, layers));
     }
   }
   return cost;
+}
+
+void PatternOptimizer::soft_shade(std::uint32_t tile) {
+  const EvaluationCell r = soft_rect(tile);
+  const std::int32_t* b[4] = {};
+  for (std::size_t l = 0; l < soft_layers_.size(); ++l) b[l] = soft_layers_[l].blur.data();
+  for (int y = r.y0; y < r.y1; ++y) {
+    for (int x = r.x0; x < r.x1; ++x) {
+      const std::size_t i = std::size_t(y) * width_ + x;
+      soft_shadow_[i] = std::uint16_t((1.0 - soft_pixel_value(i, b)) * double(kOne) + 0.5);
+    }
+  }
 }
 
 void PatternOptimizer::soft_init() {
@@ -406,11 +445,14 @@ void PatternOptimizer::soft_init() {
     soft_blur(layer.counts, layer, layer.blur);
     blurs.push_back(layer.blur.data());
   }
-  soft_tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
+  soft_tiles_x_ = (width_ + kSoftTile - 1) / kSoftTile;
+  soft_tile_cost_.resize(std::size_t(soft_tiles_x_) * std::size_t((height_ + kSoftTile - 1) / kSoftTile));
   cost_ = 0;
+  soft_shadow_.resize(n);
   for (std::uint32_t t = 0; t < soft_tile_cost_.size(); ++t) {
     soft_tile_cost_[t] = soft_tile_cost(blurs.data(), t);
     cost_ += soft_tile_cost_[t];
+    soft_shade(t);
   }
   for (auto& w : workers_) {
     w->layer_counts.resize(soft_layers_.size());
@@ -446,11 +488,23 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w) const {
     const std::uint16_t* after = w.layer_counts[l].data();
     std::int32_t* blur = w.layer_blur[l].data();
     for (std::uint32_t t : w.layer_dirty[l].tiles()) {
-      const EvaluationCell r = tile_rect(t);
+      const EvaluationCell r = soft_rect(t);
       int x0 = width_, y0 = height_, x1 = -1, y1 = -1;
       const bool wrap = soft_edges_ == SoftModel::Edges::Wrap;
       for (int y = r.y0; y < r.y1; ++y) {
         const std::size_t o = std::size_t(y) * width_;
+        // Most rows of a touched tile keep their counts (a moved instance changes its edge).
+        if (r.x1 - r.x0 == kSoftTile) {
+          static_assert(kSoftTile == 8);
+          std::uint64_t b0, b1, a0, a1;
+          std::memcpy(&b0, before + o + r.x0, 8);
+          std::memcpy(&b1, before + o + r.x0 + 4, 8);
+          std::memcpy(&a0, after + o + r.x0, 8);
+          std::memcpy(&a1, after + o + r.x0 + 4, 8);
+          if (b0 == a0 && b1 == a1) continue;
+        } else if (std::equal(before + o + r.x0, before + o + r.x1, after + o + r.x0)) {
+          continue;
+        }
         for (int x = r.x0; x < r.x1;) {
           const bool b = before[o + x] != 0, a = after[o + x] != 0;
           if (a == b) {
@@ -471,7 +525,14 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w) const {
           x = e;
         }
       }
-      if (x1 >= 0) soft_mark(layer, x0, y0, x1, y1, w.soft_dirty);
+      if (x1 >= 0) soft_mark(layer, x0, y0, x1, y1, w.blur_dirty[l]);
+    }
+  }
+  // The tiles to re-score: where any layer's blur changed.
+  for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+    for (std::uint32_t t : w.blur_dirty[l].tiles()) {
+      const EvaluationCell r = soft_rect(t);
+      w.soft_dirty.mark(r.x0, r.y0, r.x0, r.y0);
     }
   }
 }
@@ -479,16 +540,15 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w) const {
 void PatternOptimizer::soft_restore(Worker& w) const {
   for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
     for (std::uint32_t t : w.layer_dirty[l].tiles()) {
-      const EvaluationCell r = tile_rect(t);
+      const EvaluationCell r = soft_rect(t);
       copy_rect(soft_layers_[l].counts.data(), w.layer_counts[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
     }
     w.layer_dirty[l].clear();
-  }
-  for (std::uint32_t t : w.soft_dirty.tiles()) {
-    const EvaluationCell r = tile_rect(t);
-    for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+    for (std::uint32_t t : w.blur_dirty[l].tiles()) {
+      const EvaluationCell r = soft_rect(t);
       copy_rect(soft_layers_[l].blur.data(), w.layer_blur[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
     }
+    w.blur_dirty[l].clear();
   }
   w.soft_dirty.clear();
 }
@@ -679,6 +739,11 @@ double PatternOptimizer::z() const {
 
 double PatternOptimizer::elapsed_s() const { return start_ns_ < 0 ? 0.0 : double(now_ns() - start_ns_) * 1e-9; }
 
+EvaluationCell PatternOptimizer::soft_rect(std::uint32_t tile) const {
+  const int tx = int(tile % std::uint32_t(soft_tiles_x_)), ty = int(tile / std::uint32_t(soft_tiles_x_));
+  return {tx * kSoftTile, ty * kSoftTile, std::min((tx + 1) * kSoftTile, width_), std::min((ty + 1) * kSoftTile, height_)};
+}
+
 EvaluationCell PatternOptimizer::tile_rect(std::uint32_t tile) const {
   const int tx = int(tile % std::uint32_t(tiles_.tiles_x())), ty = int(tile / std::uint32_t(tiles_.tiles_x()));
   return {tx * kTile, ty * kTile, std::min((tx + 1) * kTile, width_), std::min((ty + 1) * kTile, height_)};
@@ -731,19 +796,18 @@ double PatternOptimizer::g_of(const EvaluationCell& c) const {
 
 void PatternOptimizer::compute_cells() {
   const int sw = width_ + 1;
-  if (soft()) {  // D(I') = 1 - M of the soft mask, quantised to 1/65535
-    std::vector<const std::int32_t*> blurs;
-    for (const SoftLayer& layer : soft_layers_) blurs.push_back(layer.blur.data());
-    sat_soft_.assign(std::size_t(sw) * (height_ + 1), 0);
+  if (soft()) {  // D(I') = 1 - M of the soft mask, quantised to 1/65535 (soft_shadow_, kept by accept)
+    sat_soft_.resize(std::size_t(sw) * (height_ + 1));  // row 0 and column 0 stay 0; the rest is overwritten
     for (int y = 0; y < height_; ++y) {
       std::int64_t row = 0;
+      const std::uint16_t* d = soft_shadow_.data() + std::size_t(y) * width_;
       for (int x = 0; x < width_; ++x) {
-        row += std::int64_t((1.0 - soft_pixel_value(std::size_t(y) * width_ + x, blurs.data())) * double(kOne) + 0.5);
+        row += d[x];
         sat_soft_[std::size_t(y + 1) * sw + x + 1] = sat_soft_[std::size_t(y) * sw + x + 1] + row;
       }
     }
   }
-  sat_cover_.assign(std::size_t(sw) * (height_ + 1), 0);
+  if (!soft()) sat_cover_.resize(std::size_t(sw) * (height_ + 1));  // as sat_soft_
   for (int y = 0; y < height_ && !soft(); ++y) {
     std::int32_t row = 0;
     for (int x = 0; x < width_; ++x) {
@@ -877,7 +941,7 @@ void PatternOptimizer::accept(const Candidate& c) {
     soft_apply(c, w0);
     for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
       for (std::uint32_t t : w0.layer_dirty[l].tiles()) {
-        const EvaluationCell r = tile_rect(t);
+        const EvaluationCell r = soft_rect(t);
         copy_rect(w0.layer_counts[l].data(), soft_layers_[l].counts.data(), width_, r.x0, r.y0, r.x1, r.y1);
         for (std::size_t k = 1; k < workers_.size(); ++k) {
           copy_rect(w0.layer_counts[l].data(), workers_[k]->layer_counts[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
@@ -885,17 +949,21 @@ void PatternOptimizer::accept(const Candidate& c) {
       }
       w0.layer_dirty[l].clear();
     }
-    for (std::uint32_t t : w0.soft_dirty.tiles()) {
-      const EvaluationCell r = tile_rect(t);
-      for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+    for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
+      for (std::uint32_t t : w0.blur_dirty[l].tiles()) {
+        const EvaluationCell r = soft_rect(t);
         copy_rect(w0.layer_blur[l].data(), soft_layers_[l].blur.data(), width_, r.x0, r.y0, r.x1, r.y1);
         for (std::size_t k = 1; k < workers_.size(); ++k) {
           copy_rect(w0.layer_blur[l].data(), workers_[k]->layer_blur[l].data(), width_, r.x0, r.y0, r.x1, r.y1);
         }
       }
+      w0.blur_dirty[l].clear();
+    }
+    for (std::uint32_t t : w0.soft_dirty.tiles()) {
       const std::uint64_t cost = soft_tile_cost(w0.blurs.data(), t);
       cost_ = cost_ - soft_tile_cost_[t] + cost;
       soft_tile_cost_[t] = cost;
+      soft_shade(t);
     }
     w0.soft_dirty.clear();
   }

@@ -240,11 +240,13 @@ class PatternOptimizer {
   void perturb(Rng& rng, ShapeInstance& s) const;
   std::uint64_t tile_cost(const std::uint16_t* counts, std::uint32_t tile) const;
   EvaluationCell tile_rect(std::uint32_t tile) const;
+  EvaluationCell soft_rect(std::uint32_t tile) const;  ///< a tile of the soft objective's (finer) grid
   void copy_tile(const std::uint16_t* from, std::uint16_t* to, std::uint32_t tile) const;
   double g_of(const EvaluationCell& cell) const;
   // The soft objective.
   struct SoftLayer;
   void soft_init();
+  void soft_shade(std::uint32_t tile);
   void soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer, std::vector<std::int32_t>& out) const;
   std::uint64_t soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const;
   double soft_pixel_value(std::size_t i, const std::int32_t* const* blurs) const;
@@ -298,8 +300,11 @@ class PatternOptimizer {
   std::vector<SoftLayer> soft_layers_;
   SoftModel::Edges soft_edges_ = SoftModel::Edges::Mirror;
   std::vector<double> soft_cumulative_;
-  std::vector<std::uint64_t> soft_tile_cost_;
+  std::vector<std::uint64_t> soft_tile_cost_;  ///< per tile of the soft grid (soft_rect)
+  int soft_tiles_x_ = 0;
   std::vector<std::int64_t> sat_soft_;
+  std::vector<std::uint16_t> soft_shadow_;  ///< the reference's D(I') = 1 - M per pixel, quantised to 1/65535
+  std::vector<std::int64_t> guide48_;  ///< V in units of 2^-48 (the soft cost's integers)
 };
 
 }  // namespace chiaro
