@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
+#include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/image.h"
 #include "chiaro/pattern/pattern_file.h"
@@ -239,4 +241,63 @@ TEST(CliSoftObjective, SoftenRendersTheMaskThatWasOptimised) {
   const auto bad = run_chiaro({"pattern", "--objective", "blurry", "-q", "-o", dir.file("x.json")});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--objective"), std::string::npos) << bad.err;
+}
+
+TEST(CliSoftObjective, PatternRecordsItsSoftenAndSoftenAloneReproducesTheMask) {
+  test::TempDir dir;
+  test::write_file(dir.file("s.toml"),
+                   "[pattern]\nshape_size = 0.08\ninitial_instances = 20\n"
+                   "[soften]\nplane_width = 1.0\nsun_diameter = 5.0\nedge = \"open\"\n[[soften.layer]]\ndistance = 0.4\nshare = 0.5\n"
+                   "[[soften.layer]]\ndistance = 1.0\nshare = 0.5\n");
+  ASSERT_EQ(run_chiaro({"pattern", "--objective", "soft", "--config", dir.file("s.toml"), "--size", "96x96",
+                        "--max-iterations", "150", "-q", "--no-timing", "-o", dir.file("p.json")})
+                .exit_code,
+            0);
+  const Pattern pattern = load_pattern(dir.file("p.json"));
+  ASSERT_TRUE(pattern.soften.is_object());
+  EXPECT_EQ(pattern.soften["edge"], "open");
+  EXPECT_EQ(pattern.soften["layer"].size(), 2u);
+  EXPECT_EQ(pattern.soften["layer"][1]["distance"], 1.0);
+  const std::string text = test::read_file(dir.file("p.json"));
+  EXPECT_NE(text.find("\"version\": 3"), std::string::npos);
+  // soften of the file alone (no --config): the recorded settings, the mask that was optimised.
+  const auto r = run_chiaro({"soften", dir.file("p.json"), "-o", dir.file("soft.exr"), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Image mask = read_image(dir.file("soft.exr"));
+  const Image guide = builtin_guide(96, 96);
+  double z = 0;
+  for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
+    const double v = double(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f)) / 65535.0;
+    z += std::fabs(v - mask.pixels[i]);
+  }
+  z /= double(mask.pixels.size());
+  EXPECT_NEAR(z, pattern.z, 1e-5);
+  // The same settings given explicitly agree; other ones are refused, naming the key.
+  EXPECT_EQ(run_chiaro({"soften", dir.file("p.json"), "--config", dir.file("s.toml"), "-o", dir.file("b.exr"), "-q"}).exit_code, 0);
+  EXPECT_EQ(test::read_file(dir.file("b.exr")), test::read_file(dir.file("soft.exr")));
+  test::write_file(dir.file("o.toml"), "[soften]\nplane_width = 1.0\nsun_diameter = 5.0\n"
+                   "[[soften.layer]]\ndistance = 0.4\nshare = 0.5\n[[soften.layer]]\ndistance = 1.0\nshare = 0.5\n");
+  const auto other = run_chiaro({"soften", dir.file("p.json"), "-o", dir.file("c.exr"), "-q", "--config", dir.file("o.toml")});
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("soften.edge = \"mirror\" / \"open\""), std::string::npos) << other.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("c.exr")));
+  // --continue keeps the recorded settings as its base (no --config): the file still records them.
+  ASSERT_EQ(run_chiaro({"pattern", "--continue", dir.file("p.json"), "--max-iterations", "160", "-q", "--no-timing", "-o",
+                        dir.file("q.json")})
+                .exit_code,
+            0);
+  const Pattern q = load_pattern(dir.file("q.json"));
+  EXPECT_EQ(q.soften, pattern.soften);
+  EXPECT_EQ(q.params.objective, "soft");
+  // A malformed record names the file and the key; "soften" in a version-2 file is refused.
+  std::string bad = text;
+  bad.replace(bad.find("\"edge\": \"open\""), 14, "\"edge\": \"glass\"");
+  test::write_file(dir.file("bad.json"), bad);
+  const auto b = run_chiaro({"soften", dir.file("bad.json"), "-o", dir.file("d.exr"), "-q"});
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.err.find("soften.edge"), std::string::npos) << b.err;
+  std::string v2 = text;
+  v2.replace(v2.find("\"version\": 3"), 12, "\"version\": 2");
+  test::write_file(dir.file("v2.json"), v2);
+  EXPECT_THROW(load_pattern(dir.file("v2.json")), Error);
 }

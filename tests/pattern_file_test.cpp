@@ -88,10 +88,10 @@ TEST(PatternFile, MalformedFilesAreErrors) {
   const std::string good = pattern_to_json(optimised_pattern());
   EXPECT_NE(load_error("{not json").find("p.json"), std::string::npos);
   EXPECT_NE(load_error("{}").find("not a chiaro pattern"), std::string::npos);
-  for (const char* v : {"3", "0", "-1"}) {
+  for (const char* v : {"4", "0", "-1"}) {  // version 3 (with "soften") is read: PatternFile.SoftenRecordRoundTrips
     std::string other = good;
     other.replace(other.find("\"version\": 2"), 12, std::string("\"version\": ") + v);
-    EXPECT_EQ(load_error(other), std::string("p.json: version ") + v + " is not supported (this chiaro reads versions 1 to 2)");
+    EXPECT_EQ(load_error(other), std::string("p.json: version ") + v + " is not supported (this chiaro reads versions 1 to 3)");
   }
   std::string bad_shape = good;
   bad_shape.replace(bad_shape.find("\"shape\": 0"), 10, "\"shape\": 9");
@@ -375,4 +375,30 @@ TEST(PatternFile, SoftenRefusesABadPatternWithOneLineAndWritesNothing) {
   refused([](json& j) { j["instances"][4]["shape"] = true; }, "instances[4].shape");
   refused([](json& j) { j["format"] = json::array(); }, "format: expected a string");
   refused([](json& j) { j["extra"] = 1; }, "unknown key 'extra'");
+}
+
+TEST(PatternFile, SoftenRecordRoundTrips) {
+  // A pattern without "soften" is written as version 2 (its bytes as before); with it, version 3.
+  Pattern p = optimised_pattern();
+  const std::string v2 = pattern_to_json(p);
+  EXPECT_NE(v2.find("\"version\": 2"), std::string::npos);
+  EXPECT_EQ(v2.find("soften"), std::string::npos);
+  p.soften = {{"plane_width", 1.25}, {"edge", "open"}, {"layer", {{{"distance", 0.4}, {"share", 0.5}}}}};
+  const std::string v3 = pattern_to_json(p);
+  EXPECT_NE(v3.find("\"version\": 3"), std::string::npos);
+  const Pattern back = pattern_from_json(v3, "p.json");
+  EXPECT_EQ(back.soften, p.soften);
+  EXPECT_EQ(pattern_to_json(back), v3);
+  // A version-3 file without "soften" is read too; "soften" must be an object, and only in version 3.
+  std::string plain = v2;
+  plain.replace(plain.find("\"version\": 2"), 12, "\"version\": 3");
+  EXPECT_TRUE(pattern_from_json(plain, "p.json").soften.is_null());
+  std::string old = v3;
+  old.replace(old.find("\"version\": 3"), 12, "\"version\": 2");
+  EXPECT_NE(load_error(old).find("unknown key 'soften'"), std::string::npos) << load_error(old);
+  std::string not_object = v3;
+  const std::size_t at = not_object.find("\"soften\": {");
+  ASSERT_NE(at, std::string::npos);
+  not_object.replace(at, 11, "\"soften\": 5, \"x\": {");
+  EXPECT_NE(load_error(not_object).find("soften"), std::string::npos) << load_error(not_object);
 }

@@ -110,8 +110,9 @@ int optimize(PatternOptions& o) {
   }
   PatternParams params = base ? base->params : PatternParams{};
   std::string limit_from = base ? o.continue_from + " (its parameters.max_iterations)" : "";
-  SoftenParams soften;
-  bool has_soften = false;
+  // A continued soft pattern's recorded [soften] is the base that --config and --scene override.
+  SoftenParams soften = base && !base->soften.is_null() ? recorded_soften(*base, o.continue_from) : SoftenParams{};
+  bool has_soften = base && !base->soften.is_null();
   toml::table root;
   if (!o.config.empty()) {
     root = parse_config_file(o.config);
@@ -253,6 +254,9 @@ int optimize(PatternOptions& o) {
   progress.finish(detail);
 
   Pattern p = make_pattern(opt, info, reason);
+  // The soft objective records the [soften] it optimised through (PATTERN.json "soften"), so
+  // that chiaro soften of the file alone renders the mask that was optimised.
+  if (opt.soft()) p.soften = soften_params_json(soften);
   std::vector<ShapeInstance> layered = p.instances;
   if (has_soften || !o.soft_mask.empty()) {
     assign_layers_and_colours(layered, soften, p.params.seed);

@@ -63,6 +63,15 @@ SoftenParams read_soften_setup(const std::string& config, const std::string& sce
   return params;
 }
 
+SoftenParams recorded_soften(const Pattern& pattern, const std::string& file) {
+  const nlohmann::json doc = {{"soften", pattern.soften}};  // so that messages name the path "soften.key"
+  const JsonValue root(doc, file);
+  JsonObject top = root.object();
+  SoftenParams params;
+  read_soften_params(top.required("soften"), params);
+  return params;
+}
+
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene) {
   return cmd->add_option("--scene", scene,
                          "Scene file whose [sun] angular_diameter and plane_width the mask is softened for; "
@@ -99,9 +108,23 @@ int soften(const SoftenOptions& o) {
   require_writable(o.output);
   require_image_extension(o.output, "-o");
   check_layers_out(o.layers_out);
+  Pattern pattern = load_pattern(o.pattern);
   SoftenParams params = read_soften_setup(o.config, o.scene, {"pattern", "soften", "motion"});
   if (!o.filter.empty()) params.filter = o.filter;
-  Pattern pattern = load_pattern(o.pattern);
+  if (!pattern.soften.is_null()) {
+    // A pattern optimised through the blur (objective "soft") records its [soften]: without
+    // --config, --scene and --filter that is the setting, and the mask is the one optimised;
+    // given ones must agree with it (docs/formats.md).
+    const SoftenParams recorded = recorded_soften(pattern, o.pattern);
+    if (o.config.empty() && o.scene.empty() && o.filter.empty()) {
+      params = recorded;
+    } else if (const std::string d = soften_difference(params, recorded); !d.empty()) {
+      throw Error(o.pattern + " was optimised through the soft mask of the [soften] it records (objective \"soft\"), "
+                  "and --config/--scene/--filter disagree with it: " + d + " (given / recorded), so the mask would not "
+                  "be the one optimised: leave them out to use the recorded settings, or fit the pattern to the new "
+                  "ones with chiaro pattern --continue " + o.pattern + " --config ...");
+    }
+  }
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
   // No output may be an input; --update writes back into PATTERN.json, its purpose.
   std::vector<NamedPath> outputs = layer_files(o.layers_out, params.layers.size(), o.output);

@@ -42,6 +42,10 @@ std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, c
 /// [soften] of --config (its sections limited to `sections`), with the sun's angular
 /// diameter and the mask plane's width from --scene's [sun] when a scene is given
 /// (use_scene_sun_setup: a disagreement is an error naming both files and keys).
+/// The [soften] settings `pattern` (read from `file`) records (PATTERN.json "soften": a pattern
+/// optimised with objective "soft"); throws chiaro::Error naming file and key if malformed.
+/// Call only when pattern.soften is not null.
+SoftenParams recorded_soften(const Pattern& pattern, const std::string& file);
 SoftenParams read_soften_setup(const std::string& config, const std::string& scene,
                                std::initializer_list<std::string_view> sections);
 /// --scene SCENE.toml: the source of the sun's angular diameter and the mask plane's width.

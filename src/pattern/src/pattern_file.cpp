@@ -18,7 +18,7 @@ using nlohmann::json;
 std::string pattern_to_json(const Pattern& p, bool include_timing) {
   json j;
   j["format"] = "chiaro-pattern";
-  j["version"] = Pattern::kVersion;
+  j["version"] = p.soften.is_null() ? 2 : Pattern::kVersion;  // 3 only with "soften": other files keep their bytes
   json shapes = json::array();
   for (const ElementalShape& s : p.shapes) {
     json js;
@@ -50,6 +50,7 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
   json result = {{"z", p.z}, {"iterations", p.iterations}, {"stop_reason", p.stop_reason}};
   if (include_timing) result["elapsed_s"] = p.elapsed_s;
   j["result"] = std::move(result);
+  if (!p.soften.is_null()) j["soften"] = p.soften;
   return j.dump(1) + "\n";
 }
 
@@ -150,6 +151,12 @@ Pattern read_pattern(const json& doc, const std::string& source) {
   r.read("stop_reason", p.stop_reason);  // informational: how the run ended
   r.read("elapsed_s", p.elapsed_s, 0.0, 1e9);
   r.finish();
+  if (version >= 3) {  // versions 1 and 2 have no "soften": finish() refuses it
+    if (const auto soften = top.optional("soften")) {
+      soften->object();  // an object (its keys are soften's to read)
+      p.soften = soften->raw();
+    }
+  }
   top.finish();
   return p;
 }

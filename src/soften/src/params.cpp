@@ -82,6 +82,67 @@ void read_soften_params(const toml::table& root, const std::string& file, Soften
   }
 }
 
+nlohmann::json soften_params_json(const SoftenParams& params) {
+  if (params.colour()) throw Error("soften: a palette (colour mode) cannot be recorded for the soft objective (grey only)");
+  nlohmann::json j = {{"plane_width", params.plane_width}, {"sun_diameter", params.sun_diameter}, {"assign", params.assign},
+                      {"edge", params.edge}, {"tile", params.tile}};
+  if (!params.filter.empty()) j["filter"] = params.filter;
+  nlohmann::json layers = nlohmann::json::array();
+  for (const SoftenLayer& l : params.layers) layers.push_back({{"distance", l.distance}, {"share", l.share}});
+  j["layer"] = std::move(layers);
+  return j;
+}
+
+void read_soften_params(const JsonValue& value, SoftenParams& params) {
+  JsonObject o = value.object();
+  o.read("plane_width", params.plane_width, 1e-9, 1e6);
+  o.read("sun_diameter", params.sun_diameter, 1e-9, 45.0);
+  o.read("assign", params.assign, {"random", "size"});
+  o.read("edge", params.edge, {"mirror", "open"});
+  o.read("tile", params.tile);
+  o.read("filter", params.filter);
+  if (const auto layers = o.optional("layer")) {
+    const std::size_t n = layers->array(1, SoftenParams::kMaxLayers);
+    params.layers.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      JsonObject lo = (*layers)[i].object();
+      SoftenLayer layer;
+      lo.read("distance", layer.distance, 0.0, 1e6);
+      lo.read("share", layer.share, 1e-9, 1e6);
+      lo.finish();
+      params.layers.push_back(layer);
+    }
+  }
+  o.finish();
+  try {
+    params.validate();
+  } catch (const Error& e) {
+    value.fail(e.what());
+  }
+}
+
+std::string soften_difference(const SoftenParams& a, const SoftenParams& b) {
+  auto num = [](const std::string& key, double x, double y) {
+    return x == y ? std::string() : "soften." + key + " = " + to_text(x) + " / " + to_text(y);
+  };
+  std::string d;
+  if (!(d = num("plane_width", a.plane_width, b.plane_width)).empty()) return d;
+  if (!(d = num("sun_diameter", a.sun_diameter, b.sun_diameter)).empty()) return d;
+  if (a.edge != b.edge) return "soften.edge = \"" + a.edge + "\" / \"" + b.edge + "\"";
+  if (a.tile != b.tile) return std::string("soften.tile = ") + (a.tile ? "true" : "false") + " / " + (b.tile ? "true" : "false");
+  if (a.filter != b.filter) return "soften.filter = \"" + a.filter + "\" / \"" + b.filter + "\"";
+  if (a.colour() != b.colour()) return std::string("soften.palette: ") + (a.colour() ? "colour" : "grey") + " / " + (b.colour() ? "colour" : "grey");
+  if (a.layers.size() != b.layers.size()) {
+    return "soften.layer: " + std::to_string(a.layers.size()) + " / " + std::to_string(b.layers.size()) + " layers";
+  }
+  for (std::size_t i = 0; i < a.layers.size(); ++i) {
+    const std::string at = "layer[" + std::to_string(i) + "].";
+    if (!(d = num(at + "distance", a.layers[i].distance, b.layers[i].distance)).empty()) return d;
+    if (!(d = num(at + "share", a.layers[i].share, b.layers[i].share)).empty()) return d;
+  }
+  return {};
+}
+
 SunSetup read_scene_sun_setup(const std::string& scene_file) {
   const toml::table root = parse_config_file(scene_file);
   SunSetup setup;

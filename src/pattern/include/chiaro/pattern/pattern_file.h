@@ -6,19 +6,25 @@
 //                  "locked"}...],
 //   "parameters": {...every PatternParams key...}, "seed",
 //   "guide": {"source", "width", "height", "hash"}, "size": {"width", "height"},
-//   "result": {"z", "iterations", "stop_reason", "elapsed_s"}}
+//   "result": {"z", "iterations", "stop_reason", "elapsed_s"}, optional "soften": {...}}
 // Shapes are embedded in normalised shape space (see shape.h), so a pattern re-renders at
 // any size without its mesh files. Numbers round-trip exactly. "elapsed_s" is the only
 // field that changes from run to run; with `include_timing = false` it is left out.
 // Version 2 added an instance's "locked" (written only as true; the optimiser never changes
 // a locked instance). The writer writes version 2; the reader reads versions 1 and 2, and
-// refuses "locked" in a version-1 file (an unknown key).
+// refuses "locked" in a version-1 file (an unknown key). Version 3 added "soften": the
+// [soften] settings a pattern of objective "soft" was optimised through (soften.h reads and
+// writes its keys: read_soften_params(JsonValue), soften_params_json); the writer writes
+// version 3 only for a pattern that has it (every other file keeps version 2 and its
+// bytes), and the reader refuses "soften" in a file of version 1 or 2.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "chiaro/pattern/params.h"
 #include "chiaro/pattern/shape.h"
@@ -32,7 +38,7 @@ struct GuideInfo {
 };
 
 struct Pattern {
-  static constexpr int kVersion = 2;     ///< the version written
+  static constexpr int kVersion = 3;     ///< the newest version read and written (3 only with "soften")
   static constexpr int kMinVersion = 1;  ///< the oldest version read (1: no "locked")
 
   // What a pattern file may hold (docs/pattern-format.md): caps on counts, so that a hostile
@@ -58,6 +64,10 @@ struct Pattern {
   int iterations = 0;
   std::string stop_reason;
   double elapsed_s = 0.0;
+  /// "soften": the [soften] settings of the soft objective's optimisation, as a JSON object
+  /// (null: none). The pattern library checks only that it is an object; its keys are
+  /// soften's (read_soften_params of soften/params.h reads and checks them).
+  nlohmann::json soften;
 };
 
 std::string pattern_to_json(const Pattern& pattern, bool include_timing = true);

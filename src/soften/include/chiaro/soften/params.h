@@ -5,7 +5,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "chiaro/core/colour.h"
+#include "chiaro/core/json_reader.h"
 #include "chiaro/core/toml_fwd.h"
 
 namespace chiaro {
@@ -43,6 +46,25 @@ struct SoftenParams {
 /// Reads [soften] (and its [[soften.layer]] array) into `params`. Unknown keys, bad
 /// values and unparsable colours throw chiaro::Error naming "file: soften.key".
 void read_soften_params(const toml::table& root, const std::string& file, SoftenParams& params);
+
+/// The settings of the soft objective's model as a pattern file records them (PATTERN.json
+/// "soften", pattern_file.h): plane_width, sun_diameter, assign, edge, tile, filter (only
+/// when set: the path as it was resolved, relative to the working directory or absolute) and
+/// "layer": [{"distance", "share"}...]. Grey mode only (the soft objective's): a palette
+/// throws chiaro::Error. Numbers round-trip exactly.
+nlohmann::json soften_params_json(const SoftenParams& params);
+
+/// Reads a recorded "soften" object (as soften_params_json writes it) into `params`: keys
+/// absent keep their value ("layer", when given, replaces the layers); unknown keys, bad
+/// types and values out of [soften]'s ranges throw chiaro::Error naming the file and the
+/// JSON path ("p.json: soften.layer[1].distance = ...").
+void read_soften_params(const JsonValue& value, SoftenParams& params);
+
+/// The first setting in which the soft models of `a` and `b` differ ("soften.layer[1].distance
+/// = 10 / 16"; plane_width, sun_diameter, edge, tile, filter, the layers' distances and
+/// shares, colour mode), or "" when they make the same soft mask of an assigned pattern.
+/// ("assign" is not compared: it only decides the layers of unassigned instances.)
+std::string soften_difference(const SoftenParams& a, const SoftenParams& b);
 
 /// The physical set-up a mask is softened for, as a scene file's [sun] gives it. The scene
 /// is the one source of truth of both values: `soften`, `animate` and `pattern` take them
