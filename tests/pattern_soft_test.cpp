@@ -274,3 +274,42 @@ TEST(SoftObjective, BeatsSharpThenSoftenOnAGreyGuideOverSeeds) {
   EXPECT_EQ(wins, 4);
   EXPECT_LT(soft_sum, 0.9 * sharp_sum);
 }
+
+TEST(SoftObjective, AnEmptyReferenceIsScoredSharpThenSoft) {
+  // From no initial instances the first iteration's candidates (creations only) are scored by
+  // the sharp z; later ones by the soft z. The soft z stays exact, and the bytes the same for
+  // any thread count.
+  const SoftenParams s = soften_params();
+  PatternParams p = soft_params(80);
+  p.initial_instances = 0;
+  p.max_iterations = 60;
+  std::vector<ShapeInstance> first;
+  for (int threads : {1, 3}) {
+    SCOPED_TRACE(threads);
+    const Image guide = grey_guide(80, 80);
+    PatternOptimizer opt(guide, {builtin_leaf()}, p, test::context(threads), soft_model(s, 80, 80));
+    const double z0 = opt.z();
+    const IterationStats one = opt.step();
+    ASSERT_TRUE(one.accepted);
+    // z_min is the best candidate's sharp z: that of the sharp mask of the new reference.
+    const Image sharp = opt.reference_mask();
+    double zs = 0;
+    for (std::size_t i = 0; i < sharp.pixels.size(); ++i) {
+      zs += std::fabs(double(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f)) / 65535.0 - sharp.pixels[i]);
+    }
+    EXPECT_NEAR(one.z_min, zs / double(sharp.pixels.size()), 1e-9);
+    EXPECT_LT(one.z_reference, z0);
+    EXPECT_EQ(one.z_reference, opt.z_from_scratch());
+    const IterationStats two = opt.step();
+    if (two.accepted) {
+      EXPECT_EQ(two.z_min, two.z_reference);  // soft from now on
+    }
+    opt.run();
+    EXPECT_DOUBLE_EQ(opt.z(), opt.z_from_scratch());
+    if (first.empty()) {
+      first = opt.instances();
+    } else {
+      EXPECT_EQ(opt.instances(), first);
+    }
+  }
+}

@@ -66,6 +66,7 @@ double delete_probability(double g, double lambda_delete) {
 /// A candidate is stored as its changes to the reference, in reference order.
 struct PatternOptimizer::Candidate : CandidateChanges {
   std::uint64_t cost = 0;
+  bool sharp_scored = false;  ///< scored by the sharp z (the soft objective's empty reference)
   void clear() {
     deleted.clear();
     modified.clear();
@@ -567,11 +568,12 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
     apply_coverage(reference_cov_[i], +1, counts_.data(), width_, nullptr);
   }
   tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
-  cost_ = 0;
+  sharp_cost_ = 0;
   for (std::uint32_t t = 0; t < tile_cost_.size(); ++t) {
     tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), t));
-    cost_ += tile_cost_[t];
+    sharp_cost_ += tile_cost_[t];
   }
+  cost_ = sharp_cost_;  // the soft objective's: soft_init
   for (auto& w : workers_) w->counts = counts_;
   if (soft()) soft_init();
   cells_valid_ = false;
@@ -905,7 +907,8 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
 }
 
 void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
-  if (soft()) {
+  c.sharp_scored = soft() && reference_.empty();
+  if (soft() && !c.sharp_scored) {
     soft_apply(c, w);
     std::int64_t delta = 0;
     for (std::uint32_t t : w.soft_dirty.tiles()) {
@@ -930,7 +933,7 @@ void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
     copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
   }
   w.dirty.clear();
-  c.cost = std::uint64_t(std::int64_t(cost_) + delta);
+  c.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
 }
 
 void PatternOptimizer::accept(const Candidate& c) {
@@ -1000,14 +1003,15 @@ void PatternOptimizer::accept(const Candidate& c) {
     apply_coverage(next_cov.back(), +1, counts, width_, &tiles_);
   }
   // (Counts are added modulo 2^16, so the order of removals and additions does not matter.)
+  // The sharp cost is kept with the soft objective too (it scores an empty reference's candidates).
   for (std::uint32_t t : tiles_.tiles()) {
-    if (soft()) break;  // the soft cost was updated above; the workers' union counts are not used
     const auto cost = std::uint32_t(tile_cost(counts, t));
-    cost_ = cost_ - tile_cost_[t] + cost;
+    sharp_cost_ = sharp_cost_ - tile_cost_[t] + cost;
     tile_cost_[t] = cost;
     for (auto& w : workers_) copy_tile(counts, w->counts.data(), t);
   }
-  CHIARO_CHECK_OP(cost_, ==, c.cost);
+  if (!soft()) cost_ = sharp_cost_;
+  CHIARO_CHECK_OP(c.sharp_scored || !soft() ? sharp_cost_ : cost_, ==, c.cost);
   reference_ = std::move(next);
   reference_cov_ = std::move(next_cov);
   cells_valid_ = false;
@@ -1033,11 +1037,12 @@ IterationStats PatternOptimizer::step() {
     }
     hi = std::max(hi, c);
   }
-  const double norm = (soft() ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_);
+  const bool sharp_scored = candidates_[best]->sharp_scored;  // all or none of them
+  const double norm = (soft() && !sharp_scored ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_);
   IterationStats stats;
   stats.z_min = double(lo) / norm;
   stats.z_max = double(hi) / norm;
-  stats.accepted = lo < cost_;
+  stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);
   if (stats.accepted) accept(*candidates_[best]);
   ++iteration_;
   stats.iteration = iteration_;

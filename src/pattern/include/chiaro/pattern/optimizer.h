@@ -59,16 +59,23 @@
 // (ShapeInstance::layer), blurred B_l = K_l * C_l with the edge rule of the SoftModel, and
 // M = prod_l (1 - B_l). The kernels are quantised to integer weights summing to exactly
 // 2^24, so every B_l is an exact integer; each pixel's cost is |V - M| rounded to units of
-// 2^-24, so z is again an exact integer sum: the same bytes for any thread count. A
-// candidate is evaluated incrementally: the pixels whose C_l it changes scatter +-K_l into
-// a per-thread copy of B_l, and z is updated over the tiles they reach (the changed
-// tiles grown by the kernel's radius); nothing is convolved over the whole frame. The
+// 2^-24, computed in integers (M = prod (2^24 - B_l) in units of 2^-48, V from the 16-bit
+// guide in the same units), so z is again an exact integer sum: the same bytes for any
+// thread count. A candidate is evaluated incrementally: the pixels whose C_l it changes
+// scatter +-K_l into a per-thread copy of B_l, and z is updated over the 8-px tiles they
+// reach (each layer's changed pixels grown by its kernel's radius; those tiles alone are
+// restored after the candidate); nothing is convolved over the whole frame. The
 // lattice and instance cells' g measure the soft mask. Instances without a valid layer
 // get one when set (set_instances, the initial pattern) as soften's "random" assignment
 // would (assign_layers_and_colours: the same seed and stream); created instances draw a
 // layer by the shares, and a perturbed instance moves to another layer with probability
-// kLayerMoveProbability: the shares are the starting assignment, not a constraint. The
-// sharp objective is unchanged: none of this runs, no random number is drawn for it.
+// kLayerMoveProbability: the shares are the starting assignment, not a constraint. An
+// iteration whose reference is empty (the first, from no initial instances) scores its
+// candidates, which only create, by the sharp z (the same lattice g, as no light is blurred
+// yet): a creation-heavy soft evaluation costs about as much as 100 later iterations, and
+// the best of K random creations differs little by either z. Its IterationStats::z_min and
+// z_max are then sharp z; z_reference is always the soft z. The sharp objective is
+// unchanged: none of this runs, no random number is drawn for it.
 #pragma once
 
 #include <cstdint>
@@ -275,7 +282,8 @@ class PatternOptimizer {
   std::vector<InstanceCoverage> reference_cov_;  ///< coverage of each reference instance
   std::vector<std::uint16_t> counts_;          ///< reference coverage counts
   std::vector<std::uint32_t> tile_cost_;       ///< reference cost per tile
-  std::uint64_t cost_ = 0;                     ///< reference total cost (z * N * 65535)
+  std::uint64_t cost_ = 0;                     ///< reference total cost (z * N * 65535; soft: z * N * 2^24)
+  std::uint64_t sharp_cost_ = 0;               ///< the reference's sharp cost (= cost_ with the sharp objective)
   TileSet tiles_;
 
   int iteration_ = 0;
