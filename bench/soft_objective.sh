@@ -15,14 +15,16 @@ at() {  # soft z of the log row with the largest elapsed_s <= $2
   awk -F, -v t="$2" 'NR > 1 && $2 <= t { z = $3 } END { print z }' "$1"
 }
 rate() { awk -F, 'NR > 1 { n = $1; e = $2 } END { printf "%.1f", n / e }' "$1"; }
-echo "guide,round,objective,z_t1,z_t2,z_t3,iterations_per_s,instances"
+echo "guide,round,objective,z_t1,z_t2,z_t3,iterations_per_s,instances,load1"
 for g in builtin:ellipse "$DATA/images/skimage_phantom.png" "$DATA/images/skimage_moon.png" "$DATA/images/opencv_pic1.png"; do
   name=$(basename "$g" .png)
   for r in $(seq 1 "$ROUNDS"); do
     b="$OUT/$name.$r"
+    load=$(cut -d' ' -f1 /proc/loadavg)  # the 1-minute load average as each objective starts
     "$CHIARO" pattern --guide "$g" --objective soft --config "$CFG" --size 512x512 --threads 2 --time-limit "$T3" \
       --max-iterations 0 -q --log "$b.soft.csv" -o "$b.soft.json"
-    echo "$name,$r,soft,$(at "$b.soft.csv" "$T1"),$(at "$b.soft.csv" "$T2"),$(at "$b.soft.csv" "$T3"),$(rate "$b.soft.csv"),$(tail -1 "$b.soft.csv" | cut -d, -f7)"
+    echo "$name,$r,soft,$(at "$b.soft.csv" "$T1"),$(at "$b.soft.csv" "$T2"),$(at "$b.soft.csv" "$T3"),$(rate "$b.soft.csv"),$(tail -1 "$b.soft.csv" | cut -d, -f7),$load"
+    load=$(cut -d' ' -f1 /proc/loadavg)
     zs=""
     for t in "$T1" "$T2" "$T3"; do
       "$CHIARO" pattern --guide "$g" --config "$CFG" --size 512x512 --threads 2 --time-limit "$t" --max-iterations 0 -q \
@@ -31,6 +33,6 @@ for g in builtin:ellipse "$DATA/images/skimage_phantom.png" "$DATA/images/skimag
         --max-iterations 0 --target-z 1 -q -o "$b.sharp$t.soft.json"
       zs="$zs,$(z_of "$b.sharp$t.soft.json")"
     done
-    echo "$name,$r,sharp+soften$zs,$(rate "$b.sharp$T3.csv"),$(tail -1 "$b.sharp$T3.csv" | cut -d, -f7)"
+    echo "$name,$r,sharp+soften$zs,$(rate "$b.sharp$T3.csv"),$(tail -1 "$b.sharp$T3.csv" | cut -d, -f7),$load"
   done
 done
