@@ -93,6 +93,26 @@ TEST(StudioModel, ReplayWritesWhatTheCliWritesForTheSameFiles) {
   EXPECT_EQ(pattern_to_json(cli, false), test::read_file(paths.pattern));
 }
 
+TEST(StudioModel, TheSoftObjectiveWritesWhatTheCliWritesWithItsSoftenRecorded) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  json actions = session_actions();
+  const json soft = {{"do", "set"}, {"key", "pattern.objective"}, {"value", "soft"}};
+  actions.insert(actions.begin() + 2, soft);
+  { auto s = replayed(project, actions); }
+  const ProjectPaths paths(project);
+  const Pattern studio = load_pattern(paths.pattern);
+  EXPECT_EQ(studio.iterations, 30);
+  EXPECT_FALSE(studio.soften.is_null()) << "a soft-objective pattern records its [soften]";
+  const std::string cli_out = dir.file("cli.json");
+  const auto r = test::run_chiaro({"pattern", "--guide", paths.guide, "--config", paths.config, "--no-timing", "-q",
+                                   "-o", cli_out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  Pattern cli = load_pattern(cli_out);
+  cli.guide.source = "guide.png";
+  EXPECT_EQ(pattern_to_json(cli, false), test::read_file(paths.pattern));
+}
+
 TEST(StudioModel, InteractiveSessionWithPausesReplaysToTheSameBytes) {
   TempDir dir;
   const std::string live = dir.file("live"), again = dir.file("again");

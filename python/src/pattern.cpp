@@ -208,6 +208,7 @@ class Optimizer {
     p.stop_reason = to_string(last_);
     p.elapsed_s = opt_->elapsed_s();
     if (has_soften_) assign_layers_and_colours(p.instances, soften_, p.params.seed);
+    if (opt_->soft()) p.soften = soften_params_json(soften_);  // the [soften] it fitted, as the CLI records it
     return p;
   }
 

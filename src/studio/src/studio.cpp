@@ -29,6 +29,8 @@
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "chiaro/soften/outputs.h"
+#include "chiaro/soften/params.h"
+#include "chiaro/soften/soften.h"
 
 namespace chiaro::studio {
 
@@ -295,6 +297,7 @@ struct Studio::State {
     if (!optimizer) return;
     Pattern p = make_pattern(*optimizer, guide_info, StopReason::None);
     p.stop_reason = model.pattern.stop_reason;
+    if (optimizer->soft()) p.soften = soften_params_json(model.params.soften);  // as the CLI records it
     model.pattern = std::move(p);
   }
 
@@ -528,7 +531,11 @@ struct Studio::State {
                                    : assemble_pattern(paths->guide, model.shape_sources, params);
     a.guide.info.source = kGuideSource;
     guide_info = a.guide.info;
-    optimizer = std::make_unique<PatternOptimizer>(std::move(a.guide.image), std::move(a.shapes), a.params, context);
+    // The soft objective fits the soft mask of the project's [soften], as `chiaro pattern`.
+    SoftModel soft;
+    if (a.params.objective == "soft") soft = soft_model(model.params.soften, a.params.width, a.params.height);
+    optimizer = std::make_unique<PatternOptimizer>(std::move(a.guide.image), std::move(a.shapes), a.params, context,
+                                                   std::move(soft));
     if (continuing) continue_pattern(*optimizer, model.pattern, paths->pattern);
     if (!region.empty()) optimizer->set_region(region);
   }
