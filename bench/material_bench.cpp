@@ -43,15 +43,15 @@ const Scene* scene() {
     if (!std::filesystem::exists(path)) return nullptr;
     auto out = std::make_unique<Scene>();
     const TriangleMesh lion = load_mesh(path);
-    Vec3f lo = lion.vertices[0], hi = lion.vertices[0];
-    for (const Vec3f& v : lion.vertices) {
+    Vec3 lo = lion.vertices[0], hi = lion.vertices[0];
+    for (const Vec3& v : lion.vertices) {
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
     }
     out->diagonal = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
     out->mesh = lion;
     const float shift = 1.5f * (hi[0] - lo[0]);
     const auto base = std::uint32_t(lion.vertices.size());
-    for (Vec3f v : lion.vertices) out->mesh.vertices.push_back({v[0] + shift, v[1], v[2]});
+    for (Vec3 v : lion.vertices) out->mesh.vertices.push_back({v[0] + shift, v[1], v[2]});
     for (const auto& t : lion.triangles) out->mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
     // A spacing giving about kTargetSamples samples: a first guess from the area, then
     // one correction by the square root of the ratio.
@@ -87,7 +87,7 @@ static void BM_BrushDab(benchmark::State& state) {
   MeshColors mc = *s->samples;
   std::fill(mc.values().begin(), mc.values().end(), 0.5f);
   Rng rng(1);
-  std::vector<Vec3f> centres;
+  std::vector<Vec3> centres;
   for (int i = 0; i < 64; ++i) centres.push_back(mc.positions()[rng.uniform_int(mc.sample_count())]);
   const float radius = 0.05f * s->diagonal;
   std::size_t k = 0, touched = 0;

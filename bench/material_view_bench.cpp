@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
       out["redraw_culled_cpu"] = figures(culled_cpu);
 
       // Positions on the painted object: a grid over the view, kept where the pick hits it.
-      std::vector<std::array<float, 2>> on;
+      std::vector<chiaro::Vec2> on;
       for (int y = 1; y < 40 && on.size() < 200; ++y)
         for (int x = 1; x < 40; ++x) {
           const float px = float(w) * float(x) / 40.0f, py = float(h) * float(y) / 40.0f;
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
         }
       out["positions_on_object"] = on.size();
       if (on.empty()) throw std::runtime_error("the painted object is not in view");
-      const float radius = 0.02f * chiaro::render::length(doc.geometry->hi - doc.geometry->lo);
+      const float radius = 0.02f * chiaro::length(doc.geometry->hi - doc.geometry->lo);
       studio.submit({{"do", "mat_brush"}, {"mode", "increase"}, {"radius", radius}, {"amount", 0.1}, {"alpha", 0.5}});
       // The library's dab alone, on a copy of the scene with its own renderer.
       {

@@ -46,7 +46,7 @@ Scene lion_scene(const std::string& data) {
   }
   Camera& c = s.cameras.front();
   c.position = {0.0f, 1.6f, 4.2f};
-  c.forward = normalize(V3{0.0f, 0.8f, -0.2f} - c.position);
+  c.forward = normalize(Vec3{0.0f, 0.8f, -0.2f} - c.position);
   c.fov = 40.0f;
   return s;
 }
@@ -115,10 +115,10 @@ int main(int argc, char** argv) {
     const double build_samples = seconds_since(t);
     Renderer shader(shaded, context);
     double init = 1e30;
-    const V3 sun = shaded.sun.direction;
+    const Vec3 sun = shaded.sun.direction;
     for (int f = 0; f < frames; ++f) {
       // The renderer recomputes f_s only when its inputs change: move the sun a little.
-      shaded.sun.direction = f % 2 ? normalize(sun + V3{1e-3f, 0, 0}) : sun;
+      shaded.sun.direction = f % 2 ? normalize(sun + Vec3{1e-3f, 0, 0}) : sun;
       t = std::chrono::steady_clock::now();
       shader.initialise_brightness(&mask);
       init = std::min(init, seconds_since(t));

@@ -37,7 +37,7 @@ Image byte_image(int w, int h, int c, std::uint64_t seed) {
   return im;
 }
 
-Image solid(int w, int h, const MaskColour& colour) {
+Image solid(int w, int h, const Rgb& colour) {
   Image m(w, h, 3);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
@@ -79,7 +79,7 @@ double mean_abs_diff(const Image& a, const Image& b, int x0, int x1, int y0, int
   return s / double(n);
 }
 
-const MaskColour kMagenta{1.0f, 0.0f, 1.0f}, kYellow{1.0f, 1.0f, 0.6f}, kCyan{0.0f, 1.0f, 1.0f};
+const Rgb kMagenta{1.0f, 0.0f, 1.0f}, kYellow{1.0f, 1.0f, 0.6f}, kCyan{0.0f, 1.0f, 1.0f};
 
 using test::error_of;
 
@@ -259,9 +259,9 @@ TEST(CompositeWeights, ParsesMaskColours) {
 }
 
 TEST(CompositeWeights, NearestColourWinsAndAntialiasedEdgesAreAccepted) {
-  const std::vector<MaskColour> colours{kMagenta, kYellow, kCyan};
+  const std::vector<Rgb> colours{kMagenta, kYellow, kCyan};
   Image m(6, 1, 3);
-  auto set = [&](int x, MaskColour c) {
+  auto set = [&](int x, Rgb c) {
     for (int k = 0; k < 3; ++k) m.at(x, 0, k) = c[std::size_t(k)];
   };
   set(0, kMagenta);
@@ -361,7 +361,7 @@ class CompositeFiles : public ::testing::Test {
 };
 
 TEST_F(CompositeFiles, AnIndexMaskSelectingExposureKReturnsIt) {
-  const std::vector<MaskColour> colours{kMagenta, kYellow, kCyan};
+  const std::vector<Rgb> colours{kMagenta, kYellow, kCyan};
   for (BlendMode mode : {BlendMode::Pyramid, BlendMode::Alpha}) {
     for (int k = 0; k < 3; ++k) {
       write_image(dir.file("m.png"), solid(16, 10, colours[std::size_t(k)]));  // also resampled: 16x10 -> 64x40
@@ -667,7 +667,7 @@ TEST(CompositeRealData, ThirdsOfAnExposureStackComeFromTheirExposures) {
     ASSERT_EQ(w, 1080);
     ASSERT_EQ(h, 720);
     // The mask: left third -> exposure 1, middle -> 2, right -> 3 (at a quarter size).
-    const std::vector<MaskColour> colours{kMagenta, kYellow, kCyan};
+    const std::vector<Rgb> colours{kMagenta, kYellow, kCyan};
     Image m(w / 4, h / 4, 3);
     for (int y = 0; y < m.height; ++y)
       for (int x = 0; x < m.width; ++x)

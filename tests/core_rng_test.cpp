@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "chiaro/core/rng.h"
 
@@ -23,12 +24,49 @@ TEST(Rng, StreamsDiffer) {
   EXPECT_EQ(same_c, 0);
 }
 
-TEST(Rng, KnownFirstValueOfMt19937_64) {
-  // The standard fixes mt19937_64's output; with a default-seeded engine the 10000th
-  // value is 9981545732273789042 ([rand.predef]). Check our engine type is that one.
-  std::mt19937_64 e;
-  e.discard(9999);
-  EXPECT_EQ(e(), 9981545732273789042ULL);
+TEST(Rng, SplitMix64KnownValues) {
+  // SplitMix64 from state 0 (Vigna's reference splitmix64.c): the first outputs are
+  // 0xe220a8397b1dcdaf, 0x6e789e6aa1b965f4, 0x06c45d188009454f.
+  constexpr std::uint64_t gamma = 0x9e3779b97f4a7c15ULL;
+  EXPECT_EQ(Rng::mix(1 * gamma), 0xe220a8397b1dcdafULL);
+  EXPECT_EQ(Rng::mix(2 * gamma), 0x6e789e6aa1b965f4ULL);
+  EXPECT_EQ(Rng::mix(3 * gamma), 0x06c45d188009454fULL);
+  // The stream key is hashed as the header says; the sequence then steps by gamma.
+  const std::uint64_t seed = 42, stream = 7, substream = 3;
+  std::uint64_t state = Rng::mix(Rng::mix(Rng::mix(seed + gamma) ^ (stream + gamma)) ^ (substream + gamma));
+  Rng r(seed, stream, substream);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(r.bits(), Rng::mix(state += gamma));
+}
+
+TEST(Rng, NeighbouringStreamsAreUncorrelated) {
+  // Stages key streams by consecutive integers (iterations, pixels): the first draws of
+  // neighbouring streams must not be correlated. Correlation of n pairs: sd 1/sqrt(n).
+  const int n = 100000;
+  for (const bool sub : {false, true}) {
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    for (int i = 0; i < n; ++i) {
+      const double x = sub ? Rng(1, 5, std::uint64_t(i)).uniform() : Rng(1, std::uint64_t(i)).uniform();
+      const double y = sub ? Rng(1, 5, std::uint64_t(i) + 1).uniform() : Rng(1, std::uint64_t(i) + 1).uniform();
+      sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y;
+    }
+    const double cov = sxy / n - sx / n * sy / n;
+    const double r = cov / std::sqrt((sxx / n - sx / n * sx / n) * (syy / n - sy / n * sy / n));
+    EXPECT_LT(std::abs(r), 5 / std::sqrt(double(n))) << (sub ? "substreams" : "streams");
+  }
+}
+
+TEST(Rng, UniformFloatRange) {
+  Rng r(9);
+  double sum = 0;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    const float u = r.uniform_float();
+    ASSERT_GE(u, 0.0f);
+    ASSERT_LT(u, 1.0f);
+    ASSERT_EQ(u * 16777216.0f, std::floor(u * 16777216.0f));  // 24 bits exactly
+    sum += u;
+  }
+  EXPECT_NEAR(sum / n, 0.5, 5 * std::sqrt(1.0 / 12 / n));
 }
 
 TEST(Rng, UniformMomentsAndRange) {

@@ -81,8 +81,8 @@ std::map<std::uint32_t, std::vector<std::pair<std::size_t, int>>> edge_faces(con
 
 // Barycentrics on `face` of the point (1 − t)·P + t·Q of the edge between welded vertices
 // P and Q (two of the face's corners).
-std::array<float, 3> edge_bary(const MeshColors& mc, std::size_t face, std::uint32_t p, std::uint32_t q, float t) {
-  std::array<float, 3> b{0, 0, 0};
+Vec3 edge_bary(const MeshColors& mc, std::size_t face, std::uint32_t p, std::uint32_t q, float t) {
+  Vec3 b{0, 0, 0};
   const float one_minus = 1.0f - t;
   for (int c = 0; c < 3; ++c) {
     if (mc.face_vertex(face, c) == p) b[c] = one_minus;
@@ -120,12 +120,12 @@ int check_shared_edges(const MeshColors& mc, std::size_t max_edges = std::numeri
   return mixed;
 }
 
-double dist(const Vec3f& a, const Vec3f& b) {
+double dist(const Vec3& a, const Vec3& b) {
   const double dx = double(a[0]) - b[0], dy = double(a[1]) - b[1], dz = double(a[2]) - b[2];
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-float dist2f(const Vec3f& a, const Vec3f& b) {
+float dist2f(const Vec3& a, const Vec3& b) {
   const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
   return dx * dx + dy * dy + dz * dz;
 }
@@ -327,7 +327,7 @@ TEST(MeshColors, SampleLayoutOfOneTriangleByHand) {
   EXPECT_EQ(mc.sample_count(), 15u);  // (R+1)(R+2)/2: 3 vertex + 3·3 edge + 3 interior
   EXPECT_EQ(mc.vertex_sample_count(), 3u);
   // Interior samples: k = 1: j = 1, 2; k = 2: j = 1, at (j/4, k/4) in the xy plane.
-  const std::vector<Vec3f> want = {{0.25f, 0.25f, 0}, {0.5f, 0.25f, 0}, {0.25f, 0.5f, 0}};
+  const std::vector<Vec3> want = {{0.25f, 0.25f, 0}, {0.5f, 0.25f, 0}, {0.25f, 0.5f, 0}};
   for (int s = 0; s < 3; ++s) {
     for (int a = 0; a < 3; ++a) EXPECT_FLOAT_EQ(mc.positions()[12 + s][a], want[s][a]) << s;
   }
@@ -337,12 +337,12 @@ TEST(MeshColors, SampleLayoutOfOneTriangleByHand) {
   EXPECT_EQ(mc.lattice_sample(0, 0, 0), 0);
   EXPECT_EQ(mc.lattice_sample(0, 4, 0), 1);
   EXPECT_EQ(mc.lattice_sample(0, 0, 4), 2);
-  for (const Vec3f& n : mc.normals()) {
+  for (const Vec3& n : mc.normals()) {
     EXPECT_FLOAT_EQ(n[2], 1.0f);
   }
   // Every edge sample lies on its edge at m/4.
   for (std::size_t s = 3; s < 12; ++s) {
-    const Vec3f& p = mc.positions()[s];
+    const Vec3& p = mc.positions()[s];
     const bool on_edge = p[1] == 0.0f || p[0] == 0.0f || std::abs(p[0] + p[1] - 1.0f) < 1e-6f;
     EXPECT_TRUE(on_edge) << s;
     EXPECT_NEAR(std::fmod(p[0] * 4.0f + 1e-4f, 1.0f), 0.0f, 1e-3f) << s;
@@ -377,7 +377,7 @@ TEST(MeshColors, SharedEdgeAndVertexSamplesAgree) {
   // Vertices: every face around a vertex returns the vertex sample.
   for (std::size_t f = 0; f < mc.face_count(); ++f) {
     for (int c = 0; c < 3; ++c) {
-      std::array<float, 3> b{0, 0, 0};
+      Vec3 b{0, 0, 0};
       b[c] = 1.0f;
       EXPECT_EQ(mc.lookup(f, b), mc.value(mc.face_vertex(f, c)));
     }
@@ -394,7 +394,7 @@ TEST(MeshColors, ContinuousAcrossEdgesFromInside) {
   for (std::size_t f = 0; f < mc.face_count(); ++f) {
     for (int e = 0; e < 3; ++e) {
       for (float t : {0.13f, 0.5f, 0.71f}) {
-        std::array<float, 3> on{0, 0, 0}, in{0, 0, 0};
+        Vec3 on{0, 0, 0}, in{0, 0, 0};
         on[e] = 1.0f - t, on[(e + 1) % 3] = t;
         in[e] = (1.0f - t) * (1.0f - eps), in[(e + 1) % 3] = t * (1.0f - eps), in[(e + 2) % 3] = eps;
         EXPECT_NEAR(mc.lookup(f, in), mc.lookup(f, on), 5e-3f) << "face " << f << " edge " << e << " t " << t;
@@ -406,7 +406,7 @@ TEST(MeshColors, ContinuousAcrossEdgesFromInside) {
 TEST(MeshColors, LinearFilterReproducesLinearFunctions) {
   const TriangleMesh m = grid_mesh(6, 2.0f, true, 0.05f);
   MeshColors mc = MeshColors::from_spacing(m, 0.07f);
-  auto f = [](const Vec3f& p) { return 0.1 + 0.2 * p[0] + 0.15 * p[1] + 0.5 * p[2]; };
+  auto f = [](const Vec3& p) { return 0.1 + 0.2 * p[0] + 0.15 * p[1] + 0.5 * p[2]; };
   for (std::size_t s = 0; s < mc.sample_count(); ++s) mc.set_value(s, float(f(mc.positions()[s])));
   Rng rng(9);
   for (std::size_t face = 0; face < mc.face_count(); ++face) {
@@ -415,7 +415,7 @@ TEST(MeshColors, LinearFilterReproducesLinearFunctions) {
       double b0 = rng.uniform(), b1 = rng.uniform();
       if (b0 + b1 > 1) b0 = 1 - b0, b1 = 1 - b1;
       const double b2 = 1 - b0 - b1;
-      Vec3f p;
+      Vec3 p;
       for (int a = 0; a < 3; ++a) {
         p[a] = float(b0 * m.vertices[t[0]][a] + b1 * m.vertices[t[1]][a] + b2 * m.vertices[t[2]][a]);
       }
@@ -435,7 +435,7 @@ TEST(MeshColors, LookupAtLatticePointsReturnsTheSample) {
       for (std::uint32_t j = 0; j + k <= r; ++j) {
         const std::int64_t s = mc.lattice_sample(f, j, k);
         if (s < 0) continue;
-        const std::array<float, 3> b{float(r - j - k) / float(r), float(j) / float(r), float(k) / float(r)};
+        const Vec3 b{float(r - j - k) / float(r), float(j) / float(r), float(k) / float(r)};
         EXPECT_NEAR(mc.lookup(f, b), mc.value(std::size_t(s)), 1e-5f);
         EXPECT_EQ(mc.lookup(f, b, SampleFilter::Nearest), mc.value(std::size_t(s)));
         ++checked;
@@ -452,7 +452,7 @@ TEST(MeshColors, SpacingBoundHoldsOnRandomMeshes) {
     const int n = 30;
     for (int i = 0; i < n; ++i) {
       const float scale = float(std::pow(10.0, rng.uniform(-2, 0.5)));
-      const Vec3f c{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
+      const Vec3 c{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))};
       for (int v = 0; v < 3; ++v) {
         m.vertices.push_back({c[0] + scale * float(rng.uniform(-1, 1)), c[1] + scale * float(rng.uniform(-1, 1)),
                               c[2] + scale * float(rng.uniform(-1, 1))});
@@ -533,8 +533,8 @@ TEST(MeshColors, FlatAndSmoothNormals) {
   const MeshColors s = MeshColors::from_spacing(m, 0.2f);
   const float r = float(1 / std::sqrt(2.0));
   for (std::size_t i = 0; i < f.sample_count(); ++i) {
-    const Vec3f& p = f.positions()[i];
-    const Vec3f& n = f.normals()[i];
+    const Vec3& p = f.positions()[i];
+    const Vec3& n = f.normals()[i];
     if (std::abs(p[0]) < 1e-6f && i >= f.vertex_sample_count()) {  // ridge edge: the average of its two faces
       EXPECT_NEAR(n[0], 0.0f, 1e-6f);
       EXPECT_NEAR(n[2], 1.0f, 1e-6f);
@@ -543,7 +543,7 @@ TEST(MeshColors, FlatAndSmoothNormals) {
       EXPECT_NEAR(n[2], r, 1e-6f) << i;
     }
     // Smooth: x component varies linearly from the ridge (0) to the eaves (±1 / √2 there).
-    const Vec3f& ns = s.normals()[i];
+    const Vec3& ns = s.normals()[i];
     EXPECT_NEAR(ns[0] * ns[0] + ns[1] * ns[1] + ns[2] * ns[2], 1.0f, 1e-5f);
     if (std::abs(p[0]) > 0.999f) {
       EXPECT_NEAR(std::abs(ns[0]), r, 1e-6f);
@@ -557,7 +557,7 @@ TEST(MeshColors, RealMeshesShareEdgesAndWeldSeams) {
   if (!std::filesystem::exists(spot)) GTEST_SKIP() << spot << " not found";
   const TriangleMesh m = load_mesh(spot);
   ASSERT_TRUE(m.has_uvs());
-  std::set<std::array<float, 3>> unique(m.vertices.begin(), m.vertices.end());
+  std::set<Vec3> unique(m.vertices.begin(), m.vertices.end());
   ASSERT_LT(unique.size(), m.vertices.size()) << "spot should have duplicated vertices at its UV seams";
   MeshColors mc = MeshColors::from_spacing(m, 0.02f);
   EXPECT_EQ(mc.vertex_sample_count(), unique.size());
@@ -575,7 +575,7 @@ TEST(Brush, SampleIndexFindsExactlyTheSamplesWithinTheRadius) {
   const MeshColors mc = MeshColors::from_spacing(m, 0.02f);
   Rng rng(31);
   for (int q = 0; q < 50; ++q) {
-    const Vec3f c{float(rng.uniform(-0.2, 1.2)), float(rng.uniform(-0.2, 1.2)), float(rng.uniform(-0.2, 0.2))};
+    const Vec3 c{float(rng.uniform(-0.2, 1.2)), float(rng.uniform(-0.2, 1.2)), float(rng.uniform(-0.2, 0.2))};
     const float r = float(rng.uniform(0.001, 0.5));
     std::set<std::uint32_t> got, want;
     mc.index().for_each_within(c, r, [&](std::uint32_t i, float) { EXPECT_TRUE(got.insert(i).second); });
@@ -593,7 +593,7 @@ TEST(Brush, DabIsLocalAndMovesTheCentreByAmountTimesAlpha) {
   for (float& v : mc.values()) v = float(rng.uniform(0.2, 0.6));
   const std::vector<float> before = mc.values();
   // The centre: vertex (8, 8) of the grid, a vertex sample.
-  const Vec3f centre{0.5f, 0.5f, 0.0f};
+  const Vec3 centre{0.5f, 0.5f, 0.0f};
   std::size_t centre_id = mc.sample_count();
   for (std::size_t i = 0; i < mc.sample_count(); ++i) {
     if (mc.positions()[i] == centre) centre_id = i;
@@ -632,7 +632,7 @@ TEST(Brush, ClampsToTheUnitInterval) {
   const TriangleMesh m = grid_mesh(8, 1.0f, false);
   MeshColors mc = MeshColors::from_spacing(m, 0.02f);
   std::fill(mc.values().begin(), mc.values().end(), 0.95f);
-  const Vec3f c{0.5f, 0.5f, 0.0f};
+  const Vec3 c{0.5f, 0.5f, 0.0f};
   apply_dab(mc, {}, c, 0.2f, BrushMode::Increase, 0.5f, 1.0f);
   float mx = 0;
   for (float v : mc.values()) mx = std::max(mx, v);
@@ -645,7 +645,7 @@ TEST(Brush, ClampsToTheUnitInterval) {
   // Many random dabs keep every value in [0,1].
   Rng rng(41);
   for (int k = 0; k < 200; ++k) {
-    const Vec3f p{float(rng.uniform()), float(rng.uniform()), 0.0f};
+    const Vec3 p{float(rng.uniform()), float(rng.uniform()), 0.0f};
     apply_dab(mc, {}, p, float(rng.uniform(0.01, 0.3)), rng.uniform() < 0.5 ? BrushMode::Increase : BrushMode::Decrease,
               float(rng.uniform()), float(rng.uniform()));
   }
@@ -662,7 +662,7 @@ TEST(Brush, RestoreReturnsTheExactDefault) {
   std::vector<float> defaults(mc.sample_count());
   for (float& d : defaults) d = float(rng.uniform());
   fill_random(mc, 44);
-  const Vec3f c{0.25f, 0.75f, 0.0f};
+  const Vec3 c{0.25f, 0.75f, 0.0f};
   std::size_t centre_id = 0;
   for (std::size_t i = 0; i < mc.sample_count(); ++i) {
     if (mc.positions()[i] == c) centre_id = i;
@@ -682,7 +682,7 @@ TEST(Brush, RestoreReturnsTheExactDefault) {
 TEST(Brush, RejectsBadParameters) {
   const TriangleMesh m = grid_mesh(2, 1.0f, false);
   MeshColors mc = MeshColors::from_spacing(m, 0.2f);
-  const Vec3f c{0.5f, 0.5f, 0.0f};
+  const Vec3 c{0.5f, 0.5f, 0.0f};
   expect_error([&] { apply_dab(mc, {}, c, 0.0f, BrushMode::Increase, 0.1f, 1.0f); }, {"radius"});
   expect_error([&] { apply_dab(mc, {}, c, 0.1f, BrushMode::Increase, 1.5f, 1.0f); }, {"amount"});
   expect_error([&] { apply_dab(mc, {}, c, 0.1f, BrushMode::Increase, 0.1f, -0.1f); }, {"alpha"});
@@ -736,7 +736,7 @@ TEST(Brightness, PointLightWithAndWithoutInverseSquare) {
   light.points.push_back({{0.0f, 0.0f, 2.0f}, 2.0f, true});
   std::vector<float> s = lambert_term(mc, light, pool);
   for (std::size_t i = 0; i < s.size(); ++i) {
-    const Vec3f& p = mc.positions()[i];
+    const Vec3& p = mc.positions()[i];
     const double d = std::sqrt(double(p[0]) * p[0] + double(p[1]) * p[1] + 4.0);
     // I · (n·l) / d² with n·l = 2/d: 2 · 2 / d³ (= 0.5 under the light)
     EXPECT_NEAR(s[i], std::min(1.0, 4.0 / (d * d * d)), 1e-6) << i;
@@ -745,7 +745,7 @@ TEST(Brightness, PointLightWithAndWithoutInverseSquare) {
   light.points[0] = {{0.0f, 0.0f, 2.0f}, 0.5f, false};
   s = lambert_term(mc, light, pool);
   for (std::size_t i = 0; i < s.size(); ++i) {
-    const Vec3f& p = mc.positions()[i];
+    const Vec3& p = mc.positions()[i];
     const double d = std::sqrt(double(p[0]) * p[0] + double(p[1]) * p[1] + 4.0);
     EXPECT_NEAR(s[i], 0.5 * 2.0 / d, 1e-6) << i;
   }
@@ -758,23 +758,23 @@ TEST(Brightness, HonoursVisibilityAndMaskFunctors) {
   Lighting light;
   light.ray_offset = 0.01f;
   // Sun from straight above (n·l = 1, intensity 0.8); x < 0.5 occluded; y > 0.5 half-masked.
-  light.directional.push_back({{0.0f, 0.0f, -2.0f}, 0.8f, [](const Vec3f& p) { return p[1] > 0.5f ? 0.5f : 1.0f; }});
+  light.directional.push_back({{0.0f, 0.0f, -2.0f}, 0.8f, [](const Vec3& p) { return p[1] > 0.5f ? 0.5f : 1.0f; }});
   std::atomic<int> bad_calls{0};
-  light.visibility = [&](const Vec3f& o, const Vec3f& dir, float maxd) {
+  light.visibility = [&](const Vec3& o, const Vec3& dir, float maxd) {
     if (std::abs(o[2] - 0.01f) > 1e-7f || dir[2] != 1.0f || dir[0] != 0.0f || !std::isinf(maxd)) ++bad_calls;
     return o[0] < 0.5f ? 0.0f : 1.0f;
   };
   const std::vector<float> s = lambert_term(mc, light, pool);
   EXPECT_EQ(bad_calls.load(), 0);
   for (std::size_t i = 0; i < s.size(); ++i) {
-    const Vec3f& p = mc.positions()[i];
+    const Vec3& p = mc.positions()[i];
     const float want = p[0] < 0.5f ? 0.0f : (p[1] > 0.5f ? 0.4f : 0.8f);
     EXPECT_NEAR(s[i], want, 1e-6f) << i;
   }
   // Point lights get max_distance = d and the unit direction to the light.
   Lighting pl;
   pl.points.push_back({{0.5f, 0.5f, 1.0f}, 1.0f, false});
-  pl.visibility = [&](const Vec3f& o, const Vec3f& dir, float maxd) {
+  pl.visibility = [&](const Vec3& o, const Vec3& dir, float maxd) {
     const double d = std::sqrt(std::pow(0.5 - o[0], 2) + std::pow(0.5 - o[1], 2) + std::pow(1.0 - o[2], 2));
     if (std::abs(maxd - d) > 1e-5 || std::abs(dir[2] - 1.0 / d) > 1e-5) ++bad_calls;
     return 0.25f;
@@ -782,7 +782,7 @@ TEST(Brightness, HonoursVisibilityAndMaskFunctors) {
   const std::vector<float> sp = lambert_term(mc, pl, pool);
   EXPECT_EQ(bad_calls.load(), 0);
   for (std::size_t i = 0; i < sp.size(); ++i) {
-    const Vec3f& p = mc.positions()[i];
+    const Vec3& p = mc.positions()[i];
     const double d = std::sqrt(std::pow(0.5 - p[0], 2) + std::pow(0.5 - p[1], 2) + 1.0);
     EXPECT_NEAR(sp[i], 0.25 / d, 1e-6) << i;  // 0.25 · (n·l = 1/d)
   }
@@ -793,9 +793,9 @@ TEST(Brightness, SameBytesForAnyThreadCount) {
   const MeshColors mc = MeshColors::from_spacing(m, 0.004f);
   ASSERT_GT(mc.sample_count(), 20000u);
   Lighting light;
-  light.directional.push_back({{0.3f, -0.2f, -1.0f}, 0.9f, [](const Vec3f& p) { return 0.5f + 0.5f * std::sin(40 * p[0]); }});
+  light.directional.push_back({{0.3f, -0.2f, -1.0f}, 0.9f, [](const Vec3& p) { return 0.5f + 0.5f * std::sin(40 * p[0]); }});
   light.points.push_back({{0.2f, 0.7f, 0.5f}, 0.05f, true});
-  light.visibility = [](const Vec3f& o, const Vec3f&, float) { return std::cos(17.0f * o[0] * o[1]) > 0 ? 1.0f : 0.3f; };
+  light.visibility = [](const Vec3& o, const Vec3&, float) { return std::cos(17.0f * o[0] * o[1]) > 0 ? 1.0f : 0.3f; };
   std::vector<float> ref;
   for (int threads : {1, 2, 3, 5}) {
     ThreadPool pool(threads);

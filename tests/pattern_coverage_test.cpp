@@ -138,7 +138,7 @@ TEST(Shape, BuiltinLeafIsAFewDozenTrianglesNormalised) {
   EXPECT_GE(leaf.triangles.size(), 24u);
   EXPECT_LE(leaf.triangles.size(), 60u);
   float lo = 1e9f, hi = -1e9f;
-  for (const Vec3f& v : leaf.vertices) {
+  for (const Vec3& v : leaf.vertices) {
     lo = std::min(lo, v[1]);
     hi = std::max(hi, v[1]);
   }
@@ -149,14 +149,14 @@ TEST(Shape, BuiltinLeafIsAFewDozenTrianglesNormalised) {
 TEST(Shape, AutoOrientTurnsTheFlattestAxisToTheLight) {
   // A leaf lying in the x-z plane (seen edge-on from +z) becomes visible.
   TriangleMesh m = builtin_leaf_mesh();
-  for (Vec3f& v : m.vertices) v = {v[0], v[2], v[1]};
+  for (Vec3& v : m.vertices) v = {v[0], v[2], v[1]};
   TriangleMesh edge_on;
   edge_on.vertices = {{0, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   edge_on.triangles = {{0, 1, 2}};
   EXPECT_THROW(make_shape(edge_on, "edge-on", false), Error);
   const ElementalShape s = make_shape(m, "turned", true);
   float zlo = 1e9f, zhi = -1e9f, ylo = 1e9f, yhi = -1e9f;
-  for (const Vec3f& v : s.vertices) {
+  for (const Vec3& v : s.vertices) {
     zlo = std::min(zlo, v[2]);
     zhi = std::max(zhi, v[2]);
     ylo = std::min(ylo, v[1]);

@@ -20,7 +20,7 @@ namespace {
 std::pair<double, double> projected_and_true_area(const ElementalShape& s) {
   double projected = 0.0, surface = 0.0;
   for (const auto& t : s.triangles) {
-    const Vec3f &a = s.vertices[t[0]], &b = s.vertices[t[1]], &c = s.vertices[t[2]];
+    const Vec3 &a = s.vertices[t[0]], &b = s.vertices[t[1]], &c = s.vertices[t[2]];
     const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     const double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2], cz = u[0] * v[1] - u[1] * v[0];
@@ -32,7 +32,7 @@ std::pair<double, double> projected_and_true_area(const ElementalShape& s) {
 
 double z_extent(const ElementalShape& s) {
   float lo = 1e9f, hi = -1e9f;
-  for (const Vec3f& v : s.vertices) {
+  for (const Vec3& v : s.vertices) {
     lo = std::min(lo, v[2]);
     hi = std::max(hi, v[2]);
   }
@@ -93,13 +93,13 @@ TEST(ShapeOrientation, TiltedFlatLeafFacesTheLight) {
   EXPECT_LT(z_extent(s), 1e-4);
   // The leaf points up: its length (1) along y.
   float lo = 1e9f, hi = -1e9f;
-  for (const Vec3f& v : s.vertices) {
+  for (const Vec3& v : s.vertices) {
     lo = std::min(lo, v[1]);
     hi = std::max(hi, v[1]);
   }
   EXPECT_NEAR(hi - lo, 1.0, 1e-4);
   // Without auto orientation a card seen edge-on is still refused.
   TriangleMesh edge = m;
-  for (Vec3f& v : edge.vertices) v = {0.0f, v[1], v[2]};
+  for (Vec3& v : edge.vertices) v = {0.0f, v[1], v[2]};
   EXPECT_THROW(make_shape(edge, "edge", false), Error);
 }

@@ -19,7 +19,7 @@ using test::error_of;
 
 LightViewFile sample() {
   Sun sun;
-  sun.direction = normalize(V3{-0.45f, 1.0f, 0.35f});
+  sun.direction = normalize(Vec3{-0.45f, 1.0f, 0.35f});
   sun.centre = {0.1f, 0.0f, -0.3f};
   sun.plane_width = 3.7f;
   LightViewFile v;

@@ -24,7 +24,7 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
-SceneObject object_of(const std::string& primitive, V3 scale, V3 translate, V3 albedo = {0.5f, 0.5f, 0.5f}) {
+SceneObject object_of(const std::string& primitive, Vec3 scale, Vec3 translate, Vec3 albedo = {0.5f, 0.5f, 0.5f}) {
   SceneObject o;
   o.name = primitive + std::to_string(int(translate.y * 100));
   o.source = "primitive:" + primitive;
@@ -224,7 +224,7 @@ TEST(RenderMask, LightViewShowsAMaskPixelAtThatPixel) {
   // A mask black except a white 4x4 square at pixels (40..43, 12..15): in the view from
   // the sun, the lit ground is exactly there, for a tilted sun and another view size.
   Scene s = ground_scene(55.0f);
-  s.sun.direction = normalize(V3{0.4f, 0.8f, -0.3f});
+  s.sun.direction = normalize(Vec3{0.4f, 0.8f, -0.3f});
   s.sun.centre = {0.3f, 0, -0.2f};
   s.sun.up = {0, 1, 0};
   Image m(64, 64, 1, 0.0f);
@@ -264,7 +264,7 @@ TEST(RenderMask, ProjectionFollowsTheSunDirection) {
   // A point P and P moved along the sun direction see the same mask value.
   Scene s = ground_scene(50.0f);
   const MaskFrame f = mask_frame(s.sun, 1.0);
-  const V3 p{0.7f, 0.0f, -0.4f};
+  const Vec3 p{0.7f, 0.0f, -0.4f};
   float u0, v0, u1, v1;
   f.project(p, u0, v0);
   f.project(p + normalize(s.sun.direction) * 2.5f, u1, v1);
@@ -318,7 +318,7 @@ TEST(RenderMask, GoboControls) {
   EXPECT_FLOAT_EQ(at(g, 0.5f + 2 * (3.0f / 8 - 0.5f)), 0.25f);
   g = GoboControls{};
   g.tint = {0.5f, 1.0f, 0.25f};
-  const V3 t = LightMask(m, f, g, "m").at_uv(7.0f / 8, 0.5f);
+  const Vec3 t = LightMask(m, f, g, "m").at_uv(7.0f / 8, 0.5f);
   EXPECT_FLOAT_EQ(t.x, 0.5f);
   EXPECT_FLOAT_EQ(t.z, 0.25f);
   // Rotation by 180 degrees turns the mask about the plane's centre.
@@ -328,7 +328,7 @@ TEST(RenderMask, GoboControls) {
   // Colour masks keep their channels.
   Image rgb(1, 1, 3);
   rgb.pixels = {0.1f, 0.2f, 0.3f};
-  const V3 c = LightMask(rgb, f, GoboControls{}, "rgb").at_uv(0.5f, 0.5f);
+  const Vec3 c = LightMask(rgb, f, GoboControls{}, "rgb").at_uv(0.5f, 0.5f);
   EXPECT_FLOAT_EQ(c.y, 0.2f);
   EXPECT_FLOAT_EQ(c.z, 0.3f);
 }

@@ -56,8 +56,8 @@ up = [0, 0, -1]
 width = 2.2
 )";
 
-V3 expected_colour(float s) {
-  const V3 d{0x20 / 255.0f, 0x20 / 255.0f, 0x80 / 255.0f}, a{0xc0 / 255.0f, 0x60 / 255.0f, 0x40 / 255.0f},
+Vec3 expected_colour(float s) {
+  const Vec3 d{0x20 / 255.0f, 0x20 / 255.0f, 0x80 / 255.0f}, a{0xc0 / 255.0f, 0x60 / 255.0f, 0x40 / 255.0f},
       h{1.0f, 1.0f, 0xe0 / 255.0f};
   return s < 0.5f ? (d * (0.5f - s) + a * s) * 2.0f : (a * (1 - s) + h * (s - 0.5f)) * 2.0f;
 }
@@ -352,7 +352,7 @@ TEST_F(Shade, DefaultBrightnessFollowsTheSunLightsAndMask) {
   EXPECT_EQ(*std::max_element(im.samples.values().begin(), im.samples.values().end()), 0.0f);
 
   // The sun moves 60 degrees from the zenith: the top now has n.l = cos 60 = 0.5.
-  s.sun.direction = normalize(V3{std::sqrt(3.0f), 1.0f, 0.0f});
+  s.sun.direction = normalize(Vec3{std::sqrt(3.0f), 1.0f, 0.0f});
   img = render_with(r, s, BrightnessView::Default, nullptr);
   EXPECT_NEAR(img.at(16, 16, kBrightness), 0.5f, 0.05f);  // linear in the samples between lattice points
   EXPECT_EQ(r.brightness_computations(), 2u);

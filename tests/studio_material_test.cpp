@@ -26,7 +26,7 @@ const std::string kFigure = std::string(CHIARO_SOURCE_DIR) + "/examples/studio/f
 
 json open_action() { return {{"do", "mat_open"}, {"scene", kFigure}}; }
 
-json stroke(std::vector<std::array<float, 2>> path, int w = 160, int h = 120) {
+json stroke(std::vector<Vec2> path, int w = 160, int h = 120) {
   json p = json::array();
   for (const auto& q : path) p.push_back({q[0], q[1]});
   return {{"do", "mat_stroke"}, {"size", {w, h}}, {"path", p}};
@@ -190,24 +190,24 @@ TEST(StudioMaterial, UndoRestoresTheExactBrightness) {
 }
 
 // Möller–Trumbore over every placed triangle: the nearest hit of a ray.
-bool ray_cast(const render::Scene& scene, render::V3 o, render::V3 dir, render::V3& hit, std::size_t& object) {
+bool ray_cast(const render::Scene& scene, chiaro::Vec3 o, chiaro::Vec3 dir, chiaro::Vec3& hit, std::size_t& object) {
   float best = std::numeric_limits<float>::infinity();
   for (std::size_t oi = 0; oi < scene.objects.size(); ++oi) {
     const TriangleMesh& m = scene.objects[oi].mesh;
     for (const auto& t : m.triangles) {
-      const render::V3 a{m.vertices[t[0]][0], m.vertices[t[0]][1], m.vertices[t[0]][2]};
-      const render::V3 b{m.vertices[t[1]][0], m.vertices[t[1]][1], m.vertices[t[1]][2]};
-      const render::V3 c{m.vertices[t[2]][0], m.vertices[t[2]][1], m.vertices[t[2]][2]};
-      const render::V3 e1 = b - a, e2 = c - a, p = render::cross(dir, e2);
-      const double det = render::dot(e1, p);
+      const chiaro::Vec3 a{m.vertices[t[0]][0], m.vertices[t[0]][1], m.vertices[t[0]][2]};
+      const chiaro::Vec3 b{m.vertices[t[1]][0], m.vertices[t[1]][1], m.vertices[t[1]][2]};
+      const chiaro::Vec3 c{m.vertices[t[2]][0], m.vertices[t[2]][1], m.vertices[t[2]][2]};
+      const chiaro::Vec3 e1 = b - a, e2 = c - a, p = chiaro::cross(dir, e2);
+      const double det = chiaro::dot(e1, p);
       if (std::abs(det) < 1e-12) continue;
-      const render::V3 s = o - a;
-      const double u = render::dot(s, p) / det;
+      const chiaro::Vec3 s = o - a;
+      const double u = chiaro::dot(s, p) / det;
       if (u < 0 || u > 1) continue;
-      const render::V3 q = render::cross(s, e1);
-      const double v = render::dot(dir, q) / det;
+      const chiaro::Vec3 q = chiaro::cross(s, e1);
+      const double v = chiaro::dot(dir, q) / det;
       if (v < 0 || u + v > 1) continue;
-      const double tt = render::dot(e2, q) / det;
+      const double tt = chiaro::dot(e2, q) / det;
       if (tt > 1e-6 && tt < best) {
         best = float(tt);
         hit = o + dir * float(tt);
@@ -235,19 +235,19 @@ TEST(StudioMaterial, ADabChangesOnlySamplesWithinItsRadiusOfTheSurfacePointUnder
   s.material_snapshot(d);
   const render::View v = render::camera_view(d.camera, w, h);
   const float sx = (2.0f * px / w - 1.0f) * v.half_height * v.aspect, sy = (1.0f - 2.0f * py / h) * v.half_height;
-  const render::V3 dirn = render::normalize(v.forward + v.right * sx + v.up * sy);
-  render::V3 c;
+  const chiaro::Vec3 dirn = chiaro::normalize(v.forward + v.right * sx + v.up * sy);
+  chiaro::Vec3 c;
   std::size_t obj = 0;
   const render::Scene& scene = *s.material().scene();
   ASSERT_TRUE(ray_cast(scene, v.position, dirn, c, obj));
   ASSERT_EQ(scene.objects[obj].name, "figure");
   const auto pick = s.material().pick(px, py, w, h);
   ASSERT_TRUE(pick.hit);
-  EXPECT_LT(render::length(pick.position - c), 1e-3f);
+  EXPECT_LT(chiaro::length(pick.position - c), 1e-3f);
   const auto& pos = scene.objects[obj].material.interpolative->samples.positions();
   std::size_t changed = 0, inner = 0;
   for (std::size_t i = 0; i < after.size(); ++i) {
-    const float dist = render::length(render::V3{pos[i][0], pos[i][1], pos[i][2]} - c);
+    const float dist = chiaro::length(chiaro::Vec3{pos[i][0], pos[i][1], pos[i][2]} - c);
     if (after[i] != before[i]) {
       ++changed;
       EXPECT_LT(dist, radius * 1.001f + 1e-3f) << "sample " << i;
@@ -267,10 +267,10 @@ TEST(StudioMaterial, APlacedObjectKeepsItsBrightness) {
   s.submit({{"do", "mat_brush"}, {"mode", "increase"}, {"radius", 0.3}, {"amount", 0.4}});
   s.submit(stroke({{80, 60}, {84, 64}}));
   const std::vector<float> painted = s.material().brightness();
-  const Vec3f before = s.material().scene()->objects[1].material.interpolative->samples.positions()[0];
+  const Vec3 before = s.material().scene()->objects[1].material.interpolative->samples.positions()[0];
   s.submit({{"do", "mat_place"}, {"translate", {0.5, 0.0, -0.25}}, {"rotate", {0.0, 75.0, 0.0}}});
   EXPECT_EQ(s.material().brightness(), painted);  // the same values on the moved samples
-  const Vec3f after = s.material().scene()->objects[1].material.interpolative->samples.positions()[0];
+  const Vec3 after = s.material().scene()->objects[1].material.interpolative->samples.positions()[0];
   EXPECT_NE(before[0], after[0]);
   MaterialDocument d;
   s.material_snapshot(d);

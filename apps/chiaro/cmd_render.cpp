@@ -75,7 +75,7 @@ int render_command(const RenderOptionsCli& o) {
         !std::isfinite(d[0] + d[1] + d[2]) || !(d[1] > 0)) {
       throw Error("--sun-direction '" + o.sun_direction + "': expected X,Y,Z towards the sun, above the horizon (Y > 0)");
     }
-    scene.sun.direction = normalize(V3{d[0], d[1], d[2]});
+    scene.sun.direction = normalize(Vec3{d[0], d[1], d[2]});
     if (length(cross(normalize(scene.sun.up), scene.sun.direction)) < 1e-4f) {
       throw Error("--sun-direction '" + o.sun_direction + "' is parallel to sun.up: the mask plane has no up direction");
     }

@@ -102,8 +102,8 @@ Mat4 mul(const Mat4& a, const Mat4& b) {
 Mat4 camera_matrix(const render::Camera& cam, int w, int h, float near_z, float far_z) {
   const render::View v = render::camera_view(cam, w, h);
   Mat4 view{v.right.x, v.up.x, -v.forward.x, 0, v.right.y, v.up.y, -v.forward.y, 0,
-            v.right.z, v.up.z, -v.forward.z, 0, -render::dot(v.right, v.position), -render::dot(v.up, v.position),
-            render::dot(v.forward, v.position), 1};
+            v.right.z, v.up.z, -v.forward.z, 0, -chiaro::dot(v.right, v.position), -chiaro::dot(v.up, v.position),
+            chiaro::dot(v.forward, v.position), 1};
   Mat4 proj{};
   if (v.orthographic) {
     proj = {1 / (v.half_height * v.aspect), 0, 0, 0, 0, 1 / v.half_height, 0, 0, 0, 0, -2 / (far_z - near_z), 0,
@@ -124,13 +124,13 @@ struct MaterialView::Gl {
     GLuint vao = 0, vbo = 0, vbo_e = 0, ebo = 0;
     GLsizei count = 0;
     bool painted = false;
-    std::array<float, 3> albedo{};
+    chiaro::Rgb albedo{};
   };
   std::vector<Mesh> meshes;
   // The painted object's display vertices: the lattice points of every face.
   std::vector<std::int64_t> sample_of;  ///< sample id, or -1: looked up
   std::vector<std::uint32_t> lookup_face;
-  std::vector<std::array<float, 3>> lookup_b;
+  std::vector<chiaro::Vec3> lookup_b;
   std::vector<std::size_t> lookup_vertex;
   MeshColors layout;  ///< the samples, for lookups between an edge's knots
   std::vector<float> display;
@@ -231,7 +231,7 @@ struct MaterialView::Gl {
           for (std::uint32_t k = 0; k <= R; ++k) {
             for (std::uint32_t j = 0; j + k <= R; ++j) {
               const std::uint32_t i = R - j - k;
-              const std::array<float, 3> b{float(i) / float(R), float(j) / float(R), float(k) / float(R)};
+              const chiaro::Vec3 b{float(i) / float(R), float(j) / float(R), float(k) / float(R)};
               float p[3] = {0, 0, 0}, nn[3] = {0, 0, 0};
               for (int q = 0; q < 3; ++q) {
                 for (int a = 0; a < 3; ++a) {
@@ -248,8 +248,8 @@ struct MaterialView::Gl {
               sample_of.push_back(s);
               if (s >= 0) {
                 vertex_of[std::size_t(s)] = std::int64_t(sample_of.size() - 1);
-                const Vec3f& q = sp[std::size_t(s)];
-                const Vec3f& qn = sn[std::size_t(s)];
+                const Vec3& q = sp[std::size_t(s)];
+                const Vec3& qn = sn[std::size_t(s)];
                 vtx.insert(vtx.end(), {q[0], q[1], q[2], qn[0], qn[1], qn[2], g.lambert[std::size_t(s)]});
               } else {
                 lookup_face.push_back(std::uint32_t(f));
@@ -635,7 +635,7 @@ void MaterialView::panel() {
   // colours
   const char* tones[] = {"dim", "mid", "high"};
   for (int t = 0; t < 3; ++t) {
-    std::array<float, 3> c = doc_.colours[std::size_t(t)];
+    chiaro::Rgb c = doc_.colours[std::size_t(t)];
     if (ImGui::ColorEdit3(tones[t], c.data(), ImGuiColorEditFlags_NoInputs)) {
       submit_(json{{"do", "mat_colour"}, {"tone", tones[t]}, {"value", {c[0], c[1], c[2]}}});
     }

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include <pybind11/operators.h>
@@ -276,7 +277,7 @@ class Optimizer {
 py::array vertices_array(const ElementalShape& s) {
   py::array_t<float> a({py::ssize_t(s.vertices.size()), py::ssize_t(3)});
   float* d = a.mutable_data();
-  for (std::size_t i = 0; i < s.vertices.size(); ++i) std::copy(s.vertices[i].begin(), s.vertices[i].end(), d + 3 * i);
+  std::memcpy(d, s.vertices.data(), s.vertices.size() * sizeof(Vec3));  // Vec3 is 3 packed floats
   return a;
 }
 

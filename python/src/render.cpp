@@ -1,6 +1,7 @@
 // chiaro Python module — scenes, light masks and the renderer (chiaro/render).
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <unordered_map>
 
@@ -21,8 +22,8 @@ namespace {
 
 using render::LightMask;
 using render::Scene;
-using render::V3;
-using render::dot;
+using chiaro::Vec3;
+using chiaro::dot;
 
 std::string fspath(const py::handle& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
 
@@ -68,7 +69,7 @@ struct Rendering {
   Rendering& operator=(const Rendering&) = delete;
 };
 
-V3 vec3_of(const py::handle& o, const char* what) {
+Vec3 vec3_of(const py::handle& o, const char* what) {
   std::vector<float> v;
   try {
     v = o.cast<std::vector<float>>();
@@ -81,35 +82,58 @@ V3 vec3_of(const py::handle& o, const char* what) {
   return {v[0], v[1], v[2]};
 }
 
-V3 unit(V3 v, const char* what) {
+Vec3 unit(Vec3 v, const char* what) {
   const float n = std::sqrt(dot(v, v));
   if (!(n > 1e-12f)) throw Error(std::string(what) + ": must not be zero");
   return v * (1.0f / n);
 }
 
+/// The element type and width of a row type: std::array<E, K>, Vec2 or Vec3.
 template <class T>
-py::array rows_array(const std::vector<T>& rows, py::ssize_t k) {
-  using E = typename T::value_type;
-  py::array_t<E> a({py::ssize_t(rows.size()), k});
-  E* d = a.mutable_data();
-  for (std::size_t i = 0; i < rows.size(); ++i) std::copy(rows[i].begin(), rows[i].end(), d + k * i);
+struct RowTraits;
+template <class E, std::size_t K>
+struct RowTraits<std::array<E, K>> {
+  using Element = E;
+  static constexpr std::size_t width = K;
+};
+template <>
+struct RowTraits<Vec2> {
+  using Element = float;
+  static constexpr std::size_t width = 2;
+};
+template <>
+struct RowTraits<Vec3> {
+  using Element = float;
+  static constexpr std::size_t width = 3;
+};
+
+/// Rows as an (N, k) array (one copy: the rows are packed, so it is a memcpy).
+template <class T>
+py::array rows_array(const std::vector<T>& rows) {
+  using E = typename RowTraits<T>::Element;
+  constexpr std::size_t K = RowTraits<T>::width;
+  static_assert(sizeof(T) == K * sizeof(E), "rows must be packed");
+  py::array_t<E> a({py::ssize_t(rows.size()), py::ssize_t(K)});
+  if (!rows.empty()) std::memcpy(a.mutable_data(), rows.data(), rows.size() * sizeof(T));
   return a;
 }
 
-/// Reads an (N, k) array of `what` into rows.
-template <class E, std::size_t K>
-std::vector<std::array<E, K>> rows_of(const py::handle& o, const std::string& what) {
+/// Reads an (N, k) array of `what` into rows of type T.
+template <class T>
+std::vector<T> rows_of(const py::handle& o, const std::string& what) {
+  using E = typename RowTraits<T>::Element;
+  constexpr std::size_t K = RowTraits<T>::width;
   const auto a = py::array_t<E, py::array::c_style | py::array::forcecast>::ensure(o);
   if (!a || a.ndim() != 2 || a.shape(1) != py::ssize_t(K)) {
     throw Error(what + ": expected an array of shape (N, " + std::to_string(K) + ")");
   }
-  std::vector<std::array<E, K>> out(std::size_t(a.shape(0)));
+  std::vector<T> out(std::size_t(a.shape(0)));
   const E* d = a.data();
   for (std::size_t i = 0; i < out.size(); ++i) {
     for (std::size_t k = 0; k < K; ++k) {
-      out[i][k] = d[K * i + k];
+      out[i][int(k)] = d[K * i + k];
       if constexpr (std::is_floating_point_v<E>) {
-        if (!std::isfinite(out[i][k])) throw Error(what + ": row " + std::to_string(i) + " is not finite");
+        if (!std::isfinite(out[i][int(k)])) throw Error(what + ": row " + std::to_string(i) + " is not finite");
       }
     }
   }
@@ -355,7 +379,7 @@ class PyRenderer {
     BusyGuard busy(busy_, kBusy);
     const std::size_t i = paint_object(object);
     const BrushMode bm = parse_brush_mode(mode, "Renderer.dab: mode");
-    const V3 c = vec3_of(position, "Renderer.dab: position");
+    const Vec3 c = vec3_of(position, "Renderer.dab: position");
     const std::shared_ptr<const LightMask> m = mask_of(mask, true);
     const std::vector<float>& defaults = fresh_defaults(i, m.get(), "Renderer.dab");
     InterpolativeMaterial& im = *scene_->objects[i].material.interpolative;
@@ -521,8 +545,8 @@ void init_render(py::module_& m) {
             }
             const std::string what = "Scene.add_object('" + name + "')";
             TriangleMesh mesh;
-            mesh.vertices = rows_of<float, 3>(vertices, what + ": vertices");
-            mesh.triangles = rows_of<std::uint32_t, 3>(triangles, what + ": triangles");
+            mesh.vertices = rows_of<Vec3>(vertices, what + ": vertices");
+            mesh.triangles = rows_of<std::array<std::uint32_t, 3>>(triangles, what + ": triangles");
             if (mesh.triangles.empty()) throw Error(what + ": no triangles");
             for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
               for (const std::uint32_t v : mesh.triangles[i]) {
@@ -533,17 +557,17 @@ void init_render(py::module_& m) {
               }
             }
             if (!uvs.is_none()) {
-              mesh.uvs = rows_of<float, 2>(uvs, what + ": uvs");
+              mesh.uvs = rows_of<Vec2>(uvs, what + ": uvs");
               if (mesh.uvs.size() != mesh.vertices.size()) throw Error(what + ": uvs must have one row per vertex");
             }
             if (!normals.is_none()) {
-              mesh.normals = rows_of<float, 3>(normals, what + ": normals");
+              mesh.normals = rows_of<Vec3>(normals, what + ": normals");
               if (mesh.normals.size() != mesh.vertices.size()) throw Error(what + ": normals must have one row per vertex");
               for (auto& n : mesh.normals) {
                 const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
                 if (!(l > 0)) throw Error(what + ": a normal is zero");
                 if (std::abs(l - 1.0f) > 1e-4f) {  // unit normals are kept as given (bit for bit, as a file's)
-                  for (float& c : n) c /= l;
+                  n = {n.x / l, n.y / l, n.z / l};
                 }
               }
             } else {
@@ -553,7 +577,7 @@ void init_render(py::module_& m) {
             obj.name = name;
             obj.source = "array";
             obj.object_mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
-            V3 sc{1, 1, 1};
+            Vec3 sc{1, 1, 1};
             if (PyFloat_Check(scale.ptr()) || PyLong_Check(scale.ptr())) {
               const float k = scale.cast<float>();
               sc = {k, k, k};
@@ -568,11 +592,11 @@ void init_render(py::module_& m) {
               render::place_object(obj);
             } else {
               // A host's object-to-world matrix (Blender's matrix_world): placed directly.
-              const auto same = [](V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
-              if (!(same(obj.placement.translate, V3{}) && same(obj.placement.rotate, V3{}) && same(sc, V3{1, 1, 1}))) {
+              const auto same = [](Vec3 a, Vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+              if (!(same(obj.placement.translate, Vec3{}) && same(obj.placement.rotate, Vec3{}) && same(sc, Vec3{1, 1, 1}))) {
                 throw Error(what + ": give transform or translate/rotate/scale, not both");
               }
-              const auto rows = rows_of<double, 4>(transform, what + ": transform");
+              const auto rows = rows_of<std::array<double, 4>>(transform, what + ": transform");
               if (rows.size() != 4 || rows[3][0] != 0 || rows[3][1] != 0 || rows[3][2] != 0 || rows[3][3] != 1) {
                 throw Error(what + ": transform must be a 4x4 affine matrix (last row 0, 0, 0, 1)");
               }
@@ -611,7 +635,7 @@ void init_render(py::module_& m) {
               const char* names[3] = {"dim", "mid", "high"};
               for (int t = 0; t < 3; ++t) {
                 if (tones[t].is_none()) continue;
-                const V3 c = vec3_of(tones[t], (what + ": " + names[t]).c_str());
+                const Vec3 c = vec3_of(tones[t], (what + ": " + names[t]).c_str());
                 im.colours[std::size_t(t)] = {c.x, c.y, c.z};
               }
               if (!curve.is_none()) {
@@ -791,8 +815,8 @@ void init_render(py::module_& m) {
           [](Scene& s, const py::object& object) {
             const InterpolativeMaterial& im = interpolative_of(s, object);
             py::dict d;
-            d["positions"] = rows_array(im.samples.positions(), 3);
-            d["normals"] = rows_array(im.samples.normals(), 3);
+            d["positions"] = rows_array(im.samples.positions());
+            d["normals"] = rows_array(im.samples.normals());
             return d;
           },
           py::arg("object"),
@@ -973,10 +997,10 @@ void init_render(py::module_& m) {
       [](const std::string& name) {
         const TriangleMesh mesh = render::primitive_mesh(name);
         py::dict d;
-        d["vertices"] = rows_array(mesh.vertices, 3);
-        d["triangles"] = rows_array(mesh.triangles, 3);
-        d["normals"] = rows_array(mesh.normals, 3);
-        d["uvs"] = rows_array(mesh.uvs, 2);
+        d["vertices"] = rows_array(mesh.vertices);
+        d["triangles"] = rows_array(mesh.triangles);
+        d["normals"] = rows_array(mesh.normals);
+        d["uvs"] = rows_array(mesh.uvs);
         return d;
       },
       py::arg("name"),

@@ -1,5 +1,5 @@
 add_library(chiaro_render STATIC
-  src/vec.cpp
+  src/transform.cpp
   src/light_mask.cpp
   src/primitives.cpp
   src/scene.cpp

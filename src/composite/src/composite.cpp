@@ -69,7 +69,7 @@ Image blend_under_masks(const CompositeParams& params, int width, int height, in
   const std::size_t n = params.exposures.size();
   std::vector<Image> weights;
   if (!params.mask.empty()) {
-    const std::vector<MaskColour> colours =
+    const std::vector<Rgb> colours =
         params.mask_colours.empty() ? default_mask_colours(int(n)) : params.mask_colours;
     weights = index_mask_weights(*mask, params.mask, colours, params.mask_tolerance, width, height);
   } else {

@@ -22,20 +22,20 @@ std::string trim(const std::string& s) {
 }
 
 // The mask's RGB at pixel i (grey and grey+alpha read as R = G = B; alpha ignored).
-MaskColour mask_rgb(const Image& m, std::size_t i) {
+Rgb mask_rgb(const Image& m, std::size_t i) {
   const float* p = m.pixels.data() + i * std::size_t(m.channels);
   if (m.channels < 3) return {p[0], p[0], p[0]};
   return {p[0], p[1], p[2]};
 }
 
-float dist2(const MaskColour& a, const MaskColour& b) {
+float dist2(const Rgb& a, const Rgb& b) {
   const float d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
   return d0 * d0 + d1 * d1 + d2 * d2;
 }
 
 // Squared distance from p to the segment a-b.
-float segment_dist2(const MaskColour& p, const MaskColour& a, const MaskColour& b) {
-  MaskColour ab{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, ap{p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+float segment_dist2(const Rgb& p, const Rgb& a, const Rgb& b) {
+  Rgb ab{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, ap{p[0] - a[0], p[1] - a[1], p[2] - a[2]};
   const float len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
   float t = len2 > 0.0f ? (ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2 : 0.0f;
   t = std::clamp(t, 0.0f, 1.0f);
@@ -113,8 +113,8 @@ void distance_1d(float* f, std::size_t stride, int n, std::vector<double>& d, st
 
 }  // namespace
 
-std::vector<MaskColour> parse_mask_colours(const std::string& text, const std::string& option) {
-  std::vector<MaskColour> colours;
+std::vector<Rgb> parse_mask_colours(const std::string& text, const std::string& option) {
+  std::vector<Rgb> colours;
   std::size_t start = 0;
   for (int item = 1;; ++item) {
     const std::size_t comma = text.find(',', start);
@@ -124,7 +124,7 @@ std::vector<MaskColour> parse_mask_colours(const std::string& text, const std::s
                   " is empty (expected \"#rrggbb,#rrggbb,...\")");
     }
     const Rgb c = parse_colour(part, option + " item " + std::to_string(item));
-    const MaskColour colour{c[0], c[1], c[2]};
+    const Rgb colour{c[0], c[1], c[2]};
     // Two exposures of one colour: every pixel of it would pick the first, so the second
     // could never show (it was reported later as pixels of an unlisted colour).
     for (std::size_t j = 0; j < colours.size(); ++j) {
@@ -140,8 +140,8 @@ std::vector<MaskColour> parse_mask_colours(const std::string& text, const std::s
   return colours;
 }
 
-std::vector<MaskColour> default_mask_colours(int count) {
-  static const MaskColour kPalette[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0},
+std::vector<Rgb> default_mask_colours(int count) {
+  static const Rgb kPalette[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0},
                                         {1, 0, 1}, {0, 1, 1}, {1, 1, 1}, {0, 0, 0}};
   constexpr int kSize = int(sizeof kPalette / sizeof kPalette[0]);
   if (count > kSize) {
@@ -151,14 +151,14 @@ std::vector<MaskColour> default_mask_colours(int count) {
   return {kPalette, kPalette + std::max(0, count)};
 }
 
-std::string colour_text(const MaskColour& colour) {
+std::string colour_text(const Rgb& colour) {
   char buf[8];
   auto byte = [](float v) { return int(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); };
   std::snprintf(buf, sizeof buf, "#%02x%02x%02x", byte(colour[0]), byte(colour[1]), byte(colour[2]));
   return buf;
 }
 
-IndexMaskLabels classify_index_mask(const Image& mask, const std::vector<MaskColour>& colours, double tolerance) {
+IndexMaskLabels classify_index_mask(const Image& mask, const std::vector<Rgb>& colours, double tolerance) {
   CHIARO_CHECK(!colours.empty() && colours.size() <= 255);
   IndexMaskLabels out;
   out.width = mask.width;
@@ -168,7 +168,7 @@ IndexMaskLabels classify_index_mask(const Image& mask, const std::vector<MaskCol
   const float tol2 = float(tolerance * tolerance);
   const std::size_t n = colours.size();
   for (std::size_t i = 0; i < count; ++i) {
-    const MaskColour p = mask_rgb(mask, i);
+    const Rgb p = mask_rgb(mask, i);
     std::size_t best = 0;
     float best_d = dist2(p, colours[0]);
     for (std::size_t k = 1; k < n; ++k) {
@@ -192,12 +192,12 @@ IndexMaskLabels classify_index_mask(const Image& mask, const std::vector<MaskCol
 }
 
 std::vector<Image> index_mask_weights(const Image& mask, const std::string& name,
-                                      const std::vector<MaskColour>& colours, double tolerance, int width,
+                                      const std::vector<Rgb>& colours, double tolerance, int width,
                                       int height) {
   const IndexMaskLabels labels = classify_index_mask(mask, colours, tolerance);
   if (labels.unlisted > 0) {
     std::string list;
-    for (const MaskColour& c : colours) list += (list.empty() ? "" : ",") + colour_text(c);
+    for (const Rgb& c : colours) list += (list.empty() ? "" : ",") + colour_text(c);
     throw Error("mask '" + name + "': " + num(labels.unlisted) + " pixel(s) match none of the mask colours " + list +
                 " (farther than " + tol_text(tolerance) + "), the first at (" +
                 num(labels.first_x) + ", " + num(labels.first_y) + ") is " + colour_text(labels.first_colour));

@@ -23,7 +23,7 @@ namespace chiaro {
 double TriangleMesh::area() const {
   double total = 0.0;
   for (const auto& t : triangles) {
-    const Vec3f &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
+    const Vec3 &a = vertices[t[0]], &b = vertices[t[1]], &c = vertices[t[2]];
     const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
     const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
     const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
@@ -440,7 +440,7 @@ TriangleMesh load_mesh(const std::string& path) {
   append_node(scene, scene->mRootNode, aiMatrix4x4(), mesh, all_uvs);
   if (!all_uvs) mesh.uvs.clear();
   if (mesh.triangles.empty()) throw Error("mesh '" + path + "' has no triangles");
-  for (const Vec3f& v : mesh.vertices) {
+  for (const Vec3& v : mesh.vertices) {
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
       throw Error("mesh '" + path + "' has non-finite vertex coordinates");
     }

@@ -15,7 +15,7 @@ namespace {
 
 constexpr std::size_t kBlock = 4096;
 
-bool finite3(const Vec3f& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+bool finite3(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
 float unit_or_zero(float v, float hi) { return v > 0.0f ? std::min(v, hi) : 0.0f; }  // NaN → 0
 
@@ -46,7 +46,7 @@ std::vector<float> lambert_term(const MeshColors& samples, const Lighting& light
                                 const Job& job) {
   validate(lighting);
   struct Dir {
-    Vec3f l;
+    Vec3 l;
     double intensity;
     const LightMaskFn* mask;
   };
@@ -58,20 +58,20 @@ std::vector<float> lambert_term(const MeshColors& samples, const Lighting& light
                     double(d.intensity),
                     d.mask ? &d.mask : nullptr});
   }
-  const std::vector<Vec3f>& pos = samples.positions();
-  const std::vector<Vec3f>& nor = samples.normals();
+  const std::vector<Vec3>& pos = samples.positions();
+  const std::vector<Vec3>& nor = samples.normals();
   const std::size_t n = samples.sample_count();
   std::vector<float> out(n, 0.0f);
   const VisibilityFn* vis = lighting.visibility ? &lighting.visibility : nullptr;
   const float inf = std::numeric_limits<float>::infinity();
 
   auto one = [&](std::size_t s) {
-    const Vec3f& p = pos[s];
-    const Vec3f& nn = nor[s];
+    const Vec3& p = pos[s];
+    const Vec3& nn = nor[s];
     double sum = 0.0;
     auto origin_for = [&](double ndotl) {
       const float o = ndotl < 0.0 ? -lighting.ray_offset : lighting.ray_offset;
-      return Vec3f{p[0] + nn[0] * o, p[1] + nn[1] * o, p[2] + nn[2] * o};
+      return Vec3{p[0] + nn[0] * o, p[1] + nn[1] * o, p[2] + nn[2] * o};
     };
     for (const Dir& d : dirs) {
       const double ndl = double(nn[0]) * d.l[0] + double(nn[1]) * d.l[1] + double(nn[2]) * d.l[2];
@@ -87,7 +87,7 @@ std::vector<float> lambert_term(const MeshColors& samples, const Lighting& light
       const double d2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
       if (!(d2 > 0.0) || q.intensity == 0.0f) continue;
       const double d = std::sqrt(d2);
-      const Vec3f l{float(v[0] / d), float(v[1] / d), float(v[2] / d)};
+      const Vec3 l{float(v[0] / d), float(v[1] / d), float(v[2] / d)};
       const double ndl = (double(nn[0]) * v[0] + double(nn[1]) * v[1] + double(nn[2]) * v[2]) / d;
       const double cosine = lighting.two_sided ? std::abs(ndl) : std::max(ndl, 0.0);
       if (!(cosine > 0.0)) continue;

@@ -22,7 +22,7 @@ float brush_falloff(float d, float radius) {
   return u * u;
 }
 
-std::size_t apply_dab(MeshColors& s, const std::vector<float>& defaults, const Vec3f& centre, float radius,
+std::size_t apply_dab(MeshColors& s, const std::vector<float>& defaults, const Vec3& centre, float radius,
                       BrushMode mode, float amount, float alpha) {
   if (!(radius > 0.0f) || !std::isfinite(radius)) throw Error("brush: the radius must be positive, got " + to_text(radius));
   if (!(amount >= 0.0f && amount <= 1.0f)) throw Error("brush: the amount must lie in [0,1], got " + to_text(amount));

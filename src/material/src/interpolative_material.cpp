@@ -24,7 +24,7 @@ Rgb texture_rgb(const Image& tex, float u, float v) {
   const float *a = texel(x0, y0), *b = texel(x0 + 1, y0), *c = texel(x0, y0 + 1), *d = texel(x0 + 1, y0 + 1);
   Rgb out;
   for (int k = 0; k < 3; ++k) {
-    // The same operations, in the same order, as the renderer's former V3 lookup.
+    // The same operations, in the same order, as the renderer's former Vec3 lookup.
     out[std::size_t(k)] = (a[k] * (1 - fx) + b[k] * fx) * (1 - fy) + (c[k] * (1 - fx) + d[k] * fx) * fy;
   }
   return out;
@@ -49,8 +49,8 @@ void prepare_interpolative(InterpolativeMaterial& m, const TriangleMesh& object_
   }
   float spacing = m.spacing;
   if (!(spacing > 0)) {
-    Vec3f lo{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
-    Vec3f hi{-lo[0], -lo[1], -lo[2]};
+    Vec3 lo{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+    Vec3 hi{-lo[0], -lo[1], -lo[2]};
     for (const auto& p : object_mesh.vertices) {
       for (int k = 0; k < 3; ++k) {
         lo[k] = std::min(lo[k], p[k]);

@@ -20,7 +20,7 @@ constexpr std::uint32_t kMaxResolution = 32768;
 
 using Vec3d = std::array<double, 3>;
 
-Vec3d to_d(const Vec3f& v) { return {v[0], v[1], v[2]}; }
+Vec3d to_d(const Vec3& v) { return {v[0], v[1], v[2]}; }
 Vec3d sub(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 Vec3d cross(const Vec3d& a, const Vec3d& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
@@ -31,7 +31,7 @@ Vec3d normalised(const Vec3d& a) {
   const double l = length(a);
   return l > 0.0 ? Vec3d{a[0] / l, a[1] / l, a[2] / l} : Vec3d{0, 0, 0};
 }
-Vec3f to_f(const Vec3d& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
+Vec3 to_f(const Vec3d& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 
 bool is_power_of_two(std::uint32_t r) { return r != 0 && (r & (r - 1)) == 0; }
 
@@ -50,7 +50,7 @@ struct PosKeyHash {
   }
 };
 
-PosKey key_of(const Vec3f& p) {
+PosKey key_of(const Vec3& p) {
   PosKey k{};
   for (int a = 0; a < 3; ++a) {
     const float v = p[a] == 0.0f ? 0.0f : p[a];  // -0 welds with +0
@@ -68,12 +68,12 @@ std::string MeshFingerprint::str() const {
 }
 
 MeshFingerprint mesh_fingerprint(const TriangleMesh& mesh) {
-  static_assert(sizeof(Vec3f) == 12 && sizeof(std::array<std::uint32_t, 3>) == 12);
+  static_assert(sizeof(Vec3) == 12 && sizeof(std::array<std::uint32_t, 3>) == 12);
   MeshFingerprint fp;
   fp.vertices = mesh.vertices.size();
   fp.triangles = mesh.triangles.size();
   std::uint64_t h = fnv1a64(std::string_view(reinterpret_cast<const char*>(mesh.vertices.data()),
-                                             mesh.vertices.size() * sizeof(Vec3f)));
+                                             mesh.vertices.size() * sizeof(Vec3)));
   h = fnv1a64(std::string_view(reinterpret_cast<const char*>(mesh.triangles.data()),
                                mesh.triangles.size() * sizeof(mesh.triangles[0])),
               h);
@@ -169,7 +169,7 @@ void MeshColors::build(const TriangleMesh& mesh, std::vector<std::uint32_t> res,
   std::vector<char> used(nv, 0);
   for (const auto& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
   std::vector<std::uint32_t> weld(nv, std::numeric_limits<std::uint32_t>::max());
-  std::vector<Vec3f> welded_pos;
+  std::vector<Vec3> welded_pos;
   {
     std::unordered_map<PosKey, std::uint32_t, PosKeyHash> map;
     map.reserve(nv);
@@ -263,8 +263,8 @@ void MeshColors::build(const TriangleMesh& mesh, std::vector<std::uint32_t> res,
     vert_flat[v] = normalised(vert_flat[v]);
   }
 
-  positions_.assign(total, Vec3f{0, 0, 0});
-  normals_.assign(total, Vec3f{0, 0, 0});
+  positions_.assign(total, Vec3{0, 0, 0});
+  normals_.assign(total, Vec3{0, 0, 0});
   values_.assign(total, 0.0f);
   for (std::size_t v = 0; v < vertex_count_; ++v) {
     positions_[v] = welded_pos[v];
@@ -394,7 +394,7 @@ float MeshColors::grid_value(std::size_t f, std::uint32_t j, std::uint32_t k) co
   return float((1.0 - w) * double(knot_value(e, m)) + w * double(knot_value(e, m + 1)));
 }
 
-float MeshColors::lookup(std::size_t f, const std::array<float, 3>& b_in, SampleFilter filter) const {
+float MeshColors::lookup(std::size_t f, const Vec3& b_in, SampleFilter filter) const {
   CHIARO_CHECK_OP(f, <, res_.size());
   double b[3];
   for (int a = 0; a < 3; ++a) b[a] = (b_in[a] > 0.0f) ? double(b_in[a]) : 0.0;  // NaN → 0

@@ -11,11 +11,11 @@ float SampleIndex::suggest_cell_size(double area, std::size_t n, double per_cell
   return float(std::sqrt(per_cell * area / double(n)));
 }
 
-SampleIndex::SampleIndex(const std::vector<Vec3f>& positions, float cell_size) {
+SampleIndex::SampleIndex(const std::vector<Vec3>& positions, float cell_size) {
   CHIARO_CHECK(positions.size() < std::numeric_limits<std::uint32_t>::max());
   if (positions.empty()) return;
-  Vec3f lo = positions[0], hi = positions[0];
-  for (const Vec3f& p : positions) {
+  Vec3 lo = positions[0], hi = positions[0];
+  for (const Vec3& p : positions) {
     for (int a = 0; a < 3; ++a) {
       CHIARO_CHECK(std::isfinite(p[a]));
       lo[a] = std::min(lo[a], p[a]);

@@ -102,7 +102,7 @@ void raster_instance(const ElementalShape& shape, const ShapeInstance& inst, con
   scratch.resize(4 * n);  // projected vertices, then a shifted copy
   float minx = 1e30f, maxx = -1e30f, miny = 1e30f, maxy = -1e30f;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3f& v = shape.vertices[i];
+    const Vec3& v = shape.vertices[i];
     const float px = ox + m00 * v[0] + m01 * v[1] + m02 * v[2];
     const float py = oy + m10 * v[0] + m11 * v[1] + m12 * v[2];
     scratch[2 * i] = px;

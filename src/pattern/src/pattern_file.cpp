@@ -25,7 +25,7 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
     js["source"] = s.source;
     js["hash"] = s.hash;
     json v = json::array();
-    for (const Vec3f& p3 : s.vertices) v.push_back({p3[0], p3[1], p3[2]});
+    for (const Vec3& p3 : s.vertices) v.push_back({p3[0], p3[1], p3[2]});
     js["vertices"] = std::move(v);
     json t = json::array();
     for (const auto& tri : s.triangles) t.push_back({tri[0], tri[1], tri[2]});

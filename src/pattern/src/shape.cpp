@@ -57,8 +57,8 @@ std::array<double, 3> symmetric_eigen(Mat3 a, Mat3& vectors) {
 Mat3 principal_frame(const TriangleMesh& mesh) {
   if (mesh.triangles.empty()) return {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
   // Relative to the first vertex, so that far-off coordinates keep their precision.
-  const Vec3f& o = mesh.vertices[mesh.triangles.front()[0]];
-  auto rel = [&](const Vec3f& v) {
+  const Vec3& o = mesh.vertices[mesh.triangles.front()[0]];
+  auto rel = [&](const Vec3& v) {
     return std::array<double, 3>{double(v[0]) - o[0], double(v[1]) - o[1], double(v[2]) - o[2]};
   };
   double total = 0.0;
@@ -155,7 +155,7 @@ TriangleMesh builtin_leaf_mesh() {
   // its blade folded along the midrib and curved along its length, the tip bent aside.
   TriangleMesh m;
   constexpr int kRows = 9;  // interior rows; plus the base and tip points
-  auto point = [](double t, double s) -> Vec3f {
+  auto point = [](double t, double s) -> Vec3 {
     const double half_width = 0.21 * std::pow(std::sin(kPi * t), 0.9) * (1.15 - 0.3 * t);
     const double x = s * half_width + 0.06 * t * t;
     const double y = t - 0.5;

@@ -88,7 +88,7 @@ LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& go
   fingerprint_ = h;
 }
 
-V3 LightMask::texel(int x, int y) const {
+Vec3 LightMask::texel(int x, int y) const {
   const int w = image_.width, h = image_.height;
   auto wrap = [&](int i, int n) {
     switch (gobo_.wrap) {
@@ -109,7 +109,7 @@ V3 LightMask::texel(int x, int y) const {
   return {p[0], p[1], p[2]};
 }
 
-V3 LightMask::at_uv(float u, float v) const {
+Vec3 LightMask::at_uv(float u, float v) const {
   // Undo the gobo's offset, rotation and scale (in world units, so non-square planes
   // rotate without shearing), then look up.
   const float cx = (u - 0.5f - gobo_.offset_u) * frame_.width;
@@ -117,24 +117,24 @@ V3 LightMask::at_uv(float u, float v) const {
   const float rx = (cos_r_ * cx + sin_r_ * cy) / gobo_.scale;
   const float ry = (-sin_r_ * cx + cos_r_ * cy) / gobo_.scale;
   const float mu = rx / frame_.width + 0.5f, mv = 0.5f - ry / frame_.height;
-  V3 m;
+  Vec3 m;
   if (gobo_.wrap == GoboControls::Wrap::Black && !(mu >= 0 && mu <= 1 && mv >= 0 && mv <= 1)) {
-    m = V3{0, 0, 0};
+    m = Vec3{0, 0, 0};
   } else {
     const float x = mu * float(image_.width) - 0.5f, y = mv * float(image_.height) - 0.5f;
     const float fx0 = std::floor(x), fy0 = std::floor(y);
     const int x0 = int(fx0), y0 = int(fy0);
     const float fx = x - fx0, fy = y - fy0;
-    const V3 a = texel(x0, y0), b = texel(x0 + 1, y0), c = texel(x0, y0 + 1), d = texel(x0 + 1, y0 + 1);
+    const Vec3 a = texel(x0, y0), b = texel(x0 + 1, y0), c = texel(x0, y0 + 1), d = texel(x0 + 1, y0 + 1);
     m = (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
   }
-  if (gobo_.invert) m = V3{1 - m.x, 1 - m.y, 1 - m.z};
+  if (gobo_.invert) m = Vec3{1 - m.x, 1 - m.y, 1 - m.z};
   const float k = gobo_.density;
-  m = V3{1 - k * (1 - m.x), 1 - k * (1 - m.y), 1 - k * (1 - m.z)};
+  m = Vec3{1 - k * (1 - m.x), 1 - k * (1 - m.y), 1 - k * (1 - m.z)};
   return m * gobo_.tint;
 }
 
-V3 LightMask::at(V3 p) const {
+Vec3 LightMask::at(Vec3 p) const {
   float u, v;
   frame_.project(p, u, v);
   return at_uv(u, v);

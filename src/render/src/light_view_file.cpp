@@ -12,11 +12,11 @@ namespace chiaro::render {
 
 namespace {
 
-nlohmann::json vec_json(V3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
-V3 read_vec(const JsonValue& v, bool unit) {
+Vec3 read_vec(const JsonValue& v, bool unit) {
   v.array(3, 3);
-  const V3 out{float(v[0].number(-1e30, 1e30)), float(v[1].number(-1e30, 1e30)), float(v[2].number(-1e30, 1e30))};
+  const Vec3 out{float(v[0].number(-1e30, 1e30)), float(v[1].number(-1e30, 1e30)), float(v[2].number(-1e30, 1e30))};
   if (unit && !(std::abs(length(out) - 1.0f) <= 1e-3f)) {
     v.fail("expected a unit vector, got one of length " + to_text(length(out)));
   }

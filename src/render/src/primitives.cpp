@@ -23,11 +23,11 @@ void append(TriangleMesh& out, const TriangleMesh& part) {
 }
 
 // One quad with corner `o` and edges `a`, `b` (normal along a x b).
-void add_quad(TriangleMesh& m, V3 o, V3 a, V3 b) {
+void add_quad(TriangleMesh& m, Vec3 o, Vec3 a, Vec3 b) {
   const auto base = std::uint32_t(m.vertices.size());
-  const V3 n = normalize(cross(a, b));
-  const V3 corners[4] = {o, o + a, o + a + b, o + b};
-  const Vec2f uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const Vec3 n = normalize(cross(a, b));
+  const Vec3 corners[4] = {o, o + a, o + a + b, o + b};
+  const Vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   for (int i = 0; i < 4; ++i) {
     m.vertices.push_back({corners[i].x, corners[i].y, corners[i].z});
     m.normals.push_back({n.x, n.y, n.z});
@@ -51,7 +51,7 @@ TriangleMesh box_mesh() {
 
 // A surface of revolution about y through the profile (radius, height), closed at either
 // end whose radius is 0.
-TriangleMesh lathe_mesh(const std::vector<std::array<float, 2>>& profile, int segments) {
+TriangleMesh lathe_mesh(const std::vector<Vec2>& profile, int segments) {
   TriangleMesh m;
   const int rows = int(profile.size());
   for (int i = 0; i < rows; ++i) {
@@ -75,14 +75,14 @@ TriangleMesh lathe_mesh(const std::vector<std::array<float, 2>>& profile, int se
   for (int i = 0; i < rows; ++i) {
     auto& n0 = m.normals[std::size_t(i) * stride];
     auto& n1 = m.normals[std::size_t(i) * stride + segments];
-    V3 n = normalize(V3{n0[0] + n1[0], n0[1] + n1[1], n0[2] + n1[2]});
+    Vec3 n = normalize(Vec3{n0[0] + n1[0], n0[1] + n1[1], n0[2] + n1[2]});
     n0 = n1 = {n.x, n.y, n.z};
   }
   return m;
 }
 
-TriangleMesh sphere_mesh(float radius, V3 centre, int segments) {
-  std::vector<std::array<float, 2>> profile;
+TriangleMesh sphere_mesh(float radius, Vec3 centre, int segments) {
+  std::vector<Vec2> profile;
   const int rings = segments / 2;
   for (int i = 0; i <= rings; ++i) {
     const float t = kPiF * float(i) / float(rings);  // from the bottom pole up
@@ -92,15 +92,15 @@ TriangleMesh sphere_mesh(float radius, V3 centre, int segments) {
   for (std::size_t k = 0; k < m.vertices.size(); ++k) {
     m.vertices[k][0] += centre.x;
     m.vertices[k][2] += centre.z;
-    const V3 n = normalize(V3{m.vertices[k][0] - centre.x, m.vertices[k][1] - centre.y, m.vertices[k][2] - centre.z});
+    const Vec3 n = normalize(Vec3{m.vertices[k][0] - centre.x, m.vertices[k][1] - centre.y, m.vertices[k][2] - centre.z});
     m.normals[k] = {n.x, n.y, n.z};
   }
   return m;
 }
 
 // Catmull-Rom resampling of a profile, `steps` points per span.
-std::vector<std::array<float, 2>> smooth_profile(const std::vector<std::array<float, 2>>& p, int steps) {
-  std::vector<std::array<float, 2>> out;
+std::vector<Vec2> smooth_profile(const std::vector<Vec2>& p, int steps) {
+  std::vector<Vec2> out;
   const int n = int(p.size());
   for (int i = 0; i + 1 < n; ++i) {
     const auto& p0 = p[std::max(i - 1, 0)];
@@ -109,7 +109,7 @@ std::vector<std::array<float, 2>> smooth_profile(const std::vector<std::array<fl
     const auto& p3 = p[std::min(i + 2, n - 1)];
     for (int s = 0; s < steps; ++s) {
       const float t = float(s) / float(steps), t2 = t * t, t3 = t2 * t;
-      std::array<float, 2> q{};
+      Vec2 q{};
       for (int k = 0; k < 2; ++k) {
         q[k] = 0.5f * (2 * p1[k] + (-p0[k] + p2[k]) * t + (2 * p0[k] - 5 * p1[k] + 4 * p2[k] - p3[k]) * t2 +
                        (-p0[k] + 3 * p1[k] - 3 * p2[k] + p3[k]) * t3);
@@ -132,14 +132,14 @@ TriangleMesh statue_mesh() {
   for (auto& v : cap.vertices) v = {v[0] * 0.75f, v[1] * 0.08f + 0.34f, v[2] * 0.75f};
   append(m, cap);
   // A draped figure: a lathe body with hips, waist, chest and shoulders, and a head.
-  const std::vector<std::array<float, 2>> body = {
+  const std::vector<Vec2> body = {
       {0.0f, 0.38f},  {0.30f, 0.38f}, {0.33f, 0.50f}, {0.27f, 0.70f}, {0.22f, 0.90f}, {0.20f, 1.05f},
       {0.26f, 1.25f}, {0.33f, 1.45f}, {0.34f, 1.58f}, {0.24f, 1.68f}, {0.10f, 1.76f}, {0.09f, 1.84f},
       {0.0f, 1.86f}};
   append(m, lathe_mesh(smooth_profile(body, 6), 72));
   append(m, sphere_mesh(0.17f, {0.0f, 1.98f, 0.02f}, 48));
   // A ring about the waist catches the light and casts a curved shadow.
-  const std::vector<std::array<float, 2>> ring = {{0.20f, 0.99f}, {0.245f, 1.0f}, {0.25f, 1.04f}, {0.21f, 1.05f}};
+  const std::vector<Vec2> ring = {{0.20f, 0.99f}, {0.245f, 1.0f}, {0.25f, 1.04f}, {0.21f, 1.05f}};
   TriangleMesh band = lathe_mesh(ring, 72);
   append(m, band);
   return m;
@@ -151,21 +151,21 @@ TriangleMesh plane_mesh() {
   return m;
 }
 
-V3 srgb(float r, float g, float b) { return {srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b)}; }
+Vec3 srgb(float r, float g, float b) { return {srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b)}; }
 
 }  // namespace
 
 void ensure_normals(TriangleMesh& mesh) {
   if (mesh.normals.size() == mesh.vertices.size()) return;
-  std::vector<V3> acc(mesh.vertices.size());
-  auto v3 = [&](std::uint32_t i) { return V3{mesh.vertices[i][0], mesh.vertices[i][1], mesh.vertices[i][2]}; };
+  std::vector<Vec3> acc(mesh.vertices.size());
+  auto v3 = [&](std::uint32_t i) { return Vec3{mesh.vertices[i][0], mesh.vertices[i][1], mesh.vertices[i][2]}; };
   for (const auto& t : mesh.triangles) {
-    const V3 n = cross(v3(t[1]) - v3(t[0]), v3(t[2]) - v3(t[0]));  // length = 2 * area
+    const Vec3 n = cross(v3(t[1]) - v3(t[0]), v3(t[2]) - v3(t[0]));  // length = 2 * area
     for (auto i : t) acc[i] += n;
   }
   mesh.normals.resize(mesh.vertices.size());
   for (std::size_t i = 0; i < acc.size(); ++i) {
-    const V3 n = normalize(acc[i]);
+    const Vec3 n = normalize(acc[i]);
     mesh.normals[i] = {n.x, n.y, n.z};
   }
 }
@@ -214,7 +214,7 @@ Scene builtin_scene() {
   figure.material.interpolative = std::move(im);
   s.objects.push_back(std::move(figure));
 
-  s.sun.direction = normalize(V3{-0.45f, 1.0f, 0.35f});
+  s.sun.direction = normalize(Vec3{-0.45f, 1.0f, 0.35f});
   s.sun.colour = srgb(1.0f, 0.96f, 0.90f);
   s.sun.intensity = 3.14159265f;  // (the float nearest pi)
   s.sun.angular_diameter = 0.53f;
@@ -228,7 +228,7 @@ Scene builtin_scene() {
   Camera main;
   main.name = "main";
   main.position = {3.0f, 3.1f, 3.9f};
-  main.forward = normalize(V3{0.15f, 0.8f, 0.2f} - main.position);
+  main.forward = normalize(Vec3{0.15f, 0.8f, 0.2f} - main.position);
   main.up = {0, 1, 0};
   main.fov = 36.0f;
   s.cameras.push_back(main);

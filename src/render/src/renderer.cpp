@@ -15,33 +15,16 @@
 #include "chiaro/core/exr.h"
 #include "chiaro/core/hash.h"
 #include "chiaro/core/thread_pool.h"
+#include "chiaro/core/rng.h"
 #include "chiaro/material/brightness.h"
 
 namespace chiaro::render {
 
 namespace {
 
-
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-// A per-pixel random stream: depends on (seed, pixel) only.
-class PixelRng {
- public:
-  PixelRng(std::uint64_t seed, std::uint64_t pixel) : state_(seed) {
-    std::uint64_t s = pixel ^ 0x632be59bd9b4e019ULL;
-    state_ ^= splitmix64(s);
-  }
-  float uniform() { return float(splitmix64(state_) >> 40) * (1.0f / 16777216.0f); }  // [0, 1)
-  std::uint32_t below(std::uint32_t n) { return std::uint32_t((splitmix64(state_) >> 32) % n); }
-
- private:
-  std::uint64_t state_;
-};
+// The renderer's Rng stream; each pixel is its own substream, so a pixel's samples depend
+// on (seed, pixel) only, whatever thread renders it.
+constexpr std::uint64_t kPixelStream = 0x72656e646572ULL;  // "render"
 
 // Shirley–Chiu concentric map of [0,1)^2 onto the unit disk.
 void concentric_disk(float a, float b, float& x, float& y) {
@@ -62,10 +45,10 @@ void concentric_disk(float a, float b, float& x, float& y) {
   y = r * std::sin(phi);
 }
 
-V3 to_v3(const Vec3f& a) { return {a[0], a[1], a[2]}; }
+Vec3 to_v3(const Vec3& a) { return {a[0], a[1], a[2]}; }
 
 // A ray from o along d, up to tfar, seeing every geometry.
-void make_ray(RTCRay& r, V3 o, V3 d, float tfar = std::numeric_limits<float>::infinity()) {
+void make_ray(RTCRay& r, Vec3 o, Vec3 d, float tfar = std::numeric_limits<float>::infinity()) {
   r.org_x = o.x;
   r.org_y = o.y;
   r.org_z = o.z;
@@ -121,7 +104,7 @@ int group_offsets(unsigned groups, int offsets[9]) {
 
 // What a default brightness was computed from (Renderer: the cache's key).
 struct BrightnessInputs {
-  V3 sun;
+  Vec3 sun;
   std::vector<BrightnessLight> lights;
   bool masked = false;
   std::uint64_t mask = 0;
@@ -130,7 +113,7 @@ struct BrightnessInputs {
   std::uint64_t layout = 0;  ///< the samples' face resolutions and placed mesh
 };
 
-bool same_v3(V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+bool same_v3(Vec3 a, Vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 
 bool same_inputs(const BrightnessInputs& a, const BrightnessInputs& b) {
   if (!same_v3(a.sun, b.sun) || a.masked != b.masked || a.mask != b.mask || a.curve != b.curve ||
@@ -219,7 +202,7 @@ struct Renderer::Impl {
   std::string embree_message;
   ExecutionContext& context;
   ThreadPool& pool;  ///< context.pool()
-  V3 lo{}, hi{};
+  Vec3 lo{}, hi{};
   float epsilon = 1e-4f;
 
   explicit Impl(ExecutionContext& c) : context(c), pool(c.pool()) {}
@@ -297,7 +280,7 @@ float Renderer::light_view_lift(const MaskFrame& frame) const {
   const Impl& m = *impl_;
   float lift = 0;
   for (int c = 0; c < 8; ++c) {
-    const V3 corner{(c & 1) ? m.hi.x : m.lo.x, (c & 2) ? m.hi.y : m.lo.y, (c & 4) ? m.hi.z : m.lo.z};
+    const Vec3 corner{(c & 1) ? m.hi.x : m.lo.x, (c & 2) ? m.hi.y : m.lo.y, (c & 4) ? m.hi.z : m.lo.z};
     lift = std::max(lift, dot(corner - frame.centre, -frame.forward));
   }
   return lift + 0.01f * length(m.hi - m.lo) + 1e-3f;
@@ -327,11 +310,11 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   Image out(W, H, channels);
   out.channel_names = aov_channel_names(options.aovs);
 
-  const V3 sun_dir = normalize(scene.sun.direction);
-  V3 sun_right, sun_up;
-  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? V3{0, 1, 0} : V3{1, 0, 0}, sun_right, sun_up);
+  const Vec3 sun_dir = normalize(scene.sun.direction);
+  Vec3 sun_right, sun_up;
+  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, sun_right, sun_up);
   const float sun_radius = spp > 1 ? std::tan(0.5f * scene.sun.angular_diameter * kPiF / 180.0f) : 0.0f;
-  const V3 irradiance = scene.sun.colour * scene.sun.intensity;
+  const Vec3 irradiance = scene.sun.colour * scene.sun.intensity;
   const int nx = int(std::ceil(std::sqrt(double(spp))));
   const int ny = (spp + nx - 1) / nx;
   const float inf = std::numeric_limits<float>::infinity();
@@ -339,7 +322,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
   // What a sample's primary hit contributes, before its shadow ray is answered.
   struct Shaded {
-    V3 direct, amb, mask, albedo, normal;
+    Vec3 direct, amb, mask, albedo, normal;
     float depth, s;
     bool interpolative;
     int shadow;  ///< index of its shadow ray, -1 = none (faces away); -2 = no hit
@@ -365,18 +348,18 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
     float* sun_u = sc.sun_u.data();
     float* sun_v = sc.sun_v.data();
     for (int x = 0; x < W; ++x) {
-      PixelRng rng(options.seed, std::uint64_t(y) * std::uint64_t(W) + std::uint64_t(x));
+      Rng rng(options.seed, kPixelStream, std::uint64_t(y) * std::uint64_t(W) + std::uint64_t(x));
       for (int i = 0; i < spp; ++i) sc.perm[std::size_t(i)] = std::uint32_t(i);
-      for (int i = spp - 1; i > 0; --i) std::swap(sc.perm[std::size_t(i)], sc.perm[rng.below(std::uint32_t(i + 1))]);
+      for (int i = spp - 1; i > 0; --i) std::swap(sc.perm[std::size_t(i)], sc.perm[rng.uniform_int(std::uint64_t(i + 1))]);
       for (int i = 0; i < spp; ++i) {
         const std::size_t k = std::size_t(x) * std::size_t(spp) + std::size_t(i);
         float jx = 0.5f, jy = 0.5f, su = 0.5f, sv = 0.5f;
         if (spp > 1) {
-          jx = (float(i % nx) + rng.uniform()) / float(nx);
-          jy = (float(i / nx) + rng.uniform()) / float(ny);
+          jx = (float(i % nx) + rng.uniform_float()) / float(nx);
+          jy = (float(i / nx) + rng.uniform_float()) / float(ny);
           const int p = int(sc.perm[std::size_t(i)]);
-          su = (float(p % nx) + rng.uniform()) / float(nx);
-          sv = (float(p / nx) + rng.uniform()) / float(ny);
+          su = (float(p % nx) + rng.uniform_float()) / float(nx);
+          sv = (float(p / nx) + rng.uniform_float()) / float(ny);
         }
         sun_u[k] = su;
         sun_v[k] = sv;
@@ -397,16 +380,16 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
         sh.shadow = -2;
         continue;
       }
-      const V3 dir{rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
+      const Vec3 dir{rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
       const SceneObject& obj = scene.objects[rh.hit.geomID];
       const auto& tri = obj.mesh.triangles[rh.hit.primID];
       const float b1 = rh.hit.u, b2 = rh.hit.v, b0 = 1.0f - b1 - b2;
-      const V3 p0 = to_v3(obj.mesh.vertices[tri[0]]), p1 = to_v3(obj.mesh.vertices[tri[1]]),
+      const Vec3 p0 = to_v3(obj.mesh.vertices[tri[0]]), p1 = to_v3(obj.mesh.vertices[tri[1]]),
                p2 = to_v3(obj.mesh.vertices[tri[2]]);
-      const V3 P = p0 * b0 + p1 * b1 + p2 * b2;
-      V3 ng = normalize(cross(p1 - p0, p2 - p0));
+      const Vec3 P = p0 * b0 + p1 * b1 + p2 * b2;
+      Vec3 ng = normalize(cross(p1 - p0, p2 - p0));
       if (dot(ng, dir) > 0) ng = -ng;
-      V3 ns = normalize(to_v3(obj.mesh.normals[tri[0]]) * b0 + to_v3(obj.mesh.normals[tri[1]]) * b1 +
+      Vec3 ns = normalize(to_v3(obj.mesh.normals[tri[0]]) * b0 + to_v3(obj.mesh.normals[tri[1]]) * b1 +
                         to_v3(obj.mesh.normals[tri[2]]) * b2);
       if (!(length(ns) > 0.5f)) ns = ng;
       if (dot(ns, ng) < 0) ns = -ns;
@@ -420,7 +403,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
       }
       const InterpolativeMaterial* im = obj.material.interpolative ? &*obj.material.interpolative : nullptr;
       sh.interpolative = false;
-      V3 albedo = obj.material.albedo;
+      Vec3 albedo = obj.material.albedo;
       if (im) {
         // Lambert view: the moderate colour as albedo, lit as usual.
         const Rgb mid = im->colour(0.5f, tu, tv);
@@ -428,7 +411,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
       } else if (!obj.material.texture.empty()) {
         albedo = albedo * sample_texture(obj.material.texture, tu, tv);
       }
-      sh.mask = mask ? mask->at(P) : V3{1, 1, 1};
+      sh.mask = mask ? mask->at(P) : Vec3{1, 1, 1};
       sh.depth = dot(P - view.position, view.forward);
       sh.normal = ns;
       sh.s = 0;
@@ -439,7 +422,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
         const Rgb c = im->colour(sh.s, tu, tv);
         sh.albedo = {srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2])};
         sh.amb = sh.albedo;  // the whole colour, as "ambient": no sun term
-        sh.direct = V3{};
+        sh.direct = Vec3{};
         sh.shadow = -1;
         sh.interpolative = true;
         continue;
@@ -448,10 +431,10 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
       sh.amb = albedo * (scene.ambient.ground * (1 - t_sky) + scene.ambient.sky * t_sky);
       sh.albedo = albedo;
       sh.shadow = -1;
-      sh.direct = V3{};
+      sh.direct = Vec3{};
       float dx = 0, dy = 0;
       if (sun_radius > 0) concentric_disk(sun_u[k], sun_v[k], dx, dy);
-      const V3 l = sun_radius > 0 ? normalize(sun_dir + (sun_right * dx + sun_up * dy) * sun_radius) : sun_dir;
+      const Vec3 l = sun_radius > 0 ? normalize(sun_dir + (sun_right * dx + sun_up * dy) * sun_radius) : sun_dir;
       const float cos_l = dot(ns, l);
       if (cos_l > 0 && dot(ng, l) > 0) {
         sh.direct = albedo * irradiance * (cos_l / kPiF);
@@ -465,7 +448,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
     }
 
     for (int x = 0; x < W; ++x) {
-      V3 beauty{}, sun{}, sun_unmasked{}, ambient{}, mask_seen{}, albedo_sum{}, normal_sum{};
+      Vec3 beauty{}, sun{}, sun_unmasked{}, ambient{}, mask_seen{}, albedo_sum{}, normal_sum{};
       float hits = 0, depth = inf, s_sum = 0, s_hits = 0;
       for (int i = 0; i < spp; ++i) {
         const Shaded& sh = sc.shaded[std::size_t(x) * std::size_t(spp) + std::size_t(i)];
@@ -474,8 +457,8 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
           continue;
         }
         const bool lit = sh.shadow >= 0 && sc.shadow_rays[std::size_t(sh.shadow)].tfar >= 0;
-        const V3 direct = lit ? sh.direct : V3{};
-        const V3 masked = direct * sh.mask;
+        const Vec3 direct = lit ? sh.direct : Vec3{};
+        const Vec3 masked = direct * sh.mask;
         beauty += masked + sh.amb;
         sun += masked;
         sun_unmasked += direct;
@@ -492,8 +475,8 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
       }
       const float k = 1.0f / float(spp);
       float* px = &out.pixels[(std::size_t(y) * W + x) * std::size_t(channels)];
-      const V3 nrm = offset[6] >= 0 ? normalize(normal_sum) : V3{};
-      const V3 values[] = {beauty * k, sun * k, sun_unmasked * k, ambient * k, mask_seen * k, albedo_sum * k, nrm};
+      const Vec3 nrm = offset[6] >= 0 ? normalize(normal_sum) : Vec3{};
+      const Vec3 values[] = {beauty * k, sun * k, sun_unmasked * k, ambient * k, mask_seen * k, albedo_sum * k, nrm};
       for (int a = 0; a < 7; ++a) {  // the colour groups and N, in AovGroups order
         if (offset[a] < 0) continue;
         px[offset[a]] = values[a].x;
@@ -548,12 +531,12 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
 Lighting Renderer::Impl::lighting(const LightMask* mask) const {
   Lighting lighting;
   DirectionalLight sun;
-  const V3 d = normalize(scene->sun.direction);
+  const Vec3 d = normalize(scene->sun.direction);
   sun.direction = {-d.x, -d.y, -d.z};
   sun.intensity = 1.0f;
   if (mask) {
-    sun.mask = [mask](const Vec3f& p) {
-      const V3 v = mask->at({p[0], p[1], p[2]});
+    sun.mask = [mask](const Vec3& p) {
+      const Vec3 v = mask->at({p[0], p[1], p[2]});
       return (v.x + v.y + v.z) / 3.0f;
     };
   }
@@ -575,7 +558,7 @@ Lighting Renderer::Impl::lighting(const LightMask* mask) const {
   lighting.ray_offset = epsilon;
   lighting.two_sided = true;  // shadow rays decide: the far side of a closed surface is occluded
   RTCScene scene_bvh = rtc;
-  lighting.visibility = [scene_bvh](const Vec3f& o, const Vec3f& dir, float max_distance) {
+  lighting.visibility = [scene_bvh](const Vec3& o, const Vec3& dir, float max_distance) {
     RTCIntersectContext ray_context;
     rtcInitIntersectContext(&ray_context);
     RTCRay r;

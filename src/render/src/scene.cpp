@@ -50,7 +50,7 @@ class Section {
     return true;
   }
 
-  bool vec3(std::string_view key, V3& out, bool nonzero = false) {
+  bool vec3(std::string_view key, Vec3& out, bool nonzero = false) {
     float v[3];
     if (!numbers(key, v, 3)) return false;
     out = {v[0], v[1], v[2]};
@@ -59,12 +59,12 @@ class Section {
   }
 
   /// "#rrggbb" (sRGB, decoded unless `decode` is false) or [r, g, b] (as given), each in [0, max].
-  bool colour(std::string_view key, V3& out, float max, bool decode = true) {
+  bool colour(std::string_view key, Vec3& out, float max, bool decode = true) {
     const toml::node* nd = node(key);
     if (!nd) return false;
     if (nd->is_string()) {
       const Rgb c = parse_colour(*nd->value<std::string>(), where(key));
-      out = decode ? V3{srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2])} : V3{c[0], c[1], c[2]};
+      out = decode ? Vec3{srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2])} : Vec3{c[0], c[1], c[2]};
       return true;
     }
     float v[3];
@@ -122,16 +122,16 @@ Image rgb_texture(const std::string& path, bool decode) {
 }
 
 void apply_transform(TriangleMesh& mesh, const Placement& placement) {
-  const V3 translate = placement.translate, rotate = placement.rotate, scale = placement.scale;
+  const Vec3 translate = placement.translate, rotate = placement.rotate, scale = placement.scale;
   const Affine m = make_transform(translate, rotate, scale);
   const Affine r = make_transform({}, rotate, {1, 1, 1});
   for (auto& v : mesh.vertices) {
-    const V3 p = m.point({v[0], v[1], v[2]});
+    const Vec3 p = m.point({v[0], v[1], v[2]});
     v = {p.x, p.y, p.z};
   }
   // Normals by the inverse transpose: rotate(n / scale).
   for (auto& n : mesh.normals) {
-    const V3 q = normalize(r.vector({n[0] / scale.x, n[1] / scale.y, n[2] / scale.z}));
+    const Vec3 q = normalize(r.vector({n[0] / scale.x, n[1] / scale.y, n[2] / scale.z}));
     n = {q.x, q.y, q.z};
   }
 }
@@ -154,7 +154,7 @@ void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
   InterpolativeMaterial im;
   const char* tones[3] = {"dim", "mid", "high"};
   for (int t = 0; t < 3; ++t) {
-    V3 c{im.colours[std::size_t(t)][0], im.colours[std::size_t(t)][1], im.colours[std::size_t(t)][2]};
+    Vec3 c{im.colours[std::size_t(t)][0], im.colours[std::size_t(t)][1], im.colours[std::size_t(t)][2]};
     if (m.colour(tones[t], c, 1.0f, false)) im.colours[std::size_t(t)] = {c.x, c.y, c.z};
     std::string texture;
     const std::string key = std::string(tones[t]) + "_texture";
@@ -233,7 +233,7 @@ void read_object(const toml::table& t, int index, const std::string& file, const
     shared = std::make_shared<const TriangleMesh>(std::move(read));
   }
   obj.object_mesh = shared;
-  V3 translate{}, rotate{}, scale{1, 1, 1};
+  Vec3 translate{}, rotate{}, scale{1, 1, 1};
   s.vec3("translate", translate);
   s.vec3("rotate", rotate);
   if (const toml::node* n = s.node("scale"); n && (n->is_integer() || n->is_floating_point())) {
@@ -288,15 +288,15 @@ void read_camera(const toml::table& t, int index, const std::string& file, Scene
   s.cfg().read("type", type, {"perspective", "orthographic"});
   cam.orthographic = type == "orthographic";
   if (!s.vec3("position", cam.position)) throw Error(s.where("position") + ": missing (the camera's position)");
-  V3 look_at{}, direction{};
+  Vec3 look_at{}, direction{};
   const bool has_look = s.vec3("look_at", look_at);
   const bool has_dir = s.vec3("direction", direction, true);
   if (has_look == has_dir) throw Error(s.where(has_look ? "direction" : "look_at") + ": give exactly one of look_at or direction");
-  const V3 forward = has_look ? look_at - cam.position : direction;
+  const Vec3 forward = has_look ? look_at - cam.position : direction;
   if (!(length(forward) > 1e-9f)) throw Error(s.where("look_at") + ": is the camera's own position (no view direction)");
   cam.forward = normalize(forward);
   s.vec3("up", cam.up, true);
-  V3 r, u;
+  Vec3 r, u;
   if (!camera_basis(cam.forward, cam.up, r, u)) throw Error(s.where("up") + ": is parallel to the view direction");
   s.number("fov", cam.fov, 0.01, 179.0);
   s.positive("width", cam.width, 1e6);
@@ -356,7 +356,7 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
 
 void read_ambient(const toml::table* t, const std::string& file, Ambient& a) {
   Section s(t, "ambient", file);
-  V3 c;
+  Vec3 c;
   const bool has_colour = s.colour("colour", c, 1e6f);
   const bool has_sky = s.colour("sky", a.sky, 1e6f);
   const bool has_ground = s.colour("ground", a.ground, 1e6f);
@@ -402,7 +402,7 @@ void place_object(SceneObject& obj) {
   }
 }
 
-V3 sample_texture(const Image& texture, float u, float v) {
+Vec3 sample_texture(const Image& texture, float u, float v) {
   const Rgb c = texture_rgb(texture, u, v);
   return {c[0], c[1], c[2]};
 }
@@ -440,7 +440,7 @@ Scene load_scene(const std::string& path) {
   Scene scene;
   scene.path = path;
   scene.sun = Sun{};
-  scene.sun.direction = normalize(V3{-0.45f, 1.0f, 0.35f});
+  scene.sun.direction = normalize(Vec3{-0.45f, 1.0f, 0.35f});
   for (const auto& [key, node] : root) {
     const std::string k(key.str());
     const bool table = k == "render" || k == "sun" || k == "ambient";

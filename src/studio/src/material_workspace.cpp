@@ -22,7 +22,7 @@ namespace chiaro::studio {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using render::V3;
+using chiaro::Vec3;
 
 namespace {
 
@@ -144,9 +144,9 @@ struct Reader {
     }
     return {int(v[0].get<long long>()), int(v[1].get<long long>())};
   }
-  std::vector<std::array<float, 2>> path(const std::string& k) const {
+  std::vector<Vec2> path(const std::string& k) const {
     if (!a.contains(k) || !a.at(k).is_array() || a.at(k).empty()) throw bad(where(k) + " must be a non-empty array of [x, y]");
-    std::vector<std::array<float, 2>> out;
+    std::vector<Vec2> out;
     for (std::size_t i = 0; i < a.at(k).size(); ++i) {
       const json& p = a.at(k)[i];
       if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) {
@@ -175,10 +175,10 @@ void rebase_key(toml::table* t, const char* key, const fs::path& from, const fs:
   if (auto* s = t->get_as<std::string>(key)) *s = rebase(s->get(), from, to);
 }
 
-toml::array vec3(V3 v) { return toml::array{double(v.x), double(v.y), double(v.z)}; }
+toml::array vec3(Vec3 v) { return toml::array{double(v.x), double(v.y), double(v.z)}; }
 
 bool same_camera(const render::Camera& a, const render::Camera& b) {
-  const auto eq = [](V3 x, V3 y) { return x.x == y.x && x.y == y.y && x.z == y.z; };
+  const auto eq = [](Vec3 x, Vec3 y) { return x.x == y.x && x.y == y.y && x.z == y.z; };
   return a.orthographic == b.orthographic && eq(a.position, b.position) && eq(a.forward, b.forward) && eq(a.up, b.up) &&
          a.fov == b.fov && a.width == b.width;
 }
@@ -197,9 +197,9 @@ render::Camera OrbitCamera::camera(const std::string& name) const {
   const float y = yaw * kPi / 180.0f, p = pitch * kPi / 180.0f;
   render::Camera c;
   c.name = name;
-  c.position = target + V3{std::cos(p) * std::sin(y), std::sin(p), std::cos(p) * std::cos(y)} * distance;
+  c.position = target + Vec3{std::cos(p) * std::sin(y), std::sin(p), std::cos(p) * std::cos(y)} * distance;
   // As the scene reader: forward = normalize(direction), the direction written as it is.
-  c.forward = render::normalize(target - c.position);
+  c.forward = chiaro::normalize(target - c.position);
   c.up = {0, 1, 0};
   c.fov = fov;
   return c;
@@ -299,7 +299,7 @@ struct MaterialWorkspace::Impl {
       }
     }
   }
-  void add_camera_table(const render::Camera& c, const V3& direction) {
+  void add_camera_table(const render::Camera& c, const Vec3& direction) {
     if (!table.get_as<toml::array>("camera")) table.insert_or_assign("camera", toml::array{});
     toml::array& cams = *table.get_as<toml::array>("camera");
     for (std::size_t i = 0; i < cams.size(); ++i) {  // replace a camera of the same name
@@ -345,7 +345,7 @@ struct MaterialWorkspace::Impl {
     }
     render::Camera c = cam;
     c.name = name;
-    const V3 direction = look_through.empty() ? orbit.target - c.position : c.forward;
+    const Vec3 direction = look_through.empty() ? orbit.target - c.position : c.forward;
     bool replaced = false;
     for (render::Camera& e : scene->cameras) {
       if (e.name == name) {
@@ -436,8 +436,8 @@ struct MaterialWorkspace::Impl {
     for (const render::SceneObject& o : scene->objects) {
       MaterialGeometry::Object go;
       go.name = o.name;
-      for (const Vec3f& v : o.mesh.vertices) go.positions.insert(go.positions.end(), {v[0], v[1], v[2]});
-      for (const Vec3f& n : o.mesh.normals) go.normals.insert(go.normals.end(), {n[0], n[1], n[2]});
+      for (const Vec3& v : o.mesh.vertices) go.positions.insert(go.positions.end(), {v[0], v[1], v[2]});
+      for (const Vec3& n : o.mesh.normals) go.normals.insert(go.normals.end(), {n[0], n[1], n[2]});
       for (const auto& tri : o.mesh.triangles) go.indices.insert(go.indices.end(), {tri[0], tri[1], tri[2]});
       go.albedo = {o.material.albedo.x, o.material.albedo.y, o.material.albedo.z};
       g->objects.push_back(std::move(go));
@@ -449,8 +449,8 @@ struct MaterialWorkspace::Impl {
     im().curve = ShadingCurve::linear();
     g->lambert = renderer->default_brightness(object, mask.get());
     im().curve = curve;
-    V3 lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
-    for (const Vec3f& v : scene->objects[object].mesh.vertices) {
+    Vec3 lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
+    for (const Vec3& v : scene->objects[object].mesh.vertices) {
       lo = {std::min(lo.x, v[0]), std::min(lo.y, v[1]), std::min(lo.z, v[2])};
       hi = {std::max(hi.x, v[0]), std::max(hi.y, v[1]), std::max(hi.z, v[2])};
     }
@@ -465,13 +465,13 @@ struct MaterialWorkspace::Impl {
   /// with it (object-space layout), the renderer is rebuilt for the new positions.
   void place(const Reader& r) {
     render::Placement pl = scene->objects[object].placement;
-    const auto vec = [&](const char* key, V3& out) {
+    const auto vec = [&](const char* key, Vec3& out) {
       if (!r.has_key(key)) return;
       const json& v = r.a.at(key);
       if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
         throw bad(r.where(key) + " must be [x, y, z]");
       }
-      const V3 x{v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
+      const Vec3 x{v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
       if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || std::abs(x.x) > 1e6f ||
           std::abs(x.y) > 1e6f || std::abs(x.z) > 1e6f) {
         throw bad(r.where(key) + " must be finite, within 1e6");
@@ -504,8 +504,8 @@ struct MaterialWorkspace::Impl {
   }
 
   void frame() {
-    const V3 c = (geometry->lo + geometry->hi) * 0.5f;
-    const float r = std::max(0.5f * render::length(geometry->hi - geometry->lo), 1e-3f);
+    const Vec3 c = (geometry->lo + geometry->hi) * 0.5f;
+    const float r = std::max(0.5f * chiaro::length(geometry->hi - geometry->lo), 1e-3f);
     orbit.target = c;
     orbit.distance = r / std::sin(0.5f * orbit.fov * kPi / 180.0f);
   }
@@ -614,8 +614,8 @@ struct MaterialWorkspace::Impl {
     if (what == "mat_pan") {
       r.only({"x", "y"});  // in view heights
       const render::Camera c = current_camera();
-      const V3 right = render::normalize(render::cross(c.forward, c.up));
-      const V3 up = render::cross(right, c.forward);
+      const Vec3 right = chiaro::normalize(chiaro::cross(c.forward, c.up));
+      const Vec3 up = chiaro::cross(right, c.forward);
       const float h = 2.0f * orbit.distance * std::tan(0.5f * orbit.fov * kPi / 180.0f);
       orbit.target = orbit.target + (right * float(r.number("x", 0, -100, 100)) + up * float(r.number("y", 0, -100, 100))) * h;
       return true;
@@ -681,7 +681,7 @@ struct MaterialWorkspace::Impl {
         for (const auto& p : s.path) {
           const auto hit = renderer->pick(v, s.width, s.height, p[0], p[1]);
           if (!hit.hit) continue;
-          const float depth = render::dot(hit.position - v.position, v.forward);
+          const float depth = chiaro::dot(hit.position - v.position, v.forward);
           world = brush.radius * 2.0f * depth * v.half_height / float(s.height);
           break;
         }
@@ -824,7 +824,7 @@ struct MaterialWorkspace::Impl {
     if (what == "mat_render") {
       r.only({"name", "path", "size", "spp", "view", "hsv"});
       // The seed's HSV step (`chiaro shade --hsv-adjust THRESHOLD,PERCENT`): [threshold, percent].
-      std::array<float, 2> hsv{-1.0f, 0.0f};
+      Vec2 hsv{-1.0f, 0.0f};
       if (r.has_key("hsv")) {
         const json& v = a.at("hsv");
         if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number() ||
@@ -890,7 +890,7 @@ struct MaterialWorkspace::Impl {
   }
 
   void render_files(const std::string& camera, const std::string& path, std::array<int, 2> size, int spp,
-                    const std::string& v, std::array<float, 2> hsv) {
+                    const std::string& v, Vec2 hsv) {
     render::Scene sc = render::load_scene(scene_path);
     const render::Camera& cam = sc.camera(camera);
     const std::unique_ptr<render::LightMask> mk = scene_mask(sc);

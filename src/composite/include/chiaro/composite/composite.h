@@ -36,7 +36,7 @@ struct CompositeParams {
   std::vector<std::string> exposures;  ///< at least two images of one size and channel count
   /// Either an index mask ...
   std::string mask;
-  std::vector<MaskColour> mask_colours;  ///< one per exposure, in order; empty: default_mask_colours
+  std::vector<Rgb> mask_colours;  ///< one per exposure, in order; empty: default_mask_colours
   double mask_tolerance = 0.1;           ///< RGB distance, see weights.h; [0, 2]
   /// ... or one grey weight mask per exposure.
   std::vector<std::string> weights;

@@ -24,22 +24,22 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/colour.h"
 #include "chiaro/core/image.h"
 
 namespace chiaro {
 
-using MaskColour = std::array<float, 3>;  ///< R, G, B in [0, 1] as stored in the mask file
 
 /// "#ff00ff,#ffff99,..." (commas, optional spaces; "#rgb" allowed). Throws chiaro::Error
 /// naming `option` and the bad item.
-std::vector<MaskColour> parse_mask_colours(const std::string& text, const std::string& option);
+std::vector<Rgb> parse_mask_colours(const std::string& text, const std::string& option);
 
 /// The default colours for `count` exposures: red, green, blue, yellow, magenta, cyan,
 /// white, black (the first `count`). Throws chiaro::Error if count > 8.
-std::vector<MaskColour> default_mask_colours(int count);
+std::vector<Rgb> default_mask_colours(int count);
 
 /// "#rrggbb" of a colour (rounded to 8 bits), for messages.
-std::string colour_text(const MaskColour& colour);
+std::string colour_text(const Rgb& colour);
 
 /// Per-pixel exposure indices of an index mask, at the mask's size.
 struct IndexMaskLabels {
@@ -47,14 +47,14 @@ struct IndexMaskLabels {
   std::vector<unsigned char> label;  ///< width * height exposure indices
   long unlisted = 0;                 ///< pixels farther than the tolerance (see above)
   int first_x = -1, first_y = -1;    ///< the first unlisted pixel in row-major order
-  MaskColour first_colour{};         ///< its colour
+  Rgb first_colour{};         ///< its colour
 };
-IndexMaskLabels classify_index_mask(const Image& mask, const std::vector<MaskColour>& colours, double tolerance);
+IndexMaskLabels classify_index_mask(const Image& mask, const std::vector<Rgb>& colours, double tolerance);
 
 /// One weight map per colour at width x height. Throws chiaro::Error naming `name`, the
 /// number of unlisted pixels and the first one if there are any.
 std::vector<Image> index_mask_weights(const Image& mask, const std::string& name,
-                                      const std::vector<MaskColour>& colours, double tolerance, int width,
+                                      const std::vector<Rgb>& colours, double tolerance, int width,
                                       int height);
 
 /// One weight map per mask at width x height, normalised. Throws chiaro::Error naming

@@ -1,12 +1,14 @@
 // chiaro — colours: "#rrggbb" text and the sRGB transfer function.
 #pragma once
 
-#include <array>
 #include <string>
+
+#include "chiaro/core/vec.h"
 
 namespace chiaro {
 
-using Rgb = std::array<float, 3>;
+/// A colour (r, g, b): the one vector type, so colours add and scale like vectors.
+using Rgb = Vec3;
 
 /// "#rrggbb" or "#rgb", each channel as given (no colour-space conversion), in [0, 1].
 /// Throws chiaro::Error naming `what` if unparsable.

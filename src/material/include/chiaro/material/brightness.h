@@ -38,17 +38,17 @@
 
 namespace chiaro {
 
-using VisibilityFn = std::function<float(const Vec3f& origin, const Vec3f& dir_to_light, float max_distance)>;
-using LightMaskFn = std::function<float(const Vec3f& p)>;
+using VisibilityFn = std::function<float(const Vec3& origin, const Vec3& dir_to_light, float max_distance)>;
+using LightMaskFn = std::function<float(const Vec3& p)>;
 
 struct DirectionalLight {
-  Vec3f direction{0.0f, 0.0f, -1.0f};  ///< the way the light travels (sun → scene); any length > 0
+  Vec3 direction{0.0f, 0.0f, -1.0f};  ///< the way the light travels (sun → scene); any length > 0
   float intensity = 1.0f;              ///< ≥ 0
   LightMaskFn mask;                    ///< optional gobo multiplying this light's term
 };
 
 struct PointLight {
-  Vec3f position{0.0f, 0.0f, 0.0f};
+  Vec3 position{0.0f, 0.0f, 0.0f};
   float intensity = 1.0f;       ///< ≥ 0; with inverse_square, the n·l weight at distance 1
   bool inverse_square = true;
 };

@@ -36,7 +36,7 @@ float brush_falloff(float d, float radius);
 /// f_s brightness per sample, MeshColors order) is read only for Restore, and must then
 /// have sample_count() entries. Throws chiaro::Error for radius ≤ 0 or non-finite, amount
 /// or alpha outside [0,1], a non-finite centre, or a defaults vector of the wrong size.
-std::size_t apply_dab(MeshColors& s, const std::vector<float>& defaults, const Vec3f& centre, float radius,
+std::size_t apply_dab(MeshColors& s, const std::vector<float>& defaults, const Vec3& centre, float radius,
                       BrushMode mode, float amount, float alpha);
 
 }  // namespace chiaro

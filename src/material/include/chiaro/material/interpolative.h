@@ -9,11 +9,9 @@
 // per channel.
 #pragma once
 
-#include <array>
+#include "chiaro/core/colour.h"
 
 namespace chiaro {
-
-using Rgb = std::array<float, 3>;
 
 /// c_p for one pixel; see the file comment.
 Rgb interpolate_colour(const Rgb& dim, const Rgb& moderate, const Rgb& highlight, float s);

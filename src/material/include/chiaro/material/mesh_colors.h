@@ -130,8 +130,8 @@ class MeshColors {
   /// lies on an edge between the edge's knots (its value is then interpolated).
   std::int64_t lattice_sample(std::size_t face, std::uint32_t j, std::uint32_t k) const;
 
-  const std::vector<Vec3f>& positions() const { return positions_; }
-  const std::vector<Vec3f>& normals() const { return normals_; }
+  const std::vector<Vec3>& positions() const { return positions_; }
+  const std::vector<Vec3>& normals() const { return normals_; }
   const std::vector<float>& values() const { return values_; }
   std::vector<float>& values() { return values_; }
   float value(std::size_t sample) const { return values_[sample]; }
@@ -140,7 +140,7 @@ class MeshColors {
   void set_values(std::vector<float> v);
 
   /// s at barycentrics b on `face` (file comment). Values are 0 until set.
-  float lookup(std::size_t face, const std::array<float, 3>& b, SampleFilter filter = SampleFilter::Linear) const;
+  float lookup(std::size_t face, const Vec3& b, SampleFilter filter = SampleFilter::Linear) const;
   float lookup_uv(std::size_t face, float u, float v, SampleFilter filter = SampleFilter::Linear) const {
     return lookup(face, {1.0f - u - v, u, v}, filter);
   }
@@ -168,7 +168,7 @@ class MeshColors {
   std::vector<std::array<std::uint32_t, 2>> edge_vert_;  ///< (lo, hi) welded ids
   std::vector<std::uint32_t> edge_res_;
   std::vector<std::uint32_t> edge_offset_;               ///< first sample of knot 1
-  std::vector<Vec3f> positions_, normals_;
+  std::vector<Vec3> positions_, normals_;
   std::vector<float> values_;
   double max_face_spacing_ = 0.0;
   SampleIndex index_;

@@ -23,7 +23,7 @@ class SampleIndex {
   /// Grid cells of about `cell_size` world units (> 0); the cell size is enlarged when the
   /// grid would have more than max(4·N, 4096) cells. Non-finite positions are rejected by
   /// CHIARO_CHECK (MeshColors never makes them).
-  SampleIndex(const std::vector<Vec3f>& positions, float cell_size);
+  SampleIndex(const std::vector<Vec3>& positions, float cell_size);
 
   /// A cell size giving about `per_cell` samples per occupied cell for N samples spread
   /// over a surface of `area` world units².
@@ -35,19 +35,19 @@ class SampleIndex {
   /// Calls f(sample, squared distance) for exactly the samples whose squared distance to
   /// `centre` is < radius² (in float arithmetic), in grid order (deterministic).
   template <class F>
-  void for_each_within(const Vec3f& centre, float radius, F&& f) const;
+  void for_each_within(const Vec3& centre, float radius, F&& f) const;
 
  private:
-  Vec3f origin_{0, 0, 0};
+  Vec3 origin_{0, 0, 0};
   float cell_ = 1.0f, inv_cell_ = 1.0f;
   int dims_[3] = {0, 0, 0};
   std::vector<std::uint32_t> cell_start_;  ///< cells + 1 offsets into ids_/pos_
   std::vector<std::uint32_t> ids_;         ///< sample ids sorted by cell
-  std::vector<Vec3f> pos_;                 ///< their positions, same order
+  std::vector<Vec3> pos_;                 ///< their positions, same order
 };
 
 template <class F>
-void SampleIndex::for_each_within(const Vec3f& c, float radius, F&& f) const {
+void SampleIndex::for_each_within(const Vec3& c, float radius, F&& f) const {
   if (ids_.empty() || !(radius > 0.0f)) return;
   const float r2 = radius * radius;
   const float pad = radius * 1.001f;  // the cell range only: rounding never drops a sample
@@ -64,7 +64,7 @@ void SampleIndex::for_each_within(const Vec3f& c, float radius, F&& f) const {
       const std::size_t row = (std::size_t(z) * dims_[1] + y) * dims_[0];
       const std::uint32_t b = cell_start_[row + lo[0]], e = cell_start_[row + hi[0] + 1];
       for (std::uint32_t s = b; s < e; ++s) {
-        const Vec3f& p = pos_[s];
+        const Vec3& p = pos_[s];
         const float dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
         const float d2 = dx * dx + dy * dy + dz * dz;
         if (d2 < r2) f(ids_[s], d2);

@@ -23,7 +23,7 @@ namespace chiaro {
 struct ElementalShape {
   std::string source;  ///< "builtin:leaf" or the mesh file's path
   std::string hash;    ///< content hash of the source file ("" for built-ins)
-  std::vector<Vec3f> vertices;                          ///< normalised, see above
+  std::vector<Vec3> vertices;                          ///< normalised, see above
   std::vector<std::array<std::uint32_t, 3>> triangles;  ///< indices into vertices
 };
 

@@ -14,20 +14,20 @@
 
 #include "chiaro/core/image.h"
 #include "chiaro/render/scene.h"
-#include "chiaro/render/vec.h"
+#include "chiaro/render/transform.h"
 
 namespace chiaro::render {
 
 struct MaskFrame {
-  V3 centre, right, up, forward;
+  Vec3 centre, right, up, forward;
   float width = 1, height = 1;
 
-  void project(V3 p, float& u, float& v) const {
-    const V3 d = p - centre;
+  void project(Vec3 p, float& u, float& v) const {
+    const Vec3 d = p - centre;
     u = dot(d, right) / width + 0.5f;
     v = 0.5f - dot(d, up) / height;
   }
-  V3 point(float u, float v) const { return centre + right * ((u - 0.5f) * width) + up * ((0.5f - v) * height); }
+  Vec3 point(float u, float v) const { return centre + right * ((u - 0.5f) * width) + up * ((0.5f - v) * height); }
 };
 
 /// The frame of the sun's mask plane. `aspect` (height / width) is used when
@@ -47,9 +47,9 @@ class LightMask {
   /// values as stored (a transmission in [0, 1]). Throws on non-finite values.
   LightMask(Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name);
 
-  V3 at(V3 p) const;
+  Vec3 at(Vec3 p) const;
   /// The lookup in plane coordinates (u right, v down), with the gobo controls applied.
-  V3 at_uv(float u, float v) const;
+  Vec3 at_uv(float u, float v) const;
 
   const MaskFrame& frame() const { return frame_; }
   int width() const { return image_.width; }
@@ -59,7 +59,7 @@ class LightMask {
   std::uint64_t fingerprint() const { return fingerprint_; }
 
  private:
-  V3 texel(int x, int y) const;
+  Vec3 texel(int x, int y) const;
 
   Image image_;  ///< always 3 channels
   MaskFrame frame_;

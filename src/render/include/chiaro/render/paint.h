@@ -27,7 +27,7 @@ struct Stroke {
   float radius = 0.1f;  ///< world units, > 0
   float amount = 0.2f;  ///< [0, 1]
   float alpha = 1.0f;   ///< [0, 1]
-  std::vector<std::array<float, 2>> path;
+  std::vector<Vec2> path;
 };
 
 // What a stroke file may hold (docs/material.md): caps on counts, so that a hostile file

@@ -38,7 +38,7 @@ namespace chiaro::render {
 /// Where rays start and how they spread.
 struct View {
   bool orthographic = false;
-  V3 position, right, up, forward;  ///< orthonormal; image x along right, y along -up
+  Vec3 position, right, up, forward;  ///< orthonormal; image x along right, y along -up
   float half_height = 1;  ///< tan(fov/2) (perspective) or half the view height (orthographic)
   float aspect = 1;       ///< width / height
 };
@@ -173,7 +173,7 @@ class Renderer {
     bool hit = false;
     unsigned object = 0, triangle = 0;
     float u = 0, v = 0;  ///< Embree's barycentrics
-    V3 position;
+    Vec3 position;
   };
   Pick pick(const View& view, int width, int height, float x, float y) const;
 

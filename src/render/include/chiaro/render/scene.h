@@ -20,7 +20,7 @@
 #include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/mesh_colors.h"
 #include "chiaro/material/shading_curve.h"
-#include "chiaro/render/vec.h"
+#include "chiaro/render/transform.h"
 
 namespace chiaro::render {
 
@@ -29,7 +29,7 @@ namespace chiaro::render {
 using chiaro::InterpolativeMaterial;
 
 struct Material {
-  V3 albedo{0.8f, 0.8f, 0.8f};  ///< linear reflectance in [0, 1]
+  Vec3 albedo{0.8f, 0.8f, 0.8f};  ///< linear reflectance in [0, 1]
   std::string texture_path;      ///< albedo texture through the mesh's UVs ("" = none)
   Image texture;                 ///< linear RGB (sRGB-decoded unless the file is EXR)
   /// Set for `type = "interpolative"`: the object shows brightness, not light energy.
@@ -40,9 +40,9 @@ struct Material {
 /// Where an object's own (object-space) mesh goes in the world: scale, then rotate about
 /// X, then Y, then Z (degrees), then translate (make_transform).
 struct Placement {
-  V3 translate{};
-  V3 rotate{};
-  V3 scale{1, 1, 1};
+  Vec3 translate{};
+  Vec3 rotate{};
+  Vec3 scale{1, 1, 1};
 };
 
 struct SceneObject {
@@ -75,36 +75,36 @@ struct GoboControls {
   float offset_u = 0.0f, offset_v = 0.0f;  ///< moves the mask, in plane widths/heights (u right, v down)
   float rotation = 0.0f;  ///< degrees, counter-clockwise as seen from the sun
   float scale = 1.0f;     ///< > 1 enlarges the mask on the plane
-  V3 tint{1, 1, 1};       ///< multiplies the light passing through
+  Vec3 tint{1, 1, 1};       ///< multiplies the light passing through
 };
 
 struct Sun {
-  V3 direction{0, 1, 0};   ///< unit vector from the scene towards the sun
-  V3 colour{1, 1, 1};      ///< linear
+  Vec3 direction{0, 1, 0};   ///< unit vector from the scene towards the sun
+  Vec3 colour{1, 1, 1};      ///< linear
   float intensity = 3.14159265f;  ///< irradiance on a surface facing the sun (white: radiance 1 at pi)
   // The defaults describe the same sun and mask plane as [soften]'s (SoftenParams): a mask
   // softened with the defaults fits a scene with the defaults.
   float angular_diameter = 0.53f;  ///< degrees (the real sun); soft shadows when samples per pixel > 1
   std::string mask;        ///< light mask file or '####' sequence ("" = none); resolved path
-  V3 centre{0, 0, 0};      ///< a point of the mask plane (the centre of the light view)
+  Vec3 centre{0, 0, 0};      ///< a point of the mask plane (the centre of the light view)
   float plane_width = 8.0f;    ///< the mask plane's width, world units (as [soften] plane_width)
   float plane_height = 0.0f;   ///< 0: from the mask's aspect (square without a mask)
-  V3 up{0, 0, -1};         ///< the mask's up direction (projected onto the plane)
+  Vec3 up{0, 0, -1};         ///< the mask's up direction (projected onto the plane)
   GoboControls gobo;
 };
 
 /// Fill light: radiance albedo * mix(ground, sky, (1 + n.y) / 2); a constant when equal.
 struct Ambient {
-  V3 sky{0.05f, 0.05f, 0.05f};
-  V3 ground{0.05f, 0.05f, 0.05f};
+  Vec3 sky{0.05f, 0.05f, 0.05f};
+  Vec3 ground{0.05f, 0.05f, 0.05f};
 };
 
 struct Camera {
   std::string name;
   bool orthographic = false;
-  V3 position{0, 1, 5};
-  V3 forward{0, 0, -1};  ///< unit; from look_at (perspective) or direction (orthographic)
-  V3 up{0, 1, 0};
+  Vec3 position{0, 1, 5};
+  Vec3 forward{0, 0, -1};  ///< unit; from look_at (perspective) or direction (orthographic)
+  Vec3 up{0, 1, 0};
   float fov = 40.0f;     ///< vertical field of view, degrees (perspective)
   float width = 4.0f;    ///< view width, world units (orthographic)
 };
@@ -113,7 +113,7 @@ struct RenderSettings {
   int width = 960, height = 540;
   int spp = 4;                ///< samples per pixel
   std::uint64_t seed = 1;
-  V3 background{0, 0, 0};     ///< linear, where no object is hit
+  Vec3 background{0, 0, 0};     ///< linear, where no object is hit
   std::string camera;         ///< default camera ("" = the first)
 };
 
@@ -122,8 +122,8 @@ struct RenderSettings {
 /// Lambert objects are lit by the sun and the ambient fill only.
 struct BrightnessLight {
   bool point = false;
-  V3 direction{0, 1, 0};  ///< directional: unit, from the scene towards the light
-  V3 position{};          ///< point light
+  Vec3 direction{0, 1, 0};  ///< directional: unit, from the scene towards the light
+  Vec3 position{};          ///< point light
   float intensity = 1.0f;
   bool inverse_square = true;  ///< point light: intensity / d^2
 };
@@ -158,7 +158,7 @@ TriangleMesh primitive_mesh(const std::string& name);
 void ensure_normals(TriangleMesh& mesh);
 
 /// Bilinear, repeating lookup of an RGB image at UV (u, v) (v up).
-V3 sample_texture(const Image& texture, float u, float v);
+Vec3 sample_texture(const Image& texture, float u, float v);
 
 /// Sets up an interpolative material on `obj` (chiaro::prepare_interpolative on its
 /// object-space and placed meshes): the layout at m.spacing in object units (0 = the

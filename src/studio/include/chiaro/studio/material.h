@@ -51,7 +51,7 @@ namespace chiaro::studio {
 /// The free (orbit) camera: position = target + distance * (cos p sin y, sin p, cos p cos y),
 /// looking at target, up +y. yaw/pitch in degrees.
 struct OrbitCamera {
-  render::V3 target{0, 1, 0};
+  chiaro::Vec3 target{0, 1, 0};
   float yaw = 30, pitch = 20, distance = 6, fov = 40;
   /// The scene camera the orbit stands for: position, direction = target - position
   /// (not normalised: the scene reader normalises it, and so does this), up, fov.
@@ -74,15 +74,15 @@ struct MaterialGeometry {
     std::string name;
     std::vector<float> positions, normals;  ///< placed (world) mesh, xyz per vertex
     std::vector<std::uint32_t> indices;     ///< triangles
-    std::array<float, 3> albedo{0.8f, 0.8f, 0.8f};
+    Rgb albedo{0.8f, 0.8f, 0.8f};
   };
   std::vector<Object> objects;
   std::size_t painted = 0;  ///< the interpolative object being painted
   MeshColors samples;       ///< its sample layout (positions, normals; values unused)
   std::vector<float> lambert;  ///< clamp(L, 0, 1) per sample (sun with shadows, mask, lights)
-  render::V3 lo, hi;           ///< the painted object's bounding box
+  chiaro::Vec3 lo, hi;           ///< the painted object's bounding box
   std::vector<render::Camera> scene_cameras;  ///< the scene file's cameras (to look through)
-  std::array<float, 3> sun{0, 1, 0};          ///< unit, towards the sun
+  Vec3 sun{0, 1, 0};          ///< unit, towards the sun
 };
 
 /// What the material views draw (MaterialWorkspace::snapshot).
@@ -96,7 +96,7 @@ struct MaterialDocument {
   /// shows f_s, which the view computes as curve(lambert)).
   std::shared_ptr<const std::vector<float>> edited;
   std::vector<CurvePoint> curve;
-  std::array<std::array<float, 3>, 3> colours{};  ///< dim, mid, high (sRGB values)
+  std::array<Rgb, 3> colours{};  ///< dim, mid, high (sRGB values)
   OrbitCamera orbit;
   std::string look_through;  ///< "" = the orbit camera; else a scene camera (locked)
   render::Camera camera;     ///< the camera the view shows (orbit or look_through)

@@ -1,17 +1,17 @@
 #include "chiaro/core/math.h"
-#include "chiaro/render/vec.h"
+#include "chiaro/render/transform.h"
 
 namespace chiaro::render {
 
 namespace {
 
 struct M3 {
-  V3 r0, r1, r2;
-  V3 col(int i) const { return {r0[i], r1[i], r2[i]}; }
+  Vec3 r0, r1, r2;
+  Vec3 col(int i) const { return {r0[i], r1[i], r2[i]}; }
 };
 
 M3 mul(const M3& a, const M3& b) {
-  const V3 c0 = b.col(0), c1 = b.col(1), c2 = b.col(2);
+  const Vec3 c0 = b.col(0), c1 = b.col(1), c2 = b.col(2);
   return {{dot(a.r0, c0), dot(a.r0, c1), dot(a.r0, c2)},
           {dot(a.r1, c0), dot(a.r1, c1), dot(a.r1, c2)},
           {dot(a.r2, c0), dot(a.r2, c1), dot(a.r2, c2)}};
@@ -21,7 +21,7 @@ constexpr float kDegree = kRadiansPerDegreeF;
 
 }  // namespace
 
-Affine make_transform(V3 translate, V3 rotate_degrees, V3 scale) {
+Affine make_transform(Vec3 translate, Vec3 rotate_degrees, Vec3 scale) {
   const float ax = rotate_degrees.x * kDegree, ay = rotate_degrees.y * kDegree, az = rotate_degrees.z * kDegree;
   const float cx = std::cos(ax), sx = std::sin(ax), cy = std::cos(ay), sy = std::sin(ay);
   const float cz = std::cos(az), sz = std::sin(az);
@@ -38,9 +38,9 @@ Affine make_transform(V3 translate, V3 rotate_degrees, V3 scale) {
   return a;
 }
 
-bool camera_basis(V3 forward, V3 up_hint, V3& right, V3& up) {
+bool camera_basis(Vec3 forward, Vec3 up_hint, Vec3& right, Vec3& up) {
   forward = normalize(forward);
-  const V3 r = cross(forward, normalize(up_hint));
+  const Vec3 r = cross(forward, normalize(up_hint));
   if (length(r) < 1e-4f) return false;
   right = normalize(r);
   up = normalize(cross(right, forward));
