@@ -1,6 +1,7 @@
 // VIEW.json, the light view's frame file (render/light_view_file.h): writer, reader, bad input.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <functional>
 
 #include "chiaro/core/error.h"
@@ -144,4 +145,34 @@ TEST(LightViewPlan, TheAspectComesFromThePlaneThenTheScenesMaskThenTheSize) {
   EXPECT_EQ(light_view_file(scene, p, "v.png").mask, scene.sun.mask);
   EXPECT_NE(error_of([&] { plan_light_view(scene, dir.file("m.####.png")); }).find("one mask frame"),
             std::string::npos);
+}
+
+TEST(LightViewFile, WriteLightViewWritesBothFilesOrNeither) {
+  test::TempDir dir;
+  Scene scene = builtin_scene();
+  scene.sun.mask.clear();
+  const LightViewPlan plan = plan_light_view(scene, "", 4, 4);
+  ExecutionContext context(1);
+  Renderer renderer(scene, context);
+  RenderOptions ro;
+  ro.spp = 1;
+  ro.aovs = unsigned(kAovsAll);
+  const Image aovs = render_light_view(renderer, plan, ro, nullptr);
+  for (const std::string name : {"v.png", "v.exr"}) {
+    const std::string image = dir.file(name);
+    write_light_view(image, aovs, scene, plan);
+    EXPECT_EQ(read_image(image).width, 4);
+    const LightViewFile view = load_light_view(light_view_file_path(image));
+    EXPECT_EQ(view.image, name);
+    EXPECT_EQ(view.pixels_width, 4);
+    EXPECT_EQ(view.pixels_height, 4);
+  }
+  // A JSON of the image's name that lightview did not write is never replaced: nothing is written.
+  const std::string notes = dir.file("w.json");
+  test::write_file(notes, "{\"mine\": true}");
+  const std::string err = error_of([&] { write_light_view(dir.file("w.png"), aovs, scene, plan); });
+  EXPECT_NE(err.find("w.json' exists and was not written by lightview"), std::string::npos) << err;
+  EXPECT_EQ(test::read_file(notes), "{\"mine\": true}");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("w.png")));
+  EXPECT_NO_THROW(require_replaceable_view_file(dir.file("v.png")));  // its own view file
 }

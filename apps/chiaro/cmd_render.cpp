@@ -29,17 +29,6 @@ using namespace chiaro::render;
 
 Scene scene_from(const std::string& path) { return path.empty() ? builtin_scene() : load_scene(path); }
 
-/// EXR: the beauty as the main R, G, B, A and every AOV as a layer (colour layers as half
-/// floats with `half`); other formats: the sRGB-encoded beauty. `path` may be a temporary
-/// path: the format follows its extension.
-void write_render(const std::string& path, const Image& aovs, bool half = false) {
-  if (lower_extension(path) == ".exr") {
-    write_aov_exr(path, aovs, half);
-  } else {
-    write_image(path, beauty_srgb(aovs));
-  }
-}
-
 /// A light mask frame must be an image file: a folder or a missing file is named as such.
 void require_mask_file(const std::string& path, const std::string& which) {
   std::error_code ec;
@@ -200,7 +189,7 @@ int render_command(const RenderOptionsCli& o) {
       if (!rs.complete) throw Error("interrupted", ErrorKind::Interrupted);  // the frame is not written
       // A frame commits with its AOVs (one EXR), so a farm can resume a sequence.
       FileSet frame;
-      frame.stage(path, [&](const std::string& tmp) { write_render(tmp, aovs, o.half); });
+      frame.stage(path, [&](const std::string& tmp) { write_render_image(tmp, aovs, o.half); });
       frame.commit();
       if (pending_ids) {
         pending_ids->commit();
@@ -232,7 +221,7 @@ int lightview_command(const LightviewOptionsCli& o) {
   if (o.output.empty()) throw Error("-o VIEW.png is required");
   require_image_extension(o.output, "-o");
   if (!o.mask.empty() && o.scene_mask) throw Error("--mask and --with-scene-mask exclude each other");
-  const std::string json_path = std::filesystem::path(o.output).replace_extension(".json").string();
+  const std::string json_path = light_view_file_path(o.output);
   Scene scene = scene_from(o.scene);
   check_spp(o.spp);
   std::string mask_path = o.scene_mask ? scene.sun.mask : o.mask;
@@ -243,12 +232,10 @@ int lightview_command(const LightviewOptionsCli& o) {
   const LightViewPlan plan = plan_light_view(scene, mask_path, size.width, size.height);
   size = {plan.width, plan.height};
   check_render_memory({size.width, size.height, o.spp, o.threads, !is_exr(o.output), false}, o.max_memory);
-  // The frame file beside the image replaces only a frame file of an earlier lightview,
-  // never another JSON (a pattern, notes) that happens to have the image's name.
-  std::error_code ec;
-  if (std::filesystem::exists(json_path, ec) && !is_light_view_file(json_path)) {
-    throw Error("-o '" + o.output + "': its view file '" + json_path +
-                "' exists and was not written by lightview: refusing to replace it (choose another -o)");
+  try {
+    require_replaceable_view_file(o.output);
+  } catch (const Error& e) {
+    throw Error(std::string("-o: ") + e.what() + " (choose another -o)");
   }
   std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
   inputs.push_back({o.scene_mask ? "sun.mask" : "--mask", mask_path});
@@ -269,11 +256,7 @@ int lightview_command(const LightviewOptionsCli& o) {
       renderer, plan, ro, &rs,
       interrupt_job([&](double f, std::string_view) { progress.update(std::lround(f * size.height), ""); }));
   if (!rs.complete) throw Error("interrupted", ErrorKind::Interrupted);
-  const LightViewFile view = light_view_file(scene, plan, std::filesystem::path(o.output).filename().string());
-  FileSet files;  // the image and its view file, both or neither
-  files.stage(o.output, [&](const std::string& tmp) { write_render(tmp, aovs); });
-  files.stage_text(json_path, light_view_to_json(view));
-  files.commit();
+  write_light_view(o.output, aovs, scene, plan);  // the image and its view file, both or neither
   progress.finish("(" + o.output + ", " + json_path + ")");
   return kOk;
 }

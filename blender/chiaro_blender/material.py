@@ -396,11 +396,8 @@ class CHIARO_OT_restore_brightness(_ObjectModeOp, bpy.types.Operator):
         write_attribute(ob, it.to_vertices(it.scene.brightness(ob.name)))
 
 
-class CHIARO_OT_export_brightness(_ObjectModeOp, bpy.types.Operator):
-    """Write the chiaro_s attribute as a .cbrt brightness file (bound to the object's mesh as
-    the add-on hands it to chiaro)"""
-    bl_idname = "chiaro.export_brightness"
-    bl_label = "Export .cbrt"
+class _CbrtFileOp(_ObjectModeOp):
+    """An operator on a .cbrt file: the file browser opens at the object's cbrt_path."""
     filepath: StringProperty(subtype="FILE_PATH")
     poll = classmethod(lambda cls, context: _interp_poll(context))
 
@@ -409,6 +406,13 @@ class CHIARO_OT_export_brightness(_ObjectModeOp, bpy.types.Operator):
             self.filepath = bpy.path.abspath(context.object.chiaro.cbrt_path)
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
+
+
+class CHIARO_OT_export_brightness(_CbrtFileOp, bpy.types.Operator):
+    """Write the chiaro_s attribute as a .cbrt brightness file (bound to the object's mesh as
+    the add-on hands it to chiaro)"""
+    bl_idname = "chiaro.export_brightness"
+    bl_label = "Export .cbrt"
 
     def run(self, context, ob):
         it = Interp(context, ob)
@@ -417,19 +421,11 @@ class CHIARO_OT_export_brightness(_ObjectModeOp, bpy.types.Operator):
         it.scene.save_brightness(ob.name, path)
 
 
-class CHIARO_OT_import_brightness(_ObjectModeOp, bpy.types.Operator):
+class CHIARO_OT_import_brightness(_CbrtFileOp, bpy.types.Operator):
     """Read a .cbrt brightness file into the chiaro_s attribute (its vertex samples; samples
     along edges and inside faces are dropped)"""
     bl_idname = "chiaro.import_brightness"
     bl_label = "Import .cbrt"
-    filepath: StringProperty(subtype="FILE_PATH")
-    poll = classmethod(lambda cls, context: _interp_poll(context))
-
-    def invoke(self, context, event):
-        if not self.filepath:
-            self.filepath = bpy.path.abspath(context.object.chiaro.cbrt_path)
-        context.window_manager.fileselect_add(self)
-        return {"RUNNING_MODAL"}
 
     def run(self, context, ob):
         it = Interp(context, ob)

@@ -6,28 +6,10 @@
 #   breeze_playback.sh STUDIO_BIN WORK
 set -uo pipefail
 bin=$1 work=$2
-if ! command -v xvfb-run > /dev/null; then
-  echo "SKIP: xvfb-run not found (make setup installs xvfb)"
-  exit 77
-fi
-rm -rf "$work"
-mkdir -p "$work"
-fail() { echo "FAIL: $*"; exit 1; }
-cat > "$work/make.json" << 'JSON'
-[
-  {"do": "new", "width": 256, "height": 256, "value": 1.0},
-  {"do": "stroke", "points": [[128, 128]], "size": 170, "softness": 0.5, "value": 0.0},
-  {"do": "set", "key": "pattern.max_iterations", "value": 100},
-  {"do": "start"},
-  {"do": "wait"},
-  {"do": "set", "key": "motion.length", "value": 40},
-  {"do": "save"}
-]
-JSON
-"$bin" "$work/p" --headless --replay "$work/make.json" --threads 2 || fail "could not make the project"
-LP_NUM_THREADS=1 timeout 120 xvfb-run -a -s "-screen 0 1280x800x24" "$bin" "$work/p" --threads 2 --bench-tab breeze \
-  --bench-view '{"play": true, "breeze_on_canvas": true}' --bench-seconds 4 --frame-stats "$work/stats.json" \
-  > "$work/out.txt" 2>&1 || { cat "$work/out.txt"; fail "chiaro-studio failed"; }
+source "$(dirname "$0")/common.sh"
+disc_project "$work/p" 100 '{"do": "set", "key": "motion.length", "value": 40}'
+window "$work/p" --threads 2 --bench-tab breeze --bench-view '{"play": true, "breeze_on_canvas": true}' \
+  --bench-seconds 4 --frame-stats "$work/stats.json"
 /usr/bin/python3 - "$work/stats.json" << 'PY' || fail "playback did not show the breeze's frames in order"
 import json, sys
 f = json.load(open(sys.argv[1]))["breeze_frames"]

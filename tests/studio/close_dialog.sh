@@ -9,20 +9,13 @@
 #   close_dialog.sh STUDIO_BIN WORK
 set -uo pipefail
 bin=$1 work=$2
-if ! command -v xvfb-run > /dev/null; then
-  echo "SKIP: xvfb-run not found (make setup installs xvfb)"
-  exit 77
-fi
-rm -rf "$work"
-mkdir -p "$work"
-fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/common.sh"
 studio() {  # studio PROJECT INPUT...: one interactive session with synthetic input
   local p=$1
   shift
   local args=()
   for a in "$@"; do args+=(--test-drag "$a"); done
-  LP_NUM_THREADS=1 timeout 120 xvfb-run -a -s "-screen 0 1280x800x24" "$bin" "$p" --threads 2 "${args[@]}" \
-    > "$work/out.txt" 2>&1 || { cat "$work/out.txt"; fail "chiaro-studio failed on $*"; }
+  window "$p" --threads 2 "${args[@]}"
 }
 saved_project() {  # a saved project with a mid-grey guide
   echo '[{"do": "save"}]' > "$work/save.json"

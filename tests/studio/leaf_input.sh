@@ -6,29 +6,12 @@
 #   leaf_input.sh STUDIO_BIN WORK
 set -uo pipefail
 bin=$1 work=$2
-if ! command -v xvfb-run > /dev/null; then
-  echo "SKIP: xvfb-run not found (make setup installs xvfb)"
-  exit 77
-fi
-rm -rf "$work"
-mkdir -p "$work"
-fail() { echo "FAIL: $*"; exit 1; }
-cat > "$work/make.json" << 'JSON'
-[
-  {"do": "new", "width": 256, "height": 256, "value": 1.0},
-  {"do": "stroke", "points": [[128, 128]], "size": 170, "softness": 0.5, "value": 0.0},
-  {"do": "set", "key": "pattern.max_iterations", "value": 150},
-  {"do": "start"},
-  {"do": "wait"},
-  {"do": "save"}
-]
-JSON
-"$bin" "$work/p" --headless --replay "$work/make.json" --threads 2 || fail "could not make the project"
+source "$(dirname "$0")/common.sh"
+disc_project "$work/p" 150
 cp "$work/p/pattern.json" "$work/before.json"
 cp -r "$work/p" "$work/q"  # the same project, for the replay
-LP_NUM_THREADS=1 timeout 120 xvfb-run -a -s "-screen 0 1280x800x24" "$bin" "$work/p" --threads 2 \
-  --test-drag "leaves/lasso 70,80 190,80 190,170 70,170 70,85" --test-drag "leaves/move 128,128 148,118" \
-  --test-drag "close save" > "$work/out.txt" 2>&1 || { cat "$work/out.txt"; fail "chiaro-studio failed"; }
+window "$work/p" --threads 2 --test-drag "leaves/lasso 70,80 190,80 190,170 70,170 70,85" \
+  --test-drag "leaves/move 128,128 148,118" --test-drag "close save"
 /usr/bin/python3 - "$work/p/actions.json" "$work/before.json" "$work/replay.json" << 'PY' || fail "the lasso or the move is not what the drags should make"
 import json, sys
 log, before = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))

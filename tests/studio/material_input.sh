@@ -5,18 +5,10 @@
 #   material_input.sh STUDIO_BIN WORK
 set -uo pipefail
 bin=$1 work=$2
-if ! command -v xvfb-run > /dev/null; then
-  echo "SKIP: xvfb-run not found (make setup installs xvfb)"
-  exit 77
-fi
-rm -rf "$work"
-mkdir -p "$work"
-fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/common.sh"
 echo '[{"do": "mat_open", "scene": "builtin:figure"}, {"do": "mat_zoom", "factor": 0.7}]' > "$work/open.json"
 "$bin" "$work/p" --headless --replay "$work/open.json" --threads 2 || fail "mat_open failed"
-LP_NUM_THREADS=1 xvfb-run -a -s "-screen 0 1280x800x24" "$bin" "$work/p" --threads 2 \
-  --test-drag "material 400,300 420,330 440,360 460,390" > "$work/out.txt" 2>&1 ||
-  { cat "$work/out.txt"; fail "chiaro-studio failed"; }
+window "$work/p" --threads 2 --test-drag "material 400,300 420,330 440,360 460,390"
 /usr/bin/python3 - "$work/p/actions.json" << 'PY' || fail "the log is not what the drag should make"
 import json, sys
 log = json.load(open(sys.argv[1]))

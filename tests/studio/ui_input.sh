@@ -7,16 +7,9 @@
 #   ui_input.sh STUDIO_BIN WORK
 set -uo pipefail
 bin=$1 work=$2
-if ! command -v xvfb-run > /dev/null; then
-  echo "SKIP: xvfb-run not found (make setup installs xvfb)"
-  exit 77
-fi
-rm -rf "$work"
-mkdir -p "$work"
-fail() { echo "FAIL: $*"; exit 1; }
-LP_NUM_THREADS=1 xvfb-run -a -s "-screen 0 1280x800x24" "$bin" "$work/p" --threads 2 \
-  --test-drag "guide 40,40 80,50 120,60 160,130 200,200" --test-drag "leaves/region_box 20,30 100,80" \
-  > "$work/out.txt" 2>&1 || { cat "$work/out.txt"; fail "chiaro-studio failed"; }
+source "$(dirname "$0")/common.sh"
+window "$work/p" --threads 2 --test-drag "guide 40,40 80,50 120,60 160,130 200,200" \
+  --test-drag "leaves/region_box 20,30 100,80"
 /usr/bin/python3 - "$work/p/actions.json" << 'PY' || fail "the log is not what the drags should make"
 import json, sys
 log = json.load(open(sys.argv[1]))

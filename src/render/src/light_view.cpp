@@ -1,8 +1,10 @@
 #include "chiaro/render/light_view.h"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
+#include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/image.h"
@@ -79,6 +81,29 @@ LightViewFile light_view_file(const Scene& scene, const LightViewPlan& plan, con
   view.frame = plan.frame;
   view.mask = plan.mask_path;
   return view;
+}
+
+std::string light_view_file_path(const std::string& image_path) {
+  return std::filesystem::path(image_path).replace_extension(".json").string();
+}
+
+void require_replaceable_view_file(const std::string& image_path) {
+  const std::string json_path = light_view_file_path(image_path);
+  std::error_code ec;
+  if (std::filesystem::exists(json_path, ec) && !is_light_view_file(json_path)) {
+    throw Error("light view '" + image_path + "': its view file '" + json_path +
+                "' exists and was not written by lightview: refusing to replace it");
+  }
+}
+
+void write_light_view(const std::string& image_path, const Image& aovs, const Scene& scene, const LightViewPlan& plan) {
+  require_replaceable_view_file(image_path);
+  const std::string json_path = light_view_file_path(image_path);
+  const LightViewFile view = light_view_file(scene, plan, std::filesystem::path(image_path).filename().string());
+  FileSet files;
+  files.stage(image_path, [&](const std::string& tmp) { write_render_image(tmp, aovs); });
+  files.stage_text(json_path, light_view_to_json(view));
+  files.commit();
 }
 
 }  // namespace chiaro::render

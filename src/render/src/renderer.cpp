@@ -725,4 +725,12 @@ void write_aov_exr(const std::string& path, const Image& aovs, bool half) {
   write_exr(path, exr, types);
 }
 
+void write_render_image(const std::string& path, const Image& aovs, bool half) {
+  if (lower_extension(path) == ".exr") {
+    write_aov_exr(path, aovs, half);
+  } else {
+    write_image(path, beauty_srgb(aovs));
+  }
+}
+
 }  // namespace chiaro::render

@@ -451,20 +451,13 @@ struct Studio::State {
     if (!scene_path.empty() && !fs::path(scene_path).is_absolute()) scene_path = (fs::path(paths->dir) / scene_path).string();
     const render::Scene scene = scene_path.empty() ? render::builtin_scene() : render::load_scene(scene_path);
     const render::LightViewPlan plan = render::plan_light_view(scene, "", model.guide.width, model.guide.height);
-    const std::string json_path = fs::path(paths->lightview).replace_extension(".json").string();
-    if (fs::exists(json_path) && !render::is_light_view_file(json_path)) {
-      throw Error(json_path + " exists and was not written by lightview: refusing to replace it");
-    }
+    render::require_replaceable_view_file(paths->lightview);  // before the render, not after
     render::Renderer renderer(scene, context);
     render::RenderOptions ro;
     ro.spp = spp;
     ro.seed = scene.render.seed;
     ro.aovs = unsigned(render::kAovsBeauty);
-    const Image picture = render::beauty_srgb(render::render_light_view(renderer, plan, ro, nullptr));
-    FileSet files;
-    files.stage(paths->lightview, [&](const std::string& tmp) { write_image(tmp, picture); });
-    files.stage_text(json_path, render::light_view_to_json(render::light_view_file(scene, plan, "lightview.png")));
-    files.commit();
+    render::write_light_view(paths->lightview, render::render_light_view(renderer, plan, ro, nullptr), scene, plan);
     lightview = read_image(paths->lightview);  // as a later session reads it
   }
 

@@ -44,4 +44,17 @@ Image render_light_view(Renderer& renderer, const LightViewPlan& plan, RenderOpt
 /// beside the view file).
 LightViewFile light_view_file(const Scene& scene, const LightViewPlan& plan, const std::string& image_name);
 
+/// The view file beside a light view image: `image_path` with the extension .json.
+std::string light_view_file_path(const std::string& image_path);
+
+/// Throws chiaro::Error when the view file beside `image_path` exists and is not a view
+/// file (is_light_view_file): a light view replaces only its own view files, never a pattern
+/// or notes that happen to have the image's name.
+void require_replaceable_view_file(const std::string& image_path);
+
+/// Writes a rendered light view (render_light_view's AOVs) as `chiaro lightview` does: the
+/// image (write_render_image: EXR with every AOV, else the sRGB beauty) and its view file
+/// beside it, both or neither; first require_replaceable_view_file. Throws chiaro::Error.
+void write_light_view(const std::string& image_path, const Image& aovs, const Scene& scene, const LightViewPlan& plan);
+
 }  // namespace chiaro::render

@@ -212,5 +212,9 @@ Image exr_image(const Image& aovs);
 /// the colour layers, s.Y and s.A) as 16-bit half floats, Z and N.X/Y/Z still 32-bit float
 /// (depth and normals need the precision); otherwise all 32-bit float. Atomic.
 void write_aov_exr(const std::string& path, const Image& aovs, bool half = false);
+/// Writes a render as its file's extension asks: .exr as write_aov_exr (`half` as there);
+/// any other image format as the sRGB-encoded beauty (beauty_srgb). `path` may be a
+/// temporary path of a FileSet (it keeps the destination's extension). Atomic.
+void write_render_image(const std::string& path, const Image& aovs, bool half = false);
 
 }  // namespace chiaro::render
