@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/math.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -22,7 +23,6 @@ using namespace chiaro::render;
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 
 SceneObject object_of(const std::string& primitive, Vec3 scale, Vec3 translate, Vec3 albedo = {0.5f, 0.5f, 0.5f}) {
   SceneObject o;
@@ -42,9 +42,9 @@ Scene ground_scene(float elevation_deg, float view_width = 6.0f) {
   Scene s;
   s.path = "test";
   s.objects.push_back(object_of("plane", {40, 1, 40}, {0, 0, 0}));
-  const float e = elevation_deg * kPi / 180.0f;
+  const float e = elevation_deg * kPiF / 180.0f;
   s.sun.direction = {std::cos(e), std::sin(e), 0};
-  s.sun.intensity = kPi;
+  s.sun.intensity = kPiF;
   s.sun.colour = {1, 1, 1};
   s.sun.angular_diameter = 0.0f;
   s.sun.centre = {0, 0, 0};
@@ -114,7 +114,7 @@ TEST(RenderLambert, RadianceFollowsCosineOfTheSunAngle) {
   // A plane lit at incidence alpha: sun = albedo/pi * E * cos(alpha) = 0.5 cos(alpha) here.
   for (float incidence : {0.0f, 30.0f, 60.0f, 80.0f}) {
     const Image img = render_camera(ground_scene(90.0f - incidence), 16, 16, 1);
-    const float expected = 0.5f * std::cos(incidence * kPi / 180.0f);
+    const float expected = 0.5f * std::cos(incidence * kPiF / 180.0f);
     for (int y = 0; y < 16; y += 5) {
       for (int x = 0; x < 16; x += 5) {
         EXPECT_NEAR(aov(img, x, y, kSun), expected, 0.01f * expected) << "incidence " << incidence;
@@ -147,7 +147,7 @@ TEST(RenderShadow, UnitBoxShadowMatchesTheAnalyticArea) {
         }
       }
     }
-    const double cot = 1.0 / std::tan(elevation * kPi / 180.0);
+    const double cot = 1.0 / std::tan(elevation * kPiF / 180.0);
     const double count = area / (pixel * pixel);
     EXPECT_NEAR(area, cot, 0.02 * cot) << "elevation " << elevation;
     EXPECT_NEAR(cx / count, -0.5 - cot / 2, 0.02 * cot) << "elevation " << elevation;
@@ -164,7 +164,7 @@ TEST(RenderShadow, SunDiameterGivesAPenumbraOnlyWithSeveralSamples) {
     int count = 0;
     for (int y = 0; y < 120; ++y) {
       for (int x = 0; x < 120; ++x) {
-        const float v = aov(img, x, y, kSunUnmasked) / (0.5f * std::cos(45.0f * kPi / 180.0f));
+        const float v = aov(img, x, y, kSunUnmasked) / (0.5f * std::cos(45.0f * kPiF / 180.0f));
         if (aov(img, x, y, kDepth) > 9.5f && v > 0.05f && v < 0.95f) ++count;
       }
     }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/math.h"
 #include "chiaro/material/shading_curve.h"
 
 namespace chiaro::studio_app {
@@ -25,7 +26,6 @@ using Mv = studio::MaterialView;
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 constexpr int kLut = 256;
 
 // Shaded per vertex (Gouraud): the brightness is linear inside each lattice cell anyway, and
@@ -473,7 +473,7 @@ void MaterialView::input(float ox, float oy, float w, float h, bool hovered) {
       if (!doc_.brush.screen_units) {
         const float n = 0.02f, f = 500.0f, zn = 2.0f * depth - 1.0f;
         const float dist = 2.0f * n * f / (f + n - zn * (f - n));
-        const float hh = std::tan(0.5f * doc_.camera.fov * kPi / 180.0f);
+        const float hh = std::tan(0.5f * doc_.camera.fov * kPiF / 180.0f);
         r_px = doc_.camera.orthographic ? doc_.brush.radius / (doc_.camera.width / pw) : doc_.brush.radius * h / (2.0f * dist * hh);
       }
       const ImU32 col = doc_.brush.mode == BrushMode::Increase   ? IM_COL32(255, 240, 160, 230)

@@ -15,6 +15,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/image.h"
+#include "chiaro/core/math.h"
 #include "chiaro/material/brightness_file.h"
 #include "chiaro/render/light_mask.h"
 
@@ -26,7 +27,6 @@ using chiaro::Vec3;
 
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 constexpr std::size_t kMaxMaterialUndo = 64;
 
 const std::vector<std::string> kMaterialActions = {
@@ -194,7 +194,7 @@ std::unique_ptr<render::LightMask> scene_mask(const render::Scene& scene) {
 }  // namespace
 
 render::Camera OrbitCamera::camera(const std::string& name) const {
-  const float y = yaw * kPi / 180.0f, p = pitch * kPi / 180.0f;
+  const float y = yaw * kPiF / 180.0f, p = pitch * kPiF / 180.0f;
   render::Camera c;
   c.name = name;
   c.position = target + Vec3{std::cos(p) * std::sin(y), std::sin(p), std::cos(p) * std::cos(y)} * distance;
@@ -507,7 +507,7 @@ struct MaterialWorkspace::Impl {
     const Vec3 c = (geometry->lo + geometry->hi) * 0.5f;
     const float r = std::max(0.5f * chiaro::length(geometry->hi - geometry->lo), 1e-3f);
     orbit.target = c;
-    orbit.distance = r / std::sin(0.5f * orbit.fov * kPi / 180.0f);
+    orbit.distance = r / std::sin(0.5f * orbit.fov * kPiF / 180.0f);
   }
 
   // --- undo ---------------------------------------------------------------------------------------
@@ -616,7 +616,7 @@ struct MaterialWorkspace::Impl {
       const render::Camera c = current_camera();
       const Vec3 right = chiaro::normalize(chiaro::cross(c.forward, c.up));
       const Vec3 up = chiaro::cross(right, c.forward);
-      const float h = 2.0f * orbit.distance * std::tan(0.5f * orbit.fov * kPi / 180.0f);
+      const float h = 2.0f * orbit.distance * std::tan(0.5f * orbit.fov * kPiF / 180.0f);
       orbit.target = orbit.target + (right * float(r.number("x", 0, -100, 100)) + up * float(r.number("y", 0, -100, 100))) * h;
       return true;
     }

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "chiaro/core/vec.h"
+#include "chiaro/core/math.h"
 
 namespace chiaro {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "chiaro/core/vec.h"
+#include "chiaro/core/math.h"
 
 namespace chiaro {
 

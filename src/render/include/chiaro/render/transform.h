@@ -1,7 +1,7 @@
-// chiaro render — affine transforms and camera bases over chiaro::Vec3 (core/vec.h).
+// chiaro render — affine transforms and camera bases over chiaro::Vec3 (core/math.h).
 #pragma once
 
-#include "chiaro/core/vec.h"
+#include "chiaro/core/math.h"
 
 namespace chiaro::render {
 
