@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The material workspace's figures (Issue 14): bench/material_view_bench.cpp under Xvfb and
-# Mesa llvmpipe on one thread (LP_NUM_THREADS=1), the context on 2 threads, one 1280x800 view:
+# Mesa llvmpipe, the context on 2 threads, one 1280x800 view. llvmpipe's rasteriser threads:
+# LP_NUM_THREADS from the environment, else llvmpipe's default (one per core, what a user of
+# the studio gets); LP_NUM_THREADS=1 gives the figures of the first runs (bench/RESULTS.md).
 #  - the lion scene: two copies of ../shared/data/meshes/odedstein_lionstatue.obj (126,676
 #    triangles) on a ground plane, lion0 with the interpolative material (bench/lions.toml's
 #    layout);
@@ -53,5 +55,5 @@ material = { type = "interpolative", curve = "smooth" }
 EOF2
 for s in ${SCENES:-lions:lion0 lion_1m:lion}; do
   echo "== ${s%%:*}"
-  LP_NUM_THREADS=1 xvfb-run -a -s "-screen 0 1280x800x24" "$build/bin/material_view_bench" "$work/${s%%:*}.toml" "${s##*:}" 1280 800 60
+  xvfb-run -a -s "-screen 0 1280x800x24" "$build/bin/material_view_bench" "$work/${s%%:*}.toml" "${s##*:}" 1280 800 60
 done

@@ -88,7 +88,10 @@ int main(int argc, char** argv) {
       const auto& doc = view.document();
       out["samples"] = doc.geometry->samples.sample_count();
       std::size_t tris = 0;
-      for (const auto& o : doc.geometry->objects) tris += o.indices.size() / 3;
+      for (const auto& o : doc.geometry->objects) {
+        tris += o.indices.size() / 3;
+        out["objects"].push_back({{"name", o.name}, {"vertices", o.positions.size() / 3}, {"triangles", o.indices.size() / 3}});
+      }
       out["scene_triangles"] = tris;
       out["size"] = {w, h};
       for (int i = 0; i < 3; ++i) view.draw_timed(w, h);  // warm

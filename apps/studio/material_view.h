@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -63,6 +64,7 @@ class MaterialView {
   std::unique_ptr<Gl> gl_;
   const void* shown_geometry_ = nullptr;
   const void* shown_edited_ = nullptr;
+  std::vector<CurvePoint> shown_curve_;  ///< the curve whose f_s the view shows
 
   // input state
   bool stroking_ = false, orbiting_ = false;
@@ -72,6 +74,15 @@ class MaterialView {
   std::string scene_text_ = "scene.toml", render_name_ = "shot";
   int curve_drag_ = -1;
   bool cull_ = false;
+  struct DrawKey {
+    std::uint64_t version = ~std::uint64_t(0);
+    int w = 0, h = 0;
+    bool cull = false;
+    const void* geometry = nullptr;
+    const void* edited = nullptr;
+    bool operator==(const DrawKey&) const = default;
+  };
+  DrawKey drawn_;  ///< what the framebuffer holds
 };
 
 }  // namespace chiaro::studio_app
