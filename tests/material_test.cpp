@@ -1080,3 +1080,49 @@ TEST(MaterialHsv, RejectsBadParameters) {
   Image grey(2, 2, 1, 0.5f);
   expect_error([&] { hsv_adjust(grey, s, 0.1f, 50); }, {"RGB"});
 }
+
+TEST(Brush, FalloffShapes) {
+  // w(d) by hand at d = r/2 and r/4: smooth (1 - q^2)^2, linear 1 - q, constant 1; 0 at d >= r.
+  EXPECT_NEAR(brush_falloff(0.05f, 0.1f, BrushFalloff::Smooth), 0.5625f, 1e-7f);
+  EXPECT_NEAR(brush_falloff(0.025f, 0.1f, BrushFalloff::Smooth), 0.87890625f, 1e-6f);
+  EXPECT_NEAR(brush_falloff(0.05f, 0.1f, BrushFalloff::Linear), 0.5f, 1e-7f);
+  EXPECT_NEAR(brush_falloff(0.025f, 0.1f, BrushFalloff::Linear), 0.75f, 1e-7f);
+  EXPECT_EQ(brush_falloff(0.05f, 0.1f, BrushFalloff::Constant), 1.0f);
+  EXPECT_EQ(brush_falloff(0.0999f, 0.1f, BrushFalloff::Constant), 1.0f);
+  for (BrushFalloff f : {BrushFalloff::Smooth, BrushFalloff::Linear, BrushFalloff::Constant}) {
+    EXPECT_EQ(brush_falloff(0.0f, 0.1f, f), 1.0f);
+    EXPECT_EQ(brush_falloff(0.1f, 0.1f, f), 0.0f);
+    EXPECT_EQ(brush_falloff(0.2f, 0.1f, f), 0.0f);
+    EXPECT_EQ(parse_brush_falloff(brush_falloff_name(f)), f);
+  }
+  EXPECT_EQ(brush_falloff(0.05f, 0.1f), brush_falloff(0.05f, 0.1f, BrushFalloff::Smooth));  // the default
+  EXPECT_THROW(parse_brush_falloff("gaussian"), Error);
+}
+
+TEST(Brush, DabsFollowTheirFalloff) {
+  const TriangleMesh m = grid_mesh(8, 1.0f, false);
+  const Vec3f centre{0.5f, 0.5f, 0.0f};
+  const float radius = 0.1f, amount = 0.3f, alpha = 0.5f;
+  for (BrushFalloff f : {BrushFalloff::Smooth, BrushFalloff::Linear, BrushFalloff::Constant}) {
+    MeshColors mc = MeshColors::from_spacing(m, 0.01f);
+    std::fill(mc.values().begin(), mc.values().end(), 0.25f);
+    const std::size_t changed = apply_dab(mc, {}, centre, radius, BrushMode::Increase, amount, alpha, f);
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < mc.sample_count(); ++i) {
+      const double d = std::sqrt(double(dist2f(mc.positions()[i], centre)));
+      if (d * d < double(radius) * radius) {
+        ++inside;
+        const double q = d / radius;
+        const double w = f == BrushFalloff::Smooth ? (1 - q * q) * (1 - q * q) : f == BrushFalloff::Linear ? 1 - q : 1.0;
+        EXPECT_NEAR(mc.value(i), 0.25 + alpha * w * amount, 2e-6) << brush_falloff_name(f) << " sample " << i;
+      } else {
+        EXPECT_EQ(mc.value(i), 0.25f);
+      }
+    }
+    EXPECT_GT(inside, 200u);
+    // a constant falloff moves every sample inside by amount * alpha: all of them change
+    if (f == BrushFalloff::Constant) {
+      EXPECT_EQ(changed, inside);
+    }
+  }
+}

@@ -108,3 +108,35 @@ TEST(StrokeText, ParsesAsTheFileAndNamesTheGivenSource) {
             "host: strokes[0].radius = 0 must be positive");
   EXPECT_EQ(test::error_of([&] { parse_strokes("{", "host"); }).rfind("host", 0), 0u);
 }
+
+TEST_F(StrokeFile, TheFalloffIsOptionalAndChecked) {
+  EXPECT_EQ(stroke(R"(, "falloff": "linear")"), "");
+  EXPECT_EQ(stroke(R"(, "falloff": "constant")"), "");
+  EXPECT_EQ(stroke(R"(, "falloff": 1)"), "s.json: strokes[0].falloff: expected a string, got 1");
+  EXPECT_EQ(stroke(R"(, "falloff": "gaussian")"),
+            "s.json: strokes[0].falloff = \"gaussian\" is not one of: smooth, linear, constant");
+  // A file without it (every file written before it existed) reads as today's smooth dab.
+  test::write_file(dir.file("old.json"),
+                   R"({"format": "chiaro-strokes", "version": 1, "strokes": [{"camera": "top", "path": [[1, 2]]}]})");
+  EXPECT_EQ(load_strokes(dir.file("old.json")).at(0).falloff, BrushFalloff::Smooth);
+}
+
+TEST_F(StrokeFile, TheFalloffRoundTripsAndTheDefaultIsNotWritten) {
+  std::vector<Stroke> s(3);
+  const BrushFalloff f[3] = {BrushFalloff::Smooth, BrushFalloff::Linear, BrushFalloff::Constant};
+  for (int i = 0; i < 3; ++i) {
+    s[std::size_t(i)].camera = "top";
+    s[std::size_t(i)].falloff = f[i];
+    s[std::size_t(i)].path = {{1.0f, 2.0f}};
+  }
+  save_strokes(dir.file("r.json"), s);
+  const std::vector<Stroke> back = load_strokes(dir.file("r.json"));
+  ASSERT_EQ(back.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(back[std::size_t(i)].falloff, f[i]) << i;
+  const std::string text = test::read_file(dir.file("r.json"));
+  std::size_t count = 0;
+  for (std::size_t at = text.find("\"falloff\""); at != std::string::npos; at = text.find("\"falloff\"", at + 1)) ++count;
+  EXPECT_EQ(count, 2u) << text;  // the smooth stroke has none: a default file keeps its bytes
+  EXPECT_NE(text.find("\"falloff\": \"linear\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"falloff\": \"constant\""), std::string::npos) << text;
+}

@@ -100,6 +100,45 @@ TEST(StudioMaterial, ExportFromTheDefaultBrightnessReplaysToo) {
   EXPECT_EQ(test::read_file(out), test::read_file(proj + "/brightness/figure.cbrt"));
 }
 
+TEST(StudioMaterial, ANonDefaultFalloffIsExportedAndReplaysToTheSameBytes) {
+  TempDir dir;
+  const std::string proj = dir.file("p");
+  json a = json::array({open_action(),
+                        {{"do", "mat_brush"}, {"mode", "increase"}, {"radius", 0.4}, {"amount", 0.5}, {"falloff", "constant"}},
+                        stroke({{80, 60}, {75, 62}}),
+                        {{"do", "mat_brush"}, {"mode", "decrease"}, {"falloff", "linear"}},
+                        stroke({{70, 55}}),
+                        {{"do", "mat_save_brightness"}},
+                        {{"do", "mat_export_strokes"}}});
+  auto s = replayed(proj, a);
+  MaterialDocument d;
+  ASSERT_TRUE(s->material_snapshot(d));
+  EXPECT_EQ(d.brush.falloff, BrushFalloff::Linear);
+  const json strokes = json::parse(test::read_file(proj + "/out/strokes.json"));
+  ASSERT_EQ(strokes["strokes"].size(), 2u);
+  EXPECT_EQ(strokes["strokes"][0]["falloff"], "constant");
+  EXPECT_EQ(strokes["strokes"][1]["falloff"], "linear");
+  const std::string out = dir.file("x.cbrt");
+  const test::RunResult r = test::run_chiaro({"paint", proj + "/scene.toml", "--strokes", proj + "/out/strokes.json",
+                                              "--brightness", proj + "/out/strokes_base.cbrt", "-o", out, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::read_file(out), test::read_file(proj + "/brightness/figure.cbrt"));
+  // The same strokes with the default falloff paint other values (the falloff reached the dabs).
+  std::string text = test::read_file(proj + "/out/strokes.json");
+  for (const char* f : {",\n   \"falloff\": \"constant\"", ",\n   \"falloff\": \"linear\""}) {
+    const std::size_t at = text.find(f);
+    ASSERT_NE(at, std::string::npos) << text;
+    text.erase(at, std::string(f).size());
+  }
+  test::write_file(dir.file("smooth.json"), text);
+  const test::RunResult r2 = test::run_chiaro({"paint", proj + "/scene.toml", "--strokes", dir.file("smooth.json"),
+                                               "--brightness", proj + "/out/strokes_base.cbrt", "-o", dir.file("y.cbrt"), "-q"});
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  EXPECT_NE(test::read_file(dir.file("y.cbrt")), test::read_file(out));
+  // A bad falloff is refused naming its key, and changes nothing.
+  EXPECT_THROW(s->submit({{"do", "mat_brush"}, {"falloff", "soft"}}), Error);
+}
+
 TEST(StudioMaterial, SavedRenderingEqualsShadeOfTheSameFiles) {
   TempDir dir;
   const std::string proj = dir.file("p");

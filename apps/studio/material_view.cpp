@@ -663,6 +663,12 @@ void MaterialView::panel() {
   if (ImGui::SliderFloat("amount", &amount, 0.0f, 1.0f)) submit_(json{{"do", "mat_brush"}, {"amount", amount}});
   ImGui::SetNextItemWidth(200);
   if (ImGui::SliderFloat("alpha", &alpha, 0.0f, 1.0f)) submit_(json{{"do", "mat_brush"}, {"alpha", alpha}});
+  const char* falloffs[] = {"smooth", "linear", "constant"};
+  ImGui::TextUnformatted("falloff");
+  for (int i = 0; i < 3; ++i) {
+    ImGui::SameLine();
+    if (ImGui::RadioButton(falloffs[i], int(doc_.brush.falloff) == i)) submit_(json{{"do", "mat_brush"}, {"falloff", falloffs[i]}});
+  }
   ImGui::Separator();
   // curve
   ImGui::TextUnformatted("Shading curve f_s");

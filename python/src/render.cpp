@@ -182,6 +182,7 @@ py::dict stroke_dict(const render::Stroke& s) {
   d["radius"] = s.radius;
   d["amount"] = s.amount;
   d["alpha"] = s.alpha;
+  if (s.falloff != BrushFalloff::Smooth) d["falloff"] = brush_falloff_name(s.falloff);
   py::list path;
   for (const auto& p : s.path) path.append(py::make_tuple(p[0], p[1]));
   d["path"] = path;
@@ -351,10 +352,11 @@ class PyRenderer {
   }
 
   std::size_t dab(const py::object& object, const py::object& position, const std::string& mode, float radius,
-                  float amount, float alpha, const py::object& mask) {
+                  float amount, float alpha, const std::string& falloff, const py::object& mask) {
     BusyGuard busy(busy_, kBusy);
     const std::size_t i = paint_object(object);
     const BrushMode bm = parse_brush_mode(mode, "Renderer.dab: mode");
+    const BrushFalloff bf = parse_brush_falloff(falloff, "Renderer.dab: falloff");
     const V3 c = vec3_of(position, "Renderer.dab: position");
     const std::shared_ptr<const LightMask> m = mask_of(mask, true);
     const std::vector<float>& defaults = fresh_defaults(i, m.get(), "Renderer.dab");
@@ -365,7 +367,7 @@ class PyRenderer {
       im.has_edits = true;
     }
     try {
-      return apply_dab(im.samples, defaults, {c.x, c.y, c.z}, radius, bm, amount, alpha);
+      return apply_dab(im.samples, defaults, {c.x, c.y, c.z}, radius, bm, amount, alpha, bf);
     } catch (...) {  // a bad radius, amount or alpha: nothing changed
       if (!had_edits) {
         std::fill(im.samples.values().begin(), im.samples.values().end(), 0.0f);
@@ -927,12 +929,15 @@ void init_render(py::module_& m) {
            "the scene's sun and lights and `mask` (None: the scene's sun.mask, False: none, a path or\n"
            "a LightMask); computed when its inputs changed, else the Renderer's cached values (a copy).")
       .def("dab", &PyRenderer::dab, py::arg("object"), py::arg("position"), py::arg("mode") = "increase", py::kw_only(),
-           py::arg("radius") = 0.1f, py::arg("amount") = 0.2f, py::arg("alpha") = 1.0f, py::arg("mask") = py::none(),
-           "dab(object, position, mode='increase', *, radius=0.1, amount=0.2, alpha=1.0, mask=None) -> int\n\n"
+           py::arg("radius") = 0.1f, py::arg("amount") = 0.2f, py::arg("alpha") = 1.0f, py::arg("falloff") = "smooth",
+           py::arg("mask") = py::none(),
+           "dab(object, position, mode='increase', *, radius=0.1, amount=0.2, alpha=1.0, falloff='smooth', mask=None)\n"
+           "-> int\n\n"
            "One brush dab on an interpolative object's edited brightness (object: index, name, or None\n"
            "for the scene's only interpolative object) at a world-space point `position` (x, y, z), as\n"
            "one position of a `chiaro paint` stroke. Each sample at world distance d < radius moves\n"
-           "towards a target by alpha * w(d), w(d) = (1 - d^2/radius^2)^2 (chiaro.brush_falloff):\n"
+           "towards a target by alpha * w(d), w(d) = (1 - d^2/radius^2)^2 for falloff 'smooth', 1 - d/radius\n"
+           "for 'linear', 1 for 'constant' (chiaro.brush_falloff):\n"
            "target = min(s + amount, 1) for 'increase', max(s - amount, 0) for 'decrease', the default\n"
            "brightness f_s for 'restore'. Samples at d >= radius keep their bits. Edits start at f_s\n"
            "(under the scene's sun, lights and `mask`: None = sun.mask, False = none, a path or a\n"
@@ -954,7 +959,8 @@ void init_render(py::module_& m) {
            "the bytes the CLI writes): strokes is a stroke file (path) or a list of stroke dicts as\n"
            "in the file's \"strokes\" array: camera (required), size=(w, h) (default: render size),\n"
            "mode ('increase', 'decrease', 'restore'; default 'increase'), radius (world units,\n"
-           "default 0.1), amount (0.2), alpha (1.0), path=[(x, y), ...] pixel positions (required);\n"
+           "default 0.1), amount (0.2), alpha (1.0), falloff ('smooth', 'linear', 'constant'; default\n"
+           "'smooth'), path=[(x, y), ...] pixel positions (required);\n"
            "validated as the file (chiaro.InputError naming the JSON path). Each position is picked\n"
            "through the camera and dabbed where it hits the object (object: index, name or None for\n"
            "the only interpolative one). Edits start at f_s (mask as in dab). Returns\n"
@@ -982,8 +988,14 @@ void init_render(py::module_& m) {
       py::arg("name"),
       "primitive_mesh(name) -> dict\n\nThe procedural mesh of a scene's `primitive = name` ('plane', 'box', 'sphere',\n"
       "'statue'): dict(vertices (N, 3), triangles (M, 3) uint32, normals (N, 3), uvs (N, 2) or (0, 2)).");
-  m.def("brush_falloff", &brush_falloff, py::arg("d"), py::arg("radius"),
-        "brush_falloff(d, radius) -> float\n\nThe dab falloff w(d) = (1 - d^2/radius^2)^2 for d < radius, 0 beyond.");
+  m.def(
+      "brush_falloff",
+      [](float d, float radius, const std::string& falloff) {
+        return brush_falloff(d, radius, parse_brush_falloff(falloff, "brush_falloff: falloff"));
+      },
+      py::arg("d"), py::arg("radius"), py::arg("falloff") = "smooth",
+      "brush_falloff(d, radius, falloff='smooth') -> float\n\nThe dab falloff w(d) for d < radius, 0 beyond:\n"
+      "(1 - d^2/radius^2)^2 ('smooth'), 1 - d/radius ('linear'), 1 ('constant').");
   m.def(
       "load_strokes",
       [](const py::object& path) {

@@ -210,3 +210,30 @@ def test_bad_strokes_raise_the_cli_message(cli, scene_file, tmp_path):
         chiaro.save_strokes(tmp_path / "x.json", [{"camera": "top", "path": [[1, 2]], "speed": 2}])
     assert not (tmp_path / "x.json").exists()
     assert chiaro.Renderer(chiaro.Scene.load(str(scene_file))).scene.brightness("ball") is None
+
+
+def test_the_falloff_of_a_dab(scene_file):
+    # w(d) by hand at d = r/2: smooth (3/4)^2, linear 1/2, constant 1; 0 at the rim.
+    assert chiaro.brush_falloff(0.25, 0.5, "smooth") == pytest.approx(0.5625, abs=1e-7)
+    assert chiaro.brush_falloff(0.25, 0.5, falloff="linear") == pytest.approx(0.5, abs=1e-7)
+    assert chiaro.brush_falloff(0.25, 0.5, falloff="constant") == 1.0
+    assert chiaro.brush_falloff(0.5, 0.5, falloff="constant") == 0.0
+    with pytest.raises(chiaro.InputError, match="unknown brush falloff 'soft'"):
+        chiaro.brush_falloff(0.1, 0.5, falloff="soft")
+    scene = chiaro.Scene.load(str(scene_file))
+    r = chiaro.Renderer(scene, threads=2)
+    n = r.default_brightness("ball").size
+    centre = scene.sample_positions("ball")["positions"][0]
+    d = distances(scene, centre)
+    radius = 0.5
+    inside = d < radius
+    for falloff, w in [("linear", 1 - d[inside] / radius), ("constant", np.ones(inside.sum()))]:
+        scene.set_brightness("ball", np.full(n, 0.3, np.float32))
+        r.dab("ball", centre, "increase", radius=radius, amount=0.4, alpha=0.5, falloff=falloff)
+        s = scene.brightness("ball")
+        np.testing.assert_allclose(s[inside], 0.3 + 0.4 * 0.5 * w, atol=1e-6)
+        np.testing.assert_array_equal(s[~inside], np.float32(0.3))
+    before = scene.brightness("ball")
+    with pytest.raises(chiaro.InputError, match="unknown brush falloff 'hard'"):
+        r.dab("ball", centre, radius=radius, falloff="hard")
+    np.testing.assert_array_equal(scene.brightness("ball"), before)

@@ -15,15 +15,32 @@ BrushMode parse_brush_mode(const std::string& name, const std::string& what) {
   throw Error(what + ": unknown brush mode '" + name + "' (increase, decrease, restore)");
 }
 
-float brush_falloff(float d, float radius) {
+BrushFalloff parse_brush_falloff(const std::string& name, const std::string& what) {
+  if (name == "smooth") return BrushFalloff::Smooth;
+  if (name == "linear") return BrushFalloff::Linear;
+  if (name == "constant") return BrushFalloff::Constant;
+  throw Error(what + ": unknown brush falloff '" + name + "' (smooth, linear, constant)");
+}
+
+const char* brush_falloff_name(BrushFalloff falloff) {
+  return falloff == BrushFalloff::Linear ? "linear" : falloff == BrushFalloff::Constant ? "constant" : "smooth";
+}
+
+float brush_falloff(float d, float radius, BrushFalloff falloff) {
   if (!(d < radius)) return 0.0f;
   const float q = d / radius;
-  const float u = 1.0f - q * q;
-  return u * u;
+  switch (falloff) {
+    case BrushFalloff::Linear: return 1.0f - q;
+    case BrushFalloff::Constant: return 1.0f;
+    default: {
+      const float u = 1.0f - q * q;
+      return u * u;
+    }
+  }
 }
 
 std::size_t apply_dab(MeshColors& s, const std::vector<float>& defaults, const Vec3f& centre, float radius,
-                      BrushMode mode, float amount, float alpha) {
+                      BrushMode mode, float amount, float alpha, BrushFalloff falloff) {
   if (!(radius > 0.0f) || !std::isfinite(radius)) throw Error("brush: the radius must be positive, got " + to_text(radius));
   if (!(amount >= 0.0f && amount <= 1.0f)) throw Error("brush: the amount must lie in [0,1], got " + to_text(amount));
   if (!(alpha >= 0.0f && alpha <= 1.0f)) throw Error("brush: alpha must lie in [0,1], got " + to_text(alpha));
@@ -38,8 +55,16 @@ std::size_t apply_dab(MeshColors& s, const std::vector<float>& defaults, const V
   const float inv_r2 = 1.0f / (radius * radius);
   std::size_t changed = 0;
   s.index().for_each_within(centre, radius, [&](std::uint32_t i, float d2) {
-    const float u = 1.0f - d2 * inv_r2;
-    const float t = alpha * (u * u);
+    float w;
+    switch (falloff) {
+      case BrushFalloff::Linear: w = 1.0f - std::sqrt(d2) / radius; break;
+      case BrushFalloff::Constant: w = 1.0f; break;
+      default: {
+        const float u = 1.0f - d2 * inv_r2;
+        w = u * u;
+      }
+    }
+    const float t = alpha * w;
     const float old = v[i];
     float target;
     switch (mode) {

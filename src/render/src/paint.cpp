@@ -59,6 +59,8 @@ std::vector<Stroke> strokes_of(const json& doc, const std::string& path) {
     }
     if (const auto amount = j.optional("amount")) s.amount = float(amount->number(0, 1));
     if (const auto alpha = j.optional("alpha")) s.alpha = float(alpha->number(0, 1));
+    if (const auto falloff = j.optional("falloff"))
+      s.falloff = parse_brush_falloff(falloff->string({"smooth", "linear", "constant"}), falloff->where());
     if (const auto positions = j.optional("path")) {
       const std::size_t count = positions->array(1, kMaxStrokePositions);
       s.path.resize(count);
@@ -97,6 +99,7 @@ void save_strokes(const std::string& path, const std::vector<Stroke>& strokes) {
     j["radius"] = s.radius;
     j["amount"] = s.amount;
     j["alpha"] = s.alpha;
+    if (s.falloff != BrushFalloff::Smooth) j["falloff"] = brush_falloff_name(s.falloff);
     j["path"] = json::array();
     for (const auto& p : s.path) j["path"].push_back({p[0], p[1]});
     root["strokes"].push_back(j);
@@ -161,7 +164,7 @@ PaintResult paint_strokes(Renderer& renderer, Scene& scene, std::size_t object, 
       }
       ++result.dabs;
       result.samples_changed += apply_dab(im.samples, defaults, {hit.position.x, hit.position.y, hit.position.z},
-                                          s.radius, s.mode, s.amount, s.alpha);
+                                          s.radius, s.mode, s.amount, s.alpha, s.falloff);
     }
   }
   return result;

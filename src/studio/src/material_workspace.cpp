@@ -649,9 +649,10 @@ struct MaterialWorkspace::Impl {
       return true;
     }
     if (what == "mat_brush") {
-      r.only({"mode", "radius", "units", "amount", "alpha"});
+      r.only({"mode", "radius", "units", "amount", "alpha", "falloff"});
       BrushSettings b = brush;
       if (r.has_key("mode")) b.mode = parse_brush_mode(r.string("mode", ""), r.where("mode"));
+      if (r.has_key("falloff")) b.falloff = parse_brush_falloff(r.string("falloff", ""), r.where("falloff"));
       if (r.has_key("units")) {
         const std::string u = r.string("units", "");
         if (u != "world" && u != "screen") throw bad(r.where("units") + " = \"" + u + "\" is not world or screen");
@@ -673,6 +674,7 @@ struct MaterialWorkspace::Impl {
       s.mode = brush.mode;
       s.amount = brush.amount;
       s.alpha = brush.alpha;
+      s.falloff = brush.falloff;
       s.radius = brush.radius;
       const render::Camera cam = current_camera();
       const render::View v = render::camera_view(cam, s.width, s.height);

@@ -4,9 +4,11 @@
 //
 // Stroke file (JSON): {"format": "chiaro-strokes", "version": 1, "strokes": [{"camera":
 // "main", "size": [960, 540], "mode": "increase"|"decrease"|"restore", "radius": 0.1,
-// "amount": 0.3, "alpha": 0.5, "path": [[x, y], ...]}]}. Positions are in pixels of an
-// image of `size` (default: the scene's render size), origin at the top-left corner; the
-// radius is in world units.
+// "amount": 0.3, "alpha": 0.5, "falloff": "smooth"|"linear"|"constant", "path": [[x, y],
+// ...]}]}. Positions are in pixels of an image of `size` (default: the scene's render size),
+// origin at the top-left corner; the radius is in world units. "falloff" is optional
+// (default "smooth", the falloff of files written before it existed) and written only when
+// it is not the default, so files without it keep their bytes.
 #pragma once
 
 #include <array>
@@ -27,6 +29,7 @@ struct Stroke {
   float radius = 0.1f;  ///< world units, > 0
   float amount = 0.2f;  ///< [0, 1]
   float alpha = 1.0f;   ///< [0, 1]
+  BrushFalloff falloff = BrushFalloff::Smooth;
   std::vector<std::array<float, 2>> path;
 };
 

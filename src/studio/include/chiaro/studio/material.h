@@ -66,6 +66,7 @@ struct BrushSettings {
   float radius = 0.15f;       ///< world units, or pixels of the view with screen_units
   bool screen_units = false;  ///< radius in pixels: converted to world units at the stroke's first hit
   float amount = 0.2f, alpha = 0.5f;
+  BrushFalloff falloff = BrushFalloff::Smooth;  ///< of the dabs (brush.h)
 };
 
 /// The geometry the viewport draws: fixed from mat_open to the next mat_open.
