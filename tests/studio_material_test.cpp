@@ -139,6 +139,49 @@ TEST(StudioMaterial, ANonDefaultFalloffIsExportedAndReplaysToTheSameBytes) {
   EXPECT_THROW(s->submit({{"do", "mat_brush"}, {"falloff", "soft"}}), Error);
 }
 
+TEST(StudioMaterial, AProjectWithSeveralInterpolativeObjectsReopensOnThePaintedOne) {
+  TempDir dir;
+  std::string text = test::read_file(kFigure);
+  text += "\n[[object]]\nname = \"ball\"\nprimitive = \"sphere\"\ntranslate = [1.5, 0.5, 0]\n"
+          "material = { type = \"interpolative\", curve = \"linear\" }\n";
+  test::write_file(dir.file("two.toml"), text);
+  const std::string proj = dir.file("p");
+  for (const std::string object : {"ball", "figure"}) {
+    {
+      Studio s(proj, test::context(2), Studio::Mode::Replay);
+      s.submit({{"do", "mat_open"}, {"scene", dir.file("two.toml")}, {"object", object}});
+      s.submit({{"do", "mat_brush"}, {"mode", "increase"}, {"radius", 2.0}, {"amount", 0.5}});
+      s.submit(stroke({{80, 60}}));
+      s.submit({{"do", "mat_save_brightness"}});
+    }
+    // A studio session opening the project again: the same object, its saved brightness, no message.
+    Studio again(proj, test::context(2), Studio::Mode::Replay);
+    Document doc;
+    again.snapshot(doc);
+    EXPECT_EQ(doc.message, "") << object;
+    MaterialDocument d;
+    ASSERT_TRUE(again.material_snapshot(d));
+    ASSERT_TRUE(d.open) << object;
+    EXPECT_EQ(d.object, object);
+  }
+  // A damaged record: the project opens without the material workspace, the message names it.
+  for (const char* bad : {"{\"format\": \"x\", \"object\": \"ball\"}", "{\"format\": \"chiaro-studio-material\", \"object\": 3}",
+                          "{\"format\": \"chiaro-studio-material\", \"object\": \"cube\"}"}) {
+    test::write_file(proj + "/material.json", bad);
+    Studio s(proj, test::context(2), Studio::Mode::Replay);
+    Document doc;
+    s.snapshot(doc);
+    EXPECT_NE(doc.message.find(proj + "/material.json: "), std::string::npos) << doc.message;
+  }
+  // A project from before the painted object was recorded opens on the first of them.
+  fs::remove(proj + "/material.json");
+  Studio old(proj, test::context(2), Studio::Mode::Replay);
+  MaterialDocument d;
+  ASSERT_TRUE(old.material_snapshot(d));
+  ASSERT_TRUE(d.open);
+  EXPECT_EQ(d.object, "figure");
+}
+
 TEST(StudioMaterial, SavedRenderingEqualsShadeOfTheSameFiles) {
   TempDir dir;
   const std::string proj = dir.file("p");

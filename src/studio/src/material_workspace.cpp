@@ -15,6 +15,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/image.h"
+#include "chiaro/core/json_reader.h"
 #include "chiaro/material/brightness_file.h"
 #include "chiaro/render/light_mask.h"
 
@@ -359,7 +360,12 @@ struct MaterialWorkspace::Impl {
   }
 
   // --- opening ---------------------------------------------------------------------------------
-  void open_scene(const std::string& source, const std::string& object_name) {
+  /// The project's record of the painted object (material.json), for open_existing.
+  std::string record_path() const { return (fs::path(project) / "material.json").string(); }
+
+  /// `first_if_several`: with no object named and several interpolative ones, the first
+  /// (a project from before material.json); else that is an error naming them.
+  void open_scene(const std::string& source, const std::string& object_name, bool first_if_several = false) {
     const std::string target = (fs::path(project) / "scene.toml").string();
     std::error_code ec;
     const bool same = fs::exists(source) && fs::exists(target) && fs::equivalent(source, target, ec);
@@ -402,9 +408,18 @@ struct MaterialWorkspace::Impl {
       fs::remove(tmp, ec);
       throw;
     }
-    const std::size_t obj = render::interpolative_object(*sc, object_name);
+    std::size_t obj = 0;
+    if (first_if_several && object_name.empty()) {
+      obj = sc->objects.size();
+      for (std::size_t i = 0; i < sc->objects.size() && obj == sc->objects.size(); ++i)
+        if (sc->objects[i].material.interpolative) obj = i;
+      if (obj == sc->objects.size()) obj = render::interpolative_object(*sc, "");  // none: its message
+    } else {
+      obj = render::interpolative_object(*sc, object_name);
+    }
     std::unique_ptr<render::LightMask> mk = scene_mask(*sc);
     write_text_file(target, text);
+    write_text_file(record_path(), nlohmann::json{{"format", "chiaro-studio-material"}, {"object", sc->objects[obj].name}}.dump() + "\n");
     sc->path = target;
     // The loaded paths name the temporary's folder = the project folder: the same files.
     install(std::move(t), std::move(sc), std::move(mk), obj, target);
@@ -967,7 +982,24 @@ bool MaterialWorkspace::apply(const json& action) {
 void MaterialWorkspace::open_existing() {
   const std::string target = (fs::path(impl_->project) / "scene.toml").string();
   if (!fs::exists(target)) return;
-  impl_->open_scene(target, "");
+  // The painted object as recorded at mat_open (a scene may have several interpolative ones).
+  std::string name;
+  const std::string record = impl_->record_path();
+  if (fs::exists(record)) {
+    const nlohmann::json doc = read_json_file(record);  // outlives root
+    const JsonValue root(doc, record);
+    JsonObject o = root.object();
+    if (const auto f = o.optional("format"); !f || f->string() != "chiaro-studio-material")
+      root.fail("not the studio's record of the painted object (expected \"format\": \"chiaro-studio-material\")");
+    name = o.required("object").string();
+    o.finish();
+  }
+  try {
+    impl_->open_scene(target, name, name.empty());
+  } catch (const Error& e) {
+    if (name.empty()) throw;
+    throw Error(record + ": the painted object '" + name + "': " + e.what(), e.kind());
+  }
   impl_->publish();
 }
 
