@@ -415,9 +415,6 @@ void MaterialView::draw(int w, int h) {
         glUniform1i(glGetUniformLocation(P, "mode"), m.painted ? mode : 3);
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
-        // llvmpipe rasterises what was drawn before a flush while the calling thread sets up
-        // the next draw (the frame's two halves overlap on two cores)
-        if (m.painted) glFlush();
       }
     }
     glBindVertexArray(0);
