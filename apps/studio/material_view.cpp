@@ -30,32 +30,41 @@ constexpr int kLut = 256;
 
 // Shaded per vertex (Gouraud): the brightness is linear inside each lattice cell anyway, and
 // software GL (llvmpipe) spends its time per fragment; the fragment shader only writes.
-// (Shading per fragment from the faces' lattices, one triangle per face, was tried: it
-// halves the triangles but llvmpipe's texel fetches made the frame 1.4x slower.) What does
-// not change from frame to frame is computed on the CPU when it changes: an object's fixed
-// Lambert colour (attribute 1 of the other objects), f_s = curve(L) per display vertex
-// (attribute 4, on a curve edit), the moderate colour in linear RGB (a uniform).
+// Tried and measured slower under llvmpipe (bench/RESULTS.md, issue 14 follow-up): shading
+// per fragment from each face's lattice (one triangle per face: half the triangles, but
+// texel fetches made the frame 1.4x slower); f_s and the other objects' colour as extra
+// vertex attributes computed on the CPU (one more attribute stream cost more than the
+// table lookups it saved); a flush after the painted object (colour and depth tiles loaded
+// again).
 const char* kVertex = R"(#version 330 core
 layout(location = 0) in vec3 pos;
-layout(location = 1) in vec3 rgb;  // the other objects: their sRGB colour (unused when painted)
+layout(location = 1) in vec3 nrm;
 layout(location = 2) in float lam;
 layout(location = 3) in float edited;
-layout(location = 4) in float fs;  // curve(lam)
 uniform mat4 mvp;
-uniform int mode;        // 0 edited, 1 default, 2 lambert, 3 another object (rgb)
+uniform int mode;        // 0 edited, 1 default, 2 lambert, 3 a lambert object (albedo)
 uniform int has_edits;
-uniform vec3 dim, mid, high, mid_linear;
+uniform float lut[256];  // the shading curve f_s at x = i / 255
+uniform vec3 dim, mid, high, albedo, sun;
 out vec3 v_c;
 float srgb(float c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055; }
+float lin(float c) { return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4); }
+float curve(float x) {
+  float f = clamp(x, 0.0, 1.0) * 255.0;
+  int i = int(floor(f));
+  int j = min(i + 1, 255);
+  return mix(lut[i], lut[j], f - float(i));
+}
 void main() {
   gl_Position = mvp * vec4(pos, 1.0);
   if (mode == 3) {
-    v_c = rgb;
+    vec3 c = albedo * (0.08 + max(dot(normalize(nrm), sun), 0.0));
+    v_c = vec3(srgb(c.r), srgb(c.g), srgb(c.b));
   } else if (mode == 2) {  // plain Lambert with the moderate colour
-    vec3 c = mid_linear * (0.05 + lam);
+    vec3 c = vec3(lin(mid.r), lin(mid.g), lin(mid.b)) * (0.05 + lam);
     v_c = vec3(srgb(c.r), srgb(c.g), srgb(c.b));
   } else {
-    float s = (mode == 0 && has_edits == 1) ? edited : fs;
+    float s = (mode == 0 && has_edits == 1) ? edited : curve(lam);
     v_c = s < 0.5 ? 2.0 * (dim * (0.5 - s) + mid * s) : 2.0 * (mid * (1.0 - s) + high * (s - 0.5));
   }
 }
@@ -66,9 +75,6 @@ in vec3 v_c;
 out vec4 colour;
 void main() { colour = vec4(v_c, 1.0); }
 )";
-
-float srgb_of(float c) { return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f; }
-float linear_of(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
 GLuint compile(GLenum kind, const char* src) {
   const GLuint s = glCreateShader(kind);
@@ -121,7 +127,7 @@ struct MaterialView::Gl {
   GLuint program = 0, fbo = 0, colour = 0, depth = 0;
   int fw = 0, fh = 0;
   struct Mesh {
-    GLuint vao = 0, vbo = 0, vbo_e = 0, ebo = 0, vbo_f = 0;
+    GLuint vao = 0, vbo = 0, vbo_e = 0, ebo = 0;
     GLsizei count = 0;
     bool painted = false;
     std::array<float, 3> albedo{};
@@ -134,16 +140,14 @@ struct MaterialView::Gl {
   std::vector<std::size_t> lookup_vertex;
   MeshColors layout;  ///< the samples, for lookups between an edge's knots
   std::vector<float> display;
-  std::vector<float> display_lambert;  ///< L per display vertex
-  std::vector<float> display_fs;       ///< curve(L) per display vertex
   std::size_t triangles = 0;
   double last_upload_ms = 0;
 
   ~Gl() {
     for (Mesh& m : meshes) {
       glDeleteVertexArrays(1, &m.vao);
-      GLuint b[4] = {m.vbo, m.vbo_e, m.ebo, m.vbo_f};
-      glDeleteBuffers(4, b);
+      GLuint b[3] = {m.vbo, m.vbo_e, m.ebo};
+      glDeleteBuffers(3, b);
     }
     if (fbo) glDeleteFramebuffers(1, &fbo);
     if (colour) glDeleteTextures(1, &colour);
@@ -184,8 +188,8 @@ struct MaterialView::Gl {
   void build(const studio::MaterialGeometry& g) {
     for (Mesh& m : meshes) {
       glDeleteVertexArrays(1, &m.vao);
-      GLuint b[4] = {m.vbo, m.vbo_e, m.ebo, m.vbo_f};
-      glDeleteBuffers(4, b);
+      GLuint b[3] = {m.vbo, m.vbo_e, m.ebo};
+      glDeleteBuffers(3, b);
     }
     meshes.clear();
     triangles = 0;
@@ -201,12 +205,10 @@ struct MaterialView::Gl {
         const std::size_t n = o.positions.size() / 3;
         for (std::size_t i = 0; i < n; ++i) {
           vtx.insert(vtx.end(), {o.positions[3 * i], o.positions[3 * i + 1], o.positions[3 * i + 2]});
-          // the fixed colour albedo (0.08 + max(n.sun, 0)) in sRGB
-          float nv[3] = {0.0f, 1.0f, 0.0f};
-          if (o.normals.size() == o.positions.size()) nv[0] = o.normals[3 * i], nv[1] = o.normals[3 * i + 1], nv[2] = o.normals[3 * i + 2];
-          const float len = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
-          const float d = len > 0 ? (nv[0] * g.sun[0] + nv[1] * g.sun[1] + nv[2] * g.sun[2]) / len : 0.0f;
-          for (int a = 0; a < 3; ++a) vtx.push_back(srgb_of(m.albedo[std::size_t(a)] * (0.08f + std::max(d, 0.0f))));
+          if (o.normals.size() == o.positions.size())
+            vtx.insert(vtx.end(), {o.normals[3 * i], o.normals[3 * i + 1], o.normals[3 * i + 2]});
+          else
+            vtx.insert(vtx.end(), {0.0f, 1.0f, 0.0f});
           vtx.push_back(0.0f);
         }
         idx = o.indices;
@@ -271,9 +273,6 @@ struct MaterialView::Gl {
           }
         }
         display.assign(sample_of.size(), 0.0f);
-        display_lambert.resize(sample_of.size());
-        for (std::size_t v = 0; v < sample_of.size(); ++v) display_lambert[v] = vtx[7 * v + 6];
-        display_fs = display_lambert;
       }
       glGenVertexArrays(1, &m.vao);
       glBindVertexArray(m.vao);
@@ -293,11 +292,6 @@ struct MaterialView::Gl {
       glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(nv * sizeof(float)), zeros.data(), GL_DYNAMIC_DRAW);
       glEnableVertexAttribArray(3);
       glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
-      glGenBuffers(1, &m.vbo_f);
-      glBindBuffer(GL_ARRAY_BUFFER, m.vbo_f);
-      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(nv * sizeof(float)), m.painted ? display_fs.data() : zeros.data(), GL_DYNAMIC_DRAW);
-      glEnableVertexAttribArray(4);
-      glVertexAttribPointer(4, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
       glGenBuffers(1, &m.ebo);
       glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
       glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(std::uint32_t)), idx.data(), GL_STATIC_DRAW);
@@ -305,28 +299,6 @@ struct MaterialView::Gl {
       m.count = GLsizei(idx.size());
       triangles += idx.size() / 3;
       meshes.push_back(m);
-    }
-  }
-
-  /// f_s = curve(L) per display vertex, on a curve change (a 256-entry table, as drawn).
-  void upload_curve(const std::vector<CurvePoint>& points) {
-    float lut[kLut];
-    try {
-      const ShadingCurve curve(points);
-      for (int i = 0; i < kLut; ++i) lut[i] = curve.eval(float(i) / float(kLut - 1));
-    } catch (const Error&) {
-      for (int i = 0; i < kLut; ++i) lut[i] = float(i) / float(kLut - 1);
-    }
-    for (std::size_t v = 0; v < display_lambert.size(); ++v) {
-      const float f = std::clamp(display_lambert[v], 0.0f, 1.0f) * float(kLut - 1);
-      const int i = std::min(int(f), kLut - 1), j = std::min(i + 1, kLut - 1);
-      display_fs[v] = lut[i] + (lut[j] - lut[i]) * (f - float(i));
-    }
-    for (Mesh& m : meshes) {
-      if (!m.painted) continue;
-      glBindBuffer(GL_ARRAY_BUFFER, m.vbo_f);
-      glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(display_fs.size() * sizeof(float)), display_fs.data());
-      glBindBuffer(GL_ARRAY_BUFFER, 0);
     }
   }
 
@@ -366,11 +338,6 @@ void MaterialView::refresh() {
     gl_->build(*doc_.geometry);
     shown_geometry_ = doc_.geometry.get();
     shown_edited_ = nullptr;
-    shown_curve_.clear();
-  }
-  if (doc_.curve != shown_curve_ || shown_curve_.empty()) {
-    gl_->upload_curve(doc_.curve);
-    shown_curve_ = doc_.curve;
   }
   if (doc_.edited && doc_.edited.get() != shown_edited_) {
     gl_->upload(*doc_.edited);
@@ -396,11 +363,18 @@ void MaterialView::draw(int w, int h) {
     glDisable(GL_SCISSOR_TEST);
     glUseProgram(gl_->program);
     const GLuint P = gl_->program;
-    const std::array<float, 3> mid_linear{linear_of(doc_.colours[1][0]), linear_of(doc_.colours[1][1]), linear_of(doc_.colours[1][2])};
-    glUniform3fv(glGetUniformLocation(P, "mid_linear"), 1, mid_linear.data());
+    float lut[kLut];
+    try {
+      const ShadingCurve curve(doc_.curve);
+      for (int i = 0; i < kLut; ++i) lut[i] = curve.eval(float(i) / float(kLut - 1));
+    } catch (const Error&) {
+      for (int i = 0; i < kLut; ++i) lut[i] = float(i) / float(kLut - 1);
+    }
+    glUniform1fv(glGetUniformLocation(P, "lut"), kLut, lut);
     glUniform3fv(glGetUniformLocation(P, "dim"), 1, doc_.colours[0].data());
     glUniform3fv(glGetUniformLocation(P, "mid"), 1, doc_.colours[1].data());
     glUniform3fv(glGetUniformLocation(P, "high"), 1, doc_.colours[2].data());
+    glUniform3fv(glGetUniformLocation(P, "sun"), 1, doc_.geometry->sun.data());
     glUniform1i(glGetUniformLocation(P, "has_edits"), doc_.edited ? 1 : 0);
     const int panes = doc_.view == Mv::Split ? 3 : 1;
     const int pw = w / panes;
@@ -413,6 +387,7 @@ void MaterialView::draw(int w, int h) {
       for (const Gl::Mesh& m : gl_->meshes) {
         if (m.painted != (pass == 0)) continue;
         glUniform1i(glGetUniformLocation(P, "mode"), m.painted ? mode : 3);
+        glUniform3fv(glGetUniformLocation(P, "albedo"), 1, m.albedo.data());
         glBindVertexArray(m.vao);
         glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
       }

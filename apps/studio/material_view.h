@@ -8,7 +8,6 @@
 #include <functional>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -64,7 +63,6 @@ class MaterialView {
   std::unique_ptr<Gl> gl_;
   const void* shown_geometry_ = nullptr;
   const void* shown_edited_ = nullptr;
-  std::vector<CurvePoint> shown_curve_;  ///< the curve whose f_s the view shows
 
   // input state
   bool stroking_ = false, orbiting_ = false;
