@@ -283,10 +283,10 @@ class Renderer:
     def default_brightness(self, object: Union[int, str], mask: _Mask = None) -> _Float32:
         """f_s of an interpolative object's samples under the sun, lights and mask (a copy)."""
     def dab(self, object: Union[None, int, str], position: _V3, mode: str = "increase", *, radius: float = 0.1,
-            amount: float = 0.2, alpha: float = 1.0, mask: _Mask = None) -> int:
+            amount: float = 0.2, alpha: float = 1.0, falloff: str = "smooth", mask: _Mask = None) -> int:
         """One brush dab ('increase', 'decrease', 'restore') at a world point on an interpolative
         object's edited brightness (None: the only one); samples at distance d < radius move towards
-        the target by alpha * brush_falloff(d, radius). Edits start at f_s. Returns samples changed."""
+        the target by alpha * brush_falloff(d, radius, falloff). Edits start at f_s. Returns samples changed."""
     def pick(self, x: float, y: float, camera: Optional[str] = None, *, width: Optional[int] = None,
              height: Optional[int] = None) -> Optional[dict[str, Any]]:
         """The surface at image position (x, y) (pixels, top-left origin) of a camera's image:
@@ -310,10 +310,12 @@ class Renderer:
 
 def primitive_mesh(name: str) -> dict[str, npt.NDArray[Any]]:
     """The procedural mesh of `primitive = name`: vertices, triangles, normals, uvs."""
-def brush_falloff(d: float, radius: float) -> float:
-    """The dab falloff (1 - d^2/radius^2)^2 for d < radius, else 0."""
+def brush_falloff(d: float, radius: float, falloff: str = "smooth") -> float:
+    """The dab falloff for d < radius, else 0: (1 - d^2/radius^2)^2 ('smooth'), 1 - d/radius
+    ('linear'), 1 ('constant')."""
 def load_strokes(path: _Path) -> list[dict[str, Any]]:
-    """Reads a stroke file (`chiaro paint --strokes`): camera, size, mode, radius, amount, alpha, path."""
+    """Reads a stroke file (`chiaro paint --strokes`): camera, size, mode, radius, amount, alpha,
+    falloff (only when not 'smooth'), path."""
 def save_strokes(path: _Path, strokes: Sequence[dict[str, Any]]) -> None:
     """Writes stroke dicts (validated as a stroke file) for `chiaro paint --strokes`, atomically."""
 def aov_channel_names() -> list[str]: ...
