@@ -30,6 +30,12 @@ constexpr int kLut = 256;
 
 // Shaded per vertex (Gouraud): the brightness is linear inside each lattice cell anyway, and
 // software GL (llvmpipe) spends its time per fragment; the fragment shader only writes.
+// Tried and measured slower under llvmpipe (bench/RESULTS.md, issue 14 follow-up): shading
+// per fragment from each face's lattice (one triangle per face: half the triangles, but
+// texel fetches made the frame 1.4x slower); f_s and the other objects' colour as extra
+// vertex attributes computed on the CPU (one more attribute stream cost more than the
+// table lookups it saved); a flush after the painted object (colour and depth tiles loaded
+// again).
 const char* kVertex = R"(#version 330 core
 layout(location = 0) in vec3 pos;
 layout(location = 1) in vec3 nrm;
@@ -404,7 +410,14 @@ double MaterialView::draw_timed(int w, int h) {
 void MaterialView::viewport(float w, float h) {
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
   const int iw = std::max(1, int(w)), ih = std::max(1, int(h));
-  draw(iw, ih);
+  // The view is drawn again only when what it shows changed (the document's version covers
+  // every action; the size, culling and the buffers shown the rest): an idle frame or one
+  // spent in the panel costs nothing here. draw_timed always draws.
+  const DrawKey key{doc_.version, iw, ih, cull_, shown_geometry_, shown_edited_};
+  if (!(key == drawn_)) {
+    draw(iw, ih);
+    drawn_ = key;
+  }
   vw_ = iw;
   vh_ = ih;
   ox_ = p0.x;
@@ -622,6 +635,12 @@ void MaterialView::panel() {
   if (ImGui::SliderFloat("amount", &amount, 0.0f, 1.0f)) submit_(json{{"do", "mat_brush"}, {"amount", amount}});
   ImGui::SetNextItemWidth(200);
   if (ImGui::SliderFloat("alpha", &alpha, 0.0f, 1.0f)) submit_(json{{"do", "mat_brush"}, {"alpha", alpha}});
+  const char* falloffs[] = {"smooth", "linear", "constant"};
+  ImGui::TextUnformatted("falloff");
+  for (int i = 0; i < 3; ++i) {
+    ImGui::SameLine();
+    if (ImGui::RadioButton(falloffs[i], int(doc_.brush.falloff) == i)) submit_(json{{"do", "mat_brush"}, {"falloff", falloffs[i]}});
+  }
   ImGui::Separator();
   // curve
   ImGui::TextUnformatted("Shading curve f_s");

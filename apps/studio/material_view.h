@@ -72,6 +72,15 @@ class MaterialView {
   std::string scene_text_ = "scene.toml", render_name_ = "shot";
   int curve_drag_ = -1;
   bool cull_ = false;
+  struct DrawKey {
+    std::uint64_t version = ~std::uint64_t(0);
+    int w = 0, h = 0;
+    bool cull = false;
+    const void* geometry = nullptr;
+    const void* edited = nullptr;
+    bool operator==(const DrawKey&) const = default;
+  };
+  DrawKey drawn_;  ///< what the framebuffer holds
 };
 
 }  // namespace chiaro::studio_app
