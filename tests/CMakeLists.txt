@@ -19,6 +19,7 @@ add_executable(chiaro_tests
   pattern_region_test.cpp
   pattern_lock_test.cpp
   pattern_soft_test.cpp
+  pattern_merge_test.cpp
   pattern_assembly_test.cpp
   pattern_file_test.cpp
   cli_pattern_test.cpp

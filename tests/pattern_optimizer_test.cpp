@@ -215,7 +215,7 @@ TEST(Optimizer, ZFallsMonotonicallyAndReachesTargetOverSeeds) {
       EXPECT_LE(s.z_reference, last);
       EXPECT_LE(s.z_min, s.z_max);
       if (s.accepted) {
-        EXPECT_DOUBLE_EQ(s.z_reference, s.z_min);
+        EXPECT_LE(s.z_reference, s.z_min);  // merging: never above the best candidate
       }
       last = s.z_reference;
     });

@@ -67,10 +67,25 @@ double delete_probability(double g, double lambda_delete) {
 struct PatternOptimizer::Candidate : CandidateChanges {
   std::uint64_t cost = 0;
   bool sharp_scored = false;  ///< scored by the sharp z (the soft objective's empty reference)
+  // The sharp objective's parts (merging): the changes (deleted, then modified, then created,
+  // numbered in that order) fall into parts, the connected groups of changes whose touched
+  // 16-px tiles overlap; a part's delta is the sum of its tiles' cost changes, exact and
+  // independent of the other parts (a tile's cost depends only on its own pixels).
+  struct Part {
+    std::int64_t delta = 0;
+    std::uint32_t tile_begin = 0, tile_end = 0;      ///< its tiles: part_tiles[tile_begin, tile_end)
+    std::uint32_t change_begin = 0, change_end = 0;  ///< its changes: part_changes[change_begin, change_end)
+  };
+  std::vector<Part> parts;
+  std::vector<std::uint32_t> part_tiles, part_changes;
+  std::size_t changes() const { return deleted.size() + modified.size() + created.size(); }
   void clear() {
     deleted.clear();
     modified.clear();
     created.clear();
+    parts.clear();
+    part_tiles.clear();
+    part_changes.clear();
   }
 };
 
@@ -88,6 +103,11 @@ struct PatternOptimizer::Worker {
   std::vector<TileSet> blur_dirty;  ///< per layer the tiles whose blur it changed
   TileSet soft_dirty;               ///< their union
   std::vector<const std::int32_t*> blurs;
+  // The sharp objective's parts: per tile the first change that touched it (-1: none), the
+  // tiles one change touches, a union-find over the changes and their parts.
+  std::vector<std::int32_t> owner;
+  TileSet change;
+  std::vector<std::uint32_t> parent, touched, part_of;
 };
 
 /// One layer of the soft objective.
@@ -141,9 +161,12 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   for (int w = 0; w < pool_.size(); ++w) {
     auto worker = std::make_unique<Worker>();
     worker->dirty = TileSet(width_, height_, kTile);
+    worker->change = TileSet(width_, height_, kTile);
+    worker->owner.assign(std::size_t(worker->dirty.tiles_x()) * worker->dirty.tiles_y(), -1);
     workers_.push_back(std::move(worker));
   }
   for (int k = 0; k < params_.candidates; ++k) candidates_.push_back(std::make_unique<Candidate>());
+  merged_ = std::make_unique<Candidate>();
   if (params_.objective == "soft") {
     const std::string what = "pattern.objective = \"soft\": ";
     if (soft.kernels.empty()) throw Error(what + "no soft mask model ([soften] layers and kernels) was given");
@@ -919,21 +942,159 @@ void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
     return;
   }
   std::uint16_t* counts = w.counts.data();
-  for (std::uint32_t i : c.deleted) apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+  if (!merging()) {
+    for (std::uint32_t i : c.deleted) apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+    for (const auto& [i, s] : c.modified) {
+      apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    }
+    for (const ShapeInstance& s : c.created) {
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    }
+    std::int64_t delta = 0;
+    for (std::uint32_t t : w.dirty.tiles()) {
+      delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+      copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
+    }
+    w.dirty.clear();
+    c.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
+    return;
+  }
+  // Merging: each change's tiles join it to the changes that touched them before (union-find).
+  const std::size_t n = c.changes();
+  w.parent.resize(n);
+  w.touched.clear();
+  auto find = [&](std::uint32_t j) {
+    while (w.parent[j] != j) j = w.parent[j] = w.parent[w.parent[j]];
+    return j;
+  };
+  std::uint32_t j = 0;
+  auto join = [&](std::uint32_t change) {
+    w.parent[change] = change;
+    for (std::uint32_t t : w.change.tiles()) {
+      if (w.owner[t] < 0) {
+        w.owner[t] = std::int32_t(change);
+        w.touched.push_back(t);
+      } else {
+        const std::uint32_t a = find(std::uint32_t(w.owner[t])), b = find(change);
+        if (a != b) w.parent[std::max(a, b)] = std::min(a, b);  // the root is the part's first change
+      }
+    }
+    w.change.clear();
+  };
+  for (std::uint32_t i : c.deleted) {
+    apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
+    join(j++);
+  }
   for (const auto& [i, s] : c.modified) {
-    apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
+    join(j++);
   }
   for (const ShapeInstance& s : c.created) {
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
+    join(j++);
+  }
+  // Parts in the order of their first change; their tiles and changes as contiguous ranges.
+  w.part_of.assign(n, 0);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t r = find(i);
+    if (r == i) {
+      w.part_of[i] = std::uint32_t(c.parts.size());
+      c.parts.emplace_back();
+    } else {
+      w.part_of[i] = w.part_of[r];
+    }
+    Candidate::Part& part = c.parts[w.part_of[i]];
+    ++part.change_end;  // counts first
+  }
+  for (std::uint32_t t : w.touched) ++c.parts[w.part_of[find(std::uint32_t(w.owner[t]))]].tile_end;
+  std::uint32_t at_tile = 0, at_change = 0;
+  for (Candidate::Part& part : c.parts) {
+    part.tile_begin = at_tile;
+    at_tile += part.tile_end;
+    part.tile_end = part.tile_begin;
+    part.change_begin = at_change;
+    at_change += part.change_end;
+    part.change_end = part.change_begin;
+  }
+  c.part_tiles.resize(at_tile);
+  c.part_changes.resize(at_change);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Candidate::Part& part = c.parts[w.part_of[i]];
+    c.part_changes[part.change_end++] = i;
   }
   std::int64_t delta = 0;
-  for (std::uint32_t t : w.dirty.tiles()) {
-    delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+  for (std::uint32_t t : w.touched) {
+    Candidate::Part& part = c.parts[w.part_of[find(std::uint32_t(w.owner[t]))]];
+    const std::int64_t d = std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+    part.delta += d;
+    delta += d;
+    c.part_tiles[part.tile_end++] = t;
     copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
+    w.owner[t] = -1;
   }
-  w.dirty.clear();
   c.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
+}
+
+void PatternOptimizer::merge_parts(std::size_t best) {
+  // The improving parts of the best candidate, then every other candidate's improving parts,
+  // best first (ties: candidate, then part order), each taken when none of its tiles and
+  // instances is taken yet: disjoint tiles, so their deltas add up exactly, and the merge is
+  // never worse than the best candidate (whose worsening parts it leaves out).
+  struct Entry {
+    std::int64_t delta;
+    std::uint32_t k, part;
+  };
+  std::vector<Entry> entries;
+  for (std::uint32_t k = 0; k < candidates_.size(); ++k) {
+    const Candidate& c = *candidates_[k];
+    for (std::uint32_t p = 0; p < c.parts.size(); ++p) {
+      if (c.parts[p].delta < 0) entries.push_back({c.parts[p].delta, k, p});
+    }
+  }
+  std::sort(entries.begin(), entries.end(), [best](const Entry& a, const Entry& b) {
+    if ((a.k == best) != (b.k == best)) return a.k == best;
+    return a.delta != b.delta ? a.delta < b.delta : a.k != b.k ? a.k < b.k : a.part < b.part;
+  });
+  taken_tiles_.assign(tile_cost_.size(), 0);
+  taken_instances_.assign(reference_.size(), 0);
+  Candidate& m = *merged_;
+  m.clear();
+  std::int64_t delta = 0;
+  for (const Entry& e : entries) {
+    const Candidate& c = *candidates_[e.k];
+    const Candidate::Part& part = c.parts[e.part];
+    const std::size_t nd = c.deleted.size(), nm = c.modified.size();
+    auto instance_of = [&](std::uint32_t j) -> std::int64_t {
+      return j < nd ? std::int64_t(c.deleted[j]) : j < nd + nm ? std::int64_t(c.modified[j - nd].first) : -1;
+    };
+    bool free = true;
+    for (std::uint32_t t = part.tile_begin; t < part.tile_end && free; ++t) free = !taken_tiles_[c.part_tiles[t]];
+    for (std::uint32_t q = part.change_begin; q < part.change_end && free; ++q) {
+      const std::int64_t i = instance_of(c.part_changes[q]);
+      if (i >= 0 && taken_instances_[std::size_t(i)]) free = false;
+    }
+    if (!free) continue;
+    for (std::uint32_t t = part.tile_begin; t < part.tile_end; ++t) taken_tiles_[c.part_tiles[t]] = 1;
+    for (std::uint32_t q = part.change_begin; q < part.change_end; ++q) {
+      const std::uint32_t j = c.part_changes[q];
+      const std::int64_t i = instance_of(j);
+      if (i >= 0) taken_instances_[std::size_t(i)] = 1;
+      if (j < nd) {
+        m.deleted.push_back(c.deleted[j]);
+      } else if (j < nd + nm) {
+        m.modified.push_back(c.modified[j - nd]);
+      } else {
+        m.created.push_back(c.created[j - nd - nm]);
+      }
+    }
+    delta += part.delta;
+  }
+  std::sort(m.deleted.begin(), m.deleted.end());
+  std::sort(m.modified.begin(), m.modified.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  m.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
+  m.sharp_scored = false;
 }
 
 void PatternOptimizer::accept(const Candidate& c) {
@@ -1042,8 +1203,14 @@ IterationStats PatternOptimizer::step() {
   IterationStats stats;
   stats.z_min = double(lo) / norm;
   stats.z_max = double(hi) / norm;
-  stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);
-  if (stats.accepted) accept(*candidates_[best]);
+  if (merging()) {
+    merge_parts(best);
+    stats.accepted = merged_->cost < sharp_cost_;
+    if (stats.accepted) accept(*merged_);
+  } else {
+    stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);
+    if (stats.accepted) accept(*candidates_[best]);
+  }
   ++iteration_;
   stats.iteration = iteration_;
   stats.z_reference = z();

@@ -46,6 +46,7 @@ void visit_params(PatternParams& p, Visitor&& v) {
   v("time_limit", p.time_limit, 0.0, 1e6);
   v("max_iterations", p.max_iterations, 0, 1000000000);
   v("objective", p.objective, kObjectives);
+  v("merge", p.merge);
 }
 
 void range_check(const char* key, double v, double lo, double hi) {
@@ -111,7 +112,9 @@ void to_json(nlohmann::json& j, const PatternParams& p) {
     void operator()(const char* k, int& v, int, int) const { j[k] = v; }
     void operator()(const char* k, double& v, double, double) const { j[k] = v; }
     void operator()(const char* k, std::uint64_t& v) const { j[k] = v; }
-    void operator()(const char* k, bool& v) const { j[k] = v; }
+    void operator()(const char* k, bool& v) const {
+      if (!v || std::string_view(k) != "merge") j[k] = v;  // merge: only when not the default
+    }
     void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const {
       if (v != *allowed.begin() || std::string_view(k) != "objective") j[k] = v;  // objective: only when not the default
     }

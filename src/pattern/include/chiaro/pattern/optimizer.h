@@ -11,6 +11,20 @@
 // reference only if its z is lower. The guide is quantised to 16 bits, so every z is an
 // exact integer sum: the result is the same bytes for any thread count.
 //
+// Merging (params.merge, the default, sharp objective only; issue 17's "converge on
+// black-and-white guides"): a candidate's changes (deletions, modifications, creations) fall
+// into *parts*, the connected groups of changes whose touched 16-px tiles overlap. A tile's
+// cost depends on its own pixels only, so a part's delta (the sum of its tiles' cost
+// changes) is exact and independent of every other part with disjoint tiles. The new
+// reference takes every improving part of the best candidate, then the other candidates'
+// improving parts, lowest delta first (ties: candidate index, then the part's first
+// change), each only if none of its tiles and none of its instances is taken yet; it is
+// accepted when the sum is negative. So the reference's z is never above the best
+// candidate's (z_reference <= z_min after an accepted iteration), no worsening part of a
+// candidate is kept, and the improvements of all K candidates count, not those of one:
+// on a converged pattern most of a candidate's ~20 changes are independent local moves.
+// All of it is a function of the candidates' integers: the same bytes for any thread count.
+//
 // Speed: a candidate is evaluated incrementally. Only the instances it changes are
 // rasterized (removed and re-added into a per-thread copy of the reference coverage), and
 // z is updated from the 16x16 tiles they touched.
@@ -99,7 +113,7 @@ struct IterationStats {
   double elapsed_s = 0.0;  ///< since the optimisation started
   double z_reference = 0;  ///< z of the reference after this iteration
   double z_min = 0, z_max = 0;  ///< lowest and highest z among the K candidates
-  bool accepted = false;   ///< the best candidate became the reference
+  bool accepted = false;   ///< the reference changed (the best candidate, or with merging its merged parts: z_reference <= z_min)
   std::size_t instances = 0;    ///< instances in the reference after this iteration
 };
 
@@ -243,6 +257,8 @@ class PatternOptimizer {
   void update_frozen();
   void evaluate_candidate(Candidate& c, Worker& w) const;
   void accept(const Candidate& c);
+  bool merging() const { return params_.merge && !soft(); }
+  void merge_parts(std::size_t best);
   ShapeInstance random_instance(Rng& rng, double px0, double py0, double px1, double py1) const;
   void perturb(Rng& rng, ShapeInstance& s) const;
   std::uint64_t tile_cost(const std::uint16_t* counts, std::uint32_t tile) const;
@@ -292,6 +308,8 @@ class PatternOptimizer {
   ThreadPool& pool_;  ///< context_.pool()
   std::vector<std::unique_ptr<Candidate>> candidates_;
   std::vector<std::unique_ptr<Worker>> workers_;
+  std::unique_ptr<Candidate> merged_;  ///< the sharp objective's merged parts (merge_parts)
+  std::vector<std::uint8_t> taken_tiles_, taken_instances_;
   std::vector<float> scratch_;
 
   // The region: empty = none. region_ holds 1 inside, 0 outside (width * height);
