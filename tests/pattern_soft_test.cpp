@@ -291,18 +291,19 @@ TEST(SoftObjective, AnEmptyReferenceIsScoredSharpThenSoft) {
     const double z0 = opt.z();
     const IterationStats one = opt.step();
     ASSERT_TRUE(one.accepted);
-    // z_min is the best candidate's sharp z: that of the sharp mask of the new reference.
+    // z_min is the best candidate's sharp z: the new reference (its improving parts merged
+    // with those of the others, PatternParams::merge) has a sharp mask no worse.
     const Image sharp = opt.reference_mask();
     double zs = 0;
     for (std::size_t i = 0; i < sharp.pixels.size(); ++i) {
       zs += std::fabs(double(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f)) / 65535.0 - sharp.pixels[i]);
     }
-    EXPECT_NEAR(one.z_min, zs / double(sharp.pixels.size()), 1e-9);
+    EXPECT_LE(zs / double(sharp.pixels.size()), one.z_min + 1e-9);
     EXPECT_LT(one.z_reference, z0);
     EXPECT_EQ(one.z_reference, opt.z_from_scratch());
     const IterationStats two = opt.step();
     if (two.accepted) {
-      EXPECT_EQ(two.z_min, two.z_reference);  // soft from now on
+      EXPECT_LE(two.z_reference, two.z_min);  // soft from now on
     }
     opt.run();
     EXPECT_DOUBLE_EQ(opt.z(), opt.z_from_scratch());

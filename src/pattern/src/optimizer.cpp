@@ -105,9 +105,63 @@ struct PatternOptimizer::Worker {
   std::vector<const std::int32_t*> blurs;
   // The sharp objective's parts: per tile the first change that touched it (-1: none), the
   // tiles one change touches, a union-find over the changes and their parts.
-  std::vector<std::int32_t> owner;
-  TileSet change;
+  std::vector<std::int32_t> owner, soft_owner;  ///< per 16-px tile / per soft tile
+  TileSet change, change_soft, grown;  ///< a change's 16-px tiles; its soft tiles, and those grown by the kernels
   std::vector<std::uint32_t> parent, touched, part_of;
+
+  std::uint32_t find(std::uint32_t j) {
+    while (parent[j] != j) j = parent[j] = parent[parent[j]];
+    return j;
+  }
+  /// Change `change` touched `tiles`: it joins the part of every change that touched one before.
+  void join(std::uint32_t change, const std::vector<std::uint32_t>& tiles, std::vector<std::int32_t>& own) {
+    parent[change] = change;
+    for (std::uint32_t t : tiles) {
+      if (own[t] < 0) {
+        own[t] = std::int32_t(change);
+        touched.push_back(t);
+      } else {
+        const std::uint32_t a = find(std::uint32_t(own[t])), b = find(change);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the part's first change
+      }
+    }
+  }
+  /// The candidate's parts (in the order of their first change), their changes and tiles
+  /// (`touched`, owned in `own`) as contiguous ranges; deltas 0.
+  void make_parts(Candidate& c, const std::vector<std::int32_t>& own) {
+    const std::size_t n = c.changes();
+    part_of.assign(n, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t r = find(i);
+      if (r == i) {
+        part_of[i] = std::uint32_t(c.parts.size());
+        c.parts.emplace_back();
+      } else {
+        part_of[i] = part_of[r];
+      }
+      ++c.parts[part_of[i]].change_end;  // counts first
+    }
+    for (std::uint32_t t : touched) ++c.parts[part(t, own)].tile_end;
+    std::uint32_t at_tile = 0, at_change = 0;
+    for (Candidate::Part& q : c.parts) {
+      q.tile_begin = at_tile;
+      at_tile += q.tile_end;
+      q.tile_end = q.tile_begin;
+      q.change_begin = at_change;
+      at_change += q.change_end;
+      q.change_end = q.change_begin;
+    }
+    c.part_tiles.resize(at_tile);
+    c.part_changes.resize(at_change);
+    for (std::uint32_t i = 0; i < n; ++i) c.part_changes[c.parts[part_of[i]].change_end++] = i;
+    for (std::uint32_t t : touched) {
+      Candidate::Part& q = c.parts[part(t, own)];
+      c.part_tiles[q.tile_end++] = t;
+    }
+  }
+  std::uint32_t part(std::uint32_t tile, const std::vector<std::int32_t>& own) {
+    return part_of[find(std::uint32_t(own[tile]))];
+  }
 };
 
 /// One layer of the soft objective.
@@ -231,6 +285,9 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       w->layer_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kSoftTile));
       w->blur_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kSoftTile));
       w->soft_dirty = TileSet(width_, height_, kSoftTile);
+      w->change_soft = TileSet(width_, height_, kSoftTile);
+      w->grown = TileSet(width_, height_, kSoftTile);
+      w->soft_owner.assign(std::size_t(w->grown.tiles_x()) * w->grown.tiles_y(), -1);
     }
   }
   set_instances(std::move(reference_));
@@ -490,20 +547,61 @@ void PatternOptimizer::soft_init() {
   }
 }
 
-void PatternOptimizer::soft_apply(const Candidate& c, Worker& w) const {
+void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) const {
   auto layer_of = [&](const ShapeInstance& s) { return std::size_t(s.layer); };
-  for (std::uint32_t i : c.deleted) {
-    const std::size_t l = layer_of(reference_[i]);
-    apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
-  }
-  for (const auto& [i, s] : c.modified) {
-    const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
-    apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
-  }
-  for (const ShapeInstance& s : c.created) {
-    const std::size_t m = layer_of(s);
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+  if (parts) {
+    // Each change's soft tiles go into its layer's dirty set and, grown by every layer's
+    // kernel (a superset of the tiles whose blur it changes), join it to the changes that
+    // reached them before: a part's blur changes stay within its grown tiles.
+    w.parent.resize(c.changes());
+    w.touched.clear();
+    std::uint32_t j = 0;
+    auto take = [&](std::size_t l) {
+      for (std::uint32_t t : w.change_soft.tiles()) {
+        const EvaluationCell r = soft_rect(t);
+        w.layer_dirty[l].mark(r.x0, r.y0, r.x0, r.y0);
+        for (const SoftLayer& layer : soft_layers_) soft_mark(layer, r.x0, r.y0, r.x1 - 1, r.y1 - 1, w.grown);
+      }
+      w.change_soft.clear();
+    };
+    auto join = [&] {
+      w.join(j++, w.grown.tiles(), w.soft_owner);
+      w.grown.clear();
+    };
+    for (std::uint32_t i : c.deleted) {
+      const std::size_t l = layer_of(reference_[i]);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.change_soft);
+      take(l);
+      join();
+    }
+    for (const auto& [i, s] : c.modified) {
+      const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.change_soft);
+      take(l);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.change_soft, w.scratch);
+      take(m);
+      join();
+    }
+    for (const ShapeInstance& s : c.created) {
+      const std::size_t m = layer_of(s);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.change_soft, w.scratch);
+      take(m);
+      join();
+    }
+  } else {
+    for (std::uint32_t i : c.deleted) {
+      const std::size_t l = layer_of(reference_[i]);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
+    }
+    for (const auto& [i, s] : c.modified) {
+      const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+    }
+    for (const ShapeInstance& s : c.created) {
+      const std::size_t m = layer_of(s);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+    }
   }
   // The pixels whose coverage changed scatter their kernel into the blur.
   for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
@@ -932,10 +1030,17 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
 void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
   c.sharp_scored = soft() && reference_.empty();
   if (soft() && !c.sharp_scored) {
-    soft_apply(c, w);
+    const bool parts = merging();
+    soft_apply(c, w, parts);
+    if (parts) w.make_parts(c, w.soft_owner);
     std::int64_t delta = 0;
     for (std::uint32_t t : w.soft_dirty.tiles()) {
-      delta += std::int64_t(soft_tile_cost(w.blurs.data(), t)) - std::int64_t(soft_tile_cost_[t]);
+      const std::int64_t d = std::int64_t(soft_tile_cost(w.blurs.data(), t)) - std::int64_t(soft_tile_cost_[t]);
+      if (parts) c.parts[w.part(t, w.soft_owner)].delta += d;  // every re-scored tile is some change's grown tile
+      delta += d;
+    }
+    if (parts) {
+      for (std::uint32_t t : w.touched) w.soft_owner[t] = -1;
     }
     soft_restore(w);
     c.cost = std::uint64_t(std::int64_t(cost_) + delta);
@@ -961,79 +1066,35 @@ void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
     return;
   }
   // Merging: each change's tiles join it to the changes that touched them before (union-find).
-  const std::size_t n = c.changes();
-  w.parent.resize(n);
+  w.parent.resize(c.changes());
   w.touched.clear();
-  auto find = [&](std::uint32_t j) {
-    while (w.parent[j] != j) j = w.parent[j] = w.parent[w.parent[j]];
-    return j;
-  };
   std::uint32_t j = 0;
-  auto join = [&](std::uint32_t change) {
-    w.parent[change] = change;
-    for (std::uint32_t t : w.change.tiles()) {
-      if (w.owner[t] < 0) {
-        w.owner[t] = std::int32_t(change);
-        w.touched.push_back(t);
-      } else {
-        const std::uint32_t a = find(std::uint32_t(w.owner[t])), b = find(change);
-        if (a != b) w.parent[std::max(a, b)] = std::min(a, b);  // the root is the part's first change
-      }
-    }
+  auto join = [&] {
+    w.join(j++, w.change.tiles(), w.owner);
     w.change.clear();
   };
   for (std::uint32_t i : c.deleted) {
     apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
-    join(j++);
+    join();
   }
   for (const auto& [i, s] : c.modified) {
     apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
     rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
-    join(j++);
+    join();
   }
   for (const ShapeInstance& s : c.created) {
     rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
-    join(j++);
+    join();
   }
-  // Parts in the order of their first change; their tiles and changes as contiguous ranges.
-  w.part_of.assign(n, 0);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t r = find(i);
-    if (r == i) {
-      w.part_of[i] = std::uint32_t(c.parts.size());
-      c.parts.emplace_back();
-    } else {
-      w.part_of[i] = w.part_of[r];
-    }
-    Candidate::Part& part = c.parts[w.part_of[i]];
-    ++part.change_end;  // counts first
-  }
-  for (std::uint32_t t : w.touched) ++c.parts[w.part_of[find(std::uint32_t(w.owner[t]))]].tile_end;
-  std::uint32_t at_tile = 0, at_change = 0;
-  for (Candidate::Part& part : c.parts) {
-    part.tile_begin = at_tile;
-    at_tile += part.tile_end;
-    part.tile_end = part.tile_begin;
-    part.change_begin = at_change;
-    at_change += part.change_end;
-    part.change_end = part.change_begin;
-  }
-  c.part_tiles.resize(at_tile);
-  c.part_changes.resize(at_change);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    Candidate::Part& part = c.parts[w.part_of[i]];
-    c.part_changes[part.change_end++] = i;
-  }
+  w.make_parts(c, w.owner);
   std::int64_t delta = 0;
   for (std::uint32_t t : w.touched) {
-    Candidate::Part& part = c.parts[w.part_of[find(std::uint32_t(w.owner[t]))]];
     const std::int64_t d = std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
-    part.delta += d;
+    c.parts[w.part(t, w.owner)].delta += d;
     delta += d;
-    c.part_tiles[part.tile_end++] = t;
     copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
-    w.owner[t] = -1;
   }
+  for (std::uint32_t t : w.touched) w.owner[t] = -1;
   c.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
 }
 
@@ -1057,7 +1118,8 @@ void PatternOptimizer::merge_parts(std::size_t best) {
     if ((a.k == best) != (b.k == best)) return a.k == best;
     return a.delta != b.delta ? a.delta < b.delta : a.k != b.k ? a.k < b.k : a.part < b.part;
   });
-  taken_tiles_.assign(tile_cost_.size(), 0);
+  const bool sharp = !soft() || candidates_[best]->sharp_scored;  // the parts' tiles: 16-px, or the soft grid
+  taken_tiles_.assign(sharp ? tile_cost_.size() : soft_tile_cost_.size(), 0);
   taken_instances_.assign(reference_.size(), 0);
   Candidate& m = *merged_;
   m.clear();
@@ -1093,8 +1155,8 @@ void PatternOptimizer::merge_parts(std::size_t best) {
   }
   std::sort(m.deleted.begin(), m.deleted.end());
   std::sort(m.modified.begin(), m.modified.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  m.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
-  m.sharp_scored = false;
+  m.cost = std::uint64_t(std::int64_t(sharp ? sharp_cost_ : cost_) + delta);
+  m.sharp_scored = candidates_[best]->sharp_scored;
 }
 
 void PatternOptimizer::accept(const Candidate& c) {
@@ -1205,7 +1267,7 @@ IterationStats PatternOptimizer::step() {
   stats.z_max = double(hi) / norm;
   if (merging()) {
     merge_parts(best);
-    stats.accepted = merged_->cost < sharp_cost_;
+    stats.accepted = merged_->cost < (sharp_scored || !soft() ? sharp_cost_ : cost_);
     if (stats.accepted) accept(*merged_);
   } else {
     stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);

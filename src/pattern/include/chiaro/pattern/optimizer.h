@@ -11,11 +11,12 @@
 // reference only if its z is lower. The guide is quantised to 16 bits, so every z is an
 // exact integer sum: the result is the same bytes for any thread count.
 //
-// Merging (params.merge, the default, sharp objective only; issue 17's "converge on
-// black-and-white guides"): a candidate's changes (deletions, modifications, creations) fall
-// into *parts*, the connected groups of changes whose touched 16-px tiles overlap. A tile's
-// cost depends on its own pixels only, so a part's delta (the sum of its tiles' cost
-// changes) is exact and independent of every other part with disjoint tiles. The new
+// Merging (params.merge, the default; issue 17's "converge on black-and-white guides"): a
+// candidate's changes (deletions, modifications, creations) fall into *parts*, the connected
+// groups of changes whose touched 16-px tiles overlap (the soft objective: whose 8-px soft
+// tiles, grown by every layer's kernel, overlap: a superset of where the change moves the
+// blur). A tile's cost depends on its own pixels only, so a part's delta (the sum of its
+// tiles' cost changes) is exact and independent of every other part with disjoint tiles. The new
 // reference takes every improving part of the best candidate, then the other candidates'
 // improving parts, lowest delta first (ties: candidate index, then the part's first
 // change), each only if none of its tiles and none of its instances is taken yet; it is
@@ -257,7 +258,7 @@ class PatternOptimizer {
   void update_frozen();
   void evaluate_candidate(Candidate& c, Worker& w) const;
   void accept(const Candidate& c);
-  bool merging() const { return params_.merge && !soft(); }
+  bool merging() const { return params_.merge; }
   void merge_parts(std::size_t best);
   ShapeInstance random_instance(Rng& rng, double px0, double py0, double px1, double py1) const;
   void perturb(Rng& rng, ShapeInstance& s) const;
@@ -274,7 +275,7 @@ class PatternOptimizer {
   std::uint64_t soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const;
   double soft_pixel_value(std::size_t i, const std::int32_t* const* blurs) const;
   std::uint64_t soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const;
-  void soft_apply(const Candidate& c, Worker& w) const;
+  void soft_apply(const Candidate& c, Worker& w, bool parts = false) const;
   void soft_scatter(const SoftLayer& layer, int qx, int qy, int sign, std::int32_t* blur) const;
   void soft_scatter_run(const SoftLayer& layer, int x0, int x1, int qy, int sign, std::int32_t* blur) const;
   void soft_mark(const SoftLayer& layer, int x0, int y0, int x1, int y1, TileSet& dirty) const;

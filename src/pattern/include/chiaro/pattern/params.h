@@ -57,10 +57,10 @@ struct PatternParams {
   /// Written to a pattern file's "parameters" only when not "sharp" (older files stay valid).
   std::string objective = "sharp";
 
-  /// The sharp objective: the new reference merges the improving parts of all K candidates
-  /// (a part: changes whose 16-px tiles overlap; parts with disjoint tiles change z
-  /// independently), not only the best candidate (false: the seed's rule). Written to a
-  /// pattern file's "parameters" only when false. Ignored by the soft objective.
+  /// The new reference merges the improving parts of all K candidates (a part: changes whose
+  /// tiles overlap; parts with disjoint tiles change z independently; optimizer.h), not only
+  /// the best candidate (false: the seed's rule). Both objectives. Written to a pattern
+  /// file's "parameters" only when false.
   bool merge = true;
 
   static constexpr int kMaxSize = 8192;
