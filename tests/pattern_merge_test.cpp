@@ -40,27 +40,35 @@ PatternParams params(bool merge, std::uint64_t seed) {
 }  // namespace
 
 TEST(PatternMerge, TakesTheImprovingPartsOfEveryCandidateExactly) {
-  // From the same reference and iteration, the merged and the seed's rule see the same K
-  // candidates (the same z_min); the merge is never worse, usually better, and exact.
+  // The merge is never worse than the best of the K candidates, usually better, and exact.
   PatternOptimizer merged(black_and_white(128, 128), {builtin_leaf()}, params(true, 3), test::context(2));
   for (int i = 0; i < 30; ++i) merged.step();
   int better = 0, steps = 0;
   for (int i = 0; i < 20; ++i) {
-    PatternOptimizer seed_rule(black_and_white(128, 128), {builtin_leaf()}, params(false, 3), test::context(2));
-    seed_rule.set_instances(merged.instances());
-    seed_rule.set_iterations(merged.iterations());
-    ASSERT_EQ(seed_rule.z(), merged.z());
-    const IterationStats a = merged.step(), b = seed_rule.step();
-    EXPECT_EQ(a.z_min, b.z_min);
-    EXPECT_EQ(a.z_max, b.z_max);
-    EXPECT_LE(a.z_reference, b.z_reference);
-    if (a.accepted) EXPECT_LE(a.z_reference, a.z_min);
-    if (b.accepted) EXPECT_EQ(b.z_reference, b.z_min);  // the seed's rule: the best candidate
+    const double before = merged.z();
+    const IterationStats a = merged.step();
+    EXPECT_LE(a.z_reference, before);
+    if (a.accepted) {
+      EXPECT_LE(a.z_reference, a.z_min);
+    } else {
+      EXPECT_GE(a.z_min, before);  // no candidate had an improving part: none improved
+    }
     EXPECT_DOUBLE_EQ(merged.z(), merged.z_from_scratch());
-    better += a.z_reference < b.z_reference;
+    better += a.z_reference < a.z_min;
     ++steps;
   }
   EXPECT_GE(better, steps / 2) << "the merge beat the best candidate in " << better << " of " << steps << " iterations";
+}
+
+TEST(PatternMerge, OffIsTheSeedRule) {
+  PatternOptimizer opt(black_and_white(128, 128), {builtin_leaf()}, params(false, 3), test::context(2));
+  for (int i = 0; i < 40; ++i) {
+    const double before = opt.z();
+    const IterationStats s = opt.step();
+    EXPECT_EQ(s.accepted, s.z_min < before);
+    EXPECT_EQ(s.z_reference, s.accepted ? s.z_min : before);  // the best candidate, or nothing
+  }
+  EXPECT_DOUBLE_EQ(opt.z(), opt.z_from_scratch());
 }
 
 TEST(PatternMerge, ConvergesFasterOnBlackAndWhiteOverSeeds) {

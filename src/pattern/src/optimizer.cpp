@@ -31,6 +31,9 @@ constexpr std::uint64_t kInitialStream = 0;
 // objective's starting assignment is the one soften would make.
 constexpr std::uint64_t kLayerStream = 0x50F7E11A7E5ULL;
 constexpr std::int64_t kSoftOne = std::int64_t(1) << 24;  // B = 1, and a pixel's cost unit 2^-24
+// Aimed perturbation (merging, sharp objective): an instance with error e is perturbed with
+// probability perturb_fraction * (e + f * mean) / ((1 + f) * mean), f this floor.
+constexpr double kAimFloor = 0.25;
 
 int wrap_index(int i, int n) { return ((i % n) + n) % n; }
 
@@ -938,6 +941,33 @@ void PatternOptimizer::compute_cells() {
       sat_cover_[std::size_t(y + 1) * sw + x + 1] = sat_cover_[std::size_t(y) * sw + x + 1] + row;
     }
   }
+  if (merging() && !soft()) {  // aiming: each instance's error, |V - V'| summed over its pixel boxes
+    sat_err_.resize(std::size_t(sw) * (height_ + 1));  // row 0 and column 0 stay 0
+    for (int y = 0; y < height_; ++y) {
+      std::int64_t row = 0;
+      const std::uint16_t* c = counts_.data() + std::size_t(y) * width_;
+      const std::uint16_t* g = guide_q_.data() + std::size_t(y) * width_;
+      for (int x = 0; x < width_; ++x) {
+        row += c[x] ? g[x] : kOne - g[x];
+        sat_err_[std::size_t(y + 1) * sw + x + 1] = sat_err_[std::size_t(y) * sw + x + 1] + row;
+      }
+    }
+    instance_err_.resize(reference_.size());
+    double total = 0;
+    for (std::size_t i = 0; i < reference_.size(); ++i) {
+      std::int64_t e = 0;
+      const InstanceCoverage& cov = reference_cov_[i];
+      for (int b = 0; b < cov.box_count; ++b) {
+        const auto& box = cov.boxes[std::size_t(b)];
+        const std::size_t x0 = std::size_t(box.x0), y0 = std::size_t(box.y0), x1 = std::size_t(box.x1) + 1,
+                          y1 = std::size_t(box.y1) + 1;
+        e += sat_err_[y1 * sw + x1] - sat_err_[y0 * sw + x1] - sat_err_[y1 * sw + x0] + sat_err_[y0 * sw + x0];
+      }
+      instance_err_[i] = double(e);
+      total += double(e);
+    }
+    err_mean_ = reference_.empty() ? 0.0 : total / double(reference_.size());
+  }
   lattice_g_.resize(lattice_.size());
   for (std::size_t i = 0; i < lattice_.size(); ++i) lattice_g_[i] = g_of(lattice_[i]);
   instance_g_.resize(reference_.size());
@@ -999,7 +1029,11 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
       s.scale = g < p.lambda_reduce ? std::max(p.scale_min, s.scale - step) : std::min(p.scale_max, s.scale + step);
       changed = true;
     }
-    if (p.perturb_fraction > 0.0 && (p.perturb_fraction >= 1.0 || rng.uniform() < p.perturb_fraction)) {
+    double pf = p.perturb_fraction;  // aimed (merging, sharp): by the instance's error, the same mean
+    if (!instance_err_.empty() && err_mean_ > 0.0 && pf < 1.0) {
+      pf = std::min(1.0, pf * (instance_err_[i] + kAimFloor * err_mean_) / ((1.0 + kAimFloor) * err_mean_));
+    }
+    if (p.perturb_fraction > 0.0 && (pf >= 1.0 || rng.uniform() < pf)) {
       perturb(rng, s);
       if (soft_layers_.size() > 1 && rng.uniform() < kLayerMoveProbability) {  // soft: to another layer
         int l = int(rng.uniform_int(soft_layers_.size() - 1));

@@ -24,6 +24,11 @@
 // candidate's (z_reference <= z_min after an accepted iteration), no worsening part of a
 // candidate is kept, and the improvements of all K candidates count, not those of one:
 // on a converged pattern most of a candidate's ~20 changes are independent local moves.
+// With merging and the sharp objective, perturbation is also aimed: an instance whose pixel
+// boxes hold the error e (sum |V - V'| over them) is perturbed with probability
+// perturb_fraction * (e + mean / 4) / (1.25 mean), mean over the reference's instances (so
+// the expected share stays about perturb_fraction; at most 1; perturb_fraction where the mean is 0):
+// the leaves at the light's edge and next to gaps move, those inside a filled shadow rarely.
 // All of it is a function of the candidates' integers: the same bytes for any thread count.
 //
 // Speed: a candidate is evaluated incrementally. Only the instances it changes are
@@ -311,6 +316,9 @@ class PatternOptimizer {
   std::vector<std::unique_ptr<Worker>> workers_;
   std::unique_ptr<Candidate> merged_;  ///< the sharp objective's merged parts (merge_parts)
   std::vector<std::uint8_t> taken_tiles_, taken_instances_;
+  std::vector<std::int64_t> sat_err_;  ///< merging, sharp: summed-area table of the reference's |V - V'|
+  std::vector<double> instance_err_;   ///< per reference instance its boxes' error (empty: not aiming)
+  double err_mean_ = 0;
   std::vector<float> scratch_;
 
   // The region: empty = none. region_ holds 1 inside, 0 outside (width * height);
