@@ -31,6 +31,9 @@ constexpr std::uint64_t kInitialStream = 0;
 // objective's starting assignment is the one soften would make.
 constexpr std::uint64_t kLayerStream = 0x50F7E11A7E5ULL;
 constexpr std::int64_t kSoftOne = std::int64_t(1) << 24;  // B = 1, and a pixel's cost unit 2^-24
+// Aimed perturbation (merging, sharp objective): an instance with error e is perturbed with
+// probability perturb_fraction * (e + f * mean) / ((1 + f) * mean), f this floor.
+constexpr double kAimFloor = 0.25;
 
 int wrap_index(int i, int n) { return ((i % n) + n) % n; }
 
@@ -67,10 +70,25 @@ double delete_probability(double g, double lambda_delete) {
 struct PatternOptimizer::Candidate : CandidateChanges {
   std::uint64_t cost = 0;
   bool sharp_scored = false;  ///< scored by the sharp z (the soft objective's empty reference)
+  // The sharp objective's parts (merging): the changes (deleted, then modified, then created,
+  // numbered in that order) fall into parts, the connected groups of changes whose touched
+  // 16-px tiles overlap; a part's delta is the sum of its tiles' cost changes, exact and
+  // independent of the other parts (a tile's cost depends only on its own pixels).
+  struct Part {
+    std::int64_t delta = 0;
+    std::uint32_t tile_begin = 0, tile_end = 0;      ///< its tiles: part_tiles[tile_begin, tile_end)
+    std::uint32_t change_begin = 0, change_end = 0;  ///< its changes: part_changes[change_begin, change_end)
+  };
+  std::vector<Part> parts;
+  std::vector<std::uint32_t> part_tiles, part_changes;
+  std::size_t changes() const { return deleted.size() + modified.size() + created.size(); }
   void clear() {
     deleted.clear();
     modified.clear();
     created.clear();
+    parts.clear();
+    part_tiles.clear();
+    part_changes.clear();
   }
 };
 
@@ -88,6 +106,65 @@ struct PatternOptimizer::Worker {
   std::vector<TileSet> blur_dirty;  ///< per layer the tiles whose blur it changed
   TileSet soft_dirty;               ///< their union
   std::vector<const std::int32_t*> blurs;
+  // The sharp objective's parts: per tile the first change that touched it (-1: none), the
+  // tiles one change touches, a union-find over the changes and their parts.
+  std::vector<std::int32_t> owner, soft_owner;  ///< per 16-px tile / per soft tile
+  TileSet change, change_soft, grown;  ///< a change's 16-px tiles; its soft tiles, and those grown by the kernels
+  std::vector<std::uint32_t> parent, touched, part_of;
+
+  std::uint32_t find(std::uint32_t j) {
+    while (parent[j] != j) j = parent[j] = parent[parent[j]];
+    return j;
+  }
+  /// Change `change` touched `tiles`: it joins the part of every change that touched one before.
+  void join(std::uint32_t change, const std::vector<std::uint32_t>& tiles, std::vector<std::int32_t>& own) {
+    parent[change] = change;
+    for (std::uint32_t t : tiles) {
+      if (own[t] < 0) {
+        own[t] = std::int32_t(change);
+        touched.push_back(t);
+      } else {
+        const std::uint32_t a = find(std::uint32_t(own[t])), b = find(change);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the part's first change
+      }
+    }
+  }
+  /// The candidate's parts (in the order of their first change), their changes and tiles
+  /// (`touched`, owned in `own`) as contiguous ranges; deltas 0.
+  void make_parts(Candidate& c, const std::vector<std::int32_t>& own) {
+    const std::size_t n = c.changes();
+    part_of.assign(n, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t r = find(i);
+      if (r == i) {
+        part_of[i] = std::uint32_t(c.parts.size());
+        c.parts.emplace_back();
+      } else {
+        part_of[i] = part_of[r];
+      }
+      ++c.parts[part_of[i]].change_end;  // counts first
+    }
+    for (std::uint32_t t : touched) ++c.parts[part(t, own)].tile_end;
+    std::uint32_t at_tile = 0, at_change = 0;
+    for (Candidate::Part& q : c.parts) {
+      q.tile_begin = at_tile;
+      at_tile += q.tile_end;
+      q.tile_end = q.tile_begin;
+      q.change_begin = at_change;
+      at_change += q.change_end;
+      q.change_end = q.change_begin;
+    }
+    c.part_tiles.resize(at_tile);
+    c.part_changes.resize(at_change);
+    for (std::uint32_t i = 0; i < n; ++i) c.part_changes[c.parts[part_of[i]].change_end++] = i;
+    for (std::uint32_t t : touched) {
+      Candidate::Part& q = c.parts[part(t, own)];
+      c.part_tiles[q.tile_end++] = t;
+    }
+  }
+  std::uint32_t part(std::uint32_t tile, const std::vector<std::int32_t>& own) {
+    return part_of[find(std::uint32_t(own[tile]))];
+  }
 };
 
 /// One layer of the soft objective.
@@ -141,9 +218,12 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   for (int w = 0; w < pool_.size(); ++w) {
     auto worker = std::make_unique<Worker>();
     worker->dirty = TileSet(width_, height_, kTile);
+    worker->change = TileSet(width_, height_, kTile);
+    worker->owner.assign(std::size_t(worker->dirty.tiles_x()) * worker->dirty.tiles_y(), -1);
     workers_.push_back(std::move(worker));
   }
   for (int k = 0; k < params_.candidates; ++k) candidates_.push_back(std::make_unique<Candidate>());
+  merged_ = std::make_unique<Candidate>();
   if (params_.objective == "soft") {
     const std::string what = "pattern.objective = \"soft\": ";
     if (soft.kernels.empty()) throw Error(what + "no soft mask model ([soften] layers and kernels) was given");
@@ -208,6 +288,9 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       w->layer_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kSoftTile));
       w->blur_dirty.assign(soft_layers_.size(), TileSet(width_, height_, kSoftTile));
       w->soft_dirty = TileSet(width_, height_, kSoftTile);
+      w->change_soft = TileSet(width_, height_, kSoftTile);
+      w->grown = TileSet(width_, height_, kSoftTile);
+      w->soft_owner.assign(std::size_t(w->grown.tiles_x()) * w->grown.tiles_y(), -1);
     }
   }
   set_instances(std::move(reference_));
@@ -467,20 +550,61 @@ void PatternOptimizer::soft_init() {
   }
 }
 
-void PatternOptimizer::soft_apply(const Candidate& c, Worker& w) const {
+void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) const {
   auto layer_of = [&](const ShapeInstance& s) { return std::size_t(s.layer); };
-  for (std::uint32_t i : c.deleted) {
-    const std::size_t l = layer_of(reference_[i]);
-    apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
-  }
-  for (const auto& [i, s] : c.modified) {
-    const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
-    apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
-  }
-  for (const ShapeInstance& s : c.created) {
-    const std::size_t m = layer_of(s);
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+  if (parts) {
+    // Each change's soft tiles go into its layer's dirty set and, grown by every layer's
+    // kernel (a superset of the tiles whose blur it changes), join it to the changes that
+    // reached them before: a part's blur changes stay within its grown tiles.
+    w.parent.resize(c.changes());
+    w.touched.clear();
+    std::uint32_t j = 0;
+    auto take = [&](std::size_t l) {
+      for (std::uint32_t t : w.change_soft.tiles()) {
+        const EvaluationCell r = soft_rect(t);
+        w.layer_dirty[l].mark(r.x0, r.y0, r.x0, r.y0);
+        for (const SoftLayer& layer : soft_layers_) soft_mark(layer, r.x0, r.y0, r.x1 - 1, r.y1 - 1, w.grown);
+      }
+      w.change_soft.clear();
+    };
+    auto join = [&] {
+      w.join(j++, w.grown.tiles(), w.soft_owner);
+      w.grown.clear();
+    };
+    for (std::uint32_t i : c.deleted) {
+      const std::size_t l = layer_of(reference_[i]);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.change_soft);
+      take(l);
+      join();
+    }
+    for (const auto& [i, s] : c.modified) {
+      const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.change_soft);
+      take(l);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.change_soft, w.scratch);
+      take(m);
+      join();
+    }
+    for (const ShapeInstance& s : c.created) {
+      const std::size_t m = layer_of(s);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.change_soft, w.scratch);
+      take(m);
+      join();
+    }
+  } else {
+    for (std::uint32_t i : c.deleted) {
+      const std::size_t l = layer_of(reference_[i]);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
+    }
+    for (const auto& [i, s] : c.modified) {
+      const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
+      apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+    }
+    for (const ShapeInstance& s : c.created) {
+      const std::size_t m = layer_of(s);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
+    }
   }
   // The pixels whose coverage changed scatter their kernel into the blur.
   for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
@@ -817,6 +941,33 @@ void PatternOptimizer::compute_cells() {
       sat_cover_[std::size_t(y + 1) * sw + x + 1] = sat_cover_[std::size_t(y) * sw + x + 1] + row;
     }
   }
+  if (merging() && !soft()) {  // aiming: each instance's error, |V - V'| summed over its pixel boxes
+    sat_err_.resize(std::size_t(sw) * (height_ + 1));  // row 0 and column 0 stay 0
+    for (int y = 0; y < height_; ++y) {
+      std::int64_t row = 0;
+      const std::uint16_t* c = counts_.data() + std::size_t(y) * width_;
+      const std::uint16_t* g = guide_q_.data() + std::size_t(y) * width_;
+      for (int x = 0; x < width_; ++x) {
+        row += c[x] ? g[x] : kOne - g[x];
+        sat_err_[std::size_t(y + 1) * sw + x + 1] = sat_err_[std::size_t(y) * sw + x + 1] + row;
+      }
+    }
+    instance_err_.resize(reference_.size());
+    double total = 0;
+    for (std::size_t i = 0; i < reference_.size(); ++i) {
+      std::int64_t e = 0;
+      const InstanceCoverage& cov = reference_cov_[i];
+      for (int b = 0; b < cov.box_count; ++b) {
+        const auto& box = cov.boxes[std::size_t(b)];
+        const std::size_t x0 = std::size_t(box.x0), y0 = std::size_t(box.y0), x1 = std::size_t(box.x1) + 1,
+                          y1 = std::size_t(box.y1) + 1;
+        e += sat_err_[y1 * sw + x1] - sat_err_[y0 * sw + x1] - sat_err_[y1 * sw + x0] + sat_err_[y0 * sw + x0];
+      }
+      instance_err_[i] = double(e);
+      total += double(e);
+    }
+    err_mean_ = reference_.empty() ? 0.0 : total / double(reference_.size());
+  }
   lattice_g_.resize(lattice_.size());
   for (std::size_t i = 0; i < lattice_.size(); ++i) lattice_g_[i] = g_of(lattice_[i]);
   instance_g_.resize(reference_.size());
@@ -878,7 +1029,11 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
       s.scale = g < p.lambda_reduce ? std::max(p.scale_min, s.scale - step) : std::min(p.scale_max, s.scale + step);
       changed = true;
     }
-    if (p.perturb_fraction > 0.0 && (p.perturb_fraction >= 1.0 || rng.uniform() < p.perturb_fraction)) {
+    double pf = p.perturb_fraction;  // aimed (merging, sharp): by the instance's error, the same mean
+    if (!instance_err_.empty() && err_mean_ > 0.0 && pf < 1.0) {
+      pf = std::min(1.0, pf * (instance_err_[i] + kAimFloor * err_mean_) / ((1.0 + kAimFloor) * err_mean_));
+    }
+    if (p.perturb_fraction > 0.0 && (pf >= 1.0 || rng.uniform() < pf)) {
       perturb(rng, s);
       if (soft_layers_.size() > 1 && rng.uniform() < kLayerMoveProbability) {  // soft: to another layer
         int l = int(rng.uniform_int(soft_layers_.size() - 1));
@@ -909,31 +1064,133 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
 void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
   c.sharp_scored = soft() && reference_.empty();
   if (soft() && !c.sharp_scored) {
-    soft_apply(c, w);
+    const bool parts = merging();
+    soft_apply(c, w, parts);
+    if (parts) w.make_parts(c, w.soft_owner);
     std::int64_t delta = 0;
     for (std::uint32_t t : w.soft_dirty.tiles()) {
-      delta += std::int64_t(soft_tile_cost(w.blurs.data(), t)) - std::int64_t(soft_tile_cost_[t]);
+      const std::int64_t d = std::int64_t(soft_tile_cost(w.blurs.data(), t)) - std::int64_t(soft_tile_cost_[t]);
+      if (parts) c.parts[w.part(t, w.soft_owner)].delta += d;  // every re-scored tile is some change's grown tile
+      delta += d;
+    }
+    if (parts) {
+      for (std::uint32_t t : w.touched) w.soft_owner[t] = -1;
     }
     soft_restore(w);
     c.cost = std::uint64_t(std::int64_t(cost_) + delta);
     return;
   }
   std::uint16_t* counts = w.counts.data();
-  for (std::uint32_t i : c.deleted) apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+  if (!merging()) {
+    for (std::uint32_t i : c.deleted) apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+    for (const auto& [i, s] : c.modified) {
+      apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    }
+    for (const ShapeInstance& s : c.created) {
+      rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    }
+    std::int64_t delta = 0;
+    for (std::uint32_t t : w.dirty.tiles()) {
+      delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+      copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
+    }
+    w.dirty.clear();
+    c.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
+    return;
+  }
+  // Merging: each change's tiles join it to the changes that touched them before (union-find).
+  w.parent.resize(c.changes());
+  w.touched.clear();
+  std::uint32_t j = 0;
+  auto join = [&] {
+    w.join(j++, w.change.tiles(), w.owner);
+    w.change.clear();
+  };
+  for (std::uint32_t i : c.deleted) {
+    apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
+    join();
+  }
   for (const auto& [i, s] : c.modified) {
-    apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
+    join();
   }
   for (const ShapeInstance& s : c.created) {
-    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
+    rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
+    join();
   }
+  w.make_parts(c, w.owner);
   std::int64_t delta = 0;
-  for (std::uint32_t t : w.dirty.tiles()) {
-    delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+  for (std::uint32_t t : w.touched) {
+    const std::int64_t d = std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+    c.parts[w.part(t, w.owner)].delta += d;
+    delta += d;
     copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
   }
-  w.dirty.clear();
+  for (std::uint32_t t : w.touched) w.owner[t] = -1;
   c.cost = std::uint64_t(std::int64_t(sharp_cost_) + delta);
+}
+
+void PatternOptimizer::merge_parts(std::size_t best) {
+  // The improving parts of the best candidate, then every other candidate's improving parts,
+  // best first (ties: candidate, then part order), each taken when none of its tiles and
+  // instances is taken yet: disjoint tiles, so their deltas add up exactly, and the merge is
+  // never worse than the best candidate (whose worsening parts it leaves out).
+  struct Entry {
+    std::int64_t delta;
+    std::uint32_t k, part;
+  };
+  std::vector<Entry> entries;
+  for (std::uint32_t k = 0; k < candidates_.size(); ++k) {
+    const Candidate& c = *candidates_[k];
+    for (std::uint32_t p = 0; p < c.parts.size(); ++p) {
+      if (c.parts[p].delta < 0) entries.push_back({c.parts[p].delta, k, p});
+    }
+  }
+  std::sort(entries.begin(), entries.end(), [best](const Entry& a, const Entry& b) {
+    if ((a.k == best) != (b.k == best)) return a.k == best;
+    return a.delta != b.delta ? a.delta < b.delta : a.k != b.k ? a.k < b.k : a.part < b.part;
+  });
+  const bool sharp = !soft() || candidates_[best]->sharp_scored;  // the parts' tiles: 16-px, or the soft grid
+  taken_tiles_.assign(sharp ? tile_cost_.size() : soft_tile_cost_.size(), 0);
+  taken_instances_.assign(reference_.size(), 0);
+  Candidate& m = *merged_;
+  m.clear();
+  std::int64_t delta = 0;
+  for (const Entry& e : entries) {
+    const Candidate& c = *candidates_[e.k];
+    const Candidate::Part& part = c.parts[e.part];
+    const std::size_t nd = c.deleted.size(), nm = c.modified.size();
+    auto instance_of = [&](std::uint32_t j) -> std::int64_t {
+      return j < nd ? std::int64_t(c.deleted[j]) : j < nd + nm ? std::int64_t(c.modified[j - nd].first) : -1;
+    };
+    bool free = true;
+    for (std::uint32_t t = part.tile_begin; t < part.tile_end && free; ++t) free = !taken_tiles_[c.part_tiles[t]];
+    for (std::uint32_t q = part.change_begin; q < part.change_end && free; ++q) {
+      const std::int64_t i = instance_of(c.part_changes[q]);
+      if (i >= 0 && taken_instances_[std::size_t(i)]) free = false;
+    }
+    if (!free) continue;
+    for (std::uint32_t t = part.tile_begin; t < part.tile_end; ++t) taken_tiles_[c.part_tiles[t]] = 1;
+    for (std::uint32_t q = part.change_begin; q < part.change_end; ++q) {
+      const std::uint32_t j = c.part_changes[q];
+      const std::int64_t i = instance_of(j);
+      if (i >= 0) taken_instances_[std::size_t(i)] = 1;
+      if (j < nd) {
+        m.deleted.push_back(c.deleted[j]);
+      } else if (j < nd + nm) {
+        m.modified.push_back(c.modified[j - nd]);
+      } else {
+        m.created.push_back(c.created[j - nd - nm]);
+      }
+    }
+    delta += part.delta;
+  }
+  std::sort(m.deleted.begin(), m.deleted.end());
+  std::sort(m.modified.begin(), m.modified.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  m.cost = std::uint64_t(std::int64_t(sharp ? sharp_cost_ : cost_) + delta);
+  m.sharp_scored = candidates_[best]->sharp_scored;
 }
 
 void PatternOptimizer::accept(const Candidate& c) {
@@ -1042,8 +1299,14 @@ IterationStats PatternOptimizer::step() {
   IterationStats stats;
   stats.z_min = double(lo) / norm;
   stats.z_max = double(hi) / norm;
-  stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);
-  if (stats.accepted) accept(*candidates_[best]);
+  if (merging()) {
+    merge_parts(best);
+    stats.accepted = merged_->cost < (sharp_scored || !soft() ? sharp_cost_ : cost_);
+    if (stats.accepted) accept(*merged_);
+  } else {
+    stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);
+    if (stats.accepted) accept(*candidates_[best]);
+  }
   ++iteration_;
   stats.iteration = iteration_;
   stats.z_reference = z();
