@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <chrono>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "chiaro/core/colour.h"
@@ -73,6 +74,8 @@ const ParamKey kPatternKeys[] = {
     {"adjust_fraction", 'd', "[0, 1]"},
     {"tilt_max", 'd', "[0, 90] degrees"},
     {"orient", 'o', "auto | none"},
+    {"objective", 'o', "sharp | soft"},
+    {"merge", 'b', "bool"},
     {"wrap", 'b', "bool"},
     {"perturb_fraction", 'd', "[0, 1]"},
     {"perturb_translate", 'd', "[0, 1]"},
@@ -883,6 +886,8 @@ void App::z_plot(float w, float h) {
 void App::tab_parameters() {
   ImGui::TextWrapped("[pattern] of chiaro.toml. Enter applies a value (validated as in the file).");
   json j = doc_.params;
+  j["objective"] = doc_.params.objective;  // the JSON form leaves these two out at their defaults
+  j["merge"] = doc_.params.merge;
   if (ImGui::BeginTable("##params", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
     ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthStretch, 0.6f);
     ImGui::TableSetupColumn("range", ImGuiTableColumnFlags_WidthStretch, 0.4f);
@@ -910,8 +915,10 @@ void App::tab_parameters() {
       } else if (k.kind == 'o') {
         const std::string cur = j[k.name].get<std::string>();
         if (ImGui::BeginCombo(k.name, cur.c_str())) {
-          for (const char* o : {"auto", "none"})
-            if (ImGui::Selectable(o, cur == o)) edit(json{{"do", "set"}, {"key", key}, {"value", o}});
+          std::istringstream options(k.range);  // "a | b | ..."
+          for (std::string o; options >> o;) {
+            if (o != "|" && ImGui::Selectable(o.c_str(), cur == o)) edit(json{{"do", "set"}, {"key", key}, {"value", o}});
+          }
           ImGui::EndCombo();
         }
       }
