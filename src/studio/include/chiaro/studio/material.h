@@ -40,6 +40,7 @@
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/context.h"
+#include "chiaro/core/image.h"
 #include "chiaro/material/brush.h"
 #include "chiaro/material/shading_curve.h"
 #include "chiaro/render/paint.h"
@@ -69,12 +70,22 @@ struct BrushSettings {
   BrushFalloff falloff = BrushFalloff::Smooth;  ///< of the dabs (brush.h)
 };
 
+/// The seed's HSV step (hsv.h) as the material views show it and a saved rendering applies
+/// it: where |V - s| > threshold, V moves towards s by percent.
+struct HsvStep {
+  bool enabled = false;
+  float threshold = 0.1f;  ///< [0, 1]
+  float percent = 50.0f;   ///< [0, 100]
+  bool operator==(const HsvStep&) const = default;
+};
+
 /// The geometry the viewport draws: fixed from mat_open to the next mat_open.
 struct MaterialGeometry {
   struct Object {
     std::string name;
     std::vector<float> positions, normals;  ///< placed (world) mesh, xyz per vertex
     std::vector<std::uint32_t> indices;     ///< triangles
+    std::vector<float> uvs;                 ///< uv per vertex (v up); empty when the mesh has none
     Rgb albedo{0.8f, 0.8f, 0.8f};
   };
   std::vector<Object> objects;
@@ -98,6 +109,12 @@ struct MaterialDocument {
   std::shared_ptr<const std::vector<float>> edited;
   std::vector<CurvePoint> curve;
   std::array<Rgb, 3> colours{};  ///< dim, mid, high (sRGB values)
+  /// The tones' textures (multiplying the colours, through the painted object's UVs):
+  /// the path as the scene names it and the RGB image; "" and null = the colour alone.
+  /// The images are shared with the workspace and never change once published.
+  std::array<std::string, 3> texture_paths;
+  std::array<std::shared_ptr<const Image>, 3> textures;
+  HsvStep hsv;  ///< shown by the views and applied by mat_render unless it names its own
   OrbitCamera orbit;
   std::string look_through;  ///< "" = the orbit camera; else a scene camera (locked)
   render::Camera camera;     ///< the camera the view shows (orbit or look_through)
