@@ -33,7 +33,8 @@ constexpr std::size_t kMaxMaterialUndo = 64;
 const std::vector<std::string> kMaterialActions = {
     "mat_open",   "mat_orbit", "mat_pan",    "mat_zoom",   "mat_frame",           "mat_look",
     "mat_view",   "mat_brush", "mat_stroke", "mat_curve",  "mat_colour",          "mat_save_brightness",
-    "mat_load_brightness",     "mat_place", "mat_texture", "mat_render", "mat_export_strokes",                "mat_undo", "mat_redo"};
+    "mat_load_brightness",     "mat_place", "mat_texture", "mat_swap",   "mat_hsv",             "mat_render",
+    "mat_export_strokes",      "mat_undo",  "mat_redo"};
 
 /// "builtin:figure": the demo scene's figure with the interpolative material (the text of
 /// examples/studio/figure.toml, so a log that opens it replays anywhere).
@@ -76,6 +77,9 @@ fov = 36
 )";
 
 Error bad(const std::string& what) { return Error("studio action: " + what, ErrorKind::Input); }
+
+/// The index of a tone name (dim 0, mid 1, high 2), -1 for another.
+int tone_index(const std::string& tone) { return tone == "dim" ? 0 : tone == "mid" ? 1 : tone == "high" ? 2 : -1; }
 
 // Reads an action's parameters; every message names the action and key.
 struct Reader {
@@ -238,6 +242,11 @@ struct MaterialWorkspace::Impl {
   BrushSettings brush;
   std::string last_rendering;
   int view_cameras = 0;  ///< "studio_view_N" cameras added for strokes
+  HsvStep hsv;           ///< the document's HSV step (material.json keeps it for reopening)
+  /// The tones' textures as published: textures[t] holds the image of im().textures[t]
+  /// (null when it is empty), replaced only when that tone's texture changes, so
+  /// snapshots share it.
+  std::array<std::shared_ptr<const Image>, 3> textures;
 
   // The stroke segment: the strokes since `base` (null: f_s), what an export writes.
   struct Segment {
@@ -251,7 +260,8 @@ struct MaterialWorkspace::Impl {
     ShadingCurve curve;
     std::array<Rgb, 3> colours;
     std::array<std::string, 3> texture_paths;
-    std::array<Image, 3> textures;
+    std::array<std::shared_ptr<const Image>, 3> textures;  ///< the published images (null = none)
+    HsvStep hsv;
     Segment segment;
   };
   std::vector<Undo> undo, redo;
@@ -362,6 +372,13 @@ struct MaterialWorkspace::Impl {
   // --- opening ---------------------------------------------------------------------------------
   /// The project's record of the painted object (material.json), for open_existing.
   std::string record_path() const { return (fs::path(project) / "material.json").string(); }
+  /// Writes material.json: the painted object `name` and the HSV step `h`.
+  void write_record(const std::string& name, const HsvStep& h) const {
+    const json rec{{"format", "chiaro-studio-material"},
+                   {"object", name},
+                   {"hsv", {{"enabled", h.enabled}, {"threshold", double(h.threshold)}, {"percent", double(h.percent)}}}};
+    write_text_file(record_path(), rec.dump() + "\n");
+  }
 
   /// `first_if_several`: with no object named and several interpolative ones, the first
   /// (a project from before material.json); else that is an error naming them.
@@ -419,7 +436,7 @@ struct MaterialWorkspace::Impl {
     }
     std::unique_ptr<render::LightMask> mk = scene_mask(*sc);
     write_text_file(target, text);
-    write_text_file(record_path(), nlohmann::json{{"format", "chiaro-studio-material"}, {"object", sc->objects[obj].name}}.dump() + "\n");
+    write_record(sc->objects[obj].name, hsv);
     sc->path = target;
     // The loaded paths name the temporary's folder = the project folder: the same files.
     install(std::move(t), std::move(sc), std::move(mk), obj, target);
@@ -443,6 +460,9 @@ struct MaterialWorkspace::Impl {
     segment = {};
     if (im().has_edits) segment.base = std::make_shared<const std::vector<float>>(im().samples.values());
     view_cameras = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      textures[k] = im().textures[k].empty() ? nullptr : std::make_shared<const Image>(im().textures[k]);
+    }
   }
 
   /// What the viewport draws, from the scene as placed (and the renderer's light).
@@ -454,6 +474,10 @@ struct MaterialWorkspace::Impl {
       for (const Vec3& v : o.mesh.vertices) go.positions.insert(go.positions.end(), {v[0], v[1], v[2]});
       for (const Vec3& n : o.mesh.normals) go.normals.insert(go.normals.end(), {n[0], n[1], n[2]});
       for (const auto& tri : o.mesh.triangles) go.indices.insert(go.indices.end(), {tri[0], tri[1], tri[2]});
+      if (o.mesh.has_uvs()) {
+        go.uvs.reserve(2 * o.mesh.uvs.size());
+        for (const Vec2& uv : o.mesh.uvs) go.uvs.insert(go.uvs.end(), {uv[0], uv[1]});
+      }
       go.albedo = {o.material.albedo.x, o.material.albedo.y, o.material.albedo.z};
       g->objects.push_back(std::move(go));
     }
@@ -533,7 +557,8 @@ struct MaterialWorkspace::Impl {
     u.curve = im().curve;
     u.colours = im().colours;
     u.texture_paths = im().texture_paths;
-    u.textures = im().textures;
+    u.textures = textures;
+    u.hsv = hsv;
     u.segment = segment;
     return u;
   }
@@ -543,7 +568,11 @@ struct MaterialWorkspace::Impl {
     im().curve = std::move(u.curve);
     im().colours = u.colours;
     im().texture_paths = std::move(u.texture_paths);
-    im().textures = std::move(u.textures);
+    for (std::size_t t = 0; t < 3; ++t) {
+      if (u.textures[t] != textures[t]) im().textures[t] = u.textures[t] ? *u.textures[t] : Image{};
+    }
+    textures = std::move(u.textures);
+    hsv = u.hsv;
     segment = std::move(u.segment);
   }
   void checkpoint() {
@@ -604,6 +633,14 @@ struct MaterialWorkspace::Impl {
   }
 
   // --- actions ------------------------------------------------------------------------------------
+  /// The tone `key` names (required): 0 dim, 1 mid, 2 high.
+  static int tone(const Reader& r, const std::string& key) {
+    const std::string name = r.string(key, "", true);
+    const int t = tone_index(name);
+    if (t < 0) throw bad(r.where(key) + " = \"" + name + "\" is not dim, mid or high");
+    return t;
+  }
+
   bool apply(const json& a) {
     const std::string what = a.at("do").get<std::string>();
     const Reader r{a, what};
@@ -755,9 +792,7 @@ struct MaterialWorkspace::Impl {
     }
     if (what == "mat_colour") {
       r.only({"tone", "value"});
-      const std::string tone = r.string("tone", "", true);
-      const int t = tone == "dim" ? 0 : tone == "mid" ? 1 : tone == "high" ? 2 : -1;
-      if (t < 0) throw bad(r.where("tone") + " = \"" + tone + "\" is not dim, mid or high");
+      const int t = tone(r, "tone");
       Rgb c{};
       if (a.contains("value") && a.at("value").is_string()) {
         c = parse_colour(a.at("value").get<std::string>(), r.where("value"));
@@ -783,9 +818,7 @@ struct MaterialWorkspace::Impl {
     }
     if (what == "mat_texture") {
       r.only({"tone", "path"});
-      const std::string tone = r.string("tone", "", true);
-      const int t = tone == "dim" ? 0 : tone == "mid" ? 1 : tone == "high" ? 2 : -1;
-      if (t < 0) throw bad(r.where("tone") + " = \"" + tone + "\" is not dim, mid or high");
+      const int t = tone(r, "tone");
       std::string p = r.string("path", "", true);
       Image rgb;
       if (!p.empty()) {  // as the scene reader: RGB as stored (grey replicated), through the UVs
@@ -803,7 +836,31 @@ struct MaterialWorkspace::Impl {
       }
       checkpoint();
       im().texture_paths[std::size_t(t)] = p;
+      textures[std::size_t(t)] = rgb.empty() ? nullptr : std::make_shared<const Image>(rgb);
       im().textures[std::size_t(t)] = std::move(rgb);
+      return true;
+    }
+    if (what == "mat_swap") {  // two tones' colours and textures; the brightness stays
+      r.only({"a", "b"});
+      const auto ta = std::size_t(tone(r, "a")), tb = std::size_t(tone(r, "b"));
+      if (ta == tb) throw bad(r.where("b") + " names the same tone as " + r.where("a"));
+      checkpoint();
+      std::swap(im().colours[ta], im().colours[tb]);
+      std::swap(im().texture_paths[ta], im().texture_paths[tb]);
+      std::swap(im().textures[ta], im().textures[tb]);
+      std::swap(textures[ta], textures[tb]);
+      return true;
+    }
+    if (what == "mat_hsv") {
+      r.only({"enabled", "threshold", "percent"});
+      HsvStep h = hsv;
+      h.enabled = r.boolean("enabled", h.enabled);
+      h.threshold = float(r.number("threshold", h.threshold, 0, 1));
+      h.percent = float(r.number("percent", h.percent, 0, 100));
+      if (h == hsv) return true;  // nothing changes: no undo step
+      write_record(scene->objects[object].name, h);  // first: a failed write changes nothing
+      checkpoint();
+      hsv = h;
       return true;
     }
     if (what == "mat_save_brightness") {
@@ -841,14 +898,15 @@ struct MaterialWorkspace::Impl {
     if (what == "mat_render") {
       r.only({"name", "path", "size", "spp", "view", "hsv"});
       // The seed's HSV step (`chiaro shade --hsv-adjust THRESHOLD,PERCENT`): [threshold, percent].
-      Vec2 hsv{-1.0f, 0.0f};
+      // Without its own "hsv": the document's step when it is enabled.
+      Vec2 step = hsv.enabled ? Vec2{hsv.threshold, hsv.percent} : Vec2{-1.0f, 0.0f};
       if (r.has_key("hsv")) {
         const json& v = a.at("hsv");
         if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number() ||
             !(v[0].get<double>() >= 0 && v[0].get<double>() <= 1) || !(v[1].get<double>() >= 0 && v[1].get<double>() <= 100)) {
           throw bad(r.where("hsv") + " must be [threshold in 0-1, percent in 0-100]");
         }
-        hsv = {v[0].get<float>(), v[1].get<float>()};
+        step = {v[0].get<float>(), v[1].get<float>()};
       }
       const std::string name = r.string("name", "", true);
       if (name.empty() || name.find_first_of(" /\\\"'") != std::string::npos) {
@@ -873,7 +931,7 @@ struct MaterialWorkspace::Impl {
       camera_for(name);
       if (im().has_edits) save_brightness_file();
       else write_scene();
-      render_files(name, path, size, spp, v, hsv);
+      render_files(name, path, size, spp, v, step);
       last_rendering = path;
       return true;
     }
@@ -898,6 +956,7 @@ struct MaterialWorkspace::Impl {
       auto& from = what == "mat_undo" ? undo : redo;
       auto& to = what == "mat_undo" ? redo : undo;
       if (from.empty()) return false;
+      if (!(from.back().hsv == hsv)) write_record(scene->objects[object].name, from.back().hsv);
       to.push_back(state());
       restore(std::move(from.back()));
       from.pop_back();
@@ -907,7 +966,7 @@ struct MaterialWorkspace::Impl {
   }
 
   void render_files(const std::string& camera, const std::string& path, std::array<int, 2> size, int spp,
-                    const std::string& v, Vec2 hsv) {
+                    const std::string& v, Vec2 step) {
     render::Scene sc = render::load_scene(scene_path);
     const render::Camera& cam = sc.camera(camera);
     const std::unique_ptr<render::LightMask> mk = scene_mask(sc);
@@ -918,12 +977,12 @@ struct MaterialWorkspace::Impl {
     ro.height = h;
     ro.spp = spp > 0 ? spp : sc.render.spp;
     ro.seed = sc.render.seed;
-    ro.aovs = hsv[0] >= 0 ? unsigned(render::kAovsBeauty | render::kAovsBrightness) : unsigned(render::kAovsBeauty);
+    ro.aovs = step[0] >= 0 ? unsigned(render::kAovsBeauty | render::kAovsBrightness) : unsigned(render::kAovsBeauty);
     ro.brightness = v == "default" ? render::BrightnessView::Default
                     : v == "lambert" ? render::BrightnessView::Lambert
                                      : render::BrightnessView::Edited;
     Image aovs = rr.render(render::camera_view(cam, w, h), ro, mk.get());
-    if (hsv[0] >= 0) render::hsv_adjust_render(aovs, hsv[0], hsv[1]);
+    if (step[0] >= 0) render::hsv_adjust_render(aovs, step[0], step[1]);
     fs::create_directories(fs::path(path).parent_path());
     write_image(path, render::beauty_srgb(aovs));
   }
@@ -938,6 +997,9 @@ struct MaterialWorkspace::Impl {
       if (im().has_edits) d.edited = std::make_shared<const std::vector<float>>(im().samples.values());
       d.curve = im().curve.points();
       for (int t = 0; t < 3; ++t) d.colours[std::size_t(t)] = im().colours[std::size_t(t)];
+      d.texture_paths = im().texture_paths;
+      d.textures = textures;
+      d.hsv = hsv;
       d.orbit = orbit;
       d.look_through = look_through;
       d.camera = current_camera();
@@ -984,6 +1046,7 @@ void MaterialWorkspace::open_existing() {
   if (!fs::exists(target)) return;
   // The painted object as recorded at mat_open (a scene may have several interpolative ones).
   std::string name;
+  HsvStep hsv;  // a record from before the HSV step was kept: the default step
   const std::string record = impl_->record_path();
   if (fs::exists(record)) {
     const nlohmann::json doc = read_json_file(record);  // outlives root
@@ -992,13 +1055,29 @@ void MaterialWorkspace::open_existing() {
     if (const auto f = o.optional("format"); !f || f->string() != "chiaro-studio-material")
       root.fail("not the studio's record of the painted object (expected \"format\": \"chiaro-studio-material\")");
     name = o.required("object").string();
+    if (const auto h = o.optional("hsv")) {
+      JsonObject ho = h->object();
+      ho.read("enabled", hsv.enabled);
+      double threshold = hsv.threshold, percent = hsv.percent;
+      ho.read("threshold", threshold, 0, 1);
+      ho.read("percent", percent, 0, 100);
+      ho.finish();
+      hsv.threshold = float(threshold);
+      hsv.percent = float(percent);
+    }
     o.finish();
   }
+  const HsvStep before = impl_->hsv;
+  impl_->hsv = hsv;  // open_scene writes the record with it
   try {
     impl_->open_scene(target, name, name.empty());
   } catch (const Error& e) {
+    impl_->hsv = before;
     if (name.empty()) throw;
     throw Error(record + ": the painted object '" + name + "': " + e.what(), e.kind());
+  } catch (...) {
+    impl_->hsv = before;
+    throw;
   }
   impl_->publish();
 }

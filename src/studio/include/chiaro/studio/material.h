@@ -11,6 +11,7 @@
 //                       renderings and strokes as
 //                       [[camera]] tables ("studio_..." names); every write is atomic
 //                       (write_text_file: a temporary in the folder, then a rename).
+//   material.json       the painted object's name and the HSV step (mat_hsv), for reopening
 //   brightness/OBJ.cbrt the painted object's edited brightness (mat_save_brightness)
 //   out/NAME.png        saved renderings: chiaro's ray-traced shade of scene.toml through
 //                       camera NAME, so `chiaro shade scene.toml --camera NAME -o X.png`
@@ -23,7 +24,8 @@
 // Every change is an action {"do": "mat_...", ...} (docs/studio.md lists them), applied
 // through Studio::submit and logged with the pattern workspace's actions, so a log replays
 // both. The material workspace has its own undo stack (mat_undo / mat_redo): undo restores
-// the exact brightness values (bit for bit), the curve, the colours and the strokes.
+// the exact brightness values (bit for bit), the curve, the colours and textures, the HSV
+// step and the strokes.
 //
 // Threads: a MaterialWorkspace is used by one thread at a time (the studio's worker, or
 // the replaying caller); snapshot() may be called from any thread at any time (it takes
@@ -110,8 +112,11 @@ struct MaterialDocument {
   std::vector<CurvePoint> curve;
   std::array<Rgb, 3> colours{};  ///< dim, mid, high (sRGB values)
   /// The tones' textures (multiplying the colours, through the painted object's UVs):
-  /// the path as the scene names it and the RGB image; "" and null = the colour alone.
-  /// The images are shared with the workspace and never change once published.
+  /// the file the material reads (the scene's path resolved against the project folder, or
+  /// mat_texture's made absolute) and the RGB image; "" and null = the colour alone.
+  /// The images are shared with the workspace and never change once published: a tone's
+  /// pointer is replaced only when its texture changes (mat_texture, mat_swap, undo/redo,
+  /// open), so comparing pointers tells whether to upload it again.
   std::array<std::string, 3> texture_paths;
   std::array<std::shared_ptr<const Image>, 3> textures;
   HsvStep hsv;  ///< shown by the views and applied by mat_render unless it names its own
