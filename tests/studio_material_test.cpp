@@ -410,6 +410,20 @@ TEST(StudioMaterial, SnapshotsShareTheTexturesAndGetNewOnesOnlyWhenATextureChang
   // The snapshot taken earlier still holds its image, unchanged.
   ASSERT_TRUE(d1.textures[2]);
   EXPECT_EQ(d1.textures[2]->at(1, 0, 1), 1.0f);
+
+  // A project opened again publishes the textures its scene.toml names (dim, as saved).
+  Studio reopened(proj, test::context(2), Studio::Mode::Replay);
+  MaterialDocument r;
+  ASSERT_TRUE(reopened.material_snapshot(r));
+  ASSERT_TRUE(r.open);
+  ASSERT_TRUE(r.textures[0]);
+  EXPECT_FALSE(r.textures[1]);
+  EXPECT_FALSE(r.textures[2]);
+  EXPECT_TRUE(fs::equivalent(r.texture_paths[0], dir.file("other.png"))) << r.texture_paths[0];
+  EXPECT_EQ(r.textures[0]->pixels, d3.textures[0]->pixels);
+  MaterialDocument r2;
+  ASSERT_TRUE(reopened.material_snapshot(r2));
+  EXPECT_EQ(r2.textures[0].get(), r.textures[0].get());
 }
 
 TEST(StudioMaterial, SwapExchangesTheTonesColoursAndTexturesAndKeepsTheBrightness) {
