@@ -1,8 +1,12 @@
 // The material workspace's figures (Issue 14, bench/RESULTS.md): on a scene opened by
 // mat_open in a fresh studio project (Mode::Replay: every action applied on this thread),
 // with the app's viewport (apps/studio/material_view.cpp) drawing into its framebuffer:
-//   redraw     one view of W x H, draw calls to glFinish (software GL under Xvfb); also
-//              with back-face culling (redraw_culled), alternately; *_cpu: process CPU time
+//   redraw     one view of W x H, draw calls to glFinish (software GL under Xvfb), as the
+//              app draws it (level of detail, automatic culling); alternately also at full
+//              detail, two-sided (redraw_full_detail) and with every back face culled
+//              (redraw_culled); *_cpu: process CPU time.
+//              lod_difference: how the default frame differs from the full-detail one
+//              (CHIARO_BENCH_SHOTS=DIR writes both as DIR/full.png and DIR/lod.png)
 //   dab        the library's dab alone: render::paint_strokes of one position (pick + apply_dab)
 //   dab_action Studio::submit of a one-position mat_stroke (the dab, the undo copy, the
 //              published copy of the brightness, the log rewrite)
@@ -16,6 +20,8 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
+#include <cstdlib>
+#include <utility>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/context.h"
+#include "chiaro/core/image.h"
 #include "chiaro/render/paint.h"
 #include "chiaro/studio/studio.h"
 #include "material_view.h"
@@ -84,7 +91,6 @@ int main(int argc, char** argv) {
       const auto t_build = Clock::now();
       view.refresh();
       out["view_build_ms"] = ms_since(t_build);
-      out["display_triangles"] = view.display_triangles();
       const auto& doc = view.document();
       out["samples"] = doc.geometry->samples.sample_count();
       std::size_t tris = 0;
@@ -94,20 +100,59 @@ int main(int argc, char** argv) {
       }
       out["scene_triangles"] = tris;
       out["size"] = {w, h};
+      // What the level of detail changes: the frame at full detail against the default.
+      {
+        int iw = 0, ih = 0;
+        view.set_lod(false);
+        view.set_auto_cull(false);
+        view.draw_timed(w, h);
+        out["display_triangles_full"] = view.display_triangles();
+        const std::vector<unsigned char> full = view.read_pixels(iw, ih);
+        view.set_lod(true);
+        view.set_auto_cull(true);
+        view.draw_timed(w, h);
+        out["display_triangles"] = view.display_triangles();
+        const std::vector<unsigned char> lod = view.read_pixels(iw, ih);
+        std::size_t over = 0;
+        double sum = 0;
+        int worst = 0;
+        for (std::size_t p = 0; p < full.size() / 3; ++p) {
+          int d = 0;
+          for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(full[3 * p + std::size_t(c)]) - int(lod[3 * p + std::size_t(c)])));
+          over += d > 8;
+          sum += d;
+          worst = std::max(worst, d);
+        }
+        out["lod_difference"] = {{"pixels_over_8_of_255", double(over) / double(full.size() / 3)},
+                                 {"mean_of_255", sum / double(full.size() / 3)}, {"max_of_255", worst}};
+        if (const char* shots = std::getenv("CHIARO_BENCH_SHOTS")) {
+          for (const auto& [name, px] : {std::pair{"full", &full}, std::pair{"lod", &lod}}) {
+            chiaro::Image im(iw, ih, 3);
+            for (std::size_t q = 0; q < px->size(); ++q) im.pixels[q] = float((*px)[q]) / 255.0f;
+            chiaro::write_image(std::string(shots) + "/" + name + ".png", im);
+          }
+        }
+      }
       for (int i = 0; i < 3; ++i) view.draw_timed(w, h);  // warm
-      // A B A B: without and with back-face culling, alternately.
-      std::vector<double> redraw, redraw_cpu, culled, culled_cpu;
-      for (int i = 0; i < 2 * frames; ++i) {
-        const bool cull = i % 2 == 1;
-        view.set_cull(cull);
+      // A B C A B C: the default view (level of detail), full detail, back-face culling.
+      std::vector<double> redraw, redraw_cpu, full, full_cpu, culled, culled_cpu;
+      for (int i = 0; i < 3 * frames; ++i) {
+        const int variant = i % 3;
+        view.set_lod(variant != 1);
+        view.set_auto_cull(variant != 1);
+        view.set_cull(variant == 2);
         const double c0 = cpu_ms();
         const double ms = view.draw_timed(w, h);
-        (cull ? culled : redraw).push_back(ms);
-        (cull ? culled_cpu : redraw_cpu).push_back(cpu_ms() - c0);
+        (variant == 0 ? redraw : variant == 1 ? full : culled).push_back(ms);
+        (variant == 0 ? redraw_cpu : variant == 1 ? full_cpu : culled_cpu).push_back(cpu_ms() - c0);
       }
       view.set_cull(false);
+      view.set_lod(true);
+      view.set_auto_cull(true);
       out["redraw"] = figures(redraw);
       out["redraw_cpu"] = figures(redraw_cpu);
+      out["redraw_full_detail"] = figures(full);
+      out["redraw_full_detail_cpu"] = figures(full_cpu);
       out["redraw_culled"] = figures(culled);
       out["redraw_culled_cpu"] = figures(culled_cpu);
 

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -44,11 +45,19 @@ class MaterialView {
     sy = float(oy_ + y);
     return true;
   }
-  /// Back-face culling in the viewport (off by default: chiaro's surfaces are two-sided, and
-  /// a mesh with inconsistent winding would show holes; on, software GL draws about twice
-  /// as fast).
+  /// Back-face culling of every face (off by default: chiaro's surfaces are two-sided, and an
+  /// open mesh shows its inside; on, back faces are culled even where they would show).
   void set_cull(bool on) { cull_ = on; }
-  /// The display mesh's triangle count.
+  /// Automatic back-face culling (on by default): the back faces that no opening can show
+  /// from the current eye are culled (studio/culling.h), which draws the same picture.
+  void set_auto_cull(bool on) { auto_cull_ = on; }
+  /// Level of detail (on by default): a face of the painted object whose lattice cells would
+  /// be smaller than a pixel is drawn as one triangle of its corners' brightness; off, every
+  /// cell is drawn. The samples, the brush and saved renderings are the same either way.
+  void set_lod(bool on) { lod_ = on; }
+  /// The RGB pixels of the last frame drawn (w x h, rows from the top), for the benchmark.
+  std::vector<unsigned char> read_pixels(int& w, int& h) const;
+  /// The display mesh's triangle count in the last frame drawn.
   std::size_t display_triangles() const;
 
  private:
@@ -69,13 +78,14 @@ class MaterialView {
   float last_x_ = 0, last_y_ = 0;
   int vw_ = 0, vh_ = 0;  ///< the viewport's size in the last frame
   float ox_ = 0, oy_ = 0;  ///< and its top-left corner on the screen
-  std::string scene_text_ = "scene.toml", render_name_ = "shot";
+  std::string scene_text_ = "scene.toml", render_name_ = "shot", texture_text_;
   int curve_drag_ = -1;
-  bool cull_ = false;
+  bool cull_ = false, lod_ = true, auto_cull_ = true;
   struct DrawKey {
     std::uint64_t version = ~std::uint64_t(0);
     int w = 0, h = 0;
-    bool cull = false;
+    bool cull = false, lod = true, auto_cull = true;
+    studio::HsvStep hsv;  ///< a slider being dragged changes it before its action
     const void* geometry = nullptr;
     const void* edited = nullptr;
     bool operator==(const DrawKey&) const = default;

@@ -32,7 +32,10 @@ add_test(NAME studio.examples
 add_test(NAME studio.material
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/material.sh $<TARGET_FILE:chiaro-studio> $<TARGET_FILE:chiaro>
     ${CMAKE_CURRENT_SOURCE_DIR}/material.json ${CMAKE_CURRENT_SOURCE_DIR}/ref ${CMAKE_CURRENT_BINARY_DIR}/material)
+add_test(NAME studio.material_textured
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/material_textured.sh $<TARGET_FILE:chiaro-studio> $<TARGET_FILE:chiaro>
+    ${CMAKE_CURRENT_SOURCE_DIR}/ref ${CMAKE_CURRENT_BINARY_DIR}/material_textured)
 add_test(NAME studio.material_input
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/material_input.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/material_input)
-set_tests_properties(studio.examples studio.material studio.material_input studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input studio.close_dialog studio.leaf_input studio.breeze_playback PROPERTIES
+set_tests_properties(studio.examples studio.material studio.material_textured studio.material_input studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input studio.close_dialog studio.leaf_input studio.breeze_playback PROPERTIES
   LABELS studio SKIP_RETURN_CODE 77 TIMEOUT 180)
