@@ -10,6 +10,9 @@ namespace chiaro::studio {
 
 namespace {
 
+/// More boundary loops than this (a mesh full of holes) and the mesh is drawn two-sided.
+constexpr std::size_t kMaxLoops = 1024;
+
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
   return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
 }
@@ -203,8 +206,13 @@ CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<st
   }
   // A face reaching into a loop's slab (beyond its inner plane d_min) is drawn two-sided:
   // a ray could cross the cap before meeting it.
+  if (loops.size() > kMaxLoops) return;  // a mesh full of holes: two-sided
+  std::vector<std::vector<std::uint32_t>> loops_of(parts);
+  for (std::size_t i = 0; i < loops.size(); ++i) loops_of[loops[i].part].push_back(std::uint32_t(i));
   for (std::size_t f = 0; f < nt; ++f) {
-    for (const Loop& l : loops) {
+    if (degenerate[f]) continue;
+    for (const std::uint32_t li : loops_of[part[f]]) {  // only its own part's openings
+      const Loop& l = loops[li];
       float d = -1e30f;
       for (int c = 0; c < 3; ++c) d = std::max(d, dot(pos(indices[3 * f + std::size_t(c)]), l.n));
       if (d > l.d_min + eps) two_sided_[f] = 1;

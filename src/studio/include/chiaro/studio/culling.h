@@ -16,7 +16,7 @@
 // two-sided one, and culling the other back faces changes nothing (for a surface that does
 // not cross itself: not checked). Elsewhere the viewport draws everything two-sided. A mesh
 // with an edge shared by three or more faces, parts that cannot be wound consistently (a
-// Moebius band) or a pinched boundary is never culled.
+// Moebius band), a pinched boundary or more than 1024 boundary loops is never culled.
 //
 // A plain value; const members are safe from any number of threads.
 #pragma once
