@@ -232,6 +232,12 @@ void App::apply_view(const json& view) {
       brush_softness_ = value.get<float>();
     } else if (key == "grey") {
       grey_ = value.get<float>();
+    } else if (key == "level_of_detail") {  // the material viewport's shortcuts
+      material_->set_lod(value.get<bool>());
+    } else if (key == "auto_cull") {
+      material_->set_auto_cull(value.get<bool>());
+    } else if (key == "cull_all") {
+      material_->set_cull(value.get<bool>());
     } else {
       throw Error("view: unknown key \"" + key + "\"");
     }
@@ -470,7 +476,7 @@ void App::frame(int w, int h) {
 
   ImGui::SetNextWindowPos(ImVec2(float(w) - panel_w, menu_h));
   ImGui::SetNextWindowSize(ImVec2(panel_w, body_h));
-  ImGui::Begin("##panel", nullptr, fixed);
+  ImGui::Begin("##panel", nullptr, fixed & ~ImGuiWindowFlags_NoScrollbar);  // a scrollbar when a tab overflows
   panel(panel_w, body_h);
   ImGui::End();
 

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <utility>
 #include <vector>
 
@@ -233,6 +234,14 @@ struct MaterialView::Gl {
   std::vector<float> lambert_of;          ///< per display vertex, its Lambert term
   std::vector<float> shown;               ///< per display vertex, the brightness a view shows
   std::vector<unsigned char> coarse;      ///< per face, drawn as one triangle (the last choice)
+  /// Per face with R = 2, its boundary lattice points c0, m01, c1, m12, c2, m20 (as wound in
+  /// the mesh); per face with R > 1 and edge, the face across it if that one has points
+  /// between the corners (R > 1), else -1. A coarse face borders only coarse faces, R = 1
+  /// faces, or (itself R = 2) fine R = 2 faces whose shared midpoint it keeps, so that no
+  /// edge gains a T-junction (software GL would leave pixel-sized cracks).
+  std::vector<std::array<std::uint32_t, 6>> ring;
+  std::vector<std::array<std::int64_t, 3>> across;
+  std::vector<unsigned char> face_flipped;
   std::vector<std::uint32_t> drawn;       ///< the painted object's index buffer as drawn
   std::size_t painted_mesh = ~std::size_t(0);
   std::size_t triangles = 0;  ///< every object's triangles as drawn in the last frame
@@ -383,6 +392,10 @@ struct MaterialView::Gl {
     corners.clear();
     lattice.clear();
     lattice_first.clear();
+    ring.assign(o.indices.size() / 3, {});
+    across.assign(o.indices.size() / 3, {-1, -1, -1});
+    face_flipped.assign(o.indices.size() / 3, 0);
+    std::map<std::pair<std::int64_t, std::int64_t>, std::array<std::int64_t, 2>> edge_faces;  // the faces on an edge
     has_uv = !o.uvs.empty() && o.uvs.size() / 2 == o.positions.size() / 3;
     const std::size_t stride = has_uv ? 6 : 4;
     layout.set_values(lambert);
@@ -450,6 +463,16 @@ struct MaterialView::Gl {
         }
       }
       corners.insert(corners.end(), {at(0, 0), at(R, 0), at(0, R)});
+      {  // its edges, keyed by their corners' samples (welded: the same across UV seams)
+        const std::int64_t cs[3] = {layout.lattice_sample(f, 0, 0), layout.lattice_sample(f, R, 0), layout.lattice_sample(f, 0, R)};
+        for (int e = 0; e < 3; ++e) {
+          const std::int64_t x = cs[e], y = cs[(e + 1) % 3];
+          auto& users = edge_faces.try_emplace({std::min(x, y), std::max(x, y)}, std::array<std::int64_t, 2>{-1, -1}).first->second;
+          (users[0] < 0 ? users[0] : users[1]) = std::int64_t(f);
+        }
+      }
+      if (R == 2) ring[f] = {at(0, 0), at(1, 0), at(2, 0), at(1, 1), at(0, 2), at(0, 1)};
+      face_flipped[f] = cull.usable() && cull.flipped()[f];
       if (cull.usable() && cull.flipped()[f]) {  // wound outwards, for culling
         for (std::size_t q = cell_first.back(); q < cells.size(); q += 3) std::swap(cells[q + 1], cells[q + 2]);
         std::swap(corners[3 * f + 1], corners[3 * f + 2]);
@@ -459,6 +482,18 @@ struct MaterialView::Gl {
     }
     cell_first.push_back(std::uint32_t(cells.size()));
     lattice_first.push_back(std::uint32_t(lattice.size()));
+    for (std::size_t f = 0; f < faces; ++f) {
+      const std::uint32_t R = layout.face_resolution(f);
+      if (R < 2) continue;
+      const std::int64_t cs[3] = {layout.lattice_sample(f, 0, 0), layout.lattice_sample(f, R, 0), layout.lattice_sample(f, 0, R)};
+      for (int e = 0; e < 3; ++e) {
+        const std::int64_t x = cs[e], y = cs[(e + 1) % 3];
+        const auto& users = edge_faces.at({std::min(x, y), std::max(x, y)});
+        const std::int64_t g = users[0] == std::int64_t(f) ? users[1] : users[0];
+        // A neighbour with R = 1 has no point between the corners: nothing to keep.
+        across[f][std::size_t(e)] = g >= 0 && layout.face_resolution(std::size_t(g)) > 1 ? g : -1;
+      }
+    }
     display.assign(sample_of.size(), 0.0f);
     lambert_of.resize(sample_of.size());
     for (std::size_t v = 0; v < sample_of.size(); ++v) lambert_of[v] = vtx[v * stride + 3];
@@ -537,8 +572,24 @@ struct MaterialView::Gl {
           }
         }
       }
-      changed = changed || want[f] != coarse[f];
     }
+    // No new T-junctions: a coarse face's fine neighbours (with points between the corners)
+    // must be R = 2 faces next to an R = 2 face, whose midpoint it then keeps (emit_face);
+    // any other face with a fine neighbour stays fine (repeated until none changes).
+    for (bool demoted = true; demoted;) {
+      demoted = false;
+      for (std::size_t f = 0; f < faces; ++f) {
+        if (!want[f]) continue;
+        const bool two = layout.face_resolution(f) == 2;
+        for (const std::int64_t g : across[f]) {
+          if (g < 0 || want[std::size_t(g)] || (two && layout.face_resolution(std::size_t(g)) == 2)) continue;
+          want[f] = 0;
+          demoted = true;
+          break;
+        }
+      }
+    }
+    for (std::size_t f = 0; f < faces && !changed; ++f) changed = want[f] != coarse[f];
     if (!changed && safe == m.safe) return;
     coarse = std::move(want);
     m.safe = safe;
@@ -547,8 +598,7 @@ struct MaterialView::Gl {
       if (group == 1) m.two_sided = GLsizei(drawn.size());
       for (std::size_t f = 0; f < faces; ++f) {
         if (m.culled(f) != (group == 1)) continue;
-        if (coarse[f]) drawn.insert(drawn.end(), corners.begin() + std::ptrdiff_t(3 * f), corners.begin() + std::ptrdiff_t(3 * f + 3));
-        else drawn.insert(drawn.end(), cells.begin() + cell_first[f], cells.begin() + cell_first[f + 1]);
+        emit_face(f);
       }
     }
     glBindVertexArray(m.vao);
@@ -556,6 +606,36 @@ struct MaterialView::Gl {
     glBindVertexArray(0);
     triangles = triangles - std::size_t(m.count) / 3 + drawn.size() / 3;
     m.count = GLsizei(drawn.size());
+  }
+
+  /// Face f's triangles into `drawn`: its cells, or (coarse) one triangle, or for R = 2 the
+  /// polygon of its corners and the midpoints a fine neighbour uses, as a fan from the first.
+  void emit_face(std::size_t f) {
+    auto add_cells = [&] { drawn.insert(drawn.end(), cells.begin() + cell_first[f], cells.begin() + cell_first[f + 1]); };
+    if (!coarse[f]) return add_cells();
+    const std::uint32_t R = layout.face_resolution(f);
+    std::uint32_t poly[6];
+    int n = 0, first_mid = -1;
+    if (R == 2) {
+      for (int e = 0; e < 3; ++e) {
+        poly[n++] = ring[f][std::size_t(2 * e)];
+        const std::int64_t g = across[f][std::size_t(e)];
+        if (g >= 0 && !coarse[std::size_t(g)]) {
+          if (first_mid < 0) first_mid = n;
+          poly[n++] = ring[f][std::size_t(2 * e + 1)];
+        }
+      }
+    }
+    if (R != 2 || first_mid < 0) {
+      drawn.insert(drawn.end(), corners.begin() + std::ptrdiff_t(3 * f), corners.begin() + std::ptrdiff_t(3 * f + 3));
+      return;
+    }
+    if (n == 6) return add_cells();
+    for (int i = 1; i + 1 < n; ++i) {
+      const std::uint32_t a = poly[first_mid], b = poly[(first_mid + i) % n], c = poly[(first_mid + i + 1) % n];
+      if (face_flipped[f]) drawn.insert(drawn.end(), {a, c, b});
+      else drawn.insert(drawn.end(), {a, b, c});
+    }
   }
 
   /// Per part of mesh `m`, whether back-face culling draws the same picture from `v` (a
@@ -1068,7 +1148,34 @@ void MaterialView::panel() {
   if (ImGui::IsItemDeactivatedAfterEdit()) submit_(json{{"do", "mat_hsv"}, {"percent", doc_.hsv.percent}});
   ImGui::EndDisabled();
   ImGui::Separator();
+  // placement: the object moves with its brightness; sent when a field is let go (the
+  // fields keep what is being dragged until then)
+  ImGui::TextUnformatted("Placement");
+  if (!placing_) place_edit_ = doc_.placement;
+  bool active = false;
+  ImGui::SetNextItemWidth(240);
+  ImGui::DragFloat3("translate", place_edit_.translate.data(), 0.01f, -1e6f, 1e6f, "%.3f");
+  active = active || ImGui::IsItemActive();
+  const Vec3& t = place_edit_.translate;
+  if (ImGui::IsItemDeactivatedAfterEdit()) submit_(json{{"do", "mat_place"}, {"translate", {t.x, t.y, t.z}}});
+  ImGui::SetNextItemWidth(240);
+  ImGui::DragFloat3("rotate", place_edit_.rotate.data(), 0.5f, -360.0f, 360.0f, "%.1f");
+  active = active || ImGui::IsItemActive();
+  const Vec3& ro = place_edit_.rotate;
+  if (ImGui::IsItemDeactivatedAfterEdit()) submit_(json{{"do", "mat_place"}, {"rotate", {ro.x, ro.y, ro.z}}});
+  ImGui::SetNextItemWidth(240);
+  ImGui::DragFloat("scale", &place_edit_.scale.x, 0.005f, 0.001f, 1000.0f, "%.3f");
+  active = active || ImGui::IsItemActive();
+  if (ImGui::IsItemDeactivatedAfterEdit()) submit_(json{{"do", "mat_place"}, {"scale", place_edit_.scale.x}});
+  placing_ = active;
+  ImGui::Separator();
   // files
+  ImGui::SetNextItemWidth(200);
+  ImGui::InputTextWithHint("##brightness", "a .cbrt of this object", &brightness_text_);
+  ImGui::SameLine();
+  ImGui::BeginDisabled(brightness_text_.empty());
+  if (ImGui::Button("Load brightness")) submit_(json{{"do", "mat_load_brightness"}, {"path", brightness_text_}});
+  ImGui::EndDisabled();
   if (ImGui::Button("Save brightness")) submit_(json{{"do", "mat_save_brightness"}});
   ImGui::SameLine();
   if (ImGui::Button("Export strokes")) submit_(json{{"do", "mat_export_strokes"}});

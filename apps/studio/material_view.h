@@ -78,8 +78,10 @@ class MaterialView {
   float last_x_ = 0, last_y_ = 0;
   int vw_ = 0, vh_ = 0;  ///< the viewport's size in the last frame
   float ox_ = 0, oy_ = 0;  ///< and its top-left corner on the screen
-  std::string scene_text_ = "scene.toml", render_name_ = "shot", texture_text_;
+  std::string scene_text_ = "scene.toml", render_name_ = "shot", texture_text_, brightness_text_;
   int curve_drag_ = -1;
+  render::Placement place_edit_;  ///< the placement fields (the document's unless dragged)
+  bool placing_ = false;
   bool cull_ = false, lod_ = true, auto_cull_ = true;
   struct DrawKey {
     std::uint64_t version = ~std::uint64_t(0);

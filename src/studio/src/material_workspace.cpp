@@ -1000,6 +1000,7 @@ struct MaterialWorkspace::Impl {
       d.texture_paths = im().texture_paths;
       d.textures = textures;
       d.hsv = hsv;
+      d.placement = scene->objects[object].placement;
       d.orbit = orbit;
       d.look_through = look_through;
       d.camera = current_camera();

@@ -120,6 +120,7 @@ struct MaterialDocument {
   std::array<std::string, 3> texture_paths;
   std::array<std::shared_ptr<const Image>, 3> textures;
   HsvStep hsv;  ///< shown by the views and applied by mat_render unless it names its own
+  render::Placement placement;  ///< the painted object's placement in the scene (mat_place)
   OrbitCamera orbit;
   std::string look_through;  ///< "" = the orbit camera; else a scene camera (locked)
   render::Camera camera;     ///< the camera the view shows (orbit or look_through)
