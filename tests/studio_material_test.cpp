@@ -803,6 +803,10 @@ TEST(StudioMaterial, APlacedObjectKeepsItsBrightness) {
   MaterialDocument d;
   s.material_snapshot(d);
   EXPECT_EQ(d.strokes, 0u);  // a new stroke segment from the placed brightness
+  // The document shows the placement (the panel's fields), the figure's own scale kept.
+  EXPECT_EQ(d.placement.translate, (Vec3{0.5f, 0.0f, -0.25f}));
+  EXPECT_EQ(d.placement.rotate, (Vec3{0.0f, 75.0f, 0.0f}));
+  EXPECT_EQ(d.placement.scale, (Vec3{1, 1, 1}));
   s.submit({{"do", "mat_brush"}, {"mode", "decrease"}});
   s.submit(stroke({{80, 60}}));
   s.submit({{"do", "mat_save_brightness"}});
