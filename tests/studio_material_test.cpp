@@ -636,6 +636,38 @@ TEST(StudioMaterial, RenderAppliesTheDocumentsHsvStepWhenItNamesNone) {
   EXPECT_EQ(test::read_file(out), doc);
 }
 
+TEST(StudioMaterial, AReopenedProjectKeepsItsCurveColoursAndSwaps) {
+  TempDir dir;
+  const std::string proj = dir.file("p");
+  std::vector<CurvePoint> curve;
+  std::array<Rgb, 3> colours{};
+  {
+    Studio s(proj, test::context(2), Studio::Mode::Replay);
+    s.submit(open_action());
+    s.submit({{"do", "mat_curve"}, {"op", "preset"}, {"preset", "cel"}});
+    s.submit({{"do", "mat_colour"}, {"tone", "dim"}, {"value", "#102030"}});
+    s.submit({{"do", "mat_swap"}, {"a", "dim"}, {"b", "high"}});
+    s.submit({{"do", "mat_colour"}, {"tone", "mid"}, {"value", "#405060"}});
+    s.submit({{"do", "mat_undo"}});  // the mid colour back
+    MaterialDocument d;
+    ASSERT_TRUE(s.material_snapshot(d));
+    curve = d.curve;
+    colours = d.colours;
+  }  // no save, render or export: the look was written as it changed
+  Studio again(proj, test::context(2), Studio::Mode::Replay);
+  MaterialDocument d;
+  ASSERT_TRUE(again.material_snapshot(d));
+  ASSERT_TRUE(d.open);
+  ASSERT_EQ(d.curve.size(), curve.size());
+  for (std::size_t i = 0; i < curve.size(); ++i) {
+    EXPECT_NEAR(d.curve[i].x, curve[i].x, 1e-6f);
+    EXPECT_NEAR(d.curve[i].y, curve[i].y, 1e-6f);
+  }
+  for (int t = 0; t < 3; ++t)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(d.colours[std::size_t(t)][k], colours[std::size_t(t)][k], 1e-6f) << t << " " << k;
+  EXPECT_NEAR(d.colours[2][0], float(0x10) / 255.0f, 1e-6f);  // dim's colour, swapped to high
+}
+
 TEST(StudioMaterial, AReopenedProjectKeepsItsHsvStep) {
   TempDir dir;
   const std::string proj = dir.file("p");

@@ -1034,6 +1034,11 @@ bool MaterialWorkspace::apply(const json& action) {
   bool logged = false;
   try {
     logged = impl_->apply(action);
+    // The look of the material reaches scene.toml at once, so a reopened project has it.
+    const std::string what = action.at("do").get<std::string>();
+    if (impl_->open && (what == "mat_curve" || what == "mat_colour" || what == "mat_texture" || what == "mat_swap" ||
+                        what == "mat_undo" || what == "mat_redo"))
+      impl_->write_scene();
   } catch (...) {
     impl_->publish();
     throw;
