@@ -225,7 +225,7 @@ struct MaterialView::Gl {
   std::vector<float> display;
   bool has_uv = false;
   // Its level of detail: each face drawn as its R x R lattice cells, or as one triangle where
-  // the cells would be smaller than a pixel (choose_detail).
+  // that draws the same picture (choose_detail).
   std::vector<std::uint32_t> cells;       ///< every face's cells, 3 display vertices each
   std::vector<std::uint32_t> cell_first;  ///< per face, its first index in cells (faces + 1)
   std::vector<std::uint32_t> corners;     ///< per face, the display vertices of its corners
@@ -246,9 +246,9 @@ struct MaterialView::Gl {
   std::size_t painted_mesh = ~std::size_t(0);
   std::size_t triangles = 0;  ///< every object's triangles as drawn in the last frame
   std::size_t full_triangles = 0;  ///< at full detail
-  // The tones' textures, as last uploaded.
+  // The tones' textures, as last uploaded (held, so that a new image never reuses an address).
   GLuint tex[3] = {0, 0, 0};
-  const Image* tex_of[3] = {nullptr, nullptr, nullptr};
+  std::shared_ptr<const Image> tex_of[3];
 
   void release_meshes() {
     for (Mesh& m : meshes) {
@@ -686,11 +686,11 @@ struct MaterialView::Gl {
   /// Uploads the tones' textures that changed (RGB as stored, half floats, bilinear, repeating).
   void upload_textures(const std::array<std::shared_ptr<const Image>, 3>& images) {
     for (int t = 0; t < 3; ++t) {
-      const Image* im = images[std::size_t(t)].get();
+      const std::shared_ptr<const Image>& im = images[std::size_t(t)];
       if (im == tex_of[t]) continue;
       tex_of[t] = im;
       if (!im || im->channels != 3 || im->empty()) {
-        tex_of[t] = nullptr;
+        tex_of[t].reset();
         continue;
       }
       if (!tex[t]) glGenTextures(1, &tex[t]);
