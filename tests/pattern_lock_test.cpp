@@ -108,20 +108,13 @@ TEST(PatternLock, NoCandidateTouchesALockedInstance) {
 
 TEST(PatternLock, SameBytesForOneAndTwoThreads) {
   const std::vector<ShapeInstance> start = partly_locked();
-  std::vector<ShapeInstance> first;
-  double z = -1;
+  test::SameForEveryThreadCount first;
   for (int threads : {1, 2}) {
     SCOPED_TRACE(threads);
     auto opt = make_optimiser(threads);
     opt->set_instances(start);
     for (int i = 0; i < 60; ++i) opt->step();
-    if (first.empty()) {
-      first = opt->instances();
-      z = opt->z();
-    } else {
-      EXPECT_EQ(opt->instances(), first);
-      EXPECT_EQ(opt->z(), z);
-    }
+    first.check(*opt);
   }
 }
 

@@ -93,7 +93,7 @@ TEST(PatternMerge, ConvergesFasterOnBlackAndWhiteOverSeeds) {
 TEST(PatternMerge, SameBytesForAnyThreadCountWithRegionAndLocks) {
   PatternParams p = params(true, 11);
   p.max_iterations = 40;
-  std::vector<ShapeInstance> first;
+  test::SameForEveryThreadCount first;
   for (int threads : {1, 2, 3, 8}) {
     SCOPED_TRACE(threads);
     PatternOptimizer opt(black_and_white(128, 128), {builtin_leaf(), test::square_shape()}, p, test::context(threads));
@@ -104,11 +104,7 @@ TEST(PatternMerge, SameBytesForAnyThreadCountWithRegionAndLocks) {
     opt.set_region(10, 10, 100, 90);
     opt.run();
     EXPECT_DOUBLE_EQ(opt.z(), opt.z_from_scratch());
-    if (first.empty()) {
-      first = opt.instances();
-    } else {
-      EXPECT_EQ(opt.instances(), first);
-    }
+    first.check(opt);
   }
 }
 

@@ -253,20 +253,13 @@ TEST(Optimizer, SameBytesForAnyThreadCount) {
   p.height = 120;
   p.max_iterations = 40;
   p.seed = 99;
-  std::vector<ShapeInstance> first;
-  double z = -1;
+  test::SameForEveryThreadCount first;
   for (int threads : {1, 2, 3, 8}) {
     SCOPED_TRACE(threads);
     PatternOptimizer opt(builtin_guide(160, 120), {builtin_leaf(), test::square_shape()}, p, test::context(threads));
     opt.run();
-    if (first.empty()) {
-      first = opt.instances();
-      z = opt.z();
-      ASSERT_FALSE(first.empty());
-    } else {
-      EXPECT_EQ(opt.instances(), first);
-      EXPECT_EQ(opt.z(), z);
-    }
+    ASSERT_FALSE(opt.instances().empty());
+    first.check(opt);
   }
 }
 

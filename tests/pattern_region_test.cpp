@@ -165,7 +165,7 @@ TEST(PatternRegion, ALeavingCreationIsDropped) {
 }
 
 TEST(PatternRegion, SameBytesForOneAndTwoThreads) {
-  std::vector<ShapeInstance> first;
+  test::SameForEveryThreadCount first;
   for (int threads : {1, 2}) {
     SCOPED_TRACE(threads);
     auto opt_ptr = optimised(10, threads);
@@ -174,11 +174,7 @@ TEST(PatternRegion, SameBytesForOneAndTwoThreads) {
     for (int i = 0; i < 20; ++i) opt.step();
     opt.clear_region();  // then the whole image again
     for (int i = 0; i < 5; ++i) opt.step();
-    if (first.empty()) {
-      first = opt.instances();
-    } else {
-      EXPECT_EQ(opt.instances(), first);
-    }
+    first.check(opt);
   }
 }
 

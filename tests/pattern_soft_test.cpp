@@ -178,19 +178,12 @@ TEST(SoftObjective, SameBytesForAnyThreadCount) {
   PatternParams p = soft_params(80);
   p.max_iterations = 40;
   p.seed = 7;
-  std::vector<ShapeInstance> first;
-  double z = -1;
+  test::SameForEveryThreadCount first;
   for (int threads : {1, 2, 3}) {
     SCOPED_TRACE(threads);
     PatternOptimizer opt(grey_guide(80, 80), {builtin_leaf()}, p, test::context(threads), soft_model(s, 80, 80));
     opt.run();
-    if (first.empty()) {
-      first = opt.instances();
-      z = opt.z();
-    } else {
-      EXPECT_EQ(opt.instances(), first);
-      EXPECT_EQ(opt.z(), z);
-    }
+    first.check(opt);
   }
 }
 
@@ -283,7 +276,7 @@ TEST(SoftObjective, AnEmptyReferenceIsScoredSharpThenSoft) {
   PatternParams p = soft_params(80);
   p.initial_instances = 0;
   p.max_iterations = 60;
-  std::vector<ShapeInstance> first;
+  test::SameForEveryThreadCount first;
   for (int threads : {1, 3}) {
     SCOPED_TRACE(threads);
     const Image guide = grey_guide(80, 80);
@@ -307,10 +300,6 @@ TEST(SoftObjective, AnEmptyReferenceIsScoredSharpThenSoft) {
     }
     opt.run();
     EXPECT_DOUBLE_EQ(opt.z(), opt.z_from_scratch());
-    if (first.empty()) {
-      first = opt.instances();
-    } else {
-      EXPECT_EQ(opt.instances(), first);
-    }
+    first.check(opt);
   }
 }
