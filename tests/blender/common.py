@@ -102,9 +102,3 @@ def figure(name, value):
     print("FIGURE %s = %s" % (name, value))
     with open(os.path.join(OUT, "figures.txt"), "a") as f:
         f.write("%s %s\n" % (name, value))
-
-
-def check(cond, msg):
-    if not cond:
-        raise AssertionError(msg)
-    print("ok:", msg)

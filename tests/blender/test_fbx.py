@@ -17,7 +17,7 @@ fbx = os.path.join(OUT, "cube.fbx")
 glb = os.path.join(OUT, "cube.glb")
 bpy.ops.export_scene.fbx(filepath=fbx, use_selection=True)
 bpy.ops.export_scene.gltf(filepath=glb, export_format="GLB", use_selection=True)
-check(os.path.getsize(fbx) > 0 and os.path.getsize(glb) > 0, "Blender exported .fbx and .glb")
+assert os.path.getsize(fbx) > 0 and os.path.getsize(glb) > 0, "Blender exported .fbx and .glb"
 W, N = 8.0, 200
 
 
@@ -34,5 +34,5 @@ def footprint(mesh):
 a_fbx, a_glb = footprint(fbx), footprint(glb)
 figure("fbx_footprint_m2", "%.4f" % a_fbx)
 figure("glb_footprint_m2", "%.4f" % a_glb)
-check(abs(a_fbx - a_glb) / a_glb < 0.01, "the FBX renders at the size of the glb (%.4f vs %.4f m^2)" % (a_fbx, a_glb))
-check(abs(a_glb - 6.0) / 6.0 < 0.02, "both at the true size: 2 m x 3 m = 6 m^2 from above (%.4f)" % a_glb)
+assert abs(a_fbx - a_glb) / a_glb < 0.01, "the FBX renders at the size of the glb (%.4f vs %.4f m^2)" % (a_fbx, a_glb)
+assert abs(a_glb - 6.0) / 6.0 < 0.02, "both at the true size: 2 m x 3 m = 6 m^2 from above (%.4f)" % a_glb

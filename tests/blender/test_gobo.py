@@ -25,28 +25,28 @@ st.resolution_x = st.resolution_y = 64
 st.max_iterations = 200
 st.seed = 3
 activate(sun, [ground, box])
-check(bpy.ops.chiaro.light_view() == {"FINISHED"}, "light_view runs")
-check(st.frame_valid and st.light_view is not None and tuple(st.light_view.size) == (64, 64), "light view image 64x64")
+assert bpy.ops.chiaro.light_view() == {"FINISHED"}, "light_view runs"
+assert st.frame_valid and st.light_view is not None and tuple(st.light_view.size) == (64, 64), "light view image 64x64"
 lv = bridge.image_to_array(st.light_view)
 expect = 0.8 * 3.0 / math.pi * d_up  # the ground (albedo 0.8) lit at n.l = d_up
-check(abs(float(np.max(lv[:, :, 0])) - expect) < 1e-3, "the light view shows the lit ground (%.4f, expected %.4f)"
-      % (float(np.max(lv[:, :, 0])), expect))
+assert abs(float(np.max(lv[:, :, 0])) - expect) < 1e-3, \
+    "the light view shows the lit ground (%.4f, expected %.4f)" % (float(np.max(lv[:, :, 0])), expect)
 # The guide (as if painted): light in a block at the top left, shadow elsewhere.
 guide = np.zeros((64, 64), np.float32)
 guide[6:30, 6:38] = 1.0
 st.guide = bridge.array_to_image("guide", guide)
-check(bpy.ops.chiaro.optimise() == {"FINISHED"}, "optimise runs")
+assert bpy.ops.chiaro.optimise() == {"FINISHED"}, "optimise runs"
 pat = chiaro.Pattern.from_json(st.pattern.as_string())
-check(pat.iterations == 200 and len(pat.instances) > 0, "the pattern has 200 iterations and instances")
-check(st.preview is not None, "the preview image is set")
-check(bpy.ops.chiaro.soften_apply() == {"FINISHED"}, "soften_apply runs")
+assert pat.iterations == 200 and len(pat.instances) > 0, "the pattern has 200 iterations and instances"
+assert st.preview is not None, "the preview image is set"
+assert bpy.ops.chiaro.soften_apply() == {"FINISHED"}, "soften_apply runs"
 gobo = st.gobo
-check(gobo is not None and gobo.visible_shadow and not gobo.visible_camera and not gobo.visible_diffuse
-      and not gobo.visible_glossy and not gobo.visible_transmission and not gobo.visible_volume_scatter,
-      "the gobo plane is seen by shadow rays only")
+assert (gobo is not None and gobo.visible_shadow and not gobo.visible_camera and not gobo.visible_diffuse
+        and not gobo.visible_glossy and not gobo.visible_transmission and not gobo.visible_volume_scatter), \
+    "the gobo plane is seen by shadow rays only"
 n = gobo.matrix_world.to_3x3().col[2].normalized()
 d = sun.matrix_world.to_3x3().col[2].normalized()
-check(abs(n.dot(d)) > 1 - 1e-6, "the plane is square to the sun")
+assert abs(n.dot(d)) > 1 - 1e-6, "the plane is square to the sun"
 
 
 def lum(img):
@@ -69,9 +69,9 @@ def compare(tag, mask_path, min_corr=0.99, max_area=0.02):
     figure("gobo_%s_lit_area_cycles" % tag, "%.4f" % area_c)
     figure("gobo_%s_lit_area_chiaro" % tag, "%.4f" % area_b)
     figure("gobo_%s_lit_area_rel_diff" % tag, "%.4f" % rel)
-    check(corr >= min_corr, "%s: luminance correlation %.4f >= %g" % (tag, corr, min_corr))
-    check(rel <= max_area, "%s: lit area %.4f vs %.4f within %g" % (tag, area_c, area_b, max_area))
-    check(0.05 < area_b < 0.95, "%s: the mask makes a pattern (lit area %.3f)" % (tag, area_b))
+    assert corr >= min_corr, "%s: luminance correlation %.4f >= %g" % (tag, corr, min_corr)
+    assert rel <= max_area, "%s: lit area %.4f vs %.4f within %g" % (tag, area_c, area_b, max_area)
+    assert 0.05 < area_b < 0.95, "%s: the mask makes a pattern (lit area %.3f)" % (tag, area_b)
     return cyc, chi
 
 
@@ -82,43 +82,43 @@ m = m if m.ndim == 2 else m[:, :, 0]
 g = guide
 cors = [float(np.corrcoef(m.ravel(), x.ravel())[0, 1]) for x in (g, g[::-1], g[:, ::-1], g.T[::-1])]
 figure("gobo_mask_vs_guide_correlation", "%.3f (flipped: %.3f, mirrored: %.3f, turned: %.3f)" % tuple(cors))
-check(cors[0] > 0.5 and cors[0] > max(cors[1:]) + 0.2, "the light falls where the guide is white, not flipped")
+assert cors[0] > 0.5 and cors[0] > max(cors[1:]) + 0.2, "the light falls where the guide is white, not flipped"
 sc.frame_set(1)
 compare("still", bpy.path.abspath(st.mask.filepath))
 # Initialise Brightness sees the gobo: the scene it hands to chiaro has the sun's mask.
 import chiaro_blender.material as material  # noqa: E402
 box.chiaro.interpolative = True
 it = material.Interp(bpy.context, box)
-check(os.path.samefile(it.scene.mask, bpy.path.abspath(st.mask.filepath)), "Initialise Brightness lights through the mask")
+assert os.path.samefile(it.scene.mask, bpy.path.abspath(st.mask.filepath)), "Initialise Brightness lights through the mask"
 unmasked = chiaro.Renderer(it.scene).default_brightness(box.name, mask=False)
 masked = chiaro.Renderer(it.scene).default_brightness(box.name)
-check(bool(np.all(masked <= unmasked + 1e-6)), "the mask only takes light away")
+assert bool(np.all(masked <= unmasked + 1e-6)), "the mask only takes light away"
 box.chiaro.interpolative = False
 st.breeze_frames = 3
-check(bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze runs")
+assert bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze runs"
 img = st.gobo.active_material.node_tree.nodes["Image Texture"].image
-check(img.source == "SEQUENCE", "the plane shows an image sequence")
+assert img.source == "SEQUENCE", "the plane shows an image sequence"
 folder = os.path.dirname(bpy.path.abspath(img.filepath))
 frames = sorted(f for f in os.listdir(folder) if f.startswith("mask.") and f.endswith(".png"))
-check(frames == ["mask.0001.png", "mask.0002.png", "mask.0003.png"], "three breeze frames written: %s" % frames)
+assert frames == ["mask.0001.png", "mask.0002.png", "mask.0003.png"], "three breeze frames written: %s" % frames
 sc.frame_set(3)
 c3, _ = compare("breeze3", os.path.join(folder, "mask.0003.png"))
 sc.frame_set(1)
 c1 = render_cycles(sc, "cycles_breeze1")
-check(float(np.abs(c3 - c1).max()) > 0.05, "the breeze moves the light between frames 1 and 3 (bound to the frame)")
+assert float(np.abs(c3 - c1).max()) > 0.05, "the breeze moves the light between frames 1 and 3 (bound to the frame)"
 
 # One plane per soft layer, each at its distance with the sharp layer; Cycles' sun angle
 # blurs it. Against chiaro's render through the soft mask of the same layers and diameter.
 sun.data.angle = math.radians(2.0)
 st.per_layer = True
 st.layer_distances = "1 3"
-check(bpy.ops.chiaro.soften_apply() == {"FINISHED"}, "soften_apply (per layer) runs")
+assert bpy.ops.chiaro.soften_apply() == {"FINISHED"}, "soften_apply (per layer) runs"
 planes = sorted((ob for ob in sc.objects if ob.get(bridge.GOBO_TAG) == sun.name), key=lambda o: o.name)
-check(len(planes) == 2, "one plane per layer")
+assert len(planes) == 2, "one plane per layer"
 c0 = Vector(st.frame_centre)
 for ob, dist in zip(planes, (1.0, 3.0)):
     h = (ob.matrix_world.translation - c0).dot(d)
-    check(abs(h - dist) < 1e-4, "%s at its layer's distance %.2f above the frame (%.4f)" % (ob.name, dist, h))
+    assert abs(h - dist) < 1e-4, "%s at its layer's distance %.2f above the frame (%.4f)" % (ob.name, dist, h)
 sc.cycles.samples = 16
 compare("layers", bpy.path.abspath(st.mask.filepath), min_corr=0.97, max_area=0.05)
 
@@ -131,18 +131,16 @@ path = os.path.join(OUT, "gobo.blend")
 bpy.ops.wm.save_as_mainfile(filepath=path)
 bpy.ops.wm.open_mainfile(filepath=path)
 st = bpy.data.objects["sun"].data.chiaro
-check(st.frame_valid and st.per_layer and st.layer_distances == "1 3", "the settings survive save and load")
-check(st.pattern is not None and st.pattern.as_string() == pattern_before, "the pattern survives save and load")
-check(np.array_equal(bridge.image_to_array(st.light_view), lv_before), "the light view's pixels survive save and load")
-check(np.array_equal(bridge.image_to_array(st.guide), guide_before), "the guide's pixels survive save and load")
+assert st.frame_valid and st.per_layer and st.layer_distances == "1 3", "the settings survive save and load"
+assert st.pattern is not None and st.pattern.as_string() == pattern_before, "the pattern survives save and load"
+assert np.array_equal(bridge.image_to_array(st.light_view), lv_before), "the light view's pixels survive save and load"
+assert np.array_equal(bridge.image_to_array(st.guide), guide_before), "the guide's pixels survive save and load"
 import json  # noqa: E402
 params = json.loads(st.pattern.as_string())["parameters"]
-check(params["shape_size"] == 0.04 and params["max_iterations"] == 200 and params["seed"] == 3,
-      "the pattern records the parameters as typed (0.04, not float32's 0.0399999991)")
+assert params["shape_size"] == 0.04 and params["max_iterations"] == 200 and params["seed"] == 3, "the pattern records the parameters as typed (0.04, not float32's 0.0399999991)"
 # Breeze after per-layer planes: the soft frames replace them, one plane at the frame.
 st.breeze_frames = 2
 activate(bpy.data.objects["sun"])
-check(bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze after per-layer planes runs")
+assert bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze after per-layer planes runs"
 planes = [ob for ob in bpy.context.scene.objects if ob.get(bridge.GOBO_TAG) == "sun"]
-check(len(planes) == 1 and (planes[0].matrix_world.translation - Vector(st.frame_centre)).length < 1e-5,
-      "one breeze plane at the frame replaces the layer planes")
+assert len(planes) == 1 and (planes[0].matrix_world.translation - Vector(st.frame_centre)).length < 1e-5, "one breeze plane at the frame replaces the layer planes"

@@ -22,12 +22,11 @@ light_dir = Vector((0.3, -0.2, 1.0)).normalized()
 sun = add_sun(light_dir, energy=3.0)
 activate(ball)
 ball.chiaro.curve = "LINEAR"
-check(bpy.ops.chiaro.setup_material() == {"FINISHED"}, "setup_material runs")
-check(ball.active_material.node_tree.nodes.get("Group").node_tree.name.startswith(material.GROUP),
-      "the material uses the node group")
+assert bpy.ops.chiaro.setup_material() == {"FINISHED"}, "setup_material runs"
+assert ball.active_material.node_tree.nodes.get("Group").node_tree.name.startswith(material.GROUP), "the material uses the node group"
 a = ball.data.attributes[bridge.BRIGHTNESS_ATTRIBUTE]
-check(a.data_type == "FLOAT_COLOR" and a.domain == "POINT", "the brightness attribute is a FLOAT_COLOR point attribute")
-check(bpy.ops.chiaro.initialise_brightness() == {"FINISHED"}, "initialise_brightness runs")
+assert a.data_type == "FLOAT_COLOR" and a.domain == "POINT", "the brightness attribute is a FLOAT_COLOR point attribute"
+assert bpy.ops.chiaro.initialise_brightness() == {"FINISHED"}, "initialise_brightness runs"
 s = material.read_attribute(ball)
 nrm = np.empty(len(ball.data.vertices) * 3, np.float32)
 ball.data.vertices.foreach_get("normal", nrm)
@@ -35,8 +34,7 @@ ndotl = nrm.reshape(-1, 3) @ np.array(light_dir, np.float32)
 lit, dark = ndotl > 0.02, ndotl < -0.02
 err = float(np.abs(s[lit] - ndotl[lit]).max())
 figure("brightness_linear_vs_ndotl_max_err", "%.2e" % err)
-check(err < 1e-3 and float(np.abs(s[dark]).max()) == 0.0,
-      "linear curve, no shadows: s = max(0, n.l) at the vertices (max error %.2e)" % err)
+assert err < 1e-3 and float(np.abs(s[dark]).max()) == 0.0, "linear curve, no shadows: s = max(0, n.l) at the vertices (max error %.2e)" % err
 
 
 def check_against_chiaro(tag):
@@ -46,7 +44,7 @@ def check_against_chiaro(tag):
     r = chiaro.Renderer(it.scene)
     default = r.default_brightness(ball.name)
     pos = it.scene.sample_positions(ball.name)["positions"]
-    check(len(default) == pos.shape[0], "one default value per sample")
+    assert len(default) == pos.shape[0], "one default value per sample"
     kd = KDTree(len(ball.data.vertices))
     for v in ball.data.vertices:
         kd.insert(ball.matrix_world @ v.co, v.index)
@@ -57,8 +55,8 @@ def check_against_chiaro(tag):
         far = max(far, dist)
         worst = max(worst, abs(float(s[idx]) - float(default[k])))
     figure("brightness_%s_vs_chiaro_max_err" % tag, "%.2e" % worst)
-    check(far < 1e-5, "%s: every sample sits on a Blender vertex (%.1e)" % (tag, far))
-    check(worst <= 1e-3, "%s: the attribute equals chiaro's default s within 1e-3 (%.2e)" % (tag, worst))
+    assert far < 1e-5, "%s: every sample sits on a Blender vertex (%.1e)" % (tag, far)
+    assert worst <= 1e-3, "%s: the attribute equals chiaro's default s within 1e-3 (%.2e)" % (tag, worst)
     return it
 
 
@@ -70,7 +68,7 @@ ball.chiaro.curve = "SMOOTH"
 bpy.ops.chiaro.setup_material()
 bpy.ops.chiaro.initialise_brightness()
 s_default = material.read_attribute(ball).copy()
-check(float(np.abs(s_default[lit] - ndotl[lit]).max()) > 0.1, "the box's shadow and the curve change s")
+assert float(np.abs(s_default[lit] - ndotl[lit]).max()) > 0.1, "the box's shadow and the curve change s"
 check_against_chiaro("smooth_shadowed")
 
 # The curve's lookup texture against chiaro's Fritsch-Carlson curve.
@@ -85,7 +83,7 @@ for preset in ("LINEAR", "SMOOTH", "CEL"):
     want = np.asarray(chiaro.ShadingCurve(preset.lower()).evaluate(xs.astype(np.float32)), np.float64)
     e = float(np.abs(got - want).max())
     figure("curve_lut_%s_max_err" % preset.lower(), "%.2e" % e)
-    check(e < 1e-3, "%s: the lookup texture is within 1e-3 of chiaro's curve (%.2e)" % (preset, e))
+    assert e < 1e-3, "%s: the lookup texture is within 1e-3 of chiaro's curve (%.2e)" % (preset, e)
 ball.chiaro.curve = "SMOOTH"
 
 # Restore: the selected vertices, then a brush at the 3D cursor.
@@ -93,32 +91,31 @@ material.write_attribute(ball, np.ones(len(ball.data.vertices), np.float32))
 sel = np.zeros(len(ball.data.vertices), bool)
 sel[::3] = True
 ball.data.vertices.foreach_set("select", sel)
-check(bpy.ops.chiaro.restore_brightness(where="SELECTED") == {"FINISHED"}, "restore (selected) runs")
+assert bpy.ops.chiaro.restore_brightness(where="SELECTED") == {"FINISHED"}, "restore (selected) runs"
 s = material.read_attribute(ball)
-check(np.allclose(s[sel], s_default[sel], atol=1e-6) and np.all(s[~sel] == 1.0),
-      "restore returns exactly the selected vertices to the default")
+assert np.allclose(s[sel], s_default[sel], atol=1e-6) and np.all(s[~sel] == 1.0), "restore returns exactly the selected vertices to the default"
 material.write_attribute(ball, np.ones(len(ball.data.vertices), np.float32))
 top = int(np.argmax(ndotl))
 sc.cursor.location = ball.matrix_world @ ball.data.vertices[top].co
-check(bpy.ops.chiaro.restore_brightness(where="CURSOR", radius=0.15, alpha=1.0) == {"FINISHED"}, "restore (cursor) runs")
+assert bpy.ops.chiaro.restore_brightness(where="CURSOR", radius=0.15, alpha=1.0) == {"FINISHED"}, "restore (cursor) runs"
 s = material.read_attribute(ball)
 wco = np.array([ball.matrix_world @ v.co for v in ball.data.vertices])
 dist = np.linalg.norm(wco - np.array(sc.cursor.location), axis=1)
-check(abs(s[top] - s_default[top]) < 1e-6, "the brush centre is restored to the default")
-check(np.all(s[dist > 0.15 + 1e-4] == 1.0) and np.any(s[(dist < 0.1)] < 1.0), "only the brush area changes")
+assert abs(s[top] - s_default[top]) < 1e-6, "the brush centre is restored to the default"
+assert np.all(s[dist > 0.15 + 1e-4] == 1.0) and np.any(s[(dist < 0.1)] < 1.0), "only the brush area changes"
 
 # .cbrt round trip, and the file binds to the object's own mesh (moving it keeps the edits).
 rng = np.random.default_rng(1)
 edit = rng.random(len(ball.data.vertices)).astype(np.float32)
 material.write_attribute(ball, edit)
 path = os.path.join(OUT, "ball.cbrt")
-check(bpy.ops.chiaro.export_brightness(filepath=path) == {"FINISHED"} and os.path.getsize(path) > 0, "export writes a .cbrt")
+assert bpy.ops.chiaro.export_brightness(filepath=path) == {"FINISHED"} and os.path.getsize(path) > 0, "export writes a .cbrt"
 material.write_attribute(ball, np.zeros(len(ball.data.vertices), np.float32))
 ball.location = (1.0, 2.0, 0.3)
 ball.rotation_euler = (0.3, 0.2, 0.1)
 bpy.context.view_layer.update()
-check(bpy.ops.chiaro.import_brightness(filepath=path) == {"FINISHED"}, "import runs on the moved object")
-check(np.array_equal(material.read_attribute(ball), edit), ".cbrt round trip: the attribute comes back bit for bit")
+assert bpy.ops.chiaro.import_brightness(filepath=path) == {"FINISHED"}, "import runs on the moved object"
+assert np.array_equal(material.read_attribute(ball), edit), ".cbrt round trip: the attribute comes back bit for bit"
 bpy.ops.mesh.primitive_cube_add(size=1)
 other = bpy.context.object
 bpy.ops.chiaro.setup_material()
@@ -127,7 +124,7 @@ try:
     refused = ""
 except RuntimeError as e:  # the operator's error report
     refused = str(e)
-check("different mesh" in refused, "a .cbrt of another mesh is refused: " + refused.strip())
+assert "different mesh" in refused, "a .cbrt of another mesh is refused: " + refused.strip()
 
 # An edit -> export -> chiaro's shade against Cycles' render of the node group.
 for ob in list(sc.objects):
@@ -149,17 +146,16 @@ cyc = render_cycles(sc, "cycles_grid")[:, :, :3]
 handed = bridge.build_scene(bpy.context, sun)
 handed.scene.load_brightness(grid.name, path)
 ch = chiaro.Renderer(handed.scene).render(spp=4, view="edited", aovs="beauty")
-check(float(ch["beauty.A"].min()) == 1.0, "the grid fills the view")
+assert float(ch["beauty.A"].min()) == 1.0, "the grid fills the view"
 chi = np.dstack([ch["beauty.R"], ch["beauty.G"], ch["beauty.B"]])
 chiaro.write_image(os.path.join(OUT, "chiaro_grid.exr"), chi)
 diff = np.abs(cyc - chi)
 figure("shade_vs_cycles_mean_abs", "%.2e" % float(diff.mean()))
 figure("shade_vs_cycles_max_abs", "%.2e" % float(diff.max()))
-check(float(np.ptp(chi)) > 0.3, "the edit makes a visible pattern")
-check(float(diff.mean()) < 2e-3 and float(diff.max()) < 2e-2,
-      "chiaro's shade of the exported edit matches Cycles' node group (mean %.2e, max %.2e; linear)"
-      % (float(diff.mean()), float(diff.max())))
+assert float(np.ptp(chi)) > 0.3, "the edit makes a visible pattern"
+assert float(diff.mean()) < 2e-3 and float(diff.max()) < 2e-2, \
+    "chiaro's shade of the exported edit matches Cycles' node group (mean %.2e, max %.2e; linear)" % (
+        float(diff.mean()), float(diff.max()))
 grid.chiaro.mid = (0.2, 0.9, 0.3)
 g = grid.active_material.node_tree.nodes["Group"]
-check(tuple(round(c, 6) for c in g.inputs["Moderate"].default_value[:3]) == (0.2, 0.9, 0.3),
-      "changing a colour updates the material's node group input")
+assert tuple(round(c, 6) for c in g.inputs["Moderate"].default_value[:3]) == (0.2, 0.9, 0.3), "changing a colour updates the material's node group input"
