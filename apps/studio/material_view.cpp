@@ -241,11 +241,9 @@ struct MaterialView::Gl {
   /// edge gains a T-junction (software GL would leave pixel-sized cracks).
   std::vector<std::array<std::uint32_t, 6>> ring;
   std::vector<std::array<std::int64_t, 3>> across;
-  std::vector<unsigned char> face_flipped;
   std::vector<std::uint32_t> drawn;       ///< the painted object's index buffer as drawn
   std::size_t painted_mesh = ~std::size_t(0);
   std::size_t triangles = 0;  ///< every object's triangles as drawn in the last frame
-  std::size_t full_triangles = 0;  ///< at full detail
   // The tones' textures, as last uploaded (held, so that a new image never reuses an address).
   GLuint tex[3] = {0, 0, 0};
   std::shared_ptr<const Image> tex_of[3];
@@ -340,7 +338,7 @@ struct MaterialView::Gl {
     release_meshes();
     geometry = std::move(gp);
     const studio::MaterialGeometry& g = *geometry;
-    full_triangles = 0;
+    triangles = 0;
     painted_mesh = ~std::size_t(0);
     layout = g.samples;
     for (std::size_t oi = 0; oi < g.objects.size(); ++oi) {
@@ -375,9 +373,8 @@ struct MaterialView::Gl {
       meshes.back().two_sided = meshes.back().count;
       meshes.back().safe.assign(meshes.back().cull->parts(), 0);
       meshes.back().albedo = o.albedo;
-      full_triangles += meshes.back().count / 3;
+      triangles += std::size_t(meshes.back().count) / 3;
     }
-    triangles = full_triangles;
   }
 
   /// The painted object's display vertices (pos, lambert[, uv]) and its faces' cells.
@@ -394,7 +391,6 @@ struct MaterialView::Gl {
     lattice_first.clear();
     ring.assign(o.indices.size() / 3, {});
     across.assign(o.indices.size() / 3, {-1, -1, -1});
-    face_flipped.assign(o.indices.size() / 3, 0);
     std::map<std::pair<std::int64_t, std::int64_t>, std::array<std::int64_t, 2>> edge_faces;  // the faces on an edge
     has_uv = !o.uvs.empty() && o.uvs.size() / 2 == o.positions.size() / 3;
     const std::size_t stride = has_uv ? 6 : 4;
@@ -472,7 +468,6 @@ struct MaterialView::Gl {
         }
       }
       if (R == 2) ring[f] = {at(0, 0), at(1, 0), at(2, 0), at(1, 1), at(0, 2), at(0, 1)};
-      face_flipped[f] = cull.usable() && cull.flipped()[f];
       if (cull.usable() && cull.flipped()[f]) {  // wound outwards, for culling
         for (std::size_t q = cell_first.back(); q < cells.size(); q += 3) std::swap(cells[q + 1], cells[q + 2]);
         std::swap(corners[3 * f + 1], corners[3 * f + 2]);
@@ -608,6 +603,12 @@ struct MaterialView::Gl {
     m.count = GLsizei(drawn.size());
   }
 
+  /// Whether face f of the painted object is wound the other way for culling (culling.h).
+  bool flipped(std::size_t f) const {
+    const studio::CullSafety& c = *meshes[painted_mesh].cull;
+    return c.usable() && c.flipped()[f];
+  }
+
   /// Face f's triangles into `drawn`: its cells, or (coarse) one triangle, or for R = 2 the
   /// polygon of its corners and the midpoints a fine neighbour uses, as a fan from the first.
   void emit_face(std::size_t f) {
@@ -633,7 +634,7 @@ struct MaterialView::Gl {
     if (n == 6) return add_cells();
     for (int i = 1; i + 1 < n; ++i) {
       const std::uint32_t a = poly[first_mid], b = poly[(first_mid + i) % n], c = poly[(first_mid + i + 1) % n];
-      if (face_flipped[f]) drawn.insert(drawn.end(), {a, c, b});
+      if (flipped(f)) drawn.insert(drawn.end(), {a, c, b});
       else drawn.insert(drawn.end(), {a, b, c});
     }
   }
