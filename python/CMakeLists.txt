@@ -26,6 +26,7 @@ pybind11_add_module(_chiaro NO_EXTRAS
   src/material.cpp
   src/render.cpp
   src/composite.cpp
+  src/parameters.cpp
 )
 target_link_libraries(_chiaro PRIVATE chiaro_composite chiaro_render chiaro_material chiaro_soften chiaro_motion chiaro_pattern chiaro_core tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json chiaro_warnings)

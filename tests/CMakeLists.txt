@@ -3,6 +3,7 @@ include(GoogleTest)
 # Unit tests per library, and CLI tests that run the built `chiaro`.
 add_executable(chiaro_tests
   core_config_test.cpp
+  core_parameters_test.cpp
   core_error_test.cpp
   core_json_reader_test.cpp
   core_frames_test.cpp

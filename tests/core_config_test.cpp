@@ -72,8 +72,11 @@ TEST(Config, ThresholdInequalityIsEnforced) {
   const std::string e = error_of("[pattern]\nlambda_increase = 0.5\nlambda_create = 0.3\n");
   EXPECT_NE(e.find("lambda_delete <= lambda_reduce <= 0 <= lambda_increase <= lambda_create < 1"), std::string::npos) << e;
   EXPECT_NE(error_of("[pattern]\nlambda_delete = -0.05\nlambda_reduce = -0.1\n").find("thresholds"), std::string::npos);
-  EXPECT_NE(error_of("[pattern]\nlambda_create = 1.0\n").find("thresholds"), std::string::npos);
-  EXPECT_NE(error_of("[pattern]\nlambda_delete = -1.0\n").find("thresholds"), std::string::npos);
+  // The open ends of the thresholds' ranges are the registry's: [0, 1) and (-1, 0].
+  EXPECT_NE(error_of("[pattern]\nlambda_create = 1.0\n").find("pattern.lambda_create = 1 is out of range [0, 1)"),
+            std::string::npos);
+  EXPECT_NE(error_of("[pattern]\nlambda_delete = -1.0\n").find("pattern.lambda_delete = -1 is out of range (-1, 0]"),
+            std::string::npos);
   EXPECT_EQ(error_of("[pattern]\nlambda_delete = -0.2\nlambda_reduce = -0.2\nlambda_increase = 0\nlambda_create = 0\n"), "");
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <filesystem>
 #include <chrono>
 #include <set>
@@ -16,6 +17,7 @@
 
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/parameters.h"
 #include "chiaro/pattern/coverage.h"
 
 namespace chiaro::studio_app {
@@ -51,81 +53,65 @@ std::string hex_colour(const Rgb& c) {
   return buf;
 }
 
-/// Every key of [pattern] with its kind and range (params.h, docs/parameters.md).
-struct ParamKey {
-  const char* name;
-  char kind;  // i int, u seed, d double, b bool, o orient
-  const char* range;
-};
-const ParamKey kPatternKeys[] = {
-    {"width", 'i', "[1, 8192]"},
-    {"height", 'i', "[0, 8192], 0 = from the guide"},
-    {"seed", 'u', ">= 0"},
-    {"cell", 'i', "[2, 512]"},
-    {"lambda_create", 'd', "(-1, 1), >= increase"},
-    {"lambda_increase", 'd', "[0, create]"},
-    {"lambda_reduce", 'd', "[delete, 0]"},
-    {"lambda_delete", 'd', "(-1, reduce]"},
-    {"candidates", 'i', "[1, 1024]"},
-    {"shape_size", 'd', "(0, 1]"},
-    {"scale_min", 'd', "(0, 100]"},
-    {"scale_max", 'd', "(0, 100], >= scale_min"},
-    {"scale_step", 'd', "[0, 10]"},
-    {"adjust_fraction", 'd', "[0, 1]"},
-    {"tilt_max", 'd', "[0, 90] degrees"},
-    {"orient", 'o', "auto | none"},
-    {"objective", 'o', "sharp | soft"},
-    {"merge", 'b', "bool"},
-    {"wrap", 'b', "bool"},
-    {"perturb_fraction", 'd', "[0, 1]"},
-    {"perturb_translate", 'd', "[0, 1]"},
-    {"perturb_rotate", 'd', "[0, 180] degrees"},
-    {"perturb_tilt", 'd', "[0, 90] degrees"},
-    {"initial_instances", 'i', "[0, 1000000]"},
-    {"target_z", 'd', "[0, 1], 0 = off"},
-    {"time_limit", 'd', "[0, 1e6] s, 0 = off"},
-    {"max_iterations", 'i', "[0, 1e9], 0 = off"},
-};
+/// One row of a parameter table as an input field; `key` is "section.name". Returns the new
+/// value when the user entered one (Enter applies; validated by the model as in the file).
+std::optional<json> param_field(const ParamSpec& spec, const json& value) {
+  const char* label = spec.name.data();  // the table's names are string literals
+  if (value.is_null()) {
+    ImGui::TextDisabled("%s: -", label);
+    return std::nullopt;
+  }
+  switch (spec.type) {
+    case ParamType::Int: {
+      int v = value.get<int>();
+      if (ImGui::InputInt(label, &v, 0, 0, ImGuiInputTextFlags_EnterReturnsTrue)) return json(v);
+      break;
+    }
+    case ParamType::Seed: {
+      double v = double(value.get<std::uint64_t>());
+      if (ImGui::InputDouble(label, &v, 0, 0, "%.0f", ImGuiInputTextFlags_EnterReturnsTrue) && v >= 0)
+        return json(std::uint64_t(v));
+      break;
+    }
+    case ParamType::Double: {
+      double v = value.get<double>();
+      if (ImGui::InputDouble(label, &v, 0.0, 0.0, "%.6g", ImGuiInputTextFlags_EnterReturnsTrue)) return json(v);
+      break;
+    }
+    case ParamType::Bool: {
+      bool v = value.get<bool>();
+      if (ImGui::Checkbox(label, &v)) return json(v);
+      break;
+    }
+    case ParamType::Choice: {
+      const std::string cur = value.get<std::string>();
+      std::optional<json> chosen;
+      if (ImGui::BeginCombo(label, cur.c_str())) {
+        for (std::string_view c : spec.choices) {
+          const std::string option(c);
+          if (ImGui::Selectable(option.c_str(), cur == option)) chosen = json(option);
+        }
+        ImGui::EndCombo();
+      }
+      return chosen;
+    }
+    case ParamType::Text:
+      ImGui::TextDisabled("%s: %s", label, value.get<std::string>().c_str());
+      break;
+  }
+  return std::nullopt;
+}
 
-struct MotionKey {
-  const char* name;
-  char kind;
-  const char* range;
-};
-const MotionKey kMotionKeys[] = {
-    {"fps", 'd', "(0, 1000]"},
-    {"frames", 'i', "[2, 1e6]"},
-    {"length", 'i', "[0, 1e7], 0 = frames"},
-    {"wind_direction", 'd', "degrees"},
-    {"group_along", 'd', "[0, 1]"},
-    {"group_across", 'd', "[0, 1]"},
-    {"group_hz", 'd', "(0, 100]"},
-    {"instance_hz", 'd', "(0, 100]"},
-    {"instance_translate", 'd', "[0, 1]"},
-    {"instance_rotate", 'd', "[0, 180] degrees"},
-    {"instance_tilt", 'd', "[0, 90] degrees"},
-};
-
-json motion_json(const MotionParams& m) {
-  return json{{"fps", m.fps},
-              {"frames", m.frames},
-              {"length", m.length},
-              {"wind_direction", m.wind_direction},
-              {"group_along", m.group_along},
-              {"group_across", m.group_across},
-              {"group_hz", m.group_hz},
-              {"instance_hz", m.instance_hz},
-              {"instance_translate", m.instance_translate},
-              {"instance_rotate", m.instance_rotate},
-              {"instance_tilt", m.instance_tilt}};
+/// The range and unit of a row, as the tables' last column shows them.
+std::string range_and_unit(const ParamSpec& spec) {
+  std::string out = spec.range_text();
+  if (!spec.unit.empty()) out += (out.empty() ? "" : " ") + std::string(spec.unit);
+  return out;
 }
 
 /// A numeric field that applies on Enter: returns true with the new value in `v`.
 bool input_double(const char* label, double& v) {
   return ImGui::InputDouble(label, &v, 0.0, 0.0, "%.6g", ImGuiInputTextFlags_EnterReturnsTrue);
-}
-bool input_int(const char* label, int& v) {
-  return ImGui::InputInt(label, &v, 0, 0, ImGuiInputTextFlags_EnterReturnsTrue);
 }
 
 }  // namespace
@@ -891,45 +877,22 @@ void App::z_plot(float w, float h) {
 
 void App::tab_parameters() {
   ImGui::TextWrapped("[pattern] of chiaro.toml. Enter applies a value (validated as in the file).");
-  json j = doc_.params;
-  j["objective"] = doc_.params.objective;  // the JSON form leaves these two out at their defaults
-  j["merge"] = doc_.params.merge;
+  const auto& table = pattern_parameter_table();
   if (ImGui::BeginTable("##params", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
     ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthStretch, 0.6f);
     ImGui::TableSetupColumn("range", ImGuiTableColumnFlags_WidthStretch, 0.4f);
-    for (const ParamKey& k : kPatternKeys) {
+    for (const auto& row : table.rows()) {
+      const ParamSpec& spec = row.spec;
       ImGui::TableNextRow();
       ImGui::TableSetColumnIndex(0);
-      ImGui::PushID(k.name);
+      ImGui::PushID(spec.name.data());
       ImGui::SetNextItemWidth(120.0f);
-      const std::string key = std::string("pattern.") + k.name;
-      if (!j.contains(k.name)) {
-        ImGui::TextDisabled("%s: -", k.name);
-      } else if (k.kind == 'i') {
-        int v = j[k.name].get<int>();
-        if (input_int(k.name, v)) edit(json{{"do", "set"}, {"key", key}, {"value", v}});
-      } else if (k.kind == 'u') {
-        double v = double(j[k.name].get<std::uint64_t>());
-        if (ImGui::InputDouble(k.name, &v, 0, 0, "%.0f", ImGuiInputTextFlags_EnterReturnsTrue) && v >= 0)
-          edit(json{{"do", "set"}, {"key", key}, {"value", std::uint64_t(v)}});
-      } else if (k.kind == 'd') {
-        double v = j[k.name].get<double>();
-        if (input_double(k.name, v)) edit(json{{"do", "set"}, {"key", key}, {"value", v}});
-      } else if (k.kind == 'b') {
-        bool v = j[k.name].get<bool>();
-        if (ImGui::Checkbox(k.name, &v)) edit(json{{"do", "set"}, {"key", key}, {"value", v}});
-      } else if (k.kind == 'o') {
-        const std::string cur = j[k.name].get<std::string>();
-        if (ImGui::BeginCombo(k.name, cur.c_str())) {
-          std::istringstream options(k.range);  // "a | b | ..."
-          for (std::string o; options >> o;) {
-            if (o != "|" && ImGui::Selectable(o.c_str(), cur == o)) edit(json{{"do", "set"}, {"key", key}, {"value", o}});
-          }
-          ImGui::EndCombo();
-        }
+      if (const auto v = param_field(spec, table.value_of(row, doc_.params))) {
+        edit(json{{"do", "set"}, {"key", "pattern." + std::string(spec.name)}, {"value", *v}});
       }
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", std::string(spec.doc).c_str());
       ImGui::TableSetColumnIndex(1);
-      ImGui::TextDisabled("%s", k.range);
+      ImGui::TextDisabled("%s", range_and_unit(spec).c_str());
       ImGui::PopID();
     }
     ImGui::EndTable();
@@ -1096,20 +1059,17 @@ void App::tab_breeze() {
   const std::string err = breeze_.error();
   if (!err.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", err.c_str());
   ImGui::TextUnformatted("[motion] (Enter applies)");
-  json m = motion_json(doc_.motion);
-  for (const MotionKey& k : kMotionKeys) {
-    ImGui::PushID(k.name);
+  const auto& motion = motion_parameter_table();
+  for (const auto& row : motion.rows()) {
+    const ParamSpec& spec = row.spec;
+    ImGui::PushID(spec.name.data());
     ImGui::SetNextItemWidth(120);
-    const std::string key = std::string("motion.") + k.name;
-    if (k.kind == 'i') {
-      int v = m[k.name].get<int>();
-      if (input_int(k.name, v)) edit(json{{"do", "set"}, {"key", key}, {"value", v}});
-    } else {
-      double v = m[k.name].get<double>();
-      if (input_double(k.name, v)) edit(json{{"do", "set"}, {"key", key}, {"value", v}});
+    if (const auto v = param_field(spec, motion.value_of(row, doc_.motion))) {
+      edit(json{{"do", "set"}, {"key", "motion." + std::string(spec.name)}, {"value", *v}});
     }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", std::string(spec.doc).c_str());
     ImGui::SameLine();
-    ImGui::TextDisabled("%s", k.range);
+    ImGui::TextDisabled("%s", range_and_unit(spec).c_str());
     ImGui::PopID();
   }
   if (breeze_tex_.valid() && breeze_playing_) {

@@ -11,7 +11,7 @@ import numpy as np
 from bpy.props import BoolProperty
 from mathutils import Matrix, Vector
 
-from . import bridge
+from . import bridge, props
 from .bridge import chiaro
 
 
@@ -151,10 +151,12 @@ def f32(x):
 
 
 def pattern_params(st):
-    return dict(width=st.resolution_x, height=st.resolution_y, seed=st.seed, max_iterations=st.max_iterations,
-                candidates=st.candidates, cell=st.cell, shape_size=f32(st.shape_size), scale_min=f32(st.scale_min),
-                scale_max=f32(st.scale_max), tilt_max=f32(st.tilt_max), objective=st.objective,
-                time_limit=f32(st.time_limit))
+    """The panel's [pattern] keys as the optimiser's keyword arguments."""
+    kw = dict(width=st.resolution_x, height=st.resolution_y)
+    for key in props.PANEL_PATTERN_KEYS:
+        v = getattr(st, key)
+        kw[key] = f32(v) if props.PATTERN_PARAMETERS[key].type == "float" else v
+    return kw
 
 
 def guide_array(st):

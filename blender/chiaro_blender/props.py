@@ -1,10 +1,55 @@
 # The add-on's settings, stored in the .blend: per Sun lamp (Light.chiaro) the frame, the
-# guide and the pattern's parameters ([pattern], [soften], [motion] keys of
-# docs/parameters.md with the CLI's defaults); per object (Object.chiaro) the interpolative
-# material's colours and curve.
+# guide and the pattern's parameters; per object (Object.chiaro) the interpolative
+# material's colours and curve. The [pattern] keys of the panel are made from the library's
+# parameter registry (chiaro.parameters: names, ranges, units, docs and defaults), except
+# for this host's own defaults, all listed in HOST_OVERRIDES.
 import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty,
                        PointerProperty, StringProperty)
+
+from .bridge import chiaro
+
+# The [pattern] keys the panel shows, in its order.
+PANEL_PATTERN_KEYS = ("seed", "max_iterations", "time_limit", "candidates", "cell", "shape_size", "scale_min",
+                      "scale_max", "tilt_max", "objective")
+
+# Where this host departs from the library (the CLI's defaults): a panel label, a default or
+# a limit. Nothing else about a key is written here.
+HOST_OVERRIDES = {
+    # 0 (no limit) would leave Blender optimising until Esc; 300 iterations take seconds.
+    "max_iterations": {"label": "Iterations", "default": 300, "min": 1},
+}
+
+_INT32_MAX = 2**31 - 1
+
+
+def _pattern_property(p):
+    """A Blender property for the registry's chiaro.Parameter `p` (with HOST_OVERRIDES)."""
+    over = HOST_OVERRIDES.get(p.name, {})
+    label = over.get("label", p.name.replace("_", " ").capitalize())
+    doc = p.doc[0].upper() + p.doc[1:]
+    description = doc + (" (%s)" % p.unit if p.unit else "") + ". [pattern] %s, %s" % (p.name, p.range)
+    default = over.get("default", p.default)
+    if p.type in ("int", "seed"):
+        lo = over.get("min", 0 if p.min is None else int(p.min))
+        hi = over.get("max", _INT32_MAX if p.max is None else int(min(p.max, _INT32_MAX)))
+        return IntProperty(name=label, description=description, default=default, min=lo, max=hi)
+    if p.type == "float":
+        kw = {}
+        if p.min is not None:
+            kw["min"] = over.get("min", p.min)
+        if p.max is not None:
+            kw["max"] = over.get("max", p.max)
+        return FloatProperty(name=label, description=description, default=default, **kw)
+    if p.type == "bool":
+        return BoolProperty(name=label, description=description, default=default)
+    if p.type == "choice":
+        return EnumProperty(name=label, description=description, default=default,
+                            items=[(c, c.capitalize(), "") for c in p.choices])
+    raise TypeError("no Blender property for [pattern] %s of type %s" % (p.name, p.type))
+
+
+PATTERN_PARAMETERS = {p.name: p for p in chiaro.parameters("pattern")}
 
 
 class ChiaroSunSettings(bpy.types.PropertyGroup):
@@ -14,9 +59,9 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
     frame_width: FloatProperty(name="Frame width", default=8.0, min=1e-6, unit="LENGTH")
     frame_height: FloatProperty(name="Frame height", default=8.0, min=1e-6, unit="LENGTH")
     resolution_x: IntProperty(name="Width", description="Light view and pattern width, pixels",
-                              default=256, min=8, max=8192)
+                              default=256, min=8, max=int(PATTERN_PARAMETERS["width"].max))
     resolution_y: IntProperty(name="Height", description="Light view and pattern height, pixels",
-                              default=256, min=8, max=8192)
+                              default=256, min=8, max=int(PATTERN_PARAMETERS["width"].max))
     light_view_spp: IntProperty(name="Light view samples", default=1, min=1, max=64)
     light_view: PointerProperty(name="Light view", type=bpy.types.Image)
     guide: PointerProperty(name="Guide", type=bpy.types.Image,
@@ -24,18 +69,7 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
     # [pattern]
     shapes: StringProperty(name="Shapes", default="builtin:leaf",
                            description="Elemental shapes: 'builtin:leaf' or mesh paths, separated by ';'")
-    seed: IntProperty(name="Seed", default=1, min=0)
-    max_iterations: IntProperty(name="Iterations", default=300, min=1, max=1000000000)
-    time_limit: FloatProperty(name="Time limit", description="Seconds; 0 = off", default=0.0, min=0.0)
-    candidates: IntProperty(name="Candidates", default=12, min=1, max=1024)
-    cell: IntProperty(name="Cell", default=8, min=2, max=512)
-    shape_size: FloatProperty(name="Shape size", default=0.04, min=1e-4, max=1.0)
-    scale_min: FloatProperty(name="Scale min", default=0.5, min=0.001, max=100)
-    scale_max: FloatProperty(name="Scale max", default=2.0, min=0.001, max=100)
-    tilt_max: FloatProperty(name="Tilt max", default=30.0, min=0.0, max=90.0)
-    objective: EnumProperty(name="Objective", items=[("sharp", "Sharp", "The guide against the sharp pattern"),
-                                                     ("soft", "Soft", "The guide against the soft mask")],
-                            default="sharp")
+    # ... and PANEL_PATTERN_KEYS, added from the registry below.
     threads: IntProperty(name="Threads", description="0 = all cores", default=0, min=0, max=256)
     pattern: PointerProperty(name="Pattern", type=bpy.types.Text,
                              description="The optimised pattern (PATTERN.json) in a text block")
@@ -50,6 +84,10 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
                                     description="[[soften.layer]] distances (world units to the receiver), equal shares")
     # Breeze
     breeze_frames: IntProperty(name="Frames", default=48, min=1, max=100000)
+
+
+for _key in PANEL_PATTERN_KEYS:
+    ChiaroSunSettings.__annotations__[_key] = _pattern_property(PATTERN_PARAMETERS[_key])
 
 
 def _tones_changed(self, context):

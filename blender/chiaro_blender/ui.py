@@ -2,6 +2,7 @@
 # Object properties (the interpolative material), and a "chiaro" tab in the 3D view's sidebar.
 import bpy
 
+from . import props
 from .ops_gobo import active_sun
 
 
@@ -22,8 +23,7 @@ def draw_gobo(layout, sun_ob, columns=2):
     box.label(text="2. Pattern", icon="OUTLINER_OB_POINTCLOUD")
     box.prop(st, "shapes")
     grid = box.grid_flow(columns=columns, align=True)
-    for p in ("seed", "max_iterations", "time_limit", "candidates", "cell", "shape_size", "scale_min",
-              "scale_max", "tilt_max", "threads"):
+    for p in [k for k in props.PANEL_PATTERN_KEYS if k != "objective"] + ["threads"]:
         grid.prop(st, p)
     box.row().prop(st, "objective", expand=True)
     box.operator("chiaro.optimise", icon="PLAY")

@@ -26,7 +26,18 @@ under a pixel), Renderer.paint (strokes, as `chiaro paint`). chiaro.composite bl
 under a painted mask as `chiaro composite` (paths or arrays in, the linear result out).
 Stages run on a chiaro.Context (context=...; default: one
 module-wide context of all cores).
+
+chiaro.parameters("pattern") lists the keys of a section as the library declares them (name,
+type, default, range, unit, doc); chiaro.parameters() the sections. The keyword arguments of
+PatternOptimizer, soften and Breeze are those keys: inspect.signature shows them with their
+defaults.
 """
+
+import dataclasses as _dataclasses
+import functools as _functools
+import inspect as _inspect
+
+from . import _chiaro
 
 from ._chiaro import (
     Breeze,
@@ -60,7 +71,6 @@ from ._chiaro import (
     render_mask,
     resize_image,
     save_strokes,
-    soften,
     value_channel,
     write_image,
 )
@@ -76,6 +86,7 @@ __all__ = [
     "Interrupted",
     "IterationStats",
     "LightMask",
+    "Parameter",
     "Pattern",
     "PatternOptimizer",
     "Renderer",
@@ -91,6 +102,7 @@ __all__ = [
     "exr_channel_names",
     "image_module_path",
     "load_strokes",
+    "parameters",
     "primitive_mesh",
     "read_image",
     "read_image_header",
@@ -101,3 +113,73 @@ __all__ = [
     "value_channel",
     "write_image",
 ]
+
+
+@_dataclasses.dataclass(frozen=True)
+class Parameter:
+    """One key of a parameter section, as its library declares it (docs/parameters.md).
+
+    type: "int", "seed", "float", "bool", "choice" or "text". min/max: the range of a
+    number (None: unbounded), min_open/max_open: whether an end is excluded. choices: the
+    allowed strings of a "choice". range: the range as the docs print it ("[2, 512]")."""
+
+    section: str
+    name: str
+    type: str
+    default: object
+    min: "float | None"
+    max: "float | None"
+    min_open: bool
+    max_open: bool
+    choices: tuple
+    range: str
+    unit: str
+    doc: str
+
+
+def parameters(section=None):
+    """parameters() -> tuple[str, ...]: the sections ("pattern", "soften", "motion", "render",
+    "sun"). parameters(section) -> tuple[Parameter, ...]: its scalar keys in the docs' order.
+    Unknown section: chiaro.InputError."""
+    if section is None:
+        return _chiaro._parameter_sections()
+    return tuple(Parameter(**d) for d in _chiaro._parameters(section))
+
+
+def _signature(positional, keyword, section, var_keyword=None):
+    """A signature: `positional` (name, default) pairs, then keyword-only `keyword` pairs and
+    the keys of `section` with their defaults, then **var_keyword."""
+    P = _inspect.Parameter
+    params = [P(n, P.POSITIONAL_OR_KEYWORD, default=d) for n, d in positional]
+    params += [P(n, P.KEYWORD_ONLY, default=d) for n, d in keyword]
+    params += [P(p.name, P.KEYWORD_ONLY, default=p.default) for p in parameters(section)]
+    if var_keyword:
+        params.append(P(var_keyword, P.VAR_KEYWORD))
+    return _inspect.Signature(params)
+
+
+_EMPTY = _inspect.Parameter.empty
+
+# The binding's own arguments (tests/python/test_parameters.py checks them against the
+# binding's docstrings), then the registry's keys.
+PatternOptimizer.__signature__ = _signature(
+    [("guide", "builtin:ellipse"), ("shapes", ("builtin:leaf",))],
+    [("config", None), ("context", None), ("threads", None)], "pattern")
+Breeze.__signature__ = _signature(
+    [("pattern", _EMPTY)],
+    [("config", None), ("width", None), ("height", None), ("context", None), ("threads", None), ("soften", {})],
+    "motion")
+
+
+@_functools.wraps(_chiaro.soften)
+def soften(*args, **kwargs):
+    return _chiaro.soften(*args, **kwargs)
+
+
+# **arrays: the [soften] keys that are not scalars, layer=[{"distance": d, "share": s}, ...]
+# and palette=["#rrggbb", ...].
+soften.__signature__ = _signature(
+    [("pattern", _EMPTY)],
+    [("width", None), ("height", None), ("config", None), ("context", None), ("threads", None),
+     ("keep_layers", False), ("reassign", False)],
+    "soften", var_keyword="arrays")

@@ -1,6 +1,6 @@
 # Type stubs of the chiaro module (the extension chiaro._chiaro); see help(chiaro).
 from os import PathLike
-from typing import Any, Callable, Optional, Sequence, Union
+from typing import Any, Callable, Optional, Sequence, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -156,6 +156,26 @@ class PatternOptimizer:
     def height(self) -> int: ...
     def pattern(self) -> Pattern: ...
     def save(self, path: _Path, include_timing: bool = True) -> None: ...
+
+class Parameter:
+    """One key of a parameter section, as its library declares it (docs/parameters.md)."""
+    section: str
+    name: str
+    type: str
+    default: Any
+    min: Optional[float]
+    max: Optional[float]
+    min_open: bool
+    max_open: bool
+    choices: tuple[str, ...]
+    range: str
+    unit: str
+    doc: str
+
+@overload
+def parameters() -> tuple[str, ...]: ...
+@overload
+def parameters(section: str) -> tuple[Parameter, ...]: ...
 
 def render_mask(pattern: Pattern, width: Optional[int] = None, height: Optional[int] = None) -> _Float32: ...
 

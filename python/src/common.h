@@ -115,5 +115,6 @@ void init_soften(py::module_& m);
 void init_material(py::module_& m);
 void init_render(py::module_& m);
 void init_composite(py::module_& m);
+void init_parameters(py::module_& m);
 
 }  // namespace chiaro::py_binding

@@ -12,4 +12,5 @@ PYBIND11_MODULE(_chiaro, m) {
   chiaro::py_binding::init_material(m);
   chiaro::py_binding::init_render(m);
   chiaro::py_binding::init_composite(m);
+  chiaro::py_binding::init_parameters(m);
 }

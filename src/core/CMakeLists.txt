@@ -4,6 +4,7 @@ add_library(chiaro_core STATIC
   src/guide.cpp
   src/mesh.cpp
   src/config.cpp
+  src/parameters.cpp
   src/json_reader.cpp
   src/atomic_file.cpp
   src/hash.cpp

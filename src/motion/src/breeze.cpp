@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "chiaro/core/config.h"
+#include "chiaro/core/parameters_read.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/rng.h"
 #include "chiaro/motion/excitation.h"
@@ -22,67 +23,68 @@ const char* const kInstanceSignal[5] = {"rot_x", "rot_y", "rot_z", "x", "y"};
 
 }  // namespace
 
-void MotionParams::validate() const {
-  auto check = [](const char* key, double v, double lo, double hi, bool open) {
-    const bool ok = open ? (v > lo && v < hi) : (v >= lo && v <= hi);
-    if (!ok) {
-      throw Error(std::string("motion.") + key + " = " + to_text(v) + " is out of range " + (open ? "(" : "[") + to_text(lo) +
-                  ", " + to_text(hi) + (open ? ")" : "]"));
-    }
-  };
-  check("frames", frames, 2, 1e6, false);
-  check("length", length, 0, 1e7, false);
-  check("fps", fps, 0, 1000, false);
-  if (!(fps > 0)) check("fps", fps, 0, 1000, true);
-  check("beta_group", beta_group, 0, 10, true);
-  check("beta_instance", beta_instance, 0, 10, true);
-  check("deviation", deviation, 0, 1, false);
-  check("wind_direction", wind_direction, -360, 360, false);
-  check("instances_per_group", instances_per_group, 1, 1e6, false);
-  check("fuzzifier", fuzzifier, 1, 10, true);
-  check("group_hz", group_hz, 0, 100, true);
-  check("group_damping", group_damping, 0, 1, true);
-  check("instance_hz", instance_hz, 0, 100, true);
-  check("instance_damping", instance_damping, 0, 1, true);
-  check("group_along", group_along, 0, 1, false);
-  check("group_across", group_across, 0, 1, false);
-  check("group_range", group_range, 0, 1, false);
-  check("instance_translate", instance_translate, 0, 1, false);
-  check("instance_translate_range", instance_translate_range, 0, 1, false);
-  check("instance_rotate", instance_rotate, 0, 180, false);
-  check("instance_rotate_range", instance_rotate_range, 0, 180, false);
-  check("instance_tilt", instance_tilt, 0, 90, false);
-  check("instance_tilt_range", instance_tilt_range, 0, 90, false);
+namespace {
+
+using MotionTable = ParamTable<MotionParams>;
+
+// Every key of [motion], declared once (docs/algorithms.md §3 explains the model).
+const MotionTable& motion_table() {
+  using T = MotionTable;
+  using R = ParamRange;
+  static const T t(
+      "motion",
+      {
+          T::integer("frames", &MotionParams::frames, R::closed(2, 1e6), "frames", "N, the excitation's length"),
+          T::integer("length", &MotionParams::length, R::closed(0, 1e7), "frames",
+                     "frames in the shot; 0 = frames (longer shots repeat the excitation)"),
+          T::real("fps", &MotionParams::fps, R::above(0, 1000), "frames/s", "k, the shot's frame rate"),
+          T::real("beta_group", &MotionParams::beta_group, R::open(0, 10), "",
+                  "β of the groups' excitation: magnitudes fall as f^−β (power as f^−2β)"),
+          T::real("beta_instance", &MotionParams::beta_instance, R::open(0, 10), "", "β of the instances' excitation"),
+          T::real("deviation", &MotionParams::deviation, R::closed(0, 1), "", "m, the spread of the excitation magnitudes"),
+          T::real("wind_direction", &MotionParams::wind_direction, R::closed(-360, 360), "degrees",
+                  "the wind's direction in the plane: 0 = +x (to the right), 90 = up"),
+          T::integer("instances_per_group", &MotionParams::instances_per_group, R::closed(1, 1e6), "",
+                     "groups = round(instances / this)"),
+          T::real("fuzzifier", &MotionParams::fuzzifier, R::open(1, 10), "", "the fuzzy c-means exponent m"),
+          T::real("group_hz", &MotionParams::group_hz, R::open(0, 100), "Hz", "natural frequency of the group oscillators"),
+          T::real("group_damping", &MotionParams::group_damping, R::open(0, 1), "", "damping ratio of the group oscillators"),
+          T::real("instance_hz", &MotionParams::instance_hz, R::open(0, 100), "Hz",
+                  "natural frequency of the instance oscillators"),
+          T::real("instance_damping", &MotionParams::instance_damping, R::open(0, 1), "",
+                  "damping ratio of the instance oscillators"),
+          T::real("group_along", &MotionParams::group_along, R::closed(0, 1), "plane widths",
+                  "excitation magnitude of a group along the wind"),
+          T::real("group_across", &MotionParams::group_across, R::closed(0, 1), "plane widths",
+                  "excitation magnitude of a group across the wind"),
+          T::real("group_range", &MotionParams::group_range, R::closed(0, 1), "plane widths",
+                  "a group's offset stays within this"),
+          T::real("instance_translate", &MotionParams::instance_translate, R::closed(0, 1), "plane widths",
+                  "magnitude of an instance's translation"),
+          T::real("instance_translate_range", &MotionParams::instance_translate_range, R::closed(0, 1), "plane widths",
+                  "an instance's translation stays within this"),
+          T::real("instance_rotate", &MotionParams::instance_rotate, R::closed(0, 180), "degrees",
+                  "magnitude of an instance's in-plane rotation"),
+          T::real("instance_rotate_range", &MotionParams::instance_rotate_range, R::closed(0, 180), "degrees",
+                  "an instance's in-plane rotation stays within this"),
+          T::real("instance_tilt", &MotionParams::instance_tilt, R::closed(0, 90), "degrees",
+                  "magnitude of an instance's tilts"),
+          T::real("instance_tilt_range", &MotionParams::instance_tilt_range, R::closed(0, 90), "degrees",
+                  "an instance's tilts stay within this"),
+      });
+  return t;
 }
+
+}  // namespace
+
+const ParamTable<MotionParams>& motion_parameter_table() { return motion_table(); }
+std::span<const ParamSpec> motion_parameters() { return motion_table().specs(); }
+
+void MotionParams::validate() const { motion_table().validate(*this); }
 
 void read_motion_params(const toml::table& root, const std::string& file, MotionParams& p) {
   ConfigSection s(root["motion"].as_table(), "motion", file);
-  const double big = 1e12;  // ranges are checked by validate(), which names the key
-  s.read("frames", p.frames, -1000000000, 1000000000);
-  s.read("length", p.length, -1000000000, 1000000000);
-  for (auto [key, value] : std::initializer_list<std::pair<const char*, double*>>{
-           {"fps", &p.fps},
-           {"beta_group", &p.beta_group},
-           {"beta_instance", &p.beta_instance},
-           {"deviation", &p.deviation},
-           {"wind_direction", &p.wind_direction},
-           {"fuzzifier", &p.fuzzifier},
-           {"group_hz", &p.group_hz},
-           {"group_damping", &p.group_damping},
-           {"instance_hz", &p.instance_hz},
-           {"instance_damping", &p.instance_damping},
-           {"group_along", &p.group_along},
-           {"group_across", &p.group_across},
-           {"group_range", &p.group_range},
-           {"instance_translate", &p.instance_translate},
-           {"instance_translate_range", &p.instance_translate_range},
-           {"instance_rotate", &p.instance_rotate},
-           {"instance_rotate_range", &p.instance_rotate_range},
-           {"instance_tilt", &p.instance_tilt},
-           {"instance_tilt_range", &p.instance_tilt_range}}) {
-    s.read(key, *value, -big, big);
-  }
-  s.read("instances_per_group", p.instances_per_group, -1000000000, 1000000000);
+  motion_table().read(s, p);
   s.finish();
   try {
     p.validate();

@@ -1,11 +1,7 @@
 #include "chiaro/pattern/params.h"
 
-#include <algorithm>
-#include <sstream>
-#include <initializer_list>
-#include <string_view>
-
 #include "chiaro/core/config.h"
+#include "chiaro/core/parameters_read.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/json_reader.h"
 
@@ -13,66 +9,84 @@ namespace chiaro {
 
 namespace {
 
-// (The arrays of namespace-scope initializer_lists live as long as the lists.)
-const std::initializer_list<std::string_view> kOrients{"auto", "none"};
-const std::initializer_list<std::string_view> kObjectives{"sharp", "soft"};
+using T = ParamTable<PatternParams>;
+using R = ParamRange;
 
-// One table of every parameter: name, member, range. Shared by TOML, JSON and validation.
-template <class Visitor>
-void visit_params(PatternParams& p, Visitor&& v) {
-  v("width", p.width, 1, PatternParams::kMaxSize);
-  v("height", p.height, 0, PatternParams::kMaxSize);
-  v("seed", p.seed);
-  v("cell", p.cell, 2, 512);
-  v("lambda_create", p.lambda_create, 0.0, 1.0);
-  v("lambda_increase", p.lambda_increase, 0.0, 1.0);
-  v("lambda_reduce", p.lambda_reduce, -1.0, 0.0);
-  v("lambda_delete", p.lambda_delete, -1.0, 0.0);
-  v("candidates", p.candidates, 1, 1024);
-  v("shape_size", p.shape_size, 1e-4, 1.0);
-  v("scale_min", p.scale_min, 1e-3, 100.0);
-  v("scale_max", p.scale_max, 1e-3, 100.0);
-  v("scale_step", p.scale_step, 0.0, 10.0);
-  v("adjust_fraction", p.adjust_fraction, 0.0, 1.0);
-  v("tilt_max", p.tilt_max, 0.0, 90.0);
-  v("orient", p.orient, kOrients);
-  v("wrap", p.wrap);
-  v("perturb_fraction", p.perturb_fraction, 0.0, 1.0);
-  v("perturb_translate", p.perturb_translate, 0.0, 1.0);
-  v("perturb_rotate", p.perturb_rotate, 0.0, 180.0);
-  v("perturb_tilt", p.perturb_tilt, 0.0, 90.0);
-  v("initial_instances", p.initial_instances, 0, 1000000);
-  v("target_z", p.target_z, 0.0, 1.0);
-  v("time_limit", p.time_limit, 0.0, 1e6);
-  v("max_iterations", p.max_iterations, 0, 1000000000);
-  v("objective", p.objective, kObjectives);
-  v("merge", p.merge);
-}
-
-void range_check(const char* key, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi)) {
-    throw Error(std::string("pattern.") + key + " = " + to_text(v) + " is out of range [" + to_text(lo) + ", " + to_text(hi) + "]");
-  }
+// Every key of [pattern], declared once (docs/algorithms.md §1 explains the quantities).
+const T& table() {
+  static const T t(
+      "pattern",
+      {
+          T::integer("width", &PatternParams::width, R::closed(1, PatternParams::kMaxSize), "px",
+                     "rendering width of the optimisation (`--size`)"),
+          T::integer("height", &PatternParams::height, R::closed(0, PatternParams::kMaxSize), "px",
+                     "rendering height; 0 = from the guide's aspect ratio (the built-in guide is square)"),
+          T::seed("seed", &PatternParams::seed,
+                  "random seed (chiaro::Rng, SplitMix64) (`--seed`): the same seed gives the same pattern, byte "
+                  "for byte, on any number of threads"),
+          T::integer("cell", &PatternParams::cell, R::closed(2, 512), "px",
+                     "side of every evaluation cell and instance cell (the seed used 16)"),
+          T::real("lambda_create", &PatternParams::lambda_create, R::below(0, 1), "",
+                  "λ_cre: a lattice cell with g > λ_cre creates an instance at a random point of it with probability "
+                  "(g − λ_cre)/(1 − λ_cre)"),
+          T::real("lambda_increase", &PatternParams::lambda_increase, R::below(0, 1), "",
+                  "λ_inc: an instance cell with g > λ_inc grows its instance by U(0, scale_step)"),
+          T::real("lambda_reduce", &PatternParams::lambda_reduce, R::above(-1, 0), "",
+                  "λ_rec: an instance cell with g < λ_rec shrinks its instance by U(0, scale_step)"),
+          T::real("lambda_delete", &PatternParams::lambda_delete, R::above(-1, 0), "",
+                  "λ_del: an instance cell with g < λ_del deletes its instance with probability "
+                  "(g − λ_del)/(−1 − λ_del)"),
+          T::integer("candidates", &PatternParams::candidates, R::closed(1, 1024), "",
+                     "K, candidates made from the reference per iteration (`--candidates`)"),
+          T::real("shape_size", &PatternParams::shape_size, R::closed(1e-4, 1), "plane widths",
+                  "the longest side of a shape at scale 1"),
+          T::real("scale_min", &PatternParams::scale_min, R::closed(1e-3, 100), "",
+                  "smallest instance scale (≤ scale_max)"),
+          T::real("scale_max", &PatternParams::scale_max, R::closed(1e-3, 100), "", "largest instance scale"),
+          T::real("scale_step", &PatternParams::scale_step, R::closed(0, 10), "",
+                  "largest change of scale by one grow or shrink"),
+          T::real("adjust_fraction", &PatternParams::adjust_fraction, R::closed(0, 1), "",
+                  "share of the instances flagged by the grow/shrink rules that one candidate adjusts (the seed: 1)"),
+          T::real("tilt_max", &PatternParams::tilt_max, R::closed(0, 90), "degrees",
+                  "rotations about the plane's x and y axes stay within ±tilt_max"),
+          T::choice("orient", &PatternParams::orient, {"auto", "none"},
+                    "`auto`: each mesh's flattest principal axis faces the light, its longest points up; `none`: "
+                    "the file's axes (the light looks along −z)"),
+          T::boolean("wrap", &PatternParams::wrap,
+                     "the plane wraps around at its edges, so the pattern tiles (use with `[soften] tile = true`)"),
+          T::real("perturb_fraction", &PatternParams::perturb_fraction, R::closed(0, 1), "",
+                  "share of instances perturbed in each candidate (the seed: 1)"),
+          T::real("perturb_translate", &PatternParams::perturb_translate, R::closed(0, 1), "plane widths",
+                  "standard deviation of a perturbation's move"),
+          T::real("perturb_rotate", &PatternParams::perturb_rotate, R::closed(0, 180), "degrees",
+                  "standard deviation of the in-plane rotation change"),
+          T::real("perturb_tilt", &PatternParams::perturb_tilt, R::closed(0, 90), "degrees",
+                  "standard deviation of the tilt change (then clamped to tilt_max)"),
+          T::integer("initial_instances", &PatternParams::initial_instances, R::closed(0, 1000000), "",
+                     "instances placed at random in the initial pattern (0: start empty)"),
+          T::real("target_z", &PatternParams::target_z, R::closed(0, 1), "",
+                  "stop when z < target_z (`--target-z`); 0 = off"),
+          T::real("time_limit", &PatternParams::time_limit, R::closed(0, 1e6), "s",
+                  "stop after this long (`--time-limit`); 0 = off; the result then depends on the machine's speed"),
+          T::integer("max_iterations", &PatternParams::max_iterations, R::closed(0, 1000000000), "",
+                     "stop after this many iterations in all (`--max-iterations`); 0 = off"),
+          T::omit_default(T::choice("objective", &PatternParams::objective, {"sharp", "soft"},
+                                    "what z measures (`--objective`): the guide against the sharp pattern or "
+                                    "against the soft mask of [soften]")),
+          T::omit_default(T::boolean("merge", &PatternParams::merge,
+                                     "each iteration's new reference takes the improving parts of all K "
+                                     "candidates (false: the best candidate alone, the seed's rule)")),
+      });
+  return t;
 }
 
 }  // namespace
 
+const ParamTable<PatternParams>& pattern_parameter_table() { return table(); }
+std::span<const ParamSpec> pattern_parameters() { return table().specs(); }
+
 void PatternParams::validate() const {
-  PatternParams copy = *this;
-  struct {
-    void operator()(const char* k, int& v, int lo, int hi) const { range_check(k, v, lo, hi); }
-    void operator()(const char* k, double& v, double lo, double hi) const { range_check(k, v, lo, hi); }
-    void operator()(const char*, std::uint64_t&) const {}
-    void operator()(const char*, bool&) const {}
-    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const {
-      if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
-        std::string list;
-        for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        throw Error(std::string("pattern.") + k + " = \"" + v + "\" is not one of: " + list);
-      }
-    }
-  } check;
-  visit_params(copy, check);
+  table().validate(*this);
   if (!(-1.0 < lambda_delete && lambda_delete <= lambda_reduce && lambda_reduce <= 0.0 && 0.0 <= lambda_increase &&
         lambda_increase <= lambda_create && lambda_create < 1.0)) {
     throw Error("pattern thresholds must satisfy -1 < lambda_delete <= lambda_reduce <= 0 <= lambda_increase <= "
@@ -87,15 +101,7 @@ void PatternParams::validate() const {
 
 void read_pattern_params(const toml::table& root, const std::string& file, PatternParams& params) {
   ConfigSection section(root["pattern"].as_table(), "pattern", file);
-  struct {
-    ConfigSection& s;
-    void operator()(const char* k, int& v, int lo, int hi) const { s.read(k, v, lo, hi); }
-    void operator()(const char* k, double& v, double lo, double hi) const { s.read(k, v, lo, hi); }
-    void operator()(const char* k, std::uint64_t& v) const { s.read(k, v); }
-    void operator()(const char* k, bool& v) const { s.read(k, v); }
-    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const { s.read(k, v, allowed); }
-  } reader{section};
-  visit_params(params, reader);
+  table().read(section, params);
   section.finish();
   try {
     params.validate();
@@ -106,33 +112,12 @@ void read_pattern_params(const toml::table& root, const std::string& file, Patte
 
 void to_json(nlohmann::json& j, const PatternParams& p) {
   j = nlohmann::json::object();
-  PatternParams copy = p;
-  struct {
-    nlohmann::json& j;
-    void operator()(const char* k, int& v, int, int) const { j[k] = v; }
-    void operator()(const char* k, double& v, double, double) const { j[k] = v; }
-    void operator()(const char* k, std::uint64_t& v) const { j[k] = v; }
-    void operator()(const char* k, bool& v) const {
-      if (!v || std::string_view(k) != "merge") j[k] = v;  // merge: only when not the default
-    }
-    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const {
-      if (v != *allowed.begin() || std::string_view(k) != "objective") j[k] = v;  // objective: only when not the default
-    }
-  } writer{j};
-  visit_params(copy, writer);
+  table().write(j, p);
 }
 
 void read_pattern_params(const JsonValue& value, PatternParams& params) {
   JsonObject object = value.object();
-  struct {
-    JsonObject& o;
-    void operator()(const char* k, int& v, int lo, int hi) const { o.read(k, v, lo, hi); }
-    void operator()(const char* k, double& v, double lo, double hi) const { o.read(k, v, lo, hi); }
-    void operator()(const char* k, std::uint64_t& v) const { o.read(k, v); }
-    void operator()(const char* k, bool& v) const { o.read(k, v); }
-    void operator()(const char* k, std::string& v, std::initializer_list<std::string_view> allowed) const { o.read(k, v, allowed); }
-  } reader{object};
-  visit_params(params, reader);
+  table().read(object, params);
   object.finish();
   try {
     params.validate();

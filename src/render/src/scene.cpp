@@ -13,6 +13,7 @@
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
+#include "chiaro/core/parameters_read.h"
 
 namespace chiaro::render {
 
@@ -101,6 +102,51 @@ class Section {
   const toml::table* table_;
   ConfigSection s_;
 };
+
+// The scalar keys of [render] and [sun], declared once (docs/scene.md explains them; the
+// vectors, colours and the mask's path are read by hand below).
+const ParamTable<RenderSettings>& render_table() {
+  using T = ParamTable<RenderSettings>;
+  static const T t("render", {
+      T::integer("spp", &RenderSettings::spp, ParamRange::closed(1, 4096), "",
+                 "samples per pixel (stratified; > 1 also softens the sun's shadows)"),
+      T::seed("seed", &RenderSettings::seed, "the sampling's random seed: the same seed gives the same image"),
+      T::text("camera", &RenderSettings::camera, "the [[camera]] to render by name (\"\" = the first)"),
+  });
+  return t;
+}
+
+const ParamTable<Sun>& sun_table() {
+  using T = ParamTable<Sun>;
+  static const T t("sun", {
+      T::real("intensity", &Sun::intensity, ParamRange::closed(0, 1e6), "",
+              "irradiance on a surface facing the sun (π: a white surface facing it has radiance 1)"),
+      T::real("angular_diameter", &Sun::angular_diameter, ParamRange::closed(0, 45), "degrees",
+              "the sun's angular diameter (0: hard shadows); the one source of [soften] sun_diameter with --scene"),
+      T::by_hand("mask", ParamType::Text, "",
+                 "the light mask (gobo) image or '####' frame sequence, relative to the scene file"),
+      T::real("plane_width", &Sun::plane_width, ParamRange::above(0, 1e6), "world units",
+              "the mask plane's width; the one source of [soften] plane_width with --scene"),
+      T::real("plane_height", &Sun::plane_height, ParamRange::above(0, 1e6), "world units",
+              "the mask plane's height (absent: from the mask's aspect; square without a mask)"),
+  });
+  return t;
+}
+
+const ParamTable<GoboControls>& gobo_table() {
+  using T = ParamTable<GoboControls>;
+  static const T t("sun", {
+      T::real("density", &GoboControls::density, ParamRange::closed(0, 1), "",
+              "0 = the mask has no effect (white), 1 = the mask as it is"),
+      T::boolean("invert", &GoboControls::invert, "use 1 − mask"),
+      T::by_hand("wrap", ParamType::Choice, "clamp", "what the sun sees outside the mask plane",
+                {"clamp", "black", "repeat", "mirror"}),
+      T::real("rotation", &GoboControls::rotation, ParamRange::closed(-360, 360), "degrees",
+              "turns the mask counter-clockwise as seen from the sun"),
+      T::real("scale", &GoboControls::scale, ParamRange::above(0, 1e6), "", "> 1 enlarges the mask on the plane"),
+  });
+  return t;
+}
 
 std::string resolve(const std::string& base_dir, const std::string& path) {
   if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
@@ -315,8 +361,8 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
                 "); its direction points from the scene towards the sun and needs y > 0");
   }
   s.colour("colour", sun.colour, 1e6f);
-  s.number("intensity", sun.intensity, 0.0, 1e6);
-  s.number("angular_diameter", sun.angular_diameter, 0.0, 45.0);
+  sun_table().read(s.cfg(), sun);
+  gobo_table().read(s.cfg(), sun.gobo);
   if (s.cfg().read("mask", sun.mask)) {
     sun.mask = resolve(dir, sun.mask);
     std::error_code ec;
@@ -327,15 +373,11 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
     }
   }
   s.vec3("centre", sun.centre);
-  s.positive("plane_width", sun.plane_width, 1e6);
-  s.positive("plane_height", sun.plane_height, 1e6);
   s.vec3("up", sun.up, true);
   if (length(cross(normalize(sun.up), sun.direction)) < 1e-4f) {
     throw Error(s.where("up") + ": is parallel to sun.direction, so the mask plane has no up direction");
   }
   GoboControls& g = sun.gobo;
-  s.number("density", g.density, 0.0, 1.0);
-  s.cfg().read("invert", g.invert);
   std::string wrap = "clamp";
   if (s.cfg().read("wrap", wrap, {"clamp", "black", "repeat", "mirror"})) {
     g.wrap = wrap == "black" ? GoboControls::Wrap::Black
@@ -348,8 +390,6 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
     g.offset_u = offset[0];
     g.offset_v = offset[1];
   }
-  s.number("rotation", g.rotation, -360.0, 360.0);
-  s.positive("scale", g.scale, 1e6);
   s.colour("tint", g.tint, 1e6f);
   s.finish();
 }
@@ -382,16 +422,25 @@ void read_render(const toml::table* t, const std::string& file, RenderSettings& 
     r.width = int(w);
     r.height = int(h);
   }
-  s.cfg().read("spp", r.spp, 1, 4096);
-  s.cfg().read("seed", r.seed);
+  render_table().read(s.cfg(), r);
   s.colour("background", r.background, 1e6f);
-  s.cfg().read("camera", r.camera);
   s.finish();
 }
 
 int line_of(const toml::node& n) { return int(n.source().begin.line); }
 
 }  // namespace
+
+std::span<const ParamSpec> render_parameters() { return render_table().specs(); }
+
+std::span<const ParamSpec> sun_parameters() {
+  static const std::vector<ParamSpec> all = [] {
+    std::vector<ParamSpec> v(sun_table().specs().begin(), sun_table().specs().end());
+    v.insert(v.end(), gobo_table().specs().begin(), gobo_table().specs().end());
+    return v;
+  }();
+  return all;
+}
 
 void place_object(SceneObject& obj) {
   if (!obj.object_mesh) return;

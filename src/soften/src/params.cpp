@@ -4,9 +4,44 @@
 #include <sstream>
 
 #include "chiaro/core/config.h"
+#include "chiaro/core/parameters_read.h"
 #include "chiaro/core/error.h"
 
 namespace chiaro {
+
+namespace {
+
+using SoftenTable = ParamTable<SoftenParams>;
+
+// Every scalar key of [soften], declared once (docs/algorithms.md §2 explains the model);
+// the arrays [[soften.layer]] and palette are read by hand below.
+const SoftenTable& soften_table() {
+  using T = SoftenTable;
+  using R = ParamRange;
+  static const T t(
+      "soften",
+      {
+          T::real("plane_width", &SoftenParams::plane_width, R::above(0, 1e6), "world units",
+                  "the mask plane's width (the scene's [sun] plane_width with --scene)"),
+          T::real("sun_diameter", &SoftenParams::sun_diameter, R::above(0, 45), "degrees",
+                  "the sun's angular diameter (the scene's [sun] angular_diameter with --scene)"),
+          T::choice("assign", &SoftenParams::assign, {"random", "size"},
+                    "how instances take layers: `random` by the layers' shares, `size` larger instances nearer"),
+          T::choice("edge", &SoftenParams::edge, {"mirror", "open"},
+                    "what the blur sees beyond the frame: `mirror` the canopy goes on, `open` sky"),
+          T::by_hand("filter", ParamType::Text, "",
+                     "a filter image instead of the disk (relative to the config file); \"\" = the anti-aliased disk"),
+          T::boolean("tile", &SoftenParams::tile, "circular convolution: a seamlessly tileable mask"),
+          T::by_hand("background", ParamType::Text, "#ffffff",
+                     "colour mode: the colour where no instance is (black for a projector)"),
+      });
+  return t;
+}
+
+}  // namespace
+
+const ParamTable<SoftenParams>& soften_parameter_table() { return soften_table(); }
+std::span<const ParamSpec> soften_parameters() { return soften_table().specs(); }
 
 void SoftenParams::validate() const {
   auto range = [](const std::string& key, double v, double lo, double hi, bool open_lo) {
@@ -14,8 +49,7 @@ void SoftenParams::validate() const {
       throw Error(key + " = " + to_text(v) + " is out of range " + (open_lo ? "(" : "[") + to_text(lo) + ", " + to_text(hi) + "]");
     }
   };
-  range("soften.plane_width", plane_width, 0.0, 1e6, true);
-  range("soften.sun_diameter", sun_diameter, 0.0, 45.0, true);
+  soften_table().validate(*this);
   if (layers.empty() || int(layers.size()) > kMaxLayers) {
     throw Error("soften.layer: give 1 to 4 layers, not " + std::to_string(layers.size()));
   }
@@ -24,22 +58,16 @@ void SoftenParams::validate() const {
     range(at + ".distance", layers[i].distance, 0.0, 1e6, false);
     range(at + ".share", layers[i].share, 0.0, 1e6, true);
   }
-  if (assign != "random" && assign != "size") throw Error("soften.assign = \"" + assign + "\" is not one of: random, size");
-  if (edge != "mirror" && edge != "open") throw Error("soften.edge = \"" + edge + "\" is not one of: mirror, open");
 }
 
 void read_soften_params(const toml::table& root, const std::string& file, SoftenParams& params) {
   const toml::table* table = root["soften"].as_table();
   ConfigSection s(table, "soften", file);
-  s.read("plane_width", params.plane_width, 1e-9, 1e6);
-  s.read("sun_diameter", params.sun_diameter, 1e-9, 45.0);
-  s.read("assign", params.assign, {"random", "size"});
-  s.read("edge", params.edge, {"mirror", "open"});
+  soften_table().read(s, params);
   if (s.read("filter", params.filter) && !params.filter.empty()) {
     const std::filesystem::path p(params.filter);
     if (p.is_relative()) params.filter = (std::filesystem::path(file).parent_path() / p).string();
   }
-  s.read("tile", params.tile);
   std::string background;
   if (s.read("background", background)) params.background = parse_colour(background, s.where("background"));
   if (table) {
@@ -95,11 +123,7 @@ nlohmann::json soften_params_json(const SoftenParams& params) {
 
 void read_soften_params(const JsonValue& value, SoftenParams& params) {
   JsonObject o = value.object();
-  o.read("plane_width", params.plane_width, 1e-9, 1e6);
-  o.read("sun_diameter", params.sun_diameter, 1e-9, 45.0);
-  o.read("assign", params.assign, {"random", "size"});
-  o.read("edge", params.edge, {"mirror", "open"});
-  o.read("tile", params.tile);
+  soften_table().read(o, params);
   o.read("filter", params.filter);
   if (const auto layers = o.optional("layer")) {
     const std::size_t n = layers->array(1, SoftenParams::kMaxLayers);

@@ -14,9 +14,11 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "chiaro/core/parameters.h"
 #include "chiaro/core/toml_fwd.h"
 #include "chiaro/motion/oscillator.h"
 #include "chiaro/pattern/shape.h"
@@ -51,6 +53,11 @@ struct MotionParams {
   /// Throws chiaro::Error naming the key.
   void validate() const;
 };
+
+/// The table of [motion]'s keys (the one declaration of each: name, range, unit, doc; the
+/// defaults are MotionParams' initialisers) and its description, as hosts show it.
+const ParamTable<MotionParams>& motion_parameter_table();
+std::span<const ParamSpec> motion_parameters();
 
 /// Reads [motion] (unknown keys and bad values throw, naming "file: motion.key").
 void read_motion_params(const toml::table& root, const std::string& file, MotionParams& params);

@@ -1,16 +1,20 @@
 // chiaro pattern — the optimizer's parameters (SPEC.md §1), read from [pattern].
 //
-// Every field documents its unit and range; docs/parameters.md is the user-facing list.
+// Each key's name, range, unit and doc line are declared once, in the table of
+// src/pattern/src/params.cpp (pattern_parameter_table); its default is the initialiser
+// below. The table makes the readers, the writer and docs/parameters.md's table.
 // Defaults were chosen by measurement on the built-in guide (bench/RESULTS.md); the
 // seed's own behaviour stays reachable (e.g. perturb_fraction = 1, lambda_create = 0.3).
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/json_reader.h"
+#include "chiaro/core/parameters.h"
 #include "chiaro/core/toml_fwd.h"
 
 namespace chiaro {
@@ -19,7 +23,7 @@ struct PatternParams {
   // Rendering size of the optimisation, pixels. height 0: from the guide's aspect ratio.
   int width = 512;          ///< [1, kMaxSize]
   int height = 0;           ///< [0, kMaxSize]
-  std::uint64_t seed = 1;   ///< Mersenne Twister seed; same seed, same pattern
+  std::uint64_t seed = 1;   ///< chiaro::Rng (SplitMix64) seed; same seed, same pattern
 
   // Evaluation cells and thresholds (-1 < delete <= reduce <= 0 <= increase <= create < 1).
   int cell = 8;                    ///< side of every evaluation cell, pixels [2, 512]
@@ -68,6 +72,11 @@ struct PatternParams {
   /// Throws chiaro::Error naming the offending key (thresholds: the whole inequality).
   void validate() const;
 };
+
+/// The table of [pattern]'s keys (the one declaration of each: name, range, unit, doc).
+const ParamTable<PatternParams>& pattern_parameter_table();
+/// Its description, as hosts show it.
+std::span<const ParamSpec> pattern_parameters();
 
 /// Reads [pattern] from a parsed TOML file into `params` (keys absent keep their value).
 /// Unknown keys and out-of-range values throw chiaro::Error naming "file: pattern.key".

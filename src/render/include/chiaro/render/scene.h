@@ -12,11 +12,13 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "chiaro/core/image.h"
 #include "chiaro/core/mesh.h"
+#include "chiaro/core/parameters.h"
 #include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/mesh_colors.h"
 #include "chiaro/material/shading_curve.h"
@@ -144,6 +146,12 @@ struct Scene {
 /// Reads and validates a scene file; meshes and textures are loaded. Every error names
 /// the file, the line and the key ("scene.toml:12: sun.direction: ...").
 Scene load_scene(const std::string& path);
+
+/// The scalar keys of a scene file's [render] and [sun] (the one declaration of each: name,
+/// range, unit, doc; the defaults are RenderSettings', Sun's and GoboControls' initialisers),
+/// as hosts show them. load_scene reads and validates them from the same tables.
+std::span<const ParamSpec> render_parameters();
+std::span<const ParamSpec> sun_parameters();
 
 /// The built-in demo scene: a ground plane and a statue-like figure on a pedestal, one
 /// camera "main", a sun from the upper left; no mask.

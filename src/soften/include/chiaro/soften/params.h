@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,7 @@
 
 #include "chiaro/core/colour.h"
 #include "chiaro/core/json_reader.h"
+#include "chiaro/core/parameters.h"
 #include "chiaro/core/toml_fwd.h"
 
 namespace chiaro {
@@ -42,6 +44,11 @@ struct SoftenParams {
   /// Throws chiaro::Error naming the key.
   void validate() const;
 };
+
+/// The table of [soften]'s scalar keys (the one declaration of each: name, range, unit,
+/// doc; the defaults are SoftenParams' initialisers) and its description, as hosts show it.
+const ParamTable<SoftenParams>& soften_parameter_table();
+std::span<const ParamSpec> soften_parameters();
 
 /// Reads [soften] (and its [[soften.layer]] array) into `params`. Unknown keys, bad
 /// values and unparsable colours throw chiaro::Error naming "file: soften.key".
