@@ -1,4 +1,4 @@
-// Unit tests of the composite stage (SPEC.md §6): pyramid operations, weight maps from
+// Unit tests of the composite stage (docs/algorithms.md §6): pyramid operations, weight maps from
 // masks, blending invariants, linear light, determinism, and a real exposure stack.
 #include <gtest/gtest.h>
 

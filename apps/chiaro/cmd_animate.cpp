@@ -1,5 +1,5 @@
 // chiaro animate — the softened light mask of a pattern moving in a breeze, as frames
-// (and optionally an H.264 video), frame-range safe for render farms (SPEC.md §3).
+// (and optionally an H.264 video), frame-range safe for render farms (docs/algorithms.md §3).
 #include <sys/stat.h>
 #include <unistd.h>
 

@@ -1,5 +1,5 @@
 // chiaro composite — several exposures of one scene blended into one image under a
-// painted mask (SPEC.md §6): multi-band (Laplacian pyramid) or feathered alpha blending,
+// painted mask (docs/algorithms.md §6): multi-band (Laplacian pyramid) or feathered alpha blending,
 // in linear light.
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-// chiaro pattern — synthesize a light pattern from a guide sketch (SPEC.md §1), or
+// chiaro pattern — synthesize a light pattern from a guide sketch (docs/algorithms.md §1), or
 // re-render a saved pattern at any size.
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// chiaro render / chiaro lightview — the scene under the masked sun (SPEC.md §4), through
+// chiaro render / chiaro lightview — the scene under the masked sun (docs/algorithms.md §4), through
 // the Embree renderer of src/render.
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// chiaro shade / chiaro paint — the interpolative material (SPEC.md §5): render brightness
+// chiaro shade / chiaro paint — the interpolative material (docs/algorithms.md §5): render brightness
 // in the seed's three views, and paint it by strokes.
 #include <cmath>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // chiaro soften — the soft light mask of a saved pattern: layers of foliage blurred by the
-// sun's disk at their distances (SPEC.md §2).
+// sun's disk at their distances (docs/algorithms.md §2).
 #include <cstdio>
 #include <filesystem>
 #include <memory>

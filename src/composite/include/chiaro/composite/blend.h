@@ -1,4 +1,4 @@
-// chiaro composite — blending exposures under weight maps (SPEC.md §6).
+// chiaro composite — blending exposures under weight maps (docs/algorithms.md §6).
 //
 // Conventions: exposures are linear-light Images of one size and channel count (any
 // count; all channels blended alike); weights are 1-channel Images of that size, >= 0,

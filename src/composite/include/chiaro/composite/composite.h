@@ -1,5 +1,5 @@
 // chiaro composite — several exposures of one scene blended into one image under a
-// painted mask (SPEC.md §6, the seed's §4.1 and Figure 4.3).
+// painted mask (docs/algorithms.md §6, the seed's §4.1 and Figure 4.3).
 //
 // Pipeline: read the headers of all exposures (sizes must agree) -> weight maps from the
 // index mask or the grey weight masks at the exposures' size (weights.h) -> optional

@@ -1,4 +1,4 @@
-// chiaro composite — per-exposure weight maps from a painted mask (SPEC.md §6).
+// chiaro composite — per-exposure weight maps from a painted mask (docs/algorithms.md §6).
 //
 // A weight map is a 1-channel Image at the output size; the maps of one composite are
 // normalised: at every pixel they are >= 0 and sum to 1.

@@ -1,4 +1,4 @@
-// chiaro — the default brightness s = f_s(n·l) of every MeshColors sample (SPEC §5).
+// chiaro — the default brightness s = f_s(n·l) of every MeshColors sample (docs/algorithms.md §5).
 //
 // For each sample (position p, unit normal n):
 //   L = Σ_directional  I · mask(p) · vis(o, l, ∞) · max(0, n·l),   l = −direction/|direction|

@@ -1,4 +1,4 @@
-// chiaro — brushes that paint the brightness s stored in MeshColors (SPEC §5, seed 2.3).
+// chiaro — brushes that paint the brightness s stored in MeshColors (docs/algorithms.md §5, seed 2.3).
 //
 // One dab at a surface point c with radius r (world units) changes exactly the samples
 // whose world distance d to c is below r (d² < r² in float arithmetic; samples at d ≥ r

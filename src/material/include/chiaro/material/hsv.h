@@ -1,4 +1,4 @@
-// chiaro — the optional post step of the interpolative material (SPEC §5, seed 2.3):
+// chiaro — the optional post step of the interpolative material (docs/algorithms.md §5, seed 2.3):
 // pull each pixel's HSV value towards its intended brightness s_p.
 //
 // Per pixel: V = max(R, G, B) (HSV value); if |V − s| > threshold, then

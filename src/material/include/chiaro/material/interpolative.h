@@ -1,4 +1,4 @@
-// chiaro — the colour formula of the interpolative material (SPEC §5, seed 2.3, eq. 2.1).
+// chiaro — the colour formula of the interpolative material (docs/algorithms.md §5, seed 2.3, eq. 2.1).
 //
 // The final colour is interpolated from three texture samples by the brightness s:
 //   c_p = 2(c_d (0.5 − s) + c_a s)              for 0 ≤ s < 0.5

@@ -1,4 +1,4 @@
-// chiaro — the interpolative material (SPEC §5): three tone colours/textures, the shading
+// chiaro — the interpolative material (docs/algorithms.md §5): three tone colours/textures, the shading
 // curve f_s and the edited brightness s on the mesh's samples (Mesh Colors).
 //
 // Ownership: a plain value. A scene object holds its material (render/scene.h); copying

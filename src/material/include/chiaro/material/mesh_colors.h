@@ -1,5 +1,5 @@
 // chiaro — per-face barycentric samples on a triangle mesh ("Mesh Colors", Yuksel, Keyser
-// & House 2010), holding the brightness s of the interpolative material (SPEC §5).
+// & House 2010), holding the brightness s of the interpolative material (docs/algorithms.md §5).
 //
 // Layout. Face f has a resolution R_f ≥ 1 (a power of two). Its sample grid is the
 // barycentric lattice (i/R_f, j/R_f, k/R_f), i + j + k = R_f, with (i, j, k) the weights

@@ -1,4 +1,4 @@
-// chiaro — the shading curve f_s of the interpolative material (SPEC §5, seed 2.3).
+// chiaro — the shading curve f_s of the interpolative material (docs/algorithms.md §5, seed 2.3).
 //
 // f_s maps the Lambert term n·l ∈ [0,1] to the brightness s ∈ [0,1]. It is given by
 // control points in [0,1]² joined by a monotone cubic Hermite spline with Fritsch–Carlson

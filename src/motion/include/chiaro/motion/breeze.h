@@ -1,4 +1,4 @@
-// chiaro motion — foliage in a breeze (SPEC.md §3, stage 2).
+// chiaro motion — foliage in a breeze (docs/algorithms.md §3, stage 2).
 //
 // Instances are grouped by fuzzy c-means of their centres and assigned to a group by
 // drawing against their memberships. Each group moves in the plane by two oscillators

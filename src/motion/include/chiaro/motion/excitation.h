@@ -1,4 +1,4 @@
-// chiaro motion — the 1/f^beta "wind" excitation (SPEC.md §3, stage 1).
+// chiaro motion — the 1/f^beta "wind" excitation (docs/algorithms.md §3, stage 1).
 //
 // A signal of N frames at k frames/s is made in the frequency domain: bin 0 = 0 (no
 // static offset); frequency step f = k / N, bin i at i*f; for bins 1..N/2 a magnitude

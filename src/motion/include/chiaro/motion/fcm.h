@@ -1,5 +1,5 @@
 // chiaro motion — fuzzy c-means clustering (Bezdek) of instance centres, and the
-// probabilistic group assignment of SPEC.md §3 stage 2: each point joins the group found
+// probabilistic group assignment of docs/algorithms.md §3 stage 2: each point joins the group found
 // by drawing u ~ U[0,1] against its cumulative membership, so groups overlap a little.
 #pragma once
 

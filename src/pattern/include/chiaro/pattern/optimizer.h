@@ -1,4 +1,4 @@
-// chiaro pattern — the stochastic optimisation of a shape pattern against a guide (SPEC.md §1).
+// chiaro pattern — the stochastic optimisation of a shape pattern against a guide (docs/algorithms.md §1).
 //
 // Goal z = sum |V(I) - V(I')| / N. Difference image R = D(I) - D(I') with D = 1 - V, so
 // R > 0 where the guide wants shadow the pattern lacks. Difference index of a cell

@@ -1,4 +1,4 @@
-// chiaro pattern — the optimizer's parameters (SPEC.md §1), read from [pattern].
+// chiaro pattern — the optimizer's parameters (docs/algorithms.md §1), read from [pattern].
 //
 // Every field documents its unit and range; docs/parameters.md is the user-facing list.
 // Defaults were chosen by measurement on the built-in guide (bench/RESULTS.md); the

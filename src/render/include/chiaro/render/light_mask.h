@@ -1,4 +1,4 @@
-// chiaro render — the light mask plane and the projective lookup (SPEC.md §4).
+// chiaro render — the light mask plane and the projective lookup (docs/algorithms.md §4).
 //
 // The mask lies on a plane orthogonal to the sun. Its frame: `centre`, unit `right` and
 // `up` in the plane (image x and -y), `forward` = -sun direction (the light's travel), and

@@ -1,6 +1,6 @@
 // chiaro render — the light view as `chiaro lightview` makes it: the scene seen from the sun,
 // framed exactly as the mask plane, so that a guide painted over it lines up pixel for pixel
-// with the mask the pattern becomes (SPEC.md §4). The CLI, the studio and the Python module
+// with the mask the pattern becomes (docs/algorithms.md §4). The CLI, the studio and the Python module
 // frame and render it through these two calls.
 #pragma once
 

@@ -1,4 +1,4 @@
-// chiaro render — brightness painting by strokes (SPEC.md §5), the operation a GUI and
+// chiaro render — brightness painting by strokes (docs/algorithms.md §5), the operation a GUI and
 // batch scripts share: a stroke is a camera, a path of image positions and a brush; each
 // position casts a ray through the camera and dabs the brightness where it hits.
 //

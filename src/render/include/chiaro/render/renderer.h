@@ -1,4 +1,4 @@
-// chiaro render — an Embree 3 ray tracer for the scene under a masked sun (SPEC.md §4).
+// chiaro render — an Embree 3 ray tracer for the scene under a masked sun (docs/algorithms.md §4).
 //
 // Per pixel, `spp` stratified samples (an n x m jittered grid; the pixel centre when spp
 // is 1). Each sample traces a primary ray and, where the surface faces the sun, a shadow

@@ -1,5 +1,5 @@
 // chiaro render — the scene: objects, the sun with its light mask, ambient fill, cameras
-// and render settings (SPEC.md §4). Read from a TOML scene file (docs/scene.md) or built in.
+// and render settings (docs/algorithms.md §4). Read from a TOML scene file (docs/scene.md) or built in.
 //
 // Conventions: right-handed world, y up (the horizon is the xz plane). Lengths are world
 // units; angles are degrees. Colours written "#rrggbb" are sRGB and decoded to linear;

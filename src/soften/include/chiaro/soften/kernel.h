@@ -1,4 +1,4 @@
-// chiaro soften — blur kernels: the sun's disk, or any filter image (SPEC.md §2).
+// chiaro soften — blur kernels: the sun's disk, or any filter image (docs/algorithms.md §2).
 //
 // A kernel is a 1-channel image with odd width and height, its centre pixel at the
 // centre, values summing to 1. Seen from the ground the sun is a disk of angular

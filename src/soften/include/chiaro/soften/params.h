@@ -1,4 +1,4 @@
-// chiaro soften — parameters of the soft sun shadow (SPEC.md §2), read from [soften].
+// chiaro soften — parameters of the soft sun shadow (docs/algorithms.md §2), read from [soften].
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // chiaro soften — the soft light mask: layers of foliage, each blurred by the sun's disk
-// at its distance, their transmittances multiplied (SPEC.md §2).
+// at its distance, their transmittances multiplied (docs/algorithms.md §2).
 //
 // Conventions: masks are linear transmittance, 0 = no light, 1 = full light. Grey mode:
 // shapes are 0 and the background 1. Colour mode: each instance shows its palette colour
