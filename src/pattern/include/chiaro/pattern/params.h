@@ -1,4 +1,4 @@
-// chiaro pattern — the optimizer's parameters (SPEC.md §1), read from [pattern].
+// chiaro pattern — the optimizer's parameters (docs/algorithms.md §1), read from [pattern].
 //
 // Each key's name, range, unit and doc line are declared once, in the table of
 // src/pattern/src/params.cpp (pattern_parameter_table); its default is the initialiser
