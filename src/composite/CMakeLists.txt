@@ -6,7 +6,6 @@ add_library(chiaro_composite STATIC
   src/composite.cpp
 )
 target_include_directories(chiaro_composite PUBLIC include)
-# chiaro_soften for parse_colour (the "#rrggbb" parser shared with [soften] palettes).
 target_link_libraries(chiaro_composite
   PUBLIC chiaro_core
-  PRIVATE chiaro_soften chiaro_warnings)
+  PRIVATE chiaro_warnings)

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
-#include "chiaro/soften/params.h"
 #include "alloc.h"
 
 namespace chiaro {
