@@ -6,17 +6,16 @@
 #include <vector>
 
 #include "chiaro/composite/exif.h"
+#include "chiaro/core/colour.h"
 
 namespace chiaro {
 
 namespace {
 
-double decode_exact(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
-
 const std::vector<float>& decode_table() {
   static const std::vector<float> table = [] {
     std::vector<float> t(65536);
-    for (std::size_t i = 0; i < t.size(); ++i) t[i] = float(decode_exact(double(i) / 65535.0));
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = float(srgb_to_linear(double(i) / 65535.0));
     return t;
   }();
   return table;
@@ -38,12 +37,11 @@ float decode_value(float encoded) {
   const float index = std::nearbyint(scaled);
   // Values on the 16-bit grid (all 8-bit and 16-bit file values) come from the table.
   if (std::fabs(scaled - index) < 1e-3f) return decode_table()[std::size_t(index)];
-  return float(decode_exact(double(v)));
+  return float(srgb_to_linear(double(v)));
 }
 
 float encode_value(float linear) {
-  const double v = std::clamp(double(linear), 0.0, 1.0);
-  return float(v <= 0.0031308 ? v * 12.92 : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055);
+  return float(linear_to_srgb(double(linear)));
 }
 
 }  // namespace
@@ -74,9 +72,7 @@ Image read_linear_image(const std::string& path, ThreadPool& pool) {
 }
 
 void write_linear_image(const std::string& path, Image linear, PixelDepth depth, ThreadPool& pool) {
-  const std::string ext = lower_extension(path);
-  const bool float_file = ext == ".exr" || (depth == PixelDepth::Float && (ext == ".tif" || ext == ".tiff"));
-  if (!float_file) encode_srgb(linear, pool);
+  if (!writes_float_samples(path, depth)) encode_srgb(linear, pool);
   write_image(path, linear, depth);
 }
 

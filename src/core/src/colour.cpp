@@ -39,14 +39,27 @@ Rgb parse_colour(const std::string& text, const std::string& what) {
   return c;
 }
 
-float srgb_to_linear(float e) {
-  e = std::clamp(e, 0.0f, 1.0f);
-  return e <= 0.04045f ? e / 12.92f : std::pow((e + 0.055f) / 1.055f, 2.4f);
+namespace {
+
+// The one sRGB curve, in the precision of T (float for render and material, double for
+// composite's linear-light images).
+template <typename T>
+T decode(T e) {
+  e = std::clamp(e, T(0), T(1));
+  return e <= T(0.04045) ? e / T(12.92) : std::pow((e + T(0.055)) / T(1.055), T(2.4));
 }
 
-float linear_to_srgb(float l) {
-  l = std::clamp(l, 0.0f, 1.0f);
-  return l <= 0.0031308f ? l * 12.92f : 1.055f * std::pow(l, 1.0f / 2.4f) - 0.055f;
+template <typename T>
+T encode(T l) {
+  l = std::clamp(l, T(0), T(1));
+  return l <= T(0.0031308) ? l * T(12.92) : T(1.055) * std::pow(l, T(1) / T(2.4)) - T(0.055);
 }
+
+}  // namespace
+
+float srgb_to_linear(float e) { return decode(e); }
+double srgb_to_linear(double e) { return decode(e); }
+float linear_to_srgb(float l) { return encode(l); }
+double linear_to_srgb(double l) { return encode(l); }
 
 }  // namespace chiaro

@@ -244,11 +244,9 @@ void write_typed(const std::string& path, const Image& image, SampleType type,
 
 SampleType file_type(const std::string& path, PixelDepth depth) {
   const std::string ext = lower_extension(path);
-  if (ext == ".exr") return SampleType::Float;
+  if (writes_float_samples(path, depth)) return SampleType::Float;
   if (ext == ".png" || ext == ".tif" || ext == ".tiff") {
-    return depth == PixelDepth::UInt16                     ? SampleType::UInt16
-           : depth == PixelDepth::Float && ext != ".png" ? SampleType::Float
-                                                          : SampleType::UInt8;
+    return depth == PixelDepth::UInt16 ? SampleType::UInt16 : SampleType::UInt8;
   }
   if (ext == ".jpg" || ext == ".jpeg") return SampleType::UInt8;
   throw Error("cannot write image '" + path + "': unsupported extension '" + ext +
@@ -256,6 +254,11 @@ SampleType file_type(const std::string& path, PixelDepth depth) {
 }
 
 }  // namespace
+
+bool writes_float_samples(const std::string& path, PixelDepth depth) {
+  const std::string ext = lower_extension(path);
+  return ext == ".exr" || (depth == PixelDepth::Float && (ext == ".tif" || ext == ".tiff"));
+}
 
 void write_image(const std::string& path, const Image& image, PixelDepth depth) {
   if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");

@@ -3,7 +3,8 @@
 // Convention: 8/16-bit files (PNG, JPEG, integer TIFF) hold sRGB-encoded values; float
 // files (OpenEXR, float TIFF) hold linear values. Colour channels are decoded/encoded,
 // an alpha channel (the 2nd of 2, the 4th and later of 4+) is left as it is. The sRGB
-// curve is the exact piecewise IEC 61966-2-1 one (linear below 0.04045 / 0.0031308).
+// curve is core's (srgb_to_linear / linear_to_srgb in chiaro/core/colour.h), in double
+// precision; which files are float is core's rule too (writes_float_samples).
 #pragma once
 
 #include <string>

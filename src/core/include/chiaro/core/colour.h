@@ -14,9 +14,12 @@ using Rgb = Vec3;
 /// Throws chiaro::Error naming `what` if unparsable.
 Rgb parse_colour(const std::string& text, const std::string& what);
 
-/// The sRGB transfer function (IEC 61966-2-1), per channel, for values in [0, 1]; values
-/// outside are clamped.
+/// The sRGB transfer function (IEC 61966-2-1, the exact piecewise curve: linear below
+/// 0.04045 / 0.0031308), per channel, for values in [0, 1]; values outside are clamped.
+/// Computed in the argument's precision: float, or double (composite's linear images).
 float srgb_to_linear(float encoded);
+double srgb_to_linear(double encoded);
 float linear_to_srgb(float linear);
+double linear_to_srgb(double linear);
 
 }  // namespace chiaro

@@ -82,6 +82,11 @@ enum class PixelDepth { Auto, UInt8, UInt16, Float };
 /// same folder is renamed over `path`, so a failure never leaves a partial file.
 void write_image(const std::string& path, const Image& image, PixelDepth depth = PixelDepth::Auto);
 
+/// Whether write_image writes `path` at `depth` as float samples: OpenEXR always, TIFF
+/// with depth Float (false for every other extension, supported or not). Float files hold
+/// linear light, 8/16-bit files sRGB-encoded values (as ImageHeader::is_float on reading).
+bool writes_float_samples(const std::string& path, PixelDepth depth);
+
 /// write_image that also records `seconds` (if > 0) as the ExposureTime attribute (EXIF
 /// where the format has it, OpenEXR's expTime), as a camera or a renderer would.
 void write_image_with_exposure(const std::string& path, const Image& image, double seconds,
