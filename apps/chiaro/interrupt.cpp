@@ -26,9 +26,6 @@ void install_interrupt_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 
-const CancelToken& interrupt_token() { return g_token; }
-bool interrupt_requested() { return g_token.requested(); }
-
 Job interrupt_job(ProgressFn progress) {
   Job job;
   job.cancel = &g_token;

@@ -45,8 +45,6 @@ void concentric_disk(float a, float b, float& x, float& y) {
   y = r * std::sin(phi);
 }
 
-Vec3 to_v3(const Vec3& a) { return {a[0], a[1], a[2]}; }
-
 // A ray from o along d, up to tfar, seeing every geometry.
 void make_ray(RTCRay& r, Vec3 o, Vec3 d, float tfar = std::numeric_limits<float>::infinity()) {
   r.org_x = o.x;
@@ -384,13 +382,11 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
       const SceneObject& obj = scene.objects[rh.hit.geomID];
       const auto& tri = obj.mesh.triangles[rh.hit.primID];
       const float b1 = rh.hit.u, b2 = rh.hit.v, b0 = 1.0f - b1 - b2;
-      const Vec3 p0 = to_v3(obj.mesh.vertices[tri[0]]), p1 = to_v3(obj.mesh.vertices[tri[1]]),
-               p2 = to_v3(obj.mesh.vertices[tri[2]]);
+      const Vec3 p0 = obj.mesh.vertices[tri[0]], p1 = obj.mesh.vertices[tri[1]], p2 = obj.mesh.vertices[tri[2]];
       const Vec3 P = p0 * b0 + p1 * b1 + p2 * b2;
       Vec3 ng = normalize(cross(p1 - p0, p2 - p0));
       if (dot(ng, dir) > 0) ng = -ng;
-      Vec3 ns = normalize(to_v3(obj.mesh.normals[tri[0]]) * b0 + to_v3(obj.mesh.normals[tri[1]]) * b1 +
-                        to_v3(obj.mesh.normals[tri[2]]) * b2);
+      Vec3 ns = normalize(obj.mesh.normals[tri[0]] * b0 + obj.mesh.normals[tri[1]] * b1 + obj.mesh.normals[tri[2]] * b2);
       if (!(length(ns) > 0.5f)) ns = ng;
       if (dot(ns, ng) < 0) ns = -ns;
       float tu = 0, tv = 0;
@@ -642,8 +638,7 @@ Renderer::Pick Renderer::pick(const View& view, int width, int height, float x, 
   p.v = rh.hit.v;
   const TriangleMesh& mesh = m.scene->objects[p.object].mesh;
   const auto& t = mesh.triangles[p.triangle];
-  p.position = to_v3(mesh.vertices[t[0]]) * (1 - p.u - p.v) + to_v3(mesh.vertices[t[1]]) * p.u +
-               to_v3(mesh.vertices[t[2]]) * p.v;
+  p.position = mesh.vertices[t[0]] * (1 - p.u - p.v) + mesh.vertices[t[1]] * p.u + mesh.vertices[t[2]] * p.v;
   return p;
 }
 
