@@ -1,4 +1,4 @@
-"""CPU time of the hand-over of a 1M-triangle grid (bench/RESULTS.md, Issue 15):
+"""CPU time of the hand-over of a 1M-triangle grid (bench/RESULTS.md, "Issue 15 — Blender add-on"):
 
     BLENDER_USER_SCRIPTS=$(mktemp -d) blender -b --factory-startup -noaudio -P blender/bench_handover.py -- BUILD
 """

@@ -1,6 +1,6 @@
-// Every flag is validated like a TOML key, and messages name the real problem (issue 11,
-// classes 6 and 7), and a render is refused when its buffers would exceed the memory
-// budget (class 2): exit 2, one error line naming the flag, nothing written.
+// Every flag is validated like a TOML key, and messages name the real problem, and a
+// render is refused when its buffers would exceed the memory budget: exit 2, one error line
+// naming the flag, nothing written.
 #include <gtest/gtest.h>
 
 #include <filesystem>

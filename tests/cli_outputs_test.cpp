@@ -1,4 +1,4 @@
-// Outputs never destroy inputs or leave debris (issue 11, class 5): an output that is an
+// Outputs never destroy inputs or leave debris: an output that is an
 // input (by file identity, not by name) or two outputs that are one file are refused; a
 // command with one result writes all of its files or none; a sequence checks every input
 // before its first frame, and a folder at a frame's path is an error, not a finished frame.

@@ -1,4 +1,4 @@
-// End-to-end tests of hostile and damaged inputs (issue 11): every one exits 2 with one
+// End-to-end tests of hostile and damaged inputs: every one exits 2 with one
 // `error:` line naming the file, writes nothing, and ends (no hang, no abort).
 #include <gtest/gtest.h>
 

@@ -209,7 +209,7 @@ TEST_F(CliSoften, PatternAndAnimateTakeTheSceneToo) {
   EXPECT_NE(run_chiaro({"pattern", "--help"}).out.find("--scene"), std::string::npos);
 }
 
-// Issue 17: `chiaro pattern --objective soft --config` optimises the mask `chiaro soften`
+// `chiaro pattern --objective soft --config` optimises the mask `chiaro soften`
 // (the FFT path) renders from the pattern file and the same --config.
 TEST(CliSoftObjective, SoftenRendersTheMaskThatWasOptimised) {
   test::TempDir dir;

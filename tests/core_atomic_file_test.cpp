@@ -1,4 +1,4 @@
-// FileSet (all of a result's files or none) and file identity (issue 11, class 5).
+// FileSet (all of a result's files or none) and file identity (an output is never an input).
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -88,7 +88,7 @@ TEST(ReadTextFile, ReadsAFileUpToTheCapExactly) {
   EXPECT_THROW((void)read_text_file(dir.file("a.txt"), text.size() - 1), Error);
 }
 
-// Issue 16: a task killed between writing a frame's temporary file and renaming it leaves
+// A farm task killed between writing a frame's temporary file and renaming it leaves
 // the temporary behind; the next run over the range removes it, never a live one.
 TEST(StaleTemporaries, RemovesOnlyThoseOfDeadProcessesOrOldOnesOfOtherHosts) {
   test::TempDir dir;

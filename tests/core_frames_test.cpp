@@ -39,7 +39,7 @@ TEST(FrameTemplate, HasFrameMarkerAgreesWithFramePath) {
   EXPECT_EQ(frame_path("m.%d.exr", 7), "m.7.exr");
 }
 
-// Issue 11: a number past the limit is named as such (was "unexpected '0'" after nine
+// A number past the limit is named as such (was "unexpected '0'" after nine
 // digits), and a spec selecting too many frames is refused before the list is built
 // (1-999999999 took 6 s and 655 MB before).
 TEST(Frames, FrameNumberTooLargeSaysSoWithTheLimit) {

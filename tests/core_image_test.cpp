@@ -133,7 +133,7 @@ TEST(Guide, BuiltinSketchIsABrightEllipseInShadow) {
   EXPECT_NEAR(big.at(201, 225), g.at(100, 112), 1e-6);
 }
 
-// --- Hardening (issue 11): declared sizes, truncated data, formats ---------------------------
+// --- Hostile inputs: declared sizes, truncated data, formats ---------------------------------
 
 namespace {
 

@@ -98,7 +98,7 @@ TEST(Mesh, RealLeavesAndFbxLoad) {
   }
 }
 
-// --- Hardening (issue 11): hangs, aborts, formats, sizes, units -----------------------------
+// --- Hostile inputs: hangs, aborts, formats, sizes, units -----------------------------------
 
 namespace {
 

@@ -1,4 +1,4 @@
-// chiaro_farm (issue 16): the shot file, chunks, frame specs, the Slurm scripts, and the
+// chiaro_farm: the shot file, chunks, frame specs, the Slurm scripts, and the
 // reading of squeue lines and task logs. The end-to-end run on a real one-node cluster is
 // tests/farm/run_farm_tests.sh (make check-farm).
 #include <gtest/gtest.h>

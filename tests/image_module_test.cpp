@@ -1,4 +1,4 @@
-// The image module (issue 12): OpenImageIO behind libchiaro_imageio.so, loaded on first
+// The image module: OpenImageIO behind libchiaro_imageio.so, loaded on first
 // use; readers' messages through OpenImageIO's error API, nothing on stderr; extensions
 // in any case.
 #include <gtest/gtest.h>

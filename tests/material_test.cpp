@@ -1,4 +1,4 @@
-// Tests of the interpolative material library (issue 7): shading curve, colour formula,
+// Tests of the interpolative material library: shading curve, colour formula,
 // mesh colors, brushes, brightness initialisation, the .cbrt file and the HSV step.
 #include <gtest/gtest.h>
 

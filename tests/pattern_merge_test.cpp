@@ -1,4 +1,4 @@
-// Issue 17, third pass: merging the improving parts of all K candidates (PatternParams::merge).
+// Merging the improving parts of all K candidates (PatternParams::merge).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,8 +14,8 @@ using namespace chiaro;
 
 namespace {
 
-// Black and white: a black disc and a black bar on white (the shape of issue 17's
-// black-and-white guides, where the last gains are many small local fixes).
+// Black and white: a black disc and a black bar on white (the shape of black-and-white
+// guides, where the last gains are many small local fixes).
 Image black_and_white(int w, int h) {
   Image g(w, h, 1, 1.0f);
   for (int y = 0; y < h; ++y) {

@@ -1,4 +1,4 @@
-// Automatic orientation of elemental shapes: flat leaf cards (issue 11, class 8).
+// Automatic orientation of elemental shapes: flat leaf cards.
 #include <gtest/gtest.h>
 
 #include <cmath>

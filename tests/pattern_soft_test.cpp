@@ -1,4 +1,4 @@
-// The soft objective (issue 17): z through the blur of soften, incremental and exact.
+// The soft objective: z through the blur of soften, incremental and exact.
 #include <gtest/gtest.h>
 
 #include <cmath>

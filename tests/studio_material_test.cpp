@@ -1,4 +1,4 @@
-// The studio's material workspace (src/studio/src/material_workspace.cpp, issue 14): its
+// The studio's material workspace (src/studio/src/material_workspace.cpp): its
 // actions replayed through a Studio, and that what it writes equals the CLI's `paint` and
 // `shade` of the same files; undo is exact; a dab changes only samples around the surface
 // point a ray cast finds under its pixel.

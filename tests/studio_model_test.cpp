@@ -379,8 +379,8 @@ TEST(StudioExamples, EveryExampleLogReplaysAndItsOwnLogReplaysToTheSameFiles) {
       Studio s(second, test::context(1), Studio::Mode::Replay);
       s.replay(ProjectPaths(first).log);
     }
-    // The pattern logs write the pattern's files; the material log (paint_material.json,
-    // issue 14) the material workspace's.
+    // The pattern logs write the pattern's files; the material log (paint_material.json)
+    // the material workspace's.
     const bool material = fs::exists(first + "/scene.toml");
     const std::vector<const char*> pattern_files{"pattern.json", "guide.png", "chiaro.toml", "out/pattern.json",
                                                  "out/mask.png"};

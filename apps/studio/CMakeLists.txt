@@ -23,7 +23,7 @@ target_link_libraries(chiaro-studio PRIVATE chiaro_studio chiaro_soften chiaro_m
   PkgConfig::IMGUI glfw OpenGL::GL CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads chiaro_warnings)
 set_target_properties(chiaro-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-# The material workspace's viewport, dab and curve figures (Issue 14; bench/material_view.sh):
+# The material workspace's viewport, dab and curve figures (bench/material_view.sh):
 # the app's viewport code over the model, without ImGui windows.
 if(CHIARO_BUILD_BENCH)
   add_executable(material_view_bench ${PROJECT_SOURCE_DIR}/bench/material_view_bench.cpp material_view.cpp)

@@ -36,7 +36,7 @@ constexpr float kNear = 0.02f, kFar = 500.0f;  ///< the viewport's depth range
 // lattice cell anyway) and the tone colours, textures and the HSV step are applied per
 // fragment (a scalar varying: software GL's triangle setup pays per varying). The other
 // objects are shaded per vertex (Gouraud). Tried and measured slower under llvmpipe
-// (bench/RESULTS.md, issue 14 follow-up): the brightness reconstructed per fragment from each
+// (bench/RESULTS.md, "Follow-up: the redraw"): the brightness reconstructed per fragment from each
 // face's lattice (one triangle per face, but texel fetches made the frame 1.4x slower); f_s
 // as an extra vertex attribute computed on the CPU; a flush after the painted object.
 const char* kPaintedVertex = R"(

@@ -1,4 +1,4 @@
-// chiaro-studio — the Material tab (issue 14): a GL 3.3 viewport of the material workspace's
+// chiaro-studio — the Material tab: a GL 3.3 viewport of the material workspace's
 // scene (studio/material.h) and its panel (camera, views, brush, curve, colours, files).
 // It draws a MaterialDocument and turns input into "mat_*" actions through `submit`, so
 // every change is logged. UI thread only (the thread with the GL context and ImGui).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make check-farm (issue 16): `chiaro farm` on a real one-node Slurm cluster started here.
+# make check-farm: `chiaro farm` on a real one-node Slurm cluster started here.
 # Starts munged, slurmctld and slurmd as root with every file in a temp folder (settings of
 # PLATFORM.md: proctrack/linuxproc, no cgroups, one node with 2 CPUs), waits for the node
 # to be idle, runs the cases, and stops the three daemons at the end, also on failure.

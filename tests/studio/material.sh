@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The material workspace in the app (issue 14): replays tests/studio/material.json (orbit,
+# The material workspace in the app: replays tests/studio/material.json (orbit,
 # pan, zoom, a curve edit, each brush, undo, save, export, a rendering) under Xvfb, compares
 # its screenshots with the references (screenshots.sh), then checks the files it wrote:
 # - `chiaro paint` of the exported strokes (from their base) writes the saved .cbrt's bytes;

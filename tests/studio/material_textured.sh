@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The material viewport's textures and HSV step (issue 14): a texture on two tones, a swap and
+# The material viewport's textures and HSV step: a texture on two tones, a swap and
 # the HSV step, replayed under Xvfb; the screenshots match the references (screenshots.sh) and
 # the saved rendering equals `chiaro shade --hsv-adjust` of the same files (bytes).
 #   material_textured.sh STUDIO_BIN CHIARO_BIN REF_DIR WORK

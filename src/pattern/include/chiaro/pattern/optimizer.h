@@ -11,7 +11,7 @@
 // reference only if its z is lower. The guide is quantised to 16 bits, so every z is an
 // exact integer sum: the result is the same bytes for any thread count.
 //
-// Merging (params.merge, the default; issue 17's "converge on black-and-white guides"): a
+// Merging (params.merge, the default; it converges faster, most on black-and-white guides): a
 // candidate's changes (deletions, modifications, creations) fall into *parts*, the connected
 // groups of changes whose touched 16-px tiles overlap (the soft objective: whose 8-px soft
 // tiles, grown by every layer's kernel, overlap: a superset of where the change moves the
@@ -74,7 +74,7 @@
 // fresh one given set_instances(P) and set_iterations(n), go on with the same bytes. Only
 // the elapsed time (and so time_limit) counts from each optimiser's own first iteration.
 //
-// The soft objective (params.objective = "soft", issue 17): z = sum |V(I) - M| / N with M
+// The soft objective (params.objective = "soft"): z = sum |V(I) - M| / N with M
 // the soft mask of `soften` (soften.h): per layer l the coverage C_l of its instances
 // (ShapeInstance::layer), blurred B_l = K_l * C_l with the edge rule of the SoftModel, and
 // M = prod_l (1 - B_l). The kernels are quantised to integer weights summing to exactly

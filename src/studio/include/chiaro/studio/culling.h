@@ -1,5 +1,5 @@
 // chiaro studio — back-face culling that draws the same picture as two-sided drawing (the
-// material viewport, issue 14). chiaro's surfaces are two-sided and meshes are often open
+// material viewport). chiaro's surfaces are two-sided and meshes are often open
 // (a statue's hollow base) or wound inconsistently, so culling back faces blindly would
 // show holes. A mesh is analysed once:
 //   - its triangles are welded by exact position and wound consistently across every edge,

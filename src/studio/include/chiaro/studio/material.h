@@ -1,4 +1,4 @@
-// chiaro studio — the material workspace's model (issue 14): painting the interpolative
+// chiaro studio — the material workspace's model: painting the interpolative
 // material of a scene's object in 3D (no windowing or OpenGL here: apps/studio draws a
 // MaterialDocument and turns the user's input into "mat_*" actions).
 //

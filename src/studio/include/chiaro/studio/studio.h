@@ -132,7 +132,7 @@ class Studio {
   /// before asking whether there are unsaved changes.
   void flush();
 
-  /// The material workspace's document (issue 14; material.h): copies it into `out` when
+  /// The material workspace's document (material.h): copies it into `out` when
   /// its version differs. Any thread.
   bool material_snapshot(MaterialDocument& out) const;
   /// The material workspace itself, for tests in Mode::Replay (the thread that replays).
