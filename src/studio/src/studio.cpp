@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <mutex>
@@ -1095,7 +1096,11 @@ Studio::~Studio() {
       s.finish_run(StopReason::Interrupted, false);
       s.record(json{{"do", "stop"}});
     }
+  } catch (const std::exception& e) {
+    // A destructor must not throw; say what was lost instead of losing it silently.
+    std::fprintf(stderr, "chiaro studio: on close, the run could not be finished and logged: %s\n", e.what());
   } catch (...) {
+    std::fprintf(stderr, "chiaro studio: on close, the run could not be finished and logged (unknown error)\n");
   }
 }
 
