@@ -20,30 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kScene = R"(
-[render]
-size = [24, 16]
-spp = 1
-
-[sun]
-direction = [0.2, 1.0, 0.1]
-plane_width = 6
-
-[[object]]
-name = "ground"
-primitive = "plane"
-scale = 20
-
-[[object]]
-name = "box"
-primitive = "box"
-translate = [0, 0.5, 0]
-
-[[camera]]
-name = "main"
-position = [2, 3, 4]
-look_at = [0, 0, 0]
-)";
+const std::string kScene = test::scene_toml();
 
 class CliOutputs : public ::testing::Test {
  protected:

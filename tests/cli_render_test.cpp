@@ -14,31 +14,7 @@ using test::run_chiaro;
 
 namespace {
 
-const char* kScene = R"(
-[render]
-size = [48, 32]
-spp = 1
-
-[sun]
-direction = [0.2, 1.0, 0.1]
-plane_width = 6
-mask = "sun_mask.png"
-
-[[object]]
-name = "ground"
-primitive = "plane"
-scale = 20
-
-[[object]]
-name = "box"
-primitive = "box"
-translate = [0, 0.5, 0]
-
-[[camera]]
-name = "main"
-position = [2, 3, 4]
-look_at = [0, 0, 0]
-
+const std::string kScene = test::scene_toml("plane_width = 6\nmask = \"sun_mask.png\"", /*box=*/true, 48, 32, R"(
 [[camera]]
 name = "top"
 type = "orthographic"
@@ -46,8 +22,7 @@ position = [0, 5, 0]
 direction = [0, -1, 0]
 up = [0, 0, -1]
 width = 6
-)";
-
+)");
 class CliRender : public ::testing::Test {
  protected:
   test::TempDir dir;

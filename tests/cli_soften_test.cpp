@@ -111,18 +111,9 @@ TEST_F(CliSoften, BadInputs) {
 
 // --scene: the scene's [sun] is the one source of the sun's angular diameter and the mask
 // plane's width; [soften]'s only without a scene; a disagreement is refused.
-namespace {
-
-std::string scene_text(const std::string& sun) {
-  return "[sun]\ndirection = [0.2, 1.0, 0.1]\n" + sun +
-         "\n[[object]]\nprimitive = \"plane\"\n[[camera]]\nname = \"main\"\nposition = [2, 3, 4]\nlook_at = [0, 0, 0]\n";
-}
-
-}  // namespace
-
 TEST_F(CliSoften, SceneIsTheSourceOfSunAndPlane) {
-  test::write_file(dir.file("scene2.toml"), scene_text("plane_width = 2.0\nangular_diameter = 0.53"));
-  test::write_file(dir.file("scene4.toml"), scene_text("plane_width = 4.0"));
+  test::write_file(dir.file("scene2.toml"), test::scene_toml("plane_width = 2.0\nangular_diameter = 0.53"));
+  test::write_file(dir.file("scene4.toml"), test::scene_toml("plane_width = 4.0"));
   test::write_file(dir.file("layers.toml"), "[[soften.layer]]\ndistance = 2.0\nshare = 0.5\n"
                                             "[[soften.layer]]\ndistance = 6.0\nshare = 0.5\n");
   test::write_file(dir.file("plane4.toml"), "[soften]\nplane_width = 4.0\n");
@@ -174,8 +165,8 @@ TEST_F(CliSoften, SceneIsTheSourceOfSunAndPlane) {
 }
 
 TEST_F(CliSoften, PatternAndAnimateTakeTheSceneToo) {
-  test::write_file(dir.file("scene2.toml"), scene_text("plane_width = 2.0"));
-  test::write_file(dir.file("scene4.toml"), scene_text("plane_width = 4.0"));
+  test::write_file(dir.file("scene2.toml"), test::scene_toml("plane_width = 2.0"));
+  test::write_file(dir.file("scene4.toml"), test::scene_toml("plane_width = 4.0"));
   // pattern --soft-mask: agree gives the config-only bytes; disagree is refused before optimising.
   for (const char* name : {"a", "b"}) {
     std::vector<std::string> args{"pattern", "--size", "64x64", "--max-iterations", "5", "-q", "--no-timing",

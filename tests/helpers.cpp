@@ -172,4 +172,12 @@ std::string error_of(const std::function<void()>& f) {
   return "";
 }
 
+std::string scene_toml(const std::string& sun, bool box, int width, int height, const std::string& more) {
+  std::string t = "\n[render]\nsize = [" + std::to_string(width) + ", " + std::to_string(height) +
+                  "]\nspp = 1\n\n[sun]\ndirection = [0.2, 1.0, 0.1]\n" + sun +
+                  "\n\n[[object]]\nname = \"ground\"\nprimitive = \"plane\"\nscale = 20\n";
+  if (box) t += "\n[[object]]\nname = \"box\"\nprimitive = \"box\"\ntranslate = [0, 0.5, 0]\n";
+  return t + "\n[[camera]]\nname = \"main\"\nposition = [2, 3, 4]\nlook_at = [0, 0, 0]\n" + more;
+}
+
 }  // namespace chiaro::test

@@ -67,6 +67,13 @@ int line_count(const std::string& s);
 /// The message of the chiaro::Error that f() throws; "" if it throws none.
 std::string error_of(const std::function<void()>& f);
 
+/// The tests' scene file (its text): [render] of width x height at 1 spp; [sun] along
+/// (0.2, 1, 0.1) with the lines `sun`; the "ground" plane (scale 20) and, if `box`, a unit
+/// "box" on it; the camera "main" at (2, 3, 4) looking at the origin; then `more` (more
+/// cameras or tables).
+std::string scene_toml(const std::string& sun = "plane_width = 6", bool box = true, int width = 24, int height = 16,
+                       const std::string& more = "");
+
 }  // namespace chiaro::test
 
 /// Skips the test with a clear message when ../shared/data is absent.

@@ -22,7 +22,7 @@ struct Files {
   test::TempDir dir;
   std::string scene(const std::string& sun) {
     const std::string path = dir.file("scene.toml");
-    test::write_file(path, "[sun]\n" + sun + "\n[[object]]\nprimitive = \"plane\"\n[[camera]]\nname = \"main\"\nposition = [2, 3, 4]\nlook_at = [0, 0, 0]\n");
+    test::write_file(path, test::scene_toml(sun));
     return path;
   }
   std::string config(const std::string& text) {
@@ -58,7 +58,7 @@ TEST(SunSetup, ReadsTheScenesSunAsTheRendererDoes) {
 
 TEST(SunSetup, BadSceneValuesNameFileLineAndKey) {
   Files f;
-  EXPECT_NE(error_of([&] { read_scene_sun_setup(f.scene("angular_diameter = 50")); }).find("scene.toml:2: sun.angular_diameter"),
+  EXPECT_NE(error_of([&] { read_scene_sun_setup(f.scene("angular_diameter = 50")); }).find("scene.toml:8: sun.angular_diameter"),
             std::string::npos);
   EXPECT_NE(error_of([&] { read_scene_sun_setup(f.scene("plane_width = 0")); }).find("sun.plane_width = 0 must be > 0"),
             std::string::npos);
