@@ -1,4 +1,4 @@
-// Outputs never destroy inputs or leave debris (issue 11, class 5): an output that is an
+// Outputs never destroy inputs or leave debris: an output that is an
 // input (by file identity, not by name) or two outputs that are one file are refused; a
 // command with one result writes all of its files or none; a sequence checks every input
 // before its first frame, and a folder at a frame's path is an error, not a finished frame.
@@ -20,30 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kScene = R"(
-[render]
-size = [24, 16]
-spp = 1
-
-[sun]
-direction = [0.2, 1.0, 0.1]
-plane_width = 6
-
-[[object]]
-name = "ground"
-primitive = "plane"
-scale = 20
-
-[[object]]
-name = "box"
-primitive = "box"
-translate = [0, 0.5, 0]
-
-[[camera]]
-name = "main"
-position = [2, 3, 4]
-look_at = [0, 0, 0]
-)";
+const std::string kScene = test::scene_toml();
 
 class CliOutputs : public ::testing::Test {
  protected:
