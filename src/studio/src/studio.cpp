@@ -58,11 +58,6 @@ constexpr std::size_t kMaxUndo = 200;
 constexpr double kPublishInterval = 1.0 / 60.0;  // seconds between published states during a run
 constexpr double kAutosaveInterval = 5.0;        // seconds between autosaves during a run
 
-const std::vector<std::string> kActions = {
-    "open", "new", "load_guide", "stroke", "fill", "set", "shapes", "start", "pause", "resume", "stop", "end",
-    "wait", "select", "move", "rotate", "tilt", "scale", "delete", "duplicate", "add", "set_leaf", "region_rect",
-    "region_stroke", "region_clear", "undo", "redo", "save", "discard", "export", "lightview", "view", "screenshot"};
-
 Error bad_action(const std::string& what) { return Error("studio action: " + what, ErrorKind::Input); }
 
 // --- reading an action's parameters (names the JSON path in every message) -------------
@@ -683,311 +678,399 @@ struct Studio::State {
     }
   }
 
+  // --- the actions (the table below dispatches each to its handler) -------------------------
+  // Each handler validates before it changes the model, or restores it; it returns whether the
+  // action is to be logged.
+  bool do_wait(const ActionReader& r) {
+    r.only({});
+    while (step_once()) {
+    }
+    return false;
+  }
+  bool do_new(const ActionReader& r) {
+    r.only({"width", "height", "value"});
+    const int w = r.integer("width", 512, 1, PatternParams::kMaxSize);
+    const int h = r.integer("height", 512, 1, PatternParams::kMaxSize);
+    const float v = float(r.number("value", 0.5, 0.0, 1.0));
+    checkpoint();
+    end_run_silently();
+    new_project(w, h, v);
+    unsaved = true;
+    return true;
+  }
+  bool do_load_guide(const ActionReader& r) {
+    r.only({"path"});
+    std::string path = r.string("path", "", true);
+    if (path != kBuiltinGuide && !fs::path(path).is_absolute()) path = (fs::path(paths->dir) / path).string();
+    ResolvedGuide g = resolve_guide(path, model.guide.width, model.guide.height);
+    checkpoint();
+    model.guide = std::move(g.image);
+    quantise16(model.guide);
+    guide_saved = false;
+    unsaved = true;
+    rebuild_on_new_guide();
+    return true;
+  }
+  /// The guide painted by stroke or fill becomes the model's (one undo step); `reoptimise` > 0:
+  /// then a run of that many iterations inside `touched` (the live touch-up).
+  bool commit_guide(Image guide, int reoptimise, const Image& touched) {
+    quantise16(guide);
+    checkpoint();
+    model.guide = std::move(guide);
+    guide_saved = false;
+    unsaved = true;
+    if (reoptimise > 0) {
+      if (run != RunState::Idle) finish_run(StopReason::Interrupted, false);
+      start_run(false, touched, reoptimise, true);
+    } else {
+      rebuild_on_new_guide();
+    }
+    return true;
+  }
+  bool do_stroke(const ActionReader& r) {
+    Image guide = model.guide;
+    int reoptimise = 0;
+    Image touched;
+    r.only({"points", "size", "softness", "value", "reoptimise", "margin"});
+    const auto points = r.points("points");
+    const double size = r.number("size", 0, 0.5, 4096, true);
+    paint_stroke(guide, points, size, r.number("softness", 0.5, 0, 1), float(r.number("value", 1.0, 0, 1, true)));
+    reoptimise = r.integer("reoptimise", 0, 0, 1000000);
+    if (reoptimise > 0) {
+      // The live touch-up: re-optimise only around the stroke (its footprint grown by the margin).
+      touched = Image(guide.width, guide.height, 1, 0.0f);
+      paint_stroke(touched, points, size + 2 * r.number("margin", size / 2, 0, 4096), 0.0, 1.0f);
+    }
+    return commit_guide(std::move(guide), reoptimise, touched);
+  }
+  bool do_fill(const ActionReader& r) {
+    Image guide = model.guide;
+    r.only({"value"});
+    std::fill(guide.pixels.begin(), guide.pixels.end(), float(r.number("value", 0, 0, 1, true)));
+    return commit_guide(std::move(guide), 0, Image());
+  }
+  bool do_set(const ActionReader& r) {
+    const json& a = r.a;
+    r.only({"key", "value"});
+    const std::string key = r.string("key", "", true);
+    const auto dot = key.find('.');
+    if (dot == std::string::npos || !a.contains("value")) throw bad_action("set needs key \"table.key\" and value");
+    const std::string table = key.substr(0, dot), name = key.substr(dot + 1);
+    if (table != "pattern" && table != "soften" && table != "motion") {
+      throw bad_action("set.key \"" + key + "\": the table must be pattern, soften or motion");
+    }
+    if (table == "pattern" && (name == "width" || name == "height")) {
+      throw bad_action("set.key \"" + key + "\": the size is the guide's (use new or load_guide)");
+    }
+    toml::table config = model.config;
+    if (!config.contains(table)) config.insert(table, toml::table{});
+    toml_insert(*config[table].as_table(), name, a.at("value"), "set.value");
+    Params p = read_params(config, paths->config);
+    checkpoint();
+    model.config = std::move(config);
+    model.params = p;
+    if (table == "pattern") {
+      if (optimizer) rebuild_on_new_guide();  // a run goes on with the new parameters
+      else model.pattern.params = p.pattern;
+    }
+    unsaved = true;
+    return true;
+  }
+  bool do_shapes(const ActionReader& r) {
+    const json& a = r.a;
+    r.only({"sources"});
+    if (!a.contains("sources") || !a.at("sources").is_array() || a.at("sources").empty()) {
+      throw bad_action("shapes.sources must be a non-empty array of shape sources");
+    }
+    std::vector<std::string> sources;
+    for (const json& s : a.at("sources")) {
+      if (!s.is_string()) throw bad_action("shapes.sources must hold strings");
+      std::string src = s.get<std::string>();
+      if (src != kBuiltinLeaf && !fs::path(src).is_absolute()) src = (fs::path(paths->dir) / src).string();
+      sources.push_back(src);
+    }
+    load_shapes(sources, model.params.pattern);  // validates
+    checkpoint();
+    model.shape_sources = sources;
+    unsaved = true;
+    return true;
+  }
+  bool do_start(const ActionReader& r) {
+    r.only({"fresh", "region", "iterations"});
+    const bool use_region = r.boolean("region", false);
+    if (use_region && model.region.empty()) throw Error("start: there is no region (paint one first)", ErrorKind::Input);
+    start_run(r.boolean("fresh", false), use_region ? model.region : Image(), r.integer("iterations", 0, 0, 1000000000));
+    return true;
+  }
+  bool do_pause(const ActionReader& r) {
+    r.only({});
+    if (run != RunState::Running) return false;
+    run = RunState::Paused;
+    return true;
+  }
+  bool do_resume(const ActionReader& r) {
+    r.only({});
+    if (run != RunState::Paused) return false;
+    run = RunState::Running;
+    return true;
+  }
+  bool do_stop(const ActionReader& r) {
+    r.only({});
+    if (run == RunState::Idle) return false;
+    finish_run(StopReason::Interrupted, false);
+    return true;
+  }
+  bool do_end(const ActionReader& r) {
+    r.only({"reason"});
+    if (run == RunState::Idle) return false;  // the replay's own criterion ended it already
+    sync_pattern_from_optimizer();
+    model.pattern.stop_reason = r.string("reason", "interrupted");
+    optimizer.reset();
+    run = RunState::Idle;
+    return true;
+  }
+  bool do_undo_or_redo(const ActionReader& r) {
+    r.only({});
+    auto& from = r.name == "undo" ? undo : redo;
+    auto& to = r.name == "undo" ? redo : undo;
+    if (from.empty()) return false;
+    end_run_silently();
+    to.push_back(model);
+    model = std::move(from.back());
+    from.pop_back();
+    guide_saved = false;
+    unsaved = true;
+    return true;
+  }
+  bool do_save(const ActionReader& r) {
+    r.only({});
+    save_all();
+    return true;
+  }
+  bool do_discard(const ActionReader& r) {  // closing without saving: the autosave goes too
+    r.only({});
+    remove_autosave();
+    unsaved = false;
+    return true;
+  }
+  bool do_export(const ActionReader& r) {
+    export_files(r);
+    return true;
+  }
+  bool do_lightview(const ActionReader& r) {
+    r.only({"scene", "spp"});
+    render_lightview(r.string("scene", ""), r.integer("spp", 1, 1, 1 << 16));
+    return true;
+  }
+  /// The region as it is (an empty one: all 0 at the guide's size), for region_* to add to.
+  Image region_to_edit() const {
+    return model.region.empty() ? Image(model.guide.width, model.guide.height, 1, 0.0f) : model.region;
+  }
+  bool commit_region(Image region) {
+    checkpoint();
+    model.region = std::move(region);  // a run keeps the region it started with
+    unsaved = true;
+    return true;
+  }
+  bool do_region_rect(const ActionReader& r) {
+    const json& a = r.a;
+    Image region = region_to_edit();
+    r.only({"rect"});
+    const json& rc = a.contains("rect") ? a.at("rect") : json();
+    if (!rc.is_array() || rc.size() != 4) throw bad_action("region_rect.rect must be [x0, y0, x1, y1]");
+    int v[4];
+    for (int i = 0; i < 4; ++i) {
+      if (!rc[i].is_number()) throw bad_action("region_rect.rect must hold numbers");
+      v[i] = int(std::lround(std::clamp(rc[i].get<double>(), -1e6, 1e6)));
+    }
+    const int x0 = std::max(0, std::min(v[0], v[2])), x1 = std::min(region.width, std::max(v[0], v[2]));
+    const int y0 = std::max(0, std::min(v[1], v[3])), y1 = std::min(region.height, std::max(v[1], v[3]));
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) region.at(x, y) = 1.0f;
+    return commit_region(std::move(region));
+  }
+  bool do_region_stroke(const ActionReader& r) {
+    Image region = region_to_edit();
+    r.only({"points", "size"});
+    Image painted = region;
+    paint_stroke(painted, r.points("points"), r.number("size", 0, 0.5, 4096, true), 0.0, 1.0f);
+    for (std::size_t i = 0; i < region.pixels.size(); ++i) region.pixels[i] = painted.pixels[i] > 0.5f ? 1.f : 0.f;
+    return commit_region(std::move(region));
+  }
+  bool do_region_clear(const ActionReader& r) {
+    r.only({});
+    return commit_region(Image());
+  }
+  // Leaf edits and selection: on the pattern as the optimiser has it.
+  std::size_t leaf_count() {
+    sync_pattern_from_optimizer();
+    return model.pattern.instances.size();
+  }
+  bool do_select(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids"});
+    model.selection = r.ids(n);
+    return true;
+  }
+  bool do_add(const ActionReader& r) {
+    sync_pattern_from_optimizer();
+    r.only({"x", "y", "shape", "rot_z", "scale"});
+    if (model.pattern.shapes.empty()) {
+      model.pattern.shapes = load_shapes(model.shape_sources, model.params.pattern);
+    }
+    ShapeInstance s;
+    s.x = r.number("x", 0.5, -Pattern::kCentreMargin, 1 + Pattern::kCentreMargin, true);
+    s.y = r.number("y", 0.5, -Pattern::kCentreMargin, 1 + Pattern::kCentreMargin, true);
+    s.shape = std::uint32_t(r.integer("shape", 0, 0, int(model.pattern.shapes.size()) - 1));
+    s.rot_z = r.number("rot_z", 0, -Pattern::kMaxRotation, Pattern::kMaxRotation);
+    s.scale = r.number("scale", 1, Pattern::kMinScale, Pattern::kMaxScale);
+    checkpoint();
+    model.pattern.instances.push_back(s);
+    model.selection = {std::uint32_t(model.pattern.instances.size() - 1)};
+    if (optimizer) optimizer->set_instances(model.pattern.instances);
+    unsaved = true;
+    return true;
+  }
+  bool do_delete(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids"});
+    const auto ids = r.ids(n);
+    checkpoint();
+    for (auto it = ids.rbegin(); it != ids.rend(); ++it) model.pattern.instances.erase(model.pattern.instances.begin() + *it);
+    model.selection.clear();
+    if (optimizer) optimizer->set_instances(model.pattern.instances);
+    unsaved = true;
+    return true;
+  }
+  bool do_duplicate(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids", "dx", "dy"});
+    const auto ids = r.ids(n);
+    const double dx = r.number("dx", 0.02, -2, 2), dy = r.number("dy", 0.02, -2, 2);
+    checkpoint();
+    model.selection.clear();
+    for (std::uint32_t i : ids) {
+      ShapeInstance s = model.pattern.instances[i];
+      s.x += dx;
+      s.y += dy;
+      s.locked = false;
+      clamp_leaf(s);
+      model.pattern.instances.push_back(s);
+      model.selection.push_back(std::uint32_t(model.pattern.instances.size() - 1));
+    }
+    if (optimizer) optimizer->set_instances(model.pattern.instances);
+    unsaved = true;
+    return true;
+  }
+  bool do_move(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids", "dx", "dy"});
+    const double dx = r.number("dx", 0, -2, 2), dy = r.number("dy", 0, -2, 2);
+    edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.x += dx; s.y += dy; clamp_leaf(s); });
+    return true;
+  }
+  bool do_rotate(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids", "degrees"});
+    const double d = r.number("degrees", 0, -360, 360, true);
+    edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.rot_z += d; clamp_leaf(s); });
+    return true;
+  }
+  bool do_tilt(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids", "rot_x", "rot_y"});
+    const double tx = r.number("rot_x", 0, -180, 180), ty = r.number("rot_y", 0, -180, 180);
+    edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.rot_x += tx; s.rot_y += ty; clamp_leaf(s); });
+    return true;
+  }
+  bool do_scale(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids", "factor"});
+    const double f = r.number("factor", 1, 1e-3, 1e3, true);
+    edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.scale *= f; clamp_leaf(s); });
+    return true;
+  }
+  bool do_set_leaf(const ActionReader& r) {
+    const std::size_t n = leaf_count();
+    r.only({"ids", "layer", "colour", "locked"});
+    const auto ids = r.ids(n);
+    const bool has_layer = r.has("layer"), has_colour = r.has("colour"), has_locked = r.has("locked");
+    const int layer = r.integer("layer", -1, -1, Pattern::kMaxLayers - 1);
+    const int colour = r.integer("colour", -1, -1, Pattern::kMaxColours - 1);
+    const bool locked = r.boolean("locked", false);
+    edit_leaves(ids, [&](ShapeInstance& s) {
+      if (has_layer) s.layer = layer;
+      if (has_colour) s.colour = colour;
+      if (has_locked) s.locked = locked;
+    });
+    return true;
+  }
+
+  /// One row of the table of the pattern workspace's actions: what the public ActionInfo says,
+  /// and the handler (null: nothing for the model to do, the action is logged as it is).
+  struct Action {
+    ActionInfo info;
+    bool (State::*handler)(const ActionReader&) = nullptr;
+  };
+  /// The pattern workspace's actions, in docs/studio.md's order (the material's: material_workspace.cpp).
+  static const std::vector<Action>& actions() {
+    using U = UndoKind;
+    using R = ReplayRule;
+    static const std::vector<Action> rows = {
+        {{"open", U::None, R::Session, "marks the start of an interactive session"}, nullptr},
+        {{"new", U::Step, R::Apply, "a new project: a plain guide of width x height, default parameters"}, &State::do_new},
+        {{"load_guide", U::Step, R::Apply, "an image (or builtin:ellipse) resampled into the guide"}, &State::do_load_guide},
+        {{"stroke", U::Step, R::Apply, "paints the guide with the brush; reoptimise: the live touch-up"}, &State::do_stroke},
+        {{"fill", U::Step, R::Apply, "fills the guide with one value"}, &State::do_fill},
+        {{"set", U::Step, R::Apply, "sets one key of [pattern], [soften] or [motion]"}, &State::do_set},
+        {{"shapes", U::Step, R::Apply, "the shape sources of the pattern"}, &State::do_shapes},
+        {{"start", U::Run, R::Apply, "starts a run (fresh, in the region, N iterations)"}, &State::do_start},
+        {{"pause", U::None, R::Apply, "pauses the run"}, &State::do_pause},
+        {{"resume", U::None, R::Apply, "resumes the paused run"}, &State::do_resume},
+        {{"stop", U::None, R::Apply, "ends the run"}, &State::do_stop},
+        {{"end", U::None, R::Recorded, "the run ended by itself (written by the studio)"}, &State::do_end},
+        {{"wait", U::None, R::ReplayOnly, "lets the run go until it ends by itself"}, &State::do_wait},
+        {{"select", U::None, R::Apply, "selects leaves"}, &State::do_select},
+        {{"move", U::Step, R::Apply, "moves leaves in the plane"}, &State::do_move},
+        {{"rotate", U::Step, R::Apply, "rotates leaves in the plane"}, &State::do_rotate},
+        {{"tilt", U::Step, R::Apply, "tilts leaves out of the plane"}, &State::do_tilt},
+        {{"scale", U::Step, R::Apply, "scales leaves"}, &State::do_scale},
+        {{"delete", U::Step, R::Apply, "deletes leaves"}, &State::do_delete},
+        {{"duplicate", U::Step, R::Apply, "duplicates leaves (the copies become the selection)"}, &State::do_duplicate},
+        {{"add", U::Step, R::Apply, "adds a leaf"}, &State::do_add},
+        {{"set_leaf", U::Step, R::Apply, "sets leaves' layer, colour or lock"}, &State::do_set_leaf},
+        {{"region_rect", U::Step, R::Apply, "adds a rectangle to the region"}, &State::do_region_rect},
+        {{"region_stroke", U::Step, R::Apply, "adds a stroke to the region"}, &State::do_region_stroke},
+        {{"region_clear", U::Step, R::Apply, "clears the region"}, &State::do_region_clear},
+        {{"undo", U::History, R::Apply, "undoes the last step (ends a run)"}, &State::do_undo_or_redo},
+        {{"redo", U::History, R::Apply, "redoes the last undone step"}, &State::do_undo_or_redo},
+        {{"save", U::None, R::Apply, "writes the project's files and removes the autosave"}, &State::do_save},
+        {{"discard", U::None, R::Apply, "closing without saving: removes the autosave"}, &State::do_discard},
+        {{"lightview", U::None, R::Apply, "renders the light view into lightview.png"}, &State::do_lightview},
+        {{"export", U::None, R::Apply, "writes the pattern, a mask, the soft mask, frames or the video"}, &State::do_export},
+        {{"view", U::None, R::App, "the app's own view state"}, nullptr},
+        {{"screenshot", U::None, R::App, "the app writes the window to a file"}, nullptr},
+    };
+    return rows;
+  }
+  static const Action* find_action(const std::string& name) {
+    for (const Action& act : actions()) {
+      if (act.info.name == name) return &act;
+    }
+    return nullptr;
+  }
+
   // --- applying one action -------------------------------------------------------------------
   /// Applies `a`; returns whether it is to be logged. Throws on failure (nothing changed:
   /// every action validates before it changes the model, or restores it).
   bool apply(const json& a) {
     const std::string what = a.at("do").get<std::string>();
     const ActionReader r{a, what};
-    if (what == "view" || what == "screenshot") return true;
-    if (what == "open") return true;
     if (MaterialWorkspace::is_action(what)) return material->apply(a);
-    if (what == "wait") {
-      r.only({});
-      while (step_once()) {
-      }
-      return false;
-    }
-    if (what == "new") {
-      r.only({"width", "height", "value"});
-      const int w = r.integer("width", 512, 1, PatternParams::kMaxSize);
-      const int h = r.integer("height", 512, 1, PatternParams::kMaxSize);
-      const float v = float(r.number("value", 0.5, 0.0, 1.0));
-      checkpoint();
-      end_run_silently();
-      new_project(w, h, v);
-      unsaved = true;
-      return true;
-    }
-    if (what == "load_guide") {
-      r.only({"path"});
-      std::string path = r.string("path", "", true);
-      if (path != kBuiltinGuide && !fs::path(path).is_absolute()) path = (fs::path(paths->dir) / path).string();
-      ResolvedGuide g = resolve_guide(path, model.guide.width, model.guide.height);
-      checkpoint();
-      model.guide = std::move(g.image);
-      quantise16(model.guide);
-      guide_saved = false;
-      unsaved = true;
-      rebuild_on_new_guide();
-      return true;
-    }
-    if (what == "stroke" || what == "fill") {
-      Image guide = model.guide;
-      int reoptimise = 0;
-      Image touched;
-      if (what == "stroke") {
-        r.only({"points", "size", "softness", "value", "reoptimise", "margin"});
-        const auto points = r.points("points");
-        const double size = r.number("size", 0, 0.5, 4096, true);
-        paint_stroke(guide, points, size, r.number("softness", 0.5, 0, 1), float(r.number("value", 1.0, 0, 1, true)));
-        reoptimise = r.integer("reoptimise", 0, 0, 1000000);
-        if (reoptimise > 0) {
-          // The live touch-up: re-optimise only around the stroke (its footprint grown by the margin).
-          touched = Image(guide.width, guide.height, 1, 0.0f);
-          paint_stroke(touched, points, size + 2 * r.number("margin", size / 2, 0, 4096), 0.0, 1.0f);
-        }
-      } else {
-        r.only({"value"});
-        std::fill(guide.pixels.begin(), guide.pixels.end(), float(r.number("value", 0, 0, 1, true)));
-      }
-      quantise16(guide);
-      checkpoint();
-      model.guide = std::move(guide);
-      guide_saved = false;
-      unsaved = true;
-      if (reoptimise > 0) {
-        if (run != RunState::Idle) finish_run(StopReason::Interrupted, false);
-        start_run(false, touched, reoptimise, true);
-      } else {
-        rebuild_on_new_guide();
-      }
-      return true;
-    }
-    if (what == "set") {
-      r.only({"key", "value"});
-      const std::string key = r.string("key", "", true);
-      const auto dot = key.find('.');
-      if (dot == std::string::npos || !a.contains("value")) throw bad_action("set needs key \"table.key\" and value");
-      const std::string table = key.substr(0, dot), name = key.substr(dot + 1);
-      if (table != "pattern" && table != "soften" && table != "motion") {
-        throw bad_action("set.key \"" + key + "\": the table must be pattern, soften or motion");
-      }
-      if (table == "pattern" && (name == "width" || name == "height")) {
-        throw bad_action("set.key \"" + key + "\": the size is the guide's (use new or load_guide)");
-      }
-      toml::table config = model.config;
-      if (!config.contains(table)) config.insert(table, toml::table{});
-      toml_insert(*config[table].as_table(), name, a.at("value"), "set.value");
-      Params p = read_params(config, paths->config);
-      checkpoint();
-      model.config = std::move(config);
-      model.params = p;
-      if (table == "pattern") {
-        if (optimizer) rebuild_on_new_guide();  // a run goes on with the new parameters
-        else model.pattern.params = p.pattern;
-      }
-      unsaved = true;
-      return true;
-    }
-    if (what == "shapes") {
-      r.only({"sources"});
-      if (!a.contains("sources") || !a.at("sources").is_array() || a.at("sources").empty()) {
-        throw bad_action("shapes.sources must be a non-empty array of shape sources");
-      }
-      std::vector<std::string> sources;
-      for (const json& s : a.at("sources")) {
-        if (!s.is_string()) throw bad_action("shapes.sources must hold strings");
-        std::string src = s.get<std::string>();
-        if (src != kBuiltinLeaf && !fs::path(src).is_absolute()) src = (fs::path(paths->dir) / src).string();
-        sources.push_back(src);
-      }
-      load_shapes(sources, model.params.pattern);  // validates
-      checkpoint();
-      model.shape_sources = sources;
-      unsaved = true;
-      return true;
-    }
-    if (what == "start") {
-      r.only({"fresh", "region", "iterations"});
-      const bool use_region = r.boolean("region", false);
-      if (use_region && model.region.empty()) throw Error("start: there is no region (paint one first)", ErrorKind::Input);
-      start_run(r.boolean("fresh", false), use_region ? model.region : Image(), r.integer("iterations", 0, 0, 1000000000));
-      return true;
-    }
-    if (what == "pause") {
-      r.only({});
-      if (run != RunState::Running) return false;
-      run = RunState::Paused;
-      return true;
-    }
-    if (what == "resume") {
-      r.only({});
-      if (run != RunState::Paused) return false;
-      run = RunState::Running;
-      return true;
-    }
-    if (what == "stop") {
-      r.only({});
-      if (run == RunState::Idle) return false;
-      finish_run(StopReason::Interrupted, false);
-      return true;
-    }
-    if (what == "end") {
-      r.only({"reason"});
-      if (run == RunState::Idle) return false;  // the replay's own criterion ended it already
-      sync_pattern_from_optimizer();
-      model.pattern.stop_reason = r.string("reason", "interrupted");
-      optimizer.reset();
-      run = RunState::Idle;
-      return true;
-    }
-    if (what == "undo" || what == "redo") {
-      r.only({});
-      auto& from = what == "undo" ? undo : redo;
-      auto& to = what == "undo" ? redo : undo;
-      if (from.empty()) return false;
-      end_run_silently();
-      to.push_back(model);
-      model = std::move(from.back());
-      from.pop_back();
-      guide_saved = false;
-      unsaved = true;
-      return true;
-    }
-    if (what == "save") {
-      r.only({});
-      save_all();
-      return true;
-    }
-    if (what == "discard") {  // closing without saving: the autosave goes too
-      r.only({});
-      remove_autosave();
-      unsaved = false;
-      return true;
-    }
-    if (what == "export") {
-      export_files(r);
-      return true;
-    }
-    if (what == "lightview") {
-      r.only({"scene", "spp"});
-      render_lightview(r.string("scene", ""), r.integer("spp", 1, 1, 1 << 16));
-      return true;
-    }
-    if (what == "region_rect" || what == "region_stroke" || what == "region_clear") {
-      Image region = model.region.empty() ? Image(model.guide.width, model.guide.height, 1, 0.0f) : model.region;
-      if (what == "region_rect") {
-        r.only({"rect"});
-        const json& rc = a.contains("rect") ? a.at("rect") : json();
-        if (!rc.is_array() || rc.size() != 4) throw bad_action("region_rect.rect must be [x0, y0, x1, y1]");
-        int v[4];
-        for (int i = 0; i < 4; ++i) {
-          if (!rc[i].is_number()) throw bad_action("region_rect.rect must hold numbers");
-          v[i] = int(std::lround(std::clamp(rc[i].get<double>(), -1e6, 1e6)));
-        }
-        const int x0 = std::max(0, std::min(v[0], v[2])), x1 = std::min(region.width, std::max(v[0], v[2]));
-        const int y0 = std::max(0, std::min(v[1], v[3])), y1 = std::min(region.height, std::max(v[1], v[3]));
-        for (int y = y0; y < y1; ++y)
-          for (int x = x0; x < x1; ++x) region.at(x, y) = 1.0f;
-      } else if (what == "region_stroke") {
-        r.only({"points", "size"});
-        Image painted = region;
-        paint_stroke(painted, r.points("points"), r.number("size", 0, 0.5, 4096, true), 0.0, 1.0f);
-        for (std::size_t i = 0; i < region.pixels.size(); ++i) region.pixels[i] = painted.pixels[i] > 0.5f ? 1.f : 0.f;
-      } else {
-        r.only({});
-        region = Image();
-      }
-      checkpoint();
-      model.region = std::move(region);  // a run keeps the region it started with
-      unsaved = true;
-      return true;
-    }
-    // Leaf edits and selection.
-    sync_pattern_from_optimizer();
-    const std::size_t n = model.pattern.instances.size();
-    if (what == "select") {
-      r.only({"ids"});
-      model.selection = r.ids(n);
-      return true;
-    }
-    if (what == "add") {
-      r.only({"x", "y", "shape", "rot_z", "scale"});
-      if (model.pattern.shapes.empty()) {
-        model.pattern.shapes = load_shapes(model.shape_sources, model.params.pattern);
-      }
-      ShapeInstance s;
-      s.x = r.number("x", 0.5, -Pattern::kCentreMargin, 1 + Pattern::kCentreMargin, true);
-      s.y = r.number("y", 0.5, -Pattern::kCentreMargin, 1 + Pattern::kCentreMargin, true);
-      s.shape = std::uint32_t(r.integer("shape", 0, 0, int(model.pattern.shapes.size()) - 1));
-      s.rot_z = r.number("rot_z", 0, -Pattern::kMaxRotation, Pattern::kMaxRotation);
-      s.scale = r.number("scale", 1, Pattern::kMinScale, Pattern::kMaxScale);
-      checkpoint();
-      model.pattern.instances.push_back(s);
-      model.selection = {std::uint32_t(model.pattern.instances.size() - 1)};
-      if (optimizer) optimizer->set_instances(model.pattern.instances);
-      unsaved = true;
-      return true;
-    }
-    if (what == "delete") {
-      r.only({"ids"});
-      const auto ids = r.ids(n);
-      checkpoint();
-      for (auto it = ids.rbegin(); it != ids.rend(); ++it) model.pattern.instances.erase(model.pattern.instances.begin() + *it);
-      model.selection.clear();
-      if (optimizer) optimizer->set_instances(model.pattern.instances);
-      unsaved = true;
-      return true;
-    }
-    if (what == "duplicate") {
-      r.only({"ids", "dx", "dy"});
-      const auto ids = r.ids(n);
-      const double dx = r.number("dx", 0.02, -2, 2), dy = r.number("dy", 0.02, -2, 2);
-      checkpoint();
-      model.selection.clear();
-      for (std::uint32_t i : ids) {
-        ShapeInstance s = model.pattern.instances[i];
-        s.x += dx;
-        s.y += dy;
-        s.locked = false;
-        clamp_leaf(s);
-        model.pattern.instances.push_back(s);
-        model.selection.push_back(std::uint32_t(model.pattern.instances.size() - 1));
-      }
-      if (optimizer) optimizer->set_instances(model.pattern.instances);
-      unsaved = true;
-      return true;
-    }
-    if (what == "move") {
-      r.only({"ids", "dx", "dy"});
-      const double dx = r.number("dx", 0, -2, 2), dy = r.number("dy", 0, -2, 2);
-      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.x += dx; s.y += dy; clamp_leaf(s); });
-      return true;
-    }
-    if (what == "rotate") {
-      r.only({"ids", "degrees"});
-      const double d = r.number("degrees", 0, -360, 360, true);
-      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.rot_z += d; clamp_leaf(s); });
-      return true;
-    }
-    if (what == "tilt") {
-      r.only({"ids", "rot_x", "rot_y"});
-      const double tx = r.number("rot_x", 0, -180, 180), ty = r.number("rot_y", 0, -180, 180);
-      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.rot_x += tx; s.rot_y += ty; clamp_leaf(s); });
-      return true;
-    }
-    if (what == "scale") {
-      r.only({"ids", "factor"});
-      const double f = r.number("factor", 1, 1e-3, 1e3, true);
-      edit_leaves(r.ids(n), [&](ShapeInstance& s) { s.scale *= f; clamp_leaf(s); });
-      return true;
-    }
-    if (what == "set_leaf") {
-      r.only({"ids", "layer", "colour", "locked"});
-      const auto ids = r.ids(n);
-      const bool has_layer = r.has("layer"), has_colour = r.has("colour"), has_locked = r.has("locked");
-      const int layer = r.integer("layer", -1, -1, Pattern::kMaxLayers - 1);
-      const int colour = r.integer("colour", -1, -1, Pattern::kMaxColours - 1);
-      const bool locked = r.boolean("locked", false);
-      edit_leaves(ids, [&](ShapeInstance& s) {
-        if (has_layer) s.layer = layer;
-        if (has_colour) s.colour = colour;
-        if (has_locked) s.locked = locked;
-      });
-      return true;
-    }
-    throw bad_action("\"" + what + "\" is not an action");
+    const Action* act = find_action(what);
+    if (!act) throw bad_action("\"" + what + "\" is not an action");
+    const bool logged = act->handler ? (this->*act->handler)(r) : true;
+    return logged && act->info.replay != ReplayRule::ReplayOnly;
   }
 
   /// Applies and logs one action; a failure restores nothing (apply validates first) and is
@@ -1104,7 +1187,10 @@ void check_action(const json& a) {
   if (!a.is_object()) throw bad_action("an action must be a JSON object");
   if (!a.contains("do") || !a.at("do").is_string()) throw bad_action("an action needs \"do\": NAME");
   const std::string name = a.at("do").get<std::string>();
-  if (std::find(kActions.begin(), kActions.end(), name) == kActions.end() && !MaterialWorkspace::is_action(name)) {
+  const auto& actions = Studio::actions();
+  const bool pattern_action =
+      std::any_of(actions.begin(), actions.end(), [&](const ActionInfo& i) { return i.name == name; });
+  if (!pattern_action && !MaterialWorkspace::is_action(name)) {
     throw bad_action("\"" + name + "\" is not an action (docs/studio.md lists them)");
   }
   if (a.contains("iteration") && (!a.at("iteration").is_number_integer() || a.at("iteration").get<long long>() < 0)) {
@@ -1112,6 +1198,15 @@ void check_action(const json& a) {
   }
 }
 }  // namespace
+
+const std::vector<ActionInfo>& Studio::actions() {
+  static const std::vector<ActionInfo> infos = [] {
+    std::vector<ActionInfo> v;
+    for (const State::Action& a : State::actions()) v.push_back(a.info);
+    return v;
+  }();
+  return infos;
+}
 
 void Studio::submit(const json& action) {
   check_action(action);

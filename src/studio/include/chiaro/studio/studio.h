@@ -45,6 +45,7 @@
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/params.h"
+#include "chiaro/studio/actions.h"
 #include "chiaro/studio/material.h"
 
 namespace chiaro::studio {
@@ -112,6 +113,9 @@ class Studio {
   /// (an unreadable image, an invalid parameter value) changes nothing and sets
   /// Document::message instead, so the UI shows it.
   void submit(const nlohmann::json& action);
+  /// The pattern workspace's actions, as its table has them (MaterialWorkspace::actions():
+  /// the material's); docs/studio.md lists both.
+  static const std::vector<ActionInfo>& actions();
 
   /// Copies the document into `out` when its version differs from out.version; returns
   /// whether it did. Cheap when nothing changed; while a run goes, a copy costs the mask and
