@@ -30,12 +30,6 @@ namespace {
 
 constexpr std::size_t kMaxMaterialUndo = 64;
 
-const std::vector<std::string> kMaterialActions = {
-    "mat_open",   "mat_orbit", "mat_pan",    "mat_zoom",   "mat_frame",           "mat_look",
-    "mat_view",   "mat_brush", "mat_stroke", "mat_curve",  "mat_colour",          "mat_save_brightness",
-    "mat_load_brightness",     "mat_place", "mat_texture", "mat_swap",   "mat_hsv",             "mat_render",
-    "mat_export_strokes",      "mat_undo",  "mat_redo"};
-
 /// "builtin:figure": the demo scene's figure with the interpolative material (the text of
 /// examples/studio/figure.toml, so a log that opens it replays anywhere).
 constexpr const char* kBuiltinFigure = "builtin:figure";
@@ -641,328 +635,387 @@ struct MaterialWorkspace::Impl {
     return t;
   }
 
+  // Each handler validates before it changes the document (the table below dispatches to it);
+  // it returns whether the action is to be logged.
+  bool do_open(const Reader& r) {
+    r.only({"scene", "object"});
+    std::string src = r.string("scene", "", true);
+    if (src != kBuiltinFigure && !fs::path(src).is_absolute()) src = (fs::path(project) / src).string();
+    open_scene(src, r.string("object", ""));
+    return true;
+  }
+  /// Orbit, pan and zoom move the free camera only.
+  void require_free_camera(const std::string& what) const {
+    if (!look_through.empty()) {
+      throw Error(what + ": the view looks through camera '" + look_through + "' (locked); mat_look {} frees it");
+    }
+  }
+  bool do_orbit(const Reader& r) {
+    require_free_camera(r.name);
+    r.only({"yaw", "pitch"});
+    orbit.yaw = float(std::fmod(orbit.yaw + r.number("yaw", 0, -1e4, 1e4), 360.0));
+    orbit.pitch = float(std::clamp(orbit.pitch + r.number("pitch", 0, -1e4, 1e4), -89.0, 89.0));
+    return true;
+  }
+  bool do_pan(const Reader& r) {
+    require_free_camera(r.name);
+    r.only({"x", "y"});  // in view heights
+    const render::Camera c = current_camera();
+    const Vec3 right = chiaro::normalize(chiaro::cross(c.forward, c.up));
+    const Vec3 up = chiaro::cross(right, c.forward);
+    const float h = 2.0f * orbit.distance * std::tan(0.5f * orbit.fov * kPiF / 180.0f);
+    orbit.target = orbit.target + (right * float(r.number("x", 0, -100, 100)) + up * float(r.number("y", 0, -100, 100))) * h;
+    return true;
+  }
+  bool do_zoom(const Reader& r) {
+    require_free_camera(r.name);
+    r.only({"factor"});
+    orbit.distance = float(std::clamp(orbit.distance * r.number("factor", 1, 1e-3, 1e3), 1e-3, 1e6));
+    return true;
+  }
+  bool do_frame(const Reader& r) {
+    r.only({});
+    look_through.clear();
+    frame();
+    return true;
+  }
+  bool do_look(const Reader& r) {
+    r.only({"camera"});
+    const std::string name = r.string("camera", "");
+    if (!name.empty()) (void)scene->camera(name);  // throws listing the cameras
+    look_through = name;
+    return true;
+  }
+  bool do_view(const Reader& r) {
+    r.only({"view"});
+    const std::string v = r.string("view", "", true);
+    if (v == "edited") view = MaterialView::Edited;
+    else if (v == "default") view = MaterialView::Default;
+    else if (v == "lambert") view = MaterialView::Lambert;
+    else if (v == "split") view = MaterialView::Split;
+    else throw bad(r.where("view") + " = \"" + v + "\" is not one of edited, default, lambert, split");
+    return true;
+  }
+  bool do_brush(const Reader& r) {
+    r.only({"mode", "radius", "units", "amount", "alpha", "falloff"});
+    BrushSettings b = brush;
+    if (r.has_key("mode")) b.mode = parse_brush_mode(r.string("mode", ""), r.where("mode"));
+    if (r.has_key("falloff")) b.falloff = parse_brush_falloff(r.string("falloff", ""), r.where("falloff"));
+    if (r.has_key("units")) {
+      const std::string u = r.string("units", "");
+      if (u != "world" && u != "screen") throw bad(r.where("units") + " = \"" + u + "\" is not world or screen");
+      b.screen_units = u == "screen";
+    }
+    b.radius = float(r.number("radius", b.radius, 1e-6, 1e6));
+    b.amount = float(r.number("amount", b.amount, 0, 1));
+    b.alpha = float(r.number("alpha", b.alpha, 0, 1));
+    brush = b;
+    return true;
+  }
+  bool do_stroke(const Reader& r) {
+    r.only({"size", "path"});
+    const auto size = r.size("size", true);
+    render::Stroke s;
+    s.width = size[0];
+    s.height = size[1];
+    s.path = r.path("path");
+    s.mode = brush.mode;
+    s.amount = brush.amount;
+    s.alpha = brush.alpha;
+    s.falloff = brush.falloff;
+    s.radius = brush.radius;
+    const render::Camera cam = current_camera();
+    const render::View v = render::camera_view(cam, s.width, s.height);
+    if (brush.screen_units) {  // pixels -> world units at the first hit
+      float world = 0;
+      for (const auto& p : s.path) {
+        const auto hit = renderer->pick(v, s.width, s.height, p[0], p[1]);
+        if (!hit.hit) continue;
+        const float depth = chiaro::dot(hit.position - v.position, v.forward);
+        world = brush.radius * 2.0f * depth * v.half_height / float(s.height);
+        break;
+      }
+      if (!(world > 0)) return false;  // the stroke hit nothing: nothing to paint, nothing logged
+      s.radius = world;
+    }
+    checkpoint();
+    s.camera = camera_for("");
+    render::paint_strokes(*renderer, *scene, object, {s}, mask.get());
+    segment.strokes.push_back(std::move(s));
+    return true;
+  }
+  bool do_curve(const Reader& r) {
+    const std::string& what = r.name;
+    r.only({"op", "index", "x", "y", "preset"});
+    const std::string op = r.string("op", "", true);
+    std::vector<CurvePoint> pts = im().curve.points();
+    if (op == "preset") {
+      set_curve(ShadingCurve::preset(r.string("preset", "", true), r.where("preset")));
+      return true;
+    }
+    if (op == "move" || op == "remove") {
+      const int i = r.integer("index", 0, 0, int(pts.size()) - 1, true);
+      if (op == "remove") {
+        if (pts.size() <= 2) throw Error(what + ": a curve keeps at least two points");
+        pts.erase(pts.begin() + i);
+      } else {
+        // Kept monotone: x strictly between the neighbours', y between their y.
+        const float eps = 1e-3f;
+        const float xlo = i > 0 ? pts[std::size_t(i) - 1].x + eps : 0.0f;
+        const float xhi = i + 1 < int(pts.size()) ? pts[std::size_t(i) + 1].x - eps : 1.0f;
+        const float ylo = i > 0 ? pts[std::size_t(i) - 1].y : 0.0f;
+        const float yhi = i + 1 < int(pts.size()) ? pts[std::size_t(i) + 1].y : 1.0f;
+        CurvePoint& p = pts[std::size_t(i)];
+        p.x = std::clamp(float(r.number("x", p.x, 0, 1)), std::min(xlo, xhi), std::max(xlo, xhi));
+        p.y = std::clamp(float(r.number("y", p.y, 0, 1)), ylo, yhi);
+      }
+    } else if (op == "add") {
+      const float x = float(r.number("x", 0, 0, 1, true));
+      for (const CurvePoint& p : pts) {
+        if (std::abs(p.x - x) < 1e-3f) throw Error(what + ": a point at x = " + std::to_string(x) + " exists");
+      }
+      float ylo = 0, yhi = 1;
+      for (const CurvePoint& p : pts) {
+        if (p.x < x) ylo = std::max(ylo, p.y);
+        else yhi = std::min(yhi, p.y);
+      }
+      const float y = std::clamp(float(r.number("y", im().curve.eval(x), 0, 1)), ylo, yhi);
+      pts.push_back({x, y});
+    } else {
+      throw bad(r.where("op") + " = \"" + op + "\" is not one of move, add, remove, preset");
+    }
+    set_curve(ShadingCurve(pts, what));
+    return true;
+  }
+  bool do_colour(const Reader& r) {
+    const json& a = r.a;
+    r.only({"tone", "value"});
+    const int t = tone(r, "tone");
+    Rgb c{};
+    if (a.contains("value") && a.at("value").is_string()) {
+      c = parse_colour(a.at("value").get<std::string>(), r.where("value"));
+    } else if (a.contains("value") && a.at("value").is_array() && a.at("value").size() == 3) {
+      for (int k = 0; k < 3; ++k) {
+        const json& e = a.at("value")[std::size_t(k)];
+        if (!e.is_number() || !(e.get<double>() >= 0 && e.get<double>() <= 1)) {
+          throw bad(r.where("value") + " must be \"#rrggbb\" or [r, g, b] in [0, 1]");
+        }
+        c[std::size_t(k)] = float(e.get<double>());
+      }
+    } else {
+      throw bad(r.where("value") + " must be \"#rrggbb\" or [r, g, b] in [0, 1]");
+    }
+    checkpoint();
+    im().colours[std::size_t(t)] = c;
+    return true;
+  }
+  bool do_place(const Reader& r) {
+    r.only({"translate", "rotate", "scale"});
+    place(r);
+    return true;
+  }
+  bool do_texture(const Reader& r) {
+    r.only({"tone", "path"});
+    const int t = tone(r, "tone");
+    std::string p = r.string("path", "", true);
+    Image rgb;
+    if (!p.empty()) {  // as the scene reader: RGB as stored (grey replicated), through the UVs
+      if (!fs::path(p).is_absolute()) p = (fs::path(project) / p).string();
+      if (!scene->objects[object].mesh.has_uvs()) {
+        throw Error(r.name + ": the mesh of '" + scene->objects[object].name + "' has no texture coordinates");
+      }
+      const Image img = read_image(p);
+      rgb = Image(img.width, img.height, 3);
+      for (std::size_t q = 0; q < std::size_t(img.width) * std::size_t(img.height); ++q) {
+        for (int k = 0; k < 3; ++k) {
+          rgb.pixels[q * 3 + std::size_t(k)] = img.pixels[q * std::size_t(img.channels) + std::size_t(img.channels >= 3 ? k : 0)];
+        }
+      }
+    }
+    checkpoint();
+    im().texture_paths[std::size_t(t)] = p;
+    textures[std::size_t(t)] = rgb.empty() ? nullptr : std::make_shared<const Image>(rgb);
+    im().textures[std::size_t(t)] = std::move(rgb);
+    return true;
+  }
+  bool do_swap(const Reader& r) {  // two tones' colours and textures; the brightness stays
+    r.only({"a", "b"});
+    const auto ta = std::size_t(tone(r, "a")), tb = std::size_t(tone(r, "b"));
+    if (ta == tb) throw bad(r.where("b") + " names the same tone as " + r.where("a"));
+    checkpoint();
+    std::swap(im().colours[ta], im().colours[tb]);
+    std::swap(im().texture_paths[ta], im().texture_paths[tb]);
+    std::swap(im().textures[ta], im().textures[tb]);
+    std::swap(textures[ta], textures[tb]);
+    return true;
+  }
+  bool do_hsv(const Reader& r) {
+    r.only({"enabled", "threshold", "percent"});
+    HsvStep h = hsv;
+    h.enabled = r.boolean("enabled", h.enabled);
+    h.threshold = float(r.number("threshold", h.threshold, 0, 1));
+    h.percent = float(r.number("percent", h.percent, 0, 100));
+    if (h == hsv) return true;  // nothing changes: no undo step
+    write_record(scene->objects[object].name, h);  // first: a failed write changes nothing
+    checkpoint();
+    hsv = h;
+    return true;
+  }
+  bool do_save_brightness(const Reader& r) {
+    r.only({"path"});
+    if (r.has_key("path")) {  // a copy: the scene keeps naming brightness/OBJ.cbrt
+      const std::string path = out_path(r, "path", "");
+      if (fs::path(path).extension() != kBrightnessExtension) throw bad(r.where("path") + " must end in .cbrt");
+      require_not_input(path, r.name);
+      fs::create_directories(fs::path(path).parent_path());
+      InterpolativeMaterial m = im();
+      if (!m.has_edits) {
+        m.samples.set_values(defaults());
+        m.has_edits = true;
+      }
+      save_edits(path, m);
+      return true;
+    }
+    save_brightness_file();
+    return true;
+  }
+  bool do_load_brightness(const Reader& r) {
+    r.only({"path"});
+    std::string p = r.string("path", "", true);
+    if (!fs::path(p).is_absolute()) p = (fs::path(project) / p).string();
+    InterpolativeMaterial m = im();
+    const render::SceneObject& o = scene->objects[object];
+    load_edits(m, p, o.own_mesh(), o.mesh);  // throws, nothing changed
+    checkpoint();
+    im().samples = std::move(m.samples);
+    im().has_edits = true;
+    segment.base = std::make_shared<const std::vector<float>>(im().samples.values());
+    segment.strokes.clear();
+    return true;
+  }
+  bool do_render(const Reader& r) {
+    const std::string& what = r.name;
+    r.only({"name", "path", "size", "spp", "view", "hsv"});
+    // The seed's HSV step (`chiaro shade --hsv-adjust THRESHOLD,PERCENT`): [threshold, percent].
+    // Without its own "hsv": the document's step when it is enabled.
+    Vec2 step = hsv.enabled ? Vec2{hsv.threshold, hsv.percent} : Vec2{-1.0f, 0.0f};
+    if (r.has_key("hsv")) {
+      const json& v = r.a.at("hsv");
+      if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number() ||
+          !(v[0].get<double>() >= 0 && v[0].get<double>() <= 1) || !(v[1].get<double>() >= 0 && v[1].get<double>() <= 100)) {
+        throw bad(r.where("hsv") + " must be [threshold in 0-1, percent in 0-100]");
+      }
+      step = {v[0].get<float>(), v[1].get<float>()};
+    }
+    const std::string name = r.string("name", "", true);
+    if (name.empty() || name.find_first_of(" /\\\"'") != std::string::npos) {
+      throw bad(r.where("name") + " must be a camera name without spaces, slashes or quotes");
+    }
+    for (const render::Camera& c : geometry->scene_cameras) {  // studio_* cameras are the studio's own
+      if (c.name == name && name.rfind("studio_", 0) != 0) {
+        throw Error(what + ": '" + name + "' is a camera of the scene as opened (choose another name; a name starting " +
+                    "with studio_ may replace a camera the studio wrote)");
+      }
+    }
+    const std::string path = out_path(r, "path", "out/" + name + ".png");
+    const std::string ext = fs::path(path).extension().string();
+    if (ext != ".png" && ext != ".tif" && ext != ".tiff") throw bad(r.where("path") + " must end in .png or .tif");
+    const auto size = r.size("size", false);
+    const int spp = r.integer("spp", 0, 1, 4096);
+    const std::string v = r.string("view", "edited");
+    if (v != "edited" && v != "default" && v != "lambert") throw bad(r.where("view") + " is not edited, default or lambert");
+    require_not_input(path, what);
+    // The files first (the view as a named camera, the brightness), then the image from
+    // those files exactly as `chiaro shade` reads them.
+    camera_for(name);
+    if (im().has_edits) save_brightness_file();
+    else write_scene();
+    render_files(name, path, size, spp, v, step);
+    last_rendering = path;
+    return true;
+  }
+  bool do_export_strokes(const Reader& r) {
+    r.only({"path", "base"});
+    const std::string path = out_path(r, "path", "out/strokes.json");
+    const std::string base = out_path(r, "base", "out/strokes_base.cbrt");
+    require_not_input(path, r.name);
+    require_not_input(base, r.name);
+    fs::create_directories(fs::path(path).parent_path());
+    fs::create_directories(fs::path(base).parent_path());
+    InterpolativeMaterial m = im();
+    m.samples.set_values(segment.base ? *segment.base : defaults());
+    m.has_edits = true;
+    write_scene();  // the strokes' cameras
+    save_edits(base, m);
+    render::save_strokes(path, segment.strokes);
+    return true;
+  }
+  bool do_undo_or_redo(const Reader& r) {
+    r.only({});
+    auto& from = r.name == "mat_undo" ? undo : redo;
+    auto& to = r.name == "mat_undo" ? redo : undo;
+    if (from.empty()) return false;
+    if (!(from.back().hsv == hsv)) write_record(scene->objects[object].name, from.back().hsv);
+    to.push_back(state());
+    restore(std::move(from.back()));
+    from.pop_back();
+    return true;
+  }
+
+  /// One row of the table of the material actions: what the public ActionInfo says, the
+  /// handler, whether it needs an open scene, and whether the material's look (curve,
+  /// colours, textures) reaches scene.toml after it.
+  struct Action {
+    ActionInfo info;
+    bool (Impl::*handler)(const Reader&);
+    bool needs_scene = true;
+    bool writes_look = false;
+  };
+  /// The material actions, in docs/studio.md's order.
+  static const std::vector<Action>& actions() {
+    using U = UndoKind;
+    constexpr ReplayRule A = ReplayRule::Apply;
+    static const std::vector<Action> rows = {
+        {{"mat_open", U::Clears, A, "opens a scene's interpolative object into the project"}, &Impl::do_open, false},
+        {{"mat_orbit", U::None, A, "orbits the free camera"}, &Impl::do_orbit},
+        {{"mat_pan", U::None, A, "pans the free camera"}, &Impl::do_pan},
+        {{"mat_zoom", U::None, A, "zooms the free camera"}, &Impl::do_zoom},
+        {{"mat_frame", U::None, A, "frames the painted object (the free camera)"}, &Impl::do_frame},
+        {{"mat_look", U::None, A, "looks through a scene camera, or the free one"}, &Impl::do_look},
+        {{"mat_view", U::None, A, "what the view shows: edited, default, lambert, split"}, &Impl::do_view},
+        {{"mat_brush", U::None, A, "the brush's mode, radius, units, amount, alpha, falloff"}, &Impl::do_brush},
+        {{"mat_stroke", U::Step, A, "paints dabs with the brush through the current camera"}, &Impl::do_stroke},
+        {{"mat_curve", U::Step, A, "edits the shading curve f_s"}, &Impl::do_curve, true, true},
+        {{"mat_colour", U::Step, A, "sets a tone's colour"}, &Impl::do_colour, true, true},
+        {{"mat_texture", U::Step, A, "sets or removes a tone's texture"}, &Impl::do_texture, true, true},
+        {{"mat_swap", U::Step, A, "swaps two tones' colours and textures"}, &Impl::do_swap, true, true},
+        {{"mat_hsv", U::Step, A, "the document's HSV step"}, &Impl::do_hsv},
+        {{"mat_save_brightness", U::None, A, "writes the brightness (brightness/OBJECT.cbrt, or a copy)"},
+         &Impl::do_save_brightness},
+        {{"mat_load_brightness", U::Step, A, "loads a brightness file of the object's mesh"}, &Impl::do_load_brightness},
+        {{"mat_place", U::None, A, "places the painted object anew in scene.toml"}, &Impl::do_place},
+        {{"mat_render", U::None, A, "saves a rendering through a new camera (chiaro shade's bytes)"}, &Impl::do_render},
+        {{"mat_export_strokes", U::None, A, "exports the strokes and their base (chiaro paint's input)"},
+         &Impl::do_export_strokes},
+        {{"mat_undo", U::History, A, "undoes the last material step"}, &Impl::do_undo_or_redo, true, true},
+        {{"mat_redo", U::History, A, "redoes the last undone material step"}, &Impl::do_undo_or_redo, true, true},
+    };
+    return rows;
+  }
+  static const Action* find_action(const std::string& name) {
+    for (const Action& act : actions()) {
+      if (act.info.name == name) return &act;
+    }
+    return nullptr;
+  }
+
   bool apply(const json& a) {
     const std::string what = a.at("do").get<std::string>();
     const Reader r{a, what};
-    if (what == "mat_open") {
-      r.only({"scene", "object"});
-      std::string src = r.string("scene", "", true);
-      if (src != kBuiltinFigure && !fs::path(src).is_absolute()) src = (fs::path(project) / src).string();
-      open_scene(src, r.string("object", ""));
-      return true;
-    }
-    require_open(what);
-    if (what == "mat_orbit" || what == "mat_pan" || what == "mat_zoom") {
-      if (!look_through.empty()) {
-        throw Error(what + ": the view looks through camera '" + look_through + "' (locked); mat_look {} frees it");
-      }
-    }
-    if (what == "mat_orbit") {
-      r.only({"yaw", "pitch"});
-      orbit.yaw = float(std::fmod(orbit.yaw + r.number("yaw", 0, -1e4, 1e4), 360.0));
-      orbit.pitch = float(std::clamp(orbit.pitch + r.number("pitch", 0, -1e4, 1e4), -89.0, 89.0));
-      return true;
-    }
-    if (what == "mat_pan") {
-      r.only({"x", "y"});  // in view heights
-      const render::Camera c = current_camera();
-      const Vec3 right = chiaro::normalize(chiaro::cross(c.forward, c.up));
-      const Vec3 up = chiaro::cross(right, c.forward);
-      const float h = 2.0f * orbit.distance * std::tan(0.5f * orbit.fov * kPiF / 180.0f);
-      orbit.target = orbit.target + (right * float(r.number("x", 0, -100, 100)) + up * float(r.number("y", 0, -100, 100))) * h;
-      return true;
-    }
-    if (what == "mat_zoom") {
-      r.only({"factor"});
-      orbit.distance = float(std::clamp(orbit.distance * r.number("factor", 1, 1e-3, 1e3), 1e-3, 1e6));
-      return true;
-    }
-    if (what == "mat_frame") {
-      r.only({});
-      look_through.clear();
-      frame();
-      return true;
-    }
-    if (what == "mat_look") {
-      r.only({"camera"});
-      const std::string name = r.string("camera", "");
-      if (!name.empty()) (void)scene->camera(name);  // throws listing the cameras
-      look_through = name;
-      return true;
-    }
-    if (what == "mat_view") {
-      r.only({"view"});
-      const std::string v = r.string("view", "", true);
-      if (v == "edited") view = MaterialView::Edited;
-      else if (v == "default") view = MaterialView::Default;
-      else if (v == "lambert") view = MaterialView::Lambert;
-      else if (v == "split") view = MaterialView::Split;
-      else throw bad(r.where("view") + " = \"" + v + "\" is not one of edited, default, lambert, split");
-      return true;
-    }
-    if (what == "mat_brush") {
-      r.only({"mode", "radius", "units", "amount", "alpha", "falloff"});
-      BrushSettings b = brush;
-      if (r.has_key("mode")) b.mode = parse_brush_mode(r.string("mode", ""), r.where("mode"));
-      if (r.has_key("falloff")) b.falloff = parse_brush_falloff(r.string("falloff", ""), r.where("falloff"));
-      if (r.has_key("units")) {
-        const std::string u = r.string("units", "");
-        if (u != "world" && u != "screen") throw bad(r.where("units") + " = \"" + u + "\" is not world or screen");
-        b.screen_units = u == "screen";
-      }
-      b.radius = float(r.number("radius", b.radius, 1e-6, 1e6));
-      b.amount = float(r.number("amount", b.amount, 0, 1));
-      b.alpha = float(r.number("alpha", b.alpha, 0, 1));
-      brush = b;
-      return true;
-    }
-    if (what == "mat_stroke") {
-      r.only({"size", "path"});
-      const auto size = r.size("size", true);
-      render::Stroke s;
-      s.width = size[0];
-      s.height = size[1];
-      s.path = r.path("path");
-      s.mode = brush.mode;
-      s.amount = brush.amount;
-      s.alpha = brush.alpha;
-      s.falloff = brush.falloff;
-      s.radius = brush.radius;
-      const render::Camera cam = current_camera();
-      const render::View v = render::camera_view(cam, s.width, s.height);
-      if (brush.screen_units) {  // pixels -> world units at the first hit
-        float world = 0;
-        for (const auto& p : s.path) {
-          const auto hit = renderer->pick(v, s.width, s.height, p[0], p[1]);
-          if (!hit.hit) continue;
-          const float depth = chiaro::dot(hit.position - v.position, v.forward);
-          world = brush.radius * 2.0f * depth * v.half_height / float(s.height);
-          break;
-        }
-        if (!(world > 0)) return false;  // the stroke hit nothing: nothing to paint, nothing logged
-        s.radius = world;
-      }
-      checkpoint();
-      s.camera = camera_for("");
-      render::paint_strokes(*renderer, *scene, object, {s}, mask.get());
-      segment.strokes.push_back(std::move(s));
-      return true;
-    }
-    if (what == "mat_curve") {
-      r.only({"op", "index", "x", "y", "preset"});
-      const std::string op = r.string("op", "", true);
-      std::vector<CurvePoint> pts = im().curve.points();
-      if (op == "preset") {
-        set_curve(ShadingCurve::preset(r.string("preset", "", true), r.where("preset")));
-        return true;
-      }
-      if (op == "move" || op == "remove") {
-        const int i = r.integer("index", 0, 0, int(pts.size()) - 1, true);
-        if (op == "remove") {
-          if (pts.size() <= 2) throw Error(what + ": a curve keeps at least two points");
-          pts.erase(pts.begin() + i);
-        } else {
-          // Kept monotone: x strictly between the neighbours', y between their y.
-          const float eps = 1e-3f;
-          const float xlo = i > 0 ? pts[std::size_t(i) - 1].x + eps : 0.0f;
-          const float xhi = i + 1 < int(pts.size()) ? pts[std::size_t(i) + 1].x - eps : 1.0f;
-          const float ylo = i > 0 ? pts[std::size_t(i) - 1].y : 0.0f;
-          const float yhi = i + 1 < int(pts.size()) ? pts[std::size_t(i) + 1].y : 1.0f;
-          CurvePoint& p = pts[std::size_t(i)];
-          p.x = std::clamp(float(r.number("x", p.x, 0, 1)), std::min(xlo, xhi), std::max(xlo, xhi));
-          p.y = std::clamp(float(r.number("y", p.y, 0, 1)), ylo, yhi);
-        }
-      } else if (op == "add") {
-        const float x = float(r.number("x", 0, 0, 1, true));
-        for (const CurvePoint& p : pts) {
-          if (std::abs(p.x - x) < 1e-3f) throw Error(what + ": a point at x = " + std::to_string(x) + " exists");
-        }
-        float ylo = 0, yhi = 1;
-        for (const CurvePoint& p : pts) {
-          if (p.x < x) ylo = std::max(ylo, p.y);
-          else yhi = std::min(yhi, p.y);
-        }
-        const float y = std::clamp(float(r.number("y", im().curve.eval(x), 0, 1)), ylo, yhi);
-        pts.push_back({x, y});
-      } else {
-        throw bad(r.where("op") + " = \"" + op + "\" is not one of move, add, remove, preset");
-      }
-      set_curve(ShadingCurve(pts, what));
-      return true;
-    }
-    if (what == "mat_colour") {
-      r.only({"tone", "value"});
-      const int t = tone(r, "tone");
-      Rgb c{};
-      if (a.contains("value") && a.at("value").is_string()) {
-        c = parse_colour(a.at("value").get<std::string>(), r.where("value"));
-      } else if (a.contains("value") && a.at("value").is_array() && a.at("value").size() == 3) {
-        for (int k = 0; k < 3; ++k) {
-          const json& e = a.at("value")[std::size_t(k)];
-          if (!e.is_number() || !(e.get<double>() >= 0 && e.get<double>() <= 1)) {
-            throw bad(r.where("value") + " must be \"#rrggbb\" or [r, g, b] in [0, 1]");
-          }
-          c[std::size_t(k)] = float(e.get<double>());
-        }
-      } else {
-        throw bad(r.where("value") + " must be \"#rrggbb\" or [r, g, b] in [0, 1]");
-      }
-      checkpoint();
-      im().colours[std::size_t(t)] = c;
-      return true;
-    }
-    if (what == "mat_place") {
-      r.only({"translate", "rotate", "scale"});
-      place(r);
-      return true;
-    }
-    if (what == "mat_texture") {
-      r.only({"tone", "path"});
-      const int t = tone(r, "tone");
-      std::string p = r.string("path", "", true);
-      Image rgb;
-      if (!p.empty()) {  // as the scene reader: RGB as stored (grey replicated), through the UVs
-        if (!fs::path(p).is_absolute()) p = (fs::path(project) / p).string();
-        if (!scene->objects[object].mesh.has_uvs()) {
-          throw Error(what + ": the mesh of '" + scene->objects[object].name + "' has no texture coordinates");
-        }
-        const Image img = read_image(p);
-        rgb = Image(img.width, img.height, 3);
-        for (std::size_t q = 0; q < std::size_t(img.width) * std::size_t(img.height); ++q) {
-          for (int k = 0; k < 3; ++k) {
-            rgb.pixels[q * 3 + std::size_t(k)] = img.pixels[q * std::size_t(img.channels) + std::size_t(img.channels >= 3 ? k : 0)];
-          }
-        }
-      }
-      checkpoint();
-      im().texture_paths[std::size_t(t)] = p;
-      textures[std::size_t(t)] = rgb.empty() ? nullptr : std::make_shared<const Image>(rgb);
-      im().textures[std::size_t(t)] = std::move(rgb);
-      return true;
-    }
-    if (what == "mat_swap") {  // two tones' colours and textures; the brightness stays
-      r.only({"a", "b"});
-      const auto ta = std::size_t(tone(r, "a")), tb = std::size_t(tone(r, "b"));
-      if (ta == tb) throw bad(r.where("b") + " names the same tone as " + r.where("a"));
-      checkpoint();
-      std::swap(im().colours[ta], im().colours[tb]);
-      std::swap(im().texture_paths[ta], im().texture_paths[tb]);
-      std::swap(im().textures[ta], im().textures[tb]);
-      std::swap(textures[ta], textures[tb]);
-      return true;
-    }
-    if (what == "mat_hsv") {
-      r.only({"enabled", "threshold", "percent"});
-      HsvStep h = hsv;
-      h.enabled = r.boolean("enabled", h.enabled);
-      h.threshold = float(r.number("threshold", h.threshold, 0, 1));
-      h.percent = float(r.number("percent", h.percent, 0, 100));
-      if (h == hsv) return true;  // nothing changes: no undo step
-      write_record(scene->objects[object].name, h);  // first: a failed write changes nothing
-      checkpoint();
-      hsv = h;
-      return true;
-    }
-    if (what == "mat_save_brightness") {
-      r.only({"path"});
-      if (r.has_key("path")) {  // a copy: the scene keeps naming brightness/OBJ.cbrt
-        const std::string path = out_path(r, "path", "");
-        if (fs::path(path).extension() != kBrightnessExtension) throw bad(r.where("path") + " must end in .cbrt");
-        require_not_input(path, what);
-        fs::create_directories(fs::path(path).parent_path());
-        InterpolativeMaterial m = im();
-        if (!m.has_edits) {
-          m.samples.set_values(defaults());
-          m.has_edits = true;
-        }
-        save_edits(path, m);
-        return true;
-      }
-      save_brightness_file();
-      return true;
-    }
-    if (what == "mat_load_brightness") {
-      r.only({"path"});
-      std::string p = r.string("path", "", true);
-      if (!fs::path(p).is_absolute()) p = (fs::path(project) / p).string();
-      InterpolativeMaterial m = im();
-      const render::SceneObject& o = scene->objects[object];
-      load_edits(m, p, o.own_mesh(), o.mesh);  // throws, nothing changed
-      checkpoint();
-      im().samples = std::move(m.samples);
-      im().has_edits = true;
-      segment.base = std::make_shared<const std::vector<float>>(im().samples.values());
-      segment.strokes.clear();
-      return true;
-    }
-    if (what == "mat_render") {
-      r.only({"name", "path", "size", "spp", "view", "hsv"});
-      // The seed's HSV step (`chiaro shade --hsv-adjust THRESHOLD,PERCENT`): [threshold, percent].
-      // Without its own "hsv": the document's step when it is enabled.
-      Vec2 step = hsv.enabled ? Vec2{hsv.threshold, hsv.percent} : Vec2{-1.0f, 0.0f};
-      if (r.has_key("hsv")) {
-        const json& v = a.at("hsv");
-        if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number() ||
-            !(v[0].get<double>() >= 0 && v[0].get<double>() <= 1) || !(v[1].get<double>() >= 0 && v[1].get<double>() <= 100)) {
-          throw bad(r.where("hsv") + " must be [threshold in 0-1, percent in 0-100]");
-        }
-        step = {v[0].get<float>(), v[1].get<float>()};
-      }
-      const std::string name = r.string("name", "", true);
-      if (name.empty() || name.find_first_of(" /\\\"'") != std::string::npos) {
-        throw bad(r.where("name") + " must be a camera name without spaces, slashes or quotes");
-      }
-      for (const render::Camera& c : geometry->scene_cameras) {  // studio_* cameras are the studio's own
-        if (c.name == name && name.rfind("studio_", 0) != 0) {
-          throw Error(what + ": '" + name + "' is a camera of the scene as opened (choose another name; a name starting " +
-                      "with studio_ may replace a camera the studio wrote)");
-        }
-      }
-      const std::string path = out_path(r, "path", "out/" + name + ".png");
-      const std::string ext = fs::path(path).extension().string();
-      if (ext != ".png" && ext != ".tif" && ext != ".tiff") throw bad(r.where("path") + " must end in .png or .tif");
-      const auto size = r.size("size", false);
-      const int spp = r.integer("spp", 0, 1, 4096);
-      const std::string v = r.string("view", "edited");
-      if (v != "edited" && v != "default" && v != "lambert") throw bad(r.where("view") + " is not edited, default or lambert");
-      require_not_input(path, what);
-      // The files first (the view as a named camera, the brightness), then the image from
-      // those files exactly as `chiaro shade` reads them.
-      camera_for(name);
-      if (im().has_edits) save_brightness_file();
-      else write_scene();
-      render_files(name, path, size, spp, v, step);
-      last_rendering = path;
-      return true;
-    }
-    if (what == "mat_export_strokes") {
-      r.only({"path", "base"});
-      const std::string path = out_path(r, "path", "out/strokes.json");
-      const std::string base = out_path(r, "base", "out/strokes_base.cbrt");
-      require_not_input(path, what);
-      require_not_input(base, what);
-      fs::create_directories(fs::path(path).parent_path());
-      fs::create_directories(fs::path(base).parent_path());
-      InterpolativeMaterial m = im();
-      m.samples.set_values(segment.base ? *segment.base : defaults());
-      m.has_edits = true;
-      write_scene();  // the strokes' cameras
-      save_edits(base, m);
-      render::save_strokes(path, segment.strokes);
-      return true;
-    }
-    if (what == "mat_undo" || what == "mat_redo") {
-      r.only({});
-      auto& from = what == "mat_undo" ? undo : redo;
-      auto& to = what == "mat_undo" ? redo : undo;
-      if (from.empty()) return false;
-      if (!(from.back().hsv == hsv)) write_record(scene->objects[object].name, from.back().hsv);
-      to.push_back(state());
-      restore(std::move(from.back()));
-      from.pop_back();
-      return true;
-    }
-    throw bad("\"" + what + "\" is not a material action");
+    const Action* act = find_action(what);
+    if (!act || act->needs_scene) require_open(what);
+    if (!act) throw bad("\"" + what + "\" is not a material action");
+    return (this->*act->handler)(r);
   }
 
   void render_files(const std::string& camera, const std::string& path, std::array<int, 2> size, int spp,
@@ -1024,21 +1077,24 @@ MaterialWorkspace::MaterialWorkspace(std::string project_dir, ExecutionContext& 
 
 MaterialWorkspace::~MaterialWorkspace() = default;
 
-bool MaterialWorkspace::is_action(const std::string& name) {
-  return std::find(kMaterialActions.begin(), kMaterialActions.end(), name) != kMaterialActions.end();
-}
+bool MaterialWorkspace::is_action(const std::string& name) { return Impl::find_action(name) != nullptr; }
 
-const std::vector<std::string>& MaterialWorkspace::actions() { return kMaterialActions; }
+const std::vector<ActionInfo>& MaterialWorkspace::actions() {
+  static const std::vector<ActionInfo> infos = [] {
+    std::vector<ActionInfo> v;
+    for (const Impl::Action& a : Impl::actions()) v.push_back(a.info);
+    return v;
+  }();
+  return infos;
+}
 
 bool MaterialWorkspace::apply(const json& action) {
   bool logged = false;
   try {
     logged = impl_->apply(action);
     // The look of the material reaches scene.toml at once, so a reopened project has it.
-    const std::string what = action.at("do").get<std::string>();
-    if (impl_->open && (what == "mat_curve" || what == "mat_colour" || what == "mat_texture" || what == "mat_swap" ||
-                        what == "mat_undo" || what == "mat_redo"))
-      impl_->write_scene();
+    const Impl::Action* act = Impl::find_action(action.at("do").get<std::string>());
+    if (impl_->open && act && act->writes_look) impl_->write_scene();
   } catch (...) {
     impl_->publish();
     throw;

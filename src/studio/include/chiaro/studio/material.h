@@ -48,6 +48,7 @@
 #include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
+#include "chiaro/studio/actions.h"
 
 namespace chiaro::studio {
 
@@ -141,8 +142,8 @@ class MaterialWorkspace {
 
   /// Whether `name` is a material action ("mat_...").
   static bool is_action(const std::string& name);
-  /// The material action names.
-  static const std::vector<std::string>& actions();
+  /// The material actions, as the workspace's table has them (docs/studio.md lists them).
+  static const std::vector<ActionInfo>& actions();
 
   /// Applies a material action. Returns whether it is to be logged. Throws chiaro::Error
   /// (Input) for a malformed action, naming the JSON path; a failing action changes nothing.
