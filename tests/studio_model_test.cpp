@@ -5,6 +5,9 @@
 #include <cmath>
 #include <chrono>
 #include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -564,6 +567,96 @@ TEST(StudioModel, AProjectSavedBeforeAnyRunReopensAndAnUndoneRunRemovesItsPatter
   s.submit({{"do", "save"}});
   EXPECT_FALSE(fs::exists(paths.pattern)) << "a pattern.json the saved state does not have";
   Studio reopened(paths.dir, test::context(2), Studio::Mode::Replay);
+}
+
+// docs/studio.md's action tables ("| action | parameters | undo step |"): each row's names (the
+// backquoted words of its first cell) and its undo step (the last cell).
+std::map<std::string, std::string> documented_actions() {
+  std::istringstream doc(test::read_file(std::string(CHIARO_SOURCE_DIR) + "/docs/studio.md"));
+  std::map<std::string, std::string> out;
+  bool in_table = false;
+  for (std::string line; std::getline(doc, line);) {
+    if (line == "| action | parameters | undo step |") {
+      in_table = true;
+      continue;
+    }
+    if (!in_table || line.rfind("|---", 0) == 0) continue;
+    if (line.rfind("| `", 0) != 0) {
+      in_table = false;
+      continue;
+    }
+    const std::size_t first = line.find(" | ", 2), last = line.rfind(" | ");
+    EXPECT_TRUE(first != std::string::npos && last > first && line.size() >= 2 && line.ends_with(" |")) << line;
+    if (first == std::string::npos || last <= first) continue;
+    const std::string names = line.substr(2, first - 2), undo = line.substr(last + 3, line.size() - 2 - (last + 3));
+    for (std::size_t b = names.find('`'); b != std::string::npos; b = names.find('`', b)) {
+      const std::size_t e = names.find('`', b + 1);
+      EXPECT_NE(e, std::string::npos) << line;
+      if (e == std::string::npos) break;
+      EXPECT_TRUE(out.emplace(names.substr(b + 1, e - b - 1), undo).second) << "documented twice: " << line;
+      b = e + 1;
+    }
+  }
+  return out;
+}
+
+// The tables of actions (src/studio: the pattern workspace's and the material's) and
+// docs/studio.md name the same actions with the same undo steps, so neither drifts.
+TEST(StudioModel, TheTablesOfActionsAreDocsStudioMdsActions) {
+  const std::map<std::string, std::string> documented = documented_actions();
+  const auto column = [](UndoKind k) -> std::string {
+    switch (k) {
+      case UndoKind::None:
+      case UndoKind::History: return "–";
+      case UndoKind::Step: return "yes";
+      case UndoKind::Run: return "the whole run is one step";
+      case UndoKind::Clears: return "clears the material undo";
+    }
+    return "?";
+  };
+  std::set<std::string> tabled;
+  for (const auto* actions : {&Studio::actions(), &MaterialWorkspace::actions()}) {
+    for (const ActionInfo& a : *actions) {
+      const std::string name(a.name);
+      EXPECT_TRUE(tabled.insert(name).second) << name << " is in the tables twice";
+      EXPECT_FALSE(a.doc.empty()) << name;
+      EXPECT_EQ(name.rfind("mat_", 0) == 0, actions == &MaterialWorkspace::actions()) << name;
+      EXPECT_EQ(MaterialWorkspace::is_action(name), actions == &MaterialWorkspace::actions()) << name;
+      const auto d = documented.find(name);
+      if (d == documented.end()) {
+        ADD_FAILURE() << name << " is not in docs/studio.md's tables of actions";
+        continue;
+      }
+      EXPECT_EQ(d->second.rfind(column(a.undo), 0), 0u)
+          << name << ": docs/studio.md's undo step \"" << d->second << "\", the table's \"" << column(a.undo) << "\"";
+    }
+  }
+  for (const auto& [name, undo] : documented) {
+    EXPECT_TRUE(tabled.count(name)) << "docs/studio.md documents \"" << name << "\", which no table of actions has";
+  }
+  EXPECT_GE(documented.size(), 50u);  // the parser found the tables
+}
+
+// Each action's replay rule, as a log shows it: App and Session actions are logged and change
+// nothing, ReplayOnly ones are never logged.
+TEST(StudioModel, TheReplayRulesOfTheTableHoldInTheLog) {
+  TempDir dir;
+  Studio s(dir.file("p"), test::context(2), Studio::Mode::Replay);
+  std::size_t logged = 0;
+  for (const ActionInfo& a : Studio::actions()) {
+    if (a.replay == ReplayRule::Apply || a.replay == ReplayRule::Recorded) continue;
+    json action{{"do", std::string(a.name)}};
+    if (a.name == "screenshot") action["path"] = "x.png";
+    s.replay(json::array({action}));
+    const json log = json::parse(test::read_file(s.paths().log));
+    const bool in_log = !log.empty() && log.back().at("do") == a.name;
+    EXPECT_EQ(in_log, a.replay != ReplayRule::ReplayOnly) << a.name;
+    logged += in_log;
+    Document d;
+    s.snapshot(d);
+    EXPECT_FALSE(d.unsaved) << a.name;
+  }
+  EXPECT_EQ(logged, 3u);  // open, view, screenshot
 }
 
 }  // namespace
