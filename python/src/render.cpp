@@ -510,12 +510,174 @@ class PyRenderer {
   std::atomic<bool> cancel_{false}, busy_{false};
 };
 
-}  // namespace
+/// The object-space mesh of Scene.add_object's arrays, checked: triangles name vertices,
+/// uvs and normals have a row per vertex; normals made unit (default: area-weighted).
+TriangleMesh mesh_of_arrays(const std::string& what, const py::object& vertices, const py::object& triangles,
+                            const py::object& normals, const py::object& uvs) {
+  TriangleMesh mesh;
+  mesh.vertices = rows_of<Vec3>(vertices, what + ": vertices");
+  mesh.triangles = rows_of<std::array<std::uint32_t, 3>>(triangles, what + ": triangles");
+  if (mesh.triangles.empty()) throw Error(what + ": no triangles");
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    for (const std::uint32_t v : mesh.triangles[i]) {
+      if (v >= mesh.vertices.size()) {
+        throw Error(what + ": triangle " + std::to_string(i) + " names vertex " + std::to_string(v) + " of " +
+                    std::to_string(mesh.vertices.size()));
+      }
+    }
+  }
+  if (!uvs.is_none()) {
+    mesh.uvs = rows_of<Vec2>(uvs, what + ": uvs");
+    if (mesh.uvs.size() != mesh.vertices.size()) throw Error(what + ": uvs must have one row per vertex");
+  }
+  if (!normals.is_none()) {
+    mesh.normals = rows_of<Vec3>(normals, what + ": normals");
+    if (mesh.normals.size() != mesh.vertices.size()) throw Error(what + ": normals must have one row per vertex");
+    for (auto& n : mesh.normals) {
+      const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (!(l > 0)) throw Error(what + ": a normal is zero");
+      if (std::abs(l - 1.0f) > 1e-4f) {  // unit normals are kept as given (bit for bit, as a file's)
+        n = {n.x / l, n.y / l, n.z / l};
+      }
+    }
+  } else {
+    render::ensure_normals(mesh);
+  }
+  return mesh;
+}
 
-void init_render(py::module_& m) {
-  py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene",
-                                             "A scene: objects, the sun with its light mask plane, ambient fill, cameras and\n"
-                                             "render settings. Scene.load(path) reads the TOML scene as `chiaro render --scene`.")
+/// Scene.add_object's scale: a number or three, each non-zero.
+Vec3 scale_of(const py::object& scale, const std::string& what) {
+  Vec3 sc{1, 1, 1};
+  if (PyFloat_Check(scale.ptr()) || PyLong_Check(scale.ptr())) {
+    const float k = scale.cast<float>();
+    sc = {k, k, k};
+  } else {
+    sc = vec3_of(scale, (what + ": scale").c_str());
+  }
+  if (!(std::abs(sc.x) > 1e-12f && std::abs(sc.y) > 1e-12f && std::abs(sc.z) > 1e-12f)) {
+    throw Error(what + ": scale must be non-zero and finite");
+  }
+  return sc;
+}
+
+/// Places `obj` by a host's object-to-world matrix `transform` (Blender's matrix_world)
+/// instead of its placement, which must be the identity.
+void place_by_transform(render::SceneObject& obj, const py::object& transform, const std::string& what) {
+  const auto same = [](Vec3 a, Vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+  const render::Placement& pl = obj.placement;
+  if (!(same(pl.translate, Vec3{}) && same(pl.rotate, Vec3{}) && same(pl.scale, Vec3{1, 1, 1}))) {
+    throw Error(what + ": give transform or translate/rotate/scale, not both");
+  }
+  const auto rows = rows_of<std::array<double, 4>>(transform, what + ": transform");
+  if (rows.size() != 4 || rows[3][0] != 0 || rows[3][1] != 0 || rows[3][2] != 0 || rows[3][3] != 1) {
+    throw Error(what + ": transform must be a 4x4 affine matrix (last row 0, 0, 0, 1)");
+  }
+  double a[3][3];
+  for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) a[i][j] = rows[std::size_t(i)][std::size_t(j)];
+  // Cofactors: det * inverse transpose, the normals' matrix up to scale.
+  double c[3][3];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      c[i][j] = a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1];
+    }
+  }
+  const double det = a[0][0] * c[0][0] + a[0][1] * c[0][1] + a[0][2] * c[0][2];
+  if (!(std::abs(det) > 1e-18) || !std::isfinite(det)) throw Error(what + ": transform is singular");
+  const double sign = det > 0 ? 1.0 : -1.0;
+  TriangleMesh placed = *obj.object_mesh;
+  for (auto& v : placed.vertices) {
+    const double x = v[0], y = v[1], z = v[2];
+    for (int i = 0; i < 3; ++i) {
+      v[std::size_t(i)] = float(a[i][0] * x + a[i][1] * y + a[i][2] * z + rows[std::size_t(i)][3]);
+    }
+  }
+  for (auto& n : placed.normals) {
+    double q[3];
+    for (int i = 0; i < 3; ++i) q[i] = sign * (c[i][0] * n[0] + c[i][1] * n[1] + c[i][2] * n[2]);
+    const double l = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+    for (int i = 0; i < 3; ++i) n[std::size_t(i)] = float(q[i] / l);
+  }
+  obj.mesh = std::move(placed);
+}
+
+/// The interpolative material of Scene.add_object's keywords (dim, mid, high, curve,
+/// spacing, brightness), not yet prepared for its mesh.
+InterpolativeMaterial interpolative_material(const std::string& what, const py::object& dim, const py::object& mid,
+                                             const py::object& high, const py::object& curve, float spacing,
+                                             const py::object& brightness) {
+  InterpolativeMaterial im;
+  const py::object tones[3] = {dim, mid, high};
+  const char* names[3] = {"dim", "mid", "high"};
+  for (int t = 0; t < 3; ++t) {
+    if (tones[t].is_none()) continue;
+    const Vec3 c = vec3_of(tones[t], (what + ": " + names[t]).c_str());
+    im.colours[std::size_t(t)] = {c.x, c.y, c.z};
+  }
+  if (!curve.is_none()) {
+    if (py::isinstance<ShadingCurve>(curve)) {
+      im.curve = curve.cast<ShadingCurve>();
+    } else if (PyUnicode_Check(curve.ptr())) {
+      im.curve = ShadingCurve::preset(curve.cast<std::string>(), what + ": curve");
+    } else {
+      std::vector<CurvePoint> points;
+      for (const py::handle p : curve) {
+        const auto xy = p.cast<std::pair<float, float>>();
+        points.push_back({xy.first, xy.second});
+      }
+      im.curve = ShadingCurve(std::move(points), what + ": curve");
+    }
+  }
+  if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
+  im.spacing = spacing;
+  if (!brightness.is_none()) im.brightness_path = fspath(brightness);
+  return im;
+}
+
+/// Scene.add_object: an object from arrays; returns its index.
+std::size_t add_object(Scene& s, const std::string& name, const py::object& vertices, const py::object& triangles,
+                       const py::object& normals, const py::object& uvs, const py::object& translate,
+                       const py::object& rotate, const py::object& scale, const py::object& albedo,
+                       const std::string& material, const py::object& dim, const py::object& mid,
+                       const py::object& high, const py::object& curve, float spacing, const py::object& brightness,
+                       const py::object& transform) {
+  require_no_renderer(s, "add_object");
+  require_not_rendering(s, "add_object");
+  if (material != "lambert" && material != "interpolative") {
+    throw Error("Scene.add_object('" + name + "'): material = \"" + material + "\" is not one of: lambert, interpolative");
+  }
+  const std::string what = "Scene.add_object('" + name + "')";
+  render::SceneObject obj;
+  obj.name = name;
+  obj.source = "array";
+  obj.object_mesh = std::make_shared<const TriangleMesh>(mesh_of_arrays(what, vertices, triangles, normals, uvs));
+  const Vec3 sc = scale_of(scale, what);
+  obj.placement = {vec3_of(translate, (what + ": translate").c_str()), vec3_of(rotate, (what + ": rotate").c_str()), sc};
+  if (transform.is_none()) {
+    render::place_object(obj);
+  } else {
+    place_by_transform(obj, transform, what);
+  }
+  obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
+  if (material == "interpolative") {
+    InterpolativeMaterial im = interpolative_material(what, dim, mid, high, curve, spacing, brightness);
+    {
+      py::gil_scoped_release release;
+      prepare_interpolative(im, obj.own_mesh(), obj.mesh);
+    }
+    obj.material.interpolative = std::move(im);
+  }
+  s.objects.push_back(std::move(obj));
+  return s.objects.size() - 1;
+}
+
+using SceneClass = py::class_<Scene, std::shared_ptr<Scene>>;
+
+/// Scene's constructors and the calls that build and set it up: load, Scene(), add_object,
+/// add_camera, set_sun, set_ambient, set_render, builtin.
+void def_scene_building(SceneClass& scene) {
+  scene
       .def_static(
           "load",
           [](const py::object& path) {
@@ -534,138 +696,7 @@ void init_render(py::module_& m) {
            "Scene()\n\nAn empty scene (no objects, no cameras, the default sun) to build from arrays, as a\n"
            "host like Blender has it: add_object, add_camera, set_sun, set_render.")
       .def(
-          "add_object",
-          [](Scene& s, const std::string& name, const py::object& vertices, const py::object& triangles,
-             const py::object& normals, const py::object& uvs, const py::object& translate, const py::object& rotate,
-             const py::object& scale, const py::object& albedo, const std::string& material, const py::object& dim,
-             const py::object& mid, const py::object& high, const py::object& curve, float spacing,
-             const py::object& brightness, const py::object& transform) {
-            require_no_renderer(s, "add_object");
-            require_not_rendering(s, "add_object");
-            if (material != "lambert" && material != "interpolative") {
-              throw Error("Scene.add_object('" + name + "'): material = \"" + material + "\" is not one of: lambert, interpolative");
-            }
-            const std::string what = "Scene.add_object('" + name + "')";
-            TriangleMesh mesh;
-            mesh.vertices = rows_of<Vec3>(vertices, what + ": vertices");
-            mesh.triangles = rows_of<std::array<std::uint32_t, 3>>(triangles, what + ": triangles");
-            if (mesh.triangles.empty()) throw Error(what + ": no triangles");
-            for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-              for (const std::uint32_t v : mesh.triangles[i]) {
-                if (v >= mesh.vertices.size()) {
-                  throw Error(what + ": triangle " + std::to_string(i) + " names vertex " + std::to_string(v) + " of " +
-                              std::to_string(mesh.vertices.size()));
-                }
-              }
-            }
-            if (!uvs.is_none()) {
-              mesh.uvs = rows_of<Vec2>(uvs, what + ": uvs");
-              if (mesh.uvs.size() != mesh.vertices.size()) throw Error(what + ": uvs must have one row per vertex");
-            }
-            if (!normals.is_none()) {
-              mesh.normals = rows_of<Vec3>(normals, what + ": normals");
-              if (mesh.normals.size() != mesh.vertices.size()) throw Error(what + ": normals must have one row per vertex");
-              for (auto& n : mesh.normals) {
-                const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-                if (!(l > 0)) throw Error(what + ": a normal is zero");
-                if (std::abs(l - 1.0f) > 1e-4f) {  // unit normals are kept as given (bit for bit, as a file's)
-                  n = {n.x / l, n.y / l, n.z / l};
-                }
-              }
-            } else {
-              render::ensure_normals(mesh);
-            }
-            render::SceneObject obj;
-            obj.name = name;
-            obj.source = "array";
-            obj.object_mesh = std::make_shared<const TriangleMesh>(std::move(mesh));
-            Vec3 sc{1, 1, 1};
-            if (PyFloat_Check(scale.ptr()) || PyLong_Check(scale.ptr())) {
-              const float k = scale.cast<float>();
-              sc = {k, k, k};
-            } else {
-              sc = vec3_of(scale, (what + ": scale").c_str());
-            }
-            if (!(std::abs(sc.x) > 1e-12f && std::abs(sc.y) > 1e-12f && std::abs(sc.z) > 1e-12f)) {
-              throw Error(what + ": scale must be non-zero and finite");
-            }
-            obj.placement = {vec3_of(translate, (what + ": translate").c_str()), vec3_of(rotate, (what + ": rotate").c_str()), sc};
-            if (transform.is_none()) {
-              render::place_object(obj);
-            } else {
-              // A host's object-to-world matrix (Blender's matrix_world): placed directly.
-              const auto same = [](Vec3 a, Vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
-              if (!(same(obj.placement.translate, Vec3{}) && same(obj.placement.rotate, Vec3{}) && same(sc, Vec3{1, 1, 1}))) {
-                throw Error(what + ": give transform or translate/rotate/scale, not both");
-              }
-              const auto rows = rows_of<std::array<double, 4>>(transform, what + ": transform");
-              if (rows.size() != 4 || rows[3][0] != 0 || rows[3][1] != 0 || rows[3][2] != 0 || rows[3][3] != 1) {
-                throw Error(what + ": transform must be a 4x4 affine matrix (last row 0, 0, 0, 1)");
-              }
-              double a[3][3];
-              for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) a[i][j] = rows[std::size_t(i)][std::size_t(j)];
-              // Cofactors: det * inverse transpose, the normals' matrix up to scale.
-              double c[3][3];
-              for (int i = 0; i < 3; ++i) {
-                for (int j = 0; j < 3; ++j) {
-                  const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-                  c[i][j] = a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1];
-                }
-              }
-              const double det = a[0][0] * c[0][0] + a[0][1] * c[0][1] + a[0][2] * c[0][2];
-              if (!(std::abs(det) > 1e-18) || !std::isfinite(det)) throw Error(what + ": transform is singular");
-              const double sign = det > 0 ? 1.0 : -1.0;
-              TriangleMesh placed = *obj.object_mesh;
-              for (auto& v : placed.vertices) {
-                const double x = v[0], y = v[1], z = v[2];
-                for (int i = 0; i < 3; ++i) {
-                  v[std::size_t(i)] = float(a[i][0] * x + a[i][1] * y + a[i][2] * z + rows[std::size_t(i)][3]);
-                }
-              }
-              for (auto& n : placed.normals) {
-                double q[3];
-                for (int i = 0; i < 3; ++i) q[i] = sign * (c[i][0] * n[0] + c[i][1] * n[1] + c[i][2] * n[2]);
-                const double l = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-                for (int i = 0; i < 3; ++i) n[std::size_t(i)] = float(q[i] / l);
-              }
-              obj.mesh = std::move(placed);
-            }
-            obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
-            if (material == "interpolative") {
-              InterpolativeMaterial im;
-              const py::object tones[3] = {dim, mid, high};
-              const char* names[3] = {"dim", "mid", "high"};
-              for (int t = 0; t < 3; ++t) {
-                if (tones[t].is_none()) continue;
-                const Vec3 c = vec3_of(tones[t], (what + ": " + names[t]).c_str());
-                im.colours[std::size_t(t)] = {c.x, c.y, c.z};
-              }
-              if (!curve.is_none()) {
-                if (py::isinstance<ShadingCurve>(curve)) {
-                  im.curve = curve.cast<ShadingCurve>();
-                } else if (PyUnicode_Check(curve.ptr())) {
-                  im.curve = ShadingCurve::preset(curve.cast<std::string>(), what + ": curve");
-                } else {
-                  std::vector<CurvePoint> points;
-                  for (const py::handle p : curve) {
-                    const auto xy = p.cast<std::pair<float, float>>();
-                    points.push_back({xy.first, xy.second});
-                  }
-                  im.curve = ShadingCurve(std::move(points), what + ": curve");
-                }
-              }
-              if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
-              im.spacing = spacing;
-              if (!brightness.is_none()) im.brightness_path = fspath(brightness);
-              {
-                py::gil_scoped_release release;
-                prepare_interpolative(im, obj.own_mesh(), obj.mesh);
-              }
-              obj.material.interpolative = std::move(im);
-            }
-            s.objects.push_back(std::move(obj));
-            return s.objects.size() - 1;
-          },
+          "add_object", &add_object,
           py::arg("name"), py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("normals") = py::none(),
           py::arg("uvs") = py::none(), py::arg("translate") = py::make_tuple(0, 0, 0),
           py::arg("rotate") = py::make_tuple(0, 0, 0), py::arg("scale") = 1.0,
@@ -779,7 +810,13 @@ void init_render(py::module_& m) {
           "set_render(*, width=None, height=None, spp=None, seed=None, camera=None, background=None)\n\n"
           "Changes the [render] keys given.")
       .def_static("builtin", []() { return std::make_shared<Scene>(render::builtin_scene()); },
-                  "Scene.builtin() -> Scene\n\nThe built-in demo scene (camera 'main', no mask).")
+                  "Scene.builtin() -> Scene\n\nThe built-in demo scene (camera 'main', no mask).");
+}
+
+/// What a Scene tells (path, objects, cameras, render_settings, mask, __repr__) and the
+/// edited brightness of its interpolative objects.
+void def_scene_contents(SceneClass& scene) {
+  scene
       .def_readonly("path", &Scene::path, "The scene file, or 'built-in'.")
       .def_property_readonly(
           "objects", [](const Scene& s) { std::vector<std::string> n; for (const auto& o : s.objects) n.push_back(o.name); return n; },
@@ -882,7 +919,17 @@ void init_render(py::module_& m) {
         return "Scene('" + s.path + "', " + std::to_string(s.objects.size()) + " objects, " + std::to_string(s.cameras.size()) +
                " cameras)";
       });
+}
 
+void init_scene(py::module_& m) {
+  SceneClass scene(m, "Scene",
+                   "A scene: objects, the sun with its light mask plane, ambient fill, cameras and\n"
+                   "render settings. Scene.load(path) reads the TOML scene as `chiaro render --scene`.");
+  def_scene_building(scene);
+  def_scene_contents(scene);
+}
+
+void init_light_mask(py::module_& m) {
   py::class_<LightMask, std::shared_ptr<LightMask>>(m, "LightMask",
                                                      "A light mask on a scene's mask plane (framed by the scene's sun).")
       .def_static(
@@ -907,7 +954,9 @@ void init_render(py::module_& m) {
            "The values are copied.")
       .def_property_readonly("width", &LightMask::width, "Mask width, pixels.")
       .def_property_readonly("height", &LightMask::height, "Mask height, pixels.");
+}
 
+void init_renderer(py::module_& m) {
   py::class_<PyRenderer>(m, "Renderer",
                          "Renderer(scene, context=None, *, threads=None)\n\n"
                          "The Embree ray tracer of a scene (chiaro render / lightview). Builds the BVH once; keeps\n"
@@ -997,7 +1046,10 @@ void init_render(py::module_& m) {
       .def_property_readonly("scene", &PyRenderer::scene, "The scene (kept alive by the Renderer).")
       .def_property_readonly("context", &PyRenderer::context, "The context it runs on.")
       .def_property_readonly("threads", [](PyRenderer& r) { return r.get().threads(); }, "Threads of its context.");
+}
 
+/// The module's functions of meshes, brushes, stroke files and AOV channels.
+void init_render_functions(py::module_& m) {
   m.def(
       "primitive_mesh",
       [](const std::string& name) {
@@ -1044,6 +1096,15 @@ void init_render(py::module_& m) {
         "aov_channel_names() -> list[str]\n\nThe AOV channels of a render, in order (the keys of Renderer.render's dict).");
   m.def("exr_channel_names", &render::exr_channel_names,
         "exr_channel_names() -> list[str]\n\nThe channels of `chiaro render -o x.exr`: R, G, B, A, then the AOVs.");
+}
+
+}  // namespace
+
+void init_render(py::module_& m) {
+  init_scene(m);
+  init_light_mask(m);
+  init_renderer(m);
+  init_render_functions(m);
 }
 
 }  // namespace chiaro::py_binding
