@@ -286,58 +286,68 @@ float Renderer::light_view_lift(const MaskFrame& frame) const {
   return lift + 0.01f * length(m.hi - m.lo) + 1e-3f;
 }
 
-Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats,
-                       const Job& job) {
-  // The brightness each interpolative object shows (null: Lambert), f_s brought up to date.
-  std::vector<const MeshColors*> shown(impl_->scene->objects.size(), nullptr);
-  if (options.brightness != BrightnessView::Lambert) {
-    for (std::size_t g = 0; g < shown.size(); ++g) {
-      const auto& im = impl_->scene->objects[g].material.interpolative;
-      if (!im) continue;
-      shown[g] = options.brightness == BrightnessView::Edited && im->has_edits ? &im->samples
-                                                                              : &impl_->refresh_brightness(g, mask);
+namespace {
+
+// What a sample's primary hit contributes, before its shadow ray is answered.
+struct Shaded {
+  Vec3 direct, amb, mask, albedo, normal;
+  float depth, s;
+  bool interpolative;
+  int shadow;  ///< index of its shadow ray, -1 = none (faces away); -2 = no hit
+};
+struct Scratch {
+  std::vector<RTCRayHit> rays;
+  std::vector<RTCRay> shadow_rays;
+  std::vector<Shaded> shaded;
+  std::vector<std::uint32_t> perm;
+  std::vector<float> sun_u, sun_v;  ///< each sample's point on the sun's disk
+};
+
+/// One frame, a row at a time: what every row reads (the scene, the view, the sun's frame
+/// and sampling, the AOV layout) and writes (the image, the rays traced per row).
+struct FrameRenderer {
+  const Scene& scene;
+  const View& view;
+  const RenderOptions& options;
+  const LightMask* mask;
+  const std::vector<const MeshColors*>& shown;  ///< per object: the brightness shown, null = Lambert
+  RTCScene rtc;
+  float epsilon;
+  int W, H, spp;
+  Vec3 sun_dir, sun_right, sun_up;
+  float sun_radius;
+  Vec3 irradiance;
+  int nx, ny;
+  const int* offset;  ///< [9]: each AOV group's first channel, -1 = not computed
+  int channels;
+  Image& out;
+  std::vector<std::uint64_t>& primary;
+  std::vector<std::uint64_t>& shadow;
+
+  /// One row: all its primary rays traced as one coherent stream, then all its shadow rays.
+  void render_row(int y, Scratch& sc) const {
+    const std::size_t n = std::size_t(W) * std::size_t(spp);
+    make_primary_rays(y, sc);
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect1M(rtc, &context, sc.rays.data(), unsigned(n), sizeof(RTCRayHit));
+
+    for (std::size_t k = 0; k < n; ++k) {
+      shade(k, sc);
     }
+    if (!sc.shadow_rays.empty()) {
+      rtcOccluded1M(rtc, &context, sc.shadow_rays.data(), unsigned(sc.shadow_rays.size()), sizeof(RTCRay));
+    }
+
+    write_pixels(y, sc);
+    primary[std::size_t(y)] = n;
+    shadow[std::size_t(y)] = sc.shadow_rays.size();
   }
-  const Impl& m = *impl_;
-  const Scene& scene = *m.scene;
-  const int W = options.width, H = options.height, spp = options.spp;
-  CHIARO_CHECK(W > 0 && H > 0 && spp > 0);
-  if ((options.aovs & kAovsAll) == 0 || (options.aovs & ~unsigned(kAovsAll)) != 0) {
-    throw Error("render: the AOV selection " + std::to_string(options.aovs) + " names no AOV group or unknown ones");
-  }
-  int offset[9];
-  const int channels = group_offsets(options.aovs, offset);
-  Image out(W, H, channels);
-  out.channel_names = aov_channel_names(options.aovs);
 
-  const Vec3 sun_dir = normalize(scene.sun.direction);
-  Vec3 sun_right, sun_up;
-  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, sun_right, sun_up);
-  const float sun_radius = spp > 1 ? std::tan(0.5f * scene.sun.angular_diameter * kPiF / 180.0f) : 0.0f;
-  const Vec3 irradiance = scene.sun.colour * scene.sun.intensity;
-  const int nx = int(std::ceil(std::sqrt(double(spp))));
-  const int ny = (spp + nx - 1) / nx;
-  const float inf = std::numeric_limits<float>::infinity();
-
-  std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
-  // What a sample's primary hit contributes, before its shadow ray is answered.
-  struct Shaded {
-    Vec3 direct, amb, mask, albedo, normal;
-    float depth, s;
-    bool interpolative;
-    int shadow;  ///< index of its shadow ray, -1 = none (faces away); -2 = no hit
-  };
-  struct Scratch {
-    std::vector<RTCRayHit> rays;
-    std::vector<RTCRay> shadow_rays;
-    std::vector<Shaded> shaded;
-    std::vector<std::uint32_t> perm;
-    std::vector<float> sun_u, sun_v;  ///< each sample's point on the sun's disk
-  };
-  std::vector<Scratch> scratch(std::size_t(m.pool.size()));
-
-  // One row: all its primary rays traced as one coherent stream, then all its shadow rays.
-  auto render_row = [&](int y, Scratch& sc) {
+  /// Row y's primary rays, spp per pixel (stratified, the sun's disk points shuffled against
+  /// the pixel's), and their points on the sun's disk.
+  void make_primary_rays(int y, Scratch& sc) const {
     const std::size_t n = std::size_t(W) * std::size_t(spp);
     sc.rays.resize(n);
     sc.shaded.resize(n);
@@ -368,85 +378,83 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
         sc.rays[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
       }
     }
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect1M(m.rtc, &context, sc.rays.data(), unsigned(n), sizeof(RTCRayHit));
+  }
 
-    for (std::size_t k = 0; k < n; ++k) {
-      const RTCRayHit& rh = sc.rays[k];
-      Shaded& sh = sc.shaded[k];
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-        sh.shadow = -2;
-        continue;
-      }
-      const Vec3 dir{rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
-      const SceneObject& obj = scene.objects[rh.hit.geomID];
-      const auto& tri = obj.mesh.triangles[rh.hit.primID];
-      const float b1 = rh.hit.u, b2 = rh.hit.v, b0 = 1.0f - b1 - b2;
-      const Vec3 p0 = to_v3(obj.mesh.vertices[tri[0]]), p1 = to_v3(obj.mesh.vertices[tri[1]]),
-               p2 = to_v3(obj.mesh.vertices[tri[2]]);
-      const Vec3 P = p0 * b0 + p1 * b1 + p2 * b2;
-      Vec3 ng = normalize(cross(p1 - p0, p2 - p0));
-      if (dot(ng, dir) > 0) ng = -ng;
-      Vec3 ns = normalize(to_v3(obj.mesh.normals[tri[0]]) * b0 + to_v3(obj.mesh.normals[tri[1]]) * b1 +
-                        to_v3(obj.mesh.normals[tri[2]]) * b2);
-      if (!(length(ns) > 0.5f)) ns = ng;
-      if (dot(ns, ng) < 0) ns = -ns;
-      float tu = 0, tv = 0;
-      if (obj.mesh.has_uvs()) {
-        const auto& uv0 = obj.mesh.uvs[tri[0]];
-        const auto& uv1 = obj.mesh.uvs[tri[1]];
-        const auto& uv2 = obj.mesh.uvs[tri[2]];
-        tu = uv0[0] * b0 + uv1[0] * b1 + uv2[0] * b2;
-        tv = uv0[1] * b0 + uv1[1] * b1 + uv2[1] * b2;
-      }
-      const InterpolativeMaterial* im = obj.material.interpolative ? &*obj.material.interpolative : nullptr;
-      sh.interpolative = false;
-      Vec3 albedo = obj.material.albedo;
-      if (im) {
-        // Lambert view: the moderate colour as albedo, lit as usual.
-        const Rgb mid = im->colour(0.5f, tu, tv);
-        albedo = {srgb_to_linear(mid[0]), srgb_to_linear(mid[1]), srgb_to_linear(mid[2])};
-      } else if (!obj.material.texture.empty()) {
-        albedo = albedo * sample_texture(obj.material.texture, tu, tv);
-      }
-      sh.mask = mask ? mask->at(P) : Vec3{1, 1, 1};
-      sh.depth = dot(P - view.position, view.forward);
-      sh.normal = ns;
-      sh.s = 0;
-      if (im && options.brightness != BrightnessView::Lambert) {
-        // Brightness, not light: the colour between the three textures, no lighting.
-        const MeshColors& mc = *shown[rh.hit.geomID];
-        sh.s = std::clamp(mc.lookup_uv(rh.hit.primID, b1, b2), 0.0f, 1.0f);
-        const Rgb c = im->colour(sh.s, tu, tv);
-        sh.albedo = {srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2])};
-        sh.amb = sh.albedo;  // the whole colour, as "ambient": no sun term
-        sh.direct = Vec3{};
-        sh.shadow = -1;
-        sh.interpolative = true;
-        continue;
-      }
-      const float t_sky = 0.5f * (1.0f + ns.y);
-      sh.amb = albedo * (scene.ambient.ground * (1 - t_sky) + scene.ambient.sky * t_sky);
-      sh.albedo = albedo;
-      sh.shadow = -1;
+  /// Shades sample k's primary hit, queueing its shadow ray when the sun may light it.
+  void shade(std::size_t k, Scratch& sc) const {
+    const RTCRayHit& rh = sc.rays[k];
+    Shaded& sh = sc.shaded[k];
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+      sh.shadow = -2;
+      return;
+    }
+    const Vec3 dir{rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z};
+    const SceneObject& obj = scene.objects[rh.hit.geomID];
+    const auto& tri = obj.mesh.triangles[rh.hit.primID];
+    const float b1 = rh.hit.u, b2 = rh.hit.v, b0 = 1.0f - b1 - b2;
+    const Vec3 p0 = to_v3(obj.mesh.vertices[tri[0]]), p1 = to_v3(obj.mesh.vertices[tri[1]]),
+             p2 = to_v3(obj.mesh.vertices[tri[2]]);
+    const Vec3 P = p0 * b0 + p1 * b1 + p2 * b2;
+    Vec3 ng = normalize(cross(p1 - p0, p2 - p0));
+    if (dot(ng, dir) > 0) ng = -ng;
+    Vec3 ns = normalize(to_v3(obj.mesh.normals[tri[0]]) * b0 + to_v3(obj.mesh.normals[tri[1]]) * b1 +
+                      to_v3(obj.mesh.normals[tri[2]]) * b2);
+    if (!(length(ns) > 0.5f)) ns = ng;
+    if (dot(ns, ng) < 0) ns = -ns;
+    float tu = 0, tv = 0;
+    if (obj.mesh.has_uvs()) {
+      const auto& uv0 = obj.mesh.uvs[tri[0]];
+      const auto& uv1 = obj.mesh.uvs[tri[1]];
+      const auto& uv2 = obj.mesh.uvs[tri[2]];
+      tu = uv0[0] * b0 + uv1[0] * b1 + uv2[0] * b2;
+      tv = uv0[1] * b0 + uv1[1] * b1 + uv2[1] * b2;
+    }
+    const InterpolativeMaterial* im = obj.material.interpolative ? &*obj.material.interpolative : nullptr;
+    sh.interpolative = false;
+    Vec3 albedo = obj.material.albedo;
+    if (im) {
+      // Lambert view: the moderate colour as albedo, lit as usual.
+      const Rgb mid = im->colour(0.5f, tu, tv);
+      albedo = {srgb_to_linear(mid[0]), srgb_to_linear(mid[1]), srgb_to_linear(mid[2])};
+    } else if (!obj.material.texture.empty()) {
+      albedo = albedo * sample_texture(obj.material.texture, tu, tv);
+    }
+    sh.mask = mask ? mask->at(P) : Vec3{1, 1, 1};
+    sh.depth = dot(P - view.position, view.forward);
+    sh.normal = ns;
+    sh.s = 0;
+    if (im && options.brightness != BrightnessView::Lambert) {
+      // Brightness, not light: the colour between the three textures, no lighting.
+      const MeshColors& mc = *shown[rh.hit.geomID];
+      sh.s = std::clamp(mc.lookup_uv(rh.hit.primID, b1, b2), 0.0f, 1.0f);
+      const Rgb c = im->colour(sh.s, tu, tv);
+      sh.albedo = {srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2])};
+      sh.amb = sh.albedo;  // the whole colour, as "ambient": no sun term
       sh.direct = Vec3{};
-      float dx = 0, dy = 0;
-      if (sun_radius > 0) concentric_disk(sun_u[k], sun_v[k], dx, dy);
-      const Vec3 l = sun_radius > 0 ? normalize(sun_dir + (sun_right * dx + sun_up * dy) * sun_radius) : sun_dir;
-      const float cos_l = dot(ns, l);
-      if (cos_l > 0 && dot(ng, l) > 0) {
-        sh.direct = albedo * irradiance * (cos_l / kPiF);
-        sh.shadow = int(sc.shadow_rays.size());
-        sc.shadow_rays.emplace_back();
-        make_ray(sc.shadow_rays.back(), P + ng * m.epsilon, l);
-      }
+      sh.shadow = -1;
+      sh.interpolative = true;
+      return;
     }
-    if (!sc.shadow_rays.empty()) {
-      rtcOccluded1M(m.rtc, &context, sc.shadow_rays.data(), unsigned(sc.shadow_rays.size()), sizeof(RTCRay));
+    const float t_sky = 0.5f * (1.0f + ns.y);
+    sh.amb = albedo * (scene.ambient.ground * (1 - t_sky) + scene.ambient.sky * t_sky);
+    sh.albedo = albedo;
+    sh.shadow = -1;
+    sh.direct = Vec3{};
+    float dx = 0, dy = 0;
+    if (sun_radius > 0) concentric_disk(sc.sun_u[k], sc.sun_v[k], dx, dy);
+    const Vec3 l = sun_radius > 0 ? normalize(sun_dir + (sun_right * dx + sun_up * dy) * sun_radius) : sun_dir;
+    const float cos_l = dot(ns, l);
+    if (cos_l > 0 && dot(ng, l) > 0) {
+      sh.direct = albedo * irradiance * (cos_l / kPiF);
+      sh.shadow = int(sc.shadow_rays.size());
+      sc.shadow_rays.emplace_back();
+      make_ray(sc.shadow_rays.back(), P + ng * epsilon, l);
     }
+  }
 
+  /// Row y's pixels: each AOV the mean of its samples.
+  void write_pixels(int y, const Scratch& sc) const {
+    const float inf = std::numeric_limits<float>::infinity();
     for (int x = 0; x < W; ++x) {
       Vec3 beauty{}, sun{}, sun_unmasked{}, ambient{}, mask_seen{}, albedo_sum{}, normal_sum{};
       float hits = 0, depth = inf, s_sum = 0, s_hits = 0;
@@ -490,9 +498,48 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
         px[offset[8] + 1] = s_hits * k;
       }
     }
-    primary[std::size_t(y)] = n;
-    shadow[std::size_t(y)] = sc.shadow_rays.size();
-  };
+  }
+};
+
+}  // namespace
+
+Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats,
+                       const Job& job) {
+  // The brightness each interpolative object shows (null: Lambert), f_s brought up to date.
+  std::vector<const MeshColors*> shown(impl_->scene->objects.size(), nullptr);
+  if (options.brightness != BrightnessView::Lambert) {
+    for (std::size_t g = 0; g < shown.size(); ++g) {
+      const auto& im = impl_->scene->objects[g].material.interpolative;
+      if (!im) continue;
+      shown[g] = options.brightness == BrightnessView::Edited && im->has_edits ? &im->samples
+                                                                              : &impl_->refresh_brightness(g, mask);
+    }
+  }
+  const Impl& m = *impl_;
+  const Scene& scene = *m.scene;
+  const int W = options.width, H = options.height, spp = options.spp;
+  CHIARO_CHECK(W > 0 && H > 0 && spp > 0);
+  if ((options.aovs & kAovsAll) == 0 || (options.aovs & ~unsigned(kAovsAll)) != 0) {
+    throw Error("render: the AOV selection " + std::to_string(options.aovs) + " names no AOV group or unknown ones");
+  }
+  int offset[9];
+  const int channels = group_offsets(options.aovs, offset);
+  Image out(W, H, channels);
+  out.channel_names = aov_channel_names(options.aovs);
+
+  const Vec3 sun_dir = normalize(scene.sun.direction);
+  Vec3 sun_right, sun_up;
+  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, sun_right, sun_up);
+  const float sun_radius = spp > 1 ? std::tan(0.5f * scene.sun.angular_diameter * kPiF / 180.0f) : 0.0f;
+  const Vec3 irradiance = scene.sun.colour * scene.sun.intensity;
+  const int nx = int(std::ceil(std::sqrt(double(spp))));
+  const int ny = (spp + nx - 1) / nx;
+
+  std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
+  std::vector<Scratch> scratch(std::size_t(m.pool.size()));
+
+  const FrameRenderer frame{scene, view, options, mask, shown, m.rtc, m.epsilon, W, H, spp, sun_dir, sun_right,
+                            sun_up, sun_radius, irradiance, nx, ny, offset, channels, out, primary, shadow};
 
   // Bands of rows; the token is polled before every row, so a cancellation stops each
   // thread within one row. Rows done are then a prefix [0, rows_done) plus, in the last
@@ -505,7 +552,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
     const int rows = std::min(band, H - y0);
     impl_->pool.parallel_for(std::size_t(rows), [&](std::size_t i, int worker) {
       if (job.cancelled()) return;
-      render_row(y0 + int(i), scratch[std::size_t(worker)]);
+      frame.render_row(y0 + int(i), scratch[std::size_t(worker)]);
       row_done[std::size_t(y0) + i] = 1;
     });
     while (rows_done < H && row_done[std::size_t(rows_done)]) ++rows_done;
