@@ -111,8 +111,8 @@ struct Glfw {
   ~Glfw() { glfwTerminate(); }
 };
 
-int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
-  Glfw glfw;
+/// The studio's window: 1280x800, OpenGL 3.3 core, not resizable; vsync unless replaying.
+GLFWwindow* open_window(const Options& o) {
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
@@ -122,36 +122,41 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
   if (window == nullptr) throw Error("studio: cannot create a 1280x800 OpenGL 3.3 core window", ErrorKind::Io);
   glfwMakeContextCurrent(window);
   glfwSwapInterval(o.replay.empty() ? 1 : 0);
+  return window;
+}
 
-  IMGUI_CHECKVERSION();
-  ImGui::CreateContext();
-  ImGui::GetIO().IniFilename = nullptr;  // fixed layout: nothing to remember
-  ImGui::StyleColorsDark();
-  ImGui_ImplGlfw_InitForOpenGL(window, true);
-  ImGui_ImplOpenGL3_Init("#version 330");
-  struct ImGuiDown {
-    GLFWwindow* w;
-    ~ImGuiDown() {
-      ImGui_ImplOpenGL3_Shutdown();
-      ImGui_ImplGlfw_Shutdown();
-      ImGui::DestroyContext();
-      glfwDestroyWindow(w);
-    }
-  } imgui_down{window};
+/// ImGui on the window, for the lifetime of this object (which then destroys the window).
+struct ImGuiSession {
+  GLFWwindow* w;
+  explicit ImGuiSession(GLFWwindow* window) : w(window) {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;  // fixed layout: nothing to remember
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330");
+  }
+  ~ImGuiSession() {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyWindow(w);
+  }
+  ImGuiSession(const ImGuiSession&) = delete;
+  ImGuiSession& operator=(const ImGuiSession&) = delete;
+};
 
-  const bool replay = !o.replay.empty();
-  chiaro::studio::Studio studio(o.project, ctx,
-                                replay ? chiaro::studio::Studio::Mode::Replay : chiaro::studio::Studio::Mode::Interactive);
-  chiaro::studio_app::App app(studio, ctx, replay);
+// Synthetic input (--test-drag): one step a frame, applied over GLFW's mouse state.
+struct Step {
+  json view;  ///< a view to apply, or null for a mouse step
+  double x = 0, y = 0;
+  bool down = false;
+  bool close = false;   ///< press the window's close button
+  std::string widget;   ///< the mouse over this widget (App::widget_position), not at x, y
+};
 
-  // Synthetic input (--test-drag): one step a frame, applied over GLFW's mouse state.
-  struct Step {
-    json view;  ///< a view to apply, or null for a mouse step
-    double x = 0, y = 0;
-    bool down = false;
-    bool close = false;   ///< press the window's close button
-    std::string widget;   ///< the mouse over this widget (App::widget_position), not at x, y
-  };
+/// The steps of the --test-drag specs, in order.
+std::deque<Step> test_steps(const std::vector<std::string>& test_drags) {
   std::deque<Step> steps;
   auto mouse_at = [](double x, double y, bool down) {
     Step st;
@@ -160,7 +165,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     st.down = down;
     return st;
   };
-  for (const std::string& spec : o.test_drags) {
+  for (const std::string& spec : test_drags) {
     std::istringstream in(spec);
     std::string head, tok;
     in >> head;
@@ -197,9 +202,20 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     steps.push_back(mouse_at(pts.back()[0], pts.back()[1], false));
     steps.push_back(mouse_at(pts.back()[0], pts.back()[1], false));
   }
+  return steps;
+}
+
+/// Draws the app's frames into the window (the caller swaps), with a synthetic mouse step
+/// over GLFW's mouse state when one is set.
+struct Painter {
+  GLFWwindow* window;
+  chiaro::studio_app::App& app;
   std::optional<Step> mouse;
   double refresh_ms = 0, build_ms = 0;  // the last frame's parts (--frame-stats)
-  auto draw = [&] {
+
+  Painter(GLFWwindow* w, chiaro::studio_app::App& a) : window(w), app(a) {}
+
+  void draw() {
     const double t0 = glfwGetTime();
     app.refresh();
     const double t1 = glfwGetTime();
@@ -224,8 +240,9 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
     glClearColor(38 / 255.0f, 38 / 255.0f, 42 / 255.0f, 1.0f);  // the canvas's background (app.cpp)
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-  };
-  auto screenshot = [&](const std::string& path) {
+  }
+
+  void screenshot(const std::string& path) {
     app.settle(30.0);
     for (int i = 0; i < 3; ++i) {  // layout settles (tab switches take a frame)
       glfwPollEvents();
@@ -239,52 +256,28 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
       }
       glfwSwapBuffers(window);
     }
-  };
+  }
+};
 
-  // While replaying, the pointer (wherever the display left it) must not hover or click:
-  // screenshots show the replayed state only.
-  if (replay || !o.screenshot.empty()) ImGui::GetIO().ConfigFlags |= ImGuiConfigFlags_NoMouse;
-  if (replay) {
-    studio.replay(o.replay, [&](const json& a) {
-      const std::string what = a.value("do", "");
-      if (what == "view") {
-        app.apply_view(a);
-      } else if (what == "screenshot") {
-        if (!a.contains("path") || !a["path"].is_string())
-          throw Error(o.replay + ": a \"screenshot\" action needs \"path\" (a string)");
-        screenshot(resolve(o.project, a["path"].get<std::string>()));
-      }
-    });
-  }
-  if (!o.screenshot.empty()) screenshot(o.screenshot);
-  ImGui::GetIO().ConfigFlags &= ~ImGuiConfigFlags_NoMouse;
-  if (o.quit) {
-    app.refresh();
-    if (!app.document().message.empty()) std::cerr << "chiaro-studio: " << app.document().message << "\n";
-    return 0;
-  }
-
-  if (!o.bench_tab.empty()) app.apply_view(json{{"tab", o.bench_tab}});
-  if (!o.bench_view.empty()) app.apply_view(json::parse(o.bench_view));
-  if (o.bench_start) {
-    studio.submit(json{{"do", "load_guide"}, {"path", "builtin:ellipse"}});
-    studio.submit(json{{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 0}});
-    studio.submit(json{{"do", "start"}, {"fresh", true}, {"region", false}});
-  }
+/// The interactive frames until the app exits (or the test steps, or --bench-seconds, end);
+/// their times for --frame-stats.
+FrameStats run_frames(const Options& o, chiaro::studio::Studio& studio, chiaro::studio_app::App& app, Painter& painter,
+                      std::deque<Step>& steps) {
+  GLFWwindow* window = painter.window;
   FrameStats stats;
   const double t_begin = glfwGetTime();
   double t_prev = t_begin;
   const bool testing = !steps.empty();
   int frames = 0, idle_frames = 0;
   while (!app.should_exit()) {
-    mouse.reset();
+    painter.mouse.reset();
     if (testing && ++frames > 3) {  // the canvas is placed after the first frames
       if (!steps.empty()) {
         Step st = steps.front();
         steps.pop_front();
         if (!st.view.is_null()) app.apply_view(st.view);
         else if (st.close) glfwSetWindowShouldClose(window, GLFW_TRUE);
-        else mouse = st;
+        else painter.mouse = st;
       } else if (++idle_frames > 5) {
         studio.wait_idle();
         break;
@@ -299,15 +292,15 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
       glfwSetWindowShouldClose(window, GLFW_FALSE);
       app.request_close();
     }
-    draw();
+    painter.draw();
     glfwSwapBuffers(window);
     const double t1 = glfwGetTime();
     const bool running = app.document().run == chiaro::studio::RunState::Running;
     stats.all_work_ms.push_back((t1 - t0) * 1e3);
     if (running) {
       stats.work_ms.push_back((t1 - t0) * 1e3);
-      stats.refresh_ms.push_back(refresh_ms);
-      stats.build_ms.push_back(build_ms);
+      stats.refresh_ms.push_back(painter.refresh_ms);
+      stats.build_ms.push_back(painter.build_ms);
       stats.interval_ms.push_back((t1 - t_prev) * 1e3);
     }
     t_prev = t1;
@@ -318,6 +311,53 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
       if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     }
   }
+  return stats;
+}
+
+int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
+  Glfw glfw;
+  GLFWwindow* window = open_window(o);
+  const ImGuiSession imgui(window);
+
+  const bool replay = !o.replay.empty();
+  chiaro::studio::Studio studio(o.project, ctx,
+                                replay ? chiaro::studio::Studio::Mode::Replay : chiaro::studio::Studio::Mode::Interactive);
+  chiaro::studio_app::App app(studio, ctx, replay);
+
+  std::deque<Step> steps = test_steps(o.test_drags);
+  Painter painter(window, app);
+
+  // While replaying, the pointer (wherever the display left it) must not hover or click:
+  // screenshots show the replayed state only.
+  if (replay || !o.screenshot.empty()) ImGui::GetIO().ConfigFlags |= ImGuiConfigFlags_NoMouse;
+  if (replay) {
+    studio.replay(o.replay, [&](const json& a) {
+      const std::string what = a.value("do", "");
+      if (what == "view") {
+        app.apply_view(a);
+      } else if (what == "screenshot") {
+        if (!a.contains("path") || !a["path"].is_string())
+          throw Error(o.replay + ": a \"screenshot\" action needs \"path\" (a string)");
+        painter.screenshot(resolve(o.project, a["path"].get<std::string>()));
+      }
+    });
+  }
+  if (!o.screenshot.empty()) painter.screenshot(o.screenshot);
+  ImGui::GetIO().ConfigFlags &= ~ImGuiConfigFlags_NoMouse;
+  if (o.quit) {
+    app.refresh();
+    if (!app.document().message.empty()) std::cerr << "chiaro-studio: " << app.document().message << "\n";
+    return 0;
+  }
+
+  if (!o.bench_tab.empty()) app.apply_view(json{{"tab", o.bench_tab}});
+  if (!o.bench_view.empty()) app.apply_view(json::parse(o.bench_view));
+  if (o.bench_start) {
+    studio.submit(json{{"do", "load_guide"}, {"path", "builtin:ellipse"}});
+    studio.submit(json{{"do", "set"}, {"key", "pattern.max_iterations"}, {"value", 0}});
+    studio.submit(json{{"do", "start"}, {"fresh", true}, {"region", false}});
+  }
+  FrameStats stats = run_frames(o, studio, app, painter, steps);
   stats.breeze_frames = app.breeze_frames_shown();
   if (!o.frame_stats.empty()) stats.write(o.frame_stats, app.document().iterations_per_s, ctx.threads());
   // The worker applies what is queued (a Save or Discard of the close dialog) before the
