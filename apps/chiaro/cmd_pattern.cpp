@@ -75,7 +75,9 @@ void check_flag(const CLI::Option* option, const PatternParams& probe) {
   }
 }
 
-int optimize(PatternOptions& o) {
+/// What fails before any input is read: -o missing, an output not writable or of an image
+/// extension we cannot write, --layers-out, a flag out of its parameter's range.
+void check_pattern_options(const PatternOptions& o) {
   if (o.output.empty()) throw Error("-o PATTERN.json is required (or --from PATTERN.json to re-render)");
   for (const std::string* path : {&o.output, &o.mask, &o.log, &o.soft_mask}) {
     if (!path->empty()) require_writable(*path);
@@ -99,6 +101,39 @@ int optimize(PatternOptions& o) {
     p.target_z = o.flags.target_z;
     check_flag(o.target_z, p);
   }
+}
+
+/// The parameters an optimisation runs with.
+struct PatternSetup {
+  std::optional<Pattern> base;  ///< the pattern --continue continues
+  PatternParams params;
+  std::string limit_from;  ///< where params.max_iterations came from, for messages
+  SoftenParams soften;
+  bool has_soften = false;
+};
+
+/// A continuation's stop criteria: the iteration limit counts the total, so it must be
+/// above the iterations `base` has, or off with another criterion set.
+void check_continuation_limit(const PatternOptions& o, const Pattern& base, const PatternParams& params,
+                              const std::string& limit_from) {
+  // --max-iterations counts the total, like the file's "iterations".
+  const int done = base.iterations;
+  if (params.max_iterations > 0 && params.max_iterations <= done) {
+    throw Error("--continue " + o.continue_from + ": the iteration limit " + std::to_string(params.max_iterations) +
+                " (from " + limit_from + ") is not above the " + std::to_string(done) +
+                " iterations the pattern already has; --max-iterations counts the total: give more than " +
+                std::to_string(done) + ", or 0 (off) with --target-z or --time-limit");
+  }
+  if (params.max_iterations == 0 && params.target_z <= 0.0 && params.time_limit <= 0.0) {
+    throw Error("--continue " + o.continue_from +
+                ": the iteration limit is 0 (off) and no other stop criterion is set: give --max-iterations above " +
+                std::to_string(done) + ", --target-z or --time-limit");
+  }
+}
+
+/// The parameters: --continue's pattern's (else the defaults), then --config, --scene and
+/// the flags over them; a continuation keeps its optimisation size.
+PatternSetup resolve_setup(const PatternOptions& o) {
   // --continue: the saved pattern's parameters are the base that --config and the flags override.
   std::optional<Pattern> base;
   if (!o.continue_from.empty()) {
@@ -151,47 +186,30 @@ int optimize(PatternOptions& o) {
     params.width = s.width;
     params.height = s.height;
   }
-  if (base) {
-    // --max-iterations counts the total, like the file's "iterations".
-    const int done = base->iterations;
-    if (params.max_iterations > 0 && params.max_iterations <= done) {
-      throw Error("--continue " + o.continue_from + ": the iteration limit " + std::to_string(params.max_iterations) +
-                  " (from " + limit_from + ") is not above the " + std::to_string(done) +
-                  " iterations the pattern already has; --max-iterations counts the total: give more than " +
-                  std::to_string(done) + ", or 0 (off) with --target-z or --time-limit");
-    }
-    if (params.max_iterations == 0 && params.target_z <= 0.0 && params.time_limit <= 0.0) {
-      throw Error("--continue " + o.continue_from +
-                  ": the iteration limit is 0 (off) and no other stop criterion is set: give --max-iterations above " +
-                  std::to_string(done) + ", --target-z or --time-limit");
-    }
-  }
-  // The guide at the rendering size, and the shapes (a continued pattern's own: embedded).
-  const std::string guide_source = base && !o.guide_option->count() ? base->guide.source : o.guide;
-  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from)
-                                  : assemble_pattern(o.guide, o.shapes, params);
-  const GuideInfo info = assembly.guide.info;
-  if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
-    std::fprintf(stderr, "warning: the guide %s is not the file %s was optimised against (its hash differs)\n",
-                 guide_source.c_str(), o.continue_from.c_str());
-  }
-  // The region: a grey mask at the optimisation size.
-  Image region;
-  if (!o.region.empty()) {
-    region = read_image(o.region);
-    if (region.width != assembly.params.width || region.height != assembly.params.height) {
-      throw Error("--region " + o.region + " is " + std::to_string(region.width) + "x" + std::to_string(region.height) +
-                  ", not the optimisation size " + std::to_string(assembly.params.width) + "x" +
-                  std::to_string(assembly.params.height));
-    }
-    if (region.channels != 1) region = value_channel(region);
-  }
+  if (base) check_continuation_limit(o, *base, params, limit_from);
+  return {std::move(base), std::move(params), std::move(limit_from), std::move(soften), has_soften};
+}
 
+/// --region's grey mask, which must have the optimisation size.
+Image read_region(const PatternOptions& o, const PatternParams& params) {
+  Image region = read_image(o.region);
+  if (region.width != params.width || region.height != params.height) {
+    throw Error("--region " + o.region + " is " + std::to_string(region.width) + "x" + std::to_string(region.height) +
+                ", not the optimisation size " + std::to_string(params.width) + "x" + std::to_string(params.height));
+  }
+  if (region.channels != 1) region = value_channel(region);
+  return region;
+}
+
+/// Checks that no output is an input, nor two outputs one file; makes --layers-out and the
+/// --snapshots folder.
+void prepare_outputs(const PatternOptions& o, const std::string& guide_source, bool continued,
+                     const SoftenParams& soften) {
   // No output may be an input, nor two outputs one file.
   std::vector<NamedPath> inputs{{"--config", o.config}, {"--scene", o.scene}, {"--continue", o.continue_from},
                                 {"--region", o.region}};
   if (guide_source != kBuiltinGuide) inputs.push_back({"--guide", guide_source});
-  if (!base) {
+  if (!continued) {
     for (const std::string& s : o.shapes) {
       if (s != kBuiltinLeaf) inputs.push_back({"--shape", s});
     }
@@ -209,6 +227,54 @@ int optimize(PatternOptions& o) {
     if (!std::filesystem::is_directory(o.snapshots)) throw Error("--snapshots '" + o.snapshots + "': cannot create folder");
     require_writable((std::filesystem::path(o.snapshots) / "snapshot.png").string());
   }
+}
+
+/// Writes the pattern and every requested output (mask, log, soft mask and layers), or none.
+void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt, const GuideInfo& info,
+                           StopReason reason, const SoftenParams& soften, bool has_soften, ExecutionContext& context,
+                           const std::string& log) {
+  Pattern p = make_pattern(opt, info, reason);
+  // The soft objective records the [soften] it optimised through (PATTERN.json "soften"), so
+  // that chiaro soften of the file alone renders the mask that was optimised.
+  if (opt.soft()) p.soften = soften_params_json(soften);
+  std::vector<ShapeInstance> layered = p.instances;
+  if (has_soften || !o.soft_mask.empty()) {
+    assign_layers_and_colours(layered, soften, p.params.seed);
+    p.instances = layered;  // the pattern file records each instance's layer and colour
+  }
+  // One result: the pattern and every requested output are written, or none of them.
+  FileSet files;
+  files.stage(o.output, [&](const std::string& tmp) { save_pattern(tmp, p, !o.no_timing); });
+  if (!o.mask.empty()) {
+    files.stage(o.mask, [&](const std::string& tmp) { write_mask_image(tmp, opt.reference_mask(), o.mask_depth); });
+  }
+  if (!o.log.empty()) files.stage_text(o.log, log);
+  if (!o.soft_mask.empty()) {
+    render_soft_outputs(soften, p, layered, p.params.width, p.params.height, context, o.soft_mask, o.mask_depth,
+                        o.layers_out, files);
+  }
+  files.commit();
+}
+
+int optimize(PatternOptions& o) {
+  check_pattern_options(o);
+  PatternSetup setup = resolve_setup(o);
+  const std::optional<Pattern>& base = setup.base;
+  const PatternParams& params = setup.params;
+  const SoftenParams& soften = setup.soften;
+  // The guide at the rendering size, and the shapes (a continued pattern's own: embedded).
+  const std::string guide_source = base && !o.guide_option->count() ? base->guide.source : o.guide;
+  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from)
+                                  : assemble_pattern(o.guide, o.shapes, params);
+  const GuideInfo info = assembly.guide.info;
+  if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
+    std::fprintf(stderr, "warning: the guide %s is not the file %s was optimised against (its hash differs)\n",
+                 guide_source.c_str(), o.continue_from.c_str());
+  }
+  // The region: a grey mask at the optimisation size.
+  Image region;
+  if (!o.region.empty()) region = read_region(o, assembly.params);
+  prepare_outputs(o, guide_source, base.has_value(), soften);
 
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   // The soft objective optimises the soft mask of [soften] (and the scene's sun): the
@@ -253,27 +319,7 @@ int optimize(PatternOptions& o) {
                 opt.z(), opt.instances().size(), to_string(reason));
   progress.finish(detail);
 
-  Pattern p = make_pattern(opt, info, reason);
-  // The soft objective records the [soften] it optimised through (PATTERN.json "soften"), so
-  // that chiaro soften of the file alone renders the mask that was optimised.
-  if (opt.soft()) p.soften = soften_params_json(soften);
-  std::vector<ShapeInstance> layered = p.instances;
-  if (has_soften || !o.soft_mask.empty()) {
-    assign_layers_and_colours(layered, soften, p.params.seed);
-    p.instances = layered;  // the pattern file records each instance's layer and colour
-  }
-  // One result: the pattern and every requested output are written, or none of them.
-  FileSet files;
-  files.stage(o.output, [&](const std::string& tmp) { save_pattern(tmp, p, !o.no_timing); });
-  if (!o.mask.empty()) {
-    files.stage(o.mask, [&](const std::string& tmp) { write_mask_image(tmp, opt.reference_mask(), o.mask_depth); });
-  }
-  if (!o.log.empty()) files.stage_text(o.log, log);
-  if (!o.soft_mask.empty()) {
-    render_soft_outputs(soften, p, layered, p.params.width, p.params.height, context, o.soft_mask, o.mask_depth,
-                        o.layers_out, files);
-  }
-  files.commit();
+  write_pattern_outputs(o, opt, info, reason, soften, setup.has_soften, context, log);
   if (reason == StopReason::Interrupted) {
     std::fprintf(stderr, "pattern: interrupted; the best pattern so far was written to %s\n", o.output.c_str());
     return kInterrupted;
