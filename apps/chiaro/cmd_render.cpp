@@ -51,24 +51,92 @@ struct RenderOptionsCli {
        half = false;
 };
 
+/// --sun-direction X,Y,Z: the scene's sun from there (above the horizon, not along sun.up).
+void set_sun_direction(Scene& scene, const std::string& spec) {
+  float d[3];
+  char c1 = 0, c2 = 0;
+  std::istringstream is(spec);
+  if (!(is >> d[0] >> c1 >> d[1] >> c2 >> d[2]) || c1 != ',' || c2 != ',' || !is.eof() ||
+      !std::isfinite(d[0] + d[1] + d[2]) || !(d[1] > 0)) {
+    throw Error("--sun-direction '" + spec + "': expected X,Y,Z towards the sun, above the horizon (Y > 0)");
+  }
+  scene.sun.direction = normalize(Vec3{d[0], d[1], d[2]});
+  if (length(cross(normalize(scene.sun.up), scene.sun.direction)) < 1e-4f) {
+    throw Error("--sun-direction '" + spec + "' is parallel to sun.up: the mask plane has no up direction");
+  }
+}
+
+/// Where frame f is written and which light mask lights it (a template's frame filled in).
+struct FramePaths {
+  const std::string& output;       ///< -o: a file or a frame template
+  const std::string& mask_source;  ///< the light mask, a sequence's template, or '' = none
+  bool mask_sequence;
+  std::string output_of(int f) const { return has_frame_marker(output) ? frame_path(output, f) : output; }
+  std::string mask_of(int f) const { return mask_sequence ? frame_path(mask_source, f) : mask_source; }
+};
+
+/// Every input checked before the first frame, and nothing created before that: the mask
+/// frames (each header read: one size, framing the sun's plane), no output an input or a
+/// folder, the output writable; then the frame folder made and stale temporaries removed.
+void check_frame_files(const RenderOptionsCli& o, const Scene& scene, const std::vector<int>& frames,
+                       const FramePaths& paths) {
+  const std::string& mask_source = paths.mask_source;
+  const bool mask_sequence = paths.mask_sequence;
+  // Check every input before the first frame, and create nothing before: on bad input
+  // nothing is written. Every mask frame's header is read (not only its existence), and
+  // all must have the first one's size: the mask plane is framed by it.
+  std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
+  std::vector<NamedPath> outputs{{"--id-mask", o.id_mask}};
+  int mask_w = 0, mask_h = 0;
+  if (!mask_source.empty()) {
+    const std::string what = o.mask.empty() ? "sun.mask" : "--mask";
+    for (std::size_t i = 0; i < (mask_sequence ? frames.size() : 1); ++i) {
+      const std::string path = paths.mask_of(frames[i]);
+      const std::string which = mask_sequence ? " (frame " + std::to_string(frames[i]) + ")" : "";
+      require_mask_file(path, which);
+      const ImageFileInfo info = read_image_info(path);
+      if (i == 0) {
+        mask_w = info.width;
+        mask_h = info.height;
+        (void)plane_aspect(scene.sun, mask_w, mask_h, path);  // throws if it does not frame sun.plane_height
+      } else if (info.width != mask_w || info.height != mask_h) {
+        throw Error("light mask '" + path + "'" + which + " is " + std::to_string(info.width) + "x" +
+                    std::to_string(info.height) + ", but frame " + std::to_string(frames.front()) + " ('" +
+                    paths.mask_of(frames.front()) + "') is " + std::to_string(mask_w) + "x" + std::to_string(mask_h) +
+                    ": every frame of a mask sequence must have one size");
+      }
+      inputs.push_back({what, path});
+    }
+  }
+  for (int f : frames) {
+    const std::string path = paths.output_of(f);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+      throw Error("-o: the path of frame " + std::to_string(f) + ", '" + path + "', is a folder, not a frame file");
+    }
+    outputs.push_back({"-o", path});
+  }
+  require_distinct_files(inputs, outputs);
+  const auto folder = std::filesystem::path(paths.output_of(frames.front())).parent_path();
+  if (!folder.empty() && has_frame_marker(o.output)) {
+    std::error_code ec;
+    std::filesystem::create_directories(folder, ec);
+  }
+  require_writable(paths.output_of(frames.front()));
+  if (!o.id_mask.empty()) require_writable(o.id_mask);
+  {  // the temporaries a task killed mid-frame left over this range (docs/farm.md)
+    std::vector<std::string> outputs_of_range;
+    for (int f : frames) outputs_of_range.push_back(paths.output_of(f));
+    remove_stale_temporaries(outputs_of_range);
+  }
+}
+
 int render_command(const RenderOptionsCli& o) {
   if (o.output.empty()) throw Error("-o is required ('beauty.exr', or 'beauty.####.exr' with --frames)");
   require_image_extension(has_frame_marker(o.output) ? frame_path(o.output, 0) : o.output, "-o");
   if (o.no_mask && !o.mask.empty()) throw Error("--mask and --no-mask exclude each other");
   Scene scene = scene_from(o.scene);
-  if (!o.sun_direction.empty()) {
-    float d[3];
-    char c1 = 0, c2 = 0;
-    std::istringstream is(o.sun_direction);
-    if (!(is >> d[0] >> c1 >> d[1] >> c2 >> d[2]) || c1 != ',' || c2 != ',' || !is.eof() ||
-        !std::isfinite(d[0] + d[1] + d[2]) || !(d[1] > 0)) {
-      throw Error("--sun-direction '" + o.sun_direction + "': expected X,Y,Z towards the sun, above the horizon (Y > 0)");
-    }
-    scene.sun.direction = normalize(Vec3{d[0], d[1], d[2]});
-    if (length(cross(normalize(scene.sun.up), scene.sun.direction)) < 1e-4f) {
-      throw Error("--sun-direction '" + o.sun_direction + "' is parallel to sun.up: the mask plane has no up direction");
-    }
-  }
+  if (!o.sun_direction.empty()) set_sun_direction(scene, o.sun_direction);
   if (!o.id_mask.empty()) require_image_extension(o.id_mask, "--id-mask");
   if (o.spp_given) check_spp(o.spp);
   const Camera& camera = camera_of(scene, o.camera);
@@ -93,62 +161,14 @@ int render_command(const RenderOptionsCli& o) {
   if (frames.size() > 1) check_frame_template(o.output);  // several frames need a template
   const bool single = frames.empty();
   if (single) frames.push_back(0);
-  auto output_of = [&](int f) { return has_frame_marker(o.output) ? frame_path(o.output, f) : o.output; };
-  auto mask_of = [&](int f) { return mask_sequence ? frame_path(mask_source, f) : mask_source; };
-
-  // Check every input before the first frame, and create nothing before: on bad input
-  // nothing is written. Every mask frame's header is read (not only its existence), and
-  // all must have the first one's size: the mask plane is framed by it.
-  std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
-  std::vector<NamedPath> outputs{{"--id-mask", o.id_mask}};
-  int mask_w = 0, mask_h = 0;
-  if (!mask_source.empty()) {
-    const std::string what = o.mask.empty() ? "sun.mask" : "--mask";
-    for (std::size_t i = 0; i < (mask_sequence ? frames.size() : 1); ++i) {
-      const std::string path = mask_of(frames[i]);
-      const std::string which = mask_sequence ? " (frame " + std::to_string(frames[i]) + ")" : "";
-      require_mask_file(path, which);
-      const ImageFileInfo info = read_image_info(path);
-      if (i == 0) {
-        mask_w = info.width;
-        mask_h = info.height;
-        (void)plane_aspect(scene.sun, mask_w, mask_h, path);  // throws if it does not frame sun.plane_height
-      } else if (info.width != mask_w || info.height != mask_h) {
-        throw Error("light mask '" + path + "'" + which + " is " + std::to_string(info.width) + "x" +
-                    std::to_string(info.height) + ", but frame " + std::to_string(frames.front()) + " ('" +
-                    mask_of(frames.front()) + "') is " + std::to_string(mask_w) + "x" + std::to_string(mask_h) +
-                    ": every frame of a mask sequence must have one size");
-      }
-      inputs.push_back({what, path});
-    }
-  }
-  for (int f : frames) {
-    const std::string path = output_of(f);
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) {
-      throw Error("-o: the path of frame " + std::to_string(f) + ", '" + path + "', is a folder, not a frame file");
-    }
-    outputs.push_back({"-o", path});
-  }
-  require_distinct_files(inputs, outputs);
-  const auto folder = std::filesystem::path(output_of(frames.front())).parent_path();
-  if (!folder.empty() && has_frame_marker(o.output)) {
-    std::error_code ec;
-    std::filesystem::create_directories(folder, ec);
-  }
-  require_writable(output_of(frames.front()));
-  if (!o.id_mask.empty()) require_writable(o.id_mask);
-  {  // the temporaries a task killed mid-frame left over this range (docs/farm.md)
-    std::vector<std::string> paths;
-    for (int f : frames) paths.push_back(output_of(f));
-    remove_stale_temporaries(paths);
-  }
+  const FramePaths paths{o.output, mask_source, mask_sequence};
+  check_frame_files(o, scene, frames, paths);
 
   std::unique_ptr<LightMask> mask;
   std::string mask_loaded;
   if (!mask_source.empty()) {
-    mask = std::make_unique<LightMask>(load_light_mask(mask_of(frames.front()), scene.sun));
-    mask_loaded = mask_of(frames.front());
+    mask = std::make_unique<LightMask>(load_light_mask(paths.mask_of(frames.front()), scene.sun));
+    mask_loaded = paths.mask_of(frames.front());
   }
 
   ExecutionContext context(o.threads, ProcessThreads::Limit);
@@ -171,15 +191,15 @@ int render_command(const RenderOptionsCli& o) {
   try {
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const int f = frames[i];
-      const std::string path = output_of(f);
+      const std::string path = paths.output_of(f);
       if (!single && !o.overwrite && std::filesystem::exists(path)) {
         ++skipped;
         progress.update(long(i + 1) * h, "frame " + std::to_string(f) + " exists");
         continue;
       }
-      if (mask && mask_of(f) != mask_loaded) {
-        mask = std::make_unique<LightMask>(load_light_mask(mask_of(f), scene.sun));
-        mask_loaded = mask_of(f);
+      if (mask && paths.mask_of(f) != mask_loaded) {
+        mask = std::make_unique<LightMask>(load_light_mask(paths.mask_of(f), scene.sun));
+        mask_loaded = paths.mask_of(f);
       }
       const auto rows = [&, i](double fraction, std::string_view) {
         progress.update(long(i) * h + std::lround(fraction * h), single ? std::string() : "frame " + std::to_string(f));
@@ -205,7 +225,7 @@ int render_command(const RenderOptionsCli& o) {
     return kInterrupted;
   }
   if (pending_ids) pending_ids->commit();
-  progress.finish(single ? "(" + output_of(0) + ")"
+  progress.finish(single ? "(" + paths.output_of(0) + ")"
                          : "(" + std::to_string(written) + " frames, " + std::to_string(skipped) + " existing skipped)");
   return kOk;
 }
