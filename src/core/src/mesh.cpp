@@ -147,12 +147,12 @@ int ply_type_size(const std::string& t, bool& is_signed) {
 // The most indices chiaro accepts in one PLY list (a face's polygon).
 constexpr std::int64_t kMaxPlyListCount = 65535;
 
-void check_ply(const std::string& path, std::uintmax_t file_size) {
-  constexpr std::size_t kMaxHeader = 1 << 16;
-  const std::string head = file_head(path, kMaxHeader);
-  if (head.rfind("ply", 0) != 0 || (head.size() > 3 && head[3] != '\n' && head[3] != '\r')) {
-    throw Error(mesh_error(path, "not a PLY file (it does not start with 'ply')"));
-  }
+/// Where the PLY header in `head` ends: `end` where its end_header line starts (the lines
+/// before it declare), `data_start` after that line; checks that the header is text.
+struct PlySpan {
+  std::size_t end, data_start;
+};
+PlySpan ply_header_span(const std::string& path, const std::string& head) {
   // end_header is a line of its own ("...end_header" inside another line is not the end).
   std::size_t end = std::string::npos, data_start = std::string::npos;
   for (std::size_t at = head.find("\nend_header"); at != std::string::npos; at = head.find("\nend_header", at + 1)) {
@@ -176,8 +176,13 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
                                        std::string(1, "0123456789abcdef"[c & 15]) + ") at byte " + std::to_string(i)));
     }
   }
-  std::istringstream lines(head.substr(0, end));
-  std::string line, format;
+  return {end, data_start};
+}
+
+/// The elements the PLY header declares, and its format (checked: ascii or binary).
+std::vector<PlyElement> parse_ply_header(const std::string& path, const std::string& header, std::string& format) {
+  std::istringstream lines(header);
+  std::string line;
   std::vector<PlyElement> elements;
   int number = 0;
   while (std::getline(lines, line)) {
@@ -228,11 +233,16 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
     // "comment" keyword (Blender 2.4: "Created by Blender3D 247 ...").
   }
   if (format.empty()) throw Error(mesh_error(path, "PLY header has no format line"));
+  return elements;
+}
+
+/// The header declares vertices, and its counts fit the file's data_bytes.
+void check_ply_counts(const std::string& path, const std::vector<PlyElement>& elements, const std::string& format,
+                      std::uint64_t data_bytes) {
   const bool has_vertices = std::any_of(elements.begin(), elements.end(), [](const PlyElement& e) {
     return e.name == "vertex" && e.count > 0;
   });
   if (!has_vertices) throw Error(mesh_error(path, "PLY header declares no vertices (element vertex N)"));
-  const std::uint64_t data_bytes = file_size > data_start ? file_size - data_start : 0;
   // Every record takes at least one byte per value (two in ASCII: a digit and a separator),
   // so the declared counts must fit the file: a header may claim billions of vertices.
   std::uint64_t least = 0;
@@ -249,8 +259,12 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
                                        " bytes of data)"));
     }
   }
-  // Walk the data: every list count non-negative and at most kMaxPlyListCount, and every
-  // declared record present.
+}
+
+/// Walks the PLY data after data_start: every list count non-negative and at most
+/// kMaxPlyListCount, and every declared record present.
+void walk_ply_data(const std::string& path, const std::vector<PlyElement>& elements, const std::string& format,
+                   std::size_t data_start) {
   const std::string all = read_whole(path);
   std::string_view data(all);
   data.remove_prefix(std::min(data.size(), data_start));
@@ -305,6 +319,20 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
       }
     }
   }
+}
+
+void check_ply(const std::string& path, std::uintmax_t file_size) {
+  constexpr std::size_t kMaxHeader = 1 << 16;
+  const std::string head = file_head(path, kMaxHeader);
+  if (head.rfind("ply", 0) != 0 || (head.size() > 3 && head[3] != '\n' && head[3] != '\r')) {
+    throw Error(mesh_error(path, "not a PLY file (it does not start with 'ply')"));
+  }
+  const auto [end, data_start] = ply_header_span(path, head);
+  std::string format;
+  const std::vector<PlyElement> elements = parse_ply_header(path, head.substr(0, end), format);
+  const std::uint64_t data_bytes = file_size > data_start ? file_size - data_start : 0;
+  check_ply_counts(path, elements, format, data_bytes);
+  walk_ply_data(path, elements, format, data_start);
 }
 
 // The content must look like the format its extension names (cheap checks of the first bytes).
