@@ -59,6 +59,82 @@ PosKey key_of(const Vec3& p) {
   return k;
 }
 
+/// Welds the vertices `mesh`'s triangles use by exact position (-0 with +0), in order of
+/// first use by the vertex array: `weld` maps each vertex to its welded id (unused: max);
+/// returns the welded positions, taken from `geometry`.
+std::vector<Vec3> weld_by_position(const TriangleMesh& mesh, const TriangleMesh& geometry,
+                                   std::vector<std::uint32_t>& weld) {
+  const std::size_t nv = mesh.vertices.size();
+  std::vector<char> used(nv, 0);
+  for (const auto& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
+  weld.assign(nv, std::numeric_limits<std::uint32_t>::max());
+  std::vector<Vec3> welded_pos;
+  {
+    std::unordered_map<PosKey, std::uint32_t, PosKeyHash> map;
+    map.reserve(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (!used[v]) continue;
+      const auto [it, inserted] = map.try_emplace(key_of(mesh.vertices[v]), std::uint32_t(welded_pos.size()));
+      if (inserted) welded_pos.push_back(geometry.vertices[v]);
+      weld[v] = it->second;
+    }
+  }
+  return welded_pos;
+}
+
+/// The welded mesh's normals: per face (unit), per vertex angle-weighted (smooth) and
+/// unweighted (flat), both unit; and the largest sample spacing of a face.
+struct WeldedNormals {
+  std::vector<Vec3d> face_n, vert_n, vert_flat;
+  double max_face_spacing = 0.0;
+};
+
+WeldedNormals welded_normals(const std::vector<std::array<std::uint32_t, 3>>& face_vert,
+                             const std::vector<Vec3>& welded_pos, const std::vector<std::uint32_t>& res,
+                             std::size_t vertex_count) {
+  const std::size_t nf = face_vert.size();
+  WeldedNormals out;
+  std::vector<Vec3d>& face_n = out.face_n;
+  std::vector<Vec3d>& vert_n = out.vert_n;
+  std::vector<Vec3d>& vert_flat = out.vert_flat;
+  face_n.resize(nf);
+  vert_n.assign(vertex_count, Vec3d{0, 0, 0});
+  vert_flat.assign(vertex_count, Vec3d{0, 0, 0});
+  for (std::size_t f = 0; f < nf; ++f) {
+    const auto& fv = face_vert[f];
+    const Vec3d p[3] = {to_d(welded_pos[fv[0]]), to_d(welded_pos[fv[1]]), to_d(welded_pos[fv[2]])};
+    face_n[f] = normalised(cross(sub(p[1], p[0]), sub(p[2], p[0])));
+    double longest = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const Vec3d e1 = sub(p[(c + 1) % 3], p[c]), e2 = sub(p[(c + 2) % 3], p[c]);
+      longest = std::max(longest, length(e1));
+      const double l1 = length(e1), l2 = length(e2);
+      const double angle = (l1 > 0 && l2 > 0) ? std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0)) : 0.0;
+      for (int a = 0; a < 3; ++a) {
+        vert_n[fv[c]][a] += angle * face_n[f][a];
+        vert_flat[fv[c]][a] += face_n[f][a];
+      }
+    }
+    out.max_face_spacing = std::max(out.max_face_spacing, longest / double(res[f]));
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    vert_n[v] = normalised(vert_n[v]);
+    vert_flat[v] = normalised(vert_flat[v]);
+  }
+  return out;
+}
+
+/// The welded mesh's area.
+double surface_area(const std::vector<std::array<std::uint32_t, 3>>& face_vert, const std::vector<Vec3>& welded_pos) {
+  double area = 0.0;
+  for (std::size_t f = 0; f < face_vert.size(); ++f) {
+    const auto& fv = face_vert[f];
+    area += 0.5 * length(cross(sub(to_d(welded_pos[fv[1]]), to_d(welded_pos[fv[0]])),
+                               sub(to_d(welded_pos[fv[2]]), to_d(welded_pos[fv[0]]))));
+  }
+  return area;
+}
+
 }  // namespace
 
 std::string MeshFingerprint::str() const {
@@ -166,20 +242,8 @@ void MeshColors::build(const TriangleMesh& mesh, std::vector<std::uint32_t> res,
   fingerprint_ = mesh_fingerprint(mesh);
 
   // Weld referenced vertices by exact position, in order of first use by the vertex array.
-  std::vector<char> used(nv, 0);
-  for (const auto& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
-  std::vector<std::uint32_t> weld(nv, std::numeric_limits<std::uint32_t>::max());
-  std::vector<Vec3> welded_pos;
-  {
-    std::unordered_map<PosKey, std::uint32_t, PosKeyHash> map;
-    map.reserve(nv);
-    for (std::size_t v = 0; v < nv; ++v) {
-      if (!used[v]) continue;
-      const auto [it, inserted] = map.try_emplace(key_of(mesh.vertices[v]), std::uint32_t(welded_pos.size()));
-      if (inserted) welded_pos.push_back(geometry.vertices[v]);
-      weld[v] = it->second;
-    }
-  }
+  std::vector<std::uint32_t> weld;
+  const std::vector<Vec3> welded_pos = weld_by_position(mesh, geometry, weld);
   vertex_count_ = welded_pos.size();
 
   // Edges, in order of first appearance; each edge's resolution is the smallest R_f.
@@ -236,32 +300,12 @@ void MeshColors::build(const TriangleMesh& mesh, std::vector<std::uint32_t> res,
   res_ = std::move(res);
 
   // Face normals (unit, double), vertex normals (angle-weighted), spacing.
-  std::vector<Vec3d> face_n(nf);
-  std::vector<Vec3d> vert_n(vertex_count_, Vec3d{0, 0, 0});
-  std::vector<Vec3d> vert_flat(vertex_count_, Vec3d{0, 0, 0});
-  max_face_spacing_ = 0.0;
-  for (std::size_t f = 0; f < nf; ++f) {
-    const auto& fv = face_vert_[f];
-    const Vec3d p[3] = {to_d(welded_pos[fv[0]]), to_d(welded_pos[fv[1]]), to_d(welded_pos[fv[2]])};
-    face_n[f] = normalised(cross(sub(p[1], p[0]), sub(p[2], p[0])));
-    double longest = 0.0;
-    for (int c = 0; c < 3; ++c) {
-      const Vec3d e1 = sub(p[(c + 1) % 3], p[c]), e2 = sub(p[(c + 2) % 3], p[c]);
-      longest = std::max(longest, length(e1));
-      const double l1 = length(e1), l2 = length(e2);
-      const double angle = (l1 > 0 && l2 > 0) ? std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0, 1.0)) : 0.0;
-      for (int a = 0; a < 3; ++a) {
-        vert_n[fv[c]][a] += angle * face_n[f][a];
-        vert_flat[fv[c]][a] += face_n[f][a];
-      }
-    }
-    max_face_spacing_ = std::max(max_face_spacing_, longest / double(res_[f]));
-  }
+  const WeldedNormals sn = welded_normals(face_vert_, welded_pos, res_, vertex_count_);
+  const std::vector<Vec3d>& face_n = sn.face_n;
+  const std::vector<Vec3d>& vert_n = sn.vert_n;
+  const std::vector<Vec3d>& vert_flat = sn.vert_flat;
+  max_face_spacing_ = sn.max_face_spacing;
   const bool smooth = options.normals == SampleNormals::Smooth;
-  for (std::size_t v = 0; v < vertex_count_; ++v) {
-    vert_n[v] = normalised(vert_n[v]);
-    vert_flat[v] = normalised(vert_flat[v]);
-  }
 
   positions_.assign(total, Vec3{0, 0, 0});
   normals_.assign(total, Vec3{0, 0, 0});
@@ -314,12 +358,7 @@ void MeshColors::build(const TriangleMesh& mesh, std::vector<std::uint32_t> res,
     }
   }
 
-  double area = 0.0;
-  for (std::size_t f = 0; f < nf; ++f) {
-    const auto& fv = face_vert_[f];
-    area += 0.5 * length(cross(sub(to_d(welded_pos[fv[1]]), to_d(welded_pos[fv[0]])),
-                               sub(to_d(welded_pos[fv[2]]), to_d(welded_pos[fv[0]]))));
-  }
+  const double area = surface_area(face_vert_, welded_pos);
   index_ = SampleIndex(positions_, SampleIndex::suggest_cell_size(area, positions_.size()));
 }
 
