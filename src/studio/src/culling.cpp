@@ -34,15 +34,17 @@ struct PosHash {
   }
 };
 
-}  // namespace
+/// A vertex's position in a packed xyz array.
+struct Positions {
+  const std::vector<float>& xyz;
+  Vec3 operator()(std::uint32_t v) const { return Vec3{xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]}; }
+};
 
-CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<std::uint32_t>& indices) {
-  const std::size_t nt = indices.size() / 3, nv = positions.size() / 3;
-  if (nt == 0) return;
-  auto pos = [&](std::uint32_t v) { return Vec3{positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]}; };
-  // Weld by exact position: a mesh split along UV or normal seams is still one surface.
+/// Welds the vertices by exact position: a mesh split along UV or normal seams is still
+/// one surface. Returns each vertex's welded id; `rep` gets a vertex of each welded position.
+std::vector<std::uint32_t> weld_by_position(const std::vector<float>& positions, std::size_t nv,
+                                            std::vector<std::uint32_t>& rep) {
   std::vector<std::uint32_t> weld(nv);
-  std::vector<std::uint32_t> rep;  // a vertex of each welded position
   {
     std::unordered_map<PosKey, std::uint32_t, PosHash> map;
     map.reserve(nv);
@@ -57,26 +59,16 @@ CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<st
       weld[v] = it->second;
     }
   }
-  lo_ = {1e30f, 1e30f, 1e30f};
-  hi_ = {-1e30f, -1e30f, -1e30f};
-  std::vector<std::array<std::uint32_t, 3>> tri(nt);
-  std::vector<unsigned char> degenerate(nt, 0);
-  for (std::size_t f = 0; f < nt; ++f) {
-    for (int c = 0; c < 3; ++c) {
-      const std::uint32_t v = indices[3 * f + std::size_t(c)];
-      if (v >= nv) return;
-      tri[f][std::size_t(c)] = weld[v];
-      const Vec3 p = pos(v);
-      lo_ = {std::min(lo_.x, p.x), std::min(lo_.y, p.y), std::min(lo_.z, p.z)};
-      hi_ = {std::max(hi_.x, p.x), std::max(hi_.y, p.y), std::max(hi_.z, p.z)};
-    }
-    degenerate[f] = tri[f][0] == tri[f][1] || tri[f][1] == tri[f][2] || tri[f][0] == tri[f][2];
-  }
-  // Edges: at most two faces each.
+  return weld;
+}
+
+/// The edges of the non-degenerate faces, at most two faces each (false: three or more on
+/// an edge); face_edges[f][c]: the edge from corner c to c + 1.
+bool collect_edges(const std::vector<std::array<std::uint32_t, 3>>& tri, const std::vector<unsigned char>& degenerate,
+                   std::vector<EdgeUse>& edges, std::vector<std::array<std::uint32_t, 3>>& face_edges) {
+  const std::size_t nt = tri.size();
   std::unordered_map<std::uint64_t, std::uint32_t> edge_of;
   edge_of.reserve(nt * 2);
-  std::vector<EdgeUse> edges;
-  std::vector<std::array<std::uint32_t, 3>> face_edges(nt);
   for (std::size_t f = 0; f < nt; ++f) {
     if (degenerate[f]) continue;
     for (int c = 0; c < 3; ++c) {
@@ -84,18 +76,24 @@ CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<st
       const auto [it, inserted] = edge_of.try_emplace(edge_key(a, b), std::uint32_t(edges.size()));
       if (inserted) edges.emplace_back();
       EdgeUse& e = edges[it->second];
-      if (e.n == 2) return;  // three or more faces on an edge
+      if (e.n == 2) return false;  // three or more faces on an edge
       e.face[e.n] = std::uint32_t(f);
       e.forward[e.n] = a < b;
       ++e.n;
       face_edges[f][std::size_t(c)] = it->second;
     }
   }
-  // Wind each connected part consistently: neighbours run their shared edge in opposite
-  // directions. flip[f]: 0 or 1 once assigned.
-  std::vector<signed char> flip(nt, -1);
-  std::vector<std::uint32_t> part(nt, 0), stack;
-  std::uint32_t parts = 0;
+  return true;
+}
+
+/// Winds each connected part consistently: neighbours run their shared edge in opposite
+/// directions. flip[f]: 0 or 1 once assigned; part[f]: its part; `parts` counts them.
+/// False: not orientable.
+bool wind_parts(const std::vector<unsigned char>& degenerate, const std::vector<EdgeUse>& edges,
+                const std::vector<std::array<std::uint32_t, 3>>& face_edges, std::vector<signed char>& flip,
+                std::vector<std::uint32_t>& part, std::uint32_t& parts) {
+  const std::size_t nt = degenerate.size();
+  std::vector<std::uint32_t> stack;
   for (std::size_t s = 0; s < nt; ++s) {
     if (degenerate[s] || flip[s] >= 0) continue;
     flip[s] = 0;
@@ -116,15 +114,21 @@ CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<st
           part[g] = parts;
           stack.push_back(g);
         } else if (flip[g] != want) {
-          return;  // not orientable
+          return false;  // not orientable
         }
       }
     }
     ++parts;
   }
-  // Boundary loops, following the boundary edges in the faces' (new) direction.
-  std::unordered_map<std::uint32_t, std::uint32_t> next;  // welded vertex -> the next along its boundary
-  std::unordered_map<std::uint32_t, std::uint32_t> edge_part;
+  return true;
+}
+
+/// The boundary edges followed in the faces' (new) direction: next[a] = the welded vertex
+/// after a along its boundary, edge_part[a] its part. False: a pinched boundary.
+bool follow_boundary(const std::vector<EdgeUse>& edges, const std::vector<std::array<std::uint32_t, 3>>& face_edges,
+                     const std::vector<std::array<std::uint32_t, 3>>& tri, const std::vector<signed char>& flip,
+                     const std::vector<std::uint32_t>& part, std::unordered_map<std::uint32_t, std::uint32_t>& next,
+                     std::unordered_map<std::uint32_t, std::uint32_t>& edge_part) {
   for (const EdgeUse& e : edges) {
     if (e.n != 1) continue;
     const std::uint32_t f = e.face[0];
@@ -137,26 +141,28 @@ CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<st
       }
     }
     if (flip[f]) std::swap(a, b);
-    if (!next.try_emplace(a, b).second) return;  // a pinched boundary
+    if (!next.try_emplace(a, b).second) return false;  // a pinched boundary
     edge_part[a] = part[f];
   }
-  std::vector<double> volume(parts, 0.0);
-  auto det = [](const Vec3& p, const Vec3& q, const Vec3& r) { return double(dot(p, cross(q, r))); };
-  for (std::size_t f = 0; f < nt; ++f) {
-    if (degenerate[f]) continue;
-    Vec3 p[3] = {pos(rep[tri[f][0]]), pos(rep[tri[f][1]]), pos(rep[tri[f][2]])};
-    if (flip[f]) std::swap(p[1], p[2]);
-    volume[part[f]] += det(p[0] - lo_, p[1] - lo_, p[2] - lo_);
-  }
-  // Each boundary loop: the plane of its cap (Newell's normal, the cap's winding) and the
-  // slab of the loop's points along it.
-  struct Loop {
-    Vec3 n;
-    float d_min, d_max;
-    std::uint32_t part;
-  };
-  std::vector<Loop> loops;
-  std::vector<std::vector<std::uint32_t>> loop_vertices;
+  return true;
+}
+
+double det(const Vec3& p, const Vec3& q, const Vec3& r) { return double(dot(p, cross(q, r))); }
+
+/// A boundary loop: the plane of its cap (Newell's normal, the cap's winding) and the slab
+/// of the loop's points along it.
+struct Loop {
+  Vec3 n;
+  float d_min, d_max;
+  std::uint32_t part;
+};
+
+/// Each boundary loop (its welded vertices in `loop_vertices`), its cap's volume added to
+/// its part's. False: loops pinched, across parts, open or of no area.
+bool trace_loops(const Positions& pos, const std::vector<std::uint32_t>& rep, const Vec3& lo_,
+                 const std::unordered_map<std::uint32_t, std::uint32_t>& next,
+                 std::unordered_map<std::uint32_t, std::uint32_t>& edge_part, std::vector<double>& volume,
+                 std::vector<Loop>& loops, std::vector<std::vector<std::uint32_t>>& loop_vertices) {
   std::unordered_map<std::uint32_t, bool> done;
   for (const auto& [start, unused] : next) {
     if (done.count(start)) continue;
@@ -164,12 +170,12 @@ CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<st
     std::uint32_t v = start;
     const std::uint32_t p = edge_part[start];
     do {
-      if (done.count(v)) return;  // joins another loop: pinched
+      if (done.count(v)) return false;  // joins another loop: pinched
       done[v] = true;
       loop.push_back(v);
-      if (edge_part[v] != p) return;  // a loop across parts
+      if (edge_part[v] != p) return false;  // a loop across parts
       const auto it = next.find(v);
-      if (it == next.end()) return;  // an open chain
+      if (it == next.end()) return false;  // an open chain
       v = it->second;
     } while (v != start);
     // The cap (a fan (v0, v_{i+1}, v_i), which runs each boundary edge backwards) closes the
@@ -181,10 +187,61 @@ CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<st
       volume[p] += det(p0 - lo_, p1 - lo_, p2 - lo_);
       n = n + cross(p1 - p0, p2 - p0);
     }
-    if (!(length(n) > 0.0f)) return;  // a loop with no area: cannot tell its sides
+    if (!(length(n) > 0.0f)) return false;  // a loop with no area: cannot tell its sides
     loops.push_back({normalize(n), 0, 0, p});
     loop_vertices.push_back(std::move(loop));
   }
+  return true;
+}
+
+}  // namespace
+
+CullSafety::CullSafety(const std::vector<float>& positions, const std::vector<std::uint32_t>& indices) {
+  const std::size_t nt = indices.size() / 3, nv = positions.size() / 3;
+  if (nt == 0) return;
+  const Positions pos{positions};
+  // Weld by exact position: a mesh split along UV or normal seams is still one surface.
+  std::vector<std::uint32_t> rep;  // a vertex of each welded position
+  const std::vector<std::uint32_t> weld = weld_by_position(positions, nv, rep);
+  lo_ = {1e30f, 1e30f, 1e30f};
+  hi_ = {-1e30f, -1e30f, -1e30f};
+  std::vector<std::array<std::uint32_t, 3>> tri(nt);
+  std::vector<unsigned char> degenerate(nt, 0);
+  for (std::size_t f = 0; f < nt; ++f) {
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = indices[3 * f + std::size_t(c)];
+      if (v >= nv) return;
+      tri[f][std::size_t(c)] = weld[v];
+      const Vec3 p = pos(v);
+      lo_ = {std::min(lo_.x, p.x), std::min(lo_.y, p.y), std::min(lo_.z, p.z)};
+      hi_ = {std::max(hi_.x, p.x), std::max(hi_.y, p.y), std::max(hi_.z, p.z)};
+    }
+    degenerate[f] = tri[f][0] == tri[f][1] || tri[f][1] == tri[f][2] || tri[f][0] == tri[f][2];
+  }
+  // Edges: at most two faces each.
+  std::vector<EdgeUse> edges;
+  std::vector<std::array<std::uint32_t, 3>> face_edges(nt);
+  if (!collect_edges(tri, degenerate, edges, face_edges)) return;
+  // Wind each connected part consistently.
+  std::vector<signed char> flip(nt, -1);
+  std::vector<std::uint32_t> part(nt, 0);
+  std::uint32_t parts = 0;
+  if (!wind_parts(degenerate, edges, face_edges, flip, part, parts)) return;
+  // Boundary loops, following the boundary edges in the faces' (new) direction.
+  std::unordered_map<std::uint32_t, std::uint32_t> next;  // welded vertex -> the next along its boundary
+  std::unordered_map<std::uint32_t, std::uint32_t> edge_part;
+  if (!follow_boundary(edges, face_edges, tri, flip, part, next, edge_part)) return;
+  std::vector<double> volume(parts, 0.0);
+  for (std::size_t f = 0; f < nt; ++f) {
+    if (degenerate[f]) continue;
+    Vec3 p[3] = {pos(rep[tri[f][0]]), pos(rep[tri[f][1]]), pos(rep[tri[f][2]])};
+    if (flip[f]) std::swap(p[1], p[2]);
+    volume[part[f]] += det(p[0] - lo_, p[1] - lo_, p[2] - lo_);
+  }
+  // Each boundary loop: the plane of its cap and the slab of the loop's points along it.
+  std::vector<Loop> loops;
+  std::vector<std::vector<std::uint32_t>> loop_vertices;
+  if (!trace_loops(pos, rep, lo_, next, edge_part, volume, loops, loop_vertices)) return;
   loops_ = loops.size();
   // Each part faces outwards: a positive volume (winding reversed otherwise, caps too).
   flipped_.assign(nt, 0);
