@@ -1029,18 +1029,8 @@ void MaterialView::curve_editor() {
   ImGui::TextDisabled("drag points; click to add, right-click to remove");
 }
 
-void MaterialView::panel() {
-  ImGui::TextUnformatted("Scene");
-  ImGui::SetNextItemWidth(260);
-  ImGui::InputText("##scene", &scene_text_);
-  ImGui::SameLine();
-  if (ImGui::Button("Open")) submit_(json{{"do", "mat_open"}, {"scene", scene_text_}});
-  if (!doc_.open) {
-    ImGui::TextDisabled("a scene file with an interpolative object");
-    return;
-  }
-  ImGui::Text("%s: painting '%s'", std::filesystem::path(doc_.scene).filename().c_str(), doc_.object.c_str());
-  ImGui::Separator();
+/// The camera to look through, the culling and detail switches, the view.
+void MaterialView::view_controls() {
   // camera
   std::string current = doc_.look_through.empty() ? "free orbit" : doc_.look_through;
   ImGui::SetNextItemWidth(200);
@@ -1066,7 +1056,10 @@ void MaterialView::panel() {
     if (i) ImGui::SameLine();
     if (ImGui::RadioButton(views[i], int(doc_.view) == i)) submit_(json{{"do", "mat_view"}, {"view", views[i]}});
   }
-  ImGui::Separator();
+}
+
+/// The brush: mode, radius (world or screen units), amount, alpha, falloff.
+void MaterialView::brush_controls() {
   // brush
   ImGui::TextUnformatted("Brush");
   const char* modes[] = {"increase", "decrease", "restore"};
@@ -1093,16 +1086,10 @@ void MaterialView::panel() {
     ImGui::SameLine();
     if (ImGui::RadioButton(falloffs[i], int(doc_.brush.falloff) == i)) submit_(json{{"do", "mat_brush"}, {"falloff", falloffs[i]}});
   }
-  ImGui::Separator();
-  // curve
-  ImGui::TextUnformatted("Shading curve f_s");
-  ImGui::SameLine();
-  for (const char* p : {"linear", "smooth", "cel"}) {
-    ImGui::SameLine();
-    if (ImGui::SmallButton(p)) submit_(json{{"do", "mat_curve"}, {"op", "preset"}, {"preset", p}});
-  }
-  curve_editor();
-  ImGui::Separator();
+}
+
+/// The tones' colours and textures, the swaps and the HSV step.
+void MaterialView::tone_controls() {
   // tones: colours, textures, swaps
   ImGui::TextUnformatted("Tones");
   const char* tones[] = {"dim", "mid", "high"};
@@ -1148,7 +1135,10 @@ void MaterialView::panel() {
   ImGui::SliderFloat("percent", &doc_.hsv.percent, 0.0f, 100.0f, "%.0f");
   if (ImGui::IsItemDeactivatedAfterEdit()) submit_(json{{"do", "mat_hsv"}, {"percent", doc_.hsv.percent}});
   ImGui::EndDisabled();
-  ImGui::Separator();
+}
+
+/// The object's placement, sent when a field is let go.
+void MaterialView::placement_controls() {
   // placement: the object moves with its brightness; sent when a field is let go (the
   // fields keep what is being dragged until then)
   ImGui::TextUnformatted("Placement");
@@ -1169,7 +1159,10 @@ void MaterialView::panel() {
   active = active || ImGui::IsItemActive();
   if (ImGui::IsItemDeactivatedAfterEdit()) submit_(json{{"do", "mat_place"}, {"scale", place_edit_.scale.x}});
   placing_ = active;
-  ImGui::Separator();
+}
+
+/// Brightness files, stroke export, renderings, undo and redo.
+void MaterialView::file_controls() {
   // files
   ImGui::SetNextItemWidth(200);
   ImGui::InputTextWithHint("##brightness", "a .cbrt of this object", &brightness_text_);
@@ -1190,6 +1183,38 @@ void MaterialView::panel() {
   if (ImGui::Button("Undo") && doc_.can_undo) submit_(json{{"do", "mat_undo"}});
   ImGui::SameLine();
   if (ImGui::Button("Redo") && doc_.can_redo) submit_(json{{"do", "mat_redo"}});
+}
+
+void MaterialView::panel() {
+  ImGui::TextUnformatted("Scene");
+  ImGui::SetNextItemWidth(260);
+  ImGui::InputText("##scene", &scene_text_);
+  ImGui::SameLine();
+  if (ImGui::Button("Open")) submit_(json{{"do", "mat_open"}, {"scene", scene_text_}});
+  if (!doc_.open) {
+    ImGui::TextDisabled("a scene file with an interpolative object");
+    return;
+  }
+  ImGui::Text("%s: painting '%s'", std::filesystem::path(doc_.scene).filename().c_str(), doc_.object.c_str());
+  ImGui::Separator();
+  view_controls();
+  ImGui::Separator();
+  brush_controls();
+  ImGui::Separator();
+  // curve
+  ImGui::TextUnformatted("Shading curve f_s");
+  ImGui::SameLine();
+  for (const char* p : {"linear", "smooth", "cel"}) {
+    ImGui::SameLine();
+    if (ImGui::SmallButton(p)) submit_(json{{"do", "mat_curve"}, {"op", "preset"}, {"preset", p}});
+  }
+  curve_editor();
+  ImGui::Separator();
+  tone_controls();
+  ImGui::Separator();
+  placement_controls();
+  ImGui::Separator();
+  file_controls();
 }
 
 }  // namespace chiaro::studio_app

@@ -65,6 +65,12 @@ class MaterialView {
   void draw(int w, int h);
   void input(float ox, float oy, float w, float h, bool hovered);
   void curve_editor();
+  // The panel's sections, in order.
+  void view_controls();
+  void brush_controls();
+  void tone_controls();
+  void placement_controls();
+  void file_controls();
 
   studio::Studio& studio_;
   std::function<void(const nlohmann::json&)> submit_;
