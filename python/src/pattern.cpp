@@ -312,9 +312,8 @@ py::array render_pattern_mask(const Pattern& p, const py::object& width, const p
   return image_to_array(std::move(mask));
 }
 
-}  // namespace
-
-void init_pattern(py::module_& m) {
+/// chiaro.Instance: one shape instance on the mask plane.
+void init_instance(py::module_& m) {
   py::class_<ShapeInstance>(m, "Instance",
                             "One instance of an elemental shape on the mask plane.\n\n"
                             "x, y: centre in normalised plane coordinates (x across the width, y down the height);\n"
@@ -348,7 +347,10 @@ void init_pattern(py::module_& m) {
                                              t[6].cast<double>(), t[7].cast<int>(), t[8].cast<int>(),
                                              t.size() > 9 && t[9].cast<bool>()};
                       }));
+}
 
+/// chiaro.Shape: an elemental shape, loaded or from arrays.
+void init_shape(py::module_& m) {
   py::class_<ElementalShape>(m, "Shape",
                              "An elemental shape: a triangle mesh normalised into shape space (bounding box centred\n"
                              "on the origin, longest side in x/y = 1).")
@@ -397,7 +399,10 @@ void init_pattern(py::module_& m) {
       .def("__repr__", [](const ElementalShape& s) {
         return "Shape('" + s.source + "', " + std::to_string(s.triangles.size()) + " triangles)";
       });
+}
 
+/// chiaro.IterationStats: one iteration's log row.
+void init_iteration_stats(py::module_& m) {
   py::class_<IterationStats>(m, "IterationStats", "One iteration's figures (the optimiser's log row).")
       .def_readonly("iteration", &IterationStats::iteration, "1-based iteration number.")
       .def_readonly("elapsed_s", &IterationStats::elapsed_s, "Seconds since the optimisation started.")
@@ -412,7 +417,10 @@ void init_pattern(py::module_& m) {
                       s.iteration, s.z_reference, s.accepted ? "True" : "False", s.instances);
         return std::string(buf);
       });
+}
 
+/// chiaro.Pattern: a saved pattern (PATTERN.json).
+void init_pattern_document(py::module_& m) {
   py::class_<Pattern>(m, "Pattern",
                       "A saved pattern (PATTERN.json): shapes, instances, parameters, guide and result.\n"
                       "Pattern.load(path) / save(path) read and write the same bytes as the chiaro CLI.")
@@ -473,7 +481,10 @@ void init_pattern(py::module_& m) {
         return "Pattern(" + std::to_string(p.instances.size()) + " instances, " + std::to_string(p.shapes.size()) +
                " shapes, " + std::to_string(p.params.width) + "x" + std::to_string(p.params.height) + ", z=" + to_text(p.z) + ")";
       });
+}
 
+/// chiaro.PatternOptimizer: the optimisation, step by step or run.
+void init_optimizer(py::module_& m) {
   py::class_<Optimizer>(m, "PatternOptimizer",
                         "PatternOptimizer(guide='builtin:ellipse', shapes=('builtin:leaf',), *, config=None, context=None, threads=None, **params)\n\n"
                         "The stochastic optimisation of a shape pattern against a guide (chiaro pattern).\n\n"
@@ -549,6 +560,16 @@ void init_pattern(py::module_& m) {
           py::arg("path"), py::arg("include_timing") = true,
           "save(path, include_timing=True)\n\nWrites PATTERN.json: the same bytes as `chiaro pattern -o` (--no-timing:\n"
           "include_timing=False).");
+}
+
+}  // namespace
+
+void init_pattern(py::module_& m) {
+  init_instance(m);
+  init_shape(m);
+  init_iteration_stats(m);
+  init_pattern_document(m);
+  init_optimizer(m);
 
   m.def(
       "render_mask",
