@@ -27,9 +27,6 @@ std::int64_t now_ns() {
 
 // Rng stream for the initial pattern; candidates use streams (iteration >= 1, k).
 constexpr std::uint64_t kInitialStream = 0;
-// soften's stream of the "random" layer assignment (soften.cpp kLayerStream): the soft
-// objective's starting assignment is the one soften would make.
-constexpr std::uint64_t kLayerStream = 0x50F7E11A7E5ULL;
 constexpr std::int64_t kSoftOne = std::int64_t(1) << 24;  // B = 1, and a pixel's cost unit 2^-24
 // Aimed perturbation (merging, sharp objective): an instance with error e is perturbed with
 // probability perturb_fraction * (e + f * mean) / ((1 + f) * mean), f this floor.
@@ -236,14 +233,10 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
     soft_edges_ = soft.edges;
     guide48_.resize(n);
     for (std::size_t i = 0; i < n; ++i) guide48_[i] = std::llround(double(guide_q_[i]) * (0x1p48 / double(kOne)));
-    double total = 0;
     for (double share : soft.shares) {
       if (!(share > 0 && std::isfinite(share))) throw Error(what + "a layer's share must be positive");
-      total += share;
     }
-    double acc = 0;
-    for (double share : soft.shares) soft_cumulative_.push_back(acc += share / total);
-    soft_cumulative_.back() = 1.0;
+    soft_shares_.emplace(soft.shares);
     for (std::size_t l = 0; l < soft.kernels.size(); ++l) {
       const Image& k = soft.kernels[l];
       const std::string name = what + "layer " + std::to_string(l) + "'s kernel ";
@@ -294,20 +287,6 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
     }
   }
   set_instances(std::move(reference_));
-}
-
-int PatternOptimizer::draw_layer(Rng& rng) const {
-  const double u = rng.uniform();
-  return int(std::lower_bound(soft_cumulative_.begin(), soft_cumulative_.end(), u) - soft_cumulative_.begin());
-}
-
-void PatternOptimizer::assign_layers(std::vector<ShapeInstance>& instances) const {
-  const int layers = int(soft_layers_.size());
-  Rng rng(params_.seed, kLayerStream);
-  for (ShapeInstance& s : instances) {
-    const int l = draw_layer(rng);  // drawn for every instance, as soften does
-    if (s.layer < 0 || s.layer >= layers) s.layer = l;
-  }
 }
 
 void PatternOptimizer::soft_scatter(const SoftLayer& layer, int qx, int qy, int sign, std::int32_t* blur) const {
@@ -684,7 +663,7 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
                                                " but there are " + std::to_string(shapes_.size()) + " shapes");
   }
   reference_ = std::move(instances);
-  if (soft()) assign_layers(reference_);
+  if (soft()) soft_shares_->assign(reference_, params_.seed);  // as soften's "random" assignment
   counts_.assign(std::size_t(width_) * height_, 0);
   reference_cov_.assign(reference_.size(), {});
   for (std::size_t i = 0; i < reference_.size(); ++i) {
@@ -1055,7 +1034,7 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
       }
       if (rng.uniform() < create_probability(g, p.lambda_create)) {
         c.created.push_back(random_instance(rng, cell.x0, cell.y0, cell.x1, cell.y1));
-        if (soft()) c.created.back().layer = draw_layer(rng);
+        if (soft()) c.created.back().layer = soft_shares_->draw(rng);
       }
     }
   }

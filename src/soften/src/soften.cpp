@@ -2,58 +2,34 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <string>
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/rng.h"
 #include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/soft_layers.h"
 #include "chiaro/soften/kernel.h"
 
 namespace chiaro {
 
 namespace {
 
-// Rng streams of the soften stage (the optimiser uses streams 0 and the iterations).
-constexpr std::uint64_t kLayerStream = 0x50F7E11A7E5ULL;
+// Rng stream of the palette colours (the layers' is kLayerStream, pattern/soft_layers.h).
 constexpr std::uint64_t kColourStream = 0x50F7EC0104ULL;
 
 }  // namespace
 
 void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const SoftenParams& params, std::uint64_t seed) {
-  const int layers = int(params.layers.size());
-  double total = 0;
-  for (const SoftenLayer& l : params.layers) total += l.share;
-  std::vector<double> cumulative;
-  double acc = 0;
-  for (const SoftenLayer& l : params.layers) cumulative.push_back(acc += l.share / total);
-  cumulative.back() = 1.0;
-
-  auto unassigned = [&](const ShapeInstance& s) { return s.layer < 0 || s.layer >= layers; };
+  params.validate();
+  std::vector<double> shares, distances;
+  for (const SoftenLayer& l : params.layers) {
+    shares.push_back(l.share);
+    distances.push_back(l.distance);
+  }
   if (params.assign == "random") {
-    Rng rng(seed, kLayerStream);
-    for (ShapeInstance& s : instances) {
-      const double u = rng.uniform();  // drawn for every instance: stable under edits of others' layers
-      if (unassigned(s)) s.layer = int(std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin());
-    }
-  } else {  // "size": rank the unassigned by scale, largest first, into layers by distance
-    std::vector<std::size_t> order;
-    for (std::size_t i = 0; i < instances.size(); ++i)
-      if (unassigned(instances[i])) order.push_back(i);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return instances[a].scale > instances[b].scale; });
-    std::vector<int> by_distance(static_cast<std::size_t>(layers));
-    std::iota(by_distance.begin(), by_distance.end(), 0);
-    std::stable_sort(by_distance.begin(), by_distance.end(),
-                     [&](int a, int b) { return params.layers[a].distance < params.layers[b].distance; });
-    std::vector<double> cum;
-    acc = 0;
-    for (int l : by_distance) cum.push_back(acc += params.layers[std::size_t(l)].share / total);
-    for (std::size_t r = 0; r < order.size(); ++r) {
-      const double q = (double(r) + 0.5) / double(order.size());
-      const auto k = std::size_t(std::lower_bound(cum.begin(), cum.end(), q) - cum.begin());
-      instances[order[r]].layer = by_distance[std::min(k, by_distance.size() - 1)];
-    }
+    LayerShares(shares).assign(instances, seed);
+  } else {  // "size": the largest instances into the nearest layers
+    assign_layers_by_size(instances, shares, distances);
   }
   if (params.colour()) {
     Rng rng(seed, kColourStream);

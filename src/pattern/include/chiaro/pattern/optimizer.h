@@ -87,7 +87,7 @@
 // restored after the candidate); nothing is convolved over the whole frame. The
 // lattice and instance cells' g measure the soft mask. Instances without a valid layer
 // get one when set (set_instances, the initial pattern) as soften's "random" assignment
-// would (assign_layers_and_colours: the same seed and stream); created instances draw a
+// would (LayerShares::assign of soft_layers.h, soften's own); created instances draw a
 // layer by the shares, and a perturbed instance moves to another layer with probability
 // kLayerMoveProbability: the shares are the starting assignment, not a constraint. An
 // iteration whose reference is empty (the first, from no initial instances) scores its
@@ -101,6 +101,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "chiaro/core/context.h"
@@ -108,6 +109,7 @@
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/params.h"
 #include "chiaro/pattern/shape.h"
+#include "chiaro/pattern/soft_layers.h"
 
 namespace chiaro {
 
@@ -285,8 +287,6 @@ class PatternOptimizer {
   void soft_scatter_run(const SoftLayer& layer, int x0, int x1, int qy, int sign, std::int32_t* blur) const;
   void soft_mark(const SoftLayer& layer, int x0, int y0, int x1, int y1, TileSet& dirty) const;
   void soft_restore(Worker& w) const;
-  int draw_layer(Rng& rng) const;
-  void assign_layers(std::vector<ShapeInstance>& instances) const;
 
   PatternParams params_;
   std::vector<ElementalShape> shapes_;
@@ -334,7 +334,7 @@ class PatternOptimizer {
   // the cumulative shares and the soft shadow's summed-area table (for g).
   std::vector<SoftLayer> soft_layers_;
   SoftModel::Edges soft_edges_ = SoftModel::Edges::Mirror;
-  std::vector<double> soft_cumulative_;
+  std::optional<LayerShares> soft_shares_;     ///< the layers' shares (soft_layers.h)
   std::vector<std::uint64_t> soft_tile_cost_;  ///< per tile of the soft grid (soft_rect)
   int soft_tiles_x_ = 0;
   std::vector<std::int64_t> sat_soft_;
