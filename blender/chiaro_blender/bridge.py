@@ -255,7 +255,7 @@ def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=Tr
         sun = sun_ob.data
         d, up = sun_axes(sun_ob)
         kw = dict(direction=d, up=up, intensity=float(sun.energy), colour=tuple(sun.color),
-                  angular_diameter=min(45.0, math.degrees(sun.angle)))
+                  angular_diameter=min(chiaro.SUN_ANGULAR_DIAMETER_MAX, math.degrees(sun.angle)))
         st = sun.chiaro
         if st.frame_valid:
             kw.update(centre=to_chiaro(st.frame_centre), plane_width=st.frame_width, plane_height=st.frame_height)

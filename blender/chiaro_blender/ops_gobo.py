@@ -215,7 +215,10 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
 
 def soften_params(sun_ob):
     st = sun_ob.data.chiaro
-    return dict(plane_width=st.frame_width, sun_diameter=max(0.01, min(45.0, math.degrees(sun_ob.data.angle))))
+    # chiaro's range (SUN_ANGULAR_DIAMETER_MAX); soften refuses 0 (a point sun has no blur), so a
+    # Blender sun of angle 0 softens by a hundredth of a degree.
+    angle = min(chiaro.SUN_ANGULAR_DIAMETER_MAX, math.degrees(sun_ob.data.angle))
+    return dict(plane_width=st.frame_width, sun_diameter=max(0.01, angle))
 
 
 def plane_object(context, name, sun_ob, centre, width, height, image, extend=3.0):

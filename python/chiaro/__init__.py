@@ -29,6 +29,8 @@ module-wide context of all cores).
 """
 
 from ._chiaro import (
+    SUN_ANGULAR_DIAMETER,
+    SUN_ANGULAR_DIAMETER_MAX,
     Breeze,
     Context,
     Error,
@@ -66,6 +68,8 @@ from ._chiaro import (
 )
 
 __all__ = [
+    "SUN_ANGULAR_DIAMETER",
+    "SUN_ANGULAR_DIAMETER_MAX",
     "Breeze",
     "Context",
     "Error",

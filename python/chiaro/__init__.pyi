@@ -6,6 +6,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+SUN_ANGULAR_DIAMETER: float  # degrees, the default of [sun] angular_diameter and [soften] sun_diameter (0.53)
+SUN_ANGULAR_DIAMETER_MAX: float  # degrees, the largest either accepts (45); the range is [0, 45] ([soften]: 0 excluded)
 
 _Path = Union[str, PathLike[str]]
 _Array = npt.ArrayLike
@@ -216,7 +218,7 @@ class Scene:
                 colour: Optional[_V3] = None, angular_diameter: Optional[float] = None, centre: Optional[_V3] = None,
                 plane_width: Optional[float] = None, plane_height: Optional[float] = None,
                 mask: Optional[_Path] = None) -> None:
-        """Changes the [sun] keys given."""
+        """Changes the [sun] keys given (angular_diameter in [0, SUN_ANGULAR_DIAMETER_MAX] degrees)."""
     def set_ambient(self, *, colour: Optional[_V3] = None, sky: Optional[_V3] = None,
                     ground: Optional[_V3] = None) -> None:
         """The [ambient] fill (linear); colour sets sky and ground alike."""

@@ -1,9 +1,14 @@
 // chiaro Python module — the extension chiaro._chiaro (see python/chiaro/__init__.py).
+#include "chiaro/core/sun.h"
 #include "common.h"
 
 PYBIND11_MODULE(_chiaro, m) {
   m.doc() = "chiaro's C++ core: images, patterns, soft masks, the breeze, scenes, the renderer and composite (see help(chiaro)).";
   m.attr("__version__") = CHIARO_VERSION;
+  // The sun's angular diameter (degrees): its default and the largest any reader accepts
+  // (core/sun.h), for hosts that clamp their own sun (the Blender add-on).
+  m.attr("SUN_ANGULAR_DIAMETER") = chiaro::kSunAngularDiameter;
+  m.attr("SUN_ANGULAR_DIAMETER_MAX") = chiaro::kSunAngularDiameterMax;
   chiaro::py_binding::init_errors(m);
   chiaro::py_binding::init_context(m);
   chiaro::py_binding::init_images(m);

@@ -731,7 +731,9 @@ void init_render(py::module_& m) {
             if (!plane_height.is_none()) sun.plane_height = plane_height.cast<float>();
             if (!mask.is_none()) sun.mask = fspath(mask);
             if (!(sun.intensity >= 0) || !std::isfinite(sun.intensity)) throw Error("Scene.set_sun: intensity must be >= 0");
-            if (!(sun.angular_diameter >= 0 && sun.angular_diameter < 90)) throw Error("Scene.set_sun: angular_diameter must be in [0, 90)");
+            if (!(sun.angular_diameter >= 0 && sun.angular_diameter <= float(kSunAngularDiameterMax))) {
+              throw Error("Scene.set_sun: angular_diameter must be in [0, " + to_text(kSunAngularDiameterMax) + "] degrees");
+            }
             if (!(sun.plane_width > 0) || !std::isfinite(sun.plane_width)) throw Error("Scene.set_sun: plane_width must be positive");
             if (!(sun.plane_height >= 0) || !std::isfinite(sun.plane_height)) throw Error("Scene.set_sun: plane_height must be >= 0");
             if (std::abs(dot(sun.direction, sun.up)) > 0.9999f) throw Error("Scene.set_sun: up is parallel to the direction");

@@ -232,6 +232,12 @@ def test_scene_from_arrays_bad_input():
         scene.set_sun(direction=(0, 0, 1))
     with pytest.raises(chiaro.InputError, match="plane_width"):
         scene.set_sun(plane_width=0)
+    # The scene file's range of angular_diameter, [0, 45] (one constant with [soften]'s).
+    assert chiaro.SUN_ANGULAR_DIAMETER == pytest.approx(0.53) and chiaro.SUN_ANGULAR_DIAMETER_MAX == 45.0
+    with pytest.raises(chiaro.InputError, match=r"angular_diameter must be in \[0, 45\]"):
+        scene.set_sun(angular_diameter=46)
+    scene.set_sun(angular_diameter=chiaro.SUN_ANGULAR_DIAMETER_MAX)
+    scene.set_sun(angular_diameter=chiaro.SUN_ANGULAR_DIAMETER)
     assert scene.add_object("t", v, [[0, 1, 2]]) == 0  # normals filled
     scene.add_camera("c", position=(0, 3, 0), direction=(0, -1, 0), up=(0, 0, -1))
     out = chiaro.Renderer(scene).render(width=8, height=8)

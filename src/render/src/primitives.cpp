@@ -217,7 +217,7 @@ Scene builtin_scene() {
   s.sun.direction = normalize(Vec3{-0.45f, 1.0f, 0.35f});
   s.sun.colour = srgb(1.0f, 0.96f, 0.90f);
   s.sun.intensity = 3.14159265f;  // (the float nearest pi)
-  s.sun.angular_diameter = 0.53f;
+  s.sun.angular_diameter = float(kSunAngularDiameter);
   s.sun.centre = {0.2f, 0.6f, 0.2f};
   s.sun.plane_width = 8.0f;  // as examples/soften.toml's plane_width
   s.sun.up = {0, 0, -1};

@@ -316,7 +316,7 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
   }
   s.colour("colour", sun.colour, 1e6f);
   s.number("intensity", sun.intensity, 0.0, 1e6);
-  s.number("angular_diameter", sun.angular_diameter, 0.0, 45.0);
+  s.number("angular_diameter", sun.angular_diameter, 0.0, kSunAngularDiameterMax);
   if (s.cfg().read("mask", sun.mask)) {
     sun.mask = resolve(dir, sun.mask);
     std::error_code ec;

@@ -15,7 +15,7 @@ void SoftenParams::validate() const {
     }
   };
   range("soften.plane_width", plane_width, 0.0, 1e6, true);
-  range("soften.sun_diameter", sun_diameter, 0.0, 45.0, true);
+  range("soften.sun_diameter", sun_diameter, 0.0, kSunAngularDiameterMax, true);
   if (layers.empty() || int(layers.size()) > kMaxLayers) {
     throw Error("soften.layer: give 1 to 4 layers, not " + std::to_string(layers.size()));
   }
@@ -32,7 +32,7 @@ void read_soften_params(const toml::table& root, const std::string& file, Soften
   const toml::table* table = root["soften"].as_table();
   ConfigSection s(table, "soften", file);
   s.read("plane_width", params.plane_width, 1e-9, 1e6);
-  s.read("sun_diameter", params.sun_diameter, 1e-9, 45.0);
+  s.read("sun_diameter", params.sun_diameter, 1e-9, kSunAngularDiameterMax);
   s.read("assign", params.assign, {"random", "size"});
   s.read("edge", params.edge, {"mirror", "open"});
   if (s.read("filter", params.filter) && !params.filter.empty()) {
@@ -96,7 +96,7 @@ nlohmann::json soften_params_json(const SoftenParams& params) {
 void read_soften_params(const JsonValue& value, SoftenParams& params) {
   JsonObject o = value.object();
   o.read("plane_width", params.plane_width, 1e-9, 1e6);
-  o.read("sun_diameter", params.sun_diameter, 1e-9, 45.0);
+  o.read("sun_diameter", params.sun_diameter, 1e-9, kSunAngularDiameterMax);
   o.read("assign", params.assign, {"random", "size"});
   o.read("edge", params.edge, {"mirror", "open"});
   o.read("tile", params.tile);
@@ -152,7 +152,7 @@ SunSetup read_scene_sun_setup(const std::string& scene_file) {
     throw Error(scene_file + ":" + std::to_string(sun->source().begin.line) + ": 'sun' must be a table [sun]");
   }
   ConfigSection s(sun ? sun->as_table() : nullptr, "sun", scene_file);
-  s.read("angular_diameter", setup.sun_diameter, 0.0, 45.0);
+  s.read("angular_diameter", setup.sun_diameter, 0.0, kSunAngularDiameterMax);  // the scene reader's range
   if (s.read("plane_width", setup.plane_width, 0.0, 1e6) && !(setup.plane_width > 0.0)) {
     throw Error(s.where("plane_width") + " = " + to_text(setup.plane_width) + " must be > 0");
   }

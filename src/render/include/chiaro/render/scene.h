@@ -17,6 +17,7 @@
 
 #include "chiaro/core/image.h"
 #include "chiaro/core/mesh.h"
+#include "chiaro/core/sun.h"
 #include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/mesh_colors.h"
 #include "chiaro/material/shading_curve.h"
@@ -84,7 +85,7 @@ struct Sun {
   float intensity = 3.14159265f;  ///< irradiance on a surface facing the sun (white: radiance 1 at pi)
   // The defaults describe the same sun and mask plane as [soften]'s (SoftenParams): a mask
   // softened with the defaults fits a scene with the defaults.
-  float angular_diameter = 0.53f;  ///< degrees (the real sun); soft shadows when samples per pixel > 1
+  float angular_diameter = float(kSunAngularDiameter);  ///< degrees [0, kSunAngularDiameterMax] (core/sun.h); soft shadows when samples per pixel > 1
   std::string mask;        ///< light mask file or '####' sequence ("" = none); resolved path
   Vec3 centre{0, 0, 0};      ///< a point of the mask plane (the centre of the light view)
   float plane_width = 8.0f;    ///< the mask plane's width, world units (as [soften] plane_width)

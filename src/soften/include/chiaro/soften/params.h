@@ -9,6 +9,7 @@
 
 #include "chiaro/core/colour.h"
 #include "chiaro/core/json_reader.h"
+#include "chiaro/core/sun.h"
 #include "chiaro/core/toml_fwd.h"
 
 namespace chiaro {
@@ -25,7 +26,7 @@ struct SoftenLayer {
 /// `chiaro soften PATTERN.json` at 512 px blurs by disks of about 3.6 and 9.5 px.
 struct SoftenParams {
   double plane_width = 8.0;    ///< the mask plane's width in world units (0, 1e6]
-  double sun_diameter = 0.53;  ///< the sun's angular diameter, degrees (0, 45]
+  double sun_diameter = kSunAngularDiameter;  ///< the sun's angular diameter, degrees (0, kSunAngularDiameterMax]
   std::vector<SoftenLayer> layers{SoftenLayer{6.0, 0.5}, SoftenLayer{16.0, 0.5}};  ///< 1 to 4 layers
   /// What the blur sees beyond the mask's frame (not in tile mode): "mirror" the sharp
   /// layer reflected across the edges (the canopy goes on past the frame: no bright
@@ -71,13 +72,13 @@ std::string soften_difference(const SoftenParams& a, const SoftenParams& b);
 /// from `--scene`, and [soften]'s sun_diameter and plane_width only where no scene is
 /// given (docs/parameters.md, "One source of truth").
 struct SunSetup {
-  double sun_diameter = 0.53;  ///< [sun] angular_diameter, degrees (render::Sun's default)
+  double sun_diameter = kSunAngularDiameter;  ///< [sun] angular_diameter, degrees (render::Sun's default)
   double plane_width = 8.0;    ///< [sun] plane_width, world units (render::Sun's default)
   std::string file;            ///< the scene file, for messages
 };
 
 /// Reads [sun] angular_diameter and plane_width of a scene file, with the scene reader's
-/// types and ranges (angular_diameter in [0, 45], plane_width in (0, 1e6]); absent keys
+/// types and ranges (angular_diameter in [0, kSunAngularDiameterMax], plane_width in (0, 1e6]); absent keys
 /// keep the scene's defaults. Only these two keys are read: the rest of the scene (meshes,
 /// the mask, which may be the very output being made) is render::load_scene's. Throws
 /// chiaro::Error naming the file, line and key.
