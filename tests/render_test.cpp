@@ -15,6 +15,7 @@
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
+#include "chiaro/soften/kernel.h"
 #include "chiaro/soften/params.h"
 #include "helpers.h"
 
@@ -172,6 +173,36 @@ TEST(RenderShadow, SunDiameterGivesAPenumbraOnlyWithSeveralSamples) {
   };
   EXPECT_EQ(partial(1), 0);    // hard shadow: only the sun's centre
   EXPECT_GT(partial(16), 60);  // the shadow's edges soften
+}
+
+TEST(RenderShadow, PenumbraIsSoftensKernel) {
+  // One formula for the sun's blur (core/sun.h): under a sun of angular diameter theta at
+  // the zenith, the ground beside an edge d above it sees the edge cross the sun's disk over
+  // |s| <= R = d tan(theta/2), the radius of soften's kernel for a layer at distance d. For
+  // a uniform disk, the blocked fraction b(s) at distance s outside the edge's line
+  // integrates to 2R / (3 pi) over the lit side (n.l weights the disk's rim a little less:
+  // 0.6% less here). theta is large, where the small-angle tan(theta) d would be 15% wider.
+  const float theta = 40.0f;
+  Scene s = ground_scene(90.0f, 2.0f);
+  s.sun.angular_diameter = theta;
+  s.objects.push_back(object_of("box", {20, 0.001f, 20}, {10, 1, 0}));  // edge at x = 0, lower face y = 0.9995
+  const int w = 200, h = 40;
+  const Image img = render_camera(s, w, h, 64);
+  const double pixel = 2.0 / w;
+  double lit = 0;  // the unshadowed ground (x < -0.5, beyond R): n.l < 1 over the disk, so below 0.5
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w / 4; ++x) lit += aov(img, x, y, kSunUnmasked) / (h * (w / 4));
+  }
+  double blocked = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w / 2; ++x) {  // world x < 0: the ground, lit side
+      ASSERT_GT(aov(img, x, y, kDepth), 9.5f);
+      blocked += (1.0 - aov(img, x, y, kSunUnmasked) / lit) * pixel / h;
+    }
+  }
+  const double r = 0.5 * kernel_diameter_px(0.9995, theta, 2.0, w) * pixel;  // world units
+  EXPECT_NEAR(r, 0.9995 * std::tan(20.0 * kPi / 180), 1e-9);
+  EXPECT_NEAR(blocked, 2 * r / (3 * kPi), 0.02 * 2 * r / (3 * kPi));  // measured: 0.3% below
 }
 
 TEST(RenderDeterminism, SameBytesForAnyThreadCount) {
@@ -604,6 +635,10 @@ TEST(RenderDefaults, SunAndMaskPlaneAgreeWithSoften) {
   EXPECT_FLOAT_EQ(float(soften.plane_width), sun.plane_width);
   EXPECT_FLOAT_EQ(builtin_scene().sun.plane_width, sun.plane_width);
   EXPECT_FLOAT_EQ(builtin_scene().sun.angular_diameter, sun.angular_diameter);
+  // All of them are the one constant (core/sun.h), SunSetup (soften --scene) too.
+  EXPECT_EQ(sun.angular_diameter, float(kSunAngularDiameter));
+  EXPECT_EQ(soften.sun_diameter, kSunAngularDiameter);
+  EXPECT_EQ(SunSetup{}.sun_diameter, kSunAngularDiameter);
 }
 
 namespace {

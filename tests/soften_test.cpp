@@ -93,9 +93,13 @@ Image delta_image(int w, int h, int x, int y) {
 }  // namespace
 
 TEST(Kernel, DiameterFollowsTheSunsAngle) {
-  // tan(0.5 deg) * 10 m / (4 m / 512 px) = 0.0087269 * 10 * 128 = 11.1704 px.
-  EXPECT_NEAR(kernel_diameter_px(10.0, 0.5, 4.0, 512), 11.1704, 1e-3);
+  // 2 tan(0.25 deg) * 10 m / (4 m / 512 px) = 2 * 0.00436335 * 10 * 128 = 11.17018 px.
+  EXPECT_NEAR(kernel_diameter_px(10.0, 0.5, 4.0, 512), 11.17018, 1e-5);
   EXPECT_NEAR(kernel_diameter_px(0.0, 0.5, 4.0, 512), 0.0, 1e-12);
+  // The penumbra of an edge d above the receiver spans 2 d tan(theta/2), the renderer's sun
+  // disk (core/sun.h), not the small-angle tan(theta) d: 0.8284 d at 45 degrees, not d.
+  EXPECT_NEAR(kernel_diameter_px(1.0, 45.0, 1.0, 100), 82.84271, 1e-5);
+  EXPECT_DOUBLE_EQ(kernel_diameter_px(3.0, 7.0, 2.0, 64), 2.0 * 3.0 * double(std::tan(3.5 * M_PI / 180)) * 32.0);
 }
 
 TEST(Kernel, DiskIsNormalisedSymmetricAndHasTheDisksArea) {
@@ -301,7 +305,7 @@ TEST(Soften, LayersMultiply) {
   const SoftenParams p = two_layers();
   assign_layers_and_colours(inst, p, 7);
   Softener soft(p, 128, 96, pool);
-  EXPECT_NEAR(soft.kernel_diameters()[1], std::tan(p.sun_diameter * M_PI / 180) * 6.0 / (2.0 / 128), 1e-9);
+  EXPECT_NEAR(soft.kernel_diameters()[1], 2.0 * std::tan(0.5 * p.sun_diameter * M_PI / 180) * 6.0 / (2.0 / 128), 1e-9);
   const SoftMask m = soft.render({builtin_leaf()}, inst, 0.05, true);
   ASSERT_EQ(m.soft.size(), 2u);
   for (std::size_t i = 0; i < m.mask.pixels.size(); ++i) {

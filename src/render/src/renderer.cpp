@@ -16,6 +16,7 @@
 #include "chiaro/core/hash.h"
 #include "chiaro/core/thread_pool.h"
 #include "chiaro/core/rng.h"
+#include "chiaro/core/sun.h"
 #include "chiaro/material/brightness.h"
 
 namespace chiaro::render {
@@ -313,7 +314,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   const Vec3 sun_dir = normalize(scene.sun.direction);
   Vec3 sun_right, sun_up;
   camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, sun_right, sun_up);
-  const float sun_radius = spp > 1 ? std::tan(0.5f * scene.sun.angular_diameter * kPiF / 180.0f) : 0.0f;
+  const float sun_radius = spp > 1 ? sun_disk_radius(scene.sun.angular_diameter) : 0.0f;  // core/sun.h
   const Vec3 irradiance = scene.sun.colour * scene.sun.intensity;
   const int nx = int(std::ceil(std::sqrt(double(spp))));
   const int ny = (spp + nx - 1) / nx;

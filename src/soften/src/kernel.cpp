@@ -1,4 +1,3 @@
-#include "chiaro/core/math.h"
 #include "chiaro/soften/kernel.h"
 
 #include <algorithm>
@@ -6,11 +5,11 @@
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/core/sun.h"
 
 namespace chiaro {
 
 namespace {
-
 
 void normalise(Image& k, const char* what) {
   double sum = 0;
@@ -25,7 +24,7 @@ int odd_size_for(double extent) { return 2 * int(std::ceil(0.5 * extent)) + 1; }
 
 double kernel_diameter_px(double distance, double sun_diameter_deg, double plane_width, int width) {
   const double pixel = plane_width / width;
-  return std::tan(sun_diameter_deg * kPi / 180.0) * distance / pixel;
+  return sun_blur_diameter(distance, sun_diameter_deg) / pixel;
 }
 
 Image disk_kernel(double diameter_px) {

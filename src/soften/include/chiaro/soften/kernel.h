@@ -3,7 +3,8 @@
 // A kernel is a 1-channel image with odd width and height, its centre pixel at the
 // centre, values summing to 1. Seen from the ground the sun is a disk of angular
 // diameter theta; a leaf at distance d above the receiver casts a shadow blurred by a disk
-// of diameter tan(theta) * d (world units), i.e. tan(theta) * d / pixel_size pixels.
+// of diameter 2 d tan(theta/2) (world units; core/sun.h, the renderer's sun disk too), i.e.
+// 2 d tan(theta/2) / pixel_size pixels.
 #pragma once
 
 #include "chiaro/core/image.h"
@@ -11,7 +12,8 @@
 namespace chiaro {
 
 /// Kernel diameter in pixels for a layer at `distance` (world units) under a sun of
-/// `sun_diameter_deg`, on a mask plane `plane_width` world units across `width` pixels.
+/// `sun_diameter_deg`, on a mask plane `plane_width` world units across `width` pixels:
+/// sun_blur_diameter (core/sun.h) in pixels.
 double kernel_diameter_px(double distance, double sun_diameter_deg, double plane_width, int width);
 
 /// An anti-aliased disk of the given diameter (pixels, > 0): each pixel holds the share
