@@ -40,6 +40,8 @@ import inspect as _inspect
 from . import _chiaro
 
 from ._chiaro import (
+    SUN_ANGULAR_DIAMETER,
+    SUN_ANGULAR_DIAMETER_MAX,
     Breeze,
     Context,
     Error,
@@ -76,6 +78,8 @@ from ._chiaro import (
 )
 
 __all__ = [
+    "SUN_ANGULAR_DIAMETER",
+    "SUN_ANGULAR_DIAMETER_MAX",
     "Breeze",
     "Context",
     "Error",

@@ -121,7 +121,7 @@ const ParamTable<Sun>& sun_table() {
   static const T t("sun", {
       T::real("intensity", &Sun::intensity, ParamRange::closed(0, 1e6), "",
               "irradiance on a surface facing the sun (π: a white surface facing it has radiance 1)"),
-      T::real("angular_diameter", &Sun::angular_diameter, ParamRange::closed(0, 45), "degrees",
+      T::real("angular_diameter", &Sun::angular_diameter, ParamRange::closed(0, kSunAngularDiameterMax), "degrees",
               "the sun's angular diameter (0: hard shadows); the one source of [soften] sun_diameter with --scene"),
       T::by_hand("mask", ParamType::Text, "",
                  "the light mask (gobo) image or '####' frame sequence, relative to the scene file"),

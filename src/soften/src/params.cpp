@@ -23,7 +23,7 @@ const SoftenTable& soften_table() {
       {
           T::real("plane_width", &SoftenParams::plane_width, R::above(0, 1e6), "world units",
                   "the mask plane's width (the scene's [sun] plane_width with --scene)"),
-          T::real("sun_diameter", &SoftenParams::sun_diameter, R::above(0, 45), "degrees",
+          T::real("sun_diameter", &SoftenParams::sun_diameter, R::above(0, kSunAngularDiameterMax), "degrees",
                   "the sun's angular diameter (the scene's [sun] angular_diameter with --scene)"),
           T::choice("assign", &SoftenParams::assign, {"random", "size"},
                     "how instances take layers: `random` by the layers' shares, `size` larger instances nearer"),
@@ -176,7 +176,7 @@ SunSetup read_scene_sun_setup(const std::string& scene_file) {
     throw Error(scene_file + ":" + std::to_string(sun->source().begin.line) + ": 'sun' must be a table [sun]");
   }
   ConfigSection s(sun ? sun->as_table() : nullptr, "sun", scene_file);
-  s.read("angular_diameter", setup.sun_diameter, 0.0, 45.0);
+  s.read("angular_diameter", setup.sun_diameter, 0.0, kSunAngularDiameterMax);  // the scene reader's range
   if (s.read("plane_width", setup.plane_width, 0.0, 1e6) && !(setup.plane_width > 0.0)) {
     throw Error(s.where("plane_width") + " = " + to_text(setup.plane_width) + " must be > 0");
   }
