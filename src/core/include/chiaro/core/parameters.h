@@ -142,7 +142,7 @@ class ParamTable {
   }
 
   ParamTable(std::string_view section, std::vector<Row> rows) : rows_(std::move(rows)) {
-    const S defaults{};
+    static const S defaults{};  // (static: GCC 12 warns of the variant's unused alternatives otherwise)
     for (Row& r : rows_) {
       r.spec.section = section;
       if (!r.spec.by_hand) r.spec.default_value = value_of(r, defaults);
