@@ -54,16 +54,18 @@ int animate(const AnimateOptions& o) {
     throw Error("--video needs the ffmpeg command (Debian package ffmpeg); it was not found on PATH");
   }
   MotionParams motion;
-  SoftenParams soften;
+  SoftenSetupInputs setup;
   toml::table root;
   if (!o.config.empty()) {
     root = parse_config_file(o.config);
     require_known_sections(root, o.config, {"pattern", "soften", "motion"});
-    read_soften_params(root, o.config, soften);
-    read_motion_params(root, o.config, motion);
+    setup.config = &root;
+    setup.config_file = o.config;
   }
   // The scene is the source of the sun's angular diameter and the mask plane's width.
-  if (!o.scene.empty()) use_scene_sun_setup(soften, read_scene_sun_setup(o.scene), o.config.empty() ? nullptr : &root, o.config);
+  setup.scene_file = o.scene;
+  const SoftenParams soften = soften_setup(setup);
+  if (!o.config.empty()) read_motion_params(root, o.config, motion);
   if (o.fps > 0) {  // checked by its flag: finite, in (0, 1000]
     motion.fps = o.fps;
     motion.validate();

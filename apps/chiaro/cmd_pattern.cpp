@@ -146,14 +146,19 @@ PatternSetup resolve_setup(const PatternOptions& o) {
   PatternParams params = base ? base->params : PatternParams{};
   std::string limit_from = base ? o.continue_from + " (its parameters.max_iterations)" : "";
   // A continued soft pattern's recorded [soften] is the base that --config and --scene override.
-  SoftenParams soften = base && !base->soften.is_null() ? recorded_soften(*base, o.continue_from) : SoftenParams{};
+  SoftenSetupInputs setup;
+  if (base) {
+    setup.recorded = &base->soften;
+    setup.recorded_file = o.continue_from;
+  }
   bool has_soften = base && !base->soften.is_null();
   toml::table root;
   if (!o.config.empty()) {
     root = parse_config_file(o.config);
     require_known_sections(root, o.config, {"pattern", "soften", "motion"});
     read_pattern_params(root, o.config, params);
-    read_soften_params(root, o.config, soften);
+    setup.config = &root;
+    setup.config_file = o.config;
     has_soften = root.contains("soften");
     if (const toml::table* t = root["pattern"].as_table(); t && t->contains("max_iterations")) {
       limit_from = o.config + " (pattern.max_iterations)";
@@ -166,7 +171,8 @@ PatternSetup resolve_setup(const PatternOptions& o) {
     }
   }
   // The scene is the source of the sun's angular diameter and the mask plane's width.
-  if (!o.scene.empty()) use_scene_sun_setup(soften, read_scene_sun_setup(o.scene), o.config.empty() ? nullptr : &root, o.config);
+  setup.scene_file = o.scene;
+  SoftenParams soften = soften_setup(setup);
   if (o.seed->count()) params.seed = o.flags.seed;
   if (o.candidates->count()) params.candidates = o.flags.candidates;
   if (o.time_limit->count()) params.time_limit = o.flags.time_limit;

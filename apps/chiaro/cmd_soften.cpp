@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <memory>
 
+#include <toml++/toml.h>
+
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
@@ -50,28 +52,6 @@ void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std
   stage_soft_outputs(files, soft, output, layers_out, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
 }
 
-SoftenParams read_soften_setup(const std::string& config, const std::string& scene,
-                               std::initializer_list<std::string_view> sections) {
-  SoftenParams params;
-  toml::table root;
-  if (!config.empty()) {
-    root = parse_config_file(config);
-    require_known_sections(root, config, sections);
-    read_soften_params(root, config, params);
-  }
-  if (!scene.empty()) use_scene_sun_setup(params, read_scene_sun_setup(scene), config.empty() ? nullptr : &root, config);
-  return params;
-}
-
-SoftenParams recorded_soften(const Pattern& pattern, const std::string& file) {
-  const nlohmann::json doc = {{"soften", pattern.soften}};  // so that messages name the path "soften.key"
-  const JsonValue root(doc, file);
-  JsonObject top = root.object();
-  SoftenParams params;
-  read_soften_params(top.required("soften"), params);
-  return params;
-}
-
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene) {
   return cmd->add_option("--scene", scene,
                          "Scene file whose [sun] angular_diameter and plane_width the mask is softened for; "
@@ -109,13 +89,29 @@ int soften(const SoftenOptions& o) {
   require_image_extension(o.output, "-o");
   check_layers_out(o.layers_out);
   Pattern pattern = load_pattern(o.pattern);
-  SoftenParams params = read_soften_setup(o.config, o.scene, {"pattern", "soften", "motion"});
-  if (!o.filter.empty()) params.filter = o.filter;
+  SoftenSetupInputs given;
+  toml::table config;
+  if (!o.config.empty()) {
+    config = parse_config_file(o.config);
+    require_known_sections(config, o.config, {"pattern", "soften", "motion"});
+    given.config = &config;
+    given.config_file = o.config;
+  }
+  const toml::table filter{{"soften", toml::table{{"filter", o.filter}}}};
+  if (!o.filter.empty()) {
+    given.overrides = &filter;
+    given.overrides_source = "--filter";
+  }
+  given.scene_file = o.scene;
+  SoftenParams params = soften_setup(given);
   if (!pattern.soften.is_null()) {
     // A pattern optimised through the blur (objective "soft") records its [soften]: without
     // --config, --scene and --filter that is the setting, and the mask is the one optimised;
     // given ones must agree with it (docs/formats.md).
-    const SoftenParams recorded = recorded_soften(pattern, o.pattern);
+    SoftenSetupInputs record;
+    record.recorded = &pattern.soften;
+    record.recorded_file = o.pattern;
+    const SoftenParams recorded = soften_setup(record);
     if (o.config.empty() && o.scene.empty() && o.filter.empty()) {
       params = recorded;
     } else if (const std::string d = soften_difference(params, recorded); !d.empty()) {

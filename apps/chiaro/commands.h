@@ -39,15 +39,6 @@ void check_layers_out(const std::string& dir);
 void prepare_layers_out(const std::string& dir);
 /// The files --layers-out writes for `layers` layers of an `output` mask, as outputs.
 std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output);
-/// [soften] of --config (its sections limited to `sections`), with the sun's angular
-/// diameter and the mask plane's width from --scene's [sun] when a scene is given
-/// (use_scene_sun_setup: a disagreement is an error naming both files and keys).
-/// The [soften] settings `pattern` (read from `file`) records (PATTERN.json "soften": a pattern
-/// optimised with objective "soft"); throws chiaro::Error naming file and key if malformed.
-/// Call only when pattern.soften is not null.
-SoftenParams recorded_soften(const Pattern& pattern, const std::string& file);
-SoftenParams read_soften_setup(const std::string& config, const std::string& scene,
-                               std::initializer_list<std::string_view> sections);
 /// --scene SCENE.toml: the source of the sun's angular diameter and the mask plane's width.
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene);
 /// Assigns missing layers/colours in `instances`, renders the soft mask and stages it

@@ -51,7 +51,10 @@ ParamsSource pattern_params_from(const py::object& config, const py::dict& kwarg
     const toml::table root = parse_config_file(path);
     require_known_sections(root, path, {"pattern", "soften"});
     read_pattern_params(root, path, out.params);
-    read_soften_params(root, path, out.soften);
+    SoftenSetupInputs setup;
+    setup.config = &root;
+    setup.config_file = path;
+    out.soften = soften_setup(setup);
     out.has_soften = root.contains("soften");
   }
   const toml::table root = kwargs_to_toml(kwargs, "pattern", source);

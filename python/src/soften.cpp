@@ -16,19 +16,29 @@ namespace chiaro::py_binding {
 
 namespace {
 
-/// [soften] (and [motion]) from an optional TOML file, then keyword arguments.
-void read_config(const py::object& config, SoftenParams* soften, MotionParams* motion) {
-  if (config.is_none()) return;
-  const std::string path = py::str(py::module_::import("os").attr("fspath")(config));
-  const toml::table root = parse_config_file(path);
-  require_known_sections(root, path, {"pattern", "soften", "motion"});
-  if (soften) read_soften_params(root, path, *soften);
-  if (motion) read_motion_params(root, path, *motion);
-}
-
-void apply_soften_kwargs(const py::dict& kwargs, const std::string& source, SoftenParams& params) {
-  if (kwargs.empty()) return;
-  read_soften_params(kwargs_to_toml(kwargs, "soften", source), source, params);
+/// [soften] from an optional TOML file, then keyword arguments (soften_setup); [motion] too
+/// when `motion` is given.
+SoftenParams read_config(const py::object& config, const py::dict& kwargs, const std::string& source,
+                         MotionParams* motion = nullptr) {
+  SoftenSetupInputs setup;
+  toml::table root;
+  std::string path;
+  if (!config.is_none()) {
+    path = py::str(py::module_::import("os").attr("fspath")(config));
+    root = parse_config_file(path);
+    require_known_sections(root, path, {"pattern", "soften", "motion"});
+    setup.config = &root;
+    setup.config_file = path;
+  }
+  toml::table given;
+  if (!kwargs.empty()) {
+    given = kwargs_to_toml(kwargs, "soften", source);
+    setup.overrides = &given;
+    setup.overrides_source = source;
+  }
+  SoftenParams params = soften_setup(setup);
+  if (motion && !config.is_none()) read_motion_params(root, path, *motion);
+  return params;
 }
 
 std::pair<int, int> size_of(const Pattern& p, const py::object& width, const py::object& height, const char* what) {
@@ -63,8 +73,7 @@ class Breeze {
   Breeze(const py::object& pattern, const py::object& config, const py::object& width, const py::object& height,
          const py::object& context, const py::object& threads, const py::dict& soften, const py::dict& motion)
       : pattern_(pattern_of(pattern)) {
-    read_config(config, &soften_, &motion_);
-    apply_soften_kwargs(soften, "Breeze", soften_);
+    soften_ = read_config(config, soften, "Breeze", &motion_);
     if (!motion.empty()) read_motion_params(kwargs_to_toml(motion, "motion", "Breeze"), "Breeze", motion_);
     std::tie(width_, height_) = size_of(pattern_, width, height, "Breeze");
     base_ = pattern_.instances;
@@ -147,9 +156,7 @@ void init_soften(py::module_& m) {
          const py::object& context, const py::object& threads, bool keep_layers, bool reassign,
          const py::kwargs& kwargs) -> py::object {
         Pattern p = pattern_of(pattern);
-        SoftenParams params;
-        read_config(config, &params, nullptr);
-        apply_soften_kwargs(kwargs, "soften", params);
+        const SoftenParams params = read_config(config, kwargs, "soften");
         const auto [w, h] = size_of(p, width, height, "soften");
         std::vector<ShapeInstance> instances = p.instances;
         if (reassign) {

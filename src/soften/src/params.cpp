@@ -207,4 +207,22 @@ void use_scene_sun_setup(SoftenParams& params, const SunSetup& scene, const toml
   params.validate();
 }
 
+SoftenParams soften_setup(const SoftenSetupInputs& in) {
+  SoftenParams params;
+  if (in.recorded && !in.recorded->is_null()) {
+    const nlohmann::json doc = {{"soften", *in.recorded}};  // so that messages name the path "soften.key"
+    const JsonValue root(doc, in.recorded_file);
+    JsonObject top = root.object();
+    read_soften_params(top.required("soften"), params);
+  }
+  if (in.config) read_soften_params(*in.config, in.config_file, params);
+  if (in.overrides) read_soften_params(*in.overrides, in.overrides_source, params);
+  if (!in.scene_file.empty()) {
+    const SunSetup scene = read_scene_sun_setup(in.scene_file);
+    use_scene_sun_setup(params, scene, in.config, in.config_file);
+    if (in.overrides) use_scene_sun_setup(params, scene, in.overrides, in.overrides_source);
+  }
+  return params;
+}
+
 }  // namespace chiaro

@@ -208,7 +208,10 @@ Params read_params(const toml::table& root, const std::string& file) {
   require_known_sections(root, file, {"pattern", "soften", "motion"});
   Params p;
   read_pattern_params(root, file, p.pattern);
-  read_soften_params(root, file, p.soften);
+  SoftenSetupInputs soften;
+  soften.config = &root;
+  soften.config_file = file;
+  p.soften = soften_setup(soften);
   read_motion_params(root, file, p.motion);
   p.pattern.validate();
   return p;

@@ -99,4 +99,29 @@ SunSetup read_scene_sun_setup(const std::string& scene_file);
 void use_scene_sun_setup(SoftenParams& params, const SunSetup& scene, const toml::table* config = nullptr,
                          const std::string& config_file = {});
 
+/// What a stage's soft model is set up from (soften_setup); every input is optional.
+struct SoftenSetupInputs {
+  /// A pattern's recorded "soften" object (PATTERN.json, soften_params_json); null pointer
+  /// or JSON null = none. `recorded_file` names the pattern in messages.
+  const nlohmann::json* recorded = nullptr;
+  std::string recorded_file;
+  /// The parsed parameter file (parse_config_file; its sections checked by the caller) and
+  /// its path, for messages and a relative soften.filter.
+  const toml::table* config = nullptr;
+  std::string config_file;
+  /// Keys given by the caller over the file, as a root table with a [soften] table (the
+  /// Python keyword arguments, the CLI's --filter); `overrides_source` names them in messages.
+  const toml::table* overrides = nullptr;
+  std::string overrides_source;
+  /// A scene file ("" = none): the source of sun_diameter and plane_width (use_scene_sun_setup).
+  std::string scene_file;
+};
+
+/// The soft model of a stage, the one set-up `soften`, `animate`, `pattern`, the Python
+/// module and the studio share: the defaults, then the recorded settings, then [soften] of
+/// the config, then the overrides (each read with its reader's checks and messages), then
+/// the scene's [sun] for sun_diameter and plane_width, which the config and the overrides
+/// must agree with (use_scene_sun_setup). Throws chiaro::Error naming the file and key.
+SoftenParams soften_setup(const SoftenSetupInputs& inputs);
+
 }  // namespace chiaro
