@@ -4,6 +4,8 @@
 
 #include <functional>
 
+#include <toml++/toml.h>
+
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/pattern/assembly.h"
@@ -109,6 +111,68 @@ TEST(SunSetup, SceneIsTheSourceAndDisagreementIsRefused) {
   // A point sun cannot soften.
   const SunSetup point = read_scene_sun_setup(f.scene("angular_diameter = 0"));
   EXPECT_NE(error_of([&] { use_scene_sun_setup(p, point); }).find("sun.angular_diameter = 0"), std::string::npos);
+}
+
+TEST(SoftenSetup, RecordedThenConfigThenOverridesThenTheScene) {
+  Files f;
+  // Nothing given: the defaults.
+  EXPECT_EQ(soften_setup({}).plane_width, SoftenParams{}.plane_width);
+  // A recorded model is the base...
+  const nlohmann::json recorded = {{"plane_width", 3.0}, {"edge", "open"}, {"layer", {{{"distance", 2.0}, {"share", 1.0}}}}};
+  SoftenSetupInputs in;
+  in.recorded = &recorded;
+  in.recorded_file = "p.json";
+  SoftenParams p = soften_setup(in);
+  EXPECT_EQ(p.plane_width, 3.0);
+  EXPECT_EQ(p.edge, "open");
+  ASSERT_EQ(p.layers.size(), 1u);
+  // ...that [soften] of the config overrides...
+  const std::string config = f.config("[soften]\nplane_width = 5.0\ntile = true\n");
+  const toml::table root = parse_config_file(config);
+  in.config = &root;
+  in.config_file = config;
+  p = soften_setup(in);
+  EXPECT_EQ(p.plane_width, 5.0);
+  EXPECT_EQ(p.edge, "open");
+  EXPECT_TRUE(p.tile);
+  // ...and the overrides override in turn.
+  const toml::table given{{"soften", toml::table{{"plane_width", 6.0}}}};
+  in.overrides = &given;
+  in.overrides_source = "kwargs";
+  EXPECT_EQ(soften_setup(in).plane_width, 6.0);
+  // The scene is the source of plane_width and sun_diameter: config and overrides must agree.
+  in.scene_file = f.scene("angular_diameter = 1.0\nplane_width = 5.0");
+  in.overrides = nullptr;
+  p = soften_setup(in);
+  EXPECT_EQ(p.plane_width, 5.0);
+  EXPECT_EQ(p.sun_diameter, 1.0);
+  in.overrides = &given;
+  EXPECT_NE(error_of([&] { soften_setup(in); }).find("soften.plane_width = 6 disagrees with"), std::string::npos);
+  // Each input's messages name it.
+  const nlohmann::json bad = {{"plane_width", -1.0}};
+  SoftenSetupInputs b;
+  b.recorded = &bad;
+  b.recorded_file = "p.json";
+  EXPECT_NE(error_of([&] { soften_setup(b); }).find("p.json: soften.plane_width"), std::string::npos)
+      << error_of([&] { soften_setup(b); });
+}
+
+TEST(SceneFileRefs, ListsEveryPathValuedKey) {
+  const toml::table root = toml::parse(
+      "[sun]\nmask = \"m.png\"\n"
+      "[[object]]\nprimitive = \"plane\"\n[object.material]\ntexture = \"t.png\"\n"
+      "[[object]]\nmesh = \"a.obj\"\n[object.material]\ndim_texture = \"d.png\"\nbrightness = \"b.exr\"\n");
+  const std::vector<render::SceneFileRef> refs = render::scene_file_refs(root);
+  ASSERT_EQ(refs.size(), 5u);
+  EXPECT_EQ(refs[0].key, "object[0].material.texture");
+  EXPECT_EQ(refs[0].object, 0);
+  EXPECT_EQ(refs[0].what, "texture");
+  EXPECT_EQ(refs[1].key, "object[1].mesh");
+  EXPECT_EQ(refs[1].path, "a.obj");
+  EXPECT_EQ(refs[2].key, "object[1].material.dim_texture");
+  EXPECT_EQ(refs[3].what, "brightness");
+  EXPECT_EQ(refs[4].key, "sun.mask");
+  EXPECT_EQ(refs[4].object, -1);
 }
 
 TEST(SoftOutputs, LayerPathsAndStagedFiles) {

@@ -294,16 +294,13 @@ const render::Camera& camera_of(const Scene& scene, const std::string& name) {
 
 std::vector<NamedPath> scene_inputs(const Scene& scene, const std::string& scene_file) {
   std::vector<NamedPath> in{{"the scene", scene_file}};
-  for (const SceneObject& obj : scene.objects) {
-    const std::string what = "object '" + obj.name + "'";
-    if (obj.source.rfind("primitive:", 0) != 0) in.push_back({what + "'s mesh", obj.source});
-    in.push_back({what + "'s texture", obj.material.texture_path});
-    if (const auto& im = obj.material.interpolative) {
-      for (const std::string& t : im->texture_paths) in.push_back({what + "'s texture", t});
-      in.push_back({what + "'s brightness", im->brightness_path});
+  for (const SceneFileRef& f : scene.files) {
+    if (f.object >= 0) {
+      in.push_back({"object '" + scene.objects[std::size_t(f.object)].name + "''s " + f.what, f.path});
+    } else if (!has_frame_marker(f.path)) {
+      in.push_back({f.key, f.path});  // a single sun.mask (a sequence's frames are the command's)
     }
   }
-  if (!has_frame_marker(scene.sun.mask)) in.push_back({"sun.mask", scene.sun.mask});
   return in;
 }
 

@@ -483,6 +483,26 @@ const Camera& Scene::camera(const std::string& name) const {
   throw Error("scene '" + path + "' has no camera named '" + want + "' (cameras: " + (list.empty() ? "none" : list) + ")");
 }
 
+std::vector<SceneFileRef> scene_file_refs(const toml::table& root) {
+  std::vector<SceneFileRef> refs;
+  auto add = [&](const toml::table* t, const std::string& at, const char* key, int object, const char* what) {
+    if (!t) return;
+    if (const auto* v = t->get_as<std::string>(key)) refs.push_back({at + "." + key, v->get(), object, what});
+  };
+  if (const toml::array* objects = root["object"].as_array()) {
+    for (std::size_t i = 0; i < objects->size(); ++i) {
+      const toml::table* ot = objects->get(i)->as_table();
+      const std::string at = "object[" + std::to_string(i) + "]";
+      add(ot, at, "mesh", int(i), "mesh");
+      const toml::table* mt = ot ? ot->get_as<toml::table>("material") : nullptr;
+      for (const char* k : {"texture", "dim_texture", "mid_texture", "high_texture"}) add(mt, at + ".material", k, int(i), "texture");
+      add(mt, at + ".material", "brightness", int(i), "brightness");
+    }
+  }
+  add(root["sun"].as_table(), "sun", "mask", -1, "mask");
+  return refs;
+}
+
 Scene load_scene(const std::string& path) {
   const toml::table root = parse_config_file(path);
   const std::string dir = std::filesystem::path(path).parent_path().string();
@@ -536,6 +556,8 @@ Scene load_scene(const std::string& path) {
     for (std::size_t i = 0; i < cameras->size(); ++i) read_camera(*cameras->get(i)->as_table(), int(i), path, scene);
   }
   if (scene.cameras.empty()) throw Error(path + ": the scene has no [[camera]]");
+  scene.files = scene_file_refs(root);
+  for (SceneFileRef& f : scene.files) f.path = resolve(dir, f.path);
   if (!scene.render.camera.empty()) {
     try {
       (void)scene.camera(scene.render.camera);

@@ -12,6 +12,7 @@
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/colour.h"
+#include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/image.h"
@@ -167,11 +168,6 @@ std::string rebase(const std::string& p, const fs::path& from_dir, const fs::pat
   const fs::path abs = fs::absolute(from_dir / p).lexically_normal();
   const fs::path rel = abs.lexically_relative(fs::absolute(to_dir).lexically_normal());
   return rel.empty() ? abs.string() : rel.generic_string();
-}
-
-void rebase_key(toml::table* t, const char* key, const fs::path& from, const fs::path& to) {
-  if (!t) return;
-  if (auto* s = t->get_as<std::string>(key)) *s = rebase(s->get(), from, to);
 }
 
 toml::array vec3(Vec3 v) { return toml::array{double(v.x), double(v.y), double(v.z)}; }
@@ -382,25 +378,14 @@ struct MaterialWorkspace::Impl {
     const bool same = fs::exists(source) && fs::exists(target) && fs::equivalent(source, target, ec);
     const bool builtin = source == kBuiltinFigure;
     if (!fs::exists(source) && !builtin) throw Error("scene '" + source + "' does not exist", ErrorKind::Input);
-    toml::table t;
-    try {
-      t = builtin ? toml::parse(std::string_view(kFigureScene), std::string_view("builtin:figure")) : toml::parse_file(source);
-    } catch (const toml::parse_error& e) {
-      std::ostringstream m;
-      m << source << ":" << e.source().begin.line << ": " << e.description();
-      throw Error(m.str(), ErrorKind::Input);
-    }
+    // The built-in figure is the studio's own text; a file is read as every scene file is
+    // (its size capped, a syntax error named by file, line and column).
+    toml::table t = builtin ? toml::parse(std::string_view(kFigureScene), std::string_view("builtin:figure"))
+                            : parse_config_file(source);
     if (!same && !builtin) {  // the project's own copy, every relative path rebased onto the project folder
       const fs::path from = fs::path(source).parent_path(), to = fs::path(project);
-      rebase_key(t.get_as<toml::table>("sun"), "mask", from, to);
-      if (toml::array* objs = t.get_as<toml::array>("object")) {
-        for (auto& o : *objs) {
-          toml::table* ot = o.as_table();
-          if (!ot) continue;
-          rebase_key(ot, "mesh", from, to);
-          toml::table* m = ot->get_as<toml::table>("material");
-          for (const char* k : {"texture", "dim_texture", "mid_texture", "high_texture", "brightness"}) rebase_key(m, k, from, to);
-        }
+      for (const render::SceneFileRef& f : render::scene_file_refs(t)) {
+        if (auto* s = t.at_path(f.key).as_string()) *s = rebase(s->get(), from, to);
       }
     }
     // Read it as the CLI will: written first (never over the input), then loaded from there.

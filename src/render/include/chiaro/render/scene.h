@@ -20,6 +20,7 @@
 #include "chiaro/core/mesh.h"
 #include "chiaro/core/parameters.h"
 #include "chiaro/core/sun.h"
+#include "chiaro/core/toml_fwd.h"
 #include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/mesh_colors.h"
 #include "chiaro/material/shading_curve.h"
@@ -131,8 +132,26 @@ struct BrightnessLight {
   bool inverse_square = true;  ///< point light: intensity / d^2
 };
 
+/// One file a scene file names: a path-valued key (scene_file_refs).
+struct SceneFileRef {
+  std::string key;   ///< its TOML path, as messages name it: "sun.mask", "object[1].material.dim_texture"
+  std::string path;  ///< the value: as written (scene_file_refs), resolved against the scene's folder (Scene::files)
+  int object = -1;   ///< the [[object]] it belongs to (index into the array); -1: none (sun.mask)
+  std::string what;  ///< what the file is: "mesh", "texture", "brightness" or "mask"
+};
+
+/// The path-valued keys of a scene file, the one list of them: each [[object]]'s mesh, its
+/// material's texture, dim_texture, mid_texture, high_texture and brightness (in that order,
+/// object by object), then sun.mask. Only the keys present with a string value (their types
+/// and the rest are load_scene's to check). Paths are relative to the scene file's folder
+/// unless absolute; `chiaro render`'s inputs and the studio's rebasing of a copied scene use it.
+std::vector<SceneFileRef> scene_file_refs(const toml::table& root);
+
 struct Scene {
   std::string path;  ///< the scene file, or "built-in"
+  /// The files the scene file names (scene_file_refs), paths resolved against its folder as
+  /// the reader resolves them; empty for the built-in scene.
+  std::vector<SceneFileRef> files;
   std::vector<SceneObject> objects;
   Sun sun;
   Ambient ambient;
