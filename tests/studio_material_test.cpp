@@ -905,5 +905,15 @@ TEST(StudioMaterial, BadActionsNameTheirKeyAndChangeNothing) {
   EXPECT_THROW(s.submit({{"do", "mat_render"}, {"name", "x"}, {"path", "out/x.jpg"}}), Error);
 }
 
+TEST(StudioMaterial, AScenesSyntaxErrorNamesItsFileLineAndColumn) {
+  TempDir dir;
+  const std::string scene = dir.file("broken.toml");
+  test::write_file(scene, "[sun]\nangular_diameter = = 1\n");
+  Studio s(dir.file("p"), test::context(1), Studio::Mode::Replay);
+  const std::string e = error_of(s, {{"do", "mat_open"}, {"scene", scene}});
+  EXPECT_NE(e.find(scene + ":2:"), std::string::npos) << e;  // parse_config_file: file:line:column
+  EXPECT_FALSE(std::filesystem::exists(dir.file("p") + "/scene.toml"));
+}
+
 }  // namespace
 }  // namespace chiaro::studio
