@@ -80,6 +80,11 @@ TEST(GuideResolution, MemoryGuide) {
   EXPECT_FLOAT_EQ(g.image.at(0, 0), 0.25f);
   EXPECT_EQ(g.info.source, "memory");
   EXPECT_EQ(g.info.width, 8);
+  // The hash: of the value channel's float32 samples (what the Python module records for an array).
+  const Image value = value_channel(rgb);
+  EXPECT_EQ(g.info.hash, content_hash(std::string_view(reinterpret_cast<const char*>(value.pixels.data()),
+                                                       value.pixels.size() * sizeof(float))));
+  EXPECT_EQ(resolve_guide(value, 8).info.hash, g.info.hash);  // the same value, the same hash
   EXPECT_EQ(resolve_guide(rgb, 16, 0, "sketch").info.source, "sketch");
   EXPECT_EQ(resolve_guide(rgb, 16).image.height, 8);
 }

@@ -15,6 +15,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/hash.h"
+#include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
@@ -25,8 +26,6 @@
 namespace chiaro::py_binding {
 
 namespace {
-
-constexpr const char* kBuiltinGuide = "builtin:ellipse";
 
 py::object json_to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
@@ -87,39 +86,23 @@ std::vector<ElementalShape> shapes_from(const py::object& shapes, bool orient_au
   return out;
 }
 
-/// Resolves the guide as `chiaro pattern --guide` does (and fills params.height when 0).
+/// Resolves the guide through the library (pattern/assembly.h resolve_guide), as
+/// `chiaro pattern --guide` does: a path or "builtin:ellipse", or an array (recorded as
+/// source "array" with its value channel's content hash). Fills params.height when 0.
 Image resolve_guide(const py::object& guide, PatternParams& params, GuideInfo& info) {
+  ResolvedGuide g;
   if (PyUnicode_Check(guide.ptr()) || py::hasattr(guide, "__fspath__")) {
     const std::string source = py::str(py::module_::import("os").attr("fspath")(guide));
-    info.source = source;
-    if (source == kBuiltinGuide) {
-      if (params.height == 0) params.height = params.width;
-      info.width = info.height = 512;
-      return builtin_guide(params.width, params.height);
-    }
     py::gil_scoped_release release;
-    Image original = value_channel(read_image(source));
-    info.width = original.width;
-    info.height = original.height;
-    info.hash = file_hash(source);
-    if (params.height == 0) {
-      params.height = std::max(1, int(std::lround(double(params.width) * original.height / original.width)));
-      params.height = std::min(params.height, PatternParams::kMaxSize);
-    }
-    return fit_guide(std::move(original), params.width, params.height);
+    g = chiaro::resolve_guide(source, params.width, params.height);
+  } else {
+    const Image image = array_to_image(guide, "guide");
+    py::gil_scoped_release release;
+    g = chiaro::resolve_guide(image, params.width, params.height, "array");
   }
-  Image original = value_channel(array_to_image(guide, "guide"));
-  info.source = "array";
-  info.width = original.width;
-  info.height = original.height;
-  info.hash = content_hash(std::string_view(reinterpret_cast<const char*>(original.pixels.data()),
-                                            original.pixels.size() * sizeof(float)));
-  if (params.height == 0) {
-    params.height = std::max(1, int(std::lround(double(params.width) * original.height / original.width)));
-    params.height = std::min(params.height, PatternParams::kMaxSize);
-  }
-  py::gil_scoped_release release;
-  return fit_guide(std::move(original), params.width, params.height);
+  params.height = g.image.height;
+  info = std::move(g.info);
+  return std::move(g.image);
 }
 
 /// The Python object behind chiaro.PatternOptimizer.

@@ -46,6 +46,12 @@ def test_guide_path_and_thread_count_do_not_change_the_result(cli, tmp_path):
     opt2.run()
     assert opt2.instances == opt.instances
     assert opt2.pattern().guide["source"] == "array"
+    # Its hash: FNV-1a 64 of the value channel's float32 samples (what Python-written files record).
+    value = np.clip(arr[..., :3].max(axis=2), 0, 1).astype(np.float32)
+    h = 0xcbf29ce484222325
+    for b in value.tobytes():
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    assert opt2.pattern().guide["hash"] == f"fnv1a64:{h:016x}"
 
 
 def test_height_follows_the_guide_aspect():

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
@@ -52,7 +53,10 @@ ResolvedGuide resolve_guide(const Image& image, int width, int height, const std
   g.info.source = source.empty() ? "memory" : source;
   g.info.width = image.width;
   g.info.height = image.height;
-  g.image = fit_guide(value_channel(image), width, height_for(width, height, image.width, image.height));
+  Image value = value_channel(image);
+  g.info.hash = content_hash(std::string_view(reinterpret_cast<const char*>(value.pixels.data()),
+                                              value.pixels.size() * sizeof(float)));
+  g.image = fit_guide(std::move(value), width, height_for(width, height, image.width, image.height));
   return g;
 }
 

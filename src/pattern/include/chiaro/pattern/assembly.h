@@ -39,7 +39,8 @@ ResolvedGuide resolve_guide(const std::string& source, int width, int height = 0
 
 /// The same for a guide already in memory (a host's array): `image`'s HSV value
 /// (core/guide.h value_channel), resampled to the rendering size; `source` is what the
-/// pattern file records ("" = "memory"), with the image's size and no hash.
+/// pattern file records ("" = "memory"), with the image's size and the content hash
+/// (core/hash.h) of its HSV value channel's float32 samples.
 ResolvedGuide resolve_guide(const Image& image, int width, int height = 0, const std::string& source = "");
 
 /// Loads each shape source ("builtin:leaf" or a mesh path, shape.h shape_from_source),
