@@ -45,6 +45,9 @@ TEST(PatternAnimation, FramesAreTheBreezeThroughTheSoftener) {
   PatternAnimation animation(pattern, short_motion(), small_soften(), 64, 48, context);
   EXPECT_TRUE(animation.soft());
   EXPECT_EQ(animation.last_frame(), 12);
+  EXPECT_EQ(animation.current_frame(), 0);
+  EXPECT_EQ(animation.motion().fps, short_motion().fps);
+  EXPECT_EQ(animation.motion().shot_length(), 12);
   // By hand, as the CLI did before: assign layers, move, soften.
   std::vector<ShapeInstance> base = pattern.instances;
   assign_layers_and_colours(base, small_soften(), pattern.params.seed);
@@ -65,6 +68,28 @@ TEST(PatternAnimation, FramesAreTheBreezeThroughTheSoftener) {
   EXPECT_TRUE(no_mask.mask.empty());
   breeze.seek(8);
   EXPECT_EQ(no_mask.instances, breeze.instances());
+  EXPECT_EQ(animation.current_frame(), 8);
+  EXPECT_EQ(animation.groups(), breeze.groups());
+}
+
+TEST(PatternAnimation, ACancelledJobStopsTheMaskNotTheMotion) {
+  const Pattern pattern = small_pattern();
+  ExecutionContext context(1);
+  PatternAnimation animation(pattern, short_motion(), small_soften(), 64, 48, context);
+  CancelToken token;
+  token.request();
+  Job job;
+  job.cancel = &token;
+  try {
+    animation.frame(5, true, job);
+    ADD_FAILURE() << "a cancelled job rendered a mask";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Interrupted);
+  }
+  EXPECT_EQ(animation.current_frame(), 5);  // the breeze moved; the next call renders frame 5 whole
+  PatternAnimation fresh(pattern, short_motion(), small_soften(), 64, 48, context);
+  EXPECT_EQ(animation.frame(5).mask.pixels, fresh.frame(5).mask.pixels);
+  EXPECT_TRUE(animation.frame(6, false, job).mask.empty());  // no mask: nothing to cancel
 }
 
 TEST(PatternAnimation, AnyOrderGivesTheSameFrames) {

@@ -6,6 +6,7 @@
 
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/motion/animation.h"
 #include "chiaro/motion/breeze.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/params.h"
@@ -57,22 +58,22 @@ py::list arrays(std::vector<Image>& images) {
   return l;
 }
 
-/// chiaro.Breeze: a pattern moving in the breeze, softened frame by frame.
+/// chiaro.Breeze: a pattern moving in the breeze, softened frame by frame — a
+/// PatternAnimation (motion/animation.h), the one `chiaro animate` and the studio render.
 class Breeze {
  public:
   Breeze(const py::object& pattern, const py::object& config, const py::object& width, const py::object& height,
-         const py::object& context, const py::object& threads, const py::dict& soften, const py::dict& motion)
-      : pattern_(pattern_of(pattern)) {
-    read_config(config, &soften_, &motion_);
-    apply_soften_kwargs(soften, "Breeze", soften_);
-    if (!motion.empty()) read_motion_params(kwargs_to_toml(motion, "motion", "Breeze"), "Breeze", motion_);
-    std::tie(width_, height_) = size_of(pattern_, width, height, "Breeze");
-    base_ = pattern_.instances;
-    assign_layers_and_colours(base_, soften_, pattern_.params.seed);
+         const py::object& context, const py::object& threads, const py::dict& soften, const py::dict& motion) {
+    const Pattern p = pattern_of(pattern);
+    SoftenParams soften_params;
+    MotionParams motion_params;
+    read_config(config, &soften_params, &motion_params);
+    apply_soften_kwargs(soften, "Breeze", soften_params);
+    if (!motion.empty()) read_motion_params(kwargs_to_toml(motion, "motion", "Breeze"), "Breeze", motion_params);
+    const auto [w, h] = size_of(p, width, height, "Breeze");
     context_ = context_for(context, threads);
     py::gil_scoped_release release;
-    restart();
-    softener_ = std::make_unique<Softener>(soften_, width_, height_, *context_);
+    animation_ = std::make_unique<PatternAnimation>(p, motion_params, soften_params, w, h, *context_);
   }
 
   py::array frame(int f) {
@@ -81,9 +82,7 @@ class Breeze {
     SignalJob sj;
     try {
       py::gil_scoped_release release;
-      seek(f);
-      mask = std::move(softener_->render(pattern_.shapes, motion_state_->instances(), pattern_.params.shape_size, false,
-                                         sj.job()).mask);
+      mask = std::move(animation_->frame(f, true, sj.job()).mask);
     } catch (const Error&) {
       sj.rethrow();  // Ctrl-C: KeyboardInterrupt rather than the library's Interrupted
       throw;
@@ -95,47 +94,31 @@ class Breeze {
   std::vector<ShapeInstance> instances(int f) {
     if (f < 0) throw Error("Breeze.instances: frame " + std::to_string(f) + " is negative");
     py::gil_scoped_release release;
-    seek(f);
-    return motion_state_->instances();
+    return animation_->frame(f, false).instances;
   }
 
   py::dict excitations(int f) {
     if (f < 0) throw Error("Breeze.excitations: frame " + std::to_string(f) + " is negative");
+    std::vector<float> values;
     {
       py::gil_scoped_release release;
-      seek(f);
+      values = animation_->frame(f, false).excitations;
     }
     py::dict d;
-    const auto names = motion_state_->signal_names();
-    const auto values = motion_state_->signal_values();
+    const auto names = animation_->signal_names();
     for (std::size_t i = 0; i < names.size(); ++i) d[py::str(names[i])] = values[i];
     return d;
   }
 
-  int shot_length() const { return motion_.shot_length(); }
-  double fps() const { return motion_.fps; }
-  int current() const { return motion_state_->frame(); }
-  std::vector<int> groups() const { return motion_state_->groups(); }
-  std::pair<int, int> size() const { return {width_, height_}; }
+  int shot_length() const { return animation_->last_frame(); }
+  double fps() const { return animation_->motion().fps; }
+  int current() const { return animation_->current_frame(); }
+  std::vector<int> groups() const { return animation_->groups(); }
+  std::pair<int, int> size() const { return {animation_->width(), animation_->height()}; }
 
  private:
-  void restart() {
-    motion_state_ = std::make_unique<BreezeMotion>(base_, double(pattern_.params.width) / pattern_.params.height, motion_,
-                                                   pattern_.params.seed);
-  }
-  void seek(int f) {
-    if (f < motion_state_->frame()) restart();  // the motion runs forward only: replay from rest
-    motion_state_->seek(f);
-  }
-
-  Pattern pattern_;
-  SoftenParams soften_;
-  MotionParams motion_;
-  int width_ = 0, height_ = 0;
-  std::vector<ShapeInstance> base_;
-  std::shared_ptr<ExecutionContext> context_;  // before softener_: outlives it
-  std::unique_ptr<BreezeMotion> motion_state_;
-  std::unique_ptr<Softener> softener_;
+  std::shared_ptr<ExecutionContext> context_;  // before animation_: outlives it
+  std::unique_ptr<PatternAnimation> animation_;
 };
 
 }  // namespace

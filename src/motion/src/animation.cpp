@@ -29,7 +29,7 @@ void PatternAnimation::restart() {
                                            pattern_.params.seed);
 }
 
-AnimationFrame PatternAnimation::frame(int f, bool with_mask) {
+AnimationFrame PatternAnimation::frame(int f, bool with_mask, const Job& job) {
   if (f < 0) throw Error("animate: frame " + std::to_string(f) + " is negative");
   if (f < breeze_->frame()) restart();
   breeze_->seek(f);
@@ -39,7 +39,7 @@ AnimationFrame PatternAnimation::frame(int f, bool with_mask) {
   out.excitations = breeze_->signal_values();
   if (with_mask) {
     if (softener_) {
-      out.mask = softener_->render(pattern_.shapes, out.instances, pattern_.params.shape_size).mask;
+      out.mask = softener_->render(pattern_.shapes, out.instances, pattern_.params.shape_size, false, job).mask;
     } else {
       out.mask = render_mask(pattern_.shapes, out.instances,
                              PlaneFrame{width_, height_, pattern_.params.shape_size, pattern_.params.wrap});

@@ -50,7 +50,9 @@ class PatternAnimation {
   PatternAnimation& operator=(const PatternAnimation&) = delete;
 
   /// Frame f (>= 0); its mask only with `with_mask` (the motion is computed either way).
-  AnimationFrame frame(int f, bool with_mask = true);
+  /// `job` is polled while the soft mask renders (soften.h Softener::render): when it is
+  /// cancelled, chiaro::Error (ErrorKind::Interrupted) and the breeze stays at frame f.
+  AnimationFrame frame(int f, bool with_mask = true, const Job& job = {});
 
   /// The instances at rest, as the breeze moves them (layers assigned when soft).
   const std::vector<ShapeInstance>& base() const { return base_; }
@@ -61,6 +63,12 @@ class PatternAnimation {
   bool soft() const { return softener_ != nullptr; }
   /// The shot's last frame (MotionParams::shot_length()).
   int last_frame() const { return motion_.shot_length(); }
+  /// The motion parameters (validated).
+  const MotionParams& motion() const { return motion_; }
+  /// The frame the breeze is at (0 before any frame was asked for).
+  int current_frame() const { return breeze_->frame(); }
+  /// Each instance's group (BreezeMotion::groups()).
+  const std::vector<int>& groups() const { return breeze_->groups(); }
 
  private:
   void restart();
