@@ -244,7 +244,7 @@ TEST(CompositeBlur, GaussianOfADeltaIsTheKernelAndSumsToOne) {
 // ---- weight maps -------------------------------------------------------------------------
 
 TEST(CompositeWeights, ParsesMaskColours) {
-  const auto c = parse_mask_colours("#ff00ff, #ffff99,#0ff", "--mask-colors");
+  const auto c = parse_mask_colours("#ff00ff, #ffff99,#0ff", "mask_colors");
   ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c[0], kMagenta);
   EXPECT_FLOAT_EQ(c[1][2], 0.6f);
@@ -255,7 +255,7 @@ TEST(CompositeWeights, ParsesMaskColours) {
             std::string::npos);
   EXPECT_EQ(colour_text(kYellow), "#ffff99");
   EXPECT_EQ(default_mask_colours(3).size(), 3u);
-  EXPECT_NE(error_of([] { default_mask_colours(9); }).find("--mask-colors"), std::string::npos);
+  EXPECT_NE(error_of([] { default_mask_colours(9); }).find("give mask_colors"), std::string::npos);
 }
 
 TEST(CompositeWeights, NearestColourWinsAndAntialiasedEdgesAreAccepted) {
@@ -317,8 +317,8 @@ TEST(CompositeWeights, GreyMasksAreNormalisedAndZeroSumsReported) {
       a.at(x, y) = 0.0f;
       for (int c = 0; c < 3; ++c) b.at(x, y, c) = 0.0f;
     }
-  const std::string err = error_of([&] { grey_mask_weights({a, b}, "--weights", 8, 6); });
-  EXPECT_NE(err.find("--weights: the weights sum to zero at 6 pixel(s) of the 8x6 output, within x 2..4, y 1..2 "
+  const std::string err = error_of([&] { grey_mask_weights({a, b}, "weights", 8, 6); });
+  EXPECT_NE(err.find("weights: the weights sum to zero at 6 pixel(s) of the 8x6 output, within x 2..4, y 1..2 "
                      "(first at (2, 1))"),
             std::string::npos)
       << err;
@@ -452,21 +452,21 @@ TEST_F(CompositeFiles, ParamsAreValidated) {
   CompositeParams p;
   p.exposures = {paths[0]};
   p.mask = paths[0];
-  EXPECT_NE(error_of([&] { p.validate(); }).find("at least two --exposure"), std::string::npos);
+  EXPECT_NE(error_of([&] { p.validate(); }).find("at least two exposures"), std::string::npos);
   p.exposures = paths;
   p.weights = paths;
   EXPECT_NE(error_of([&] { p.validate(); }).find("not both"), std::string::npos);
   p.mask.clear();
   p.weights = {paths[0]};
-  EXPECT_NE(error_of([&] { p.validate(); }).find("--weights: 1 weight mask(s) for 3 exposures"), std::string::npos);
+  EXPECT_NE(error_of([&] { p.validate(); }).find("weights: 1 weight mask(s) for 3 exposures"), std::string::npos);
   p.weights.clear();
-  EXPECT_NE(error_of([&] { p.validate(); }).find("give a --mask"), std::string::npos);
+  EXPECT_NE(error_of([&] { p.validate(); }).find("give a mask"), std::string::npos);
   p.mask = paths[0];
   p.mask_colours = {kMagenta, kCyan};
-  EXPECT_NE(error_of([&] { p.validate(); }).find("--mask-colors: 2 colour(s) for 3"), std::string::npos);
+  EXPECT_NE(error_of([&] { p.validate(); }).find("mask_colors: 2 colour(s) for 3"), std::string::npos);
   p.mask_colours.clear();
   p.feather = -1;
-  EXPECT_NE(error_of([&] { p.validate(); }).find("--feather"), std::string::npos);
+  EXPECT_NE(error_of([&] { p.validate(); }).find("feather -1 is out of range"), std::string::npos);
   p.feather = 0;
   EXPECT_EQ(error_of([&] { p.validate(); }), "");
 }
@@ -608,10 +608,10 @@ TEST_F(CompositeHalo, AnUnboundedTransitionLightsUpTheDarkSideFarAway) {
   EXPECT_EQ(alpha.at(120, 60, 0), dark.at(120, 60, 0));
   EXPECT_GT(std::fabs(alpha.at(101, 60, 0) - dark.at(101, 60, 0)), 1e-3f);
   params.feather = 6;
-  EXPECT_NE(error_of([&] { params.validate(); }).find("--transition"), std::string::npos);
+  EXPECT_NE(error_of([&] { params.validate(); }).find("farther than transition 16 px"), std::string::npos);
   params.feather = 0;
   params.transition = -1;
-  EXPECT_NE(error_of([&] { params.validate(); }).find("--transition -1 is out of range"), std::string::npos);
+  EXPECT_NE(error_of([&] { params.validate(); }).find("transition -1 is out of range"), std::string::npos);
 }
 
 TEST_F(CompositeHalo, ImagesInMemoryGiveTheBytesOfTheirFiles) {
@@ -642,7 +642,7 @@ TEST_F(CompositeHalo, ImagesInMemoryGiveTheBytesOfTheirFiles) {
             "exposure 'b' has a value that is not finite");
   named.normalize_exposure = true;
   EXPECT_EQ(error_of([&] { composite_images(named, exposures, &mask, {}, test::context(2)); }),
-            "--normalize-exposure needs exposure files (their EXIF ExposureTime)");
+            "normalize_exposure needs exposure files (their EXIF ExposureTime)");
 }
 
 TEST_F(CompositeHalo, TheSameBytesForAnyThreadCount) {

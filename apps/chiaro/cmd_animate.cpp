@@ -71,7 +71,7 @@ int animate(const AnimateOptions& o) {
   Pattern pattern = load_pattern(o.pattern);
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
   const int last = motion.shot_length();
-  const std::vector<int> frames = parse_frame_spec(o.frames_given ? o.frames : "1-" + std::to_string(last), 1, last);
+  const std::vector<int> frames = parse_frame_spec(o.frames_given ? o.frames : "1-" + std::to_string(last), 1, last, "--frames");
 
   // Every input is checked and no output is an input before anything is created; a folder
   // at a frame's path is an error (it is no finished frame).

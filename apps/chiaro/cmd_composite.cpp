@@ -10,7 +10,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <string_view>
+#include <utility>
 
 #include "chiaro/composite/composite.h"
 #include "chiaro/composite/linear_image.h"
@@ -39,6 +41,41 @@ void require_output_extension(const std::string& path) {
   }
 }
 
+/// The library's messages name CompositeParams' keys (composite.h: "mask_tolerance 3 is out
+/// of range", "give either mask or weights"); the CLI's name its flags.
+Error with_flags(const Error& e) {
+  static const std::pair<const char*, const char*> kStarts[] = {
+      {"weights: ", "--weights: "},
+      {"mask_colors: ", "--mask-colors: "},
+      {"mask_tolerance ", "--mask-tolerance "},
+      {"feather ", "--feather "},
+      {"levels ", "--levels "},
+      {"transition ", "--transition "},
+      {"normalize_exposure", "--normalize-exposure"},
+  };
+  static const std::pair<const char*, const char*> kPhrases[] = {
+      {"at least two exposures are needed", "at least two --exposure images are needed"},
+      {"at most 255 exposures (", "at most 255 --exposure images ("},
+      {"give a mask (index mask) or weights (", "give a --mask (index mask) or --weights ("},
+      {"give either mask or weights, not both", "give either --mask or --weights, not both"},
+      {" px, farther than transition ", " px, farther than --transition "},
+      {" px: give a larger transition (", " px: give a larger --transition ("},
+      {": give mask_colors", ": give --mask-colors"},
+  };
+  std::string m = e.what();
+  for (const auto& [key, flag] : kStarts) {
+    if (m.rfind(key, 0) == 0) {
+      m = flag + m.substr(std::string_view(key).size());
+      break;
+    }
+  }
+  for (const auto& [key, flag] : kPhrases) {
+    const std::size_t at = m.find(key);
+    if (at != std::string::npos) m.replace(at, std::string_view(key).size(), flag);
+  }
+  return Error(m, e.kind());
+}
+
 int composite(const CompositeOptions& o) {
   if (o.output.empty()) throw Error("-o OUT is required");
   CompositeParams p;
@@ -55,7 +92,11 @@ int composite(const CompositeOptions& o) {
   p.levels = o.levels;
   p.transition = o.transition;
   p.normalize_exposure = o.normalize_exposure;
-  p.validate();
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw with_flags(e);
+  }
   require_output_extension(o.output);
   std::vector<NamedPath> inputs{{"--mask", o.mask}};
   for (const std::string& e : o.exposures) inputs.push_back({"--exposure", e});
@@ -75,7 +116,12 @@ int composite(const CompositeOptions& o) {
     job.progress = [&](double f, std::string_view) {
       progress.update(std::min(n, long(std::floor(f * double(n + 1) + 1e-9))), "exposures");
     };
-    Image out = composite_files(p, context, job);
+    Image out;
+    try {
+      out = composite_files(p, context, job);
+    } catch (const Error& e) {
+      throw with_flags(e);
+    }
     write_linear_image(o.output, std::move(out), o.depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8, pool);
   }
   if (!o.quiet) {

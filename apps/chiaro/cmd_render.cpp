@@ -153,7 +153,7 @@ int render_command(const RenderOptionsCli& o) {
   // Frames: a template output renders a frame range; a mask sequence needs one.
   std::vector<int> frames;
   if (o.frames_given) {
-    frames = parse_frame_spec(o.frames, 0, kMaxFrameNumber);
+    frames = parse_frame_spec(o.frames, 0, kMaxFrameNumber, "--frames");
   } else if (has_frame_marker(o.output) || mask_sequence) {
     throw Error(std::string(mask_sequence ? "the light mask is a sequence ('" + mask_source + "')" : "-o is a frame template") +
                 ": give the frames to render with --frames (e.g. --frames 1-240)");

@@ -25,10 +25,23 @@ namespace {
 
 using namespace chiaro::render;
 
+/// interpolative_object, its message naming the flag (--object) rather than the argument.
+std::size_t chosen_object(const Scene& scene, const std::string& object) {
+  try {
+    return interpolative_object(scene, object);
+  } catch (const Error& e) {
+    std::string m = e.what();
+    const std::string key = ": choose one by name (object)";
+    const std::size_t at = m.rfind(key);
+    if (at == std::string::npos) throw;
+    throw Error(m.replace(at, key.size(), ": choose one with --object"), e.kind());
+  }
+}
+
 /// --brightness FILE onto the chosen interpolative object.
 void load_edits_onto(Scene& scene, const std::string& object, const std::string& path) {
   if (path.empty()) return;
-  const std::size_t i = interpolative_object(scene, object);
+  const std::size_t i = chosen_object(scene, object);
   const SceneObject& obj = scene.objects[i];
   chiaro::load_edits(*scene.objects[i].material.interpolative, path, obj.own_mesh(), obj.mesh);
 }
@@ -64,7 +77,7 @@ int shade_command(const ShadeOptions& o) {
   if (o.spp_given && (o.spp < 1 || o.spp > 4096)) throw Error("--spp " + std::to_string(o.spp) + " is out of range [1, 4096]");
   Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
   const Camera& camera = camera_of(scene, o.camera);
-  (void)interpolative_object(scene, o.object);  // the scene must have one (and --object must name one)
+  (void)chosen_object(scene, o.object);  // the scene must have one (and --object must name one)
   load_edits_onto(scene, o.object, o.brightness);
   const std::unique_ptr<LightMask> mask = scene_mask(scene, o.mask);
   const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
@@ -122,7 +135,7 @@ int paint_command(const PaintOptions& o) {
   if (o.strokes.empty()) throw Error("--strokes STROKES.json is required");
   const std::vector<Stroke> strokes = load_strokes(o.strokes);
   Scene scene = o.scene.empty() ? builtin_scene() : load_scene(o.scene);
-  const std::size_t object = interpolative_object(scene, o.object);
+  const std::size_t object = chosen_object(scene, o.object);
   load_edits_onto(scene, scene.objects[object].name, o.brightness);
   for (std::size_t i = 0; i < strokes.size(); ++i) {  // every camera exists before any work
     try {

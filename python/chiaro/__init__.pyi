@@ -14,7 +14,8 @@ _Array = npt.ArrayLike
 _Float32 = npt.NDArray[np.float32]
 
 class Error(Exception):
-    """Base class of every error chiaro raises; str(e) is the CLI's message."""
+    """Base class of every error chiaro raises; str(e) is the CLI's message, naming the keyword
+    argument or key where the CLI's names its flag."""
 
 class InputError(Error, ValueError):
     """Bad input: an argument, a parameter or an input file's content."""
@@ -350,6 +351,7 @@ def composite(exposures: Sequence[Union[_Path, _Array]], *, mask: Union[None, _P
               output: Optional[_Path] = None, depth: int = 8, context: Optional[Context] = None,
               threads: Optional[int] = None) -> _Float32:
     """Blends exposures (paths, or linear arrays) under an index mask or weight masks (paths or
-    arrays of a mask file's values) as `chiaro composite` (its flags as keywords, same defaults and
-    messages); returns the linear result (the values of the CLI's EXR). output:
+    arrays of a mask file's values) as `chiaro composite` (its flags as keywords, same defaults;
+    messages name the keywords where the CLI's name its flags); returns the linear result (the
+    values of the CLI's EXR). output:
     also written there as the CLI's -o (depth 8 or 16 for PNG/TIFF)."""

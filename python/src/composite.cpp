@@ -73,17 +73,17 @@ void init_composite(py::module_& m) {
         p.weights = names_of(weight_in);
         const bool in_memory = mask_array || any_array(exposure_in) || any_array(weight_in);
         if (!mask_colors.is_none()) {
-          if (p.mask.empty()) throw Error("--mask-colors needs --mask (an index mask)");
+          if (p.mask.empty()) throw Error("mask_colors needs mask (an index mask)");
           std::string text;
           if (PyUnicode_Check(mask_colors.ptr())) {
             text = mask_colors.cast<std::string>();
           } else {
             for (const py::handle c : mask_colors) text += (text.empty() ? "" : ",") + py::str(c).cast<std::string>();
           }
-          p.mask_colours = parse_mask_colours(text, "--mask-colors");
+          p.mask_colours = parse_mask_colours(text, "mask_colors");
         }
         p.mask_tolerance = mask_tolerance;
-        p.blend = parse_blend_mode(blend, "--blend");
+        p.blend = parse_blend_mode(blend, "blend");
         p.feather = feather;
         p.levels = levels;
         p.transition = transition;
@@ -149,8 +149,9 @@ void init_composite(py::module_& m) {
       "          output=None, depth=8, context=None, threads=None) -> numpy.ndarray\n\n"
       "Blends exposures of one scene (at least two, one size: image paths, or arrays (H, W) or\n"
       "(H, W, C) in linear light, as an EXR holds) under a painted mask, as `chiaro composite`;\n"
-      "the keywords are its flags with the same defaults and messages (arrays are named\n"
-      "exposures[i], mask, weights[i] in them; masks as arrays hold a mask file's stored values):\n"
+      "the keywords are its flags with the same defaults and messages, naming the keywords\n"
+      "(arrays are named exposures[i], mask, weights[i] in them; masks as arrays hold a mask\n"
+      "file's stored values):\n"
       "mask, an index mask with one colour per exposure (mask_colors: '#rrggbb,...' or a list,\n"
       "default red, green, blue, yellow, magenta, cyan, white, black; mask_tolerance, RGB\n"
       "distance in [0, 2]), or weights, one grey weight mask per exposure; blend 'pyramid'\n"

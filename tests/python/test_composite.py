@@ -66,6 +66,20 @@ def test_options_equal_the_cli(cli, inputs, tmp_path):
     assert chiaro.read_image_header(str(tmp_path / "py16.png"))["format"] == "png"
 
 
+# The CLI's messages name its flags, the library's (and so Python's) the keys.
+FLAG_TO_KEY = [("at least two --exposure images", "at least two exposures"),
+               ("at most 255 --exposure images", "at most 255 exposures"),
+               ("--mask-colors", "mask_colors"), ("--mask-tolerance", "mask_tolerance"),
+               ("--normalize-exposure", "normalize_exposure"), ("--weights", "weights"), ("--feather", "feather"),
+               ("--levels", "levels"), ("--transition", "transition"), ("--blend", "blend"), ("--mask", "mask")]
+
+
+def as_keys(message):
+    for flag, key in FLAG_TO_KEY:
+        message = message.replace(flag, key)
+    return message
+
+
 def test_bad_input_raises_the_cli_message(cli, inputs, tmp_path):
     e, d, m = inputs["bright"], inputs["dark"], inputs["mask"]
     cases = [
@@ -97,7 +111,7 @@ def test_bad_input_raises_the_cli_message(cli, inputs, tmp_path):
         message = cli_error(cli("composite", *args, "-o", out, "-q", check=False))
         with pytest.raises(chiaro.Error) as caught:
             chiaro.composite(**kwargs)
-        assert str(caught.value) == message, (kwargs, message)
+        assert str(caught.value) == as_keys(message), (kwargs, message)
         assert isinstance(caught.value, chiaro.InputError), (kwargs, type(caught.value))  # the CLI's exit code 2
     assert not (tmp_path / "out.exr").exists()
 

@@ -26,34 +26,34 @@ std::string g_text(double v) {
 
 void CompositeParams::validate() const {
   if (exposures.size() < 2) {
-    throw Error("at least two --exposure images are needed (got " + std::to_string(exposures.size()) + ")");
+    throw Error("at least two exposures are needed (got " + std::to_string(exposures.size()) + ")");
   }
-  if (exposures.size() > 255) throw Error("at most 255 --exposure images (got " + std::to_string(exposures.size()) + ")");
+  if (exposures.size() > 255) throw Error("at most 255 exposures (got " + std::to_string(exposures.size()) + ")");
   if (mask.empty() == weights.empty()) {
-    throw Error(mask.empty() ? "give a --mask (index mask) or --weights (one grey mask per exposure)"
-                             : "give either --mask or --weights, not both");
+    throw Error(mask.empty() ? "give a mask (index mask) or weights (one grey mask per exposure)"
+                             : "give either mask or weights, not both");
   }
   if (!weights.empty() && weights.size() != exposures.size()) {
-    throw Error("--weights: " + std::to_string(weights.size()) + " weight mask(s) for " +
+    throw Error("weights: " + std::to_string(weights.size()) + " weight mask(s) for " +
                 std::to_string(exposures.size()) + " exposures (give one per exposure, in the same order)");
   }
   if (!mask.empty() && !mask_colours.empty() && mask_colours.size() != exposures.size()) {
-    throw Error("--mask-colors: " + std::to_string(mask_colours.size()) + " colour(s) for " +
+    throw Error("mask_colors: " + std::to_string(mask_colours.size()) + " colour(s) for " +
                 std::to_string(exposures.size()) + " exposures (give one per exposure, in the same order)");
   }
   if (!mask.empty() && mask_colours.empty()) default_mask_colours(int(exposures.size()));  // throws if > 8
   if (!(mask_tolerance >= 0.0 && mask_tolerance <= 2.0)) {
-    throw Error("--mask-tolerance " + g_text(mask_tolerance) + " is out of range [0, 2]");
+    throw Error("mask_tolerance " + g_text(mask_tolerance) + " is out of range [0, 2]");
   }
-  if (!(feather >= 0.0 && feather <= 1000.0)) throw Error("--feather " + g_text(feather) + " is out of range [0, 1000]");
-  if (levels < 0 || levels > 30) throw Error("--levels " + std::to_string(levels) + " is out of range [0, 30]");
+  if (!(feather >= 0.0 && feather <= 1000.0)) throw Error("feather " + g_text(feather) + " is out of range [0, 1000]");
+  if (levels < 0 || levels > 30) throw Error("levels " + std::to_string(levels) + " is out of range [0, 30]");
   if (!(transition >= 0.0 && transition <= 10000.0)) {
-    throw Error("--transition " + g_text(transition) + " is out of range [0, 10000]");
+    throw Error("transition " + g_text(transition) + " is out of range [0, 10000]");
   }
   if (!mask.empty() && transition > 0.0 && std::ceil(3.0 * feather) > transition) {
-    throw Error("--feather " + g_text(feather) + " blurs the weights over " + g_text(std::ceil(3.0 * feather)) +
-                " px, farther than --transition " + g_text(transition) +
-                " px: give a larger --transition (or 0 for no bound)");
+    throw Error("feather " + g_text(feather) + " blurs the weights over " + g_text(std::ceil(3.0 * feather)) +
+                " px, farther than transition " + g_text(transition) +
+                " px: give a larger transition (or 0 for no bound)");
   }
 }
 
@@ -73,7 +73,7 @@ Image blend_under_masks(const CompositeParams& params, int width, int height, in
         params.mask_colours.empty() ? default_mask_colours(int(n)) : params.mask_colours;
     weights = index_mask_weights(*mask, params.mask, colours, params.mask_tolerance, width, height);
   } else {
-    weights = grey_mask_weights(masks, "--weights", width, height);
+    weights = grey_mask_weights(masks, "weights", width, height);
   }
   // The bounded transition of an index mask: which pixels stay unblended (decided on the
   // weights before the feather), and the levels that reach no farther than the band.
@@ -148,7 +148,7 @@ Image composite_files(const CompositeParams& params, ExecutionContext& context, 
   if (params.normalize_exposure) {
     for (std::size_t i = 0; i < n; ++i) {
       if (!info[i].exposure_time) {
-        throw Error("--normalize-exposure: '" + params.exposures[i] + "' has no EXIF ExposureTime");
+        throw Error("normalize_exposure: '" + params.exposures[i] + "' has no EXIF ExposureTime");
       }
       scale[i] = *info[0].exposure_time / *info[i].exposure_time;
     }
@@ -181,7 +181,7 @@ Image composite_files(const CompositeParams& params, ExecutionContext& context, 
 Image composite_images(const CompositeParams& params, const std::vector<Image>& exposures, const Image* mask,
                        const std::vector<Image>& weights, ExecutionContext& context, const Job& job) {
   params.validate();
-  if (params.normalize_exposure) throw Error("--normalize-exposure needs exposure files (their EXIF ExposureTime)");
+  if (params.normalize_exposure) throw Error("normalize_exposure needs exposure files (their EXIF ExposureTime)");
   const std::size_t n = params.exposures.size();
   if (exposures.size() != n || (!params.mask.empty() && !mask) || (params.mask.empty() && weights.size() != n)) {
     throw InternalError("composite_images: the images do not match params' names");

@@ -146,7 +146,7 @@ std::vector<Rgb> default_mask_colours(int count) {
   constexpr int kSize = int(sizeof kPalette / sizeof kPalette[0]);
   if (count > kSize) {
     throw Error("there are " + std::to_string(count) + " exposures but only " + std::to_string(kSize) +
-                " default mask colours: give --mask-colors");
+                " default mask colours: give mask_colors");
   }
   return {kPalette, kPalette + std::max(0, count)};
 }

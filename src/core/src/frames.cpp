@@ -57,8 +57,8 @@ bool read_frame_number(const std::string& text, std::size_t& pos, long& value, s
 
 }  // namespace
 
-std::vector<int> parse_frame_spec(const std::string& spec, int first, int last) {
-  auto bad = [&](const std::string& why) { return Error("--frames '" + spec + "': " + why); };
+std::vector<int> parse_frame_spec(const std::string& spec, int first, int last, const std::string& name) {
+  auto bad = [&](const std::string& why) { return Error(name + " '" + spec + "': " + why); };
   struct Item {
     long a, b, step;
   };

@@ -65,7 +65,7 @@ ThreadPool::ThreadPool(int threads) {
     const std::size_t started = workers_.size();
     stop_workers();
     throw Error("cannot start " + std::to_string(threads) + " threads (started " + std::to_string(started + 1) +
-                "): " + e.what() + "; use fewer --threads");
+                "): " + e.what() + "; use fewer threads");
   }
 }
 

@@ -123,7 +123,7 @@ std::size_t interpolative_object(const Scene& scene, const std::string& name) {
     throw Error("scene '" + scene.path + "' has no object named '" + name + "'");
   }
   if (found.empty()) throw Error("scene '" + scene.path + "' has no object with the interpolative material");
-  if (found.size() > 1) throw Error("scene '" + scene.path + "' has several interpolative objects (" + list + "): choose one with --object");
+  if (found.size() > 1) throw Error("scene '" + scene.path + "' has several interpolative objects (" + list + "): choose one by name (object)");
   return found.front();
 }
 

@@ -193,7 +193,7 @@ void use_scene_sun_setup(SoftenParams& params, const SunSetup& scene, const toml
     if (float(given) != float(scene_value)) {
       throw Error(config_file + ":" + std::to_string(n->source().begin.line) + ": soften." + soften_key + " = " +
                   to_text(given) + " disagrees with " + scene.file + ": sun." + sun_key + " = " + to_text(scene_value) +
-                  ": the scene (--scene) is the source of both; remove soften." + soften_key + " or make them agree");
+                  ": the scene is the source of both; remove soften." + soften_key + " or make them agree");
     }
   };
   check("sun_diameter", "angular_diameter", scene.sun_diameter);

@@ -58,7 +58,7 @@ std::vector<Image> index_mask_weights(const Image& mask, const std::string& name
                                       int height);
 
 /// One weight map per mask at width x height, normalised. Throws chiaro::Error naming
-/// `what` (e.g. "--weights"), how many pixels sum to zero, their bounding box and the
+/// `what` (e.g. "weights"), how many pixels sum to zero, their bounding box and the
 /// first one, if the weights sum to zero (<= 1e-6) anywhere.
 std::vector<Image> grey_mask_weights(const std::vector<Image>& masks, const std::string& what, int width,
                                      int height);

@@ -18,8 +18,9 @@ namespace chiaro {
 constexpr int kMaxFrameNumber = 99999999;
 constexpr long kMaxFrames = 1000000;
 
-/// Throws chiaro::Error quoting the spec.
-std::vector<int> parse_frame_spec(const std::string& spec, int first, int last);
+/// Throws chiaro::Error naming `name` (the key or option that gave the spec, e.g. "frames"
+/// or the CLI's "--frames") and quoting the spec.
+std::vector<int> parse_frame_spec(const std::string& spec, int first, int last, const std::string& name = "frames");
 
 /// Whether `path` holds a frame marker (a run of '#' or "%0Nd"/"%d"): a sequence template.
 bool has_frame_marker(const std::string& path);
