@@ -148,7 +148,7 @@ def test_bad_arrays_raise(inputs):
     nan[3, 4, 1] = np.nan
     with pytest.raises(chiaro.InputError, match="exposure 'exposures\\[1\\]' has a value that is not finite"):
         chiaro.composite([a, nan], mask=mask)
-    with pytest.raises(chiaro.InputError, match="--normalize-exposure needs exposure files"):
+    with pytest.raises(chiaro.InputError, match="^normalize_exposure needs exposure files"):
         chiaro.composite([a, a], mask=mask, normalize_exposure=True)
     with pytest.raises(chiaro.InputError, match="'mask'"):  # the mask's colours, named as the array
         chiaro.composite([a, a], mask=np.full((H, W, 3), 0.5, np.float32))
