@@ -66,6 +66,20 @@ def test_options_equal_the_cli(cli, inputs, tmp_path):
     assert chiaro.read_image_header(str(tmp_path / "py16.png"))["format"] == "png"
 
 
+# The CLI's messages name its flags, the library's (and so Python's) the keys.
+FLAG_TO_KEY = [("at least two --exposure images", "at least two exposures"),
+               ("at most 255 --exposure images", "at most 255 exposures"),
+               ("--mask-colors", "mask_colors"), ("--mask-tolerance", "mask_tolerance"),
+               ("--normalize-exposure", "normalize_exposure"), ("--weights", "weights"), ("--feather", "feather"),
+               ("--levels", "levels"), ("--transition", "transition"), ("--blend", "blend"), ("--mask", "mask")]
+
+
+def as_keys(message):
+    for flag, key in FLAG_TO_KEY:
+        message = message.replace(flag, key)
+    return message
+
+
 def test_bad_input_raises_the_cli_message(cli, inputs, tmp_path):
     e, d, m = inputs["bright"], inputs["dark"], inputs["mask"]
     cases = [
@@ -97,7 +111,7 @@ def test_bad_input_raises_the_cli_message(cli, inputs, tmp_path):
         message = cli_error(cli("composite", *args, "-o", out, "-q", check=False))
         with pytest.raises(chiaro.Error) as caught:
             chiaro.composite(**kwargs)
-        assert str(caught.value) == message, (kwargs, message)
+        assert str(caught.value) == as_keys(message), (kwargs, message)
         assert isinstance(caught.value, chiaro.InputError), (kwargs, type(caught.value))  # the CLI's exit code 2
     assert not (tmp_path / "out.exr").exists()
 
@@ -134,7 +148,7 @@ def test_bad_arrays_raise(inputs):
     nan[3, 4, 1] = np.nan
     with pytest.raises(chiaro.InputError, match="exposure 'exposures\\[1\\]' has a value that is not finite"):
         chiaro.composite([a, nan], mask=mask)
-    with pytest.raises(chiaro.InputError, match="--normalize-exposure needs exposure files"):
+    with pytest.raises(chiaro.InputError, match="^normalize_exposure needs exposure files"):
         chiaro.composite([a, a], mask=mask, normalize_exposure=True)
     with pytest.raises(chiaro.InputError, match="'mask'"):  # the mask's colours, named as the array
         chiaro.composite([a, a], mask=np.full((H, W, 3), 0.5, np.float32))
