@@ -6,7 +6,8 @@ bl_info = {
     "author": "chiaro",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "Properties > Sun lamp > chiaro; Properties > Object > chiaro interpolative; 3D View > Sidebar > chiaro",
+    "location": "Properties > Sun lamp > chiaro; Properties > Object > chiaro interpolative; 3D View > Sidebar > chiaro; "
+                "3D View > Object > chiaro; Image Editor > Image > chiaro; File > Import/Export > .cbrt",
     "description": "Dappled light: a gobo optimised from a sketch, soft shadows, a breeze; the interpolative material",
     "category": "Lighting",
 }
@@ -28,9 +29,11 @@ def register():
     props.register()
     for c in _classes:
         bpy.utils.register_class(c)
+    ui.register_menus()
 
 
 def unregister():
+    ui.unregister_menus()
     for c in reversed(_classes):
         bpy.utils.unregister_class(c)
     props.unregister()

@@ -222,8 +222,14 @@ def curve_of(st):
     if st.curve == "CUSTOM":
         pts = []
         for tok in st.curve_points.replace(";", " ").split():
-            x, y = tok.split(",")
-            pts.append((float(x), float(y)))
+            try:
+                x, y = (float(v) for v in tok.split(","))
+            except ValueError:
+                x = y = float("nan")
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise RuntimeError("chiaro: Points: '%s' is not an x,y pair of numbers (pairs separated by spaces, "
+                                   "e.g. '0,0 0.5,0.5 1,1')" % tok)
+            pts.append((x, y))
         return pts
     return st.curve.lower()
 
@@ -274,6 +280,20 @@ def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=Tr
 def selected_or_all(context):
     sel = [ob for ob in context.selected_objects if ob.type == "MESH" and not ob.get(GOBO_TAG)]
     return sel or scene_meshes(context)
+
+
+def frame_targets(context, mode):
+    """The meshes Light View frames: 'ALL' every render-visible mesh, 'SELECTED' the selected
+    ones (refused when none is: the frame would silently cover everything). (A third choice,
+    the active camera's view, belongs to the framing of the shot.)"""
+    if mode == "ALL":
+        return scene_meshes(context)
+    visible = set(scene_meshes(context))
+    sel = [ob for ob in context.selected_objects if ob in visible]
+    if not sel:
+        raise RuntimeError("chiaro: Frame is 'Selected' but no render-visible mesh is selected; select the objects "
+                           "to light (then the Sun, to make it active) or set Frame to All")
+    return sel
 
 
 # Images. chiaro's arrays have their origin top-left, Blender's pixels bottom-left.

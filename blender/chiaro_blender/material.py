@@ -268,6 +268,19 @@ def write_attribute(ob, per_vertex, where=None):
     me.update()
 
 
+def check_object(context, ob):
+    """Refuses, before the scene is handed over, an object chiaro would not see or whose
+    modifiers change its vertices (the attribute lives on the base mesh)."""
+    if ob not in bridge.scene_meshes(context):
+        raise RuntimeError("chiaro: %s is not visible in the render" % ob.name)
+    ev = ob.evaluated_get(context.evaluated_depsgraph_get())
+    n = len(ev.data.vertices) if ev.data is not None else len(ob.data.vertices)
+    if n != len(ob.data.vertices):
+        mods = ", ".join(m.name for m in ob.modifiers if m.show_render) or "its modifiers"
+        raise RuntimeError("chiaro: %s's modifiers (%s) change its vertices (%d, not %d); apply them first"
+                           % (ob.name, mods, n, len(ob.data.vertices)))
+
+
 class Interp:
     """An interpolative object handed to chiaro: the scene (with its sun) and the
     vertex -> sample map."""
@@ -275,6 +288,7 @@ class Interp:
     def __init__(self, context, ob):
         if not ob.chiaro.interpolative:
             raise RuntimeError("chiaro: %s does not have the interpolative material (Set Up Material)" % ob.name)
+        check_object(context, ob)  # before any work: the whole scene goes to chiaro below
         sun = first_sun(context)
         mask = None
         if sun is not None and sun.data.chiaro.mask is not None and sun.data.chiaro.gobo is not None:
@@ -317,9 +331,24 @@ class Interp:
         return self.to_vertices(self.renderer.default_brightness(self.ob.name))
 
 
-def _interp_poll(context):
+def _say(cls, message):
+    if hasattr(cls, "poll_message_set"):  # Blender 3.0+
+        cls.poll_message_set(message)
+
+
+def _interp_poll(cls, context):
+    """A mesh active in Object, Vertex Paint or Edit mode; otherwise says what is needed."""
     ob = context.object
-    return ob is not None and ob.type == "MESH" and ob.mode in ("OBJECT", "VERTEX_PAINT", "EDIT")
+    if ob is None:
+        _say(cls, "Select a mesh (the interpolative material works on the active mesh)")
+        return False
+    if ob.type != "MESH":
+        _say(cls, "Select a mesh (the active object '%s' is a %s)" % (ob.name, ob.type.title()))
+        return False
+    if ob.mode not in ("OBJECT", "VERTEX_PAINT", "EDIT"):
+        _say(cls, "Switch to Object, Vertex Paint or Edit mode")
+        return False
+    return True
 
 
 class _ObjectModeOp:
@@ -347,7 +376,7 @@ class CHIARO_OT_setup_material(_ObjectModeOp, bpy.types.Operator):
     bl_idname = "chiaro.setup_material"
     bl_label = "Set Up Interpolative Material"
     bl_options = {"REGISTER", "UNDO"}
-    poll = classmethod(lambda cls, context: _interp_poll(context))
+    poll = classmethod(_interp_poll)
 
     def run(self, context, ob):
         setup_material(context, ob)
@@ -359,7 +388,7 @@ class CHIARO_OT_initialise_brightness(_ObjectModeOp, bpy.types.Operator):
     bl_idname = "chiaro.initialise_brightness"
     bl_label = "Initialise Brightness"
     bl_options = {"REGISTER", "UNDO"}
-    poll = classmethod(lambda cls, context: _interp_poll(context))
+    poll = classmethod(_interp_poll)
 
     def run(self, context, ob):
         if not ob.chiaro.interpolative:
@@ -373,7 +402,7 @@ class CHIARO_OT_restore_brightness(_ObjectModeOp, bpy.types.Operator):
     bl_idname = "chiaro.restore_brightness"
     bl_label = "Restore Brightness"
     bl_options = {"REGISTER", "UNDO"}
-    poll = classmethod(lambda cls, context: _interp_poll(context))
+    poll = classmethod(_interp_poll)
     where: EnumProperty(name="Where", items=[("SELECTED", "Selected", "The selected vertices (all if none)"),
                                             ("CURSOR", "Brush at Cursor", "A restore dab at the 3D cursor")],
                         default="SELECTED")
@@ -399,7 +428,7 @@ class CHIARO_OT_restore_brightness(_ObjectModeOp, bpy.types.Operator):
 class _CbrtFileOp(_ObjectModeOp):
     """An operator on a .cbrt file: the file browser opens at the object's cbrt_path."""
     filepath: StringProperty(subtype="FILE_PATH")
-    poll = classmethod(lambda cls, context: _interp_poll(context))
+    poll = classmethod(_interp_poll)
 
     def invoke(self, context, event):
         if not self.filepath:
@@ -415,10 +444,14 @@ class CHIARO_OT_export_brightness(_CbrtFileOp, bpy.types.Operator):
     bl_label = "Export .cbrt"
 
     def run(self, context, ob):
+        s = read_attribute(ob)
         it = Interp(context, ob)
         path = bpy.path.abspath(self.filepath or ob.chiaro.cbrt_path)
-        it.scene.set_brightness(ob.name, np.clip(it.to_samples(read_attribute(ob)), 0, 1))
+        it.scene.set_brightness(ob.name, np.clip(it.to_samples(s), 0, 1))
         it.scene.save_brightness(ob.name, path)
+        if s.size and float(s.min()) == float(s.max()):
+            self.report({"WARNING"}, "chiaro: wrote %s, but %s's brightness is %g everywhere: nothing is painted or "
+                                     "initialised (run Initialise Brightness first)" % (path, ob.name, float(s[0])))
 
 
 class CHIARO_OT_import_brightness(_CbrtFileOp, bpy.types.Operator):
@@ -426,6 +459,7 @@ class CHIARO_OT_import_brightness(_CbrtFileOp, bpy.types.Operator):
     along edges and inside faces are dropped)"""
     bl_idname = "chiaro.import_brightness"
     bl_label = "Import .cbrt"
+    bl_options = {"REGISTER", "UNDO"}
 
     def run(self, context, ob):
         it = Interp(context, ob)

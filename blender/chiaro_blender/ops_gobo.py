@@ -2,6 +2,11 @@
 # and Breeze. Long operators are generators (Job.work) stepped by a timer on Blender's main
 # thread when invoked from the UI (progress bar, Esc cancels) and run through when called
 # from a script (bpy.ops.chiaro.optimise() executes; headless Blender has no timers).
+#
+# Host conventions (docs/blender.md, "Conventions"): every poll says what is missing
+# (poll_message_set), errors are reports (never a traceback), sizes beyond chiaro's are
+# clamped with a warning, the memory a run needs is estimated before it starts, one long job
+# at a time per Sun, an undo step for every operator that changes data.
 import math
 import os
 import time
@@ -26,14 +31,141 @@ def active_sun(context):
     return None
 
 
+def say(cls, message):
+    """poll_message_set (Blender 3.0+): what the disabled button's tooltip and bpy.ops say."""
+    if hasattr(cls, "poll_message_set"):
+        cls.poll_message_set(message)
+
+
+def sun_poll(cls, context):
+    """True with a Sun lamp active; otherwise False, saying what is needed."""
+    ob = context.object
+    if ob is not None and ob.type == "LIGHT" and ob.data.type == "SUN":
+        return True
+    if ob is None:
+        has_sun = context.scene is not None and any(o.type == "LIGHT" and o.data.type == "SUN"
+                                                    for o in context.scene.objects)
+        say(cls, "Select a Sun lamp (make it the active object)" if has_sun else
+            "Add a Sun lamp and select it (the scene has none)")
+    elif ob.type == "LIGHT":
+        say(cls, "Select a Sun lamp ('%s' is a %s lamp; chiaro's gobo needs a Sun)" % (ob.name, ob.data.type.title()))
+    else:
+        say(cls, "Select a Sun lamp (the active object '%s' is a %s)" % (ob.name, ob.type.title()))
+    return False
+
+
+# The long jobs running now, one per Sun (its Light datablock): key -> (verb, Sun's name).
+RUNNING = {}
+
+
+def running_key(sun_ob):
+    return sun_ob.data.as_pointer()
+
+
+def busy(sun_ob):
+    """'already optimising 'Sun'' when a long job runs on the Sun, else None."""
+    job = RUNNING.get(running_key(sun_ob))
+    return None if job is None else "already %s '%s' (Esc stops it)" % job
+
+
+# Sizes and memory. chiaro takes at most SIZE_MAX pixels a side; bigger typed values are
+# clamped with a warning. The memory a job needs is estimated from the size before it starts
+# (a simple estimate of the add-on: peak bytes a pixel measured at 512²-2048² with the
+# default settings and grown for larger sizes, plus a fixed part) and a job that would not
+# fit in the memory available is refused.
+BYTES_PER_PIXEL = {
+    "light_view": lambda layers: 56,
+    "optimise": lambda layers: 128,
+    "soften": lambda layers: 16 + 28 * layers,
+    "breeze": lambda layers: 24 + 56 * layers,
+}
+FIXED_BYTES = 64 << 20
+
+
+def available_memory():
+    """Bytes of memory available now (Linux: MemAvailable), or None when unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def memory_needed(what, width, height, layers=1):
+    return width * height * BYTES_PER_PIXEL[what](max(1, layers)) + FIXED_BYTES
+
+
+def check_memory(what, label, width, height, layers=1):
+    need = memory_needed(what, width, height, layers)
+    have = available_memory()
+    if have is not None and need > 0.9 * have:
+        raise RuntimeError("chiaro: %s at %d x %d px needs about %.1f GB of memory (the add-on's estimate from "
+                           "the size), but %.1f GB is available; lower Width and Height"
+                           % (label, width, height, need / 1e9, have / 1e9))
+    return need
+
+
+def checked_size(op, st):
+    """(width, height) of the panel, clamped to chiaro's maximum with a warning that says so."""
+    clamped = []
+    for attr, name in (("resolution_x", "Width"), ("resolution_y", "Height")):
+        v = getattr(st, attr)
+        if v > props.SIZE_MAX:
+            clamped.append("%s %d px" % (name, v))
+            setattr(st, attr, props.SIZE_MAX)
+    if clamped:
+        op.report({"WARNING"}, "chiaro: %s clamped to %d px, chiaro's largest size ([pattern] width and height)"
+                  % (" and ".join(clamped), props.SIZE_MAX))
+    return st.resolution_x, st.resolution_y
+
+
+def check_frame_aspect(st, width, height):
+    """Refuses a frame made at another aspect than width x height (the mask would stretch)."""
+    if not st.frame_valid:
+        return
+    a, b = st.frame_width / st.frame_height, width / height
+    if abs(a - b) > 0.01 * b:
+        raise RuntimeError("chiaro: the frame was made for another shape (%.3g:1) than %d x %d px (%.3g:1); "
+                           "run Light View again" % (a, width, height, b))
+
+
 class Job:
-    """Mix-in for the long operators. work(context) yields a progress fraction in [0, 1]."""
-    bl_options = {"REGISTER"}
+    """Mix-in for the long operators. work(context) yields a progress fraction in [0, 1].
+    One job at a time per Sun (RUNNING); Esc stops it and keeps the result so far (an undo
+    step like a finished run); Ctrl-Z is held back while it runs."""
+    bl_options = {"REGISTER", "UNDO"}
     tick_s = 0.05
+    verb = "running"
 
     @classmethod
     def poll(cls, context):
-        return active_sun(context) is not None
+        if not sun_poll(cls, context):
+            return False
+        why = busy(context.object)
+        if why:
+            say(cls, why[0].upper() + why[1:])
+            return False
+        return True
+
+    def _claim(self, context):
+        sun_ob = active_sun(context)
+        why = busy(sun_ob)
+        if why:
+            raise RuntimeError("chiaro: " + why)
+        self._key = running_key(sun_ob)
+        RUNNING[self._key] = (self.verb, sun_ob.name)
+
+    def _release(self):
+        key = getattr(self, "_key", None)
+        if key is not None:
+            RUNNING.pop(key, None)
+            self._key = None
 
     def run_all(self, context):
         for _ in self.work(context):
@@ -41,15 +173,23 @@ class Job:
 
     def execute(self, context):
         try:
+            self._claim(context)
             self.run_all(context)
         except (chiaro.Error, RuntimeError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
+        finally:
+            self._release()
         return {"FINISHED"}
 
     def invoke(self, context, event):
         if bpy.app.background or context.window is None:
             return self.execute(context)
+        try:
+            self._claim(context)
+        except RuntimeError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
         self._gen = self.work(context)
         wm = context.window_manager
         self._timer = wm.event_timer_add(self.tick_s, window=context.window)
@@ -58,16 +198,28 @@ class Job:
         return {"RUNNING_MODAL"}
 
     def _end(self, context):
+        self._release()
         wm = context.window_manager
-        wm.event_timer_remove(self._timer)
+        if getattr(self, "_timer", None) is not None:
+            wm.event_timer_remove(self._timer)
+            self._timer = None
         wm.progress_end()
         if context.workspace is not None:
             context.workspace.status_text_set(None)
         for area in context.screen.areas if context.screen else ():
             area.tag_redraw()
 
+    def cancel(self, context):
+        """Blender ends the modal operator (a file is opened, Blender quits)."""
+        self._end(context)
+
     def modal(self, context, event):
         try:
+            if event.type == "Z" and (event.ctrl or event.oskey):
+                # An undo step now would take the Sun away under the job.
+                if event.value == "PRESS":
+                    self.report({"WARNING"}, "chiaro: %s runs; press Esc first to undo" % self.bl_label)
+                return {"RUNNING_MODAL"}
             if event.type == "ESC":
                 try:
                     self._gen.throw(Cancelled())
@@ -76,8 +228,8 @@ class Job:
                 except StopIteration:
                     pass
                 self._end(context)
-                self.report({"INFO"}, "chiaro: cancelled (the best result so far is kept)")
-                return {"CANCELLED"}
+                self.report({"INFO"}, "chiaro: stopped (the best result so far is kept)")
+                return {"FINISHED"}  # the kept result is an undo step
             if event.type == "TIMER":
                 try:
                     f = next(self._gen)
@@ -112,26 +264,27 @@ class CHIARO_OT_light_view(bpy.types.Operator):
     bl_idname = "chiaro.light_view"
     bl_label = "Light View"
     bl_options = {"REGISTER", "UNDO"}
-    reframe: BoolProperty(name="Reframe", default=True, description="Frame the selected objects again")
+    reframe: BoolProperty(name="Reframe", default=True, description="Frame the objects again (the panel's Frame)")
 
-    @classmethod
-    def poll(cls, context):
-        return active_sun(context) is not None
+    poll = classmethod(sun_poll)
 
     def execute(self, context):
         sun_ob = active_sun(context)
         st = sun_ob.data.chiaro
         try:
+            width, height = checked_size(self, st)
+            check_memory("light_view", "Light View", width, height)
             if self.reframe or not st.frame_valid:
-                c, w, h = bridge.frame_objects(context, sun_ob, bridge.selected_or_all(context),
-                                               st.resolution_x / st.resolution_y)
+                c, w, h = bridge.frame_objects(context, sun_ob, bridge.frame_targets(context, st.frame_on),
+                                               width / height)
                 st.frame_centre, st.frame_width, st.frame_height = c, w, h
                 st.frame_valid = True
+            else:
+                check_frame_aspect(st, width, height)
             handed = bridge.build_scene(context, sun_ob, camera=False)
             out = chiaro.Renderer(handed.scene, threads=st.threads or None).light_view(
-                width=st.resolution_x, height=st.resolution_y, spp=st.light_view_spp, mask=False,
-                aovs="beauty")
-        except (chiaro.Error, RuntimeError) as e:
+                width=width, height=height, spp=st.light_view_spp, mask=False, aovs="beauty")
+        except (chiaro.Error, RuntimeError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         rgb = np.dstack([out["beauty.R"], out["beauty.G"], out["beauty.B"]])
@@ -150,13 +303,46 @@ def f32(x):
     return float("%.7g" % x)
 
 
+def _fields(st, section, keys, prefix=""):
+    params = {"pattern": props.PATTERN_PARAMETERS, "soften": props.SOFTEN_PARAMETERS,
+              "motion": props.MOTION_PARAMETERS}[section]
+    kw = {}
+    for key in keys:
+        v = getattr(st, prefix + key)
+        t = params[key].type
+        if t == "float":
+            v = f32(v)
+        elif t == "text" and props.HOST_OVERRIDES.get(section, {}).get(key, {}).get("subtype") == "FILE_PATH" and v:
+            v = bpy.path.abspath(v)
+        kw[key] = v
+    return kw
+
+
 def pattern_params(st):
     """The panel's [pattern] keys as the optimiser's keyword arguments."""
     kw = dict(width=st.resolution_x, height=st.resolution_y)
-    for key in props.PANEL_PATTERN_KEYS:
-        v = getattr(st, key)
-        kw[key] = f32(v) if props.PATTERN_PARAMETERS[key].type == "float" else v
+    kw.update(_fields(st, "pattern", props.PANEL_PATTERN_KEYS))
     return kw
+
+
+def motion_params(st):
+    """The panel's [motion] keys (Light.chiaro.motion_KEY) as Breeze's keyword arguments."""
+    return _fields(st, "motion", props.MOTION_KEYS, "motion_")
+
+
+def check_guide(st, width, height):
+    """The guide's pixels against the pattern's size: the same shape, or a refusal that says
+    what to change (a square mask on a 4:3 frame lands stretched)."""
+    if st.guide is None:
+        raise RuntimeError("chiaro: no guide image (run Light View, paint it, or pick an image)")
+    gw, gh = st.guide.size
+    if gw == 0 or gh == 0:
+        raise RuntimeError("chiaro: the guide '%s' has no pixels" % st.guide.name)
+    if abs(gw * height - gh * width) > max(gw, gh, width, height):  # more than a pixel's worth
+        raise RuntimeError("chiaro: the guide '%s' is %d x %d px (%.3g:1) but the pattern is %d x %d px (%.3g:1); "
+                           "set Height to %d and run Light View again, or use a guide of the frame's shape"
+                           % (st.guide.name, gw, gh, gw / gh, width, height, width / height,
+                              max(1, round(width * gh / gw))))
 
 
 def guide_array(st):
@@ -184,19 +370,35 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
     best pattern so far"""
     bl_idname = "chiaro.optimise"
     bl_label = "Optimise"
+    verb = "optimising"
+    chunk_s = 0.1  # run() slices between the modal operator's looks at the events (Esc)
 
     def work(self, context):
         sun_ob = active_sun(context)
         st = sun_ob.data.chiaro
+        width, height = checked_size(self, st)
+        check_guide(st, width, height)
+        check_frame_aspect(st, width, height)
+        check_memory("optimise", "Optimise", width, height)
         shapes = [s.strip() for s in st.shapes.split(";") if s.strip()] or ["builtin:leaf"]
         shapes = [bpy.path.abspath(s) if not s.startswith("builtin:") else s for s in shapes]
         opt = chiaro.PatternOptimizer(guide_array(st), shapes, threads=st.threads or None, **pattern_params(st))
         self.optimiser = opt
+        limit = f32(st.time_limit)
         last_preview = time.monotonic()
         try:
             while True:
-                reason = opt.run(time_limit=0.1)
-                if reason != "time_limit" or (st.time_limit > 0 and opt.elapsed_s >= st.time_limit):
+                # The time limit passes through to the optimiser: each slice is at most what
+                # is left of it, so a run stops at the limit (inside an iteration where the
+                # library can), not a slice or an iteration later.
+                chunk = self.chunk_s
+                if limit > 0:
+                    left = limit - opt.elapsed_s
+                    if left <= 0:
+                        break
+                    chunk = min(chunk, left)
+                reason = opt.run(time_limit=chunk)
+                if reason != "time_limit":
                     break
                 if not bpy.app.background and time.monotonic() - last_preview > 0.5:
                     st.preview = bridge.array_to_image("chiaro preview: " + sun_ob.name, opt.reference_mask(),
@@ -216,11 +418,14 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
 
 
 def soften_params(sun_ob):
+    """[soften]: the keys the scene sets (HOST_KEYS) and the panel's soften_KEY fields."""
     st = sun_ob.data.chiaro
     # chiaro's range (SUN_ANGULAR_DIAMETER_MAX); soften refuses 0 (a point sun has no blur), so a
     # Blender sun of angle 0 softens by a hundredth of a degree.
     angle = min(chiaro.SUN_ANGULAR_DIAMETER_MAX, math.degrees(sun_ob.data.angle))
-    return dict(plane_width=st.frame_width, sun_diameter=max(0.01, angle))
+    kw = dict(plane_width=st.frame_width, sun_diameter=max(0.01, angle))
+    kw.update(_fields(st, "soften", props.SOFTEN_KEYS, "soften_"))
+    return kw
 
 
 def plane_object(context, name, sun_ob, centre, width, height, image, extend=3.0):
@@ -243,7 +448,9 @@ def plane_object(context, name, sun_ob, centre, width, height, image, extend=3.0
     ob = bpy.data.objects.get(name)
     if ob is None:
         ob = bpy.data.objects.new(name, me)
-        context.scene.collection.objects.link(ob)
+        # Into the active collection, as Blender's Add menu does.
+        coll = context.collection if context.collection is not None else context.scene.collection
+        coll.objects.link(ob)
     ob.data = me
     ob[bridge.GOBO_TAG] = sun_ob.name
     rot = Matrix((right, upp, d)).transposed().to_4x4()
@@ -251,7 +458,8 @@ def plane_object(context, name, sun_ob, centre, width, height, image, extend=3.0
     for attr in ("visible_camera", "visible_diffuse", "visible_glossy", "visible_transmission", "visible_volume_scatter"):
         setattr(ob, attr, False)
     ob.visible_shadow = True
-    ob.display_type = "WIRE"  # the viewport shows its outline, not a wall in front of the scene
+    # The viewport draws its bounds (a rectangle), not a wall in front of the scene nor a wire.
+    ob.display_type = "BOUNDS"
     mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
     mat.use_nodes = True
     nt = mat.node_tree
@@ -283,12 +491,24 @@ def plane_object(context, name, sun_ob, centre, width, height, image, extend=3.0
     return ob
 
 
+def blend_path(path):
+    """`path` relative to the saved .blend ('//chiaro/...'), as Blender keeps its own paths,
+    so moving the project folder keeps the image; absolute when the .blend is not saved."""
+    if not bpy.data.filepath:
+        return path
+    try:
+        return bpy.path.relpath(path)
+    except ValueError:  # another drive (Windows)
+        return path
+
+
 def load_image_file(path, name, pack=True):
     img = bpy.data.images.get(name)
     if img is not None:
         bpy.data.images.remove(img)
     img = bpy.data.images.load(path, check_existing=False)
     img.name = name
+    img.filepath = blend_path(path)
     img.colorspace_settings.name = "Non-Color"
     if pack:
         img.pack()  # the .blend keeps it (a file in an unsaved session's temporary folder goes)
@@ -296,8 +516,18 @@ def load_image_file(path, name, pack=True):
 
 
 def layer_list(st):
-    ds = [float(x) for x in st.layer_distances.replace(",", " ").split()] or [6.0, 16.0]
-    return [{"distance": d, "share": 1.0} for d in ds]
+    """[[soften.layer]] of the Layer distances text; a word that is not a number is reported."""
+    ds = []
+    for tok in st.layer_distances.replace(",", " ").split():
+        try:
+            d = float(tok)
+        except ValueError:
+            d = float("nan")
+        if not math.isfinite(d):
+            raise RuntimeError("chiaro: Layer distances: '%s' is not a number (distances in world units separated "
+                               "by spaces, e.g. '6 16')" % tok)
+        ds.append(d)
+    return [{"distance": d, "share": 1.0} for d in ds or [6.0, 16.0]]
 
 
 class CHIARO_OT_soften_apply(bpy.types.Operator):
@@ -307,21 +537,22 @@ class CHIARO_OT_soften_apply(bpy.types.Operator):
     bl_label = "Soften and Apply"
     bl_options = {"REGISTER", "UNDO"}
 
-    @classmethod
-    def poll(cls, context):
-        return active_sun(context) is not None
+    poll = classmethod(sun_poll)
 
     def execute(self, context):
         sun_ob = active_sun(context)
         st = sun_ob.data.chiaro
         try:
+            layers = layer_list(st)
+            params = soften_params(sun_ob)
+            width, height = checked_size(self, st)
             pattern = load_pattern(st)
             if not st.frame_valid:
                 raise RuntimeError("chiaro: no frame yet (run Light View)")
+            check_frame_aspect(st, width, height)
+            check_memory("soften", "Soften", width, height, len(layers))
             folder = bridge.data_dir(bridge.safe_name(sun_ob.name))
-            params = soften_params(sun_ob)
-            layers = layer_list(st)
-            res = chiaro.soften(pattern, width=st.resolution_x, height=st.resolution_y, keep_layers=True,
+            res = chiaro.soften(pattern, width=width, height=height, keep_layers=True,
                                 layer=layers, threads=st.threads or None, **params)
             path = os.path.join(folder, "mask.png")
             chiaro.write_image(path, res["mask"], depth="uint16")
@@ -342,7 +573,7 @@ class CHIARO_OT_soften_apply(bpy.types.Operator):
                                       centre + d * lay["distance"], st.frame_width, st.frame_height, li)
                     if k == 0:
                         st.gobo = ob
-        except (chiaro.Error, RuntimeError) as e:
+        except (chiaro.Error, RuntimeError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         show_image(context, img)
@@ -360,17 +591,27 @@ class CHIARO_OT_breeze(Job, bpy.types.Operator):
     plane, frame f of the sequence on scene frame f"""
     bl_idname = "chiaro.breeze"
     bl_label = "Breeze"
+    verb = "rendering the breeze of"
 
     def work(self, context):
         sun_ob = active_sun(context)
         st = sun_ob.data.chiaro
+        layers = layer_list(st)
+        soften = dict(layer=layers, **soften_params(sun_ob))
+        motion = motion_params(st)
+        width, height = checked_size(self, st)
         pattern = load_pattern(st)
         if st.gobo is None or st.gobo.name not in context.scene.objects:
             raise RuntimeError("chiaro: no gobo plane (run Soften and Apply first)")
+        check_frame_aspect(st, width, height)
+        check_memory("breeze", "Breeze", width, height, len(layers))
         folder = bridge.data_dir(bridge.safe_name(sun_ob.name), "breeze")
-        breeze = chiaro.Breeze(pattern, width=st.resolution_x, height=st.resolution_y, threads=st.threads or None,
-                               soften=dict(layer=layer_list(st), **soften_params(sun_ob)))
+        breeze = chiaro.Breeze(pattern, width=width, height=height, threads=st.threads or None, soften=soften,
+                               **motion)
         n = st.breeze_frames
+        if n > breeze.shot_length:
+            raise RuntimeError("chiaro: Frames %d is more than the shot's %d frames (Shot length, or Excitation "
+                               "frames when it is 0)" % (n, breeze.shot_length))
         first = None
         try:
             for f in range(1, n + 1):
@@ -385,6 +626,9 @@ class CHIARO_OT_breeze(Job, bpy.types.Operator):
         if not bpy.data.filepath:
             self.report({"WARNING"}, "chiaro: the breeze frames are in a temporary folder (%s) that goes when "
                                      "Blender quits; save the .blend first to keep them beside it" % folder)
+        else:
+            self.report({"INFO"}, "chiaro: %d breeze frames in %s (mask.####.png, relative to the .blend)"
+                        % (n, blend_path(folder).rstrip("/\\") + "/"))
         img = load_image_file(first, "chiaro breeze: " + sun_ob.name, pack=False)
         img.source = "SEQUENCE"
         img["chiaro_frames"] = n
@@ -395,4 +639,29 @@ class CHIARO_OT_breeze(Job, bpy.types.Operator):
                                st.frame_width, st.frame_height, img)
 
 
-classes = (CHIARO_OT_light_view, CHIARO_OT_optimise, CHIARO_OT_soften_apply, CHIARO_OT_breeze)
+class CHIARO_OT_use_as_guide(bpy.types.Operator):
+    """Use the Image Editor's image as the active Sun's guide (the sketch Optimise follows)"""
+    bl_idname = "chiaro.use_as_guide"
+    bl_label = "Use as Guide"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        space = context.space_data
+        if space is None or space.type != "IMAGE_EDITOR" or space.image is None:
+            say(cls, "Open an image in the Image Editor")
+            return False
+        return sun_poll(cls, context)
+
+    def execute(self, context):
+        st = active_sun(context).data.chiaro
+        st.guide = context.space_data.image
+        w, h = st.guide.size
+        if (w, h) != (st.resolution_x, st.resolution_y):
+            self.report({"WARNING"}, "chiaro: the guide is %d x %d px, the pattern %d x %d px (Optimise refuses "
+                                     "another shape)" % (w, h, st.resolution_x, st.resolution_y))
+        return {"FINISHED"}
+
+
+classes = (CHIARO_OT_light_view, CHIARO_OT_optimise, CHIARO_OT_soften_apply, CHIARO_OT_breeze,
+           CHIARO_OT_use_as_guide)

@@ -1,8 +1,9 @@
 # The add-on's settings, stored in the .blend: per Sun lamp (Light.chiaro) the frame, the
-# guide and the pattern's parameters; per object (Object.chiaro) the interpolative
-# material's colours and curve. The [pattern] keys of the panel are made from the library's
-# parameter registry (chiaro.parameters: names, ranges, units, docs and defaults), except
-# for this host's own defaults, all listed in HOST_OVERRIDES.
+# guide and the pattern's, soften's and the breeze's parameters; per object (Object.chiaro)
+# the interpolative material's colours and curve. The [pattern], [soften] and [motion] keys
+# of the panel are made from the library's parameter registry (chiaro.parameters: names,
+# ranges, units, docs and defaults), except for this host's own defaults, all listed in
+# HOST_OVERRIDES, and the keys the host takes from the scene (HOST_KEYS).
 import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty,
                        PointerProperty, StringProperty)
@@ -13,22 +14,41 @@ from .bridge import chiaro
 PANEL_PATTERN_KEYS = ("seed", "max_iterations", "time_limit", "candidates", "cell", "shape_size", "scale_min",
                       "scale_max", "tilt_max", "objective")
 
+# Keys the add-on sets from the scene, never from a field: soften's plane width is the frame's,
+# its sun diameter the lamp's angle; [[soften.layer]] is the Layer distances text.
+HOST_KEYS = {"soften": ("plane_width", "sun_diameter")}
+
 # Where this host departs from the library (the CLI's defaults): a panel label, a default or
-# a limit. Nothing else about a key is written here.
+# a limit, per section. Nothing else about a key is written here.
 HOST_OVERRIDES = {
-    # 0 (no limit) would leave Blender optimising until Esc; 300 iterations take seconds.
-    "max_iterations": {"label": "Iterations", "default": 300, "min": 1},
+    "pattern": {
+        # 0 (no limit) would leave Blender optimising until Esc; 300 iterations take seconds.
+        "max_iterations": {"label": "Iterations", "default": 300, "min": 1},
+    },
+    "soften": {
+        "filter": {"subtype": "FILE_PATH"},
+    },
+    "motion": {
+        "frames": {"label": "Excitation frames"},
+        "length": {"label": "Shot length"},
+    },
 }
+
+# The [soften] and [motion] keys shown as fields (the scalar keys but HOST_KEYS), as
+# Light.chiaro.soften_KEY and Light.chiaro.motion_KEY; the breeze's first few keys are the
+# ones a lighter tunes first, the rest go in a closed "More" panel.
+MOTION_MAIN_KEYS = ("wind_direction", "fps", "group_along", "group_across", "instance_rotate", "instance_tilt")
 
 _INT32_MAX = 2**31 - 1
 
 
-def _pattern_property(p):
+def _registry_property(p):
     """A Blender property for the registry's chiaro.Parameter `p` (with HOST_OVERRIDES)."""
-    over = HOST_OVERRIDES.get(p.name, {})
+    over = HOST_OVERRIDES.get(p.section, {}).get(p.name, {})
     label = over.get("label", p.name.replace("_", " ").capitalize())
-    doc = p.doc[0].upper() + p.doc[1:]
-    description = doc + (" (%s)" % p.unit if p.unit else "") + ". [pattern] %s, %s" % (p.name, p.range)
+    doc = p.doc[0].upper() + p.doc[1:] if p.doc else ""
+    description = doc + (" (%s)" % p.unit if p.unit else "") + ". [%s] %s" % (p.section, p.name) + \
+        (", %s" % p.range if p.range else "")
     default = over.get("default", p.default)
     if p.type in ("int", "seed"):
         lo = over.get("min", 0 if p.min is None else int(p.min))
@@ -46,10 +66,23 @@ def _pattern_property(p):
     if p.type == "choice":
         return EnumProperty(name=label, description=description, default=default,
                             items=[(c, c.capitalize(), "") for c in p.choices])
-    raise TypeError("no Blender property for [pattern] %s of type %s" % (p.name, p.type))
+    if p.type == "text":
+        return StringProperty(name=label, description=description, default=default,
+                              subtype=over.get("subtype", "NONE"))
+    raise TypeError("no Blender property for [%s] %s of type %s" % (p.section, p.name, p.type))
 
+
+_pattern_property = _registry_property  # the name of earlier versions
 
 PATTERN_PARAMETERS = {p.name: p for p in chiaro.parameters("pattern")}
+SOFTEN_PARAMETERS = {p.name: p for p in chiaro.parameters("soften")}
+MOTION_PARAMETERS = {p.name: p for p in chiaro.parameters("motion")}
+_SCALAR = ("int", "seed", "float", "bool", "choice", "text")
+SOFTEN_KEYS = tuple(k for k, p in SOFTEN_PARAMETERS.items() if p.type in _SCALAR and k not in HOST_KEYS["soften"])
+MOTION_KEYS = tuple(k for k, p in MOTION_PARAMETERS.items() if p.type in _SCALAR)
+MOTION_MORE_KEYS = tuple(k for k in MOTION_KEYS if k not in MOTION_MAIN_KEYS)
+# The light view's and the pattern's size: up to this, refused (with what was asked) above it.
+SIZE_MAX = int(PATTERN_PARAMETERS["width"].max)
 
 
 class ChiaroSunSettings(bpy.types.PropertyGroup):
@@ -58,10 +91,16 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
     frame_centre: FloatVectorProperty(name="Frame centre", size=3, subtype="TRANSLATION")
     frame_width: FloatProperty(name="Frame width", default=8.0, min=1e-6, unit="LENGTH")
     frame_height: FloatProperty(name="Frame height", default=8.0, min=1e-6, unit="LENGTH")
-    resolution_x: IntProperty(name="Width", description="Light view and pattern width, pixels",
-                              default=256, min=8, max=int(PATTERN_PARAMETERS["width"].max))
-    resolution_y: IntProperty(name="Height", description="Light view and pattern height, pixels",
-                              default=256, min=8, max=int(PATTERN_PARAMETERS["width"].max))
+    # The slider stops at chiaro's maximum; a larger typed value is kept and refused by the
+    # operators with what was asked (a property's max would clamp it without a word).
+    resolution_x: IntProperty(name="Width", description="Light view and pattern width, pixels (at most %d)" % SIZE_MAX,
+                              default=256, min=8, soft_max=SIZE_MAX, max=_INT32_MAX)
+    resolution_y: IntProperty(name="Height", description="Light view and pattern height, pixels (at most %d)" % SIZE_MAX,
+                              default=256, min=8, soft_max=SIZE_MAX, max=_INT32_MAX)
+    frame_on: EnumProperty(name="Frame", default="SELECTED",
+                           description="What Light View frames (the mask plane covers it)",
+                           items=[("ALL", "All", "Every render-visible mesh"),
+                                  ("SELECTED", "Selected", "The selected meshes (select them, then the Sun)")])
     light_view_spp: IntProperty(name="Light view samples", default=1, min=1, max=64)
     light_view: PointerProperty(name="Light view", type=bpy.types.Image)
     guide: PointerProperty(name="Guide", type=bpy.types.Image,
@@ -81,13 +120,22 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
                             description="A plane per soft layer at its distance with the sharp layer; "
                                         "Cycles' sun angle blurs it")
     layer_distances: StringProperty(name="Layer distances", default="6 16",
-                                    description="[[soften.layer]] distances (world units to the receiver), equal shares")
+                                    description="[[soften.layer]] distances (world units to the receiver, "
+                                                "numbers separated by spaces), equal shares")
+    # ... and soften_KEY for SOFTEN_KEYS, added from the registry below.
     # Breeze
-    breeze_frames: IntProperty(name="Frames", default=48, min=1, max=100000)
+    breeze_frames: IntProperty(name="Frames", default=48, min=1, max=_INT32_MAX,
+                               description="Frames 1..N of the shot rendered as the gobo's image sequence "
+                                           "(at most the shot's length)")
+    # ... and motion_KEY for MOTION_KEYS.
 
 
 for _key in PANEL_PATTERN_KEYS:
-    ChiaroSunSettings.__annotations__[_key] = _pattern_property(PATTERN_PARAMETERS[_key])
+    ChiaroSunSettings.__annotations__[_key] = _registry_property(PATTERN_PARAMETERS[_key])
+for _key in SOFTEN_KEYS:
+    ChiaroSunSettings.__annotations__["soften_" + _key] = _registry_property(SOFTEN_PARAMETERS[_key])
+for _key in MOTION_KEYS:
+    ChiaroSunSettings.__annotations__["motion_" + _key] = _registry_property(MOTION_PARAMETERS[_key])
 
 
 def _tones_changed(self, context):
