@@ -136,6 +136,20 @@ def shoot(folder):
             with bpy.context.temp_override(window=w, area=big, screen=scr):
                 bpy.ops.chiaro.optimise("INVOKE_DEFAULT")
             state["t0"] = sun.data.chiaro.preview
+        elif s == 6:
+            # While it runs: a second Optimise on the same Sun is refused (its poll says why),
+            # and Ctrl-Z is held back (an undo step would take the Sun away under the job).
+            with bpy.context.temp_override(window=w, area=big, screen=scr):
+                try:
+                    state["second"] = "accepted: %s" % bpy.ops.chiaro.optimise("INVOKE_DEFAULT")
+                except RuntimeError as e:
+                    state["second"] = "refused: %s" % e
+                try:
+                    w.event_simulate(type="Z", value="PRESS", ctrl=True)
+                    w.event_simulate(type="Z", value="RELEASE", ctrl=True)
+                except Exception as e:
+                    print("screenshots: no event simulation:", e)
+            print("screenshots: a second Optimise while one runs:", state["second"])
         elif s < 10:
             pass  # the modal optimisation runs; its preview updates the image editor
         elif s == 10:
@@ -163,6 +177,8 @@ def shoot(folder):
             print("screenshots: after Esc the pattern has %d iterations (of %d)" % (p.iterations, st.max_iterations))
             with open(os.path.join(folder, "modal_esc.txt"), "w") as f:
                 f.write("%d %d\n" % (p.iterations, st.max_iterations))
+            with open(os.path.join(folder, "second_run.txt"), "w") as f:
+                f.write(state.get("second", "not tried") + "\n")
             bpy.ops.wm.quit_blender()
             return None
         return 1.0

@@ -28,7 +28,8 @@ for t in "$here"/test_*.py; do
   cat "$out/$name/figures.txt" 2>/dev/null >> "$out/figures.txt" || true
 done
 # The modal operator with the UI (Xvfb): Optimise invoked, its preview in the image editor,
-# Esc simulated after a few seconds; the pattern so far must be kept. Also takes the panels'
+# Esc simulated after a few seconds; the pattern so far must be kept; a second Optimise on the
+# same Sun while it runs is refused (second_run.txt). Also takes the panels'
 # screenshots (docs/img/blender_*.png come from `make blender-screenshots`, the same script).
 SECONDS=0
 export BLENDER_USER_CONFIG="$out/user_config"
@@ -38,8 +39,9 @@ if blender -b --factory-startup -noaudio --python-exit-code 1 -P "$here/../../bl
    timeout 240 xvfb-run -a -s "-screen 0 1500x1500x24" blender "$out/ui.blend" --enable-event-simulate -noaudio \
      -P "$here/../../blender/screenshots.py" -- shoot "$build" "$ui" > "$out/ui.log" 2>&1 &&
    read -r done_it max_it < "$ui/modal_esc.txt" && [ "$done_it" -gt 0 ] && [ "$done_it" -lt "$max_it" ] &&
+   grep -qi "^refused: .*already optimising 'sun'" "$ui/second_run.txt" &&
    [ -s "$ui/blender_sun_panel.png" ] && [ -s "$ui/blender_optimise.png" ]; then
-  printf 'check-blender: %-22s ok   (%d s; Esc kept a pattern of %d iterations)\n' "modal_ui" "$SECONDS" "$done_it"
+  printf 'check-blender: %-22s ok   (%d s; Esc kept a pattern of %d iterations; a second run refused)\n' "modal_ui" "$SECONDS" "$done_it"
   echo "modal_esc_iterations $done_it" >> "$out/figures.txt"
 else
   printf 'check-blender: %-22s FAILED (logs: %s, %s)\n' "modal_ui" "$out/ui_setup.log" "$out/ui.log"

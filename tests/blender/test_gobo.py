@@ -144,3 +144,10 @@ activate(bpy.data.objects["sun"])
 assert bpy.ops.chiaro.breeze() == {"FINISHED"}, "breeze after per-layer planes runs"
 planes = [ob for ob in bpy.context.scene.objects if ob.get(bridge.GOBO_TAG) == "sun"]
 assert len(planes) == 1 and (planes[0].matrix_world.translation - Vector(st.frame_centre)).length < 1e-5, "one breeze plane at the frame replaces the layer planes"
+# Saved .blend: the breeze frames beside it under //chiaro/, kept as //-relative paths (moving
+# the project folder keeps the animated gobo).
+img = planes[0].active_material.node_tree.nodes["Image Texture"].image
+assert img.filepath == "//chiaro/sun/breeze/mask.0001.png", "the sequence's path is relative: " + img.filepath
+assert os.path.samefile(bpy.path.abspath(img.filepath), os.path.join(OUT, "chiaro", "sun", "breeze", "mask.0001.png")), \
+    "it resolves beside the .blend"
+assert planes[0].display_type == "BOUNDS", "the plane draws as bounds, not as a wire across the view"
