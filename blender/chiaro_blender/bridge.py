@@ -277,11 +277,6 @@ def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=Tr
     return h
 
 
-def selected_or_all(context):
-    sel = [ob for ob in context.selected_objects if ob.type == "MESH" and not ob.get(GOBO_TAG)]
-    return sel or scene_meshes(context)
-
-
 def frame_targets(context, mode):
     """The meshes Light View frames: 'ALL' every render-visible mesh, 'SELECTED' the selected
     ones (refused when none is: the frame would silently cover everything). (A third choice,

@@ -4,6 +4,8 @@
 # of the panel are made from the library's parameter registry (chiaro.parameters: names,
 # ranges, units, docs and defaults), except for this host's own defaults, all listed in
 # HOST_OVERRIDES, and the keys the host takes from the scene (HOST_KEYS).
+import math
+
 import bpy
 from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty,
                        PointerProperty, StringProperty)
@@ -55,7 +57,8 @@ def _registry_property(p):
         hi = over.get("max", _INT32_MAX if p.max is None else int(min(p.max, _INT32_MAX)))
         return IntProperty(name=label, description=description, default=default, min=lo, max=hi)
     if p.type == "float":
-        kw = {}
+        # Enough digits to show the default (0.0015, not 0.00).
+        kw = {"precision": max(2, min(6, math.ceil(-math.log10(abs(default))) + 1))} if 0 < abs(default) < 0.1 else {}
         if p.min is not None:
             kw["min"] = over.get("min", p.min)
         if p.max is not None:
@@ -71,8 +74,6 @@ def _registry_property(p):
                               subtype=over.get("subtype", "NONE"))
     raise TypeError("no Blender property for [%s] %s of type %s" % (p.section, p.name, p.type))
 
-
-_pattern_property = _registry_property  # the name of earlier versions
 
 PATTERN_PARAMETERS = {p.name: p for p in chiaro.parameters("pattern")}
 SOFTEN_PARAMETERS = {p.name: p for p in chiaro.parameters("soften")}

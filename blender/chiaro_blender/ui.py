@@ -38,7 +38,9 @@ def draw_light_view(layout, st, columns=2):
     row.prop(st, "resolution_x")
     row.prop(st, "resolution_y")
     layout.prop(st, "light_view_spp")
-    layout.row().prop(st, "frame_on", expand=True)
+    row = layout.row(align=True)
+    row.label(text="Frame:")
+    row.prop(st, "frame_on", expand=True)
     layout.operator("chiaro.light_view", icon="RENDER_STILL")
     if st.frame_valid:
         layout.label(text="Frame %.3g x %.3g" % (st.frame_width, st.frame_height))
