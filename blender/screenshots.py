@@ -170,15 +170,29 @@ def shoot(folder):
                     w.event_simulate(type="ESC", value="RELEASE")
                 except Exception as e:  # without --enable-event-simulate
                     print("screenshots: no event simulation:", e)
-        elif s == 13:
+        elif s == 12:
+            # Esc made an undo step: Ctrl-Z returns the pattern of the saved file.
             from chiaro_blender.bridge import chiaro
             st = sun.data.chiaro
-            p = chiaro.Pattern.from_json(st.pattern.as_string())
-            print("screenshots: after Esc the pattern has %d iterations (of %d)" % (p.iterations, st.max_iterations))
+            state["esc"] = chiaro.Pattern.from_json(st.pattern.as_string()).iterations, st.max_iterations
+            state["esc_text"] = st.pattern.as_string()
+            with bpy.context.temp_override(window=w, area=big, screen=scr):
+                state["undo"] = str(bpy.ops.ed.undo())
+        elif s == 13:
+            from chiaro_blender.bridge import chiaro
+            done, most = state["esc"]
+            print("screenshots: after Esc the pattern has %d iterations (of %d)" % (done, most))
             with open(os.path.join(folder, "modal_esc.txt"), "w") as f:
-                f.write("%d %d\n" % (p.iterations, st.max_iterations))
+                f.write("%d %d\n" % (done, most))
             with open(os.path.join(folder, "second_run.txt"), "w") as f:
                 f.write(state.get("second", "not tried") + "\n")
+            st = bpy.data.objects["sun"].data.chiaro  # undo replaced the datablocks
+            undone = chiaro.Pattern.from_json(st.pattern.as_string()).iterations
+            changed = int(st.pattern.as_string() != state["esc_text"])
+            print("screenshots: Ctrl-Z after Esc (%s): the pattern has %d iterations (changed: %d)"
+                  % (state["undo"], undone, changed))
+            with open(os.path.join(folder, "undo.txt"), "w") as f:
+                f.write("%d %d %d\n" % (done, undone, changed))
             bpy.ops.wm.quit_blender()
             return None
         return 1.0

@@ -29,7 +29,8 @@ for t in "$here"/test_*.py; do
 done
 # The modal operator with the UI (Xvfb): Optimise invoked, its preview in the image editor,
 # Esc simulated after a few seconds; the pattern so far must be kept; a second Optimise on the
-# same Sun while it runs is refused (second_run.txt). Also takes the panels'
+# same Sun while it runs is refused (second_run.txt); Ctrl-Z after Esc returns the saved
+# file's pattern of 150 iterations (undo.txt). Also takes the panels'
 # screenshots (docs/img/blender_*.png come from `make blender-screenshots`, the same script).
 SECONDS=0
 export BLENDER_USER_CONFIG="$out/user_config"
@@ -40,8 +41,9 @@ if blender -b --factory-startup -noaudio --python-exit-code 1 -P "$here/../../bl
      -P "$here/../../blender/screenshots.py" -- shoot "$build" "$ui" > "$out/ui.log" 2>&1 &&
    read -r done_it max_it < "$ui/modal_esc.txt" && [ "$done_it" -gt 0 ] && [ "$done_it" -lt "$max_it" ] &&
    grep -qi "^refused: .*already optimising 'sun'" "$ui/second_run.txt" &&
+   read -r esc_it undo_it undo_changed < "$ui/undo.txt" && [ "$undo_it" -eq 150 ] && [ "$undo_changed" -eq 1 ] &&
    [ -s "$ui/blender_sun_panel.png" ] && [ -s "$ui/blender_optimise.png" ]; then
-  printf 'check-blender: %-22s ok   (%d s; Esc kept a pattern of %d iterations; a second run refused)\n' "modal_ui" "$SECONDS" "$done_it"
+  printf 'check-blender: %-22s ok   (%d s; Esc kept a pattern of %d iterations; a second run refused; undone)\n' "modal_ui" "$SECONDS" "$done_it"
   echo "modal_esc_iterations $done_it" >> "$out/figures.txt"
 else
   printf 'check-blender: %-22s FAILED (logs: %s, %s)\n' "modal_ui" "$out/ui_setup.log" "$out/ui.log"
