@@ -9,6 +9,7 @@
 # at a time per Sun, an undo step for every operator that changes data.
 import math
 import os
+import threading
 import time
 
 import bpy
@@ -210,7 +211,11 @@ class Job:
             area.tag_redraw()
 
     def cancel(self, context):
-        """Blender ends the modal operator (a file is opened, Blender quits)."""
+        """Blender ends the modal operator (a file is opened, Blender quits): the job stops
+        without storing anything (its data may be gone)."""
+        gen = getattr(self, "_gen", None)
+        if gen is not None:
+            gen.close()
         self._end(context)
 
     def modal(self, context, event):
@@ -365,6 +370,36 @@ def load_pattern(st):
     return chiaro.Pattern.from_json(st.pattern.as_string(), st.pattern.name)
 
 
+def run_slice(opt, chunk, fraction):
+    """opt.run(time_limit=chunk). In the UI on a worker thread (the optimiser releases the GIL),
+    yielding `fraction` while it runs, so Blender keeps redrawing and sees Esc, which cancels
+    the optimiser at once (PatternOptimizer.cancel, from any thread) rather than at the end of
+    the slice. Headless, a plain call."""
+    if bpy.app.background:
+        return opt.run(time_limit=chunk)
+    out = {}
+
+    def target():
+        try:
+            out["reason"] = opt.run(time_limit=chunk)
+        except BaseException as e:  # handed to the main thread below
+            out["error"] = e
+
+    worker = threading.Thread(target=target, name="chiaro optimise", daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            yield fraction
+    except (Cancelled, GeneratorExit):
+        opt.cancel()
+        worker.join()
+        raise
+    worker.join()
+    if "error" in out:
+        raise out["error"]
+    return out["reason"]
+
+
 class CHIARO_OT_optimise(Job, bpy.types.Operator):
     """Optimise a light pattern that follows the guide (chiaro pattern); Esc stops and keeps the
     best pattern so far"""
@@ -397,7 +432,7 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
                     if left <= 0:
                         break
                     chunk = min(chunk, left)
-                reason = opt.run(time_limit=chunk)
+                reason = yield from run_slice(opt, chunk, opt.iterations / max(1, st.max_iterations))
                 if reason != "time_limit":
                     break
                 if not bpy.app.background and time.monotonic() - last_preview > 0.5:
