@@ -107,6 +107,9 @@ def shoot(folder):
         state["step"] += 1
         if s == 0:
             select(sun)
+            # Light View as the modal operator (on a worker thread): done by step 5.
+            with bpy.context.temp_override(window=w, area=big, screen=scr):
+                state["lv"] = str(bpy.ops.chiaro.light_view("INVOKE_DEFAULT", reframe=False))
             big.type = "PROPERTIES"
         elif s == 1:
             big.spaces.active.context = "DATA"
@@ -130,6 +133,8 @@ def shoot(folder):
             except Exception as e:
                 print("screenshots: no event simulation:", e)
         elif s == 5:
+            import chiaro_blender.ops_gobo as ops_gobo
+            state["lv"] += " finished" if not ops_gobo.RUNNING else " still running"
             save_area(big, "blender_view3d_panel.png", scale=0.6)
             big.type = "IMAGE_EDITOR"
             big.spaces.active.image = sun.data.chiaro.guide
@@ -186,6 +191,8 @@ def shoot(folder):
                 f.write("%d %d\n" % (done, most))
             with open(os.path.join(folder, "second_run.txt"), "w") as f:
                 f.write(state.get("second", "not tried") + "\n")
+            with open(os.path.join(folder, "light_view.txt"), "w") as f:
+                f.write(state.get("lv", "not tried") + "\n")
             st = bpy.data.objects["sun"].data.chiaro  # undo replaced the datablocks
             undone = chiaro.Pattern.from_json(st.pattern.as_string()).iterations
             changed = int(st.pattern.as_string() != state["esc_text"])

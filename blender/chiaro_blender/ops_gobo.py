@@ -143,6 +143,7 @@ class Job:
     bl_options = {"REGISTER", "UNDO"}
     tick_s = 0.05
     verb = "running"
+    stopped = "chiaro: stopped (the best result so far is kept)"
 
     @classmethod
     def poll(cls, context):
@@ -233,15 +234,20 @@ class Job:
                 except StopIteration:
                     pass
                 self._end(context)
-                self.report({"INFO"}, "chiaro: stopped (the best result so far is kept)")
+                self.report({"INFO"}, self.stopped)
                 return {"FINISHED"}  # the kept result is an undo step
             if event.type == "TIMER":
                 try:
                     f = next(self._gen)
-                    context.window_manager.progress_update(int(1000 * min(max(f, 0.0), 1.0)))
+                    if f is None:  # no fraction known (Light View)
+                        text = "%s  (Esc: stop)" % self.bl_label
+                    else:
+                        f = min(max(f, 0.0), 1.0)
+                        context.window_manager.progress_update(int(1000 * f))
+                        text = "%s: %.0f%%%s  (Esc: stop and keep the best so far)" % (
+                            self.bl_label, 100 * f, getattr(self, "status", ""))
                     if context.workspace is not None:
-                        context.workspace.status_text_set("%s: %.0f%%%s  (Esc: stop and keep the best so far)" % (
-                            self.bl_label, 100 * min(max(f, 0.0), 1.0), getattr(self, "status", "")))
+                        context.workspace.status_text_set(text)
                 except StopIteration:
                     self._end(context)
                     return {"FINISHED"}
@@ -263,35 +269,65 @@ def show_image(context, img):
             return
 
 
-class CHIARO_OT_light_view(bpy.types.Operator):
+def on_worker(call, cancel, fraction=None):
+    """call(). In the UI on a worker thread (chiaro releases the GIL), yielding `fraction`
+    while it runs, so Blender keeps redrawing and sees Esc, which calls cancel() (chiaro's
+    cancel, from any thread) at once rather than when the call ends. Headless, a plain call."""
+    if bpy.app.background:
+        return call()
+    out = {}
+
+    def target():
+        try:
+            out["value"] = call()
+        except BaseException as e:  # handed to the main thread below
+            out["error"] = e
+
+    worker = threading.Thread(target=target, name="chiaro", daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            yield fraction
+    except (Cancelled, GeneratorExit):
+        cancel()
+        worker.join()
+        raise
+    worker.join()
+    if "error" in out:
+        raise out["error"]
+    return out["value"]
+
+
+class CHIARO_OT_light_view(Job, bpy.types.Operator):
     """Frame the mask plane on the selected objects and render chiaro's light view from the sun
     into an image (the canvas for the guide)"""
     bl_idname = "chiaro.light_view"
     bl_label = "Light View"
-    bl_options = {"REGISTER", "UNDO"}
+    verb = "rendering the light view of"
+    stopped = "chiaro: Light View stopped (the light view and the frame are unchanged)"
     reframe: BoolProperty(name="Reframe", default=True, description="Frame the objects again (the panel's Frame)")
 
-    poll = classmethod(sun_poll)
-
-    def execute(self, context):
+    def work(self, context):
         sun_ob = active_sun(context)
         st = sun_ob.data.chiaro
+        width, height = checked_size(self, st)
+        check_memory("light_view", "Light View", width, height)
+        before = (st.frame_valid, tuple(st.frame_centre), st.frame_width, st.frame_height)
+        if self.reframe or not st.frame_valid:
+            c, w, h = bridge.frame_objects(context, sun_ob, bridge.frame_targets(context, st.frame_on),
+                                           width / height)
+            st.frame_centre, st.frame_width, st.frame_height = c, w, h
+            st.frame_valid = True
+        else:
+            check_frame_aspect(st, width, height)
+        handed = bridge.build_scene(context, sun_ob, camera=False)
+        renderer = chiaro.Renderer(handed.scene, threads=st.threads or None)
         try:
-            width, height = checked_size(self, st)
-            check_memory("light_view", "Light View", width, height)
-            if self.reframe or not st.frame_valid:
-                c, w, h = bridge.frame_objects(context, sun_ob, bridge.frame_targets(context, st.frame_on),
-                                               width / height)
-                st.frame_centre, st.frame_width, st.frame_height = c, w, h
-                st.frame_valid = True
-            else:
-                check_frame_aspect(st, width, height)
-            handed = bridge.build_scene(context, sun_ob, camera=False)
-            out = chiaro.Renderer(handed.scene, threads=st.threads or None).light_view(
-                width=width, height=height, spp=st.light_view_spp, mask=False, aovs="beauty")
-        except (chiaro.Error, RuntimeError, ValueError) as e:
-            self.report({"ERROR"}, str(e))
-            return {"CANCELLED"}
+            out = yield from on_worker(lambda: renderer.light_view(width=width, height=height, spp=st.light_view_spp,
+                                                                   mask=False, aovs="beauty"), renderer.cancel)
+        except Cancelled:
+            st.frame_valid, st.frame_centre, st.frame_width, st.frame_height = before
+            return
         rgb = np.dstack([out["beauty.R"], out["beauty.G"], out["beauty.B"]])
         img = bridge.array_to_image("chiaro light view: " + sun_ob.name, rgb, existing=st.light_view,
                                     colorspace="Linear")
@@ -299,7 +335,6 @@ class CHIARO_OT_light_view(bpy.types.Operator):
         if st.guide is None:
             st.guide = bridge.array_to_image("chiaro guide: " + sun_ob.name, np.clip(rgb, 0, 1), colorspace="Linear")
         show_image(context, st.guide)
-        return {"FINISHED"}
 
 
 def f32(x):
@@ -370,36 +405,6 @@ def load_pattern(st):
     return chiaro.Pattern.from_json(st.pattern.as_string(), st.pattern.name)
 
 
-def run_slice(opt, chunk, fraction):
-    """opt.run(time_limit=chunk). In the UI on a worker thread (the optimiser releases the GIL),
-    yielding `fraction` while it runs, so Blender keeps redrawing and sees Esc, which cancels
-    the optimiser at once (PatternOptimizer.cancel, from any thread) rather than at the end of
-    the slice. Headless, a plain call."""
-    if bpy.app.background:
-        return opt.run(time_limit=chunk)
-    out = {}
-
-    def target():
-        try:
-            out["reason"] = opt.run(time_limit=chunk)
-        except BaseException as e:  # handed to the main thread below
-            out["error"] = e
-
-    worker = threading.Thread(target=target, name="chiaro optimise", daemon=True)
-    worker.start()
-    try:
-        while worker.is_alive():
-            yield fraction
-    except (Cancelled, GeneratorExit):
-        opt.cancel()
-        worker.join()
-        raise
-    worker.join()
-    if "error" in out:
-        raise out["error"]
-    return out["reason"]
-
-
 class CHIARO_OT_optimise(Job, bpy.types.Operator):
     """Optimise a light pattern that follows the guide (chiaro pattern); Esc stops and keeps the
     best pattern so far"""
@@ -432,7 +437,8 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
                     if left <= 0:
                         break
                     chunk = min(chunk, left)
-                reason = yield from run_slice(opt, chunk, opt.iterations / max(1, st.max_iterations))
+                reason = yield from on_worker(lambda: opt.run(time_limit=chunk), opt.cancel,
+                                              opt.iterations / max(1, st.max_iterations))
                 if reason != "time_limit":
                     break
                 if not bpy.app.background and time.monotonic() - last_preview > 0.5:

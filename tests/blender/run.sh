@@ -27,7 +27,7 @@ for t in "$here"/test_*.py; do
   fi
   cat "$out/$name/figures.txt" 2>/dev/null >> "$out/figures.txt" || true
 done
-# The modal operator with the UI (Xvfb): Optimise invoked, its preview in the image editor,
+# The modal operators with the UI (Xvfb): Light View invoked (done within 5 s), Optimise invoked, its preview in the image editor,
 # Esc simulated after a few seconds; the pattern so far must be kept; a second Optimise on the
 # same Sun while it runs is refused (second_run.txt); Ctrl-Z after Esc returns the saved
 # file's pattern of 150 iterations (undo.txt). Also takes the panels'
@@ -41,6 +41,7 @@ if blender -b --factory-startup -noaudio --python-exit-code 1 -P "$here/../../bl
      -P "$here/../../blender/screenshots.py" -- shoot "$build" "$ui" > "$out/ui.log" 2>&1 &&
    read -r done_it max_it < "$ui/modal_esc.txt" && [ "$done_it" -gt 0 ] && [ "$done_it" -lt "$max_it" ] &&
    grep -qi "^refused: .*already optimising 'sun'" "$ui/second_run.txt" &&
+   grep -q "^{'RUNNING_MODAL'} finished" "$ui/light_view.txt" &&
    read -r esc_it undo_it undo_changed < "$ui/undo.txt" && [ "$undo_it" -eq 150 ] && [ "$undo_changed" -eq 1 ] &&
    [ -s "$ui/blender_sun_panel.png" ] && [ -s "$ui/blender_optimise.png" ]; then
   printf 'check-blender: %-22s ok   (%d s; Esc kept a pattern of %d iterations; a second run refused; undone)\n' "modal_ui" "$SECONDS" "$done_it"
