@@ -1,11 +1,18 @@
 #include "cli_common.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/thread_pool.h"
@@ -36,7 +43,38 @@ std::string gb_text(double bytes) {
   return buf;
 }
 
+// When static initialisation ran: process_seconds()'s fallback.
+const std::chrono::steady_clock::time_point g_initialised = std::chrono::steady_clock::now();
+
+// The process's start in seconds after boot (CLOCK_BOOTTIME), or a negative value.
+double process_start_boottime() {
+  std::ifstream stat("/proc/self/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  // Field 2 (the name) is in parentheses and may hold spaces: count from the last ')'.
+  const std::size_t close = text.rfind(')');
+  if (close == std::string::npos) return -1;
+  std::istringstream in(text.substr(close + 1));
+  std::string field;
+  // Fields 3.. follow; the start time is field 22.
+  for (int i = 3; i < 22 && in >> field; ++i) {
+  }
+  unsigned long long ticks = 0;
+  const long hz = ::sysconf(_SC_CLK_TCK);
+  if (!(in >> ticks) || hz <= 0) return -1;
+  return double(ticks) / double(hz);
+}
+
 }  // namespace
+
+double process_seconds() {
+  static const double start = process_start_boottime();
+  timespec now{};
+  if (start >= 0 && ::clock_gettime(CLOCK_BOOTTIME, &now) == 0) {
+    const double s = double(now.tv_sec) + double(now.tv_nsec) * 1e-9 - start;
+    if (s >= 0) return s;
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - g_initialised).count();
+}
 
 Size parse_size(const std::string& text, const std::string& option, int max) {
   std::size_t pos = 0;

@@ -29,6 +29,11 @@ Size parse_size(const std::string& text, const std::string& option, int max);
 /// parse_size(text) when `text` is given, else {width, height}.
 Size size_or(const std::string& text, int width, int height, int max);
 
+/// Seconds since this process started (exec included: /proc/self/stat's start time against
+/// CLOCK_BOOTTIME, 10-ms ticks; where that cannot be read, since the program's static
+/// initialisation).
+double process_seconds();
+
 /// Runs `body` and turns exceptions into "error: ..." on stderr and an exit code.
 int guarded(const std::function<int()>& body);
 

@@ -1,5 +1,6 @@
 // chiaro pattern — synthesize a light pattern from a guide sketch (docs/algorithms.md §1), or
 // re-render a saved pattern at any size.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "chiaro/core/hash.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/memory.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/soften.h"
@@ -33,6 +35,7 @@ struct PatternOptions {
   int mask_depth = 8;
   int every = 10;
   int threads = 0;
+  double max_memory = 0;  ///< GB; 0 = the machine's available memory
   bool quiet = false, no_timing = false;
   PatternParams flags;  // values of the flags below, applied only when given
   CLI::Option *seed = nullptr, *candidates = nullptr, *time_limit = nullptr, *max_iterations = nullptr,
@@ -262,7 +265,13 @@ void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt,
   files.commit();
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
 int optimize(PatternOptions& o) {
+  const auto entered = std::chrono::steady_clock::now();
+  const double startup_s = process_seconds();  // exec, loading, parsing the arguments
   check_pattern_options(o);
   PatternSetup setup = resolve_setup(o);
   const std::optional<Pattern>& base = setup.base;
@@ -270,8 +279,10 @@ int optimize(PatternOptions& o) {
   const SoftenParams& soften = setup.soften;
   // The guide at the rendering size, and the shapes (a continued pattern's own: embedded).
   const std::string guide_source = base && !o.guide_option->count() ? base->guide.source : o.guide;
+  const auto assembling = std::chrono::steady_clock::now();
   PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from)
                                   : assemble_pattern(o.guide, o.shapes, params);
+  const double assembly_s = seconds_since(assembling);
   const GuideInfo info = assembly.guide.info;
   if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
     std::fprintf(stderr, "warning: the guide %s is not the file %s was optimised against (its hash differs)\n",
@@ -280,8 +291,16 @@ int optimize(PatternOptions& o) {
   // The region: a grey mask at the optimisation size.
   Image region;
   if (!o.region.empty()) region = read_region(o, assembly.params);
+  // The memory it needs, refused before any output exists or the optimiser allocates.
+  const PatternParams& ap = assembly.params;
+  const PatternMemoryEstimate memory =
+      estimate_pattern_memory(ap.width, ap.height, ap, o.threads, assembly.shapes,
+                              base ? base->instances.size() : 0, !region.empty(), int(soften.layers.size()));
+  check_pattern_memory(memory, ap.width, ap.height, ap, o.threads, o.max_memory, available_memory_bytes(),
+                       "--max-memory GB");
   prepare_outputs(o, guide_source, base.has_value(), soften);
 
+  const auto constructing = std::chrono::steady_clock::now();
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   // The soft objective optimises the soft mask of [soften] (and the scene's sun): the
   // pattern file records every instance's layer, so `chiaro soften` with the same --config
@@ -304,6 +323,8 @@ int optimize(PatternOptions& o) {
       throw Error("--region " + o.region + ": " + e.what());
     }
   }
+  const double optimiser_s = seconds_since(constructing);
+  const double setup_s = seconds_since(entered);
   install_interrupt_handlers();
   std::string log = "iteration,elapsed_s,z_reference,z_min,z_max,accepted,instances\n";
   Progress progress("pattern", params.max_iterations, o.quiet);
@@ -325,7 +346,17 @@ int optimize(PatternOptions& o) {
                 opt.z(), opt.instances().size(), to_string(reason));
   progress.finish(detail);
 
+  const double run_s = opt.elapsed_s();
+  const auto writing = std::chrono::steady_clock::now();
   write_pattern_outputs(o, opt, info, reason, soften, setup.has_soften, context, log);
+  if (!o.quiet) {
+    // The process's own time beside run()'s: what --time-limit does not bound.
+    std::fprintf(stderr,
+                 "pattern: start-up %.2fs, set-up %.2fs (guide and shapes %.2fs, optimiser %.2fs), run %.2fs, "
+                 "writing %.2fs; %.2fs in all; memory estimate %s\n",
+                 startup_s, setup_s, assembly_s, optimiser_s, run_s, seconds_since(writing), process_seconds(),
+                 memory_text(double(memory.total())).c_str());
+  }
   if (reason == StopReason::Interrupted) {
     std::fprintf(stderr, "pattern: interrupted; the best pattern so far was written to %s\n", o.output.c_str());
     return kInterrupted;
@@ -374,6 +405,11 @@ std::function<int()> register_pattern(CLI::App& app) {
                           ->default_val(d.max_iterations);
   o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off")->default_val(d.target_z);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
+  cmd->add_option("--max-memory", o->max_memory,
+                  "Refuse an optimisation whose estimated peak memory is above GB (units of 2^30 bytes); "
+                  "default: the machine's available memory")
+      ->type_name("GB")
+      ->check(finite_range(0, kMaxMaxMemoryGb, true));
   o->objective = cmd->add_option("--objective", o->flags.objective,
                                  "What z measures: sharp (the pattern) or soft (the soft mask of [soften] in --config, "
                                  "layers optimised too)")

@@ -17,6 +17,7 @@
 #include "chiaro/core/hash.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/memory.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/soften/params.h"
@@ -114,14 +115,26 @@ class Optimizer {
 
  public:
   Optimizer(const py::object& guide, const py::object& shapes, const py::object& config, const py::object& context,
-            const py::object& threads, const py::dict& kwargs) {
+            const py::object& threads, const py::object& max_memory, const py::dict& kwargs) {
     ParamsSource src = pattern_params_from(config, kwargs, "PatternOptimizer");
+    double max_gb = 0;  // None: the machine's available memory
+    if (!max_memory.is_none()) {
+      max_gb = py::float_(max_memory).cast<double>();
+      if (!(max_gb > 0 && std::isfinite(max_gb))) {
+        throw Error("PatternOptimizer: max_memory = " + to_text(max_gb) + " must be a positive number of GB (2^30 bytes)");
+      }
+    }
     soften_ = src.soften;
     has_soften_ = src.has_soften;
     Image g = resolve_guide(guide, src.params, guide_info_);
     std::vector<ElementalShape> s = shapes_from(shapes, src.params.orient == "auto");
     context_ = context_for(context, threads);
     py::gil_scoped_release release;
+    // A size whose optimisation would not fit is refused before the optimiser allocates.
+    const PatternParams& p = src.params;
+    check_pattern_memory(estimate_pattern_memory(p.width, p.height, p, context_->threads(), s, 0, false,
+                                                 int(src.soften.layers.size())),
+                         p.width, p.height, p, context_->threads(), max_gb, available_memory_bytes(), "max_memory");
     // The soft objective fits the soft mask of [soften] (the config's, or the defaults), as the CLI does.
     SoftModel soft;
     if (src.params.objective == "soft") soft = soft_model(src.soften, src.params.width, src.params.height);
@@ -472,7 +485,7 @@ void init_pattern_document(py::module_& m) {
 /// chiaro.PatternOptimizer: the optimisation, step by step or run.
 void init_optimizer(py::module_& m) {
   py::class_<Optimizer>(m, "PatternOptimizer",
-                        "PatternOptimizer(guide='builtin:ellipse', shapes=('builtin:leaf',), *, config=None, context=None, threads=None, **params)\n\n"
+                        "PatternOptimizer(guide='builtin:ellipse', shapes=('builtin:leaf',), *, config=None, context=None, threads=None, max_memory=None, **params)\n\n"
                         "The stochastic optimisation of a shape pattern against a guide (chiaro pattern).\n\n"
                         "guide: an image path, 'builtin:ellipse', or a numpy array (H, W) or (H, W, C) whose HSV\n"
                         "value is used (white = light); it is resampled to the rendering size as the CLI does.\n"
@@ -482,16 +495,21 @@ void init_optimizer(py::module_& m) {
                         "lambda_create, ..., candidates, max_iterations, time_limit, target_z), with the same\n"
                         "defaults, ranges and messages (chiaro.InputError).\n"
                         "context: the chiaro.Context to run on (default: the module-wide one); threads: a private\n"
-                        "context of that many threads instead (0 = all cores). The result depends on neither.\n\n"
+                        "context of that many threads instead (0 = all cores). The result depends on neither.\n"
+                        "max_memory: GB (2^30 bytes) the optimisation may need at most (default: the machine's\n"
+                        "available memory); a size whose estimated peak is above it raises chiaro.InputError\n"
+                        "naming the estimate, before anything is allocated (chiaro pattern --max-memory).\n\n"
                         "Same guide, shapes, parameters and seed: the same pattern as the CLI, byte for byte.\n"
                         "Thread safety: one call at a time per optimiser (a second thread gets chiaro.InputError);\n"
                         "cancel() may be called from any thread.")
       .def(py::init([](const py::object& guide, const py::object& shapes, const py::object& config,
-                       const py::object& context, const py::object& threads, const py::kwargs& params) {
-             return std::make_unique<Optimizer>(guide, shapes, config, context, threads, params);
+                       const py::object& context, const py::object& threads, const py::object& max_memory,
+                       const py::kwargs& params) {
+             return std::make_unique<Optimizer>(guide, shapes, config, context, threads, max_memory, params);
            }),
            py::arg("guide") = kBuiltinGuide, py::arg("shapes") = py::make_tuple("builtin:leaf"), py::kw_only(),
-           py::arg("config") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none())
+           py::arg("config") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none(),
+           py::arg("max_memory") = py::none())
       .def("step", &Optimizer::step,
            "step() -> IterationStats\n\nRuns one iteration (the GIL is released while it runs).")
       .def("run", &Optimizer::run, py::kw_only(), py::arg("time_limit") = py::none(), py::arg("max_iterations") = py::none(),

@@ -6,6 +6,7 @@ add_library(chiaro_pattern STATIC
   src/soft_layers.cpp
   src/pattern_file.cpp
   src/assembly.cpp
+  src/memory.cpp
 )
 target_include_directories(chiaro_pattern PUBLIC include)
 target_link_libraries(chiaro_pattern

@@ -229,3 +229,22 @@ def test_soft_objective_fits_the_soft_mask():
     sharp = chiaro.PatternOptimizer(width=64, height=64, seed=3, max_iterations=5, threads=1)
     sharp.run()
     assert "soften" not in json.loads(sharp.pattern().to_json())
+
+
+def test_max_memory_refuses_a_size_with_the_estimate(cli, tmp_path):
+    # The library's estimate of a 256x256 optimisation is a few MB: a budget of 1 MB refuses it.
+    with pytest.raises(chiaro.InputError) as e:
+        chiaro.PatternOptimizer(width=256, max_memory=1 / 1024)
+    message = str(e.value)
+    assert "256x256" in message and "needs about" in message and "max_memory" in message
+    p = cli("pattern", "--size", "256x256", "--max-memory", str(1 / 1024), "-o", tmp_path / "p.json", "-q",
+            check=False)
+    assert p.returncode == 2
+    # The same estimate, in the same words, from the CLI (only the way to raise it differs).
+    assert cli_error(p).split(": lower", 1)[0] == message.split(": lower", 1)[0]
+    assert not (tmp_path / "p.json").exists()
+    for bad in (0, -1, float("nan")):
+        with pytest.raises(chiaro.InputError) as e:
+            chiaro.PatternOptimizer(width=64, max_memory=bad)
+        assert "max_memory" in str(e.value)
+    assert chiaro.PatternOptimizer(width=64, max_memory=1).step().iteration == 1

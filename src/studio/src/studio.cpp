@@ -25,6 +25,7 @@
 #include "chiaro/motion/video.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/memory.h"
 #include "chiaro/render/light_view.h"
 #include "chiaro/render/light_view_file.h"
 #include "chiaro/render/renderer.h"
@@ -523,6 +524,13 @@ struct Studio::State {
                                    : assemble_pattern(paths->guide, model.shape_sources, params);
     a.guide.info.source = kGuideSource;
     guide_info = a.guide.info;
+    // A size whose optimisation would not fit the machine's memory is refused before it allocates.
+    const PatternMemoryEstimate memory =
+        estimate_pattern_memory(a.params.width, a.params.height, a.params, context.threads(), a.shapes,
+                                continuing ? model.pattern.instances.size() : 0, !region.empty(),
+                                int(model.params.soften.layers.size()));
+    check_pattern_memory(memory, a.params.width, a.params.height, a.params, context.threads(), 0,
+                         available_memory_bytes(), "");
     // The soft objective fits the soft mask of the project's [soften], as `chiaro pattern`.
     SoftModel soft;
     if (a.params.objective == "soft") soft = soft_model(model.params.soften, a.params.width, a.params.height);
