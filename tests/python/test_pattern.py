@@ -240,8 +240,9 @@ def test_max_memory_refuses_a_size_with_the_estimate(cli, tmp_path):
     p = cli("pattern", "--size", "256x256", "--max-memory", str(1 / 1024), "-o", tmp_path / "p.json", "-q",
             check=False)
     assert p.returncode == 2
-    # The same estimate, in the same words, from the CLI (only the way to raise it differs).
-    assert cli_error(p).split(": lower", 1)[0] == message.split(": lower", 1)[0]
+    # The same estimate, in the same words, from the CLI (only the way to set the budget differs).
+    assert cli_error(p).split(" more than ", 1)[0] == message.split(" more than ", 1)[0]
+    assert "--max-memory GB" in cli_error(p)
     assert not (tmp_path / "p.json").exists()
     for bad in (0, -1, float("nan")):
         with pytest.raises(chiaro.InputError) as e:
