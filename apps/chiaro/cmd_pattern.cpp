@@ -1,5 +1,6 @@
 // chiaro pattern — synthesize a light pattern from a guide sketch (docs/algorithms.md §1), or
 // re-render a saved pattern at any size.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -279,6 +280,22 @@ int optimize(PatternOptions& o) {
   const SoftenParams& soften = setup.soften;
   // The guide at the rendering size, and the shapes (a continued pattern's own: embedded).
   const std::string guide_source = base && !o.guide_option->count() ? base->guide.source : o.guide;
+  // The memory it needs, refused before any output exists or the optimiser allocates.
+  auto check_memory = [&](int width, int height, const PatternParams& p, const std::vector<ElementalShape>& shapes) {
+    const PatternMemoryEstimate e =
+        estimate_pattern_memory(width, height, p, o.threads, shapes, base ? base->instances.size() : 0,
+                                !o.region.empty(), int(soften.layers.size()));
+    check_pattern_memory(e, width, height, p, o.threads, o.max_memory, available_memory_bytes(), "--max-memory GB");
+    return e;
+  };
+  // Where the size is known before the guide is read (--size WxH, or the square built-in
+  // guide) and so are the shapes (the built-in leaf, or a continued pattern's), at once.
+  const bool builtin_shapes =
+      base || std::all_of(o.shapes.begin(), o.shapes.end(), [](const std::string& s) { return s == kBuiltinLeaf; });
+  if (builtin_shapes && (params.height > 0 || guide_source == kBuiltinGuide)) {
+    check_memory(params.width, params.height > 0 ? params.height : params.width, params,
+                 base ? base->shapes : std::vector<ElementalShape>{});
+  }
   const auto assembling = std::chrono::steady_clock::now();
   PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from)
                                   : assemble_pattern(o.guide, o.shapes, params);
@@ -291,13 +308,8 @@ int optimize(PatternOptions& o) {
   // The region: a grey mask at the optimisation size.
   Image region;
   if (!o.region.empty()) region = read_region(o, assembly.params);
-  // The memory it needs, refused before any output exists or the optimiser allocates.
-  const PatternParams& ap = assembly.params;
   const PatternMemoryEstimate memory =
-      estimate_pattern_memory(ap.width, ap.height, ap, o.threads, assembly.shapes,
-                              base ? base->instances.size() : 0, !region.empty(), int(soften.layers.size()));
-  check_pattern_memory(memory, ap.width, ap.height, ap, o.threads, o.max_memory, available_memory_bytes(),
-                       "--max-memory GB");
+      check_memory(assembly.params.width, assembly.params.height, assembly.params, assembly.shapes);
   prepare_outputs(o, guide_source, base.has_value(), soften);
 
   const auto constructing = std::chrono::steady_clock::now();
