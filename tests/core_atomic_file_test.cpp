@@ -1,16 +1,22 @@
 // FileSet (all of a result's files or none) and file identity (an output is never an input).
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 
 #include <filesystem>
+#include <functional>
+#include <vector>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/image.h"
+#include "chiaro/core/json_reader.h"
+#include "chiaro/core/mesh.h"
 #include "helpers.h"
 
 using namespace chiaro;
@@ -68,16 +74,60 @@ TEST(FileIdentity, SameFileByIdentityNotByName) {
                                          {{"-o", dir.file("b.png")}, {"--log", ""}}));
 }
 
-// A device has no size: reading must stop at the cap with an error naming the file
-// (it read /dev/zero forever, growing without bound).
-TEST(ReadTextFile, ADeviceWithoutEndIsRefusedAtTheCap) {
+// A device or a FIFO is not a file to read: it is refused before it is opened (/dev/zero
+// was read forever; a FIFO without a writer blocked the open forever).
+TEST(ReadTextFile, DevicesAndFifosAreRefusedBeforeTheyAreOpened) {
   try {
     (void)read_text_file("/dev/zero", std::size_t(1) << 20);
     FAIL() << "/dev/zero was read";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'/dev/zero': larger than 1 MiB"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'/dev/zero': not a regular file (a character device)"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW((void)parse_config_file("/dev/zero"), Error);
+  test::TempDir dir;
+  const std::string fifo = dir.file("in.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& read : std::vector<std::function<void()>>{
+           [&] { (void)read_text_file(fifo); }, [&] { (void)parse_config_file(fifo); },
+           [&] { (void)read_json_file(fifo); }, [&] { (void)read_image(fifo); }, [&] { (void)load_mesh(fifo); }}) {
+    const std::string e = test::error_of(read);
+    EXPECT_NE(e.find("'" + fifo + "': not a regular file (a FIFO)"), std::string::npos) << e;
+  }
+  EXPECT_NE(test::error_of([&] { require_regular_file(dir.path().string()); }).find("is a directory"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { require_regular_file(dir.file("none")); }).find("no such file"), std::string::npos);
+  test::write_file(dir.file("f.txt"), "x");
+  EXPECT_NO_THROW(require_regular_file(dir.file("f.txt")));
+}
+
+// An output that exists and is not a regular file (a device, a FIFO) is refused: the
+// temporary file renamed over it would replace it (this replaced a machine's /dev/full).
+// A writer's message names the destination, never the temporary file.
+TEST(WriteAtomically, SpecialFilesAreNotReplacedAndMessagesNameTheDestination) {
+  test::TempDir dir;
+  const std::string fifo = dir.file("out.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto refused = [&](const std::function<void()>& write) {
+    const std::string e = test::error_of(write);
+    EXPECT_NE(e.find("cannot write '" + fifo + "': not a regular file (a FIFO)"), std::string::npos) << e;
+  };
+  refused([&] { write_text_file(fifo, "x"); });
+  refused([&] { require_writable(fifo); });
+  refused([&] {
+    FileSet files;
+    files.stage_text(fifo, "x");
+  });
+  ASSERT_EQ(::mkfifo(dir.file("out.png").c_str(), 0600), 0);
+  EXPECT_NE(test::error_of([&] { write_image(dir.file("out.png"), Image(2, 2, 1, 0.5f)); }).find("(a FIFO)"),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_TRUE(fs::is_fifo(dir.file("out.png")));
+  EXPECT_EQ(test::entries_count(dir.path().string()), 2) << "a temporary file was left";
+  EXPECT_NE(test::error_of([] { require_writable("/dev/null"); }).find("a character device"), std::string::npos);
+  const std::string e = test::error_of([&] {
+    write_atomically(dir.file("x.json"), [](const std::string& tmp) { throw Error("cannot write '" + tmp + "': no"); });
+  });
+  EXPECT_EQ(e, "cannot write '" + dir.file("x.json") + "': no");
 }
 
 TEST(ReadTextFile, ReadsAFileUpToTheCapExactly) {

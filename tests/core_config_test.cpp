@@ -67,6 +67,22 @@ TEST(Config, WrongTypeNamesKey) {
   EXPECT_NE(error_of("[pattern]\norient = \"sideways\"\n").find("pattern.orient"), std::string::npos);
 }
 
+// A value TOML cannot hold (an integer beyond 64 bits) is a parse error; it names its key
+// as every other error does (it gave only "file:line:col: ... not representable").
+TEST(Config, ParseErrorsInAValueNameTheKey) {
+  std::string e = error_of("[pattern]\ncell = 4\nmax_iterations = 99999999999999999999\n");
+  EXPECT_NE(e.find("c.toml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find(": pattern.max_iterations: "), std::string::npos) << e;
+  e = error_of("[[soften.layer]]\ndistance = 0.1\n\n[[soften.layer]]\n  distance = 99999999999999999999 # far\n");
+  EXPECT_NE(e.find(": soften.layer.distance: "), std::string::npos) << e;
+  e = error_of("seed = 123456789012345678901234567890\n");  // at the top level: the key alone
+  EXPECT_NE(e.find(":1:"), std::string::npos) << e;
+  EXPECT_NE(e.find(": seed: "), std::string::npos) << e;
+  // An error that is not in a value says where it is, naming no key.
+  e = error_of("[pattern\n");
+  EXPECT_NE(e.find("c.toml:1:"), std::string::npos) << e;
+}
+
 TEST(Config, ThresholdInequalityIsEnforced) {
   // lambda_increase > lambda_create breaks 0 <= inc <= cre.
   const std::string e = error_of("[pattern]\nlambda_increase = 0.5\nlambda_create = 0.3\n");

@@ -242,3 +242,18 @@ TEST(ImageHardening, OnlyDocumentedFormatsByTheirContent) {
   EXPECT_FALSE(read_image_header(dir.file("i.tif")).is_float);
   EXPECT_EQ(read_image_header(dir.file("j.jpg")).format, "jpeg");
 }
+
+// Class 2 (issue 28): the library caps the sizes the CLI caps, so every host has them
+// (Python's resize_image(a, 10**6, 10**6) and builtin_guide(10**6, 10**6) ran out of memory).
+TEST(ImageLimits, ResizeAndTheBuiltinGuideRefuseHugeSizes) {
+  const Image small(4, 4, 1, 0.5f);
+  std::string e = test::error_of([&] { (void)resize_image(small, 1000000, 1000000); });
+  EXPECT_NE(e.find("resize to 1000000x1000000"), std::string::npos) << e;
+  EXPECT_NE(e.find("268435456 (2^28) pixels"), std::string::npos) << e;
+  EXPECT_NE(test::error_of([&] { (void)resize_image(small, 0, 4); }).find("at least 1"), std::string::npos);
+  EXPECT_EQ(resize_image(small, 8, 2).width, 8);
+  e = test::error_of([] { (void)builtin_guide(1000000, 1000000); });
+  EXPECT_EQ(e, "builtin guide 1000000x1000000: width and height must be in [1, 8192]");
+  EXPECT_NE(test::error_of([] { (void)builtin_guide(0, 5); }).find("[1, 8192]"), std::string::npos);
+  EXPECT_EQ(builtin_guide(16, 8).height, 8);
+}

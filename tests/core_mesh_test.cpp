@@ -290,3 +290,27 @@ TEST(MeshHardening, FbxLengthsAreMetres) {
   test::write_file(dir.file("big.obj"), "v 0 0 0\nv 200 0 0\nv 200 100 0\nv 0 100 0\nf 1 2 3 4\n");
   EXPECT_NEAR(load_mesh(dir.file("big.obj")).area(), 20000.0, 1e-2);
 }
+
+// A truncated ASCII STL (cut inside a facet, or without its endsolid) is refused, naming
+// the line; Assimp took it for the facets it had read.
+TEST(MeshHardening, TruncatedAsciiStlIsRefused) {
+  test::TempDir dir;
+  const std::string facet =
+      " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 1 1 0\n  endloop\n endfacet\n";
+  const std::string whole = "solid s\n" + facet + facet + "endsolid s\n";
+  test::write_file(dir.file("whole.stl"), whole);
+  EXPECT_NEAR(load_mesh(dir.file("whole.stl")).area(), 1.0, 1e-6);  // two copies of one triangle of area 0.5
+  const std::pair<std::string, std::string> cut[] = {
+      {whole.substr(0, whole.find("endsolid")), "no 'endsolid'"},         // no endsolid
+      {whole.substr(0, whole.rfind("vertex 1 1 0")), "inside a facet"},   // cut inside the second facet
+      {whole.substr(0, whole.rfind("vertex 1 1 0") + 9), "3 numbers"},   // cut inside a vertex
+      {"solid s\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n  endloop\n endfacet\nendsolid\n",
+       "a loop of 2 vertices"},
+  };
+  for (const auto& [text, why] : cut) {
+    test::write_file(dir.file("cut.stl"), text);
+    const std::string e = isolated_mesh_error(dir.file("cut.stl"));
+    EXPECT_TRUE(contains(e, "cut.stl") && contains(e, "not a valid ASCII STL file") && contains(e, why)) << e;
+    EXPECT_TRUE(contains(e, "(line ")) << e;
+  }
+}

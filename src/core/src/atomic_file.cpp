@@ -40,7 +40,44 @@ const std::string& host_tag() {
   return tag;
 }
 
+// Replaces every occurrence of `from` in `text` by `to`.
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+  if (from.empty()) return text;
+  for (std::size_t p = text.find(from); p != std::string::npos; p = text.find(from, p + to.size())) {
+    text.replace(p, from.size(), to);
+  }
+  return text;
+}
+
+// What a special file is, for messages.
+const char* special_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "is a directory";
+  if (S_ISFIFO(mode)) return "not a regular file (a FIFO)";
+  if (S_ISCHR(mode)) return "not a regular file (a character device)";
+  if (S_ISBLK(mode)) return "not a regular file (a block device)";
+  if (S_ISSOCK(mode)) return "not a regular file (a socket)";
+  return "not a regular file";
+}
+
 }  // namespace
+
+void require_regular_file(const std::string& path, const std::string& what) {
+  const std::string name = "cannot read " + (what.empty() ? std::string() : what + " ") + "'" + path + "': ";
+  if (path.empty()) throw Error("cannot read " + (what.empty() ? std::string("a file") : what) + ": the path is empty");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT || errno == ENOTDIR) throw Error(name + "no such file");
+    throw Error(name + std::strerror(errno), errno == EACCES ? ErrorKind::Input : ErrorKind::Io);
+  }
+  if (!S_ISREG(st.st_mode)) throw Error(name + special_kind(st.st_mode));
+}
+
+void require_output_replaceable(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return;
+  throw Error("cannot write '" + path + "': " + special_kind(st.st_mode) +
+              (S_ISDIR(st.st_mode) ? std::string() : "; chiaro replaces only regular files"));
+}
 
 std::string temporary_path_for(const std::string& path) {
   static std::atomic<unsigned> counter{0};
@@ -101,9 +138,14 @@ std::size_t remove_stale_temporaries(const std::vector<std::string>& paths) {
 }
 
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+  require_output_replaceable(path);
   const std::string tmp = temporary_path_for(path);
   try {
-    write(tmp);
+    try {
+      write(tmp);
+    } catch (const Error& e) {
+      throw Error(replace_all(e.what(), tmp, path), e.kind());  // messages name the destination
+    }
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
       throw Error("cannot write '" + path + "': " + std::strerror(errno), ErrorKind::Io);
     }
@@ -125,13 +167,10 @@ void write_text_file(const std::string& path, const std::string& content) {
 }
 
 std::string read_text_file(const std::string& path, std::size_t max_bytes) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error("cannot read '" + path + "': no such file");
-  if (fs::is_directory(path, ec)) throw Error("cannot read '" + path + "': is a directory");
+  require_regular_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot read '" + path + "': " + std::strerror(errno));
-  // Read in bounded chunks, not by the file's size: a device or a pipe (/dev/zero, a FIFO)
-  // has none, and must end in an error rather than fill the memory.
+  // Read in bounded chunks, not by the file's size: the file may grow while it is read.
   std::string text;
   char buffer[1 << 16];
   while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
@@ -148,7 +187,7 @@ void require_writable(const std::string& path) {
   if (path.empty()) throw Error("output path is empty");
   fs::path p(path);
   std::error_code ec;
-  if (fs::is_directory(p, ec)) throw Error("cannot write '" + path + "': is a directory");
+  require_output_replaceable(path);
   fs::path dir = p.parent_path();
   if (dir.empty()) dir = ".";
   if (!fs::is_directory(dir, ec)) {
@@ -160,15 +199,6 @@ void require_writable(const std::string& path) {
 }
 
 namespace {
-
-// Replaces every occurrence of `from` in `text` by `to`.
-std::string replace_all(std::string text, const std::string& from, const std::string& to) {
-  if (from.empty()) return text;
-  for (std::size_t p = text.find(from); p != std::string::npos; p = text.find(from, p + to.size())) {
-    text.replace(p, from.size(), to);
-  }
-  return text;
-}
 
 // What identifies a file: "dev:ino" of an existing one, else its normalised absolute path.
 std::string file_identity(const std::string& path) {
@@ -191,6 +221,7 @@ FileSet::~FileSet() {
 }
 
 void FileSet::stage(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
+  require_output_replaceable(path);
   const std::string tmp = temporary_path_for(path);
   staged_.emplace_back(path, tmp);  // removed by the destructor if anything below fails
   try {

@@ -1,11 +1,48 @@
 #include "chiaro/core/config.h"
 
 #include <sstream>
+#include <string_view>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 
 namespace chiaro {
+
+namespace {
+
+std::string trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return std::string(s.substr(b, e - b + 1));
+}
+
+// The key whose value a parse error at (line, column) is in, as "section.key" (the table
+// header above it and the key before '=' on that line), or "" when the error is not in a
+// value ("key = <error>"): a TOML value error (an integer beyond 64 bits) then names its key
+// as every other error does.
+std::string key_at(const std::string& text, std::size_t line, std::size_t column) {
+  std::istringstream in(text);
+  std::string row, table;
+  for (std::size_t n = 1; std::getline(in, row); ++n) {
+    const std::string t = trim(row);
+    if (n < line) {
+      if (t.size() > 2 && t[0] == '[') {  // [table] or [[array.of.tables]], up to its ']'
+        const std::string inner = t.substr(t[1] == '[' ? 2 : 1);
+        table = trim(inner.substr(0, inner.find(']')));
+      }
+      continue;
+    }
+    const std::size_t eq = row.find('=');
+    if (eq == std::string::npos || column <= eq + 1 || row.find('#') < eq) return {};
+    const std::string key = trim(std::string_view(row).substr(0, eq));
+    if (key.empty()) return {};
+    return table.empty() ? key : table + "." + key;
+  }
+  return {};
+}
+
+}  // namespace
 
 toml::table parse_config_file(const std::string& path) {
   const std::string text = read_text_file(path, kMaxConfigFileBytes);
@@ -13,7 +50,10 @@ toml::table parse_config_file(const std::string& path) {
     return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
-    os << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    const std::size_t line = e.source().begin.line, column = e.source().begin.column;
+    os << path << ":" << line << ":" << column << ": ";
+    if (const std::string key = key_at(text, line, column); !key.empty()) os << key << ": ";
+    os << e.description();
     throw Error(os.str());
   }
 }

@@ -33,7 +33,10 @@ Image load_guide(const std::string& path, int width, int height) {
 }
 
 Image builtin_guide(int width, int height) {
-  CHIARO_CHECK(width > 0 && height > 0);
+  if (width < 1 || height < 1 || width > kMaxGuideSize || height > kMaxGuideSize) {
+    throw Error("builtin guide " + std::to_string(width) + "x" + std::to_string(height) +
+                ": width and height must be in [1, " + std::to_string(kMaxGuideSize) + "]");
+  }
   Image g(width, height, 1);
   // Shapes in normalised coordinates (u across the width, v down the height), each with
   // the width of its soft edge: the ellipse fades through a wide band of partial shade,

@@ -141,8 +141,7 @@ void check_png_chunks(const std::string& path) {
 // is allocated for the pixels: a header may claim any size (a 60000x60000 PNG is 69 bytes).
 std::unique_ptr<imageio::Reader> open_checked(const std::string& path, ImageHeader& header) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(input_error(path, "no such file"));
-  if (std::filesystem::is_directory(path, ec)) throw Error(input_error(path, "is a directory"));
+  require_regular_file(path, "image");
   if (std::filesystem::file_size(path, ec) == 0) throw Error(input_error(path, "file is empty"));
   const char* plugin = sniff_format(path);
   if (std::string_view(plugin) == "png") check_png_chunks(path);
@@ -288,6 +287,11 @@ void write_exr(const std::string& path, const Image& image, const std::vector<bo
 }
 
 Image resize_image(const Image& image, int width, int height) {
+  if (width < 1 || height < 1 || std::int64_t(width) * height > kMaxImagePixels) {
+    throw Error("resize to " + std::to_string(width) + "x" + std::to_string(height) +
+                ": width and height must be at least 1, and width x height at most " +
+                std::to_string(kMaxImagePixels) + " (2^28) pixels");
+  }
   if (image.width == width && image.height == height) return image;
   Image out(width, height, image.channels);
   std::string why;

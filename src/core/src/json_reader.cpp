@@ -9,6 +9,7 @@
 #include <limits>
 #include <vector>
 
+#include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 
 namespace chiaro {
@@ -175,8 +176,7 @@ json parse_json(const std::string& text, const std::string& file, std::size_t ma
 
 json read_json_file(const std::string& path, std::size_t max_bytes) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error("cannot read '" + path + "': no such file");
-  if (fs::is_directory(path, ec)) throw Error("cannot read '" + path + "': is a directory");
+  require_regular_file(path);
   const auto too_large = [&](const std::string& size) {
     return Error(path + ": the file is " + size + ", more than the " + size_text(max_bytes) + " a JSON file may have");
   };

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/image.h"
 #include "chiaro/core/quiet.h"
@@ -335,6 +336,70 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
   walk_ply_data(path, elements, format, data_start);
 }
 
+/// An ASCII STL is whole: "solid NAME", facets of "facet normal x y z / outer loop / vertex
+/// x y z (3 or more) / endloop / endfacet", and "endsolid [NAME]" after the last facet (one
+/// or more solids). Assimp takes a file cut inside a facet, or without its endsolid, for
+/// whatever it read so far; a cut file is refused instead, naming the line.
+void check_ascii_stl(const std::string& path) {
+  const std::string all = read_whole(path);
+  enum class In { Outside, Solid, Facet, Loop, LoopDone } state = In::Outside;
+  std::size_t at = all.rfind("\xef\xbb\xbf", 0) == 0 ? 3 : 0, line = 1, vertices = 0;  // after a UTF-8 BOM
+  bool any_solid = false;
+  auto refuse = [&](const std::string& why) {
+    throw Error(mesh_error(path, "not a valid ASCII STL file: " + why + " (line " + std::to_string(line) + ")"));
+  };
+  // The next whitespace-separated word ("" at the end), counting lines.
+  auto word = [&]() -> std::string_view {
+    while (at < all.size() && std::isspace(static_cast<unsigned char>(all[at]))) line += all[at++] == '\n';
+    const std::size_t from = at;
+    while (at < all.size() && !std::isspace(static_cast<unsigned char>(all[at]))) ++at;
+    return std::string_view(all).substr(from, at - from);
+  };
+  auto rest_of_line = [&] {  // a solid's name
+    while (at < all.size() && all[at] != '\n') ++at;
+  };
+  auto numbers = [&](const char* what) {
+    for (int k = 0; k < 3; ++k) {
+      std::string_view w = word();
+      if (!w.empty() && w.front() == '+') w.remove_prefix(1);
+      float v = 0;
+      const auto [ptr, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
+      if (w.empty() || ec != std::errc() || ptr != w.data() + w.size()) refuse(std::string(what) + " needs 3 numbers");
+    }
+  };
+  for (std::string_view w = word(); !w.empty(); w = word()) {
+    if (w == "solid" && state == In::Outside) {
+      rest_of_line();
+      state = In::Solid;
+      any_solid = true;
+    } else if (w == "endsolid" && state == In::Solid) {
+      rest_of_line();
+      state = In::Outside;
+    } else if (w == "facet" && state == In::Solid) {
+      if (word() != "normal") refuse("'facet' without 'normal'");
+      numbers("'facet normal'");
+      state = In::Facet;
+    } else if (w == "outer" && state == In::Facet) {
+      if (word() != "loop") refuse("'outer' without 'loop'");
+      state = In::Loop;
+      vertices = 0;
+    } else if (w == "vertex" && state == In::Loop) {
+      numbers("'vertex'");
+      ++vertices;
+    } else if (w == "endloop" && state == In::Loop) {
+      if (vertices < 3) refuse("a loop of " + std::to_string(vertices) + " vertices");
+      state = In::LoopDone;
+    } else if (w == "endfacet" && state == In::LoopDone) {
+      state = In::Solid;
+    } else {
+      refuse("unexpected '" + std::string(w.substr(0, 20)) + "'");
+    }
+  }
+  if (!any_solid) refuse("no 'solid'");
+  if (state == In::Facet || state == In::Loop || state == In::LoopDone) refuse("the file ends inside a facet (it is cut)");
+  if (state == In::Solid) refuse("no 'endsolid' at the end (the file is cut)");
+}
+
 // The content must look like the format its extension names (cheap checks of the first bytes).
 void check_content(const std::string& path, const std::string& name, std::uintmax_t size) {
   const std::string head = file_head(path, 4096);
@@ -361,6 +426,7 @@ void check_content(const std::string& path, const std::string& name, std::uintma
     if (!binary && !(is_text(head) && skip_space(head).substr(0, 5) == "solid")) {
       refuse("neither binary STL (its triangle count does not match the size) nor ASCII STL ('solid')");
     }
+    if (!binary) check_ascii_stl(path);
   } else if (name == "DAE") {
     if (!is_text(head) || skip_space(head).substr(0, 1) != "<" || head.find("COLLADA") == std::string::npos) {
       refuse("not a COLLADA XML document");
@@ -412,8 +478,7 @@ void check_scene(const std::string& path, const aiScene* scene) {
 
 TriangleMesh load_mesh(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(mesh_error(path, "no such file"));
-  if (std::filesystem::is_directory(path, ec)) throw Error(mesh_error(path, "is a directory"));
+  require_regular_file(path, "mesh");
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec) throw Error(mesh_error(path, "cannot read the file's size"), ErrorKind::Io);
   if (size == 0) throw Error(mesh_error(path, "file is empty"));

@@ -32,21 +32,36 @@ inline constexpr long kStaleTemporarySeconds = 3600;
 std::size_t remove_stale_temporaries(const std::vector<std::string>& paths);
 
 /// Calls `write(tmp)` and renames tmp to `path`. Throws chiaro::Error (Io) naming `path`
-/// if the rename fails; removes tmp on any failure and rethrows.
+/// if the rename fails, (Input) if `path` exists and is not a regular file; removes tmp on
+/// any failure and rethrows.
 void write_atomically(const std::string& path, const std::function<void(const std::string& tmp)>& write);
 
 /// Writes `content` to `path` atomically.
 void write_text_file(const std::string& path, const std::string& content);
 
+/// Throws chiaro::Error (Input) naming `path` unless it names an existing regular file
+/// (symbolic links followed): "cannot read 'x': no such file", "...: is a directory",
+/// "...: not a regular file (a FIFO)" (a device, socket). Every reader of the library
+/// calls it before it opens a file, so a FIFO is refused instead of blocking forever and a
+/// device instead of being read without end. `what` prefixes the path ("image", "mesh").
+void require_regular_file(const std::string& path, const std::string& what = "");
+
+/// Throws chiaro::Error (Input) naming `path` if it exists and is not a regular file (a
+/// device such as /dev/full, a FIFO, a socket, a folder): an output is written to a
+/// temporary file and renamed over its destination, which would replace the special file
+/// with a regular one. Called by require_writable, write_atomically and FileSet::stage.
+void require_output_replaceable(const std::string& path);
+
 /// The most read_text_file reads by default (PATTERN.json, .cbrt, hashed inputs).
 inline constexpr std::size_t kMaxTextFileBytes = std::size_t(1) << 30;
 
 /// Reads a whole file of at most `max_bytes`; throws chiaro::Error naming `path` if it
-/// cannot be read or is larger (a device such as /dev/zero is refused, not read forever).
+/// cannot be read, is larger, or is not a regular file (require_regular_file).
 std::string read_text_file(const std::string& path, std::size_t max_bytes = kMaxTextFileBytes);
 
 /// Throws chiaro::Error naming `path` if a file could not be created there (its folder is
-/// missing or not writable, or the path is a folder). Call before long work.
+/// missing or not writable, or the path exists and is not a regular file: a folder, a
+/// device, a FIFO). Call before long work.
 void require_writable(const std::string& path);
 
 /// The files of one result, written together or not at all. stage() writes a file to its
@@ -62,7 +77,8 @@ class FileSet {
   FileSet& operator=(const FileSet&) = delete;
   ~FileSet();
 
-  /// Calls `write(tmp)`. An error naming tmp is rethrown naming `path`.
+  /// Calls `write(tmp)`. An error naming tmp is rethrown naming `path`. Refuses a `path`
+  /// that exists and is not a regular file (require_output_replaceable).
   void stage(const std::string& path, const std::function<void(const std::string& tmp)>& write);
   void stage_text(const std::string& path, const std::string& content);
   /// Renames all staged files into place, in staging order. Throws chiaro::Error (Io).

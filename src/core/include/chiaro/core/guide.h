@@ -22,9 +22,13 @@ Image fit_guide(Image value, int width, int height);
 /// otherwise keeps the file's size). Throws chiaro::Error naming the path.
 Image load_guide(const std::string& path, int width = 0, int height = 0);
 
+/// The largest side of a guide: PatternParams::kMaxSize, the CLI's --size cap.
+inline constexpr int kMaxGuideSize = 8192;
+
 /// The built-in guide sketch, after the seed's Lucy sketch: a bright ellipse (the lit
 /// statue) fading through partial shade into shadow, and two small bright gaps.
-/// Resolution independent: the same sketch at any size.
+/// Resolution independent: the same sketch at any size. Throws chiaro::Error (Input)
+/// unless width and height are in [1, kMaxGuideSize].
 Image builtin_guide(int width, int height);
 
 }  // namespace chiaro

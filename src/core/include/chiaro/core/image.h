@@ -94,6 +94,8 @@ void write_image_with_exposure(const std::string& path, const Image& image, doub
 
 /// Resamples with a filter (OpenImageIO's resize, a Blackman–Harris filter sized to the
 /// scale factor, i.e. properly low-passed when minifying).
+/// Throws chiaro::Error (Input) unless width and height are at least 1 and width x height
+/// is at most kMaxImagePixels (what the readers take).
 Image resize_image(const Image& image, int width, int height);
 
 }  // namespace chiaro
