@@ -260,3 +260,21 @@ TEST(Breeze, BadParametersNameTheKey) {
   EXPECT_NE(error("[motion]\nwindspeed = 3\n").find("motion.windspeed: unknown key"), std::string::npos);
   EXPECT_EQ(error("[motion]\nframes = 100\nwind_direction = 45\n"), "");
 }
+
+// Class 3 (issue 28): the excitation's length is at most 10^5 frames (10^6 ran past 60 s at
+// 5.5 GB before frame 1; a longer shot repeats it), and a breeze whose signals would exceed
+// kMaxExcitationSamples is refused, naming motion.frames, before they are made.
+TEST(Breeze, TheExcitationLengthIsBoundedAndSoAreItsSignals) {
+  MotionParams p;
+  p.frames = 1000000;
+  EXPECT_NE(test::error_of([&] { p.validate(); }).find("frames"), std::string::npos);
+  p.frames = 100000;
+  EXPECT_NO_THROW(p.validate());
+  // 400 instances: 20 groups -> 40 + 2000 signals of 10^5 frames = 2.04e8 samples > 2^27.
+  const std::string e = test::error_of([&] { BreezeMotion(grid_instances(400), 1.0, p, 1); });
+  EXPECT_NE(e.find("motion.frames = 100000"), std::string::npos) << e;
+  EXPECT_NE(e.find("2040 excitation signals"), std::string::npos) << e;
+  EXPECT_NE(e.find("motion.length"), std::string::npos) << e;
+  p.frames = 2000;  // the default: 2040 x 2000 samples
+  EXPECT_NO_THROW(BreezeMotion(grid_instances(400), 1.0, p, 1));
+}

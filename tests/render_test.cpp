@@ -746,3 +746,22 @@ TEST(RenderAov, HalfExrKeepsDepthAndNormalsFloat) {
   EXPECT_EQ(s.types[0], OIIO::TypeDesc::HALF);
   EXPECT_EQ(s.types[std::size_t(std::find(s.names.begin(), s.names.end(), "Z") - s.names.begin())], OIIO::TypeDesc::FLOAT);
 }
+
+// Class 2 (issue 28): Renderer::render caps spp and the size as the CLI does, with the same
+// message (Python's render(spp=10**9) ran for minutes).
+TEST(RenderLimits, SppAndSizeAreCappedInTheLibrary) {
+  Scene s = builtin_scene();
+  Renderer r(s, test::context(1));
+  const View v = camera_view(s.cameras.front(), 8, 8);
+  RenderOptions o;
+  o.width = 8;
+  o.height = 8;
+  o.spp = 1000000000;
+  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o); }), "spp 1000000000 is out of range [1, 4096]");
+  o.spp = 0;
+  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o); }), "spp 0 is out of range [1, 4096]");
+  o.spp = 1;
+  o.width = 40000;
+  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o); }),
+            "render size 40000x8: width and height must be in [1, 32768]");
+}

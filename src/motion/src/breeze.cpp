@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "chiaro/core/config.h"
@@ -34,7 +35,7 @@ const MotionTable& motion_table() {
   static const T t(
       "motion",
       {
-          T::integer("frames", &MotionParams::frames, R::closed(2, 1e6), "frames", "N, the excitation's length"),
+          T::integer("frames", &MotionParams::frames, R::closed(2, 1e5), "frames", "N, the excitation's length"),
           T::integer("length", &MotionParams::length, R::closed(0, 1e7), "frames",
                      "frames in the shot; 0 = frames (longer shots repeat the excitation)"),
           T::real("fps", &MotionParams::fps, R::above(0, 1000), "frames/s", "k, the shot's frame rate"),
@@ -108,6 +109,15 @@ BreezeMotion::BreezeMotion(std::vector<ShapeInstance> base, double aspect, const
     Rng init(seed, kGroupingStream, 0), draw(seed, kGroupingStream, 1);
     const FuzzyClusters fcm = fuzzy_c_means(centres, c, params_.fuzzifier, init, 100, 1e-5);
     group_of_ = assign_by_membership(fcm, draw);
+    const std::size_t signals = 2 * std::size_t(c) + 5 * n;
+    if (signals * std::size_t(params_.frames) > kMaxExcitationSamples) {
+      char mib[32];
+      std::snprintf(mib, sizeof mib, "%.0f MiB", double(signals) * params_.frames * 4.0 / double(1 << 20));
+      throw Error("motion.frames = " + std::to_string(params_.frames) + ": the breeze of " + std::to_string(n) +
+                  " leaves needs " + std::to_string(signals) + " excitation signals of that many frames (" + mib +
+                  "), more than the " + std::to_string((kMaxExcitationSamples * sizeof(float)) >> 20) +
+                  " MiB a breeze may hold; lower motion.frames (a longer shot repeats the excitation: motion.length)");
+    }
     ExcitationParams e{params_.frames, params_.fps, params_.beta_group, params_.deviation};
     for (int g = 0; g < 2 * c; ++g) {
       Rng rng(seed, kGroupSignalStream, std::uint64_t(g));

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -31,6 +32,15 @@ bool program_on_path(const std::string& program, const std::string& path_list) {
     if (!dir.empty() && ::access((std::filesystem::path(dir) / program).c_str(), X_OK) == 0) return true;
   }
   return false;
+}
+
+void require_video_path(const std::string& path, const std::string& what) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".mp4") {
+    throw Error(what + " '" + path + "': the name must end in .mp4 (chiaro writes an H.264 MP4 video)",
+                ErrorKind::Input);
+  }
 }
 
 namespace {
@@ -72,6 +82,8 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, int c
   if (width < 1 || height < 1 || (channels != 1 && channels != 3) || !(fps > 0) || !std::isfinite(fps)) {
     throw Error("video '" + path + "': frames must be at least 1x1 with 1 or 3 channels at fps > 0", ErrorKind::Input);
   }
+  require_video_path(path);
+  require_output_replaceable(path);
   char size[32], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);

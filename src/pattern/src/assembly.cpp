@@ -7,8 +7,11 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/hash.h"
+#include "chiaro/pattern/params.h"
 
 namespace chiaro {
+
+static_assert(PatternParams::kMaxSize == kMaxGuideSize, "the guide's size cap is the pattern's");
 
 namespace {
 

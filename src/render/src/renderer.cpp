@@ -502,6 +502,14 @@ struct FrameRenderer {
 
 Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats,
                        const Job& job) {
+  const int W = options.width, H = options.height, spp = options.spp;
+  if (W < 1 || H < 1 || W > kMaxRenderSize || H > kMaxRenderSize) {
+    throw Error("render size " + std::to_string(W) + "x" + std::to_string(H) + ": width and height must be in [1, " +
+                std::to_string(kMaxRenderSize) + "]");
+  }
+  if (spp < 1 || spp > kMaxSpp) {
+    throw Error("spp " + std::to_string(spp) + " is out of range [1, " + std::to_string(kMaxSpp) + "]");
+  }
   // The brightness each interpolative object shows (null: Lambert), f_s brought up to date.
   std::vector<const MeshColors*> shown(impl_->scene->objects.size(), nullptr);
   if (options.brightness != BrightnessView::Lambert) {
@@ -514,8 +522,6 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   }
   const Impl& m = *impl_;
   const Scene& scene = *m.scene;
-  const int W = options.width, H = options.height, spp = options.spp;
-  CHIARO_CHECK(W > 0 && H > 0 && spp > 0);
   if ((options.aovs & kAovsAll) == 0 || (options.aovs & ~unsigned(kAovsAll)) != 0) {
     throw Error("render: the AOV selection " + std::to_string(options.aovs) + " names no AOV group or unknown ones");
   }

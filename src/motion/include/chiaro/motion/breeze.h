@@ -26,7 +26,7 @@
 namespace chiaro {
 
 struct MotionParams {
-  int frames = 2000;              ///< N, excitation length [2, 10^6]
+  int frames = 2000;              ///< N, excitation length [2, 10^5] (a longer shot repeats it)
   int length = 0;                 ///< frames in the shot; 0 = N [0, 10^7]
   double fps = 30.0;              ///< k (0, 1000]
   double beta_group = 2.0;        ///< (0, 10]; magnitudes fall as f^-beta, power as f^-2beta
@@ -62,9 +62,15 @@ std::span<const ParamSpec> motion_parameters();
 /// Reads [motion] (unknown keys and bad values throw, naming "file: motion.key").
 void read_motion_params(const toml::table& root, const std::string& file, MotionParams& params);
 
+/// The most excitation samples a breeze holds: (2 x groups + 5 x instances) signals of
+/// motion.frames floats each, made before the first frame (2^27 floats, 512 MiB).
+inline constexpr std::size_t kMaxExcitationSamples = std::size_t(1) << 27;
+
 class BreezeMotion {
  public:
-  /// `aspect` = plane width / height (y offsets scale by it). Throws chiaro::Error.
+  /// `aspect` = plane width / height (y offsets scale by it). Throws chiaro::Error, also
+  /// when the signals would exceed kMaxExcitationSamples (naming motion.frames) before
+  /// anything is allocated for them.
   BreezeMotion(std::vector<ShapeInstance> base, double aspect, const MotionParams& params, std::uint64_t seed);
 
   /// Frame index of the current state (starts at 0: at rest, the base pattern).

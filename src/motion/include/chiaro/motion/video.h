@@ -25,12 +25,17 @@ namespace chiaro {
 /// list; empty = the PATH environment variable).
 bool program_on_path(const std::string& program, const std::string& path_list = "");
 
+/// Throws chiaro::Error (Input) naming `path` unless its extension is .mp4 (any case): the
+/// encoder writes an MP4 container, and a file's name should say what it holds.
+void require_video_path(const std::string& path, const std::string& what = "video");
+
 class VideoEncoder {
  public:
   /// Frames are width x height with 1 (grey) or 3 (RGB) channels, values in [0, 1] (clamped;
   /// 8-bit like the PNG frames); odd sizes are padded to even ones (H.264 needs them).
   /// `ffmpeg`: the program to run (a name looked up on PATH, or a path). Throws chiaro::Error
-  /// (Io) when it cannot be started.
+  /// (Io) when it cannot be started, (Input) when `path` does not end in .mp4
+  /// (require_video_path) or exists and is not a regular file (require_output_replaceable).
   VideoEncoder(const std::string& path, int width, int height, int channels, double fps,
                const std::string& ffmpeg = "ffmpeg");
   ~VideoEncoder();

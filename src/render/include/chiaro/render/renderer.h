@@ -96,9 +96,14 @@ std::vector<std::string> aov_channel_names(unsigned groups);
 /// default brightness f_s, or plain Lambert shading with the moderate texture as albedo.
 enum class BrightnessView { Edited, Default, Lambert };
 
+/// The largest image side and samples per pixel a render takes (the CLI's --size and
+/// --spp caps; Renderer::render refuses more, so every host has them).
+inline constexpr int kMaxRenderSize = 32768;
+inline constexpr int kMaxSpp = 4096;
+
 struct RenderOptions {
-  int width = 960, height = 540;
-  int spp = 4;
+  int width = 960, height = 540;  ///< [1, kMaxRenderSize]
+  int spp = 4;                    ///< [1, kMaxSpp]
   std::uint64_t seed = 1;
   BrightnessView brightness = BrightnessView::Edited;
   /// The AOV groups to fill (AovGroups bits, at least one): the image holds only their
