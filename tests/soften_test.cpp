@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <tuple>
 
@@ -565,4 +566,42 @@ TEST(SoftenEdges, MirroredEdgesGiveTheSameBytesForAnyThreadCount) {
   const Image ma = Softener(p, 300, 200, one).render({builtin_leaf()}, a, 0.04).mask;
   const Image mb = Softener(p, 300, 200, three).render({builtin_leaf()}, a, 0.04).mask;
   EXPECT_EQ(ma.pixels, mb.pixels);
+}
+
+// Class 6 (issue 28): the soften transforms poll their Job. A cancellation throws
+// Interrupted, and the Softener and Convolver stay usable: the next render is the same bytes.
+TEST(Soften, CancellationStopsTheTransformsAndLeavesTheSoftenerUsable) {
+  chiaro::ExecutionContext pool(2);
+  auto inst = scattered(200, 1);
+  const SoftenParams p = two_layers();
+  assign_layers_and_colours(inst, p, 7);
+  CancelToken token;
+  token.request();
+  Job cancelled;
+  cancelled.cancel = &token;
+  const auto interrupted = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return e.kind() == ErrorKind::Interrupted;
+    }
+    return false;
+  };
+  EXPECT_TRUE(interrupted([&] { Softener(p, 128, 96, pool, cancelled); }));
+  Softener soft(p, 128, 96, pool);
+  const Image expected = soft.render({builtin_leaf()}, inst, 0.05).mask;
+  // Cancelled once the sharp layers are drawn: inside the first blur.
+  CancelToken later;
+  Job job;
+  job.cancel = &later;
+  job.progress = [&](double, std::string_view) { later.request(); };
+  EXPECT_TRUE(interrupted([&] { (void)soft.render({builtin_leaf()}, inst, 0.05, false, job); }));
+  EXPECT_EQ(soft.render({builtin_leaf()}, inst, 0.05).mask.pixels, expected.pixels);
+  // A Convolver: interrupted, then the same bytes as before.
+  ThreadPool threads(2);
+  Convolver conv(41, 37, disk_kernel(9.0), EdgeMode::Mirror, threads);
+  const Image in = delta_image(41, 37, 20, 18);
+  const Image out = conv.convolve(in);
+  EXPECT_TRUE(interrupted([&] { (void)conv.convolve(in, cancelled); }));
+  EXPECT_EQ(conv.convolve(in).pixels, out.pixels);
 }

@@ -83,12 +83,13 @@ struct Convolver::Impl {
 
   static int padded_size(int n, int k, EdgeMode e) { return e != EdgeMode::Wrap ? fast_fft_size(n + k - 1) : n; }
 
-  Impl(int width, int height, const Image& kernel, EdgeMode e, ThreadPool& p)
+  Impl(int width, int height, const Image& kernel, EdgeMode e, ThreadPool& p, const Job& job)
       : w(width), h(height), pw(padded_size(width, kernel.width, e)), ph(padded_size(height, kernel.height, e)),
         cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e), pool(p),
         real(std::size_t(rstride) * ph), spectrum(std::size_t(2) * cstride * ph) {
+    job.throw_if_cancelled("soften");  // between the steps that do not poll (allocation, planning)
     make_plans();
-    load_kernel(kernel);
+    load_kernel(kernel, job);
   }
 
   /// Whether `kernel` needs the transform size this Impl has (then load_kernel may take it).
@@ -98,18 +99,20 @@ struct Convolver::Impl {
 
   /// The kernel's spectrum: the kernel wrapped around the origin, transformed once; and the
   /// padding maps, which depend on the kernel's radius.
-  void load_kernel(const Image& kernel) {
+  void load_kernel(const Image& kernel, const Job& job) {
+    job.throw_if_cancelled("soften");
     src_col = padding_map(w, pw, kernel.width / 2, edges);
     src_row = padding_map(h, ph, kernel.height / 2, edges);
     const int kx = kernel.width / 2, ky = kernel.height / 2;
     std::fill(real.p, real.p + std::size_t(rstride) * ph, 0.0f);
+    job.throw_if_cancelled("soften");
     for (int y = 0; y < kernel.height; ++y) {
       for (int x = 0; x < kernel.width; ++x) {
         const int tx = ((x - kx) % pw + pw) % pw, ty = ((y - ky) % ph + ph) % ph;
         real.p[std::size_t(ty) * rstride + tx] += kernel.at(x, y);
       }
     }
-    forward();
+    forward(job);
     kernel_spectrum.resize(std::size_t(ph) * cw);
     const float scale = 1.0f / (float(pw) * float(ph));
     for (int y = 0; y < ph; ++y)
@@ -150,45 +153,50 @@ struct Convolver::Impl {
 
   // Rows and column blocks are split into one contiguous range per thread; each row and
   // each block of columns is transformed by the same plan whatever the split, so the
-  // result does not depend on the thread count.
+  // result does not depend on the thread count. `job` is polled before each row or block
+  // (a cancelled pass stops within one row's transform and throws: the buffers then hold
+  // no result, and the next convolve starts over).
   template <class F>
-  void split(int items, F&& f) {
+  void split(int items, const Job& job, F&& f) {
     const int parts = std::min(items, pool.size());
     pool.parallel_for(std::size_t(parts), [&](std::size_t t, int) {
       const int begin = int(t) * items / parts, end = int(t + 1) * items / parts;
-      for (int i = begin; i < end; ++i) f(i);
+      for (int i = begin; i < end && !job.cancelled(); ++i) f(i);
     });
+    job.throw_if_cancelled("soften");
   }
 
-  void rows(fftwf_plan plan, bool forward_dir) {
-    split(ph, [&](int y) {
+  void rows(fftwf_plan plan, bool forward_dir, const Job& job) {
+    split(ph, job, [&](int y) {
       float* r = real.p + std::size_t(y) * rstride;
       if (forward_dir) fftwf_execute_dft_r2c(plan, r, spec_row(y));
       else fftwf_execute_dft_c2r(plan, spec_row(y), r);
     });
   }
 
-  void columns(fftwf_plan block, fftwf_plan tail) {
+  void columns(fftwf_plan block, fftwf_plan tail, const Job& job) {
     const int blocks = (cw + kColumnBlock - 1) / kColumnBlock;
-    split(blocks, [&](int b) {
+    split(blocks, job, [&](int b) {
       fftwf_complex* p = spec_row(0) + std::size_t(b) * kColumnBlock;
       const bool partial = (b + 1) * kColumnBlock > cw;
       fftwf_execute_dft(partial ? tail : block, p, p);
     });
   }
 
-  void forward() {
-    rows(row_forward, true);
-    columns(col_forward, col_forward_tail);
+  void forward(const Job& job) {
+    rows(row_forward, true, job);
+    columns(col_forward, col_forward_tail, job);
   }
 
-  void inverse() {
-    columns(col_inverse, col_inverse_tail);
-    rows(row_inverse, false);
+  void inverse(const Job& job) {
+    columns(col_inverse, col_inverse_tail, job);
+    rows(row_inverse, false, job);
   }
 
-  void convolve(const float* in, float* out) {
+  void convolve(const float* in, float* out, const Job& job) {
+    job.throw_if_cancelled("soften");
     for (int y = 0; y < ph; ++y) {
+      if ((y & 255) == 0) job.throw_if_cancelled("soften");
       float* r = real.p + std::size_t(y) * rstride;
       const int sy = src_row[std::size_t(y)];
       if (sy < 0) {
@@ -205,13 +213,13 @@ struct Convolver::Impl {
         }
       }
     }
-    forward();
-    split(ph, [&](int y) {
+    forward(job);
+    split(ph, job, [&](int y) {
       std::complex<float>* sp = reinterpret_cast<std::complex<float>*>(spec_row(y));
       const std::complex<float>* k = &kernel_spectrum[std::size_t(y) * cw];
       for (int x = 0; x < cw; ++x) sp[x] *= k[x];
     });
-    inverse();
+    inverse(job);
     for (int y = 0; y < h; ++y) {
       const float* r = real.p + std::size_t(y) * rstride;
       std::copy(r, r + w, out + std::size_t(y) * w);
@@ -233,18 +241,18 @@ void check_kernel(int width, int height, const Image& kernel, EdgeMode edges) {
 }
 }  // namespace
 
-Convolver::Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool) {
+Convolver::Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool, const Job& job) {
   check_kernel(width, height, kernel, edges);
-  impl_ = std::make_unique<Impl>(width, height, kernel, edges, pool);
+  impl_ = std::make_unique<Impl>(width, height, kernel, edges, pool, job);
 }
 
-bool Convolver::set_kernel(const Image& kernel) {
+bool Convolver::set_kernel(const Image& kernel, const Job& job) {
   check_kernel(impl_->w, impl_->h, kernel, impl_->edges);
   if (impl_->fits(kernel)) {
-    impl_->load_kernel(kernel);
+    impl_->load_kernel(kernel, job);
     return true;
   }
-  impl_ = std::make_unique<Impl>(impl_->w, impl_->h, kernel, impl_->edges, impl_->pool);
+  impl_ = std::make_unique<Impl>(impl_->w, impl_->h, kernel, impl_->edges, impl_->pool, job);
   return false;
 }
 
@@ -252,15 +260,15 @@ EdgeMode Convolver::edges() const { return impl_->edges; }
 
 Convolver::~Convolver() = default;
 
-void Convolver::convolve(const float* in, float* out) { impl_->convolve(in, out); }
+void Convolver::convolve(const float* in, float* out, const Job& job) { impl_->convolve(in, out, job); }
 
-Image Convolver::convolve(const Image& image) {
+Image Convolver::convolve(const Image& image, const Job& job) {
   CHIARO_CHECK(image.width == impl_->w && image.height == impl_->h);
   Image out(image.width, image.height, image.channels);
   std::vector<float> plane(std::size_t(image.width) * image.height);
   for (int c = 0; c < image.channels; ++c) {
     for (std::size_t i = 0; i < plane.size(); ++i) plane[i] = image.pixels[i * image.channels + c];
-    impl_->convolve(plane.data(), plane.data());
+    impl_->convolve(plane.data(), plane.data(), job);
     for (std::size_t i = 0; i < plane.size(); ++i) out.pixels[i * image.channels + c] = plane[i];
   }
   return out;

@@ -19,15 +19,15 @@ std::vector<std::string> layer_output_paths(const std::string& dir, std::size_t 
 }
 
 SoftMask soften_pattern(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                        int width, int height, ExecutionContext& context, bool keep_layers) {
-  Softener softener(params, width, height, context);
-  return soften_pattern(softener, pattern, instances, keep_layers);
+                        int width, int height, ExecutionContext& context, bool keep_layers, const Job& job) {
+  Softener softener(params, width, height, context, job);
+  return soften_pattern(softener, pattern, instances, keep_layers, job);
 }
 
 SoftMask soften_pattern(Softener& softener, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                        bool keep_layers) {
+                        bool keep_layers, const Job& job) {
   assign_layers_and_colours(instances, softener.params(), pattern.params.seed);
-  return softener.render(pattern.shapes, instances, pattern.params.shape_size, keep_layers);
+  return softener.render(pattern.shapes, instances, pattern.params.shape_size, keep_layers, job);
 }
 
 void stage_soft_outputs(FileSet& files, const SoftMask& soft, const std::string& output, const std::string& layers_dir,

@@ -89,12 +89,12 @@ SoftModel soft_model(const SoftenParams& params, int width, int height) {
   return model;
 }
 
-Softener::Softener(const SoftenParams& params, int width, int height, ExecutionContext& context)
+Softener::Softener(const SoftenParams& params, int width, int height, ExecutionContext& context, const Job& job)
     : width_(width), height_(height), pool_(context.pool()) {
-  set_params(params);
+  set_params(params, job);
 }
 
-void Softener::set_params(const SoftenParams& params) {
+void Softener::set_params(const SoftenParams& params, const Job& job) {
   SoftenParams p = params;
   p.validate();
   const EdgeMode edges = p.tile ? EdgeMode::Wrap : p.edge == "open" ? EdgeMode::Zero : EdgeMode::Mirror;
@@ -103,11 +103,12 @@ void Softener::set_params(const SoftenParams& params) {
   std::vector<std::unique_ptr<Convolver>> convolvers;
   try {
     for (std::size_t l = 0; l < kernels.size(); ++l) {
+      job.throw_if_cancelled("soften");
       if (l < convolvers_.size() && convolvers_[l]->edges() == edges) {
-        convolvers_[l]->set_kernel(kernels[l]);
+        convolvers_[l]->set_kernel(kernels[l], job);
         convolvers.push_back(std::move(convolvers_[l]));
       } else {
-        convolvers.push_back(std::make_unique<Convolver>(width_, height_, kernels[l], edges, pool_));
+        convolvers.push_back(std::make_unique<Convolver>(width_, height_, kernels[l], edges, pool_, job));
       }
     }
   } catch (...) {  // out of memory, or FFTW could not plan: unusable until a set_params succeeds
@@ -147,12 +148,14 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
     if (channels == 1) {
       layer_counts_[l].assign(n, 0);
       for (const ShapeInstance& s : layer_instances_[l]) {
+        if (job.cancelled()) break;
         rasterize_instance(shapes.at(s.shape), s, frame, +1, layer_counts_[l].data(), nullptr, layer_scratch_[l]);
       }
     } else {
       layer_ids_[l] = render_ids(shapes, layer_instances_[l], frame);
     }
   });
+  job.throw_if_cancelled("soften");
   // 2. Blur each layer (background + kernel * (sharp - background)) and multiply. Beyond
   //    the frame the convolver sees the layer mirrored (edge "mirror"), the background
   //    (sharp - background = 0: "open") or the opposite edge (tile).
@@ -179,7 +182,7 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
         if (keep_layers) sharp.pixels[i * channels + c] = v;
         plane_[i] = v - b;
       }
-      convolvers_[l]->convolve(plane_.data(), plane_.data());
+      convolvers_[l]->convolve(plane_.data(), plane_.data(), job);
       float* mask = out.mask.pixels.data();
       for (std::size_t i = 0; i < n; ++i) {
         const float v = std::clamp(plane_[i] + b, 0.0f, 1.0f);  // FFT round-off only

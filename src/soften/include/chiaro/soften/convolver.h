@@ -18,6 +18,7 @@
 
 #include <memory>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
 #include "chiaro/core/thread_pool.h"
 
@@ -28,8 +29,9 @@ enum class EdgeMode { Zero, Mirror, Wrap };
 class Convolver {
  public:
   /// `kernel`: 1 channel, odd width and height, centre pixel = origin. In Wrap mode it
-  /// must not be larger than the image. Throws chiaro::Error otherwise.
-  Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool);
+  /// must not be larger than the image. Throws chiaro::Error otherwise. The kernel's
+  /// transform polls `job` as convolve() does.
+  Convolver(int width, int height, const Image& kernel, EdgeMode edges, ThreadPool& pool, const Job& job = {});
   ~Convolver();
   Convolver(const Convolver&) = delete;
   Convolver& operator=(const Convolver&) = delete;
@@ -37,14 +39,18 @@ class Convolver {
   /// Takes another kernel (same rules as the constructor) for the same size and edges: the
   /// result is the same bytes as a new Convolver's. When it needs the same transform size
   /// the buffers and plans are kept (no allocation: what makes a live preview fast);
-  /// returns whether they were.
-  bool set_kernel(const Image& kernel);
+  /// returns whether they were. A cancellation of `job` throws (then the Convolver must be
+  /// given a kernel again before it convolves).
+  bool set_kernel(const Image& kernel, const Job& job = {});
   EdgeMode edges() const;
 
   /// out = in * kernel; `in` and `out` hold width*height floats (may be the same array).
-  void convolve(const float* in, float* out);
+  /// `job` is polled before each row and block of columns of the transforms: a cancellation
+  /// throws Error(ErrorKind::Interrupted) within one row's transform, `out` then holds no
+  /// result and the Convolver stays usable.
+  void convolve(const float* in, float* out, const Job& job = {});
   /// Convolves every channel of an image of this size.
-  Image convolve(const Image& image);
+  Image convolve(const Image& image, const Job& job = {});
 
   int padded_width() const;
   int padded_height() const;

@@ -23,13 +23,15 @@ std::vector<std::string> layer_output_paths(const std::string& dir, std::size_t 
 /// The soft mask of `pattern` at width x height. `instances` (normally pattern.instances, or
 /// a copy with some layers cleared) first get the layers and colours they lack
 /// (assign_layers_and_colours with the pattern's seed), in place, so the caller can record
-/// them. With `keep_layers`, the result holds each layer's sharp and soft image too.
+/// them. With `keep_layers`, the result holds each layer's sharp and soft image too. `job`
+/// is polled throughout (Softener): a cancellation throws Error(ErrorKind::Interrupted).
 SoftMask soften_pattern(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                        int width, int height, ExecutionContext& context, bool keep_layers = false);
+                        int width, int height, ExecutionContext& context, bool keep_layers = false,
+                        const Job& job = {});
 /// The same with a Softener that is kept (its parameters and size; the same bytes): a live
 /// preview keeps one and gives it each [soften] change with Softener::set_params.
 SoftMask soften_pattern(Softener& softener, const Pattern& pattern, std::vector<ShapeInstance>& instances,
-                        bool keep_layers = false);
+                        bool keep_layers = false, const Job& job = {});
 
 /// Stages the soft outputs in `files` (nothing is written until files.commit()): the mask
 /// at `output` and, when `layers_dir` is not empty, every layer's sharp and soft image at

@@ -61,8 +61,9 @@ class Softener {
   /// params.filter if set. Throws chiaro::Error when a kernel is larger than the mask
   /// (naming the layer) or the filter image cannot be used. Keeps a reference to
   /// `context` (its pool): the context must outlive the Softener. The result does not
-  /// depend on the context's thread count.
-  Softener(const SoftenParams& params, int width, int height, ExecutionContext& context);
+  /// depend on the context's thread count. The kernels' transforms poll `job` (a
+  /// cancellation throws Error(ErrorKind::Interrupted) within one row's transform).
+  Softener(const SoftenParams& params, int width, int height, ExecutionContext& context, const Job& job = {});
   ~Softener();
 
   /// Takes new parameters for the same size (a live preview after a [soften] change): the
@@ -70,13 +71,14 @@ class Softener {
   /// need the same transform size. Throws as the constructor does: for bad parameters or a
   /// kernel too large, with the Softener unchanged; out of memory or an FFTW failure leaves
   /// it unusable (render throws) until a set_params succeeds.
-  void set_params(const SoftenParams& params);
+  void set_params(const SoftenParams& params, const Job& job = {});
 
   /// Instances need assigned layers (see assign_layers_and_colours); `shape_size` as in
   /// PatternParams. Units of work: the sharp layers (together), then one blur per layer
-  /// and channel; `job` is polled before each, and progress ("layer L/N") reported after
-  /// each, ending at 1. A cancellation throws Error(ErrorKind::Interrupted) within one unit
-  /// (a mask with some layers missing is no result); the Softener stays usable.
+  /// and channel; `job` is polled before each and inside them (before each instance drawn
+  /// and each row of the transforms), and progress ("layer L/N") reported after each,
+  /// ending at 1. A cancellation throws Error(ErrorKind::Interrupted) within one row's
+  /// transform (a mask with some layers missing is no result); the Softener stays usable.
   SoftMask render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                   double shape_size, bool keep_layers = false, const Job& job = {});
 
