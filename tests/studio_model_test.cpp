@@ -2,6 +2,7 @@
 // and that what it writes equals the CLI's output for the same files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <chrono>
 #include <filesystem>
@@ -9,6 +10,8 @@
 #include <set>
 #include <sstream>
 #include <thread>
+
+#include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
 
@@ -657,6 +660,106 @@ TEST(StudioModel, TheReplayRulesOfTheTableHoldInTheLog) {
     EXPECT_FALSE(d.unsaved) << a.name;
   }
   EXPECT_EQ(logged, 3u);  // open, view, screenshot
+}
+
+
+// Audit classes (issue 28): hostile logs and exports.
+
+// An action nested 10^5 deep is refused by the log reader (its depth bound), not recursed
+// into (it crashed the replay: the log's copy and dump recurse).
+TEST(StudioHostile, ADeeplyNestedActionIsRefusedNotACrash) {
+  TempDir dir;
+  const int depth = 100000;
+  std::string log = R"([{"do": "view", "tab": )";
+  log += std::string(depth, '[') + std::string(depth, ']') + "}]";
+  test::write_file(dir.file("deep.json"), log);
+  Studio s(dir.file("p"), test::context(1), Studio::Mode::Replay);
+  const std::string e = test::error_of([&] { s.replay(dir.file("deep.json")); });
+  EXPECT_NE(e.find("deep.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("64"), std::string::npos) << e;  // the depth bound
+}
+
+// The log is one action a line; each record appends (the file is not rewritten), and a log
+// file changed behind the studio's back is written whole again, so it always holds the log.
+TEST(StudioHostile, TheLogIsAppendedOneActionALineAndStaysValidJson) {
+  TempDir dir;
+  Studio s(dir.file("p"), test::context(1), Studio::Mode::Replay);
+  for (int i = 0; i < 5; ++i) s.submit({{"do", "view"}, {"tab", "guide"}});
+  const std::string log_path = s.paths().log;
+  std::string text = test::read_file(log_path);
+  const json first = json::parse(text);
+  ASSERT_EQ(first.size(), 5u);
+  // "[\n" + five lines joined by ",\n" + "\n]\n": 1 + 5 + 1 lines.
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 7) << text;
+  EXPECT_EQ(text.substr(0, 2), "[\n");
+  EXPECT_EQ(text.substr(text.size() - 3), "\n]\n");
+  // An append keeps the earlier bytes (a rewrite by rename would give a new inode).
+  struct stat before {};
+  ASSERT_EQ(::stat(log_path.c_str(), &before), 0);
+  s.submit({{"do", "view"}, {"tab", "soft"}});
+  struct stat after {};
+  ASSERT_EQ(::stat(log_path.c_str(), &after), 0);
+  EXPECT_EQ(before.st_ino, after.st_ino) << "the log was rewritten, not appended to";
+  text = test::read_file(log_path);
+  json log = json::parse(text);
+  ASSERT_EQ(log.size(), 6u);
+  EXPECT_EQ(log.back().at("tab"), "soft");
+  // Changed by something else: written whole again (valid, all seven actions).
+  test::write_file(log_path, "[]");
+  s.submit({{"do", "view"}, {"tab", "breeze"}});
+  log = json::parse(test::read_file(log_path));
+  ASSERT_EQ(log.size(), 7u);
+  EXPECT_EQ(log.front().at("tab"), "guide");
+  EXPECT_EQ(log.back().at("tab"), "breeze");
+}
+
+// No export may replace a project file; the message names the file, not a temporary.
+TEST(StudioHostile, ExportsOntoProjectFilesAreRefused) {
+  TempDir dir;
+  const std::string project = dir.file("p");
+  auto s = replayed(project, json::array({{{"do", "new"}, {"width", 32}, {"height", 32}, {"value", 0.5}},
+                                          {{"do", "save"}}}));
+  const ProjectPaths& paths = s->paths();
+  const std::string guide_before = test::read_file(paths.guide), config_before = test::read_file(paths.config);
+  const std::pair<const char*, const char*> cases[] = {{"mask", "guide.png"},     {"pattern", "chiaro.toml"},
+                                                       {"mask", "actions.json"},  {"soft", "region.png"},
+                                                       {"pattern", "pattern.json"}, {"mask", "lightview.png"},
+                                                       {"mask", ".autosave/guide.png"}};
+  for (const auto& [what, path] : cases) {
+    SCOPED_TRACE(std::string(what) + " -> " + path);
+    const std::string log_before = test::read_file(paths.log);
+    const std::string e = test::error_of([&, w = what, p = path] { s->submit({{"do", "export"}, {"what", w}, {"path", p}}); });
+    EXPECT_NE(e.find("export.path"), std::string::npos) << e;
+    EXPECT_NE(e.find("is the project's"), std::string::npos) << e;
+    EXPECT_EQ(e.find(".tmp-"), std::string::npos) << e;
+    EXPECT_EQ(test::read_file(paths.log), log_before);
+  }
+  EXPECT_EQ(test::read_file(paths.guide), guide_before);
+  EXPECT_EQ(test::read_file(paths.config), config_before);
+  EXPECT_FALSE(fs::exists(paths.region));
+  // A video must be an .mp4; an export elsewhere still works.
+  EXPECT_NE(test::error_of([&] { s->submit({{"do", "export"}, {"what", "video"}, {"path", "out/v.bmp"}}); }).find(".mp4"),
+            std::string::npos);
+  s->submit({{"do", "export"}, {"what", "pattern"}, {"path", "out/p.json"}});
+  EXPECT_TRUE(fs::exists(fs::path(project) / "out/p.json"));
+}
+
+// The model checks "view" (and "screenshot") as the app does: with or without a display.
+TEST(StudioHostile, ViewActionsAreCheckedHeadless) {
+  TempDir dir;
+  Studio s(dir.file("p"), test::context(1), Studio::Mode::Replay);
+  s.submit({{"do", "view"}, {"tab", "leaves"}, {"mask", true}, {"size", 12.5}, {"level_of_detail", false}});
+  const auto refused = [&](const json& a, const std::string& what) {
+    const std::string e = test::error_of([&] { s.submit(a); });
+    EXPECT_NE(e.find(what), std::string::npos) << a.dump() << ": " << e;
+  };
+  refused({{"do", "view"}, {"zoom", 2}}, "view.zoom: unknown key");
+  refused({{"do", "view"}, {"tab", "nope"}}, "view.tab: \"nope\" is not one of guide");
+  refused({{"do", "view"}, {"mask", 1}}, "view.mask: must be true or false");
+  refused({{"do", "view"}, {"size", "big"}}, "view.size: must be a finite number");
+  refused({{"do", "screenshot"}}, "screenshot.path is required");
+  const json log = json::parse(test::read_file(s.paths().log));
+  EXPECT_EQ(log.size(), 1u);  // only the accepted view
 }
 
 }  // namespace

@@ -182,6 +182,7 @@ bool App::animating() const {
 }
 
 void App::apply_view(const json& view) {
+  chiaro::studio::check_view_action(view);  // the keys and names the model checks in every mode
   for (const auto& [key, value] : view.items()) {
     if (key == "do" || key == "iteration") continue;
     auto pick = [&](const char* const* names, int n) {

@@ -20,6 +20,7 @@
 #include "chiaro/core/math.h"
 #include "chiaro/material/brightness_file.h"
 #include "chiaro/render/light_mask.h"
+#include "chiaro/studio/studio.h"
 
 namespace chiaro::studio {
 
@@ -575,6 +576,7 @@ struct MaterialWorkspace::Impl {
     std::string p = r.string(key, fallback);
     if (p.empty()) throw bad(r.where(key) + " must not be empty");
     if (!fs::path(p).is_absolute()) p = (fs::path(project) / p).string();
+    require_not_project_file(ProjectPaths(project), p, r.where(key));
     return p;
   }
   /// Refuses to write over one of the scene's inputs (meshes, textures, the mask, the

@@ -2,6 +2,10 @@
 // the live optimisation on a worker thread.
 #include "chiaro/studio/studio.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,6 +14,7 @@
 #include <deque>
 #include <filesystem>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -42,6 +47,62 @@ ProjectPaths::ProjectPaths(const std::string& d)
     : dir(d), config(d + "/chiaro.toml"), guide(d + "/guide.png"), pattern(d + "/pattern.json"),
       region(d + "/region.png"), log(d + "/actions.json"), exports(d + "/out"), autosave(d + "/.autosave"),
       lightview(d + "/lightview.png") {}
+
+void require_not_project_file(const ProjectPaths& paths, const std::string& path, const std::string& where) {
+  const auto refuse = [&](const std::string& name) {
+    throw Error("studio action: " + where + " '" + path + "' is the project's " + name +
+                    ": an export must not replace a project file; export into out/",
+                ErrorKind::Input);
+  };
+  const fs::path dir(paths.dir);
+  for (const std::string& f : {paths.config, paths.guide, paths.pattern, paths.region, paths.log, paths.lightview,
+                               (dir / "lightview.json").string(), (dir / "scene.toml").string(),
+                               (dir / "material.json").string()}) {
+    if (same_file(path, f)) refuse(fs::path(f).filename().string());
+  }
+  // Anything inside .autosave (its path, normalised, starts with the folder's).
+  std::error_code ec;
+  const fs::path autosave = fs::weakly_canonical(fs::absolute(paths.autosave), ec);
+  const fs::path target = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec) return;
+  const fs::path rel = target.lexically_relative(autosave);
+  if (!rel.empty() && *rel.begin() != "..") refuse(".autosave/" + rel.string());
+}
+
+void check_view_action(const nlohmann::json& a) {
+  const auto fail = [](const std::string& key, const std::string& why) {
+    throw Error("studio action: view." + key + ": " + why, ErrorKind::Input);
+  };
+  const auto one_of = [&](const std::string& key, const nlohmann::json& v, const auto& names) {
+    if (!v.is_string()) fail(key, "must be a string");
+    const std::string text = v.get<std::string>();
+    std::string all;
+    for (const char* n : names) {
+      if (text == n) return;
+      all += std::string(all.empty() ? "" : ", ") + n;
+    }
+    fail(key, "\"" + text + "\" is not one of " + all);
+  };
+  static const std::set<std::string> booleans{"mask",           "outlines",        "play",      "breeze_on_canvas",
+                                              "soft_on_canvas", "level_of_detail", "auto_cull", "cull_all"};
+  static const std::set<std::string> numbers{"size", "softness", "grey"};
+  for (const auto& [key, v] : a.items()) {
+    if (key == "do" || key == "iteration") continue;
+    if (key == "tab") {
+      one_of(key, v, kViewTabs);
+    } else if (key == "tool") {
+      one_of(key, v, kViewTools);
+    } else if (key == "brush") {
+      one_of(key, v, kViewBrushes);
+    } else if (booleans.count(key)) {
+      if (!v.is_boolean()) fail(key, "must be true or false");
+    } else if (numbers.count(key)) {
+      if (!v.is_number() || !std::isfinite(v.get<double>())) fail(key, "must be a finite number");
+    } else {
+      fail(key, "unknown key (docs/studio.md lists the view keys)");
+    }
+  }
+}
 
 const char* to_string(RunState s) {
   switch (s) {
@@ -278,6 +339,7 @@ struct Studio::State {
   std::string message;
   bool unsaved = false;
   json log = json::array();
+  std::uintmax_t log_file_bytes = 0;  ///< the log file's size after our last write to it; 0 = unknown
   std::chrono::steady_clock::time_point last_publish, last_autosave;
 
   // --- shared with the UI thread (guarded by mu) ----------------------------------------
@@ -339,13 +401,36 @@ struct Studio::State {
     last_publish = std::chrono::steady_clock::now();
   }
 
-  void write_log() const {
-    if (paths) write_text_file(paths->log, log.dump(1) + "\n");
+  // The action log on disk is one action a line between "[" and "]" (docs/studio.md, "The
+  // action log"). The first record of a session writes it whole (atomically); each later one
+  // overwrites its closing "\n]\n" with ",\n" ACTION "\n]\n" in one write, so a record costs
+  // the same at any log length (rewriting the whole log made a replay quadratic). If the file
+  // is not what was last written, or the write fails, the log is written whole again.
+  void write_log() {
+    if (!paths) return;
+    std::string text = "[\n";
+    for (std::size_t i = 0; i < log.size(); ++i) text += (i ? ",\n" : "") + log[i].dump();
+    text += "\n]\n";
+    log_file_bytes = 0;
+    write_text_file(paths->log, text);
+    log_file_bytes = text.size();
+  }
+  bool append_log(const json& action) {
+    if (!paths || log_file_bytes < 4 || log.size() < 2) return false;
+    const int fd = ::open(paths->log.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    struct stat st {};
+    const std::string tail = ",\n" + action.dump() + "\n]\n";
+    const bool ok = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && std::uintmax_t(st.st_size) == log_file_bytes &&
+                    ::pwrite(fd, tail.data(), tail.size(), off_t(log_file_bytes - 3)) == ssize_t(tail.size());
+    ::close(fd);
+    if (ok) log_file_bytes += tail.size() - 3;
+    return ok;
   }
   void record(json action) {
     action["iteration"] = iteration();
     log.push_back(std::move(action));
-    write_log();
+    if (!append_log(log.back())) write_log();
   }
 
   // --- undo ------------------------------------------------------------------------------
@@ -617,10 +702,13 @@ struct Studio::State {
   }
 
   // --- exports --------------------------------------------------------------------------------
+  /// The path of an export (relative ones in the project folder); never a project file.
   std::string export_path(const ActionReader& r, const std::string& fallback) const {
     std::string p = r.string("path", fallback);
     if (p.empty()) throw bad_action(r.where("path") + " is empty");
-    return fs::path(p).is_absolute() ? p : (fs::path(paths->dir) / p).string();
+    p = fs::path(p).is_absolute() ? p : (fs::path(paths->dir) / p).string();
+    require_not_project_file(*paths, p, r.where("path"));
+    return p;
   }
 
   /// The frames an export names ("frames", default the whole shot), as `chiaro animate --frames`.
@@ -660,6 +748,7 @@ struct Studio::State {
       fs::create_directories(fs::path(tmpl).parent_path());
       PatternAnimation anim(p, model.params.motion, model.params.soften, p.params.width, p.params.height, context);
       const std::vector<int> frames = shot_frames(r, anim);
+      for (const int n : frames) require_not_project_file(*paths, frame_path(tmpl, n), r.where("path"));
       animate_frames(anim, frames, [&](const AnimationFrame& f) {
         write_atomically(frame_path(tmpl, f.number),
                          [&](const std::string& tmp) { write_image(tmp, f.mask, PixelDepth::UInt8); });
@@ -667,6 +756,7 @@ struct Studio::State {
     } else if (what == "video") {
       r.only({"what", "path", "frames"});
       const std::string path = export_path(r, "out/breeze.mp4");
+      require_video_path(path, r.where("path"));
       if (!program_on_path("ffmpeg")) {
         throw Error("export video needs the ffmpeg command (Debian package ffmpeg); it was not found on PATH");
       }
@@ -685,6 +775,18 @@ struct Studio::State {
   // --- the actions (the table below dispatches each to its handler) -------------------------
   // Each handler validates before it changes the model, or restores it; it returns whether the
   // action is to be logged.
+  // The app's actions: checked here too, so that a replay without a display refuses what
+  // the app would; logged, nothing else.
+  bool do_view(const ActionReader& r) {
+    check_view_action(r.a);
+    return true;
+  }
+  bool do_screenshot(const ActionReader& r) {
+    r.only({"path"});
+    if (r.string("path", "", true).empty()) throw bad_action(r.where("path") + " is empty");
+    return true;
+  }
+
   bool do_wait(const ActionReader& r) {
     r.only({});
     while (step_once()) {
@@ -1052,8 +1154,8 @@ struct Studio::State {
         {{"discard", U::None, R::Apply, "closing without saving: removes the autosave"}, &State::do_discard},
         {{"lightview", U::None, R::Apply, "renders the light view into lightview.png"}, &State::do_lightview},
         {{"export", U::None, R::Apply, "writes the pattern, a mask, the soft mask, frames or the video"}, &State::do_export},
-        {{"view", U::None, R::App, "the app's own view state"}, nullptr},
-        {{"screenshot", U::None, R::App, "the app writes the window to a file"}, nullptr},
+        {{"view", U::None, R::App, "the app's own view state"}, &State::do_view},
+        {{"screenshot", U::None, R::App, "the app writes the window to a file"}, &State::do_screenshot},
     };
     return rows;
   }
@@ -1154,7 +1256,9 @@ Studio::Studio(const std::string& dir, ExecutionContext& context, Mode mode)
   if (mode == Mode::Interactive) {
     if (fs::exists(paths_.log)) {
       try {
-        s.log = json::parse(read_text_file(paths_.log));
+        s.log = read_json_file(paths_.log);  // bounded: depth, values, size (json_reader.h)
+      } catch (const Error&) {
+        throw;
       } catch (const std::exception& e) {
         throw Error(paths_.log + ": not a studio action log: " + e.what(), ErrorKind::Input);
       }
@@ -1265,7 +1369,7 @@ MaterialWorkspace& Studio::material() { return *state_->material; }
 void Studio::replay(const std::string& log_path, const std::function<void(const json&)>& on_action) {
   json log;
   try {
-    log = json::parse(read_text_file(log_path));
+    log = read_json_file(log_path);  // bounded: an action nested 10^5 deep is refused, not recursed into
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {

@@ -58,6 +58,26 @@ struct ProjectPaths {
   std::string lightview;  ///< lightview.png (and lightview.json beside it), shown under the guide
 };
 
+/// Throws chiaro::Error (Input) when `path` is one of the project's own files, which no
+/// export may replace: chiaro.toml, guide.png, pattern.json, region.png, actions.json,
+/// lightview.png, lightview.json, the material workspace's scene.toml and material.json,
+/// and anything in .autosave ("studio action: export.path 'p/guide.png' is the project's
+/// guide.png: an export must not replace a project file; export into out/"). `where` names
+/// the key ("export.path").
+void require_not_project_file(const ProjectPaths& paths, const std::string& path, const std::string& where);
+
+/// The keys of a "view" action (the app's own state; docs/studio.md) and the names its
+/// string keys take, checked by the model in every mode, so that a log the app would refuse
+/// is refused headless too: "tab" (kViewTabs), "tool" (kViewTools), "brush" (kViewBrushes);
+/// booleans "mask", "outlines", "play", "breeze_on_canvas", "soft_on_canvas",
+/// "level_of_detail", "auto_cull", "cull_all"; finite numbers "size", "softness", "grey".
+inline constexpr const char* kViewTabs[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze", "material"};
+inline constexpr const char* kViewTools[] = {"select", "box", "lasso", "move", "add", "region_box", "region_brush"};
+inline constexpr const char* kViewBrushes[] = {"white", "black", "grey"};
+/// Throws chiaro::Error (Input) naming the key for a "view" action with an unknown key or a
+/// value of the wrong type or name ("studio action: view.zoom: unknown key").
+void check_view_action(const nlohmann::json& action);
+
 enum class RunState { Idle, Running, Paused };
 const char* to_string(RunState s);
 
