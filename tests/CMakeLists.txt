@@ -42,13 +42,15 @@ add_executable(chiaro_tests
   cli_readers_test.cpp
   cli_outputs_test.cpp
   cli_flags_test.cpp
+  cli_options_test.cpp
+  cli_hostile_test.cpp
   image_module_test.cpp
   studio_model_test.cpp
   studio_material_test.cpp
   studio_culling_test.cpp
   helpers.cpp
 )
-target_link_libraries(chiaro_tests PRIVATE chiaro_farm chiaro_studio chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
+target_link_libraries(chiaro_tests PRIVATE chiaro_cli chiaro_farm chiaro_studio chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
   PkgConfig::FFTW3F PkgConfig::FFTW3 nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO)  # render_test reads EXR headers as oiiotool would (chiaro's own code loads it as a module)
 target_compile_definitions(chiaro_tests PRIVATE

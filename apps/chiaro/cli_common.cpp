@@ -84,6 +84,19 @@ void configure_app(CLI::App& app) {
   app.formatter(fmt);
 }
 
+void refuse_empty_values(CLI::App& app) {
+  const CLI::Validator non_empty(
+      [](std::string& text) -> std::string {
+        return text.empty() ? "an empty value is not allowed (give a value or leave the flag out)" : std::string();
+      },
+      "");
+  for (CLI::Option* opt : app.get_options()) {
+    // Flags take no value (their expected count is 0); every other option, positionals too.
+    if (opt->get_expected_min() > 0) opt->check(non_empty);
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_empty_values(*sub);
+}
+
 CLI::Validator finite_range(double lo, double hi, bool lo_open) {
   const std::string range = std::string(lo_open ? "(" : "[") + to_text(lo) + ", " + to_text(hi) + "]";
   return CLI::Validator(

@@ -35,6 +35,12 @@ int guarded(const std::function<int()>& body);
 /// A CLI11 formatter that shows every option's default.
 void configure_app(CLI::App& app);
 
+/// Refuses an empty value ("--size ''", "--mask=") for every option that takes a value, of
+/// `app` and of all its subcommands, positionals included: "error: --size: an empty value
+/// is not allowed (give a value or leave the flag out)", exit 2. Call once, after every
+/// command registered its options; an empty value never silently becomes the default.
+void refuse_empty_values(CLI::App& app);
+
 // Flag checks, run by CLI11 on a flag's text before it is converted: a failure is the one
 // line "error: --flag: 'text' is out of range [lo, hi]", exit 2. Unlike CLI::Range they
 // refuse NaN and the infinities.

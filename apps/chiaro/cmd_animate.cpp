@@ -47,6 +47,7 @@ int animate(const AnimateOptions& o) {
   if (o.output.empty()) throw Error("-o 'out/mask.####.png' is required");
   check_frame_template(o.output);
   require_image_extension(frame_path(o.output, 0), "-o");
+  if (!o.video.empty()) require_video_path(o.video, "--video");
   for (const std::string* p : {&o.video, &o.trajectories, &o.excitations, &o.log}) {
     if (!p->empty()) require_writable(*p);
   }

@@ -59,12 +59,26 @@ int farm_slurm(const FarmOptions& o) {
   const std::string video_text = shot.video.empty() ? std::string() : farm::video_script(shot);
   if (o.submit && !program_on_path("sbatch")) throw Error("--submit needs sbatch (Slurm) on PATH; it was not found");
 
+  farm::check_shot_inputs(shot);
   const fs::path dir = o.out_dir.empty() ? fs::path(shot.dir) / "slurm" : fs::path(o.out_dir);
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  fs::create_directories(fs::path(shot.dir) / shot.logs, ec);  // sbatch does not create its log folder
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw Error(std::string(o.out_dir.empty() ? "the scripts' folder" : "-o") + " '" + dir.string() +
+                "' is not a folder (it names an existing file)");
+  }
   const std::string frames_file = (dir / (shot.name + "-frames.sbatch")).string();
   const std::string video_file = (dir / (shot.name + "-video.sbatch")).string();
+  std::vector<NamedPath> inputs{{"the shot file", o.shot}};
+  for (const std::string* p : {&shot.pattern, &shot.config, &shot.scene}) {
+    if (!p->empty()) inputs.push_back({"the shot's input", fs::path(*p).is_absolute() ? *p : (fs::path(shot.dir) / *p).string()});
+  }
+  std::vector<NamedPath> outputs{{"the frames script", frames_file}};
+  if (!video_text.empty()) outputs.push_back({"the video script", video_file});
+  require_distinct_files(inputs, outputs);
+  for (const NamedPath& out : outputs) require_output_replaceable(out.path);
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) throw Error("cannot create the scripts' folder '" + dir.string() + "'", ErrorKind::Io);
+  fs::create_directories(fs::path(shot.dir) / shot.logs, ec);  // sbatch does not create its log folder
   FileSet files;
   files.stage_text(frames_file, frames_text);
   if (!video_text.empty()) files.stage_text(video_file, video_text);

@@ -39,7 +39,9 @@ void require_mask_file(const std::string& path, const std::string& which) {
 bool is_exr(const std::string& path) { return lower_extension(path) == ".exr"; }
 
 void check_spp(int spp) {
-  if (spp < 1 || spp > 4096) throw Error("--spp " + std::to_string(spp) + " is out of range [1, 4096]");
+  if (spp < 1 || spp > render::kMaxSpp) {
+    throw Error("--spp " + std::to_string(spp) + " is out of range [1, " + std::to_string(render::kMaxSpp) + "]");
+  }
 }
 
 struct RenderOptionsCli {
@@ -140,7 +142,7 @@ int render_command(const RenderOptionsCli& o) {
   if (!o.id_mask.empty()) require_image_extension(o.id_mask, "--id-mask");
   if (o.spp_given) check_spp(o.spp);
   const Camera& camera = camera_of(scene, o.camera);
-  const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
+  const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, render::kMaxRenderSize);
   RenderOptions ro;
   ro.width = w;
   ro.height = h;
@@ -248,7 +250,7 @@ int lightview_command(const LightviewOptionsCli& o) {
   if (o.scene_mask && mask_path.empty()) throw Error("--with-scene-mask: the scene has no sun.mask");
   if (!mask_path.empty() && !has_frame_marker(mask_path)) require_mask_file(mask_path, "");
   Size size;
-  if (!o.size.empty()) size = parse_size(o.size, "--size", 32768);
+  if (!o.size.empty()) size = parse_size(o.size, "--size", render::kMaxRenderSize);
   const LightViewPlan plan = plan_light_view(scene, mask_path, size.width, size.height);
   size = {plan.width, plan.height};
   check_render_memory({size.width, size.height, o.spp, o.threads, !is_exr(o.output), false}, o.max_memory);
@@ -320,7 +322,7 @@ std::function<int()> register_render(CLI::App& app) {
       ->type_name("SPEC");
   cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")
       ->type_name("N")
-      ->check(int_range(1, 4096))
+      ->check(int_range(1, render::kMaxSpp))
       ->default_str("render.spp");
   cmd->add_option("--size", o->size, "Image size (default: render.size)")->type_name("WxH");
   cmd->add_option("--sun-direction", o->sun_direction, "Override sun.direction (towards the sun)")->type_name("X,Y,Z");
@@ -359,7 +361,7 @@ std::function<int()> register_lightview(CLI::App& app) {
   cmd->add_option("--size", o->size, "Image size (default: the mask's size, else 1024 wide)")->type_name("WxH");
   cmd->add_option("--mask", o->mask, "Show the scene lit through this mask (default: unmasked sun)")->type_name("FILE");
   cmd->add_flag("--with-scene-mask", o->scene_mask, "Show the scene lit through its own sun.mask");
-  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")->check(int_range(1, 4096))->default_val(1);
+  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")->check(int_range(1, render::kMaxSpp))->default_val(1);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores");
   add_max_memory_option(cmd, o->max_memory);
   cmd->add_option("-o,--output", o->output, "Output image (.png, .exr with AOVs, .tif)")->type_name("VIEW.png");

@@ -80,7 +80,7 @@ int shade_command(const ShadeOptions& o) {
   (void)chosen_object(scene, o.object);  // the scene must have one (and --object must name one)
   load_edits_onto(scene, o.object, o.brightness);
   const std::unique_ptr<LightMask> mask = scene_mask(scene, o.mask);
-  const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, 32768);
+  const auto [w, h] = size_or(o.size, scene.render.width, scene.render.height, render::kMaxRenderSize);
   const int spp = o.spp_given ? o.spp : scene.render.spp;
   check_render_memory({w, h, spp, o.threads, lower_extension(o.output) != ".exr", false}, o.max_memory);
   std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);

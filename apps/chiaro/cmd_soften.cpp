@@ -14,6 +14,7 @@
 #include "chiaro/soften/soften.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "interrupt.h"
 
 namespace chiaro::cli {
 
@@ -47,8 +48,8 @@ std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, c
 
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, ExecutionContext& context, const std::string& output, int depth,
-                         const std::string& layers_out, FileSet& files) {
-  const SoftMask soft = soften_pattern(params, pattern, instances, width, height, context, !layers_out.empty());
+                         const std::string& layers_out, FileSet& files, const Job& job) {
+  const SoftMask soft = soften_pattern(params, pattern, instances, width, height, context, !layers_out.empty(), job);
   stage_soft_outputs(files, soft, output, layers_out, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
 }
 
@@ -126,6 +127,8 @@ int soften(const SoftenOptions& o) {
   std::vector<NamedPath> outputs = layer_files(o.layers_out, params.layers.size(), o.output);
   outputs.insert(outputs.begin(), {"-o", o.output});
   require_distinct_files({{"the pattern", o.pattern}, {"--config", o.config}, {"--scene", o.scene}, {"--filter", params.filter}}, outputs);
+  std::error_code ec;
+  const bool made_layers_out = !o.layers_out.empty() && !std::filesystem::exists(o.layers_out, ec);
   prepare_layers_out(o.layers_out);
   std::vector<ShapeInstance> instances = pattern.instances;
   if (o.reassign) {
@@ -133,11 +136,26 @@ int soften(const SoftenOptions& o) {
   }
   FileSet files;  // the mask, its layers and the updated pattern: all or none
   ExecutionContext context(o.threads, ProcessThreads::Limit);
-  render_soft_outputs(params, pattern, instances, w, h, context, o.output, o.mask_depth, o.layers_out, files);
-  if (o.update) {  // record the layers and colours in the pattern file
-    pattern.instances = instances;
-    files.stage(o.pattern, [&](const std::string& tmp) { save_pattern(tmp, pattern); });
+  // Ctrl-C / SIGTERM: the transforms stop within a row, and nothing is written (a soft mask
+  // is one result: there is no partial one to keep). Exit 130.
+  install_interrupt_handlers();
+  const Job job = interrupt_job();
+  const auto interrupted = [&] {
+    if (made_layers_out) std::filesystem::remove(o.layers_out, ec);  // only if still empty
+    std::fprintf(stderr, "soften: interrupted; nothing was written\n");
+    return int(kInterrupted);
+  };
+  try {
+    render_soft_outputs(params, pattern, instances, w, h, context, o.output, o.mask_depth, o.layers_out, files, job);
+    if (o.update) {  // record the layers and colours in the pattern file
+      pattern.instances = instances;
+      files.stage(o.pattern, [&](const std::string& tmp) { save_pattern(tmp, pattern); });
+    }
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::Interrupted) return interrupted();
+    throw;
   }
+  if (job.cancelled()) return interrupted();  // during the writing: the staged files are removed
   files.commit();
   if (!o.quiet) {
     std::fprintf(stderr, "soften: %zu instances in %zu layer(s), %dx%d -> %s\n", instances.size(), params.layers.size(), w,
@@ -155,7 +173,7 @@ std::function<int()> register_soften(CLI::App& app) {
       "Settings: [soften] and [[soften.layer]] in --config (see docs/parameters.md).\n"
       "Each instance keeps the layer and palette colour recorded in PATTERN.json; unassigned ones are\n"
       "assigned from the pattern's seed (--reassign redoes all, --update records them in the file).\n"
-      "Exit codes: 0 ok, 2 bad input, 3 I/O error.");
+      "Exit codes: 0 ok, 2 bad input, 3 I/O error, 130 interrupted (nothing is written).");
   cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
   cmd->add_option("--config", o->config, "TOML file with [soften]")->type_name("FILE.toml");
   add_scene_setup_option(cmd, o->scene);

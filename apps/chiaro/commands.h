@@ -29,6 +29,8 @@ std::function<int()> register_paint(CLI::App& app);
 std::function<int()> register_composite(CLI::App& app);
 std::function<int()> register_studio(CLI::App& app);
 std::function<int()> register_farm(CLI::App& app);
+/// Registers every command on `app` (and refuse_empty_values); returns their actions.
+std::vector<std::function<int()>> register_commands(CLI::App& app);
 
 // Shared by pattern and soften (cmd_soften.cpp).
 void require_image_extension(const std::string& path, const std::string& option);
@@ -42,10 +44,10 @@ std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, c
 /// --scene SCENE.toml: the source of the sun's angular diameter and the mask plane's width.
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene);
 /// Assigns missing layers/colours in `instances`, renders the soft mask and stages it
-/// (and the layers) into `files`, on the command's context.
+/// (and the layers) into `files`, on the command's context; `job` as soften_pattern's.
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
                          int width, int height, ExecutionContext& context, const std::string& output, int depth,
-                         const std::string& layers_out, FileSet& files);
+                         const std::string& layers_out, FileSet& files, const Job& job = {});
 
 // Shared by render, lightview, shade and paint (cmd_render.cpp).
 /// The files a scene reads (the scene file, meshes, textures, brightness, a single sun.mask).

@@ -18,10 +18,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("chiaro ") + CHIARO_VERSION);
   app.require_subcommand(1);
   app.footer("Run 'chiaro COMMAND --help' for a command's options.");
-  std::vector<std::function<int()>> actions{register_pattern(app), register_soften(app), register_animate(app),
-                                            register_lightview(app), register_render(app),
-                                            register_shade(app), register_paint(app),
-                                            register_composite(app), register_studio(app), register_farm(app)};
+  const std::vector<std::function<int()>> actions = register_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -50,6 +50,18 @@ std::string lower(std::string s) {
 
 std::string program(const Shot& shot) { return shot.chiaro.empty() ? std::string("chiaro") : shot.chiaro; }
 
+// A path of the shot file as the tasks see it: relative ones in the shot's folder.
+std::string in_shot_dir(const Shot& shot, const std::string& p) {
+  return p.empty() || fs::path(p).is_absolute() ? p : (fs::path(shot.dir) / p).string();
+}
+
+// Reads a path key that must not be empty when present.
+bool read_path(ConfigSection& section, std::string_view key, std::string& value) {
+  const bool present = section.read(key, value);
+  if (present && value.empty()) throw Error(section.where(key) + ": must not be empty");
+  return present;
+}
+
 }  // namespace
 
 Shot read_shot(const std::string& path) {
@@ -63,11 +75,15 @@ Shot read_shot(const std::string& path) {
   ConfigSection s(st, "shot", path);
   if (!st) throw Error(path + ": [shot] is required");
   require_key(s, s.read("name", shot.name), "name");
+  if (shot.name.size() > kMaxShotName) {
+    throw Error(s.where("name") + ": " + std::to_string(shot.name.size()) + " characters, more than the " +
+                std::to_string(kMaxShotName) + " a shot name may have (it names the jobs and the script files)");
+  }
   if (shot.name.empty() || shot.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") != std::string::npos) {
     throw Error(s.where("name") + ": '" + shot.name + "' must be letters, digits, '_', '.' or '-' (it names the jobs)");
   }
   require_key(s, s.read("command", shot.command, {"animate", "render"}), "command");
-  s.read("chiaro", shot.chiaro);
+  read_path(s, "chiaro", shot.chiaro);
   require_key(s, s.read("frames", shot.frames), "frames");
   try {
     parse_frame_spec(shot.frames, 0, kMaxFrameNumber);
@@ -82,17 +98,17 @@ Shot read_shot(const std::string& path) {
   ConfigSection c(ct, shot.command, path);
   if (!ct) throw Error(path + ": [" + shot.command + "] is required (shot.command = '" + shot.command + "')");
   if (shot.command == "animate") {
-    require_key(c, c.read("pattern", shot.pattern), "pattern");
-    c.read("config", shot.config);
+    require_key(c, read_path(c, "pattern", shot.pattern), "pattern");
+    read_path(c, "config", shot.config);
   } else {
-    c.read("mask", shot.mask);
+    read_path(c, "mask", shot.mask);
     if (!shot.mask.empty() && !has_frame_marker(shot.mask)) {
       throw Error(c.where("mask") + ": '" + shot.mask + "' must be a sequence template ('mask.####.png')");
     }
   }
-  const bool scene = c.read("scene", shot.scene);
+  const bool scene = read_path(c, "scene", shot.scene);
   if (shot.command == "render") require_key(c, scene, "scene");
-  require_key(c, c.read("output", shot.output), "output");
+  require_key(c, read_path(c, "output", shot.output), "output");
   try {
     check_frame_template(shot.output);
   } catch (const Error& e) {
@@ -104,10 +120,27 @@ Shot read_shot(const std::string& path) {
 
   const toml::table* vt = table_of(root, "video");
   ConfigSection v(vt, "video", path);
-  if (vt) require_key(v, v.read("output", shot.video), "output");
+  if (vt) require_key(v, read_path(v, "output", shot.video), "output");
   v.read("fps", shot.fps, 0.001, 1000);
   v.finish();
   if (!shot.video.empty()) {
+    // The video job moves the MP4 over video.output: never over an input, a frame or the shot.
+    std::vector<NamedPath> inputs{{"the shot file", path}};
+    const std::pair<const char*, const std::string*> keys[] = {
+        {"pattern", &shot.pattern}, {"config", &shot.config}, {"scene", &shot.scene}};
+    for (const auto& [key, p] : keys) {
+      if (!p->empty()) inputs.push_back({shot.command + "." + key, in_shot_dir(shot, *p)});
+    }
+    const std::string video = in_shot_dir(shot, shot.video);
+    for (const NamedPath& in : inputs) {
+      if (same_file(video, in.path)) {
+        throw Error(v.where("output") + ": '" + shot.video + "' is " + in.what + " ('" + in.path +
+                    "'): the video job would replace it; give the video its own file");
+      }
+    }
+    if (has_frame_marker(shot.video)) {
+      throw Error(v.where("output") + ": '" + shot.video + "' is a frame template; the video is one file ('shot.mp4')");
+    }
     const std::vector<int> frames = shot_frames(shot);
     for (std::size_t i = 1; i < frames.size(); ++i) {
       if (frames[i] != frames[i - 1] + 1) {
@@ -128,6 +161,20 @@ Shot read_shot(const std::string& path) {
   if (shot.logs.empty()) throw Error(r.where("logs") + ": must not be empty");
   r.finish();
   return shot;
+}
+
+void check_shot_inputs(const Shot& shot) {
+  const std::pair<const char*, const std::string*> keys[] = {
+      {"pattern", &shot.pattern}, {"config", &shot.config}, {"scene", &shot.scene}};
+  for (const auto& [key, p] : keys) {
+    if (p->empty()) continue;
+    const std::string full = in_shot_dir(shot, *p);
+    try {
+      require_regular_file(full);
+    } catch (const Error& e) {
+      throw Error(shot.file + ": " + shot.command + "." + key + ": " + e.what() + " (every task would fail)");
+    }
+  }
 }
 
 std::vector<int> shot_frames(const Shot& shot) { return parse_frame_spec(shot.frames, 0, kMaxFrameNumber); }

@@ -5,6 +5,7 @@
 // `chiaro farm` does, through sbatch and squeue). Every function is thread-safe.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,19 @@ struct Shot {
   std::string logs = "logs";  ///< resources.logs: the task logs' folder (relative to dir)
 };
 
-/// Reads SHOT.toml; throws chiaro::Error naming file:line:key (unknown keys are errors).
+/// The longest shot.name: the script files are "<name>-frames.sbatch" in a folder, whose
+/// temporary names add some 40 characters, within a file name's 255.
+inline constexpr std::size_t kMaxShotName = 128;
+
+/// Reads SHOT.toml; throws chiaro::Error naming file:line:key (unknown keys are errors;
+/// so are an empty path, a name longer than kMaxShotName, and a video.output that is the
+/// shot file, one of its inputs or a frame template).
 Shot read_shot(const std::string& path);
+
+/// Throws chiaro::Error (Input) naming the key unless every input file of the shot
+/// (pattern, config, scene; relative to shot.dir) is an existing regular file: a shot
+/// whose every task would fail is refused before its scripts are written.
+void check_shot_inputs(const Shot& shot);
 
 /// The frames of the shot (its spec within [0, kMaxFrameNumber]), sorted.
 std::vector<int> shot_frames(const Shot& shot);
