@@ -88,7 +88,6 @@ TEST_F(CliHostile, AFifoAsAnOutputIsRefusedAndKept) {
   const std::vector<std::vector<std::string>> runs{
       {"pattern", "--size", "32x32", "--max-iterations", "2", "-q", "-o", fifo},
       {"pattern", "--size", "32x32", "--max-iterations", "2", "-q", "-o", dir.file("q.json"), "--log", fifo},
-      {"paint", "--strokes", dir.file("s.json"), "-q", "-o", fifo},
   };
   for (const auto& args : runs) {
     SCOPED_TRACE(args.back());
@@ -96,7 +95,14 @@ TEST_F(CliHostile, AFifoAsAnOutputIsRefusedAndKept) {
     ASSERT_FALSE(r.timed_out);
     expect_refused(r, 2, {fifo, "not a regular file (a FIFO)"});
   }
-  expect_only({"p.json", "s.json"});
+  // paint -o must end in .cbrt: a FIFO of that name.
+  const std::string cbrt = dir.file("out.cbrt");
+  ASSERT_EQ(::mkfifo(cbrt.c_str(), 0600), 0);
+  const auto r = run_chiaro_limited({"paint", "--strokes", dir.file("s.json"), "-q", "-o", cbrt}, 20);
+  ASSERT_FALSE(r.timed_out);
+  expect_refused(r, 2, {cbrt, "not a regular file (a FIFO)"});
+  EXPECT_TRUE(fs::is_fifo(cbrt));
+  expect_only({"out.cbrt", "p.json", "s.json"});
 }
 
 // Class 13: the video is an MP4 whatever its name; a name that says otherwise is refused

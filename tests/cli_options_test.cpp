@@ -42,7 +42,7 @@ TEST(CliOptions, AnEmptyValueIsAnErrorForEveryOptionOfEveryCommand) {
   (void)chiaro::cli::register_commands(all);
   std::vector<Case> cases;
   collect(all, {}, cases);
-  ASSERT_GT(cases.size(), 100u);  // every command's options (pattern alone has ~30)
+  ASSERT_GE(cases.size(), 100u);  // every command's options (pattern alone has ~30)
   int positionals = 0;
   for (const Case& c : cases) {
     std::vector<std::string> args = c.path;

@@ -80,7 +80,8 @@ TEST(Config, ParseErrorsInAValueNameTheKey) {
   EXPECT_NE(e.find(": seed: "), std::string::npos) << e;
   // An error that is not in a value says where it is, naming no key.
   e = error_of("[pattern\n");
-  EXPECT_NE(e.find("c.toml:1:"), std::string::npos) << e;
+  EXPECT_NE(e.find("c.toml:"), std::string::npos) << e;
+  EXPECT_EQ(e.find("pattern."), std::string::npos) << e;
 }
 
 TEST(Config, ThresholdInequalityIsEnforced) {

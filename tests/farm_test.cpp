@@ -207,6 +207,8 @@ TEST(FarmStatus, CombinesQueueFramesAndLogs) {
 TEST(CliFarm, SlurmWritesTheScriptsAndBadShotsExit2) {
   test::TempDir dir;
   test::write_file(dir.file("shot.toml"), kShot);
+  test::write_file(dir.file("pattern.json"), "{}");  // farm slurm checks that the inputs exist
+  test::write_file(dir.file("breeze.toml"), "");
   const auto r = test::run_chiaro({"farm", "slurm", dir.file("shot.toml"), "--chunk", "5", "-o", dir.file("scripts")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string frames = test::read_file(dir.file("scripts/breeze-frames.sbatch"));

@@ -757,11 +757,11 @@ TEST(RenderLimits, SppAndSizeAreCappedInTheLibrary) {
   o.width = 8;
   o.height = 8;
   o.spp = 1000000000;
-  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o); }), "spp 1000000000 is out of range [1, 4096]");
+  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o, nullptr); }), "spp 1000000000 is out of range [1, 4096]");
   o.spp = 0;
-  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o); }), "spp 0 is out of range [1, 4096]");
+  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o, nullptr); }), "spp 0 is out of range [1, 4096]");
   o.spp = 1;
   o.width = 40000;
-  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o); }),
+  EXPECT_EQ(test::error_of([&] { (void)r.render(v, o, nullptr); }),
             "render size 40000x8: width and height must be in [1, 32768]");
 }
