@@ -109,6 +109,34 @@ std::string range_and_unit(const ParamSpec& spec) {
   return out;
 }
 
+/// The rows of a section's parameter table (the registry: parameters.h) as input fields in
+/// a table of two columns, the field and its range and unit; the doc line is the field's
+/// tooltip. `value_of(row)` gives a row's value (ParamTable::value_of for the generic rows,
+/// the caller's for keys read by hand; null shows "-"); an entered value is applied as the
+/// action {"do": "set", "key": "section.name", "value": v} through `edit`.
+template <class S, class ValueOf, class Edit>
+void param_table(const ParamTable<S>& table, const ValueOf& value_of, const Edit& edit) {
+  const std::string id = "##" + std::string(table.specs().empty() ? "" : table.specs()[0].section);
+  if (!ImGui::BeginTable(id.c_str(), 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) return;
+  ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthStretch, 0.6f);
+  ImGui::TableSetupColumn("range", ImGuiTableColumnFlags_WidthStretch, 0.4f);
+  for (const auto& row : table.rows()) {
+    const ParamSpec& spec = row.spec;
+    ImGui::TableNextRow();
+    ImGui::TableSetColumnIndex(0);
+    ImGui::PushID(spec.name.data());
+    ImGui::SetNextItemWidth(120.0f);
+    if (const auto v = param_field(spec, value_of(row))) {
+      edit(json{{"do", "set"}, {"key", std::string(spec.section) + "." + std::string(spec.name)}, {"value", *v}});
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", std::string(spec.doc).c_str());
+    ImGui::TableSetColumnIndex(1);
+    ImGui::TextDisabled("%s", range_and_unit(spec).c_str());
+    ImGui::PopID();
+  }
+  ImGui::EndTable();
+}
+
 /// A numeric field that applies on Enter: returns true with the new value in `v`.
 bool input_double(const char* label, double& v) {
   return ImGui::InputDouble(label, &v, 0.0, 0.0, "%.6g", ImGuiInputTextFlags_EnterReturnsTrue);
@@ -878,25 +906,7 @@ void App::z_plot(float w, float h) {
 void App::tab_parameters() {
   ImGui::TextWrapped("[pattern] of chiaro.toml. Enter applies a value (validated as in the file).");
   const auto& table = pattern_parameter_table();
-  if (ImGui::BeginTable("##params", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
-    ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthStretch, 0.6f);
-    ImGui::TableSetupColumn("range", ImGuiTableColumnFlags_WidthStretch, 0.4f);
-    for (const auto& row : table.rows()) {
-      const ParamSpec& spec = row.spec;
-      ImGui::TableNextRow();
-      ImGui::TableSetColumnIndex(0);
-      ImGui::PushID(spec.name.data());
-      ImGui::SetNextItemWidth(120.0f);
-      if (const auto v = param_field(spec, table.value_of(row, doc_.params))) {
-        edit(json{{"do", "set"}, {"key", "pattern." + std::string(spec.name)}, {"value", *v}});
-      }
-      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", std::string(spec.doc).c_str());
-      ImGui::TableSetColumnIndex(1);
-      ImGui::TextDisabled("%s", range_and_unit(spec).c_str());
-      ImGui::PopID();
-    }
-    ImGui::EndTable();
-  }
+  param_table(table, [&](const auto& row) { return table.value_of(row, doc_.params); }, [&](const json& a) { edit(a); });
 }
 
 void App::tab_leaves() {
@@ -974,9 +984,16 @@ void App::tab_leaves() {
 void App::tab_soft() {
   ImGui::TextWrapped("[soften]: the soft mask of the current pattern (1024 px, recomputed on every change).");
   const SoftenParams& sp = doc_.soften;
-  double sun = sp.sun_diameter, plane = sp.plane_width;
-  if (input_double("Sun diameter (deg)", sun)) edit(json{{"do", "set"}, {"key", "soften.sun_diameter"}, {"value", sun}});
-  if (input_double("Plane width", plane)) edit(json{{"do", "set"}, {"key", "soften.plane_width"}, {"value", plane}});
+  const auto& table = soften_parameter_table();
+  param_table(
+      table,
+      [&](const auto& row) -> json {
+        // The keys [soften] reads by hand (a path, a colour): shown, edited in the file.
+        if (row.spec.name == "filter") return sp.filter;
+        if (row.spec.name == "background") return hex_colour(sp.background);
+        return table.value_of(row, sp);
+      },
+      [&](const json& a) { edit(a); });
   json layers = json::array();
   for (const auto& l : sp.layers) layers.push_back(json{{"distance", l.distance}, {"share", l.share}});
   bool layers_changed = false;
@@ -1060,18 +1077,7 @@ void App::tab_breeze() {
   if (!err.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", err.c_str());
   ImGui::TextUnformatted("[motion] (Enter applies)");
   const auto& motion = motion_parameter_table();
-  for (const auto& row : motion.rows()) {
-    const ParamSpec& spec = row.spec;
-    ImGui::PushID(spec.name.data());
-    ImGui::SetNextItemWidth(120);
-    if (const auto v = param_field(spec, motion.value_of(row, doc_.motion))) {
-      edit(json{{"do", "set"}, {"key", "motion." + std::string(spec.name)}, {"value", *v}});
-    }
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", std::string(spec.doc).c_str());
-    ImGui::SameLine();
-    ImGui::TextDisabled("%s", range_and_unit(spec).c_str());
-    ImGui::PopID();
-  }
+  param_table(motion, [&](const auto& row) { return motion.value_of(row, doc_.motion); }, [&](const json& a) { edit(a); });
   if (breeze_tex_.valid() && breeze_playing_) {
     const float w = ImGui::GetContentRegionAvail().x;
     ImGui::Image(breeze_tex_.imgui_id(), ImVec2(w, w * float(breeze_tex_.height()) / float(breeze_tex_.width())));
