@@ -987,17 +987,11 @@ struct MaterialWorkspace::Impl {
     };
     return rows;
   }
-  static const Action* find_action(const std::string& name) {
-    for (const Action& act : actions()) {
-      if (act.info.name == name) return &act;
-    }
-    return nullptr;
-  }
 
   bool apply(const json& a) {
     const std::string what = a.at("do").get<std::string>();
     const Reader r{a, what};
-    const Action* act = find_action(what);
+    const Action* act = find_action(actions(), what);
     if (!act || act->needs_scene) require_open(what);
     if (!act) throw bad("\"" + what + "\" is not a material action");
     return (this->*act->handler)(r);
@@ -1062,14 +1056,10 @@ MaterialWorkspace::MaterialWorkspace(std::string project_dir, ExecutionContext& 
 
 MaterialWorkspace::~MaterialWorkspace() = default;
 
-bool MaterialWorkspace::is_action(const std::string& name) { return Impl::find_action(name) != nullptr; }
+bool MaterialWorkspace::is_action(const std::string& name) { return find_action(Impl::actions(), name) != nullptr; }
 
 const std::vector<ActionInfo>& MaterialWorkspace::actions() {
-  static const std::vector<ActionInfo> infos = [] {
-    std::vector<ActionInfo> v;
-    for (const Impl::Action& a : Impl::actions()) v.push_back(a.info);
-    return v;
-  }();
+  static const std::vector<ActionInfo> infos = action_infos(Impl::actions());
   return infos;
 }
 
@@ -1078,7 +1068,7 @@ bool MaterialWorkspace::apply(const json& action) {
   try {
     logged = impl_->apply(action);
     // The look of the material reaches scene.toml at once, so a reopened project has it.
-    const Impl::Action* act = Impl::find_action(action.at("do").get<std::string>());
+    const Impl::Action* act = find_action(Impl::actions(), action.at("do").get<std::string>());
     if (impl_->open && act && act->writes_look) impl_->write_scene();
   } catch (...) {
     impl_->publish();

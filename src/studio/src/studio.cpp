@@ -1057,12 +1057,6 @@ struct Studio::State {
     };
     return rows;
   }
-  static const Action* find_action(const std::string& name) {
-    for (const Action& act : actions()) {
-      if (act.info.name == name) return &act;
-    }
-    return nullptr;
-  }
 
   // --- applying one action -------------------------------------------------------------------
   /// Applies `a`; returns whether it is to be logged. Throws on failure (nothing changed:
@@ -1071,7 +1065,7 @@ struct Studio::State {
     const std::string what = a.at("do").get<std::string>();
     const ActionReader r{a, what};
     if (MaterialWorkspace::is_action(what)) return material->apply(a);
-    const Action* act = find_action(what);
+    const Action* act = find_action(actions(), what);
     if (!act) throw bad_action("\"" + what + "\" is not an action");
     const bool logged = act->handler ? (this->*act->handler)(r) : true;
     return logged && act->info.replay != ReplayRule::ReplayOnly;
@@ -1195,10 +1189,7 @@ void check_action(const json& a) {
   if (!a.is_object()) throw bad_action("an action must be a JSON object");
   if (!a.contains("do") || !a.at("do").is_string()) throw bad_action("an action needs \"do\": NAME");
   const std::string name = a.at("do").get<std::string>();
-  const auto& actions = Studio::actions();
-  const bool pattern_action =
-      std::any_of(actions.begin(), actions.end(), [&](const ActionInfo& i) { return i.name == name; });
-  if (!pattern_action && !MaterialWorkspace::is_action(name)) {
+  if (!find_action(Studio::actions(), name) && !MaterialWorkspace::is_action(name)) {
     throw bad_action("\"" + name + "\" is not an action (docs/studio.md lists them)");
   }
   if (a.contains("iteration") && (!a.at("iteration").is_number_integer() || a.at("iteration").get<long long>() < 0)) {
@@ -1208,11 +1199,7 @@ void check_action(const json& a) {
 }  // namespace
 
 const std::vector<ActionInfo>& Studio::actions() {
-  static const std::vector<ActionInfo> infos = [] {
-    std::vector<ActionInfo> v;
-    for (const State::Action& a : State::actions()) v.push_back(a.info);
-    return v;
-  }();
+  static const std::vector<ActionInfo> infos = action_infos(State::actions());
   return infos;
 }
 

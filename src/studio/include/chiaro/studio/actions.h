@@ -7,6 +7,7 @@
 #pragma once
 
 #include <string_view>
+#include <vector>
 
 namespace chiaro::studio {
 
@@ -34,5 +35,32 @@ struct ActionInfo {
   ReplayRule replay;
   std::string_view doc;  ///< one line (docs/studio.md has the parameters)
 };
+
+/// The ActionInfo of a row of a table of actions: the row itself, or its `info` member (a
+/// workspace's rows add their own columns: the handler, ...).
+inline const ActionInfo& info_of(const ActionInfo& row) { return row; }
+template <class Row>
+const ActionInfo& info_of(const Row& row) {
+  return row.info;
+}
+
+/// The row of a table of actions named `name`, or null: the one lookup that the dispatch,
+/// the log reader and is_action share.
+template <class Row>
+const Row* find_action(const std::vector<Row>& rows, std::string_view name) {
+  for (const Row& row : rows) {
+    if (info_of(row).name == name) return &row;
+  }
+  return nullptr;
+}
+
+/// The `info` column of a table of actions (Studio::actions(), MaterialWorkspace::actions()).
+template <class Row>
+std::vector<ActionInfo> action_infos(const std::vector<Row>& rows) {
+  std::vector<ActionInfo> infos;
+  infos.reserve(rows.size());
+  for (const Row& row : rows) infos.push_back(row.info);
+  return infos;
+}
 
 }  // namespace chiaro::studio
