@@ -54,18 +54,12 @@ int animate(const AnimateOptions& o) {
     throw Error("--video needs the ffmpeg command (Debian package ffmpeg); it was not found on PATH");
   }
   MotionParams motion;
-  SoftenSetupInputs setup;
-  toml::table root;
-  if (!o.config.empty()) {
-    root = parse_config_file(o.config);
-    require_known_sections(root, o.config, {"pattern", "soften", "motion"});
-    setup.config = &root;
-    setup.config_file = o.config;
-  }
+  const ProjectConfig config = open_project_config(o.config);
+  SoftenSetupInputs setup = config.soften_inputs();
   // The scene is the source of the sun's angular diameter and the mask plane's width.
   setup.scene_file = o.scene;
   const SoftenParams soften = soften_setup(setup);
-  if (!o.config.empty()) read_motion_params(root, o.config, motion);
+  if (config.given()) read_motion_params(*config.table(), config.file, motion);
   if (o.fps > 0) {  // checked by its flag: finite, in (0, 1000]
     motion.fps = o.fps;
     motion.validate();

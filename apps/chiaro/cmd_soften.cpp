@@ -89,14 +89,8 @@ int soften(const SoftenOptions& o) {
   require_image_extension(o.output, "-o");
   check_layers_out(o.layers_out);
   Pattern pattern = load_pattern(o.pattern);
-  SoftenSetupInputs given;
-  toml::table config;
-  if (!o.config.empty()) {
-    config = parse_config_file(o.config);
-    require_known_sections(config, o.config, {"pattern", "soften", "motion"});
-    given.config = &config;
-    given.config_file = o.config;
-  }
+  const ProjectConfig config = open_project_config(o.config);
+  SoftenSetupInputs given = config.soften_inputs();
   const toml::table filter{{"soften", toml::table{{"filter", o.filter}}}};
   if (!o.filter.empty()) {
     given.overrides = &filter;

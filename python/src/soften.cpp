@@ -21,16 +21,9 @@ namespace {
 /// when `motion` is given.
 SoftenParams read_config(const py::object& config, const py::dict& kwargs, const std::string& source,
                          MotionParams* motion = nullptr) {
-  SoftenSetupInputs setup;
-  toml::table root;
-  std::string path;
-  if (!config.is_none()) {
-    path = py::str(py::module_::import("os").attr("fspath")(config));
-    root = parse_config_file(path);
-    require_known_sections(root, path, {"pattern", "soften", "motion"});
-    setup.config = &root;
-    setup.config_file = path;
-  }
+  const ProjectConfig file =
+      open_project_config(config.is_none() ? "" : std::string(py::str(py::module_::import("os").attr("fspath")(config))));
+  SoftenSetupInputs setup = file.soften_inputs();
   toml::table given;
   if (!kwargs.empty()) {
     given = kwargs_to_toml(kwargs, "soften", source);
@@ -38,7 +31,7 @@ SoftenParams read_config(const py::object& config, const py::dict& kwargs, const
     setup.overrides_source = source;
   }
   SoftenParams params = soften_setup(setup);
-  if (motion && !config.is_none()) read_motion_params(root, path, *motion);
+  if (motion && file.given()) read_motion_params(*file.table(), file.file, *motion);
   return params;
 }
 

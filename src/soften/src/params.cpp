@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <toml++/toml.h>
+
 #include "chiaro/core/config.h"
 #include "chiaro/core/parameters_read.h"
 #include "chiaro/core/error.h"
@@ -223,6 +225,23 @@ SoftenParams soften_setup(const SoftenSetupInputs& in) {
     if (in.overrides) use_scene_sun_setup(params, scene, in.overrides, in.overrides_source);
   }
   return params;
+}
+
+SoftenSetupInputs ProjectConfig::soften_inputs() const {
+  SoftenSetupInputs in;
+  in.config = table();
+  if (in.config) in.config_file = file;
+  return in;
+}
+
+ProjectConfig project_config(toml::table root, const std::string& file) {
+  require_known_sections(root, file, {"pattern", "soften", "motion"});
+  return ProjectConfig{file, std::make_shared<const toml::table>(std::move(root))};
+}
+
+ProjectConfig open_project_config(const std::string& file) {
+  if (file.empty()) return {};
+  return project_config(parse_config_file(file), file);
 }
 
 }  // namespace chiaro

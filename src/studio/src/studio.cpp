@@ -205,14 +205,11 @@ struct Params {
 };
 
 Params read_params(const toml::table& root, const std::string& file) {
-  require_known_sections(root, file, {"pattern", "soften", "motion"});
+  const ProjectConfig config = project_config(root, file);
   Params p;
-  read_pattern_params(root, file, p.pattern);
-  SoftenSetupInputs soften;
-  soften.config = &root;
-  soften.config_file = file;
-  p.soften = soften_setup(soften);
-  read_motion_params(root, file, p.motion);
+  read_pattern_params(*config.table(), file, p.pattern);
+  p.soften = soften_setup(config.soften_inputs());
+  read_motion_params(*config.table(), file, p.motion);
   p.pattern.validate();
   return p;
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -116,6 +117,27 @@ struct SoftenSetupInputs {
   /// A scene file ("" = none): the source of sun_diameter and plane_width (use_scene_sun_setup).
   std::string scene_file;
 };
+
+/// A project's parameter file (chiaro.toml, as the studio writes it: [pattern], [soften] and
+/// [motion]), opened once for a stage's set-ups: soften_setup, pattern_setup and
+/// read_motion_params read their sections from `table()`.
+struct ProjectConfig {
+  std::string file;                         ///< its path ("" = none), for messages
+  std::shared_ptr<const toml::table> root;  ///< null = none
+  const toml::table* table() const { return root.get(); }
+  bool given() const { return root != nullptr; }
+  /// The inputs of soften_setup with this file as their `config` (none when none); the
+  /// ProjectConfig must outlive them.
+  SoftenSetupInputs soften_inputs() const;
+};
+
+/// Opens a project's parameter file: parses it (parse_config_file: the size cap, the line and
+/// column of a syntax error) and checks that it has no section but [pattern], [soften] and
+/// [motion] (chiaro::Error naming the file and the section). "" = no file: an empty one.
+ProjectConfig open_project_config(const std::string& file);
+
+/// The same for a file already parsed (the studio's project, edited in memory), named `file`.
+ProjectConfig project_config(toml::table root, const std::string& file);
 
 /// The soft model of a stage, the one set-up `soften`, `animate`, `pattern`, the Python
 /// module and the studio share: the defaults, then the recorded settings, then [soften] of
