@@ -1,5 +1,7 @@
-// The scene as the one source of the sun's angular diameter and the mask plane's width
-// (soften/params.h SunSetup), and the soft outputs (soften/outputs.h).
+// The set-ups of the stages: the scene as the one source of the sun's angular diameter and
+// the mask plane's width (soften/params.h SunSetup), soften_setup, pattern_setup and the
+// project file they read (ProjectConfig);
+// and the soft outputs (soften/outputs.h).
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -9,6 +11,7 @@
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/pattern/assembly.h"
+#include "chiaro/pattern/params.h"
 #include "chiaro/render/scene.h"
 #include "chiaro/soften/outputs.h"
 #include "chiaro/soften/params.h"
@@ -155,6 +158,83 @@ TEST(SoftenSetup, RecordedThenConfigThenOverridesThenTheScene) {
   b.recorded_file = "p.json";
   EXPECT_NE(error_of([&] { soften_setup(b); }).find("p.json: soften.plane_width"), std::string::npos)
       << error_of([&] { soften_setup(b); });
+}
+
+TEST(PatternSetup, RecordedThenConfigThenOverrides) {
+  Files f;
+  // Nothing given: the defaults.
+  EXPECT_EQ(pattern_setup({}).candidates, PatternParams{}.candidates);
+  // A continued pattern's parameters are the base...
+  PatternParams recorded;
+  recorded.seed = 7;
+  recorded.cell = 12;
+  recorded.candidates = 3;
+  PatternSetupInputs in;
+  in.recorded = &recorded;
+  PatternParams p = pattern_setup(in);
+  EXPECT_EQ(p.seed, 7u);
+  EXPECT_EQ(p.cell, 12);
+  // ...that [pattern] of the config overrides...
+  const std::string config = f.config("[pattern]\ncell = 20\ncandidates = 5\n");
+  const ProjectConfig file = open_project_config(config);
+  in.config = file.table();
+  in.config_file = file.file;
+  p = pattern_setup(in);
+  EXPECT_EQ(p.seed, 7u);
+  EXPECT_EQ(p.cell, 20);
+  EXPECT_EQ(p.candidates, 5);
+  // ...and the overrides override in turn (JSON: a seed above 2^63 - 1 too).
+  const nlohmann::json given = {{"candidates", 9}, {"seed", 18446744073709551615ull}};
+  in.overrides = &given;
+  in.overrides_source = "kwargs";
+  p = pattern_setup(in);
+  EXPECT_EQ(p.cell, 20);
+  EXPECT_EQ(p.candidates, 9);
+  EXPECT_EQ(p.seed, 18446744073709551615ull);
+  // Each input's messages name it and the key; the thresholds' order is checked after all.
+  const nlohmann::json bad = {{"candidates", 0}};
+  in.overrides = &bad;
+  EXPECT_NE(error_of([&] { pattern_setup(in); }).find("kwargs: pattern.candidates = 0 is out of range [1, 1024]"),
+            std::string::npos)
+      << error_of([&] { pattern_setup(in); });
+  const nlohmann::json unknown = {{"cells", 4}};
+  in.overrides = &unknown;
+  EXPECT_NE(error_of([&] { pattern_setup(in); }).find("kwargs: pattern: unknown key 'cells'"), std::string::npos)
+      << error_of([&] { pattern_setup(in); });
+  const nlohmann::json order = {{"scale_min", 3.0}, {"scale_max", 2.0}};
+  in.overrides = &order;
+  EXPECT_NE(error_of([&] { pattern_setup(in); }).find("pattern.scale_min = 3 must not exceed"), std::string::npos);
+  const std::string bad_config = f.config("[pattern]\ncell = 1\n");
+  const ProjectConfig bad_file = open_project_config(bad_config);
+  in.config = bad_file.table();
+  in.config_file = bad_file.file;
+  in.overrides = nullptr;
+  EXPECT_NE(error_of([&] { pattern_setup(in); }).find(bad_config + ":2: pattern.cell = 1"), std::string::npos)
+      << error_of([&] { pattern_setup(in); });
+}
+
+TEST(ProjectConfig, OpensTheFileOnceForEverySetUp) {
+  Files f;
+  // No file: nothing, and soften_setup's defaults.
+  const ProjectConfig none = open_project_config("");
+  EXPECT_FALSE(none.given());
+  EXPECT_EQ(none.soften_inputs().config, nullptr);
+  EXPECT_EQ(soften_setup(none.soften_inputs()).plane_width, SoftenParams{}.plane_width);
+  // A project file: its sections for each set-up.
+  const std::string path = f.config("[pattern]\ncell = 20\n[soften]\nplane_width = 3.0\n[motion]\nfps = 12\n");
+  const ProjectConfig c = open_project_config(path);
+  ASSERT_TRUE(c.given());
+  EXPECT_EQ(c.file, path);
+  EXPECT_EQ(soften_setup(c.soften_inputs()).plane_width, 3.0);
+  PatternSetupInputs in;
+  in.config = c.table();
+  in.config_file = c.file;
+  EXPECT_EQ(pattern_setup(in).cell, 20);
+  // Any other section, or a syntax error, is an error naming the file.
+  EXPECT_NE(error_of([&] { open_project_config(f.config("[render]\nspp = 2\n")); }).find("soften.toml"), std::string::npos);
+  EXPECT_NE(error_of([&] { open_project_config(f.config("[render]\nspp = 2\n")); }).find("render"), std::string::npos);
+  EXPECT_NE(error_of([&] { open_project_config(f.config("[pattern\n")); }).find("soften.toml:1"), std::string::npos);
+  EXPECT_NE(error_of([&] { project_config(toml::parse("[sun]\n"), "mem.toml"); }).find("mem.toml"), std::string::npos);
 }
 
 TEST(SceneFileRefs, ListsEveryPathValuedKey) {

@@ -131,8 +131,9 @@ void check_continuation_limit(const PatternOptions& o, const Pattern& base, cons
   }
 }
 
-/// The parameters: --continue's pattern's (else the defaults), then --config, --scene and
-/// the flags over them; a continuation keeps its optimisation size.
+/// The parameters: --continue's pattern's (else the defaults), then --config and the flags
+/// over them (pattern_setup), and the soft model (soften_setup, with --scene); a
+/// continuation keeps its optimisation size.
 PatternSetup resolve_setup(const PatternOptions& o) {
   // --continue: the saved pattern's parameters are the base that --config and the flags override.
   std::optional<Pattern> base;
@@ -143,55 +144,53 @@ PatternSetup resolve_setup(const PatternOptions& o) {
     }
     base = load_pattern(o.continue_from);
   }
-  PatternParams params = base ? base->params : PatternParams{};
+  const ProjectConfig config = open_project_config(o.config);
+  // The flags over --config over the continued pattern's parameters (pattern_setup).
+  nlohmann::json flags = nlohmann::json::object();
+  if (o.seed->count()) flags["seed"] = o.flags.seed;
+  if (o.candidates->count()) flags["candidates"] = o.flags.candidates;
+  if (o.time_limit->count()) flags["time_limit"] = o.flags.time_limit;
+  if (o.max_iterations->count()) flags["max_iterations"] = o.flags.max_iterations;
+  if (o.target_z->count()) flags["target_z"] = o.flags.target_z;
+  if (o.objective->count()) flags["objective"] = o.flags.objective;
+  if (!o.size.empty()) {
+    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
+    flags["width"] = s.width;
+    flags["height"] = s.height;
+  }
+  PatternSetupInputs inputs;
+  if (base) inputs.recorded = &base->params;
+  inputs.config = config.table();
+  inputs.config_file = o.config;
+  inputs.overrides = &flags;
+  inputs.overrides_source = "the command line";
+  PatternParams params = pattern_setup(inputs);
+  if (base && (params.width != base->params.width || (params.height != 0 && params.height != base->params.height))) {
+    const std::string size = std::to_string(base->params.width) + "x" + std::to_string(base->params.height);
+    if (!o.size.empty()) {
+      throw Error("--size " + o.size + " is not the optimisation size of " + o.continue_from + " (" + size +
+                  "): a pattern continues at the size it was optimised at (--from re-renders it at any size)");
+    }
+    throw Error(o.config + ": pattern.width x height " + std::to_string(params.width) + "x" +
+                std::to_string(params.height) + " is not the optimisation size of " + o.continue_from + " (" + size +
+                "): a pattern continues at the size it was optimised at");
+  }
   std::string limit_from = base ? o.continue_from + " (its parameters.max_iterations)" : "";
+  if (const toml::table* t = config.table() ? (*config.table())["pattern"].as_table() : nullptr;
+      t && t->contains("max_iterations")) {
+    limit_from = o.config + " (pattern.max_iterations)";
+  }
+  if (o.max_iterations->count()) limit_from = "--max-iterations";
   // A continued soft pattern's recorded [soften] is the base that --config and --scene override.
-  SoftenSetupInputs setup;
+  SoftenSetupInputs setup = config.soften_inputs();
   if (base) {
     setup.recorded = &base->soften;
     setup.recorded_file = o.continue_from;
   }
-  bool has_soften = base && !base->soften.is_null();
-  toml::table root;
-  if (!o.config.empty()) {
-    root = parse_config_file(o.config);
-    require_known_sections(root, o.config, {"pattern", "soften", "motion"});
-    read_pattern_params(root, o.config, params);
-    setup.config = &root;
-    setup.config_file = o.config;
-    has_soften = root.contains("soften");
-    if (const toml::table* t = root["pattern"].as_table(); t && t->contains("max_iterations")) {
-      limit_from = o.config + " (pattern.max_iterations)";
-    }
-    if (base && (params.width != base->params.width || (params.height != 0 && params.height != base->params.height))) {
-      throw Error(o.config + ": pattern.width x height " + std::to_string(params.width) + "x" +
-                  std::to_string(params.height) + " is not the optimisation size of " + o.continue_from + " (" +
-                  std::to_string(base->params.width) + "x" + std::to_string(base->params.height) +
-                  "): a pattern continues at the size it was optimised at");
-    }
-  }
+  const bool has_soften = (base && !base->soften.is_null()) || (config.given() && config.table()->contains("soften"));
   // The scene is the source of the sun's angular diameter and the mask plane's width.
   setup.scene_file = o.scene;
   SoftenParams soften = soften_setup(setup);
-  if (o.seed->count()) params.seed = o.flags.seed;
-  if (o.candidates->count()) params.candidates = o.flags.candidates;
-  if (o.time_limit->count()) params.time_limit = o.flags.time_limit;
-  if (o.max_iterations->count()) {
-    params.max_iterations = o.flags.max_iterations;
-    limit_from = "--max-iterations";
-  }
-  if (o.target_z->count()) params.target_z = o.flags.target_z;
-  if (o.objective->count()) params.objective = o.flags.objective;
-  if (!o.size.empty()) {
-    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
-    if (base && (s.width != base->params.width || s.height != base->params.height)) {
-      throw Error("--size " + o.size + " is not the optimisation size of " + o.continue_from + " (" +
-                  std::to_string(base->params.width) + "x" + std::to_string(base->params.height) +
-                  "): a pattern continues at the size it was optimised at (--from re-renders it at any size)");
-    }
-    params.width = s.width;
-    params.height = s.height;
-  }
   if (base) check_continuation_limit(o, *base, params, limit_from);
   return {std::move(base), std::move(params), std::move(limit_from), std::move(soften), has_soften};
 }
@@ -364,19 +363,19 @@ std::function<int()> register_pattern(CLI::App& app) {
                   "stays the same bytes")
       ->type_name("MASK");
   add_scene_setup_option(cmd, o->scene);
-  o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed, 0 to 2^64-1")->check(seed_check())->default_val(d.seed);
-  cmd->add_option("--size", o->size, "Rendering size (default: width 512, height from the guide's aspect)")
+  o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed, 0 to 2^64-1 (pattern.seed)")->check(seed_check())->default_val(d.seed);
+  cmd->add_option("--size", o->size, "Rendering size (pattern.width, pattern.height; default: width 512, height from the guide's aspect)")
       ->type_name("WxH");
-  o->candidates = cmd->add_option("--candidates", o->flags.candidates, "Candidates per iteration (K)")->default_val(d.candidates);
-  o->time_limit = cmd->add_option("--time-limit", o->flags.time_limit, "Stop after S seconds; 0 = off (timing dependent!)")
+  o->candidates = cmd->add_option("--candidates", o->flags.candidates, "Candidates per iteration, K (pattern.candidates)")->default_val(d.candidates);
+  o->time_limit = cmd->add_option("--time-limit", o->flags.time_limit, "Stop after S seconds; 0 = off (pattern.time_limit; timing dependent!)")
                       ->default_val(d.time_limit);
-  o->max_iterations = cmd->add_option("--max-iterations", o->flags.max_iterations, "Stop after N iterations; 0 = off")
+  o->max_iterations = cmd->add_option("--max-iterations", o->flags.max_iterations, "Stop after N iterations in all; 0 = off (pattern.max_iterations)")
                           ->default_val(d.max_iterations);
-  o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off")->default_val(d.target_z);
+  o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off (pattern.target_z)")->default_val(d.target_z);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   o->objective = cmd->add_option("--objective", o->flags.objective,
-                                 "What z measures: sharp (the pattern) or soft (the soft mask of [soften] in --config, "
-                                 "layers optimised too)")
+                                 "What z measures (pattern.objective): sharp (the pattern) or soft (the soft mask of [soften] "
+                                 "in --config, layers optimised too)")
                      ->check(CLI::IsMember({"sharp", "soft"}))
                      ->default_val(d.objective);
   cmd->add_option("--log", o->log, "Write one CSV row per iteration (iteration, elapsed_s, z_reference, z_min, z_max, accepted, instances)")

@@ -45,24 +45,17 @@ struct ParamsSource {
 
 ParamsSource pattern_params_from(const py::object& config, const py::dict& kwargs, const std::string& source) {
   ParamsSource out;
-  if (!config.is_none()) {
-    const std::string path = py::str(config);
-    const toml::table root = parse_config_file(path);
-    require_known_sections(root, path, {"pattern", "soften"});
-    read_pattern_params(root, path, out.params);
-    SoftenSetupInputs setup;
-    setup.config = &root;
-    setup.config_file = path;
-    out.soften = soften_setup(setup);
-    out.has_soften = root.contains("soften");
-  }
-  const toml::table root = kwargs_to_toml(kwargs, "pattern", source);
-  read_pattern_params(root, source, out.params);
-  try {
-    out.params.validate();
-  } catch (const Error& e) {
-    throw Error(source + ": " + e.what(), e.kind());
-  }
+  const ProjectConfig file =
+      open_project_config(config.is_none() ? "" : std::string(py::str(py::module_::import("os").attr("fspath")(config))));
+  const nlohmann::json given = kwargs_to_json(kwargs, "pattern", source);
+  PatternSetupInputs setup;
+  setup.config = file.table();
+  setup.config_file = file.file;
+  setup.overrides = &given;
+  setup.overrides_source = source;
+  out.params = pattern_setup(setup);
+  out.soften = soften_setup(file.soften_inputs());
+  out.has_soften = file.given() && file.table()->contains("soften");
   return out;
 }
 

@@ -126,6 +126,18 @@ void read_pattern_params(const JsonValue& value, PatternParams& params) {
   }
 }
 
+PatternParams pattern_setup(const PatternSetupInputs& in) {
+  PatternParams params = in.recorded ? *in.recorded : PatternParams{};
+  if (in.config) read_pattern_params(*in.config, in.config_file, params);
+  if (in.overrides && !in.overrides->is_null()) {
+    const nlohmann::json doc = {{"pattern", *in.overrides}};  // so that messages name the path "pattern.key"
+    const JsonValue root(doc, in.overrides_source);
+    JsonObject top = root.object();
+    read_pattern_params(top.required("pattern"), params);
+  }
+  return params;
+}
+
 void from_json(const nlohmann::json& j, PatternParams& p) { read_pattern_params(JsonValue(j, "pattern parameters"), p); }
 
 }  // namespace chiaro

@@ -207,7 +207,10 @@ struct Params {
 Params read_params(const toml::table& root, const std::string& file) {
   const ProjectConfig config = project_config(root, file);
   Params p;
-  read_pattern_params(*config.table(), file, p.pattern);
+  PatternSetupInputs pattern;
+  pattern.config = config.table();
+  pattern.config_file = file;
+  p.pattern = pattern_setup(pattern);
   p.soften = soften_setup(config.soften_inputs());
   read_motion_params(*config.table(), file, p.motion);
   p.pattern.validate();

@@ -87,6 +87,28 @@ void read_pattern_params(const toml::table& root, const std::string& file, Patte
 /// Messages name the file and the JSON path ("p.json: parameters.cell = 1 is out of range ...").
 void read_pattern_params(const JsonValue& value, PatternParams& params);
 
+/// What an optimisation's parameters are set up from (pattern_setup); every input is optional.
+struct PatternSetupInputs {
+  /// The parameters a pattern recorded (PATTERN.json "parameters", read and checked by
+  /// load_pattern: the pattern a run continues); null = the defaults.
+  const PatternParams* recorded = nullptr;
+  /// The parsed parameter file (its sections checked by the caller) and its path, for messages.
+  const toml::table* config = nullptr;
+  std::string config_file;
+  /// Keys given by the caller over the file: a JSON object of [pattern] keys (Python's keyword
+  /// arguments, the CLI's flags; JSON holds every seed to 2^64 - 1); null pointer or JSON
+  /// null = none. `overrides_source` names them in messages.
+  const nlohmann::json* overrides = nullptr;
+  std::string overrides_source;
+};
+
+/// The parameters of an optimisation, the one set-up `pattern`, the Python module and the
+/// studio share: the recorded parameters (else the defaults), then [pattern] of the config,
+/// then the overrides, each read with its reader's checks and messages (names, ranges and
+/// the thresholds' order as in [pattern]). Throws chiaro::Error naming the source and key
+/// ("o: pattern.cell = 1 is out of range [2, 512]").
+PatternParams pattern_setup(const PatternSetupInputs& inputs);
+
 void to_json(nlohmann::json& j, const PatternParams& p);
 /// read_pattern_params on a document of its own (messages name it "pattern parameters").
 void from_json(const nlohmann::json& j, PatternParams& p);
