@@ -1,6 +1,6 @@
 // The set-ups of the stages: the scene as the one source of the sun's angular diameter and
 // the mask plane's width (soften/params.h SunSetup), soften_setup, pattern_setup and the
-// project file they read (ProjectConfig);
+// project file they read (ProjectConfig); the scene file's paths and text (render/scene.h);
 // and the soft outputs (soften/outputs.h).
 #include <gtest/gtest.h>
 
@@ -235,6 +235,26 @@ TEST(ProjectConfig, OpensTheFileOnceForEverySetUp) {
   EXPECT_NE(error_of([&] { open_project_config(f.config("[render]\nspp = 2\n")); }).find("render"), std::string::npos);
   EXPECT_NE(error_of([&] { open_project_config(f.config("[pattern\n")); }).find("soften.toml:1"), std::string::npos);
   EXPECT_NE(error_of([&] { project_config(toml::parse("[sun]\n"), "mem.toml"); }).find("mem.toml"), std::string::npos);
+}
+
+TEST(SceneFile, RebasedCopyNamesTheSameFilesAndWritesAsTheReaderReads) {
+  test::TempDir dir;
+  toml::table root = toml::parse(
+      "[sun]\nmask = \"masks/m.png\"\n"
+      "[[object]]\nmesh = \"/abs/a.obj\"\n[object.material]\ntexture = \"t.png\"\n");
+  const std::string from = dir.file("scenes"), to = dir.file("project");
+  render::rebase_scene_files(root, from, to);
+  EXPECT_EQ(root.at_path("sun.mask").value<std::string>(), "../scenes/masks/m.png");
+  EXPECT_EQ(root.at_path("object[0].mesh").value<std::string>(), "/abs/a.obj");  // absolute: kept
+  EXPECT_EQ(root.at_path("object[0].material.texture").value<std::string>(), "../scenes/t.png");
+  const std::string text = render::scene_file_text(root, "a comment");
+  EXPECT_EQ(text.rfind("# a comment\n", 0), 0u) << text;
+  EXPECT_NE(text.find("mask = \"../scenes/masks/m.png\""), std::string::npos) << text;  // "...", never '...'
+  const std::string path = dir.file("s.toml");
+  render::write_scene_file(path, root, "a comment");
+  EXPECT_EQ(test::read_file(path), text);
+  const toml::table back = parse_config_file(path);
+  EXPECT_EQ(back.at_path("object[0].material.texture").value<std::string>(), "../scenes/t.png");
 }
 
 TEST(SceneFileRefs, ListsEveryPathValuedKey) {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "chiaro/core/atomic_file.h"
 #include "chiaro/core/colour.h"
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
@@ -23,7 +24,9 @@ namespace {
 class Section {
  public:
   Section(const toml::table* table, std::string name, std::string file)
-      : table_(table), s_(table, std::move(name), std::move(file)) {}
+      : table_(table), name_(name), s_(table, std::move(name), std::move(file)) {}
+
+  const std::string& name() const { return name_; }
 
   ConfigSection& cfg() { return s_; }
   const toml::table* table() const { return table_; }
@@ -100,6 +103,7 @@ class Section {
 
  private:
   const toml::table* table_;
+  std::string name_;
   ConfigSection s_;
 };
 
@@ -196,20 +200,32 @@ void repair_normals(TriangleMesh& mesh) {
   }
 }
 
-void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
+/// The path of a path-valued key as the one list of them holds it (scene_file_refs, resolved
+/// against the scene's folder into Scene::files); the key itself is read through its section
+/// (a string, marked as read). Nullopt when the key is absent.
+std::optional<std::string> read_path(Section& s, std::string_view key, const std::vector<SceneFileRef>& files) {
+  std::string value;
+  if (!s.cfg().read(key, value)) return std::nullopt;
+  const std::string at = s.name() + "." + std::string(key);
+  for (const SceneFileRef& f : files) {
+    if (f.key == at) return f.path;
+  }
+  throw Error(s.where(key) + ": not one of the scene's file keys (scene_file_refs)");  // the reader and the list disagree
+}
+
+void read_interpolative(Section& m, SceneObject& obj, const std::vector<SceneFileRef>& files) {
   InterpolativeMaterial im;
   const char* tones[3] = {"dim", "mid", "high"};
   for (int t = 0; t < 3; ++t) {
     Vec3 c{im.colours[std::size_t(t)][0], im.colours[std::size_t(t)][1], im.colours[std::size_t(t)][2]};
     if (m.colour(tones[t], c, 1.0f, false)) im.colours[std::size_t(t)] = {c.x, c.y, c.z};
-    std::string texture;
     const std::string key = std::string(tones[t]) + "_texture";
-    if (m.cfg().read(key, texture)) {
+    if (const std::optional<std::string> texture = read_path(m, key, files)) {
       if (!obj.mesh.has_uvs()) {
         throw Error(m.where(key) + ": the mesh '" + obj.source + "' has no texture coordinates, so it cannot take a texture (use " +
                     tones[t] + " = a colour)");
       }
-      im.texture_paths[std::size_t(t)] = resolve(dir, texture);
+      im.texture_paths[std::size_t(t)] = *texture;
       try {
         im.textures[std::size_t(t)] = rgb_texture(im.texture_paths[std::size_t(t)], false);
       } catch (const Error& e) {
@@ -240,8 +256,7 @@ void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
     }
   }
   m.positive("spacing", im.spacing, 1e6);
-  std::string brightness;
-  if (m.cfg().read("brightness", brightness)) im.brightness_path = resolve(dir, brightness);
+  if (const std::optional<std::string> brightness = read_path(m, "brightness", files)) im.brightness_path = *brightness;
   prepare_interpolative(im, obj, m.where(im.brightness_path.empty() ? "spacing" : "brightness"));
   obj.material.interpolative = std::move(im);
 }
@@ -249,19 +264,19 @@ void read_interpolative(Section& m, SceneObject& obj, const std::string& dir) {
 /// Meshes read by one load_scene, by source: each file is read (and its normals repaired) once.
 using MeshCache = std::map<std::string, std::shared_ptr<const TriangleMesh>>;
 
-void read_object(const toml::table& t, int index, const std::string& file, const std::string& dir, Scene& scene,
-                 MeshCache& cache) {
+void read_object(const toml::table& t, int index, const std::string& file, Scene& scene, MeshCache& cache) {
   Section s(&t, "object[" + std::to_string(index) + "]", file);
   SceneObject obj;
   obj.name = "object" + std::to_string(index);
   s.cfg().read("name", obj.name);
-  std::string mesh, primitive;
-  const bool has_mesh = s.cfg().read("mesh", mesh);
+  std::string primitive;
+  const std::optional<std::string> mesh = read_path(s, "mesh", scene.files);
+  const bool has_mesh = mesh.has_value();
   const bool has_primitive = s.cfg().read("primitive", primitive, {"plane", "box", "sphere", "statue"});
   if (has_mesh == has_primitive) {
     throw Error(s.where(has_mesh ? "primitive" : "mesh") + ": give exactly one of 'mesh' (a file) or 'primitive'");
   }
-  obj.source = has_mesh ? resolve(dir, mesh) : "primitive:" + primitive;
+  obj.source = has_mesh ? *mesh : "primitive:" + primitive;
   std::shared_ptr<const TriangleMesh>& shared = cache[obj.source];
   if (!shared) {
     TriangleMesh read;
@@ -302,15 +317,14 @@ void read_object(const toml::table& t, int index, const std::string& file, const
     Section m(mt, "object[" + std::to_string(index) + "].material", file);
     std::string type = "lambert";
     m.cfg().read("type", type, {"lambert", "interpolative"});
-    if (type == "interpolative") read_interpolative(m, obj, dir);
+    if (type == "interpolative") read_interpolative(m, obj, scene.files);
     m.colour("albedo", obj.material.albedo, 1.0f);
-    std::string texture;
-    if (m.cfg().read("texture", texture)) {
+    if (const std::optional<std::string> texture = read_path(m, "texture", scene.files)) {
       if (!obj.mesh.has_uvs()) {
         throw Error(m.where("texture") + ": the mesh '" + obj.source +
                     "' has no texture coordinates, so it cannot take a texture (use albedo)");
       }
-      obj.material.texture_path = resolve(dir, texture);
+      obj.material.texture_path = *texture;
       try {
         obj.material.texture = rgb_texture(obj.material.texture_path, true);
       } catch (const Error& e) {
@@ -353,7 +367,7 @@ void read_camera(const toml::table& t, int index, const std::string& file, Scene
   scene.cameras.push_back(cam);
 }
 
-void read_sun(const toml::table* t, const std::string& file, const std::string& dir, Sun& sun) {
+void read_sun(const toml::table* t, const std::string& file, const std::vector<SceneFileRef>& files, Sun& sun) {
   Section s(t, "sun", file);
   if (s.vec3("direction", sun.direction, true)) sun.direction = normalize(sun.direction);
   if (!(sun.direction.y > 1e-6f)) {
@@ -363,8 +377,8 @@ void read_sun(const toml::table* t, const std::string& file, const std::string& 
   s.colour("colour", sun.colour, 1e6f);
   sun_table().read(s.cfg(), sun);
   gobo_table().read(s.cfg(), sun.gobo);
-  if (s.cfg().read("mask", sun.mask)) {
-    sun.mask = resolve(dir, sun.mask);
+  if (const std::optional<std::string> mask = read_path(s, "mask", files)) {
+    sun.mask = *mask;
     std::error_code ec;
     if (!has_frame_marker(sun.mask) && !std::filesystem::is_regular_file(sun.mask, ec)) {
       throw Error(s.where("mask") + ": " + (std::filesystem::is_directory(sun.mask, ec) ? "is a folder, not a file '"
@@ -503,6 +517,30 @@ std::vector<SceneFileRef> scene_file_refs(const toml::table& root) {
   return refs;
 }
 
+void rebase_scene_files(toml::table& root, const std::string& from, const std::string& to) {
+  namespace fs = std::filesystem;
+  const fs::path to_dir = fs::absolute(to).lexically_normal();
+  for (const SceneFileRef& f : scene_file_refs(root)) {
+    toml::value<std::string>* v = root.at_path(f.key).as_string();
+    if (!v || v->get().empty() || fs::path(v->get()).is_absolute()) continue;
+    const fs::path abs = fs::absolute(fs::path(from) / v->get()).lexically_normal();
+    const fs::path rel = abs.lexically_relative(to_dir);
+    *v = rel.empty() ? abs.string() : rel.generic_string();
+  }
+}
+
+std::string scene_file_text(const toml::table& root, std::string_view comment) {
+  std::ostringstream os;
+  os << "# " << comment << "\n"
+     << toml::toml_formatter(root, toml::toml_formatter::default_flags & ~toml::format_flags::allow_literal_strings)
+     << "\n";
+  return os.str();
+}
+
+void write_scene_file(const std::string& path, const toml::table& root, std::string_view comment) {
+  write_text_file(path, scene_file_text(root, comment));
+}
+
 Scene load_scene(const std::string& path) {
   const toml::table root = parse_config_file(path);
   const std::string dir = std::filesystem::path(path).parent_path().string();
@@ -524,7 +562,10 @@ Scene load_scene(const std::string& path) {
     }
   }
   read_render(root["render"].as_table(), path, scene.render);
-  read_sun(root["sun"].as_table(), path, dir, scene.sun);
+  // The files it names, the one list of its path-valued keys (the readers take their paths from it).
+  scene.files = scene_file_refs(root);
+  for (SceneFileRef& f : scene.files) f.path = resolve(dir, f.path);
+  read_sun(root["sun"].as_table(), path, scene.files, scene.sun);
   read_ambient(root["ambient"].as_table(), path, scene.ambient);
   if (const toml::array* lights = root["light"].as_array()) {
     for (std::size_t i = 0; i < lights->size(); ++i) {
@@ -548,7 +589,7 @@ Scene load_scene(const std::string& path) {
   if (const toml::array* objects = root["object"].as_array()) {
     MeshCache meshes;
     for (std::size_t i = 0; i < objects->size(); ++i) {
-      read_object(*objects->get(i)->as_table(), int(i), path, dir, scene, meshes);
+      read_object(*objects->get(i)->as_table(), int(i), path, scene, meshes);
     }
   }
   if (scene.objects.empty()) throw Error(path + ": the scene has no [[object]]");
@@ -556,8 +597,6 @@ Scene load_scene(const std::string& path) {
     for (std::size_t i = 0; i < cameras->size(); ++i) read_camera(*cameras->get(i)->as_table(), int(i), path, scene);
   }
   if (scene.cameras.empty()) throw Error(path + ": the scene has no [[camera]]");
-  scene.files = scene_file_refs(root);
-  for (SceneFileRef& f : scene.files) f.path = resolve(dir, f.path);
   if (!scene.render.camera.empty()) {
     try {
       (void)scene.camera(scene.render.camera);

@@ -163,12 +163,8 @@ struct Reader {
   }
 };
 
-std::string rebase(const std::string& p, const fs::path& from_dir, const fs::path& to_dir) {
-  if (p.empty() || fs::path(p).is_absolute()) return p;
-  const fs::path abs = fs::absolute(from_dir / p).lexically_normal();
-  const fs::path rel = abs.lexically_relative(fs::absolute(to_dir).lexically_normal());
-  return rel.empty() ? abs.string() : rel.generic_string();
-}
+/// The first line of the scene file the material workspace writes.
+constexpr std::string_view kSceneComment = "chiaro studio: the material workspace's scene (written by the studio; docs/studio.md)";
 
 toml::array vec3(Vec3 v) { return toml::array{double(v.x), double(v.y), double(v.z)}; }
 
@@ -320,11 +316,7 @@ struct MaterialWorkspace::Impl {
   }
   void write_scene() {
     write_material_keys();
-    std::ostringstream os;
-    os << "# chiaro studio: the material workspace's scene (written by the studio; docs/studio.md)\n"
-       << toml::toml_formatter(table, toml::toml_formatter::default_flags & ~toml::format_flags::allow_literal_strings)
-       << "\n";
-    write_text_file(scene_path, os.str());
+    render::write_scene_file(scene_path, table, kSceneComment);
   }
 
   /// Adds the orbit camera as a scene camera (for strokes and renderings) named `name`, or
@@ -383,16 +375,10 @@ struct MaterialWorkspace::Impl {
     toml::table t = builtin ? toml::parse(std::string_view(kFigureScene), std::string_view("builtin:figure"))
                             : parse_config_file(source);
     if (!same && !builtin) {  // the project's own copy, every relative path rebased onto the project folder
-      const fs::path from = fs::path(source).parent_path(), to = fs::path(project);
-      for (const render::SceneFileRef& f : render::scene_file_refs(t)) {
-        if (auto* s = t.at_path(f.key).as_string()) *s = rebase(s->get(), from, to);
-      }
+      render::rebase_scene_files(t, fs::path(source).parent_path().string(), project);
     }
     // Read it as the CLI will: written first (never over the input), then loaded from there.
-    std::ostringstream os;
-    os << "# chiaro studio: the material workspace's scene (written by the studio; docs/studio.md)\n"
-       << toml::toml_formatter(t, toml::toml_formatter::default_flags & ~toml::format_flags::allow_literal_strings) << "\n";
-    const std::string text = os.str();
+    const std::string text = render::scene_file_text(t, kSceneComment);
     // Validate before anything is written: load from a temporary next to the target.
     const std::string tmp = temporary_path_for(target);
     std::unique_ptr<render::Scene> sc;

@@ -14,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "chiaro/core/image.h"
@@ -146,6 +147,18 @@ struct SceneFileRef {
 /// and the rest are load_scene's to check). Paths are relative to the scene file's folder
 /// unless absolute; `chiaro render`'s inputs and the studio's rebasing of a copied scene use it.
 std::vector<SceneFileRef> scene_file_refs(const toml::table& root);
+
+/// `root` with every relative path it names (scene_file_refs) rebased from the folder `from`
+/// onto the folder `to`, so that a copy of the scene file written into `to` names the same
+/// files (relative where it can be, absolute otherwise; absolute paths stay).
+void rebase_scene_files(toml::table& root, const std::string& from, const std::string& to);
+
+/// The text of a scene file holding `root`: the line "# comment", then the tables as toml++
+/// formats them (strings always in "...", never literal '...'). load_scene reads it back.
+std::string scene_file_text(const toml::table& root, std::string_view comment);
+
+/// Writes scene_file_text(root, comment) to `path` atomically (a temporary, then a rename).
+void write_scene_file(const std::string& path, const toml::table& root, std::string_view comment);
 
 struct Scene {
   std::string path;  ///< the scene file, or "built-in"
