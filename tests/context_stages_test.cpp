@@ -230,6 +230,38 @@ TEST(Cancel, RenderCancelledInItsProgressCallbackKeepsExactlyTheRowsReported) {
   for (float v : empty.pixels) ASSERT_EQ(v, 0.0f);
 }
 
+// The same with a subset of the AOVs (5 channels a pixel, not kAovChannels): the rows after
+// the band are cleared within the image, and the band kept is the full subset render's. (The
+// clearing once counted kAovChannels a pixel: 8 rows of 25 floats start past the end of 16
+// rows of 5, and it wrote out of bounds.)
+TEST(Cancel, RenderOfAnAovSubsetCancelledInItsProgressCallbackClearsWithinTheImage) {
+  const Scene scene = builtin_scene();
+  Renderer r(scene, test::context(2));
+  RenderOptions o = small_render(32, 16);
+  o.aovs = kAovsBeauty | kAovsDepth;
+  const View view = camera_view(scene.cameras.front(), o.width, o.height);
+  const Image full = r.render(view, o, nullptr);
+  ASSERT_EQ(full.channels, 5);
+  CancelToken token;
+  Job job;
+  job.cancel = &token;
+  job.progress = [&](double, std::string_view) { token.request(); };
+  RenderStats stats;
+  const Image part = r.render(view, o, nullptr, &stats, job);
+  EXPECT_EQ(stats.rows_done, 4 * 2);  // the first band: 4 rows per thread
+  EXPECT_FALSE(stats.complete);
+  ASSERT_EQ(part.channels, 5);
+  ASSERT_EQ(part.pixels.size(), full.pixels.size());
+  const std::size_t kept = std::size_t(stats.rows_done) * std::size_t(o.width) * 5;
+  bool lit = false;
+  for (std::size_t i = 0; i < kept; ++i) {
+    ASSERT_EQ(part.pixels[i], full.pixels[i]) << i;
+    lit = lit || part.pixels[i] != 0.0f;
+  }
+  EXPECT_TRUE(lit);  // the band kept was rendered
+  for (std::size_t i = kept; i < part.pixels.size(); ++i) ASSERT_EQ(part.pixels[i], 0.0f) << i;
+}
+
 TEST(Progress, RenderFractionsRiseToOne) {
   const Scene scene = builtin_scene();
   Renderer r(scene, test::context(2));

@@ -555,7 +555,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
     while (rows_done < H && row_done[std::size_t(rows_done)]) ++rows_done;
     if (rows_done < y0 + rows) {
       cancelled = true;
-      const std::size_t row_floats = std::size_t(W) * kAovChannels;
+      const std::size_t row_floats = std::size_t(W) * std::size_t(channels);  // the image's channels (options.aovs)
       std::fill(out.pixels.begin() + std::ptrdiff_t(std::size_t(rows_done) * row_floats), out.pixels.end(), 0.0f);
     } else {
       job.report(double(rows_done) / double(H), "row " + std::to_string(rows_done) + "/" + std::to_string(H));
