@@ -18,11 +18,11 @@ const T& table() {
       "pattern",
       {
           T::integer("width", &PatternParams::width, R::closed(1, PatternParams::kMaxSize), "px",
-                     "rendering width of the optimisation (`--size`)"),
+                     "rendering width of the optimisation"),
           T::integer("height", &PatternParams::height, R::closed(0, PatternParams::kMaxSize), "px",
                      "rendering height; 0 = from the guide's aspect ratio (the built-in guide is square)"),
           T::seed("seed", &PatternParams::seed,
-                  "random seed (chiaro::Rng, SplitMix64) (`--seed`): the same seed gives the same pattern, byte "
+                  "random seed (chiaro::Rng, SplitMix64): the same seed gives the same pattern, byte "
                   "for byte, on any number of threads"),
           T::integer("cell", &PatternParams::cell, R::closed(2, 512), "px",
                      "side of every evaluation cell and instance cell (the seed used 16)"),
@@ -37,7 +37,7 @@ const T& table() {
                   "λ_del: an instance cell with g < λ_del deletes its instance with probability "
                   "(g − λ_del)/(−1 − λ_del)"),
           T::integer("candidates", &PatternParams::candidates, R::closed(1, 1024), "",
-                     "K, candidates made from the reference per iteration (`--candidates`)"),
+                     "K, candidates made from the reference per iteration"),
           T::real("shape_size", &PatternParams::shape_size, R::closed(1e-4, 1), "plane widths",
                   "the longest side of a shape at scale 1"),
           T::real("scale_min", &PatternParams::scale_min, R::closed(1e-3, 100), "",
@@ -65,13 +65,13 @@ const T& table() {
           T::integer("initial_instances", &PatternParams::initial_instances, R::closed(0, 1000000), "",
                      "instances placed at random in the initial pattern (0: start empty)"),
           T::real("target_z", &PatternParams::target_z, R::closed(0, 1), "",
-                  "stop when z < target_z (`--target-z`); 0 = off"),
+                  "stop when z < target_z; 0 = off"),
           T::real("time_limit", &PatternParams::time_limit, R::closed(0, 1e6), "s",
-                  "stop after this long (`--time-limit`); 0 = off; the result then depends on the machine's speed"),
+                  "stop after this long; 0 = off; the result then depends on the machine's speed"),
           T::integer("max_iterations", &PatternParams::max_iterations, R::closed(0, 1000000000), "",
-                     "stop after this many iterations in all (`--max-iterations`); 0 = off"),
+                     "stop after this many iterations in all; 0 = off"),
           T::omit_default(T::choice("objective", &PatternParams::objective, {"sharp", "soft"},
-                                    "what z measures (`--objective`): the guide against the sharp pattern or "
+                                    "what z measures: the guide against the sharp pattern or "
                                     "against the soft mask of [soften]")),
           T::omit_default(T::boolean("merge", &PatternParams::merge,
                                      "each iteration's new reference takes the improving parts of all K "

@@ -126,11 +126,11 @@ const ParamTable<Sun>& sun_table() {
       T::real("intensity", &Sun::intensity, ParamRange::closed(0, 1e6), "",
               "irradiance on a surface facing the sun (π: a white surface facing it has radiance 1)"),
       T::real("angular_diameter", &Sun::angular_diameter, ParamRange::closed(0, kSunAngularDiameterMax), "degrees",
-              "the sun's angular diameter (0: hard shadows); the one source of [soften] sun_diameter with --scene"),
+              "the sun's angular diameter (0: hard shadows); the one source of [soften] sun_diameter where the scene is given"),
       T::by_hand("mask", ParamType::Text, "",
                  "the light mask (gobo) image or '####' frame sequence, relative to the scene file"),
       T::real("plane_width", &Sun::plane_width, ParamRange::above(0, 1e6), "world units",
-              "the mask plane's width; the one source of [soften] plane_width with --scene"),
+              "the mask plane's width; the one source of [soften] plane_width where the scene is given"),
       T::real("plane_height", &Sun::plane_height, ParamRange::above(0, 1e6), "world units",
               "the mask plane's height (absent: from the mask's aspect; square without a mask)"),
   });

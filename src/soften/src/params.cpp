@@ -24,9 +24,9 @@ const SoftenTable& soften_table() {
       "soften",
       {
           T::real("plane_width", &SoftenParams::plane_width, R::above(0, 1e6), "world units",
-                  "the mask plane's width (the scene's [sun] plane_width with --scene)"),
+                  "the mask plane's width (a scene's [sun] plane_width where a scene is given)"),
           T::real("sun_diameter", &SoftenParams::sun_diameter, R::above(0, kSunAngularDiameterMax), "degrees",
-                  "the sun's angular diameter (the scene's [sun] angular_diameter with --scene)"),
+                  "the sun's angular diameter (a scene's [sun] angular_diameter where a scene is given)"),
           T::choice("assign", &SoftenParams::assign, {"random", "size"},
                     "how instances take layers: `random` by the layers' shares, `size` larger instances nearer"),
           T::choice("edge", &SoftenParams::edge, {"mirror", "open"},
