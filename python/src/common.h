@@ -18,8 +18,6 @@
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/image.h"
@@ -65,11 +63,6 @@ Image array_to_image(const py::handle& array, const std::string& what);
 /// bool, int, float, str, lists of them and lists of dicts (arrays of tables). Other
 /// types throw chiaro::Error (Input) naming "<source>: section.key".
 toml::table kwargs_to_toml(const py::dict& kwargs, const std::string& section, const std::string& source);
-
-/// The JSON object { key: value, ... } of scalar keyword arguments (bool, int to 2^64 - 1,
-/// float, str; None = left out), for the set-ups that take JSON overrides (pattern_setup).
-/// Other types throw chiaro::Error (Input) naming "<source>: section.key".
-nlohmann::json kwargs_to_json(const py::dict& kwargs, const std::string& section, const std::string& source);
 
 /// The context a stage runs on: `context` (a chiaro.Context) when given, else a private one
 /// of `threads` threads when that is not None, else the module-wide context (all cores,

@@ -47,13 +47,13 @@ ParamsSource pattern_params_from(const py::object& config, const py::dict& kwarg
   ParamsSource out;
   const ProjectConfig file =
       open_project_config(config.is_none() ? "" : std::string(py::str(py::module_::import("os").attr("fspath")(config))));
-  const nlohmann::json given = kwargs_to_json(kwargs, "pattern", source);
   PatternSetupInputs setup;
   setup.config = file.table();
   setup.config_file = file.file;
-  setup.overrides = &given;
-  setup.overrides_source = source;
   out.params = pattern_setup(setup);
+  // The keyword arguments over it, read by the file's reader: the same message as the CLI's
+  // for the same key and value (pattern_setup's JSON overrides word type errors otherwise).
+  read_pattern_params(kwargs_to_toml(kwargs, "pattern", source), source, out.params);
   out.soften = soften_setup(file.soften_inputs());
   out.has_soften = file.given() && file.table()->contains("soften");
   return out;

@@ -117,39 +117,6 @@ toml::table kwargs_to_toml(const py::dict& kwargs, const std::string& section, c
   return root;
 }
 
-nlohmann::json kwargs_to_json(const py::dict& kwargs, const std::string& section, const std::string& source) {
-  nlohmann::json out = nlohmann::json::object();
-  for (auto [k, v] : kwargs) {
-    const std::string key = py::str(k);
-    if (v.is_none()) continue;  // None = the default
-    const std::string at = where(source, section, key);
-    if (PyBool_Check(v.ptr())) {
-      out[key] = v.cast<bool>();
-    } else if (PyLong_Check(v.ptr()) || (PyIndex_Check(v.ptr()) && !PyFloat_Check(v.ptr()))) {
-      const py::object n = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
-      const long long i = PyLong_AsLongLong(n.ptr());
-      if (i == -1 && PyErr_Occurred()) {  // above 2^63 - 1: a seed may be
-        PyErr_Clear();
-        const unsigned long long u = PyLong_AsUnsignedLongLong(n.ptr());
-        if (u == static_cast<unsigned long long>(-1) && PyErr_Occurred()) {
-          PyErr_Clear();
-          throw Error(at + ": the integer does not fit in 64 bits");
-        }
-        out[key] = static_cast<std::uint64_t>(u);
-      } else {
-        out[key] = static_cast<std::int64_t>(i);
-      }
-    } else if (PyFloat_Check(v.ptr()) || py::isinstance<py::float_>(v)) {
-      out[key] = v.cast<double>();
-    } else if (PyUnicode_Check(v.ptr())) {
-      out[key] = v.cast<std::string>();
-    } else {
-      throw Error(at + ": unsupported value type " + std::string(py::str(py::type::of(v).attr("__name__"))));
-    }
-  }
-  return out;
-}
-
 bool check_signals() { return PyErr_CheckSignals() == 0; }
 
 }  // namespace chiaro::py_binding
