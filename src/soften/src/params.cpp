@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <toml++/toml.h>
+
 #include "chiaro/core/config.h"
 #include "chiaro/core/parameters_read.h"
 #include "chiaro/core/error.h"
@@ -22,9 +24,9 @@ const SoftenTable& soften_table() {
       "soften",
       {
           T::real("plane_width", &SoftenParams::plane_width, R::above(0, 1e6), "world units",
-                  "the mask plane's width (the scene's [sun] plane_width with --scene)"),
+                  "the mask plane's width (a scene's [sun] plane_width where a scene is given)"),
           T::real("sun_diameter", &SoftenParams::sun_diameter, R::above(0, kSunAngularDiameterMax), "degrees",
-                  "the sun's angular diameter (the scene's [sun] angular_diameter with --scene)"),
+                  "the sun's angular diameter (a scene's [sun] angular_diameter where a scene is given)"),
           T::choice("assign", &SoftenParams::assign, {"random", "size"},
                     "how instances take layers: `random` by the layers' shares, `size` larger instances nearer"),
           T::choice("edge", &SoftenParams::edge, {"mirror", "open"},
@@ -223,6 +225,23 @@ SoftenParams soften_setup(const SoftenSetupInputs& in) {
     if (in.overrides) use_scene_sun_setup(params, scene, in.overrides, in.overrides_source);
   }
   return params;
+}
+
+SoftenSetupInputs ProjectConfig::soften_inputs() const {
+  SoftenSetupInputs in;
+  in.config = table();
+  if (in.config) in.config_file = file;
+  return in;
+}
+
+ProjectConfig project_config(toml::table root, const std::string& file) {
+  require_known_sections(root, file, {"pattern", "soften", "motion"});
+  return ProjectConfig{file, std::make_shared<const toml::table>(std::move(root))};
+}
+
+ProjectConfig open_project_config(const std::string& file) {
+  if (file.empty()) return {};
+  return project_config(parse_config_file(file), file);
 }
 
 }  // namespace chiaro

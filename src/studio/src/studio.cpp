@@ -267,14 +267,14 @@ struct Params {
 };
 
 Params read_params(const toml::table& root, const std::string& file) {
-  require_known_sections(root, file, {"pattern", "soften", "motion"});
+  const ProjectConfig config = project_config(root, file);
   Params p;
-  read_pattern_params(root, file, p.pattern);
-  SoftenSetupInputs soften;
-  soften.config = &root;
-  soften.config_file = file;
-  p.soften = soften_setup(soften);
-  read_motion_params(root, file, p.motion);
+  PatternSetupInputs pattern;
+  pattern.config = config.table();
+  pattern.config_file = file;
+  p.pattern = pattern_setup(pattern);
+  p.soften = soften_setup(config.soften_inputs());
+  read_motion_params(*config.table(), file, p.motion);
   p.pattern.validate();
   return p;
 }
@@ -1167,12 +1167,6 @@ struct Studio::State {
     };
     return rows;
   }
-  static const Action* find_action(const std::string& name) {
-    for (const Action& act : actions()) {
-      if (act.info.name == name) return &act;
-    }
-    return nullptr;
-  }
 
   // --- applying one action -------------------------------------------------------------------
   /// Applies `a`; returns whether it is to be logged. Throws on failure (nothing changed:
@@ -1181,7 +1175,7 @@ struct Studio::State {
     const std::string what = a.at("do").get<std::string>();
     const ActionReader r{a, what};
     if (MaterialWorkspace::is_action(what)) return material->apply(a);
-    const Action* act = find_action(what);
+    const Action* act = find_action(actions(), what);
     if (!act) throw bad_action("\"" + what + "\" is not an action");
     const bool logged = act->handler ? (this->*act->handler)(r) : true;
     return logged && act->info.replay != ReplayRule::ReplayOnly;
@@ -1307,10 +1301,7 @@ void check_action(const json& a) {
   if (!a.is_object()) throw bad_action("an action must be a JSON object");
   if (!a.contains("do") || !a.at("do").is_string()) throw bad_action("an action needs \"do\": NAME");
   const std::string name = a.at("do").get<std::string>();
-  const auto& actions = Studio::actions();
-  const bool pattern_action =
-      std::any_of(actions.begin(), actions.end(), [&](const ActionInfo& i) { return i.name == name; });
-  if (!pattern_action && !MaterialWorkspace::is_action(name)) {
+  if (!find_action(Studio::actions(), name) && !MaterialWorkspace::is_action(name)) {
     throw bad_action("\"" + name + "\" is not an action (docs/studio.md lists them)");
   }
   if (a.contains("iteration") && (!a.at("iteration").is_number_integer() || a.at("iteration").get<long long>() < 0)) {
@@ -1320,11 +1311,7 @@ void check_action(const json& a) {
 }  // namespace
 
 const std::vector<ActionInfo>& Studio::actions() {
-  static const std::vector<ActionInfo> infos = [] {
-    std::vector<ActionInfo> v;
-    for (const State::Action& a : State::actions()) v.push_back(a.info);
-    return v;
-  }();
+  static const std::vector<ActionInfo> infos = action_infos(State::actions());
   return infos;
 }
 
