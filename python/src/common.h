@@ -11,7 +11,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -54,10 +56,39 @@ using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>
 /// one channel, H x W x C otherwise); the array's base owns the image.
 py::array image_to_array(Image&& image, bool squeeze_single_channel = true);
 
-/// Copies a float32 array (H x W or H x W x C, any layout or dtype numpy can convert) into
-/// an Image; `what` names the argument in messages. Throws chiaro::Error (Input) on another
-/// number of dimensions, an empty array, too many channels or pixels.
-Image array_to_image(const py::handle& array, const std::string& what);
+/// Copies an image array (H x W or H x W x C, any layout) into a float32 Image; `what` names
+/// the argument in messages. Integer arrays are normalised as OpenImageIO reads integer
+/// files: uint8 / 255, uint16 / 65535 (bool: 0 and 1); other integer dtypes are refused
+/// (their scale is unknown). Lists of numbers are values as they are. Throws chiaro::Error
+/// (Input) on another number of dimensions, an empty array, too many channels or pixels,
+/// another dtype, or (with `require_finite`) a value that is not finite (NaN, infinity).
+Image array_to_image(const py::handle& array, const std::string& what, bool require_finite = true);
+
+/// A path argument: a str or an os.PathLike giving one; raises TypeError naming `what`.
+std::string path_arg(const py::handle& o, const std::string& what);
+
+/// Whether `o` is a path (a str or an os.PathLike object).
+bool is_path(const py::handle& o);
+
+/// An integer argument in [min, max]: TypeError naming `what` for a non-integer (a float,
+/// a bool, None), chiaro.InputError (a ValueError) naming it out of range.
+long long int_arg(const py::handle& o, const std::string& what, long long min, long long max);
+
+/// A seed argument: an integer in [0, 2^64 - 1] (errors as int_arg).
+std::uint64_t seed_arg(const py::handle& o, const std::string& what);
+
+/// A number argument (int or float), finite, in [min, max]: errors as int_arg.
+double number_arg(const py::handle& o, const std::string& what, double min, double max);
+
+/// Triangles (M, 3) of vertex indices into `vertex_count` vertices: an integer array or
+/// nested lists of ints (floats are refused, not truncated); every index in
+/// [0, vertex_count). Throws chiaro::Error naming `what` and the first bad triangle.
+std::vector<std::array<std::uint32_t, 3>> triangle_rows(const py::handle& o, const std::string& what,
+                                                        std::size_t vertex_count);
+
+/// What a Python callback returned, as "stop?": None and False continue, True stops
+/// (numpy booleans too); anything else raises TypeError naming `what`.
+bool callback_stops(const py::handle& result, const std::string& what);
 
 /// Builds the TOML table { section: { key: value, ... } } from Python keyword arguments:
 /// bool, int, float, str, lists of them and lists of dicts (arrays of tables). Other
@@ -73,18 +104,39 @@ std::shared_ptr<ExecutionContext> context_for(const py::object& context, const p
 /// the calling thread, between units of work) takes the GIL briefly and polls for Ctrl-C;
 /// a KeyboardInterrupt (or any exception a signal handler raised) requests the token, so
 /// the call stops within one unit. After the call, rethrow() (with the GIL) raises it.
+/// `callback` (None or callable(fraction, message) -> None | bool): called with the GIL at
+/// every progress report; True stops the call (chiaro.Interrupted), an exception from it
+/// stops it and is raised.
 class SignalJob {
  public:
-  SignalJob() {
+  explicit SignalJob(py::object callback = py::none(), std::string what = "progress")
+      : callback_(std::move(callback)), what_(std::move(what)) {
     job_.cancel = &token_;
-    job_.progress = [this](double, std::string_view) {
+    job_.progress = [this](double fraction, std::string_view message) {
       py::gil_scoped_acquire gil;
-      if (!error_ && PyErr_CheckSignals() != 0) {
+      if (error_) return;
+      if (!callback_.is_none()) {
+        try {
+          if (callback_stops(callback_(fraction, std::string(message)), what_)) token_.request();
+        } catch (py::error_already_set& e) {
+          error_.emplace(std::move(e));
+          token_.request();
+          return;
+        } catch (const std::exception& e) {
+          PyErr_SetString(PyExc_TypeError, e.what());
+          error_.emplace();
+          token_.request();
+          return;
+        }
+      }
+      if (PyErr_CheckSignals() != 0) {
         error_.emplace();  // fetches the Python error
         token_.request();
       }
     };
   }
+  SignalJob(const SignalJob&) = delete;
+  SignalJob& operator=(const SignalJob&) = delete;
   const Job& job() const { return job_; }
   CancelToken& token() { return token_; }
   bool interrupted() const { return error_.has_value(); }
@@ -98,6 +150,8 @@ class SignalJob {
   }
 
  private:
+  py::object callback_;
+  std::string what_;
   CancelToken token_;
   Job job_;
   std::optional<py::error_already_set> error_;

@@ -13,9 +13,6 @@ namespace chiaro::py_binding {
 
 namespace {
 
-std::string fspath(const py::handle& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
-
-bool is_path(const py::handle& o) { return PyUnicode_Check(o.ptr()) || py::hasattr(o, "__fspath__"); }
 
 /// One input: a path, or an array (`name` stands for it in messages).
 struct Input {
@@ -27,7 +24,7 @@ struct Input {
 std::vector<Input> inputs_of(const py::object& o, const char* what) {
   std::vector<Input> out;
   if (o.is_none()) return out;
-  if (is_path(o)) return {{fspath(o), py::none()}};
+  if (is_path(o)) return {{path_arg(o, what), py::none()}};
   if (py::isinstance<py::array>(o)) {
     throw Error(std::string("composite: ") + what + " must be a list of images (paths or arrays), not one array");
   }
@@ -35,7 +32,7 @@ std::vector<Input> inputs_of(const py::object& o, const char* what) {
     for (const py::handle p : o) {
       const std::size_t i = out.size();
       if (is_path(p)) {
-        out.push_back({fspath(p), py::none()});
+        out.push_back({path_arg(p, std::string(what) + "[" + std::to_string(i) + "]"), py::none()});
       } else {
         out.push_back({std::string(what) + "[" + std::to_string(i) + "]", py::reinterpret_borrow<py::object>(p)});
       }
@@ -69,7 +66,7 @@ void init_composite(py::module_& m) {
         const std::vector<Input> exposure_in = inputs_of(exposures, "exposures"), weight_in = inputs_of(weights, "weights");
         const bool mask_array = !mask.is_none() && !is_path(mask);
         p.exposures = names_of(exposure_in);
-        if (!mask.is_none()) p.mask = mask_array ? "mask" : fspath(mask);
+        if (!mask.is_none()) p.mask = mask_array ? "mask" : path_arg(mask, "mask");
         p.weights = names_of(weight_in);
         const bool in_memory = mask_array || any_array(exposure_in) || any_array(weight_in);
         if (!mask_colors.is_none()) {
@@ -91,16 +88,22 @@ void init_composite(py::module_& m) {
         p.validate();
         std::string out_path;
         if (!output.is_none()) {
-          out_path = fspath(output);
+          out_path = path_arg(output, "output");
           const std::string ext = lower_extension(out_path);
           if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".jpg" && ext != ".jpeg") {
-            throw Error("-o '" + out_path + "': use a .png, .exr, .tif or .jpg file");
+            throw Error("output '" + out_path + "': use a .png, .exr, .tif or .jpg file");
           }
-          if (depth != 8 && depth != 16) throw Error("--depth " + std::to_string(depth) + ": expected 8 or 16");
-          std::vector<NamedPath> inputs{{"--mask", mask_array ? std::string() : p.mask}};
-          for (const Input& e : exposure_in) inputs.push_back({"--exposure", e.array.is_none() ? e.name : std::string()});
-          for (const Input& w : weight_in) inputs.push_back({"--weights", w.array.is_none() ? w.name : std::string()});
-          require_distinct_files(inputs, {{"-o", out_path}});
+          if (depth != 8 && depth != 16) throw Error("depth = " + std::to_string(depth) + ": expected 8 or 16");
+          std::vector<NamedPath> inputs{{"mask", mask_array ? std::string() : p.mask}};
+          for (std::size_t i = 0; i < exposure_in.size(); ++i) {
+            const Input& e = exposure_in[i];
+            inputs.push_back({"exposures[" + std::to_string(i) + "]", e.array.is_none() ? e.name : std::string()});
+          }
+          for (std::size_t i = 0; i < weight_in.size(); ++i) {
+            const Input& w = weight_in[i];
+            inputs.push_back({"weights[" + std::to_string(i) + "]", w.array.is_none() ? w.name : std::string()});
+          }
+          require_distinct_files(inputs, {{"output", out_path}});
           require_writable(out_path);
         }
         const std::shared_ptr<ExecutionContext> ctx = context_for(context, threads);

@@ -1,6 +1,8 @@
 // chiaro Python module — images in and out (chiaro/core/image.h).
+#include "chiaro/composite/linear_image.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/pattern/params.h"
 #include "chiaro/core/image_module.h"
 #include "common.h"
 
@@ -21,23 +23,29 @@ PixelDepth parse_depth(const std::string& depth) {
 void init_images(py::module_& m) {
   m.def(
       "read_image",
-      [](const std::string& path) {
+      [](const py::object& path_object, bool colour) {
+        const std::string path = path_arg(path_object, "read_image: path");
+        const std::shared_ptr<ExecutionContext> ctx = colour ? context_for(py::none(), py::none()) : nullptr;
         Image image;
         {
           py::gil_scoped_release release;
-          image = read_image(path);
+          image = colour ? read_linear_image(path, ctx->pool()) : read_image(path);
         }
         return image_to_array(std::move(image));
       },
-      py::arg("path"),
-      "read_image(path) -> numpy.ndarray\n\n"
+      py::arg("path"), py::kw_only(), py::arg("colour") = false,
+      "read_image(path, *, colour=False) -> numpy.ndarray\n\n"
       "Reads a PNG, JPEG, TIFF or OpenEXR file as float32: shape (H, W) for one channel, (H, W, C)\n"
-      "otherwise. 8/16-bit files map to [0, 1] without colour conversion; EXR values are linear.\n"
+      "otherwise. colour=False (a data image: guide, mask, weights, region): the stored values,\n"
+      "8/16-bit mapped to [0, 1] (/ 255, / 65535). colour=True (a colour image: beauty, exposure,\n"
+      "composite): linear light, 8/16-bit files decoded from sRGB (alpha as stored), float files\n"
+      "as they are -- as `chiaro composite` reads its exposures.\n"
       "The array views memory chiaro allocated (no copy). Raises chiaro.InputError naming the path\n"
       "for a missing, unsupported, truncated or oversized file. Channel names: read_image_header().");
   m.def(
       "read_image_header",
-      [](const std::string& path) {
+      [](const py::object& path_object) {
+        const std::string path = path_arg(path_object, "read_image_header: path");
         ImageHeader h;
         {
           py::gil_scoped_release release;
@@ -59,30 +67,46 @@ void init_images(py::module_& m) {
       "is_float, channel_names, exposure_time (seconds, 0 if absent).");
   m.def(
       "write_image",
-      [](const std::string& path, const py::handle& array, const std::string& depth,
-         const std::vector<std::string>& channel_names) {
-        Image image = array_to_image(array, "write_image: image");
+      [](const py::object& path_object, const py::handle& array, const std::string& depth,
+         const std::vector<std::string>& channel_names, bool colour) {
+        const std::string path = path_arg(path_object, "write_image: path");
+        Image image = array_to_image(array, "write_image: image", false);
         const PixelDepth d = parse_depth(depth);
         if (!channel_names.empty() && int(channel_names.size()) != image.channels) {
           throw Error("write_image: " + std::to_string(channel_names.size()) + " channel names for " +
                       std::to_string(image.channels) + " channels");
         }
         image.channel_names = channel_names;
+        const std::shared_ptr<ExecutionContext> ctx = colour ? context_for(py::none(), py::none()) : nullptr;
         py::gil_scoped_release release;
-        write_image(path, image, d);
+        if (colour) {
+          write_linear_image(path, std::move(image), d, ctx->pool());
+        } else {
+          write_image(path, image, d);
+        }
       },
       py::arg("path"), py::arg("image"), py::arg("depth") = "auto", py::arg("channel_names") = std::vector<std::string>{},
-      "write_image(path, image, depth='auto', channel_names=[])\n\n"
-      "Writes a float array (H, W) or (H, W, C); the format follows the extension (.png, .exr,\n"
+      py::kw_only(), py::arg("colour") = false,
+      "write_image(path, image, depth='auto', channel_names=[], *, colour=False)\n\n"
+      "Writes an array (H, W) or (H, W, C); the format follows the extension (.png, .exr,\n"
       ".tif, .jpg). depth: 'auto' (PNG 8-bit, EXR float), 'uint8', 'uint16' or 'float'. Integer\n"
-      "formats clamp to [0, 1]. The write is atomic, and the same array gives the same bytes as\n"
-      "the chiaro CLI writes. Raises chiaro.InputError / chiaro.FileError with the CLI's message.");
+      "formats clamp to [0, 1]. colour=False (a data image: guide, mask, weights, region): the\n"
+      "values as they are (0.5 -> byte 128). colour=True (a colour image in linear light: beauty,\n"
+      "exposure, composite): sRGB-encoded in 8/16-bit files (alpha as it is), linear in float\n"
+      "files -- as `chiaro composite -o` writes, so read_image(colour=True) and composite read it\n"
+      "back. The write is atomic, and the same array gives the same bytes as the chiaro CLI\n"
+      "writes. Raises chiaro.InputError / chiaro.FileError with the CLI's message.");
   m.def(
       "resize_image",
-      [](const py::object& array, int width, int height) {
+      [](const py::object& array, const py::object& width_object, const py::object& height_object) {
+        const int width = int(int_arg(width_object, "resize_image: width", 1, kMaxImagePixels));
+        const int height = int(int_arg(height_object, "resize_image: height", 1, kMaxImagePixels));
+        if (std::int64_t(width) * height > kMaxImagePixels) {
+          throw Error("resize_image: " + std::to_string(width) + "x" + std::to_string(height) + " pixels; at most " +
+                      std::to_string(kMaxImagePixels));
+        }
         Image image = array_to_image(array, "resize_image: image");
-        const bool grey = py::array::ensure(array) && py::array::ensure(array).ndim() == 2;
-        if (width < 1 || height < 1) throw Error("resize_image: width and height must be at least 1");
+        const bool grey = image.channels == 1 && py::array::ensure(array) && py::array::ensure(array).ndim() == 2;
         Image out;
         {
           py::gil_scoped_release release;
@@ -105,9 +129,15 @@ void init_images(py::module_& m) {
       "2-channel image is grey + alpha; alpha and channels past the third are ignored).");
   m.def(
       "builtin_guide",
-      [](int width, int height) {
-        if (width < 1 || height < 1) throw Error("builtin_guide: width and height must be at least 1");
-        return image_to_array(builtin_guide(width, height));
+      [](const py::object& width, const py::object& height) {
+        const int w = int(int_arg(width, "builtin_guide: width", 1, PatternParams::kMaxSize));
+        const int h = int(int_arg(height, "builtin_guide: height", 1, PatternParams::kMaxSize));
+        Image out;
+        {
+          py::gil_scoped_release release;
+          out = builtin_guide(w, h);
+        }
+        return image_to_array(std::move(out));
       },
       py::arg("width") = 512, py::arg("height") = 512,
       "builtin_guide(width=512, height=512) -> numpy.ndarray (H, W)\n\n"

@@ -46,7 +46,7 @@ struct ParamsSource {
 ParamsSource pattern_params_from(const py::object& config, const py::dict& kwargs, const std::string& source) {
   ParamsSource out;
   if (!config.is_none()) {
-    const std::string path = py::str(config);
+    const std::string path = path_arg(config, source + ": config");
     const toml::table root = parse_config_file(path);
     require_known_sections(root, path, {"pattern", "soften"});
     read_pattern_params(root, path, out.params);
@@ -71,8 +71,8 @@ std::vector<ElementalShape> shapes_from(const py::object& shapes, bool orient_au
   auto one = [&](const py::handle& s) {
     if (py::isinstance<ElementalShape>(s)) {
       out.push_back(s.cast<ElementalShape>());
-    } else if (PyUnicode_Check(s.ptr()) || py::hasattr(s, "__fspath__")) {
-      const std::string source = py::str(py::module_::import("os").attr("fspath")(s));
+    } else if (is_path(s)) {
+      const std::string source = path_arg(s, "shapes");
       py::gil_scoped_release release;
       out.push_back(shape_from_source(source, orient_auto));
     } else {
@@ -94,8 +94,8 @@ std::vector<ElementalShape> shapes_from(const py::object& shapes, bool orient_au
 /// source "array" with its value channel's content hash). Fills params.height when 0.
 Image resolve_guide(const py::object& guide, PatternParams& params, GuideInfo& info) {
   ResolvedGuide g;
-  if (PyUnicode_Check(guide.ptr()) || py::hasattr(guide, "__fspath__")) {
-    const std::string source = py::str(py::module_::import("os").attr("fspath")(guide));
+  if (is_path(guide)) {
+    const std::string source = path_arg(guide, "guide");
     py::gil_scoped_release release;
     g = chiaro::resolve_guide(source, params.width, params.height);
   } else {
@@ -140,11 +140,14 @@ class Optimizer {
     cancel_.store(false);
     const PatternParams& p = opt_->params();
     const bool per_call_time = !time_limit.is_none(), per_call_iterations = !max_iterations.is_none();
-    const double limit_s = per_call_time ? time_limit.cast<double>() : p.time_limit;
-    const long long limit_it = per_call_iterations ? max_iterations.cast<long long>() : p.max_iterations;
-    const double tz = target_z.is_none() ? p.target_z : target_z.cast<double>();
-    if (!(limit_s >= 0) || limit_it < 0 || !(tz >= 0 && tz <= 1)) {
-      throw Error("PatternOptimizer.run: time_limit and max_iterations must not be negative, target_z in [0, 1]");
+    const double limit_s = per_call_time ? number_arg(time_limit, "PatternOptimizer.run: time_limit", 0, 1e9) : p.time_limit;
+    const long long limit_it = per_call_iterations
+                                   ? int_arg(max_iterations, "PatternOptimizer.run: max_iterations", 0, 1000000000000LL)
+                                   : p.max_iterations;
+    const double tz = target_z.is_none() ? p.target_z : number_arg(target_z, "PatternOptimizer.run: target_z", 0, 1);
+    if (!callback.is_none() && !PyCallable_Check(callback.ptr())) {
+      throw py::type_error("PatternOptimizer.run: callback must be callable; got " +
+                           std::string(py::str(py::type::of(callback).attr("__name__"))));
     }
     const auto t0 = std::chrono::steady_clock::now();
     const int it0 = opt_->iterations();
@@ -168,8 +171,7 @@ class Optimizer {
       }
       if (!callback.is_none()) {
         try {
-          const py::object stop = callback(stats);
-          if (!stop.is_none() && stop.cast<bool>()) cancel_.store(true);
+          if (callback_stops(callback(stats), "PatternOptimizer.run: callback")) cancel_.store(true);
         } catch (...) {  // an exception in the callback (Ctrl-C included) stops the run
           last_ = StopReason::Interrupted;
           throw;
@@ -282,10 +284,10 @@ std::string instance_repr(const ShapeInstance& s) {
 }
 
 py::array render_pattern_mask(const Pattern& p, const py::object& width, const py::object& height) {
-  const int w = width.is_none() ? p.params.width : width.cast<int>();
+  const int w = width.is_none() ? p.params.width : int(int_arg(width, "render_mask: width", 1, PatternParams::kMaxSize));
   const int h = height.is_none() ? (width.is_none() ? p.params.height
                                                      : std::max(1, int(std::lround(double(w) * p.params.height / p.params.width))))
-                                 : height.cast<int>();
+                                 : int(int_arg(height, "render_mask: height", 1, PatternParams::kMaxSize));
   if (w < 1 || h < 1 || w > PatternParams::kMaxSize || h > PatternParams::kMaxSize) {
     throw Error("render_mask: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, " +
                 std::to_string(PatternParams::kMaxSize) + "]");
@@ -342,7 +344,8 @@ void init_shape(py::module_& m) {
                              "on the origin, longest side in x/y = 1).")
       .def_static(
           "load",
-          [](const std::string& source, const std::string& orient) {
+          [](const py::object& source_object, const std::string& orient) {
+            const std::string source = path_arg(source_object, "Shape.load: source");
             if (orient != "auto" && orient != "none") throw Error("Shape.load: orient = \"" + orient + "\" is not one of: auto, none");
             py::gil_scoped_release release;
             return shape_from_source(source, orient == "auto");
@@ -353,25 +356,23 @@ void init_shape(py::module_& m) {
           "turns its flattest axis towards the light, as [pattern] orient = \"auto\".")
       .def_static(
           "from_mesh",
-          [](const py::array_t<float, py::array::c_style | py::array::forcecast>& vertices,
-             const py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>& triangles,
-             const std::string& source, const std::string& orient) {
-            if (vertices.ndim() != 2 || vertices.shape(1) != 3) throw Error("Shape.from_mesh: vertices must have shape (N, 3)");
-            if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw Error("Shape.from_mesh: triangles must have shape (M, 3)");
+          [](const py::object& vertices_object, const py::object& triangles, const std::string& source,
+             const std::string& orient) {
+            const auto vertices = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(vertices_object);
+            if (!vertices || vertices.ndim() != 2 || vertices.shape(1) != 3) {
+              PyErr_Clear();
+              throw Error("Shape.from_mesh: vertices must have shape (N, 3)");
+            }
             if (orient != "auto" && orient != "none") throw Error("Shape.from_mesh: orient = \"" + orient + "\" is not one of: auto, none");
             TriangleMesh mesh;
             const float* v = vertices.data();
-            for (py::ssize_t i = 0; i < vertices.shape(0); ++i) mesh.vertices.push_back({v[3 * i], v[3 * i + 1], v[3 * i + 2]});
-            const std::uint32_t* t = triangles.data();
-            for (py::ssize_t i = 0; i < triangles.shape(0); ++i) {
-              for (int k = 0; k < 3; ++k) {
-                if (t[3 * i + k] >= mesh.vertices.size()) {
-                  throw Error("Shape.from_mesh: triangle " + std::to_string(i) + " names vertex " + std::to_string(t[3 * i + k]) +
-                              " of " + std::to_string(mesh.vertices.size()));
-                }
+            for (py::ssize_t i = 0; i < vertices.shape(0); ++i) {
+              if (!std::isfinite(v[3 * i]) || !std::isfinite(v[3 * i + 1]) || !std::isfinite(v[3 * i + 2])) {
+                throw Error("Shape.from_mesh: vertex " + std::to_string(i) + " is not finite");
               }
-              mesh.triangles.push_back({t[3 * i], t[3 * i + 1], t[3 * i + 2]});
+              mesh.vertices.push_back({v[3 * i], v[3 * i + 1], v[3 * i + 2]});
             }
+            mesh.triangles = triangle_rows(triangles, "Shape.from_mesh: triangles", mesh.vertices.size());
             if (mesh.triangles.empty()) throw Error("Shape.from_mesh: no triangles");
             return make_shape(mesh, source, orient == "auto");
           },
@@ -413,7 +414,8 @@ void init_pattern_document(py::module_& m) {
       .def(py::init<>())
       .def_static(
           "load",
-          [](const std::string& path) {
+          [](const py::object& path_object) {
+            const std::string path = path_arg(path_object, "Pattern.load: path");
             py::gil_scoped_release release;
             return load_pattern(path);
           },
@@ -424,7 +426,8 @@ void init_pattern_document(py::module_& m) {
            "to_json(include_timing=True) -> str\n\nThe PATTERN.json text (without elapsed_s when include_timing is False).")
       .def(
           "save",
-          [](const Pattern& p, const std::string& path, bool include_timing) {
+          [](const Pattern& p, const py::object& path_object, bool include_timing) {
+            const std::string path = path_arg(path_object, "Pattern.save: path");
             py::gil_scoped_release release;
             save_pattern(path, p, include_timing);
           },
@@ -538,7 +541,8 @@ void init_optimizer(py::module_& m) {
            "assigned when config has a [soften] table).")
       .def(
           "save",
-          [](const Optimizer& o, const std::string& path, bool include_timing) {
+          [](const Optimizer& o, const py::object& path_object, bool include_timing) {
+            const std::string path = path_arg(path_object, "PatternOptimizer.save: path");
             const Pattern p = o.pattern();
             py::gil_scoped_release release;
             save_pattern(path, p, include_timing);

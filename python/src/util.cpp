@@ -1,6 +1,8 @@
 // chiaro Python module — arrays <-> chiaro images, keyword arguments <-> TOML tables.
 #include <Python.h>
 
+#include <cmath>
+
 #include <toml++/toml.h>
 
 #include "chiaro/core/error.h"
@@ -19,7 +21,30 @@ py::array image_to_array(Image&& image, bool squeeze_single_channel) {
   return py::array_t<float>({h, w, c}, {w * c * f, c * f, f}, owned->pixels.data(), base);
 }
 
-Image array_to_image(const py::handle& object, const std::string& what) {
+namespace {
+
+std::string type_name(const py::handle& o) { return py::str(py::type::of(o).attr("__name__")); }
+
+}  // namespace
+
+Image array_to_image(const py::handle& object, const std::string& what, bool require_finite) {
+  // The dtype decides the scale (OpenImageIO's rule for integer files): uint8 / 255,
+  // uint16 / 65535; bool 0/1; float as it is. Other integer dtypes are refused.
+  double scale = 1.0;
+  if (py::isinstance<py::array>(object)) {
+    const py::dtype dt = py::reinterpret_borrow<py::array>(object).dtype();
+    const char kind = dt.kind();
+    if (kind == 'u' && dt.itemsize() == 1) {
+      scale = 1.0 / 255.0;
+    } else if (kind == 'u' && dt.itemsize() == 2) {
+      scale = 1.0 / 65535.0;
+    } else if (kind == 'i' || kind == 'u') {
+      throw Error(what + ": an array of " + std::string(py::str(py::handle(dt))) +
+                  " has no known scale; give float32 values (as they are), or uint8 / uint16 (read as / 255, / 65535)");
+    } else if (kind != 'f' && kind != 'b') {
+      throw Error(what + ": expected an array of numbers; got dtype " + std::string(py::str(py::handle(dt))));
+    }
+  }
   FloatArray a;
   try {
     a = FloatArray::ensure(object);
@@ -47,11 +72,130 @@ Image array_to_image(const py::handle& object, const std::string& what) {
   image.width = int(w);
   image.height = int(h);
   image.channels = int(c);
-  image.pixels.assign(a.data(), a.data() + std::size_t(h) * std::size_t(w) * std::size_t(c));
+  const std::size_t n = std::size_t(h) * std::size_t(w) * std::size_t(c);
+  image.pixels.assign(a.data(), a.data() + n);
+  if (scale != 1.0) {
+    for (float& v : image.pixels) v = float(double(v) * scale);
+  } else if (require_finite) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(image.pixels[i])) {
+        const std::size_t px = i / std::size_t(c);
+        throw Error(what + ": the value at row " + std::to_string(px / std::size_t(w)) + ", column " +
+                    std::to_string(px % std::size_t(w)) + (c > 1 ? ", channel " + std::to_string(i % std::size_t(c)) : "") +
+                    " is not finite (" + to_text(image.pixels[i]) + ")");
+      }
+    }
+  }
   return image;
 }
 
+bool is_path(const py::handle& o) { return PyUnicode_Check(o.ptr()) || py::hasattr(o, "__fspath__"); }
+
+std::string path_arg(const py::handle& o, const std::string& what) {
+  if (PyUnicode_Check(o.ptr())) return o.cast<std::string>();
+  if (py::hasattr(o, "__fspath__")) {
+    const py::object p = py::module_::import("os").attr("fspath")(o);
+    if (PyUnicode_Check(p.ptr())) return p.cast<std::string>();
+    throw py::type_error(what + ": expected a str or os.PathLike path of str; got one of " + type_name(p));
+  }
+  throw py::type_error(what + ": expected a path (str or os.PathLike); got " + type_name(o));
+}
+
+long long int_arg(const py::handle& o, const std::string& what, long long min, long long max) {
+  if (PyBool_Check(o.ptr()) || PyFloat_Check(o.ptr()) || !PyIndex_Check(o.ptr())) {
+    throw py::type_error(what + ": expected an integer; got " + type_name(o) +
+                         (PyFloat_Check(o.ptr()) ? " " + std::string(py::repr(o)) : std::string()));
+  }
+  const py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(o.ptr()));
+  if (!i) throw py::error_already_set();
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+  if (overflow != 0 || v < min || v > max) {
+    throw Error(what + " = " + std::string(py::str(i)) + " is out of range [" + std::to_string(min) + ", " +
+                std::to_string(max) + "]");
+  }
+  return v;
+}
+
+std::uint64_t seed_arg(const py::handle& o, const std::string& what) {
+  if (PyBool_Check(o.ptr()) || PyFloat_Check(o.ptr()) || !PyIndex_Check(o.ptr())) {
+    throw py::type_error(what + ": expected an integer; got " + type_name(o));
+  }
+  const py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(o.ptr()));
+  if (!i) throw py::error_already_set();
+  const unsigned long long v = PyLong_AsUnsignedLongLong(i.ptr());
+  if (v == static_cast<unsigned long long>(-1) && PyErr_Occurred()) {
+    PyErr_Clear();
+    throw Error(what + " = " + std::string(py::str(i)) + " is out of range [0, 18446744073709551615]");
+  }
+  return std::uint64_t(v);
+}
+
+double number_arg(const py::handle& o, const std::string& what, double min, double max) {
+  if (PyBool_Check(o.ptr()) || !(PyFloat_Check(o.ptr()) || PyIndex_Check(o.ptr()) || py::isinstance<py::float_>(o))) {
+    throw py::type_error(what + ": expected a number; got " + type_name(o));
+  }
+  const double v = PyFloat_AsDouble(o.ptr());
+  if (v == -1.0 && PyErr_Occurred()) {
+    PyErr_Clear();
+    throw Error(what + ": the number does not fit in a double");
+  }
+  if (!std::isfinite(v) || v < min || v > max) {
+    throw Error(what + " = " + to_text(v) + " is out of range [" + to_text(min) + ", " + to_text(max) + "]");
+  }
+  return v;
+}
+
+std::vector<std::array<std::uint32_t, 3>> triangle_rows(const py::handle& o, const std::string& what,
+                                                        std::size_t vertex_count) {
+  const py::array any = py::array::ensure(o);
+  if (!any) {
+    PyErr_Clear();
+    throw Error(what + ": expected an array of shape (M, 3) of vertex indices");
+  }
+  const char kind = any.dtype().kind();
+  if (kind != 'i' && kind != 'u' && any.size() > 0) {
+    throw Error(what + ": vertex indices must be integers; got dtype " + std::string(py::str(py::handle(any.dtype()))));
+  }
+  using Int64Array = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+  Int64Array a;
+  if (kind == 'u' && any.dtype().itemsize() == 8) {
+    // uint64 beyond 2^63 would wrap to negative int64: check as unsigned first.
+    const auto u = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(any);
+    for (py::ssize_t i = 0; i < u.size(); ++i) {
+      if (u.data()[i] >= vertex_count) {
+        throw Error(what + ": triangle " + std::to_string(i / 3) + " names vertex " + std::to_string(u.data()[i]) +
+                    " of " + std::to_string(vertex_count));
+      }
+    }
+  }
+  a = Int64Array::ensure(any);
+  if (!a || a.ndim() != 2 || a.shape(1) != 3) throw Error(what + ": expected an array of shape (M, 3) of vertex indices");
+  std::vector<std::array<std::uint32_t, 3>> out(std::size_t(a.shape(0)));
+  const std::int64_t* d = a.data();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::int64_t v = d[3 * i + k];
+      if (v < 0 || std::uint64_t(v) >= vertex_count) {
+        throw Error(what + ": triangle " + std::to_string(i) + " names vertex " + std::to_string(v) + " of " +
+                    std::to_string(vertex_count));
+      }
+      out[i][k] = std::uint32_t(v);
+    }
+  }
+  return out;
+}
+
+bool callback_stops(const py::handle& result, const std::string& what) {
+  if (result.is_none()) return false;
+  if (PyBool_Check(result.ptr())) return result.ptr() == Py_True;
+  const py::object np_bool = py::module_::import("numpy").attr("bool_");
+  if (py::isinstance(result, np_bool)) return result.cast<bool>();
+  throw py::type_error(what + ": the callback returned " + type_name(result) + "; expected None, False (go on) or True (stop)");
+}
+
 namespace {
+
 
 std::string where(const std::string& source, const std::string& section, const std::string& key) {
   return source + ": " + section + "." + key;

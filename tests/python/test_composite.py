@@ -71,7 +71,8 @@ FLAG_TO_KEY = [("at least two --exposure images", "at least two exposures"),
                ("at most 255 --exposure images", "at most 255 exposures"),
                ("--mask-colors", "mask_colors"), ("--mask-tolerance", "mask_tolerance"),
                ("--normalize-exposure", "normalize_exposure"), ("--weights", "weights"), ("--feather", "feather"),
-               ("--levels", "levels"), ("--transition", "transition"), ("--blend", "blend"), ("--mask", "mask")]
+               ("--levels", "levels"), ("--transition", "transition"), ("--blend", "blend"), ("--mask", "mask"),
+               ("-o '", "output '"), ("the input --exposure '", "the input exposures[0] '")]
 
 
 def as_keys(message):
@@ -146,7 +147,7 @@ def test_bad_arrays_raise(inputs):
         chiaro.composite([a, a[:, :, :1]], mask=mask)
     nan = a.copy()
     nan[3, 4, 1] = np.nan
-    with pytest.raises(chiaro.InputError, match="exposure 'exposures\\[1\\]' has a value that is not finite"):
+    with pytest.raises(chiaro.InputError, match="^exposures\\[1\\]: the value at row 3, column 4, channel 1 is not finite"):
         chiaro.composite([a, nan], mask=mask)
     with pytest.raises(chiaro.InputError, match="^normalize_exposure needs exposure files"):
         chiaro.composite([a, a], mask=mask, normalize_exposure=True)
