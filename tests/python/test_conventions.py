@@ -1,0 +1,97 @@
+"""Host conventions of the Python module (numpy, OpenImageIO, pathlib): issue 28's Python items."""
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import chiaro
+
+
+# 1. Integer arrays: normalised as OpenImageIO reads integer files, or refused.
+
+def test_uint8_and_uint16_arrays_are_normalised_as_oiio_reads_files():
+    a8 = np.array([[0, 128, 255]], np.uint8)
+    np.testing.assert_array_equal(chiaro.value_channel(a8), np.array([[0, 128 / 255, 1]], np.float32))
+    a16 = np.array([[0, 32768, 65535]], np.uint16)
+    np.testing.assert_array_equal(chiaro.value_channel(a16), np.array([[0, 32768 / 65535, 1]], np.float32))
+    # A uint8 guide of 128 is half light, not 128x light: the same pattern as its float twin.
+    g = np.full((32, 32), 128, np.uint8)
+    g[:, :16] = 0
+    a = chiaro.PatternOptimizer(g, width=32, seed=3, max_iterations=3)
+    b = chiaro.PatternOptimizer(g.astype(np.float32) / 255, width=32, seed=3, max_iterations=3)
+    a.run()
+    b.run()
+    assert a.pattern().to_json(False) == b.pattern().to_json(False)
+    np.testing.assert_array_equal(a.reference_mask(), b.reference_mask())
+
+
+def test_other_integer_dtypes_are_refused_naming_the_argument():
+    with pytest.raises(chiaro.InputError, match="^value_channel: image: an array of int64 has no known scale"):
+        chiaro.value_channel(np.ones((4, 4), np.int64))
+    with pytest.raises(chiaro.InputError, match="^guide: an array of int32"):
+        chiaro.PatternOptimizer(np.ones((4, 4), np.int32), width=32)
+
+
+def test_a_mask_read_by_oiio_default_uint8_means_what_the_file_means(tmp_path):
+    m = np.zeros((16, 16), np.float32)
+    m[4:12, 4:12] = 1
+    chiaro.write_image(tmp_path / "m.png", m)
+    raw = np.asarray(np.round(chiaro.read_image(tmp_path / "m.png") * 255), np.uint8)  # OIIO's read_image() dtype
+    np.testing.assert_array_equal(chiaro.value_channel(raw), m)
+    weights = chiaro.composite([np.zeros((16, 16)), np.ones((16, 16))], weights=[255 - raw, raw], blend="alpha")
+    np.testing.assert_array_equal(weights, m)
+
+
+def test_non_finite_values_are_refused():
+    g = np.ones((8, 8), np.float32)
+    g[2, 3] = np.nan
+    with pytest.raises(chiaro.InputError, match=r"^guide: the value at row 2, column 3 is not finite \(nan\)"):
+        chiaro.PatternOptimizer(g, width=8)
+
+
+# 4. os.PathLike is a path everywhere.
+
+def test_pathlib_paths_are_accepted_everywhere(tmp_path, small_pattern):
+    p = pathlib.Path(small_pattern)
+    pattern = chiaro.Pattern.load(p)
+    pattern.save(tmp_path / "copy.json", include_timing=False)
+    assert (tmp_path / "copy.json").read_bytes() == p.read_bytes()
+    chiaro.write_image(tmp_path / "g.png", chiaro.builtin_guide(16, 16))
+    assert chiaro.read_image(tmp_path / "g.png").shape == (16, 16)
+    assert chiaro.read_image_header(tmp_path / "g.png")["width"] == 16
+    opt = chiaro.PatternOptimizer(tmp_path / "g.png", pathlib.Path("builtin:leaf"), width=16, max_iterations=1)
+    opt.save(tmp_path / "o.json")
+    assert chiaro.Shape.load(pathlib.PurePosixPath("builtin:leaf")).source == "builtin:leaf"
+    with pytest.raises(TypeError, match="^read_image: path: expected a path"):
+        chiaro.read_image(3)
+
+
+# 3. One rule for data and colour images.
+
+def test_data_images_are_raw_values_colour_images_srgb_in_integer_files(tmp_path):
+    half = np.full((4, 4), 0.5, np.float32)
+    chiaro.write_image(tmp_path / "data.png", half)  # a mask, a guide: the value as it is
+    assert chiaro.read_image(tmp_path / "data.png")[0, 0] == np.float32(128 / 255)
+    chiaro.write_image(tmp_path / "colour.png", half, colour=True)  # linear light, sRGB-encoded
+    assert chiaro.read_image(tmp_path / "colour.png")[0, 0] == np.float32(188 / 255)
+    assert abs(chiaro.read_image(tmp_path / "colour.png", colour=True)[0, 0] - 0.5) < 0.003
+    chiaro.write_image(tmp_path / "colour.exr", half, colour=True)  # float files are linear
+    assert chiaro.read_image(tmp_path / "colour.exr", colour=True)[0, 0] == 0.5
+    assert chiaro.read_image(tmp_path / "colour.exr")[0, 0] == 0.5
+
+
+def test_arrays_and_files_composite_alike_when_written_as_colour(tmp_path):
+    a = np.full((8, 8, 3), 0.2, np.float32)
+    b = np.full((8, 8, 3), 0.8, np.float32)
+    w = np.full((8, 8), 0.5, np.float32)
+    by_array = chiaro.composite([a, b], weights=[w, w], blend="alpha")
+    np.testing.assert_allclose(by_array, 0.5, atol=1e-6)
+    chiaro.write_image(tmp_path / "a.png", a, depth="uint16", colour=True)
+    chiaro.write_image(tmp_path / "b.png", b, depth="uint16", colour=True)
+    chiaro.write_image(tmp_path / "w.png", w, depth="uint16")  # weights are data
+    by_path = chiaro.composite([tmp_path / "a.png", tmp_path / "b.png"], weights=[tmp_path / "w.png"] * 2, blend="alpha")
+    np.testing.assert_allclose(by_path, 0.5, atol=1e-4)
+    # The result written as colour reads back as what composite returned.
+    chiaro.write_image(tmp_path / "r.png", by_path, depth="uint16", colour=True)
+    np.testing.assert_allclose(chiaro.read_image(tmp_path / "r.png", colour=True), by_path, atol=1e-4)
