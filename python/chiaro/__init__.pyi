@@ -236,16 +236,23 @@ class Scene:
     def add_camera(self, name: str, *, position: _V3, look_at: Optional[_V3] = None, direction: Optional[_V3] = None,
                    up: _V3 = (0, 1, 0), fov: float = 40.0, orthographic: bool = False, width: float = 4.0) -> None: ...
     def set_sun(self, *, direction: Optional[_V3] = None, up: Optional[_V3] = None, intensity: Optional[float] = None,
-                colour: Optional[_V3] = None, angular_diameter: Optional[float] = None, centre: Optional[_V3] = None,
-                plane_width: Optional[float] = None, plane_height: Optional[float] = None,
-                mask: Optional[_Path] = None) -> None:
-        """Changes the [sun] keys given (angular_diameter in [0, SUN_ANGULAR_DIAMETER_MAX] degrees)."""
+                colour: Union[None, str, _V3] = None, angular_diameter: Optional[float] = None,
+                centre: Optional[_V3] = None, plane_width: Optional[float] = None,
+                plane_height: Optional[float] = None, mask: Optional[_Path] = None, density: Optional[float] = None,
+                invert: Optional[bool] = None, wrap: Optional[str] = None, offset: Optional[Sequence[float]] = None,
+                rotation: Optional[float] = None, scale: Optional[float] = None,
+                tint: Union[None, str, _V3] = None) -> None:
+        """Changes the [sun] keys given, validated as a scene file's [sun] (gobo controls included)."""
+    @property
+    def sun(self) -> dict[str, Any]:
+        """The [sun] as set_sun's keywords."""
     def set_ambient(self, *, colour: Optional[_V3] = None, sky: Optional[_V3] = None,
                     ground: Optional[_V3] = None) -> None:
         """The [ambient] fill (linear); colour sets sky and ground alike."""
     def set_render(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
-                   seed: Optional[int] = None, camera: Optional[str] = None, background: Optional[_V3] = None) -> None:
-        """Changes the [render] keys given."""
+                   seed: Optional[int] = None, camera: Optional[str] = None,
+                   background: Union[None, str, _V3] = None) -> None:
+        """Changes the [render] keys given, validated as a scene file's [render]."""
     @staticmethod
     def load(path: _Path) -> Scene:
         """Reads and validates a TOML scene (as `chiaro render --scene`)."""

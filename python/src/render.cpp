@@ -16,6 +16,8 @@
 #include "chiaro/render/scene.h"
 #include "common.h"
 
+#include <toml++/toml.h>
+
 namespace chiaro::py_binding {
 
 namespace {
@@ -672,6 +674,102 @@ std::size_t add_object(Scene& s, const std::string& name, const py::object& vert
   return s.objects.size() - 1;
 }
 
+/// A host's vector (a numpy array, a Blender Vector): as a tuple, for kwargs_to_toml.
+py::object plain_vector(const py::handle& v) {
+  if (PyUnicode_Check(v.ptr()) || PyList_Check(v.ptr()) || PyTuple_Check(v.ptr())) return py::reinterpret_borrow<py::object>(v);
+  if (py::hasattr(v, "tolist")) return v.attr("tolist")();
+  if (py::hasattr(v, "__iter__")) return py::tuple(py::reinterpret_borrow<py::object>(v));
+  return py::reinterpret_borrow<py::object>(v);
+}
+
+bool is_vector_key(const std::string& k) {
+  return k == "direction" || k == "up" || k == "colour" || k == "centre" || k == "offset" || k == "tint" || k == "background";
+}
+
+/// Scene.set_sun(**keys): through the library's [sun] reader (render::read_sun_table).
+void set_sun(Scene& s, const py::kwargs& kwargs) {
+  require_not_rendering(s, "set_sun");
+  const std::string source = "Scene.set_sun";
+  py::dict given;
+  bool clear_mask = false, auto_height = false;
+  for (auto [k, v] : kwargs) {
+    const std::string key = py::str(k);
+    if (v.is_none()) continue;
+    if (key == "mask") {
+      const std::string path = path_arg(v, source + ": mask");
+      if (path.empty()) clear_mask = true;
+      else given[k] = path;
+      continue;
+    }
+    if (key == "plane_height" && (PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr())) && PyFloat_AsDouble(v.ptr()) == 0.0) {
+      auto_height = true;  // 0: from the mask's aspect (a file leaves the key out)
+      continue;
+    }
+    given[k] = is_vector_key(key) ? plain_vector(v) : py::reinterpret_borrow<py::object>(v);
+  }
+  const toml::table root = kwargs_to_toml(given, "sun", source);
+  render::Sun sun = s.sun;
+  if (clear_mask) sun.mask.clear();
+  if (auto_height) sun.plane_height = 0.0f;
+  render::read_sun_table(root["sun"].as_table(), source, "", sun);
+  s.sun = sun;
+}
+
+const char* wrap_name(render::GoboControls::Wrap w) {
+  using W = render::GoboControls::Wrap;
+  return w == W::Black ? "black" : w == W::Repeat ? "repeat" : w == W::Mirror ? "mirror" : "clamp";
+}
+
+py::dict sun_dict(const Scene& s) {
+  const render::Sun& sun = s.sun;
+  const auto v3 = [](Vec3 v) { return py::make_tuple(v.x, v.y, v.z); };
+  py::dict d;
+  d["direction"] = v3(sun.direction);
+  d["up"] = v3(sun.up);
+  d["intensity"] = sun.intensity;
+  d["colour"] = v3(sun.colour);
+  d["angular_diameter"] = sun.angular_diameter;
+  d["centre"] = v3(sun.centre);
+  d["plane_width"] = sun.plane_width;
+  d["plane_height"] = sun.plane_height;
+  d["mask"] = sun.mask;
+  d["density"] = sun.gobo.density;
+  d["invert"] = sun.gobo.invert;
+  d["wrap"] = wrap_name(sun.gobo.wrap);
+  d["offset"] = py::make_tuple(sun.gobo.offset_u, sun.gobo.offset_v);
+  d["rotation"] = sun.gobo.rotation;
+  d["scale"] = sun.gobo.scale;
+  d["tint"] = v3(sun.gobo.tint);
+  return d;
+}
+
+/// Scene.set_render(**keys): through the library's [render] reader.
+void set_render(Scene& s, const py::kwargs& kwargs) {
+  require_not_rendering(s, "set_render");
+  const std::string source = "Scene.set_render";
+  py::dict given;
+  py::object width = py::none(), height = py::none();
+  std::optional<std::uint64_t> seed;  // TOML integers stop at 2^63 - 1; seeds go to 2^64 - 1
+  for (auto [k, v] : kwargs) {
+    const std::string key = py::str(k);
+    if (v.is_none()) continue;
+    if (key == "seed") seed = seed_arg(v, source + ": seed");
+    else if (key == "width") width = py::reinterpret_borrow<py::object>(v);
+    else if (key == "height") height = py::reinterpret_borrow<py::object>(v);
+    else given[k] = is_vector_key(key) ? plain_vector(v) : py::reinterpret_borrow<py::object>(v);
+  }
+  if (kwargs.contains("size")) throw Error(source + ": give width and height (not size)");
+  if (!width.is_none() || !height.is_none()) {
+    given["size"] = py::make_tuple(width.is_none() ? py::object(py::int_(s.render.width)) : width,
+                                   height.is_none() ? py::object(py::int_(s.render.height)) : height);
+  }
+  const toml::table root = kwargs_to_toml(given, "render", source);
+  render::RenderSettings r = s.render;
+  render::read_render_table(root["render"].as_table(), source, r);
+  if (seed) r.seed = *seed;
+  s.render = r;
+}
+
 using SceneClass = py::class_<Scene, std::shared_ptr<Scene>>;
 
 /// Scene's constructors and the calls that build and set it up: load, Scene(), add_object,
@@ -745,39 +843,21 @@ void def_scene_building(SceneClass& scene) {
           py::arg("orthographic") = false, py::arg("width") = 4.0f,
           "add_camera(name, *, position, look_at=None, direction=None, up=(0, 1, 0), fov=40,\n"
           "           orthographic=False, width=4)\n\nAdds a camera as a [[camera]] table.")
-      .def(
-          "set_sun",
-          [](Scene& s, const py::object& direction, const py::object& up, const py::object& intensity,
-             const py::object& colour, const py::object& angular_diameter, const py::object& centre,
-             const py::object& plane_width, const py::object& plane_height, const py::object& mask) {
-            require_not_rendering(s, "set_sun");
-            render::Sun sun = s.sun;
-            if (!direction.is_none()) sun.direction = unit(vec3_of(direction, "Scene.set_sun: direction"), "Scene.set_sun: direction");
-            if (!up.is_none()) sun.up = unit(vec3_of(up, "Scene.set_sun: up"), "Scene.set_sun: up");
-            if (!colour.is_none()) sun.colour = vec3_of(colour, "Scene.set_sun: colour");
-            if (!centre.is_none()) sun.centre = vec3_of(centre, "Scene.set_sun: centre");
-            if (!intensity.is_none()) sun.intensity = intensity.cast<float>();
-            if (!angular_diameter.is_none()) sun.angular_diameter = angular_diameter.cast<float>();
-            if (!plane_width.is_none()) sun.plane_width = plane_width.cast<float>();
-            if (!plane_height.is_none()) sun.plane_height = plane_height.cast<float>();
-            if (!mask.is_none()) sun.mask = fspath(mask);
-            if (!(sun.intensity >= 0) || !std::isfinite(sun.intensity)) throw Error("Scene.set_sun: intensity must be >= 0");
-            if (!(sun.angular_diameter >= 0 && sun.angular_diameter <= float(kSunAngularDiameterMax))) {
-              throw Error("Scene.set_sun: angular_diameter must be in [0, " + to_text(kSunAngularDiameterMax) + "] degrees");
-            }
-            if (!(sun.plane_width > 0) || !std::isfinite(sun.plane_width)) throw Error("Scene.set_sun: plane_width must be positive");
-            if (!(sun.plane_height >= 0) || !std::isfinite(sun.plane_height)) throw Error("Scene.set_sun: plane_height must be >= 0");
-            if (std::abs(dot(sun.direction, sun.up)) > 0.9999f) throw Error("Scene.set_sun: up is parallel to the direction");
-            s.sun = sun;
-          },
-          py::kw_only(), py::arg("direction") = py::none(), py::arg("up") = py::none(), py::arg("intensity") = py::none(),
-          py::arg("colour") = py::none(), py::arg("angular_diameter") = py::none(), py::arg("centre") = py::none(),
-          py::arg("plane_width") = py::none(), py::arg("plane_height") = py::none(), py::arg("mask") = py::none(),
-          "set_sun(*, direction=None, up=None, intensity=None, colour=None, angular_diameter=None,\n"
-          "        centre=None, plane_width=None, plane_height=None, mask=None)\n\n"
-          "Changes the [sun] keys given (the others stay): direction towards the sun, the mask\n"
-          "plane's up, centre, plane_width and plane_height (0: from the mask's aspect), the mask\n"
-          "path ('' = none). Allowed between renders: each render reads the sun anew.")
+      .def("set_sun", &set_sun,
+           "set_sun(*, direction=None, up=None, intensity=None, colour=None, angular_diameter=None,\n"
+           "        centre=None, plane_width=None, plane_height=None, mask=None, density=None,\n"
+           "        invert=None, wrap=None, offset=None, rotation=None, scale=None, tint=None)\n\n"
+           "Changes the [sun] keys given (None or absent: unchanged), read and validated as a scene\n"
+           "file's [sun] (the same ranges and messages, docs/scene.md; chiaro.parameters('sun')):\n"
+           "direction towards the sun (above the horizon, y > 0), the mask plane's up, centre,\n"
+           "plane_width and plane_height (0: from the mask's aspect), colour (linear [r, g, b] or\n"
+           "'#rrggbb'), the mask path ('' = none; relative to the working directory), and the gobo\n"
+           "controls density, invert, wrap ('clamp', 'black', 'repeat', 'mirror'), offset (u, v),\n"
+           "rotation, scale and tint. An unknown keyword raises chiaro.InputError naming it; on any\n"
+           "error the sun is unchanged. Allowed between renders: each render reads the sun anew.\n"
+           "Scene.sun gives every key's value.")
+      .def_property_readonly("sun", &sun_dict,
+                             "The [sun] as a dict of set_sun's keywords (set_sun(**scene.sun) changes nothing).")
       .def(
           "set_ambient",
           [](Scene& s, const py::object& colour, const py::object& sky, const py::object& ground) {
@@ -791,26 +871,10 @@ void def_scene_building(SceneClass& scene) {
           py::kw_only(), py::arg("colour") = py::none(), py::arg("sky") = py::none(), py::arg("ground") = py::none(),
           "set_ambient(*, colour=None, sky=None, ground=None)\n\n"
           "The [ambient] fill (linear): colour sets sky and ground alike.")
-      .def(
-          "set_render",
-          [](Scene& s, const py::object& width, const py::object& height, const py::object& spp, const py::object& seed,
-             const py::object& camera, const py::object& background) {
-            require_not_rendering(s, "set_render");
-            render::RenderSettings r = s.render;
-            if (!width.is_none()) r.width = width.cast<int>();
-            if (!height.is_none()) r.height = height.cast<int>();
-            if (!spp.is_none()) r.spp = spp.cast<int>();
-            if (!seed.is_none()) r.seed = seed.cast<std::uint64_t>();
-            if (!camera.is_none()) r.camera = camera.cast<std::string>();
-            if (!background.is_none()) r.background = vec3_of(background, "Scene.set_render: background");
-            if (r.width < 1 || r.height < 1 || r.width > 32768 || r.height > 32768) throw Error("Scene.set_render: size out of range [1, 32768]");
-            if (r.spp < 1) throw Error("Scene.set_render: spp must be at least 1");
-            s.render = r;
-          },
-          py::kw_only(), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
-          py::arg("seed") = py::none(), py::arg("camera") = py::none(), py::arg("background") = py::none(),
-          "set_render(*, width=None, height=None, spp=None, seed=None, camera=None, background=None)\n\n"
-          "Changes the [render] keys given.")
+      .def("set_render", &set_render,
+           "set_render(*, width=None, height=None, spp=None, seed=None, camera=None, background=None)\n\n"
+           "Changes the [render] keys given, validated as a scene file's [render] (width and height\n"
+           "are its size = [width, height]; the same ranges and messages).")
       .def_static("builtin", []() { return std::make_shared<Scene>(render::builtin_scene()); },
                   "Scene.builtin() -> Scene\n\nThe built-in demo scene (camera 'main', no mask).");
 }
@@ -835,9 +899,10 @@ void def_scene_contents(SceneClass& scene) {
             d["spp"] = s.render.spp;
             d["seed"] = s.render.seed;
             d["camera"] = s.render.camera;
+            d["background"] = py::make_tuple(s.render.background.x, s.render.background.y, s.render.background.z);
             return d;
           },
-          "The [render] table: dict(width, height, spp, seed, camera).")
+          "The [render] table: dict(width, height, spp, seed, camera, background) (set_render's keywords).")
       .def_property_readonly("mask", [](const Scene& s) { return s.sun.mask; }, "sun.mask: the light mask's path ('' = none).")
       .def(
           "brightness",

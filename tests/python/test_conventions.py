@@ -95,3 +95,39 @@ def test_arrays_and_files_composite_alike_when_written_as_colour(tmp_path):
     # The result written as colour reads back as what composite returned.
     chiaro.write_image(tmp_path / "r.png", by_path, depth="uint16", colour=True)
     np.testing.assert_allclose(chiaro.read_image(tmp_path / "r.png", colour=True), by_path, atol=1e-4)
+
+
+# 6. set_sun reaches the gobo controls through the scene file's reader; a getter.
+
+def test_set_sun_reaches_the_gobo_controls_as_a_scene_file_does(tmp_path):
+    scene = chiaro.Scene.builtin()
+    scene.set_sun(wrap="repeat", density=0.5, invert=True, offset=np.array([0.25, -0.5]), rotation=30, scale=2,
+                  tint=(1, 0.5, 0.25))
+    sun = scene.sun
+    assert (sun["wrap"], sun["density"], sun["invert"], sun["offset"], sun["rotation"], sun["scale"], sun["tint"]) == \
+        ("repeat", 0.5, True, (0.25, -0.5), 30.0, 2.0, (1.0, 0.5, 0.25))
+    before = dict(scene.sun)
+    scene.set_sun(**scene.sun)  # the getter's dict is set_sun's keywords
+    assert scene.sun == before
+    scene.set_sun(tint="#ffffff")  # a colour as a file writes it: sRGB, decoded
+    assert scene.sun["tint"] == (1.0, 1.0, 1.0)
+
+
+def test_set_sun_and_set_render_messages_are_the_scene_files():
+    scene = chiaro.Scene.builtin()
+    before = scene.sun
+    cases = [(dict(wrap="spiral"), 'sun.wrap = "spiral" is not one of: clamp, black, repeat, mirror'),
+             (dict(density=2), r"sun.density = 2 is out of range \[0, 1\]"),
+             (dict(dnsity=0.5), "sun.dnsity: unknown key"),
+             (dict(offset=(1, 2, 3)), "sun.offset: expected an array of 2 numbers"),
+             (dict(scale=0), r"sun.scale = 0 is out of range \(0, 1e\+06\]")]
+    for kwargs, message in cases:
+        with pytest.raises(chiaro.InputError, match="^Scene.set_sun: " + message):
+            scene.set_sun(direction=(0, 1, 0), **kwargs)
+        assert scene.sun == before  # unchanged on error
+    with pytest.raises(chiaro.InputError, match=r"^Scene.set_render: render.spp = 0 is out of range \[1, 4096\]"):
+        scene.set_render(spp=0)
+    with pytest.raises(chiaro.InputError, match="^Scene.set_render: render.sp: unknown key"):
+        scene.set_render(sp=2)
+    scene.set_render(width=64, seed=2**64 - 1)
+    assert scene.render_settings["width"] == 64 and scene.render_settings["seed"] == 2**64 - 1

@@ -228,13 +228,15 @@ def test_scene_from_arrays_bad_input():
         scene.add_object("t", v, [[0, 1, 2]], scale=0)
     with pytest.raises(chiaro.InputError, match="exactly one of look_at and direction"):
         scene.add_camera("c", position=(0, 1, 5))
-    with pytest.raises(chiaro.InputError, match="up is parallel"):
+    with pytest.raises(chiaro.InputError, match="^Scene.set_sun: sun.up: is parallel to sun.direction"):
+        scene.set_sun(direction=(0, 1, 0), up=(0, 2, 0))
+    with pytest.raises(chiaro.InputError, match="^Scene.set_sun: sun.direction: the sun is at or below the horizon"):
         scene.set_sun(direction=(0, 0, 1))
     with pytest.raises(chiaro.InputError, match="plane_width"):
         scene.set_sun(plane_width=0)
     # The scene file's range of angular_diameter, [0, 45] (one constant with [soften]'s).
     assert chiaro.SUN_ANGULAR_DIAMETER == pytest.approx(0.53) and chiaro.SUN_ANGULAR_DIAMETER_MAX == 45.0
-    with pytest.raises(chiaro.InputError, match=r"angular_diameter must be in \[0, 45\]"):
+    with pytest.raises(chiaro.InputError, match=r"^Scene.set_sun: sun.angular_diameter = 46 is out of range \[0, 45\]"):
         scene.set_sun(angular_diameter=46)
     scene.set_sun(angular_diameter=chiaro.SUN_ANGULAR_DIAMETER_MAX)
     scene.set_sun(angular_diameter=chiaro.SUN_ANGULAR_DIAMETER)

@@ -431,6 +431,14 @@ int line_of(const toml::node& n) { return int(n.source().begin.line); }
 
 }  // namespace
 
+void read_sun_table(const toml::table* table, const std::string& file, const std::string& dir, Sun& sun) {
+  read_sun(table, file, dir, sun);
+}
+
+void read_render_table(const toml::table* table, const std::string& file, RenderSettings& render) {
+  read_render(table, file, render);
+}
+
 std::span<const ParamSpec> render_parameters() { return render_table().specs(); }
 
 std::span<const ParamSpec> sun_parameters() {

@@ -167,6 +167,14 @@ struct Scene {
 /// the file, the line and the key ("scene.toml:12: sun.direction: ...").
 Scene load_scene(const std::string& path);
 
+/// Reads a [sun] table (null: an empty one) into `sun` as load_scene reads a scene file's:
+/// the keys absent keep their values in `sun`; every key's type, range and message are the
+/// file's ("<file>: sun.key ..."; unknown keys refused); a relative `mask` resolves against
+/// `dir` and must exist. A host changes a scene's sun through it (Python's Scene.set_sun).
+void read_sun_table(const toml::table* table, const std::string& file, const std::string& dir, Sun& sun);
+/// The same for a [render] table (`size = [w, h]`, spp, seed, camera, background).
+void read_render_table(const toml::table* table, const std::string& file, RenderSettings& render);
+
 /// The scalar keys of a scene file's [render] and [sun] (the one declaration of each: name,
 /// range, unit, doc; the defaults are RenderSettings', Sun's and GoboControls' initialisers),
 /// as hosts show them. load_scene reads and validates them from the same tables.
