@@ -96,6 +96,7 @@ TEST_F(CliSoften, BadInputs) {
     EXPECT_TRUE(out.entries().empty());
   };
   bad("[[soften.layer]]\ndistance = -2\n", "soften.layer[0].distance");
+  bad("[[soften.layer]]\nshare = 0.5\n", "soften.layer[0].distance: missing");
   bad("[soften]\nplane_width = 0.05\n[[soften.layer]]\ndistance = 100\n", "larger than the mask");
   bad("[soften]\npalette = []\n", "palette is empty");
   bad("[soften]\npalette = [\"red\"]\n", "soften.palette[0]");

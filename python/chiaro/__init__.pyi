@@ -295,7 +295,7 @@ class LightMask:
     @property
     def height(self) -> int: ...
 
-_Mask = Union[None, bool, _Path, LightMask]
+_Mask = Union[None, bool, _Path, _Array, LightMask]
 
 class Renderer:
     """The ray tracer of a scene; keeps the scene and the context alive. Results are dicts of

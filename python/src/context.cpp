@@ -13,7 +13,7 @@ std::mutex g_default_mutex;
 std::shared_ptr<ExecutionContext> context_for(const py::object& context, const py::object& threads) {
   if (!context.is_none()) return context.cast<std::shared_ptr<ExecutionContext>>();
   if (!threads.is_none()) {
-    const int n = threads.cast<int>();
+    const int n = int(int_arg(threads, "threads", 0, ThreadPool::kMaxThreads));
     py::gil_scoped_release release;
     return std::make_shared<ExecutionContext>(n);
   }
@@ -32,9 +32,10 @@ void init_context(py::module_& m) {
       "module-wide context of all cores (threads= makes a private one). Stages keep their\n"
       "context alive. Two stages on one context may run from two Python threads: they take\n"
       "turns for the workers. chiaro never changes process-wide thread limits.")
-      .def(py::init([](int threads) {
+      .def(py::init([](const py::object& threads) {
+             const int n = int(int_arg(threads, "Context: threads", 0, ThreadPool::kMaxThreads));
              py::gil_scoped_release release;
-             return std::make_shared<ExecutionContext>(threads);
+             return std::make_shared<ExecutionContext>(n);
            }),
            py::arg("threads") = 0)
       .def_property_readonly("threads", &ExecutionContext::threads, "Threads in all (pool workers + the caller).")

@@ -153,7 +153,10 @@ std::size_t object_index(const Scene& scene, const py::object& object) {
     for (const auto& o : scene.objects) names += (names.empty() ? "" : ", ") + o.name;
     throw Error("the scene has no object '" + name + "' (objects: " + names + ")");
   }
-  const long long i = object.cast<long long>();
+  if (PyBool_Check(object.ptr()) || !PyIndex_Check(object.ptr())) {
+    throw py::type_error("object: expected an index or a name; got " + std::string(py::str(py::type::of(object).attr("__name__"))));
+  }
+  const long long i = int_arg(object, "object", -(1LL << 62), 1LL << 62);
   if (i < 0 || std::size_t(i) >= scene.objects.size()) {
     throw Error("object index " + std::to_string(i) + " is out of range (the scene has " +
                 std::to_string(scene.objects.size()) + " objects)");
@@ -215,6 +218,14 @@ py::dict stroke_dict(const render::Stroke& s) {
   return d;
 }
 
+/// A LightMask from an array (H, W) or (H, W, 1-4), framed by the scene's sun as a file would be.
+std::shared_ptr<LightMask> light_mask_of_array(const py::handle& image, const Scene& scene, const std::string& what) {
+  Image img = array_to_image(image, what);
+  if (img.channels > 4) throw Error(what + ": the image has " + std::to_string(img.channels) + " channels (1 to 4)");
+  const double aspect = render::plane_aspect(scene.sun, img.width, img.height, "array");
+  return std::make_shared<LightMask>(std::move(img), render::mask_frame(scene.sun, aspect), scene.sun.gobo, "array");
+}
+
 /// The Python object behind chiaro.Renderer: holds the scene, the context and the masks
 /// it renders with (shared_ptrs), so each outlives the C++ Renderer that borrows it.
 class PyRenderer {
@@ -251,12 +262,13 @@ class PyRenderer {
       return nullptr;
     }
     if (py::isinstance<LightMask>(mask)) return mask.cast<std::shared_ptr<LightMask>>();
-    if (PyUnicode_Check(mask.ptr()) || py::hasattr(mask, "__fspath__")) {
-      const std::string path = fspath(mask);
+    if (py::isinstance<py::array>(mask)) return light_mask_of_array(mask, *scene_, "Renderer: mask");
+    if (is_path(mask)) {
+      const std::string path = path_arg(mask, "Renderer: mask");
       py::gil_scoped_release release;
       return std::make_shared<LightMask>(render::load_light_mask(path, scene_->sun));
     }
-    throw Error("Renderer: mask must be None, False, a path or a chiaro.LightMask; got " +
+    throw Error("Renderer: mask must be None, False, a path, an array or a chiaro.LightMask; got " +
                 std::string(py::str(py::type::of(mask).attr("__name__"))));
   }
 
@@ -296,10 +308,10 @@ class PyRenderer {
                                 const py::object& seed, const std::string& view, const py::object& aovs) const {
     render::RenderOptions ro;
     ro.aovs = aov_groups(aovs);
-    ro.width = width.is_none() ? scene_->render.width : width.cast<int>();
-    ro.height = height.is_none() ? scene_->render.height : height.cast<int>();
-    ro.spp = spp.is_none() ? scene_->render.spp : spp.cast<int>();
-    ro.seed = seed.is_none() ? scene_->render.seed : seed.cast<std::uint64_t>();
+    ro.width = width.is_none() ? scene_->render.width : int(int_arg(width, "Renderer: width", 1, 32768));
+    ro.height = height.is_none() ? scene_->render.height : int(int_arg(height, "Renderer: height", 1, 32768));
+    ro.spp = spp.is_none() ? scene_->render.spp : int(int_arg(spp, "Renderer: spp", 1, 4096));
+    ro.seed = seed.is_none() ? scene_->render.seed : seed_arg(seed, "Renderer: seed");
     ro.brightness = view_of(view);
     if (ro.width < 1 || ro.height < 1 || ro.width > 32768 || ro.height > 32768) {
       throw Error("Renderer: size " + std::to_string(ro.width) + "x" + std::to_string(ro.height) +
@@ -326,7 +338,8 @@ class PyRenderer {
     BusyGuard busy(busy_, kBusy);
     const std::shared_ptr<const LightMask> m = mask_of(mask, false);
     // The frame and size as `chiaro lightview` chooses them (render/light_view.h).
-    int w = width.is_none() ? 0 : width.cast<int>(), h = height.is_none() ? 0 : height.cast<int>();
+    int w = width.is_none() ? 0 : int(int_arg(width, "Renderer: width", 1, 32768));
+    int h = height.is_none() ? 0 : int(int_arg(height, "Renderer: height", 1, 32768));
     if ((!width.is_none() && (w < 1 || w > 32768)) || (!height.is_none() && (h < 1 || h > 32768))) {
       throw Error("Renderer: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, 32768]");
     }
@@ -407,8 +420,8 @@ class PyRenderer {
     BusyGuard busy(busy_, kBusy);
     const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
     const render::Camera& cam = scene_->camera(name);
-    const int w = width.is_none() ? scene_->render.width : width.cast<int>();
-    const int h = height.is_none() ? scene_->render.height : height.cast<int>();
+    const int w = width.is_none() ? scene_->render.width : int(int_arg(width, "Renderer.pick: width", 1, 32768));
+    const int h = height.is_none() ? scene_->render.height : int(int_arg(height, "Renderer.pick: height", 1, 32768));
     if (w < 1 || h < 1 || w > 32768 || h > 32768) {
       throw Error("Renderer.pick: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, 32768]");
     }
@@ -1009,12 +1022,7 @@ void init_light_mask(py::module_& m) {
           py::arg("path"), py::arg("scene"),
           "LightMask.load(path, scene) -> LightMask\n\nReads a mask image for the scene's sun (its aspect checked against\n"
           "sun.plane_height); the LightMask keeps no reference to the scene.")
-      .def(py::init([](const py::object& image, const Scene& scene) {
-             Image img = array_to_image(image, "LightMask image");
-             if (img.channels > 4) throw Error("LightMask: the image has " + std::to_string(img.channels) + " channels (1 to 4)");
-             const double aspect = render::plane_aspect(scene.sun, img.width, img.height, "array");
-             return std::make_shared<LightMask>(std::move(img), render::mask_frame(scene.sun, aspect), scene.sun.gobo, "array");
-           }),
+      .def(py::init([](const py::object& image, const Scene& scene) { return light_mask_of_array(image, scene, "LightMask image"); }),
            py::arg("image"), py::arg("scene"),
            "LightMask(image, scene)\n\nA mask from an array (H, W) grey or (H, W, 3/4) RGB(A), transmissions in [0, 1] (a\n"
            "soft mask from chiaro.soften, a Breeze frame), framed by the scene's sun as a file would be.\n"
@@ -1050,7 +1058,7 @@ void init_renderer(py::module_& m) {
            "       aovs=None) -> dict\n\n"
            "Renders a camera (None: the scene's default) as `chiaro render`: unset values are the\n"
            "scene's [render] settings. mask: None = the scene's sun.mask, False = none (--no-mask),\n"
-           "a path or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
+           "a path, an array (H, W[, C]) framed by the sun, or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
            "brightness, 'lambert'). aovs: the groups to compute (None: all; or some of 'beauty', 'sun',\n"
            "'sun_unmasked', 'ambient', 'mask', 'albedo', 'normal', 'depth', 'brightness'): the others are\n"
            "neither allocated nor computed. Returns {channel name: (H, W) float32}.")
@@ -1060,7 +1068,7 @@ void init_renderer(py::module_& m) {
            "light_view(*, width=None, height=None, spp=1, seed=None, mask=False, view='edited', aovs=None) -> dict\n\n"
            "The orthographic view from the sun framed exactly as the mask plane, as `chiaro lightview`\n"
            "frames it: mask False = not lit through a mask (the plane's aspect from sun.plane_height,\n"
-           "else the scene's sun.mask image, else width x height), a path or a LightMask (its frame).\n"
+           "else the scene's sun.mask image, else width x height), a path, an array or a LightMask (its frame).\n"
            "The size defaults to the mask's, else 1024 wide; a size that does not frame the plane raises\n"
            "chiaro.InputError. Returns {channel: array}.")
       .def("default_brightness", &PyRenderer::default_brightness, py::arg("object"), py::arg("mask") = py::none(),

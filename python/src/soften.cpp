@@ -25,7 +25,7 @@ SoftenParams read_config(const py::object& config, const py::dict& kwargs, const
   toml::table root;
   std::string path;
   if (!config.is_none()) {
-    path = py::str(py::module_::import("os").attr("fspath")(config));
+    path = path_arg(config, source + ": config");
     root = parse_config_file(path);
     require_known_sections(root, path, {"pattern", "soften", "motion"});
     setup.config = &root;
@@ -43,10 +43,11 @@ SoftenParams read_config(const py::object& config, const py::dict& kwargs, const
 }
 
 std::pair<int, int> size_of(const Pattern& p, const py::object& width, const py::object& height, const char* what) {
-  const int w = width.is_none() ? p.params.width : width.cast<int>();
+  const int w = width.is_none() ? p.params.width
+                                 : int(int_arg(width, std::string(what) + ": width", 1, PatternParams::kMaxSize));
   const int h = height.is_none() ? (width.is_none() ? p.params.height
                                                      : std::max(1, int(std::lround(double(w) * p.params.height / p.params.width))))
-                                 : height.cast<int>();
+                                 : int(int_arg(height, std::string(what) + ": height", 1, PatternParams::kMaxSize));
   if (w < 1 || h < 1 || w > PatternParams::kMaxSize || h > PatternParams::kMaxSize) {
     throw Error(std::string(what) + ": size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, " +
                 std::to_string(PatternParams::kMaxSize) + "]");
@@ -57,7 +58,11 @@ std::pair<int, int> size_of(const Pattern& p, const py::object& width, const py:
 Pattern pattern_of(const py::object& o) {
   if (py::isinstance<Pattern>(o)) return o.cast<Pattern>();
   if (py::hasattr(o, "pattern") && !PyUnicode_Check(o.ptr())) return o.attr("pattern")().cast<Pattern>();
-  const std::string path = py::str(py::module_::import("os").attr("fspath")(o));
+  if (!is_path(o)) {
+    throw py::type_error("pattern: expected a chiaro.Pattern, a PatternOptimizer or a PATTERN.json path; got " +
+                         std::string(py::str(py::type::of(o).attr("__name__"))));
+  }
+  const std::string path = path_arg(o, "pattern");
   py::gil_scoped_release release;
   return load_pattern(path);
 }
@@ -84,10 +89,15 @@ class Breeze {
     animation_ = std::make_unique<PatternAnimation>(p, motion_params, soften_params, w, h, *context_);
   }
 
-  py::array frame(int f) {
-    if (f < 0) throw Error("Breeze.frame: frame " + std::to_string(f) + " is negative");
+  /// Frame `n` checked against the shot: [0, shot_length].
+  int frame_number(const py::object& n, const char* what) const {
+    return int(int_arg(n, std::string(what) + ": n", 0, animation_->last_frame()));
+  }
+
+  py::array frame(const py::object& n, const py::object& progress) {
+    const int f = frame_number(n, "Breeze.frame");
     Image mask;
-    SignalJob sj;
+    SignalJob sj(progress, "Breeze.frame: progress");
     try {
       py::gil_scoped_release release;
       mask = std::move(animation_->frame(f, true, sj.job()).mask);
@@ -99,19 +109,24 @@ class Breeze {
     return image_to_array(std::move(mask));
   }
 
-  std::vector<ShapeInstance> instances(int f) {
-    if (f < 0) throw Error("Breeze.instances: frame " + std::to_string(f) + " is negative");
-    py::gil_scoped_release release;
-    return animation_->frame(f, false).instances;
+  AnimationFrame motion_only(int f) {
+    AnimationFrame out;
+    SignalJob sj;
+    try {
+      py::gil_scoped_release release;
+      out = animation_->frame(f, false, sj.job());
+    } catch (const Error&) {
+      sj.rethrow();
+      throw;
+    }
+    sj.rethrow();
+    return out;
   }
 
-  py::dict excitations(int f) {
-    if (f < 0) throw Error("Breeze.excitations: frame " + std::to_string(f) + " is negative");
-    std::vector<float> values;
-    {
-      py::gil_scoped_release release;
-      values = animation_->frame(f, false).excitations;
-    }
+  std::vector<ShapeInstance> instances(const py::object& n) { return motion_only(frame_number(n, "Breeze.instances")).instances; }
+
+  py::dict excitations(const py::object& n) {
+    const std::vector<float> values = motion_only(frame_number(n, "Breeze.excitations")).excitations;
     py::dict d;
     const auto names = animation_->signal_names();
     for (std::size_t i = 0; i < names.size(); ++i) d[py::str(names[i])] = values[i];
@@ -122,7 +137,9 @@ class Breeze {
   double fps() const { return animation_->motion().fps; }
   int current() const { return animation_->current_frame(); }
   std::vector<int> groups() const { return animation_->groups(); }
-  std::pair<int, int> size() const { return {animation_->width(), animation_->height()}; }
+  std::pair<int, int> shape() const { return {animation_->height(), animation_->width()}; }
+  int width() const { return animation_->width(); }
+  int height() const { return animation_->height(); }
 
  private:
   std::shared_ptr<ExecutionContext> context_;  // before animation_: outlives it
@@ -136,7 +153,7 @@ void init_soften(py::module_& m) {
       "soften",
       [](const py::object& pattern, const py::object& width, const py::object& height, const py::object& config,
          const py::object& context, const py::object& threads, bool keep_layers, bool reassign,
-         const py::kwargs& kwargs) -> py::object {
+         const py::object& progress, const py::kwargs& kwargs) -> py::object {
         Pattern p = pattern_of(pattern);
         const SoftenParams params = read_config(config, kwargs, "soften");
         const auto [w, h] = size_of(p, width, height, "soften");
@@ -146,7 +163,7 @@ void init_soften(py::module_& m) {
         }
         const std::shared_ptr<ExecutionContext> ctx = context_for(context, threads);
         SoftMask soft;
-        SignalJob sj;
+        SignalJob sj(progress, "soften: progress");
         try {
           py::gil_scoped_release release;
           assign_layers_and_colours(instances, params, p.params.seed);
@@ -167,16 +184,18 @@ void init_soften(py::module_& m) {
       },
       py::arg("pattern"), py::kw_only(), py::arg("width") = py::none(), py::arg("height") = py::none(),
       py::arg("config") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none(),
-      py::arg("keep_layers") = false, py::arg("reassign") = false,
+      py::arg("keep_layers") = false, py::arg("reassign") = false, py::arg("progress") = py::none(),
       "soften(pattern, *, width=None, height=None, config=None, context=None, threads=None,\n"
-      "       keep_layers=False, reassign=False, **params) -> numpy.ndarray | dict\n\n"
+      "       keep_layers=False, reassign=False, progress=None, **params) -> numpy.ndarray | dict\n\n"
       "The soft sun-shadow mask of a pattern (a chiaro.Pattern, a PatternOptimizer or a\n"
       "PATTERN.json path), as `chiaro soften`: (H, W) float32 in grey mode, (H, W, 3) with a\n"
       "palette. params: the [soften] keys (plane_width, sun_diameter, edge, assign, filter,\n"
       "tile, palette=['#rrggbb', ...], background, layer=[{'distance': 6, 'share': 0.5}, ...]),\n"
       "after those of config. keep_layers=True returns dict(mask, sharp=[...], soft=[...],\n"
       "instances) with each layer's images. Size default: the pattern's; a width alone keeps\n"
-      "the aspect ratio. The GIL is released while it renders.");
+      "the aspect ratio. The GIL is released while it renders. progress(fraction, message) is\n"
+      "called with the GIL after each layer (returning True stops: chiaro.Interrupted); Ctrl-C\n"
+      "stops it between layers (KeyboardInterrupt).");
 
   py::class_<Breeze>(m, "Breeze",
                      "Breeze(pattern, *, config=None, width=None, height=None, context=None, threads=None, soften={},\n"
@@ -193,8 +212,12 @@ void init_soften(py::module_& m) {
            py::arg("pattern"), py::kw_only(), py::arg("config") = py::none(), py::arg("width") = py::none(),
            py::arg("height") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none(),
            py::arg("soften") = py::dict())
-      .def("frame", &Breeze::frame, py::arg("n"),
-           "frame(n) -> numpy.ndarray\n\nThe soft mask of frame n (GIL released while it renders).")
+      .def("frame", &Breeze::frame, py::arg("n"), py::kw_only(), py::arg("progress") = py::none(),
+           "frame(n, *, progress=None) -> numpy.ndarray (H, W) or (H, W, 3)\n\n"
+           "The soft mask of frame n, 0 (at rest) to shot_length (chiaro.InputError beyond; the GIL\n"
+           "is released while it runs). progress(fraction, message) is called with the GIL as the\n"
+           "breeze advances and as the mask renders (returning True stops: chiaro.Interrupted);\n"
+           "Ctrl-C stops it within a few frames of the breeze or one layer (KeyboardInterrupt).")
       .def("instances", &Breeze::instances, py::arg("n"), "instances(n) -> list[Instance]\n\nThe instances at frame n.")
       .def("excitations", &Breeze::excitations, py::arg("n"),
            "excitations(n) -> dict[str, float]\n\nEvery excitation signal's raw value at frame n (the CLI's --excitations columns).")
@@ -202,7 +225,9 @@ void init_soften(py::module_& m) {
       .def_property_readonly("fps", &Breeze::fps, "Frames per second.")
       .def_property_readonly("current_frame", &Breeze::current, "The frame the motion is at.")
       .def_property_readonly("groups", &Breeze::groups, "Each instance's group.")
-      .def_property_readonly("size", &Breeze::size, "(width, height) of the frames.");
+      .def_property_readonly("shape", &Breeze::shape, "(height, width) of the frames: frame(n).shape[:2], numpy's order.")
+      .def_property_readonly("width", &Breeze::width, "Frame width, pixels.")
+      .def_property_readonly("height", &Breeze::height, "Frame height, pixels.");
 }
 
 }  // namespace chiaro::py_binding

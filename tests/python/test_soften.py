@@ -56,7 +56,7 @@ def test_breeze_frames_equal_the_cli(cli, small_pattern, tmp_path):
     cli("animate", small_pattern, "--config", cfg, "--frames", "3,7", "-o", tmp_path / "f.####.exr",
         "--excitations", tmp_path / "exc.csv", "-q")
     b = chiaro.Breeze(str(small_pattern), frames=64)
-    assert b.shot_length == 64 and b.size == (96, 96)
+    assert b.shot_length == 64 and b.shape == (96, 96) and (b.width, b.height) == (96, 96)
     f7 = b.frame(7)
     np.testing.assert_array_equal(f7, chiaro.read_image(str(tmp_path / "f.0007.exr")))
     f3 = b.frame(3)  # backwards: replayed from rest

@@ -25,6 +25,15 @@ namespace chiaro {
 
 namespace {
 
+// Replaces every occurrence of `from` in `text` by `to`.
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+  if (from.empty()) return text;
+  for (std::size_t p = text.find(from); p != std::string::npos; p = text.find(from, p + to.size())) {
+    text.replace(p, from.size(), to);
+  }
+  return text;
+}
+
 // This machine's short host name, with every character but [A-Za-z0-9_] written as '_'.
 const std::string& host_tag() {
   static const std::string tag = [] {
@@ -107,6 +116,10 @@ void write_atomically(const std::string& path, const std::function<void(const st
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
       throw Error("cannot write '" + path + "': " + std::strerror(errno), ErrorKind::Io);
     }
+  } catch (const Error& e) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw Error(replace_all(e.what(), tmp, path), e.kind());  // messages name the path given, not the temporary
   } catch (...) {
     std::error_code ec;
     fs::remove(tmp, ec);
@@ -160,15 +173,6 @@ void require_writable(const std::string& path) {
 }
 
 namespace {
-
-// Replaces every occurrence of `from` in `text` by `to`.
-std::string replace_all(std::string text, const std::string& from, const std::string& to) {
-  if (from.empty()) return text;
-  for (std::size_t p = text.find(from); p != std::string::npos; p = text.find(from, p + to.size())) {
-    text.replace(p, from.size(), to);
-  }
-  return text;
-}
 
 // What identifies a file: "dev:ino" of an existing one, else its normalised absolute path.
 std::string file_identity(const std::string& path) {

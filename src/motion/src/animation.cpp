@@ -32,14 +32,15 @@ void PatternAnimation::restart() {
 AnimationFrame PatternAnimation::frame(int f, bool with_mask, const Job& job) {
   if (f < 0) throw Error("animate: frame " + std::to_string(f) + " is negative");
   if (f < breeze_->frame()) restart();
-  breeze_->seek(f);
+  const bool render = with_mask && softener_;
+  breeze_->seek(f, render ? job.part(0.0, 0.5) : job);
   AnimationFrame out;
   out.number = f;
   out.instances = breeze_->instances();
   out.excitations = breeze_->signal_values();
   if (with_mask) {
     if (softener_) {
-      out.mask = softener_->render(pattern_.shapes, out.instances, pattern_.params.shape_size, false, job).mask;
+      out.mask = softener_->render(pattern_.shapes, out.instances, pattern_.params.shape_size, false, job.part(0.5, 1.0)).mask;
     } else {
       out.mask = render_mask(pattern_.shapes, out.instances,
                              PlaneFrame{width_, height_, pattern_.params.shape_size, pattern_.params.wrap});

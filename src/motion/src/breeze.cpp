@@ -158,9 +158,17 @@ void BreezeMotion::advance() {
   ++frame_;
 }
 
-void BreezeMotion::seek(int f) {
+void BreezeMotion::seek(int f, const Job& job) {
   if (f < frame_) throw Error("motion: cannot seek back from frame " + std::to_string(frame_) + " to " + std::to_string(f));
-  while (frame_ < f) advance();
+  const int start = frame_;
+  while (frame_ < f) {
+    if ((frame_ - start) % 64 == 0 && frame_ > start) {  // a few ms between polls at any pattern size
+      job.throw_if_cancelled("animate");
+      job.report(double(frame_ - start) / double(f - start), "frame " + std::to_string(frame_));
+      job.throw_if_cancelled("animate");
+    }
+    advance();
+  }
 }
 
 std::vector<ShapeInstance> BreezeMotion::instances() const {

@@ -50,8 +50,10 @@ class PatternAnimation {
   PatternAnimation& operator=(const PatternAnimation&) = delete;
 
   /// Frame f (>= 0); its mask only with `with_mask` (the motion is computed either way).
-  /// `job` is polled while the soft mask renders (soften.h Softener::render): when it is
-  /// cancelled, chiaro::Error (ErrorKind::Interrupted) and the breeze stays at frame f.
+  /// `job` is polled while the breeze advances to f (every few frames) and while the soft
+  /// mask renders (soften.h Softener::render); progress: the breeze's share of the way,
+  /// then the mask's. When it is cancelled, chiaro::Error (ErrorKind::Interrupted) and the
+  /// breeze stays at the frame it reached (the next call goes on from there, or restarts).
   AnimationFrame frame(int f, bool with_mask = true, const Job& job = {});
 
   /// The instances at rest, as the breeze moves them (layers assigned when soft).

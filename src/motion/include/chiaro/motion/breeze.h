@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/parameters.h"
 #include "chiaro/core/toml_fwd.h"
 #include "chiaro/motion/oscillator.h"
@@ -71,8 +72,10 @@ class BreezeMotion {
   int frame() const { return frame_; }
   /// Advances to the next frame.
   void advance();
-  /// Advances (never back) to frame f.
-  void seek(int f);
+  /// Advances (never back) to frame f. `job` is polled every few frames (progress: the
+  /// fraction of the way to f): when it is cancelled, chiaro::Error (Interrupted) and the
+  /// motion stays at the frame reached.
+  void seek(int f, const Job& job = {});
   /// The instances at the current frame.
   std::vector<ShapeInstance> instances() const;
 
