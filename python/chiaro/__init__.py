@@ -185,5 +185,5 @@ def soften(*args, **kwargs):
 soften.__signature__ = _signature(
     [("pattern", _EMPTY)],
     [("width", None), ("height", None), ("config", None), ("context", None), ("threads", None),
-     ("keep_layers", False), ("reassign", False)],
+     ("keep_layers", False), ("reassign", False), ("progress", None)],
     "soften", var_keyword="arrays")

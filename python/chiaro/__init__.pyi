@@ -37,14 +37,17 @@ class Context:
 
 def default_context() -> Context: ...
 
-def read_image(path: _Path) -> _Float32:
-    """Reads PNG/JPEG/TIFF/OpenEXR as float32, (H, W) or (H, W, C)."""
+def read_image(path: _Path, *, colour: bool = False) -> _Float32:
+    """Reads PNG/JPEG/TIFF/OpenEXR as float32, (H, W) or (H, W, C); colour=True: linear light
+    (8/16-bit files decoded from sRGB)."""
 
 def read_image_header(path: _Path) -> dict[str, Any]:
     """format, width, height, channels, is_float, channel_names, exposure_time."""
 
-def write_image(path: _Path, image: _Array, depth: str = "auto", channel_names: Sequence[str] = ...) -> None:
-    """Writes an image atomically; depth 'auto' | 'uint8' | 'uint16' | 'float'."""
+def write_image(path: _Path, image: _Array, depth: str = "auto", channel_names: Sequence[str] = ..., *,
+                colour: bool = False) -> None:
+    """Writes an image atomically; depth 'auto' | 'uint8' | 'uint16' | 'float'; colour=True: a linear
+    colour image, sRGB-encoded in 8/16-bit files."""
 
 def image_module_path() -> str:
     """Loads the image module (libchiaro_imageio.so) if needed; the path it was loaded from."""
@@ -185,7 +188,9 @@ def render_mask(pattern: Pattern, width: Optional[int] = None, height: Optional[
 def soften(pattern: Union[Pattern, PatternOptimizer, _Path], *, width: Optional[int] = None,
            height: Optional[int] = None, config: Optional[_Path] = None, context: Optional[Context] = None,
            threads: Optional[int] = None,
-           keep_layers: bool = False, reassign: bool = False, **params: Any) -> Union[_Float32, dict[str, Any]]: ...
+           keep_layers: bool = False, reassign: bool = False,
+           progress: Optional[Callable[[float, str], Optional[bool]]] = None,
+           **params: Any) -> Union[_Float32, dict[str, Any]]: ...
 
 class Breeze:
     """A pattern moving in a breeze (chiaro animate); frame(n) is the soft mask of frame n."""
@@ -193,7 +198,8 @@ class Breeze:
                  width: Optional[int] = None, height: Optional[int] = None, context: Optional[Context] = None,
                  threads: Optional[int] = None,
                  soften: dict[str, Any] = ..., **motion: Any) -> None: ...
-    def frame(self, n: int) -> _Float32: ...
+    def frame(self, n: int, *, progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> _Float32:
+        """The soft mask of frame n in [0, shot_length]; Ctrl-C and progress as soften's."""
     def instances(self, n: int) -> list[Instance]: ...
     def excitations(self, n: int) -> dict[str, float]: ...
     @property
@@ -205,7 +211,12 @@ class Breeze:
     @property
     def groups(self) -> list[int]: ...
     @property
-    def size(self) -> tuple[int, int]: ...
+    def shape(self) -> tuple[int, int]:
+        """(height, width) of the frames, numpy's order."""
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
 
 class ShadingCurve:
     """The interpolative material's shading curve f_s (monotone cubic through control points)."""

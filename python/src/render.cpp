@@ -1,5 +1,6 @@
 // chiaro Python module — scenes, light masks and the renderer (chiaro/render).
 #include <atomic>
+#include <filesystem>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -531,16 +532,8 @@ TriangleMesh mesh_of_arrays(const std::string& what, const py::object& vertices,
                             const py::object& normals, const py::object& uvs) {
   TriangleMesh mesh;
   mesh.vertices = rows_of<Vec3>(vertices, what + ": vertices");
-  mesh.triangles = rows_of<std::array<std::uint32_t, 3>>(triangles, what + ": triangles");
+  mesh.triangles = triangle_rows(triangles, what + ": triangles", mesh.vertices.size());
   if (mesh.triangles.empty()) throw Error(what + ": no triangles");
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-    for (const std::uint32_t v : mesh.triangles[i]) {
-      if (v >= mesh.vertices.size()) {
-        throw Error(what + ": triangle " + std::to_string(i) + " names vertex " + std::to_string(v) + " of " +
-                    std::to_string(mesh.vertices.size()));
-      }
-    }
-  }
   if (!uvs.is_none()) {
     mesh.uvs = rows_of<Vec2>(uvs, what + ": uvs");
     if (mesh.uvs.size() != mesh.vertices.size()) throw Error(what + ": uvs must have one row per vertex");
@@ -637,16 +630,28 @@ InterpolativeMaterial interpolative_material(const std::string& what, const py::
       im.curve = ShadingCurve::preset(curve.cast<std::string>(), what + ": curve");
     } else {
       std::vector<CurvePoint> points;
-      for (const py::handle p : curve) {
-        const auto xy = p.cast<std::pair<float, float>>();
-        points.push_back({xy.first, xy.second});
+      try {
+        for (const py::handle p : curve) {
+          const auto xy = p.cast<std::pair<float, float>>();
+          points.push_back({xy.first, xy.second});
+        }
+      } catch (const py::error_already_set&) {
+        throw Error(what + ": curve must be a ShadingCurve, a preset name or a list of (x, y) points");
+      } catch (const py::cast_error&) {
+        throw Error(what + ": curve must be a ShadingCurve, a preset name or a list of (x, y) points");
       }
       im.curve = ShadingCurve(std::move(points), what + ": curve");
     }
   }
   if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
   im.spacing = spacing;
-  if (!brightness.is_none()) im.brightness_path = fspath(brightness);
+  if (!brightness.is_none()) {
+    im.brightness_path = path_arg(brightness, what + ": brightness");
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(im.brightness_path, ec)) {
+      throw Error(what + ": brightness: no such file '" + im.brightness_path + "'");
+    }
+  }
   return im;
 }
 
@@ -675,6 +680,21 @@ std::size_t add_object(Scene& s, const std::string& name, const py::object& vert
     place_by_transform(obj, transform, what);
   }
   obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
+  for (int i = 0; i < 3; ++i) {
+    if (!(obj.material.albedo[i] >= 0.0f && obj.material.albedo[i] <= 1.0f)) {
+      throw Error(what + ": albedo component " + std::to_string(i) + " = " + to_text(obj.material.albedo[i]) +
+                  " is out of range [0, 1] (as a scene file's object.material.albedo)");
+    }
+  }
+  if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
+  if (material != "interpolative") {
+    const char* only[] = {"dim", "mid", "high", "curve", "brightness"};
+    const py::object given[] = {dim, mid, high, curve, brightness};
+    for (int k = 0; k < 5; ++k) {
+      if (!given[k].is_none()) throw Error(what + ": " + only[k] + " is for material='interpolative' only");
+    }
+    if (spacing != 0) throw Error(what + ": spacing is for material='interpolative' only");
+  }
   if (material == "interpolative") {
     InterpolativeMaterial im = interpolative_material(what, dim, mid, high, curve, spacing, brightness);
     {

@@ -131,3 +131,80 @@ def test_set_sun_and_set_render_messages_are_the_scene_files():
         scene.set_render(sp=2)
     scene.set_render(width=64, seed=2**64 - 1)
     assert scene.render_settings["width"] == 64 and scene.render_settings["seed"] == 2**64 - 1
+
+
+# 2. Breeze.frame is bounded by the shot, reports progress and stops on Ctrl-C.
+
+@pytest.fixture(scope="module")
+def breeze_pattern():
+    opt = chiaro.PatternOptimizer(width=64, seed=2, max_iterations=20)
+    opt.run()
+    return opt.pattern()
+
+
+def test_breeze_frames_are_bounded_by_the_shot(breeze_pattern):
+    b = chiaro.Breeze(breeze_pattern, frames=10)
+    assert b.shot_length == 10
+    assert b.frame(10).shape == b.shape == (64, 64)
+    for call in (b.frame, b.instances, b.excitations):
+        with pytest.raises(chiaro.InputError, match=r": n = 11 is out of range \[0, 10\]"):
+            call(11)
+        with pytest.raises(chiaro.InputError, match=r": n = -1 is out of range"):
+            call(-1)
+    with pytest.raises(TypeError, match="^Breeze.frame: n: expected an integer; got float"):
+        b.frame(2.5)
+
+
+def test_breeze_and_soften_report_progress_and_stop_on_request(breeze_pattern):
+    b = chiaro.Breeze(breeze_pattern, frames=300)
+    seen = []
+    b.frame(300, progress=lambda f, m: seen.append((f, m)))
+    fractions = [f for f, _ in seen]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0 and 0 < fractions[0] < 0.5
+    assert any(m.startswith("frame ") for _, m in seen) and seen[-1][1].startswith("layer ")
+    with pytest.raises(chiaro.Interrupted):
+        b.frame(200, progress=lambda f, m: True)
+    assert b.current_frame < 200  # stopped on the way
+    assert np.array_equal(b.frame(300), chiaro.Breeze(breeze_pattern, frames=300).frame(300))  # and goes on
+    with pytest.raises(TypeError, match="^Breeze.frame: progress: the callback returned str"):
+        b.frame(3, progress=lambda f, m: "stop")
+    messages = []
+    chiaro.soften(breeze_pattern, progress=lambda f, m: messages.append(m))
+    assert messages == ["sharp layers", "layer 1/2", "layer 2/2"]
+    with pytest.raises(chiaro.Interrupted):
+        chiaro.soften(breeze_pattern, progress=lambda f, m: True)
+
+
+CTRL_C_CHILD = r"""
+import sys, time, chiaro
+opt = chiaro.PatternOptimizer(width=128, seed=2, max_iterations=300)
+opt.run()
+b = chiaro.Breeze(opt.pattern(), frames=1500)
+def progress(f, m):
+    if f > 0 and progress.first:
+        progress.first = False
+        print("ready", time.monotonic(), flush=True)
+progress.first = True
+try:
+    b.frame(1500, progress=progress)
+    print("finished", flush=True)
+except KeyboardInterrupt:
+    print("interrupted", b.current_frame, time.monotonic(), flush=True)
+"""
+
+
+def test_ctrl_c_stops_breeze_frame_within_a_few_frames(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+    env = dict(os.environ)
+    p = subprocess.Popen([sys.executable, "-c", CTRL_C_CHILD], stdout=subprocess.PIPE, text=True, env=env)
+    assert p.stdout.readline().split()[0] == "ready"
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    words = out.split()
+    assert words[0] == "interrupted", out
+    assert 0 < int(words[1]) < 1500  # stopped in the breeze, before the shot's end
+    assert float(words[2]) - sent < 5.0  # (generous: the module's docs promise 0.5 s)

@@ -182,7 +182,7 @@ def small_scene():
     scene.add_object("ball", ball["vertices"], ball["triangles"], normals=ball["normals"], translate=(0, 0.5, 0),
                      material="interpolative", spacing=0.1)
     scene.add_camera("main", position=(0, 2, 4), look_at=(0, 0.5, 0))
-    scene.set_sun(direction=(0.3, -1, 0.2))
+    scene.set_sun(direction=(0.3, 1, 0.2))  # towards the sun: above the horizon, as a scene file needs
     return scene
 
 
