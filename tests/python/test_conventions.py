@@ -208,3 +208,74 @@ def test_ctrl_c_stops_breeze_frame_within_a_few_frames(tmp_path):
     assert words[0] == "interrupted", out
     assert 0 < int(words[1]) < 1500  # stopped in the breeze, before the shot's end
     assert float(words[2]) - sent < 5.0  # (generous: the module's docs promise 0.5 s)
+
+
+# 7, 9, 15. Messages name the argument and the path given; nothing is accepted silently.
+
+def test_messages_name_the_path_and_the_argument(tmp_path):
+    with pytest.raises(chiaro.FileError) as caught:
+        chiaro.write_image(tmp_path / "no" / "x.exr", np.zeros((2, 2), np.float32))
+    assert str(tmp_path / "no" / "x.exr") in str(caught.value) and ".tmp-" not in str(caught.value)
+    opt = chiaro.PatternOptimizer(width=16, max_iterations=3)
+    with pytest.raises(TypeError, match="^PatternOptimizer.run: callback: the callback returned str"):
+        opt.run(callback=lambda s: "stop")
+    with pytest.raises(TypeError, match="^PatternOptimizer.run: callback: the callback returned ndarray"):
+        opt.run(callback=lambda s: np.zeros(2))
+    opt = chiaro.PatternOptimizer(width=16, max_iterations=30)
+    assert opt.run(callback=lambda s: np.bool_(True)) == "interrupted" and opt.iterations == 1
+    scene = chiaro.Scene.builtin()
+    r = chiaro.Renderer(scene, threads=1)
+    cases = [(lambda: chiaro.Context(threads=2**40), ValueError, r"^Context: threads = 1099511627776 is out of range"),
+             (lambda: chiaro.PatternOptimizer(width=16, threads=2**40), ValueError, "^threads = 1099511627776"),
+             (lambda: opt.pattern().render_mask(width=2**40), ValueError, "^render_mask: width = 1099511627776"),
+             (lambda: opt.pattern().render_mask(width=float("nan")), TypeError, "^render_mask: width: expected an integer"),
+             (lambda: chiaro.soften(opt.pattern(), width=2**40), ValueError, "^soften: width = 1099511627776"),
+             (lambda: r.render(seed=-1), ValueError, r"^Renderer: seed = -1 is out of range \[0, 18446744073709551615\]"),
+             (lambda: r.render(spp=10**9), ValueError, r"^Renderer: spp = 1000000000 is out of range \[1, 4096\]"),
+             (lambda: r.light_view(width=2**40), ValueError, "^Renderer: width = 1099511627776")]
+    for call, kind, message in cases:
+        with pytest.raises(kind, match=message):
+            call()
+
+
+def test_render_takes_a_mask_array_as_composite_does(tmp_path):
+    scene = chiaro.Scene.builtin()
+    scene.set_sun(plane_height=8)
+    r = chiaro.Renderer(scene, threads=1)
+    m = np.zeros((32, 32), np.float32)
+    m[:, :16] = 1
+    chiaro.write_image(tmp_path / "m.exr", m)
+    by_array = r.render(width=24, height=16, spp=1, mask=m, aovs="sun")
+    by_path = r.render(width=24, height=16, spp=1, mask=tmp_path / "m.exr", aovs="sun")
+    np.testing.assert_array_equal(by_array["sun.R"], by_path["sun.R"])
+    assert not np.array_equal(by_array["sun.R"], r.render(width=24, height=16, spp=1, mask=False, aovs="sun")["sun.R"])
+
+
+def test_a_soften_layer_needs_a_distance(breeze_pattern):
+    with pytest.raises(chiaro.InputError, match=r"soften.layer\[0\].distance: missing"):
+        chiaro.soften(breeze_pattern, layer=[{"share": 0.5}])
+
+
+# 11. Scene.add_object refuses what a scene file refuses.
+
+def test_add_object_refuses_bad_input_instead_of_wrapping_or_truncating(tmp_path):
+    scene = chiaro.Scene()
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 0, 1]], np.float32)
+    cases = [(dict(triangles=np.array([[0, 1, 2**40]])), "triangles: triangle 0 names vertex 1099511627776 of 3"),
+             (dict(triangles=np.array([[0, 1, -1]])), "triangles: triangle 0 names vertex -1 of 3"),
+             (dict(triangles=np.array([[0, 1, 2.7]])), "triangles: vertex indices must be integers; got dtype float64"),
+             (dict(albedo=(-0.1, 0.5, 0.5)), r"albedo component 0 = -0.1 is out of range \[0, 1\]"),
+             (dict(spacing=-1, material="interpolative"), r"spacing must be in \[0, 1e6\]"),
+             (dict(curve=5, material="interpolative"), "curve must be a ShadingCurve, a preset name or a list"),
+             (dict(curve="smooth"), "curve is for material='interpolative' only"),
+             (dict(brightness=tmp_path / "missing.cbrt"), "brightness is for material='interpolative' only"),
+             (dict(brightness=tmp_path / "missing.cbrt", material="interpolative"), "brightness: no such file"),
+             (dict(material="metal"), 'material = "metal" is not one of: lambert, interpolative')]
+    for kwargs, message in cases:
+        kwargs = dict(kwargs)
+        t = kwargs.pop("triangles", [[0, 1, 2]])
+        with pytest.raises(chiaro.InputError, match=r"^Scene.add_object\('t'\): " + message):
+            scene.add_object("t", v, t, **kwargs)
+    assert scene.objects == []
+    with pytest.raises(chiaro.InputError, match="triangle 0 names vertex 4294967296 of 3"):
+        chiaro.Shape.from_mesh(v, np.array([[0, 1, 2**32]], np.int64))
