@@ -180,6 +180,9 @@ def soften(*args, **kwargs):
     return _chiaro.soften(*args, **kwargs)
 
 
+soften.__qualname__ = "soften"
+
+
 # **arrays: the [soften] keys that are not scalars, layer=[{"distance": d, "share": s}, ...]
 # and palette=["#rrggbb", ...].
 soften.__signature__ = _signature(
@@ -187,3 +190,140 @@ soften.__signature__ = _signature(
     [("width", None), ("height", None), ("config", None), ("context", None), ("threads", None),
      ("keep_layers", False), ("reassign", False), ("progress", None)],
     "soften", var_keyword="arrays")
+
+
+# Signatures. pybind11 gives its callables no __text_signature__, so inspect.signature fails
+# on them; each public function and method is wrapped in a Python function whose
+# __signature__ is parsed from the first line of pybind11's docstring (the argument names,
+# keyword-only marks and defaults the binding declares). tests/python/test_stubs.py compares
+# them with __init__.pyi.
+
+class _Default:
+    """A default that is not a literal, shown as pybind11 shows it."""
+
+    def __init__(self, text):
+        self.text = text
+
+    def __repr__(self):
+        return self.text
+
+
+def _split_top(text):
+    parts, depth, cur = [], 0, ""
+    for ch in text:
+        if ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth -= 1
+        if ch == "," and depth == 0:
+            parts.append(cur.strip())
+            cur = ""
+        else:
+            cur += ch
+    if cur.strip():
+        parts.append(cur.strip())
+    return parts
+
+
+def _binding_signature(doc, name, drop_first):
+    """The inspect.Signature of pybind11's `name(a: T = d, *, b: U = e, **kwargs) -> R`, or None."""
+    line = (doc or "").split("\n", 1)[0]
+    if not line.startswith(name + "(") or ") -> " not in line:
+        return None
+    inside = line[len(name) + 1:line.rindex(") -> ")]
+    P = _inspect.Parameter
+    params, kind = [], P.POSITIONAL_OR_KEYWORD
+    for i, part in enumerate(_split_top(inside)):
+        if i == 0 and drop_first:
+            continue
+        if part == "*":
+            kind = P.KEYWORD_ONLY
+            continue
+        if part.startswith("**"):
+            params.append(P(part[2:].split(":")[0].strip(), P.VAR_KEYWORD))
+            continue
+        if part.startswith("*"):
+            params.append(P(part[1:].split(":")[0].strip(), P.VAR_POSITIONAL))
+            kind = P.KEYWORD_ONLY
+            continue
+        pname, _, rest = part.partition(":")
+        default = P.empty
+        if " = " in rest:
+            text = rest.split(" = ", 1)[1].strip()
+            try:
+                default = __import__("ast").literal_eval(text)
+            except (ValueError, SyntaxError):
+                default = _Default(text)
+        params.append(P(pname.strip(), kind, default=default))
+    try:
+        return _inspect.Signature(params)
+    except ValueError:
+        return None
+
+
+def _with_signature(func, signature, name, qualname):
+    @_functools.wraps(func)
+    def call(*args, **kwargs):
+        return func(*args, **kwargs)
+
+    call.__name__, call.__qualname__ = name, qualname
+    call.__signature__ = signature
+    return call
+
+
+def _sign_function(name):
+    func = globals()[name]
+    if not callable(func) or isinstance(func, type) or hasattr(func, "__signature__"):
+        return
+    sig = _binding_signature(func.__doc__, name, False)
+    if sig is not None:
+        globals()[name] = _with_signature(func, sig, name, name)
+
+
+def _sign_class(cls):
+    for attr, raw in list(vars(cls).items()):
+        if attr.startswith("_"):
+            continue
+        if isinstance(raw, staticmethod):
+            func = raw.__func__
+            sig = _binding_signature(func.__doc__, attr, False)
+            if sig is not None:
+                setattr(cls, attr, staticmethod(_with_signature(func, sig, attr, cls.__name__ + "." + attr)))
+        elif callable(raw) and not isinstance(raw, (property, type)) and not hasattr(raw, "__signature__"):
+            func = getattr(cls, attr)
+            sig = _binding_signature(func.__doc__, attr, True)
+            if sig is not None:
+                sig = sig.replace(parameters=[_inspect.Parameter("self", _inspect.Parameter.POSITIONAL_OR_KEYWORD)]
+                                  + list(sig.parameters.values()))
+                setattr(cls, attr, _with_signature(func, sig, attr, cls.__name__ + "." + attr))
+    if "__signature__" not in vars(cls):
+        init = _binding_signature(cls.__init__.__doc__, "__init__", True)
+        if init is not None:
+            cls.__signature__ = init
+
+
+def _sun_signature():
+    P = _inspect.Parameter
+    keys = ["direction", "up", "colour", "centre", "offset", "tint"] + [p.name for p in parameters("sun")]
+    order = ["direction", "up", "intensity", "colour", "angular_diameter", "centre", "plane_width",
+             "plane_height", "mask", "density", "invert", "wrap", "offset", "rotation", "scale", "tint"]
+    names = [k for k in order if k in keys] + [k for k in keys if k not in order]
+    return _inspect.Signature([P("self", P.POSITIONAL_OR_KEYWORD)] + [P(k, P.KEYWORD_ONLY, default=None) for k in names])
+
+
+def _render_signature():
+    P = _inspect.Parameter
+    names = ["width", "height", "spp", "seed", "camera", "background"]
+    return _inspect.Signature([P("self", P.POSITIONAL_OR_KEYWORD)] + [P(k, P.KEYWORD_ONLY, default=None) for k in names])
+
+
+Scene.set_sun = _with_signature(Scene.set_sun, _sun_signature(), "set_sun", "Scene.set_sun")
+Scene.set_render = _with_signature(Scene.set_render, _render_signature(), "set_render", "Scene.set_render")
+for _name in __all__:
+    _obj = globals().get(_name)
+    if isinstance(_obj, type) and _obj.__module__.startswith("chiaro"):
+        if not issubclass(_obj, BaseException) and _obj is not Parameter:
+            _sign_class(_obj)
+    elif _name != "parameters":
+        _sign_function(_name)
+del _name, _obj
