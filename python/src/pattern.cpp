@@ -385,7 +385,26 @@ void init_shape(py::module_& m) {
       .def_property_readonly("triangles", &triangles_array, "Triangles, (M, 3) uint32 (a copy).")
       .def("__repr__", [](const ElementalShape& s) {
         return "Shape('" + s.source + "', " + std::to_string(s.triangles.size()) + " triangles)";
-      });
+      })
+      .def(py::pickle(  // the normalised mesh as it is (no file is read again): exact
+          [](const ElementalShape& s) {
+            py::list v, t;
+            for (const Vec3& p : s.vertices) v.append(py::make_tuple(p.x, p.y, p.z));
+            for (const auto& tri : s.triangles) t.append(py::make_tuple(tri[0], tri[1], tri[2]));
+            return py::make_tuple(s.source, s.hash, v, t);
+          },
+          [](const py::tuple& state) {
+            if (state.size() != 4) throw Error("Shape: not a pickled chiaro.Shape");
+            ElementalShape s;
+            s.source = state[0].cast<std::string>();
+            s.hash = state[1].cast<std::string>();
+            for (const py::handle p : state[2].cast<py::list>()) {
+              const auto xyz = p.cast<std::tuple<float, float, float>>();
+              s.vertices.push_back({std::get<0>(xyz), std::get<1>(xyz), std::get<2>(xyz)});
+            }
+            for (const py::handle p : state[3].cast<py::list>()) s.triangles.push_back(p.cast<std::array<std::uint32_t, 3>>());
+            return s;
+          }));
 }
 
 /// chiaro.IterationStats: one iteration's log row.
@@ -466,6 +485,12 @@ void init_pattern_document(py::module_& m) {
       .def_readwrite("elapsed_s", &Pattern::elapsed_s, "Optimisation time, seconds.")
       .def_property_readonly("width", [](const Pattern& p) { return p.params.width; }, "Optimisation width, pixels.")
       .def_property_readonly("height", [](const Pattern& p) { return p.params.height; }, "Optimisation height, pixels.")
+      .def(py::pickle(  // by its file form, PATTERN.json (timing included)
+          [](const Pattern& p) { return py::make_tuple(pattern_to_json(p, true)); },
+          [](const py::tuple& state) {
+            if (state.size() != 1) throw Error("Pattern: not a pickled chiaro.Pattern");
+            return pattern_from_json(state[0].cast<std::string>(), "<pickle>");
+          }))
       .def("__repr__", [](const Pattern& p) {
         return "Pattern(" + std::to_string(p.instances.size()) + " instances, " + std::to_string(p.shapes.size()) +
                " shapes, " + std::to_string(p.params.width) + "x" + std::to_string(p.params.height) + ", z=" + to_text(p.z) + ")";

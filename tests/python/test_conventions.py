@@ -279,3 +279,21 @@ def test_add_object_refuses_bad_input_instead_of_wrapping_or_truncating(tmp_path
     assert scene.objects == []
     with pytest.raises(chiaro.InputError, match="triangle 0 names vertex 4294967296 of 3"):
         chiaro.Shape.from_mesh(v, np.array([[0, 1, 2**32]], np.int64))
+
+
+# 5. Value objects pickle by their file form (multiprocessing fan-out, copy.copy).
+
+def test_patterns_and_shapes_pickle_and_copy(breeze_pattern):
+    import copy
+    import pickle
+    p = pickle.loads(pickle.dumps(breeze_pattern))
+    assert p.to_json() == breeze_pattern.to_json()
+    assert copy.copy(breeze_pattern).to_json() == breeze_pattern.to_json()
+    s = chiaro.Shape.load("builtin:leaf")
+    t = pickle.loads(pickle.dumps(s))
+    assert (t.source, t.hash) == (s.source, s.hash)
+    np.testing.assert_array_equal(t.vertices, s.vertices)
+    np.testing.assert_array_equal(t.triangles, s.triangles)
+    inst = breeze_pattern.instances[0]
+    assert pickle.loads(pickle.dumps(inst)) == inst
+    assert pickle.loads(pickle.dumps(chiaro.parameters("sun")[0])) == chiaro.parameters("sun")[0]
