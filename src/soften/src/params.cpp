@@ -93,11 +93,12 @@ void read_soften_params(const toml::table& root, const std::string& file, Soften
         if (!lt) throw Error(file + ": " + name + ": expected a table");
         ConfigSection ls(lt, name, file);
         SoftenLayer layer;
-        if (!ls.read("distance", layer.distance, 0.0, 1e6)) {
+        const bool has_distance = ls.read("distance", layer.distance, 0.0, 1e6);
+        ls.read("share", layer.share, 1e-9, 1e6);
+        ls.finish();  // an unknown key (a misspelt distance) first
+        if (!has_distance) {
           throw Error(file + ": " + name + ".distance: missing (world units from the layer to the receiver)");
         }
-        ls.read("share", layer.share, 1e-9, 1e6);
-        ls.finish();
         params.layers.push_back(layer);
       }
     }
