@@ -37,14 +37,17 @@ class Context:
 
 def default_context() -> Context: ...
 
-def read_image(path: _Path) -> _Float32:
-    """Reads PNG/JPEG/TIFF/OpenEXR as float32, (H, W) or (H, W, C)."""
+def read_image(path: _Path, *, colour: bool = False) -> _Float32:
+    """Reads PNG/JPEG/TIFF/OpenEXR as float32, (H, W) or (H, W, C); colour=True: linear light
+    (8/16-bit files decoded from sRGB)."""
 
 def read_image_header(path: _Path) -> dict[str, Any]:
     """format, width, height, channels, is_float, channel_names, exposure_time."""
 
-def write_image(path: _Path, image: _Array, depth: str = "auto", channel_names: Sequence[str] = ...) -> None:
-    """Writes an image atomically; depth 'auto' | 'uint8' | 'uint16' | 'float'."""
+def write_image(path: _Path, image: _Array, depth: str = "auto", channel_names: Sequence[str] = ..., *,
+                colour: bool = False) -> None:
+    """Writes an image atomically; depth 'auto' | 'uint8' | 'uint16' | 'float'; colour=True: a linear
+    colour image, sRGB-encoded in 8/16-bit files."""
 
 def image_module_path() -> str:
     """Loads the image module (libchiaro_imageio.so) if needed; the path it was loaded from."""
@@ -185,7 +188,9 @@ def render_mask(pattern: Pattern, width: Optional[int] = None, height: Optional[
 def soften(pattern: Union[Pattern, PatternOptimizer, _Path], *, width: Optional[int] = None,
            height: Optional[int] = None, config: Optional[_Path] = None, context: Optional[Context] = None,
            threads: Optional[int] = None,
-           keep_layers: bool = False, reassign: bool = False, **params: Any) -> Union[_Float32, dict[str, Any]]: ...
+           keep_layers: bool = False, reassign: bool = False,
+           progress: Optional[Callable[[float, str], Optional[bool]]] = None,
+           **params: Any) -> Union[_Float32, dict[str, Any]]: ...
 
 class Breeze:
     """A pattern moving in a breeze (chiaro animate); frame(n) is the soft mask of frame n."""
@@ -193,7 +198,8 @@ class Breeze:
                  width: Optional[int] = None, height: Optional[int] = None, context: Optional[Context] = None,
                  threads: Optional[int] = None,
                  soften: dict[str, Any] = ..., **motion: Any) -> None: ...
-    def frame(self, n: int) -> _Float32: ...
+    def frame(self, n: int, *, progress: Optional[Callable[[float, str], Optional[bool]]] = None) -> _Float32:
+        """The soft mask of frame n in [0, shot_length]; Ctrl-C and progress as soften's."""
     def instances(self, n: int) -> list[Instance]: ...
     def excitations(self, n: int) -> dict[str, float]: ...
     @property
@@ -205,7 +211,12 @@ class Breeze:
     @property
     def groups(self) -> list[int]: ...
     @property
-    def size(self) -> tuple[int, int]: ...
+    def shape(self) -> tuple[int, int]:
+        """(height, width) of the frames, numpy's order."""
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
 
 class ShadingCurve:
     """The interpolative material's shading curve f_s (monotone cubic through control points)."""
@@ -236,16 +247,23 @@ class Scene:
     def add_camera(self, name: str, *, position: _V3, look_at: Optional[_V3] = None, direction: Optional[_V3] = None,
                    up: _V3 = (0, 1, 0), fov: float = 40.0, orthographic: bool = False, width: float = 4.0) -> None: ...
     def set_sun(self, *, direction: Optional[_V3] = None, up: Optional[_V3] = None, intensity: Optional[float] = None,
-                colour: Optional[_V3] = None, angular_diameter: Optional[float] = None, centre: Optional[_V3] = None,
-                plane_width: Optional[float] = None, plane_height: Optional[float] = None,
-                mask: Optional[_Path] = None) -> None:
-        """Changes the [sun] keys given (angular_diameter in [0, SUN_ANGULAR_DIAMETER_MAX] degrees)."""
+                colour: Union[None, str, _V3] = None, angular_diameter: Optional[float] = None,
+                centre: Optional[_V3] = None, plane_width: Optional[float] = None,
+                plane_height: Optional[float] = None, mask: Optional[_Path] = None, density: Optional[float] = None,
+                invert: Optional[bool] = None, wrap: Optional[str] = None, offset: Optional[Sequence[float]] = None,
+                rotation: Optional[float] = None, scale: Optional[float] = None,
+                tint: Union[None, str, _V3] = None) -> None:
+        """Changes the [sun] keys given, validated as a scene file's [sun] (gobo controls included)."""
+    @property
+    def sun(self) -> dict[str, Any]:
+        """The [sun] as set_sun's keywords."""
     def set_ambient(self, *, colour: Optional[_V3] = None, sky: Optional[_V3] = None,
                     ground: Optional[_V3] = None) -> None:
         """The [ambient] fill (linear); colour sets sky and ground alike."""
     def set_render(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
-                   seed: Optional[int] = None, camera: Optional[str] = None, background: Optional[_V3] = None) -> None:
-        """Changes the [render] keys given."""
+                   seed: Optional[int] = None, camera: Optional[str] = None,
+                   background: Union[None, str, _V3] = None) -> None:
+        """Changes the [render] keys given, validated as a scene file's [render]."""
     @staticmethod
     def load(path: _Path) -> Scene:
         """Reads and validates a TOML scene (as `chiaro render --scene`)."""
@@ -288,7 +306,7 @@ class LightMask:
     @property
     def height(self) -> int: ...
 
-_Mask = Union[None, bool, _Path, LightMask]
+_Mask = Union[None, bool, _Path, _Array, LightMask]
 
 class Renderer:
     """The ray tracer of a scene; keeps the scene and the context alive. Results are dicts of

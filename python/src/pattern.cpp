@@ -47,7 +47,7 @@ struct ParamsSource {
 ParamsSource pattern_params_from(const py::object& config, const py::dict& kwargs, const std::string& source) {
   ParamsSource out;
   const ProjectConfig file =
-      open_project_config(config.is_none() ? "" : std::string(py::str(py::module_::import("os").attr("fspath")(config))));
+      open_project_config(config.is_none() ? "" : path_arg(config, source + ": config"));
   PatternSetupInputs setup;
   setup.config = file.table();
   setup.config_file = file.file;
@@ -55,6 +55,11 @@ ParamsSource pattern_params_from(const py::object& config, const py::dict& kwarg
   // The keyword arguments over it, read by the file's reader: the same message as the CLI's
   // for the same key and value (pattern_setup's JSON overrides word type errors otherwise).
   read_pattern_params(kwargs_to_toml(kwargs, "pattern", source), source, out.params);
+  try {
+    out.params.validate();
+  } catch (const Error& e) {
+    throw Error(source + ": " + e.what(), e.kind());
+  }
   out.soften = soften_setup(file.soften_inputs());
   out.has_soften = file.given() && file.table()->contains("soften");
   return out;
@@ -65,8 +70,8 @@ std::vector<ElementalShape> shapes_from(const py::object& shapes, bool orient_au
   auto one = [&](const py::handle& s) {
     if (py::isinstance<ElementalShape>(s)) {
       out.push_back(s.cast<ElementalShape>());
-    } else if (PyUnicode_Check(s.ptr()) || py::hasattr(s, "__fspath__")) {
-      const std::string source = py::str(py::module_::import("os").attr("fspath")(s));
+    } else if (is_path(s)) {
+      const std::string source = path_arg(s, "shapes");
       py::gil_scoped_release release;
       out.push_back(shape_from_source(source, orient_auto));
     } else {
@@ -88,8 +93,8 @@ std::vector<ElementalShape> shapes_from(const py::object& shapes, bool orient_au
 /// source "array" with its value channel's content hash). Fills params.height when 0.
 Image resolve_guide(const py::object& guide, PatternParams& params, GuideInfo& info) {
   ResolvedGuide g;
-  if (PyUnicode_Check(guide.ptr()) || py::hasattr(guide, "__fspath__")) {
-    const std::string source = py::str(py::module_::import("os").attr("fspath")(guide));
+  if (is_path(guide)) {
+    const std::string source = path_arg(guide, "guide");
     py::gil_scoped_release release;
     g = chiaro::resolve_guide(source, params.width, params.height);
   } else {
@@ -146,11 +151,14 @@ class Optimizer {
     cancel_.store(false);
     const PatternParams& p = opt_->params();
     const bool per_call_time = !time_limit.is_none(), per_call_iterations = !max_iterations.is_none();
-    const double limit_s = per_call_time ? time_limit.cast<double>() : p.time_limit;
-    const long long limit_it = per_call_iterations ? max_iterations.cast<long long>() : p.max_iterations;
-    const double tz = target_z.is_none() ? p.target_z : target_z.cast<double>();
-    if (!(limit_s >= 0) || limit_it < 0 || !(tz >= 0 && tz <= 1)) {
-      throw Error("PatternOptimizer.run: time_limit and max_iterations must not be negative, target_z in [0, 1]");
+    const double limit_s = per_call_time ? number_arg(time_limit, "PatternOptimizer.run: time_limit", 0, 1e9) : p.time_limit;
+    const long long limit_it = per_call_iterations
+                                   ? int_arg(max_iterations, "PatternOptimizer.run: max_iterations", 0, 1000000000000LL)
+                                   : p.max_iterations;
+    const double tz = target_z.is_none() ? p.target_z : number_arg(target_z, "PatternOptimizer.run: target_z", 0, 1);
+    if (!callback.is_none() && !PyCallable_Check(callback.ptr())) {
+      throw py::type_error("PatternOptimizer.run: callback must be callable; got " +
+                           std::string(py::str(py::type::of(callback).attr("__name__"))));
     }
     const auto t0 = std::chrono::steady_clock::now();
     const int it0 = opt_->iterations();
@@ -174,8 +182,7 @@ class Optimizer {
       }
       if (!callback.is_none()) {
         try {
-          const py::object stop = callback(stats);
-          if (!stop.is_none() && stop.cast<bool>()) cancel_.store(true);
+          if (callback_stops(callback(stats), "PatternOptimizer.run: callback")) cancel_.store(true);
         } catch (...) {  // an exception in the callback (Ctrl-C included) stops the run
           last_ = StopReason::Interrupted;
           throw;
@@ -288,10 +295,10 @@ std::string instance_repr(const ShapeInstance& s) {
 }
 
 py::array render_pattern_mask(const Pattern& p, const py::object& width, const py::object& height) {
-  const int w = width.is_none() ? p.params.width : width.cast<int>();
+  const int w = width.is_none() ? p.params.width : int(int_arg(width, "render_mask: width", 1, PatternParams::kMaxSize));
   const int h = height.is_none() ? (width.is_none() ? p.params.height
                                                      : std::max(1, int(std::lround(double(w) * p.params.height / p.params.width))))
-                                 : height.cast<int>();
+                                 : int(int_arg(height, "render_mask: height", 1, PatternParams::kMaxSize));
   if (w < 1 || h < 1 || w > PatternParams::kMaxSize || h > PatternParams::kMaxSize) {
     throw Error("render_mask: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, " +
                 std::to_string(PatternParams::kMaxSize) + "]");
@@ -348,7 +355,8 @@ void init_shape(py::module_& m) {
                              "on the origin, longest side in x/y = 1).")
       .def_static(
           "load",
-          [](const std::string& source, const std::string& orient) {
+          [](const py::object& source_object, const std::string& orient) {
+            const std::string source = path_arg(source_object, "Shape.load: source");
             if (orient != "auto" && orient != "none") throw Error("Shape.load: orient = \"" + orient + "\" is not one of: auto, none");
             py::gil_scoped_release release;
             return shape_from_source(source, orient == "auto");
@@ -359,25 +367,23 @@ void init_shape(py::module_& m) {
           "turns its flattest axis towards the light, as [pattern] orient = \"auto\".")
       .def_static(
           "from_mesh",
-          [](const py::array_t<float, py::array::c_style | py::array::forcecast>& vertices,
-             const py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>& triangles,
-             const std::string& source, const std::string& orient) {
-            if (vertices.ndim() != 2 || vertices.shape(1) != 3) throw Error("Shape.from_mesh: vertices must have shape (N, 3)");
-            if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw Error("Shape.from_mesh: triangles must have shape (M, 3)");
+          [](const py::object& vertices_object, const py::object& triangles, const std::string& source,
+             const std::string& orient) {
+            const auto vertices = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(vertices_object);
+            if (!vertices || vertices.ndim() != 2 || vertices.shape(1) != 3) {
+              PyErr_Clear();
+              throw Error("Shape.from_mesh: vertices must have shape (N, 3)");
+            }
             if (orient != "auto" && orient != "none") throw Error("Shape.from_mesh: orient = \"" + orient + "\" is not one of: auto, none");
             TriangleMesh mesh;
             const float* v = vertices.data();
-            for (py::ssize_t i = 0; i < vertices.shape(0); ++i) mesh.vertices.push_back({v[3 * i], v[3 * i + 1], v[3 * i + 2]});
-            const std::uint32_t* t = triangles.data();
-            for (py::ssize_t i = 0; i < triangles.shape(0); ++i) {
-              for (int k = 0; k < 3; ++k) {
-                if (t[3 * i + k] >= mesh.vertices.size()) {
-                  throw Error("Shape.from_mesh: triangle " + std::to_string(i) + " names vertex " + std::to_string(t[3 * i + k]) +
-                              " of " + std::to_string(mesh.vertices.size()));
-                }
+            for (py::ssize_t i = 0; i < vertices.shape(0); ++i) {
+              if (!std::isfinite(v[3 * i]) || !std::isfinite(v[3 * i + 1]) || !std::isfinite(v[3 * i + 2])) {
+                throw Error("Shape.from_mesh: vertex " + std::to_string(i) + " is not finite");
               }
-              mesh.triangles.push_back({t[3 * i], t[3 * i + 1], t[3 * i + 2]});
+              mesh.vertices.push_back({v[3 * i], v[3 * i + 1], v[3 * i + 2]});
             }
+            mesh.triangles = triangle_rows(triangles, "Shape.from_mesh: triangles", mesh.vertices.size());
             if (mesh.triangles.empty()) throw Error("Shape.from_mesh: no triangles");
             return make_shape(mesh, source, orient == "auto");
           },
@@ -390,7 +396,26 @@ void init_shape(py::module_& m) {
       .def_property_readonly("triangles", &triangles_array, "Triangles, (M, 3) uint32 (a copy).")
       .def("__repr__", [](const ElementalShape& s) {
         return "Shape('" + s.source + "', " + std::to_string(s.triangles.size()) + " triangles)";
-      });
+      })
+      .def(py::pickle(  // the normalised mesh as it is (no file is read again): exact
+          [](const ElementalShape& s) {
+            py::list v, t;
+            for (const Vec3& p : s.vertices) v.append(py::make_tuple(p.x, p.y, p.z));
+            for (const auto& tri : s.triangles) t.append(py::make_tuple(tri[0], tri[1], tri[2]));
+            return py::make_tuple(s.source, s.hash, v, t);
+          },
+          [](const py::tuple& state) {
+            if (state.size() != 4) throw Error("Shape: not a pickled chiaro.Shape");
+            ElementalShape s;
+            s.source = state[0].cast<std::string>();
+            s.hash = state[1].cast<std::string>();
+            for (const py::handle p : state[2].cast<py::list>()) {
+              const auto xyz = p.cast<std::tuple<float, float, float>>();
+              s.vertices.push_back({std::get<0>(xyz), std::get<1>(xyz), std::get<2>(xyz)});
+            }
+            for (const py::handle p : state[3].cast<py::list>()) s.triangles.push_back(p.cast<std::array<std::uint32_t, 3>>());
+            return s;
+          }));
 }
 
 /// chiaro.IterationStats: one iteration's log row.
@@ -419,7 +444,8 @@ void init_pattern_document(py::module_& m) {
       .def(py::init<>())
       .def_static(
           "load",
-          [](const std::string& path) {
+          [](const py::object& path_object) {
+            const std::string path = path_arg(path_object, "Pattern.load: path");
             py::gil_scoped_release release;
             return load_pattern(path);
           },
@@ -430,7 +456,8 @@ void init_pattern_document(py::module_& m) {
            "to_json(include_timing=True) -> str\n\nThe PATTERN.json text (without elapsed_s when include_timing is False).")
       .def(
           "save",
-          [](const Pattern& p, const std::string& path, bool include_timing) {
+          [](const Pattern& p, const py::object& path_object, bool include_timing) {
+            const std::string path = path_arg(path_object, "Pattern.save: path");
             py::gil_scoped_release release;
             save_pattern(path, p, include_timing);
           },
@@ -469,6 +496,12 @@ void init_pattern_document(py::module_& m) {
       .def_readwrite("elapsed_s", &Pattern::elapsed_s, "Optimisation time, seconds.")
       .def_property_readonly("width", [](const Pattern& p) { return p.params.width; }, "Optimisation width, pixels.")
       .def_property_readonly("height", [](const Pattern& p) { return p.params.height; }, "Optimisation height, pixels.")
+      .def(py::pickle(  // by its file form, PATTERN.json (timing included)
+          [](const Pattern& p) { return py::make_tuple(pattern_to_json(p, true)); },
+          [](const py::tuple& state) {
+            if (state.size() != 1) throw Error("Pattern: not a pickled chiaro.Pattern");
+            return pattern_from_json(state[0].cast<std::string>(), "<pickle>");
+          }))
       .def("__repr__", [](const Pattern& p) {
         return "Pattern(" + std::to_string(p.instances.size()) + " instances, " + std::to_string(p.shapes.size()) +
                " shapes, " + std::to_string(p.params.width) + "x" + std::to_string(p.params.height) + ", z=" + to_text(p.z) + ")";
@@ -549,7 +582,8 @@ void init_optimizer(py::module_& m) {
            "assigned when config has a [soften] table).")
       .def(
           "save",
-          [](const Optimizer& o, const std::string& path, bool include_timing) {
+          [](const Optimizer& o, const py::object& path_object, bool include_timing) {
+            const std::string path = path_arg(path_object, "PatternOptimizer.save: path");
             const Pattern p = o.pattern();
             py::gil_scoped_release release;
             save_pattern(path, p, include_timing);

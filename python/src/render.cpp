@@ -1,5 +1,6 @@
 // chiaro Python module — scenes, light masks and the renderer (chiaro/render).
 #include <atomic>
+#include <filesystem>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -15,6 +16,8 @@
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "common.h"
+
+#include <toml++/toml.h>
 
 namespace chiaro::py_binding {
 
@@ -151,7 +154,10 @@ std::size_t object_index(const Scene& scene, const py::object& object) {
     for (const auto& o : scene.objects) names += (names.empty() ? "" : ", ") + o.name;
     throw Error("the scene has no object '" + name + "' (objects: " + names + ")");
   }
-  const long long i = object.cast<long long>();
+  if (PyBool_Check(object.ptr()) || !PyIndex_Check(object.ptr())) {
+    throw py::type_error("object: expected an index or a name; got " + std::string(py::str(py::type::of(object).attr("__name__"))));
+  }
+  const long long i = int_arg(object, "object", -(1LL << 62), 1LL << 62);
   if (i < 0 || std::size_t(i) >= scene.objects.size()) {
     throw Error("object index " + std::to_string(i) + " is out of range (the scene has " +
                 std::to_string(scene.objects.size()) + " objects)");
@@ -213,6 +219,14 @@ py::dict stroke_dict(const render::Stroke& s) {
   return d;
 }
 
+/// A LightMask from an array (H, W) or (H, W, 1-4), framed by the scene's sun as a file would be.
+std::shared_ptr<LightMask> light_mask_of_array(const py::handle& image, const Scene& scene, const std::string& what) {
+  Image img = array_to_image(image, what);
+  if (img.channels > 4) throw Error(what + ": the image has " + std::to_string(img.channels) + " channels (1 to 4)");
+  const double aspect = render::plane_aspect(scene.sun, img.width, img.height, "array");
+  return std::make_shared<LightMask>(std::move(img), render::mask_frame(scene.sun, aspect), scene.sun.gobo, "array");
+}
+
 /// The Python object behind chiaro.Renderer: holds the scene, the context and the masks
 /// it renders with (shared_ptrs), so each outlives the C++ Renderer that borrows it.
 class PyRenderer {
@@ -249,12 +263,13 @@ class PyRenderer {
       return nullptr;
     }
     if (py::isinstance<LightMask>(mask)) return mask.cast<std::shared_ptr<LightMask>>();
-    if (PyUnicode_Check(mask.ptr()) || py::hasattr(mask, "__fspath__")) {
-      const std::string path = fspath(mask);
+    if (py::isinstance<py::array>(mask)) return light_mask_of_array(mask, *scene_, "Renderer: mask");
+    if (is_path(mask)) {
+      const std::string path = path_arg(mask, "Renderer: mask");
       py::gil_scoped_release release;
       return std::make_shared<LightMask>(render::load_light_mask(path, scene_->sun));
     }
-    throw Error("Renderer: mask must be None, False, a path or a chiaro.LightMask; got " +
+    throw Error("Renderer: mask must be None, False, a path, an array or a chiaro.LightMask; got " +
                 std::string(py::str(py::type::of(mask).attr("__name__"))));
   }
 
@@ -294,10 +309,10 @@ class PyRenderer {
                                 const py::object& seed, const std::string& view, const py::object& aovs) const {
     render::RenderOptions ro;
     ro.aovs = aov_groups(aovs);
-    ro.width = width.is_none() ? scene_->render.width : width.cast<int>();
-    ro.height = height.is_none() ? scene_->render.height : height.cast<int>();
-    ro.spp = spp.is_none() ? scene_->render.spp : spp.cast<int>();
-    ro.seed = seed.is_none() ? scene_->render.seed : seed.cast<std::uint64_t>();
+    ro.width = width.is_none() ? scene_->render.width : int(int_arg(width, "Renderer: width", 1, 32768));
+    ro.height = height.is_none() ? scene_->render.height : int(int_arg(height, "Renderer: height", 1, 32768));
+    ro.spp = spp.is_none() ? scene_->render.spp : int(int_arg(spp, "Renderer: spp", 1, 4096));
+    ro.seed = seed.is_none() ? scene_->render.seed : seed_arg(seed, "Renderer: seed");
     ro.brightness = view_of(view);
     if (ro.width < 1 || ro.height < 1 || ro.width > 32768 || ro.height > 32768) {
       throw Error("Renderer: size " + std::to_string(ro.width) + "x" + std::to_string(ro.height) +
@@ -324,7 +339,8 @@ class PyRenderer {
     BusyGuard busy(busy_, kBusy);
     const std::shared_ptr<const LightMask> m = mask_of(mask, false);
     // The frame and size as `chiaro lightview` chooses them (render/light_view.h).
-    int w = width.is_none() ? 0 : width.cast<int>(), h = height.is_none() ? 0 : height.cast<int>();
+    int w = width.is_none() ? 0 : int(int_arg(width, "Renderer: width", 1, 32768));
+    int h = height.is_none() ? 0 : int(int_arg(height, "Renderer: height", 1, 32768));
     if ((!width.is_none() && (w < 1 || w > 32768)) || (!height.is_none() && (h < 1 || h > 32768))) {
       throw Error("Renderer: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, 32768]");
     }
@@ -405,8 +421,8 @@ class PyRenderer {
     BusyGuard busy(busy_, kBusy);
     const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
     const render::Camera& cam = scene_->camera(name);
-    const int w = width.is_none() ? scene_->render.width : width.cast<int>();
-    const int h = height.is_none() ? scene_->render.height : height.cast<int>();
+    const int w = width.is_none() ? scene_->render.width : int(int_arg(width, "Renderer.pick: width", 1, 32768));
+    const int h = height.is_none() ? scene_->render.height : int(int_arg(height, "Renderer.pick: height", 1, 32768));
     if (w < 1 || h < 1 || w > 32768 || h > 32768) {
       throw Error("Renderer.pick: size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range [1, 32768]");
     }
@@ -516,16 +532,8 @@ TriangleMesh mesh_of_arrays(const std::string& what, const py::object& vertices,
                             const py::object& normals, const py::object& uvs) {
   TriangleMesh mesh;
   mesh.vertices = rows_of<Vec3>(vertices, what + ": vertices");
-  mesh.triangles = rows_of<std::array<std::uint32_t, 3>>(triangles, what + ": triangles");
+  mesh.triangles = triangle_rows(triangles, what + ": triangles", mesh.vertices.size());
   if (mesh.triangles.empty()) throw Error(what + ": no triangles");
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-    for (const std::uint32_t v : mesh.triangles[i]) {
-      if (v >= mesh.vertices.size()) {
-        throw Error(what + ": triangle " + std::to_string(i) + " names vertex " + std::to_string(v) + " of " +
-                    std::to_string(mesh.vertices.size()));
-      }
-    }
-  }
   if (!uvs.is_none()) {
     mesh.uvs = rows_of<Vec2>(uvs, what + ": uvs");
     if (mesh.uvs.size() != mesh.vertices.size()) throw Error(what + ": uvs must have one row per vertex");
@@ -622,16 +630,28 @@ InterpolativeMaterial interpolative_material(const std::string& what, const py::
       im.curve = ShadingCurve::preset(curve.cast<std::string>(), what + ": curve");
     } else {
       std::vector<CurvePoint> points;
-      for (const py::handle p : curve) {
-        const auto xy = p.cast<std::pair<float, float>>();
-        points.push_back({xy.first, xy.second});
+      try {
+        for (const py::handle p : curve) {
+          const auto xy = p.cast<std::pair<float, float>>();
+          points.push_back({xy.first, xy.second});
+        }
+      } catch (const py::error_already_set&) {
+        throw Error(what + ": curve must be a ShadingCurve, a preset name or a list of (x, y) points");
+      } catch (const py::cast_error&) {
+        throw Error(what + ": curve must be a ShadingCurve, a preset name or a list of (x, y) points");
       }
       im.curve = ShadingCurve(std::move(points), what + ": curve");
     }
   }
   if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
   im.spacing = spacing;
-  if (!brightness.is_none()) im.brightness_path = fspath(brightness);
+  if (!brightness.is_none()) {
+    im.brightness_path = path_arg(brightness, what + ": brightness");
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(im.brightness_path, ec)) {
+      throw Error(what + ": brightness: no such file '" + im.brightness_path + "'");
+    }
+  }
   return im;
 }
 
@@ -660,6 +680,21 @@ std::size_t add_object(Scene& s, const std::string& name, const py::object& vert
     place_by_transform(obj, transform, what);
   }
   obj.material.albedo = vec3_of(albedo, (what + ": albedo").c_str());
+  for (int i = 0; i < 3; ++i) {
+    if (!(obj.material.albedo[i] >= 0.0f && obj.material.albedo[i] <= 1.0f)) {
+      throw Error(what + ": albedo component " + std::to_string(i) + " = " + to_text(obj.material.albedo[i]) +
+                  " is out of range [0, 1] (as a scene file's object.material.albedo)");
+    }
+  }
+  if (!(spacing >= 0 && spacing <= 1e6)) throw Error(what + ": spacing must be in [0, 1e6] (0: automatic)");
+  if (material != "interpolative") {
+    const char* only[] = {"dim", "mid", "high", "curve", "brightness"};
+    const py::object given[] = {dim, mid, high, curve, brightness};
+    for (int k = 0; k < 5; ++k) {
+      if (!given[k].is_none()) throw Error(what + ": " + only[k] + " is for material='interpolative' only");
+    }
+    if (spacing != 0) throw Error(what + ": spacing is for material='interpolative' only");
+  }
   if (material == "interpolative") {
     InterpolativeMaterial im = interpolative_material(what, dim, mid, high, curve, spacing, brightness);
     {
@@ -670,6 +705,102 @@ std::size_t add_object(Scene& s, const std::string& name, const py::object& vert
   }
   s.objects.push_back(std::move(obj));
   return s.objects.size() - 1;
+}
+
+/// A host's vector (a numpy array, a Blender Vector): as a tuple, for kwargs_to_toml.
+py::object plain_vector(const py::handle& v) {
+  if (PyUnicode_Check(v.ptr()) || PyList_Check(v.ptr()) || PyTuple_Check(v.ptr())) return py::reinterpret_borrow<py::object>(v);
+  if (py::hasattr(v, "tolist")) return v.attr("tolist")();
+  if (py::hasattr(v, "__iter__")) return py::tuple(py::reinterpret_borrow<py::object>(v));
+  return py::reinterpret_borrow<py::object>(v);
+}
+
+bool is_vector_key(const std::string& k) {
+  return k == "direction" || k == "up" || k == "colour" || k == "centre" || k == "offset" || k == "tint" || k == "background";
+}
+
+/// Scene.set_sun(**keys): through the library's [sun] reader (render::read_sun_table).
+void set_sun(Scene& s, const py::kwargs& kwargs) {
+  require_not_rendering(s, "set_sun");
+  const std::string source = "Scene.set_sun";
+  py::dict given;
+  bool clear_mask = false, auto_height = false;
+  for (auto [k, v] : kwargs) {
+    const std::string key = py::str(k);
+    if (v.is_none()) continue;
+    if (key == "mask") {
+      const std::string path = path_arg(v, source + ": mask");
+      if (path.empty()) clear_mask = true;
+      else given[k] = path;
+      continue;
+    }
+    if (key == "plane_height" && (PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr())) && PyFloat_AsDouble(v.ptr()) == 0.0) {
+      auto_height = true;  // 0: from the mask's aspect (a file leaves the key out)
+      continue;
+    }
+    given[k] = is_vector_key(key) ? plain_vector(v) : py::reinterpret_borrow<py::object>(v);
+  }
+  const toml::table root = kwargs_to_toml(given, "sun", source);
+  render::Sun sun = s.sun;
+  if (clear_mask) sun.mask.clear();
+  if (auto_height) sun.plane_height = 0.0f;
+  render::read_sun_table(root["sun"].as_table(), source, "", sun);
+  s.sun = sun;
+}
+
+const char* wrap_name(render::GoboControls::Wrap w) {
+  using W = render::GoboControls::Wrap;
+  return w == W::Black ? "black" : w == W::Repeat ? "repeat" : w == W::Mirror ? "mirror" : "clamp";
+}
+
+py::dict sun_dict(const Scene& s) {
+  const render::Sun& sun = s.sun;
+  const auto v3 = [](Vec3 v) { return py::make_tuple(v.x, v.y, v.z); };
+  py::dict d;
+  d["direction"] = v3(sun.direction);
+  d["up"] = v3(sun.up);
+  d["intensity"] = sun.intensity;
+  d["colour"] = v3(sun.colour);
+  d["angular_diameter"] = sun.angular_diameter;
+  d["centre"] = v3(sun.centre);
+  d["plane_width"] = sun.plane_width;
+  d["plane_height"] = sun.plane_height;
+  d["mask"] = sun.mask;
+  d["density"] = sun.gobo.density;
+  d["invert"] = sun.gobo.invert;
+  d["wrap"] = wrap_name(sun.gobo.wrap);
+  d["offset"] = py::make_tuple(sun.gobo.offset_u, sun.gobo.offset_v);
+  d["rotation"] = sun.gobo.rotation;
+  d["scale"] = sun.gobo.scale;
+  d["tint"] = v3(sun.gobo.tint);
+  return d;
+}
+
+/// Scene.set_render(**keys): through the library's [render] reader.
+void set_render(Scene& s, const py::kwargs& kwargs) {
+  require_not_rendering(s, "set_render");
+  const std::string source = "Scene.set_render";
+  py::dict given;
+  py::object width = py::none(), height = py::none();
+  std::optional<std::uint64_t> seed;  // TOML integers stop at 2^63 - 1; seeds go to 2^64 - 1
+  for (auto [k, v] : kwargs) {
+    const std::string key = py::str(k);
+    if (v.is_none()) continue;
+    if (key == "seed") seed = seed_arg(v, source + ": seed");
+    else if (key == "width") width = py::reinterpret_borrow<py::object>(v);
+    else if (key == "height") height = py::reinterpret_borrow<py::object>(v);
+    else given[k] = is_vector_key(key) ? plain_vector(v) : py::reinterpret_borrow<py::object>(v);
+  }
+  if (kwargs.contains("size")) throw Error(source + ": give width and height (not size)");
+  if (!width.is_none() || !height.is_none()) {
+    given["size"] = py::make_tuple(width.is_none() ? py::object(py::int_(s.render.width)) : width,
+                                   height.is_none() ? py::object(py::int_(s.render.height)) : height);
+  }
+  const toml::table root = kwargs_to_toml(given, "render", source);
+  render::RenderSettings r = s.render;
+  render::read_render_table(root["render"].as_table(), source, r);
+  if (seed) r.seed = *seed;
+  s.render = r;
 }
 
 using SceneClass = py::class_<Scene, std::shared_ptr<Scene>>;
@@ -745,39 +876,21 @@ void def_scene_building(SceneClass& scene) {
           py::arg("orthographic") = false, py::arg("width") = 4.0f,
           "add_camera(name, *, position, look_at=None, direction=None, up=(0, 1, 0), fov=40,\n"
           "           orthographic=False, width=4)\n\nAdds a camera as a [[camera]] table.")
-      .def(
-          "set_sun",
-          [](Scene& s, const py::object& direction, const py::object& up, const py::object& intensity,
-             const py::object& colour, const py::object& angular_diameter, const py::object& centre,
-             const py::object& plane_width, const py::object& plane_height, const py::object& mask) {
-            require_not_rendering(s, "set_sun");
-            render::Sun sun = s.sun;
-            if (!direction.is_none()) sun.direction = unit(vec3_of(direction, "Scene.set_sun: direction"), "Scene.set_sun: direction");
-            if (!up.is_none()) sun.up = unit(vec3_of(up, "Scene.set_sun: up"), "Scene.set_sun: up");
-            if (!colour.is_none()) sun.colour = vec3_of(colour, "Scene.set_sun: colour");
-            if (!centre.is_none()) sun.centre = vec3_of(centre, "Scene.set_sun: centre");
-            if (!intensity.is_none()) sun.intensity = intensity.cast<float>();
-            if (!angular_diameter.is_none()) sun.angular_diameter = angular_diameter.cast<float>();
-            if (!plane_width.is_none()) sun.plane_width = plane_width.cast<float>();
-            if (!plane_height.is_none()) sun.plane_height = plane_height.cast<float>();
-            if (!mask.is_none()) sun.mask = fspath(mask);
-            if (!(sun.intensity >= 0) || !std::isfinite(sun.intensity)) throw Error("Scene.set_sun: intensity must be >= 0");
-            if (!(sun.angular_diameter >= 0 && sun.angular_diameter <= float(kSunAngularDiameterMax))) {
-              throw Error("Scene.set_sun: angular_diameter must be in [0, " + to_text(kSunAngularDiameterMax) + "] degrees");
-            }
-            if (!(sun.plane_width > 0) || !std::isfinite(sun.plane_width)) throw Error("Scene.set_sun: plane_width must be positive");
-            if (!(sun.plane_height >= 0) || !std::isfinite(sun.plane_height)) throw Error("Scene.set_sun: plane_height must be >= 0");
-            if (std::abs(dot(sun.direction, sun.up)) > 0.9999f) throw Error("Scene.set_sun: up is parallel to the direction");
-            s.sun = sun;
-          },
-          py::kw_only(), py::arg("direction") = py::none(), py::arg("up") = py::none(), py::arg("intensity") = py::none(),
-          py::arg("colour") = py::none(), py::arg("angular_diameter") = py::none(), py::arg("centre") = py::none(),
-          py::arg("plane_width") = py::none(), py::arg("plane_height") = py::none(), py::arg("mask") = py::none(),
-          "set_sun(*, direction=None, up=None, intensity=None, colour=None, angular_diameter=None,\n"
-          "        centre=None, plane_width=None, plane_height=None, mask=None)\n\n"
-          "Changes the [sun] keys given (the others stay): direction towards the sun, the mask\n"
-          "plane's up, centre, plane_width and plane_height (0: from the mask's aspect), the mask\n"
-          "path ('' = none). Allowed between renders: each render reads the sun anew.")
+      .def("set_sun", &set_sun,
+           "set_sun(*, direction=None, up=None, intensity=None, colour=None, angular_diameter=None,\n"
+           "        centre=None, plane_width=None, plane_height=None, mask=None, density=None,\n"
+           "        invert=None, wrap=None, offset=None, rotation=None, scale=None, tint=None)\n\n"
+           "Changes the [sun] keys given (None or absent: unchanged), read and validated as a scene\n"
+           "file's [sun] (the same ranges and messages, docs/scene.md; chiaro.parameters('sun')):\n"
+           "direction towards the sun (above the horizon, y > 0), the mask plane's up, centre,\n"
+           "plane_width and plane_height (0: from the mask's aspect), colour (linear [r, g, b] or\n"
+           "'#rrggbb'), the mask path ('' = none; relative to the working directory), and the gobo\n"
+           "controls density, invert, wrap ('clamp', 'black', 'repeat', 'mirror'), offset (u, v),\n"
+           "rotation, scale and tint. An unknown keyword raises chiaro.InputError naming it; on any\n"
+           "error the sun is unchanged. Allowed between renders: each render reads the sun anew.\n"
+           "Scene.sun gives every key's value.")
+      .def_property_readonly("sun", &sun_dict,
+                             "The [sun] as a dict of set_sun's keywords (set_sun(**scene.sun) changes nothing).")
       .def(
           "set_ambient",
           [](Scene& s, const py::object& colour, const py::object& sky, const py::object& ground) {
@@ -791,26 +904,10 @@ void def_scene_building(SceneClass& scene) {
           py::kw_only(), py::arg("colour") = py::none(), py::arg("sky") = py::none(), py::arg("ground") = py::none(),
           "set_ambient(*, colour=None, sky=None, ground=None)\n\n"
           "The [ambient] fill (linear): colour sets sky and ground alike.")
-      .def(
-          "set_render",
-          [](Scene& s, const py::object& width, const py::object& height, const py::object& spp, const py::object& seed,
-             const py::object& camera, const py::object& background) {
-            require_not_rendering(s, "set_render");
-            render::RenderSettings r = s.render;
-            if (!width.is_none()) r.width = width.cast<int>();
-            if (!height.is_none()) r.height = height.cast<int>();
-            if (!spp.is_none()) r.spp = spp.cast<int>();
-            if (!seed.is_none()) r.seed = seed.cast<std::uint64_t>();
-            if (!camera.is_none()) r.camera = camera.cast<std::string>();
-            if (!background.is_none()) r.background = vec3_of(background, "Scene.set_render: background");
-            if (r.width < 1 || r.height < 1 || r.width > 32768 || r.height > 32768) throw Error("Scene.set_render: size out of range [1, 32768]");
-            if (r.spp < 1) throw Error("Scene.set_render: spp must be at least 1");
-            s.render = r;
-          },
-          py::kw_only(), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("spp") = py::none(),
-          py::arg("seed") = py::none(), py::arg("camera") = py::none(), py::arg("background") = py::none(),
-          "set_render(*, width=None, height=None, spp=None, seed=None, camera=None, background=None)\n\n"
-          "Changes the [render] keys given.")
+      .def("set_render", &set_render,
+           "set_render(*, width=None, height=None, spp=None, seed=None, camera=None, background=None)\n\n"
+           "Changes the [render] keys given, validated as a scene file's [render] (width and height\n"
+           "are its size = [width, height]; the same ranges and messages).")
       .def_static("builtin", []() { return std::make_shared<Scene>(render::builtin_scene()); },
                   "Scene.builtin() -> Scene\n\nThe built-in demo scene (camera 'main', no mask).");
 }
@@ -835,9 +932,10 @@ void def_scene_contents(SceneClass& scene) {
             d["spp"] = s.render.spp;
             d["seed"] = s.render.seed;
             d["camera"] = s.render.camera;
+            d["background"] = py::make_tuple(s.render.background.x, s.render.background.y, s.render.background.z);
             return d;
           },
-          "The [render] table: dict(width, height, spp, seed, camera).")
+          "The [render] table: dict(width, height, spp, seed, camera, background) (set_render's keywords).")
       .def_property_readonly("mask", [](const Scene& s) { return s.sun.mask; }, "sun.mask: the light mask's path ('' = none).")
       .def(
           "brightness",
@@ -944,12 +1042,7 @@ void init_light_mask(py::module_& m) {
           py::arg("path"), py::arg("scene"),
           "LightMask.load(path, scene) -> LightMask\n\nReads a mask image for the scene's sun (its aspect checked against\n"
           "sun.plane_height); the LightMask keeps no reference to the scene.")
-      .def(py::init([](const py::object& image, const Scene& scene) {
-             Image img = array_to_image(image, "LightMask image");
-             if (img.channels > 4) throw Error("LightMask: the image has " + std::to_string(img.channels) + " channels (1 to 4)");
-             const double aspect = render::plane_aspect(scene.sun, img.width, img.height, "array");
-             return std::make_shared<LightMask>(std::move(img), render::mask_frame(scene.sun, aspect), scene.sun.gobo, "array");
-           }),
+      .def(py::init([](const py::object& image, const Scene& scene) { return light_mask_of_array(image, scene, "LightMask image"); }),
            py::arg("image"), py::arg("scene"),
            "LightMask(image, scene)\n\nA mask from an array (H, W) grey or (H, W, 3/4) RGB(A), transmissions in [0, 1] (a\n"
            "soft mask from chiaro.soften, a Breeze frame), framed by the scene's sun as a file would be.\n"
@@ -985,7 +1078,7 @@ void init_renderer(py::module_& m) {
            "       aovs=None) -> dict\n\n"
            "Renders a camera (None: the scene's default) as `chiaro render`: unset values are the\n"
            "scene's [render] settings. mask: None = the scene's sun.mask, False = none (--no-mask),\n"
-           "a path or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
+           "a path, an array (H, W[, C]) framed by the sun, or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
            "brightness, 'lambert'). aovs: the groups to compute (None: all; or some of 'beauty', 'sun',\n"
            "'sun_unmasked', 'ambient', 'mask', 'albedo', 'normal', 'depth', 'brightness'): the others are\n"
            "neither allocated nor computed. Returns {channel name: (H, W) float32}.")
@@ -995,7 +1088,7 @@ void init_renderer(py::module_& m) {
            "light_view(*, width=None, height=None, spp=1, seed=None, mask=False, view='edited', aovs=None) -> dict\n\n"
            "The orthographic view from the sun framed exactly as the mask plane, as `chiaro lightview`\n"
            "frames it: mask False = not lit through a mask (the plane's aspect from sun.plane_height,\n"
-           "else the scene's sun.mask image, else width x height), a path or a LightMask (its frame).\n"
+           "else the scene's sun.mask image, else width x height), a path, an array or a LightMask (its frame).\n"
            "The size defaults to the mask's, else 1024 wide; a size that does not frame the plane raises\n"
            "chiaro.InputError. Returns {channel: array}.")
       .def("default_brightness", &PyRenderer::default_brightness, py::arg("object"), py::arg("mask") = py::none(),
