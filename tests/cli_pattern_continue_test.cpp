@@ -106,7 +106,7 @@ TEST(CliPatternContinue, ConfigAndFlagsOverrideTheFilesParameters) {
   EXPECT_EQ(p.iterations, 35);
   EXPECT_EQ(p.params.width, kW);
   EXPECT_EQ(p.params.height, kH);
-  EXPECT_EQ(p.params.cell, load_pattern(s.first).params.cell);
+  EXPECT_EQ(p.params.cell_size, load_pattern(s.first).params.cell_size);
   // --size may repeat the file's size.
   ASSERT_EQ(s.go({"--size", "96x64", "--max-iterations", "31", "-o", s.dir.file("d.json")}).exit_code, 0);
 }
@@ -218,7 +218,9 @@ TEST(CliPatternContinue, BadInputsNameTheFileOrFlag) {
   expect_refused(s.go({"--config", s.dir.file("w.toml"), "--max-iterations", "50", "-o", o}), {"w.toml", "128x64", "a.json", "96x64"}, o);
   // A version-1 file with "locked".
   json j = json::parse(test::read_file(s.first));
-  j["version"] = 1;
+  j["version"] = 1;  // (version 1 holds cell, pixels: 8 at 96 px wide)
+  j["parameters"]["cell"] = 8;
+  j["parameters"].erase("cell_size");
   test::write_file(s.dir.file("v1.json"), j.dump(1));
   EXPECT_EQ(run_chiaro({"pattern", "--continue", s.dir.file("v1.json"), "--max-iterations", "50", "-q", "-o", o}).exit_code, 0);
   std::filesystem::remove(o);

@@ -250,7 +250,7 @@ TEST(CliSoftObjective, PatternRecordsItsSoftenAndSoftenAloneReproducesTheMask) {
   EXPECT_EQ(pattern.soften["layer"].size(), 2u);
   EXPECT_EQ(pattern.soften["layer"][1]["distance"], 1.0);
   const std::string text = test::read_file(dir.file("p.json"));
-  EXPECT_NE(text.find("\"version\": 3"), std::string::npos);
+  EXPECT_NE(text.find("\"version\": 4"), std::string::npos);
   // soften of the file alone (no --config): the recorded settings, the mask that was optimised.
   const auto r = run_chiaro({"soften", dir.file("p.json"), "-o", dir.file("soft.exr"), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -288,7 +288,7 @@ TEST(CliSoftObjective, PatternRecordsItsSoftenAndSoftenAloneReproducesTheMask) {
   EXPECT_EQ(b.exit_code, 2);
   EXPECT_NE(b.err.find("soften.edge"), std::string::npos) << b.err;
   std::string v2 = text;
-  v2.replace(v2.find("\"version\": 3"), 12, "\"version\": 2");
+  v2.replace(v2.find("\"version\": 4"), 12, "\"version\": 2");
   test::write_file(dir.file("v2.json"), v2);
   EXPECT_THROW(load_pattern(dir.file("v2.json")), Error);
 }

@@ -29,10 +29,10 @@ std::string error_of(const std::string& toml_text) {
 TEST(Config, ReadsEveryKindOfValue) {
   test::TempDir dir;
   const std::string path = dir.file("c.toml");
-  test::write_file(path, "[pattern]\ncell = 8\nlambda_create = 0.25\nseed = 42\norient = \"none\"\ntime_limit = 3\n");
+  test::write_file(path, "[pattern]\ncell_size = 0.125\nlambda_create = 0.25\nseed = 42\norient = \"none\"\ntime_limit = 3\n");
   PatternParams p;
   read_pattern_params(parse_config_file(path), path, p);
-  EXPECT_EQ(p.cell, 8);
+  EXPECT_EQ(p.cell_size, 0.125);
   EXPECT_DOUBLE_EQ(p.lambda_create, 0.25);
   EXPECT_EQ(p.seed, 42u);
   EXPECT_EQ(p.orient, "none");
@@ -95,12 +95,12 @@ TEST(Config, MissingFileIsAnError) {
 
 TEST(Params, JsonRoundTripAndUnknownKeys) {
   PatternParams p;
-  p.cell = 9;
+  p.cell_size = 0.3;
   p.lambda_create = 0.31;
   p.seed = 1234567890123ULL;
   nlohmann::json j = p;
   const PatternParams q = j.get<PatternParams>();
-  EXPECT_EQ(q.cell, 9);
+  EXPECT_EQ(q.cell_size, 0.3);
   EXPECT_DOUBLE_EQ(q.lambda_create, 0.31);
   EXPECT_EQ(q.seed, 1234567890123ULL);
   j["bogus"] = 1;

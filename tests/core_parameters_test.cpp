@@ -70,7 +70,7 @@ TEST(ParamTable, TomlReadsCheckTheDeclaredRangeAndNameTheLine) {
 
 TEST(ParamTable, JsonRoundTripKeepsEveryValueAndLeavesDefaultsOutWhereDeclared) {
   PatternParams p;
-  p.cell = 12;
+  p.cell_size = 0.1;
   p.lambda_create = 0.31;
   p.orient = "none";
   p.seed = 18446744073709551615ull;
@@ -84,12 +84,13 @@ TEST(ParamTable, JsonRoundTripKeepsEveryValueAndLeavesDefaultsOutWhereDeclared) 
   EXPECT_EQ(j.at("merge"), false);
   PatternParams q;
   from_json(j, q);
-  EXPECT_EQ(q.cell, 12);
+  EXPECT_EQ(q.cell_size, 0.1);
   EXPECT_EQ(q.lambda_create, 0.31);
   EXPECT_EQ(q.orient, "none");
   EXPECT_EQ(q.seed, p.seed);
   EXPECT_FALSE(q.merge);
-  j["cell"] = 600;
+  j.erase("cell_size");
+  j["cell"] = 600;  // the former key, still range checked
   try {
     from_json(j, q);
     FAIL() << "cell = 600 was accepted";
@@ -172,7 +173,7 @@ TEST(ParamRegistry, DefaultsAreTheStructsInitialisers) {
     }
     throw Error("no key " + std::string(name));
   };
-  EXPECT_EQ(spec(pattern_parameters(), "cell").default_value, PatternParams{}.cell);
+  EXPECT_EQ(spec(pattern_parameters(), "cell_size").default_value, PatternParams{}.cell_size);
   EXPECT_EQ(spec(pattern_parameters(), "orient").default_value, "auto");
   EXPECT_EQ(spec(soften_parameters(), "plane_width").default_value, SoftenParams{}.plane_width);
   EXPECT_EQ(spec(motion_parameters(), "group_hz").default_value, MotionParams{}.group_hz);

@@ -119,8 +119,8 @@ TEST(PatternAssembly, AssemblesWhatTheOptimiserNeeds) {
 
 TEST(PatternAssembly, BadParametersAndShapesAreRefused) {
   PatternParams p;
-  p.cell = 1;
-  EXPECT_NE(error_of([&] { assemble_pattern(kBuiltinGuide, {kBuiltinLeaf}, p); }).find("pattern.cell"), std::string::npos);
+  p.cell_size = 0;
+  EXPECT_NE(error_of([&] { assemble_pattern(kBuiltinGuide, {kBuiltinLeaf}, p); }).find("pattern.cell_size"), std::string::npos);
   EXPECT_NE(error_of([&] { assemble_pattern(kBuiltinGuide, {}, PatternParams{}); }).find("no elemental shape"),
             std::string::npos);
   test::TempDir dir;

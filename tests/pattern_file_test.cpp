@@ -60,7 +60,7 @@ TEST(PatternFile, RoundTripIsExact) {
   EXPECT_EQ(b.shapes[0].source, "builtin:leaf");
   EXPECT_EQ(b.params.width, 96);
   EXPECT_EQ(b.params.height, 64);
-  EXPECT_EQ(b.params.cell, a.params.cell);
+  EXPECT_EQ(b.params.cell_size, a.params.cell_size);
   EXPECT_EQ(b.z, a.z);
   EXPECT_EQ(b.iterations, 20);
   EXPECT_EQ(b.stop_reason, "max_iterations");
@@ -88,16 +88,16 @@ TEST(PatternFile, MalformedFilesAreErrors) {
   const std::string good = pattern_to_json(optimised_pattern());
   EXPECT_NE(load_error("{not json").find("p.json"), std::string::npos);
   EXPECT_NE(load_error("{}").find("not a chiaro pattern"), std::string::npos);
-  for (const char* v : {"4", "0", "-1"}) {  // version 3 (with "soften") is read: PatternFile.SoftenRecordRoundTrips
+  for (const char* v : {"5", "0", "-1"}) {  // versions 1 to 3: PatternFile.Version1IsReadWithoutLocked, SoftenRecordRoundTrips
     std::string other = good;
-    other.replace(other.find("\"version\": 2"), 12, std::string("\"version\": ") + v);
-    EXPECT_EQ(load_error(other), std::string("p.json: version ") + v + " is not supported (this chiaro reads versions 1 to 3)");
+    other.replace(other.find("\"version\": 4"), 12, std::string("\"version\": ") + v);
+    EXPECT_EQ(load_error(other), std::string("p.json: version ") + v + " is not supported (this chiaro reads versions 1 to 4)");
   }
   std::string bad_shape = good;
   bad_shape.replace(bad_shape.find("\"shape\": 0"), 10, "\"shape\": 9");
   EXPECT_EQ(load_error(bad_shape), "p.json: instances[0].shape = 9 is out of range [0, 1]");
   std::string bad_param = good;
-  bad_param.replace(bad_param.find("\"cell\": "), 8, "\"cells\": ");
+  bad_param.replace(bad_param.find("\"cell_size\": "), 13, "\"cells\": ");
   EXPECT_EQ(load_error(bad_param), "p.json: parameters: unknown key 'cells'");
   std::string missing = good;
   missing.replace(missing.find("\"instances\""), 11, "\"instancez\"");
@@ -128,13 +128,23 @@ std::string error_with(const std::function<void(json&)>& edit) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+/// A version-4 tree as a file of an older `version`: its "parameters" hold cell (pixels at
+/// their width) where version 4 holds cell_size.
+json as_version(json j, int version) {
+  j["version"] = version;
+  json& p = j["parameters"];
+  p["cell"] = std::lround(p["cell_size"].get<double>() * p["width"].get<double>());
+  p.erase("cell_size");
+  return j;
+}
+
 }  // namespace
 
 TEST(PatternFile, LockedIsWrittenOnlyWhenLockedAndReadInVersion2) {
   Pattern a = optimised_pattern();
   ASSERT_GE(a.instances.size(), 3u);
   const std::string unlocked = pattern_to_json(a, false);
-  EXPECT_TRUE(contains(unlocked, "\"version\": 2\n}"));
+  EXPECT_TRUE(contains(unlocked, "\"version\": 4\n}"));
   EXPECT_FALSE(contains(unlocked, "locked"));
   a.instances[1].locked = true;
   const std::string text = pattern_to_json(a, false);
@@ -157,13 +167,16 @@ TEST(PatternFile, LockedIsWrittenOnlyWhenLockedAndReadInVersion2) {
 }
 
 TEST(PatternFile, Version1IsReadWithoutLocked) {
-  json j = good_tree();
-  j["version"] = 1;
+  const json j = as_version(good_tree(), 1);
   const Pattern v1 = pattern_from_json(j.dump(1), "p.json");
-  EXPECT_EQ(v1.instances, pattern_from_json(good_tree().dump(1), "p.json").instances);
+  const Pattern v4 = pattern_from_json(good_tree().dump(1), "p.json");
+  EXPECT_EQ(v1.instances, v4.instances);
+  // Its cell (the version-4 file's 1.5 px rounded: 2 px) is read as 2 px at its width 96.
+  EXPECT_EQ(v1.params.cell_size, 2.0 / 96);
+  EXPECT_EQ(v1.params.cell_pixels(96), v4.params.cell_pixels(96));
   for (const ShapeInstance& s : v1.instances) EXPECT_FALSE(s.locked);
-  // Saved again, it is a version-2 file.
-  EXPECT_TRUE(contains(pattern_to_json(v1), "\"version\": 2\n}"));
+  // Saved again, it is a version-4 file.
+  EXPECT_TRUE(contains(pattern_to_json(v1), "\"version\": 4\n}"));
   // Version 1 has no "locked": an unknown key, even when false.
   EXPECT_EQ(error_with([](json& t) {
               t["version"] = 1;
@@ -266,10 +279,12 @@ TEST(PatternFile, TypeErrorsNameTheJsonPath) {
   EXPECT_EQ(error_with([](json& j) { j["version"] = "1"; }), "p.json: version: expected an integer, got a string");
   EXPECT_EQ(error_with([](json& j) { j["instances"] = json::object(); }), "p.json: instances: expected an array, got an object");
   EXPECT_EQ(error_with([](json& j) { j["shapes"][0]["source"] = 3; }), "p.json: shapes[0].source: expected a string, got 3");
-  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cell"] = 2.5; }), "p.json: parameters.cell: expected an integer, got 2.5");
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cell_size"] = "x"; }), "p.json: parameters.cell_size: expected a number, got a string");
   EXPECT_EQ(error_with([](json& j) { j["parameters"]["wrap"] = 1; }), "p.json: parameters.wrap: expected true or false, got 1");
   EXPECT_EQ(error_with([](json& j) { j["parameters"]["seed"] = -1; }), "p.json: parameters.seed = -1 must not be negative");
-  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cell"] = 1; }), "p.json: parameters.cell = 1 is out of range [2, 512]");
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cell_size"] = 0; }), "p.json: parameters.cell_size = 0 is out of range (0, 1]");
+  // Version 4 holds cell_size; the former cell (pixels) is for files of versions 1 to 3.
+  EXPECT_EQ(error_with([](json& j) { j["parameters"]["cell"] = 8; }), "p.json: parameters: cell is not a key of version 4 files (cell_size is)");
   EXPECT_EQ(error_with([](json& j) { j["guide"]["width"] = -3; }), "p.json: guide.width = -3 is out of range [0, 2147483647]");
   EXPECT_EQ(error_with([](json& j) { j["result"]["z"] = 2; }), "p.json: result.z = 2 is out of range [0, 1]");
 }
@@ -378,25 +393,29 @@ TEST(PatternFile, SoftenRefusesABadPatternWithOneLineAndWritesNothing) {
 }
 
 TEST(PatternFile, SoftenRecordRoundTrips) {
-  // A pattern without "soften" is written as version 2 (its bytes as before); with it, version 3.
+  // Every pattern is written as version 4, with or without "soften".
   Pattern p = optimised_pattern();
-  const std::string v2 = pattern_to_json(p);
-  EXPECT_NE(v2.find("\"version\": 2"), std::string::npos);
-  EXPECT_EQ(v2.find("soften"), std::string::npos);
+  const std::string plain4 = pattern_to_json(p);
+  EXPECT_NE(plain4.find("\"version\": 4"), std::string::npos);
+  EXPECT_EQ(plain4.find("soften"), std::string::npos);
   p.soften = {{"plane_width", 1.25}, {"edge", "open"}, {"layer", {{{"distance", 0.4}, {"share", 0.5}}}}};
-  const std::string v3 = pattern_to_json(p);
-  EXPECT_NE(v3.find("\"version\": 3"), std::string::npos);
-  const Pattern back = pattern_from_json(v3, "p.json");
+  const std::string v4 = pattern_to_json(p);
+  EXPECT_NE(v4.find("\"version\": 4"), std::string::npos);
+  const Pattern back = pattern_from_json(v4, "p.json");
   EXPECT_EQ(back.soften, p.soften);
-  EXPECT_EQ(pattern_to_json(back), v3);
-  // A version-3 file without "soften" is read too; "soften" must be an object, and only in version 3.
-  std::string plain = v2;
-  plain.replace(plain.find("\"version\": 2"), 12, "\"version\": 3");
-  EXPECT_TRUE(pattern_from_json(plain, "p.json").soften.is_null());
-  std::string old = v3;
-  old.replace(old.find("\"version\": 3"), 12, "\"version\": 2");
+  EXPECT_EQ(pattern_to_json(back), v4);
+  // Version 3 (with "soften") and a version-3 file without it are read; "soften" must be an
+  // object, and only in versions 3 and later.
+  const std::string v3 = as_version(json::parse(v4), 3).dump(1);
+  EXPECT_EQ(pattern_from_json(v3, "p.json").soften, p.soften);
+  EXPECT_TRUE(pattern_from_json(as_version(json::parse(plain4), 3).dump(1), "p.json").soften.is_null());
+  const std::string old = as_version(json::parse(v4), 2).dump(1);
   EXPECT_NE(load_error(old).find("unknown key 'soften'"), std::string::npos) << load_error(old);
-  std::string not_object = v3;
+  // The cell keys belong to their versions.
+  json mixed = json::parse(v3);
+  mixed["parameters"]["cell_size"] = 0.1;
+  EXPECT_EQ(load_error(mixed.dump(1)), "p.json: parameters: cell_size is not a key of version 3 files (they hold cell, in pixels)");
+  std::string not_object = v4;
   const std::size_t at = not_object.find("\"soften\": {");
   ASSERT_NE(at, std::string::npos);
   not_object.replace(at, 11, "\"soften\": 5, \"x\": {");

@@ -24,6 +24,7 @@ PatternParams lock_params() {
   p.width = kW;
   p.height = kH;
   p.seed = 11;
+  p.cell_size = 8.0 / kW;  // 8-px cells, as these tests were written for (the default: 2 px at 128)
   // Every instance is perturbed in every candidate and every flagged one adjusted (the
   // seed's behaviour): a lock that leaked would show at once.
   p.perturb_fraction = 1.0;

@@ -17,7 +17,7 @@ namespace {
 PatternParams small_params() {
   PatternParams p;
   p.width = p.height = 32;
-  p.cell = 8;
+  p.cell_size = 0.25;  // 8 px at 32
   p.shape_size = 0.25;
   return p;
 }

@@ -19,6 +19,7 @@ constexpr int kW = 128, kH = 96;
 
 PatternParams region_params() {
   PatternParams p;
+  p.cell_size = 8.0 / kW;  // 8-px cells, as these tests were written for (the default: 2 px at 128)
   p.width = kW;
   p.height = kH;
   p.seed = 7;
@@ -144,7 +145,7 @@ TEST(PatternRegion, ALeavingCreationIsDropped) {
   // instance centre lies within 4 px of the region's middle.
   PatternParams p;
   p.width = p.height = 32;
-  p.cell = 8;
+  p.cell_size = 0.25;  // 8 px at 32
   p.shape_size = 0.25;
   p.scale_min = p.scale_max = 1.0;
   p.tilt_max = 0;

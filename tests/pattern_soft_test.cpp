@@ -30,6 +30,7 @@ SoftenParams soften_params(const std::string& edge = "mirror", bool tile = false
 PatternParams soft_params(int size = 96) {
   PatternParams p;
   p.width = p.height = size;
+  p.cell_size = 8.0 / size;  // 8-px cells, as these tests were written for (the default: 2 px at 96)
   p.objective = "soft";
   p.shape_size = 0.08;
   p.initial_instances = 30;

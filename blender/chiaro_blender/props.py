@@ -10,7 +10,7 @@ from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorPro
 from .bridge import chiaro
 
 # The [pattern] keys the panel shows, in its order.
-PANEL_PATTERN_KEYS = ("seed", "max_iterations", "time_limit", "candidates", "cell", "shape_size", "scale_min",
+PANEL_PATTERN_KEYS = ("seed", "max_iterations", "time_limit", "candidates", "cell_size", "shape_size", "scale_min",
                       "scale_max", "tilt_max", "objective")
 
 # Where this host departs from the library (the CLI's defaults): a panel label, a default or
@@ -122,14 +122,38 @@ class ChiaroObjectSettings(bpy.types.PropertyGroup):
 classes = (ChiaroSunSettings, ChiaroObjectSettings)
 
 
+def migrate_cell(settings):
+    """A .blend saved before [pattern] cell_size holds the former `cell` (pixels) as an ID
+    property: it becomes cell_size = cell / resolution_x (the cells it meant), as the
+    library converts the key. Returns whether it converted."""
+    cell = settings.get("cell")
+    if cell is None:
+        return False
+    settings.cell_size = min(1.0, float(cell) / max(1, settings.resolution_x))
+    del settings["cell"]
+    return True
+
+
+@bpy.app.handlers.persistent
+def _migrate_on_load(_dummy=None):
+    for light in bpy.data.lights:
+        if migrate_cell(light.chiaro):
+            print("chiaro: %s: the saved pattern cell (pixels) was converted to cell_size = %g"
+                  % (light.name, light.chiaro.cell_size))
+
+
 def register():
     for c in classes:
         bpy.utils.register_class(c)
     bpy.types.Light.chiaro = PointerProperty(type=ChiaroSunSettings)
     bpy.types.Object.chiaro = PointerProperty(type=ChiaroObjectSettings)
+    if _migrate_on_load not in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.append(_migrate_on_load)
 
 
 def unregister():
+    if _migrate_on_load in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.remove(_migrate_on_load)
     del bpy.types.Object.chiaro
     del bpy.types.Light.chiaro
     for c in reversed(classes):

@@ -1,4 +1,5 @@
 // chiaro Python module — the extension chiaro._chiaro (see python/chiaro/__init__.py).
+#include "chiaro/core/error.h"
 #include "chiaro/core/sun.h"
 #include "common.h"
 
@@ -18,4 +19,10 @@ PYBIND11_MODULE(_chiaro, m) {
   chiaro::py_binding::init_render(m);
   chiaro::py_binding::init_composite(m);
   chiaro::py_binding::init_parameters(m);
+  // The library's warnings (a former key converted) are Python warnings (FutureWarning: shown
+  // by default; a filter may turn them into errors, which the reading call then raises).
+  chiaro::set_warning_sink([](const std::string& text) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_WarnEx(PyExc_FutureWarning, ("chiaro: " + text).c_str(), 1) != 0) throw py::error_already_set();
+  });
 }

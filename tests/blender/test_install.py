@@ -38,6 +38,16 @@ path = os.path.join(OUT, "settings.blend")
 bpy.ops.wm.save_as_mainfile(filepath=path)
 bpy.ops.wm.open_mainfile(filepath=path)
 assert bpy.data.lights["s"].chiaro.max_iterations == 1234 and bpy.data.lights["s"].chiaro.layer_distances == "3 9", "the sun's settings survive save and load"
+# A .blend saved before cell_size holds the former [pattern] cell (pixels) as an ID property:
+# loading it converts it to cell_size = cell / resolution_x (the cells it meant).
+st = bpy.data.lights["s"].chiaro
+st.resolution_x = 128
+st["cell"] = 16
+bpy.ops.wm.save_as_mainfile(filepath=path)
+bpy.ops.wm.open_mainfile(filepath=path)
+st = bpy.data.lights["s"].chiaro
+assert st.get("cell") is None and abs(st.cell_size - 0.125) < 1e-7, \
+    "the saved cell = 16 px at 128 px is read as cell_size 0.125 (%r, %r)" % (st.get("cell"), st.cell_size)
 bpy.ops.preferences.addon_disable(module="chiaro_blender")
 assert not hasattr(bpy.types, "CHIARO_OT_optimise") and not hasattr(bpy.types, "CHIARO_PT_sun"), "disabled: unregistered"
 assert not hasattr(bpy.types.Light, "chiaro"), "disabled: the settings are unregistered"

@@ -9,9 +9,9 @@ import chiaro
 
 def test_the_sections_and_their_keys_are_the_librarys():
     assert chiaro.parameters() == ("pattern", "soften", "motion", "render", "sun")
-    cell = {p.name: p for p in chiaro.parameters("pattern")}["cell"]
-    assert (cell.type, cell.default, cell.min, cell.max, cell.min_open, cell.max_open) == ("int", 8, 2, 512, False, False)
-    assert (cell.range, cell.unit) == ("[2, 512]", "px") and cell.doc
+    cell = {p.name: p for p in chiaro.parameters("pattern")}["cell_size"]
+    assert (cell.type, cell.default, cell.min, cell.max, cell.min_open, cell.max_open) == ("float", 1 / 64, 0, 1, True, False)
+    assert (cell.range, cell.unit) == ("(0, 1]", "plane widths") and cell.doc
     create = {p.name: p for p in chiaro.parameters("pattern")}["lambda_create"]
     assert (create.min, create.max, create.min_open, create.max_open, create.range) == (0, 1, False, True, "[0, 1)")
     orient = {p.name: p for p in chiaro.parameters("pattern")}["orient"]
@@ -38,7 +38,8 @@ def test_signatures_list_every_key_with_its_default():
     sig = inspect.signature(chiaro.PatternOptimizer)
     keys = [p.name for p in chiaro.parameters("pattern")]
     assert list(sig.parameters)[-len(keys):] == keys
-    assert sig.parameters["cell"].default == 8 and sig.parameters["cell"].kind is inspect.Parameter.KEYWORD_ONLY
+    assert sig.parameters["cell_size"].default == 1 / 64
+    assert sig.parameters["cell_size"].kind is inspect.Parameter.KEYWORD_ONLY
     assert sig.parameters["guide"].default == "builtin:ellipse"
     soft = inspect.signature(chiaro.soften)
     assert soft.parameters["sun_diameter"].default == pytest.approx(0.53)
@@ -71,7 +72,7 @@ def test_the_signatures_own_arguments_are_the_bindings(name, section):
 
 
 def test_a_call_by_the_signature_works():
-    opt = chiaro.PatternOptimizer(width=24, **{"cell": 4, "max_iterations": 2})
+    opt = chiaro.PatternOptimizer(width=24, **{"cell_size": 1 / 6, "max_iterations": 2})
     opt.run()
     mask = chiaro.soften(opt.pattern(), plane_width=8.0)
     assert mask.shape == (24, 24)

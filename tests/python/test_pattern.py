@@ -127,25 +127,36 @@ def test_shapes_from_files_and_arrays(tmp_path):
 
 
 def test_params_are_the_toml_keys():
-    opt = chiaro.PatternOptimizer(width=40, height=40, cell=4, lambda_create=0.25, wrap=True, orient="none",
+    opt = chiaro.PatternOptimizer(width=40, height=40, cell_size=0.1, lambda_create=0.25, wrap=True, orient="none",
                                   max_iterations=1, seed=np.uint64(9))
     p = opt.params
-    assert (p["cell"], p["lambda_create"], p["wrap"], p["orient"], p["seed"]) == (4, 0.25, True, "none", 9)
+    assert (p["cell_size"], p["lambda_create"], p["wrap"], p["orient"], p["seed"]) == (0.1, 0.25, True, "none", 9)
+    assert "cell" not in p
     defaults = chiaro.PatternOptimizer(width=40, height=40).params
     assert defaults["candidates"] == 12 and defaults["max_iterations"] == 1000 and defaults["shape_size"] == 0.04
 
 
 def test_config_file_then_kwargs(tmp_path):
     cfg = tmp_path / "c.toml"
-    cfg.write_text("[pattern]\ncell = 6\ncandidates = 3\n")
+    cfg.write_text("[pattern]\ncell_size = 0.15\ncandidates = 3\n")
     opt = chiaro.PatternOptimizer(config=str(cfg), width=40, height=40, candidates=5)
-    assert opt.params["cell"] == 6 and opt.params["candidates"] == 5
+    assert opt.params["cell_size"] == 0.15 and opt.params["candidates"] == 5
+
+
+def test_the_former_cell_keyword_is_converted_with_a_warning():
+    # cell (pixels) is read as cell_size = cell / width, and a FutureWarning says so.
+    with pytest.warns(FutureWarning, match=r"pattern\.cell = 4 \(pixels\).*cell_size = 0\.1 \(4 / width 40\)"):
+        opt = chiaro.PatternOptimizer(width=40, height=40, cell=4, max_iterations=1)
+    assert opt.params["cell_size"] == 0.1 and "cell" not in opt.params
+    with pytest.raises(chiaro.InputError, match="exclude each other"):
+        chiaro.PatternOptimizer(width=40, height=40, cell=4, cell_size=0.1)
 
 
 @pytest.mark.parametrize(
     "key, value, toml_value",
     [
         ("cell", 1, "1"),
+        ("cell_size", 0, "0"),
         ("lambda_create", 1.5, "1.5"),
         ("candidates", 2.5, "2.5"),
         ("orient", "sideways", '"sideways"'),

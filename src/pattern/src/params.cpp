@@ -1,5 +1,8 @@
 #include "chiaro/pattern/params.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "chiaro/core/config.h"
 #include "chiaro/core/parameters_read.h"
 #include "chiaro/core/error.h"
@@ -24,8 +27,10 @@ const T& table() {
           T::seed("seed", &PatternParams::seed,
                   "random seed (chiaro::Rng, SplitMix64) (`--seed`): the same seed gives the same pattern, byte "
                   "for byte, on any number of threads"),
-          T::integer("cell", &PatternParams::cell, R::closed(2, 512), "px",
-                     "side of every evaluation cell and instance cell (the seed used 16)"),
+          T::real("cell_size", &PatternParams::cell_size, R::above(0, 1), "plane widths",
+                  "side of every evaluation cell and instance cell: 1/64 = 8 px at 512 px (the seed used 16 px at "
+                  "512: 1/32); the cells are max(2, round(cell_size × width)) px. The former key `cell` (px) is read "
+                  "as cell_size = cell / width, with a warning"),
           T::real("lambda_create", &PatternParams::lambda_create, R::below(0, 1), "",
                   "λ_cre: a lattice cell with g > λ_cre creates an instance at a random point of it with probability "
                   "(g − λ_cre)/(1 − λ_cre)"),
@@ -80,7 +85,19 @@ const T& table() {
   return t;
 }
 
+/// The former key `cell` (pixels) as cell_size: cell / width, at most 1; says so (`where`
+/// names the key).
+void convert_cell(int cell, const std::string& where, PatternParams& params) {
+  const double w = double(std::max(params.width, 1));
+  params.cell_size = std::min(1.0, double(cell) / w);
+  warn(where + " = " + std::to_string(cell) + " (pixels) is the former key: read as cell_size = " +
+       to_text(params.cell_size) + " (" + std::to_string(cell) + " / width " + std::to_string(params.width) +
+       "), a fraction of the plane width; write cell_size instead");
+}
+
 }  // namespace
+
+int PatternParams::cell_pixels(int w) const { return std::max(2, int(std::lround(cell_size * double(w)))); }
 
 const ParamTable<PatternParams>& pattern_parameter_table() { return table(); }
 std::span<const ParamSpec> pattern_parameters() { return table().specs(); }
@@ -102,6 +119,13 @@ void PatternParams::validate() const {
 void read_pattern_params(const toml::table& root, const std::string& file, PatternParams& params) {
   ConfigSection section(root["pattern"].as_table(), "pattern", file);
   table().read(section, params);
+  int cell = 0;
+  if (section.read("cell", cell, 2, 512)) {
+    if (const toml::table* t = root["pattern"].as_table(); t && t->contains("cell_size")) {
+      throw Error(section.where("cell") + " and pattern.cell_size exclude each other (cell, in pixels, is the former key)");
+    }
+    convert_cell(cell, section.where("cell"), params);
+  }
   section.finish();
   try {
     params.validate();
@@ -115,9 +139,27 @@ void to_json(nlohmann::json& j, const PatternParams& p) {
   table().write(j, p);
 }
 
-void read_pattern_params(const JsonValue& value, PatternParams& params) {
+void read_pattern_params(const JsonValue& value, PatternParams& params, int file_version) {
   JsonObject object = value.object();
+  const bool old_file = file_version > 0 && file_version < 4;
+  if (old_file && value.raw().contains("cell_size")) {
+    value.fail("cell_size is not a key of version " + std::to_string(file_version) +
+               " files (they hold cell, in pixels)");
+  }
+  if (file_version >= 4 && value.raw().contains("cell")) {
+    value.fail("cell is not a key of version " + std::to_string(file_version) + " files (cell_size is)");
+  }
+  if (file_version == 0 && value.raw().contains("cell") && value.raw().contains("cell_size")) {
+    value.fail("cell and cell_size exclude each other (cell, in pixels, is the former key)");
+  }
   table().read(object, params);
+  if (file_version < 4) {
+    int cell = 0;
+    if (object.read("cell", cell, 2, 512)) {
+      const std::string where = value.where() + (value.path().empty() ? ": " : ".") + "cell";
+      convert_cell(cell, where, params);
+    }
+  }
   object.finish();
   try {
     params.validate();

@@ -18,7 +18,7 @@ using nlohmann::json;
 std::string pattern_to_json(const Pattern& p, bool include_timing) {
   json j;
   j["format"] = "chiaro-pattern";
-  j["version"] = p.soften.is_null() ? 2 : Pattern::kVersion;  // 3 only with "soften": other files keep their bytes
+  j["version"] = Pattern::kVersion;  // 4: "parameters" holds cell_size (older versions: cell, pixels)
   json shapes = json::array();
   for (const ElementalShape& s : p.shapes) {
     json js;
@@ -119,7 +119,7 @@ Pattern read_pattern(const json& doc, const std::string& source) {
     if (version >= 2) ji.read("locked", s.locked);  // version 1 has no "locked": finish() refuses it
     ji.finish();
   }
-  read_pattern_params(top.required("parameters"), p.params);
+  read_pattern_params(top.required("parameters"), p.params, int(version));  // versions 1 to 3: cell, pixels
   // "seed" and "size" repeat parameters for a reader's convenience: an edit of one alone is refused.
   if (const auto seed = top.optional("seed")) {
     const std::uint64_t v = seed->unsigned_integer();

@@ -7,6 +7,7 @@
 // Python) never aborts the host's process.
 #pragma once
 
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,15 @@ class InternalError : public std::logic_error {
 
 /// Throws InternalError("internal error: FILE:LINE: WHAT").
 [[noreturn]] void check_failed(const char* file, int line, const std::string& what);
+
+/// A warning: something the library read or did that the user should know but that is no
+/// error (a deprecated key converted). Goes to the process's warning sink: by default
+/// "warning: TEXT" on stderr; a host may install its own (the Python module: warnings.warn).
+void warn(const std::string& text);
+using WarningSink = std::function<void(const std::string& text)>;
+/// Installs `sink` (empty: the default) for the whole process; returns the previous one
+/// (empty when it was the default). Thread-safe; the sink runs on the thread that warns.
+WarningSink set_warning_sink(WarningSink sink);
 
 /// A number as messages show it (`std::ostream << v`: 6 significant digits).
 std::string to_text(double v);

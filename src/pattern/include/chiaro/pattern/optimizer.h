@@ -2,8 +2,10 @@
 //
 // Goal z = sum |V(I) - V(I')| / N. Difference image R = D(I) - D(I') with D = 1 - V, so
 // R > 0 where the guide wants shadow the pattern lacks. Difference index of a cell
-// g = sum_cell R / N_cell. Evaluation lattice: a fixed tiling by cells of side `cell`
-// (clipped at the image border); instance cells: one centred on each instance.
+// g = sum_cell R / N_cell. Evaluation lattice: a fixed tiling by cells of side
+// cell_pixels() = max(2, round(cell_size * width)) px (cell_size is a fraction of the plane
+// width, so the cells, like the shapes, keep their size on the plane at any resolution;
+// clipped at the image border); instance cells: one centred on each instance.
 //
 // Each iteration: cells and g are computed once for the reference solution (and reused
 // while iterations are rejected); K candidates are made from it with independent random
@@ -237,6 +239,8 @@ class PatternOptimizer {
   double z_in_region() const;
   int width() const { return width_; }
   int height() const { return height_; }
+  /// The side of the evaluation cells, pixels: params().cell_pixels(width()).
+  int cell_pixels() const { return cell_px_; }
 
   // --- exposed for tests -------------------------------------------------------------
   const std::vector<EvaluationCell>& lattice() const { return lattice_; }
@@ -292,6 +296,7 @@ class PatternOptimizer {
   std::vector<ElementalShape> shapes_;
   PlaneFrame frame_;
   int width_, height_;
+  int cell_px_ = 8;  ///< the evaluation cells' side, pixels (params_.cell_pixels(width_))
   std::vector<std::uint16_t> guide_q_;         ///< V quantised to [0, 65535]
   std::vector<std::int64_t> sat_shadow_;       ///< summed-area table of D(I) (quantised), (W+1)(H+1)
   std::vector<std::int32_t> sat_cover_;        ///< summed-area table of the reference's coverage

@@ -26,7 +26,10 @@ struct PatternParams {
   std::uint64_t seed = 1;   ///< chiaro::Rng (SplitMix64) seed; same seed, same pattern
 
   // Evaluation cells and thresholds (-1 < delete <= reduce <= 0 <= increase <= create < 1).
-  int cell = 8;                    ///< side of every evaluation cell, pixels [2, 512]
+  /// Side of every evaluation cell, a fraction of the plane width (0, 1]: 1/64 = 8 px at 512.
+  /// The optimiser's cells are max(2, round(cell_size * width)) px (cell_pixels). The former
+  /// key `cell` (pixels) is still read and converted: cell_size = cell / width, with a warning.
+  double cell_size = 1.0 / 64.0;
   double lambda_create = 0.2;      ///< lattice cell g above this may create an instance
   double lambda_increase = 0.05;   ///< instance cell g above this grows the instance
   double lambda_reduce = -0.1;     ///< instance cell g below this shrinks the instance
@@ -69,6 +72,9 @@ struct PatternParams {
 
   static constexpr int kMaxSize = 8192;
 
+  /// The side of the evaluation cells in pixels at the plane width `w`: max(2, round(cell_size * w)).
+  int cell_pixels(int w) const;
+
   /// Throws chiaro::Error naming the offending key (thresholds: the whole inequality).
   void validate() const;
 };
@@ -80,12 +86,18 @@ std::span<const ParamSpec> pattern_parameters();
 
 /// Reads [pattern] from a parsed TOML file into `params` (keys absent keep their value).
 /// Unknown keys and out-of-range values throw chiaro::Error naming "file: pattern.key".
+/// The former key `cell` (pixels, [2, 512]) is read and converted to cell_size = cell / width
+/// (the width as read so far: the section's, else the value `params` held), clamped to 1,
+/// with a warning (chiaro::warn) that says so; `cell` and `cell_size` together are refused.
 void read_pattern_params(const toml::table& root, const std::string& file, PatternParams& params);
 
 /// Reads the "parameters" object of a pattern file into `params` (keys absent keep their
 /// value): every key's type and range as in [pattern], then validate(); unknown keys throw.
 /// Messages name the file and the JSON path ("p.json: parameters.cell = 1 is out of range ...").
-void read_pattern_params(const JsonValue& value, PatternParams& params);
+/// `file_version`: the pattern file's version. 1 to 3 hold `cell` (pixels, converted to
+/// cell_size with the object's width, with a warning) and refuse cell_size; 4 and later hold
+/// cell_size and refuse cell; 0 (not a file: a host's object) takes either (cell with a warning).
+void read_pattern_params(const JsonValue& value, PatternParams& params, int file_version = 0);
 
 void to_json(nlohmann::json& j, const PatternParams& p);
 /// read_pattern_params on a document of its own (messages name it "pattern parameters").

@@ -1,6 +1,6 @@
 // chiaro pattern — PATTERN.json, the saved, editable result of an optimisation.
 //
-// Format (version 2): {"format": "chiaro-pattern", "version": 2,
+// Format (version 4): {"format": "chiaro-pattern", "version": 4,
 //   "shapes": [{"source", "hash", "vertices": [[x,y,z]...], "triangles": [[i,j,k]...]}],
 //   "instances": [{"shape", "x", "y", "rot_x", "rot_y", "rot_z", "scale", optional "layer", "colour",
 //                  "locked"}...],
@@ -16,7 +16,13 @@
 // [soften] settings a pattern of objective "soft" was optimised through (soften.h reads and
 // writes its keys: read_soften_params(JsonValue), soften_params_json); the writer writes
 // version 3 only for a pattern that has it (every other file keeps version 2 and its
-// bytes), and the reader refuses "soften" in a file of version 1 or 2.
+// bytes), and the reader refuses "soften" in a file of version 1 or 2. Version 4 made the
+// evaluation cell resolution independent: "parameters" holds cell_size (a fraction of the
+// plane width) where versions 1 to 3 hold cell (pixels). The writer writes version 4 (with
+// or without "soften"); the reader reads versions 1 to 4, converts an older file's cell to
+// cell_size = cell / its parameters.width (the cells it meant: the same pixels at that
+// width, so it continues with the same bytes; with a warning), and refuses cell_size in a
+// file of version 1 to 3 and cell in one of version 4.
 #pragma once
 
 #include <cstddef>
@@ -38,7 +44,7 @@ struct GuideInfo {
 };
 
 struct Pattern {
-  static constexpr int kVersion = 3;     ///< the newest version read and written (3 only with "soften")
+  static constexpr int kVersion = 4;     ///< the newest version read, the one written (4: cell_size)
   static constexpr int kMinVersion = 1;  ///< the oldest version read (1: no "locked")
 
   // What a pattern file may hold (docs/pattern-format.md): caps on counts, so that a hostile
