@@ -24,6 +24,7 @@ add_executable(chiaro_tests
   pattern_assembly_test.cpp
   pattern_file_test.cpp
   pattern_versions_test.cpp
+  pattern_coarse_test.cpp
   cli_pattern_test.cpp
   cli_pattern_continue_test.cpp
   soften_test.cpp

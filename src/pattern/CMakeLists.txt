@@ -3,6 +3,7 @@ add_library(chiaro_pattern STATIC
   src/shape.cpp
   src/coverage.cpp
   src/optimizer.cpp
+  src/coarse_to_fine.cpp
   src/soft_layers.cpp
   src/pattern_file.cpp
   src/assembly.cpp

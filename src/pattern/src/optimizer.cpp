@@ -846,6 +846,7 @@ CandidateChanges PatternOptimizer::propose(std::size_t k) {
 PatternOptimizer::~PatternOptimizer() = default;
 
 double PatternOptimizer::z() const {
+  if (coarse_) return coarse_->z();
   return double(cost_) / ((soft() ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_));
 }
 
@@ -1302,6 +1303,7 @@ IterationStats PatternOptimizer::step() {
 
 StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)>& on_iteration, const Job& job) {
   if (start_ns_ < 0) start_ns_ = now_ns();
+  if (coarse_to_fine() && run_coarse(on_iteration, job) == StopReason::Interrupted) return StopReason::Interrupted;
   double reported = 0.0;  // progress never goes back (the time and iteration shares race)
   auto progress = [&](const IterationStats* stats) {
     if (!job.progress) return;
@@ -1339,6 +1341,7 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
 }
 
 Image PatternOptimizer::reference_mask() const {
+  if (coarse_) return render_mask(shapes_, coarse_->instances(), frame_);  // the coarse stage's, at this size
   Image mask(width_, height_, 1);
   for (std::size_t i = 0; i < counts_.size(); ++i) mask.pixels[i] = counts_[i] ? 0.0f : 1.0f;
   return mask;

@@ -75,6 +75,10 @@ const T& table() {
                   "stop after this long (`--time-limit`); 0 = off; the result then depends on the machine's speed"),
           T::integer("max_iterations", &PatternParams::max_iterations, R::closed(0, 1000000000), "",
                      "stop after this many iterations in all (`--max-iterations`); 0 = off"),
+          T::integer("working_size", &PatternParams::working_size, R::closed(0, PatternParams::kMaxSize), "px",
+                     "coarse to fine: above this size (the longer side) `run` first optimises at it (the guide "
+                     "resampled, the same aspect; 90 % of max_iterations, 80 % of time_limit), then refines at the "
+                     "full size; 0 = off. The sharp objective only (the soft one runs at the full size)"),
           T::omit_default(T::choice("objective", &PatternParams::objective, {"sharp", "soft"},
                                     "what z measures (`--objective`): the guide against the sharp pattern or "
                                     "against the soft mask of [soften]")),

@@ -189,13 +189,22 @@ class PatternOptimizer {
   /// iterations / max_iterations and elapsed / time_limit (of those that are set; 0 while
   /// only target_z or nothing bounds the run), and exactly 1 last when a stop criterion
   /// ends the run (not when interrupted).
+  ///
+  /// Coarse to fine (docs/algorithms.md §1.9): a fresh run (iteration 0, no region, no
+  /// locked instance, the sharp objective, an iteration, time or z limit) above
+  /// params.working_size on the longer side first optimises at the working size (the guide
+  /// resampled, the same aspect; 90 % of max_iterations, 80 % of time_limit), then hands its
+  /// instances and iteration count to this optimiser, which goes on at the full size. The
+  /// iterations are numbered on through both stages and on_iteration sees them all (the
+  /// coarse ones with the working size's z); during the coarse stage instances(), z(),
+  /// iterations() and reference_mask() show the coarse pattern. step() alone never does this.
   StopReason run(const std::function<void(const IterationStats&)>& on_iteration = {}, const Job& job = {});
 
-  const std::vector<ShapeInstance>& instances() const { return reference_; }
+  const std::vector<ShapeInstance>& instances() const { return coarse_ ? coarse_->instances() : reference_; }
   const std::vector<ElementalShape>& shapes() const { return shapes_; }
   const PatternParams& params() const { return params_; }
   double z() const;
-  int iterations() const { return iteration_; }
+  int iterations() const { return coarse_ ? coarse_->iterations() : iteration_; }
   double elapsed_s() const;
   PlaneFrame frame() const { return frame_; }
   int threads() const { return pool_.size(); }
@@ -262,6 +271,9 @@ class PatternOptimizer {
   struct Worker;
 
   void compute_cells();
+  // Coarse to fine (coarse_to_fine.cpp).
+  bool coarse_to_fine() const;
+  StopReason run_coarse(const std::function<void(const IterationStats&)>& on_iteration, const Job& job);
   void make_candidate(std::size_t k, Candidate& c) const;
   void restrict_candidate(Candidate& c, Worker& w) const;
   bool coverage_inside(const InstanceCoverage& cov) const;
@@ -315,6 +327,7 @@ class PatternOptimizer {
 
   int iteration_ = 0;
   std::int64_t start_ns_ = -1;
+  std::unique_ptr<PatternOptimizer> coarse_;  ///< the coarse stage of run(), while it runs
   ExecutionContext& context_;
   ThreadPool& pool_;  ///< context_.pool()
   std::vector<std::unique_ptr<Candidate>> candidates_;

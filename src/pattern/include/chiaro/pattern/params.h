@@ -70,6 +70,10 @@ struct PatternParams {
   /// file's "parameters" only when false.
   bool merge = true;
 
+  /// Coarse to fine (docs/algorithms.md §1.9): above this size on the longer side, run()
+  /// first fits at it, then refines at the full size; 0 = off, px [0, kMaxSize].
+  int working_size = 1024;
+
   static constexpr int kMaxSize = 8192;
 
   /// The side of the evaluation cells in pixels at the plane width `w`: max(2, round(cell_size * w)).

@@ -1,0 +1,112 @@
+// Coarse to fine (docs/algorithms.md §1.9): above params.working_size, run() fits at the
+// working size first, then refines at the full size; the same bytes on any thread count.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string_view>
+#include <vector>
+
+#include "chiaro/core/context.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/pattern/optimizer.h"
+#include "chiaro/pattern/shape.h"
+#include "helpers.h"
+#include "pattern_test_util.h"
+
+using namespace chiaro;
+
+namespace {
+
+PatternParams coarse_params(int working_size) {
+  PatternParams p;
+  p.width = p.height = 256;
+  p.candidates = 4;
+  p.max_iterations = 20;
+  p.working_size = working_size;
+  return p;
+}
+
+}  // namespace
+
+TEST(PatternCoarseToFine, TheSameBytesOnAnyThreadCountAndEveryIterationSeen) {
+  test::SameForEveryThreadCount same;
+  for (int threads : {1, 2}) {
+    PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(threads));
+    std::vector<int> seen;
+    std::vector<std::size_t> widths;
+    const StopReason why = opt.run([&](const IterationStats& s) {
+      seen.push_back(s.iteration);
+      EXPECT_EQ(opt.iterations(), s.iteration);  // the optimiser shows the stage that runs
+      EXPECT_EQ(opt.instances().size(), s.instances);
+      widths.push_back(std::size_t(opt.reference_mask().width));
+    });
+    EXPECT_EQ(why, StopReason::MaxIterations);
+    ASSERT_EQ(seen.size(), 20u);
+    for (int i = 0; i < 20; ++i) EXPECT_EQ(seen[std::size_t(i)], i + 1);
+    for (std::size_t w : widths) EXPECT_EQ(w, 256u);  // the mask at the full size in both stages
+    EXPECT_EQ(opt.iterations(), 20);
+    EXPECT_EQ(opt.width(), 256);
+    EXPECT_GT(opt.instances().size(), 50u);
+    EXPECT_EQ(opt.z(), opt.z_from_scratch());  // the full-size reference is the result
+    same.check(opt);
+  }
+}
+
+TEST(PatternCoarseToFine, ItRunsAboveTheWorkingSizeOnly) {
+  // 18 of 20 iterations at 128 px, then 2 at 256 px, from the coarse pattern: another
+  // result than a whole run at 256 px (working_size 0 or >= 256), which are the same bytes.
+  auto result = [](int working_size) {
+    PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(working_size), test::context(2));
+    opt.run();
+    return opt.instances();
+  };
+  const auto off = result(0);
+  EXPECT_EQ(result(256), off);
+  EXPECT_EQ(result(1024), off);
+  EXPECT_NE(result(128), off);
+  // Its coarse stage is a run at 128 px on the guide averaged over 2x2 pixels (of its 16-bit
+  // values): the same instances after iteration 18, from which the fine stage goes on.
+  const Image g = builtin_guide(256, 256);
+  auto q = [&](int x, int y) { return double(std::lround(std::clamp(g.at(x, y), 0.0f, 1.0f) * 65535.0f)); };
+  Image half(128, 128, 1);
+  for (int y = 0; y < 128; ++y) {
+    for (int x = 0; x < 128; ++x) {
+      const double top = 0.5 * q(2 * x, 2 * y) + 0.5 * q(2 * x + 1, 2 * y);
+      const double bottom = 0.5 * q(2 * x, 2 * y + 1) + 0.5 * q(2 * x + 1, 2 * y + 1);
+      half.at(x, y) = float((0.5 * top + 0.5 * bottom) / 65535.0);
+    }
+  }
+  PatternParams p = coarse_params(0);
+  p.width = p.height = 128;
+  p.max_iterations = 18;
+  PatternOptimizer small(half, {builtin_leaf()}, p, test::context(1));
+  small.run();
+  PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  std::vector<ShapeInstance> at18;
+  opt.run([&](const IterationStats& s) {
+    if (s.iteration == 18) at18 = opt.instances();
+  });
+  EXPECT_EQ(at18, small.instances());
+  EXPECT_EQ(opt.iterations(), 20);
+}
+
+TEST(PatternCoarseToFine, ACancelInTheCoarseStageKeepsAFullSizePattern) {
+  CancelToken cancel;
+  Job job;
+  job.cancel = &cancel;
+  int reports = 0;
+  double last = 0;
+  job.progress = [&](double f, std::string_view) {
+    EXPECT_GE(f, last);  // progress never goes back, through both stages
+    last = f;
+    if (++reports == 5) cancel.request();  // in the coarse stage (18 of 20 iterations)
+  };
+  PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  EXPECT_EQ(opt.run({}, job), StopReason::Interrupted);
+  EXPECT_EQ(opt.iterations(), 5);
+  EXPECT_GT(opt.instances().size(), 0u);
+  EXPECT_EQ(opt.z(), opt.z_from_scratch());  // a valid full-size reference
+  EXPECT_EQ(opt.reference_mask().width, 256);
+  EXPECT_LT(last, 1.0);
+}
