@@ -12,10 +12,11 @@ using namespace chiaro;
 
 namespace {
 
+// `cell` pixels at the tests' 160-px width (cell_size is a fraction of the plane width).
 PatternParams sharp(int candidates = 12, int cell = 8) {
   PatternParams p;
   p.candidates = candidates;
-  p.cell = cell;
+  p.cell_size = cell / 160.0;
   return p;
 }
 

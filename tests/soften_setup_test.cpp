@@ -167,28 +167,28 @@ TEST(PatternSetup, RecordedThenConfigThenOverrides) {
   // A continued pattern's parameters are the base...
   PatternParams recorded;
   recorded.seed = 7;
-  recorded.cell = 12;
+  recorded.cell_size = 0.5;
   recorded.candidates = 3;
   PatternSetupInputs in;
   in.recorded = &recorded;
   PatternParams p = pattern_setup(in);
   EXPECT_EQ(p.seed, 7u);
-  EXPECT_EQ(p.cell, 12);
+  EXPECT_EQ(p.cell_size, 0.5);
   // ...that [pattern] of the config overrides...
-  const std::string config = f.config("[pattern]\ncell = 20\ncandidates = 5\n");
+  const std::string config = f.config("[pattern]\ncell_size = 0.25\ncandidates = 5\n");
   const ProjectConfig file = open_project_config(config);
   in.config = file.table();
   in.config_file = file.file;
   p = pattern_setup(in);
   EXPECT_EQ(p.seed, 7u);
-  EXPECT_EQ(p.cell, 20);
+  EXPECT_EQ(p.cell_size, 0.25);
   EXPECT_EQ(p.candidates, 5);
   // ...and the overrides override in turn (JSON: a seed above 2^63 - 1 too).
   const nlohmann::json given = {{"candidates", 9}, {"seed", 18446744073709551615ull}};
   in.overrides = &given;
   in.overrides_source = "kwargs";
   p = pattern_setup(in);
-  EXPECT_EQ(p.cell, 20);
+  EXPECT_EQ(p.cell_size, 0.25);
   EXPECT_EQ(p.candidates, 9);
   EXPECT_EQ(p.seed, 18446744073709551615ull);
   // Each input's messages name it and the key; the thresholds' order is checked after all.
@@ -204,12 +204,12 @@ TEST(PatternSetup, RecordedThenConfigThenOverrides) {
   const nlohmann::json order = {{"scale_min", 3.0}, {"scale_max", 2.0}};
   in.overrides = &order;
   EXPECT_NE(error_of([&] { pattern_setup(in); }).find("pattern.scale_min = 3 must not exceed"), std::string::npos);
-  const std::string bad_config = f.config("[pattern]\ncell = 1\n");
+  const std::string bad_config = f.config("[pattern]\ncell_size = 2\n");
   const ProjectConfig bad_file = open_project_config(bad_config);
   in.config = bad_file.table();
   in.config_file = bad_file.file;
   in.overrides = nullptr;
-  EXPECT_NE(error_of([&] { pattern_setup(in); }).find(bad_config + ":2: pattern.cell = 1"), std::string::npos)
+  EXPECT_NE(error_of([&] { pattern_setup(in); }).find(bad_config + ":2: pattern.cell_size = 2"), std::string::npos)
       << error_of([&] { pattern_setup(in); });
 }
 
@@ -221,7 +221,7 @@ TEST(ProjectConfig, OpensTheFileOnceForEverySetUp) {
   EXPECT_EQ(none.soften_inputs().config, nullptr);
   EXPECT_EQ(soften_setup(none.soften_inputs()).plane_width, SoftenParams{}.plane_width);
   // A project file: its sections for each set-up.
-  const std::string path = f.config("[pattern]\ncell = 20\n[soften]\nplane_width = 3.0\n[motion]\nfps = 12\n");
+  const std::string path = f.config("[pattern]\ncell_size = 0.25\n[soften]\nplane_width = 3.0\n[motion]\nfps = 12\n");
   const ProjectConfig c = open_project_config(path);
   ASSERT_TRUE(c.given());
   EXPECT_EQ(c.file, path);
@@ -229,7 +229,7 @@ TEST(ProjectConfig, OpensTheFileOnceForEverySetUp) {
   PatternSetupInputs in;
   in.config = c.table();
   in.config_file = c.file;
-  EXPECT_EQ(pattern_setup(in).cell, 20);
+  EXPECT_EQ(pattern_setup(in).cell_size, 0.25);
   // Any other section, or a syntax error, is an error naming the file.
   EXPECT_NE(error_of([&] { open_project_config(f.config("[render]\nspp = 2\n")); }).find("soften.toml"), std::string::npos);
   EXPECT_NE(error_of([&] { open_project_config(f.config("[render]\nspp = 2\n")); }).find("render"), std::string::npos);

@@ -48,8 +48,8 @@ int resolved_threads(int threads) {
   return threads > 0 ? threads : std::min(ThreadPool::hardware_threads(), ThreadPool::kMaxThreads);
 }
 
-/// The lattice's cell side in pixels (PatternParams::cell).
-int lattice_cell_pixels(const PatternParams& params, int /*width*/) { return std::max(1, params.cell); }
+/// The lattice's cell side in pixels (PatternParams::cell_pixels, as the optimiser takes it).
+int lattice_cell_pixels(const PatternParams& params, int width) { return params.cell_pixels(width); }
 
 /// The mean recorded spans, and the mean bytes of their vectors (as std::vector grows them,
 /// malloc's bookkeeping included), of a fixed sample of instances drawn as the optimiser

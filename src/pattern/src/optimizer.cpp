@@ -15,6 +15,12 @@ namespace chiaro {
 namespace {
 
 constexpr std::uint32_t kOne = 65535;  // quantised V = 1
+// The tiles (16 px; the soft objective's 8 px) are bookkeeping, not part of the design: a
+// candidate's delta is exact for any tile size, and tiles only decide which changes form one
+// part for merging. So they stay pixels at every size (at larger sizes, finer on the plane:
+// as many or more independent parts). Measured with these tiles (the built-in guide, 60
+// iterations, K = 12): 3162, 3154, 3152 and 3153 instances, mean transmittance 0.210,
+// 0.207, 0.208 and 0.208 at 512, 1024, 2048 and 4096 px (PatternScale.TheSameDesignAt512And1024).
 constexpr int kTile = 16;
 // The soft objective's tiles: finer, so that a candidate re-scores and restores little more
 // than the pixels its change reaches.
@@ -200,9 +206,10 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       sat_shadow_[std::size_t(y + 1) * sw + x + 1] = sat_shadow_[std::size_t(y) * sw + x + 1] + row;
     }
   }
-  for (int y = 0; y < height_; y += params_.cell) {
-    for (int x = 0; x < width_; x += params_.cell) {
-      lattice_.push_back({x, y, std::min(x + params_.cell, width_), std::min(y + params_.cell, height_)});
+  cell_px_ = params_.cell_pixels(width_);  // cell_size is a fraction of the plane width
+  for (int y = 0; y < height_; y += cell_px_) {
+    for (int x = 0; x < width_; x += cell_px_) {
+      lattice_.push_back({x, y, std::min(x + cell_px_, width_), std::min(y + cell_px_, height_)});
     }
   }
 
@@ -839,6 +846,7 @@ CandidateChanges PatternOptimizer::propose(std::size_t k) {
 PatternOptimizer::~PatternOptimizer() = default;
 
 double PatternOptimizer::z() const {
+  if (coarse_) return coarse_->z();
   return double(cost_) / ((soft() ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_));
 }
 
@@ -878,10 +886,9 @@ std::uint64_t PatternOptimizer::tile_cost(const std::uint16_t* counts, std::uint
 }
 
 EvaluationCell PatternOptimizer::instance_cell(const ShapeInstance& inst) const {
-  const int cx = int(std::lround(inst.x * width_ - 0.5 * params_.cell));
-  const int cy = int(std::lround(inst.y * height_ - 0.5 * params_.cell));
-  EvaluationCell c{std::max(0, cx), std::max(0, cy), std::min(width_, cx + params_.cell),
-                   std::min(height_, cy + params_.cell)};
+  const int cx = int(std::lround(inst.x * width_ - 0.5 * cell_px_));
+  const int cy = int(std::lround(inst.y * height_ - 0.5 * cell_px_));
+  EvaluationCell c{std::max(0, cx), std::max(0, cy), std::min(width_, cx + cell_px_), std::min(height_, cy + cell_px_)};
   if (c.x1 <= c.x0 || c.y1 <= c.y0) c = {};  // centre pushed outside (cannot happen: centres are clamped)
   return c;
 }
@@ -1296,6 +1303,7 @@ IterationStats PatternOptimizer::step() {
 
 StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)>& on_iteration, const Job& job) {
   if (start_ns_ < 0) start_ns_ = now_ns();
+  if (coarse_to_fine() && run_coarse(on_iteration, job) == StopReason::Interrupted) return StopReason::Interrupted;
   double reported = 0.0;  // progress never goes back (the time and iteration shares race)
   auto progress = [&](const IterationStats* stats) {
     if (!job.progress) return;
@@ -1333,6 +1341,7 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
 }
 
 Image PatternOptimizer::reference_mask() const {
+  if (coarse_) return render_mask(shapes_, coarse_->instances(), frame_);  // the coarse stage's, at this size
   Image mask(width_, height_, 1);
   for (std::size_t i = 0; i < counts_.size(); ++i) mask.pixels[i] = counts_[i] ? 0.0f : 1.0f;
   return mask;

@@ -2,8 +2,10 @@
 //
 // Goal z = sum |V(I) - V(I')| / N. Difference image R = D(I) - D(I') with D = 1 - V, so
 // R > 0 where the guide wants shadow the pattern lacks. Difference index of a cell
-// g = sum_cell R / N_cell. Evaluation lattice: a fixed tiling by cells of side `cell`
-// (clipped at the image border); instance cells: one centred on each instance.
+// g = sum_cell R / N_cell. Evaluation lattice: a fixed tiling by cells of side
+// cell_pixels() = max(2, round(cell_size * width)) px (cell_size is a fraction of the plane
+// width, so the cells, like the shapes, keep their size on the plane at any resolution;
+// clipped at the image border); instance cells: one centred on each instance.
 //
 // Each iteration: cells and g are computed once for the reference solution (and reused
 // while iterations are rejected); K candidates are made from it with independent random
@@ -187,13 +189,22 @@ class PatternOptimizer {
   /// iterations / max_iterations and elapsed / time_limit (of those that are set; 0 while
   /// only target_z or nothing bounds the run), and exactly 1 last when a stop criterion
   /// ends the run (not when interrupted).
+  ///
+  /// Coarse to fine (docs/algorithms.md §1.9): a fresh run (iteration 0, no region, no
+  /// locked instance, the sharp objective, an iteration, time or z limit) above
+  /// params.working_size on the longer side first optimises at the working size (the guide
+  /// resampled, the same aspect; 90 % of max_iterations, 80 % of time_limit), then hands its
+  /// instances and iteration count to this optimiser, which goes on at the full size. The
+  /// iterations are numbered on through both stages and on_iteration sees them all (the
+  /// coarse ones with the working size's z); during the coarse stage instances(), z(),
+  /// iterations() and reference_mask() show the coarse pattern. step() alone never does this.
   StopReason run(const std::function<void(const IterationStats&)>& on_iteration = {}, const Job& job = {});
 
-  const std::vector<ShapeInstance>& instances() const { return reference_; }
+  const std::vector<ShapeInstance>& instances() const { return coarse_ ? coarse_->instances() : reference_; }
   const std::vector<ElementalShape>& shapes() const { return shapes_; }
   const PatternParams& params() const { return params_; }
   double z() const;
-  int iterations() const { return iteration_; }
+  int iterations() const { return coarse_ ? coarse_->iterations() : iteration_; }
   double elapsed_s() const;
   PlaneFrame frame() const { return frame_; }
   int threads() const { return pool_.size(); }
@@ -237,6 +248,8 @@ class PatternOptimizer {
   double z_in_region() const;
   int width() const { return width_; }
   int height() const { return height_; }
+  /// The side of the evaluation cells, pixels: params().cell_pixels(width()).
+  int cell_pixels() const { return cell_px_; }
 
   // --- exposed for tests -------------------------------------------------------------
   const std::vector<EvaluationCell>& lattice() const { return lattice_; }
@@ -258,6 +271,9 @@ class PatternOptimizer {
   struct Worker;
 
   void compute_cells();
+  // Coarse to fine (coarse_to_fine.cpp).
+  bool coarse_to_fine() const;
+  StopReason run_coarse(const std::function<void(const IterationStats&)>& on_iteration, const Job& job);
   void make_candidate(std::size_t k, Candidate& c) const;
   void restrict_candidate(Candidate& c, Worker& w) const;
   bool coverage_inside(const InstanceCoverage& cov) const;
@@ -292,6 +308,7 @@ class PatternOptimizer {
   std::vector<ElementalShape> shapes_;
   PlaneFrame frame_;
   int width_, height_;
+  int cell_px_ = 8;  ///< the evaluation cells' side, pixels (params_.cell_pixels(width_))
   std::vector<std::uint16_t> guide_q_;         ///< V quantised to [0, 65535]
   std::vector<std::int64_t> sat_shadow_;       ///< summed-area table of D(I) (quantised), (W+1)(H+1)
   std::vector<std::int32_t> sat_cover_;        ///< summed-area table of the reference's coverage
@@ -310,6 +327,7 @@ class PatternOptimizer {
 
   int iteration_ = 0;
   std::int64_t start_ns_ = -1;
+  std::unique_ptr<PatternOptimizer> coarse_;  ///< the coarse stage of run(), while it runs
   ExecutionContext& context_;
   ThreadPool& pool_;  ///< context_.pool()
   std::vector<std::unique_ptr<Candidate>> candidates_;
