@@ -17,6 +17,7 @@ add_executable(chiaro_tests
   pattern_coverage_test.cpp
   pattern_shape_test.cpp
   pattern_optimizer_test.cpp
+  pattern_stop_test.cpp
   pattern_region_test.cpp
   pattern_lock_test.cpp
   pattern_soft_test.cpp

@@ -137,7 +137,7 @@ class Optimizer {
   std::string run(const py::object& time_limit, const py::object& max_iterations, const py::object& target_z,
                   const py::object& callback) {
     BusyGuard busy(busy_, kBusy);
-    cancel_.store(false);
+    cancel_.reset();
     const PatternParams& p = opt_->params();
     const bool per_call_time = !time_limit.is_none(), per_call_iterations = !max_iterations.is_none();
     const double limit_s = per_call_time ? time_limit.cast<double>() : p.time_limit;
@@ -156,20 +156,32 @@ class Optimizer {
       if (tz > 0.0 && opt_->z() < tz) r = StopReason::TargetZ;
       else if (limit_it > 0 && done >= limit_it) r = StopReason::MaxIterations;
       else if (limit_s > 0.0 && since >= limit_s) r = StopReason::TimeLimit;
-      else if (cancel_.load()) r = StopReason::Interrupted;
+      else if (cancel_.requested()) r = StopReason::Interrupted;
       if (r != StopReason::None) {
         last_ = r;
         return to_string(r);
       }
-      IterationStats stats;
+      // cancel() and the optimiser's own time limit stop an iteration inside it (it is then
+      // abandoned, and the next turn of the loop returns); a per-call time_limit is a time
+      // slice, checked between iterations, so that repeated short calls still progress.
+      const auto deadline =
+          !per_call_time && limit_s > 0.0
+              ? std::chrono::steady_clock::now() +
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(limit_s - since))
+              : std::chrono::steady_clock::time_point::max();
+      std::optional<IterationStats> step;
       {
         py::gil_scoped_release release;
-        stats = opt_->step();
+        Job job;
+        job.cancel = &cancel_;
+        step = opt_->step(job, deadline);
       }
+      if (!step) continue;  // abandoned: the time limit or cancel(), seen at the top of the loop
+      const IterationStats stats = *step;
       if (!callback.is_none()) {
         try {
           const py::object stop = callback(stats);
-          if (!stop.is_none() && stop.cast<bool>()) cancel_.store(true);
+          if (!stop.is_none() && stop.cast<bool>()) cancel_.request();
         } catch (...) {  // an exception in the callback (Ctrl-C included) stops the run
           last_ = StopReason::Interrupted;
           throw;
@@ -182,7 +194,7 @@ class Optimizer {
     }
   }
 
-  void cancel() { cancel_.store(true); }
+  void cancel() { cancel_.request(); }
 
   Pattern pattern() const {
     Pattern p;
@@ -257,7 +269,8 @@ class Optimizer {
   SoftenParams soften_;
   bool has_soften_ = false;
   StopReason last_ = StopReason::None;
-  std::atomic<bool> cancel_{false}, busy_{false};
+  CancelToken cancel_;  ///< cancel() and the callback's True: polled inside iterations too
+  std::atomic<bool> busy_{false};
 };
 
 py::array vertices_array(const ElementalShape& s) {
@@ -500,10 +513,14 @@ void init_optimizer(py::module_& m) {
            "Iterates until a stop criterion holds and returns why ('target_z', 'time_limit',\n"
            "'max_iterations', 'interrupted'). Unset criteria are the parameters' (totals since the\n"
            "start, as the CLI); a time_limit or max_iterations given here is a budget for this call.\n"
+           "The parameters' time_limit and cancel() stop the run inside an iteration (it is abandoned,\n"
+           "changing nothing); a time_limit given here is checked between iterations (a time slice:\n"
+           "repeated short calls still progress).\n"
            "callback(stats) is called after every iteration with the GIL held; returning True stops.\n"
            "The GIL is released during iterations. Ctrl-C raises KeyboardInterrupt within one\n"
            "iteration; the optimiser keeps the best pattern so far (save it, or run again).")
-      .def("cancel", &Optimizer::cancel, "Stops a run() in progress after its current iteration (any thread).")
+      .def("cancel", &Optimizer::cancel,
+           "Stops a run() in progress within milliseconds, abandoning its current iteration (any thread).")
       .def("reference_mask", [](Optimizer& o) { return image_to_array(o.get().reference_mask()); },
            "reference_mask() -> numpy.ndarray (H, W) float32\n\nThe current reference (0 = shadow, 1 = light), as `--mask` writes it.")
       .def_property("instances", [](Optimizer& o) { return o.get().instances(); }, &Optimizer::set_instances,

@@ -31,6 +31,9 @@ constexpr std::int64_t kSoftOne = std::int64_t(1) << 24;  // B = 1, and a pixel'
 // Aimed perturbation (merging, sharp objective): an instance with error e is perturbed with
 // probability perturb_fraction * (e + f * mean) / ((1 + f) * mean), f this floor.
 constexpr double kAimFloor = 0.25;
+// Stop polls inside an iteration: every kPollInstances instances or cells a candidate draws,
+// every kPollChanges changes it rasterizes, every kPollParts parts merged (each a few ms at most).
+constexpr std::size_t kPollInstances = 4096, kPollChanges = 256, kPollParts = 16384;
 
 int wrap_index(int i, int n) { return ((i % n) + n) % n; }
 
@@ -176,7 +179,13 @@ struct PatternOptimizer::SoftLayer {
 
 PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shapes, PatternParams params,
                                    ExecutionContext& context, SoftModel soft)
-    : params_(std::move(params)), shapes_(std::move(shapes)), context_(context), pool_(context.pool()) {
+    : params_(std::move(params)),
+      shapes_(std::move(shapes)),
+      poll_instances_(kPollInstances),
+      poll_changes_(kPollChanges),
+      poll_parts_(kPollParts),
+      context_(context),
+      pool_(context.pool()) {
   params_.validate();
   if (shapes_.empty()) throw Error("pattern: no elemental shape given");
   if (guide.channels != 1 || guide.empty()) throw Error("pattern: the guide must be a non-empty 1-channel image");
@@ -531,6 +540,12 @@ void PatternOptimizer::soft_init() {
 
 void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) const {
   auto layer_of = [&](const ShapeInstance& s) { return std::size_t(s.layer); };
+  // Stop polls (never during an accept: step() clears the stop request before it): a stop
+  // breaks off between changes or between tiles, with every change made so far marked in
+  // layer_dirty and every blur change in blur_dirty, for soft_restore.
+  std::size_t polled = 0;
+  bool cut = false;
+  auto poll = [&](std::size_t every) { return cut || (++polled % every == 0 && (cut = stopping())); };
   if (parts) {
     // Each change's soft tiles go into its layer's dirty set and, grown by every layer's
     // kernel (a superset of the tiles whose blur it changes), join it to the changes that
@@ -551,12 +566,14 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) con
       w.grown.clear();
     };
     for (std::uint32_t i : c.deleted) {
+      if (poll(poll_changes_)) break;
       const std::size_t l = layer_of(reference_[i]);
       apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.change_soft);
       take(l);
       join();
     }
     for (const auto& [i, s] : c.modified) {
+      if (poll(poll_changes_)) break;
       const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
       apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.change_soft);
       take(l);
@@ -565,6 +582,7 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) con
       join();
     }
     for (const ShapeInstance& s : c.created) {
+      if (poll(poll_changes_)) break;
       const std::size_t m = layer_of(s);
       rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.change_soft, w.scratch);
       take(m);
@@ -572,19 +590,23 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) con
     }
   } else {
     for (std::uint32_t i : c.deleted) {
+      if (poll(poll_changes_)) break;
       const std::size_t l = layer_of(reference_[i]);
       apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
     }
     for (const auto& [i, s] : c.modified) {
+      if (poll(poll_changes_)) break;
       const std::size_t l = layer_of(reference_[i]), m = layer_of(s);
       apply_coverage(reference_cov_[i], -1, w.layer_counts[l].data(), width_, &w.layer_dirty[l]);
       rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
     }
     for (const ShapeInstance& s : c.created) {
+      if (poll(poll_changes_)) break;
       const std::size_t m = layer_of(s);
       rasterize_instance(shapes_[s.shape], s, frame_, +1, w.layer_counts[m].data(), &w.layer_dirty[m], w.scratch);
     }
   }
+  if (cut) return;
   // The pixels whose coverage changed scatter their kernel into the blur.
   for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
     const SoftLayer& layer = soft_layers_[l];
@@ -592,6 +614,7 @@ void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) con
     const std::uint16_t* after = w.layer_counts[l].data();
     std::int32_t* blur = w.layer_blur[l].data();
     for (std::uint32_t t : w.layer_dirty[l].tiles()) {
+      if (poll(std::min<std::size_t>(16, poll_changes_))) return;  // the tiles scattered so far are marked in blur_dirty
       const EvaluationCell r = soft_rect(t);
       int x0 = width_, y0 = height_, x1 = -1, y1 = -1;
       const bool wrap = soft_edges_ == SoftModel::Edges::Wrap;
@@ -899,60 +922,119 @@ double PatternOptimizer::g_of(const EvaluationCell& c) const {
   return double(shadow - cover) / (double(kOne) * n);
 }
 
+namespace {
+
+// A summed-area table sat ((W + 1) x (H + 1), row 0 and column 0 zero) of the per-pixel values
+// value(x, y), made in parallel: each band of rows its row prefix sums, then each strip of
+// columns the running sums down the rows. The same integers as the sequential recurrence.
+template <class T, class F>
+void parallel_sat(ThreadPool& pool, int width, int height, std::vector<T>& sat, const F& value) {
+  const std::size_t sw = std::size_t(width) + 1;
+  sat.resize(sw * std::size_t(height + 1));
+  std::fill(sat.begin(), sat.begin() + std::ptrdiff_t(sw), T(0));
+  constexpr int kRows = 32, kColumns = 1024;
+  pool.parallel_for(std::size_t((height + kRows - 1) / kRows), [&](std::size_t b, int) {
+    const int y1 = std::min(height, int(b + 1) * kRows);
+    for (int y = int(b) * kRows; y < y1; ++y) {
+      T* row = sat.data() + std::size_t(y + 1) * sw;
+      row[0] = 0;
+      T sum = 0;
+      for (int x = 0; x < width; ++x) row[x + 1] = sum += value(x, y);
+    }
+  });
+  pool.parallel_for(std::size_t((int(sw) + kColumns - 1) / kColumns), [&](std::size_t b, int) {
+    const std::size_t x0 = b * kColumns, x1 = std::min(sw, x0 + kColumns);
+    for (int y = 1; y < height; ++y) {
+      const T* above = sat.data() + std::size_t(y) * sw;
+      T* row = sat.data() + std::size_t(y + 1) * sw;
+      for (std::size_t x = x0; x < x1; ++x) row[x] += above[x];
+    }
+  });
+}
+
+}  // namespace
+
 void PatternOptimizer::compute_cells() {
-  const int sw = width_ + 1;
+  const std::size_t sw = std::size_t(width_) + 1;
   if (soft()) {  // D(I') = 1 - M of the soft mask, quantised to 1/65535 (soft_shadow_, kept by accept)
-    sat_soft_.resize(std::size_t(sw) * (height_ + 1));  // row 0 and column 0 stay 0; the rest is overwritten
-    for (int y = 0; y < height_; ++y) {
-      std::int64_t row = 0;
-      const std::uint16_t* d = soft_shadow_.data() + std::size_t(y) * width_;
-      for (int x = 0; x < width_; ++x) {
-        row += d[x];
-        sat_soft_[std::size_t(y + 1) * sw + x + 1] = sat_soft_[std::size_t(y) * sw + x + 1] + row;
-      }
-    }
-  }
-  if (!soft()) sat_cover_.resize(std::size_t(sw) * (height_ + 1));  // as sat_soft_
-  for (int y = 0; y < height_ && !soft(); ++y) {
-    std::int32_t row = 0;
-    for (int x = 0; x < width_; ++x) {
-      row += counts_[std::size_t(y) * width_ + x] ? 1 : 0;
-      sat_cover_[std::size_t(y + 1) * sw + x + 1] = sat_cover_[std::size_t(y) * sw + x + 1] + row;
-    }
+    const std::uint16_t* d = soft_shadow_.data();
+    parallel_sat(pool_, width_, height_, sat_soft_,
+                 [&](int x, int y) { return std::int64_t(d[std::size_t(y) * width_ + x]); });
+  } else {
+    const std::uint16_t* c = counts_.data();
+    parallel_sat(pool_, width_, height_, sat_cover_,
+                 [&](int x, int y) { return std::int32_t(c[std::size_t(y) * width_ + x] ? 1 : 0); });
   }
   if (merging() && !soft()) {  // aiming: each instance's error, |V - V'| summed over its pixel boxes
-    sat_err_.resize(std::size_t(sw) * (height_ + 1));  // row 0 and column 0 stay 0
-    for (int y = 0; y < height_; ++y) {
-      std::int64_t row = 0;
-      const std::uint16_t* c = counts_.data() + std::size_t(y) * width_;
-      const std::uint16_t* g = guide_q_.data() + std::size_t(y) * width_;
-      for (int x = 0; x < width_; ++x) {
-        row += c[x] ? g[x] : kOne - g[x];
-        sat_err_[std::size_t(y + 1) * sw + x + 1] = sat_err_[std::size_t(y) * sw + x + 1] + row;
-      }
-    }
+    const std::uint16_t* c = counts_.data();
+    const std::uint16_t* g = guide_q_.data();
+    parallel_sat(pool_, width_, height_, sat_err_, [&](int x, int y) {
+      const std::size_t i = std::size_t(y) * width_ + x;
+      return std::int64_t(c[i] ? g[i] : kOne - g[i]);
+    });
     instance_err_.resize(reference_.size());
-    double total = 0;
-    for (std::size_t i = 0; i < reference_.size(); ++i) {
-      std::int64_t e = 0;
-      const InstanceCoverage& cov = reference_cov_[i];
-      for (int b = 0; b < cov.box_count; ++b) {
-        const auto& box = cov.boxes[std::size_t(b)];
-        const std::size_t x0 = std::size_t(box.x0), y0 = std::size_t(box.y0), x1 = std::size_t(box.x1) + 1,
-                          y1 = std::size_t(box.y1) + 1;
-        e += sat_err_[y1 * sw + x1] - sat_err_[y0 * sw + x1] - sat_err_[y1 * sw + x0] + sat_err_[y0 * sw + x0];
+    constexpr std::size_t kChunk = 4096;
+    pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int) {
+      const std::size_t i1 = std::min(reference_.size(), (b + 1) * kChunk);
+      for (std::size_t i = b * kChunk; i < i1; ++i) {
+        std::int64_t e = 0;
+        const InstanceCoverage& cov = reference_cov_[i];
+        for (int q = 0; q < cov.box_count; ++q) {
+          const auto& box = cov.boxes[std::size_t(q)];
+          const std::size_t x0 = std::size_t(box.x0), y0 = std::size_t(box.y0), x1 = std::size_t(box.x1) + 1,
+                            y1 = std::size_t(box.y1) + 1;
+          e += sat_err_[y1 * sw + x1] - sat_err_[y0 * sw + x1] - sat_err_[y1 * sw + x0] + sat_err_[y0 * sw + x0];
+        }
+        instance_err_[i] = double(e);
       }
-      instance_err_[i] = double(e);
-      total += double(e);
-    }
+    });
+    double total = 0;  // in order: the same double for any thread count
+    for (double e : instance_err_) total += e;
     err_mean_ = reference_.empty() ? 0.0 : total / double(reference_.size());
   }
   lattice_g_.resize(lattice_.size());
-  for (std::size_t i = 0; i < lattice_.size(); ++i) lattice_g_[i] = g_of(lattice_[i]);
   instance_g_.resize(reference_.size());
-  for (std::size_t i = 0; i < reference_.size(); ++i) instance_g_[i] = g_of(instance_cell(reference_[i]));
+  constexpr std::size_t kChunk = 8192;
+  const std::size_t nl = (lattice_.size() + kChunk - 1) / kChunk, ni = (reference_.size() + kChunk - 1) / kChunk;
+  pool_.parallel_for(nl + ni, [&](std::size_t b, int) {
+    if (b < nl) {
+      for (std::size_t i = b * kChunk; i < std::min(lattice_.size(), (b + 1) * kChunk); ++i) lattice_g_[i] = g_of(lattice_[i]);
+    } else {
+      b -= nl;
+      for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
+        instance_g_[i] = g_of(instance_cell(reference_[i]));
+      }
+    }
+  });
   cells_valid_ = true;
   ++cell_computations_;
+}
+
+std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from_scratch() const {
+  // The sequential recurrences over the whole frame, as compute_cells was first written.
+  const std::size_t sw = std::size_t(width_) + 1;
+  std::vector<std::int64_t> sat(sw * std::size_t(height_ + 1), 0);
+  for (int y = 0; y < height_; ++y) {
+    std::int64_t row = 0;
+    for (int x = 0; x < width_; ++x) {
+      const std::size_t i = std::size_t(y) * width_ + x;
+      row += soft() ? std::int64_t(soft_shadow_[i]) : (counts_[i] ? std::int64_t(kOne) : 0);
+      sat[std::size_t(y + 1) * sw + x + 1] = sat[std::size_t(y) * sw + x + 1] + row;
+    }
+  }
+  auto g = [&](const EvaluationCell& c) {
+    const int n = c.pixels();
+    if (n <= 0) return 0.0;
+    auto sum = [&](const auto& t) {
+      return std::int64_t(t[c.y1 * sw + c.x1]) - std::int64_t(t[c.y0 * sw + c.x1]) - std::int64_t(t[c.y1 * sw + c.x0]) +
+             std::int64_t(t[c.y0 * sw + c.x0]);
+    };
+    return double(sum(sat_shadow_) - sum(sat)) / (double(kOne) * n);
+  };
+  std::pair<std::vector<double>, std::vector<double>> out;
+  for (const EvaluationCell& c : lattice_) out.first.push_back(g(c));
+  for (const ShapeInstance& s : reference_) out.second.push_back(g(instance_cell(s)));
+  return out;
 }
 
 const std::vector<double>& PatternOptimizer::lattice_g() {
@@ -992,6 +1074,7 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
   Rng rng(params_.seed, std::uint64_t(iteration_) + 1, k);
   const PatternParams& p = params_;
   for (std::size_t i = 0; i < reference_.size(); ++i) {
+    if (i % poll_instances_ == 0 && stopping()) return;
     if (!frozen_.empty() && frozen_[i]) continue;  // locked or outside the region: no draw, no change
     const double g = instance_g_[i];
     if (g < p.lambda_delete) {
@@ -1024,6 +1107,7 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
     if (changed) c.modified.emplace_back(std::uint32_t(i), s);
   }
   for (std::size_t j = 0; j < lattice_.size(); ++j) {
+    if (j % poll_instances_ == 0 && stopping()) return;
     const double g = lattice_g_[j];
     if (g > p.lambda_create) {
       EvaluationCell cell = lattice_[j];
@@ -1042,9 +1126,21 @@ void PatternOptimizer::make_candidate(std::size_t k, Candidate& c) const {
 
 void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
   c.sharp_scored = soft() && reference_.empty();
+  // A stop (stopping()) breaks off between changes; the worker's copies are then restored
+  // from the tiles marked so far and the candidate is left unscored (the iteration is abandoned).
+  std::size_t polled = 0;
+  bool cut = false;
+  auto poll = [&] { return cut || (++polled % poll_changes_ == 0 && (cut = stopping())); };
   if (soft() && !c.sharp_scored) {
     const bool parts = merging();
     soft_apply(c, w, parts);
+    if (stop_.load(std::memory_order_relaxed)) {
+      if (parts) {
+        for (std::uint32_t t : w.touched) w.soft_owner[t] = -1;
+      }
+      soft_restore(w);
+      return;
+    }
     if (parts) w.make_parts(c, w.soft_owner);
     std::int64_t delta = 0;
     for (std::uint32_t t : w.soft_dirty.tiles()) {
@@ -1061,17 +1157,22 @@ void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
   }
   std::uint16_t* counts = w.counts.data();
   if (!merging()) {
-    for (std::uint32_t i : c.deleted) apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+    for (std::uint32_t i : c.deleted) {
+      if (poll()) break;
+      apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
+    }
     for (const auto& [i, s] : c.modified) {
+      if (poll()) break;
       apply_coverage(reference_cov_[i], -1, counts, width_, &w.dirty);
       rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
     }
     for (const ShapeInstance& s : c.created) {
+      if (poll()) break;
       rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.dirty, w.scratch);
     }
     std::int64_t delta = 0;
     for (std::uint32_t t : w.dirty.tiles()) {
-      delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
+      if (!cut) delta += std::int64_t(tile_cost(counts, t)) - std::int64_t(tile_cost_[t]);
       copy_tile(counts_.data(), counts, t);  // the worker's copy equals the reference again
     }
     w.dirty.clear();
@@ -1087,17 +1188,27 @@ void PatternOptimizer::evaluate_candidate(Candidate& c, Worker& w) const {
     w.change.clear();
   };
   for (std::uint32_t i : c.deleted) {
+    if (poll()) break;
     apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
     join();
   }
   for (const auto& [i, s] : c.modified) {
+    if (poll()) break;
     apply_coverage(reference_cov_[i], -1, counts, width_, &w.change);
     rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
     join();
   }
   for (const ShapeInstance& s : c.created) {
+    if (poll()) break;
     rasterize_instance(shapes_[s.shape], s, frame_, +1, counts, &w.change, w.scratch);
     join();
+  }
+  if (cut) {  // the changes joined so far touched exactly w.touched
+    for (std::uint32_t t : w.touched) {
+      copy_tile(counts_.data(), counts, t);
+      w.owner[t] = -1;
+    }
+    return;
   }
   w.make_parts(c, w.owner);
   std::int64_t delta = 0;
@@ -1137,7 +1248,9 @@ void PatternOptimizer::merge_parts(std::size_t best) {
   Candidate& m = *merged_;
   m.clear();
   std::int64_t delta = 0;
+  std::size_t polled = 0;
   for (const Entry& e : entries) {
+    if (++polled % poll_parts_ == 0 && stopping()) return;  // merged_ is scratch: step() abandons the iteration
     const Candidate& c = *candidates_[e.k];
     const Candidate::Part& part = c.parts[e.part];
     const std::size_t nd = c.deleted.size(), nm = c.modified.size();
@@ -1254,15 +1367,56 @@ void PatternOptimizer::accept(const Candidate& c) {
   update_frozen();
 }
 
-IterationStats PatternOptimizer::step() {
+void PatternOptimizer::set_stop_hook(std::function<void()> hook, std::size_t every) {
+  stop_hook_ = std::move(hook);
+  poll_changes_ = every > 0 ? every : kPollChanges;
+  poll_parts_ = every > 0 ? every : kPollParts;
+}
+
+bool PatternOptimizer::stopping() const {
+  if (stop_.load(std::memory_order_relaxed)) return true;
+  if (stop_token_ == nullptr && stop_deadline_ns_ == std::numeric_limits<std::int64_t>::max()) return false;
+  if (stop_hook_) stop_hook_();
+  if ((stop_token_ != nullptr && stop_token_->requested()) || now_ns() >= stop_deadline_ns_) {
+    stop_.store(true, std::memory_order_relaxed);
+    return true;
+  }
+  return false;
+}
+
+IterationStats PatternOptimizer::step() { return *step(Job{}); }
+
+std::optional<IterationStats> PatternOptimizer::step(const Job& job, Clock::time_point deadline) {
   if (start_ns_ < 0) start_ns_ = now_ns();
+  // The stop request of this iteration; cleared on every way out (and before the accept).
+  struct Request {
+    PatternOptimizer& o;
+    Request(PatternOptimizer& opt, const CancelToken* token, std::int64_t deadline_ns) : o(opt) {
+      o.stop_token_ = token;
+      o.stop_deadline_ns_ = deadline_ns;
+      o.stop_.store(false, std::memory_order_relaxed);
+    }
+    ~Request() { clear(); }
+    void clear() {
+      o.stop_token_ = nullptr;
+      o.stop_deadline_ns_ = std::numeric_limits<std::int64_t>::max();
+      o.stop_.store(false, std::memory_order_relaxed);
+    }
+  } request(*this, job.cancel,
+            deadline == Clock::time_point::max()
+                ? std::numeric_limits<std::int64_t>::max()
+                : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count());
+  if (stopping()) return std::nullopt;
   if (!cells_valid_) compute_cells();
   const std::size_t k = candidates_.size();
   pool_.parallel_for(k, [&](std::size_t i, int worker) {
+    if (stopping()) return;
     make_candidate(i, *candidates_[i]);
+    if (stop_.load(std::memory_order_relaxed)) return;
     if (has_region()) restrict_candidate(*candidates_[i], *workers_[std::size_t(worker)]);
     evaluate_candidate(*candidates_[i], *workers_[std::size_t(worker)]);
   });
+  if (stop_.load(std::memory_order_relaxed)) return std::nullopt;  // abandoned: nothing of the state changed
   std::size_t best = 0;
   std::uint64_t lo = std::numeric_limits<std::uint64_t>::max(), hi = 0;
   for (std::size_t i = 0; i < k; ++i) {
@@ -1280,9 +1434,13 @@ IterationStats PatternOptimizer::step() {
   stats.z_max = double(hi) / norm;
   if (merging()) {
     merge_parts(best);
+    if (stopping()) return std::nullopt;
+    request.clear();  // the accept is never cut short
     stats.accepted = merged_->cost < (sharp_scored || !soft() ? sharp_cost_ : cost_);
     if (stats.accepted) accept(*merged_);
   } else {
+    if (stopping()) return std::nullopt;
+    request.clear();
     stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);
     if (stats.accepted) accept(*candidates_[best]);
   }
@@ -1311,6 +1469,11 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
       job.report(1.0, "done");
     }
   };
+  // The time limit as a deadline on the steady clock (now_ns's), polled inside iterations.
+  const Clock::time_point deadline =
+      params_.time_limit > 0.0
+          ? Clock::time_point(std::chrono::nanoseconds(start_ns_ + std::llround(params_.time_limit * 1e9)))
+          : Clock::time_point::max();
   for (;;) {
     StopReason stop = StopReason::None;
     if (params_.target_z > 0.0 && z() < params_.target_z) {
@@ -1326,9 +1489,16 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
       progress(nullptr);
       return stop;
     }
-    const IterationStats stats = step();
-    if (on_iteration) on_iteration(stats);
-    progress(&stats);
+    const std::optional<IterationStats> stats = step(job, deadline);
+    if (!stats) {  // abandoned: by the time limit, else by the cancellation
+      if (!job.cancelled() || Clock::now() >= deadline) {
+        progress(nullptr);
+        return StopReason::TimeLimit;
+      }
+      return StopReason::Interrupted;
+    }
+    if (on_iteration) on_iteration(*stats);
+    progress(&*stats);
   }
 }
 

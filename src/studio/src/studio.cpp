@@ -288,6 +288,10 @@ struct Studio::State {
   bool busy = false;  ///< the worker is applying an action
   bool quit = false;
   std::thread worker;
+  /// Requested (under mu) when a pause, a stop or the close is queued: the iteration in
+  /// progress is abandoned (PatternOptimizer::step(job, deadline)) and the action applies at
+  /// once. Reset by the worker, under mu with the queue empty, before each iteration.
+  CancelToken interrupt;
 
   // ---------------------------------------------------------------------------------------
   int iteration() const { return optimizer ? optimizer->iterations() : model.pattern.iterations; }
@@ -580,16 +584,28 @@ struct Studio::State {
 
   /// One iteration of the running optimisation; ends the run when a criterion holds.
   /// Returns false when the run ended (before or after the step).
-  bool step_once() {
+  /// `interruptible`: a queued pause or stop (interrupt) abandons the iteration (not while
+  /// the worker itself runs the run to its end: do_wait).
+  bool step_once(bool interruptible = true) {
     if (run != RunState::Running) return false;
     if (StopReason r = criterion(); r != StopReason::None) {
       finish_run(r, true);
       return false;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    IterationStats s = optimizer->step();
+    // The interactive time limit also stops an iteration inside it; a pause, a stop or the
+    // close (interrupt) abandons it. An abandoned iteration changes nothing (nor the log).
+    auto deadline = std::chrono::steady_clock::time_point::max();
+    if (run_budget <= 0 && mode == Mode::Interactive && optimizer->params().time_limit > 0.0) {
+      deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(optimizer->params().time_limit - run_seconds));
+    }
+    Job job;
+    job.cancel = interruptible ? &interrupt : nullptr;
+    const std::optional<IterationStats> s = optimizer->step(job, deadline);
     run_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    history.push_back(s);
+    if (!s) return true;  // the action that interrupted it, or the time limit, is seen next
+    history.push_back(*s);
     if (StopReason r = criterion(); r != StopReason::None) {
       finish_run(r, true);
       return false;
@@ -687,7 +703,7 @@ struct Studio::State {
   // action is to be logged.
   bool do_wait(const ActionReader& r) {
     r.only({});
-    while (step_once()) {
+    while (step_once(false)) {
     }
     return false;
   }
@@ -1114,6 +1130,7 @@ struct Studio::State {
         continue;
       }
       if (quit) break;
+      interrupt.reset();  // the queue is empty: nothing asked to interrupt this iteration yet
       lock.unlock();
       bool going = true;
       try {
@@ -1173,6 +1190,7 @@ Studio::~Studio() {
     {
       std::lock_guard lock(s.mu);
       s.quit = true;
+      s.interrupt.request();
     }
     s.cv.notify_all();
     s.worker.join();
@@ -1226,6 +1244,8 @@ void Studio::submit(const json& action) {
   {
     std::lock_guard lock(s.mu);
     s.queue.push_back(action);
+    const std::string name = action.at("do").get<std::string>();
+    if (name == "pause" || name == "stop") s.interrupt.request();  // now, not after the iteration
   }
   s.cv.notify_all();
 }

@@ -31,6 +31,17 @@
 // the leaves at the light's edge and next to gaps move, those inside a filled shadow rarely.
 // All of it is a function of the candidates' integers: the same bytes for any thread count.
 //
+// Stopping inside an iteration: step(job, deadline) and run() poll the job's cancellation and
+// the clock inside the iteration (while candidates are made, rasterized and scored, every
+// few thousand instances or cells, and while parts are merged; the pool's workers share
+// one atomic flag), so a stop takes effect within milliseconds at any size, the first,
+// creating iteration included. A stopped iteration is abandoned before anything of the
+// optimiser's state changes: the reference, z, the iteration count (hence the next
+// iteration's random streams) stay as they were, so a later step() or run() goes on with
+// exactly the bytes it would have made had the stop not happened. Only the accept itself
+// (applying the chosen changes to the reference) is never cut short. Without a stop,
+// nothing of this changes a draw or a byte.
+//
 // Speed: a candidate is evaluated incrementally. Only the instances it changes are
 // rasterized (removed and re-added into a per-thread copy of the reference coverage), and
 // z is updated from the 16x16 tiles they touched.
@@ -98,8 +109,11 @@
 // unchanged: none of this runs, no random number is drawn for it.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -175,14 +189,22 @@ class PatternOptimizer {
                    SoftModel soft = {});
   ~PatternOptimizer();
 
-  /// Runs one iteration (the unit of cancellation: it is never cut short).
+  /// Runs one iteration (never cut short).
   IterationStats step();
+  /// Runs one iteration unless `job` is cancelled or the clock reaches `deadline` first:
+  /// both are polled before and inside the iteration (see "Stopping inside an iteration"
+  /// above), and an iteration they stop is abandoned: nothing changes and std::nullopt is
+  /// returned. (job.progress is not called.)
+  using Clock = std::chrono::steady_clock;
+  std::optional<IterationStats> step(const Job& job, Clock::time_point deadline = Clock::time_point::max());
 
   /// Iterates until a stop criterion holds (target z, time limit, iteration limit) or
-  /// `job` is cancelled, polled before every iteration: a cancellation stops within one
-  /// iteration and returns StopReason::Interrupted (it never throws for it). The reference
-  /// is always complete: interrupting loses nothing, and run() may be called again to go
-  /// on. `on_iteration` is called after every iteration, on the calling thread. Progress
+  /// `job` is cancelled. The time limit and the cancellation are polled before and inside
+  /// every iteration: either stops the run within milliseconds (an iteration it stops is
+  /// abandoned, as by step(job, deadline)); a cancellation returns StopReason::Interrupted
+  /// (it never throws for it). The reference is always complete: interrupting loses
+  /// nothing, and run() may be called again to go on. `on_iteration` is called after every
+  /// completed iteration, on the calling thread. Progress
   /// (job.progress, after every iteration, "iteration N z=Z") is the largest of
   /// iterations / max_iterations and elapsed / time_limit (of those that are set; 0 while
   /// only target_z or nothing bounds the run), and exactly 1 last when a stop criterion
@@ -249,6 +271,15 @@ class PatternOptimizer {
   CandidateChanges propose(std::size_t k);
   /// How many times the cells and g have been (re)computed.
   int cell_computations() const { return cell_computations_; }
+  /// Called at every stop poll inside an iteration of step(job, deadline) or run(job) (on
+  /// the pool's threads, concurrently: it must be thread-safe), before the poll reads the
+  /// job and the clock: lets a test cancel or pass the deadline from inside an iteration.
+  /// Empty: none. `every` > 0 polls every that many changes rasterized and parts merged
+  /// instead of the default spacing (so that a small test stops inside those loops too).
+  void set_stop_hook(std::function<void()> hook, std::size_t every = 0);
+  /// The lattice and instance cells' g computed from scratch (full-frame sums, one
+  /// thread), for checking the ones compute_cells keeps.
+  std::pair<std::vector<double>, std::vector<double>> cells_from_scratch() const;
   /// z computed from scratch by re-rendering the reference (for checking the incremental
   /// sums; the soft objective's: each layer rendered and blurred directly).
   double z_from_scratch() const;
@@ -258,6 +289,8 @@ class PatternOptimizer {
   struct Worker;
 
   void compute_cells();
+  /// Whether the iteration in progress is to be abandoned: polls the stop request (any thread).
+  bool stopping() const;
   void make_candidate(std::size_t k, Candidate& c) const;
   void restrict_candidate(Candidate& c, Worker& w) const;
   bool coverage_inside(const InstanceCoverage& cov) const;
@@ -310,6 +343,13 @@ class PatternOptimizer {
 
   int iteration_ = 0;
   std::int64_t start_ns_ = -1;
+  // The stop request of the iteration in progress (step(job, deadline)): its token, its
+  // deadline (steady clock ns; max: none) and the flag the first poll that sees it sets.
+  const CancelToken* stop_token_ = nullptr;
+  std::int64_t stop_deadline_ns_ = std::numeric_limits<std::int64_t>::max();
+  mutable std::atomic<bool> stop_{false};
+  std::function<void()> stop_hook_;
+  std::size_t poll_instances_, poll_changes_, poll_parts_;  ///< the polls' spacing (set_stop_hook)
   ExecutionContext& context_;
   ThreadPool& pool_;  ///< context_.pool()
   std::vector<std::unique_ptr<Candidate>> candidates_;

@@ -1,0 +1,187 @@
+// Stopping inside an iteration (time limit, cancellation) and the cells' sums kept by
+// compute_cells (docs/algorithms.md §1): an abandoned iteration changes nothing.
+#include <gtest/gtest.h>
+
+#include <atomic>
+
+#include "chiaro/core/guide.h"
+#include "chiaro/pattern/optimizer.h"
+#include "chiaro/pattern/pattern_file.h"
+#include "chiaro/soften/soften.h"
+#include "helpers.h"
+#include "pattern_test_util.h"
+
+using namespace chiaro;
+
+namespace {
+
+/// Requests `token` at the n-th stop poll (counted over all threads).
+struct CancelAtPoll {
+  CancelToken* token;
+  long n;
+  std::shared_ptr<std::atomic<long>> polls = std::make_shared<std::atomic<long>>(0);
+  void operator()() const {
+    if (polls->fetch_add(1) + 1 == n) token->request();
+  }
+};
+
+Job job_of(const CancelToken& token) {
+  Job job;
+  job.cancel = &token;
+  return job;
+}
+
+SoftModel soft_model_for(int w, int h) {
+  SoftenParams s;
+  s.plane_width = 1.0;
+  s.sun_diameter = 5.0;
+  s.layers = {SoftenLayer{0.4, 0.5}, SoftenLayer{1.0, 0.5}};
+  return soft_model(s, w, h);
+}
+
+}  // namespace
+
+TEST(OptimizerStop, CancelInsideTheCreatingIteration) {
+  // 1024^2, default parameters: the first iteration creates about 14,000 instances per
+  // candidate. A cancel from inside it (the 3rd poll: while the candidates are made) stops
+  // run() before the iteration ends, with the reference (empty) kept and valid.
+  PatternParams p;
+  p.width = p.height = 1024;
+  PatternOptimizer opt(builtin_guide(1024, 1024), {builtin_leaf()}, p, test::context(2));
+  CancelToken token;
+  CancelAtPoll hook{&token, 3};
+  opt.set_stop_hook(hook);
+  int completed = 0;
+  EXPECT_EQ(opt.run([&](const IterationStats&) { ++completed; }, job_of(token)), StopReason::Interrupted);
+  EXPECT_GE(hook.polls->load(), 3);
+  EXPECT_EQ(completed, 0);
+  EXPECT_EQ(opt.iterations(), 0);
+  EXPECT_TRUE(opt.instances().empty());
+  EXPECT_EQ(opt.z(), opt.z_from_scratch());
+  // A valid pattern is written and read back.
+  test::TempDir dir;
+  Pattern pat;
+  pat.shapes = opt.shapes();
+  pat.instances = opt.instances();
+  pat.params = opt.params();
+  pat.z = opt.z();
+  pat.iterations = opt.iterations();
+  pat.stop_reason = to_string(StopReason::Interrupted);
+  save_pattern(dir.file("p.json"), pat);
+  EXPECT_EQ(load_pattern(dir.file("p.json")).iterations, 0);
+}
+
+TEST(OptimizerStop, TimeLimitInsideTheCreatingIteration) {
+  // The hook lets the clock pass the limit inside the first iteration (it waits for it at the
+  // first poll): run() ends by the time limit, not after the iteration.
+  PatternParams p;
+  p.width = p.height = 1024;
+  p.time_limit = 0.001;
+  PatternOptimizer opt(builtin_guide(1024, 1024), {builtin_leaf()}, p, test::context(2));
+  opt.set_stop_hook([&] {
+    while (opt.elapsed_s() < 0.001) {
+    }
+  });
+  int completed = 0;
+  EXPECT_EQ(opt.run([&](const IterationStats&) { ++completed; }), StopReason::TimeLimit);
+  EXPECT_EQ(completed, 0);
+  EXPECT_EQ(opt.iterations(), 0);
+  EXPECT_TRUE(opt.instances().empty());
+  // step(job, deadline) with the deadline passed abandons at once.
+  EXPECT_FALSE(opt.step(Job{}, PatternOptimizer::Clock::now()).has_value());
+  EXPECT_EQ(opt.iterations(), 0);
+}
+
+TEST(OptimizerStop, AbandonedIterationsChangeNoByte) {
+  // Iterations cut off at various points (making, rasterizing, scoring, merging) leave the
+  // optimiser as it was: going on gives the same bytes as a run that was never stopped, for
+  // the sharp objective with and without merging, with a region and with the soft one.
+  struct Case {
+    const char* name;
+    bool merge, region, soft;
+  };
+  for (const Case& c : {Case{"merge", true, false, false}, Case{"seed rule", false, false, false},
+                        Case{"region", true, true, false}, Case{"soft", true, false, true},
+                        Case{"soft seed rule", false, false, true}}) {
+    SCOPED_TRACE(c.name);
+    const int size = c.soft ? 96 : 192;
+    PatternParams p;
+    p.width = p.height = size;
+    p.seed = 5;
+    p.merge = c.merge;
+    if (c.soft) {
+      p.objective = "soft";
+      p.shape_size = 0.08;
+    }
+    auto make = [&](int threads) {
+      auto o = std::make_unique<PatternOptimizer>(builtin_guide(size, size), std::vector{builtin_leaf()}, p,
+                                                  test::context(threads), c.soft ? soft_model_for(size, size) : SoftModel{});
+      if (c.region) o->set_region(size / 4, size / 4, size, size * 3 / 4);
+      return o;
+    };
+    // The uninterrupted run, counting each iteration's polls (a token never requested).
+    auto straight = make(1);
+    std::vector<long> polls;
+    CancelToken never;
+    for (int i = 0; i < 8; ++i) {
+      CancelAtPoll count{&never, -1};
+      straight->set_stop_hook(count, 1);  // a poll at every change and part
+      ASSERT_TRUE(straight->step(job_of(never)).has_value());
+      polls.push_back(count.polls->load());
+    }
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(threads);
+      auto opt = make(threads);
+      int stops = 0;
+      for (int i : {0, 1, 4}) {  // the creating iteration, then later ones
+        while (opt->iterations() < i) opt->step();
+        // Cut off at about a third, two thirds and the last of the iteration's polls.
+        for (long at : {polls[std::size_t(i)] / 3 + 1, 2 * polls[std::size_t(i)] / 3, polls[std::size_t(i)]}) {
+          CancelToken token;
+          opt->set_stop_hook(CancelAtPoll{&token, at}, 1);
+          EXPECT_FALSE(opt->step(job_of(token)).has_value()) << "iteration " << i << ", poll " << at;
+          ++stops;
+          opt->set_stop_hook({});
+          EXPECT_EQ(opt->iterations(), i);
+        }
+      }
+      EXPECT_EQ(stops, 9);
+      for (int i = opt->iterations(); i < 8; ++i) opt->step();
+      EXPECT_EQ(opt->iterations(), 8);
+      EXPECT_EQ(opt->instances(), straight->instances());
+      EXPECT_EQ(opt->z(), straight->z());
+      EXPECT_DOUBLE_EQ(opt->z(), opt->z_from_scratch());
+    }
+  }
+}
+
+TEST(OptimizerStop, CellSumsEqualTheFullRecompute) {
+  // compute_cells's sums (parallel, any thread count) give exactly the g of sequential
+  // full-frame tables, after several accepted iterations, sharp and soft; odd sizes so that
+  // the bands and strips end off their grid.
+  for (bool soft : {false, true}) {
+    for (int threads : {1, 3}) {
+      SCOPED_TRACE(testing::Message() << (soft ? "soft" : "sharp") << ", " << threads << " threads");
+      const int w = soft ? 97 : 1100, h = soft ? 83 : 70;
+      PatternParams p;
+      p.width = w;
+      p.height = h;
+      p.seed = 3;
+      if (soft) {
+        p.objective = "soft";
+        p.shape_size = 0.08;
+      }
+      const SoftModel model = soft ? soft_model_for(w, h) : SoftModel{};
+      PatternOptimizer opt(builtin_guide(w, h), {builtin_leaf()}, p, test::context(threads), model);
+      int accepted = 0;
+      for (int i = 0; i < 6; ++i) {
+        accepted += opt.step().accepted ? 1 : 0;
+        const auto [lattice, instance] = opt.cells_from_scratch();
+        ASSERT_EQ(opt.lattice_g(), lattice);
+        ASSERT_EQ(opt.instance_g(), instance);
+      }
+      EXPECT_GE(accepted, 3);
+      EXPECT_FALSE(opt.instances().empty());
+    }
+  }
+}
