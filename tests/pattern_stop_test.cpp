@@ -135,8 +135,11 @@ TEST(OptimizerStop, AbandonedIterationsChangeNoByte) {
       int stops = 0;
       for (int i : {0, 1, 4}) {  // the creating iteration, then later ones
         while (opt->iterations() < i) opt->step();
-        // Cut off at about a third, two thirds and the last of the iteration's polls.
-        for (long at : {polls[std::size_t(i)] / 3 + 1, 2 * polls[std::size_t(i)] / 3, polls[std::size_t(i)]}) {
+        // Cut off early (the 3rd poll: while the cells are computed, the first time), then at
+        // about a third, two thirds and nine tenths of the iteration's polls (a retried
+        // iteration polls a little less: its cells are kept from the first try).
+        const long n = polls[std::size_t(i)];
+        for (long at : {3L, n / 3 + 1, 2 * n / 3, 9 * n / 10}) {
           CancelToken token;
           opt->set_stop_hook(CancelAtPoll{&token, at}, 1);
           EXPECT_FALSE(opt->step(job_of(token)).has_value()) << "iteration " << i << ", poll " << at;
@@ -145,7 +148,7 @@ TEST(OptimizerStop, AbandonedIterationsChangeNoByte) {
           EXPECT_EQ(opt->iterations(), i);
         }
       }
-      EXPECT_EQ(stops, 9);
+      EXPECT_EQ(stops, 12);
       for (int i = opt->iterations(); i < 8; ++i) opt->step();
       EXPECT_EQ(opt->iterations(), 8);
       EXPECT_EQ(opt->instances(), straight->instances());

@@ -927,13 +927,14 @@ namespace {
 // A summed-area table sat ((W + 1) x (H + 1), row 0 and column 0 zero) of the per-pixel values
 // value(x, y), made in parallel: each band of rows its row prefix sums, then each strip of
 // columns the running sums down the rows. The same integers as the sequential recurrence.
-template <class T, class F>
-void parallel_sat(ThreadPool& pool, int width, int height, std::vector<T>& sat, const F& value) {
+template <class T, class F, class S>
+void parallel_sat(ThreadPool& pool, int width, int height, std::vector<T>& sat, const F& value, const S& stop) {
   const std::size_t sw = std::size_t(width) + 1;
   sat.resize(sw * std::size_t(height + 1));
   std::fill(sat.begin(), sat.begin() + std::ptrdiff_t(sw), T(0));
   constexpr int kRows = 32, kColumns = 1024;
   pool.parallel_for(std::size_t((height + kRows - 1) / kRows), [&](std::size_t b, int) {
+    if (stop()) return;  // the table is then left unfinished (compute_cells gives up)
     const int y1 = std::min(height, int(b + 1) * kRows);
     for (int y = int(b) * kRows; y < y1; ++y) {
       T* row = sat.data() + std::size_t(y + 1) * sw;
@@ -942,7 +943,9 @@ void parallel_sat(ThreadPool& pool, int width, int height, std::vector<T>& sat, 
       for (int x = 0; x < width; ++x) row[x + 1] = sum += value(x, y);
     }
   });
+  if (stop()) return;
   pool.parallel_for(std::size_t((int(sw) + kColumns - 1) / kColumns), [&](std::size_t b, int) {
+    if (stop()) return;
     const std::size_t x0 = b * kColumns, x1 = std::min(sw, x0 + kColumns);
     for (int y = 1; y < height; ++y) {
       const T* above = sat.data() + std::size_t(y) * sw;
@@ -955,23 +958,28 @@ void parallel_sat(ThreadPool& pool, int width, int height, std::vector<T>& sat, 
 }  // namespace
 
 void PatternOptimizer::compute_cells() {
+  // A stop inside an iteration (stopping()) gives up: the cells stay invalid (a function of
+  // the reference, recomputed by the next iteration).
   const std::size_t sw = std::size_t(width_) + 1;
+  auto stop = [&] { return stopping(); };
   if (soft()) {  // D(I') = 1 - M of the soft mask, quantised to 1/65535 (soft_shadow_, kept by accept)
     const std::uint16_t* d = soft_shadow_.data();
     parallel_sat(pool_, width_, height_, sat_soft_,
-                 [&](int x, int y) { return std::int64_t(d[std::size_t(y) * width_ + x]); });
+                 [&](int x, int y) { return std::int64_t(d[std::size_t(y) * width_ + x]); }, stop);
   } else {
     const std::uint16_t* c = counts_.data();
     parallel_sat(pool_, width_, height_, sat_cover_,
-                 [&](int x, int y) { return std::int32_t(c[std::size_t(y) * width_ + x] ? 1 : 0); });
+                 [&](int x, int y) { return std::int32_t(c[std::size_t(y) * width_ + x] ? 1 : 0); }, stop);
   }
+  if (stopping()) return;
   if (merging() && !soft()) {  // aiming: each instance's error, |V - V'| summed over its pixel boxes
     const std::uint16_t* c = counts_.data();
     const std::uint16_t* g = guide_q_.data();
     parallel_sat(pool_, width_, height_, sat_err_, [&](int x, int y) {
       const std::size_t i = std::size_t(y) * width_ + x;
       return std::int64_t(c[i] ? g[i] : kOne - g[i]);
-    });
+    }, stop);
+    if (stopping()) return;
     instance_err_.resize(reference_.size());
     constexpr std::size_t kChunk = 4096;
     pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int) {
@@ -1408,6 +1416,7 @@ std::optional<IterationStats> PatternOptimizer::step(const Job& job, Clock::time
                 : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count());
   if (stopping()) return std::nullopt;
   if (!cells_valid_) compute_cells();
+  if (stopping()) return std::nullopt;
   const std::size_t k = candidates_.size();
   pool_.parallel_for(k, [&](std::size_t i, int worker) {
     if (stopping()) return;
