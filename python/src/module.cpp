@@ -22,7 +22,7 @@ PYBIND11_MODULE(_chiaro, m) {
   // The library's warnings (a former key converted) are Python warnings (FutureWarning: shown
   // by default; a filter may turn them into errors, which the reading call then raises).
   chiaro::set_warning_sink([](const std::string& text) {
-    py::gil_scoped_acquire gil;
-    if (PyErr_WarnEx(PyExc_FutureWarning, ("chiaro: " + text).c_str(), 1) != 0) throw py::error_already_set();
+    pybind11::gil_scoped_acquire gil;
+    if (PyErr_WarnEx(PyExc_FutureWarning, ("chiaro: " + text).c_str(), 1) != 0) throw pybind11::error_already_set();
   });
 }

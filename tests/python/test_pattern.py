@@ -236,7 +236,7 @@ def test_soft_objective_fits_the_soft_mask():
     assert opt.pattern().params["objective"] == "soft"
     # the [soften] it fitted is recorded, so `chiaro soften` of the file alone makes that mask
     recorded = json.loads(opt.pattern().to_json())
-    assert recorded["version"] == 3 and recorded["soften"]["sun_diameter"] > 0
+    assert recorded["version"] == 4 and recorded["soften"]["sun_diameter"] > 0
     sharp = chiaro.PatternOptimizer(width=64, height=64, seed=3, max_iterations=5, threads=1)
     sharp.run()
     assert "soften" not in json.loads(sharp.pattern().to_json())

@@ -49,15 +49,6 @@ const std::string& host_tag() {
   return tag;
 }
 
-// Replaces every occurrence of `from` in `text` by `to`.
-std::string replace_all(std::string text, const std::string& from, const std::string& to) {
-  if (from.empty()) return text;
-  for (std::size_t p = text.find(from); p != std::string::npos; p = text.find(from, p + to.size())) {
-    text.replace(p, from.size(), to);
-  }
-  return text;
-}
-
 // What a special file is, for messages.
 const char* special_kind(mode_t mode) {
   if (S_ISDIR(mode)) return "is a directory";
@@ -150,11 +141,7 @@ void write_atomically(const std::string& path, const std::function<void(const st
   require_output_replaceable(path);
   const std::string tmp = temporary_path_for(path);
   try {
-    try {
-      write(tmp);
-    } catch (const Error& e) {
-      throw Error(replace_all(e.what(), tmp, path), e.kind());  // messages name the destination
-    }
+    write(tmp);
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
       throw Error("cannot write '" + path + "': " + std::strerror(errno), ErrorKind::Io);
     }

@@ -446,7 +446,11 @@ int line_of(const toml::node& n) { return int(n.source().begin.line); }
 }  // namespace
 
 void read_sun_table(const toml::table* table, const std::string& file, const std::string& dir, Sun& sun) {
-  read_sun(table, file, dir, sun);
+  toml::table root;
+  if (table) root.insert("sun", *table);
+  std::vector<SceneFileRef> files = scene_file_refs(root);  // the one list of path keys, as load_scene
+  for (SceneFileRef& f : files) f.path = resolve(dir, f.path);
+  read_sun(table, file, files, sun);
 }
 
 void read_render_table(const toml::table* table, const std::string& file, RenderSettings& render) {
