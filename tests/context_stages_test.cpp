@@ -155,7 +155,7 @@ TEST(Progress, OptimiserFractionsRiseToOneOnTheCallingThread) {
   EXPECT_FALSE(other_thread);
 }
 
-// A render cancelled from another thread keeps the rows done: a prefix of rows equal to
+// A render cancelled while it runs keeps the rows done: a prefix of rows equal to
 // the full render's, the rest 0; rows_done says how many.
 TEST(Cancel, RenderStopsWithinOneRowAndKeepsTheRowsDone) {
   const Scene scene = builtin_scene();
@@ -167,28 +167,21 @@ TEST(Cancel, RenderStopsWithinOneRowAndKeepsTheRowsDone) {
   EXPECT_TRUE(full_stats.complete);
   EXPECT_EQ(full_stats.rows_done, o.height);
 
+  // The request comes from the progress callback once 16 rows are reported (deterministic:
+  // a separate cancelling thread could be starved on a loaded machine until the render ends).
   CancelToken token;
-  std::atomic<int> reported{0};
   std::atomic<int> at_request{-1};
-  std::atomic<bool> canceller_running{false};
   Job job;
   job.cancel = &token;
   job.progress = [&](double f, std::string_view) {
-    reported.store(int(f * o.height + 0.5));
-    // On a loaded machine the other thread may not have started yet: wait for it once
-    // (not for its request, which lands while the rows go on).
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (!canceller_running.load() && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    const int reported = int(f * o.height + 0.5);
+    if (reported >= 16 && at_request.load() < 0) {
+      at_request.store(reported);
+      token.request();
+    }
   };
-  std::thread canceller([&] {
-    canceller_running.store(true);
-    while (reported.load() < 16) std::this_thread::yield();
-    at_request.store(reported.load());
-    token.request();
-  });
   RenderStats stats;
   const Image part = r.render(view, o, nullptr, &stats, job);
-  canceller.join();
   EXPECT_FALSE(stats.complete);
   EXPECT_GE(stats.rows_done, at_request.load());
   // Rows under way when the request came finish (at most a band of 4 rows per thread
