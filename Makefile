@@ -30,7 +30,7 @@ FUZZ_TARGETS := image mesh config scene pattern strokes cbrt frames colours
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: setup build install demo check check-asan check-farm setup-farm bench clean setup-fuzz fuzz-build fuzz \
-  blender-addon setup-blender check-blender blender-screenshots
+  blender-addon setup-blender check-blender blender-screenshots docs-images
 
 # Installs the Debian packages of $(1) that are missing.
 define apt_install
@@ -108,13 +108,17 @@ check-blender: setup-blender build
 	$(MAKE) blender-addon
 	tests/blender/run.sh $(BUILD)
 
-# docs/img/blender_*.png: the add-on's panels in Blender's UI under Xvfb (blender/screenshots.py).
-blender-screenshots: blender-addon
-	BLENDER_USER_SCRIPTS=$$(mktemp -d) BLENDER_USER_CONFIG=$$(mktemp -d) sh -c '\
-	  blender -b --factory-startup -noaudio --python-exit-code 1 -P blender/screenshots.py -- setup $(BUILD) $(BUILD)/shots.blend && \
-	  xvfb-run -a -s "-screen 0 1500x1500x24" blender $(BUILD)/shots.blend --enable-event-simulate -noaudio \
-	    -P blender/screenshots.py -- shoot $(BUILD) $(BUILD)/shots'
-	cp $(BUILD)/shots/blender_*.png docs/img/
+# docs/img/blender_*.png: the add-on's panels in Blender's UI under Xvfb (blender/screenshots.py)
+# and Cycles renders (blender/docs_render.py), scaled down: the blender part of docs-images.
+blender-screenshots: setup-blender build
+	/usr/bin/python3 tools/docs_images.py $(BUILD) blender
+
+# docs/img/*.png: every picture of README.md and docs/ (tools/docs_images.py, a few minutes):
+# the demo's files, the Python tutorial's blocks, the studio tutorial's log replayed under Xvfb
+# (docs/tutorial-studio.json) and headless Blender. DOCS_PARTS picks some of: demo python studio blender.
+DOCS_PARTS ?=
+docs-images: setup-blender build
+	/usr/bin/python3 tools/docs_images.py $(BUILD) $(DOCS_PARTS)
 
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
 check-asan: setup
