@@ -159,14 +159,13 @@ STUDIO_SHOTS = ("lightview", "guide", "optimise", "leaves", "soft", "breeze", "e
 
 
 def studio(build, im):
-    """docs/tutorial-studio.json replayed into a fresh project under Xvfb; its screenshots."""
+    """The studio tutorial's blocks (docs/tutorial-studio.md: its log docs/tutorial-studio.json
+    replayed into a fresh project under Xvfb, then the CLI on the exports); its screenshots."""
     w = os.path.join(im.work, "studio")
     shutil.rmtree(w, ignore_errors=True)
-    os.makedirs(w)
+    run([PYTHON, os.path.join(ROOT, "tests", "docs", "run_blocks.py"), build,
+         os.path.join(ROOT, "docs", "tutorial-studio.md"), "--keep", w])
     project = os.path.join(w, "my-project")
-    env = dict(os.environ, LP_NUM_THREADS="1")
-    run(["xvfb-run", "-a", "-s", "-screen 0 1280x800x24", os.path.join(build, "bin", "chiaro-studio"), project,
-         "--replay", os.path.join(ROOT, "docs", "tutorial-studio.json"), "--quit", "--threads", "2"], env=env)
     for s in STUDIO_SHOTS:
         im.one(os.path.join(project, "shots", s + ".png"), "studio_%s.png" % s, 720)
     im.one(os.path.join(project, "out", "mask_soft.png"), "studio_export_soft.png", 256)

@@ -6,8 +6,8 @@ breaks the build and not the reader:
 
 A block runs when its fence's info string has the word `run` after the language:
 ```` ```sh run ```` (bash -euo pipefail) or ```` ```python run ````. The page's blocks run in
-order in one fresh folder (a temporary one, or DIR with --keep), where `examples` links to the
-repository's examples/, BUILD/bin (chiaro, chiaro-studio) comes first on PATH and the built
+order in one fresh folder (a temporary one, or DIR with --keep), where `examples` and `docs`
+link to the repository's, BUILD/bin (chiaro, chiaro-studio) comes first on PATH and the built
 module BUILD/python is importable; Python blocks share one namespace, as if typed into one
 interpreter session. Other blocks (```sh, ```python, ```text ...) are shown, not run.
 Exit 0 when every block ran, 1 naming the page, the block's line and what failed."""
@@ -63,9 +63,10 @@ def main():
         os.makedirs(work, exist_ok=True)
     else:
         work = tempfile.mkdtemp(prefix="chiaro-docs-")
-    link = os.path.join(work, "examples")
-    if not os.path.lexists(link):
-        os.symlink(os.path.join(ROOT, "examples"), link)
+    for name in ("examples", "docs"):  # as a reader in the repository's folder sees them
+        link = os.path.join(work, name)
+        if not os.path.lexists(link):
+            os.symlink(os.path.join(ROOT, name), link)
     os.environ["PATH"] = os.path.join(build, "bin") + os.pathsep + os.environ.get("PATH", "")
     pypath = os.path.join(build, "python")
     os.environ["PYTHONPATH"] = pypath + os.pathsep + os.environ.get("PYTHONPATH", "")
