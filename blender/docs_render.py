@@ -5,7 +5,7 @@
 OUT.blend is what `blender/screenshots.py -- setup` saved (a ground, a ball with the
 interpolative material, a Sun with a pattern softened and applied). Writes
 FOLDER/cycles_render.png (Cycles through the soft mask's plane) and FOLDER/cycles_breeze.png
-(frame 2 of a two-frame Breeze on the same plane); fixed seed and sample count."""
+(frame 24 of a 24-frame Breeze on the same plane); fixed seed and sample count."""
 import os
 import sys
 
@@ -41,7 +41,7 @@ sun = bpy.data.objects["sun"]
 for o in sc.objects:
     o.select_set(o is sun)
 bpy.context.view_layer.objects.active = sun
-sun.data.chiaro.breeze_frames = 2
+sun.data.chiaro.breeze_frames = 24
 bpy.ops.chiaro.breeze()
-sc.frame_set(2)
+sc.frame_set(24)
 render("cycles_breeze.png")
