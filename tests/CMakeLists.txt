@@ -76,3 +76,5 @@ endif()
 
 # The studio app (apps/studio): replayed logs under Xvfb, label "studio".
 add_subdirectory(studio)
+# The docs: pictures, tutorials that run (label "docs").
+add_subdirectory(docs)
