@@ -13,8 +13,10 @@ PART is any of
   blender  the add-on's panels (`make blender-screenshots`'s blender/screenshots.py) and a
            Cycles render through the soft mask (blender/docs_render.py), Blender under Xvfb;
 default: all four. `make docs-images` runs it. Every input is built in or in the repository and
-every seed fixed, so a rerun writes the same pictures (the studio's and Blender's screenshots
-are drawn by Mesa's llvmpipe, the same pixels on one machine). Each picture is scaled down and
+every seed fixed, so a rerun writes the same pictures (the studio's screenshots are drawn by
+Mesa's llvmpipe: the same pixels on one machine), but for Blender's: blender_optimise.png
+shows a modal run stopped by a simulated Esc after a moment (its iteration count depends on
+the machine's speed), and Cycles' renders differ in a few pixels from run to run. Each picture is scaled down and
 written as 8-bit PNG (a 256-colour palette where that keeps it under 250 KB)."""
 import argparse
 import os
