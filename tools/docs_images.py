@@ -157,7 +157,7 @@ def python_part(build, im):
     im.strip([os.path.join(w, "frame_%02d.png" % f) for f in (0, 12, 24, 36)], "py_frames.png", 150, pad=4)
 
 
-STUDIO_SHOTS = ("lightview", "guide", "optimise", "leaves", "soft", "breeze", "export")
+STUDIO_SHOTS = ("lightview", "guide", "optimise", "leaves", "soft", "breeze")
 
 
 def studio(build, im):
