@@ -44,7 +44,7 @@ class Images:
         self.written = []
 
     def tmp(self, name):
-        return os.path.join(self.work, "img", name)
+        return os.path.join(self.work, "staging", name)
 
     def finish(self, staged, name):
         """Copies a staged 8-bit PNG to OUT/NAME, as a palette PNG when it is too big."""
