@@ -9,7 +9,8 @@ A block runs when its fence's info string has the word `run` after the language:
 order in one fresh folder (a temporary one, or DIR with --keep), where `examples` and `docs`
 link to the repository's, BUILD/bin (chiaro, chiaro-studio) comes first on PATH and the built
 module BUILD/python is importable; Python blocks share one namespace, as if typed into one
-interpreter session. Other blocks (```sh, ```python, ```text ...) are shown, not run.
+interpreter session. Other blocks (```sh, ```python, ```text ...) are shown, not run;
+```python blender-run blocks are Blender's (tests/blender/test_tutorial.py runs them).
 Exit 0 when every block ran, 1 naming the page, the block's line and what failed."""
 import argparse
 import os
