@@ -16,7 +16,8 @@ default: all four. `make docs-images` runs it. Every input is built in or in the
 every seed fixed, so a rerun writes the same pictures (the studio's screenshots are drawn by
 Mesa's llvmpipe: the same pixels on one machine), but for Blender's: blender_optimise.png
 shows a modal run stopped by a simulated Esc after a moment (its iteration count depends on
-the machine's speed), and Cycles' renders differ in a few pixels from run to run. Each picture is scaled down and
+the machine's speed), and Cycles' renders differ at the noise level from run to run (two runs:
+26 % of the pixels, by at most 0.055; the cause is not known yet). Each picture is scaled down and
 written as 8-bit PNG (a 256-colour palette where that keeps it under 250 KB)."""
 import argparse
 import os
