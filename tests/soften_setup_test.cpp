@@ -10,6 +10,7 @@
 
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/overrides.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/params.h"
 #include "chiaro/render/scene.h"
@@ -183,27 +184,41 @@ TEST(PatternSetup, RecordedThenConfigThenOverrides) {
   EXPECT_EQ(p.seed, 7u);
   EXPECT_EQ(p.cell_size, 0.25);
   EXPECT_EQ(p.candidates, 5);
-  // ...and the overrides override in turn (JSON: a seed above 2^63 - 1 too).
-  const nlohmann::json given = {{"candidates", 9}, {"seed", 18446744073709551615ull}};
+  // ...and the overrides override in turn (a seed above 2^63 - 1 too, which TOML cannot hold).
+  ParamOverrides given;
+  given.source = "kwargs";
+  given.set("candidates", std::int64_t(9));
+  given.set("seed", std::uint64_t(18446744073709551615ull));
   in.overrides = &given;
-  in.overrides_source = "kwargs";
   p = pattern_setup(in);
   EXPECT_EQ(p.cell_size, 0.25);
   EXPECT_EQ(p.candidates, 9);
   EXPECT_EQ(p.seed, 18446744073709551615ull);
-  // Each input's messages name it and the key; the thresholds' order is checked after all.
-  const nlohmann::json bad = {{"candidates", 0}};
-  in.overrides = &bad;
-  EXPECT_NE(error_of([&] { pattern_setup(in); }).find("kwargs: pattern.candidates = 0 is out of range [1, 1024]"),
-            std::string::npos)
-      << error_of([&] { pattern_setup(in); });
-  const nlohmann::json unknown = {{"cells", 4}};
-  in.overrides = &unknown;
-  EXPECT_NE(error_of([&] { pattern_setup(in); }).find("kwargs: pattern: unknown key 'cells'"), std::string::npos)
-      << error_of([&] { pattern_setup(in); });
-  const nlohmann::json order = {{"scale_min", 3.0}, {"scale_max", 2.0}};
-  in.overrides = &order;
-  EXPECT_NE(error_of([&] { pattern_setup(in); }).find("pattern.scale_min = 3 must not exceed"), std::string::npos);
+  // Each input's messages name it and the key, in the words of the TOML reader (the
+  // overrides are read by it); the thresholds' order is checked after all.
+  auto message = [&](std::vector<std::pair<std::string, ParamValue>> values) {
+    ParamOverrides o;
+    o.source = "kwargs";
+    for (auto& [k, v] : values) o.set(k, v);
+    in.overrides = &o;
+    return error_of([&] { pattern_setup(in); });
+  };
+  EXPECT_EQ(message({{"candidates", std::int64_t(0)}}), "kwargs: pattern.candidates = 0 is out of range [1, 1024]");
+  EXPECT_EQ(message({{"candidates", 2.5}}), "kwargs: pattern.candidates: expected an integer");
+  EXPECT_EQ(message({{"candidates", std::uint64_t(18446744073709551615ull)}}),
+            "kwargs: pattern.candidates = 18446744073709551615 is out of range [1, 1024]");
+  EXPECT_EQ(message({{"wrap", std::int64_t(1)}}), "kwargs: pattern.wrap: expected true or false");
+  EXPECT_EQ(message({{"orient", std::string("up")}}), "kwargs: pattern.orient = \"up\" is not one of: auto, none");
+  EXPECT_EQ(message({{"cells", std::int64_t(4)}}), "kwargs: pattern.cells: unknown key");
+  EXPECT_EQ(message({{"cells", std::uint64_t(18446744073709551615ull)}}), "kwargs: pattern.cells: unknown key");
+  EXPECT_NE(message({{"scale_min", 3.0}, {"scale_max", 2.0}}).find("kwargs: pattern.scale_min = 3 must not exceed"),
+            std::string::npos);
+  // The same key and value in a file: the same words, with the file and line in front.
+  const ProjectConfig same = open_project_config(f.config("[pattern]\ncandidates = 0\n"));
+  PatternSetupInputs from_file;
+  from_file.config = same.table();
+  from_file.config_file = same.file;
+  EXPECT_EQ(error_of([&] { pattern_setup(from_file); }), same.file + ":2: pattern.candidates = 0 is out of range [1, 1024]");
   const std::string bad_config = f.config("[pattern]\ncell_size = 2\n");
   const ProjectConfig bad_file = open_project_config(bad_config);
   in.config = bad_file.table();

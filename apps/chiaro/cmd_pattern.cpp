@@ -14,6 +14,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/hash.h"
+#include "chiaro/core/overrides.h"
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/pattern/memory.h"
@@ -68,14 +69,54 @@ std::string csv_row(const IterationStats& s) {
   return buf;
 }
 
-/// Throws naming `flag` if the value it set in `probe` (all else default) is out of the
-/// parameter's range: the flags have the TOML keys' ranges, and the flag's name.
-void check_flag(const CLI::Option* option, const PatternParams& probe) {
-  if (!option->count()) return;
-  try {
-    probe.validate();
-  } catch (const Error& e) {
-    throw Error(option->get_name() + " " + option->as<std::string>() + ": " + e.what());
+constexpr const char* kFlagsSource = "the command line";
+
+/// The [pattern] keys the flags set, for pattern_setup (with --size when `with_size`), each
+/// with its flag.
+ParamOverrides flag_overrides(const PatternOptions& o, bool with_size,
+                              std::vector<std::pair<std::string, const CLI::Option*>>* flags = nullptr) {
+  ParamOverrides out;
+  out.source = kFlagsSource;
+  auto given = [&](const CLI::Option* option, const char* key, ParamValue v) {
+    if (!option->count()) return;
+    out.set(key, std::move(v));
+    if (flags) flags->emplace_back(key, option);
+  };
+  given(o.seed, "seed", std::uint64_t(o.flags.seed));
+  given(o.candidates, "candidates", std::int64_t(o.flags.candidates));
+  given(o.time_limit, "time_limit", double(o.flags.time_limit));
+  given(o.max_iterations, "max_iterations", std::int64_t(o.flags.max_iterations));
+  given(o.target_z, "target_z", double(o.flags.target_z));
+  given(o.objective, "objective", std::string(o.flags.objective));
+  if (with_size && !o.size.empty()) {
+    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
+    out.set("width", std::int64_t(s.width));
+    out.set("height", std::int64_t(s.height));
+  }
+  return out;
+}
+
+/// Throws naming the flag whose value is out of its key's range (pattern_setup's check and
+/// message, the flag in front: "--candidates 0: pattern.candidates = 0 is out of range [1, 1024]").
+void check_flags(const PatternOptions& o) {
+  std::vector<std::pair<std::string, const CLI::Option*>> flags;
+  const ParamOverrides all = flag_overrides(o, false, &flags);
+  for (const auto& [key, option] : flags) {
+    ParamOverrides one;
+    one.source = kFlagsSource;
+    for (const auto& [k, v] : all.values) {
+      if (k == key) one.set(k, v);
+    }
+    PatternSetupInputs in;
+    in.overrides = &one;
+    try {
+      pattern_setup(in);
+    } catch (const Error& e) {
+      std::string what = e.what();
+      const std::string prefix = std::string(kFlagsSource) + ": ";
+      if (what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());
+      throw Error(option->get_name() + " " + option->as<std::string>() + ": " + what);
+    }
   }
 }
 
@@ -90,21 +131,7 @@ void check_pattern_options(const PatternOptions& o) {
   if (!o.mask.empty()) require_image_extension(o.mask, "--mask");
   if (!o.soft_mask.empty()) require_image_extension(o.soft_mask, "--soft-mask");
   check_layers_out(o.layers_out);
-  {
-    const PatternParams d;
-    PatternParams p = d;
-    p.candidates = o.flags.candidates;
-    check_flag(o.candidates, p);
-    p = d;
-    p.time_limit = o.flags.time_limit;
-    check_flag(o.time_limit, p);
-    p = d;
-    p.max_iterations = o.flags.max_iterations;
-    check_flag(o.max_iterations, p);
-    p = d;
-    p.target_z = o.flags.target_z;
-    check_flag(o.target_z, p);
-  }
+  check_flags(o);
 }
 
 /// The parameters an optimisation runs with.
@@ -150,24 +177,12 @@ PatternSetup resolve_setup(const PatternOptions& o) {
   }
   const ProjectConfig config = open_project_config(o.config);
   // The flags over --config over the continued pattern's parameters (pattern_setup).
-  nlohmann::json flags = nlohmann::json::object();
-  if (o.seed->count()) flags["seed"] = o.flags.seed;
-  if (o.candidates->count()) flags["candidates"] = o.flags.candidates;
-  if (o.time_limit->count()) flags["time_limit"] = o.flags.time_limit;
-  if (o.max_iterations->count()) flags["max_iterations"] = o.flags.max_iterations;
-  if (o.target_z->count()) flags["target_z"] = o.flags.target_z;
-  if (o.objective->count()) flags["objective"] = o.flags.objective;
-  if (!o.size.empty()) {
-    const Size s = parse_size(o.size, "--size", PatternParams::kMaxSize);
-    flags["width"] = s.width;
-    flags["height"] = s.height;
-  }
+  const ParamOverrides flags = flag_overrides(o, true);
   PatternSetupInputs inputs;
   if (base) inputs.recorded = &base->params;
   inputs.config = config.table();
   inputs.config_file = o.config;
   inputs.overrides = &flags;
-  inputs.overrides_source = "the command line";
   PatternParams params = pattern_setup(inputs);
   if (base && (params.width != base->params.width || (params.height != 0 && params.height != base->params.height))) {
     const std::string size = std::to_string(base->params.width) + "x" + std::to_string(base->params.height);

@@ -23,6 +23,7 @@
 #include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/image.h"
+#include "chiaro/core/overrides.h"
 
 namespace toml {
 inline namespace v3 {
@@ -89,6 +90,11 @@ std::vector<std::array<std::uint32_t, 3>> triangle_rows(const py::handle& o, con
 /// What a Python callback returned, as "stop?": None and False continue, True stops
 /// (numpy booleans too); anything else raises TypeError naming `what`.
 bool callback_stops(const py::handle& result, const std::string& what);
+
+/// Python keyword arguments as a section's overrides (chiaro/core/parameters.h): bool, int
+/// (to 2^64 - 1), float, str; None is left out (the default). Other types throw
+/// chiaro::Error (Input) naming "<source>: section.key". `source` names them in messages.
+ParamOverrides kwargs_to_overrides(const py::dict& kwargs, const std::string& section, const std::string& source);
 
 /// Builds the TOML table { section: { key: value, ... } } from Python keyword arguments:
 /// bool, int, float, str, lists of them and lists of dicts (arrays of tables). Other

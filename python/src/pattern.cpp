@@ -37,7 +37,7 @@ nlohmann::json python_to_json(const py::handle& o) {
 }
 
 /// PatternParams from an optional TOML file and keyword arguments (which override it),
-/// through the library's own readers: names, ranges and messages are the TOML keys'.
+/// through pattern_setup: names, ranges and messages are the TOML keys'.
 struct ParamsSource {
   PatternParams params;
   SoftenParams soften;
@@ -48,18 +48,14 @@ ParamsSource pattern_params_from(const py::object& config, const py::dict& kwarg
   ParamsSource out;
   const ProjectConfig file =
       open_project_config(config.is_none() ? "" : path_arg(config, source + ": config"));
+  // The keyword arguments over the file, through the set-up the CLI's flags go through: the
+  // same checks and messages as the file's keys (naming `source` and the key).
+  const ParamOverrides given = kwargs_to_overrides(kwargs, "pattern", source);
   PatternSetupInputs setup;
   setup.config = file.table();
   setup.config_file = file.file;
+  setup.overrides = &given;
   out.params = pattern_setup(setup);
-  // The keyword arguments over it, read by the file's reader: the same message as the CLI's
-  // for the same key and value (pattern_setup's JSON overrides word type errors otherwise).
-  read_pattern_params(kwargs_to_toml(kwargs, "pattern", source), source, out.params);
-  try {
-    out.params.validate();
-  } catch (const Error& e) {
-    throw Error(source + ": " + e.what(), e.kind());
-  }
   out.soften = soften_setup(file.soften_inputs());
   out.has_soften = file.given() && file.table()->contains("soften");
   return out;

@@ -246,6 +246,41 @@ bool to_node(const py::handle& v, toml::array& out, const std::string& at) {
 
 }  // namespace
 
+ParamOverrides kwargs_to_overrides(const py::dict& kwargs, const std::string& section, const std::string& source) {
+  ParamOverrides out;
+  out.source = source;
+  for (auto [k, v] : kwargs) {
+    const std::string key = py::str(k);
+    if (v.is_none()) continue;  // None = the default
+    const std::string at = where(source, section, key);
+    if (PyBool_Check(v.ptr())) {
+      out.set(key, v.cast<bool>());
+    } else if (PyLong_Check(v.ptr()) || (PyIndex_Check(v.ptr()) && !PyFloat_Check(v.ptr()))) {
+      const py::object n = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
+      if (!n) throw py::error_already_set();
+      int overflow = 0;
+      const long long i = PyLong_AsLongLongAndOverflow(n.ptr(), &overflow);
+      if (overflow == 0) {
+        out.set(key, std::int64_t(i));
+      } else {
+        const unsigned long long u = overflow > 0 ? PyLong_AsUnsignedLongLong(n.ptr()) : 0;
+        if (overflow < 0 || (u == static_cast<unsigned long long>(-1) && PyErr_Occurred())) {
+          PyErr_Clear();
+          throw Error(at + " = " + std::string(py::str(n)) + ": the integer does not fit in 64 bits");
+        }
+        out.set(key, std::uint64_t(u));
+      }
+    } else if (PyFloat_Check(v.ptr()) || py::isinstance<py::float_>(v)) {
+      out.set(key, v.cast<double>());
+    } else if (PyUnicode_Check(v.ptr())) {
+      out.set(key, v.cast<std::string>());
+    } else {
+      throw Error(at + ": unsupported value type " + std::string(py::str(py::type::of(v).attr("__name__"))));
+    }
+  }
+  return out;
+}
+
 toml::table kwargs_to_toml(const py::dict& kwargs, const std::string& section, const std::string& source) {
   toml::table inner;
   for (auto [k, v] : kwargs) {

@@ -260,3 +260,31 @@ def test_max_memory_refuses_a_size_with_the_estimate(cli, tmp_path):
             chiaro.PatternOptimizer(width=64, max_memory=bad)
         assert "max_memory" in str(e.value)
     assert chiaro.PatternOptimizer(width=64, max_memory=1).step().iteration == 1
+
+
+def test_keywords_and_cli_flags_make_the_same_pattern(cli, tmp_path):
+    # The keyword arguments and the CLI's flags are one overrides input of pattern_setup:
+    # the same keys and values give the same parameters and the same PATTERN.json bytes.
+    flags = tmp_path / "flags.json"
+    cli("pattern", "--size", "40x32", "--seed", "18446744073709551615", "--candidates", "5", "--max-iterations", "6",
+        "--target-z", "0.01", "--threads", "2", "--no-timing", "-q", "-o", flags)
+    opt = chiaro.PatternOptimizer(width=40, height=32, seed=2**64 - 1, candidates=5, max_iterations=6, target_z=0.01,
+                                  threads=1)
+    assert opt.run() == "max_iterations"
+    keywords = tmp_path / "keywords.json"
+    opt.save(keywords, include_timing=False)
+    assert json.loads(flags.read_text())["parameters"] == opt.params
+    assert keywords.read_bytes() == flags.read_bytes()
+
+
+def test_a_bad_keyword_value_is_a_value_error_naming_the_key():
+    for kwargs, words in [
+        ({"candidates": 0}, "PatternOptimizer: pattern.candidates = 0 is out of range [1, 1024]"),
+        ({"candidates": 2.5}, "PatternOptimizer: pattern.candidates: expected an integer"),
+        ({"seed": 2**64}, "PatternOptimizer: pattern.seed = 18446744073709551616: the integer does not fit in 64 bits"),
+        ({"candidates": 2**64 - 1}, "PatternOptimizer: pattern.candidates = 18446744073709551615 is out of range [1, 1024]"),
+        ({"orient": ["auto"]}, "PatternOptimizer: pattern.orient: unsupported value type list"),
+    ]:
+        with pytest.raises(ValueError) as e:
+            chiaro.PatternOptimizer(**kwargs)
+        assert str(e.value) == words

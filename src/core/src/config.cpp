@@ -1,10 +1,15 @@
 #include "chiaro/core/config.h"
 
+#include <cstdint>
+#include <limits>
 #include <sstream>
 #include <string_view>
+#include <type_traits>
+#include <variant>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/overrides.h"
 
 namespace chiaro {
 
@@ -66,6 +71,29 @@ void require_known_sections(const toml::table& root, const std::string& file,
     if (!known) throw Error(file + ": unknown section or key '" + std::string(key.str()) + "'");
     if (!node.is_table()) throw Error(file + ": '" + std::string(key.str()) + "' must be a table");
   }
+}
+
+toml::table overrides_document(const ParamOverrides& overrides, std::string_view section, WideValues& wide) {
+  toml::table inner;
+  for (const auto& [key, value] : overrides.values) {
+    std::visit(
+        [&](const auto& v) {
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::uint64_t>) {
+            if (v > std::uint64_t(std::numeric_limits<std::int64_t>::max())) {
+              wide.emplace_back(key, v);
+            } else {
+              inner.insert_or_assign(key, std::int64_t(v));
+            }
+          } else {
+            inner.insert_or_assign(key, v);
+          }
+        },
+        value);
+  }
+  toml::table root;
+  root.insert_or_assign(section, std::move(inner));
+  return root;
 }
 
 ConfigSection::ConfigSection(const toml::table* table, std::string section, std::string file)

@@ -7,6 +7,7 @@
 #include "chiaro/core/parameters_read.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/json_reader.h"
+#include "chiaro/core/overrides.h"
 
 namespace chiaro {
 
@@ -175,11 +176,12 @@ void read_pattern_params(const JsonValue& value, PatternParams& params, int file
 PatternParams pattern_setup(const PatternSetupInputs& in) {
   PatternParams params = in.recorded ? *in.recorded : PatternParams{};
   if (in.config) read_pattern_params(*in.config, in.config_file, params);
-  if (in.overrides && !in.overrides->is_null()) {
-    const nlohmann::json doc = {{"pattern", *in.overrides}};  // so that messages name the path "pattern.key"
-    const JsonValue root(doc, in.overrides_source);
-    JsonObject top = root.object();
-    read_pattern_params(top.required("pattern"), params);
+  if (in.overrides && !in.overrides->empty()) {
+    // The keys as a file of their own, read by the file's reader: the same checks and messages.
+    WideValues wide;
+    const toml::table doc = overrides_document(*in.overrides, "pattern", wide);
+    read_pattern_params(doc, in.overrides->source, params);
+    assign_wide(table(), wide, in.overrides->source, params);
   }
   return params;
 }

@@ -275,7 +275,6 @@ Params read_params(const toml::table& root, const std::string& file) {
   p.pattern = pattern_setup(pattern);
   p.soften = soften_setup(config.soften_inputs());
   read_motion_params(*config.table(), file, p.motion);
-  p.pattern.validate();
   return p;
 }
 

@@ -9,6 +9,7 @@
 
 #include "chiaro/core/config.h"
 #include "chiaro/core/json_reader.h"
+#include "chiaro/core/overrides.h"
 #include "chiaro/core/parameters.h"
 
 namespace chiaro {
@@ -24,6 +25,26 @@ template <class S>
 void ParamTable<S>::read(JsonObject& object, S& s) const {
   for (const Row& r : rows_) {
     if (!r.spec.by_hand) read_one(object, r, s);
+  }
+}
+
+/// Sets the values overrides_document left out of its table (unsigned above 2^63 - 1) into
+/// `s`: a seed takes any of them; any other key is refused as its reader refuses a value out
+/// of range, an unknown key as unknown ("source: section.key ...").
+template <class S>
+void assign_wide(const ParamTable<S>& table, const WideValues& wide, const std::string& source, S& s) {
+  for (const auto& [key, v] : wide) {
+    const typename ParamTable<S>::Row* r = table.find(key);
+    const std::string where =
+        source + ": " + (table.specs().empty() ? std::string() : std::string(table.specs()[0].section) + ".") + key;
+    if (!r) throw Error(where + ": unknown key");
+    if (const auto* m = std::get_if<std::uint64_t S::*>(&r->member)) {
+      s.**m = v;
+    } else if (r->spec.type == ParamType::Int || r->spec.type == ParamType::Double) {
+      throw Error(where + " = " + std::to_string(v) + " is out of range " + r->spec.range.text(r->spec.type == ParamType::Int));
+    } else {
+      throw Error(where + ": expected " + (r->spec.type == ParamType::Bool ? "true or false" : "a string"));
+    }
   }
 }
 

@@ -19,6 +19,8 @@
 
 namespace chiaro {
 
+struct ParamOverrides;  // chiaro/core/overrides.h
+
 struct PatternParams {
   // Rendering size of the optimisation, pixels. height 0: from the guide's aspect ratio.
   int width = 512;          ///< [1, kMaxSize]
@@ -111,18 +113,17 @@ struct PatternSetupInputs {
   /// The parsed parameter file (its sections checked by the caller) and its path, for messages.
   const toml::table* config = nullptr;
   std::string config_file;
-  /// Keys given by the caller over the file: a JSON object of [pattern] keys (Python's keyword
-  /// arguments, the CLI's flags; JSON holds every seed to 2^64 - 1); null pointer or JSON
-  /// null = none. `overrides_source` names them in messages.
-  const nlohmann::json* overrides = nullptr;
-  std::string overrides_source;
+  /// [pattern] keys given by the caller over the file (Python's keyword arguments, the CLI's
+  /// flags; its `source` names them in messages); null = none. Read by the file's own reader.
+  const ParamOverrides* overrides = nullptr;
 };
 
 /// The parameters of an optimisation, the one set-up `pattern`, the Python module and the
 /// studio share: the recorded parameters (else the defaults), then [pattern] of the config,
-/// then the overrides, each read with its reader's checks and messages (names, ranges and
-/// the thresholds' order as in [pattern]). Throws chiaro::Error naming the source and key
-/// ("o: pattern.cell = 1 is out of range [2, 512]").
+/// then the overrides, the config and the overrides read by the TOML reader of [pattern]
+/// (read_pattern_params: names, ranges, the thresholds' order and the messages are the
+/// file's). Throws chiaro::Error naming the source and key
+/// ("PatternOptimizer: pattern.cell_size = 0 is out of range (0, 1]"). The result is valid.
 PatternParams pattern_setup(const PatternSetupInputs& inputs);
 
 void to_json(nlohmann::json& j, const PatternParams& p);
