@@ -10,7 +10,11 @@
 
 #include <cmath>
 
+#include "chiaro/composite/linear_image.h"
+#include "chiaro/core/colour.h"
+#include "chiaro/core/colour_image.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/thread_pool.h"
 #include "chiaro/core/math.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
@@ -449,6 +453,58 @@ material = { texture = "tex.png", albedo = [1, 1, 1] }
   // way; its red is 3/4 * 3/4 (red texel) + 1/4 * 1/4 (white texel).
   const Image fine = render_view(s, camera_view(top, 4, 4), 4, 4, 1);
   EXPECT_NEAR(aov(fine, 1, 1, kAlbedo), 0.625f, 1e-4f);
+}
+
+namespace {
+
+/// A 2 x 1 RGB image written by OpenImageIO with samples of `type` (half EXR: write_image
+/// writes no half).
+void write_oiio(const std::string& path, OIIO::TypeDesc type, const std::vector<float>& rgb) {
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out) << path;
+  const OIIO::ImageSpec spec(2, 1, 3, type);
+  ASSERT_TRUE(out->open(path, spec)) << out->geterror();
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, rgb.data())) << out->geterror();
+  out->close();
+}
+
+}  // namespace
+
+TEST(ColourImage, LinearOrSrgbIsTheHeadersSampleFormatNotTheExtension) {
+  // docs/formats.md: colour images are sRGB-encoded in 8/16-bit files, linear in float files.
+  test::TempDir dir;
+  const std::vector<float> rgb = {0.5f, 0.25f, 1.0f, 0.0f, 0.75f, 0.2f};
+  const struct {
+    const char* name;
+    OIIO::TypeDesc type;
+    bool linear;
+  } cases[] = {
+      {"u8.png", OIIO::TypeDesc::UINT8, false},   {"u16.png", OIIO::TypeDesc::UINT16, false},
+      {"u16.tif", OIIO::TypeDesc::UINT16, false}, {"u8.tif", OIIO::TypeDesc::UINT8, false},
+      {"half.exr", OIIO::TypeDesc::HALF, true},   {"float.exr", OIIO::TypeDesc::FLOAT, true},
+      {"float.tif", OIIO::TypeDesc::FLOAT, true},
+  };
+  ThreadPool pool(1);
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string path = dir.file(c.name);
+    write_oiio(path, c.type, rgb);
+    EXPECT_EQ(stored_linear(read_image_header(path)), c.linear);
+    EXPECT_EQ(stored_linear(path), c.linear);
+    // A render texture and a composite input of the same file are the same linear values.
+    test::write_file(dir.file("s.toml"), std::string(kBaseScene) + "\n[[object]]\nprimitive = \"plane\"\nmaterial = { texture = \"" +
+                                             c.name + "\" }\n");
+    const Scene s = load_scene(dir.file("s.toml"));
+    const Image& texture = s.objects.back().material.texture;
+    const Image exposure = read_linear_image(path, pool);
+    const Image stored = read_image(path);
+    ASSERT_EQ(texture.pixels.size(), exposure.pixels.size());
+    for (std::size_t i = 0; i < texture.pixels.size(); ++i) {
+      const float expected = c.linear ? stored.pixels[i] : srgb_to_linear(stored.pixels[i]);
+      EXPECT_NEAR(texture.pixels[i], expected, 1e-6f) << i;
+      EXPECT_NEAR(exposure.pixels[i], expected, 1e-6f) << i;
+    }
+  }
 }
 
 TEST(RenderScene, FileValuesAndCameraSelection) {

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "chiaro/composite/exif.h"
 #include "chiaro/core/colour.h"
+#include "chiaro/core/colour_image.h"
 
 namespace chiaro {
 
@@ -65,9 +65,9 @@ void encode_srgb(Image& image, ThreadPool& pool) {
 }
 
 Image read_linear_image(const std::string& path, ThreadPool& pool) {
-  const ImageFileInfo info = read_image_info(path);
+  const bool linear = stored_linear(path);  // the one rule of colour images (colour_image.h)
   Image image = read_image(path);
-  if (!info.is_float) decode_srgb(image, pool);
+  if (!linear) decode_srgb(image, pool);
   return image;
 }
 

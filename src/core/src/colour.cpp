@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "chiaro/core/colour_image.h"
 #include "chiaro/core/error.h"
 
 namespace chiaro {
@@ -61,5 +62,13 @@ float srgb_to_linear(float e) { return decode(e); }
 double srgb_to_linear(double e) { return decode(e); }
 float linear_to_srgb(float l) { return encode(l); }
 double linear_to_srgb(double l) { return encode(l); }
+
+}  // namespace chiaro
+
+namespace chiaro {
+
+bool stored_linear(const ImageHeader& header) { return header.is_float; }
+
+bool stored_linear(const std::string& path) { return stored_linear(read_image_header(path)); }
 
 }  // namespace chiaro

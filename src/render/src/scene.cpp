@@ -11,6 +11,7 @@
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/colour.h"
+#include "chiaro/core/colour_image.h"
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
@@ -157,10 +158,12 @@ std::string resolve(const std::string& base_dir, const std::string& path) {
   return (std::filesystem::path(base_dir) / path).lexically_normal().string();
 }
 
+/// A texture as RGB: a colour texture (`decode`) in linear light by the one rule of colour
+/// images (colour_image.h stored_linear: float files linear, 8/16-bit ones sRGB-decoded); a
+/// material's tone textures (not `decode`) as their stored values.
 Image rgb_texture(const std::string& path, bool decode) {
+  const bool linear = !decode || stored_linear(path);
   Image img = read_image(path);
-  const std::string ext = lower_extension(path);
-  const bool linear = !decode || ext == ".exr" || ext == ".hdr";
   Image out(img.width, img.height, 3);
   for (std::size_t p = 0; p < std::size_t(img.width) * img.height; ++p) {
     for (int k = 0; k < 3; ++k) {
