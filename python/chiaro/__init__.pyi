@@ -121,7 +121,14 @@ class Pattern:
     def height(self) -> int: ...
 
 class PatternOptimizer:
-    """The stochastic pattern optimisation (chiaro pattern); params are the [pattern] keys."""
+    """The stochastic pattern optimisation (chiaro pattern); params are the [pattern] keys.
+
+    Pickles (and copy.copy / copy.deepcopy) as its reference, guide, parameters, iteration
+    count, [soften] and region, and resumes as `chiaro pattern --continue` does: the same
+    further iterations as the original's. Unpickled on the module-wide context; elapsed_s
+    (and so a time_limit) counts from its own first iteration."""
+    def __getstate__(self) -> tuple[Any, ...]: ...
+    def __setstate__(self, state: tuple[Any, ...]) -> None: ...
     def __init__(self, guide: Union[_Path, _Array] = "builtin:ellipse",
                  shapes: Union[_Path, Shape, Sequence[Union[_Path, Shape]]] = ("builtin:leaf",), *,
                  config: Optional[_Path] = None, context: Optional[Context] = None,
@@ -233,7 +240,15 @@ class ShadingCurve:
 _V3 = Sequence[float]
 
 class Scene:
-    """A scene: objects, the sun with its mask plane, ambient fill, cameras, render settings."""
+    """A scene: objects, the sun with its mask plane, ambient fill, cameras, render settings.
+
+    Pickles (and copy.copy / copy.deepcopy) by its file form: the scene file's text, its
+    absolute path (relative paths in it resolve against that folder in any process), and the
+    sun, render settings, ambient fill and brightness edits set since it was loaded. The
+    file as it is when pickled is read; a Scene() built from arrays, or one with objects or
+    cameras added, raises TypeError."""
+    def __getstate__(self) -> tuple[Any, ...]: ...
+    def __setstate__(self, state: tuple[Any, ...]) -> None: ...
     def __init__(self) -> None:
         """An empty scene to build from arrays."""
     def add_object(self, name: str, vertices: _Array, triangles: _Array, *, normals: Optional[_Array] = None,

@@ -121,6 +121,7 @@ class Optimizer {
     soften_ = src.soften;
     has_soften_ = src.has_soften;
     Image g = resolve_guide(guide, src.params, guide_info_);
+    guide_ = g;  // for pickling (state())
     std::vector<ElementalShape> s = shapes_from(shapes, src.params.orient == "auto");
     context_ = context_for(context, threads);
     py::gil_scoped_release release;
@@ -133,6 +134,55 @@ class Optimizer {
     SoftModel soft;
     if (src.params.objective == "soft") soft = soft_model(src.soften, src.params.width, src.params.height);
     opt_ = std::make_unique<PatternOptimizer>(std::move(g), std::move(s), src.params, *context_, std::move(soft));
+  }
+
+  /// The optimiser of a pickled state (state()): resumed as `chiaro pattern --continue`
+  /// resumes a pattern (assembly.h continue_pattern), on the module-wide context.
+  explicit Optimizer(const py::tuple& state) {
+    if (state.size() != 7 || state[0].cast<int>() != 1) throw Error("PatternOptimizer: not a pickled chiaro.PatternOptimizer");
+    const Pattern p = pattern_from_json(state[1].cast<std::string>(), "<pickle>");
+    const py::tuple g = state[2].cast<py::tuple>();
+    const int w = g[0].cast<int>(), h = g[1].cast<int>(), c = g[2].cast<int>();
+    const std::string pixels = g[3].cast<std::string>();
+    if (w != p.params.width || h != p.params.height || c < 1 || pixels.size() != std::size_t(w) * std::size_t(h) * std::size_t(c) * sizeof(float)) {
+      throw Error("PatternOptimizer: a pickled guide does not fit its pattern");
+    }
+    guide_ = Image(w, h, c);
+    std::memcpy(guide_.pixels.data(), pixels.data(), pixels.size());
+    const nlohmann::json soften = nlohmann::json::parse(state[3].cast<std::string>());
+    SoftenSetupInputs in;
+    in.recorded = &soften;
+    in.recorded_file = "<pickle>";
+    soften_ = soften_setup(in);
+    has_soften_ = state[4].cast<bool>();
+    guide_info_ = p.guide;
+    const std::string last = state[6].cast<std::string>();
+    for (StopReason r : {StopReason::None, StopReason::TargetZ, StopReason::TimeLimit, StopReason::MaxIterations,
+                         StopReason::Interrupted}) {
+      if (last == to_string(r)) last_ = r;
+    }
+    context_ = context_for(py::none(), py::none());
+    Image region = state[5].is_none() ? Image() : array_to_image(state[5], "PatternOptimizer: region");
+    py::gil_scoped_release release;
+    SoftModel soft;
+    if (p.params.objective == "soft") soft = soft_model(soften_, w, h);
+    opt_ = std::make_unique<PatternOptimizer>(guide_, p.shapes, p.params, *context_, std::move(soft));
+    continue_pattern(*opt_, p, "<pickle>");
+    if (!region.empty()) opt_->set_region(region);
+  }
+
+  /// The pickled state: the reference as a pattern file (its instances as the optimiser holds
+  /// them, the parameters, the iteration count), the guide at the optimisation size, the
+  /// [soften] it uses, the region and the last stop reason. The next iteration depends on
+  /// nothing else (optimizer.h, "Continuing"), so an unpickled optimiser goes on with the
+  /// same bytes.
+  py::tuple state() {
+    BusyGuard busy(busy_, kBusy);
+    Pattern p = make_pattern(*opt_, guide_info_, last_);
+    const py::bytes pixels(reinterpret_cast<const char*>(guide_.pixels.data()), guide_.pixels.size() * sizeof(float));
+    const py::object region = opt_->has_region() ? image_to_array(opt_->region()) : py::object(py::none());
+    return py::make_tuple(1, pattern_to_json(p, true), py::make_tuple(guide_.width, guide_.height, guide_.channels, pixels),
+                          soften_params_json(soften_).dump(), has_soften_, region, std::string(to_string(last_)));
   }
 
   IterationStats step() {
@@ -275,6 +325,7 @@ class Optimizer {
   std::shared_ptr<ExecutionContext> context_;  // before opt_: outlives it
   std::unique_ptr<PatternOptimizer> opt_;
   GuideInfo guide_info_;
+  Image guide_;  ///< the guide at the optimisation size, as the optimiser was given it
   SoftenParams soften_;
   bool has_soften_ = false;
   StopReason last_ = StopReason::None;
@@ -603,7 +654,10 @@ void init_optimizer(py::module_& m) {
           },
           py::arg("path"), py::arg("include_timing") = true,
           "save(path, include_timing=True)\n\nWrites PATTERN.json: the same bytes as `chiaro pattern -o` (--no-timing:\n"
-          "include_timing=False).");
+          "include_timing=False).")
+      .def(py::pickle(  // the reference, guide, parameters and iteration count, resumed as --continue does
+          [](Optimizer& o) { return o.state(); },
+          [](const py::tuple& state) { return std::make_unique<Optimizer>(state); }));
 }
 
 }  // namespace

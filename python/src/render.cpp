@@ -6,6 +6,9 @@
 #include <memory>
 #include <unordered_map>
 
+#include <unistd.h>
+
+#include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/material/brush.h"
 #include "chiaro/material/interpolative_material.h"
@@ -1021,12 +1024,119 @@ void def_scene_contents(SceneClass& scene) {
       });
 }
 
+/// The number of [[name]] tables of a scene file's root.
+std::size_t array_tables(const toml::table& root, const char* name) {
+  const toml::array* a = root[name].as_array();
+  return a ? a->size() : 0;
+}
+
+/// A Scene's pickled state, by its file form (docs/python.md, "Pickling"): the scene file's
+/// text as the library writes it, the file's absolute path (its relative paths resolve
+/// against that folder in any process), and what a host changes after loading it: the sun,
+/// the render settings, the ambient fill and the brightness edits. The built-in scene is
+/// "built-in" with no text; a scene built from arrays has no file form.
+py::tuple scene_state(const Scene& s) {
+  std::string path, text;
+  std::size_t objects = 0, cameras = 0;
+  if (s.path == "built-in") {
+    path = s.path;
+    const Scene builtin = render::builtin_scene();
+    objects = builtin.objects.size();
+    cameras = builtin.cameras.size();
+  } else if (s.path == "array") {
+    throw py::type_error("cannot pickle a chiaro.Scene built from arrays (Scene()): it has no file form; "
+                         "pickle the arrays it was built from, or load it from a scene file");
+  } else {
+    path = std::filesystem::absolute(s.path).lexically_normal().string();
+    const toml::table root = parse_config_file(s.path);
+    text = render::scene_file_text(root, "chiaro: a pickled scene");
+    objects = array_tables(root, "object");
+    cameras = array_tables(root, "camera");
+  }
+  if (s.objects.size() != objects || s.cameras.size() != cameras) {
+    throw py::type_error("cannot pickle the chiaro.Scene of '" + s.path + "': objects or cameras were added to it (" +
+                         std::to_string(s.objects.size()) + " objects, " + std::to_string(s.cameras.size()) +
+                         " cameras; its file form has " + std::to_string(objects) + " and " + std::to_string(cameras) +
+                         ")");
+  }
+  py::dict sun = sun_dict(s);
+  if (!s.sun.mask.empty()) sun["mask"] = std::filesystem::absolute(s.sun.mask).lexically_normal().string();
+  py::dict render;
+  render["width"] = s.render.width;
+  render["height"] = s.render.height;
+  render["spp"] = s.render.spp;
+  render["seed"] = s.render.seed;
+  if (!s.render.camera.empty()) render["camera"] = s.render.camera;
+  render["background"] = py::make_tuple(s.render.background.x, s.render.background.y, s.render.background.z);
+  const auto v3 = [](Vec3 v) { return py::make_tuple(v.x, v.y, v.z); };
+  py::list edits;
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const auto& im = s.objects[i].material.interpolative;
+    if (im && im->has_edits) edits.append(py::make_tuple(i, float_vector(im->samples.values())));
+  }
+  return py::make_tuple(1, path, text, sun, render, py::make_tuple(v3(s.ambient.sky), v3(s.ambient.ground)), edits);
+}
+
+/// The Scene of scene_state: the text written to a temporary folder with its relative paths
+/// rebased onto it (render::rebase_scene_files), loaded, then the host's changes put back.
+std::shared_ptr<Scene> scene_from_state(const py::tuple& state) {
+  if (state.size() != 7 || state[0].cast<int>() != 1) throw Error("Scene: not a pickled chiaro.Scene");
+  const std::string path = state[1].cast<std::string>(), text = state[2].cast<std::string>();
+  std::shared_ptr<Scene> s;
+  if (path == "built-in") {
+    s = std::make_shared<Scene>(render::builtin_scene());
+  } else {
+    namespace fs = std::filesystem;
+    toml::table root;
+    try {
+      root = toml::parse(text, path);
+    } catch (const toml::parse_error& e) {
+      throw Error("Scene: a pickled scene of '" + path + "' is not valid TOML: " + std::string(e.description()));
+    }
+    static std::atomic<unsigned> counter{0};
+    const fs::path dir = fs::temp_directory_path() / ("chiaro-scene-" + std::to_string(::getpid()) + "-" +
+                                                      std::to_string(counter++));
+    fs::create_directories(dir);
+    struct Remove {
+      fs::path dir;
+      ~Remove() {
+        std::error_code ec;
+        fs::remove_all(dir, ec);
+      }
+    } remove{dir};
+    render::rebase_scene_files(root, fs::path(path).parent_path().string(), dir.string());
+    const std::string file = (dir / fs::path(path).filename()).string();
+    render::write_scene_file(file, root, "chiaro: an unpickled scene");
+    {
+      py::gil_scoped_release release;
+      s = std::make_shared<Scene>(render::load_scene(file));
+    }
+    s->path = path;
+    for (render::SceneFileRef& f : s->files) f.path = fs::path(f.path).lexically_normal().string();
+  }
+  set_sun(*s, py::reinterpret_borrow<py::kwargs>(state[3]));
+  set_render(*s, py::reinterpret_borrow<py::kwargs>(state[4]));
+  const py::tuple ambient = state[5].cast<py::tuple>();
+  s->ambient.sky = vec3_of(ambient[0], "Scene: ambient");
+  s->ambient.ground = vec3_of(ambient[1], "Scene: ambient");
+  for (const py::handle e : state[6].cast<py::list>()) {
+    const py::tuple edit = e.cast<py::tuple>();
+    InterpolativeMaterial& im = interpolative_of(*s, edit[0]);
+    const std::vector<float> values = edit[1].cast<std::vector<float>>();
+    if (values.size() != im.samples.sample_count()) throw Error("Scene: a pickled scene's brightness does not fit its object");
+    std::copy(values.begin(), values.end(), im.samples.values().begin());
+    im.has_edits = true;
+  }
+  return s;
+}
+
 void init_scene(py::module_& m) {
   SceneClass scene(m, "Scene",
                    "A scene: objects, the sun with its light mask plane, ambient fill, cameras and\n"
                    "render settings. Scene.load(path) reads the TOML scene as `chiaro render --scene`.");
   def_scene_building(scene);
   def_scene_contents(scene);
+  scene.def(py::pickle(&scene_state, &scene_from_state));
 }
 
 void init_light_mask(py::module_& m) {
