@@ -34,12 +34,13 @@ std::string refusal(const PatternMemoryEstimate& e, const PatternParams& p, doub
 }  // namespace
 
 TEST(PatternMemory, FrameBuffersAreTheOptimisersPerPixelArrays) {
-  // 160x160, one thread, K = 1, 8-px cells: by hand, N = 25600 pixels, (W+1)(H+1) = 25921
-  // table entries, 10 x 10 = 100 tiles of 16 px, 20 x 20 = 400 lattice cells.
+  // 160x160, one thread, K = 1, 8-px cells: by hand, N = 25600 pixels (the cells' tables
+  // of local prefix sums are per pixel), 10 x 10 = 100 tiles of 16 px, 20 x 20 = 400 lattice cells.
   const PatternMemoryEstimate e = estimate_pattern_memory(160, 160, sharp(1), 1);
   const std::uint64_t pixels = 2 * 25600 /* guide */ + 2 * 25600 /* counts */ + 2 * 25600 /* one thread's copy */;
-  const std::uint64_t tables = 8 * 25921 /* shadow */ + 4 * 25921 /* coverage */ + 8 * 25921 /* error */;
-  const std::uint64_t tiles = 100 * (4 + 5 + 1) + 100 * (5 + 5 + 4) /* the thread's */ + 2 * 100 * 4 /* part tiles */;
+  const std::uint64_t tables = 4 * 25600 /* shadow */ + 2 * 25600 /* coverage */ + 4 * 25600 /* error */;
+  const std::uint64_t tiles = 100 * (4 + 5 + 5 + 1 + 4) /* costs, changed and pending sets, taken, pending table */ +
+                              100 * (5 + 5 + 4) /* the thread's */ + 2 * 100 * 4 /* part tiles */;
   const std::uint64_t lattice = 400 * (16 + 8);
   EXPECT_EQ(e.frame, pixels + tables + tiles + lattice);
   EXPECT_EQ(e.instance_count, 400u);  // one per lattice cell

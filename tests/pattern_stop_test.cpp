@@ -188,3 +188,93 @@ TEST(OptimizerStop, CellSumsEqualTheFullRecompute) {
     }
   }
 }
+
+TEST(OptimizerStop, IncrementalCellsEqualTheFullRecompute) {
+  // After an accept compute_cells updates only the tiles the accept changed and the cells
+  // that meet them: after every iteration of a longer run (sharp with and without merging,
+  // with a region; cells that are not a multiple of the 16-px tiles; an odd size) its g are
+  // exactly those of full-frame tables, also when its update was cut off by a stop and
+  // finished by the next iteration.
+  struct Case {
+    const char* name;
+    bool merge, region;
+    double cell_size;
+  };
+  for (const Case& c : {Case{"merge", true, false, 1.0 / 64}, Case{"seed rule", false, false, 1.0 / 25},
+                        Case{"region", true, true, 1.0 / 40}}) {
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(testing::Message() << c.name << ", " << threads << " threads");
+      const int w = 301, h = 157;
+      PatternParams p;
+      p.width = w;
+      p.height = h;
+      p.seed = 11;
+      p.merge = c.merge;
+      p.cell_size = c.cell_size;
+      PatternOptimizer opt(builtin_guide(w, h), {builtin_leaf()}, p, test::context(threads));
+      if (c.region) opt.set_region(40, 20, 260, 140);
+      int accepted = 0;
+      for (int i = 0; i < 16; ++i) {
+        if (i % 3 == 2) {  // a stop inside the cells' update (its 2nd to 5th poll), finished by the next step
+          CancelToken token;
+          opt.set_stop_hook(CancelAtPoll{&token, 2 + i % 4}, 1);
+          EXPECT_FALSE(opt.step(job_of(token)).has_value());
+          opt.set_stop_hook({});
+        }
+        accepted += opt.step().accepted ? 1 : 0;
+        const auto [lattice, instance] = opt.cells_from_scratch();
+        ASSERT_EQ(opt.lattice_g(), lattice) << "iteration " << i;
+        ASSERT_EQ(opt.instance_g(), instance) << "iteration " << i;
+      }
+      EXPECT_GE(accepted, 8);
+    }
+  }
+}
+
+TEST(OptimizerStop, AStopWhileTheAcceptRasterisesAbandonsTheIteration) {
+  // The accept first rasterises its placements under the stop request: a stop at the last
+  // polls of an accepted iteration (those) abandons it, and going on gives the bytes of a run
+  // that was never stopped; the creating iteration and a later one, 1 and 2 threads.
+  const int size = 160;
+  PatternParams p;
+  p.width = p.height = size;
+  p.seed = 9;
+  auto make = [&](int threads) {
+    return std::make_unique<PatternOptimizer>(builtin_guide(size, size), std::vector{builtin_leaf()}, p,
+                                              test::context(threads));
+  };
+  auto straight = make(1);
+  std::vector<long> polls;
+  std::vector<bool> accepted;
+  CancelToken never;
+  for (int i = 0; i < 6; ++i) {
+    CancelAtPoll count{&never, -1};
+    straight->set_stop_hook(count, 1);
+    const auto stats = straight->step(job_of(never));
+    ASSERT_TRUE(stats.has_value());
+    polls.push_back(count.polls->load());
+    accepted.push_back(stats->accepted);
+  }
+  ASSERT_TRUE(accepted[0]);
+  int later = -1;
+  for (int i = 2; i < 6 && later < 0; ++i) later = accepted[std::size_t(i)] ? i : -1;
+  ASSERT_GE(later, 0);
+  for (int threads : {1, 2}) {
+    for (int i : {0, later}) {
+      for (long back : {0L, 1L, 2L}) {  // the accept's last polls: its final one, then its chunks'
+        SCOPED_TRACE(testing::Message() << threads << " threads, iteration " << i << ", poll n - " << back);
+        auto opt = make(threads);
+        while (opt->iterations() < i) opt->step();
+        CancelToken token;
+        opt->set_stop_hook(CancelAtPoll{&token, polls[std::size_t(i)] - back}, 1);
+        EXPECT_FALSE(opt->step(job_of(token)).has_value());
+        opt->set_stop_hook({});
+        EXPECT_EQ(opt->iterations(), i);
+        while (opt->iterations() < 6) opt->step();
+        EXPECT_EQ(opt->instances(), straight->instances());
+        EXPECT_EQ(opt->z(), straight->z());
+        EXPECT_DOUBLE_EQ(opt->z(), opt->z_from_scratch());
+      }
+    }
+  }
+}

@@ -100,16 +100,17 @@ PatternMemoryEstimate estimate_pattern_memory(int width, int height, const Patte
 
   PatternMemoryEstimate e;
   // --- frame ---
-  std::uint64_t frame = n * 2 /* guide_q_ */ + sat * 8 /* sat_shadow_ */ + n * 2 /* counts_ */ + t * n * 2;
-  if (!soft) frame += sat * 4;           // sat_cover_
-  if (!soft && merge) frame += sat * 8;  // sat_err_
+  std::uint64_t frame = n * 2 /* guide_q_ */ + n * 4 /* loc_shadow_ */ + n * 2 /* counts_ */ + t * n * 2;
+  if (!soft) frame += n * 2;           // loc_cover_
+  if (!soft && merge) frame += n * 4;  // loc_err_
   if (soft) {
     frame += (1 + t) * layers * n * (2 + 4);  // counts and blur, the reference's and each thread's
-    frame += n * 2 + sat * 8 + n * 8;         // soft_shadow_, sat_soft_, guide48_
+    frame += n * 2 + n * 4 + n * 8;           // soft_shadow_, loc_soft_, guide48_
   }
   if (region) frame += n * 1 + sat * 4;  // region_, outside_prefix_
   const std::uint64_t tiles = ceil_div(w, kTile) * ceil_div(h, kTile);
-  frame += tiles * (4 /* tile_cost_ */ + kTileSetBytes /* tiles_ */ + 1 /* taken_tiles_ */);
+  frame += tiles * (4 /* tile_cost_ */ + 2 * kTileSetBytes /* tiles_, pending_ */ + 1 /* taken_tiles_ */ +
+                    4 /* pending_sat_ */);
   frame += t * tiles * (2 * kTileSetBytes + 4);  // each worker's dirty and change sets, owner
   frame += (k + 1) * tiles * 4;                  // each candidate's part_tiles (at most every tile)
   if (soft) {
@@ -129,10 +130,12 @@ PatternMemoryEstimate estimate_pattern_memory(int width, int height, const Patte
   const auto [spans, span_bytes] = sample_spans(width, height, params, used);
   e.spans_per_instance = spans;
   std::uint64_t per_instance = sizeof(ShapeInstance) + sizeof(InstanceCoverage) + std::uint64_t(span_bytes) +
-                               sizeof(double) /* instance_g_ */ + 1 /* taken_instances_ */;
+                               sizeof(double) /* instance_g_ */ + 1 /* taken_instances_ */ +
+                               1 /* instance_stale_ */;
   if (!soft && merge) per_instance += sizeof(double);  // instance_err_
   if (region) per_instance += 1;                       // frozen_
-  per_instance += sizeof(ShapeInstance) + sizeof(InstanceCoverage);  // accept()'s next reference beside it
+  per_instance += sizeof(ShapeInstance) + sizeof(InstanceCoverage) + sizeof(double) + 1;  // accept()'s next reference and g beside it
+  if (!soft && merge) per_instance += sizeof(double);                                      // and its error
   e.instances = count * per_instance;
 
   // --- candidates ---

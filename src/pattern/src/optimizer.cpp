@@ -51,6 +51,45 @@ void copy_rect(const T* from, T* to, int width, int x0, int y0, int x1, int y1) 
   }
 }
 
+// The local prefix sums (optimizer.h, loc_shadow_) of value(i) (i = y * width + x) over the
+// pixels of one tile r: entry (x, y) = the sum over [r.x0, x] x [r.y0, y].
+template <class T, class F>
+void local_prefix(T* loc, int width, const EvaluationCell& r, const F& value) {
+  for (int y = r.y0; y < r.y1; ++y) {
+    const std::size_t o = std::size_t(y) * width;
+    T* row = loc + o;
+    const T* above = y > r.y0 ? row - width : nullptr;
+    T run = 0;
+    for (int x = r.x0; x < r.x1; ++x) {
+      run = T(run + value(o + std::size_t(x)));
+      row[x] = above ? T(run + above[x]) : run;
+    }
+  }
+}
+
+// The sum over the pixel rectangle [x0, x1) x [y0, y1) (within the image) from local prefix
+// sums: each 16-px tile it meets adds its part (at most 4 entries). Exact integers.
+template <class T>
+std::int64_t local_sum(const T* loc, int width, int x0, int y0, int x1, int y1) {
+  if (x1 <= x0 || y1 <= y0) return 0;
+  auto at = [&](int x, int y) { return std::int64_t(loc[std::size_t(y) * width + x]); };
+  std::int64_t s = 0;
+  for (int ty = y0 - y0 % kTile; ty < y1; ty += kTile) {
+    const int ya = std::max(y0, ty), yb = std::min(y1, ty + kTile) - 1;
+    for (int tx = x0 - x0 % kTile; tx < x1; tx += kTile) {
+      const int xa = std::max(x0, tx), xb = std::min(x1, tx + kTile) - 1;
+      std::int64_t v = at(xb, yb);
+      if (xa > tx) v -= at(xa - 1, yb);
+      if (ya > ty) {
+        v -= at(xb, ya - 1);
+        if (xa > tx) v += at(xa - 1, ya - 1);
+      }
+      s += v;
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
 const char* to_string(StopReason r) {
@@ -205,20 +244,20 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   for (std::size_t i = 0; i < n; ++i) {
     guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
   }
-  // Summed-area table of the guide's shadow amount D(I) = 1 - V.
-  const int sw = width_ + 1;
-  sat_shadow_.assign(std::size_t(sw) * (height_ + 1), 0);
-  for (int y = 0; y < height_; ++y) {
-    std::int64_t row = 0;
-    for (int x = 0; x < width_; ++x) {
-      row += kOne - guide_q_[std::size_t(y) * width_ + x];
-      sat_shadow_[std::size_t(y + 1) * sw + x + 1] = sat_shadow_[std::size_t(y) * sw + x + 1] + row;
-    }
-  }
+  // The guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed).
+  loc_shadow_.resize(n);
+  pending_ = TileSet(width_, height_, kTile);
   cell_px_ = params_.cell_pixels(width_);  // cell_size is a fraction of the plane width
   for (int y = 0; y < height_; y += cell_px_) {
     for (int x = 0; x < width_; x += cell_px_) {
       lattice_.push_back({x, y, std::min(x + cell_px_, width_), std::min(y + cell_px_, height_)});
+    }
+  }
+
+  for (int ty = 0; ty < height_; ty += kTile) {
+    for (int tx = 0; tx < width_; tx += kTile) {
+      local_prefix(loc_shadow_.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
+                   [&](std::size_t i) { return std::uint32_t(kOne - guide_q_[i]); });
     }
   }
 
@@ -302,6 +341,13 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       w->soft_owner.assign(std::size_t(w->grown.tiles_x()) * w->grown.tiles_y(), -1);
     }
   }
+  // The cells' tables, made here (the set-up) rather than by the first iteration's compute_cells.
+  if (this->soft()) {
+    loc_soft_.resize(n);
+  } else {
+    loc_cover_.resize(n);
+  }
+  if (merging() && !this->soft()) loc_err_.resize(n);
   set_instances(std::move(reference_));
 }
 
@@ -687,6 +733,30 @@ void PatternOptimizer::soft_restore(Worker& w) const {
   w.soft_dirty.clear();
 }
 
+void PatternOptimizer::apply_coverages(const std::vector<InstanceCoverage>& coverages, std::uint16_t* counts) {
+  // Every coverage added (+1) to counts, in parallel by bands of rows: each band adds the
+  // spans in its rows of the instances whose boxes meet it.
+  const int bands = std::max(1, std::min(height_, 4 * pool_.size()));
+  if (bands == 1 || coverages.size() < 64) {
+    for (const InstanceCoverage& cov : coverages) apply_coverage(cov, +1, counts, width_, nullptr);
+    return;
+  }
+  pool_.parallel_for(std::size_t(bands), [&](std::size_t b, int) {
+    const int y0 = int(std::int64_t(height_) * std::int64_t(b) / bands);
+    const int y1 = int(std::int64_t(height_) * std::int64_t(b + 1) / bands);
+    for (const InstanceCoverage& cov : coverages) {
+      bool meets = false;
+      for (int q = 0; q < cov.box_count && !meets; ++q) meets = cov.boxes[std::size_t(q)].y0 < y1 && cov.boxes[std::size_t(q)].y1 >= y0;
+      if (!meets) continue;
+      for (const Span& sp : cov.spans) {
+        if (sp.y < y0 || sp.y >= y1) continue;
+        std::uint16_t* row = counts + std::size_t(sp.y) * width_;
+        for (int x = sp.x0; x < sp.x1; ++x) row[x] = std::uint16_t(row[x] + 1);
+      }
+    }
+  });
+}
+
 void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
   for (const ShapeInstance& s : instances) {
     if (s.shape >= shapes_.size()) throw Error("pattern: instance refers to shape " + std::to_string(s.shape) +
@@ -696,20 +766,29 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
   if (soft()) soft_shares_->assign(reference_, params_.seed);  // as soften's "random" assignment
   counts_.assign(std::size_t(width_) * height_, 0);
   reference_cov_.assign(reference_.size(), {});
-  for (std::size_t i = 0; i < reference_.size(); ++i) {
-    record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, reference_cov_[i], scratch_);
-    apply_coverage(reference_cov_[i], +1, counts_.data(), width_, nullptr);
-  }
+  // In parallel (the coverage per instance, the counts per band of rows, the costs per
+  // tile): the same integers as in sequence (counts add modulo 2^16 in any order).
+  constexpr std::size_t kChunk = 64;
+  pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
+    std::vector<float>& scratch = workers_[std::size_t(worker)]->scratch;
+    for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
+      record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, reference_cov_[i], scratch);
+    }
+  });
+  apply_coverages(reference_cov_, counts_.data());
   tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
+  pool_.parallel_for((tile_cost_.size() + 255) / 256, [&](std::size_t b, int) {
+    for (std::size_t t = b * 256; t < std::min(tile_cost_.size(), (b + 1) * 256); ++t) {
+      tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), std::uint32_t(t)));
+    }
+  });
   sharp_cost_ = 0;
-  for (std::uint32_t t = 0; t < tile_cost_.size(); ++t) {
-    tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), t));
-    sharp_cost_ += tile_cost_[t];
-  }
+  for (std::uint32_t cost : tile_cost_) sharp_cost_ += cost;
   cost_ = sharp_cost_;  // the soft objective's: soft_init
-  for (auto& w : workers_) w->counts = counts_;
+  pool_.parallel_for(workers_.size(), [&](std::size_t k, int) { workers_[k]->counts = counts_; });
   if (soft()) soft_init();
   cells_valid_ = false;
+  cells_full_ = true;
   update_frozen();
 }
 
@@ -919,108 +998,130 @@ EvaluationCell PatternOptimizer::instance_cell(const ShapeInstance& inst) const 
 double PatternOptimizer::g_of(const EvaluationCell& c) const {
   const int n = c.pixels();
   if (n <= 0) return 0.0;
-  const std::size_t sw = std::size_t(width_) + 1;
-  auto sum = [&](const auto& sat) {
-    return std::int64_t(sat[c.y1 * sw + c.x1]) - std::int64_t(sat[c.y0 * sw + c.x1]) -
-           std::int64_t(sat[c.y1 * sw + c.x0]) + std::int64_t(sat[c.y0 * sw + c.x0]);
-  };
-  const std::int64_t shadow = sum(sat_shadow_);                       // sum D(I), quantised
-  const std::int64_t cover = soft() ? sum(sat_soft_) : sum(sat_cover_) * std::int64_t(kOne);  // sum D(I'), quantised
+  const std::int64_t shadow = local_sum(loc_shadow_.data(), width_, c.x0, c.y0, c.x1, c.y1);  // sum D(I), quantised
+  const std::int64_t cover = soft() ? local_sum(loc_soft_.data(), width_, c.x0, c.y0, c.x1, c.y1)
+                                    : local_sum(loc_cover_.data(), width_, c.x0, c.y0, c.x1, c.y1) *
+                                          std::int64_t(kOne);  // sum D(I'), quantised
   return double(shadow - cover) / (double(kOne) * n);
 }
 
-namespace {
-
-// A summed-area table sat ((W + 1) x (H + 1), row 0 and column 0 zero) of the per-pixel values
-// value(x, y), made in parallel: each band of rows its row prefix sums, then each strip of
-// columns the running sums down the rows. The same integers as the sequential recurrence.
-template <class T, class F, class S>
-void parallel_sat(ThreadPool& pool, int width, int height, std::vector<T>& sat, const F& value, const S& stop) {
-  const std::size_t sw = std::size_t(width) + 1;
-  sat.resize(sw * std::size_t(height + 1));
-  std::fill(sat.begin(), sat.begin() + std::ptrdiff_t(sw), T(0));
-  constexpr int kRows = 32, kColumns = 1024;
-  pool.parallel_for(std::size_t((height + kRows - 1) / kRows), [&](std::size_t b, int) {
-    if (stop()) return;  // the table is then left unfinished (compute_cells gives up)
-    const int y1 = std::min(height, int(b + 1) * kRows);
-    for (int y = int(b) * kRows; y < y1; ++y) {
-      T* row = sat.data() + std::size_t(y + 1) * sw;
-      row[0] = 0;
-      T sum = 0;
-      for (int x = 0; x < width; ++x) row[x + 1] = sum += value(x, y);
-    }
-  });
-  if (stop()) return;
-  pool.parallel_for(std::size_t((int(sw) + kColumns - 1) / kColumns), [&](std::size_t b, int) {
-    if (stop()) return;
-    const std::size_t x0 = b * kColumns, x1 = std::min(sw, x0 + kColumns);
-    for (int y = 1; y < height; ++y) {
-      const T* above = sat.data() + std::size_t(y) * sw;
-      T* row = sat.data() + std::size_t(y + 1) * sw;
-      for (std::size_t x = x0; x < x1; ++x) row[x] += above[x];
-    }
-  });
+bool PatternOptimizer::pending_in(int x0, int y0, int x1, int y1) const {
+  // Whether the pixel rectangle [x0, x1) x [y0, y1) meets a pending tile (pending_sat_).
+  if (x1 <= x0 || y1 <= y0) return false;
+  const std::size_t sw = std::size_t(pending_.tiles_x()) + 1;
+  const std::size_t a = std::size_t(x0 / kTile), b = std::size_t((x1 - 1) / kTile) + 1;
+  const std::size_t c = std::size_t(y0 / kTile), d = std::size_t((y1 - 1) / kTile) + 1;
+  return pending_sat_[d * sw + b] - pending_sat_[c * sw + b] - pending_sat_[d * sw + a] + pending_sat_[c * sw + a] > 0;
 }
 
-}  // namespace
+bool PatternOptimizer::cells_fill(const std::vector<std::uint32_t>& tiles, bool all) {
+  // The local prefix sums of the reference (coverage or soft shadow; the error when aiming)
+  // over the given 16-px tiles (all: every tile), in parallel; false when a stop came first.
+  const bool aiming = merging() && !soft();
+  const std::size_t count = all ? std::size_t(tiles_.tiles_x()) * tiles_.tiles_y() : tiles.size();
+  const std::uint16_t* c = counts_.data();
+  const std::uint16_t* g = guide_q_.data();
+  const std::uint16_t* d = soft_shadow_.data();
+  constexpr std::size_t kChunk = 256;
+  pool_.parallel_for((count + kChunk - 1) / kChunk, [&](std::size_t b, int) {
+    if (stopping()) return;
+    for (std::size_t j = b * kChunk; j < std::min(count, (b + 1) * kChunk); ++j) {
+      const EvaluationCell r = tile_rect(all ? std::uint32_t(j) : tiles[j]);
+      if (soft()) {
+        local_prefix(loc_soft_.data(), width_, r, [&](std::size_t i) { return std::uint32_t(d[i]); });
+      } else {
+        local_prefix(loc_cover_.data(), width_, r, [&](std::size_t i) { return std::uint16_t(c[i] ? 1 : 0); });
+      }
+      if (aiming) {
+        local_prefix(loc_err_.data(), width_, r, [&](std::size_t i) { return std::uint32_t(c[i] ? g[i] : kOne - g[i]); });
+      }
+    }
+  });
+  return !stopping();
+}
 
 void PatternOptimizer::compute_cells() {
-  // A stop inside an iteration (stopping()) gives up: the cells stay invalid (a function of
-  // the reference, recomputed by the next iteration).
-  const std::size_t sw = std::size_t(width_) + 1;
-  auto stop = [&] { return stopping(); };
-  if (soft()) {  // D(I') = 1 - M of the soft mask, quantised to 1/65535 (soft_shadow_, kept by accept)
-    const std::uint16_t* d = soft_shadow_.data();
-    parallel_sat(pool_, width_, height_, sat_soft_,
-                 [&](int x, int y) { return std::int64_t(d[std::size_t(y) * width_ + x]); }, stop);
-  } else {
-    const std::uint16_t* c = counts_.data();
-    parallel_sat(pool_, width_, height_, sat_cover_,
-                 [&](int x, int y) { return std::int32_t(c[std::size_t(y) * width_ + x] ? 1 : 0); }, stop);
+  // The first time (and after set_instances) every tile's sums and every cell; after an
+  // accept only the tiles it changed (pending_) and the cells that meet them, and the
+  // instances it moved or made (instance_stale_): the same integers, so the same g, as a
+  // full recompute (docs/algorithms.md §1). A stop (stopping()) gives up: the cells stay
+  // invalid and what is pending stays so (every step here can be redone), so the next
+  // iteration finishes the same work.
+  const bool aiming = merging() && !soft();
+  const std::size_t n = std::size_t(width_) * height_;
+  const bool full = cells_full_;
+  if (full) {
+    if (soft()) {
+      loc_soft_.resize(n);
+    } else {
+      loc_cover_.resize(n);
+    }
+    if (aiming) loc_err_.resize(n);
   }
-  if (stopping()) return;
-  if (merging() && !soft()) {  // aiming: each instance's error, |V - V'| summed over its pixel boxes
-    const std::uint16_t* c = counts_.data();
-    const std::uint16_t* g = guide_q_.data();
-    parallel_sat(pool_, width_, height_, sat_err_, [&](int x, int y) {
-      const std::size_t i = std::size_t(y) * width_ + x;
-      return std::int64_t(c[i] ? g[i] : kOne - g[i]);
-    }, stop);
-    if (stopping()) return;
-    instance_err_.resize(reference_.size());
-    constexpr std::size_t kChunk = 4096;
-    pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int) {
-      const std::size_t i1 = std::min(reference_.size(), (b + 1) * kChunk);
-      for (std::size_t i = b * kChunk; i < i1; ++i) {
-        std::int64_t e = 0;
-        const InstanceCoverage& cov = reference_cov_[i];
-        for (int q = 0; q < cov.box_count; ++q) {
-          const auto& box = cov.boxes[std::size_t(q)];
-          const std::size_t x0 = std::size_t(box.x0), y0 = std::size_t(box.y0), x1 = std::size_t(box.x1) + 1,
-                            y1 = std::size_t(box.y1) + 1;
-          e += sat_err_[y1 * sw + x1] - sat_err_[y0 * sw + x1] - sat_err_[y1 * sw + x0] + sat_err_[y0 * sw + x0];
-        }
-        instance_err_[i] = double(e);
+  if (!cells_fill(pending_.tiles(), full)) return;
+  // Which tiles are pending, as a summed-area table over the tile grid.
+  const int tx = pending_.tiles_x(), ty = pending_.tiles_y();
+  const std::size_t sw = std::size_t(tx) + 1;
+  if (!full) {
+    pending_sat_.assign(sw * std::size_t(ty + 1), 0);
+    for (std::uint32_t t : pending_.tiles()) pending_sat_[(t / std::uint32_t(tx) + 1) * sw + t % std::uint32_t(tx) + 1] = 1;
+    for (int y = 1; y <= ty; ++y) {
+      std::int32_t row = 0;
+      for (std::size_t x = 1; x < sw; ++x) {
+        row += pending_sat_[std::size_t(y) * sw + x];
+        pending_sat_[std::size_t(y) * sw + x] = pending_sat_[std::size_t(y - 1) * sw + x] + row;
       }
-    });
+    }
+  }
+  if (full) {
+    lattice_g_.resize(lattice_.size());
+    instance_g_.resize(reference_.size());
+    if (aiming) instance_err_.resize(reference_.size());
+    instance_stale_.assign(reference_.size(), 1);
+  }
+  auto err_of = [&](const InstanceCoverage& cov) {
+    std::int64_t e = 0;
+    for (int q = 0; q < cov.box_count; ++q) {
+      const auto& box = cov.boxes[std::size_t(q)];
+      e += local_sum(loc_err_.data(), width_, box.x0, box.y0, box.x1 + 1, box.y1 + 1);
+    }
+    return double(e);
+  };
+  auto err_pending = [&](const InstanceCoverage& cov) {
+    for (int q = 0; q < cov.box_count; ++q) {
+      const auto& box = cov.boxes[std::size_t(q)];
+      if (pending_in(box.x0, box.y0, box.x1 + 1, box.y1 + 1)) return true;
+    }
+    return false;
+  };
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t nl = (lattice_.size() + kChunk - 1) / kChunk, ni = (reference_.size() + kChunk - 1) / kChunk;
+  pool_.parallel_for(nl + ni, [&](std::size_t b, int) {
+    if (stopping()) return;
+    if (b < nl) {
+      for (std::size_t i = b * kChunk; i < std::min(lattice_.size(), (b + 1) * kChunk); ++i) {
+        const EvaluationCell& c = lattice_[i];
+        if (full || pending_in(c.x0, c.y0, c.x1, c.y1)) lattice_g_[i] = g_of(c);
+      }
+    } else {
+      b -= nl;
+      for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
+        const bool stale = full || instance_stale_[i];
+        const EvaluationCell c = instance_cell(reference_[i]);
+        if (stale || pending_in(c.x0, c.y0, c.x1, c.y1)) instance_g_[i] = g_of(c);
+        if (aiming && (stale || err_pending(reference_cov_[i]))) instance_err_[i] = err_of(reference_cov_[i]);
+      }
+    }
+  });
+  if (stopping()) return;
+  if (aiming) {  // aiming: each instance's error, |V - V'| summed over its pixel boxes
     double total = 0;  // in order: the same double for any thread count
     for (double e : instance_err_) total += e;
     err_mean_ = reference_.empty() ? 0.0 : total / double(reference_.size());
   }
-  lattice_g_.resize(lattice_.size());
-  instance_g_.resize(reference_.size());
-  constexpr std::size_t kChunk = 8192;
-  const std::size_t nl = (lattice_.size() + kChunk - 1) / kChunk, ni = (reference_.size() + kChunk - 1) / kChunk;
-  pool_.parallel_for(nl + ni, [&](std::size_t b, int) {
-    if (b < nl) {
-      for (std::size_t i = b * kChunk; i < std::min(lattice_.size(), (b + 1) * kChunk); ++i) lattice_g_[i] = g_of(lattice_[i]);
-    } else {
-      b -= nl;
-      for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
-        instance_g_[i] = g_of(instance_cell(reference_[i]));
-      }
-    }
-  });
+  std::fill(instance_stale_.begin(), instance_stale_.end(), std::uint8_t(0));
+  pending_.clear();
+  cells_full_ = false;
   cells_valid_ = true;
   ++cell_computations_;
 }
@@ -1028,13 +1129,15 @@ void PatternOptimizer::compute_cells() {
 std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from_scratch() const {
   // The sequential recurrences over the whole frame, as compute_cells was first written.
   const std::size_t sw = std::size_t(width_) + 1;
-  std::vector<std::int64_t> sat(sw * std::size_t(height_ + 1), 0);
+  std::vector<std::int64_t> sat(sw * std::size_t(height_ + 1), 0), sat_shadow(sat.size(), 0);
   for (int y = 0; y < height_; ++y) {
-    std::int64_t row = 0;
+    std::int64_t row = 0, row_shadow = 0;
     for (int x = 0; x < width_; ++x) {
       const std::size_t i = std::size_t(y) * width_ + x;
       row += soft() ? std::int64_t(soft_shadow_[i]) : (counts_[i] ? std::int64_t(kOne) : 0);
+      row_shadow += kOne - guide_q_[i];
       sat[std::size_t(y + 1) * sw + x + 1] = sat[std::size_t(y) * sw + x + 1] + row;
+      sat_shadow[std::size_t(y + 1) * sw + x + 1] = sat_shadow[std::size_t(y) * sw + x + 1] + row_shadow;
     }
   }
   auto g = [&](const EvaluationCell& c) {
@@ -1044,7 +1147,7 @@ std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from
       return std::int64_t(t[c.y1 * sw + c.x1]) - std::int64_t(t[c.y0 * sw + c.x1]) - std::int64_t(t[c.y1 * sw + c.x0]) +
              std::int64_t(t[c.y0 * sw + c.x0]);
     };
-    return double(sum(sat_shadow_) - sum(sat)) / (double(kOne) * n);
+    return double(sum(sat_shadow) - sum(sat)) / (double(kOne) * n);
   };
   std::pair<std::vector<double>, std::vector<double>> out;
   for (const EvaluationCell& c : lattice_) out.first.push_back(g(c));
@@ -1300,6 +1403,24 @@ void PatternOptimizer::merge_parts(std::size_t best) {
   m.sharp_scored = candidates_[best]->sharp_scored;
 }
 
+bool PatternOptimizer::prepare_accept(const Candidate& c) {
+  // The accept's coverage of its new placements (modified, then created), recorded in
+  // parallel before anything changes; false when a stop came first (the iteration is then
+  // abandoned: nothing of the state changed).
+  const std::size_t nm = c.modified.size(), n = nm + c.created.size();
+  accept_cov_.resize(n);
+  constexpr std::size_t kChunk = 16;
+  pool_.parallel_for((n + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
+    if (stopping()) return;
+    std::vector<float>& scratch = workers_[std::size_t(worker)]->scratch;
+    for (std::size_t j = b * kChunk; j < std::min(n, (b + 1) * kChunk); ++j) {
+      const ShapeInstance& s = j < nm ? c.modified[j].second : c.created[j - nm];
+      record_coverage(shapes_[s.shape], s, frame_, accept_cov_[j], scratch);
+    }
+  });
+  return !stopping();
+}
+
 void PatternOptimizer::accept(const Candidate& c) {
   std::uint16_t* counts = counts_.data();
   tiles_.clear();
@@ -1331,6 +1452,8 @@ void PatternOptimizer::accept(const Candidate& c) {
       cost_ = cost_ - soft_tile_cost_[t] + cost;
       soft_tile_cost_[t] = cost;
       soft_shade(t);
+      const EvaluationCell r = soft_rect(t);
+      pending_.mark(r.x0, r.y0, r.x1 - 1, r.y1 - 1);  // the soft shadow changed there
     }
     w0.soft_dirty.clear();
   }
@@ -1341,6 +1464,23 @@ void PatternOptimizer::accept(const Candidate& c) {
   const std::size_t size = reference_.size() - c.deleted.size() + c.created.size();
   next.reserve(size);
   next_cov.reserve(size);
+  // The instances' cell values move with them (compute_cells updates only the stale ones
+  // and those whose cells meet a changed tile).
+  const bool keep = !cells_full_, aiming = keep && merging() && !soft();
+  std::vector<double> next_g, next_err;
+  std::vector<std::uint8_t> next_stale;
+  if (keep) {
+    next_g.reserve(size);
+    next_stale.reserve(size);
+    if (aiming) next_err.reserve(size);
+  }
+  auto carry = [&](std::size_t i) {  // i: a survivor's old index, or size_t(-1) for a new placement
+    if (!keep) return;
+    const bool fresh = i == std::size_t(-1);
+    next_g.push_back(fresh ? 0.0 : instance_g_[i]);
+    next_stale.push_back(fresh ? 1 : instance_stale_[i]);
+    if (aiming) next_err.push_back(fresh ? 0.0 : instance_err_[i]);
+  };
   std::size_t d = 0, m = 0;
   for (std::size_t i = 0; i < reference_.size(); ++i) {
     if (d < c.deleted.size() && c.deleted[d] == i) {
@@ -1352,32 +1492,53 @@ void PatternOptimizer::accept(const Candidate& c) {
       const ShapeInstance& s = c.modified[m++].second;
       apply_coverage(reference_cov_[i], -1, counts, width_, &tiles_);
       next.push_back(s);
-      next_cov.emplace_back();
-      record_coverage(shapes_[s.shape], s, frame_, next_cov.back(), scratch_);
+      next_cov.push_back(std::move(accept_cov_[m - 1]));  // prepare_accept's
       apply_coverage(next_cov.back(), +1, counts, width_, &tiles_);
+      carry(std::size_t(-1));
     } else {
       next.push_back(reference_[i]);
       next_cov.push_back(std::move(reference_cov_[i]));
+      carry(i);
     }
   }
-  for (const ShapeInstance& s : c.created) {
-    next.push_back(s);
-    next_cov.emplace_back();
-    record_coverage(shapes_[s.shape], s, frame_, next_cov.back(), scratch_);
+  for (std::size_t j = 0; j < c.created.size(); ++j) {
+    next.push_back(c.created[j]);
+    next_cov.push_back(std::move(accept_cov_[c.modified.size() + j]));
     apply_coverage(next_cov.back(), +1, counts, width_, &tiles_);
+    carry(std::size_t(-1));
   }
   // (Counts are added modulo 2^16, so the order of removals and additions does not matter.)
   // The sharp cost is kept with the soft objective too (it scores an empty reference's candidates).
-  for (std::uint32_t t : tiles_.tiles()) {
-    const auto cost = std::uint32_t(tile_cost(counts, t));
-    sharp_cost_ = sharp_cost_ - tile_cost_[t] + cost;
-    tile_cost_[t] = cost;
-    for (auto& w : workers_) copy_tile(counts, w->counts.data(), t);
+  // Each changed tile's cost and the workers' copies, in parallel over the tiles (the cost's
+  // integer sum is the same in any order).
+  const std::vector<std::uint32_t>& changed = tiles_.tiles();
+  constexpr std::size_t kTiles = 64;
+  std::vector<std::int64_t> deltas((changed.size() + kTiles - 1) / kTiles, 0);
+  pool_.parallel_for(deltas.size(), [&](std::size_t b, int) {
+    for (std::size_t j = b * kTiles; j < std::min(changed.size(), (b + 1) * kTiles); ++j) {
+      const std::uint32_t t = changed[j];
+      const auto cost = std::uint32_t(tile_cost(counts, t));
+      deltas[b] += std::int64_t(cost) - std::int64_t(tile_cost_[t]);
+      tile_cost_[t] = cost;
+      for (auto& w : workers_) copy_tile(counts, w->counts.data(), t);
+    }
+  });
+  for (std::int64_t delta : deltas) sharp_cost_ = std::uint64_t(std::int64_t(sharp_cost_) + delta);
+  if (!soft()) {  // the coverage (and its error) changed there
+    for (std::uint32_t t : changed) {
+      const EvaluationCell r = tile_rect(t);
+      pending_.mark(r.x0, r.y0, r.x1 - 1, r.y1 - 1);
+    }
   }
   if (!soft()) cost_ = sharp_cost_;
   CHIARO_CHECK_OP(c.sharp_scored || !soft() ? sharp_cost_ : cost_, ==, c.cost);
   reference_ = std::move(next);
   reference_cov_ = std::move(next_cov);
+  if (keep) {
+    instance_g_ = std::move(next_g);
+    instance_stale_ = std::move(next_stale);
+    if (aiming) instance_err_ = std::move(next_err);
+  }
   cells_valid_ = false;
   update_frozen();
 }
@@ -1448,18 +1609,22 @@ std::optional<IterationStats> PatternOptimizer::step(const Job& job, Clock::time
   IterationStats stats;
   stats.z_min = double(lo) / norm;
   stats.z_max = double(hi) / norm;
+  // The accept: its new placements' coverage is recorded under the stop request (a stop
+  // there abandons the iteration), then the reference is changed (never cut short).
+  const Candidate* chosen = nullptr;
   if (merging()) {
     merge_parts(best);
     if (stopping()) return std::nullopt;
-    request.clear();  // the accept is never cut short
     stats.accepted = merged_->cost < (sharp_scored || !soft() ? sharp_cost_ : cost_);
-    if (stats.accepted) accept(*merged_);
+    if (stats.accepted) chosen = merged_.get();
   } else {
     if (stopping()) return std::nullopt;
-    request.clear();
     stats.accepted = lo < (sharp_scored || !soft() ? sharp_cost_ : cost_);
-    if (stats.accepted) accept(*candidates_[best]);
+    if (stats.accepted) chosen = candidates_[best].get();
   }
+  if (chosen && !prepare_accept(*chosen)) return std::nullopt;
+  request.clear();
+  if (chosen) accept(*chosen);
   ++iteration_;
   stats.iteration = iteration_;
   stats.z_reference = z();

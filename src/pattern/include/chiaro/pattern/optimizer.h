@@ -8,7 +8,8 @@
 // clipped at the image border); instance cells: one centred on each instance.
 //
 // Each iteration: cells and g are computed once for the reference solution (and reused
-// while iterations are rejected); K candidates are made from it with independent random
+// while iterations are rejected; after an accept only the tiles it changed and the cells
+// meeting them are summed again, with the same integers as a full recompute); K candidates are made from it with independent random
 // streams (seed, iteration, k) and evaluated in parallel; the best replaces the
 // reference only if its z is lower. The guide is quantised to 16 bits, so every z is an
 // exact integer sum: the result is the same bytes for any thread count.
@@ -40,8 +41,11 @@
 // creating iteration included. A stopped iteration is abandoned before anything of the
 // optimiser's state changes: the reference, z, the iteration count (hence the next
 // iteration's random streams) stay as they were, so a later step() or run() goes on with
-// exactly the bytes it would have made had the stop not happened. Only the accept itself
-// (applying the chosen changes to the reference) is never cut short. Without a stop,
+// exactly the bytes it would have made had the stop not happened. The accept first
+// rasterises the accepted placements (in parallel, stoppable: a stop there abandons the
+// iteration too); only its commit (adding them to the reference's counts, the changed
+// tiles' costs and the workers' copies, in parallel, a cost that follows the changed pixels)
+// is never cut short. Without a stop,
 // nothing of this changes a draw or a byte.
 //
 // Speed: a candidate is evaluated incrementally. Only the instances it changes are
@@ -302,6 +306,10 @@ class PatternOptimizer {
   struct Worker;
 
   void compute_cells();
+  void apply_coverages(const std::vector<InstanceCoverage>& coverages, std::uint16_t* counts);
+  bool prepare_accept(const Candidate& c);
+  bool cells_fill(const std::vector<std::uint32_t>& tiles, bool all);
+  bool pending_in(int x0, int y0, int x1, int y1) const;
   // Coarse to fine (coarse_to_fine.cpp).
   bool coarse_to_fine() const;
   StopReason run_coarse(const std::function<void(const IterationStats&)>& on_iteration, const Job& job);
@@ -343,11 +351,19 @@ class PatternOptimizer {
   int width_, height_;
   int cell_px_ = 8;  ///< the evaluation cells' side, pixels (params_.cell_pixels(width_))
   std::vector<std::uint16_t> guide_q_;         ///< V quantised to [0, 65535]
-  std::vector<std::int64_t> sat_shadow_;       ///< summed-area table of D(I) (quantised), (W+1)(H+1)
-  std::vector<std::int32_t> sat_cover_;        ///< summed-area table of the reference's coverage
+  // The cells' sums (compute_cells): per-pixel tables of *local* prefix sums, each restarting
+  // at every 16-px tile (the tiles_ grid): entry (x, y) = the sum over the tile's pixels
+  // up to and including x and y. A rectangle's sum adds its tiles' parts; an accept
+  // changes only the tables of the tiles whose pixels it changed (pending_).
+  std::vector<std::uint32_t> loc_shadow_;      ///< of D(I) (the guide's shadow, quantised)
+  std::vector<std::uint16_t> loc_cover_;       ///< of the reference's coverage (sharp)
   std::vector<EvaluationCell> lattice_;
   std::vector<double> lattice_g_, instance_g_;
   bool cells_valid_ = false;
+  bool cells_full_ = true;  ///< the next compute_cells rebuilds everything (else only what pending_ marks)
+  TileSet pending_;         ///< 16-px tiles whose pixels changed since the cells were last complete
+  std::vector<std::int32_t> pending_sat_;      ///< summed-area table of pending_'s tiles (compute_cells)
+  std::vector<std::uint8_t> instance_stale_;   ///< per reference instance: moved or new since then
   int cell_computations_ = 0;
 
   std::vector<ShapeInstance> reference_;
@@ -374,10 +390,10 @@ class PatternOptimizer {
   std::vector<std::unique_ptr<Worker>> workers_;
   std::unique_ptr<Candidate> merged_;  ///< the sharp objective's merged parts (merge_parts)
   std::vector<std::uint8_t> taken_tiles_, taken_instances_;
-  std::vector<std::int64_t> sat_err_;  ///< merging, sharp: summed-area table of the reference's |V - V'|
+  std::vector<std::uint32_t> loc_err_;  ///< merging, sharp: local prefix sums of the reference's |V - V'|
   std::vector<double> instance_err_;   ///< per reference instance its boxes' error (empty: not aiming)
   double err_mean_ = 0;
-  std::vector<float> scratch_;
+  std::vector<InstanceCoverage> accept_cov_;  ///< prepare_accept's coverage of the accepted placements
 
   // The region: empty = none. region_ holds 1 inside, 0 outside (width * height);
   // outside_prefix_ per row the count of outside pixels left of x ((width + 1) per row);
@@ -395,7 +411,7 @@ class PatternOptimizer {
   std::optional<LayerShares> soft_shares_;     ///< the layers' shares (soft_layers.h)
   std::vector<std::uint64_t> soft_tile_cost_;  ///< per tile of the soft grid (soft_rect)
   int soft_tiles_x_ = 0;
-  std::vector<std::int64_t> sat_soft_;
+  std::vector<std::uint32_t> loc_soft_;  ///< local prefix sums of soft_shadow_
   std::vector<std::uint16_t> soft_shadow_;  ///< the reference's D(I') = 1 - M per pixel, quantised to 1/65535
   std::vector<std::int64_t> guide48_;  ///< V in units of 2^-48 (the soft cost's integers)
 };
