@@ -229,7 +229,12 @@ TEST(RenderMask, UniformMaskScalesSunDirectExactly) {
   const Image none = render_camera(s, 80, 45, 4);
   const LightMask white(Image(8, 8, 1, 1.0f), frame, s.sun.gobo, "white");
   const Image with_white = render_camera(s, 80, 45, 4, &white);
-  EXPECT_EQ(none.pixels, with_white.pixels);  // a white mask is no mask
+  // A white mask is no mask, but for gobo_uv (where it was looked up; 0 without a mask).
+  for (std::size_t p = 0; p < std::size_t(80 * 45); ++p) {
+    for (int c = 0; c < kGoboUv; ++c) {
+      ASSERT_EQ(none.pixels[p * kAovChannels + std::size_t(c)], with_white.pixels[p * kAovChannels + std::size_t(c)]);
+    }
+  }
   const float m = 0.37f;
   const LightMask grey(Image(8, 8, 1, m), frame, s.sun.gobo, "grey");
   const Image masked = render_camera(s, 80, 45, 4, &grey);
@@ -703,19 +708,20 @@ TEST(RenderAov, ExrChannelsInTheDocumentedOrderAndTheSameBytesTwice) {
   // first, then the layers: what docs/scene.md lists.
   const std::vector<std::string> expected{"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G",
                                           "albedo.B", "ambient.R", "ambient.G", "ambient.B", "beauty.R", "beauty.G",
-                                          "beauty.B", "beauty.A", "mask.R", "mask.G", "mask.B", "s.Y", "s.A", "sun.R",
+                                          "beauty.B", "beauty.A", "gobo_uv.R", "gobo_uv.G", "gobo_uv.B", "mask.R", "mask.G",
+                                          "mask.B", "s.Y", "s.A", "sun.R",
                                           "sun.G", "sun.B", "sun_unmasked.R", "sun_unmasked.G", "sun_unmasked.B"};
   EXPECT_EQ(h.names, expected);
 }
 
-TEST(RenderAov, HalfExrKeepsDepthAndNormalsFloat) {
+TEST(RenderAov, HalfExrKeepsDepthNormalsAndGoboUvFloat) {
   test::TempDir dir;
   const Image img = render_camera(builtin_scene(), 24, 16, 2);
   write_aov_exr(dir.file("h.exr"), img, true);
   const ExrFile h = exr_header(dir.file("h.exr"));
   ASSERT_EQ(h.names.size(), 4 + std::size_t(kAovChannels));
   for (std::size_t c = 0; c < h.names.size(); ++c) {
-    const bool geometry = h.names[c] == "Z" || h.names[c].rfind("N.", 0) == 0;
+    const bool geometry = h.names[c] == "Z" || h.names[c].rfind("N.", 0) == 0 || h.names[c].rfind("gobo_uv.", 0) == 0;
     EXPECT_EQ(h.types[c], geometry ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF) << h.names[c];
   }
   // Values: float channels exact, half ones to half precision.
@@ -728,7 +734,7 @@ TEST(RenderAov, HalfExrKeepsDepthAndNormalsFloat) {
       for (int x = 0; x < 24; x += 5) {
         const float a = img.at(x, y, c), b = back.at(x, y, k);
         if (std::isinf(a)) EXPECT_TRUE(std::isinf(b));
-        else if (c == kDepth || (c >= kNormal && c < kNormal + 3)) EXPECT_EQ(a, b) << names[std::size_t(c)];
+        else if (c == kDepth || (c >= kNormal && c < kNormal + 3) || c >= kGoboUv) EXPECT_EQ(a, b) << names[std::size_t(c)];
         else EXPECT_NEAR(a, b, 1e-3f * std::max(1.0f, std::abs(a))) << names[std::size_t(c)];
       }
     }

@@ -33,8 +33,8 @@ int parse_digits(const std::string& text, std::size_t& pos) {
 }
 
 // What one sample of a row costs each worker thread in Renderer::render: the primary ray
-// and hit (RTCRayHit, 80 bytes), the shadow ray (RTCRay, 48), the shaded sample (76), its
-// point on the sun's disk (8); rounded up.
+// and hit (RTCRayHit, 80 bytes), the shadow ray (RTCRay, 48), the shaded sample (84, with
+// its mask position for gobo_uv), its point on the sun's disk (8); rounded up.
 constexpr std::uint64_t kBytesPerRowSample = 224;
 
 std::string gb_text(double bytes) {

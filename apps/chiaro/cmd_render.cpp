@@ -311,7 +311,8 @@ std::function<int()> register_render(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("render", "Render the scene from a camera, the sun filtered by the light mask");
   cmd->footer(
       "Without SCENE, the built-in demo scene (docs/scene.md). EXR output holds the beauty as the main R, G, B,\n"
-      "A and the AOV layers beauty, sun, sun_unmasked, ambient, mask, albedo, N, Z and s; PNG/TIFF hold the sRGB beauty. With --frames, frame f\n"
+      "A and the AOV layers beauty, sun, sun_unmasked, ambient, mask, albedo, N, Z, s and gobo_uv (where the sun looked the mask up,\n"
+      "an STMap: sun = sun_unmasked x mask(gobo_uv)); PNG/TIFF hold the sRGB beauty. With --frames, frame f\n"
       "is lit by mask frame f of a '####' mask sequence; existing frames are skipped unless --overwrite.\n"
       "Exit codes: 0 ok, 2 bad arguments or scene, 3 I/O error, 130 interrupted.");
   cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");

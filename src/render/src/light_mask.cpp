@@ -149,4 +149,32 @@ LightMask load_light_mask(const std::string& path, const Sun& sun) {
   return LightMask(std::move(image), mask_frame(sun, aspect), sun.gobo, path);
 }
 
+void LightMask::lookup_position(Vec3 p, float& mu, float& mv) const {
+  // at_uv's transform, the same float operations in the same order.
+  float u, v;
+  frame_.project(p, u, v);
+  const float cx = (u - 0.5f - gobo_.offset_u) * frame_.width;
+  const float cy = -(v - 0.5f - gobo_.offset_v) * frame_.height;  // y up
+  const float rx = (cos_r_ * cx + sin_r_ * cy) / gobo_.scale;
+  const float ry = (-sin_r_ * cx + cos_r_ * cy) / gobo_.scale;
+  mu = rx / frame_.width + 0.5f;
+  mv = 0.5f - ry / frame_.height;
+  auto fold = [this](float t, int n) {
+    switch (gobo_.wrap) {
+      case GoboControls::Wrap::Repeat:
+        return t - std::floor(t);
+      case GoboControls::Wrap::Mirror: {
+        const float m = t - 2.0f * std::floor(0.5f * t);
+        return m > 1.0f ? 2.0f - m : m;
+      }
+      case GoboControls::Wrap::Black:
+        return t;
+      default:
+        return std::clamp(t, 0.5f / float(n), 1.0f - 0.5f / float(n));
+    }
+  };
+  mu = fold(mu, image_.width);
+  mv = fold(mv, image_.height);
+}
+
 }  // namespace chiaro::render

@@ -83,18 +83,19 @@ void embree_error(void* user, RTCError code, const char* message) {
 std::vector<std::string> aov_channel_names() {
   return {"beauty.R", "beauty.G", "beauty.B", "beauty.A", "sun.R",    "sun.G",    "sun.B",    "sun_unmasked.R",
           "sun_unmasked.G", "sun_unmasked.B", "ambient.R", "ambient.G", "ambient.B", "mask.R", "mask.G", "mask.B",
-          "albedo.R", "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z", "s.Y", "s.A"};
+          "albedo.R", "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z", "s.Y", "s.A", "gobo_uv.R", "gobo_uv.G", "gobo_uv.B"};
 }
 
 namespace {
 
 // Channels per AOV group, in AovGroups bit order.
-constexpr int kGroupChannels[9] = {4, 3, 3, 3, 3, 3, 3, 1, 2};
+constexpr int kGroups = 10;
+constexpr int kGroupChannels[kGroups] = {4, 3, 3, 3, 3, 3, 3, 1, 2, 3};
 
 // Each group's first channel in an image of `groups` (-1: not chosen); returns the count.
-int group_offsets(unsigned groups, int offsets[9]) {
+int group_offsets(unsigned groups, int offsets[kGroups]) {
   int at = 0;
-  for (int g = 0; g < 9; ++g) {
+  for (int g = 0; g < kGroups; ++g) {
     offsets[g] = (groups >> g) & 1u ? at : -1;
     if (offsets[g] >= 0) at += kGroupChannels[g];
   }
@@ -149,7 +150,7 @@ std::vector<std::string> aov_channel_names(unsigned groups) {
   const std::vector<std::string> all = aov_channel_names();
   std::vector<std::string> out;
   int at = 0;
-  for (int g = 0; g < 9; ++g) {
+  for (int g = 0; g < kGroups; ++g) {
     if ((groups >> g) & 1u) out.insert(out.end(), all.begin() + at, all.begin() + at + kGroupChannels[g]);
     at += kGroupChannels[g];
   }
@@ -291,7 +292,9 @@ namespace {
 struct Shaded {
   Vec3 direct, amb, mask, albedo, normal;
   float depth, s;
+  float mu, mv;        ///< where the sun's term looked the mask up (LightMask::lookup_position)
   bool interpolative;
+  bool looked_up;      ///< the sun's term goes through the mask (if not shadowed): mu, mv are set
   int shadow;  ///< index of its shadow ray, -1 = none (faces away); -2 = no hit
 };
 struct Scratch {
@@ -317,7 +320,7 @@ struct FrameRenderer {
   float sun_radius;
   Vec3 irradiance;
   int nx, ny;
-  const int* offset;  ///< [9]: each AOV group's first channel, -1 = not computed
+  const int* offset;  ///< [kGroups]: each AOV group's first channel, -1 = not computed
   int channels;
   Image& out;
   std::vector<std::uint64_t>& primary;
@@ -408,6 +411,7 @@ struct FrameRenderer {
     }
     const InterpolativeMaterial* im = obj.material.interpolative ? &*obj.material.interpolative : nullptr;
     sh.interpolative = false;
+    sh.looked_up = false;
     Vec3 albedo = obj.material.albedo;
     if (im) {
       // Lambert view: the moderate colour as albedo, lit as usual.
@@ -446,6 +450,10 @@ struct FrameRenderer {
       sh.shadow = int(sc.shadow_rays.size());
       sc.shadow_rays.emplace_back();
       make_ray(sc.shadow_rays.back(), P + ng * epsilon, l);
+      if (mask && offset[9] >= 0) {
+        mask->lookup_position(P, sh.mu, sh.mv);
+        sh.looked_up = true;
+      }
     }
   }
 
@@ -454,7 +462,7 @@ struct FrameRenderer {
     const float inf = std::numeric_limits<float>::infinity();
     for (int x = 0; x < W; ++x) {
       Vec3 beauty{}, sun{}, sun_unmasked{}, ambient{}, mask_seen{}, albedo_sum{}, normal_sum{};
-      float hits = 0, depth = inf, s_sum = 0, s_hits = 0;
+      float hits = 0, depth = inf, s_sum = 0, s_hits = 0, u_sum = 0, v_sum = 0, lookups = 0;
       for (int i = 0; i < spp; ++i) {
         const Shaded& sh = sc.shaded[std::size_t(x) * std::size_t(spp) + std::size_t(i)];
         if (sh.shadow == -2) {
@@ -467,6 +475,11 @@ struct FrameRenderer {
         beauty += masked + sh.amb;
         sun += masked;
         sun_unmasked += direct;
+        if (lit && sh.looked_up) {
+          u_sum += sh.mu;
+          v_sum += 1.0f - sh.mv;
+          lookups += 1;
+        }
         ambient += sh.amb;
         mask_seen += sh.mask;
         albedo_sum += sh.albedo;
@@ -493,6 +506,11 @@ struct FrameRenderer {
       if (offset[8] >= 0) {
         px[offset[8]] = s_sum * k;
         px[offset[8] + 1] = s_hits * k;
+      }
+      if (offset[9] >= 0) {
+        px[offset[9]] = lookups > 0 ? u_sum / lookups : 0.0f;
+        px[offset[9] + 1] = lookups > 0 ? v_sum / lookups : 0.0f;
+        px[offset[9] + 2] = lookups * k;
       }
     }
   }
@@ -525,7 +543,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   if ((options.aovs & kAovsAll) == 0 || (options.aovs & ~unsigned(kAovsAll)) != 0) {
     throw Error("render: the AOV selection " + std::to_string(options.aovs) + " names no AOV group or unknown ones");
   }
-  int offset[9];
+  int offset[kGroups];
   const int channels = group_offsets(options.aovs, offset);
   Image out(W, H, channels);
   out.channel_names = aov_channel_names(options.aovs);
@@ -769,7 +787,7 @@ void write_aov_exr(const std::string& path, const Image& aovs, bool half) {
   std::vector<bool> types(exr.channel_names.size(), half);
   for (std::size_t c = 0; c < types.size(); ++c) {
     const std::string& n = exr.channel_names[c];
-    if (n == "Z" || n.rfind("N.", 0) == 0) types[c] = false;
+    if (n == "Z" || n.rfind("N.", 0) == 0 || n.rfind("gobo_uv.", 0) == 0) types[c] = false;
   }
   write_exr(path, exr, types);
 }

@@ -51,6 +51,14 @@ class LightMask {
   /// The lookup in plane coordinates (u right, v down), with the gobo controls applied.
   Vec3 at_uv(float u, float v) const;
 
+  /// Where at(p) looks the mask up, as a position on the mask image: mu right, mv down,
+  /// [0,1]^2 = the image (pixel x covers mu in [x/W, (x+1)/W)), after the gobo's offset,
+  /// rotation and scale and its wrap: repeat and mirror fold it into [0, 1], clamp clamps
+  /// it to the edge pixels' centres, black leaves it (outside [0, 1] at() is 0). Sampling
+  /// the image there (bilinear, edges clamped) gives at(p) before invert, density and
+  /// tint, except within half a pixel of a repeat's seam. The render's `gobo_uv` AOV.
+  void lookup_position(Vec3 p, float& mu, float& mv) const;
+
   const MaskFrame& frame() const { return frame_; }
   int width() const { return image_.width; }
   int height() const { return image_.height; }

@@ -52,11 +52,16 @@ View light_view(const MaskFrame& frame, float lift);
 
 /// The AOV channels of a render, in this order (OpenEXR layer.channel names):
 /// beauty.R/G/B/A, sun.R/G/B, sun_unmasked.R/G/B, ambient.R/G/B, mask.R/G/B,
-/// albedo.R/G/B, N.X/Y/Z, Z. Colours are pixel averages; A is the hit coverage; N is the
-/// normalised average normal of the hits (world space, facing the camera); Z is the
-/// nearest hit's depth along the view direction (+inf where nothing is hit); s.Y is the
-/// interpolative material's brightness (premultiplied by s.A, the share of samples on
-/// interpolative surfaces).
+/// albedo.R/G/B, N.X/Y/Z, Z, s.Y/A, gobo_uv.R/G/B. Colours are pixel averages; A is the hit
+/// coverage; N is the normalised average normal of the hits (world space, facing the
+/// camera); Z is the nearest hit's depth along the view direction (+inf where nothing is
+/// hit); s.Y is the interpolative material's brightness (premultiplied by s.A, the share of
+/// samples on interpolative surfaces). gobo_uv is where the sun's samples looked the mask
+/// up, as an STMap (Nuke's convention, v up): R = u = mu, G = v = 1 - mv of
+/// LightMask::lookup_position, averaged over the pixel's samples that looked it up, B = the
+/// share of such samples: those whose sun term went through the mask (a Lambert surface
+/// facing the sun, not shadowed; exactly those with a sun_unmasked term), with a mask; u =
+/// v = 0 where none did.
 std::vector<std::string> aov_channel_names();
 enum Aov : int {
   kBeauty = 0,
@@ -70,13 +75,14 @@ enum Aov : int {
   kDepth = 22,
   kBrightness = 23,
   kBrightnessCoverage = 24,
-  kAovChannels = 25
+  kGoboUv = 25,
+  kAovChannels = 28
 };
 
 /// Groups of AOV channels a render may fill (RenderOptions::aovs), as bits: kAovsBeauty is
-/// beauty.R/G/B/A, kAovsSun sun.R/G/B, ..., kAovsBrightness s.Y and s.A. An image of a
-/// selection holds the chosen groups' channels in aov_channel_names() order (named), so
-/// beauty.R is channel 0 whenever the beauty is chosen.
+/// beauty.R/G/B/A, kAovsSun sun.R/G/B, ..., kAovsBrightness s.Y and s.A, kAovsGoboUv
+/// gobo_uv.R/G/B. An image of a selection holds the chosen groups' channels in
+/// aov_channel_names() order (named), so beauty.R is channel 0 whenever the beauty is chosen.
 enum AovGroups : unsigned {
   kAovsBeauty = 1u << 0,
   kAovsSun = 1u << 1,
@@ -87,7 +93,8 @@ enum AovGroups : unsigned {
   kAovsNormal = 1u << 6,
   kAovsDepth = 1u << 7,
   kAovsBrightness = 1u << 8,
-  kAovsAll = (1u << 9) - 1
+  kAovsGoboUv = 1u << 9,
+  kAovsAll = (1u << 10) - 1
 };
 /// The channel names of a selection (aov_channel_names() for kAovsAll).
 std::vector<std::string> aov_channel_names(unsigned groups);
@@ -214,8 +221,9 @@ std::vector<std::string> exr_channel_names();
 /// The AOV image laid out as exr_channel_names().
 Image exr_image(const Image& aovs);
 /// Writes an AOV image as OpenEXR (exr_image). `half`: the colour channels (R, G, B, A and
-/// the colour layers, s.Y and s.A) as 16-bit half floats, Z and N.X/Y/Z still 32-bit float
-/// (depth and normals need the precision); otherwise all 32-bit float. Atomic.
+/// the colour layers, s.Y and s.A) as 16-bit half floats, Z, N.X/Y/Z and gobo_uv.R/G/B
+/// still 32-bit float (depth, normals and mask positions need the precision); otherwise
+/// all 32-bit float. Atomic.
 void write_aov_exr(const std::string& path, const Image& aovs, bool half = false);
 /// Writes a render as its file's extension asks: .exr as write_aov_exr (`half` as there);
 /// any other image format as the sRGB-encoded beauty (beauty_srgb). `path` may be a
