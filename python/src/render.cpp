@@ -285,7 +285,8 @@ class PyRenderer {
     static const std::pair<const char*, unsigned> kGroups[] = {
         {"beauty", render::kAovsBeauty}, {"sun", render::kAovsSun},       {"sun_unmasked", render::kAovsSunUnmasked},
         {"ambient", render::kAovsAmbient}, {"mask", render::kAovsMask},   {"albedo", render::kAovsAlbedo},
-        {"normal", render::kAovsNormal}, {"depth", render::kAovsDepth}, {"brightness", render::kAovsBrightness}};
+        {"normal", render::kAovsNormal}, {"depth", render::kAovsDepth}, {"brightness", render::kAovsBrightness},
+        {"gobo_uv", render::kAovsGoboUv}};
     unsigned bits = 0;
     const auto one = [&](const std::string& g) {
       for (const auto& [name, bit] : kGroups) {
@@ -294,7 +295,8 @@ class PyRenderer {
           return;
         }
       }
-      throw Error("Renderer: aovs: \"" + g + "\" is not one of: beauty, sun, sun_unmasked, ambient, mask, albedo, normal, depth, brightness");
+      throw Error("Renderer: aovs: \"" + g +
+                  "\" is not one of: beauty, sun, sun_unmasked, ambient, mask, albedo, normal, depth, brightness, gobo_uv");
     };
     if (PyUnicode_Check(aovs.ptr())) {
       one(aovs.cast<std::string>());
@@ -1080,7 +1082,7 @@ void init_renderer(py::module_& m) {
            "scene's [render] settings. mask: None = the scene's sun.mask, False = none (--no-mask),\n"
            "a path, an array (H, W[, C]) framed by the sun, or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
            "brightness, 'lambert'). aovs: the groups to compute (None: all; or some of 'beauty', 'sun',\n"
-           "'sun_unmasked', 'ambient', 'mask', 'albedo', 'normal', 'depth', 'brightness'): the others are\n"
+           "'sun_unmasked', 'ambient', 'mask', 'albedo', 'normal', 'depth', 'brightness', 'gobo_uv'): the others are\n"
            "neither allocated nor computed. Returns {channel name: (H, W) float32}.")
       .def("light_view", &PyRenderer::render_light_view, py::kw_only(), py::arg("width") = py::none(),
            py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),

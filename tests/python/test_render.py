@@ -339,3 +339,43 @@ def test_aov_selection(scene_file):
         r.render(aovs=["glow"])
     with pytest.raises(chiaro.InputError, match="at least one"):
         r.render(aovs=[])
+
+
+def stmap(mask, u, v):
+    """What a compositor's STMap does: the mask (H, W) at (u, v) (v up), bilinear between
+    pixel centres (x + 0.5) / W, edges clamped."""
+    h, w = mask.shape
+    x = u * w - 0.5
+    y = (1 - v) * h - 0.5
+    x0 = np.floor(x).astype(int)
+    y0 = np.floor(y).astype(int)
+    fx, fy = x - x0, y - y0
+    def t(i, j):
+        return mask[np.clip(j, 0, h - 1), np.clip(i, 0, w - 1)]
+    return (t(x0, y0) * (1 - fx) + t(x0 + 1, y0) * fx) * (1 - fy) + (t(x0, y0 + 1) * (1 - fx) + t(x0 + 1, y0 + 1) * fx) * fy
+
+
+def test_render_gobo_uv_relights_the_sun(scene_file):
+    # The top view of the plane under the scene's 16 x 16 mask (clamped beyond the plane),
+    # 1 spp: gobo_uv is where each pixel looked the mask up (B = 1 on the lit ground, 0 in
+    # the box's shadow) and sun_unmasked x mask(gobo_uv) is the rendered sun.
+    rng = np.random.default_rng(5)
+    mask = rng.uniform(0.1, 1.0, (16, 16)).astype(np.float32)
+    scene = chiaro.Scene.load(str(scene_file))
+    r = chiaro.Renderer(scene, threads=2)
+    out = r.render("top", width=48, height=32, spp=1, mask=mask)
+    assert [k for k in out if k.startswith("gobo_uv")] == ["gobo_uv.R", "gobo_uv.G", "gobo_uv.B"]
+    u, v, b = out["gobo_uv.R"], out["gobo_uv.G"], out["gobo_uv.B"]
+    assert set(np.unique(b)) == {0.0, 1.0}
+    np.testing.assert_array_equal(b, (out["sun_unmasked.G"] > 0).astype(np.float32))
+    assert np.all(u[b == 0] == 0) and np.all(v[b == 0] == 0)
+    assert (b == 1).mean() > 0.8
+    # v up: the image's top row looks up higher v than its bottom row.
+    assert v[0][b[0] == 1].min() > v[-1][b[-1] == 1].max()
+    for c in "RGB":
+        np.testing.assert_allclose(out["sun." + c], out["sun_unmasked." + c] * stmap(mask, u, v), atol=1e-5)
+    # The group alone; without a mask nothing looks one up.
+    only = r.render("top", width=48, height=32, spp=1, mask=mask, aovs=["gobo_uv"])
+    assert list(only) == ["gobo_uv.R", "gobo_uv.G", "gobo_uv.B"]
+    np.testing.assert_array_equal(only["gobo_uv.G"], v)
+    assert not r.render("top", width=48, height=32, spp=1, mask=False, aovs="gobo_uv")["gobo_uv.B"].any()
