@@ -56,7 +56,7 @@ TEST_F(CliRender, BuiltInSceneToPngAndExr) {
   EXPECT_EQ(png.channels, 3);
   ASSERT_EQ(run_chiaro({"render", "--size", "64x36", "--spp", "2", "-q", "-o", dir.file("b.exr")}).exit_code, 0);
   const Image exr = read_image(dir.file("b.exr"));
-  for (const char* layer : {"beauty.R", "sun.R", "sun_unmasked.R", "mask.R", "albedo.R", "N.X", "Z"}) {
+  for (const char* layer : {"beauty.R", "sun.R", "sun_unmasked.R", "mask.R", "albedo.R", "N.X", "Z", "gobo_uv.R", "gobo_uv.B"}) {
     EXPECT_GE(channel_index(exr, layer), 0) << layer;
   }
   // The PNG is the sRGB encoding of the EXR's beauty.
@@ -75,6 +75,7 @@ TEST_F(CliRender, MaskSequenceFramesSkipExistingAndSameBytes) {
     const float unmasked = channel(img, "sun_unmasked.G", 24, 28);
     EXPECT_GT(unmasked, 0.05f);
     EXPECT_NEAR(channel(img, "sun.G", 24, 28), m * unmasked, 1e-6f);
+    EXPECT_EQ(channel(img, "gobo_uv.B", 24, 28), 1.0f);  // every sample there looked the mask up
   }
   // A second run of frame 2 alone, another thread count: the same bytes.
   ASSERT_EQ(render({"--mask", dir.file("m.%04d.png"), "--frames", "2", "--threads", "1", "-o", dir.file("part/b.####.exr")})
