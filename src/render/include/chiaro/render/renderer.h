@@ -60,8 +60,8 @@ View light_view(const MaskFrame& frame, float lift);
 /// up, as an STMap (Nuke's convention, v up): R = u = mu, G = v = 1 - mv of
 /// LightMask::lookup_position, averaged over the pixel's samples that looked it up, B = the
 /// share of such samples: those whose sun term went through the mask (a Lambert surface
-/// facing the sun, not shadowed; exactly those with a sun_unmasked term), with a mask; u =
-/// v = 0 where none did.
+/// facing the sun, not shadowed: exactly the samples that add to sun_unmasked), with a
+/// mask; u = v = 0 where none did.
 std::vector<std::string> aov_channel_names();
 enum Aov : int {
   kBeauty = 0,
