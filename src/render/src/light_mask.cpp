@@ -61,9 +61,7 @@ LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& go
       }
     }
   }
-  const float r = gobo.rotation * kPiF / 180.0f;
-  cos_r_ = std::cos(r);
-  sin_r_ = std::sin(r);
+  lookup_ = MaskLookup(frame, gobo, image_.width, image_.height);
   // What at() depends on: the pixels, the frame and the gobo controls, word by word.
   std::uint64_t h = 0x6a09e667f3bcc908ULL ^ std::uint64_t(image_.width) ^ (std::uint64_t(image_.height) << 32);
   auto mix = [&h](std::uint64_t w) {
@@ -85,31 +83,38 @@ LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& go
                       frame.width, frame.height, gobo.density, float(gobo.invert), float(int(gobo.wrap)),
                       gobo.offset_u, gobo.offset_v, gobo.rotation, gobo.scale, gobo.tint.x, gobo.tint.y, gobo.tint.z};
   mix_floats(fr, sizeof fr / sizeof fr[0]);
+  if (gobo.filter != GoboControls::Filter::Bilinear) mix(0x6e656172657374ULL);  // "nearest" (bilinear: as before)
   fingerprint_ = h;
 }
 
-Vec3 LightMask::texel(int x, int y) const {
-  const int w = image_.width, h = image_.height;
-  auto wrap = [&](int i, int n) {
-    switch (gobo_.wrap) {
-      case GoboControls::Wrap::Repeat:
-        return ((i % n) + n) % n;
-      case GoboControls::Wrap::Mirror: {
-        const int period = 2 * n;
-        int m = ((i % period) + period) % period;
-        return m < n ? m : period - 1 - m;
-      }
-      default:
-        return std::clamp(i, 0, n - 1);
+MaskLookup::MaskLookup(const MaskFrame& frame, const GoboControls& gobo, int width, int height)
+    : frame_(frame), gobo_(gobo), width_(width), height_(height) {
+  CHIARO_CHECK(width >= 1 && height >= 1);
+  const float r = gobo.rotation * kPiF / 180.0f;
+  cos_r_ = std::cos(r);
+  sin_r_ = std::sin(r);
+}
+
+int MaskLookup::wrap_index(int i, int n) const {
+  switch (gobo_.wrap) {
+    case GoboControls::Wrap::Repeat:
+      return ((i % n) + n) % n;
+    case GoboControls::Wrap::Mirror: {
+      const int period = 2 * n;
+      const int m = ((i % period) + period) % period;
+      return m < n ? m : period - 1 - m;
     }
-  };
-  x = wrap(x, w);
-  y = wrap(y, h);
-  const float* p = &image_.pixels[(std::size_t(y) * w + x) * 3];
+    default:
+      return std::clamp(i, 0, n - 1);
+  }
+}
+
+Vec3 LightMask::texel(int index) const {
+  const float* p = &image_.pixels[std::size_t(index) * 3];
   return {p[0], p[1], p[2]};
 }
 
-Vec3 LightMask::at_uv(float u, float v) const {
+MaskFootprint MaskLookup::footprint_uv(float u, float v) const {
   // Undo the gobo's offset, rotation and scale (in world units, so non-square planes
   // rotate without shearing), then look up.
   const float cx = (u - 0.5f - gobo_.offset_u) * frame_.width;
@@ -117,15 +122,54 @@ Vec3 LightMask::at_uv(float u, float v) const {
   const float rx = (cos_r_ * cx + sin_r_ * cy) / gobo_.scale;
   const float ry = (-sin_r_ * cx + cos_r_ * cy) / gobo_.scale;
   const float mu = rx / frame_.width + 0.5f, mv = 0.5f - ry / frame_.height;
+  MaskFootprint f;
+  if (gobo_.wrap == GoboControls::Wrap::Black && !(mu >= 0 && mu <= 1 && mv >= 0 && mv <= 1)) return f;
+  const int w = width_, h = height_;
+  if (gobo_.filter == GoboControls::Filter::Nearest) {
+    // The texel [x, x + 1) x [y, y + 1) holding the point (u = 1 exactly: the last one).
+    const float fx = std::floor(mu * float(w)), fy = std::floor(mv * float(h));
+    const float lim = 4.0f * float(1 << 30);  // keeps the int conversion defined far off the plane
+    const int x = wrap_index(int(std::clamp(fx, -lim, lim)), w), y = wrap_index(int(std::clamp(fy, -lim, lim)), h);
+    f.count = 1;
+    f.index[0] = y * w + x;
+    f.weight[0] = 1;
+    return f;
+  }
+  const float x = mu * float(w) - 0.5f, y = mv * float(h) - 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const int x0 = int(fx0), y0 = int(fy0);
+  f.fx = x - fx0;
+  f.fy = y - fy0;
+  const int xa = wrap_index(x0, w), xb = wrap_index(x0 + 1, w), ya = wrap_index(y0, h), yb = wrap_index(y0 + 1, h);
+  f.count = 4;
+  f.index[0] = ya * w + xa;
+  f.index[1] = ya * w + xb;
+  f.index[2] = yb * w + xa;
+  f.index[3] = yb * w + xb;
+  f.weight[0] = (1 - f.fx) * (1 - f.fy);
+  f.weight[1] = f.fx * (1 - f.fy);
+  f.weight[2] = (1 - f.fx) * f.fy;
+  f.weight[3] = f.fx * f.fy;
+  return f;
+}
+
+MaskFootprint MaskLookup::footprint(Vec3 p) const {
+  float u, v;
+  frame_.project(p, u, v);
+  return footprint_uv(u, v);
+}
+
+Vec3 LightMask::at_uv(float u, float v) const {
+  const MaskFootprint f = lookup_.footprint_uv(u, v);
   Vec3 m;
-  if (gobo_.wrap == GoboControls::Wrap::Black && !(mu >= 0 && mu <= 1 && mv >= 0 && mv <= 1)) {
+  if (f.count == 0) {
     m = Vec3{0, 0, 0};
+  } else if (f.count == 1) {
+    m = texel(f.index[0]);
   } else {
-    const float x = mu * float(image_.width) - 0.5f, y = mv * float(image_.height) - 0.5f;
-    const float fx0 = std::floor(x), fy0 = std::floor(y);
-    const int x0 = int(fx0), y0 = int(fy0);
-    const float fx = x - fx0, fy = y - fy0;
-    const Vec3 a = texel(x0, y0), b = texel(x0 + 1, y0), c = texel(x0, y0 + 1), d = texel(x0 + 1, y0 + 1);
+    // Bilinear, in the order the weights' products would round differently: as before.
+    const float fx = f.fx, fy = f.fy;
+    const Vec3 a = texel(f.index[0]), b = texel(f.index[1]), c = texel(f.index[2]), d = texel(f.index[3]);
     m = (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
   }
   if (gobo_.invert) m = Vec3{1 - m.x, 1 - m.y, 1 - m.z};

@@ -220,6 +220,7 @@ Scene builtin_scene() {
   s.sun.angular_diameter = float(kSunAngularDiameter);
   s.sun.centre = {0.2f, 0.6f, 0.2f};
   s.sun.plane_width = 8.0f;  // as examples/soften.toml's plane_width
+  s.sun.plane_given = true;
   s.sun.up = {0, 0, -1};
   s.sun.gobo.wrap = GoboControls::Wrap::Black;  // beyond the canopy's plane: shade
   s.ambient.sky = {0.09f, 0.11f, 0.15f};

@@ -145,6 +145,10 @@ const ParamTable<GoboControls>& gobo_table() {
       T::boolean("invert", &GoboControls::invert, "use 1 − mask"),
       T::by_hand("wrap", ParamType::Choice, "clamp", "what the sun sees outside the mask plane",
                 {"clamp", "black", "repeat", "mirror"}),
+      T::by_hand("filter", ParamType::Choice, "bilinear",
+                 "how the mask is read between texels: bilinear, or nearest (the texel a point falls in; "
+                 "the shot pull-back is then exact, docs/shot.md)",
+                 {"bilinear", "nearest"}),
       T::real("rotation", &GoboControls::rotation, ParamRange::closed(-360, 360), "degrees",
               "turns the mask counter-clockwise as seen from the sun"),
       T::real("scale", &GoboControls::scale, ParamRange::above(0, 1e6), "", "> 1 enlarges the mask on the plane"),
@@ -399,6 +403,11 @@ void read_sun(const toml::table* t, const std::string& file, const std::vector<S
              : wrap == "mirror" ? GoboControls::Wrap::Mirror
                                 : GoboControls::Wrap::Clamp;
   }
+  std::string filter = "bilinear";
+  if (s.cfg().read("filter", filter, {"bilinear", "nearest"})) {
+    g.filter = filter == "nearest" ? GoboControls::Filter::Nearest : GoboControls::Filter::Bilinear;
+  }
+  if (t && t->contains("plane_width") && t->contains("centre")) sun.plane_given = true;
   float offset[2];
   if (s.numbers("offset", offset, 2)) {
     g.offset_u = offset[0];

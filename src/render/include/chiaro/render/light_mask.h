@@ -39,8 +39,46 @@ MaskFrame mask_frame(const Sun& sun, double aspect);
 /// with the mask's aspect by more than 0.5%.
 double plane_aspect(const Sun& sun, int mask_width, int mask_height, const std::string& mask_name);
 
+/// The texels a point of the mask plane reads (LightMask::footprint_uv): up to four texel
+/// indices (y * width + x, after the gobo's offset, rotation, scale and wrap) and their
+/// weights, which sum to 1; count 0 where wrap "black" leaves the plane (the light is 0).
+/// The renderer's look-up and the shot pull-back (shot.h) share it.
+struct MaskFootprint {
+  int count = 0;
+  int index[4] = {0, 0, 0, 0};
+  float weight[4] = {0, 0, 0, 0};
+  float fx = 0, fy = 0;  ///< bilinear: the fractions between texels 0-1 (x) and 0-2 (y)
+};
+
+/// Where a W x H mask on `frame` is read, with the gobo's offset, rotation, scale, wrap and
+/// filter: the texel arithmetic of LightMask, without the pixels (so the shot pull-back
+/// can use it for a mask it has not made yet). Any thread.
+class MaskLookup {
+ public:
+  MaskLookup() = default;
+  MaskLookup(const MaskFrame& frame, const GoboControls& gobo, int width, int height);
+  /// The texels point p (projected along the sun onto the plane) reads: bilinear 4 (texels
+  /// x0,y0; x0+1,y0; x0,y0+1; x0+1,y0+1, wrapped, so an index may repeat), nearest 1, none
+  /// outside the plane with wrap "black".
+  MaskFootprint footprint(Vec3 p) const;
+  /// The same in plane coordinates (u right, v down).
+  MaskFootprint footprint_uv(float u, float v) const;
+  const MaskFrame& frame() const { return frame_; }
+  const GoboControls& gobo() const { return gobo_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  int wrap_index(int i, int n) const;
+  MaskFrame frame_;
+  GoboControls gobo_;
+  int width_ = 1, height_ = 1;
+  float cos_r_ = 1, sin_r_ = 0;
+};
+
 /// A light mask image with its frame and gobo controls; at(P) is the light's RGB
-/// transmission at world point P (bilinear in the mask's pixels).
+/// transmission at world point P (bilinear in the mask's pixels, or the nearest texel with
+/// gobo.filter Nearest).
 class LightMask {
  public:
   /// `image`: 1 (grey), 2 (grey + alpha, alpha ignored), 3 or 4 (RGB + alpha) channels,
@@ -50,8 +88,14 @@ class LightMask {
   Vec3 at(Vec3 p) const;
   /// The lookup in plane coordinates (u right, v down), with the gobo controls applied.
   Vec3 at_uv(float u, float v) const;
+  /// The texels at(P) reads and their weights (MaskLookup): at() is their weighted sum
+  /// through invert, density and tint.
+  MaskFootprint footprint(Vec3 p) const { return lookup_.footprint(p); }
+  MaskFootprint footprint_uv(float u, float v) const { return lookup_.footprint_uv(u, v); }
+  const MaskLookup& lookup() const { return lookup_; }
 
   const MaskFrame& frame() const { return frame_; }
+  const GoboControls& gobo() const { return gobo_; }
   int width() const { return image_.width; }
   int height() const { return image_.height; }
   /// A 64-bit hash of everything at() depends on (pixels, frame, gobo controls): equal
@@ -59,12 +103,12 @@ class LightMask {
   std::uint64_t fingerprint() const { return fingerprint_; }
 
  private:
-  Vec3 texel(int x, int y) const;
+  Vec3 texel(int index) const;
 
   Image image_;  ///< always 3 channels
   MaskFrame frame_;
   GoboControls gobo_;
-  float cos_r_ = 1, sin_r_ = 0;
+  MaskLookup lookup_;
   std::uint64_t fingerprint_ = 0;
 };
 

@@ -74,9 +74,13 @@ void place_object(SceneObject& obj);
 /// The controls production gobo filters offer, applied to the light mask.
 struct GoboControls {
   enum class Wrap { Clamp, Black, Repeat, Mirror };
+  /// How a point between texels reads the mask: bilinear in the four nearest texels, or
+  /// the one texel it falls in (LightMask::footprint_uv).
+  enum class Filter { Bilinear, Nearest };
   float density = 1.0f;   ///< 0 = no effect (white), 1 = the mask as it is
   bool invert = false;    ///< use 1 - mask
   Wrap wrap = Wrap::Clamp;  ///< outside the mask plane
+  Filter filter = Filter::Bilinear;  ///< `[sun] filter`
   float offset_u = 0.0f, offset_v = 0.0f;  ///< moves the mask, in plane widths/heights (u right, v down)
   float rotation = 0.0f;  ///< degrees, counter-clockwise as seen from the sun
   float scale = 1.0f;     ///< > 1 enlarges the mask on the plane
@@ -96,6 +100,9 @@ struct Sun {
   float plane_height = 0.0f;   ///< 0: from the mask's aspect (square without a mask)
   Vec3 up{0, 0, -1};         ///< the mask's up direction (projected onto the plane)
   GoboControls gobo;
+  /// Whether the scene gives the mask plane: both plane_width and centre were read (or the
+  /// built-in scene's); `chiaro shot` otherwise frames the plane on what the camera sees.
+  bool plane_given = false;
 };
 
 /// Fill light: radiance albedo * mix(ground, sky, (1 + n.y) / 2); a constant when equal.
