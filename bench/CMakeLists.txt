@@ -29,3 +29,7 @@ target_link_libraries(studio_bench PRIVATE chiaro_studio chiaro_core chiaro_warn
 set_target_properties(studio_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # material_view_bench (Issue 14) is defined in apps/studio/CMakeLists.txt, next to the app it draws with.
+
+add_executable(shot_bench shot_bench.cpp)
+target_link_libraries(shot_bench PRIVATE chiaro_render chiaro_core chiaro_warnings)
+set_target_properties(shot_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

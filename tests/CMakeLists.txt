@@ -40,6 +40,8 @@ add_executable(chiaro_tests
   shade_test.cpp
   render_strokes_file_test.cpp
   render_light_view_file_test.cpp
+  render_shot_test.cpp
+  cli_shot_test.cpp
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp

@@ -24,6 +24,7 @@ std::function<int()> register_soften(CLI::App& app);
 std::function<int()> register_animate(CLI::App& app);
 std::function<int()> register_render(CLI::App& app);
 std::function<int()> register_lightview(CLI::App& app);
+std::function<int()> register_shot(CLI::App& app);
 std::function<int()> register_shade(CLI::App& app);
 std::function<int()> register_paint(CLI::App& app);
 std::function<int()> register_composite(CLI::App& app);

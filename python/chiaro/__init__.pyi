@@ -252,7 +252,7 @@ class Scene:
                 plane_height: Optional[float] = None, mask: Optional[_Path] = None, density: Optional[float] = None,
                 invert: Optional[bool] = None, wrap: Optional[str] = None, offset: Optional[Sequence[float]] = None,
                 rotation: Optional[float] = None, scale: Optional[float] = None,
-                tint: Union[None, str, _V3] = None) -> None:
+                tint: Union[None, str, _V3] = None, filter: Optional[str] = None) -> None:
         """Changes the [sun] keys given, validated as a scene file's [sun] (gobo controls included)."""
     @property
     def sun(self) -> dict[str, Any]:
@@ -348,6 +348,29 @@ class Renderer:
     def context(self) -> Context: ...
     @property
     def threads(self) -> int: ...
+
+class ShotGuide:
+    """The pull-back of a painting over a camera's view (chiaro.shot_guide, `chiaro shot`)."""
+    @property
+    def guide(self) -> _Float32:
+        """The mask-space guide, (H, W) float32 in [0, 1]."""
+    @property
+    def weight(self) -> _Float32:
+        """The weight: camera pixels per texel, (H, W) float32."""
+    @property
+    def view(self) -> dict[str, Any]:
+        """The mask plane's frame as a VIEW.json dict."""
+    @property
+    def samples(self) -> int: ...
+    @property
+    def unseen(self) -> int: ...
+    @property
+    def scene_plane(self) -> bool: ...
+
+def shot_guide(scene: Scene, camera: Optional[str], painting: Union[_Path, _Array], size: tuple[int, int], *,
+               spp: Optional[int] = None, unseen_value: Optional[float] = None, unseen_weight: float = 0.02,
+               context: Optional[Context] = None, threads: Optional[int] = None) -> ShotGuide:
+    """The pull-back of `painting` through `camera` of `scene` onto a mask of `size` (docs/shot.md)."""
 
 def primitive_mesh(name: str) -> dict[str, npt.NDArray[Any]]:
     """The procedural mesh of `primitive = name`: vertices, triangles, normals, uvs."""

@@ -15,6 +15,8 @@
 #include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
+#include "chiaro/render/shot.h"
+#include "chiaro/core/guide.h"
 #include "common.h"
 
 #include <toml++/toml.h>
@@ -70,6 +72,14 @@ struct Rendering {
   }
   Rendering(const Rendering&) = delete;
   Rendering& operator=(const Rendering&) = delete;
+};
+
+struct PyShotGuide {
+  py::array guide, weight;
+  py::dict view;
+  std::size_t samples = 0, unseen = 0;
+  bool scene_plane = true;
+  int width = 0, height = 0;
 };
 
 Vec3 vec3_of(const py::handle& o, const char* what) {
@@ -225,6 +235,62 @@ std::shared_ptr<LightMask> light_mask_of_array(const py::handle& image, const Sc
   if (img.channels > 4) throw Error(what + ": the image has " + std::to_string(img.channels) + " channels (1 to 4)");
   const double aspect = render::plane_aspect(scene.sun, img.width, img.height, "array");
   return std::make_shared<LightMask>(std::move(img), render::mask_frame(scene.sun, aspect), scene.sun.gobo, "array");
+}
+
+PyShotGuide shot_guide_py(const std::shared_ptr<Scene>& scene, const py::object& camera, const py::object& painting,
+                          const py::object& size, const py::object& spp, const py::object& unseen_value,
+                          double unseen_weight, const py::object& context, const py::object& threads) {
+  const std::string what = "shot_guide";
+  require_not_rendering(*scene, "shot_guide");
+  std::vector<long long> wh;
+  try {
+    wh = size.cast<std::vector<long long>>();
+  } catch (const py::cast_error&) {
+    throw Error(what + ": size: expected (width, height)");
+  }
+  if (wh.size() != 2) throw Error(what + ": size: expected (width, height)");
+  render::ShotOptions so;
+  so.mask_width = int(int_arg(py::int_(wh[0]), what + ": size width", 1, render::LightViewFile::kMaxPixels));
+  so.mask_height = int(int_arg(py::int_(wh[1]), what + ": size height", 1, render::LightViewFile::kMaxPixels));
+  if (!spp.is_none()) so.spp = int(int_arg(spp, what + ": spp", 1, render::kMaxSpp));
+  if (!unseen_value.is_none()) so.unseen_value = float(number_arg(unseen_value, what + ": unseen_value", 0, 1));
+  so.unseen_weight = float(number_arg(py::float_(unseen_weight), what + ": unseen_weight", 0, 1e6));
+  const std::string cam_name = camera.is_none() ? std::string() : camera.cast<std::string>();
+  const render::Camera& cam = scene->camera(cam_name);
+  Image v;
+  if (is_path(painting)) {
+    const std::string path = path_arg(painting, what + ": painting");
+    py::gil_scoped_release release;
+    v = load_guide(path);
+  } else {
+    v = value_channel(array_to_image(painting, what + ": painting"));
+  }
+  const std::shared_ptr<ExecutionContext> ctx = context_for(context, threads);
+  SignalJob job;
+  render::ShotGuide shot;
+  {
+    Rendering rendering(scene.get());
+    py::gil_scoped_release release;
+    render::Renderer renderer(*scene, *ctx);
+    try {
+      shot = render::shot_guide(renderer, cam, v, so, job.job());
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::Interrupted) throw;
+    }
+  }
+  job.rethrow();
+  if (shot.guide.empty()) throw Error(what + ": interrupted", ErrorKind::Interrupted);
+  PyShotGuide out;
+  out.width = shot.guide.width;
+  out.height = shot.guide.height;
+  out.samples = shot.samples;
+  out.unseen = shot.unseen;
+  out.scene_plane = shot.scene_plane;
+  out.view = py::module_::import("json").attr("loads")(
+      render::light_view_to_json(render::shot_view_file(*scene, shot, "guide.exr")));
+  out.guide = image_to_array(std::move(shot.guide));
+  out.weight = image_to_array(std::move(shot.weight));
+  return out;
 }
 
 /// The Python object behind chiaro.Renderer: holds the scene, the context and the masks
@@ -769,6 +835,7 @@ py::dict sun_dict(const Scene& s) {
   d["density"] = sun.gobo.density;
   d["invert"] = sun.gobo.invert;
   d["wrap"] = wrap_name(sun.gobo.wrap);
+  d["filter"] = sun.gobo.filter == render::GoboControls::Filter::Nearest ? "nearest" : "bilinear";
   d["offset"] = py::make_tuple(sun.gobo.offset_u, sun.gobo.offset_v);
   d["rotation"] = sun.gobo.rotation;
   d["scale"] = sun.gobo.scale;
@@ -879,14 +946,14 @@ void def_scene_building(SceneClass& scene) {
       .def("set_sun", &set_sun,
            "set_sun(*, direction=None, up=None, intensity=None, colour=None, angular_diameter=None,\n"
            "        centre=None, plane_width=None, plane_height=None, mask=None, density=None,\n"
-           "        invert=None, wrap=None, offset=None, rotation=None, scale=None, tint=None)\n\n"
+           "        invert=None, wrap=None, offset=None, rotation=None, scale=None, tint=None, filter=None)\n\n"
            "Changes the [sun] keys given (None or absent: unchanged), read and validated as a scene\n"
            "file's [sun] (the same ranges and messages, docs/scene.md; chiaro.parameters('sun')):\n"
            "direction towards the sun (above the horizon, y > 0), the mask plane's up, centre,\n"
            "plane_width and plane_height (0: from the mask's aspect), colour (linear [r, g, b] or\n"
            "'#rrggbb'), the mask path ('' = none; relative to the working directory), and the gobo\n"
            "controls density, invert, wrap ('clamp', 'black', 'repeat', 'mirror'), offset (u, v),\n"
-           "rotation, scale and tint. An unknown keyword raises chiaro.InputError naming it; on any\n"
+           "rotation, scale and tint, and the look-up filter ('bilinear', 'nearest'). An unknown keyword raises chiaro.InputError naming it; on any\n"
            "error the sun is unchanged. Allowed between renders: each render reads the sun anew.\n"
            "Scene.sun gives every key's value.")
       .def_property_readonly("sun", &sun_dict,
@@ -1187,6 +1254,28 @@ void init_render_functions(py::module_& m) {
       py::arg("path"), py::arg("strokes"),
       "save_strokes(path, strokes)\n\nWrites stroke dicts (as Renderer.paint takes them, validated the same way) as a stroke\n"
       "file for `chiaro paint --strokes`, atomically.");
+  py::class_<PyShotGuide>(m, "ShotGuide",
+                          "The pull-back of a painting over a camera's view (chiaro.shot_guide, `chiaro shot`).")
+      .def_readonly("guide", &PyShotGuide::guide, "The mask-space guide Ḡ, (H, W) float32 in [0, 1].")
+      .def_readonly("weight", &PyShotGuide::weight, "The weight n: camera pixels per texel, (H, W) float32.")
+      .def_readonly("view", &PyShotGuide::view,
+                    "The mask plane's frame as a VIEW.json dict (centre, right, up, width, height, pixels, ...).")
+      .def_readonly("samples", &PyShotGuide::samples, "The sunlit camera samples counted.")
+      .def_readonly("unseen", &PyShotGuide::unseen, "Texels no sample reads (filled with unseen_value, unseen_weight).")
+      .def_readonly("scene_plane", &PyShotGuide::scene_plane,
+                    "True: the scene's mask plane; False: framed on what the camera sees.")
+      .def("__repr__", [](const PyShotGuide& g) {
+        return "<chiaro.ShotGuide " + std::to_string(g.width) + "x" + std::to_string(g.height) + ", " +
+               std::to_string(g.samples) + " samples>";
+      });
+  m.def("shot_guide", &shot_guide_py, py::arg("scene"), py::arg("camera"), py::arg("painting"), py::arg("size"),
+        py::kw_only(), py::arg("spp") = py::none(), py::arg("unseen_value") = py::none(), py::arg("unseen_weight") = 0.02,
+        py::arg("context") = py::none(), py::arg("threads") = py::none(),
+        "shot_guide(scene, camera, painting, size, *, spp=None, unseen_value=None, unseen_weight=0.02, context=None,\n"
+        "           threads=None) -> ShotGuide\n\n"
+        "The pull-back of `painting` (a path or an array; its value V, no sRGB decoding, any size of the camera\n"
+        "image's aspect) through camera `camera` (a name, None = the default) of `scene` onto a mask of\n"
+        "size = (width, height), as `chiaro shot` (docs/shot.md): .guide, .weight ((H, W) float32) and .view.");
   m.def("aov_channel_names", []() { return render::aov_channel_names(); },
         "aov_channel_names() -> list[str]\n\nThe AOV channels of a render, in order (the keys of Renderer.render's dict).");
   m.def("exr_channel_names", &render::exr_channel_names,

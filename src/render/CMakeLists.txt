@@ -7,6 +7,7 @@ add_library(chiaro_render STATIC
   src/paint.cpp
   src/light_view_file.cpp
   src/light_view.cpp
+  src/shot.cpp
 )
 target_include_directories(chiaro_render PUBLIC include)
 target_link_libraries(chiaro_render

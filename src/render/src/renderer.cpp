@@ -274,6 +274,7 @@ Renderer::~Renderer() = default;
 
 int Renderer::threads() const { return impl_->pool.size(); }
 ExecutionContext& Renderer::context() const { return impl_->context; }
+const Scene& Renderer::scene() const { return *impl_->scene; }
 
 float Renderer::light_view_lift(const MaskFrame& frame) const {
   const Impl& m = *impl_;
@@ -289,7 +290,7 @@ namespace {
 
 // What a sample's primary hit contributes, before its shadow ray is answered.
 struct Shaded {
-  Vec3 direct, amb, mask, albedo, normal;
+  Vec3 direct, amb, mask, albedo, normal, position;
   float depth, s;
   bool interpolative;
   int shadow;  ///< index of its shadow ray, -1 = none (faces away); -2 = no hit
@@ -322,6 +323,8 @@ struct FrameRenderer {
   Image& out;
   std::vector<std::uint64_t>& primary;
   std::vector<std::uint64_t>& shadow;
+  /// sun_samples(): each row's sunlit samples (no pixels written; interpolative hits not shaded).
+  std::vector<std::vector<Renderer::SunSample>>* collect;
 
   /// One row: all its primary rays traced as one coherent stream, then all its shadow rays.
   void render_row(int y, Scratch& sc) const {
@@ -339,7 +342,11 @@ struct FrameRenderer {
       rtcOccluded1M(rtc, &context, sc.shadow_rays.data(), unsigned(sc.shadow_rays.size()), sizeof(RTCRay));
     }
 
-    write_pixels(y, sc);
+    if (collect) {
+      collect_samples(y, sc);
+    } else {
+      write_pixels(y, sc);
+    }
     primary[std::size_t(y)] = n;
     shadow[std::size_t(y)] = sc.shadow_rays.size();
   }
@@ -416,6 +423,13 @@ struct FrameRenderer {
     } else if (!obj.material.texture.empty()) {
       albedo = albedo * sample_texture(obj.material.texture, tu, tv);
     }
+    if (collect && im && options.brightness != BrightnessView::Lambert) {  // no sun term
+      sh.shadow = -1;
+      sh.direct = Vec3{};
+      sh.interpolative = true;
+      return;
+    }
+    sh.position = P;
     sh.mask = mask ? mask->at(P) : Vec3{1, 1, 1};
     sh.depth = dot(P - view.position, view.forward);
     sh.normal = ns;
@@ -446,6 +460,20 @@ struct FrameRenderer {
       sh.shadow = int(sc.shadow_rays.size());
       sc.shadow_rays.emplace_back();
       make_ray(sc.shadow_rays.back(), P + ng * epsilon, l);
+    }
+  }
+
+  /// Row y's sunlit samples (Renderer::sun_samples).
+  void collect_samples(int y, const Scratch& sc) const {
+    std::vector<Renderer::SunSample>& row = (*collect)[std::size_t(y)];
+    row.clear();
+    for (int x = 0; x < W; ++x) {
+      for (int i = 0; i < spp; ++i) {
+        const Shaded& sh = sc.shaded[std::size_t(x) * std::size_t(spp) + std::size_t(i)];
+        if (sh.shadow < 0 || sc.shadow_rays[std::size_t(sh.shadow)].tfar < 0) continue;
+        if (!(sh.direct.x > 0 || sh.direct.y > 0 || sh.direct.z > 0)) continue;
+        row.push_back({std::uint32_t(y) * std::uint32_t(W) + std::uint32_t(x), sh.position});
+      }
     }
   }
 
@@ -542,7 +570,7 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   std::vector<Scratch> scratch(std::size_t(m.pool.size()));
 
   const FrameRenderer frame{scene, view, options, mask, shown, m.rtc, m.epsilon, W, H, spp, sun_dir, sun_right,
-                            sun_up, sun_radius, irradiance, nx, ny, offset, channels, out, primary, shadow};
+                            sun_up, sun_radius, irradiance, nx, ny, offset, channels, out, primary, shadow, nullptr};
 
   // Bands of rows; the token is polled before every row, so a cancellation stops each
   // thread within one row. Rows done are then a prefix [0, rows_done) plus, in the last
@@ -576,6 +604,63 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
     stats->complete = rows_done == H;
   }
   return out;
+}
+
+std::vector<Renderer::SunSample> Renderer::sun_samples(const View& view, const RenderOptions& options,
+                                                       RenderStats* stats, const Job& job) {
+  const int W = options.width, H = options.height, spp = options.spp;
+  if (W < 1 || H < 1 || W > kMaxRenderSize || H > kMaxRenderSize) {
+    throw Error("render size " + std::to_string(W) + "x" + std::to_string(H) + ": width and height must be in [1, " +
+                std::to_string(kMaxRenderSize) + "]");
+  }
+  if (spp < 1 || spp > kMaxSpp) {
+    throw Error("spp " + std::to_string(spp) + " is out of range [1, " + std::to_string(kMaxSpp) + "]");
+  }
+  const Impl& m = *impl_;
+  const Scene& scene = *m.scene;
+  const std::vector<const MeshColors*> shown(scene.objects.size(), nullptr);  // not looked up
+  int offset[9];
+  const int channels = group_offsets(kAovsSun, offset);
+  Image out;  // no pixels are written
+  const Vec3 sun_dir = normalize(scene.sun.direction);
+  Vec3 sun_right, sun_up;
+  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, sun_right, sun_up);
+  const float sun_radius = spp > 1 ? sun_disk_radius(scene.sun.angular_diameter) : 0.0f;
+  const Vec3 irradiance = scene.sun.colour * scene.sun.intensity;
+  const int nx = int(std::ceil(std::sqrt(double(spp))));
+  const int ny = (spp + nx - 1) / nx;
+  std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
+  std::vector<Scratch> scratch(std::size_t(m.pool.size()));
+  std::vector<std::vector<SunSample>> rows(static_cast<std::size_t>(H));
+  const FrameRenderer frame{scene, view, options, nullptr, shown, m.rtc, m.epsilon, W, H, spp, sun_dir, sun_right,
+                            sun_up, sun_radius, irradiance, nx, ny, offset, channels, out, primary, shadow, &rows};
+  const int band = std::max(1, m.pool.size() * 4);
+  for (int y0 = 0; y0 < H; y0 += band) {
+    const int count = std::min(band, H - y0);
+    m.pool.parallel_for(std::size_t(count), [&](std::size_t i, int worker) {
+      if (job.cancelled()) return;
+      frame.render_row(y0 + int(i), scratch[std::size_t(worker)]);
+    });
+    if (job.cancelled()) throw Error("interrupted: the camera's samples were not all traced", ErrorKind::Interrupted);
+    job.report(double(y0 + count) / double(H), "row " + std::to_string(y0 + count) + "/" + std::to_string(H));
+  }
+  std::size_t total = 0;
+  for (const auto& r : rows) total += r.size();
+  std::vector<SunSample> samples;
+  samples.reserve(total);
+  for (auto& r : rows) {
+    samples.insert(samples.end(), r.begin(), r.end());
+    std::vector<SunSample>().swap(r);
+  }
+  if (stats) {
+    for (int y = 0; y < H; ++y) {
+      stats->primary_rays += primary[std::size_t(y)];
+      stats->shadow_rays += shadow[std::size_t(y)];
+    }
+    stats->rows_done = H;
+    stats->complete = true;
+  }
+  return samples;
 }
 
 Lighting Renderer::Impl::lighting(const LightMask* mask) const {

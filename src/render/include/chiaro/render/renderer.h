@@ -153,6 +153,21 @@ class Renderer {
   Image render(const View& view, const RenderOptions& options, const LightMask* mask,
                RenderStats* stats = nullptr, const Job& job = {});
 
+  /// A camera sample the sun lights directly: what the shot pull-back counts (shot.h).
+  struct SunSample {
+    std::uint32_t pixel = 0;  ///< y * width + x
+    Vec3 position;            ///< the primary hit
+  };
+  /// The samples of render(view, options, mask) whose sun AOV a light mask scales: the
+  /// primary hit is on a Lambert object (interpolative objects show brightness, no sun
+  /// term, in the edited and default views), faces the sun, its shadow ray is unoccluded
+  /// and its sun term is > 0. Same rays, same sampling (seed, spp) as render(); in pixel
+  /// order, then sample order, the same for any thread count. Needs no default
+  /// brightness. Cancellation: throws Error(ErrorKind::Interrupted) within one row.
+  /// Progress as render()'s.
+  std::vector<SunSample> sun_samples(const View& view, const RenderOptions& options, RenderStats* stats = nullptr,
+                                     const Job& job = {});
+
   /// Brings f_s of every interpolative object up to date for the scene's sun and lights
   /// and `mask` (null: unmasked): the Lambert term of the sun with shadows and the mask,
   /// plus the scene's [[light]]s with shadows, through the object's shading curve.
@@ -191,6 +206,8 @@ class Renderer {
 
   int threads() const;
   ExecutionContext& context() const;
+  /// The scene it traces (borrowed at construction).
+  const Scene& scene() const;
 
  private:
   struct Impl;

@@ -1,0 +1,60 @@
+// chiaro render — the shot pull-back: a painting over a camera's view turned into a
+// mask-space guide Ḡ and a weight map n (docs/shot.md).
+//
+// Each camera sample that the sun lights directly (Renderer::sun_samples: a Lambert hit
+// facing the sun, unshadowed) reads the mask as the renderer does (MaskLookup::footprint:
+// texel weights w_k after the gobo's offset, rotation, scale and wrap) and adds w_k / spp
+// to n(k) and w_k * V / spp to the sum behind Ḡ(k) = sum / n(k), V the painting's stored
+// value at the sample's pixel. Then, for a mask T,
+//   sum_k n(k) |T(k) - Ḡ(k)|  >=  sum over camera pixels of |V - sun / sun_unmasked|,
+// with equality for a binary T at 1 spp with [sun] filter = "nearest".
+// Deterministic: the same bytes for any thread count.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "chiaro/core/context.h"
+#include "chiaro/core/image.h"
+#include "chiaro/render/light_mask.h"
+#include "chiaro/render/light_view_file.h"
+#include "chiaro/render/renderer.h"
+
+namespace chiaro::render {
+
+struct ShotOptions {
+  int mask_width = 0, mask_height = 0;  ///< the guide's (mask's) size, [1, LightViewFile::kMaxPixels]
+  int width = 0, height = 0;            ///< the camera's image size (0 x 0: the scene's [render] size)
+  int spp = 0;                          ///< samples per pixel (0: the scene's [render] spp)
+  std::optional<std::uint64_t> seed;    ///< (none: the scene's [render] seed)
+  /// Texels no camera sample reads (n = 0) get Ḡ = unseen_value (none: the n-weighted mean
+  /// of Ḡ) and n = unseen_weight x the mean n of the seen texels (0: they stay free).
+  std::optional<float> unseen_value;
+  float unseen_weight = 0.02f;
+};
+
+struct ShotGuide {
+  Image guide;   ///< mask_width x mask_height, 1 channel "Y": Ḡ in [0, 1]
+  Image weight;  ///< mask_width x mask_height, 1 channel "Y": n (camera pixels per texel)
+  MaskFrame frame;        ///< the mask plane the guide lies on
+  bool scene_plane = true;  ///< true: the scene's plane (sun.plane_given); false: framed on the camera
+  std::size_t samples = 0;  ///< sunlit camera samples counted
+  std::size_t unseen = 0;   ///< texels without a sample (filled as ShotOptions says)
+  float unseen_value = 0, unseen_weight = 0;  ///< what they were given
+};
+
+/// The pull-back of `painting` (V, 1 channel, any size of the camera image's aspect: it is
+/// resampled to the camera's image size, values clamped to [0, 1]) through `camera` of the
+/// renderer's scene. The plane: the scene's (sun.plane_given; its height from the mask's
+/// aspect unless sun.plane_height), else framed on the sunlit camera samples: their extent
+/// on the plane, trimming 1% of them each side, grown to the mask's aspect. Throws
+/// chiaro::Error for another aspect, a gobo with density != 1, invert or a tint (they
+/// change what the light fraction means), or a camera that sees no sunlit Lambert surface;
+/// Interrupted when `job` is cancelled. Progress: tracing, then 1.
+ShotGuide shot_guide(Renderer& renderer, const Camera& camera, const Image& painting, const ShotOptions& options,
+                     const Job& job = {});
+
+/// The view file (VIEW.json) of a shot guide written as `image_name`.
+LightViewFile shot_view_file(const Scene& scene, const ShotGuide& shot, const std::string& image_name);
+
+}  // namespace chiaro::render

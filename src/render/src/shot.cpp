@@ -1,0 +1,172 @@
+#include "chiaro/render/shot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <vector>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/guide.h"
+
+namespace chiaro::render {
+
+namespace {
+
+void refuse_gobo(const GoboControls& g) {
+  const std::string why = " changes what the light fraction means; the shot pull-back needs ";
+  if (g.density != 1.0f) throw Error("sun.density = " + std::to_string(g.density) + why + "density = 1");
+  if (g.invert) throw Error("sun.invert = true" + why + "invert = false");
+  if (g.tint.x != 1.0f || g.tint.y != 1.0f || g.tint.z != 1.0f) throw Error("sun.tint" + why + "tint = [1, 1, 1]");
+}
+
+// The value at rank r (0-based) of v (reordered).
+float rank_value(std::vector<float>& v, std::size_t r) {
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(r), v.end());
+  return v[r];
+}
+
+// The plane framed on the samples (docs/shot.md "Framing"): the sun's orientation, the
+// extent of the samples' plane coordinates trimmed by 1% each side, grown to `aspect`.
+MaskFrame frame_on_samples(const Sun& sun, const std::vector<Renderer::SunSample>& samples, double aspect) {
+  MaskFrame f = mask_frame(sun, aspect);
+  std::vector<float> a(samples.size()), b(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Vec3 d = samples[i].position - f.centre;
+    a[i] = dot(d, f.right);
+    b[i] = dot(d, f.up);
+  }
+  const std::size_t n = samples.size();
+  const std::size_t lo = std::size_t(std::floor(0.01 * double(n)));
+  const std::size_t hi = std::min(n - 1, std::size_t(std::ceil(0.99 * double(n))) - 1);
+  const float a0 = rank_value(a, lo), a1 = rank_value(a, std::max(lo, hi));
+  const float b0 = rank_value(b, lo), b1 = rank_value(b, std::max(lo, hi));
+  // A point or a line of samples still gets a plane (1e-4 of the other side, or of 1 unit).
+  float w = std::max(a1 - a0, 0.0f), h = std::max(b1 - b0, 0.0f);
+  const float floor_size = 1e-4f * std::max({w, h, 1.0f});
+  w = std::max(w, floor_size);
+  h = std::max(h, floor_size);
+  if (double(h) / double(w) < aspect) {
+    h = float(double(w) * aspect);
+  } else {
+    w = float(double(h) / aspect);
+  }
+  f.centre = f.centre + f.right * (0.5f * (a0 + a1)) + f.up * (0.5f * (b0 + b1));
+  f.width = w;
+  f.height = h;
+  return f;
+}
+
+}  // namespace
+
+ShotGuide shot_guide(Renderer& renderer, const Camera& camera, const Image& painting, const ShotOptions& options,
+                     const Job& job) {
+  const Scene& scene = renderer.scene();
+  const int MW = options.mask_width, MH = options.mask_height;
+  if (MW < 1 || MH < 1 || MW > LightViewFile::kMaxPixels || MH > LightViewFile::kMaxPixels) {
+    throw Error("shot: the mask size " + std::to_string(MW) + "x" + std::to_string(MH) + " must be in [1, " +
+                std::to_string(LightViewFile::kMaxPixels) + "] each way");
+  }
+  if (!(options.unseen_weight >= 0.0f && std::isfinite(options.unseen_weight))) {
+    throw Error("shot: unseen_weight " + std::to_string(options.unseen_weight) + " must be >= 0");
+  }
+  if (options.unseen_value && !(*options.unseen_value >= 0.0f && *options.unseen_value <= 1.0f)) {
+    throw Error("shot: unseen_value " + std::to_string(*options.unseen_value) + " must be in [0, 1]");
+  }
+  refuse_gobo(scene.sun.gobo);
+  RenderOptions ro;
+  ro.width = options.width > 0 ? options.width : scene.render.width;
+  ro.height = options.height > 0 ? options.height : scene.render.height;
+  ro.spp = options.spp > 0 ? options.spp : scene.render.spp;
+  ro.seed = options.seed ? *options.seed : scene.render.seed;
+  const int W = ro.width, H = ro.height;
+  if (painting.empty() || painting.channels != 1) {
+    throw Error("shot: the painting must be a non-empty one-channel (value) image");
+  }
+  const int pw = painting.width, ph = painting.height;
+  // The camera's aspect within a pixel of the painting's either way.
+  const bool same_aspect = std::abs(double(ph) - double(pw) * H / W) <= 1.0 || std::abs(double(pw) - double(ph) * W / H) <= 1.0;
+  if (!same_aspect) {
+    std::ostringstream os;
+    os << "shot: the painting is " << pw << "x" << ph << " but the camera's image is " << W << "x" << H
+       << " (width/height " << double(W) / H << "): paint at the camera's aspect, e.g. " << pw << "x"
+       << std::max(1L, std::lround(double(pw) * H / W));
+    throw Error(os.str());
+  }
+  const Image V = fit_guide(painting, W, H);
+
+  const View view = camera_view(camera, W, H);
+  const std::vector<Renderer::SunSample> samples = renderer.sun_samples(view, ro, nullptr, job);
+  if (samples.empty()) {
+    throw Error("shot: camera '" + camera.name +
+                "' sees no surface lit by the sun (a Lambert object facing it, unshadowed): nothing to pull back");
+  }
+
+  ShotGuide out;
+  out.scene_plane = scene.sun.plane_given;
+  const double aspect = out.scene_plane ? plane_aspect(scene.sun, MW, MH, "the shot's mask size") : double(MH) / MW;
+  out.frame = out.scene_plane ? mask_frame(scene.sun, aspect) : frame_on_samples(scene.sun, samples, aspect);
+  const MaskLookup lookup(out.frame, scene.sun.gobo, MW, MH);
+
+  // Footprints in parallel (chunks of samples), sums in sample order: the same bytes for any
+  // thread count.
+  const std::size_t texels = std::size_t(MW) * std::size_t(MH);
+  std::vector<double> n(texels, 0.0), sum(texels, 0.0);
+  std::vector<MaskFootprint> fp(samples.size());
+  constexpr std::size_t kChunk = 1 << 14;
+  const std::size_t chunks = (samples.size() + kChunk - 1) / kChunk;
+  renderer.context().pool().parallel_for(chunks, [&](std::size_t c, int) {
+    const std::size_t end = std::min(samples.size(), (c + 1) * kChunk);
+    for (std::size_t i = c * kChunk; i < end; ++i) fp[i] = lookup.footprint(samples[i].position);
+  });
+  const double per_sample = 1.0 / double(ro.spp);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const MaskFootprint& f = fp[i];
+    const double v = double(V.pixels[samples[i].pixel]) * per_sample;
+    for (int j = 0; j < f.count; ++j) {
+      const std::size_t k = std::size_t(f.index[j]);
+      n[k] += double(f.weight[j]) * per_sample;
+      sum[k] += double(f.weight[j]) * v;
+    }
+    if (f.count > 0) ++out.samples;
+  }
+  out.guide = Image(MW, MH, 1, 0.0f);
+  out.weight = Image(MW, MH, 1, 0.0f);
+  out.guide.channel_names = {"Y"};
+  out.weight.channel_names = {"Y"};
+  double n_total = 0, s_total = 0;
+  std::size_t seen = 0;
+  for (std::size_t k = 0; k < texels; ++k) {
+    if (n[k] <= 0) continue;
+    ++seen;
+    n_total += n[k];
+    s_total += sum[k];
+    out.weight.pixels[k] = float(n[k]);
+    out.guide.pixels[k] = float(std::clamp(sum[k] / n[k], 0.0, 1.0));
+  }
+  if (seen == 0) {
+    throw Error("shot: camera '" + camera.name + "' sees no sunlit surface inside the mask plane (wrap \"black\")");
+  }
+  out.unseen = texels - seen;
+  out.unseen_value = options.unseen_value ? *options.unseen_value : float(std::clamp(s_total / n_total, 0.0, 1.0));
+  out.unseen_weight = float(double(options.unseen_weight) * n_total / double(seen));
+  for (std::size_t k = 0; k < texels; ++k) {
+    if (n[k] > 0) continue;
+    out.guide.pixels[k] = out.unseen_value;
+    out.weight.pixels[k] = out.unseen_weight;
+  }
+  job.report(1.0, "pulled back " + std::to_string(out.samples) + " samples");
+  return out;
+}
+
+LightViewFile shot_view_file(const Scene& scene, const ShotGuide& shot, const std::string& image_name) {
+  LightViewFile v;
+  v.scene = scene.path;
+  v.image = std::filesystem::path(image_name).filename().string();
+  v.pixels_width = shot.guide.width;
+  v.pixels_height = shot.guide.height;
+  v.frame = shot.frame;
+  return v;
+}
+
+}  // namespace chiaro::render

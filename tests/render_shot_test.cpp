@@ -1,0 +1,376 @@
+// The shot pull-back (render/shot.h, docs/shot.md): hand-made scenes with known guides and
+// weights, and the exactness of Σ n |T − Ḡ| against the camera's L1 through a rendered mask.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "chiaro/core/error.h"
+#include "chiaro/core/guide.h"
+#include "chiaro/render/light_mask.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/scene.h"
+#include "chiaro/render/shot.h"
+#include "helpers.h"
+
+using namespace chiaro;
+using namespace chiaro::render;
+
+namespace {
+
+// An orthographic camera straight down at a large ground plane, the sun straight above:
+// camera pixel (x, y) and mask texel (x, y) of a plane of the same frame coincide.
+std::string top_scene(const std::string& sun_more, const std::string& objects = "", int size = 32,
+                      const std::string& camera = "") {
+  return "[render]\nsize = [" + std::to_string(size) + ", " + std::to_string(size) +
+         "]\nspp = 1\n\n[sun]\ndirection = [0, 1, 0]\nup = [0, 0, -1]\nangular_diameter = 0\n" + sun_more +
+         "\n\n[ambient]\ncolour = [0, 0, 0]\n\n[[object]]\nname = \"ground\"\nprimitive = \"plane\"\nscale = 40\n" +
+         objects +
+         (camera.empty() ? "\n[[camera]]\nname = \"top\"\ntype = \"orthographic\"\nposition = [0, 10, 0]\n"
+                           "direction = [0, -1, 0]\nup = [0, 0, -1]\nwidth = 4\n"
+                         : camera);
+}
+
+Scene scene_of(const test::TempDir& dir, const std::string& text) {
+  test::write_file(dir.file("scene.toml"), text);
+  return load_scene(dir.file("scene.toml"));
+}
+
+Image random_image(int w, int h, std::uint32_t seed, bool binary) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  Image img(w, h, 1);
+  for (float& v : img.pixels) v = binary ? (u(rng) < 0.5f ? 0.0f : 1.0f) : u(rng);
+  return img;
+}
+
+ShotGuide pull_back(const Scene& s, const Image& painting, int mw, int mh, float unseen_weight = 0.0f, int threads = 2) {
+  Renderer r(s, test::context(threads));
+  ShotOptions o;
+  o.mask_width = mw;
+  o.mask_height = mh;
+  o.unseen_weight = unseen_weight;
+  return shot_guide(r, s.cameras.front(), painting, o);
+}
+
+// Σ over camera pixels with a sun term of |V − sun / sun_unmasked| through mask T, and
+// Σ_k n(k) |T(k) − Ḡ(k)| (seen texels).
+struct L1s {
+  double camera = 0, texels = 0;
+};
+L1s l1s(const Scene& s, const ShotGuide& g, const Image& painting, const Image& T) {
+  Renderer r(s, test::context(2));
+  const LightMask mask(T, g.frame, s.sun.gobo, "T");
+  RenderOptions o;
+  o.width = s.render.width;
+  o.height = s.render.height;
+  o.spp = s.render.spp;
+  o.aovs = kAovsSun | kAovsSunUnmasked;
+  const Image img = r.render(camera_view(s.cameras.front(), o.width, o.height), o, &mask);
+  const Image V = fit_guide(painting, o.width, o.height);
+  L1s out;
+  for (int y = 0; y < o.height; ++y) {
+    for (int x = 0; x < o.width; ++x) {
+      const float un = img.at(x, y, 3);
+      if (!(un > 0)) continue;
+      out.camera += std::abs(double(V.at(x, y, 0)) - double(img.at(x, y, 0)) / double(un));
+    }
+  }
+  for (std::size_t k = 0; k < T.pixels.size(); ++k) {
+    const double n = g.weight.pixels[k];
+    if (n > 0) out.texels += n * std::abs(double(T.pixels[k]) - double(g.guide.pixels[k]));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Shot, OrthographicAlongTheSunGivesThePaintingAndUniformWeight) {
+  test::TempDir dir;
+  for (const char* filter : {"nearest", "bilinear"}) {
+    const Scene s = scene_of(dir, top_scene(std::string("centre = [0, 0, 0]\nplane_width = 4\nfilter = \"") + filter + "\""));
+    ASSERT_TRUE(s.sun.plane_given);
+    const Image painting = random_image(32, 32, 7, false);
+    const ShotGuide g = pull_back(s, painting, 32, 32);
+    EXPECT_TRUE(g.scene_plane);
+    EXPECT_EQ(g.samples, 32u * 32u);
+    EXPECT_EQ(g.unseen, 0u);
+    ASSERT_EQ(g.guide.width, 32);
+    ASSERT_EQ(g.guide.channels, 1);
+    for (std::size_t k = 0; k < painting.pixels.size(); ++k) {
+      ASSERT_NEAR(g.weight.pixels[k], 1.0f, 1e-4f) << filter << " texel " << k;
+      ASSERT_NEAR(g.guide.pixels[k], painting.pixels[k], 1e-4f) << filter << " texel " << k;
+    }
+  }
+}
+
+TEST(Shot, APaintingOfAnotherSizeIsResampledAndAnotherAspectRefused) {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 4\nfilter = \"nearest\""));
+  Image painting(64, 64, 1, 0.0f);
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 32; x < 64; ++x) painting.at(x, y, 0) = 1.0f;  // right half lit
+  }
+  const ShotGuide g = pull_back(s, painting, 32, 32);
+  EXPECT_NEAR(g.guide.at(4, 10, 0), 0.0f, 1e-3f);
+  EXPECT_NEAR(g.guide.at(28, 10, 0), 1.0f, 1e-3f);
+  try {
+    pull_back(s, Image(64, 40, 1, 0.5f), 32, 32);
+    FAIL() << "expected the aspect refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("aspect"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Shot, WeightFollowsTheForeshortening) {
+  // The sun straight above; an orthographic camera at elevation e sees a ground texel
+  // (0.25 x 0.25) in (0.25 / 0.0625)^2 * sin(e) pixels.
+  test::TempDir dir;
+  double mean[2] = {0, 0};
+  const double elevations[2] = {90, 30};
+  for (int i = 0; i < 2; ++i) {
+    const double e = elevations[i] * 3.14159265358979 / 180;
+    char cam[400];
+    std::snprintf(cam, sizeof cam,
+                  "\n[[camera]]\nname = \"oblique\"\ntype = \"orthographic\"\nposition = [0, %.6f, %.6f]\n"
+                  "direction = [0, %.6f, %.6f]\nup = [0, 1, 0]\nwidth = 4\n",
+                  10 * std::sin(e), 10 * std::cos(e), -std::sin(e), -std::cos(e));
+    const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 8", "", 64, i == 0 ? std::string() : cam));
+    const ShotGuide g = pull_back(s, Image(64, 64, 1, 0.5f), 32, 32);
+    // The central 4 x 4 texels (ground [-0.5, 0.5]^2), inside either camera's view.
+    for (int y = 14; y < 18; ++y) {
+      for (int x = 14; x < 18; ++x) mean[i] += g.weight.at(x, y, 0) / 16.0;
+    }
+    EXPECT_NEAR(mean[i], 16.0 * std::sin(e), 0.03 * 16.0) << elevations[i];
+  }
+  EXPECT_NEAR(mean[1] / mean[0], 0.5, 0.02);
+}
+
+TEST(Shot, AShadowedTexelGetsNoWeight) {
+  // A box high above the camera (which does not see it) shadows the ground [-0.5, 0.5]^2.
+  test::TempDir dir;
+  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 4\nfilter = \"nearest\"",
+                                          "\n[[object]]\nname = \"box\"\nprimitive = \"box\"\ntranslate = [0, 20, 0]\n"));
+  const ShotGuide g = pull_back(s, Image(32, 32, 1, 1.0f), 16, 16);
+  int zero = 0, full = 0;
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      const Vec3 c = g.frame.point((float(x) + 0.5f) / 16, (float(y) + 0.5f) / 16);  // the texel's centre, on the ground
+      const float d = std::max(std::abs(c.x), std::abs(c.z));
+      if (d + 0.125f <= 0.5f + 1e-4f) {
+        EXPECT_EQ(g.weight.at(x, y, 0), 0.0f) << x << "," << y;
+        ++zero;
+      } else if (d - 0.125f >= 0.5f - 1e-4f) {
+        EXPECT_NEAR(g.weight.at(x, y, 0), 4.0f, 1e-5f) << x << "," << y;
+        ++full;
+      }
+    }
+  }
+  EXPECT_EQ(zero, 16);
+  EXPECT_EQ(full, 256 - 16);
+  EXPECT_EQ(g.unseen, 16u);
+}
+
+TEST(Shot, InterpolativeObjectsGetNoWeight) {
+  // An interpolative slab over the ground's x > 0 half: no sun term there, so no weight.
+  test::TempDir dir;
+  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 4\nfilter = \"nearest\"",
+                                          "\n[[object]]\nname = \"slab\"\nprimitive = \"box\"\nscale = [4, 0.1, 8]\n"
+                                          "translate = [2, 0.05, 0]\n[object.material]\ntype = \"interpolative\"\n"
+                                          "spacing = 0.5\n"));
+  const ShotGuide g = pull_back(s, Image(32, 32, 1, 1.0f), 16, 16);
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      const Vec3 c = g.frame.point((float(x) + 0.5f) / 16, (float(y) + 0.5f) / 16);
+      if (c.x > 0.2f) {
+        EXPECT_EQ(g.weight.at(x, y, 0), 0.0f) << x << "," << y;
+      } else if (c.x < -0.2f) {
+        EXPECT_NEAR(g.weight.at(x, y, 0), 4.0f, 1e-5f) << x << "," << y;
+      }
+    }
+  }
+}
+
+// A perspective camera over a ground, a box and a tilted board, the sun low: shadows,
+// foreshortening and an unframed plane (framed on the camera).
+const char* kExactScene = R"(
+[render]
+size = [64, 36]
+spp = 1
+
+[sun]
+direction = [0.5, 0.8, 0.3]
+angular_diameter = 0
+filter = "FILTER"
+
+[[object]]
+name = "ground"
+primitive = "plane"
+scale = 12
+
+[[object]]
+name = "box"
+primitive = "box"
+translate = [0, 0.5, 0]
+
+[[object]]
+name = "board"
+primitive = "plane"
+scale = [2, 1, 2]
+rotate = [30, 0, 0]
+translate = [-2, 0.6, 1]
+
+[[camera]]
+name = "main"
+position = [1, 3, 6]
+look_at = [0, 0, 0]
+)";
+
+std::string exact_scene(const std::string& filter) {
+  std::string t = kExactScene;
+  t.replace(t.find("FILTER"), 6, filter);
+  return t;
+}
+
+TEST(Shot, NearestAtOneSampleTheTexelCostIsTheCameraL1) {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, exact_scene("nearest"));
+  EXPECT_FALSE(s.sun.plane_given);
+  const Image painting = random_image(64, 36, 3, false);
+  const ShotGuide g = pull_back(s, painting, 40, 24);
+  EXPECT_FALSE(g.scene_plane);
+  EXPECT_GT(g.samples, 1000u);
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const L1s l = l1s(s, g, painting, random_image(40, 24, 100 + seed, true));
+    EXPECT_GT(l.camera, 100.0);
+    EXPECT_NEAR(l.texels, l.camera, 1e-4 * 64 * 36) << "mask " << seed;
+  }
+}
+
+TEST(Shot, BilinearTheTexelCostBoundsTheCameraL1) {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, exact_scene("bilinear"));
+  const Image painting = random_image(64, 36, 4, false);
+  const ShotGuide g = pull_back(s, painting, 40, 24);
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    const L1s l = l1s(s, g, painting, random_image(40, 24, 200 + seed, true));
+    EXPECT_LE(l.camera, l.texels + 1e-4 * 64 * 36) << "mask " << seed;
+    EXPECT_GT(l.camera, 0.5 * l.texels);
+  }
+}
+
+TEST(Shot, FramedOnTheCameraTheTrimmedSamplesFillThePlane) {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, exact_scene("bilinear"));
+  const ShotGuide g = pull_back(s, Image(64, 36, 1, 0.5f), 40, 24);
+  EXPECT_NEAR(g.frame.height / g.frame.width, 24.0 / 40.0, 1e-5);
+  // Every sample's plane coordinates: at most 1% + 1% beyond the frame on each axis.
+  Renderer r(s, test::context(2));
+  RenderOptions o;
+  o.width = 64;
+  o.height = 36;
+  o.spp = 1;
+  const auto samples = r.sun_samples(camera_view(s.cameras.front(), 64, 36), o);
+  int out_u = 0, out_v = 0;
+  for (const auto& p : samples) {
+    float u, v;
+    g.frame.project(p.position, u, v);
+    out_u += u < -1e-4f || u > 1 + 1e-4f;
+    out_v += v < -1e-4f || v > 1 + 1e-4f;
+  }
+  EXPECT_LE(out_u, int(0.021 * double(samples.size())));
+  EXPECT_LE(out_v, int(0.021 * double(samples.size())));
+  EXPECT_GT(out_u + out_v, 0);  // trimmed: not to the extremes
+}
+
+TEST(Shot, UnseenTexelsGetTheMeanAtASmallWeight) {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 8\nfilter = \"nearest\""));
+  Image painting(32, 32, 1, 0.25f);
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 16; x < 32; ++x) painting.at(x, y, 0) = 0.75f;
+  }
+  const ShotGuide g = pull_back(s, painting, 32, 32, 0.02f);
+  // The camera sees the central 16 x 16 texels, 4 pixels each: mean guide 0.5, mean n 4.
+  EXPECT_EQ(g.unseen, 32u * 32u - 16u * 16u);
+  EXPECT_NEAR(g.unseen_value, 0.5f, 1e-5f);
+  EXPECT_NEAR(g.unseen_weight, 0.08f, 1e-5f);
+  EXPECT_NEAR(g.guide.at(0, 0, 0), 0.5f, 1e-5f);
+  EXPECT_NEAR(g.weight.at(0, 0, 0), 0.08f, 1e-6f);
+  EXPECT_NEAR(g.weight.at(16, 16, 0), 4.0f, 1e-6f);
+}
+
+TEST(Shot, SameBytesForAnyThreadCount) {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, exact_scene("bilinear"));
+  const Image painting = random_image(64, 36, 5, false);
+  const ShotGuide a = pull_back(s, painting, 40, 24, 0.02f, 1);
+  const ShotGuide b = pull_back(s, painting, 40, 24, 0.02f, 2);
+  ASSERT_EQ(a.guide.pixels.size(), b.guide.pixels.size());
+  EXPECT_EQ(std::memcmp(a.guide.pixels.data(), b.guide.pixels.data(), a.guide.pixels.size() * 4), 0);
+  EXPECT_EQ(std::memcmp(a.weight.pixels.data(), b.weight.pixels.data(), a.weight.pixels.size() * 4), 0);
+}
+
+TEST(Shot, GoboControlsThatChangeTheLightFractionAreRefused) {
+  test::TempDir dir;
+  for (const char* key : {"density = 0.5", "invert = true", "tint = [1, 0.5, 1]"}) {
+    const Scene s = scene_of(dir, top_scene(std::string("centre = [0, 0, 0]\nplane_width = 4\n") + key));
+    try {
+      pull_back(s, Image(32, 32, 1, 0.5f), 16, 16);
+      ADD_FAILURE() << key << " was accepted";
+    } catch (const Error& e) {
+      const std::string k = std::string("sun.") + std::string(key).substr(0, std::string(key).find(' '));
+      EXPECT_NE(std::string(e.what()).find(k), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(LightMaskFilter, NearestReadsTheTexelAPointFallsIn) {
+  Image img(4, 2, 1, 0.0f);
+  for (int x = 0; x < 4; ++x) img.at(x, 0, 0) = float(x) / 4, img.at(x, 1, 0) = 1.0f;
+  MaskFrame f;
+  f.centre = {0, 0, 0};
+  f.right = {1, 0, 0};
+  f.up = {0, 0, -1};
+  f.forward = {0, -1, 0};
+  f.width = 4;
+  f.height = 2;
+  GoboControls gobo;
+  gobo.filter = GoboControls::Filter::Nearest;
+  const LightMask nearest(img, f, gobo, "n");
+  EXPECT_EQ(nearest.at_uv(0.26f, 0.2f).x, 0.25f);  // texel (1, 0)
+  EXPECT_EQ(nearest.at_uv(0.49f, 0.2f).x, 0.25f);
+  EXPECT_EQ(nearest.at_uv(0.51f, 0.2f).x, 0.5f);
+  EXPECT_EQ(nearest.at_uv(1.0f, 0.2f).x, 0.75f);  // u = 1: the last texel
+  EXPECT_EQ(nearest.at_uv(0.3f, 0.7f).x, 1.0f);
+  const MaskFootprint fp = nearest.footprint_uv(0.3f, 0.7f);
+  EXPECT_EQ(fp.count, 1);
+  EXPECT_EQ(fp.index[0], 1 * 4 + 1);
+  // Bilinear: between texels 1 and 2 of row 0 (u = 0.5, v = 0.25: the row's centre).
+  const LightMask bilinear(img, f, GoboControls{}, "b");
+  EXPECT_NEAR(bilinear.at_uv(0.5f, 0.25f).x, 0.375f, 1e-6f);
+  const MaskFootprint fb = bilinear.footprint_uv(0.5f, 0.25f);
+  ASSERT_EQ(fb.count, 4);
+  float sum = 0, value = 0;
+  for (int j = 0; j < 4; ++j) {
+    sum += fb.weight[j];
+    value += fb.weight[j] * img.pixels[std::size_t(fb.index[j])];
+  }
+  EXPECT_NEAR(sum, 1.0f, 1e-6f);
+  EXPECT_NEAR(value, 0.375f, 1e-6f);
+}
+
+TEST(LightMaskFilter, TheSceneKeyIsReadAndCheckedAndBilinearIsTheDefault) {
+  test::TempDir dir;
+  EXPECT_EQ(scene_of(dir, top_scene("")).sun.gobo.filter, GoboControls::Filter::Bilinear);
+  EXPECT_EQ(scene_of(dir, top_scene("filter = \"nearest\"")).sun.gobo.filter, GoboControls::Filter::Nearest);
+  try {
+    scene_of(dir, top_scene("filter = \"cubic\""));
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sun.filter"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(scene_of(dir, top_scene("plane_width = 3")).sun.plane_given);
+  EXPECT_TRUE(builtin_scene().sun.plane_given);
+}
