@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 #include "chiaro/core/guide.h"
 #include "chiaro/render/renderer.h"
@@ -47,18 +48,36 @@ int main(int argc, char** argv) {
   std::printf("shot_bench: built-in scene, camera %dx%d, %d spp, mask %dx%d, %d threads\n", w, h, spp, mask, mask,
               renderer.threads());
   std::printf("  scene %.4f s, BVH %.4f s\n", load, bvh);
+  {  // for comparison: a render of the same view (the sun AOVs only), no mask
+    RenderOptions ro;
+    ro.width = w;
+    ro.height = h;
+    ro.spp = spp;
+    ro.aovs = kAovsSun | kAovsSunUnmasked;
+    double best = 1e9, cpu = 1e9;
+    for (int r = 0; r < repeat; ++r) {
+      t = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
+      (void)renderer.render(camera_view(scene.cameras.front(), w, h), ro, nullptr);
+      cpu = std::min(cpu, double(std::clock() - c0) / CLOCKS_PER_SEC);
+      best = std::min(best, seconds_since(t));
+    }
+    std::printf("  render (sun AOVs, for comparison): %.3f s wall, %.3f s CPU (best of %d)\n", best, cpu, repeat);
+  }
   for (int framed = 0; framed < 2; ++framed) {
     scene.sun.plane_given = framed == 0;
-    double best = 1e9;
+    double best = 1e9, cpu = 1e9;
     std::size_t samples = 0;
     for (int r = 0; r < repeat; ++r) {
       t = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();  // CPU seconds of the process, all threads
       const ShotGuide g = shot_guide(renderer, scene.cameras.front(), painting, o);
+      cpu = std::min(cpu, double(std::clock() - c0) / CLOCKS_PER_SEC);
       best = std::min(best, seconds_since(t));
       samples = g.samples;
     }
-    std::printf("  pull-back (%s): %.3f s (best of %d), %zu sunlit samples\n",
-                framed == 0 ? "scene plane" : "framed on the camera", best, repeat, samples);
+    std::printf("  pull-back (%s): %.3f s wall, %.3f s CPU (best of %d), %zu sunlit samples\n",
+                framed == 0 ? "scene plane" : "framed on the camera", best, cpu, repeat, samples);
   }
   return 0;
 }

@@ -108,21 +108,14 @@ ShotGuide shot_guide(Renderer& renderer, const Camera& camera, const Image& pain
   out.frame = out.scene_plane ? mask_frame(scene.sun, aspect) : frame_on_samples(scene.sun, samples, aspect);
   const MaskLookup lookup(out.frame, scene.sun.gobo, MW, MH);
 
-  // Footprints in parallel (chunks of samples), sums in sample order: the same bytes for any
-  // thread count.
+  // The sums in sample order: the same bytes for any thread count (the tracing above is
+  // the parallel part; a look-up is a few multiplications).
   const std::size_t texels = std::size_t(MW) * std::size_t(MH);
   std::vector<double> n(texels, 0.0), sum(texels, 0.0);
-  std::vector<MaskFootprint> fp(samples.size());
-  constexpr std::size_t kChunk = 1 << 14;
-  const std::size_t chunks = (samples.size() + kChunk - 1) / kChunk;
-  renderer.context().pool().parallel_for(chunks, [&](std::size_t c, int) {
-    const std::size_t end = std::min(samples.size(), (c + 1) * kChunk);
-    for (std::size_t i = c * kChunk; i < end; ++i) fp[i] = lookup.footprint(samples[i].position);
-  });
   const double per_sample = 1.0 / double(ro.spp);
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const MaskFootprint& f = fp[i];
-    const double v = double(V.pixels[samples[i].pixel]) * per_sample;
+  for (const Renderer::SunSample& sample : samples) {
+    const MaskFootprint f = lookup.footprint(sample.position);
+    const double v = double(V.pixels[sample.pixel]) * per_sample;
     for (int j = 0; j < f.count; ++j) {
       const std::size_t k = std::size_t(f.index[j]);
       n[k] += double(f.weight[j]) * per_sample;
