@@ -203,6 +203,7 @@ spp = 1
 direction = [0.5, 0.8, 0.3]
 angular_diameter = 0
 filter = "FILTER"
+GOBO
 
 [[object]]
 name = "ground"
@@ -227,24 +228,48 @@ position = [1, 3, 6]
 look_at = [0, 0, 0]
 )";
 
-std::string exact_scene(const std::string& filter) {
+std::string exact_scene(const std::string& filter, const std::string& gobo = "") {
   std::string t = kExactScene;
   t.replace(t.find("FILTER"), 6, filter);
+  t.replace(t.find("GOBO"), 4, gobo);
   return t;
 }
 
 TEST(Shot, NearestAtOneSampleTheTexelCostIsTheCameraL1) {
   test::TempDir dir;
+  // Framed on the camera, then the scene's plane with the gobo moved, turned, scaled and
+  // repeated: the pull-back reads the texels the renderer reads.
+  for (const char* gobo : {"", "centre = [0, 0, 0]\nplane_width = 5\nrotation = 25\noffset = [0.1, -0.2]\n"
+                               "scale = 0.6\nwrap = \"repeat\""}) {
+    const Scene s = scene_of(dir, exact_scene("nearest", gobo));
+    EXPECT_EQ(s.sun.plane_given, *gobo != 0);
+    const Image painting = random_image(64, 36, 3, false);
+    const ShotGuide g = pull_back(s, painting, 40, 24);
+    EXPECT_EQ(g.scene_plane, *gobo != 0);
+    EXPECT_GT(g.samples, 1000u);
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      const L1s l = l1s(s, g, painting, random_image(40, 24, 100 + seed, true));
+      EXPECT_GT(l.camera, 100.0);
+      EXPECT_NEAR(l.texels, l.camera, 1e-4 * 64 * 36) << "mask " << seed << " " << gobo;
+    }
+  }
+}
+
+TEST(Shot, ACancelledJobStopsTheTracing) {
+  test::TempDir dir;
   const Scene s = scene_of(dir, exact_scene("nearest"));
-  EXPECT_FALSE(s.sun.plane_given);
-  const Image painting = random_image(64, 36, 3, false);
-  const ShotGuide g = pull_back(s, painting, 40, 24);
-  EXPECT_FALSE(g.scene_plane);
-  EXPECT_GT(g.samples, 1000u);
-  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
-    const L1s l = l1s(s, g, painting, random_image(40, 24, 100 + seed, true));
-    EXPECT_GT(l.camera, 100.0);
-    EXPECT_NEAR(l.texels, l.camera, 1e-4 * 64 * 36) << "mask " << seed;
+  Renderer r(s, test::context(2));
+  CancelToken token;
+  token.request();
+  Job job;
+  job.cancel = &token;
+  ShotOptions o;
+  o.mask_width = o.mask_height = 8;
+  try {
+    shot_guide(r, s.cameras.front(), Image(64, 36, 1, 0.5f), o, job);
+    FAIL() << "expected Interrupted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Interrupted);
   }
 }
 
