@@ -93,6 +93,7 @@ TEST_F(CliShot, BadInputNamesTheFlag) {
       {{"--painting", p, "--size", "24x16", "-o", p, "--weight-out", w}, "-o"},
       {{"--painting", p, "--size", "24x16", "-o", g, "--weight-out", w, "--camera", "nope"}, "--camera"},
       {{"--painting", p, "--size", "24x16", "-o", g, "--weight-out", w, "--unseen-value", "2"}, "--unseen-value"},
+      {{"--painting", p, "--size", "24x16", "-o", g, "--weight-out", w, "--max-memory", "0.00001"}, "--max-memory"},
   };
   for (const Case& c : cases) {
     const auto r = shot(c.args);

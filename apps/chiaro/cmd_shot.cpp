@@ -28,7 +28,7 @@ using namespace chiaro::render;
 struct ShotOptionsCli {
   std::string scene, camera, painting, size, output, weight_out, view_out;
   int spp = 0, threads = 0;
-  double unseen_value = -1, unseen_weight = 0.02;
+  double unseen_value = -1, unseen_weight = 0.02, max_memory = kDefaultMaxMemoryGb;
   bool quiet = false, spp_given = false, unseen_value_given = false;
 };
 
@@ -89,6 +89,19 @@ int shot_command(const ShotOptionsCli& o) {
                 std::to_string(H) + ": paint at the camera's aspect (any size)");
   }
 
+  // What the pull-back holds: each sunlit sample twice (the rows, then in order; 16 bytes),
+  // the painting at the camera's size, the sums and the two outputs per texel.
+  {
+    const double spp = double(o.spp_given ? o.spp : scene.render.spp);
+    const double bytes = double(W) * H * (spp * 32.0 + 8.0) + double(size.width) * size.height * 24.0;
+    const double budget = o.max_memory * double(1ull << 30);
+    if (bytes > budget) {
+      throw Error("a " + std::to_string(W) + "x" + std::to_string(H) + " camera image (render.size) at " +
+                  std::to_string(int(spp)) + " spp and a " + o.size + " mask need about " +
+                  std::to_string(bytes / double(1ull << 30)) + " GiB, more than --max-memory " +
+                  std::to_string(o.max_memory) + ": lower --spp or --size, or raise --max-memory GB");
+    }
+  }
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   Renderer renderer(scene, context);
   install_interrupt_handlers();
@@ -142,6 +155,7 @@ std::function<int()> register_shot(CLI::App& app) {
       ->check(finite_range(0, 1e6))
       ->default_val(0.02);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
+  add_max_memory_option(cmd, o->max_memory);
   cmd->add_option("-o,--output", o->output, "The guide (.exr, channel Y)")->type_name("GUIDE.exr");
   cmd->add_option("--weight-out", o->weight_out, "The weight map (.exr, channel Y)")->type_name("W.exr");
   cmd->add_option("--view-out", o->view_out, "The mask plane's frame (VIEW.json)")->type_name("VIEW.json");
