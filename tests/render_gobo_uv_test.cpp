@@ -290,6 +290,41 @@ TEST(RenderGoboUv, ReLightInCompAtOneSampleIsExact) {
   }
 }
 
+TEST(RenderGoboUv, NearestFilterReLightsEveryTexelExactly) {
+  // [sun] filter = "nearest" at 1 spp: gobo_uv is the centre of the texel read, so a nearest
+  // STMap re-lights with any mask, texel by texel (no blocks), for every wrap, a turned and
+  // scaled gobo included: sun = sun_unmasked x mask(gobo_uv) to 1e-5.
+  const Image m = blocky_mask(48, 48, 1, 5);
+  const Scene s = builtin_scene();
+  Renderer r(s, test::context(2));
+  RenderOptions o;
+  o.width = 96;
+  o.height = 54;
+  o.spp = 1;
+  for (GoboControls::Wrap wrap : {GoboControls::Wrap::Black, GoboControls::Wrap::Clamp, GoboControls::Wrap::Mirror,
+                                  GoboControls::Wrap::Repeat}) {
+    GoboControls gobo = s.sun.gobo;
+    gobo.wrap = wrap;
+    gobo.filter = GoboControls::Filter::Nearest;
+    gobo.rotation = 17.0f;
+    gobo.scale = 0.8f;
+    const LightMask mask(m, mask_frame(s.sun, 1.0), gobo, "texels");
+    const Image img = r.render(camera_view(s.cameras.front(), 96, 54), o, &mask);
+    int lit = 0;
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        const float u = img.at(x, y, kU), v = img.at(x, y, kV);
+        if (img.at(x, y, kB) == 0.0f) continue;
+        ++lit;
+        const float t = off_the_mask(u, v) ? 0.0f : m.at(texel_x(m, u), texel_y(m, v));
+        for (int k = 0; k < 3; ++k)
+          ASSERT_NEAR(img.at(x, y, kSun + k), img.at(x, y, kSunUnmasked + k) * t, 1e-5f) << int(wrap) << " " << x << "," << y;
+      }
+    }
+    EXPECT_GT(lit, 1500) << int(wrap);
+  }
+}
+
 TEST(RenderGoboUv, ReLightInCompCorrelatesAtFourSamples) {
   // At 4 spp silhouettes and penumbrae average uv over the samples that looked up:
   // the re-light is no longer exact but correlates with the rendered sun.
