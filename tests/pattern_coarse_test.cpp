@@ -110,3 +110,62 @@ TEST(PatternCoarseToFine, ACancelInTheCoarseStageKeepsAFullSizePattern) {
   EXPECT_EQ(opt.reference_mask().width, 256);
   EXPECT_LT(last, 1.0);
 }
+
+TEST(PatternCoarseToFine, RepeatedStepsGiveTheBytesOfRunOnAnyThreadCount) {
+  // The stage is the stepping state's: a driver of step() (Python, the studio) under an
+  // iteration budget gets run()'s bytes; the handover follows the step that spends the share.
+  PatternOptimizer by_run(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  EXPECT_EQ(by_run.run(), StopReason::MaxIterations);
+  for (int threads : {1, 2}) {
+    PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(threads));
+    EXPECT_FALSE(opt.coarse_stage());  // decided at the first step
+    while (opt.iterations() < 20) {
+      const IterationStats s = opt.step();
+      EXPECT_EQ(s.iteration, opt.iterations());
+      EXPECT_EQ(opt.coarse_stage(), s.iteration < 18) << s.iteration;  // 18 = int(0.9 * 20) at 128 px
+    }
+    EXPECT_EQ(opt.instances(), by_run.instances());
+    EXPECT_EQ(opt.z(), by_run.z());
+    EXPECT_EQ(opt.z(), opt.z_from_scratch());
+  }
+}
+
+TEST(PatternCoarseToFine, AnAbandonedStepKeepsTheCoarseStageGoing) {
+  PatternOptimizer by_run(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  by_run.run();
+  PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  CancelToken cancel;
+  cancel.request();
+  Job job;
+  job.cancel = &cancel;
+  for (int i = 0; i < 5; ++i) opt.step();
+  EXPECT_FALSE(opt.step(job).has_value());  // a pause: nothing changes, the stage stays
+  EXPECT_TRUE(opt.coarse_stage());
+  EXPECT_EQ(opt.iterations(), 5);
+  while (opt.iterations() < 20) opt.step();
+  EXPECT_EQ(opt.instances(), by_run.instances());
+}
+
+TEST(PatternCoarseToFine, AnEditOrEndStageGoesOnAtTheFullSize) {
+  PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  for (int i = 0; i < 4; ++i) opt.step();
+  ASSERT_TRUE(opt.coarse_stage());
+  std::vector<ShapeInstance> edited = opt.instances();
+  ASSERT_GT(edited.size(), 1u);
+  edited.pop_back();
+  opt.set_instances(edited);  // the studio's leaf edit: the full size from here, iteration 4
+  EXPECT_FALSE(opt.coarse_stage());
+  EXPECT_EQ(opt.iterations(), 4);
+  EXPECT_EQ(opt.instances(), edited);
+  EXPECT_EQ(opt.step().iteration, 5);
+  EXPECT_FALSE(opt.coarse_stage());
+
+  PatternOptimizer other(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  for (int i = 0; i < 4; ++i) other.step();
+  const std::vector<ShapeInstance> coarse = other.instances();
+  other.end_stage();  // a driver's run ends: the coarse pattern at the full size
+  EXPECT_FALSE(other.coarse_stage());
+  EXPECT_EQ(other.instances(), coarse);
+  EXPECT_EQ(other.iterations(), 4);
+  EXPECT_EQ(other.z(), other.z_from_scratch());
+}

@@ -1,14 +1,16 @@
 // chiaro pattern — coarse to fine (docs/algorithms.md §1.9): above params.working_size the
-// optimiser first fits a pattern at the working size, then refines it at the full size.
+// optimiser first fits a pattern at the working size, then refines it at the full size. The
+// stage is part of the stepping state: step() runs it, so run(), Python and the studio share it.
 //
 // The coarse stage is an optimiser of its own on the guide resampled (an area average of the
 // quantised guide, the same aspect ratio) to the working size on the longer side, with the
-// same parameters but 90 % of max_iterations and 80 % of time_limit (of the whole run's
-// clock). Its instances are plane fractions, like a saved pattern's, so the full-size stage
-// continues from them exactly as `--continue` does: set_instances, then set_iterations(n) at
-// the coarse stage's iteration count, from which the candidates' random streams (seed,
-// iteration, k) go on. Both stages are functions of the seed, the parameters and the guide:
-// the same bytes for any thread count.
+// same parameters; this optimiser steps it until its share is spent (90 % of max_iterations,
+// 80 % of time_limit of the time spent in step(), or z below target_z). Its instances are
+// plane fractions, like a saved pattern's, so the full-size stage continues from them
+// exactly as `--continue` does: set_instances, then the coarse stage's iteration count, from
+// which the candidates' random streams (seed, iteration, k) go on. Both stages are functions
+// of the seed, the parameters and the guide (under an iteration budget, whether run() or
+// repeated step()s drive them): the same bytes for any thread count.
 #include <algorithm>
 #include <cmath>
 
@@ -71,8 +73,8 @@ Image downsample_guide(const std::vector<std::uint16_t>& guide_q, int width, int
 }  // namespace
 
 bool PatternOptimizer::coarse_to_fine() const {
-  // A fresh run of the sharp objective on the whole image, without locks, above the working
-  // size, with an iteration or time limit to share between the stages.
+  // A fresh optimisation of the sharp objective on the whole image, without locks, above the
+  // working size, with an iteration, time or z limit to share between the stages.
   const int ws = params_.working_size;
   if (ws <= 0 || std::max(width_, height_) <= ws || iteration_ != 0 || soft() || has_region() || !frozen_.empty()) {
     return false;
@@ -81,48 +83,72 @@ bool PatternOptimizer::coarse_to_fine() const {
   return params_.max_iterations > 0 || params_.time_limit > 0.0 || params_.target_z > 0.0;
 }
 
-StopReason PatternOptimizer::run_coarse(const std::function<void(const IterationStats&)>& on_iteration, const Job& job) {
-  const int ws = params_.working_size;
-  const double s = double(ws) / double(std::max(width_, height_));
-  const int w = std::max(1, int(std::lround(width_ * s))), h = std::max(1, int(std::lround(height_ * s)));
-  PatternParams p = params_;
-  p.width = w;
-  p.height = h;
-  p.working_size = 0;
-  p.initial_instances = 0;  // the reference is handed over below
-  p.max_iterations = params_.max_iterations > 0 ? int(0.9 * params_.max_iterations) : 0;
-  // 80 % of the run's time (its clock started before the coarse optimiser was made); never
-  // 0, which would be "off".
-  if (params_.time_limit > 0.0) p.time_limit = std::max(1e-9, 0.8 * params_.time_limit - elapsed_s());
-  coarse_ = std::make_unique<PatternOptimizer>(downsample_guide(guide_q_, width_, height_, w, h), shapes_, p, context_);
-  coarse_->set_instances(reference_);
-  // Progress as the whole run's: its iterations and time against the whole run's limits.
-  Job part;
-  part.cancel = job.cancel;
-  if (job.progress) {
-    part.progress = [&](double, std::string_view message) {
-      if (message == "done") return;  // the coarse stage's end is not the run's
-      double f = 0.0;
-      if (params_.max_iterations > 0) f = std::max(f, double(coarse_->iterations()) / params_.max_iterations);
-      if (params_.time_limit > 0.0) f = std::max(f, elapsed_s() / params_.time_limit);
-      job.report(std::min(f, 1.0), message);
-    };
+bool PatternOptimizer::coarse_spent() const {
+  if (!coarse_) return false;
+  if (coarse_iterations_ > 0 && coarse_->iterations() >= coarse_iterations_) return true;
+  if (params_.time_limit > 0.0 && active_s() >= 0.8 * params_.time_limit) return true;
+  return params_.target_z > 0.0 && coarse_->z() < params_.target_z;
+}
+
+void PatternOptimizer::update_stage() {
+  if (!staged_) {
+    staged_ = true;
+    if (coarse_to_fine()) {
+      const int ws = params_.working_size;
+      const double s = double(ws) / double(std::max(width_, height_));
+      const int w = std::max(1, int(std::lround(width_ * s))), h = std::max(1, int(std::lround(height_ * s)));
+      PatternParams p = params_;
+      p.width = w;
+      p.height = h;
+      p.working_size = 0;
+      p.initial_instances = 0;  // the reference is handed over below
+      // The stages' shares are this optimiser's to count (coarse_spent); the coarse
+      // optimiser only steps.
+      coarse_iterations_ = params_.max_iterations > 0 ? int(0.9 * params_.max_iterations) : 0;
+      p.max_iterations = coarse_iterations_;
+      p.time_limit = 0.0;
+      p.target_z = 0.0;
+      coarse_ = std::make_unique<PatternOptimizer>(downsample_guide(guide_q_, width_, height_, w, h), shapes_, p, context_);
+      coarse_->set_instances(reference_);
+      if (stop_hook_) coarse_->set_stop_hook(stop_hook_, hook_every_);
+    }
   }
-  const StopReason stop = coarse_->run(
-      [&](const IterationStats& stats) {
-        if (!on_iteration) return;
-        IterationStats st = stats;
-        st.elapsed_s = elapsed_s();  // the whole run's clock
-        on_iteration(st);
-      },
-      part);
+  if (coarse_spent()) end_stage();
+}
+
+void PatternOptimizer::drop_stage() {
+  if (!coarse_) return;
+  iteration_ = coarse_->iterations();
+  coarse_.reset();
+}
+
+void PatternOptimizer::end_stage() {
+  if (!coarse_) return;
   // The full-size reference continues from the coarse pattern, its iteration count and streams.
   std::vector<ShapeInstance> instances = coarse_->instances();
   const int n = coarse_->iterations();
   coarse_.reset();
   set_instances(std::move(instances));
-  set_iterations(n);
-  return stop;
+  iteration_ = n;
+}
+
+std::optional<IterationStats> PatternOptimizer::step(const Job& job, Clock::time_point deadline) {
+  const auto t0 = Clock::now();
+  if (start_ns_ < 0) start_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();
+  struct Active {  // the time of this call counts as active, handovers included
+    PatternOptimizer& o;
+    Clock::time_point t0;
+    ~Active() { o.active_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count(); }
+  } active{*this, t0};
+  update_stage();
+  if (!coarse_) return step_here(job, deadline);
+  std::optional<IterationStats> stats = coarse_->step(job, deadline);
+  if (!stats) return stats;  // abandoned: the coarse stage goes on at the next step
+  stats->elapsed_s = elapsed_s();  // the whole run's clock
+  active_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count();
+  active.t0 = Clock::now();  // (counted up to here; the handover's time counts below)
+  if (coarse_spent()) end_stage();  // right after the step that spends the share
+  return stats;
 }
 
 }  // namespace chiaro

@@ -692,6 +692,7 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
     if (s.shape >= shapes_.size()) throw Error("pattern: instance refers to shape " + std::to_string(s.shape) +
                                                " but there are " + std::to_string(shapes_.size()) + " shapes");
   }
+  drop_stage();  // an edit in the coarse stage ends it (coarse_to_fine.cpp)
   reference_ = std::move(instances);
   if (soft()) soft_shares_->assign(reference_, params_.seed);  // as soften's "random" assignment
   counts_.assign(std::size_t(width_) * height_, 0);
@@ -715,6 +716,7 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
 
 void PatternOptimizer::set_iterations(int n) {
   if (n < 0) throw Error("pattern: the iteration count " + std::to_string(n) + " is negative");
+  end_stage();
   iteration_ = n;
 }
 
@@ -735,6 +737,7 @@ void PatternOptimizer::set_region(int x0, int y0, int x1, int y1) {
 }
 
 void PatternOptimizer::set_region(const Image& mask) {
+  end_stage();
   if (mask.channels != 1 || mask.width != width_ || mask.height != height_) {
     throw Error("pattern: the region mask must be a 1-channel " + std::to_string(width_) + "x" + std::to_string(height_) +
                 " image (the optimisation size), not " + std::to_string(mask.width) + "x" + std::to_string(mask.height) +
@@ -768,6 +771,7 @@ void PatternOptimizer::set_region(const Image& mask) {
 }
 
 void PatternOptimizer::clear_region() {
+  end_stage();
   region_.clear();
   outside_prefix_.clear();
   region_box_ = {};
@@ -1384,6 +1388,8 @@ void PatternOptimizer::accept(const Candidate& c) {
 
 void PatternOptimizer::set_stop_hook(std::function<void()> hook, std::size_t every) {
   stop_hook_ = std::move(hook);
+  hook_every_ = every;
+  if (coarse_) coarse_->set_stop_hook(stop_hook_, every);
   poll_changes_ = every > 0 ? every : kPollChanges;
   poll_parts_ = every > 0 ? every : kPollParts;
 }
@@ -1401,7 +1407,7 @@ bool PatternOptimizer::stopping() const {
 
 IterationStats PatternOptimizer::step() { return *step(Job{}); }
 
-std::optional<IterationStats> PatternOptimizer::step(const Job& job, Clock::time_point deadline) {
+std::optional<IterationStats> PatternOptimizer::step_here(const Job& job, Clock::time_point deadline) {
   if (start_ns_ < 0) start_ns_ = now_ns();
   // The stop request of this iteration; cleared on every way out (and before the accept).
   struct Request {
@@ -1470,12 +1476,11 @@ std::optional<IterationStats> PatternOptimizer::step(const Job& job, Clock::time
 
 StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)>& on_iteration, const Job& job) {
   if (start_ns_ < 0) start_ns_ = now_ns();
-  if (coarse_to_fine() && run_coarse(on_iteration, job) == StopReason::Interrupted) return StopReason::Interrupted;
   double reported = 0.0;  // progress never goes back (the time and iteration shares race)
   auto progress = [&](const IterationStats* stats) {
     if (!job.progress) return;
     double f = 0.0;
-    if (params_.max_iterations > 0) f = std::max(f, double(iteration_) / params_.max_iterations);
+    if (params_.max_iterations > 0) f = std::max(f, double(iterations()) / params_.max_iterations);
     if (params_.time_limit > 0.0) f = std::max(f, elapsed_s() / params_.time_limit);
     reported = std::max(reported, std::min(f, 1.0));
     if (stats) {
@@ -1491,23 +1496,28 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
       params_.time_limit > 0.0
           ? Clock::time_point(std::chrono::nanoseconds(start_ns_ + std::llround(params_.time_limit * 1e9)))
           : Clock::time_point::max();
+  // Coarse to fine: step() runs the stages; run() returns with the full-size reference.
   for (;;) {
+    update_stage();
     StopReason stop = StopReason::None;
     if (params_.target_z > 0.0 && z() < params_.target_z) {
       stop = StopReason::TargetZ;
-    } else if (params_.max_iterations > 0 && iteration_ >= params_.max_iterations) {
+    } else if (params_.max_iterations > 0 && iterations() >= params_.max_iterations) {
       stop = StopReason::MaxIterations;
     } else if (params_.time_limit > 0.0 && elapsed_s() >= params_.time_limit) {
       stop = StopReason::TimeLimit;
     } else if (job.cancelled()) {
+      end_stage();
       return StopReason::Interrupted;
     }
     if (stop != StopReason::None) {
+      end_stage();
       progress(nullptr);
       return stop;
     }
     const std::optional<IterationStats> stats = step(job, deadline);
     if (!stats) {  // abandoned: by the time limit, else by the cancellation
+      end_stage();
       if (!job.cancelled() || Clock::now() >= deadline) {
         progress(nullptr);
         return StopReason::TimeLimit;

@@ -76,9 +76,10 @@ const T& table() {
           T::integer("max_iterations", &PatternParams::max_iterations, R::closed(0, 1000000000), "",
                      "stop after this many iterations in all; 0 = off"),
           T::integer("working_size", &PatternParams::working_size, R::closed(0, PatternParams::kMaxSize), "px",
-                     "coarse to fine: above this size (the longer side) `run` first optimises at it (the guide "
-                     "resampled, the same aspect; 90 % of max_iterations, 80 % of time_limit), then refines at the "
-                     "full size; 0 = off. The sharp objective only (the soft one runs at the full size)"),
+                     "coarse to fine: above this size (the longer side) the optimiser first optimises at it (the "
+                     "guide resampled, the same aspect; 90 % of max_iterations, 80 % of time_limit), then refines "
+                     "at the full size, whether the CLI, Python or the studio drives it; 0 = off. The sharp "
+                     "objective only (the soft one runs at the full size)"),
           T::omit_default(T::choice("objective", &PatternParams::objective, {"sharp", "soft"},
                                     "what z measures: the guide against the sharp pattern or "
                                     "against the soft mask of [soften]")),

@@ -196,7 +196,8 @@ class PatternOptimizer {
   /// Runs one iteration unless `job` is cancelled or the clock reaches `deadline` first:
   /// both are polled before and inside the iteration (see "Stopping inside an iteration"
   /// above), and an iteration they stop is abandoned: nothing changes and std::nullopt is
-  /// returned. (job.progress is not called.)
+  /// returned. (job.progress is not called.) Both step()s run the coarse-to-fine stages
+  /// (see run()).
   using Clock = std::chrono::steady_clock;
   std::optional<IterationStats> step(const Job& job, Clock::time_point deadline = Clock::time_point::max());
 
@@ -212,15 +213,32 @@ class PatternOptimizer {
   /// only target_z or nothing bounds the run), and exactly 1 last when a stop criterion
   /// ends the run (not when interrupted).
   ///
-  /// Coarse to fine (docs/algorithms.md §1.9): a fresh run (iteration 0, no region, no
-  /// locked instance, the sharp objective, an iteration, time or z limit) above
-  /// params.working_size on the longer side first optimises at the working size (the guide
-  /// resampled, the same aspect; 90 % of max_iterations, 80 % of time_limit), then hands its
-  /// instances and iteration count to this optimiser, which goes on at the full size. The
-  /// iterations are numbered on through both stages and on_iteration sees them all (the
-  /// coarse ones with the working size's z); during the coarse stage instances(), z(),
-  /// iterations() and reference_mask() show the coarse pattern. step() alone never does this.
+  /// Coarse to fine (docs/algorithms.md §1.9), a stage of the stepping state, so that run(),
+  /// step() and every driver of step() (Python, the studio) get it alike: a fresh optimiser
+  /// (iteration 0 at its first step, no region, no locked instance, the sharp objective, an
+  /// iteration, time or z limit in params) above params.working_size on the longer side
+  /// first steps a coarse optimiser at the working size (the guide resampled, the same
+  /// aspect) until its share is spent: 90 % of max_iterations (int(0.9 max) iterations), 80 %
+  /// of time_limit (of active_s(), the time spent in step()), or z < target_z. Right after the
+  /// step that spends it (or at the next step, for time spent between steps) it hands its
+  /// instances and iteration count to this optimiser, which goes on at the full size, the
+  /// random streams continuing. So repeated step()s under an iteration budget give the same
+  /// bytes as run(). The iterations are numbered on through both stages and on_iteration
+  /// sees them all (the coarse ones with the working size's z); during the coarse stage
+  /// instances(), z(), iterations() and reference_mask() show the coarse pattern. run()
+  /// returns with the full-size reference (a stop in the coarse stage hands over, as
+  /// end_stage()); after an abandoned step() the coarse stage goes on.
   StopReason run(const std::function<void(const IterationStats&)>& on_iteration = {}, const Job& job = {});
+  /// Whether the coarse stage runs (see run()).
+  bool coarse_stage() const { return coarse_ != nullptr; }
+  /// Ends the coarse stage now, if it runs: its pattern and iteration count go on at the full
+  /// size (what a driver calls when its run ends, so that z() is the full size's). Also done
+  /// by set_iterations, set_region and clear_region; set_instances ends it with the given
+  /// instances (the iteration count the coarse stage's).
+  void end_stage();
+  /// Seconds spent in step() (the coarse stage's time share counts these, so that a paused
+  /// driver's pause does not).
+  double active_s() const { return double(active_ns_) * 1e-9; }
 
   const std::vector<ShapeInstance>& instances() const { return coarse_ ? coarse_->instances() : reference_; }
   const std::vector<ElementalShape>& shapes() const { return shapes_; }
@@ -302,9 +320,13 @@ class PatternOptimizer {
   struct Worker;
 
   void compute_cells();
+  /// One iteration at this optimiser's own size (step(job, deadline) without the stages).
+  std::optional<IterationStats> step_here(const Job& job, Clock::time_point deadline);
   // Coarse to fine (coarse_to_fine.cpp).
   bool coarse_to_fine() const;
-  StopReason run_coarse(const std::function<void(const IterationStats&)>& on_iteration, const Job& job);
+  void update_stage();       ///< starts the coarse stage at the first step, ends it when spent
+  bool coarse_spent() const;
+  void drop_stage();         ///< ends the coarse stage without handing its pattern over
   /// Whether the iteration in progress is to be abandoned: polls the stop request (any thread).
   bool stopping() const;
   void make_candidate(std::size_t k, Candidate& c) const;
@@ -360,7 +382,11 @@ class PatternOptimizer {
 
   int iteration_ = 0;
   std::int64_t start_ns_ = -1;
-  std::unique_ptr<PatternOptimizer> coarse_;  ///< the coarse stage of run(), while it runs
+  std::unique_ptr<PatternOptimizer> coarse_;  ///< the coarse stage, while it runs
+  bool staged_ = false;        ///< whether the first step decided on the coarse stage
+  int coarse_iterations_ = 0;  ///< the coarse stage's share of max_iterations (0: none)
+  std::int64_t active_ns_ = 0;  ///< time spent in step()
+  std::size_t hook_every_ = 0;  ///< set_stop_hook's `every` (handed to the coarse stage)
   // The stop request of the iteration in progress (step(job, deadline)): its token, its
   // deadline (steady clock ns; max: none) and the flag the first poll that sees it sets.
   const CancelToken* stop_token_ = nullptr;
