@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
@@ -256,4 +258,26 @@ TEST(ImageLimits, ResizeAndTheBuiltinGuideRefuseHugeSizes) {
   EXPECT_EQ(e, "builtin guide 1000000x1000000: width and height must be in [1, 8192]");
   EXPECT_NE(test::error_of([] { (void)builtin_guide(0, 5); }).find("[1, 8192]"), std::string::npos);
   EXPECT_EQ(builtin_guide(16, 8).height, 8);
+}
+
+// The resize runs in row bands on a context's pool (issue 26: the guide's resize dominated
+// a 4096² pattern's set-up): the same bytes as on the calling thread, for any thread count,
+// minifying and magnifying, with several channels and a height that is no multiple of a band.
+TEST(ImageResize, TheSameBytesOnAnyThreadCount) {
+  Image src(301, 203, 2);
+  for (std::size_t i = 0; i < src.pixels.size(); ++i) src.pixels[i] = float((i * 2654435761u) % 1000) / 999.0f;
+  for (const auto& [w, h] : {std::pair{97, 131}, std::pair{640, 450}}) {
+    const Image one = resize_image(src, w, h);
+    ASSERT_EQ(one.height, h);
+    float lo = 1, hi = 0;
+    for (float v : one.pixels) lo = std::min(lo, v), hi = std::max(hi, v);
+    EXPECT_LT(lo, hi);  // an image, not a constant (every band written)
+    for (int threads : {1, 2, 3}) {
+      const Image par = resize_image(src, w, h, &test::context(threads));
+      EXPECT_EQ(par.pixels, one.pixels) << w << "x" << h << ", " << threads << " threads";
+    }
+  }
+  // The guide's resize, as the CLI's set-up calls it.
+  const Image g = builtin_guide(300, 200);
+  EXPECT_EQ(fit_guide(g, 1000, 700, &test::context(2)).pixels, fit_guide(g, 1000, 700).pixels);
 }

@@ -295,9 +295,11 @@ int optimize(PatternOptions& o) {
     check_memory(params.width, params.height > 0 ? params.height : params.width, params,
                  base ? base->shapes : std::vector<ElementalShape>{});
   }
+  // The context first: the guide's resampling runs on its pool (the same bytes at any --threads).
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
   const auto assembling = std::chrono::steady_clock::now();
-  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from)
-                                  : assemble_pattern(o.guide, o.shapes, params);
+  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from, &context)
+                                  : assemble_pattern(o.guide, o.shapes, params, &context);
   const double assembly_s = seconds_since(assembling);
   const GuideInfo info = assembly.guide.info;
   if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
@@ -312,7 +314,6 @@ int optimize(PatternOptions& o) {
   prepare_outputs(o, guide_source, base.has_value(), soften);
 
   const auto constructing = std::chrono::steady_clock::now();
-  ExecutionContext context(o.threads, ProcessThreads::Limit);
   // The soft objective optimises the soft mask of [soften] (and the scene's sun): the
   // pattern file records every instance's layer, so `chiaro soften` with the same --config
   // (and --scene) renders the mask that was optimised.

@@ -29,7 +29,7 @@
 
 namespace chiaro::imageio {
 
-inline constexpr int kAbiVersion = 2;
+inline constexpr int kAbiVersion = 3;
 
 /// Per-sample storage type of a file.
 enum class SampleType { UInt8, UInt16, Half, Float };
@@ -81,9 +81,12 @@ class Backend {
   /// to [0,1] by the library) to `path`; the format follows `path`'s extension. Not atomic
   /// by itself (core writes a temporary file and renames it).
   virtual bool write(const std::string& path, const WriteSpec& spec, const float* pixels, std::string& error) = 0;
-  /// Resamples `src` (w x h x channels float) into `dst` (dst_w x dst_h x channels) with a
-  /// Blackman–Harris filter sized to the scale factor, on the calling thread only.
-  virtual bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h,
+  /// Resamples `src` (w x h x channels float) into rows [y0, y1) of `dst` (dst_w x dst_h x
+  /// channels; its other rows are not touched) with a Blackman–Harris filter sized to the
+  /// scale factor (of the whole images), on the calling thread only. Each output pixel is a
+  /// function of `src` and its position alone, so any split into row bands, resized
+  /// concurrently, gives the same bytes as one call over all rows.
+  virtual bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h, int y0, int y1,
                       std::string& error) = 0;
 
   /// Makes OpenImageIO and OpenEXR do all their work on the calling thread (their thread

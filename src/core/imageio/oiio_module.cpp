@@ -122,15 +122,17 @@ class OiioBackend final : public Backend {
     return false;
   }
 
-  bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h,
+  bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h, int y0, int y1,
               std::string& error) override {
     const OIIO::ImageSpec src_spec(w, h, channels, OIIO::TypeDesc::FLOAT);
     // ImageBuf wraps the caller's buffer without copying; resize only reads it.
     const OIIO::ImageBuf in(src_spec, const_cast<float*>(src));
     const OIIO::ImageSpec dst_spec(dst_w, dst_h, channels, OIIO::TypeDesc::FLOAT);
     OIIO::ImageBuf out(dst_spec, dst);
-    // nthreads = 1: no threads behind the caller's back.
-    if (!OIIO::ImageBufAlgo::resize(out, in, "blackman-harris", 0.0f, OIIO::ROI(), 1)) {
+    // nthreads = 1: no threads behind the caller's back (core runs row bands on its pool).
+    // The filter and the scale come from the whole images' specs; the ROI bounds the rows.
+    const OIIO::ROI rows(0, dst_w, y0, y1, 0, 1, 0, channels);
+    if (!OIIO::ImageBufAlgo::resize(out, in, "blackman-harris", 0.0f, rows, 1)) {
       error = take_error(out, "resize failed");
       return false;
     }

@@ -20,9 +20,9 @@ Image value_channel(const Image& image) {
   return v;
 }
 
-Image fit_guide(Image v, int width, int height) {
+Image fit_guide(Image v, int width, int height, ExecutionContext* context) {
   if (width > 0 && height > 0 && (width != v.width || height != v.height)) {
-    v = resize_image(v, width, height);
+    v = resize_image(v, width, height, context);
     for (float& p : v.pixels) p = std::clamp(p, 0.0f, 1.0f);  // filter ringing
   }
   return v;

@@ -12,6 +12,7 @@
 #include <zlib.h>
 
 #include "chiaro/core/atomic_file.h"
+#include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/exr.h"
 #include "chiaro/core/quiet.h"
@@ -286,7 +287,7 @@ void write_exr(const std::string& path, const Image& image, const std::vector<bo
   write_typed(path, image, any_float ? SampleType::Float : SampleType::Half, types);
 }
 
-Image resize_image(const Image& image, int width, int height) {
+Image resize_image(const Image& image, int width, int height, ExecutionContext* context) {
   if (width < 1 || height < 1 || std::int64_t(width) * height > kMaxImagePixels) {
     throw Error("resize to " + std::to_string(width) + "x" + std::to_string(height) +
                 ": width and height must be at least 1, and width x height at most " +
@@ -294,10 +295,25 @@ Image resize_image(const Image& image, int width, int height) {
   }
   if (image.width == width && image.height == height) return image;
   Image out(width, height, image.channels);
-  std::string why;
-  if (!image_backend().resize(image.pixels.data(), image.width, image.height, image.channels, out.pixels.data(),
-                              width, height, why)) {
-    throw Error("image resize failed: " + one_line(why));
+  imageio::Backend& backend = image_backend();
+  // Bands of a fixed height (not per thread): the split, like each pixel, is the same for
+  // any thread count.
+  constexpr int kBand = 64;
+  const int bands = (height + kBand - 1) / kBand;
+  std::vector<std::string> why(static_cast<std::size_t>(bands));
+  std::vector<char> ok(static_cast<std::size_t>(bands), 0);
+  auto band = [&](std::size_t b, int) {
+    const int y0 = int(b) * kBand, y1 = std::min(height, y0 + kBand);
+    ok[b] = backend.resize(image.pixels.data(), image.width, image.height, image.channels, out.pixels.data(), width,
+                           height, y0, y1, why[b]);
+  };
+  if (context != nullptr && context->threads() > 1 && bands > 1) {
+    context->pool().parallel_for(std::size_t(bands), band);
+  } else {
+    for (std::size_t b = 0; b < std::size_t(bands); ++b) band(b, 0);
+  }
+  for (std::size_t b = 0; b < std::size_t(bands); ++b) {
+    if (!ok[b]) throw Error("image resize failed: " + one_line(why[b]));
   }
   return out;
 }

@@ -30,7 +30,7 @@ void check_width(int width) {
 
 }  // namespace
 
-ResolvedGuide resolve_guide(const std::string& source, int width, int height) {
+ResolvedGuide resolve_guide(const std::string& source, int width, int height, ExecutionContext* context) {
   check_width(width);
   ResolvedGuide g;
   g.info.source = source;
@@ -45,11 +45,12 @@ ResolvedGuide resolve_guide(const std::string& source, int width, int height) {
   g.info.height = original.height;
   g.info.hash = file_hash(source);
   height = height_for(width, height, original.width, original.height);
-  g.image = fit_guide(std::move(original), width, height);  // the file is read once
+  g.image = fit_guide(std::move(original), width, height, context);  // the file is read once
   return g;
 }
 
-ResolvedGuide resolve_guide(const Image& image, int width, int height, const std::string& source) {
+ResolvedGuide resolve_guide(const Image& image, int width, int height, const std::string& source,
+                            ExecutionContext* context) {
   check_width(width);
   if (image.empty()) throw Error("guide: the image is empty");
   ResolvedGuide g;
@@ -59,7 +60,7 @@ ResolvedGuide resolve_guide(const Image& image, int width, int height, const std
   Image value = value_channel(image);
   g.info.hash = content_hash(std::string_view(reinterpret_cast<const char*>(value.pixels.data()),
                                               value.pixels.size() * sizeof(float)));
-  g.image = fit_guide(std::move(value), width, height_for(width, height, image.width, image.height));
+  g.image = fit_guide(std::move(value), width, height_for(width, height, image.width, image.height), context);
   return g;
 }
 
@@ -86,16 +87,16 @@ PatternAssembly finish(ResolvedGuide guide, const std::vector<std::string>& shap
 }  // namespace
 
 PatternAssembly assemble_pattern(const std::string& guide_source, const std::vector<std::string>& shape_sources,
-                                 PatternParams params) {
+                                 PatternParams params, ExecutionContext* context) {
   params.validate();
-  ResolvedGuide guide = resolve_guide(guide_source, params.width, params.height);
+  ResolvedGuide guide = resolve_guide(guide_source, params.width, params.height, context);
   return finish(std::move(guide), shape_sources, std::move(params));
 }
 
 PatternAssembly assemble_pattern(const Image& guide, const std::vector<std::string>& shape_sources, PatternParams params,
-                                 const std::string& guide_source) {
+                                 const std::string& guide_source, ExecutionContext* context) {
   params.validate();
-  ResolvedGuide g = resolve_guide(guide, params.width, params.height, guide_source);
+  ResolvedGuide g = resolve_guide(guide, params.width, params.height, guide_source, context);
   return finish(std::move(g), shape_sources, std::move(params));
 }
 
@@ -119,7 +120,7 @@ PatternParams continuation_params(const Pattern& pattern, PatternParams params, 
 }  // namespace
 
 PatternAssembly assemble_continuation(const Pattern& pattern, PatternParams params, const std::string& guide_source,
-                                      const std::string& source) {
+                                      const std::string& source, ExecutionContext* context) {
   params = continuation_params(pattern, std::move(params), source);
   const std::string& g = guide_source.empty() ? pattern.guide.source : guide_source;
   if (g == "memory" || g.empty()) {
@@ -127,18 +128,19 @@ PatternAssembly assemble_continuation(const Pattern& pattern, PatternParams para
                 "\"): name the guide to continue with");
   }
   PatternAssembly a;
-  a.guide = resolve_guide(g, params.width, params.height);
+  a.guide = resolve_guide(g, params.width, params.height, context);
   a.shapes = pattern.shapes;
   a.params = std::move(params);
   return a;
 }
 
 PatternAssembly assemble_continuation(const Pattern& pattern, const Image& guide, PatternParams params,
-                                      const std::string& guide_source, const std::string& source) {
+                                      const std::string& guide_source, const std::string& source,
+                                      ExecutionContext* context) {
   params = continuation_params(pattern, std::move(params), source);
   PatternAssembly a;
   a.guide = resolve_guide(guide, params.width, params.height,
-                          guide_source.empty() ? pattern.guide.source : guide_source);
+                          guide_source.empty() ? pattern.guide.source : guide_source, context);
   a.shapes = pattern.shapes;
   a.params = std::move(params);
   return a;

@@ -609,8 +609,8 @@ struct Studio::State {
     params.height = model.guide.height;
     const bool continuing = !fresh && (!model.pattern.instances.empty() || model.pattern.iterations > 0) &&
                             !model.pattern.shapes.empty();
-    PatternAssembly a = continuing ? assemble_continuation(model.pattern, params, paths->guide, paths->pattern)
-                                   : assemble_pattern(paths->guide, model.shape_sources, params);
+    PatternAssembly a = continuing ? assemble_continuation(model.pattern, params, paths->guide, paths->pattern, &context)
+                                   : assemble_pattern(paths->guide, model.shape_sources, params, &context);
     a.guide.info.source = kGuideSource;
     guide_info = a.guide.info;
     // A size whose optimisation would not fit the machine's memory is refused before it allocates.
@@ -668,6 +668,7 @@ struct Studio::State {
   }
 
   void finish_run(StopReason reason, bool log_it) {
+    if (optimizer) optimizer->end_stage();  // a run that ends in the coarse stage: its pattern at the full size
     sync_pattern_from_optimizer();
     model.pattern.stop_reason = to_string(reason);
     optimizer.reset();
@@ -832,7 +833,7 @@ struct Studio::State {
     r.only({"path"});
     std::string path = r.string("path", "", true);
     if (path != kBuiltinGuide && !fs::path(path).is_absolute()) path = (fs::path(paths->dir) / path).string();
-    ResolvedGuide g = resolve_guide(path, model.guide.width, model.guide.height);
+    ResolvedGuide g = resolve_guide(path, model.guide.width, model.guide.height, &context);
     checkpoint();
     model.guide = std::move(g.image);
     quantise16(model.guide);

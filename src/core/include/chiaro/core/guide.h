@@ -15,8 +15,9 @@ namespace chiaro {
 /// HSV value of every pixel, as a 1-channel image in [0,1].
 Image value_channel(const Image& image);
 
-/// Resamples a V image to width x height (when they are > 0 and differ), clamped to [0, 1].
-Image fit_guide(Image value, int width, int height);
+/// Resamples a V image to width x height (when they are > 0 and differ), clamped to [0, 1];
+/// on `context`'s pool when given (the same bytes for any thread count: resize_image).
+Image fit_guide(Image value, int width, int height, ExecutionContext* context = nullptr);
 
 /// Reads `path`, reduces it to V and resamples it to width x height (when they are > 0;
 /// otherwise keeps the file's size). Throws chiaro::Error naming the path.

@@ -13,6 +13,10 @@
 #include <vector>
 
 namespace chiaro {
+class ExecutionContext;
+}
+
+namespace chiaro {
 
 struct Image {
   int width = 0;
@@ -96,6 +100,8 @@ void write_image_with_exposure(const std::string& path, const Image& image, doub
 /// scale factor, i.e. properly low-passed when minifying).
 /// Throws chiaro::Error (Input) unless width and height are at least 1 and width x height
 /// is at most kMaxImagePixels (what the readers take).
-Image resize_image(const Image& image, int width, int height);
+/// With `context`, bands of rows are resized on its pool: the same bytes for any thread
+/// count (each output pixel depends on its position alone).
+Image resize_image(const Image& image, int width, int height, ExecutionContext* context = nullptr);
 
 }  // namespace chiaro

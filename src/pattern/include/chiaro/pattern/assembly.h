@@ -34,14 +34,16 @@ struct ResolvedGuide {
 /// rendering size. `width` (> 0) x `height` is the rendering size; `height` 0 takes the
 /// guide's aspect ratio (square for the built-in; at least 1, at most
 /// PatternParams::kMaxSize). A relative path is relative to the current directory, as
-/// recorded in the pattern file.
-ResolvedGuide resolve_guide(const std::string& source, int width, int height = 0);
+/// recorded in the pattern file. With `context` the resampling runs on its pool (the same
+/// bytes for any thread count); so do the functions below that take one.
+ResolvedGuide resolve_guide(const std::string& source, int width, int height = 0, ExecutionContext* context = nullptr);
 
 /// The same for a guide already in memory (a host's array): `image`'s HSV value
 /// (core/guide.h value_channel), resampled to the rendering size; `source` is what the
 /// pattern file records ("" = "memory"), with the image's size and the content hash
 /// (core/hash.h) of its HSV value channel's float32 samples.
-ResolvedGuide resolve_guide(const Image& image, int width, int height = 0, const std::string& source = "");
+ResolvedGuide resolve_guide(const Image& image, int width, int height = 0, const std::string& source = "",
+                            ExecutionContext* context = nullptr);
 
 /// Loads each shape source ("builtin:leaf" or a mesh path, shape.h shape_from_source),
 /// oriented as `params.orient` says. Throws chiaro::Error naming a source that fails, or
@@ -60,10 +62,10 @@ struct PatternAssembly {
 /// Validates `params` (throws chiaro::Error naming the key), resolves the guide at
 /// params.width x params.height (height 0: the guide's aspect) and loads the shapes.
 PatternAssembly assemble_pattern(const std::string& guide_source, const std::vector<std::string>& shape_sources,
-                                 PatternParams params);
+                                 PatternParams params, ExecutionContext* context = nullptr);
 /// The same with a guide in memory (see resolve_guide).
 PatternAssembly assemble_pattern(const Image& guide, const std::vector<std::string>& shape_sources, PatternParams params,
-                                 const std::string& guide_source = "");
+                                 const std::string& guide_source = "", ExecutionContext* context = nullptr);
 
 // --- continuing a saved pattern (`chiaro pattern --continue`, the studio's "optimise on") ---
 //
@@ -79,11 +81,12 @@ PatternAssembly assemble_pattern(const Image& guide, const std::vector<std::stri
 /// height): otherwise chiaro::Error naming `source` (the pattern's path, for messages)
 /// and both sizes. A pattern whose guide was in memory ("memory") needs `guide_source`.
 PatternAssembly assemble_continuation(const Pattern& pattern, PatternParams params, const std::string& guide_source = "",
-                                      const std::string& source = "the pattern");
+                                      const std::string& source = "the pattern", ExecutionContext* context = nullptr);
 /// The same with a guide in memory (resolve_guide(image, ...)); `guide_source` is what
 /// the new pattern file records ("" = the pattern's recorded source).
 PatternAssembly assemble_continuation(const Pattern& pattern, const Image& guide, PatternParams params,
-                                      const std::string& guide_source = "", const std::string& source = "the pattern");
+                                      const std::string& guide_source = "", const std::string& source = "the pattern",
+                                      ExecutionContext* context = nullptr);
 
 /// Puts `pattern`'s state into `optimizer`: set_instances(pattern.instances) (layer,
 /// colour and locked kept) and set_iterations(pattern.iterations), so the next step() is
