@@ -113,13 +113,20 @@ void check_old_file(const std::string& name, int version, int cell, int width, c
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(test::read_file(dir.file("r.png")), test::read_file(asset(name + "_render.png")));
   // Continued: the same mask and z as before cell_size, on 1 and 2 threads; written as version 4.
+  // The conversion's warning is said, except with -q (2 threads here).
   for (const char* threads : {"1", "2"}) {
+    const bool quiet = std::string(threads) == "2";
     std::vector<std::string> args{"pattern", "--continue", file, "--max-iterations", std::to_string(total), "--no-timing",
-                                  "-q", "--threads", threads, "-o", dir.file("c.json"), "--mask", dir.file("c.png")};
+                                  "--threads", threads, "-o", dir.file("c.json"), "--mask", dir.file("c.png")};
+    if (quiet) args.push_back("-q");
     args.insert(args.end(), config.begin(), config.end());
     const auto c = test::run_chiaro(args);
     ASSERT_EQ(c.exit_code, 0) << c.err;
-    EXPECT_NE(c.err.find("parameters.cell = " + std::to_string(cell) + " (pixels) is the former key"), std::string::npos) << c.err;
+    const bool warned = c.err.find("parameters.cell = " + std::to_string(cell) + " (pixels) is the former key") != std::string::npos;
+    EXPECT_EQ(warned, !quiet) << c.err;
+    if (quiet) {
+      EXPECT_EQ(c.err.find("warning"), std::string::npos) << c.err;
+    }
     EXPECT_EQ(test::read_file(dir.file("c.png")), test::read_file(asset(name + "_continued.png"))) << threads << " threads";
     const Pattern p = load_pattern(dir.file("c.json"));
     EXPECT_EQ(p.z, continued_z);

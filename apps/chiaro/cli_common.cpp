@@ -180,11 +180,15 @@ CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& 
   return cmd->add_option("--threads", threads, help)->check(int_range(0, ThreadPool::kMaxThreads))->default_val(0);
 }
 
-CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb) {
-  return cmd->add_option("--max-memory", gb, "Refuse a render whose image buffers would need more than GB (units of 2^30 bytes)")
-      ->type_name("GB")
-      ->check(finite_range(0, kMaxMaxMemoryGb, true))
-      ->default_val(kDefaultMaxMemoryGb);
+CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb, const std::string& help,
+                                   std::optional<double> default_gb) {
+  CLI::Option* o =
+      cmd->add_option("--max-memory", gb,
+                      help.empty() ? "Refuse a render whose image buffers would need more than GB (units of 2^30 bytes)" : help)
+          ->type_name("GB")
+          ->check(finite_range(0, kMaxMaxMemoryGb, true));
+  if (default_gb) o->default_val(*default_gb);
+  return o;
 }
 
 std::uint64_t render_buffer_bytes(const RenderBuffers& b) {

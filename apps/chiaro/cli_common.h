@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -63,8 +64,11 @@ CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& 
 /// The memory budget of render, lightview and shade (docs/scene.md, "Render limits").
 constexpr double kDefaultMaxMemoryGb = 8.0;
 constexpr double kMaxMaxMemoryGb = 1000000.0;
-/// --max-memory GB, in (0, kMaxMaxMemoryGb], default kDefaultMaxMemoryGb.
-CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb);
+/// --max-memory GB, in (0, kMaxMaxMemoryGb], default kDefaultMaxMemoryGb (render's help).
+/// `help` empty: render's; `default_gb` nullopt: no default (`gb` keeps its value, e.g. 0
+/// for "the machine's available memory", which the range would refuse as a value).
+CLI::Option* add_max_memory_option(CLI::App* cmd, double& gb, const std::string& help = "",
+                                   std::optional<double> default_gb = kDefaultMaxMemoryGb);
 
 /// What one render allocates for its image buffers (render_buffer_bytes).
 struct RenderBuffers {

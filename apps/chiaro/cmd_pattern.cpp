@@ -417,11 +417,10 @@ std::function<int()> register_pattern(CLI::App& app) {
                           ->default_val(d.max_iterations);
   o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off (pattern.target_z)")->default_val(d.target_z);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
-  cmd->add_option("--max-memory", o->max_memory,
-                  "Refuse an optimisation whose estimated peak memory is above GB (units of 2^30 bytes); "
-                  "default: the machine's available memory")
-      ->type_name("GB")
-      ->check(finite_range(0, kMaxMaxMemoryGb, true));
+  add_max_memory_option(cmd, o->max_memory,
+                        "Refuse an optimisation whose estimated peak memory is above GB (units of 2^30 bytes); "
+                        "default: the machine's available memory",
+                        std::nullopt);
   o->objective = cmd->add_option("--objective", o->flags.objective,
                                  "What z measures (pattern.objective): sharp (the pattern) or soft (the soft mask of [soften] "
                                  "in --config, layers optimised too)")
@@ -445,9 +444,21 @@ std::function<int()> register_pattern(CLI::App& app) {
   cmd->add_option("--from", o->from, "Re-render a saved pattern (with --mask, optional --size) instead of optimising")
       ->type_name("PATTERN.json");
   cmd->add_flag("--no-timing", o->no_timing, "Leave the elapsed time out of the pattern file (byte-identical reruns)");
-  cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress output, no warnings");
   return [cmd, o]() -> int {
     if (!cmd->parsed()) return -1;
+    // -q: the library's warnings too (an old file's `cell` in pixels, converted), as this
+    // command's own warnings; errors still go out.
+    struct Sink {
+      bool installed;
+      WarningSink previous;
+      explicit Sink(bool quiet) : installed(quiet) {
+        if (installed) previous = set_warning_sink([](const std::string&) {});
+      }
+      ~Sink() {
+        if (installed) set_warning_sink(std::move(previous));
+      }
+    } sink(o->quiet);
     return o->from.empty() ? optimize(*o) : rerender(*o);
   };
 }
