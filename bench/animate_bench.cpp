@@ -2,7 +2,9 @@
 //   build/bin/animate_bench [--benchmark_repetitions=N]
 // Frames per second at 1024^2 with 2 soft layers and 1000 instances: one frame = the
 // breeze advanced one step + the soft mask rendered (masks only), and the same plus the
-// frame written as an 8-bit PNG (end to end).
+// frame written as an 8-bit PNG (end to end). The same at 4096^2 with 3600 instances (what
+// a default pattern has at any size since cell_size, issue 26; targets there: >= 2 masks/s,
+// >= 1 frame/s to PNG): --benchmark_filter=4096.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -20,11 +22,11 @@ struct Scene {
   std::vector<ShapeInstance> base;
   SoftenParams soften;
   MotionParams motion;
-  Scene() {
+  explicit Scene(int instances) {
     soften.plane_width = 4.0;
     soften.layers = {{3.0, 1.0}, {8.0, 1.0}};
     Rng rng(5);
-    for (int i = 0; i < 1000; ++i) {
+    for (int i = 0; i < instances; ++i) {
       ShapeInstance s;
       s.x = rng.uniform();
       s.y = rng.uniform();
@@ -36,11 +38,11 @@ struct Scene {
   }
 };
 
-void run(benchmark::State& state, bool png) {
-  Scene scene;
+void run(benchmark::State& state, bool png, int size = 1024, int instances = 1000) {
+  Scene scene(instances);
   ExecutionContext context(int(state.range(0)));
   BreezeMotion breeze(scene.base, 1.0, scene.motion, 1);
-  Softener softener(scene.soften, 1024, 1024, context);
+  Softener softener(scene.soften, size, size, context);
   const std::vector<ElementalShape> shapes{builtin_leaf()};
   const auto dir = std::filesystem::temp_directory_path() / "chiaro-animate-bench";
   std::filesystem::create_directories(dir);
@@ -56,10 +58,14 @@ void run(benchmark::State& state, bool png) {
 
 void BM_AnimateMasks1024(benchmark::State& state) { run(state, false); }
 void BM_AnimateToPng1024(benchmark::State& state) { run(state, true); }
+void BM_AnimateMasks4096(benchmark::State& state) { run(state, false, 4096, 3600); }
+void BM_AnimateToPng4096(benchmark::State& state) { run(state, true, 4096, 3600); }
 
 }  // namespace
 
 BENCHMARK(BM_AnimateMasks1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimateToPng1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AnimateMasks4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AnimateToPng4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -4,13 +4,17 @@
 #   soften    chiaro soften  PATTERN -o soft.png                          (the mask at SxS)
 #   animate   chiaro animate PATTERN --frames 1-F -o anim/mask.####.png   (F = 24, 8-bit PNG at SxS)
 #   render    chiaro render examples/scene.toml (sun.mask = soft.png) --size 1920x1080 / 3840x2160 --spp 1
+#   zat       each size's pattern evaluated at ZxZ (--z-size, default 4096): the pattern file
+#             with its size set to ZxZ, continued for no iteration (--time-limit 0.001
+#             --max-iterations 0: the first iteration is abandoned, the file records the z of
+#             its instances on the guide at ZxZ); after the pattern stage of every size and Z
 # with wall time, peak RSS (/usr/bin/time -v "Maximum resident set size"), and for pattern
 # its iterations, instances, the CLI's own split (start-up, set-up, run(), writing) and the
 # library's memory estimate (pattern/memory.h). One line per run, tab-separated, then a
 # Markdown table of the same figures on stdout.
 #
 #   bench/scale.sh [--short] [--sizes "512 1024 2048 4096 8192"] [--build build] [--data ../shared/data]
-#                  [--threads 2] [--work DIR] [--stages "pattern soften animate render"]
+#                  [--threads 2] [--work DIR] [--stages "pattern soften animate render zat"] [--z-size 4096]
 # --short: 2-s pattern runs and 4 animation frames (to try the script quickly).
 set -euo pipefail
 sizes="512 1024 2048 4096 8192"
@@ -21,6 +25,7 @@ limit=10
 frames=24
 stages="pattern soften animate render"
 work=""
+zsize=4096
 while [ $# -gt 0 ]; do
   case "$1" in
     --short) limit=2; frames=4 ;;
@@ -30,6 +35,7 @@ while [ $# -gt 0 ]; do
     --threads) threads=$2; shift ;;
     --work) work=$2; shift ;;
     --stages) stages=$2; shift ;;
+    --z-size) zsize=$2; shift ;;
     *) echo "scale.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
@@ -72,6 +78,24 @@ PY
   printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$label" "$size" "$wall" "$cpu" "$rss" "$extra" | tee -a "$rows" >&2
 }
 
+# zat SIZE: z of $work/SIZE/p.json on the guide at zsize x zsize (see the header).
+zat() {
+  local s=$1 dir="$work/$1"
+  /usr/bin/python3 - "$dir/p.json" "$dir/at$zsize.json" "$zsize" << 'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+p["parameters"]["width"] = p["parameters"]["height"] = int(sys.argv[3])
+p["size"] = {"width": int(sys.argv[3]), "height": int(sys.argv[3])}
+json.dump(p, open(sys.argv[2], "w"))
+PY
+  "$chiaro" pattern --continue "$dir/at$zsize.json" --max-iterations 0 --time-limit 0.001 --threads "$threads" -q \
+    --no-timing -o "$dir/z$zsize.json"
+  local z own
+  z=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["result"]["z"])' "$dir/z$zsize.json")
+  own=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["result"]["z"])' "$dir/p.json")
+  printf 'z at %s\t%s\t%s\t(z at its own size %s)\n' "$zsize" "$s" "$z" "$own" | tee -a "$work/zat.tsv" >&2
+}
+
 for s in $sizes; do
   dir="$work/$s"
   mkdir -p "$dir/anim"
@@ -92,14 +116,23 @@ for s in $sizes; do
           run "render-$r" "$s" "$chiaro" render "$dir/scene.toml" --size "$r" --spp 1 --threads "$threads" \
             -q -o "$dir/r_$r.png"
         done ;;
+      zat) ;;  # after every size's pattern
     esac
   done
 done
+
+case " $stages " in
+  *" zat "*)
+    : > "$work/zat.tsv"
+    for s in $sizes; do zat "$s"; done
+    [ -f "$work/$zsize/p.json" ] || echo "scale.sh: zat needs a pattern at $zsize (put $zsize in --sizes)" >&2 ;;
+esac
 
 /usr/bin/python3 - "$rows" "$frames" << 'PY'
 import sys
 rows = [line.rstrip("\n").split("\t") for line in open(sys.argv[1]) if line.strip()]
 frames = int(sys.argv[2])
+rows = [r for r in rows if r[0] != "z at"]
 print("| stage | size | wall s | CPU s | max RSS MB | iterations | instances | z | start-up s | set-up s | run() s | writing s | estimate | wall per pixel µs | CPU per pixel µs | frames/s |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
