@@ -115,13 +115,19 @@ TEST(CliPattern, SameBytesForAnyThreadCount) {
 TEST(CliPattern, ConfigFileAndFlagsOverrideIt) {
   test::TempDir dir;
   // The former key cell (pixels) is read as cell_size = cell / width, the width of the file
-  // (here the default 512: --size comes after), and the CLI says so.
+  // (here the default 512: --size comes after), and the CLI says so (not with -q).
   test::write_file(dir.file("c.toml"), "[pattern]\ncell = 12\ncandidates = 4\nmax_iterations = 3\n");
+  const auto loud = run_chiaro({"pattern", "--config", dir.file("c.toml"), "--size", "64x64", "--candidates", "5",
+                                "-o", dir.file("p.json")});
+  ASSERT_EQ(loud.exit_code, 0) << loud.err;
+  EXPECT_NE(loud.err.find("warning: " + dir.file("c.toml") + ":2: pattern.cell = 12 (pixels) is the former key: read as "
+                          "cell_size = 0.0234375 (12 / width 512), a fraction of the plane width; write cell_size instead\n"),
+            std::string::npos)
+      << loud.err;
   const auto r = run_chiaro({"pattern", "--config", dir.file("c.toml"), "--size", "64x64", "--candidates", "5", "-q",
                              "-o", dir.file("p.json")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.err, "warning: " + dir.file("c.toml") + ":2: pattern.cell = 12 (pixels) is the former key: read as "
-                   "cell_size = 0.0234375 (12 / width 512), a fraction of the plane width; write cell_size instead\n");
+  EXPECT_EQ(r.err, "");  // -q: no warning either
   const Pattern p = load_pattern(dir.file("p.json"));
   EXPECT_EQ(p.params.cell_size, 12.0 / 512);
   EXPECT_EQ(p.params.candidates, 5);
