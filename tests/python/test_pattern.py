@@ -260,3 +260,18 @@ def test_max_memory_refuses_a_size_with_the_estimate(cli, tmp_path):
             chiaro.PatternOptimizer(width=64, max_memory=bad)
         assert "max_memory" in str(e.value)
     assert chiaro.PatternOptimizer(width=64, max_memory=1).step().iteration == 1
+
+
+def test_step_runs_the_coarse_stage_as_run_does():
+    # Coarse to fine is the optimiser's stepping state (docs/algorithms.md §1.9): step() under
+    # an iteration budget gives run()'s bytes, and above working_size it is another result.
+    args = dict(width=128, height=128, seed=4, max_iterations=10, candidates=4, threads=2)
+    by_run = chiaro.PatternOptimizer(working_size=64, **args)
+    assert by_run.run() == "max_iterations"
+    by_step = chiaro.PatternOptimizer(working_size=64, **args)
+    while by_step.iterations < 10:
+        by_step.step()
+    assert [(i.x, i.y, i.scale) for i in by_step.instances] == [(i.x, i.y, i.scale) for i in by_run.instances]
+    off = chiaro.PatternOptimizer(working_size=0, **args)
+    off.run()
+    assert [(i.x, i.y) for i in off.instances] != [(i.x, i.y) for i in by_run.instances]
