@@ -310,9 +310,11 @@ int optimize(PatternOptions& o) {
     check_memory(params.width, params.height > 0 ? params.height : params.width, params,
                  base ? base->shapes : std::vector<ElementalShape>{});
   }
+  // The context first: the guide's resampling runs on its pool (the same bytes at any --threads).
+  ExecutionContext context(o.threads, ProcessThreads::Limit);
   const auto assembling = std::chrono::steady_clock::now();
-  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from)
-                                  : assemble_pattern(o.guide, o.shapes, params);
+  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from, &context)
+                                  : assemble_pattern(o.guide, o.shapes, params, &context);
   const double assembly_s = seconds_since(assembling);
   const GuideInfo info = assembly.guide.info;
   if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
@@ -327,7 +329,6 @@ int optimize(PatternOptions& o) {
   prepare_outputs(o, guide_source, base.has_value(), soften);
 
   const auto constructing = std::chrono::steady_clock::now();
-  ExecutionContext context(o.threads, ProcessThreads::Limit);
   // The soft objective optimises the soft mask of [soften] (and the scene's sun): the
   // pattern file records every instance's layer, so `chiaro soften` with the same --config
   // (and --scene) renders the mask that was optimised.
@@ -431,11 +432,10 @@ std::function<int()> register_pattern(CLI::App& app) {
                           ->default_val(d.max_iterations);
   o->target_z = cmd->add_option("--target-z", o->flags.target_z, "Stop when z < Z; 0 = off (pattern.target_z)")->default_val(d.target_z);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
-  cmd->add_option("--max-memory", o->max_memory,
-                  "Refuse an optimisation whose estimated peak memory is above GB (units of 2^30 bytes); "
-                  "default: the machine's available memory")
-      ->type_name("GB")
-      ->check(finite_range(0, kMaxMaxMemoryGb, true));
+  add_max_memory_option(cmd, o->max_memory,
+                        "Refuse an optimisation whose estimated peak memory is above GB (units of 2^30 bytes); "
+                        "default: the machine's available memory",
+                        std::nullopt);
   o->objective = cmd->add_option("--objective", o->flags.objective,
                                  "What z measures (pattern.objective): sharp (the pattern) or soft (the soft mask of [soften] "
                                  "in --config, layers optimised too)")
@@ -459,9 +459,21 @@ std::function<int()> register_pattern(CLI::App& app) {
   cmd->add_option("--from", o->from, "Re-render a saved pattern (with --mask, optional --size) instead of optimising")
       ->type_name("PATTERN.json");
   cmd->add_flag("--no-timing", o->no_timing, "Leave the elapsed time out of the pattern file (byte-identical reruns)");
-  cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
+  cmd->add_flag("-q,--quiet", o->quiet, "No progress output, no warnings");
   return [cmd, o]() -> int {
     if (!cmd->parsed()) return -1;
+    // -q: the library's warnings too (an old file's `cell` in pixels, converted), as this
+    // command's own warnings; errors still go out.
+    struct Sink {
+      bool installed;
+      WarningSink previous;
+      explicit Sink(bool quiet) : installed(quiet) {
+        if (installed) previous = set_warning_sink([](const std::string&) {});
+      }
+      ~Sink() {
+        if (installed) set_warning_sink(std::move(previous));
+      }
+    } sink(o->quiet);
     return o->from.empty() ? optimize(*o) : rerender(*o);
   };
 }

@@ -288,3 +288,18 @@ def test_a_bad_keyword_value_is_a_value_error_naming_the_key():
         with pytest.raises(ValueError) as e:
             chiaro.PatternOptimizer(**kwargs)
         assert str(e.value) == words
+
+
+def test_step_runs_the_coarse_stage_as_run_does():
+    # Coarse to fine is the optimiser's stepping state (docs/algorithms.md §1.9): step() under
+    # an iteration budget gives run()'s bytes, and above working_size it is another result.
+    args = dict(width=128, height=128, seed=4, max_iterations=10, candidates=4, threads=2)
+    by_run = chiaro.PatternOptimizer(working_size=64, **args)
+    assert by_run.run() == "max_iterations"
+    by_step = chiaro.PatternOptimizer(working_size=64, **args)
+    while by_step.iterations < 10:
+        by_step.step()
+    assert [(i.x, i.y, i.scale) for i in by_step.instances] == [(i.x, i.y, i.scale) for i in by_run.instances]
+    off = chiaro.PatternOptimizer(working_size=0, **args)
+    off.run()
+    assert [(i.x, i.y) for i in off.instances] != [(i.x, i.y) for i in by_run.instances]
