@@ -12,6 +12,7 @@
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "helpers.h"
+#include "render_fixtures.h"
 
 using namespace chiaro;
 using namespace chiaro::render;
@@ -19,45 +20,14 @@ using namespace chiaro::render;
 namespace {
 
 constexpr int kU = kGoboUv, kV = kGoboUv + 1, kB = kGoboUv + 2;
-
-SceneObject box_of(const std::string& primitive, Vec3 scale, Vec3 translate) {
-  SceneObject o;
-  o.name = primitive + std::to_string(int(translate.x * 100));
-  o.source = "primitive:" + primitive;
-  o.mesh = primitive_mesh(primitive);
-  for (auto& v : o.mesh.vertices) {
-    v = {v[0] * scale.x + translate.x, v[1] * scale.y + translate.y, v[2] * scale.z + translate.z};
-  }
-  o.material.albedo = {0.5f, 0.5f, 0.5f};
-  return o;
-}
+constexpr auto box_of = [](const std::string& primitive, Vec3 scale, Vec3 translate) {
+  return test::primitive_object(primitive, scale, translate);
+};
 
 // A ground plane x in [-2, 1], z in [-1, 1] under a sun from straight above, no ambient; the
-// mask plane 4 x 2 centred at the origin, its image x along world +x and its image y
-// (down) along world +z; an orthographic camera from above framing exactly the mask plane
-// (image x = world x, image y = world z).
-Scene plane_scene() {
-  Scene s;
-  s.path = "test";
-  s.objects.push_back(box_of("plane", {3, 1, 2}, {-0.5f, 0, 0}));
-  s.sun.direction = {0, 1, 0};
-  s.sun.intensity = kPiF;
-  s.sun.colour = {1, 1, 1};
-  s.sun.angular_diameter = 0.0f;
-  s.sun.centre = {0, 0, 0};
-  s.sun.plane_width = 4;
-  s.sun.up = {0, 0, -1};
-  s.ambient.sky = s.ambient.ground = {0, 0, 0};
-  Camera top;
-  top.name = "top";
-  top.orthographic = true;
-  top.position = {0, 10, 0};
-  top.forward = {0, -1, 0};
-  top.up = {0, 0, -1};
-  top.width = 4;
-  s.cameras.push_back(top);
-  return s;
-}
+// mask plane 4 x 2 centred at the origin; the camera from above frames exactly the mask
+// plane (image x = world x, image y = world z).
+Scene plane_scene() { return test::overhead_scene(box_of("plane", {3, 1, 2}, {-0.5f, 0, 0}), {0, 1, 0}, 4.0f); }
 
 Image render_top(const Scene& s, int w, int h, int spp, const LightMask* mask, int threads = 2) {
   Renderer r(s, test::context(threads));

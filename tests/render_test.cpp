@@ -22,6 +22,7 @@
 #include "chiaro/soften/kernel.h"
 #include "chiaro/soften/params.h"
 #include "helpers.h"
+#include "render_fixtures.h"
 
 using namespace chiaro;
 using namespace chiaro::render;
@@ -30,41 +31,14 @@ namespace {
 
 
 SceneObject object_of(const std::string& primitive, Vec3 scale, Vec3 translate, Vec3 albedo = {0.5f, 0.5f, 0.5f}) {
-  SceneObject o;
-  o.name = primitive + std::to_string(int(translate.y * 100));
-  o.source = "primitive:" + primitive;
-  o.mesh = primitive_mesh(primitive);
-  for (auto& v : o.mesh.vertices) {
-    v = {v[0] * scale.x + translate.x, v[1] * scale.y + translate.y, v[2] * scale.z + translate.z};
-  }
-  o.material.albedo = albedo;
-  return o;
+  return test::primitive_object(primitive, scale, translate, albedo);
 }
 
 // A large ground plane, no ambient, a sun `elevation` degrees above the +x horizon, and an
 // orthographic camera looking straight down (image x = world x, image y = world z).
 Scene ground_scene(float elevation_deg, float view_width = 6.0f) {
-  Scene s;
-  s.path = "test";
-  s.objects.push_back(object_of("plane", {40, 1, 40}, {0, 0, 0}));
   const float e = elevation_deg * kPiF / 180.0f;
-  s.sun.direction = {std::cos(e), std::sin(e), 0};
-  s.sun.intensity = kPiF;
-  s.sun.colour = {1, 1, 1};
-  s.sun.angular_diameter = 0.0f;
-  s.sun.centre = {0, 0, 0};
-  s.sun.plane_width = 4;
-  s.sun.up = {0, 0, -1};
-  s.ambient.sky = s.ambient.ground = {0, 0, 0};
-  Camera top;
-  top.name = "top";
-  top.orthographic = true;
-  top.position = {0, 10, 0};
-  top.forward = {0, -1, 0};
-  top.up = {0, 0, -1};
-  top.width = view_width;
-  s.cameras.push_back(top);
-  return s;
+  return test::overhead_scene(object_of("plane", {40, 1, 40}, {0, 0, 0}), {std::cos(e), std::sin(e), 0}, view_width);
 }
 
 Image render_view(const Scene& s, const View& v, int w, int h, int spp, const LightMask* mask = nullptr, int threads = 2) {
