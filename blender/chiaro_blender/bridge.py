@@ -242,9 +242,10 @@ class Handed:
         self.objects = {}  # chiaro name -> (Blender object, handed, used, co): see mesh_arrays
 
 
-def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=True):
+def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=True, frame=True):
     """A chiaro.Scene of the Blender scene's render-visible meshes (objects: only these),
-    its sun (with the add-on's frame when it has one), camera, world colour and render size."""
+    its sun (with the add-on's frame when it has one and `frame`), camera, world colour and
+    render size."""
     scene = context.scene
     dg = context.evaluated_depsgraph_get()
     h = Handed()
@@ -263,7 +264,7 @@ def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=Tr
         kw = dict(direction=d, up=up, intensity=float(sun.energy), colour=tuple(sun.color),
                   angular_diameter=min(chiaro.SUN_ANGULAR_DIAMETER_MAX, math.degrees(sun.angle)))
         st = sun.chiaro
-        if st.frame_valid:
+        if st.frame_valid and frame:
             kw.update(centre=to_chiaro(st.frame_centre), plane_width=st.frame_width, plane_height=st.frame_height)
         if mask_path:
             kw["mask"] = mask_path
@@ -277,10 +278,41 @@ def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=Tr
     return h
 
 
+def frame_camera(context, sun_ob, width, height, *, samples=320):
+    """The mask frame on what the active camera sees (Frame: Camera): chiaro's shot framing
+    (docs/shot.md: the extent on the mask plane of the camera samples the sun lights, 1%
+    trimmed each side, grown to width : height), traced at `samples` pixels across the
+    camera's aspect; its centre lifted above the scene's meshes towards the sun, as
+    frame_objects places it (where along the sun the plane lies changes no look-up, but
+    Cycles' gobo plane must shadow them). (centre (Blender), width, height)."""
+    scene = context.scene
+    if scene.camera is None or scene.camera.type != "CAMERA":
+        raise RuntimeError("chiaro: Frame is 'Camera' but the scene has no active camera; set one (Scene "
+                           "properties) or set Frame to All")
+    meshes = scene_meshes(context)
+    h = build_scene(context, sun_ob, objects=meshes, frame=False)
+    rx = scene.render.resolution_x * scene.render.pixel_aspect_x
+    ry = scene.render.resolution_y * scene.render.pixel_aspect_y
+    cw = max(1, samples if rx >= ry else int(round(samples * rx / ry)))
+    ch = max(1, int(round(cw * ry / rx)))
+    h.scene.set_render(width=cw, height=ch, spp=1, camera="camera")
+    try:
+        shot = chiaro.shot_guide(h.scene, "camera", np.ones((ch, cw), np.float32), (width, height))
+    except chiaro.Error as e:
+        raise RuntimeError("chiaro: Frame is 'Camera' but %s" % e) from None
+    view = shot.view
+    _, _, d = plane_axes_blender(sun_ob)
+    centre = to_blender(view["centre"])
+    top = max((ob.matrix_world @ Vector(c)).dot(d) for ob in meshes for c in ob.bound_box)
+    lift = max(view["width"], view["height"]) * 0.02 + 1e-4
+    centre = centre + d * (top + lift - centre.dot(d))
+    return centre, float(view["width"]), float(view["height"])
+
+
 def frame_targets(context, mode):
     """The meshes Light View frames: 'ALL' every render-visible mesh, 'SELECTED' the selected
-    ones (refused when none is: the frame would silently cover everything). (A third choice,
-    the active camera's view, belongs to the framing of the shot.)"""
+    ones (refused when none is: the frame would silently cover everything). 'CAMERA' frames
+    on the camera's view instead (frame_camera)."""
     if mode == "ALL":
         return scene_meshes(context)
     visible = set(scene_meshes(context))

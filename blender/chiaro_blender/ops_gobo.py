@@ -314,8 +314,11 @@ class CHIARO_OT_light_view(Job, bpy.types.Operator):
         check_memory("light_view", "Light View", width, height)
         before = (st.frame_valid, tuple(st.frame_centre), st.frame_width, st.frame_height)
         if self.reframe or not st.frame_valid:
-            c, w, h = bridge.frame_objects(context, sun_ob, bridge.frame_targets(context, st.frame_on),
-                                           width / height)
+            if st.frame_on == "CAMERA":
+                c, w, h = bridge.frame_camera(context, sun_ob, width, height)
+            else:
+                c, w, h = bridge.frame_objects(context, sun_ob, bridge.frame_targets(context, st.frame_on),
+                                               width / height)
             st.frame_centre, st.frame_width, st.frame_height = c, w, h
             st.frame_valid = True
         else:

@@ -101,7 +101,8 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
     frame_on: EnumProperty(name="Frame", default="SELECTED",
                            description="What Light View frames (the mask plane covers it)",
                            items=[("ALL", "All", "Every render-visible mesh"),
-                                  ("SELECTED", "Selected", "The selected meshes (select them, then the Sun)")])
+                                  ("SELECTED", "Selected", "The selected meshes (select them, then the Sun)"),
+                                  ("CAMERA", "Camera", "What the active camera sees in the sun (the shot's framing)")])
     light_view_spp: IntProperty(name="Light view samples", default=1, min=1, max=64)
     light_view: PointerProperty(name="Light view", type=bpy.types.Image)
     guide: PointerProperty(name="Guide", type=bpy.types.Image,

@@ -161,6 +161,32 @@ assert bpy.ops.chiaro.light_view() == {"FINISHED"}
 figure("conventions_frame_all_vs_selected_width", "%.3f / %.3f" % (w_all, st.frame_width))
 assert st.frame_width < 0.5 * w_all, "Selected frames the box, not the ground (%.3f vs %.3f)" % (st.frame_width, w_all)
 
+# Frame: Camera without a camera is refused; with an orthographic camera 2 wide looking down
+# at the box, the frame covers what the camera sees in the sun, not the whole ground, and
+# lies over the camera's view (projected along the sun onto the ground), above the meshes.
+selected = (tuple(st.frame_centre), st.frame_width, st.frame_height)
+st.frame_on = "CAMERA"
+m = refusal(bpy.ops.chiaro.light_view)
+assert "no active camera" in m and "Frame to All" in m, m
+sc = bpy.context.scene
+size_before = (sc.render.resolution_x, sc.render.resolution_y)
+sc.render.resolution_x = sc.render.resolution_y = 64
+cam = add_top_camera(sc, 2.0)
+cam.location = (0.4, 0.2, 6.0)
+activate(sun)
+assert bpy.ops.chiaro.light_view() == {"FINISHED"}
+c = Vector(st.frame_centre)
+d = bridge.plane_axes_blender(sun)[2]
+on_ground = c - d * (c.z / d.z)
+figure("conventions_frame_camera_width", "%.3f (All %.3f)" % (st.frame_width, w_all))
+assert 1.5 < st.frame_width < 0.6 * w_all, "Camera frames its 2-wide view (%.3f, All %.3f)" % (st.frame_width, w_all)
+assert (on_ground.xy - Vector((0.4, 0.2))).length < 0.5, "the frame is over the camera's view: %s" % on_ground
+assert c.z > 1.2, "the gobo plane is above the box (%.3f)" % c.z
+bpy.data.objects.remove(cam)
+sc.render.resolution_x, sc.render.resolution_y = size_before
+st.frame_on = "SELECTED"
+st.frame_centre, st.frame_width, st.frame_height = selected
+
 # A guide of another shape is refused with what to change.
 st.guide = bridge.array_to_image("guide 4:3", np.ones((30, 40), np.float32))
 m = refusal(bpy.ops.chiaro.optimise)
