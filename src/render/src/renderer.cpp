@@ -637,7 +637,7 @@ std::vector<Renderer::SunSample> Renderer::sun_samples(const View& view, const R
   const Impl& m = *impl_;
   const Scene& scene = *m.scene;
   const std::vector<const MeshColors*> shown(scene.objects.size(), nullptr);  // not looked up
-  int offset[9];
+  int offset[kGroups];
   const int channels = group_offsets(kAovsSun, offset);
   Image out;  // no pixels are written
   const Vec3 sun_dir = normalize(scene.sun.direction);
