@@ -75,7 +75,9 @@ void require_known_sections(const toml::table& root, const std::string& file,
 
 toml::table overrides_document(const ParamOverrides& overrides, std::string_view section, WideValues& wide) {
   toml::table inner;
-  for (const auto& [key, value] : overrides.values) {
+  for (const auto& entry : overrides.values) {
+    const auto& key = entry.first;  // (not a structured binding: clang 14 cannot capture one)
+    const auto& value = entry.second;
     std::visit(
         [&](const auto& v) {
           using V = std::decay_t<decltype(v)>;
