@@ -544,10 +544,8 @@ struct FrameRenderer {
   }
 };
 
-}  // namespace
-
-Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats,
-                       const Job& job) {
+// The render options' size and samples checked (Renderer::render and sun_samples).
+void check_size(const RenderOptions& options) {
   const int W = options.width, H = options.height, spp = options.spp;
   if (W < 1 || H < 1 || W > kMaxRenderSize || H > kMaxRenderSize) {
     throw Error("render size " + std::to_string(W) + "x" + std::to_string(H) + ": width and height must be in [1, " +
@@ -556,6 +554,34 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   if (spp < 1 || spp > kMaxSpp) {
     throw Error("spp " + std::to_string(spp) + " is out of range [1, " + std::to_string(kMaxSpp) + "]");
   }
+}
+
+// What every camera sample of a frame shares: the sun's basis and disk, its irradiance and
+// the nx x ny strata of a pixel's spp samples.
+struct SunSampling {
+  Vec3 dir, right, up;
+  float radius = 0;  ///< 0 at 1 spp (no disk); core/sun.h
+  Vec3 irradiance;
+  int nx = 1, ny = 1;
+};
+
+SunSampling sun_sampling(const Scene& scene, int spp) {
+  SunSampling s;
+  s.dir = normalize(scene.sun.direction);
+  camera_basis(s.dir, std::abs(s.dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, s.right, s.up);
+  s.radius = spp > 1 ? sun_disk_radius(scene.sun.angular_diameter) : 0.0f;
+  s.irradiance = scene.sun.colour * scene.sun.intensity;
+  s.nx = int(std::ceil(std::sqrt(double(spp))));
+  s.ny = (spp + s.nx - 1) / s.nx;
+  return s;
+}
+
+}  // namespace
+
+Image Renderer::render(const View& view, const RenderOptions& options, const LightMask* mask, RenderStats* stats,
+                       const Job& job) {
+  check_size(options);
+  const int W = options.width, H = options.height, spp = options.spp;
   // The brightness each interpolative object shows (null: Lambert), f_s brought up to date.
   std::vector<const MeshColors*> shown(impl_->scene->objects.size(), nullptr);
   if (options.brightness != BrightnessView::Lambert) {
@@ -576,19 +602,13 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
   Image out(W, H, channels);
   out.channel_names = aov_channel_names(options.aovs);
 
-  const Vec3 sun_dir = normalize(scene.sun.direction);
-  Vec3 sun_right, sun_up;
-  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, sun_right, sun_up);
-  const float sun_radius = spp > 1 ? sun_disk_radius(scene.sun.angular_diameter) : 0.0f;  // core/sun.h
-  const Vec3 irradiance = scene.sun.colour * scene.sun.intensity;
-  const int nx = int(std::ceil(std::sqrt(double(spp))));
-  const int ny = (spp + nx - 1) / nx;
+  const SunSampling sun = sun_sampling(scene, spp);
 
   std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
   std::vector<Scratch> scratch(std::size_t(m.pool.size()));
 
-  const FrameRenderer frame{scene, view, options, mask, shown, m.rtc, m.epsilon, W, H, spp, sun_dir, sun_right,
-                            sun_up, sun_radius, irradiance, nx, ny, offset, channels, out, primary, shadow, nullptr};
+  const FrameRenderer frame{scene, view, options, mask, shown, m.rtc, m.epsilon, W, H, spp, sun.dir, sun.right,
+                            sun.up, sun.radius, sun.irradiance, sun.nx, sun.ny, offset, channels, out, primary, shadow, nullptr};
 
   // Bands of rows; the token is polled before every row, so a cancellation stops each
   // thread within one row. Rows done are then a prefix [0, rows_done) plus, in the last
@@ -626,32 +646,20 @@ Image Renderer::render(const View& view, const RenderOptions& options, const Lig
 
 std::vector<Renderer::SunSample> Renderer::sun_samples(const View& view, const RenderOptions& options,
                                                        RenderStats* stats, const Job& job) {
+  check_size(options);
   const int W = options.width, H = options.height, spp = options.spp;
-  if (W < 1 || H < 1 || W > kMaxRenderSize || H > kMaxRenderSize) {
-    throw Error("render size " + std::to_string(W) + "x" + std::to_string(H) + ": width and height must be in [1, " +
-                std::to_string(kMaxRenderSize) + "]");
-  }
-  if (spp < 1 || spp > kMaxSpp) {
-    throw Error("spp " + std::to_string(spp) + " is out of range [1, " + std::to_string(kMaxSpp) + "]");
-  }
   const Impl& m = *impl_;
   const Scene& scene = *m.scene;
   const std::vector<const MeshColors*> shown(scene.objects.size(), nullptr);  // not looked up
   int offset[kGroups];
   const int channels = group_offsets(kAovsSun, offset);
   Image out;  // no pixels are written
-  const Vec3 sun_dir = normalize(scene.sun.direction);
-  Vec3 sun_right, sun_up;
-  camera_basis(sun_dir, std::abs(sun_dir.y) < 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0}, sun_right, sun_up);
-  const float sun_radius = spp > 1 ? sun_disk_radius(scene.sun.angular_diameter) : 0.0f;
-  const Vec3 irradiance = scene.sun.colour * scene.sun.intensity;
-  const int nx = int(std::ceil(std::sqrt(double(spp))));
-  const int ny = (spp + nx - 1) / nx;
+  const SunSampling sun = sun_sampling(scene, spp);
   std::vector<std::uint64_t> primary(std::size_t(H), 0), shadow(std::size_t(H), 0);
   std::vector<Scratch> scratch(std::size_t(m.pool.size()));
   std::vector<std::vector<SunSample>> rows(static_cast<std::size_t>(H));
-  const FrameRenderer frame{scene, view, options, nullptr, shown, m.rtc, m.epsilon, W, H, spp, sun_dir, sun_right,
-                            sun_up, sun_radius, irradiance, nx, ny, offset, channels, out, primary, shadow, &rows};
+  const FrameRenderer frame{scene, view, options, nullptr, shown, m.rtc, m.epsilon, W, H, spp, sun.dir, sun.right,
+                            sun.up, sun.radius, sun.irradiance, sun.nx, sun.ny, offset, channels, out, primary, shadow, &rows};
   const int band = std::max(1, m.pool.size() * 4);
   for (int y0 = 0; y0 < H; y0 += band) {
     const int count = std::min(band, H - y0);
