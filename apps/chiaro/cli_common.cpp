@@ -176,6 +176,27 @@ CLI::Validator seed_check() {
       "in [0, 2^64-1]");
 }
 
+std::function<int()> command_action(const CLI::App* cmd, std::function<int()> run) {
+  return [cmd, run = std::move(run)]() -> int { return cmd->parsed() ? run() : -1; };
+}
+
+bool given(const CLI::App* cmd, const std::string& name) { return cmd->get_option(name)->count() > 0; }
+
+CLI::Option* add_scene_argument(CLI::App* cmd, std::string& scene) {
+  return cmd->add_option("scene", scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
+}
+
+CLI::Option* add_camera_option(CLI::App* cmd, std::string& camera) {
+  return cmd->add_option("--camera", camera, "Camera name (default: render.camera, else the first)")->type_name("NAME");
+}
+
+CLI::Option* add_spp_option(CLI::App* cmd, int& spp) {
+  return cmd->add_option("--spp", spp, "Samples per pixel, 1 to " + std::to_string(render::kMaxSpp))
+      ->type_name("N")
+      ->check(int_range(1, render::kMaxSpp))
+      ->default_str("render.spp");
+}
+
 CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& help) {
   return cmd->add_option("--threads", threads, help)->check(int_range(0, ThreadPool::kMaxThreads))->default_val(0);
 }

@@ -58,6 +58,20 @@ CLI::Validator int_range(long lo, long hi);
 /// A seed: a non-negative 64-bit integer (digits only, at most 2^64 - 1).
 CLI::Validator seed_check();
 
+/// A command's action (commands.h): -1 when `cmd` is not the subcommand given, else run().
+std::function<int()> command_action(const CLI::App* cmd, std::function<int()> run);
+
+/// Whether the option `name` ("--spp") of `cmd` was given on the command line.
+bool given(const CLI::App* cmd, const std::string& name);
+
+/// The positional SCENE.toml of the scene commands (render, lightview, shot, shade, paint);
+/// left empty: the built-in scene.
+CLI::Option* add_scene_argument(CLI::App* cmd, std::string& scene);
+/// --camera NAME; left empty: render.camera, else the first (camera_of).
+CLI::Option* add_camera_option(CLI::App* cmd, std::string& camera);
+/// --spp N in [1, render::kMaxSpp]; its default is the scene's render.spp (given(cmd, "--spp")).
+CLI::Option* add_spp_option(CLI::App* cmd, int& spp);
+
 /// --threads T in [0, ThreadPool::kMaxThreads]; 0 = all cores (at most kMaxThreads).
 CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& help);
 

@@ -186,7 +186,7 @@ std::function<int()> register_animate(CLI::App& app) {
       "Settings: [motion] and [soften] in --config (see docs/parameters.md). Frames are numbered 1..length;\n"
       "frame f is the same bytes whichever range a run renders, so a farm can split a shot (docs/farm.md).\n"
       "Existing frames are skipped unless --overwrite. Exit codes: 0 ok, 2 bad arguments, 3 I/O error, 130 interrupted.");
-  cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
+  add_pattern_argument(cmd, o->pattern);
   cmd->add_option("--config", o->config, "TOML file with [motion] and [soften]")->type_name("FILE.toml");
   add_scene_setup_option(cmd, o->scene);
   cmd->add_option("--frames", o->frames, "Frames to write, e.g. 1-240, 1-240x2,300 (default: the whole shot)")->type_name("SPEC");
@@ -199,16 +199,15 @@ std::function<int()> register_animate(CLI::App& app) {
   cmd->add_option("--trajectories", o->trajectories, "CSV of every instance's x, y, rot_x, rot_y, rot_z per frame")->type_name("FILE.csv");
   cmd->add_option("--excitations", o->excitations, "CSV of the raw excitation signals per frame")->type_name("FILE.csv");
   cmd->add_option("--log", o->log, "CSV of each frame's z against the pattern's guide")->type_name("FILE.csv");
-  cmd->add_option("--mask-depth", o->mask_depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
+  add_mask_depth_option(cmd, o->mask_depth);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   cmd->add_flag("--overwrite", o->overwrite, "Write frames that exist already");
   cmd->add_option("--path-for-tests", o->path_for_tests, "")->group("");  // hidden: where to look for ffmpeg
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    o->frames_given = cmd->get_option("--frames")->count() > 0;
+  return command_action(cmd, [cmd, o] {
+    o->frames_given = given(cmd, "--frames");
     return animate(*o);
-  };
+  });
 }
 
 }  // namespace chiaro::cli

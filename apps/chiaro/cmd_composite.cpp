@@ -174,11 +174,10 @@ std::function<int()> register_composite(CLI::App& app) {
   cmd->add_option("--depth", o->depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress or summary");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    o->mask_colours_given = cmd->get_option("--mask-colors")->count() > 0;
+  return command_action(cmd, [cmd, o] {
+    o->mask_colours_given = given(cmd, "--mask-colors");
     return composite(*o);
-  };
+  });
 }
 
 }  // namespace chiaro::cli

@@ -136,12 +136,11 @@ std::function<int()> register_farm(CLI::App& app) {
   slurm->add_option("-o,--output", o->out_dir, "Folder of the scripts (default: slurm/ next to the shot file)")->type_name("DIR");
   CLI::App* status = cmd->add_subcommand("status", "Which frames exist, which tasks run, wait or failed (squeue, frames, logs)");
   status->add_option("shot", o->shot, "Shot file")->required()->type_name("SHOT.toml");
-  return [cmd, slurm, status, o]() -> int {
-    if (!cmd->parsed()) return -1;
+  return command_action(cmd, [slurm, status, o] {
     if (slurm->parsed()) return farm_slurm(*o);
     if (status->parsed()) return farm_status(*o);
-    return kBadInput;
-  };
+    return int(kBadInput);
+  });
 }
 
 }  // namespace chiaro::cli

@@ -455,7 +455,7 @@ std::function<int()> register_pattern(CLI::App& app) {
       ->type_name("MASK");
   cmd->add_option("--layers-out", o->layers_out, "With --soft-mask: each layer's sharp and soft image into this folder")
       ->type_name("DIR");
-  cmd->add_option("--mask-depth", o->mask_depth, "PNG bit depth of --mask and --soft-mask")->check(CLI::IsMember({8, 16}))->default_val(8);
+  add_mask_depth_option(cmd, o->mask_depth, "PNG bit depth of --mask and --soft-mask");
   cmd->add_option("--from", o->from, "Re-render a saved pattern (with --mask, optional --size) instead of optimising")
       ->type_name("PATTERN.json");
   cmd->add_flag("--no-timing", o->no_timing, "Leave the elapsed time out of the pattern file (byte-identical reruns)");

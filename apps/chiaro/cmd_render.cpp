@@ -315,16 +315,13 @@ std::function<int()> register_render(CLI::App& app) {
       "an STMap: sun = sun_unmasked x mask(gobo_uv)); PNG/TIFF hold the sRGB beauty. With --frames, frame f\n"
       "is lit by mask frame f of a '####' mask sequence; existing frames are skipped unless --overwrite.\n"
       "Exit codes: 0 ok, 2 bad arguments or scene, 3 I/O error, 130 interrupted.");
-  cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
-  cmd->add_option("--camera", o->camera, "Camera name (default: render.camera, else the first)")->type_name("NAME");
+  add_scene_argument(cmd, o->scene);
+  add_camera_option(cmd, o->camera);
   cmd->add_option("--mask", o->mask, "Light mask image or '####' sequence (default: sun.mask)")->type_name("FILE");
   cmd->add_flag("--no-mask", o->no_mask, "Ignore the scene's light mask");
   cmd->add_option("--frames", o->frames, "Frames, e.g. 1-240, 1-240x2,300 (at most 1000000, numbers up to 99999999)")
       ->type_name("SPEC");
-  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")
-      ->type_name("N")
-      ->check(int_range(1, render::kMaxSpp))
-      ->default_str("render.spp");
+  add_spp_option(cmd, o->spp);
   cmd->add_option("--size", o->size, "Image size (default: render.size)")->type_name("WxH");
   cmd->add_option("--sun-direction", o->sun_direction, "Override sun.direction (towards the sun)")->type_name("X,Y,Z");
   cmd->add_option("--id-mask", o->id_mask,
@@ -342,13 +339,12 @@ std::function<int()> register_render(CLI::App& app) {
   cmd->add_flag("--overwrite", o->overwrite, "Write frames that exist already");
   cmd->add_flag("--half", o->half, "EXR: colour layers as 16-bit half floats (Z and N stay 32-bit float)");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    o->seed_given = cmd->get_option("--seed")->count() > 0;
-    o->spp_given = cmd->get_option("--spp")->count() > 0;
-    o->frames_given = cmd->get_option("--frames")->count() > 0;
+  return command_action(cmd, [cmd, o] {
+    o->seed_given = given(cmd, "--seed");
+    o->spp_given = given(cmd, "--spp");
+    o->frames_given = given(cmd, "--frames");
     return render_command(*o);
-  };
+  });
 }
 
 std::function<int()> register_lightview(CLI::App& app) {
@@ -358,7 +354,7 @@ std::function<int()> register_lightview(CLI::App& app) {
       "Paint the guide on this picture: pixel (x, y) of the view is pixel (x, y) of the light mask. The frame\n"
       "used (plane centre, axes, size) is written to a JSON beside the image (VIEW.json).\n"
       "Without SCENE, the built-in demo scene. Exit codes: 0 ok, 2 bad arguments or scene, 3 I/O error.");
-  cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
+  add_scene_argument(cmd, o->scene);
   cmd->add_option("--size", o->size, "Image size (default: the mask's size, else 1024 wide)")->type_name("WxH");
   cmd->add_option("--mask", o->mask, "Show the scene lit through this mask (default: unmasked sun)")->type_name("FILE");
   cmd->add_flag("--with-scene-mask", o->scene_mask, "Show the scene lit through its own sun.mask");
@@ -367,10 +363,7 @@ std::function<int()> register_lightview(CLI::App& app) {
   add_max_memory_option(cmd, o->max_memory);
   cmd->add_option("-o,--output", o->output, "Output image (.png, .exr with AOVs, .tif)")->type_name("VIEW.png");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    return lightview_command(*o);
-  };
+  return command_action(cmd, [o] { return lightview_command(*o); });
 }
 
 }  // namespace chiaro::cli

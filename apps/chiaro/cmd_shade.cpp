@@ -176,8 +176,8 @@ std::function<int()> register_shade(CLI::App& app) {
       "Interpolative objects show the colour their brightness s picks between the dim, moderate and highlight\n"
       "textures, with no lighting; other objects render as in 'chiaro render'. EXR output holds every AOV and\n"
       "s (s.Y, premultiplied by its coverage s.A). Without SCENE, the built-in scene. Exit codes: 0 ok, 2 bad input, 3 I/O.");
-  cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
-  cmd->add_option("--camera", o->camera, "Camera name (default: render.camera, else the first)")->type_name("NAME");
+  add_scene_argument(cmd, o->scene);
+  add_camera_option(cmd, o->camera);
   cmd->add_option("--view", o->view, "edited (painted), default (f_s) or lambert (moderate texture, lit)")
       ->check(CLI::IsMember({"edited", "default", "lambert"}))
       ->default_val("edited");
@@ -189,20 +189,16 @@ std::function<int()> register_shade(CLI::App& app) {
       ->type_name("NAME");
   cmd->add_option("--mask", o->mask, "Light mask for the default brightness and the sun (default: sun.mask)")->type_name("FILE");
   cmd->add_option("--size", o->size, "Image size (default: render.size)")->type_name("WxH");
-  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")
-      ->type_name("N")
-      ->check(int_range(1, 4096))
-      ->default_str("render.spp");
+  add_spp_option(cmd, o->spp);
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores");
   add_max_memory_option(cmd, o->max_memory);
   cmd->add_option("-o,--output", o->output, "Output image (.png, .tif, .exr)")->type_name("IMAGE");
   cmd->add_flag("--half", o->half, "EXR: colour layers as 16-bit half floats (Z and N stay 32-bit float)");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    o->spp_given = cmd->get_option("--spp")->count() > 0;
+  return command_action(cmd, [cmd, o] {
+    o->spp_given = given(cmd, "--spp");
     return shade_command(*o);
-  };
+  });
 }
 
 std::function<int()> register_paint(CLI::App& app) {
@@ -212,7 +208,7 @@ std::function<int()> register_paint(CLI::App& app) {
       "Each stroke is a camera, a path of pixel positions and a brush (increase, decrease or restore, radius in\n"
       "world units, amount, alpha); the stroke file format is in docs/material.md. Writes the edited brightness\n"
       "(.cbrt), tied to the object's mesh. Without SCENE, the built-in scene. Exit codes: 0 ok, 2 bad input, 3 I/O.");
-  cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
+  add_scene_argument(cmd, o->scene);
   cmd->add_option("--strokes", o->strokes, "Stroke file (JSON)")->type_name("STROKES.json");
   cmd->add_option("--brightness", o->brightness, "Start from this edited brightness (default: the material's file, else f_s)")
       ->type_name("IN.cbrt");
@@ -221,10 +217,7 @@ std::function<int()> register_paint(CLI::App& app) {
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores");
   cmd->add_option("-o,--output", o->output, "Output brightness file")->type_name("OUT.cbrt");
   cmd->add_flag("-q,--quiet", o->quiet, "No summary line");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    return paint_command(*o);
-  };
+  return command_action(cmd, [o] { return paint_command(*o); });
 }
 
 }  // namespace chiaro::cli

@@ -138,14 +138,11 @@ std::function<int()> register_shot(CLI::App& app) {
       "the camera pixels per texel (one-channel EXRs, channel Y). The plane is the scene's when [sun] gives\n"
       "plane_width and centre, else framed on what the camera sees (--view-out writes it). docs/shot.md.\n"
       "Exit codes: 0 ok, 2 bad arguments or scene, 3 I/O error, 130 interrupted.");
-  cmd->add_option("scene", o->scene, "Scene file (TOML); default: the built-in scene")->type_name("SCENE.toml");
-  cmd->add_option("--camera", o->camera, "Camera name (default: render.camera, else the first)")->type_name("NAME");
+  add_scene_argument(cmd, o->scene);
+  add_camera_option(cmd, o->camera);
   cmd->add_option("--painting", o->painting, "The painting over the camera's view (any image format)")->type_name("P.png");
   cmd->add_option("--size", o->size, "The mask's (guide's) size")->type_name("WxH");
-  cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")
-      ->type_name("N")
-      ->check(int_range(1, render::kMaxSpp))
-      ->default_str("render.spp");
+  add_spp_option(cmd, o->spp);
   cmd->add_option("--unseen-value", o->unseen_value, "Guide value of texels no camera pixel sees, 0 to 1")
       ->type_name("V")
       ->check(finite_range(0, 1))
@@ -160,12 +157,11 @@ std::function<int()> register_shot(CLI::App& app) {
   cmd->add_option("--weight-out", o->weight_out, "The weight map (.exr, channel Y)")->type_name("W.exr");
   cmd->add_option("--view-out", o->view_out, "The mask plane's frame (VIEW.json)")->type_name("VIEW.json");
   cmd->add_flag("-q,--quiet", o->quiet, "No progress output");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    o->spp_given = cmd->get_option("--spp")->count() > 0;
-    o->unseen_value_given = cmd->get_option("--unseen-value")->count() > 0;
+  return command_action(cmd, [cmd, o] {
+    o->spp_given = given(cmd, "--spp");
+    o->unseen_value_given = given(cmd, "--unseen-value");
     return shot_command(*o);
-  };
+  });
 }
 
 }  // namespace chiaro::cli

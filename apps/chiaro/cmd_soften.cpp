@@ -53,6 +53,14 @@ void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std
   stage_soft_outputs(files, soft, output, layers_out, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
 }
 
+CLI::Option* add_pattern_argument(CLI::App* cmd, std::string& pattern) {
+  return cmd->add_option("pattern", pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
+}
+
+CLI::Option* add_mask_depth_option(CLI::App* cmd, int& depth, const std::string& help) {
+  return cmd->add_option("--mask-depth", depth, help)->check(CLI::IsMember({8, 16}))->default_val(8);
+}
+
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene) {
   return cmd->add_option("--scene", scene,
                          "Scene file whose [sun] angular_diameter and plane_width the mask is softened for; "
@@ -168,24 +176,21 @@ std::function<int()> register_soften(CLI::App& app) {
       "Each instance keeps the layer and palette colour recorded in PATTERN.json; unassigned ones are\n"
       "assigned from the pattern's seed (--reassign redoes all, --update records them in the file).\n"
       "Exit codes: 0 ok, 2 bad input, 3 I/O error, 130 interrupted (nothing is written).");
-  cmd->add_option("pattern", o->pattern, "Pattern file (from chiaro pattern)")->required()->type_name("PATTERN.json");
+  add_pattern_argument(cmd, o->pattern);
   cmd->add_option("--config", o->config, "TOML file with [soften]")->type_name("FILE.toml");
   add_scene_setup_option(cmd, o->scene);
   cmd->add_option("--size", o->size, "Mask size (default: the pattern's optimisation size)")->type_name("WxH");
   cmd->add_option("--filter", o->filter, "Filter image used as the kernel instead of the disk (e.g. a photo of the sun)")
       ->type_name("IMAGE");
   cmd->add_option("-o,--output", o->output, "Mask to write: .exr (linear float) or .png/.tif")->type_name("MASK");
-  cmd->add_option("--mask-depth", o->mask_depth, "PNG/TIFF bit depth")->check(CLI::IsMember({8, 16}))->default_val(8);
+  add_mask_depth_option(cmd, o->mask_depth);
   cmd->add_option("--layers-out", o->layers_out, "Also write each layer's sharp and soft image into this folder")
       ->type_name("DIR");
   add_threads_option(cmd, o->threads, "Threads, 0 to 256; 0 = all cores (the result does not depend on it)");
   cmd->add_flag("--reassign", o->reassign, "Ignore the layers and colours recorded in the pattern");
   cmd->add_flag("--update", o->update, "Write the layers and colours used back into PATTERN.json");
   cmd->add_flag("-q,--quiet", o->quiet, "No summary line");
-  return [cmd, o]() -> int {
-    if (!cmd->parsed()) return -1;
-    return soften(*o);
-  };
+  return command_action(cmd, [o] { return soften(*o); });
 }
 
 }  // namespace chiaro::cli

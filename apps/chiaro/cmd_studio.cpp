@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "chiaro/core/error.h"
+#include "cli_common.h"
 #include "commands.h"
 
 namespace chiaro::cli {
@@ -20,8 +21,7 @@ std::function<int()> register_studio(CLI::App& app) {
   cmd->prefix_command();
   cmd->set_help_flag();  // --help goes to the app
   cmd->allow_extras();
-  return [cmd, args]() -> int {
-    if (!cmd->parsed()) return -1;
+  return command_action(cmd, [cmd, args]() -> int {
     std::error_code ec;
     const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
     const std::string app_path = (self.parent_path() / "chiaro-studio").string();
@@ -37,7 +37,7 @@ std::function<int()> register_studio(CLI::App& app) {
     argv.push_back(nullptr);
     ::execv(app_path.c_str(), argv.data());
     throw Error("cannot start '" + app_path + "': " + std::strerror(errno), ErrorKind::Io);
-  };
+  });
 }
 
 }  // namespace chiaro::cli

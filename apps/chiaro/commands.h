@@ -44,6 +44,10 @@ void prepare_layers_out(const std::string& dir);
 std::vector<NamedPath> layer_files(const std::string& dir, std::size_t layers, const std::string& output);
 /// --scene SCENE.toml: the source of the sun's angular diameter and the mask plane's width.
 CLI::Option* add_scene_setup_option(CLI::App* cmd, std::string& scene);
+/// The positional PATTERN.json of soften and animate (required).
+CLI::Option* add_pattern_argument(CLI::App* cmd, std::string& pattern);
+/// --mask-depth 8 or 16 (default 8), the bit depth of PNG/TIFF masks, with `help`.
+CLI::Option* add_mask_depth_option(CLI::App* cmd, int& depth, const std::string& help = "PNG/TIFF bit depth");
 /// Assigns missing layers/colours in `instances`, renders the soft mask and stages it
 /// (and the layers) into `files`, on the command's context; `job` as soften_pattern's.
 void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std::vector<ShapeInstance>& instances,
