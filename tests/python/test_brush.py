@@ -7,31 +7,14 @@ import numpy as np
 import pytest
 
 import chiaro
-from conftest import cli_error, top_camera
+from conftest import ball_scene, cli_error
 
 EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
 
 # A ball of radius 1 (the sphere primitive, radius 0.5, scaled by 2) with the interpolative
 # material, seen from above by an orthographic camera 2.2 wide: the image centre hits its top
 # (0, 1, 0), and the ball covers the disc of radius 10.9 px around the centre of a 24x24 image.
-SCENE = """
-[render]
-size = [24, 24]
-spp = 1
-
-[sun]
-direction = [0.3, 1, 0.2]
-up = [0, 0, -1]
-
-[[object]]
-name = "ball"
-primitive = "sphere"
-scale = 2
-[object.material]
-type = "interpolative"
-curve = [[0, 0], [1, 1]]
-spacing = 0.2
-""" + top_camera(2.2)
+SCENE = ball_scene(spacing=0.2)
 
 
 @pytest.fixture

@@ -9,32 +9,10 @@ import numpy as np
 import pytest
 
 import chiaro
+from conftest import scene_toml, toml_table
 
-SCENE = """
-[render]
-size = [24, 16]
-spp = 1
-
-[sun]
-direction = [0.2, 1.0, 0.1]
-plane_width = 6
-mask = "masks/sun_mask.png"
-
-[[object]]
-name = "ground"
-primitive = "plane"
-scale = 20
-
-[[object]]
-name = "tri"
-mesh = "meshes/tri.obj"
-translate = [0, 0.5, 0]
-
-[[camera]]
-name = "main"
-position = [2, 3, 4]
-look_at = [0, 0, 0]
-"""
+SCENE = scene_toml(sun={"plane_width": 6, "mask": "masks/sun_mask.png"}, box=False,
+                   more=toml_table("[[object]]", name="tri", mesh="meshes/tri.obj", translate=[0, 0.5, 0]))
 
 
 @pytest.fixture

@@ -1,7 +1,5 @@
 """Scenes and rendering from Python: the same float values as the CLI's EXR, masks, views,
 cancellation, errors."""
-import os
-import signal
 import threading
 import time
 
@@ -9,33 +7,9 @@ import numpy as np
 import pytest
 
 import chiaro
-from conftest import cli_error, top_camera
+from conftest import scene_toml, sigint_after, top_camera
 
-SCENE = """
-[render]
-size = [48, 32]
-spp = 1
-
-[sun]
-direction = [0.2, 1.0, 0.1]
-plane_width = 6
-mask = "sun_mask.png"
-
-[[object]]
-name = "ground"
-primitive = "plane"
-scale = 20
-
-[[object]]
-name = "box"
-primitive = "box"
-translate = [0, 0.5, 0]
-
-[[camera]]
-name = "main"
-position = [2, 3, 4]
-look_at = [0, 0, 0]
-""" + top_camera(6)
+SCENE = scene_toml(sun={"plane_width": 6, "mask": "sun_mask.png"}, width=48, height=32, more=top_camera(6))
 
 
 @pytest.fixture
@@ -161,13 +135,7 @@ def test_cancel_returns_the_rows_done(scene_file):
 
 def test_ctrl_c_stops_a_render_within_rows(scene_file):
     r = chiaro.Renderer(chiaro.Scene.load(str(scene_file)), threads=1)
-
-    def interrupt():
-        time.sleep(0.3)
-        os.kill(os.getpid(), signal.SIGINT)
-
-    t = threading.Thread(target=interrupt)
-    t.start()
+    t = sigint_after(0.3)
     t0 = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
         r.render(width=1024, height=2048, spp=64, mask=False)

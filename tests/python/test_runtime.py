@@ -1,6 +1,5 @@
 """Long calls: Ctrl-C, cancel(), the GIL, memory."""
 import os
-import signal
 import threading
 import time
 
@@ -8,6 +7,7 @@ import numpy as np
 import pytest
 
 import chiaro
+from conftest import sigint_after
 
 
 def slow_optimizer():
@@ -20,11 +20,6 @@ def test_ctrl_c_stops_within_one_iteration_and_keeps_the_pattern():
     opt.run(max_iterations=3)
     seen = []
 
-    def interrupt():
-        time.sleep(0.3)
-        seen.append(opt_iterations_at_signal())
-        os.kill(os.getpid(), signal.SIGINT)
-
     lock = threading.Lock()
     counts = []
 
@@ -36,8 +31,7 @@ def test_ctrl_c_stops_within_one_iteration_and_keeps_the_pattern():
         with lock:
             counts.append(s.iteration)
 
-    t = threading.Thread(target=interrupt)
-    t.start()
+    t = sigint_after(0.3, before=lambda: seen.append(opt_iterations_at_signal()))
     with pytest.raises(KeyboardInterrupt):
         opt.run(callback=on_iteration)
     t.join()
@@ -114,6 +108,17 @@ def rss_mb():
     raise RuntimeError("no VmRSS")
 
 
+def assert_rss_stays(one, warm_up, runs):
+    """Calls one() `warm_up` times (allocator pools), then `runs` times: RSS grows by < 10 MB."""
+    for _ in range(warm_up):
+        one()
+    before = rss_mb()
+    for _ in range(runs):
+        one()
+    grown = rss_mb() - before
+    assert grown < 10.0, f"RSS grew by {grown:.1f} MB"
+
+
 def test_no_leak_over_1000_optimisers():
     def one():
         opt = chiaro.PatternOptimizer(width=32, height=32, seed=3, max_iterations=10, candidates=4, threads=1)
@@ -121,13 +126,7 @@ def test_no_leak_over_1000_optimisers():
         opt.reference_mask()
         _ = opt.instances
 
-    for _ in range(50):  # warm up allocator pools
-        one()
-    before = rss_mb()
-    for _ in range(1000):
-        one()
-    grown = rss_mb() - before
-    assert grown < 10.0, f"RSS grew by {grown:.1f} MB"
+    assert_rss_stays(one, warm_up=50, runs=1000)
 
 
 def thread_count():
@@ -158,12 +157,7 @@ def test_two_stages_on_one_context_use_only_its_threads(small_pattern):
 
 
 def test_ctrl_c_stops_a_soft_mask_render(small_pattern):
-    def interrupt():
-        time.sleep(0.3)
-        os.kill(os.getpid(), signal.SIGINT)
-
-    t = threading.Thread(target=interrupt)
-    t.start()
+    t = sigint_after(0.3)
     t0 = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
         for _ in range(1000):
@@ -194,13 +188,7 @@ def test_no_leak_over_500_renderers():
         out = r.render(width=16, height=9, spp=1)  # computes the ball's default brightness too
         assert out["beauty.R"].shape == (9, 16) and out["beauty.A"].max() == 1
 
-    for _ in range(20):  # warm up allocator pools
-        one()
-    before = rss_mb()
-    for _ in range(500):
-        one()
-    grown = rss_mb() - before
-    assert grown < 10.0, f"RSS grew by {grown:.1f} MB"
+    assert_rss_stays(one, warm_up=20, runs=500)
 
 
 def test_an_optimiser_and_a_renderer_on_one_context_use_only_its_threads():

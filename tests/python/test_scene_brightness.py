@@ -4,39 +4,21 @@ import numpy as np
 import pytest
 
 import chiaro
-from conftest import top_camera
+from conftest import ball_scene
 
-SCENE = """
-[render]
-size = [24, 24]
-spp = 1
+COLOURS = dict(dim="#202080", mid="#c06040", high="#ffffe0")
 
-[sun]
-direction = [0.3, 1, 0.2]
-up = [0, 0, -1]
 
-[ambient]
-colour = [0, 0, 0]
-
-[[object]]
-name = "ball"
-primitive = "sphere"
-scale = 2
-[object.material]
-type = "interpolative"
-dim = "#202080"
-mid = "#c06040"
-high = "#ffffe0"
-curve = [[0, 0], [1, 1]]
-spacing = 0.1
-{brightness}
-""" + top_camera(2.2)
+def scene_text(**material):
+    """The ball of conftest.ball_scene in the colours COLOURS (spacing 0.1, a black ambient), with
+    more keys of its material."""
+    return ball_scene(spacing=0.1, ambient=[0, 0, 0], **{**COLOURS, **material})
 
 
 @pytest.fixture
 def scene_file(tmp_path):
     path = tmp_path / "scene.toml"
-    path.write_text(SCENE.format(brightness=""))
+    path.write_text(scene_text())
     return path
 
 
@@ -75,7 +57,7 @@ def test_cbrt_round_trip_equals_the_cli(cli, scene_file, tmp_path):
     again.load_brightness("ball", str(tmp_path / "ball.cbrt"))
     np.testing.assert_array_equal(again.brightness("ball"), painted)
     # The CLI renders the scene whose material names the file: the same values.
-    (tmp_path / "painted.toml").write_text(SCENE.format(brightness='brightness = "ball.cbrt"'))
+    (tmp_path / "painted.toml").write_text(scene_text(brightness="ball.cbrt"))
     cli("render", tmp_path / "painted.toml", "--seed", 3, "-o", tmp_path / "cli.exr", "-q")
     image = chiaro.read_image(str(tmp_path / "cli.exr"))
     names = chiaro.read_image_header(str(tmp_path / "cli.exr"))["channel_names"]
@@ -113,10 +95,7 @@ LIST_COLOURS = dict(dim=(0.125, 0.125, 0.5), mid=(0.75, 0.375, 0.25), high=(1.0,
 
 
 def test_interpolative_object_from_arrays_renders_as_the_cli(cli, tmp_path):
-    text = SCENE.format(brightness="")
-    text = text.replace('dim = "#202080"', "dim = [0.125, 0.125, 0.5]").replace(
-        'mid = "#c06040"', "mid = [0.75, 0.375, 0.25]").replace('high = "#ffffe0"', "high = [1.0, 1.0, 0.875]")
-    (tmp_path / "scene.toml").write_text(text)
+    (tmp_path / "scene.toml").write_text(scene_text(**LIST_COLOURS))  # the colours as lists
     cli("render", tmp_path / "scene.toml", "-o", tmp_path / "cli.exr", "-q")
     scene = chiaro.Scene()
     m = chiaro.primitive_mesh("sphere")

@@ -3,35 +3,15 @@ import numpy as np
 import pytest
 
 import chiaro
+from conftest import toml_table, top_camera
 
 # The sun straight above, an orthographic camera straight down, the scene's mask plane
 # framed as the camera's view: camera pixel (x, y) lands on mask texel (x, y).
-SCENE = """
-[render]
-size = [32, 32]
-spp = 1
-
-[sun]
-direction = [0, 1, 0]
-up = [0, 0, -1]
-angular_diameter = 0
-centre = [0, 0, 0]
-plane_width = 4
-filter = "nearest"
-
-[[object]]
-name = "ground"
-primitive = "plane"
-scale = 40
-
-[[camera]]
-name = "top"
-type = "orthographic"
-position = [0, 10, 0]
-direction = [0, -1, 0]
-up = [0, 0, -1]
-width = 4
-"""
+SCENE = (toml_table("[render]", size=[32, 32], spp=1)
+         + toml_table("[sun]", direction=[0, 1, 0], up=[0, 0, -1], angular_diameter=0, centre=[0, 0, 0], plane_width=4,
+                      filter="nearest")
+         + toml_table("[[object]]", name="ground", primitive="plane", scale=40)
+         + top_camera(4, height=10))
 
 
 @pytest.fixture
