@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "chiaro/core/image.h"
+#include "cli_run_util.h"
 #include "helpers.h"
 
 using namespace chiaro;
@@ -83,11 +84,7 @@ TEST_F(CliAnimate, BadInput) {
   test::TempDir out;
   auto bad = [&](std::vector<std::string> a, const std::string& names, bool own_config = false) {
     if (own_config) a.insert(a.begin(), {"animate", dir.file("p.json")});
-    const auto r = own_config ? run_chiaro(a) : animate(a);
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_EQ(test::line_count(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
-    EXPECT_TRUE(out.entries().empty());
+    test::expect_bad_input(own_config ? run_chiaro(a) : animate(a), names, out);
   };
   const std::string o = out.file("m.####.png");
   bad({"--frames", "5-2", "-o", o}, "reversed");

@@ -9,9 +9,11 @@
 
 #include "chiaro/core/image.h"
 #include "chiaro/pattern/pattern_file.h"
+#include "cli_run_util.h"
 #include "helpers.h"
 
 using namespace chiaro;
+using test::expect_bad_input;
 using test::run_chiaro;
 
 namespace {
@@ -29,14 +31,6 @@ std::vector<std::string> args(std::vector<std::string> a) {
   return a;
 }
 
-// Checks the bad-input contract; `names` must appear in the message.
-void expect_bad_input(const test::RunResult& r, const std::string& names, const test::TempDir& out) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_EQ(test::line_count(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
-  EXPECT_TRUE(out.entries().empty()) << "output left behind: " << out.entries().front();
-}
 
 }  // namespace
 

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "chiaro/core/image.h"
+#include "cli_run_util.h"
 #include "helpers.h"
 #include "hostile_inputs.h"
 
 using namespace chiaro;
+using test::expect_bad_input;
 
 namespace {
 
@@ -19,13 +21,6 @@ std::vector<std::string> pattern(std::vector<std::string> a, const test::TempDir
   return a;
 }
 
-void expect_bad_input(const test::RunResult& r, const std::string& names, const test::TempDir& out) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_EQ(test::line_count(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(names), std::string::npos) << r.err;
-  EXPECT_TRUE(out.entries().empty()) << "output left behind: " << out.entries().front();
-}
 
 }  // namespace
 

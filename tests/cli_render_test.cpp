@@ -7,22 +7,17 @@
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/image.h"
+#include "cli_run_util.h"
 #include "helpers.h"
+#include "render_fixtures.h"
 
 using namespace chiaro;
 using test::run_chiaro;
 
 namespace {
 
-const std::string kScene = test::scene_toml("plane_width = 6\nmask = \"sun_mask.png\"", /*box=*/true, 48, 32, R"(
-[[camera]]
-name = "top"
-type = "orthographic"
-position = [0, 5, 0]
-direction = [0, -1, 0]
-up = [0, 0, -1]
-width = 6
-)");
+const std::string kScene =
+    test::scene_toml("plane_width = 6\nmask = \"sun_mask.png\"", /*box=*/true, 48, 32, test::top_camera_toml(6));
 class CliRender : public ::testing::Test {
  protected:
   test::TempDir dir;
@@ -149,12 +144,8 @@ TEST_F(CliRender, LightViewFramesTheMaskPlaneAndWritesItsFrame) {
 
 TEST_F(CliRender, BadInputExitsTwoAndWritesNothing) {
   test::TempDir out;
-  auto bad = [&](std::vector<std::string> a, const std::string& says) {
-    const auto r = run_chiaro(a);
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_EQ(test::line_count(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
-    EXPECT_TRUE(out.entries().empty());
+  auto bad = [&](const std::vector<std::string>& a, const std::string& says) {
+    test::expect_bad_input(run_chiaro(a), says, out);
   };
   const std::string scene = dir.file("scene.toml");
   bad({"render", scene, "--camera", "nope", "-o", out.file("b.png")}, "no camera named 'nope' (cameras: main, top)");

@@ -58,4 +58,11 @@ inline void expect_refused(const RunResult& r, int code, const std::vector<std::
   for (const std::string& c : culprits) EXPECT_NE(r.err.find(c), std::string::npos) << "missing '" << c << "' in: " << r.err;
 }
 
+/// The bad-input contract of a command: refused with exit 2 (expect_refused) naming `names`,
+/// and nothing left in the output folder `out`.
+inline void expect_bad_input(const RunResult& r, const std::string& names, const TempDir& out) {
+  expect_refused(r, 2, {names});
+  EXPECT_TRUE(out.entries().empty()) << "output left behind: " << out.entries().front();
+}
+
 }  // namespace chiaro::test

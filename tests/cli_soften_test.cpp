@@ -201,6 +201,22 @@ TEST_F(CliSoften, PatternAndAnimateTakeTheSceneToo) {
   EXPECT_NE(run_chiaro({"pattern", "--help"}).out.find("--scene"), std::string::npos);
 }
 
+namespace {
+
+// z of `mask` against the built-in 96x96 guide (its values rounded to 16 bits): the mean
+// absolute difference.
+double z_against_builtin_guide(const Image& mask) {
+  const Image guide = builtin_guide(96, 96);
+  double z = 0;
+  for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
+    const double v = double(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f)) / 65535.0;
+    z += std::fabs(v - mask.pixels[i]);
+  }
+  return z / double(mask.pixels.size());
+}
+
+}  // namespace
+
 // `chiaro pattern --objective soft --config` optimises the mask `chiaro soften`
 // (the FFT path) renders from the pattern file and the same --config.
 TEST(CliSoftObjective, SoftenRendersTheMaskThatWasOptimised) {
@@ -217,15 +233,7 @@ TEST(CliSoftObjective, SoftenRendersTheMaskThatWasOptimised) {
   for (const ShapeInstance& s : pattern.instances) ASSERT_TRUE(s.layer == 0 || s.layer == 1);
   const auto r = run_chiaro({"soften", dir.file("p.json"), "--config", dir.file("s.toml"), "-o", dir.file("soft.exr"), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Image mask = read_image(dir.file("soft.exr"));
-  const Image guide = builtin_guide(96, 96);
-  double z = 0;
-  for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
-    const double v = double(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f)) / 65535.0;
-    z += std::fabs(v - mask.pixels[i]);
-  }
-  z /= double(mask.pixels.size());
-  EXPECT_NEAR(z, pattern.z, 1e-5);
+  EXPECT_NEAR(z_against_builtin_guide(read_image(dir.file("soft.exr"))), pattern.z, 1e-5);
   // A sharp run's file does not name the objective (its bytes are as before).
   ASSERT_EQ(run_chiaro({"pattern", "--size", "64x64", "--max-iterations", "5", "-q", "--no-timing", "-o", dir.file("h.json")}).exit_code, 0);
   EXPECT_EQ(test::read_file(dir.file("h.json")).find("objective"), std::string::npos);
@@ -255,15 +263,7 @@ TEST(CliSoftObjective, PatternRecordsItsSoftenAndSoftenAloneReproducesTheMask) {
   // soften of the file alone (no --config): the recorded settings, the mask that was optimised.
   const auto r = run_chiaro({"soften", dir.file("p.json"), "-o", dir.file("soft.exr"), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const Image mask = read_image(dir.file("soft.exr"));
-  const Image guide = builtin_guide(96, 96);
-  double z = 0;
-  for (std::size_t i = 0; i < mask.pixels.size(); ++i) {
-    const double v = double(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * 65535.0f)) / 65535.0;
-    z += std::fabs(v - mask.pixels[i]);
-  }
-  z /= double(mask.pixels.size());
-  EXPECT_NEAR(z, pattern.z, 1e-5);
+  EXPECT_NEAR(z_against_builtin_guide(read_image(dir.file("soft.exr"))), pattern.z, 1e-5);
   // The same settings given explicitly agree; other ones are refused, naming the key.
   EXPECT_EQ(run_chiaro({"soften", dir.file("p.json"), "--config", dir.file("s.toml"), "-o", dir.file("b.exr"), "-q"}).exit_code, 0);
   EXPECT_EQ(test::read_file(dir.file("b.exr")), test::read_file(dir.file("soft.exr")));

@@ -17,6 +17,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/rng.h"
 #include "helpers.h"
+#include "progress_log.h"
 
 using namespace chiaro;
 
@@ -397,17 +398,12 @@ TEST_F(CompositeFiles, ProgressRisesToOneAndCancelThrowsInterrupted) {
   CompositeParams p;
   p.exposures = {paths[0], paths[1]};
   p.weights = {dir.file("w0.exr"), dir.file("w1.exr")};
-  std::vector<double> f;
-  std::vector<std::string> m;
-  Job job;
-  job.progress = [&](double x, std::string_view s) {
-    f.push_back(x);
-    m.emplace_back(s);
-  };
+  test::ProgressLog log;
+  Job job = log.job();
   const Image watched = composite_files(p, test::context(2), job);
   EXPECT_EQ(watched.pixels, composite_files(p, test::context(2)).pixels);
-  EXPECT_EQ(f, (std::vector<double>{1.0 / 3.0, 2.0 / 3.0, 1.0}));
-  EXPECT_EQ(m, (std::vector<std::string>{"exposure 1/2", "exposure 2/2", "blended"}));
+  EXPECT_EQ(log.fractions, (std::vector<double>{1.0 / 3.0, 2.0 / 3.0, 1.0}));
+  EXPECT_EQ(log.messages, (std::vector<std::string>{"exposure 1/2", "exposure 2/2", "blended"}));
   CancelToken token;
   job.cancel = &token;
   job.progress = [&](double, std::string_view) { token.request(); };  // after the first exposure

@@ -13,15 +13,12 @@ std::string error_of(const std::string& toml_text) {
   test::TempDir dir;
   const std::string path = dir.file("c.toml");
   test::write_file(path, toml_text);
-  try {
+  return test::error_of([&] {
     PatternParams p;
     const toml::table root = parse_config_file(path);
     require_known_sections(root, path, {"pattern"});
     read_pattern_params(root, path, p);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 }  // namespace

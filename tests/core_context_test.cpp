@@ -8,6 +8,7 @@
 
 #include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
+#include "progress_log.h"
 
 using chiaro::CancelToken;
 using chiaro::ExecutionContext;
@@ -46,18 +47,13 @@ TEST(Job, CancelledFollowsTheToken) {
 }
 
 TEST(Job, ReportClampsAndPassesTheMessage) {
-  std::vector<double> f;
-  std::vector<std::string> m;
-  Job job;
-  job.progress = [&](double x, std::string_view s) {
-    f.push_back(x);
-    m.emplace_back(s);
-  };
+  chiaro::test::ProgressLog log;
+  const Job job = log.job();
   job.report(-0.5, "a");
   job.report(0.25, "b");
   job.report(2.0, "c");
-  EXPECT_EQ(f, (std::vector<double>{0.0, 0.25, 1.0}));
-  EXPECT_EQ(m, (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(log.fractions, (std::vector<double>{0.0, 0.25, 1.0}));
+  EXPECT_EQ(log.messages, (std::vector<std::string>{"a", "b", "c"}));
 }
 
 TEST(Job, PartMapsProgressOntoARangeAndKeepsTheToken) {

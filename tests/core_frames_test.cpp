@@ -2,6 +2,7 @@
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
+#include "helpers.h"
 
 using namespace chiaro;
 
@@ -46,14 +47,9 @@ TEST(Frames, FrameNumberTooLargeSaysSoWithTheLimit) {
   const int kLimit = 99999999;  // kMaxFrameNumber, written out so that the old code builds
   for (const char* spec : {"1234567890", "1-1234567890", "1-10x1234567890", "100000000"}) {
     SCOPED_TRACE(spec);
-    try {
-      parse_frame_spec(spec, 0, kLimit);
-      ADD_FAILURE() << "accepted";
-    } catch (const Error& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find("too large"), std::string::npos) << m;
-      EXPECT_NE(m.find(std::to_string(kLimit)), std::string::npos) << m;
-    }
+    const std::string m = test::error_of([&] { parse_frame_spec(spec, 0, kLimit); });
+    EXPECT_NE(m.find("too large"), std::string::npos) << m;
+    EXPECT_NE(m.find(std::to_string(kLimit)), std::string::npos) << m;
   }
   EXPECT_EQ(parse_frame_spec("99999999", 0, kLimit), (std::vector<int>{99999999}));
 }
@@ -62,14 +58,9 @@ TEST(Frames, TooManyFramesRefusedBeforeTheListIsBuilt) {
   const int kLimit = 99999999;
   for (const char* spec : {"0-99999999", "1-1000001", "1-600000,600001-1200000", "1-99999999x50"}) {
     SCOPED_TRACE(spec);
-    try {
-      parse_frame_spec(spec, 0, kLimit);
-      ADD_FAILURE() << "accepted";
-    } catch (const Error& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find("too many frames"), std::string::npos) << m;
-      EXPECT_NE(m.find("1000000"), std::string::npos) << m;
-    }
+    const std::string m = test::error_of([&] { parse_frame_spec(spec, 0, kLimit); });
+    EXPECT_NE(m.find("too many frames"), std::string::npos) << m;
+    EXPECT_NE(m.find("1000000"), std::string::npos) << m;
   }
   EXPECT_EQ(parse_frame_spec("1-1000000", 0, kLimit).size(), std::size_t(1000000));
   // Frames clamped away by the shot do not count.

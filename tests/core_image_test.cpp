@@ -56,12 +56,7 @@ TEST(Image, PngExrRoundTrips) {
 TEST(Image, ReadErrorsNameTheFile) {
   test::TempDir dir;
   auto message = [](const std::string& path) -> std::string {
-    try {
-      read_image(path);
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+    return test::error_of([&] { read_image(path); });
   };
   EXPECT_NE(message(dir.file("missing.png")).find("missing.png': no such file"), std::string::npos);
   test::write_file(dir.file("empty.png"), "");
@@ -151,12 +146,7 @@ std::string read_error(const std::string& path) {
 }
 
 std::string header_error(const std::string& path) {
-  try {
-    read_image_header(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { read_image_header(path); });
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }

@@ -15,13 +15,10 @@ namespace {
 // The message of the Error that `read` throws on the document `text` ("" if none).
 template <class Read>
 std::string error_of(const std::string& text, Read&& read) {
-  try {
+  return test::error_of([&] {
     const json doc = parse_json(text, "f.json");
     read(JsonValue(doc, "f.json"));
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 std::string parse_error(const std::string& text) {

@@ -38,12 +38,7 @@ std::string export_two_objects(const test::TempDir& dir, const char* format, con
 }
 
 std::string mesh_error(const std::string& path) {
-  try {
-    load_mesh(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { load_mesh(path); });
 }
 
 }  // namespace

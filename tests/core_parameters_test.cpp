@@ -106,7 +106,7 @@ TEST(ParamRegistry, EveryKeyIsReadAtItsDefaultAndRefusedOutsideItsRange) {
   const std::string file = dir.file("k.toml");
   const auto read = [&](const std::string& section, const std::string& body) -> std::string {
     test::write_file(file, body);
-    try {
+    return test::error_of([&] {
       const toml::table root = parse_config_file(file);
       if (section == "pattern") {
         PatternParams p;
@@ -121,10 +121,7 @@ TEST(ParamRegistry, EveryKeyIsReadAtItsDefaultAndRefusedOutsideItsRange) {
         test::write_file(file, body + "\n[[object]]\nprimitive = \"plane\"\n[[camera]]\nname = \"c\"\nposition = [0, 1, 5]\nlook_at = [0, 0, 0]\n");
         render::load_scene(file);
       }
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+    });
   };
   for (const auto& [section, specs_fn] : kSections) {
     std::set<std::string_view> names;

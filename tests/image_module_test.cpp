@@ -60,12 +60,7 @@ std::string captured_stderr(const test::TempDir& dir, Fn fn) {
 }
 
 std::string read_error(const std::string& path) {
-  try {
-    read_image(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::error_of([&] { read_image(path); });
 }
 
 }  // namespace

@@ -245,13 +245,10 @@ TEST(Breeze, BadParametersNameTheKey) {
   test::TempDir dir;
   auto error = [&](const std::string& toml) -> std::string {
     test::write_file(dir.file("m.toml"), toml);
-    try {
+    return test::error_of([&] {
       MotionParams p;
       read_motion_params(parse_config_file(dir.file("m.toml")), dir.file("m.toml"), p);
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+    });
   };
   EXPECT_NE(error("[motion]\nbeta_group = 0\n").find("motion.beta_group"), std::string::npos);
   EXPECT_NE(error("[motion]\nbeta_instance = -1\n").find("motion.beta_instance"), std::string::npos);

@@ -37,12 +37,7 @@ Pattern optimised_pattern() {
 }
 
 std::string load_error(const std::string& text) {
-  try {
-    pattern_from_json(text, "p.json");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { pattern_from_json(text, "p.json"); });
 }
 
 }  // namespace

@@ -1,10 +1,13 @@
 // Hand-made scenes for the renderer's tests: primitives placed by scale and translation, and
-// a ground under a sun seen by an orthographic camera from straight above.
+// a ground under a sun seen by an orthographic camera from straight above, its mask plane;
+// the top camera of the tests' scene files.
 #pragma once
 
+#include <sstream>
 #include <string>
 
 #include "chiaro/core/math.h"
+#include "chiaro/render/light_mask.h"
 #include "chiaro/render/scene.h"
 
 namespace chiaro::test {
@@ -48,6 +51,28 @@ inline render::Scene overhead_scene(render::SceneObject ground, Vec3 sun_directi
   top.width = view_width;
   s.cameras.push_back(top);
   return s;
+}
+
+/// A scene file's [[camera]] "top" (its text): orthographic, looking down -y from y = `height`,
+/// `width` wide, image up along -z (as tests/python/conftest.py's top_camera).
+inline std::string top_camera_toml(double width, double height = 5) {
+  std::ostringstream t;
+  t << "\n[[camera]]\nname = \"top\"\ntype = \"orthographic\"\nposition = [0, " << height
+    << ", 0]\ndirection = [0, -1, 0]\nup = [0, 0, -1]\nwidth = " << width << "\n";
+  return t.str();
+}
+
+/// A mask plane `width` x `height` centred at the origin, seen from straight above (forward
+/// -y): image x along world +x, image y (down) along world +z (up = -z), as overhead_scene's.
+inline render::MaskFrame overhead_frame(float width, float height) {
+  render::MaskFrame f;
+  f.centre = {0, 0, 0};
+  f.right = {1, 0, 0};
+  f.up = {0, 0, -1};
+  f.forward = {0, -1, 0};
+  f.width = width;
+  f.height = height;
+  return f;
 }
 
 }  // namespace chiaro::test

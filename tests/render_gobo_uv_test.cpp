@@ -29,13 +29,19 @@ constexpr auto box_of = [](const std::string& primitive, Vec3 scale, Vec3 transl
 // plane (image x = world x, image y = world z).
 Scene plane_scene() { return test::overhead_scene(box_of("plane", {3, 1, 2}, {-0.5f, 0, 0}), {0, 1, 0}, 4.0f); }
 
-Image render_top(const Scene& s, int w, int h, int spp, const LightMask* mask, int threads = 2) {
-  Renderer r(s, test::context(threads));
+// The scene's first camera at w x h and `spp` samples, through `mask` (nullptr: none), on `r`
+// or on a renderer of its own.
+Image render_top(Renderer& r, const Scene& s, int w, int h, int spp, const LightMask* mask) {
   RenderOptions o;
   o.width = w;
   o.height = h;
   o.spp = spp;
   return r.render(camera_view(s.cameras.front(), w, h), o, mask);
+}
+
+Image render_top(const Scene& s, int w, int h, int spp, const LightMask* mask, int threads = 2) {
+  Renderer r(s, test::context(threads));
+  return render_top(r, s, w, h, spp, mask);
 }
 
 // What a compositor does with an STMap: the mask's texel position of (u, v) (v up), looked
@@ -172,13 +178,7 @@ TEST(RenderGoboUv, LookupPositionFollowsTheWrap) {
   // STMap look-up there is the renderer's (before invert/density/tint).
   Image m(4, 2, 1);
   m.pixels = {0.0f, 0.25f, 0.5f, 1.0f, 0.1f, 0.2f, 0.3f, 0.4f};
-  MaskFrame f;
-  f.centre = {0, 0, 0};
-  f.right = {1, 0, 0};
-  f.up = {0, 0, -1};
-  f.forward = {0, -1, 0};
-  f.width = 4;
-  f.height = 2;
+  const MaskFrame f = test::overhead_frame(4, 2);
   const Vec3 p = f.point(1.3f, 0.4f);
   const std::pair<GoboControls::Wrap, float> cases[] = {{GoboControls::Wrap::Clamp, 0.875f},
                                                         {GoboControls::Wrap::Black, 1.3f},
@@ -223,15 +223,11 @@ TEST(RenderGoboUv, ReLightInCompAtOneSampleIsExact) {
   const Image m = blocky_mask(64, 64, 4, 7);
   const Scene s = builtin_scene();
   Renderer r(s, test::context(2));
-  RenderOptions o;
-  o.width = 96;
-  o.height = 54;
-  o.spp = 1;
   for (GoboControls::Wrap wrap : {GoboControls::Wrap::Black, GoboControls::Wrap::Clamp, GoboControls::Wrap::Mirror}) {
     GoboControls gobo = s.sun.gobo;
     gobo.wrap = wrap;
     const LightMask mask(m, mask_frame(s.sun, 1.0), gobo, "blocks");
-    const Image img = r.render(camera_view(s.cameras.front(), 96, 54), o, &mask);
+    const Image img = render_top(r, s, 96, 54, 1, &mask);
     int lit = 0, inside = 0;
     double worst = 0;
     for (int y = 0; y < img.height; ++y) {
@@ -267,10 +263,6 @@ TEST(RenderGoboUv, NearestFilterReLightsEveryTexelExactly) {
   const Image m = blocky_mask(48, 48, 1, 5);
   const Scene s = builtin_scene();
   Renderer r(s, test::context(2));
-  RenderOptions o;
-  o.width = 96;
-  o.height = 54;
-  o.spp = 1;
   for (GoboControls::Wrap wrap : {GoboControls::Wrap::Black, GoboControls::Wrap::Clamp, GoboControls::Wrap::Mirror,
                                   GoboControls::Wrap::Repeat}) {
     GoboControls gobo = s.sun.gobo;
@@ -279,7 +271,7 @@ TEST(RenderGoboUv, NearestFilterReLightsEveryTexelExactly) {
     gobo.rotation = 17.0f;
     gobo.scale = 0.8f;
     const LightMask mask(m, mask_frame(s.sun, 1.0), gobo, "texels");
-    const Image img = r.render(camera_view(s.cameras.front(), 96, 54), o, &mask);
+    const Image img = render_top(r, s, 96, 54, 1, &mask);
     int lit = 0;
     for (int y = 0; y < img.height; ++y) {
       for (int x = 0; x < img.width; ++x) {

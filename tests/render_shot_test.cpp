@@ -13,6 +13,7 @@
 #include "chiaro/render/scene.h"
 #include "chiaro/render/shot.h"
 #include "helpers.h"
+#include "render_fixtures.h"
 
 using namespace chiaro;
 using namespace chiaro::render;
@@ -354,13 +355,7 @@ TEST(Shot, GoboControlsThatChangeTheLightFractionAreRefused) {
 TEST(LightMaskFilter, NearestReadsTheTexelAPointFallsIn) {
   Image img(4, 2, 1, 0.0f);
   for (int x = 0; x < 4; ++x) img.at(x, 0, 0) = float(x) / 4, img.at(x, 1, 0) = 1.0f;
-  MaskFrame f;
-  f.centre = {0, 0, 0};
-  f.right = {1, 0, 0};
-  f.up = {0, 0, -1};
-  f.forward = {0, -1, 0};
-  f.width = 4;
-  f.height = 2;
+  const MaskFrame f = test::overhead_frame(4, 2);
   GoboControls gobo;
   gobo.filter = GoboControls::Filter::Nearest;
   const LightMask nearest(img, f, gobo, "n");

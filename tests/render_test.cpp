@@ -57,12 +57,7 @@ Image render_camera(const Scene& s, int w, int h, int spp, const LightMask* mask
 float aov(const Image& img, int x, int y, int channel) { return img.at(x, y, channel); }
 
 std::string scene_error(const std::string& path) {
-  try {
-    load_scene(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { load_scene(path); });
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
@@ -296,13 +291,7 @@ TEST(RenderMask, GoboControls) {
   // A 4 x 1 mask 0, 0.25, 0.5, 1: pixel centres at u = 1/8, 3/8, 5/8, 7/8.
   Image m(4, 1, 1);
   m.pixels = {0.0f, 0.25f, 0.5f, 1.0f};
-  MaskFrame f;
-  f.centre = {0, 0, 0};
-  f.right = {1, 0, 0};
-  f.up = {0, 0, -1};
-  f.forward = {0, -1, 0};
-  f.width = 4;
-  f.height = 1;
+  const MaskFrame f = test::overhead_frame(4, 1);
   auto at = [&](const GoboControls& g, float u) { return LightMask(m, f, g, "m").at_uv(u, 0.5f).x; };
   GoboControls g;
   EXPECT_FLOAT_EQ(at(g, 3.0f / 8), 0.25f);
@@ -592,21 +581,36 @@ spp = 1
 sizes = [3, 4]
 )");
   EXPECT_TRUE(contains(e, "bad.toml:3: render.sizes: unknown key")) << e;
-  e = error_of(base + "\n[lights]\nx = 1\n");
-  EXPECT_TRUE(contains(e, "unknown section 'lights'")) << e;
+  // One more table after the base scene's: the message names what is wrong with it.
+  const std::pair<const char*, const char*> appended_cases[] = {
+      {"\n[lights]\nx = 1\n", "unknown section 'lights'"},
+      {"\n[[camera]]\nname = \"c2\"\nposition = [1, 2, 3]\nlook_at = [1, 2, 3]\n", "camera[1].look_at"},
+      {"\n[[camera]]\nname = \"c2\"\nposition = [1, 2, 3]\ndirection = [0, 1, 0]\n", "camera[1].up: is parallel to the view direction"},
+      {"\n[[object]]\nprimitive = \"box\"\nscale = [1, 0, 1]\n", "object[1].scale: must be non-zero"},
+      {"\n[[object]]\nmesh = \"q.obj\"\nprimitive = \"box\"\n", "exactly one of 'mesh'"},
+      {"\n[[object]]\nprimitive = \"box\"\nmaterial = { albedo = [1.5, 0, 0] }\n", "object[1].material.albedo: component 0 = 1.5 is out of range"},
+  };
+  for (const auto& [more, says] : appended_cases) {
+    e = error_of(base + more);
+    EXPECT_TRUE(contains(e, says)) << e;
+  }
+  // [sun] with its direction line replaced: the message names the key (and the line).
+  const std::pair<const char*, const char*> sun_cases[] = {
+      {"direction = [nan, 1.0, 0.2]", "sun.direction: element 0 is not a finite number"},
+      {"direction = [0, 0, 0]", "bad.toml:8: sun.direction: is a zero vector"},
+      {"direction = [0.3, -0.5, 0.2]", "below the horizon"},
+      {"direction = [0, 1, 0]\nup = [0, 3, 0]", "sun.up: is parallel to sun.direction"},
+      {"direction = [0.3, 1.0, 0.2]\nmask = \"nomask.png\"", "sun.mask: no such file"},
+      {"direction = [0.3, 1.0, 0.2]\nwrap = \"tile\"", "sun.wrap = \"tile\" is not one of: clamp, black, repeat, mirror"},
+      {"direction = [0.3, 1.0, 0.2]\ndensity = 2", "sun.density = 2 is out of range [0, 1]"},
+  };
+  for (const auto& [sun, says] : sun_cases) {
+    std::string s = base;
+    s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, sun);
+    e = error_of(s);
+    EXPECT_TRUE(contains(e, says)) << e;
+  }
   std::string s = base;
-  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [nan, 1.0, 0.2]");
-  EXPECT_TRUE(contains(error_of(s), "sun.direction: element 0 is not a finite number")) << error_of(s);
-  s = base;
-  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0, 0, 0]");
-  EXPECT_TRUE(contains(error_of(s), "bad.toml:8: sun.direction: is a zero vector")) << error_of(s);
-  s = base;
-  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, -0.5, 0.2]");
-  EXPECT_TRUE(contains(error_of(s), "below the horizon")) << error_of(s);
-  s = base;
-  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0, 1, 0]\nup = [0, 3, 0]");
-  EXPECT_TRUE(contains(error_of(s), "sun.up: is parallel to sun.direction")) << error_of(s);
-  s = base;
   s.replace(s.find("primitive = \"plane\""), 19, "mesh = \"missing.obj\"");
   e = error_of(s);
   EXPECT_TRUE(contains(e, "object[0].mesh")) << e;
@@ -616,29 +620,10 @@ sizes = [3, 4]
   e = error_of(s);
   EXPECT_TRUE(contains(e, "bad.toml:5: render.camera")) << e;
   EXPECT_TRUE(contains(e, "no camera named 'nope'")) << e;
-  e = error_of(base + "\n[[camera]]\nname = \"c2\"\nposition = [1, 2, 3]\nlook_at = [1, 2, 3]\n");
-  EXPECT_TRUE(contains(e, "camera[1].look_at")) << e;
-  e = error_of(base + "\n[[camera]]\nname = \"c2\"\nposition = [1, 2, 3]\ndirection = [0, 1, 0]\n");
-  EXPECT_TRUE(contains(e, "camera[1].up: is parallel to the view direction")) << e;
-  e = error_of(base + "\n[[object]]\nprimitive = \"box\"\nscale = [1, 0, 1]\n");
-  EXPECT_TRUE(contains(e, "object[1].scale: must be non-zero")) << e;
   test::write_file(dir.file("nouv.obj"), "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n");
   e = error_of(base + "\n[[object]]\nmesh = \"nouv.obj\"\nmaterial = { texture = \"t.png\" }\n");
   EXPECT_TRUE(contains(e, "object[1].material.texture: the mesh")) << e;
   EXPECT_TRUE(contains(e, "has no texture coordinates")) << e;
-  e = error_of(base + "\n[[object]]\nmesh = \"q.obj\"\nprimitive = \"box\"\n");
-  EXPECT_TRUE(contains(e, "exactly one of 'mesh'")) << e;
-  e = error_of(base + "\n[[object]]\nprimitive = \"box\"\nmaterial = { albedo = [1.5, 0, 0] }\n");
-  EXPECT_TRUE(contains(e, "object[1].material.albedo: component 0 = 1.5 is out of range")) << e;
-  s = base;
-  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, 1.0, 0.2]\nmask = \"nomask.png\"");
-  EXPECT_TRUE(contains(error_of(s), "sun.mask: no such file")) << error_of(s);
-  s = base;
-  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, 1.0, 0.2]\nwrap = \"tile\"");
-  EXPECT_TRUE(contains(error_of(s), "sun.wrap = \"tile\" is not one of: clamp, black, repeat, mirror")) << error_of(s);
-  s = base;
-  s.replace(s.find("direction = [0.3, 1.0, 0.2]"), 27, "direction = [0.3, 1.0, 0.2]\ndensity = 2");
-  EXPECT_TRUE(contains(error_of(s), "sun.density = 2 is out of range [0, 1]")) << error_of(s);
   e = error_of("[render]\nspp = 1\n[[camera]]\nname = \"c\"\nposition = [0, 0, 1]\nlook_at = [0, 0, 0]\n");
   EXPECT_TRUE(contains(e, "no [[object]]")) << e;
 }

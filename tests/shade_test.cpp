@@ -12,7 +12,9 @@
 #include "chiaro/render/paint.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
+#include "cli_run_util.h"
 #include "helpers.h"
+#include "render_fixtures.h"
 
 using namespace chiaro;
 using namespace chiaro::render;
@@ -23,7 +25,7 @@ namespace {
 // A sphere of diameter 2 in the interpolative material under a sun straight above, seen
 // from above by an orthographic camera 2 wide: the centre pixel faces the sun (n.l = 1),
 // the rim is at n.l ~ 0. Linear curve, so s = n.l.
-const char* kSphereScene = R"(
+const std::string kSphereScene = R"(
 [render]
 size = [33, 33]
 spp = 1
@@ -46,15 +48,7 @@ mid = "#c06040"
 high = "#ffffe0"
 curve = [[0, 0], [1, 1]]
 spacing = 0.02
-
-[[camera]]
-name = "top"
-type = "orthographic"
-position = [0, 5, 0]
-direction = [0, -1, 0]
-up = [0, 0, -1]
-width = 2.2
-)";
+)" + test::top_camera_toml(2.2);
 
 Vec3 expected_colour(float s) {
   const Vec3 d{0x20 / 255.0f, 0x20 / 255.0f, 0x80 / 255.0f}, a{0xc0 / 255.0f, 0x60 / 255.0f, 0x40 / 255.0f},
@@ -255,17 +249,15 @@ TEST_F(Shade, StrokeFilesRoundTripAndBadOnesAreRejected) {
 }
 
 TEST_F(Shade, SceneKeysOfTheMaterialAreChecked) {
+  auto scene_error = [&](const std::string& text) {
+    test::write_file(dir.file("bad.toml"), text);
+    return test::error_of([&] { load_scene(dir.file("bad.toml")); });
+  };
   auto error_of = [&](const std::string& material) {
     std::string text = kSphereScene;
     const auto a = text.find("[object.material]"), b = text.find("[[camera]]");
     text.replace(a, b - a, "[object.material]\n" + material + "\n\n");
-    test::write_file(dir.file("bad.toml"), text);
-    try {
-      load_scene(dir.file("bad.toml"));
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return scene_error(text);
   };
   EXPECT_EQ(error_of("type = \"interpolative\""), "");  // every key has a default
   EXPECT_NE(error_of("type = \"interpolative\"\ncurve = [[0, 0], [1.5, 1]]").find("object[0].material.curve"),
@@ -280,14 +272,9 @@ TEST_F(Shade, SceneKeysOfTheMaterialAreChecked) {
     std::string text = kSphereScene;
     text.replace(text.find("primitive = \"sphere\""), 20, "mesh = \"nouv.obj\"");
     text.replace(text.find("spacing = 0.02"), 14, "spacing = 0.02\ndim_texture = \"dim.png\"");
-    test::write_file(dir.file("nouv.toml"), text);
-    try {
-      load_scene(dir.file("nouv.toml"));
-      FAIL() << "a texture on a mesh without UVs was accepted";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("object[0].material.dim_texture"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("has no texture coordinates"), std::string::npos) << e.what();
-    }
+    const std::string e = scene_error(text);
+    EXPECT_NE(e.find("object[0].material.dim_texture"), std::string::npos) << e;
+    EXPECT_NE(e.find("has no texture coordinates"), std::string::npos) << e;
   }
   EXPECT_NE(error_of("type = \"glossy\"").find("is not one of: lambert, interpolative"), std::string::npos);
   EXPECT_NE(error_of("type = \"interpolative\"\nshininess = 3").find("object[0].material.shininess: unknown key"),
@@ -302,14 +289,9 @@ TEST_F(Shade, SceneKeysOfTheMaterialAreChecked) {
   std::string box = kSphereScene;
   box.replace(box.find("primitive = \"sphere\""), 20, "primitive = \"box\"");
   box.replace(box.find("spacing = 0.02"), 14, "spacing = 0.02\nbrightness = \"ball.cbrt\"");
-  test::write_file(dir.file("box.toml"), box);
-  try {
-    load_scene(dir.file("box.toml"));
-    FAIL() << "a brightness file loaded onto another mesh";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("ball.cbrt"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("different mesh"), std::string::npos) << e.what();
-  }
+  const std::string e = scene_error(box);
+  EXPECT_NE(e.find("ball.cbrt"), std::string::npos) << e;
+  EXPECT_NE(e.find("different mesh"), std::string::npos) << e;
 }
 
 namespace {
@@ -571,12 +553,8 @@ TEST_F(Shade, CliShadeAndPaint) {
 
 TEST_F(Shade, CliBadInput) {
   test::TempDir out;
-  auto bad = [&](std::vector<std::string> a, const std::string& says) {
-    const auto r = run_chiaro(a);
-    EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_EQ(test::line_count(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
-    EXPECT_TRUE(out.entries().empty());
+  auto bad = [&](const std::vector<std::string>& a, const std::string& says) {
+    test::expect_bad_input(run_chiaro(a), says, out);
   };
   bad({"shade", "--view", "sepia", "-o", out.file("a.png")}, "--view");
   bad({"shade", "--hsv-adjust", "2,50", "-o", out.file("a.png")}, "--hsv-adjust");

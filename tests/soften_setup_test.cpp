@@ -84,32 +84,25 @@ TEST(SunSetup, SceneIsTheSourceAndDisagreementIsRefused) {
   use_scene_sun_setup(p, scene);
   EXPECT_EQ(p.sun_diameter, 1.0);
   EXPECT_EQ(p.plane_width, 4.0);
+  // [soften] of a config file (its text) read, then the scene's set-up used on it.
+  const auto with_config = [&](const std::string& text) {
+    const std::string path = f.config(text);
+    const toml::table root = parse_config_file(path);
+    SoftenParams params;
+    read_soften_params(root, path, params);
+    use_scene_sun_setup(params, scene, &root, path);
+    return params;
+  };
   // Agreeing [soften] values (an integer 4 is 4.0).
-  const std::string agree = f.config("[soften]\nsun_diameter = 1.0\nplane_width = 4\n");
-  toml::table root = parse_config_file(agree);
-  SoftenParams q;
-  read_soften_params(root, agree, q);
-  use_scene_sun_setup(q, scene, &root, agree);
-  EXPECT_EQ(q.plane_width, 4.0);
+  EXPECT_EQ(with_config("[soften]\nsun_diameter = 1.0\nplane_width = 4\n").plane_width, 4.0);
   // A [soften] without those keys takes the scene's.
-  const std::string other = f.config("[soften]\ntile = true\n");
-  root = parse_config_file(other);
-  SoftenParams r;
-  read_soften_params(root, other, r);
-  use_scene_sun_setup(r, scene, &root, other);
-  EXPECT_EQ(r.sun_diameter, 1.0);
+  EXPECT_EQ(with_config("[soften]\ntile = true\n").sun_diameter, 1.0);
   // Disagreement: both files and both keys are named.
-  const std::string wrong = f.config("[soften]\nplane_width = 8.0\n");
-  root = parse_config_file(wrong);
-  SoftenParams s;
-  read_soften_params(root, wrong, s);
-  const std::string e = error_of([&] { use_scene_sun_setup(s, scene, &root, wrong); });
+  const std::string e = error_of([&] { with_config("[soften]\nplane_width = 8.0\n"); });
   EXPECT_NE(e.find("soften.toml:2: soften.plane_width = 8 disagrees with " + scene.file + ": sun.plane_width = 4"),
             std::string::npos)
       << e;
-  const std::string wrong_sun = f.config("[soften]\nsun_diameter = 0.53\n");
-  root = parse_config_file(wrong_sun);
-  const std::string e2 = error_of([&] { use_scene_sun_setup(s, scene, &root, wrong_sun); });
+  const std::string e2 = error_of([&] { with_config("[soften]\nsun_diameter = 0.53\n"); });
   EXPECT_NE(e2.find("soften.sun_diameter = 0.53 disagrees with"), std::string::npos) << e2;
   EXPECT_NE(e2.find("sun.angular_diameter = 1"), std::string::npos) << e2;
   // A point sun cannot soften.

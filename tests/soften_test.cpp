@@ -441,15 +441,12 @@ TEST(Soften, BadParameters) {
   test::TempDir dir;
   auto error = [&](const std::string& toml) -> std::string {
     test::write_file(dir.file("s.toml"), toml);
-    try {
+    return test::error_of([&] {
       SoftenParams p;
       read_soften_params(parse_config_file(dir.file("s.toml")), dir.file("s.toml"), p);
       chiaro::ExecutionContext pool(1);
       Softener(p, 64, 64, pool);
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+    });
   };
   EXPECT_NE(error("[[soften.layer]]\ndistance = -1\n").find("soften.layer[0].distance"), std::string::npos);
   EXPECT_NE(error("[[soften.layer]]\ndistance = 1e9\n").find("soften.layer[0].distance"), std::string::npos);

@@ -257,12 +257,7 @@ void write_stripes(const std::string& path, int k0 = 0) {
 
 // The error `action` throws (its message), or "" when it does not throw.
 std::string error_of(Studio& s, const json& action) {
-  try {
-    s.submit(action);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { s.submit(action); });
 }
 
 // A document's material state, for "nothing changed" checks.
