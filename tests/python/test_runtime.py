@@ -46,13 +46,21 @@ def test_ctrl_c_stops_within_one_iteration_and_keeps_the_pattern():
 
 
 def test_cancel_from_another_thread():
+    # The other thread cancels once the first iteration is done (not after a fixed delay,
+    # which a loaded machine may not reach), so the run is interrupted mid-way.
     opt = slow_optimizer()
-    timer = threading.Timer(0.3, opt.cancel)
-    timer.start()
+    first_done = threading.Event()
+
+    def canceller():
+        first_done.wait()
+        opt.cancel()
+
+    t = threading.Thread(target=canceller)
+    t.start()
     t0 = time.monotonic()
-    assert opt.run() == "interrupted"
+    assert opt.run(callback=lambda stats: first_done.set()) == "interrupted"
     assert time.monotonic() - t0 < 5
-    timer.join()
+    t.join()
     assert opt.iterations > 0
 
 
