@@ -19,6 +19,7 @@ add_executable(chiaro_tests
   pattern_optimizer_test.cpp
   pattern_stop_test.cpp
   pattern_region_test.cpp
+  pattern_weight_test.cpp
   pattern_lock_test.cpp
   pattern_soft_test.cpp
   pattern_merge_test.cpp

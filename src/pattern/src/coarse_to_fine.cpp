@@ -70,6 +70,49 @@ Image downsample_guide(const std::vector<std::uint16_t>& guide_q, int width, int
   return out;
 }
 
+/// With weights (optimizer.h, "Weights"): the quantised weights averaged over the same areas
+/// as downsample_guide's (`weight`), and the guide averaged with them, sum w V / sum w (the
+/// unweighted average where sum w = 0), so that a pixel of weight 0 changes nothing.
+Image downsample_weighted(const std::vector<std::uint16_t>& guide_q, const std::vector<std::uint8_t>& weight_q,
+                          int width, int height, int w, int h, Image& weight) {
+  const BoxWeights bx = box_weights(width, w), by = box_weights(height, h);
+  std::vector<double> rows(std::size_t(w) * height * 3);  // per row sums of w V, w and V
+  for (int y = 0; y < height; ++y) {
+    const std::size_t o = std::size_t(y) * width;
+    for (int x = 0; x < w; ++x) {
+      double wv = 0, ws = 0, v = 0;
+      const double* wt = bx.weights.data() + bx.at[std::size_t(x)];
+      for (int k = 0; k < bx.count[std::size_t(x)]; ++k) {
+        const std::size_t i = o + std::size_t(bx.first[std::size_t(x)] + k);
+        wv += wt[k] * double(weight_q[i]) * double(guide_q[i]);
+        ws += wt[k] * double(weight_q[i]);
+        v += wt[k] * double(guide_q[i]);
+      }
+      double* r = rows.data() + (std::size_t(y) * w + x) * 3;
+      r[0] = wv;
+      r[1] = ws;
+      r[2] = v;
+    }
+  }
+  Image out(w, h, 1);
+  weight = Image(w, h, 1);
+  for (int y = 0; y < h; ++y) {
+    const double* wt = by.weights.data() + by.at[std::size_t(y)];
+    for (int x = 0; x < w; ++x) {
+      double wv = 0, ws = 0, v = 0;
+      for (int k = 0; k < by.count[std::size_t(y)]; ++k) {
+        const double* r = rows.data() + (std::size_t(by.first[std::size_t(y)] + k) * w + x) * 3;
+        wv += wt[k] * r[0];
+        ws += wt[k] * r[1];
+        v += wt[k] * r[2];
+      }
+      out.pixels[std::size_t(y) * w + x] = float((ws > 0 ? wv / ws : v) / 65535.0);
+      weight.pixels[std::size_t(y) * w + x] = float(ws);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 bool PatternOptimizer::coarse_to_fine() const {
@@ -108,7 +151,14 @@ void PatternOptimizer::update_stage() {
       p.max_iterations = coarse_iterations_;
       p.time_limit = 0.0;
       p.target_z = 0.0;
-      coarse_ = std::make_unique<PatternOptimizer>(downsample_guide(guide_q_, width_, height_, w, h), shapes_, p, context_);
+      if (weight_q_.empty()) {
+        coarse_ = std::make_unique<PatternOptimizer>(downsample_guide(guide_q_, width_, height_, w, h), shapes_, p, context_);
+      } else {  // the weight averaged as the guide, the guide with it (downsample_weighted)
+        Image weight;
+        Image guide = downsample_weighted(guide_q_, weight_q_, width_, height_, w, h, weight);
+        coarse_ = std::make_unique<PatternOptimizer>(std::move(guide), shapes_, p, context_);
+        coarse_->set_weight(weight);
+      }
       coarse_->set_instances(reference_);
       if (stop_hook_) coarse_->set_stop_hook(stop_hook_, hook_every_);
     }

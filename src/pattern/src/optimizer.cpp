@@ -90,7 +90,37 @@ std::int64_t local_sum(const T* loc, int width, int x0, int y0, int x1, int y1) 
   return s;
 }
 
+// The weights' bounds (optimizer.h, "Weights"): a 16-px tile's weighted cost fits 32 bits,
+// a tile's sum of weights 16 bits, and the total cost at 8192^2 leaves room in 64 bits.
+static_assert(std::uint64_t(kTile) * kTile * kOne * kWeightLevels <= 0xffffffffu, "a tile's weighted cost fits 32 bits");
+static_assert(std::uint64_t(kTile) * kTile * kWeightLevels <= 0xffffu, "a tile's weight sum fits 16 bits");
+static_assert(std::uint64_t(8192) * 8192 * kSoftOne * kWeightLevels < (std::uint64_t(1) << 63),
+              "the soft objective's weighted total at 8192^2 fits");
+
 }  // namespace
+
+std::vector<std::uint8_t> quantise_weight(const Image& weight, const std::string& what, double* scale) {
+  if (weight.channels != 1 || weight.empty()) throw Error("pattern: " + what + " must be a non-empty 1-channel image");
+  float top = 0.0f;
+  for (std::size_t i = 0; i < weight.pixels.size(); ++i) {
+    const float v = weight.pixels[i];
+    if (!(v >= 0.0f) || !std::isfinite(v)) {
+      const int x = int(i % std::size_t(weight.width)), y = int(i / std::size_t(weight.width));
+      throw Error("pattern: " + what + "'s pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") = " + to_text(v) +
+                  (std::isnan(v) ? " is not a number" : v < 0.0f ? " is negative" : " is not finite"));
+    }
+    top = std::max(top, v);
+  }
+  if (!(top > 0.0f)) throw Error("pattern: " + what + " is 0 everywhere (no pixel would count)");
+  std::vector<std::uint8_t> q(weight.pixels.size());
+  const double k = double(kWeightLevels) / double(top);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const float v = weight.pixels[i];
+    q[i] = v > 0.0f ? std::uint8_t(std::clamp<long>(std::lround(double(v) * k), 1, kWeightLevels)) : 0;
+  }
+  if (scale) *scale = double(top) / double(kWeightLevels);
+  return q;
+}
 
 const char* to_string(StopReason r) {
   switch (r) {
@@ -525,13 +555,21 @@ inline std::int64_t soft_m48(std::size_t i, const std::int32_t* const* blurs, st
 }
 
 std::uint64_t PatternOptimizer::soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const {
-  return soft_cost_48(guide48_[i], soft_m48(i, blurs, soft_layers_.size()));
+  const std::uint64_t cost = soft_cost_48(guide48_[i], soft_m48(i, blurs, soft_layers_.size()));
+  return weight_q_.empty() ? cost : cost * weight_q_[i];
 }
 
 std::uint64_t PatternOptimizer::soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const {
   const EvaluationCell r = soft_rect(tile);
   std::uint64_t cost = 0;
   const std::size_t layers = soft_layers_.size();
+  if (!weight_q_.empty()) {  // weighted: each pixel's cost times its weight
+    for (int y = r.y0; y < r.y1; ++y) {
+      const std::size_t o = std::size_t(y) * width_;
+      for (int x = r.x0; x < r.x1; ++x) cost += soft_pixel_cost(o + std::size_t(x), blurs);
+    }
+    return cost;
+  }
   for (int y = r.y0; y < r.y1; ++y) {
     const std::size_t o = std::size_t(y) * width_;
     const std::int64_t* g = guide48_.data() + o;
@@ -864,6 +902,61 @@ Image PatternOptimizer::region() const {
   return mask;
 }
 
+void PatternOptimizer::set_weight(const Image& weight) {
+  if (weight.channels != 1 || weight.width != width_ || weight.height != height_) {
+    throw Error("pattern: the weight map must be a 1-channel " + std::to_string(width_) + "x" + std::to_string(height_) +
+                " image (the optimisation size), not " + std::to_string(weight.width) + "x" +
+                std::to_string(weight.height) + " with " + std::to_string(weight.channels) + " channel(s)");
+  }
+  double scale = 1.0;
+  std::vector<std::uint8_t> q = quantise_weight(weight, "the weight map", &scale);
+  end_stage();
+  // A constant map weighs every pixel alike: today's code path (the same bytes).
+  if (std::all_of(q.begin(), q.end(), [&](std::uint8_t v) { return v == q.front(); })) q.clear();
+  weight_q_ = std::move(q);
+  weight_scale_ = weight_q_.empty() ? 1.0 : scale;
+  weigh_shadow();
+  set_instances(std::vector<ShapeInstance>(reference_));  // every cost again, with the weights
+}
+
+void PatternOptimizer::clear_weight() {
+  if (weight_q_.empty()) return;
+  end_stage();
+  weight_q_.clear();
+  weight_scale_ = 1.0;
+  weigh_shadow();
+  set_instances(std::vector<ShapeInstance>(reference_));
+}
+
+Image PatternOptimizer::weight() const {
+  if (weight_q_.empty()) return {};
+  Image w(width_, height_, 1);
+  for (std::size_t i = 0; i < weight_q_.size(); ++i) w.pixels[i] = float(double(weight_q_[i]) * weight_scale_);
+  return w;
+}
+
+void PatternOptimizer::weigh_shadow() {
+  // The guide's shadow D(I) = 1 - V (weighted: W (1 - V)) and the weights, as local prefix
+  // sums per 16-px tile; the weights' total.
+  const std::size_t n = std::size_t(width_) * height_;
+  const bool weighted = !weight_q_.empty();
+  loc_weight_.assign(weighted ? n : 0, 0);
+  weight_total_ = 0;
+  for (int ty = 0; ty < height_; ty += kTile) {
+    for (int tx = 0; tx < width_; tx += kTile) {
+      const EvaluationCell r{tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)};
+      if (!weighted) {
+        local_prefix(loc_shadow_.data(), width_, r, [&](std::size_t i) { return std::uint32_t(kOne - guide_q_[i]); });
+        continue;
+      }
+      local_prefix(loc_shadow_.data(), width_, r,
+                   [&](std::size_t i) { return std::uint32_t(weight_q_[i]) * (kOne - guide_q_[i]); });
+      local_prefix(loc_weight_.data(), width_, r, [&](std::size_t i) { return std::uint16_t(weight_q_[i]); });
+    }
+  }
+  for (std::uint8_t w : weight_q_) weight_total_ += w;
+}
+
 bool PatternOptimizer::centre_inside(const ShapeInstance& s) const {
   const int x = std::clamp(int(std::floor(s.x * width_)), 0, width_ - 1);
   const int y = std::clamp(int(std::floor(s.y * height_)), 0, height_ - 1);
@@ -925,17 +1018,18 @@ double PatternOptimizer::z_in_region() const {
     for (const SoftLayer& layer : soft_layers_) blurs.push_back(layer.blur.data());
     for (std::size_t i = 0; i < counts_.size(); ++i) {
       if (!region_[i]) continue;
-      cost += soft_pixel_cost(i, blurs.data());
-      ++n;
+      cost += soft_pixel_cost(i, blurs.data());  // weighted with weights
+      n += weight_q_.empty() ? 1 : weight_q_[i];
     }
-    return double(cost) / (double(kSoftOne) * double(n));
+    return n == 0 ? 0.0 : double(cost) / (double(kSoftOne) * double(n));
   }
   for (std::size_t i = 0; i < counts_.size(); ++i) {
     if (!region_[i]) continue;
-    cost += counts_[i] ? guide_q_[i] : kOne - guide_q_[i];
-    ++n;
+    const std::uint64_t w = weight_q_.empty() ? 1 : weight_q_[i];
+    cost += w * (counts_[i] ? guide_q_[i] : kOne - guide_q_[i]);
+    n += w;
   }
-  return double(cost) / (double(kOne) * double(n));
+  return n == 0 ? 0.0 : double(cost) / (double(kOne) * double(n));
 }
 
 CandidateChanges PatternOptimizer::propose(std::size_t k) {
@@ -953,7 +1047,7 @@ PatternOptimizer::~PatternOptimizer() = default;
 
 double PatternOptimizer::z() const {
   if (coarse_) return coarse_->z();
-  return double(cost_) / ((soft() ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_));
+  return double(cost_) / ((soft() ? double(kSoftOne) : double(kOne)) * weight_sum());
 }
 
 double PatternOptimizer::elapsed_s() const { return start_ns_ < 0 ? 0.0 : double(now_ns() - start_ns_) * 1e-9; }
@@ -978,7 +1072,17 @@ void PatternOptimizer::copy_tile(const std::uint16_t* from, std::uint16_t* to, s
 
 std::uint64_t PatternOptimizer::tile_cost(const std::uint16_t* counts, std::uint32_t tile) const {
   const EvaluationCell r = tile_rect(tile);
-  std::uint32_t cost = 0;
+  std::uint32_t cost = 0;  // weighted too: at most 256 * 65535 * kWeightLevels (the static_assert above)
+  if (!weight_q_.empty()) {
+    for (int y = r.y0; y < r.y1; ++y) {
+      const std::size_t o = std::size_t(y) * width_;
+      const std::uint16_t* c = counts + o;
+      const std::uint16_t* g = guide_q_.data() + o;
+      const std::uint8_t* w = weight_q_.data() + o;
+      for (int x = r.x0; x < r.x1; ++x) cost += std::uint32_t(w[x]) * (c[x] ? std::uint32_t(g[x]) : kOne - g[x]);
+    }
+    return cost;
+  }
   for (int y = r.y0; y < r.y1; ++y) {
     const std::uint16_t* c = counts + std::size_t(y) * width_;
     const std::uint16_t* g = guide_q_.data() + std::size_t(y) * width_;
@@ -1000,13 +1104,14 @@ EvaluationCell PatternOptimizer::instance_cell(const ShapeInstance& inst) const 
 }
 
 double PatternOptimizer::g_of(const EvaluationCell& c) const {
-  const int n = c.pixels();
+  // Weighted: n = sum W over the cell, the sums below weighted (weigh_shadow, cells_fill).
+  const std::int64_t n = weight_q_.empty() ? std::int64_t(c.pixels()) : local_sum(loc_weight_.data(), width_, c.x0, c.y0, c.x1, c.y1);
   if (n <= 0) return 0.0;
   const std::int64_t shadow = local_sum(loc_shadow_.data(), width_, c.x0, c.y0, c.x1, c.y1);  // sum D(I), quantised
   const std::int64_t cover = soft() ? local_sum(loc_soft_.data(), width_, c.x0, c.y0, c.x1, c.y1)
                                     : local_sum(loc_cover_.data(), width_, c.x0, c.y0, c.x1, c.y1) *
                                           std::int64_t(kOne);  // sum D(I'), quantised
-  return double(shadow - cover) / (double(kOne) * n);
+  return double(shadow - cover) / (double(kOne) * double(n));
 }
 
 bool PatternOptimizer::pending_in(int x0, int y0, int x1, int y1) const {
@@ -1026,11 +1131,24 @@ bool PatternOptimizer::cells_fill(const std::vector<std::uint32_t>& tiles, bool 
   const std::uint16_t* c = counts_.data();
   const std::uint16_t* g = guide_q_.data();
   const std::uint16_t* d = soft_shadow_.data();
+  const std::uint8_t* wq = weight_q_.empty() ? nullptr : weight_q_.data();  // weighted: each value times w
   constexpr std::size_t kChunk = 256;
   pool_.parallel_for((count + kChunk - 1) / kChunk, [&](std::size_t b, int) {
     if (stopping()) return;
     for (std::size_t j = b * kChunk; j < std::min(count, (b + 1) * kChunk); ++j) {
       const EvaluationCell r = tile_rect(all ? std::uint32_t(j) : tiles[j]);
+      if (wq) {
+        if (soft()) {
+          local_prefix(loc_soft_.data(), width_, r, [&](std::size_t i) { return std::uint32_t(wq[i]) * d[i]; });
+        } else {
+          local_prefix(loc_cover_.data(), width_, r, [&](std::size_t i) { return std::uint16_t(c[i] ? wq[i] : 0); });
+        }
+        if (aiming) {
+          local_prefix(loc_err_.data(), width_, r,
+                       [&](std::size_t i) { return std::uint32_t(wq[i]) * (c[i] ? std::uint32_t(g[i]) : kOne - g[i]); });
+        }
+        continue;
+      }
       if (soft()) {
         local_prefix(loc_soft_.data(), width_, r, [&](std::size_t i) { return std::uint32_t(d[i]); });
       } else {
@@ -1133,25 +1251,29 @@ void PatternOptimizer::compute_cells() {
 std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from_scratch() const {
   // The sequential recurrences over the whole frame, as compute_cells was first written.
   const std::size_t sw = std::size_t(width_) + 1;
-  std::vector<std::int64_t> sat(sw * std::size_t(height_ + 1), 0), sat_shadow(sat.size(), 0);
+  std::vector<std::int64_t> sat(sw * std::size_t(height_ + 1), 0), sat_shadow(sat.size(), 0), sat_w(sat.size(), 0);
   for (int y = 0; y < height_; ++y) {
-    std::int64_t row = 0, row_shadow = 0;
+    std::int64_t row = 0, row_shadow = 0, row_w = 0;
     for (int x = 0; x < width_; ++x) {
       const std::size_t i = std::size_t(y) * width_ + x;
-      row += soft() ? std::int64_t(soft_shadow_[i]) : (counts_[i] ? std::int64_t(kOne) : 0);
-      row_shadow += kOne - guide_q_[i];
+      const std::int64_t w = weight_q_.empty() ? 1 : std::int64_t(weight_q_[i]);
+      row += w * (soft() ? std::int64_t(soft_shadow_[i]) : (counts_[i] ? std::int64_t(kOne) : 0));
+      row_shadow += w * (kOne - guide_q_[i]);
+      row_w += w;
       sat[std::size_t(y + 1) * sw + x + 1] = sat[std::size_t(y) * sw + x + 1] + row;
       sat_shadow[std::size_t(y + 1) * sw + x + 1] = sat_shadow[std::size_t(y) * sw + x + 1] + row_shadow;
+      sat_w[std::size_t(y + 1) * sw + x + 1] = sat_w[std::size_t(y) * sw + x + 1] + row_w;
     }
   }
   auto g = [&](const EvaluationCell& c) {
-    const int n = c.pixels();
-    if (n <= 0) return 0.0;
+    if (c.pixels() <= 0) return 0.0;
     auto sum = [&](const auto& t) {
       return std::int64_t(t[c.y1 * sw + c.x1]) - std::int64_t(t[c.y0 * sw + c.x1]) - std::int64_t(t[c.y1 * sw + c.x0]) +
              std::int64_t(t[c.y0 * sw + c.x0]);
     };
-    return double(sum(sat_shadow) - sum(sat)) / (double(kOne) * n);
+    const std::int64_t n = sum(sat_w);
+    if (n <= 0) return 0.0;
+    return double(sum(sat_shadow) - sum(sat)) / (double(kOne) * double(n));
   };
   std::pair<std::vector<double>, std::vector<double>> out;
   for (const EvaluationCell& c : lattice_) out.first.push_back(g(c));
@@ -1611,7 +1733,7 @@ std::optional<IterationStats> PatternOptimizer::step_here(const Job& job, Clock:
     hi = std::max(hi, c);
   }
   const bool sharp_scored = candidates_[best]->sharp_scored;  // all or none of them
-  const double norm = (soft() && !sharp_scored ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_);
+  const double norm = (soft() && !sharp_scored ? double(kSoftOne) : double(kOne)) * weight_sum();
   IterationStats stats;
   stats.z_min = double(lo) / norm;
   stats.z_max = double(hi) / norm;
@@ -1722,13 +1844,15 @@ double PatternOptimizer::z_from_scratch() const {
       blurs.push_back(blur[l].data());
     }
     std::uint64_t cost = 0;
-    for (std::size_t i = 0; i < guide_q_.size(); ++i) cost += soft_pixel_cost(i, blurs.data());
-    return double(cost) / (double(kSoftOne) * double(width_) * double(height_));
+    for (std::size_t i = 0; i < guide_q_.size(); ++i) cost += soft_pixel_cost(i, blurs.data());  // weighted with weights
+    return double(cost) / (double(kSoftOne) * weight_sum());
   }
   const auto counts = render_counts(shapes_, reference_, frame_);
   std::uint64_t cost = 0;
-  for (std::size_t i = 0; i < counts.size(); ++i) cost += counts[i] ? guide_q_[i] : kOne - guide_q_[i];
-  return double(cost) / (double(kOne) * double(width_) * double(height_));
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    cost += (weight_q_.empty() ? 1u : std::uint64_t(weight_q_[i])) * (counts[i] ? guide_q_[i] : kOne - guide_q_[i]);
+  }
+  return double(cost) / (double(kOne) * weight_sum());
 }
 
 }  // namespace chiaro

@@ -91,6 +91,23 @@
 // fresh one given set_instances(P) and set_iterations(n), go on with the same bytes. Only
 // the elapsed time (and so time_limit) counts from each optimiser's own first iteration.
 //
+// Weights (set_weight, docs/algorithms.md §1): a per-pixel weight map W >= 0 of the
+// optimisation size says where the match matters. z = sum W |V - V'| / sum W, the cells'
+// difference index g = sum_cell W R / sum_cell W (0 where a cell's sum W is 0: such a cell
+// never asks for a creation and such an instance cell never for a deletion or a scaling),
+// the aimed perturbation's error sum W |V - V'|, and the soft objective's z alike. A change
+// that only moves pixels of weight 0 has delta 0, so it is never accepted (an accept needs a
+// negative delta) but never penalised either: where W = 0 the pattern is free, and neither
+// the guide nor the pattern there changes a byte of what happens elsewhere. The weights are
+// quantised (quantise_weight): w = round(W / max W * kWeightLevels), at least 1 where W > 0,
+// so that every integer sum fits its type (a 16-px tile's cost, 256 * 65535 * 255 < 2^32;
+// a tile's sum of w, 256 * 255 < 2^16; the total cost at 8192^2 < 2^51). No map, or one
+// whose quantised weights are all equal (a constant map), runs the unweighted code: the same
+// bytes as before weights existed. The coarse stage of coarse to fine gets the weight
+// averaged over the same areas as the guide, and the guide averaged with those weights
+// (sum w V / sum w; where sum w = 0 the unweighted average). Set between iterations; the
+// same seed, weight and calls give the same bytes for any thread count.
+//
 // The soft objective (params.objective = "soft"): z = sum |V(I) - M| / N with M
 // the soft mask of `soften` (soften.h): per layer l the coverage C_l of its instances
 // (ShapeInstance::layer), blurred B_l = K_l * C_l with the edge rule of the SoftModel, and
@@ -152,6 +169,16 @@ const char* to_string(StopReason r);
 /// p_del = (g - l_del) / (-1 - l_del) for g < l_del; 0 otherwise.
 double create_probability(double g, double lambda_create);
 double delete_probability(double g, double lambda_delete);
+
+/// The weights' quantisation levels: a weight map's largest value becomes kWeightLevels.
+inline constexpr int kWeightLevels = 255;
+/// A weight map (1 channel, finite, >= 0, not all 0) quantised as the optimiser uses it:
+/// w = lround(W / max W * kWeightLevels), at least 1 where W > 0, 0 where W = 0. `scale`
+/// (if given) receives max W / kWeightLevels, so that w * scale approximates W. Throws
+/// chiaro::Error naming `what` (e.g. "the weight map") and the pixel for a negative or
+/// non-finite value, and for a map that is all 0.
+std::vector<std::uint8_t> quantise_weight(const Image& weight, const std::string& what = "the weight map",
+                                          double* scale = nullptr);
 
 /// A candidate, as its changes to the reference (indices ascending).
 struct CandidateChanges {
@@ -290,6 +317,19 @@ class PatternOptimizer {
   bool inside_region(const ShapeInstance& instance) const;
   /// z over the region's pixels only (the whole image's z without a region).
   double z_in_region() const;
+
+  // --- weights (see the header comment); set and clear between iterations ---
+  /// Weighs the pixels: `weight` 1 channel, the optimisation size (width() x height()),
+  /// finite values >= 0, not all 0 (else chiaro::Error). It is quantised (quantise_weight);
+  /// a map whose quantised weights are all equal is no weight (has_weight() false). May be
+  /// combined with a region. Ends the coarse stage (as set_region does); the reference stays.
+  void set_weight(const Image& weight);
+  /// Weighs every pixel alike again (today's code path).
+  void clear_weight();
+  bool has_weight() const { return !weight_q_.empty(); }
+  /// The weight as used (the quantised weights times max W / kWeightLevels; 1 channel, the
+  /// optimisation size); an empty Image when there is none.
+  Image weight() const;
   int width() const { return width_; }
   int height() const { return height_; }
   /// The side of the evaluation cells, pixels: params().cell_pixels(width()).
@@ -324,6 +364,9 @@ class PatternOptimizer {
   struct Worker;
 
   void compute_cells();
+  void weigh_shadow();  ///< loc_shadow_ (and loc_weight_) from the guide and the weights
+  /// sum W over the whole image (width * height without weights): z's denominator, / kOne.
+  double weight_sum() const { return has_weight() ? double(weight_total_) : double(width_) * double(height_); }
   void apply_coverages(const std::vector<InstanceCoverage>& coverages, std::uint16_t* counts);
   bool prepare_accept(const Candidate& c);
   bool cells_fill(const std::vector<std::uint32_t>& tiles, bool all);
@@ -373,6 +416,12 @@ class PatternOptimizer {
   int width_, height_;
   int cell_px_ = 8;  ///< the evaluation cells' side, pixels (params_.cell_pixels(width_))
   std::vector<std::uint16_t> guide_q_;         ///< V quantised to [0, 65535]
+  // The weights (empty: none): per pixel w in [0, kWeightLevels] (quantise_weight), their
+  // local prefix sums per 16-px tile (as loc_shadow_'s), their total and weight()'s scale.
+  std::vector<std::uint8_t> weight_q_;
+  std::vector<std::uint16_t> loc_weight_;
+  std::int64_t weight_total_ = 0;
+  double weight_scale_ = 1.0;
   // The cells' sums (compute_cells): per-pixel tables of *local* prefix sums, each restarting
   // at every 16-px tile (the tiles_ grid): entry (x, y) = the sum over the tile's pixels
   // up to and including x and y. A rectangle's sum adds its tiles' parts; an accept
