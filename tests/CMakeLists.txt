@@ -30,6 +30,7 @@ add_executable(chiaro_tests
   pattern_coarse_test.cpp
   cli_pattern_test.cpp
   cli_pattern_continue_test.cpp
+  cli_pattern_weight_test.cpp
   soften_test.cpp
   cli_soften_test.cpp
   soften_setup_test.cpp

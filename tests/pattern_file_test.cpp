@@ -88,10 +88,10 @@ TEST(PatternFile, MalformedFilesAreErrors) {
   const std::string good = pattern_to_json(optimised_pattern());
   EXPECT_NE(load_error("{not json").find("p.json"), std::string::npos);
   EXPECT_NE(load_error("{}").find("not a chiaro pattern"), std::string::npos);
-  for (const char* v : {"5", "0", "-1"}) {  // versions 1 to 3: PatternFile.Version1IsReadWithoutLocked, SoftenRecordRoundTrips
+  for (const char* v : {"6", "0", "-1"}) {  // versions 1 to 3: PatternFile.Version1IsReadWithoutLocked, SoftenRecordRoundTrips; 5: PatternFileWeight
     std::string other = good;
     other.replace(other.find("\"version\": 4"), 12, std::string("\"version\": ") + v);
-    EXPECT_EQ(load_error(other), std::string("p.json: version ") + v + " is not supported (this chiaro reads versions 1 to 4)");
+    EXPECT_EQ(load_error(other), std::string("p.json: version ") + v + " is not supported (this chiaro reads versions 1 to 5)");
   }
   std::string bad_shape = good;
   bad_shape.replace(bad_shape.find("\"shape\": 0"), 10, "\"shape\": 9");

@@ -33,7 +33,7 @@ namespace {
 struct PatternOptions {
   std::string guide = kBuiltinGuide;
   std::vector<std::string> shapes{kBuiltinLeaf};
-  std::string config, scene, size, output, mask, log, snapshots, from, soft_mask, layers_out, continue_from, region;
+  std::string config, scene, size, output, mask, log, snapshots, from, soft_mask, layers_out, continue_from, region, weight;
   int mask_depth = 8;
   int every = 10;
   int threads = 0;
@@ -47,6 +47,7 @@ struct PatternOptions {
 int rerender(const PatternOptions& o) {
   if (!o.continue_from.empty()) throw Error("--from and --continue exclude each other (--from re-renders, --continue optimises on)");
   if (!o.region.empty()) throw Error("--region optimises a region; --from only re-renders a pattern");
+  if (!o.weight.empty()) throw Error("--weight weighs an optimisation; --from only re-renders a pattern");
   if (o.mask.empty()) throw Error("--from needs --mask MASK.png|.exr to write");
   require_writable(o.mask);
   require_distinct_files({{"--from", o.from}}, {{"--mask", o.mask}});
@@ -225,13 +226,39 @@ Image read_region(const PatternOptions& o, const PatternParams& params) {
   return region;
 }
 
+/// --weight's map (or, continuing without --weight, the continued pattern's recorded one): a
+/// 1-channel data image of raw values (EXR Y, a grey PNG), at the optimisation size, finite,
+/// >= 0 and not all 0. `flag` names where it came from in messages.
+Image read_weight(const std::string& path, const std::string& flag, const PatternParams& params, GuideInfo& info) {
+  Image weight = read_image(path);
+  const std::string what = flag + " " + path;
+  if (weight.channels != 1) {
+    throw Error(what + " has " + std::to_string(weight.channels) +
+                " channels: a weight map is a 1-channel data image (an EXR with one channel Y, a grey PNG)");
+  }
+  if (weight.width != params.width || weight.height != params.height) {
+    throw Error(what + " is " + std::to_string(weight.width) + "x" + std::to_string(weight.height) +
+                ", not the optimisation size " + std::to_string(params.width) + "x" + std::to_string(params.height));
+  }
+  try {
+    quantise_weight(weight, "the weight map");  // negative, NaN, infinite, all 0: refused here, named
+  } catch (const Error& e) {
+    throw Error(what + ": " + e.what());
+  }
+  info.source = path;
+  info.width = weight.width;
+  info.height = weight.height;
+  info.hash = file_hash(path);
+  return weight;
+}
+
 /// Checks that no output is an input, nor two outputs one file; makes --layers-out and the
 /// --snapshots folder.
 void prepare_outputs(const PatternOptions& o, const std::string& guide_source, bool continued,
                      const SoftenParams& soften) {
   // No output may be an input, nor two outputs one file.
   std::vector<NamedPath> inputs{{"--config", o.config}, {"--scene", o.scene}, {"--continue", o.continue_from},
-                                {"--region", o.region}};
+                                {"--region", o.region}, {"--weight", o.weight}};
   if (guide_source != kBuiltinGuide) inputs.push_back({"--guide", guide_source});
   if (!continued) {
     for (const std::string& s : o.shapes) {
@@ -255,9 +282,10 @@ void prepare_outputs(const PatternOptions& o, const std::string& guide_source, b
 
 /// Writes the pattern and every requested output (mask, log, soft mask and layers), or none.
 void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt, const GuideInfo& info,
-                           StopReason reason, const SoftenParams& soften, bool has_soften, ExecutionContext& context,
-                           const std::string& log) {
+                           const GuideInfo& weight, StopReason reason, const SoftenParams& soften, bool has_soften,
+                           ExecutionContext& context, const std::string& log) {
   Pattern p = make_pattern(opt, info, reason);
+  if (opt.has_weight()) p.weight = weight;  // PATTERN.json "weight" (a constant map weighs nothing: not recorded)
   // The soft objective records the [soften] it optimised through (PATTERN.json "soften"), so
   // that chiaro soften of the file alone renders the mask that was optimised.
   if (opt.soft()) p.soften = soften_params_json(soften);
@@ -298,7 +326,8 @@ int optimize(PatternOptions& o) {
   auto check_memory = [&](int width, int height, const PatternParams& p, const std::vector<ElementalShape>& shapes) {
     const PatternMemoryEstimate e =
         estimate_pattern_memory(width, height, p, o.threads, shapes, base ? base->instances.size() : 0,
-                                !o.region.empty(), int(soften.layers.size()));
+                                !o.region.empty(), int(soften.layers.size()),
+                                !o.weight.empty() || (base && !base->weight.source.empty()));
     check_pattern_memory(e, width, height, p, o.threads, o.max_memory, available_memory_bytes(), "--max-memory GB");
     return e;
   };
@@ -324,6 +353,19 @@ int optimize(PatternOptions& o) {
   // The region: a grey mask at the optimisation size.
   Image region;
   if (!o.region.empty()) region = read_region(o, assembly.params);
+  // The weight: --weight, else a continued pattern's recorded one (read again, as its guide is).
+  Image weight;
+  GuideInfo weight_info;
+  if (!o.weight.empty()) {
+    weight = read_weight(o.weight, "--weight", assembly.params, weight_info);
+  } else if (base && !base->weight.source.empty()) {
+    weight = read_weight(base->weight.source, "--continue " + o.continue_from + ": its recorded weight",
+                         assembly.params, weight_info);
+    if (!o.quiet && !base->weight.hash.empty() && weight_info.hash != base->weight.hash) {
+      std::fprintf(stderr, "warning: the weight map %s is not the file %s was optimised with (its hash differs)\n",
+                   base->weight.source.c_str(), o.continue_from.c_str());
+    }
+  }
   const PatternMemoryEstimate memory =
       check_memory(assembly.params.width, assembly.params.height, assembly.params, assembly.shapes);
   prepare_outputs(o, guide_source, base.has_value(), soften);
@@ -350,6 +392,7 @@ int optimize(PatternOptions& o) {
       throw Error("--region " + o.region + ": " + e.what());
     }
   }
+  if (!weight.empty()) opt.set_weight(weight);  // checked by read_weight
   const double optimiser_s = seconds_since(constructing);
   const double setup_s = seconds_since(entered);
   install_interrupt_handlers();
@@ -375,7 +418,7 @@ int optimize(PatternOptions& o) {
 
   const double run_s = opt.elapsed_s();
   const auto writing = std::chrono::steady_clock::now();
-  write_pattern_outputs(o, opt, info, reason, soften, setup.has_soften, context, log);
+  write_pattern_outputs(o, opt, info, weight_info, reason, soften, setup.has_soften, context, log);
   if (!o.quiet) {
     // The process's own time beside run()'s: what --time-limit does not bound.
     std::fprintf(stderr,
@@ -421,6 +464,10 @@ std::function<int()> register_pattern(CLI::App& app) {
                   "Optimise only inside this grey mask at the optimisation size (pixels > 0); everything outside "
                   "stays the same bytes")
       ->type_name("MASK");
+  cmd->add_option("--weight", o->weight,
+                  "Weigh z per pixel by this 1-channel data image at the optimisation size (raw values >= 0, not all 0: "
+                  "z = sum W|V - V'| / sum W; 0 = free); recorded in the pattern file, reused by --continue")
+      ->type_name("MAP");
   add_scene_setup_option(cmd, o->scene);
   o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed, 0 to 2^64-1 (pattern.seed)")->check(seed_check())->default_val(d.seed);
   cmd->add_option("--size", o->size, "Rendering size (pattern.width, pattern.height; default: width 512, height from the guide's aspect)")

@@ -82,7 +82,7 @@ std::pair<double, double> sample_spans(int width, int height, const PatternParam
 
 PatternMemoryEstimate estimate_pattern_memory(int width, int height, const PatternParams& params, int threads,
                                               const std::vector<ElementalShape>& shapes, std::uint64_t given_instances,
-                                              bool region, int soft_layers) {
+                                              bool region, int soft_layers, bool weight) {
   if (width < 1 || height < 1 || width > PatternParams::kMaxSize || height > PatternParams::kMaxSize) {
     throw Error("pattern: the size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range [1, " +
                 std::to_string(PatternParams::kMaxSize) + "] a side");
@@ -108,6 +108,7 @@ PatternMemoryEstimate estimate_pattern_memory(int width, int height, const Patte
     frame += n * 2 + n * 4 + n * 8;           // soft_shadow_, loc_soft_, guide48_
   }
   if (region) frame += n * 1 + sat * 4;  // region_, outside_prefix_
+  if (weight) frame += n * (1 + 2 + 4);  // weight_q_, loc_weight_, and the map as read (a float a pixel)
   const std::uint64_t tiles = ceil_div(w, kTile) * ceil_div(h, kTile);
   frame += tiles * (4 /* tile_cost_ */ + 2 * kTileSetBytes /* tiles_, pending_ */ + 1 /* taken_tiles_ */ +
                     4 /* pending_sat_ */);

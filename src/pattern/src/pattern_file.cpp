@@ -18,7 +18,7 @@ using nlohmann::json;
 std::string pattern_to_json(const Pattern& p, bool include_timing) {
   json j;
   j["format"] = "chiaro-pattern";
-  j["version"] = Pattern::kVersion;  // 4: "parameters" holds cell_size (older versions: cell, pixels)
+  j["version"] = p.weight.source.empty() ? 4 : Pattern::kVersion;  // 4: cell_size; 5: and a weight
   json shapes = json::array();
   for (const ElementalShape& s : p.shapes) {
     json js;
@@ -46,6 +46,9 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
   j["parameters"] = p.params;
   j["seed"] = p.params.seed;
   j["guide"] = {{"source", p.guide.source}, {"width", p.guide.width}, {"height", p.guide.height}, {"hash", p.guide.hash}};
+  if (!p.weight.source.empty()) {
+    j["weight"] = {{"source", p.weight.source}, {"width", p.weight.width}, {"height", p.weight.height}, {"hash", p.weight.hash}};
+  }
   j["size"] = {{"width", p.params.width}, {"height", p.params.height}};
   json result = {{"z", p.z}, {"iterations", p.iterations}, {"stop_reason", p.stop_reason}};
   if (include_timing) result["elapsed_s"] = p.elapsed_s;
@@ -145,6 +148,18 @@ Pattern read_pattern(const json& doc, const std::string& source) {
   p.guide.height = int(g.required("height").integer(0, std::numeric_limits<int>::max()));
   g.read("hash", p.guide.hash);
   g.finish();
+  if (version >= 5) {  // versions 1 to 4 have no "weight": finish() refuses it
+    if (const auto weight = top.optional("weight")) {
+      JsonObject w = weight->object();
+      const JsonValue path = w.required("source");
+      p.weight.source = path.string();
+      if (p.weight.source.empty()) path.fail("is empty (the weight map's path)");
+      p.weight.width = int(w.required("width").integer(1, PatternParams::kMaxSize));
+      p.weight.height = int(w.required("height").integer(1, PatternParams::kMaxSize));
+      w.read("hash", p.weight.hash);
+      w.finish();
+    }
+  }
   JsonObject r = top.required("result").object();
   p.z = r.required("z").number(0.0, 1.0);
   p.iterations = int(r.required("iterations").integer(0, std::numeric_limits<int>::max()));

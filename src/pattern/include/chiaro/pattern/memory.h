@@ -9,7 +9,8 @@
 //    the guide's shadow (8), of the coverage (4, sharp) and of the error (8, sharp with
 //    merging); the soft objective instead per layer counts and blur (2 + 4) for the
 //    reference and each thread, the soft shadow (2), its table (8) and the guide in 48-bit
-//    units (8); a region adds 1 + 4. Plus the 16-px tiles' and the lattice's arrays.
+//    units (8); a region adds 1 + 4, a weight map 1 + 2 (its quantised weights and their
+//    sums) and 4 (the map as read). Plus the 16-px tiles' and the lattice's arrays.
 //  - instances: the reference's instances, each a ShapeInstance, its recorded coverage (an
 //    InstanceCoverage: one 6-byte span per triangle and row, as std::vector grows it),
 //    its g and error, and the copy accept() builds next to it. The count assumed is the
@@ -50,13 +51,13 @@ struct PatternMemoryEstimate {
 /// The estimated peak bytes of optimising a `width` x `height` pattern with `params` on
 /// `threads` threads (0 = all cores, as ExecutionContext), of `shapes` (empty: the built-in
 /// leaf), starting from `given_instances` (a continued pattern's), with a region or not;
-/// the soft objective with `soft_layers` layers (0: [soften]'s most, 4).
+/// the soft objective with `soft_layers` layers (0: [soften]'s most, 4); with a weight map or not.
 /// Pure: no allocation grows with the size. Throws chiaro::Error for a size outside
 /// [1, PatternParams::kMaxSize].
 PatternMemoryEstimate estimate_pattern_memory(int width, int height, const PatternParams& params, int threads,
                                               const std::vector<ElementalShape>& shapes = {},
                                               std::uint64_t given_instances = 0, bool region = false,
-                                              int soft_layers = 0);
+                                              int soft_layers = 0, bool weight = false);
 
 /// The machine's available physical memory in bytes (Linux: MemAvailable of /proc/meminfo;
 /// elsewhere the free physical pages), 0 when it cannot be told.

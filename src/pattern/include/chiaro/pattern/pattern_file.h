@@ -22,7 +22,11 @@
 // or without "soften"); the reader reads versions 1 to 4, converts an older file's cell to
 // cell_size = cell / its parameters.width (the cells it meant: the same pixels at that
 // width, so it continues with the same bytes; with a warning), and refuses cell_size in a
-// file of version 1 to 3 and cell in one of version 4.
+// file of version 1 to 3 and cell in one of version 4. Version 5 added "weight": {"source",
+// "width", "height", "hash"}, the per-pixel weight map the optimisation weighed z by (as
+// "guide" is recorded; `pattern --continue` reads it again); the writer writes version 5
+// only for a pattern that has it (every other file keeps version 4 and its bytes), and the
+// reader refuses "weight" in a file of version 1 to 4.
 #pragma once
 
 #include <cstddef>
@@ -44,7 +48,7 @@ struct GuideInfo {
 };
 
 struct Pattern {
-  static constexpr int kVersion = 4;     ///< the newest version read, the one written (4: cell_size)
+  static constexpr int kVersion = 5;     ///< the newest version read (5: weight; written only with one, else 4)
   static constexpr int kMinVersion = 1;  ///< the oldest version read (1: no "locked")
 
   // What a pattern file may hold (docs/pattern-format.md): caps on counts, so that a hostile
@@ -66,6 +70,8 @@ struct Pattern {
   std::vector<ShapeInstance> instances;
   PatternParams params;  ///< params.width/height: the optimisation's rendering size
   GuideInfo guide;
+  /// "weight": the weight map's source (a path), its own size and hash; source empty: none.
+  GuideInfo weight;
   double z = 1.0;
   int iterations = 0;
   std::string stop_reason;
