@@ -172,7 +172,7 @@ _EMPTY = _inspect.Parameter.empty
 # binding's docstrings), then the registry's keys.
 PatternOptimizer.__signature__ = _signature(
     [("guide", "builtin:ellipse"), ("shapes", ("builtin:leaf",))],
-    [("config", None), ("context", None), ("threads", None), ("max_memory", None)], "pattern")
+    [("config", None), ("context", None), ("threads", None), ("max_memory", None), ("weight", None)], "pattern")
 Breeze.__signature__ = _signature(
     [("pattern", _EMPTY)],
     [("config", None), ("width", None), ("height", None), ("context", None), ("threads", None), ("soften", {})],

@@ -132,7 +132,8 @@ class PatternOptimizer:
     def __init__(self, guide: Union[_Path, _Array] = "builtin:ellipse",
                  shapes: Union[_Path, Shape, Sequence[Union[_Path, Shape]]] = ("builtin:leaf",), *,
                  config: Optional[_Path] = None, context: Optional[Context] = None,
-                 threads: Optional[int] = None, max_memory: Optional[float] = None, **params: Any) -> None: ...
+                 threads: Optional[int] = None, max_memory: Optional[float] = None,
+                 weight: Optional[_Array] = None, **params: Any) -> None: ...
     def step(self) -> IterationStats: ...
     def run(self, *, time_limit: Optional[float] = None, max_iterations: Optional[int] = None,
             target_z: Optional[float] = None,
@@ -146,6 +147,9 @@ class PatternOptimizer:
     @property
     def region(self) -> Optional[_Float32]:
         """The region, (H, W) float32, 1 inside and 0 outside; None when there is none."""
+    @property
+    def weight(self) -> Optional[_Float32]:
+        """The weight map as used ((H, W) float32, quantised); None without one (or a constant one)."""
     @property
     def z_in_region(self) -> float:
         """z over the region's pixels only (the whole image's z without a region)."""

@@ -109,7 +109,7 @@ class Optimizer {
 
  public:
   Optimizer(const py::object& guide, const py::object& shapes, const py::object& config, const py::object& context,
-            const py::object& threads, const py::object& max_memory, const py::dict& kwargs) {
+            const py::object& threads, const py::object& max_memory, const py::object& weight, const py::dict& kwargs) {
     ParamsSource src = pattern_params_from(config, kwargs, "PatternOptimizer");
     double max_gb = 0;  // None: the machine's available memory
     if (!max_memory.is_none()) {
@@ -123,23 +123,41 @@ class Optimizer {
     Image g = resolve_guide(guide, src.params, guide_info_);
     guide_ = g;  // for pickling (state())
     std::vector<ElementalShape> s = shapes_from(shapes, src.params.orient == "auto");
+    Image w;  // the weight map: (H, W) at the optimisation size, as --weight (uint8 / uint16 scaled as data images)
+    if (!weight.is_none()) {
+      w = array_to_image(weight, "PatternOptimizer: weight", false);
+      if (w.channels != 1) {
+        throw Error("PatternOptimizer: weight must have one channel (H, W); got " + std::to_string(w.channels));
+      }
+      if (w.width != src.params.width || w.height != src.params.height) {
+        throw Error("PatternOptimizer: weight is " + std::to_string(w.width) + "x" + std::to_string(w.height) +
+                    ", not the optimisation size " + std::to_string(src.params.width) + "x" +
+                    std::to_string(src.params.height));
+      }
+      try {
+        quantise_weight(w, "the weight map");  // negative, NaN, infinite, all 0
+      } catch (const Error& e) {
+        throw Error(std::string("PatternOptimizer: weight: ") + e.what());
+      }
+    }
     context_ = context_for(context, threads);
     py::gil_scoped_release release;
     // A size whose optimisation would not fit is refused before the optimiser allocates.
     const PatternParams& p = src.params;
     check_pattern_memory(estimate_pattern_memory(p.width, p.height, p, context_->threads(), s, 0, false,
-                                                 int(src.soften.layers.size())),
+                                                 int(src.soften.layers.size()), !w.empty()),
                          p.width, p.height, p, context_->threads(), max_gb, available_memory_bytes(), "max_memory");
     // The soft objective fits the soft mask of [soften] (the config's, or the defaults), as the CLI does.
     SoftModel soft;
     if (src.params.objective == "soft") soft = soft_model(src.soften, src.params.width, src.params.height);
     opt_ = std::make_unique<PatternOptimizer>(std::move(g), std::move(s), src.params, *context_, std::move(soft));
+    if (!w.empty()) opt_->set_weight(w);
   }
 
   /// The optimiser of a pickled state (state()): resumed as `chiaro pattern --continue`
   /// resumes a pattern (assembly.h continue_pattern), on the module-wide context.
   explicit Optimizer(const py::tuple& state) {
-    if (state.size() != 7 || state[0].cast<int>() != 1) throw Error("PatternOptimizer: not a pickled chiaro.PatternOptimizer");
+    if ((state.size() != 7 && state.size() != 8) || state[0].cast<int>() != 1) throw Error("PatternOptimizer: not a pickled chiaro.PatternOptimizer");
     const Pattern p = pattern_from_json(state[1].cast<std::string>(), "<pickle>");
     const py::tuple g = state[2].cast<py::tuple>();
     const int w = g[0].cast<int>(), h = g[1].cast<int>(), c = g[2].cast<int>();
@@ -163,12 +181,14 @@ class Optimizer {
     }
     context_ = context_for(py::none(), py::none());
     Image region = state[5].is_none() ? Image() : array_to_image(state[5], "PatternOptimizer: region");
+    Image weight = state.size() < 8 || state[7].is_none() ? Image() : array_to_image(state[7], "PatternOptimizer: weight");
     py::gil_scoped_release release;
     SoftModel soft;
     if (p.params.objective == "soft") soft = soft_model(soften_, w, h);
     opt_ = std::make_unique<PatternOptimizer>(guide_, p.shapes, p.params, *context_, std::move(soft));
     continue_pattern(*opt_, p, "<pickle>");
     if (!region.empty()) opt_->set_region(region);
+    if (!weight.empty()) opt_->set_weight(weight);
   }
 
   /// The pickled state: the reference as a pattern file (its instances as the optimiser holds
@@ -181,8 +201,9 @@ class Optimizer {
     Pattern p = make_pattern(*opt_, guide_info_, last_);
     const py::bytes pixels(reinterpret_cast<const char*>(guide_.pixels.data()), guide_.pixels.size() * sizeof(float));
     const py::object region = opt_->has_region() ? image_to_array(opt_->region()) : py::object(py::none());
+    const py::object weight = opt_->has_weight() ? image_to_array(opt_->weight()) : py::object(py::none());
     return py::make_tuple(1, pattern_to_json(p, true), py::make_tuple(guide_.width, guide_.height, guide_.channels, pixels),
-                          soften_params_json(soften_).dump(), has_soften_, region, std::string(to_string(last_)));
+                          soften_params_json(soften_).dump(), has_soften_, region, std::string(to_string(last_)), weight);
   }
 
   IterationStats step() {
@@ -314,6 +335,12 @@ class Optimizer {
     BusyGuard busy(busy_, kBusy);
     if (!opt_->has_region()) return py::none();
     return image_to_array(opt_->region());
+  }
+
+  py::object weight() {
+    BusyGuard busy(busy_, kBusy);
+    if (!opt_->has_weight()) return py::none();
+    return image_to_array(opt_->weight());
   }
 
   double z_in_region() {
@@ -584,18 +611,22 @@ void init_optimizer(py::module_& m) {
                         "context of that many threads instead (0 = all cores). The result depends on neither.\n"
                         "max_memory: GB (2^30 bytes) the optimisation may need at most (default: the machine's\n"
                         "available memory); a size whose estimated peak is above it raises chiaro.InputError\n"
-                        "naming the estimate, before anything is allocated (chiaro pattern --max-memory).\n\n"
+                        "naming the estimate, before anything is allocated (chiaro pattern --max-memory).\n"
+                        "weight: a per-pixel weight map (H, W) at the optimisation size (chiaro pattern --weight):\n"
+                        "z = sum W |V - V'| / sum W, W = 0 leaves a pixel free; float32 as it is (uint8 / uint16\n"
+                        "scaled as data images; only ratios count). Negative, NaN or all-zero maps raise\n"
+                        "chiaro.InputError (a ValueError) naming weight.\n\n"
                         "Same guide, shapes, parameters and seed: the same pattern as the CLI, byte for byte.\n"
                         "Thread safety: one call at a time per optimiser (a second thread gets chiaro.InputError);\n"
                         "cancel() may be called from any thread.")
       .def(py::init([](const py::object& guide, const py::object& shapes, const py::object& config,
                        const py::object& context, const py::object& threads, const py::object& max_memory,
-                       const py::kwargs& params) {
-             return std::make_unique<Optimizer>(guide, shapes, config, context, threads, max_memory, params);
+                       const py::object& weight, const py::kwargs& params) {
+             return std::make_unique<Optimizer>(guide, shapes, config, context, threads, max_memory, weight, params);
            }),
            py::arg("guide") = kBuiltinGuide, py::arg("shapes") = py::make_tuple("builtin:leaf"), py::kw_only(),
            py::arg("config") = py::none(), py::arg("context") = py::none(), py::arg("threads") = py::none(),
-           py::arg("max_memory") = py::none())
+           py::arg("max_memory") = py::none(), py::arg("weight") = py::none())
       .def("step", &Optimizer::step,
            "step() -> IterationStats\n\nRuns one iteration (the GIL is released while it runs).")
       .def("run", &Optimizer::run, py::kw_only(), py::arg("time_limit") = py::none(), py::arg("max_iterations") = py::none(),
@@ -629,6 +660,10 @@ void init_optimizer(py::module_& m) {
       .def_property_readonly("region", &Optimizer::region,
                              "The region as an (H, W) float32 array, 1 inside and 0 outside (a copy); None when\n"
                              "there is none.")
+      .def_property_readonly("weight", &Optimizer::weight,
+                             "The weight map as the optimiser uses it ((H, W) float32, quantised to 255 levels of\n"
+                             "its largest value; a copy); None without one, or for a constant map (which weighs\n"
+                             "nothing: the unweighted result, byte for byte).")
       .def_property_readonly("z_in_region", &Optimizer::z_in_region,
                              "z over the region's pixels only (the whole image's z without a region).")
       .def_property_readonly("shapes", [](Optimizer& o) { return o.get().shapes(); }, "The elemental shapes.")
