@@ -91,7 +91,7 @@
 // fresh one given set_instances(P) and set_iterations(n), go on with the same bytes. Only
 // the elapsed time (and so time_limit) counts from each optimiser's own first iteration.
 //
-// Weights (set_weight, docs/algorithms.md §1): a per-pixel weight map W >= 0 of the
+// Weights (set_weight, docs/algorithms.md §1.3): a per-pixel weight map W >= 0 of the
 // optimisation size says where the match matters. z = sum W |V - V'| / sum W, the cells'
 // difference index g = sum_cell W R / sum_cell W (0 where a cell's sum W is 0: such a cell
 // never asks for a creation and such an instance cell never for a deletion or a scaling),
