@@ -170,11 +170,18 @@ def frame_objects(context, sun_ob, objects, aspect, margin=1.05):
 
 
 def camera_settings(scene, cam_ob):
-    """chiaro add_camera keywords for a Blender camera (position, direction, up, fov/width)."""
+    """chiaro add_camera keywords for a Blender camera (position, direction, up, fov/width).
+    An orthographic camera's lens shift is a move of the camera across its view (Blender's
+    shift is in units of the view's fitted extent, ortho_scale, on both axes), so it is passed
+    exactly; a perspective camera's shift is an off-axis frustum chiaro's camera does not
+    have: it is left out here, and the shot's operators refuse it (camera_shift_refusal)."""
     cam = cam_ob.data
     m = cam_ob.matrix_world
-    pos = to_chiaro(m.translation)
     r = m.to_3x3().normalized()
+    shifted = m.translation
+    if cam.type == "ORTHO" and (cam.shift_x or cam.shift_y):
+        shifted = m.translation + r @ Vector((cam.shift_x * cam.ortho_scale, cam.shift_y * cam.ortho_scale, 0.0))
+    pos = to_chiaro(shifted)
     direction = to_chiaro(r @ Vector((0, 0, -1)))
     up = to_chiaro(r @ Vector((0, 1, 0)))
     rx = scene.render.resolution_x * scene.render.pixel_aspect_x
@@ -195,6 +202,38 @@ def camera_settings(scene, cam_ob):
             fov = 2 * math.atan(math.tan(h / 2) * ry / rx)
         kw.update(fov=math.degrees(fov))
     return kw
+
+
+def camera_shift_refusal(cam_ob):
+    """Why a shot through `cam_ob` cannot be traced as Blender renders it, or None: a
+    perspective camera with a lens shift (chiaro's perspective camera is centred)."""
+    cam = cam_ob.data
+    if cam.type not in ("ORTHO", "PERSP"):
+        return "the camera '%s' is %s; chiaro's camera is perspective or orthographic" % (cam_ob.name, cam.type.title())
+    if cam.type == "PERSP" and (cam.shift_x or cam.shift_y):
+        return ("the camera '%s' has a lens shift (Shift X %.3g, Y %.3g), which chiaro's perspective camera does not "
+                "have; set Shift to 0 (Camera properties > Lens), or use an orthographic camera, whose shift is "
+                "passed exactly" % (cam_ob.name, cam.shift_x, cam.shift_y))
+    return None
+
+
+def shot_camera(context, what):
+    """The active camera for a shot operator (`what`: its name in the message), refused
+    without one or when chiaro cannot trace it as Blender does (camera_shift_refusal)."""
+    cam_ob = context.scene.camera
+    if cam_ob is None or cam_ob.type != "CAMERA":
+        raise RuntimeError("chiaro: %s needs the scene's active camera; set one (Scene properties > Camera)" % what)
+    why = camera_shift_refusal(cam_ob)
+    if why:
+        raise RuntimeError("chiaro: %s: %s" % (what, why))
+    return cam_ob
+
+
+def shot_size(scene):
+    """The camera image's size in pixels: the render resolution at its percentage (as
+    build_scene hands it to chiaro)."""
+    pct = scene.render.resolution_percentage / 100.0
+    return max(1, int(scene.render.resolution_x * pct)), max(1, int(scene.render.resolution_y * pct))
 
 
 def world_ambient(scene):
@@ -272,9 +311,8 @@ def build_scene(context, sun_ob=None, *, mask_path=None, objects=None, camera=Tr
     h.scene.set_ambient(colour=world_ambient(scene))
     if camera and scene.camera is not None and scene.camera.type == "CAMERA":
         h.scene.add_camera("camera", **camera_settings(scene, scene.camera))
-        pct = scene.render.resolution_percentage / 100.0
-        h.scene.set_render(width=max(1, int(scene.render.resolution_x * pct)),
-                           height=max(1, int(scene.render.resolution_y * pct)), camera="camera")
+        w, ht = shot_size(scene)
+        h.scene.set_render(width=w, height=ht, camera="camera")
     return h
 
 
@@ -289,6 +327,9 @@ def frame_camera(context, sun_ob, width, height, *, samples=320):
     if scene.camera is None or scene.camera.type != "CAMERA":
         raise RuntimeError("chiaro: Frame is 'Camera' but the scene has no active camera; set one (Scene "
                            "properties) or set Frame to All")
+    why = camera_shift_refusal(scene.camera)
+    if why:
+        raise RuntimeError("chiaro: Frame is 'Camera' but " + why)
     meshes = scene_meshes(context)
     h = build_scene(context, sun_ob, objects=meshes, frame=False)
     rx = scene.render.resolution_x * scene.render.pixel_aspect_x

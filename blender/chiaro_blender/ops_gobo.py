@@ -76,6 +76,7 @@ def busy(sun_ob):
 # fit in the memory available is refused.
 BYTES_PER_PIXEL = {
     "light_view": lambda layers: 56,
+    "shot_view": lambda layers: 56,
     "optimise": lambda layers: 128,
     "soften": lambda layers: 16 + 28 * layers,
     "breeze": lambda layers: 24 + 56 * layers,
@@ -98,12 +99,22 @@ def available_memory():
         return None
 
 
+# The shot's pull-back (docs/shot.md, "Cost"): each sunlit camera sample is held (32 bytes),
+# and 24 bytes per mask texel.
+PULL_BACK_BYTES_PER_SAMPLE = 32
+PULL_BACK_BYTES_PER_TEXEL = 24
+
+
 def memory_needed(what, width, height, layers=1):
     return width * height * BYTES_PER_PIXEL[what](max(1, layers)) + FIXED_BYTES
 
 
-def check_memory(what, label, width, height, layers=1):
-    need = memory_needed(what, width, height, layers)
+def pull_back_memory(camera_width, camera_height, spp, width, height):
+    return camera_width * camera_height * spp * PULL_BACK_BYTES_PER_SAMPLE + width * height * PULL_BACK_BYTES_PER_TEXEL
+
+
+def check_memory(what, label, width, height, layers=1, extra=0):
+    need = memory_needed(what, width, height, layers) + extra
     have = available_memory()
     if have is not None and need > 0.9 * have:
         raise RuntimeError("chiaro: %s at %d x %d px needs about %.1f GB of memory (the add-on's estimate from "
@@ -340,6 +351,48 @@ class CHIARO_OT_light_view(Job, bpy.types.Operator):
         show_image(context, st.guide)
 
 
+def camera_poll(cls, context):
+    """A Job's poll and, for the shot's operators, the scene's active camera."""
+    if not Job.poll.__func__(cls, context):
+        return False
+    cam = context.scene.camera if context.scene is not None else None
+    if cam is None or cam.type != "CAMERA":
+        say(cls, "Set the scene's active camera (Scene properties > Camera): the shot is its view")
+        return False
+    return True
+
+
+class CHIARO_OT_shot_view(Job, bpy.types.Operator):
+    """Render the active camera's view with chiaro (the scene as the add-on hands it over, without
+    the gobo) into the image "chiaro shot: SUN", the canvas to paint the light on (white = sun,
+    black = shade); Fit to becomes Shot"""
+    bl_idname = "chiaro.shot_view"
+    bl_label = "Shot View"
+    verb = "rendering the shot view of"
+    stopped = "chiaro: Shot View stopped (the shot image is unchanged)"
+
+    poll = classmethod(camera_poll)
+
+    def work(self, context):
+        sun_ob = active_sun(context)
+        st = sun_ob.data.chiaro
+        bridge.shot_camera(context, "Shot View")
+        cw, ch = bridge.shot_size(context.scene)
+        check_memory("shot_view", "Shot View", cw, ch)
+        handed = bridge.build_scene(context, sun_ob, camera=True)
+        renderer = chiaro.Renderer(handed.scene, threads=st.threads or None)
+        try:
+            out = yield from on_worker(lambda: renderer.render(spp=st.shot_spp, mask=False, aovs="beauty"),
+                                       renderer.cancel)
+        except Cancelled:
+            return
+        rgb = np.clip(np.dstack([out["beauty.R"], out["beauty.G"], out["beauty.B"]]), 0.0, 1.0)
+        name = "chiaro shot: " + sun_ob.name
+        st.shot = bridge.array_to_image(name, rgb, existing=bpy.data.images.get(name), colorspace="Linear")
+        st.fit_to = "SHOT"
+        show_image(context, st.shot)
+
+
 def f32(x):
     """A float property's value as the decimal it was typed as (properties are float32:
     0.04 reads back as 0.03999999910593033, which the pattern file would record)."""
@@ -394,6 +447,39 @@ def guide_array(st):
     return chiaro.value_channel(bridge.image_to_array(st.guide)[:, :, :3])
 
 
+def pull_back(context, sun_ob, width, height):
+    """Fit to Shot (docs/shot.md): the Sun's shot painting pulled back through the active
+    camera onto the mask plane of width x height px, as chiaro.shot_guide does for the
+    scene as build_scene hands it over. Frames the plane on the camera first when the Sun
+    has no frame (Frame: Camera). A generator (the pull-back runs on a worker thread in the
+    UI; Esc waits for it: it has no cancel). Returns (guide, weight), (H, W) float32."""
+    st = sun_ob.data.chiaro
+    if st.shot is None:
+        raise RuntimeError("chiaro: Fit to is Shot but there is no shot painting (run Shot View and paint on "
+                           "\"chiaro shot: %s\", or pick an image as the Shot painting)" % sun_ob.name)
+    bridge.shot_camera(context, "Fit to Shot")
+    painting = bridge.image_to_array(st.shot)[:, :, :3]
+    cw, ch = bridge.shot_size(context.scene)
+    check_memory("optimise", "Optimise", width, height,
+                 extra=pull_back_memory(cw, ch, st.shot_spp, width, height))
+    if not st.frame_valid:
+        c, w, h = bridge.frame_camera(context, sun_ob, width, height)
+        st.frame_centre, st.frame_width, st.frame_height = c, w, h
+        st.frame_valid = True
+    check_frame_aspect(st, width, height)
+    handed = bridge.build_scene(context, sun_ob, camera=True)
+    try:
+        shot = yield from on_worker(lambda: chiaro.shot_guide(handed.scene, "camera", painting, (width, height),
+                                                              spp=st.shot_spp, threads=st.threads or None),
+                                    lambda: None)
+    except chiaro.Error as e:
+        raise RuntimeError("chiaro: Fit to Shot: %s" % e) from None
+    if shot.samples == 0:
+        raise RuntimeError("chiaro: Fit to Shot: the sun lights nothing the camera sees (no sunlit camera sample "
+                           "reads the mask), so the painting says nothing about the gobo")
+    return shot.guide, shot.weight
+
+
 def store_pattern(sun_ob, pattern):
     st = sun_ob.data.chiaro
     txt = st.pattern or bpy.data.texts.get("chiaro pattern: " + sun_ob.name) or \
@@ -420,12 +506,28 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
         sun_ob = active_sun(context)
         st = sun_ob.data.chiaro
         width, height = checked_size(self, st)
-        check_guide(st, width, height)
-        check_frame_aspect(st, width, height)
-        check_memory("optimise", "Optimise", width, height)
         shapes = [s.strip() for s in st.shapes.split(";") if s.strip()] or ["builtin:leaf"]
         shapes = [bpy.path.abspath(s) if not s.startswith("builtin:") else s for s in shapes]
-        opt = chiaro.PatternOptimizer(guide_array(st), shapes, threads=st.threads or None, **pattern_params(st))
+        kw = pattern_params(st)
+        if st.fit_to == "SHOT":
+            before = (st.frame_valid, tuple(st.frame_centre), st.frame_width, st.frame_height)
+            try:
+                guide, kw["weight"] = yield from pull_back(context, sun_ob, width, height)
+            except Cancelled:
+                st.frame_valid, st.frame_centre, st.frame_width, st.frame_height = before
+                return
+        else:
+            check_guide(st, width, height)
+            check_frame_aspect(st, width, height)
+            check_memory("optimise", "Optimise", width, height)
+            guide = guide_array(st)
+        try:
+            opt = chiaro.PatternOptimizer(guide, shapes, threads=st.threads or None, **kw)
+        except TypeError as e:
+            if "weight" not in kw:
+                raise
+            raise RuntimeError("chiaro: Fit to Shot needs PatternOptimizer(weight=...), which this chiaro module "
+                               "lacks (%s); update the add-on" % e) from None
         self.optimiser = opt
         limit = f32(st.time_limit)
         last_preview = time.monotonic()
@@ -707,5 +809,5 @@ class CHIARO_OT_use_as_guide(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (CHIARO_OT_light_view, CHIARO_OT_optimise, CHIARO_OT_soften_apply, CHIARO_OT_breeze,
+classes = (CHIARO_OT_light_view, CHIARO_OT_shot_view, CHIARO_OT_optimise, CHIARO_OT_soften_apply, CHIARO_OT_breeze,
            CHIARO_OT_use_as_guide)

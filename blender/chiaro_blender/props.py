@@ -107,6 +107,17 @@ class ChiaroSunSettings(bpy.types.PropertyGroup):
     light_view: PointerProperty(name="Light view", type=bpy.types.Image)
     guide: PointerProperty(name="Guide", type=bpy.types.Image,
                            description="The sketch the pattern follows (its HSV value: white = light)")
+    # The shot (docs/shot.md): what Optimise fits, the painting over the camera's view.
+    fit_to: EnumProperty(name="Fit to", default="LIGHT_VIEW",
+                         description="What Optimise fits the pattern to",
+                         items=[("LIGHT_VIEW", "Light View", "The guide, painted in the sun's view"),
+                                ("SHOT", "Shot", "The painting over the active camera's view (Shot View), pulled back "
+                                                 "onto the mask plane: a guide and a weight per mask pixel")])
+    shot: PointerProperty(name="Shot painting", type=bpy.types.Image,
+                          description="The painting over the camera's view that Fit to Shot follows (its HSV value: "
+                                      "white = sun, black = shade, 0.5 = half the sun), of the camera's aspect")
+    shot_spp: IntProperty(name="Shot samples", default=4, min=1, max=64,
+                          description="Samples per pixel of Shot View's render and of the shot's pull-back")
     # [pattern]
     shapes: StringProperty(name="Shapes", default="builtin:leaf",
                            description="Elemental shapes: 'builtin:leaf' or mesh paths, separated by ';'")

@@ -9,7 +9,7 @@ import bpy
 from . import props
 from .ops_gobo import active_sun, busy
 
-GOBO_OPERATORS = ("chiaro.light_view", "chiaro.optimise", "chiaro.soften_apply", "chiaro.breeze")
+GOBO_OPERATORS = ("chiaro.light_view", "chiaro.shot_view", "chiaro.optimise", "chiaro.soften_apply", "chiaro.breeze")
 MATERIAL_OPERATORS = ("chiaro.setup_material", "chiaro.initialise_brightness", "chiaro.restore_brightness",
                       "chiaro.import_brightness", "chiaro.export_brightness")
 
@@ -46,6 +46,14 @@ def draw_light_view(layout, st, columns=2):
         layout.label(text="Frame %.3g x %.3g" % (st.frame_width, st.frame_height))
     layout.label(text="Guide:")
     layout.template_ID(st, "guide", new="image.new", open="image.open")
+    row = layout.row(align=True)
+    row.label(text="Fit to:")
+    row.prop(st, "fit_to", expand=True)
+    layout.operator("chiaro.shot_view", icon="CAMERA_DATA")
+    if st.fit_to == "SHOT":
+        layout.prop(st, "shot_spp")
+        layout.label(text="Shot painting:")
+        layout.template_ID(st, "shot", new="image.new", open="image.open")
 
 
 def draw_pattern(layout, st, columns=2):
@@ -212,6 +220,7 @@ class CHIARO_MT_image(bpy.types.Menu):
         layout = self.layout
         layout.operator("chiaro.use_as_guide")
         layout.operator("chiaro.light_view")
+        layout.operator("chiaro.shot_view")
         layout.operator("chiaro.optimise")
 
 
