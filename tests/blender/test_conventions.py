@@ -58,10 +58,10 @@ def refusal(op, **kw):
 
 
 OPERATORS = [n for n in dir(bpy.ops.chiaro) if not n.startswith("_")]
-assert len(OPERATORS) == 10, OPERATORS
+assert len(OPERATORS) == 11, OPERATORS
 
 # Poll messages: an empty scene, an Area lamp, a mesh, a Sun for the material operators.
-gobo_ops = ["light_view", "optimise", "soften_apply", "breeze"]
+gobo_ops = ["light_view", "shot_view", "optimise", "soften_apply", "breeze"]
 for op in gobo_ops:
     m = refusal(getattr(bpy.ops.chiaro, op))
     assert "Add a Sun lamp" in m and "context is incorrect" not in m, "%s, empty scene: %s" % (op, m)
@@ -147,8 +147,16 @@ st = sun.data.chiaro
 st.resolution_x = st.resolution_y = 32
 st.max_iterations = 30
 
-# Frame: Selected with no mesh selected is refused; All frames every mesh; Selected the box.
+# Shot View needs the scene's camera (the poll says so); Fit to Shot needs a painting.
 activate(sun)
+m = refusal(bpy.ops.chiaro.shot_view)
+assert "Set the scene's active camera" in m, "shot_view without a camera: " + m
+st.fit_to = "SHOT"
+m = refusal(bpy.ops.chiaro.optimise)
+assert "Fit to is Shot but there is no shot painting" in m and "Shot View" in m, m
+st.fit_to = "LIGHT_VIEW"
+
+# Frame: Selected with no mesh selected is refused; All frames every mesh; Selected the box.
 st.frame_on = "SELECTED"
 m = refusal(bpy.ops.chiaro.light_view)
 assert "no render-visible mesh is selected" in m and "Frame to All" in m, m

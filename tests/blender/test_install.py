@@ -21,7 +21,7 @@ assert installed.startswith(os.environ.get("BLENDER_USER_SCRIPTS", "/nonexistent
 from chiaro_blender.bridge import chiaro  # noqa: E402
 assert os.path.dirname(chiaro.__file__) == os.path.join(installed, "chiaro"), "the add-on imports its own chiaro module"
 assert chiaro.image_module_path() == os.path.join(installed, "chiaro", "libchiaro_imageio.so"), "the image module is loaded from the add-on: " + chiaro.image_module_path()
-ops = ["light_view", "optimise", "soften_apply", "breeze", "setup_material", "initialise_brightness",
+ops = ["light_view", "shot_view", "optimise", "soften_apply", "breeze", "setup_material", "initialise_brightness",
        "restore_brightness", "export_brightness", "import_brightness"]
 for op in ops:
     assert hasattr(bpy.types, "CHIARO_OT_" + op) and getattr(bpy.ops.chiaro, op).get_rna_type() is not None, "bpy.ops.chiaro.%s is registered" % op
