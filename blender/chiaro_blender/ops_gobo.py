@@ -515,6 +515,7 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
                 guide, kw["weight"] = yield from pull_back(context, sun_ob, width, height)
             except Cancelled:
                 st.frame_valid, st.frame_centre, st.frame_width, st.frame_height = before
+                self.stopped = "chiaro: Optimise stopped in the shot's pull-back (the pattern and the frame unchanged)"
                 return
         else:
             check_guide(st, width, height)
