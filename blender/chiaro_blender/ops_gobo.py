@@ -480,6 +480,20 @@ def pull_back(context, sun_ob, width, height):
     return shot.guide, shot.weight
 
 
+def make_optimiser(op, guide, shapes, st, kw):
+    """chiaro.PatternOptimizer(guide, shapes, **kw). A chiaro module from before weight maps
+    (issue 27) takes no weight=: the shot's guide is then fitted unweighted, with a warning."""
+    try:
+        return chiaro.PatternOptimizer(guide, shapes, threads=st.threads or None, **kw)
+    except (TypeError, chiaro.Error) as e:
+        if "weight" not in kw or (isinstance(e, chiaro.Error) and "weight" not in str(e)):
+            raise
+    kw = {k: v for k, v in kw.items() if k != "weight"}
+    op.report({"WARNING"}, "chiaro: this chiaro module's PatternOptimizer takes no weight map: the shot's guide is "
+                           "fitted without the weights (every mask pixel counts the same); update the add-on")
+    return chiaro.PatternOptimizer(guide, shapes, threads=st.threads or None, **kw)
+
+
 def store_pattern(sun_ob, pattern):
     st = sun_ob.data.chiaro
     txt = st.pattern or bpy.data.texts.get("chiaro pattern: " + sun_ob.name) or \
@@ -522,13 +536,7 @@ class CHIARO_OT_optimise(Job, bpy.types.Operator):
             check_frame_aspect(st, width, height)
             check_memory("optimise", "Optimise", width, height)
             guide = guide_array(st)
-        try:
-            opt = chiaro.PatternOptimizer(guide, shapes, threads=st.threads or None, **kw)
-        except TypeError as e:
-            if "weight" not in kw:
-                raise
-            raise RuntimeError("chiaro: Fit to Shot needs PatternOptimizer(weight=...), which this chiaro module "
-                               "lacks (%s); update the add-on" % e) from None
+        opt = make_optimiser(self, guide, shapes, st, kw)
         self.optimiser = opt
         limit = f32(st.time_limit)
         last_preview = time.monotonic()

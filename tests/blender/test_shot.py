@@ -99,6 +99,8 @@ assert bpy.ops.chiaro.optimise() == {"FINISHED"}, "Optimise with Fit to Shot run
 assert st.frame_valid, "Fit to Shot framed the plane on the camera's view"
 pat = chiaro.Pattern.from_json(st.pattern.as_string())
 assert pat.iterations == 300 and len(pat.instances) > 0, "a pattern of 300 iterations (%d)" % pat.iterations
+# (a chiaro module without weight maps fits the shot's guide unweighted, with a warning)
+figure("shot_fit_weighted", "weight" in st.pattern.as_string())
 assert bpy.ops.chiaro.soften_apply() == {"FINISHED"}
 
 # Cycles: the shot without the gobo (against Shot View) and with it.
