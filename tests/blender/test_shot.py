@@ -99,8 +99,25 @@ assert bpy.ops.chiaro.optimise() == {"FINISHED"}, "Optimise with Fit to Shot run
 assert st.frame_valid, "Fit to Shot framed the plane on the camera's view"
 pat = chiaro.Pattern.from_json(st.pattern.as_string())
 assert pat.iterations == 300 and len(pat.instances) > 0, "a pattern of 300 iterations (%d)" % pat.iterations
-# (a chiaro module without weight maps fits the shot's guide unweighted, with a warning)
-figure("shot_fit_weighted", "weight" in st.pattern.as_string())
+# What Optimise handed the optimiser: the pull-back's guide and its weight map at 64 x 64.
+import chiaro_blender.ops_gobo as ops_gobo  # noqa: E402
+gen = ops_gobo.pull_back(bpy.context, sun, 64, 64)
+try:
+    while True:
+        next(gen)
+except StopIteration as stop:
+    g, w = stop.value
+
+
+class _Op:
+    def report(self, kind, text):
+        raise AssertionError("make_optimiser reported %s: %s" % (kind, text))
+
+
+opt = ops_gobo.make_optimiser(_Op(), g, ["builtin:leaf"], st, dict(ops_gobo.pattern_params(st), weight=w))
+assert g.shape == w.shape == (64, 64) and opt.weight is not None and opt.weight.shape == (64, 64), \
+    "the optimiser fits the pull-back's guide with its weight map"
+figure("shot_weight_min_mean_max", "%.3g / %.3g / %.3g" % (float(w.min()), float(w.mean()), float(w.max())))
 assert bpy.ops.chiaro.soften_apply() == {"FINISHED"}
 
 # Cycles: the shot without the gobo (against Shot View) and with it.
