@@ -55,6 +55,7 @@ add_executable(chiaro_tests
   studio_model_test.cpp
   studio_material_test.cpp
   studio_culling_test.cpp
+  studio_shot_test.cpp
   helpers.cpp
 )
 target_link_libraries(chiaro_tests PRIVATE chiaro_cli chiaro_farm chiaro_studio chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings

@@ -18,7 +18,7 @@ set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL QUIET)
 chiaro_require(OPENGL_FOUND libgl-dev)
 
-add_executable(chiaro-studio main.cpp app.cpp workers.cpp gl_util.cpp material_view.cpp)
+add_executable(chiaro-studio main.cpp app.cpp workers.cpp gl_util.cpp material_view.cpp shot_view.cpp)
 target_link_libraries(chiaro-studio PRIVATE chiaro_studio chiaro_soften chiaro_motion chiaro_pattern chiaro_core
   PkgConfig::IMGUI glfw OpenGL::GL CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads chiaro_warnings)
 set_target_properties(chiaro-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

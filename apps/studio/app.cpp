@@ -28,7 +28,7 @@ namespace {
 
 constexpr float kGuideOverLight = 150.0f / 255.0f;  ///< the guide's opacity over the light view
 
-const char* kTabNames[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze", "material"};
+const char* kTabNames[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze", "material", "shot"};
 const char* kToolNames[] = {"select", "box", "lasso", "move", "add", "region_box", "region_brush"};
 const char* kToolLabels[] = {"Select (click)", "Box select", "Lasso select", "Move (drag)",
                              "Add leaf (click)", "Region: box", "Region: brush"};
@@ -147,6 +147,7 @@ bool input_double(const char* label, double& v) {
 App::App(studio::Studio& studio, ExecutionContext& context, bool replay)
     : studio_(studio), context_(context), replay_(replay), soft_(context), breeze_(context) {
   material_ = std::make_unique<MaterialView>(studio_, [this](const json& a) { submit(a); });
+  shot_view_ = std::make_unique<ShotView>();
   guide_path_ = "";
 }
 
@@ -220,7 +221,7 @@ void App::apply_view(const json& view) {
       throw Error("view: unknown " + key + " \"" + v + "\"");
     };
     if (key == "tab") {
-      tab_ = Tab(pick(kTabNames, 7));
+      tab_ = Tab(pick(kTabNames, 8));
       tab_forced_ = true;
     } else if (key == "tool") {
       tool_ = Tool(pick(kToolNames, 7));
@@ -247,6 +248,8 @@ void App::apply_view(const json& view) {
       brush_softness_ = value.get<float>();
     } else if (key == "grey") {
       grey_ = value.get<float>();
+    } else if (key == "painting") {  // the Shot tab: the painting over the lit shot
+      show_painting_ = value.get<bool>();
     } else if (key == "level_of_detail") {  // the material viewport's shortcuts
       material_->set_lod(value.get<bool>());
     } else if (key == "auto_cull") {
@@ -284,7 +287,8 @@ void App::refresh() {
       overlay_dirty_ = true;
     }
   }
-  if (overlay_dirty_) {
+  if (tab_ == Tab::Shot) shot_view_->refresh(doc_);  // the mask alone while a run goes
+  if (overlay_dirty_ && tab_ != Tab::Shot) {  // (the Shot tab does not show the guide's canvas)
     rebuild_overlay();
     rebuild_selection();
     overlay_dirty_ = false;
@@ -485,6 +489,7 @@ void App::frame(int w, int h) {
   ImGui::Begin("##canvas", nullptr,
                fixed | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoBackground);
   if (tab_ == Tab::Material) material_->viewport(float(w) - panel_w, body_h);
+  else if (tab_ == Tab::Shot) shot_canvas(float(w) - panel_w, body_h);
   else canvas(float(w) - panel_w, body_h);
   ImGui::End();
   ImGui::PopStyleVar();
@@ -653,13 +658,109 @@ void App::canvas(float cw, float ch) {
     dl->AddCircle(ImGui::GetIO().MousePos, float(brush_size_ * scale * 0.5f), rgba(255, 80, 80, 200), 32, 1.0f);
 }
 
+void App::shot_canvas(float cw, float ch) {
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  const int sw = doc_.shot_width, sh = doc_.shot_height;
+  ImGui::InvisibleButton("##canvas_area", ImVec2(cw, ch));
+  const bool hovered = ImGui::IsItemHovered();
+  if (!doc_.shot_open || sw <= 0 || sh <= 0) {
+    dl->AddText(ImVec2(p0.x + 20, p0.y + 20), rgba(220, 220, 220),
+                "no shot: open one in the Shot tab (a camera of the project's scene.toml)");
+    canvas_scale_ = 0;
+    return;
+  }
+  const float margin = 16.0f;
+  const float scale = std::min((cw - 2 * margin) / float(sw), (ch - 2 * margin) / float(sh));
+  const float iw = float(sw) * scale, ih = float(sh) * scale;
+  const float ox = std::floor(p0.x + (cw - iw) * 0.5f), oy = std::floor(p0.y + (ch - ih) * 0.5f);
+  const ImVec2 a(ox, oy), b(ox + iw, oy + ih);
+  const unsigned lit = shot_view_->draw(show_painting_ ? painting_opacity_ : 0.0f);
+  if (lit != 0) {
+    // the framebuffer's row 0 is the bottom: flip v
+    dl->AddImage(reinterpret_cast<void*>(static_cast<std::uintptr_t>(lit)), a, b, ImVec2(0, 1), ImVec2(1, 0));
+  } else {
+    if (shot_paint_images_ != doc_.images_version) {
+      shot_paint_tex_.upload(doc_.shot_painting, true);
+      shot_paint_images_ = doc_.images_version;
+    }
+    if (shot_paint_tex_.valid()) dl->AddImage(shot_paint_tex_.imgui_id(), a, b);
+    dl->AddText(ImVec2(a.x + 8, a.y + 6), rgba(255, 210, 120), "the painting (Render the shot to see it lit)");
+  }
+  dl->AddRect(ImVec2(a.x - 1, a.y - 1), ImVec2(b.x + 1, b.y + 1), rgba(90, 90, 100));
+  canvas_ox_ = ox;
+  canvas_oy_ = oy;
+  canvas_scale_ = scale;
+  canvas_input(ox, oy, scale, hovered);
+  if (dragging_ && !drag_points_.empty()) {  // the stroke being drawn
+    std::vector<ImVec2> pts;
+    for (const auto& p : drag_points_) pts.push_back(ImVec2(float(ox + p[0] * scale), float(oy + p[1] * scale)));
+    const int v = brush_ == 0 ? 255 : brush_ == 1 ? 0 : int(std::lround(grey_ * 255));
+    const float thick = float(brush_size_ * scale);
+    if (pts.size() == 1) dl->AddCircleFilled(pts[0], std::max(1.0f, thick * 0.5f), rgba(v, v, v, 200));
+    else dl->AddPolyline(pts.data(), int(pts.size()), rgba(v, v, v, 200), 0, thick);
+  }
+  const bool mouse = !(ImGui::GetIO().ConfigFlags & ImGuiConfigFlags_NoMouse);
+  if (mouse && hovered)
+    dl->AddCircle(ImGui::GetIO().MousePos, float(brush_size_ * scale * 0.5f), rgba(255, 80, 80, 200), 32, 1.0f);
+}
+
+void App::tab_shot() {
+  ImGui::TextWrapped("Paint the camera's view: white = sun, black = shade. The optimiser fits the pattern "
+                     "through the pull-back, and the canvas shows the lit shot live.");
+  ImGui::InputTextWithHint("Scene", "built-in scene", &shot_scene_);
+  ImGui::InputTextWithHint("Camera", "the scene's default", &shot_camera_);
+  ImGui::SetNextItemWidth(160);
+  ImGui::InputInt2("Size (0 0: render.size)", shot_size_);
+  if (ImGui::Button("Open the shot")) {
+    json a{{"do", "shot_open"}, {"scene", shot_scene_}, {"camera", shot_camera_}};
+    if (shot_size_[0] > 0 && shot_size_[1] > 0) a["size"] = {shot_size_[0], shot_size_[1]};
+    edit(a);
+  }
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!doc_.shot_open);
+  if (ImGui::Button("Render the shot")) edit(json{{"do", "shot_render"}});
+  ImGui::EndDisabled();
+  if (doc_.shot_open)
+    ImGui::Text("camera %s, %d x %d; guide %d x %d", doc_.shot_camera.c_str(), doc_.shot_width, doc_.shot_height,
+                doc_.guide.width, doc_.guide.height);
+  ImGui::Separator();
+  ImGui::TextUnformatted("Brush (drag on the canvas)");
+  ImGui::RadioButton("White (sun)", &brush_, 0);
+  ImGui::SameLine();
+  ImGui::RadioButton("Black", &brush_, 1);
+  ImGui::SameLine();
+  ImGui::RadioButton("Grey", &brush_, 2);
+  ImGui::SliderFloat("Size (px)", &brush_size_, 1.0f, 256.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
+  ImGui::SliderFloat("Softness", &brush_softness_, 0.0f, 1.0f, "%.2f");
+  ImGui::SliderFloat("Grey level", &grey_, 0.0f, 1.0f, "%.2f");
+  ImGui::BeginDisabled(!doc_.shot_open);
+  const double value = brush_ == 0 ? 1.0 : brush_ == 1 ? 0.0 : double(grey_);
+  if (ImGui::Button("Fill with the brush's value")) submit(json{{"do", "shot_fill"}, {"value", value}});
+  ImGui::SameLine();
+  if (ImGui::Button("Clear")) submit(json{{"do", "shot_clear"}});
+  ImGui::EndDisabled();
+  ImGui::Checkbox("Show the painting over the shot", &show_painting_);
+  if (show_painting_) ImGui::SliderFloat("Opacity", &painting_opacity_, 0.0f, 1.0f, "%.2f");
+  ImGui::Separator();
+  using studio::RunState;
+  if (ImGui::Button(doc_.run == RunState::Running ? "Pause" : doc_.run == RunState::Paused ? "Resume" : "Optimise"))
+    start_or_toggle();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(doc_.run == RunState::Idle);
+  if (ImGui::Button("Stop")) submit(json{{"do", "stop"}});
+  ImGui::EndDisabled();
+  if (!doc_.history.empty()) ImGui::Text("iteration %d, z = %.4f", doc_.pattern.iterations, doc_.pattern.z);
+}
+
 void App::canvas_input(float ox, float oy, float scale, bool hovered) {
   const ImGuiIO& io = ImGui::GetIO();
   const double gx = (io.MousePos.x - ox) / scale, gy = (io.MousePos.y - oy) / scale;
-  const bool paints = tab_ == Tab::Guide;
+  const bool shot = tab_ == Tab::Shot;  // camera-image pixels: shot_stroke
+  const bool paints = tab_ == Tab::Guide || shot;
   const bool leaves = tab_ == Tab::Leaves;
   if (!paints && !leaves) return;
-  const int gw = doc_.guide.width, gh = doc_.guide.height;
+  const int gw = shot ? doc_.shot_width : doc_.guide.width, gh = shot ? doc_.shot_height : doc_.guide.height;
 
   if (hovered && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
     dragging_ = true;
@@ -684,13 +785,14 @@ void App::canvas_input(float ox, float oy, float scale, bool hovered) {
   const bool click = std::hypot(drag_x1_ - drag_x0_, drag_y1_ - drag_y0_) < 2.0 && drag_points_.size() <= 2;
   if (paints) {
     const double value = brush_ == 0 ? 1.0 : brush_ == 1 ? 0.0 : double(grey_);
-    json stroke{{"do", "stroke"},
+    json stroke{{"do", shot ? "shot_stroke" : "stroke"},
                 {"points", drag_points_},
                 {"size", brush_size_},
                 {"softness", brush_softness_},
                 {"value", value}};
-    if (live_touch_up_ && touch_up_iterations_ > 0) stroke["reoptimise"] = touch_up_iterations_;
-    edit(stroke);
+    if (!shot && live_touch_up_ && touch_up_iterations_ > 0) stroke["reoptimise"] = touch_up_iterations_;
+    if (shot) submit(stroke);  // the run goes on with the new pull-back (as the guide's "fill" during a run)
+    else edit(stroke);
     return;
   }
   auto centre_px = [&](const ShapeInstance& s) { return std::array<double, 2>{s.x * gw, s.y * gh}; };
@@ -750,8 +852,8 @@ void App::canvas_input(float ox, float oy, float scale, bool hovered) {
 
 void App::panel(float, float) {
   if (!ImGui::BeginTabBar("##tabs")) return;
-  const char* labels[] = {"Guide", "Optimise", "Parameters", "Leaves", "Soft", "Breeze", "Material"};
-  for (int i = 0; i < 7; ++i) {
+  const char* labels[] = {"Guide", "Optimise", "Parameters", "Leaves", "Soft", "Breeze", "Material", "Shot"};
+  for (int i = 0; i < 8; ++i) {
     const ImGuiTabItemFlags flags = (tab_forced_ && int(tab_) == i) ? ImGuiTabItemFlags_SetSelected : 0;
     if (ImGui::BeginTabItem(labels[i], nullptr, flags)) {
       if (!tab_forced_ && int(tab_) != i) {
@@ -766,6 +868,7 @@ void App::panel(float, float) {
         case Tab::Soft: tab_soft(); break;
         case Tab::Breeze: tab_breeze(); break;
         case Tab::Material: material_->panel(); break;
+        case Tab::Shot: tab_shot(); break;
       }
       ImGui::EndTabItem();
     }

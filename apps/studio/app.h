@@ -18,11 +18,12 @@
 #include "chiaro/studio/studio.h"
 #include "gl_util.h"
 #include "material_view.h"
+#include "shot_view.h"
 #include "workers.h"
 
 namespace chiaro::studio_app {
 
-enum class Tab { Guide, Optimise, Parameters, Leaves, Soft, Breeze, Material };
+enum class Tab { Guide, Optimise, Parameters, Leaves, Soft, Breeze, Material, Shot };
 enum class Tool { Select, Box, Lasso, Move, Add, RegionBox, RegionBrush };
 
 class App {
@@ -83,6 +84,8 @@ class App {
   void tab_leaves();
   void tab_soft();
   void tab_breeze();
+  void tab_shot();
+  void shot_canvas(float w, float h);
   void z_plot(float w, float h);
   void status_line();
   void close_modal();
@@ -136,6 +139,13 @@ class App {
   double drag_x0_ = 0, drag_y0_ = 0, drag_x1_ = 0, drag_y1_ = 0;
 
   std::unique_ptr<MaterialView> material_;  ///< the Material tab (material_view.h)
+  std::unique_ptr<ShotView> shot_view_;     ///< the Shot tab's lit shot (shot_view.h)
+  bool show_painting_ = false;              ///< the painting over the lit shot ("painting" view key)
+  float painting_opacity_ = 0.5f;
+  std::string shot_scene_ = "scene.toml", shot_camera_;
+  int shot_size_[2] = {0, 0};
+  Texture shot_paint_tex_;  ///< the painting alone (before the shot is rendered)
+  std::uint64_t shot_paint_images_ = ~std::uint64_t(0);
 
   // close / quit
   bool exit_ = false, ask_close_ = false, ask_open_guide_ = false;

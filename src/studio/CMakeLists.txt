@@ -5,6 +5,7 @@ add_library(chiaro_studio STATIC
   src/brush.cpp
   src/material_workspace.cpp
   src/culling.cpp
+  src/shot.cpp
 )
 target_include_directories(chiaro_studio PUBLIC include)
 target_link_libraries(chiaro_studio

@@ -23,6 +23,7 @@
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/exr.h"
 #include "chiaro/core/frames.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/json_reader.h"
@@ -38,6 +39,7 @@
 #include "chiaro/soften/outputs.h"
 #include "chiaro/soften/params.h"
 #include "chiaro/soften/soften.h"
+#include "chiaro/studio/shot.h"
 
 namespace chiaro::studio {
 
@@ -47,7 +49,7 @@ using nlohmann::json;
 ProjectPaths::ProjectPaths(const std::string& d)
     : dir(d), config(d + "/chiaro.toml"), guide(d + "/guide.png"), pattern(d + "/pattern.json"),
       region(d + "/region.png"), log(d + "/actions.json"), exports(d + "/out"), autosave(d + "/.autosave"),
-      lightview(d + "/lightview.png") {}
+      lightview(d + "/lightview.png"), shot(d + "/shot") {}
 
 void require_not_project_file(const ProjectPaths& paths, const std::string& path, const std::string& where) {
   const auto refuse = [&](const std::string& name) {
@@ -58,7 +60,9 @@ void require_not_project_file(const ProjectPaths& paths, const std::string& path
   const fs::path dir(paths.dir);
   for (const std::string& f : {paths.config, paths.guide, paths.pattern, paths.region, paths.log, paths.lightview,
                                (dir / "lightview.json").string(), (dir / "scene.toml").string(),
-                               (dir / "material.json").string()}) {
+                               (dir / "material.json").string(), (dir / "shot/shot.json").string(),
+                               (dir / "shot/painting.png").string(), (dir / "shot/weight.exr").string(),
+                               (dir / "shot/view.json").string(), (dir / "shot/render.exr").string()}) {
     if (same_file(path, f)) refuse(fs::path(f).filename().string());
   }
   // Anything inside .autosave (its path, normalised, starts with the folder's).
@@ -85,7 +89,8 @@ void check_view_action(const nlohmann::json& a) {
     fail(key, "\"" + text + "\" is not one of " + all);
   };
   static const std::set<std::string> booleans{"mask",           "outlines",        "play",      "breeze_on_canvas",
-                                              "soft_on_canvas", "level_of_detail", "auto_cull", "cull_all"};
+                                              "soft_on_canvas", "level_of_detail", "auto_cull", "cull_all",
+                                              "painting"};
   static const std::set<std::string> numbers{"size", "softness", "grey"};
   for (const auto& [key, v] : a.items()) {
     if (key == "do" || key == "iteration") continue;
@@ -120,6 +125,7 @@ constexpr const char* kGuideSource = "guide.png";  // as a CLI run in the projec
 constexpr std::size_t kMaxUndo = 200;
 constexpr double kPublishInterval = 1.0 / 60.0;  // seconds between published states during a run
 constexpr double kAutosaveInterval = 5.0;        // seconds between autosaves during a run
+constexpr float kShotUnpainted = 0.5f;           // a new (or cleared) shot painting: half the sun everywhere
 
 Error bad_action(const std::string& what) { return Error("studio action: " + what, ErrorKind::Input); }
 
@@ -298,6 +304,7 @@ struct Model {
   Image guide, region;
   Pattern pattern;
   std::vector<std::uint32_t> selection;
+  Image shot_painting;  ///< the Shot workspace's painting (empty: none); its pull-back is the guide
 };
 
 /// Brings `to`'s history up to `from` (the history of run `run_id`): appends the iterations
@@ -336,6 +343,11 @@ struct Studio::State {
   std::vector<IterationStats> history;
   std::uint64_t run_id = 0;  ///< changes whenever history is cleared (Document::run_id)
   Image lightview;           ///< the project's lightview.png (not part of the model: no undo)
+  // The Shot workspace (shot.h): the scene and camera (shot_open), the pull-back's weight and
+  // the camera picture (shot_render); not part of the model (the painting is).
+  std::unique_ptr<ShotScene> shot;
+  Image shot_weight;
+  ShotPicture shot_picture;
   std::string message;
   bool unsaved = false;
   json log = json::array();
@@ -390,6 +402,16 @@ struct Studio::State {
       d.guide = model.guide;
       d.region = model.region;
       d.lightview = lightview;
+      d.shot_open = shot != nullptr;
+      d.shot_camera = shot ? shot->setup().camera : std::string();
+      d.shot_width = shot ? shot->width() : 0;
+      d.shot_height = shot ? shot->height() : 0;
+      d.shot_painting = model.shot_painting;
+      d.shot_base = shot_picture.base;
+      d.shot_sun = shot_picture.sun_unmasked;
+      d.shot_uv = shot_picture.gobo_uv;
+      d.shot_wrap_black = shot_picture.wrap_black;
+      d.shot_nearest = shot_picture.nearest;
       ++d.images_version;
     }
     d.mask = std::move(mask);
@@ -468,11 +490,17 @@ struct Studio::State {
     if (!model.region.empty()) {
       files.stage(f.region, [&](const std::string& tmp) { write_image(tmp, model.region, PixelDepth::UInt8); });
     }
+    if (!model.shot_painting.empty()) {
+      fs::create_directories(f.shot);
+      files.stage(f.shot + "/painting.png",
+                  [&](const std::string& tmp) { write_image(tmp, model.shot_painting, PixelDepth::UInt16); });
+    }
     files.stage_text(f.config, toml_text(model.config));
     files.commit();
     std::error_code ec;
     if (!has_pattern) fs::remove(f.pattern, ec);
     if (model.region.empty()) fs::remove(f.region, ec);
+    if (model.shot_painting.empty()) fs::remove(f.shot + "/painting.png", ec);
   }
   void save_all() {
     write_model(*paths);
@@ -527,6 +555,10 @@ struct Studio::State {
       }
       m.region = Image(r.width, r.height, 1);
       for (std::size_t i = 0; i < m.region.pixels.size(); ++i) m.region.pixels[i] = r.pixels[i * r.channels] > 0 ? 1.f : 0.f;
+    }
+    if (fs::exists(f.shot + "/painting.png")) {
+      m.shot_painting = value_channel(read_image(f.shot + "/painting.png"));
+      quantise16(m.shot_painting);
     }
     return m;
   }
@@ -987,6 +1019,145 @@ struct Studio::State {
     export_files(r);
     return true;
   }
+  // --- the Shot workspace (docs/studio.md): a camera's view painted, pulled back into the guide ---
+  static json shot_setup_json(const ShotSetup& s) {
+    return json{{"format", "chiaro-studio-shot"}, {"scene", s.scene}, {"camera", s.camera},
+                {"size", {s.width, s.height}}, {"spp", s.spp}};
+  }
+  /// The shot's files that depend only on the scene, the camera and the sizes: shot.json,
+  /// weight.exr (n) and view.json (the plane), all or none.
+  void write_shot_files(const render::ShotGuide& g) {
+    fs::create_directories(paths->shot);
+    FileSet files;
+    Image w = g.weight;
+    w.channel_names = {"Y"};
+    files.stage(paths->shot + "/weight.exr", [&](const std::string& tmp) { write_exr(tmp, w, {false}); });
+    files.stage_text(paths->shot + "/view.json", render::light_view_to_json(shot->view_file("../guide.png")));
+    files.stage_text(paths->shot + "/shot.json", shot_setup_json(shot->setup()).dump(2) + "\n");
+    files.commit();
+  }
+  /// The shot as it stands (shot_open first; the guide still at the size it was opened at).
+  ShotScene& open_shot(const std::string& action) {
+    if (!shot) throw bad_action(action + ": no shot is open (shot_open first)");
+    if (shot->mask_width() != model.guide.width || shot->mask_height() != model.guide.height) {
+      throw bad_action(action + ": the guide is now " + std::to_string(model.guide.width) + "x" +
+                       std::to_string(model.guide.height) + ", the shot was opened at " +
+                       std::to_string(shot->mask_width()) + "x" + std::to_string(shot->mask_height()) +
+                       ": shot_open again");
+    }
+    return *shot;
+  }
+  /// The painting becomes the model's and its pull-back the guide (one undo step); a run goes
+  /// on with the new guide.
+  bool commit_shot(Image painting, const render::ShotGuide& g) {
+    checkpoint();
+    model.shot_painting = std::move(painting);
+    model.guide = g.guide;
+    model.guide.channel_names.clear();
+    quantise16(model.guide);
+    guide_saved = false;
+    unsaved = true;
+    rebuild_on_new_guide();
+    return true;
+  }
+  bool paint_shot(const std::string& action, Image painting) {
+    ShotScene& s = open_shot(action);
+    quantise16(painting);
+    const render::ShotGuide g = s.pull_back(painting);
+    return commit_shot(std::move(painting), g);
+  }
+  bool do_shot_open(const ActionReader& r) {
+    r.only({"scene", "camera", "size", "spp"});
+    ShotSetup setup;
+    setup.scene = r.string("scene", "");
+    setup.camera = r.string("camera", "");
+    setup.spp = r.integer("spp", 1, 1, render::kMaxSpp);
+    if (r.has("size")) {
+      const json& v = r.a.at("size");
+      if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer()) {
+        throw bad_action(r.where("size") + " must be [width, height] (integers)");
+      }
+      setup.width = std::clamp(v[0].get<int>(), 0, render::kMaxRenderSize + 1);
+      setup.height = std::clamp(v[1].get<int>(), 0, render::kMaxRenderSize + 1);
+      if (setup.width < 1 || setup.height < 1) throw bad_action(r.where("size") + " must be at least 1x1");
+    }
+    auto opened = std::make_unique<ShotScene>(paths->dir, setup, model.guide.width, model.guide.height, context);
+    if (setup.camera.empty()) setup.camera = opened->setup().camera;
+    // Keep the painting when it fits the camera's image; else a new, unpainted (grey) one.
+    Image painting = model.shot_painting;
+    if (painting.width != opened->width() || painting.height != opened->height()) {
+      painting = Image(opened->width(), opened->height(), 1, kShotUnpainted);
+    }
+    quantise16(painting);
+    const render::ShotGuide g = opened->pull_back(painting);
+    shot = std::move(opened);
+    shot_picture = ShotPicture();
+    shot_weight = g.weight;
+    write_shot_files(g);
+    return commit_shot(std::move(painting), g);
+  }
+  bool do_shot_render(const ActionReader& r) {
+    r.only({});
+    ShotScene& s = open_shot(r.name);
+    ShotPicture p = s.picture();
+    fs::create_directories(paths->shot);
+    render::write_aov_exr(paths->shot + "/render.exr", s.aovs(), false);
+    shot_picture = std::move(p);
+    return true;
+  }
+  bool do_shot_stroke(const ActionReader& r) {
+    r.only({"points", "size", "softness", "value"});
+    const auto points = r.points("points");
+    const double size = r.number("size", 0, 0.5, 4096, true);
+    const double softness = r.number("softness", 0.5, 0, 1);
+    const float value = float(r.number("value", 1.0, 0, 1, true));
+    const ShotScene& s = open_shot(r.name);
+    Image painting = model.shot_painting;  // (none after undoing shot_open: a new one)
+    if (painting.width != s.width() || painting.height != s.height()) {
+      painting = Image(s.width(), s.height(), 1, kShotUnpainted);
+    }
+    paint_stroke(painting, points, size, softness, value);
+    return paint_shot(r.name, std::move(painting));
+  }
+  bool do_shot_fill(const ActionReader& r) {
+    r.only({"value"});
+    const float value = float(r.number("value", 0, 0, 1, true));
+    const ShotScene& s = open_shot(r.name);
+    return paint_shot(r.name, Image(s.width(), s.height(), 1, value));
+  }
+  bool do_shot_clear(const ActionReader& r) {
+    r.only({});
+    const ShotScene& s = open_shot(r.name);
+    return paint_shot(r.name, Image(s.width(), s.height(), 1, kShotUnpainted));
+  }
+  /// A project with shot/shot.json: the shot opened again (its picture rendered again) as the
+  /// session that wrote it left it; a failure is a message, not an error.
+  void reopen_shot() {
+    const std::string file = paths->shot + "/shot.json";
+    if (!fs::exists(file)) return;
+    try {
+      const json j = read_json_file(file);
+      ShotSetup setup;
+      if (!j.is_object() || j.value("format", "") != "chiaro-studio-shot") throw Error(file + ": not a studio shot file");
+      setup.scene = j.at("scene").get<std::string>();
+      setup.camera = j.at("camera").get<std::string>();
+      setup.width = j.at("size").at(0).get<int>();
+      setup.height = j.at("size").at(1).get<int>();
+      setup.spp = std::clamp(j.at("spp").get<int>(), 1, render::kMaxSpp);
+      auto opened = std::make_unique<ShotScene>(paths->dir, setup, model.guide.width, model.guide.height, context);
+      if (model.shot_painting.width != opened->width() || model.shot_painting.height != opened->height()) {
+        model.shot_painting = Image(opened->width(), opened->height(), 1, kShotUnpainted);
+        quantise16(model.shot_painting);
+      }
+      shot_weight = opened->pull_back(model.shot_painting).weight;
+      if (fs::exists(paths->shot + "/render.exr")) shot_picture = opened->picture();
+      shot = std::move(opened);
+    } catch (const std::exception& e) {
+      shot.reset();
+      message = std::string("the shot could not be opened again: ") + e.what();
+    }
+  }
+
   bool do_lightview(const ActionReader& r) {
     r.only({"scene", "spp"});
     render_lightview(r.string("scene", ""), r.integer("spp", 1, 1, 1 << 16));
@@ -1177,6 +1348,11 @@ struct Studio::State {
         {{"save", U::None, R::Apply, "writes the project's files and removes the autosave"}, &State::do_save},
         {{"discard", U::None, R::Apply, "closing without saving: removes the autosave"}, &State::do_discard},
         {{"lightview", U::None, R::Apply, "renders the light view into lightview.png"}, &State::do_lightview},
+        {{"shot_open", U::Step, R::Apply, "opens the Shot workspace on a camera of a scene; the guide becomes the pull-back"}, &State::do_shot_open},
+        {{"shot_render", U::None, R::Apply, "renders the camera picture (and its AOVs) that the Shot tab re-lights live"}, &State::do_shot_render},
+        {{"shot_stroke", U::Step, R::Apply, "paints the shot with the brush; the guide becomes its pull-back"}, &State::do_shot_stroke},
+        {{"shot_fill", U::Step, R::Apply, "fills the shot's painting with one value"}, &State::do_shot_fill},
+        {{"shot_clear", U::Step, R::Apply, "the shot's painting back to unpainted (mid-grey)"}, &State::do_shot_clear},
         {{"export", U::None, R::Apply, "writes the pattern, a mask, the soft mask, frames or the video"}, &State::do_export},
         {{"view", U::None, R::App, "the app's own view state"}, &State::do_view},
         {{"screenshot", U::None, R::App, "the app writes the window to a file"}, &State::do_screenshot},
@@ -1266,6 +1442,7 @@ Studio::Studio(const std::string& dir, ExecutionContext& context, Mode mode)
   s.paths = &paths_;
   s.mode = mode;
   s.open_project();
+  s.reopen_shot();
   s.material = std::make_unique<MaterialWorkspace>(dir, context);
   try {
     s.material->open_existing();
@@ -1362,6 +1539,16 @@ bool Studio::snapshot(Document& out) const {
     out.guide = d.guide;
     out.region = d.region;
     out.lightview = d.lightview;
+    out.shot_open = d.shot_open;
+    out.shot_camera = d.shot_camera;
+    out.shot_width = d.shot_width;
+    out.shot_height = d.shot_height;
+    out.shot_painting = d.shot_painting;
+    out.shot_base = d.shot_base;
+    out.shot_sun = d.shot_sun;
+    out.shot_uv = d.shot_uv;
+    out.shot_wrap_black = d.shot_wrap_black;
+    out.shot_nearest = d.shot_nearest;
     out.images_version = d.images_version;
   }
   out.mask = d.mask;

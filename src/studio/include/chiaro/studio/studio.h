@@ -10,6 +10,10 @@
 //   lightview.png the scene seen from the sun at the guide's size, shown under the guide
 //                 (+ lightview.json), as `chiaro lightview` writes them (the lightview action)
 //   actions.json  the action log
+//   shot/         the Shot workspace (docs/studio.md): shot.json (the scene, camera and sizes
+//                 shot_open chose), painting.png (the painting over the camera's view, 16-bit),
+//                 weight.exr and view.json (the pull-back's weight n and plane), render.exr
+//                 (shot_render's camera picture with its AOVs)
 //   out/          exports (masks, frames, video)
 //   .autosave/    unsaved work of an interactive session (the same four files), written after
 //                 every action (every 5 s during a run) and removed by a save or a discard;
@@ -56,6 +60,7 @@ struct ProjectPaths {
   std::string dir, config, guide, pattern, region, log, exports;
   std::string autosave;  ///< ".autosave": the same files for unsaved work (interactive sessions)
   std::string lightview;  ///< lightview.png (and lightview.json beside it), shown under the guide
+  std::string shot;       ///< shot/: the Shot workspace's files
 };
 
 /// Throws chiaro::Error (Input) when `path` is one of the project's own files, which no
@@ -70,8 +75,9 @@ void require_not_project_file(const ProjectPaths& paths, const std::string& path
 /// string keys take, checked by the model in every mode, so that a log the app would refuse
 /// is refused headless too: "tab" (kViewTabs), "tool" (kViewTools), "brush" (kViewBrushes);
 /// booleans "mask", "outlines", "play", "breeze_on_canvas", "soft_on_canvas",
-/// "level_of_detail", "auto_cull", "cull_all"; finite numbers "size", "softness", "grey".
-inline constexpr const char* kViewTabs[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze", "material"};
+/// "level_of_detail", "auto_cull", "cull_all", "painting" (the Shot tab shows the painting
+/// over the lit shot); finite numbers "size", "softness", "grey".
+inline constexpr const char* kViewTabs[] = {"guide", "optimise", "parameters", "leaves", "soft", "breeze", "material", "shot"};
 inline constexpr const char* kViewTools[] = {"select", "box", "lasso", "move", "add", "region_box", "region_brush"};
 inline constexpr const char* kViewBrushes[] = {"white", "black", "grey"};
 /// Throws chiaro::Error (Input) naming the key for a "view" action with an unknown key or a
@@ -99,6 +105,16 @@ struct Document {
   Image region;  ///< 1 channel at the guide's size, 1 inside / 0 outside; empty = none
   Image mask;    ///< the current pattern's sharp mask at the guide's size (0 = shadow)
   Image lightview;  ///< lightview.png as read (sRGB-encoded RGB), any size; empty = none
+
+  // The Shot workspace (docs/studio.md): copied with the images (images_version).
+  bool shot_open = false;
+  std::string shot_camera;  ///< the camera shot_open chose
+  int shot_width = 0, shot_height = 0;  ///< the camera image (= the painting)
+  Image shot_painting;      ///< 1 channel, the camera image's size; empty = no shot
+  /// The camera picture (shot_render; empty before): RGB linear base (beauty − sun),
+  /// sun_unmasked and gobo_uv (u, v, share) — the lit shot is base + sun_unmasked × mask(uv).
+  Image shot_base, shot_sun, shot_uv;
+  bool shot_wrap_black = false, shot_nearest = false;
 
   Pattern pattern;  ///< shapes, instances (with layer, colour, locked), z, iterations
   std::vector<std::uint32_t> selection;  ///< indices into pattern.instances, ascending
