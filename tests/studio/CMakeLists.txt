@@ -13,6 +13,11 @@ add_test(NAME studio.screenshots_lightview
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_SOURCE_DIR}/screenshots_lightview.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
     ${CMAKE_CURRENT_BINARY_DIR}/screenshots_lightview lightview)
+# The Shot workspace: the built-in scene's camera painted, then the lit shot live (shot_*).
+add_test(NAME studio.screenshots_shot
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/screenshots.sh $<TARGET_FILE:chiaro-studio>
+    ${CMAKE_CURRENT_SOURCE_DIR}/screenshots_shot.json ${CMAKE_CURRENT_SOURCE_DIR}/ref
+    ${CMAKE_CURRENT_BINARY_DIR}/screenshots_shot shot_painting shot_lit)
 add_test(NAME studio.corrupt_inputs
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_inputs.sh $<TARGET_FILE:chiaro-studio>
     ${CMAKE_CURRENT_BINARY_DIR}/corrupt_inputs)
@@ -37,5 +42,5 @@ add_test(NAME studio.material_textured
     ${CMAKE_CURRENT_SOURCE_DIR}/ref ${CMAKE_CURRENT_BINARY_DIR}/material_textured)
 add_test(NAME studio.material_input
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/material_input.sh $<TARGET_FILE:chiaro-studio> ${CMAKE_CURRENT_BINARY_DIR}/material_input)
-set_tests_properties(studio.examples studio.material studio.material_textured studio.material_input studio.screenshots studio.screenshots_lightview studio.corrupt_inputs studio.cli studio.ui_input studio.close_dialog studio.leaf_input studio.breeze_playback PROPERTIES
+set_tests_properties(studio.examples studio.material studio.material_textured studio.material_input studio.screenshots studio.screenshots_lightview studio.screenshots_shot studio.corrupt_inputs studio.cli studio.ui_input studio.close_dialog studio.leaf_input studio.breeze_playback PROPERTIES
   LABELS studio SKIP_RETURN_CODE 77 TIMEOUT 180)
