@@ -62,6 +62,8 @@ class App {
   double breeze_fps() const { return breeze_playing_ ? breeze_fps_ : 0.0; }
   /// The breeze frame numbers shown so far, in order (the last 100000; for tests).
   const std::vector<int>& breeze_frames_shown() const { return breeze_shown_; }
+  /// The masks the Shot tab uploaded so far (each re-lit the shot once; for the benchmark).
+  std::uint64_t shot_mask_uploads() const { return shot_view_->mask_uploads(); }
   /// Where guide pixel (x, y) was drawn on the screen in the last frame (for synthetic
   /// input in tests); false before the canvas was drawn.
   bool guide_to_screen(double x, double y, float& sx, float& sy) const;

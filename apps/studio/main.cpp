@@ -71,6 +71,7 @@ struct FrameStats {
   std::vector<double> refresh_ms, build_ms;  ///< snapshot + textures; ImGui frame built (the rest: GL draw + swap)
   double breeze_fps = 0.0;  ///< the last figure while the breeze played
   std::vector<int> breeze_frames;  ///< the breeze frame numbers shown, in order
+  std::uint64_t shot_mask_uploads = 0;  ///< masks the Shot tab uploaded (each one re-lit the shot)
   void write(const std::string& path, double iterations_per_s, int threads) const {
     json j{{"frames", all_work_ms.size()},
            {"running_frames", work_ms.size()},
@@ -84,6 +85,7 @@ struct FrameStats {
            {"iterations_per_s", iterations_per_s},
            {"breeze_fps", breeze_fps},
            {"breeze_frames", breeze_frames},
+           {"shot_mask_uploads", shot_mask_uploads},
            {"threads", threads}};
     chiaro::write_text_file(path, j.dump(2) + "\n");
   }
@@ -359,6 +361,7 @@ int run_window(const Options& o, chiaro::ExecutionContext& ctx) {
   }
   FrameStats stats = run_frames(o, studio, app, painter, steps);
   stats.breeze_frames = app.breeze_frames_shown();
+  stats.shot_mask_uploads = app.shot_mask_uploads();
   if (!o.frame_stats.empty()) stats.write(o.frame_stats, app.document().iterations_per_s, ctx.threads());
   // The worker applies what is queued (a Save or Discard of the close dialog) before the
   // Studio goes: stop a run, then wait for the queue.

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,40 +18,50 @@ namespace chiaro::studio_app {
 
 namespace {
 
-// One triangle over the framebuffer; texture row 0 = the image's top row, so the picture's
-// top is drawn at the framebuffer's top (ImGui shows it with v flipped, as the material view).
-const char* kVertex = R"(#version 330 core
-out vec2 v_st;
+// One triangle over the framebuffer; the picture's top row is drawn at the framebuffer's top
+// (ImGui shows it with v flipped, as the material view).
+const char* kVertex = R"(
 void main() {
   vec2 p = vec2(float((gl_VertexID & 1) << 2) - 1.0, float((gl_VertexID & 2) << 1) - 1.0);
-  v_st = vec2((p.x + 1.0) * 0.5, (1.0 - p.y) * 0.5);
   gl_Position = vec4(p, 0.0, 1.0);
 }
 )";
 
-// base + sun_unmasked × mask(gobo_uv) (docs/scene.md: the STMap re-light; gobo_uv.B = 0 where
-// no sample looked the mask up), then the sRGB encoding of render::beauty_srgb; the painting
-// over it at `painting` opacity.
-const char* kFragment = R"(#version 330 core
-in vec2 v_st;
-uniform sampler2D base, sun, uv, mask, paint;
+// base + sun_unmasked × mask(gobo_uv) (docs/scene.md: the STMap re-light), encoded sRGB.
+// Software GL (llvmpipe) fills every fragment on the CPU, so each camera pixel is packed
+// once, on upload, into one RGBA32UI texel read with one unfiltered fetch (the framebuffer is
+// the camera image, pixel for pixel): R = lit0 = srgb(base) (8-bit RGB) and, in its top
+// byte, 255 where a sample looked the mask up (gobo_uv.B > 0, inside the plane for wrap
+// "black"); G = lit1 = srgb(base + sun_unmasked); B = u, v (16 bits each); A = the painting
+// (8 bits). The shader mixes lit0 and lit1 by t = mask(u, v): exactly srgb(base +
+// sun_unmasked × t) for t = 0 and 1 (a sharp mask; in between, at a leaf's edge, the mix is
+// in display space). Two fetches (the pixel and the mask) and no pow per fragment.
+const char* kFragment = R"(
+uniform usampler2D pix;
+uniform sampler2D mask;
+uniform int height;
+#if PAINT
 uniform float painting;
-uniform int wrap_black;
+#endif
 out vec4 colour;
-vec3 srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
+vec3 rgb(uint w) { return vec3(float(w & 255u), float((w >> 8) & 255u), float((w >> 16) & 255u)) * (1.0 / 255.0); }
 void main() {
-  vec3 g = texture(uv, v_st).rgb;
-  vec2 m = vec2(g.r, 1.0 - g.g);
-  float inside = (wrap_black == 1 && (m.x < 0.0 || m.x > 1.0 || m.y < 0.0 || m.y > 1.0)) ? 0.0 : 1.0;
-  float t = g.b > 0.0 ? texture(mask, m).r * inside : 0.0;
-  vec3 c = srgb(texture(base, v_st).rgb + texture(sun, v_st).rgb * t);
-  float p = texture(paint, v_st).r;
-  colour = vec4(mix(c, vec3(p), painting), 1.0);
+  uvec4 p = texelFetch(pix, ivec2(int(gl_FragCoord.x), height - 1 - int(gl_FragCoord.y)), 0);
+  vec2 m = vec2(float(p.b & 65535u), 65535.0 - float(p.b >> 16)) * (1.0 / 65535.0);
+  float t = (p.r >> 24) != 0u ? texture(mask, m).r : 0.0;
+  vec3 c = mix(rgb(p.r), rgb(p.g), t);
+#if PAINT
+  c = mix(c, vec3(float(p.a) * (1.0 / 255.0)), painting);
+#endif
+  colour = vec4(c, 1.0);
 }
 )";
+
+std::uint8_t srgb_byte(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  const float e = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+  return std::uint8_t(std::lround(e * 255.0f));
+}
 
 void require_built(GLuint object, bool program) {
   GLint ok = 0;
@@ -62,9 +74,10 @@ void require_built(GLuint object, bool program) {
   throw Error(std::string("shot view: ") + (program ? "shader program: " : "shader: ") + log);
 }
 
-GLuint compile(GLenum kind, const char* src) {
+GLuint compile(GLenum kind, const char* prelude, const char* src) {
   const GLuint s = glCreateShader(kind);
-  glShaderSource(s, 1, &src, nullptr);
+  const char* parts[2] = {prelude, src};
+  glShaderSource(s, 2, parts, nullptr);
   glCompileShader(s);
   require_built(s, false);
   return s;
@@ -73,51 +86,72 @@ GLuint compile(GLenum kind, const char* src) {
 }  // namespace
 
 struct ShotView::Gl {
-  GLuint program = 0, vao = 0, fbo = 0, colour = 0;
-  GLuint tex[5] = {0, 0, 0, 0, 0};  // base, sun, uv, mask, paint
+  GLuint program[2] = {0, 0}, vao = 0;  // program[1]: with the painting over it
+  // Two framebuffers in turn: a re-light draws into the one the last frame did not show, so
+  // it never waits for llvmpipe to finish reading it.
+  GLuint fbos[2] = {0, 0}, colours[2] = {0, 0};
+  int shown = 0;
+  GLuint tex[2] = {0, 0};  // the packed pixels, the mask shown
+  // Masks are uploaded round-robin into three textures, so that an upload never waits for
+  // llvmpipe to finish a frame that still reads the previous one.
+  GLuint masks[3] = {0, 0, 0};
+  int next_mask = 0, mask_w = 0, mask_h = 0;
+  std::vector<std::uint32_t> packed;  // as uploaded (the painting byte is replaced on its own)
   int w = 0, h = 0;
-  bool picture = false, wrap_black = false, nearest = false;
+  bool picture = false, nearest = false;
 
-  Gl() {
-    const GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
-    program = glCreateProgram();
-    glAttachShader(program, vs);
-    glAttachShader(program, fs);
-    glLinkProgram(program);
+  static GLuint link(bool paint) {
+    const char* prelude = paint ? "#version 330 core\n#define PAINT 1\n" : "#version 330 core\n#define PAINT 0\n";
+    const GLuint vs = compile(GL_VERTEX_SHADER, prelude, kVertex), fs = compile(GL_FRAGMENT_SHADER, prelude, kFragment);
+    const GLuint p = glCreateProgram();
+    glAttachShader(p, vs);
+    glAttachShader(p, fs);
+    glLinkProgram(p);
     glDeleteShader(vs);
     glDeleteShader(fs);
-    require_built(program, true);
+    require_built(p, true);
+    return p;
+  }
+  Gl() {
+    program[0] = link(false);
+    program[1] = link(true);
     glGenVertexArrays(1, &vao);
-    glGenTextures(5, tex);
-    glGenFramebuffers(1, &fbo);
-    glGenTextures(1, &colour);
+    glGenTextures(2, tex);
+    glGenTextures(3, masks);
+    glGenFramebuffers(2, fbos);
+    glGenTextures(2, colours);
   }
   ~Gl() {
-    glDeleteTextures(5, tex);
-    glDeleteTextures(1, &colour);
-    glDeleteFramebuffers(1, &fbo);
+    glDeleteTextures(1, tex);
+    glDeleteTextures(3, masks);
+    glDeleteTextures(2, colours);
+    glDeleteFramebuffers(2, fbos);
     glDeleteVertexArrays(1, &vao);
-    glDeleteProgram(program);
+    glDeleteProgram(program[0]);
+    glDeleteProgram(program[1]);
   }
-  static void upload(GLuint t, const Image& im, GLint internal, GLenum format, bool linear) {
+  static void upload(GLuint t, int width, int height, const void* data, GLint internal, GLenum format, GLenum type,
+                     bool linear) {
     glBindTexture(GL_TEXTURE_2D, t);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, linear ? GL_LINEAR : GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, linear ? GL_LINEAR : GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexImage2D(GL_TEXTURE_2D, 0, internal, im.width, im.height, 0, format, GL_FLOAT, im.pixels.data());
+    glTexImage2D(GL_TEXTURE_2D, 0, internal, width, height, 0, format, type, data);
   }
   void target(int width, int height) {
     if (w == width && h == height) return;
-    glBindTexture(GL_TEXTURE_2D, colour);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     GLint prev = 0;
     glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colour, 0);
+    for (int i = 0; i < 2; ++i) {
+      glBindTexture(GL_TEXTURE_2D, colours[i]);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glBindFramebuffer(GL_FRAMEBUFFER, fbos[i]);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colours[i], 0);
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, GLuint(prev));
     w = width;
     h = height;
@@ -131,17 +165,19 @@ struct ShotView::Gl {
     const GLboolean blend = glIsEnabled(GL_BLEND), scissor = glIsEnabled(GL_SCISSOR_TEST);
     glDisable(GL_BLEND);
     glDisable(GL_SCISSOR_TEST);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    shown = 1 - shown;
+    glBindFramebuffer(GL_FRAMEBUFFER, fbos[shown]);
     glViewport(0, 0, w, h);
-    glUseProgram(program);
-    const char* names[5] = {"base", "sun", "uv", "mask", "paint"};
-    for (int i = 0; i < 5; ++i) {
+    const GLuint P = program[painting > 0.0f ? 1 : 0];
+    glUseProgram(P);
+    const char* names[2] = {"pix", "mask"};
+    for (int i = 0; i < 2; ++i) {
       glActiveTexture(GLenum(GL_TEXTURE0 + i));
       glBindTexture(GL_TEXTURE_2D, tex[i]);
-      glUniform1i(glGetUniformLocation(program, names[i]), i);
+      glUniform1i(glGetUniformLocation(P, names[i]), i);
     }
-    glUniform1f(glGetUniformLocation(program, "painting"), painting);
-    glUniform1i(glGetUniformLocation(program, "wrap_black"), wrap_black ? 1 : 0);
+    glUniform1i(glGetUniformLocation(P, "height"), h);
+    if (painting > 0.0f) glUniform1f(glGetUniformLocation(P, "painting"), painting);
     glBindVertexArray(vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);
@@ -168,14 +204,33 @@ void ShotView::refresh(const studio::Document& doc) {
     g.picture = doc.shot_open && !doc.shot_base.empty() && doc.shot_base.width == doc.shot_width &&
                 doc.shot_base.height == doc.shot_height;
     if (g.picture) {
-      g.target(doc.shot_width, doc.shot_height);
-      Gl::upload(g.tex[0], doc.shot_base, GL_RGB32F, GL_RGB, false);
-      Gl::upload(g.tex[1], doc.shot_sun, GL_RGB32F, GL_RGB, false);
-      Gl::upload(g.tex[2], doc.shot_uv, GL_RGB32F, GL_RGB, false);
-      g.wrap_black = doc.shot_wrap_black;
+      const int W = doc.shot_width, H = doc.shot_height;
+      const std::size_t n = std::size_t(W) * std::size_t(H);
+      g.packed.assign(n * 4, 0);
+      const bool painted = doc.shot_painting.width == W && doc.shot_painting.height == H;
+      for (std::size_t i = 0; i < n; ++i) {
+        const float* b = &doc.shot_base.pixels[i * 3];
+        const float* s = &doc.shot_sun.pixels[i * 3];
+        const float* uv = &doc.shot_uv.pixels[i * 3];
+        std::uint32_t lit0 = 0, lit1 = 0;
+        for (int c = 0; c < 3; ++c) {
+          lit0 |= std::uint32_t(srgb_byte(b[c])) << (8 * c);
+          lit1 |= std::uint32_t(srgb_byte(b[c] + s[c])) << (8 * c);
+        }
+        const bool outside = doc.shot_wrap_black && (uv[0] < 0 || uv[0] > 1 || uv[1] < 0 || uv[1] > 1);
+        if (uv[2] > 0.0f && !outside) lit0 |= 255u << 24;
+        const auto q = [](float v) { return std::uint32_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)); };
+        g.packed[i * 4 + 0] = lit0;
+        g.packed[i * 4 + 1] = lit1;
+        g.packed[i * 4 + 2] = q(uv[0]) | (q(uv[1]) << 16);
+        g.packed[i * 4 + 3] =
+            painted ? std::uint32_t(std::lround(std::clamp(doc.shot_painting.pixels[i], 0.0f, 1.0f) * 255.0f)) : 0u;
+      }
+      g.target(W, H);
+      Gl::upload(g.tex[0], W, H, g.packed.data(), GL_RGBA32UI, GL_RGBA_INTEGER, GL_UNSIGNED_INT, false);
+      if (g.nearest != doc.shot_nearest) shown_mask_ = Image();  // the mask's filter changes: upload it again
       g.nearest = doc.shot_nearest;
     }
-    if (!doc.shot_painting.empty()) Gl::upload(g.tex[4], doc.shot_painting, GL_R32F, GL_RED, true);
     dirty_ = true;
   }
   // Only the mask moves during a run: upload it alone, and only when it changed.
@@ -184,12 +239,26 @@ void ShotView::refresh(const studio::Document& doc) {
                     m.pixels == shown_mask_.pixels;
   if (!same && !m.empty()) {
     shown_mask_ = m;
-    Image r = m;
-    if (r.channels != 1) {  // (the sharp mask has one channel)
-      r = Image(m.width, m.height, 1);
-      for (std::size_t i = 0; i < r.pixels.size(); ++i) r.pixels[i] = m.pixels[i * std::size_t(m.channels)];
+    // 8 bits: the sharp mask is 0 or 1 (a leaf's edge anti-aliased); edges clamped and the
+    // scene's filter, as the renderer reads it.
+    std::vector<std::uint8_t> r(std::size_t(m.width) * std::size_t(m.height));
+    for (std::size_t i = 0; i < r.size(); ++i)
+      r[i] = std::uint8_t(std::lround(std::clamp(m.pixels[i * std::size_t(m.channels)], 0.0f, 1.0f) * 255.0f));
+    Gl& g = *gl_;
+    const GLuint t = g.masks[g.next_mask];
+    g.next_mask = (g.next_mask + 1) % 3;
+    if (g.mask_w != m.width || g.mask_h != m.height) {  // a new size: allocate the three
+      for (GLuint k : g.masks) Gl::upload(k, m.width, m.height, nullptr, GL_R8, GL_RED, GL_UNSIGNED_BYTE, !g.nearest);
+      g.mask_w = m.width;
+      g.mask_h = m.height;
     }
-    Gl::upload(gl_->tex[3], r, GL_R32F, GL_RED, !gl_->nearest);  // edges clamped, the scene's filter: as the renderer reads it
+    glBindTexture(GL_TEXTURE_2D, t);
+    const GLint filter = g.nearest ? GL_NEAREST : GL_LINEAR;
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, m.width, m.height, GL_RED, GL_UNSIGNED_BYTE, r.data());
+    g.tex[1] = t;
     ++mask_uploads_;
     dirty_ = true;
   }
@@ -202,7 +271,7 @@ unsigned ShotView::draw(float painting) {
     dirty_ = false;
     drawn_painting_ = painting;
   }
-  return gl_->colour;
+  return gl_->colours[gl_->shown];
 }
 
 double ShotView::draw_timed(float painting) {
