@@ -151,6 +151,32 @@ TEST(StudioShot, AReplayWritesTheSameFiles) {
   EXPECT_FLOAT_EQ(d.shot_painting.at(40, 4), 0.0f);
 }
 
+// The shot's guide fits with its weight n: the same guide loaded as an image (no weight)
+// gives another pattern from the same seed and iterations.
+TEST(StudioShot, TheShotFitsWithItsWeight) {
+  test::TempDir dir;
+  const std::string project = shot_project(dir, "p");
+  Studio s(project, test::context(2), Studio::Mode::Replay);
+  s.replay(json::parse(R"([
+    {"do": "new", "width": 32, "height": 32, "value": 0.5},
+    {"do": "shot_open", "scene": "scene.toml", "camera": "main"},
+    {"do": "shot_fill", "value": 0},
+    {"do": "shot_stroke", "points": [[10, 20], [40, 20]], "size": 10, "softness": 0, "value": 1},
+    {"do": "start", "fresh": true, "iterations": 8}, {"do": "wait"},
+    {"do": "export", "what": "pattern", "path": "out/weighted.json"},
+    {"do": "save"},
+    {"do": "load_guide", "path": "guide.png"},
+    {"do": "start", "fresh": true, "iterations": 8}, {"do": "wait"},
+    {"do": "export", "what": "pattern", "path": "out/plain.json"}
+  ])"));
+  Document d;
+  s.snapshot(d);
+  const json weighted = json::parse(test::read_file(project + "/out/weighted.json"));
+  const json plain = json::parse(test::read_file(project + "/out/plain.json"));
+  EXPECT_EQ(weighted.at("guide"), plain.at("guide"));  // the same guide (its hash) ...
+  EXPECT_NE(weighted.at("instances"), plain.at("instances"));  // ... fitted another way
+}
+
 // The lit shot the app draws (studio::relight: the shader's arithmetic) is the ray-traced
 // render through the same mask: at 1 spp the render's sun is sun_unmasked × mask(gobo_uv)
 // (bilinear, as the renderer reads it) except within half a texel of the plane's edge.

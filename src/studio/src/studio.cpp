@@ -305,6 +305,7 @@ struct Model {
   Pattern pattern;
   std::vector<std::uint32_t> selection;
   Image shot_painting;  ///< the Shot workspace's painting (empty: none); its pull-back is the guide
+  bool guide_from_shot = false;  ///< the guide is the shot's pull-back: the optimiser takes its weight n
 };
 
 /// Brings `to`'s history up to `from` (the history of run `run_id`): appends the iterations
@@ -658,6 +659,10 @@ struct Studio::State {
                                                    std::move(soft));
     if (continuing) continue_pattern(*optimizer, model.pattern, paths->pattern);
     if (!region.empty()) optimizer->set_region(region);
+    // The shot's pull-back fits with its weight n (docs/shot.md): where the camera sees more.
+    if (model.guide_from_shot && shot && shot_weight.width == a.params.width && shot_weight.height == a.params.height) {
+      optimizer->set_weight(shot_weight);
+    }
   }
 
   /// `budget` > 0: the run ends after that many iterations (besides the parameters' criteria).
@@ -867,6 +872,7 @@ struct Studio::State {
     ResolvedGuide g = resolve_guide(path, model.guide.width, model.guide.height, &context);
     checkpoint();
     model.guide = std::move(g.image);
+    model.guide_from_shot = false;
     quantise16(model.guide);
     guide_saved = false;
     unsaved = true;
@@ -879,6 +885,7 @@ struct Studio::State {
     quantise16(guide);
     checkpoint();
     model.guide = std::move(guide);
+    model.guide_from_shot = false;
     guide_saved = false;
     unsaved = true;
     if (reoptimise > 0) {
@@ -1052,6 +1059,7 @@ struct Studio::State {
   bool commit_shot(Image painting, const render::ShotGuide& g) {
     checkpoint();
     model.shot_painting = std::move(painting);
+    model.guide_from_shot = true;
     model.guide = g.guide;
     model.guide.channel_names.clear();
     quantise16(model.guide);
@@ -1145,6 +1153,7 @@ struct Studio::State {
       setup.height = j.at("size").at(1).get<int>();
       setup.spp = std::clamp(j.at("spp").get<int>(), 1, render::kMaxSpp);
       auto opened = std::make_unique<ShotScene>(paths->dir, setup, model.guide.width, model.guide.height, context);
+      model.guide_from_shot = !model.shot_painting.empty();  // (as saved: a guide painted after it is not told apart)
       if (model.shot_painting.width != opened->width() || model.shot_painting.height != opened->height()) {
         model.shot_painting = Image(opened->width(), opened->height(), 1, kShotUnpainted);
         quantise16(model.shot_painting);
