@@ -114,13 +114,12 @@ Image relight(const ShotPicture& p, const Image& mask) {
         if (!(p.wrap_black && (mu < 0 || mu > 1 || mv < 0 || mv > 1))) {
           if (p.nearest) {
             t = texel(int(std::floor(mu * float(W))), int(std::floor(mv * float(H))));
-          } else {
-          // bilinear between texel centres, edges clamped (GL_LINEAR, GL_CLAMP_TO_EDGE)
-          const float fx = mu * float(W) - 0.5f, fy = mv * float(H) - 0.5f;
-          const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-          const float ax = fx - float(x0), ay = fy - float(y0);
-          t = (texel(x0, y0) * (1 - ax) + texel(x0 + 1, y0) * ax) * (1 - ay) +
-              (texel(x0, y0 + 1) * (1 - ax) + texel(x0 + 1, y0 + 1) * ax) * ay;
+          } else {  // bilinear between texel centres, edges clamped (GL_LINEAR, GL_CLAMP_TO_EDGE)
+            const float fx = mu * float(W) - 0.5f, fy = mv * float(H) - 0.5f;
+            const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+            const float ax = fx - float(x0), ay = fy - float(y0);
+            t = (texel(x0, y0) * (1 - ax) + texel(x0 + 1, y0) * ax) * (1 - ay) +
+                (texel(x0, y0 + 1) * (1 - ax) + texel(x0 + 1, y0 + 1) * ax) * ay;
           }
         }
       }
