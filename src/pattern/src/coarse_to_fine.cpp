@@ -45,28 +45,35 @@ BoxWeights box_weights(int n, int m) {
   return w;
 }
 
-/// The quantised guide (width x height, 0..65535) averaged over areas onto w x h <= it.
-Image downsample_guide(const std::vector<std::uint16_t>& guide_q, int width, int height, int w, int h) {
+/// The quantised guide (width x height, 0..65535) averaged over areas onto w x h <= it, in
+/// bands of rows on `pool` (each value summed as in sequence: the same bytes for any thread count).
+Image downsample_guide(const std::vector<std::uint16_t>& guide_q, int width, int height, int w, int h, ThreadPool& pool) {
   const BoxWeights bx = box_weights(width, w), by = box_weights(height, h);
+  constexpr int kRows = 32;
+  auto bands = [&](int n) { return std::size_t((n + kRows - 1) / kRows); };
   std::vector<double> rows(std::size_t(w) * height);  // horizontal pass, then vertical
-  for (int y = 0; y < height; ++y) {
-    const std::uint16_t* src = guide_q.data() + std::size_t(y) * width;
-    for (int x = 0; x < w; ++x) {
-      double v = 0;
-      const double* wt = bx.weights.data() + bx.at[std::size_t(x)];
-      for (int k = 0; k < bx.count[std::size_t(x)]; ++k) v += wt[k] * double(src[bx.first[std::size_t(x)] + k]);
-      rows[std::size_t(y) * w + x] = v;
+  pool.parallel_for(bands(height), [&](std::size_t b, int) {
+    for (int y = int(b) * kRows; y < std::min(height, int(b + 1) * kRows); ++y) {
+      const std::uint16_t* src = guide_q.data() + std::size_t(y) * width;
+      for (int x = 0; x < w; ++x) {
+        double v = 0;
+        const double* wt = bx.weights.data() + bx.at[std::size_t(x)];
+        for (int k = 0; k < bx.count[std::size_t(x)]; ++k) v += wt[k] * double(src[bx.first[std::size_t(x)] + k]);
+        rows[std::size_t(y) * w + x] = v;
+      }
     }
-  }
+  });
   Image out(w, h, 1);
-  for (int y = 0; y < h; ++y) {
-    const double* wt = by.weights.data() + by.at[std::size_t(y)];
-    for (int x = 0; x < w; ++x) {
-      double v = 0;
-      for (int k = 0; k < by.count[std::size_t(y)]; ++k) v += wt[k] * rows[std::size_t(by.first[std::size_t(y)] + k) * w + x];
-      out.pixels[std::size_t(y) * w + x] = float(v / 65535.0);
+  pool.parallel_for(bands(h), [&](std::size_t b, int) {
+    for (int y = int(b) * kRows; y < std::min(h, int(b + 1) * kRows); ++y) {
+      const double* wt = by.weights.data() + by.at[std::size_t(y)];
+      for (int x = 0; x < w; ++x) {
+        double v = 0;
+        for (int k = 0; k < by.count[std::size_t(y)]; ++k) v += wt[k] * rows[std::size_t(by.first[std::size_t(y)] + k) * w + x];
+        out.pixels[std::size_t(y) * w + x] = float(v / 65535.0);
+      }
     }
-  }
+  });
   return out;
 }
 
@@ -108,7 +115,7 @@ void PatternOptimizer::update_stage() {
       p.max_iterations = coarse_iterations_;
       p.time_limit = 0.0;
       p.target_z = 0.0;
-      coarse_ = std::make_unique<PatternOptimizer>(downsample_guide(guide_q_, width_, height_, w, h), shapes_, p, context_);
+      coarse_ = std::make_unique<PatternOptimizer>(downsample_guide(guide_q_, width_, height_, w, h, pool_), shapes_, p, context_);
       coarse_->set_instances(reference_);
       if (stop_hook_) coarse_->set_stop_hook(stop_hook_, hook_every_);
     }

@@ -40,6 +40,9 @@ constexpr double kAimFloor = 0.25;
 // Stop polls inside an iteration: every kPollInstances instances or cells a candidate draws,
 // every kPollChanges changes it rasterizes, every kPollParts parts merged (each a few ms at most).
 constexpr std::size_t kPollInstances = 4096, kPollChanges = 256, kPollParts = 16384;
+// The set-up's bands (rows of pixels; a multiple of kTile) and chunks (instances, tiles),
+// each one parallel_for item that polls the stop request (build()).
+constexpr std::size_t kBuildRows = 64;
 
 int wrap_index(int i, int n) { return ((i % n) + n) % n; }
 
@@ -241,11 +244,14 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   frame_ = PlaneFrame{width_, height_, params_.shape_size, params_.wrap};
   const std::size_t n = std::size_t(width_) * height_;
   guide_q_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
-  }
-  // The guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed).
-  loc_shadow_.resize(n);
+  // In bands of rows on the pool (each pixel on its own: the same bytes for any thread count).
+  pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
+    const std::size_t i0 = b * kBuildRows * std::size_t(width_), i1 = std::min(n, i0 + kBuildRows * std::size_t(width_));
+    for (std::size_t i = i0; i < i1; ++i) {
+      guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
+    }
+  });
+  guide = Image();  // (its floats are not needed any more)
   pending_ = TileSet(width_, height_, kTile);
   cell_px_ = params_.cell_pixels(width_);  // cell_size is a fraction of the plane width
   for (int y = 0; y < height_; y += cell_px_) {
@@ -253,13 +259,8 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       lattice_.push_back({x, y, std::min(x + cell_px_, width_), std::min(y + cell_px_, height_)});
     }
   }
-
-  for (int ty = 0; ty < height_; ty += kTile) {
-    for (int tx = 0; tx < width_; tx += kTile) {
-      local_prefix(loc_shadow_.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
-                   [&](std::size_t i) { return std::uint32_t(kOne - guide_q_[i]); });
-    }
-  }
+  // The frame's tables (the guide's shadow sums, the cells' tables, the reference's counts
+  // and costs) are made by build(), when first needed (see "Set-up" in optimizer.h).
 
   // The initial pattern.
   Rng rng(params_.seed, kInitialStream, 0);
@@ -341,14 +342,7 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       w->soft_owner.assign(std::size_t(w->grown.tiles_x()) * w->grown.tiles_y(), -1);
     }
   }
-  // The cells' tables, made here (the set-up) rather than by the first iteration's compute_cells.
-  if (this->soft()) {
-    loc_soft_.resize(n);
-  } else {
-    loc_cover_.resize(n);
-  }
-  if (merging() && !this->soft()) loc_err_.resize(n);
-  set_instances(std::move(reference_));
+  set_instances(std::move(reference_));  // (built when first needed)
 }
 
 void PatternOptimizer::soft_scatter(const SoftLayer& layer, int qx, int qy, int sign, std::int32_t* blur) const {
@@ -593,9 +587,9 @@ void PatternOptimizer::soft_init() {
 
 void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) const {
   auto layer_of = [&](const ShapeInstance& s) { return std::size_t(s.layer); };
-  // Stop polls (never during an accept: step() clears the stop request before it): a stop
-  // breaks off between changes or between tiles, with every change made so far marked in
-  // layer_dirty and every blur change in blur_dirty, for soft_restore.
+  // Stop polls (in an accept too: prepare_accept's): a stop breaks off between changes or
+  // between tiles, with every change made so far marked in layer_dirty and every blur change
+  // in blur_dirty, for soft_restore.
   std::size_t polled = 0;
   bool cut = false;
   auto poll = [&](std::size_t every) { return cut || (++polled % every == 0 && (cut = stopping())); };
@@ -742,6 +736,7 @@ void PatternOptimizer::apply_coverages(const std::vector<InstanceCoverage>& cove
     return;
   }
   pool_.parallel_for(std::size_t(bands), [&](std::size_t b, int) {
+    if (stopping()) return;  // (build() gives up, and makes the counts again)
     const int y0 = int(std::int64_t(height_) * std::int64_t(b) / bands);
     const int y1 = int(std::int64_t(height_) * std::int64_t(b + 1) / bands);
     for (const InstanceCoverage& cov : coverages) {
@@ -765,24 +760,71 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
   drop_stage();  // an edit in the coarse stage ends it (coarse_to_fine.cpp)
   reference_ = std::move(instances);
   if (soft()) soft_shares_->assign(reference_, params_.seed);  // as soften's "random" assignment
-  counts_.assign(std::size_t(width_) * height_, 0);
+  // The reference's coverage, counts and costs are made by build(), when first needed.
+  built_ = false;
+  cells_valid_ = false;
+  cells_full_ = true;
+  update_frozen();  // (with a region: builds now, the frozen instances need the coverage)
+}
+
+void PatternOptimizer::ready() const {
+  // The state is this optimiser's own (used by one thread at a time, optimizer.h); a const
+  // reader needs it complete, and nothing polls a stop outside step(job, deadline).
+  if (!built_) const_cast<PatternOptimizer*>(this)->build();
+}
+
+bool PatternOptimizer::build() {
+  // Every part in parallel (bands of rows, chunks of instances or tiles), each item polling
+  // the stop request: a stop leaves built_ false, and the next build() makes again what was
+  // not complete (the frame's tables once; the reference's parts from the start). The same
+  // integers as in sequence: counts add modulo 2^16 in any order, and the rest is per pixel,
+  // per instance or per tile.
+  if (built_) return true;
+  const std::size_t n = std::size_t(width_) * height_;
+  if (!frame_built_) {
+    // The guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed),
+    // and the cells' tables (filled by compute_cells).
+    loc_shadow_.resize(n);
+    pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
+      if (stopping()) return;
+      const int y0 = int(b * kBuildRows), y1 = std::min(height_, int((b + 1) * kBuildRows));
+      for (int ty = y0; ty < y1; ty += kTile) {
+        for (int tx = 0; tx < width_; tx += kTile) {
+          local_prefix(loc_shadow_.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
+                       [&](std::size_t i) { return std::uint32_t(kOne - guide_q_[i]); });
+        }
+      }
+    });
+    if (stopping()) return false;
+    if (soft()) {
+      loc_soft_.resize(n);
+    } else {
+      loc_cover_.resize(n);
+    }
+    if (merging() && !soft()) loc_err_.resize(n);
+    frame_built_ = true;
+  }
+  counts_.assign(n, 0);
   reference_cov_.assign(reference_.size(), {});
-  // In parallel (the coverage per instance, the counts per band of rows, the costs per
-  // tile): the same integers as in sequence (counts add modulo 2^16 in any order).
   constexpr std::size_t kChunk = 64;
   pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
+    if (stopping()) return;
     std::vector<float>& scratch = workers_[std::size_t(worker)]->scratch;
     for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
       record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, reference_cov_[i], scratch);
     }
   });
+  if (stopping()) return false;
   apply_coverages(reference_cov_, counts_.data());
+  if (stopping()) return false;
   tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
   pool_.parallel_for((tile_cost_.size() + 255) / 256, [&](std::size_t b, int) {
+    if (stopping()) return;
     for (std::size_t t = b * 256; t < std::min(tile_cost_.size(), (b + 1) * 256); ++t) {
       tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), std::uint32_t(t)));
     }
   });
+  if (stopping()) return false;
   sharp_cost_ = 0;
   for (std::uint32_t cost : tile_cost_) sharp_cost_ += cost;
   cost_ = sharp_cost_;  // the soft objective's: soft_init
@@ -790,7 +832,9 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
   if (soft()) soft_init();
   cells_valid_ = false;
   cells_full_ = true;
+  built_ = true;
   update_frozen();
+  return true;
 }
 
 void PatternOptimizer::set_iterations(int n) {
@@ -892,6 +936,10 @@ bool PatternOptimizer::inside_region(const ShapeInstance& instance) const {
 void PatternOptimizer::update_frozen() {
   // frozen = locked, or (with a region) not inside it. Empty when nothing is frozen for
   // either reason, so that without locks and regions make_candidate runs as it always did.
+  if (!region_.empty() && !built_) {  // the region's test needs the reference's coverage
+    build();  // (it ends with update_frozen)
+    return;
+  }
   const bool any_locked =
       std::any_of(reference_.begin(), reference_.end(), [](const ShapeInstance& s) { return s.locked; });
   if (region_.empty() && !any_locked) {
@@ -919,6 +967,7 @@ void PatternOptimizer::restrict_candidate(Candidate& c, Worker& w) const {
 
 double PatternOptimizer::z_in_region() const {
   if (region_.empty()) return z();
+  ready();
   std::uint64_t cost = 0, n = 0;
   if (soft()) {
     std::vector<const std::int32_t*> blurs;
@@ -939,6 +988,7 @@ double PatternOptimizer::z_in_region() const {
 }
 
 CandidateChanges PatternOptimizer::propose(std::size_t k) {
+  build();
   if (!cells_valid_) compute_cells();
   Candidate c;
   make_candidate(k, c);
@@ -953,6 +1003,7 @@ PatternOptimizer::~PatternOptimizer() = default;
 
 double PatternOptimizer::z() const {
   if (coarse_) return coarse_->z();
+  ready();
   return double(cost_) / ((soft() ? double(kSoftOne) : double(kOne)) * double(width_) * double(height_));
 }
 
@@ -1131,6 +1182,7 @@ void PatternOptimizer::compute_cells() {
 }
 
 std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from_scratch() const {
+  ready();
   // The sequential recurrences over the whole frame, as compute_cells was first written.
   const std::size_t sw = std::size_t(width_) + 1;
   std::vector<std::int64_t> sat(sw * std::size_t(height_ + 1), 0), sat_shadow(sat.size(), 0);
@@ -1160,11 +1212,13 @@ std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from
 }
 
 const std::vector<double>& PatternOptimizer::lattice_g() {
+  build();
   if (!cells_valid_) compute_cells();
   return lattice_g_;
 }
 
 const std::vector<double>& PatternOptimizer::instance_g() {
+  build();
   if (!cells_valid_) compute_cells();
   return instance_g_;
 }
@@ -1422,15 +1476,25 @@ bool PatternOptimizer::prepare_accept(const Candidate& c) {
       record_coverage(shapes_[s.shape], s, frame_, accept_cov_[j], scratch);
     }
   });
-  return !stopping();
+  if (stopping()) return false;
+  if (soft()) {
+    // The soft objective's changes to the layers' counts and blurs, made in worker 0's copy
+    // (equal to the reference), polled: a stop puts its tiles back (accept() copies them).
+    Worker& w0 = *workers_[0];
+    soft_apply(c, w0);
+    if (stopping()) {
+      soft_restore(w0);
+      return false;
+    }
+  }
+  return true;
 }
 
 void PatternOptimizer::accept(const Candidate& c) {
   std::uint16_t* counts = counts_.data();
   tiles_.clear();
-  if (soft()) {  // made in worker 0's copy (equal to the reference), then copied into the reference and the others
+  if (soft()) {  // made in worker 0's copy by prepare_accept, copied into the reference and the others
     Worker& w0 = *workers_[0];
-    soft_apply(c, w0);
     for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
       for (std::uint32_t t : w0.layer_dirty[l].tiles()) {
         const EvaluationCell r = soft_rect(t);
@@ -1589,6 +1653,7 @@ std::optional<IterationStats> PatternOptimizer::step_here(const Job& job, Clock:
                 ? std::numeric_limits<std::int64_t>::max()
                 : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count());
   if (stopping()) return std::nullopt;
+  if (!build()) return std::nullopt;  // the set-up or a hand-over's: stoppable too
   if (!cells_valid_) compute_cells();
   if (stopping()) return std::nullopt;
   const std::size_t k = candidates_.size();
@@ -1696,6 +1761,7 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
 
 Image PatternOptimizer::reference_mask() const {
   if (coarse_) return render_mask(shapes_, coarse_->instances(), frame_);  // the coarse stage's, at this size
+  ready();
   Image mask(width_, height_, 1);
   for (std::size_t i = 0; i < counts_.size(); ++i) mask.pixels[i] = counts_[i] ? 0.0f : 1.0f;
   return mask;
@@ -1703,6 +1769,7 @@ Image PatternOptimizer::reference_mask() const {
 
 Image PatternOptimizer::soft_mask() const {
   if (!soft()) return {};
+  ready();
   std::vector<const std::int32_t*> blurs;
   for (const SoftLayer& layer : soft_layers_) blurs.push_back(layer.blur.data());
   Image mask(width_, height_, 1);
@@ -1711,6 +1778,7 @@ Image PatternOptimizer::soft_mask() const {
 }
 
 double PatternOptimizer::z_from_scratch() const {
+  ready();
   if (soft()) {
     std::vector<std::vector<std::int32_t>> blur(soft_layers_.size());
     std::vector<const std::int32_t*> blurs;

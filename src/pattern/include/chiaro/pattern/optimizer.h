@@ -43,7 +43,8 @@
 // iteration's random streams) stay as they were, so a later step() or run() goes on with
 // exactly the bytes it would have made had the stop not happened. The accept first
 // rasterises the accepted placements (in parallel, stoppable: a stop there abandons the
-// iteration too); only its commit (adding them to the reference's counts, the changed
+// iteration too; the soft objective's: and scatters their blur changes into a worker's copy,
+// polled as a candidate's are); only its commit (adding them to the reference's counts, the changed
 // tiles' costs and the workers' copies, in parallel, a cost that follows the changed pixels)
 // is never cut short. Without a stop,
 // nothing of this changes a draw or a byte.
@@ -82,6 +83,15 @@
 // still overlap a locked one. Locks work with or without a region (frozen = locked, or not
 // inside the region). Without a locked instance and without a region the result is the same
 // bytes as before locks existed.
+//
+// Set-up: the constructor quantises the guide (on the pool) and makes the lattice; the
+// full-size tables (the guide's shadow sums, the cells' tables, the reference's coverage,
+// counts and tile costs, the workers' copies) are made when first needed: by the first
+// iteration of this optimiser's own size, inside step()'s (and run()'s) clock, or by a
+// reader (z(), reference_mask(), ...). So a coarse-to-fine run makes them only at the
+// hand-over, and set_instances (the hand-over's) returns at once. Made inside an iteration,
+// they are polled like the rest of it: a stop abandons the iteration, and what was not
+// complete is made again next time. The tables' integers are those made in sequence.
 //
 // Continuing (a saved pattern, or an edit between iterations): the next iteration depends
 // only on the seed, the parameters, the guide, the shapes, the region, the reference
@@ -323,6 +333,10 @@ class PatternOptimizer {
   struct Candidate;
   struct Worker;
 
+  /// Makes the frame's tables (once) and the reference's coverage, counts and costs (after
+  /// set_instances) where they are not made yet; false when a stop came first (see "Set-up").
+  bool build();
+  void ready() const;  ///< build() for a const reader (no stop is polled there)
   void compute_cells();
   void apply_coverages(const std::vector<InstanceCoverage>& coverages, std::uint16_t* counts);
   bool prepare_accept(const Candidate& c);
@@ -379,6 +393,8 @@ class PatternOptimizer {
   // changes only the tables of the tiles whose pixels it changed (pending_).
   std::vector<std::uint32_t> loc_shadow_;      ///< of D(I) (the guide's shadow, quantised)
   std::vector<std::uint16_t> loc_cover_;       ///< of the reference's coverage (sharp)
+  bool frame_built_ = false;  ///< loc_shadow_ and the cells' tables are made (build())
+  bool built_ = false;        ///< the reference's coverage, counts and costs are made (build())
   std::vector<EvaluationCell> lattice_;
   std::vector<double> lattice_g_, instance_g_;
   bool cells_valid_ = false;
