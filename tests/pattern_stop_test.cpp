@@ -278,3 +278,67 @@ TEST(OptimizerStop, AStopWhileTheAcceptRasterisesAbandonsTheIteration) {
     }
   }
 }
+
+TEST(OptimizerStop, AStopInTheHandOversSetUpOrTheSoftAcceptAbandonsTheIteration) {
+  // The full-size tables are made by the first full-size iteration (after the coarse stage's
+  // hand-over: its first polls), and the soft objective's accept scatters its blur changes
+  // under the stop request (an accepted iteration's last polls). A stop there abandons the
+  // iteration, and going on gives the bytes of a run that was never stopped; 1 and 2 threads.
+  struct Case {
+    const char* name;
+    bool soft;
+  };
+  for (const Case& c : {Case{"hand-over", false}, Case{"soft accept", true}}) {
+    SCOPED_TRACE(c.name);
+    const int size = c.soft ? 96 : 192;
+    PatternParams p;
+    p.width = p.height = size;
+    p.seed = 3;
+    p.candidates = 4;
+    if (c.soft) {
+      p.objective = "soft";
+      p.shape_size = 0.08;
+    } else {
+      p.working_size = 96;
+      p.max_iterations = 5;  // 4 at 96 px, then the full size from iteration 5
+    }
+    auto make = [&](int threads) {
+      return std::make_unique<PatternOptimizer>(builtin_guide(size, size), std::vector{builtin_leaf()}, p,
+                                                test::context(threads), c.soft ? soft_model_for(size, size) : SoftModel{});
+    };
+    const int at = c.soft ? 2 : 4;  // the iteration before the one cut off
+    auto straight = make(1);
+    long polls = 0;
+    CancelToken never;
+    for (int i = 0; i < at + 2; ++i) {
+      CancelAtPoll count{&never, -1};
+      straight->set_stop_hook(count, 1);
+      const auto stats = straight->step(job_of(never));
+      ASSERT_TRUE(stats.has_value());
+      if (i == at) {
+        polls = count.polls->load();
+        EXPECT_TRUE(stats->accepted);
+        EXPECT_FALSE(straight->coarse_stage());
+      }
+    }
+    ASSERT_GT(polls, 6);
+    for (int threads : {1, 2}) {
+      // The hand-over: its set-up's first polls; the soft accept: the iteration's last ones.
+      const std::vector<long> cuts = c.soft ? std::vector<long>{polls, polls - 1, polls - 2} : std::vector<long>{2, 3, 4, 5};
+      for (long cut : cuts) {
+        SCOPED_TRACE(testing::Message() << threads << " threads, poll " << cut);
+        auto opt = make(threads);
+        while (opt->iterations() < at) opt->step();  // (no reader: z() would make the tables now)
+        CancelToken token;
+        opt->set_stop_hook(CancelAtPoll{&token, cut}, 1);
+        EXPECT_FALSE(opt->step(job_of(token)).has_value());
+        opt->set_stop_hook({});
+        EXPECT_EQ(opt->iterations(), at);
+        while (opt->iterations() < at + 2) opt->step();
+        EXPECT_EQ(opt->instances(), straight->instances());
+        EXPECT_EQ(opt->z(), straight->z());
+        EXPECT_DOUBLE_EQ(opt->z(), opt->z_from_scratch());
+      }
+    }
+  }
+}

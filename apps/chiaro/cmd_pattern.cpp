@@ -368,12 +368,12 @@ int optimize(PatternOptions& o) {
         progress.update(s.iteration, detail);
       },
       interrupt_job());
+  const double run_s = opt.elapsed_s();  // run()'s own clock (what follows may still make the full-size reference)
   char detail[128];
   std::snprintf(detail, sizeof detail, "(%d iterations, z=%.4f, %zu instances, stopped by %s)", opt.iterations(),
                 opt.z(), opt.instances().size(), to_string(reason));
   progress.finish(detail);
 
-  const double run_s = opt.elapsed_s();
   const auto writing = std::chrono::steady_clock::now();
   write_pattern_outputs(o, opt, info, reason, soften, setup.has_soften, context, log);
   if (!o.quiet) {

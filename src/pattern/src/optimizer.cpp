@@ -768,72 +768,79 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
 }
 
 void PatternOptimizer::ready() const {
-  // The state is this optimiser's own (used by one thread at a time, optimizer.h); a const
-  // reader needs it complete, and nothing polls a stop outside step(job, deadline).
-  if (!built_) const_cast<PatternOptimizer*>(this)->build();
+  // The reference's coverage, counts and costs: what z() and reference_mask() read (the
+  // state is this optimiser's own, used by one thread at a time: optimizer.h). Polled like
+  // build() (inside an iteration, build()'s first part; a const reader polls no stop).
+  if (built_) return;
+  PatternOptimizer& o = *const_cast<PatternOptimizer*>(this);
+  const std::size_t n = std::size_t(width_) * height_;
+  o.counts_.assign(n, 0);
+  o.reference_cov_.assign(reference_.size(), {});
+  constexpr std::size_t kChunk = 64;
+  pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
+    if (stopping()) return;
+    std::vector<float>& scratch = workers_[std::size_t(worker)]->scratch;
+    for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
+      record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, o.reference_cov_[i], scratch);
+    }
+  });
+  if (stopping()) return;
+  o.apply_coverages(reference_cov_, o.counts_.data());
+  if (stopping()) return;
+  o.tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
+  pool_.parallel_for((tile_cost_.size() + 255) / 256, [&](std::size_t b, int) {
+    if (stopping()) return;
+    for (std::size_t t = b * 256; t < std::min(tile_cost_.size(), (b + 1) * 256); ++t) {
+      o.tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), std::uint32_t(t)));
+    }
+  });
+  if (stopping()) return;
+  o.sharp_cost_ = 0;
+  for (std::uint32_t cost : tile_cost_) o.sharp_cost_ += cost;
+  o.cost_ = sharp_cost_;  // the soft objective's: soft_init
+  if (soft()) o.soft_init();
+  o.cells_valid_ = false;
+  o.cells_full_ = true;
+  o.frame_built_ = false;  // the workers' copies are made by build()
+  o.built_ = true;
+  o.update_frozen();
 }
 
 bool PatternOptimizer::build() {
   // Every part in parallel (bands of rows, chunks of instances or tiles), each item polling
-  // the stop request: a stop leaves built_ false, and the next build() makes again what was
-  // not complete (the frame's tables once; the reference's parts from the start). The same
-  // integers as in sequence: counts add modulo 2^16 in any order, and the rest is per pixel,
-  // per instance or per tile.
-  if (built_) return true;
+  // the stop request: a stop leaves the part it cut off to be made again by the next build()
+  // (or ready()). The same integers as in sequence: counts add modulo 2^16 in any order, and
+  // the rest is per pixel, per instance or per tile.
+  ready();  // the reference's part (all a reader needs)
+  if (!built_) return false;
+  if (frame_built_) return true;
   const std::size_t n = std::size_t(width_) * height_;
-  if (!frame_built_) {
-    // The guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed),
-    // and the cells' tables (filled by compute_cells).
-    loc_shadow_.resize(n);
+  if (loc_shadow_.empty()) {
+    // Once: the guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile
+    // (fixed), and the cells' tables (filled by compute_cells).
+    std::vector<std::uint32_t> shadow(n);
     pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
       if (stopping()) return;
       const int y0 = int(b * kBuildRows), y1 = std::min(height_, int((b + 1) * kBuildRows));
       for (int ty = y0; ty < y1; ty += kTile) {
         for (int tx = 0; tx < width_; tx += kTile) {
-          local_prefix(loc_shadow_.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
+          local_prefix(shadow.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
                        [&](std::size_t i) { return std::uint32_t(kOne - guide_q_[i]); });
         }
       }
     });
     if (stopping()) return false;
+    loc_shadow_ = std::move(shadow);
     if (soft()) {
       loc_soft_.resize(n);
     } else {
       loc_cover_.resize(n);
     }
     if (merging() && !soft()) loc_err_.resize(n);
-    frame_built_ = true;
   }
-  counts_.assign(n, 0);
-  reference_cov_.assign(reference_.size(), {});
-  constexpr std::size_t kChunk = 64;
-  pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
-    if (stopping()) return;
-    std::vector<float>& scratch = workers_[std::size_t(worker)]->scratch;
-    for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
-      record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, reference_cov_[i], scratch);
-    }
-  });
-  if (stopping()) return false;
-  apply_coverages(reference_cov_, counts_.data());
-  if (stopping()) return false;
-  tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
-  pool_.parallel_for((tile_cost_.size() + 255) / 256, [&](std::size_t b, int) {
-    if (stopping()) return;
-    for (std::size_t t = b * 256; t < std::min(tile_cost_.size(), (b + 1) * 256); ++t) {
-      tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), std::uint32_t(t)));
-    }
-  });
-  if (stopping()) return false;
-  sharp_cost_ = 0;
-  for (std::uint32_t cost : tile_cost_) sharp_cost_ += cost;
-  cost_ = sharp_cost_;  // the soft objective's: soft_init
+  // The workers' copies of the reference's counts (each kept equal to it between candidates).
   pool_.parallel_for(workers_.size(), [&](std::size_t k, int) { workers_[k]->counts = counts_; });
-  if (soft()) soft_init();
-  cells_valid_ = false;
-  cells_full_ = true;
-  built_ = true;
-  update_frozen();
+  frame_built_ = true;
   return true;
 }
 
@@ -937,7 +944,7 @@ void PatternOptimizer::update_frozen() {
   // frozen = locked, or (with a region) not inside it. Empty when nothing is frozen for
   // either reason, so that without locks and regions make_candidate runs as it always did.
   if (!region_.empty() && !built_) {  // the region's test needs the reference's coverage
-    build();  // (it ends with update_frozen)
+    ready();  // (it ends with update_frozen)
     return;
   }
   const bool any_locked =

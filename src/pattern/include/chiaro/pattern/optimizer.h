@@ -333,10 +333,10 @@ class PatternOptimizer {
   struct Candidate;
   struct Worker;
 
-  /// Makes the frame's tables (once) and the reference's coverage, counts and costs (after
-  /// set_instances) where they are not made yet; false when a stop came first (see "Set-up").
+  /// Makes the frame's tables (once) and the reference's coverage, counts, costs and the
+  /// workers' copies (after set_instances) not made yet; false when a stop came first ("Set-up").
   bool build();
-  void ready() const;  ///< build() for a const reader (no stop is polled there)
+  void ready() const;  ///< build()'s part for a reader: the coverage, counts and costs only
   void compute_cells();
   void apply_coverages(const std::vector<InstanceCoverage>& coverages, std::uint16_t* counts);
   bool prepare_accept(const Candidate& c);
@@ -393,8 +393,8 @@ class PatternOptimizer {
   // changes only the tables of the tiles whose pixels it changed (pending_).
   std::vector<std::uint32_t> loc_shadow_;      ///< of D(I) (the guide's shadow, quantised)
   std::vector<std::uint16_t> loc_cover_;       ///< of the reference's coverage (sharp)
-  bool frame_built_ = false;  ///< loc_shadow_ and the cells' tables are made (build())
-  bool built_ = false;        ///< the reference's coverage, counts and costs are made (build())
+  bool frame_built_ = false;  ///< the frame's tables and the workers' copies are made (build())
+  bool built_ = false;        ///< the reference's coverage, counts and costs are made (ready())
   std::vector<EvaluationCell> lattice_;
   std::vector<double> lattice_g_, instance_g_;
   bool cells_valid_ = false;
