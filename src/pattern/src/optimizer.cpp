@@ -776,6 +776,7 @@ void PatternOptimizer::ready() const {
   const std::size_t n = std::size_t(width_) * height_;
   o.counts_.assign(n, 0);
   o.reference_cov_.assign(reference_.size(), {});
+  if (stopping()) return;
   constexpr std::size_t kChunk = 64;
   pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
     if (stopping()) return;
@@ -815,31 +816,38 @@ bool PatternOptimizer::build() {
   if (!built_) return false;
   if (frame_built_) return true;
   const std::size_t n = std::size_t(width_) * height_;
-  if (loc_shadow_.empty()) {
-    // Once: the guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile
-    // (fixed), and the cells' tables (filled by compute_cells).
-    std::vector<std::uint32_t> shadow(n);
+  // Once, in steps that each end with a poll (the tables' sizes say which are done): the
+  // guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed), then the
+  // cells' tables (filled by compute_cells). A stop between them keeps what is done.
+  const bool shadow_done = soft() ? !loc_soft_.empty() : !loc_cover_.empty();
+  if (!shadow_done) {
+    loc_shadow_.resize(n);
+    if (stopping()) return false;
     pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
       if (stopping()) return;
       const int y0 = int(b * kBuildRows), y1 = std::min(height_, int((b + 1) * kBuildRows));
       for (int ty = y0; ty < y1; ty += kTile) {
         for (int tx = 0; tx < width_; tx += kTile) {
-          local_prefix(shadow.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
+          local_prefix(loc_shadow_.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
                        [&](std::size_t i) { return std::uint32_t(kOne - guide_q_[i]); });
         }
       }
     });
     if (stopping()) return false;
-    loc_shadow_ = std::move(shadow);
     if (soft()) {
       loc_soft_.resize(n);
     } else {
       loc_cover_.resize(n);
     }
-    if (merging() && !soft()) loc_err_.resize(n);
+    if (stopping()) return false;
+  }
+  if (!soft() && merging() && loc_err_.empty()) {
+    loc_err_.resize(n);
+    if (stopping()) return false;
   }
   // The workers' copies of the reference's counts (each kept equal to it between candidates).
   pool_.parallel_for(workers_.size(), [&](std::size_t k, int) { workers_[k]->counts = counts_; });
+  if (stopping()) return false;  // (made again next time)
   frame_built_ = true;
   return true;
 }
