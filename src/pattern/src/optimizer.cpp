@@ -42,7 +42,7 @@ constexpr double kAimFloor = 0.25;
 constexpr std::size_t kPollInstances = 4096, kPollChanges = 256, kPollParts = 16384;
 // The set-up's bands (rows of pixels; a multiple of kTile) and chunks (instances, tiles),
 // each one parallel_for item that polls the stop request (build()).
-constexpr std::size_t kBuildRows = 64;
+constexpr std::size_t kBuildRows = 64, kBuildChunk = std::size_t(1) << 20;
 
 int wrap_index(int i, int n) { return ((i % n) + n) % n; }
 
@@ -91,6 +91,20 @@ std::int64_t local_sum(const T* loc, int width, int x0, int y0, int x1, int y1) 
     }
   }
   return s;
+}
+
+// Resizes v to n zeros in steps (reserved first, so that nothing moves: each step zero-fills,
+// hence first touches, only its own part), calling stop() between them: false when a stop
+// came first (v keeps the size reached; a later call goes on from there).
+template <class T, class F>
+bool grow_polled(std::vector<T>& v, std::size_t n, const F& stop) {
+  constexpr std::size_t kStep = std::size_t(1) << 22;
+  v.reserve(n);
+  while (v.size() < n) {
+    v.resize(std::min(n, v.size() + kStep));
+    if (stop()) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -774,9 +788,15 @@ void PatternOptimizer::ready() const {
   if (built_) return;
   PatternOptimizer& o = *const_cast<PatternOptimizer*>(this);
   const std::size_t n = std::size_t(width_) * height_;
-  o.counts_.assign(n, 0);
-  o.reference_cov_.assign(reference_.size(), {});
+  auto stop = [this] { return stopping(); };
+  if (!grow_polled(o.counts_, n, stop)) return;
+  pool_.parallel_for((n + kBuildChunk - 1) / kBuildChunk, [&](std::size_t b, int) {
+    if (stopping()) return;
+    std::fill(o.counts_.begin() + std::ptrdiff_t(b * kBuildChunk), o.counts_.begin() + std::ptrdiff_t(std::min(n, (b + 1) * kBuildChunk)),
+              std::uint16_t(0));
+  });
   if (stopping()) return;
+  o.reference_cov_.assign(reference_.size(), {});
   constexpr std::size_t kChunk = 64;
   pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
     if (stopping()) return;
@@ -819,10 +839,10 @@ bool PatternOptimizer::build() {
   // Once, in steps that each end with a poll (the tables' sizes say which are done): the
   // guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed), then the
   // cells' tables (filled by compute_cells). A stop between them keeps what is done.
-  const bool shadow_done = soft() ? !loc_soft_.empty() : !loc_cover_.empty();
-  if (!shadow_done) {
-    loc_shadow_.resize(n);
-    if (stopping()) return false;
+  auto stop = [this] { return stopping(); };
+  std::vector<std::uint32_t>* soft_cells = soft() ? &loc_soft_ : nullptr;
+  if (soft_cells ? soft_cells->empty() : loc_cover_.empty()) {  // (made only once the shadow's sums are)
+    if (!grow_polled(loc_shadow_, n, stop)) return false;
     pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
       if (stopping()) return;
       const int y0 = int(b * kBuildRows), y1 = std::min(height_, int((b + 1) * kBuildRows));
@@ -834,20 +854,22 @@ bool PatternOptimizer::build() {
       }
     });
     if (stopping()) return false;
-    if (soft()) {
-      loc_soft_.resize(n);
-    } else {
-      loc_cover_.resize(n);
-    }
-    if (stopping()) return false;
   }
-  if (!soft() && merging() && loc_err_.empty()) {
-    loc_err_.resize(n);
-    if (stopping()) return false;
+  if (!(soft_cells ? grow_polled(*soft_cells, n, stop) : grow_polled(loc_cover_, n, stop))) return false;
+  if (!soft() && merging() && !grow_polled(loc_err_, n, stop)) return false;
+  // The workers' copies of the reference's counts (each kept equal to it between candidates),
+  // in chunks (made again next time when a stop cuts them off).
+  for (auto& w : workers_) {
+    if (!grow_polled(w->counts, n, stop)) return false;
   }
-  // The workers' copies of the reference's counts (each kept equal to it between candidates).
-  pool_.parallel_for(workers_.size(), [&](std::size_t k, int) { workers_[k]->counts = counts_; });
-  if (stopping()) return false;  // (made again next time)
+  const std::size_t chunks = (n + kBuildChunk - 1) / kBuildChunk;
+  pool_.parallel_for(workers_.size() * chunks, [&](std::size_t j, int) {
+    if (stopping()) return;
+    const std::size_t b = j % chunks, i0 = b * kBuildChunk, i1 = std::min(n, i0 + kBuildChunk);
+    std::copy(counts_.begin() + std::ptrdiff_t(i0), counts_.begin() + std::ptrdiff_t(i1),
+              workers_[j / chunks]->counts.begin() + std::ptrdiff_t(i0));
+  });
+  if (stopping()) return false;
   frame_built_ = true;
   return true;
 }
