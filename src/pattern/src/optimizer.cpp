@@ -40,6 +40,9 @@ constexpr double kAimFloor = 0.25;
 // Stop polls inside an iteration: every kPollInstances instances or cells a candidate draws,
 // every kPollChanges changes it rasterizes, every kPollParts parts merged (each a few ms at most).
 constexpr std::size_t kPollInstances = 4096, kPollChanges = 256, kPollParts = 16384;
+// The set-up's bands (rows of pixels; a multiple of kTile) and chunks (instances, tiles),
+// each one parallel_for item that polls the stop request (build()).
+constexpr std::size_t kBuildRows = 64, kBuildChunk = std::size_t(1) << 20;
 
 int wrap_index(int i, int n) { return ((i % n) + n) % n; }
 
@@ -96,6 +99,20 @@ static_assert(std::uint64_t(kTile) * kTile * kOne * kWeightLevels <= 0xffffffffu
 static_assert(std::uint64_t(kTile) * kTile * kWeightLevels <= 0xffffu, "a tile's weight sum fits 16 bits");
 static_assert(std::uint64_t(8192) * 8192 * kSoftOne * kWeightLevels < (std::uint64_t(1) << 63),
               "the soft objective's weighted total at 8192^2 fits");
+
+// Resizes v to n zeros in steps (reserved first, so that nothing moves: each step zero-fills,
+// hence first touches, only its own part), calling stop() between them: false when a stop
+// came first (v keeps the size reached; a later call goes on from there).
+template <class T, class F>
+bool grow_polled(std::vector<T>& v, std::size_t n, const F& stop) {
+  constexpr std::size_t kStep = std::size_t(1) << 22;
+  v.reserve(n);
+  while (v.size() < n) {
+    v.resize(std::min(n, v.size() + kStep));
+    if (stop()) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -271,11 +288,14 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   frame_ = PlaneFrame{width_, height_, params_.shape_size, params_.wrap};
   const std::size_t n = std::size_t(width_) * height_;
   guide_q_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
-  }
-  // The guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed).
-  loc_shadow_.resize(n);
+  // In bands of rows on the pool (each pixel on its own: the same bytes for any thread count).
+  pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
+    const std::size_t i0 = b * kBuildRows * std::size_t(width_), i1 = std::min(n, i0 + kBuildRows * std::size_t(width_));
+    for (std::size_t i = i0; i < i1; ++i) {
+      guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
+    }
+  });
+  guide = Image();  // (its floats are not needed any more)
   pending_ = TileSet(width_, height_, kTile);
   cell_px_ = params_.cell_pixels(width_);  // cell_size is a fraction of the plane width
   for (int y = 0; y < height_; y += cell_px_) {
@@ -283,13 +303,8 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       lattice_.push_back({x, y, std::min(x + cell_px_, width_), std::min(y + cell_px_, height_)});
     }
   }
-
-  for (int ty = 0; ty < height_; ty += kTile) {
-    for (int tx = 0; tx < width_; tx += kTile) {
-      local_prefix(loc_shadow_.data(), width_, {tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)},
-                   [&](std::size_t i) { return std::uint32_t(kOne - guide_q_[i]); });
-    }
-  }
+  // The frame's tables (the guide's shadow sums, the cells' tables, the reference's counts
+  // and costs) are made by build(), when first needed (see "Set-up" in optimizer.h).
 
   // The initial pattern.
   Rng rng(params_.seed, kInitialStream, 0);
@@ -371,14 +386,7 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
       w->soft_owner.assign(std::size_t(w->grown.tiles_x()) * w->grown.tiles_y(), -1);
     }
   }
-  // The cells' tables, made here (the set-up) rather than by the first iteration's compute_cells.
-  if (this->soft()) {
-    loc_soft_.resize(n);
-  } else {
-    loc_cover_.resize(n);
-  }
-  if (merging() && !this->soft()) loc_err_.resize(n);
-  set_instances(std::move(reference_));
+  set_instances(std::move(reference_));  // (built when first needed)
 }
 
 void PatternOptimizer::soft_scatter(const SoftLayer& layer, int qx, int qy, int sign, std::int32_t* blur) const {
@@ -631,9 +639,9 @@ void PatternOptimizer::soft_init() {
 
 void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) const {
   auto layer_of = [&](const ShapeInstance& s) { return std::size_t(s.layer); };
-  // Stop polls (never during an accept: step() clears the stop request before it): a stop
-  // breaks off between changes or between tiles, with every change made so far marked in
-  // layer_dirty and every blur change in blur_dirty, for soft_restore.
+  // Stop polls (in an accept too: prepare_accept's): a stop breaks off between changes or
+  // between tiles, with every change made so far marked in layer_dirty and every blur change
+  // in blur_dirty, for soft_restore.
   std::size_t polled = 0;
   bool cut = false;
   auto poll = [&](std::size_t every) { return cut || (++polled % every == 0 && (cut = stopping())); };
@@ -780,6 +788,7 @@ void PatternOptimizer::apply_coverages(const std::vector<InstanceCoverage>& cove
     return;
   }
   pool_.parallel_for(std::size_t(bands), [&](std::size_t b, int) {
+    if (stopping()) return;  // (build() gives up, and makes the counts again)
     const int y0 = int(std::int64_t(height_) * std::int64_t(b) / bands);
     const int y1 = int(std::int64_t(height_) * std::int64_t(b + 1) / bands);
     for (const InstanceCoverage& cov : coverages) {
@@ -803,32 +812,99 @@ void PatternOptimizer::set_instances(std::vector<ShapeInstance> instances) {
   drop_stage();  // an edit in the coarse stage ends it (coarse_to_fine.cpp)
   reference_ = std::move(instances);
   if (soft()) soft_shares_->assign(reference_, params_.seed);  // as soften's "random" assignment
-  counts_.assign(std::size_t(width_) * height_, 0);
-  reference_cov_.assign(reference_.size(), {});
-  // In parallel (the coverage per instance, the counts per band of rows, the costs per
-  // tile): the same integers as in sequence (counts add modulo 2^16 in any order).
-  constexpr std::size_t kChunk = 64;
-  pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
-    std::vector<float>& scratch = workers_[std::size_t(worker)]->scratch;
-    for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
-      record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, reference_cov_[i], scratch);
-    }
-  });
-  apply_coverages(reference_cov_, counts_.data());
-  tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
-  pool_.parallel_for((tile_cost_.size() + 255) / 256, [&](std::size_t b, int) {
-    for (std::size_t t = b * 256; t < std::min(tile_cost_.size(), (b + 1) * 256); ++t) {
-      tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), std::uint32_t(t)));
-    }
-  });
-  sharp_cost_ = 0;
-  for (std::uint32_t cost : tile_cost_) sharp_cost_ += cost;
-  cost_ = sharp_cost_;  // the soft objective's: soft_init
-  pool_.parallel_for(workers_.size(), [&](std::size_t k, int) { workers_[k]->counts = counts_; });
-  if (soft()) soft_init();
+  // The reference's coverage, counts and costs are made by build(), when first needed.
+  built_ = false;
   cells_valid_ = false;
   cells_full_ = true;
-  update_frozen();
+  update_frozen();  // (with a region: builds now, the frozen instances need the coverage)
+}
+
+void PatternOptimizer::ready() const {
+  // The reference's coverage, counts and costs: what z() and reference_mask() read (the
+  // state is this optimiser's own, used by one thread at a time: optimizer.h). Polled like
+  // build() (inside an iteration, build()'s first part; a const reader polls no stop).
+  if (built_) return;
+  PatternOptimizer& o = *const_cast<PatternOptimizer*>(this);
+  const std::size_t n = std::size_t(width_) * height_;
+  auto stop = [this] { return stopping(); };
+  if (!grow_polled(o.counts_, n, stop)) return;
+  pool_.parallel_for((n + kBuildChunk - 1) / kBuildChunk, [&](std::size_t b, int) {
+    if (stopping()) return;
+    std::fill(o.counts_.begin() + std::ptrdiff_t(b * kBuildChunk), o.counts_.begin() + std::ptrdiff_t(std::min(n, (b + 1) * kBuildChunk)),
+              std::uint16_t(0));
+  });
+  if (stopping()) return;
+  o.reference_cov_.assign(reference_.size(), {});
+  constexpr std::size_t kChunk = 64;
+  pool_.parallel_for((reference_.size() + kChunk - 1) / kChunk, [&](std::size_t b, int worker) {
+    if (stopping()) return;
+    std::vector<float>& scratch = workers_[std::size_t(worker)]->scratch;
+    for (std::size_t i = b * kChunk; i < std::min(reference_.size(), (b + 1) * kChunk); ++i) {
+      record_coverage(shapes_[reference_[i].shape], reference_[i], frame_, o.reference_cov_[i], scratch);
+    }
+  });
+  if (stopping()) return;
+  o.apply_coverages(reference_cov_, o.counts_.data());
+  if (stopping()) return;
+  o.tile_cost_.resize(std::size_t(tiles_.tiles_x()) * tiles_.tiles_y());
+  pool_.parallel_for((tile_cost_.size() + 255) / 256, [&](std::size_t b, int) {
+    if (stopping()) return;
+    for (std::size_t t = b * 256; t < std::min(tile_cost_.size(), (b + 1) * 256); ++t) {
+      o.tile_cost_[t] = std::uint32_t(tile_cost(counts_.data(), std::uint32_t(t)));
+    }
+  });
+  if (stopping()) return;
+  o.sharp_cost_ = 0;
+  for (std::uint32_t cost : tile_cost_) o.sharp_cost_ += cost;
+  o.cost_ = sharp_cost_;  // the soft objective's: soft_init
+  if (soft()) o.soft_init();
+  o.cells_valid_ = false;
+  o.cells_full_ = true;
+  o.frame_built_ = false;  // the workers' copies are made by build()
+  o.built_ = true;
+  o.update_frozen();
+}
+
+bool PatternOptimizer::build() {
+  // Every part in parallel (bands of rows, chunks of instances or tiles), each item polling
+  // the stop request: a stop leaves the part it cut off to be made again by the next build()
+  // (or ready()). The same integers as in sequence: counts add modulo 2^16 in any order, and
+  // the rest is per pixel, per instance or per tile.
+  ready();  // the reference's part (all a reader needs)
+  if (!built_) return false;
+  if (frame_built_) return true;
+  const std::size_t n = std::size_t(width_) * height_;
+  // Once, in steps that each end with a poll (the tables' sizes say which are done): the
+  // guide's shadow amount D(I) = 1 - V, as local prefix sums per 16-px tile (fixed), then the
+  // cells' tables (filled by compute_cells). A stop between them keeps what is done.
+  auto stop = [this] { return stopping(); };
+  std::vector<std::uint32_t>* soft_cells = soft() ? &loc_soft_ : nullptr;
+  if (soft_cells ? soft_cells->empty() : loc_cover_.empty()) {  // (made only once the shadow's sums are)
+    if (!grow_polled(loc_shadow_, n, stop)) return false;
+    if (has_weight() && !grow_polled(loc_weight_, n, stop)) return false;
+    pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
+      if (stopping()) return;
+      weigh_shadow(int(b * kBuildRows), std::min(height_, int((b + 1) * kBuildRows)));
+    });
+    if (stopping()) return false;
+  }
+  if (!(soft_cells ? grow_polled(*soft_cells, n, stop) : grow_polled(loc_cover_, n, stop))) return false;
+  if (!soft() && merging() && !grow_polled(loc_err_, n, stop)) return false;
+  // The workers' copies of the reference's counts (each kept equal to it between candidates),
+  // in chunks (made again next time when a stop cuts them off).
+  for (auto& w : workers_) {
+    if (!grow_polled(w->counts, n, stop)) return false;
+  }
+  const std::size_t chunks = (n + kBuildChunk - 1) / kBuildChunk;
+  pool_.parallel_for(workers_.size() * chunks, [&](std::size_t j, int) {
+    if (stopping()) return;
+    const std::size_t b = j % chunks, i0 = b * kBuildChunk, i1 = std::min(n, i0 + kBuildChunk);
+    std::copy(counts_.begin() + std::ptrdiff_t(i0), counts_.begin() + std::ptrdiff_t(i1),
+              workers_[j / chunks]->counts.begin() + std::ptrdiff_t(i0));
+  });
+  if (stopping()) return false;
+  frame_built_ = true;
+  return true;
 }
 
 void PatternOptimizer::set_iterations(int n) {
@@ -915,8 +991,7 @@ void PatternOptimizer::set_weight(const Image& weight) {
   if (std::all_of(q.begin(), q.end(), [&](std::uint8_t v) { return v == q.front(); })) q.clear();
   weight_q_ = std::move(q);
   weight_scale_ = weight_q_.empty() ? 1.0 : scale;
-  weigh_shadow();
-  set_instances(std::vector<ShapeInstance>(reference_));  // every cost again, with the weights
+  reweigh();
 }
 
 void PatternOptimizer::clear_weight() {
@@ -924,8 +999,7 @@ void PatternOptimizer::clear_weight() {
   end_stage();
   weight_q_.clear();
   weight_scale_ = 1.0;
-  weigh_shadow();
-  set_instances(std::vector<ShapeInstance>(reference_));
+  reweigh();
 }
 
 Image PatternOptimizer::weight() const {
@@ -935,14 +1009,11 @@ Image PatternOptimizer::weight() const {
   return w;
 }
 
-void PatternOptimizer::weigh_shadow() {
+void PatternOptimizer::weigh_shadow(int y0, int y1) {
   // The guide's shadow D(I) = 1 - V (weighted: W (1 - V)) and the weights, as local prefix
-  // sums per 16-px tile; the weights' total.
-  const std::size_t n = std::size_t(width_) * height_;
-  const bool weighted = !weight_q_.empty();
-  loc_weight_.assign(weighted ? n : 0, 0);
-  weight_total_ = 0;
-  for (int ty = 0; ty < height_; ty += kTile) {
+  // sums per 16-px tile, for the tiles of rows [y0, y1) (y0 a multiple of kTile).
+  const bool weighted = has_weight();
+  for (int ty = y0; ty < y1; ty += kTile) {
     for (int tx = 0; tx < width_; tx += kTile) {
       const EvaluationCell r{tx, ty, std::min(tx + kTile, width_), std::min(ty + kTile, height_)};
       if (!weighted) {
@@ -954,7 +1025,17 @@ void PatternOptimizer::weigh_shadow() {
       local_prefix(loc_weight_.data(), width_, r, [&](std::size_t i) { return std::uint16_t(weight_q_[i]); });
     }
   }
+}
+
+void PatternOptimizer::reweigh() {
+  // A new weight map (or none): its total now; the shadow's and the weights' prefix sums and
+  // the cells' tables are made again by the next build() (an empty cells' table says so).
+  weight_total_ = 0;
   for (std::uint8_t w : weight_q_) weight_total_ += w;
+  loc_weight_.clear();
+  loc_cover_.clear();
+  loc_soft_.clear();
+  set_instances(std::vector<ShapeInstance>(reference_));  // every cost again, with the weights
 }
 
 bool PatternOptimizer::centre_inside(const ShapeInstance& s) const {
@@ -985,6 +1066,10 @@ bool PatternOptimizer::inside_region(const ShapeInstance& instance) const {
 void PatternOptimizer::update_frozen() {
   // frozen = locked, or (with a region) not inside it. Empty when nothing is frozen for
   // either reason, so that without locks and regions make_candidate runs as it always did.
+  if (!region_.empty() && !built_) {  // the region's test needs the reference's coverage
+    ready();  // (it ends with update_frozen)
+    return;
+  }
   const bool any_locked =
       std::any_of(reference_.begin(), reference_.end(), [](const ShapeInstance& s) { return s.locked; });
   if (region_.empty() && !any_locked) {
@@ -1012,6 +1097,7 @@ void PatternOptimizer::restrict_candidate(Candidate& c, Worker& w) const {
 
 double PatternOptimizer::z_in_region() const {
   if (region_.empty()) return z();
+  ready();
   std::uint64_t cost = 0, n = 0;
   if (soft()) {
     std::vector<const std::int32_t*> blurs;
@@ -1033,6 +1119,7 @@ double PatternOptimizer::z_in_region() const {
 }
 
 CandidateChanges PatternOptimizer::propose(std::size_t k) {
+  build();
   if (!cells_valid_) compute_cells();
   Candidate c;
   make_candidate(k, c);
@@ -1047,6 +1134,7 @@ PatternOptimizer::~PatternOptimizer() = default;
 
 double PatternOptimizer::z() const {
   if (coarse_) return coarse_->z();
+  ready();
   return double(cost_) / ((soft() ? double(kSoftOne) : double(kOne)) * weight_sum());
 }
 
@@ -1249,6 +1337,7 @@ void PatternOptimizer::compute_cells() {
 }
 
 std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from_scratch() const {
+  ready();
   // The sequential recurrences over the whole frame, as compute_cells was first written.
   const std::size_t sw = std::size_t(width_) + 1;
   std::vector<std::int64_t> sat(sw * std::size_t(height_ + 1), 0), sat_shadow(sat.size(), 0), sat_w(sat.size(), 0);
@@ -1282,11 +1371,13 @@ std::pair<std::vector<double>, std::vector<double>> PatternOptimizer::cells_from
 }
 
 const std::vector<double>& PatternOptimizer::lattice_g() {
+  build();
   if (!cells_valid_) compute_cells();
   return lattice_g_;
 }
 
 const std::vector<double>& PatternOptimizer::instance_g() {
+  build();
   if (!cells_valid_) compute_cells();
   return instance_g_;
 }
@@ -1544,15 +1635,25 @@ bool PatternOptimizer::prepare_accept(const Candidate& c) {
       record_coverage(shapes_[s.shape], s, frame_, accept_cov_[j], scratch);
     }
   });
-  return !stopping();
+  if (stopping()) return false;
+  if (soft()) {
+    // The soft objective's changes to the layers' counts and blurs, made in worker 0's copy
+    // (equal to the reference), polled: a stop puts its tiles back (accept() copies them).
+    Worker& w0 = *workers_[0];
+    soft_apply(c, w0);
+    if (stopping()) {
+      soft_restore(w0);
+      return false;
+    }
+  }
+  return true;
 }
 
 void PatternOptimizer::accept(const Candidate& c) {
   std::uint16_t* counts = counts_.data();
   tiles_.clear();
-  if (soft()) {  // made in worker 0's copy (equal to the reference), then copied into the reference and the others
+  if (soft()) {  // made in worker 0's copy by prepare_accept, copied into the reference and the others
     Worker& w0 = *workers_[0];
-    soft_apply(c, w0);
     for (std::size_t l = 0; l < soft_layers_.size(); ++l) {
       for (std::uint32_t t : w0.layer_dirty[l].tiles()) {
         const EvaluationCell r = soft_rect(t);
@@ -1711,6 +1812,7 @@ std::optional<IterationStats> PatternOptimizer::step_here(const Job& job, Clock:
                 ? std::numeric_limits<std::int64_t>::max()
                 : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count());
   if (stopping()) return std::nullopt;
+  if (!build()) return std::nullopt;  // the set-up or a hand-over's: stoppable too
   if (!cells_valid_) compute_cells();
   if (stopping()) return std::nullopt;
   const std::size_t k = candidates_.size();
@@ -1818,6 +1920,7 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
 
 Image PatternOptimizer::reference_mask() const {
   if (coarse_) return render_mask(shapes_, coarse_->instances(), frame_);  // the coarse stage's, at this size
+  ready();
   Image mask(width_, height_, 1);
   for (std::size_t i = 0; i < counts_.size(); ++i) mask.pixels[i] = counts_[i] ? 0.0f : 1.0f;
   return mask;
@@ -1825,6 +1928,7 @@ Image PatternOptimizer::reference_mask() const {
 
 Image PatternOptimizer::soft_mask() const {
   if (!soft()) return {};
+  ready();
   std::vector<const std::int32_t*> blurs;
   for (const SoftLayer& layer : soft_layers_) blurs.push_back(layer.blur.data());
   Image mask(width_, height_, 1);
@@ -1833,6 +1937,7 @@ Image PatternOptimizer::soft_mask() const {
 }
 
 double PatternOptimizer::z_from_scratch() const {
+  ready();
   if (soft()) {
     std::vector<std::vector<std::int32_t>> blur(soft_layers_.size());
     std::vector<const std::int32_t*> blurs;
