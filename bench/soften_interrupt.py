@@ -2,15 +2,20 @@
 """Issue 28 (Python item 2): how soon `chiaro.soften` stops after Ctrl-C (bench/RESULTS.md).
 
     PYTHONPATH=build/python /usr/bin/python3 bench/soften_interrupt.py [sizes ...] [--rounds N]
+        [--cli build/bin/chiaro]
 
 For each size S (default 2048 4096): a 40-iteration pattern fitted at 256², softened once at
 S x S to time a whole run, then `rounds` times softened again with SIGINT sent from a thread
 at 40% of that time; prints the seconds from the signal to the KeyboardInterrupt (target
-0.5 s).
+0.5 s). With --cli CHIARO: the same for `CHIARO soften p.json --size SxS -o out.png` (audit
+item 6), the signal at 20, 40, 60, 80 and 95% of a whole run (the last ones fall in the
+PNG's writing); prints the seconds from the signal to the exit, its status (130) and
+whether the folder is left as it was.
 """
 import os
 import signal
 import statistics
+import subprocess
 import sys
 import tempfile
 import threading
@@ -24,7 +29,35 @@ if "--rounds" in args:
     i = args.index("--rounds")
     rounds = int(args[i + 1])
     del args[i:i + 2]
+cli = None
+if "--cli" in args:
+    i = args.index("--cli")
+    cli = os.path.abspath(args[i + 1])
+    del args[i:i + 2]
 sizes = [int(a) for a in args] or [2048, 4096]
+
+
+def cli_rounds(path, size, tmp):
+    out = os.path.join(tmp, "out")
+    os.makedirs(out, exist_ok=True)
+    cmd = [cli, "soften", path, "--size", "%dx%d" % (size, size), "-q", "-o", os.path.join(out, "soft.png")]
+    t0 = time.monotonic()
+    subprocess.run(cmd, check=True)
+    full = time.monotonic() - t0
+    os.remove(os.path.join(out, "soft.png"))
+    rows = []
+    for at in [0.2, 0.4, 0.6, 0.8, 0.95]:
+        p = subprocess.Popen(cmd)
+        time.sleep(at * full)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        rc = p.wait()
+        rows.append("%.0f%%: %.3f s, exit %d, %s" % (100 * at, time.monotonic() - sent, rc,
+                                                     "nothing left" if not os.listdir(out) else "left %s" % os.listdir(out)))
+        for f in os.listdir(out):
+            os.remove(os.path.join(out, f))
+    print("CLI %d²: a whole soften %.2f s; SIGINT at %s" % (size, full, "; ".join(rows)), flush=True)
+
 
 with tempfile.TemporaryDirectory() as tmp:
     path = os.path.join(tmp, "p.json")
@@ -32,6 +65,9 @@ with tempfile.TemporaryDirectory() as tmp:
     opt.run()
     opt.save(path)
     for size in sizes:
+        if cli:
+            cli_rounds(path, size, tmp)
+            continue
         t0 = time.monotonic()
         chiaro.soften(path, width=size, height=size)
         full = time.monotonic() - t0

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <sstream>
 
@@ -130,12 +131,22 @@ int animate(const AnimateOptions& o) {
     exists = std::filesystem::exists(frame_path(o.output, f));
     return !exists || o.overwrite || video != nullptr;
   };
-  const auto on_frame = [&](const AnimationFrame& frame) {
+  // A frame's file is written (atomically, as before) on a second thread while the next
+  // frame renders; its error, if any, surfaces at the next frame or at the end.
+  std::future<void> writing;
+  const auto wait_writing = [&] {
+    if (writing.valid()) writing.get();
+  };
+  const auto on_frame = [&](AnimationFrame& frame) {
     const int f = frame.number;
     const std::vector<ShapeInstance>& now = frame.instances;
     if (!frame.mask.empty()) {
-      if (!exists || o.overwrite) write_mask_image(frame_path(o.output, f), frame.mask, o.mask_depth);
       if (video) video->frame(frame.mask);
+      if (!exists || o.overwrite) {
+        wait_writing();
+        writing = std::async(std::launch::async, [path = frame_path(o.output, f), mask = std::move(frame.mask),
+                                                  depth = o.mask_depth] { write_mask_image(path, mask, depth); });
+      }
     }
     if (exists && !o.overwrite) ++skipped;
     if (!o.trajectories.empty()) {
@@ -161,6 +172,7 @@ int animate(const AnimateOptions& o) {
   };
   // Ctrl-C stops between frames: every frame written is complete.
   const bool interrupted = animate_frames(animation, frames, on_frame, with_mask, interrupt_job()) < frames.size();
+  wait_writing();  // the last frame's file: complete before the run reports or commits
   progress.finish("(" + std::to_string(done) + " frames, " + std::to_string(skipped) + " existing skipped)");
   // The CSVs of the run are written together (with the video, when it completes).
   FileSet files;

@@ -109,7 +109,8 @@ std::shared_ptr<ExecutionContext> context_for(const py::object& context, const p
 /// A Job for a long library call made with the GIL released: its progress callback (on
 /// the calling thread, between units of work) takes the GIL briefly and polls for Ctrl-C;
 /// a KeyboardInterrupt (or any exception a signal handler raised) requests the token, so
-/// the call stops within one unit. After the call, rethrow() (with the GIL) raises it.
+/// the call stops within one unit (and within one step of a unit where the library calls
+/// Job::check_in). After the call, rethrow() (with the GIL) raises it.
 /// `callback` (None or callable(fraction, message) -> None | bool): called with the GIL at
 /// every progress report; True stops the call (chiaro.Interrupted), an exception from it
 /// stops it and is raised.
@@ -135,10 +136,11 @@ class SignalJob {
           return;
         }
       }
-      if (PyErr_CheckSignals() != 0) {
-        error_.emplace();  // fetches the Python error
-        token_.request();
-      }
+      poll_signals();
+    };
+    job_.poll = [this] {  // between the passes of a unit (e.g. each FFT pass of a blur)
+      py::gil_scoped_acquire gil;
+      if (!error_) poll_signals();
     };
   }
   SignalJob(const SignalJob&) = delete;
@@ -156,6 +158,13 @@ class SignalJob {
   }
 
  private:
+  void poll_signals() {  // with the GIL
+    if (PyErr_CheckSignals() != 0) {
+      error_.emplace();  // fetches the Python error
+      token_.request();
+    }
+  }
+
   py::object callback_;
   std::string what_;
   CancelToken token_;

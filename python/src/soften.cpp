@@ -160,7 +160,7 @@ void init_soften(py::module_& m) {
         try {
           py::gil_scoped_release release;
           assign_layers_and_colours(instances, params, p.params.seed);
-          Softener softener(params, w, h, *ctx);
+          Softener softener(params, w, h, *ctx, sj.job());  // polled (it reports no progress)
           soft = softener.render(p.shapes, instances, p.params.shape_size, keep_layers, sj.job());
         } catch (const Error&) {
           sj.rethrow();  // Ctrl-C: KeyboardInterrupt rather than the library's Interrupted
@@ -188,7 +188,7 @@ void init_soften(py::module_& m) {
       "instances) with each layer's images. Size default: the pattern's; a width alone keeps\n"
       "the aspect ratio. The GIL is released while it renders. progress(fraction, message) is\n"
       "called with the GIL after each layer (returning True stops: chiaro.Interrupted); Ctrl-C\n"
-      "stops it between layers (KeyboardInterrupt).");
+      "stops it within one pass of a blur's transforms (KeyboardInterrupt).");
 
   py::class_<Breeze>(m, "Breeze",
                      "Breeze(pattern, *, config=None, width=None, height=None, context=None, threads=None, soften={},\n"
@@ -210,7 +210,7 @@ void init_soften(py::module_& m) {
            "The soft mask of frame n, 0 (at rest) to shot_length (chiaro.InputError beyond; the GIL\n"
            "is released while it runs). progress(fraction, message) is called with the GIL as the\n"
            "breeze advances and as the mask renders (returning True stops: chiaro.Interrupted);\n"
-           "Ctrl-C stops it within a few frames of the breeze or one layer (KeyboardInterrupt).")
+           "Ctrl-C stops it within a few frames of the breeze or one pass of a blur (KeyboardInterrupt).")
       .def("instances", &Breeze::instances, py::arg("n"), "instances(n) -> list[Instance]\n\nThe instances at frame n.")
       .def("excitations", &Breeze::excitations, py::arg("n"),
            "excitations(n) -> dict[str, float]\n\nEvery excitation signal's raw value at frame n (the CLI's --excitations columns).")

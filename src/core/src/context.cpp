@@ -17,9 +17,15 @@ void Job::throw_if_cancelled(std::string_view what) const {
   if (cancelled()) throw Error(std::string(what) + ": interrupted", ErrorKind::Interrupted);
 }
 
+void Job::check_in(std::string_view what) const {
+  if (poll) poll();
+  throw_if_cancelled(what);
+}
+
 Job Job::part(double begin, double end) const {
   Job sub;
   sub.cancel = cancel;
+  sub.poll = poll;
   if (progress) {
     const ProgressFn* outer = &progress;
     sub.progress = [outer, begin, end](double f, std::string_view message) {

@@ -8,7 +8,7 @@ namespace chiaro {
 
 PatternAnimation::PatternAnimation(const Pattern& pattern, const MotionParams& motion, std::optional<SoftenParams> soften,
                                    int width, int height, ExecutionContext& context)
-    : pattern_(pattern), motion_(motion), base_(pattern.instances), width_(width), height_(height) {
+    : pattern_(pattern), motion_(motion), base_(pattern.instances), width_(width), height_(height), pool_(context.pool()) {
   if (width < 1 || height < 1 || width > PatternParams::kMaxSize || height > PatternParams::kMaxSize) {
     throw Error("animate: the mask size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range [1, " +
                 std::to_string(PatternParams::kMaxSize) + "]");
@@ -26,7 +26,7 @@ PatternAnimation::~PatternAnimation() = default;
 
 void PatternAnimation::restart() {
   breeze_ = std::make_unique<BreezeMotion>(base_, double(pattern_.params.width) / pattern_.params.height, motion_,
-                                           pattern_.params.seed);
+                                           pattern_.params.seed, &pool_);
 }
 
 AnimationFrame PatternAnimation::frame(int f, bool with_mask, const Job& job) {
@@ -50,12 +50,12 @@ AnimationFrame PatternAnimation::frame(int f, bool with_mask, const Job& job) {
 }
 
 std::size_t animate_frames(PatternAnimation& animation, const std::vector<int>& frames,
-                           const std::function<void(const AnimationFrame&)>& on_frame,
+                           const std::function<void(AnimationFrame&)>& on_frame,
                            const std::function<bool(int)>& with_mask, const Job& job) {
   std::size_t done = 0;
   for (int f : frames) {
     if (job.cancelled()) return done;
-    const AnimationFrame frame = animation.frame(f, !with_mask || with_mask(f));
+    AnimationFrame frame = animation.frame(f, !with_mask || with_mask(f));
     if (on_frame) on_frame(frame);
     ++done;
     job.report(double(done) / double(frames.size()), "frame " + std::to_string(f));

@@ -95,7 +95,7 @@ void read_motion_params(const toml::table& root, const std::string& file, Motion
 }
 
 BreezeMotion::BreezeMotion(std::vector<ShapeInstance> base, double aspect, const MotionParams& params,
-                           std::uint64_t seed)
+                           std::uint64_t seed, ThreadPool* pool)
     : params_(params), base_(std::move(base)), aspect_(aspect),
       group_osc_(params.group_hz, params.group_damping, 1.0 / params.fps),
       instance_osc_(params.instance_hz, params.instance_damping, 1.0 / params.fps) {
@@ -106,10 +106,7 @@ BreezeMotion::BreezeMotion(std::vector<ShapeInstance> base, double aspect, const
     std::vector<Point2> centres(n);
     for (std::size_t i = 0; i < n; ++i) centres[i] = {base_[i].x, base_[i].y / aspect_};  // in plane widths
     const int c = std::clamp(int(std::lround(double(n) / params_.instances_per_group)), 1, int(n));
-    Rng init(seed, kGroupingStream, 0), draw(seed, kGroupingStream, 1);
-    const FuzzyClusters fcm = fuzzy_c_means(centres, c, params_.fuzzifier, init, 100, 1e-5);
-    group_of_ = assign_by_membership(fcm, draw);
-    const std::size_t signals = 2 * std::size_t(c) + 5 * n;
+    const std::size_t signals = 2 * std::size_t(c) + 5 * n;  // checked before any work (the clustering too)
     if (signals * std::size_t(params_.frames) > kMaxExcitationSamples) {
       char mib[32];
       std::snprintf(mib, sizeof mib, "%.0f MiB", double(signals) * params_.frames * 4.0 / double(1 << 20));
@@ -118,16 +115,29 @@ BreezeMotion::BreezeMotion(std::vector<ShapeInstance> base, double aspect, const
                   "), more than the " + std::to_string((kMaxExcitationSamples * sizeof(float)) >> 20) +
                   " MiB a breeze may hold; lower motion.frames (a longer shot repeats the excitation: motion.length)");
     }
-    ExcitationParams e{params_.frames, params_.fps, params_.beta_group, params_.deviation};
-    for (int g = 0; g < 2 * c; ++g) {
-      Rng rng(seed, kGroupSignalStream, std::uint64_t(g));
-      group_signals_.push_back(make_excitation(e, rng));
-    }
-    e.beta = params_.beta_instance;
-    for (std::size_t i = 0; i < 5 * n; ++i) {
-      Rng rng(seed, kInstanceSignalStream, i);
-      instance_signals_.push_back(make_excitation(e, rng));
-    }
+    Rng init(seed, kGroupingStream, 0), draw(seed, kGroupingStream, 1);
+    const FuzzyClusters fcm = fuzzy_c_means(centres, c, params_.fuzzifier, init, 100, 1e-5, pool);
+    group_of_ = assign_by_membership(fcm, draw);
+    // Each signal from its own stream (the same values in any order), in chunks over the pool.
+    const auto make_all = [&](std::vector<std::vector<float>>& out, std::size_t count, double beta, std::uint64_t stream) {
+      const ExcitationMaker maker(ExcitationParams{params_.frames, params_.fps, beta, params_.deviation});
+      out.resize(count);
+      constexpr std::size_t kChunk = 64;
+      const auto chunk = [&](std::size_t k, int) {
+        for (std::size_t i = k * kChunk; i < std::min(count, (k + 1) * kChunk); ++i) {
+          Rng rng(seed, stream, std::uint64_t(i));
+          out[i] = maker.make(rng);
+        }
+      };
+      const std::size_t chunks = (count + kChunk - 1) / kChunk;
+      if (pool) {
+        pool->parallel_for(chunks, chunk);
+      } else {
+        for (std::size_t k = 0; k < chunks; ++k) chunk(k, 0);
+      }
+    };
+    make_all(group_signals_, 2 * std::size_t(c), params_.beta_group, kGroupSignalStream);
+    make_all(instance_signals_, 5 * n, params_.beta_instance, kInstanceSignalStream);
   }
   group_state_.assign(group_signals_.size(), {});
   instance_state_.assign(instance_signals_.size(), {});

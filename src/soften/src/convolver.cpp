@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <complex>
-#include <cstring>
 #include <mutex>
 #include <vector>
 
@@ -15,11 +14,12 @@ namespace chiaro {
 
 namespace {
 
+// Uninitialised: load_kernel fills `real` before anything reads it, and the transforms
+// write every spectrum value they read (a row's padding beyond cw is never read).
 struct FloatBuffer {
   float* p = nullptr;
   explicit FloatBuffer(std::size_t n) : p(fftwf_alloc_real(n)) {
     if (!p) throw std::bad_alloc();
-    std::memset(p, 0, n * sizeof(float));
   }
   ~FloatBuffer() { fftwf_free(p); }
   FloatBuffer(const FloatBuffer&) = delete;
@@ -105,7 +105,7 @@ struct Convolver::Impl {
     src_row = padding_map(h, ph, kernel.height / 2, edges);
     const int kx = kernel.width / 2, ky = kernel.height / 2;
     std::fill(real.p, real.p + std::size_t(rstride) * ph, 0.0f);
-    job.throw_if_cancelled("soften");
+    job.check_in("soften");
     for (int y = 0; y < kernel.height; ++y) {
       for (int x = 0; x < kernel.width; ++x) {
         const int tx = ((x - kx) % pw + pw) % pw, ty = ((y - ky) % ph + ph) % ph;
@@ -183,25 +183,30 @@ struct Convolver::Impl {
     });
   }
 
+  // Each pass ends with job.check_in on the calling thread: a host that looks for Ctrl-C
+  // only there (Python) stops within one pass (docs/algorithms.md §2.2).
   void forward(const Job& job) {
     rows(row_forward, true, job);
+    job.check_in("soften");
     columns(col_forward, col_forward_tail, job);
+    job.check_in("soften");
   }
 
   void inverse(const Job& job) {
     columns(col_inverse, col_inverse_tail, job);
+    job.check_in("soften");
     rows(row_inverse, false, job);
+    job.check_in("soften");
   }
 
   void convolve(const float* in, float* out, const Job& job) {
     job.throw_if_cancelled("soften");
-    for (int y = 0; y < ph; ++y) {
-      if ((y & 255) == 0) job.throw_if_cancelled("soften");
+    split(ph, job, [&](int y) {
       float* r = real.p + std::size_t(y) * rstride;
       const int sy = src_row[std::size_t(y)];
       if (sy < 0) {
         std::fill(r, r + rstride, 0.0f);
-        continue;
+        return;
       }
       const float* src = in + std::size_t(sy) * w;
       std::copy(src, src + w, r);
@@ -212,18 +217,20 @@ struct Convolver::Impl {
           if (sx >= 0) r[x] = src[sx];
         }
       }
-    }
+    });
+    job.check_in("soften");
     forward(job);
     split(ph, job, [&](int y) {
       std::complex<float>* sp = reinterpret_cast<std::complex<float>*>(spec_row(y));
       const std::complex<float>* k = &kernel_spectrum[std::size_t(y) * cw];
       for (int x = 0; x < cw; ++x) sp[x] *= k[x];
     });
+    job.check_in("soften");
     inverse(job);
-    for (int y = 0; y < h; ++y) {
+    split(h, job, [&](int y) {
       const float* r = real.p + std::size_t(y) * rstride;
       std::copy(r, r + w, out + std::size_t(y) * w);
-    }
+    });
   }
 };
 

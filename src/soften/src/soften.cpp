@@ -17,6 +17,15 @@ namespace {
 // Rng stream of the palette colours (the layers' is kLayerStream, pattern/soft_layers.h).
 constexpr std::uint64_t kColourStream = 0x50F7EC0104ULL;
 
+// f(begin, end) over [0, n) in blocks on the pool: for elementwise work, whose values do
+// not depend on the split.
+template <class F>
+void for_blocks(ThreadPool& pool, std::size_t n, F&& f) {
+  constexpr std::size_t kBlock = std::size_t(1) << 16;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  pool.parallel_for(blocks, [&](std::size_t b, int) { f(b * kBlock, std::min(n, (b + 1) * kBlock)); });
+}
+
 }  // namespace
 
 void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const SoftenParams& params, std::uint64_t seed) {
@@ -155,7 +164,7 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
       layer_ids_[l] = render_ids(shapes, layer_instances_[l], frame);
     }
   });
-  job.throw_if_cancelled("soften");
+  job.check_in("soften");
   // 2. Blur each layer (background + kernel * (sharp - background)) and multiply. Beyond
   //    the frame the convolver sees the layer mirrored (edge "mirror"), the background
   //    (sharp - background = 0: "open") or the opposite edge (tile).
@@ -169,26 +178,30 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
       soft = Image(width_, height_, channels);
     }
     for (int c = 0; c < channels; ++c) {
-      job.throw_if_cancelled("soften");
+      job.check_in("soften");
       const float b = bg[std::size_t(c)];
-      for (std::size_t i = 0; i < n; ++i) {
-        float v;
-        if (channels == 1) {
-          v = layer_counts_[l][i] ? 0.0f : 1.0f;
-        } else {
-          const std::int32_t id = layer_ids_[l][i];
-          v = id < 0 ? b : params_.palette[std::size_t(std::max(0, mine[std::size_t(id)].colour))][std::size_t(c)];
+      for_blocks(pool_, n, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          float v;
+          if (channels == 1) {
+            v = layer_counts_[l][i] ? 0.0f : 1.0f;
+          } else {
+            const std::int32_t id = layer_ids_[l][i];
+            v = id < 0 ? b : params_.palette[std::size_t(std::max(0, mine[std::size_t(id)].colour))][std::size_t(c)];
+          }
+          if (keep_layers) sharp.pixels[i * channels + c] = v;
+          plane_[i] = v - b;
         }
-        if (keep_layers) sharp.pixels[i * channels + c] = v;
-        plane_[i] = v - b;
-      }
+      });
       convolvers_[l]->convolve(plane_.data(), plane_.data(), job);
       float* mask = out.mask.pixels.data();
-      for (std::size_t i = 0; i < n; ++i) {
-        const float v = std::clamp(plane_[i] + b, 0.0f, 1.0f);  // FFT round-off only
-        if (keep_layers) soft.pixels[i * channels + c] = v;
-        mask[i * channels + c] *= v;
-      }
+      for_blocks(pool_, n, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          const float v = std::clamp(plane_[i] + b, 0.0f, 1.0f);  // FFT round-off only
+          if (keep_layers) soft.pixels[i * channels + c] = v;
+          mask[i * channels + c] *= v;
+        }
+      });
       const std::string message = "layer " + std::to_string(l + 1) + "/" + std::to_string(layers);
       job.report(double(l * std::size_t(channels) + std::size_t(c) + 2) / units, message);
     }

@@ -57,8 +57,14 @@ using ProgressFn = std::function<void(double fraction, std::string_view message)
 struct Job {
   const CancelToken* cancel = nullptr;
   ProgressFn progress;  ///< called on the calling thread; may be empty
+  /// Called on the calling thread between the steps of one unit of progress (each pass of
+  /// an FFT convolution): a host that can look for an interruption only on its own thread
+  /// (Python's Ctrl-C) requests the token from it. May be empty.
+  std::function<void()> poll;
 
   bool cancelled() const { return cancel != nullptr && cancel->requested(); }
+  /// Calls poll (if set); then, like throw_if_cancelled, throws when cancelled().
+  void check_in(std::string_view what) const;
   /// Calls progress (if set) with the fraction clamped to [0, 1].
   void report(double fraction, std::string_view message) const;
   /// Throws Error(`what` + ": interrupted", ErrorKind::Interrupted) when cancelled().

@@ -79,12 +79,14 @@ class PatternAnimation {
   MotionParams motion_;
   std::vector<ShapeInstance> base_;
   int width_, height_;
+  ThreadPool& pool_;  // the context's: the breeze's set-up runs on it
   std::unique_ptr<BreezeMotion> breeze_;
   std::unique_ptr<Softener> softener_;
 };
 
 /// The animate loop: renders `frames` in the given order (ascending is cheapest) and
-/// passes each to `on_frame`, on the calling thread. `with_mask(f)` says whether frame f's
+/// passes each to `on_frame`, on the calling thread (which may take the frame's mask: the
+/// loop is done with it). `with_mask(f)` says whether frame f's
 /// mask is needed (empty: always; the motion is computed either way, e.g. for a frame a
 /// farm already rendered). Cancellation: job.cancel is polled before every frame; when it
 /// is set the loop returns, every frame so far having been passed to `on_frame` (none is
@@ -92,7 +94,7 @@ class PatternAnimation {
 /// last when all are done. Returns the number of frames done (frames.size() unless
 /// cancelled). An exception from `on_frame` or `with_mask` propagates.
 std::size_t animate_frames(PatternAnimation& animation, const std::vector<int>& frames,
-                           const std::function<void(const AnimationFrame&)>& on_frame,
+                           const std::function<void(AnimationFrame&)>& on_frame,
                            const std::function<bool(int)>& with_mask = {}, const Job& job = {});
 
 }  // namespace chiaro

@@ -71,8 +71,10 @@ class BreezeMotion {
  public:
   /// `aspect` = plane width / height (y offsets scale by it). Throws chiaro::Error, also
   /// when the signals would exceed kMaxExcitationSamples (naming motion.frames) before
-  /// anything is allocated for them.
-  BreezeMotion(std::vector<ShapeInstance> base, double aspect, const MotionParams& params, std::uint64_t seed);
+  /// anything is allocated for them. `pool` (optional) makes the excitation signals in
+  /// parallel: each from its own random stream, so the same values for any pool.
+  BreezeMotion(std::vector<ShapeInstance> base, double aspect, const MotionParams& params, std::uint64_t seed,
+               ThreadPool* pool = nullptr);
 
   /// Frame index of the current state (starts at 0: at rest, the base pattern).
   int frame() const { return frame_; }

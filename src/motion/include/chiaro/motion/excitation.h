@@ -30,4 +30,21 @@ struct ExcitationParams {
 /// drawn magnitudes are all zero). Draws N/2 normals and N/2 uniforms from `rng`.
 std::vector<float> make_excitation(const ExcitationParams& params, Rng& rng);
 
+/// Many signals of one ExcitationParams: the magnitudes' means and the FFTW plan are made
+/// once (a breeze makes 5 per instance). make() returns what make_excitation returns for
+/// the same rng (the same bytes) and may be called from several threads at once.
+class ExcitationMaker {
+ public:
+  explicit ExcitationMaker(const ExcitationParams& params);  ///< throws as make_excitation does
+  ~ExcitationMaker();
+  ExcitationMaker(const ExcitationMaker&) = delete;
+  ExcitationMaker& operator=(const ExcitationMaker&) = delete;
+  std::vector<float> make(Rng& rng) const;
+
+ private:
+  ExcitationParams params_;
+  std::vector<double> mean_;  ///< mu of bins 0..N/2 (bin 0 unused)
+  void* plan_ = nullptr;      ///< fftwf_plan: N-point c2r, unaligned, out of place
+};
+
 }  // namespace chiaro

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "chiaro/core/rng.h"
+#include "chiaro/core/thread_pool.h"
 
 namespace chiaro {
 
@@ -20,9 +21,11 @@ struct FuzzyClusters {
 
 /// c clusters (1 <= c <= points), fuzzifier m > 1. Memberships start random from `rng`
 /// (rows normalised); iterates until no membership changes by more than `tolerance` or
-/// `max_iterations`. Throws chiaro::Error on bad arguments.
+/// `max_iterations`. Throws chiaro::Error on bad arguments. `pool` (optional) shares each
+/// iteration's centres and memberships out (the same values for any pool: every sum runs
+/// in point order on one thread).
 FuzzyClusters fuzzy_c_means(const std::vector<Point2>& points, int c, double m, Rng& rng,
-                            int max_iterations = 300, double tolerance = 1e-6);
+                            int max_iterations = 300, double tolerance = 1e-6, ThreadPool* pool = nullptr);
 
 /// For each point, a cluster drawn with probability equal to its membership.
 std::vector<int> assign_by_membership(const FuzzyClusters& clusters, Rng& rng);

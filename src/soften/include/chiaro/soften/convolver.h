@@ -47,7 +47,8 @@ class Convolver {
   /// out = in * kernel; `in` and `out` hold width*height floats (may be the same array).
   /// `job` is polled before each row and block of columns of the transforms: a cancellation
   /// throws Error(ErrorKind::Interrupted) within one row's transform, `out` then holds no
-  /// result and the Convolver stays usable.
+  /// result and the Convolver stays usable. job.check_in (Job::poll) is called on the
+  /// calling thread after each pass (copy, rows, columns, product, columns, rows).
   void convolve(const float* in, float* out, const Job& job = {});
   /// Convolves every channel of an image of this size.
   Image convolve(const Image& image, const Job& job = {});
