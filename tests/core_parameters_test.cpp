@@ -68,6 +68,26 @@ TEST(ParamTable, TomlReadsCheckTheDeclaredRangeAndNameTheLine) {
   EXPECT_EQ(pattern_error("[pattern]\nsize = 3\n"), "c.toml:2: pattern.size: unknown key");
 }
 
+TEST(ParamTable, UnseenValueIsMinusOneForTheMeanOrAValueInZeroToOne) {
+  EXPECT_EQ(pattern_error("[pattern]\nunseen_value = -1.0\nunseen_weight = 0.5\n"), "");
+  EXPECT_EQ(pattern_error("[pattern]\nunseen_value = 0.0\n"), "");
+  EXPECT_EQ(pattern_error("[pattern]\nunseen_value = -0.5\n"),
+            "c.toml: pattern.unseen_value = -0.5 must be -1 (the weighted mean of the guide) or in [0, 1]");
+  EXPECT_EQ(pattern_error("[pattern]\nunseen_weight = -0.1\n"),
+            "c.toml:2: pattern.unseen_weight = -0.1 is out of range [0, 1e+06]");
+  PatternParams p;
+  p.unseen_value = 0.25;
+  p.unseen_weight = 0.0;
+  nlohmann::json j;
+  to_json(j, p);
+  EXPECT_EQ(j.at("unseen_value"), 0.25);
+  EXPECT_EQ(j.at("unseen_weight"), 0.0);
+  PatternParams q;
+  from_json(j, q);
+  EXPECT_EQ(q.unseen_value, 0.25);
+  EXPECT_EQ(q.unseen_weight, 0.0);
+}
+
 TEST(ParamTable, JsonRoundTripKeepsEveryValueAndLeavesDefaultsOutWhereDeclared) {
   PatternParams p;
   p.cell_size = 0.1;
@@ -78,7 +98,9 @@ TEST(ParamTable, JsonRoundTripKeepsEveryValueAndLeavesDefaultsOutWhereDeclared) 
   to_json(j, p);
   EXPECT_FALSE(j.contains("objective"));  // omit_default: files older than the key stay the same bytes
   EXPECT_FALSE(j.contains("merge"));
-  EXPECT_EQ(j.size(), pattern_parameters().size() - 2);
+  EXPECT_FALSE(j.contains("unseen_value"));  // the shot's keys (issue 27): older files stay the same bytes
+  EXPECT_FALSE(j.contains("unseen_weight"));
+  EXPECT_EQ(j.size(), pattern_parameters().size() - 4);
   p.merge = false;
   to_json(j, p);
   EXPECT_EQ(j.at("merge"), false);

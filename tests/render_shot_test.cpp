@@ -8,6 +8,7 @@
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/pattern/params.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -398,4 +399,83 @@ TEST(LightMaskFilter, TheSceneKeyIsReadAndCheckedAndBilinearIsTheDefault) {
   }
   EXPECT_FALSE(scene_of(dir, top_scene("plane_width = 3")).sun.plane_given);
   EXPECT_TRUE(builtin_scene().sun.plane_given);
+}
+
+// A shot of 2 x 2 texels made by hand: texels 0 and 1 seen (Ḡ 0.2 at n 1, Ḡ 1 at n 3),
+// texels 2 and 3 unseen.
+ShotGuide hand_shot() {
+  ShotGuide g;
+  g.guide = Image(2, 2, 1, 0.0f);
+  g.weight = Image(2, 2, 1, 0.0f);
+  g.guide.pixels = {0.2f, 1.0f, 0.7f, 0.7f};  // (2, 3: whatever shot_guide filled in)
+  g.weight.pixels = {1.0f, 3.0f, 9.0f, 9.0f};
+  g.seen = {1, 1, 0, 0};
+  g.seen_weight_sum = 4.0;        // 1 + 3
+  g.seen_value_sum = 0.2 + 3.0;   // 1 * 0.2 + 3 * 1
+  return g;
+}
+
+TEST(ShotFitMaps, UnseenTexelsGetTheParametersValueAtTheirWeightTimesTheMeanN) {
+  const ShotGuide g = hand_shot();
+  PatternParams p;  // unseen_value -1: the n-weighted mean 3.2 / 4 = 0.8; weight 0.02 x mean n 2 = 0.04
+  ShotFitMaps m = shot_fit_maps(g, p);
+  EXPECT_EQ(m.unseen, 2u);
+  EXPECT_NEAR(m.unseen_value, 0.8f, 1e-6f);
+  EXPECT_NEAR(m.unseen_weight, 0.04f, 1e-7f);
+  ASSERT_EQ(m.guide.width, 2);
+  ASSERT_EQ(m.weight.channels, 1);
+  EXPECT_EQ(m.guide.channel_names, std::vector<std::string>{"Y"});
+  EXPECT_FLOAT_EQ(m.guide.pixels[0], 0.2f);  // seen texels keep Ḡ and n
+  EXPECT_FLOAT_EQ(m.guide.pixels[1], 1.0f);
+  EXPECT_FLOAT_EQ(m.weight.pixels[0], 1.0f);
+  EXPECT_FLOAT_EQ(m.weight.pixels[1], 3.0f);
+  for (int k : {2, 3}) {
+    EXPECT_NEAR(m.guide.pixels[std::size_t(k)], 0.8f, 1e-6f);
+    EXPECT_NEAR(m.weight.pixels[std::size_t(k)], 0.04f, 1e-7f);
+  }
+  p.unseen_value = 0.1;
+  p.unseen_weight = 0.5;  // x mean n 2 = 1
+  m = shot_fit_maps(g, p);
+  EXPECT_FLOAT_EQ(m.guide.pixels[3], 0.1f);
+  EXPECT_FLOAT_EQ(m.weight.pixels[3], 1.0f);
+  p.unseen_weight = 0;  // free
+  m = shot_fit_maps(g, p);
+  EXPECT_EQ(m.weight.pixels[2], 0.0f);
+}
+
+TEST(ShotFitMaps, RefusesBadParametersAShotWithoutSeenTexelsAndMismatchedMaps) {
+  ShotGuide g = hand_shot();
+  PatternParams p;
+  p.unseen_value = -0.5;
+  EXPECT_THROW(shot_fit_maps(g, p), Error);
+  p = PatternParams{};
+  g.seen = {0, 0, 0, 0};
+  g.seen_weight_sum = 0;
+  EXPECT_THROW(shot_fit_maps(g, p), Error);
+  g = hand_shot();
+  g.seen.pop_back();
+  EXPECT_THROW(shot_fit_maps(g, p), Error);
+}
+
+TEST(ShotFitMaps, OfAPullBackIsItsOwnFillAtTheSameSettings) {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 8\nfilter = \"nearest\""));
+  Image painting(32, 32, 1, 0.25f);
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 16; x < 32; ++x) painting.at(x, y, 0) = 0.75f;
+  }
+  const ShotGuide g = pull_back(s, painting, 32, 32, 0.02f);
+  std::size_t seen = 0;
+  for (std::uint8_t v : g.seen) seen += v;
+  EXPECT_EQ(seen, 16u * 16u);
+  EXPECT_NEAR(g.seen_weight_sum, 16.0 * 16.0 * 4.0, 1e-6);
+  const ShotFitMaps m = shot_fit_maps(g, PatternParams{});
+  EXPECT_EQ(m.guide.pixels, g.guide.pixels);  // the defaults: the pull-back's own defaults, bytes and all
+  EXPECT_EQ(m.weight.pixels, g.weight.pixels);
+  PatternParams p;
+  p.unseen_weight = 0.25;  // x mean n 4 = 1
+  const ShotFitMaps m1 = shot_fit_maps(g, p);
+  EXPECT_NEAR(m1.weight.at(0, 0, 0), 1.0f, 1e-6f);
+  EXPECT_NEAR(m1.weight.at(16, 16, 0), 4.0f, 1e-6f);
+  EXPECT_NEAR(m1.guide.at(0, 0, 0), 0.5f, 1e-6f);
 }

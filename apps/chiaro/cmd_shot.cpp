@@ -93,7 +93,8 @@ int shot_command(const ShotOptionsCli& o) {
   // the painting at the camera's size, the sums and the two outputs per texel.
   {
     const double spp = double(o.spp_given ? o.spp : scene.render.spp);
-    const double bytes = double(W) * H * (spp * 32.0 + 8.0) + double(size.width) * size.height * 24.0;
+    // Per texel: the two sums, the two maps and the seen flag.
+    const double bytes = double(W) * H * (spp * 32.0 + 8.0) + double(size.width) * size.height * 25.0;
     const double budget = o.max_memory * double(1ull << 30);
     if (bytes > budget) {
       throw Error("a " + std::to_string(W) + "x" + std::to_string(H) + " camera image (render.size) at " +

@@ -12,4 +12,4 @@ add_library(chiaro_render STATIC
 target_include_directories(chiaro_render PUBLIC include)
 target_link_libraries(chiaro_render
   PUBLIC chiaro_material chiaro_core
-  PRIVATE chiaro_warnings embree nlohmann_json::nlohmann_json)
+  PRIVATE chiaro_pattern chiaro_warnings embree nlohmann_json::nlohmann_json)

@@ -87,6 +87,12 @@ const T& table() {
           T::omit_default(T::boolean("merge", &PatternParams::merge,
                                      "each iteration's new reference takes the improving parts of all K "
                                      "candidates (false: the best candidate alone, the seed's rule)")),
+          T::omit_default(T::real("unseen_value", &PatternParams::unseen_value, R::closed(-1, 1), "",
+                                  "a shot fit (pattern --shot): the guide value of mask texels no camera pixel "
+                                  "sees; -1 = the camera-weighted mean of the pulled-back guide (docs/shot.md)")),
+          T::omit_default(T::real("unseen_weight", &PatternParams::unseen_weight, R::closed(0, 1e6), "",
+                                  "a shot fit: their weight, times the mean weight of the seen texels (0: they "
+                                  "stay free)")),
       });
   return t;
 }
@@ -116,6 +122,10 @@ void PatternParams::validate() const {
                 "lambda_create < 1; got lambda_delete = " + to_text(lambda_delete) + ", lambda_reduce = " +
                 to_text(lambda_reduce) + ", lambda_increase = " + to_text(lambda_increase) +
                 ", lambda_create = " + to_text(lambda_create));
+  }
+  if (unseen_value != -1.0 && !(unseen_value >= 0.0)) {
+    throw Error("pattern.unseen_value = " + to_text(unseen_value) +
+                " must be -1 (the weighted mean of the guide) or in [0, 1]");
   }
   if (scale_min > scale_max) {
     throw Error("pattern.scale_min = " + to_text(scale_min) + " must not exceed pattern.scale_max = " + to_text(scale_max));

@@ -8,6 +8,7 @@
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/pattern/params.h"
 
 namespace chiaro::render {
 
@@ -55,6 +56,30 @@ MaskFrame frame_on_samples(const Sun& sun, const std::vector<Renderer::SunSample
   f.width = w;
   f.height = h;
   return f;
+}
+
+struct Unseen {
+  std::size_t count = 0;
+  float value = 0, weight = 0;
+};
+
+// The unseen texels of `shot` in `guide` and `weight` (the shot's size): *value (null: the
+// n-weighted mean of Ḡ) at weight_factor x the mean n of the seen texels. The one fill of
+// shot_guide and shot_fit_maps.
+Unseen fill_unseen(const ShotGuide& shot, const float* value, float weight_factor, Image& guide, Image& weight) {
+  std::size_t seen = 0;
+  for (std::uint8_t s : shot.seen) seen += s;
+  if (seen == 0 || !(shot.seen_weight_sum > 0)) throw Error("shot: no mask texel is seen by the camera: nothing to fit");
+  Unseen u;
+  u.count = shot.seen.size() - seen;
+  u.value = value ? *value : float(std::clamp(shot.seen_value_sum / shot.seen_weight_sum, 0.0, 1.0));
+  u.weight = float(double(weight_factor) * shot.seen_weight_sum / double(seen));
+  for (std::size_t k = 0; k < shot.seen.size(); ++k) {
+    if (shot.seen[k]) continue;
+    guide.pixels[k] = u.value;
+    weight.pixels[k] = u.weight;
+  }
+  return u;
 }
 
 }  // namespace
@@ -127,28 +152,45 @@ ShotGuide shot_guide(Renderer& renderer, const Camera& camera, const Image& pain
   out.weight = Image(MW, MH, 1, 0.0f);
   out.guide.channel_names = {"Y"};
   out.weight.channel_names = {"Y"};
-  double n_total = 0, s_total = 0;
-  std::size_t seen = 0;
+  out.seen.assign(texels, 0);
   for (std::size_t k = 0; k < texels; ++k) {
     if (n[k] <= 0) continue;
-    ++seen;
-    n_total += n[k];
-    s_total += sum[k];
+    out.seen[k] = 1;
+    out.seen_weight_sum += n[k];
+    out.seen_value_sum += sum[k];
     out.weight.pixels[k] = float(n[k]);
     out.guide.pixels[k] = float(std::clamp(sum[k] / n[k], 0.0, 1.0));
   }
-  if (seen == 0) {
+  if (out.seen_weight_sum <= 0) {
     throw Error("shot: camera '" + camera.name + "' sees no sunlit surface inside the mask plane (wrap \"black\")");
   }
-  out.unseen = texels - seen;
-  out.unseen_value = options.unseen_value ? *options.unseen_value : float(std::clamp(s_total / n_total, 0.0, 1.0));
-  out.unseen_weight = float(double(options.unseen_weight) * n_total / double(seen));
-  for (std::size_t k = 0; k < texels; ++k) {
-    if (n[k] > 0) continue;
-    out.guide.pixels[k] = out.unseen_value;
-    out.weight.pixels[k] = out.unseen_weight;
-  }
+  const float* value = options.unseen_value ? &*options.unseen_value : nullptr;
+  const Unseen u = fill_unseen(out, value, options.unseen_weight, out.guide, out.weight);
+  out.unseen = u.count;
+  out.unseen_value = u.value;
+  out.unseen_weight = u.weight;
   job.report(1.0, "pulled back " + std::to_string(out.samples) + " samples");
+  return out;
+}
+
+ShotFitMaps shot_fit_maps(const ShotGuide& shot, const PatternParams& params) {
+  params.validate();
+  const std::size_t texels = std::size_t(shot.guide.width) * std::size_t(shot.guide.height);
+  if (shot.guide.channels != 1 || shot.weight.width != shot.guide.width || shot.weight.height != shot.guide.height ||
+      shot.weight.channels != 1 || shot.seen.size() != texels) {
+    throw Error("shot_fit_maps: the shot's guide, weight and seen texels differ in size (not a shot_guide result)");
+  }
+  ShotFitMaps out;
+  out.guide = shot.guide;
+  out.weight = shot.weight;
+  out.guide.channel_names = {"Y"};
+  out.weight.channel_names = {"Y"};
+  const float given = float(params.unseen_value);
+  const Unseen u = fill_unseen(shot, params.unseen_value < 0 ? nullptr : &given, float(params.unseen_weight), out.guide,
+                               out.weight);
+  out.unseen = u.count;
+  out.unseen_value = u.value;
+  out.unseen_weight = u.weight;
   return out;
 }
 

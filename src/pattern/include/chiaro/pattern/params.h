@@ -72,6 +72,14 @@ struct PatternParams {
   /// file's "parameters" only when false.
   bool merge = true;
 
+  /// The shot (`chiaro pattern --shot`, docs/shot.md "Unseen texels"): mask texels no camera
+  /// sample reads (n = 0) get the guide value unseen_value (-1: the n-weighted mean of Ḡ;
+  /// else [0, 1]) at the weight unseen_weight x the mean n of the seen texels [0, 1e6] (0:
+  /// they stay free). Used only by a shot fit (render/shot.h shot_fit_maps); written to a
+  /// pattern file's "parameters" only when not at their defaults.
+  double unseen_value = -1.0;
+  double unseen_weight = 0.02;
+
   /// Coarse to fine (docs/algorithms.md §1.9): above this size on the longer side, run()
   /// first fits at it, then refines at the full size; 0 = off, px [0, kMaxSize].
   int working_size = 1024;

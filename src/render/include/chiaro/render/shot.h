@@ -11,14 +11,20 @@
 // Deterministic: the same bytes for any thread count.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "chiaro/core/context.h"
 #include "chiaro/core/image.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/light_view_file.h"
 #include "chiaro/render/renderer.h"
+
+namespace chiaro {
+struct PatternParams;  // chiaro/pattern/params.h
+}
 
 namespace chiaro::render {
 
@@ -41,7 +47,28 @@ struct ShotGuide {
   std::size_t samples = 0;  ///< sunlit camera samples counted
   std::size_t unseen = 0;   ///< texels without a sample (filled as ShotOptions says)
   float unseen_value = 0, unseen_weight = 0;  ///< what they were given
+  /// Per texel (y * width + x): 1 where a sample reads it (n > 0), 0 where unseen.
+  std::vector<std::uint8_t> seen;
+  /// Over the seen texels: sum of n and of n * Ḡ (the sums behind the unseen defaults).
+  double seen_weight_sum = 0, seen_value_sum = 0;
 };
+
+/// What the optimiser fits a shot with (`chiaro pattern --shot`, the studio's Shot
+/// workspace, Blender's Fit to Shot): the guide (Ḡ) and the weight map (n) at the mask's size,
+/// the unseen texels filled as [pattern] says.
+struct ShotFitMaps {
+  Image guide;   ///< mask size, 1 channel "Y", in [0, 1]
+  Image weight;  ///< mask size, 1 channel "Y", >= 0 (PatternOptimizer::set_weight)
+  float unseen_value = 0, unseen_weight = 0;  ///< what the unseen texels were given
+  std::size_t unseen = 0;                     ///< how many there are
+};
+
+/// The seen texels keep Ḡ and n; a texel no sample reads (shot.seen = 0) gets guide =
+/// params.unseen_value (-1: the n-weighted mean of Ḡ over the seen texels, seen_value_sum /
+/// seen_weight_sum) and weight = params.unseen_weight x the mean n of the seen texels
+/// (seen_weight_sum / their count). Throws chiaro::Error for a shot without seen texels or
+/// parameters out of range (PatternParams::validate's messages).
+ShotFitMaps shot_fit_maps(const ShotGuide& shot, const PatternParams& params);
 
 /// The pull-back of `painting` (V, 1 channel, any size of the camera image's aspect: it is
 /// resampled to the camera's image size, values clamped to [0, 1]) through `camera` of the
