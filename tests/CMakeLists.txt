@@ -44,6 +44,7 @@ add_executable(chiaro_tests
   render_gobo_uv_test.cpp
   render_shot_test.cpp
   cli_shot_test.cpp
+  cli_pattern_shot_test.cpp
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp

@@ -421,3 +421,23 @@ TEST(PatternFile, SoftenRecordRoundTrips) {
   not_object.replace(at, 11, "\"soften\": 5, \"x\": {");
   EXPECT_NE(load_error(not_object).find("soften"), std::string::npos) << load_error(not_object);
 }
+
+TEST(PatternFile, AShotFitsViewRoundTripsAndIsWrittenOnlyWhenPresent) {
+  Pattern p = optimised_pattern();
+  const std::string plain = pattern_to_json(p);
+  EXPECT_EQ(plain.find("\"view\""), std::string::npos);  // older files keep their bytes
+  p.view = {{"centre", {0.5, 0.0, -1.25}}, {"width", 4.0}, {"version", 1}};
+  const std::string with_view = pattern_to_json(p);
+  EXPECT_NE(with_view.find("\"view\": {"), std::string::npos);
+  EXPECT_NE(with_view.find("\"version\": 4"), std::string::npos);
+  const Pattern back = pattern_from_json(with_view, "p.json");
+  EXPECT_EQ(back.view, p.view);
+  EXPECT_EQ(pattern_to_json(back), with_view);
+  EXPECT_TRUE(pattern_from_json(plain, "p.json").view.is_null());
+  // An object, and not a key of older versions.
+  json bad = json::parse(with_view);
+  bad["view"] = 3;
+  EXPECT_NE(load_error(bad.dump(1)).find("p.json: view"), std::string::npos) << load_error(bad.dump(1));
+  const std::string old = as_version(json::parse(with_view), 3).dump(1);
+  EXPECT_NE(load_error(old).find("unknown key 'view'"), std::string::npos) << load_error(old);
+}

@@ -20,6 +20,9 @@
 #include "chiaro/pattern/memory.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
+#include "chiaro/render/light_view_file.h"
+#include "chiaro/render/renderer.h"
+#include "chiaro/render/shot.h"
 #include "chiaro/soften/soften.h"
 #include "cli_common.h"
 #include "commands.h"
@@ -34,6 +37,7 @@ struct PatternOptions {
   std::string guide = kBuiltinGuide;
   std::vector<std::string> shapes{kBuiltinLeaf};
   std::string config, scene, size, output, mask, log, snapshots, from, soft_mask, layers_out, continue_from, region;
+  std::string camera, shot;  ///< --camera, --shot: fit the camera's view (docs/shot.md "Fitting the shot")
   int mask_depth = 8;
   int every = 10;
   int threads = 0;
@@ -42,11 +46,13 @@ struct PatternOptions {
   PatternParams flags;  // values of the flags below, applied only when given
   CLI::Option *seed = nullptr, *candidates = nullptr, *time_limit = nullptr, *max_iterations = nullptr,
               *target_z = nullptr, *guide_option = nullptr, *shape_option = nullptr, *objective = nullptr;
+  CLI::Option* camera_option = nullptr;
 };
 
 int rerender(const PatternOptions& o) {
   if (!o.continue_from.empty()) throw Error("--from and --continue exclude each other (--from re-renders, --continue optimises on)");
   if (!o.region.empty()) throw Error("--region optimises a region; --from only re-renders a pattern");
+  if (!o.shot.empty()) throw Error("--shot fits a painting of the shot; --from only re-renders a pattern");
   if (o.mask.empty()) throw Error("--from needs --mask MASK.png|.exr to write");
   require_writable(o.mask);
   require_distinct_files({{"--from", o.from}}, {{"--mask", o.mask}});
@@ -132,6 +138,20 @@ void check_pattern_options(const PatternOptions& o) {
   if (!o.soft_mask.empty()) require_image_extension(o.soft_mask, "--soft-mask");
   check_layers_out(o.layers_out);
   check_flags(o);
+  if (o.shot.empty()) {
+    if (o.camera_option->count()) throw Error("--camera names the camera of --shot PAINTING (give --shot too)");
+  } else {
+    if (o.guide_option->count()) {
+      throw Error("--guide and --shot exclude each other: --shot's guide is the painting pulled back onto the mask");
+    }
+    if (!o.continue_from.empty()) {
+      throw Error("--continue and --shot exclude each other (a shot fit starts afresh; --continue without --shot "
+                  "optimises a pattern on against its recorded guide)");
+    }
+    std::error_code ec;
+    if (std::filesystem::is_directory(o.shot, ec)) throw Error("--shot '" + o.shot + "' is a folder, not an image");
+    if (!std::filesystem::exists(o.shot, ec)) throw Error("--shot '" + o.shot + "': no such file");
+  }
 }
 
 /// The parameters an optimisation runs with.
@@ -232,7 +252,8 @@ void prepare_outputs(const PatternOptions& o, const std::string& guide_source, b
   // No output may be an input, nor two outputs one file.
   std::vector<NamedPath> inputs{{"--config", o.config}, {"--scene", o.scene}, {"--continue", o.continue_from},
                                 {"--region", o.region}};
-  if (guide_source != kBuiltinGuide) inputs.push_back({"--guide", guide_source});
+  if (guide_source != kBuiltinGuide && o.shot.empty()) inputs.push_back({"--guide", guide_source});
+  if (!o.shot.empty()) inputs.push_back({"--shot", o.shot});
   if (!continued) {
     for (const std::string& s : o.shapes) {
       if (s != kBuiltinLeaf) inputs.push_back({"--shape", s});
@@ -256,8 +277,9 @@ void prepare_outputs(const PatternOptions& o, const std::string& guide_source, b
 /// Writes the pattern and every requested output (mask, log, soft mask and layers), or none.
 void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt, const GuideInfo& info,
                            StopReason reason, const SoftenParams& soften, bool has_soften, ExecutionContext& context,
-                           const std::string& log) {
+                           const std::string& log, const nlohmann::json& view) {
   Pattern p = make_pattern(opt, info, reason);
+  p.view = view;  // a shot fit's mask plane, which chiaro render --pattern applies
   // The soft objective records the [soften] it optimised through (PATTERN.json "soften"), so
   // that chiaro soften of the file alone renders the mask that was optimised.
   if (opt.soft()) p.soften = soften_params_json(soften);
@@ -280,6 +302,82 @@ void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt,
   files.commit();
 }
 
+/// A shot fit's inputs (--shot): the guide Ḡ and the weight map n at the optimisation size,
+/// and the mask plane they lie on (recorded in PATTERN.json "view").
+struct ShotInputs {
+  render::ShotFitMaps maps;
+  nlohmann::json view;  ///< the light-view document of the frame
+  std::size_t samples = 0;
+  bool scene_plane = true;
+};
+
+/// The optimisation size of a shot fit: params.width x params.height; height 0: from the
+/// scene's plane (sun.plane_height given), else square.
+void shot_size(const render::Scene& scene, PatternParams& params) {
+  if (params.height > 0) return;
+  const double aspect = scene.sun.plane_height > 0 ? double(scene.sun.plane_height) / scene.sun.plane_width : 1.0;
+  params.height = std::clamp(int(std::lround(params.width * aspect)), 1, PatternParams::kMaxSize);
+}
+
+/// The pull-back of --shot through --camera of --scene (render/shot.h) at the optimisation
+/// size, the unseen texels filled as [pattern] unseen_value / unseen_weight say.
+ShotInputs pull_back_shot(const PatternOptions& o, const render::Scene& scene, const PatternParams& params,
+                          ExecutionContext& context) {
+  const render::Camera& camera = camera_of(scene, o.camera);
+  Image painting;
+  try {
+    painting = load_guide(o.shot);
+  } catch (const Error& e) {
+    throw Error(std::string("--shot: ") + e.what(), e.kind());
+  }
+  // The camera's picture is the scene's [render] size: the painting must have its aspect.
+  const int W = scene.render.width, H = scene.render.height;
+  if (!(std::abs(double(painting.height) - double(painting.width) * H / W) <= 1.0 ||
+        std::abs(double(painting.width) - double(painting.height) * W / H) <= 1.0)) {
+    throw Error("--shot '" + o.shot + "' is " + std::to_string(painting.width) + "x" + std::to_string(painting.height) +
+                " but the camera's image (render.size of the scene) is " + std::to_string(W) + "x" +
+                std::to_string(H) + ": paint at the camera's aspect (any size)");
+  }
+  // What the pull-back holds (as chiaro shot's estimate): each sunlit sample, the painting at
+  // the camera's size, the sums and the maps per texel.
+  const double bytes = double(W) * H * (double(scene.render.spp) * 32.0 + 8.0) +
+                       double(params.width) * params.height * 33.0;
+  const double budget = o.max_memory > 0 ? o.max_memory * double(1ull << 30) : double(available_memory_bytes());
+  if (budget > 0 && bytes > budget) {
+    throw Error("--shot: the pull-back of a " + std::to_string(W) + "x" + std::to_string(H) + " camera image at " +
+                std::to_string(scene.render.spp) + " spp needs about " + memory_text(bytes) + ", more than " +
+                memory_text(budget) + " (--max-memory GB; lower render.spp or render.size in the scene)");
+  }
+  render::ShotOptions so;
+  so.mask_width = params.width;
+  so.mask_height = params.height;
+  render::Renderer renderer(scene, context);
+  render::ShotGuide shot;
+  try {
+    shot = render::shot_guide(renderer, camera, painting, so, interrupt_job());
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::Interrupted) throw;
+    throw Error("--shot " + o.shot + ": " + e.what(), e.kind());
+  }
+  ShotInputs in;
+  in.maps = render::shot_fit_maps(shot, params);
+  in.samples = shot.samples;
+  in.scene_plane = shot.scene_plane;
+  const std::string mask_name = o.mask.empty() ? std::filesystem::path(o.output).filename().string() : o.mask;
+  in.view = nlohmann::json::parse(render::light_view_to_json(render::shot_view_file(scene, shot, mask_name)));
+  return in;
+}
+
+/// The weight map of a shot fit into the optimiser (z = sum n |D - D'| / sum n: the camera's
+/// L1 of the light fraction, docs/shot.md).
+void apply_shot_weight(PatternOptimizer& opt, const Image& weight) {
+  try {
+    opt.set_weight(weight);
+  } catch (const Error& e) {
+    throw Error(std::string("--shot: the weight map: ") + e.what());
+  }
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -289,6 +387,13 @@ int optimize(PatternOptions& o) {
   const double startup_s = process_seconds();  // exec, loading, parsing the arguments
   check_pattern_options(o);
   PatternSetup setup = resolve_setup(o);
+  // --shot: the scene the camera looks at (the built-in one without --scene), and the size.
+  std::optional<render::Scene> shot_scene;
+  if (!o.shot.empty()) {
+    shot_scene = o.scene.empty() ? render::builtin_scene() : render::load_scene(o.scene);
+    (void)camera_of(*shot_scene, o.camera);  // an unknown --camera before anything is traced
+    shot_size(*shot_scene, setup.params);
+  }
   const std::optional<Pattern>& base = setup.base;
   const PatternParams& params = setup.params;
   const SoftenParams& soften = setup.soften;
@@ -313,8 +418,19 @@ int optimize(PatternOptions& o) {
   // The context first: the guide's resampling runs on its pool (the same bytes at any --threads).
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   const auto assembling = std::chrono::steady_clock::now();
+  std::optional<ShotInputs> shot;
+  if (shot_scene) {
+    shot = pull_back_shot(o, *shot_scene, params, context);
+    if (!o.quiet) {
+      std::fprintf(stderr, "pattern: --shot pulled back %zu sunlit samples onto %dx%d texels (%zu unseen: %g at weight %g), "
+                   "the plane %s\n", shot->samples, params.width, params.height, shot->maps.unseen,
+                   double(shot->maps.unseen_value), double(shot->maps.unseen_weight),
+                   shot->scene_plane ? "the scene's" : "framed on the camera");
+    }
+  }
   PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from, &context)
-                                  : assemble_pattern(o.guide, o.shapes, params, &context);
+                             : shot ? assemble_pattern(shot->maps.guide, o.shapes, params, "shot:" + o.shot, &context)
+                                    : assemble_pattern(o.guide, o.shapes, params, &context);
   const double assembly_s = seconds_since(assembling);
   const GuideInfo info = assembly.guide.info;
   if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
@@ -343,6 +459,7 @@ int optimize(PatternOptions& o) {
   PatternOptimizer opt(std::move(assembly.guide.image), std::move(assembly.shapes), assembly.params, context,
                        std::move(soft));
   if (base) continue_pattern(opt, *base, o.continue_from);
+  if (shot) apply_shot_weight(opt, shot->maps.weight);
   if (!region.empty()) {
     try {
       opt.set_region(region);
@@ -375,7 +492,8 @@ int optimize(PatternOptions& o) {
 
   const double run_s = opt.elapsed_s();
   const auto writing = std::chrono::steady_clock::now();
-  write_pattern_outputs(o, opt, info, reason, soften, setup.has_soften, context, log);
+  write_pattern_outputs(o, opt, info, reason, soften, setup.has_soften, context, log,
+                        shot ? shot->view : nlohmann::json());
   if (!o.quiet) {
     // The process's own time beside run()'s: what --time-limit does not bound.
     std::fprintf(stderr,
@@ -422,6 +540,13 @@ std::function<int()> register_pattern(CLI::App& app) {
                   "stays the same bytes")
       ->type_name("MASK");
   add_scene_setup_option(cmd, o->scene);
+  cmd->add_option("--shot", o->shot,
+                  "Fit a painting of the camera's view (white = sun, black = shade; any size of the camera's aspect): "
+                  "pulled back through --camera of --scene onto the mask plane, fitted with its weight map "
+                  "(docs/shot.md; not with --guide or --continue)")
+      ->type_name("PAINTING");
+  o->camera_option = cmd->add_option("--camera", o->camera, "With --shot: the camera (default: render.camera, else the first)")
+                         ->type_name("NAME");
   o->seed = cmd->add_option("--seed", o->flags.seed, "Random seed, 0 to 2^64-1 (pattern.seed)")->check(seed_check())->default_val(d.seed);
   cmd->add_option("--size", o->size, "Rendering size (pattern.width, pattern.height; default: width 512, height from the guide's aspect)")
       ->type_name("WxH");

@@ -1,9 +1,11 @@
 // chiaro render / chiaro lightview — the scene under the masked sun (docs/algorithms.md §4), through
 // the Embree renderer of src/render.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string_view>
 
@@ -12,6 +14,8 @@
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/frames.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/pattern_file.h"
 #include "chiaro/render/light_view.h"
 #include "chiaro/render/light_view_file.h"
 #include "chiaro/render/renderer.h"
@@ -45,7 +49,7 @@ void check_spp(int spp) {
 }
 
 struct RenderOptionsCli {
-  std::string scene, camera, mask, frames, output, size, id_mask, sun_direction;
+  std::string scene, camera, mask, frames, output, size, id_mask, sun_direction, pattern;
   int spp = 0, threads = 0;
   std::uint64_t seed = 0;
   double max_memory = kDefaultMaxMemoryGb;
@@ -68,6 +72,70 @@ void set_sun_direction(Scene& scene, const std::string& spec) {
   }
 }
 
+/// --pattern P.json: its mask (rendered at its optimisation size, or --mask, an image made
+/// from it) on the plane it records (a shot fit's "view"), else on the scene's plane.
+struct PatternLight {
+  std::optional<MaskFrame> frame;  ///< the recorded mask plane (none: the scene's)
+  Image mask;                      ///< the pattern's mask (empty with --mask)
+};
+
+std::string vec_text(Vec3 v) {
+  std::ostringstream os;
+  os << "[" << v.x << ", " << v.y << ", " << v.z << "]";
+  return os.str();
+}
+
+/// The recorded plane wins over the scene's [sun] plane_width / centre / plane_height: the
+/// pattern was fitted on it (docs/shot.md "Rendering the fit"); a scene plane that differs
+/// is named in a warning. A sun direction other than the one fitted for is refused.
+PatternLight pattern_light(const RenderOptionsCli& o, const Scene& scene) {
+  PatternLight out;
+  const Pattern p = load_pattern(o.pattern);
+  if (!p.view.is_null()) {
+    const LightViewFile v = light_view_from_json(p.view.dump(), o.pattern + ": view");
+    out.frame = v.frame;
+    const Vec3 sun = normalize(scene.sun.direction);
+    if (dot(-v.frame.forward, sun) < 1.0f - 1e-5f) {
+      throw Error(o.pattern + ": the pattern was fitted for the sun direction " + vec_text(-v.frame.forward) +
+                  " but the scene's sun.direction is " + vec_text(sun) +
+                  ": the recorded mask plane would misplace the light (fit the shot again, or render its mask, "
+                  "chiaro pattern --from, with --mask alone on the scene's plane)");
+    }
+    if (scene.sun.plane_given) {
+      const MaskFrame f = mask_frame(scene.sun, double(v.frame.height) / v.frame.width);
+      const float tol = 1e-4f * std::max(v.frame.width, 1e-3f);
+      const bool differs = length(f.centre - v.frame.centre) > tol || std::abs(f.width - v.frame.width) > tol ||
+                           (scene.sun.plane_height > 0 && std::abs(f.height - v.frame.height) > tol) ||
+                           length(f.up - v.frame.up) > 1e-4f;
+      if (differs && !o.quiet) {
+        std::fprintf(stderr,
+                     "warning: %s records the mask plane it was fitted on (centre %s, %g x %g); the scene's "
+                     "sun.centre %s, plane_width %g differ and are not used (render the mask with chiaro pattern "
+                     "--from and pass --mask alone to light the scene's plane)\n",
+                     o.pattern.c_str(), vec_text(v.frame.centre).c_str(), double(v.frame.width),
+                     double(v.frame.height), vec_text(f.centre).c_str(), double(f.width));
+      }
+    }
+  }
+  if (o.mask.empty()) {
+    out.mask = render_mask(p.shapes, p.instances, PlaneFrame{p.params.width, p.params.height, p.params.shape_size, p.params.wrap});
+  }
+  return out;
+}
+
+/// A mask image on the recorded plane: its aspect must be the plane's (0.5%).
+LightMask mask_on_frame(Image image, const MaskFrame& frame, const Sun& sun, const std::string& name) {
+  const double plane = double(frame.height) / frame.width, mask = double(image.height) / image.width;
+  if (std::abs(mask / plane - 1.0) > 0.005) {
+    std::ostringstream os;
+    os << "light mask '" << name << "' is " << image.width << "x" << image.height << " (height/width " << mask
+       << ") but the pattern's recorded mask plane is " << frame.width << " x " << frame.height << " (height/width "
+       << plane << "): expected a mask of " << image.width << "x" << std::lround(image.width * plane) << " pixels";
+    throw Error(os.str());
+  }
+  return LightMask(std::move(image), frame, sun.gobo, name);
+}
+
 /// Where frame f is written and which light mask lights it (a template's frame filled in).
 struct FramePaths {
   const std::string& output;       ///< -o: a file or a frame template
@@ -81,13 +149,14 @@ struct FramePaths {
 /// frames (each header read: one size, framing the sun's plane), no output an input or a
 /// folder, the output writable; then the frame folder made and stale temporaries removed.
 void check_frame_files(const RenderOptionsCli& o, const Scene& scene, const std::vector<int>& frames,
-                       const FramePaths& paths) {
+                       const FramePaths& paths, const std::optional<MaskFrame>& recorded) {
   const std::string& mask_source = paths.mask_source;
   const bool mask_sequence = paths.mask_sequence;
   // Check every input before the first frame, and create nothing before: on bad input
   // nothing is written. Every mask frame's header is read (not only its existence), and
   // all must have the first one's size: the mask plane is framed by it.
   std::vector<NamedPath> inputs = scene_inputs(scene, o.scene);
+  if (!o.pattern.empty()) inputs.push_back({"--pattern", o.pattern});
   std::vector<NamedPath> outputs{{"--id-mask", o.id_mask}};
   int mask_w = 0, mask_h = 0;
   if (!mask_source.empty()) {
@@ -100,7 +169,11 @@ void check_frame_files(const RenderOptionsCli& o, const Scene& scene, const std:
       if (i == 0) {
         mask_w = info.width;
         mask_h = info.height;
-        (void)plane_aspect(scene.sun, mask_w, mask_h, path);  // throws if it does not frame sun.plane_height
+        if (recorded) {
+          (void)mask_on_frame(Image(mask_w, mask_h, 1, 1.0f), *recorded, scene.sun, path);  // the recorded plane's aspect
+        } else {
+          (void)plane_aspect(scene.sun, mask_w, mask_h, path);  // throws if it does not frame sun.plane_height
+        }
       } else if (info.width != mask_w || info.height != mask_h) {
         throw Error("light mask '" + path + "'" + which + " is " + std::to_string(info.width) + "x" +
                     std::to_string(info.height) + ", but frame " + std::to_string(frames.front()) + " ('" +
@@ -137,6 +210,7 @@ int render_command(const RenderOptionsCli& o) {
   if (o.output.empty()) throw Error("-o is required ('beauty.exr', or 'beauty.####.exr' with --frames)");
   require_image_extension(has_frame_marker(o.output) ? frame_path(o.output, 0) : o.output, "-o");
   if (o.no_mask && !o.mask.empty()) throw Error("--mask and --no-mask exclude each other");
+  if (o.no_mask && !o.pattern.empty()) throw Error("--pattern and --no-mask exclude each other");
   Scene scene = scene_from(o.scene);
   if (!o.sun_direction.empty()) set_sun_direction(scene, o.sun_direction);
   if (!o.id_mask.empty()) require_image_extension(o.id_mask, "--id-mask");
@@ -149,7 +223,11 @@ int render_command(const RenderOptionsCli& o) {
   ro.spp = o.spp_given ? o.spp : scene.render.spp;
   ro.seed = o.seed_given ? o.seed : scene.render.seed;
   check_render_memory({w, h, ro.spp, o.threads, !is_exr(o.output), !o.id_mask.empty()}, o.max_memory);
-  const std::string mask_source = o.no_mask ? "" : (o.mask.empty() ? scene.sun.mask : o.mask);
+  // --pattern: its mask (or --mask) on its recorded plane; the scene's sun.mask is not used.
+  std::optional<PatternLight> pattern;
+  if (!o.pattern.empty()) pattern = pattern_light(o, scene);
+  const std::optional<MaskFrame> recorded = pattern ? pattern->frame : std::nullopt;
+  const std::string mask_source = o.no_mask ? "" : !o.mask.empty() ? o.mask : pattern ? "" : scene.sun.mask;
   const bool mask_sequence = !mask_source.empty() && has_frame_marker(mask_source);
 
   // Frames: a template output renders a frame range; a mask sequence needs one.
@@ -164,13 +242,22 @@ int render_command(const RenderOptionsCli& o) {
   const bool single = frames.empty();
   if (single) frames.push_back(0);
   const FramePaths paths{o.output, mask_source, mask_sequence};
-  check_frame_files(o, scene, frames, paths);
+  check_frame_files(o, scene, frames, paths, recorded);
 
+  const auto load_mask = [&](const std::string& path) {
+    return recorded ? mask_on_frame(read_image(path), *recorded, scene.sun, path) : load_light_mask(path, scene.sun);
+  };
   std::unique_ptr<LightMask> mask;
   std::string mask_loaded;
   if (!mask_source.empty()) {
-    mask = std::make_unique<LightMask>(load_light_mask(paths.mask_of(frames.front()), scene.sun));
+    mask = std::make_unique<LightMask>(load_mask(paths.mask_of(frames.front())));
     mask_loaded = paths.mask_of(frames.front());
+  } else if (pattern) {
+    Image& m = pattern->mask;
+    mask = std::make_unique<LightMask>(
+        recorded ? mask_on_frame(std::move(m), *recorded, scene.sun, o.pattern)
+                 : LightMask(m, mask_frame(scene.sun, plane_aspect(scene.sun, m.width, m.height, o.pattern)),
+                             scene.sun.gobo, o.pattern));
   }
 
   ExecutionContext context(o.threads, ProcessThreads::Limit);
@@ -200,7 +287,7 @@ int render_command(const RenderOptionsCli& o) {
         continue;
       }
       if (mask && paths.mask_of(f) != mask_loaded) {
-        mask = std::make_unique<LightMask>(load_light_mask(paths.mask_of(f), scene.sun));
+        mask = std::make_unique<LightMask>(load_mask(paths.mask_of(f)));
         mask_loaded = paths.mask_of(f);
       }
       const auto rows = [&, i](double fraction, std::string_view) {
@@ -319,6 +406,10 @@ std::function<int()> register_render(CLI::App& app) {
   cmd->add_option("--camera", o->camera, "Camera name (default: render.camera, else the first)")->type_name("NAME");
   cmd->add_option("--mask", o->mask, "Light mask image or '####' sequence (default: sun.mask)")->type_name("FILE");
   cmd->add_flag("--no-mask", o->no_mask, "Ignore the scene's light mask");
+  cmd->add_option("--pattern", o->pattern,
+                  "Light through this pattern's mask (rendered at its optimisation size; with --mask, that image) on "
+                  "the mask plane it records (chiaro pattern --shot), else the scene's; sun.mask is not used")
+      ->type_name("PATTERN.json");
   cmd->add_option("--frames", o->frames, "Frames, e.g. 1-240, 1-240x2,300 (at most 1000000, numbers up to 99999999)")
       ->type_name("SPEC");
   cmd->add_option("--spp", o->spp, "Samples per pixel, 1 to 4096")

@@ -51,6 +51,7 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
   if (include_timing) result["elapsed_s"] = p.elapsed_s;
   j["result"] = std::move(result);
   if (!p.soften.is_null()) j["soften"] = p.soften;
+  if (!p.view.is_null()) j["view"] = p.view;  // a shot fit's mask plane (version 4)
   return j.dump(1) + "\n";
 }
 
@@ -155,6 +156,12 @@ Pattern read_pattern(const json& doc, const std::string& source) {
     if (const auto soften = top.optional("soften")) {
       soften->object();  // an object (its keys are soften's to read)
       p.soften = soften->raw();
+    }
+  }
+  if (version >= 4) {  // a shot fit's mask plane; older versions have none: finish() refuses it
+    if (const auto view = top.optional("view")) {
+      view->object();  // an object (its keys are the light-view file's to read)
+      p.view = view->raw();
     }
   }
   top.finish();

@@ -22,7 +22,11 @@
 // or without "soften"); the reader reads versions 1 to 4, converts an older file's cell to
 // cell_size = cell / its parameters.width (the cells it meant: the same pixels at that
 // width, so it continues with the same bytes; with a warning), and refuses cell_size in a
-// file of version 1 to 3 and cell in one of version 4.
+// file of version 1 to 3 and cell in one of version 4. A version-4 file may hold "view"
+// (issue 27): the mask plane a shot fit (`chiaro pattern --shot`) was fitted on, a light-view
+// document (VIEW.json's content, render/light_view_file.h), which `chiaro render --pattern`
+// applies; it is written only when present, so every other file keeps its bytes (a chiaro
+// older than the key refuses it as unknown).
 #pragma once
 
 #include <cstddef>
@@ -74,6 +78,10 @@ struct Pattern {
   /// (null: none). The pattern library checks only that it is an object; its keys are
   /// soften's (read_soften_params of soften/params.h reads and checks them).
   nlohmann::json soften;
+  /// "view": the mask plane of a shot fit, a light-view document (VIEW.json's content, as
+  /// render::light_view_to_json writes it; null: none). The pattern library checks only that
+  /// it is an object; render::light_view_from_json reads and checks its keys.
+  nlohmann::json view;
 };
 
 std::string pattern_to_json(const Pattern& pattern, bool include_timing = true);
