@@ -27,6 +27,11 @@
 // "guide" is recorded; `pattern --continue` reads it again); the writer writes version 5
 // only for a pattern that has it (every other file keeps version 4 and its bytes), and the
 // reader refuses "weight" in a file of version 1 to 4.
+// A version-4 or -5 file may hold "view"
+// (issue 27): the mask plane a shot fit (`chiaro pattern --shot`) was fitted on, a light-view
+// document (VIEW.json's content, render/light_view_file.h), which `chiaro render --pattern`
+// applies; it is written only when present, so every other file keeps its bytes (a chiaro
+// older than the key refuses it as unknown).
 #pragma once
 
 #include <cstddef>
@@ -80,6 +85,10 @@ struct Pattern {
   /// (null: none). The pattern library checks only that it is an object; its keys are
   /// soften's (read_soften_params of soften/params.h reads and checks them).
   nlohmann::json soften;
+  /// "view": the mask plane of a shot fit, a light-view document (VIEW.json's content, as
+  /// render::light_view_to_json writes it; null: none). The pattern library checks only that
+  /// it is an object; render::light_view_from_json reads and checks its keys.
+  nlohmann::json view;
 };
 
 std::string pattern_to_json(const Pattern& pattern, bool include_timing = true);
