@@ -92,7 +92,7 @@ Pattern read_pattern(const json& doc, const std::string& source) {
       const JsonValue v = vertices[k];
       v.array(3, 3);
       // Written from floats, so the doubles convert back exactly.
-      for (std::size_t c = 0; c < 3; ++c) s.vertices[k][c] = float(v[c].number(-Pattern::kMaxCoordinate, Pattern::kMaxCoordinate));
+      for (int c = 0; c < 3; ++c) s.vertices[k][c] = float(v[std::size_t(c)].number(-Pattern::kMaxCoordinate, Pattern::kMaxCoordinate));
     }
     const JsonValue triangles = js.required("triangles");
     const std::size_t nt = triangles.array(1, Pattern::kMaxTriangles);
