@@ -10,9 +10,13 @@ PART is any of
            and the arrays they write;
   studio   the studio tutorial's action log (docs/tutorial-studio.json) replayed under Xvfb, and
            its screenshots;
+  shot     docs/shot.md's pictures: the built-in scene's shot, the painting over it
+           (bench/shots/demo_bw.png), the gobo fitted through the pull-back (`pattern --shot`),
+           the render through it, and another gobo re-lit in comp through gobo_uv (oiiotool's
+           --st_warp, Nuke's STMap);
   blender  the add-on's panels (`make blender-screenshots`'s blender/screenshots.py) and a
            Cycles render through the soft mask (blender/docs_render.py), Blender under Xvfb;
-default: all four. `make docs-images` runs it. Every input is built in or in the repository and
+default: all five. `make docs-images` runs it. Every input is built in or in the repository and
 every seed fixed, so a rerun writes the same pictures (the studio's screenshots are drawn by
 Mesa's llvmpipe: the same pixels on one machine), but for Blender's: blender_optimise.png
 shows a modal run stopped by a simulated Esc after a moment (its iteration count depends on
@@ -200,7 +204,44 @@ def blender(build, im):
         im.one(os.path.join(w, n + ".png"), "blender_%s.png" % n, 480)
 
 
-PARTS = {"demo": demo, "python": python_part, "studio": studio, "blender": blender}
+def shot(build, im):
+    """docs/shot.md's pictures: fit the built-in scene's shot to a painting, render the fit,
+    and re-light another gobo in comp through the render's gobo_uv layer."""
+    w = os.path.join(im.work, "shot")
+    os.makedirs(w, exist_ok=True)
+    c = os.path.join(build, "bin", "chiaro")
+    painting = os.path.join(ROOT, "bench", "shots", "demo_bw.png")
+    run([c, "render", "--no-mask", "-o", "plain.png", "-q"], cwd=w)
+    run([c, "pattern", "--shot", painting, "--size", "256x256", "--max-iterations", "300", "--no-timing",
+         "-o", "pattern.json", "--mask", "gobo.png", "-q"], cwd=w)
+    run([c, "render", "--pattern", "pattern.json", "-o", "fit.exr", "-q"], cwd=w)
+    # Another gobo for the comp: the default guide's pattern, at the same size.
+    run([c, "pattern", "--size", "256x256", "--max-iterations", "300", "--no-timing", "-o", "other.json",
+         "--mask", "other.png", "-q"], cwd=w)
+    wp, hp = size(os.path.join(w, "plain.png"))
+    # The painting over the shot: the shot dimmed, the painting's white added in yellow.
+    run(["oiiotool", "plain.png", "--ch", "R,G,B", "--mulc", "0.6", painting, "--ch", "0,0,0",
+         "--resize:filter=box", "%dx%d" % (wp, hp), "--mulc", "0.55,0.45,0.1", "--add", "--clamp:min=0:max=1",
+         "-d", "uint8", "-o", "painted_over.png"], cwd=w)
+    # The fit's render, and the comp: beauty - sun + sun_unmasked x other(gobo_uv), gobo_uv an
+    # STMap with v up (flip_t).
+    rgb = lambda layer: ["fit.exr", "--ch", "%s.R,%s.G,%s.B" % (layer, layer, layer), "--chnames", "R,G,B"]
+    run(["oiiotool"] + rgb("beauty") + ["--colorconvert", "linear", "sRGB", "-d", "uint8", "-o", "fit.png"], cwd=w)
+    # (as docs/scene.md "Re-lighting the gobo in comp": --st_warp writes the first image's data
+    # window, so the mask's is first padded to cover the render, and the result cut to it)
+    wm, hm = size(os.path.join(w, "other.png"))
+    window = "0,0,%d,%d" % (max(wp, wm) - 1, max(hp, hm) - 1)
+    run(["oiiotool", "other.png", "--crop", window, "fit.exr", "--ch", "gobo_uv.R,gobo_uv.G",
+         "--st_warp:filter=triangle:flip_t=1", "--ch", "0,0,0", "--fullpixels", "--cut", "0,0,%d,%d" % (wp - 1, hp - 1),
+         "--chnames", "R,G,B", "-o", "warped.exr"], cwd=w)
+    run(["oiiotool"] + rgb("beauty") + rgb("sun") + ["--sub"] + rgb("sun_unmasked") + ["warped.exr", "--mul", "--add",
+         "--colorconvert", "linear", "sRGB", "-d", "uint8", "-o", "relit.png"], cwd=w)
+    p = lambda n: os.path.join(w, n)
+    im.strip([p("plain.png"), p("painted_over.png"), p("gobo.png"), p("fit.png")], "shot_strip.png", 200)
+    im.strip([p("other.png"), p("relit.png")], "shot_stmap.png", 200)
+
+
+PARTS = {"demo": demo, "python": python_part, "studio": studio, "shot": shot, "blender": blender}
 
 
 def main():
