@@ -26,7 +26,7 @@ set_target_properties(chiaro-studio PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJEC
 # The material workspace's viewport, dab and curve figures (bench/material_view.sh):
 # the app's viewport code over the model, without ImGui windows.
 if(CHIARO_BUILD_BENCH)
-  add_executable(material_view_bench ${PROJECT_SOURCE_DIR}/bench/material_view_bench.cpp material_view.cpp)
+  add_executable(material_view_bench ${PROJECT_SOURCE_DIR}/bench/material_view_bench.cpp material_view.cpp gl_util.cpp)
   target_include_directories(material_view_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(material_view_bench PRIVATE chiaro_studio chiaro_core PkgConfig::IMGUI glfw OpenGL::GL
     nlohmann_json::nlohmann_json chiaro_warnings)

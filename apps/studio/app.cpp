@@ -725,17 +725,8 @@ void App::tab_shot() {
     ImGui::Text("camera %s, %d x %d; guide %d x %d", doc_.shot_camera.c_str(), doc_.shot_width, doc_.shot_height,
                 doc_.guide.width, doc_.guide.height);
   ImGui::Separator();
-  ImGui::TextUnformatted("Brush (drag on the canvas)");
-  ImGui::RadioButton("White (sun)", &brush_, 0);
-  ImGui::SameLine();
-  ImGui::RadioButton("Black", &brush_, 1);
-  ImGui::SameLine();
-  ImGui::RadioButton("Grey", &brush_, 2);
-  ImGui::SliderFloat("Size (px)", &brush_size_, 1.0f, 256.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
-  ImGui::SliderFloat("Softness", &brush_softness_, 0.0f, 1.0f, "%.2f");
-  ImGui::SliderFloat("Grey level", &grey_, 0.0f, 1.0f, "%.2f");
+  const double value = brush_controls("White (sun)");
   ImGui::BeginDisabled(!doc_.shot_open);
-  const double value = brush_ == 0 ? 1.0 : brush_ == 1 ? 0.0 : double(grey_);
   if (ImGui::Button("Fill with the brush's value")) submit(json{{"do", "shot_fill"}, {"value", value}});
   ImGui::SameLine();
   if (ImGui::Button("Clear")) submit(json{{"do", "shot_clear"}});
@@ -878,9 +869,10 @@ void App::panel(float, float) {
   ImGui::EndTabBar();
 }
 
-void App::tab_guide() {
+double App::brush_controls(const char* white) {
+  // The brush of the Guide and Shot tabs (one brush: the same size and softness in both).
   ImGui::TextUnformatted("Brush (drag on the canvas)");
-  ImGui::RadioButton("White (light)", &brush_, 0);
+  ImGui::RadioButton(white, &brush_, 0);
   ImGui::SameLine();
   ImGui::RadioButton("Black", &brush_, 1);
   ImGui::SameLine();
@@ -888,7 +880,11 @@ void App::tab_guide() {
   ImGui::SliderFloat("Size (px)", &brush_size_, 1.0f, 256.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
   ImGui::SliderFloat("Softness", &brush_softness_, 0.0f, 1.0f, "%.2f");
   ImGui::SliderFloat("Grey level", &grey_, 0.0f, 1.0f, "%.2f");
-  const double value = brush_ == 0 ? 1.0 : brush_ == 1 ? 0.0 : double(grey_);
+  return brush_ == 0 ? 1.0 : brush_ == 1 ? 0.0 : double(grey_);
+}
+
+void App::tab_guide() {
+  const double value = brush_controls("White (light)");
   if (ImGui::Button("Fill with the brush's value")) edit(json{{"do", "fill"}, {"value", value}});
   ImGui::Checkbox("Live: re-optimise under each stroke", &live_touch_up_);
   if (live_touch_up_) {

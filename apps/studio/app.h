@@ -80,6 +80,8 @@ class App {
   void canvas(float w, float h);
   void canvas_input(float ox, float oy, float scale, bool hovered);
   void panel(float w, float h);
+  /// The brush's controls (WHITE: the white button's label); the value it paints.
+  double brush_controls(const char* white);
   void tab_guide();
   void tab_optimise();
   void tab_parameters();

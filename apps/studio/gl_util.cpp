@@ -1,11 +1,56 @@
+#define GL_GLEXT_PROTOTYPES 1
 #include "gl_util.h"
 
 #include <GL/gl.h>
+#include <GL/glext.h>
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "chiaro/core/error.h"
 
 namespace chiaro::studio_app {
+
+namespace {
+
+/// Throws with the log if a shader (program false) or program did not compile or link.
+void require_built(const char* what, GLuint object, bool program) {
+  GLint ok = 0;
+  if (program) glGetProgramiv(object, GL_LINK_STATUS, &ok);
+  else glGetShaderiv(object, GL_COMPILE_STATUS, &ok);
+  if (ok) return;
+  char log[2048];
+  if (program) glGetProgramInfoLog(object, sizeof log, nullptr, log);
+  else glGetShaderInfoLog(object, sizeof log, nullptr, log);
+  if (program) glDeleteProgram(object);
+  else glDeleteShader(object);
+  throw Error(std::string(what) + (program ? ": shader program: " : ": shader: ") + log);
+}
+
+GLuint compile(const char* what, GLenum kind, const char* prelude, const char* src) {
+  const GLuint s = glCreateShader(kind);
+  const char* parts[2] = {prelude, src};
+  glShaderSource(s, 2, parts, nullptr);
+  glCompileShader(s);
+  require_built(what, s, false);
+  return s;
+}
+
+}  // namespace
+
+unsigned link_program(const char* what, const char* prelude, const char* vertex, const char* fragment) {
+  const GLuint vs = compile(what, GL_VERTEX_SHADER, prelude, vertex);
+  const GLuint fs = compile(what, GL_FRAGMENT_SHADER, prelude, fragment);
+  const GLuint p = glCreateProgram();
+  glAttachShader(p, vs);
+  glAttachShader(p, fs);
+  glLinkProgram(p);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  require_built(what, p, true);
+  return p;
+}
 
 Texture::~Texture() { clear(); }
 

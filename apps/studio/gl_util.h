@@ -39,4 +39,9 @@ class Texture {
 /// RGB PNG, top row first, through chiaro::write_image (atomic). Throws chiaro::Error.
 void write_screenshot(const std::string& path, int w, int h);
 
+/// Compiles a vertex and a fragment shader (each `prelude` + its source) and links them into
+/// a program (GL 3.3). Throws chiaro::Error "WHAT: shader: LOG" or "WHAT: shader program: LOG",
+/// deleting the object that failed.
+unsigned link_program(const char* what, const char* prelude, const char* vertex, const char* fragment);
+
 }  // namespace chiaro::studio_app

@@ -21,6 +21,7 @@
 #include "chiaro/core/math.h"
 #include "chiaro/material/shading_curve.h"
 #include "chiaro/studio/culling.h"
+#include "gl_util.h"
 
 namespace chiaro::studio_app {
 
@@ -125,41 +126,6 @@ in vec3 v_c;
 out vec4 colour;
 void main() { colour = vec4(v_c, 1.0); }
 )";
-
-/// Throws with the log if a shader (program false) or program did not compile or link.
-void require_built(GLuint object, bool program) {
-  GLint ok = 0;
-  if (program) glGetProgramiv(object, GL_LINK_STATUS, &ok);
-  else glGetShaderiv(object, GL_COMPILE_STATUS, &ok);
-  if (ok) return;
-  char log[2048];
-  if (program) glGetProgramInfoLog(object, sizeof log, nullptr, log);
-  else glGetShaderInfoLog(object, sizeof log, nullptr, log);
-  if (program) glDeleteProgram(object);
-  else glDeleteShader(object);
-  throw Error(std::string(program ? "material view: shader program: " : "material view: shader: ") + log);
-}
-
-GLuint compile(GLenum kind, const char* prelude, const char* src) {
-  const GLuint s = glCreateShader(kind);
-  const char* parts[2] = {prelude, src};
-  glShaderSource(s, 2, parts, nullptr);
-  glCompileShader(s);
-  require_built(s, false);
-  return s;
-}
-
-GLuint link(const char* prelude, const char* vertex, const char* fragment) {
-  const GLuint vs = compile(GL_VERTEX_SHADER, prelude, vertex), fs = compile(GL_FRAGMENT_SHADER, prelude, fragment);
-  const GLuint p = glCreateProgram();
-  glAttachShader(p, vs);
-  glAttachShader(p, fs);
-  glLinkProgram(p);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  require_built(p, true);
-  return p;
-}
 
 using Mat4 = std::array<float, 16>;  // column-major
 
@@ -273,9 +239,9 @@ struct MaterialView::Gl {
     if (!p) {
       const std::string prelude = std::string("#version 330 core\n#define TEXTURED ") + (textured ? "1" : "0") + "\n#define LAMBERT " +
                                   (lambert ? "1" : "0") + "\n#define HSV " + (hsv ? "1" : "0") + "\n";
-      p = link(prelude.c_str(), kPaintedVertex, kPaintedFragment);
+      p = link_program("material view", prelude.c_str(), kPaintedVertex, kPaintedFragment);
     }
-    if (!plain_program) plain_program = link("#version 330 core\n", kPlainVertex, kPlainFragment);
+    if (!plain_program) plain_program = link_program("material view", "#version 330 core\n", kPlainVertex, kPlainFragment);
     return p;
   }
   void ensure_target(int w, int h) {

@@ -12,7 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
+#include "gl_util.h"
 
 namespace chiaro::studio_app {
 
@@ -58,29 +60,7 @@ void main() {
 )";
 
 std::uint8_t srgb_byte(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  const float e = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-  return std::uint8_t(std::lround(e * 255.0f));
-}
-
-void require_built(GLuint object, bool program) {
-  GLint ok = 0;
-  if (program) glGetProgramiv(object, GL_LINK_STATUS, &ok);
-  else glGetShaderiv(object, GL_COMPILE_STATUS, &ok);
-  if (ok) return;
-  char log[2048];
-  if (program) glGetProgramInfoLog(object, sizeof log, nullptr, log);
-  else glGetShaderInfoLog(object, sizeof log, nullptr, log);
-  throw Error(std::string("shot view: ") + (program ? "shader program: " : "shader: ") + log);
-}
-
-GLuint compile(GLenum kind, const char* prelude, const char* src) {
-  const GLuint s = glCreateShader(kind);
-  const char* parts[2] = {prelude, src};
-  glShaderSource(s, 2, parts, nullptr);
-  glCompileShader(s);
-  require_built(s, false);
-  return s;
+  return std::uint8_t(std::lround(linear_to_srgb(c) * 255.0f));  // (clamped to [0, 1] first)
 }
 
 }  // namespace
@@ -102,15 +82,7 @@ struct ShotView::Gl {
 
   static GLuint link(bool paint) {
     const char* prelude = paint ? "#version 330 core\n#define PAINT 1\n" : "#version 330 core\n#define PAINT 0\n";
-    const GLuint vs = compile(GL_VERTEX_SHADER, prelude, kVertex), fs = compile(GL_FRAGMENT_SHADER, prelude, kFragment);
-    const GLuint p = glCreateProgram();
-    glAttachShader(p, vs);
-    glAttachShader(p, fs);
-    glLinkProgram(p);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    require_built(p, true);
-    return p;
+    return link_program("shot view", prelude, kVertex, kFragment);
   }
   Gl() {
     program[0] = link(false);
