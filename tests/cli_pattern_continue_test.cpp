@@ -11,6 +11,7 @@
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
+#include "cli_run_util.h"
 #include "helpers.h"
 
 using namespace chiaro;
@@ -49,14 +50,6 @@ void write_region(const std::string& path, int w, int h, int x0, int y0, int x1,
     for (int x = x0; x < x1; ++x) m.at(x, y) = 1.0f;
   }
   write_image(path, m, PixelDepth::UInt8);
-}
-
-void expect_refused(const test::RunResult& r, const std::vector<std::string>& names, const std::string& output) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_EQ(test::line_count(r.err), 1) << r.err;
-  for (const std::string& n : names) EXPECT_NE(r.err.find(n), std::string::npos) << n << " not in: " << r.err;
-  EXPECT_FALSE(std::filesystem::exists(output)) << output;
 }
 
 }  // namespace

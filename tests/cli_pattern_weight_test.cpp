@@ -13,6 +13,7 @@
 #include "chiaro/pattern/assembly.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
+#include "cli_run_util.h"
 #include "helpers.h"
 
 using namespace chiaro;
@@ -34,14 +35,6 @@ std::vector<std::string> args(const std::string& out, const std::string& weight,
                              "-q", "-o", out};
   if (!weight.empty()) a.insert(a.end(), {"--weight", weight});
   return a;
-}
-
-void expect_refused(const test::RunResult& r, const std::vector<std::string>& names, const std::string& output) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_EQ(test::line_count(r.err), 1) << r.err;
-  for (const std::string& n : names) EXPECT_NE(r.err.find(n), std::string::npos) << n << " not in: " << r.err;
-  EXPECT_FALSE(std::filesystem::exists(output)) << output;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -56,6 +57,12 @@ inline void expect_refused(const RunResult& r, int code, const std::vector<std::
   EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
   EXPECT_EQ(line_count(r.err), 1) << r.err;
   for (const std::string& c : culprits) EXPECT_NE(r.err.find(c), std::string::npos) << "missing '" << c << "' in: " << r.err;
+}
+
+/// Refused with exit 2 (expect_refused) naming every string of `names`, and `output` not written.
+inline void expect_refused(const RunResult& r, const std::vector<std::string>& names, const std::string& output) {
+  expect_refused(r, 2, names);
+  EXPECT_FALSE(std::filesystem::exists(output)) << "written: " << output;
 }
 
 /// The bad-input contract of a command: refused with exit 2 (expect_refused) naming `names`,
