@@ -8,11 +8,17 @@ mask, after 1, 5 and 20 s of optimisation (pattern --time-limit). Rows:
   shot     chiaro pattern --shot: the pull-back's guide with its weight map n;
   W = 1    the same guide (chiaro shot) fitted without weights;
   direct   the painting itself used as a light-view guide (sanity row);
+  sharp+soften  the shot row's sharp pattern softened by `chiaro soften --config SOFTEN`
+           (examples/soften.toml; --scene the scene), rendered through that soft mask;
+  soft     chiaro pattern --shot --objective soft --config SOFTEN: the soft objective fitted
+           through the shot with the same layers, rendered through its own soft mask
+           (--soft-mask); --rows soft is short for "sharp+soften,soft";
 for the black-and-white and the grey painting of bench/shots/ (bench/shots/make_paintings.py),
 on bench/shots/demo.toml and, when the data folder is there, the lion statue
 (bench/shots/lion.toml.in). Needs build/bin/chiaro, oiiotool and numpy.
 
   /usr/bin/python3 bench/shot_zshot.py [--times 1,5,20] [--scenes demo,lion] [--size 256x256]
+                   [--rows shot,W = 1,direct | soft] [--paintings bw,grey] [--soften examples/soften.toml]
 """
 import argparse
 import json
@@ -95,7 +101,10 @@ def main():
     ap.add_argument("--threads", default="0")
     ap.add_argument("--rows", default="shot,W = 1,direct")
     ap.add_argument("--paintings", default="bw,grey")
+    ap.add_argument("--soften", default=os.path.join(ROOT, "examples", "soften.toml"))
     a = ap.parse_args()
+    if a.rows == "soft":
+        a.rows = "sharp+soften,soft"
     times = [float(t) for t in a.times.split(",")]
     tmp = tempfile.mkdtemp(prefix="zshot_")
     scenes = {}
@@ -111,7 +120,7 @@ def main():
             path = os.path.join(tmp, "lion.toml")
             open(path, "w").write(text)
             scenes["lion"] = (path, "eye")
-    print("scene  painting  row     " + "  ".join("z_shot@%gs" % t for t in times) + "   (pixels)")
+    print("scene  painting  row          " + "  ".join("z_shot@%gs" % t for t in times) + "   (pixels)")
     for name, (scene, camera) in scenes.items():
         for kind in a.paintings.split(","):
             painting = os.path.join(SHOTS, "%s_%s.png" % (name, kind))
@@ -130,18 +139,29 @@ def main():
                     p = os.path.join(tmp, "p.json")
                     common = ["--size", a.size, "--time-limit", str(t), "--max-iterations", "0", "--threads",
                               a.threads, "-q", "--no-timing", "-o", p]
-                    if row == "shot":
+                    mask = []
+                    if row in ("shot", "sharp+soften"):
                         run([CHIARO, "pattern", "--scene", scene, "--camera", camera, "--shot", painting] + common)
+                        if row == "sharp+soften":
+                            m = os.path.join(tmp, "m.exr")
+                            run([CHIARO, "soften", p, "--config", a.soften, "--scene", scene, "-o", m, "-q",
+                                 "--threads", a.threads])
+                            mask = ["--mask", m]
+                    elif row == "soft":
+                        m = os.path.join(tmp, "m.exr")
+                        run([CHIARO, "pattern", "--scene", scene, "--camera", camera, "--shot", painting, "--objective",
+                             "soft", "--config", a.soften, "--soft-mask", m] + common)
+                        mask = ["--mask", m]
                     else:
                         run([CHIARO, "pattern", "--guide", g if row == "W = 1" else painting] + common)
                         with_view(p, view)
                     out = os.path.join(tmp, "r.exr")
                     run([CHIARO, "render", scene, "--camera", camera, "--pattern", p, "-o", out, "-q",
-                         "--threads", a.threads])
+                         "--threads", a.threads] + mask)
                     z, pixels = z_shot(out, painting, tmp)
                     rows[row].append(z)
             for row, zs in rows.items():
-                print("%-6s %-9s %-7s " % (name, kind, row) + "  ".join("%9.4f" % z for z in zs) +
+                print("%-6s %-9s %-12s " % (name, kind, row) + "  ".join("%9.4f" % z for z in zs) +
                       "   (%d)" % pixels, flush=True)
 
 
