@@ -19,6 +19,7 @@ on bench/shots/demo.toml and, when the data folder is there, the lion statue
 
   /usr/bin/python3 bench/shot_zshot.py [--times 1,5,20] [--scenes demo,lion] [--size 256x256]
                    [--rows shot,W = 1,direct | soft] [--paintings bw,grey] [--soften examples/soften.toml]
+                   [--iterations 20,80,250]   (iteration counts instead of time limits)
 """
 import argparse
 import json
@@ -101,11 +102,19 @@ def main():
     ap.add_argument("--threads", default="0")
     ap.add_argument("--rows", default="shot,W = 1,direct")
     ap.add_argument("--paintings", default="bw,grey")
+    ap.add_argument("--iterations", default="",
+                    help="e.g. 20,80,250: fit each row for these iteration counts instead of --times (no time limit)")
     ap.add_argument("--soften", default=os.path.join(ROOT, "examples", "soften.toml"))
     a = ap.parse_args()
     if a.rows == "soft":
         a.rows = "sharp+soften,soft"
     times = [float(t) for t in a.times.split(",")]
+    budget = lambda t: ["--time-limit", str(t), "--max-iterations", "0"]
+    unit = "s"
+    if a.iterations:
+        times = [int(n) for n in a.iterations.split(",")]
+        budget = lambda n: ["--max-iterations", str(n)]
+        unit = "it"
     tmp = tempfile.mkdtemp(prefix="zshot_")
     scenes = {}
     for name in a.scenes.split(","):
@@ -120,7 +129,7 @@ def main():
             path = os.path.join(tmp, "lion.toml")
             open(path, "w").write(text)
             scenes["lion"] = (path, "eye")
-    print("scene  painting  row          " + "  ".join("z_shot@%gs" % t for t in times) + "   (pixels)")
+    print("scene  painting  row          " + "  ".join("z_shot@%g%s" % (t, unit) for t in times) + "   (pixels)")
     for name, (scene, camera) in scenes.items():
         for kind in a.paintings.split(","):
             painting = os.path.join(SHOTS, "%s_%s.png" % (name, kind))
@@ -137,8 +146,7 @@ def main():
             for t in times:
                 for row in rows:
                     p = os.path.join(tmp, "p.json")
-                    common = ["--size", a.size, "--time-limit", str(t), "--max-iterations", "0", "--threads",
-                              a.threads, "-q", "--no-timing", "-o", p]
+                    common = ["--size", a.size] + budget(t) + ["--threads", a.threads, "-q", "--no-timing", "-o", p]
                     mask = []
                     if row in ("shot", "sharp+soften"):
                         run([CHIARO, "pattern", "--scene", scene, "--camera", camera, "--shot", painting] + common)
