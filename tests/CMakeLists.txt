@@ -46,6 +46,7 @@ add_executable(chiaro_tests
   render_shot_test.cpp
   cli_shot_test.cpp
   cli_pattern_shot_test.cpp
+  cli_pattern_shot_soft_test.cpp
   material_test.cpp
   composite_test.cpp
   cli_composite_test.cpp
