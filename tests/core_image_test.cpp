@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <utility>
 
@@ -270,4 +271,34 @@ TEST(ImageResize, TheSameBytesOnAnyThreadCount) {
   // The guide's resize, as the CLI's set-up calls it.
   const Image g = builtin_guide(300, 200);
   EXPECT_EQ(fit_guide(g, 1000, 700, &test::context(2)).pixels, fit_guide(g, 1000, 700).pixels);
+}
+
+// The module resizes with its own loops (vectorised, whole rows at a time) the way
+// OpenImageIO 2.4's ImageBufAlgo::resize does, operation for operation: the same bytes as
+// that resize, recorded here with it (FNV-1a of the float bytes), minifying, magnifying 25x
+// (as a guide to 4096^2 or 8192^2), with 1 to 3 channels and an infinite source pixel.
+TEST(ImageResize, TheBytesOfOpenImageIOsResize) {
+  auto fnv = [](const std::vector<float>& v) {
+    std::uint64_t h = 1469598103934665603ull;
+    const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+    for (std::size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+  };
+  struct Case {
+    int w, h, c, dw, dh;
+    bool inf;
+    std::uint64_t hash;
+  };
+  for (const Case& k : {Case{301, 203, 2, 97, 131, false, 0x079ed227e6d483c8ull},
+                        Case{301, 203, 2, 640, 450, false, 0x018755029256f790ull},
+                        Case{40, 30, 1, 1000, 700, false, 0x75c35bde26f126f9ull},
+                        Case{40, 30, 3, 333, 77, true, 0xc9aa5632e42bcf5aull}}) {
+    Image src(k.w, k.h, k.c);
+    for (std::size_t i = 0; i < src.pixels.size(); ++i) src.pixels[i] = float((i * 2654435761u) % 1000) / 999.0f;
+    if (k.inf) src.pixels[src.pixels.size() / 2] = INFINITY;
+    for (int threads : {1, 2}) {
+      EXPECT_EQ(fnv(resize_image(src, k.dw, k.dh, &test::context(threads)).pixels), k.hash)
+          << k.w << "x" << k.h << "x" << k.c << " -> " << k.dw << "x" << k.dh << ", " << threads << " threads";
+    }
+  }
 }
