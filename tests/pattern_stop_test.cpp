@@ -342,3 +342,112 @@ TEST(OptimizerStop, AStopInTheHandOversSetUpOrTheSoftAcceptAbandonsTheIteration)
     }
   }
 }
+
+TEST(OptimizerStop, RunsTargetZCheckMakesTheHandedOverSumsPolled) {
+  // With target_z, run() reads z before every iteration; after the coarse stage's hand-over
+  // the full-size sums are made there, under the run's stop request: a cancel from run()'s
+  // callback right after the hand-over is seen by that check's first poll (before, no poll
+  // ran there: the whole full-size reference was made first). A stop at one of its polls
+  // returns with the handed-over pattern kept, and going on gives the bytes of a run that was
+  // never stopped; 1 and 2 threads.
+  const int size = 192;
+  PatternParams p;
+  p.width = p.height = size;
+  p.seed = 3;
+  p.candidates = 4;
+  p.working_size = 96;
+  p.max_iterations = 5;  // 4 at 96 px, then the full size
+  p.target_z = 1e-9;     // never met: checked before every iteration
+  auto make = [&](int threads) {
+    return std::make_unique<PatternOptimizer>(builtin_guide(size, size), std::vector{builtin_leaf()}, p,
+                                              test::context(threads));
+  };
+  auto straight = make(1);
+  std::vector<ShapeInstance> handed;
+  EXPECT_EQ(straight->run([&](const IterationStats& s) {
+    if (s.iteration == 4) handed = straight->instances();
+  }),
+            StopReason::MaxIterations);
+  ASSERT_FALSE(handed.empty());
+  for (int threads : {1, 2}) {
+    for (long cut : {1L, 2L, 3L}) {  // the check's polls after the hand-over
+      SCOPED_TRACE(testing::Message() << threads << " threads, poll " << cut);
+      auto opt = make(threads);
+      CancelToken token;
+      auto armed = std::make_shared<std::atomic<bool>>(false);
+      auto after = std::make_shared<std::atomic<long>>(0);
+      opt->set_stop_hook(
+          [&token, armed, after, cut] {
+            if (armed->load() && after->fetch_add(1) + 1 == cut) token.request();
+          },
+          1);
+      const StopReason r = opt->run(
+          [&](const IterationStats& s) {
+            if (s.iteration == 4) {
+              EXPECT_FALSE(opt->coarse_stage());
+              if (cut == 1) token.request();  // the cancel from the callback
+              armed->store(true);
+            }
+          },
+          job_of(token));
+      EXPECT_EQ(r, StopReason::Interrupted);
+      EXPECT_GE(after->load(), cut);  // seen by the check's polls
+      EXPECT_EQ(opt->iterations(), 4);
+      EXPECT_EQ(opt->instances(), handed);
+      opt->set_stop_hook({});
+      EXPECT_DOUBLE_EQ(opt->z(), opt->z_from_scratch());
+      EXPECT_EQ(opt->run(), StopReason::MaxIterations);
+      EXPECT_EQ(opt->iterations(), 5);
+      EXPECT_EQ(opt->instances(), straight->instances());
+      EXPECT_EQ(opt->z(), straight->z());
+    }
+  }
+}
+
+TEST(OptimizerStop, TheSoftObjectivesSetUpIsPolled) {
+  // The soft objective's sums (soft_init: the layers' counts, their blur, the tiles' costs,
+  // the workers' copies) are made under the stop request too, row by row: a reference set by
+  // set_instances is made by run()'s target_z check (met at once: z < 1), which polls more
+  // than once per row of each layer's blur; a stop at any of those polls returns with the
+  // reference kept and valid, and its z is the unstopped one; 1 and 2 threads.
+  const int size = 96;
+  PatternParams p;
+  p.width = p.height = size;
+  p.seed = 3;
+  p.candidates = 4;
+  p.objective = "soft";
+  p.shape_size = 0.08;
+  auto make = [&](int threads) {
+    return std::make_unique<PatternOptimizer>(builtin_guide(size, size), std::vector{builtin_leaf()}, p,
+                                              test::context(threads), soft_model_for(size, size));
+  };
+  auto straight = make(1);
+  for (int i = 0; i < 2; ++i) straight->step();
+  const std::vector<ShapeInstance> pattern = straight->instances();
+  ASSERT_FALSE(pattern.empty());
+  p.target_z = 1.0;
+  for (int threads : {1, 2}) {
+    auto counted = make(threads);
+    counted->set_instances(pattern);
+    CancelToken never;
+    CancelAtPoll count{&never, -1};
+    counted->set_stop_hook(count, 1);
+    EXPECT_EQ(counted->run(nullptr, job_of(never)), StopReason::TargetZ);
+    const long polls = count.polls->load();
+    EXPECT_GT(polls, 2 * size);  // two layers' blur, a poll per row
+    EXPECT_EQ(counted->z(), straight->z());
+    for (long cut : {polls / 2, polls - 1, polls}) {  // in the blur, then the workers' copies
+      SCOPED_TRACE(testing::Message() << threads << " threads, poll " << cut << " of " << polls);
+      auto opt = make(threads);
+      opt->set_instances(pattern);
+      CancelToken token;
+      opt->set_stop_hook(CancelAtPoll{&token, cut}, 1);
+      EXPECT_EQ(opt->run(nullptr, job_of(token)), StopReason::Interrupted);
+      opt->set_stop_hook({});
+      EXPECT_EQ(opt->iterations(), 0);
+      EXPECT_EQ(opt->instances(), pattern);
+      EXPECT_EQ(opt->z(), straight->z());
+      EXPECT_DOUBLE_EQ(opt->z(), opt->z_from_scratch());
+    }
+  }
+}

@@ -517,11 +517,12 @@ void PatternOptimizer::soft_mark(const SoftLayer& layer, int x0, int y0, int x1,
     for (int a = 0; a < nx; ++a) dirty.mark(rx[2 * a], ry[2 * b], rx[2 * a + 1], ry[2 * b + 1]);
 }
 
-void PatternOptimizer::soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer,
+bool PatternOptimizer::soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer,
                                  std::vector<std::int32_t>& out) const {
   out.assign(std::size_t(width_) * height_, 0);
   const bool wrap = soft_edges_ == SoftModel::Edges::Wrap;
   for (int y = 0; y < height_; ++y) {
+    if (stopping()) return false;  // a row's scatter: a few ms at most (soft_init's polls)
     const std::uint16_t* c = counts.data() + std::size_t(y) * width_;
     for (int x = 0; x < width_;) {
       if (!c[x]) {
@@ -538,6 +539,7 @@ void PatternOptimizer::soft_blur(const std::vector<std::uint16_t>& counts, const
       x = e;
     }
   }
+  return true;
 }
 
 double PatternOptimizer::soft_pixel_value(std::size_t i, const std::int32_t* const* blurs) const {
@@ -604,27 +606,41 @@ void PatternOptimizer::soft_shade(std::uint32_t tile) {
   }
 }
 
-void PatternOptimizer::soft_init() {
+bool PatternOptimizer::soft_init() {
+  // In steps that each end with (or contain) a stop poll: the layers' counts, their blur row
+  // by row, the tiles' costs in chunks on the pool, the workers' copies. A stop leaves the
+  // state to be made again from the start (ready() keeps built_ false).
   const std::size_t n = std::size_t(width_) * height_;
-  for (SoftLayer& layer : soft_layers_) layer.counts.assign(n, 0);
+  for (SoftLayer& layer : soft_layers_) {
+    layer.counts.assign(n, 0);
+    if (stopping()) return false;
+  }
   for (std::size_t i = 0; i < reference_.size(); ++i) {
+    if ((i + 1) % poll_changes_ == 0 && stopping()) return false;
     SoftLayer& layer = soft_layers_[std::size_t(reference_[i].layer)];
     apply_coverage(reference_cov_[i], +1, layer.counts.data(), width_, nullptr);
   }
   std::vector<const std::int32_t*> blurs;
   for (SoftLayer& layer : soft_layers_) {
-    soft_blur(layer.counts, layer, layer.blur);
+    if (!soft_blur(layer.counts, layer, layer.blur)) return false;
     blurs.push_back(layer.blur.data());
   }
   soft_tiles_x_ = (width_ + kSoftTile - 1) / kSoftTile;
   soft_tile_cost_.resize(std::size_t(soft_tiles_x_) * std::size_t((height_ + kSoftTile - 1) / kSoftTile));
-  cost_ = 0;
   soft_shadow_.resize(n);
-  for (std::uint32_t t = 0; t < soft_tile_cost_.size(); ++t) {
-    soft_tile_cost_[t] = soft_tile_cost(blurs.data(), t);
-    cost_ += soft_tile_cost_[t];
-    soft_shade(t);
-  }
+  // Each tile's cost and shade are its own (the same integers on any thread); the total is
+  // summed in tile order.
+  constexpr std::size_t kTiles = 256;
+  pool_.parallel_for((soft_tile_cost_.size() + kTiles - 1) / kTiles, [&](std::size_t b, int) {
+    if (stopping()) return;
+    for (std::size_t t = b * kTiles; t < std::min(soft_tile_cost_.size(), (b + 1) * kTiles); ++t) {
+      soft_tile_cost_[t] = soft_tile_cost(blurs.data(), std::uint32_t(t));
+      soft_shade(std::uint32_t(t));
+    }
+  });
+  if (stopping()) return false;
+  cost_ = 0;
+  for (std::uint64_t c : soft_tile_cost_) cost_ += c;
   for (auto& w : workers_) {
     w->layer_counts.resize(soft_layers_.size());
     w->layer_blur.resize(soft_layers_.size());
@@ -633,8 +649,10 @@ void PatternOptimizer::soft_init() {
       w->layer_counts[l] = soft_layers_[l].counts;
       w->layer_blur[l] = soft_layers_[l].blur;
       w->blurs[l] = w->layer_blur[l].data();
+      if (stopping()) return false;
     }
   }
+  return true;
 }
 
 void PatternOptimizer::soft_apply(const Candidate& c, Worker& w, bool parts) const {
@@ -857,7 +875,7 @@ void PatternOptimizer::ready() const {
   o.sharp_cost_ = 0;
   for (std::uint32_t cost : tile_cost_) o.sharp_cost_ += cost;
   o.cost_ = sharp_cost_;  // the soft objective's: soft_init
-  if (soft()) o.soft_init();
+  if (soft() && !o.soft_init()) return;
   o.cells_valid_ = false;
   o.cells_full_ = true;
   o.frame_built_ = false;  // the workers' copies are made by build()
@@ -1789,28 +1807,34 @@ bool PatternOptimizer::stopping() const {
   return false;
 }
 
+// The stop request that stopping() polls, for one iteration (step_here) or run()'s z check:
+// set on construction, cleared on every way out (or before, by clear()).
+struct PatternOptimizer::StopRequest {
+  PatternOptimizer& o;
+  StopRequest(PatternOptimizer& opt, const CancelToken* token, Clock::time_point deadline) : o(opt) {
+    o.stop_token_ = token;
+    o.stop_deadline_ns_ =
+        deadline == Clock::time_point::max()
+            ? std::numeric_limits<std::int64_t>::max()
+            : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count();
+    o.stop_.store(false, std::memory_order_relaxed);
+  }
+  StopRequest(const StopRequest&) = delete;
+  StopRequest& operator=(const StopRequest&) = delete;
+  ~StopRequest() { clear(); }
+  void clear() {
+    o.stop_token_ = nullptr;
+    o.stop_deadline_ns_ = std::numeric_limits<std::int64_t>::max();
+    o.stop_.store(false, std::memory_order_relaxed);
+  }
+};
+
 IterationStats PatternOptimizer::step() { return *step(Job{}); }
 
 std::optional<IterationStats> PatternOptimizer::step_here(const Job& job, Clock::time_point deadline) {
   if (start_ns_ < 0) start_ns_ = now_ns();
   // The stop request of this iteration; cleared on every way out (and before the accept).
-  struct Request {
-    PatternOptimizer& o;
-    Request(PatternOptimizer& opt, const CancelToken* token, std::int64_t deadline_ns) : o(opt) {
-      o.stop_token_ = token;
-      o.stop_deadline_ns_ = deadline_ns;
-      o.stop_.store(false, std::memory_order_relaxed);
-    }
-    ~Request() { clear(); }
-    void clear() {
-      o.stop_token_ = nullptr;
-      o.stop_deadline_ns_ = std::numeric_limits<std::int64_t>::max();
-      o.stop_.store(false, std::memory_order_relaxed);
-    }
-  } request(*this, job.cancel,
-            deadline == Clock::time_point::max()
-                ? std::numeric_limits<std::int64_t>::max()
-                : std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count());
+  StopRequest request(*this, job.cancel, deadline);
   if (stopping()) return std::nullopt;
   if (!build()) return std::nullopt;  // the set-up or a hand-over's: stoppable too
   if (!cells_valid_) compute_cells();
@@ -1885,19 +1909,33 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
       params_.time_limit > 0.0
           ? Clock::time_point(std::chrono::nanoseconds(start_ns_ + std::llround(params_.time_limit * 1e9)))
           : Clock::time_point::max();
+  // An iteration (or the z check) cut off: by the time limit, else by the cancellation.
+  auto abandoned = [&] {
+    end_stage();
+    if (!job.cancelled() || Clock::now() >= deadline) {
+      progress(nullptr);
+      return StopReason::TimeLimit;
+    }
+    return StopReason::Interrupted;
+  };
   // Coarse to fine: step() runs the stages; run() returns with the full-size reference.
   for (;;) {
     update_stage();
     StopReason stop = StopReason::None;
-    if (params_.target_z > 0.0 && z() < params_.target_z) {
-      stop = StopReason::TargetZ;
-    } else if (params_.max_iterations > 0 && iterations() >= params_.max_iterations) {
-      stop = StopReason::MaxIterations;
-    } else if (params_.time_limit > 0.0 && elapsed_s() >= params_.time_limit) {
-      stop = StopReason::TimeLimit;
-    } else if (job.cancelled()) {
-      end_stage();
-      return StopReason::Interrupted;
+    if (params_.target_z > 0.0) {
+      const std::optional<double> now = polled_z(job, deadline);
+      if (!now) return abandoned();
+      if (*now < params_.target_z) stop = StopReason::TargetZ;
+    }
+    if (stop == StopReason::None) {
+      if (params_.max_iterations > 0 && iterations() >= params_.max_iterations) {
+        stop = StopReason::MaxIterations;
+      } else if (params_.time_limit > 0.0 && elapsed_s() >= params_.time_limit) {
+        stop = StopReason::TimeLimit;
+      } else if (job.cancelled()) {
+        end_stage();
+        return StopReason::Interrupted;
+      }
     }
     if (stop != StopReason::None) {
       end_stage();
@@ -1905,17 +1943,20 @@ StopReason PatternOptimizer::run(const std::function<void(const IterationStats&)
       return stop;
     }
     const std::optional<IterationStats> stats = step(job, deadline);
-    if (!stats) {  // abandoned: by the time limit, else by the cancellation
-      end_stage();
-      if (!job.cancelled() || Clock::now() >= deadline) {
-        progress(nullptr);
-        return StopReason::TimeLimit;
-      }
-      return StopReason::Interrupted;
-    }
+    if (!stats) return abandoned();
     if (on_iteration) on_iteration(*stats);
     progress(&*stats);
   }
+}
+
+std::optional<double> PatternOptimizer::polled_z(const Job& job, Clock::time_point deadline) {
+  PatternOptimizer& o = coarse_ ? *coarse_ : *this;  // the stage z() reads
+  if (!o.built_) {  // after a hand-over or set_instances: its sums, polled like an iteration's set-up
+    StopRequest request(o, job.cancel, deadline);
+    o.ready();
+    if (!o.built_) return std::nullopt;
+  }
+  return z();
 }
 
 Image PatternOptimizer::reference_mask() const {

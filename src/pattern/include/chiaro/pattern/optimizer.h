@@ -388,6 +388,11 @@ class PatternOptimizer {
   bool pending_in(int x0, int y0, int x1, int y1) const;
   /// One iteration at this optimiser's own size (step(job, deadline) without the stages).
   std::optional<IterationStats> step_here(const Job& job, Clock::time_point deadline);
+  struct StopRequest;  ///< the stop request stopping() polls, while it lives
+  /// z for run()'s target_z check: the stage's sums, when not made yet (after a hand-over or
+  /// set_instances), made under the run's stop request like an iteration's set-up; none when
+  /// a stop came first.
+  std::optional<double> polled_z(const Job& job, Clock::time_point deadline);
   // Coarse to fine (coarse_to_fine.cpp).
   bool coarse_to_fine() const;
   void update_stage();       ///< starts the coarse stage at the first step, ends it when spent
@@ -413,9 +418,10 @@ class PatternOptimizer {
   double g_of(const EvaluationCell& cell) const;
   // The soft objective.
   struct SoftLayer;
-  void soft_init();
+  bool soft_init();  ///< ready()'s part for the soft objective; false when a stop came first
   void soft_shade(std::uint32_t tile);
-  void soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer, std::vector<std::int32_t>& out) const;
+  /// The blur of `counts` into `out`, polled row by row: false when a stop came first.
+  bool soft_blur(const std::vector<std::uint16_t>& counts, const SoftLayer& layer, std::vector<std::int32_t>& out) const;
   std::uint64_t soft_pixel_cost(std::size_t i, const std::int32_t* const* blurs) const;
   double soft_pixel_value(std::size_t i, const std::int32_t* const* blurs) const;
   std::uint64_t soft_tile_cost(const std::int32_t* const* blurs, std::uint32_t tile) const;
