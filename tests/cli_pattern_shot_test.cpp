@@ -148,3 +148,62 @@ TEST_F(CliPatternShot, BadInputNamesTheFlag) {
   }
   EXPECT_FALSE(std::filesystem::exists(o));
 }
+
+TEST_F(CliPatternShot, ContinueMakesTheShotsGuideAgain) {
+  // Fit 8 iterations, continue to 16: the same bytes as 16 at once (the guide and weight made
+  // again from the recorded scene, camera and painting).
+  auto a = good();
+  a.insert(a.end(), {"--mask", dir.file("m.png")});
+  ASSERT_EQ(pattern(a).exit_code, 0);
+  const nlohmann::json p = nlohmann::json::parse(test::read_file(dir.file("p.json")));
+  ASSERT_TRUE(p.contains("shot"));
+  EXPECT_EQ(p.at("shot").at("scene"), dir.file("scene.toml"));
+  EXPECT_EQ(p.at("shot").at("camera"), "main");
+  EXPECT_EQ(p.at("shot").at("painting"), dir.file("paint.png"));
+  EXPECT_FALSE(p.at("shot").at("painting_hash").get<std::string>().empty());
+  const std::vector<std::string> common{"pattern", "-q", "--no-timing", "--candidates", "2", "--max-iterations", "16",
+                                        "--mask", dir.file("m.png")};
+  auto full = common;
+  full.insert(full.end(), {"--scene", dir.file("scene.toml"), "--camera", "main", "--shot", dir.file("paint.png"),
+                           "--size", "48x32", "-o", dir.file("full.json")});
+  ASSERT_EQ(run_chiaro(full).exit_code, 0);
+  auto cont = common;
+  cont.insert(cont.end(), {"--continue", dir.file("p.json"), "-o", dir.file("c.json")});
+  const auto r = run_chiaro(cont);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::read_file(dir.file("c.json")), test::read_file(dir.file("full.json")));
+}
+
+TEST_F(CliPatternShot, ContinueRefusesAChangedShot) {
+  ASSERT_EQ(pattern(good()).exit_code, 0);
+  const std::string p = dir.file("p.json");
+  const auto cont = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a{"pattern", "-q", "--max-iterations", "12", "--continue", p, "-o", dir.file("c.json")};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return run_chiaro(a);
+  };
+  const auto refused = [&](const test::RunResult& r, const std::string& says) {
+    EXPECT_EQ(r.exit_code, 2) << says << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, says)) << says << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("c.json"))) << says;
+  };
+  test::write_file(dir.file("other.toml"), test::scene_toml("", true, 32, 18));
+  refused(cont({"--scene", dir.file("other.toml")}), "the shot was fitted in the scene");
+  refused(cont({"--guide", dir.file("paint.png")}), "--guide cannot replace it");
+  test::write_file(dir.file("c.toml"), "[pattern]\nunseen_value = 0.9\nunseen_weight = 0.5\n");
+  refused(cont({"--config", dir.file("c.toml")}), "the shot pulled back again gives another");
+  // The painting changed (or gone), the scene changed.
+  const std::string paint = test::read_file(dir.file("paint.png"));
+  write_image(dir.file("paint.png"), Image(64, 36, 1, 0.25f));
+  refused(cont({}), "painting '" + dir.file("paint.png") + "' has changed");
+  std::filesystem::remove(dir.file("paint.png"));
+  refused(cont({}), "is not there");
+  test::write_file(dir.file("paint.png"), paint);
+  test::write_file(dir.file("scene.toml"), test::read_file(dir.file("scene.toml")) + "\n# edited\n");
+  refused(cont({}), "scene '" + dir.file("scene.toml") + "' has changed");
+  // A shot fit without its record (an older chiaro's): refused, naming what is missing.
+  nlohmann::json j = nlohmann::json::parse(test::read_file(p));
+  j.erase("shot");
+  test::write_file(p, j.dump(1));
+  refused(cont({}), "without the \"shot\" record");
+}

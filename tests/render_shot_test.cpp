@@ -9,6 +9,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/pattern/params.h"
+#include "chiaro/pattern/pattern_file.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -473,4 +474,71 @@ TEST(ShotFitMaps, OfAPullBackIsItsOwnFillAtTheSameSettings) {
   EXPECT_NEAR(m1.weight.at(0, 0, 0), 1.0f, 1e-6f);
   EXPECT_NEAR(m1.weight.at(16, 16, 0), 4.0f, 1e-6f);
   EXPECT_NEAR(m1.guide.at(0, 0, 0), 0.5f, 1e-6f);
+}
+
+// --- pattern_plane / pattern_light_mask: where a pattern lights a scene (docs/shot.md) ---
+
+namespace {
+
+Pattern pattern_with_view(const MaskFrame& frame, int w, int h) {
+  LightViewFile v;
+  v.scene = "built-in";
+  v.image = "m.png";
+  v.pixels_width = w;
+  v.pixels_height = h;
+  v.frame = frame;
+  Pattern p;
+  p.view = nlohmann::json::parse(light_view_to_json(v));
+  return p;
+}
+
+}  // namespace
+
+TEST(PatternPlane, TheRecordedPlaneWinsOverTheScenesWithAWarningNamingBoth) {
+  test::TempDir dir;
+  // A scene that gives its plane (centre, plane_width 4): a recorded plane of width 2 elsewhere.
+  const Scene scene = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 4"));
+  MaskFrame f = mask_frame(scene.sun, 0.5);
+  f.centre = f.centre + f.right * 1.0f;
+  f.width = 2.0f;
+  f.height = 1.0f;
+  const PatternPlane plane = pattern_plane(pattern_with_view(f, 20, 10), scene, "p.json");
+  ASSERT_TRUE(plane.recorded.has_value());
+  EXPECT_FLOAT_EQ(plane.recorded->width, 2.0f);
+  EXPECT_FLOAT_EQ(plane.recorded->centre.x, f.centre.x);
+  EXPECT_NE(plane.warning.find("p.json"), std::string::npos) << plane.warning;
+  EXPECT_NE(plane.warning.find("plane_width 4"), std::string::npos) << plane.warning;
+  EXPECT_NE(plane.warning.find("2 x 1"), std::string::npos) << plane.warning;
+  // The scene's own plane recorded: no warning. No "view": the scene's plane.
+  EXPECT_TRUE(pattern_plane(pattern_with_view(mask_frame(scene.sun, 0.5), 20, 10), scene, "p.json").warning.empty());
+  EXPECT_FALSE(pattern_plane(Pattern(), scene, "p.json").recorded.has_value());
+  // A mask lights the recorded frame; another aspect is refused, naming the size expected.
+  const LightMask m = pattern_light_mask(Image(20, 10, 1, 1.0f), plane, scene, "m.png");
+  EXPECT_FLOAT_EQ(m.frame().width, 2.0f);
+  EXPECT_FLOAT_EQ(m.frame().centre.x, f.centre.x);
+  try {
+    (void)pattern_light_mask(Image(20, 20, 1, 1.0f), plane, scene, "sq.png");
+    ADD_FAILURE() << "another aspect was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a mask of 20x10"), std::string::npos) << e.what();
+  }
+  // Without a recorded plane: the scene's, its aspect from the mask.
+  const LightMask s = pattern_light_mask(Image(20, 10, 1, 1.0f), PatternPlane{}, scene, "m.png");
+  EXPECT_FLOAT_EQ(s.frame().width, 4.0f);
+  EXPECT_FLOAT_EQ(s.frame().height, 2.0f);
+}
+
+TEST(PatternPlane, AnotherSunDirectionIsRefused) {
+  test::TempDir dir;
+  Scene scene = scene_of(dir, top_scene(""));
+  const Pattern p = pattern_with_view(mask_frame(scene.sun, 1.0), 8, 8);
+  EXPECT_TRUE(pattern_plane(p, scene, "p.json").warning.empty());  // no scene plane: nothing to differ
+  scene.sun.direction = normalize(Vec3{0.3f, 1.0f, 0.0f});
+  try {
+    (void)pattern_plane(p, scene, "p.json");
+    ADD_FAILURE() << "another sun was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("p.json: the pattern was fitted for the sun direction"), std::string::npos)
+        << e.what();
+  }
 }

@@ -12,7 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "chiaro/core/image.h"
+#include "chiaro/pattern/pattern_file.h"
 #include "chiaro/render/light_mask.h"
+#include "chiaro/render/light_view_file.h"
+#include "chiaro/render/shot.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
 #include "chiaro/studio/shot.h"
@@ -216,6 +219,41 @@ TEST(StudioShot, TheLitShotIsTheRenderThroughTheMask) {
   // With no light through the mask the shot is its base; with all of it, the beauty.
   const Image dark = studio::relight(picture, Image(32, 32, 1, 0.0f));
   EXPECT_EQ(dark.pixels, picture.base.pixels);
+}
+
+
+// A pattern fitted to the shot records the plane it was fitted on (PATTERN.json "view", as
+// `chiaro pattern --shot` does), so `chiaro render --pattern` and Python light that plane:
+// here framed on the camera (the scene gives none), not the scene's default plane.
+TEST(StudioShot, AShotFitRecordsItsPlaneForTheOtherHosts) {
+  test::TempDir dir;
+  const std::string project = dir.file("p");
+  fs::create_directories(project);
+  test::write_file(project + "/scene.toml", test::scene_toml("", true, 48, 32));
+  Studio s(project, test::context(2), Studio::Mode::Replay);
+  s.replay(json::parse(R"([
+    {"do": "new", "width": 32, "height": 32, "value": 0.5},
+    {"do": "shot_open", "scene": "scene.toml", "camera": "main"},
+    {"do": "shot_stroke", "points": [[10, 20], [40, 20]], "size": 10, "softness": 0, "value": 1},
+    {"do": "start", "fresh": true, "iterations": 3}, {"do": "wait"},
+    {"do": "export", "what": "pattern", "path": "out/shot.json"},
+    {"do": "load_guide", "path": "guide.png"},
+    {"do": "start", "fresh": true, "iterations": 3}, {"do": "wait"},
+    {"do": "export", "what": "pattern", "path": "out/plain.json"}
+  ])"));
+  const render::Scene scene = render::load_scene(project + "/scene.toml");
+  const Pattern fitted = load_pattern(project + "/out/shot.json");
+  ASSERT_FALSE(fitted.view.is_null());
+  const render::PatternPlane plane = render::pattern_plane(fitted, scene, "shot.json");
+  const render::LightViewFile view = render::load_light_view(project + "/shot/view.json");
+  ASSERT_TRUE(plane.recorded.has_value());
+  EXPECT_EQ(plane.recorded->centre.x, view.frame.centre.x);
+  EXPECT_EQ(plane.recorded->centre.z, view.frame.centre.z);
+  EXPECT_EQ(plane.recorded->width, view.frame.width);
+  EXPECT_EQ(plane.recorded->height, view.frame.height);
+  EXPECT_TRUE(plane.warning.empty());
+  // A guide loaded as an image is no shot fit: no plane recorded, the scene's is used.
+  EXPECT_TRUE(load_pattern(project + "/out/plain.json").view.is_null());
 }
 
 }  // namespace

@@ -147,8 +147,8 @@ void check_pattern_options(const PatternOptions& o) {
     }
     if (!o.weight.empty()) throw Error("--weight and --shot exclude each other: --shot's weight map is the pull-back's n");
     if (!o.continue_from.empty()) {
-      throw Error("--continue and --shot exclude each other (a shot fit starts afresh; --continue without --shot "
-                  "optimises a pattern on against its recorded guide)");
+      throw Error("--continue and --shot exclude each other (a shot fit starts afresh; --continue of a shot fit "
+                  "pulls its recorded painting back again)");
     }
     std::error_code ec;
     if (std::filesystem::is_directory(o.shot, ec)) throw Error("--shot '" + o.shot + "' is a folder, not an image");
@@ -247,41 +247,24 @@ Image read_region(const PatternOptions& o, const PatternParams& params) {
   return region;
 }
 
-/// --weight's map (or, continuing without --weight, the continued pattern's recorded one): a
-/// 1-channel data image of raw values (EXR Y, a grey PNG), at the optimisation size, finite,
-/// >= 0 and not all 0. `flag` names where it came from in messages.
+/// --weight's map (or, continuing without --weight, the continued pattern's recorded one),
+/// checked and recorded by the library (assembly.h resolve_weight). `flag` names where it
+/// came from in messages.
 Image read_weight(const std::string& path, const std::string& flag, const PatternParams& params, GuideInfo& info) {
-  Image weight = read_image(path);
-  const std::string what = flag + " " + path;
-  if (weight.channels != 1) {
-    throw Error(what + " has " + std::to_string(weight.channels) +
-                " channels: a weight map is a 1-channel data image (an EXR with one channel Y, a grey PNG)");
-  }
-  if (weight.width != params.width || weight.height != params.height) {
-    throw Error(what + " is " + std::to_string(weight.width) + "x" + std::to_string(weight.height) +
-                ", not the optimisation size " + std::to_string(params.width) + "x" + std::to_string(params.height));
-  }
-  try {
-    quantise_weight(weight, "the weight map");  // negative, NaN, infinite, all 0: refused here, named
-  } catch (const Error& e) {
-    throw Error(what + ": " + e.what());
-  }
-  info.source = path;
-  info.width = weight.width;
-  info.height = weight.height;
-  info.hash = file_hash(path);
-  return weight;
+  ResolvedWeight w = resolve_weight(path, params.width, params.height, flag + " " + path);
+  info = std::move(w.info);
+  return std::move(w.image);
 }
 
 /// Checks that no output is an input, nor two outputs one file; makes --layers-out and the
 /// --snapshots folder.
 void prepare_outputs(const PatternOptions& o, const std::string& guide_source, bool continued,
-                     const SoftenParams& soften) {
+                     const SoftenParams& soften, const std::string& painting) {
   // No output may be an input, nor two outputs one file.
   std::vector<NamedPath> inputs{{"--config", o.config}, {"--scene", o.scene}, {"--continue", o.continue_from},
                                 {"--region", o.region}, {"--weight", o.weight}};
-  if (guide_source != kBuiltinGuide && o.shot.empty()) inputs.push_back({"--guide", guide_source});
-  if (!o.shot.empty()) inputs.push_back({"--shot", o.shot});
+  if (guide_source != kBuiltinGuide && painting.empty()) inputs.push_back({"--guide", guide_source});
+  if (!painting.empty()) inputs.push_back({o.shot.empty() ? "the shot's painting" : "--shot", painting});
   if (!continued) {
     for (const std::string& s : o.shapes) {
       if (s != kBuiltinLeaf) inputs.push_back({"--shape", s});
@@ -305,10 +288,11 @@ void prepare_outputs(const PatternOptions& o, const std::string& guide_source, b
 /// Writes the pattern and every requested output (mask, log, soft mask and layers), or none.
 void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt, const GuideInfo& info,
                            const GuideInfo& weight, StopReason reason, const SoftenParams& soften, bool has_soften,
-                           ExecutionContext& context, const std::string& log, const nlohmann::json& view) {
-  Pattern p = make_pattern(opt, info, reason);
-  if (opt.has_weight() && !weight.source.empty()) p.weight = weight;  // PATTERN.json "weight" (a constant map weighs nothing: not recorded)
+                           ExecutionContext& context, const std::string& log, const nlohmann::json& view,
+                           const ShotRecord& shot) {
+  Pattern p = make_pattern(opt, info, reason, weight);  // PATTERN.json "weight" (a constant map weighs nothing: not recorded)
   p.view = view;  // a shot fit's mask plane, which chiaro render --pattern applies
+  p.shot = shot;  // and what it pulled back, which --continue pulls back again
   // The soft objective records the [soften] it optimised through (PATTERN.json "soften"), so
   // that chiaro soften of the file alone renders the mask that was optimised.
   if (opt.soft()) p.soften = soften_params_json(soften);
@@ -336,9 +320,60 @@ void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt,
 struct ShotInputs {
   render::ShotFitMaps maps;
   nlohmann::json view;  ///< the light-view document of the frame
+  ShotRecord record;    ///< PATTERN.json "shot": what was pulled back
   std::size_t samples = 0;
   bool scene_plane = true;
 };
+
+/// What a shot fit pulls back: --scene, --camera and --shot, or a continued shot fit's record.
+struct ShotSource {
+  std::string scene;     ///< "" = the built-in scene
+  std::string camera;    ///< "" = render.camera, else the first
+  std::string painting;
+  std::string what;      ///< names the painting in messages ("--shot 'P.png'")
+};
+
+std::string float_hash(const Image& image) {
+  return content_hash(std::string_view(reinterpret_cast<const char*>(image.pixels.data()),
+                                       image.pixels.size() * sizeof(float)));
+}
+
+/// A continued shot fit's inputs as its "shot" record names them (docs/shot.md "Continuing a
+/// shot fit"): each file must still exist and hash as recorded; --guide, --scene (another
+/// than the recorded one) are refused.
+ShotSource recorded_shot(const PatternOptions& o, const Pattern& base) {
+  const std::string what = "--continue " + o.continue_from;
+  const ShotRecord& r = base.shot;
+  if (r.painting.empty()) {
+    throw Error(what + ": a shot fit (guide source \"" + base.guide.source +
+                "\") without the \"shot\" record of its scene, camera and painting (written by an older chiaro): its "
+                "guide and weight map cannot be made again; fit the shot again with --shot");
+  }
+  if (o.guide_option->count()) {
+    throw Error(what + ": a shot fit continues against its painting pulled back again; --guide cannot replace it");
+  }
+  if (!o.weight.empty()) {
+    throw Error(what + ": a shot fit continues with its painting's weight map made again; --weight cannot replace it");
+  }
+  const std::string scene = r.scene == "built-in" ? "" : r.scene;
+  if (!o.scene.empty() && o.scene != scene) {
+    throw Error(what + ": the shot was fitted in the scene '" + r.scene + "', not --scene '" + o.scene +
+                "' (leave --scene out: the recorded one is used)");
+  }
+  const auto check = [&](const std::string& path, const std::string& hash, const char* kind) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      throw Error(what + ": the shot's " + kind + " '" + path + "' that it records is not there: its guide cannot be made again");
+    }
+    if (!hash.empty() && file_hash(path) != hash) {
+      throw Error(what + ": the shot's " + kind + " '" + path + "' has changed since the fit (its hash differs from the "
+                  "recorded one): the guide would not be the one fitted; fit the shot again with --shot");
+    }
+  };
+  if (!scene.empty()) check(scene, r.scene_hash, "scene");
+  check(r.painting, r.painting_hash, "painting");
+  return ShotSource{scene, r.camera, r.painting, what + ": the recorded painting '" + r.painting + "'"};
+}
 
 /// The optimisation size of a shot fit: params.width x params.height; height 0: from the
 /// scene's plane (sun.plane_height given), else square.
@@ -350,20 +385,20 @@ void shot_size(const render::Scene& scene, PatternParams& params) {
 
 /// The pull-back of --shot through --camera of --scene (render/shot.h) at the optimisation
 /// size, the unseen texels filled as [pattern] unseen_value / unseen_weight say.
-ShotInputs pull_back_shot(const PatternOptions& o, const render::Scene& scene, const PatternParams& params,
-                          ExecutionContext& context) {
-  const render::Camera& camera = camera_of(scene, o.camera);
+ShotInputs pull_back_shot(const PatternOptions& o, const ShotSource& src, const render::Scene& scene,
+                          const PatternParams& params, ExecutionContext& context) {
+  const render::Camera& camera = camera_of(scene, src.camera);
   Image painting;
   try {
-    painting = load_guide(o.shot);
+    painting = load_guide(src.painting);
   } catch (const Error& e) {
-    throw Error(std::string("--shot: ") + e.what(), e.kind());
+    throw Error(src.what + ": " + e.what(), e.kind());
   }
   // The camera's picture is the scene's [render] size: the painting must have its aspect.
   const int W = scene.render.width, H = scene.render.height;
   if (!(std::abs(double(painting.height) - double(painting.width) * H / W) <= 1.0 ||
         std::abs(double(painting.width) - double(painting.height) * W / H) <= 1.0)) {
-    throw Error("--shot '" + o.shot + "' is " + std::to_string(painting.width) + "x" + std::to_string(painting.height) +
+    throw Error(src.what + " is " + std::to_string(painting.width) + "x" + std::to_string(painting.height) +
                 " but the camera's image (render.size of the scene) is " + std::to_string(W) + "x" +
                 std::to_string(H) + ": paint at the camera's aspect (any size)");
   }
@@ -386,7 +421,7 @@ ShotInputs pull_back_shot(const PatternOptions& o, const render::Scene& scene, c
     shot = render::shot_guide(renderer, camera, painting, so, interrupt_job());
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::Interrupted) throw;
-    throw Error("--shot " + o.shot + ": " + e.what(), e.kind());
+    throw Error(src.what + ": " + e.what(), e.kind());
   }
   ShotInputs in;
   in.maps = render::shot_fit_maps(shot, params);
@@ -394,6 +429,12 @@ ShotInputs pull_back_shot(const PatternOptions& o, const render::Scene& scene, c
   in.scene_plane = shot.scene_plane;
   const std::string mask_name = o.mask.empty() ? std::filesystem::path(o.output).filename().string() : o.mask;
   in.view = nlohmann::json::parse(render::light_view_to_json(render::shot_view_file(scene, shot, mask_name)));
+  in.record.scene = src.scene.empty() ? "built-in" : src.scene;
+  in.record.scene_hash = src.scene.empty() ? "" : file_hash(src.scene);
+  in.record.camera = camera.name;
+  in.record.painting = src.painting;
+  in.record.painting_hash = file_hash(src.painting);
+  in.record.weight_hash = float_hash(in.maps.weight);
   return in;
 }
 
@@ -417,10 +458,14 @@ int optimize(PatternOptions& o) {
   check_pattern_options(o);
   PatternSetup setup = resolve_setup(o);
   // --shot: the scene the camera looks at (the built-in one without --scene), and the size.
+  // --continue of a shot fit: its recorded scene, camera and painting, pulled back again.
   std::optional<render::Scene> shot_scene;
-  if (!o.shot.empty()) {
-    shot_scene = o.scene.empty() ? render::builtin_scene() : render::load_scene(o.scene);
-    (void)camera_of(*shot_scene, o.camera);  // an unknown --camera before anything is traced
+  std::optional<ShotSource> shot_source;
+  if (!o.shot.empty()) shot_source = ShotSource{o.scene, o.camera, o.shot, "--shot '" + o.shot + "'"};
+  else if (setup.base && setup.base->guide.source.rfind("shot:", 0) == 0) shot_source = recorded_shot(o, *setup.base);
+  if (shot_source) {
+    shot_scene = shot_source->scene.empty() ? render::builtin_scene() : render::load_scene(shot_source->scene);
+    (void)camera_of(*shot_scene, shot_source->camera);  // an unknown --camera before anything is traced
     shot_size(*shot_scene, setup.params);
   }
   const std::optional<Pattern>& base = setup.base;
@@ -433,7 +478,7 @@ int optimize(PatternOptions& o) {
     const PatternMemoryEstimate e =
         estimate_pattern_memory(width, height, p, o.threads, shapes, base ? base->instances.size() : 0,
                                 !o.region.empty(), int(soften.layers.size()),
-                                !o.weight.empty() || (base && !base->weight.source.empty()));
+                                !o.weight.empty() || (base && !base->weight.source.empty()) || shot_source);
     check_pattern_memory(e, width, height, p, o.threads, o.max_memory, available_memory_bytes(), "--max-memory GB");
     return e;
   };
@@ -450,7 +495,7 @@ int optimize(PatternOptions& o) {
   const auto assembling = std::chrono::steady_clock::now();
   std::optional<ShotInputs> shot;
   if (shot_scene) {
-    shot = pull_back_shot(o, *shot_scene, params, context);
+    shot = pull_back_shot(o, *shot_source, *shot_scene, params, context);
     if (!o.quiet) {
       std::fprintf(stderr, "pattern: --shot pulled back %zu sunlit samples onto %dx%d texels (%zu unseen: %g at weight %g), "
                    "the plane %s\n", shot->samples, params.width, params.height, shot->maps.unseen,
@@ -458,12 +503,23 @@ int optimize(PatternOptions& o) {
                    shot->scene_plane ? "the scene's" : "framed on the camera");
     }
   }
-  PatternAssembly assembly = base ? assemble_continuation(*base, params, guide_source, o.continue_from, &context)
-                             : shot ? assemble_pattern(shot->maps.guide, o.shapes, params, "shot:" + o.shot, &context)
-                                    : assemble_pattern(o.guide, o.shapes, params, &context);
+  PatternAssembly assembly =
+      base && shot ? assemble_continuation(*base, shot->maps.guide, params, base->guide.source, o.continue_from, &context)
+      : base       ? assemble_continuation(*base, params, guide_source, o.continue_from, &context)
+      : shot       ? assemble_pattern(shot->maps.guide, o.shapes, params, "shot:" + o.shot, &context)
+                   : assemble_pattern(o.guide, o.shapes, params, &context);
   const double assembly_s = seconds_since(assembling);
   const GuideInfo info = assembly.guide.info;
-  if (base && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
+  if (base && shot) {  // the pull-back made again must be the one fitted (a mesh, --config's unseen_* ...)
+    const bool guide_differs = !base->guide.hash.empty() && info.hash != base->guide.hash;
+    if (guide_differs || (!base->shot.weight_hash.empty() && shot->record.weight_hash != base->shot.weight_hash)) {
+      throw Error("--continue " + o.continue_from + ": the shot pulled back again gives another " +
+                  (guide_differs ? "guide" : "weight map") +
+                  " than the one fitted (its hash differs): a file the scene reads (a mesh), or [pattern] unseen_value / "
+                  "unseen_weight, has changed; fit the shot again with --shot");
+    }
+  }
+  if (base && !shot && !o.quiet && !base->guide.hash.empty() && info.hash != base->guide.hash) {
     std::fprintf(stderr, "warning: the guide %s is not the file %s was optimised against (its hash differs)\n",
                  guide_source.c_str(), o.continue_from.c_str());
   }
@@ -476,6 +532,10 @@ int optimize(PatternOptions& o) {
   if (!o.weight.empty()) {
     weight = read_weight(o.weight, "--weight", assembly.params, weight_info);
   } else if (base && !base->weight.source.empty()) {
+    if (base->weight.source == "array") {
+      throw Error("--continue " + o.continue_from + ": its weight map was given in memory (weight.source \"array\", "
+                  "Python's PatternOptimizer(weight=array)), not a file: give it again with --weight MAP");
+    }
     weight = read_weight(base->weight.source, "--continue " + o.continue_from + ": its recorded weight",
                          assembly.params, weight_info);
     if (!o.quiet && !base->weight.hash.empty() && weight_info.hash != base->weight.hash) {
@@ -485,7 +545,7 @@ int optimize(PatternOptions& o) {
   }
   const PatternMemoryEstimate memory =
       check_memory(assembly.params.width, assembly.params.height, assembly.params, assembly.shapes);
-  prepare_outputs(o, guide_source, base.has_value(), soften);
+  prepare_outputs(o, guide_source, base.has_value(), soften, shot_source ? shot_source->painting : std::string());
 
   const auto constructing = std::chrono::steady_clock::now();
   // The soft objective optimises the soft mask of [soften] (and the scene's sun): the
@@ -537,7 +597,7 @@ int optimize(PatternOptions& o) {
 
   const auto writing = std::chrono::steady_clock::now();
   write_pattern_outputs(o, opt, info, weight_info, reason, soften, setup.has_soften, context, log,
-                        shot ? shot->view : nlohmann::json());
+                        shot ? shot->view : nlohmann::json(), shot ? shot->record : ShotRecord());
   if (!o.quiet) {
     // The process's own time beside run()'s: what --time-limit does not bound.
     std::fprintf(stderr,

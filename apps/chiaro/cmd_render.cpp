@@ -20,6 +20,7 @@
 #include "chiaro/render/light_view_file.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
+#include "chiaro/render/shot.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "interrupt.h"
@@ -73,50 +74,19 @@ void set_sun_direction(Scene& scene, const std::string& spec) {
 }
 
 /// --pattern P.json: its mask (rendered at its optimisation size, or --mask, an image made
-/// from it) on the plane it records (a shot fit's "view"), else on the scene's plane.
+/// from it) on the plane render::pattern_plane says (a shot fit's recorded "view" wins over
+/// the scene's, with a warning naming both; docs/shot.md "Rendering the fit").
 struct PatternLight {
   std::optional<MaskFrame> frame;  ///< the recorded mask plane (none: the scene's)
   Image mask;                      ///< the pattern's mask (empty with --mask)
 };
 
-std::string vec_text(Vec3 v) {
-  std::ostringstream os;
-  os << "[" << v.x << ", " << v.y << ", " << v.z << "]";
-  return os.str();
-}
-
-/// The recorded plane wins over the scene's [sun] plane_width / centre / plane_height: the
-/// pattern was fitted on it (docs/shot.md "Rendering the fit"); a scene plane that differs
-/// is named in a warning. A sun direction other than the one fitted for is refused.
 PatternLight pattern_light(const RenderOptionsCli& o, const Scene& scene) {
   PatternLight out;
   const Pattern p = load_pattern(o.pattern);
-  if (!p.view.is_null()) {
-    const LightViewFile v = light_view_from_json(p.view.dump(), o.pattern + ": view");
-    out.frame = v.frame;
-    const Vec3 sun = normalize(scene.sun.direction);
-    if (dot(-v.frame.forward, sun) < 1.0f - 1e-5f) {
-      throw Error(o.pattern + ": the pattern was fitted for the sun direction " + vec_text(-v.frame.forward) +
-                  " but the scene's sun.direction is " + vec_text(sun) +
-                  ": the recorded mask plane would misplace the light (fit the shot again, or render its mask, "
-                  "chiaro pattern --from, with --mask alone on the scene's plane)");
-    }
-    if (scene.sun.plane_given) {
-      const MaskFrame f = mask_frame(scene.sun, double(v.frame.height) / v.frame.width);
-      const float tol = 1e-4f * std::max(v.frame.width, 1e-3f);
-      const bool differs = length(f.centre - v.frame.centre) > tol || std::abs(f.width - v.frame.width) > tol ||
-                           (scene.sun.plane_height > 0 && std::abs(f.height - v.frame.height) > tol) ||
-                           length(f.up - v.frame.up) > 1e-4f;
-      if (differs && !o.quiet) {
-        std::fprintf(stderr,
-                     "warning: %s records the mask plane it was fitted on (centre %s, %g x %g); the scene's "
-                     "sun.centre %s, plane_width %g differ and are not used (render the mask with chiaro pattern "
-                     "--from and pass --mask alone to light the scene's plane)\n",
-                     o.pattern.c_str(), vec_text(v.frame.centre).c_str(), double(v.frame.width),
-                     double(v.frame.height), vec_text(f.centre).c_str(), double(f.width));
-      }
-    }
-  }
+  const PatternPlane plane = pattern_plane(p, scene, o.pattern);
+  if (!plane.warning.empty() && !o.quiet) std::fprintf(stderr, "warning: %s\n", plane.warning.c_str());
+  out.frame = plane.recorded;
   if (o.mask.empty()) {
     out.mask = render_mask(p.shapes, p.instances, PlaneFrame{p.params.width, p.params.height, p.params.shape_size, p.params.wrap});
   }
@@ -124,16 +94,8 @@ PatternLight pattern_light(const RenderOptionsCli& o, const Scene& scene) {
 }
 
 /// A mask image on the recorded plane: its aspect must be the plane's (0.5%).
-LightMask mask_on_frame(Image image, const MaskFrame& frame, const Sun& sun, const std::string& name) {
-  const double plane = double(frame.height) / frame.width, mask = double(image.height) / image.width;
-  if (std::abs(mask / plane - 1.0) > 0.005) {
-    std::ostringstream os;
-    os << "light mask '" << name << "' is " << image.width << "x" << image.height << " (height/width " << mask
-       << ") but the pattern's recorded mask plane is " << frame.width << " x " << frame.height << " (height/width "
-       << plane << "): expected a mask of " << image.width << "x" << std::lround(image.width * plane) << " pixels";
-    throw Error(os.str());
-  }
-  return LightMask(std::move(image), frame, sun.gobo, name);
+LightMask mask_on_frame(Image image, const MaskFrame& frame, const Scene& scene, const std::string& name) {
+  return pattern_light_mask(std::move(image), PatternPlane{frame, {}}, scene, name);
 }
 
 /// Where frame f is written and which light mask lights it (a template's frame filled in).
@@ -170,7 +132,7 @@ void check_frame_files(const RenderOptionsCli& o, const Scene& scene, const std:
         mask_w = info.width;
         mask_h = info.height;
         if (recorded) {
-          (void)mask_on_frame(Image(mask_w, mask_h, 1, 1.0f), *recorded, scene.sun, path);  // the recorded plane's aspect
+          (void)mask_on_frame(Image(mask_w, mask_h, 1, 1.0f), *recorded, scene, path);  // the recorded plane's aspect
         } else {
           (void)plane_aspect(scene.sun, mask_w, mask_h, path);  // throws if it does not frame sun.plane_height
         }
@@ -245,7 +207,7 @@ int render_command(const RenderOptionsCli& o) {
   check_frame_files(o, scene, frames, paths, recorded);
 
   const auto load_mask = [&](const std::string& path) {
-    return recorded ? mask_on_frame(read_image(path), *recorded, scene.sun, path) : load_light_mask(path, scene.sun);
+    return recorded ? mask_on_frame(read_image(path), *recorded, scene, path) : load_light_mask(path, scene.sun);
   };
   std::unique_ptr<LightMask> mask;
   std::string mask_loaded;
@@ -253,11 +215,8 @@ int render_command(const RenderOptionsCli& o) {
     mask = std::make_unique<LightMask>(load_mask(paths.mask_of(frames.front())));
     mask_loaded = paths.mask_of(frames.front());
   } else if (pattern) {
-    Image& m = pattern->mask;
     mask = std::make_unique<LightMask>(
-        recorded ? mask_on_frame(std::move(m), *recorded, scene.sun, o.pattern)
-                 : LightMask(m, mask_frame(scene.sun, plane_aspect(scene.sun, m.width, m.height, o.pattern)),
-                             scene.sun.gobo, o.pattern));
+        pattern_light_mask(std::move(pattern->mask), PatternPlane{recorded, {}}, scene, o.pattern));
   }
 
   ExecutionContext context(o.threads, ProcessThreads::Limit);

@@ -133,7 +133,7 @@ class PatternOptimizer:
                  shapes: Union[_Path, Shape, Sequence[Union[_Path, Shape]]] = ("builtin:leaf",), *,
                  config: Optional[_Path] = None, context: Optional[Context] = None,
                  threads: Optional[int] = None, max_memory: Optional[float] = None,
-                 weight: Optional[_Array] = None, **params: Any) -> None: ...
+                 weight: Union[None, _Path, _Array] = None, **params: Any) -> None: ...
     def step(self) -> IterationStats: ...
     def run(self, *, time_limit: Optional[float] = None, max_iterations: Optional[int] = None,
             target_z: Optional[float] = None,
@@ -333,8 +333,11 @@ class Renderer:
     def __init__(self, scene: Scene, context: Optional[Context] = None, *, threads: Optional[int] = None) -> None: ...
     def render(self, camera: Optional[str] = None, *, width: Optional[int] = None, height: Optional[int] = None,
                spp: Optional[int] = None, seed: Optional[int] = None, mask: _Mask = None,
-               view: str = "edited", aovs: Union[None, str, Sequence[str]] = None) -> dict[str, _Float32]:
-        """Renders a camera; mask None = the scene's sun.mask, False = none. Ctrl-C: KeyboardInterrupt
+               view: str = "edited", aovs: Union[None, str, Sequence[str]] = None,
+               pattern: Union[None, Pattern, _Path] = None) -> dict[str, _Float32]:
+        """Renders a camera; mask None = the scene's sun.mask, False = none. pattern: lit as `chiaro render
+        --pattern` (its mask, or mask = a path or an array made from it, on the plane it records; a
+        shot fit's recorded plane wins over the scene's with a UserWarning). Ctrl-C: KeyboardInterrupt
         within one row (the rows done in `partial`); cancel(): returns the partial image, complete False."""
     def light_view(self, *, width: Optional[int] = None, height: Optional[int] = None, spp: Optional[int] = None,
                    seed: Optional[int] = None, mask: _Mask = False, view: str = "edited",

@@ -125,20 +125,19 @@ class Optimizer {
     std::vector<ElementalShape> s = shapes_from(shapes, src.params.orient == "auto");
     Image w;  // the weight map: (H, W) at the optimisation size, as --weight (uint8 / uint16 scaled as data images)
     if (!weight.is_none()) {
-      w = array_to_image(weight, "PatternOptimizer: weight", false);
-      if (w.channels != 1) {
-        throw Error("PatternOptimizer: weight must have one channel (H, W); got " + std::to_string(w.channels));
+      ResolvedWeight r;
+      if (is_path(weight)) {  // recorded as the CLI's --weight records it (assembly.h resolve_weight)
+        const std::string path = path_arg(weight, "PatternOptimizer: weight");
+        r = resolve_weight(path, src.params.width, src.params.height, "PatternOptimizer: weight " + path);
+      } else {
+        Image a = array_to_image(weight, "PatternOptimizer: weight", false);
+        if (a.channels != 1) {
+          throw Error("PatternOptimizer: weight must have one channel (H, W); got " + std::to_string(a.channels));
+        }
+        r = resolve_weight(std::move(a), src.params.width, src.params.height, "array", "PatternOptimizer: weight");
       }
-      if (w.width != src.params.width || w.height != src.params.height) {
-        throw Error("PatternOptimizer: weight is " + std::to_string(w.width) + "x" + std::to_string(w.height) +
-                    ", not the optimisation size " + std::to_string(src.params.width) + "x" +
-                    std::to_string(src.params.height));
-      }
-      try {
-        quantise_weight(w, "the weight map");  // negative, NaN, infinite, all 0
-      } catch (const Error& e) {
-        throw Error(std::string("PatternOptimizer: weight: ") + e.what());
-      }
+      w = std::move(r.image);
+      weight_info_ = std::move(r.info);
     }
     context_ = context_for(context, threads);
     py::gil_scoped_release release;
@@ -174,6 +173,7 @@ class Optimizer {
     soften_ = soften_setup(in);
     has_soften_ = state[4].cast<bool>();
     guide_info_ = p.guide;
+    weight_info_ = p.weight;
     const std::string last = state[6].cast<std::string>();
     for (StopReason r : {StopReason::None, StopReason::TargetZ, StopReason::TimeLimit, StopReason::MaxIterations,
                          StopReason::Interrupted}) {
@@ -198,7 +198,7 @@ class Optimizer {
   /// same bytes.
   py::tuple state() {
     BusyGuard busy(busy_, kBusy);
-    Pattern p = make_pattern(*opt_, guide_info_, last_);
+    Pattern p = make_pattern(*opt_, guide_info_, last_, weight_info_);
     const py::bytes pixels(reinterpret_cast<const char*>(guide_.pixels.data()), guide_.pixels.size() * sizeof(float));
     const py::object region = opt_->has_region() ? image_to_array(opt_->region()) : py::object(py::none());
     const py::object weight = opt_->has_weight() ? image_to_array(opt_->weight()) : py::object(py::none());
@@ -277,15 +277,7 @@ class Optimizer {
   void cancel() { cancel_.request(); }
 
   Pattern pattern() const {
-    Pattern p;
-    p.shapes = opt_->shapes();
-    p.instances = opt_->instances();
-    p.params = opt_->params();
-    p.guide = guide_info_;
-    p.z = opt_->z();
-    p.iterations = opt_->iterations();
-    p.stop_reason = to_string(last_);
-    p.elapsed_s = opt_->elapsed_s();
+    Pattern p = make_pattern(*opt_, guide_info_, last_, weight_info_);  // "weight" recorded as the CLI records it
     if (has_soften_) assign_layers_and_colours(p.instances, soften_, p.params.seed);
     if (opt_->soft()) p.soften = soften_params_json(soften_);  // the [soften] it fitted, as the CLI records it
     return p;
@@ -352,6 +344,7 @@ class Optimizer {
   std::shared_ptr<ExecutionContext> context_;  // before opt_: outlives it
   std::unique_ptr<PatternOptimizer> opt_;
   GuideInfo guide_info_;
+  GuideInfo weight_info_;  ///< the weight map's record ("weight"; source empty: none)
   Image guide_;  ///< the guide at the optimisation size, as the optimiser was given it
   SoftenParams soften_;
   bool has_soften_ = false;
@@ -614,8 +607,10 @@ void init_optimizer(py::module_& m) {
                         "naming the estimate, before anything is allocated (chiaro pattern --max-memory).\n"
                         "weight: a per-pixel weight map (H, W) at the optimisation size (chiaro pattern --weight):\n"
                         "z = sum W |V - V'| / sum W, W = 0 leaves a pixel free; float32 as it is (uint8 / uint16\n"
-                        "scaled as data images; only ratios count). Negative, NaN or all-zero maps raise\n"
-                        "chiaro.InputError (a ValueError) naming weight.\n\n"
+                        "scaled as data images; only ratios count), or a path (a 1-channel data image, read as\n"
+                        "--weight reads it). Negative, NaN or all-zero maps raise chiaro.InputError (a ValueError)\n"
+                        "naming weight. The saved pattern records it as the CLI does (\"weight\": a path with its\n"
+                        "file hash, the same bytes as --weight; an array as source \"array\" with its content hash).\n\n"
                         "Same guide, shapes, parameters and seed: the same pattern as the CLI, byte for byte.\n"
                         "Thread safety: one call at a time per optimiser (a second thread gets chiaro.InputError);\n"
                         "cancel() may be called from any thread.")

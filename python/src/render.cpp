@@ -13,6 +13,8 @@
 #include "chiaro/material/brush.h"
 #include "chiaro/material/interpolative_material.h"
 #include "chiaro/material/shading_curve.h"
+#include "chiaro/pattern/coverage.h"
+#include "chiaro/pattern/pattern_file.h"
 #include "chiaro/render/light_mask.h"
 #include "chiaro/render/light_view.h"
 #include "chiaro/render/paint.h"
@@ -395,13 +397,54 @@ class PyRenderer {
 
   py::dict render_camera(const py::object& camera, const py::object& width, const py::object& height,
                          const py::object& spp, const py::object& seed, const py::object& mask, const std::string& view,
-                         const py::object& aovs) {
+                         const py::object& aovs, const py::object& pattern) {
     BusyGuard busy(busy_, kBusy);
     const render::RenderOptions ro = options(width, height, spp, seed, view, aovs);
     const std::string name = camera.is_none() ? std::string() : camera.cast<std::string>();
     const render::Camera& cam = scene_->camera(name);
-    const std::shared_ptr<const LightMask> m = mask_of(mask, true);
+    const std::shared_ptr<const LightMask> m = pattern.is_none() ? mask_of(mask, true) : pattern_mask(pattern, mask);
     return run(render::camera_view(cam, ro.width, ro.height), ro, m);
+  }
+
+  /// render(pattern=...): the pattern's mask (rendered at its optimisation size; or `mask`, an
+  /// image made from it: a path or an array) on the plane render::pattern_plane says, as
+  /// `chiaro render --pattern [--mask]` lights it; the recorded plane's warning is a UserWarning.
+  std::shared_ptr<const LightMask> pattern_mask(const py::object& pattern, const py::object& mask) {
+    Pattern loaded;
+    const Pattern* p = nullptr;
+    std::string source = "the pattern";
+    if (py::isinstance<Pattern>(pattern)) {
+      p = pattern.cast<const Pattern*>();
+    } else if (is_path(pattern)) {
+      source = path_arg(pattern, "Renderer: pattern");
+      loaded = load_pattern(source);
+      p = &loaded;
+    } else {
+      throw Error("Renderer: pattern must be a chiaro.Pattern or a path to PATTERN.json; got " +
+                  std::string(py::str(py::type::of(pattern).attr("__name__"))));
+    }
+    const render::PatternPlane plane = render::pattern_plane(*p, *scene_, source);
+    if (!plane.warning.empty() && PyErr_WarnEx(PyExc_UserWarning, ("chiaro: " + plane.warning).c_str(), 1) != 0) {
+      throw py::error_already_set();
+    }
+    Image image;
+    std::string name = source;
+    if (mask.is_none()) {
+      image = render_mask(p->shapes, p->instances, PlaneFrame{p->params.width, p->params.height, p->params.shape_size, p->params.wrap});
+    } else if (py::isinstance<py::array>(mask) && !PyBool_Check(mask.ptr())) {
+      image = array_to_image(mask, "Renderer: mask");
+      if (image.channels > 4) throw Error("Renderer: mask: the image has " + std::to_string(image.channels) + " channels (1 to 4)");
+      name = "array";
+    } else if (is_path(mask)) {
+      name = path_arg(mask, "Renderer: mask");
+      std::error_code ec;
+      if (!std::filesystem::exists(name, ec)) throw Error("light mask '" + name + "': no such file");
+      image = read_image(name);
+    } else {
+      throw Error("Renderer: with pattern, mask must be None (the pattern's mask) or an image made from it (a path or "
+                  "an array, e.g. its soft mask); got " + std::string(py::str(py::type::of(mask).attr("__name__"))));
+    }
+    return std::make_shared<LightMask>(render::pattern_light_mask(std::move(image), plane, *scene_, name));
   }
 
   py::dict render_light_view(const py::object& width, const py::object& height, const py::object& spp,
@@ -1253,14 +1296,19 @@ void init_renderer(py::module_& m) {
       .def("render", &PyRenderer::render_camera, py::arg("camera") = py::none(), py::kw_only(), py::arg("width") = py::none(),
            py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),
            py::arg("mask") = py::none(), py::arg("view") = "edited", py::arg("aovs") = py::none(),
+           py::arg("pattern") = py::none(),
            "render(camera=None, *, width=None, height=None, spp=None, seed=None, mask=None, view='edited',\n"
-           "       aovs=None) -> dict\n\n"
+           "       aovs=None, pattern=None) -> dict\n\n"
            "Renders a camera (None: the scene's default) as `chiaro render`: unset values are the\n"
            "scene's [render] settings. mask: None = the scene's sun.mask, False = none (--no-mask),\n"
            "a path, an array (H, W[, C]) framed by the sun, or a chiaro.LightMask. view: how interpolative objects show ('edited', 'default'\n"
            "brightness, 'lambert'). aovs: the groups to compute (None: all; or some of 'beauty', 'sun',\n"
            "'sun_unmasked', 'ambient', 'mask', 'albedo', 'normal', 'depth', 'brightness', 'gobo_uv'): the others are\n"
-           "neither allocated nor computed. Returns {channel name: (H, W) float32}.")
+           "neither allocated nor computed. pattern: a chiaro.Pattern or a PATTERN.json path, lit as\n"
+           "`chiaro render --pattern`: its mask at its optimisation size (or mask, a path or an array made\n"
+           "from it) on the plane it records (a shot fit's \"view\" wins over the scene's plane, with a\n"
+           "UserWarning naming both; another sun direction raises), else on the scene's plane; the\n"
+           "scene's sun.mask is not used. Returns {channel name: (H, W) float32}.")
       .def("light_view", &PyRenderer::render_light_view, py::kw_only(), py::arg("width") = py::none(),
            py::arg("height") = py::none(), py::arg("spp") = py::none(), py::arg("seed") = py::none(),
            py::arg("mask") = false, py::arg("view") = "edited", py::arg("aovs") = py::none(),

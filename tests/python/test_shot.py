@@ -50,3 +50,42 @@ def test_bad_arguments_are_input_errors(scene):
     scene.set_sun(density=0.5)
     with pytest.raises(chiaro.InputError, match="sun.density"):
         chiaro.shot_guide(scene, "top", np.zeros((32, 32), np.float32), (16, 16))
+
+
+def test_a_shot_fit_renders_through_python_as_through_the_cli(cli, tmp_path):
+    # The plane framed on the camera (no [sun] plane_width / centre): Renderer.render(pattern=...)
+    # lights the recorded plane, as `chiaro render --pattern`, byte for byte.
+    from conftest import scene_toml
+    path = tmp_path / "scene.toml"
+    path.write_text(scene_toml(sun={}, width=32, height=18))
+    painting = np.zeros((36, 64), np.float32)
+    painting[:, 32:] = 1
+    chiaro.write_image(str(tmp_path / "paint.png"), painting)
+    cli("pattern", "-q", "--no-timing", "--max-iterations", 6, "--candidates", 2, "--scene", path, "--camera", "main",
+        "--shot", tmp_path / "paint.png", "--size", "48x32", "--mask", tmp_path / "m.png", "-o", tmp_path / "p.json")
+    cli("render", path, "-q", "--pattern", tmp_path / "p.json", "-o", tmp_path / "cli.exr")
+    image = chiaro.read_image(str(tmp_path / "cli.exr"))
+    names = chiaro.read_image_header(str(tmp_path / "cli.exr"))["channel_names"]
+    want = {n: image[:, :, i] for i, n in enumerate(names)}
+    r = chiaro.Renderer(chiaro.Scene.load(str(path)))
+    got = r.render(pattern=str(tmp_path / "p.json"))
+    np.testing.assert_array_equal(got["beauty.R"], want["R"])
+    for name in ("sun.R", "sun.G", "gobo_uv.R", "gobo_uv.B"):
+        np.testing.assert_array_equal(got[name], want[name], err_msg=name)
+    pattern = chiaro.Pattern.load(str(tmp_path / "p.json"))
+    np.testing.assert_array_equal(r.render(pattern=pattern)["sun.R"], want["sun.R"])
+    # The mask as an array (here the pattern's own): the same; the scene's plane (mask alone): another.
+    m = chiaro.read_image(str(tmp_path / "m.png"))
+    np.testing.assert_array_equal(r.render(pattern=pattern, mask=m)["sun.R"], want["sun.R"])
+    assert not np.array_equal(r.render(mask=m)["sun.R"], want["sun.R"])
+    # A scene that gives another plane: the recorded one wins, with a warning naming both.
+    other = chiaro.Scene.load(str(path))
+    other.set_sun(centre=[0, 0, 0], plane_width=7)
+    with pytest.warns(UserWarning, match="not used"):
+        lit = chiaro.Renderer(other).render(pattern=pattern)
+    np.testing.assert_array_equal(lit["sun.R"], want["sun.R"])
+    other.set_sun(direction=[0, 1, 0])
+    with pytest.raises(chiaro.InputError, match="fitted for the sun direction"):
+        chiaro.Renderer(other).render(pattern=pattern)
+    with pytest.raises(chiaro.InputError, match="recorded mask plane"):
+        r.render(pattern=pattern, mask=np.ones((16, 16), np.float32))

@@ -1,4 +1,5 @@
 """Weights from Python: PatternOptimizer(weight=...), the weight property, pickling, refusals."""
+import json
 import pickle
 
 import numpy as np
@@ -79,3 +80,28 @@ def test_negative_and_nan_weights_are_refused(value, word):
     with pytest.raises(ValueError) as e:
         chiaro.PatternOptimizer(**ARGS, weight=w)
     assert "weight" in str(e.value) and word in str(e.value) and "(30, 10)" in str(e.value)
+
+
+def test_the_saved_weight_is_recorded_as_the_cli_records_it(cli, tmp_path):
+    # weight=path: PATTERN.json's "weight" (source, size, file hash) and every other byte as
+    # `chiaro pattern --weight`; an array is recorded as source "array" with its content hash.
+    w = tmp_path / "w.exr"
+    chiaro.write_image(str(w), ramp())
+    opt = run(n=6, weight=str(w))
+    opt.save(str(tmp_path / "py.json"), include_timing=False)
+    cli("pattern", "-q", "--no-timing", "--size", "96x64", "--seed", 5, "--candidates", 4, "--max-iterations", 6,
+        "--weight", w, "-o", tmp_path / "cli.json")
+    py = (tmp_path / "py.json").read_text()
+    assert py == (tmp_path / "cli.json").read_text()
+    assert json.loads(py)["weight"] == {"source": str(w), "width": 96, "height": 64,
+                                        "hash": json.loads(py)["weight"]["hash"]}
+    assert json.loads(py)["version"] == 5
+    a = run(n=1, weight=ramp()).pattern()
+    assert json.loads(a.to_json())["weight"]["source"] == "array"
+    # A constant map weighs nothing and is not recorded (version 4, as the CLI).
+    assert "weight" not in json.loads(run(n=1, weight=np.ones((64, 96), np.float32)).pattern().to_json())
+    # An array's pattern continued by the CLI: refused, naming --weight.
+    a.save(str(tmp_path / "a.json"))
+    p = cli("pattern", "-q", "--continue", tmp_path / "a.json", "--max-iterations", 3, "-o", tmp_path / "b.json",
+            check=False)
+    assert p.returncode == 2 and "--weight MAP" in p.stderr

@@ -159,7 +159,8 @@ void continue_pattern(PatternOptimizer& optimizer, const Pattern& pattern, const
   optimizer.set_iterations(pattern.iterations);
 }
 
-Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, StopReason reason) {
+Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, StopReason reason,
+                     const GuideInfo& weight) {
   Pattern p;
   p.shapes = optimizer.shapes();
   p.instances = optimizer.instances();
@@ -169,7 +170,48 @@ Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, 
   p.iterations = optimizer.iterations();
   p.stop_reason = to_string(reason);
   p.elapsed_s = optimizer.elapsed_s();
+  if (optimizer.has_weight() && !weight.source.empty()) p.weight = weight;
   return p;
+}
+
+namespace {
+
+ResolvedWeight checked_weight(Image weight, int width, int height, const std::string& what) {
+  if (weight.channels != 1) {
+    throw Error(what + " has " + std::to_string(weight.channels) +
+                " channels: a weight map is a 1-channel data image (an EXR with one channel Y, a grey PNG)");
+  }
+  if (weight.width != width || weight.height != height) {
+    throw Error(what + " is " + std::to_string(weight.width) + "x" + std::to_string(weight.height) +
+                ", not the optimisation size " + std::to_string(width) + "x" + std::to_string(height));
+  }
+  try {
+    (void)quantise_weight(weight, "the weight map");  // negative, NaN, infinite, all 0: refused here, named
+  } catch (const Error& e) {
+    throw Error(what + ": " + e.what());
+  }
+  ResolvedWeight r;
+  r.info.width = weight.width;
+  r.info.height = weight.height;
+  r.image = std::move(weight);
+  return r;
+}
+
+}  // namespace
+
+ResolvedWeight resolve_weight(const std::string& path, int width, int height, const std::string& what) {
+  ResolvedWeight r = checked_weight(read_image(path), width, height, what);
+  r.info.source = path;
+  r.info.hash = file_hash(path);
+  return r;
+}
+
+ResolvedWeight resolve_weight(Image image, int width, int height, const std::string& source, const std::string& what) {
+  ResolvedWeight r = checked_weight(std::move(image), width, height, what);
+  r.info.source = source.empty() ? "array" : source;
+  r.info.hash = content_hash(std::string_view(reinterpret_cast<const char*>(r.image.pixels.data()),
+                                              r.image.pixels.size() * sizeof(float)));
+  return r;
 }
 
 }  // namespace chiaro

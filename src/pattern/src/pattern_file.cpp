@@ -55,6 +55,11 @@ std::string pattern_to_json(const Pattern& p, bool include_timing) {
   j["result"] = std::move(result);
   if (!p.soften.is_null()) j["soften"] = p.soften;
   if (!p.view.is_null()) j["view"] = p.view;  // a shot fit's mask plane (version 4)
+  if (!p.shot.painting.empty()) {  // and what it pulled back (ShotRecord)
+    j["shot"] = {{"scene", p.shot.scene},       {"scene_hash", p.shot.scene_hash},
+                 {"camera", p.shot.camera},     {"painting", p.shot.painting},
+                 {"painting_hash", p.shot.painting_hash}, {"weight_hash", p.shot.weight_hash}};
+  }
   return j.dump(1) + "\n";
 }
 
@@ -177,6 +182,21 @@ Pattern read_pattern(const json& doc, const std::string& source) {
     if (const auto view = top.optional("view")) {
       view->object();  // an object (its keys are the light-view file's to read)
       p.view = view->raw();
+    }
+    if (const auto shot = top.optional("shot")) {
+      JsonObject sh = shot->object();
+      const auto nonempty = [&](const char* key, std::string& out) {
+        const JsonValue v = sh.required(key);
+        out = v.string();
+        if (out.empty()) v.fail("is empty");
+      };
+      nonempty("scene", p.shot.scene);
+      sh.read("scene_hash", p.shot.scene_hash);
+      nonempty("camera", p.shot.camera);
+      nonempty("painting", p.shot.painting);
+      sh.read("painting_hash", p.shot.painting_hash);
+      sh.read("weight_hash", p.shot.weight_hash);
+      sh.finish();
     }
   }
   top.finish();

@@ -9,6 +9,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/pattern/params.h"
+#include "chiaro/pattern/pattern_file.h"
 
 namespace chiaro::render {
 
@@ -202,6 +203,64 @@ LightViewFile shot_view_file(const Scene& scene, const ShotGuide& shot, const st
   v.pixels_height = shot.guide.height;
   v.frame = shot.frame;
   return v;
+}
+
+namespace {
+
+std::string vec_text(Vec3 v) {
+  std::ostringstream os;
+  os << "[" << v.x << ", " << v.y << ", " << v.z << "]";
+  return os.str();
+}
+
+}  // namespace
+
+PatternPlane pattern_plane(const Pattern& pattern, const Scene& scene, const std::string& source) {
+  PatternPlane out;
+  if (pattern.view.is_null()) return out;
+  const LightViewFile v = light_view_from_json(pattern.view.dump(), source + ": view");
+  out.recorded = v.frame;
+  const Vec3 sun = normalize(scene.sun.direction);
+  if (dot(-v.frame.forward, sun) < 1.0f - 1e-5f) {
+    throw Error(source + ": the pattern was fitted for the sun direction " + vec_text(-v.frame.forward) +
+                " but the scene's sun.direction is " + vec_text(sun) +
+                ": the recorded mask plane would misplace the light (fit the shot again, or render its mask, "
+                "chiaro pattern --from, with --mask alone on the scene's plane)");
+  }
+  if (scene.sun.plane_given) {
+    const MaskFrame f = mask_frame(scene.sun, double(v.frame.height) / v.frame.width);
+    const float tol = 1e-4f * std::max(v.frame.width, 1e-3f);
+    const bool differs = length(f.centre - v.frame.centre) > tol || std::abs(f.width - v.frame.width) > tol ||
+                         (scene.sun.plane_height > 0 && std::abs(f.height - v.frame.height) > tol) ||
+                         length(f.up - v.frame.up) > 1e-4f;
+    if (differs) {
+      std::ostringstream os;
+      os << source << " records the mask plane it was fitted on (centre " << vec_text(v.frame.centre) << ", "
+         << v.frame.width << " x " << v.frame.height << "); the scene's sun.centre " << vec_text(f.centre)
+         << ", plane_width " << f.width
+         << " differ and are not used (render the mask with chiaro pattern --from and pass it alone as the mask to "
+            "light the scene's plane)";
+      out.warning = os.str();
+    }
+  }
+  return out;
+}
+
+LightMask pattern_light_mask(Image mask, const PatternPlane& plane, const Scene& scene, const std::string& name) {
+  if (!plane.recorded) {
+    const double aspect = plane_aspect(scene.sun, mask.width, mask.height, name);
+    return LightMask(std::move(mask), mask_frame(scene.sun, aspect), scene.sun.gobo, name);
+  }
+  const MaskFrame& frame = *plane.recorded;
+  const double want = double(frame.height) / frame.width, have = double(mask.height) / mask.width;
+  if (std::abs(have / want - 1.0) > 0.005) {
+    std::ostringstream os;
+    os << "light mask '" << name << "' is " << mask.width << "x" << mask.height << " (height/width " << have
+       << ") but the pattern's recorded mask plane is " << frame.width << " x " << frame.height << " (height/width "
+       << want << "): expected a mask of " << mask.width << "x" << std::lround(mask.width * want) << " pixels";
+    throw Error(os.str());
+  }
+  return LightMask(std::move(mask), frame, scene.sun.gobo, name);
 }
 
 }  // namespace chiaro::render

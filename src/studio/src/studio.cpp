@@ -347,6 +347,10 @@ struct Studio::State {
   // The Shot workspace (shot.h): the scene and camera (shot_open), the pull-back's weight and
   // the camera picture (shot_render); not part of the model (the painting is).
   std::unique_ptr<ShotScene> shot;
+  /// The shot's mask plane as PATTERN.json "view" records it (a light-view document; null
+  /// without a shot): a pattern fitted to the shot's pull-back records it, so that `chiaro
+  /// render --pattern`, Python and the studio light the plane it was fitted on.
+  json shot_view;
   Image shot_weight;
   ShotPicture shot_picture;
   std::string message;
@@ -376,6 +380,7 @@ struct Studio::State {
     Pattern p = make_pattern(*optimizer, guide_info, StopReason::None);
     p.stop_reason = model.pattern.stop_reason;
     if (optimizer->soft()) p.soften = soften_params_json(model.params.soften);  // as the CLI records it
+    if (model.guide_from_shot && shot) p.view = shot_view;  // the plane it was fitted on (as pattern --shot records it)
     model.pattern = std::move(p);
   }
 
@@ -1099,6 +1104,7 @@ struct Studio::State {
     quantise16(painting);
     const render::ShotGuide g = opened->pull_back(painting);
     shot = std::move(opened);
+    shot_view = json::parse(render::light_view_to_json(shot->view_file("mask.png")));
     shot_picture = ShotPicture();
     shot_weight = g.weight;
     write_shot_files(g);
@@ -1161,8 +1167,10 @@ struct Studio::State {
       shot_weight = opened->pull_back(model.shot_painting).weight;
       if (fs::exists(paths->shot + "/render.exr")) shot_picture = opened->picture();
       shot = std::move(opened);
+      shot_view = json::parse(render::light_view_to_json(shot->view_file("mask.png")));
     } catch (const std::exception& e) {
       shot.reset();
+      shot_view = json();
       message = std::string("the shot could not be opened again: ") + e.what();
     }
   }

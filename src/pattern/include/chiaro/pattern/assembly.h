@@ -97,7 +97,30 @@ void continue_pattern(PatternOptimizer& optimizer, const Pattern& pattern, const
 
 /// The pattern file of the optimiser's current reference: its shapes, instances,
 /// parameters (at the optimisation size), `guide`, z, iterations, `reason` and elapsed
-/// time. Instances keep whatever layer and colour they hold.
-Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, StopReason reason);
+/// time. Instances keep whatever layer and colour they hold. `weight`: the weight map's
+/// record (resolve_weight's info), written as "weight" (a version-5 file) when the optimiser
+/// weighs z (PatternOptimizer::has_weight: a constant map weighs nothing and is not recorded)
+/// and weight.source is not empty: the one record of every host (the CLI's --weight, Python's
+/// PatternOptimizer(weight=...)).
+Pattern make_pattern(const PatternOptimizer& optimizer, const GuideInfo& guide, StopReason reason,
+                     const GuideInfo& weight = {});
+
+// --- the weight map (PatternOptimizer::set_weight; `chiaro pattern --weight`) ---
+
+/// A weight map at the optimisation size and what a pattern file records about it.
+struct ResolvedWeight {
+  Image image;     ///< 1 channel, `width` x `height`, raw values (set_weight quantises them)
+  GuideInfo info;  ///< source, the map's size and hash (a file's: file_hash; an array's: content hash)
+};
+
+/// The weight map of `path` (a 1-channel data image: an EXR with one channel Y, a grey PNG;
+/// raw values, no decoding), checked as `chiaro pattern --weight` checks it: one channel,
+/// exactly `width` x `height`, finite, >= 0 and not all 0 (quantise_weight). Recorded as
+/// source `path` with the file's hash (core/hash.h file_hash). Messages start with `what`
+/// (e.g. "--weight W.exr").
+ResolvedWeight resolve_weight(const std::string& path, int width, int height, const std::string& what);
+/// The same for a map in memory (a host's array), recorded as `source` ("array") with the
+/// content hash of its float32 samples.
+ResolvedWeight resolve_weight(Image image, int width, int height, const std::string& source, const std::string& what);
 
 }  // namespace chiaro

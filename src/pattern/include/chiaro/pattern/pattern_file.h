@@ -31,7 +31,9 @@
 // (issue 27): the mask plane a shot fit (`chiaro pattern --shot`) was fitted on, a light-view
 // document (VIEW.json's content, render/light_view_file.h), which `chiaro render --pattern`
 // applies; it is written only when present, so every other file keeps its bytes (a chiaro
-// older than the key refuses it as unknown).
+// older than the key refuses it as unknown). Beside it a shot fit records "shot": {"scene",
+// "scene_hash", "camera", "painting", "painting_hash", "weight_hash"} (ShotRecord), what
+// `pattern --continue` makes the guide and the weight map again from.
 #pragma once
 
 #include <cstddef>
@@ -50,6 +52,14 @@ struct GuideInfo {
   std::string source;  ///< path, or "builtin:ellipse"
   int width = 0, height = 0;  ///< the guide file's own size
   std::string hash;
+};
+
+/// "shot": what a shot fit (`chiaro pattern --shot`) pulled back, so that `pattern --continue`
+/// makes its guide and weight map again (docs/shot.md): the scene file ("built-in": the
+/// built-in scene) and its file hash ("" for the built-in), the camera's name, the painting
+/// and its file hash, and the content hash of the weight map n the optimiser was given.
+struct ShotRecord {
+  std::string scene, scene_hash, camera, painting, painting_hash, weight_hash;
 };
 
 struct Pattern {
@@ -89,6 +99,8 @@ struct Pattern {
   /// render::light_view_to_json writes it; null: none). The pattern library checks only that
   /// it is an object; render::light_view_from_json reads and checks its keys.
   nlohmann::json view;
+  /// "shot": a shot fit's inputs (painting empty: none; written with "view", read in versions 4 and 5).
+  ShotRecord shot;
 };
 
 std::string pattern_to_json(const Pattern& pattern, bool include_timing = true);

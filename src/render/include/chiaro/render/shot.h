@@ -24,6 +24,7 @@
 
 namespace chiaro {
 struct PatternParams;  // chiaro/pattern/params.h
+struct Pattern;        // chiaro/pattern/pattern_file.h
 }
 
 namespace chiaro::render {
@@ -83,5 +84,27 @@ ShotGuide shot_guide(Renderer& renderer, const Camera& camera, const Image& pain
 
 /// The view file (VIEW.json) of a shot guide written as `image_name`.
 LightViewFile shot_view_file(const Scene& scene, const ShotGuide& shot, const std::string& image_name);
+
+/// Where a pattern lights a scene (docs/shot.md "Rendering the fit"): the one rule of every
+/// host (`chiaro render --pattern`, Python's Renderer.render(pattern=...), the studio).
+struct PatternPlane {
+  /// The plane the pattern records (PATTERN.json "view", a shot fit's); none: the scene's.
+  std::optional<MaskFrame> recorded;
+  /// Non-empty when the scene gives a plane ([sun] centre, plane_width) that differs from the
+  /// recorded one: a warning naming both (the recorded one wins); the host prints it.
+  std::string warning;
+};
+
+/// The recorded plane wins over the scene's [sun] centre / plane_width / plane_height (the
+/// pattern was fitted on it); a scene plane that differs gives `warning`. Throws
+/// chiaro::Error naming `source` (the pattern's path, for messages) for a malformed "view"
+/// or a scene sun direction other than the one the pattern was fitted for (the recorded
+/// plane would misplace the light). A pattern without "view" lies on the scene's plane.
+PatternPlane pattern_plane(const Pattern& pattern, const Scene& scene, const std::string& source);
+
+/// A mask image on the plane `plane` says: the recorded plane (the image's aspect must be
+/// the plane's, within 0.5%; else chiaro::Error naming `name` and the size expected), else
+/// the scene's (plane_aspect's check). The gobo controls are the scene's.
+LightMask pattern_light_mask(Image mask, const PatternPlane& plane, const Scene& scene, const std::string& name);
 
 }  // namespace chiaro::render
