@@ -87,7 +87,8 @@ def test_the_saved_weight_is_recorded_as_the_cli_records_it(cli, tmp_path):
     # `chiaro pattern --weight`; an array is recorded as source "array" with its content hash.
     w = tmp_path / "w.exr"
     chiaro.write_image(str(w), ramp())
-    opt = run(n=6, weight=str(w))
+    opt = chiaro.PatternOptimizer(**ARGS, max_iterations=6, weight=str(w))
+    assert opt.run() == "max_iterations"
     opt.save(str(tmp_path / "py.json"), include_timing=False)
     cli("pattern", "-q", "--no-timing", "--size", "96x64", "--seed", 5, "--candidates", 4, "--max-iterations", 6,
         "--weight", w, "-o", tmp_path / "cli.json")
