@@ -436,3 +436,26 @@ TEST(PatternFile, AShotFitsViewRoundTripsAndIsWrittenOnlyWhenPresent) {
   const std::string old = as_version(json::parse(with_view), 3).dump(1);
   EXPECT_NE(load_error(old).find("unknown key 'view'"), std::string::npos) << load_error(old);
 }
+
+TEST(PatternFile, AShotFitsRecordRoundTripsAndItsKeysAreChecked) {
+  Pattern p = optimised_pattern();
+  EXPECT_EQ(pattern_to_json(p).find("\"shot\""), std::string::npos);  // only for a shot fit
+  p.shot = ShotRecord{"scene.toml", "fnv1a64:1", "main", "paint.png", "fnv1a64:2", "fnv1a64:3"};
+  const std::string text = pattern_to_json(p);
+  const Pattern back = pattern_from_json(text, "p.json");
+  EXPECT_EQ(back.shot.scene, "scene.toml");
+  EXPECT_EQ(back.shot.scene_hash, "fnv1a64:1");
+  EXPECT_EQ(back.shot.camera, "main");
+  EXPECT_EQ(back.shot.painting, "paint.png");
+  EXPECT_EQ(back.shot.painting_hash, "fnv1a64:2");
+  EXPECT_EQ(back.shot.weight_hash, "fnv1a64:3");
+  EXPECT_EQ(pattern_to_json(back), text);
+  json bad = json::parse(text);
+  bad["shot"]["colour"] = 1;
+  EXPECT_NE(load_error(bad.dump(1)).find("unknown key 'colour'"), std::string::npos) << load_error(bad.dump(1));
+  bad = json::parse(text);
+  bad["shot"]["camera"] = "";
+  EXPECT_NE(load_error(bad.dump(1)).find("shot.camera"), std::string::npos) << load_error(bad.dump(1));
+  const std::string old = as_version(json::parse(text), 3).dump(1);
+  EXPECT_NE(load_error(old).find("unknown key 'shot'"), std::string::npos) << load_error(old);
+}

@@ -651,7 +651,7 @@ std::function<int()> register_pattern(CLI::App& app) {
   cmd->add_option("--shot", o->shot,
                   "Fit a painting of the camera's view (white = sun, black = shade; any size of the camera's aspect): "
                   "pulled back through --camera of --scene onto the mask plane, fitted with its weight map "
-                  "(docs/shot.md; not with --guide or --continue)")
+                  "(docs/shot.md; not with --guide or --continue: --continue of a shot fit pulls its recorded painting back again)")
       ->type_name("PAINTING");
   o->camera_option = cmd->add_option("--camera", o->camera, "With --shot: the camera (default: render.camera, else the first)")
                          ->type_name("NAME");
