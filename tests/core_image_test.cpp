@@ -3,12 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "chiaro/core/atomic_file.h"
+#include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/exr.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/image.h"
+#include "chiaro/core/image_write.h"
 #include "helpers.h"
 #include "hostile_inputs.h"
 
@@ -76,6 +82,76 @@ TEST(Image, WriteErrors) {
   EXPECT_THROW(require_writable(dir.file("no/such/folder/a.png")), Error);
   EXPECT_THROW(require_writable(dir.path().string()), Error);
   EXPECT_NO_THROW(require_writable(dir.file("ok.png")));
+}
+
+// Issue 28 (audit class 6): a write checks its Job in before each strip of 64 rows, so
+// Ctrl-C during a large file's encoding stops it; stopped, it leaves nothing (not even the
+// temporary file) and throws Interrupted naming the path. A job that is never cancelled
+// changes nothing: the same bytes as a plain write.
+TEST(ImageWrite, AJobIsCheckedInBeforeEachStripOfRowsAndStopsTheWrite) {
+  test::TempDir dir;
+  const Image img = gradient(23, 200, 3);  // 200 rows: strips [0,64) [64,128) [128,192) [192,200)
+  struct Case {
+    std::string name;
+    PixelDepth depth;
+  };
+  const std::vector<Case> cases = {{"a.png", PixelDepth::UInt8}, {"b.png", PixelDepth::UInt16},
+                                   {"c.exr", PixelDepth::Auto},  {"d.tif", PixelDepth::UInt8},
+                                   {"e.tif", PixelDepth::Float}, {"f.jpg", PixelDepth::Auto}};
+  std::vector<std::string> written;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string plain = dir.file("plain-" + c.name), polled = dir.file("polled-" + c.name);
+    write_image(plain, img, c.depth);
+    CancelToken token;
+    int polls = 0;
+    Job job;
+    job.cancel = &token;
+    job.poll = [&] { ++polls; };
+    write_image(polled, img, c.depth, job);
+    EXPECT_EQ(polls, 4);  // one check-in per strip
+    EXPECT_EQ(test::read_file(polled), test::read_file(plain));
+    written.push_back("plain-" + c.name);
+    written.push_back("polled-" + c.name);
+    std::sort(written.begin(), written.end());
+
+    // Cancelled at the third check-in: two strips were encoded, the rest is not.
+    const std::string stopped = dir.file("stopped-" + c.name);
+    polls = 0;
+    job.poll = [&] {
+      if (++polls == 3) token.request();
+    };
+    try {
+      write_image(stopped, img, c.depth, job);
+      ADD_FAILURE() << "a cancelled write returned";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::Interrupted);
+      EXPECT_EQ(std::string(e.what()), "write image '" + stopped + "': interrupted");
+    }
+    EXPECT_EQ(polls, 3);
+    EXPECT_EQ(dir.entries(), written);  // no file, no temporary
+
+    // Cancelled before it starts; an existing file is left as it was.
+    write_image(stopped, gradient(5, 5, 1), c.depth);
+    const std::string before = test::read_file(stopped);
+    EXPECT_THROW(write_image(stopped, img, c.depth, job), Error);
+    EXPECT_EQ(test::read_file(stopped), before);
+    std::filesystem::remove(stopped);
+
+    // The poll's own exception (Python's KeyboardInterrupt) propagates the same way.
+    token.reset();
+    job.poll = [] { throw std::runtime_error("poll says stop"); };
+    EXPECT_THROW(write_image(stopped, img, c.depth, job), std::runtime_error);
+    EXPECT_EQ(dir.entries(), written);
+  }
+  // write_exr (channel types) and write_image_with_exposure take the job too.
+  CancelToken cancelled;
+  cancelled.request();
+  Job stop;
+  stop.cancel = &cancelled;
+  EXPECT_THROW(write_exr(dir.file("g.exr"), img, {true, false, true}, stop), Error);
+  EXPECT_THROW(write_image_with_exposure(dir.file("h.png"), img, 0.5, PixelDepth::Auto, stop), Error);
+  EXPECT_EQ(dir.entries(), written);
 }
 
 TEST(Guide, ValueIsMaxOfColourChannelsAlphaIgnored) {

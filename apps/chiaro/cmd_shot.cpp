@@ -10,6 +10,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/exr.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/core/image_write.h"
 #include "chiaro/render/light_view_file.h"
 #include "chiaro/render/renderer.h"
 #include "chiaro/render/scene.h"
@@ -41,7 +42,7 @@ void require_exr(const std::string& path, const std::string& option) {
 void write_y_exr(const std::string& path, const Image& y) {
   Image out = y;
   out.channel_names = {"Y"};
-  write_exr(path, out, {false});
+  write_exr(path, out, {false}, interrupt_job());  // Ctrl-C: Error(Interrupted), exit 130, nothing written
 }
 
 int shot_command(const ShotOptionsCli& o) {
@@ -108,19 +109,20 @@ int shot_command(const ShotOptionsCli& o) {
   install_interrupt_handlers();
   Progress progress("shot", H, o.quiet);
   ShotGuide shot;
+  FileSet files;  // all or none
   try {
     shot = shot_guide(renderer, camera, painting, so,
                       interrupt_job([&](double f, std::string_view) { progress.update(std::lround(f * H), ""); }));
+    files.stage(o.output, [&](const std::string& tmp) { write_y_exr(tmp, shot.guide); });
+    files.stage(o.weight_out, [&](const std::string& tmp) { write_y_exr(tmp, shot.weight); });
+    if (!o.view_out.empty()) files.stage_text(o.view_out, light_view_to_json(shot_view_file(scene, shot, o.output)));
+    interrupt_job().throw_if_cancelled("shot");  // a signal after the last strip: nothing is renamed
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::Interrupted) throw;
     progress.finish("interrupted");
     std::fprintf(stderr, "shot: interrupted; nothing written\n");
-    return kInterrupted;
+    return kInterrupted;  // `files` removes what was staged
   }
-  FileSet files;  // all or none
-  files.stage(o.output, [&](const std::string& tmp) { write_y_exr(tmp, shot.guide); });
-  files.stage(o.weight_out, [&](const std::string& tmp) { write_y_exr(tmp, shot.weight); });
-  if (!o.view_out.empty()) files.stage_text(o.view_out, light_view_to_json(shot_view_file(scene, shot, o.output)));
   files.commit();
   progress.finish("(" + std::to_string(shot.samples) + " sunlit samples; " + std::to_string(shot.unseen) +
                   " unseen texels; plane " + (shot.scene_plane ? "the scene's" : "framed on the camera") + ")");

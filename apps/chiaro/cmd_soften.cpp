@@ -50,7 +50,7 @@ void render_soft_outputs(const SoftenParams& params, const Pattern& pattern, std
                          int width, int height, ExecutionContext& context, const std::string& output, int depth,
                          const std::string& layers_out, FileSet& files, const Job& job) {
   const SoftMask soft = soften_pattern(params, pattern, instances, width, height, context, !layers_out.empty(), job);
-  stage_soft_outputs(files, soft, output, layers_out, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8);
+  stage_soft_outputs(files, soft, output, layers_out, depth == 16 ? PixelDepth::UInt16 : PixelDepth::UInt8, job);
 }
 
 CLI::Option* add_pattern_argument(CLI::App* cmd, std::string& pattern) {
@@ -138,8 +138,9 @@ int soften(const SoftenOptions& o) {
   }
   FileSet files;  // the mask, its layers and the updated pattern: all or none
   ExecutionContext context(o.threads, ProcessThreads::Limit);
-  // Ctrl-C / SIGTERM: the transforms stop within a row, and nothing is written (a soft mask
-  // is one result: there is no partial one to keep). Exit 130.
+  // Ctrl-C / SIGTERM: the transforms stop within a row, the writing within a strip of rows
+  // (write_image with the job), and nothing is written (a soft mask is one result: there is
+  // no partial one to keep). Exit 130.
   install_interrupt_handlers();
   const Job job = interrupt_job();
   const auto interrupted = [&] {

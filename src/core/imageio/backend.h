@@ -23,13 +23,14 @@
 // (the module is never unloaded); a Reader must be destroyed before that.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace chiaro::imageio {
 
-inline constexpr int kAbiVersion = 3;
+inline constexpr int kAbiVersion = 4;
 
 /// Per-sample storage type of a file.
 enum class SampleType { UInt8, UInt16, Half, Float };
@@ -52,6 +53,10 @@ class Reader {
   /// including a decoder's warnings (libjpeg's "Premature end of JPEG file").
   virtual bool read_float(float* pixels, std::string& error) = 0;
 };
+
+/// Rows per strip of Backend::write: between strips a write can be stopped (Ctrl-C during
+/// a large PNG's encoding stops within ~10 ms at 4096² instead of after the whole file).
+inline constexpr int kWriteStripRows = 64;
 
 /// How write() encodes the file.
 struct WriteSpec {
@@ -79,8 +84,13 @@ class Backend {
                                        std::string& error) = 0;
   /// Writes `pixels` (interleaved float, values converted and, for integer types, clamped
   /// to [0,1] by the library) to `path`; the format follows `path`'s extension. Not atomic
-  /// by itself (core writes a temporary file and renames it).
-  virtual bool write(const std::string& path, const WriteSpec& spec, const float* pixels, std::string& error) = 0;
+  /// by itself (core writes a temporary file and renames it). The rows go out in strips of
+  /// kWriteStripRows (rounded up to a multiple of a TIFF's rows per strip), the bytes those
+  /// of one whole-image write; before each strip `keep_going` (if set) is called on the
+  /// calling thread, and when it returns false the file is closed unfinished and write()
+  /// returns false with `error` empty (the caller removes the file). It must not throw.
+  virtual bool write(const std::string& path, const WriteSpec& spec, const float* pixels,
+                     const std::function<bool()>& keep_going, std::string& error) = 0;
   /// Resamples `src` (w x h x channels float) into rows [y0, y1) of `dst` (dst_w x dst_h x
   /// channels; its other rows are not touched) with a Blackman–Harris filter sized to the
   /// scale factor (of the whole images), on the calling thread only. Each output pixel is a

@@ -8,7 +8,10 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <new>
 #include <string>
@@ -97,7 +100,8 @@ class OiioBackend final : public Backend {
     return std::make_unique<OiioReader>(std::move(in), channels);
   }
 
-  bool write(const std::string& path, const WriteSpec& w, const float* pixels, std::string& error) override {
+  bool write(const std::string& path, const WriteSpec& w, const float* pixels, const std::function<bool()>& keep_going,
+             std::string& error) override {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) {
       error = take_global_error("no writer for this extension");
@@ -115,11 +119,40 @@ class OiioBackend final : public Backend {
     if (w.png_compression_level >= 0) spec.attribute("png:compressionLevel", w.png_compression_level);
     if (w.exposure_time > 0.0) spec.attribute("ExposureTime", float(w.exposure_time));
     // Integer formats: OpenImageIO clamps the float -> integer conversion to [0,1].
-    const bool ok = out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels);
+    bool stopped = false;
+    const bool ok = out->open(path, spec) && write_strips(*out, w, pixels, keep_going, stopped);
     const bool closed = out->close();
+    if (stopped) {
+      out->geterror();  // nothing left for OpenImageIO to report by itself
+      error.clear();
+      return false;
+    }
     if (ok && closed) return true;
     error = take_error(*out, "the image library reported no reason");
     return false;
+  }
+
+  // The rows in strips, as ImageOutput::write_image writes them in chunks (each a multiple
+  // of a TIFF's rows per strip, so a TIFF takes the same path and gets the same strips; PNG
+  // and OpenEXR encode row by row, so the split does not change their bytes either), with
+  // keep_going asked before each strip. `stopped`: keep_going said no.
+  static bool write_strips(OIIO::ImageOutput& out, const WriteSpec& w, const float* pixels,
+                           const std::function<bool()>& keep_going, bool& stopped) {
+    const OIIO::ImageSpec& spec = out.spec();
+    const int rps = std::max(1, spec.get_int_attribute("tiff:RowsPerStrip", 64));
+    const int strip = (kWriteStripRows + rps - 1) / rps * rps;
+    const std::size_t row_floats = std::size_t(w.width) * std::size_t(w.channels);
+    for (int y = 0; y < w.height; y += strip) {
+      if (keep_going && !keep_going()) {
+        stopped = true;
+        return false;
+      }
+      const int end = std::min(y + strip, w.height);
+      if (!out.write_scanlines(spec.y + y, spec.y + end, spec.z, OIIO::TypeDesc::FLOAT, pixels + std::size_t(y) * row_floats)) {
+        return false;
+      }
+    }
+    return true;
   }
 
   bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h, int y0, int y1,

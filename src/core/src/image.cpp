@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string_view>
 
@@ -15,6 +17,7 @@
 #include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/exr.h"
+#include "chiaro/core/image_write.h"
 #include "chiaro/core/quiet.h"
 #include "image_backend.h"
 
@@ -207,7 +210,7 @@ using imageio::SampleType;
 // write_image, write_exr and write_image_with_exposure: `type` for every channel, or
 // `channel_types` (one per channel) for OpenEXR.
 void write_typed(const std::string& path, const Image& image, SampleType type,
-                 const std::vector<SampleType>& channel_types, double exposure_time = 0.0) {
+                 const std::vector<SampleType>& channel_types, double exposure_time, const Job& job) {
   const std::string ext = lower_extension(path);
   imageio::WriteSpec spec;
   spec.width = image.width;
@@ -234,9 +237,25 @@ void write_typed(const std::string& path, const Image& image, SampleType type,
   if (ext == ".png") spec.png_compression_level = 1;
   spec.exposure_time = exposure_time;
   imageio::Backend& backend = image_backend();
+  // Asked before each strip of rows: the module throws nothing, so what check_in throws
+  // (the interruption, or the poll's own exception) waits here and is rethrown after it.
+  std::exception_ptr stop;
+  std::function<bool()> keep_going;
+  if (job.cancel != nullptr || job.poll) {
+    keep_going = [&]() noexcept {
+      try {
+        job.check_in("write image '" + path + "'");
+        return true;
+      } catch (...) {
+        stop = std::current_exception();
+        return false;
+      }
+    };
+  }
   write_atomically(path, [&](const std::string& tmp) {
     std::string why;
-    if (!backend.write(tmp, spec, image.pixels.data(), why)) {
+    if (!backend.write(tmp, spec, image.pixels.data(), keep_going, why)) {
+      if (stop) std::rethrow_exception(stop);  // write_atomically removes tmp
       throw Error("cannot write image '" + path + "': " + one_line(why), ErrorKind::Io);
     }
   });
@@ -260,17 +279,28 @@ bool writes_float_samples(const std::string& path, PixelDepth depth) {
   return ext == ".exr" || (depth == PixelDepth::Float && (ext == ".tif" || ext == ".tiff"));
 }
 
-void write_image(const std::string& path, const Image& image, PixelDepth depth) {
+void write_image(const std::string& path, const Image& image, PixelDepth depth) { write_image(path, image, depth, Job{}); }
+
+void write_image(const std::string& path, const Image& image, PixelDepth depth, const Job& job) {
   if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
-  write_typed(path, image, file_type(path, depth), {});
+  write_typed(path, image, file_type(path, depth), {}, 0.0, job);
 }
 
 void write_image_with_exposure(const std::string& path, const Image& image, double seconds, PixelDepth depth) {
+  write_image_with_exposure(path, image, seconds, depth, Job{});
+}
+
+void write_image_with_exposure(const std::string& path, const Image& image, double seconds, PixelDepth depth,
+                               const Job& job) {
   if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
-  write_typed(path, image, file_type(path, depth), {}, seconds);
+  write_typed(path, image, file_type(path, depth), {}, seconds, job);
 }
 
 void write_exr(const std::string& path, const Image& image, const std::vector<bool>& half) {
+  write_exr(path, image, half, Job{});
+}
+
+void write_exr(const std::string& path, const Image& image, const std::vector<bool>& half, const Job& job) {
   if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
   if (lower_extension(path) != ".exr") throw Error("cannot write image '" + path + "': expected a .exr file");
   if (int(half.size()) != image.channels) {
@@ -284,7 +314,7 @@ void write_exr(const std::string& path, const Image& image, const std::vector<bo
     any_float = any_float || !h;
   }
   // The widest channel type for the file, as OpenImageIO expects with per-channel types.
-  write_typed(path, image, any_float ? SampleType::Float : SampleType::Half, types);
+  write_typed(path, image, any_float ? SampleType::Float : SampleType::Half, types, 0.0, job);
 }
 
 Image resize_image(const Image& image, int width, int height, ExecutionContext* context) {

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/image_write.h"
 
 namespace chiaro {
 
@@ -31,14 +32,14 @@ SoftMask soften_pattern(Softener& softener, const Pattern& pattern, std::vector<
 }
 
 void stage_soft_outputs(FileSet& files, const SoftMask& soft, const std::string& output, const std::string& layers_dir,
-                        PixelDepth depth) {
-  files.stage(output, [&](const std::string& tmp) { write_image(tmp, soft.mask, depth); });
+                        PixelDepth depth, const Job& job) {
+  files.stage(output, [&](const std::string& tmp) { write_image(tmp, soft.mask, depth, job); });
   if (layers_dir.empty()) return;
   CHIARO_CHECK(soft.sharp.size() == soft.soft.size() && !soft.sharp.empty());
   const std::vector<std::string> paths = layer_output_paths(layers_dir, soft.sharp.size(), output);
   for (std::size_t l = 0; l < soft.sharp.size(); ++l) {
-    files.stage(paths[2 * l], [&](const std::string& tmp) { write_image(tmp, soft.sharp[l], depth); });
-    files.stage(paths[2 * l + 1], [&](const std::string& tmp) { write_image(tmp, soft.soft[l], depth); });
+    files.stage(paths[2 * l], [&](const std::string& tmp) { write_image(tmp, soft.sharp[l], depth, job); });
+    files.stage(paths[2 * l + 1], [&](const std::string& tmp) { write_image(tmp, soft.soft[l], depth, job); });
   }
 }
 

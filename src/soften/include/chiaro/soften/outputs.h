@@ -37,8 +37,10 @@ SoftMask soften_pattern(Softener& softener, const Pattern& pattern, std::vector<
 /// at `output` and, when `layers_dir` is not empty, every layer's sharp and soft image at
 /// layer_output_paths(layers_dir, ...) (the folder must exist by then). `depth`: the
 /// PNG/TIFF encoding (write_image); an EXR is float. `soft` must hold the layers when
-/// `layers_dir` is given (soften_pattern with keep_layers).
+/// `layers_dir` is given (soften_pattern with keep_layers). `job` stops the writing between
+/// strips of rows (write_image with a Job): Error(ErrorKind::Interrupted), and the staged
+/// files are removed with `files`.
 void stage_soft_outputs(FileSet& files, const SoftMask& soft, const std::string& output, const std::string& layers_dir,
-                        PixelDepth depth);
+                        PixelDepth depth, const Job& job = {});
 
 }  // namespace chiaro
