@@ -7,6 +7,7 @@
 
 #include "chiaro/core/image.h"
 #include "chiaro/render/light_view_file.h"
+#include "cli_run_util.h"
 #include "helpers.h"
 
 using namespace chiaro;
@@ -14,18 +15,8 @@ using test::run_chiaro;
 
 namespace {
 
-class CliPatternShot : public ::testing::Test {
+class CliPatternShot : public test::ShotSceneTest {  // the plane framed on what the camera sees
  protected:
-  test::TempDir dir;
-  void SetUp() override {
-    // No [sun] plane_width / centre: the plane is framed on what the camera sees.
-    test::write_file(dir.file("scene.toml"), test::scene_toml("", true, 32, 18));
-    Image p(64, 36, 3, 0.0f);
-    for (int y = 0; y < 36; ++y) {
-      for (int x = 32; x < 64; ++x) p.at(x, y, 0) = p.at(x, y, 1) = p.at(x, y, 2) = 1.0f;
-    }
-    write_image(dir.file("paint.png"), p);
-  }
   test::RunResult pattern(std::vector<std::string> extra) {
     std::vector<std::string> a{"pattern", "-q", "--no-timing", "--max-iterations", "8", "--candidates", "2"};
     a.insert(a.end(), extra.begin(), extra.end());

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "chiaro/core/image.h"
 #include "helpers.h"
 
 namespace chiaro::test {
@@ -71,5 +72,22 @@ inline void expect_bad_input(const RunResult& r, const std::string& names, const
   expect_refused(r, 2, {names});
   EXPECT_TRUE(out.entries().empty()) << "output left behind: " << out.entries().front();
 }
+
+/// The scene and painting of the `chiaro shot` and `chiaro pattern --shot` suites, in `dir`:
+/// scene.toml (scene_toml with its box and a 32x18 camera image; no [sun] plane_width or
+/// centre, so the mask plane is framed on what the camera sees) and paint.png, a 64x36
+/// painting of the camera's view, black with its right half white.
+class ShotSceneTest : public ::testing::Test {
+ protected:
+  TempDir dir;
+  void SetUp() override {
+    write_file(dir.file("scene.toml"), scene_toml("", true, 32, 18));
+    Image p(64, 36, 3, 0.0f);
+    for (int y = 0; y < 36; ++y) {
+      for (int x = 32; x < 64; ++x) p.at(x, y, 0) = p.at(x, y, 1) = p.at(x, y, 2) = 1.0f;
+    }
+    write_image(dir.file("paint.png"), p);
+  }
+};
 
 }  // namespace chiaro::test

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
@@ -82,6 +83,30 @@ L1s l1s(const Scene& s, const ShotGuide& g, const Image& painting, const Image& 
   for (std::size_t k = 0; k < T.pixels.size(); ++k) {
     const double n = g.weight.pixels[k];
     if (n > 0) out.texels += n * std::abs(double(T.pixels[k]) - double(g.guide.pixels[k]));
+  }
+  return out;
+}
+
+// The top scene with the plane 8 wide (nearest), its camera seeing the central 16 x 16 of
+// 32 x 32 texels; a 32 x 32 painting 0.25 on the left half, 0.75 on the right; pulled back
+// at unseen weight 0.02.
+ShotGuide half_painting_pull_back() {
+  test::TempDir dir;
+  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 8\nfilter = \"nearest\""));
+  Image painting(32, 32, 1, 0.25f);
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 16; x < 32; ++x) painting.at(x, y, 0) = 0.75f;
+  }
+  return pull_back(s, painting, 32, 32, 0.02f);
+}
+
+// The L1s of the scene re-lit through three random binary masks (seeds first_seed + 1..3)
+// of the shot's mask size.
+std::vector<L1s> relit_through_random_masks(const Scene& s, const ShotGuide& g, const Image& painting,
+                                            std::uint32_t first_seed) {
+  std::vector<L1s> out;
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    out.push_back(l1s(s, g, painting, random_image(g.guide.width, g.guide.height, first_seed + seed, true)));
   }
   return out;
 }
@@ -249,10 +274,10 @@ TEST(Shot, NearestAtOneSampleTheTexelCostIsTheCameraL1) {
     const ShotGuide g = pull_back(s, painting, 40, 24);
     EXPECT_EQ(g.scene_plane, *gobo != 0);
     EXPECT_GT(g.samples, 1000u);
-    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
-      const L1s l = l1s(s, g, painting, random_image(40, 24, 100 + seed, true));
+    int mask = 0;
+    for (const L1s& l : relit_through_random_masks(s, g, painting, 100)) {
       EXPECT_GT(l.camera, 100.0);
-      EXPECT_NEAR(l.texels, l.camera, 1e-4 * 64 * 36) << "mask " << seed << " " << gobo;
+      EXPECT_NEAR(l.texels, l.camera, 1e-4 * 64 * 36) << "mask " << ++mask << " " << gobo;
     }
   }
 }
@@ -280,9 +305,9 @@ TEST(Shot, BilinearTheTexelCostBoundsTheCameraL1) {
   const Scene s = scene_of(dir, exact_scene("bilinear"));
   const Image painting = random_image(64, 36, 4, false);
   const ShotGuide g = pull_back(s, painting, 40, 24);
-  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
-    const L1s l = l1s(s, g, painting, random_image(40, 24, 200 + seed, true));
-    EXPECT_LE(l.camera, l.texels + 1e-4 * 64 * 36) << "mask " << seed;
+  int mask = 0;
+  for (const L1s& l : relit_through_random_masks(s, g, painting, 200)) {
+    EXPECT_LE(l.camera, l.texels + 1e-4 * 64 * 36) << "mask " << ++mask;
     EXPECT_GT(l.camera, 0.5 * l.texels);
   }
 }
@@ -312,13 +337,7 @@ TEST(Shot, FramedOnTheCameraTheTrimmedSamplesFillThePlane) {
 }
 
 TEST(Shot, UnseenTexelsGetTheMeanAtASmallWeight) {
-  test::TempDir dir;
-  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 8\nfilter = \"nearest\""));
-  Image painting(32, 32, 1, 0.25f);
-  for (int y = 0; y < 32; ++y) {
-    for (int x = 16; x < 32; ++x) painting.at(x, y, 0) = 0.75f;
-  }
-  const ShotGuide g = pull_back(s, painting, 32, 32, 0.02f);
+  const ShotGuide g = half_painting_pull_back();
   // The camera sees the central 16 x 16 texels, 4 pixels each: mean guide 0.5, mean n 4.
   EXPECT_EQ(g.unseen, 32u * 32u - 16u * 16u);
   EXPECT_NEAR(g.unseen_value, 0.5f, 1e-5f);
@@ -453,13 +472,7 @@ TEST(ShotFitMaps, RefusesBadParametersAShotWithoutSeenTexelsAndMismatchedMaps) {
 }
 
 TEST(ShotFitMaps, OfAPullBackIsItsOwnFillAtTheSameSettings) {
-  test::TempDir dir;
-  const Scene s = scene_of(dir, top_scene("centre = [0, 0, 0]\nplane_width = 8\nfilter = \"nearest\""));
-  Image painting(32, 32, 1, 0.25f);
-  for (int y = 0; y < 32; ++y) {
-    for (int x = 16; x < 32; ++x) painting.at(x, y, 0) = 0.75f;
-  }
-  const ShotGuide g = pull_back(s, painting, 32, 32, 0.02f);
+  const ShotGuide g = half_painting_pull_back();
   std::size_t seen = 0;
   for (std::uint8_t v : g.seen) seen += v;
   EXPECT_EQ(seen, 16u * 16u);
