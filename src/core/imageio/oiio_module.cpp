@@ -10,11 +10,13 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "backend.h"
 
@@ -120,7 +122,9 @@ class OiioBackend final : public Backend {
     if (w.exposure_time > 0.0) spec.attribute("ExposureTime", float(w.exposure_time));
     // Integer formats: OpenImageIO clamps the float -> integer conversion to [0,1].
     bool stopped = false;
-    const bool ok = out->open(path, spec) && write_strips(*out, w, pixels, keep_going, stopped);
+    int next_row = 0;
+    const bool ok = out->open(path, spec) && write_strips(*out, w, pixels, keep_going, stopped, next_row);
+    if (stopped && std::string(out->format_name()) == "png") give_libpng_an_idat(*out, w, next_row);
     const bool closed = out->close();
     if (stopped) {
       out->geterror();  // nothing left for OpenImageIO to report by itself
@@ -132,17 +136,37 @@ class OiioBackend final : public Backend {
     return false;
   }
 
+  // A PNG stopped before its first IDAT chunk makes libpng print "libpng error: No IDATs
+  // written into file" on stderr when OpenImageIO closes it. The file is removed anyway:
+  // a few rows of incompressible noise (more than libpng's 8-KiB compression buffer) give
+  // it one (or the last row does, finishing the stream), so a Ctrl-C is silent. `y`: the
+  // next row to write. Errors are ignored (the write is being abandoned).
+  static void give_libpng_an_idat(OIIO::ImageOutput& out, const WriteSpec& w, int y) {
+    const OIIO::ImageSpec& spec = out.spec();
+    const std::size_t row_bytes = std::max<std::size_t>(1, spec.scanline_bytes(true));
+    const int rows = int(std::min<std::size_t>(std::size_t(w.height - y), 2 * 8192 / row_bytes + 2));
+    if (rows <= 0) return;
+    std::vector<float> noise(std::size_t(rows) * std::size_t(w.width) * std::size_t(w.channels));
+    std::uint32_t state = 12345u;
+    for (float& v : noise) {
+      state = state * 1664525u + 1013904223u;
+      v = float(state >> 8) / 16777216.0f;
+    }
+    out.write_scanlines(spec.y + y, spec.y + y + rows, spec.z, OIIO::TypeDesc::FLOAT, noise.data());
+    out.geterror();
+  }
+
   // The rows in strips, as ImageOutput::write_image writes them in chunks (each a multiple
   // of a TIFF's rows per strip, so a TIFF takes the same path and gets the same strips; PNG
   // and OpenEXR encode row by row, so the split does not change their bytes either), with
-  // keep_going asked before each strip. `stopped`: keep_going said no.
+  // keep_going asked before each strip. `stopped`: keep_going said no, before row `y`.
   static bool write_strips(OIIO::ImageOutput& out, const WriteSpec& w, const float* pixels,
-                           const std::function<bool()>& keep_going, bool& stopped) {
+                           const std::function<bool()>& keep_going, bool& stopped, int& y) {
     const OIIO::ImageSpec& spec = out.spec();
     const int rps = std::max(1, spec.get_int_attribute("tiff:RowsPerStrip", 64));
     const int strip = (kWriteStripRows + rps - 1) / rps * rps;
     const std::size_t row_floats = std::size_t(w.width) * std::size_t(w.channels);
-    for (int y = 0; y < w.height; y += strip) {
+    for (y = 0; y < w.height; y += strip) {
       if (keep_going && !keep_going()) {
         stopped = true;
         return false;
