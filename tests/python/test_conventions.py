@@ -175,39 +175,82 @@ def test_breeze_and_soften_report_progress_and_stop_on_request(breeze_pattern):
         chiaro.soften(breeze_pattern, progress=lambda f, m: True)
 
 
+# Ctrl-C through a subprocess (issue 28, Python item 2). The child sends SIGINT to itself
+# from a thread (the long call runs without the GIL), so it knows when the signal came on
+# its own clock, and reports what happened. Nothing here is a bare wall-clock bound, which
+# a loaded machine would break: the progress reports after the signal are counted (a call
+# stops within one unit of work), and the time from the signal to the KeyboardInterrupt is
+# compared with the call's own time, measured in the same child under the same load.
 CTRL_C_CHILD = r"""
-import sys, time, chiaro
-opt = chiaro.PatternOptimizer(width=128, seed=2, max_iterations=300)
+import os, signal, sys, threading, time, chiaro
+kind, at = sys.argv[1], float(sys.argv[2])
+opt = chiaro.PatternOptimizer(width=128, seed=2, max_iterations=40)
 opt.run()
-b = chiaro.Breeze(opt.pattern(), frames=1500)
+pattern = opt.pattern()
+if kind == "frame":
+    N = 1500
+    b = chiaro.Breeze(pattern, frames=N)
+    def call(progress):
+        b.frame(N, progress=progress)
+else:
+    def call(progress):
+        chiaro.soften(pattern, width=1024, height=1024, progress=progress)
+reports = []  # (time, fraction) of every progress report
+sent = [None]
 def progress(f, m):
-    if f > 0 and progress.first:
-        progress.first = False
-        print("ready", time.monotonic(), flush=True)
-progress.first = True
+    reports.append((time.monotonic(), f))
+    if sent[0] is None and f >= at:
+        go.set()  # the thread sends SIGINT (the call goes on meanwhile, without the GIL)
+def interrupt():
+    go.wait()
+    sent[0] = time.monotonic()
+    os.kill(os.getpid(), signal.SIGINT)
+full = None
+if kind == "soften":  # the whole call first: its own time (soften reports three times only)
+    t0 = time.monotonic()
+    call(lambda f, m: None)
+    full = time.monotonic() - t0
+go = threading.Event()
+t = threading.Thread(target=interrupt, daemon=True)
+t.start()
+start = time.monotonic()
 try:
-    b.frame(1500, progress=progress)
+    call(progress)
     print("finished", flush=True)
 except KeyboardInterrupt:
-    print("interrupted", b.current_frame, time.monotonic(), flush=True)
+    end = time.monotonic()
+    t.join()
+    after = sum(1 for r in reports if r[0] >= sent[0])
+    before = [r for r in reports if r[0] < sent[0]]
+    if full is None:  # Breeze.frame: its time estimated from the progress before the signal
+        full = (before[-1][0] - start) / before[-1][1]
+    print("interrupted", end - sent[0], full, after, len(reports), b.current_frame if kind == "frame" else 0, flush=True)
 """
 
 
-def test_ctrl_c_stops_breeze_frame_within_a_few_frames(tmp_path):
-    import signal
+def run_ctrl_c_child(kind, at):
     import subprocess
     import sys
-    import time
-    env = dict(os.environ)
-    p = subprocess.Popen([sys.executable, "-c", CTRL_C_CHILD], stdout=subprocess.PIPE, text=True, env=env)
-    assert p.stdout.readline().split()[0] == "ready"
-    sent = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
+    out = subprocess.run([sys.executable, "-c", CTRL_C_CHILD, kind, str(at)], stdout=subprocess.PIPE, text=True,
+                         env=dict(os.environ), timeout=120, check=True).stdout
     words = out.split()
-    assert words[0] == "interrupted", out
-    assert 0 < int(words[1]) < 1500  # stopped in the breeze, before the shot's end
-    assert float(words[2]) - sent < 5.0  # (generous: the module's docs promise 0.5 s)
+    assert words and words[0] == "interrupted", out
+    return float(words[1]), float(words[2]), int(words[3]), int(words[4]), int(words[5])
+
+
+def test_ctrl_c_stops_breeze_frame_within_a_frame():
+    # SIGINT once a tenth of frame(1500) is done (a call of about 2 s).
+    delay, full, after, reports, frame = run_ctrl_c_child("frame", 0.1)
+    assert after <= 2  # stopped within one frame: at most the report of the frame it was in, and one more
+    assert 0 < frame < 1500  # stopped in the breeze, before the shot's end
+    assert delay < 0.25 * full  # ~0.5 s of a 2-s call at most (the module's docs promise 0.5 s)
+
+
+def test_ctrl_c_stops_soften_inside_its_blurs():
+    # SIGINT at the first report (the sharp layers drawn): the blurs poll between passes.
+    delay, full, after, reports, _ = run_ctrl_c_child("soften", 0.01)
+    assert after <= 1 and reports < 3  # stopped inside a layer's blur, not at the end
+    assert delay < 0.25 * full
 
 
 # 7, 9, 15. Messages name the argument and the path given; nothing is accepted silently.
