@@ -115,12 +115,14 @@ TEST(ImageWrite, AJobIsCheckedInBeforeEachStripOfRowsAndStopsTheWrite) {
     written.push_back("polled-" + c.name);
     std::sort(written.begin(), written.end());
 
-    // Cancelled at the third check-in: two strips were encoded, the rest is not.
+    // Cancelled at the third check-in: two strips were encoded, the rest is not; the image
+    // libraries say nothing about the unfinished file (libpng would: "No IDATs written").
     const std::string stopped = dir.file("stopped-" + c.name);
     polls = 0;
     job.poll = [&] {
       if (++polls == 3) token.request();
     };
+    ::testing::internal::CaptureStderr();
     try {
       write_image(stopped, img, c.depth, job);
       ADD_FAILURE() << "a cancelled write returned";
@@ -135,6 +137,7 @@ TEST(ImageWrite, AJobIsCheckedInBeforeEachStripOfRowsAndStopsTheWrite) {
     write_image(stopped, gradient(5, 5, 1), c.depth);
     const std::string before = test::read_file(stopped);
     EXPECT_THROW(write_image(stopped, img, c.depth, job), Error);
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
     EXPECT_EQ(test::read_file(stopped), before);
     std::filesystem::remove(stopped);
 
