@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <toml++/toml.h>
 
@@ -136,7 +137,7 @@ int soften(const SoftenOptions& o) {
   if (o.reassign) {
     for (ShapeInstance& s : instances) s.layer = s.colour = -1;
   }
-  FileSet files;  // the mask, its layers and the updated pattern: all or none
+  std::optional<FileSet> files(std::in_place);  // the mask, its layers and the updated pattern: all or none
   ExecutionContext context(o.threads, ProcessThreads::Limit);
   // Ctrl-C / SIGTERM: the transforms stop within a row, the writing within a strip of rows
   // (write_image with the job), and nothing is written (a soft mask is one result: there is
@@ -144,22 +145,23 @@ int soften(const SoftenOptions& o) {
   install_interrupt_handlers();
   const Job job = interrupt_job();
   const auto interrupted = [&] {
+    files.reset();  // the staged files first: a folder made for --layers-out is then empty again
     if (made_layers_out) std::filesystem::remove(o.layers_out, ec);  // only if still empty
     std::fprintf(stderr, "soften: interrupted; nothing was written\n");
     return int(kInterrupted);
   };
   try {
-    render_soft_outputs(params, pattern, instances, w, h, context, o.output, o.mask_depth, o.layers_out, files, job);
+    render_soft_outputs(params, pattern, instances, w, h, context, o.output, o.mask_depth, o.layers_out, *files, job);
     if (o.update) {  // record the layers and colours in the pattern file
       pattern.instances = instances;
-      files.stage(o.pattern, [&](const std::string& tmp) { save_pattern(tmp, pattern); });
+      files->stage(o.pattern, [&](const std::string& tmp) { save_pattern(tmp, pattern); });
     }
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::Interrupted) return interrupted();
     throw;
   }
   if (job.cancelled()) return interrupted();  // during the writing: the staged files are removed
-  files.commit();
+  files->commit();
   if (!o.quiet) {
     std::fprintf(stderr, "soften: %zu instances in %zu layer(s), %dx%d -> %s\n", instances.size(), params.layers.size(), w,
                  h, o.output.c_str());
