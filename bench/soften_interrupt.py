@@ -10,7 +10,9 @@ at 40% of that time; prints the seconds from the signal to the KeyboardInterrupt
 0.5 s). With --cli CHIARO: the same for `CHIARO soften p.json --size SxS -o out.png` (audit
 item 6), the signal at 20, 40, 60, 80 and 95% of a whole run (the last ones fall in the
 PNG's writing); prints the seconds from the signal to the exit, its status (130) and
-whether the folder is left as it was.
+whether the folder is left as it was. Then (the writing's own rows, which a loaded machine's
+timing cannot aim at) SIGINT 0, 100 and 250 ms after the PNG's temporary file appears, i.e.
+inside its encoding.
 """
 import os
 import signal
@@ -57,6 +59,20 @@ def cli_rounds(path, size, tmp):
         for f in os.listdir(out):
             os.remove(os.path.join(out, f))
     print("CLI %d²: a whole soften %.2f s; SIGINT at %s" % (size, full, "; ".join(rows)), flush=True)
+    rows = []
+    for after in [0.0, 0.1, 0.25]:
+        p = subprocess.Popen(cmd)
+        while p.poll() is None and not any(".tmp-" in f for f in os.listdir(out)):
+            time.sleep(0.002)
+        time.sleep(after)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        rc = p.wait()
+        rows.append("+%.0f ms: %.3f s, exit %d, %s" % (1000 * after, time.monotonic() - sent, rc,
+                                                      "nothing left" if not os.listdir(out) else "left %s" % os.listdir(out)))
+        for f in os.listdir(out):
+            os.remove(os.path.join(out, f))
+    print("CLI %d²: SIGINT after the PNG's temporary file appears (in its writing) %s" % (size, "; ".join(rows)), flush=True)
 
 
 with tempfile.TemporaryDirectory() as tmp:
