@@ -13,7 +13,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <new>
@@ -272,7 +274,8 @@ class OiioBackend final : public Backend {
     return std::make_unique<OiioReader>(std::move(in), channels);
   }
 
-  bool write(const std::string& path, const WriteSpec& w, const float* pixels, std::string& error) override {
+  bool write(const std::string& path, const WriteSpec& w, const float* pixels, const std::function<bool()>& keep_going,
+             std::string& error) override {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) {
       error = take_global_error("no writer for this extension");
@@ -290,11 +293,62 @@ class OiioBackend final : public Backend {
     if (w.png_compression_level >= 0) spec.attribute("png:compressionLevel", w.png_compression_level);
     if (w.exposure_time > 0.0) spec.attribute("ExposureTime", float(w.exposure_time));
     // Integer formats: OpenImageIO clamps the float -> integer conversion to [0,1].
-    const bool ok = out->open(path, spec) && out->write_image(OIIO::TypeDesc::FLOAT, pixels);
+    bool stopped = false;
+    int next_row = 0;
+    const bool ok = out->open(path, spec) && write_strips(*out, w, pixels, keep_going, stopped, next_row);
+    if (stopped && std::string(out->format_name()) == "png") give_libpng_an_idat(*out, w, next_row);
     const bool closed = out->close();
+    if (stopped) {
+      out->geterror();  // nothing left for OpenImageIO to report by itself
+      error.clear();
+      return false;
+    }
     if (ok && closed) return true;
     error = take_error(*out, "the image library reported no reason");
     return false;
+  }
+
+  // A PNG stopped before its first IDAT chunk makes libpng print "libpng error: No IDATs
+  // written into file" on stderr when OpenImageIO closes it. The file is removed anyway:
+  // a few rows of incompressible noise (more than libpng's 8-KiB compression buffer) give
+  // it one (or the last row does, finishing the stream), so a Ctrl-C is silent. `y`: the
+  // next row to write. Errors are ignored (the write is being abandoned).
+  static void give_libpng_an_idat(OIIO::ImageOutput& out, const WriteSpec& w, int y) {
+    const OIIO::ImageSpec& spec = out.spec();
+    const std::size_t row_bytes = std::max<std::size_t>(1, spec.scanline_bytes(true));
+    const int rows = int(std::min<std::size_t>(std::size_t(w.height - y), 2 * 8192 / row_bytes + 2));
+    if (rows <= 0) return;
+    std::vector<float> noise(std::size_t(rows) * std::size_t(w.width) * std::size_t(w.channels));
+    std::uint32_t state = 12345u;
+    for (float& v : noise) {
+      state = state * 1664525u + 1013904223u;
+      v = float(state >> 8) / 16777216.0f;
+    }
+    out.write_scanlines(spec.y + y, spec.y + y + rows, spec.z, OIIO::TypeDesc::FLOAT, noise.data());
+    out.geterror();
+  }
+
+  // The rows in strips, as ImageOutput::write_image writes them in chunks (each a multiple
+  // of a TIFF's rows per strip, so a TIFF takes the same path and gets the same strips; PNG
+  // and OpenEXR encode row by row, so the split does not change their bytes either), with
+  // keep_going asked before each strip. `stopped`: keep_going said no, before row `y`.
+  static bool write_strips(OIIO::ImageOutput& out, const WriteSpec& w, const float* pixels,
+                           const std::function<bool()>& keep_going, bool& stopped, int& y) {
+    const OIIO::ImageSpec& spec = out.spec();
+    const int rps = std::max(1, spec.get_int_attribute("tiff:RowsPerStrip", 64));
+    const int strip = (kWriteStripRows + rps - 1) / rps * rps;
+    const std::size_t row_floats = std::size_t(w.width) * std::size_t(w.channels);
+    for (y = 0; y < w.height; y += strip) {
+      if (keep_going && !keep_going()) {
+        stopped = true;
+        return false;
+      }
+      const int end = std::min(y + strip, w.height);
+      if (!out.write_scanlines(spec.y + y, spec.y + end, spec.z, OIIO::TypeDesc::FLOAT, pixels + std::size_t(y) * row_floats)) {
+        return false;
+      }
+    }
+    return true;
   }
 
   bool resize(const float* src, int w, int h, int channels, float* dst, int dst_w, int dst_h, int y0, int y1,
