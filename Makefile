@@ -120,13 +120,14 @@ DOCS_PARTS ?=
 docs-images: setup-blender build
 	/usr/bin/python3 tools/docs_images.py $(BUILD) $(DOCS_PARTS)
 
-# The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
+# The same tests under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run), less
+# the studio's and those labelled "slow" (over ~4 s under ASan: tests/slow_tests.cmake).
 check-asan: setup
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
 	  -DCHIARO_SANITIZE=ON -DCHIARO_BUILD_BENCH=OFF -DCHIARO_PYTHON=OFF -DCHIARO_STUDIO=OFF
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp:print_suppressions=0 \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE studio
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE "studio|slow"
 
 # libFuzzer targets for every reader (tests/fuzz/README.md), under ASan + UBSan, each run
 # for FUZZ_SECONDS; fails on a crash, a hang (> 10 s an input), a leak or a memory blow-up.

@@ -70,6 +70,9 @@ target_compile_definitions(chiaro_tests PRIVATE
   CHIARO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(chiaro_tests chiaro)
 gtest_discover_tests(chiaro_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# Label "slow" on the tests named in slow_tests.cmake (over ~4 s under ASan): make check runs
+# them, make check-asan leaves them out. ctest reads the file after the discovered tests.
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/slow_tests.cmake)
 
 # The installed package, used by an external project (tests/find_package/run.cmake). Release
 # builds only: a sanitizer build's static libraries need the sanitizer runtime to link.
