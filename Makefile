@@ -130,7 +130,7 @@ check-asan: setup
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -LE "studio|slow"
 
 # libFuzzer targets for every reader (tests/fuzz/README.md), under ASan + UBSan, each run
-# for FUZZ_SECONDS; fails on a crash, a hang (> 10 s an input), a leak or a memory blow-up.
+# for FUZZ_SECONDS, JOBS targets at a time; fails on a crash, a hang (> 10 s an input), a leak or a memory blow-up.
 setup-fuzz: setup
 	$(call apt_install,$(FUZZ_PACKAGES))
 
@@ -141,7 +141,7 @@ fuzz-build: setup-fuzz
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 
 fuzz: fuzz-build
-	FUZZ_SEED=$(FUZZ_SEED) tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+	FUZZ_SEED=$(FUZZ_SEED) FUZZ_JOBS=$(JOBS) tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 bench: build
 	$(BUILD)/bin/pattern_bench
