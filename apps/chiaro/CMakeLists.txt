@@ -8,3 +8,16 @@ target_include_directories(chiaro_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(chiaro main.cpp)
 target_link_libraries(chiaro PRIVATE chiaro_cli chiaro_warnings)
 set_target_properties(chiaro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Each command's file includes CLI11 (header-only in Debian's 2.1), whose validators and the
+# code behind them every translation unit compiles anew (~8 CPU-s each at -O3): a unity build
+# compiles the commands in two batches instead. On by default where no compiler launcher
+# (ccache) is set, as in CI; with ccache an edit would rebuild a whole batch, so it is off.
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(_chiaro_cli_unity OFF)
+else()
+  set(_chiaro_cli_unity ON)
+endif()
+option(CHIARO_CLI_UNITY_BUILD "Compile the chiaro program's commands as a unity build (two batches)" ${_chiaro_cli_unity})
+if(CHIARO_CLI_UNITY_BUILD)
+  set_target_properties(chiaro_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+endif()
