@@ -4,7 +4,9 @@
 // breeze advanced one step + the soft mask rendered (masks only), and the same plus the
 // frame written as an 8-bit PNG (end to end). The same at 4096^2 with 3600 instances (what
 // a default pattern has at any size since cell_size, issue 26; targets there: >= 2 masks/s,
-// >= 1 frame/s to PNG): --benchmark_filter=4096.
+// >= 1 frame/s to PNG): --benchmark_filter=4096. MasksReused: the masks rendered into one
+// SoftMask (Softener::render_into, no allocation per frame), as a host that keeps its
+// frame's buffer gets them.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -38,7 +40,7 @@ struct Scene {
   }
 };
 
-void run(benchmark::State& state, bool png, int size = 1024, int instances = 1000) {
+void run(benchmark::State& state, bool png, int size = 1024, int instances = 1000, bool reuse = false) {
   Scene scene(instances);
   ExecutionContext context(int(state.range(0)));
   BreezeMotion breeze(scene.base, 1.0, scene.motion, 1);
@@ -46,9 +48,14 @@ void run(benchmark::State& state, bool png, int size = 1024, int instances = 100
   const std::vector<ElementalShape> shapes{builtin_leaf()};
   const auto dir = std::filesystem::temp_directory_path() / "chiaro-animate-bench";
   std::filesystem::create_directories(dir);
+  SoftMask m;
   for (auto _ : state) {
     breeze.advance();
-    const SoftMask m = softener.render(shapes, breeze.instances(), 0.04);
+    if (reuse) {
+      softener.render_into(m, shapes, breeze.instances(), 0.04);
+    } else {
+      m = softener.render(shapes, breeze.instances(), 0.04);
+    }
     if (png) write_image((dir / "frame.png").string(), m.mask);
     benchmark::DoNotOptimize(m.mask.pixels.data());
   }
@@ -60,6 +67,7 @@ void BM_AnimateMasks1024(benchmark::State& state) { run(state, false); }
 void BM_AnimateToPng1024(benchmark::State& state) { run(state, true); }
 void BM_AnimateMasks4096(benchmark::State& state) { run(state, false, 4096, 3600); }
 void BM_AnimateToPng4096(benchmark::State& state) { run(state, true, 4096, 3600); }
+void BM_AnimateMasksReused4096(benchmark::State& state) { run(state, false, 4096, 3600, true); }
 
 }  // namespace
 
@@ -67,5 +75,6 @@ BENCHMARK(BM_AnimateMasks1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTi
 BENCHMARK(BM_AnimateToPng1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimateMasks4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimateToPng4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AnimateMasksReused4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -76,7 +76,12 @@ struct Convolver::Impl {
   ThreadPool& pool;
   FloatBuffer real;      // ph rows of rstride floats
   FloatBuffer spectrum;  // ph rows of cstride complex values (interleaved floats)
-  std::vector<std::complex<float>> kernel_spectrum;  // ph * cw, scaled by 1 / (pw * ph)
+  // The kernel's spectrum scaled by 1 / (pw * ph), by blocks of kColumnBlock columns (as
+  // columns_product reads it): bin (x, y) at kernel_index(x, y).
+  std::vector<std::complex<float>> kernel_spectrum;
+  std::size_t kernel_index(int x, int y) const {
+    return (std::size_t(x / kColumnBlock) * std::size_t(ph) + std::size_t(y)) * kColumnBlock + std::size_t(x % kColumnBlock);
+  }
   fftwf_plan row_forward = nullptr, row_inverse = nullptr;
   fftwf_plan col_forward = nullptr, col_inverse = nullptr;            // kColumnBlock columns
   fftwf_plan col_forward_tail = nullptr, col_inverse_tail = nullptr;  // the remaining columns
@@ -113,10 +118,11 @@ struct Convolver::Impl {
       }
     }
     forward(job);
-    kernel_spectrum.resize(std::size_t(ph) * cw);
+    const std::size_t blocks = std::size_t(cw + kColumnBlock - 1) / kColumnBlock;
+    kernel_spectrum.assign(blocks * kColumnBlock * std::size_t(ph), 0.0f);
     const float scale = 1.0f / (float(pw) * float(ph));
     for (int y = 0; y < ph; ++y)
-      for (int x = 0; x < cw; ++x) kernel_spectrum[std::size_t(y) * cw + x] = bin(x, y) * scale;
+      for (int x = 0; x < cw; ++x) kernel_spectrum[kernel_index(x, y)] = bin(x, y) * scale;
   }
 
   ~Impl() {
@@ -199,38 +205,57 @@ struct Convolver::Impl {
     job.check_in("soften");
   }
 
-  void convolve(const float* in, float* out, const Job& job) {
+  // The forward column transforms, the product with the kernel's spectrum and the inverse
+  // column transforms, one block of columns at a time while it is in cache: each value
+  // goes through the same plans and the same product as in three separate passes.
+  void columns_product(const Job& job) {
+    const int blocks = (cw + kColumnBlock - 1) / kColumnBlock;
+    split(blocks, job, [&](int b) {
+      fftwf_complex* p = spec_row(0) + std::size_t(b) * kColumnBlock;
+      const bool partial = (b + 1) * kColumnBlock > cw;
+      fftwf_execute_dft(partial ? col_forward_tail : col_forward, p, p);
+      const int x0 = b * kColumnBlock, x1 = std::min(cw, x0 + kColumnBlock);
+      for (int y = 0; y < ph; ++y) {
+        std::complex<float>* sp = reinterpret_cast<std::complex<float>*>(spec_row(y)) + x0;
+        const std::complex<float>* k = &kernel_spectrum[kernel_index(x0, y)];
+        for (int x = 0; x < x1 - x0; ++x) sp[x] *= k[x];
+      }
+      fftwf_execute_dft(partial ? col_inverse_tail : col_inverse, p, p);
+    });
+  }
+
+  void convolve(const Convolver::RowLoad& load, const Convolver::RowStore& store, const Job& job) {
     job.throw_if_cancelled("soften");
+    // The padded rows and their row transforms in one pass; a row of zeros (beyond the
+    // image and its mirrored margin) has a spectrum of zeros, set without a transform.
     split(ph, job, [&](int y) {
-      float* r = real.p + std::size_t(y) * rstride;
       const int sy = src_row[std::size_t(y)];
       if (sy < 0) {
-        std::fill(r, r + rstride, 0.0f);
+        float* sp = reinterpret_cast<float*>(spec_row(y));
+        std::fill(sp, sp + 2 * std::size_t(cw), 0.0f);
         return;
       }
-      const float* src = in + std::size_t(sy) * w;
-      std::copy(src, src + w, r);
+      float* r = real.p + std::size_t(y) * rstride;
+      load(sy, r);
       std::fill(r + w, r + rstride, 0.0f);
       if (edges == EdgeMode::Mirror) {
         for (int x = w; x < pw; ++x) {
           const int sx = src_col[std::size_t(x)];
-          if (sx >= 0) r[x] = src[sx];
+          if (sx >= 0) r[x] = r[sx];
         }
       }
+      fftwf_execute_dft_r2c(row_forward, r, spec_row(y));
     });
     job.check_in("soften");
-    forward(job);
-    split(ph, job, [&](int y) {
-      std::complex<float>* sp = reinterpret_cast<std::complex<float>*>(spec_row(y));
-      const std::complex<float>* k = &kernel_spectrum[std::size_t(y) * cw];
-      for (int x = 0; x < cw; ++x) sp[x] *= k[x];
-    });
+    columns_product(job);
     job.check_in("soften");
-    inverse(job);
+    // Only the rows of the image are transformed back (the padding's are not read).
     split(h, job, [&](int y) {
-      const float* r = real.p + std::size_t(y) * rstride;
-      std::copy(r, r + w, out + std::size_t(y) * w);
+      float* r = real.p + std::size_t(y) * rstride;
+      fftwf_execute_dft_c2r(row_inverse, spec_row(y), r);
+      store(y, r);
     });
+    job.check_in("soften");
   }
 };
 
@@ -267,7 +292,15 @@ EdgeMode Convolver::edges() const { return impl_->edges; }
 
 Convolver::~Convolver() = default;
 
-void Convolver::convolve(const float* in, float* out, const Job& job) { impl_->convolve(in, out, job); }
+void Convolver::convolve(const float* in, float* out, const Job& job) {
+  const int w = impl_->w;
+  impl_->convolve([&](int y, float* row) { std::copy(in + std::size_t(y) * w, in + std::size_t(y + 1) * w, row); },
+                  [&](int y, const float* row) { std::copy(row, row + w, out + std::size_t(y) * w); }, job);
+}
+
+void Convolver::convolve_rows(const RowLoad& load, const RowStore& store, const Job& job) {
+  impl_->convolve(load, store, job);
+}
 
 Image Convolver::convolve(const Image& image, const Job& job) {
   CHIARO_CHECK(image.width == impl_->w && image.height == impl_->h);
@@ -275,7 +308,7 @@ Image Convolver::convolve(const Image& image, const Job& job) {
   std::vector<float> plane(std::size_t(image.width) * image.height);
   for (int c = 0; c < image.channels; ++c) {
     for (std::size_t i = 0; i < plane.size(); ++i) plane[i] = image.pixels[i * image.channels + c];
-    impl_->convolve(plane.data(), plane.data(), job);
+    convolve(plane.data(), plane.data(), job);
     for (std::size_t i = 0; i < plane.size(); ++i) out.pixels[i * image.channels + c] = plane[i];
   }
   return out;

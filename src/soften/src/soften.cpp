@@ -17,15 +17,6 @@ namespace {
 // Rng stream of the palette colours (the layers' is kLayerStream, pattern/soft_layers.h).
 constexpr std::uint64_t kColourStream = 0x50F7EC0104ULL;
 
-// f(begin, end) over [0, n) in blocks on the pool: for elementwise work, whose values do
-// not depend on the split.
-template <class F>
-void for_blocks(ThreadPool& pool, std::size_t n, F&& f) {
-  constexpr std::size_t kBlock = std::size_t(1) << 16;
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  pool.parallel_for(blocks, [&](std::size_t b, int) { f(b * kBlock, std::min(n, (b + 1) * kBlock)); });
-}
-
 }  // namespace
 
 void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const SoftenParams& params, std::uint64_t seed) {
@@ -134,28 +125,47 @@ Softener::~Softener() = default;
 
 SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                           double shape_size, bool keep_layers, const Job& job) {
+  SoftMask out;
+  render_into(out, shapes, instances, shape_size, keep_layers, job);
+  return out;
+}
+
+void Softener::render_into(SoftMask& out, const std::vector<ElementalShape>& shapes,
+                           const std::vector<ShapeInstance>& instances, double shape_size, bool keep_layers,
+                           const Job& job) {
   job.throw_if_cancelled("soften");
   if (convolvers_.size() != params_.layers.size()) throw Error("soften: the last set_params failed");
   const PlaneFrame frame{width_, height_, shape_size, params_.tile};  // tile: instances wrap across the edges
   const int channels = params_.colour() ? 3 : 1;
   const std::size_t n = std::size_t(width_) * height_;
-  SoftMask out;
-  out.mask = Image(width_, height_, channels, 1.0f);
-  const Rgb bg = params_.colour() ? params_.background : Rgb{1.0f, 1.0f, 1.0f};
-  plane_.resize(n);
   const std::size_t layers = params_.layers.size();
+  // Every value is written by the first layer (1 * v = v: the same bytes as a mask of ones
+  // multiplied), then multiplied by the others': a mask of this size is reused as it is.
+  out.sharp.clear();
+  out.soft.clear();
+  if (layers == 0) {
+    out.mask = Image(width_, height_, channels, 1.0f);
+  } else if (out.mask.width != width_ || out.mask.height != height_ || out.mask.channels != channels ||
+             out.mask.pixels.size() != n * std::size_t(channels)) {
+    out.mask = Image(width_, height_, channels);
+  }
+  out.mask.channel_names.clear();
+  const Rgb bg = params_.colour() ? params_.background : Rgb{1.0f, 1.0f, 1.0f};
   // 1. Each layer's instances and its sharp coverage, the layers rendered in parallel
-  //    (each by one thread: the same bytes for any pool).
+  //    (each by one thread: the same bytes for any pool). A layer's counts are left at zero
+  //    by its blur (below), so they are cleared here only after a render that stopped.
   layer_instances_.assign(layers, {});
   for (const ShapeInstance& s : instances) {
     if (s.layer >= 0 && s.layer < int(layers)) layer_instances_[std::size_t(s.layer)].push_back(s);
   }
   layer_counts_.resize(layers);
+  layer_counts_zero_.resize(layers, 0);
   layer_ids_.resize(layers);
   layer_scratch_.resize(layers);
   pool_.parallel_for(layers, [&](std::size_t l, int) {
     if (channels == 1) {
-      layer_counts_[l].assign(n, 0);
+      if (!layer_counts_zero_[l] || layer_counts_[l].size() != n) layer_counts_[l].assign(n, 0);
+      layer_counts_zero_[l] = 0;
       for (const ShapeInstance& s : layer_instances_[l]) {
         if (job.cancelled()) break;
         rasterize_instance(shapes.at(s.shape), s, frame, +1, layer_counts_[l].data(), nullptr, layer_scratch_[l]);
@@ -167,9 +177,12 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
   job.check_in("soften");
   // 2. Blur each layer (background + kernel * (sharp - background)) and multiply. Beyond
   //    the frame the convolver sees the layer mirrored (edge "mirror"), the background
-  //    (sharp - background = 0: "open") or the opposite edge (tile).
+  //    (sharp - background = 0: "open") or the opposite edge (tile). The sharp layer is
+  //    made a row at a time as the convolver reads it, and the blurred one multiplied into
+  //    the mask as it comes out (no planes between).
   const double units = double(layers * std::size_t(channels)) + 1.0;  // + the sharp layers
   job.report(1.0 / units, "sharp layers");
+  const int w = width_;
   for (std::size_t l = 0; l < layers; ++l) {
     const auto& mine = layer_instances_[l];
     Image sharp, soft;
@@ -177,31 +190,38 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
       sharp = Image(width_, height_, channels);
       soft = Image(width_, height_, channels);
     }
+    std::uint16_t* counts = channels == 1 ? layer_counts_[l].data() : nullptr;
     for (int c = 0; c < channels; ++c) {
       job.check_in("soften");
       const float b = bg[std::size_t(c)];
-      for_blocks(pool_, n, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-          float v;
-          if (channels == 1) {
-            v = layer_counts_[l][i] ? 0.0f : 1.0f;
-          } else {
-            const std::int32_t id = layer_ids_[l][i];
-            v = id < 0 ? b : params_.palette[std::size_t(std::max(0, mine[std::size_t(id)].colour))][std::size_t(c)];
-          }
-          if (keep_layers) sharp.pixels[i * channels + c] = v;
-          plane_[i] = v - b;
-        }
-      });
-      convolvers_[l]->convolve(plane_.data(), plane_.data(), job);
+      const auto sharp_value = [&](std::size_t i) {
+        if (channels == 1) return counts[i] ? 0.0f : 1.0f;
+        const std::int32_t id = layer_ids_[l][i];
+        return id < 0 ? b : params_.palette[std::size_t(std::max(0, mine[std::size_t(id)].colour))][std::size_t(c)];
+      };
       float* mask = out.mask.pixels.data();
-      for_blocks(pool_, n, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-          const float v = std::clamp(plane_[i] + b, 0.0f, 1.0f);  // FFT round-off only
-          if (keep_layers) soft.pixels[i * channels + c] = v;
-          mask[i * channels + c] *= v;
-        }
-      });
+      const bool first = l == 0;
+      convolvers_[l]->convolve_rows(
+          [&](int y, float* row) {
+            const std::size_t i0 = std::size_t(y) * std::size_t(w);
+            for (int x = 0; x < w; ++x) row[x] = sharp_value(i0 + std::size_t(x)) - b;
+          },
+          [&](int y, const float* row) {
+            const std::size_t i0 = std::size_t(y) * std::size_t(w);
+            for (int x = 0; x < w; ++x) {
+              const std::size_t i = i0 + std::size_t(x);
+              const float v = std::clamp(row[x] + b, 0.0f, 1.0f);  // FFT round-off only
+              if (keep_layers) {
+                sharp.pixels[i * channels + c] = sharp_value(i);
+                soft.pixels[i * channels + c] = v;
+              }
+              float& m = mask[i * channels + c];
+              m = first ? v : m * v;
+            }
+            if (counts) std::fill(counts + i0, counts + i0 + std::size_t(w), std::uint16_t(0));
+          },
+          job);
+      if (counts) layer_counts_zero_[l] = 1;
       const std::string message = "layer " + std::to_string(l + 1) + "/" + std::to_string(layers);
       job.report(double(l * std::size_t(channels) + std::size_t(c) + 2) / units, message);
     }
@@ -210,7 +230,6 @@ SoftMask Softener::render(const std::vector<ElementalShape>& shapes, const std::
       out.soft.push_back(std::move(soft));
     }
   }
-  return out;
 }
 
 }  // namespace chiaro

@@ -16,6 +16,7 @@
 // convolve() may not be called concurrently on one Convolver.
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include "chiaro/core/context.h"
@@ -48,8 +49,18 @@ class Convolver {
   /// `job` is polled before each row and block of columns of the transforms: a cancellation
   /// throws Error(ErrorKind::Interrupted) within one row's transform, `out` then holds no
   /// result and the Convolver stays usable. job.check_in (Job::poll) is called on the
-  /// calling thread after each pass (copy, rows, columns, product, columns, rows).
+  /// calling thread after each pass (the rows in and forward; the columns forward, times
+  /// the kernel and back, a block of columns at a time; the rows back and out).
   void convolve(const float* in, float* out, const Job& job = {});
+  /// Writes row y (0 <= y < height) of the input: width floats.
+  using RowLoad = std::function<void(int y, float* row)>;
+  /// Takes row y of the result: width floats.
+  using RowStore = std::function<void(int y, const float* row)>;
+  /// The same bytes as convolve(), the input given and the result taken a row at a time
+  /// (so a caller makes its input and uses the result without planes of its own). `load`
+  /// may be called more than once for a row (the mirrored margin) and, like `store`, from
+  /// the pool's threads at once for different rows; every load comes before any store.
+  void convolve_rows(const RowLoad& load, const RowStore& store, const Job& job = {});
   /// Convolves every channel of an image of this size.
   Image convolve(const Image& image, const Job& job = {});
 

@@ -81,6 +81,11 @@ class Softener {
   /// transform (a mask with some layers missing is no result); the Softener stays usable.
   SoftMask render(const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
                   double shape_size, bool keep_layers = false, const Job& job = {});
+  /// The same as render(), into `out`: a mask of this size there is overwritten in place
+  /// (no allocation: an animation's frames one after another), anything else replaced. A
+  /// cancellation leaves `out.mask` holding no result.
+  void render_into(SoftMask& out, const std::vector<ElementalShape>& shapes, const std::vector<ShapeInstance>& instances,
+                   double shape_size, bool keep_layers = false, const Job& job = {});
 
   const SoftenParams& params() const { return params_; }
   int width() const { return width_; }
@@ -100,9 +105,9 @@ class Softener {
   // Scratch reused between renders (frames of an animation).
   std::vector<std::vector<ShapeInstance>> layer_instances_;
   std::vector<std::vector<std::uint16_t>> layer_counts_;
+  std::vector<char> layer_counts_zero_;  // whether a layer's counts are all 0 (left so by its blur)
   std::vector<std::vector<std::int32_t>> layer_ids_;
   std::vector<std::vector<float>> layer_scratch_;
-  std::vector<float> plane_;
 };
 
 }  // namespace chiaro
