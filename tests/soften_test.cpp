@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <numeric>
@@ -383,6 +384,58 @@ TEST(Soften, SameSeedSameBytesAnyThreads) {
   const Image ma = Softener(p, 200, 150, one).render({builtin_leaf()}, a, 0.04).mask;
   const Image mb = Softener(p, 200, 150, two).render({builtin_leaf()}, b, 0.04).mask;
   EXPECT_EQ(ma.pixels, mb.pixels);
+}
+
+// Issue 26: a mask rendered into again (render_into, the counts left at zero by the last
+// blur) is the same bytes as a fresh render, frame after frame, grey and colour, with the
+// layers kept or not.
+TEST(Soften, RenderingIntoAKeptMaskGivesTheBytesOfAFreshRender) {
+  chiaro::ExecutionContext pool(2);
+  SoftenParams grey = two_layers(), colour = two_layers();
+  colour.palette = {{0.2f, 0.5f, 0.1f}, {0.9f, 0.8f, 0.2f}};
+  for (const SoftenParams& p : {grey, colour}) {
+    Softener kept(p, 90, 70, pool), fresh(p, 90, 70, pool);
+    SoftMask into;
+    for (std::uint64_t frame = 0; frame < 3; ++frame) {
+      auto inst = scattered(150, 20 + frame);
+      assign_layers_and_colours(inst, p, 3);
+      const bool layers = frame == 1;
+      kept.render_into(into, {builtin_leaf()}, inst, 0.06, layers);
+      const SoftMask expected = fresh.render({builtin_leaf()}, inst, 0.06, layers);
+      EXPECT_EQ(into.mask.pixels, expected.mask.pixels) << frame;
+      ASSERT_EQ(into.sharp.size(), expected.sharp.size());
+      for (std::size_t l = 0; l < into.sharp.size(); ++l) {
+        EXPECT_EQ(into.sharp[l].pixels, expected.sharp[l].pixels);
+        EXPECT_EQ(into.soft[l].pixels, expected.soft[l].pixels);
+      }
+    }
+  }
+}
+
+// convolve_rows gives the bytes of convolve, reading each input row (a mirrored one may be
+// read again) before giving any result row.
+TEST(Convolver, RowByRowGivesTheBytesOfConvolve) {
+  ThreadPool threads(2);
+  const Image in = random_image(45, 31, 1, 9);
+  for (EdgeMode e : {EdgeMode::Mirror, EdgeMode::Zero, EdgeMode::Wrap}) {
+    Convolver conv(45, 31, disk_kernel(7.0), e, threads);
+    const Image expected = conv.convolve(in);
+    Image out(45, 31, 1);
+    std::atomic<int> stores{0};
+    std::atomic<bool> load_after_store{false};
+    conv.convolve_rows(
+        [&](int y, float* row) {
+          if (stores.load() > 0) load_after_store = true;
+          std::copy(in.pixels.begin() + y * 45, in.pixels.begin() + (y + 1) * 45, row);
+        },
+        [&](int y, const float* row) {
+          ++stores;
+          std::copy(row, row + 45, out.pixels.begin() + y * 45);
+        });
+    EXPECT_EQ(out.pixels, expected.pixels);
+    EXPECT_EQ(stores.load(), 31);
+    EXPECT_FALSE(load_after_store.load());
+  }
 }
 
 TEST(Soften, ASoftenerGivenNewParametersRendersAsANewOne) {
