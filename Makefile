@@ -138,7 +138,8 @@ fuzz-build: setup-fuzz
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCHIARO_FUZZ=ON -DCHIARO_SANITIZE=ON \
 	  -DCHIARO_BUILD_TESTS=OFF -DCHIARO_BUILD_BENCH=OFF -DCHIARO_BUILD_APPS=OFF -DCHIARO_PYTHON=OFF
-	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	# Only the targets and what they link (not the studio's or the farm's library).
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 
 fuzz: fuzz-build
 	FUZZ_SEED=$(FUZZ_SEED) FUZZ_JOBS=$(JOBS) tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
