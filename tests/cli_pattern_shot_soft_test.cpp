@@ -14,7 +14,8 @@ using test::run_chiaro;
 
 TEST(CliPatternShotSoft, FitsAGreyPaintingWithTheShotsWeightsThroughItsSoftMask) {
   test::TempDir dir;
-  // No [sun] plane: the plane is framed on the camera (its soften plane_width: the scene's 8).
+  // No [sun] plane: the plane is framed on the camera, and the blur is sized on it (not on the
+  // scene's default plane_width of 8).
   test::write_file(dir.file("scene.toml"), test::scene_toml("", true, 32, 18));
   Image paint(64, 36, 3, 0.0f);  // grey: 0.3 on the left, 0.8 on the right
   for (int y = 0; y < 36; ++y) {
@@ -23,7 +24,7 @@ TEST(CliPatternShotSoft, FitsAGreyPaintingWithTheShotsWeightsThroughItsSoftMask)
     }
   }
   write_image(dir.file("paint.png"), paint);
-  // One layer: a disk of tan(0.53 deg) * 40 * 48 / 8 = 2.2 px.
+  // One layer: a disk of 2 * 40 * tan(0.53 deg / 2) * 48 / (the plane's width) px.
   test::write_file(dir.file("soft.toml"), "[soften]\n[[soften.layer]]\ndistance = 40.0\nshare = 1.0\n");
   auto fit = [&](const std::string& threads) {
     return run_chiaro({"pattern", "-q", "--no-timing", "--max-iterations", "8", "--candidates", "2", "--scene",
@@ -39,6 +40,9 @@ TEST(CliPatternShotSoft, FitsAGreyPaintingWithTheShotsWeightsThroughItsSoftMask)
   EXPECT_TRUE(p.contains("view"));
   ASSERT_EQ(p.at("soften").at("layer").size(), 1u);
   EXPECT_EQ(p.at("soften").at("layer")[0].at("distance"), 40.0);
+  // The soft objective's blur was sized on the recorded plane, and the file records it so.
+  EXPECT_EQ(p.at("soften").at("plane_width").get<double>(), p.at("view").at("width").get<double>());
+  EXPECT_NE(p.at("view").at("width").get<double>(), 8.0);
   // The same bytes at one thread.
   ASSERT_EQ(fit("1").exit_code, 0);
   EXPECT_EQ(test::read_file(dir.file("p.json")), bytes);
@@ -69,6 +73,10 @@ TEST(CliPatternShotSoft, FitsAGreyPaintingWithTheShotsWeightsThroughItsSoftMask)
   const Image t = read_image(dir.file("t.exr"));
   ASSERT_EQ(t.pixels.size(), m.pixels.size());
   for (std::size_t i = 0; i < t.pixels.size(); ++i) ASSERT_NEAR(t.pixels[i], m.pixels[i], 1e-6) << i;
+  // So does soften with the --config alone (its plane_width 8 yields to the recorded plane's).
+  const auto sc = run_chiaro({"soften", dir.file("p.json"), "-q", "--config", dir.file("soft.toml"), "-o", dir.file("u.exr")});
+  ASSERT_EQ(sc.exit_code, 0) << sc.err;
+  EXPECT_EQ(test::read_file(dir.file("u.exr")), test::read_file(dir.file("t.exr")));
   const auto rr = run_chiaro({"render", dir.file("scene.toml"), "-q", "--pattern", dir.file("p.json"), "--mask",
                               dir.file("s.exr"), "-o", dir.file("r.exr")});
   ASSERT_EQ(rr.exit_code, 0) << rr.err;

@@ -154,6 +154,38 @@ TEST(SoftenSetup, RecordedThenConfigThenOverridesThenTheScene) {
       << error_of([&] { soften_setup(b); });
 }
 
+TEST(SoftenSetup, ARecordedPlanesWidthWinsOverTheConfigsAndTheScenes) {
+  Files f;
+  // A shot fit framed on the camera: its "view" is 16.87 wide, the scene's plane 5.
+  const nlohmann::json view = {{"width", 16.87}, {"height", 9.0}};
+  const std::string config = f.config("[soften]\nplane_width = 5.0\n");
+  const toml::table root = parse_config_file(config);
+  SoftenSetupInputs in;
+  in.config = &root;
+  in.config_file = config;
+  in.scene_file = f.scene("plane_width = 5.0");
+  EXPECT_EQ(soften_setup(in).plane_width, 5.0);
+  in.recorded_view = &view;
+  in.recorded_file = "p.json";
+  SoftenParams p = soften_setup(in);
+  EXPECT_EQ(p.plane_width, 16.87);
+  EXPECT_EQ(p.sun_diameter, SoftenParams{}.sun_diameter);  // only the width is the plane's
+  // A pattern without "view" (JSON null) keeps the config's and the scene's.
+  const nlohmann::json none;
+  in.recorded_view = &none;
+  EXPECT_EQ(soften_setup(in).plane_width, 5.0);
+  // The function itself, and its message for a bad width.
+  SoftenParams q;
+  use_recorded_plane(q, view, "p.json");
+  EXPECT_EQ(q.plane_width, 16.87);
+  for (const nlohmann::json& bad : {nlohmann::json{{"width", -2.0}}, nlohmann::json{{"width", "wide"}},
+                                    nlohmann::json{{"height", 1.0}}, nlohmann::json::array()}) {
+    EXPECT_NE(error_of([&] { use_recorded_plane(q, bad, "p.json"); }).find("p.json: view.width must be"), std::string::npos)
+        << bad.dump();
+  }
+  EXPECT_EQ(q.plane_width, 16.87);
+}
+
 TEST(PatternSetup, RecordedThenConfigThenOverrides) {
   Files f;
   // Nothing given: the defaults.

@@ -57,16 +57,19 @@ int animate(const AnimateOptions& o) {
   }
   MotionParams motion;
   const ProjectConfig config = open_project_config(o.config);
+  Pattern pattern = load_pattern(o.pattern);
   SoftenSetupInputs setup = config.soften_inputs();
-  // The scene is the source of the sun's angular diameter and the mask plane's width.
+  // The scene is the source of the sun's angular diameter and the mask plane's width, unless
+  // the pattern records its own plane (a shot fit's).
   setup.scene_file = o.scene;
+  setup.recorded_view = &pattern.view;
+  setup.recorded_file = o.pattern;
   const SoftenParams soften = soften_setup(setup);
   if (config.given()) read_motion_params(*config.table(), config.file, motion);
   if (o.fps > 0) {  // checked by its flag: finite, in (0, 1000]
     motion.fps = o.fps;
     motion.validate();
   }
-  Pattern pattern = load_pattern(o.pattern);
   const auto [w, h] = size_or(o.size, pattern.params.width, pattern.params.height, PatternParams::kMaxSize);
   const int last = motion.shot_length();
   const std::vector<int> frames = parse_frame_spec(o.frames_given ? o.frames : "1-" + std::to_string(last), 1, last, "--frames");

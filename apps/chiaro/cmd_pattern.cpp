@@ -227,6 +227,7 @@ PatternSetup resolve_setup(const PatternOptions& o) {
   if (base) {
     setup.recorded = &base->soften;
     setup.recorded_file = o.continue_from;
+    setup.recorded_view = &base->view;  // a shot fit's plane
   }
   const bool has_soften = (base && !base->soften.is_null()) || (config.given() && config.table()->contains("soften"));
   // The scene is the source of the sun's angular diameter and the mask plane's width.
@@ -470,7 +471,7 @@ int optimize(PatternOptions& o) {
   }
   const std::optional<Pattern>& base = setup.base;
   const PatternParams& params = setup.params;
-  const SoftenParams& soften = setup.soften;
+  SoftenParams soften = setup.soften;  // a shot's plane gives it its width below
   // The guide at the rendering size, and the shapes (a continued pattern's own: embedded).
   const std::string guide_source = base && !o.guide_option->count() ? base->guide.source : o.guide;
   // The memory it needs, refused before any output exists or the optimiser allocates.
@@ -496,6 +497,9 @@ int optimize(PatternOptions& o) {
   std::optional<ShotInputs> shot;
   if (shot_scene) {
     shot = pull_back_shot(o, *shot_source, *shot_scene, params, context);
+    // The mask lies on the shot's plane (framed on the camera unless the scene gives one): the
+    // soft objective's blur, and the [soften] it records, are sized on that plane.
+    use_recorded_plane(soften, shot->view, "--shot");
     if (!o.quiet) {
       std::fprintf(stderr, "pattern: --shot pulled back %zu sunlit samples onto %dx%d texels (%zu unseen: %g at weight %g), "
                    "the plane %s\n", shot->samples, params.width, params.height, shot->maps.unseen,

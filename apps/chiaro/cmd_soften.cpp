@@ -107,6 +107,8 @@ int soften(const SoftenOptions& o) {
     given.overrides_source = "--filter";
   }
   given.scene_file = o.scene;
+  given.recorded_view = &pattern.view;  // a shot fit's plane sizes the blur
+  given.recorded_file = o.pattern;
   SoftenParams params = soften_setup(given);
   if (!pattern.soften.is_null()) {
     // A pattern optimised through the blur (objective "soft") records its [soften]: without
@@ -115,6 +117,7 @@ int soften(const SoftenOptions& o) {
     SoftenSetupInputs record;
     record.recorded = &pattern.soften;
     record.recorded_file = o.pattern;
+    record.recorded_view = &pattern.view;
     const SoftenParams recorded = soften_setup(record);
     if (o.config.empty() && o.scene.empty() && o.filter.empty()) {
       params = recorded;

@@ -18,12 +18,14 @@ namespace chiaro::py_binding {
 namespace {
 
 /// [soften] from an optional TOML file, then keyword arguments (soften_setup); [motion] too
-/// when `motion` is given.
-SoftenParams read_config(const py::object& config, const py::dict& kwargs, const std::string& source,
-                         MotionParams* motion = nullptr) {
+/// when `motion` is given; the pattern's recorded plane (a shot fit's) gives plane_width.
+SoftenParams read_config(const Pattern& pattern, const py::object& config, const py::dict& kwargs,
+                         const std::string& source, MotionParams* motion = nullptr) {
   const ProjectConfig file =
       open_project_config(config.is_none() ? "" : path_arg(config, source + ": config"));
   SoftenSetupInputs setup = file.soften_inputs();
+  setup.recorded_view = &pattern.view;  // a shot fit's plane sizes the blur (as the CLI's)
+  setup.recorded_file = source + ": pattern";
   toml::table given;
   if (!kwargs.empty()) {
     given = kwargs_to_toml(kwargs, "soften", source);
@@ -74,7 +76,7 @@ class Breeze {
          const py::object& context, const py::object& threads, const py::dict& soften, const py::dict& motion) {
     const Pattern p = pattern_of(pattern);
     MotionParams motion_params;
-    const SoftenParams soften_params = read_config(config, soften, "Breeze", &motion_params);
+    const SoftenParams soften_params = read_config(p, config, soften, "Breeze", &motion_params);
     if (!motion.empty()) read_motion_params(kwargs_to_toml(motion, "motion", "Breeze"), "Breeze", motion_params);
     const auto [w, h] = size_of(p, width, height, "Breeze");
     context_ = context_for(context, threads);
@@ -148,7 +150,7 @@ void init_soften(py::module_& m) {
          const py::object& context, const py::object& threads, bool keep_layers, bool reassign,
          const py::object& progress, const py::kwargs& kwargs) -> py::object {
         Pattern p = pattern_of(pattern);
-        const SoftenParams params = read_config(config, kwargs, "soften");
+        const SoftenParams params = read_config(p, config, kwargs, "soften");
         const auto [w, h] = size_of(p, width, height, "soften");
         std::vector<ShapeInstance> instances = p.instances;
         if (reassign) {

@@ -212,6 +212,16 @@ void use_scene_sun_setup(SoftenParams& params, const SunSetup& scene, const toml
   params.validate();
 }
 
+void use_recorded_plane(SoftenParams& params, const nlohmann::json& view, const std::string& source) {
+  if (view.is_null()) return;
+  const auto width = view.is_object() ? view.find("width") : view.end();
+  if (width == view.end() || !width->is_number() || !(width->get<double>() > 0.0) || !(width->get<double>() <= 1e6)) {
+    throw Error(source + ": view.width must be a number in (0, 1e6] (the width of the mask plane the pattern was fitted on)");
+  }
+  params.plane_width = width->get<double>();
+  params.validate();
+}
+
 SoftenParams soften_setup(const SoftenSetupInputs& in) {
   SoftenParams params;
   if (in.recorded && !in.recorded->is_null()) {
@@ -227,6 +237,7 @@ SoftenParams soften_setup(const SoftenSetupInputs& in) {
     use_scene_sun_setup(params, scene, in.config, in.config_file);
     if (in.overrides) use_scene_sun_setup(params, scene, in.overrides, in.overrides_source);
   }
+  if (in.recorded_view) use_recorded_plane(params, *in.recorded_view, in.recorded_file);
   return params;
 }
 

@@ -116,6 +116,10 @@ struct SoftenSetupInputs {
   std::string overrides_source;
   /// A scene file ("" = none): the source of sun_diameter and plane_width (use_scene_sun_setup).
   std::string scene_file;
+  /// A pattern's recorded mask plane (PATTERN.json "view", a shot fit's; null pointer or JSON
+  /// null = none): its width is plane_width, over every source above (use_recorded_plane).
+  /// `recorded_file` names the pattern in messages.
+  const nlohmann::json* recorded_view = nullptr;
 };
 
 /// A project's parameter file (chiaro.toml, as the studio writes it: [pattern], [soften] and
@@ -143,7 +147,15 @@ ProjectConfig project_config(toml::table root, const std::string& file);
 /// module and the studio share: the defaults, then the recorded settings, then [soften] of
 /// the config, then the overrides (each read with its reader's checks and messages), then
 /// the scene's [sun] for sun_diameter and plane_width, which the config and the overrides
-/// must agree with (use_scene_sun_setup). Throws chiaro::Error naming the file and key.
+/// must agree with (use_scene_sun_setup), then a recorded plane's width (use_recorded_plane).
+/// Throws chiaro::Error naming the file and key.
 SoftenParams soften_setup(const SoftenSetupInputs& inputs);
+
+/// plane_width from a pattern's recorded mask plane (PATTERN.json "view": its "width"; docs/shot.md
+/// "Soft shadows of a shot fit"): a shot fit framed on the camera lies on a plane of its own
+/// width, not the scene's [sun] plane_width, and its blur must be sized on that plane. It wins
+/// over the config's, the overrides' and the scene's. A null view leaves `params` alone. Throws
+/// chiaro::Error naming `source` and view.width for a width not in (0, 1e6].
+void use_recorded_plane(SoftenParams& params, const nlohmann::json& view, const std::string& source);
 
 }  // namespace chiaro
