@@ -193,11 +193,11 @@ void Softener::render_into(SoftMask& out, const std::vector<ElementalShape>& sha
     std::uint16_t* counts = channels == 1 ? layer_counts_[l].data() : nullptr;
     for (int c = 0; c < channels; ++c) {
       job.check_in("soften");
-      const float b = bg[std::size_t(c)];
+      const float b = bg[c];
       const auto sharp_value = [&](std::size_t i) {
         if (channels == 1) return counts[i] ? 0.0f : 1.0f;
         const std::int32_t id = layer_ids_[l][i];
-        return id < 0 ? b : params_.palette[std::size_t(std::max(0, mine[std::size_t(id)].colour))][std::size_t(c)];
+        return id < 0 ? b : params_.palette[std::size_t(std::max(0, mine[std::size_t(id)].colour))][c];
       };
       float* mask = out.mask.pixels.data();
       const bool first = l == 0;
