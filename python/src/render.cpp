@@ -420,7 +420,7 @@ class PyRenderer {
       loaded = load_pattern(source);
       p = &loaded;
     } else {
-      throw Error("Renderer: pattern must be a chiaro.Pattern or a path to PATTERN.json; got " +
+      throw py::type_error("Renderer: pattern must be a chiaro.Pattern or a path to PATTERN.json; got " +
                   std::string(py::str(py::type::of(pattern).attr("__name__"))));
     }
     const render::PatternPlane plane = render::pattern_plane(*p, *scene_, source);

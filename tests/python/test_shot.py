@@ -89,3 +89,5 @@ def test_a_shot_fit_renders_through_python_as_through_the_cli(cli, tmp_path):
         chiaro.Renderer(other).render(pattern=pattern)
     with pytest.raises(chiaro.InputError, match="recorded mask plane"):
         r.render(pattern=pattern, mask=np.ones((16, 16), np.float32))
+    with pytest.raises(TypeError, match="pattern must be a chiaro.Pattern"):
+        r.render(pattern=3)
