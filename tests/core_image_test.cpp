@@ -85,6 +85,33 @@ TEST(Image, WriteErrors) {
   EXPECT_NO_THROW(require_writable(dir.file("ok.png")));
 }
 
+// A TIFF carries no time stamp (OpenImageIO writes the time in the DateTime tag, 306, unless told):
+// the same content is the same bytes, a second later too. Reads the first IFD's tags.
+TEST(Image, ATiffHasNoTimeStamp) {
+  test::TempDir dir;
+  for (const PixelDepth depth : {PixelDepth::UInt8, PixelDepth::Float}) {
+    const std::string path = dir.file(depth == PixelDepth::Float ? "f.tif" : "b.tif");
+    write_image(path, gradient(7, 5, 3), depth);
+    const std::string bytes = test::read_file(path);
+    ASSERT_GT(bytes.size(), 8u);
+    ASSERT_EQ(bytes.substr(0, 4), std::string("II*\0", 4));  // little-endian TIFF
+    const auto u16 = [&](std::size_t at) { return unsigned(std::uint8_t(bytes[at])) | unsigned(std::uint8_t(bytes[at + 1])) << 8; };
+    const std::size_t ifd = u16(4) | std::size_t(u16(6)) << 16;
+    ASSERT_LT(ifd + 2, bytes.size());
+    bool width_read = false;
+    for (unsigned i = 0; i < u16(ifd); ++i) {
+      const std::size_t entry = ifd + 2 + 12 * i;
+      ASSERT_LT(entry + 12, bytes.size());
+      width_read |= u16(entry) == 256;  // ImageWidth: the IFD was read
+      // DateTime: absent, or the empty string (its count is 1, the NUL).
+      if (u16(entry) == 306) {
+        EXPECT_EQ(u16(entry + 4) | u16(entry + 6) << 16, 1u) << path << " has a time stamp";
+      }
+    }
+    EXPECT_TRUE(width_read);
+  }
+}
+
 // Issue 28 (audit class 6): a write checks its Job in before each strip of 64 rows, so
 // Ctrl-C during a large file's encoding stops it; stopped, it leaves nothing (not even the
 // temporary file) and throws Interrupted naming the path. A job that is never cancelled

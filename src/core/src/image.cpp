@@ -230,8 +230,8 @@ void write_typed(const std::string& path, const Image& image, SampleType type,
     }
   }
   spec.zip_compression = ext == ".exr" || type == SampleType::Float;
-  // No time stamp (OpenEXR's capDate): the same content is the same bytes.
-  spec.clear_date_time = ext == ".exr";
+  // No time stamp (OpenEXR's capDate, TIFF's DateTime): the same content is the same bytes.
+  spec.clear_date_time = ext == ".exr" || ext == ".tif" || ext == ".tiff";
   // zlib level 1: several times faster than the default 6 for ~10% larger masks
   // (an animation writes a frame every few tens of milliseconds).
   if (ext == ".png") spec.png_compression_level = 1;
