@@ -14,6 +14,7 @@
 #include "chiaro/core/error.h"
 #include "chiaro/core/exr.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/core/huge_pages.h"
 #include "chiaro/core/image.h"
 #include "chiaro/core/image_write.h"
 #include "helpers.h"
@@ -407,4 +408,21 @@ TEST(ImageResize, TheBytesOfOpenImageIOsResize) {
           << k.w << "x" << k.h << "x" << k.c << " -> " << k.dw << "x" << k.dh << ", " << threads << " threads";
     }
   }
+}
+
+// make_large_image: the size and fill asked for, above and below the huge-page threshold
+// (the advice changes nothing else); advise_huge_pages takes any pointer and size.
+TEST(Image, ALargeImageHasItsSizeAndFill) {
+  for (const int side : {3, 2048}) {  // 108 B; 2048^2 x 1 x 4 B = 16 MiB >= kHugePageAdviceBytes
+    const Image im = make_large_image(side, side / 3 + 1, 1, 0.25f);
+    EXPECT_EQ(im.width, side);
+    EXPECT_EQ(im.height, side / 3 + 1);
+    EXPECT_EQ(im.channels, 1);
+    ASSERT_EQ(im.pixels.size(), std::size_t(side) * std::size_t(side / 3 + 1));
+    EXPECT_EQ(std::count(im.pixels.begin(), im.pixels.end(), 0.25f), std::ptrdiff_t(im.pixels.size()));
+  }
+  advise_huge_pages(nullptr, std::size_t(1) << 30);
+  int x = 0;
+  advise_huge_pages(&x, sizeof x);
+  EXPECT_EQ(x, 0);
 }

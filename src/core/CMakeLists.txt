@@ -15,6 +15,7 @@ add_library(chiaro_core STATIC
   src/colour.cpp
   src/quiet.cpp
   src/image_module.cpp
+  src/huge_pages.cpp
 )
 target_include_directories(chiaro_core PUBLIC include)
 target_link_libraries(chiaro_core

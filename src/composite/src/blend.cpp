@@ -7,11 +7,9 @@
 #include <vector>
 
 #include "chiaro/core/error.h"
-#include "alloc.h"
+#include "chiaro/core/huge_pages.h"
 
 namespace chiaro {
-
-using composite_detail::make_image;
 
 namespace {
 
@@ -216,7 +214,7 @@ int levels_within(double px) {
 }
 
 Image pyramid_reduce(const Image& image, ThreadPool& pool) {
-  Image out = make_image((image.width + 1) / 2, (image.height + 1) / 2, image.channels);
+  Image out = make_large_image((image.width + 1) / 2, (image.height + 1) / 2, image.channels);
   Scratch s(pool.size(), std::size_t(image.width + 4) * image.channels);
   for_row_bands(pool, out.height, [&](int y0, int y1, int wk) {
     for (int m = y0; m < y1; ++m) reduce_row_any(image, m, row_of(out, m), out.width, s.a[std::size_t(wk)].data());
@@ -227,7 +225,7 @@ Image pyramid_reduce(const Image& image, ThreadPool& pool) {
 Image pyramid_expand(const Image& image, int width, int height, ThreadPool& pool) {
   CHIARO_CHECK_OP((width + 1) / 2, ==, image.width);
   CHIARO_CHECK_OP((height + 1) / 2, ==, image.height);
-  Image out = make_image(width, height, image.channels);
+  Image out = make_large_image(width, height, image.channels);
   Scratch s(pool.size(), std::size_t(image.width + 2) * image.channels);
   auto row = [&](int m) { return row_of(image, m); };
   for_row_bands(pool, height, [&](int y0, int y1, int wk) {
@@ -242,15 +240,15 @@ PyramidBlender::PyramidBlender(int width, int height, int channels, ThreadPool& 
   CHIARO_CHECK(width > 0 && height > 0 && channels > 0);
   if (levels <= 0) levels = auto_pyramid_levels(width, height);
   int w = width, h = height;
-  acc_.push_back(make_image(w, h, channels));
+  acc_.push_back(make_large_image(w, h, channels));
   gauss_.emplace_back();
   wgauss_.emplace_back();
   for (int l = 0; l < levels && (w > 1 || h > 1); ++l) {
     w = (w + 1) / 2;
     h = (h + 1) / 2;
-    acc_.push_back(make_image(w, h, channels));
-    gauss_.push_back(make_image(w, h, channels));
-    wgauss_.push_back(make_image(w, h, 1));
+    acc_.push_back(make_large_image(w, h, channels));
+    gauss_.push_back(make_large_image(w, h, channels));
+    wgauss_.push_back(make_large_image(w, h, 1));
   }
 }
 
@@ -341,7 +339,7 @@ Image PyramidBlender::finish() {
 // ---- AlphaBlender --------------------------------------------------------------------
 
 AlphaBlender::AlphaBlender(int width, int height, int channels, ThreadPool& pool)
-    : pool_(pool), acc_(make_image(width, height, channels)) {}
+    : pool_(pool), acc_(make_large_image(width, height, channels)) {}
 
 void AlphaBlender::add(const Image& exposure, const Image& weight) {
   check_size(exposure, acc_.width, acc_.height, acc_.channels, "exposure");
@@ -385,7 +383,7 @@ void gaussian_blur(Image& image, double sigma, ThreadPool& pool) {
   std::vector<float> k(kd.size());
   for (std::size_t i = 0; i < kd.size(); ++i) k[i] = float(kd[i] / sum);
   const int W = image.width, H = image.height, C = image.channels;
-  Image tmp = make_image(W, H, C);
+  Image tmp = make_large_image(W, H, C);
   Scratch s(pool.size(), std::size_t(W + 2 * r) * C);
   // Horizontal: each row padded by r clamped pixels.
   for_row_bands(pool, H, [&](int y0, int y1, int wk) {

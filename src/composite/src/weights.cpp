@@ -7,11 +7,9 @@
 
 #include "chiaro/core/colour.h"
 #include "chiaro/core/error.h"
-#include "alloc.h"
+#include "chiaro/core/huge_pages.h"
 
 namespace chiaro {
-
-using composite_detail::make_image;
 
 namespace {
 
@@ -60,7 +58,7 @@ std::vector<Image> split_resized(const Image& stacked, int width, int height) {
   const Image r = resize_image(stacked, width, height);
   const int n = r.channels;
   std::vector<Image> maps;
-  for (int k = 0; k < n; ++k) maps.push_back(make_image(width, height, 1));
+  for (int k = 0; k < n; ++k) maps.push_back(make_large_image(width, height, 1));
   const std::size_t count = std::size_t(width) * height;
   for (std::size_t i = 0; i < count; ++i) {
     for (int k = 0; k < n; ++k) maps[std::size_t(k)].pixels[i] = std::max(0.0f, r.pixels[i * n + std::size_t(k)]);
@@ -205,7 +203,7 @@ std::vector<Image> index_mask_weights(const Image& mask, const std::string& name
   const std::size_t n = colours.size(), count = labels.label.size();
   if (mask.width == width && mask.height == height) {
     std::vector<Image> maps;
-    for (std::size_t k = 0; k < n; ++k) maps.push_back(make_image(width, height, 1));
+    for (std::size_t k = 0; k < n; ++k) maps.push_back(make_large_image(width, height, 1));
     for (std::size_t i = 0; i < count; ++i) maps[labels.label[i]].pixels[i] = 1.0f;
     return maps;
   }

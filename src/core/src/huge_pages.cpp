@@ -1,0 +1,36 @@
+#include "chiaro/core/huge_pages.h"
+
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace chiaro {
+
+void advise_huge_pages(void* p, std::size_t bytes) noexcept {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (p == nullptr || bytes < kHugePageAdviceBytes) return;
+  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
+Image make_large_image(int w, int h, int c, float fill) {
+  Image im;
+  im.width = w;
+  im.height = h;
+  im.channels = c;
+  const std::size_t n = std::size_t(w) * std::size_t(h) * std::size_t(c);
+  im.pixels.reserve(n);  // allocated, not yet touched
+  advise_huge_pages(im.pixels.data(), n * sizeof(float));
+  im.pixels.resize(n, fill);
+  return im;
+}
+
+}  // namespace chiaro
