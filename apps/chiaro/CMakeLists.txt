@@ -5,7 +5,7 @@ add_library(chiaro_cli OBJECT commands.cpp cli_common.cpp progress.cpp interrupt
 target_link_libraries(chiaro_cli PUBLIC chiaro_farm chiaro_composite chiaro_render chiaro_motion chiaro_soften chiaro_pattern chiaro_core CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE chiaro_warnings)
 target_include_directories(chiaro_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-add_executable(chiaro main.cpp)
+add_executable(chiaro main.cpp huge_pages.cpp)  # huge_pages.cpp: the program's operator new
 target_link_libraries(chiaro PRIVATE chiaro_cli chiaro_warnings)
 set_target_properties(chiaro PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # Each command's file includes CLI11 (header-only in Debian's 2.1), whose validators and the

@@ -306,7 +306,11 @@ void write_pattern_outputs(const PatternOptions& o, const PatternOptimizer& opt,
   FileSet files;
   files.stage(o.output, [&](const std::string& tmp) { save_pattern(tmp, p, !o.no_timing); });
   if (!o.mask.empty()) {
-    files.stage(o.mask, [&](const std::string& tmp) { write_mask_image(tmp, opt.reference_mask(), o.mask_depth); });
+    files.stage(o.mask, [&](const std::string& tmp) {
+      // 8 bits: from the reference's counts a strip at a time (no float image; the same bytes).
+      if (o.mask_depth == 8 && !writes_float_samples(tmp, PixelDepth::UInt8)) opt.write_reference_mask8(tmp);
+      else write_mask_image(tmp, opt.reference_mask(), o.mask_depth);
+    });
   }
   if (!o.log.empty()) files.stage_text(o.log, log);
   if (!o.soft_mask.empty()) {

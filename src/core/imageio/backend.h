@@ -30,7 +30,7 @@
 
 namespace chiaro::imageio {
 
-inline constexpr int kAbiVersion = 4;
+inline constexpr int kAbiVersion = 5;
 
 /// Per-sample storage type of a file.
 enum class SampleType { UInt8, UInt16, Half, Float };
@@ -91,6 +91,13 @@ class Backend {
   /// returns false with `error` empty (the caller removes the file). It must not throw.
   virtual bool write(const std::string& path, const WriteSpec& spec, const float* pixels,
                      const std::function<bool()>& keep_going, std::string& error) = 0;
+  /// write() with 8-bit samples (spec.type UInt8) that `fill(y0, y1, rows)` puts in, strip
+  /// by strip, rows [y0, y1) one after another (width * channels bytes each) into `rows`
+  /// (room for one strip), instead of a whole float image: no float image and no
+  /// conversion, the bytes those of write() of the samples / 255. `fill` must not throw.
+  virtual bool write_rows8(const std::string& path, const WriteSpec& spec,
+                           const std::function<void(int y0, int y1, unsigned char* rows)>& fill,
+                           const std::function<bool()>& keep_going, std::string& error) = 0;
   /// Resamples `src` (w x h x channels float) into rows [y0, y1) of `dst` (dst_w x dst_h x
   /// channels; its other rows are not touched) with a Blackman–Harris filter sized to the
   /// scale factor (of the whole images), on the calling thread only. Each output pixel is a

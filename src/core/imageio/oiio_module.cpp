@@ -276,6 +276,27 @@ class OiioBackend final : public Backend {
 
   bool write(const std::string& path, const WriteSpec& w, const float* pixels, const std::function<bool()>& keep_going,
              std::string& error) override {
+    const std::size_t row_floats = std::size_t(w.width) * std::size_t(w.channels);
+    return write_with(path, w, OIIO::TypeDesc::FLOAT, [&](int y0, int) { return pixels + std::size_t(y0) * row_floats; },
+                      keep_going, error);
+  }
+
+  bool write_rows8(const std::string& path, const WriteSpec& w,
+                   const std::function<void(int y0, int y1, unsigned char* rows)>& fill,
+                   const std::function<bool()>& keep_going, std::string& error) override {
+    std::vector<unsigned char> strip;
+    const std::size_t row_bytes = std::size_t(w.width) * std::size_t(w.channels);
+    return write_with(path, w, OIIO::TypeDesc::UINT8, [&](int y0, int y1) -> const void* {
+      strip.resize(std::size_t(y1 - y0) * row_bytes);
+      fill(y0, y1, strip.data());
+      return strip.data();
+    }, keep_going, error);
+  }
+
+  // write() and write_rows8(): `rows(y0, y1)` gives rows [y0, y1) of `format` samples.
+  static bool write_with(const std::string& path, const WriteSpec& w, OIIO::TypeDesc format,
+                         const std::function<const void*(int y0, int y1)>& rows,
+                         const std::function<bool()>& keep_going, std::string& error) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) {
       error = take_global_error("no writer for this extension");
@@ -295,7 +316,7 @@ class OiioBackend final : public Backend {
     // Integer formats: OpenImageIO clamps the float -> integer conversion to [0,1].
     bool stopped = false;
     int next_row = 0;
-    const bool ok = out->open(path, spec) && write_strips(*out, w, pixels, keep_going, stopped, next_row);
+    const bool ok = out->open(path, spec) && write_strips(*out, w, format, rows, keep_going, stopped, next_row);
     if (stopped && std::string(out->format_name()) == "png") give_libpng_an_idat(*out, w, next_row);
     const bool closed = out->close();
     if (stopped) {
@@ -332,19 +353,19 @@ class OiioBackend final : public Backend {
   // of a TIFF's rows per strip, so a TIFF takes the same path and gets the same strips; PNG
   // and OpenEXR encode row by row, so the split does not change their bytes either), with
   // keep_going asked before each strip. `stopped`: keep_going said no, before row `y`.
-  static bool write_strips(OIIO::ImageOutput& out, const WriteSpec& w, const float* pixels,
+  static bool write_strips(OIIO::ImageOutput& out, const WriteSpec& w, OIIO::TypeDesc format,
+                           const std::function<const void*(int y0, int y1)>& rows,
                            const std::function<bool()>& keep_going, bool& stopped, int& y) {
     const OIIO::ImageSpec& spec = out.spec();
     const int rps = std::max(1, spec.get_int_attribute("tiff:RowsPerStrip", 64));
     const int strip = (kWriteStripRows + rps - 1) / rps * rps;
-    const std::size_t row_floats = std::size_t(w.width) * std::size_t(w.channels);
     for (y = 0; y < w.height; y += strip) {
       if (keep_going && !keep_going()) {
         stopped = true;
         return false;
       }
       const int end = std::min(y + strip, w.height);
-      if (!out.write_scanlines(spec.y + y, spec.y + end, spec.z, OIIO::TypeDesc::FLOAT, pixels + std::size_t(y) * row_floats)) {
+      if (!out.write_scanlines(spec.y + y, spec.y + end, spec.z, format, rows(y, end))) {
         return false;
       }
     }

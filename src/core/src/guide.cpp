@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
 
 namespace chiaro {
@@ -21,9 +22,30 @@ Image value_channel(const Image& image) {
 }
 
 Image fit_guide(Image v, int width, int height, ExecutionContext* context) {
+  return fit_guide(std::move(v), width, height, context, Image());
+}
+
+Image fit_guide(Image v, int width, int height, ExecutionContext* context, Image buffer) {
   if (width > 0 && height > 0 && (width != v.width || height != v.height)) {
-    v = resize_image(v, width, height, context);
-    for (float& p : v.pixels) p = std::clamp(p, 0.0f, 1.0f);  // filter ringing
+    if (buffer.width == width && buffer.height == height && buffer.channels == v.channels) {
+      resize_image_into(v, buffer, context);
+      v = std::move(buffer);
+    } else {
+      v = resize_image(v, width, height, context);
+    }
+    // The filter's ringing clamped, in bands of rows on the pool (each pixel on its own).
+    constexpr std::size_t kBand = std::size_t(1) << 20;
+    const std::size_t n = v.pixels.size(), bands = (n + kBand - 1) / kBand;
+    auto clamp = [&](std::size_t b, int) {
+      for (std::size_t i = b * kBand, end = std::min(n, i + kBand); i < end; ++i) {
+        v.pixels[i] = std::clamp(v.pixels[i], 0.0f, 1.0f);
+      }
+    };
+    if (context != nullptr && context->threads() > 1 && bands > 1) {
+      context->pool().parallel_for(bands, clamp);
+    } else {
+      for (std::size_t b = 0; b < bands; ++b) clamp(b, 0);
+    }
   }
   return v;
 }

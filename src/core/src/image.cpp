@@ -209,8 +209,24 @@ using imageio::SampleType;
 
 // write_image, write_exr and write_image_with_exposure: `type` for every channel, or
 // `channel_types` (one per channel) for OpenEXR.
+// `encode(tmp, spec, keep_going, why)`: the backend's write of the pixels into tmp.
+using Encode = std::function<bool(const std::string& tmp, const imageio::WriteSpec& spec,
+                                  const std::function<bool()>& keep_going, std::string& why)>;
+void write_encoded(const std::string& path, const Image& image, SampleType type,
+                   const std::vector<SampleType>& channel_types, double exposure_time, const Job& job,
+                   const Encode& encode);
+
 void write_typed(const std::string& path, const Image& image, SampleType type,
                  const std::vector<SampleType>& channel_types, double exposure_time, const Job& job) {
+  write_encoded(path, image, type, channel_types, exposure_time, job,
+                [&](const std::string& tmp, const imageio::WriteSpec& spec, const std::function<bool()>& keep_going,
+                    std::string& why) { return image_backend().write(tmp, spec, image.pixels.data(), keep_going, why); });
+}
+
+// `image`: its size, channels and names (its pixels are encode's).
+void write_encoded(const std::string& path, const Image& image, SampleType type,
+                   const std::vector<SampleType>& channel_types, double exposure_time, const Job& job,
+                   const Encode& encode) {
   const std::string ext = lower_extension(path);
   imageio::WriteSpec spec;
   spec.width = image.width;
@@ -236,7 +252,6 @@ void write_typed(const std::string& path, const Image& image, SampleType type,
   // (an animation writes a frame every few tens of milliseconds).
   if (ext == ".png") spec.png_compression_level = 1;
   spec.exposure_time = exposure_time;
-  imageio::Backend& backend = image_backend();
   // Asked before each strip of rows: the module throws nothing, so what check_in throws
   // (the interruption, or the poll's own exception) waits here and is rethrown after it.
   std::exception_ptr stop;
@@ -254,7 +269,7 @@ void write_typed(const std::string& path, const Image& image, SampleType type,
   }
   write_atomically(path, [&](const std::string& tmp) {
     std::string why;
-    if (!backend.write(tmp, spec, image.pixels.data(), keep_going, why)) {
+    if (!encode(tmp, spec, keep_going, why)) {
       if (stop) std::rethrow_exception(stop);  // write_atomically removes tmp
       throw Error("cannot write image '" + path + "': " + one_line(why), ErrorKind::Io);
     }
@@ -284,6 +299,25 @@ void write_image(const std::string& path, const Image& image, PixelDepth depth) 
 void write_image(const std::string& path, const Image& image, PixelDepth depth, const Job& job) {
   if (image.empty()) throw Error("cannot write image '" + path + "': image is empty");
   write_typed(path, image, file_type(path, depth), {}, 0.0, job);
+}
+
+void write_image_rows8(const std::string& path, int width, int height, int channels, const Rows8& rows,
+                       const Job& job) {
+  if (width < 1 || height < 1 || channels < 1) throw Error("cannot write image '" + path + "': image is empty");
+  const SampleType type = file_type(path, PixelDepth::UInt8);
+  if (type != SampleType::UInt8) {
+    throw Error("cannot write image '" + path + "' from 8-bit rows: use a .png or .tif file");
+  }
+  Image shape;  // the size and channels only: no pixels
+  shape.width = width;
+  shape.height = height;
+  shape.channels = channels;
+  write_encoded(path, shape, type, {}, 0.0, job,
+                [&](const std::string& tmp, const imageio::WriteSpec& spec, const std::function<bool()>& keep_going,
+                    std::string& why) {
+                  return image_backend().write_rows8(
+                      tmp, spec, [&](int y0, int y1, unsigned char* out) { rows(y0, y1, out); }, keep_going, why);
+                });
 }
 
 void write_image_with_exposure(const std::string& path, const Image& image, double seconds, PixelDepth depth) {
@@ -325,6 +359,25 @@ Image resize_image(const Image& image, int width, int height, ExecutionContext* 
   }
   if (image.width == width && image.height == height) return image;
   Image out(width, height, image.channels);
+  resize_image_into(image, out, context);
+  return out;
+}
+
+void resize_image_into(const Image& image, Image& out, ExecutionContext* context) {
+  const int width = out.width, height = out.height;
+  if (width < 1 || height < 1 || std::int64_t(width) * height > kMaxImagePixels) {
+    throw Error("resize to " + std::to_string(width) + "x" + std::to_string(height) +
+                ": width and height must be at least 1, and width x height at most " +
+                std::to_string(kMaxImagePixels) + " (2^28) pixels");
+  }
+  if (out.channels != image.channels || out.pixels.size() != std::size_t(width) * std::size_t(height) * std::size_t(out.channels)) {
+    throw Error("resize_image_into: the output is not a " + std::to_string(width) + "x" + std::to_string(height) + "x" +
+                std::to_string(image.channels) + " image");
+  }
+  if (image.width == width && image.height == height) {
+    out.pixels = image.pixels;
+    return;
+  }
   imageio::Backend& backend = image_backend();
   // Bands of a fixed height (not per thread): the split, like each pixel, is the same for
   // any thread count.
@@ -345,7 +398,6 @@ Image resize_image(const Image& image, int width, int height, ExecutionContext* 
   for (std::size_t b = 0; b < std::size_t(bands); ++b) {
     if (!ok[b]) throw Error("image resize failed: " + one_line(why[b]));
   }
-  return out;
 }
 
 }  // namespace chiaro

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <string_view>
 
+#include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
 #include "chiaro/core/hash.h"
@@ -20,6 +22,10 @@ int height_for(int width, int height, int image_width, int image_height) {
   const int h = std::max(1, int(std::lround(double(width) * image_height / image_width)));
   return std::min(h, PatternParams::kMaxSize);
 }
+
+/// From this many pixels (2048²: 16 MB of floats) resolve_guide makes the resized guide's
+/// buffer while it reads the file.
+constexpr std::size_t kOverlapPixels = std::size_t(2048) * 2048;
 
 void check_width(int width) {
   if (width < 1 || width > PatternParams::kMaxSize) {
@@ -40,12 +46,19 @@ ResolvedGuide resolve_guide(const std::string& source, int width, int height, Ex
     g.image = builtin_guide(width, height);
     return g;
   }
+  // With the size known (--size WxH) and a second thread, the resized guide's buffer is
+  // made (its pages first touched: 268 MB at 8192²) on another thread while this one reads
+  // the file (and loads the image module, ~0.3 s): only the time changes.
+  std::future<Image> buffer;
+  if (height > 0 && context != nullptr && context->threads() > 1 && std::size_t(width) * std::size_t(height) >= kOverlapPixels) {
+    buffer = std::async(std::launch::async, [width, height] { return Image(width, height, 1); });
+  }
   Image original = value_channel(read_image(source));
   g.info.width = original.width;
   g.info.height = original.height;
   g.info.hash = file_hash(source);
   height = height_for(width, height, original.width, original.height);
-  g.image = fit_guide(std::move(original), width, height, context);  // the file is read once
+  g.image = fit_guide(std::move(original), width, height, context, buffer.valid() ? buffer.get() : Image());  // the file is read once
   return g;
 }
 

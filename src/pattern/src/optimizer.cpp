@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "chiaro/core/error.h"
+#include "chiaro/core/image_write.h"
 #include "chiaro/core/rng.h"
 
 namespace chiaro {
@@ -292,7 +293,10 @@ PatternOptimizer::PatternOptimizer(Image guide, std::vector<ElementalShape> shap
   pool_.parallel_for((std::size_t(height_) + kBuildRows - 1) / kBuildRows, [&](std::size_t b, int) {
     const std::size_t i0 = b * kBuildRows * std::size_t(width_), i1 = std::min(n, i0 + kBuildRows * std::size_t(width_));
     for (std::size_t i = i0; i < i1; ++i) {
-      guide_q_[i] = std::uint16_t(std::lround(std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne)));
+      // std::lround of q in [0, 65535] (NaN: 0, as lround's LONG_MIN cast), without the
+      // library call: q + 0.5 is exact in double, so its truncation rounds half away from 0.
+      const float q = std::clamp(guide.pixels[i], 0.0f, 1.0f) * float(kOne);
+      guide_q_[i] = q >= 0.5f ? std::uint16_t(double(q) + 0.5) : std::uint16_t(0);
     }
   });
   guide = Image();  // (its floats are not needed any more)
@@ -1965,6 +1969,22 @@ Image PatternOptimizer::reference_mask() const {
   Image mask(width_, height_, 1);
   for (std::size_t i = 0; i < counts_.size(); ++i) mask.pixels[i] = counts_[i] ? 0.0f : 1.0f;
   return mask;
+}
+
+void PatternOptimizer::write_reference_mask8(const std::string& path) const {
+  // The coverage counts, each pixel 0 (counted: shade) or 255 (light), as reference_mask().
+  const auto write = [&](const auto& counts) {
+    write_image_rows8(path, width_, height_, 1, [&](int y0, int y1, std::uint8_t* out) {
+      const std::size_t i0 = std::size_t(y0) * std::size_t(width_), n = std::size_t(y1 - y0) * std::size_t(width_);
+      for (std::size_t i = 0; i < n; ++i) out[i] = counts[i0 + i] ? std::uint8_t(0) : std::uint8_t(255);
+    });
+  };
+  if (coarse_) {  // the coarse stage's, rendered at this size
+    write(render_counts(shapes_, coarse_->instances(), frame_));
+    return;
+  }
+  ready();
+  write(counts_);
 }
 
 Image PatternOptimizer::soft_mask() const {

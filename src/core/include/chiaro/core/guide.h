@@ -18,6 +18,9 @@ Image value_channel(const Image& image);
 /// Resamples a V image to width x height (when they are > 0 and differ), clamped to [0, 1];
 /// on `context`'s pool when given (the same bytes for any thread count: resize_image).
 Image fit_guide(Image value, int width, int height, ExecutionContext* context = nullptr);
+/// fit_guide into `buffer` when it is width x height x 1 (made while the file was read: at
+/// 8192² 268 MB whose first touch then overlaps the reading); the same bytes.
+Image fit_guide(Image value, int width, int height, ExecutionContext* context, Image buffer);
 
 /// Reads `path`, reduces it to V and resamples it to width x height (when they are > 0;
 /// otherwise keeps the file's size). Throws chiaro::Error naming the path.

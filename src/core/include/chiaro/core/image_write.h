@@ -10,6 +10,8 @@
 // of the calls without a Job.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,5 +24,17 @@ void write_image(const std::string& path, const Image& image, PixelDepth depth, 
 void write_image_with_exposure(const std::string& path, const Image& image, double seconds, PixelDepth depth,
                                const Job& job);
 void write_exr(const std::string& path, const Image& image, const std::vector<bool>& half, const Job& job);
+
+/// Fills rows [y0, y1) of an 8-bit image into `out`, one after another (width * channels
+/// bytes each). Called on the writing thread, strip by strip; must not throw.
+using Rows8 = std::function<void(int y0, int y1, std::uint8_t* out)>;
+
+/// Writes a width x height x channels 8-bit image (.png, .tif or .tiff; atomically, the
+/// Job checked in before each strip as above) whose rows `rows` gives a strip at a time,
+/// without a whole float image or its conversion (a pattern's 8192² mask: 268 MB of floats
+/// less). The bytes are those of write_image(path, image, PixelDepth::UInt8, job) of the
+/// image whose samples are these bytes / 255.
+void write_image_rows8(const std::string& path, int width, int height, int channels, const Rows8& rows,
+                       const Job& job = Job{});
 
 }  // namespace chiaro

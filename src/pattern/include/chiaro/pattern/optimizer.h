@@ -149,6 +149,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "chiaro/core/context.h"
@@ -293,6 +294,10 @@ class PatternOptimizer {
 
   /// The current reference rendered at the optimisation size (0 = shadow, 1 = light).
   Image reference_mask() const;
+  /// Writes reference_mask() as an 8-bit .png or .tif at `path` (write_image_rows8: 0 or
+  /// 255, a strip of rows at a time, no float image): the bytes of write_image(path,
+  /// reference_mask(), PixelDepth::UInt8).
+  void write_reference_mask8(const std::string& path) const;
   /// Whether z is the soft objective's.
   bool soft() const { return !soft_layers_.empty(); }
   /// The soft objective: the reference's soft mask M (1 channel; what soften renders, from
