@@ -185,6 +185,52 @@ TEST(ImageWrite, AJobIsCheckedInBeforeEachStripOfRowsAndStopsTheWrite) {
   EXPECT_EQ(dir.entries(), written);
 }
 
+// Issue 26: write_image_rows8 writes an 8-bit image from rows given a strip at a time (a
+// pattern's mask from its counts, without a float image): the bytes of write_image of the
+// float image b / 255 (every byte value, 1 and 3 channels, PNG and TIFF), the rows asked
+// for strip by strip in order, the Job checked in before each; not a float format.
+TEST(ImageWrite, RowsOf8BitsAreTheBytesOfTheFloatImagesWrite) {
+  test::TempDir dir;
+  for (int channels : {1, 3}) {
+    const int w = 37, h = 150;  // strips [0,64) [64,128) [128,150)
+    std::vector<std::uint8_t> bytes(std::size_t(w) * h * std::size_t(channels));
+    std::uint32_t state = 7u + std::uint32_t(channels);
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+      state = state * 1664525u + 1013904223u;
+      bytes[i] = i < 256 ? std::uint8_t(i) : std::uint8_t(state >> 24);  // every value, then noise
+    }
+    Image img(w, h, channels);
+    for (std::size_t i = 0; i < bytes.size(); ++i) img.pixels[i] = float(bytes[i]) / 255.0f;
+    for (const std::string ext : {".png", ".tif"}) {
+      SCOPED_TRACE(std::to_string(channels) + ext);
+      const std::string plain = dir.file("plain" + std::to_string(channels) + ext);
+      const std::string rows = dir.file("rows" + std::to_string(channels) + ext);
+      write_image(plain, img, PixelDepth::UInt8);
+      std::vector<std::pair<int, int>> asked;
+      int polls = 0;
+      Job job;
+      job.poll = [&] { ++polls; };
+      write_image_rows8(rows, w, h, channels, [&](int y0, int y1, std::uint8_t* out) {
+        asked.emplace_back(y0, y1);
+        std::copy(bytes.begin() + std::ptrdiff_t(y0) * w * channels, bytes.begin() + std::ptrdiff_t(y1) * w * channels, out);
+      }, job);
+      EXPECT_EQ(test::read_file(rows), test::read_file(plain));
+      EXPECT_EQ(asked, (std::vector<std::pair<int, int>>{{0, 64}, {64, 128}, {128, 150}}));
+      EXPECT_EQ(polls, 3);
+    }
+  }
+  // Cancelled: nothing is left; a float format is refused.
+  CancelToken cancelled;
+  cancelled.request();
+  Job stop;
+  stop.cancel = &cancelled;
+  const auto zeros = [](int, int, std::uint8_t*) {};
+  const auto before = dir.entries();
+  EXPECT_THROW(write_image_rows8(dir.file("stopped.png"), 8, 8, 1, zeros, stop), Error);
+  EXPECT_THROW(write_image_rows8(dir.file("float.exr"), 8, 8, 1, zeros), Error);
+  EXPECT_EQ(dir.entries(), before);
+}
+
 TEST(Guide, ValueIsMaxOfColourChannelsAlphaIgnored) {
   Image rgba(2, 1, 4);
   rgba.pixels = {0.2f, 0.7f, 0.1f, 0.0f, /**/ 0.9f, 0.3f, 0.95f, 1.0f};

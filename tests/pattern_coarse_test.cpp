@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -89,6 +90,26 @@ TEST(PatternCoarseToFine, ItRunsAboveTheWorkingSizeOnly) {
   });
   EXPECT_EQ(at18, small.instances());
   EXPECT_EQ(opt.iterations(), 20);
+}
+
+// Issue 26: the 8-bit mask written from the counts (chiaro pattern --mask) is the bytes of
+// the float reference_mask() written at 8 bits, in the coarse stage (rendered at the full
+// size) and in the fine one.
+TEST(PatternCoarseToFine, TheEightBitMaskIsTheFloatMasksBytesInBothStages) {
+  test::TempDir dir;
+  PatternOptimizer opt(builtin_guide(256, 256), {builtin_leaf()}, coarse_params(128), test::context(2));
+  int compared = 0;
+  const auto compare = [&](const std::string& name) {
+    write_image(dir.file(name + "-float.png"), opt.reference_mask(), PixelDepth::UInt8);
+    opt.write_reference_mask8(dir.file(name + ".png"));
+    EXPECT_EQ(test::read_file(dir.file(name + ".png")), test::read_file(dir.file(name + "-float.png"))) << name;
+    ++compared;
+  };
+  opt.run([&](const IterationStats& s) {
+    if (s.iteration == 5) compare("coarse");
+  });
+  compare("fine");
+  EXPECT_EQ(compared, 2);
 }
 
 TEST(PatternCoarseToFine, ACancelInTheCoarseStageKeepsAFullSizePattern) {

@@ -5,6 +5,7 @@
 
 #include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
+#include "image_backend.h"
 
 namespace chiaro {
 

@@ -103,8 +103,5 @@ void write_image_with_exposure(const std::string& path, const Image& image, doub
 /// With `context`, bands of rows are resized on its pool: the same bytes for any thread
 /// count (each output pixel depends on its position alone).
 Image resize_image(const Image& image, int width, int height, ExecutionContext* context = nullptr);
-/// resize_image into `out`, made beforehand at the new size with image.channels channels
-/// (its buffer first touched elsewhere, as fit_guide's caller may): the same bytes.
-void resize_image_into(const Image& image, Image& out, ExecutionContext* context = nullptr);
 
 }  // namespace chiaro
