@@ -11,7 +11,9 @@
 // (glibc maps such blocks with mmap, untouched) and its whole 2-MiB-aligned inside is
 // advised MADV_HUGEPAGE before anything writes it. Only speed changes: the same bytes, the
 // same frees (operator delete is free(), as libstdc++'s default), peak memory within 2 MiB
-// per such block. Sanitizer builds keep their runtime's own operator new.
+// per such block. Where the kernel has no free 2 MiB page at hand it falls back to small
+// pages (or, with THP defrag = madvise, compacts first). Sanitizer builds keep their
+// runtime's own operator new.
 #include <cstdint>
 #include <cstdlib>
 #include <new>
