@@ -212,7 +212,8 @@ TEST(ImageWrite, RowsOf8BitsAreTheBytesOfTheFloatImagesWrite) {
       job.poll = [&] { ++polls; };
       write_image_rows8(rows, w, h, channels, [&](int y0, int y1, std::uint8_t* out) {
         asked.emplace_back(y0, y1);
-        std::copy(bytes.begin() + std::ptrdiff_t(y0) * w * channels, bytes.begin() + std::ptrdiff_t(y1) * w * channels, out);
+        const auto row = [&](int y) { return bytes.begin() + std::ptrdiff_t(y) * w * channels; };
+        std::copy(row(y0), row(y1), out);
       }, job);
       EXPECT_EQ(test::read_file(rows), test::read_file(plain));
       EXPECT_EQ(asked, (std::vector<std::pair<int, int>>{{0, 64}, {64, 128}, {128, 150}}));

@@ -277,8 +277,9 @@ class OiioBackend final : public Backend {
   bool write(const std::string& path, const WriteSpec& w, const float* pixels, const std::function<bool()>& keep_going,
              std::string& error) override {
     const std::size_t row_floats = std::size_t(w.width) * std::size_t(w.channels);
-    return write_with(path, w, OIIO::TypeDesc::FLOAT, [&](int y0, int) { return pixels + std::size_t(y0) * row_floats; },
-                      keep_going, error);
+    return write_with(
+        path, w, OIIO::TypeDesc::FLOAT, [&](int y0, int) { return pixels + std::size_t(y0) * row_floats; }, keep_going,
+        error);
   }
 
   bool write_rows8(const std::string& path, const WriteSpec& w,

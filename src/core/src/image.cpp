@@ -207,8 +207,6 @@ namespace {
 
 using imageio::SampleType;
 
-// write_image, write_exr and write_image_with_exposure: `type` for every channel, or
-// `channel_types` (one per channel) for OpenEXR.
 // `encode(tmp, spec, keep_going, why)`: the backend's write of the pixels into tmp.
 using Encode = std::function<bool(const std::string& tmp, const imageio::WriteSpec& spec,
                                   const std::function<bool()>& keep_going, std::string& why)>;
@@ -220,10 +218,14 @@ void write_typed(const std::string& path, const Image& image, SampleType type,
                  const std::vector<SampleType>& channel_types, double exposure_time, const Job& job) {
   write_encoded(path, image, type, channel_types, exposure_time, job,
                 [&](const std::string& tmp, const imageio::WriteSpec& spec, const std::function<bool()>& keep_going,
-                    std::string& why) { return image_backend().write(tmp, spec, image.pixels.data(), keep_going, why); });
+                    std::string& why) {
+                  return image_backend().write(tmp, spec, image.pixels.data(), keep_going, why);
+                });
 }
 
-// `image`: its size, channels and names (its pixels are encode's).
+// write_image, write_exr, write_image_with_exposure and write_image_rows8: `type` for every
+// channel, or `channel_types` (one per channel) for OpenEXR; `image`: its size, channels and
+// names (its pixels are encode's).
 void write_encoded(const std::string& path, const Image& image, SampleType type,
                    const std::vector<SampleType>& channel_types, double exposure_time, const Job& job,
                    const Encode& encode) {
@@ -370,7 +372,8 @@ void resize_image_into(const Image& image, Image& out, ExecutionContext* context
                 ": width and height must be at least 1, and width x height at most " +
                 std::to_string(kMaxImagePixels) + " (2^28) pixels");
   }
-  if (out.channels != image.channels || out.pixels.size() != std::size_t(width) * std::size_t(height) * std::size_t(out.channels)) {
+  if (out.channels != image.channels ||
+      out.pixels.size() != std::size_t(width) * std::size_t(height) * std::size_t(out.channels)) {
     throw Error("resize_image_into: the output is not a " + std::to_string(width) + "x" + std::to_string(height) + "x" +
                 std::to_string(image.channels) + " image");
   }

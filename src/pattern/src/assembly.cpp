@@ -48,9 +48,11 @@ ResolvedGuide resolve_guide(const std::string& source, int width, int height, Ex
   }
   // With the size known (--size WxH) and a second thread, the resized guide's buffer is
   // made (its pages first touched: 268 MB at 8192²) on another thread while this one reads
-  // the file (and loads the image module, ~0.3 s): only the time changes.
+  // the file (and loads the image module, ~0.3 s): only the time changes. (A file already at
+  // that size leaves the buffer unused.)
   std::future<Image> buffer;
-  if (height > 0 && context != nullptr && context->threads() > 1 && std::size_t(width) * std::size_t(height) >= kOverlapPixels) {
+  if (height > 0 && context != nullptr && context->threads() > 1 &&
+      std::size_t(width) * std::size_t(height) >= kOverlapPixels) {
     buffer = std::async(std::launch::async, [width, height] { return Image(width, height, 1); });
   }
   Image original = value_channel(read_image(source));
@@ -58,7 +60,8 @@ ResolvedGuide resolve_guide(const std::string& source, int width, int height, Ex
   g.info.height = original.height;
   g.info.hash = file_hash(source);
   height = height_for(width, height, original.width, original.height);
-  g.image = fit_guide(std::move(original), width, height, context, buffer.valid() ? buffer.get() : Image());  // the file is read once
+  // The file is read once.
+  g.image = fit_guide(std::move(original), width, height, context, buffer.valid() ? buffer.get() : Image());
   return g;
 }
 
