@@ -9,6 +9,9 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <utility>
 
 #include "chiaro/composite/linear_image.h"
 #include "chiaro/core/colour.h"
@@ -334,6 +337,141 @@ TEST(RenderMask, GoboControls) {
   const Vec3 c = LightMask(rgb, f, GoboControls{}, "rgb").at_uv(0.5f, 0.5f);
   EXPECT_FLOAT_EQ(c.y, 0.2f);
   EXPECT_FLOAT_EQ(c.z, 0.3f);
+}
+
+namespace {
+
+// The fingerprint as LightMask made it when every mask was kept as 3 channels: the RGB
+// image (grey as three equal channels), then the frame and gobo controls, two floats a word.
+std::uint64_t three_channel_fingerprint(const Image& rgb, const MaskFrame& frame, const GoboControls& gobo) {
+  std::uint64_t h = 0x6a09e667f3bcc908ULL ^ std::uint64_t(rgb.width) ^ (std::uint64_t(rgb.height) << 32);
+  auto mix = [&h](std::uint64_t w) {
+    h ^= w + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+    h *= 0xbf58476d1ce4e5b9ULL;
+    h ^= h >> 31;
+  };
+  auto mix_floats = [&](const float* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; i += 2) {
+      std::uint32_t a = 0, b = 0;
+      std::memcpy(&a, p + i, 4);
+      if (i + 1 < n) std::memcpy(&b, p + i + 1, 4);
+      mix(std::uint64_t(a) | (std::uint64_t(b) << 32));
+    }
+  };
+  mix_floats(rgb.pixels.data(), rgb.pixels.size());
+  const float fr[] = {frame.centre.x, frame.centre.y, frame.centre.z, frame.right.x, frame.right.y, frame.right.z,
+                      frame.up.x, frame.up.y, frame.up.z, frame.forward.x, frame.forward.y, frame.forward.z,
+                      frame.width, frame.height, gobo.density, float(gobo.invert), float(int(gobo.wrap)),
+                      gobo.offset_u, gobo.offset_v, gobo.rotation, gobo.scale, gobo.tint.x, gobo.tint.y, gobo.tint.z};
+  mix_floats(fr, sizeof fr / sizeof fr[0]);
+  if (gobo.filter != GoboControls::Filter::Bilinear) mix(0x6e656172657374ULL);
+  return h;
+}
+
+// A w x h grey mask of distinct values in [0, 1], and the same with `channels` channels:
+// grey + alpha (2), three equal channels (3), or those and an alpha (4).
+Image grey_mask(int w, int h) {
+  Image g(w, h, 1);
+  for (std::size_t i = 0; i < g.pixels.size(); ++i) g.pixels[i] = float((i * 37) % 101) / 100.0f;
+  return g;
+}
+Image with_channels(const Image& grey, int channels) {
+  Image out(grey.width, grey.height, channels);
+  for (std::size_t i = 0; i < grey.pixels.size(); ++i) {
+    for (int k = 0; k < channels; ++k) {
+      const bool alpha = k == channels - 1 && (channels == 2 || channels == 4);
+      out.pixels[i * std::size_t(channels) + std::size_t(k)] = alpha ? 0.5f + 0.25f * float(i % 3) : grey.pixels[i];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(RenderMask, GreyMaskKeepsOneChannelAndReadsAsItsRgbCopy) {
+  for (const auto& [w, h] : {std::pair{7, 5}, std::pair{8, 4}}) {  // an odd and an even texel count
+    const Image grey = grey_mask(w, h);
+    const Image rgb = with_channels(grey, 3);
+    const MaskFrame f = test::overhead_frame(float(w) / 4, float(h) / 4);
+    const std::size_t texels = std::size_t(w) * std::size_t(h);
+    for (int variant = 0; variant < 8; ++variant) {
+      GoboControls g;
+      g.filter = variant % 2 ? GoboControls::Filter::Nearest : GoboControls::Filter::Bilinear;
+      const GoboControls::Wrap wraps[] = {GoboControls::Wrap::Clamp, GoboControls::Wrap::Black,
+                                          GoboControls::Wrap::Repeat, GoboControls::Wrap::Mirror};
+      g.wrap = wraps[variant / 2];
+      if (variant >= 4) {
+        g.invert = true;
+        g.density = 0.6f;
+        g.tint = {0.5f, 1.0f, 0.25f};
+        g.rotation = 30.0f;
+        g.scale = 1.3f;
+        g.offset_u = 0.1f;
+        g.offset_v = -0.05f;
+      }
+      const LightMask m1(grey, f, g, "grey"), m2(with_channels(grey, 2), f, g, "grey+alpha"), m3(rgb, f, g, "rgb"),
+          m4(with_channels(grey, 4), f, g, "rgba");
+      EXPECT_EQ(m1.channels(), 1);
+      EXPECT_EQ(m2.channels(), 1);
+      EXPECT_EQ(m3.channels(), 3);
+      EXPECT_EQ(m4.channels(), 3);
+      EXPECT_EQ(m1.pixel_bytes(), texels * sizeof(float));
+      EXPECT_EQ(m2.pixel_bytes(), texels * sizeof(float));
+      EXPECT_EQ(m3.pixel_bytes(), texels * 3 * sizeof(float));
+      EXPECT_EQ(m4.pixel_bytes(), texels * 3 * sizeof(float));
+      // The same floats everywhere, on the plane and off it, between texels and on them.
+      for (int j = -6; j <= 26; ++j) {
+        for (int i = -6; i <= 26; ++i) {
+          const float u = float(i) / 20.0f + 0.013f, v = float(j) / 20.0f - 0.007f;
+          const Vec3 a = m1.at_uv(u, v), b = m3.at_uv(u, v), c = m2.at_uv(u, v), d = m4.at_uv(u, v);
+          ASSERT_EQ(a.x, b.x) << variant << " " << u << " " << v;
+          ASSERT_EQ(a.y, b.y);
+          ASSERT_EQ(a.z, b.z);
+          ASSERT_TRUE(a.x == c.x && a.y == c.y && a.z == c.z);
+          ASSERT_TRUE(b.x == d.x && b.y == d.y && b.z == d.z);
+        }
+      }
+      // The fingerprint is the one the three-channel copy always had, alpha or not.
+      const std::uint64_t want = three_channel_fingerprint(rgb, f, g);
+      EXPECT_EQ(m1.fingerprint(), want) << variant;
+      EXPECT_EQ(m2.fingerprint(), want);
+      EXPECT_EQ(m3.fingerprint(), want);
+      EXPECT_EQ(m4.fingerprint(), want);
+      const LightMask copy = m1;  // a copy shares it
+      EXPECT_EQ(copy.fingerprint(), want);
+    }
+  }
+  // A colour mask's fingerprint is its RGB's.
+  Image colour = with_channels(grey_mask(3, 3), 3);
+  colour.pixels[4] = 0.9f;
+  const MaskFrame f = test::overhead_frame(1, 1);
+  EXPECT_EQ(LightMask(colour, f, GoboControls{}, "c").fingerprint(), three_channel_fingerprint(colour, f, GoboControls{}));
+}
+
+TEST(RenderMask, NonFiniteValuesAreNamedByPixelAndAlphaIsIgnored) {
+  const MaskFrame f = test::overhead_frame(1, 1);
+  Image rgba = with_channels(grey_mask(5, 4), 4);
+  rgba.at(3, 1, 3) = std::nanf("");  // the alpha is dropped
+  EXPECT_EQ(LightMask(rgba, f, GoboControls{}, "a").channels(), 3);
+  rgba.at(2, 2, 1) = std::numeric_limits<float>::infinity();
+  rgba.at(4, 2, 0) = std::nanf("");
+  rgba.at(1, 3, 2) = std::nanf("");
+  const std::string e = test::error_of([&] { LightMask(rgba, f, GoboControls{}, "rgba.exr"); });
+  EXPECT_TRUE(contains(e, "light mask 'rgba.exr' has a non-finite value at pixel (2, 2)")) << e;
+  Image grey = grey_mask(5, 4);
+  grey.at(0, 3) = -std::numeric_limits<float>::infinity();
+  const std::string g = test::error_of([&] { LightMask(grey, f, GoboControls{}, "g.exr"); });
+  EXPECT_TRUE(contains(g, "at pixel (0, 3)")) << g;
+}
+
+TEST(RenderMask, GreyMaskRendersAsItsRgbCopy) {
+  Scene s = builtin_scene();
+  const MaskFrame frame = mask_frame(s.sun, 1.0);
+  const Image grey = grey_mask(33, 33);
+  const LightMask m1(grey, frame, s.sun.gobo, "grey"), m3(with_channels(grey, 3), frame, s.sun.gobo, "rgb");
+  const Image a = render_camera(s, 64, 36, 2, &m1), b = render_camera(s, 64, 36, 2, &m3);
+  EXPECT_EQ(a.pixels, b.pixels);  // every AOV, gobo_uv included
+  EXPECT_NE(a.pixels, render_camera(s, 64, 36, 2).pixels);  // the mask is seen
 }
 
 TEST(RenderMask, AspectMismatchSaysWhatWasExpected) {

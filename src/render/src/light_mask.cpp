@@ -44,47 +44,112 @@ double plane_aspect(const Sun& sun, int mask_width, int mask_height, const std::
   return mask_aspect;
 }
 
-LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name)
-    : frame_(frame), gobo_(gobo) {
-  if (image.empty()) throw Error("light mask '" + name + "' is empty");
-  image_ = Image(image.width, image.height, 3);
+namespace {
+
+// The first non-finite value of the kept pixels, in the order pixel by pixel, channel by
+// channel: its pixel. A row is first tested as a whole (no branch per value).
+bool first_non_finite(const Image& image, int& x_out, int& y_out) {
   const int c = image.channels;
+  const std::size_t row = std::size_t(image.width) * std::size_t(c);
+  constexpr std::uint32_t kExponent = 0x7f800000u;  // all ones: infinity or NaN
   for (int y = 0; y < image.height; ++y) {
-    for (int x = 0; x < image.width; ++x) {
-      for (int k = 0; k < 3; ++k) {
-        const float v = image.at(x, y, c >= 3 ? k : 0);
-        if (!std::isfinite(v)) {
-          throw Error("light mask '" + name + "' has a non-finite value at pixel (" + std::to_string(x) + ", " +
-                      std::to_string(y) + ")");
-        }
-        image_.at(x, y, k) = v;
+    const float* p = image.pixels.data() + std::size_t(y) * row;
+    std::uint32_t most = 0;
+    for (std::size_t i = 0; i < row; ++i) {
+      std::uint32_t bits;
+      std::memcpy(&bits, p + i, 4);
+      most = std::max(most, bits & kExponent);
+    }
+    if (most != kExponent) continue;
+    for (std::size_t i = 0; i < row; ++i) {
+      if (!std::isfinite(p[i])) {
+        x_out = int(i / std::size_t(c));
+        y_out = y;
+        return true;
       }
     }
   }
-  lookup_ = MaskLookup(frame, gobo, image_.width, image_.height);
-  // What at() depends on: the pixels, the frame and the gobo controls, word by word.
-  std::uint64_t h = 0x6a09e667f3bcc908ULL ^ std::uint64_t(image_.width) ^ (std::uint64_t(image_.height) << 32);
-  auto mix = [&h](std::uint64_t w) {
-    h ^= w + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
-    h *= 0xbf58476d1ce4e5b9ULL;
-    h ^= h >> 31;
-  };
-  auto mix_floats = [&](const float* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; i += 2) {
-      std::uint32_t a = 0, b = 0;
-      std::memcpy(&a, p + i, 4);
-      if (i + 1 < n) std::memcpy(&b, p + i + 1, 4);
-      mix(std::uint64_t(a) | (std::uint64_t(b) << 32));
+  return false;
+}
+
+}  // namespace
+
+LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name)
+    : frame_(frame), gobo_(gobo), fingerprint_(std::make_shared<Fingerprint>()) {
+  if (image.empty()) throw Error("light mask '" + name + "' is empty");
+  // Grey (1 channel; 2: grey + alpha) stays grey, colour keeps R, G, B: the alpha and any
+  // further channels are dropped in place (pixel i's kept values move to i * keep, never
+  // past a value not yet moved).
+  const int c = image.channels;
+  const int keep = c >= 3 ? 3 : 1;
+  if (c != keep) {
+    float* p = image.pixels.data();
+    const std::size_t n = std::size_t(image.width) * std::size_t(image.height);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < keep; ++k) p[i * std::size_t(keep) + std::size_t(k)] = p[i * std::size_t(c) + std::size_t(k)];
     }
-  };
-  mix_floats(image_.pixels.data(), image_.pixels.size());
-  const float fr[] = {frame.centre.x, frame.centre.y, frame.centre.z, frame.right.x, frame.right.y, frame.right.z,
-                      frame.up.x, frame.up.y, frame.up.z, frame.forward.x, frame.forward.y, frame.forward.z,
-                      frame.width, frame.height, gobo.density, float(gobo.invert), float(int(gobo.wrap)),
-                      gobo.offset_u, gobo.offset_v, gobo.rotation, gobo.scale, gobo.tint.x, gobo.tint.y, gobo.tint.z};
-  mix_floats(fr, sizeof fr / sizeof fr[0]);
-  if (gobo.filter != GoboControls::Filter::Bilinear) mix(0x6e656172657374ULL);  // "nearest" (bilinear: as before)
-  fingerprint_ = h;
+    image.pixels.resize(n * std::size_t(keep));
+    image.channels = keep;
+  }
+  image.channel_names.clear();
+  image_ = std::move(image);
+  int x = 0, y = 0;
+  if (first_non_finite(image_, x, y)) {
+    throw Error("light mask '" + name + "' has a non-finite value at pixel (" + std::to_string(x) + ", " +
+                std::to_string(y) + ")");
+  }
+  lookup_ = MaskLookup(frame, gobo, image_.width, image_.height);
+}
+
+std::uint64_t LightMask::fingerprint() const {
+  Fingerprint& fp = *fingerprint_;
+  std::call_once(fp.once, [this, &fp] {
+    // What at() depends on: the pixels, the frame and the gobo controls, word by word: two
+    // floats of the RGB image (a grey texel as three equal channels) a word.
+    std::uint64_t h = 0x6a09e667f3bcc908ULL ^ std::uint64_t(image_.width) ^ (std::uint64_t(image_.height) << 32);
+    auto mix = [&h](std::uint64_t w) {
+      h ^= w + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+      h *= 0xbf58476d1ce4e5b9ULL;
+      h ^= h >> 31;
+    };
+    auto bits = [](const float* p) {
+      std::uint32_t a = 0;
+      std::memcpy(&a, p, 4);
+      return std::uint64_t(a);
+    };
+    auto mix_floats = [&](const float* p, std::size_t n) {
+      for (std::size_t i = 0; i < n; i += 2) mix(bits(p + i) | (i + 1 < n ? bits(p + i + 1) << 32 : 0));
+    };
+    const std::size_t n = image_.pixels.size();
+    const float* g = image_.pixels.data();
+    if (image_.channels == 3) {
+      mix_floats(g, n);
+    } else {
+      // Grey a, b as RGB: a a | a b | b b; an odd last texel: a a | a 0.
+      std::size_t i = 0;
+      for (; i + 1 < n; i += 2) {
+        const std::uint64_t a = bits(g + i), b = bits(g + i + 1);
+        mix(a | (a << 32));
+        mix(a | (b << 32));
+        mix(b | (b << 32));
+      }
+      if (i < n) {
+        const std::uint64_t a = bits(g + i);
+        mix(a | (a << 32));
+        mix(a);
+      }
+    }
+    const MaskFrame& frame = frame_;
+    const GoboControls& gobo = gobo_;
+    const float fr[] = {frame.centre.x, frame.centre.y, frame.centre.z, frame.right.x, frame.right.y, frame.right.z,
+                        frame.up.x, frame.up.y, frame.up.z, frame.forward.x, frame.forward.y, frame.forward.z,
+                        frame.width, frame.height, gobo.density, float(gobo.invert), float(int(gobo.wrap)),
+                        gobo.offset_u, gobo.offset_v, gobo.rotation, gobo.scale, gobo.tint.x, gobo.tint.y, gobo.tint.z};
+    mix_floats(fr, sizeof fr / sizeof fr[0]);
+    if (gobo.filter != GoboControls::Filter::Bilinear) mix(0x6e656172657374ULL);  // "nearest" (bilinear: as before)
+    fp.value = h;
+  });
+  return fp.value;
 }
 
 MaskLookup::MaskLookup(const MaskFrame& frame, const GoboControls& gobo, int width, int height)
@@ -107,11 +172,6 @@ int MaskLookup::wrap_index(int i, int n) const {
     default:
       return std::clamp(i, 0, n - 1);
   }
-}
-
-Vec3 LightMask::texel(int index) const {
-  const float* p = &image_.pixels[std::size_t(index) * 3];
-  return {p[0], p[1], p[2]};
 }
 
 void MaskLookup::position_uv(float u, float v, float& mu, float& mv) const {

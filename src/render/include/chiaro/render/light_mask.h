@@ -9,7 +9,10 @@
 // that frame, so a guide painted on it lines up pixel for pixel with the mask.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include "chiaro/core/image.h"
@@ -94,6 +97,10 @@ class LightMask {
  public:
   /// `image`: 1 (grey), 2 (grey + alpha, alpha ignored), 3 or 4 (RGB + alpha) channels,
   /// values as stored (a transmission in [0, 1]). Throws on non-finite values.
+  /// The image is moved in and kept as it is where it can be: a grey mask stays one
+  /// channel (a grey texel reads as three equal channels, so at() is the same as for the
+  /// RGB mask of equal channels) and an RGB one three; grey + alpha and RGBA drop the
+  /// alpha in place. No copy of the pixels is made.
   LightMask(Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name);
 
   Vec3 at(Vec3 p) const;
@@ -112,18 +119,33 @@ class LightMask {
   const GoboControls& gobo() const { return gobo_; }
   int width() const { return image_.width; }
   int height() const { return image_.height; }
+  /// The channels kept: 1 for a grey mask (1 or 2 channels given), 3 for a colour one.
+  int channels() const { return image_.channels; }
+  /// The bytes of the pixels kept (width x height x channels() floats).
+  std::size_t pixel_bytes() const { return image_.pixels.size() * sizeof(float); }
   /// A 64-bit hash of everything at() depends on (pixels, frame, gobo controls): equal
-  /// masks have equal fingerprints (the renderer's default brightness is keyed by it).
-  std::uint64_t fingerprint() const { return fingerprint_; }
+  /// masks have equal fingerprints, a grey mask and the RGB mask of equal channels too
+  /// (the renderer's default brightness is keyed by it). Computed on the first call (one
+  /// pass over the pixels; only interpolative materials need it), then kept; any thread.
+  std::uint64_t fingerprint() const;
 
  private:
-  Vec3 texel(int index) const;
+  Vec3 texel(int index) const {
+    const float* p = image_.pixels.data() + std::size_t(index) * std::size_t(image_.channels);
+    return image_.channels == 1 ? Vec3{p[0], p[0], p[0]} : Vec3{p[0], p[1], p[2]};
+  }
 
-  Image image_;  ///< always 3 channels
+  struct Fingerprint {
+    std::once_flag once;
+    std::uint64_t value = 0;
+  };
+
+  Image image_;  ///< 1 (grey) or 3 channels
   MaskFrame frame_;
   GoboControls gobo_;
   MaskLookup lookup_;
-  std::uint64_t fingerprint_ = 0;
+  /// Shared by copies (their pixels are the same); made on the first fingerprint().
+  std::shared_ptr<Fingerprint> fingerprint_;
 };
 
 /// Reads a mask file (any image format) for `sun`; the frame follows from the sun and the
