@@ -13,6 +13,10 @@
 
 #include <zlib.h>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "chiaro/core/atomic_file.h"
 #include "chiaro/core/context.h"
 #include "chiaro/core/error.h"
@@ -188,10 +192,38 @@ ImageHeader read_image_header(const std::string& path) {
   return header;
 }
 
+namespace {
+
+// `n` floats of 0 for a decoder to overwrite. A large buffer is asked for in huge pages
+// first (Linux' madvise; transparent huge pages "madvise", the usual default): the pages
+// are faulted in 2 MB at a time instead of 4 kB, which for an 8192^2 mask (256 MB of
+// floats) is most of the read's time outside the decoder. Only the allocation differs.
+std::vector<float> pixel_buffer(std::size_t n) {
+  std::vector<float> v;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::size_t kHuge = std::size_t(2) << 20;
+  if (n * sizeof(float) >= 4 * kHuge) {
+    v.reserve(n);  // allocated, not yet touched
+    const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+    const std::uintptr_t first = (begin + kHuge - 1) & ~std::uintptr_t(kHuge - 1);
+    const std::uintptr_t last = (begin + n * sizeof(float)) & ~std::uintptr_t(kHuge - 1);
+    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // a hint: errors ignored
+  }
+#endif
+  v.resize(n);
+  return v;
+}
+
+}  // namespace
+
 Image read_image(const std::string& path) {
   ImageHeader header;
   auto in = open_checked(path, header);
-  Image img(header.width, header.height, header.channels);
+  Image img;
+  img.width = header.width;
+  img.height = header.height;
+  img.channels = header.channels;
+  img.pixels = pixel_buffer(std::size_t(header.width) * std::size_t(header.height) * std::size_t(header.channels));
   // A decoder's warning is an error too (the module reports it): libjpeg reports a
   // truncated or corrupt stream as a warning and fills the missing rows with grey.
   std::string why;
