@@ -474,6 +474,61 @@ TEST(RenderMask, GreyMaskRendersAsItsRgbCopy) {
   EXPECT_NE(a.pixels, render_camera(s, 64, 36, 2).pixels);  // the mask is seen
 }
 
+TEST(RenderMask, EightBitGreyPngStaysBytesWithTheSameFloats) {
+  // 256 x 3: every 8-bit value in each row, in three orders.
+  test::TempDir dir;
+  Image ramp(256, 3, 1);
+  for (int x = 0; x < 256; ++x) {
+    ramp.at(x, 0) = float(x) / 255.0f;
+    ramp.at(x, 1) = float(255 - x) / 255.0f;
+    ramp.at(x, 2) = float((x * 7) % 256) / 255.0f;
+  }
+  const std::string png = dir.file("ramp.png");
+  write_image(png, ramp);
+  Grey8Image bytes;
+  ASSERT_TRUE(read_grey8_png(png, bytes));
+  ASSERT_EQ(bytes.width, 256);
+  ASSERT_EQ(bytes.height, 3);
+  EXPECT_EQ(bytes.pixels[17], 17);
+  EXPECT_EQ(bytes.pixels[256 + 17], 255 - 17);
+  EXPECT_EQ(bytes.pixels[512 + 100], (100 * 7) % 256);
+  // read_image's float of every sample is grey8_value's, to the bit (v x (1/255), not v / 255).
+  const Image floats = read_image(png);
+  ASSERT_EQ(floats.pixels.size(), bytes.pixels.size());
+  int differ_from_division = 0;
+  for (std::size_t i = 0; i < bytes.pixels.size(); ++i) {
+    ASSERT_EQ(floats.pixels[i], grey8_value(bytes.pixels[i])) << i;
+    differ_from_division += float(bytes.pixels[i]) / 255.0f != floats.pixels[i];
+  }
+  EXPECT_GT(differ_from_division, 0);  // the test tells the two apart
+  // Not a one-channel 8-bit PNG: not read here.
+  Grey8Image none;
+  write_image(dir.file("ramp16.png"), ramp, PixelDepth::UInt16);
+  EXPECT_FALSE(read_grey8_png(dir.file("ramp16.png"), none));
+  write_image(dir.file("ramp.exr"), ramp);
+  EXPECT_FALSE(read_grey8_png(dir.file("ramp.exr"), none));
+  write_image(dir.file("rgb.png"), with_channels(grey_mask(8, 8), 3));
+  EXPECT_FALSE(read_grey8_png(dir.file("rgb.png"), none));
+  EXPECT_TRUE(none.empty());
+  // The file's LightMask keeps a byte a texel and looks up what the float image's does.
+  Sun sun;
+  sun.plane_width = 4;
+  const LightMask from_file = load_light_mask(png, sun);
+  EXPECT_EQ(from_file.channels(), 1);
+  EXPECT_EQ(from_file.pixel_bytes(), std::size_t(256 * 3));
+  const LightMask from_floats(floats, from_file.frame(), sun.gobo, "floats");
+  EXPECT_EQ(from_floats.pixel_bytes(), std::size_t(256 * 3) * sizeof(float));
+  for (int j = -2; j <= 12; ++j) {
+    for (int i = -20; i <= 280; ++i) {
+      const float u = float(i) / 256.0f + 0.0011f, v = float(j) / 10.0f;
+      const Vec3 a = from_file.at_uv(u, v), b = from_floats.at_uv(u, v);
+      ASSERT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z) << u << " " << v;
+    }
+  }
+  EXPECT_EQ(from_file.fingerprint(), from_floats.fingerprint());
+  EXPECT_EQ(from_file.fingerprint(), three_channel_fingerprint(with_channels(floats, 3), from_file.frame(), sun.gobo));
+}
+
 TEST(RenderMask, AspectMismatchSaysWhatWasExpected) {
   Sun sun;
   sun.plane_width = 4;

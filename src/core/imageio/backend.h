@@ -30,7 +30,7 @@
 
 namespace chiaro::imageio {
 
-inline constexpr int kAbiVersion = 4;
+inline constexpr int kAbiVersion = 5;
 
 /// Per-sample storage type of a file.
 enum class SampleType { UInt8, UInt16, Half, Float };
@@ -39,6 +39,7 @@ enum class SampleType { UInt8, UInt16, Half, Float };
 struct HeaderInfo {
   int width = 0, height = 0, depth = 1, channels = 0;
   bool is_float = false;  ///< floating-point samples
+  bool is_uint8 = false;  ///< 8-bit unsigned samples in every channel (read_uint8 reads them)
   bool deep = false;      ///< deep (multi-sample) data
   std::vector<std::string> channel_names;
   double exposure_time = 0.0;  ///< the "ExposureTime" attribute, 0 if absent
@@ -52,6 +53,9 @@ class Reader {
   /// (width * height * channels values). False with the decoder's message if it failed,
   /// including a decoder's warnings (libjpeg's "Premature end of JPEG file").
   virtual bool read_float(float* pixels, std::string& error) = 0;
+  /// The same as the file's 8-bit samples (HeaderInfo::is_uint8 only; width * height *
+  /// channels bytes): read_float gives v x (1/255) for each.
+  virtual bool read_uint8(unsigned char* pixels, std::string& error) = 0;
 };
 
 /// Rows per strip of Backend::write: between strips a write can be stopped (Ctrl-C during

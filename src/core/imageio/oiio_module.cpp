@@ -225,8 +225,14 @@ class OiioReader final : public Reader {
     in_->geterror();  // nothing left for OpenImageIO to report by itself
   }
 
-  bool read_float(float* pixels, std::string& error) override {
-    const bool ok = in_->read_image(0, 0, 0, channels_, OIIO::TypeDesc::FLOAT, pixels);
+  bool read_float(float* pixels, std::string& error) override { return read(OIIO::TypeDesc::FLOAT, pixels, error); }
+  bool read_uint8(unsigned char* pixels, std::string& error) override {
+    return read(OIIO::TypeDesc::UINT8, pixels, error);
+  }
+
+ private:
+  bool read(OIIO::TypeDesc type, void* pixels, std::string& error) {
+    const bool ok = in_->read_image(0, 0, 0, channels_, type, pixels);
     // A decoder's warning is an error too: libjpeg reports a truncated or corrupt stream as
     // a warning and fills the missing rows with grey, which read_image calls a success.
     if (ok && !in_->has_error()) return true;
@@ -234,7 +240,6 @@ class OiioReader final : public Reader {
     return false;
   }
 
- private:
   std::unique_ptr<OIIO::ImageInput> in_;
   int channels_;
 };
@@ -267,6 +272,7 @@ class OiioBackend final : public Backend {
     header.depth = spec.depth;
     header.channels = spec.nchannels;
     header.is_float = spec.format.is_floating_point();
+    header.is_uint8 = spec.format == OIIO::TypeDesc::UINT8 && spec.channelformats.empty();
     header.deep = spec.deep;
     header.channel_names.assign(spec.channelnames.begin(), spec.channelnames.end());
     header.exposure_time = double(spec.get_float_attribute("ExposureTime", 0.0f));

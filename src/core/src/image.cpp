@@ -1,4 +1,5 @@
 #include "chiaro/core/image.h"
+#include "chiaro/core/image_grey8.h"
 
 #include <algorithm>
 #include <cctype>
@@ -147,7 +148,7 @@ void check_png_chunks(const std::string& path) {
 
 // Opens `path` with the plugin of its format and checks the declared size before anything
 // is allocated for the pixels: a header may claim any size (a 60000x60000 PNG is 69 bytes).
-std::unique_ptr<imageio::Reader> open_checked(const std::string& path, ImageHeader& header) {
+std::unique_ptr<imageio::Reader> open_checked(const std::string& path, ImageHeader& header, bool* is_uint8 = nullptr) {
   std::error_code ec;
   require_regular_file(path, "image");
   if (std::filesystem::file_size(path, ec) == 0) throw Error(input_error(path, "file is empty"));
@@ -178,6 +179,7 @@ std::unique_ptr<imageio::Reader> open_checked(const std::string& path, ImageHead
   header.height = spec.height;
   header.channels = spec.channels;
   header.is_float = spec.is_float;
+  if (is_uint8) *is_uint8 = spec.is_uint8;
   header.channel_names = std::move(spec.channel_names);
   const double t = spec.exposure_time;
   header.exposure_time = std::isfinite(t) && t > 0.0 ? t : 0.0;
@@ -194,19 +196,20 @@ ImageHeader read_image_header(const std::string& path) {
 
 namespace {
 
-// `n` floats of 0 for a decoder to overwrite. A large buffer is asked for in huge pages
+// `n` samples of 0 for a decoder to overwrite. A large buffer is asked for in huge pages
 // first (Linux' madvise; transparent huge pages "madvise", the usual default): the pages
 // are faulted in 2 MB at a time instead of 4 kB, which for an 8192^2 mask (256 MB of
 // floats) is most of the read's time outside the decoder. Only the allocation differs.
-std::vector<float> pixel_buffer(std::size_t n) {
-  std::vector<float> v;
+template <typename T>
+std::vector<T> pixel_buffer(std::size_t n) {
+  std::vector<T> v;
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr std::size_t kHuge = std::size_t(2) << 20;
-  if (n * sizeof(float) >= 4 * kHuge) {
+  if (n * sizeof(T) >= 4 * kHuge) {
     v.reserve(n);  // allocated, not yet touched
     const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
     const std::uintptr_t first = (begin + kHuge - 1) & ~std::uintptr_t(kHuge - 1);
-    const std::uintptr_t last = (begin + n * sizeof(float)) & ~std::uintptr_t(kHuge - 1);
+    const std::uintptr_t last = (begin + n * sizeof(T)) & ~std::uintptr_t(kHuge - 1);
     if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // a hint: errors ignored
   }
 #endif
@@ -223,7 +226,7 @@ Image read_image(const std::string& path) {
   img.width = header.width;
   img.height = header.height;
   img.channels = header.channels;
-  img.pixels = pixel_buffer(std::size_t(header.width) * std::size_t(header.height) * std::size_t(header.channels));
+  img.pixels = pixel_buffer<float>(std::size_t(header.width) * std::size_t(header.height) * std::size_t(header.channels));
   // A decoder's warning is an error too (the module reports it): libjpeg reports a
   // truncated or corrupt stream as a warning and fills the missing rows with grey.
   std::string why;
@@ -233,6 +236,23 @@ Image read_image(const std::string& path) {
   }
   img.channel_names = std::move(header.channel_names);
   return img;
+}
+
+bool read_grey8_png(const std::string& path, Grey8Image& out) {
+  ImageHeader header;
+  bool is_uint8 = false;
+  auto in = open_checked(path, header, &is_uint8);
+  if (header.format != "png" || header.channels != 1 || !is_uint8) return false;
+  std::vector<unsigned char> pixels = pixel_buffer<unsigned char>(std::size_t(header.width) * std::size_t(header.height));
+  std::string why;
+  if (!in->read_uint8(pixels.data(), why)) {
+    why = one_line(why);
+    throw Error(input_error(path, why.empty() ? "cannot decode the pixels" : why));
+  }
+  out.width = header.width;
+  out.height = header.height;
+  out.pixels = std::move(pixels);
+  return true;
 }
 
 namespace {

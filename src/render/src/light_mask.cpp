@@ -101,6 +101,17 @@ LightMask::LightMask(Image image, const MaskFrame& frame, const GoboControls& go
   lookup_ = MaskLookup(frame, gobo, image_.width, image_.height);
 }
 
+LightMask::LightMask(Grey8Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name)
+    : frame_(frame), gobo_(gobo), fingerprint_(std::make_shared<Fingerprint>()) {
+  if (image.empty()) throw Error("light mask '" + name + "' is empty");
+  CHIARO_CHECK(image.pixels.size() == std::size_t(image.width) * std::size_t(image.height));
+  image_.width = image.width;
+  image_.height = image.height;
+  image_.channels = 1;
+  grey8_ = std::move(image.pixels);
+  lookup_ = MaskLookup(frame, gobo, image_.width, image_.height);
+}
+
 std::uint64_t LightMask::fingerprint() const {
   Fingerprint& fp = *fingerprint_;
   std::call_once(fp.once, [this, &fp] {
@@ -120,21 +131,22 @@ std::uint64_t LightMask::fingerprint() const {
     auto mix_floats = [&](const float* p, std::size_t n) {
       for (std::size_t i = 0; i < n; i += 2) mix(bits(p + i) | (i + 1 < n ? bits(p + i + 1) << 32 : 0));
     };
-    const std::size_t n = image_.pixels.size();
-    const float* g = image_.pixels.data();
     if (image_.channels == 3) {
-      mix_floats(g, n);
+      mix_floats(image_.pixels.data(), image_.pixels.size());
     } else {
       // Grey a, b as RGB: a a | a b | b b; an odd last texel: a a | a 0.
+      const std::size_t n = std::size_t(image_.width) * std::size_t(image_.height);
       std::size_t i = 0;
       for (; i + 1 < n; i += 2) {
-        const std::uint64_t a = bits(g + i), b = bits(g + i + 1);
+        const float ga = grey(i), gb = grey(i + 1);
+        const std::uint64_t a = bits(&ga), b = bits(&gb);
         mix(a | (a << 32));
         mix(a | (b << 32));
         mix(b | (b << 32));
       }
       if (i < n) {
-        const std::uint64_t a = bits(g + i);
+        const float ga = grey(i);
+        const std::uint64_t a = bits(&ga);
         mix(a | (a << 32));
         mix(a);
       }
@@ -254,6 +266,13 @@ LightMask load_light_mask(const std::string& path, const Sun& sun) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error("light mask '" + path + "' is a folder, not an image");
   if (!std::filesystem::exists(path, ec)) throw Error("light mask '" + path + "': no such file");
+  // An 8-bit grey PNG (soften's and pattern's masks) stays bytes: 1 byte a texel, no float
+  // image and no conversion pass (at 8192^2: 64 MB instead of 256).
+  Grey8Image grey;
+  if (read_grey8_png(path, grey)) {
+    const double aspect = plane_aspect(sun, grey.width, grey.height, path);
+    return LightMask(std::move(grey), mask_frame(sun, aspect), sun.gobo, path);
+  }
   Image image = read_image(path);
   const double aspect = plane_aspect(sun, image.width, image.height, path);
   return LightMask(std::move(image), mask_frame(sun, aspect), sun.gobo, path);

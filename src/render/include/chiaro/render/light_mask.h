@@ -16,6 +16,7 @@
 #include <string>
 
 #include "chiaro/core/image.h"
+#include "chiaro/core/image_grey8.h"
 #include "chiaro/render/scene.h"
 #include "chiaro/render/transform.h"
 
@@ -102,6 +103,9 @@ class LightMask {
   /// RGB mask of equal channels) and an RGB one three; grey + alpha and RGBA drop the
   /// alpha in place. No copy of the pixels is made.
   LightMask(Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name);
+  /// An 8-bit grey mask kept as its bytes (1 byte a texel): the same look-ups, to the bit,
+  /// as the float image read_image makes of the same file (each texel grey8_value(v)).
+  LightMask(Grey8Image image, const MaskFrame& frame, const GoboControls& gobo, const std::string& name);
 
   Vec3 at(Vec3 p) const;
   /// The lookup in plane coordinates (u right, v down), with the gobo controls applied.
@@ -121,8 +125,9 @@ class LightMask {
   int height() const { return image_.height; }
   /// The channels kept: 1 for a grey mask (1 or 2 channels given), 3 for a colour one.
   int channels() const { return image_.channels; }
-  /// The bytes of the pixels kept (width x height x channels() floats).
-  std::size_t pixel_bytes() const { return image_.pixels.size() * sizeof(float); }
+  /// The bytes of the pixels kept: width x height x channels() floats, or one byte a texel
+  /// for an 8-bit grey mask.
+  std::size_t pixel_bytes() const { return image_.pixels.size() * sizeof(float) + grey8_.size(); }
   /// A 64-bit hash of everything at() depends on (pixels, frame, gobo controls): equal
   /// masks have equal fingerprints, a grey mask and the RGB mask of equal channels too
   /// (the renderer's default brightness is keyed by it). Computed on the first call (one
@@ -131,16 +136,23 @@ class LightMask {
 
  private:
   Vec3 texel(int index) const {
+    if (!grey8_.empty()) {
+      const float v = grey8_value(grey8_[std::size_t(index)]);
+      return {v, v, v};
+    }
     const float* p = image_.pixels.data() + std::size_t(index) * std::size_t(image_.channels);
     return image_.channels == 1 ? Vec3{p[0], p[0], p[0]} : Vec3{p[0], p[1], p[2]};
   }
+  /// The grey value of texel i (one channel kept).
+  float grey(std::size_t i) const { return grey8_.empty() ? image_.pixels[i] : grey8_value(grey8_[i]); }
 
   struct Fingerprint {
     std::once_flag once;
     std::uint64_t value = 0;
   };
 
-  Image image_;  ///< 1 (grey) or 3 channels
+  Image image_;  ///< 1 (grey) or 3 channels; with grey8_, the size alone (no pixels)
+  std::vector<unsigned char> grey8_;  ///< an 8-bit grey mask's samples, or empty
   MaskFrame frame_;
   GoboControls gobo_;
   MaskLookup lookup_;
