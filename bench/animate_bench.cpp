@@ -6,7 +6,10 @@
 // a default pattern has at any size since cell_size, issue 26; targets there: >= 2 masks/s,
 // >= 1 frame/s to PNG): --benchmark_filter=4096. MasksReused: the masks rendered into one
 // SoftMask (Softener::render_into, no allocation per frame), as a host that keeps its
-// frame's buffer gets them.
+// frame's buffer gets them; its /1 run (one thread) against /2 shows the serial part.
+// Every run renders one untimed frame first (the first frame of an animation); at 4096^2
+// each run times 4 frames (one frame, 0.4-0.9 s, would be one sample), so a figure is a
+// steady frame's.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -49,6 +52,11 @@ void run(benchmark::State& state, bool png, int size = 1024, int instances = 100
   const auto dir = std::filesystem::temp_directory_path() / "chiaro-animate-bench";
   std::filesystem::create_directories(dir);
   SoftMask m;
+  // One frame before the clock starts, as an animation's first frame: it touches the
+  // Softener's scratch (the layers' counts) for the first time, which the frames after it
+  // reuse. Without it a run of one iteration (what a 4096^2 frame gets) timed that frame.
+  breeze.advance();
+  m = softener.render(shapes, breeze.instances(), 0.04);
   for (auto _ : state) {
     breeze.advance();
     if (reuse) {
@@ -73,8 +81,8 @@ void BM_AnimateMasksReused4096(benchmark::State& state) { run(state, false, 4096
 
 BENCHMARK(BM_AnimateMasks1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimateToPng1024)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_AnimateMasks4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_AnimateToPng4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_AnimateMasksReused4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AnimateMasks4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(4);
+BENCHMARK(BM_AnimateToPng4096)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(4);
+BENCHMARK(BM_AnimateMasksReused4096)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(4);
 
 BENCHMARK_MAIN();

@@ -412,6 +412,33 @@ TEST(Soften, RenderingIntoAKeptMaskGivesTheBytesOfAFreshRender) {
   }
 }
 
+// masks26: a grey mask without its layers (an animation's frame) is made in loops of its
+// own, without the per-pixel choices of the general path (colour, layers kept): it is the
+// same bytes as the general path's mask, which is exactly the product of the kept soft
+// layers (the first layer written, 1 * v = v), at any thread count, and the layers' counts
+// are left at zero for the next frame as the general path leaves them.
+TEST(Soften, AGreyMaskWithoutItsLayersIsTheBytesOfTheGeneralPath) {
+  chiaro::ExecutionContext one(1), three(3);
+  const SoftenParams p = two_layers();
+  auto inst = scattered(250, 31);
+  assign_layers_and_colours(inst, p, 5);
+  Softener a(p, 97, 64, one), b(p, 97, 64, three);
+  const SoftMask general = a.render({builtin_leaf()}, inst, 0.06, true);
+  ASSERT_EQ(general.soft.size(), 2u);
+  for (std::size_t i = 0; i < general.mask.pixels.size(); ++i) {
+    ASSERT_EQ(general.mask.pixels[i], general.soft[0].pixels[i] * general.soft[1].pixels[i]) << i;
+  }
+  EXPECT_EQ(a.render({builtin_leaf()}, inst, 0.06).mask.pixels, general.mask.pixels);
+  SoftMask into;
+  for (int frame = 0; frame < 2; ++frame) {  // the second frame reads the counts the first left
+    b.render_into(into, {builtin_leaf()}, inst, 0.06);
+    EXPECT_EQ(into.mask.pixels, general.mask.pixels) << frame;
+  }
+  EXPECT_EQ(b.render({builtin_leaf()}, inst, 0.06, true).mask.pixels, general.mask.pixels);
+  // Not a mask of ones: the instances darken it.
+  EXPECT_LT(*std::min_element(general.mask.pixels.begin(), general.mask.pixels.end()), 0.5f);
+}
+
 // convolve_rows gives the bytes of convolve, reading each input row (a mirrored one may be
 // read again) before giving any result row.
 TEST(Convolver, RowByRowGivesTheBytesOfConvolve) {

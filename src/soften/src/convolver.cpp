@@ -4,18 +4,23 @@
 
 #include <algorithm>
 #include <complex>
+#include <cstdlib>
 #include <mutex>
 #include <vector>
 
 #include "chiaro/core/error.h"
 #include "chiaro/core/fftw_lock.h"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace chiaro {
 
 namespace {
 
-// Uninitialised: load_kernel fills `real` before anything reads it, and the transforms
-// write every spectrum value they read (a row's padding beyond cw is never read).
+// Uninitialised: load_kernel fills its real plane before anything reads it, and the
+// transforms write every spectrum value they read (a row's padding beyond cw is never read).
 struct FloatBuffer {
   float* p = nullptr;
   explicit FloatBuffer(std::size_t n) : p(fftwf_alloc_real(n)) {
@@ -24,6 +29,27 @@ struct FloatBuffer {
   ~FloatBuffer() { fftwf_free(p); }
   FloatBuffer(const FloatBuffer&) = delete;
   FloatBuffer& operator=(const FloatBuffer&) = delete;
+};
+
+// The spectrum plane, on 2-MiB pages where the system gives them (Linux's transparent huge
+// pages, asked for with madvise): the column transforms step through it a row (cstride
+// complex values) at a time, so on 4-KiB pages every value of a column is on another page
+// and the passes wait on the TLB. Aligned to 2 MiB, so as aligned for FFTW as
+// fftwf_alloc_real's: the plans and the floats are the same.
+struct SpectrumBuffer {
+  static constexpr std::size_t kHuge = std::size_t(2) << 20;
+  float* p = nullptr;
+  explicit SpectrumBuffer(std::size_t n) {
+    const std::size_t bytes = (n * sizeof(float) + kHuge - 1) / kHuge * kHuge;
+    p = static_cast<float*>(std::aligned_alloc(kHuge, bytes));
+    if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes, MADV_HUGEPAGE);  // a hint: without it (or refused) the same floats, more slowly
+#endif
+  }
+  ~SpectrumBuffer() { std::free(p); }
+  SpectrumBuffer(const SpectrumBuffer&) = delete;
+  SpectrumBuffer& operator=(const SpectrumBuffer&) = delete;
 };
 
 constexpr int kColumnBlock = 16;  // columns per column-transform task (128 bytes: no two threads share a prefetched line pair)
@@ -74,8 +100,13 @@ struct Convolver::Impl {
   EdgeMode edges;
   std::vector<int> src_col, src_row;  // padding_map of each axis
   ThreadPool& pool;
-  FloatBuffer real;      // ph rows of rstride floats
-  FloatBuffer spectrum;  // ph rows of cstride complex values (interleaved floats)
+  SpectrumBuffer spectrum;  // ph rows of cstride complex values (interleaved floats)
+  // One real row (rstride floats) per worker of the pool: convolve() makes each padded row
+  // there, transforms it into its spectrum row, and transforms a spectrum row back there,
+  // so the real rows stay in cache (no ph x rstride plane is written and read again).
+  // fftwf_alloc_real aligns them as the plane the row plans were made on, so the
+  // new-array execute runs the same codelets: the same floats.
+  std::vector<std::unique_ptr<FloatBuffer>> row_scratch;
   // The kernel's spectrum scaled by 1 / (pw * ph), by blocks of kColumnBlock columns (as
   // columns_product reads it): bin (x, y) at kernel_index(x, y).
   std::vector<std::complex<float>> kernel_spectrum;
@@ -91,10 +122,14 @@ struct Convolver::Impl {
   Impl(int width, int height, const Image& kernel, EdgeMode e, ThreadPool& p, const Job& job)
       : w(width), h(height), pw(padded_size(width, kernel.width, e)), ph(padded_size(height, kernel.height, e)),
         cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e), pool(p),
-        real(std::size_t(rstride) * ph), spectrum(std::size_t(2) * cstride * ph) {
+        spectrum(std::size_t(2) * cstride * ph) {
+    for (int t = 0; t < pool.size(); ++t) row_scratch.push_back(std::make_unique<FloatBuffer>(std::size_t(rstride)));
     job.throw_if_cancelled("soften");  // between the steps that do not poll (allocation, planning)
-    make_plans();
-    load_kernel(kernel, job);
+    // The real plane (ph rows of rstride floats) that the row plans are made on and the
+    // kernel is transformed in, for the set-up only.
+    FloatBuffer real(std::size_t(rstride) * std::size_t(ph));
+    make_plans(real.p);
+    load_kernel(kernel, job, real.p);
   }
 
   /// Whether `kernel` needs the transform size this Impl has (then load_kernel may take it).
@@ -102,22 +137,32 @@ struct Convolver::Impl {
     return padded_size(w, kernel.width, edges) == pw && padded_size(h, kernel.height, edges) == ph;
   }
 
-  /// The kernel's spectrum: the kernel wrapped around the origin, transformed once; and the
-  /// padding maps, which depend on the kernel's radius.
-  void load_kernel(const Image& kernel, const Job& job) {
+  /// The kernel's spectrum: the kernel wrapped around the origin, transformed once (in
+  /// `real`, a plane of ph rows of rstride floats; null: one made for it); and the padding
+  /// maps, which depend on the kernel's radius.
+  void load_kernel(const Image& kernel, const Job& job, float* real = nullptr) {
     job.throw_if_cancelled("soften");
+    std::unique_ptr<FloatBuffer> own;
+    if (!real) {
+      own = std::make_unique<FloatBuffer>(std::size_t(rstride) * std::size_t(ph));
+      real = own->p;
+    }
     src_col = padding_map(w, pw, kernel.width / 2, edges);
     src_row = padding_map(h, ph, kernel.height / 2, edges);
     const int kx = kernel.width / 2, ky = kernel.height / 2;
-    std::fill(real.p, real.p + std::size_t(rstride) * ph, 0.0f);
+    std::fill(real, real + std::size_t(rstride) * ph, 0.0f);
     job.check_in("soften");
     for (int y = 0; y < kernel.height; ++y) {
       for (int x = 0; x < kernel.width; ++x) {
         const int tx = ((x - kx) % pw + pw) % pw, ty = ((y - ky) % ph + ph) % ph;
-        real.p[std::size_t(ty) * rstride + tx] += kernel.at(x, y);
+        real[std::size_t(ty) * rstride + tx] += kernel.at(x, y);
       }
     }
-    forward(job);
+    // The rows forward, then the columns (separate passes: the kernel is transformed once).
+    split(ph, job, [&](int y, int) { fftwf_execute_dft_r2c(row_forward, real + std::size_t(y) * rstride, spec_row(y)); });
+    job.check_in("soften");
+    columns(col_forward, col_forward_tail, job);
+    job.check_in("soften");
     const std::size_t blocks = std::size_t(cw + kColumnBlock - 1) / kColumnBlock;
     kernel_spectrum.assign(blocks * kColumnBlock * std::size_t(ph), 0.0f);
     const float scale = 1.0f / (float(pw) * float(ph));
@@ -136,11 +181,11 @@ struct Convolver::Impl {
   }
   std::complex<float>& bin(int x, int y) const { return reinterpret_cast<std::complex<float>*>(spec_row(y))[x]; }
 
-  void make_plans() {
+  void make_plans(float* real) {
     std::lock_guard<std::mutex> lock(fftw_planner_mutex());
     const unsigned flags = FFTW_ESTIMATE;
-    row_forward = fftwf_plan_dft_r2c_1d(pw, real.p, spec_row(0), flags);
-    row_inverse = fftwf_plan_dft_c2r_1d(pw, spec_row(0), real.p, flags);
+    row_forward = fftwf_plan_dft_r2c_1d(pw, real, spec_row(0), flags);
+    row_inverse = fftwf_plan_dft_c2r_1d(pw, spec_row(0), real, flags);
     auto col_plan = [&](int howmany, int sign) {
       int n[1] = {ph};
       return fftwf_plan_many_dft(1, n, howmany, spec_row(0), nullptr, cstride, 1, spec_row(0), nullptr, cstride, 1,
@@ -157,52 +202,32 @@ struct Convolver::Impl {
       throw Error("FFTW could not plan a " + std::to_string(pw) + "x" + std::to_string(ph) + " transform");
   }
 
-  // Rows and column blocks are split into one contiguous range per thread; each row and
-  // each block of columns is transformed by the same plan whatever the split, so the
-  // result does not depend on the thread count. `job` is polled before each row or block
-  // (a cancelled pass stops within one row's transform and throws: the buffers then hold
-  // no result, and the next convolve starts over).
+  // Rows and column blocks are split into contiguous chunks, kChunksPerThread per thread,
+  // which the pool's threads take as they become free (a thread slowed by another process,
+  // or by chunks that cost more, such as rows of zeros that cost less, does not hold up
+  // the others); each row and each block of columns is transformed by the same plan
+  // whatever the split, so the result does not depend on the thread count or on which
+  // thread took a chunk. `job` is polled before each row or block (a cancelled pass stops
+  // within one row's transform and throws: the buffers then hold no result, and the next
+  // convolve starts over).
+  static constexpr int kChunksPerThread = 32;
   template <class F>
   void split(int items, const Job& job, F&& f) {
-    const int parts = std::min(items, pool.size());
-    pool.parallel_for(std::size_t(parts), [&](std::size_t t, int) {
+    const int parts = pool.size() == 1 ? std::min(items, 1) : std::min(items, pool.size() * kChunksPerThread);
+    pool.parallel_for(std::size_t(parts), [&](std::size_t t, int worker) {
       const int begin = int(t) * items / parts, end = int(t + 1) * items / parts;
-      for (int i = begin; i < end && !job.cancelled(); ++i) f(i);
+      for (int i = begin; i < end && !job.cancelled(); ++i) f(i, worker);
     });
     job.throw_if_cancelled("soften");
   }
 
-  void rows(fftwf_plan plan, bool forward_dir, const Job& job) {
-    split(ph, job, [&](int y) {
-      float* r = real.p + std::size_t(y) * rstride;
-      if (forward_dir) fftwf_execute_dft_r2c(plan, r, spec_row(y));
-      else fftwf_execute_dft_c2r(plan, spec_row(y), r);
-    });
-  }
-
   void columns(fftwf_plan block, fftwf_plan tail, const Job& job) {
     const int blocks = (cw + kColumnBlock - 1) / kColumnBlock;
-    split(blocks, job, [&](int b) {
+    split(blocks, job, [&](int b, int) {
       fftwf_complex* p = spec_row(0) + std::size_t(b) * kColumnBlock;
       const bool partial = (b + 1) * kColumnBlock > cw;
       fftwf_execute_dft(partial ? tail : block, p, p);
     });
-  }
-
-  // Each pass ends with job.check_in on the calling thread: a host that looks for Ctrl-C
-  // only there (Python) stops within one pass (docs/algorithms.md §2.2).
-  void forward(const Job& job) {
-    rows(row_forward, true, job);
-    job.check_in("soften");
-    columns(col_forward, col_forward_tail, job);
-    job.check_in("soften");
-  }
-
-  void inverse(const Job& job) {
-    columns(col_inverse, col_inverse_tail, job);
-    job.check_in("soften");
-    rows(row_inverse, false, job);
-    job.check_in("soften");
   }
 
   // The forward column transforms, the product with the kernel's spectrum and the inverse
@@ -210,7 +235,7 @@ struct Convolver::Impl {
   // goes through the same plans and the same product as in three separate passes.
   void columns_product(const Job& job) {
     const int blocks = (cw + kColumnBlock - 1) / kColumnBlock;
-    split(blocks, job, [&](int b) {
+    split(blocks, job, [&](int b, int) {
       fftwf_complex* p = spec_row(0) + std::size_t(b) * kColumnBlock;
       const bool partial = (b + 1) * kColumnBlock > cw;
       fftwf_execute_dft(partial ? col_forward_tail : col_forward, p, p);
@@ -228,14 +253,14 @@ struct Convolver::Impl {
     job.throw_if_cancelled("soften");
     // The padded rows and their row transforms in one pass; a row of zeros (beyond the
     // image and its mirrored margin) has a spectrum of zeros, set without a transform.
-    split(ph, job, [&](int y) {
+    split(ph, job, [&](int y, int worker) {
       const int sy = src_row[std::size_t(y)];
       if (sy < 0) {
         float* sp = reinterpret_cast<float*>(spec_row(y));
         std::fill(sp, sp + 2 * std::size_t(cw), 0.0f);
         return;
       }
-      float* r = real.p + std::size_t(y) * rstride;
+      float* r = row_scratch[std::size_t(worker)]->p;
       load(sy, r);
       std::fill(r + w, r + rstride, 0.0f);
       if (edges == EdgeMode::Mirror) {
@@ -250,8 +275,8 @@ struct Convolver::Impl {
     columns_product(job);
     job.check_in("soften");
     // Only the rows of the image are transformed back (the padding's are not read).
-    split(h, job, [&](int y) {
-      float* r = real.p + std::size_t(y) * rstride;
+    split(h, job, [&](int y, int worker) {
+      float* r = row_scratch[std::size_t(worker)]->p;
       fftwf_execute_dft_c2r(row_inverse, spec_row(y), r);
       store(y, r);
     });

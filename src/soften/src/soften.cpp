@@ -17,6 +17,31 @@ namespace {
 // Rng stream of the palette colours (the layers' is kLayerStream, pattern/soft_layers.h).
 constexpr std::uint64_t kColourStream = 0x50F7EC0104ULL;
 
+// A grey layer's row of the blur's input: sharp - background, with background 1 (the
+// values render_into's general path gives: counts ? 0 : 1, minus 1).
+void grey_sharp_row(const std::uint16_t* counts, int w, float* row) {
+  for (int x = 0; x < w; ++x) row[x] = (counts[x] ? 0.0f : 1.0f) - 1.0f;
+}
+
+// A grey layer's blurred row into the mask: v = clamp(row + 1, 0, 1) (FFT round-off only),
+// written by the first layer and multiplied in by the others.
+// (std::clamp's choices, v < 0 ? 0 : 1 < v ? 1 : v, written as two selects of values, which
+// the compiler makes branch-free: the same float, NaN included.)
+inline float clamp01(float v) {
+  v = v < 0.0f ? 0.0f : v;
+  return 1.0f < v ? 1.0f : v;
+}
+void grey_multiply_row(const float* row, int w, bool first, float* mask) {
+  if (first) {
+    for (int x = 0; x < w; ++x) mask[x] = clamp01(row[x] + 1.0f);
+  } else {
+    for (int x = 0; x < w; ++x) {
+      const float v = clamp01(row[x] + 1.0f);
+      mask[x] *= v;
+    }
+  }
+}
+
 }  // namespace
 
 void assign_layers_and_colours(std::vector<ShapeInstance>& instances, const SoftenParams& params, std::uint64_t seed) {
@@ -201,6 +226,22 @@ void Softener::render_into(SoftMask& out, const std::vector<ElementalShape>& sha
       };
       float* mask = out.mask.pixels.data();
       const bool first = l == 0;
+      if (counts && !keep_layers) {
+        // Grey, layers not kept (an animation's frames): the same values as below, in
+        // loops without the per-pixel choices, so the compiler vectorises them.
+        convolvers_[l]->convolve_rows(
+            [&](int y, float* row) { grey_sharp_row(counts + std::size_t(y) * std::size_t(w), w, row); },
+            [&](int y, const float* row) {
+              std::uint16_t* c_row = counts + std::size_t(y) * std::size_t(w);
+              grey_multiply_row(row, w, first, mask + std::size_t(y) * std::size_t(w));
+              std::fill(c_row, c_row + std::size_t(w), std::uint16_t(0));
+            },
+            job);
+        layer_counts_zero_[l] = 1;
+        const std::string message = "layer " + std::to_string(l + 1) + "/" + std::to_string(layers);
+        job.report(double(l * std::size_t(channels) + std::size_t(c) + 2) / units, message);
+        continue;
+      }
       convolvers_[l]->convolve_rows(
           [&](int y, float* row) {
             const std::size_t i0 = std::size_t(y) * std::size_t(w);

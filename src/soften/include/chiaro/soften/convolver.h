@@ -10,8 +10,9 @@
 // input).
 //
 // Threads: the 2-D transform is done as row transforms then column transforms, split
-// over the thread pool in fixed blocks, each computed by the same single-threaded FFTW
-// plan; so the result is the same bytes for any thread count. Plans use FFTW_ESTIMATE,
+// over the thread pool in chunks of rows and of blocks of columns that the threads take as
+// they become free, each row and block computed by the same single-threaded FFTW plan; so
+// the result is the same bytes for any thread count. Plans use FFTW_ESTIMATE,
 // which chooses the same algorithm every run (FFTW_MEASURE would not be reproducible).
 // convolve() may not be called concurrently on one Convolver.
 #pragma once
