@@ -1,13 +1,18 @@
+#include <fftw3.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
+#include <complex>
+#include <cstring>
+#include <mutex>
 #include <functional>
 #include <numeric>
 #include <tuple>
 
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
+#include "chiaro/core/fftw_lock.h"
 #include "chiaro/core/rng.h"
 #include "chiaro/pattern/coverage.h"
 #include "chiaro/soften/convolver.h"
@@ -437,6 +442,110 @@ TEST(Soften, AGreyMaskWithoutItsLayersIsTheBytesOfTheGeneralPath) {
   EXPECT_EQ(b.render({builtin_leaf()}, inst, 0.06, true).mask.pixels, general.mask.pixels);
   // Not a mask of ones: the instances darken it.
   EXPECT_LT(*std::min_element(general.mask.pixels.begin(), general.mask.pixels.end()), 0.5f);
+}
+
+namespace {
+
+// masks26: the zero-padded convolution as the Convolver computed it before its spectrum's
+// rows were padded to an odd count of cache lines: every plane in fftwf_alloc'd memory, the
+// spectrum's rows padded to a multiple of 16 complex values, rows transformed by an r2c /
+// c2r plan, columns by blocks of 16 (and a tail) with the same plan arguments, the
+// kernel's spectrum scaled by 1 / (pw ph) and multiplied in, the rows of zeros given a
+// spectrum of zeros.
+std::vector<float> plain_layout_convolution(const Image& in, const Image& kernel) {
+  const int w = in.width, h = in.height, pw = fast_fft_size(w + kernel.width - 1),
+            ph = fast_fft_size(h + kernel.height - 1), cw = pw / 2 + 1;
+  const int rstride = (2 * cw + 15) / 16 * 16, cstride = (cw + 15) / 16 * 16, block = 16, tail = cw % block;
+  float* real = fftwf_alloc_real(std::size_t(rstride) * ph);
+  auto* spec = fftwf_alloc_complex(std::size_t(cstride) * ph);
+  fftwf_plan fr, ir, fc, ic, fct = nullptr, ict = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    fr = fftwf_plan_dft_r2c_1d(pw, real, spec, FFTW_ESTIMATE);
+    ir = fftwf_plan_dft_c2r_1d(pw, spec, real, FFTW_ESTIMATE);
+    int n[1] = {ph};
+    auto col = [&](int howmany, int sign) {
+      return fftwf_plan_many_dft(1, n, howmany, spec, nullptr, cstride, 1, spec, nullptr, cstride, 1, sign, FFTW_ESTIMATE);
+    };
+    fc = col(block, FFTW_FORWARD);
+    ic = col(block, FFTW_BACKWARD);
+    if (tail) {
+      fct = col(tail, FFTW_FORWARD);
+      ict = col(tail, FFTW_BACKWARD);
+    }
+  }
+  auto bin = [&](int x, int y) -> std::complex<float>& {
+    return reinterpret_cast<std::complex<float>*>(spec + std::size_t(y) * cstride)[x];
+  };
+  auto columns = [&](fftwf_plan full, fftwf_plan part) {
+    for (int x0 = 0; x0 < cw; x0 += block) fftwf_execute_dft(x0 + block > cw ? part : full, spec + x0, spec + x0);
+  };
+  // The kernel wrapped around the origin, every row and then every column transformed.
+  std::fill(real, real + std::size_t(rstride) * ph, 0.0f);
+  for (int y = 0; y < kernel.height; ++y)
+    for (int x = 0; x < kernel.width; ++x)
+      real[std::size_t((y - kernel.height / 2 + ph) % ph) * rstride + std::size_t((x - kernel.width / 2 + pw) % pw)] +=
+          kernel.at(x, y);
+  for (int y = 0; y < ph; ++y) fftwf_execute_dft_r2c(fr, real + std::size_t(y) * rstride, spec + std::size_t(y) * cstride);
+  columns(fc, fct);
+  std::vector<std::complex<float>> k(std::size_t(cw) * ph);
+  const float scale = 1.0f / (float(pw) * float(ph));
+  for (int y = 0; y < ph; ++y)
+    for (int x = 0; x < cw; ++x) k[std::size_t(y) * cw + x] = bin(x, y) * scale;
+  // The image.
+  for (int y = 0; y < ph; ++y) {
+    if (y >= h) {
+      std::fill(&bin(0, y), &bin(0, y) + cw, std::complex<float>(0.0f, 0.0f));
+      continue;
+    }
+    float* r = real + std::size_t(y) * rstride;
+    std::fill(r, r + rstride, 0.0f);
+    std::copy(in.pixels.begin() + std::ptrdiff_t(y) * w, in.pixels.begin() + std::ptrdiff_t(y + 1) * w, r);
+    fftwf_execute_dft_r2c(fr, r, spec + std::size_t(y) * cstride);
+  }
+  columns(fc, fct);
+  for (int y = 0; y < ph; ++y)
+    for (int x = 0; x < cw; ++x) bin(x, y) *= k[std::size_t(y) * cw + x];
+  columns(ic, ict);
+  std::vector<float> out(std::size_t(w) * h);
+  for (int y = 0; y < h; ++y) {
+    float* r = real + std::size_t(y) * rstride;
+    fftwf_execute_dft_c2r(ir, spec + std::size_t(y) * cstride, r);
+    std::copy(r, r + w, out.begin() + std::ptrdiff_t(y) * w);
+  }
+  {
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    for (fftwf_plan p : {fr, ir, fc, ic, fct, ict})
+      if (p) fftwf_destroy_plan(p);
+  }
+  fftwf_free(real);
+  fftwf_free(spec);
+  return out;
+}
+
+}  // namespace
+
+// masks26: the spectrum's rows are padded to an odd count of 64-byte lines (40 complex
+// values for a 70-wide transform, not 48), the real rows made in one row per thread and the
+// spectrum on its own pages; the floats are those of the plain layout, at any thread count.
+TEST(Convolver, ItsSpectrumsLayoutGivesTheFloatsOfThePlainLayout) {
+  const Image in = random_image(61, 47, 1, 12);
+  const Image k = disk_kernel(7.0);
+  const std::vector<float> expected = plain_layout_convolution(in, k);
+  for (int threads : {1, 3}) {
+    ThreadPool pool(threads);
+    Convolver conv(61, 47, k, EdgeMode::Zero, pool);
+    ASSERT_EQ(conv.padded_width(), 70);
+    EXPECT_EQ(conv.spectrum_stride(), 40);
+    EXPECT_EQ(conv.convolve(in).pixels, expected) << threads;
+  }
+  // A size whose spectrum is put on 2-MiB pages (1512 x 1512: 760 x 1512 complex, 9.2 MB).
+  const Image big = random_image(1500, 1500, 1, 13);
+  ThreadPool pool(2);
+  Convolver conv(1500, 1500, k, EdgeMode::Zero, pool);
+  ASSERT_EQ(conv.padded_width(), 1512);
+  EXPECT_EQ(conv.spectrum_stride(), 760);
+  EXPECT_EQ(conv.convolve(big).pixels, plain_layout_convolution(big, k));
 }
 
 // convolve_rows gives the bytes of convolve, reading each input row (a mirrored one may be

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <complex>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <vector>
 
@@ -32,22 +33,28 @@ struct FloatBuffer {
 };
 
 // The spectrum plane, on 2-MiB pages where the system gives them (Linux's transparent huge
-// pages, asked for with madvise): the column transforms step through it a row (cstride
-// complex values) at a time, so on 4-KiB pages every value of a column is on another page
-// and the passes wait on the TLB. Aligned to 2 MiB, so as aligned for FFTW as
-// fftwf_alloc_real's: the plans and the floats are the same.
+// pages, asked for with madvise) when it is large (8 MiB or more; at 4096^2 it is 71 MB): the
+// column transforms step through it a row (cstride complex values) at a time, so on 4-KiB
+// pages every value of a column is on another page and the passes wait on the TLB. Aligned
+// to 2 MiB, so as aligned for FFTW as fftwf_alloc_real's: the plans and the floats are the
+// same either way.
 struct SpectrumBuffer {
   static constexpr std::size_t kHuge = std::size_t(2) << 20;
   float* p = nullptr;
+  bool huge = false;
   explicit SpectrumBuffer(std::size_t n) {
     const std::size_t bytes = (n * sizeof(float) + kHuge - 1) / kHuge * kHuge;
-    p = static_cast<float*>(std::aligned_alloc(kHuge, bytes));
+    huge = bytes >= 4 * kHuge;
+    p = huge ? static_cast<float*>(std::aligned_alloc(kHuge, bytes)) : fftwf_alloc_real(n);
     if (!p) throw std::bad_alloc();
 #ifdef MADV_HUGEPAGE
-    madvise(p, bytes, MADV_HUGEPAGE);  // a hint: without it (or refused) the same floats, more slowly
+    if (huge) madvise(p, bytes, MADV_HUGEPAGE);  // a hint: refused, the same floats, more slowly
 #endif
   }
-  ~SpectrumBuffer() { std::free(p); }
+  ~SpectrumBuffer() {
+    if (huge) std::free(p);
+    else fftwf_free(p);
+  }
   SpectrumBuffer(const SpectrumBuffer&) = delete;
   SpectrumBuffer& operator=(const SpectrumBuffer&) = delete;
 };
@@ -55,6 +62,30 @@ struct SpectrumBuffer {
 constexpr int kColumnBlock = 16;  // columns per column-transform task (128 bytes: no two threads share a prefetched line pair)
 
 int round_up(int n, int m) { return (n + m - 1) / m * m; }
+
+// Complex values per spectrum row for cw columns: a multiple of 8 (64 bytes, so every row is
+// as aligned as the first), with an odd count of 64-byte lines. A column transform steps
+// through the plane a row at a time; with a row of 2^k lines (cw = 2101 rounded to 2112 =
+// 264 lines, 2^3 x 33) the values of one column fall into a few cache sets and evict each
+// other, and the column passes take ~1.5x as long. Which plan FFTW makes does not depend
+// on this (make_plans checks it): the floats are the same.
+int odd_line_stride(int cw) {
+  const int s = round_up(cw, 8);
+  return (s / 8) % 2 ? s : s + 8;
+}
+int plain_spectrum_stride(int cw) { return round_up(cw, 16); }  // what the plans were first made for
+
+// Whether two plans are the same algorithm (FFTW's description of each step and codelet):
+// then they compute the same floats, whatever the strides they were made for.
+bool same_plan(fftwf_plan a, fftwf_plan b) {
+  if (!a || !b) return a == b;
+  char* sa = fftwf_sprint_plan(a);
+  char* sb = fftwf_sprint_plan(b);
+  const bool same = sa && sb && std::strcmp(sa, sb) == 0;
+  std::free(sa);
+  std::free(sb);
+  return same;
+}
 
 // Index i (any integer) reflected into [0, n): the even extension of period 2n, so the
 // edge pixel repeats (... 1 0 | 0 1 ... n-1 | n-1 n-2 ...) and kernels wider than the
@@ -91,12 +122,22 @@ int fast_fft_size(int m) {
   }
 }
 
+// A Convolver's column plans (the tails: for the last cw % kColumnBlock columns, if any).
+struct ColumnPlans {
+  fftwf_plan forward = nullptr, inverse = nullptr, forward_tail = nullptr, inverse_tail = nullptr;
+  void destroy() {
+    for (fftwf_plan plan : {forward, inverse, forward_tail, inverse_tail})
+      if (plan) fftwf_destroy_plan(plan);
+    forward = inverse = forward_tail = inverse_tail = nullptr;
+  }
+};
+
 struct Convolver::Impl {
   int w, h;        // image size
   int pw, ph;      // transform size
   int cw;          // complex columns: pw / 2 + 1
   int rstride;     // floats per real row (aligned)
-  int cstride;     // complex values per spectrum row (aligned)
+  int cstride;     // complex values per spectrum row: odd_line_stride(cw), or plain_spectrum_stride(cw)
   EdgeMode edges;
   std::vector<int> src_col, src_row;  // padding_map of each axis
   ThreadPool& pool;
@@ -121,8 +162,8 @@ struct Convolver::Impl {
 
   Impl(int width, int height, const Image& kernel, EdgeMode e, ThreadPool& p, const Job& job)
       : w(width), h(height), pw(padded_size(width, kernel.width, e)), ph(padded_size(height, kernel.height, e)),
-        cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(round_up(cw, 16)), edges(e), pool(p),
-        spectrum(std::size_t(2) * cstride * ph) {
+        cw(pw / 2 + 1), rstride(round_up(2 * cw, 16)), cstride(odd_line_stride(cw)), edges(e), pool(p),
+        spectrum(std::size_t(2) * std::size_t(std::max(cstride, plain_spectrum_stride(cw))) * std::size_t(ph)) {
     for (int t = 0; t < pool.size(); ++t) row_scratch.push_back(std::make_unique<FloatBuffer>(std::size_t(rstride)));
     job.throw_if_cancelled("soften");  // between the steps that do not poll (allocation, planning)
     // The real plane (ph rows of rstride floats) that the row plans are made on and the
@@ -186,18 +227,39 @@ struct Convolver::Impl {
     const unsigned flags = FFTW_ESTIMATE;
     row_forward = fftwf_plan_dft_r2c_1d(pw, real, spec_row(0), flags);
     row_inverse = fftwf_plan_dft_c2r_1d(pw, spec_row(0), real, flags);
-    auto col_plan = [&](int howmany, int sign) {
-      int n[1] = {ph};
-      return fftwf_plan_many_dft(1, n, howmany, spec_row(0), nullptr, cstride, 1, spec_row(0), nullptr, cstride, 1,
-                                 sign, flags);
-    };
-    col_forward = col_plan(kColumnBlock, FFTW_FORWARD);
-    col_inverse = col_plan(kColumnBlock, FFTW_BACKWARD);
     const int tail = cw % kColumnBlock;
-    if (tail) {
-      col_forward_tail = col_plan(tail, FFTW_FORWARD);
-      col_inverse_tail = col_plan(tail, FFTW_BACKWARD);
+    auto col_plans = [&](int stride) {
+      auto col_plan = [&](int howmany, int sign) {
+        int n[1] = {ph};
+        return fftwf_plan_many_dft(1, n, howmany, spec_row(0), nullptr, stride, 1, spec_row(0), nullptr, stride, 1,
+                                   sign, flags);
+      };
+      ColumnPlans c;
+      c.forward = col_plan(kColumnBlock, FFTW_FORWARD);
+      c.inverse = col_plan(kColumnBlock, FFTW_BACKWARD);
+      if (tail) {
+        c.forward_tail = col_plan(tail, FFTW_FORWARD);
+        c.inverse_tail = col_plan(tail, FFTW_BACKWARD);
+      }
+      return c;
+    };
+    ColumnPlans cols = col_plans(cstride);
+    if (const int plain = plain_spectrum_stride(cw); plain != cstride) {
+      // The spectrum's rows are padded to odd_line_stride(cw) on condition that FFTW plans the
+      // columns as it would for the plain stride (a multiple of 16): else the plain stride.
+      ColumnPlans ref = col_plans(plain);
+      const bool same = same_plan(cols.forward, ref.forward) && same_plan(cols.inverse, ref.inverse) &&
+                        same_plan(cols.forward_tail, ref.forward_tail) && same_plan(cols.inverse_tail, ref.inverse_tail);
+      if (!same) {
+        std::swap(cols, ref);
+        cstride = plain;
+      }
+      ref.destroy();  // the plans not kept
     }
+    col_forward = cols.forward;
+    col_inverse = cols.inverse;
+    col_forward_tail = cols.forward_tail;
+    col_inverse_tail = cols.inverse_tail;
     if (!row_forward || !row_inverse || !col_forward || !col_inverse || (tail && (!col_forward_tail || !col_inverse_tail)))
       throw Error("FFTW could not plan a " + std::to_string(pw) + "x" + std::to_string(ph) + " transform");
   }
@@ -341,6 +403,7 @@ Image Convolver::convolve(const Image& image, const Job& job) {
 
 int Convolver::padded_width() const { return impl_->pw; }
 int Convolver::padded_height() const { return impl_->ph; }
+int Convolver::spectrum_stride() const { return impl_->cstride; }
 
 Image convolve_direct(const Image& image, const Image& kernel, EdgeMode edges) {
   Image out(image.width, image.height, image.channels);

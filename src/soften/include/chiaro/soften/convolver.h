@@ -67,6 +67,11 @@ class Convolver {
 
   int padded_width() const;
   int padded_height() const;
+  /// Complex values per row of the spectrum plane: padded_width() / 2 + 1 rounded up to a
+  /// multiple of 8 with an odd count of 64-byte lines (column transforms then do not evict
+  /// their own values from the caches), or to a multiple of 16 where FFTW would plan the
+  /// column transforms differently for that stride. Either way the same floats.
+  int spectrum_stride() const;
 
  private:
   struct Impl;
