@@ -10,8 +10,9 @@
 // input).
 //
 // Threads: the 2-D transform is done as row transforms then column transforms, split
-// over the thread pool in fixed blocks, each computed by the same single-threaded FFTW
-// plan; so the result is the same bytes for any thread count. Plans use FFTW_ESTIMATE,
+// over the thread pool in chunks of rows and of blocks of columns that the threads take as
+// they become free, each row and block computed by the same single-threaded FFTW plan; so
+// the result is the same bytes for any thread count. Plans use FFTW_ESTIMATE,
 // which chooses the same algorithm every run (FFTW_MEASURE would not be reproducible).
 // convolve() may not be called concurrently on one Convolver.
 #pragma once
@@ -66,6 +67,11 @@ class Convolver {
 
   int padded_width() const;
   int padded_height() const;
+  /// Complex values per row of the spectrum plane: padded_width() / 2 + 1 rounded up to a
+  /// multiple of 8 with an odd count of 64-byte lines (column transforms then do not evict
+  /// their own values from the caches), or to a multiple of 16 where FFTW would plan the
+  /// column transforms differently for that stride. Either way the same floats.
+  int spectrum_stride() const;
 
  private:
   struct Impl;
