@@ -64,7 +64,8 @@ add_executable(chiaro_tests
 )
 target_link_libraries(chiaro_tests PRIVATE chiaro_cli chiaro_farm chiaro_studio chiaro_composite chiaro_render chiaro_material chiaro_motion chiaro_soften chiaro_pattern chiaro_core GTest::gtest_main chiaro_warnings
   PkgConfig::FFTW3F PkgConfig::FFTW3 nlohmann_json::nlohmann_json
-  OpenImageIO::OpenImageIO)  # render_test reads EXR headers as oiiotool would (chiaro's own code loads it as a module)
+  OpenImageIO::OpenImageIO  # render_test reads EXR headers as oiiotool would (chiaro's own code loads it as a module)
+  ZLIB::ZLIB)  # core_image_test inflates a PNG's rows to see their filters
 target_compile_definitions(chiaro_tests PRIVATE
   CHIARO_BIN="$<TARGET_FILE:chiaro>"
   CHIARO_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"

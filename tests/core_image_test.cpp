@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -110,6 +111,43 @@ TEST(Image, ATiffHasNoTimeStamp) {
       }
     }
     EXPECT_TRUE(width_read);
+  }
+}
+
+// A grey PNG (a mask, a weight) is written with its rows unfiltered (filter type 0 before
+// every row of the inflated IDAT stream); a colour one keeps libpng's adaptive choice,
+// which on this gradient picks other filters. Reads the chunks and inflates them by hand.
+TEST(Image, AGreyPngsRowsAreUnfilteredAndAColourOnesAdaptive) {
+  test::TempDir dir;
+  const auto filters = [](const std::string& bytes, std::size_t row_bytes, int rows) {
+    std::string idat;
+    for (std::size_t at = 8; at + 12 <= bytes.size();) {
+      const auto b = [&](std::size_t i) { return std::uint32_t(std::uint8_t(bytes[i])); };
+      const std::uint32_t n = b(at) << 24 | b(at + 1) << 16 | b(at + 2) << 8 | b(at + 3);
+      if (bytes.compare(at + 4, 4, "IDAT") == 0) idat += bytes.substr(at + 8, n);
+      at += 12 + std::size_t(n);
+    }
+    std::string raw((row_bytes + 1) * std::size_t(rows), '\0');
+    uLongf size = uLongf(raw.size());
+    EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(raw.data()), &size, reinterpret_cast<const Bytef*>(idat.data()),
+                         uLong(idat.size())),
+              Z_OK);
+    EXPECT_EQ(std::size_t(size), raw.size());
+    std::vector<int> types;
+    for (int y = 0; y < rows; ++y) types.push_back(int(std::uint8_t(raw[std::size_t(y) * (row_bytes + 1)])));
+    return types;
+  };
+  const int w = 40, h = 30;
+  for (const PixelDepth depth : {PixelDepth::UInt8, PixelDepth::UInt16}) {
+    const std::size_t sample = depth == PixelDepth::UInt8 ? 1 : 2;
+    const std::string grey = dir.file("grey.png"), colour = dir.file("colour.png");
+    write_image(grey, gradient(w, h, 1), depth);
+    write_image(colour, gradient(w, h, 3), depth);
+    const std::vector<int> g = filters(test::read_file(grey), w * sample, h);
+    EXPECT_EQ(std::count(g.begin(), g.end(), 0), h) << "every grey row unfiltered";
+    const std::vector<int> c = filters(test::read_file(colour), 3 * w * sample, h);
+    EXPECT_LT(std::count(c.begin(), c.end(), 0), h) << "the colour rows filtered by libpng's choice";
+    EXPECT_LE(max_abs_diff(read_image(grey), gradient(w, h, 1)), (depth == PixelDepth::UInt8 ? 0.5 / 255 : 0.5 / 65535) + 1e-6);
   }
 }
 

@@ -13,6 +13,7 @@
 #include "chiaro/core/config.h"
 #include "chiaro/core/error.h"
 #include "chiaro/core/guide.h"
+#include "chiaro/core/image.h"
 #include "chiaro/pattern/optimizer.h"
 #include "chiaro/pattern/pattern_file.h"
 #include "chiaro/pattern/shape.h"
@@ -92,6 +93,16 @@ TEST(PatternParams, TheFormerCellKeyIsConvertedWithAWarning) {
 
 namespace {
 
+/// The same picture: the size, channels and every sample of two mask files (their bytes may
+/// differ with the encoder's settings, e.g. the PNG row filters).
+void expect_same_pixels(const std::string& actual, const std::string& reference, const std::string& what) {
+  const Image a = read_image(actual), b = read_image(reference);
+  EXPECT_EQ(a.width, b.width) << what;
+  EXPECT_EQ(a.height, b.height) << what;
+  EXPECT_EQ(a.channels, b.channels) << what;
+  EXPECT_TRUE(a.pixels == b.pixels) << what << ": " << actual << " differs from " << reference;
+}
+
 /// A pattern file of an older version: it loads (its cell converted with its width, with a
 /// warning), continues with the bytes the chiaro of that version gave, and re-renders so.
 void check_old_file(const std::string& name, int version, int cell, int width, const std::vector<std::string>& config,
@@ -108,10 +119,10 @@ void check_old_file(const std::string& name, int version, int cell, int width, c
     EXPECT_NE(test::read_file(file).find("\"version\": " + std::to_string(version)), std::string::npos);
   }
   test::TempDir dir;
-  // Re-rendered at another size: the same bytes.
+  // Re-rendered at another size: the same mask.
   const auto r = test::run_chiaro({"pattern", "--from", file, "--size", render_size, "--mask", dir.file("r.png"), "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(test::read_file(dir.file("r.png")), test::read_file(asset(name + "_render.png")));
+  expect_same_pixels(dir.file("r.png"), asset(name + "_render.png"), "re-rendered");
   // Continued: the same mask and z as before cell_size, on 1 and 2 threads; written as version 4.
   // The conversion's warning is said, except with -q (2 threads here).
   for (const char* threads : {"1", "2"}) {
@@ -127,7 +138,7 @@ void check_old_file(const std::string& name, int version, int cell, int width, c
     if (quiet) {
       EXPECT_EQ(c.err.find("warning"), std::string::npos) << c.err;
     }
-    EXPECT_EQ(test::read_file(dir.file("c.png")), test::read_file(asset(name + "_continued.png"))) << threads << " threads";
+    expect_same_pixels(dir.file("c.png"), asset(name + "_continued.png"), std::string(threads) + " threads");
     const Pattern p = load_pattern(dir.file("c.json"));
     EXPECT_EQ(p.z, continued_z);
     EXPECT_EQ(p.iterations, total);

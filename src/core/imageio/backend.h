@@ -30,7 +30,7 @@
 
 namespace chiaro::imageio {
 
-inline constexpr int kAbiVersion = 6;
+inline constexpr int kAbiVersion = 7;
 
 /// Per-sample storage type of a file.
 enum class SampleType { UInt8, UInt16, Half, Float };
@@ -70,8 +70,9 @@ struct WriteSpec {
   std::vector<std::string> channel_names;  ///< empty, or one per channel
   int alpha_channel = -1, z_channel = -1;  ///< with channel_names: which is alpha / depth
   bool zip_compression = false;            ///< "compression" = "zip" (EXR, float TIFF)
-  bool clear_date_time = false;            ///< "DateTime" = "" (no OpenEXR capDate)
+  bool clear_date_time = false;            ///< "DateTime" = "" (no OpenEXR capDate, an empty TIFF DateTime)
   int png_compression_level = -1;          ///< "png:compressionLevel", -1: the default
+  int png_filter = -1;                     ///< "png:filter" (libpng's PNG_FILTER_* bits), -1: libpng's choice
   double exposure_time = 0.0;              ///< "ExposureTime" when > 0
 };
 

@@ -319,6 +319,7 @@ class OiioBackend final : public Backend {
     if (w.zip_compression) spec.attribute("compression", "zip");
     if (w.clear_date_time) spec.attribute("DateTime", "");
     if (w.png_compression_level >= 0) spec.attribute("png:compressionLevel", w.png_compression_level);
+    if (w.png_filter >= 0) spec.attribute("png:filter", w.png_filter);
     if (w.exposure_time > 0.0) spec.attribute("ExposureTime", float(w.exposure_time));
     // Integer formats: OpenImageIO clamps the float -> integer conversion to [0,1].
     bool stopped = false;

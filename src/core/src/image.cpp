@@ -250,6 +250,8 @@ using imageio::SampleType;
 // `encode(tmp, spec, keep_going, why)`: the backend's write of the pixels into tmp.
 using Encode = std::function<bool(const std::string& tmp, const imageio::WriteSpec& spec,
                                   const std::function<bool()>& keep_going, std::string& why)>;
+constexpr int kPngFilterNone = 0x08;  // libpng's PNG_FILTER_NONE (png.h is not included here)
+
 void write_encoded(const std::string& path, const Image& image, SampleType type,
                    const std::vector<SampleType>& channel_types, double exposure_time, const Job& job,
                    const Encode& encode);
@@ -293,6 +295,11 @@ void write_encoded(const std::string& path, const Image& image, SampleType type,
   // zlib level 1: several times faster than the default 6 for ~10% larger masks
   // (an animation writes a frame every few tens of milliseconds).
   if (ext == ".png") spec.png_compression_level = 1;
+  // A grey PNG is a data image (a mask, a weight, a guide): its rows are stored unfiltered
+  // (libpng's PNG_FILTER_NONE). libpng's adaptive choice tries five filters on every row:
+  // on an 8192^2 mask ~0.2 s of the write, and of every read's unfiltering, for files ~2%
+  // smaller (masks are mostly flat). Colour images keep the adaptive filters.
+  if (ext == ".png" && image.channels == 1) spec.png_filter = kPngFilterNone;
   spec.exposure_time = exposure_time;
   // Asked before each strip of rows: the module throws nothing, so what check_in throws
   // (the interruption, or the poll's own exception) waits here and is rethrown after it.
