@@ -364,8 +364,7 @@ void write_image_rows8(const std::string& path, int width, int height, int chann
   write_encoded(path, shape, type, {}, 0.0, job,
                 [&](const std::string& tmp, const imageio::WriteSpec& spec, const std::function<bool()>& keep_going,
                     std::string& why) {
-                  return image_backend().write_rows8(
-                      tmp, spec, [&](int y0, int y1, unsigned char* out) { rows(y0, y1, out); }, keep_going, why);
+                  return image_backend().write_rows8(tmp, spec, rows, keep_going, why);
                 });
 }
 
@@ -400,12 +399,21 @@ void write_exr(const std::string& path, const Image& image, const std::vector<bo
   write_typed(path, image, any_float ? SampleType::Float : SampleType::Half, types, 0.0, job);
 }
 
-Image resize_image(const Image& image, int width, int height, ExecutionContext* context) {
+namespace {
+
+// resize_image's and resize_image_into's bounds on the new size.
+void check_resize_size(int width, int height) {
   if (width < 1 || height < 1 || std::int64_t(width) * height > kMaxImagePixels) {
     throw Error("resize to " + std::to_string(width) + "x" + std::to_string(height) +
                 ": width and height must be at least 1, and width x height at most " +
                 std::to_string(kMaxImagePixels) + " (2^28) pixels");
   }
+}
+
+}  // namespace
+
+Image resize_image(const Image& image, int width, int height, ExecutionContext* context) {
+  check_resize_size(width, height);
   if (image.width == width && image.height == height) return image;
   Image out(width, height, image.channels);
   resize_image_into(image, out, context);
@@ -414,11 +422,7 @@ Image resize_image(const Image& image, int width, int height, ExecutionContext* 
 
 void resize_image_into(const Image& image, Image& out, ExecutionContext* context) {
   const int width = out.width, height = out.height;
-  if (width < 1 || height < 1 || std::int64_t(width) * height > kMaxImagePixels) {
-    throw Error("resize to " + std::to_string(width) + "x" + std::to_string(height) +
-                ": width and height must be at least 1, and width x height at most " +
-                std::to_string(kMaxImagePixels) + " (2^28) pixels");
-  }
+  check_resize_size(width, height);
   if (out.channels != image.channels ||
       out.pixels.size() != std::size_t(width) * std::size_t(height) * std::size_t(out.channels)) {
     throw Error("resize_image_into: the output is not a " + std::to_string(width) + "x" + std::to_string(height) + "x" +
